@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(lipmotion VERSION 0.1.0 DESCRIPTION "Realistic lip movements from speech" LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# The machine that builds is the machine that runs (users build from source), so the hot loops
+# may use every vector instruction it has. Turn off for portable binaries.
+option(LIPMOTION_NATIVE "Optimise for the building machine's CPU" ON)
+option(LIPMOTION_BUILD_TESTS "Build the test suite" ON)
+option(LIPMOTION_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra)
+if(LIPMOTION_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+
+# The pipeline's stages, in the order data flows through them: one static library each
+# (lipmotion_<stage>), linking only stages before it. Stages not written yet are skipped.
+set(LIPMOTION_STAGES core media audio phonetics align face dynamics eval synth survey)
+
+add_subdirectory(src)
+add_subdirectory(app)
+
+if(LIPMOTION_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LIPMOTION_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

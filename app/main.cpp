@@ -1,0 +1,85 @@
+// lipmotion: the command-line program. Builds the subcommand tree from the registry, parses,
+// runs the chosen command, and turns any error into one line on stderr and an exit code
+// (CONTRACT §9: 0 success, 1 runtime failure, 2 usage error).
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "command.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+
+namespace {
+
+int print_error(const std::string& message, int code) {
+  std::fprintf(stderr, "lipmotion: error: %s\n", message.c_str());
+  return code;
+}
+
+// Finds (or makes) the CLI11 subcommand for a possibly grouped name like "aam track".
+CLI::App* subcommand_for(CLI::App& app, const std::string& name, std::map<std::string, CLI::App*>& groups,
+                         const std::string& summary) {
+  const auto space = name.find(' ');
+  if (space == std::string::npos) return app.add_subcommand(name, summary);
+  const std::string group = name.substr(0, space);
+  CLI::App*& parent = groups[group];
+  if (parent == nullptr) {
+    parent = app.add_subcommand(group, group + " commands");
+    parent->require_subcommand(1);
+    parent->fallthrough();
+  }
+  return parent->add_subcommand(name.substr(space + 1), summary);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace lipmotion;
+  CLI::App app{"lipmotion: learns how a person's face moves when they speak, and animates it for new speech.",
+               "lipmotion"};
+  app.require_subcommand(1);
+  app.fallthrough();
+  app.set_version_flag("--version", std::string(LIPMOTION_VERSION));
+  bool quiet = false;
+  bool verbose = false;
+  app.add_flag("-q,--quiet", quiet, "Print only errors")->configurable(false);
+  app.add_flag("-v,--verbose", verbose, "Print details of the work as it goes");
+
+  auto& commands = cli::registered_commands();
+  std::stable_sort(commands.begin(), commands.end(),
+                   [](const cli::Command& a, const cli::Command& b) { return a.order < b.order; });
+  std::map<std::string, CLI::App*> groups;
+  std::vector<std::pair<CLI::App*, cli::Runner>> runners;
+  for (const cli::Command& command : commands) {
+    CLI::App* sub = subcommand_for(app, command.name, groups, command.summary);
+    sub->fallthrough();
+    runners.emplace_back(sub, command.setup(*sub));
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return print_error(std::string(e.what()) + " (see lipmotion --help)", 2);
+  }
+
+  set_verbosity(quiet ? Verbosity::quiet : verbose ? Verbosity::verbose : Verbosity::normal);
+  try {
+    for (const auto& [sub, run] : runners) {
+      if (sub->parsed()) run();
+    }
+  } catch (const std::exception& e) {
+    return print_error(describe(e), is_usage_error(e) ? 2 : 1);
+  } catch (...) {
+    return print_error("unexpected failure", 1);
+  }
+  return 0;
+}

@@ -1,0 +1,9 @@
+# Google Benchmark targets, one per stage (bench_<stage>.cpp); run them as build/bench/bench_<stage>.
+find_package(benchmark REQUIRED)
+file(GLOB LIPMOTION_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(source IN LISTS LIPMOTION_BENCH_SOURCES)
+  get_filename_component(name ${source} NAME_WE)
+  string(REGEX REPLACE "^bench_" "" stage ${name})
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE lipmotion_${stage} benchmark::benchmark_main)
+endforeach()

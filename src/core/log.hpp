@@ -1,0 +1,54 @@
+// Messages on stderr. Warnings show unless --quiet; info only with --verbose. Progress bars show
+// only on a terminal, for work that lasts long enough to need one.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <mutex>
+#include <string>
+
+#include <fmt/format.h>
+
+namespace lipmotion {
+
+enum class Verbosity { quiet, normal, verbose };
+
+void set_verbosity(Verbosity v);
+Verbosity verbosity();
+
+void write_warning(const std::string& message);
+void write_info(const std::string& message);
+
+template <typename... Args>
+void warn(fmt::format_string<Args...> format, Args&&... args) {
+  write_warning(fmt::format(format, std::forward<Args>(args)...));
+}
+template <typename... Args>
+void info(fmt::format_string<Args...> format, Args&&... args) {
+  if (verbosity() == Verbosity::verbose) write_info(fmt::format(format, std::forward<Args>(args)...));
+}
+
+// Thread-safe progress counter. Draws "label: 40/400 (10%)" on stderr once the work has run
+// about a second, at most ten times a second, and only when stderr is a terminal.
+class Progress {
+ public:
+  Progress(std::string label, std::size_t total);
+  ~Progress();
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+  void advance(std::size_t steps = 1);
+
+ private:
+  void draw(std::size_t done);
+  std::string label_;
+  std::size_t total_;
+  std::atomic<std::size_t> done_{0};
+  bool enabled_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_draw_;
+  std::mutex mutex_;
+};
+
+}  // namespace lipmotion

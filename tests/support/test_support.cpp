@@ -1,0 +1,118 @@
+#include "support/test_support.hpp"
+
+#include <array>
+#include <cstdio>
+#include <fcntl.h>
+#include <poll.h>
+#include <random>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+extern char** environ;
+
+namespace lipmotion::testing {
+namespace fs = std::filesystem;
+
+fs::path source_dir() { return LIPMOTION_SOURCE_DIR; }
+fs::path sample_dir() { return source_dir() / "data" / "grid_s1"; }
+fs::path sample_video(const std::string& id) { return sample_dir() / "video" / (id + ".mpg"); }
+fs::path sample_align(const std::string& id) { return sample_dir() / "align" / (id + ".align"); }
+
+fs::path shared_corpus_dir() {
+  const fs::path dir = source_dir().parent_path() / "shared" / "data" / "grid_s1";
+  return fs::is_directory(dir) ? dir : fs::path{};
+}
+
+CliResult run_cli(const std::vector<std::string>& args, const std::string& input) {
+  std::vector<std::string> argv_storage{LIPMOTION_BINARY};
+  argv_storage.insert(argv_storage.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_storage) argv.push_back(a.data());
+  argv.push_back(nullptr);
+
+  int in_pipe[2], out_pipe[2], err_pipe[2];
+  if (pipe(in_pipe) || pipe(out_pipe) || pipe(err_pipe)) return {};
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, in_pipe[0], 0);
+  posix_spawn_file_actions_adddup2(&actions, out_pipe[1], 1);
+  posix_spawn_file_actions_adddup2(&actions, err_pipe[1], 2);
+  for (int fd : {in_pipe[0], in_pipe[1], out_pipe[0], out_pipe[1], err_pipe[0], err_pipe[1]})
+    posix_spawn_file_actions_addclose(&actions, fd);
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(in_pipe[0]);
+  close(out_pipe[1]);
+  close(err_pipe[1]);
+  CliResult result;
+  if (spawned != 0) {
+    close(in_pipe[1]);
+    close(out_pipe[0]);
+    close(err_pipe[0]);
+    result.err = "cannot start " + argv_storage[0];
+    return result;
+  }
+  // Feed stdin and drain both outputs together so that no pipe fills up and blocks the child.
+  std::size_t written = 0;
+  if (input.empty()) {
+    close(in_pipe[1]);
+    in_pipe[1] = -1;
+  } else {
+    fcntl(in_pipe[1], F_SETFL, O_NONBLOCK);
+  }
+  std::array<pollfd, 3> fds{{{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}, {in_pipe[1], POLLOUT, 0}}};
+  int open_outputs = 2;
+  std::array<char, 65536> buffer;
+  while (open_outputs > 0) {
+    const nfds_t n = in_pipe[1] >= 0 ? 3 : 2;
+    if (poll(fds.data(), n, -1) < 0) break;
+    for (int k = 0; k < 2; ++k) {
+      if (fds[k].fd < 0 || !(fds[k].revents & (POLLIN | POLLHUP))) continue;
+      const ssize_t got = read(fds[k].fd, buffer.data(), buffer.size());
+      if (got <= 0) {
+        close(fds[k].fd);
+        fds[k].fd = -1;
+        --open_outputs;
+      } else {
+        (k == 0 ? result.out : result.err).append(buffer.data(), static_cast<std::size_t>(got));
+      }
+    }
+    if (n == 3 && (fds[2].revents & (POLLOUT | POLLERR | POLLHUP))) {
+      const ssize_t put = write(in_pipe[1], input.data() + written, input.size() - written);
+      if (put > 0) written += static_cast<std::size_t>(put);
+      if (put < 0 || written == input.size()) {
+        close(in_pipe[1]);
+        in_pipe[1] = -1;
+      }
+    }
+  }
+  if (in_pipe[1] >= 0) close(in_pipe[1]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return result;
+}
+
+void TempDirTest::SetUp() {
+  std::random_device rd;
+  dir_ = fs::temp_directory_path() /
+         ("lipmotion-test-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
+  fs::create_directories(dir_);
+}
+
+void TempDirTest::TearDown() {
+  std::error_code ec;
+  fs::remove_all(dir_, ec);
+}
+
+std::vector<fs::path> list_files(const fs::path& dir) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const auto& entry : fs::recursive_directory_iterator(dir, ec))
+    if (entry.is_regular_file()) files.push_back(entry.path());
+  return files;
+}
+
+}  // namespace lipmotion::testing

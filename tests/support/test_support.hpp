@@ -1,0 +1,44 @@
+// Helpers shared by the tests: where the embedded data lives, a fresh temporary folder per test,
+// and running the lipmotion CLI as a user would.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace lipmotion::testing {
+
+std::filesystem::path source_dir();
+// data/grid_s1 in the repository: the embedded GRID sample.
+std::filesystem::path sample_dir();
+std::filesystem::path sample_video(const std::string& id);  // data/grid_s1/video/ID.mpg
+std::filesystem::path sample_align(const std::string& id);  // data/grid_s1/align/ID.align
+// ../shared/data/grid_s1 beside the repository, or empty when absent (a fresh clone).
+std::filesystem::path shared_corpus_dir();
+
+struct CliResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+// Runs the built lipmotion with `args` (no shell), with stdin from `input` when given.
+CliResult run_cli(const std::vector<std::string>& args, const std::string& input = {});
+
+// A test fixture with its own empty temporary folder, removed afterwards.
+class TempDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override;
+  void TearDown() override;
+  std::filesystem::path temp(const std::string& name) const { return dir_ / name; }
+  const std::filesystem::path& temp_dir() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+};
+
+// Files in a folder (recursively), for checking that a failed command left nothing behind.
+std::vector<std::filesystem::path> list_files(const std::filesystem::path& dir);
+
+}  // namespace lipmotion::testing
