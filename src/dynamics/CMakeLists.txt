@@ -1,0 +1,9 @@
+add_library(lipmotion_dynamics STATIC
+  arhmm.cpp
+  dpds.cpp
+  hmm.cpp
+  linear_chain.cpp
+  model.cpp
+  parameters.cpp
+  regression.cpp)
+target_link_libraries(lipmotion_dynamics PUBLIC lipmotion_phonetics lipmotion_core Eigen3::Eigen nlohmann_json::nlohmann_json)

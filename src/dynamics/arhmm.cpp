@@ -1,0 +1,150 @@
+#include "dynamics/arhmm.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "dynamics/dpds.hpp"
+#include "dynamics/regression.hpp"
+
+namespace lipmotion::dynamics {
+
+void ArHmmModel::fit_parameters(std::span<const Track> tracks, const FitOptions& options) {
+  const Eigen::VectorXd floor = variance_floor(tracks, options.variance_floor);
+  chain_.reset(dim_);
+  // First frames: a diagonal Gaussian per phone, pooled for phones that start few tracks.
+  PhoneMoments first(dim_);
+  PhoneMoments pooled(dim_);
+  for (const Track& track : tracks) {
+    first.add(track.phones.front(), track.features.row(0));
+    pooled.add(kSilence, track.features.row(0));
+  }
+  PhoneMatrix pooled_mean, pooled_var;
+  Parents all_silence;
+  all_silence.fill(kSilence);
+  pooled.estimate(all_silence, floor, pooled_mean, pooled_var);
+  first.estimate(parents_, floor, chain_.mu, chain_.initial_var);
+  if (options.full_transition) {
+    fit_full_transitions(tracks, floor);
+  } else {
+    TransitionMoments(tracks, dim_).regress(kMaxTransition, floor, chain_.a, chain_.nu, chain_.process_var);
+  }
+  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+    const auto row = static_cast<Eigen::Index>(p);
+    if (!is_fitted(parents_, static_cast<PhoneId>(p)) || first.count[p] >= static_cast<double>(options.min_first_frames))
+      continue;
+    chain_.initial_var.row(row) = pooled_var.row(kSilence);
+    // A phone that starts no training track starts a generated one at the pooled first frame.
+    if (first.count[p] == 0.0) chain_.mu.row(row) = pooled_mean.row(kSilence);
+  }
+  for (PhoneMatrix* table : {&chain_.a, &chain_.nu, &chain_.process_var, &chain_.mu, &chain_.initial_var})
+    fill_backed_off_rows(*table, parents_);
+  if (chain_.full())
+    for (std::size_t p = 0; p < kPhoneCount; ++p) chain_.a_full[p] = chain_.a_full[parents_[p]];
+}
+
+// Per phone, y_t ~ A y_{t-1} + nu by least squares on [y_{t-1}, 1], with Q the diagonal of the
+// residual covariance.
+void ArHmmModel::fit_full_transitions(std::span<const Track> tracks, const Eigen::VectorXd& floor) {
+  const Eigen::Index d = dim_;
+  std::vector<Eigen::MatrixXd> gram(kPhoneCount, Eigen::MatrixXd::Zero(d + 1, d + 1));
+  std::vector<Eigen::MatrixXd> cross(kPhoneCount, Eigen::MatrixXd::Zero(d + 1, d));
+  std::vector<Eigen::MatrixXd> outer(kPhoneCount, Eigen::MatrixXd::Zero(d, d));
+  std::array<double, kPhoneCount> count{};
+  Eigen::VectorXd regressor(d + 1);
+  for (const Track& track : tracks) {
+    for (Eigen::Index t = 1; t < track.features.rows(); ++t) {
+      const PhoneId p = track.phones[static_cast<std::size_t>(t)];
+      regressor << track.features.row(t - 1).transpose(), 1.0;
+      gram[p].selfadjointView<Eigen::Lower>().rankUpdate(regressor);
+      cross[p].noalias() += regressor * track.features.row(t);
+      outer[p].noalias() += track.features.row(t).transpose() * track.features.row(t);
+      count[p] += 1.0;
+    }
+  }
+  chain_.a_full.assign(kPhoneCount, Eigen::MatrixXd::Zero(d, d));
+  chain_.process_var = floor.transpose().replicate(static_cast<Eigen::Index>(kPhoneCount), 1);
+  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+    if (!is_fitted(parents_, static_cast<PhoneId>(p)) || count[p] == 0.0) continue;
+    Eigen::MatrixXd g = gram[p].selfadjointView<Eigen::Lower>();
+    // A small ridge: with fewer transitions than d + 1 the regression is underdetermined.
+    g.diagonal().array() += 1e-9 * g.diagonal().maxCoeff();
+    const Eigen::MatrixXd coefficients = g.ldlt().solve(cross[p]);  // (d + 1) x d
+    chain_.a_full[p] = coefficients.topRows(d).transpose();
+    chain_.nu.row(static_cast<Eigen::Index>(p)) = coefficients.row(d);
+    // Residual sum of squares: sum y y^T - C^T G C (at the least-squares C).
+    const Eigen::MatrixXd residual = outer[p] - coefficients.transpose() * g * coefficients;
+    chain_.process_var.row(static_cast<Eigen::Index>(p)) = (residual.diagonal() / count[p]).cwiseMax(floor).transpose();
+    const double radius = chain_.a_full[p].eigenvalues().cwiseAbs().maxCoeff();
+    if (radius >= 1.0)
+      warn("arhmm: the fitted transition of phone {} is unstable (spectral radius {:.3f}): its mean path grows",
+           phone_name(static_cast<PhoneId>(p)), radius);
+  }
+}
+
+double ArHmmModel::log_likelihood(const Track& track) const {
+  check_track(track);
+  const std::vector<PhoneId> phones = resolve(track.phones);
+  double total = log_normal_diagonal(track.features.row(0), chain_.mu.row(phones[0]), chain_.initial_var.row(phones[0]));
+  Eigen::RowVectorXd predicted(dim_);
+  for (std::size_t t = 1; t < phones.size(); ++t) {
+    const auto row = static_cast<Eigen::Index>(t);
+    const PhoneId p = phones[t];
+    if (chain_.full())
+      predicted = (chain_.a_full[p] * track.features.row(row - 1).transpose()).transpose() + chain_.nu.row(p);
+    else
+      predicted = chain_.a.row(p).cwiseProduct(track.features.row(row - 1)) + chain_.nu.row(p);
+    total += log_normal_diagonal(track.features.row(row), predicted, chain_.process_var.row(p));
+  }
+  return total / static_cast<double>(phones.size());
+}
+
+void ArHmmModel::write_parameters(nlohmann::json& json) const {
+  json["transition"] = chain_.full() ? "full" : "diagonal";
+  nlohmann::json phones = nlohmann::json::object();
+  if (chain_.full()) {
+    for (std::size_t p = 0; p < kPhoneCount; ++p) {
+      if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
+      nlohmann::json rows = nlohmann::json::array();
+      for (Eigen::Index i = 0; i < dim_; ++i) rows.push_back(vector_to_json(chain_.a_full[p].row(i).transpose()));
+      phones[std::string(phone_name(static_cast<PhoneId>(p)))]["A"] = rows;
+    }
+  } else {
+    write_rows(phones, "a", chain_.a, parents_);
+  }
+  write_rows(phones, "nu", chain_.nu, parents_);
+  write_rows(phones, "process_variance", chain_.process_var, parents_);
+  write_rows(phones, "mu", chain_.mu, parents_);
+  write_rows(phones, "first_variance", chain_.initial_var, parents_);
+  json["phones"] = phones;
+}
+
+void ArHmmModel::read_parameters(const nlohmann::json& json, const std::filesystem::path& source) {
+  const std::string transition = json.value("transition", "");
+  if (transition != "diagonal" && transition != "full") throw Error("\"transition\" must be \"diagonal\" or \"full\"", source);
+  const nlohmann::json& phones = require_object(json, "phones", source);
+  chain_.reset(dim_);
+  if (transition == "full") {
+    chain_.a_full.assign(kPhoneCount, Eigen::MatrixXd::Zero(dim_, dim_));
+    for (std::size_t p = 0; p < kPhoneCount; ++p) {
+      if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
+      const std::string name(phone_name(static_cast<PhoneId>(p)));
+      const nlohmann::json* rows = phones.contains(name) && phones[name].contains("A") ? &phones[name]["A"] : nullptr;
+      if (rows == nullptr || !rows->is_array() || static_cast<Eigen::Index>(rows->size()) != dim_)
+        throw Error("phone " + name + " \"A\": expected " + std::to_string(dim_) + " rows", source);
+      for (Eigen::Index i = 0; i < dim_; ++i)
+        chain_.a_full[p].row(i) =
+            vector_from_json((*rows)[static_cast<std::size_t>(i)], dim_, "phone " + name + " \"A\"", source).transpose();
+    }
+    for (std::size_t p = 0; p < kPhoneCount; ++p) chain_.a_full[p] = chain_.a_full[parents_[p]];
+  } else {
+    chain_.a = read_rows(phones, "a", dim_, parents_, source);
+  }
+  chain_.nu = read_rows(phones, "nu", dim_, parents_, source);
+  chain_.process_var = read_rows(phones, "process_variance", dim_, parents_, source, true);
+  chain_.mu = read_rows(phones, "mu", dim_, parents_, source);
+  chain_.initial_var = read_rows(phones, "first_variance", dim_, parents_, source, true);
+}
+
+}  // namespace lipmotion::dynamics

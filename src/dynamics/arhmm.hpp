@@ -1,0 +1,35 @@
+// The autoregressive HMM with known labels (process noise only, the paper's [11]):
+//   y_1 ~ N(mu_p1, Sigma_p1),  y_t = A_pt y_{t-1} + nu_pt + w_t,  w_t ~ N(0, Q_pt).
+// Fitted in closed form: per phone, the least-squares regression of y_t on y_{t-1} over the
+// frames labelled with it (diagonal A per dimension with |a| <= 0.999, or a full A as an option).
+#pragma once
+
+#include "dynamics/linear_chain.hpp"
+#include "dynamics/model.hpp"
+
+namespace lipmotion::dynamics {
+
+class ArHmmModel final : public DynamicsModel {
+ public:
+  ModelKind kind() const override { return ModelKind::arhmm; }
+  double log_likelihood(const Track& track) const override;
+  const LinearChain& chain() const { return chain_; }
+
+ protected:
+  void fit_parameters(std::span<const Track> tracks, const FitOptions& options) override;
+  FeatureMatrix mean_trajectory(std::span<const PhoneId> phones) const override {
+    return chain_.mean_trajectory(phones);
+  }
+  FeatureMatrix draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const override {
+    return chain_.draw(phones, rng);
+  }
+  std::unique_ptr<FrameStream> make_stream() const override { return chain_.make_stream(); }
+  void write_parameters(nlohmann::json& json) const override;
+  void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) override;
+
+ private:
+  void fit_full_transitions(std::span<const Track> tracks, const Eigen::VectorXd& floor);
+  LinearChain chain_;
+};
+
+}  // namespace lipmotion::dynamics

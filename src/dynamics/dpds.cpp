@@ -1,0 +1,469 @@
+#include "dynamics/dpds.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+#include <LBFGS.h>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/parallel.hpp"
+#include "dynamics/regression.hpp"
+
+namespace lipmotion::dynamics {
+namespace {
+
+constexpr int kPhones = static_cast<int>(kPhoneCount);
+// Unknowns per dimension: mu_p (index p) and nu_p (index kPhones + p).
+constexpr int kUnknowns = 2 * kPhones;
+// Work is split into at most this many chunks of tracks, whatever the thread count, and the
+// chunks' sums are added in order: the results do not depend on scheduling.
+constexpr std::size_t kMaxChunks = 8;
+
+}  // namespace
+
+// The normal equations of eq. 1 in (mu, nu) for all dimensions at once: x_t = g_t . theta with
+// g_1 = e_mu(p1), g_t = a_pt g_{t-1} + e_nu(pt) (per dimension), so sum_t w_t g_t g_t^T and
+// sum_t w_t y_t g_t over t >= 2; the first frames' terms are diagonal and added in solve().
+struct DpdsObjective::NormalEquations {
+  explicit NormalEquations(Eigen::Index d)
+      : dim(d), h(static_cast<std::size_t>(kUnknowns * kUnknowns * d), 0.0), b(static_cast<std::size_t>(kUnknowns * d), 0.0) {}
+  void add(const NormalEquations& other) {
+    for (std::size_t i = 0; i < h.size(); ++i) h[i] += other.h[i];
+    for (std::size_t i = 0; i < b.size(); ++i) b[i] += other.b[i];
+  }
+  double* h_at(int p, int q) { return &h[static_cast<std::size_t>((p * kUnknowns + q) * dim)]; }
+  const double* h_at(int p, int q) const { return &h[static_cast<std::size_t>((p * kUnknowns + q) * dim)]; }
+  Eigen::Index dim;
+  std::vector<double> h;  // upper triangle (p <= q), dimension fastest
+  std::vector<double> b;
+};
+
+// Sums of squared residuals: first frames per phone, later frames per phone.
+struct DpdsObjective::Residuals {
+  explicit Residuals(Eigen::Index d)
+      : first_sq(PhoneMatrix::Zero(kPhones, d)), rest_sq(PhoneMatrix::Zero(kPhones, d)) {}
+  void add(const Residuals& other) {
+    first_sq += other.first_sq;
+    rest_sq += other.rest_sq;
+  }
+  PhoneMatrix first_sq, rest_sq;
+};
+
+DpdsObjective::DpdsObjective(std::span<const Track> tracks, const Parents& parents, const FitOptions& options)
+    : parents_(parents),
+      per_phone_output_(options.per_phone_output_noise.value_or(false)),
+      floor_(variance_floor(tracks, options.variance_floor)),
+      min_first_frames_(options.min_first_frames),
+      threads_(options.threads) {
+  const Eigen::Index d = tracks.front().dim();
+  std::size_t total = 0;
+  for (const Track& track : tracks) total += track.frames();
+  if (total == tracks.size()) throw Error("every training track has a single frame: nothing to learn dynamics from");
+  y_.resize(static_cast<Eigen::Index>(total), d);
+  phones_.reserve(total);
+  first_sum_ = PhoneMatrix::Zero(kPhones, d);
+  for (const Track& track : tracks) {
+    starts_.push_back(phones_.size());
+    y_.middleRows(static_cast<Eigen::Index>(phones_.size()), track.features.rows()) = track.features;
+    phones_.insert(phones_.end(), track.phones.begin(), track.phones.end());
+    first_count_[track.phones.front()] += 1.0;
+    for (std::size_t t = 1; t < track.frames(); ++t) rest_count_[track.phones[t]] += 1.0;
+    first_sum_.row(track.phones.front()) += track.features.row(0);
+  }
+  starts_.push_back(total);
+  const std::size_t chunks = std::min(kMaxChunks, tracks.size());
+  for (std::size_t c = 0; c <= chunks; ++c) chunk_starts_.push_back(c * tracks.size() / chunks);
+}
+
+template <typename Body>
+void DpdsObjective::for_each_chunk(Body&& body) const {
+  parallel_for(
+      chunk_starts_.size() - 1, [&](std::size_t c) { body(c, chunk_starts_[c], chunk_starts_[c + 1]); }, threads_);
+}
+
+void DpdsObjective::initial_variances(DpdsParameters& parameters) const {
+  const Eigen::RowVectorXd mean = y_.colwise().mean();
+  const Eigen::RowVectorXd variance = ((y_.rowwise() - mean).array().square().colwise().mean()).matrix().cwiseMax(floor_.transpose());
+  parameters.first_var = variance.replicate(kPhones, 1);
+  parameters.output_var = variance.replicate(kPhones, 1);
+}
+
+void DpdsObjective::accumulate(const PhoneMatrix& a, const PhoneMatrix& weights, NormalEquations& total) const {
+  const Eigen::Index d = dim();
+  std::vector<NormalEquations> parts(chunk_starts_.size() - 1, NormalEquations(d));
+  for_each_chunk([&](std::size_t c, std::size_t begin, std::size_t end) {
+    NormalEquations& eq = parts[c];
+    std::array<int, kUnknowns> slot_of;
+    std::vector<int> unknown_of;  // the unknown each active slot stands for
+    unknown_of.reserve(kUnknowns);
+    std::vector<double> g(static_cast<std::size_t>(kUnknowns * d));
+    std::vector<double> weighted(static_cast<std::size_t>(d));
+    for (std::size_t s = begin; s < end; ++s) {
+      slot_of.fill(-1);
+      unknown_of.clear();
+      const std::size_t t0 = starts_[s];
+      slot_of[phones_[t0]] = 0;
+      unknown_of.push_back(phones_[t0]);
+      std::fill_n(g.begin(), d, 1.0);
+      for (std::size_t t = t0 + 1; t < starts_[s + 1]; ++t) {
+        const PhoneId n = phones_[t];
+        const double* an = a.row(n).data();
+        const double* wn = weights.row(n).data();
+        const double* yt = y_.row(static_cast<Eigen::Index>(t)).data();
+        for (std::size_t j = 0; j < unknown_of.size(); ++j) {
+          double* gj = &g[j * static_cast<std::size_t>(d)];
+          for (Eigen::Index k = 0; k < d; ++k) gj[k] *= an[k];
+        }
+        const int nu = kPhones + n;
+        if (slot_of[nu] < 0) {
+          slot_of[nu] = static_cast<int>(unknown_of.size());
+          unknown_of.push_back(nu);
+          std::fill_n(g.begin() + slot_of[nu] * d, d, 0.0);
+        }
+        double* gn = &g[static_cast<std::size_t>(slot_of[nu] * d)];
+        for (Eigen::Index k = 0; k < d; ++k) gn[k] += 1.0;
+        const std::size_t active = unknown_of.size();
+        for (std::size_t i = 0; i < active; ++i) {
+          const int pi = unknown_of[i];
+          const double* gi = &g[i * static_cast<std::size_t>(d)];
+          double* bi = &eq.b[static_cast<std::size_t>(pi * d)];
+          for (Eigen::Index k = 0; k < d; ++k) {
+            weighted[static_cast<std::size_t>(k)] = wn[k] * gi[k];
+            bi[k] += weighted[static_cast<std::size_t>(k)] * yt[k];
+          }
+          for (std::size_t j = i; j < active; ++j) {
+            const int pj = unknown_of[j];
+            const double* gj = &g[j * static_cast<std::size_t>(d)];
+            double* hij = eq.h_at(std::min(pi, pj), std::max(pi, pj));
+            for (Eigen::Index k = 0; k < d; ++k) hij[k] += weighted[static_cast<std::size_t>(k)] * gj[k];
+          }
+        }
+      }
+    }
+  });
+  total = NormalEquations(d);
+  for (const NormalEquations& part : parts) total.add(part);
+}
+
+void DpdsObjective::solve(const NormalEquations& eq, DpdsParameters& parameters) const {
+  const Eigen::Index d = dim();
+  parameters.mu.setZero(kPhones, d);
+  parameters.nu.setZero(kPhones, d);
+  Eigen::MatrixXd m(kUnknowns, kUnknowns);
+  Eigen::VectorXd rhs(kUnknowns);
+  std::vector<int> active;
+  for (Eigen::Index k = 0; k < d; ++k) {
+    // With R shared the later frames were accumulated with unit weight: scale by 1/R here.
+    const double scale = per_phone_output_ ? 1.0 : 1.0 / parameters.output_var(0, k);
+    for (int p = 0; p < kUnknowns; ++p) {
+      rhs[p] = eq.b[static_cast<std::size_t>(p * d + k)] * scale;
+      for (int q = p; q < kUnknowns; ++q) m(p, q) = m(q, p) = eq.h_at(p, q)[k] * scale;
+    }
+    for (int p = 0; p < kPhones; ++p) {
+      if (first_count_[p] == 0.0) continue;
+      m(p, p) += first_count_[p] / parameters.first_var(p, k);
+      rhs[p] += first_sum_(p, k) / parameters.first_var(p, k);
+    }
+    // Unknowns that no frame depends on (phones absent, or never starting a track) stay out.
+    active.clear();
+    double largest = 0.0;
+    for (int p = 0; p < kUnknowns; ++p) {
+      if (m(p, p) > 0.0) active.push_back(p);
+      largest = std::max(largest, m(p, p));
+    }
+    const auto n = static_cast<Eigen::Index>(active.size());
+    Eigen::MatrixXd system(n, n);
+    Eigen::VectorXd right(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      right[i] = rhs[active[static_cast<std::size_t>(i)]];
+      for (Eigen::Index j = 0; j < n; ++j) system(i, j) = m(active[static_cast<std::size_t>(i)], active[static_cast<std::size_t>(j)]);
+    }
+    // A tiny ridge keeps the system positive definite when a phone's mu and nu are nearly
+    // collinear (a close to 1 with few tracks starting on it).
+    system.diagonal().array() += 1e-12 * largest;
+    const Eigen::VectorXd theta = system.ldlt().solve(right);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const int p = active[static_cast<std::size_t>(i)];
+      (p < kPhones ? parameters.mu(p, k) : parameters.nu(p - kPhones, k)) = theta[i];
+    }
+  }
+  // A phone that starts no training track starts a generated one at its own steady state.
+  for (int p = 0; p < kPhones; ++p)
+    if (first_count_[p] == 0.0 && is_fitted(parents_, static_cast<PhoneId>(p)))
+      parameters.mu.row(p) = parameters.nu.row(p).array() / (1.0 - parameters.a.row(p).array());
+}
+
+DpdsObjective::Residuals DpdsObjective::residuals(const DpdsParameters& parameters) const {
+  const Eigen::Index d = dim();
+  std::vector<Residuals> parts(chunk_starts_.size() - 1, Residuals(d));
+  for_each_chunk([&](std::size_t c, std::size_t begin, std::size_t end) {
+    Residuals& r = parts[c];
+    Eigen::VectorXd x(d);
+    for (std::size_t s = begin; s < end; ++s) {
+      const std::size_t t0 = starts_[s];
+      const PhoneId first = phones_[t0];
+      x = parameters.mu.row(first).transpose();
+      r.first_sq.row(first).array() += (y_.row(static_cast<Eigen::Index>(t0)).transpose() - x).array().square().transpose();
+      for (std::size_t t = t0 + 1; t < starts_[s + 1]; ++t) {
+        const PhoneId n = phones_[t];
+        const double* an = parameters.a.row(n).data();
+        const double* nun = parameters.nu.row(n).data();
+        const double* yt = y_.row(static_cast<Eigen::Index>(t)).data();
+        double* sq = r.rest_sq.row(n).data();
+        for (Eigen::Index k = 0; k < d; ++k) {
+          x[k] = an[k] * x[k] + nun[k];
+          const double e = yt[k] - x[k];
+          sq[k] += e * e;
+        }
+      }
+    }
+  });
+  Residuals total(d);
+  for (const Residuals& part : parts) total.add(part);
+  return total;
+}
+
+double DpdsObjective::evaluate(const Residuals& r, const DpdsParameters& parameters) const {
+  double total = 0.0;
+  for (int p = 0; p < kPhones; ++p) {
+    if (first_count_[p] > 0.0)
+      total += (r.first_sq.row(p).array() / parameters.first_var.row(p).array()).sum() +
+               first_count_[p] * sum_of_logs(parameters.first_var.row(p));
+    if (rest_count_[p] > 0.0)
+      total += (r.rest_sq.row(p).array() / parameters.output_var.row(p).array()).sum() +
+               rest_count_[p] * sum_of_logs(parameters.output_var.row(p));
+  }
+  return -0.5 * (total + static_cast<double>(frames()) * static_cast<double>(dim()) * kLog2Pi);
+}
+
+double DpdsObjective::update_variances(const Residuals& r, DpdsParameters& parameters) const {
+  double tracks = 0.0, later = 0.0;
+  for (int p = 0; p < kPhones; ++p) {
+    tracks += first_count_[p];
+    later += rest_count_[p];
+  }
+  const Eigen::RowVectorXd pooled_first = (r.first_sq.colwise().sum() / tracks).cwiseMax(floor_.transpose());
+  const Eigen::RowVectorXd pooled_rest = (r.rest_sq.colwise().sum() / later).cwiseMax(floor_.transpose());
+  for (int p = 0; p < kPhones; ++p) {
+    parameters.first_var.row(p) = first_count_[p] >= static_cast<double>(min_first_frames_)
+                                      ? (r.first_sq.row(p) / first_count_[p]).cwiseMax(floor_.transpose())
+                                      : pooled_first;
+    parameters.output_var.row(p) = per_phone_output_ && rest_count_[p] > 0.0
+                                       ? (r.rest_sq.row(p) / rest_count_[p]).cwiseMax(floor_.transpose())
+                                       : pooled_rest;
+  }
+  return evaluate(r, parameters);
+}
+
+double DpdsObjective::log_likelihood(const DpdsParameters& parameters) const {
+  return evaluate(residuals(parameters), parameters);
+}
+
+PhoneMatrix DpdsObjective::gradient_a(const DpdsParameters& parameters) const {
+  const Eigen::Index d = dim();
+  const PhoneMatrix precision = parameters.output_var.cwiseInverse();
+  std::vector<PhoneMatrix> parts(chunk_starts_.size() - 1, PhoneMatrix::Zero(kPhones, d));
+  for_each_chunk([&](std::size_t c, std::size_t begin, std::size_t end) {
+    PhoneMatrix& gradient = parts[c];
+    // sensitivity[j] = dx_t/da_(phone_of[j]) for the phones met so far in the track (eq. 2:
+    // dx_t/da_n = delta(n, p_t) x_{t-1} + a_pt dx_{t-1}/da_n; the paper prints x_t for x_{t-1}).
+    std::array<int, kPhoneCount> slot_of;
+    std::vector<PhoneId> phone_of;
+    phone_of.reserve(kPhoneCount);
+    std::vector<double> sensitivity(kPhoneCount * static_cast<std::size_t>(d));
+    Eigen::VectorXd x(d), residual(d);
+    for (std::size_t s = begin; s < end; ++s) {
+      slot_of.fill(-1);
+      phone_of.clear();
+      const std::size_t t0 = starts_[s];
+      x = parameters.mu.row(phones_[t0]).transpose();
+      for (std::size_t t = t0 + 1; t < starts_[s + 1]; ++t) {
+        const PhoneId n = phones_[t];
+        const double* an = parameters.a.row(n).data();
+        for (std::size_t j = 0; j < phone_of.size(); ++j) {
+          double* dj = &sensitivity[j * static_cast<std::size_t>(d)];
+          for (Eigen::Index k = 0; k < d; ++k) dj[k] *= an[k];
+        }
+        if (slot_of[n] < 0) {
+          slot_of[n] = static_cast<int>(phone_of.size());
+          phone_of.push_back(n);
+          std::fill_n(sensitivity.begin() + slot_of[n] * d, d, 0.0);
+        }
+        double* dn = &sensitivity[static_cast<std::size_t>(slot_of[n] * d)];
+        const double* nun = parameters.nu.row(n).data();
+        const double* yt = y_.row(static_cast<Eigen::Index>(t)).data();
+        const double* wn = precision.row(n).data();
+        for (Eigen::Index k = 0; k < d; ++k) {
+          dn[k] += x[k];
+          x[k] = an[k] * x[k] + nun[k];
+          residual[k] = wn[k] * (yt[k] - x[k]);
+        }
+        for (std::size_t j = 0; j < phone_of.size(); ++j) {
+          const double* dj = &sensitivity[j * static_cast<std::size_t>(d)];
+          double* gj = gradient.row(phone_of[j]).data();
+          for (Eigen::Index k = 0; k < d; ++k) gj[k] += residual[k] * dj[k];
+        }
+      }
+    }
+  });
+  PhoneMatrix total = PhoneMatrix::Zero(kPhones, d);
+  for (const PhoneMatrix& part : parts) total += part;
+  return total;
+}
+
+double DpdsObjective::profile(const PhoneMatrix& a, DpdsParameters& parameters) const {
+  const Eigen::Index d = dim();
+  parameters.a = a;
+  NormalEquations equations(d);
+  const PhoneMatrix unit = PhoneMatrix::Ones(kPhones, d);
+  if (!per_phone_output_) accumulate(a, unit, equations);
+  double previous = -std::numeric_limits<double>::infinity();
+  double value = previous;
+  // Each round maximises over (mu, nu) given the variances, then over the variances given
+  // (mu, nu): the likelihood rises monotonically to the joint maximum.
+  for (int round = 0; round < 200; ++round) {
+    if (per_phone_output_) accumulate(a, parameters.output_var.cwiseInverse(), equations);
+    solve(equations, parameters);
+    value = update_variances(residuals(parameters), parameters);
+    if (value - previous <= 1e-13 * std::abs(value)) break;
+    previous = value;
+  }
+  return value;
+}
+
+namespace {
+
+// L-BFGS minimises the negative profile log-likelihood per frame and dimension over theta,
+// with a = kMaxTransition tanh(theta). It remembers the best point it evaluated, since a line
+// search that fails near the optimum (rounding) leaves x at its last trial.
+class ProfileProblem {
+ public:
+  ProfileProblem(const DpdsObjective& objective, DpdsParameters& start)
+      : objective_(objective), scale_(1.0 / (static_cast<double>(objective.frames()) * static_cast<double>(objective.dim()))),
+        current_(start), best_(start) {}
+
+  double operator()(const Eigen::VectorXd& theta, Eigen::VectorXd& gradient) {
+    const Eigen::Index d = objective_.dim();
+    const Eigen::Map<const PhoneMatrix> t(theta.data(), kPhones, d);
+    const PhoneMatrix tanh_t = t.array().tanh().matrix();
+    const PhoneMatrix a = kMaxTransition * tanh_t;
+    const double value = -objective_.profile(a, current_) * scale_;
+    const PhoneMatrix da = objective_.gradient_a(current_);
+    Eigen::Map<PhoneMatrix> g(gradient.data(), kPhones, d);
+    g = (-scale_ * kMaxTransition) * da.cwiseProduct((1.0 - tanh_t.array().square()).matrix());
+    ++evaluations_;
+    if (value < best_value_) {
+      best_value_ = value;
+      best_ = current_;
+    }
+    return value;
+  }
+
+  const DpdsParameters& best() const { return best_; }
+  double best_log_likelihood() const { return -best_value_ / scale_; }
+  int evaluations() const { return evaluations_; }
+
+ private:
+  const DpdsObjective& objective_;
+  double scale_;
+  DpdsParameters current_, best_;
+  double best_value_ = std::numeric_limits<double>::infinity();
+  int evaluations_ = 0;
+};
+
+}  // namespace
+
+void DpdsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& options) {
+  per_phone_output_ = options.per_phone_output_noise.value_or(false);
+  const DpdsObjective objective(tracks, parents_, options);
+  DpdsParameters start;
+  objective.initial_variances(start);
+  // Start from each phone's regression of y_t on y_{t-1}, kept well inside the stable region.
+  PhoneMatrix a, nu, residual_var;
+  TransitionMoments(tracks, dim_).regress(0.9, variance_floor(tracks, options.variance_floor), a, nu, residual_var);
+  const PhoneMatrix theta0 = (a / kMaxTransition).array().atanh().matrix();
+
+  ProfileProblem problem(objective, start);
+  LBFGSpp::LBFGSParam<double> param;
+  param.m = 10;
+  param.epsilon = 1e-10;
+  param.epsilon_rel = 1e-10;
+  param.past = 1;
+  param.delta = options.tolerance;
+  param.max_iterations = options.max_iterations;
+  LBFGSpp::LBFGSSolver<double> solver(param);
+  Eigen::VectorXd theta = Eigen::Map<const Eigen::VectorXd>(theta0.data(), theta0.size());
+  double value = 0.0;
+  int iterations = 0;
+  try {
+    iterations = solver.minimize(problem, theta, value);
+  } catch (const std::exception& e) {
+    // The line search gives up when rounding hides further progress: keep the best point.
+    info("dpds: L-BFGS stopped ({})", e.what());
+  }
+  info("dpds: {} iterations, {} evaluations, log-likelihood per frame {:.6f}", iterations, problem.evaluations(),
+       problem.best_log_likelihood() / static_cast<double>(objective.frames()));
+
+  const DpdsParameters& best = problem.best();
+  chain_.reset(dim_);
+  chain_.a = best.a;
+  chain_.mu = best.mu;
+  chain_.nu = best.nu;
+  chain_.first_output_var = best.first_var;
+  chain_.output_var = best.output_var;
+  for (PhoneMatrix* table : {&chain_.a, &chain_.mu, &chain_.nu, &chain_.first_output_var, &chain_.output_var})
+    fill_backed_off_rows(*table, parents_);
+}
+
+double DpdsModel::log_likelihood(const Track& track) const {
+  check_track(track);
+  const std::vector<PhoneId> phones = resolve(track.phones);
+  const FeatureMatrix mean = chain_.mean_trajectory(phones);
+  double total = log_normal_diagonal(track.features.row(0), mean.row(0), chain_.first_output_var.row(phones[0]));
+  for (std::size_t t = 1; t < phones.size(); ++t) {
+    const auto row = static_cast<Eigen::Index>(t);
+    total += log_normal_diagonal(track.features.row(row), mean.row(row), chain_.output_var.row(phones[t]));
+  }
+  return total / static_cast<double>(phones.size());
+}
+
+void DpdsModel::write_parameters(nlohmann::json& json) const {
+  json["output_noise"] = per_phone_output_ ? "per_phone" : "shared";
+  json["transition"] = "diagonal";
+  nlohmann::json phones = nlohmann::json::object();
+  write_rows(phones, "a", chain_.a, parents_);
+  write_rows(phones, "mu", chain_.mu, parents_);
+  write_rows(phones, "nu", chain_.nu, parents_);
+  write_rows(phones, "first_variance", chain_.first_output_var, parents_);
+  if (per_phone_output_)
+    write_rows(phones, "output_variance", chain_.output_var, parents_);
+  else
+    json["output_variance"] = vector_to_json(chain_.output_var.row(0).transpose());
+  json["phones"] = phones;
+}
+
+void DpdsModel::read_parameters(const nlohmann::json& json, const std::filesystem::path& source) {
+  const std::string noise = json.value("output_noise", "");
+  if (noise != "shared" && noise != "per_phone") throw Error("\"output_noise\" must be \"shared\" or \"per_phone\"", source);
+  if (json.value("transition", "") != "diagonal") throw Error("\"transition\" must be \"diagonal\"", source);
+  per_phone_output_ = noise == "per_phone";
+  const nlohmann::json& phones = require_object(json, "phones", source);
+  chain_.reset(dim_);
+  chain_.a = read_rows(phones, "a", dim_, parents_, source);
+  if ((chain_.a.array().abs() >= 1.0).any()) throw Error("a transition coefficient has |a| >= 1 (unstable)", source);
+  chain_.mu = read_rows(phones, "mu", dim_, parents_, source);
+  chain_.nu = read_rows(phones, "nu", dim_, parents_, source);
+  chain_.first_output_var = read_rows(phones, "first_variance", dim_, parents_, source, true);
+  if (per_phone_output_) {
+    chain_.output_var = read_rows(phones, "output_variance", dim_, parents_, source, true);
+  } else {
+    const auto it = json.find("output_variance");
+    if (it == json.end()) throw Error("missing \"output_variance\"", source);
+    chain_.output_var = vector_from_json(*it, dim_, "\"output_variance\"", source, true).transpose().replicate(kPhones, 1);
+  }
+}
+
+}  // namespace lipmotion::dynamics

@@ -1,0 +1,100 @@
+// The paper's Deterministic Process Dynamical System (section 3, Appendix A):
+//   x_1 = mu_p1,  x_t = A_pt x_{t-1} + nu_pt,  y_1 = x_1 + v_1, v_1 ~ N(0, Sigma_p1),
+//   y_t = x_t + v_t, v_t ~ N(0, R) (R shared and diagonal; per phone as an option).
+// With A diagonal every dimension is its own scalar problem. Training maximises the profile
+// likelihood over A: for given A, mu and nu are exact (the normal equations of eq. 1, a
+// 2P x 2P SPD system per dimension for P phones), R and Sigma are exact given the residuals, and
+// the gradient with respect to A is the partial gradient at that optimum (envelope theorem),
+// computed by the forward recursion of eq. 2. L-BFGS runs on a = 0.999 tanh(theta), so |a| < 1.
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "dynamics/linear_chain.hpp"
+#include "dynamics/model.hpp"
+#include "dynamics/parameters.hpp"
+
+namespace lipmotion::dynamics {
+
+// Bound on every diagonal a (and on the spectral norm of a full A): the process stays stable.
+inline constexpr double kMaxTransition = 0.999;
+
+struct DpdsParameters {
+  PhoneMatrix a;            // diagonal transition per phone
+  PhoneMatrix mu, nu;       // first-frame mean, state bias
+  PhoneMatrix first_var;    // Sigma_p, the first frame's output noise
+  PhoneMatrix output_var;   // R (every row equal when shared)
+};
+
+// The training problem: the tracks (relabelled to fitted phones) and what is fixed about them.
+class DpdsObjective {
+ public:
+  DpdsObjective(std::span<const Track> tracks, const Parents& parents, const FitOptions& options);
+
+  // eq. 1 summed over all tracks.
+  double log_likelihood(const DpdsParameters& parameters) const;
+  // dL/da_p (rows: phones, columns: dimensions) by the forward recursion of eq. 2, with mu, nu,
+  // R, Sigma held at their values in `parameters`.
+  PhoneMatrix gradient_a(const DpdsParameters& parameters) const;
+  // For the transitions `a`, sets parameters to a and the exact maximisers of mu, nu, R, Sigma
+  // (alternating the weighted normal equations and the variances to convergence; the variances
+  // in `parameters` on entry are the starting point) and returns the profile log-likelihood.
+  double profile(const PhoneMatrix& a, DpdsParameters& parameters) const;
+
+  std::size_t frames() const { return phones_.size(); }
+  Eigen::Index dim() const { return y_.cols(); }
+  // Variances to start the alternation from: every dimension's overall variance.
+  void initial_variances(DpdsParameters& parameters) const;
+
+ private:
+  struct NormalEquations;
+  struct Residuals;
+  void accumulate(const PhoneMatrix& a, const PhoneMatrix& weights, NormalEquations& total) const;
+  void solve(const NormalEquations& equations, DpdsParameters& parameters) const;
+  Residuals residuals(const DpdsParameters& parameters) const;
+  double update_variances(const Residuals& residuals, DpdsParameters& parameters) const;
+  double evaluate(const Residuals& residuals, const DpdsParameters& parameters) const;
+  template <typename Body>
+  void for_each_chunk(Body&& body) const;
+
+  FeatureMatrix y_;                      // every frame of every track, in order
+  std::vector<PhoneId> phones_;          // the frame's (fitted) phone
+  std::vector<std::size_t> starts_;      // first frame of each track, then frames()
+  std::vector<std::size_t> chunk_starts_;  // tracks per chunk of work (fixed: deterministic sums)
+  Parents parents_;
+  bool per_phone_output_;
+  Eigen::VectorXd floor_;
+  std::array<double, kPhoneCount> first_count_{};  // tracks starting with each phone
+  PhoneMatrix first_sum_;                          // sum of their first frames
+  std::array<double, kPhoneCount> rest_count_{};   // later frames (t >= 2) per phone
+  std::size_t min_first_frames_;
+  unsigned threads_;
+};
+
+class DpdsModel final : public DynamicsModel {
+ public:
+  ModelKind kind() const override { return ModelKind::dpds; }
+  double log_likelihood(const Track& track) const override;
+  const LinearChain& chain() const { return chain_; }
+  bool per_phone_output_noise() const { return per_phone_output_; }
+
+ protected:
+  void fit_parameters(std::span<const Track> tracks, const FitOptions& options) override;
+  FeatureMatrix mean_trajectory(std::span<const PhoneId> phones) const override {
+    return chain_.mean_trajectory(phones);
+  }
+  FeatureMatrix draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const override {
+    return chain_.draw(phones, rng);
+  }
+  std::unique_ptr<FrameStream> make_stream() const override { return chain_.make_stream(); }
+  void write_parameters(nlohmann::json& json) const override;
+  void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) override;
+
+ private:
+  LinearChain chain_;
+  bool per_phone_output_ = false;
+};
+
+}  // namespace lipmotion::dynamics

@@ -1,0 +1,272 @@
+#include "dynamics/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/text.hpp"
+#include "dynamics/arhmm.hpp"
+#include "dynamics/dpds.hpp"
+#include "dynamics/hmm.hpp"
+#include "dynamics/parameters.hpp"
+
+namespace lipmotion::dynamics {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr std::string_view kFormat = "lipmotion-dynamics";
+constexpr int kVersion = 1;
+constexpr std::array<std::string_view, 5> kKindNames = {"dpds", "slds", "brand", "hmm", "arhmm"};
+
+std::string track_name(std::span<const fs::path> sources, std::size_t index) {
+  return index < sources.size() ? sources[index].string() : "track " + std::to_string(index + 1);
+}
+
+// Phones with too few frames share a parent's parameters: silence when it has enough data (the
+// face at rest is the safest stand-in), else the most frequent phone.
+Parents choose_parents(const std::array<std::size_t, kPhoneCount>& counts, std::size_t min_frames) {
+  PhoneId parent = kSilence;
+  if (counts[kSilence] < min_frames)
+    parent = static_cast<PhoneId>(std::max_element(counts.begin(), counts.end()) - counts.begin());
+  if (counts[parent] < min_frames)
+    throw Error("too little training data: no phone has " + std::to_string(min_frames) +
+                " frames (--min-phone-frames)");
+  Parents parents{};
+  std::string rare, unseen;
+  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+    const bool fitted = counts[p] >= min_frames;
+    parents[p] = fitted ? static_cast<PhoneId>(p) : parent;
+    if (fitted) continue;
+    const std::string_view name = phone_name(static_cast<PhoneId>(p));
+    std::string& list = counts[p] == 0 ? unseen : rare;
+    if (!list.empty()) list += ' ';
+    list += name;
+    if (counts[p] > 0) list += " (" + std::to_string(counts[p]) + " frames)";
+  }
+  const std::string parent_name(phone_name(parent));
+  if (!rare.empty()) warn("phones seen too rarely to fit use the parameters of {}: {}", parent_name, rare);
+  if (!unseen.empty()) warn("phones absent from the training tracks use the parameters of {}: {}", parent_name, unseen);
+  return parents;
+}
+
+}  // namespace
+
+std::string_view kind_name(ModelKind kind) { return kKindNames[static_cast<std::size_t>(kind)]; }
+
+ModelKind parse_kind(std::string_view name) {
+  for (std::size_t k = 0; k < kKindNames.size(); ++k)
+    if (kKindNames[k] == name) return static_cast<ModelKind>(k);
+  throw UsageError("unknown model kind '" + std::string(name) + "' (expected dpds, slds, brand, hmm or arhmm)");
+}
+
+void FitOptions::validate() const {
+  if (min_phone_frames < 2) throw UsageError("--min-phone-frames must be at least 2");
+  if (min_first_frames < 1) throw UsageError("--min-first-frames must be at least 1");
+  if (!(variance_floor > 0.0 && variance_floor < 1.0)) throw UsageError("--variance-floor must lie in (0, 1)");
+  if (max_iterations < 1 || max_iterations > 100000) throw UsageError("--iterations must lie in [1, 100000]");
+  if (!(tolerance >= 0.0 && tolerance < 1.0)) throw UsageError("--tolerance must lie in [0, 1)");
+  if (threads > 256) throw UsageError("--threads must be at most 256");
+}
+
+void DynamicsModel::fit(std::span<const Track> tracks, const FitOptions& options, std::span<const fs::path> sources) {
+  options.validate();
+  if (tracks.empty()) throw Error("no training tracks");
+  const Eigen::Index d = tracks.front().dim();
+  if (d == 0) throw Error("track has no feature columns", track_name(sources, 0));
+  std::vector<Track> relabelled(tracks.begin(), tracks.end());
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    const Track& track = tracks[i];
+    const std::string name = track_name(sources, i);
+    if (track.frames() == 0) throw Error("track has no frames", name);
+    if (track.dim() != d)
+      throw Error("track has " + std::to_string(track.dim()) + " features per frame but " +
+                      track_name(sources, 0) + " has " + std::to_string(d),
+                  name);
+    if (!(track.fps == tracks.front().fps))
+      throw Error("track is at " + track.fps.to_string() + " fps but " + track_name(sources, 0) + " is at " +
+                      tracks.front().fps.to_string() + " fps (the dynamics depend on the frame rate)",
+                  name);
+    if (static_cast<Eigen::Index>(track.phones.size()) != track.features.rows())
+      throw Error("track has a different number of phones and feature rows", name);
+    for (std::size_t t = 0; t < track.frames(); ++t) {
+      if (track.phones[t] >= kPhoneCount)
+        throw Error("frame " + std::to_string(t) + " has no phone label (train needs labelled tracks)", name);
+      for (Eigen::Index k = 0; k < d; ++k)
+        if (!std::isfinite(track.features(static_cast<Eigen::Index>(t), k)))
+          throw Error("frame " + std::to_string(t) + " feature y" + std::to_string(k) + " is not a finite number",
+                      name);
+    }
+  }
+  parents_ = choose_parents(count_frames(tracks), options.min_phone_frames);
+  for (Track& track : relabelled)
+    for (PhoneId& phone : track.phones) phone = parents_[phone];
+  dim_ = d;
+  fps_ = tracks.front().fps;
+  fit_parameters(relabelled, options);
+}
+
+std::vector<PhoneId> DynamicsModel::resolve(std::span<const PhoneId> phones) const {
+  std::vector<PhoneId> resolved(phones.size());
+  std::array<bool, kPhoneCount> backed_off{};
+  for (std::size_t t = 0; t < phones.size(); ++t) {
+    if (phones[t] >= kPhoneCount) throw Error("frame " + std::to_string(t) + " has no phone label");
+    resolved[t] = parents_[phones[t]];
+    backed_off[phones[t]] = resolved[t] != phones[t];
+  }
+  std::string names;
+  for (std::size_t p = 0; p < kPhoneCount; ++p)
+    if (backed_off[p]) {
+      if (!names.empty()) names += ' ';
+      names += phone_name(static_cast<PhoneId>(p));
+    }
+  if (!names.empty()) warn("the model was not fitted on phones {}: they use the parameters of their backoff phone", names);
+  return resolved;
+}
+
+namespace {
+
+// Passes phones to the model's stream after mapping them to their parents (a stream has no
+// whole sequence to check in advance): a frame without a phone is an error, and each phone
+// that backs off is reported the first time it arrives.
+class ResolvingStream final : public FrameStream {
+ public:
+  ResolvingStream(std::unique_ptr<FrameStream> inner, const Parents& parents)
+      : inner_(std::move(inner)), parents_(parents) {}
+  void push(PhoneId phone) override {
+    if (phone >= kPhoneCount) throw Error("frame " + std::to_string(frames_) + " has no phone label");
+    if (parents_[phone] != phone && !warned_[phone]) {
+      warned_[phone] = true;
+      warn("the model was not fitted on phone {}: it uses the parameters of {}", phone_name(phone),
+           phone_name(parents_[phone]));
+    }
+    ++frames_;
+    inner_->push(parents_[phone]);
+  }
+  void finish() override { inner_->finish(); }
+  bool pop(double* out) override { return inner_->pop(out); }
+  std::size_t latency() const override { return inner_->latency(); }
+
+ private:
+  std::unique_ptr<FrameStream> inner_;
+  Parents parents_;
+  std::array<bool, kPhoneCount> warned_{};
+  std::size_t frames_ = 0;
+};
+
+}  // namespace
+
+FeatureMatrix DynamicsModel::most_likely(std::span<const PhoneId> phones) const {
+  return mean_trajectory(resolve(phones));
+}
+
+FeatureMatrix DynamicsModel::sample(std::span<const PhoneId> phones, std::mt19937_64& rng) const {
+  return draw(resolve(phones), rng);
+}
+
+std::unique_ptr<FrameStream> DynamicsModel::stream() const {
+  return std::make_unique<ResolvingStream>(make_stream(), parents_);
+}
+
+void DynamicsModel::check_track(const Track& track) const {
+  if (track.dim() != dim_)
+    throw Error("track has " + std::to_string(track.dim()) + " features per frame, the model " + std::to_string(dim_));
+  if (static_cast<Eigen::Index>(track.phones.size()) != track.features.rows())
+    throw Error("track has a different number of phones and feature rows");
+  if (track.frames() == 0) throw Error("track has no frames");
+  if (!track.features.allFinite()) throw Error("track has a feature value that is not a finite number");
+}
+
+nlohmann::json DynamicsModel::to_json() const {
+  nlohmann::json json;
+  json["format"] = kFormat;
+  json["kind"] = kind_name(kind());
+  json["version"] = kVersion;
+  json["dim"] = dim_;
+  json["fps"] = fps_.to_string();
+  nlohmann::json backoff = nlohmann::json::object();
+  for (std::size_t p = 0; p < kPhoneCount; ++p)
+    if (parents_[p] != p) backoff[std::string(phone_name(static_cast<PhoneId>(p)))] = phone_name(parents_[p]);
+  json["backoff"] = backoff;
+  write_parameters(json);
+  return json;
+}
+
+void DynamicsModel::from_json(const nlohmann::json& json, const fs::path& source) {
+  if (!json.is_object() || json.value("format", "") != kFormat)
+    throw Error("not a lipmotion dynamics model (no \"format\": \"lipmotion-dynamics\")", source);
+  if (json.value("kind", "") != kind_name(kind())) throw Error("model kind is not " + std::string(kind_name(kind())), source);
+  const auto version = json.find("version");
+  if (version == json.end() || !version->is_number_integer()) throw Error("missing \"version\"", source);
+  if (version->get<int>() != kVersion)
+    throw Error("model file version " + std::to_string(version->get<int>()) + " is not supported (this program reads version " +
+                    std::to_string(kVersion) + ")",
+                source);
+  const auto dim = json.find("dim");
+  if (dim == json.end() || !dim->is_number_unsigned() || dim->get<std::int64_t>() < 1 || dim->get<std::int64_t>() > 100000)
+    throw Error("\"dim\" must be a positive integer", source);
+  const auto fps = json.find("fps");
+  if (fps == json.end() || !fps->is_string()) throw Error("missing \"fps\"", source);
+  try {
+    fps_ = FrameRate::parse(fps->get<std::string>());
+  } catch (const std::exception&) {
+    std::throw_with_nested(Error("bad \"fps\"", source));
+  }
+  dim_ = dim->get<Eigen::Index>();
+  for (std::size_t p = 0; p < kPhoneCount; ++p) parents_[p] = static_cast<PhoneId>(p);
+  for (const auto& [name, parent] : require_object(json, "backoff", source).items()) {
+    const auto child = find_phone(name);
+    const auto target = parent.is_string() ? find_phone(parent.get<std::string>()) : std::nullopt;
+    if (!child || *child >= kPhoneCount || !target || *target >= kPhoneCount)
+      throw Error("bad backoff entry \"" + name + "\"", source);
+    parents_[*child] = *target;
+  }
+  for (std::size_t p = 0; p < kPhoneCount; ++p)
+    if (parents_[parents_[p]] != parents_[p])
+      throw Error("backoff of " + std::string(phone_name(static_cast<PhoneId>(p))) + " leads to a phone that backs off itself",
+                  source);
+  read_parameters(json, source);
+}
+
+std::unique_ptr<DynamicsModel> make_model(ModelKind kind) {
+  switch (kind) {
+    case ModelKind::dpds: return std::make_unique<DpdsModel>();
+    case ModelKind::hmm: return std::make_unique<HmmModel>();
+    case ModelKind::arhmm: return std::make_unique<ArHmmModel>();
+  }
+  throw Error("unknown model kind");
+}
+
+void save_model(const DynamicsModel& model, const fs::path& path) {
+  // 17 significant digits: a saved model reloads bit for bit.
+  const std::string text = model.to_json().dump(1, ' ', false, nlohmann::json::error_handler_t::strict);
+  write_text_atomically(path, text + "\n");
+}
+
+std::unique_ptr<DynamicsModel> load_model(const fs::path& path) {
+  const std::string text = read_file(path);
+  nlohmann::json json;
+  try {
+    json = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("not a lipmotion model file (invalid JSON: ") + e.what() + ")", path);
+  }
+  if (!json.is_object() || !json.contains("kind") || !json["kind"].is_string())
+    throw Error("not a lipmotion model file (no \"kind\")", path);
+  ModelKind kind;
+  try {
+    kind = parse_kind(json["kind"].get<std::string>());
+  } catch (const UsageError& e) {
+    throw Error(e.what(), path);
+  }
+  auto model = make_model(kind);
+  model->from_json(json, path);
+  return model;
+}
+
+}  // namespace lipmotion::dynamics

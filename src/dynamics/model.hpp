@@ -1,0 +1,128 @@
+// The family of dynamical models of the face (CONTRACT §8): each learns, from frame-labelled
+// tracks, how the face features move through each phone, and generates features for a new
+// sequence of per-frame phones. One interface, five kinds (dpds, slds, brand, hmm, arhmm).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <random>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/frame_rate.hpp"
+#include "phonetics/phone_set.hpp"
+#include "phonetics/track.hpp"
+
+namespace lipmotion::dynamics {
+
+enum class ModelKind { dpds, slds, brand, hmm, arhmm };
+
+std::string_view kind_name(ModelKind kind);
+// "dpds", "slds", "brand", "hmm", "arhmm"; UsageError for anything else.
+ModelKind parse_kind(std::string_view name);
+
+// Training options (one struct for the family; each model reads the fields that concern it).
+struct FitOptions {
+  // Phones with fewer training frames than this are not fitted: they share the parameters of a
+  // parent phone (silence, or the most frequent phone), with a warning.
+  std::size_t min_phone_frames = 10;
+  // dpds, slds, arhmm: phones that start fewer sequences than this share one pooled first-frame
+  // variance (a first-frame variance from one or two frames would be meaningless).
+  std::size_t min_first_frames = 5;
+  // Variances never drop below this fraction of the dimension's variance over all frames.
+  double variance_floor = 1e-4;
+  // Quasi-Newton iterations (dpds) or EM iterations (slds).
+  int max_iterations = 300;
+  // Stop when the per-frame log-likelihood improves by less than this between iterations.
+  double tolerance = 1e-9;
+  // dpds, arhmm: an unrestricted d x d transition matrix per phone instead of a diagonal one.
+  bool full_transition = false;
+  // dpds: output noise R per phone instead of shared; slds: R per phone (its default) or shared.
+  std::optional<bool> per_phone_output_noise;
+  // brand: a full covariance over [y, Δy] per phone (block-banded generation).
+  bool full_covariance = false;
+  // Threads for training (0: all cores). Results do not depend on it.
+  unsigned threads = 0;
+
+  void validate() const;  // UsageError on absurd values
+};
+
+// Frames fed one phone at a time, coming out as soon as they are determined.
+class FrameStream {
+ public:
+  virtual ~FrameStream() = default;
+  // The phone of the next frame (after backoff the model knows every phone).
+  virtual void push(PhoneId phone) = 0;
+  // No more phones: every remaining frame becomes ready.
+  virtual void finish() = 0;
+  // Writes the next ready frame (dim values) to `out` and returns true; false when none is ready.
+  virtual bool pop(double* out) = 0;
+  // How many later phones a frame needs before it is ready (0: ready on its own push).
+  virtual std::size_t latency() const = 0;
+};
+
+class DynamicsModel {
+ public:
+  virtual ~DynamicsModel() = default;
+
+  virtual ModelKind kind() const = 0;
+  Eigen::Index dim() const { return dim_; }
+  const FrameRate& fps() const { return fps_; }
+  // The phone whose parameters each phone uses (itself when it was fitted).
+  const std::array<PhoneId, kPhoneCount>& parents() const { return parents_; }
+
+  // Fits the model to labelled tracks (same dimension and frame rate, every frame labelled).
+  // `sources` (optional, one per track) names the tracks in error messages.
+  void fit(std::span<const Track> tracks, const FitOptions& options,
+           std::span<const std::filesystem::path> sources = {});
+
+  // Log-likelihood of the track's features given its phones, per frame (total / frames), as
+  // the paper reports it. For brand the density is over [y, Δy] (twice the features).
+  virtual double log_likelihood(const Track& track) const = 0;
+  // The most likely feature trajectory for the per-frame phones (frames x d).
+  FeatureMatrix most_likely(std::span<const PhoneId> phones) const;
+  // A draw from the model for the per-frame phones.
+  FeatureMatrix sample(std::span<const PhoneId> phones, std::mt19937_64& rng) const;
+  // The streaming form of most_likely; it warns once per backed-off phone.
+  std::unique_ptr<FrameStream> stream() const;
+
+  nlohmann::json to_json() const;
+  // Replaces this model's parameters by the file's; Error on anything inconsistent.
+  void from_json(const nlohmann::json& json, const std::filesystem::path& source);
+
+ protected:
+  // The phones a model fits and the data it sees: relabelled so that every frame carries a
+  // phone with its own parameters (its parent).
+  virtual void fit_parameters(std::span<const Track> tracks, const FitOptions& options) = 0;
+  // The generators, given phones already mapped to their parents.
+  virtual FeatureMatrix mean_trajectory(std::span<const PhoneId> phones) const = 0;
+  virtual FeatureMatrix draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const = 0;
+  virtual std::unique_ptr<FrameStream> make_stream() const = 0;
+  virtual void write_parameters(nlohmann::json& json) const = 0;
+  virtual void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) = 0;
+
+  // Maps phones to their parents, warning once per call about phones that back off; Error on
+  // a frame without a phone.
+  std::vector<PhoneId> resolve(std::span<const PhoneId> phones) const;
+  // Checks that the track fits this model (dimension, labels, finite values).
+  void check_track(const Track& track) const;
+
+  Eigen::Index dim_ = 0;
+  FrameRate fps_;
+  std::array<PhoneId, kPhoneCount> parents_{};
+};
+
+std::unique_ptr<DynamicsModel> make_model(ModelKind kind);
+
+// Model files: JSON with "format", "kind" and "version", validated on load.
+void save_model(const DynamicsModel& model, const std::filesystem::path& path);
+std::unique_ptr<DynamicsModel> load_model(const std::filesystem::path& path);
+
+}  // namespace lipmotion::dynamics

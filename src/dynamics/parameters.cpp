@@ -1,0 +1,115 @@
+#include "dynamics/parameters.hpp"
+
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace lipmotion::dynamics {
+
+std::array<std::size_t, kPhoneCount> count_frames(std::span<const Track> tracks) {
+  std::array<std::size_t, kPhoneCount> counts{};
+  for (const Track& track : tracks)
+    for (const PhoneId phone : track.phones) ++counts[phone];
+  return counts;
+}
+
+Eigen::VectorXd variance_floor(std::span<const Track> tracks, double fraction) {
+  const Eigen::Index d = tracks.front().dim();
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(d);
+  Eigen::VectorXd sum_sq = Eigen::VectorXd::Zero(d);
+  double n = 0.0;
+  for (const Track& track : tracks) {
+    sum += track.features.colwise().sum().transpose();
+    sum_sq += track.features.array().square().matrix().colwise().sum().transpose();
+    n += static_cast<double>(track.frames());
+  }
+  const Eigen::VectorXd mean = sum / n;
+  const Eigen::VectorXd variance = (sum_sq / n - mean.cwiseProduct(mean)).cwiseMax(0.0);
+  return (variance * fraction).cwiseMax(1e-12);
+}
+
+void fill_backed_off_rows(PhoneMatrix& table, const Parents& parents) {
+  for (std::size_t p = 0; p < kPhoneCount; ++p)
+    if (parents[p] != p) table.row(static_cast<Eigen::Index>(p)) = table.row(parents[p]);
+}
+
+PhoneMoments::PhoneMoments(Eigen::Index dim)
+    : sum(PhoneMatrix::Zero(static_cast<Eigen::Index>(kPhoneCount), dim)),
+      sum_sq(PhoneMatrix::Zero(static_cast<Eigen::Index>(kPhoneCount), dim)) {}
+
+void PhoneMoments::estimate(const Parents& parents, const Eigen::VectorXd& floor, PhoneMatrix& mean,
+                            PhoneMatrix& variance) const {
+  mean = PhoneMatrix::Zero(sum.rows(), sum.cols());
+  variance = PhoneMatrix::Zero(sum.rows(), sum.cols());
+  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+    if (!is_fitted(parents, static_cast<PhoneId>(p)) || count[p] == 0.0) continue;
+    const auto row = static_cast<Eigen::Index>(p);
+    mean.row(row) = sum.row(row) / count[p];
+    variance.row(row) = (sum_sq.row(row) / count[p] - mean.row(row).cwiseProduct(mean.row(row)))
+                            .cwiseMax(floor.transpose());
+  }
+  fill_backed_off_rows(mean, parents);
+  fill_backed_off_rows(variance, parents);
+}
+
+nlohmann::json vector_to_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  nlohmann::json array = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) array.push_back(v[i]);
+  return array;
+}
+
+Eigen::VectorXd vector_from_json(const nlohmann::json& json, Eigen::Index size, const std::string& what,
+                                 const std::filesystem::path& source, bool positive) {
+  if (!json.is_array() || static_cast<Eigen::Index>(json.size()) != size)
+    throw Error(what + ": expected an array of " + std::to_string(size) + " numbers", source);
+  Eigen::VectorXd v(size);
+  for (Eigen::Index i = 0; i < size; ++i) {
+    const nlohmann::json& item = json[static_cast<std::size_t>(i)];
+    if (!item.is_number()) throw Error(what + ": element " + std::to_string(i) + " is not a number", source);
+    v[i] = item.get<double>();
+    if (!std::isfinite(v[i]) || (positive && v[i] <= 0.0))
+      throw Error(what + ": element " + std::to_string(i) + (positive ? " must be a positive number" : " is not finite"),
+                  source);
+  }
+  return v;
+}
+
+void write_rows(nlohmann::json& phones, const char* field, const PhoneMatrix& table, const Parents& parents) {
+  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+    if (!is_fitted(parents, static_cast<PhoneId>(p))) continue;
+    phones[std::string(phone_name(static_cast<PhoneId>(p)))][field] =
+        vector_to_json(table.row(static_cast<Eigen::Index>(p)).transpose());
+  }
+}
+
+PhoneMatrix read_rows(const nlohmann::json& phones, const char* field, Eigen::Index dim, const Parents& parents,
+                      const std::filesystem::path& source, bool positive) {
+  PhoneMatrix table = PhoneMatrix::Zero(static_cast<Eigen::Index>(kPhoneCount), dim);
+  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+    if (!is_fitted(parents, static_cast<PhoneId>(p))) continue;
+    const std::string name(phone_name(static_cast<PhoneId>(p)));
+    const auto entry = phones.find(name);
+    if (entry == phones.end() || !entry->is_object())
+      throw Error("phone " + name + " has no parameters and no backoff", source);
+    const auto value = entry->find(field);
+    if (value == entry->end()) throw Error("phone " + name + " lacks \"" + field + "\"", source);
+    table.row(static_cast<Eigen::Index>(p)) =
+        vector_from_json(*value, dim, "phone " + name + " \"" + field + "\"", source, positive).transpose();
+  }
+  fill_backed_off_rows(table, parents);
+  return table;
+}
+
+const nlohmann::json& require_object(const nlohmann::json& json, const char* key, const std::filesystem::path& source) {
+  const auto it = json.find(key);
+  if (it == json.end() || !it->is_object()) throw Error(std::string("missing object \"") + key + "\"", source);
+  return *it;
+}
+
+bool read_bool(const nlohmann::json& json, const char* key, const std::filesystem::path& source) {
+  const auto it = json.find(key);
+  if (it == json.end() || !it->is_boolean()) throw Error(std::string("missing true/false \"") + key + "\"", source);
+  return it->get<bool>();
+}
+
+}  // namespace lipmotion::dynamics

@@ -1,0 +1,98 @@
+// Pieces shared by the models' training and model files: per-phone parameter tables, the
+// statistics every model needs from the training tracks, and JSON (de)serialisation with checks.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "phonetics/phone_set.hpp"
+#include "phonetics/track.hpp"
+
+namespace lipmotion::dynamics {
+
+// One row per phone (kPhoneCount rows), one column per feature dimension.
+using PhoneMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Parents = std::array<PhoneId, kPhoneCount>;
+
+inline bool is_fitted(const Parents& parents, PhoneId phone) { return parents[phone] == phone; }
+
+// Frames per phone in the tracks.
+std::array<std::size_t, kPhoneCount> count_frames(std::span<const Track> tracks);
+
+// Each dimension's variance over all frames of all tracks, times `fraction` (at least 1e-12):
+// the floor under every fitted variance.
+Eigen::VectorXd variance_floor(std::span<const Track> tracks, double fraction);
+
+// Copies each fitted phone's row to the phones that back off to it.
+void fill_backed_off_rows(PhoneMatrix& table, const Parents& parents);
+
+// Per phone: "phones": {"AA": {"field": [...], ...}, ...} for the fitted phones.
+void write_rows(nlohmann::json& phones, const char* field, const PhoneMatrix& table,
+                const Parents& parents);
+// Reads a field of every fitted phone (d values each, finite, and > 0 when `positive`), then
+// fills the backed-off rows. Error naming `source` on anything missing or malformed.
+PhoneMatrix read_rows(const nlohmann::json& phones, const char* field, Eigen::Index dim,
+                      const Parents& parents, const std::filesystem::path& source,
+                      bool positive = false);
+
+nlohmann::json vector_to_json(const Eigen::Ref<const Eigen::VectorXd>& v);
+Eigen::VectorXd vector_from_json(const nlohmann::json& json, Eigen::Index size, const std::string& what,
+                                 const std::filesystem::path& source, bool positive = false);
+
+// The object at json[key]; Error naming the file when it is missing or not an object.
+const nlohmann::json& require_object(const nlohmann::json& json, const char* key,
+                                     const std::filesystem::path& source);
+bool read_bool(const nlohmann::json& json, const char* key, const std::filesystem::path& source);
+
+// Count, sum and sum of squares of vectors per phone: the sufficient statistics of diagonal
+// Gaussians.
+struct PhoneMoments {
+  explicit PhoneMoments(Eigen::Index dim);
+  template <typename Vector>
+  void add(PhoneId phone, const Vector& y) {
+    count[phone] += 1.0;
+    sum.row(phone) += y;
+    sum_sq.row(phone) += y.array().square().matrix();
+  }
+  // Per phone mean and variance (floored) into the rows of fitted phones.
+  void estimate(const Parents& parents, const Eigen::VectorXd& floor, PhoneMatrix& mean,
+                PhoneMatrix& variance) const;
+
+  std::array<double, kPhoneCount> count{};
+  PhoneMatrix sum, sum_sq;
+};
+
+inline constexpr double kLog2Pi = 1.8378770664093453;
+
+// Sum of the logs of the values, as a scalar loop: GCC 12 warns falsely inside Eigen's AVX-512
+// vectorised log (GCC bug 105593).
+template <typename Vector>
+double sum_of_logs(const Vector& v) {
+  double total = 0.0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) total += std::log(v[i]);
+  return total;
+}
+
+// log N(y; mean, diag(variance)).
+template <typename A, typename B, typename C>
+double log_normal_diagonal(const A& y, const B& mean, const C& variance) {
+  const double d = static_cast<double>(variance.size());
+  return -0.5 * (((y - mean).array().square() / variance.array()).sum() + sum_of_logs(variance) + d * kLog2Pi);
+}
+
+// Draws a vector of independent standard normal values.
+template <typename Rng>
+void standard_normal(Rng& rng, double* out, Eigen::Index n) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (Eigen::Index i = 0; i < n; ++i) out[i] = normal(rng);
+}
+
+}  // namespace lipmotion::dynamics
