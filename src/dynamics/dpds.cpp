@@ -9,7 +9,6 @@
 
 #include "core/error.hpp"
 #include "core/log.hpp"
-#include "core/parallel.hpp"
 #include "dynamics/regression.hpp"
 
 namespace lipmotion::dynamics {
@@ -18,9 +17,6 @@ namespace {
 constexpr int kPhones = static_cast<int>(kPhoneCount);
 // Unknowns per dimension: mu_p (index p) and nu_p (index kPhones + p).
 constexpr int kUnknowns = 2 * kPhones;
-// Work is split into at most this many chunks of tracks, whatever the thread count, and the
-// chunks' sums are added in order: the results do not depend on scheduling.
-constexpr std::size_t kMaxChunks = 8;
 
 }  // namespace
 
@@ -53,7 +49,8 @@ struct DpdsObjective::Residuals {
 };
 
 DpdsObjective::DpdsObjective(std::span<const Track> tracks, const Parents& parents, const FitOptions& options)
-    : parents_(parents),
+    : chunks_(tracks.size()),
+      parents_(parents),
       per_phone_output_(options.per_phone_output_noise.value_or(false)),
       floor_(variance_floor(tracks, options.variance_floor)),
       min_first_frames_(options.min_first_frames),
@@ -74,14 +71,6 @@ DpdsObjective::DpdsObjective(std::span<const Track> tracks, const Parents& paren
     first_sum_.row(track.phones.front()) += track.features.row(0);
   }
   starts_.push_back(total);
-  const std::size_t chunks = std::min(kMaxChunks, tracks.size());
-  for (std::size_t c = 0; c <= chunks; ++c) chunk_starts_.push_back(c * tracks.size() / chunks);
-}
-
-template <typename Body>
-void DpdsObjective::for_each_chunk(Body&& body) const {
-  parallel_for(
-      chunk_starts_.size() - 1, [&](std::size_t c) { body(c, chunk_starts_[c], chunk_starts_[c + 1]); }, threads_);
 }
 
 void DpdsObjective::initial_variances(DpdsParameters& parameters) const {
@@ -93,8 +82,8 @@ void DpdsObjective::initial_variances(DpdsParameters& parameters) const {
 
 void DpdsObjective::accumulate(const PhoneMatrix& a, const PhoneMatrix& weights, NormalEquations& total) const {
   const Eigen::Index d = dim();
-  std::vector<NormalEquations> parts(chunk_starts_.size() - 1, NormalEquations(d));
-  for_each_chunk([&](std::size_t c, std::size_t begin, std::size_t end) {
+  std::vector<NormalEquations> parts(chunks_.count(), NormalEquations(d));
+  chunks_.run(threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
     NormalEquations& eq = parts[c];
     std::array<int, kUnknowns> slot_of;
     std::vector<int> unknown_of;  // the unknown each active slot stands for
@@ -198,8 +187,8 @@ void DpdsObjective::solve(const NormalEquations& eq, DpdsParameters& parameters)
 
 DpdsObjective::Residuals DpdsObjective::residuals(const DpdsParameters& parameters) const {
   const Eigen::Index d = dim();
-  std::vector<Residuals> parts(chunk_starts_.size() - 1, Residuals(d));
-  for_each_chunk([&](std::size_t c, std::size_t begin, std::size_t end) {
+  std::vector<Residuals> parts(chunks_.count(), Residuals(d));
+  chunks_.run(threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
     Residuals& r = parts[c];
     Eigen::VectorXd x(d);
     for (std::size_t s = begin; s < end; ++s) {
@@ -265,8 +254,8 @@ double DpdsObjective::log_likelihood(const DpdsParameters& parameters) const {
 PhoneMatrix DpdsObjective::gradient_a(const DpdsParameters& parameters) const {
   const Eigen::Index d = dim();
   const PhoneMatrix precision = parameters.output_var.cwiseInverse();
-  std::vector<PhoneMatrix> parts(chunk_starts_.size() - 1, PhoneMatrix::Zero(kPhones, d));
-  for_each_chunk([&](std::size_t c, std::size_t begin, std::size_t end) {
+  std::vector<PhoneMatrix> parts(chunks_.count(), PhoneMatrix::Zero(kPhones, d));
+  chunks_.run(threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
     PhoneMatrix& gradient = parts[c];
     // sensitivity[j] = dx_t/da_(phone_of[j]) for the phones met so far in the track (eq. 2:
     // dx_t/da_n = delta(n, p_t) x_{t-1} + a_pt dx_{t-1}/da_n; the paper prints x_t for x_{t-1}).

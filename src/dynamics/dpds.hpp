@@ -56,13 +56,11 @@ class DpdsObjective {
   Residuals residuals(const DpdsParameters& parameters) const;
   double update_variances(const Residuals& residuals, DpdsParameters& parameters) const;
   double evaluate(const Residuals& residuals, const DpdsParameters& parameters) const;
-  template <typename Body>
-  void for_each_chunk(Body&& body) const;
 
   FeatureMatrix y_;                      // every frame of every track, in order
   std::vector<PhoneId> phones_;          // the frame's (fitted) phone
   std::vector<std::size_t> starts_;      // first frame of each track, then frames()
-  std::vector<std::size_t> chunk_starts_;  // tracks per chunk of work (fixed: deterministic sums)
+  TrackChunks chunks_;
   Parents parents_;
   bool per_phone_output_;
   Eigen::VectorXd floor_;

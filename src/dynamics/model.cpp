@@ -12,9 +12,11 @@
 #include "core/log.hpp"
 #include "core/text.hpp"
 #include "dynamics/arhmm.hpp"
+#include "dynamics/brand.hpp"
 #include "dynamics/dpds.hpp"
 #include "dynamics/hmm.hpp"
 #include "dynamics/parameters.hpp"
+#include "dynamics/slds.hpp"
 
 namespace lipmotion::dynamics {
 namespace fs = std::filesystem;
@@ -208,7 +210,7 @@ void DynamicsModel::from_json(const nlohmann::json& json, const fs::path& source
                     std::to_string(kVersion) + ")",
                 source);
   const auto dim = json.find("dim");
-  if (dim == json.end() || !dim->is_number_unsigned() || dim->get<std::int64_t>() < 1 || dim->get<std::int64_t>() > 100000)
+  if (dim == json.end() || !dim->is_number_integer() || dim->get<std::int64_t>() < 1 || dim->get<std::int64_t>() > 100000)
     throw Error("\"dim\" must be a positive integer", source);
   const auto fps = json.find("fps");
   if (fps == json.end() || !fps->is_string()) throw Error("missing \"fps\"", source);
@@ -236,6 +238,8 @@ void DynamicsModel::from_json(const nlohmann::json& json, const fs::path& source
 std::unique_ptr<DynamicsModel> make_model(ModelKind kind) {
   switch (kind) {
     case ModelKind::dpds: return std::make_unique<DpdsModel>();
+    case ModelKind::slds: return std::make_unique<SldsModel>();
+    case ModelKind::brand: return std::make_unique<BrandModel>();
     case ModelKind::hmm: return std::make_unique<HmmModel>();
     case ModelKind::arhmm: return std::make_unique<ArHmmModel>();
   }

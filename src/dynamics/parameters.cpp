@@ -1,8 +1,10 @@
 #include "dynamics/parameters.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 
 namespace lipmotion::dynamics {
 
@@ -50,6 +52,15 @@ void PhoneMoments::estimate(const Parents& parents, const Eigen::VectorXd& floor
   }
   fill_backed_off_rows(mean, parents);
   fill_backed_off_rows(variance, parents);
+}
+
+TrackChunks::TrackChunks(std::size_t tracks) {
+  const std::size_t chunks = std::max<std::size_t>(1, std::min<std::size_t>(8, tracks));
+  for (std::size_t c = 0; c <= chunks; ++c) bounds_.push_back(c * tracks / chunks);
+}
+
+void TrackChunks::run(unsigned threads, const std::function<void(std::size_t, std::size_t, std::size_t)>& body) const {
+  parallel_for(count(), [&](std::size_t c) { body(c, bounds_[c], bounds_[c + 1]); }, threads);
 }
 
 nlohmann::json vector_to_json(const Eigen::Ref<const Eigen::VectorXd>& v) {

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <random>
 #include <span>
 #include <string>
@@ -87,6 +88,20 @@ double log_normal_diagonal(const A& y, const B& mean, const C& variance) {
   const double d = static_cast<double>(variance.size());
   return -0.5 * (((y - mean).array().square() / variance.array()).sum() + sum_of_logs(variance) + d * kLog2Pi);
 }
+
+// Tracks split into at most 8 contiguous chunks, whatever the thread count: each chunk sums
+// into its own accumulator and the chunks are added in order, so training results do not
+// depend on scheduling or on the number of threads.
+class TrackChunks {
+ public:
+  explicit TrackChunks(std::size_t tracks);
+  std::size_t count() const { return bounds_.size() - 1; }
+  // body(chunk, first_track, end_track) for every chunk, in parallel.
+  void run(unsigned threads, const std::function<void(std::size_t, std::size_t, std::size_t)>& body) const;
+
+ private:
+  std::vector<std::size_t> bounds_;
+};
 
 // Draws a vector of independent standard normal values.
 template <typename Rng>
