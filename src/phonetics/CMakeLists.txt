@@ -1,3 +1,13 @@
 add_library(lipmotion_phonetics STATIC
-  phone_set.cpp)
-target_link_libraries(lipmotion_phonetics PUBLIC lipmotion_core Eigen3::Eigen)
+  alignment_json.cpp
+  frame_labels.cpp
+  grid_align.cpp
+  htk_lab.cpp
+  label_io.cpp
+  lexicon.cpp
+  phone_set.cpp
+  tasks.cpp
+  text_lines.cpp
+  textgrid.cpp
+  track_io.cpp)
+target_link_libraries(lipmotion_phonetics PUBLIC lipmotion_core Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)

@@ -1,0 +1,26 @@
+// lipmotion phones "TEXT" [--lexicon FILE]: each word's pronunciations, one line per variant.
+#include <cstdio>
+
+#include "command.hpp"
+#include "phonetics/tasks.hpp"
+
+namespace lipmotion::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  auto options = std::make_shared<PhonesOptions>();
+  app.add_option("text", options->text, "Words to pronounce (numbers are spelled out)")->required();
+  app.add_option("--lexicon", options->lexicons,
+                 "Extra pronunciations, CMUdict format ('word PH ON ES', variants 'word(2)'); a word "
+                 "defined here replaces the dictionary's pronunciations. Repeatable");
+  app.add_option("--dictionary", options->dictionary, "The main dictionary (default: pocketsphinx-en-us's CMUdict)");
+  return [options]() {
+    const std::string listing = list_pronunciations(*options);
+    std::fwrite(listing.data(), 1, listing.size(), stdout);
+  };
+}
+
+const bool registered = register_command({"phones", "Print each word's pronunciations (CMUdict)", 40, setup});
+
+}  // namespace
+}  // namespace lipmotion::cli

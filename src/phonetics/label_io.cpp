@@ -1,0 +1,93 @@
+#include "phonetics/label_io.hpp"
+
+#include <charconv>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "phonetics/label_formats.hpp"
+#include "phonetics/text_lines.hpp"
+
+namespace lipmotion {
+namespace fs = std::filesystem;
+
+namespace label_formats {
+
+// Times are compared with a tolerance far below any format's resolution (HTK's is 100 ns), so
+// that a boundary written in one unit and read in another still meets its neighbour.
+constexpr double kTimeTolerance = 1e-9;
+
+void IntervalChecker::check(double start, double end, const std::string& where) {
+  if (!std::isfinite(start) || !std::isfinite(end))
+    throw Error(where + ": time is not a finite number", file_);
+  if (start < 0.0) throw Error(fmt::format("{}: negative start time {}", where, start), file_);
+  if (!(end > start))
+    throw Error(fmt::format("{}: interval ends ({}) before or where it starts ({})", where, end, start), file_);
+  if (start < last_end_ - kTimeTolerance)
+    throw Error(fmt::format("{}: interval starts at {}, before the previous one ends ({}): intervals must be in "
+                            "order and not overlap",
+                            where, start, last_end_),
+                file_);
+  last_end_ = end;
+}
+
+void finish(Alignment& alignment, const fs::path& file) {
+  if (alignment.phones.empty() && alignment.words.empty()) throw Error("no intervals in the alignment", file);
+  double last = 0.0;
+  if (!alignment.phones.empty()) last = alignment.phones.back().end;
+  if (!alignment.words.empty()) last = std::max(last, alignment.words.back().end);
+  if (alignment.duration == 0.0) alignment.duration = last;
+  if (alignment.duration < last - kTimeTolerance)
+    throw Error(fmt::format("duration {} is shorter than the intervals (they end at {})", alignment.duration, last), file);
+}
+
+std::string format_seconds(double seconds) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, seconds);
+  return std::string(buffer, result.ptr);
+}
+
+}  // namespace label_formats
+
+std::optional<AlignmentFormat> alignment_format_for(const fs::path& file) {
+  const std::string extension = to_lower(file.extension().string());
+  if (extension == ".json") return AlignmentFormat::json;
+  if (extension == ".lab") return AlignmentFormat::htk_lab;
+  if (extension == ".textgrid") return AlignmentFormat::textgrid;
+  if (extension == ".align") return AlignmentFormat::grid_align;
+  return std::nullopt;
+}
+
+bool can_write(AlignmentFormat format) { return format != AlignmentFormat::grid_align; }
+
+Alignment read_alignment(const fs::path& file) {
+  const auto format = alignment_format_for(file);
+  if (!format) throw Error("not an alignment file (expected .json, .lab, .TextGrid or .align)", file);
+  const std::string text = read_text(file);
+  switch (*format) {
+    case AlignmentFormat::json: return label_formats::read_json(text, file);
+    case AlignmentFormat::htk_lab: return label_formats::read_htk_lab(text, file);
+    case AlignmentFormat::textgrid: return label_formats::read_textgrid(text, file);
+    case AlignmentFormat::grid_align: return label_formats::read_grid_align(text, file);
+  }
+  throw Error("unsupported alignment format", file);
+}
+
+void write_alignment(const fs::path& file, const Alignment& alignment) {
+  const auto format = alignment_format_for(file);
+  if (!format || !can_write(*format))
+    throw UsageError("cannot write alignments in this format (expected .json, .lab or .TextGrid)", file);
+  write_atomically(file, [&](std::ostream& out) {
+    switch (*format) {
+      case AlignmentFormat::json: label_formats::write_json(out, alignment); break;
+      case AlignmentFormat::htk_lab: label_formats::write_htk_lab(out, alignment); break;
+      case AlignmentFormat::textgrid: label_formats::write_textgrid(out, alignment); break;
+      case AlignmentFormat::grid_align: break;
+    }
+  });
+}
+
+}  // namespace lipmotion

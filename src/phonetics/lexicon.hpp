@@ -1,0 +1,58 @@
+// Pronunciations (CONTRACT §2): CMUdict as shipped by Debian's pocketsphinx-en-us, with all its
+// variants, plus the user's extra words (--lexicon); text normalisation into dictionary words.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include "phonetics/phone_set.hpp"
+
+namespace lipmotion {
+
+using Pronunciation = std::vector<PhoneId>;
+
+std::filesystem::path default_cmudict_path();  // /usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict
+
+class Lexicon {
+ public:
+  // Reads a dictionary in CMUdict form: `word PH ON ES` a line, variants as `word(2) …`, phones
+  // with or without stress digits, `;;;` and `#` lines ignored. Error naming file and line for
+  // anything else (unknown phone, word without phones, non-UTF-8 bytes).
+  static Lexicon load(const std::filesystem::path& dict = default_cmudict_path());
+
+  // Adds the words of another file of the same form (--lexicon). A word the file defines
+  // REPLACES every pronunciation it had before (so a file can correct the dictionary); the
+  // file's own variants of that word (`word`, `word(2)` …) are all kept, in file order.
+  void add_file(const std::filesystem::path& file);
+
+  // All pronunciations of a word (case-insensitive), variants in dictionary order; nullptr when
+  // the word is unknown.
+  const std::vector<Pronunciation>* find(std::string_view word) const;
+
+  std::size_t size() const { return words_.size(); }  // distinct words
+
+ private:
+  // `replace`: a word's first entry in this file discards its earlier pronunciations.
+  void read(const std::filesystem::path& file, bool replace);
+  std::unordered_map<std::string, std::vector<Pronunciation>> words_;
+};
+
+// Splits text into lexicon words: lower-case; blanks and hyphens separate words; punctuation is
+// dropped except apostrophes inside a word ("don't", "o'clock"; typographic ’ counts as ');
+// numbers are spelled out: "2" -> "two", "42" -> "forty two", "1,500" -> "one thousand five
+// hundred", "3.5" -> "three point five", "007" -> "zero zero seven".
+std::vector<std::string> normalize_words(std::string_view text);
+
+// The pronunciations of each word, in order. Throws Error("unknown words: foo, bar (add them
+// with --lexicon FILE)") naming every out-of-vocabulary word once, in order of appearance.
+std::vector<std::vector<Pronunciation>> pronounce(const Lexicon& lexicon,
+                                                  const std::vector<std::string>& words);
+
+// Phone names joined by spaces: "T UW".
+std::string format_pronunciation(const Pronunciation& pronunciation);
+
+}  // namespace lipmotion
