@@ -1,0 +1,8 @@
+# FFmpeg (libav*) is used only in this stage: decoding here, encoding beside it.
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswresample libswscale)
+
+add_library(lipmotion_media STATIC
+  audio_decoder.cpp
+  ffmpeg_input.cpp
+  video_decoder.cpp)
+target_link_libraries(lipmotion_media PUBLIC lipmotion_core PRIVATE PkgConfig::FFMPEG)

@@ -1,0 +1,67 @@
+// Private to src/media: an opened media file with a decoder on its best stream of one type.
+// Shared by the audio and video decoders so that both report missing, unreadable, stream-less and
+// corrupt files the same way.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+}
+
+namespace lipmotion::media_detail {
+
+struct FormatContextDeleter {
+  void operator()(AVFormatContext* context) const { avformat_close_input(&context); }
+};
+struct CodecContextDeleter {
+  void operator()(AVCodecContext* context) const { avcodec_free_context(&context); }
+};
+struct PacketDeleter {
+  void operator()(AVPacket* packet) const { av_packet_free(&packet); }
+};
+struct FrameDeleter {
+  void operator()(AVFrame* frame) const { av_frame_free(&frame); }
+};
+using FramePtr = std::unique_ptr<AVFrame, FrameDeleter>;
+
+FramePtr allocate_frame();
+
+// FFmpeg's text for an AVERROR code.
+std::string ffmpeg_error_text(int code);
+
+class StreamDecoder {
+ public:
+  // Opens `path` and the decoder of its best stream of `type` (audio or video). Throws
+  // lipmotion::Error naming the file when it is missing, unreadable by FFmpeg or has no such stream.
+  StreamDecoder(const std::filesystem::path& path, AVMediaType type);
+
+  // Decodes the next frame into `frame`; false at the end of the stream. Corrupt or truncated
+  // data is an Error (decoders run with AV_EF_EXPLODE, so damage is reported, not concealed).
+  bool receive(AVFrame* frame);
+
+  const std::filesystem::path& path() const { return path_; }
+  AVFormatContext* format() const { return format_.get(); }
+  AVStream* stream() const { return format_->streams[stream_index_]; }
+  AVCodecContext* codec() const { return codec_.get(); }
+  // A timestamp of this stream in seconds from the start of the file (the container's start time).
+  double seconds_from_start(std::int64_t timestamp) const;
+  // The stream's duration as the container declares it, in seconds; negative when unknown.
+  double declared_duration() const;
+
+ private:
+  [[noreturn]] void throw_corrupt(int status) const;
+
+  std::filesystem::path path_;
+  std::unique_ptr<AVFormatContext, FormatContextDeleter> format_;
+  std::unique_ptr<AVCodecContext, CodecContextDeleter> codec_;
+  std::unique_ptr<AVPacket, PacketDeleter> packet_;
+  int stream_index_ = -1;
+  bool input_finished_ = false;
+};
+
+}  // namespace lipmotion::media_detail

@@ -1,0 +1,57 @@
+// Video frames from any file FFmpeg reads, one at a time, as packed RGB24 with their timestamps and
+// the stream's exact (rational) frame rate.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "core/frame_rate.hpp"
+
+namespace lipmotion {
+
+struct VideoFrame {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> rgb;  // width * height * 3 bytes, rows top to bottom, no padding
+  std::int64_t index = 0;         // counts decoded frames from 0
+  double time = 0.0;              // presentation time, seconds from the start of the file
+
+  const std::uint8_t* pixel(int x, int y) const {
+    return rgb.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)) * 3;
+  }
+};
+
+class VideoDecoder {
+ public:
+  // Opens the best video stream of `path`. Throws lipmotion::Error naming the file when it is
+  // missing, not readable by FFmpeg, has no video stream, or no usable frame rate.
+  explicit VideoDecoder(const std::filesystem::path& path);
+  ~VideoDecoder();
+  VideoDecoder(VideoDecoder&&) noexcept;
+  VideoDecoder& operator=(VideoDecoder&&) noexcept;
+
+  const std::filesystem::path& path() const;
+  // From the stream's average frame rate (or its base rate when the average is unknown).
+  FrameRate frame_rate() const;
+  int width() const;
+  int height() const;
+  // The container's frame count, or duration x frame rate when it has none.
+  std::int64_t frame_count_estimate() const;
+  double duration() const;  // seconds, as the container declares it (negative if unknown)
+
+  // Decodes the next frame into `frame`, reusing its buffer; false after the last frame. Throws
+  // Error for corrupt or truncated data, and when the stream ends before its first frame.
+  bool next_frame(VideoFrame& frame);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Every frame of the file's video stream (each with its own buffer).
+std::vector<VideoFrame> read_video_frames(const std::filesystem::path& path);
+
+}  // namespace lipmotion

@@ -1,0 +1,3 @@
+lipmotion_test(media_tests
+  SOURCES audio_decoder_test.cpp video_decoder_test.cpp unreadable_file_test.cpp media_test_files.cpp
+  LIBS lipmotion_media)
