@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <optional>
 #include <unordered_set>
 
 #include "core/error.hpp"
@@ -21,6 +22,32 @@ std::string_view strip_variant(std::string_view entry) {
   for (std::size_t i = open + 1; i + 1 < entry.size(); ++i)
     if (!std::isdigit(static_cast<unsigned char>(entry[i]))) return entry;
   return entry.substr(0, open);
+}
+
+// CMUdict's phones are one or two capital letters: a table lookup instead of find_phone's
+// general matching, which made a third of the loading time. Anything else (stress digits, lower
+// case in a user's file) goes through find_phone.
+std::optional<PhoneId> dictionary_phone(std::string_view label) {
+  static const auto table = [] {
+    std::array<PhoneId, 27 * 27> t;
+    t.fill(kNoPhone);
+    for (std::size_t i = 0; i < kPhoneCount; ++i) {
+      const std::string_view name = kPhoneNames[i];
+      t[static_cast<std::size_t>(name[0] - 'A') * 27 + (name.size() > 1 ? static_cast<std::size_t>(name[1] - 'A' + 1) : 0)] =
+          static_cast<PhoneId>(i);
+    }
+    return t;
+  }();
+  const auto capital = [](char c) { return c >= 'A' && c <= 'Z'; };
+  if (label.size() == 1 && capital(label[0])) {
+    if (const PhoneId id = table[static_cast<std::size_t>(label[0] - 'A') * 27]; id != kNoPhone) return id;
+  } else if (label.size() == 2 && capital(label[0]) && capital(label[1])) {
+    const PhoneId id = table[static_cast<std::size_t>(label[0] - 'A') * 27 + static_cast<std::size_t>(label[1] - 'A' + 1)];
+    if (id != kNoPhone) return id;
+  }
+  const auto phone = find_phone(label);
+  if (phone == kNoPhone) return std::nullopt;  // "-" is no phone of a pronunciation
+  return phone;
 }
 
 // --- numbers as words -------------------------------------------------------------------------
@@ -152,8 +179,8 @@ void Lexicon::read(const fs::path& file, bool replace) {
     const std::string word = to_lower(strip_variant(line.substr(0, blank)));
     Pronunciation pronunciation;
     for (const std::string_view label : split_whitespace(line.substr(blank))) {
-      const auto phone = find_phone(label);
-      if (!phone || *phone == kNoPhone)
+      const auto phone = dictionary_phone(label);
+      if (!phone)
         throw Error(lines.at("unknown phone '" + std::string(label) + "' in the entry for '" + word + "'"), file);
       pronunciation.push_back(*phone);
     }

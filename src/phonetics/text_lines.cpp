@@ -1,6 +1,7 @@
 #include "phonetics/text_lines.hpp"
 
 #include <cstdint>
+#include <cstring>
 #include <fmt/format.h>
 
 #include "core/error.hpp"
@@ -92,6 +93,16 @@ std::string read_text(const std::filesystem::path& file) {
   }
   if (trim(text).empty()) throw Error("empty file", file);
   for (std::size_t i = 0; i < text.size();) {
+    // Most text is ASCII: skip 8 bytes at a time while none has its high bit set or is NUL.
+    if (i + 8 <= text.size()) {
+      std::uint64_t word;
+      std::memcpy(&word, text.data() + i, 8);
+      const bool has_zero = ((word - 0x0101010101010101ull) & ~word & 0x8080808080808080ull) != 0;
+      if ((word & 0x8080808080808080ull) == 0 && !has_zero) {
+        i += 8;
+        continue;
+      }
+    }
     if (text[i] == '\0')
       throw Error(fmt::format("line {}: binary data (NUL byte), expected text", line_of(text, i)), file);
     const std::size_t length = utf8_sequence_length(text, i);
