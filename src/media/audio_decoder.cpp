@@ -69,7 +69,8 @@ void append_resampled(SwrContext* resampler, const AVFrame* frame, std::vector<f
 
 AudioClip decode_audio(const fs::path& path, int sample_rate) {
   if (sample_rate <= 0) throw UsageError("the sample rate must be positive, not " + std::to_string(sample_rate));
-  media_detail::StreamDecoder decoder(path, AVMEDIA_TYPE_AUDIO);
+  // A damaged audio frame is an error, not a gap: the MFCC and the alignment would silently shift.
+  media_detail::StreamDecoder decoder(path, AVMEDIA_TYPE_AUDIO, media_detail::StreamDecoder::Damage::report);
   AudioClip clip;
   clip.sample_rate = sample_rate;
   clip.source_sample_rate = decoder.codec()->sample_rate;

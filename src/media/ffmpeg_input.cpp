@@ -27,7 +27,7 @@ const char* stream_kind(AVMediaType type) { return type == AVMEDIA_TYPE_AUDIO ? 
 
 }  // namespace
 
-StreamDecoder::StreamDecoder(const fs::path& path, AVMediaType type) : path_(path) {
+StreamDecoder::StreamDecoder(const fs::path& path, AVMediaType type, Damage damage) : path_(path) {
   require_readable_file(path);
   // FFmpeg's own messages would break the one-line error contract; they show only with --verbose.
   av_log_set_level(verbosity() == Verbosity::verbose ? AV_LOG_WARNING : AV_LOG_QUIET);
@@ -59,7 +59,7 @@ StreamDecoder::StreamDecoder(const fs::path& path, AVMediaType type) : path_(pat
   status = avcodec_parameters_to_context(codec_.get(), stream()->codecpar);
   if (status < 0) throw Error("bad codec parameters (" + ffmpeg_error_text(status) + ")", path);
   codec_->pkt_timebase = stream()->time_base;
-  codec_->err_recognition |= AV_EF_EXPLODE;
+  if (damage == Damage::report) codec_->err_recognition |= AV_EF_EXPLODE;
   status = avcodec_open2(codec_.get(), decoder, nullptr);
   if (status < 0) {
     throw Error(std::string("cannot open the ") + stream_kind(type) + " decoder (" +

@@ -36,12 +36,16 @@ std::string ffmpeg_error_text(int code);
 
 class StreamDecoder {
  public:
+  // What a decoder does with damaged data: report it as an Error, or conceal it (the frame is
+  // still produced, with decode_error_flags set) as FFmpeg's tools do.
+  enum class Damage { report, conceal };
+
   // Opens `path` and the decoder of its best stream of `type` (audio or video). Throws
   // lipmotion::Error naming the file when it is missing, unreadable by FFmpeg or has no such stream.
-  StreamDecoder(const std::filesystem::path& path, AVMediaType type);
+  StreamDecoder(const std::filesystem::path& path, AVMediaType type, Damage damage);
 
-  // Decodes the next frame into `frame`; false at the end of the stream. Corrupt or truncated
-  // data is an Error (decoders run with AV_EF_EXPLODE, so damage is reported, not concealed).
+  // Decodes the next frame into `frame`; false at the end of the stream. A packet the file ends
+  // in the middle of is an Error, and so is damaged data when the decoder reports damage.
   bool receive(AVFrame* frame);
 
   const std::filesystem::path& path() const { return path_; }

@@ -18,6 +18,7 @@ struct VideoFrame {
   std::vector<std::uint8_t> rgb;  // width * height * 3 bytes, rows top to bottom, no padding
   std::int64_t index = 0;         // counts decoded frames from 0
   double time = 0.0;              // presentation time, seconds from the start of the file
+  bool damaged = false;           // the decoder concealed damaged data in this frame
 
   const std::uint8_t* pixel(int x, int y) const {
     return rgb.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)) * 3;
@@ -42,9 +43,13 @@ class VideoDecoder {
   std::int64_t frame_count_estimate() const;
   double duration() const;  // seconds, as the container declares it (negative if unknown)
 
-  // Decodes the next frame into `frame`, reusing its buffer; false after the last frame. Throws
-  // Error for corrupt or truncated data, and when the stream ends before its first frame.
+  // Decodes the next frame into `frame`, reusing its buffer; false after the last frame. Damaged
+  // frames are concealed (FFmpeg's error concealment) and marked. Throws Error for unreadable
+  // data, when the file ends in the middle of the last frame (a cut file), and when the stream
+  // ends before its first frame.
   bool next_frame(VideoFrame& frame);
+  // Frames so far whose damage the decoder concealed.
+  std::int64_t damaged_frames() const;
 
  private:
   struct Impl;

@@ -39,12 +39,29 @@ TEST_F(VideoDecoderTest, GridClipHas75FramesAt25fps) {
     ASSERT_EQ(frame.width, 360);
     ASSERT_EQ(frame.height, 288);
     ASSERT_EQ(frame.rgb.size(), 360u * 288u * 3u);
+    ASSERT_FALSE(frame.damaged);
     if (count == 0) buffer = frame.rgb.data();
     ASSERT_EQ(frame.rgb.data(), buffer) << "the frame buffer is reused";
     ++count;
   }
   EXPECT_EQ(count, 75);
+  EXPECT_EQ(decoder.damaged_frames(), 0);
   EXPECT_FALSE(decoder.next_frame(frame));
+}
+
+TEST_F(VideoDecoderTest, DamageInsideARecordingIsConcealedAndMarked) {
+  const std::filesystem::path corpus = testing::shared_corpus_dir();
+  if (corpus.empty()) GTEST_SKIP() << "needs ../shared/data/grid_s1";
+  // GRID s1 sgib8n has one damaged frame (46) that FFmpeg conceals.
+  VideoDecoder decoder(corpus / "video" / "sgib8n.mpg");
+  VideoFrame frame;
+  std::vector<std::int64_t> damaged;
+  while (decoder.next_frame(frame)) {
+    if (frame.damaged) damaged.push_back(frame.index);
+  }
+  EXPECT_EQ(frame.index, 74);
+  EXPECT_EQ(damaged, std::vector<std::int64_t>{46});
+  EXPECT_EQ(decoder.damaged_frames(), 1);
 }
 
 TEST_F(VideoDecoderTest, NtscRateAndColoursSurviveDecoding) {
@@ -70,7 +87,7 @@ TEST_F(VideoDecoderTest, AudioOnlyFileHasNoVideoStream) {
 
 TEST_F(VideoDecoderTest, TruncatedMpgIsReportedNotConcealed) {
   testing::write_prefix(sample_video("bbie9s"), temp("half.mpg"), std::filesystem::file_size(sample_video("bbie9s")) / 2);
-  EXPECT_THAT(read_error(temp("half.mpg")), HasSubstr("truncated or corrupt video data"));
+  EXPECT_THAT(read_error(temp("half.mpg")), HasSubstr("truncated video"));
 }
 
 TEST_F(VideoDecoderTest, StreamWithoutFrames) {
