@@ -36,4 +36,8 @@ std::vector<PhoneId> label_frames(const std::vector<PhoneInterval>& phones, Fram
   return labels;
 }
 
+std::vector<PhoneId> label_frames(const Alignment& alignment, FrameRate fps) {
+  return label_frames(alignment.phones, fps, frame_count_for(alignment.duration, fps));
+}
+
 }  // namespace lipmotion

@@ -24,5 +24,7 @@ std::size_t frame_count_for(double duration, FrameRate fps);
 // has no phone level) is kNoPhone, written "-".
 std::vector<PhoneId> label_frames(const std::vector<PhoneInterval>& phones, FrameRate fps,
                                   std::size_t frame_count);
+// The frames that start within the alignment's duration, labelled as above.
+std::vector<PhoneId> label_frames(const Alignment& alignment, FrameRate fps);
 
 }  // namespace lipmotion

@@ -1,7 +1,10 @@
 #include "phonetics/tasks.hpp"
 
+#include <algorithm>
+
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "phonetics/frame_labels.hpp"
 #include "phonetics/label_io.hpp"
 #include "phonetics/lexicon.hpp"
@@ -56,13 +59,18 @@ void convert_labels(const LabelsOptions& options) {
     write_alignment(options.output, alignment);
     return;
   }
-  const std::size_t frames = options.frames ? *options.frames : frame_count_for(alignment.duration, *options.fps);
   Track track;
   track.fps = *options.fps;
-  track.phones = label_frames(alignment.phones, track.fps, frames);
-  track.features.resize(static_cast<Eigen::Index>(frames), 0);
+  track.phones = options.frames ? label_frames(alignment.phones, track.fps, *options.frames)
+                                : label_frames(alignment, track.fps);
+  track.features.resize(static_cast<Eigen::Index>(track.phones.size()), 0);
   track.metadata.emplace_back("alignment", options.input.filename().string());
   write_track(options.output, track);
+  const auto unlabelled = std::count(track.phones.begin(), track.phones.end(), kNoPhone);
+  if (unlabelled > 0)
+    warn("{}: {} of {} frames lie outside every phone interval and are labelled '-'{}", options.output.string(),
+         unlabelled, track.phones.size(),
+         alignment_format_for(options.input) == AlignmentFormat::grid_align ? " (GRID .align files have no phones, only words)" : "");
 }
 
 }  // namespace lipmotion

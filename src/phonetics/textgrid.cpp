@@ -177,8 +177,10 @@ Alignment read_textgrid(std::string_view text, const fs::path& file) {
   if (!type.text.starts_with("ooTextFile")) throw Error("not a Praat text file (File type is not \"ooTextFile\")", file);
   if (in.next(Token::string, "Object class = \"TextGrid\"").text != "TextGrid")
     throw Error("not a TextGrid (Object class is not \"TextGrid\")", file);
-  in.number("xmin");
+  const double xmin = in.number("xmin");
   const double xmax = in.number("xmax");
+  if (!(xmin >= 0.0) || !(xmax > xmin))
+    throw Error(fmt::format("the TextGrid's times xmin = {}, xmax = {} are not a time span from 0 or later", xmin, xmax), file);
   const Token& exists = in.next(Token::flag, "tiers? <exists>");
   std::vector<Tier> tiers;
   if (exists.text == "exists") {
@@ -237,7 +239,6 @@ Alignment read_textgrid(std::string_view text, const fs::path& file) {
       alignment.words.push_back(std::move(word));
     }
   }
-  if (alignment.duration <= 0.0) alignment.duration = 0.0;
   finish(alignment, file);
   return alignment;
 }

@@ -97,6 +97,7 @@ Track read_track(const fs::path& file, std::optional<FrameRate> fps) {
       const std::string key(trim(comment.substr(0, eq)));
       const std::string value(trim(comment.substr(eq + 1)));
       if (key == "fps") {
+        if (file_fps) throw Error(lines.at("a second '# fps=' line"), file);
         try {
           file_fps = FrameRate::parse(value);
         } catch (const Error&) {

@@ -68,6 +68,13 @@ TEST(LabelFrames, NtscOverAnHourDoesNotDrift) {
   for (std::size_t k = 0; k < frames; ++k) ASSERT_EQ(labels[k], static_cast<PhoneId>((k / 7) % 3)) << "frame " << k;
 }
 
+TEST(LabelFrames, AnAlignmentsFramesAreThoseStartingWithinItsDuration) {
+  Alignment alignment;
+  alignment.duration = 0.1;
+  alignment.phones = {{A, 0.0, 0.05}, {B, 0.05, 0.1}};
+  EXPECT_THAT(label_frames(alignment, {25, 1}), ElementsAre(A, B, B));
+}
+
 TEST(LabelFrames, AtOneHundredFramesPerSecond) {
   const std::vector<PhoneInterval> phones{{A, 0.0, 0.024}, {B, 0.024, 0.031}, {C, 0.031, 0.05}};
   // [0,.01) A; [.01,.02) A; [.02,.03): A .004 / B .006; [.03,.04): B .001 / C .009; [.04,.05) C.

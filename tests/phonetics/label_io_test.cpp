@@ -137,6 +137,17 @@ TEST_F(LabelIoTest, ReadsEveryEmbeddedGridAlignFile) {
   EXPECT_EQ(files, 30u);
 }
 
+TEST_F(LabelIoTest, ReadsEveryGridAlignFileOfTheSharedCorpus) {
+  const fs::path corpus = testing::shared_corpus_dir();
+  if (corpus.empty()) GTEST_SKIP() << "../shared is absent";
+  std::size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(corpus / "align")) {
+    EXPECT_EQ(read_alignment(entry.path()).words.size(), 6u) << entry.path();
+    ++files;
+  }
+  EXPECT_EQ(files, 400u);
+}
+
 TEST_F(LabelIoTest, GridAlignUnitsAreOneTwentyFiveThousandthSeconds) {
   const Alignment a = read_alignment(write("x.align", "0 15500 sil\n15500 21500 bin\n21500 22000 sp\n22000 74500 sil\n"));
   ASSERT_EQ(a.words.size(), 1u);
@@ -240,6 +251,9 @@ TEST_F(LabelIoTest, StrictErrorsForTextGrid) {
   overlap.replace(overlap.find("xmin = 0.35"), 11, "xmin = 0.33");
   expect_error("a.TextGrid", overlap, "interval starts at 0.33");
   expect_error("a.TextGrid", good + "\"extra\"\n", "unexpected content after the last tier");
+  std::string backwards = good;
+  backwards.replace(backwards.find("xmax = 1.5"), 10, "xmax = -1");
+  expect_error("a.TextGrid", backwards, "are not a time span");
 }
 
 TEST_F(LabelIoTest, UnknownExtensionsAndMissingFiles) {

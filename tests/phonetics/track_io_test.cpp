@@ -138,6 +138,7 @@ TEST_F(TrackIoTest, StrictErrorsNameFileAndLine) {
   expect_error("frame,t,phone,y0\n0,0,SIL,1\n", "no frame rate");
   expect_error("# fps=abc\nframe,t,phone\n0,0,SIL\n", "line 1: invalid frame rate 'abc'");
   expect_error("# fps=0\nframe,t,phone\n0,0,SIL\n", "line 1: invalid frame rate '0'");
+  expect_error("# fps=25\n# fps=30\nframe,t,phone\n0,0,SIL\n", "line 2: a second '# fps=' line");
   expect_error("# just a comment\nframe,t,phone\n", "line 1: expected a '# key=value' line");
   expect_error("# fps=25\nframe,time,phone\n0,0,SIL\n", "line 2: expected the header");
   expect_error("# fps=25\nframe,t,phone,y1\n0,0,SIL,1\n", "line 2: expected the header");
