@@ -12,7 +12,8 @@ Runner setup(CLI::App& app) {
   app.add_option("text", options->text, "Words to pronounce (numbers are spelled out)")->required();
   app.add_option("--lexicon", options->lexicons,
                  "Extra pronunciations, CMUdict format ('word PH ON ES', variants 'word(2)'); a word "
-                 "defined here replaces the dictionary's pronunciations. Repeatable");
+                 "defined here replaces the dictionary's pronunciations. Repeatable")
+      ->allow_extra_args(false);
   app.add_option("--dictionary", options->dictionary, "The main dictionary (default: pocketsphinx-en-us's CMUdict)");
   return [options]() {
     const std::string listing = list_pronunciations(*options);

@@ -157,6 +157,9 @@ void normalize_token(std::string_view token, std::vector<std::string>& out) {
 fs::path default_cmudict_path() { return "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict"; }
 
 Lexicon Lexicon::load(const fs::path& dict) {
+  std::error_code ec;
+  if (dict == default_cmudict_path() && !fs::exists(dict, ec))
+    throw Error("no such file (CMUdict comes with Debian's pocketsphinx-en-us: run scripts/setup)", dict);
   Lexicon lexicon;
   lexicon.words_.reserve(140000);
   lexicon.read(dict, false);
