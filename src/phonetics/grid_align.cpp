@@ -29,7 +29,7 @@ Alignment read_grid_align(std::string_view text, const fs::path& file) {
     const double end_s = static_cast<double>(*end) / kGridUnitsPerSecond;
     checker.check(start_s, end_s, lines.where());
     const std::string word = to_lower(fields[2]);
-    if (word == "sil" || word == "sp") {
+    if (is_silence_word(word)) {
       alignment.phones.push_back({kSilence, start_s, end_s});
     } else {
       alignment.words.push_back({word, start_s, end_s, {}});

@@ -27,6 +27,10 @@ class IntervalChecker {
 // shorter than the intervals, and that there is something in the alignment at all.
 void finish(Alignment& alignment, const std::filesystem::path& file);
 
+// Word labels that stand for silence, not a spoken word: "", sil, sp, <eps>, !ENTER, !EXIT,
+// <s>, </s> (any case).
+bool is_silence_word(std::string_view word);
+
 // Shortest text that reads back as the same double.
 std::string format_seconds(double seconds);
 

@@ -44,6 +44,12 @@ void finish(Alignment& alignment, const fs::path& file) {
     throw Error(fmt::format("duration {} is shorter than the intervals (they end at {})", alignment.duration, last), file);
 }
 
+bool is_silence_word(std::string_view word) {
+  const std::string lower = to_lower(trim(word));
+  return lower.empty() || lower == "sil" || lower == "sp" || lower == "<eps>" || lower == "!enter" ||
+         lower == "!exit" || lower == "<s>" || lower == "</s>";
+}
+
 std::string format_seconds(double seconds) {
   char buffer[32];
   const auto result = std::to_chars(buffer, buffer + sizeof buffer, seconds);

@@ -1,8 +1,10 @@
 // Alignment files (CONTRACT §4), the format chosen by the extension (case-insensitive):
 //   .json      the alignment JSON: audio, duration, words with their phones, phones, [score]
-//   .lab       HTK label file: `start end PHONE [score]` a line, times in 100 ns units; phones
-//              only (reading gives no words; writing drops them). The times-less HTK form (a
-//              transcription) is rejected: there is nothing to align frames with.
+//   .lab       HTK label file: `start end PHONE [score]` a line, times in 100 ns units. Written
+//              with phones only (words are dropped). Read also with HVite's word auxiliary label
+//              `start end PHONE [score] WORD [score]` on a word's first phone, which gives the
+//              words; without those, no words. The times-less HTK form (a transcription) is
+//              rejected: there is nothing to align frames with.
 //   .TextGrid  Praat TextGrid, long form written, long and short form read (UTF-8 or UTF-16),
 //              interval tiers "words" and "phones" ("phones" required). In the phones tier an
 //              empty interval is silence (as Praat users and the Montreal Forced Aligner leave

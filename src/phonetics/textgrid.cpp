@@ -136,11 +136,6 @@ bool tier_named(const Tier& tier, std::string_view name) {
   return lower == name || lower.ends_with(" - " + std::string(name));  // MFA: "speaker - words"
 }
 
-bool is_silence_word(std::string_view text) {
-  const std::string lower = to_lower(trim(text));
-  return lower.empty() || lower == "sil" || lower == "sp" || lower == "<eps>";
-}
-
 void write_tier(std::ostream& out, std::size_t index, std::string_view name, double duration,
                 const std::vector<std::pair<std::string, std::pair<double, double>>>& labelled,
                 std::string_view gap_text) {

@@ -105,6 +105,25 @@ TEST_F(LabelIoTest, HtkLabRoundTripKeepsThePhones) {
   EXPECT_EQ(b.duration, 1.5);
 }
 
+TEST_F(LabelIoTest, HtkLabWordLabelsAsHViteWritesThem) {
+  const Alignment a = read_alignment(write("w.lab",
+                                           "0 3000000 sil -50.5 sil -50.5\n"
+                                           "3000000 3500000 b -10 bin -30\n3500000 4000000 ih -10\n4000000 5000000 n -10\n"
+                                           "5000000 5200000 sp -1\n"
+                                           "5200000 5500000 b blue\n5500000 6000000 l\n6000000 8000000 uw\n"
+                                           "8000000 15000000 sil -3 sil\n"));
+  ASSERT_EQ(a.words.size(), 2u);
+  EXPECT_EQ(a.words[0].word, "bin");
+  EXPECT_EQ(a.words[0].start, 0.3);
+  EXPECT_EQ(a.words[0].end, 0.5);  // the short pause after it is silence, not part of the word
+  EXPECT_EQ(a.words[0].phones.size(), 3u);
+  EXPECT_EQ(a.words[1].word, "blue");
+  EXPECT_EQ(a.words[1].start, 0.52);
+  EXPECT_EQ(a.words[1].end, 0.8);
+  EXPECT_EQ(a.phones.size(), 9u);
+  EXPECT_EQ(a.phones[4].phone, kSilence);
+}
+
 TEST_F(LabelIoTest, GapsSurviveTextGridAndLab) {
   Alignment a;
   a.duration = 2.0;
@@ -194,10 +213,10 @@ TEST_F(LabelIoTest, StrictErrorsForHtkLab) {
   expect_error("a.lab", "-100 200 SIL\n", "line 1: negative start time");
   expect_error("a.lab", "0 100 SIL\n200 150 B\n", "line 2: interval ends");
   expect_error("a.lab", "0 100 SIL\n100 200 QQ\n", "line 2: unknown phone label 'QQ'");
-  expect_error("a.lab", "0 100 SIL\n100 2", "line 2: expected 'start end PHONE [score]'");
+  expect_error("a.lab", "0 100 SIL\n100 2", "line 2: expected 'start end PHONE [score] [WORD [score]]'");
   expect_error("a.lab", "SIL\nB\n", "line 1: a label without times");
   expect_error("a.lab", "0.5 1.0 SIL\n", "line 1: times must be integers");
-  expect_error("a.lab", "0 100 SIL abc\n", "line 1: the score 'abc' is not a number");
+  expect_error("a.lab", "0 100 SIL -1.5 sil 2 extra\n", "line 1: expected 'start end PHONE [score] [WORD [score]]'");
   expect_error("a.lab", "{\"phones\": []}\n", "line 1:");
   expect_error("a.lab", "0 100 S\xC3IL\n", "line 1: not UTF-8 text");
   expect_error("a.lab", std::string("0 100 SIL\n\0\0\0", 13), "line 2: binary data");
