@@ -105,7 +105,7 @@ Alignment read_json(std::string_view text, const fs::path& file) {
     checker.check(word.start, word.end, at);
     if (words[i].contains("phones")) word.phones = read_phones(array(words[i], "phones", at, file), at + ".phones", file);
     for (std::size_t k = 0; k < word.phones.size(); ++k) {
-      if (word.phones[k].start < word.start - 1e-9 || word.phones[k].end > word.end + 1e-9)
+      if (!phone_within(word.phones[k], word))
         throw Error(fmt::format("{}.phones[{}]: phone lies outside its word", at, k), file);
     }
     alignment.words.push_back(std::move(word));

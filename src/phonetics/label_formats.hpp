@@ -10,6 +10,15 @@
 
 namespace lipmotion::label_formats {
 
+// Times are compared with a tolerance far below any format's resolution (HTK's is 100 ns), so
+// that a boundary written in one unit and read in another still meets its neighbour.
+inline constexpr double kTimeTolerance = 1e-9;
+
+// Whether the phone lies within the word's interval (up to kTimeTolerance).
+inline bool phone_within(const PhoneInterval& phone, const WordInterval& word) {
+  return phone.start >= word.start - kTimeTolerance && phone.end <= word.end + kTimeTolerance;
+}
+
 // Checks one tier's intervals as they are read, in order. `where` names the place for the error
 // ("line 12", "phones[3]"); errors name the file.
 class IntervalChecker {

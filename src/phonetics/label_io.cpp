@@ -16,10 +16,6 @@ namespace fs = std::filesystem;
 
 namespace label_formats {
 
-// Times are compared with a tolerance far below any format's resolution (HTK's is 100 ns), so
-// that a boundary written in one unit and read in another still meets its neighbour.
-constexpr double kTimeTolerance = 1e-9;
-
 void IntervalChecker::check(double start, double end, const std::string& where) {
   if (!std::isfinite(start) || !std::isfinite(end))
     throw Error(where + ": time is not a finite number", file_);

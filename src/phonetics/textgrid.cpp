@@ -120,9 +120,9 @@ class TokenReader {
 };
 
 struct TierInterval {
-  double start, end;
+  double start = 0.0, end = 0.0;
   std::string text;
-  std::size_t line;
+  std::size_t line = 0;  // where it was read
 };
 
 struct Tier {
@@ -137,17 +137,16 @@ bool tier_named(const Tier& tier, std::string_view name) {
 }
 
 void write_tier(std::ostream& out, std::size_t index, std::string_view name, double duration,
-                const std::vector<std::pair<std::string, std::pair<double, double>>>& labelled,
-                std::string_view gap_text) {
+                const std::vector<TierInterval>& labelled, std::string_view gap_text) {
   // Praat's interval tiers cover [xmin, xmax] without gaps: gaps become intervals of gap_text.
-  std::vector<std::pair<std::string, std::pair<double, double>>> intervals;
+  std::vector<TierInterval> intervals;
   double at = 0.0;
-  for (const auto& item : labelled) {
-    if (item.second.first > at) intervals.push_back({std::string(gap_text), {at, item.second.first}});
+  for (const TierInterval& item : labelled) {
+    if (item.start > at) intervals.push_back({at, item.start, std::string(gap_text)});
     intervals.push_back(item);
-    at = item.second.second;
+    at = item.end;
   }
-  if (at < duration || intervals.empty()) intervals.push_back({std::string(gap_text), {at, std::max(duration, at)}});
+  if (at < duration || intervals.empty()) intervals.push_back({at, std::max(duration, at), std::string(gap_text)});
   out << "    item [" << index << "]:\n"
       << "        class = \"IntervalTier\" \n"
       << "        name = \"" << name << "\" \n"
@@ -156,10 +155,10 @@ void write_tier(std::ostream& out, std::size_t index, std::string_view name, dou
       << "        intervals: size = " << intervals.size() << " \n";
   for (std::size_t i = 0; i < intervals.size(); ++i) {
     std::string text;
-    for (const char c : intervals[i].first) text += c == '"' ? std::string("\"\"") : std::string(1, c);
+    for (const char c : intervals[i].text) text += c == '"' ? std::string("\"\"") : std::string(1, c);
     out << "        intervals [" << i + 1 << "]:\n"
-        << "            xmin = " << format_seconds(intervals[i].second.first) << " \n"
-        << "            xmax = " << format_seconds(intervals[i].second.second) << " \n"
+        << "            xmin = " << format_seconds(intervals[i].start) << " \n"
+        << "            xmax = " << format_seconds(intervals[i].end) << " \n"
         << "            text = \"" << text << "\" \n";
   }
 }
@@ -225,12 +224,14 @@ Alignment read_textgrid(std::string_view text, const fs::path& file) {
   }
   if (const Tier* words = find_tier("words")) {
     IntervalChecker word_checker(file);
+    std::size_t first_phone = 0;  // both tiers are in time order: one pass over the phones
     for (const TierInterval& item : words->items) {
       word_checker.check(item.start, item.end, fmt::format("line {}", item.line));
       if (is_silence_word(item.text)) continue;
       WordInterval word{std::string(trim(item.text)), item.start, item.end, {}};
-      for (const PhoneInterval& p : alignment.phones)
-        if (p.start >= word.start - 1e-9 && p.end <= word.end + 1e-9) word.phones.push_back(p);
+      while (first_phone < alignment.phones.size() && alignment.phones[first_phone].end <= word.start) ++first_phone;
+      for (std::size_t p = first_phone; p < alignment.phones.size() && alignment.phones[p].start < word.end; ++p)
+        if (phone_within(alignment.phones[p], word)) word.phones.push_back(alignment.phones[p]);
       alignment.words.push_back(std::move(word));
     }
   }
@@ -242,9 +243,9 @@ void write_textgrid(std::ostream& out, const Alignment& alignment) {
   double duration = alignment.duration;
   if (!alignment.phones.empty()) duration = std::max(duration, alignment.phones.back().end);
   if (!alignment.words.empty()) duration = std::max(duration, alignment.words.back().end);
-  std::vector<std::pair<std::string, std::pair<double, double>>> words, phones;
-  for (const WordInterval& w : alignment.words) words.push_back({w.word, {w.start, w.end}});
-  for (const PhoneInterval& p : alignment.phones) phones.push_back({std::string(phone_name(p.phone)), {p.start, p.end}});
+  std::vector<TierInterval> words, phones;
+  for (const WordInterval& w : alignment.words) words.push_back({w.start, w.end, w.word});
+  for (const PhoneInterval& p : alignment.phones) phones.push_back({p.start, p.end, std::string(phone_name(p.phone))});
   out << "File type = \"ooTextFile\"\n"
       << "Object class = \"TextGrid\"\n\n"
       << "xmin = 0 \n"
