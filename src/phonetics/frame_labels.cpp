@@ -3,12 +3,18 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
 namespace lipmotion {
 namespace {
 constexpr double kTieTolerance = 1e-9;  // seconds
 }
 
 std::size_t frame_count_for(double duration, FrameRate fps) {
+  if (!std::isfinite(duration) || duration * fps.value() > 1e15)
+    throw Error(fmt::format("cannot count the frames of {} s", duration));
   if (!(duration > 0.0)) return 0;
   return static_cast<std::size_t>(fps.frames_in(duration));
 }

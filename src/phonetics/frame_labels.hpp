@@ -12,7 +12,8 @@
 namespace lipmotion {
 
 // Frames whose start lies before `duration` seconds: ceil(duration * fps) (a frame that starts
-// within a nanosecond of the end does not count). 2.98 s at 25 fps -> 75 frames.
+// within a nanosecond of the end does not count). 2.98 s at 25 fps -> 75 frames. Error for a
+// duration that is not finite or would give more than 10^15 frames.
 std::size_t frame_count_for(double duration, FrameRate fps);
 
 // The voted phone of each of `frame_count` frames. `phones` must be ordered and not overlap (as

@@ -13,6 +13,8 @@ namespace lipmotion::label_formats {
 // Times are compared with a tolerance far below any format's resolution (HTK's is 100 ns), so
 // that a boundary written in one unit and read in another still meets its neighbour.
 inline constexpr double kTimeTolerance = 1e-9;
+// Later times than this (about 115 days) are taken for corrupt files, not recordings.
+inline constexpr double kLatestTime = 1e7;
 
 // Whether the phone lies within the word's interval (up to kTimeTolerance).
 inline bool phone_within(const PhoneInterval& phone, const WordInterval& word) {

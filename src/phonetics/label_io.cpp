@@ -20,6 +20,7 @@ void IntervalChecker::check(double start, double end, const std::string& where) 
   if (!std::isfinite(start) || !std::isfinite(end))
     throw Error(where + ": time is not a finite number", file_);
   if (start < 0.0) throw Error(fmt::format("{}: negative start time {}", where, start), file_);
+  if (end > kLatestTime) throw Error(fmt::format("{}: time {} s is beyond any recording", where, end), file_);
   if (!(end > start))
     throw Error(fmt::format("{}: interval ends ({}) before or where it starts ({})", where, end, start), file_);
   if (start < last_end_ - kTimeTolerance)
@@ -36,6 +37,8 @@ void finish(Alignment& alignment, const fs::path& file) {
   if (!alignment.phones.empty()) last = alignment.phones.back().end;
   if (!alignment.words.empty()) last = std::max(last, alignment.words.back().end);
   if (alignment.duration == 0.0) alignment.duration = last;
+  if (alignment.duration > kLatestTime)
+    throw Error(fmt::format("duration {} s is beyond any recording", alignment.duration), file);
   if (alignment.duration < last - kTimeTolerance)
     throw Error(fmt::format("duration {} is shorter than the intervals (they end at {})", alignment.duration, last), file);
 }

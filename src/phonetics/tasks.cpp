@@ -59,10 +59,13 @@ void convert_labels(const LabelsOptions& options) {
     write_alignment(options.output, alignment);
     return;
   }
+  const std::size_t frames = options.frames ? *options.frames : frame_count_for(alignment.duration, *options.fps);
+  if (frames > kMaxFrames)
+    throw Error("the alignment lasts " + std::to_string(alignment.duration) + " s: too long to label frame by frame",
+                options.input);
   Track track;
   track.fps = *options.fps;
-  track.phones = options.frames ? label_frames(alignment.phones, track.fps, *options.frames)
-                                : label_frames(alignment, track.fps);
+  track.phones = label_frames(alignment.phones, track.fps, frames);
   track.features.resize(static_cast<Eigen::Index>(track.phones.size()), 0);
   track.metadata.emplace_back("alignment", options.input.filename().string());
   write_track(options.output, track);

@@ -152,6 +152,7 @@ Track read_track(const fs::path& file, std::optional<FrameRate> fps) {
 
 TrackWriter::TrackWriter(std::ostream& out, FrameRate fps, Eigen::Index dim, const TrackMetadata& metadata)
     : out_(out), fps_(fps), dim_(dim) {
+  if (dim < 0) throw Error("a track cannot have a negative number of features");
   std::string head = "# fps=" + fps.to_string() + "\n";
   for (const auto& [key, value] : metadata) {
     if (key.empty() || key == "fps" || key.find_first_of("=\n\r") != std::string::npos ||

@@ -140,6 +140,8 @@ TEST_F(LabelsCommandTest, AbsurdOptionsGiveOneErrorAndLeaveNothing) {
   expect_failure(align, temp("a.wav"), {}, "a.wav: unknown output format");
   expect_failure(align, temp("a.align"), {}, "a.align: unknown output format");
   expect_failure(align, temp("no/such/folder/a.json"), {}, "does not exist");
+  put(temp("long.json"), "{\"duration\": 9000000, \"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}]}");
+  expect_failure(temp("long.json"), track, {"--fps", "25"}, "long.json: the alignment lasts");
   put(temp("in.json"), slurp(testing::sample_align("bbie9s")));
   ASSERT_EQ(labels(align, temp("in.json")).exit_code, 0);
   const std::string before = slurp(temp("in.json"));

@@ -1,7 +1,11 @@
 #include "phonetics/frame_labels.hpp"
 
+#include <cmath>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "core/error.hpp"
 
 namespace lipmotion {
 namespace {
@@ -20,6 +24,8 @@ TEST(FrameCount, CountsFramesStartingBeforeTheEnd) {
   EXPECT_EQ(frame_count_for(1001.0, {30000, 1001}), 30000u);  // exactly, despite rounding
   EXPECT_EQ(frame_count_for(0.0, {25, 1}), 0u);
   EXPECT_EQ(frame_count_for(0.1, {100, 1}), 10u);
+  EXPECT_THROW(frame_count_for(1e300, {25, 1}), Error);
+  EXPECT_THROW(frame_count_for(std::nan(""), {25, 1}), Error);
 }
 
 TEST(LabelFrames, TheLargestOverlapWins) {

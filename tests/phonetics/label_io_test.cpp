@@ -251,6 +251,10 @@ TEST_F(LabelIoTest, StrictErrorsForJson) {
   expect_error("a.json", "{\"duration\": 0.5, \"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}]}",
                "duration 0.5 is shorter");
   expect_error("a.json", "{\"words\": [], \"phones\": []}", "no intervals");
+  expect_error("a.json", "{\"duration\": 1e300, \"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}]}",
+               "duration 1e+300 s is beyond any recording");
+  expect_error("a.json", "{\"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1e12}]}",
+               "phones[0]: time 1000000000000 s is beyond any recording");
 }
 
 TEST_F(LabelIoTest, StrictErrorsForTextGrid) {
