@@ -16,10 +16,6 @@ namespace fs = std::filesystem;
 
 namespace label_formats {
 
-// Times are compared with a tolerance far below any format's resolution (HTK's is 100 ns), so
-// that a boundary written in one unit and read in another still meets its neighbour.
-constexpr double kTimeTolerance = 1e-9;
-
 void IntervalChecker::check(double start, double end, const std::string& where) {
   if (!std::isfinite(start) || !std::isfinite(end))
     throw Error(where + ": time is not a finite number", file_);
@@ -42,6 +38,12 @@ void finish(Alignment& alignment, const fs::path& file) {
   if (alignment.duration == 0.0) alignment.duration = last;
   if (alignment.duration < last - kTimeTolerance)
     throw Error(fmt::format("duration {} is shorter than the intervals (they end at {})", alignment.duration, last), file);
+}
+
+bool is_silence_word(std::string_view word) {
+  const std::string lower = to_lower(trim(word));
+  return lower.empty() || lower == "sil" || lower == "sp" || lower == "<eps>" || lower == "!enter" ||
+         lower == "!exit" || lower == "<s>" || lower == "</s>";
 }
 
 std::string format_seconds(double seconds) {
