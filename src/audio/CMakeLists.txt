@@ -1,0 +1,8 @@
+add_library(lipmotion_audio STATIC
+  feature_csv.cpp
+  htk_file.cpp
+  mfcc.cpp
+  mfcc_options.cpp
+  parameter_kind.cpp
+  real_fft.cpp)
+target_link_libraries(lipmotion_audio PUBLIC lipmotion_core lipmotion_media Eigen3::Eigen)

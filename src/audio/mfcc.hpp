@@ -1,0 +1,77 @@
+// HTK's MFCC (HTK Book §5.4, HSigP/HParm) of 16-bit-scaled mono samples. Per frame: optional zero
+// mean, raw energy, pre-emphasis as HTK applies it within the frame, Hamming window, FFT to the
+// next power of two, magnitude (or power) into HTK's triangular mel filters, log with floor 1.0,
+// DCT with sqrt(2/NUMCHANS), cepstral liftering; C0 and log energy E as the kind asks. Over the
+// utterance: energy normalisation (ENORMALISE), mean subtraction (_Z), then deltas (_D) and
+// accelerations (_A) by HTK's regression formula with the edge frames replicated.
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "audio/mfcc_options.hpp"
+#include "audio/real_fft.hpp"
+#include "media/audio_decoder.hpp"
+
+namespace lipmotion {
+
+// One row per frame, row-major (the same type as Track::features).
+using FeatureMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+class MfccExtractor {
+ public:
+  // Validates the options (UsageError) and precomputes the window, filterbank and DCT.
+  explicit MfccExtractor(const MfccOptions& options);
+
+  const MfccOptions& options() const { return options_; }
+  int window_samples() const { return window_samples_; }
+  int shift_samples() const { return shift_samples_; }
+  int fft_size() const { return static_cast<int>(fft_.size()); }
+  // HTK's count: floor((N - window) / shift) + 1 frames start at sample 0, 0 when N < window.
+  Eigen::Index frame_count(std::size_t samples) const;
+
+  // frame_count() rows of options().dimension() columns in HTK's order: c1 ... cN, C0, E, then
+  // the deltas of those, then the accelerations. Frames are computed on up to `threads` threads
+  // (0: all cores); the result does not depend on it. Error when there is not one whole window.
+  FeatureMatrix compute(std::span<const float> samples, unsigned threads = 1) const;
+
+  // The log mel filterbank outputs (NUMCHANS values, floored at log 1 = 0) of one frame of
+  // window_samples() samples, for inspection.
+  std::vector<double> log_filterbank(std::span<const float> frame) const;
+  // Centre frequency of each mel filter, Hz.
+  std::vector<double> filter_centres() const;
+
+ private:
+  struct Workspace;
+  Workspace make_workspace() const;
+  // Computes the log filterbank of the frame in `workspace` and the frame's log energy.
+  double analyse_frame(const float* samples, Workspace& workspace) const;
+  void static_features(const float* samples, Workspace& workspace, double* row) const;
+
+  MfccOptions options_;
+  int window_samples_;
+  int shift_samples_;
+  RealFft fft_;
+  int first_bin_;  // filterbank spans FFT bins [first_bin_, first_bin_ + filterbank_.cols())
+  Eigen::VectorXf window_;
+  Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> filterbank_;  // channels x bins
+  Eigen::MatrixXd cepstra_;  // (NUMCEPS [+ C0]) x channels: DCT rows with the lifter folded in
+  std::vector<double> centres_mel_;
+};
+
+// HTK's regression: d_t = sum_{k=1..W} k (x_{t+k} - x_{t-k}) / (2 sum k^2), with x_{<0} = x_0 and
+// x_{>T-1} = x_{T-1}.
+FeatureMatrix regression_deltas(const FeatureMatrix& x, int window);
+
+// Column names for CSV output: c1 ... cN, c0, e, then d_ and a_ prefixed (d_c1 ..., a_c1 ...).
+std::vector<std::string> mfcc_column_names(const MfccOptions& options);
+
+// The MFCC of a decoded clip; its sample rate must be options.sample_rate.
+FeatureMatrix compute_mfcc(const AudioClip& clip, const MfccOptions& options, unsigned threads = 1);
+FeatureMatrix compute_mfcc(std::span<const float> samples, const MfccOptions& options, unsigned threads = 1);
+
+}  // namespace lipmotion
