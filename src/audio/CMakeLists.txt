@@ -3,6 +3,7 @@ add_library(lipmotion_audio STATIC
   htk_file.cpp
   mfcc.cpp
   mfcc_options.cpp
+  mfcc_task.cpp
   parameter_kind.cpp
   real_fft.cpp)
 target_link_libraries(lipmotion_audio PUBLIC lipmotion_core lipmotion_media Eigen3::Eigen)
