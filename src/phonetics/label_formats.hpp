@@ -42,9 +42,6 @@ void finish(Alignment& alignment, const std::filesystem::path& file);
 // <s>, </s> (any case).
 bool is_silence_word(std::string_view word);
 
-// Shortest text that reads back as the same double.
-std::string format_seconds(double seconds);
-
 Alignment read_json(std::string_view text, const std::filesystem::path& file);
 void write_json(std::ostream& out, const Alignment& alignment);
 

@@ -1,6 +1,5 @@
 #include "phonetics/label_io.hpp"
 
-#include <charconv>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -47,12 +46,6 @@ bool is_silence_word(std::string_view word) {
   const std::string lower = to_lower(trim(word));
   return lower.empty() || lower == "sil" || lower == "sp" || lower == "<eps>" || lower == "!enter" ||
          lower == "!exit" || lower == "<s>" || lower == "</s>";
-}
-
-std::string format_seconds(double seconds) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, seconds);
-  return std::string(buffer, result.ptr);
 }
 
 }  // namespace label_formats

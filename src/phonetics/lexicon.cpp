@@ -14,13 +14,19 @@ namespace lipmotion {
 namespace fs = std::filesystem;
 namespace {
 
+bool all_digits(std::string_view s) {
+  if (s.empty()) return false;
+  for (const char c : s)
+    if (!std::isdigit(static_cast<unsigned char>(c))) return false;
+  return true;
+}
+
 // "word(2)" -> "word"; a word without a variant suffix is returned whole.
 std::string_view strip_variant(std::string_view entry) {
-  if (entry.size() < 3 || entry.back() != ')') return entry;
+  if (!entry.ends_with(')')) return entry;
   const std::size_t open = entry.rfind('(');
-  if (open == std::string_view::npos || open == 0 || open + 2 > entry.size() - 1) return entry;
-  for (std::size_t i = open + 1; i + 1 < entry.size(); ++i)
-    if (!std::isdigit(static_cast<unsigned char>(entry[i]))) return entry;
+  if (open == std::string_view::npos || open == 0) return entry;
+  if (!all_digits(entry.substr(open + 1, entry.size() - open - 2))) return entry;
   return entry.substr(0, open);
 }
 
@@ -100,13 +106,6 @@ void spell_integer(std::string_view digits, std::vector<std::string>& out) {
     spell_below_thousand(value, out);
     if (g > 0) out.emplace_back(kScales[g]);
   }
-}
-
-bool all_digits(std::string_view s) {
-  if (s.empty()) return false;
-  for (const char c : s)
-    if (!std::isdigit(static_cast<unsigned char>(c))) return false;
-  return true;
 }
 
 // One blank/hyphen-separated token: punctuation dropped (apostrophes kept inside the word),

@@ -15,12 +15,11 @@ namespace lipmotion {
 // converted to UTF-8.
 std::string read_text(const std::filesystem::path& file);
 
-// Lines of a text, "\n" or "\r\n" terminated; number() is the 1-based number of the last line.
+// Lines of a text, "\n" or "\r\n" terminated, counted for the error messages.
 class LineCursor {
  public:
   explicit LineCursor(std::string_view text) : text_(text) {}
   bool next(std::string_view& line);
-  std::size_t number() const { return number_; }
   std::string where() const;  // "line N"
   // "line N: message", for Error(at(...), file).
   std::string at(std::string_view message) const;

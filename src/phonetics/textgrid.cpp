@@ -131,6 +131,13 @@ struct Tier {
   std::vector<TierInterval> items;
 };
 
+// Shortest text that reads back as the same double, so that times survive the round trip.
+std::string format_seconds(double seconds) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, seconds);
+  return std::string(buffer, result.ptr);
+}
+
 bool tier_named(const Tier& tier, std::string_view name) {
   const std::string lower = to_lower(trim(tier.name));
   return lower == name || lower.ends_with(" - " + std::string(name));  // MFA: "speaker - words"
