@@ -2,11 +2,13 @@ add_library(lipmotion_dynamics STATIC
   arhmm.cpp
   brand.cpp
   dpds.cpp
+  frame_voter.cpp
   hmm.cpp
   linear_chain.cpp
   mlpg.cpp
   model.cpp
   parameters.cpp
   regression.cpp
-  slds.cpp)
+  slds.cpp
+  tasks.cpp)
 target_link_libraries(lipmotion_dynamics PUBLIC lipmotion_phonetics lipmotion_core Eigen3::Eigen nlohmann_json::nlohmann_json)

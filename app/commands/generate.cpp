@@ -1,0 +1,41 @@
+// lipmotion generate --model MODEL.json (--labels F.lab | --alignment F.json | --track F.track.csv)
+// --fps F [--sample --seed N] -o OUT.track.csv: face features for a phone sequence (CONTRACT §8).
+#include <memory>
+#include <string>
+
+#include "command.hpp"
+#include "core/frame_rate.hpp"
+#include "dynamics/tasks.hpp"
+
+namespace lipmotion::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  auto options = std::make_shared<dynamics::GenerateOptions>();
+  auto labels = std::make_shared<std::filesystem::path>();
+  auto alignment = std::make_shared<std::filesystem::path>();
+  auto track = std::make_shared<std::filesystem::path>();
+  auto fps = std::make_shared<std::string>();
+  auto seed = std::make_shared<std::uint64_t>(0);
+  app.add_option("--model", options->model, "Model file from lipmotion train")->required();
+  auto* labels_option = app.add_option("--labels", *labels, "HTK label file (.lab) of the phones");
+  auto* alignment_option = app.add_option("--alignment", *alignment, "Alignment (.json, or .TextGrid) of the phones");
+  auto* track_option = app.add_option("--track", *track, "A *.track.csv: only its phone column and fps are used");
+  auto* fps_option = app.add_option("--fps", *fps, "Frame rate of the output (25, 30000/1001, 29.97 …); from --track by default");
+  app.add_flag("--sample", options->sample, "A draw from the model instead of the most likely trajectory");
+  auto* seed_option = app.add_option("--seed", *seed, "Random seed for --sample (default 0)");
+  app.add_option("-o,--output", options->output, "Output track (.track.csv)")->required();
+  return [=]() {
+    if (labels_option->count() > 0) options->labels = *labels;
+    if (alignment_option->count() > 0) options->alignment = *alignment;
+    if (track_option->count() > 0) options->track = *track;
+    if (fps_option->count() > 0) options->fps = FrameRate::parse(*fps);
+    if (seed_option->count() > 0) options->seed = *seed;
+    dynamics::generate_track(*options);
+  };
+}
+
+const bool registered = register_command({"generate", "Generate face features for phone labels with a trained model", 71, setup});
+
+}  // namespace
+}  // namespace lipmotion::cli

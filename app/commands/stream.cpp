@@ -1,0 +1,38 @@
+// lipmotion stream --model M --fps F: timed phone labels on stdin, face features on stdout as
+// soon as each frame is determined (CONTRACT §8).
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "command.hpp"
+#include "core/frame_rate.hpp"
+#include "dynamics/tasks.hpp"
+
+namespace lipmotion::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  auto options = std::make_shared<dynamics::StreamOptions>();
+  auto fps = std::make_shared<std::string>();
+  auto lookahead = std::make_shared<std::size_t>(25);
+  app.footer(
+      "Input, one phone a line, in time order: START END PHONE (seconds), e.g. '0.00 0.32 SIL'; blank lines and\n"
+      "lines starting with # are skipped. Output: a track (CONTRACT §5: '# fps=F', header, one row per frame),\n"
+      "each row written and flushed once its frame is determined: when a label reaches the frame's end (voting\n"
+      "as in §5). dpds, slds, hmm and arhmm then emit the frame at once, in O(d) memory; brand needs lookahead\n"
+      "(--lookahead frames, default 25 = 1 s at 25 fps) because its trajectory depends on later phones.");
+  app.add_option("--model", options->model, "Model file from lipmotion train")->required();
+  app.add_option("--fps", *fps, "Output frame rate (25, 30000/1001, 29.97 …)")->required();
+  auto* lookahead_option = app.add_option("--lookahead", *lookahead, "brand: frames of lookahead before a frame is emitted");
+  return [=]() {
+    options->fps = FrameRate::parse(*fps);
+    if (lookahead_option->count() > 0) options->lookahead = *lookahead;
+    std::ios::sync_with_stdio(false);
+    dynamics::stream_track(*options, std::cin, std::cout);
+  };
+}
+
+const bool registered = register_command({"stream", "Stream face features for timed phone labels read from stdin", 72, setup});
+
+}  // namespace
+}  // namespace lipmotion::cli

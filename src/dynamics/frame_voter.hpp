@@ -1,0 +1,35 @@
+// Frame labelling by voting (CONTRACT §5), incrementally: phone intervals arrive in time order
+// and each frame's phone is final as soon as an interval reaches the frame's end (no later
+// interval can overlap it). Gives the same labels as phonetics' label_frames on the whole list.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "core/frame_rate.hpp"
+#include "phonetics/alignment.hpp"
+
+namespace lipmotion::dynamics {
+
+class FrameVoter {
+ public:
+  explicit FrameVoter(FrameRate fps) : fps_(fps) {}
+  // The next interval (start >= the previous end, end > start; Error otherwise). Appends the
+  // phones of the frames it completes (kNoPhone for a frame that only a gap covered).
+  void add(const PhoneInterval& interval, std::vector<PhoneId>& completed);
+  // No more intervals: completes the frames that start before the last end.
+  void finish(std::vector<PhoneId>& completed);
+  // Index of the next frame to be completed.
+  std::size_t next_frame() const { return next_; }
+
+ private:
+  void complete(std::vector<PhoneId>& completed);
+  FrameRate fps_;
+  std::size_t next_ = 0;
+  double last_end_ = 0.0;
+  bool covered_ = false;
+  double best_ = 0.0;
+  PhoneId phone_ = kNoPhone;
+};
+
+}  // namespace lipmotion::dynamics

@@ -1,0 +1,165 @@
+#include "dynamics/tasks.hpp"
+
+#include <deque>
+#include <istream>
+#include <ostream>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/text.hpp"
+#include "dynamics/brand.hpp"
+#include "dynamics/frame_voter.hpp"
+#include "phonetics/frame_labels.hpp"
+#include "phonetics/label_io.hpp"
+#include "phonetics/track_io.hpp"
+
+namespace lipmotion::dynamics {
+namespace fs = std::filesystem;
+namespace {
+
+void warn_if_other_rate(const DynamicsModel& model, const FrameRate& fps, const fs::path& model_path) {
+  if (!(model.fps() == fps) && model.kind() != ModelKind::hmm)
+    warn("{}: the model was trained at {} fps; at {} fps its dynamics run at a different speed", model_path.string(),
+         model.fps().to_string(), fps.to_string());
+}
+
+}  // namespace
+
+void TrainOptions::validate() const {
+  fit.validate();
+  if (inputs.empty()) throw UsageError("no training tracks given");
+  if (output.empty()) throw UsageError("no output model file given (-o)");
+  if (fit.full_transition && kind != ModelKind::arhmm)
+    throw UsageError("--full-transition is available for arhmm only");
+  if (fit.full_covariance && kind != ModelKind::brand) throw UsageError("--full-covariance is available for brand only");
+  if (fit.per_phone_output_noise && kind != ModelKind::dpds && kind != ModelKind::slds)
+    throw UsageError("output noise options apply to dpds and slds only");
+}
+
+void train_model(const TrainOptions& options) {
+  options.validate();
+  const std::vector<fs::path> files = expand_track_paths(options.inputs);
+  if (files.empty()) throw Error("no *.track.csv files in the given folders");
+  ensure_not_an_input(options.output, files);
+  const std::vector<Track> tracks = read_tracks(files, options.fps);
+  auto model = make_model(options.kind);
+  model->fit(tracks, options.fit, files);
+  save_model(*model, options.output);
+  std::size_t frames = 0;
+  for (const Track& track : tracks) frames += track.frames();
+  info("{} model of {} features trained on {} tracks ({} frames)", kind_name(options.kind), model->dim(), tracks.size(),
+       frames);
+}
+
+void GenerateOptions::validate() const {
+  const int sources = (labels ? 1 : 0) + (alignment ? 1 : 0) + (track ? 1 : 0);
+  if (sources != 1) throw UsageError("give exactly one of --labels, --alignment or --track");
+  if (!track && !fps) throw UsageError("--fps is required with --labels and --alignment");
+  if (seed && !sample) throw UsageError("--seed needs --sample");
+  if (output.empty()) throw UsageError("no output track given (-o)");
+}
+
+void generate_track(const GenerateOptions& options) {
+  options.validate();
+  const fs::path input = options.labels ? *options.labels : options.alignment ? *options.alignment : *options.track;
+  ensure_not_an_input(options.output, {options.model, input});
+  const auto model = load_model(options.model);
+  Track out;
+  if (options.track) {
+    Track labels = read_track(input, options.fps);
+    out.fps = labels.fps;
+    out.phones = std::move(labels.phones);
+  } else {
+    out.fps = *options.fps;
+    out.phones = label_frames(read_alignment(input), out.fps);
+  }
+  if (out.phones.empty()) throw Error("no frames to generate", input);
+  for (std::size_t t = 0; t < out.phones.size(); ++t)
+    if (out.phones[t] == kNoPhone)
+      throw Error(fmt::format("frame {} (t = {:.3f} s) has no phone (the labels have a gap there)", t,
+                              out.fps.frame_time(static_cast<std::int64_t>(t))),
+                  input);
+  warn_if_other_rate(*model, out.fps, options.model);
+  if (options.sample) {
+    std::mt19937_64 rng(options.seed.value_or(0));
+    out.features = model->sample(out.phones, rng);
+  } else {
+    out.features = model->most_likely(out.phones);
+  }
+  out.metadata = {{"model", options.model.string()}, {"kind", std::string(kind_name(model->kind()))},
+                  {"labels", input.string()}};
+  if (options.sample) out.metadata.emplace_back("seed", std::to_string(options.seed.value_or(0)));
+  write_track(options.output, out);
+}
+
+void StreamOptions::validate() const {
+  if (lookahead && *lookahead > 100000) throw UsageError("--lookahead must be at most 100000 frames");
+}
+
+void stream_track(const StreamOptions& options, std::istream& in, std::ostream& out) {
+  options.validate();
+  const auto model = load_model(options.model);
+  if (options.lookahead) {
+    auto* brand = dynamic_cast<BrandModel*>(model.get());
+    if (brand == nullptr) throw UsageError("--lookahead applies to brand models only (the others need none)");
+    brand->set_stream_lookahead(*options.lookahead);
+  }
+  warn_if_other_rate(*model, options.fps, options.model);
+  const auto stream = model->stream();
+  TrackWriter writer(out, options.fps, model->dim(), {{"model", options.model.string()}});
+  out.flush();
+  FrameVoter voter(options.fps);
+  std::deque<PhoneId> waiting;  // phones of frames pushed but not yet out (at most the latency)
+  std::vector<PhoneId> completed;
+  Eigen::VectorXd frame(model->dim());
+  const auto drain = [&]() {
+    for (const PhoneId phone : completed) {
+      if (phone == kNoPhone)
+        throw Error(fmt::format("stdin: frame {} is covered by no phone (the labels have a gap)", writer.frames_written() + waiting.size()));
+      stream->push(phone);
+      waiting.push_back(phone);
+      while (stream->pop(frame.data())) {
+        writer.write(writer.frames_written(), waiting.front(), frame.data());
+        waiting.pop_front();
+        out.flush();
+      }
+    }
+    completed.clear();
+  };
+  std::string line;
+  std::size_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const std::string_view text = trim(line);
+    if (text.empty() || text.front() == '#') continue;
+    const auto fields = split_whitespace(text);
+    const auto start = fields.size() == 3 ? parse_number(fields[0]) : std::nullopt;
+    const auto end = fields.size() == 3 ? parse_number(fields[1]) : std::nullopt;
+    const auto phone = fields.size() == 3 ? find_phone(fields[2]) : std::nullopt;
+    if (!start || !end || !phone || *phone == kNoPhone)
+      throw Error(fmt::format("stdin line {}: expected 'START END PHONE' (seconds, a phone of the 41-phone set), got '{}'",
+                              number, text));
+    try {
+      voter.add(PhoneInterval{*phone, *start, *end}, completed);
+    } catch (const Error& e) {
+      throw Error(fmt::format("stdin line {}: {}", number, e.what()));
+    }
+    drain();
+  }
+  if (in.bad()) throw Error("stdin: read failed");
+  voter.finish(completed);
+  drain();
+  stream->finish();
+  while (stream->pop(frame.data())) {
+    writer.write(writer.frames_written(), waiting.front(), frame.data());
+    waiting.pop_front();
+  }
+  out.flush();
+  if (!out) throw Error("stdout: write failed");
+}
+
+}  // namespace lipmotion::dynamics

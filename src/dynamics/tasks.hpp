@@ -1,0 +1,55 @@
+// The work behind `lipmotion train`, `generate` and `stream` (CONTRACT §8): options with their
+// checks, and the calls that do it, so that the CLI only binds options.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <vector>
+
+#include "core/frame_rate.hpp"
+#include "dynamics/model.hpp"
+
+namespace lipmotion::dynamics {
+
+struct TrainOptions {
+  ModelKind kind = ModelKind::dpds;
+  std::vector<std::filesystem::path> inputs;  // *.track.csv files or folders of them
+  std::filesystem::path output;               // MODEL.json
+  std::optional<FrameRate> fps;               // for tracks without a `# fps=` line
+  FitOptions fit;
+  void validate() const;  // UsageError for options the kind does not have
+};
+
+// Reads the tracks, fits the model, writes it atomically (never over an input).
+void train_model(const TrainOptions& options);
+
+struct GenerateOptions {
+  std::filesystem::path model;
+  std::optional<std::filesystem::path> labels;     // HTK .lab
+  std::optional<std::filesystem::path> alignment;  // .json (or .TextGrid)
+  std::optional<std::filesystem::path> track;      // *.track.csv: its phone column and fps
+  std::optional<FrameRate> fps;                    // required unless --track
+  bool sample = false;
+  std::optional<std::uint64_t> seed;               // with sample (default 0)
+  std::filesystem::path output;                    // OUT.track.csv
+  void validate() const;
+};
+
+// Writes the most likely trajectory (or a draw) for the labels, with the voted phone column.
+void generate_track(const GenerateOptions& options);
+
+struct StreamOptions {
+  std::filesystem::path model;
+  FrameRate fps;
+  std::optional<std::size_t> lookahead;  // brand only: frames of lookahead (default 25)
+  void validate() const;
+};
+
+// Reads `START END PHONE` lines (seconds; in order; blank lines and `#` comments skipped) and
+// writes the track's header and then each frame's row as soon as it is determined, flushing
+// after every row.
+void stream_track(const StreamOptions& options, std::istream& in, std::ostream& out);
+
+}  // namespace lipmotion::dynamics
