@@ -113,16 +113,15 @@ void ArHmmModel::write_parameters(nlohmann::json& json) const {
   } else {
     write_rows(phones, "a", chain_.a, parents_);
   }
-  write_rows(phones, "nu", chain_.nu, parents_);
-  write_rows(phones, "process_variance", chain_.process_var, parents_);
-  write_rows(phones, "mu", chain_.mu, parents_);
-  write_rows(phones, "first_variance", chain_.initial_var, parents_);
+  write_tables(phones,
+               {{"nu", &chain_.nu}, {"process_variance", &chain_.process_var}, {"mu", &chain_.mu},
+                {"first_variance", &chain_.initial_var}},
+               parents_);
   json["phones"] = phones;
 }
 
 void ArHmmModel::read_parameters(const nlohmann::json& json, const std::filesystem::path& source) {
-  const std::string transition = json.value("transition", "");
-  if (transition != "diagonal" && transition != "full") throw Error("\"transition\" must be \"diagonal\" or \"full\"", source);
+  const std::string transition = read_choice(json, "transition", {"diagonal", "full"}, source);
   const nlohmann::json& phones = require_object(json, "phones", source);
   chain_.reset(dim_);
   if (transition == "full") {
@@ -141,10 +140,10 @@ void ArHmmModel::read_parameters(const nlohmann::json& json, const std::filesyst
   } else {
     chain_.a = read_rows(phones, "a", dim_, parents_, source);
   }
-  chain_.nu = read_rows(phones, "nu", dim_, parents_, source);
-  chain_.process_var = read_rows(phones, "process_variance", dim_, parents_, source, true);
-  chain_.mu = read_rows(phones, "mu", dim_, parents_, source);
-  chain_.initial_var = read_rows(phones, "first_variance", dim_, parents_, source, true);
+  read_tables(phones,
+              {{"nu", &chain_.nu}, {"process_variance", &chain_.process_var, true}, {"mu", &chain_.mu},
+               {"first_variance", &chain_.initial_var, true}},
+              dim_, parents_, source);
 }
 
 }  // namespace lipmotion::dynamics

@@ -9,27 +9,18 @@
 
 namespace lipmotion::dynamics {
 
-class ArHmmModel final : public DynamicsModel {
+class ArHmmModel final : public ChainModel {
  public:
   ModelKind kind() const override { return ModelKind::arhmm; }
   double log_likelihood(const Track& track) const override;
-  const LinearChain& chain() const { return chain_; }
 
  protected:
   void fit_parameters(std::span<const Track> tracks, const FitOptions& options) override;
-  FeatureMatrix mean_trajectory(std::span<const PhoneId> phones) const override {
-    return chain_.mean_trajectory(phones);
-  }
-  FeatureMatrix draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const override {
-    return chain_.draw(phones, rng);
-  }
-  std::unique_ptr<FrameStream> make_stream() const override { return chain_.make_stream(); }
   void write_parameters(nlohmann::json& json) const override;
   void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) override;
 
  private:
   void fit_full_transitions(std::span<const Track> tracks, const Eigen::VectorXd& floor);
-  LinearChain chain_;
 };
 
 }  // namespace lipmotion::dynamics

@@ -249,9 +249,7 @@ void BrandModel::write_parameters(nlohmann::json& json) const {
 }
 
 void BrandModel::read_parameters(const nlohmann::json& json, const std::filesystem::path& source) {
-  const std::string covariance = json.value("covariance", "");
-  if (covariance != "diagonal" && covariance != "full") throw Error("\"covariance\" must be \"diagonal\" or \"full\"", source);
-  full_ = covariance == "full";
+  full_ = read_choice(json, "covariance", {"diagonal", "full"}, source) == "full";
   const nlohmann::json& phones = require_object(json, "phones", source);
   diagonal_.static_mean = read_rows(phones, "static_mean", dim_, parents_, source);
   diagonal_.static_precision = read_rows(phones, "static_variance", dim_, parents_, source, true).cwiseInverse();

@@ -423,10 +423,9 @@ void DpdsModel::write_parameters(nlohmann::json& json) const {
   json["output_noise"] = per_phone_output_ ? "per_phone" : "shared";
   json["transition"] = "diagonal";
   nlohmann::json phones = nlohmann::json::object();
-  write_rows(phones, "a", chain_.a, parents_);
-  write_rows(phones, "mu", chain_.mu, parents_);
-  write_rows(phones, "nu", chain_.nu, parents_);
-  write_rows(phones, "first_variance", chain_.first_output_var, parents_);
+  write_tables(phones,
+               {{"a", &chain_.a}, {"mu", &chain_.mu}, {"nu", &chain_.nu}, {"first_variance", &chain_.first_output_var}},
+               parents_);
   if (per_phone_output_)
     write_rows(phones, "output_variance", chain_.output_var, parents_);
   else
@@ -435,17 +434,14 @@ void DpdsModel::write_parameters(nlohmann::json& json) const {
 }
 
 void DpdsModel::read_parameters(const nlohmann::json& json, const std::filesystem::path& source) {
-  const std::string noise = json.value("output_noise", "");
-  if (noise != "shared" && noise != "per_phone") throw Error("\"output_noise\" must be \"shared\" or \"per_phone\"", source);
-  if (json.value("transition", "") != "diagonal") throw Error("\"transition\" must be \"diagonal\"", source);
-  per_phone_output_ = noise == "per_phone";
+  per_phone_output_ = read_choice(json, "output_noise", {"shared", "per_phone"}, source) == "per_phone";
+  read_choice(json, "transition", {"diagonal"}, source);
   const nlohmann::json& phones = require_object(json, "phones", source);
   chain_.reset(dim_);
-  chain_.a = read_rows(phones, "a", dim_, parents_, source);
+  read_tables(phones,
+              {{"a", &chain_.a}, {"mu", &chain_.mu}, {"nu", &chain_.nu}, {"first_variance", &chain_.first_output_var, true}},
+              dim_, parents_, source);
   if ((chain_.a.array().abs() >= 1.0).any()) throw Error("a transition coefficient has |a| >= 1 (unstable)", source);
-  chain_.mu = read_rows(phones, "mu", dim_, parents_, source);
-  chain_.nu = read_rows(phones, "nu", dim_, parents_, source);
-  chain_.first_output_var = read_rows(phones, "first_variance", dim_, parents_, source, true);
   if (per_phone_output_) {
     chain_.output_var = read_rows(phones, "output_variance", dim_, parents_, source, true);
   } else {

@@ -71,27 +71,18 @@ class DpdsObjective {
   unsigned threads_;
 };
 
-class DpdsModel final : public DynamicsModel {
+class DpdsModel final : public ChainModel {
  public:
   ModelKind kind() const override { return ModelKind::dpds; }
   double log_likelihood(const Track& track) const override;
-  const LinearChain& chain() const { return chain_; }
   bool per_phone_output_noise() const { return per_phone_output_; }
 
  protected:
   void fit_parameters(std::span<const Track> tracks, const FitOptions& options) override;
-  FeatureMatrix mean_trajectory(std::span<const PhoneId> phones) const override {
-    return chain_.mean_trajectory(phones);
-  }
-  FeatureMatrix draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const override {
-    return chain_.draw(phones, rng);
-  }
-  std::unique_ptr<FrameStream> make_stream() const override { return chain_.make_stream(); }
   void write_parameters(nlohmann::json& json) const override;
   void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) override;
 
  private:
-  LinearChain chain_;
   bool per_phone_output_ = false;
 };
 

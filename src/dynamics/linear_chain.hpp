@@ -37,4 +37,22 @@ struct LinearChain {
   std::unique_ptr<FrameStream> make_stream() const;
 };
 
+// A model that generates through a LinearChain (dpds, slds, arhmm).
+class ChainModel : public DynamicsModel {
+ public:
+  const LinearChain& chain() const { return chain_; }
+
+ protected:
+  FeatureMatrix mean_trajectory(std::span<const PhoneId> phones) const override {
+    return chain_.mean_trajectory(phones);
+  }
+  FeatureMatrix draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const override {
+    return chain_.draw(phones, rng);
+  }
+  // The stream refers to this model's chain: the model must outlive it.
+  std::unique_ptr<FrameStream> make_stream() const override { return chain_.make_stream(); }
+
+  LinearChain chain_;
+};
+
 }  // namespace lipmotion::dynamics

@@ -200,9 +200,9 @@ nlohmann::json DynamicsModel::to_json() const {
 }
 
 void DynamicsModel::from_json(const nlohmann::json& json, const fs::path& source) {
-  if (!json.is_object() || json.value("format", "") != kFormat)
-    throw Error("not a lipmotion dynamics model (no \"format\": \"lipmotion-dynamics\")", source);
-  if (json.value("kind", "") != kind_name(kind())) throw Error("model kind is not " + std::string(kind_name(kind())), source);
+  if (!json.is_object()) throw Error("not a lipmotion dynamics model (not a JSON object)", source);
+  read_choice(json, "format", {kFormat.data()}, source);
+  read_choice(json, "kind", {kind_name(kind()).data()}, source);
   const auto version = json.find("version");
   if (version == json.end() || !version->is_number_integer()) throw Error("missing \"version\"", source);
   if (version->get<int>() != kVersion)

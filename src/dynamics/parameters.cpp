@@ -111,6 +111,29 @@ PhoneMatrix read_rows(const nlohmann::json& phones, const char* field, Eigen::In
   return table;
 }
 
+void write_tables(nlohmann::json& phones, std::initializer_list<std::pair<const char*, const PhoneMatrix*>> tables,
+                  const Parents& parents) {
+  for (const auto& [name, table] : tables) write_rows(phones, name, *table, parents);
+}
+
+void read_tables(const nlohmann::json& phones, std::initializer_list<TableField> tables, Eigen::Index dim,
+                 const Parents& parents, const std::filesystem::path& source) {
+  for (const TableField& field : tables) *field.table = read_rows(phones, field.name, dim, parents, source, field.positive);
+}
+
+std::string read_choice(const nlohmann::json& json, const char* key, std::initializer_list<const char*> allowed,
+                        const std::filesystem::path& source) {
+  const auto it = json.find(key);
+  const std::string value = it != json.end() && it->is_string() ? it->get<std::string>() : std::string();
+  std::string names;
+  for (const char* choice : allowed) {
+    if (value == choice) return value;
+    names += names.empty() ? "" : " or ";
+    names += std::string("\"") + choice + "\"";
+  }
+  throw Error(std::string("\"") + key + "\" must be " + names, source);
+}
+
 const nlohmann::json& require_object(const nlohmann::json& json, const char* key, const std::filesystem::path& source) {
   const auto it = json.find(key);
   if (it == json.end() || !it->is_object()) throw Error(std::string("missing object \"") + key + "\"", source);

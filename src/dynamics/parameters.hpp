@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <initializer_list>
 #include <random>
 #include <span>
 #include <string>
@@ -43,6 +44,20 @@ void write_rows(nlohmann::json& phones, const char* field, const PhoneMatrix& ta
 PhoneMatrix read_rows(const nlohmann::json& phones, const char* field, Eigen::Index dim,
                       const Parents& parents, const std::filesystem::path& source,
                       bool positive = false);
+
+// Several tables at once: {"file name", &table} (and for reading, whether values must be > 0).
+struct TableField {
+  const char* name;
+  PhoneMatrix* table;
+  bool positive = false;
+};
+void write_tables(nlohmann::json& phones, std::initializer_list<std::pair<const char*, const PhoneMatrix*>> tables,
+                  const Parents& parents);
+void read_tables(const nlohmann::json& phones, std::initializer_list<TableField> tables, Eigen::Index dim,
+                 const Parents& parents, const std::filesystem::path& source);
+// json[key], which must be one of `allowed`.
+std::string read_choice(const nlohmann::json& json, const char* key, std::initializer_list<const char*> allowed,
+                        const std::filesystem::path& source);
 
 nlohmann::json vector_to_json(const Eigen::Ref<const Eigen::VectorXd>& v);
 Eigen::VectorXd vector_from_json(const nlohmann::json& json, Eigen::Index size, const std::string& what,

@@ -210,28 +210,21 @@ double SldsModel::log_likelihood(const Track& track) const {
 void SldsModel::write_parameters(nlohmann::json& json) const {
   json["output_noise"] = per_phone_output_ ? "per_phone" : "shared";
   nlohmann::json phones = nlohmann::json::object();
-  write_rows(phones, "a", chain_.a, parents_);
-  write_rows(phones, "nu", chain_.nu, parents_);
-  write_rows(phones, "process_variance", chain_.process_var, parents_);
-  write_rows(phones, "output_variance", chain_.output_var, parents_);
-  write_rows(phones, "mu", chain_.mu, parents_);
-  write_rows(phones, "first_variance", chain_.initial_var, parents_);
+  write_tables(phones,
+               {{"a", &chain_.a}, {"nu", &chain_.nu}, {"process_variance", &chain_.process_var},
+                {"output_variance", &chain_.output_var}, {"mu", &chain_.mu}, {"first_variance", &chain_.initial_var}},
+               parents_);
   json["phones"] = phones;
 }
 
 void SldsModel::read_parameters(const nlohmann::json& json, const std::filesystem::path& source) {
-  const std::string noise = json.value("output_noise", "");
-  if (noise != "shared" && noise != "per_phone") throw Error("\"output_noise\" must be \"shared\" or \"per_phone\"", source);
-  per_phone_output_ = noise == "per_phone";
-  const nlohmann::json& phones = require_object(json, "phones", source);
+  per_phone_output_ = read_choice(json, "output_noise", {"shared", "per_phone"}, source) == "per_phone";
   chain_.reset(dim_);
-  chain_.a = read_rows(phones, "a", dim_, parents_, source);
+  read_tables(require_object(json, "phones", source),
+              {{"a", &chain_.a}, {"nu", &chain_.nu}, {"process_variance", &chain_.process_var, true},
+               {"output_variance", &chain_.output_var, true}, {"mu", &chain_.mu}, {"first_variance", &chain_.initial_var, true}},
+              dim_, parents_, source);
   if ((chain_.a.array().abs() >= 1.0).any()) throw Error("a transition coefficient has |a| >= 1 (unstable)", source);
-  chain_.nu = read_rows(phones, "nu", dim_, parents_, source);
-  chain_.process_var = read_rows(phones, "process_variance", dim_, parents_, source, true);
-  chain_.output_var = read_rows(phones, "output_variance", dim_, parents_, source, true);
-  chain_.mu = read_rows(phones, "mu", dim_, parents_, source);
-  chain_.initial_var = read_rows(phones, "first_variance", dim_, parents_, source, true);
   chain_.first_output_var = chain_.output_var;
 }
 

@@ -4,7 +4,8 @@
 // With the labels known it is a linear-Gaussian state space model: EM with a Kalman filter
 // (Joseph-form updates) and an RTS smoother; with everything diagonal each dimension is its own
 // scalar filter. Every M-step is the exact constrained maximum (|a| <= 0.999, variance floors),
-// so the likelihood never drops.
+// so the likelihood never drops. In the chain: initial_var = Sigma, process_var = Q,
+// first_output_var = output_var = R.
 #pragma once
 
 #include <vector>
@@ -14,28 +15,19 @@
 
 namespace lipmotion::dynamics {
 
-class SldsModel final : public DynamicsModel {
+class SldsModel final : public ChainModel {
  public:
   ModelKind kind() const override { return ModelKind::slds; }
   double log_likelihood(const Track& track) const override;
-  const LinearChain& chain() const { return chain_; }
   // Total log-likelihood of the training tracks after each EM iteration (from the last fit).
   const std::vector<double>& training_log_likelihoods() const { return history_; }
 
  protected:
   void fit_parameters(std::span<const Track> tracks, const FitOptions& options) override;
-  FeatureMatrix mean_trajectory(std::span<const PhoneId> phones) const override {
-    return chain_.mean_trajectory(phones);
-  }
-  FeatureMatrix draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const override {
-    return chain_.draw(phones, rng);
-  }
-  std::unique_ptr<FrameStream> make_stream() const override { return chain_.make_stream(); }
   void write_parameters(nlohmann::json& json) const override;
   void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) override;
 
  private:
-  LinearChain chain_;  // initial_var = Sigma, process_var = Q, first_output_var = output_var = R
   bool per_phone_output_ = true;
   std::vector<double> history_;
 };

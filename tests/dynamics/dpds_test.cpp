@@ -150,13 +150,7 @@ DpdsModel* DpdsRecovery::model_ = nullptr;
 std::mt19937_64* DpdsRecovery::test_rng_ = nullptr;
 
 TEST_F(DpdsRecovery, GeneratesUnseenSequencesWithinFivePercentOfTheTrueMean) {
-  double worst = 0.0;
-  for (int i = 0; i < 10; ++i) {
-    const std::vector<PhoneId> phones = testing::random_phones(*test_rng_, 120);
-    const double error = testing::relative_rms(model_->most_likely(phones), truth_->mean(phones));
-    worst = std::max(worst, error);
-  }
-  EXPECT_LT(worst, 0.05);
+  EXPECT_LT(testing::worst_generation_error(*model_, *truth_, *test_rng_, 10), 0.05);
 }
 
 TEST_F(DpdsRecovery, RecoversTheTransitionsAndNoise) {

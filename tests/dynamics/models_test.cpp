@@ -44,12 +44,7 @@ TEST(Slds, RecoversTheMeanTrajectoryOfAKnownSystem) {
   FitOptions options;
   options.max_iterations = 100;
   model.fit(tracks, options);
-  double worst = 0.0;
-  for (int i = 0; i < 5; ++i) {
-    const std::vector<PhoneId> phones = testing::random_phones(rng, 120);
-    worst = std::max(worst, testing::relative_rms(model.most_likely(phones), truth.mean(phones)));
-  }
-  EXPECT_LT(worst, 0.10);
+  EXPECT_LT(testing::worst_generation_error(model, truth, rng, 5), 0.10);
 }
 
 TEST(Slds, KalmanLikelihoodWithoutProcessNoiseIsTheDpdsLikelihood) {
@@ -86,13 +81,8 @@ TEST(ArHmm, RecoversTheMeanTrajectoryOfAKnownProcess) {
     FitOptions options;
     options.full_transition = full;
     model.fit(tracks, options);
-    double worst = 0.0;
     std::mt19937_64 test_rng(15);
-    for (int i = 0; i < 5; ++i) {
-      const std::vector<PhoneId> phones = testing::random_phones(test_rng, 120);
-      worst = std::max(worst, testing::relative_rms(model.most_likely(phones), truth.mean(phones)));
-    }
-    EXPECT_LT(worst, 0.10) << (full ? "full" : "diagonal");
+    EXPECT_LT(testing::worst_generation_error(model, truth, test_rng, 5), 0.10) << (full ? "full" : "diagonal");
   }
 }
 

@@ -100,4 +100,16 @@ inline double relative_rms(const FeatureMatrix& generated, const FeatureMatrix& 
   return rms / spread;
 }
 
+// The worst relative RMS error of the model's most likely trajectory against the true mean,
+// over `count` unseen phone sequences of 120 frames.
+template <typename Model>
+double worst_generation_error(const Model& model, const TrueLinearModel& truth, std::mt19937_64& rng, int count) {
+  double worst = 0.0;
+  for (int i = 0; i < count; ++i) {
+    const std::vector<PhoneId> phones = random_phones(rng, 120);
+    worst = std::max(worst, relative_rms(model.most_likely(phones), truth.mean(phones)));
+  }
+  return worst;
+}
+
 }  // namespace lipmotion::dynamics::testing
