@@ -15,11 +15,9 @@ namespace lipmotion {
 namespace {
 
 template <typename T>
-void put_big_endian(std::ostream& out, T value) {
-  auto bits = std::bit_cast<std::make_unsigned_t<T>>(value);
-  char bytes[sizeof(T)];
-  for (std::size_t i = 0; i < sizeof(T); ++i) bytes[i] = static_cast<char>((bits >> (8 * (sizeof(T) - 1 - i))) & 0xff);
-  out.write(bytes, sizeof(T));
+void put_big_endian(std::string& out, T value) {
+  const auto bits = std::bit_cast<std::make_unsigned_t<T>>(value);
+  for (std::size_t i = 0; i < sizeof(T); ++i) out.push_back(static_cast<char>((bits >> (8 * (sizeof(T) - 1 - i))) & 0xff));
 }
 
 // Reads big-endian values from a byte string, with an Error naming the file past its end.
@@ -58,13 +56,17 @@ void write_htk_parameters(std::ostream& out, const HtkParameters& parameters) {
   if (x.rows() > std::numeric_limits<std::int32_t>::max() || x.cols() * 4 > std::numeric_limits<std::int16_t>::max()) {
     throw Error("too many frames or values per frame for an HTK parameter file");
   }
-  put_big_endian(out, static_cast<std::int32_t>(x.rows()));
-  put_big_endian(out, parameters.sample_period);
-  put_big_endian(out, static_cast<std::int16_t>(x.cols() * 4));
-  put_big_endian(out, static_cast<std::int16_t>(parameters.kind.code()));
+  // The whole file in memory, then one write.
+  std::string bytes;
+  bytes.reserve(12 + static_cast<std::size_t>(x.size()) * 4);
+  put_big_endian(bytes, static_cast<std::int32_t>(x.rows()));
+  put_big_endian(bytes, parameters.sample_period);
+  put_big_endian(bytes, static_cast<std::int16_t>(x.cols() * 4));
+  put_big_endian(bytes, static_cast<std::int16_t>(parameters.kind.code()));
   for (Eigen::Index t = 0; t < x.rows(); ++t) {
-    for (Eigen::Index j = 0; j < x.cols(); ++j) put_big_endian(out, std::bit_cast<std::int32_t>(static_cast<float>(x(t, j))));
+    for (Eigen::Index j = 0; j < x.cols(); ++j) put_big_endian(bytes, std::bit_cast<std::int32_t>(static_cast<float>(x(t, j))));
   }
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
 void write_htk_parameters(const std::filesystem::path& path, const HtkParameters& parameters) {

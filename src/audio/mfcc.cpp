@@ -32,7 +32,6 @@ struct MfccExtractor::Workspace {
   std::vector<float> frame;  // fft_size(): the windowed frame, zero padded
   RealFft::Workspace fft;
   Eigen::VectorXf spectrum;  // magnitude or power, bins 0 ... fft_size()/2
-  Eigen::VectorXf filterbank;
   Eigen::VectorXd log_filterbank;
 };
 
@@ -65,9 +64,10 @@ MfccExtractor::MfccExtractor(const MfccOptions& options)
   for (int c = 1; c <= channels + 1; ++c) {
     centres_mel_[static_cast<std::size_t>(c)] = static_cast<double>(c) / (channels + 1) * (mel_hi - mel_lo) + mel_lo;
   }
+  // Weights by filter and bin (0-based bin k - 1), then each filter's nonzero run.
   first_bin_ = k_lo - 1;
-  const int bins = std::max(k_hi - k_lo + 1, 0);
-  filterbank_ = decltype(filterbank_)::Zero(channels, bins);
+  last_bin_ = std::max<Eigen::Index>(k_hi - 1, first_bin_);
+  Eigen::MatrixXf weights = Eigen::MatrixXf::Zero(channels, fft_n / 2 + 1);
   int chan = 1;
   for (int k = k_lo; k <= k_hi; ++k) {
     const double mel_k = mel((k - 1) * rate / fft_n);
@@ -76,9 +76,23 @@ MfccExtractor::MfccExtractor(const MfccOptions& options)
     const double low_weight =
         (centres_mel_[static_cast<std::size_t>(lower + 1)] - mel_k) /
         (centres_mel_[static_cast<std::size_t>(lower + 1)] - centres_mel_[static_cast<std::size_t>(lower)]);
-    if (lower > 0) filterbank_(lower - 1, k - k_lo) = static_cast<float>(low_weight);
-    if (lower < channels) filterbank_(lower, k - k_lo) = static_cast<float>(1.0 - low_weight);
+    if (lower > 0) weights(lower - 1, k - 1) = static_cast<float>(low_weight);
+    if (lower < channels) weights(lower, k - 1) = static_cast<float>(1.0 - low_weight);
   }
+  std::vector<float> flat;
+  for (int c = 0; c < channels; ++c) {
+    Eigen::Index first = 0;
+    Eigen::Index last = -1;
+    for (Eigen::Index k = 0; k < weights.cols(); ++k) {
+      if (weights(c, k) != 0.0f) {
+        if (last < 0) first = k;
+        last = k;
+      }
+    }
+    filters_.push_back({first, last - first + 1, static_cast<Eigen::Index>(flat.size())});
+    for (Eigen::Index k = first; k <= last; ++k) flat.push_back(weights(c, k));
+  }
+  filter_weights_ = Eigen::Map<const Eigen::VectorXf>(flat.data(), static_cast<Eigen::Index>(flat.size()));
 
   // DCT-II rows sqrt(2/C) cos(pi j (m - 0.5) / C), each times its lifter 1 + L/2 sin(pi j / L);
   // C0 = sqrt(2/C) sum of the log filterbank, unliftered.
@@ -107,42 +121,37 @@ MfccExtractor::Workspace MfccExtractor::make_workspace() const {
   w.frame.assign(static_cast<std::size_t>(fft_size()), 0.0f);
   w.fft = fft_.make_workspace();
   w.spectrum.resize(fft_size() / 2 + 1);
-  w.filterbank.resize(options_.num_chans);
   w.log_filterbank.resize(options_.num_chans);
   return w;
 }
 
-double MfccExtractor::analyse_frame(const float* samples, Workspace& w) const {
+double MfccExtractor::analyse_frame(const float* __restrict samples, Workspace& w) const {
   const int n = window_samples_;
-  float* __restrict x = w.frame.data();
-  std::copy(samples, samples + n, x);
-  if (options_.zero_mean_source) {
-    float sum = 0.0f;
-    for (int i = 0; i < n; ++i) sum += x[i];
-    const float mean = sum / static_cast<float>(n);
-    for (int i = 0; i < n; ++i) x[i] -= mean;
-  }
+  const Eigen::Map<const Eigen::VectorXf> frame(samples, n);
+  const float mean = options_.zero_mean_source ? frame.mean() : 0.0f;
   double energy = 0.0;
-  if (options_.raw_energy) {
-    for (int i = 0; i < n; ++i) energy += static_cast<double>(x[i]) * x[i];
-  }
-  // HTK's pre-emphasis of the frame alone: s_i -= k s_{i-1} from the end, s_0 *= 1 - k.
+  if (options_.raw_energy) energy = (frame.array() - mean).cast<double>().square().sum();
+
+  // HTK pre-emphasises the (zero-meaned) frame alone, s'_i = s_i - k s_{i-1} and s'_0 = (1 - k) s_0,
+  // then windows it; one pass, with the mean folded in: (s_i - m) - k (s_{i-1} - m).
   const float k = static_cast<float>(options_.preemphasis);
-  for (int i = n - 1; i > 0; --i) x[i] -= k * x[i - 1];
-  x[0] *= 1.0f - k;
-  Eigen::Map<Eigen::VectorXf>(x, n).array() *= window_.array();
-  if (!options_.raw_energy) {
-    for (int i = 0; i < n; ++i) energy += static_cast<double>(x[i]) * x[i];
-  }
+  const float mean_left = mean * (1.0f - k);
+  const float* __restrict window = window_.data();
+  float* __restrict x = w.frame.data();
+  x[0] = (samples[0] - mean) * (1.0f - k) * window[0];
+  for (int i = 1; i < n; ++i) x[i] = (samples[i] - k * samples[i - 1] - mean_left) * window[i];
+  if (!options_.raw_energy) energy = Eigen::Map<const Eigen::VectorXf>(x, n).cast<double>().squaredNorm();
 
   fft_.power_spectrum(w.frame, {w.spectrum.data(), static_cast<std::size_t>(w.spectrum.size())}, w.fft);
-  auto used = w.spectrum.segment(first_bin_, filterbank_.cols());
   if (!options_.use_power) {
-    float* __restrict bins = used.data();
-    for (Eigen::Index k = 0; k < used.size(); ++k) bins[k] = std::sqrt(bins[k]);
+    float* __restrict bins = w.spectrum.data();
+    for (Eigen::Index b = first_bin_; b <= last_bin_; ++b) bins[b] = std::sqrt(bins[b]);
   }
-  w.filterbank.noalias() = filterbank_ * used;
-  w.log_filterbank = w.filterbank.cast<double>().array().max(1.0).log();
+  for (std::size_t c = 0; c < filters_.size(); ++c) {
+    const FilterSpan& f = filters_[c];
+    w.log_filterbank[static_cast<Eigen::Index>(c)] =
+        std::log(std::max(1.0f, filter_weights_.segment(f.weight_offset, f.bins).dot(w.spectrum.segment(f.first_bin, f.bins))));
+  }
   return energy < 2.45e-308 ? kLogZero : std::log(energy);
 }
 

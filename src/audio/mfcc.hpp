@@ -56,9 +56,18 @@ class MfccExtractor {
   int window_samples_;
   int shift_samples_;
   RealFft fft_;
-  int first_bin_;  // filterbank spans FFT bins [first_bin_, first_bin_ + filterbank_.cols())
   Eigen::VectorXf window_;
-  Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> filterbank_;  // channels x bins
+  // Each mel filter as its run of nonzero weights over consecutive FFT bins: each bin feeds at
+  // most two filters, so this is a tenth of the work of a dense filterbank matrix.
+  struct FilterSpan {
+    Eigen::Index first_bin;
+    Eigen::Index bins;
+    Eigen::Index weight_offset;
+  };
+  std::vector<FilterSpan> filters_;
+  Eigen::VectorXf filter_weights_;
+  Eigen::Index first_bin_;  // the filterbank uses bins [first_bin_, last_bin_]
+  Eigen::Index last_bin_;
   Eigen::MatrixXd cepstra_;  // (NUMCEPS [+ C0]) x channels: DCT rows with the lifter folded in
   std::vector<double> centres_mel_;
 };

@@ -71,10 +71,19 @@ void MfccTaskOptions::validate() const {
   }
   std::vector<fs::path> read = inputs;
   if (!config.empty()) read.push_back(config);
+  if (inputs.size() == 1) {
+    format_of(output);
+    ensure_not_an_input(output, read);
+    return;
+  }
+  // Many outputs against many inputs: compare canonical paths through a set, not pair by pair.
+  std::set<fs::path> read_paths;
+  std::error_code ec;
+  for (const fs::path& path : read) read_paths.insert(fs::weakly_canonical(path, ec));
+  format_of(output_for(0));
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const fs::path target = output_for(i);
-    format_of(target);
-    ensure_not_an_input(target, read);
+    if (read_paths.contains(fs::weakly_canonical(target, ec))) throw UsageError("output would overwrite an input", target);
   }
 }
 

@@ -46,7 +46,26 @@ void RealFft::power_spectrum(std::span<const float> input, std::span<float> powe
   }
   const float* __restrict cos_table = stage_cos_.data();
   const float* __restrict sin_table = stage_sin_.data();
-  for (std::size_t h = 1; h < half_; h *= 2) {
+  std::size_t h = 1;
+  if (half_ >= 4) {
+    // The first two stages as one radix-4 pass: their twiddles are 1 and -i, so no multiplies.
+    for (std::size_t q = 0; q < half_; q += 4) {
+      const float r0 = re[q] + re[q + 1], r1 = re[q] - re[q + 1], r2 = re[q + 2] + re[q + 3], r3 = re[q + 2] - re[q + 3];
+      const float i0 = im[q] + im[q + 1], i1 = im[q] - im[q + 1], i2 = im[q + 2] + im[q + 3], i3 = im[q + 2] - im[q + 3];
+      re[q] = r0 + r2;
+      im[q] = i0 + i2;
+      re[q + 2] = r0 - r2;
+      im[q + 2] = i0 - i2;
+      re[q + 1] = r1 + i3;  // (r1, i1) + (r3, i3) x (-i)
+      im[q + 1] = i1 - r3;
+      re[q + 3] = r1 - i3;
+      im[q + 3] = i1 + r3;
+    }
+    h = 4;
+    cos_table += 3;
+    sin_table += 3;
+  }
+  for (; h < half_; h *= 2) {
     for (std::size_t start = 0; start < half_; start += 2 * h) {
       float* __restrict a_re = re + start;
       float* __restrict a_im = im + start;

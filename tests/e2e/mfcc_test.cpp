@@ -130,6 +130,12 @@ TEST_F(MfccCommandTest, SeveralFilesIntoAFolder) {
   }
   EXPECT_TRUE(fails_cleanly({"mfcc", clip().string(), clip().string(), "-o", temp("again").string()}, 2, "share the name",
                             3));
+  // An input inside the output folder with the output's name.
+  std::filesystem::copy_file(temp("features") / "bbie9s.csv", temp("features") / "bbwg2p.csv",
+                             std::filesystem::copy_options::overwrite_existing);
+  EXPECT_TRUE(fails_cleanly({"mfcc", testing::sample_video("bbie9s").string(), (temp("features") / "bbwg2p.csv").string(),
+                             "-o", temp("features").string(), "--format", "csv"},
+                            2, "would overwrite an input", 3));
 }
 
 TEST_F(MfccCommandTest, BadInputFilesFailWithOneLineAndNoOutput) {
