@@ -1,6 +1,5 @@
 #include "phonetics/label_io.hpp"
 
-#include <charconv>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -20,6 +19,7 @@ void IntervalChecker::check(double start, double end, const std::string& where) 
   if (!std::isfinite(start) || !std::isfinite(end))
     throw Error(where + ": time is not a finite number", file_);
   if (start < 0.0) throw Error(fmt::format("{}: negative start time {}", where, start), file_);
+  if (end > kLatestTime) throw Error(fmt::format("{}: time {} s is beyond any recording", where, end), file_);
   if (!(end > start))
     throw Error(fmt::format("{}: interval ends ({}) before or where it starts ({})", where, end, start), file_);
   if (start < last_end_ - kTimeTolerance)
@@ -36,6 +36,8 @@ void finish(Alignment& alignment, const fs::path& file) {
   if (!alignment.phones.empty()) last = alignment.phones.back().end;
   if (!alignment.words.empty()) last = std::max(last, alignment.words.back().end);
   if (alignment.duration == 0.0) alignment.duration = last;
+  if (alignment.duration > kLatestTime)
+    throw Error(fmt::format("duration {} s is beyond any recording", alignment.duration), file);
   if (alignment.duration < last - kTimeTolerance)
     throw Error(fmt::format("duration {} is shorter than the intervals (they end at {})", alignment.duration, last), file);
 }
@@ -44,12 +46,6 @@ bool is_silence_word(std::string_view word) {
   const std::string lower = to_lower(trim(word));
   return lower.empty() || lower == "sil" || lower == "sp" || lower == "<eps>" || lower == "!enter" ||
          lower == "!exit" || lower == "<s>" || lower == "</s>";
-}
-
-std::string format_seconds(double seconds) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, seconds);
-  return std::string(buffer, result.ptr);
 }
 
 }  // namespace label_formats
