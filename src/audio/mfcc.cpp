@@ -13,9 +13,12 @@
 namespace lipmotion {
 namespace {
 
-// HTK's mel scale and its value for a log below MINLARG.
+// HTK's mel scale.
 double mel(double hz) { return 1127.0 * std::log(1.0 + hz / 700.0); }
 double mel_to_hz(double m) { return 700.0 * (std::exp(m / 1127.0) - 1.0); }
+
+// HTK's log energy of a frame whose energy is below MINLARG (an all-zero frame): LZERO.
+constexpr double kMinLogArgument = 2.45e-308;
 constexpr double kLogZero = -1.0e10;
 
 // Frames per parallel work item: large enough that the per-item workspace costs nothing.
@@ -152,7 +155,7 @@ double MfccExtractor::analyse_frame(const float* __restrict samples, Workspace& 
     w.log_filterbank[static_cast<Eigen::Index>(c)] =
         std::log(std::max(1.0f, filter_weights_.segment(f.weight_offset, f.bins).dot(w.spectrum.segment(f.first_bin, f.bins))));
   }
-  return energy < 2.45e-308 ? kLogZero : std::log(energy);
+  return energy < kMinLogArgument ? kLogZero : std::log(energy);
 }
 
 void MfccExtractor::static_features(const float* samples, Workspace& w, double* row) const {
