@@ -2,7 +2,10 @@
 
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <string>
+
+#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -38,22 +41,25 @@ void require(bool condition, const std::string& message) {
   if (!condition) throw UsageError(message);
 }
 
-std::string number_text(double x) {
-  std::string text = std::to_string(x);
-  text.erase(text.find_last_not_of('0') + 1);
-  if (!text.empty() && text.back() == '.') text.pop_back();
-  return text;
+std::string number_text(double x) { return fmt::format("{:g}", x); }
+
+}  // namespace
+
+namespace {
+
+// HTK truncates durations to whole samples ((int)(WINDOWSIZE / SOURCERATE)); the small margin keeps
+// a product like 250000 x 1e-7 x 16000 from falling to 399.999... and losing a sample.
+int whole_samples(double hundred_nanoseconds, int sample_rate) {
+  const double samples = hundred_nanoseconds * kHundredNanoseconds * sample_rate;
+  if (!(samples >= 0)) return 0;
+  return samples < 2e9 ? static_cast<int>(samples + 1e-6) : std::numeric_limits<int>::max();
 }
 
 }  // namespace
 
-int MfccOptions::window_samples() const {
-  return static_cast<int>(std::lround(window_size * kHundredNanoseconds * sample_rate));
-}
+int MfccOptions::window_samples() const { return whole_samples(window_size, sample_rate); }
 
-int MfccOptions::shift_samples() const {
-  return static_cast<int>(std::lround(target_rate * kHundredNanoseconds * sample_rate));
-}
+int MfccOptions::shift_samples() const { return whole_samples(target_rate, sample_rate); }
 
 int MfccOptions::static_dimension() const {
   return num_ceps + (target_kind.has(kZerothCepstrum) ? 1 : 0) + (target_kind.has(kEnergy) ? 1 : 0);

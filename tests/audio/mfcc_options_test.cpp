@@ -113,6 +113,16 @@ TEST(MfccOptions, DefaultsAreTheContracts) {
   EXPECT_EQ(options.shift_samples(), 160);
 }
 
+TEST(MfccOptions, DurationsAreTruncatedToWholeSamplesAsHtkDoes) {
+  MfccOptions options;
+  options.sample_rate = 44100;
+  EXPECT_EQ(options.window_samples(), 1102);  // 1102.5
+  EXPECT_EQ(options.shift_samples(), 441);
+  options.sample_rate = 16000;
+  options.window_size = 256250;  // 410 samples exactly, 409.99999... in floating point
+  EXPECT_EQ(options.window_samples(), 410);
+}
+
 TEST(MfccOptions, AbsurdValuesAreRejectedByName) {
   const auto with = [](const char* name, const char* value) {
     MfccOptions options;
