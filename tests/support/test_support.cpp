@@ -1,6 +1,7 @@
 #include "support/test_support.hpp"
 
 #include <array>
+#include <cstdlib>
 #include <cstdio>
 #include <fcntl.h>
 #include <poll.h>
@@ -20,7 +21,9 @@ fs::path sample_video(const std::string& id) { return sample_dir() / "video" / (
 fs::path sample_align(const std::string& id) { return sample_dir() / "align" / (id + ".align"); }
 
 fs::path shared_corpus_dir() {
-  const fs::path dir = source_dir().parent_path() / "shared" / "data" / "grid_s1";
+  // LIPMOTION_GRID_CORPUS points elsewhere (e.g. from a git worktree); CI has ../shared.
+  const char* env = std::getenv("LIPMOTION_GRID_CORPUS");
+  const fs::path dir = env && *env ? fs::path(env) : source_dir().parent_path() / "shared" / "data" / "grid_s1";
   return fs::is_directory(dir) ? dir : fs::path{};
 }
 

@@ -15,7 +15,8 @@ std::filesystem::path source_dir();
 std::filesystem::path sample_dir();
 std::filesystem::path sample_video(const std::string& id);  // data/grid_s1/video/ID.mpg
 std::filesystem::path sample_align(const std::string& id);  // data/grid_s1/align/ID.align
-// ../shared/data/grid_s1 beside the repository, or empty when absent (a fresh clone).
+// ../shared/data/grid_s1 beside the repository (or $LIPMOTION_GRID_CORPUS), or empty when
+// absent (a fresh clone): tests that need it skip.
 std::filesystem::path shared_corpus_dir();
 
 struct CliResult {
