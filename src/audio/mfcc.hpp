@@ -15,12 +15,10 @@
 
 #include "audio/mfcc_options.hpp"
 #include "audio/real_fft.hpp"
+#include "core/feature_matrix.hpp"
 #include "media/audio_decoder.hpp"
 
 namespace lipmotion {
-
-// One row per frame, row-major (the same type as Track::features).
-using FeatureMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 class MfccExtractor {
  public:

@@ -6,4 +6,4 @@ add_library(lipmotion_core STATIC
   parallel.cpp
   text.cpp)
 target_include_directories(lipmotion_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(lipmotion_core PUBLIC fmt::fmt Threads::Threads)
+target_link_libraries(lipmotion_core PUBLIC fmt::fmt Threads::Threads Eigen3::Eigen)

@@ -9,12 +9,11 @@
 
 #include <Eigen/Core>
 
+#include "core/feature_matrix.hpp"
 #include "core/frame_rate.hpp"
 #include "phonetics/phone_set.hpp"
 
 namespace lipmotion {
-
-using FeatureMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 struct Track {
   FrameRate fps;
