@@ -1,0 +1,113 @@
+#include "synth/espeak_phones.hpp"
+
+#include <algorithm>
+#include <array>
+#include <string>
+
+#include "core/error.hpp"
+
+namespace lipmotion::synth {
+namespace {
+
+// One row: eSpeak mnemonic, then up to two phones (empty names are unused slots). The inventory
+// is every phoneme the en-us voice emits when it speaks each of CMUdict's 125,945 base words,
+// plus what sentences add ("@2", "_|"). Choices follow CMUdict, which was checked word by word:
+//   * eSpeak splits r-coloured vowels; CMUdict writes vowel + R ("A@" start -> AA R, "o@"/"O@"
+//     force/north -> AO R, "e@" square -> EH R, "i@3" near -> IH R, "U@" cure -> UH R), and a
+//     plain "3"/"3:" is ER.
+//   * reduced vowels: "@", "@2", "@-", "a#" (the a of "about") are AH; "I#", "I2" are IH; the
+//     happy vowel "i" is IY.
+//   * the en-us lot vowel "0" and "A:" are AA; the cloth vowel "O2" and "O:" are AO; "aa" (bath)
+//     is AE, as in CMUdict's American entries.
+//   * syllabic consonants "@L", "n-" are AH L, AH N (CMUdict's "bottle" B AA T AH L).
+//   * the flap "t#", the alternative "t2" and the glottal stop "?" (in "button") are T.
+//   * "r-" is the linking r of "colouring": R (after ER it is absorbed, see absorbed_after).
+//   * foreign sounds eSpeak keeps for a few loanwords: "x" (the ch of "Bach") -> K as CMUdict
+//     does; nasal vowels "A~", "O~" -> AA, AO; "o", "O" -> OW, AO.
+struct Row {
+  std::string_view mnemonic;
+  std::array<std::string_view, 2> phones;
+};
+
+constexpr std::array kTable = {
+    // Vowels and diphthongs.
+    Row{"a", {"AE", ""}},    Row{"aa", {"AE", ""}},   Row{"a#", {"AH", ""}},   Row{"A:", {"AA", ""}},
+    Row{"A@", {"AA", "R"}},  Row{"A~", {"AA", ""}},   Row{"0", {"AA", ""}},    Row{"O", {"AO", ""}},
+    Row{"O:", {"AO", ""}},   Row{"O2", {"AO", ""}},   Row{"O@", {"AO", "R"}},  Row{"O~", {"AO", ""}},
+    Row{"o", {"OW", ""}},    Row{"o@", {"AO", "R"}},  Row{"oU", {"OW", ""}},   Row{"OI", {"OY", ""}},
+    Row{"E", {"EH", ""}},    Row{"e@", {"EH", "R"}},  Row{"eI", {"EY", ""}},   Row{"I", {"IH", ""}},
+    Row{"I#", {"IH", ""}},   Row{"I2", {"IH", ""}},   Row{"i", {"IY", ""}},    Row{"i:", {"IY", ""}},
+    Row{"i@", {"IY", "AH"}}, Row{"i@3", {"IH", "R"}}, Row{"U", {"UH", ""}},    Row{"U@", {"UH", "R"}},
+    Row{"u:", {"UW", ""}},   Row{"V", {"AH", ""}},    Row{"@", {"AH", ""}},    Row{"@2", {"AH", ""}},
+    Row{"@-", {"AH", ""}},   Row{"3", {"ER", ""}},    Row{"3:", {"ER", ""}},   Row{"aI", {"AY", ""}},
+    Row{"aI@", {"AY", "AH"}}, Row{"aI3", {"AY", "ER"}}, Row{"aU", {"AW", ""}},
+    // Syllabic consonants.
+    Row{"@L", {"AH", "L"}},  Row{"n-", {"AH", "N"}},
+    // Consonants.
+    Row{"p", {"P", ""}},     Row{"b", {"B", ""}},     Row{"t", {"T", ""}},     Row{"t#", {"T", ""}},
+    Row{"t2", {"T", ""}},    Row{"?", {"T", ""}},     Row{"d", {"D", ""}},     Row{"k", {"K", ""}},
+    Row{"x", {"K", ""}},     Row{"g", {"G", ""}},     Row{"tS", {"CH", ""}},   Row{"dZ", {"JH", ""}},
+    Row{"f", {"F", ""}},     Row{"v", {"V", ""}},     Row{"T", {"TH", ""}},    Row{"D", {"DH", ""}},
+    Row{"s", {"S", ""}},     Row{"z", {"Z", ""}},     Row{"S", {"SH", ""}},    Row{"Z", {"ZH", ""}},
+    Row{"h", {"HH", ""}},    Row{"m", {"M", ""}},     Row{"n", {"N", ""}},     Row{"N", {"NG", ""}},
+    Row{"l", {"L", ""}},     Row{"l#", {"L", ""}},    Row{"r", {"R", ""}},     Row{"r-", {"R", ""}},
+    Row{"w", {"W", ""}},     Row{"j", {"Y", ""}},
+    // A modifier: the palatal glide eSpeak puts between two vowels ("api" p i: ; aI). CMUdict
+    // has no phone for it; its time belongs to the vowel before.
+    Row{";", {"", ""}},
+};
+
+struct MappedRow {
+  std::string_view mnemonic;
+  std::array<PhoneId, 2> phones;
+  std::size_t count;
+};
+
+std::array<MappedRow, kTable.size()> build_mapped_table() {
+  std::array<MappedRow, kTable.size()> mapped{};
+  for (std::size_t i = 0; i < kTable.size(); ++i) {
+    mapped[i].mnemonic = kTable[i].mnemonic;
+    for (const auto name : kTable[i].phones) {
+      if (!name.empty()) mapped[i].phones[mapped[i].count++] = parse_phone(name);
+    }
+  }
+  return mapped;
+}
+
+const std::array<MappedRow, kTable.size()>& mapped_table() {
+  static const auto table = build_mapped_table();
+  return table;
+}
+
+constexpr PhoneId kSilencePhones[] = {kSilence};
+
+}  // namespace
+
+std::span<const PhoneId> espeak_phones(std::string_view mnemonic) {
+  // Every pause eSpeak inserts starts with '_': "_" short, "_:" clause, "_!" and "_|" others.
+  if (!mnemonic.empty() && mnemonic.front() == '_') return kSilencePhones;
+  const auto& table = mapped_table();
+  const auto row = std::find_if(table.begin(), table.end(),
+                                [&](const MappedRow& r) { return r.mnemonic == mnemonic; });
+  if (row == table.end()) {
+    throw Error("eSpeak NG phoneme '" + std::string(mnemonic) +
+                "' has no equivalent in the phone set (the table covers English voices)");
+  }
+  return {row->phones.data(), row->count};
+}
+
+std::vector<std::string_view> known_espeak_phonemes() {
+  std::vector<std::string_view> names;
+  for (const auto& row : kTable) names.push_back(row.mnemonic);
+  names.push_back("_");
+  names.push_back("_:");
+  return names;
+}
+
+bool absorbed_after(PhoneId previous, PhoneId phone) {
+  static const PhoneId r = parse_phone("R");
+  static const PhoneId er = parse_phone("ER");
+  return phone == r && (previous == r || previous == er);
+}
+
+}  // namespace lipmotion::synth

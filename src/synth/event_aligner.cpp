@@ -1,0 +1,122 @@
+#include "synth/event_aligner.hpp"
+
+#include <algorithm>
+#include <cctype>
+
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "synth/espeak_phones.hpp"
+
+namespace lipmotion::synth {
+namespace {
+
+bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
+
+bool is_ascii_punctuation(char c) { return static_cast<unsigned char>(c) < 0x80 && std::ispunct(static_cast<unsigned char>(c)); }
+
+std::string word_name(std::string_view token) {
+  while (!token.empty() && is_ascii_punctuation(token.front())) token.remove_prefix(1);
+  while (!token.empty() && is_ascii_punctuation(token.back())) token.remove_suffix(1);
+  return to_lower(token);
+}
+
+}  // namespace
+
+EventAligner::EventAligner(std::string_view text, int sample_rate) : sample_rate_(sample_rate) {
+  // Blank-separated tokens, with their positions counted in code points as eSpeak counts them.
+  std::size_t position = 0;
+  std::size_t byte = 0;
+  while (byte < text.size()) {
+    if (is_blank(text[byte])) {
+      ++byte;
+      ++position;
+      continue;
+    }
+    Token token;
+    token.begin = position;
+    const std::size_t first_byte = byte;
+    while (byte < text.size() && !is_blank(text[byte])) {
+      // A code point starts at every byte that is not a UTF-8 continuation byte (10xxxxxx).
+      if ((static_cast<unsigned char>(text[byte]) & 0xC0) != 0x80) ++position;
+      ++byte;
+    }
+    token.end = position;
+    token.word = word_name(text.substr(first_byte, byte - first_byte));
+    tokens_.push_back(std::move(token));
+  }
+}
+
+void EventAligner::word(std::size_t position, std::size_t length) {
+  const std::size_t first = position > 0 ? position - 1 : 0;
+  const std::size_t last = first + std::max<std::size_t>(length, 1);
+  const auto token = std::find_if(tokens_.begin(), tokens_.end(),
+                                  [&](const Token& t) { return t.begin < last && first < t.end; });
+  if (token == tokens_.end()) return;  // a word eSpeak made up outside the text: keep the last
+  const auto index = token - tokens_.begin();
+  if (index == current_token_) return;
+  current_token_ = index;
+  current_word_ = static_cast<std::ptrdiff_t>(alignment_.words.size());
+  alignment_.words.push_back({token->word, 0.0, 0.0, {}});
+}
+
+std::span<const PhoneInterval> EventAligner::phoneme(std::string_view mnemonic, std::int64_t sample) {
+  closed_.clear();
+  const auto phones = espeak_phones(mnemonic);
+  if (phones.empty()) return {};  // a modifier: its time stays with the phone before
+  // eSpeak's events come in time order; a stray earlier one must not make an interval reversed.
+  sample = std::max(sample, pending_.start);
+  const bool silence = phones.front() == kSilence;
+  const bool pending_silence = pending_.word < 0;
+  if (silence && pending_silence) return {};
+  if (!silence && !pending_silence && pending_.word == current_word_ && phones.size() == 1 &&
+      absorbed_after(pending_.phones.back(), phones.front())) {
+    return {};
+  }
+  close_pending(sample);
+  pending_.phones.assign(phones.begin(), phones.end());
+  pending_.start = sample;
+  pending_.word = silence ? -1 : current_word_;
+  if (!silence && current_word_ < 0) {
+    // Speech before any word event (eSpeak always sends one first): a word of its own.
+    current_word_ = pending_.word = static_cast<std::ptrdiff_t>(alignment_.words.size());
+    alignment_.words.push_back({"", 0.0, 0.0, {}});
+  }
+  return closed_;
+}
+
+void EventAligner::close_pending(std::int64_t end) {
+  // A phone that lasts no samples covers no time: it is dropped rather than kept empty.
+  if (end <= pending_.start) return;
+  const double t0 = seconds(pending_.start);
+  const double t1 = seconds(end);
+  const auto parts = static_cast<double>(pending_.phones.size());
+  for (std::size_t i = 0; i < pending_.phones.size(); ++i) {
+    // eSpeak gives one time for its two-phone units: the phones share it equally.
+    PhoneInterval interval{pending_.phones[i], t0 + (t1 - t0) * static_cast<double>(i) / parts,
+                           i + 1 == pending_.phones.size() ? t1 : t0 + (t1 - t0) * static_cast<double>(i + 1) / parts};
+    alignment_.phones.push_back(interval);
+    closed_.push_back(interval);
+    if (pending_.word >= 0) {
+      auto& word = alignment_.words[static_cast<std::size_t>(pending_.word)];
+      if (word.phones.empty()) word.start = interval.start;
+      word.end = interval.end;
+      word.phones.push_back(interval);
+    }
+  }
+}
+
+std::span<const PhoneInterval> EventAligner::finish(std::int64_t total_samples) {
+  closed_.clear();
+  close_pending(std::max(total_samples, pending_.start));
+  finished_ = true;
+  alignment_.duration = seconds(total_samples);
+  std::erase_if(alignment_.words, [](const WordInterval& w) { return w.phones.empty(); });
+  return closed_;
+}
+
+Alignment EventAligner::take_alignment() {
+  if (!finished_) throw Error("internal: the alignment of eSpeak's events was taken before the end of the speech");
+  return std::move(alignment_);
+}
+
+}  // namespace lipmotion::synth

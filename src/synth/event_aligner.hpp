@@ -1,0 +1,58 @@
+// eSpeak NG's events turned into an Alignment (CONTRACT §4) as they arrive: word events name
+// the words, phoneme events start phones, and a phone is final when the next one starts. The
+// streaming path hands each final interval on at once; the whole alignment is there at the end.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "phonetics/alignment.hpp"
+
+namespace lipmotion::synth {
+
+class EventAligner {
+ public:
+  // `text` is what eSpeak was given (word events point into it); `sample_rate` its output rate.
+  EventAligner(std::string_view text, int sample_rate);
+
+  // eSpeak's word event: 1-based position and length in characters (code points) of `text`.
+  // Events inside the same blank-separated token ("1999" spoken as three words, "e-mail") make
+  // one word, named by the token in lower case without its surrounding punctuation.
+  void word(std::size_t position, std::size_t length);
+  // A phoneme event starting at output sample `sample`. Returns the intervals that became final
+  // (valid until the next call). Error for a mnemonic without a phone (espeak_phones).
+  std::span<const PhoneInterval> phoneme(std::string_view mnemonic, std::int64_t sample);
+  // The end of the audio: the last phone ends here. Returns the last final intervals.
+  std::span<const PhoneInterval> finish(std::int64_t total_samples);
+
+  // After finish(): words with phones, phones covering [0, duration) without gaps.
+  Alignment take_alignment();
+
+ private:
+  struct Token {
+    std::size_t begin = 0, end = 0;  // code point positions [begin, end) in the text
+    std::string word;
+  };
+  struct Pending {
+    std::vector<PhoneId> phones{kSilence};
+    std::int64_t start = 0;
+    std::ptrdiff_t word = -1;  // index into words_, -1 for silence
+  };
+  double seconds(std::int64_t sample) const { return static_cast<double>(sample) / sample_rate_; }
+  void close_pending(std::int64_t end);
+
+  std::vector<Token> tokens_;
+  int sample_rate_;
+  std::ptrdiff_t current_token_ = -1;
+  std::ptrdiff_t current_word_ = -1;
+  Pending pending_;
+  std::vector<PhoneInterval> closed_;
+  Alignment alignment_;
+  bool finished_ = false;
+};
+
+}  // namespace lipmotion::synth

@@ -1,0 +1,157 @@
+#include "synth/speech.hpp"
+
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <mutex>
+#include <optional>
+
+#include <espeak-ng/espeak_ng.h>
+#include <espeak-ng/speak_lib.h>
+
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "synth/event_aligner.hpp"
+
+namespace lipmotion::synth {
+namespace {
+
+// eSpeak NG keeps all its state in globals: every call below runs under this lock.
+std::mutex engine_mutex;
+
+// The synthesis in progress, for the C callback (set and cleared under engine_mutex).
+struct Session {
+  EventAligner* aligner = nullptr;
+  SpeechSink* sink = nullptr;
+  std::int64_t samples = 0;
+  std::exception_ptr error;
+};
+Session* current_session = nullptr;
+
+std::string status_message(espeak_ng_STATUS status) {
+  char buffer[512] = {};
+  espeak_ng_GetStatusCodeMessage(status, buffer, sizeof buffer);
+  return buffer;
+}
+
+int on_synthesis(short* wav, int count, espeak_EVENT* events) {
+  Session& session = *current_session;
+  try {
+    // The events of a call fall inside the samples it delivers: audio first, then the phones
+    // those samples complete.
+    if (wav != nullptr && count > 0) {
+      session.sink->audio({reinterpret_cast<const std::int16_t*>(wav), static_cast<std::size_t>(count)});
+      session.samples += count;
+    }
+    for (const espeak_EVENT* event = events; event != nullptr && event->type != espeakEVENT_LIST_TERMINATED; ++event) {
+      if (event->type == espeakEVENT_WORD) {
+        session.aligner->word(static_cast<std::size_t>(event->text_position), static_cast<std::size_t>(event->length));
+      } else if (event->type == espeakEVENT_PHONEME) {
+        // The mnemonic fills up to 8 bytes, zero-terminated only when shorter.
+        char name[sizeof event->id.string + 1] = {};
+        std::memcpy(name, event->id.string, sizeof event->id.string);
+        // `sample` is the event's exact output sample (audio_position is the same in whole ms).
+        const auto final_phones = session.aligner->phoneme(name, event->sample);
+        if (!final_phones.empty()) session.sink->phones(final_phones);
+      }
+    }
+  } catch (...) {
+    session.error = std::current_exception();
+    return 1;  // abort the synthesis
+  }
+  return 0;
+}
+
+// Loads eSpeak's data once; returns its sample rate.
+int initialize_engine() {
+  static int sample_rate = 0;
+  if (sample_rate > 0) return sample_rate;
+  // Where eSpeak looks: $ESPEAK_DATA_PATH, ~/espeak-ng-data, then its built-in folder
+  // (/usr/lib/x86_64-linux-gnu/espeak-ng-data on Debian, package espeak-ng-data).
+  const char* env = std::getenv("ESPEAK_DATA_PATH");
+  const std::filesystem::path where = env != nullptr ? std::filesystem::path(env) : std::filesystem::path("espeak-ng-data");
+  // A first initialisation that reports failure instead of printing it and exiting, as
+  // espeak_Initialize would...
+  espeak_ng_InitializePath(nullptr);
+  espeak_ng_ERROR_CONTEXT context = nullptr;
+  const espeak_ng_STATUS status = espeak_ng_Initialize(&context);
+  espeak_ng_ClearErrorContext(&context);
+  if (status != ENS_OK) {
+    throw Error("eSpeak NG's data could not be loaded (" + status_message(status) +
+                "): install the espeak-ng-data package or set ESPEAK_DATA_PATH to the folder that holds it", where);
+  }
+  // ...then the one call that can turn phoneme events on (espeak_ng_* has no way to).
+  const int rate = espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, nullptr,
+                                     espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_DONT_EXIT);
+  if (rate <= 0) throw Error("eSpeak NG failed to start its synchronous output", where);
+  espeak_SetSynthCallback(on_synthesis);
+  sample_rate = rate;
+  return sample_rate;
+}
+
+bool is_blank_text(std::string_view text) { return trim(text).empty(); }
+
+class SpeechCollector final : public SpeechSink {
+ public:
+  explicit SpeechCollector(Speech& speech) : speech_(speech) {}
+  void start(int sample_rate) override { speech_.sample_rate = sample_rate; }
+  void audio(std::span<const std::int16_t> samples) override {
+    speech_.samples.insert(speech_.samples.end(), samples.begin(), samples.end());
+  }
+  void phones(std::span<const PhoneInterval>) override {}
+
+ private:
+  Speech& speech_;
+};
+
+}  // namespace
+
+void SpeechOptions::validate() const {
+  if (rate < kMinimumRate || rate > kMaximumRate) {
+    throw UsageError("--rate " + std::to_string(rate) + " is outside eSpeak NG's range of " +
+                     std::to_string(kMinimumRate) + " to " + std::to_string(kMaximumRate) + " words per minute");
+  }
+  const std::string lower = to_lower(voice);
+  if (!(lower == "en" || lower.starts_with("en-") || lower.starts_with("en+"))) {
+    throw UsageError("voice '" + voice + "' is not an English eSpeak NG voice (en, en-us, en-gb …): the phone set is English");
+  }
+}
+
+Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink) {
+  options.validate();
+  if (is_blank_text(text)) throw UsageError("no text to speak");
+  const std::string text_copy(text);  // zero-terminated for eSpeak
+
+  const std::lock_guard lock(engine_mutex);
+  const int sample_rate = initialize_engine();
+  if (const auto status = espeak_ng_SetVoiceByName(options.voice.c_str()); status != ENS_OK) {
+    throw Error("eSpeak NG voice '" + options.voice + "' not found (" + status_message(status) +
+                "; `espeak-ng --voices=en` lists them)");
+  }
+  espeak_ng_SetParameter(espeakRATE, options.rate, 0);
+
+  EventAligner aligner(text_copy, sample_rate);
+  Session session{&aligner, &sink, 0, nullptr};
+  current_session = &session;
+  sink.start(sample_rate);
+  const espeak_ng_STATUS status = espeak_ng_Synthesize(text_copy.c_str(), text_copy.size() + 1, 0, POS_CHARACTER, 0,
+                                                       espeakCHARS_UTF8, nullptr, nullptr);
+  current_session = nullptr;
+  if (session.error) std::rethrow_exception(session.error);
+  if (status != ENS_OK) throw Error("eSpeak NG failed to speak the text (" + status_message(status) + ")");
+
+  const auto last_phones = aligner.finish(session.samples);
+  if (!last_phones.empty()) sink.phones(last_phones);
+  Alignment alignment = aligner.take_alignment();
+  if (alignment.words.empty()) throw Error("eSpeak NG spoke no words for the text '" + text_copy + "'");
+  return alignment;
+}
+
+Speech synthesize(std::string_view text, const SpeechOptions& options) {
+  Speech speech;
+  SpeechCollector collector(speech);
+  speech.alignment = speak(text, options, collector);
+  return speech;
+}
+
+}  // namespace lipmotion::synth
