@@ -85,19 +85,34 @@ std::span<const PhoneInterval> EventAligner::phoneme(std::string_view mnemonic, 
 }
 
 void EventAligner::close_pending(std::int64_t end) {
-  // A phone that lasts no samples covers no time: it is dropped rather than kept empty.
-  if (end <= pending_.start) return;
-  const double t0 = seconds(pending_.start);
-  const double t1 = seconds(end);
-  const auto parts = static_cast<double>(pending_.phones.size());
-  for (std::size_t i = 0; i < pending_.phones.size(); ++i) {
+  pending_.end = end;
+  if (end <= pending_.start) {
+    // A phone of no duration: a word's phone shares the time of the word's phone before it
+    // (the "l" of "all" is voiced in the vowel's glide); anything else covers no time.
+    if (pending_.word >= 0 && has_held_ && held_.word == pending_.word)
+      held_.phones.insert(held_.phones.end(), pending_.phones.begin(), pending_.phones.end());
+    return;
+  }
+  emit_held();
+  held_ = pending_;
+  has_held_ = true;
+}
+
+void EventAligner::emit_held() {
+  if (!has_held_) return;
+  has_held_ = false;
+  const double t0 = seconds(held_.start);
+  const double t1 = seconds(held_.end);
+  const auto parts = static_cast<double>(held_.phones.size());
+  for (std::size_t i = 0; i < held_.phones.size(); ++i) {
     // eSpeak gives one time for its two-phone units: the phones share it equally.
-    PhoneInterval interval{pending_.phones[i], t0 + (t1 - t0) * static_cast<double>(i) / parts,
-                           i + 1 == pending_.phones.size() ? t1 : t0 + (t1 - t0) * static_cast<double>(i + 1) / parts};
+    const double start = t0 + (t1 - t0) * static_cast<double>(i) / parts;
+    const double end = i + 1 == held_.phones.size() ? t1 : t0 + (t1 - t0) * static_cast<double>(i + 1) / parts;
+    const PhoneInterval interval{held_.phones[i], start, end};
     alignment_.phones.push_back(interval);
     closed_.push_back(interval);
-    if (pending_.word >= 0) {
-      auto& word = alignment_.words[static_cast<std::size_t>(pending_.word)];
+    if (held_.word >= 0) {
+      auto& word = alignment_.words[static_cast<std::size_t>(held_.word)];
       if (word.phones.empty()) word.start = interval.start;
       word.end = interval.end;
       word.phones.push_back(interval);
@@ -108,6 +123,7 @@ void EventAligner::close_pending(std::int64_t end) {
 std::span<const PhoneInterval> EventAligner::finish(std::int64_t total_samples) {
   closed_.clear();
   close_pending(std::max(total_samples, pending_.start));
+  emit_held();
   finished_ = true;
   alignment_.duration = seconds(total_samples);
   std::erase_if(alignment_.words, [](const WordInterval& w) { return w.phones.empty(); });

@@ -37,19 +37,23 @@ class EventAligner {
     std::size_t begin = 0, end = 0;  // code point positions [begin, end) in the text
     std::string word;
   };
-  struct Pending {
+  // eSpeak's unit of time: one phoneme event's phones, from its sample to the next event's.
+  struct Unit {
     std::vector<PhoneId> phones{kSilence};
-    std::int64_t start = 0;
-    std::ptrdiff_t word = -1;  // index into words_, -1 for silence
+    std::int64_t start = 0, end = 0;
+    std::ptrdiff_t word = -1;  // index into alignment_.words, -1 for silence
   };
   double seconds(std::int64_t sample) const { return static_cast<double>(sample) / sample_rate_; }
   void close_pending(std::int64_t end);
+  void emit_held();
 
   std::vector<Token> tokens_;
   int sample_rate_;
   std::ptrdiff_t current_token_ = -1;
   std::ptrdiff_t current_word_ = -1;
-  Pending pending_;
+  Unit pending_;        // started, end unknown
+  Unit held_;           // ended, handed on once the next unit shows it needs no share of its time
+  bool has_held_ = false;
   std::vector<PhoneInterval> closed_;
   Alignment alignment_;
   bool finished_ = false;

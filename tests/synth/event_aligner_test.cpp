@@ -1,0 +1,166 @@
+#include "synth/event_aligner.hpp"
+
+#include <cmath>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+
+namespace lipmotion::synth {
+namespace {
+
+// 100 samples a second: sample numbers read as hundredths of a second.
+constexpr int kRate = 100;
+
+struct Phone {
+  std::string name;
+  double start, end;
+  // Times equal up to rounding (a shared interval is split by division).
+  bool operator==(const Phone& o) const {
+    return name == o.name && std::abs(start - o.start) < 1e-12 && std::abs(end - o.end) < 1e-12;
+  }
+};
+std::ostream& operator<<(std::ostream& os, const Phone& p) { return os << p.name << "[" << p.start << "," << p.end << ")"; }
+
+std::vector<Phone> listed(const std::vector<PhoneInterval>& intervals) {
+  std::vector<Phone> out;
+  for (const auto& p : intervals) out.push_back({std::string(phone_name(p.phone)), p.start, p.end});
+  return out;
+}
+
+using ::testing::ElementsAre;
+
+TEST(EventAligner, PhonesCoverTheAudioAndWordsHoldTheirPhones) {
+  EventAligner aligner("Hi, you!", kRate);
+  aligner.word(1, 2);
+  EXPECT_TRUE(aligner.phoneme("h", 10).empty());
+  const auto leading = aligner.phoneme("aI", 20);  // HH lasts: the leading silence is final
+  EXPECT_THAT(listed({leading.begin(), leading.end()}), ElementsAre(Phone{"SIL", 0, 0.1}));
+  const auto closed = aligner.phoneme("_:", 50);  // AY ended: HH, held until then, is final
+  EXPECT_THAT(listed({closed.begin(), closed.end()}), ElementsAre(Phone{"HH", 0.1, 0.2}));
+  aligner.phoneme("_", 60);  // a second pause extends the first
+  aligner.word(5, 3);
+  aligner.phoneme("j", 70);
+  aligner.phoneme("u:", 80);
+  aligner.phoneme("_:", 100);
+  aligner.finish(120);
+  const Alignment a = aligner.take_alignment();
+  EXPECT_DOUBLE_EQ(a.duration, 1.2);
+  EXPECT_THAT(listed(a.phones), ElementsAre(Phone{"SIL", 0, 0.1}, Phone{"HH", 0.1, 0.2}, Phone{"AY", 0.2, 0.5},
+                                            Phone{"SIL", 0.5, 0.7}, Phone{"Y", 0.7, 0.8}, Phone{"UW", 0.8, 1.0},
+                                            Phone{"SIL", 1.0, 1.2}));
+  ASSERT_EQ(a.words.size(), 2u);
+  EXPECT_EQ(a.words[0].word, "hi");
+  EXPECT_DOUBLE_EQ(a.words[0].start, 0.1);
+  EXPECT_DOUBLE_EQ(a.words[0].end, 0.5);
+  EXPECT_THAT(listed(a.words[0].phones), ElementsAre(Phone{"HH", 0.1, 0.2}, Phone{"AY", 0.2, 0.5}));
+  EXPECT_EQ(a.words[1].word, "you");
+  EXPECT_THAT(listed(a.words[1].phones), ElementsAre(Phone{"Y", 0.7, 0.8}, Phone{"UW", 0.8, 1.0}));
+}
+
+TEST(EventAligner, TwoPhoneUnitsShareTheirTimeAndModifiersJoinThePhoneBefore) {
+  EventAligner aligner("fire api", kRate);
+  aligner.word(1, 4);
+  aligner.phoneme("f", 0);
+  aligner.phoneme("aI3", 10);  // AY ER over [0.1, 0.5)
+  aligner.word(6, 3);
+  aligner.phoneme("p", 50);
+  aligner.phoneme("i:", 60);
+  aligner.phoneme(";", 70);  // the glide stays in IY
+  aligner.phoneme("aI", 80);
+  aligner.finish(100);
+  const Alignment a = aligner.take_alignment();
+  EXPECT_THAT(listed(a.phones), ElementsAre(Phone{"F", 0, 0.1}, Phone{"AY", 0.1, 0.3}, Phone{"ER", 0.3, 0.5},
+                                            Phone{"P", 0.5, 0.6}, Phone{"IY", 0.6, 0.8}, Phone{"AY", 0.8, 1.0}));
+  EXPECT_EQ(a.words[0].phones.size(), 3u);
+  EXPECT_EQ(a.words[1].phones.size(), 3u);
+}
+
+TEST(EventAligner, AnRAfterErInOneWordIsOnePhoneButNotAcrossWords) {
+  EventAligner aligner("colouring her red", kRate);
+  aligner.word(1, 9);
+  aligner.phoneme("k", 0);
+  aligner.phoneme("V", 10);
+  aligner.phoneme("l", 20);
+  aligner.phoneme("3", 30);
+  aligner.phoneme("r-", 40);  // absorbed: ER lasts to the next phone
+  aligner.phoneme("I", 50);
+  aligner.phoneme("N", 60);
+  aligner.word(11, 3);
+  aligner.phoneme("h", 70);
+  aligner.phoneme("3:", 80);
+  aligner.word(15, 3);
+  aligner.phoneme("r", 90);  // another word: kept
+  aligner.phoneme("E", 100);
+  aligner.phoneme("d", 110);
+  aligner.finish(120);
+  const Alignment a = aligner.take_alignment();
+  ASSERT_EQ(a.words.size(), 3u);
+  EXPECT_THAT(listed(a.words[0].phones), ElementsAre(Phone{"K", 0, 0.1}, Phone{"AH", 0.1, 0.2}, Phone{"L", 0.2, 0.3},
+                                                     Phone{"ER", 0.3, 0.5}, Phone{"IH", 0.5, 0.6}, Phone{"NG", 0.6, 0.7}));
+  EXPECT_THAT(listed(a.words[2].phones), ElementsAre(Phone{"R", 0.9, 1.0}, Phone{"EH", 1.0, 1.1}, Phone{"D", 1.1, 1.2}));
+}
+
+TEST(EventAligner, WordEventsInsideOneTokenMakeOneWordNamedByTheToken) {
+  // eSpeak reads "1999" as three words, all pointing into the token; positions count code
+  // points, so the "é" before it is one character.
+  EventAligner aligner("Café \"1999\" e-mail.", kRate);
+  aligner.word(1, 4);
+  aligner.phoneme("k", 0);
+  aligner.word(8, 4);
+  aligner.phoneme("n", 10);
+  aligner.word(9, 4);
+  aligner.phoneme("aI", 20);
+  aligner.word(9, 4);
+  aligner.phoneme("n", 30);
+  aligner.word(14, 1);
+  aligner.phoneme("i:", 40);
+  aligner.phoneme("m", 50);
+  aligner.finish(60);
+  const Alignment a = aligner.take_alignment();
+  ASSERT_EQ(a.words.size(), 3u);
+  EXPECT_EQ(a.words[0].word, "café");
+  EXPECT_EQ(a.words[1].word, "1999");
+  EXPECT_EQ(a.words[1].phones.size(), 3u);
+  EXPECT_EQ(a.words[2].word, "e-mail");
+  EXPECT_EQ(a.words[2].phones.size(), 2u);
+}
+
+TEST(EventAligner, APhoneWithoutDurationSharesThePreviousPhonesTimeInItsWord) {
+  // eSpeak's "all": the l's event comes at the same sample as the pause after it.
+  EventAligner aligner("all", kRate);
+  aligner.word(1, 3);
+  const auto first = aligner.phoneme("O:", 0);  // at sample 0: no leading silence
+  EXPECT_TRUE(first.empty());
+  EXPECT_TRUE(aligner.phoneme("l", 40).empty());   // AO ended but is held: L may need a share
+  EXPECT_TRUE(aligner.phoneme("_:", 40).empty());  // L lasted nothing: it shares AO's time
+  const auto last = aligner.finish(50);
+  EXPECT_EQ(last.size(), 3u);
+  const Alignment a = aligner.take_alignment();
+  EXPECT_THAT(listed(a.phones), ElementsAre(Phone{"AO", 0, 0.2}, Phone{"L", 0.2, 0.4}, Phone{"SIL", 0.4, 0.5}));
+  EXPECT_EQ(a.words[0].phones.size(), 2u);
+}
+
+TEST(EventAligner, SilenceWithoutDurationIsDroppedAndAcrossWordsNothingIsShared) {
+  EventAligner aligner("a b", kRate);
+  aligner.word(1, 1);
+  aligner.phoneme("@", 0);
+  aligner.phoneme("_", 30);  // lasts nothing
+  aligner.word(3, 1);
+  aligner.phoneme("b", 30);  // lasts nothing, and the phone before is another word's
+  aligner.phoneme("i:", 30);
+  aligner.finish(60);
+  const Alignment a = aligner.take_alignment();
+  EXPECT_THAT(listed(a.phones), ElementsAre(Phone{"AH", 0, 0.3}, Phone{"IY", 0.3, 0.6}));
+  EXPECT_DOUBLE_EQ(a.duration, 0.6);
+}
+
+TEST(EventAligner, UnknownPhonemeAndEarlyTakeAreErrors) {
+  EventAligner aligner("x", kRate);
+  EXPECT_THROW(aligner.phoneme("Q!", 0), Error);
+  EXPECT_THROW(aligner.take_alignment(), Error);
+}
+
+}  // namespace
+}  // namespace lipmotion::synth

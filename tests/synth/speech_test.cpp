@@ -1,0 +1,256 @@
+#include "synth/speech.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <thread>
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "phonetics/lexicon.hpp"
+#include "support/test_support.hpp"
+
+namespace lipmotion::synth {
+namespace {
+
+using ::testing::HasSubstr;
+
+const Lexicon& cmudict() {
+  static const Lexicon lexicon = Lexicon::load();
+  return lexicon;
+}
+
+// Phones cover [0, duration) in order without gaps; words hold phones of the phone list.
+void expect_consistent(const Speech& speech) {
+  const Alignment& a = speech.alignment;
+  ASSERT_FALSE(a.phones.empty());
+  EXPECT_DOUBLE_EQ(a.duration, static_cast<double>(speech.samples.size()) / speech.sample_rate);
+  EXPECT_EQ(a.phones.front().start, 0.0);
+  EXPECT_EQ(a.phones.back().end, a.duration);
+  for (std::size_t i = 0; i < a.phones.size(); ++i) {
+    EXPECT_LT(a.phones[i].start, a.phones[i].end) << i;
+    if (i > 0) {
+      EXPECT_EQ(a.phones[i].start, a.phones[i - 1].end) << i;
+    }
+  }
+  double last_end = 0.0;
+  for (const WordInterval& w : a.words) {
+    ASSERT_FALSE(w.phones.empty()) << w.word;
+    EXPECT_GE(w.start, last_end) << w.word;
+    EXPECT_EQ(w.start, w.phones.front().start);
+    EXPECT_EQ(w.end, w.phones.back().end);
+    for (const PhoneInterval& p : w.phones) EXPECT_NE(p.phone, kSilence) << w.word;
+    last_end = w.end;
+  }
+}
+
+std::vector<std::string> word_names(const Alignment& a) {
+  std::vector<std::string> names;
+  for (const auto& w : a.words) names.push_back(w.word);
+  return names;
+}
+
+TEST(Speech, SpeaksGridSentenceWithConsistentAlignment) {
+  const Speech speech = synthesize("Bin blue at F two now.", {});
+  EXPECT_EQ(speech.sample_rate, 22050);
+  expect_consistent(speech);
+  EXPECT_THAT(word_names(speech.alignment), ::testing::ElementsAre("bin", "blue", "at", "f", "two", "now"));
+  EXPECT_EQ(format_pronunciation([&] {
+              Pronunciation p;
+              for (const auto& ph : speech.alignment.words[0].phones) p.push_back(ph.phone);
+              return p;
+            }()),
+            "B IH N");
+  EXPECT_EQ(speech.alignment.phones.front().phone, kSilence);
+  EXPECT_EQ(speech.alignment.phones.back().phone, kSilence);
+  // Speech, not silence: the samples carry energy.
+  double energy = 0.0;
+  for (const auto s : speech.samples) energy += static_cast<double>(s) * s;
+  EXPECT_GT(energy / static_cast<double>(speech.samples.size()), 1e4);
+}
+
+TEST(Speech, RateChangesTheDuration) {
+  SpeechOptions slow, fast;
+  slow.rate = 100;
+  fast.rate = 300;
+  const double slow_s = synthesize("place green with nine again", slow).alignment.duration;
+  const double fast_s = synthesize("place green with nine again", fast).alignment.duration;
+  EXPECT_GT(slow_s, 2.0 * fast_s);
+}
+
+TEST(Speech, StreamsPhonesInTimeOrderAsTheyBecomeFinal) {
+  struct Recorder final : SpeechSink {
+    int rate = 0;
+    std::size_t samples = 0;
+    std::vector<PhoneInterval> received;
+    bool phone_ahead_of_audio = false;
+    void start(int r) override { rate = r; }
+    void audio(std::span<const std::int16_t> s) override { samples += s.size(); }
+    void phones(std::span<const PhoneInterval> p) override {
+      for (const auto& x : p) {
+        // A phone is handed on only once the audio it covers has been.
+        if (x.end * rate > static_cast<double>(samples) + 1e-6) phone_ahead_of_audio = true;
+        received.push_back(x);
+      }
+    }
+  } recorder;
+  const Alignment a = speak("Set white by a four please.", {}, recorder);
+  EXPECT_EQ(recorder.rate, 22050);
+  EXPECT_FALSE(recorder.phone_ahead_of_audio);
+  ASSERT_EQ(recorder.received.size(), a.phones.size());
+  for (std::size_t i = 0; i < a.phones.size(); ++i) {
+    EXPECT_EQ(recorder.received[i].phone, a.phones[i].phone);
+    EXPECT_EQ(recorder.received[i].start, a.phones[i].start);
+    EXPECT_EQ(recorder.received[i].end, a.phones[i].end);
+  }
+}
+
+std::vector<PhoneId> phone_sequence(const Alignment& a) {
+  std::vector<PhoneId> ids;
+  for (const auto& p : a.phones) ids.push_back(p.phone);
+  return ids;
+}
+
+TEST(Speech, ThreadsTakeTurnsAndGetTheSameSpeech) {
+  const Speech alone = synthesize("lay red at g nine soon", {});
+  std::vector<Speech> results(4);
+  std::vector<std::thread> threads;
+  for (auto& r : results) threads.emplace_back([&r] { r = synthesize("lay red at g nine soon", {}); });
+  for (auto& t : threads) t.join();
+  for (const Speech& r : results) {
+    expect_consistent(r);
+    // eSpeak's waveform differs by a few samples from call to call (its generator keeps state),
+    // so the same speech means the same phones and the same length within a millisecond.
+    EXPECT_NEAR(r.alignment.duration, alone.alignment.duration, 1e-3);
+    EXPECT_EQ(phone_sequence(r.alignment), phone_sequence(alone.alignment));
+    EXPECT_EQ(word_names(r.alignment), word_names(alone.alignment));
+  }
+}
+
+TEST(Speech, BadInputsAreClearErrors) {
+  EXPECT_THROW(synthesize("   \n", {}), UsageError);
+  SpeechOptions options;
+  options.rate = 5000;
+  EXPECT_THROW(synthesize("hello", options), UsageError);
+  options.rate = 79;
+  EXPECT_THROW(synthesize("hello", options), UsageError);
+  options = {};
+  options.voice = "de";
+  EXPECT_THROW(synthesize("hallo", options), UsageError);
+  options.voice = "en-xx-nonexistent";
+  try {
+    synthesize("hello", options);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("en-xx-nonexistent"));
+  }
+  // Punctuation alone: eSpeak says nothing.
+  EXPECT_THROW(synthesize("...", {}), Error);
+}
+
+// Word lists and the share of words whose eSpeak phones are one of CMUdict's pronunciations.
+struct Agreement {
+  std::size_t words = 0, matching = 0;
+  std::size_t phones = 0, phone_edits = 0;  // CMUdict's phones, and edits to the nearest variant
+  std::vector<std::string> differing;  // "word: espeak phones"
+  double phone_error() const { return phones == 0 ? 0.0 : static_cast<double>(phone_edits) / static_cast<double>(phones); }
+  double share() const { return words == 0 ? 0.0 : static_cast<double>(matching) / static_cast<double>(words); }
+};
+
+std::size_t edit_distance(const Pronunciation& a, const Pronunciation& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+TEST(EditDistance, CountsSubstitutionsInsertionsAndDeletions) {
+  const Pronunciation a{1, 2, 3}, b{1, 3}, c{1, 4, 3, 5};
+  EXPECT_EQ(edit_distance(a, a), 0u);
+  EXPECT_EQ(edit_distance(a, b), 1u);
+  EXPECT_EQ(edit_distance(a, c), 2u);
+  EXPECT_EQ(edit_distance({}, c), 4u);
+}
+
+Agreement agreement_with_cmudict(const std::vector<std::string>& words) {
+  Agreement result;
+  for (const std::string& word : words) {
+    const auto* variants = cmudict().find(word);
+    if (variants == nullptr) continue;
+    const Speech speech = synthesize(word, {});
+    Pronunciation spoken;
+    for (const auto& w : speech.alignment.words)
+      for (const auto& p : w.phones) spoken.push_back(p.phone);
+    ++result.words;
+    std::size_t best = std::numeric_limits<std::size_t>::max(), best_length = 0;
+    for (const Pronunciation& variant : *variants) {
+      if (const std::size_t d = edit_distance(spoken, variant); d < best) {
+        best = d;
+        best_length = variant.size();
+      }
+    }
+    result.phone_edits += best;
+    result.phones += best_length;
+    if (std::find(variants->begin(), variants->end(), spoken) != variants->end()) {
+      ++result.matching;
+    } else {
+      result.differing.push_back(word + ": " + format_pronunciation(spoken) + " (CMUdict " +
+                                 format_pronunciation(variants->front()) + ")");
+    }
+  }
+  return result;
+}
+
+TEST(Speech, CommonWordsAgreeWithCmudict) {
+  std::vector<std::string> words;
+  std::set<std::string> seen;
+  const std::string list = read_file(testing::source_dir() / "tests/synth/common_words.txt");
+  for (const auto line : split(list, '\n')) {
+    if (trim(line).starts_with("#")) continue;
+    for (const auto word : split_whitespace(line))
+      if (seen.insert(std::string(word)).second) words.emplace_back(word);
+  }
+  const Agreement a = agreement_with_cmudict(words);
+  ASSERT_GE(a.words, 450u);
+  std::string examples;
+  for (std::size_t i = 0; i < a.differing.size() && i < 15; ++i) examples += "\n  " + a.differing[i];
+  std::printf("eSpeak en-us vs CMUdict, common words: %zu of %zu (%.1f%%) match a variant, %.1f%% phone edits%s\n",
+              a.matching, a.words, 100.0 * a.share(), 100.0 * a.phone_error(), examples.c_str());
+  EXPECT_GE(a.share(), 0.90);
+  EXPECT_LE(a.phone_error(), 0.02);
+}
+
+TEST(Speech, EveryPhonemeOfASampleOfCmudictMapsAndMostWordsAgree) {
+  // Every 100th base word of CMUdict (names, rare and foreign words included): speaking them
+  // fails if eSpeak emits a phoneme the table lacks.
+  std::vector<std::string> words;
+  std::ifstream dict(default_cmudict_path());
+  std::string line;
+  for (std::size_t n = 0; std::getline(dict, line);) {
+    const auto fields = split_whitespace(line);
+    if (fields.empty() || fields[0].find('(') != std::string_view::npos) continue;
+    if (n++ % 100 == 0) words.emplace_back(fields[0]);
+  }
+  const Agreement a = agreement_with_cmudict(words);
+  ASSERT_GE(a.words, 1200u);
+  std::printf("eSpeak en-us vs CMUdict, every 100th word: %zu of %zu (%.1f%%) match a variant, %.1f%% phone edits\n",
+              a.matching, a.words, 100.0 * a.share(), 100.0 * a.phone_error());
+  EXPECT_GE(a.share(), 0.5);
+  EXPECT_LE(a.phone_error(), 0.15);
+}
+
+}  // namespace
+}  // namespace lipmotion::synth
