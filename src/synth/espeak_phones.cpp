@@ -11,7 +11,9 @@ namespace {
 
 // One row: eSpeak mnemonic, then up to two phones (empty names are unused slots). The inventory
 // is every phoneme the en-us voice emits when it speaks each of CMUdict's 125,945 base words,
-// plus what sentences add ("@2", "_|"). Choices follow CMUdict, which was checked word by word:
+// plus what sentences add ("@2", "_|"), plus what eSpeak's other English voices (en-gb,
+// en-gb-scotland, en-gb-x-rp, en-029, en-us-nyc, en-gb-x-gbclan, en-gb-x-gbcwmd) emit for every
+// 50th of those words and 500 common ones. Choices follow CMUdict, checked word by word:
 //   * eSpeak splits r-coloured vowels; CMUdict writes vowel + R ("A@" start -> AA R, "o@"/"O@"
 //     force/north -> AO R, "e@" square -> EH R, "i@3" near -> IH R, "U@" cure -> UH R), and a
 //     plain "3"/"3:" is ER.
@@ -22,6 +24,9 @@ namespace {
 //   * syllabic consonants "@L", "n-" are AH L, AH N (CMUdict's "bottle" B AA T AH L).
 //   * the flap "t#", the alternative "t2" and the glottal stop "?" (in "button") are T.
 //   * "r-" is the linking r of "colouring": R (after ER it is absorbed, see absorbed_after).
+//   * regional ones: Scottish "IR", "VR" (the vowels of "birch", "bernadette" before their r)
+//     are ER; "aI2" is AY; "w#" (the wh of "somewhere") is W; Caribbean "t[" (dental t for th,
+//     "thing") is TH.
 //   * foreign sounds eSpeak keeps for a few loanwords: "x" (the ch of "Bach") -> K as CMUdict
 //     does; nasal vowels "A~", "O~" -> AA, AO; "o", "O" -> OW, AO.
 struct Row {
@@ -40,7 +45,8 @@ constexpr std::array kTable = {
     Row{"i@", {"IY", "AH"}}, Row{"i@3", {"IH", "R"}}, Row{"U", {"UH", ""}},    Row{"U@", {"UH", "R"}},
     Row{"u:", {"UW", ""}},   Row{"V", {"AH", ""}},    Row{"@", {"AH", ""}},    Row{"@2", {"AH", ""}},
     Row{"@-", {"AH", ""}},   Row{"3", {"ER", ""}},    Row{"3:", {"ER", ""}},   Row{"aI", {"AY", ""}},
-    Row{"aI@", {"AY", "AH"}}, Row{"aI3", {"AY", "ER"}}, Row{"aU", {"AW", ""}},
+    Row{"aI@", {"AY", "AH"}}, Row{"aI3", {"AY", "ER"}}, Row{"aI2", {"AY", ""}},  Row{"aU", {"AW", ""}},
+    Row{"IR", {"ER", ""}},   Row{"VR", {"ER", ""}},
     // Syllabic consonants.
     Row{"@L", {"AH", "L"}},  Row{"n-", {"AH", "N"}},
     // Consonants.
@@ -51,7 +57,7 @@ constexpr std::array kTable = {
     Row{"s", {"S", ""}},     Row{"z", {"Z", ""}},     Row{"S", {"SH", ""}},    Row{"Z", {"ZH", ""}},
     Row{"h", {"HH", ""}},    Row{"m", {"M", ""}},     Row{"n", {"N", ""}},     Row{"N", {"NG", ""}},
     Row{"l", {"L", ""}},     Row{"l#", {"L", ""}},    Row{"r", {"R", ""}},     Row{"r-", {"R", ""}},
-    Row{"w", {"W", ""}},     Row{"j", {"Y", ""}},
+    Row{"w", {"W", ""}},     Row{"w#", {"W", ""}},    Row{"j", {"Y", ""}},     Row{"t[", {"TH", ""}},
     // A modifier: the palatal glide eSpeak puts between two vowels ("api" p i: ; aI). CMUdict
     // has no phone for it; its time belongs to the vowel before.
     Row{";", {"", ""}},

@@ -122,7 +122,9 @@ void EventAligner::emit_held() {
 
 std::span<const PhoneInterval> EventAligner::finish(std::int64_t total_samples) {
   closed_.clear();
-  close_pending(std::max(total_samples, pending_.start));
+  if (total_samples < pending_.start)
+    throw Error("internal: eSpeak's audio ends before its last phoneme starts (pad it to last_event_sample())");
+  close_pending(total_samples);
   emit_held();
   finished_ = true;
   alignment_.duration = seconds(total_samples);

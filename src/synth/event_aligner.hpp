@@ -26,7 +26,11 @@ class EventAligner {
   // A phoneme event starting at output sample `sample`. Returns the intervals that became final
   // (valid until the next call). Error for a mnemonic without a phone (espeak_phones).
   std::span<const PhoneInterval> phoneme(std::string_view mnemonic, std::int64_t sample);
-  // The end of the audio: the last phone ends here. Returns the last final intervals.
+  // The latest sample an event named: at high rates (eSpeak speeds speech up after making it)
+  // events can point a few milliseconds past the last sample, and the audio must then be padded.
+  std::int64_t last_event_sample() const { return pending_.start; }
+  // The end of the audio (at least last_event_sample()): the last phone ends here. Returns the
+  // last final intervals.
   std::span<const PhoneInterval> finish(std::int64_t total_samples);
 
   // After finish(): words with phones, phones covering [0, duration) without gaps.

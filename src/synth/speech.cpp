@@ -4,7 +4,7 @@
 #include <cstring>
 #include <exception>
 #include <mutex>
-#include <optional>
+#include <vector>
 
 #include <espeak-ng/espeak_ng.h>
 #include <espeak-ng/speak_lib.h>
@@ -89,6 +89,30 @@ int initialize_engine() {
   return sample_rate;
 }
 
+// By voice name or file ("en-us", "en-us+f3"), else by language ("en-gb" is the voice file
+// gmw/en), as the espeak-ng command's -v does.
+// (By language eSpeak takes the nearest one, so the language must be one a voice names.)
+bool some_voice_speaks(const std::string& language) {
+  const std::string wanted = to_lower(language);
+  for (const espeak_VOICE* const* voice = espeak_ListVoices(nullptr); voice != nullptr && *voice != nullptr; ++voice) {
+    // `languages`: entries of one priority byte and a zero-terminated name, then a zero byte.
+    for (const char* entry = (*voice)->languages; entry != nullptr && *entry != 0;) {
+      const std::string name(entry + 1);
+      if (to_lower(name) == wanted) return true;
+      entry += 1 + name.size() + 1;
+    }
+  }
+  return false;
+}
+
+espeak_ng_STATUS select_voice(const std::string& voice) {
+  if (espeak_ng_SetVoiceByName(voice.c_str()) == ENS_OK) return ENS_OK;
+  if (!some_voice_speaks(voice)) return ENS_VOICE_NOT_FOUND;
+  espeak_VOICE properties{};
+  properties.languages = voice.c_str();
+  return espeak_ng_SetVoiceByProperties(&properties);
+}
+
 bool is_blank_text(std::string_view text) { return trim(text).empty(); }
 
 class SpeechCollector final : public SpeechSink {
@@ -124,7 +148,7 @@ Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink&
 
   const std::lock_guard lock(engine_mutex);
   const int sample_rate = initialize_engine();
-  if (const auto status = espeak_ng_SetVoiceByName(options.voice.c_str()); status != ENS_OK) {
+  if (const auto status = select_voice(options.voice); status != ENS_OK) {
     throw Error("eSpeak NG voice '" + options.voice + "' not found (" + status_message(status) +
                 "; `espeak-ng --voices=en` lists them)");
   }
@@ -140,6 +164,11 @@ Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink&
   if (session.error) std::rethrow_exception(session.error);
   if (status != ENS_OK) throw Error("eSpeak NG failed to speak the text (" + status_message(status) + ")");
 
+  if (const std::int64_t missing = aligner.last_event_sample() - session.samples; missing > 0) {
+    const std::vector<std::int16_t> silence(static_cast<std::size_t>(missing), 0);
+    sink.audio(silence);
+    session.samples += missing;
+  }
   const auto last_phones = aligner.finish(session.samples);
   if (!last_phones.empty()) sink.phones(last_phones);
   Alignment alignment = aligner.take_alignment();

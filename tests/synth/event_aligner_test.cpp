@@ -160,6 +160,9 @@ TEST(EventAligner, UnknownPhonemeAndEarlyTakeAreErrors) {
   EventAligner aligner("x", kRate);
   EXPECT_THROW(aligner.phoneme("Q!", 0), Error);
   EXPECT_THROW(aligner.take_alignment(), Error);
+  aligner.phoneme("a", 50);
+  EXPECT_EQ(aligner.last_event_sample(), 50);
+  EXPECT_THROW(aligner.finish(40), Error);  // audio shorter than the events: the caller pads
 }
 
 }  // namespace

@@ -214,7 +214,7 @@ Agreement agreement_with_cmudict(const std::vector<std::string>& words) {
   return result;
 }
 
-TEST(Speech, CommonWordsAgreeWithCmudict) {
+std::vector<std::string> common_words() {
   std::vector<std::string> words;
   std::set<std::string> seen;
   const std::string list = read_file(testing::source_dir() / "tests/synth/common_words.txt");
@@ -223,6 +223,25 @@ TEST(Speech, CommonWordsAgreeWithCmudict) {
     for (const auto word : split_whitespace(line))
       if (seen.insert(std::string(word)).second) words.emplace_back(word);
   }
+  return words;
+}
+
+TEST(Speech, EveryEnglishVoiceSpeaksOnlyPhonemesTheTableKnows) {
+  // Every third common word: the voices' phonemes in a couple of seconds.
+  std::string text;
+  const auto words = common_words();
+  for (std::size_t i = 0; i < words.size(); i += 3) text += words[i] + " ";
+  for (const char* voice : {"en-us", "en-gb", "en-gb-scotland", "en-gb-x-rp", "en-029", "en-us-nyc", "en-gb-x-gbclan",
+                            "en-gb-x-gbcwmd"}) {
+    SpeechOptions options;
+    options.voice = voice;
+    options.rate = kMaximumRate;
+    EXPECT_NO_THROW(expect_consistent(synthesize(text, options))) << voice;
+  }
+}
+
+TEST(Speech, CommonWordsAgreeWithCmudict) {
+  const std::vector<std::string> words = common_words();
   const Agreement a = agreement_with_cmudict(words);
   ASSERT_GE(a.words, 450u);
   std::string examples;
