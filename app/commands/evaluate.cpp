@@ -1,0 +1,61 @@
+// lipmotion evaluate TRACKS… --models dpds,slds,brand,hmm --folds 10 -o REPORT_DIR: the paper's
+// evaluation (section 4, Figure 4), cross-validation split by sequences (CONTRACT §8).
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "command.hpp"
+#include "core/error.hpp"
+#include "core/frame_rate.hpp"
+#include "core/text.hpp"
+#include "eval/evaluation.hpp"
+#include "fit_options.hpp"
+
+namespace lipmotion::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  auto options = std::make_shared<eval::EvaluateOptions>();
+  auto models = std::make_shared<std::string>("dpds,slds,brand,hmm");
+  auto fps = std::make_shared<std::string>();
+  auto folds = std::make_shared<std::size_t>(eval::kDefaultFolds);
+  auto seed = std::make_shared<std::uint64_t>(eval::kDefaultSeed);
+  auto split_file = std::make_shared<std::filesystem::path>();
+  auto no_figures = std::make_shared<bool>(false);
+  app.add_option("tracks", options->inputs, "Frame-labelled *.track.csv files, or folders of them (one per sequence)")
+      ->required();
+  app.add_option("--models", *models, "Comma-separated models to compare: dpds, slds, brand, hmm, arhmm")
+      ->capture_default_str();
+  auto* folds_option = app.add_option("--folds", *folds, "Number of cross-validation folds, split by sequences")
+                           ->capture_default_str();
+  auto* seed_option =
+      app.add_option("--seed", *seed, "Seed of the shuffle that deals the sequences into folds")->capture_default_str();
+  auto* split_option =
+      app.add_option("--split", *split_file,
+                     "A fixed train/test split instead of folds: lines 'ID train' or 'ID test' (as data/grid_s1/SPLIT.tsv)")
+          ->excludes(folds_option)
+          ->excludes(seed_option);
+  app.add_option("-o,--output", options->output, "Report folder (report.json, summary.csv, report.md, figures)")
+      ->required();
+  auto* fps_option = app.add_option("--fps", *fps, "Frame rate of tracks that have no '# fps=' line");
+  const auto finish_fit = add_fit_options(app, options->fit);
+  app.add_option("--threads", options->threads, "Threads (default: all cores; results do not depend on it)");
+  app.add_flag("--no-figures", *no_figures, "Write the numeric report only (no gnuplot)");
+  return [=]() {
+    options->models.clear();
+    for (const std::string_view name : split(*models, ',')) options->models.push_back(dynamics::parse_kind(trim(name)));
+    if (folds_option->count() > 0) options->folds = *folds;
+    if (seed_option->count() > 0) options->seed = *seed;
+    if (split_option->count() > 0) options->split = *split_file;
+    if (fps_option->count() > 0) options->fps = FrameRate::parse(*fps);
+    options->figures = !*no_figures;
+    finish_fit();
+    eval::evaluate(*options);
+  };
+}
+
+const bool registered = register_command(
+    {"evaluate", "Cross-validate dynamical models on tracks: errors, likelihoods, intervals, figures", 73, setup});
+
+}  // namespace
+}  // namespace lipmotion::cli

@@ -1,0 +1,43 @@
+// The training options of the dynamical models, bound the same way wherever a command trains
+// them (`lipmotion evaluate`; `lipmotion train` binds the same options).
+#pragma once
+
+#include <functional>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+
+#include "dynamics/model.hpp"
+
+namespace lipmotion::cli {
+
+// Adds the options to `app`, writing into `fit` (which must outlive the parse); the returned
+// function completes `fit` from the output-noise flags once the command line is parsed.
+inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions& fit) {
+  auto per_phone = std::make_shared<bool>(false);
+  auto shared = std::make_shared<bool>(false);
+  app.add_option("--min-phone-frames", fit.min_phone_frames,
+                 "Phones with fewer training frames share the parameters of SIL (or the most frequent phone)")
+      ->capture_default_str();
+  app.add_option("--min-first-frames", fit.min_first_frames,
+                 "dpds/slds/arhmm: phones starting fewer tracks share a pooled first-frame variance")
+      ->capture_default_str();
+  app.add_option("--variance-floor", fit.variance_floor, "Variance floor, as a fraction of each feature's variance")
+      ->capture_default_str();
+  app.add_option("--iterations", fit.max_iterations, "Maximum L-BFGS (dpds) or EM (slds) iterations")
+      ->capture_default_str();
+  app.add_option("--tolerance", fit.tolerance, "Stop training when the log-likelihood per frame gains less than this")
+      ->capture_default_str();
+  app.add_flag("--full-transition", fit.full_transition, "arhmm: a full d x d transition matrix per phone");
+  auto* per_phone_flag =
+      app.add_flag("--per-phone-output-noise", *per_phone, "dpds: output noise R per phone (default shared)");
+  app.add_flag("--shared-output-noise", *shared, "slds: one output noise R for all phones (default per phone)")
+      ->excludes(per_phone_flag);
+  app.add_flag("--full-covariance", fit.full_covariance, "brand: full covariance over [y, Δy] (block-banded MLPG)");
+  return [&fit, per_phone, shared]() {
+    if (*per_phone) fit.per_phone_output_noise = true;
+    if (*shared) fit.per_phone_output_noise = false;
+  };
+}
+
+}  // namespace lipmotion::cli

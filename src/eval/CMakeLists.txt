@@ -1,0 +1,9 @@
+add_library(lipmotion_eval STATIC
+  evaluation.cpp
+  folds.cpp
+  gnuplot.cpp
+  interval.cpp
+  metrics.cpp
+  report.cpp)
+target_link_libraries(lipmotion_eval PUBLIC lipmotion_dynamics lipmotion_phonetics lipmotion_core Eigen3::Eigen
+  nlohmann_json::nlohmann_json)
