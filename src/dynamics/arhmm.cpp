@@ -101,18 +101,8 @@ double ArHmmModel::log_likelihood(const Track& track) const {
 }
 
 void ArHmmModel::write_parameters(nlohmann::json& json) const {
-  json["transition"] = chain_.full() ? "full" : "diagonal";
   nlohmann::json phones = nlohmann::json::object();
-  if (chain_.full()) {
-    for (std::size_t p = 0; p < kPhoneCount; ++p) {
-      if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
-      nlohmann::json rows = nlohmann::json::array();
-      for (Eigen::Index i = 0; i < dim_; ++i) rows.push_back(vector_to_json(chain_.a_full[p].row(i).transpose()));
-      phones[std::string(phone_name(static_cast<PhoneId>(p)))]["A"] = rows;
-    }
-  } else {
-    write_rows(phones, "a", chain_.a, parents_);
-  }
+  write_transitions(json, phones);
   write_tables(phones,
                {{"nu", &chain_.nu}, {"process_variance", &chain_.process_var}, {"mu", &chain_.mu},
                 {"first_variance", &chain_.initial_var}},
@@ -121,25 +111,8 @@ void ArHmmModel::write_parameters(nlohmann::json& json) const {
 }
 
 void ArHmmModel::read_parameters(const nlohmann::json& json, const std::filesystem::path& source) {
-  const std::string transition = read_choice(json, "transition", {"diagonal", "full"}, source);
   const nlohmann::json& phones = require_object(json, "phones", source);
-  chain_.reset(dim_);
-  if (transition == "full") {
-    chain_.a_full.assign(kPhoneCount, Eigen::MatrixXd::Zero(dim_, dim_));
-    for (std::size_t p = 0; p < kPhoneCount; ++p) {
-      if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
-      const std::string name(phone_name(static_cast<PhoneId>(p)));
-      const nlohmann::json* rows = phones.contains(name) && phones[name].contains("A") ? &phones[name]["A"] : nullptr;
-      if (rows == nullptr || !rows->is_array() || static_cast<Eigen::Index>(rows->size()) != dim_)
-        throw Error("phone " + name + " \"A\": expected " + std::to_string(dim_) + " rows", source);
-      for (Eigen::Index i = 0; i < dim_; ++i)
-        chain_.a_full[p].row(i) =
-            vector_from_json((*rows)[static_cast<std::size_t>(i)], dim_, "phone " + name + " \"A\"", source).transpose();
-    }
-    for (std::size_t p = 0; p < kPhoneCount; ++p) chain_.a_full[p] = chain_.a_full[parents_[p]];
-  } else {
-    chain_.a = read_rows(phones, "a", dim_, parents_, source);
-  }
+  read_transitions(json, phones, source);
   read_tables(phones,
               {{"nu", &chain_.nu}, {"process_variance", &chain_.process_var, true}, {"mu", &chain_.mu},
                {"first_variance", &chain_.initial_var, true}},

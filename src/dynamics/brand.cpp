@@ -239,10 +239,7 @@ void BrandModel::write_parameters(nlohmann::json& json) const {
       if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
       nlohmann::json& entry = phones[std::string(phone_name(static_cast<PhoneId>(p)))];
       entry["joint_mean"] = vector_to_json(full_mean_[p]);
-      nlohmann::json rows = nlohmann::json::array();
-      for (Eigen::Index i = 0; i < full_covariance_[p].rows(); ++i)
-        rows.push_back(vector_to_json(full_covariance_[p].row(i).transpose()));
-      entry["joint_covariance"] = rows;
+      entry["joint_covariance"] = matrix_to_json(full_covariance_[p]);
     }
   }
   json["phones"] = phones;
@@ -263,14 +260,10 @@ void BrandModel::read_parameters(const nlohmann::json& json, const std::filesyst
     if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
     const std::string name(phone_name(static_cast<PhoneId>(p)));
     const nlohmann::json& entry = phones[name];
-    if (!entry.contains("joint_mean") || !entry.contains("joint_covariance") || !entry["joint_covariance"].is_array() ||
-        static_cast<Eigen::Index>(entry["joint_covariance"].size()) != n)
+    if (!entry.contains("joint_mean") || !entry.contains("joint_covariance"))
       throw Error("phone " + name + ": full covariance model needs \"joint_mean\" and \"joint_covariance\"", source);
     mean[p] = vector_from_json(entry["joint_mean"], n, "phone " + name + " \"joint_mean\"", source);
-    for (Eigen::Index i = 0; i < n; ++i)
-      cov[p].row(i) = vector_from_json(entry["joint_covariance"][static_cast<std::size_t>(i)], n,
-                                       "phone " + name + " \"joint_covariance\"", source)
-                          .transpose();
+    cov[p] = matrix_from_json(entry["joint_covariance"], n, n, "phone " + name + " \"joint_covariance\"", source);
     if (!cov[p].isApprox(cov[p].transpose(), 1e-12)) throw Error("phone " + name + ": covariance is not symmetric", source);
   }
   for (std::size_t p = 0; p < kPhoneCount; ++p) {

@@ -5,6 +5,8 @@
 #include <limits>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <LBFGS.h>
 
 #include "core/error.hpp"
@@ -179,10 +181,21 @@ void DpdsObjective::solve(const NormalEquations& eq, DpdsParameters& parameters)
       (p < kPhones ? parameters.mu(p, k) : parameters.nu(p - kPhones, k)) = theta[i];
     }
   }
-  // A phone that starts no training track starts a generated one at its own steady state.
-  for (int p = 0; p < kPhones; ++p)
-    if (first_count_[p] == 0.0 && is_fitted(parents_, static_cast<PhoneId>(p)))
+  steady_start(parameters);
+}
+
+// A phone that starts no training track starts a generated one at its own steady state
+// x = (I - A)^{-1} nu.
+void DpdsObjective::steady_start(DpdsParameters& parameters) const {
+  for (int p = 0; p < kPhones; ++p) {
+    if (first_count_[p] > 0.0 || !is_fitted(parents_, static_cast<PhoneId>(p))) continue;
+    if (parameters.a_full.empty()) {
       parameters.mu.row(p) = parameters.nu.row(p).array() / (1.0 - parameters.a.row(p).array());
+    } else {
+      const Eigen::MatrixXd gap = Eigen::MatrixXd::Identity(dim(), dim()) - parameters.a_full[static_cast<std::size_t>(p)];
+      parameters.mu.row(p) = gap.fullPivLu().solve(parameters.nu.row(p).transpose()).transpose();
+    }
+  }
 }
 
 DpdsObjective::Residuals DpdsObjective::residuals(const DpdsParameters& parameters) const {
@@ -190,7 +203,8 @@ DpdsObjective::Residuals DpdsObjective::residuals(const DpdsParameters& paramete
   std::vector<Residuals> parts(chunks_.count(), Residuals(d));
   chunks_.run(threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
     Residuals& r = parts[c];
-    Eigen::VectorXd x(d);
+    const bool full = !parameters.a_full.empty();
+    Eigen::VectorXd x(d), next(d);
     for (std::size_t s = begin; s < end; ++s) {
       const std::size_t t0 = starts_[s];
       const PhoneId first = phones_[t0];
@@ -202,8 +216,12 @@ DpdsObjective::Residuals DpdsObjective::residuals(const DpdsParameters& paramete
         const double* nun = parameters.nu.row(n).data();
         const double* yt = y_.row(static_cast<Eigen::Index>(t)).data();
         double* sq = r.rest_sq.row(n).data();
+        if (full) {
+          next.noalias() = parameters.a_full[n] * x;
+          x = next + parameters.nu.row(n).transpose();
+        }
         for (Eigen::Index k = 0; k < d; ++k) {
-          x[k] = an[k] * x[k] + nun[k];
+          if (!full) x[k] = an[k] * x[k] + nun[k];
           const double e = yt[k] - x[k];
           sq[k] += e * e;
         }
@@ -323,17 +341,124 @@ double DpdsObjective::profile(const PhoneMatrix& a, DpdsParameters& parameters) 
   return value;
 }
 
+double DpdsObjective::profile_variances(DpdsParameters& parameters) const {
+  return update_variances(residuals(parameters), parameters);
+}
+
+void DpdsObjective::full_gradient(const DpdsParameters& parameters, std::vector<Eigen::MatrixXd>& d_a, PhoneMatrix& d_mu,
+                                  PhoneMatrix& d_nu) const {
+  const Eigen::Index d = dim();
+  struct Part {
+    std::vector<Eigen::MatrixXd> a;
+    PhoneMatrix mu, nu;
+  };
+  std::vector<Part> parts(chunks_.count(), Part{std::vector<Eigen::MatrixXd>(kPhoneCount, Eigen::MatrixXd::Zero(d, d)),
+                                                PhoneMatrix::Zero(kPhones, d), PhoneMatrix::Zero(kPhones, d)});
+  chunks_.run(threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
+    Part& part = parts[c];
+    FeatureMatrix x;
+    Eigen::VectorXd g(d), next(d);
+    for (std::size_t s = begin; s < end; ++s) {
+      const auto t0 = static_cast<Eigen::Index>(starts_[s]);
+      const auto frames = static_cast<Eigen::Index>(starts_[s + 1] - starts_[s]);
+      x.resize(frames, d);
+      x.row(0) = parameters.mu.row(phones_[starts_[s]]);
+      for (Eigen::Index t = 1; t < frames; ++t) {
+        const PhoneId n = phones_[static_cast<std::size_t>(t0 + t)];
+        x.row(t) = (parameters.a_full[n] * x.row(t - 1).transpose()).transpose() + parameters.nu.row(n);
+      }
+      for (Eigen::Index t = frames - 1; t >= 0; --t) {
+        const PhoneId n = phones_[static_cast<std::size_t>(t0 + t)];
+        const auto& variance = t == 0 ? parameters.first_var : parameters.output_var;
+        const Eigen::VectorXd local = ((y_.row(t0 + t) - x.row(t)).cwiseQuotient(variance.row(n))).transpose();
+        if (t + 1 < frames) {
+          const PhoneId later = phones_[static_cast<std::size_t>(t0 + t + 1)];
+          next.noalias() = parameters.a_full[later].transpose() * g;
+          g = local + next;
+        } else {
+          g = local;
+        }
+        if (t > 0) {
+          part.a[n].noalias() += g * x.row(t - 1);
+          part.nu.row(n) += g.transpose();
+        } else {
+          part.mu.row(n) += g.transpose();
+        }
+      }
+    }
+  });
+  d_a.assign(kPhoneCount, Eigen::MatrixXd::Zero(d, d));
+  d_mu = PhoneMatrix::Zero(kPhones, d);
+  d_nu = PhoneMatrix::Zero(kPhones, d);
+  for (const Part& part : parts) {
+    for (std::size_t p = 0; p < kPhoneCount; ++p) d_a[p] += part.a[p];
+    d_mu += part.mu;
+    d_nu += part.nu;
+  }
+}
+
 namespace {
 
-// L-BFGS minimises the negative profile log-likelihood per frame and dimension over theta,
-// with a = kMaxTransition tanh(theta). It remembers the best point it evaluated, since a line
-// search that fails near the optimum (rounding) leaves x at its last trial.
-class ProfileProblem {
+// Runs L-BFGS (minimising) from x; a problem remembers its best evaluation, since a line search
+// that fails near the optimum (rounding) leaves x at its last trial.
+template <typename Problem>
+void minimise(Problem& problem, Eigen::VectorXd& x, const FitOptions& options, const char* what) {
+  LBFGSpp::LBFGSParam<double> param;
+  param.m = 10;
+  param.epsilon = 1e-10;
+  param.epsilon_rel = 1e-10;
+  param.past = 1;
+  param.delta = options.tolerance;
+  param.max_iterations = options.max_iterations;
+  LBFGSpp::LBFGSSolver<double> solver(param);
+  double value = 0.0;
+  int iterations = 0;
+  try {
+    iterations = solver.minimize(problem, x, value);
+  } catch (const std::exception& e) {
+    info("{}: L-BFGS stopped ({})", what, e.what());
+  }
+  info("{}: {} iterations, {} evaluations, log-likelihood per frame {:.6f}", what, iterations, problem.evaluations(),
+       problem.best_log_likelihood_per_frame());
+}
+
+// What both L-BFGS problems share: the objective, the scale (per frame and dimension, for
+// conditioning), and the best evaluation so far, since a line search that fails near the
+// optimum (rounding) leaves x at its last trial.
+class TrackedProblem {
  public:
-  ProfileProblem(const DpdsObjective& objective, DpdsParameters& start)
+  TrackedProblem(const DpdsObjective& objective, const DpdsParameters& start)
       : objective_(objective), scale_(1.0 / (static_cast<double>(objective.frames()) * static_cast<double>(objective.dim()))),
         current_(start), best_(start) {}
+  const DpdsParameters& best() const { return best_; }
+  double best_log_likelihood_per_frame() const { return -best_value_ / scale_ / static_cast<double>(objective_.frames()); }
+  int evaluations() const { return evaluations_; }
 
+ protected:
+  // Records the evaluation of current_ with value `value`; returns what L-BFGS should see.
+  double record(double value) {
+    ++evaluations_;
+    if (!std::isfinite(value)) return std::numeric_limits<double>::max();
+    if (value < best_value_) {
+      best_value_ = value;
+      best_ = current_;
+    }
+    return value;
+  }
+  const DpdsObjective& objective_;
+  double scale_;
+  DpdsParameters current_;
+
+ private:
+  DpdsParameters best_;
+  double best_value_ = std::numeric_limits<double>::infinity();
+  int evaluations_ = 0;
+};
+
+// Diagonal transitions: the negative profile log-likelihood over theta, a = kMaxTransition tanh(theta).
+class ProfileProblem : public TrackedProblem {
+ public:
+  using TrackedProblem::TrackedProblem;
   double operator()(const Eigen::VectorXd& theta, Eigen::VectorXd& gradient) {
     const Eigen::Index d = objective_.dim();
     const Eigen::Map<const PhoneMatrix> t(theta.data(), kPhones, d);
@@ -343,24 +468,38 @@ class ProfileProblem {
     const PhoneMatrix da = objective_.gradient_a(current_);
     Eigen::Map<PhoneMatrix> g(gradient.data(), kPhones, d);
     g = (-scale_ * kMaxTransition) * da.cwiseProduct((1.0 - tanh_t.array().square()).matrix());
-    ++evaluations_;
-    if (value < best_value_) {
-      best_value_ = value;
-      best_ = current_;
-    }
-    return value;
+    return record(value);
+  }
+};
+
+// Full transitions: x = [vec(A_p) for every phone, mu (row-major), nu (row-major)]; the
+// variances are profiled out, so the gradient is the partial one (envelope theorem).
+class FullProblem : public TrackedProblem {
+ public:
+  using TrackedProblem::TrackedProblem;
+
+  static Eigen::VectorXd pack(const DpdsParameters& p) {
+    const Eigen::Index d = p.mu.cols(), block = d * d, table = p.mu.size();
+    Eigen::VectorXd x(static_cast<Eigen::Index>(kPhoneCount) * block + 2 * table);
+    for (std::size_t n = 0; n < kPhoneCount; ++n)
+      x.segment(static_cast<Eigen::Index>(n) * block, block) = Eigen::Map<const Eigen::VectorXd>(p.a_full[n].data(), block);
+    x.segment(static_cast<Eigen::Index>(kPhoneCount) * block, table) = Eigen::Map<const Eigen::VectorXd>(p.mu.data(), table);
+    x.tail(table) = Eigen::Map<const Eigen::VectorXd>(p.nu.data(), table);
+    return x;
   }
 
-  const DpdsParameters& best() const { return best_; }
-  double best_log_likelihood() const { return -best_value_ / scale_; }
-  int evaluations() const { return evaluations_; }
-
- private:
-  const DpdsObjective& objective_;
-  double scale_;
-  DpdsParameters current_, best_;
-  double best_value_ = std::numeric_limits<double>::infinity();
-  int evaluations_ = 0;
+  double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) {
+    const Eigen::Index d = objective_.dim(), block = d * d, table = current_.mu.size();
+    for (std::size_t n = 0; n < kPhoneCount; ++n)
+      current_.a_full[n] = Eigen::Map<const Eigen::MatrixXd>(x.data() + static_cast<Eigen::Index>(n) * block, d, d);
+    current_.mu = Eigen::Map<const PhoneMatrix>(x.data() + static_cast<Eigen::Index>(kPhoneCount) * block, kPhones, d);
+    current_.nu = Eigen::Map<const PhoneMatrix>(x.data() + static_cast<Eigen::Index>(kPhoneCount) * block + table, kPhones, d);
+    const double value = -objective_.profile_variances(current_) * scale_;
+    DpdsParameters g;
+    objective_.full_gradient(current_, g.a_full, g.mu, g.nu);
+    gradient = -scale_ * pack(g);
+    return record(value);
+  }
 };
 
 }  // namespace
@@ -376,35 +515,42 @@ void DpdsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& 
   const PhoneMatrix theta0 = (a / kMaxTransition).array().atanh().matrix();
 
   ProfileProblem problem(objective, start);
-  LBFGSpp::LBFGSParam<double> param;
-  param.m = 10;
-  param.epsilon = 1e-10;
-  param.epsilon_rel = 1e-10;
-  param.past = 1;
-  param.delta = options.tolerance;
-  param.max_iterations = options.max_iterations;
-  LBFGSpp::LBFGSSolver<double> solver(param);
   Eigen::VectorXd theta = Eigen::Map<const Eigen::VectorXd>(theta0.data(), theta0.size());
-  double value = 0.0;
-  int iterations = 0;
-  try {
-    iterations = solver.minimize(problem, theta, value);
-  } catch (const std::exception& e) {
-    // The line search gives up when rounding hides further progress: keep the best point.
-    info("dpds: L-BFGS stopped ({})", e.what());
-  }
-  info("dpds: {} iterations, {} evaluations, log-likelihood per frame {:.6f}", iterations, problem.evaluations(),
-       problem.best_log_likelihood() / static_cast<double>(objective.frames()));
+  minimise(problem, theta, options, "dpds");
+  DpdsParameters best = problem.best();
+  if (options.full_transition) fit_full_transitions(objective, best, options);
 
-  const DpdsParameters& best = problem.best();
   chain_.reset(dim_);
   chain_.a = best.a;
+  chain_.a_full = best.a_full;
   chain_.mu = best.mu;
   chain_.nu = best.nu;
   chain_.first_output_var = best.first_var;
   chain_.output_var = best.output_var;
   for (PhoneMatrix* table : {&chain_.a, &chain_.mu, &chain_.nu, &chain_.first_output_var, &chain_.output_var})
     fill_backed_off_rows(*table, parents_);
+  if (chain_.full())
+    for (std::size_t p = 0; p < kPhoneCount; ++p) chain_.a_full[p] = chain_.a_full[parents_[p]];
+}
+
+// From the diagonal optimum, (A, mu, nu) together by L-BFGS. Nothing bounds a full A's spectral
+// radius: the data do (an unstable A explains bounded tracks badly); a warning says if it fails.
+void DpdsModel::fit_full_transitions(const DpdsObjective& objective, DpdsParameters& parameters, const FitOptions& options) {
+  parameters.a_full.clear();
+  for (std::size_t p = 0; p < kPhoneCount; ++p)
+    parameters.a_full.push_back(parameters.a.row(static_cast<Eigen::Index>(p)).transpose().asDiagonal());
+  FullProblem problem(objective, parameters);
+  Eigen::VectorXd x = FullProblem::pack(parameters);
+  minimise(problem, x, options, "dpds (full transitions)");
+  parameters = problem.best();
+  objective.steady_start(parameters);
+  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+    if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
+    const double radius = parameters.a_full[p].eigenvalues().cwiseAbs().maxCoeff();
+    if (radius >= 1.0)
+      warn("dpds: the full transition of phone {} is unstable (spectral radius {:.3f})", phone_name(static_cast<PhoneId>(p)),
+           radius);
+  }
 }
 
 double DpdsModel::log_likelihood(const Track& track) const {
@@ -421,11 +567,9 @@ double DpdsModel::log_likelihood(const Track& track) const {
 
 void DpdsModel::write_parameters(nlohmann::json& json) const {
   json["output_noise"] = per_phone_output_ ? "per_phone" : "shared";
-  json["transition"] = "diagonal";
   nlohmann::json phones = nlohmann::json::object();
-  write_tables(phones,
-               {{"a", &chain_.a}, {"mu", &chain_.mu}, {"nu", &chain_.nu}, {"first_variance", &chain_.first_output_var}},
-               parents_);
+  write_transitions(json, phones);
+  write_tables(phones, {{"mu", &chain_.mu}, {"nu", &chain_.nu}, {"first_variance", &chain_.first_output_var}}, parents_);
   if (per_phone_output_)
     write_rows(phones, "output_variance", chain_.output_var, parents_);
   else
@@ -435,12 +579,10 @@ void DpdsModel::write_parameters(nlohmann::json& json) const {
 
 void DpdsModel::read_parameters(const nlohmann::json& json, const std::filesystem::path& source) {
   per_phone_output_ = read_choice(json, "output_noise", {"shared", "per_phone"}, source) == "per_phone";
-  read_choice(json, "transition", {"diagonal"}, source);
   const nlohmann::json& phones = require_object(json, "phones", source);
-  chain_.reset(dim_);
-  read_tables(phones,
-              {{"a", &chain_.a}, {"mu", &chain_.mu}, {"nu", &chain_.nu}, {"first_variance", &chain_.first_output_var, true}},
-              dim_, parents_, source);
+  read_transitions(json, phones, source);
+  read_tables(phones, {{"mu", &chain_.mu}, {"nu", &chain_.nu}, {"first_variance", &chain_.first_output_var, true}}, dim_,
+              parents_, source);
   if ((chain_.a.array().abs() >= 1.0).any()) throw Error("a transition coefficient has |a| >= 1 (unstable)", source);
   if (per_phone_output_) {
     chain_.output_var = read_rows(phones, "output_variance", dim_, parents_, source, true);

@@ -6,6 +6,7 @@
 // 2P x 2P SPD system per dimension for P phones), R and Sigma are exact given the residuals, and
 // the gradient with respect to A is the partial gradient at that optimum (envelope theorem),
 // computed by the forward recursion of eq. 2. L-BFGS runs on a = 0.999 tanh(theta), so |a| < 1.
+// The paper's future work, a full A per phone, is an option: it starts from the diagonal fit.
 #pragma once
 
 #include <cstddef>
@@ -23,6 +24,7 @@ inline constexpr double kMaxTransition = 0.999;
 
 struct DpdsParameters {
   PhoneMatrix a;            // diagonal transition per phone
+  std::vector<Eigen::MatrixXd> a_full;  // a full d x d transition per phone instead, when set
   PhoneMatrix mu, nu;       // first-frame mean, state bias
   PhoneMatrix first_var;    // Sigma_p, the first frame's output noise
   PhoneMatrix output_var;   // R (every row equal when shared)
@@ -43,6 +45,19 @@ class DpdsObjective {
   // in `parameters` on entry are the starting point) and returns the profile log-likelihood.
   double profile(const PhoneMatrix& a, DpdsParameters& parameters) const;
 
+  // With full transitions (a_full set) mu and nu no longer decouple by dimension: they are
+  // optimised with A. Sets the variances to their exact maximisers given the residuals and
+  // returns eq. 1 there.
+  double profile_variances(DpdsParameters& parameters) const;
+  // dL/dA_p, dL/dmu, dL/dnu at the given parameters (full transitions) by the adjoint recursion
+  // g_T = W_T e_T, g_t = W_t e_t + A_{p_{t+1}}' g_{t+1} (e_t = y_t - x_t, W the noise precision):
+  // dL/dA_n = sum g_t x_{t-1}' over t >= 2 with p_t = n, dL/dnu_n = sum g_t, dL/dmu_n = sum g_1.
+  void full_gradient(const DpdsParameters& parameters, std::vector<Eigen::MatrixXd>& d_a, PhoneMatrix& d_mu,
+                     PhoneMatrix& d_nu) const;
+
+  // Sets mu of the fitted phones that start no track to their steady state.
+  void steady_start(DpdsParameters& parameters) const;
+
   std::size_t frames() const { return phones_.size(); }
   Eigen::Index dim() const { return y_.cols(); }
   // Variances to start the alternation from: every dimension's overall variance.
@@ -56,6 +71,7 @@ class DpdsObjective {
   Residuals residuals(const DpdsParameters& parameters) const;
   double update_variances(const Residuals& residuals, DpdsParameters& parameters) const;
   double evaluate(const Residuals& residuals, const DpdsParameters& parameters) const;
+
 
   FeatureMatrix y_;                      // every frame of every track, in order
   std::vector<PhoneId> phones_;          // the frame's (fitted) phone
@@ -83,6 +99,7 @@ class DpdsModel final : public ChainModel {
   void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) override;
 
  private:
+  void fit_full_transitions(const DpdsObjective& objective, DpdsParameters& parameters, const FitOptions& options);
   bool per_phone_output_ = false;
 };
 

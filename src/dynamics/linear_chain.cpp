@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/error.hpp"
+
 namespace lipmotion::dynamics {
 namespace {
 
@@ -107,5 +109,35 @@ FeatureMatrix LinearChain::draw(std::span<const PhoneId> phones, std::mt19937_64
 }
 
 std::unique_ptr<FrameStream> LinearChain::make_stream() const { return std::make_unique<ChainStream>(*this); }
+
+void ChainModel::write_transitions(nlohmann::json& json, nlohmann::json& phones) const {
+  json["transition"] = chain_.full() ? "full" : "diagonal";
+  if (!chain_.full()) {
+    write_rows(phones, "a", chain_.a, parents_);
+    return;
+  }
+  for (std::size_t p = 0; p < kPhoneCount; ++p)
+    if (is_fitted(parents_, static_cast<PhoneId>(p)))
+      phones[std::string(phone_name(static_cast<PhoneId>(p)))]["A"] = matrix_to_json(chain_.a_full[p]);
+}
+
+void ChainModel::read_transitions(const nlohmann::json& json, const nlohmann::json& phones,
+                                  const std::filesystem::path& source) {
+  chain_.reset(dim_);
+  if (read_choice(json, "transition", {"diagonal", "full"}, source) == "diagonal") {
+    chain_.a = read_rows(phones, "a", dim_, parents_, source);
+    return;
+  }
+  chain_.a_full.assign(kPhoneCount, Eigen::MatrixXd());
+  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+    if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
+    const std::string name(phone_name(static_cast<PhoneId>(p)));
+    const auto entry = phones.find(name);
+    if (entry == phones.end() || !entry->is_object() || !entry->contains("A"))
+      throw Error("phone " + name + " lacks \"A\"", source);
+    chain_.a_full[p] = matrix_from_json((*entry)["A"], dim_, dim_, "phone " + name + " \"A\"", source);
+  }
+  for (std::size_t p = 0; p < kPhoneCount; ++p) chain_.a_full[p] = chain_.a_full[parents_[p]];
+}
 
 }  // namespace lipmotion::dynamics

@@ -52,6 +52,11 @@ class ChainModel : public DynamicsModel {
   // The stream refers to this model's chain: the model must outlive it.
   std::unique_ptr<FrameStream> make_stream() const override { return chain_.make_stream(); }
 
+  // "transition": "diagonal" with per phone "a", or "full" with per phone "A" (rows).
+  void write_transitions(nlohmann::json& json, nlohmann::json& phones) const;
+  // Resets the chain and reads its transitions.
+  void read_transitions(const nlohmann::json& json, const nlohmann::json& phones, const std::filesystem::path& source);
+
   LinearChain chain_;
 };
 

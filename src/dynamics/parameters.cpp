@@ -85,6 +85,22 @@ Eigen::VectorXd vector_from_json(const nlohmann::json& json, Eigen::Index size, 
   return v;
 }
 
+nlohmann::json matrix_to_json(const Eigen::MatrixXd& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) rows.push_back(vector_to_json(m.row(i).transpose()));
+  return rows;
+}
+
+Eigen::MatrixXd matrix_from_json(const nlohmann::json& json, Eigen::Index rows, Eigen::Index cols, const std::string& what,
+                                 const std::filesystem::path& source) {
+  if (!json.is_array() || static_cast<Eigen::Index>(json.size()) != rows)
+    throw Error(what + ": expected " + std::to_string(rows) + " rows", source);
+  Eigen::MatrixXd m(rows, cols);
+  for (Eigen::Index i = 0; i < rows; ++i)
+    m.row(i) = vector_from_json(json[static_cast<std::size_t>(i)], cols, what, source).transpose();
+  return m;
+}
+
 void write_rows(nlohmann::json& phones, const char* field, const PhoneMatrix& table, const Parents& parents) {
   for (std::size_t p = 0; p < kPhoneCount; ++p) {
     if (!is_fitted(parents, static_cast<PhoneId>(p))) continue;

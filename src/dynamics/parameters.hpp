@@ -63,6 +63,10 @@ nlohmann::json vector_to_json(const Eigen::Ref<const Eigen::VectorXd>& v);
 Eigen::VectorXd vector_from_json(const nlohmann::json& json, Eigen::Index size, const std::string& what,
                                  const std::filesystem::path& source, bool positive = false);
 
+nlohmann::json matrix_to_json(const Eigen::MatrixXd& m);  // an array of rows
+Eigen::MatrixXd matrix_from_json(const nlohmann::json& json, Eigen::Index rows, Eigen::Index cols, const std::string& what,
+                                 const std::filesystem::path& source);
+
 // The object at json[key]; Error naming the file when it is missing or not an object.
 const nlohmann::json& require_object(const nlohmann::json& json, const char* key,
                                      const std::filesystem::path& source);

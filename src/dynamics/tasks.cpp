@@ -33,8 +33,8 @@ void TrainOptions::validate() const {
   fit.validate();
   if (inputs.empty()) throw UsageError("no training tracks given");
   if (output.empty()) throw UsageError("no output model file given (-o)");
-  if (fit.full_transition && kind != ModelKind::arhmm)
-    throw UsageError("--full-transition is available for arhmm only");
+  if (fit.full_transition && kind != ModelKind::arhmm && kind != ModelKind::dpds)
+    throw UsageError("--full-transition is available for dpds and arhmm only");
   if (fit.full_covariance && kind != ModelKind::brand) throw UsageError("--full-covariance is available for brand only");
   if (fit.per_phone_output_noise && kind != ModelKind::dpds && kind != ModelKind::slds)
     throw UsageError("output noise options apply to dpds and slds only");

@@ -166,3 +166,101 @@ TEST_F(DpdsRecovery, RecoversTheTransitionsAndNoise) {
 
 }  // namespace
 }  // namespace lipmotion::dynamics
+
+namespace lipmotion::dynamics {
+namespace {
+
+std::vector<Eigen::MatrixXd> coupled_transitions(std::mt19937_64& rng, const PhoneMatrix& diagonal, double coupling) {
+  std::normal_distribution<double> normal(0.0, coupling);
+  std::vector<Eigen::MatrixXd> a;
+  for (Eigen::Index p = 0; p < diagonal.rows(); ++p) {
+    Eigen::MatrixXd m = Eigen::MatrixXd::NullaryExpr(diagonal.cols(), diagonal.cols(), [&] { return normal(rng); });
+    m.diagonal() = diagonal.row(p).transpose();
+    a.push_back(m);
+  }
+  return a;
+}
+
+TEST(DpdsFullTransitions, AdjointGradientMatchesFiniteDifferencesAndEquationTwo) {
+  SmallProblem problem;
+  const DpdsObjective objective(problem.tracks, every_phone_fitted(), problem.options);
+  DpdsParameters p;
+  objective.initial_variances(p);
+  objective.profile(problem.truth.a * 0.8, p);
+  // With diagonal matrices the adjoint's diagonal is eq. 2's gradient.
+  for (Eigen::Index n = 0; n < p.a.rows(); ++n) p.a_full.push_back(p.a.row(n).transpose().asDiagonal());
+  std::vector<Eigen::MatrixXd> d_a;
+  PhoneMatrix d_mu, d_nu;
+  objective.full_gradient(p, d_a, d_mu, d_nu);
+  const PhoneMatrix forward = objective.gradient_a(p);
+  for (std::size_t n = 0; n < kPhoneCount; ++n)
+    EXPECT_LT((d_a[n].diagonal().transpose() - forward.row(static_cast<Eigen::Index>(n))).cwiseAbs().maxCoeff(), 1e-8);
+  // Off the diagonal, and for mu and nu, against central differences of eq. 1.
+  std::mt19937_64 rng(5);
+  p.a_full = coupled_transitions(rng, p.a, 0.1);
+  p.nu.array() += 0.05;
+  objective.full_gradient(p, d_a, d_mu, d_nu);
+  const auto numeric = [&](const std::function<double&(DpdsParameters&)>& entry) {
+    const double h = 1e-6;
+    DpdsParameters plus = p, minus = p;
+    entry(plus) += h;
+    entry(minus) -= h;
+    return (objective.log_likelihood(plus) - objective.log_likelihood(minus)) / (2 * h);
+  };
+  for (const PhoneId phone : {PhoneId{2}, kSilence, PhoneId{17}}) {
+    for (const auto& [i, j] : {std::pair<Eigen::Index, Eigen::Index>{0, 1}, {2, 0}, {1, 1}}) {
+      const double n = numeric([&](DpdsParameters& q) -> double& { return q.a_full[phone](i, j); });
+      EXPECT_NEAR(d_a[phone](i, j), n, 1e-5 * std::max(1.0, std::abs(n)));
+    }
+    const double nu = numeric([&](DpdsParameters& q) -> double& { return q.nu(phone, 1); });
+    EXPECT_NEAR(d_nu(phone, 1), nu, 1e-5 * std::max(1.0, std::abs(nu)));
+  }
+  const double mu = numeric([&](DpdsParameters& q) -> double& { return q.mu(kSilence, 2); });
+  EXPECT_NEAR(d_mu(kSilence, 2), mu, 1e-5 * std::max(1.0, std::abs(mu)));
+}
+
+TEST(DpdsFullTransitions, RecoverACoupledSystemThatTheDiagonalModelCannot) {
+  std::mt19937_64 rng(31);
+  TrueLinearModel truth = TrueLinearModel::random(rng, 4, 0.2, 0.0);
+  truth.a *= 0.8;  // keeps the coupled matrices stable
+  const std::vector<Eigen::MatrixXd> a_full = coupled_transitions(rng, truth.a, 0.15);
+  // Tracks from the coupled system: x_t = A x_{t-1} + nu, y = x + noise.
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const auto mean = [&](const std::vector<PhoneId>& phones) {
+    FeatureMatrix x(static_cast<Eigen::Index>(phones.size()), 4);
+    x.row(0) = truth.mu.row(phones[0]);
+    for (std::size_t t = 1; t < phones.size(); ++t)
+      x.row(static_cast<Eigen::Index>(t)) =
+          (a_full[phones[t]] * x.row(static_cast<Eigen::Index>(t - 1)).transpose()).transpose() + truth.nu.row(phones[t]);
+    return x;
+  };
+  std::vector<Track> tracks;
+  for (int i = 0; i < 150; ++i) {
+    Track track;
+    track.phones = testing::random_phones(rng, 90);
+    track.features = mean(track.phones);
+    for (Eigen::Index t = 0; t < track.features.rows(); ++t)
+      for (Eigen::Index k = 0; k < 4; ++k) track.features(t, k) += 0.2 * normal(rng);
+    tracks.push_back(track);
+  }
+  const auto error = [&](const DpdsModel& model) {
+    std::mt19937_64 test_rng(32);
+    double worst = 0.0;
+    for (int i = 0; i < 5; ++i) {
+      const std::vector<PhoneId> phones = testing::random_phones(test_rng, 120);
+      worst = std::max(worst, testing::relative_rms(model.most_likely(phones), mean(phones)));
+    }
+    return worst;
+  };
+  DpdsModel diagonal, full;
+  diagonal.fit(tracks, FitOptions{});
+  FitOptions options;
+  options.full_transition = true;
+  full.fit(tracks, options);
+  EXPECT_TRUE(full.chain().full());
+  EXPECT_LT(error(full), 0.05);
+  EXPECT_GT(error(diagonal), 2.0 * error(full));
+}
+
+}  // namespace
+}  // namespace lipmotion::dynamics

@@ -116,17 +116,20 @@ TEST_F(ModelFiles, EveryKindRoundTripsExactly) {
   struct Case {
     ModelKind kind;
     bool full;
+    bool per_phone = false;
   };
-  for (const Case c : {Case{ModelKind::dpds, false}, Case{ModelKind::slds, false}, Case{ModelKind::brand, false},
+  for (const Case c : {Case{ModelKind::dpds, false}, Case{ModelKind::dpds, false, true}, Case{ModelKind::dpds, true},
+                       Case{ModelKind::slds, false}, Case{ModelKind::slds, false, true}, Case{ModelKind::brand, false},
                        Case{ModelKind::brand, true}, Case{ModelKind::hmm, false}, Case{ModelKind::arhmm, false},
                        Case{ModelKind::arhmm, true}}) {
     auto model = make_model(c.kind);
     FitOptions options;
-    options.full_covariance = c.full;
-    options.full_transition = c.full;
+    options.full_covariance = c.full && c.kind == ModelKind::brand;
+    options.full_transition = c.full && c.kind != ModelKind::brand;
+    if (c.kind == ModelKind::dpds || c.kind == ModelKind::slds) options.per_phone_output_noise = c.per_phone;
     options.max_iterations = 20;
     model->fit(tracks, options);
-    const auto path = temp(std::string(kind_name(c.kind)) + (c.full ? "_full" : "") + ".json");
+    const auto path = temp(std::string(kind_name(c.kind)) + (c.full ? "_full" : "") + (c.per_phone ? "_r" : "") + ".json");
     save_model(*model, path);
     const auto loaded = load_model(path);
     EXPECT_EQ(loaded->kind(), c.kind);
