@@ -20,6 +20,11 @@ add_compile_options(-Wall -Wextra)
 if(LIPMOTION_NATIVE)
   add_compile_options(-march=native)
 endif()
+# GCC 12's AVX-512 intrinsics make -Wmaybe-uninitialized fire inside Eigen's kernels (GCC bug
+# 105593, fixed in GCC 13): false positives that would bury real warnings.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -1,0 +1,173 @@
+#include "face/aam_build.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/parallel.hpp"
+#include "core/text.hpp"
+#include "face/pca.hpp"
+
+namespace lipmotion::face {
+
+namespace fs = std::filesystem;
+
+void AamBuildOptions::validate() const {
+  if (points != 23 && points != 68) throw UsageError(fmt::format("--points must be 23 or 68, not {}", points));
+  if (params < 1 || params > 512) throw UsageError(fmt::format("--params must be between 1 and 512, not {}", params));
+  if (!(shape_variance > 0 && shape_variance <= 1) || !(texture_variance > 0 && texture_variance <= 1))
+    throw UsageError("variance fractions must be in (0, 1]");
+  if (max_texture_modes < 1) throw UsageError("the texture model needs at least one mode");
+}
+
+std::vector<AnnotatedImage> load_annotated_images(const std::vector<fs::path>& dirs, PointScheme scheme) {
+  std::vector<fs::path> images;
+  for (const auto& dir : dirs) {
+    if (!fs::is_directory(dir)) throw Error("not a folder of annotated images", dir);
+    for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+      if (!entry.is_regular_file()) continue;
+      const std::string ext = to_lower(entry.path().extension().string());
+      if (ext != ".png" && ext != ".jpg" && ext != ".jpeg") continue;
+      fs::path pts = entry.path();
+      pts.replace_extension(".pts");
+      if (fs::exists(pts)) images.push_back(entry.path());
+    }
+  }
+  std::sort(images.begin(), images.end());
+  if (images.empty()) throw Error("no images with .pts landmarks of the same name", dirs.empty() ? fs::path{} : dirs.front());
+  std::vector<AnnotatedImage> examples(images.size());
+  parallel_for(images.size(), [&](std::size_t i) {
+    fs::path pts = images[i];
+    pts.replace_extension(".pts");
+    examples[i].image_path = images[i];
+    examples[i].image = read_image(images[i]);
+    try {
+      examples[i].points = select_scheme_points(read_pts(pts), scheme);
+    } catch (const Error& e) {
+      if (!e.file().empty()) throw;
+      throw Error(e.what(), pts);
+    }
+  });
+  return examples;
+}
+
+std::string AamBuildReport::summary() const {
+  return fmt::format(
+      "{} images, {} points, {} triangles, {} texture pixels; shape model {} modes ({:.1f}% of the variance), "
+      "texture model {} modes ({:.1f}%), combined model {} parameters ({:.1f}%)",
+      images, points, triangles, texture_pixels, shape_modes, 100 * retained.shape, texture_modes,
+      100 * retained.texture, params, 100 * retained.combined);
+}
+
+AamModel build_aam(const std::vector<AnnotatedImage>& examples, const AamBuildOptions& options,
+                   AamBuildReport* report) {
+  options.validate();
+  const auto n = examples.size();
+  if (n < 3) throw Error(fmt::format("a face model needs at least 3 annotated images, got {}", n));
+  AamModel model;
+  model.scheme = scheme_for_point_count(options.points);
+  std::vector<Points> shapes;
+  for (const auto& e : examples) {
+    if (e.points.rows() != options.points)
+      throw Error(fmt::format("has {} points, the model {}", e.points.rows(), options.points), e.image_path);
+    shapes.push_back(e.points);
+  }
+
+  // Shape model.
+  const ProcrustesResult procrustes = generalised_procrustes(shapes);
+  Eigen::MatrixXd shape_samples(n, 2 * options.points);
+  for (std::size_t i = 0; i < n; ++i) shape_samples.row(i) = as_vector(procrustes.aligned[i]).transpose();
+  PcaLimits shape_limits;
+  shape_limits.variance_fraction = options.shape_variance;
+  const Pca shape_pca = fit_pca(shape_samples, shape_limits);
+  model.mean_shape = as_vector(procrustes.mean);
+  model.shape_modes = shape_pca.modes;
+  model.shape_variances = shape_pca.variances;
+
+  // Reference frame: the mean shape at the training faces' average size, one pixel in from the
+  // frame's top-left corner.
+  double size = 0;
+  for (const auto& pose : procrustes.poses) size += pose.scale();
+  size /= double(n);
+  const Points scaled = procrustes.mean * size;
+  const Eigen::RowVector2d low = scaled.colwise().minCoeff();
+  model.reference_pose = {size, 0, 2.0 - low.x(), 2.0 - low.y()};
+  model.triangles = delaunay_triangulation(scaled);
+
+  // Texture model: each image's pixels under its own shape, warped to the mean shape.
+  const Points reference = model.reference_pose.apply(procrustes.mean);
+  const PiecewiseAffineWarp warp(reference, model.triangles);
+  const int texture_size = warp.pixel_count() * 3;
+  Eigen::MatrixXd texture_samples(n, texture_size);
+  std::vector<std::pair<double, double>> lighting(n);
+  parallel_for(n, [&](std::size_t i) {
+    TextureVector texture(texture_size);
+    warp.sample(examples[i].image.view(), examples[i].points, texture.data());
+    lighting[i] = normalise_texture(texture.data(), texture_size);
+    texture_samples.row(i) = texture.cast<double>().transpose();
+  });
+  PcaLimits texture_limits;
+  texture_limits.variance_fraction = options.texture_variance;
+  texture_limits.max_modes = options.max_texture_modes;
+  const Pca texture_pca = fit_pca(texture_samples, texture_limits);
+  model.texture_mean = texture_pca.mean.cast<float>();
+  model.texture_modes = texture_pca.modes.cast<float>();
+  model.texture_variances = texture_pca.variances;
+  model.mean_gain = model.mean_bias = 0;
+  for (const auto& [gain, bias] : lighting) {
+    model.mean_gain += gain / double(n);
+    model.mean_bias += bias / double(n);
+  }
+
+  // Combined model: shape parameters weighted so that a unit of shape change counts like the
+  // texture change it causes (Cootes et al. 2001 §3: r² = total texture / total shape variance).
+  model.shape_weight = std::sqrt(texture_pca.variances.sum() / shape_pca.variances.sum());
+  const Eigen::Index ns = shape_pca.mode_count(), nt = texture_pca.mode_count();
+  if (ns + nt < options.params)
+    throw Error(fmt::format("the shape and texture models have {} modes together, fewer than the {} parameters asked for "
+                            "(annotate more frames)", ns + nt, options.params));
+  Eigen::MatrixXd combined_samples(n, ns + nt);
+  for (std::size_t i = 0; i < n; ++i) {
+    combined_samples.row(i).head(ns) = model.shape_weight * shape_pca.project(shape_samples.row(i).transpose()).transpose();
+    combined_samples.row(i).tail(nt) = texture_pca.project(texture_samples.row(i).transpose()).transpose();
+  }
+  PcaLimits combined_limits;
+  combined_limits.max_modes = options.params;
+  combined_limits.centre = false;  // both parts are already centred on the training set
+  const Pca combined_pca = fit_pca(combined_samples, combined_limits);
+  if (combined_pca.mode_count() < options.params)
+    throw Error(fmt::format("the training images support only {} combined parameters, not {} (annotate more frames)",
+                            combined_pca.mode_count(), options.params));
+  model.combined_modes = combined_pca.modes;
+  model.combined_variances = combined_pca.variances;
+  model.retained = {shape_pca.retained_fraction(), texture_pca.retained_fraction(), combined_pca.retained_fraction()};
+
+  // The frame to draw on without a background: the training face nearest the mean.
+  std::size_t nearest = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = combined_samples.row(i).squaredNorm();
+    if (d < best) best = d, nearest = i;
+  }
+  model.mean_frame = examples[nearest].image;
+  model.mean_frame_pose = procrustes.poses[nearest];
+  model.finish();
+
+  if (report) {
+    report->images = n;
+    report->points = options.points;
+    report->triangles = int(model.triangles.size());
+    report->texture_pixels = warp.pixel_count();
+    report->shape_modes = ns;
+    report->texture_modes = nt;
+    report->params = model.parameter_count();
+    report->retained = model.retained;
+  }
+  return model;
+}
+
+}  // namespace lipmotion::face

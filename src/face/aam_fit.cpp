@@ -1,0 +1,162 @@
+#include "face/aam_fit.hpp"
+
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
+namespace lipmotion::face {
+
+void AamFitOptions::validate() const {
+  if (max_iterations < 1 || max_iterations > 1000) throw UsageError(fmt::format("fit iterations must be 1..1000, not {}", max_iterations));
+  if (!(tolerance > 0)) throw UsageError("the fit tolerance must be positive");
+  if (!(shape_limit > 0)) throw UsageError("the shape limit must be positive");
+}
+
+AamFitter::AamFitter(const AamModel& model, AamFitOptions options) : model_(model), options_(options) {
+  options_.validate();
+  const PiecewiseAffineWarp& warp = model.warp();
+  reference_mean_ = warp.reference();
+  reference_scale_ = model.reference_pose.scale();
+  const int n = model.point_total();
+  const Eigen::Index ns = model.shape_mode_count();
+  const Eigen::Index m = 4 + ns;
+  const int size = model.texture_size();
+  shape_sd_ = model.shape_variances.cwiseSqrt();
+
+  // Vertex motion per parameter: the similarity's generators about the mean's centroid (scale
+  // and rotation, x and y shifts), then the shape modes in reference pixels.
+  jacobian_.resize(2 * n, m);
+  const Eigen::RowVector2d centre = reference_mean_.colwise().mean();
+  for (int i = 0; i < n; ++i) {
+    const double x = reference_mean_(i, 0) - centre.x(), y = reference_mean_(i, 1) - centre.y();
+    jacobian_.row(2 * i) << x, -y, 1, 0;
+    jacobian_.row(2 * i + 1) << y, x, 0, 1;
+  }
+  jacobian_.rightCols(ns) = reference_scale_ * model.shape_modes;
+
+  // The mean texture's gradient in the reference frame (central differences; the ring of
+  // spread texture around the mesh stands in for the neighbours beyond its edge).
+  std::vector<float> dense;
+  warp.spread(model.texture_mean.data(), dense);
+  const int width = warp.width();
+  const auto value = [&](int x, int y, int c) { return dense[(std::size_t(y) * width + x) * 3 + c]; };
+
+  // Steepest-descent images: gradient times the warp's Jacobian (the barycentric weights of a
+  // pixel spread its vertices' motion over it).
+  Eigen::MatrixXf steepest(size, m);
+  for (std::size_t t = 0; t < warp.triangles().size(); ++t) {
+    const Triangle& tri = warp.triangles()[t];
+    for (int k = warp.triangle_begin(int(t)); k < warp.triangle_begin(int(t) + 1); ++k) {
+      const Eigen::Vector3f& w = warp.barycentric(k);
+      Eigen::RowVectorXd dx = Eigen::RowVectorXd::Zero(m), dy = Eigen::RowVectorXd::Zero(m);
+      for (int v = 0; v < 3; ++v) {
+        dx += double(w(v)) * jacobian_.row(2 * tri[v]);
+        dy += double(w(v)) * jacobian_.row(2 * tri[v] + 1);
+      }
+      const int x = warp.pixel_x(k), y = warp.pixel_y(k);
+      for (int c = 0; c < 3; ++c) {
+        const double gx = 0.5 * (value(x + 1, y, c) - value(x - 1, y, c));
+        const double gy = 0.5 * (value(x, y + 1, c) - value(x, y - 1, c));
+        steepest.row(3 * k + c) = (gx * dx + gy * dy).cast<float>();
+      }
+    }
+  }
+
+  // Project out the appearance subspace: the texture modes, and the constant and the mean that
+  // the texture normalisation removes.
+  Eigen::MatrixXd basis(size, model.texture_mode_count() + 2);
+  basis.leftCols(model.texture_mode_count()) = model.texture_modes.cast<double>();
+  basis.col(basis.cols() - 2).setOnes();
+  basis.col(basis.cols() - 1) = model.texture_mean.cast<double>();
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(basis);
+  const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(size, basis.cols());
+  appearance_basis_ = q.cast<float>();
+  Eigen::MatrixXd sd = steepest.cast<double>();
+  sd -= q * (q.transpose() * sd);
+  const Eigen::MatrixXd hessian = sd.transpose() * sd;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(hessian);
+  if (ldlt.info() != Eigen::Success) throw Error("the face model's fitting Hessian is singular");
+  update_ = ldlt.solve(sd.transpose()).cast<float>();
+  texture_.resize(size);
+  error_.resize(size);
+}
+
+std::pair<double, double> AamFitter::sample_normalised(const ImageView& image, const Points& image_vertices) {
+  model_.warp().sample(image, image_vertices, texture_.data());
+  return normalise_texture(texture_.data(), int(texture_.size()));
+}
+
+AamFit AamFitter::fit_from_points(const ImageView& image, const Points& points) {
+  auto [pose, params] = model_.explain_points(points);
+  return fit(image, params, pose);
+}
+
+AamFit AamFitter::fit(const ImageView& image, const Eigen::VectorXd& shape_params, const Similarity& pose) {
+  const int n = model_.point_total();
+  const Similarity to_reference = model_.reference_pose;
+  // The current warp: reference mesh -> image, as a similarity and the shape parameters.
+  Similarity placement = to_reference.inverse().then(pose);
+  Eigen::VectorXd params = shape_params;
+  const auto image_vertices = [&] {
+    Points local = reference_mean_;
+    as_vector(local) += reference_scale_ * (model_.shape_modes * params);
+    return placement.apply(local);
+  };
+
+  AamFit result;
+  Points current = image_vertices();
+  Points composed(n, 2);
+  Eigen::VectorXd step;
+  for (result.iterations = 0; result.iterations < options_.max_iterations;) {
+    ++result.iterations;
+    sample_normalised(image, current);
+    error_ = texture_ - model_.texture_mean;
+    step = (update_ * error_).cast<double>();
+    // Inverse composition: the mean mesh moved by the inverse step, carried through the current
+    // warp (each vertex by the average affine map of the triangles around it).
+    Eigen::VectorXd inverse_step = -(jacobian_ * step);
+    const auto& triangles = model_.warp().triangles();
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d moved = reference_mean_.row(i).transpose() + inverse_step.segment<2>(2 * i);
+      Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+      const auto& around = model_.warp().triangles_of_vertex()[i];
+      for (int t : around) {
+        const Triangle& tri = triangles[t];
+        const auto affine = triangle_affine(reference_mean_.row(tri[0]).transpose(), reference_mean_.row(tri[1]).transpose(),
+                                            reference_mean_.row(tri[2]).transpose(), current.row(tri[0]).transpose(),
+                                            current.row(tri[1]).transpose(), current.row(tri[2]).transpose());
+        sum += affine.leftCols<2>() * moved + affine.col(2);
+      }
+      composed.row(i) = (sum / double(around.size())).transpose();
+    }
+    // Back to a similarity and shape parameters (the shape modes are orthogonal to the
+    // similarity's motions, so a Procrustes fit and a projection separate them).
+    placement = fit_similarity(reference_mean_, composed);
+    const Points local = placement.inverse().apply(composed);
+    params = model_.shape_modes.transpose() * (as_vector(local) - as_vector(reference_mean_)) / reference_scale_;
+    params = params.cwiseMax(-options_.shape_limit * shape_sd_).cwiseMin(options_.shape_limit * shape_sd_);
+    const Points next = image_vertices();
+    const double moved = (next - current).rowwise().norm().maxCoeff();
+    current = next;
+    if (!std::isfinite(moved)) throw Error("the face fit diverged");
+    if (moved < options_.tolerance) break;
+  }
+
+  const auto [gain, bias] = sample_normalised(image, current);
+  error_ = texture_ - model_.texture_mean;
+  result.gain = gain;
+  result.bias = bias;
+  result.texture_params = (model_.texture_modes.transpose() * error_).cast<double>();
+  const TextureVector unexplained = error_ - appearance_basis_ * (appearance_basis_.transpose() * error_);
+  result.residual = std::sqrt(double(unexplained.squaredNorm()) / double(unexplained.size()));
+  result.shape_params = params;
+  result.pose = to_reference.then(placement);
+  result.combined = model_.combined_of(params, result.texture_params);
+  return result;
+}
+
+}  // namespace lipmotion::face
