@@ -1,19 +1,27 @@
 # The face model: landmarks, Procrustes, PCA, triangulation and warps, the AAM's build, fit and
 # rendering, and dlib's detector and predictor (dlib is used only here).
-pkg_check_modules(DLIB REQUIRED IMPORTED_TARGET dlib-1)
+pkg_check_modules(DLIB REQUIRED dlib-1)
 find_package(ZLIB REQUIRED)
 
 add_library(lipmotion_face STATIC
   aam_build.cpp
   aam_fit.cpp
   aam_model.cpp
+  annotate.cpp
   dlib_landmarks.cpp
   image.cpp
+  inspect.cpp
   landmarks.cpp
   pca.cpp
   procrustes.cpp
+  render.cpp
+  tracker.cpp
   triangulation.cpp
   warp.cpp)
 target_link_libraries(lipmotion_face
-  PUBLIC lipmotion_phonetics lipmotion_core Eigen3::Eigen
-  PRIVATE PkgConfig::DLIB ZLIB::ZLIB)
+  PUBLIC lipmotion_media lipmotion_phonetics lipmotion_core Eigen3::Eigen
+  PRIVATE ZLIB::ZLIB)
+# dlib-1.pc lists BLAS, LAPACK and the image libraries as plain file paths, which an imported
+# pkg-config target would put before the objects on the link line: link its flags in order.
+target_include_directories(lipmotion_face SYSTEM PRIVATE ${DLIB_INCLUDE_DIRS})
+target_link_libraries(lipmotion_face PRIVATE ${DLIB_LDFLAGS})

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/parallel.hpp"
@@ -168,6 +169,16 @@ AamModel build_aam(const std::vector<AnnotatedImage>& examples, const AamBuildOp
     report->retained = model.retained;
   }
   return model;
+}
+
+AamBuildReport build_aam_file(const std::vector<fs::path>& dirs, const fs::path& output, const AamBuildOptions& options) {
+  options.validate();
+  ensure_not_an_input(output, dirs);
+  const auto examples = load_annotated_images(dirs, scheme_for_point_count(options.points));
+  AamBuildReport report;
+  const AamModel model = build_aam(examples, options, &report);
+  model.save(output);
+  return report;
 }
 
 }  // namespace lipmotion::face

@@ -42,4 +42,8 @@ struct AamBuildReport {
 AamModel build_aam(const std::vector<AnnotatedImage>& examples, const AamBuildOptions& options,
                    AamBuildReport* report = nullptr);
 
+// The whole command: loads the folders' annotated images, builds, saves to `output`.
+AamBuildReport build_aam_file(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& output,
+                              const AamBuildOptions& options);
+
 }  // namespace lipmotion::face

@@ -74,7 +74,6 @@ AamFitter::AamFitter(const AamModel& model, AamFitOptions options) : model_(mode
   basis.col(basis.cols() - 1) = model.texture_mean.cast<double>();
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(basis);
   const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(size, basis.cols());
-  appearance_basis_ = q.cast<float>();
   Eigen::MatrixXd sd = steepest.cast<double>();
   sd -= q * (q.transpose() * sd);
   const Eigen::MatrixXd hessian = sd.transpose() * sd;
@@ -151,7 +150,9 @@ AamFit AamFitter::fit(const ImageView& image, const Eigen::VectorXd& shape_param
   result.gain = gain;
   result.bias = bias;
   result.texture_params = (model_.texture_modes.transpose() * error_).cast<double>();
-  const TextureVector unexplained = error_ - appearance_basis_ * (appearance_basis_.transpose() * error_);
+  // What the texture modes cannot explain (the mean is left out of this basis: a flat patch of
+  // image, normalised to zero, must count as far from the mean face, not as its negative).
+  const TextureVector unexplained = error_ - model_.texture_modes * (model_.texture_modes.transpose() * error_);
   result.residual = std::sqrt(double(unexplained.squaredNorm()) / double(unexplained.size()));
   result.shape_params = params;
   result.pose = to_reference.then(placement);

@@ -51,7 +51,6 @@ class AamFitter {
   double reference_scale_ = 1;
   Eigen::MatrixXd jacobian_;               // 2N x (4 + ns): vertex motion per parameter, at the mean
   Eigen::MatrixXf update_;                 // (4 + ns) x 3P: Gauss-Newton step per texture error
-  Eigen::MatrixXf appearance_basis_;       // 3P x (nt + 2), orthonormal: texture modes, constant, mean
   Eigen::VectorXd shape_sd_;               // per shape mode
   TextureVector texture_, error_;
 };

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <vector>
 
+#include "media/video_decoder.hpp"
+
 namespace lipmotion::face {
 
 // Interleaved RGB24, rows `stride` bytes apart.
@@ -31,6 +33,10 @@ struct RgbImage {
   const std::uint8_t* at(int x, int y) const { return pixels.data() + (std::size_t(y) * width + x) * 3; }
   bool empty() const { return pixels.empty(); }
 };
+
+inline ImageView view_of(const VideoFrame& frame) {
+  return {frame.rgb.data(), frame.width, frame.height, std::ptrdiff_t(frame.width) * 3};
+}
 
 // PNG or JPEG (by content); Error naming the file when it is not a readable image.
 RgbImage read_image(const std::filesystem::path& path);

@@ -4,5 +4,6 @@ pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavut
 add_library(lipmotion_media STATIC
   audio_decoder.cpp
   ffmpeg_input.cpp
-  video_decoder.cpp)
+  video_decoder.cpp
+  video_writer.cpp)
 target_link_libraries(lipmotion_media PUBLIC lipmotion_core PRIVATE PkgConfig::FFMPEG)

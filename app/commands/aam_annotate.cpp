@@ -1,0 +1,32 @@
+// lipmotion aam annotate MEDIA… -o DIR [--frames N]: dlib's 68 landmarks on a sample of frames that
+// covers the variety of mouth shapes, as frame PNGs and .pts files for `aam build`.
+#include <iostream>
+
+#include "command.hpp"
+#include "face/annotate.hpp"
+
+namespace lipmotion::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  auto media = std::make_shared<std::vector<std::filesystem::path>>();
+  auto output = std::make_shared<std::filesystem::path>();
+  auto options = std::make_shared<face::AnnotateOptions>();
+  app.add_option("media", *media, "Video files, or folders searched for them")->required();
+  app.add_option("-o,--output", *output, "Folder for the frame images and their .pts landmarks")->required();
+  app.add_option("--frames", options->frames, "Frames to select in all")->capture_default_str();
+  app.add_option("--detect-every", options->detect_every,
+                 "Run dlib's face detector every N frames; between, the face box follows the landmarks")
+      ->capture_default_str();
+  app.add_option("--predictor", options->predictor, "dlib's 68-point shape predictor")->capture_default_str();
+  return [media, output, options]() {
+    const face::AnnotateReport report = face::annotate_media(*media, *output, *options);
+    std::cout << report.summary() << '\n';
+    for (const auto& path : report.media_without_face) std::cout << "no face found in " << path.string() << '\n';
+  };
+}
+
+const bool registered = register_command({"aam annotate", "Annotate a sample of video frames with dlib's 68 landmarks", 50, setup});
+
+}  // namespace
+}  // namespace lipmotion::cli

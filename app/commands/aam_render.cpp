@@ -1,0 +1,34 @@
+// lipmotion aam render TRACK.track.csv --aam FACE.aam [--background VIDEO] [--pose P.pose.csv]
+// [--audio MEDIA] -o OUT.mp4: the track's faces drawn and encoded as H.264 with sound.
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "command.hpp"
+#include "face/render.hpp"
+
+namespace lipmotion::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  auto request = std::make_shared<face::RenderRequest>();
+  app.add_option("track", request->track, "Track of combined parameters (*.track.csv)")->required();
+  app.add_option("--aam", request->model, "Face model (.aam)")->required();
+  app.add_option("-o,--output", request->output, "Video to write (.mp4, .mkv, .mov)")->required();
+  app.add_option("--background", request->background, "Video whose frames to draw on (default: the model's mean frame)");
+  app.add_option("--pose", request->pose,
+                 "Pose of each frame's face (*.pose.csv from aam track); default: fitted to the background, "
+                 "or the mean frame's");
+  app.add_option("--audio", request->audio, "Media whose sound to put in the video");
+  app.add_option("--crf", request->video.crf, "H.264 quality (x264 CRF, lower is better)")->capture_default_str();
+  app.add_option("--preset", request->video.preset, "x264 speed preset")->capture_default_str();
+  return [request]() {
+    const face::RenderReport report = face::render_to_file(*request);
+    std::cout << fmt::format("{} frames rendered, faces placed by {}\n", report.frames, report.pose_source);
+  };
+}
+
+const bool registered = register_command({"aam render", "Render a track of face parameters as video", 53, setup});
+
+}  // namespace
+}  // namespace lipmotion::cli

@@ -1,0 +1,37 @@
+// lipmotion aam track VIDEO --aam FACE.aam -o OUT.track.csv [--landmarks-out OUT.landmarks.csv]
+// [--alignment A.json]: the AAM's combined parameters for every frame, and each frame's pose in
+// OUT.pose.csv beside the track.
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "command.hpp"
+#include "face/tracker.hpp"
+
+namespace lipmotion::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  auto request = std::make_shared<face::TrackFilesRequest>();
+  app.add_option("video", request->video, "Video to track")->required();
+  app.add_option("--aam", request->model, "Face model (.aam)")->required();
+  app.add_option("-o,--output", request->output, "Track to write (*.track.csv); the poses go to *.pose.csv beside it")
+      ->required();
+  app.add_option("--landmarks-out", request->landmarks_output, "Also write the model's landmarks per frame (*.landmarks.csv)");
+  app.add_option("--alignment", request->alignment, "Alignment (.json, .lab, .TextGrid) whose phones label the frames");
+  app.add_option("--iterations", request->options.fit.max_iterations, "Fit iterations per frame at most")->capture_default_str();
+  app.add_option("--lost-residual", request->options.lost_residual,
+                 "Unexplained texture (RMS, normalised units) beyond which the face counts as lost")
+      ->capture_default_str();
+  app.add_option("--predictor", request->options.predictor, "dlib's 68-point shape predictor")->capture_default_str();
+  return [request]() {
+    const face::FaceTrack result = face::track_to_files(*request);
+    std::cout << fmt::format("{} frames tracked, {} lost, dlib run {} times\n", result.track.frames(), result.lost_frames,
+                             result.detections);
+  };
+}
+
+const bool registered = register_command({"aam track", "Fit the face model to every frame of a video", 52, setup});
+
+}  // namespace
+}  // namespace lipmotion::cli

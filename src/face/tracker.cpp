@@ -1,0 +1,159 @@
+#include "face/tracker.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "media/video_decoder.hpp"
+#include "phonetics/frame_labels.hpp"
+#include "phonetics/label_io.hpp"
+#include "phonetics/track_io.hpp"
+
+namespace lipmotion::face {
+
+namespace fs = std::filesystem;
+
+void TrackOptions::validate() const {
+  fit.validate();
+  if (!(lost_residual > 0)) throw UsageError(fmt::format("--lost-residual must be positive, not {}", lost_residual));
+}
+
+FaceTrack track_video(const fs::path& video, const AamModel& model, const TrackOptions& options, const Alignment* alignment) {
+  options.validate();
+  VideoDecoder decoder(video);
+  DlibLandmarker landmarker(options.predictor);
+  AamFitter fitter(model, options.fit);
+  FaceTrack result;
+  result.track.fps = decoder.frame_rate();
+  result.landmarks.fps = decoder.frame_rate();
+  std::vector<Eigen::VectorXd> features;
+  std::optional<AamFit> previous;
+  VideoFrame frame;
+
+  const auto restart = [&](const ImageView& image) -> std::optional<AamFit> {
+    ++result.detections;
+    const auto points = landmarker.detect_and_predict(image);
+    if (!points) return std::nullopt;
+    AamFit fit = fitter.fit_from_points(image, select_scheme_points(*points, model.scheme));
+    if (fit.residual > options.lost_residual) return std::nullopt;
+    return fit;
+  };
+
+  while (decoder.next_frame(frame)) {
+    const ImageView image = view_of(frame);
+    std::optional<AamFit> fit;
+    if (previous) {
+      fit = fitter.fit(image, previous->shape_params, previous->pose);
+      if (fit->residual > options.lost_residual) fit = restart(image);
+    } else {
+      fit = restart(image);
+    }
+    FramePose pose;
+    if (fit) {
+      previous = fit;
+      pose = {true, fit->pose, fit->gain, fit->bias, fit->residual};
+      features.push_back(fit->combined);
+      result.landmarks.frames.emplace_back(model.image_points(model.shape_params_of(fit->combined), fit->pose));
+    } else {
+      ++result.lost_frames;
+      // Lost: hold the last good face (its pose too, so a render stays put); frames before the
+      // first face are filled from it below.
+      if (previous) pose = {false, previous->pose, previous->gain, previous->bias, previous->residual};
+      features.push_back(previous ? previous->combined : Eigen::VectorXd());
+      result.landmarks.frames.emplace_back();
+    }
+    result.poses.push_back(pose);
+  }
+  if (!previous) throw Error("no face found in any frame", video);
+
+  // Frames before the first face take the first face's parameters and pose.
+  std::size_t first = 0;
+  while (!result.poses[first].found) ++first;
+  for (std::size_t f = 0; f < first; ++f) {
+    features[f] = features[first];
+    result.poses[f] = result.poses[first];
+    result.poses[f].found = false;
+  }
+  const std::size_t frames = features.size();
+  result.track.features.resize(Eigen::Index(frames), model.parameter_count());
+  for (std::size_t f = 0; f < frames; ++f) result.track.features.row(Eigen::Index(f)) = features[f].transpose();
+  result.track.phones = alignment ? label_frames(alignment->phones, result.track.fps, frames)
+                                  : std::vector<PhoneId>(frames, kNoPhone);
+  return result;
+}
+
+fs::path pose_path_for(const fs::path& track_path) {
+  const std::string name = track_path.filename().string();
+  const std::string suffix = ".track.csv";
+  if (name.size() > suffix.size() && name.ends_with(suffix))
+    return track_path.parent_path() / (name.substr(0, name.size() - suffix.size()) + ".pose.csv");
+  return track_path.parent_path() / (name + ".pose.csv");
+}
+
+void write_poses(const fs::path& path, FrameRate fps, const std::vector<FramePose>& poses) {
+  write_atomically(path, [&](std::ostream& out) {
+    out << "# fps=" << fps.to_string() << "\nframe,t,found,scale,rotation,tx,ty,gain,bias,residual\n";
+    for (std::size_t f = 0; f < poses.size(); ++f) {
+      const FramePose& p = poses[f];
+      out << fmt::format("{},{:.6f},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g}\n", f,
+                         fps.frame_time(std::int64_t(f)), p.found ? 1 : 0, p.pose.scale(), p.pose.rotation(), p.pose.tx,
+                         p.pose.ty, p.gain, p.bias, p.residual);
+    }
+  });
+}
+
+std::vector<FramePose> read_poses(const fs::path& path) {
+  const std::string text = read_file(path);
+  std::vector<FramePose> poses;
+  bool header = false;
+  std::size_t line_number = 0;
+  for (auto line : split(text, '\n')) {
+    ++line_number;
+    line = trim(line);
+    if (line.empty() || line.front() == '#') continue;
+    const auto fields = split(line, ',');
+    if (!header) {
+      if (line != "frame,t,found,scale,rotation,tx,ty,gain,bias,residual")
+        throw Error("not a pose file (header must be frame,t,found,scale,rotation,tx,ty,gain,bias,residual)", path);
+      header = true;
+      continue;
+    }
+    double v[10];
+    for (std::size_t i = 0; i < 10; ++i) {
+      const auto value = fields.size() == 10 ? parse_number(fields[i]) : std::nullopt;
+      if (!value) throw Error(fmt::format("line {}: expected 10 numbers", line_number), path);
+      v[i] = *value;
+    }
+    if (std::size_t(v[0]) != poses.size()) throw Error(fmt::format("line {}: frames must count 0, 1, 2 …", line_number), path);
+    if (!(v[3] > 0) || !(v[7] > 0)) throw Error(fmt::format("line {}: scale and gain must be positive", line_number), path);
+    poses.push_back({v[2] != 0, Similarity::from_pose(v[3], v[4], v[5], v[6]), v[7], v[8], v[9]});
+  }
+  if (poses.empty()) throw Error("no frames in this pose file", path);
+  return poses;
+}
+
+FaceTrack track_to_files(const TrackFilesRequest& request) {
+  std::vector<fs::path> inputs = {request.video, request.model};
+  if (!request.alignment.empty()) inputs.push_back(request.alignment);
+  const fs::path pose_output = pose_path_for(request.output);
+  for (const auto& out : {request.output, request.landmarks_output, pose_output})
+    if (!out.empty()) ensure_not_an_input(out, inputs);
+  request.options.validate();
+  const AamModel model = AamModel::load(request.model);
+  std::optional<Alignment> alignment;
+  if (!request.alignment.empty()) alignment = read_alignment(request.alignment);
+  FaceTrack result = track_video(request.video, model, request.options, alignment ? &*alignment : nullptr);
+  result.track.metadata = {{"source", request.video.filename().string()},
+                           {"face_model", request.model.filename().string()},
+                           {"pose", pose_output.filename().string()},
+                           {"lost_frames", std::to_string(result.lost_frames)}};
+  write_poses(pose_output, result.track.fps, result.poses);
+  if (!request.landmarks_output.empty()) write_landmarks_csv(request.landmarks_output, result.landmarks);
+  write_track(request.output, result.track);
+  return result;
+}
+
+}  // namespace lipmotion::face
