@@ -10,6 +10,17 @@
 
 namespace lipmotion::label_formats {
 
+// Times are compared with a tolerance far below any format's resolution (HTK's is 100 ns), so
+// that a boundary written in one unit and read in another still meets its neighbour.
+inline constexpr double kTimeTolerance = 1e-9;
+// Later times than this (about 115 days) are taken for corrupt files, not recordings.
+inline constexpr double kLatestTime = 1e7;
+
+// Whether the phone lies within the word's interval (up to kTimeTolerance).
+inline bool phone_within(const PhoneInterval& phone, const WordInterval& word) {
+  return phone.start >= word.start - kTimeTolerance && phone.end <= word.end + kTimeTolerance;
+}
+
 // Checks one tier's intervals as they are read, in order. `where` names the place for the error
 // ("line 12", "phones[3]"); errors name the file.
 class IntervalChecker {
@@ -27,8 +38,9 @@ class IntervalChecker {
 // shorter than the intervals, and that there is something in the alignment at all.
 void finish(Alignment& alignment, const std::filesystem::path& file);
 
-// Shortest text that reads back as the same double.
-std::string format_seconds(double seconds);
+// Word labels that stand for silence, not a spoken word: "", sil, sp, <eps>, !ENTER, !EXIT,
+// <s>, </s> (any case).
+bool is_silence_word(std::string_view word);
 
 Alignment read_json(std::string_view text, const std::filesystem::path& file);
 void write_json(std::ostream& out, const Alignment& alignment);
