@@ -9,6 +9,7 @@ add_library(lipmotion_face STATIC
   aam_model.cpp
   annotate.cpp
   dlib_landmarks.cpp
+  evaluate.cpp
   image.cpp
   inspect.cpp
   landmarks.cpp
@@ -20,7 +21,7 @@ add_library(lipmotion_face STATIC
   warp.cpp)
 target_link_libraries(lipmotion_face
   PUBLIC lipmotion_media lipmotion_phonetics lipmotion_core Eigen3::Eigen
-  PRIVATE ZLIB::ZLIB)
+  PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json)
 # dlib-1.pc lists BLAS, LAPACK and the image libraries as plain file paths, which an imported
 # pkg-config target would put before the objects on the link line: link its flags in order.
 target_include_directories(lipmotion_face SYSTEM PRIVATE ${DLIB_INCLUDE_DIRS})

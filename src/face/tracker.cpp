@@ -21,11 +21,20 @@ void TrackOptions::validate() const {
   if (!(lost_residual > 0)) throw UsageError(fmt::format("--lost-residual must be positive, not {}", lost_residual));
 }
 
+FaceTracker::FaceTracker(const AamModel& model, const TrackOptions& options)
+    : model_(model), options_((options.validate(), options)), landmarker_(options.predictor), fitter_(model, options.fit) {}
+
 FaceTrack track_video(const fs::path& video, const AamModel& model, const TrackOptions& options, const Alignment* alignment) {
-  options.validate();
+  FaceTracker tracker(model, options);
+  return tracker.track(video, alignment);
+}
+
+FaceTrack FaceTracker::track(const fs::path& video, const Alignment* alignment) {
+  const AamModel& model = model_;
+  const TrackOptions& options = options_;
+  DlibLandmarker& landmarker = landmarker_;
+  AamFitter& fitter = fitter_;
   VideoDecoder decoder(video);
-  DlibLandmarker landmarker(options.predictor);
-  AamFitter fitter(model, options.fit);
   FaceTrack result;
   result.track.fps = decoder.frame_rate();
   result.landmarks.fps = decoder.frame_rate();

@@ -44,6 +44,20 @@ struct FaceTrack {
   std::size_t detections = 0;  // times dlib was run to (re)start the fit
 };
 
+// Holds what is costly to set up (dlib's models, the fitter's precomputed update), for tracking
+// many videos.
+class FaceTracker {
+ public:
+  FaceTracker(const AamModel& model, const TrackOptions& options);
+  FaceTrack track(const std::filesystem::path& video, const Alignment* alignment = nullptr);
+
+ private:
+  const AamModel& model_;
+  TrackOptions options_;
+  DlibLandmarker landmarker_;
+  AamFitter fitter_;
+};
+
 FaceTrack track_video(const std::filesystem::path& video, const AamModel& model, const TrackOptions& options,
                       const Alignment* alignment = nullptr);
 

@@ -17,6 +17,7 @@ extern "C" {
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "media/ffmpeg_input.hpp"
 
 namespace lipmotion {
@@ -145,6 +146,8 @@ struct VideoWriter::Impl {
 VideoWriter::VideoWriter(const fs::path& path, int width, int height, FrameRate fps, const VideoWriterOptions& options)
     : impl_(std::make_unique<Impl>()) {
   options.validate();
+  // x264 reports its settings and statistics at info level: quiet unless asked, as the decoders are.
+  av_log_set_level(verbosity() == Verbosity::verbose ? AV_LOG_WARNING : AV_LOG_QUIET);
   Impl& m = *impl_;
   m.target = path;
   m.options = options;

@@ -1,0 +1,23 @@
+// lipmotion aam evaluate VIDEO… --aam FACE.aam [-o report.json]: landmark error, jitter, speed and
+// lower-face PSNR of the face model against dlib run on every frame.
+#include <iostream>
+
+#include "command.hpp"
+#include "face/evaluate.hpp"
+
+namespace lipmotion::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  auto request = std::make_shared<face::EvaluateRequest>();
+  app.add_option("videos", request->videos, "Held-out videos to track")->required();
+  app.add_option("--aam", request->model, "Face model (.aam)")->required();
+  app.add_option("-o,--output", request->output, "Also write the figures as JSON");
+  app.add_option("--predictor", request->tracking.predictor, "dlib's 68-point shape predictor")->capture_default_str();
+  return [request]() { std::cout << face::evaluate_face_model(*request).table(); };
+}
+
+const bool registered = register_command({"aam evaluate", "Measure the face model against dlib on held-out videos", 56, setup});
+
+}  // namespace
+}  // namespace lipmotion::cli
