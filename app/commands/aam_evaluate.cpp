@@ -13,6 +13,10 @@ Runner setup(CLI::App& app) {
   app.add_option("videos", request->videos, "Held-out videos to track")->required();
   app.add_option("--aam", request->model, "Face model (.aam)")->required();
   app.add_option("-o,--output", request->output, "Also write the figures as JSON");
+  app.add_option("--iterations", request->tracking.fit.max_iterations, "Fit iterations per frame at most")->capture_default_str();
+  app.add_option("--refine-iterations", request->tracking.fit.refine_iterations,
+                 "Refinement steps on the combined parameters per frame at most")
+      ->capture_default_str();
   app.add_option("--predictor", request->tracking.predictor, "dlib's 68-point shape predictor")->capture_default_str();
   return [request]() { std::cout << face::evaluate_face_model(*request).table(); };
 }

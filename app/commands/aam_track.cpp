@@ -20,6 +20,9 @@ Runner setup(CLI::App& app) {
   app.add_option("--landmarks-out", request->landmarks_output, "Also write the model's landmarks per frame (*.landmarks.csv)");
   app.add_option("--alignment", request->alignment, "Alignment (.json, .lab, .TextGrid) whose phones label the frames");
   app.add_option("--iterations", request->options.fit.max_iterations, "Fit iterations per frame at most")->capture_default_str();
+  app.add_option("--refine-iterations", request->options.fit.refine_iterations,
+                 "Refinement steps on the combined parameters per frame at most")
+      ->capture_default_str();
   app.add_option("--lost-residual", request->options.lost_residual,
                  "Unexplained texture (RMS, normalised units) beyond which the face counts as lost")
       ->capture_default_str();

@@ -66,12 +66,30 @@ AamFitter::AamFitter(const AamModel& model, AamFitOptions options) : model_(mode
     }
   }
 
+  // Pixels near the mesh's edge mix face and whatever lies beyond it (background, neck, hair), in
+  // training and in every new image alike: they would pull the outline towards the edges the
+  // image happens to have there. The fit reads only the pixels at least kEdge pixels inside.
+  constexpr int kEdge = 2;
+  fit_weight_ = TextureVector::Ones(size);
+  for (int k = 0; k < warp.pixel_count(); ++k) {
+    const int x = warp.pixel_x(k), y = warp.pixel_y(k);
+    bool interior = true;
+    for (int dy = -kEdge; dy <= kEdge && interior; ++dy)
+      for (int dx = -kEdge; dx <= kEdge && interior; ++dx) {
+        const int nx = x + dx, ny = y + dy;
+        interior = nx >= 0 && ny >= 0 && nx < warp.width() && ny < warp.height() && warp.pixel_index(nx, ny) >= 0;
+      }
+    if (!interior) fit_weight_.segment<3>(3 * k).setZero();
+  }
+  steepest = fit_weight_.asDiagonal() * steepest;
+
   // Project out the appearance subspace: the texture modes, and the constant and the mean that
   // the texture normalisation removes.
   Eigen::MatrixXd basis(size, model.texture_mode_count() + 2);
   basis.leftCols(model.texture_mode_count()) = model.texture_modes.cast<double>();
   basis.col(basis.cols() - 2).setOnes();
   basis.col(basis.cols() - 1) = model.texture_mean.cast<double>();
+  basis = fit_weight_.cast<double>().asDiagonal() * basis;
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(basis);
   const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(size, basis.cols());
   Eigen::MatrixXd sd = steepest.cast<double>();
@@ -80,8 +98,66 @@ AamFitter::AamFitter(const AamModel& model, AamFitOptions options) : model_(mode
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(hessian);
   if (ldlt.info() != Eigen::Success) throw Error("the face model's fitting Hessian is singular");
   update_ = ldlt.solve(sd.transpose()).cast<float>();
+
+  // The refinement's Jacobian: the similarity's steepest-descent images and, per combined
+  // parameter, the image change its shape causes less the texture change it makes; with the
+  // directions the texture normalisation removes projected out.
+  const Eigen::Index nc = model.parameter_count();
+  Eigen::MatrixXd combined_jacobian(size, 4 + nc);
+  combined_jacobian.leftCols(4) = steepest.leftCols(4).cast<double>();
+  combined_jacobian.rightCols(nc) = steepest.rightCols(ns).cast<double>() * model.combined_shape_basis() -
+                                    fit_weight_.cast<double>().asDiagonal() * model.combined_texture_basis().cast<double>();
+  Eigen::MatrixXd normalisation(size, 2);
+  normalisation.col(0) = fit_weight_.cast<double>();
+  normalisation.col(1) = fit_weight_.cast<double>().cwiseProduct(model.texture_mean.cast<double>());
+  const Eigen::HouseholderQR<Eigen::MatrixXd> nqr(normalisation);
+  const Eigen::MatrixXd nq = nqr.householderQ() * Eigen::MatrixXd::Identity(size, 2);
+  normalisation_basis_ = nq.cast<float>();
+  combined_jacobian -= nq * (nq.transpose() * combined_jacobian);
+  const Eigen::LDLT<Eigen::MatrixXd> refine_ldlt(combined_jacobian.transpose() * combined_jacobian);
+  if (refine_ldlt.info() != Eigen::Success) throw Error("the face model's refinement Hessian is singular");
+  refine_update_ = refine_ldlt.solve(combined_jacobian.transpose()).cast<float>();
+  model_texture_.resize(size);
   texture_.resize(size);
   error_.resize(size);
+}
+
+Points AamFitter::vertices_of(const Similarity& placement, const Eigen::VectorXd& shape_params) const {
+  Points local = reference_mean_;
+  as_vector(local) += reference_scale_ * (model_.shape_modes * shape_params);
+  return placement.apply(local);
+}
+
+double AamFitter::refine(const ImageView& image, Similarity& placement, Eigen::VectorXd& combined) {
+  const Eigen::RowVector2d centre = reference_mean_.colwise().mean();
+  const auto error_of = [&](const Similarity& where, const Eigen::VectorXd& c) {
+    sample_normalised(image, vertices_of(where, model_.shape_params_of(c)));
+    model_.texture_of(c, model_texture_.data());
+    error_ = (texture_ - model_texture_).cwiseProduct(fit_weight_);
+    // The normalisation fixes the texture's mean and spread, not the model's: compare what
+    // remains after removing those directions.
+    error_ -= normalisation_basis_ * (normalisation_basis_.transpose() * error_);
+    return double(error_.squaredNorm());
+  };
+  double error = error_of(placement, combined);
+  for (int iteration = 0; iteration < options_.refine_iterations; ++iteration) {
+    const Eigen::VectorXd step = -(refine_update_ * error_).cast<double>();
+    // The similarity step is a small motion of the reference frame about the mean's centre.
+    const double da = step(0), db = step(1);
+    const Similarity motion{1 + da, db, step(2) - da * centre.x() + db * centre.y(), step(3) - db * centre.x() - da * centre.y()};
+    const Similarity next_placement = motion.then(placement);
+    const Eigen::VectorXd next_combined = combined + step.tail(combined.size());
+    const TextureVector kept = error_;
+    const double next_error = error_of(next_placement, next_combined);
+    if (!(next_error < error)) {
+      error_ = kept;
+      break;
+    }
+    error = next_error;
+    placement = next_placement;
+    combined = next_combined;
+  }
+  return std::sqrt(error / double(fit_weight_.sum()));
 }
 
 std::pair<double, double> AamFitter::sample_normalised(const ImageView& image, const Points& image_vertices) {
@@ -100,11 +176,7 @@ AamFit AamFitter::fit(const ImageView& image, const Eigen::VectorXd& shape_param
   // The current warp: reference mesh -> image, as a similarity and the shape parameters.
   Similarity placement = to_reference.inverse().then(pose);
   Eigen::VectorXd params = shape_params;
-  const auto image_vertices = [&] {
-    Points local = reference_mean_;
-    as_vector(local) += reference_scale_ * (model_.shape_modes * params);
-    return placement.apply(local);
-  };
+  const auto image_vertices = [&] { return vertices_of(placement, params); };
 
   AamFit result;
   Points current = image_vertices();
@@ -113,7 +185,7 @@ AamFit AamFitter::fit(const ImageView& image, const Eigen::VectorXd& shape_param
   for (result.iterations = 0; result.iterations < options_.max_iterations;) {
     ++result.iterations;
     sample_normalised(image, current);
-    error_ = texture_ - model_.texture_mean;
+    error_ = (texture_ - model_.texture_mean).cwiseProduct(fit_weight_);
     step = (update_ * error_).cast<double>();
     // Inverse composition: the mean mesh moved by the inverse step, carried through the current
     // warp (each vertex by the average affine map of the triangles around it).
@@ -145,18 +217,21 @@ AamFit AamFitter::fit(const ImageView& image, const Eigen::VectorXd& shape_param
     if (moved < options_.tolerance) break;
   }
 
-  const auto [gain, bias] = sample_normalised(image, current);
+  sample_normalised(image, current);
   error_ = texture_ - model_.texture_mean;
+  const Eigen::VectorXd texture_params = (model_.texture_modes.transpose() * error_).cast<double>();
+  Eigen::VectorXd combined = model_.combined_of(params, texture_params);
+  // (A flat patch of image normalises to zero and so differs from every face by the whole mean
+  // texture: its residual is large, as it should be.)
+  result.residual = refine(image, placement, combined);
+  result.combined = combined;
+  result.shape_params = model_.shape_params_of(combined);
+  result.pose = to_reference.then(placement);
+  const auto [gain, bias] = sample_normalised(image, vertices_of(placement, result.shape_params));
   result.gain = gain;
   result.bias = bias;
+  error_ = texture_ - model_.texture_mean;
   result.texture_params = (model_.texture_modes.transpose() * error_).cast<double>();
-  // What the texture modes cannot explain (the mean is left out of this basis: a flat patch of
-  // image, normalised to zero, must count as far from the mean face, not as its negative).
-  const TextureVector unexplained = error_ - model_.texture_modes * (model_.texture_modes.transpose() * error_);
-  result.residual = std::sqrt(double(unexplained.squaredNorm()) / double(unexplained.size()));
-  result.shape_params = params;
-  result.pose = to_reference.then(placement);
-  result.combined = model_.combined_of(params, result.texture_params);
   return result;
 }
 

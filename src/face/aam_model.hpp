@@ -73,6 +73,9 @@ class AamModel {
   // The combined parameters closest (least squares in the weighted space) to these.
   Eigen::VectorXd combined_of(const Eigen::VectorXd& shape_params, const Eigen::VectorXd& texture_params) const;
 
+  const Eigen::MatrixXd& combined_shape_basis() const { return combined_shape_basis_; }
+  const TextureModes& combined_texture_basis() const { return combined_texture_basis_; }
+
   // Versioned binary file with a checksum; load() rejects anything else with a clear error.
   void save(const std::filesystem::path& path) const;
   static AamModel load(const std::filesystem::path& path);

@@ -1,0 +1,3 @@
+lipmotion_test(face_tests
+  SOURCES landmarks_test.cpp geometry_test.cpp warp_test.cpp aam_test.cpp
+  LIBS lipmotion_face)
