@@ -129,6 +129,9 @@ Points AamFitter::vertices_of(const Similarity& placement, const Eigen::VectorXd
 }
 
 double AamFitter::refine(const ImageView& image, Similarity& placement, Eigen::VectorXd& combined) {
+  // A step that lowers the error by less than this fraction ends the refinement: the fit has
+  // settled, and later steps move the points by hundredths of a pixel.
+  constexpr double kSettled = 0.002;
   const Eigen::RowVector2d centre = reference_mean_.colwise().mean();
   const auto error_of = [&](const Similarity& where, const Eigen::VectorXd& c) {
     sample_normalised(image, vertices_of(where, model_.shape_params_of(c)));
@@ -153,9 +156,11 @@ double AamFitter::refine(const ImageView& image, Similarity& placement, Eigen::V
       error_ = kept;
       break;
     }
+    const bool settled = error - next_error < kSettled * error;
     error = next_error;
     placement = next_placement;
     combined = next_combined;
+    if (settled) break;
   }
   return std::sqrt(error / double(fit_weight_.sum()));
 }
