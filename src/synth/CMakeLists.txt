@@ -1,10 +1,12 @@
-# eSpeak NG (libespeak-ng) is used only in this stage: text to speech with timed phonemes.
+# eSpeak NG (libespeak-ng) is used only in this stage: text to speech with timed phonemes, and
+# `animate`, which drives the dynamics and face stages with it.
 pkg_check_modules(ESPEAK_NG REQUIRED IMPORTED_TARGET espeak-ng)
 
 add_library(lipmotion_synth STATIC
+  animate.cpp
   espeak_phones.cpp
   event_aligner.cpp
   say.cpp
   speech.cpp
   wav_file.cpp)
-target_link_libraries(lipmotion_synth PUBLIC lipmotion_phonetics PRIVATE PkgConfig::ESPEAK_NG)
+target_link_libraries(lipmotion_synth PUBLIC lipmotion_phonetics lipmotion_media PRIVATE lipmotion_dynamics lipmotion_face PkgConfig::ESPEAK_NG)

@@ -1,0 +1,46 @@
+// lipmotion animate --text "…" [-o OUT.mp4] [--track-out OUT.track.csv] …: text to speech, to
+// face parameters, to video with the sound, in one command.
+#include <memory>
+#include <string>
+
+#include "command.hpp"
+#include "core/frame_rate.hpp"
+#include "core/log.hpp"
+#include "synth/animate.hpp"
+
+namespace lipmotion::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  auto options = std::make_shared<synth::AnimateOptions>();
+  auto fps = std::make_shared<std::string>("25");
+  app.footer(
+      "eSpeak NG speaks the text; its phoneme events are the alignment. Each video frame takes the phone that\n"
+      "covers most of it (CONTRACT §5) and the dynamics model generates the face frame by frame as the phones\n"
+      "arrive (dpds, slds, hmm, arhmm at once; brand after its lookahead). The video draws the face model over\n"
+      "its mean frame, with the speech as its sound track.");
+  app.add_option("--text", options->text, "What to say (English)");
+  app.add_option("--text-file", options->text_file, "Read the text from this UTF-8 file instead");
+  app.add_option("--model", options->model, "Dynamics model from lipmotion train (default models/grid_s1/dpds.json)");
+  app.add_option("--aam", options->aam, "Face model for the video (default models/grid_s1/face.aam)");
+  app.add_option("--fps", *fps, "Frame rate of the track and video (25, 30000/1001 …)")->capture_default_str();
+  app.add_option("-o,--output", options->video_output, "The video with sound (.mp4, or any container FFmpeg writes)");
+  app.add_option("--track-out", options->track_output, "The face parameters, one row per frame (*.track.csv)");
+  app.add_option("--alignment-out", options->alignment_output, "The words' and phones' times (.json, .lab, .TextGrid)");
+  app.add_option("--audio-out", options->audio_output, "The speech alone (.wav, 22050 Hz)");
+  app.add_option("--voice", options->speech.voice, "eSpeak NG English voice (en-us, en-gb, en-us+f3 …)")->capture_default_str();
+  app.add_option("--rate", options->speech.rate, "Speaking rate in words per minute (80 to 450)")->capture_default_str();
+  app.add_option("--crf", options->video.crf, "x264 quality: lower is better, 0 lossless")->capture_default_str();
+  return [options, fps]() {
+    options->fps = FrameRate::parse(*fps);
+    const synth::AnimateReport r = synth::animate(*options);
+    info("{} frames for {:.2f} s of speech: first frame after {:.1f} ms, all after {:.1f} ms ({:.0f}x real time); video {:.2f} s",
+         r.frames, r.speech_seconds, 1e3 * r.first_frame_seconds, 1e3 * r.all_frames_seconds,
+         r.speech_seconds / r.all_frames_seconds, r.video_seconds);
+  };
+}
+
+const bool registered = register_command({"animate", "Text to speech to face animation and video, in one command", 81, setup});
+
+}  // namespace
+}  // namespace lipmotion::cli
