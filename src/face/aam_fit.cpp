@@ -162,7 +162,13 @@ double AamFitter::refine(const ImageView& image, Similarity& placement, Eigen::V
     combined = next_combined;
     if (settled) break;
   }
-  return std::sqrt(error / double(fit_weight_.sum()));
+  // The residual reported is the difference itself, the normalisation's directions included: a
+  // flat patch of image normalises to zero and differs from every face by its whole texture,
+  // where the projected error would be blind to it.
+  sample_normalised(image, vertices_of(placement, model_.shape_params_of(combined)));
+  model_.texture_of(combined, model_texture_.data());
+  error_ = (texture_ - model_texture_).cwiseProduct(fit_weight_);
+  return std::sqrt(double(error_.squaredNorm()) / double(fit_weight_.sum()));
 }
 
 std::pair<double, double> AamFitter::sample_normalised(const ImageView& image, const Points& image_vertices) {
@@ -226,8 +232,6 @@ AamFit AamFitter::fit(const ImageView& image, const Eigen::VectorXd& shape_param
   error_ = texture_ - model_.texture_mean;
   const Eigen::VectorXd texture_params = (model_.texture_modes.transpose() * error_).cast<double>();
   Eigen::VectorXd combined = model_.combined_of(params, texture_params);
-  // (A flat patch of image normalises to zero and so differs from every face by the whole mean
-  // texture: its residual is large, as it should be.)
   result.residual = refine(image, placement, combined);
   result.combined = combined;
   result.shape_params = model_.shape_params_of(combined);

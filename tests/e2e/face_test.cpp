@@ -106,6 +106,26 @@ TEST_F(FaceCli, VideoWithoutAFaceIsAClearError) {
   EXPECT_FALSE(fs::exists(temp("grey.pose.csv")));
 }
 
+TEST_F(FaceCli, FramesWithoutTheFaceAreMarkedLost) {
+  // The embedded clip (75 frames), then one second of grey (25 frames).
+  const fs::path joined = temp("joined.mp4");
+  const std::string command = "ffmpeg -v error -i " + sample_video(kClip).string() +
+                              " -f lavfi -i color=c=gray:s=360x288:d=1:r=25 -filter_complex "
+                              "\"[0:v][1:v]concat=n=2:v=1:a=0\" -pix_fmt yuv420p -y " + joined.string();
+  if (std::system(command.c_str()) != 0) GTEST_SKIP() << "the ffmpeg CLI is not available";
+  const auto r = run_cli({"aam", "track", joined.string(), "--aam", shipped_model(), "-o", temp("j.track.csv").string(),
+                          "--landmarks-out", temp("j.landmarks.csv").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("100 frames tracked, 25 lost"), std::string::npos) << r.out;
+  EXPECT_NE(read_text(temp("j.track.csv")).find("# lost_frames=25\n"), std::string::npos);
+  const std::string poses = read_text(temp("j.pose.csv"));
+  EXPECT_NE(poses.find("\n74,2.960000,1,"), std::string::npos);
+  EXPECT_NE(poses.find("\n75,3.000000,0,"), std::string::npos);
+  EXPECT_NE(poses.find("\n99,3.960000,0,"), std::string::npos);
+  // A lost frame has no landmarks: its coordinates are empty.
+  EXPECT_NE(read_text(temp("j.landmarks.csv")).find("\n99,3.960,,,"), std::string::npos);
+}
+
 TEST_F(FaceCli, CorruptOrMissingInputsAreClearErrors) {
   std::ofstream(temp("bad.aam")) << "not a model";
   const auto corrupt = run_cli({"aam", "track", sample_video(kClip).string(), "--aam", temp("bad.aam").string(), "-o",
