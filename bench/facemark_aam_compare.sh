@@ -13,11 +13,14 @@ tests=("$@")
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
-g++ -O2 -std=c++17 bench/facemark_aam_compare.cpp -o "$work/facemark_aam_compare" $(pkg-config --cflags --libs opencv4)
+# libopencv-contrib-dev alone ships no opencv4.pc (libopencv-dev does): name the parts used.
+opencv_flags=(-I/usr/include/opencv4 -lopencv_face -lopencv_objdetect -lopencv_photo -lopencv_imgcodecs -lopencv_imgproc -lopencv_core)
+g++ -O2 -std=c++17 bench/facemark_aam_compare.cpp -o "$work/facemark_aam_compare" "${opencv_flags[@]}"
 
+# 100 frames from the first 40 'train' clips (enough variety for 100 frames, and quick).
 train=()
 while IFS=$'\t' read -r id role _; do
-  [ "$role" = "train" ] && train+=("$corpus/video/$id.mpg")
+  [ "$role" = "train" ] && [ ${#train[@]} -lt 40 ] && train+=("$corpus/video/$id.mpg")
 done < <(grep -v '^#' data/grid_s1/SPLIT.tsv)
 build/lipmotion aam annotate "${train[@]}" -o "$work/train" --frames 100 >/dev/null
 
