@@ -1,11 +1,13 @@
 #include "face/tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "core/text.hpp"
 #include "media/video_decoder.hpp"
 #include "phonetics/frame_labels.hpp"
@@ -51,7 +53,9 @@ FaceTrack FaceTracker::track(const fs::path& video, const Alignment* alignment) 
     return fit;
   };
 
+  Progress progress("tracking " + video.filename().string(), std::size_t(std::max<std::int64_t>(1, decoder.frame_count_estimate())));
   while (decoder.next_frame(frame)) {
+    progress.advance();
     const ImageView image = view_of(frame);
     std::optional<AamFit> fit;
     if (previous) {
