@@ -102,6 +102,37 @@ TEST_F(AamTest, FitRecoversTheParametersOfAFaceTheModelDrew) {
   EXPECT_NEAR(fit.gain, m.mean_gain, 0.05 * m.mean_gain);
 }
 
+TEST_F(AamTest, OneGaussNewtonStepUndoesASmallDisplacement) {
+  // The fit's precomputed Jacobian (template gradient times warp Jacobian) checked against what
+  // the image really does: after one project-out step from a small displacement along each
+  // similarity motion and each of the leading shape modes, at least half of it is gone. A
+  // wrong sign, scale or vertex order in the analytic Jacobian would not do that.
+  const AamModel& m = model();
+  RgbImage image = m.mean_frame;
+  FaceRenderer renderer(m);
+  const Eigen::VectorXd mean_face = Eigen::VectorXd::Zero(m.parameter_count());
+  renderer.draw(mean_face, m.mean_frame_pose, m.mean_gain, m.mean_bias, image);
+  const Points truth = renderer.last_points();
+  AamFitOptions one_step;
+  one_step.max_iterations = 1;
+  one_step.refine_iterations = 0;
+  AamFitter fitter(m, one_step);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.shape_mode_count());
+  const std::vector<Similarity> motions = {{1.03, 0, 0, 0}, {1, 0.03, 0, 0}, {1, 0, 0, 0}, {1, 0, 0, 0}};
+  for (int j = 0; j < 4 + 3; ++j) {
+    Similarity start = m.mean_frame_pose;
+    Eigen::VectorXd params = zero;
+    if (j < 2) start = motions[j].then(start);
+    else if (j < 4) start = start.then({1, 0, j == 2 ? 1.5 : 0.0, j == 3 ? 1.5 : 0.0});
+    else params(j - 4) = 1.2 * std::sqrt(m.shape_variances(j - 4));
+    const double before = (m.image_points(params, start) - truth).rowwise().norm().mean();
+    const AamFit fit = fitter.fit(image.view(), params, start);
+    const double after = (m.image_points(fit.shape_params, fit.pose) - truth).rowwise().norm().mean();
+    EXPECT_GT(before, 0.5) << "direction " << j;
+    EXPECT_LT(after, 0.5 * before) << "direction " << j << ": " << before << " -> " << after << " px";
+  }
+}
+
 TEST_F(AamTest, BuildsAModelFromAnnotatedImages) {
   // Faces drawn by the shipped model with known shapes are a training set with exact landmarks.
   const AamModel& m = model();
