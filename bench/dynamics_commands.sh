@@ -46,6 +46,7 @@ echo "tracks: $(ls tracks | wc -l) files, $(cat tracks/*.track.csv | grep -c '^[
 for kind in dpds slds brand hmm arhmm; do
   /usr/bin/time -f "train $kind: %e s wall, %U s user, %M KiB" "$lipmotion" train --model "$kind" tracks -o "$kind.json"
 done
+/usr/bin/time -f "train dpds --full-transition: %e s wall, %U s user, %M KiB" "$lipmotion" train --model dpds --full-transition tracks -o dpds_full.json
 /usr/bin/time -f "generate dpds, one hour: %e s wall, %M KiB" "$lipmotion" generate --model dpds.json --labels hour.lab --fps 25 -o hour.track.csv
 echo "frames written: $(grep -c '^[0-9]' hour.track.csv)"
 /usr/bin/time -f "generate brand, one hour: %e s wall, %M KiB" "$lipmotion" generate --model brand.json --labels hour.lab --fps 25 -o hour_brand.track.csv

@@ -13,18 +13,21 @@ namespace lipmotion::dynamics {
 void ArHmmModel::fit_parameters(std::span<const Track> tracks, const FitOptions& options) {
   const Eigen::VectorXd floor = variance_floor(tracks, options.variance_floor);
   chain_.reset(dim_);
-  // First frames: a diagonal Gaussian per phone, pooled for phones that start few tracks.
+  // First frames: a diagonal Gaussian per phone; phones that start few tracks share the pooled
+  // spread of all first frames around their own phone's mean.
   PhoneMoments first(dim_);
-  PhoneMoments pooled(dim_);
-  for (const Track& track : tracks) {
-    first.add(track.phones.front(), track.features.row(0));
-    pooled.add(kSilence, track.features.row(0));
-  }
-  PhoneMatrix pooled_mean, pooled_var;
-  Parents all_silence;
-  all_silence.fill(kSilence);
-  pooled.estimate(all_silence, floor, pooled_mean, pooled_var);
+  for (const Track& track : tracks) first.add(track.phones.front(), track.features.row(0));
   first.estimate(parents_, floor, chain_.mu, chain_.initial_var);
+  Eigen::RowVectorXd spread = Eigen::RowVectorXd::Zero(dim_);
+  double starts = 0.0;
+  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+    if (first.count[p] == 0.0) continue;
+    const auto row = static_cast<Eigen::Index>(p);
+    spread += first.sum_sq.row(row) - first.sum.row(row).cwiseProduct(first.sum.row(row)) / first.count[p];
+    starts += first.count[p];
+  }
+  const Eigen::RowVectorXd pooled_var = (spread / starts).cwiseMax(floor.transpose());
+  const Eigen::RowVectorXd pooled_mean = first.sum.colwise().sum() / starts;
   if (options.full_transition) {
     fit_full_transitions(tracks, floor);
   } else {
@@ -34,9 +37,9 @@ void ArHmmModel::fit_parameters(std::span<const Track> tracks, const FitOptions&
     const auto row = static_cast<Eigen::Index>(p);
     if (!is_fitted(parents_, static_cast<PhoneId>(p)) || first.count[p] >= static_cast<double>(options.min_first_frames))
       continue;
-    chain_.initial_var.row(row) = pooled_var.row(kSilence);
-    // A phone that starts no training track starts a generated one at the pooled first frame.
-    if (first.count[p] == 0.0) chain_.mu.row(row) = pooled_mean.row(kSilence);
+    chain_.initial_var.row(row) = pooled_var;
+    // A phone that starts no training track starts a generated one at the mean first frame.
+    if (first.count[p] == 0.0) chain_.mu.row(row) = pooled_mean;
   }
   for (PhoneMatrix* table : {&chain_.a, &chain_.nu, &chain_.process_var, &chain_.mu, &chain_.initial_var})
     fill_backed_off_rows(*table, parents_);

@@ -90,7 +90,8 @@ class DynamicsModel {
   FeatureMatrix most_likely(std::span<const PhoneId> phones) const;
   // A draw from the model for the per-frame phones.
   FeatureMatrix sample(std::span<const PhoneId> phones, std::mt19937_64& rng) const;
-  // The streaming form of most_likely; it warns once per backed-off phone.
+  // The streaming form of most_likely; it warns once per backed-off phone. The stream reads
+  // this model's parameters: the model must outlive it.
   std::unique_ptr<FrameStream> stream() const;
 
   nlohmann::json to_json() const;
