@@ -15,8 +15,6 @@ class BrandModel final : public DynamicsModel {
  public:
   ModelKind kind() const override { return ModelKind::brand; }
   double log_likelihood(const Track& track) const override;
-  bool full_covariance() const { return full_; }
-  const DiagonalTrajectoryModel& diagonal() const { return diagonal_; }
   // Frames of lookahead of the stream (default 25: one second at 25 fps).
   void set_stream_lookahead(std::size_t frames) { lookahead_ = frames; }
 

@@ -91,7 +91,6 @@ class DpdsModel final : public ChainModel {
  public:
   ModelKind kind() const override { return ModelKind::dpds; }
   double log_likelihood(const Track& track) const override;
-  bool per_phone_output_noise() const { return per_phone_output_; }
 
  protected:
   void fit_parameters(std::span<const Track> tracks, const FitOptions& options) override;

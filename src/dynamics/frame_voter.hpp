@@ -19,8 +19,6 @@ class FrameVoter {
   void add(const PhoneInterval& interval, std::vector<PhoneId>& completed);
   // No more intervals: completes the frames that start before the last end.
   void finish(std::vector<PhoneId>& completed);
-  // Index of the next frame to be completed.
-  std::size_t next_frame() const { return next_; }
 
  private:
   void complete(std::vector<PhoneId>& completed);

@@ -11,8 +11,6 @@ class HmmModel final : public DynamicsModel {
  public:
   ModelKind kind() const override { return ModelKind::hmm; }
   double log_likelihood(const Track& track) const override;
-  const PhoneMatrix& means() const { return mean_; }
-  const PhoneMatrix& variances() const { return variance_; }
 
  protected:
   void fit_parameters(std::span<const Track> tracks, const FitOptions& options) override;
