@@ -25,7 +25,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--aam", options->aam, "Face model for the video (default models/grid_s1/face.aam)");
   app.add_option("--fps", *fps, "Frame rate of the track and video (25, 30000/1001 …)")->capture_default_str();
   app.add_option("-o,--output", options->video_output, "The video with sound (.mp4, or any container FFmpeg writes)");
-  app.add_option("--track-out", options->track_output, "The face parameters, one row per frame (*.track.csv)");
+  app.add_option("--track-out", options->track_output, "The face parameters, one row per frame (*.track.csv; - for standard output, a row flushed per frame)");
   app.add_option("--alignment-out", options->alignment_output, "The words' and phones' times (.json, .lab, .TextGrid)");
   app.add_option("--audio-out", options->audio_output, "The speech alone (.wav, 22050 Hz)");
   app.add_option("--voice", options->speech.voice, "eSpeak NG English voice (en-us, en-gb, en-us+f3 …)")->capture_default_str();

@@ -1,6 +1,7 @@
 #include "synth/animate.hpp"
 
 #include <chrono>
+#include <iostream>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -42,8 +43,10 @@ fs::path model_or_default(const fs::path& given, const fs::path& fallback, const
 // stream, and whatever frames the stream releases are kept (and written to the track file).
 class FaceFrameSink final : public SpeechSink {
  public:
-  FaceFrameSink(const dynamics::DynamicsModel& model, FrameRate fps, TrackWriter* writer, Clock::time_point start)
-      : voter_(fps), stream_(model.stream()), writer_(writer), frame_(model.dim()), start_(start) {
+  // `flush`: the stream to flush after every row (standard output, for a live consumer).
+  FaceFrameSink(const dynamics::DynamicsModel& model, FrameRate fps, TrackWriter* writer, std::ostream* flush,
+                Clock::time_point start)
+      : voter_(fps), stream_(model.stream()), writer_(writer), flush_(flush), frame_(model.dim()), start_(start) {
     track_.fps = fps;
   }
 
@@ -90,6 +93,7 @@ class FaceFrameSink final : public SpeechSink {
       if (!first_frame_) first_frame_ = seconds_since(start_);
       const PhoneId phone = waiting_[track_.phones.size()];
       if (writer_ != nullptr) writer_->write(track_.phones.size(), phone, frame_.data());
+      if (flush_ != nullptr) flush_->flush();
       track_.phones.push_back(phone);
       rows_.insert(rows_.end(), frame_.data(), frame_.data() + frame_.size());
     }
@@ -98,6 +102,7 @@ class FaceFrameSink final : public SpeechSink {
   dynamics::FrameVoter voter_;
   std::unique_ptr<dynamics::FrameStream> stream_;
   TrackWriter* writer_;
+  std::ostream* flush_;
   Eigen::VectorXd frame_;
   Clock::time_point start_;
   std::vector<PhoneId> completed_;
@@ -137,8 +142,8 @@ void AnimateOptions::validate() const {
   if (video_output.empty() && track_output.empty() && alignment_output.empty() && audio_output.empty())
     throw UsageError("no output given (-o OUT.mp4, --track-out, --alignment-out or --audio-out)");
   if (fps.num <= 0 || fps.den <= 0 || fps.value() > 1000.0) throw UsageError("--fps must be above 0 and at most 1000");
-  if (!track_output.empty() && !track_output.filename().string().ends_with(".track.csv"))
-    throw UsageError("the face track is written as CSV: name it *.track.csv", track_output);
+  if (!track_output.empty() && !track_to_stdout() && !track_output.filename().string().ends_with(".track.csv"))
+    throw UsageError("the face track is written as CSV: name it *.track.csv (or - for standard output)", track_output);
   if (!audio_output.empty() && to_lower(audio_output.extension().string()) != ".wav")
     throw UsageError("the speech is written as WAV: name it *.wav", audio_output);
   if (!alignment_output.empty()) {
@@ -146,7 +151,8 @@ void AnimateOptions::validate() const {
     if (!format || !can_write(*format))
       throw UsageError("unknown alignment format (expected .json, .lab or .TextGrid)", alignment_output);
   }
-  const std::vector<fs::path> outputs{video_output, track_output, alignment_output, audio_output};
+  const std::vector<fs::path> outputs{video_output, track_to_stdout() ? fs::path() : track_output, alignment_output,
+                                      audio_output};
   for (std::size_t i = 0; i < outputs.size(); ++i)
     for (std::size_t j = i + 1; j < outputs.size(); ++j)
       if (!outputs[i].empty() && !outputs[j].empty()) ensure_not_an_input(outputs[j], {outputs[i]});
@@ -163,7 +169,7 @@ AnimateReport animate(const AnimateOptions& options) {
   if (!aam_path.empty()) inputs.push_back(aam_path);
   if (!options.text_file.empty()) inputs.push_back(options.text_file);
   for (const fs::path& output : {options.video_output, options.track_output, options.alignment_output, options.audio_output})
-    if (!output.empty()) ensure_not_an_input(output, inputs);
+    if (!output.empty() && output != "-") ensure_not_an_input(output, inputs);
 
   // Everything read, and every output opened, before the work: bad inputs fail at once.
   const std::string text = text_to_speak(options.text, options.text_file);
@@ -179,9 +185,13 @@ AnimateReport animate(const AnimateOptions& options) {
     warn("{}: trained at {} fps, generating at {} fps", model_path.string(), model->fps().to_string(), options.fps.to_string());
   std::optional<AtomicOutput> track_file, audio_file;
   std::optional<TrackWriter> track_writer;
-  if (!options.track_output.empty()) {
+  const TrackMetadata metadata{{"model", model_path.string()}};
+  if (options.track_to_stdout()) {
+    track_writer.emplace(std::cout, options.fps, model->dim(), metadata);
+    std::cout.flush();
+  } else if (!options.track_output.empty()) {
     track_file.emplace(options.track_output);
-    track_writer.emplace(track_file->stream(), options.fps, model->dim(), TrackMetadata{{"model", model_path.string()}});
+    track_writer.emplace(track_file->stream(), options.fps, model->dim(), metadata);
   }
   if (!options.audio_output.empty()) audio_file.emplace(options.audio_output, /*binary=*/true);
   // The video's sound track must be whole before its first frame: the writer opens now, and
@@ -197,7 +207,8 @@ AnimateReport animate(const AnimateOptions& options) {
 
   AnimateReport report;
   const auto start = Clock::now();
-  FaceFrameSink sink(*model, options.fps, track_writer ? &*track_writer : nullptr, start);
+  FaceFrameSink sink(*model, options.fps, track_writer ? &*track_writer : nullptr,
+                     options.track_to_stdout() ? &std::cout : nullptr, start);
   Alignment alignment = speak(text, options.speech, sink);
   sink.finish();
   report.all_frames_seconds = seconds_since(start);
@@ -216,6 +227,7 @@ AnimateReport animate(const AnimateOptions& options) {
     audio_file->commit();
   }
   if (track_file) track_file->commit();
+  if (options.track_to_stdout() && !std::cout) throw Error("standard output: write failed");
   if (!options.alignment_output.empty()) {
     alignment.audio = options.audio_output.empty() ? options.video_output.filename().string() : options.audio_output.filename().string();
     write_alignment(options.alignment_output, alignment);

@@ -25,10 +25,12 @@ struct AnimateOptions {
   std::filesystem::path aam;         // face model for the video; default above
   FrameRate fps{25, 1};
   std::filesystem::path video_output;      // -o OUT.mp4 (or any container FFmpeg writes)
-  std::filesystem::path track_output;      // --track-out OUT.track.csv
+  std::filesystem::path track_output;      // --track-out OUT.track.csv, or "-": standard output,
+                                           // each row flushed as soon as its frame is made
   std::filesystem::path alignment_output;  // --alignment-out (.json, .lab, .TextGrid)
   std::filesystem::path audio_output;      // --audio-out OUT.wav
   VideoWriterOptions video;
+  bool track_to_stdout() const { return track_output == "-"; }
   // UsageError: no text or both forms, no output, outputs sharing a path, unknown formats, a
   // frame rate outside (0, 1000], bad speech or video options.
   void validate() const;

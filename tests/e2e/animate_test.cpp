@@ -123,6 +123,20 @@ TEST_F(AnimateCommandTest, OtherFrameRatesAndTextFiles) {
   EXPECT_THAT(slurp(temp("line.track.csv")), HasSubstr("# fps=30000/1001\n"));
 }
 
+TEST_F(AnimateCommandTest, TrackToStandardOutput) {
+  const auto r = run_cli({"animate", "--text", "Set white by A four please.", "--model", model().string(), "--track-out",
+                          "-", "--alignment-out", temp("set.json").string(), "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("# fps=25\n", 0), 0u);
+  { std::ofstream(temp("stdout.track.csv")) << r.out; }
+  const auto voted = run_cli({"labels", temp("set.json").string(), "--fps", "25", "-o", temp("voted.track.csv").string()});
+  ASSERT_EQ(voted.exit_code, 0) << voted.err;
+  const auto rows = data_rows(temp("stdout.track.csv"));
+  const auto expected = data_rows(temp("voted.track.csv"));
+  ASSERT_EQ(rows.size(), expected.size());
+  for (std::size_t f = 0; f < rows.size(); ++f) EXPECT_EQ(field(rows[f], 2), field(expected[f], 2)) << f;
+}
+
 TEST_F(AnimateCommandTest, BadInputsFailWithOneLineAndLeaveNothing) {
   const std::string m = model().string();
   const std::string track = temp("out.track.csv").string();
