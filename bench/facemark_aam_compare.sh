@@ -31,5 +31,7 @@ for id in "${tests[@]}"; do
   test_dirs+=("$work/test/$id")
 done
 "$work/facemark_aam_compare" "$work/train" "${test_dirs[@]}"
-build/lipmotion aam evaluate "${tests[@]/#/data/grid_s1/video/}" --aam models/grid_s1/face.aam | tail -1 |
+videos=()
+for id in "${tests[@]}"; do videos+=("data/grid_s1/video/$id.mpg"); done
+build/lipmotion aam evaluate "${videos[@]}" --aam models/grid_s1/face.aam | tail -1 |
   awk '{printf "lipmotion AAM: error %s%% of eye distance, jitter %s%% (dlib %s%%), %s frames/s (decoding included)\n", $4, $5, $6, $8}'
