@@ -1,0 +1,270 @@
+#include "align/acoustic_model.hpp"
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <numbers>
+#include <string_view>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/text.hpp"
+
+namespace lipmotion::align {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "the model file is little-endian");
+
+// File layout (all little-endian): magic, u32 version, then the sections in the order written by
+// save(), then a u64 FNV-1a checksum of every byte before it.
+constexpr std::string_view kMagic = "LIPMOTION-ALIGNER\n";
+constexpr std::uint32_t kVersion = 1;
+// Bounds that no real model comes near; they keep a corrupt count from allocating gigabytes.
+constexpr std::uint32_t kMaxDim = 1024;
+constexpr std::uint32_t kMaxStates = 4096;
+constexpr std::uint32_t kMaxComponents = 1024;
+constexpr std::uint32_t kMaxHmmStates = 16;
+constexpr std::uint32_t kMaxConfigBytes = 1 << 16;
+
+std::uint64_t fnv1a(const char* data, std::size_t size) {
+  std::uint64_t hash = 1469598103934665603ULL;
+  for (std::size_t i = 0; i < size; ++i) {
+    hash ^= static_cast<unsigned char>(data[i]);
+    hash *= 1099511628211ULL;
+  }
+  return hash;
+}
+
+class Writer {
+ public:
+  template <typename T>
+  void put(T value) {
+    const auto* p = reinterpret_cast<const char*>(&value);
+    bytes_.append(p, sizeof(T));
+  }
+  void put_doubles(const double* values, std::size_t count) {
+    bytes_.append(reinterpret_cast<const char*>(values), count * sizeof(double));
+  }
+  void put_string(const std::string& s) {
+    put<std::uint32_t>(static_cast<std::uint32_t>(s.size()));
+    bytes_.append(s);
+  }
+  std::string finish() {
+    const std::uint64_t sum = fnv1a(bytes_.data(), bytes_.size());
+    put(sum);
+    return std::move(bytes_);
+  }
+  std::string bytes_;
+};
+
+class Reader {
+ public:
+  Reader(std::string_view bytes, const std::filesystem::path& file) : bytes_(bytes), file_(file) {}
+  template <typename T>
+  T get() {
+    T value;
+    std::memcpy(&value, take(sizeof(T)), sizeof(T));
+    return value;
+  }
+  std::uint32_t get_count(std::uint32_t limit, const char* what) {
+    const auto n = get<std::uint32_t>();
+    if (n > limit) throw Error(std::string("not a valid aligner model (implausible ") + what + " " + std::to_string(n) + ")", file_);
+    return n;
+  }
+  void get_doubles(double* out, std::size_t count) {
+    std::memcpy(out, take(count * sizeof(double)), count * sizeof(double));
+  }
+  std::string get_string(std::uint32_t limit) {
+    const auto n = get_count(limit, "text length");
+    return std::string(take(n), n);
+  }
+  bool at_end() const { return position_ == bytes_.size(); }
+
+ private:
+  const char* take(std::size_t n) {
+    if (bytes_.size() - position_ < n) throw Error("aligner model is truncated", file_);
+    const char* p = bytes_.data() + position_;
+    position_ += n;
+    return p;
+  }
+  std::string_view bytes_;
+  std::size_t position_ = 0;
+  const std::filesystem::path& file_;
+};
+
+bool all_finite(const auto& m) { return m.allFinite(); }
+
+}  // namespace
+
+double DiagonalGmm::log_likelihood(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  const double log_two_pi = std::log(2.0 * std::numbers::pi);
+  Eigen::VectorXd terms(components());
+  for (Eigen::Index k = 0; k < components(); ++k) {
+    const auto diff = x.transpose().array() - means.row(k).array();
+    terms[k] = std::log(weights[k]) -
+               0.5 * (static_cast<double>(dim()) * log_two_pi + variances.row(k).array().log().sum() +
+                      (diff.square() / variances.row(k).array()).sum());
+  }
+  const double top = terms.maxCoeff();
+  return top + std::log((terms.array() - top).exp().sum());
+}
+
+AcousticModel AcousticModel::prototype(const Eigen::VectorXd& mean, const Eigen::VectorXd& variance,
+                                       const Eigen::VectorXd& variance_floor) {
+  AcousticModel model;
+  model.variance_floor = variance_floor;
+  DiagonalGmm flat;
+  flat.weights = Eigen::VectorXd::Ones(1);
+  flat.means = mean.transpose();
+  flat.variances = variance.cwiseMax(variance_floor).transpose();
+  const int S = kStatesPerPhone;
+  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+    PhoneHmm& hmm = model.hmms[p];
+    hmm.transitions = Eigen::MatrixXd::Zero(S + 2, S + 2);
+    hmm.transitions(0, 1) = 1.0;
+    for (int s = 1; s <= S; ++s) {
+      hmm.states.push_back(static_cast<int>(model.states.size()));
+      model.states.push_back(flat);
+      hmm.transitions(s, s) = 0.6;
+      hmm.transitions(s, s + 1) = 0.4;
+    }
+  }
+  // HTK tutorial's silence: a skip over the middle state and a way back, so that long and
+  // irregular silences need not pass through the states in order.
+  Eigen::MatrixXd& sil = model.hmms[kSilence].transitions;
+  sil(1, 1) = 0.6, sil(1, 2) = 0.2, sil(1, 3) = 0.2;
+  sil(3, 1) = 0.2, sil(3, 3) = 0.6, sil(3, 4) = 0.2;
+  PhoneHmm& sp = model.hmms[kShortPauseHmm];
+  sp.states = {model.hmms[kSilence].states[1]};
+  sp.transitions = Eigen::MatrixXd::Zero(3, 3);
+  sp.transitions(0, 1) = 0.7, sp.transitions(0, 2) = 0.3;
+  sp.transitions(1, 1) = 0.6, sp.transitions(1, 2) = 0.4;
+  model.phone_bigram = Eigen::MatrixXd::Constant(kBigramSize, kBigramSize, -std::log(double(kBigramSize)));
+  return model;
+}
+
+void AcousticModel::validate(const std::filesystem::path& file) const {
+  const auto fail = [&](const std::string& why) { throw Error("invalid aligner model: " + why, file); };
+  const Eigen::Index D = dim();
+  if (D <= 0) fail("no feature dimensions");
+  if (!all_finite(variance_floor) || (variance_floor.array() <= 0.0).any()) fail("variance floor not positive");
+  if (states.empty()) fail("no states");
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    const DiagonalGmm& g = states[i];
+    const std::string name = "state " + std::to_string(i);
+    if (g.components() <= 0) fail(name + " has no mixture components");
+    if (g.means.rows() != g.components() || g.variances.rows() != g.components() || g.means.cols() != D ||
+        g.variances.cols() != D)
+      fail(name + " has the wrong dimensions");
+    if (!all_finite(g.weights) || !all_finite(g.means) || !all_finite(g.variances)) fail(name + " is not finite");
+    if ((g.weights.array() <= 0.0).any() || std::abs(g.weights.sum() - 1.0) > 1e-6)
+      fail(name + " mixture weights do not sum to 1");
+    if ((g.variances.array() <= 0.0).any()) fail(name + " has a non-positive variance");
+  }
+  for (int h = 0; h < kHmmCount; ++h) {
+    const PhoneHmm& hmm = hmms[h];
+    const std::string name = h == kShortPauseHmm ? std::string("sp") : std::string(phone_name(static_cast<PhoneId>(h)));
+    const int S = hmm.emitting();
+    if (S <= 0) fail(name + " has no states");
+    if (hmm.transitions.rows() != S + 2 || hmm.transitions.cols() != S + 2) fail(name + " transitions have the wrong size");
+    if (!all_finite(hmm.transitions) || (hmm.transitions.array() < 0.0).any()) fail(name + " transitions are not probabilities");
+    for (int s : hmm.states)
+      if (s < 0 || static_cast<std::size_t>(s) >= states.size()) fail(name + " refers to a missing state");
+    for (int r = 0; r <= S; ++r)
+      if (std::abs(hmm.transitions.row(r).sum() - 1.0) > 1e-6) fail(name + " transition row does not sum to 1");
+    if (hmm.transitions.col(0).any() || hmm.transitions.row(S + 1).any()) fail(name + " has transitions into its entry or out of its exit");
+  }
+  if (phone_bigram.rows() != kBigramSize || phone_bigram.cols() != kBigramSize) fail("phone bigram has the wrong size");
+  if (phone_bigram.array().isNaN().any() || (phone_bigram.array() > 1e-9).any()) fail("phone bigram is not log probabilities");
+  if (!std::isfinite(scores.mean) || !std::isfinite(scores.stddev) || !std::isfinite(scores.minimum) || scores.stddev < 0.0)
+    fail("score statistics are not finite");
+  if (feature_config.empty()) fail("no feature configuration");
+}
+
+void AcousticModel::save(const std::filesystem::path& path) const {
+  validate(path);
+  Writer w;
+  w.bytes_.append(kMagic);
+  w.put(kVersion);
+  w.put_string(feature_config);
+  w.put<std::uint8_t>(cepstral_mean_normalisation ? 1 : 0);
+  const auto D = static_cast<std::uint32_t>(dim());
+  w.put(D);
+  w.put_doubles(variance_floor.data(), D);
+  w.put<std::uint32_t>(static_cast<std::uint32_t>(states.size()));
+  for (const DiagonalGmm& g : states) {
+    w.put<std::uint32_t>(static_cast<std::uint32_t>(g.components()));
+    w.put_doubles(g.weights.data(), g.weights.size());
+    w.put_doubles(g.means.data(), g.means.size());
+    w.put_doubles(g.variances.data(), g.variances.size());
+  }
+  w.put<std::uint32_t>(kHmmCount);
+  for (const PhoneHmm& hmm : hmms) {
+    w.put<std::uint32_t>(static_cast<std::uint32_t>(hmm.emitting()));
+    for (int s : hmm.states) w.put<std::uint32_t>(static_cast<std::uint32_t>(s));
+    w.put_doubles(hmm.transitions.data(), hmm.transitions.size());
+  }
+  w.put_doubles(phone_bigram.data(), phone_bigram.size());
+  w.put(scores.mean);
+  w.put(scores.stddev);
+  w.put(scores.minimum);
+  w.put<std::uint64_t>(scores.count);
+  const std::string bytes = w.finish();
+  write_atomically(path, [&](std::ostream& os) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }, true);
+}
+
+AcousticModel AcousticModel::load(const std::filesystem::path& path) {
+  const std::string bytes = read_file(path);
+  if (bytes.size() < kMagic.size() || std::string_view(bytes).substr(0, kMagic.size()) != kMagic)
+    throw Error("not a lipmotion aligner model", path);
+  if (bytes.size() < kMagic.size() + sizeof(std::uint32_t) + sizeof(std::uint64_t))
+    throw Error("aligner model is truncated", path);
+  Reader header(std::string_view(bytes).substr(kMagic.size()), path);
+  const auto version = header.get<std::uint32_t>();
+  if (version != kVersion)
+    throw Error("aligner model version " + std::to_string(version) + " is not supported (this program reads version " +
+                    std::to_string(kVersion) + ")",
+                path);
+  const std::size_t body = bytes.size() - sizeof(std::uint64_t);
+  std::uint64_t stored_sum = 0;
+  std::memcpy(&stored_sum, bytes.data() + body, sizeof stored_sum);
+  if (fnv1a(bytes.data(), body) != stored_sum) throw Error("aligner model is corrupt or truncated (checksum mismatch)", path);
+
+  Reader r(std::string_view(bytes).substr(kMagic.size() + sizeof(std::uint32_t), body - kMagic.size() - sizeof(std::uint32_t)), path);
+  AcousticModel model;
+  model.feature_config = r.get_string(kMaxConfigBytes);
+  model.cepstral_mean_normalisation = r.get<std::uint8_t>() != 0;
+  const auto D = r.get_count(kMaxDim, "feature dimension");
+  model.variance_floor.resize(D);
+  r.get_doubles(model.variance_floor.data(), D);
+  model.states.resize(r.get_count(kMaxStates, "state count"));
+  for (DiagonalGmm& g : model.states) {
+    const auto K = r.get_count(kMaxComponents, "mixture size");
+    g.weights.resize(K);
+    g.means.resize(K, D);
+    g.variances.resize(K, D);
+    r.get_doubles(g.weights.data(), K);
+    r.get_doubles(g.means.data(), std::size_t{K} * D);
+    r.get_doubles(g.variances.data(), std::size_t{K} * D);
+  }
+  if (r.get<std::uint32_t>() != kHmmCount) throw Error("not a valid aligner model (wrong number of phone HMMs)", path);
+  for (PhoneHmm& hmm : model.hmms) {
+    const auto S = r.get_count(kMaxHmmStates, "HMM size");
+    hmm.states.resize(S);
+    for (int& s : hmm.states) s = static_cast<int>(r.get_count(kMaxStates, "state index"));
+    hmm.transitions.resize(S + 2, S + 2);
+    r.get_doubles(hmm.transitions.data(), hmm.transitions.size());
+  }
+  model.phone_bigram.resize(kBigramSize, kBigramSize);
+  r.get_doubles(model.phone_bigram.data(), model.phone_bigram.size());
+  model.scores.mean = r.get<double>();
+  model.scores.stddev = r.get<double>();
+  model.scores.minimum = r.get<double>();
+  model.scores.count = r.get<std::uint64_t>();
+  if (!r.at_end()) throw Error("not a valid aligner model (unexpected bytes at the end)", path);
+  model.validate(path);
+  return model;
+}
+
+}  // namespace lipmotion::align

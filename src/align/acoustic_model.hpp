@@ -1,0 +1,87 @@
+// The speaker's acoustic model (the paper's HMM): one left-to-right HMM per phone of the 41, with
+// diagonal-covariance Gaussian-mixture states, plus HTK's short pause `sp` (one state tied to the
+// middle state of SIL, skippable). Transition matrices follow HTK's convention: state 0 is the
+// non-emitting entry, 1..S the emitting states, S+1 the non-emitting exit.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "phonetics/phone_set.hpp"
+
+namespace lipmotion::align {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+inline constexpr int kStatesPerPhone = 3;
+// HMM indices: 0..40 are the phones of the phone set, then sp.
+inline constexpr int kShortPauseHmm = static_cast<int>(kPhoneCount);
+inline constexpr int kHmmCount = kShortPauseHmm + 1;
+// Rows and columns of the phone bigram: the phones, then the sentence boundary (<s> as a row,
+// </s> as a column).
+inline constexpr int kBigramSize = static_cast<int>(kPhoneCount) + 1;
+inline constexpr int kSentenceBoundary = static_cast<int>(kPhoneCount);
+
+// A diagonal-covariance Gaussian mixture over D-dimensional feature vectors.
+struct DiagonalGmm {
+  Eigen::VectorXd weights;  // K, summing to 1
+  RowMatrix means;          // K x D
+  RowMatrix variances;      // K x D, each above the model's variance floor
+
+  Eigen::Index components() const { return weights.size(); }
+  Eigen::Index dim() const { return means.cols(); }
+  // log p(x), by log-sum-exp over the components (reference implementation, not the hot path).
+  double log_likelihood(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+};
+
+struct PhoneHmm {
+  std::vector<int> states;      // S emitting states, indices into AcousticModel::states
+  Eigen::MatrixXd transitions;  // (S+2) x (S+2) probabilities; rows 0..S sum to 1
+  int emitting() const { return static_cast<int>(states.size()); }
+};
+
+// Average per-frame acoustic log-likelihoods of the training utterances' alignments, kept in the
+// model so that alignments of new audio can be judged against the speaker's own figures.
+struct ScoreStatistics {
+  double mean = 0.0;
+  double stddev = 0.0;
+  double minimum = 0.0;
+  std::size_t count = 0;
+};
+
+class AcousticModel {
+ public:
+  // The feature extraction the model was trained with, as HTK configuration text (NAME = VALUE
+  // lines), plus whether each utterance's cepstral mean is removed.
+  std::string feature_config;
+  bool cepstral_mean_normalisation = true;
+
+  std::vector<DiagonalGmm> states;
+  std::array<PhoneHmm, kHmmCount> hmms;
+  Eigen::VectorXd variance_floor;  // D
+  // log P(next phone | previous phone) over kBigramSize x kBigramSize (see kSentenceBoundary);
+  // -inf for phones never seen in training, which phone recognition then leaves out.
+  Eigen::MatrixXd phone_bigram;
+  ScoreStatistics scores;
+
+  Eigen::Index dim() const { return variance_floor.size(); }
+
+  // The HTK-style prototype with every state a single Gaussian (mean, variance) and the usual
+  // starting transitions (self loop 0.6; SIL with the extra skip 1->3 and back 3->1 transitions;
+  // sp entered with probability 0.7, skipped with 0.3). Untrained phone bigram: uniform.
+  static AcousticModel prototype(const Eigen::VectorXd& mean, const Eigen::VectorXd& variance,
+                                 const Eigen::VectorXd& variance_floor);
+
+  // Throws Error (naming `file`) unless every part is consistent and finite.
+  void validate(const std::filesystem::path& file = {}) const;
+
+  void save(const std::filesystem::path& path) const;  // atomically
+  static AcousticModel load(const std::filesystem::path& path);
+};
+
+}  // namespace lipmotion::align

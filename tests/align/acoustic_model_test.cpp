@@ -1,0 +1,94 @@
+// The model file: a round trip keeps every number, and damaged or foreign files are refused
+// with a clear error.
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "align/acoustic_model.hpp"
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "support/test_support.hpp"
+
+namespace lipmotion::align {
+namespace {
+
+AcousticModel small_model() {
+  AcousticModel model = AcousticModel::prototype(Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0.5, 1, 2), Eigen::Vector3d::Constant(0.005));
+  model.feature_config = "TARGETKIND = MFCC_0\n";
+  model.states[4].weights = Eigen::Vector2d(0.25, 0.75);
+  model.states[4].means = RowMatrix::Constant(2, 3, 0.5);
+  model.states[4].variances = RowMatrix::Constant(2, 3, 0.125);
+  model.phone_bigram(3, 5) = -std::numeric_limits<double>::infinity();
+  model.scores = {-60.5, 3.25, -70.0, 12};
+  return model;
+}
+
+class AcousticModelFile : public testing::TempDirTest {};
+
+TEST_F(AcousticModelFile, RoundTripKeepsEveryValue) {
+  const AcousticModel model = small_model();
+  model.save(temp("m.aligner"));
+  const AcousticModel back = AcousticModel::load(temp("m.aligner"));
+  EXPECT_EQ(back.feature_config, model.feature_config);
+  ASSERT_EQ(back.states.size(), model.states.size());
+  for (std::size_t s = 0; s < model.states.size(); ++s) {
+    EXPECT_EQ(back.states[s].weights, model.states[s].weights);
+    EXPECT_EQ(back.states[s].means, model.states[s].means);
+    EXPECT_EQ(back.states[s].variances, model.states[s].variances);
+  }
+  for (int h = 0; h < kHmmCount; ++h) {
+    EXPECT_EQ(back.hmms[h].states, model.hmms[h].states);
+    EXPECT_EQ(back.hmms[h].transitions, model.hmms[h].transitions);
+  }
+  EXPECT_EQ(back.hmms[kShortPauseHmm].states[0], back.hmms[kSilence].states[1]);
+  EXPECT_EQ(back.phone_bigram, model.phone_bigram);
+  EXPECT_EQ(back.scores.count, 12u);
+  EXPECT_EQ(back.scores.stddev, 3.25);
+}
+
+TEST_F(AcousticModelFile, RejectsForeignTruncatedAndCorruptFiles) {
+  small_model().save(temp("m.aligner"));
+  const std::string bytes = read_file(temp("m.aligner"));
+  const auto write = [&](const std::string& name, const std::string& content) {
+    std::ofstream(temp(name), std::ios::binary) << content;
+    return temp(name);
+  };
+  const auto message_of = [](const std::filesystem::path& p) {
+    try {
+      AcousticModel::load(p);
+    } catch (const Error& e) {
+      EXPECT_EQ(e.file(), p);
+      return std::string(e.what());
+    }
+    return std::string("loaded");
+  };
+  EXPECT_NE(message_of(write("foreign", "{\"json\": true}")).find("not a lipmotion aligner model"), std::string::npos);
+  EXPECT_NE(message_of(write("empty", "")).find("not a lipmotion aligner model"), std::string::npos);
+  EXPECT_NE(message_of(write("short", bytes.substr(0, bytes.size() / 2))).find("truncated"), std::string::npos);
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x10;
+  EXPECT_NE(message_of(write("flipped", flipped)).find("corrupt"), std::string::npos);
+  std::string future = bytes;
+  future[18] = 9;  // the version field, right after the magic
+  EXPECT_NE(message_of(write("future", future)).find("version 9"), std::string::npos);
+  EXPECT_NE(message_of(temp("missing")).find("loaded"), 0u);
+}
+
+TEST(AcousticModel, ValidateRejectsBadParameters) {
+  AcousticModel model = small_model();
+  model.validate();
+  model.states[2].variances(0, 1) = 0.0;
+  EXPECT_THROW(model.validate(), Error);
+  model = small_model();
+  model.states[2].weights[0] = 0.5;
+  EXPECT_THROW(model.validate(), Error);
+  model = small_model();
+  model.hmms[7].transitions(1, 1) = 0.9;
+  EXPECT_THROW(model.validate(), Error);
+  model = small_model();
+  model.states[1].means(0, 0) = std::nan("");
+  EXPECT_THROW(model.validate(), Error);
+}
+
+}  // namespace
+}  // namespace lipmotion::align

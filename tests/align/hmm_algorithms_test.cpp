@@ -1,0 +1,188 @@
+// The HMM passes against brute force: on tiny graphs every state path of a few frames can be
+// listed, so the forward probability must equal the log-sum over paths, Viterbi the best path,
+// and the state posteriors the share of paths through each state.
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "align/acoustic_model.hpp"
+#include "align/emissions.hpp"
+#include "align/graph.hpp"
+#include "align/hmm_algorithms.hpp"
+
+namespace lipmotion::align {
+namespace {
+
+constexpr PhoneId kAH = 2, kB = 6, kIY = 17;
+
+// A model over 2-D features whose states all differ and whose transitions are uneven.
+AcousticModel tiny_model(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uniform(0.2, 1.0);
+  AcousticModel model = AcousticModel::prototype(Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones(), Eigen::Vector2d::Constant(0.01));
+  for (DiagonalGmm& g : model.states) {
+    g.weights = Eigen::Vector2d(0.3, 0.7);
+    g.means = RowMatrix::NullaryExpr(2, 2, [&]() { return 2.0 * uniform(rng) - 1.0; });
+    g.variances = RowMatrix::NullaryExpr(2, 2, [&]() { return uniform(rng); });
+  }
+  for (PhoneHmm& hmm : model.hmms) {
+    for (Eigen::Index r = 1; r + 1 < hmm.transitions.rows(); ++r) {
+      for (Eigen::Index c = 1; c < hmm.transitions.cols(); ++c)
+        if (hmm.transitions(r, c) > 0.0) hmm.transitions(r, c) = uniform(rng);
+      hmm.transitions.row(r) /= hmm.transitions.row(r).sum();
+    }
+  }
+  return model;
+}
+
+RowMatrix random_features(Eigen::Index frames, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal;
+  return RowMatrix::NullaryExpr(frames, 2, [&]() { return normal(rng); });
+}
+
+struct BruteForce {
+  double log_total = kLogZero;
+  double best = kLogZero;
+  std::vector<int> best_nodes;
+  RowMatrix posterior;  // frames x nodes
+};
+
+// Lists every path of exactly T frames from the start to the end of the graph.
+BruteForce enumerate_paths(const HmmGraph& graph, const Emissions& emissions) {
+  const Eigen::Index T = emissions.frames();
+  BruteForce result;
+  std::vector<std::pair<std::vector<int>, double>> paths;
+  std::vector<int> nodes;
+  std::function<void(int, double)> extend = [&](int node, double log_prob) {
+    nodes.push_back(node);
+    log_prob += emissions.node(static_cast<Eigen::Index>(nodes.size()) - 1, node);
+    if (static_cast<Eigen::Index>(nodes.size()) == T) {
+      for (const GraphArc& arc : graph.final_arcs)
+        if (arc.from == node) paths.emplace_back(nodes, log_prob + arc.log_prob);
+    } else {
+      for (const GraphArc& arc : graph.arcs)
+        if (arc.from == node) extend(arc.to, log_prob + arc.log_prob);
+    }
+    nodes.pop_back();
+  };
+  for (const GraphArc& arc : graph.initial_arcs) extend(arc.to, arc.log_prob);
+  for (const auto& [p, w] : paths) {
+    result.log_total = log_add(result.log_total, w);
+    if (w > result.best) {
+      result.best = w;
+      result.best_nodes = p;
+    }
+  }
+  result.posterior = RowMatrix::Zero(T, graph.node_count());
+  for (const auto& [p, w] : paths)
+    for (Eigen::Index t = 0; t < T; ++t) result.posterior(t, p[t]) += std::exp(w - result.log_total);
+  EXPECT_GT(paths.size(), 10u) << "the test graph should allow many paths";
+  return result;
+}
+
+class HmmAgainstBruteForce : public ::testing::TestWithParam<int> {};
+
+TEST_P(HmmAgainstBruteForce, ForwardViterbiAndPosteriorsMatchEnumeration) {
+  const AcousticModel model = tiny_model(static_cast<unsigned>(GetParam()));
+  const StateScorer scorer(model);
+  // One word of two pronunciations, another word, sp between them and optional silence around:
+  // alternatives, skips, tee model and silence back-transitions all take part.
+  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kAH}, {kB}}, {{kIY}}};
+  SentenceGraphOptions options;
+  options.silence_between_words = false;
+  const HmmGraph graph = build_sentence_graph(model, words, options);
+  const Eigen::Index T = 7;
+  Emissions emissions;
+  compute_emissions(scorer, graph, random_features(T, 7u + static_cast<unsigned>(GetParam())), emissions);
+
+  const BruteForce expected = enumerate_paths(graph, emissions);
+  ForwardBackwardWorkspace fb;
+  const double log_total = forward(graph, emissions, fb.alpha);
+  backward(graph, emissions, fb.beta);
+  EXPECT_NEAR(log_total, expected.log_total, 1e-9);
+  for (Eigen::Index t = 0; t < T; ++t) {
+    double sum = 0.0;
+    for (int j = 0; j < graph.node_count(); ++j) {
+      const double gamma = std::exp(fb.alpha(t, j) + fb.beta(t, j) - log_total);
+      EXPECT_NEAR(gamma, expected.posterior(t, j), 1e-9) << "t=" << t << " node=" << j;
+      sum += gamma;
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-9);
+  }
+  ViterbiWorkspace vw;
+  const ViterbiPath path = viterbi(graph, emissions, vw);
+  EXPECT_NEAR(path.log_prob, expected.best, 1e-9);
+  EXPECT_EQ(path.nodes, expected.best_nodes);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, HmmAgainstBruteForce, ::testing::Values(1, 2, 3));
+
+TEST(HmmAlgorithms, NoPathWhenTooFewFrames) {
+  const AcousticModel model = tiny_model(4);
+  const StateScorer scorer(model);
+  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kB, kIY}}};
+  const HmmGraph graph = build_sentence_graph(model, words);
+  EXPECT_EQ(graph.minimum_frames(), 6);
+  Emissions emissions;
+  compute_emissions(scorer, graph, random_features(5, 1), emissions);
+  RowMatrix alpha;
+  EXPECT_EQ(forward(graph, emissions, alpha), kLogZero);
+  ViterbiWorkspace vw;
+  EXPECT_TRUE(viterbi(graph, emissions, vw).nodes.empty());
+}
+
+TEST(HmmGraph, MinimumFramesCountsRequiredStates) {
+  const AcousticModel model = tiny_model(5);
+  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kAH}}, {{kB, kIY}}};
+  EXPECT_EQ(build_sentence_graph(model, words).minimum_frames(), 9);
+  SentenceGraphOptions options;
+  options.optional_edge_silence = false;
+  // SIL's skip transition lets it pass in two frames.
+  EXPECT_EQ(build_sentence_graph(model, words, options).minimum_frames(), 13);
+}
+
+TEST(HmmGraph, ViterbiPathMarksPhoneStarts) {
+  AcousticModel model = tiny_model(6);
+  const StateScorer scorer(model);
+  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kB, kIY}}};
+  SentenceGraphOptions options;
+  options.optional_edge_silence = false;
+  const HmmGraph graph = build_sentence_graph(model, words, options);
+  Emissions emissions;
+  compute_emissions(scorer, graph, random_features(12, 3), emissions);
+  ViterbiWorkspace vw;
+  const ViterbiPath path = viterbi(graph, emissions, vw);
+  ASSERT_EQ(path.nodes.size(), 12u);
+  int starts = 0;
+  for (std::size_t t = 0; t < path.nodes.size(); ++t) {
+    if (path.starts_segment[t]) ++starts;
+    if (t > 0) EXPECT_EQ(path.starts_segment[t], graph.nodes[path.nodes[t]].segment != graph.nodes[path.nodes[t - 1]].segment);
+  }
+  EXPECT_EQ(starts, 4);  // SIL B IY SIL
+}
+
+TEST(Emissions, MatchDirectGaussianMixtureDensity) {
+  const AcousticModel model = tiny_model(8);
+  const StateScorer scorer(model);
+  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kAH, kB}}};
+  const HmmGraph graph = build_sentence_graph(model, words);
+  const RowMatrix features = random_features(9, 2);
+  Emissions emissions;
+  compute_emissions(scorer, graph, features, emissions);
+  for (Eigen::Index t = 0; t < features.rows(); ++t)
+    for (int j = 0; j < graph.node_count(); ++j)
+      EXPECT_NEAR(emissions.node(t, j), model.states[graph.nodes[j].state].log_likelihood(features.row(t).transpose()), 1e-9);
+}
+
+TEST(LogAdd, HandlesZeroProbabilityAndLargeGaps) {
+  EXPECT_EQ(log_add(kLogZero, kLogZero), kLogZero);
+  EXPECT_DOUBLE_EQ(log_add(kLogZero, -3.0), -3.0);
+  EXPECT_NEAR(log_add(std::log(0.25), std::log(0.5)), std::log(0.75), 1e-15);
+  EXPECT_DOUBLE_EQ(log_add(-1000.0, 0.0), 0.0);
+}
+
+}  // namespace
+}  // namespace lipmotion::align
