@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <numbers>
 #include <string_view>
 
@@ -95,19 +96,24 @@ class Reader {
 
 bool all_finite(const auto& m) { return m.allFinite(); }
 
+constexpr double kLogZeroValue = -std::numeric_limits<double>::infinity();
+
 }  // namespace
 
 double DiagonalGmm::log_likelihood(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   const double log_two_pi = std::log(2.0 * std::numbers::pi);
-  Eigen::VectorXd terms(components());
+  double total = kLogZeroValue;
   for (Eigen::Index k = 0; k < components(); ++k) {
-    const auto diff = x.transpose().array() - means.row(k).array();
-    terms[k] = std::log(weights[k]) -
-               0.5 * (static_cast<double>(dim()) * log_two_pi + variances.row(k).array().log().sum() +
-                      (diff.square() / variances.row(k).array()).sum());
+    double exponent = static_cast<double>(dim()) * log_two_pi;
+    for (Eigen::Index d = 0; d < dim(); ++d) {
+      const double diff = x[d] - means(k, d);
+      exponent += std::log(variances(k, d)) + diff * diff / variances(k, d);
+    }
+    const double term = std::log(weights[k]) - 0.5 * exponent;
+    const double top = std::max(total, term);
+    total = top + std::log(std::exp(total - top) + std::exp(term - top));
   }
-  const double top = terms.maxCoeff();
-  return top + std::log((terms.array() - top).exp().sum());
+  return total;
 }
 
 AcousticModel AcousticModel::prototype(const Eigen::VectorXd& mean, const Eigen::VectorXd& variance,

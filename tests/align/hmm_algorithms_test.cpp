@@ -159,7 +159,9 @@ TEST(HmmGraph, ViterbiPathMarksPhoneStarts) {
   int starts = 0;
   for (std::size_t t = 0; t < path.nodes.size(); ++t) {
     if (path.starts_segment[t]) ++starts;
-    if (t > 0) EXPECT_EQ(path.starts_segment[t], graph.nodes[path.nodes[t]].segment != graph.nodes[path.nodes[t - 1]].segment);
+    if (t > 0) {
+      EXPECT_EQ(path.starts_segment[t], graph.nodes[path.nodes[t]].segment != graph.nodes[path.nodes[t - 1]].segment);
+    }
   }
   EXPECT_EQ(starts, 4);  // SIL B IY SIL
 }

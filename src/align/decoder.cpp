@@ -1,0 +1,41 @@
+#include "align/decoder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace lipmotion::align {
+
+Decoding decode(const HmmGraph& graph, const Emissions& emissions, ViterbiWorkspace& workspace,
+                const std::vector<int>& silence_states) {
+  Decoding result;
+  const ViterbiPath path = viterbi(graph, emissions, workspace);
+  if (path.nodes.empty()) return result;
+  result.found = true;
+  result.log_prob = path.log_prob;
+  std::vector<int> silence_columns;
+  for (std::size_t c = 0; c < emissions.used_states.size(); ++c)
+    if (std::find(silence_states.begin(), silence_states.end(), emissions.used_states[c]) != silence_states.end())
+      silence_columns.push_back(static_cast<int>(c));
+  double margin_sum = 0.0;
+  int word_frames = 0;
+  const auto T = static_cast<int>(path.nodes.size());
+  for (int t = 0; t < T; ++t) {
+    const int node = path.nodes[t];
+    const Segment& segment = graph.segments[graph.nodes[node].segment];
+    if (path.starts_segment[t]) result.segments.push_back(DecodedSegment{segment.hmm, segment.word, t, t});
+    result.segments.back().end_frame = t + 1;
+    const double own = emissions.node(t, node);
+    result.acoustic_log_likelihood += own;
+    if (segment.word >= 0 && !silence_columns.empty()) {
+      double best_silence = kLogZero;
+      for (int c : silence_columns) best_silence = std::max(best_silence, emissions.state_log_likelihood(t, c));
+      margin_sum += own - best_silence;
+      ++word_frames;
+    }
+  }
+  result.speech_margin = word_frames > 0 ? margin_sum / word_frames : std::numeric_limits<double>::quiet_NaN();
+  return result;
+}
+
+}  // namespace lipmotion::align

@@ -1,0 +1,325 @@
+#include "align/trainer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "align/decoder.hpp"
+#include "align/emissions.hpp"
+#include "align/hmm_algorithms.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/parallel.hpp"
+
+namespace lipmotion::align {
+namespace {
+
+// Utterances per accumulator: a fixed partition, so that sums are added in the same order
+// whatever the number of threads.
+constexpr std::size_t kUtterancesPerChunk = 8;
+// Frame posteriors below this are left out of the statistics (HTK prunes likewise).
+constexpr double kMinPosterior = 1e-7;
+
+struct StateAccumulator {
+  Eigen::VectorXd occupancy;  // per component
+  RowMatrix moments;          // components x 2D: sums of x, then of x*x
+};
+
+struct Accumulators {
+  std::vector<StateAccumulator> states;
+  std::array<Eigen::MatrixXd, kHmmCount> transitions;
+  PassStatistics pass;
+
+  explicit Accumulators(const AcousticModel& model) {
+    states.resize(model.states.size());
+    for (std::size_t s = 0; s < model.states.size(); ++s) {
+      states[s].occupancy = Eigen::VectorXd::Zero(model.states[s].components());
+      states[s].moments = RowMatrix::Zero(model.states[s].components(), 2 * model.dim());
+    }
+    for (int h = 0; h < kHmmCount; ++h)
+      transitions[h] = Eigen::MatrixXd::Zero(model.hmms[h].transitions.rows(), model.hmms[h].transitions.cols());
+  }
+  void add(const Accumulators& other) {
+    for (std::size_t s = 0; s < states.size(); ++s) {
+      states[s].occupancy += other.states[s].occupancy;
+      states[s].moments += other.states[s].moments;
+    }
+    for (int h = 0; h < kHmmCount; ++h) transitions[h] += other.transitions[h];
+    pass.log_likelihood += other.pass.log_likelihood;
+    pass.frames += other.pass.frames;
+    pass.utterances += other.pass.utterances;
+  }
+};
+
+// Per-thread scratch space, grown to the longest utterance and then reused.
+struct Workspace {
+  Emissions emissions;
+  ForwardBackwardWorkspace fb;
+  RowMatrix state_posterior;
+  RowMatrix lifted;
+  RowMatrix responsibilities;
+};
+
+void add_transition_counts(const HmmGraph& graph, const GraphArc& arc, double count, Accumulators& acc) {
+  for (const TransitionRef& tr : graph.transitions_of(arc)) acc.transitions[tr.hmm](tr.from, tr.to) += count;
+}
+
+// E-step for one utterance: state, component and transition posteriors into `acc`.
+bool accumulate(const AcousticModel& model, const StateScorer& scorer, const TrainingUtterance& utterance,
+                const TrainingOptions& options, Workspace& ws, Accumulators& acc) {
+  const HmmGraph graph = build_sentence_graph(model, utterance.words, options.graph);
+  const RowMatrix& x = utterance.features;
+  const Eigen::Index T = x.rows();
+  if (graph.minimum_frames() > T || T == 0) return false;
+  Emissions& em = ws.emissions;
+  compute_emissions(scorer, graph, x, em);
+  const double log_total = forward(graph, em, ws.fb.alpha);
+  if (!std::isfinite(log_total)) return false;
+  backward(graph, em, ws.fb.beta);
+  const RowMatrix& alpha = ws.fb.alpha;
+  const RowMatrix& beta = ws.fb.beta;
+
+  // Transitions: each arc's expected number of uses.
+  for (const GraphArc& arc : graph.initial_arcs)
+    add_transition_counts(graph, arc, std::exp(arc.log_prob + em.node(0, arc.to) + beta(0, arc.to) - log_total), acc);
+  for (const GraphArc& arc : graph.final_arcs)
+    add_transition_counts(graph, arc, std::exp(alpha(T - 1, arc.from) + arc.log_prob - log_total), acc);
+  for (const GraphArc& arc : graph.arcs) {
+    double count = 0.0;
+    for (Eigen::Index t = 0; t + 1 < T; ++t) {
+      const double log_xi = alpha(t, arc.from) + arc.log_prob + em.node(t + 1, arc.to) + beta(t + 1, arc.to) - log_total;
+      if (log_xi > -30.0) count += std::exp(log_xi);
+    }
+    if (count > 0.0) add_transition_counts(graph, arc, count, acc);
+  }
+
+  // State occupancies (nodes sharing a state, as sp and SIL's middle state do, add up).
+  const auto S = static_cast<Eigen::Index>(em.used_states.size());
+  ws.state_posterior.setZero(T, S);
+  for (Eigen::Index t = 0; t < T; ++t)
+    for (int j = 0; j < graph.node_count(); ++j) {
+      const double gamma = std::exp(alpha(t, j) + beta(t, j) - log_total);
+      if (gamma > kMinPosterior) ws.state_posterior(t, em.column_of_node[j]) += gamma;
+    }
+  const Eigen::Index D = x.cols();
+  ws.lifted.resize(T, 2 * D);
+  ws.lifted.leftCols(D) = x;
+  ws.lifted.rightCols(D) = x.array().square();
+  for (Eigen::Index c = 0; c < S; ++c) {
+    const int first = em.component_offsets[c];
+    const int K = em.component_offsets[c + 1] - first;
+    // Component responsibilities: state posterior x component share of the state's likelihood.
+    ws.responsibilities = (em.component_log_likelihood.middleCols(first, K).colwise() - em.state_log_likelihood.col(c))
+                              .array()
+                              .exp()
+                              .colwise() *
+                          ws.state_posterior.col(c).array();
+    StateAccumulator& sa = acc.states[em.used_states[c]];
+    sa.occupancy += ws.responsibilities.colwise().sum().transpose();
+    sa.moments.noalias() += ws.responsibilities.transpose() * ws.lifted;
+  }
+  acc.pass.log_likelihood += log_total;
+  acc.pass.frames += static_cast<std::size_t>(T);
+  acc.pass.utterances += 1;
+  return true;
+}
+
+void maximise(AcousticModel& model, const Accumulators& acc, const TrainingOptions& options) {
+  const Eigen::Index D = model.dim();
+  for (std::size_t s = 0; s < model.states.size(); ++s) {
+    const StateAccumulator& sa = acc.states[s];
+    const double total = sa.occupancy.sum();
+    if (total < options.min_state_occupancy) continue;  // too little data: keep what it has
+    DiagonalGmm& g = model.states[s];
+    for (Eigen::Index k = 0; k < g.components(); ++k) {
+      const double n = sa.occupancy[k];
+      // A component with almost no data keeps its Gaussian and a tiny weight.
+      if (n < 1.0) {
+        g.weights[k] = std::max(n, 1e-3) / total;
+        continue;
+      }
+      g.weights[k] = n / total;
+      g.means.row(k) = sa.moments.row(k).head(D) / n;
+      g.variances.row(k) = (sa.moments.row(k).tail(D) / n - g.means.row(k).array().square().matrix())
+                               .cwiseMax(model.variance_floor.transpose());
+    }
+    g.weights /= g.weights.sum();
+  }
+  for (int h = 0; h < kHmmCount; ++h) {
+    PhoneHmm& hmm = model.hmms[h];
+    for (Eigen::Index r = 0; r <= hmm.emitting(); ++r) {
+      const double total = acc.transitions[h].row(r).sum();
+      if (total < options.min_state_occupancy) continue;
+      for (Eigen::Index c = 0; c < hmm.transitions.cols(); ++c)
+        if (hmm.transitions(r, c) > 0.0)
+          hmm.transitions(r, c) = std::max(acc.transitions[h](r, c) / total, options.min_transition_probability);
+      hmm.transitions.row(r) /= hmm.transitions.row(r).sum();
+    }
+  }
+}
+
+// Global mean and variance of every frame (Chan's pairwise update in utterance order).
+std::pair<Eigen::VectorXd, Eigen::VectorXd> global_moments(std::span<const TrainingUtterance> utterances) {
+  const Eigen::Index D = utterances.front().features.cols();
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(D), sum_sq = Eigen::VectorXd::Zero(D);
+  double n = 0.0;
+  for (const TrainingUtterance& u : utterances) {
+    if (u.features.cols() != D) throw Error("utterance " + u.id + " has features of another dimension");
+    sum += u.features.colwise().sum().transpose();
+    sum_sq += u.features.array().square().colwise().sum().matrix().transpose();
+    n += static_cast<double>(u.features.rows());
+  }
+  if (n < 2.0) throw Error("the training utterances hold no frames");
+  const Eigen::VectorXd mean = sum / n;
+  return {mean, (sum_sq / n - mean.cwiseProduct(mean)).cwiseMax(1e-12)};
+}
+
+// The phone sequence of each utterance's best alignment gives the phone bigram, and its
+// per-frame scores the model's score statistics.
+void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utterances, const TrainingOptions& options) {
+  const StateScorer scorer(model);
+  std::vector<Decoding> decodings(utterances.size());
+  std::vector<int> silence_states = model.hmms[kSilence].states;
+  parallel_for(
+      utterances.size(),
+      [&](std::size_t i) {
+        const HmmGraph graph = build_sentence_graph(model, utterances[i].words, options.graph);
+        if (graph.minimum_frames() > utterances[i].features.rows()) return;
+        Emissions em;
+        ViterbiWorkspace ws;
+        compute_emissions(scorer, graph, utterances[i].features, em);
+        decodings[i] = decode(graph, em, ws, silence_states);
+      },
+      options.threads);
+  Eigen::MatrixXd counts = Eigen::MatrixXd::Zero(kBigramSize, kBigramSize);
+  std::vector<double> scores;
+  for (std::size_t i = 0; i < utterances.size(); ++i) {
+    if (!decodings[i].found) continue;
+    scores.push_back(decodings[i].score(utterances[i].features.rows()));
+    int previous = kSentenceBoundary;
+    for (const DecodedSegment& segment : decodings[i].segments) {
+      const int phone = segment.phone();
+      if (phone == kSilence && previous == kSilence) continue;  // sp next to SIL is one silence
+      counts(previous, phone) += 1.0;
+      previous = phone;
+    }
+    counts(previous, kSentenceBoundary) += 1.0;
+  }
+  if (scores.empty()) throw Error("no training utterance could be aligned");
+  // Add-k smoothing over the phones that occur; the others stay impossible.
+  std::vector<bool> seen(kBigramSize, false);
+  seen[kSentenceBoundary] = true;
+  for (int p = 0; p < kBigramSize; ++p) seen[p] = seen[p] || counts.row(p).sum() > 0.0 || counts.col(p).sum() > 0.0;
+  model.phone_bigram.setConstant(kLogZero);
+  for (int p = 0; p < kBigramSize; ++p) {
+    if (!seen[p]) continue;
+    double total = 0.0;
+    for (int q = 0; q < kBigramSize; ++q)
+      if (seen[q] && !(q == kSentenceBoundary && p == kSentenceBoundary)) total += counts(p, q) + options.bigram_smoothing;
+    for (int q = 0; q < kBigramSize; ++q)
+      if (seen[q] && !(q == kSentenceBoundary && p == kSentenceBoundary))
+        model.phone_bigram(p, q) = std::log((counts(p, q) + options.bigram_smoothing) / total);
+  }
+  double mean = 0.0;
+  for (double s : scores) mean += s;
+  mean /= static_cast<double>(scores.size());
+  double var = 0.0;
+  for (double s : scores) var += (s - mean) * (s - mean);
+  model.scores.mean = mean;
+  model.scores.stddev = scores.size() > 1 ? std::sqrt(var / static_cast<double>(scores.size() - 1)) : 0.0;
+  model.scores.minimum = *std::min_element(scores.begin(), scores.end());
+  model.scores.count = scores.size();
+}
+
+}  // namespace
+
+void TrainingOptions::validate() const {
+  if (flat_start_iterations < 1 || flat_start_iterations > 100) throw UsageError("flat-start iterations must be 1 to 100");
+  if (max_mixtures < 1 || max_mixtures > 256) throw UsageError("mixtures must be 1 to 256");
+  if (iterations_per_split < 1 || iterations_per_split > 100) throw UsageError("iterations per mixture split must be 1 to 100");
+  if (!(variance_floor_scale > 0.0 && variance_floor_scale <= 1.0)) throw UsageError("variance floor scale must be in (0, 1]");
+  if (!(min_state_occupancy >= 0.0 && min_state_occupancy < 1e6)) throw UsageError("minimum state occupancy must be >= 0");
+  if (!(min_transition_probability > 0.0 && min_transition_probability < 0.1))
+    throw UsageError("minimum transition probability must be in (0, 0.1)");
+  if (!(bigram_smoothing > 0.0 && bigram_smoothing <= 100.0)) throw UsageError("bigram smoothing must be in (0, 100]");
+}
+
+PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtterance> utterances,
+                          const TrainingOptions& options) {
+  const StateScorer scorer(model);
+  const std::size_t chunks = (utterances.size() + kUtterancesPerChunk - 1) / kUtterancesPerChunk;
+  std::vector<Accumulators> partial(chunks, Accumulators(model));
+  parallel_for(
+      chunks,
+      [&](std::size_t c) {
+        Workspace ws;
+        const std::size_t end = std::min(utterances.size(), (c + 1) * kUtterancesPerChunk);
+        for (std::size_t i = c * kUtterancesPerChunk; i < end; ++i)
+          accumulate(model, scorer, utterances[i], options, ws, partial[c]);
+      },
+      options.threads);
+  Accumulators total(model);
+  for (const Accumulators& a : partial) total.add(a);
+  if (total.pass.utterances == 0) throw Error("no training utterance fits its transcript");
+  maximise(model, total, options);
+  return total.pass;
+}
+
+void split_mixtures(AcousticModel& model, int components) {
+  for (DiagonalGmm& g : model.states) {
+    while (g.components() < components) {
+      Eigen::Index heaviest = 0;
+      g.weights.maxCoeff(&heaviest);
+      const Eigen::Index K = g.components();
+      g.weights.conservativeResize(K + 1);
+      g.means.conservativeResize(K + 1, Eigen::NoChange);
+      g.variances.conservativeResize(K + 1, Eigen::NoChange);
+      const Eigen::RowVectorXd offset = 0.2 * g.variances.row(heaviest).cwiseSqrt();
+      g.weights[heaviest] *= 0.5;
+      g.weights[K] = g.weights[heaviest];
+      g.variances.row(K) = g.variances.row(heaviest);
+      g.means.row(K) = g.means.row(heaviest) - offset;
+      g.means.row(heaviest) += offset;
+    }
+  }
+}
+
+AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
+                                   const std::string& feature_config, bool cepstral_mean_normalisation,
+                                   const TrainingProgress& progress) {
+  options.validate();
+  if (utterances.empty()) throw Error("no training utterances");
+  // Leave out what cannot fit: a transcript needing more frames than its audio has.
+  std::vector<TrainingUtterance> usable;
+  {
+    const auto [mean, variance] = global_moments(utterances);
+    const AcousticModel shape = AcousticModel::prototype(mean, variance, variance);
+    for (const TrainingUtterance& u : utterances) {
+      if (u.words.empty()) {
+        warn("{}: empty transcript, left out of training", u.id);
+      } else if (build_sentence_graph(shape, u.words, options.graph).minimum_frames() > u.features.rows()) {
+        warn("{}: transcript too long for its {} frames, left out of training", u.id, u.features.rows());
+      } else {
+        usable.push_back(u);
+      }
+    }
+  }
+  if (usable.empty()) throw Error("no training utterance has a transcript that fits its audio");
+  const auto [mean, variance] = global_moments(usable);
+  AcousticModel model = AcousticModel::prototype(mean, variance, options.variance_floor_scale * variance);
+  model.feature_config = feature_config;
+  model.cepstral_mean_normalisation = cepstral_mean_normalisation;
+
+  std::vector<int> schedule(static_cast<std::size_t>(options.flat_start_iterations), 1);
+  for (int k = 2; k / 2 < options.max_mixtures; k *= 2)
+    for (int i = 0; i < options.iterations_per_split; ++i) schedule.push_back(std::min(k, options.max_mixtures));
+  const int passes = static_cast<int>(schedule.size());
+  for (int pass = 0; pass < passes; ++pass) {
+    if (schedule[pass] > model.states.front().components()) split_mixtures(model, schedule[pass]);
+    const PassStatistics stats = reestimate(model, usable, options);
+    if (progress) progress(pass + 1, passes, schedule[pass], stats.log_likelihood / static_cast<double>(stats.frames));
+  }
+  finish_model(model, usable, options);
+  return model;
+}
+
+}  // namespace lipmotion::align

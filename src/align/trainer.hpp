@@ -1,0 +1,64 @@
+// Embedded Baum-Welch training of the acoustic model from transcribed utterances (HTK's HCompV +
+// HERest + HHEd recipe): flat start from the global mean and variance, re-estimation over each
+// sentence's unrolled HMM (pronunciation variants and optional silences included), mixture
+// splitting of the heaviest component up to the target size, variance floors.
+#pragma once
+
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "align/acoustic_model.hpp"
+#include "align/graph.hpp"
+
+namespace lipmotion::align {
+
+// One word's pronunciations (CMUdict variants), each a phone sequence.
+using WordPronunciations = std::vector<std::vector<PhoneId>>;
+
+struct TrainingUtterance {
+  std::string id;
+  RowMatrix features;                       // frames x D
+  std::vector<WordPronunciations> words;    // in spoken order
+};
+
+struct TrainingOptions {
+  int flat_start_iterations = 6;   // single-Gaussian passes from the flat start
+  int max_mixtures = 8;            // components per state at the end
+  int iterations_per_split = 4;    // passes after each mixture increase (1 -> 2 -> 4 -> ... -> max)
+  double variance_floor_scale = 0.01;  // floor = scale x global variance, per dimension
+  double min_state_occupancy = 3.0;    // frames of data a state needs to be re-estimated
+  double min_transition_probability = 1e-4;  // keeps every transition of the topology usable
+  double bigram_smoothing = 0.5;       // added to every phone-pair count of the phone bigram
+  SentenceGraphOptions graph;
+  unsigned threads = 0;  // 0: all cores
+  void validate() const;
+};
+
+// Called after every pass: pass number (1-based), total passes, mixtures, log-likelihood per frame.
+using TrainingProgress = std::function<void(int, int, int, double)>;
+
+// Trains from `utterances` (features already computed with `feature_config`, CMN as stated).
+// Utterances whose transcript cannot fit their frames are left out with a warning; Error when
+// none remains. The result depends only on the inputs, not on the number of threads.
+AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
+                                   const std::string& feature_config, bool cepstral_mean_normalisation,
+                                   const TrainingProgress& progress = {});
+
+// Statistics of one expectation pass, exposed for tests of EM's monotonicity.
+struct PassStatistics {
+  double log_likelihood = 0.0;  // summed over the utterances used
+  std::size_t frames = 0;
+  std::size_t utterances = 0;
+};
+// One embedded re-estimation pass: E-step over all utterances, M-step into `model`. Returns the
+// statistics of the E-step (the data's log-likelihood under the model before the update).
+PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtterance> utterances,
+                          const TrainingOptions& options);
+
+// Raises every state to `components` mixture components by splitting the heaviest one in two
+// (means moved 0.2 standard deviations apart, weights halved), as HTK's HHEd MU does.
+void split_mixtures(AcousticModel& model, int components);
+
+}  // namespace lipmotion::align

@@ -1,0 +1,160 @@
+// Training on synthetic speech drawn from known phone models: EM never lowers the likelihood,
+// the trained model finds the true phone boundaries, and threads do not change the result.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "align/decoder.hpp"
+#include "align/emissions.hpp"
+#include "align/trainer.hpp"
+#include "core/error.hpp"
+
+namespace lipmotion::align {
+namespace {
+
+constexpr PhoneId kAH = 2, kB = 6, kIY = 17, kS = 28;
+
+struct Synthetic {
+  std::vector<TrainingUtterance> utterances;
+  std::vector<std::vector<int>> boundaries;  // frame where each word starts and ends
+};
+
+// Each phone state emits around its own mean in 3-D; silence around zero. Words are phone
+// sequences; pauses between words are random.
+Synthetic make_corpus(int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.4);
+  std::uniform_int_distribution<int> state_frames(2, 5), pause(0, 12), edge(5, 15), word_pick(0, 3);
+  const std::vector<std::vector<PhoneId>> lexicon = {{kB, kIY}, {kS, kAH}, {kAH, kB, kS}, {kIY, kS}};
+  const auto state_mean = [](PhoneId phone, int state) -> Eigen::Vector3d {
+    if (phone == kSilence) return Eigen::Vector3d(0, 0, 0);
+    return Eigen::Vector3d(std::cos(phone * 1.3 + state), std::sin(phone * 0.7 - state), 0.5 * state - 0.5) * 3.0;
+  };
+  Synthetic corpus;
+  for (int u = 0; u < count; ++u) {
+    std::vector<Eigen::Vector3d> frames;
+    std::vector<int> bounds;
+    const auto emit = [&](PhoneId phone, int state, int n) {
+      for (int i = 0; i < n; ++i) frames.push_back(state_mean(phone, state) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+    };
+    TrainingUtterance utt;
+    utt.id = "u" + std::to_string(u);
+    emit(kSilence, 0, edge(rng));
+    const int words = 3;
+    for (int w = 0; w < words; ++w) {
+      const auto& pron = lexicon[word_pick(rng)];
+      utt.words.push_back({pron});
+      bounds.push_back(static_cast<int>(frames.size()));
+      for (PhoneId p : pron)
+        for (int s = 0; s < 3; ++s) emit(p, s, state_frames(rng));
+      bounds.push_back(static_cast<int>(frames.size()));
+      if (w + 1 < words) emit(kSilence, 0, pause(rng));
+    }
+    emit(kSilence, 0, edge(rng));
+    utt.features.resize(static_cast<Eigen::Index>(frames.size()), 3);
+    for (std::size_t t = 0; t < frames.size(); ++t) utt.features.row(static_cast<Eigen::Index>(t)) = frames[t].transpose();
+    corpus.utterances.push_back(std::move(utt));
+    corpus.boundaries.push_back(bounds);
+  }
+  return corpus;
+}
+
+TrainingOptions quick_options() {
+  TrainingOptions options;
+  options.flat_start_iterations = 5;
+  options.max_mixtures = 2;
+  options.iterations_per_split = 3;
+  return options;
+}
+
+TEST(Trainer, EmNeverLowersTheLikelihood) {
+  const Synthetic corpus = make_corpus(24, 11);
+  const TrainingOptions options = quick_options();
+  const Eigen::Index D = 3;
+  AcousticModel model = AcousticModel::prototype(Eigen::VectorXd::Zero(D), Eigen::VectorXd::Constant(D, 4.0),
+                                                 Eigen::VectorXd::Constant(D, 0.01));
+  double previous = -std::numeric_limits<double>::infinity();
+  for (int pass = 0; pass < 12; ++pass) {
+    if (pass == 6) split_mixtures(model, 2);  // splitting changes the model: start the watch again
+    const PassStatistics stats = reestimate(model, corpus.utterances, options);
+    if (pass != 6) {
+      EXPECT_GE(stats.log_likelihood, previous - 1e-6 * std::abs(previous)) << "pass " << pass;
+    }
+    previous = stats.log_likelihood;
+  }
+}
+
+TEST(Trainer, FindsTrueWordBoundariesAndIsDeterministic) {
+  const Synthetic corpus = make_corpus(30, 5);
+  TrainingOptions options = quick_options();
+  options.threads = 1;
+  const AcousticModel model = train_acoustic_model(corpus.utterances, options, "X", false);
+  options.threads = 2;
+  const AcousticModel again = train_acoustic_model(corpus.utterances, options, "X", false);
+  for (std::size_t s = 0; s < model.states.size(); ++s) {
+    ASSERT_EQ(model.states[s].means, again.states[s].means) << "state " << s;
+    ASSERT_EQ(model.states[s].variances, again.states[s].variances);
+  }
+  EXPECT_EQ(model.phone_bigram, again.phone_bigram);
+
+  const StateScorer scorer(model);
+  int close = 0, total = 0;
+  for (std::size_t u = 0; u < corpus.utterances.size(); ++u) {
+    const HmmGraph graph = build_sentence_graph(model, corpus.utterances[u].words);
+    Emissions em;
+    ViterbiWorkspace ws;
+    compute_emissions(scorer, graph, corpus.utterances[u].features, em);
+    const Decoding d = decode(graph, em, ws, model.hmms[kSilence].states);
+    ASSERT_TRUE(d.found);
+    EXPECT_GT(d.speech_margin, 1.0);
+    std::vector<int> found;
+    for (int w = 0; w < 3; ++w) {
+      int first = -1, end = -1;
+      for (const DecodedSegment& s : d.segments)
+        if (s.word == w) {
+          if (first < 0) first = s.first_frame;
+          end = s.end_frame;
+        }
+      found.push_back(first);
+      found.push_back(end);
+    }
+    for (std::size_t i = 0; i < found.size(); ++i) {
+      total += 1;
+      if (std::abs(found[i] - corpus.boundaries[u][i]) <= 1) close += 1;
+    }
+  }
+  EXPECT_GE(close, total * 95 / 100) << close << " of " << total;
+  // The bigram learnt the lexicon's phone pairs: B is always followed by IY or S.
+  EXPECT_GT(model.phone_bigram(kB, kIY), std::log(0.2));
+  EXPECT_LT(model.phone_bigram(kB, kB), std::log(0.05));
+  EXPECT_EQ(model.phone_bigram(kB, 0), -std::numeric_limits<double>::infinity());  // AA never occurs
+  EXPECT_EQ(model.states.front().components(), 2);
+}
+
+TEST(Trainer, RejectsUnusableInput) {
+  EXPECT_THROW(train_acoustic_model({}, quick_options(), "X", false), Error);
+  Synthetic corpus = make_corpus(1, 3);
+  corpus.utterances[0].features.conservativeResize(4, Eigen::NoChange);  // far too short
+  EXPECT_THROW(train_acoustic_model(corpus.utterances, quick_options(), "X", false), Error);
+  TrainingOptions bad = quick_options();
+  bad.max_mixtures = 0;
+  EXPECT_THROW(bad.validate(), UsageError);
+}
+
+TEST(Trainer, SplitMixturesKeepsTheDensityNormalised) {
+  AcousticModel model = AcousticModel::prototype(Eigen::Vector2d(1, -1), Eigen::Vector2d(4, 1), Eigen::Vector2d::Constant(0.01));
+  split_mixtures(model, 3);
+  const DiagonalGmm& g = model.states[0];
+  ASSERT_EQ(g.components(), 3);
+  EXPECT_NEAR(g.weights.sum(), 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(g.weights.maxCoeff(), 0.5);  // 1 -> (0.5, 0.5) -> (0.25, 0.5, 0.25)
+  // Splitting keeps the mixture's mean; the split halves sit 0.2 sd either side of their parent.
+  EXPECT_NEAR(g.weights.dot(g.means.col(0)), 1.0, 1e-12);
+  EXPECT_NEAR(g.means(0, 0), 1.0 + 2 * 0.2 * 2.0, 1e-12);
+  model.feature_config = "X";
+  model.validate();
+}
+
+}  // namespace
+}  // namespace lipmotion::align
