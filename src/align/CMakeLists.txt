@@ -1,5 +1,7 @@
 add_library(lipmotion_align STATIC
   acoustic_model.cpp
+  aligner.cpp
+  corpus.cpp
   emissions.cpp
   graph.cpp
   decoder.cpp

@@ -194,7 +194,6 @@ void AcousticModel::save(const std::filesystem::path& path) const {
   w.bytes_.append(kMagic);
   w.put(kVersion);
   w.put_string(feature_config);
-  w.put<std::uint8_t>(cepstral_mean_normalisation ? 1 : 0);
   const auto D = static_cast<std::uint32_t>(dim());
   w.put(D);
   w.put_doubles(variance_floor.data(), D);
@@ -240,7 +239,6 @@ AcousticModel AcousticModel::load(const std::filesystem::path& path) {
   Reader r(std::string_view(bytes).substr(kMagic.size() + sizeof(std::uint32_t), body - kMagic.size() - sizeof(std::uint32_t)), path);
   AcousticModel model;
   model.feature_config = r.get_string(kMaxConfigBytes);
-  model.cepstral_mean_normalisation = r.get<std::uint8_t>() != 0;
   const auto D = r.get_count(kMaxDim, "feature dimension");
   model.variance_floor.resize(D);
   r.get_doubles(model.variance_floor.data(), D);

@@ -57,9 +57,8 @@ struct ScoreStatistics {
 class AcousticModel {
  public:
   // The feature extraction the model was trained with, as HTK configuration text (NAME = VALUE
-  // lines), plus whether each utterance's cepstral mean is removed.
+  // lines; TARGETKIND's _Z is the per-utterance cepstral mean normalisation).
   std::string feature_config;
-  bool cepstral_mean_normalisation = true;
 
   std::vector<DiagonalGmm> states;
   std::array<PhoneHmm, kHmmCount> hmms;

@@ -284,8 +284,7 @@ void split_mixtures(AcousticModel& model, int components) {
 }
 
 AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
-                                   const std::string& feature_config, bool cepstral_mean_normalisation,
-                                   const TrainingProgress& progress) {
+                                   const std::string& feature_config, const TrainingProgress& progress) {
   options.validate();
   if (utterances.empty()) throw Error("no training utterances");
   // Leave out what cannot fit: a transcript needing more frames than its audio has.
@@ -307,7 +306,6 @@ AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances
   const auto [mean, variance] = global_moments(usable);
   AcousticModel model = AcousticModel::prototype(mean, variance, options.variance_floor_scale * variance);
   model.feature_config = feature_config;
-  model.cepstral_mean_normalisation = cepstral_mean_normalisation;
 
   std::vector<int> schedule(static_cast<std::size_t>(options.flat_start_iterations), 1);
   for (int k = 2; k / 2 < options.max_mixtures; k *= 2)

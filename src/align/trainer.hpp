@@ -39,12 +39,11 @@ struct TrainingOptions {
 // Called after every pass: pass number (1-based), total passes, mixtures, log-likelihood per frame.
 using TrainingProgress = std::function<void(int, int, int, double)>;
 
-// Trains from `utterances` (features already computed with `feature_config`, CMN as stated).
+// Trains from `utterances` (features already computed as `feature_config` says).
 // Utterances whose transcript cannot fit their frames are left out with a warning; Error when
 // none remains. The result depends only on the inputs, not on the number of threads.
 AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
-                                   const std::string& feature_config, bool cepstral_mean_normalisation,
-                                   const TrainingProgress& progress = {});
+                                   const std::string& feature_config, const TrainingProgress& progress = {});
 
 // Statistics of one expectation pass, exposed for tests of EM's monotonicity.
 struct PassStatistics {

@@ -89,9 +89,9 @@ TEST(Trainer, FindsTrueWordBoundariesAndIsDeterministic) {
   const Synthetic corpus = make_corpus(30, 5);
   TrainingOptions options = quick_options();
   options.threads = 1;
-  const AcousticModel model = train_acoustic_model(corpus.utterances, options, "X", false);
+  const AcousticModel model = train_acoustic_model(corpus.utterances, options, "X");
   options.threads = 2;
-  const AcousticModel again = train_acoustic_model(corpus.utterances, options, "X", false);
+  const AcousticModel again = train_acoustic_model(corpus.utterances, options, "X");
   for (std::size_t s = 0; s < model.states.size(); ++s) {
     ASSERT_EQ(model.states[s].means, again.states[s].means) << "state " << s;
     ASSERT_EQ(model.states[s].variances, again.states[s].variances);
@@ -133,10 +133,10 @@ TEST(Trainer, FindsTrueWordBoundariesAndIsDeterministic) {
 }
 
 TEST(Trainer, RejectsUnusableInput) {
-  EXPECT_THROW(train_acoustic_model({}, quick_options(), "X", false), Error);
+  EXPECT_THROW(train_acoustic_model({}, quick_options(), "X"), Error);
   Synthetic corpus = make_corpus(1, 3);
   corpus.utterances[0].features.conservativeResize(4, Eigen::NoChange);  // far too short
-  EXPECT_THROW(train_acoustic_model(corpus.utterances, quick_options(), "X", false), Error);
+  EXPECT_THROW(train_acoustic_model(corpus.utterances, quick_options(), "X"), Error);
   TrainingOptions bad = quick_options();
   bad.max_mixtures = 0;
   EXPECT_THROW(bad.validate(), UsageError);

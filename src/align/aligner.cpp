@@ -1,0 +1,102 @@
+#include "align/aligner.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "align/decoder.hpp"
+#include "align/hmm_algorithms.hpp"
+#include "core/error.hpp"
+
+namespace lipmotion::align {
+namespace {
+
+// Reads the decoded segments back as times: each phone from its first frame's start to its last
+// frame's end, the last one to the end of the audio; neighbouring silences (sp beside SIL) merge.
+Alignment to_alignment(const Decoding& decoding, const Utterance& utterance, const std::vector<std::string>& words) {
+  Alignment alignment;
+  alignment.duration = utterance.duration;
+  alignment.score = decoding.score(utterance.features.rows());
+  const auto time_of = [&](int frame) { return std::min(frame * utterance.frame_shift, utterance.duration); };
+  int current_word = -1;
+  for (const DecodedSegment& segment : decoding.segments) {
+    PhoneInterval phone{segment.phone(), time_of(segment.first_frame), time_of(segment.end_frame)};
+    if (&segment == &decoding.segments.back()) phone.end = std::max(phone.end, utterance.duration);
+    if (!alignment.phones.empty() && phone.phone == kSilence && alignment.phones.back().phone == kSilence)
+      alignment.phones.back().end = phone.end;
+    else
+      alignment.phones.push_back(phone);
+    if (segment.word < 0) continue;
+    if (segment.word != current_word) {
+      current_word = segment.word;
+      alignment.words.push_back(WordInterval{words.at(static_cast<std::size_t>(segment.word)), phone.start, phone.end, {}});
+    }
+    alignment.words.back().end = phone.end;
+    alignment.words.back().phones.push_back(phone);
+  }
+  return alignment;
+}
+
+void check_dimensions(const AcousticModel& model, const Utterance& utterance) {
+  if (utterance.features.cols() != model.dim())
+    throw Error(fmt::format("features have {} dimensions, the aligner model expects {}", utterance.features.cols(), model.dim()));
+  if (utterance.features.rows() == 0) throw Error("the audio is too short for a single analysis frame");
+}
+
+}  // namespace
+
+void AlignOptions::validate() const {
+  if (!(max_score_deviations > 0.0 && max_score_deviations <= 1e6)) throw UsageError("score deviations must be positive");
+  if (!std::isfinite(min_speech_margin)) throw UsageError("minimum speech margin must be a number");
+}
+
+Aligner::Aligner(AcousticModel model) : model_(std::move(model)), scorer_(model_) {}
+
+double Aligner::score_threshold(const AlignOptions& options) const {
+  // A floor on the spread keeps a model trained on a handful of near-identical clips usable.
+  const double spread = std::max(model_.scores.stddev, 1.0);
+  return model_.scores.mean - options.max_score_deviations * spread;
+}
+
+Alignment Aligner::align(const Utterance& utterance, const std::vector<std::string>& words,
+                         const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options) const {
+  options.validate();
+  if (words.empty()) throw Error("the transcript has no words");
+  if (words.size() != pronunciations.size()) throw Error("internal error: words and pronunciations differ in number");
+  check_dimensions(model_, utterance);
+  const HmmGraph graph = build_sentence_graph(model_, pronunciations, options.graph);
+  const Eigen::Index T = utterance.features.rows();
+  const int needed = graph.minimum_frames();
+  if (needed > T)
+    throw Error(fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
+                            "the audio lasts {:.2f} s",
+                            words.size(), needed * utterance.frame_shift, utterance.duration));
+  Emissions emissions;
+  ViterbiWorkspace workspace;
+  compute_emissions(scorer_, graph, utterance.features, emissions);
+  const Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
+  if (!decoding.found) throw Error("no alignment of the transcript fits the audio");
+  if (!(decoding.speech_margin >= options.min_speech_margin))
+    throw Error(fmt::format("no speech found where the transcript's words would be (speech/silence margin {:.2f} per "
+                            "frame, at least {:.2f} needed): is the audio silent or the wrong file?",
+                            decoding.speech_margin, options.min_speech_margin));
+  Alignment alignment = to_alignment(decoding, utterance, words);
+  if (*alignment.score < score_threshold(options))
+    throw Error(fmt::format("the alignment is implausible: score {:.2f} per frame, while the model's training "
+                            "utterances score {:.2f} +- {:.2f} (the transcript probably does not match the audio)",
+                            *alignment.score, model_.scores.mean, model_.scores.stddev));
+  return alignment;
+}
+
+Alignment Aligner::recognize(const Utterance& utterance, const PhoneLoopOptions& options) const {
+  check_dimensions(model_, utterance);
+  const HmmGraph graph = build_phone_loop(model_, options);
+  Emissions emissions;
+  ViterbiWorkspace workspace;
+  compute_emissions(scorer_, graph, utterance.features, emissions);
+  const Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
+  if (!decoding.found) throw Error("the audio is too short for phone recognition");
+  return to_alignment(decoding, utterance, {});
+}
+
+}  // namespace lipmotion::align

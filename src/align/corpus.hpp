@@ -1,0 +1,35 @@
+// A speech corpus (CONTRACT §4): folders of media files, searched recursively, each with a
+// transcript of the same stem, ID.txt (plain words) or a GRID ID.align, beside it or in a
+// transcripts folder. A split file can select the utterances of one role ("train", "test").
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace lipmotion::align {
+
+struct CorpusOptions {
+  std::vector<std::filesystem::path> roots;  // folders or single media files
+  std::filesystem::path transcripts;         // optional folder searched (recursively) for ID.txt / ID.align
+  std::filesystem::path split;               // optional `ID<TAB>ROLE` lines (# comments)
+  std::string role;                          // with `split`: keep only this role
+  void validate() const;
+};
+
+struct CorpusEntry {
+  std::string id;
+  std::filesystem::path media;
+  std::filesystem::path transcript;
+};
+
+// The entries in ID order. Media without a transcript are left out with a warning; Error when
+// nothing is left, when two media files share an ID, or when the split names an ID not found.
+std::vector<CorpusEntry> find_corpus(const CorpusOptions& options);
+
+bool is_media_file(const std::filesystem::path& path);
+
+// The words of a transcript: .txt normalised as text, or the words of any alignment file.
+std::vector<std::string> transcript_words(const std::filesystem::path& transcript);
+
+}  // namespace lipmotion::align
