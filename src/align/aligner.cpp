@@ -59,7 +59,8 @@ double Aligner::score_threshold(const AlignOptions& options) const {
 }
 
 Alignment Aligner::align(const Utterance& utterance, const std::vector<std::string>& words,
-                         const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options) const {
+                         const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options,
+                         double* speech_margin) const {
   options.validate();
   if (words.empty()) throw Error("the transcript has no words");
   if (words.size() != pronunciations.size()) throw Error("internal error: words and pronunciations differ in number");
@@ -76,6 +77,7 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
   compute_emissions(scorer_, graph, utterance.features, emissions);
   const Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
   if (!decoding.found) throw Error("no alignment of the transcript fits the audio");
+  if (speech_margin != nullptr) *speech_margin = decoding.speech_margin;
   if (!(decoding.speech_margin >= options.min_speech_margin))
     throw Error(fmt::format("no speech found where the transcript's words would be (speech/silence margin {:.2f} per "
                             "frame, at least {:.2f} needed): is the audio silent or the wrong file?",

@@ -40,8 +40,10 @@ class Aligner {
 
   // Throws Error when the transcript is empty or cannot fit, the audio shows no speech, or the
   // score is implausibly low. The alignment's `score` is the mean log-likelihood per frame.
+  // `speech_margin`, when given, receives the margin the check used (also when it fails).
   Alignment align(const Utterance& utterance, const std::vector<std::string>& words,
-                  const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options = {}) const;
+                  const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options = {},
+                  double* speech_margin = nullptr) const;
   // Phone recognition with the model's phone bigram: `words` is empty.
   Alignment recognize(const Utterance& utterance, const PhoneLoopOptions& options = {}) const;
 

@@ -234,6 +234,7 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
 
 void TrainingOptions::validate() const {
   if (flat_start_iterations < 1 || flat_start_iterations > 100) throw UsageError("flat-start iterations must be 1 to 100");
+  if (silence_seed_frames < 0 || silence_seed_frames > 1000) throw UsageError("silence seed frames must be 0 to 1000");
   if (max_mixtures < 1 || max_mixtures > 256) throw UsageError("mixtures must be 1 to 256");
   if (iterations_per_split < 1 || iterations_per_split > 100) throw UsageError("iterations per mixture split must be 1 to 100");
   if (!(variance_floor_scale > 0.0 && variance_floor_scale <= 1.0)) throw UsageError("variance floor scale must be in (0, 1]");
@@ -305,6 +306,24 @@ AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances
   if (usable.empty()) throw Error("no training utterance has a transcript that fits its audio");
   const auto [mean, variance] = global_moments(usable);
   AcousticModel model = AcousticModel::prototype(mean, variance, options.variance_floor_scale * variance);
+  if (options.silence_seed_frames > 0) {
+    std::vector<TrainingUtterance> edges;
+    for (const TrainingUtterance& u : usable) {
+      const Eigen::Index n = std::min<Eigen::Index>(options.silence_seed_frames, u.features.rows() / 4);
+      if (n == 0) continue;
+      TrainingUtterance edge;
+      edge.features.resize(2 * n, u.features.cols());
+      edge.features << u.features.topRows(n), u.features.bottomRows(n);
+      edges.push_back(std::move(edge));
+    }
+    if (!edges.empty()) {
+      const auto [silence_mean, silence_variance] = global_moments(edges);
+      for (int s : model.hmms[kSilence].states) {
+        model.states[s].means.row(0) = silence_mean.transpose();
+        model.states[s].variances.row(0) = silence_variance.cwiseMax(model.variance_floor).transpose();
+      }
+    }
+  }
   model.feature_config = feature_config;
 
   std::vector<int> schedule(static_cast<std::size_t>(options.flat_start_iterations), 1);

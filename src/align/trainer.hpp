@@ -25,13 +25,19 @@ struct TrainingUtterance {
 
 struct TrainingOptions {
   int flat_start_iterations = 6;   // single-Gaussian passes from the flat start
+  // SIL starts from the first and last frames of every utterance (recordings begin and end in
+  // silence), the phones from the global mean and variance: with every state alike, long edge
+  // silences would be shared out among the neighbouring phones. 0: a pure flat start.
+  int silence_seed_frames = 10;
   int max_mixtures = 8;            // components per state at the end
   int iterations_per_split = 4;    // passes after each mixture increase (1 -> 2 -> 4 -> ... -> max)
   double variance_floor_scale = 0.01;  // floor = scale x global variance, per dimension
   double min_state_occupancy = 3.0;    // frames of data a state needs to be re-estimated
   double min_transition_probability = 1e-4;  // keeps every transition of the topology usable
   double bigram_smoothing = 0.5;       // added to every phone-pair count of the phone bigram
-  SentenceGraphOptions graph;
+  // Training utterances begin and end with silence: required there, the flat start learns what
+  // silence is (optional, any phone could soak it up).
+  SentenceGraphOptions graph{.optional_edge_silence = false};
   unsigned threads = 0;  // 0: all cores
   void validate() const;
 };

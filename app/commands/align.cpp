@@ -1,0 +1,27 @@
+// lipmotion align MEDIA (--text "…" | --transcript FILE) [--aligner MODEL] -o OUT: forced
+// alignment of words and phones to the audio of any media file.
+#include "align/tasks.hpp"
+#include "command.hpp"
+
+namespace lipmotion::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  auto task = std::make_shared<align::AlignTask>();
+  app.add_option("media", task->media, "Audio or video file")->required();
+  auto* text = app.add_option("--text", task->transcript.text, "The words spoken");
+  auto* file = app.add_option("--transcript", task->transcript.file, "Transcript: .txt, or an alignment's words (.align …)");
+  text->excludes(file);
+  app.add_option("--lexicon", task->transcript.lexicons, "Extra pronunciations in CMUdict form (repeatable)");
+  app.add_option("--aligner", task->model, "Aligner model (default: the shipped GRID s1 model)");
+  app.add_option("--max-score-deviations", task->options.max_score_deviations,
+                 "Refuse alignments scoring this many standard deviations below the training utterances")
+      ->capture_default_str();
+  app.add_option("-o,--output", task->output, "Alignment: .json, .lab or .TextGrid")->required();
+  return [task]() { align::run_align(*task); };
+}
+
+const bool registered = register_command({"align", "Align a transcript's words and phones to speech", 21, setup});
+
+}  // namespace
+}  // namespace lipmotion::cli

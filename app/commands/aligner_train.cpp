@@ -1,0 +1,34 @@
+// lipmotion aligner train CORPUS… [--transcripts DIR] [--split FILE --role ROLE] -o MODEL: trains
+// a speaker's phone aligner (the paper's HMM) from transcribed recordings.
+#include "align/tasks.hpp"
+#include "command.hpp"
+
+namespace lipmotion::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  auto task = std::make_shared<align::AlignerTrainTask>();
+  align::TrainingOptions& t = task->training;
+  app.add_option("corpus", task->corpus.roots, "Folders of media files (searched recursively) or media files")->required();
+  app.add_option("--transcripts", task->corpus.transcripts,
+                 "Folder with the transcripts ID.txt or GRID ID.align (default: beside each media file)");
+  app.add_option("--split", task->corpus.split, "File of `ID ROLE` lines selecting utterances (with --role)");
+  app.add_option("--role", task->corpus.role, "Role to train on from --split, e.g. train");
+  app.add_option("--lexicon", task->lexicons, "Extra pronunciations in CMUdict form (repeatable)");
+  app.add_option("--config", task->feature_config, "HTK config file changing the MFCC analysis");
+  app.add_flag("!--no-cmn", task->cepstral_mean_normalisation, "Keep each utterance's cepstral mean (no _Z)");
+  app.add_option("--mixtures", t.max_mixtures, "Gaussian components per state at the end")->capture_default_str();
+  app.add_option("--flat-iterations", t.flat_start_iterations, "Re-estimation passes with one Gaussian")->capture_default_str();
+  app.add_option("--split-iterations", t.iterations_per_split, "Re-estimation passes after each mixture doubling")
+      ->capture_default_str();
+  app.add_option("--variance-floor", t.variance_floor_scale, "Variance floor as a fraction of the global variance")
+      ->capture_default_str();
+  app.add_option("--threads", t.threads, "Threads (0: all cores)")->capture_default_str();
+  app.add_option("-o,--output", task->output, "The model file to write")->required();
+  return [task]() { align::train_aligner(*task); };
+}
+
+const bool registered = register_command({"aligner train", "Train a speaker's phone aligner from transcribed recordings", 20, setup});
+
+}  // namespace
+}  // namespace lipmotion::cli

@@ -1,0 +1,59 @@
+#include "align/features.hpp"
+
+#include <fmt/format.h>
+
+#include "audio/mfcc.hpp"
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "media/audio_decoder.hpp"
+
+namespace lipmotion::align {
+
+MfccOptions default_feature_options(bool cepstral_mean_normalisation) {
+  MfccOptions options;
+  options.target_kind = ParameterKind::parse(cepstral_mean_normalisation ? "MFCC_0_D_A_Z" : "MFCC_0_D_A");
+  return options;
+}
+
+std::string to_htk_config(const MfccOptions& o) {
+  const auto flag = [](bool b) { return b ? "T" : "F"; };
+  // SOURCERATE is the sample period in 100 ns units.
+  return fmt::format(
+      "SOURCERATE = {}\nTARGETKIND = {}\nTARGETRATE = {}\nWINDOWSIZE = {}\nUSEHAMMING = {}\nPREEMCOEF = {}\n"
+      "NUMCHANS = {}\nNUMCEPS = {}\nCEPLIFTER = {}\nUSEPOWER = {}\nLOFREQ = {}\nHIFREQ = {}\nZMEANSOURCE = {}\n"
+      "RAWENERGY = {}\nENORMALISE = {}\nESCALE = {}\nSILFLOOR = {}\nDELTAWINDOW = {}\nACCWINDOW = {}\n",
+      1e7 / o.sample_rate, o.target_kind.to_string(), o.target_rate, o.window_size, flag(o.use_hamming), o.preemphasis,
+      o.num_chans, o.num_ceps, o.cep_lifter, flag(o.use_power), o.lo_freq, o.hi_freq, flag(o.zero_mean_source),
+      flag(o.raw_energy), flag(o.normalise_energy), o.energy_scale, o.silence_floor, o.delta_window, o.acc_window);
+}
+
+MfccOptions parse_htk_config(const std::string& text) {
+  MfccOptions options;
+  for (std::string_view line : split(text, '\n')) {
+    line = trim(line);
+    if (line.empty()) continue;
+    const auto equals = line.find('=');
+    if (equals == std::string_view::npos) throw UsageError("feature configuration line without '=': " + std::string(line));
+    if (!options.set(trim(line.substr(0, equals)), trim(line.substr(equals + 1))))
+      throw UsageError("feature configuration has an unknown variable: " + std::string(line));
+  }
+  options.validate();
+  return options;
+}
+
+Utterance load_utterance(const std::filesystem::path& media, const MfccOptions& options) {
+  const AudioClip clip = decode_audio(media, options.sample_rate);
+  Utterance utterance;
+  utterance.duration = clip.duration();
+  utterance.frame_shift = options.target_rate * 1e-7;
+  if (clip.size() < static_cast<std::size_t>(options.window_samples()))
+    throw Error(fmt::format("the audio is too short to align ({:.3f} s)", clip.duration()), media);
+  try {
+    utterance.features = compute_mfcc(clip, options);
+  } catch (const Error&) {
+    std::throw_with_nested(Error("cannot compute its features", media));
+  }
+  return utterance;
+}
+
+}  // namespace lipmotion::align

@@ -1,0 +1,325 @@
+#include "align/tasks.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <mutex>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "align/features.hpp"
+#include "audio/mfcc_options.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/parallel.hpp"
+#include "core/text.hpp"
+#include "phonetics/label_io.hpp"
+#include "phonetics/lexicon.hpp"
+
+namespace lipmotion::align {
+namespace fs = std::filesystem;
+namespace {
+
+Lexicon load_lexicon(const std::vector<fs::path>& extra) {
+  Lexicon lexicon = Lexicon::load();
+  for (const fs::path& file : extra) lexicon.add_file(file);
+  return lexicon;
+}
+
+std::vector<WordPronunciations> pronounce_words(const Lexicon& lexicon, const std::vector<std::string>& words) {
+  std::vector<WordPronunciations> out;
+  for (const std::vector<Pronunciation>& variants : pronounce(lexicon, words)) out.emplace_back(variants.begin(), variants.end());
+  return out;
+}
+
+struct LoadedModel {
+  AcousticModel model;
+  MfccOptions features;
+};
+
+LoadedModel load_model(const fs::path& path) {
+  LoadedModel loaded{AcousticModel::load(path), {}};
+  try {
+    loaded.features = parse_htk_config(loaded.model.feature_config);
+  } catch (const Error&) {
+    std::throw_with_nested(Error("invalid aligner model: bad feature configuration", path));
+  }
+  if (loaded.features.dimension() != loaded.model.dim())
+    throw Error("invalid aligner model: its feature configuration does not give its dimensions", path);
+  return loaded;
+}
+
+fs::path model_or_default(const fs::path& model) { return model.empty() ? default_aligner_path() : model; }
+
+void check_output(const fs::path& output, std::initializer_list<fs::path> inputs) {
+  if (output.empty()) throw UsageError("no output file given (-o)");
+  const auto format = alignment_format_for(output);
+  if (!format || !can_write(*format)) throw UsageError("output must be .json, .lab or .TextGrid", output);
+  ensure_not_an_input(output, inputs);
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::vector<PhoneId> speech_phones(const Alignment& a) {
+  std::vector<PhoneId> phones;
+  for (const PhoneInterval& p : a.phones)
+    if (p.phone != kSilence) phones.push_back(p.phone);
+  return phones;
+}
+
+std::size_t edit_distance(const std::vector<PhoneId>& a, const std::vector<PhoneId>& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
+fs::path default_aligner_path() { return fs::path(LIPMOTION_MODELS_DIR) / "grid_s1" / "aligner.hmm"; }
+
+void AlignerTrainTask::validate() const {
+  corpus.validate();
+  training.validate();
+  if (output.empty()) throw UsageError("no output model given (-o)");
+}
+
+void train_aligner(const AlignerTrainTask& task) {
+  task.validate();
+  MfccOptions features = default_feature_options(task.cepstral_mean_normalisation);
+  if (!task.feature_config.empty()) read_htk_config(task.feature_config, features);
+  features.validate();
+  const std::vector<CorpusEntry> entries = find_corpus(task.corpus);
+  std::vector<fs::path> inputs;
+  for (const CorpusEntry& e : entries) inputs.insert(inputs.end(), {e.media, e.transcript});
+  ensure_not_an_input(task.output, inputs);
+
+  const Lexicon lexicon = load_lexicon(task.lexicons);
+  std::vector<TrainingUtterance> utterances(entries.size());
+  // Every unknown word of the corpus in one message, so that one --lexicon file can fix them all.
+  std::vector<std::string> unknown;
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    utterances[i].id = entries[i].id;
+    const std::vector<std::string> words = transcript_words(entries[i].transcript);
+    for (const std::string& w : words)
+      if (lexicon.find(w) == nullptr && std::find(unknown.begin(), unknown.end(), w) == unknown.end()) unknown.push_back(w);
+    if (unknown.empty()) utterances[i].words = pronounce_words(lexicon, words);
+  }
+  if (!unknown.empty()) {
+    std::string list;
+    for (const std::string& w : unknown) list += (list.empty() ? "" : ", ") + w;
+    throw Error("unknown words in the transcripts: " + list + " (add them with --lexicon FILE)", task.corpus.roots.front());
+  }
+  {
+    Progress progress("reading corpus", entries.size());
+    parallel_for(entries.size(), [&](std::size_t i) {
+      utterances[i].features = load_utterance(entries[i].media, features).features;
+      progress.advance();
+    }, task.training.threads);
+  }
+  info("training on {} utterances", utterances.size());
+  Progress progress("training", static_cast<std::size_t>(task.training.flat_start_iterations));
+  const AcousticModel model = train_acoustic_model(
+      utterances, task.training, to_htk_config(features), [&](int pass, int passes, int mixtures, double per_frame) {
+        info("pass {}/{}: {} mixture component{}, log-likelihood {:.3f} per frame", pass, passes, mixtures,
+             mixtures == 1 ? "" : "s", per_frame);
+        if (pass <= task.training.flat_start_iterations) progress.advance();
+      });
+  info("training utterances score {:.3f} +- {:.3f} per frame (lowest {:.3f})", model.scores.mean, model.scores.stddev,
+       model.scores.minimum);
+  model.save(task.output);
+}
+
+void TranscriptSource::validate() const {
+  if (text.empty() == file.empty()) throw UsageError("give the words either with --text or with --transcript");
+}
+
+namespace {
+
+std::vector<std::string> words_of(const TranscriptSource& source) {
+  source.validate();
+  return source.file.empty() ? normalize_words(source.text) : transcript_words(source.file);
+}
+
+}  // namespace
+
+void AlignTask::validate() const {
+  transcript.validate();
+  options.validate();
+  if (media.empty()) throw UsageError("no media file given");
+  check_output(output, {media, model_or_default(model), transcript.file});
+}
+
+Alignment run_align(const AlignTask& task) {
+  task.validate();
+  const std::vector<std::string> words = words_of(task.transcript);
+  if (words.empty()) throw Error("the transcript has no words", task.transcript.file);
+  const std::vector<WordPronunciations> pronunciations = pronounce_words(load_lexicon(task.transcript.lexicons), words);
+  const fs::path model_path = model_or_default(task.model);
+  LoadedModel loaded = load_model(model_path);
+  const Utterance utterance = load_utterance(task.media, loaded.features);
+  const Aligner aligner(std::move(loaded.model));
+  Alignment alignment;
+  double margin = 0.0;
+  try {
+    alignment = aligner.align(utterance, words, pronunciations, task.options, &margin);
+  } catch (const Error&) {
+    std::throw_with_nested(Error("cannot align", task.media));
+  }
+  alignment.audio = task.media.filename().string();
+  info("{}: score {:.3f} per frame (refused below {:.3f}), speech/silence margin {:.2f}", task.media.string(),
+       *alignment.score, aligner.score_threshold(task.options), margin);
+  write_alignment(task.output, alignment);
+  return alignment;
+}
+
+void RecognizeTask::validate() const {
+  options.validate();
+  if (media.empty()) throw UsageError("no media file given");
+  check_output(output, {media, model_or_default(model)});
+}
+
+Alignment run_recognize(const RecognizeTask& task) {
+  task.validate();
+  LoadedModel loaded = load_model(model_or_default(task.model));
+  const Utterance utterance = load_utterance(task.media, loaded.features);
+  const Aligner aligner(std::move(loaded.model));
+  Alignment alignment = aligner.recognize(utterance, task.options);
+  alignment.audio = task.media.filename().string();
+  info("{}: score {:.3f} per frame, {} phones", task.media.string(), *alignment.score, speech_phones(alignment).size());
+  write_alignment(task.output, alignment);
+  return alignment;
+}
+
+void EvaluateTask::validate() const {
+  corpus.validate();
+  align.validate();
+  recognition.validate();
+  if (!report.empty()) ensure_not_an_input(report, {model_or_default(model)});
+}
+
+std::string EvaluationSummary::text() const {
+  return fmt::format(
+      "clips aligned        {}/{}\n"
+      "word boundaries      {}\n"
+      "within 20 ms         {:.1f}%\n"
+      "within 40 ms         {:.1f}%\n"
+      "mean |error|         {:.1f} ms\n"
+      "phone error rate     {:.1f}%\n"
+      "scores               lowest {:.2f}, mean {:.2f} per frame; lowest speech margin {:.2f}\n"
+      "speed                {:.0f}x real time ({:.1f} s of audio in {:.2f} s, features included)\n",
+      aligned, clips, boundaries, 100.0 * within_20ms, 100.0 * within_40ms, 1000.0 * mean_abs_error,
+      100.0 * phone_error_rate, min_score, mean_score, min_speech_margin, audio_seconds / std::max(align_seconds, 1e-9),
+      audio_seconds, align_seconds);
+}
+
+EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
+  task.validate();
+  const std::vector<CorpusEntry> entries = find_corpus(task.corpus);
+  const Lexicon lexicon = load_lexicon(task.lexicons);
+  const LoadedModel loaded = load_model(model_or_default(task.model));
+  const Aligner aligner(loaded.model);
+
+  struct ClipResult {
+    bool aligned = false;
+    std::string error;
+    std::vector<double> boundary_errors;
+    std::size_t phone_errors = 0, reference_phones = 0;
+    double score = 0.0, margin = 0.0, audio = 0.0, seconds = 0.0;
+  };
+  std::vector<ClipResult> results(entries.size());
+  Progress progress("evaluating", entries.size());
+  parallel_for(entries.size(), [&](std::size_t i) {
+    ClipResult& r = results[i];
+    const Alignment reference = read_alignment(entries[i].transcript);
+    std::vector<std::string> words;
+    for (const WordInterval& w : reference.words) words.push_back(w.word);
+    const auto pronunciations = pronounce_words(lexicon, words);
+    try {
+      const auto start = std::chrono::steady_clock::now();
+      const Utterance utterance = load_utterance(entries[i].media, loaded.features);
+      const Alignment hypothesis = aligner.align(utterance, words, pronunciations, task.align, &r.margin);
+      r.seconds = seconds_since(start);
+      r.audio = utterance.duration;
+      r.aligned = true;
+      r.score = *hypothesis.score;
+      for (std::size_t w = 0; w < words.size(); ++w) {
+        r.boundary_errors.push_back(std::abs(hypothesis.words[w].start - reference.words[w].start));
+        r.boundary_errors.push_back(std::abs(hypothesis.words[w].end - reference.words[w].end));
+      }
+      if (task.recognize) {
+        const std::vector<PhoneId> truth = speech_phones(hypothesis);
+        r.phone_errors = edit_distance(truth, speech_phones(aligner.recognize(utterance, task.recognition)));
+        r.reference_phones = truth.size();
+      }
+    } catch (const std::exception& e) {
+      r.error = describe(e);
+    }
+    progress.advance();
+  }, 0);
+
+  EvaluationSummary s;
+  s.clips = entries.size();
+  std::size_t phone_errors = 0, reference_phones = 0;
+  double error_sum = 0.0, score_sum = 0.0;
+  s.min_score = s.min_speech_margin = std::numeric_limits<double>::infinity();
+  nlohmann::json clips = nlohmann::json::array();
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const ClipResult& r = results[i];
+    nlohmann::json clip = {{"id", entries[i].id}, {"aligned", r.aligned}};
+    if (!r.aligned) {
+      warn("{}: {}", entries[i].id, r.error);
+      clip["error"] = r.error;
+      clips.push_back(clip);
+      continue;
+    }
+    ++s.aligned;
+    for (double e : r.boundary_errors) {
+      ++s.boundaries;
+      error_sum += e;
+      // A hair of slack: times are multiples of 10 ms read from text, so 20 ms must count as 20 ms.
+      if (e <= 0.020 + 1e-9) s.within_20ms += 1.0;
+      if (e <= 0.040 + 1e-9) s.within_40ms += 1.0;
+    }
+    phone_errors += r.phone_errors;
+    reference_phones += r.reference_phones;
+    score_sum += r.score;
+    s.min_score = std::min(s.min_score, r.score);
+    s.min_speech_margin = std::min(s.min_speech_margin, r.margin);
+    s.audio_seconds += r.audio;
+    s.align_seconds += r.seconds;
+    clip.update({{"score", r.score}, {"speech_margin", r.margin}, {"boundary_errors", r.boundary_errors},
+                 {"phone_errors", r.phone_errors}, {"reference_phones", r.reference_phones}});
+    clips.push_back(clip);
+  }
+  if (s.boundaries > 0) {
+    s.within_20ms /= static_cast<double>(s.boundaries);
+    s.within_40ms /= static_cast<double>(s.boundaries);
+    s.mean_abs_error = error_sum / static_cast<double>(s.boundaries);
+  }
+  if (reference_phones > 0) s.phone_error_rate = static_cast<double>(phone_errors) / static_cast<double>(reference_phones);
+  if (s.aligned > 0) s.mean_score = score_sum / static_cast<double>(s.aligned);
+  if (!task.report.empty()) {
+    const nlohmann::json report = {{"clips", s.clips}, {"aligned", s.aligned}, {"boundaries", s.boundaries},
+                                   {"within_20ms", s.within_20ms}, {"within_40ms", s.within_40ms},
+                                   {"mean_abs_error", s.mean_abs_error}, {"phone_error_rate", s.phone_error_rate},
+                                   {"per_clip", clips}};
+    write_text_atomically(task.report, report.dump(1) + "\n");
+  }
+  return s;
+}
+
+}  // namespace lipmotion::align

@@ -1,0 +1,85 @@
+// The work behind `lipmotion aligner train`, `align`, `recognize` and `aligner evaluate`: option
+// structs with their checks, and the calls that do the work, so that the CLI only binds options.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "align/aligner.hpp"
+#include "align/corpus.hpp"
+#include "align/trainer.hpp"
+
+namespace lipmotion::align {
+
+// The shipped GRID s1 model (models/grid_s1/aligner.hmm in the source tree), the default
+// --aligner.
+std::filesystem::path default_aligner_path();
+
+struct AlignerTrainTask {
+  CorpusOptions corpus;
+  std::vector<std::filesystem::path> lexicons;  // extra pronunciations (--lexicon)
+  std::filesystem::path feature_config;         // optional HTK config file over the defaults
+  bool cepstral_mean_normalisation = true;      // TARGETKIND _Z
+  TrainingOptions training;
+  std::filesystem::path output;
+  void validate() const;
+};
+void train_aligner(const AlignerTrainTask& task);
+
+// Where the words come from: text on the command line, or a transcript file (.txt, or any
+// alignment file's words).
+struct TranscriptSource {
+  std::string text;
+  std::filesystem::path file;
+  std::vector<std::filesystem::path> lexicons;
+  void validate() const;
+};
+
+struct AlignTask {
+  std::filesystem::path media;
+  TranscriptSource transcript;
+  std::filesystem::path model;  // default_aligner_path() when empty
+  AlignOptions options;
+  std::filesystem::path output;
+  void validate() const;
+};
+Alignment run_align(const AlignTask& task);
+
+struct RecognizeTask {
+  std::filesystem::path media;
+  std::filesystem::path model;
+  PhoneLoopOptions options;
+  std::filesystem::path output;
+  void validate() const;
+};
+Alignment run_recognize(const RecognizeTask& task);
+
+struct EvaluateTask {
+  CorpusOptions corpus;  // transcripts must be time-aligned references (GRID .align, .json …)
+  std::vector<std::filesystem::path> lexicons;
+  std::filesystem::path model;
+  AlignOptions align;
+  PhoneLoopOptions recognition;
+  bool recognize = true;          // also measure the phone error rate
+  std::filesystem::path report;   // optional JSON with every clip's figures
+  void validate() const;
+};
+
+struct EvaluationSummary {
+  std::size_t clips = 0;
+  std::size_t aligned = 0;
+  std::size_t boundaries = 0;   // word starts and ends compared
+  double within_20ms = 0.0;     // fractions of `boundaries`
+  double within_40ms = 0.0;
+  double mean_abs_error = 0.0;  // seconds
+  double phone_error_rate = 0.0;
+  double audio_seconds = 0.0;
+  double align_seconds = 0.0;   // feature extraction and alignment, summed over clips
+  double min_score = 0.0, mean_score = 0.0, min_speech_margin = 0.0;
+  std::string text() const;     // the human-readable summary
+};
+EvaluationSummary evaluate_aligner(const EvaluateTask& task);
+
+}  // namespace lipmotion::align
