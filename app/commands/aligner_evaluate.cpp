@@ -20,6 +20,8 @@ Runner setup(CLI::App& app) {
   app.add_option("--lm-scale", task->recognition.language_model_scale, "Phone bigram weight in recognition")->capture_default_str();
   app.add_option("--insertion-penalty", task->recognition.phone_insertion_log_penalty,
                  "Log-probability added per recognised phone")->capture_default_str();
+  app.add_flag("!--no-short-pause", task->align.graph.short_pause_between_words, "No sp between words");
+  app.add_flag("!--no-inter-word-silence", task->align.graph.silence_between_words, "No SIL between words");
   app.add_option("--report", task->report, "JSON file with every clip's figures");
   return [task]() {
     const std::string summary = align::evaluate_aligner(*task).text();

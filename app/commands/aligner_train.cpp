@@ -18,11 +18,17 @@ Runner setup(CLI::App& app) {
   app.add_option("--config", task->feature_config, "HTK config file changing the MFCC analysis");
   app.add_flag("!--no-cmn", task->cepstral_mean_normalisation, "Keep each utterance's cepstral mean (no _Z)");
   app.add_option("--mixtures", t.max_mixtures, "Gaussian components per state at the end")->capture_default_str();
+  app.add_option("--silence-mixtures", t.silence_mixtures, "Gaussian components of the SIL states (0: as --mixtures)")
+      ->capture_default_str();
   app.add_option("--flat-iterations", t.flat_start_iterations, "Re-estimation passes with one Gaussian")->capture_default_str();
   app.add_option("--split-iterations", t.iterations_per_split, "Re-estimation passes after each mixture doubling")
       ->capture_default_str();
   app.add_option("--variance-floor", t.variance_floor_scale, "Variance floor as a fraction of the global variance")
       ->capture_default_str();
+  app.add_flag("!--no-short-pause", t.graph.short_pause_between_words, "No sp between words");
+  app.add_flag("!--no-inter-word-silence", t.graph.silence_between_words, "No SIL between words");
+  app.add_flag("!--no-phone-skips", t.topology.phone_skips, "Phones may not skip their middle state");
+  app.add_option("--states", t.topology.states_per_phone, "Emitting states per phone HMM")->capture_default_str();
   app.add_option("--threads", t.threads, "Threads (0: all cores)")->capture_default_str();
   app.add_option("-o,--output", task->output, "The model file to write")->required();
   return [task]() { align::train_aligner(*task); };

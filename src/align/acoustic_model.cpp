@@ -117,16 +117,16 @@ double DiagonalGmm::log_likelihood(const Eigen::Ref<const Eigen::VectorXd>& x) c
 }
 
 AcousticModel AcousticModel::prototype(const Eigen::VectorXd& mean, const Eigen::VectorXd& variance,
-                                       const Eigen::VectorXd& variance_floor) {
+                                       const Eigen::VectorXd& variance_floor, const Topology& topology) {
   AcousticModel model;
   model.variance_floor = variance_floor;
   DiagonalGmm flat;
   flat.weights = Eigen::VectorXd::Ones(1);
   flat.means = mean.transpose();
   flat.variances = variance.cwiseMax(variance_floor).transpose();
-  const int S = kStatesPerPhone;
   for (std::size_t p = 0; p < kPhoneCount; ++p) {
     PhoneHmm& hmm = model.hmms[p];
+    const int S = p == kSilence ? 3 : topology.states_per_phone;
     hmm.transitions = Eigen::MatrixXd::Zero(S + 2, S + 2);
     hmm.transitions(0, 1) = 1.0;
     for (int s = 1; s <= S; ++s) {
@@ -135,6 +135,7 @@ AcousticModel AcousticModel::prototype(const Eigen::VectorXd& mean, const Eigen:
       hmm.transitions(s, s) = 0.6;
       hmm.transitions(s, s + 1) = 0.4;
     }
+    if (topology.phone_skips && S >= 3 && p != kSilence) hmm.transitions(1, 2) = 0.3, hmm.transitions(1, 3) = 0.1;
   }
   // HTK tutorial's silence: a skip over the middle state and a way back, so that long and
   // irregular silences need not pass through the states in order.

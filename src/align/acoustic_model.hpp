@@ -18,7 +18,11 @@ namespace lipmotion::align {
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-inline constexpr int kStatesPerPhone = 3;
+// The shape of the phone HMMs (SIL always has three states, sp one).
+struct Topology {
+  int states_per_phone = 3;
+  bool phone_skips = false;  // a phone may jump over its middle state (1 -> 3)
+};
 // HMM indices: 0..40 are the phones of the phone set, then sp.
 inline constexpr int kShortPauseHmm = static_cast<int>(kPhoneCount);
 inline constexpr int kHmmCount = kShortPauseHmm + 1;
@@ -74,7 +78,7 @@ class AcousticModel {
   // starting transitions (self loop 0.6; SIL with the extra skip 1->3 and back 3->1 transitions;
   // sp entered with probability 0.7, skipped with 0.3). Untrained phone bigram: uniform.
   static AcousticModel prototype(const Eigen::VectorXd& mean, const Eigen::VectorXd& variance,
-                                 const Eigen::VectorXd& variance_floor);
+                                 const Eigen::VectorXd& variance_floor, const Topology& topology = {});
 
   // Throws Error (naming `file`) unless every part is consistent and finite.
   void validate(const std::filesystem::path& file = {}) const;

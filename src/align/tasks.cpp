@@ -236,7 +236,7 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
   struct ClipResult {
     bool aligned = false;
     std::string error;
-    std::vector<double> boundary_errors;
+    std::vector<double> boundary_errors;  // hypothesis - reference: each word's start, then end
     std::size_t phone_errors = 0, reference_phones = 0;
     double score = 0.0, margin = 0.0, audio = 0.0, seconds = 0.0;
   };
@@ -257,8 +257,8 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
       r.aligned = true;
       r.score = *hypothesis.score;
       for (std::size_t w = 0; w < words.size(); ++w) {
-        r.boundary_errors.push_back(std::abs(hypothesis.words[w].start - reference.words[w].start));
-        r.boundary_errors.push_back(std::abs(hypothesis.words[w].end - reference.words[w].end));
+        r.boundary_errors.push_back(hypothesis.words[w].start - reference.words[w].start);
+        r.boundary_errors.push_back(hypothesis.words[w].end - reference.words[w].end);
       }
       if (task.recognize) {
         const std::vector<PhoneId> truth = speech_phones(hypothesis);
@@ -287,7 +287,8 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
       continue;
     }
     ++s.aligned;
-    for (double e : r.boundary_errors) {
+    for (const double signed_error : r.boundary_errors) {
+      const double e = std::abs(signed_error);
       ++s.boundaries;
       error_sum += e;
       // A hair of slack: times are multiples of 10 ms read from text, so 20 ms must count as 20 ms.

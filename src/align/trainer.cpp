@@ -236,6 +236,8 @@ void TrainingOptions::validate() const {
   if (flat_start_iterations < 1 || flat_start_iterations > 100) throw UsageError("flat-start iterations must be 1 to 100");
   if (silence_seed_frames < 0 || silence_seed_frames > 1000) throw UsageError("silence seed frames must be 0 to 1000");
   if (max_mixtures < 1 || max_mixtures > 256) throw UsageError("mixtures must be 1 to 256");
+  if (topology.states_per_phone < 1 || topology.states_per_phone > 8) throw UsageError("states per phone must be 1 to 8");
+  if (silence_mixtures < 0 || silence_mixtures > 256) throw UsageError("silence mixtures must be 0 to 256");
   if (iterations_per_split < 1 || iterations_per_split > 100) throw UsageError("iterations per mixture split must be 1 to 100");
   if (!(variance_floor_scale > 0.0 && variance_floor_scale <= 1.0)) throw UsageError("variance floor scale must be in (0, 1]");
   if (!(min_state_occupancy >= 0.0 && min_state_occupancy < 1e6)) throw UsageError("minimum state occupancy must be >= 0");
@@ -265,9 +267,13 @@ PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtteranc
   return total.pass;
 }
 
-void split_mixtures(AcousticModel& model, int components) {
-  for (DiagonalGmm& g : model.states) {
-    while (g.components() < components) {
+void split_mixtures(AcousticModel& model, int components, int silence_components) {
+  const std::vector<int>& silence = model.hmms[kSilence].states;
+  for (std::size_t s = 0; s < model.states.size(); ++s) {
+    DiagonalGmm& g = model.states[s];
+    const bool is_silence = std::find(silence.begin(), silence.end(), static_cast<int>(s)) != silence.end();
+    const int target = is_silence && silence_components > 0 ? std::min(components, silence_components) : components;
+    while (g.components() < target) {
       Eigen::Index heaviest = 0;
       g.weights.maxCoeff(&heaviest);
       const Eigen::Index K = g.components();
@@ -292,7 +298,7 @@ AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances
   std::vector<TrainingUtterance> usable;
   {
     const auto [mean, variance] = global_moments(utterances);
-    const AcousticModel shape = AcousticModel::prototype(mean, variance, variance);
+    const AcousticModel shape = AcousticModel::prototype(mean, variance, variance, options.topology);
     for (const TrainingUtterance& u : utterances) {
       if (u.words.empty()) {
         warn("{}: empty transcript, left out of training", u.id);
@@ -305,7 +311,8 @@ AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances
   }
   if (usable.empty()) throw Error("no training utterance has a transcript that fits its audio");
   const auto [mean, variance] = global_moments(usable);
-  AcousticModel model = AcousticModel::prototype(mean, variance, options.variance_floor_scale * variance);
+  AcousticModel model =
+      AcousticModel::prototype(mean, variance, options.variance_floor_scale * variance, options.topology);
   if (options.silence_seed_frames > 0) {
     std::vector<TrainingUtterance> edges;
     for (const TrainingUtterance& u : usable) {
@@ -331,7 +338,7 @@ AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances
     for (int i = 0; i < options.iterations_per_split; ++i) schedule.push_back(std::min(k, options.max_mixtures));
   const int passes = static_cast<int>(schedule.size());
   for (int pass = 0; pass < passes; ++pass) {
-    if (schedule[pass] > model.states.front().components()) split_mixtures(model, schedule[pass]);
+    if (pass > 0 && schedule[pass] > schedule[pass - 1]) split_mixtures(model, schedule[pass], options.silence_mixtures);
     const PassStatistics stats = reestimate(model, usable, options);
     if (progress) progress(pass + 1, passes, schedule[pass], stats.log_likelihood / static_cast<double>(stats.frames));
   }

@@ -29,7 +29,10 @@ struct TrainingOptions {
   // silence), the phones from the global mean and variance: with every state alike, long edge
   // silences would be shared out among the neighbouring phones. 0: a pure flat start.
   int silence_seed_frames = 10;
+  // Phone HMM shape. Short words ("at", "in") are often faster than three frames a phone.
+  Topology topology{.states_per_phone = 3, .phone_skips = true};
   int max_mixtures = 8;            // components per state at the end
+  int silence_mixtures = 0;        // cap for the SIL states (0: max_mixtures)
   int iterations_per_split = 4;    // passes after each mixture increase (1 -> 2 -> 4 -> ... -> max)
   double variance_floor_scale = 0.01;  // floor = scale x global variance, per dimension
   double min_state_occupancy = 3.0;    // frames of data a state needs to be re-estimated
@@ -64,6 +67,7 @@ PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtteranc
 
 // Raises every state to `components` mixture components by splitting the heaviest one in two
 // (means moved 0.2 standard deviations apart, weights halved), as HTK's HHEd MU does.
-void split_mixtures(AcousticModel& model, int components);
+// `silence_components` (when > 0) caps the SIL states (and so sp) instead.
+void split_mixtures(AcousticModel& model, int components, int silence_components = 0);
 
 }  // namespace lipmotion::align

@@ -1,0 +1,217 @@
+// lipmotion align / recognize / aligner train / aligner evaluate as a user runs them: the shipped
+// GRID s1 model on the embedded clips (held out from its training) against their .align files,
+// and every kind of bad input ending in one clear error line and no output.
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "support/test_support.hpp"
+
+namespace lipmotion {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::run_cli;
+using testing::sample_align;
+using testing::sample_dir;
+using testing::sample_video;
+
+const fs::path& shipped_model() {
+  static const fs::path path = testing::source_dir() / "models" / "grid_s1" / "aligner.hmm";
+  return path;
+}
+
+std::vector<std::string> embedded_ids() {
+  std::vector<std::string> ids;
+  for (const auto& entry : fs::directory_iterator(sample_dir() / "align")) ids.push_back(entry.path().stem().string());
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+struct WordTimes {
+  std::string word;
+  double start, end;
+};
+
+// GRID .align: `start end word` in 1/25000 s; sil and sp are not words.
+std::vector<WordTimes> read_grid_words(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<WordTimes> words;
+  double start, end;
+  std::string word;
+  while (in >> start >> end >> word)
+    if (word != "sil" && word != "sp") words.push_back({word, start / 25000.0, end / 25000.0});
+  return words;
+}
+
+// A 16-bit mono WAV file of `samples`.
+void write_wav(const fs::path& path, const std::vector<std::int16_t>& samples, int rate = 16000) {
+  std::ofstream out(path, std::ios::binary);
+  const auto u32 = [&](std::uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
+  const auto u16 = [&](std::uint16_t v) { out.write(reinterpret_cast<const char*>(&v), 2); };
+  const auto bytes = static_cast<std::uint32_t>(samples.size() * 2);
+  out.write("RIFF", 4), u32(36 + bytes), out.write("WAVEfmt ", 8), u32(16), u16(1), u16(1), u32(rate),
+      u32(rate * 2), u16(2), u16(16), out.write("data", 4), u32(bytes);
+  out.write(reinterpret_cast<const char*>(samples.data()), bytes);
+}
+
+class AlignCli : public testing::TempDirTest {
+ protected:
+  void expect_one_line_error(const testing::CliResult& r, const std::string& fragment) {
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_EQ(r.err.rfind("lipmotion: error: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
+  }
+  void expect_no_output() { EXPECT_TRUE(testing::list_files(temp_dir()).size() <= inputs_) << "a failed run left a file"; }
+  std::size_t inputs_ = 0;
+};
+
+TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
+  ASSERT_TRUE(fs::exists(shipped_model()));
+  std::size_t boundaries = 0, within_20ms = 0, within_40ms = 0;
+  for (const std::string& id : embedded_ids()) {
+    const fs::path out = temp(id + ".json");
+    const auto r = run_cli({"align", sample_video(id).string(), "--transcript", sample_align(id).string(), "--aligner",
+                            shipped_model().string(), "-o", out.string()});
+    ASSERT_EQ(r.exit_code, 0) << id << ": " << r.err;
+    const nlohmann::json json = nlohmann::json::parse(std::ifstream(out));
+    const std::vector<WordTimes> reference = read_grid_words(sample_align(id));
+    ASSERT_EQ(json["words"].size(), reference.size()) << id;
+    ASSERT_TRUE(json["score"].is_number());
+    // phones cover the file without gaps
+    double t = 0.0;
+    for (const auto& p : json["phones"]) {
+      EXPECT_NEAR(p["start"].get<double>(), t, 1e-9) << id;
+      t = p["end"].get<double>();
+    }
+    EXPECT_NEAR(t, json["duration"].get<double>(), 1e-9);
+    for (std::size_t w = 0; w < reference.size(); ++w) {
+      EXPECT_EQ(json["words"][w]["word"], reference[w].word);
+      for (const double error : {json["words"][w]["start"].get<double>() - reference[w].start,
+                                 json["words"][w]["end"].get<double>() - reference[w].end}) {
+        ++boundaries;
+        if (std::abs(error) <= 0.020 + 1e-9) ++within_20ms;
+        if (std::abs(error) <= 0.040 + 1e-9) ++within_40ms;
+      }
+    }
+  }
+  EXPECT_GE(static_cast<double>(within_20ms) / boundaries, 0.80) << within_20ms << " of " << boundaries;
+  EXPECT_GE(static_cast<double>(within_40ms) / boundaries, 0.93) << within_40ms << " of " << boundaries;
+}
+
+TEST_F(AlignCli, WritesLabAndTextGridAndTakesTextAndDefaultModel) {
+  const std::string id = "bbie9s";
+  const auto lab = run_cli({"align", sample_video(id).string(), "--text", "bin blue in e nine soon", "-o", temp("a.lab").string()});
+  ASSERT_EQ(lab.exit_code, 0) << lab.err;
+  std::ifstream in(temp("a.lab"));
+  std::string first;
+  std::getline(in, first);
+  EXPECT_EQ(first.rfind("0 ", 0), 0u) << first;
+  EXPECT_NE(first.find("SIL"), std::string::npos);
+  const auto grid = run_cli({"align", sample_video(id).string(), "--text", "Bin blue, in E nine soon!", "--aligner",
+                             shipped_model().string(), "-o", temp("a.TextGrid").string()});
+  ASSERT_EQ(grid.exit_code, 0) << grid.err;
+  const std::string text = [&] { std::ifstream f(temp("a.TextGrid")); return std::string(std::istreambuf_iterator<char>(f), {}); }();
+  EXPECT_NE(text.find("\"words\""), std::string::npos);
+  EXPECT_NE(text.find("\"soon\""), std::string::npos);
+  const auto verbose = run_cli({"--verbose", "align", sample_video(id).string(), "--text", "bin blue in e nine soon", "-o",
+                                temp("b.json").string()});
+  EXPECT_NE(verbose.err.find("score"), std::string::npos) << verbose.err;
+}
+
+TEST_F(AlignCli, RecognizeWritesPhonesWithoutWords) {
+  const auto r = run_cli({"recognize", sample_video("lwir2n").string(), "--aligner", shipped_model().string(), "-o",
+                          temp("r.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json json = nlohmann::json::parse(std::ifstream(temp("r.json")));
+  EXPECT_TRUE(json["words"].empty());
+  std::vector<std::string> phones;
+  for (const auto& p : json["phones"]) phones.push_back(p["phone"]);
+  ASSERT_GE(phones.size(), 10u);
+  EXPECT_EQ(phones.front(), "SIL");
+  EXPECT_EQ(phones.back(), "SIL");
+  // "lay white in r two now": the recogniser finds most of L EY W AY T IH N AA R T UW N AW.
+  const std::string joined = [&] { std::string s; for (const auto& p : phones) s += p + " "; return s; }();
+  EXPECT_NE(joined.find("W AY T"), std::string::npos) << joined;
+}
+
+TEST_F(AlignCli, BadInputsAreClearErrors) {
+  const std::string video = sample_video("bbie9s").string();
+  const std::string model = shipped_model().string();
+  const std::string out = temp("out.json").string();
+  expect_one_line_error(run_cli({"align", video, "--text", "bin blue", "--aligner", temp("missing.hmm").string(), "-o", out}),
+                        "missing.hmm");
+  std::ofstream(temp("corrupt.hmm")) << "LIPMOTION-ALIGNER\n garbage";
+  std::ofstream(temp("foreign.hmm")) << "{\"not\": \"a model\"}";
+  std::ofstream(temp("empty.txt")) << "  \n";
+  write_wav(temp("silence.wav"), std::vector<std::int16_t>(48000, 0));
+  std::mt19937 rng(1);
+  std::normal_distribution<double> hiss(0.0, 30.0);
+  std::vector<std::int16_t> noise(48000);
+  for (auto& s : noise) s = static_cast<std::int16_t>(hiss(rng));
+  write_wav(temp("hiss.wav"), noise);
+  inputs_ = testing::list_files(temp_dir()).size();
+  expect_one_line_error(run_cli({"align", video, "--text", "bin blue", "--aligner", temp("corrupt.hmm").string(), "-o", out}),
+                        "corrupt.hmm");
+  expect_one_line_error(run_cli({"align", video, "--text", "bin blue", "--aligner", temp("foreign.hmm").string(), "-o", out}),
+                        "not a lipmotion aligner model");
+  expect_one_line_error(run_cli({"align", video, "--transcript", temp("empty.txt").string(), "--aligner", model, "-o", out}),
+                        "no words");
+  expect_one_line_error(run_cli({"align", video, "--text", "bin blue qzxvw in e florbt", "--aligner", model, "-o", out}),
+                        "qzxvw, florbt");
+  std::string long_text;
+  for (int i = 0; i < 40; ++i) long_text += "place green with q seven again ";
+  expect_one_line_error(run_cli({"align", video, "--text", long_text, "--aligner", model, "-o", out}), "too long");
+  // Fits the frames, but is not what was said: a far too fast transcript of other words.
+  std::string wrong_text;
+  for (int i = 0; i < 4; ++i) wrong_text += "place green with q seven again ";
+  expect_one_line_error(run_cli({"align", video, "--text", wrong_text, "--aligner", model, "-o", out}), "implausible");
+  for (const char* silent : {"silence.wav", "hiss.wav"})
+    expect_one_line_error(run_cli({"align", temp(silent).string(), "--text", "bin blue in e nine soon", "--aligner", model, "-o", out}),
+                          "no speech");
+  expect_one_line_error(run_cli({"align", video, "--text", "bin", "--aligner", model, "-o", video}), "overwrite an input");
+  expect_one_line_error(run_cli({"align", video, "--text", "bin", "--aligner", model, "-o", model}), "overwrite an input");
+  expect_one_line_error(run_cli({"align", video, "--text", "bin", "--aligner", model, "-o", temp("x.align").string()}),
+                        ".json, .lab or .TextGrid");
+  EXPECT_EQ(run_cli({"align", video, "--aligner", model, "-o", out}).exit_code, 2);  // no words at all
+  expect_one_line_error(run_cli({"recognize", temp("nothing.mpg").string(), "--aligner", model, "-o", out}), "nothing.mpg");
+  expect_one_line_error(run_cli({"aligner", "train", temp("nowhere").string(), "-o", temp("m.hmm").string()}), "nowhere");
+  expect_no_output();
+}
+
+TEST_F(AlignCli, TrainsOnEmbeddedClipsAndAlignsWithTheResult) {
+  // Ten clips for training through a split file; the rest would be held out.
+  std::ofstream split(temp("split.tsv"));
+  const std::vector<std::string> ids = embedded_ids();
+  for (std::size_t i = 0; i < ids.size(); ++i) split << ids[i] << '\t' << (i < 10 ? "train" : "test") << '\n';
+  split.close();
+  const fs::path model = temp("small.hmm");
+  const auto train = run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
+                              (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "train",
+                              "--mixtures", "2", "--flat-iterations", "4", "--split-iterations", "2", "-o", model.string()});
+  ASSERT_EQ(train.exit_code, 0) << train.err;
+  const auto evaluate = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
+                                 (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "test",
+                                 "--aligner", model.string(), "--report", temp("report.json").string()});
+  ASSERT_EQ(evaluate.exit_code, 0) << evaluate.err;
+  EXPECT_NE(evaluate.out.find("clips aligned        20/20"), std::string::npos) << evaluate.out;
+  const nlohmann::json report = nlohmann::json::parse(std::ifstream(temp("report.json")));
+  EXPECT_GE(report["within_40ms"].get<double>(), 0.6) << evaluate.out;
+  EXPECT_LT(report["phone_error_rate"].get<double>(), 0.6) << evaluate.out;
+  // Training twice gives the same file, byte for byte.
+  const auto again = run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
+                              (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "train",
+                              "--mixtures", "2", "--flat-iterations", "4", "--split-iterations", "2", "--threads", "1", "-o",
+                              temp("again.hmm").string()});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const auto bytes = [](const fs::path& p) { std::ifstream f(p, std::ios::binary); return std::string(std::istreambuf_iterator<char>(f), {}); };
+  EXPECT_EQ(bytes(model), bytes(temp("again.hmm")));
+}
+
+}  // namespace
+}  // namespace lipmotion
