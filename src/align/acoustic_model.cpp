@@ -27,6 +27,9 @@ constexpr std::uint32_t kMaxStates = 4096;
 constexpr std::uint32_t kMaxComponents = 1024;
 constexpr std::uint32_t kMaxHmmStates = 16;
 constexpr std::uint32_t kMaxConfigBytes = 1 << 16;
+constexpr std::uint32_t kMaxWords = 1 << 22;
+constexpr std::uint32_t kMaxVariants = 1024;
+constexpr std::uint32_t kMaxPhonesPerWord = 256;
 
 std::uint64_t fnv1a(const char* data, std::size_t size) {
   std::uint64_t hash = 1469598103934665603ULL;
@@ -187,6 +190,14 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
   if (!std::isfinite(scores.mean) || !std::isfinite(scores.stddev) || !std::isfinite(scores.minimum) || scores.stddev < 0.0)
     fail("score statistics are not finite");
   if (feature_config.empty()) fail("no feature configuration");
+  for (const auto& [word, variants] : pronunciations) {
+    if (word.empty() || variants.empty()) fail("empty entry in the pronunciations");
+    for (const auto& phones : variants) {
+      if (phones.empty()) fail("word '" + word + "' has an empty pronunciation");
+      for (PhoneId p : phones)
+        if (p >= kPhoneCount) fail("word '" + word + "' has an unknown phone");
+    }
+  }
 }
 
 void AcousticModel::save(const std::filesystem::path& path) const {
@@ -216,6 +227,15 @@ void AcousticModel::save(const std::filesystem::path& path) const {
   w.put(scores.stddev);
   w.put(scores.minimum);
   w.put<std::uint64_t>(scores.count);
+  w.put<std::uint32_t>(static_cast<std::uint32_t>(pronunciations.size()));
+  for (const auto& [word, variants] : pronunciations) {
+    w.put_string(word);
+    w.put<std::uint32_t>(static_cast<std::uint32_t>(variants.size()));
+    for (const auto& phones : variants) {
+      w.put<std::uint32_t>(static_cast<std::uint32_t>(phones.size()));
+      for (PhoneId p : phones) w.put<std::uint8_t>(p);
+    }
+  }
   const std::string bytes = w.finish();
   write_atomically(path, [&](std::ostream& os) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }, true);
 }
@@ -267,6 +287,16 @@ AcousticModel AcousticModel::load(const std::filesystem::path& path) {
   model.scores.stddev = r.get<double>();
   model.scores.minimum = r.get<double>();
   model.scores.count = r.get<std::uint64_t>();
+  const auto words = r.get_count(kMaxWords, "word count");
+  for (std::uint32_t i = 0; i < words; ++i) {
+    std::string word = r.get_string(kMaxConfigBytes);
+    auto& variants = model.pronunciations[std::move(word)];
+    variants.resize(r.get_count(kMaxVariants, "pronunciation count"));
+    for (auto& phones : variants) {
+      phones.resize(r.get_count(kMaxPhonesPerWord, "pronunciation length"));
+      for (PhoneId& p : phones) p = r.get<std::uint8_t>();
+    }
+  }
   if (!r.at_end()) throw Error("not a valid aligner model (unexpected bytes at the end)", path);
   model.validate(path);
   return model;

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstddef>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,9 @@ class AcousticModel {
   // -inf for phones never seen in training, which phone recognition then leaves out.
   Eigen::MatrixXd phone_bigram;
   ScoreStatistics scores;
+  // The pronunciations of the training transcripts' words (lower case), so that aligning the
+  // speaker's own vocabulary needs no dictionary: the same variants as in training.
+  std::map<std::string, std::vector<std::vector<PhoneId>>> pronunciations;
 
   Eigen::Index dim() const { return variance_floor.size(); }
 

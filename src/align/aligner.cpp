@@ -48,9 +48,10 @@ void check_dimensions(const AcousticModel& model, const Utterance& utterance) {
 void AlignOptions::validate() const {
   if (!(max_score_deviations > 0.0 && max_score_deviations <= 1e6)) throw UsageError("score deviations must be positive");
   if (!std::isfinite(min_speech_margin)) throw UsageError("minimum speech margin must be a number");
+  if (!(max_mismatch > 0.0 && max_mismatch < 1e6)) throw UsageError("maximum mismatch must be positive");
 }
 
-Aligner::Aligner(AcousticModel model) : model_(std::move(model)), scorer_(model_) {}
+Aligner::Aligner(AcousticModel model) : model_(std::move(model)), scorer_(model_), phone_loop_(build_phone_loop(model_)) {}
 
 double Aligner::score_threshold(const AlignOptions& options) const {
   // A floor on the spread keeps a model trained on a handful of near-identical clips usable.
@@ -60,7 +61,7 @@ double Aligner::score_threshold(const AlignOptions& options) const {
 
 Alignment Aligner::align(const Utterance& utterance, const std::vector<std::string>& words,
                          const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options,
-                         double* speech_margin) const {
+                         AlignmentChecks* checks) const {
   options.validate();
   if (words.empty()) throw Error("the transcript has no words");
   if (words.size() != pronunciations.size()) throw Error("internal error: words and pronunciations differ in number");
@@ -77,12 +78,18 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
   compute_emissions(scorer_, graph, utterance.features, emissions);
   const Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
   if (!decoding.found) throw Error("no alignment of the transcript fits the audio");
-  if (speech_margin != nullptr) *speech_margin = decoding.speech_margin;
+  const Decoding free = recognize_decoding(utterance, PhoneLoopOptions{});
+  AlignmentChecks figures{decoding.speech_margin, decoding.score(T), free.score(T)};
+  if (checks != nullptr) *checks = figures;
   if (!(decoding.speech_margin >= options.min_speech_margin))
     throw Error(fmt::format("no speech found where the transcript's words would be (speech/silence margin {:.2f} per "
                             "frame, at least {:.2f} needed): is the audio silent or the wrong file?",
                             decoding.speech_margin, options.min_speech_margin));
   Alignment alignment = to_alignment(decoding, utterance, words);
+  if (figures.mismatch() > options.max_mismatch)
+    throw Error(fmt::format("the transcript does not match the audio: aligned to it, the audio scores {:.2f} per frame "
+                            "below free phone recognition (at most {:.2f} allowed)",
+                            figures.mismatch(), options.max_mismatch));
   if (*alignment.score < score_threshold(options))
     throw Error(fmt::format("the alignment is implausible: score {:.2f} per frame, while the model's training "
                             "utterances score {:.2f} +- {:.2f} (the transcript probably does not match the audio)",
@@ -90,15 +97,22 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
   return alignment;
 }
 
-Alignment Aligner::recognize(const Utterance& utterance, const PhoneLoopOptions& options) const {
+Decoding Aligner::recognize_decoding(const Utterance& utterance, const PhoneLoopOptions& options) const {
   check_dimensions(model_, utterance);
-  const HmmGraph graph = build_phone_loop(model_, options);
+  const bool default_loop = options.language_model_scale == PhoneLoopOptions{}.language_model_scale &&
+                            options.phone_insertion_log_penalty == PhoneLoopOptions{}.phone_insertion_log_penalty;
+  const HmmGraph custom = default_loop ? HmmGraph{} : build_phone_loop(model_, options);
+  const HmmGraph& graph = default_loop ? phone_loop_ : custom;
   Emissions emissions;
   ViterbiWorkspace workspace;
   compute_emissions(scorer_, graph, utterance.features, emissions);
-  const Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
+  Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
   if (!decoding.found) throw Error("the audio is too short for phone recognition");
-  return to_alignment(decoding, utterance, {});
+  return decoding;
+}
+
+Alignment Aligner::recognize(const Utterance& utterance, const PhoneLoopOptions& options) const {
+  return to_alignment(recognize_decoding(utterance, options), utterance, {});
 }
 
 }  // namespace lipmotion::align

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "align/acoustic_model.hpp"
+#include "align/decoder.hpp"
 #include "align/emissions.hpp"
 #include "align/graph.hpp"
 #include "align/trainer.hpp"
@@ -23,7 +24,19 @@ struct AlignOptions {
   // Frames aligned to words must be explained better by their phones than by silence, on
   // average by at least this much log-likelihood per frame; otherwise there is no speech there.
   double min_speech_margin = 1.0;
+  // The forced alignment's acoustic log-likelihood per frame may fall at most this far below
+  // that of free phone recognition of the same audio. Right transcripts of GRID s1 test clips
+  // fall 0.01 to 0.44 below, other sentences of the same grammar 1.3 to 10 (docs/PERFORMANCE.md).
+  double max_mismatch = 1.0;
   void validate() const;
+};
+
+// The figures behind align()'s checks, per frame.
+struct AlignmentChecks {
+  double speech_margin = 0.0;
+  double score = 0.0;             // forced alignment, mean acoustic log-likelihood
+  double recognition_score = 0.0; // free phone recognition, the same
+  double mismatch() const { return recognition_score - score; }
 };
 
 // An utterance's features with the time base they came from.
@@ -38,12 +51,12 @@ class Aligner {
   explicit Aligner(AcousticModel model);
   const AcousticModel& model() const { return model_; }
 
-  // Throws Error when the transcript is empty or cannot fit, the audio shows no speech, or the
-  // score is implausibly low. The alignment's `score` is the mean log-likelihood per frame.
-  // `speech_margin`, when given, receives the margin the check used (also when it fails).
+  // Throws Error when the transcript is empty or cannot fit, the audio shows no speech, the
+  // score is implausibly low, or free phone recognition explains the audio much better. The alignment's `score` is the mean log-likelihood per frame.
+  // `checks`, when given, receives the figures the checks used (also when one fails).
   Alignment align(const Utterance& utterance, const std::vector<std::string>& words,
                   const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options = {},
-                  double* speech_margin = nullptr) const;
+                  AlignmentChecks* checks = nullptr) const;
   // Phone recognition with the model's phone bigram: `words` is empty.
   Alignment recognize(const Utterance& utterance, const PhoneLoopOptions& options = {}) const;
 
@@ -51,8 +64,11 @@ class Aligner {
   double score_threshold(const AlignOptions& options) const;
 
  private:
+  Decoding recognize_decoding(const Utterance& utterance, const PhoneLoopOptions& options) const;
+
   AcousticModel model_;
   StateScorer scorer_;
+  HmmGraph phone_loop_;  // with default PhoneLoopOptions, for the mismatch check
 };
 
 }  // namespace lipmotion::align

@@ -35,6 +35,35 @@ std::vector<WordPronunciations> pronounce_words(const Lexicon& lexicon, const st
   return out;
 }
 
+// Pronunciations from the model's own lexicon when it knows every word and the user gave no
+// --lexicon; otherwise from CMUdict and the --lexicon files, loaded once on first need (reading
+// all of CMUdict costs more than aligning a short clip).
+class PronunciationSource {
+ public:
+  PronunciationSource(const AcousticModel& model, std::vector<fs::path> lexicons)
+      : model_(model), lexicons_(std::move(lexicons)) {}
+
+  std::vector<WordPronunciations> pronounce(const std::vector<std::string>& words) {
+    if (lexicons_.empty()) {
+      std::vector<WordPronunciations> out;
+      for (const std::string& word : words) {
+        const auto it = model_.pronunciations.find(to_lower(word));
+        if (it == model_.pronunciations.end()) break;
+        out.push_back(it->second);
+      }
+      if (out.size() == words.size()) return out;
+    }
+    std::call_once(loaded_, [&] { lexicon_ = load_lexicon(lexicons_); });
+    return pronounce_words(lexicon_, words);
+  }
+
+ private:
+  const AcousticModel& model_;
+  std::vector<fs::path> lexicons_;
+  std::once_flag loaded_;
+  Lexicon lexicon_;
+};
+
 struct LoadedModel {
   AcousticModel model;
   MfccOptions features;
@@ -56,9 +85,9 @@ fs::path model_or_default(const fs::path& model) { return model.empty() ? defaul
 
 void check_output(const fs::path& output, std::initializer_list<fs::path> inputs) {
   if (output.empty()) throw UsageError("no output file given (-o)");
+  ensure_not_an_input(output, inputs);
   const auto format = alignment_format_for(output);
   if (!format || !can_write(*format)) throw UsageError("output must be .json, .lab or .TextGrid", output);
-  ensure_not_an_input(output, inputs);
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -132,7 +161,7 @@ void train_aligner(const AlignerTrainTask& task) {
   }
   info("training on {} utterances", utterances.size());
   Progress progress("training", static_cast<std::size_t>(task.training.flat_start_iterations));
-  const AcousticModel model = train_acoustic_model(
+  AcousticModel model = train_acoustic_model(
       utterances, task.training, to_htk_config(features), [&](int pass, int passes, int mixtures, double per_frame) {
         info("pass {}/{}: {} mixture component{}, log-likelihood {:.3f} per frame", pass, passes, mixtures,
              mixtures == 1 ? "" : "s", per_frame);
@@ -140,6 +169,11 @@ void train_aligner(const AlignerTrainTask& task) {
       });
   info("training utterances score {:.3f} +- {:.3f} per frame (lowest {:.3f})", model.scores.mean, model.scores.stddev,
        model.scores.minimum);
+  for (const CorpusEntry& entry : entries)
+    for (const std::string& word : transcript_words(entry.transcript)) {
+      const std::vector<Pronunciation>& variants = *lexicon.find(word);
+      model.pronunciations[to_lower(word)] = WordPronunciations(variants.begin(), variants.end());
+    }
   model.save(task.output);
 }
 
@@ -167,21 +201,23 @@ Alignment run_align(const AlignTask& task) {
   task.validate();
   const std::vector<std::string> words = words_of(task.transcript);
   if (words.empty()) throw Error("the transcript has no words", task.transcript.file);
-  const std::vector<WordPronunciations> pronunciations = pronounce_words(load_lexicon(task.transcript.lexicons), words);
-  const fs::path model_path = model_or_default(task.model);
-  LoadedModel loaded = load_model(model_path);
+  LoadedModel loaded = load_model(model_or_default(task.model));
+  const std::vector<WordPronunciations> pronunciations =
+      PronunciationSource(loaded.model, task.transcript.lexicons).pronounce(words);
   const Utterance utterance = load_utterance(task.media, loaded.features);
   const Aligner aligner(std::move(loaded.model));
   Alignment alignment;
-  double margin = 0.0;
+  AlignmentChecks checks;
   try {
-    alignment = aligner.align(utterance, words, pronunciations, task.options, &margin);
+    alignment = aligner.align(utterance, words, pronunciations, task.options, &checks);
   } catch (const Error&) {
     std::throw_with_nested(Error("cannot align", task.media));
   }
   alignment.audio = task.media.filename().string();
-  info("{}: score {:.3f} per frame (refused below {:.3f}), speech/silence margin {:.2f}", task.media.string(),
-       *alignment.score, aligner.score_threshold(task.options), margin);
+  info("{}: score {:.3f} per frame (refused below {:.3f}), {:.3f} below free phone recognition (refused above "
+       "{:.2f}), speech/silence margin {:.2f}",
+       task.media.string(), *alignment.score, aligner.score_threshold(task.options), checks.mismatch(),
+       task.options.max_mismatch, checks.speech_margin);
   write_alignment(task.output, alignment);
   return alignment;
 }
@@ -219,18 +255,19 @@ std::string EvaluationSummary::text() const {
       "within 40 ms         {:.1f}%\n"
       "mean |error|         {:.1f} ms\n"
       "phone error rate     {:.1f}%\n"
-      "scores               lowest {:.2f}, mean {:.2f} per frame; lowest speech margin {:.2f}\n"
+      "scores               lowest {:.2f}, mean {:.2f} per frame; lowest speech margin {:.2f}; "
+      "largest mismatch {:.2f}\n"
       "speed                {:.0f}x real time ({:.1f} s of audio in {:.2f} s, features included)\n",
       aligned, clips, boundaries, 100.0 * within_20ms, 100.0 * within_40ms, 1000.0 * mean_abs_error,
-      100.0 * phone_error_rate, min_score, mean_score, min_speech_margin, audio_seconds / std::max(align_seconds, 1e-9),
+      100.0 * phone_error_rate, min_score, mean_score, min_speech_margin, max_mismatch, audio_seconds / std::max(align_seconds, 1e-9),
       audio_seconds, align_seconds);
 }
 
 EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
   task.validate();
   const std::vector<CorpusEntry> entries = find_corpus(task.corpus);
-  const Lexicon lexicon = load_lexicon(task.lexicons);
   const LoadedModel loaded = load_model(model_or_default(task.model));
+  PronunciationSource lexicon(loaded.model, task.lexicons);
   const Aligner aligner(loaded.model);
 
   struct ClipResult {
@@ -238,7 +275,8 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
     std::string error;
     std::vector<double> boundary_errors;  // hypothesis - reference: each word's start, then end
     std::size_t phone_errors = 0, reference_phones = 0;
-    double score = 0.0, margin = 0.0, audio = 0.0, seconds = 0.0;
+    AlignmentChecks checks;
+    double audio = 0.0, seconds = 0.0;
   };
   std::vector<ClipResult> results(entries.size());
   Progress progress("evaluating", entries.size());
@@ -247,15 +285,14 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
     const Alignment reference = read_alignment(entries[i].transcript);
     std::vector<std::string> words;
     for (const WordInterval& w : reference.words) words.push_back(w.word);
-    const auto pronunciations = pronounce_words(lexicon, words);
+    const auto pronunciations = lexicon.pronounce(words);
     try {
       const auto start = std::chrono::steady_clock::now();
       const Utterance utterance = load_utterance(entries[i].media, loaded.features);
-      const Alignment hypothesis = aligner.align(utterance, words, pronunciations, task.align, &r.margin);
+      const Alignment hypothesis = aligner.align(utterance, words, pronunciations, task.align, &r.checks);
       r.seconds = seconds_since(start);
       r.audio = utterance.duration;
       r.aligned = true;
-      r.score = *hypothesis.score;
       for (std::size_t w = 0; w < words.size(); ++w) {
         r.boundary_errors.push_back(hypothesis.words[w].start - reference.words[w].start);
         r.boundary_errors.push_back(hypothesis.words[w].end - reference.words[w].end);
@@ -276,6 +313,7 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
   std::size_t phone_errors = 0, reference_phones = 0;
   double error_sum = 0.0, score_sum = 0.0;
   s.min_score = s.min_speech_margin = std::numeric_limits<double>::infinity();
+  s.max_mismatch = -std::numeric_limits<double>::infinity();
   nlohmann::json clips = nlohmann::json::array();
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const ClipResult& r = results[i];
@@ -297,12 +335,14 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
     }
     phone_errors += r.phone_errors;
     reference_phones += r.reference_phones;
-    score_sum += r.score;
-    s.min_score = std::min(s.min_score, r.score);
-    s.min_speech_margin = std::min(s.min_speech_margin, r.margin);
+    score_sum += r.checks.score;
+    s.min_score = std::min(s.min_score, r.checks.score);
+    s.min_speech_margin = std::min(s.min_speech_margin, r.checks.speech_margin);
+    s.max_mismatch = std::max(s.max_mismatch, r.checks.mismatch());
     s.audio_seconds += r.audio;
     s.align_seconds += r.seconds;
-    clip.update({{"score", r.score}, {"speech_margin", r.margin}, {"boundary_errors", r.boundary_errors},
+    clip.update({{"score", r.checks.score}, {"speech_margin", r.checks.speech_margin},
+                 {"mismatch", r.checks.mismatch()}, {"boundary_errors", r.boundary_errors},
                  {"phone_errors", r.phone_errors}, {"reference_phones", r.reference_phones}});
     clips.push_back(clip);
   }

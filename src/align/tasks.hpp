@@ -77,7 +77,7 @@ struct EvaluationSummary {
   double phone_error_rate = 0.0;
   double audio_seconds = 0.0;
   double align_seconds = 0.0;   // feature extraction and alignment, summed over clips
-  double min_score = 0.0, mean_score = 0.0, min_speech_margin = 0.0;
+  double min_score = 0.0, mean_score = 0.0, min_speech_margin = 0.0, max_mismatch = 0.0;
   std::string text() const;     // the human-readable summary
 };
 EvaluationSummary evaluate_aligner(const EvaluateTask& task);

@@ -24,14 +24,14 @@ struct TrainingUtterance {
 };
 
 struct TrainingOptions {
-  int flat_start_iterations = 6;   // single-Gaussian passes from the flat start
+  int flat_start_iterations = 3;   // single-Gaussian passes from the flat start (HTK tutorial: 3)
   // SIL starts from the first and last frames of every utterance (recordings begin and end in
   // silence), the phones from the global mean and variance: with every state alike, long edge
   // silences would be shared out among the neighbouring phones. 0: a pure flat start.
   int silence_seed_frames = 10;
   // Phone HMM shape. Short words ("at", "in") are often faster than three frames a phone.
   Topology topology{.states_per_phone = 3, .phone_skips = true};
-  int max_mixtures = 8;            // components per state at the end
+  int max_mixtures = 4;            // components per state at the end
   int silence_mixtures = 0;        // cap for the SIL states (0: max_mixtures)
   int iterations_per_split = 4;    // passes after each mixture increase (1 -> 2 -> 4 -> ... -> max)
   double variance_floor_scale = 0.01;  // floor = scale x global variance, per dimension
@@ -40,7 +40,8 @@ struct TrainingOptions {
   double bigram_smoothing = 0.5;       // added to every phone-pair count of the phone bigram
   // Training utterances begin and end with silence: required there, the flat start learns what
   // silence is (optional, any phone could soak it up).
-  SentenceGraphOptions graph{.optional_edge_silence = false};
+  // Between words only HTK's skippable sp (a full SIL there soaks up stop closures).
+  SentenceGraphOptions graph{.silence_between_words = false, .optional_edge_silence = false};
   unsigned threads = 0;  // 0: all cores
   void validate() const;
 };

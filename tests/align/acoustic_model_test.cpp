@@ -20,6 +20,7 @@ AcousticModel small_model() {
   model.states[4].variances = RowMatrix::Constant(2, 3, 0.125);
   model.phone_bigram(3, 5) = -std::numeric_limits<double>::infinity();
   model.scores = {-60.5, 3.25, -70.0, 12};
+  model.pronunciations["white"] = {{35, 5, 30}, {15, 35, 5, 30}};
   return model;
 }
 
@@ -44,6 +45,7 @@ TEST_F(AcousticModelFile, RoundTripKeepsEveryValue) {
   EXPECT_EQ(back.phone_bigram, model.phone_bigram);
   EXPECT_EQ(back.scores.count, 12u);
   EXPECT_EQ(back.scores.stddev, 3.25);
+  EXPECT_EQ(back.pronunciations, model.pronunciations);
 }
 
 TEST_F(AcousticModelFile, RejectsForeignTruncatedAndCorruptFiles) {
@@ -87,6 +89,9 @@ TEST(AcousticModel, ValidateRejectsBadParameters) {
   EXPECT_THROW(model.validate(), Error);
   model = small_model();
   model.states[1].means(0, 0) = std::nan("");
+  EXPECT_THROW(model.validate(), Error);
+  model = small_model();
+  model.pronunciations["white"][1].push_back(kNoPhone);
   EXPECT_THROW(model.validate(), Error);
 }
 
