@@ -17,6 +17,10 @@ Runner setup(CLI::App& app) {
   app.add_option("--max-score-deviations", task->options.max_score_deviations,
                  "Refuse alignments scoring this many standard deviations below the training utterances")
       ->capture_default_str();
+  app.add_option("--mismatch-threshold", task->options.min_mismatch_threshold,
+                 "Refuse alignments scoring more than this per frame below free phone recognition (raised to the "
+                 "model's training mean + 6 deviations when that is higher)")
+      ->capture_default_str();
   app.add_option("-o,--output", task->output, "Alignment: .json, .lab or .TextGrid")->required();
   return [task]() { align::run_align(*task); };
 }

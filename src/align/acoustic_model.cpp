@@ -1,5 +1,6 @@
 #include "align/acoustic_model.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -103,6 +104,23 @@ constexpr double kLogZeroValue = -std::numeric_limits<double>::infinity();
 
 }  // namespace
 
+ScoreStatistics ScoreStatistics::of(const std::vector<double>& values) {
+  ScoreStatistics stats;
+  if (values.empty()) return stats;
+  stats.count = values.size();
+  stats.minimum = stats.maximum = values.front();
+  for (double v : values) {
+    stats.mean += v;
+    stats.minimum = std::min(stats.minimum, v);
+    stats.maximum = std::max(stats.maximum, v);
+  }
+  stats.mean /= static_cast<double>(values.size());
+  double square_sum = 0.0;
+  for (double v : values) square_sum += (v - stats.mean) * (v - stats.mean);
+  stats.stddev = values.size() > 1 ? std::sqrt(square_sum / static_cast<double>(values.size() - 1)) : 0.0;
+  return stats;
+}
+
 double DiagonalGmm::log_likelihood(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   const double log_two_pi = std::log(2.0 * std::numbers::pi);
   double total = kLogZeroValue;
@@ -187,8 +205,10 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
   }
   if (phone_bigram.rows() != kBigramSize || phone_bigram.cols() != kBigramSize) fail("phone bigram has the wrong size");
   if (phone_bigram.array().isNaN().any() || (phone_bigram.array() > 1e-9).any()) fail("phone bigram is not log probabilities");
-  if (!std::isfinite(scores.mean) || !std::isfinite(scores.stddev) || !std::isfinite(scores.minimum) || scores.stddev < 0.0)
-    fail("score statistics are not finite");
+  for (const ScoreStatistics* stats : {&scores, &mismatches})
+    if (!std::isfinite(stats->mean) || !std::isfinite(stats->stddev) || !std::isfinite(stats->minimum) ||
+        !std::isfinite(stats->maximum) || stats->stddev < 0.0)
+      fail("score statistics are not finite");
   if (feature_config.empty()) fail("no feature configuration");
   for (const auto& [word, variants] : pronunciations) {
     if (word.empty() || variants.empty()) fail("empty entry in the pronunciations");
@@ -223,10 +243,13 @@ void AcousticModel::save(const std::filesystem::path& path) const {
     w.put_doubles(hmm.transitions.data(), hmm.transitions.size());
   }
   w.put_doubles(phone_bigram.data(), phone_bigram.size());
-  w.put(scores.mean);
-  w.put(scores.stddev);
-  w.put(scores.minimum);
-  w.put<std::uint64_t>(scores.count);
+  for (const ScoreStatistics* stats : {&scores, &mismatches}) {
+    w.put(stats->mean);
+    w.put(stats->stddev);
+    w.put(stats->minimum);
+    w.put(stats->maximum);
+    w.put<std::uint64_t>(stats->count);
+  }
   w.put<std::uint32_t>(static_cast<std::uint32_t>(pronunciations.size()));
   for (const auto& [word, variants] : pronunciations) {
     w.put_string(word);
@@ -283,10 +306,13 @@ AcousticModel AcousticModel::load(const std::filesystem::path& path) {
   }
   model.phone_bigram.resize(kBigramSize, kBigramSize);
   r.get_doubles(model.phone_bigram.data(), model.phone_bigram.size());
-  model.scores.mean = r.get<double>();
-  model.scores.stddev = r.get<double>();
-  model.scores.minimum = r.get<double>();
-  model.scores.count = r.get<std::uint64_t>();
+  for (ScoreStatistics* stats : {&model.scores, &model.mismatches}) {
+    stats->mean = r.get<double>();
+    stats->stddev = r.get<double>();
+    stats->minimum = r.get<double>();
+    stats->maximum = r.get<double>();
+    stats->count = r.get<std::uint64_t>();
+  }
   const auto words = r.get_count(kMaxWords, "word count");
   for (std::uint32_t i = 0; i < words; ++i) {
     std::string word = r.get_string(kMaxConfigBytes);

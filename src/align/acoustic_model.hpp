@@ -50,13 +50,15 @@ struct PhoneHmm {
   int emitting() const { return static_cast<int>(states.size()); }
 };
 
-// Average per-frame acoustic log-likelihoods of the training utterances' alignments, kept in the
-// model so that alignments of new audio can be judged against the speaker's own figures.
+// The distribution of a per-utterance figure over the training utterances, kept in the model so
+// that alignments of new audio can be judged against the speaker's own figures.
 struct ScoreStatistics {
   double mean = 0.0;
   double stddev = 0.0;
   double minimum = 0.0;
+  double maximum = 0.0;
   std::size_t count = 0;
+  static ScoreStatistics of(const std::vector<double>& values);
 };
 
 class AcousticModel {
@@ -71,7 +73,10 @@ class AcousticModel {
   // log P(next phone | previous phone) over kBigramSize x kBigramSize (see kSentenceBoundary);
   // -inf for phones never seen in training, which phone recognition then leaves out.
   Eigen::MatrixXd phone_bigram;
+  // Per training utterance: its alignment's mean acoustic log-likelihood per frame, and how far
+  // that falls below free phone recognition's (the mismatch).
   ScoreStatistics scores;
+  ScoreStatistics mismatches;
   // The pronunciations of the training transcripts' words (lower case), so that aligning the
   // speaker's own vocabulary needs no dictionary: the same variants as in training.
   std::map<std::string, std::vector<std::vector<PhoneId>>> pronunciations;

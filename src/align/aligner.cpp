@@ -48,7 +48,8 @@ void check_dimensions(const AcousticModel& model, const Utterance& utterance) {
 void AlignOptions::validate() const {
   if (!(max_score_deviations > 0.0 && max_score_deviations <= 1e6)) throw UsageError("score deviations must be positive");
   if (!std::isfinite(min_speech_margin)) throw UsageError("minimum speech margin must be a number");
-  if (!(max_mismatch > 0.0 && max_mismatch < 1e6)) throw UsageError("maximum mismatch must be positive");
+  if (!(min_mismatch_threshold > 0.0 && min_mismatch_threshold < 1e6)) throw UsageError("mismatch threshold must be positive");
+  if (!(max_mismatch_deviations > 0.0 && max_mismatch_deviations < 1e6)) throw UsageError("mismatch deviations must be positive");
 }
 
 Aligner::Aligner(AcousticModel model) : model_(std::move(model)), scorer_(model_), phone_loop_(build_phone_loop(model_)) {}
@@ -57,6 +58,11 @@ double Aligner::score_threshold(const AlignOptions& options) const {
   // A floor on the spread keeps a model trained on a handful of near-identical clips usable.
   const double spread = std::max(model_.scores.stddev, 1.0);
   return model_.scores.mean - options.max_score_deviations * spread;
+}
+
+double Aligner::mismatch_threshold(const AlignOptions& options) const {
+  return std::max(options.min_mismatch_threshold,
+                  model_.mismatches.mean + options.max_mismatch_deviations * model_.mismatches.stddev);
 }
 
 Alignment Aligner::align(const Utterance& utterance, const std::vector<std::string>& words,
@@ -86,10 +92,10 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
                             "frame, at least {:.2f} needed): is the audio silent or the wrong file?",
                             decoding.speech_margin, options.min_speech_margin));
   Alignment alignment = to_alignment(decoding, utterance, words);
-  if (figures.mismatch() > options.max_mismatch)
+  if (figures.mismatch() > mismatch_threshold(options))
     throw Error(fmt::format("the transcript does not match the audio: aligned to it, the audio scores {:.2f} per frame "
                             "below free phone recognition (at most {:.2f} allowed)",
-                            figures.mismatch(), options.max_mismatch));
+                            figures.mismatch(), mismatch_threshold(options)));
   if (*alignment.score < score_threshold(options))
     throw Error(fmt::format("the alignment is implausible: score {:.2f} per frame, while the model's training "
                             "utterances score {:.2f} +- {:.2f} (the transcript probably does not match the audio)",

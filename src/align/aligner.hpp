@@ -24,10 +24,13 @@ struct AlignOptions {
   // Frames aligned to words must be explained better by their phones than by silence, on
   // average by at least this much log-likelihood per frame; otherwise there is no speech there.
   double min_speech_margin = 1.0;
-  // The forced alignment's acoustic log-likelihood per frame may fall at most this far below
-  // that of free phone recognition of the same audio. Right transcripts of GRID s1 test clips
-  // fall 0.01 to 0.44 below, other sentences of the same grammar 1.3 to 10 (docs/PERFORMANCE.md).
-  double max_mismatch = 1.0;
+  // The forced alignment's acoustic log-likelihood per frame may fall below that of free phone
+  // recognition of the same audio by at most the larger of `min_mismatch_threshold` and the
+  // training utterances' mean mismatch + `max_mismatch_deviations` standard deviations. With the
+  // GRID s1 model, right transcripts of test clips fall 0.01 to 0.66 below, other sentences of
+  // the same grammar 1.3 to 10 (docs/PERFORMANCE.md).
+  double min_mismatch_threshold = 1.0;
+  double max_mismatch_deviations = 6.0;
   void validate() const;
 };
 
@@ -60,8 +63,9 @@ class Aligner {
   // Phone recognition with the model's phone bigram: `words` is empty.
   Alignment recognize(const Utterance& utterance, const PhoneLoopOptions& options = {}) const;
 
-  // Score below which align() refuses a result.
+  // Score below which, and mismatch above which, align() refuses a result.
   double score_threshold(const AlignOptions& options) const;
+  double mismatch_threshold(const AlignOptions& options) const;
 
  private:
   Decoding recognize_decoding(const Utterance& utterance, const PhoneLoopOptions& options) const;

@@ -167,8 +167,10 @@ void train_aligner(const AlignerTrainTask& task) {
              mixtures == 1 ? "" : "s", per_frame);
         if (pass <= task.training.flat_start_iterations) progress.advance();
       });
-  info("training utterances score {:.3f} +- {:.3f} per frame (lowest {:.3f})", model.scores.mean, model.scores.stddev,
-       model.scores.minimum);
+  info("training utterances score {:.3f} +- {:.3f} per frame (lowest {:.3f}), {:.3f} +- {:.3f} below free phone "
+       "recognition (most {:.3f})",
+       model.scores.mean, model.scores.stddev, model.scores.minimum, model.mismatches.mean, model.mismatches.stddev,
+       model.mismatches.maximum);
   for (const CorpusEntry& entry : entries)
     for (const std::string& word : transcript_words(entry.transcript)) {
       const std::vector<Pronunciation>& variants = *lexicon.find(word);
@@ -217,7 +219,7 @@ Alignment run_align(const AlignTask& task) {
   info("{}: score {:.3f} per frame (refused below {:.3f}), {:.3f} below free phone recognition (refused above "
        "{:.2f}), speech/silence margin {:.2f}",
        task.media.string(), *alignment.score, aligner.score_threshold(task.options), checks.mismatch(),
-       task.options.max_mismatch, checks.speech_margin);
+       aligner.mismatch_threshold(task.options), checks.speech_margin);
   write_alignment(task.output, alignment);
   return alignment;
 }

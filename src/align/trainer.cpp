@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "align/decoder.hpp"
 #include "align/emissions.hpp"
@@ -219,15 +220,25 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
       if (seen[q] && !(q == kSentenceBoundary && p == kSentenceBoundary))
         model.phone_bigram(p, q) = std::log((counts(p, q) + options.bigram_smoothing) / total);
   }
-  double mean = 0.0;
-  for (double s : scores) mean += s;
-  mean /= static_cast<double>(scores.size());
-  double var = 0.0;
-  for (double s : scores) var += (s - mean) * (s - mean);
-  model.scores.mean = mean;
-  model.scores.stddev = scores.size() > 1 ? std::sqrt(var / static_cast<double>(scores.size() - 1)) : 0.0;
-  model.scores.minimum = *std::min_element(scores.begin(), scores.end());
-  model.scores.count = scores.size();
+  model.scores = ScoreStatistics::of(scores);
+
+  // Free phone recognition with the finished bigram, for the mismatch statistics.
+  const HmmGraph loop = build_phone_loop(model);
+  std::vector<double> mismatch(utterances.size(), std::numeric_limits<double>::quiet_NaN());
+  parallel_for(
+      utterances.size(),
+      [&](std::size_t i) {
+        if (!decodings[i].found) return;
+        Emissions em;
+        ViterbiWorkspace ws;
+        compute_emissions(scorer, loop, utterances[i].features, em);
+        const Decoding free = decode(loop, em, ws, silence_states);
+        const Eigen::Index T = utterances[i].features.rows();
+        if (free.found) mismatch[i] = free.score(T) - decodings[i].score(T);
+      },
+      options.threads);
+  std::erase_if(mismatch, [](double m) { return std::isnan(m); });
+  model.mismatches = ScoreStatistics::of(mismatch);
 }
 
 }  // namespace

@@ -19,7 +19,8 @@ AcousticModel small_model() {
   model.states[4].means = RowMatrix::Constant(2, 3, 0.5);
   model.states[4].variances = RowMatrix::Constant(2, 3, 0.125);
   model.phone_bigram(3, 5) = -std::numeric_limits<double>::infinity();
-  model.scores = {-60.5, 3.25, -70.0, 12};
+  model.scores = {-60.5, 3.25, -70.0, -50.0, 12};
+  model.mismatches = {0.25, 0.125, 0.0, 0.5, 12};
   model.pronunciations["white"] = {{35, 5, 30}, {15, 35, 5, 30}};
   return model;
 }
@@ -45,6 +46,7 @@ TEST_F(AcousticModelFile, RoundTripKeepsEveryValue) {
   EXPECT_EQ(back.phone_bigram, model.phone_bigram);
   EXPECT_EQ(back.scores.count, 12u);
   EXPECT_EQ(back.scores.stddev, 3.25);
+  EXPECT_EQ(back.mismatches.maximum, 0.5);
   EXPECT_EQ(back.pronunciations, model.pronunciations);
 }
 
