@@ -71,10 +71,10 @@ FoldResult evaluate_fold(std::span<const Track> tracks, std::span<const std::str
   }
   result.values = metric_values(pooled, log_likelihood / static_cast<double>(pooled.frames()));
   result.feature_correlations = pooled.feature_correlations();
-  if (std::isnan(result.values[static_cast<std::size_t>(Metric::velocity_ratio)]))
+  if (std::isnan(value_of(result.values, Metric::velocity_ratio)))
     throw Error("the real test tracks do not move (each feature constant within each sequence, or one-frame "
                 "sequences): the velocity ratio is undefined");
-  if (std::isnan(result.values[static_cast<std::size_t>(Metric::acceleration_ratio)]))
+  if (std::isnan(value_of(result.values, Metric::acceleration_ratio)))
     throw Error("the real test tracks have no acceleration (no test sequence of 3 frames or more that bends): the "
                 "acceleration ratio is undefined");
   return result;
@@ -188,8 +188,9 @@ Evaluation cross_validate(std::span<const Track> tracks, std::span<const std::st
         const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
         const MetricValues& v = evaluation.results[p][k].values;
         info("{}: trained on {} tracks, tested on {} in {:.1f} s: L1 {:.4g}, RMS {:.4g}, Linf {:.4g}, log-lik/frame {:.4g}",
-             where, plan.partitions[p].train.size(), plan.partitions[p].test.size(), took.count(), v[0], v[1], v[2],
-             v[3]);
+             where, plan.partitions[p].train.size(), plan.partitions[p].test.size(), took.count(),
+             value_of(v, Metric::l1), value_of(v, Metric::rms), value_of(v, Metric::linf),
+             value_of(v, Metric::log_likelihood));
         progress.advance();
       },
       outer);
@@ -216,7 +217,6 @@ void evaluate(const EvaluateOptions& options) {
     throw Error("exists and is not a folder (-o names the report folder)", options.output);
   for (const fs::path& output : report_files(options.output)) ensure_not_an_input(output, files);
   const std::vector<Track> tracks = read_tracks(files, options.fps);
-  check_tracks(tracks, files);
   std::vector<std::string> ids;
   for (const fs::path& file : files) ids.push_back(sequence_id(file));
 

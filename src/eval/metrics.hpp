@@ -29,6 +29,8 @@ std::string_view metric_definition(Metric metric);  // the exact formula, for th
 
 using MetricValues = std::array<double, kMetricCount>;
 
+inline double value_of(const MetricValues& values, Metric metric) { return values[static_cast<std::size_t>(metric)]; }
+
 // Sums over the frames and features of one or more (generated, real) pairs. Sums add up across
 // sequences, so a test set's figures pool all its frames: a long sequence weighs more than a
 // short one, as in "error over all frames and features of the test set".

@@ -22,8 +22,6 @@ constexpr std::array<std::string_view, 2> kImageExtensions = {"png", "svg"};
 
 std::string model_name(const Evaluation& e, std::size_t k) { return std::string(dynamics::kind_name(e.setup.models[k])); }
 
-double value_of(const MetricValues& values, Metric metric) { return values[static_cast<std::size_t>(metric)]; }
-
 json metrics_json(const MetricValues& values) {
   json out = json::object();
   for (const Metric metric : kMetrics) out[std::string(metric_name(metric))] = value_of(values, metric);
@@ -67,16 +65,12 @@ std::string design_text(const Evaluation& e) {
                         e.setup.split_file ? e.setup.split_file->string() : std::string("the given split"),
                         p.train.size(), p.test.size(), p.test.size(), p.test.size() - 1);
   } else {
+    const auto by_test_size = [](const Partition& a, const Partition& b) { return a.test.size() < b.test.size(); };
+    const auto [smallest, largest] = std::minmax_element(e.setup.partitions.begin(), e.setup.partitions.end(), by_test_size);
     text += fmt::format("{}-fold cross-validation split by sequences (shuffled with seed {}; test sets of {} to {} "
                         "sequences); each fold's models are trained on the other folds. The intervals are over the {} "
                         "fold values (Student t, {} degrees of freedom), each fold scored on all frames of its test set.",
-                        e.setup.partitions.size(), e.setup.seed,
-                        std::min_element(e.setup.partitions.begin(), e.setup.partitions.end(),
-                                         [](const Partition& a, const Partition& b) { return a.test.size() < b.test.size(); })
-                            ->test.size(),
-                        std::max_element(e.setup.partitions.begin(), e.setup.partitions.end(),
-                                         [](const Partition& a, const Partition& b) { return a.test.size() < b.test.size(); })
-                            ->test.size(),
+                        e.setup.partitions.size(), e.setup.seed, smallest->test.size(), largest->test.size(),
                         e.setup.partitions.size(), e.setup.partitions.size() - 1);
   }
   return text;
