@@ -28,7 +28,7 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
       ->capture_default_str();
   app.add_option("--tolerance", fit.tolerance, "Stop training when the log-likelihood per frame gains less than this")
       ->capture_default_str();
-  app.add_flag("--full-transition", fit.full_transition, "arhmm: a full d x d transition matrix per phone");
+  app.add_flag("--full-transition", fit.full_transition, "dpds, arhmm: a full d x d transition matrix per phone (dpds: starts from the diagonal fit)");
   auto* per_phone_flag =
       app.add_flag("--per-phone-output-noise", *per_phone, "dpds: output noise R per phone (default shared)");
   app.add_flag("--shared-output-noise", *shared, "slds: one output noise R for all phones (default per phone)")

@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/parallel.hpp"
+#include "dynamics/tasks.hpp"
 #include "eval/report.hpp"
 #include "phonetics/track_io.hpp"
 
@@ -21,9 +22,24 @@ using dynamics::ModelKind;
 
 namespace {
 
-bool uses(const std::vector<ModelKind>& models, std::initializer_list<ModelKind> kinds) {
-  return std::any_of(models.begin(), models.end(),
-                     [&](ModelKind m) { return std::find(kinds.begin(), kinds.end(), m) != kinds.end(); });
+// An option that only some kinds have must be had by one of the chosen models. Whether a kind has
+// it is `lipmotion train`'s rule (TrainOptions::validate), asked here rather than restated.
+void check_option_applies(const std::vector<ModelKind>& models, const dynamics::FitOptions& only_that_option) {
+  std::string refusal;
+  for (const ModelKind kind : models) {
+    dynamics::TrainOptions probe;
+    probe.kind = kind;
+    probe.fit = only_that_option;
+    probe.inputs = {"tracks"};
+    probe.output = "model.json";
+    try {
+      probe.validate();
+      return;
+    } catch (const UsageError& e) {
+      refusal = e.what();
+    }
+  }
+  throw UsageError(refusal + ", which --models does not list");
 }
 
 std::string name_of(std::span<const fs::path> sources, std::size_t index) {
@@ -94,12 +110,21 @@ void EvaluateOptions::validate() const {
   if (folds && *folds < 2) throw UsageError("--folds must be at least 2");
   if (folds && *folds > 100000) throw UsageError("--folds must be at most 100000");
   if (threads > 256) throw UsageError("--threads must be at most 256");
-  if (fit.full_transition && !uses(models, {ModelKind::arhmm}))
-    throw UsageError("--full-transition applies to arhmm only, which --models does not list");
-  if (fit.full_covariance && !uses(models, {ModelKind::brand}))
-    throw UsageError("--full-covariance applies to brand only, which --models does not list");
-  if (fit.per_phone_output_noise && !uses(models, {ModelKind::dpds, ModelKind::slds}))
-    throw UsageError("output noise options apply to dpds and slds only, which --models does not list");
+  if (fit.full_transition) {
+    dynamics::FitOptions only;
+    only.full_transition = true;
+    check_option_applies(models, only);
+  }
+  if (fit.full_covariance) {
+    dynamics::FitOptions only;
+    only.full_covariance = true;
+    check_option_applies(models, only);
+  }
+  if (fit.per_phone_output_noise) {
+    dynamics::FitOptions only;
+    only.per_phone_output_noise = fit.per_phone_output_noise;
+    check_option_applies(models, only);
+  }
 }
 
 std::string_view Evaluation::unit_name() const { return setup.fixed_split ? "test sequences" : "folds"; }

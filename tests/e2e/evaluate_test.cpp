@@ -242,7 +242,8 @@ TEST_F(Evaluate, BadInputsAreClearErrorsAndLeaveNothing) {
   fails({"--folds", "1", "-o", out}, "--folds must be at least 2", 2);
   fails({"--models", "dpds,lstm", "-o", out}, "unknown model kind 'lstm'", 2);
   fails({"--models", "dpds,dpds", "-o", out}, "twice", 2);
-  fails({"--models", "dpds,hmm", "--full-transition", "-o", out}, "arhmm only", 2);
+  fails({"--models", "hmm,brand", "--full-transition", "-o", out}, "--full-transition is available for dpds and arhmm", 2);
+  fails({"--models", "hmm", "--shared-output-noise", "-o", out}, "output noise options apply to dpds and slds", 2);
   fails({"--split", temp("tracks/seq100.track.csv").string(), "--folds", "3", "-o", out}, "excludes", 2);
   fails({"--iterations", "0", "-o", out}, "--iterations", 2);
   fails({"-o", temp("tracks/seq101.track.csv").string()}, "not a folder", 1);
