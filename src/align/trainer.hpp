@@ -1,0 +1,74 @@
+// Embedded Baum-Welch training of the acoustic model from transcribed utterances (HTK's HCompV +
+// HERest + HHEd recipe): flat start from the global mean and variance, re-estimation over each
+// sentence's unrolled HMM (pronunciation variants and optional silences included), mixture
+// splitting of the heaviest component up to the target size, variance floors.
+#pragma once
+
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "align/acoustic_model.hpp"
+#include "align/graph.hpp"
+
+namespace lipmotion::align {
+
+// One word's pronunciations (CMUdict variants), each a phone sequence.
+using WordPronunciations = std::vector<std::vector<PhoneId>>;
+
+struct TrainingUtterance {
+  std::string id;
+  RowMatrix features;                       // frames x D
+  std::vector<WordPronunciations> words;    // in spoken order
+};
+
+struct TrainingOptions {
+  int flat_start_iterations = 3;   // single-Gaussian passes from the flat start (HTK tutorial: 3)
+  // SIL starts from the first and last frames of every utterance (recordings begin and end in
+  // silence), the phones from the global mean and variance: with every state alike, long edge
+  // silences would be shared out among the neighbouring phones. 0: a pure flat start.
+  int silence_seed_frames = 10;
+  // Phone HMM shape. Short words ("at", "in") are often faster than three frames a phone.
+  Topology topology{.states_per_phone = 3, .phone_skips = true};
+  int max_mixtures = 4;            // components per state at the end
+  int silence_mixtures = 0;        // cap for the SIL states (0: max_mixtures)
+  int iterations_per_split = 4;    // passes after each mixture increase (1 -> 2 -> 4 -> ... -> max)
+  double variance_floor_scale = 0.01;  // floor = scale x global variance, per dimension
+  double min_state_occupancy = 3.0;    // frames of data a state needs to be re-estimated
+  double min_transition_probability = 1e-4;  // keeps every transition of the topology usable
+  double bigram_smoothing = 0.5;       // added to every phone-pair count of the phone bigram
+  // Training utterances begin and end with silence: required there, the flat start learns what
+  // silence is (optional, any phone could soak it up).
+  // Between words only HTK's skippable sp (a full SIL there soaks up stop closures).
+  SentenceGraphOptions graph{.silence_between_words = false, .optional_edge_silence = false};
+  unsigned threads = 0;  // 0: all cores
+  void validate() const;
+};
+
+// Called after every pass: pass number (1-based), total passes, mixtures, log-likelihood per frame.
+using TrainingProgress = std::function<void(int, int, int, double)>;
+
+// Trains from `utterances` (features already computed as `feature_config` says).
+// Utterances whose transcript cannot fit their frames are left out with a warning; Error when
+// none remains. The result depends only on the inputs, not on the number of threads.
+AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
+                                   const std::string& feature_config, const TrainingProgress& progress = {});
+
+// Statistics of one expectation pass, exposed for tests of EM's monotonicity.
+struct PassStatistics {
+  double log_likelihood = 0.0;  // summed over the utterances used
+  std::size_t frames = 0;
+  std::size_t utterances = 0;
+};
+// One embedded re-estimation pass: E-step over all utterances, M-step into `model`. Returns the
+// statistics of the E-step (the data's log-likelihood under the model before the update).
+PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtterance> utterances,
+                          const TrainingOptions& options);
+
+// Raises every state to `components` mixture components by splitting the heaviest one in two
+// (means moved 0.2 standard deviations apart, weights halved), as HTK's HHEd MU does.
+// `silence_components` (when > 0) caps the SIL states (and so sp) instead.
+void split_mixtures(AcousticModel& model, int components, int silence_components = 0);
+
+}  // namespace lipmotion::align
