@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/parallel.hpp"
+#include "dynamics/tasks.hpp"
 #include "eval/report.hpp"
 #include "phonetics/track_io.hpp"
 
@@ -21,9 +22,24 @@ using dynamics::ModelKind;
 
 namespace {
 
-bool uses(const std::vector<ModelKind>& models, std::initializer_list<ModelKind> kinds) {
-  return std::any_of(models.begin(), models.end(),
-                     [&](ModelKind m) { return std::find(kinds.begin(), kinds.end(), m) != kinds.end(); });
+// An option that only some kinds have must be had by one of the chosen models. Whether a kind has
+// it is `lipmotion train`'s rule (TrainOptions::validate), asked here rather than restated.
+void check_option_applies(const std::vector<ModelKind>& models, const dynamics::FitOptions& only_that_option) {
+  std::string refusal;
+  for (const ModelKind kind : models) {
+    dynamics::TrainOptions probe;
+    probe.kind = kind;
+    probe.fit = only_that_option;
+    probe.inputs = {"tracks"};
+    probe.output = "model.json";
+    try {
+      probe.validate();
+      return;
+    } catch (const UsageError& e) {
+      refusal = e.what();
+    }
+  }
+  throw UsageError(refusal + ", which --models does not list");
 }
 
 std::string name_of(std::span<const fs::path> sources, std::size_t index) {
@@ -71,10 +87,10 @@ FoldResult evaluate_fold(std::span<const Track> tracks, std::span<const std::str
   }
   result.values = metric_values(pooled, log_likelihood / static_cast<double>(pooled.frames()));
   result.feature_correlations = pooled.feature_correlations();
-  if (std::isnan(result.values[static_cast<std::size_t>(Metric::velocity_ratio)]))
+  if (std::isnan(value_of(result.values, Metric::velocity_ratio)))
     throw Error("the real test tracks do not move (each feature constant within each sequence, or one-frame "
                 "sequences): the velocity ratio is undefined");
-  if (std::isnan(result.values[static_cast<std::size_t>(Metric::acceleration_ratio)]))
+  if (std::isnan(value_of(result.values, Metric::acceleration_ratio)))
     throw Error("the real test tracks have no acceleration (no test sequence of 3 frames or more that bends): the "
                 "acceleration ratio is undefined");
   return result;
@@ -94,12 +110,21 @@ void EvaluateOptions::validate() const {
   if (folds && *folds < 2) throw UsageError("--folds must be at least 2");
   if (folds && *folds > 100000) throw UsageError("--folds must be at most 100000");
   if (threads > 256) throw UsageError("--threads must be at most 256");
-  if (fit.full_transition && !uses(models, {ModelKind::arhmm}))
-    throw UsageError("--full-transition applies to arhmm only, which --models does not list");
-  if (fit.full_covariance && !uses(models, {ModelKind::brand}))
-    throw UsageError("--full-covariance applies to brand only, which --models does not list");
-  if (fit.per_phone_output_noise && !uses(models, {ModelKind::dpds, ModelKind::slds}))
-    throw UsageError("output noise options apply to dpds and slds only, which --models does not list");
+  if (fit.full_transition) {
+    dynamics::FitOptions only;
+    only.full_transition = true;
+    check_option_applies(models, only);
+  }
+  if (fit.full_covariance) {
+    dynamics::FitOptions only;
+    only.full_covariance = true;
+    check_option_applies(models, only);
+  }
+  if (fit.per_phone_output_noise) {
+    dynamics::FitOptions only;
+    only.per_phone_output_noise = fit.per_phone_output_noise;
+    check_option_applies(models, only);
+  }
 }
 
 std::string_view Evaluation::unit_name() const { return setup.fixed_split ? "test sequences" : "folds"; }
@@ -188,8 +213,9 @@ Evaluation cross_validate(std::span<const Track> tracks, std::span<const std::st
         const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
         const MetricValues& v = evaluation.results[p][k].values;
         info("{}: trained on {} tracks, tested on {} in {:.1f} s: L1 {:.4g}, RMS {:.4g}, Linf {:.4g}, log-lik/frame {:.4g}",
-             where, plan.partitions[p].train.size(), plan.partitions[p].test.size(), took.count(), v[0], v[1], v[2],
-             v[3]);
+             where, plan.partitions[p].train.size(), plan.partitions[p].test.size(), took.count(),
+             value_of(v, Metric::l1), value_of(v, Metric::rms), value_of(v, Metric::linf),
+             value_of(v, Metric::log_likelihood));
         progress.advance();
       },
       outer);
@@ -216,7 +242,6 @@ void evaluate(const EvaluateOptions& options) {
     throw Error("exists and is not a folder (-o names the report folder)", options.output);
   for (const fs::path& output : report_files(options.output)) ensure_not_an_input(output, files);
   const std::vector<Track> tracks = read_tracks(files, options.fps);
-  check_tracks(tracks, files);
   std::vector<std::string> ids;
   for (const fs::path& file : files) ids.push_back(sequence_id(file));
 
