@@ -1,5 +1,5 @@
 // The training options of the dynamical models, bound the same way wherever a command trains
-// them (`lipmotion evaluate`; `lipmotion train` binds the same options).
+// them (`lipmotion train`, `lipmotion evaluate`).
 #pragma once
 
 #include <functional>
