@@ -101,21 +101,6 @@ std::vector<PhoneId> speech_phones(const Alignment& a) {
   return phones;
 }
 
-std::size_t edit_distance(const std::vector<PhoneId>& a, const std::vector<PhoneId>& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
 }  // namespace
 
 fs::path default_aligner_path() { return fs::path(LIPMOTION_MODELS_DIR) / "grid_s1" / "aligner.hmm"; }
@@ -301,7 +286,7 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
       }
       if (task.recognize) {
         const std::vector<PhoneId> truth = speech_phones(hypothesis);
-        r.phone_errors = edit_distance(truth, speech_phones(aligner.recognize(utterance, task.recognition)));
+        r.phone_errors = phone_edit_distance(truth, speech_phones(aligner.recognize(utterance, task.recognition)));
         r.reference_phones = truth.size();
       }
     } catch (const std::exception& e) {

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string_view>
 
 namespace lipmotion {
@@ -30,5 +31,9 @@ std::string_view phone_name(PhoneId id);  // "-" for kNoPhone
 std::optional<PhoneId> find_phone(std::string_view label);
 // As find_phone, but throws Error("unknown phone label 'X'") instead of returning nullopt.
 PhoneId parse_phone(std::string_view label);
+
+// Levenshtein distance between two phone sequences: the substitutions, insertions and deletions
+// that turn one into the other (phone error rates, pronunciation agreement).
+std::size_t phone_edit_distance(std::span<const PhoneId> a, std::span<const PhoneId> b);
 
 }  // namespace lipmotion

@@ -162,29 +162,6 @@ struct Agreement {
   double share() const { return words == 0 ? 0.0 : static_cast<double>(matching) / static_cast<double>(words); }
 };
 
-std::size_t edit_distance(const Pronunciation& a, const Pronunciation& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
-TEST(EditDistance, CountsSubstitutionsInsertionsAndDeletions) {
-  const Pronunciation a{1, 2, 3}, b{1, 3}, c{1, 4, 3, 5};
-  EXPECT_EQ(edit_distance(a, a), 0u);
-  EXPECT_EQ(edit_distance(a, b), 1u);
-  EXPECT_EQ(edit_distance(a, c), 2u);
-  EXPECT_EQ(edit_distance({}, c), 4u);
-}
-
 Agreement agreement_with_cmudict(const std::vector<std::string>& words) {
   Agreement result;
   for (const std::string& word : words) {
@@ -197,7 +174,7 @@ Agreement agreement_with_cmudict(const std::vector<std::string>& words) {
     ++result.words;
     std::size_t best = std::numeric_limits<std::size_t>::max(), best_length = 0;
     for (const Pronunciation& variant : *variants) {
-      if (const std::size_t d = edit_distance(spoken, variant); d < best) {
+      if (const std::size_t d = phone_edit_distance(spoken, variant); d < best) {
         best = d;
         best_length = variant.size();
       }
