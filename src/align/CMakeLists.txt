@@ -1,6 +1,7 @@
 add_library(lipmotion_align STATIC
   acoustic_model.cpp
   aligner.cpp
+  boundary_corrections.cpp
   corpus.cpp
   decoder.cpp
   emissions.cpp

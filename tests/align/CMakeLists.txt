@@ -1,3 +1,3 @@
 lipmotion_test(align_tests
-  SOURCES hmm_algorithms_test.cpp acoustic_model_test.cpp trainer_test.cpp
+  SOURCES boundary_corrections_test.cpp hmm_algorithms_test.cpp acoustic_model_test.cpp trainer_test.cpp
   LIBS lipmotion_align)

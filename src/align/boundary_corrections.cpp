@@ -1,0 +1,123 @@
+#include "align/boundary_corrections.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/error.hpp"
+#include "core/text.hpp"
+
+namespace lipmotion::align {
+namespace {
+
+constexpr double kTimeTolerance = 1e-6;  // seconds; alignment times are whole frames
+
+// Where each word's phones are in `alignment.phones`: the index of its first phone.
+std::vector<std::size_t> first_phone_indices(const Alignment& alignment) {
+  std::vector<std::size_t> first;
+  std::size_t next = 0;
+  for (const WordInterval& word : alignment.words) {
+    while (next < alignment.phones.size() && alignment.phones[next].start < word.start - kTimeTolerance) ++next;
+    if (next == alignment.phones.size() || std::abs(alignment.phones[next].start - word.start) > kTimeTolerance ||
+        word.phones.empty() || next + word.phones.size() > alignment.phones.size())
+      throw Error("the alignment's word '" + word.word + "' does not start on one of its phones", alignment.audio);
+    first.push_back(next);
+    next += word.phones.size();
+  }
+  return first;
+}
+
+PhonePair pair_at(const Alignment& alignment, std::size_t boundary) {
+  return {alignment.phones[boundary - 1].phone, alignment.phones[boundary].phone};
+}
+
+double median(std::vector<double> values) {
+  const std::size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid), values.end());
+  const double upper = values[mid];
+  if (values.size() % 2 == 1) return upper;
+  return 0.5 * (upper + *std::max_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid)));
+}
+
+bool same_words(const Alignment& a, const Alignment& b) {
+  if (a.words.size() != b.words.size()) return false;
+  for (std::size_t i = 0; i < a.words.size(); ++i)
+    if (to_lower(a.words[i].word) != to_lower(b.words[i].word)) return false;
+  return true;
+}
+
+}  // namespace
+
+void BoundaryCorrectionOptions::validate() const {
+  if (min_count < 1) throw UsageError("a boundary correction needs at least one reference boundary");
+  if (!(max_shift >= 0.0 && max_shift <= 1.0)) throw UsageError("the largest boundary shift must be 0 to 1 s");
+}
+
+BoundaryCorrections BoundaryCorrections::learn(std::span<const Alignment> aligned, std::span<const Alignment> references,
+                                               double frame_shift, const BoundaryCorrectionOptions& options) {
+  options.validate();
+  if (aligned.size() != references.size()) throw Error("boundary corrections need one reference per alignment");
+  if (!(frame_shift > 0.0)) throw Error("boundary corrections need a positive frame shift");
+  std::map<PhonePair, std::vector<double>> errors;
+  for (std::size_t u = 0; u < aligned.size(); ++u) {
+    const Alignment& hyp = aligned[u];
+    const Alignment& ref = references[u];
+    if (!same_words(hyp, ref)) continue;
+    const std::vector<std::size_t> first = first_phone_indices(hyp);
+    for (std::size_t w = 0; w < hyp.words.size(); ++w) {
+      const std::size_t start = first[w];
+      const std::size_t end = first[w] + hyp.words[w].phones.size();  // boundary after the last phone
+      if (start > 0) errors[pair_at(hyp, start)].push_back(ref.words[w].start - hyp.words[w].start);
+      if (end < hyp.phones.size()) errors[pair_at(hyp, end)].push_back(ref.words[w].end - hyp.words[w].end);
+    }
+  }
+  const double cap = std::floor(options.max_shift / frame_shift + kTimeTolerance) * frame_shift;
+  BoundaryCorrections corrections;
+  for (auto& [pair, values] : errors) {
+    if (values.size() < options.min_count) continue;
+    const double shift = std::round(median(values) / frame_shift) * frame_shift;
+    corrections.shifts_[pair] = {std::clamp(shift, -cap, cap), values.size()};
+  }
+  return corrections;
+}
+
+void BoundaryCorrections::set(PhonePair pair, BoundaryShift shift) {
+  if (!std::isfinite(shift.seconds) || pair.first >= kPhoneCount || pair.second >= kPhoneCount)
+    throw Error("invalid boundary correction");
+  shifts_[pair] = shift;
+}
+
+void BoundaryCorrections::apply(Alignment& alignment, double frame_shift) const {
+  if (shifts_.empty() || alignment.words.empty()) return;
+  const std::vector<std::size_t> first = first_phone_indices(alignment);
+  std::vector<std::size_t> boundaries;
+  for (std::size_t w = 0; w < alignment.words.size(); ++w) {
+    const std::size_t end = first[w] + alignment.words[w].phones.size();
+    if (first[w] > 0) boundaries.push_back(first[w]);
+    if (end < alignment.phones.size()) boundaries.push_back(end);
+  }
+  boundaries.erase(std::unique(boundaries.begin(), boundaries.end()), boundaries.end());  // in time order already
+
+  std::vector<PhoneInterval>& phones = alignment.phones;
+  for (const std::size_t b : boundaries) {
+    const auto found = shifts_.find(pair_at(alignment, b));
+    if (found == shifts_.end() || found->second.seconds == 0.0) continue;
+    // Both neighbours keep at least one frame; boundaries stay on the frame grid.
+    const double lowest = phones[b - 1].start + frame_shift;
+    const double highest = phones[b].end - frame_shift;
+    if (lowest > highest + kTimeTolerance) continue;
+    const double moved = std::round((phones[b].start + found->second.seconds) / frame_shift) * frame_shift;
+    const double time = std::clamp(moved, lowest, std::max(lowest, highest));
+    phones[b - 1].end = time;
+    phones[b].start = time;
+  }
+  for (std::size_t w = 0; w < alignment.words.size(); ++w) {
+    WordInterval& word = alignment.words[w];
+    const auto begin = phones.begin() + static_cast<std::ptrdiff_t>(first[w]);
+    word.phones.assign(begin, begin + static_cast<std::ptrdiff_t>(word.phones.size()));
+    word.start = word.phones.front().start;
+    word.end = word.phones.back().end;
+  }
+}
+
+}  // namespace lipmotion::align

@@ -1,0 +1,59 @@
+// Boundary-specific corrections of HMM word boundaries (Toledano, Hernández Gómez and Villarrubia,
+// "Automatic phonetic segmentation", IEEE Trans. Speech Audio Process. 11(6), 2003): a forced
+// aligner places the boundary between two given phones with a consistent bias against the
+// convention of reference alignments (where a stop's closure goes, how much of a vowel-to-vowel
+// transition belongs to each word, whether the breath before the first word is part of it). That
+// bias is learnt per phone pair as the median of (reference - aligned) over the training
+// utterances, and added to the aligned boundaries of new speech.
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "phonetics/alignment.hpp"
+#include "phonetics/phone_set.hpp"
+
+namespace lipmotion::align {
+
+struct BoundaryCorrectionOptions {
+  // A phone pair needs this many reference boundaries for a correction of its own.
+  std::size_t min_count = 2;
+  // Corrections larger than this are capped: a larger median means the aligner and the
+  // references disagree about more than a convention.
+  double max_shift = 0.05;  // seconds
+  void validate() const;
+};
+
+struct BoundaryShift {
+  double seconds = 0.0;     // added to an aligned boundary between the pair's phones
+  std::size_t count = 0;    // reference boundaries it was learnt from
+};
+
+// The phones on either side of a word boundary in an alignment: SIL where the word meets a pause
+// or the edge of the utterance.
+using PhonePair = std::pair<PhoneId, PhoneId>;
+
+class BoundaryCorrections {
+ public:
+  // From training utterances aligned by the model (`aligned`) and their reference alignments
+  // (`references`, same order; only the word times are used). Utterances whose words differ from
+  // their reference's are skipped. Shifts are rounded to whole frames of `frame_shift` seconds.
+  static BoundaryCorrections learn(std::span<const Alignment> aligned, std::span<const Alignment> references,
+                                   double frame_shift, const BoundaryCorrectionOptions& options = {});
+
+  bool empty() const { return shifts_.empty(); }
+  const std::map<PhonePair, BoundaryShift>& shifts() const { return shifts_; }
+  void set(PhonePair pair, BoundaryShift shift);  // Error unless the shift is finite
+
+  // Moves every word boundary of `alignment` by its pair's shift, keeping every phone (and any
+  // pause) at least one frame long and the whole file covered; the words follow their phones.
+  void apply(Alignment& alignment, double frame_shift) const;
+
+ private:
+  std::map<PhonePair, BoundaryShift> shifts_;
+};
+
+}  // namespace lipmotion::align
