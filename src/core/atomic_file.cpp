@@ -86,4 +86,16 @@ void ensure_directory(const fs::path& dir) {
   if (ec) throw Error("cannot create folder: " + ec.message(), dir);
 }
 
+StagingFolder::StagingFolder(const fs::path& dir) : path_(dir / (".staging-" + std::to_string(::getpid()))) {
+  std::error_code error;
+  fs::remove_all(path_, error);
+  if (!fs::create_directory(path_, error) || error)
+    throw Error("cannot create a staging folder: " + error.message(), path_);
+}
+
+StagingFolder::~StagingFolder() {
+  std::error_code ignored;
+  fs::remove_all(path_, ignored);
+}
+
 }  // namespace lipmotion

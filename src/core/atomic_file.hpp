@@ -44,4 +44,19 @@ void ensure_not_an_input(const std::filesystem::path& output,
 // Creates the folder (and its parents) for an output, with a clear error on failure.
 void ensure_directory(const std::filesystem::path& dir);
 
+// A hidden folder inside `dir` (which must exist) where a command writes a set of files
+// complete before renaming them into `dir`, so that none is replaced before all are ready; it
+// is removed, with whatever is left in it, when the object goes.
+class StagingFolder {
+ public:
+  explicit StagingFolder(const std::filesystem::path& dir);
+  StagingFolder(const StagingFolder&) = delete;
+  StagingFolder& operator=(const StagingFolder&) = delete;
+  ~StagingFolder();
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
 }  // namespace lipmotion

@@ -1,7 +1,5 @@
 #include "eval/report.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <system_error>
 
@@ -124,27 +122,6 @@ std::string figure_script(const Evaluation& e, Metric metric, const std::string&
   script += fmt::format("plot 'figure_{}.dat' using 2:3:4:xtic(1) linecolor rgb '#4477aa'\n", name);
   return script;
 }
-
-// A folder beside the report's files, removed with whatever is left in it.
-class StagingFolder {
- public:
-  explicit StagingFolder(const fs::path& dir) : path_(dir / fmt::format(".report-staging-{}", ::getpid())) {
-    std::error_code error;
-    fs::remove_all(path_, error);
-    if (!fs::create_directory(path_, error) || error)
-      throw Error("cannot create a staging folder: " + error.message(), path_);
-  }
-  StagingFolder(const StagingFolder&) = delete;
-  StagingFolder& operator=(const StagingFolder&) = delete;
-  ~StagingFolder() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 }  // namespace
 

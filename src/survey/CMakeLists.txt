@@ -1,0 +1,17 @@
+# The forced-choice test (paper section 4, Table 1): the pool and its design, the web server,
+# the response store and the analysis. SQLite and cpp-httplib are used only in this stage.
+pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET GLOBAL sqlite3)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+
+add_library(lipmotion_survey STATIC
+  analysis.cpp
+  design.cpp
+  pages.cpp
+  pool.cpp
+  report.cpp
+  server.cpp
+  statistics.cpp
+  store.cpp)
+target_link_libraries(lipmotion_survey
+  PUBLIC lipmotion_core nlohmann_json::nlohmann_json
+  PRIVATE lipmotion_eval lipmotion_media PkgConfig::SQLITE PkgConfig::HTTPLIB fmt::fmt Threads::Threads)
