@@ -56,7 +56,7 @@ std::string figure_data(const Analysis& a) {
   return data;
 }
 
-std::string figure_script(const std::string& terminal) {
+std::string figure_script(const std::string& terminal, std::size_t methods) {
   return fmt::format(
       "# The share of its appearances in which each method's video was chosen as the real one, with\n"
       "# Wilson's 95 % interval. Restyle freely and redraw with: gnuplot {stem}.gp\n"
@@ -65,15 +65,14 @@ std::string figure_script(const std::string& terminal) {
       "set title \"Chosen as the real video (share of appearances, 95% Wilson interval)\"\n"
       "set ylabel \"share judged real\"\n"
       "set yrange [0:1]\n"
-      "set xrange [-0.6:*]\n"
-      "set offsets 0, 0.6, 0, 0\n"
+      "set xrange [-0.6:{right}]\n"
       "set boxwidth 0.6\n"
       "set style fill solid 0.6 border -1\n"
       "set grid ytics\n"
       "set key off\n"
       "plot '{stem}.dat' using 0:2:xtic(1) with boxes linecolor rgb '#4477aa', \\\n"
       "     '' using 0:2:3:4 with yerrorbars linecolor rgb 'black' pointtype 7 pointsize 0.5\n",
-      fmt::arg("stem", kFigureStem), fmt::arg("terminal", terminal),
+      fmt::arg("stem", kFigureStem), fmt::arg("terminal", terminal), fmt::arg("right", static_cast<double>(methods) - 0.4),
       fmt::arg("extension", eval::image_extension(terminal)));
 }
 
@@ -243,7 +242,7 @@ Analysis analyse_database(const AnalyseOptions& options) {
     try {
       const std::string terminal = eval::image_terminal(staging.path());
       put(std::string(kFigureStem) + ".dat", figure_data(analysis));
-      put(std::string(kFigureStem) + ".gp", figure_script(terminal));
+      put(std::string(kFigureStem) + ".gp", figure_script(terminal, analysis.methods.size()));
       eval::run_gnuplot(staging.path(), {std::string(kFigureStem) + ".gp"});
       figure = std::string(kFigureStem) + "." + eval::image_extension(terminal);
       if (!fs::exists(staging.path() / figure)) throw Error("gnuplot wrote no " + figure);
