@@ -85,6 +85,13 @@ class Statement {
     while (step()) {
     }
   }
+  // Every row, each made by `read` from this statement.
+  template <typename Read>
+  auto rows(Read read) {
+    std::vector<decltype(read(*this))> all;
+    while (step()) all.push_back(read(*this));
+    return all;
+  }
   std::int64_t integer(int column) const { return sqlite3_column_int64(statement_, column); }
   double real(int column) const { return sqlite3_column_double(statement_, column); }
   bool is_null(int column) const { return sqlite3_column_type(statement_, column) == SQLITE_NULL; }
@@ -168,12 +175,11 @@ std::vector<StoredTrial> read_trials(sqlite3* db, const fs::path& file, std::int
                    "WHERE participant = ?1 ORDER BY pair",
                    file);
   select.bind(1, ordinal);
-  std::vector<StoredTrial> trials;
-  while (select.step())
-    trials.push_back({{static_cast<std::size_t>(select.integer(0)), select.text(1), select.text(2), select.text(3)},
-                      select.text(4),
-                      select.text(5)});
-  return trials;
+  return select.rows([](const Statement& row) {
+    return StoredTrial{{static_cast<std::size_t>(row.integer(0)), row.text(1), row.text(2), row.text(3)},
+                       row.text(4),
+                       row.text(5)};
+  });
 }
 
 std::size_t answered_count(sqlite3* db, const fs::path& file, std::int64_t ordinal) {
@@ -392,16 +398,14 @@ std::vector<Response> ResponseStore::responses() const {
                    "r.answered_at FROM responses r JOIN trials t ON t.participant = r.participant AND t.pair = r.pair "
                    "ORDER BY r.participant, r.pair",
                    file_);
-  std::vector<Response> rows;
-  while (select.step()) {
-    const std::optional<Choice> choice = parse_choice(select.text(5));
-    if (!choice) throw Error("a damaged response database (an unknown choice '" + select.text(5) + "')", file_);
-    Response row{select.integer(0), static_cast<std::size_t>(select.integer(1)), select.text(2), select.text(3),
-                 select.text(4),    *choice, std::nullopt, select.real(7)};
-    if (!select.is_null(6)) row.response_seconds = static_cast<double>(select.integer(6)) / 1000.0;
-    rows.push_back(std::move(row));
-  }
-  return rows;
+  return select.rows([this](const Statement& row) {
+    const std::optional<Choice> choice = parse_choice(row.text(5));
+    if (!choice) throw Error("a damaged response database (an unknown choice '" + row.text(5) + "')", file_);
+    Response response{row.integer(0), static_cast<std::size_t>(row.integer(1)), row.text(2), row.text(3),
+                      row.text(4),    *choice, std::nullopt, row.real(7)};
+    if (!row.is_null(6)) response.response_seconds = static_cast<double>(row.integer(6)) / 1000.0;
+    return response;
+  });
 }
 
 std::vector<ParticipantRecord> ResponseStore::participants() const {
@@ -411,14 +415,12 @@ std::vector<ParticipantRecord> ResponseStore::participants() const {
                    "(SELECT count(*) FROM responses r WHERE r.participant = p.ordinal), p.started_at, p.finished_at "
                    "FROM participants p ORDER BY p.ordinal",
                    file_);
-  std::vector<ParticipantRecord> rows;
-  while (select.step()) {
-    ParticipantRecord row{select.integer(0), static_cast<std::size_t>(select.integer(1)),
-                          static_cast<std::size_t>(select.integer(2)), select.real(3), std::nullopt};
-    if (!select.is_null(4)) row.finished_at = select.real(4);
-    rows.push_back(row);
-  }
-  return rows;
+  return select.rows([](const Statement& row) {
+    ParticipantRecord record{row.integer(0), static_cast<std::size_t>(row.integer(1)),
+                             static_cast<std::size_t>(row.integer(2)), row.real(3), std::nullopt};
+    if (!row.is_null(4)) record.finished_at = row.real(4);
+    return record;
+  });
 }
 
 }  // namespace lipmotion::survey

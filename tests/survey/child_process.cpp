@@ -15,7 +15,7 @@ extern char** environ;
 namespace lipmotion::testing {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using Clock = ChildProcess::Clock;
 
 int remaining_ms(Clock::time_point deadline) {
   const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
@@ -58,6 +58,21 @@ ChildProcess::~ChildProcess() {
   if (out_ >= 0) close(out_);
 }
 
+bool ChildProcess::read_some(Clock::time_point deadline) {
+  if (out_ < 0) return false;
+  pollfd fd{out_, POLLIN, 0};
+  if (poll(&fd, 1, remaining_ms(deadline)) <= 0) return false;
+  char buffer[65536];
+  const ssize_t got = read(out_, buffer, sizeof buffer);
+  if (got <= 0) {
+    close(out_);
+    out_ = -1;
+    return false;
+  }
+  pending_.append(buffer, static_cast<std::size_t>(got));
+  return true;
+}
+
 std::optional<std::string> ChildProcess::read_line(std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   for (;;) {
@@ -66,33 +81,13 @@ std::optional<std::string> ChildProcess::read_line(std::chrono::milliseconds tim
       pending_.erase(0, newline + 1);
       return line;
     }
-    if (out_ < 0) return std::nullopt;
-    pollfd fd{out_, POLLIN, 0};
-    if (poll(&fd, 1, remaining_ms(deadline)) <= 0) return std::nullopt;
-    char buffer[4096];
-    const ssize_t got = read(out_, buffer, sizeof buffer);
-    if (got <= 0) {
-      close(out_);
-      out_ = -1;
-      continue;
-    }
-    pending_.append(buffer, static_cast<std::size_t>(got));
+    if (!read_some(deadline)) return std::nullopt;
   }
 }
 
 std::string ChildProcess::read_all(std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
-  while (out_ >= 0) {
-    pollfd fd{out_, POLLIN, 0};
-    if (poll(&fd, 1, remaining_ms(deadline)) <= 0) break;
-    char buffer[65536];
-    const ssize_t got = read(out_, buffer, sizeof buffer);
-    if (got <= 0) {
-      close(out_);
-      out_ = -1;
-      break;
-    }
-    pending_.append(buffer, static_cast<std::size_t>(got));
+  while (read_some(deadline)) {
   }
   return std::exchange(pending_, std::string());
 }

@@ -14,6 +14,8 @@ namespace lipmotion::testing {
 
 class ChildProcess {
  public:
+  using Clock = std::chrono::steady_clock;
+
   // Starts `argv[0]` (a path, or a name looked up on PATH) with stdout to a pipe and stderr to
   // `stderr_file`.
   ChildProcess(const std::vector<std::string>& argv, const std::string& stderr_file);
@@ -31,6 +33,9 @@ class ChildProcess {
   std::optional<int> wait(std::chrono::milliseconds timeout);
 
  private:
+  // Reads what stdout has by the deadline into pending_; false at its end or the deadline.
+  bool read_some(Clock::time_point deadline);
+
   pid_t pid_ = -1;
   int out_ = -1;
   std::string pending_;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
+#include "error_text.hpp"
 #include "support/test_support.hpp"
 #include "survey/pool.hpp"
 
@@ -23,14 +24,6 @@ class PoolTest : public lipmotion::testing::TempDirTest {
     fs::create_directories(file.parent_path());
     std::ofstream(file) << "x";
     return file;
-  }
-  std::string error_of(const std::function<void()>& action) {
-    try {
-      action();
-    } catch (const std::exception& e) {
-      return describe(e);
-    }
-    return "no error";
   }
 };
 
@@ -61,21 +54,21 @@ TEST_F(PoolTest, ManifestPathsAreRelativeToIt) {
 
 TEST_F(PoolTest, BadPoolsAreClearErrors) {
   touch("unnamed/video.mp4");
-  EXPECT_THAT(error_of([&] { read_pool(temp("unnamed")); }), HasSubstr("CLIP.METHOD"));
+  EXPECT_THAT(error_text([&] { read_pool(temp("unnamed")); }), HasSubstr("CLIP.METHOD"));
   touch("badname/a.dp ds.mp4");
-  EXPECT_THAT(error_of([&] { read_pool(temp("badname")); }), HasSubstr("letters, digits"));
+  EXPECT_THAT(error_text([&] { read_pool(temp("badname")); }), HasSubstr("letters, digits"));
   fs::create_directories(temp("empty"));
-  EXPECT_THAT(error_of([&] { read_pool(temp("empty")); }), HasSubstr("no videos"));
-  EXPECT_THAT(error_of([&] { read_pool(temp("missing")); }), HasSubstr("no such pool"));
+  EXPECT_THAT(error_text([&] { read_pool(temp("empty")); }), HasSubstr("no videos"));
+  EXPECT_THAT(error_text([&] { read_pool(temp("missing")); }), HasSubstr("no such pool"));
 
   std::ofstream(temp("noheader.csv")) << "c1,real,x.mp4\n";
-  EXPECT_THAT(error_of([&] { read_pool(temp("noheader.csv")); }), HasSubstr("header"));
+  EXPECT_THAT(error_text([&] { read_pool(temp("noheader.csv")); }), HasSubstr("header"));
   std::ofstream(temp("short.csv")) << "clip,method,file\nc1,real\n";
-  EXPECT_THAT(error_of([&] { read_pool(temp("short.csv")); }), HasSubstr("short.csv:2"));
+  EXPECT_THAT(error_text([&] { read_pool(temp("short.csv")); }), HasSubstr("short.csv:2"));
   std::ofstream(temp("twice.csv")) << "clip,method,file\nc1,real,x.mp4\nc1,real,y.mp4\n";
-  EXPECT_THAT(error_of([&] { read_pool(temp("twice.csv")); }), HasSubstr("two videos of clip 'c1' by method 'real'"));
+  EXPECT_THAT(error_text([&] { read_pool(temp("twice.csv")); }), HasSubstr("two videos of clip 'c1' by method 'real'"));
   std::ofstream(temp("blank.csv")) << "\n\n";
-  EXPECT_THAT(error_of([&] { read_pool(temp("blank.csv")); }), HasSubstr("empty pool manifest"));
+  EXPECT_THAT(error_text([&] { read_pool(temp("blank.csv")); }), HasSubstr("empty pool manifest"));
 }
 
 TEST_F(PoolTest, PrepareRefusesClipsWithoutEveryMethodAndSingleMethods) {
@@ -85,14 +78,14 @@ TEST_F(PoolTest, PrepareRefusesClipsWithoutEveryMethodAndSingleMethods) {
   PrepareOptions options;
   options.pool = temp("pool");
   options.output = temp("survey.json");
-  EXPECT_THAT(error_of([&] { prepare_survey(options); }), HasSubstr("b (no dpds)"));
+  EXPECT_THAT(error_text([&] { prepare_survey(options); }), HasSubstr("b (no dpds)"));
   options.methods = {"real", "slds"};
-  EXPECT_THAT(error_of([&] { prepare_survey(options); }), HasSubstr("no 'slds' videos"));
+  EXPECT_THAT(error_text([&] { prepare_survey(options); }), HasSubstr("no 'slds' videos"));
   options.methods = {"real"};
   EXPECT_THROW(prepare_survey(options), UsageError);
   fs::remove(temp("pool/a.dpds.mp4"));
   options.methods.clear();
-  EXPECT_THAT(error_of([&] { prepare_survey(options); }), HasSubstr("only one method"));
+  EXPECT_THAT(error_text([&] { prepare_survey(options); }), HasSubstr("only one method"));
   EXPECT_FALSE(fs::exists(temp("survey.json")));
 }
 

@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "core/text.hpp"
+#include "error_text.hpp"
 #include "support/test_support.hpp"
 #include "survey/pool.hpp"
 #include "survey/store.hpp"
@@ -40,14 +41,6 @@ class StoreTest : public lipmotion::testing::TempDirTest {
     return trials;
   }
 
-  std::string error_of(const std::function<void()>& action) {
-    try {
-      action();
-    } catch (const std::exception& e) {
-      return describe(e);
-    }
-    return "no error";
-  }
 };
 
 TEST_F(StoreTest, SessionsAndAnswersRoundTrip) {
@@ -123,14 +116,14 @@ TEST_F(StoreTest, AnotherTestsDatabaseIsRefused) {
   { ResponseStore::open_for_test(db, survey_, 0.0); }
   Survey other = survey_;
   other.test_id = "fedcba9876543210";
-  EXPECT_THAT(error_of([&] { ResponseStore::open_for_test(db, other, 0.0); }), HasSubstr("another test"));
+  EXPECT_THAT(error_text([&] { ResponseStore::open_for_test(db, other, 0.0); }), HasSubstr("another test"));
 }
 
 TEST_F(StoreTest, NonDatabasesAreRefusedClearly) {
   const fs::path text = temp("notes.sqlite");
   std::ofstream(text) << "these are not responses, just text that is long enough to hold a header\n";
-  EXPECT_THAT(error_of([&] { ResponseStore::open_read_only(text); }), HasSubstr("not an SQLite database"));
-  EXPECT_THAT(error_of([&] { ResponseStore::open_for_test(text, survey_, 0.0); }), HasSubstr("not an SQLite database"));
+  EXPECT_THAT(error_text([&] { ResponseStore::open_read_only(text); }), HasSubstr("not an SQLite database"));
+  EXPECT_THAT(error_text([&] { ResponseStore::open_for_test(text, survey_, 0.0); }), HasSubstr("not an SQLite database"));
   EXPECT_EQ(lipmotion::read_file(text).substr(0, 5), "these");  // untouched
 
   // A real SQLite database of some other program.
@@ -140,16 +133,16 @@ TEST_F(StoreTest, NonDatabasesAreRefusedClearly) {
   ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE songs(title TEXT); INSERT INTO songs VALUES ('x')", nullptr, nullptr, nullptr),
             SQLITE_OK);
   sqlite3_close(db);
-  EXPECT_THAT(error_of([&] { ResponseStore::open_read_only(foreign); }),
+  EXPECT_THAT(error_text([&] { ResponseStore::open_read_only(foreign); }),
               HasSubstr("not a lipmotion survey response database"));
-  EXPECT_THAT(error_of([&] { ResponseStore::open_for_test(foreign, survey_, 0.0); }),
+  EXPECT_THAT(error_text([&] { ResponseStore::open_for_test(foreign, survey_, 0.0); }),
               HasSubstr("not a lipmotion survey response database"));
 
-  EXPECT_THAT(error_of([&] { ResponseStore::open_read_only(temp("missing.sqlite")); }),
+  EXPECT_THAT(error_text([&] { ResponseStore::open_read_only(temp("missing.sqlite")); }),
               HasSubstr("no such response database"));
   const fs::path empty = temp("empty.sqlite");
   std::ofstream{empty};
-  EXPECT_THAT(error_of([&] { ResponseStore::open_read_only(empty); }), HasSubstr("empty"));
+  EXPECT_THAT(error_text([&] { ResponseStore::open_read_only(empty); }), HasSubstr("empty"));
   // A truncated database: the header survives, the pages do not.
   const fs::path good = temp("good.sqlite");
   {
