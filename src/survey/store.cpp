@@ -393,12 +393,11 @@ AnswerOutcome ResponseStore::record_answer(std::string_view token, std::size_t p
 
 std::vector<Response> ResponseStore::responses() const {
   const std::lock_guard lock(*mutex_);
-  Statement select(db_,
-                   "SELECT r.participant, r.pair, t.clip, t.left_method, t.right_method, r.choice, r.response_ms, "
-                   "r.answered_at FROM responses r JOIN trials t ON t.participant = r.participant AND t.pair = r.pair "
-                   "ORDER BY r.participant, r.pair",
-                   file_);
-  return select.rows([this](const Statement& row) {
+  constexpr const char* kSelect =
+      "SELECT r.participant, r.pair, t.clip, t.left_method, t.right_method, r.choice, r.response_ms, r.answered_at "
+      "FROM responses r JOIN trials t ON t.participant = r.participant AND t.pair = r.pair "
+      "ORDER BY r.participant, r.pair";
+  return Statement(db_, kSelect, file_).rows([this](const Statement& row) {
     const std::optional<Choice> choice = parse_choice(row.text(5));
     if (!choice) throw Error("a damaged response database (an unknown choice '" + row.text(5) + "')", file_);
     Response response{row.integer(0), static_cast<std::size_t>(row.integer(1)), row.text(2), row.text(3),
@@ -410,12 +409,11 @@ std::vector<Response> ResponseStore::responses() const {
 
 std::vector<ParticipantRecord> ResponseStore::participants() const {
   const std::lock_guard lock(*mutex_);
-  Statement select(db_,
-                   "SELECT p.ordinal, (SELECT count(*) FROM trials t WHERE t.participant = p.ordinal), "
-                   "(SELECT count(*) FROM responses r WHERE r.participant = p.ordinal), p.started_at, p.finished_at "
-                   "FROM participants p ORDER BY p.ordinal",
-                   file_);
-  return select.rows([](const Statement& row) {
+  constexpr const char* kSelect =
+      "SELECT p.ordinal, (SELECT count(*) FROM trials t WHERE t.participant = p.ordinal), "
+      "(SELECT count(*) FROM responses r WHERE r.participant = p.ordinal), p.started_at, p.finished_at "
+      "FROM participants p ORDER BY p.ordinal";
+  return Statement(db_, kSelect, file_).rows([](const Statement& row) {
     ParticipantRecord record{row.integer(0), static_cast<std::size_t>(row.integer(1)),
                              static_cast<std::size_t>(row.integer(2)), row.real(3), std::nullopt};
     if (!row.is_null(4)) record.finished_at = row.real(4);
