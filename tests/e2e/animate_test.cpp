@@ -16,16 +16,12 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using testing::file_contents;
 using testing::run_cli;
-
-std::string slurp(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
 
 std::vector<std::string> data_rows(const fs::path& file) {
   std::vector<std::string> rows;
-  std::istringstream in(slurp(file));
+  std::istringstream in(file_contents(file));
   for (std::string line; std::getline(in, line);)
     if (!line.empty() && line.front() >= '0' && line.front() <= '9') rows.push_back(line);
   return rows;
@@ -47,7 +43,7 @@ class AnimateCommandTest : public testing::TempDirTest {
     ASSERT_EQ(tracked.exit_code, 0) << tracked.err;
     // Every frame labelled, eight phones in turn, three frames each.
     const char* phones[] = {"SIL", "B", "IH", "N", "L", "UW", "AE", "T"};
-    std::istringstream in(slurp(dir_ / "clip.track.csv"));
+    std::istringstream in(file_contents(dir_ / "clip.track.csv"));
     std::ofstream out(dir_ / "labelled.track.csv");
     for (std::string line; std::getline(in, line);) {
       if (!line.empty() && line.front() >= '0' && line.front() <= '9') {
@@ -67,11 +63,7 @@ class AnimateCommandTest : public testing::TempDirTest {
   // One error line naming `part`, exit `code`, nothing left behind.
   void expect_failure(std::vector<std::string> args, int code, const std::string& part) {
     const auto before = testing::list_files(temp_dir());
-    const auto r = run_cli(args);
-    EXPECT_EQ(r.exit_code, code) << r.err;
-    EXPECT_EQ(r.err.rfind("lipmotion: error: ", 0), 0u) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_THAT(r.err, HasSubstr(part));
+    EXPECT_TRUE(testing::is_one_error_line(run_cli(args), part, code));
     EXPECT_EQ(testing::list_files(temp_dir()), before) << "left files behind";
   }
 
@@ -99,7 +91,7 @@ TEST_F(AnimateCommandTest, TextBecomesAVideoWithSoundAndATrackThatFollowsTheAlig
     EXPECT_EQ(field(track[f], 2), field(expected[f], 2)) << "frame " << f;
     EXPECT_FALSE(field(track[f], 3 + 31).empty());  // 32 face parameters
   }
-  EXPECT_THAT(slurp(temp("bin.track.csv")), HasSubstr("# fps=25\n"));
+  EXPECT_THAT(file_contents(temp("bin.track.csv")), HasSubstr("# fps=25\n"));
 
   // The video's sound is the speech: its MFCC frames (10 ms) span the WAV's length.
   const auto wav_mfcc = run_cli({"mfcc", temp("bin.wav").string(), "-o", temp("wav.csv").string()});
@@ -120,7 +112,7 @@ TEST_F(AnimateCommandTest, OtherFrameRatesAndTextFiles) {
   const auto voted = run_cli({"labels", temp("line.json").string(), "--fps", "30000/1001", "-o", temp("voted.track.csv").string()});
   ASSERT_EQ(voted.exit_code, 0) << voted.err;
   EXPECT_EQ(data_rows(temp("line.track.csv")).size(), data_rows(temp("voted.track.csv")).size());
-  EXPECT_THAT(slurp(temp("line.track.csv")), HasSubstr("# fps=30000/1001\n"));
+  EXPECT_THAT(file_contents(temp("line.track.csv")), HasSubstr("# fps=30000/1001\n"));
 }
 
 TEST_F(AnimateCommandTest, TrackToStandardOutput) {

@@ -2,7 +2,6 @@
 // they fail on bad input.
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <random>
 #include <sstream>
 
@@ -16,29 +15,18 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using testing::file_contents;
+using testing::is_one_error_line;
+using testing::write_file;
 using testing::run_cli;
 
 const std::vector<std::string> kPhones = {"SIL", "AA", "B", "IY", "M", "S", "T", "UW"};
-
-std::string slurp(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-void put(const fs::path& file, const std::string& content) { std::ofstream(file, std::ios::binary) << content; }
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) lines.push_back(line);
   return lines;
-}
-
-void expect_one_error_line(const testing::CliResult& r, const std::string& part, int code = 1) {
-  EXPECT_EQ(r.exit_code, code) << r.err;
-  EXPECT_EQ(r.err.rfind("lipmotion: error: ", 0), 0u) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_THAT(r.err, HasSubstr(part));
 }
 
 class DynamicsCommands : public testing::TempDirTest {
@@ -64,15 +52,15 @@ class DynamicsCommands : public testing::TempDirTest {
         }
         out << '\n';
       }
-      put(dir / ("clip" + std::to_string(i) + ".track.csv"), out.str());
+      write_file(dir / ("clip" + std::to_string(i) + ".track.csv"), out.str());
     }
   }
   void SetUp() override {
     TempDirTest::SetUp();
     write_tracks(temp("tracks"), 25);
     // 2 s of labels, in the three input forms.
-    put(temp("new.lab"), "0 3000000 SIL\n3000000 6000000 AA\n6000000 9000000 M\n9000000 14000000 IY\n14000000 20000000 SIL\n");
-    put(temp("new.json"),
+    write_file(temp("new.lab"), "0 3000000 SIL\n3000000 6000000 AA\n6000000 9000000 M\n9000000 14000000 IY\n14000000 20000000 SIL\n");
+    write_file(temp("new.json"),
         R"({"audio": "x.wav", "duration": 2.0, "words": [], "phones": [{"phone": "SIL", "start": 0.0, "end": 0.3},
             {"phone": "AA", "start": 0.3, "end": 0.6}, {"phone": "M", "start": 0.6, "end": 0.9},
             {"phone": "IY", "start": 0.9, "end": 1.4}, {"phone": "SIL", "start": 1.4, "end": 2.0}]})");
@@ -95,7 +83,7 @@ TEST_F(DynamicsCommands, TrainAndGenerateEveryKind) {
       const fs::path out = temp(kind + option.substr(2) + ".track.csv");
       const auto r = run_cli({"generate", "--model", model, option, temp(file).string(), "--fps", "25", "-o", out.string()});
       ASSERT_EQ(r.exit_code, 0) << kind << r.err;
-      const auto lines = lines_of(slurp(out));
+      const auto lines = lines_of(file_contents(out));
       ASSERT_GE(lines.size(), 52u) << kind;
       EXPECT_EQ(lines[0], "# fps=25");
       const auto header = std::find(lines.begin(), lines.end(), "frame,t,phone,y0,y1,y2");
@@ -108,8 +96,8 @@ TEST_F(DynamicsCommands, TrainAndGenerateEveryKind) {
       EXPECT_THAT(lines[static_cast<std::size_t>(first) + 8], HasSubstr(",AA,"));
     }
     // Both label forms describe the same phones: the same frames.
-    const auto from_lab = lines_of(slurp(temp(kind + "labels.track.csv")));
-    const auto from_json = lines_of(slurp(temp(kind + "alignment.track.csv")));
+    const auto from_lab = lines_of(file_contents(temp(kind + "labels.track.csv")));
+    const auto from_json = lines_of(file_contents(temp(kind + "alignment.track.csv")));
     EXPECT_TRUE(std::equal(from_lab.end() - 50, from_lab.end(), from_json.end() - 50)) << kind;
   }
 }
@@ -119,8 +107,8 @@ TEST_F(DynamicsCommands, GenerateFromATrackUsesItsPhonesAndRate) {
   const fs::path out = temp("again.track.csv");
   const auto r = run_cli({"generate", "--model", model, "--track", (temp("tracks") / "clip3.track.csv").string(), "-o", out.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto in_lines = lines_of(slurp(temp("tracks") / "clip3.track.csv"));
-  const auto out_lines = lines_of(slurp(out));
+  const auto in_lines = lines_of(file_contents(temp("tracks") / "clip3.track.csv"));
+  const auto out_lines = lines_of(file_contents(out));
   ASSERT_EQ(out_lines.size(), in_lines.size() + 3);  // model, kind, labels metadata lines
   // Same frame and phone columns.
   const auto column = [](const std::string& line, int index) {
@@ -141,7 +129,7 @@ TEST_F(DynamicsCommands, SamplingIsReproducibleBySeed) {
     const auto r = run_cli({"generate", "--model", model, "--labels", temp("new.lab").string(), "--fps", "25", "--sample",
                             "--seed", seed, "-o", temp(name).string()});
     EXPECT_EQ(r.exit_code, 0) << r.err;
-    return slurp(temp(name));
+    return file_contents(temp(name));
   };
   EXPECT_EQ(run("4", "a.track.csv"), run("4", "b.track.csv"));
   EXPECT_NE(run("4", "a.track.csv"), run("5", "c.track.csv"));
@@ -159,7 +147,7 @@ TEST_F(DynamicsCommands, StreamWritesTheSameFramesAsGenerate) {
     const auto s = run_cli(args, labels);
     ASSERT_EQ(s.exit_code, 0) << s.err;
     const auto streamed = lines_of(s.out);
-    const auto generated = lines_of(slurp(temp(kind + ".track.csv")));
+    const auto generated = lines_of(file_contents(temp(kind + ".track.csv")));
     ASSERT_EQ(streamed.size(), 53u);  // fps, model, header, 50 frames
     // Frame rows are identical.
     EXPECT_TRUE(std::equal(streamed.end() - 50, streamed.end(), generated.end() - 50)) << kind;
@@ -171,37 +159,42 @@ TEST_F(DynamicsCommands, BadInputIsOneClearErrorAndLeavesNothing) {
   const fs::path out_dir = temp("out");
   fs::create_directories(out_dir);
   const std::string out = (out_dir / "x.json").string();
-  expect_one_error_line(run_cli({"train", "--model", "dpds", temp("none.track.csv").string(), "-o", out}), "none.track.csv");
-  put(temp("nan.track.csv"), "# fps=25\nframe,t,phone,y0,y1,y2\n0,0,SIL,1,2,nan\n1,0.04,SIL,1,2,3\n");
-  expect_one_error_line(run_cli({"train", "--model", "dpds", temp("nan.track.csv").string(), "-o", out}), "nan.track.csv");
+  const std::string tracks = temp("tracks").string();
+  // `lipmotion train --model KIND INPUT -o out EXTRA…` fails with one line holding `part`.
+  const auto train_fails = [&](const std::string& kind, const std::string& input, std::vector<std::string> extra,
+                               const std::string& part, int code) {
+    std::vector<std::string> args = {"train", "--model", kind, input, "-o", out};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return is_one_error_line(run_cli(args), part, code);
+  };
+  EXPECT_TRUE(train_fails("dpds", temp("none.track.csv").string(), {}, "none.track.csv", 1));
+  write_file(temp("nan.track.csv"), "# fps=25\nframe,t,phone,y0,y1,y2\n0,0,SIL,1,2,nan\n1,0.04,SIL,1,2,3\n");
+  EXPECT_TRUE(train_fails("dpds", temp("nan.track.csv").string(), {}, "nan.track.csv", 1));
   fs::create_directories(temp("mixed"));
   fs::copy_file(temp("tracks") / "clip0.track.csv", temp("mixed") / "a.track.csv");
-  put(temp("mixed") / "b.track.csv", "# fps=25\nframe,t,phone,y0,y1\n0,0,SIL,1,2\n1,0.04,SIL,1,2\n");
-  expect_one_error_line(run_cli({"train", "--model", "dpds", temp("mixed").string(), "-o", out}), "b.track.csv: track has 2 features");
-  expect_one_error_line(run_cli({"train", "--model", "lstm", temp("tracks").string(), "-o", out}), "unknown model kind", 2);
-  expect_one_error_line(run_cli({"train", "--model", "hmm", temp("tracks").string(), "-o", out, "--full-covariance"}),
-                        "brand only", 2);
+  write_file(temp("mixed") / "b.track.csv", "# fps=25\nframe,t,phone,y0,y1\n0,0,SIL,1,2\n1,0.04,SIL,1,2\n");
+  EXPECT_TRUE(train_fails("dpds", temp("mixed").string(), {}, "b.track.csv: track has 2 features", 1));
+  EXPECT_TRUE(train_fails("lstm", tracks, {}, "unknown model kind", 2));
+  EXPECT_TRUE(train_fails("hmm", tracks, {"--full-covariance"}, "brand only", 2));
   const std::string input = (temp("tracks") / "clip0.track.csv").string();
-  expect_one_error_line(run_cli({"train", "--model", "hmm", input, "-o", input}), "overwrite an input", 2);
-  expect_one_error_line(run_cli({"train", "--model", "hmm", temp("tracks").string(), "-o", out, "--iterations", "0"}),
-                        "--iterations", 2);
+  EXPECT_TRUE(is_one_error_line(run_cli({"train", "--model", "hmm", input, "-o", input}), "overwrite an input", 2));
+  EXPECT_TRUE(train_fails("hmm", tracks, {"--iterations", "0"}, "--iterations", 2));
   EXPECT_TRUE(testing::list_files(out_dir).empty());
 
   const std::string track_out = (out_dir / "x.track.csv").string();
-  put(temp("broken.json"), "{\"format\": \"lipmotion-dynamics\", \"kind\": \"dpds\", \"version\": 1");
-  expect_one_error_line(run_cli({"generate", "--model", temp("broken.json").string(), "--labels", temp("new.lab").string(),
-                                 "--fps", "25", "-o", track_out}),
-                        "broken.json: not a lipmotion model file");
-  expect_one_error_line(run_cli({"generate", "--model", model, "--labels", temp("new.lab").string(), "--track", input, "-o",
-                                 track_out}),
-                        "exactly one of", 2);
-  expect_one_error_line(run_cli({"generate", "--model", model, "--labels", temp("new.lab").string(), "-o", track_out}),
-                        "--fps", 2);
-  put(temp("gap.lab"), "0 3000000 SIL\n6000000 9000000 AA\n");
-  expect_one_error_line(run_cli({"generate", "--model", model, "--labels", temp("gap.lab").string(), "--fps", "25", "-o",
-                                 track_out}),
-                        "gap.lab: frame 8 (t = 0.320 s) has no phone");
-  put(temp("wide.track.csv"), "# fps=25\nframe,t,phone,y0\n0,0,SIL,1\n");
+  const std::string labels = temp("new.lab").string();
+  write_file(temp("broken.json"), "{\"format\": \"lipmotion-dynamics\", \"kind\": \"dpds\", \"version\": 1");
+  EXPECT_TRUE(is_one_error_line(
+      run_cli({"generate", "--model", temp("broken.json").string(), "--labels", labels, "--fps", "25", "-o", track_out}),
+      "broken.json: not a lipmotion model file", 1));
+  EXPECT_TRUE(is_one_error_line(
+      run_cli({"generate", "--model", model, "--labels", labels, "--track", input, "-o", track_out}), "exactly one of", 2));
+  EXPECT_TRUE(is_one_error_line(run_cli({"generate", "--model", model, "--labels", labels, "-o", track_out}), "--fps", 2));
+  write_file(temp("gap.lab"), "0 3000000 SIL\n6000000 9000000 AA\n");
+  EXPECT_TRUE(is_one_error_line(
+      run_cli({"generate", "--model", model, "--labels", temp("gap.lab").string(), "--fps", "25", "-o", track_out}),
+      "gap.lab: frame 8 (t = 0.320 s) has no phone", 1));
+  write_file(temp("wide.track.csv"), "# fps=25\nframe,t,phone,y0\n0,0,SIL,1\n");
   EXPECT_TRUE(testing::list_files(out_dir).empty());
 
   const auto bad_line = run_cli({"stream", "--model", model, "--fps", "25"}, "0 0.3 SIL\n0.3 oops AA\n");
@@ -209,7 +202,8 @@ TEST_F(DynamicsCommands, BadInputIsOneClearErrorAndLeavesNothing) {
   EXPECT_THAT(bad_line.err, HasSubstr("stdin line 2: expected 'START END PHONE'"));
   const auto overlap = run_cli({"stream", "--model", model, "--fps", "25"}, "0 0.3 SIL\n0.2 0.5 AA\n");
   EXPECT_THAT(overlap.err, HasSubstr("stdin line 2: phone interval starting at 0.2 s overlaps"));
-  expect_one_error_line(run_cli({"stream", "--model", model, "--fps", "25", "--lookahead", "5"}, ""), "brand models only", 2);
+  EXPECT_TRUE(is_one_error_line(run_cli({"stream", "--model", model, "--fps", "25", "--lookahead", "5"}, ""),
+                                "brand models only", 2));
 }
 
 }  // namespace

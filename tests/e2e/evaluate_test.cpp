@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <map>
 #include <random>
 #include <set>
@@ -21,17 +20,13 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using testing::file_contents;
+using testing::is_one_error_line;
+using testing::write_file;
 using testing::run_cli;
 
 const std::vector<std::string> kPhones = {"SIL", "AA", "B", "IY", "M", "S", "T", "UW", "F", "OW"};
 constexpr int kDim = 4;
-
-std::string slurp(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-void put(const fs::path& file, const std::string& content) { std::ofstream(file, std::ios::binary) << content; }
 
 // One sequence of a DPDS: x_1 = μ_π, x_t = a_π x_{t−1} + ν_π (diagonal), y_t = x_t + N(0, 0.1²).
 struct Dpds {
@@ -71,7 +66,7 @@ struct Dpds {
 // summary.csv as {model: {metric: {mean, ci_low, ci_high}}}.
 std::map<std::string, std::map<std::string, std::array<double, 3>>> read_summary(const fs::path& file) {
   std::map<std::string, std::map<std::string, std::array<double, 3>>> summary;
-  std::istringstream in(slurp(file));
+  std::istringstream in(file_contents(file));
   std::string line;
   std::getline(in, line);
   EXPECT_EQ(line, "model,metric,mean,ci_low,ci_high");
@@ -92,20 +87,13 @@ std::map<std::string, std::map<std::string, std::array<double, 3>>> read_summary
 
 bool gnuplot_installed() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
 
-void expect_one_error_line(const testing::CliResult& r, const std::string& part, int code) {
-  EXPECT_EQ(r.exit_code, code) << r.err;
-  EXPECT_EQ(r.err.rfind("lipmotion: error: ", 0), 0u) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_THAT(r.err, HasSubstr(part));
-}
-
 class Evaluate : public testing::TempDirTest {
  protected:
   void SetUp() override {
     TempDirTest::SetUp();
     fs::create_directories(temp("tracks"));
     std::mt19937_64 rng(7);
-    for (int i = 0; i < 20; ++i) put(track(i), truth_.track(rng));
+    for (int i = 0; i < 20; ++i) write_file(track(i), truth_.track(rng));
   }
   fs::path track(int i) const { return temp("tracks") / ("seq" + std::to_string(100 + i) + ".track.csv"); }
   testing::CliResult evaluate(const std::vector<std::string>& extra) const {
@@ -129,8 +117,8 @@ TEST_F(Evaluate, WritesTheReportAndRanksTheTrueModelFirst) {
     EXPECT_TRUE(fs::is_regular_file(report / name)) << name;
   if (figures)
     for (const std::string metric : {"l1", "rms", "linf", "loglik", "velocity_ratio", "acceleration_ratio", "correlation"}) {
-      EXPECT_EQ(slurp(report / ("figure_" + metric + ".png")).substr(0, 4), "\x89PNG") << metric;
-      EXPECT_THAT(slurp(report / ("figure_" + metric + ".gp")), HasSubstr("figure_" + metric + ".dat"));
+      EXPECT_EQ(file_contents(report / ("figure_" + metric + ".png")).substr(0, 4), "\x89PNG") << metric;
+      EXPECT_THAT(file_contents(report / ("figure_" + metric + ".gp")), HasSubstr("figure_" + metric + ".dat"));
       EXPECT_TRUE(fs::is_regular_file(report / ("figure_" + metric + ".dat")));
     }
   for (const auto& file : fs::directory_iterator(report)) EXPECT_NE(file.path().filename().string()[0], '.') << "staging left";
@@ -153,8 +141,8 @@ TEST_F(Evaluate, WritesTheReportAndRanksTheTrueModelFirst) {
       EXPECT_LE(v[1], v[0]) << model << " " << metric;
       EXPECT_LE(v[0], v[2]) << model << " " << metric;
     }
-  EXPECT_THAT(slurp(report / "differences.csv"), HasSubstr("\ndpds,hmm,l1,"));
-  std::istringstream differences(slurp(report / "differences.csv"));
+  EXPECT_THAT(file_contents(report / "differences.csv"), HasSubstr("\ndpds,hmm,l1,"));
+  std::istringstream differences(file_contents(report / "differences.csv"));
   for (std::string line; std::getline(differences, line);)
     if (line.rfind("dpds,hmm,l1,", 0) == 0) {
       EXPECT_TRUE(line.ends_with(",yes")) << line;
@@ -162,7 +150,7 @@ TEST_F(Evaluate, WritesTheReportAndRanksTheTrueModelFirst) {
 
   // The folds: 7, 7 and 6 test sequences that together are the 20, each fold's scores pooled
   // from its sequences' frames.
-  const auto json = nlohmann::json::parse(slurp(report / "report.json"));
+  const auto json = nlohmann::json::parse(file_contents(report / "report.json"));
   EXPECT_EQ(json["design"]["method"], "k-fold");
   ASSERT_EQ(json["folds"].size(), 3u);
   std::set<std::string> tested;
@@ -180,7 +168,7 @@ TEST_F(Evaluate, WritesTheReportAndRanksTheTrueModelFirst) {
   }
   EXPECT_EQ(sizes, (std::vector<std::size_t>{7, 7, 6}));
   EXPECT_EQ(tested.size(), 20u);
-  const std::string md = slurp(report / "report.md");
+  const std::string md = file_contents(report / "report.md");
   EXPECT_THAT(md, HasSubstr("3-fold cross-validation"));
   EXPECT_THAT(md, HasSubstr("| dpds |"));
 }
@@ -192,22 +180,22 @@ TEST_F(Evaluate, SameResultWithOneThreadOrTwoAndOnRerun) {
   const auto two = evaluate({"--models", "dpds,hmm", "--folds", "4", "--seed", "3", "--threads", "2", "--no-figures",
                              "-o", temp("two").string()});
   ASSERT_EQ(two.exit_code, 0) << two.err;
-  EXPECT_EQ(slurp(temp("one/report.json")), slurp(temp("two/report.json")));
-  EXPECT_EQ(slurp(temp("one/summary.csv")), slurp(temp("two/summary.csv")));
+  EXPECT_EQ(file_contents(temp("one/report.json")), file_contents(temp("two/report.json")));
+  EXPECT_EQ(file_contents(temp("one/summary.csv")), file_contents(temp("two/summary.csv")));
   // Another seed deals other folds.
   const auto other = evaluate({"--models", "dpds,hmm", "--folds", "4", "--no-figures", "-o", temp("one").string()});
   ASSERT_EQ(other.exit_code, 0) << other.err;
-  EXPECT_NE(slurp(temp("one/report.json")), slurp(temp("two/report.json")));
+  EXPECT_NE(file_contents(temp("one/report.json")), file_contents(temp("two/report.json")));
 }
 
 TEST_F(Evaluate, FixedSplitScoresTheTestSequences) {
   std::string split = "# id role\n";
   for (int i = 0; i < 20; ++i) split += "seq" + std::to_string(100 + i) + (i % 4 == 0 ? "\ttest\n" : "\ttrain\n");
-  put(temp("SPLIT.tsv"), split);
+  write_file(temp("SPLIT.tsv"), split);
   const auto r = evaluate({"--models", "dpds,hmm,arhmm", "--split", temp("SPLIT.tsv").string(), "--no-figures", "-o",
                            temp("report").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto json = nlohmann::json::parse(slurp(temp("report/report.json")));
+  const auto json = nlohmann::json::parse(file_contents(temp("report/report.json")));
   EXPECT_EQ(json["design"]["method"], "fixed split");
   EXPECT_EQ(json["design"]["units"], "test sequences");
   ASSERT_EQ(json["folds"].size(), 1u);
@@ -222,11 +210,11 @@ TEST_F(Evaluate, WithoutGnuplotTheNumbersAreStillWritten) {
   setenv("PATH", temp("no-programs-here").c_str(), 1);
   const auto r = evaluate({"--models", "dpds,hmm", "--folds", "3", "-o", temp("report").string()});
   setenv("PATH", saved.c_str(), 1);
-  expect_one_error_line(r, "gnuplot is not installed", 1);
+  EXPECT_TRUE(is_one_error_line(r, "gnuplot is not installed", 1));
   EXPECT_TRUE(fs::is_regular_file(temp("report/summary.csv")));
   EXPECT_TRUE(fs::is_regular_file(temp("report/figure_l1.gp")));
   EXPECT_FALSE(fs::exists(temp("report/figure_l1.png")));
-  EXPECT_THAT(slurp(temp("report/report.md")), HasSubstr("The figures were not drawn"));
+  EXPECT_THAT(file_contents(temp("report/report.md")), HasSubstr("The figures were not drawn"));
 }
 
 TEST_F(Evaluate, BadInputsAreClearErrorsAndLeaveNothing) {
@@ -234,7 +222,7 @@ TEST_F(Evaluate, BadInputsAreClearErrorsAndLeaveNothing) {
   const auto fails = [&](const std::vector<std::string>& args, const std::string& part, int code) {
     SCOPED_TRACE(part);
     const auto files_before = testing::list_files(temp_dir());
-    expect_one_error_line(evaluate(args), part, code);
+    EXPECT_TRUE(is_one_error_line(evaluate(args), part, code));
     EXPECT_EQ(testing::list_files(temp_dir()), files_before);
     EXPECT_FALSE(fs::exists(temp("report")));
   };
@@ -249,33 +237,33 @@ TEST_F(Evaluate, BadInputsAreClearErrorsAndLeaveNothing) {
   fails({"-o", temp("tracks/seq101.track.csv").string()}, "not a folder", 1);
 
   std::mt19937_64 rng(2);
-  put(temp("tracks/wide.track.csv"), truth_.track(rng, kDim - 1));
+  write_file(temp("tracks/wide.track.csv"), truth_.track(rng, kDim - 1));
   fails({"--folds", "3", "-o", out}, "wide.track.csv: track has 3 features per frame", 1);
   fs::remove(temp("tracks/wide.track.csv"));
-  put(temp("tracks/fast.track.csv"), truth_.track(rng, kDim, 50));
+  write_file(temp("tracks/fast.track.csv"), truth_.track(rng, kDim, 50));
   fails({"--folds", "3", "-o", out}, "fast.track.csv is at 50 fps", 1);
   fs::remove(temp("tracks/fast.track.csv"));
-  const std::string labelled = slurp(track(3));
+  const std::string labelled = file_contents(track(3));
   const std::size_t phone = labelled.find("\n5,0.2,") + 7;  // frame 5's phone: '-' is "no label"
-  put(temp("tracks/unlabelled.track.csv"), labelled.substr(0, phone) + '-' + labelled.substr(labelled.find(',', phone)));
+  write_file(temp("tracks/unlabelled.track.csv"), labelled.substr(0, phone) + '-' + labelled.substr(labelled.find(',', phone)));
   fails({"--folds", "3", "-o", out}, "unlabelled.track.csv: frame 5 has no phone label", 1);
   fs::remove(temp("tracks/unlabelled.track.csv"));
 
   fs::create_directories(temp("empty"));
   const auto empty = run_cli({"evaluate", temp("empty").string(), "-o", out});
-  expect_one_error_line(empty, "no *.track.csv files", 1);
+  EXPECT_TRUE(is_one_error_line(empty, "no *.track.csv files", 1));
   EXPECT_FALSE(fs::exists(temp("report")));
 }
 
 TEST_F(Evaluate, NeverWritesOverAnInput) {
   fs::create_directories(temp("report"));
   fs::copy_file(track(0), temp("report/summary.csv"));
-  const std::string before = slurp(temp("report/summary.csv"));
+  const std::string before = file_contents(temp("report/summary.csv"));
   const auto r = run_cli({"evaluate", temp("tracks").string(), temp("report/summary.csv").string(), "--folds", "3",
                           "--no-figures", "-o", temp("report").string()});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.err, HasSubstr("summary.csv"));
-  EXPECT_EQ(slurp(temp("report/summary.csv")), before);
+  EXPECT_EQ(file_contents(temp("report/summary.csv")), before);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@ namespace lipmotion {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::file_contents;
 using testing::list_files;
 using testing::run_cli;
 using testing::sample_video;
@@ -21,13 +22,6 @@ using testing::TempDirTest;
 const std::string kClip = "bbie9s";
 
 std::string shipped_model() { return (testing::source_dir() / "models" / "grid_s1" / "face.aam").string(); }
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The numbers of the table's "all" row of `aam evaluate`.
 std::vector<double> overall_row(const std::string& table) {
@@ -66,14 +60,14 @@ TEST_F(FaceCli, TracksAndRendersAnEmbeddedClip) {
   const auto tracked = run_cli({"aam", "track", sample_video(kClip).string(), "--aam", shipped_model(), "-o", track,
                                 "--landmarks-out", temp("clip.landmarks.csv").string()});
   ASSERT_EQ(tracked.exit_code, 0) << tracked.err;
-  const std::string text = read_text(track);
+  const std::string text = file_contents(track);
   EXPECT_EQ(text.rfind("# fps=25\n", 0), 0u);
   EXPECT_NE(text.find("frame,t,phone,y0,"), std::string::npos);
   EXPECT_NE(text.find(",y31\n"), std::string::npos);
   EXPECT_EQ(text.find(",y32"), std::string::npos);
   EXPECT_NE(text.find("\n74,2.960000,-,"), std::string::npos);
   EXPECT_TRUE(fs::exists(temp("clip.pose.csv")));
-  EXPECT_NE(read_text(temp("clip.landmarks.csv")).find("frame,t,x0,y0,"), std::string::npos);
+  EXPECT_NE(file_contents(temp("clip.landmarks.csv")).find("frame,t,x0,y0,"), std::string::npos);
 
   const auto rendered = run_cli({"aam", "render", track, "--aam", shipped_model(), "--background",
                                  sample_video(kClip).string(), "--pose", temp("clip.pose.csv").string(), "--audio",
@@ -117,13 +111,13 @@ TEST_F(FaceCli, FramesWithoutTheFaceAreMarkedLost) {
                           "--landmarks-out", temp("j.landmarks.csv").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("100 frames tracked, 25 lost"), std::string::npos) << r.out;
-  EXPECT_NE(read_text(temp("j.track.csv")).find("# lost_frames=25\n"), std::string::npos);
-  const std::string poses = read_text(temp("j.pose.csv"));
+  EXPECT_NE(file_contents(temp("j.track.csv")).find("# lost_frames=25\n"), std::string::npos);
+  const std::string poses = file_contents(temp("j.pose.csv"));
   EXPECT_NE(poses.find("\n74,2.960000,1,"), std::string::npos);
   EXPECT_NE(poses.find("\n75,3.000000,0,"), std::string::npos);
   EXPECT_NE(poses.find("\n99,3.960000,0,"), std::string::npos);
   // A lost frame has no landmarks: its coordinates are empty.
-  EXPECT_NE(read_text(temp("j.landmarks.csv")).find("\n99,3.960,,,"), std::string::npos);
+  EXPECT_NE(file_contents(temp("j.landmarks.csv")).find("\n99,3.960,,,"), std::string::npos);
 }
 
 TEST_F(FaceCli, CorruptOrMissingInputsAreClearErrors) {

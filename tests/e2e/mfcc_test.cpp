@@ -31,12 +31,7 @@ class MfccCommandTest : public testing::TempDirTest {
   // in the temporary folder other than `inputs`.
   ::testing::AssertionResult fails_cleanly(const std::vector<std::string>& args, int code, const std::string& part,
                                            std::size_t inputs = 0) const {
-    const auto r = run_cli(args);
-    if (r.exit_code != code) return ::testing::AssertionFailure() << "exit " << r.exit_code << ": " << r.err;
-    if (r.err.rfind("lipmotion: error: ", 0) != 0 || std::count(r.err.begin(), r.err.end(), '\n') != 1) {
-      return ::testing::AssertionFailure() << "not one error line: " << r.err;
-    }
-    if (r.err.find(part) == std::string::npos) return ::testing::AssertionFailure() << "no '" << part << "' in " << r.err;
+    if (auto failed = testing::is_one_error_line(run_cli(args), part, code); !failed) return failed;
     const std::size_t left = testing::list_files(temp_dir()).size();
     if (left != inputs) return ::testing::AssertionFailure() << left << " files in the folder, expected " << inputs;
     return ::testing::AssertionSuccess();

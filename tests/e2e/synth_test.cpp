@@ -15,12 +15,8 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
+using testing::file_contents;
 using testing::run_cli;
-
-std::string slurp(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
 
 std::uint32_t u32_at(const std::string& s, std::size_t at) {
   std::uint32_t v = 0;
@@ -30,7 +26,7 @@ std::uint32_t u32_at(const std::string& s, std::size_t at) {
 
 // Seconds of 16-bit mono audio in a canonical WAV file.
 double wav_duration(const fs::path& file) {
-  const std::string bytes = slurp(file);
+  const std::string bytes = file_contents(file);
   EXPECT_GE(bytes.size(), 44u);
   EXPECT_EQ(bytes.substr(0, 4), "RIFF");
   EXPECT_EQ(bytes.substr(36, 4), "data");
@@ -43,11 +39,7 @@ class SayCommandTest : public testing::TempDirTest {
   // The command fails with one error line naming `part`, exit `code`, and leaves nothing behind.
   void expect_failure(const std::vector<std::string>& args, int code, const std::string& part) {
     const auto before = testing::list_files(temp_dir());
-    const auto r = run_cli(args);
-    EXPECT_EQ(r.exit_code, code) << r.err;
-    EXPECT_EQ(r.err.rfind("lipmotion: error: ", 0), 0u) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_THAT(r.err, HasSubstr(part));
+    EXPECT_TRUE(testing::is_one_error_line(run_cli(args), part, code));
     EXPECT_EQ(testing::list_files(temp_dir()), before) << "left files behind";
   }
 };
@@ -61,7 +53,7 @@ TEST_F(SayCommandTest, WritesSpeechAndAnAlignmentThatCoversIt) {
   EXPECT_GT(seconds, 1.0);
   EXPECT_LT(seconds, 3.0);
 
-  const auto json = nlohmann::json::parse(slurp(temp("bin.json")));
+  const auto json = nlohmann::json::parse(file_contents(temp("bin.json")));
   EXPECT_EQ(json["audio"], "bin.wav");
   EXPECT_NEAR(json["duration"].get<double>(), seconds, 1e-6);
   const auto& phones = json["phones"];
@@ -92,11 +84,11 @@ TEST_F(SayCommandTest, TextFromAFileAndEveryAlignmentFormat) {
     EXPECT_GT(fs::file_size(temp("line" + ext)), 100u);
   }
   // The .lab's last phone ends with the audio (100 ns units).
-  const std::string lab = slurp(temp("line.lab"));
+  const std::string lab = file_contents(temp("line.lab"));
   const auto last_line = lab.substr(lab.rfind('\n', lab.size() - 2) + 1);
   const double end = std::stod(last_line.substr(last_line.find(' ') + 1)) * 1e-7;
   EXPECT_NEAR(end, wav_duration(temp("line.wav")), 1e-6);
-  EXPECT_THAT(slurp(temp("line.TextGrid")), HasSubstr("\"nine\""));
+  EXPECT_THAT(file_contents(temp("line.TextGrid")), HasSubstr("\"nine\""));
 }
 
 TEST_F(SayCommandTest, BadInputsFailWithOneLineAndLeaveNothing) {

@@ -53,8 +53,7 @@ TEST_F(AamTest, SaveLoadRoundTrip) {
 }
 
 TEST_F(AamTest, RejectsCorruptTruncatedAndForeignFiles) {
-  std::ifstream in(shipped_model(), std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string bytes = testing::file_contents(shipped_model());
   const auto write = [&](const std::string& name, const std::string& content) {
     std::ofstream(temp(name), std::ios::binary) << content;
     return temp(name);

@@ -1,8 +1,12 @@
 #include "support/test_support.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdlib>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
 #include <fcntl.h>
 #include <poll.h>
 #include <random>
@@ -98,6 +102,16 @@ CliResult run_cli(const std::vector<std::string>& args, const std::string& input
   return result;
 }
 
+::testing::AssertionResult is_one_error_line(const CliResult& result, const std::string& part, int exit_code) {
+  if (result.exit_code != exit_code)
+    return ::testing::AssertionFailure() << "exit " << result.exit_code << ", expected " << exit_code << ": " << result.err;
+  if (result.err.rfind("lipmotion: error: ", 0) != 0 || std::count(result.err.begin(), result.err.end(), '\n') != 1)
+    return ::testing::AssertionFailure() << "not one error line: " << result.err;
+  if (result.err.find(part) == std::string::npos)
+    return ::testing::AssertionFailure() << "no '" << part << "' in " << result.err;
+  return ::testing::AssertionSuccess();
+}
+
 void TempDirTest::SetUp() {
   std::random_device rd;
   dir_ = fs::temp_directory_path() /
@@ -108,6 +122,20 @@ void TempDirTest::SetUp() {
 void TempDirTest::TearDown() {
   std::error_code ec;
   fs::remove_all(dir_, ec);
+}
+
+std::string file_contents(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in || !fs::is_regular_file(file)) throw std::runtime_error(file.string() + ": missing or unreadable");
+  std::ostringstream content;
+  content << in.rdbuf();
+  return std::move(content).str();
+}
+
+void write_file(const fs::path& file, const std::string& content) {
+  std::ofstream out(file, std::ios::binary);
+  out << content;
+  if (!out) throw std::runtime_error(file.string() + ": cannot write");
 }
 
 std::vector<fs::path> list_files(const fs::path& dir) {

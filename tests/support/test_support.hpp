@@ -26,6 +26,9 @@ struct CliResult {
 };
 // Runs the built lipmotion with `args` (no shell), with stdin from `input` when given.
 CliResult run_cli(const std::vector<std::string>& args, const std::string& input = {});
+// Whether the command failed as CONTRACT §1 says: exit `exit_code` (1 runtime, 2 usage) after
+// exactly one line on stderr, "lipmotion: error: …", that contains `part`.
+::testing::AssertionResult is_one_error_line(const CliResult& result, const std::string& part, int exit_code);
 
 // A test fixture with its own empty temporary folder, removed afterwards.
 class TempDirTest : public ::testing::Test {
@@ -38,6 +41,13 @@ class TempDirTest : public ::testing::Test {
  private:
   std::filesystem::path dir_;
 };
+
+// The whole file, byte for byte. Throws (failing the test with the file's name) when it is missing
+// or unreadable: every test reads a file it expects a command to have written, and must not pass
+// by comparing against an empty string.
+std::string file_contents(const std::filesystem::path& file);
+// Writes `content` to `file` byte for byte (test inputs, good and bad).
+void write_file(const std::filesystem::path& file, const std::string& content);
 
 // Files in a folder (recursively), for checking that a failed command left nothing behind.
 std::vector<std::filesystem::path> list_files(const std::filesystem::path& dir);
