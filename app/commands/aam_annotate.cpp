@@ -1,8 +1,7 @@
 // lipmotion aam annotate MEDIA… -o DIR [--frames N]: dlib's 68 landmarks on a sample of frames that
 // covers the variety of mouth shapes, as frame PNGs and .pts files for `aam build`.
-#include <iostream>
-
 #include "command.hpp"
+#include "core/log.hpp"
 #include "face/annotate.hpp"
 
 namespace lipmotion::cli {
@@ -21,8 +20,8 @@ Runner setup(CLI::App& app) {
   app.add_option("--predictor", options->predictor, "dlib's 68-point shape predictor")->capture_default_str();
   return [media, output, options]() {
     const face::AnnotateReport report = face::annotate_media(*media, *output, *options);
-    std::cout << report.summary() << '\n';
-    for (const auto& path : report.media_without_face) std::cout << "no face found in " << path.string() << '\n';
+    summarise("{}", report.summary());
+    for (const auto& path : report.media_without_face) warn("no face found in {}", path.string());
   };
 }
 

@@ -1,7 +1,6 @@
 // lipmotion aam build DIR… -o FACE.aam [--points 23|68] [--params 32]: the AAM from annotated images.
-#include <iostream>
-
 #include "command.hpp"
+#include "core/log.hpp"
 #include "face/aam_build.hpp"
 
 namespace lipmotion::cli {
@@ -22,7 +21,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--max-texture-modes", options->max_texture_modes, "At most this many texture modes")->capture_default_str();
   return [dirs, output, options]() {
     const face::AamBuildReport report = face::build_aam_file(*dirs, *output, *options);
-    std::cout << report.summary() << '\n';
+    summarise("{}", report.summary());
   };
 }
 

@@ -1,10 +1,7 @@
 // lipmotion aam render TRACK.track.csv --aam FACE.aam [--background VIDEO] [--pose P.pose.csv]
 // [--audio MEDIA] -o OUT.mp4: the track's faces drawn and encoded as H.264 with sound.
-#include <iostream>
-
-#include <fmt/format.h>
-
 #include "command.hpp"
+#include "core/log.hpp"
 #include "face/render.hpp"
 
 namespace lipmotion::cli {
@@ -24,7 +21,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--preset", request->video.preset, "x264 speed preset")->capture_default_str();
   return [request]() {
     const face::RenderReport report = face::render_to_file(*request);
-    std::cout << fmt::format("{} frames rendered, faces placed by {}\n", report.frames, report.pose_source);
+    summarise("{} frames rendered, faces placed by {}", report.frames, report.pose_source);
   };
 }
 

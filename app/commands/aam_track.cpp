@@ -1,11 +1,8 @@
 // lipmotion aam track VIDEO --aam FACE.aam -o OUT.track.csv [--landmarks-out OUT.landmarks.csv]
 // [--alignment A.json]: the AAM's combined parameters for every frame, and each frame's pose in
 // OUT.pose.csv beside the track.
-#include <iostream>
-
-#include <fmt/format.h>
-
 #include "command.hpp"
+#include "core/log.hpp"
 #include "face/tracker.hpp"
 
 namespace lipmotion::cli {
@@ -29,8 +26,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--predictor", request->options.predictor, "dlib's 68-point shape predictor")->capture_default_str();
   return [request]() {
     const face::FaceTrack result = face::track_to_files(*request);
-    std::cout << fmt::format("{} frames tracked, {} lost, dlib run {} times\n", result.track.frames(), result.lost_frames,
-                             result.detections);
+    summarise("{} frames tracked, {} lost, dlib run {} times", result.track.frames(), result.lost_frames, result.detections);
   };
 }
 

@@ -25,6 +25,13 @@ void write_info(const std::string& message) {
   std::fprintf(stderr, "lipmotion: %s\n", message.c_str());
 }
 
+void write_summary(const std::string& message) {
+  // stdout and stderr may be the same terminal: keep the lines whole and in order.
+  const std::lock_guard lock(stderr_mutex);
+  std::fprintf(stdout, "%s\n", message.c_str());
+  std::fflush(stdout);
+}
+
 Progress::Progress(std::string label, std::size_t total)
     : label_(std::move(label)),
       total_(total),

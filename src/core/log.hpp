@@ -1,5 +1,7 @@
-// Messages on stderr. Warnings show unless --quiet; info only with --verbose. Progress bars show
-// only on a terminal, for work that lasts long enough to need one.
+// Messages. Warnings (stderr) and a command's closing summary (stdout) show unless --quiet;
+// info (stderr) only with --verbose. Progress bars show only on a terminal, for work that lasts
+// long enough to need one, and never with --quiet. A command's result proper (a table it was
+// asked for, a track streamed to stdout) is not a message: it prints whatever the verbosity.
 #pragma once
 
 #include <atomic>
@@ -19,10 +21,16 @@ Verbosity verbosity();
 
 void write_warning(const std::string& message);
 void write_info(const std::string& message);
+void write_summary(const std::string& message);
 
 template <typename... Args>
 void warn(fmt::format_string<Args...> format, Args&&... args) {
   write_warning(fmt::format(format, std::forward<Args>(args)...));
+}
+// What a command did, in one line on stdout ("75 frames rendered, faces placed by the track").
+template <typename... Args>
+void summarise(fmt::format_string<Args...> format, Args&&... args) {
+  if (verbosity() != Verbosity::quiet) write_summary(fmt::format(format, std::forward<Args>(args)...));
 }
 template <typename... Args>
 void info(fmt::format_string<Args...> format, Args&&... args) {
