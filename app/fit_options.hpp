@@ -33,6 +33,10 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
       app.add_flag("--per-phone-output-noise", *per_phone, "dpds: output noise R per phone (default shared)");
   app.add_flag("--shared-output-noise", *shared, "slds: one output noise R for all phones (default per phone)")
       ->excludes(per_phone_flag);
+  app.add_option("--regularisation", fit.regularisation,
+                 "dpds: weight, in frames, of a prior pulling each phone's first-frame and stationary means "
+                 "towards its mean face (0: maximum likelihood)")
+      ->capture_default_str();
   app.add_flag("--full-covariance", fit.full_covariance, "brand: full covariance over [y, Δy] (block-banded MLPG)");
   return [&fit, per_phone, shared]() {
     if (*per_phone) fit.per_phone_output_noise = true;

@@ -56,7 +56,8 @@ DpdsObjective::DpdsObjective(std::span<const Track> tracks, const Parents& paren
       per_phone_output_(options.per_phone_output_noise.value_or(false)),
       floor_(variance_floor(tracks, options.variance_floor)),
       min_first_frames_(options.min_first_frames),
-      threads_(options.threads) {
+      threads_(options.threads),
+      regularisation_(options.regularisation) {
   const Eigen::Index d = tracks.front().dim();
   std::size_t total = 0;
   for (const Track& track : tracks) total += track.frames();
@@ -73,6 +74,15 @@ DpdsObjective::DpdsObjective(std::span<const Track> tracks, const Parents& paren
     first_sum_.row(track.phones.front()) += track.features.row(0);
   }
   starts_.push_back(total);
+  // The prior's centre and spread: the hmm model's Gaussian of each phone's frames.
+  PhoneMoments moments(d);
+  for (std::size_t t = 0; t < total; ++t) moments.add(phones_[t], y_.row(static_cast<Eigen::Index>(t)));
+  PhoneMatrix variance;
+  moments.estimate(parents_, floor_, prior_mean_, variance);
+  prior_precision_ = PhoneMatrix::Zero(kPhones, d);
+  for (int p = 0; p < kPhones; ++p)
+    if (moments.count[static_cast<std::size_t>(p)] > 0.0)
+      prior_precision_.row(p) = regularisation_ * variance.row(p).cwiseInverse();
 }
 
 void DpdsObjective::initial_variances(DpdsParameters& parameters) const {
@@ -158,6 +168,19 @@ void DpdsObjective::solve(const NormalEquations& eq, DpdsParameters& parameters)
       m(p, p) += first_count_[p] / parameters.first_var(p, k);
       rhs[p] += first_sum_(p, k) / parameters.first_var(p, k);
     }
+    // The prior: w (mu - m)^2 and w (nu / (1 - a) - m)^2 add to the diagonal and the right side.
+    for (int p = 0; p < kPhones; ++p) {
+      const double weight = prior_precision_(p, k), centre = prior_mean_(p, k);
+      if (has_mu_prior(p)) {
+        m(p, p) += weight;
+        rhs[p] += weight * centre;
+      }
+      if (has_nu_prior(p)) {
+        const double gain = 1.0 / (1.0 - parameters.a(p, k));
+        m(kPhones + p, kPhones + p) += weight * gain * gain;
+        rhs[kPhones + p] += weight * gain * centre;
+      }
+    }
     // Unknowns that no frame depends on (phones absent, or never starting a track) stay out.
     active.clear();
     double largest = 0.0;
@@ -196,6 +219,25 @@ void DpdsObjective::steady_start(DpdsParameters& parameters) const {
       parameters.mu.row(p) = gap.fullPivLu().solve(parameters.nu.row(p).transpose()).transpose();
     }
   }
+}
+
+Eigen::RowVectorXd DpdsObjective::stationary_mean(const DpdsParameters& parameters, int phone) const {
+  if (parameters.a_full.empty()) return parameters.nu.row(phone).array() / (1.0 - parameters.a.row(phone).array());
+  const Eigen::MatrixXd gap =
+      Eigen::MatrixXd::Identity(dim(), dim()) - parameters.a_full[static_cast<std::size_t>(phone)];
+  return gap.partialPivLu().solve(parameters.nu.row(phone).transpose()).transpose();
+}
+
+double DpdsObjective::log_prior(const DpdsParameters& parameters) const {
+  if (!regularised()) return 0.0;
+  double total = 0.0;
+  for (int p = 0; p < kPhones; ++p) {
+    const auto weight = prior_precision_.row(p).array();
+    if (has_mu_prior(p)) total += ((parameters.mu.row(p) - prior_mean_.row(p)).array().square() * weight).sum();
+    if (has_nu_prior(p))
+      total += ((stationary_mean(parameters, p) - prior_mean_.row(p)).array().square() * weight).sum();
+  }
+  return -0.5 * total;
 }
 
 DpdsObjective::Residuals DpdsObjective::residuals(const DpdsParameters& parameters) const {
@@ -318,6 +360,14 @@ PhoneMatrix DpdsObjective::gradient_a(const DpdsParameters& parameters) const {
   });
   PhoneMatrix total = PhoneMatrix::Zero(kPhones, d);
   for (const PhoneMatrix& part : parts) total += part;
+  // The prior's -w (s - m) ds/da with s = nu / (1 - a), ds/da = nu / (1 - a)^2.
+  for (int p = 0; p < kPhones; ++p) {
+    if (!has_nu_prior(p)) continue;
+    for (Eigen::Index k = 0; k < d; ++k) {
+      const double gap = 1.0 - parameters.a(p, k), nu = parameters.nu(p, k);
+      total(p, k) -= prior_precision_(p, k) * (nu / gap - prior_mean_(p, k)) * nu / (gap * gap);
+    }
+  }
   return total;
 }
 
@@ -334,7 +384,7 @@ double DpdsObjective::profile(const PhoneMatrix& a, DpdsParameters& parameters) 
   for (int round = 0; round < 200; ++round) {
     if (per_phone_output_) accumulate(a, parameters.output_var.cwiseInverse(), equations);
     solve(equations, parameters);
-    value = update_variances(residuals(parameters), parameters);
+    value = update_variances(residuals(parameters), parameters) + log_prior(parameters);
     if (value - previous <= 1e-13 * std::abs(value)) break;
     previous = value;
   }
@@ -342,7 +392,7 @@ double DpdsObjective::profile(const PhoneMatrix& a, DpdsParameters& parameters) 
 }
 
 double DpdsObjective::profile_variances(DpdsParameters& parameters) const {
-  return update_variances(residuals(parameters), parameters);
+  return update_variances(residuals(parameters), parameters) + log_prior(parameters);
 }
 
 void DpdsObjective::full_gradient(const DpdsParameters& parameters, std::vector<Eigen::MatrixXd>& d_a, PhoneMatrix& d_mu,
@@ -395,6 +445,17 @@ void DpdsObjective::full_gradient(const DpdsParameters& parameters, std::vector<
     d_mu += part.mu;
     d_nu += part.nu;
   }
+  for (int p = 0; p < kPhones; ++p) {
+    const auto weight = prior_precision_.row(p).array();
+    if (has_mu_prior(p)) d_mu.row(p) -= ((parameters.mu.row(p) - prior_mean_.row(p)).array() * weight).matrix();
+    if (!has_nu_prior(p)) continue;
+    const Eigen::MatrixXd& a = parameters.a_full[static_cast<std::size_t>(p)];
+    const Eigen::RowVectorXd s = stationary_mean(parameters, p);
+    const Eigen::VectorXd r = ((s - prior_mean_.row(p)).array() * weight).matrix().transpose();
+    const Eigen::VectorXd z = (Eigen::MatrixXd::Identity(d, d) - a).transpose().partialPivLu().solve(r);
+    d_nu.row(p) -= z.transpose();
+    d_a[static_cast<std::size_t>(p)].noalias() -= z * s;
+  }
 }
 
 namespace {
@@ -418,8 +479,8 @@ void minimise(Problem& problem, Eigen::VectorXd& x, const FitOptions& options, c
   } catch (const std::exception& e) {
     info("{}: L-BFGS stopped ({})", what, e.what());
   }
-  info("{}: {} iterations, {} evaluations, log-likelihood per frame {:.6f}", what, iterations, problem.evaluations(),
-       problem.best_log_likelihood_per_frame());
+  info("{}: {} iterations, {} evaluations, log-likelihood + log-prior per frame {:.6f}", what, iterations,
+       problem.evaluations(), problem.best_objective_per_frame());
 }
 
 // What both L-BFGS problems share: the objective, the scale (per frame and dimension, for
@@ -431,7 +492,7 @@ class TrackedProblem {
       : objective_(objective), scale_(1.0 / (static_cast<double>(objective.frames()) * static_cast<double>(objective.dim()))),
         current_(start), best_(start) {}
   const DpdsParameters& best() const { return best_; }
-  double best_log_likelihood_per_frame() const { return -best_value_ / scale_ / static_cast<double>(objective_.frames()); }
+  double best_objective_per_frame() const { return -best_value_ / scale_ / static_cast<double>(objective_.frames()); }
   int evaluations() const { return evaluations_; }
 
  protected:
@@ -455,7 +516,7 @@ class TrackedProblem {
   int evaluations_ = 0;
 };
 
-// Diagonal transitions: the negative profile log-likelihood over theta, a = kMaxTransition tanh(theta).
+// Diagonal transitions: the negative profile objective over theta, a = kMaxTransition tanh(theta).
 class ProfileProblem : public TrackedProblem {
  public:
   using TrackedProblem::TrackedProblem;

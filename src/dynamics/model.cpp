@@ -73,6 +73,7 @@ void FitOptions::validate() const {
   if (!(variance_floor > 0.0 && variance_floor < 1.0)) throw UsageError("--variance-floor must lie in (0, 1)");
   if (max_iterations < 1 || max_iterations > 100000) throw UsageError("--iterations must lie in [1, 100000]");
   if (!(tolerance >= 0.0 && tolerance < 1.0)) throw UsageError("--tolerance must lie in [0, 1)");
+  if (!(regularisation >= 0.0 && regularisation <= 1e6)) throw UsageError("--regularisation must lie in [0, 1e6]");
   if (threads > 256) throw UsageError("--threads must be at most 256");
 }
 

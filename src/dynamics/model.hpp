@@ -46,6 +46,12 @@ struct FitOptions {
   bool full_transition = false;
   // dpds: output noise R per phone instead of shared; slds: R per phone (its default) or shared.
   std::optional<bool> per_phone_output_noise;
+  // dpds: strength λ of a Gaussian prior on each phone's first-frame mean mu and stationary mean
+  // (I - A)^{-1} nu, centred on the phone's mean face with λ times the precision of its frames
+  // (the hmm model's Gaussian for the phone): worth λ frames of the phone. On little data (a
+  // near 1, mu and nu nearly collinear) it keeps them bounded; with hundreds of frames per phone
+  // it changes the fit negligibly. 0 gives the maximum-likelihood fit.
+  double regularisation = 1.0;
   // brand: a full covariance over [y, Δy] per phone (block-banded generation).
   bool full_covariance = false;
   // Threads for training (0: all cores). Results do not depend on it.

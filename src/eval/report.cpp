@@ -32,7 +32,7 @@ json fit_json(const dynamics::FitOptions& fit) {
   json out = {{"min_phone_frames", fit.min_phone_frames}, {"min_first_frames", fit.min_first_frames},
               {"variance_floor", fit.variance_floor},     {"max_iterations", fit.max_iterations},
               {"tolerance", fit.tolerance},               {"full_transition", fit.full_transition},
-              {"full_covariance", fit.full_covariance}};
+              {"full_covariance", fit.full_covariance},   {"regularisation", fit.regularisation}};
   out["per_phone_output_noise"] = fit.per_phone_output_noise ? json(*fit.per_phone_output_noise) : json(nullptr);
   return out;
 }

@@ -1,7 +1,14 @@
 #include "dynamics/dpds.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
+#include "dynamics/hmm.hpp"
+#include "phonetics/track_io.hpp"
+#include "support/test_support.hpp"
 #include "synthetic.hpp"
 
 namespace lipmotion::dynamics {
@@ -17,50 +24,67 @@ Parents every_phone_fitted() {
 
 // A small problem: 3 dimensions, all 41 phones, 40 short tracks.
 struct SmallProblem {
-  SmallProblem(bool per_phone_output = false) {
+  SmallProblem(bool per_phone_output = false, double regularisation = FitOptions{}.regularisation) {
     std::mt19937_64 rng(7);
     truth = TrueLinearModel::random(rng, 3, 0.3, 0.0);
     tracks = testing::draw_tracks(truth, rng, 40, 60, false, true);
     options.per_phone_output_noise = per_phone_output;
     options.min_first_frames = 3;
+    options.regularisation = regularisation;
   }
   TrueLinearModel truth;
   std::vector<Track> tracks;
   FitOptions options;
 };
 
-TEST(DpdsObjective, GradientOfEquationOneMatchesFiniteDifferences) {
-  SmallProblem problem;
-  const DpdsObjective objective(problem.tracks, every_phone_fitted(), problem.options);
-  DpdsParameters p;
-  objective.initial_variances(p);
-  objective.profile(problem.truth.a * 0.8, p);
-  // Move mu, nu away from their optimum so that the partial gradient is not the profile's.
-  p.nu.array() += 0.05;
-  const PhoneMatrix analytic = objective.gradient_a(p);
-  double largest = 0.0;
-  for (const PhoneId phone : {PhoneId{0}, PhoneId{7}, kSilence, PhoneId{22}}) {
-    for (Eigen::Index k = 0; k < 3; ++k) {
-      const double h = 1e-6;
-      DpdsParameters plus = p, minus = p;
-      plus.a(phone, k) += h;
-      minus.a(phone, k) -= h;
-      const double numeric = (objective.log_likelihood(plus) - objective.log_likelihood(minus)) / (2 * h);
-      EXPECT_NEAR(analytic(phone, k), numeric, 1e-5 * std::max(1.0, std::abs(numeric))) << phone_name(phone) << " " << k;
-      largest = std::max(largest, std::abs(numeric));
+// Without the prior the objective is eq. 1 alone; with a strong one (λ = 50) the prior's part of
+// the gradient is large, so a wrong formula for either part shows.
+TEST(DpdsObjective, GradientMatchesFiniteDifferencesWithAndWithoutThePrior) {
+  PhoneMatrix unregularised;
+  for (const double regularisation : {0.0, 50.0}) {
+    SmallProblem problem(false, regularisation);
+    const DpdsObjective objective(problem.tracks, every_phone_fitted(), problem.options);
+    DpdsParameters p;
+    objective.initial_variances(p);
+    objective.profile(problem.truth.a * 0.8, p);
+    if (regularisation == 0.0) {
+      EXPECT_EQ(objective.log_prior(p), 0.0);
+      EXPECT_EQ(objective.objective(p), objective.log_likelihood(p));
+    }
+    // Move mu, nu away from their optimum so that the partial gradient is not the profile's.
+    p.nu.array() += 0.05;
+    const PhoneMatrix analytic = objective.gradient_a(p);
+    double largest = 0.0;
+    for (const PhoneId phone : {PhoneId{0}, PhoneId{7}, kSilence, PhoneId{22}}) {
+      for (Eigen::Index k = 0; k < 3; ++k) {
+        const double h = 1e-6;
+        DpdsParameters plus = p, minus = p;
+        plus.a(phone, k) += h;
+        minus.a(phone, k) -= h;
+        const double numeric = (objective.objective(plus) - objective.objective(minus)) / (2 * h);
+        EXPECT_NEAR(analytic(phone, k), numeric, 1e-5 * std::max(1.0, std::abs(numeric)))
+            << regularisation << " " << phone_name(phone) << " " << k;
+        largest = std::max(largest, std::abs(numeric));
+      }
+    }
+    EXPECT_GT(largest, 1.0);  // the check is not vacuous
+    if (regularisation == 0.0) {
+      unregularised = analytic;
+    } else {
+      // The prior moved mu, nu and changed the gradient materially.
+      EXPECT_GT((analytic - unregularised).cwiseAbs().maxCoeff(), 1.0);
     }
   }
-  EXPECT_GT(largest, 1.0);  // the check is not vacuous
 }
 
 TEST(DpdsObjective, NormalEquationsGiveTheExactMaximumInMuAndNu) {
-  for (const bool per_phone : {false, true}) {
-    SmallProblem problem(per_phone);
+  for (const auto& [per_phone, regularisation] : {std::pair{false, 1.0}, {true, 1.0}, {false, 50.0}}) {
+    SmallProblem problem(per_phone, regularisation);
     const DpdsObjective objective(problem.tracks, every_phone_fitted(), problem.options);
     DpdsParameters p;
     objective.initial_variances(p);
     objective.profile(problem.truth.a, p);
-    // eq. 1 is quadratic in mu and nu: central differences are exact up to rounding.
+    // eq. 1 and the prior are quadratic in mu and nu: central differences are exact up to rounding.
     for (const PhoneId phone : {PhoneId{3}, kSilence, PhoneId{30}}) {
       for (Eigen::Index k = 0; k < 3; ++k) {
         for (PhoneMatrix DpdsParameters::*field : {&DpdsParameters::mu, &DpdsParameters::nu}) {
@@ -69,12 +93,14 @@ TEST(DpdsObjective, NormalEquationsGiveTheExactMaximumInMuAndNu) {
           DpdsParameters plus = p, minus = p;
           (plus.*field)(phone, k) += h;
           (minus.*field)(phone, k) -= h;
-          const double slope = (objective.log_likelihood(plus) - objective.log_likelihood(minus)) / (2 * h);
+          const double slope = (objective.objective(plus) - objective.objective(minus)) / (2 * h);
           const double curvature =
-              (objective.log_likelihood(plus) + objective.log_likelihood(minus) - 2 * objective.log_likelihood(p)) / (h * h);
+              (objective.objective(plus) + objective.objective(minus) - 2 * objective.objective(p)) / (h * h);
           ASSERT_LT(curvature, 0.0);
-          // The Newton step to the maximum along this coordinate is negligible.
-          EXPECT_LT(std::abs(slope / curvature), 1e-7) << per_phone << " " << phone_name(phone) << " " << k;
+          // The Newton step to the maximum along this coordinate is negligible (the alternation
+          // with the variances stops on the objective's change, leaving mu, nu within ~1e-7).
+          EXPECT_LT(std::abs(slope / curvature), 1e-6)
+              << per_phone << " " << regularisation << " " << phone_name(phone) << " " << k;
         }
       }
     }
@@ -84,15 +110,15 @@ TEST(DpdsObjective, NormalEquationsGiveTheExactMaximumInMuAndNu) {
       DpdsParameters plus = p, minus = p;
       plus.output_var.col(k) *= std::exp(h);
       minus.output_var.col(k) *= std::exp(-h);
-      const double slope = (objective.log_likelihood(plus) - objective.log_likelihood(minus)) / (2 * h);
-      EXPECT_NEAR(slope, 0.0, 1e-4) << per_phone;
+      const double slope = (objective.objective(plus) - objective.objective(minus)) / (2 * h);
+      EXPECT_NEAR(slope, 0.0, 1e-4) << per_phone << " " << regularisation;
     }
   }
 }
 
 TEST(DpdsObjective, ProfileGradientIsThePartialGradientAtTheOptimum) {
-  for (const bool per_phone : {false, true}) {
-    SmallProblem problem(per_phone);
+  for (const auto& [per_phone, regularisation] : {std::pair{false, 1.0}, {true, 1.0}, {false, 50.0}}) {
+    SmallProblem problem(per_phone, regularisation);
     const DpdsObjective objective(problem.tracks, every_phone_fitted(), problem.options);
     DpdsParameters p;
     objective.initial_variances(p);
@@ -111,19 +137,20 @@ TEST(DpdsObjective, ProfileGradientIsThePartialGradientAtTheOptimum) {
         const double down = objective.profile(minus, scratch);
         const double numeric = (up - down) / (2 * h);
         EXPECT_NEAR(analytic(phone, k), numeric, 1e-4 * std::max(1.0, std::abs(numeric)))
-            << per_phone << " " << phone_name(phone) << " " << k;
+            << per_phone << " " << regularisation << " " << phone_name(phone) << " " << k;
       }
     }
   }
 }
 
-TEST(DpdsObjective, ProfileMatchesTheLikelihoodOfItsParameters) {
+TEST(DpdsObjective, ProfileMatchesTheObjectiveOfItsParameters) {
   SmallProblem problem;
   const DpdsObjective objective(problem.tracks, every_phone_fitted(), problem.options);
   DpdsParameters p;
   objective.initial_variances(p);
   const double profile = objective.profile(problem.truth.a, p);
-  EXPECT_NEAR(profile, objective.log_likelihood(p), 1e-8 * std::abs(profile));
+  EXPECT_NEAR(profile, objective.objective(p), 1e-8 * std::abs(profile));
+  EXPECT_LT(objective.log_prior(p), 0.0);
 }
 
 class DpdsRecovery : public ::testing::Test {
@@ -182,41 +209,43 @@ std::vector<Eigen::MatrixXd> coupled_transitions(std::mt19937_64& rng, const Pho
 }
 
 TEST(DpdsFullTransitions, AdjointGradientMatchesFiniteDifferencesAndEquationTwo) {
-  SmallProblem problem;
-  const DpdsObjective objective(problem.tracks, every_phone_fitted(), problem.options);
-  DpdsParameters p;
-  objective.initial_variances(p);
-  objective.profile(problem.truth.a * 0.8, p);
-  // With diagonal matrices the adjoint's diagonal is eq. 2's gradient.
-  for (Eigen::Index n = 0; n < p.a.rows(); ++n) p.a_full.push_back(p.a.row(n).transpose().asDiagonal());
-  std::vector<Eigen::MatrixXd> d_a;
-  PhoneMatrix d_mu, d_nu;
-  objective.full_gradient(p, d_a, d_mu, d_nu);
-  const PhoneMatrix forward = objective.gradient_a(p);
-  for (std::size_t n = 0; n < kPhoneCount; ++n)
-    EXPECT_LT((d_a[n].diagonal().transpose() - forward.row(static_cast<Eigen::Index>(n))).cwiseAbs().maxCoeff(), 1e-8);
-  // Off the diagonal, and for mu and nu, against central differences of eq. 1.
-  std::mt19937_64 rng(5);
-  p.a_full = coupled_transitions(rng, p.a, 0.1);
-  p.nu.array() += 0.05;
-  objective.full_gradient(p, d_a, d_mu, d_nu);
-  const auto numeric = [&](const std::function<double&(DpdsParameters&)>& entry) {
-    const double h = 1e-6;
-    DpdsParameters plus = p, minus = p;
-    entry(plus) += h;
-    entry(minus) -= h;
-    return (objective.log_likelihood(plus) - objective.log_likelihood(minus)) / (2 * h);
-  };
-  for (const PhoneId phone : {PhoneId{2}, kSilence, PhoneId{17}}) {
-    for (const auto& [i, j] : {std::pair<Eigen::Index, Eigen::Index>{0, 1}, {2, 0}, {1, 1}}) {
-      const double n = numeric([&](DpdsParameters& q) -> double& { return q.a_full[phone](i, j); });
-      EXPECT_NEAR(d_a[phone](i, j), n, 1e-5 * std::max(1.0, std::abs(n)));
+  for (const double regularisation : {0.0, 50.0}) {
+    SmallProblem problem(false, regularisation);
+    const DpdsObjective objective(problem.tracks, every_phone_fitted(), problem.options);
+    DpdsParameters p;
+    objective.initial_variances(p);
+    objective.profile(problem.truth.a * 0.8, p);
+    // With diagonal matrices the adjoint's diagonal is eq. 2's gradient.
+    for (Eigen::Index n = 0; n < p.a.rows(); ++n) p.a_full.push_back(p.a.row(n).transpose().asDiagonal());
+    std::vector<Eigen::MatrixXd> d_a;
+    PhoneMatrix d_mu, d_nu;
+    objective.full_gradient(p, d_a, d_mu, d_nu);
+    const PhoneMatrix forward = objective.gradient_a(p);
+    for (std::size_t n = 0; n < kPhoneCount; ++n)
+      EXPECT_LT((d_a[n].diagonal().transpose() - forward.row(static_cast<Eigen::Index>(n))).cwiseAbs().maxCoeff(), 1e-8);
+    // Off the diagonal, and for mu and nu, against central differences of the objective.
+    std::mt19937_64 rng(5);
+    p.a_full = coupled_transitions(rng, p.a, 0.1);
+    p.nu.array() += 0.05;
+    objective.full_gradient(p, d_a, d_mu, d_nu);
+    const auto numeric = [&](const std::function<double&(DpdsParameters&)>& entry) {
+      const double h = 1e-6;
+      DpdsParameters plus = p, minus = p;
+      entry(plus) += h;
+      entry(minus) -= h;
+      return (objective.objective(plus) - objective.objective(minus)) / (2 * h);
+    };
+    for (const PhoneId phone : {PhoneId{2}, kSilence, PhoneId{17}}) {
+      for (const auto& [i, j] : {std::pair<Eigen::Index, Eigen::Index>{0, 1}, {2, 0}, {1, 1}}) {
+        const double n = numeric([&](DpdsParameters& q) -> double& { return q.a_full[phone](i, j); });
+        EXPECT_NEAR(d_a[phone](i, j), n, 1e-5 * std::max(1.0, std::abs(n))) << regularisation;
+      }
+      const double nu = numeric([&](DpdsParameters& q) -> double& { return q.nu(phone, 1); });
+      EXPECT_NEAR(d_nu(phone, 1), nu, 1e-5 * std::max(1.0, std::abs(nu))) << regularisation;
     }
-    const double nu = numeric([&](DpdsParameters& q) -> double& { return q.nu(phone, 1); });
-    EXPECT_NEAR(d_nu(phone, 1), nu, 1e-5 * std::max(1.0, std::abs(nu)));
+    const double mu = numeric([&](DpdsParameters& q) -> double& { return q.mu(kSilence, 2); });
+    EXPECT_NEAR(d_mu(kSilence, 2), mu, 1e-5 * std::max(1.0, std::abs(mu))) << regularisation;
   }
-  const double mu = numeric([&](DpdsParameters& q) -> double& { return q.mu(kSilence, 2); });
-  EXPECT_NEAR(d_mu(kSilence, 2), mu, 1e-5 * std::max(1.0, std::abs(mu)));
 }
 
 TEST(DpdsFullTransitions, RecoverACoupledSystemThatTheDiagonalModelCannot) {
@@ -260,6 +289,88 @@ TEST(DpdsFullTransitions, RecoverACoupledSystemThatTheDiagonalModelCannot) {
   EXPECT_TRUE(full.chain().full());
   EXPECT_LT(error(full), 0.05);
   EXPECT_GT(error(diagonal), 2.0 * error(full));
+}
+
+}  // namespace
+}  // namespace lipmotion::dynamics
+
+namespace lipmotion::dynamics {
+namespace {
+
+// Real faces (the embedded GRID tracks, 32 AAM parameters), very little data: two tracks, 150
+// frames in which a dozen phones have 10 frames or more. Each phone's a, mu, nu then rest on a
+// handful of short runs; with a near 1 the normal equations in (mu, nu) are ill-conditioned.
+class DpdsOnATinyRealTrainingSet : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::vector<std::filesystem::path> files;
+    for (const auto& entry : std::filesystem::directory_iterator(lipmotion::testing::sample_dir() / "tracks"))
+      if (entry.path().string().ends_with(".track.csv")) files.push_back(entry.path());
+    std::sort(files.begin(), files.end());
+    for (std::size_t i = 0; i < 7; ++i) (i < 2 ? training_ : held_out_).push_back(read_track(files[i]));
+  }
+  static void TearDownTestSuite() {
+    training_.clear();
+    held_out_.clear();
+  }
+
+  // The largest distance, in standard deviations of the training frames, between a fitted
+  // phone's first-frame mean or stationary mean nu / (1 - a) and the phone's mean face.
+  static double worst_mean_distance(const DpdsModel& dpds, const HmmModel& hmm) {
+    FeatureMatrix all(0, training_.front().dim());
+    for (const Track& track : training_) {
+      all.conservativeResize(all.rows() + track.features.rows(), Eigen::NoChange);
+      all.bottomRows(track.features.rows()) = track.features;
+    }
+    const Eigen::RowVectorXd sd = ((all.rowwise() - all.colwise().mean()).array().square().colwise().mean()).sqrt();
+    const LinearChain& chain = dpds.chain();
+    double worst = 0.0;
+    for (std::size_t p = 0; p < kPhoneCount; ++p) {
+      if (static_cast<std::size_t>(dpds.parents()[p]) != p) continue;
+      const auto phone = static_cast<PhoneId>(p);
+      const Eigen::RowVectorXd face = hmm.most_likely(std::vector<PhoneId>{phone}).row(0);
+      const Eigen::RowVectorXd stationary = chain.nu.row(phone).array() / (1.0 - chain.a.row(phone).array());
+      worst = std::max({worst, ((stationary - face).array() / sd.array()).abs().maxCoeff(),
+                        ((chain.mu.row(phone) - face).array() / sd.array()).abs().maxCoeff()});
+    }
+    return worst;
+  }
+
+  // RMS error of the most likely trajectories on the held-out tracks, relative to their spread.
+  static double held_out_error(const DynamicsModel& model) {
+    double squared = 0.0, spread = 0.0;
+    for (const Track& track : held_out_) {
+      const FeatureMatrix generated = model.most_likely(track.phones);
+      squared += (generated - track.features).array().square().sum();
+      spread += (track.features.rowwise() - track.features.colwise().mean()).array().square().sum();
+    }
+    return std::sqrt(squared / spread);
+  }
+
+  static std::vector<Track> training_, held_out_;
+};
+std::vector<Track> DpdsOnATinyRealTrainingSet::training_;
+std::vector<Track> DpdsOnATinyRealTrainingSet::held_out_;
+
+TEST_F(DpdsOnATinyRealTrainingSet, WithoutThePriorTheMeansBlowUpWithItTheyStayNearTheMeanFace) {
+  HmmModel hmm;
+  hmm.fit(training_, FitOptions{});
+  FitOptions unregularised;
+  unregularised.regularisation = 0.0;
+  DpdsModel wild, regularised;
+  wild.fit(training_, unregularised);
+  regularised.fit(training_, FitOptions{});
+  // Maximum likelihood alone: a first-frame or stationary mean hundreds of standard deviations
+  // from the phone's frames (N's mu is about -3000 where the features lie within ±25).
+  EXPECT_GT(worst_mean_distance(wild, hmm), 50.0);
+  // With the default prior every mean stays within a few standard deviations of the mean face,
+  // and the held-out trajectories are about as good as the mean faces' (the hmm's), the best
+  // that 150 frames allow.
+  EXPECT_LT(worst_mean_distance(regularised, hmm), 5.0);
+  const double error = held_out_error(regularised);
+  EXPECT_TRUE(std::isfinite(error));
+  EXPECT_LT(error, 1.1 * held_out_error(hmm));
+  EXPECT_LT(error, held_out_error(wild));
 }
 
 }  // namespace

@@ -179,6 +179,8 @@ TEST_F(DynamicsCommands, BadInputIsOneClearErrorAndLeavesNothing) {
   const std::string input = (temp("tracks") / "clip0.track.csv").string();
   EXPECT_TRUE(is_one_error_line(run_cli({"train", "--model", "hmm", input, "-o", input}), "overwrite an input", 2));
   EXPECT_TRUE(train_fails("hmm", tracks, {"--iterations", "0"}, "--iterations", 2));
+  EXPECT_TRUE(train_fails("dpds", tracks, {"--regularisation", "-1"}, "--regularisation must lie in [0, 1e6]", 2));
+  EXPECT_TRUE(train_fails("dpds", tracks, {"--regularisation", "nan"}, "--regularisation", 2));
   EXPECT_TRUE(testing::list_files(out_dir).empty());
 
   const std::string track_out = (out_dir / "x.track.csv").string();
