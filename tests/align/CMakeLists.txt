@@ -1,3 +1,10 @@
 lipmotion_test(align_tests
   SOURCES hmm_algorithms_test.cpp acoustic_model_test.cpp trainer_test.cpp
   LIBS lipmotion_align)
+# GCC 12 false positive: assigning a fixed-size Eigen::Vector2d to a VectorXd instantiates Eigen's
+# AVX-512 8-double packet load on the 16-byte object in a branch that never runs for size 2, and
+# -Warray-bounds fires on it (GCC 12's AVX-512 intrinsics warnings inside Eigen, cf. GCC bug
+# 105593; fixed in GCC 13). Only these two files hit it; nothing else loses the warning.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  set_source_files_properties(hmm_algorithms_test.cpp acoustic_model_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
+endif()
