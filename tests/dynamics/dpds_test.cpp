@@ -32,6 +32,13 @@ struct SmallProblem {
     options.min_first_frames = 3;
     options.regularisation = regularisation;
   }
+  // Parameters profiled at a = scale * the true a.
+  DpdsParameters profiled(const DpdsObjective& objective, double scale) const {
+    DpdsParameters p;
+    objective.initial_variances(p);
+    objective.profile(truth.a * scale, p);
+    return p;
+  }
   TrueLinearModel truth;
   std::vector<Track> tracks;
   FitOptions options;
@@ -44,9 +51,7 @@ TEST(DpdsObjective, GradientMatchesFiniteDifferencesWithAndWithoutThePrior) {
   for (const double regularisation : {0.0, 50.0}) {
     SmallProblem problem(false, regularisation);
     const DpdsObjective objective(problem.tracks, every_phone_fitted(), problem.options);
-    DpdsParameters p;
-    objective.initial_variances(p);
-    objective.profile(problem.truth.a * 0.8, p);
+    DpdsParameters p = problem.profiled(objective, 0.8);
     if (regularisation == 0.0) {
       EXPECT_EQ(objective.log_prior(p), 0.0);
       EXPECT_EQ(objective.objective(p), objective.log_likelihood(p));
@@ -81,9 +86,7 @@ TEST(DpdsObjective, NormalEquationsGiveTheExactMaximumInMuAndNu) {
   for (const auto& [per_phone, regularisation] : {std::pair{false, 1.0}, {true, 1.0}, {false, 50.0}}) {
     SmallProblem problem(per_phone, regularisation);
     const DpdsObjective objective(problem.tracks, every_phone_fitted(), problem.options);
-    DpdsParameters p;
-    objective.initial_variances(p);
-    objective.profile(problem.truth.a, p);
+    const DpdsParameters p = problem.profiled(objective, 1.0);
     // eq. 1 and the prior are quadratic in mu and nu: central differences are exact up to rounding.
     for (const PhoneId phone : {PhoneId{3}, kSilence, PhoneId{30}}) {
       for (Eigen::Index k = 0; k < 3; ++k) {
@@ -212,9 +215,7 @@ TEST(DpdsFullTransitions, AdjointGradientMatchesFiniteDifferencesAndEquationTwo)
   for (const double regularisation : {0.0, 50.0}) {
     SmallProblem problem(false, regularisation);
     const DpdsObjective objective(problem.tracks, every_phone_fitted(), problem.options);
-    DpdsParameters p;
-    objective.initial_variances(p);
-    objective.profile(problem.truth.a * 0.8, p);
+    DpdsParameters p = problem.profiled(objective, 0.8);
     // With diagonal matrices the adjoint's diagonal is eq. 2's gradient.
     for (Eigen::Index n = 0; n < p.a.rows(); ++n) p.a_full.push_back(p.a.row(n).transpose().asDiagonal());
     std::vector<Eigen::MatrixXd> d_a;

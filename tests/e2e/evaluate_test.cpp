@@ -22,8 +22,8 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::file_contents;
 using testing::is_one_error_line;
-using testing::write_file;
 using testing::run_cli;
+using testing::write_file;
 
 const std::vector<std::string> kPhones = {"SIL", "AA", "B", "IY", "M", "S", "T", "UW", "F", "OW"};
 constexpr int kDim = 4;

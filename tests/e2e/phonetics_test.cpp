@@ -12,8 +12,8 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::file_contents;
-using testing::write_file;
 using testing::run_cli;
+using testing::write_file;
 
 // One error line naming `part` (usually the file), exit `code`, nothing on stdout.
 void expect_one_error_line(const testing::CliResult& r, const std::string& part, int code) {
