@@ -1,5 +1,6 @@
-// lipmotion animate --text "…" [-o OUT.mp4] [--track-out OUT.track.csv] …: text to speech, to
-// face parameters, to video with the sound, in one command.
+// lipmotion animate (--text "…" | --audio MEDIA [--text "…" | --transcript F | --alignment F])
+// [-o OUT.mp4] [--track-out OUT.track.csv] …: speech to face parameters to video with the sound,
+// in one command.
 #include <memory>
 #include <string>
 
@@ -15,32 +16,43 @@ Runner setup(CLI::App& app) {
   auto options = std::make_shared<synth::AnimateOptions>();
   auto fps = std::make_shared<std::string>("25");
   app.footer(
-      "eSpeak NG speaks the text; its phoneme events are the alignment. Each video frame takes the phone that\n"
-      "covers most of it (CONTRACT §5) and the dynamics model generates the face frame by frame as the phones\n"
-      "arrive (dpds, slds, hmm, arhmm at once; brand after its lookahead). The video draws the face model over\n"
-      "its mean frame, with the speech as its sound track.");
-  app.add_option("--text", options->text, "What to say (English)");
-  app.add_option("--text-file", options->text_file, "Read the text from this UTF-8 file instead");
+      "Text: eSpeak NG speaks it; its phoneme events are the alignment. Audio (--audio): the speaker's aligner\n"
+      "aligns the words given by --text or --transcript to it, or recognises its phones when no words are given,\n"
+      "or --alignment gives its phones. Each video frame takes the phone that covers most of it (CONTRACT §5)\n"
+      "and the dynamics model generates the face frame by frame (dpds, slds, hmm, arhmm at once; brand after its\n"
+      "lookahead). The video draws the face model over its mean frame, with the speech as its sound track: frame\n"
+      "k shows time k/fps, and t = 0 is the first sample of the audio (docs/ANIMATE.md).");
+  auto* text = app.add_option("--text", options->text, "What to say (English); with --audio, the words spoken in it");
+  auto* text_file = app.add_option("--text-file", options->text_file, "Read the text to say from this UTF-8 file instead");
+  auto* audio = app.add_option("--audio", options->audio, "Animate this recorded speech instead (any audio or video file FFmpeg reads)");
+  auto* transcript = app.add_option("--transcript", options->transcript, "With --audio: its words (.txt, or an alignment's words: .align …)");
+  app.add_option("--alignment", options->alignment, "With --audio: its phones' times (.json .lab .TextGrid .align): no aligner");
+  app.add_option("--aligner", options->aligner, "With --audio: aligner model (default: the shipped GRID s1 model)");
+  app.add_option("--lexicon", options->lexicons, "With --audio: extra pronunciations in CMUdict form (repeatable)");
   app.add_option("--model", options->model, "Dynamics model from lipmotion train (default models/grid_s1/dpds.json)");
   app.add_option("--aam", options->aam, "Face model for the video (default models/grid_s1/face.aam)");
   app.add_option("--fps", *fps, "Frame rate of the track and video (25, 30000/1001 …)")->capture_default_str();
   app.add_option("-o,--output", options->video_output, "The video with sound (.mp4, or any container FFmpeg writes)");
   app.add_option("--track-out", options->track_output, "The face parameters, one row per frame (*.track.csv; - for standard output, a row flushed per frame)");
   app.add_option("--alignment-out", options->alignment_output, "The words' and phones' times (.json, .lab, .TextGrid)");
-  app.add_option("--audio-out", options->audio_output, "The speech alone (.wav, 22050 Hz)");
-  app.add_option("--voice", options->speech.voice, "eSpeak NG English voice (en-us, en-gb, en-us+f3 …)")->capture_default_str();
-  app.add_option("--rate", options->speech.rate, "Speaking rate in words per minute (80 to 450)")->capture_default_str();
+  auto* audio_out = app.add_option("--audio-out", options->audio_output, "The synthesised speech alone (.wav, 22050 Hz)");
+  auto* voice = app.add_option("--voice", options->speech.voice, "eSpeak NG English voice (en-us, en-gb, en-us+f3 …)")->capture_default_str();
+  auto* rate = app.add_option("--rate", options->speech.rate, "Speaking rate in words per minute (80 to 450)")->capture_default_str();
   app.add_option("--crf", options->video.crf, "x264 quality: lower is better, 0 lossless")->capture_default_str();
+  text->excludes(transcript);
+  // eSpeak NG's options mean nothing for recorded speech.
+  for (CLI::Option* speech_option : {text_file, audio_out, voice, rate}) audio->excludes(speech_option);
   return [options, fps]() {
     options->fps = FrameRate::parse(*fps);
     const synth::AnimateReport r = synth::animate(*options);
-    info("{} frames for {:.2f} s of speech: first frame after {:.1f} ms, all after {:.1f} ms ({:.0f}x real time); video {:.2f} s",
-         r.frames, r.speech_seconds, 1e3 * r.first_frame_seconds, 1e3 * r.all_frames_seconds,
+    info("{} frames for {:.2f} s of speech: first frame after {:.1f} ms (aligning {:.1f} ms), all after {:.1f} ms "
+         "({:.0f}x real time); video {:.2f} s",
+         r.frames, r.speech_seconds, 1e3 * r.first_frame_seconds, 1e3 * r.align_seconds, 1e3 * r.all_frames_seconds,
          r.speech_seconds / r.all_frames_seconds, r.video_seconds);
   };
 }
 
-const bool registered = register_command({"animate", "Text to speech to face animation and video, in one command", 81, setup});
+const bool registered = register_command({"animate", "Speech (text, or recorded audio) to face animation and video, in one command", 81, setup});
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -13,6 +13,9 @@ Runner setup(CLI::App& app) {
   app.add_option("--lm-scale", task->options.language_model_scale, "Phone bigram weight")->capture_default_str();
   app.add_option("--insertion-penalty", task->options.phone_insertion_log_penalty, "Log-probability added per phone")
       ->capture_default_str();
+  app.add_option("--max-score-deviations", task->max_score_deviations,
+                 "Refuse recognitions scoring this many standard deviations below the training utterances")
+      ->capture_default_str();
   app.add_option("-o,--output", task->output, "Phones: .json, .lab or .TextGrid")->required();
   return [task]() { align::run_recognize(*task); };
 }

@@ -177,52 +177,82 @@ std::vector<std::string> words_of(const TranscriptSource& source) {
 
 }  // namespace
 
-void AlignTask::validate() const {
+void AlignRequest::validate() const {
   transcript.validate();
   options.validate();
   if (media.empty()) throw UsageError("no media file given");
+}
+
+AlignedSpeech align_speech(const AlignRequest& request) {
+  request.validate();
+  const std::vector<std::string> words = words_of(request.transcript);
+  if (words.empty()) throw Error("the transcript has no words", request.transcript.file);
+  LoadedModel loaded = load_model(model_or_default(request.model));
+  const std::vector<WordPronunciations> pronunciations =
+      PronunciationSource(loaded.model, request.transcript.lexicons).pronounce(words);
+  const Utterance utterance = load_utterance(request.media, loaded.features);
+  const Aligner aligner(std::move(loaded.model));
+  AlignedSpeech result;
+  try {
+    result.alignment = aligner.align(utterance, words, pronunciations, request.options, &result.checks);
+  } catch (const Error&) {
+    std::throw_with_nested(Error("cannot align", request.media));
+  }
+  result.alignment.audio = request.media.filename().string();
+  info("{}: score {:.3f} per frame (refused below {:.3f}), {:.3f} below free phone recognition (refused above "
+       "{:.2f}), speech/silence margin {:.2f}",
+       request.media.string(), *result.alignment.score, aligner.score_threshold(request.options),
+       result.checks.mismatch(), aligner.mismatch_threshold(request.options), result.checks.speech_margin);
+  return result;
+}
+
+void AlignTask::validate() const {
+  AlignRequest::validate();
   check_output(output, {media, model_or_default(model), transcript.file});
 }
 
 Alignment run_align(const AlignTask& task) {
   task.validate();
-  const std::vector<std::string> words = words_of(task.transcript);
-  if (words.empty()) throw Error("the transcript has no words", task.transcript.file);
-  LoadedModel loaded = load_model(model_or_default(task.model));
-  const std::vector<WordPronunciations> pronunciations =
-      PronunciationSource(loaded.model, task.transcript.lexicons).pronounce(words);
-  const Utterance utterance = load_utterance(task.media, loaded.features);
-  const Aligner aligner(std::move(loaded.model));
-  Alignment alignment;
-  AlignmentChecks checks;
-  try {
-    alignment = aligner.align(utterance, words, pronunciations, task.options, &checks);
-  } catch (const Error&) {
-    std::throw_with_nested(Error("cannot align", task.media));
-  }
-  alignment.audio = task.media.filename().string();
-  info("{}: score {:.3f} per frame (refused below {:.3f}), {:.3f} below free phone recognition (refused above "
-       "{:.2f}), speech/silence margin {:.2f}",
-       task.media.string(), *alignment.score, aligner.score_threshold(task.options), checks.mismatch(),
-       aligner.mismatch_threshold(task.options), checks.speech_margin);
+  Alignment alignment = align_speech(task).alignment;
   write_alignment(task.output, alignment);
   return alignment;
 }
 
-void RecognizeTask::validate() const {
+void RecognizeRequest::validate() const {
   options.validate();
+  AlignOptions limits;
+  limits.max_score_deviations = max_score_deviations;
+  limits.validate();
   if (media.empty()) throw UsageError("no media file given");
+}
+
+Alignment recognize_speech(const RecognizeRequest& request) {
+  request.validate();
+  LoadedModel loaded = load_model(model_or_default(request.model));
+  const Utterance utterance = load_utterance(request.media, loaded.features);
+  const Aligner aligner(std::move(loaded.model));
+  Alignment alignment = aligner.recognize(utterance, request.options);
+  AlignOptions limits;
+  limits.max_score_deviations = request.max_score_deviations;
+  if (*alignment.score < aligner.score_threshold(limits))
+    throw Error(fmt::format("cannot recognise its phones: score {:.4g} per frame, while the model's training utterances "
+                            "score {:.2f} +- {:.2f} (not this speaker's speech, or digital silence)",
+                            *alignment.score, aligner.model().scores.mean, aligner.model().scores.stddev),
+                request.media);
+  alignment.audio = request.media.filename().string();
+  info("{}: score {:.3f} per frame, {} phones", request.media.string(), *alignment.score,
+       speech_phones(alignment).size());
+  return alignment;
+}
+
+void RecognizeTask::validate() const {
+  RecognizeRequest::validate();
   check_output(output, {media, model_or_default(model)});
 }
 
 Alignment run_recognize(const RecognizeTask& task) {
   task.validate();
-  LoadedModel loaded = load_model(model_or_default(task.model));
-  const Utterance utterance = load_utterance(task.media, loaded.features);
-  const Aligner aligner(std::move(loaded.model));
-  Alignment alignment = aligner.recognize(utterance, task.options);
-  alignment.audio = task.media.filename().string();
-  info("{}: score {:.3f} per frame, {} phones", task.media.string(), *alignment.score, speech_phones(alignment).size());
+  Alignment alignment = recognize_speech(task);
   write_alignment(task.output, alignment);
   return alignment;
 }

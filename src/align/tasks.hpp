@@ -37,23 +37,50 @@ struct TranscriptSource {
   void validate() const;
 };
 
-struct AlignTask {
+// What to align, shared by `align` (which writes the result) and `animate` (which uses it).
+struct AlignRequest {
   std::filesystem::path media;
   TranscriptSource transcript;
   std::filesystem::path model;  // default_aligner_path() when empty
   AlignOptions options;
-  std::filesystem::path output;
   void validate() const;
 };
+
+// A forced alignment with the figures its refusal checks used.
+struct AlignedSpeech {
+  Alignment alignment;  // `audio` is the media's file name, `score` is set
+  AlignmentChecks checks;
+};
+// Aligns without writing anything. Error naming the media when the aligner refuses the result
+// (no speech where the words should be, a score far below the speaker's, a transcript that
+// does not fit).
+AlignedSpeech align_speech(const AlignRequest& request);
+
+struct AlignTask : AlignRequest {
+  std::filesystem::path output;
+  void validate() const;  // the request's checks and the output's
+};
+// align_speech(), then the alignment written to `output`.
 Alignment run_align(const AlignTask& task);
 
-struct RecognizeTask {
+struct RecognizeRequest {
   std::filesystem::path media;
-  std::filesystem::path model;
+  std::filesystem::path model;  // default_aligner_path() when empty
   PhoneLoopOptions options;
+  // Recognition scoring this many standard deviations below the model's training utterances is
+  // refused, as align() refuses alignments (digital silence, another speaker, not speech).
+  double max_score_deviations = AlignOptions{}.max_score_deviations;
+  void validate() const;
+};
+// Phone recognition without writing anything: phones only, no words, `score` set. Error naming
+// the media when the score is implausibly low.
+Alignment recognize_speech(const RecognizeRequest& request);
+
+struct RecognizeTask : RecognizeRequest {
   std::filesystem::path output;
   void validate() const;
 };
+// recognize_speech(), then the phones written to `output`.
 Alignment run_recognize(const RecognizeTask& task);
 
 struct EvaluateTask {

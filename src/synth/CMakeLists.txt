@@ -1,5 +1,5 @@
 # eSpeak NG (libespeak-ng) is used only in this stage: text to speech with timed phonemes, and
-# `animate`, which drives the dynamics and face stages with it.
+# `animate`, which drives the dynamics and face stages with it (and the aligner, for recorded speech).
 pkg_check_modules(ESPEAK_NG REQUIRED IMPORTED_TARGET espeak-ng)
 
 add_library(lipmotion_synth STATIC
@@ -9,4 +9,4 @@ add_library(lipmotion_synth STATIC
   say.cpp
   speech.cpp
   wav_file.cpp)
-target_link_libraries(lipmotion_synth PUBLIC lipmotion_phonetics lipmotion_media PRIVATE lipmotion_dynamics lipmotion_face PkgConfig::ESPEAK_NG)
+target_link_libraries(lipmotion_synth PUBLIC lipmotion_phonetics lipmotion_media PRIVATE lipmotion_align lipmotion_dynamics lipmotion_face PkgConfig::ESPEAK_NG)

@@ -1,6 +1,9 @@
 #include "synth/animate.hpp"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -8,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "align/tasks.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -16,6 +20,7 @@
 #include "dynamics/model.hpp"
 #include "face/aam_model.hpp"
 #include "face/render.hpp"
+#include "media/audio_decoder.hpp"
 #include "phonetics/label_io.hpp"
 #include "phonetics/track_io.hpp"
 #include "synth/say.hpp"
@@ -46,7 +51,7 @@ class FaceFrameSink final : public SpeechSink {
   // `flush`: the stream to flush after every row (standard output, for a live consumer).
   FaceFrameSink(const dynamics::DynamicsModel& model, FrameRate fps, TrackWriter* writer, std::ostream* flush,
                 Clock::time_point start)
-      : voter_(fps), stream_(model.stream()), writer_(writer), flush_(flush), frame_(model.dim()), start_(start) {
+      : voter_(fps), voter_fps_(fps), stream_(model.stream()), writer_(writer), flush_(flush), frame_(model.dim()), start_(start) {
     track_.fps = fps;
   }
 
@@ -79,8 +84,10 @@ class FaceFrameSink final : public SpeechSink {
  private:
   void drain() {
     for (const PhoneId phone : completed_) {
-      // eSpeak's phones cover the speech without gaps, so every frame has one.
-      if (phone == kNoPhone) throw Error(fmt::format("internal: frame {} of the speech has no phone", pushed_));
+      // eSpeak's and the aligner's phones cover the speech without gaps; a given alignment may not.
+      if (phone == kNoPhone)
+        throw Error(fmt::format("frame {} (t = {:.3f} s) has no phone (the alignment has a gap there)", pushed_,
+                                voter_fps_.frame_time(pushed_)));
       stream_->push(phone);
       waiting_.push_back(phone);
       ++pushed_;
@@ -100,6 +107,7 @@ class FaceFrameSink final : public SpeechSink {
   }
 
   dynamics::FrameVoter voter_;
+  FrameRate voter_fps_;
   std::unique_ptr<dynamics::FrameStream> stream_;
   TrackWriter* writer_;
   std::ostream* flush_;
@@ -116,9 +124,9 @@ class FaceFrameSink final : public SpeechSink {
 };
 
 // Each frame's face over the model's mean frame, at its mean pose and lighting, with the speech.
-void write_video(VideoWriter& writer, const face::AamModel& aam, const Track& track,
-                 const std::vector<std::int16_t>& samples, int sample_rate) {
-  writer.set_audio(std::vector<float>(samples.begin(), samples.end()), sample_rate);
+void write_video(VideoWriter& writer, const face::AamModel& aam, const Track& track, std::vector<float> samples,
+                 int sample_rate) {
+  writer.set_audio(std::move(samples), sample_rate);
   face::FaceRenderer renderer(aam);
   face::RgbImage canvas = aam.mean_frame;
   Eigen::VectorXd parameters(track.dim());
@@ -131,14 +139,80 @@ void write_video(VideoWriter& writer, const face::AamModel& aam, const Track& tr
   writer.finish();
 }
 
+// The phones of recorded speech: the given alignment, or forced alignment to its words, or
+// phone recognition. The aligner's refusals (no speech where the words should be, a transcript
+// that does not fit) come out as its Error, naming the audio.
+Alignment align_audio(const AnimateOptions& options) {
+  if (!options.alignment.empty()) return read_alignment(options.alignment);
+  if (!options.text.empty() || !options.transcript.empty()) {
+    align::AlignRequest request;
+    request.media = options.audio;
+    request.transcript = {options.text, options.transcript, options.lexicons};
+    request.model = options.aligner;
+    return align::align_speech(request).alignment;
+  }
+  align::RecognizeRequest request;
+  request.media = options.audio;
+  request.model = options.aligner;
+  Alignment alignment = align::recognize_speech(request);
+  if (std::none_of(alignment.phones.begin(), alignment.phones.end(),
+                   [](const PhoneInterval& p) { return p.phone != kSilence && p.phone != kBreath; }))
+    throw Error("no speech recognised in the audio (nothing to animate)", options.audio);
+  return alignment;
+}
+
+// The input's sound for the video at its own sample rate, mono, when the AAC encoder takes
+// that rate (all the usual ones); otherwise at 48 kHz. Decoding is what tells the rate, so a
+// file not at 48 kHz is decoded twice (a few milliseconds for a GRID clip).
+AudioClip decode_sound(const fs::path& media) {
+  constexpr std::array kAacRates{96000, 88200, 64000, 48000, 44100, 32000, 24000, 22050, 16000, 12000, 11025, 8000};
+  AudioClip clip = decode_audio(media, 48000);
+  if (clip.source_sample_rate != clip.sample_rate &&
+      std::find(kAacRates.begin(), kAacRates.end(), clip.source_sample_rate) != kAacRates.end())
+    clip = decode_audio(media, clip.source_sample_rate);
+  return clip;
+}
+
+// A given alignment must be this audio's: it may end up to this far from the audio's end (other
+// tools' alignments may run to a video's end, GRID's 22 ms past the sound, or stop a little short).
+constexpr double kAlignmentEndTolerance = 0.1;  // seconds
+
+void check_alignment_fits(const Alignment& alignment, double audio_duration, const fs::path& file) {
+  if (alignment.phones.empty()) throw Error("the alignment has no phones", file);
+  const double end = alignment.phones.back().end;
+  if (std::abs(end - audio_duration) > kAlignmentEndTolerance)
+    throw Error(fmt::format("the alignment ends at {:.3f} s but the audio lasts {:.3f} s: not this audio's alignment",
+                            end, audio_duration), file);
+}
+
 }  // namespace
 
 fs::path default_dynamics_model_path() { return "models/grid_s1/dpds.json"; }
 fs::path default_face_model_path() { return "models/grid_s1/face.aam"; }
 
 void AnimateOptions::validate() const {
-  if (!text.empty() && !text_file.empty()) throw UsageError("give --text or --text-file, not both");
-  if (trim(text).empty() && text_file.empty()) throw UsageError("no text to speak (give --text \"…\" or --text-file FILE)");
+  if (from_audio()) {
+    if (!text_file.empty())
+      throw UsageError("--text-file is text for eSpeak NG to speak: with --audio give its words with --text or --transcript");
+    if (!text.empty() && !transcript.empty()) throw UsageError("give the audio's words with --text or --transcript, not both");
+    if (!text.empty() && trim(text).empty()) throw UsageError("--text is blank: give the audio's words, or none for phone recognition");
+    if (!alignment.empty() && (!text.empty() || !transcript.empty()))
+      throw UsageError("--alignment already times the audio's phones: give no --text or --transcript with it");
+    if (!alignment.empty() && !aligner.empty()) throw UsageError("--alignment and --aligner: the alignment needs no aligner");
+    const auto given_format = alignment.empty() ? std::nullopt : alignment_format_for(alignment);
+    if (!alignment.empty() && (!given_format || *given_format == AlignmentFormat::grid_align))
+      throw UsageError(given_format ? "a GRID .align times the words, not their phones: give it as --transcript to align them"
+                                    : "unknown alignment format (expected .json, .lab or .TextGrid)",
+                       alignment);
+    if (!audio_output.empty())
+      throw UsageError("--audio-out writes eSpeak NG's speech: with --audio the sound is the input itself", audio_output);
+  } else {
+    if (!transcript.empty() || !alignment.empty() || !aligner.empty() || !lexicons.empty())
+      throw UsageError("--transcript, --alignment, --aligner and --lexicon go with --audio");
+    if (!text.empty() && !text_file.empty()) throw UsageError("give --text or --text-file, not both");
+    if (trim(text).empty() && text_file.empty())
+      throw UsageError("no text to speak and no --audio (give --text \"…\", --text-file FILE or --audio MEDIA)");
+  }
   if (video_output.empty() && track_output.empty() && alignment_output.empty() && audio_output.empty())
     throw UsageError("no output given (-o OUT.mp4, --track-out, --alignment-out or --audio-out)");
   if (fps.num <= 0 || fps.den <= 0 || fps.value() > 1000.0) throw UsageError("--fps must be above 0 and at most 1000");
@@ -167,12 +241,15 @@ AnimateReport animate(const AnimateOptions& options) {
       options.video_output.empty() ? fs::path() : model_or_default(options.aam, default_face_model_path(), "--aam");
   std::vector<fs::path> inputs{model_path};
   if (!aam_path.empty()) inputs.push_back(aam_path);
-  if (!options.text_file.empty()) inputs.push_back(options.text_file);
+  for (const fs::path& input : {options.text_file, options.audio, options.transcript, options.alignment})
+    if (!input.empty()) inputs.push_back(input);
+  if (options.from_audio() && options.alignment.empty())
+    inputs.push_back(options.aligner.empty() ? align::default_aligner_path() : options.aligner);
   for (const fs::path& output : {options.video_output, options.track_output, options.alignment_output, options.audio_output})
     if (!output.empty() && output != "-") ensure_not_an_input(output, inputs);
 
   // Everything read, and every output opened, before the work: bad inputs fail at once.
-  const std::string text = text_to_speak(options.text, options.text_file);
+  const std::string text = options.from_audio() ? std::string() : text_to_speak(options.text, options.text_file);
   const auto model = dynamics::load_model(model_path);
   std::optional<face::AamModel> aam;
   if (!aam_path.empty()) {
@@ -183,9 +260,13 @@ AnimateReport animate(const AnimateOptions& options) {
   }
   if (!(model->fps() == options.fps))
     warn("{}: trained at {} fps, generating at {} fps", model_path.string(), model->fps().to_string(), options.fps.to_string());
+  // The sound of recorded speech, decoded first: a missing or unreadable file fails before the aligner.
+  std::optional<AudioClip> recorded;
+  if (options.from_audio()) recorded.emplace(decode_sound(options.audio));
   std::optional<AtomicOutput> track_file, audio_file;
   std::optional<TrackWriter> track_writer;
-  const TrackMetadata metadata{{"model", model_path.string()}};
+  TrackMetadata metadata{{"model", model_path.string()}};
+  if (options.from_audio()) metadata.emplace_back("source", options.audio.filename().string());
   if (options.track_to_stdout()) {
     track_writer.emplace(std::cout, options.fps, model->dim(), metadata);
     std::cout.flush();
@@ -194,32 +275,51 @@ AnimateReport animate(const AnimateOptions& options) {
     track_writer.emplace(track_file->stream(), options.fps, model->dim(), metadata);
   }
   if (!options.audio_output.empty()) audio_file.emplace(options.audio_output, /*binary=*/true);
+  // The video writer and the alignment's writer create their files at the end: a folder that
+  // cannot hold them is found now.
+  for (const fs::path& output : {options.video_output, options.alignment_output}) {
+    if (output.empty()) continue;
+    const fs::path folder = fs::absolute(output).parent_path();
+    if (!fs::is_directory(folder)) throw Error("cannot create the file: " + folder.string() + " is not a folder", output);
+  }
   // The video's sound track must be whole before its first frame: the writer opens now, and
   // gets the speech and the frames once the speech is complete.
   std::optional<VideoWriter> video;
-  if (aam) {
-    // The writer creates its file with the first frame: a folder that cannot hold it is found now.
-    const fs::path folder = fs::absolute(options.video_output).parent_path();
-    if (!fs::is_directory(folder))
-      throw Error("cannot create the video file: " + folder.string() + " is not a folder", options.video_output);
-    video.emplace(options.video_output, aam->mean_frame.width, aam->mean_frame.height, options.fps, options.video);
-  }
+  if (aam) video.emplace(options.video_output, aam->mean_frame.width, aam->mean_frame.height, options.fps, options.video);
 
   AnimateReport report;
   const auto start = Clock::now();
   FaceFrameSink sink(*model, options.fps, track_writer ? &*track_writer : nullptr,
                      options.track_to_stdout() ? &std::cout : nullptr, start);
-  Alignment alignment = speak(text, options.speech, sink);
+  Alignment alignment;
+  if (recorded) {
+    alignment = align_audio(options);
+    report.align_seconds = seconds_since(start);
+    if (!options.alignment.empty()) check_alignment_fits(alignment, recorded->duration(), options.alignment);
+    // The whole alignment at once: the frames are the same as if it had streamed in.
+    try {
+      sink.phones(alignment.phones);
+    } catch (const Error&) {
+      std::throw_with_nested(Error("cannot animate its phones", options.alignment.empty() ? options.audio : options.alignment));
+    }
+    report.speech_seconds = recorded->duration();
+  } else {
+    alignment = speak(text, options.speech, sink);
+    report.speech_seconds = alignment.duration;
+  }
   sink.finish();
   report.all_frames_seconds = seconds_since(start);
   report.first_frame_seconds = sink.first_frame_seconds().value_or(report.all_frames_seconds);
-  report.speech_seconds = alignment.duration;
   const Track track = sink.take_track(model->dim());
   report.frames = track.frames();
 
   if (video) {
     const auto video_start = Clock::now();
-    write_video(*video, *aam, track, sink.samples(), sink.sample_rate());
+    if (recorded) {
+      write_video(*video, *aam, track, std::move(recorded->samples), recorded->sample_rate);
+    } else {
+      write_video(*video, *aam, track, std::vector<float>(sink.samples().begin(), sink.samples().end()), sink.sample_rate());
+    }
     report.video_seconds = seconds_since(video_start);
   }
   if (audio_file) {
@@ -229,7 +329,8 @@ AnimateReport animate(const AnimateOptions& options) {
   if (track_file) track_file->commit();
   if (options.track_to_stdout() && !std::cout) throw Error("standard output: write failed");
   if (!options.alignment_output.empty()) {
-    alignment.audio = options.audio_output.empty() ? options.video_output.filename().string() : options.audio_output.filename().string();
+    const fs::path& sound = options.from_audio() ? options.audio : options.audio_output.empty() ? options.video_output : options.audio_output;
+    alignment.audio = sound.filename().string();
     write_alignment(options.alignment_output, alignment);
   }
   return report;

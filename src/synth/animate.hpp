@@ -1,4 +1,5 @@
-// The work behind `lipmotion animate`: text to speech (eSpeak NG), its phones to face parameters
+// The work behind `lipmotion animate`: speech (text spoken by eSpeak NG, or recorded audio
+// aligned to its transcript, or its phones recognised) to phones, its phones to face parameters
 // (a dynamical model, frame by frame as the phones arrive), and the face to video with the
 // sound (the AAM). Options with their checks, and the call that does it.
 #pragma once
@@ -6,6 +7,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "core/frame_rate.hpp"
 #include "media/video_writer.hpp"
@@ -18,9 +20,17 @@ std::filesystem::path default_dynamics_model_path();  // models/grid_s1/dpds.jso
 std::filesystem::path default_face_model_path();      // models/grid_s1/face.aam
 
 struct AnimateOptions {
-  std::string text;                  // spoken by eSpeak NG
-  std::filesystem::path text_file;   // instead of `text`
+  std::string text;                  // spoken by eSpeak NG; with `audio`, the words spoken in it
+  std::filesystem::path text_file;   // instead of `text`, for eSpeak NG
   SpeechOptions speech;
+  // Recorded speech instead of eSpeak NG: any file FFmpeg reads, with its words (`text` or
+  // `transcript`: forced alignment), its alignment (`alignment`: used as it is), or neither
+  // (phone recognition). The video's sound is this audio.
+  std::filesystem::path audio;
+  std::filesystem::path transcript;  // .txt, or an alignment file's words (.align, .json …)
+  std::filesystem::path alignment;   // .json, .lab, .TextGrid or .align of `audio`
+  std::filesystem::path aligner;     // aligner model; align::default_aligner_path() when empty
+  std::vector<std::filesystem::path> lexicons;  // pronunciations beyond CMUdict, for the aligner
   std::filesystem::path model;       // DynamicsModel JSON (lipmotion train); default above
   std::filesystem::path aam;         // face model for the video; default above
   FrameRate fps{25, 1};
@@ -31,16 +41,21 @@ struct AnimateOptions {
   std::filesystem::path audio_output;      // --audio-out OUT.wav
   VideoWriterOptions video;
   bool track_to_stdout() const { return track_output == "-"; }
+  bool from_audio() const { return !audio.empty(); }
   // UsageError: no text or both forms, no output, outputs sharing a path, unknown formats, a
-  // frame rate outside (0, 1000], bad speech or video options.
+  // frame rate outside (0, 1000], bad speech or video options; with audio, a text file, an
+  // alignment together with words, or --audio-out; without it, a transcript, alignment or
+  // aligner.
   void validate() const;
 };
 
 struct AnimateReport {
   double speech_seconds = 0.0;  // length of the speech
   std::size_t frames = 0;
-  // Wall-clock seconds from the start of synthesis to the first face frame and to the last
-  // (text -> frames, before any video encoding): the real-time figures of the streaming path.
+  // Wall-clock seconds from the start of synthesis (or of the audio's alignment) to the first
+  // face frame and to the last (speech -> frames, before any video encoding): the real-time
+  // figures of the streaming path.
+  double align_seconds = 0.0;   // of those, aligning or recognising the audio
   double first_frame_seconds = 0.0;
   double all_frames_seconds = 0.0;
   double video_seconds = 0.0;   // encoding the video, when asked for

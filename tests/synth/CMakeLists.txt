@@ -1,3 +1,3 @@
 lipmotion_test(synth_tests
-  SOURCES espeak_phones_test.cpp event_aligner_test.cpp speech_test.cpp wav_file_test.cpp
+  SOURCES animate_test.cpp espeak_phones_test.cpp event_aligner_test.cpp speech_test.cpp wav_file_test.cpp
   LIBS lipmotion_synth lipmotion_media)
