@@ -26,7 +26,7 @@ Runner setup(CLI::App& app) {
   auto* text_file = app.add_option("--text-file", options->text_file, "Read the text to say from this UTF-8 file instead");
   auto* audio = app.add_option("--audio", options->audio, "Animate this recorded speech instead (any audio or video file FFmpeg reads)");
   auto* transcript = app.add_option("--transcript", options->transcript, "With --audio: its words (.txt, or an alignment's words: .align …)");
-  app.add_option("--alignment", options->alignment, "With --audio: its phones' times (.json .lab .TextGrid .align): no aligner");
+  app.add_option("--alignment", options->alignment, "With --audio: its phones' times (.json .lab .TextGrid): no aligner");
   app.add_option("--aligner", options->aligner, "With --audio: aligner model (default: the shipped GRID s1 model)");
   app.add_option("--lexicon", options->lexicons, "With --audio: extra pronunciations in CMUdict form (repeatable)");
   app.add_option("--model", options->model, "Dynamics model from lipmotion train (default models/grid_s1/dpds.json)");
