@@ -51,7 +51,7 @@ class FaceFrameSink final : public SpeechSink {
   // `flush`: the stream to flush after every row (standard output, for a live consumer).
   FaceFrameSink(const dynamics::DynamicsModel& model, FrameRate fps, TrackWriter* writer, std::ostream* flush,
                 Clock::time_point start)
-      : voter_(fps), voter_fps_(fps), stream_(model.stream()), writer_(writer), flush_(flush), frame_(model.dim()), start_(start) {
+      : voter_(fps), stream_(model.stream()), writer_(writer), flush_(flush), frame_(model.dim()), start_(start) {
     track_.fps = fps;
   }
 
@@ -87,7 +87,7 @@ class FaceFrameSink final : public SpeechSink {
       // eSpeak's and the aligner's phones cover the speech without gaps; a given alignment may not.
       if (phone == kNoPhone)
         throw Error(fmt::format("frame {} (t = {:.3f} s) has no phone (the alignment has a gap there)", pushed_,
-                                voter_fps_.frame_time(pushed_)));
+                                track_.fps.frame_time(pushed_)));
       stream_->push(phone);
       waiting_.push_back(phone);
       ++pushed_;
@@ -107,7 +107,6 @@ class FaceFrameSink final : public SpeechSink {
   }
 
   dynamics::FrameVoter voter_;
-  FrameRate voter_fps_;
   std::unique_ptr<dynamics::FrameStream> stream_;
   TrackWriter* writer_;
   std::ostream* flush_;
