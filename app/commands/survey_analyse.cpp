@@ -1,11 +1,9 @@
 // lipmotion survey analyse responses.sqlite -o REPORT_DIR: the paper's Table 1 from the answers,
 // with shares judged real (Wilson intervals), sign tests, side bias and participants.
-#include <iostream>
 #include <memory>
 
-#include <fmt/format.h>
-
 #include "command.hpp"
+#include "core/log.hpp"
 #include "survey/report.hpp"
 
 namespace lipmotion::cli {
@@ -23,8 +21,8 @@ Runner setup(CLI::App& app) {
   return [=]() {
     options->figures = !*no_figures;
     const survey::Analysis analysis = survey::analyse_database(*options);
-    std::cout << fmt::format("{} answers of {} participants: {}\n", analysis.responses, analysis.participants.size(),
-                             analysis.ranking_text);
+    summarise("{} answers of {} participants: {}", analysis.responses, analysis.participants.size(),
+              analysis.ranking_text);
   };
 }
 

@@ -1,12 +1,11 @@
 // lipmotion survey prepare POOL -o survey.json [--methods real,dpds,…] [--seed N]: the forced-choice
 // test (paper section 4) from a pool of videos, one per (clip, method).
-#include <iostream>
 #include <memory>
 
-#include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include "command.hpp"
+#include "core/log.hpp"
 #include "core/text.hpp"
 #include "survey/pool.hpp"
 
@@ -30,9 +29,9 @@ Runner setup(CLI::App& app) {
     for (const std::string_view name : split(*methods, ','))
       if (!trim(name).empty()) options->methods.emplace_back(trim(name));
     const survey::Survey survey = survey::prepare_survey(*options);
-    std::cout << fmt::format("{}: {} methods ({}), {} clips, {} videos; {} pairs per participant\n",
-                             options->output.string(), survey.methods.size(), fmt::join(survey.methods, ", "),
-                             survey.clips.size(), survey.videos.size(), survey.pairs_per_participant());
+    summarise("{}: {} methods ({}), {} clips, {} videos; {} pairs per participant", options->output.string(),
+              survey.methods.size(), fmt::join(survey.methods, ", "), survey.clips.size(), survey.videos.size(),
+              survey.pairs_per_participant());
   };
 }
 

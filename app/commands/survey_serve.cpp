@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "core/log.hpp"
 #include "survey/server.hpp"
 
 namespace lipmotion::cli {
@@ -21,11 +22,13 @@ Runner setup(CLI::App& app) {
   app.add_option("--host", options->host, "Address to listen on (0.0.0.0: every interface)")->capture_default_str();
   app.add_option("--port", options->port, "TCP port (0: any free port)")->capture_default_str();
   return [options]() {
+    // The URL is the command's result (with --port 0 the only way to learn the port): it prints
+    // even with --quiet.
     survey::serve(*options, [&](const std::string& url) {
       std::cout << "lipmotion survey: serving the test at " << url << " (responses in " << options->database.string()
                 << "); Ctrl-C stops" << std::endl;
     });
-    std::cout << "lipmotion survey: stopped" << std::endl;
+    summarise("lipmotion survey: stopped");
   };
 }
 

@@ -292,8 +292,9 @@ TEST_F(SurveySession, WholeSessionsRecordedBlindThenAnalysed) {
   EXPECT_TRUE(fs::exists(temp("report/report.md")));
 
   const CliResult complete =
-      run_cli({"survey", "analyse", db.string(), "-o", temp("complete").string(), "--complete-only", "--no-figures"});
+      run_cli({"-q", "survey", "analyse", db.string(), "-o", temp("complete").string(), "--complete-only", "--no-figures"});
   ASSERT_EQ(complete.exit_code, 0) << complete.err;
+  EXPECT_EQ(complete.out + complete.err, "") << "-q prints nothing";
   const nlohmann::json only = nlohmann::json::parse(read_file(temp("complete/report.json")));
   EXPECT_EQ(only["responses"], 12);
   EXPECT_EQ(only["excluded_responses"], 4);
