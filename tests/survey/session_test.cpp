@@ -14,6 +14,7 @@
 #include <regex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gmock/gmock.h>
@@ -339,6 +340,56 @@ TEST_F(SurveySession, BadRequestsGetAnErrorAndTheServerStaysUp) {
   ASSERT_TRUE(answered);
   EXPECT_EQ(answered->status, 303);
   EXPECT_FALSE(server->wait(0ms).has_value()) << "the server died";
+}
+
+TEST_F(SurveySession, ConcurrentParticipantsAndRacingDuplicatesAreRecordedExactlyOnce) {
+  const fs::path db = temp("responses.sqlite");
+  std::unique_ptr<ChildProcess> server;
+  const int port = start_server(server, db);
+  ASSERT_GT(port, 0) << read_file(temp("serve.err"));
+  // Six participants at once, each sending every answer twice from two connections at the same
+  // time: one of each pair of posts is recorded (303), the other refused (409).
+  constexpr int kParticipants = 6;
+  std::vector<std::thread> threads;
+  std::vector<int> recorded(kParticipants, 0), refused(kParticipants, 0), other(kParticipants, 0);
+  for (int p = 0; p < kParticipants; ++p)
+    threads.emplace_back([&, p] {
+      httplib::Client client("127.0.0.1", port), twin("127.0.0.1", port);
+      client.set_read_timeout(20, 0);
+      twin.set_read_timeout(20, 0);
+      const std::string token = start_session(client);
+      if (token.empty()) return;
+      for (std::size_t pair = 1; pair <= 12; ++pair) {
+        const std::string url = "/p/" + token + "/" + std::to_string(pair);
+        client.Get(url);
+        int statuses[2] = {-1, -1};
+        std::thread second([&] {
+          const httplib::Result r = twin.Post(url, "choice=left", kForm);
+          statuses[1] = r ? r->status : -1;
+        });
+        const httplib::Result r = client.Post(url, "choice=right", kForm);
+        statuses[0] = r ? r->status : -1;
+        second.join();
+        for (const int status : statuses) ++(status == 303 ? recorded[p] : status == 409 ? refused[p] : other[p]);
+      }
+    });
+  for (std::thread& thread : threads) thread.join();
+  for (int p = 0; p < kParticipants; ++p) {
+    EXPECT_EQ(recorded[p], 12) << p;
+    EXPECT_EQ(refused[p], 12) << p;
+    EXPECT_EQ(other[p], 0) << p;
+  }
+  server->signal(SIGTERM);
+  ASSERT_EQ(server->wait(15s), std::optional<int>(0));
+
+  const CliResult analysed = run_cli({"-q", "survey", "analyse", db.string(), "-o", temp("report").string(), "--no-figures"});
+  ASSERT_EQ(analysed.exit_code, 0) << analysed.err;
+  const nlohmann::json report = nlohmann::json::parse(read_file(temp("report/report.json")));
+  EXPECT_EQ(report["responses"], 12 * kParticipants);
+  ASSERT_EQ(report["participants"].size(), static_cast<std::size_t>(kParticipants));
+  for (const nlohmann::json& person : report["participants"]) EXPECT_EQ(person["answered"], 12);
+  for (const nlohmann::json& pair : report["pairs"])
+    EXPECT_EQ(pair["prefer_a"].get<int>() + pair["undecided"].get<int>() + pair["prefer_b"].get<int>(), 2 * kParticipants);
 }
 
 TEST_F(SurveySession, AHeadlessBrowserLoadsAPairPageWithBothVideos) {
