@@ -1,7 +1,5 @@
 #include "eval/report.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <system_error>
 
@@ -32,7 +30,7 @@ json fit_json(const dynamics::FitOptions& fit) {
   json out = {{"min_phone_frames", fit.min_phone_frames}, {"min_first_frames", fit.min_first_frames},
               {"variance_floor", fit.variance_floor},     {"max_iterations", fit.max_iterations},
               {"tolerance", fit.tolerance},               {"full_transition", fit.full_transition},
-              {"full_covariance", fit.full_covariance}};
+              {"full_covariance", fit.full_covariance},   {"regularisation", fit.regularisation}};
   out["per_phone_output_noise"] = fit.per_phone_output_noise ? json(*fit.per_phone_output_noise) : json(nullptr);
   return out;
 }
@@ -124,27 +122,6 @@ std::string figure_script(const Evaluation& e, Metric metric, const std::string&
   script += fmt::format("plot 'figure_{}.dat' using 2:3:4:xtic(1) linecolor rgb '#4477aa'\n", name);
   return script;
 }
-
-// A folder beside the report's files, removed with whatever is left in it.
-class StagingFolder {
- public:
-  explicit StagingFolder(const fs::path& dir) : path_(dir / fmt::format(".report-staging-{}", ::getpid())) {
-    std::error_code error;
-    fs::remove_all(path_, error);
-    if (!fs::create_directory(path_, error) || error)
-      throw Error("cannot create a staging folder: " + error.message(), path_);
-  }
-  StagingFolder(const StagingFolder&) = delete;
-  StagingFolder& operator=(const StagingFolder&) = delete;
-  ~StagingFolder() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 }  // namespace
 
