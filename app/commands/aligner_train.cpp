@@ -29,6 +29,16 @@ Runner setup(CLI::App& app) {
   app.add_flag("!--no-inter-word-silence", t.graph.silence_between_words, "No SIL between words");
   app.add_flag("!--no-phone-skips", t.topology.phone_skips, "Phones may not skip their middle state");
   app.add_option("--states", t.topology.states_per_phone, "Emitting states per phone HMM")->capture_default_str();
+  app.add_flag("--word-hmms", t.word_hmms.enabled,
+               "Also train whole-word HMMs for the pronunciations the training alignments use often");
+  app.add_option("--word-hmm-min-count", t.word_hmms.min_count, "Uses a pronunciation needs for a word HMM")
+      ->capture_default_str();
+  app.add_option("--word-hmm-states", t.word_hmms.states_per_phone, "Word HMM states per phone")->capture_default_str();
+  app.add_option("--word-hmm-iterations", t.word_hmms.iterations, "Re-estimation passes after the word HMMs are made")
+      ->capture_default_str();
+  app.add_option("--word-hmm-mixtures", t.word_hmms.mixtures,
+                 "Gaussian components of the word HMM states at the end (0: as --mixtures)")
+      ->capture_default_str();
   app.add_option("--threads", t.threads, "Threads (0: all cores)")->capture_default_str();
   app.add_option("-o,--output", task->output, "The model file to write")->required();
   return [task]() { align::train_aligner(*task); };

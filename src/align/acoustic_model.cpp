@@ -21,7 +21,9 @@ static_assert(std::endian::native == std::endian::little, "the model file is lit
 // File layout (all little-endian): magic, u32 version, then the sections in the order written by
 // save(), then a u64 FNV-1a checksum of every byte before it.
 constexpr std::string_view kMagic = "LIPMOTION-ALIGNER\n";
-constexpr std::uint32_t kVersion = 1;
+// Version 2 added the word HMMs (a section after the pronunciations); version 1 files still load.
+constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kOldestVersion = 1;
 // Bounds that no real model comes near; they keep a corrupt count from allocating gigabytes.
 constexpr std::uint32_t kMaxDim = 1024;
 constexpr std::uint32_t kMaxStates = 4096;
@@ -31,6 +33,10 @@ constexpr std::uint32_t kMaxConfigBytes = 1 << 16;
 constexpr std::uint32_t kMaxWords = 1 << 22;
 constexpr std::uint32_t kMaxVariants = 1024;
 constexpr std::uint32_t kMaxPhonesPerWord = 256;
+// Graph transitions store HMM indices as int16 and HTK state numbers as int8.
+constexpr std::uint32_t kMaxWordHmms = 16384;
+constexpr std::uint32_t kMaxWordHmmStates = 120;
+constexpr std::uint32_t kMaxStatesPerPhone = 8;
 
 std::uint64_t fnv1a(const char* data, std::size_t size) {
   std::uint64_t hash = 1469598103934665603ULL;
@@ -190,9 +196,28 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
       fail(name + " mixture weights do not sum to 1");
     if ((g.variances.array() <= 0.0).any()) fail(name + " has a non-positive variance");
   }
-  for (int h = 0; h < kHmmCount; ++h) {
-    const PhoneHmm& hmm = hmms[h];
-    const std::string name = h == kShortPauseHmm ? std::string("sp") : std::string(phone_name(static_cast<PhoneId>(h)));
+  const auto check_pronunciation = [&](const std::string& word, const std::vector<PhoneId>& phones) {
+    if (phones.empty()) fail("word '" + word + "' has an empty pronunciation");
+    for (PhoneId p : phones)
+      if (p >= kPhoneCount) fail("word '" + word + "' has an unknown phone");
+  };
+  for (std::size_t w = 0; w < word_hmms.size(); ++w) {
+    const WordHmm& word = word_hmms[w];
+    const std::string name = "word HMM " + std::to_string(w);
+    check_pronunciation(name, word.pronunciation);
+    if (word.states_per_phone < 1 || word.states_per_phone > static_cast<int>(kMaxStatesPerPhone))
+      fail(name + " has an implausible number of states per phone");
+    if (static_cast<std::size_t>(word.hmm.emitting()) != word.pronunciation.size() * static_cast<std::size_t>(word.states_per_phone) ||
+        static_cast<std::uint32_t>(word.hmm.emitting()) > kMaxWordHmmStates)
+      fail(name + " does not have its phones' states");
+    if (w > 0 && !(word_hmms[w - 1].pronunciation < word.pronunciation)) fail("word HMMs are not sorted and distinct");
+  }
+  if (word_hmms.size() > kMaxWordHmms) fail("too many word HMMs");
+  for (int h = 0; h < hmm_count(); ++h) {
+    const PhoneHmm& hmm = this->hmm(h);
+    const std::string name = h == kShortPauseHmm ? std::string("sp")
+                             : h < kHmmCount     ? std::string(phone_name(static_cast<PhoneId>(h)))
+                                                 : "word HMM " + std::to_string(h - kHmmCount);
     const int S = hmm.emitting();
     if (S <= 0) fail(name + " has no states");
     if (hmm.transitions.rows() != S + 2 || hmm.transitions.cols() != S + 2) fail(name + " transitions have the wrong size");
@@ -212,12 +237,17 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
   if (feature_config.empty()) fail("no feature configuration");
   for (const auto& [word, variants] : pronunciations) {
     if (word.empty() || variants.empty()) fail("empty entry in the pronunciations");
-    for (const auto& phones : variants) {
-      if (phones.empty()) fail("word '" + word + "' has an empty pronunciation");
-      for (PhoneId p : phones)
-        if (p >= kPhoneCount) fail("word '" + word + "' has an unknown phone");
-    }
+    for (const auto& phones : variants) check_pronunciation(word, phones);
   }
+}
+
+int AcousticModel::find_word_hmm(std::span<const PhoneId> pronunciation) const {
+  const auto it = std::lower_bound(word_hmms.begin(), word_hmms.end(), pronunciation, [](const WordHmm& w, std::span<const PhoneId> p) {
+    return std::lexicographical_compare(w.pronunciation.begin(), w.pronunciation.end(), p.begin(), p.end());
+  });
+  if (it == word_hmms.end() || !std::equal(it->pronunciation.begin(), it->pronunciation.end(), pronunciation.begin(), pronunciation.end()))
+    return -1;
+  return kHmmCount + static_cast<int>(it - word_hmms.begin());
 }
 
 void AcousticModel::save(const std::filesystem::path& path) const {
@@ -237,11 +267,16 @@ void AcousticModel::save(const std::filesystem::path& path) const {
     w.put_doubles(g.variances.data(), g.variances.size());
   }
   w.put<std::uint32_t>(kHmmCount);
-  for (const PhoneHmm& hmm : hmms) {
+  const auto put_hmm = [&](const PhoneHmm& hmm) {
     w.put<std::uint32_t>(static_cast<std::uint32_t>(hmm.emitting()));
     for (int s : hmm.states) w.put<std::uint32_t>(static_cast<std::uint32_t>(s));
     w.put_doubles(hmm.transitions.data(), hmm.transitions.size());
-  }
+  };
+  const auto put_phones = [&](const std::vector<PhoneId>& phones) {
+    w.put<std::uint32_t>(static_cast<std::uint32_t>(phones.size()));
+    for (PhoneId p : phones) w.put<std::uint8_t>(p);
+  };
+  for (const PhoneHmm& hmm : hmms) put_hmm(hmm);
   w.put_doubles(phone_bigram.data(), phone_bigram.size());
   for (const ScoreStatistics* stats : {&scores, &mismatches}) {
     w.put(stats->mean);
@@ -254,10 +289,13 @@ void AcousticModel::save(const std::filesystem::path& path) const {
   for (const auto& [word, variants] : pronunciations) {
     w.put_string(word);
     w.put<std::uint32_t>(static_cast<std::uint32_t>(variants.size()));
-    for (const auto& phones : variants) {
-      w.put<std::uint32_t>(static_cast<std::uint32_t>(phones.size()));
-      for (PhoneId p : phones) w.put<std::uint8_t>(p);
-    }
+    for (const auto& phones : variants) put_phones(phones);
+  }
+  w.put<std::uint32_t>(static_cast<std::uint32_t>(word_hmms.size()));
+  for (const WordHmm& word : word_hmms) {
+    put_phones(word.pronunciation);
+    w.put<std::uint32_t>(static_cast<std::uint32_t>(word.states_per_phone));
+    put_hmm(word.hmm);
   }
   const std::string bytes = w.finish();
   write_atomically(path, [&](std::ostream& os) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }, true);
@@ -271,9 +309,9 @@ AcousticModel AcousticModel::load(const std::filesystem::path& path) {
     throw Error("aligner model is truncated", path);
   Reader header(std::string_view(bytes).substr(kMagic.size()), path);
   const auto version = header.get<std::uint32_t>();
-  if (version != kVersion)
-    throw Error("aligner model version " + std::to_string(version) + " is not supported (this program reads version " +
-                    std::to_string(kVersion) + ")",
+  if (version < kOldestVersion || version > kVersion)
+    throw Error("aligner model version " + std::to_string(version) + " is not supported (this program reads versions " +
+                    std::to_string(kOldestVersion) + " to " + std::to_string(kVersion) + ")",
                 path);
   const std::size_t body = bytes.size() - sizeof(std::uint64_t);
   std::uint64_t stored_sum = 0;
@@ -297,13 +335,18 @@ AcousticModel AcousticModel::load(const std::filesystem::path& path) {
     r.get_doubles(g.variances.data(), std::size_t{K} * D);
   }
   if (r.get<std::uint32_t>() != kHmmCount) throw Error("not a valid aligner model (wrong number of phone HMMs)", path);
-  for (PhoneHmm& hmm : model.hmms) {
-    const auto S = r.get_count(kMaxHmmStates, "HMM size");
+  const auto get_hmm = [&](PhoneHmm& hmm, std::uint32_t max_states) {
+    const auto S = r.get_count(max_states, "HMM size");
     hmm.states.resize(S);
     for (int& s : hmm.states) s = static_cast<int>(r.get_count(kMaxStates, "state index"));
     hmm.transitions.resize(S + 2, S + 2);
     r.get_doubles(hmm.transitions.data(), hmm.transitions.size());
-  }
+  };
+  const auto get_phones = [&](std::vector<PhoneId>& phones) {
+    phones.resize(r.get_count(kMaxPhonesPerWord, "pronunciation length"));
+    for (PhoneId& p : phones) p = r.get<std::uint8_t>();
+  };
+  for (PhoneHmm& hmm : model.hmms) get_hmm(hmm, kMaxHmmStates);
   model.phone_bigram.resize(kBigramSize, kBigramSize);
   r.get_doubles(model.phone_bigram.data(), model.phone_bigram.size());
   for (ScoreStatistics* stats : {&model.scores, &model.mismatches}) {
@@ -318,9 +361,14 @@ AcousticModel AcousticModel::load(const std::filesystem::path& path) {
     std::string word = r.get_string(kMaxConfigBytes);
     auto& variants = model.pronunciations[std::move(word)];
     variants.resize(r.get_count(kMaxVariants, "pronunciation count"));
-    for (auto& phones : variants) {
-      phones.resize(r.get_count(kMaxPhonesPerWord, "pronunciation length"));
-      for (PhoneId& p : phones) p = r.get<std::uint8_t>();
+    for (auto& phones : variants) get_phones(phones);
+  }
+  if (version >= 2) {
+    model.word_hmms.resize(r.get_count(kMaxWordHmms, "word HMM count"));
+    for (WordHmm& word : model.word_hmms) {
+      get_phones(word.pronunciation);
+      word.states_per_phone = static_cast<int>(r.get_count(kMaxStatesPerPhone, "states per phone"));
+      get_hmm(word.hmm, kMaxWordHmmStates);
     }
   }
   if (!r.at_end()) throw Error("not a valid aligner model (unexpected bytes at the end)", path);

@@ -1,6 +1,7 @@
 // The speaker's acoustic model (the paper's HMM): one left-to-right HMM per phone of the 41, with
 // diagonal-covariance Gaussian-mixture states, plus HTK's short pause `sp` (one state tied to the
-// middle state of SIL, skippable). Transition matrices follow HTK's convention: state 0 is the
+// middle state of SIL, skippable), and optionally whole-word HMMs for the speaker's frequent
+// pronunciations (each state belonging to one phone of the word, so phone boundaries still come out). Transition matrices follow HTK's convention: state 0 is the
 // non-emitting entry, 1..S the emitting states, S+1 the non-emitting exit.
 #pragma once
 
@@ -8,6 +9,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -50,6 +52,17 @@ struct PhoneHmm {
   int emitting() const { return static_cast<int>(states.size()); }
 };
 
+// A whole-word HMM (as GRID's own HTK alignments used): left to right without skips,
+// `states_per_phone` emitting states for each phone of `pronunciation`, its own states (not tied
+// to the phone HMMs'). It models one phone sequence as this speaker says it, so it serves every
+// word spelt with that sequence (homophones share it).
+struct WordHmm {
+  std::vector<PhoneId> pronunciation;
+  int states_per_phone = 2;
+  PhoneHmm hmm;  // states_per_phone x pronunciation.size() emitting states
+  PhoneId phone_of_state(int emitting_state) const { return pronunciation[emitting_state / states_per_phone]; }
+};
+
 // The distribution of a per-utterance figure over the training utterances, kept in the model so
 // that alignments of new audio can be judged against the speaker's own figures.
 struct ScoreStatistics {
@@ -80,8 +93,16 @@ class AcousticModel {
   // The pronunciations of the training transcripts' words (lower case), so that aligning the
   // speaker's own vocabulary needs no dictionary: the same variants as in training.
   std::map<std::string, std::vector<std::vector<PhoneId>>> pronunciations;
+  // Sorted by pronunciation, no two alike. HMM index kHmmCount + i is word_hmms[i].
+  std::vector<WordHmm> word_hmms;
 
   Eigen::Index dim() const { return variance_floor.size(); }
+  int hmm_count() const { return kHmmCount + static_cast<int>(word_hmms.size()); }
+  // Phone HMMs (and sp) below kHmmCount, then the word HMMs.
+  const PhoneHmm& hmm(int index) const { return index < kHmmCount ? hmms[index] : word_hmms[index - kHmmCount].hmm; }
+  PhoneHmm& hmm(int index) { return index < kHmmCount ? hmms[index] : word_hmms[index - kHmmCount].hmm; }
+  // The HMM index of the word HMM for `pronunciation`, or -1 when there is none.
+  int find_word_hmm(std::span<const PhoneId> pronunciation) const;
 
   // The HTK-style prototype with every state a single Gaussian (mean, variance) and the usual
   // starting transitions (self loop 0.6; SIL with the extra skip 1->3 and back 3->1 transitions;
@@ -92,6 +113,7 @@ class AcousticModel {
   // Throws Error (naming `file`) unless every part is consistent and finite.
   void validate(const std::filesystem::path& file = {}) const;
 
+  // Version 2 (with word HMMs); load() also reads version 1 files (no word HMMs).
   void save(const std::filesystem::path& path) const;  // atomically
   static AcousticModel load(const std::filesystem::path& path);
 };

@@ -19,17 +19,18 @@ Alignment to_alignment(const Decoding& decoding, const Utterance& utterance, con
   alignment.score = decoding.score(utterance.features.rows());
   const auto time_of = [&](int frame) { return std::min(frame * utterance.frame_shift, utterance.duration); };
   int current_word = -1;
-  for (const DecodedSegment& segment : decoding.segments) {
-    PhoneInterval phone{segment.phone(), time_of(segment.first_frame), time_of(segment.end_frame)};
-    if (&segment == &decoding.segments.back()) phone.end = std::max(phone.end, utterance.duration);
+  for (const DecodedSegment& decoded : decoding.segments) {
+    PhoneInterval phone{decoded.segment.phone, time_of(decoded.first_frame), time_of(decoded.end_frame)};
+    if (&decoded == &decoding.segments.back()) phone.end = std::max(phone.end, utterance.duration);
     if (!alignment.phones.empty() && phone.phone == kSilence && alignment.phones.back().phone == kSilence)
       alignment.phones.back().end = phone.end;
     else
       alignment.phones.push_back(phone);
-    if (segment.word < 0) continue;
-    if (segment.word != current_word) {
-      current_word = segment.word;
-      alignment.words.push_back(WordInterval{words.at(static_cast<std::size_t>(segment.word)), phone.start, phone.end, {}});
+    const int word = decoded.segment.word;
+    if (word < 0) continue;
+    if (word != current_word) {
+      current_word = word;
+      alignment.words.push_back(WordInterval{words.at(static_cast<std::size_t>(word)), phone.start, phone.end, {}});
     }
     alignment.words.back().end = phone.end;
     alignment.words.back().phones.push_back(phone);

@@ -23,7 +23,7 @@ Decoding decode(const HmmGraph& graph, const Emissions& emissions, ViterbiWorksp
   for (int t = 0; t < T; ++t) {
     const int node = path.nodes[t];
     const Segment& segment = graph.segments[graph.nodes[node].segment];
-    if (path.starts_segment[t]) result.segments.push_back(DecodedSegment{segment.hmm, segment.word, t, t});
+    if (path.starts_segment[t]) result.segments.push_back(DecodedSegment{segment, t, t});
     result.segments.back().end_frame = t + 1;
     const double own = emissions.node(t, node);
     result.acoustic_log_likelihood += own;

@@ -10,11 +10,9 @@
 namespace lipmotion::align {
 
 struct DecodedSegment {
-  int hmm = 0;
-  int word = -1;
+  Segment segment;
   int first_frame = 0;
   int end_frame = 0;  // one past the last
-  PhoneId phone() const { return Segment{hmm, word}.phone(); }
 };
 
 struct Decoding {

@@ -49,10 +49,20 @@ void GraphBuilder::add_arc(int from, int to, double log_prob, int transition) {
 void GraphBuilder::add_skip(int from, int to, double log_prob) { add_arc(from, to, log_prob, -1); }
 
 void GraphBuilder::add_hmm(int from, int to, int hmm_index, int word) {
-  const PhoneHmm& hmm = model_.hmms[hmm_index];
+  const PhoneHmm& hmm = model_.hmm(hmm_index);
   const int S = hmm.emitting();
-  const int segment = static_cast<int>(segments_.size());
-  segments_.push_back(Segment{hmm_index, word});
+  // One segment per phone: the whole HMM for a phone or sp, each phone's states for a word HMM.
+  const int first_segment = static_cast<int>(segments_.size());
+  std::vector<int> segment_of_state(S, first_segment);
+  if (hmm_index < kHmmCount) {
+    segments_.push_back(Segment{hmm_index, word, hmm_index == kShortPauseHmm ? kSilence : static_cast<PhoneId>(hmm_index)});
+  } else {
+    const WordHmm& word_hmm = model_.word_hmms[hmm_index - kHmmCount];
+    for (int s = 0; s < S; ++s) {
+      if (s % word_hmm.states_per_phone == 0) segments_.push_back(Segment{hmm_index, word, word_hmm.phone_of_state(s)});
+      segment_of_state[s] = static_cast<int>(segments_.size()) - 1;
+    }
+  }
   // HTK numbering: 0 = `from`, 1..S = new emitting nodes, S+1 = `to`.
   std::vector<int> node_of(S + 2);
   node_of[0] = from;
@@ -61,7 +71,7 @@ void GraphBuilder::add_hmm(int from, int to, int hmm_index, int word) {
     RawNode node;
     node.emitting = true;
     node.state = hmm.states[s - 1];
-    node.segment = segment;
+    node.segment = segment_of_state[s - 1];
     node_of[s] = add_node(std::move(node));
   }
   for (int i = 0; i <= S; ++i) {
@@ -120,7 +130,8 @@ HmmGraph GraphBuilder::compile(int final_junction) const {
         arc.log_prob = log_prob;
         arc.first_transition = static_cast<int>(graph.transitions.size());
         arc.transition_count = static_cast<int>(chain.size());
-        arc.enters_segment = here.crossed_junction;
+        // A new phone starts past a junction, or inside a word HMM where its states change phone.
+        arc.enters_segment = here.crossed_junction || (target.emitting && target.segment != raw_[source].segment);
         for (int t : chain) graph.transitions.push_back(raw_transitions_[t]);
         if (!target.emitting) {
           if (!from_start) graph.final_arcs.push_back(arc);
@@ -177,6 +188,11 @@ HmmGraph build_sentence_graph(const AcousticModel& model, std::span<const std::v
       if (std::find(variants.begin(), variants.end(), variant) == variants.end()) variants.push_back(variant);
     }
     for (const auto& variant : variants) {
+      const int word_hmm = options.word_hmms ? model.find_word_hmm(variant) : -1;
+      if (word_hmm >= 0) {
+        builder.add_hmm(junction, word_end, word_hmm, static_cast<int>(w));
+        continue;
+      }
       int here = junction;
       for (std::size_t p = 0; p < variant.size(); ++p) {
         const int next = p + 1 == variant.size() ? word_end : builder.add_junction();

@@ -22,11 +22,12 @@ struct TransitionRef {
   std::int8_t to = 0;
 };
 
-// One phone instance of the graph: what a run of its states is written as.
+// One phone instance of the graph: what a run of its states is written as. A word HMM has one
+// segment per phone.
 struct Segment {
-  int hmm = 0;     // phone index, or kShortPauseHmm
+  int hmm = 0;     // phone index, kShortPauseHmm, or a word HMM (AcousticModel::hmm)
   int word = -1;   // index of the word it belongs to; -1 for silences
-  PhoneId phone() const { return hmm == kShortPauseHmm ? kSilence : static_cast<PhoneId>(hmm); }
+  PhoneId phone = kSilence;
 };
 
 struct GraphNode {
@@ -80,8 +81,9 @@ class GraphBuilder {
   explicit GraphBuilder(const AcousticModel& model) : model_(model) {}
   int start() const { return 0; }
   int add_junction();
-  // The HMM `hmm` from junction `from` to junction `to`, for word `word`. Junctions must not
-  // form a cycle through skips (tee models included): every loop has to take a frame.
+  // The HMM `hmm` (AcousticModel::hmm: a phone, sp or a word HMM) from junction `from` to junction
+  // `to`, for word `word`. Junctions must not form a cycle through skips (tee models included):
+  // every loop has to take a frame.
   void add_hmm(int from, int to, int hmm, int word);
   // A path from junction `from` to junction `to` that takes no frames.
   void add_skip(int from, int to, double log_prob = 0.0);
@@ -114,6 +116,8 @@ struct SentenceGraphOptions {
   bool short_pause_between_words = true;  // HTK's tee model sp after every word but the last
   bool silence_between_words = true;      // a full SIL as another alternative between words
   bool optional_edge_silence = true;      // SIL at the start and end may be skipped
+  // A pronunciation that has a word HMM in the model is built from it instead of its phones.
+  bool word_hmms = true;
 };
 
 // The sentence HMM: words in order, each as any of its pronunciation variants.

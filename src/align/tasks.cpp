@@ -234,7 +234,55 @@ void EvaluateTask::validate() const {
   if (!report.empty()) ensure_not_an_input(report, {model_or_default(model)});
 }
 
+namespace {
+
+// Errors [start 1, end 1, start 2, …] of each clip's n words grouped by boundary kind. Junctions
+// after word kMaxJunction and later share one group, so long sentences keep the table short.
+std::vector<BoundaryStatistics> boundary_statistics(const std::vector<std::vector<double>>& clip_errors) {
+  constexpr std::size_t kMaxJunction = 9;
+  std::vector<std::vector<double>> groups(kMaxJunction + 2);  // first start, junctions 1.., last end
+  for (const std::vector<double>& errors : clip_errors) {
+    if (errors.empty()) continue;
+    groups.front().push_back(errors.front());
+    groups.back().push_back(errors.back());
+    for (std::size_t i = 1; i + 1 < errors.size(); ++i) groups[std::min((i + 1) / 2, kMaxJunction)].push_back(errors[i]);
+  }
+  std::vector<BoundaryStatistics> out;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    std::vector<double>& errors = groups[g];
+    if (errors.empty()) continue;
+    BoundaryStatistics b;
+    b.name = g == 0                 ? std::string("first word start")
+             : g + 1 == groups.size() ? std::string("last word end")
+             : g == kMaxJunction      ? fmt::format("after word {}+", g)
+                                      : fmt::format("after word {}", g);
+    b.count = errors.size();
+    for (double e : errors) {
+      b.mean_error += e;
+      b.mean_abs_error += std::abs(e);
+      if (std::abs(e) <= 0.020 + 1e-9) b.within_20ms += 1.0;
+    }
+    const auto n = static_cast<double>(errors.size());
+    b.mean_error /= n, b.mean_abs_error /= n, b.within_20ms /= n;
+    std::nth_element(errors.begin(), errors.begin() + static_cast<std::ptrdiff_t>(errors.size() / 2), errors.end());
+    b.median_error = errors[errors.size() / 2];
+    out.push_back(std::move(b));
+  }
+  return out;
+}
+
+}  // namespace
+
 std::string EvaluationSummary::text() const {
+  std::string table;
+  for (const BoundaryStatistics& b : by_boundary)
+    table += fmt::format("  {:<18} {:>4}  {:5.1f}% within 20 ms, error mean {:+5.1f} median {:+5.1f} |mean| {:4.1f} ms\n",
+                         b.name, b.count, 100.0 * b.within_20ms, 1000.0 * b.mean_error, 1000.0 * b.median_error,
+                         1000.0 * b.mean_abs_error);
+  return table.empty() ? headline() : headline() + "by boundary (error = aligned - reference)\n" + table;
+}
+
+std::string EvaluationSummary::headline() const {
   return fmt::format(
       "clips aligned        {}/{}\n"
       "word boundaries      {}\n"
@@ -302,8 +350,10 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
   s.min_score = s.min_speech_margin = std::numeric_limits<double>::infinity();
   s.max_mismatch = -std::numeric_limits<double>::infinity();
   nlohmann::json clips = nlohmann::json::array();
+  std::vector<std::vector<double>> clip_errors;
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const ClipResult& r = results[i];
+    clip_errors.push_back(r.boundary_errors);
     nlohmann::json clip = {{"id", entries[i].id}, {"aligned", r.aligned}};
     if (!r.aligned) {
       warn("{}: {}", entries[i].id, r.error);
@@ -340,6 +390,7 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
   }
   if (reference_phones > 0) s.phone_error_rate = static_cast<double>(phone_errors) / static_cast<double>(reference_phones);
   if (s.aligned > 0) s.mean_score = score_sum / static_cast<double>(s.aligned);
+  s.by_boundary = boundary_statistics(clip_errors);
   if (!task.report.empty()) {
     const nlohmann::json report = {{"clips", s.clips}, {"aligned", s.aligned}, {"boundaries", s.boundaries},
                                    {"within_20ms", s.within_20ms}, {"within_40ms", s.within_40ms},

@@ -67,6 +67,17 @@ struct EvaluateTask {
   void validate() const;
 };
 
+// Boundary errors of one kind: the first word's start, the last word's end, or the junction after
+// word k (its end and the next word's start).
+struct BoundaryStatistics {
+  std::string name;
+  std::size_t count = 0;
+  double within_20ms = 0.0;      // fraction of `count`
+  double mean_error = 0.0;       // signed, hypothesis - reference, seconds
+  double median_error = 0.0;
+  double mean_abs_error = 0.0;
+};
+
 struct EvaluationSummary {
   std::size_t clips = 0;
   std::size_t aligned = 0;
@@ -78,7 +89,9 @@ struct EvaluationSummary {
   double audio_seconds = 0.0;
   double align_seconds = 0.0;   // feature extraction and alignment, summed over clips
   double min_score = 0.0, mean_score = 0.0, min_speech_margin = 0.0, max_mismatch = 0.0;
-  std::string text() const;     // the human-readable summary
+  std::vector<BoundaryStatistics> by_boundary;  // first start, junctions in order, last end
+  std::string text() const;     // the human-readable summary, with the boundary table
+  std::string headline() const; // the summary's overall figures
 };
 EvaluationSummary evaluate_aligner(const EvaluateTask& task);
 

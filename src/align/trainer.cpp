@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "align/decoder.hpp"
 #include "align/emissions.hpp"
@@ -27,7 +28,7 @@ struct StateAccumulator {
 
 struct Accumulators {
   std::vector<StateAccumulator> states;
-  std::array<Eigen::MatrixXd, kHmmCount> transitions;
+  std::vector<Eigen::MatrixXd> transitions;  // per HMM (AcousticModel::hmm)
   PassStatistics pass;
 
   explicit Accumulators(const AcousticModel& model) {
@@ -36,15 +37,15 @@ struct Accumulators {
       states[s].occupancy = Eigen::VectorXd::Zero(model.states[s].components());
       states[s].moments = RowMatrix::Zero(model.states[s].components(), 2 * model.dim());
     }
-    for (int h = 0; h < kHmmCount; ++h)
-      transitions[h] = Eigen::MatrixXd::Zero(model.hmms[h].transitions.rows(), model.hmms[h].transitions.cols());
+    for (int h = 0; h < model.hmm_count(); ++h)
+      transitions.push_back(Eigen::MatrixXd::Zero(model.hmm(h).transitions.rows(), model.hmm(h).transitions.cols()));
   }
   void add(const Accumulators& other) {
     for (std::size_t s = 0; s < states.size(); ++s) {
       states[s].occupancy += other.states[s].occupancy;
       states[s].moments += other.states[s].moments;
     }
-    for (int h = 0; h < kHmmCount; ++h) transitions[h] += other.transitions[h];
+    for (std::size_t h = 0; h < transitions.size(); ++h) transitions[h] += other.transitions[h];
     pass.log_likelihood += other.pass.log_likelihood;
     pass.frames += other.pass.frames;
     pass.utterances += other.pass.utterances;
@@ -124,9 +125,19 @@ bool accumulate(const AcousticModel& model, const StateScorer& scorer, const Tra
   return true;
 }
 
-void maximise(AcousticModel& model, const Accumulators& acc, const TrainingOptions& options) {
+void maximise(AcousticModel& model, const Accumulators& acc, const TrainingOptions& options, ReestimationScope scope) {
   const Eigen::Index D = model.dim();
+  std::vector<bool> learns(model.states.size(), true);
+  std::vector<bool> hmm_learns(static_cast<std::size_t>(model.hmm_count()), true);
+  if (scope == ReestimationScope::word_hmms_and_silence) {
+    for (std::size_t p = 0; p < kPhoneCount; ++p) {
+      if (p == kSilence) continue;
+      hmm_learns[p] = false;
+      for (int s : model.hmms[p].states) learns[static_cast<std::size_t>(s)] = false;
+    }
+  }
   for (std::size_t s = 0; s < model.states.size(); ++s) {
+    if (!learns[s]) continue;
     const StateAccumulator& sa = acc.states[s];
     const double total = sa.occupancy.sum();
     if (total < options.min_state_occupancy) continue;  // too little data: keep what it has
@@ -145,8 +156,9 @@ void maximise(AcousticModel& model, const Accumulators& acc, const TrainingOptio
     }
     g.weights /= g.weights.sum();
   }
-  for (int h = 0; h < kHmmCount; ++h) {
-    PhoneHmm& hmm = model.hmms[h];
+  for (int h = 0; h < model.hmm_count(); ++h) {
+    if (!hmm_learns[static_cast<std::size_t>(h)]) continue;
+    PhoneHmm& hmm = model.hmm(h);
     for (Eigen::Index r = 0; r <= hmm.emitting(); ++r) {
       const double total = acc.transitions[h].row(r).sum();
       if (total < options.min_state_occupancy) continue;
@@ -174,12 +186,10 @@ std::pair<Eigen::VectorXd, Eigen::VectorXd> global_moments(std::span<const Train
   return {mean, (sum_sq / n - mean.cwiseProduct(mean)).cwiseMax(1e-12)};
 }
 
-// The phone sequence of each utterance's best alignment gives the phone bigram, and its
-// per-frame scores the model's score statistics.
-void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utterances, const TrainingOptions& options) {
-  const StateScorer scorer(model);
+// Each utterance's best alignment to its transcript (not found when it cannot fit).
+std::vector<Decoding> decode_utterances(const AcousticModel& model, const StateScorer& scorer,
+                                        std::span<const TrainingUtterance> utterances, const TrainingOptions& options) {
   std::vector<Decoding> decodings(utterances.size());
-  std::vector<int> silence_states = model.hmms[kSilence].states;
   parallel_for(
       utterances.size(),
       [&](std::size_t i) {
@@ -188,9 +198,18 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
         Emissions em;
         ViterbiWorkspace ws;
         compute_emissions(scorer, graph, utterances[i].features, em);
-        decodings[i] = decode(graph, em, ws, silence_states);
+        decodings[i] = decode(graph, em, ws, model.hmms[kSilence].states);
       },
       options.threads);
+  return decodings;
+}
+
+// The phone sequence of each utterance's best alignment gives the phone bigram, and its
+// per-frame scores the model's score statistics.
+void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utterances, const TrainingOptions& options) {
+  const StateScorer scorer(model);
+  const std::vector<Decoding> decodings = decode_utterances(model, scorer, utterances, options);
+  const std::vector<int>& silence_states = model.hmms[kSilence].states;
   Eigen::MatrixXd counts = Eigen::MatrixXd::Zero(kBigramSize, kBigramSize);
   std::vector<double> scores;
   for (std::size_t i = 0; i < utterances.size(); ++i) {
@@ -198,7 +217,7 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
     scores.push_back(decodings[i].score(utterances[i].features.rows()));
     int previous = kSentenceBoundary;
     for (const DecodedSegment& segment : decodings[i].segments) {
-      const int phone = segment.phone();
+      const int phone = segment.segment.phone;
       if (phone == kSilence && previous == kSilence) continue;  // sp next to SIL is one silence
       counts(previous, phone) += 1.0;
       previous = phone;
@@ -243,6 +262,13 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
 
 }  // namespace
 
+void WordHmmOptions::validate() const {
+  if (min_count < 1 || min_count > 1000000) throw UsageError("word HMM minimum count must be 1 to 1000000");
+  if (states_per_phone < 1 || states_per_phone > 8) throw UsageError("word HMM states per phone must be 1 to 8");
+  if (iterations < 1 || iterations > 100) throw UsageError("word HMM iterations must be 1 to 100");
+  if (mixtures < 0 || mixtures > 256) throw UsageError("word HMM mixtures must be 0 to 256");
+}
+
 void TrainingOptions::validate() const {
   if (flat_start_iterations < 1 || flat_start_iterations > 100) throw UsageError("flat-start iterations must be 1 to 100");
   if (silence_seed_frames < 0 || silence_seed_frames > 1000) throw UsageError("silence seed frames must be 0 to 1000");
@@ -255,10 +281,13 @@ void TrainingOptions::validate() const {
   if (!(min_transition_probability > 0.0 && min_transition_probability < 0.1))
     throw UsageError("minimum transition probability must be in (0, 0.1)");
   if (!(bigram_smoothing > 0.0 && bigram_smoothing <= 100.0)) throw UsageError("bigram smoothing must be in (0, 100]");
+  word_hmms.validate();
+  if (word_hmms.mixtures != 0 && word_hmms.mixtures < max_mixtures)
+    throw UsageError("word HMM mixtures must be 0 or at least the phones' mixtures");
 }
 
 PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtterance> utterances,
-                          const TrainingOptions& options) {
+                          const TrainingOptions& options, ReestimationScope scope) {
   const StateScorer scorer(model);
   const std::size_t chunks = (utterances.size() + kUtterancesPerChunk - 1) / kUtterancesPerChunk;
   std::vector<Accumulators> partial(chunks, Accumulators(model));
@@ -274,13 +303,13 @@ PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtteranc
   Accumulators total(model);
   for (const Accumulators& a : partial) total.add(a);
   if (total.pass.utterances == 0) throw Error("no training utterance fits its transcript");
-  maximise(model, total, options);
+  maximise(model, total, options, scope);
   return total.pass;
 }
 
-void split_mixtures(AcousticModel& model, int components, int silence_components) {
+void split_mixtures(AcousticModel& model, int components, int silence_components, std::size_t first_state) {
   const std::vector<int>& silence = model.hmms[kSilence].states;
-  for (std::size_t s = 0; s < model.states.size(); ++s) {
+  for (std::size_t s = first_state; s < model.states.size(); ++s) {
     DiagonalGmm& g = model.states[s];
     const bool is_silence = std::find(silence.begin(), silence.end(), static_cast<int>(s)) != silence.end();
     const int target = is_silence && silence_components > 0 ? std::min(components, silence_components) : components;
@@ -299,6 +328,57 @@ void split_mixtures(AcousticModel& model, int components, int silence_components
       g.means.row(heaviest) += offset;
     }
   }
+}
+
+std::size_t add_word_hmms(AcousticModel& model, std::span<const TrainingUtterance> utterances, const TrainingOptions& options) {
+  const WordHmmOptions& word_options = options.word_hmms;
+  word_options.validate();
+  // How often the best alignments use each pronunciation (the variant the path went through).
+  std::map<std::vector<PhoneId>, int> uses;
+  for (const Decoding& decoding : decode_utterances(model, StateScorer(model), utterances, options)) {
+    std::vector<PhoneId> phones;
+    int word = -1;
+    for (const DecodedSegment& decoded : decoding.segments) {
+      if (decoded.segment.word != word) {
+        if (!phones.empty()) ++uses[phones];
+        phones.clear();
+        word = decoded.segment.word;
+      }
+      if (word >= 0) phones.push_back(decoded.segment.phone);
+    }
+    if (!phones.empty()) ++uses[phones];
+  }
+  const int K = word_options.states_per_phone;
+  const double lowest = options.min_transition_probability;
+  std::size_t added = 0;
+  for (const auto& [pronunciation, count] : uses) {
+    if (count < word_options.min_count || model.find_word_hmm(pronunciation) >= 0) continue;
+    WordHmm word{pronunciation, K, {}};
+    const int S = K * static_cast<int>(pronunciation.size());
+    word.hmm.transitions = Eigen::MatrixXd::Zero(S + 2, S + 2);
+    word.hmm.transitions(0, 1) = 1.0;
+    for (std::size_t i = 0; i < pronunciation.size(); ++i) {
+      const PhoneHmm& phone = model.hmms[pronunciation[i]];
+      const int M = phone.emitting();
+      double expected_frames = 0.0;  // of the phone HMM, its skips left aside
+      for (int m = 1; m <= M; ++m) expected_frames += 1.0 / std::max(1.0 - phone.transitions(m, m), lowest);
+      const double stay = std::clamp(1.0 - K / expected_frames, lowest, 1.0 - lowest);
+      for (int j = 0; j < K; ++j) {
+        const int source = phone.states[static_cast<std::size_t>((2 * j + 1) * M / (2 * K))];
+        word.hmm.states.push_back(static_cast<int>(model.states.size()));
+        const DiagonalGmm clone = model.states[source];
+        model.states.push_back(clone);
+        const int s = static_cast<int>(i) * K + j + 1;
+        word.hmm.transitions(s, s) = stay;
+        word.hmm.transitions(s, s + 1) = 1.0 - stay;
+      }
+    }
+    const auto at = std::lower_bound(model.word_hmms.begin(), model.word_hmms.end(), word,
+                                     [](const WordHmm& a, const WordHmm& b) { return a.pronunciation < b.pronunciation; });
+    model.word_hmms.insert(at, std::move(word));
+    ++added;
+  }
+  return added;
 }
 
 AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
@@ -347,10 +427,27 @@ AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances
   std::vector<int> schedule(static_cast<std::size_t>(options.flat_start_iterations), 1);
   for (int k = 2; k / 2 < options.max_mixtures; k *= 2)
     for (int i = 0; i < options.iterations_per_split; ++i) schedule.push_back(std::min(k, options.max_mixtures));
+  const int phone_passes = static_cast<int>(schedule.size());
+  // Then the word HMMs: passes at the phones' mixture size, then splitting up to theirs.
+  const WordHmmOptions& words = options.word_hmms;
+  if (words.enabled) {
+    const int word_mixtures = words.mixtures > 0 ? words.mixtures : options.max_mixtures;
+    for (int i = 0; i < words.iterations; ++i) schedule.push_back(options.max_mixtures);
+    for (int k = 2 * options.max_mixtures; k / 2 < word_mixtures; k *= 2)
+      for (int i = 0; i < options.iterations_per_split; ++i) schedule.push_back(std::min(k, word_mixtures));
+  }
   const int passes = static_cast<int>(schedule.size());
+  std::size_t first_word_state = model.states.size();
   for (int pass = 0; pass < passes; ++pass) {
-    if (pass > 0 && schedule[pass] > schedule[pass - 1]) split_mixtures(model, schedule[pass], options.silence_mixtures);
-    const PassStatistics stats = reestimate(model, usable, options);
+    if (pass == phone_passes) {
+      first_word_state = model.states.size();
+      const std::size_t added = add_word_hmms(model, usable, options);
+      info("{} word HMMs, for the pronunciations used at least {} times", added, words.min_count);
+    } else if (pass > 0 && schedule[pass] > schedule[pass - 1]) {
+      split_mixtures(model, schedule[pass], options.silence_mixtures, pass > phone_passes ? first_word_state : 0);
+    }
+    const PassStatistics stats = reestimate(
+        model, usable, options, pass < phone_passes ? ReestimationScope::everything : ReestimationScope::word_hmms_and_silence);
     if (progress) progress(pass + 1, passes, schedule[pass], stats.log_likelihood / static_cast<double>(stats.frames));
   }
   finish_model(model, usable, options);

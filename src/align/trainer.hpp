@@ -23,6 +23,21 @@ struct TrainingUtterance {
   std::vector<WordPronunciations> words;    // in spoken order
 };
 
+// Whole-word HMMs for the speaker's frequent pronunciations, as HTK word models (GRID's own
+// alignments came from such models, 2 states per phone). After the phone HMMs are trained, every
+// pronunciation that the training alignments use at least `min_count` times gets its own
+// left-to-right HMM of `states_per_phone` states per phone, each state cloned from its phone's
+// HMM, then the whole model is re-estimated over the sentence graphs. Everything else (rare and
+// unseen words, any other lexicon) keeps using the phone HMMs.
+struct WordHmmOptions {
+  bool enabled = false;
+  int min_count = 10;
+  int states_per_phone = 2;
+  int iterations = 4;  // re-estimation passes after cloning
+  int mixtures = 0;    // components of the word states at the end (0: as the phones'), by splitting
+  void validate() const;
+};
+
 struct TrainingOptions {
   int flat_start_iterations = 3;   // single-Gaussian passes from the flat start (HTK tutorial: 3)
   // SIL starts from the first and last frames of every utterance (recordings begin and end in
@@ -42,6 +57,7 @@ struct TrainingOptions {
   // silence is (optional, any phone could soak it up).
   // Between words only HTK's skippable sp (a full SIL there soaks up stop closures).
   SentenceGraphOptions graph{.silence_between_words = false, .optional_edge_silence = false};
+  WordHmmOptions word_hmms;
   unsigned threads = 0;  // 0: all cores
   void validate() const;
 };
@@ -61,14 +77,25 @@ struct PassStatistics {
   std::size_t frames = 0;
   std::size_t utterances = 0;
 };
+// What a pass re-estimates. Once word HMMs exist, the phone HMMs keep what the whole corpus taught
+// them (rare and unseen words and phone recognition use them; re-estimated only on the few words
+// without a word HMM they would forget the rest), and only SIL, sp and the word HMMs learn.
+enum class ReestimationScope { everything, word_hmms_and_silence };
+
 // One embedded re-estimation pass: E-step over all utterances, M-step into `model`. Returns the
 // statistics of the E-step (the data's log-likelihood under the model before the update).
 PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtterance> utterances,
-                          const TrainingOptions& options);
+                          const TrainingOptions& options, ReestimationScope scope = ReestimationScope::everything);
 
-// Raises every state to `components` mixture components by splitting the heaviest one in two
-// (means moved 0.2 standard deviations apart, weights halved), as HTK's HHEd MU does.
-// `silence_components` (when > 0) caps the SIL states (and so sp) instead.
-void split_mixtures(AcousticModel& model, int components, int silence_components = 0);
+// Raises every state from `first_state` on to `components` mixture components by splitting the
+// heaviest one in two (means moved 0.2 standard deviations apart, weights halved), as HTK's HHEd
+// MU does. `silence_components` (when > 0) caps the SIL states (and so sp) instead.
+void split_mixtures(AcousticModel& model, int components, int silence_components = 0, std::size_t first_state = 0);
+
+// Adds a word HMM (options.word_hmms) for every pronunciation that the model's best alignments of
+// `utterances` use at least options.word_hmms.min_count times, its states cloned from the phone
+// HMMs' (state j of K in a phone of S states takes phone state floor((j + 1/2) S / K); the self
+// loops keep the phone's expected duration). Returns how many were added.
+std::size_t add_word_hmms(AcousticModel& model, std::span<const TrainingUtterance> utterances, const TrainingOptions& options);
 
 }  // namespace lipmotion::align

@@ -1,5 +1,6 @@
 // The model file: a round trip keeps every number, and damaged or foreign files are refused
 // with a clear error.
+#include <cstdint>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -25,6 +26,31 @@ AcousticModel small_model() {
   return model;
 }
 
+// small_model() with a word HMM for W AY T, 2 states per phone, its states copies of state 4.
+AcousticModel model_with_word_hmm() {
+  AcousticModel model = small_model();
+  WordHmm word{{35, 5, 30}, 2, {}};
+  word.hmm.transitions = Eigen::MatrixXd::Zero(8, 8);
+  word.hmm.transitions(0, 1) = 1.0;
+  for (int s = 1; s <= 6; ++s) {
+    word.hmm.states.push_back(static_cast<int>(model.states.size()));
+    model.states.push_back(model.states[4]);
+    word.hmm.transitions(s, s) = 0.5 + 0.0625 * s;
+    word.hmm.transitions(s, s + 1) = 0.5 - 0.0625 * s;
+  }
+  model.word_hmms.push_back(word);
+  return model;
+}
+
+std::uint64_t fnv1a(const std::string& bytes) {
+  std::uint64_t hash = 1469598103934665603ULL;
+  for (unsigned char c : bytes) {
+    hash ^= c;
+    hash *= 1099511628211ULL;
+  }
+  return hash;
+}
+
 class AcousticModelFile : public testing::TempDirTest {};
 
 TEST_F(AcousticModelFile, RoundTripKeepsEveryValue) {
@@ -47,6 +73,37 @@ TEST_F(AcousticModelFile, RoundTripKeepsEveryValue) {
   EXPECT_EQ(back.scores.count, 12u);
   EXPECT_EQ(back.scores.stddev, 3.25);
   EXPECT_EQ(back.mismatches.maximum, 0.5);
+  EXPECT_EQ(back.pronunciations, model.pronunciations);
+}
+
+TEST_F(AcousticModelFile, RoundTripKeepsWordHmms) {
+  const AcousticModel model = model_with_word_hmm();
+  model.save(temp("w.aligner"));
+  const AcousticModel back = AcousticModel::load(temp("w.aligner"));
+  ASSERT_EQ(back.word_hmms.size(), 1u);
+  EXPECT_EQ(back.word_hmms[0].pronunciation, model.word_hmms[0].pronunciation);
+  EXPECT_EQ(back.word_hmms[0].states_per_phone, 2);
+  EXPECT_EQ(back.word_hmms[0].hmm.states, model.word_hmms[0].hmm.states);
+  EXPECT_EQ(back.word_hmms[0].hmm.transitions, model.word_hmms[0].hmm.transitions);
+  EXPECT_EQ(back.states.size(), model.states.size());
+  EXPECT_EQ(back.hmm_count(), kHmmCount + 1);
+  EXPECT_EQ(back.find_word_hmm(std::vector<PhoneId>{35, 5, 30}), kHmmCount);
+  EXPECT_EQ(back.word_hmms[0].phone_of_state(3), 5);
+}
+
+TEST_F(AcousticModelFile, ReadsVersionOneFiles) {
+  // A version 1 file is a version 2 file without word HMMs, less the word HMM count.
+  const AcousticModel model = small_model();
+  model.save(temp("m.aligner"));
+  std::string bytes = read_file(temp("m.aligner"));
+  bytes.erase(bytes.size() - 8 - 4);  // checksum and the (zero) word HMM count
+  bytes[18] = 1;
+  const std::uint64_t sum = fnv1a(bytes);
+  bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+  std::ofstream(temp("v1.aligner"), std::ios::binary) << bytes;
+  const AcousticModel back = AcousticModel::load(temp("v1.aligner"));
+  EXPECT_TRUE(back.word_hmms.empty());
+  EXPECT_EQ(back.states.size(), model.states.size());
   EXPECT_EQ(back.pronunciations, model.pronunciations);
 }
 
@@ -94,6 +151,19 @@ TEST(AcousticModel, ValidateRejectsBadParameters) {
   EXPECT_THROW(model.validate(), Error);
   model = small_model();
   model.pronunciations["white"][1].push_back(kNoPhone);
+  EXPECT_THROW(model.validate(), Error);
+  model = model_with_word_hmm();
+  model.validate();
+  model.word_hmms[0].states_per_phone = 3;  // 6 states are not 3 per phone of W AY T
+  EXPECT_THROW(model.validate(), Error);
+  model = model_with_word_hmm();
+  model.word_hmms[0].hmm.states[2] = static_cast<int>(model.states.size());
+  EXPECT_THROW(model.validate(), Error);
+  model = model_with_word_hmm();
+  model.word_hmms.push_back(model.word_hmms[0]);  // two alike
+  EXPECT_THROW(model.validate(), Error);
+  model = model_with_word_hmm();
+  model.word_hmms[0].hmm.transitions(3, 3) = 0.1;
   EXPECT_THROW(model.validate(), Error);
 }
 

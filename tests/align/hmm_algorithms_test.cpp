@@ -1,6 +1,7 @@
 // The HMM passes against brute force: on tiny graphs every state path of a few frames can be
 // listed, so the forward probability must equal the log-sum over paths, Viterbi the best path,
 // and the state posteriors the share of paths through each state.
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <random>
@@ -35,6 +36,30 @@ AcousticModel tiny_model(unsigned seed) {
     }
   }
   return model;
+}
+
+// Adds a word HMM for `pronunciation` with K states per phone, its own states drawn at random,
+// uneven self loops, left to right.
+void add_random_word_hmm(AcousticModel& model, const std::vector<PhoneId>& pronunciation, int K, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uniform(0.2, 1.0);
+  WordHmm word{pronunciation, K, {}};
+  const int S = K * static_cast<int>(pronunciation.size());
+  word.hmm.transitions = Eigen::MatrixXd::Zero(S + 2, S + 2);
+  word.hmm.transitions(0, 1) = 1.0;
+  for (int s = 1; s <= S; ++s) {
+    DiagonalGmm g;
+    g.weights = Eigen::VectorXd::Ones(1);
+    g.means = RowMatrix::NullaryExpr(1, 2, [&]() { return 2.0 * uniform(rng) - 1.0; });
+    g.variances = RowMatrix::NullaryExpr(1, 2, [&]() { return uniform(rng); });
+    word.hmm.states.push_back(static_cast<int>(model.states.size()));
+    model.states.push_back(g);
+    word.hmm.transitions(s, s) = 0.8 * uniform(rng);
+    word.hmm.transitions(s, s + 1) = 1.0 - word.hmm.transitions(s, s);
+  }
+  model.word_hmms.push_back(std::move(word));
+  std::sort(model.word_hmms.begin(), model.word_hmms.end(),
+            [](const WordHmm& a, const WordHmm& b) { return a.pronunciation < b.pronunciation; });
 }
 
 RowMatrix random_features(Eigen::Index frames, unsigned seed) {
@@ -120,6 +145,49 @@ TEST_P(HmmAgainstBruteForce, ForwardViterbiAndPosteriorsMatchEnumeration) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, HmmAgainstBruteForce, ::testing::Values(1, 2, 3));
 
+TEST_P(HmmAgainstBruteForce, WordHmmGraphsMatchEnumeration) {
+  AcousticModel model = tiny_model(static_cast<unsigned>(GetParam()));
+  add_random_word_hmm(model, {kB, kIY}, 2, 40u + static_cast<unsigned>(GetParam()));
+  model.feature_config = "X";
+  model.validate();
+  const StateScorer scorer(model);
+  // The first word's variant B IY comes from its word HMM, its variant AH from the phone HMM.
+  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kB, kIY}, {kAH}}, {{kIY}}};
+  SentenceGraphOptions options;
+  options.silence_between_words = false;
+  const HmmGraph graph = build_sentence_graph(model, words, options);
+  options.word_hmms = false;
+  // Without word HMMs, B IY takes its phones' 6 states instead of the word HMM's 4.
+  EXPECT_EQ(build_sentence_graph(model, words, options).node_count(), graph.node_count() + 2);
+  int word_nodes = 0;
+  for (const GraphNode& node : graph.nodes) {
+    const Segment& segment = graph.segments[node.segment];
+    if (segment.hmm < kHmmCount) continue;
+    ++word_nodes;
+    const WordHmm& word = model.word_hmms[segment.hmm - kHmmCount];
+    const auto at = std::find(word.hmm.states.begin(), word.hmm.states.end(), node.state);
+    ASSERT_NE(at, word.hmm.states.end());
+    EXPECT_EQ(segment.phone, word.phone_of_state(static_cast<int>(at - word.hmm.states.begin())));
+    EXPECT_EQ(segment.word, 0);
+  }
+  EXPECT_EQ(word_nodes, 4);
+  const Eigen::Index T = 7;
+  Emissions emissions;
+  compute_emissions(scorer, graph, random_features(T, 17u + static_cast<unsigned>(GetParam())), emissions);
+  const BruteForce expected = enumerate_paths(graph, emissions);
+  ForwardBackwardWorkspace fb;
+  const double log_total = forward(graph, emissions, fb.alpha);
+  backward(graph, emissions, fb.beta);
+  EXPECT_NEAR(log_total, expected.log_total, 1e-9);
+  for (Eigen::Index t = 0; t < T; ++t)
+    for (int j = 0; j < graph.node_count(); ++j)
+      EXPECT_NEAR(std::exp(fb.alpha(t, j) + fb.beta(t, j) - log_total), expected.posterior(t, j), 1e-9);
+  ViterbiWorkspace vw;
+  const ViterbiPath path = viterbi(graph, emissions, vw);
+  EXPECT_NEAR(path.log_prob, expected.best, 1e-9);
+  EXPECT_EQ(path.nodes, expected.best_nodes);
+}
+
 TEST(HmmAlgorithms, NoPathWhenTooFewFrames) {
   const AcousticModel model = tiny_model(4);
   const StateScorer scorer(model);
@@ -164,6 +232,29 @@ TEST(HmmGraph, ViterbiPathMarksPhoneStarts) {
     }
   }
   EXPECT_EQ(starts, 4);  // SIL B IY SIL
+}
+
+TEST(HmmGraph, WordHmmPathMarksEachOfItsPhones) {
+  AcousticModel model = tiny_model(9);
+  add_random_word_hmm(model, {kB, kIY, kAH}, 2, 3);
+  const StateScorer scorer(model);
+  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kB, kIY, kAH}}};
+  SentenceGraphOptions options;
+  options.optional_edge_silence = false;
+  const HmmGraph graph = build_sentence_graph(model, words, options);
+  EXPECT_EQ(graph.minimum_frames(), 2 + 6 + 2);  // SIL by its skip, 2 states per phone, SIL
+  Emissions emissions;
+  compute_emissions(scorer, graph, random_features(16, 5), emissions);
+  ViterbiWorkspace vw;
+  const ViterbiPath path = viterbi(graph, emissions, vw);
+  ASSERT_EQ(path.nodes.size(), 16u);
+  std::vector<PhoneId> phones;
+  for (std::size_t t = 0; t < path.nodes.size(); ++t) {
+    const int segment = graph.nodes[path.nodes[t]].segment;
+    if (t > 0) EXPECT_EQ(path.starts_segment[t], segment != graph.nodes[path.nodes[t - 1]].segment);
+    if (path.starts_segment[t]) phones.push_back(graph.segments[segment].phone);
+  }
+  EXPECT_EQ(phones, (std::vector<PhoneId>{kSilence, kB, kIY, kAH, kSilence}));
 }
 
 TEST(Emissions, MatchDirectGaussianMixtureDensity) {

@@ -68,6 +68,41 @@ TrainingOptions quick_options() {
   return options;
 }
 
+// The share of the true word boundaries that the model's alignments find within a frame; every
+// word's decoded phones must be one of its pronunciations.
+double boundaries_found(const AcousticModel& model, const Synthetic& corpus) {
+  const StateScorer scorer(model);
+  int close = 0, total = 0;
+  for (std::size_t u = 0; u < corpus.utterances.size(); ++u) {
+    const HmmGraph graph = build_sentence_graph(model, corpus.utterances[u].words);
+    Emissions em;
+    ViterbiWorkspace ws;
+    compute_emissions(scorer, graph, corpus.utterances[u].features, em);
+    const Decoding d = decode(graph, em, ws, model.hmms[kSilence].states);
+    EXPECT_TRUE(d.found);
+    EXPECT_GT(d.speech_margin, 1.0);
+    std::vector<int> found;
+    for (int w = 0; w < 3; ++w) {
+      int first = -1, end = -1;
+      std::vector<PhoneId> phones;
+      for (const DecodedSegment& s : d.segments)
+        if (s.segment.word == w) {
+          if (first < 0) first = s.first_frame;
+          end = s.end_frame;
+          phones.push_back(s.segment.phone);
+        }
+      EXPECT_EQ(phones, corpus.utterances[u].words[w].front()) << "utterance " << u << " word " << w;
+      found.push_back(first);
+      found.push_back(end);
+    }
+    for (std::size_t i = 0; i < found.size(); ++i) {
+      total += 1;
+      if (std::abs(found[i] - corpus.boundaries[u][i]) <= 1) close += 1;
+    }
+  }
+  return static_cast<double>(close) / total;
+}
+
 TEST(Trainer, EmNeverLowersTheLikelihood) {
   const Synthetic corpus = make_corpus(24, 11);
   const TrainingOptions options = quick_options();
@@ -98,38 +133,62 @@ TEST(Trainer, FindsTrueWordBoundariesAndIsDeterministic) {
   }
   EXPECT_EQ(model.phone_bigram, again.phone_bigram);
 
-  const StateScorer scorer(model);
-  int close = 0, total = 0;
-  for (std::size_t u = 0; u < corpus.utterances.size(); ++u) {
-    const HmmGraph graph = build_sentence_graph(model, corpus.utterances[u].words);
-    Emissions em;
-    ViterbiWorkspace ws;
-    compute_emissions(scorer, graph, corpus.utterances[u].features, em);
-    const Decoding d = decode(graph, em, ws, model.hmms[kSilence].states);
-    ASSERT_TRUE(d.found);
-    EXPECT_GT(d.speech_margin, 1.0);
-    std::vector<int> found;
-    for (int w = 0; w < 3; ++w) {
-      int first = -1, end = -1;
-      for (const DecodedSegment& s : d.segments)
-        if (s.word == w) {
-          if (first < 0) first = s.first_frame;
-          end = s.end_frame;
-        }
-      found.push_back(first);
-      found.push_back(end);
-    }
-    for (std::size_t i = 0; i < found.size(); ++i) {
-      total += 1;
-      if (std::abs(found[i] - corpus.boundaries[u][i]) <= 1) close += 1;
-    }
-  }
-  EXPECT_GE(close, total * 95 / 100) << close << " of " << total;
+  EXPECT_GE(boundaries_found(model, corpus), 0.95);
   // The bigram learnt the lexicon's phone pairs: B is always followed by IY or S.
   EXPECT_GT(model.phone_bigram(kB, kIY), std::log(0.2));
   EXPECT_LT(model.phone_bigram(kB, kB), std::log(0.05));
   EXPECT_EQ(model.phone_bigram(kB, 0), -std::numeric_limits<double>::infinity());  // AA never occurs
   EXPECT_EQ(model.states.front().components(), 2);
+}
+
+TEST(Trainer, WordHmmsForFrequentPronunciationsKeepPhonesAndDeterminism) {
+  const Synthetic corpus = make_corpus(30, 5);
+  TrainingOptions options = quick_options();
+  options.word_hmms.enabled = true;
+  options.word_hmms.min_count = 5;
+  options.word_hmms.iterations = 2;
+  options.threads = 1;
+  const AcousticModel model = train_acoustic_model(corpus.utterances, options, "X");
+  options.threads = 2;
+  const AcousticModel again = train_acoustic_model(corpus.utterances, options, "X");
+  ASSERT_EQ(model.states.size(), again.states.size());
+  for (std::size_t s = 0; s < model.states.size(); ++s) ASSERT_EQ(model.states[s].means, again.states[s].means) << s;
+  // Each of the four words occurs about 22 times: all get a word HMM, sorted, 2 states a phone.
+  const std::vector<std::vector<PhoneId>> expected = {{kAH, kB, kS}, {kB, kIY}, {kIY, kS}, {kS, kAH}};
+  ASSERT_EQ(model.word_hmms.size(), expected.size());
+  for (std::size_t w = 0; w < expected.size(); ++w) {
+    const WordHmm& word = model.word_hmms[w];
+    EXPECT_EQ(word.pronunciation, expected[w]);
+    ASSERT_EQ(word.hmm.emitting(), 2 * static_cast<int>(expected[w].size()));
+    for (int s = 0; s < word.hmm.emitting(); ++s) EXPECT_EQ(word.phone_of_state(s), expected[w][static_cast<std::size_t>(s / 2)]);
+    // Left to right without skips: each state goes to itself or the next.
+    for (int s = 1; s <= word.hmm.emitting(); ++s) EXPECT_NEAR(word.hmm.transitions(s, s) + word.hmm.transitions(s, s + 1), 1.0, 1e-12);
+    EXPECT_EQ(model.find_word_hmm(expected[w]), kHmmCount + static_cast<int>(w));
+  }
+  EXPECT_EQ(model.find_word_hmm(std::vector<PhoneId>{kB}), -1);
+  EXPECT_GE(boundaries_found(model, corpus), 0.95);
+}
+
+TEST(Trainer, WordHmmStatesAreClonedFromTheirPhones) {
+  const Synthetic corpus = make_corpus(12, 8);
+  TrainingOptions options = quick_options();
+  const AcousticModel phones = train_acoustic_model(corpus.utterances, options, "X");
+  AcousticModel model = phones;
+  options.word_hmms.min_count = 1000;
+  EXPECT_EQ(add_word_hmms(model, corpus.utterances, options), 0u);
+  options.word_hmms.min_count = 1;
+  options.word_hmms.states_per_phone = 2;
+  ASSERT_EQ(add_word_hmms(model, corpus.utterances, options), 4u);
+  model.validate();
+  for (const WordHmm& word : model.word_hmms)
+    for (int s = 0; s < word.hmm.emitting(); ++s) {
+      // Of a phone's three states, word state 0 takes the first, word state 1 the last.
+      const PhoneHmm& phone = phones.hmms[word.phone_of_state(s)];
+      const int source = phone.states[s % 2 == 0 ? 0 : 2];
+      EXPECT_EQ(model.states[static_cast<std::size_t>(word.hmm.states[static_cast<std::size_t>(s)])].means, phones.states[source].means);
+      EXPECT_GE(word.hmm.states[static_cast<std::size_t>(s)], static_cast<int>(phones.states.size()));
+    }
+  EXPECT_EQ(add_word_hmms(model, corpus.utterances, options), 0u) << "a pronunciation gets one word HMM";
 }
 
 TEST(Trainer, RejectsUnusableInput) {
@@ -139,6 +198,12 @@ TEST(Trainer, RejectsUnusableInput) {
   EXPECT_THROW(train_acoustic_model(corpus.utterances, quick_options(), "X"), Error);
   TrainingOptions bad = quick_options();
   bad.max_mixtures = 0;
+  EXPECT_THROW(bad.validate(), UsageError);
+  bad = quick_options();
+  bad.word_hmms.states_per_phone = 0;
+  EXPECT_THROW(bad.validate(), UsageError);
+  bad = quick_options();
+  bad.word_hmms.mixtures = 1;  // fewer than the phones' 2
   EXPECT_THROW(bad.validate(), UsageError);
 }
 
