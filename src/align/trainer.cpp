@@ -330,11 +330,19 @@ void split_mixtures(AcousticModel& model, int components, int silence_components
   }
 }
 
+// Pronunciations in lexicographic order. An element-wise predicate instead of vector's operator<,
+// which GCC 12 compiles to a memcmp it then warns about (-Wstringop-overread, a false positive).
+struct PronunciationOrder {
+  bool operator()(const std::vector<PhoneId>& a, const std::vector<PhoneId>& b) const {
+    return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end(), [](PhoneId x, PhoneId y) { return x < y; });
+  }
+};
+
 std::size_t add_word_hmms(AcousticModel& model, std::span<const TrainingUtterance> utterances, const TrainingOptions& options) {
   const WordHmmOptions& word_options = options.word_hmms;
   word_options.validate();
   // How often the best alignments use each pronunciation (the variant the path went through).
-  std::map<std::vector<PhoneId>, int> uses;
+  std::map<std::vector<PhoneId>, int, PronunciationOrder> uses;
   for (const Decoding& decoding : decode_utterances(model, StateScorer(model), utterances, options)) {
     std::vector<PhoneId> phones;
     int word = -1;
@@ -374,7 +382,7 @@ std::size_t add_word_hmms(AcousticModel& model, std::span<const TrainingUtteranc
       }
     }
     const auto at = std::lower_bound(model.word_hmms.begin(), model.word_hmms.end(), word,
-                                     [](const WordHmm& a, const WordHmm& b) { return a.pronunciation < b.pronunciation; });
+                                     [](const WordHmm& a, const WordHmm& b) { return PronunciationOrder{}(a.pronunciation, b.pronunciation); });
     model.word_hmms.insert(at, std::move(word));
     ++added;
   }

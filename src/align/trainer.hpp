@@ -33,7 +33,7 @@ struct WordHmmOptions {
   bool enabled = false;
   int min_count = 10;
   int states_per_phone = 2;
-  int iterations = 4;  // re-estimation passes after cloning
+  int iterations = 8;  // re-estimation passes after cloning
   int mixtures = 0;    // components of the word states at the end (0: as the phones'), by splitting
   void validate() const;
 };

@@ -148,7 +148,7 @@ INSTANTIATE_TEST_SUITE_P(Seeds, HmmAgainstBruteForce, ::testing::Values(1, 2, 3)
 TEST_P(HmmAgainstBruteForce, WordHmmGraphsMatchEnumeration) {
   AcousticModel model = tiny_model(static_cast<unsigned>(GetParam()));
   add_random_word_hmm(model, {kB, kIY}, 2, 40u + static_cast<unsigned>(GetParam()));
-  model.feature_config = "X";
+  model.feature_config.assign(1, 'X');  // validate() wants one
   model.validate();
   const StateScorer scorer(model);
   // The first word's variant B IY comes from its word HMM, its variant AH from the phone HMM.
@@ -171,7 +171,7 @@ TEST_P(HmmAgainstBruteForce, WordHmmGraphsMatchEnumeration) {
     EXPECT_EQ(segment.word, 0);
   }
   EXPECT_EQ(word_nodes, 4);
-  const Eigen::Index T = 7;
+  const Eigen::Index T = 8;
   Emissions emissions;
   compute_emissions(scorer, graph, random_features(T, 17u + static_cast<unsigned>(GetParam())), emissions);
   const BruteForce expected = enumerate_paths(graph, emissions);
@@ -251,7 +251,9 @@ TEST(HmmGraph, WordHmmPathMarksEachOfItsPhones) {
   std::vector<PhoneId> phones;
   for (std::size_t t = 0; t < path.nodes.size(); ++t) {
     const int segment = graph.nodes[path.nodes[t]].segment;
-    if (t > 0) EXPECT_EQ(path.starts_segment[t], segment != graph.nodes[path.nodes[t - 1]].segment);
+    if (t > 0) {
+      EXPECT_EQ(path.starts_segment[t], segment != graph.nodes[path.nodes[t - 1]].segment);
+    }
     if (path.starts_segment[t]) phones.push_back(graph.segments[segment].phone);
   }
   EXPECT_EQ(phones, (std::vector<PhoneId>{kSilence, kB, kIY, kAH, kSilence}));
