@@ -39,6 +39,13 @@ Runner setup(CLI::App& app) {
   app.add_option("--word-hmm-mixtures", t.word_hmms.mixtures,
                  "Gaussian components of the word HMM states at the end (0: as --mixtures)")
       ->capture_default_str();
+  app.add_flag("--learn-boundary-corrections", task->learn_boundary_corrections,
+               "The transcripts have word times (.align .json .TextGrid .lab): learn per phone pair how the model's "
+               "word boundaries differ from them, to correct alignments (Toledano et al. 2003)");
+  app.add_option("--boundary-min-count", task->boundary_corrections.min_count,
+                 "Reference boundaries a phone pair needs for a correction")->capture_default_str();
+  app.add_option("--boundary-max-shift", task->boundary_corrections.max_shift,
+                 "Largest correction, seconds")->capture_default_str();
   app.add_option("--threads", t.threads, "Threads (0: all cores)")->capture_default_str();
   app.add_option("-o,--output", task->output, "The model file to write")->required();
   return [task]() { align::train_aligner(*task); };

@@ -21,8 +21,9 @@ static_assert(std::endian::native == std::endian::little, "the model file is lit
 // File layout (all little-endian): magic, u32 version, then the sections in the order written by
 // save(), then a u64 FNV-1a checksum of every byte before it.
 constexpr std::string_view kMagic = "LIPMOTION-ALIGNER\n";
-// Version 2 added the word HMMs (a section after the pronunciations); version 1 files still load.
-constexpr std::uint32_t kVersion = 2;
+// Version 2 added the word HMMs (a section after the pronunciations), version 3 the boundary
+// corrections (after the word HMMs); older files still load.
+constexpr std::uint32_t kVersion = 3;
 constexpr std::uint32_t kOldestVersion = 1;
 // Bounds that no real model comes near; they keep a corrupt count from allocating gigabytes.
 constexpr std::uint32_t kMaxDim = 1024;
@@ -297,6 +298,13 @@ void AcousticModel::save(const std::filesystem::path& path) const {
     w.put<std::uint32_t>(static_cast<std::uint32_t>(word.states_per_phone));
     put_hmm(word.hmm);
   }
+  w.put<std::uint32_t>(static_cast<std::uint32_t>(boundary_corrections.shifts().size()));
+  for (const auto& [pair, shift] : boundary_corrections.shifts()) {
+    w.put<std::uint8_t>(pair.first);
+    w.put<std::uint8_t>(pair.second);
+    w.put(shift.seconds);
+    w.put<std::uint64_t>(shift.count);
+  }
   const std::string bytes = w.finish();
   write_atomically(path, [&](std::ostream& os) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }, true);
 }
@@ -369,6 +377,18 @@ AcousticModel AcousticModel::load(const std::filesystem::path& path) {
       get_phones(word.pronunciation);
       word.states_per_phone = static_cast<int>(r.get_count(kMaxStatesPerPhone, "states per phone"));
       get_hmm(word.hmm, kMaxWordHmmStates);
+    }
+  }
+  if (version >= 3) {
+    const std::uint32_t pairs = r.get_count(static_cast<std::uint32_t>(kPhoneCount * kPhoneCount), "boundary correction count");
+    for (std::uint32_t i = 0; i < pairs; ++i) {
+      const auto left = r.get<std::uint8_t>();
+      const auto right = r.get<std::uint8_t>();
+      const auto seconds = r.get<double>();
+      const auto count = r.get<std::uint64_t>();
+      if (left >= kPhoneCount || right >= kPhoneCount || !std::isfinite(seconds) || std::abs(seconds) > 1.0)
+        throw Error("not a valid aligner model (bad boundary correction)", path);
+      model.boundary_corrections.set({left, right}, {seconds, static_cast<std::size_t>(count)});
     }
   }
   if (!r.at_end()) throw Error("not a valid aligner model (unexpected bytes at the end)", path);

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "align/boundary_corrections.hpp"
 #include "phonetics/phone_set.hpp"
 
 namespace lipmotion::align {
@@ -95,6 +96,9 @@ class AcousticModel {
   std::map<std::string, std::vector<std::vector<PhoneId>>> pronunciations;
   // Sorted by pronunciation, no two alike. HMM index kHmmCount + i is word_hmms[i].
   std::vector<WordHmm> word_hmms;
+  // Learnt from reference alignments of the training utterances when they had times
+  // (`aligner train --learn-boundary-corrections`); empty otherwise.
+  BoundaryCorrections boundary_corrections;
 
   Eigen::Index dim() const { return variance_floor.size(); }
   int hmm_count() const { return kHmmCount + static_cast<int>(word_hmms.size()); }
@@ -113,7 +117,7 @@ class AcousticModel {
   // Throws Error (naming `file`) unless every part is consistent and finite.
   void validate(const std::filesystem::path& file = {}) const;
 
-  // Version 2 (with word HMMs); load() also reads version 1 files (no word HMMs).
+  // Version 3 (with word HMMs and boundary corrections); load() also reads versions 1 and 2.
   void save(const std::filesystem::path& path) const;  // atomically
   static AcousticModel load(const std::filesystem::path& path);
 };

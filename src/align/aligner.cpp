@@ -101,6 +101,7 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
     throw Error(fmt::format("the alignment is implausible: score {:.2f} per frame, while the model's training "
                             "utterances score {:.2f} +- {:.2f} (the transcript probably does not match the audio)",
                             *alignment.score, model_.scores.mean, model_.scores.stddev));
+  if (options.correct_boundaries) model_.boundary_corrections.apply(alignment, utterance.frame_shift);
   return alignment;
 }
 

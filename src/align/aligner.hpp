@@ -31,6 +31,8 @@ struct AlignOptions {
   // the same grammar 1.3 to 10 (docs/PERFORMANCE.md).
   double min_mismatch_threshold = 1.0;
   double max_mismatch_deviations = 6.0;
+  // Move the word boundaries by the model's boundary corrections, when it has any.
+  bool correct_boundaries = true;
   void validate() const;
 };
 

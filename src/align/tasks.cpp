@@ -103,11 +103,56 @@ std::vector<PhoneId> speech_phones(const Alignment& a) {
 
 }  // namespace
 
+namespace {
+
+// Aligns every training utterance with the trained model (as `align` would, uncorrected) and
+// learns the corrections from the transcripts' own word times.
+BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<const CorpusEntry> entries,
+                                      std::span<const TrainingUtterance> utterances, std::span<const double> durations,
+                                      double frame_shift, const AlignerTrainTask& task) {
+  std::vector<Alignment> references(entries.size());
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    references[i] = read_alignment(entries[i].transcript);
+    const bool timed = std::any_of(references[i].words.begin(), references[i].words.end(),
+                                   [](const WordInterval& w) { return w.end > w.start; });
+    if (!timed) throw Error("learning boundary corrections needs transcripts with word times", entries[i].transcript);
+  }
+  const Aligner aligner(model);
+  // The refusal checks are for new audio; the training transcripts are known to be right, and a
+  // model from little data would refuse its own training utterances.
+  AlignOptions options;
+  options.correct_boundaries = false;
+  options.max_score_deviations = 1e5;
+  options.min_speech_margin = -1e9;
+  options.min_mismatch_threshold = 1e5;
+  std::vector<Alignment> aligned(entries.size());
+  std::vector<char> refused(entries.size(), 0);
+  Progress progress("aligning the training utterances", entries.size());
+  parallel_for(entries.size(), [&](std::size_t i) {
+    Utterance utterance{utterances[i].features, frame_shift, durations[i]};
+    try {
+      aligned[i] = aligner.align(utterance, transcript_words(entries[i].transcript), utterances[i].words, options);
+    } catch (const Error&) {
+      refused[i] = 1;  // left out: an empty alignment matches no reference
+    }
+    progress.advance();
+  }, task.training.threads);
+  const auto left_out = std::count(refused.begin(), refused.end(), 1);
+  if (left_out > 0) warn("{} training utterances could not be aligned and teach no boundary corrections", left_out);
+  BoundaryCorrections corrections =
+      BoundaryCorrections::learn(aligned, references, frame_shift, task.boundary_corrections);
+  info("boundary corrections for {} phone pairs", corrections.shifts().size());
+  return corrections;
+}
+
+}  // namespace
+
 fs::path default_aligner_path() { return fs::path(LIPMOTION_MODELS_DIR) / "grid_s1" / "aligner.hmm"; }
 
 void AlignerTrainTask::validate() const {
   corpus.validate();
   training.validate();
+  boundary_corrections.validate();
   if (output.empty()) throw UsageError("no output model given (-o)");
 }
 
@@ -137,10 +182,13 @@ void train_aligner(const AlignerTrainTask& task) {
     for (const std::string& w : unknown) list += (list.empty() ? "" : ", ") + w;
     throw Error("unknown words in the transcripts: " + list + " (add them with --lexicon FILE)", task.corpus.roots.front());
   }
+  std::vector<double> durations(entries.size());
   {
     Progress progress("reading corpus", entries.size());
     parallel_for(entries.size(), [&](std::size_t i) {
-      utterances[i].features = load_utterance(entries[i].media, features).features;
+      Utterance utterance = load_utterance(entries[i].media, features);
+      utterances[i].features = std::move(utterance.features);
+      durations[i] = utterance.duration;
       progress.advance();
     }, task.training.threads);
   }
@@ -161,6 +209,9 @@ void train_aligner(const AlignerTrainTask& task) {
       const std::vector<Pronunciation>& variants = *lexicon.find(word);
       model.pronunciations[to_lower(word)] = WordPronunciations(variants.begin(), variants.end());
     }
+  if (task.learn_boundary_corrections)
+    model.boundary_corrections =
+        learn_corrections(model, entries, utterances, durations, features.target_rate * 1e-7, task);
   model.save(task.output);
 }
 

@@ -91,20 +91,42 @@ TEST_F(AcousticModelFile, RoundTripKeepsWordHmms) {
   EXPECT_EQ(back.word_hmms[0].phone_of_state(3), 5);
 }
 
-TEST_F(AcousticModelFile, ReadsVersionOneFiles) {
-  // A version 1 file is a version 2 file without word HMMs, less the word HMM count.
-  const AcousticModel model = small_model();
-  model.save(temp("m.aligner"));
-  std::string bytes = read_file(temp("m.aligner"));
-  bytes.erase(bytes.size() - 8 - 4);  // checksum and the (zero) word HMM count
-  bytes[18] = 1;
+// The file of `model` as an older version wrote it: without the sections that came later, which
+// for a model without word HMMs and corrections are their (zero) counts, 4 bytes each.
+std::string as_older_version(const std::string& current, int version) {
+  std::string bytes = current;
+  const std::size_t later_sections = version == 1 ? 2 : 1;
+  bytes.erase(bytes.size() - 8 - 4 * later_sections);  // checksum and the zero counts
+  bytes[18] = static_cast<char>(version);
   const std::uint64_t sum = fnv1a(bytes);
   bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
-  std::ofstream(temp("v1.aligner"), std::ios::binary) << bytes;
-  const AcousticModel back = AcousticModel::load(temp("v1.aligner"));
-  EXPECT_TRUE(back.word_hmms.empty());
-  EXPECT_EQ(back.states.size(), model.states.size());
-  EXPECT_EQ(back.pronunciations, model.pronunciations);
+  return bytes;
+}
+
+TEST_F(AcousticModelFile, ReadsVersionOneAndTwoFiles) {
+  const AcousticModel model = small_model();
+  model.save(temp("m.aligner"));
+  for (int version : {1, 2}) {
+    const auto path = temp("v" + std::to_string(version) + ".aligner");
+    std::ofstream(path, std::ios::binary) << as_older_version(read_file(temp("m.aligner")), version);
+    const AcousticModel back = AcousticModel::load(path);
+    EXPECT_TRUE(back.word_hmms.empty());
+    EXPECT_TRUE(back.boundary_corrections.empty());
+    EXPECT_EQ(back.states.size(), model.states.size());
+    EXPECT_EQ(back.pronunciations, model.pronunciations);
+  }
+}
+
+TEST_F(AcousticModelFile, BoundaryCorrectionsRoundTrip) {
+  AcousticModel model = small_model();
+  model.boundary_corrections.set({parse_phone("N"), parse_phone("B")}, {0.02, 17});
+  model.boundary_corrections.set({kSilence, parse_phone("S")}, {-0.03, 4});
+  model.save(temp("m.aligner"));
+  const AcousticModel back = AcousticModel::load(temp("m.aligner"));
+  ASSERT_EQ(back.boundary_corrections.shifts().size(), 2u);
+  EXPECT_EQ(back.boundary_corrections.shifts().at({parse_phone("N"), parse_phone("B")}).seconds, 0.02);
+  EXPECT_EQ(back.boundary_corrections.shifts().at({parse_phone("N"), parse_phone("B")}).count, 17u);
+  EXPECT_EQ(back.boundary_corrections.shifts().at({kSilence, parse_phone("S")}).seconds, -0.03);
 }
 
 TEST_F(AcousticModelFile, RejectsForeignTruncatedAndCorruptFiles) {

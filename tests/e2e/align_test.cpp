@@ -106,6 +106,15 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   std::printf("embedded clips: %.1f%% within 20 ms, %.1f%% within 40 ms\n", 100 * fraction_20ms, 100 * fraction_40ms);
   EXPECT_GE(fraction_20ms, 0.80);
   EXPECT_GE(fraction_40ms, 0.90);
+  // The boundary corrections the shipped model learnt from its training clips' .align times are
+  // what brings the boundaries this close: without them the same clips fare clearly worse.
+  const auto uncorrected = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
+                                    (sample_dir() / "align").string(), "--aligner", shipped_model().string(),
+                                    "--no-recognition", "--no-boundary-corrections", "--report", temp("plain.json").string()});
+  ASSERT_EQ(uncorrected.exit_code, 0) << uncorrected.err;
+  const double plain_20ms = nlohmann::json::parse(std::ifstream(temp("plain.json")))["within_20ms"].get<double>();
+  std::printf("embedded clips without boundary corrections: %.1f%% within 20 ms\n", 100 * plain_20ms);
+  EXPECT_GT(fraction_20ms, plain_20ms + 0.03);
 }
 
 TEST_F(AlignCli, WritesLabAndTextGridAndTakesTextAndDefaultModel) {
@@ -197,7 +206,8 @@ TEST_F(AlignCli, TrainsOnEmbeddedClipsAndAlignsWithTheResult) {
   const fs::path model = temp("small.hmm");
   const auto train = run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
                               (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "train",
-                              "--mixtures", "1", "--flat-iterations", "4", "-o", model.string()});
+                              "--mixtures", "1", "--flat-iterations", "4", "--learn-boundary-corrections", "-o",
+                              model.string()});
   ASSERT_EQ(train.exit_code, 0) << train.err;
   const auto evaluate = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
                                  (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "test",
@@ -212,8 +222,8 @@ TEST_F(AlignCli, TrainsOnEmbeddedClipsAndAlignsWithTheResult) {
   // Training twice gives the same file, byte for byte.
   const auto again = run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
                               (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "train",
-                              "--mixtures", "1", "--flat-iterations", "4", "--threads", "1", "-o",
-                              temp("again.hmm").string()});
+                              "--mixtures", "1", "--flat-iterations", "4", "--learn-boundary-corrections", "--threads",
+                              "1", "-o", temp("again.hmm").string()});
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const auto bytes = [](const fs::path& p) { std::ifstream f(p, std::ios::binary); return std::string(std::istreambuf_iterator<char>(f), {}); };
   EXPECT_EQ(bytes(model), bytes(temp("again.hmm")));
