@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "survey/analysis.hpp"
+#include "survey/report.hpp"
 
 namespace lipmotion::survey {
 namespace {
@@ -100,6 +101,27 @@ TEST(Analysis, ReproducesThePapersTableOneAndRanking) {
   EXPECT_EQ(a.sides.left + a.sides.right, 340u);
   EXPECT_EQ(a.participants.size(), 33u);
   EXPECT_DOUBLE_EQ(*a.median_response_seconds, 3.0);
+}
+
+TEST(Report, WritesTableOneRowsAndTheRanking) {
+  const Analysis a = analyse(kMethods, table_one_responses(), complete_records(33, 12));
+  const std::string csv = table_csv(a);
+  // In the test's method order (real, dpds, slds, brand); the paper's first row reads
+  // "Brand 5 7 54 DPDS", here the same pair the other way round.
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "method_a,prefer_a,undecided,prefer_b,method_b,p_value,p_holm");
+  EXPECT_NE(csv.find("\ndpds,54,7,5,brand,1.90674e-11,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nreal,26,11,29,dpds,0.787706,0.787706\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nreal,58,5,3,slds,"), std::string::npos) << csv;
+  const std::string methods = methods_csv(a);
+  EXPECT_NE(methods.find("\ndpds,198,143,23,32,0.722222,0.656057,0.779929\n"), std::string::npos) << methods;
+  StoreInfo info;
+  info.test_id = "abc";
+  info.methods = kMethods;
+  const std::string md = report_markdown(a, info, "figure_judged_real.png", "");
+  EXPECT_NE(md.find("| dpds | 54 | 7 | 5 | brand | 1.9e-11 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("**dpds ≈ real ≻ brand ≻ slds**"), std::string::npos);
+  EXPECT_NE(md.find("![share judged real](figure_judged_real.png)"), std::string::npos);
+  EXPECT_NE(md.find("33 participants (33 answered every pair), 396 answers"), std::string::npos) << md;
 }
 
 TEST(Analysis, CountsSidesParticipantsAndTimes) {

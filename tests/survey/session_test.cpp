@@ -300,6 +300,16 @@ TEST_F(SurveySession, WholeSessionsRecordedBlindThenAnalysed) {
   EXPECT_EQ(only["responses"], 12);
   EXPECT_EQ(only["excluded_responses"], 4);
   for (const nlohmann::json& share : only["shares"]) EXPECT_EQ(share["shown"], 6);
+
+  // Without gnuplot the numbers are still written, and the one error line says what is missing.
+  const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
+  setenv("PATH", temp("no-programs-here").c_str(), 1);
+  const CliResult bare = run_cli({"survey", "analyse", db.string(), "-o", temp("bare").string()});
+  setenv("PATH", path.c_str(), 1);
+  EXPECT_TRUE(is_one_error_line(bare, "the numeric report was written, but not the figure: gnuplot is not installed", 1));
+  EXPECT_THAT(read_file(temp("bare/report.md")), HasSubstr("(No figure: gnuplot is not installed"));
+  EXPECT_TRUE(fs::exists(temp("bare/table.csv")));
+  EXPECT_FALSE(fs::exists(temp("bare/figure_judged_real.png")));
 }
 
 TEST_F(SurveySession, BadRequestsGetAnErrorAndTheServerStaysUp) {
