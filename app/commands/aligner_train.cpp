@@ -39,9 +39,10 @@ Runner setup(CLI::App& app) {
   app.add_option("--word-hmm-mixtures", t.word_hmms.mixtures,
                  "Gaussian components of the word HMM states at the end (0: as --mixtures)")
       ->capture_default_str();
-  app.add_flag("--learn-boundary-corrections", task->learn_boundary_corrections,
-               "The transcripts have word times (.align .json .TextGrid .lab): learn per phone pair how the model's "
-               "word boundaries differ from them, to correct alignments (Toledano et al. 2003)");
+  app.add_flag("!--no-boundary-corrections", task->learn_boundary_corrections,
+               "Do not learn boundary corrections. By default, when the transcripts have word times (.align .json "
+               ".TextGrid .lab), the model learns per phone pair how its word boundaries differ from them and "
+               "corrects new alignments by as much (Toledano et al. 2003)");
   app.add_option("--boundary-min-count", task->boundary_corrections.min_count,
                  "Reference boundaries a phone pair needs for a correction")->capture_default_str();
   app.add_option("--boundary-max-shift", task->boundary_corrections.max_shift,

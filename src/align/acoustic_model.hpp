@@ -97,7 +97,7 @@ class AcousticModel {
   // Sorted by pronunciation, no two alike. HMM index kHmmCount + i is word_hmms[i].
   std::vector<WordHmm> word_hmms;
   // Learnt from reference alignments of the training utterances when they had times
-  // (`aligner train --learn-boundary-corrections`); empty otherwise.
+  // (by `aligner train`, unless --no-boundary-corrections); empty otherwise.
   BoundaryCorrections boundary_corrections;
 
   Eigen::Index dim() const { return variance_floor.size(); }

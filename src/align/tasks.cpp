@@ -112,10 +112,14 @@ BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<cons
                                       double frame_shift, const AlignerTrainTask& task) {
   std::vector<Alignment> references(entries.size());
   for (std::size_t i = 0; i < entries.size(); ++i) {
-    references[i] = read_alignment(entries[i].transcript);
-    const bool timed = std::any_of(references[i].words.begin(), references[i].words.end(),
-                                   [](const WordInterval& w) { return w.end > w.start; });
-    if (!timed) throw Error("learning boundary corrections needs transcripts with word times", entries[i].transcript);
+    const auto timed = [](const Alignment& a) {
+      return std::any_of(a.words.begin(), a.words.end(), [](const WordInterval& w) { return w.end > w.start; });
+    };
+    if (entries[i].transcript.extension() != ".txt") references[i] = read_alignment(entries[i].transcript);
+    if (!timed(references[i])) {
+      info("no boundary corrections: {} has no word times", entries[i].transcript.string());
+      return {};
+    }
   }
   const Aligner aligner(model);
   // The refusal checks are for new audio; the training transcripts are known to be right, and a

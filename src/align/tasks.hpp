@@ -23,10 +23,10 @@ struct AlignerTrainTask {
   std::filesystem::path feature_config;         // optional HTK config file over the defaults
   bool cepstral_mean_normalisation = true;      // TARGETKIND _Z
   TrainingOptions training;
-  // With time-aligned transcripts (GRID .align, .json, .TextGrid, .lab): after training, align
-  // every training utterance and learn per phone pair how the model's word boundaries differ
-  // from the transcripts' (align.hpp's BoundaryCorrections), to correct new alignments.
-  bool learn_boundary_corrections = false;
+  // When every transcript has word times (GRID .align, .json, .TextGrid, .lab): after training,
+  // align every training utterance and learn per phone pair how the model's word boundaries
+  // differ from the transcripts' (BoundaryCorrections), to correct new alignments.
+  bool learn_boundary_corrections = true;
   BoundaryCorrectionOptions boundary_corrections;
   std::filesystem::path output;
   void validate() const;

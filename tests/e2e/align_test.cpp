@@ -104,8 +104,8 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   const double fraction_20ms = static_cast<double>(within_20ms) / boundaries;
   const double fraction_40ms = static_cast<double>(within_40ms) / boundaries;
   std::printf("embedded clips: %.1f%% within 20 ms, %.1f%% within 40 ms\n", 100 * fraction_20ms, 100 * fraction_40ms);
-  EXPECT_GE(fraction_20ms, 0.80);
-  EXPECT_GE(fraction_40ms, 0.90);
+  EXPECT_GE(fraction_20ms, 0.85);
+  EXPECT_GE(fraction_40ms, 0.92);
   // The boundary corrections the shipped model learnt from its training clips' .align times are
   // what brings the boundaries this close: without them the same clips fare clearly worse.
   const auto uncorrected = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
@@ -206,8 +206,7 @@ TEST_F(AlignCli, TrainsOnEmbeddedClipsAndAlignsWithTheResult) {
   const fs::path model = temp("small.hmm");
   const auto train = run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
                               (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "train",
-                              "--mixtures", "1", "--flat-iterations", "4", "--learn-boundary-corrections", "-o",
-                              model.string()});
+                              "--mixtures", "1", "--flat-iterations", "4", "-o", model.string()});
   ASSERT_EQ(train.exit_code, 0) << train.err;
   const auto evaluate = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
                                  (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "test",
@@ -222,11 +221,19 @@ TEST_F(AlignCli, TrainsOnEmbeddedClipsAndAlignsWithTheResult) {
   // Training twice gives the same file, byte for byte.
   const auto again = run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
                               (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "train",
-                              "--mixtures", "1", "--flat-iterations", "4", "--learn-boundary-corrections", "--threads",
-                              "1", "-o", temp("again.hmm").string()});
+                              "--mixtures", "1", "--flat-iterations", "4", "--threads", "1", "-o",
+                              temp("again.hmm").string()});
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const auto bytes = [](const fs::path& p) { std::ifstream f(p, std::ios::binary); return std::string(std::istreambuf_iterator<char>(f), {}); };
   EXPECT_EQ(bytes(model), bytes(temp("again.hmm")));
+  // The .align transcripts have word times, so the model learnt boundary corrections (10 bytes a
+  // phone pair); without them the file is the same model less that section.
+  const auto plain = run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
+                              (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "train",
+                              "--mixtures", "1", "--flat-iterations", "4", "--no-boundary-corrections", "-o",
+                              temp("plain.hmm").string()});
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_GT(bytes(model).size(), bytes(temp("plain.hmm")).size() + 10 * 20);
 }
 
 }  // namespace
