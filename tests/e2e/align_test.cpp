@@ -187,36 +187,79 @@ TEST_F(AlignCli, BadInputsAreClearErrors) {
   expect_no_output();
 }
 
-TEST_F(AlignCli, TrainsOnEmbeddedClipsAndAlignsWithTheResult) {
-  // Twenty clips for training through a split file, the other ten held out. So little data
-  // gives a rough model; the check is that training, saving and aligning work end to end.
-  std::ofstream split(temp("split.tsv"));
-  const std::vector<std::string> ids = embedded_ids();
-  for (std::size_t i = 0; i < ids.size(); ++i) split << ids[i] << '\t' << (i < 20 ? "train" : "test") << '\n';
-  split.close();
+// Twenty embedded clips for training through a split file, the other ten held out.
+class AlignTraining : public testing::TempDirTest {
+ protected:
+  void SetUp() override {
+    testing::TempDirTest::SetUp();
+    std::ofstream split(temp("split.tsv"));
+    const std::vector<std::string> ids = embedded_ids();
+    for (std::size_t i = 0; i < ids.size(); ++i) split << ids[i] << '\t' << (i < 20 ? "train" : "test") << '\n';
+  }
+  testing::CliResult train(const fs::path& model, std::vector<std::string> options, bool verbose = false) {
+    std::vector<std::string> args = {"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
+                                     (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role",
+                                     "train", "--mixtures", "1", "--flat-iterations", "4", "-o", model.string()};
+    args.insert(args.end(), options.begin(), options.end());
+    if (verbose) args.insert(args.begin(), "--verbose");
+    return run_cli(args);
+  }
+  testing::CliResult evaluate(const fs::path& model) {
+    return run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(),
+                    "--split", temp("split.tsv").string(), "--role", "test", "--aligner", model.string(), "--report",
+                    temp("report.json").string(),
+                    // a model from 20 clips generalises poorly: do not refuse its alignments
+                    "--mismatch-threshold", "20"});
+  }
+  static std::string bytes(const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  }
+};
+
+TEST_F(AlignTraining, TrainsOnEmbeddedClipsAndAlignsWithTheResult) {
+  // So little data gives a rough model; the check is that training, saving and aligning work end
+  // to end.
   const fs::path model = temp("small.hmm");
-  const auto train = run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
-                              (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "train",
-                              "--mixtures", "1", "--flat-iterations", "4", "-o", model.string()});
-  ASSERT_EQ(train.exit_code, 0) << train.err;
-  const auto evaluate = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
-                                 (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "test",
-                                 "--aligner", model.string(), "--report", temp("report.json").string(),
-                                 // a model from 20 clips generalises poorly: do not refuse its alignments
-                                 "--mismatch-threshold", "20"});
-  ASSERT_EQ(evaluate.exit_code, 0) << evaluate.err;
-  EXPECT_NE(evaluate.out.find("clips aligned        10/10"), std::string::npos) << evaluate.out;
+  const auto trained = train(model, {});
+  ASSERT_EQ(trained.exit_code, 0) << trained.err;
+  const auto evaluated = evaluate(model);
+  ASSERT_EQ(evaluated.exit_code, 0) << evaluated.err;
+  EXPECT_NE(evaluated.out.find("clips aligned        10/10"), std::string::npos) << evaluated.out;
+  EXPECT_NE(evaluated.out.find("first word start"), std::string::npos) << evaluated.out;
   const nlohmann::json report = nlohmann::json::parse(std::ifstream(temp("report.json")));
-  EXPECT_GE(report["within_40ms"].get<double>(), 0.5) << evaluate.out;
-  EXPECT_LT(report["phone_error_rate"].get<double>(), 1.0) << evaluate.out;
+  EXPECT_GE(report["within_40ms"].get<double>(), 0.5) << evaluated.out;
+  EXPECT_LT(report["phone_error_rate"].get<double>(), 1.0) << evaluated.out;
   // Training twice gives the same file, byte for byte.
-  const auto again = run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
-                              (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "train",
-                              "--mixtures", "1", "--flat-iterations", "4", "--threads", "1", "-o",
-                              temp("again.hmm").string()});
+  const auto again = train(temp("again.hmm"), {"--threads", "1"});
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  const auto bytes = [](const fs::path& p) { std::ifstream f(p, std::ios::binary); return std::string(std::istreambuf_iterator<char>(f), {}); };
   EXPECT_EQ(bytes(model), bytes(temp("again.hmm")));
+}
+
+TEST_F(AlignTraining, WordHmmsTrainDeterministicallyAndAlign) {
+  const std::vector<std::string> words = {"--word-hmms", "--word-hmm-min-count", "3", "--word-hmm-iterations", "2"};
+  const fs::path model = temp("words.hmm");
+  const auto trained = train(model, words, true);
+  ASSERT_EQ(trained.exit_code, 0) << trained.err;
+  EXPECT_NE(trained.err.find(" word HMMs, for the pronunciations used at least 3 times"), std::string::npos) << trained.err;
+  EXPECT_EQ(trained.err.find("lipmotion: 0 word HMMs"), std::string::npos) << trained.err;
+  std::vector<std::string> one_thread = words;
+  one_thread.insert(one_thread.end(), {"--threads", "1"});
+  ASSERT_EQ(train(temp("again.hmm"), one_thread).exit_code, 0);
+  EXPECT_EQ(bytes(model), bytes(temp("again.hmm")));
+  const auto evaluated = evaluate(model);
+  ASSERT_EQ(evaluated.exit_code, 0) << evaluated.err;
+  EXPECT_NE(evaluated.out.find("clips aligned        10/10"), std::string::npos) << evaluated.out;
+  const nlohmann::json report = nlohmann::json::parse(std::ifstream(temp("report.json")));
+  EXPECT_GE(report["within_40ms"].get<double>(), 0.5) << evaluated.out;
+  // A word outside GRID ("into", from CMUdict) aligns through the phone HMMs, the others through
+  // the word HMMs of their pronunciations.
+  const auto aligned = run_cli({"align", sample_video("bbie9s").string(), "--text", "bin blue into e nine soon", "--aligner",
+                                model.string(), "--mismatch-threshold", "20", "-o", temp("a.json").string()});
+  EXPECT_EQ(aligned.exit_code, 0) << aligned.err;
+  const auto bad = train(temp("bad.hmm"), {"--word-hmms", "--word-hmm-states", "0"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_FALSE(fs::exists(temp("bad.hmm")));
 }
 
 }  // namespace
