@@ -22,7 +22,6 @@ Runner setup(CLI::App& app) {
                  "Log-probability added per recognised phone")->capture_default_str();
   app.add_flag("!--no-short-pause", task->align.graph.short_pause_between_words, "No sp between words");
   app.add_flag("!--no-inter-word-silence", task->align.graph.silence_between_words, "No SIL between words");
-  app.add_flag("--edge-breath", task->align.graph.edge_breath, "An optional BR segment before the first word and after the last");
   app.add_option("--mismatch-threshold", task->align.min_mismatch_threshold,
                  "Refuse alignments scoring more than this per frame below free phone recognition (raised to the "
                  "model's training mean + 6 deviations when that is higher)")

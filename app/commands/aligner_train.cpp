@@ -27,7 +27,6 @@ Runner setup(CLI::App& app) {
       ->capture_default_str();
   app.add_flag("!--no-short-pause", t.graph.short_pause_between_words, "No sp between words");
   app.add_flag("!--no-inter-word-silence", t.graph.silence_between_words, "No SIL between words");
-  app.add_flag("--edge-breath", t.graph.edge_breath, "An optional BR segment before the first word and after the last");
   app.add_flag("!--no-phone-skips", t.topology.phone_skips, "Phones may not skip their middle state");
   app.add_option("--states", t.topology.states_per_phone, "Emitting states per phone HMM")->capture_default_str();
   app.add_flag("--word-hmms", t.word_hmms.enabled,

@@ -179,14 +179,7 @@ HmmGraph build_sentence_graph(const AcousticModel& model, std::span<const std::v
     if (options.optional_edge_silence) builder.add_skip(from, to);
     return to;
   };
-  const auto edge_breath = [&](int from) {
-    if (!options.edge_breath) return from;
-    const int to = builder.add_junction();
-    builder.add_hmm(from, to, kBreath, -1);
-    builder.add_skip(from, to);
-    return to;
-  };
-  int junction = edge_breath(edge_silence(builder.start()));
+  int junction = edge_silence(builder.start());
   for (std::size_t w = 0; w < words.size(); ++w) {
     const int word_end = builder.add_junction();
     std::vector<std::vector<PhoneId>> variants;
@@ -217,7 +210,7 @@ HmmGraph build_sentence_graph(const AcousticModel& model, std::span<const std::v
     if (options.silence_between_words) builder.add_hmm(junction, next_word, kSilence, -1);
     junction = next_word;
   }
-  return builder.compile(edge_silence(edge_breath(junction)));
+  return builder.compile(edge_silence(junction));
 }
 
 void PhoneLoopOptions::validate() const {

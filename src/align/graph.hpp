@@ -116,10 +116,6 @@ struct SentenceGraphOptions {
   bool short_pause_between_words = true;  // HTK's tee model sp after every word but the last
   bool silence_between_words = true;      // a full SIL as another alternative between words
   bool optional_edge_silence = true;      // SIL at the start and end may be skipped
-  // An optional BR (breath, lip noise) between the leading SIL and the first word, and between the
-  // last word and the trailing SIL: pre- and post-speech noise gets a segment of its own instead
-  // of being silence or speech.
-  bool edge_breath = false;
   // A pronunciation that has a word HMM in the model is built from it instead of its phones.
   bool word_hmms = true;
 };

@@ -126,7 +126,6 @@ BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<cons
   // model from little data would refuse its own training utterances.
   AlignOptions options;
   options.correct_boundaries = false;
-  options.graph.edge_breath = task.training.graph.edge_breath;
   options.max_score_deviations = 1e5;
   options.min_speech_margin = -1e9;
   options.min_mismatch_threshold = 1e5;
