@@ -24,7 +24,9 @@ std::string to_htk_config(const MfccOptions& o) {
       "RAWENERGY = {}\nENORMALISE = {}\nESCALE = {}\nSILFLOOR = {}\nDELTAWINDOW = {}\nACCWINDOW = {}\n",
       1e7 / o.sample_rate, o.target_kind.to_string(), o.target_rate, o.window_size, flag(o.use_hamming), o.preemphasis,
       o.num_chans, o.num_ceps, o.cep_lifter, flag(o.use_power), o.lo_freq, o.hi_freq, flag(o.zero_mean_source),
-      flag(o.raw_energy), flag(o.normalise_energy), o.energy_scale, o.silence_floor, o.delta_window, o.acc_window);
+      flag(o.raw_energy), flag(o.normalise_energy), o.energy_scale, o.silence_floor, o.delta_window, o.acc_window) +
+      // Only when set, so that the configuration of models trained without it reads as before.
+      (o.add_dither > 0 ? fmt::format("ADDDITHER = {}\n", o.add_dither) : std::string());
 }
 
 MfccOptions parse_htk_config(const std::string& text) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 #include <fmt/format.h>
@@ -31,7 +32,22 @@ const MfccOptions& validated(const MfccOptions& options) {
 
 }  // namespace
 
+namespace {
+
+// Uniform in [-1, 1), a fixed function of the sample index (splitmix64), so that dithered frames
+// are the same whichever thread computes them.
+float dither_noise(std::uint64_t index) {
+  std::uint64_t z = index + 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  z ^= z >> 31;
+  return static_cast<float>(static_cast<double>(z >> 11) * 0x1.0p-52 - 1.0);
+}
+
+}  // namespace
+
 struct MfccExtractor::Workspace {
+  std::vector<float> dithered;  // window_samples(), when ADDDITHER is set
   std::vector<float> frame;  // fft_size(): the windowed frame, zero padded
   RealFft::Workspace fft;
   Eigen::VectorXf spectrum;  // magnitude or power, bins 0 ... fft_size()/2
@@ -121,6 +137,7 @@ Eigen::Index MfccExtractor::frame_count(std::size_t samples) const {
 
 MfccExtractor::Workspace MfccExtractor::make_workspace() const {
   Workspace w;
+  if (options_.add_dither > 0) w.dithered.resize(static_cast<std::size_t>(window_samples_));
   w.frame.assign(static_cast<std::size_t>(fft_size()), 0.0f);
   w.fft = fft_.make_workspace();
   w.spectrum.resize(fft_size() / 2 + 1);
@@ -182,7 +199,15 @@ FeatureMatrix MfccExtractor::compute(std::span<const float> samples, unsigned th
         const Eigen::Index begin = static_cast<Eigen::Index>(block) * kFramesPerBlock;
         const Eigen::Index end = std::min(frames, begin + kFramesPerBlock);
         for (Eigen::Index t = begin; t < end; ++t) {
-          static_features(samples.data() + t * shift_samples_, w, features.row(t).data());
+          const float* frame = samples.data() + t * shift_samples_;
+          if (options_.add_dither > 0) {
+            const auto first = static_cast<std::uint64_t>(t * shift_samples_);
+            const auto amplitude = static_cast<float>(options_.add_dither);
+            for (int i = 0; i < window_samples_; ++i)
+              w.dithered[static_cast<std::size_t>(i)] = frame[i] + amplitude * dither_noise(first + static_cast<std::uint64_t>(i));
+            frame = w.dithered.data();
+          }
+          static_features(frame, w, features.row(t).data());
         }
       },
       threads == 0 ? 0 : std::min<unsigned>(threads, static_cast<unsigned>(blocks)));

@@ -87,6 +87,8 @@ void MfccOptions::validate() const {
               " samples at " + std::to_string(sample_rate) + " Hz; it must be 16 to 1048576");
   require(shift_samples() >= 1, "TARGETRATE " + number_text(target_rate) + " is less than one sample at " +
                                     std::to_string(sample_rate) + " Hz");
+  require(std::isfinite(add_dither) && add_dither >= 0 && add_dither <= 32768,
+          "ADDDITHER must be 0 to 32768, not " + number_text(add_dither));
   require(preemphasis >= 0 && preemphasis < 1, "PREEMCOEF must be in [0, 1), not " + number_text(preemphasis));
   require(num_chans >= 2 && num_chans <= 1000, "NUMCHANS must be 2 to 1000, not " + std::to_string(num_chans));
   require(num_ceps >= 1 && num_ceps < num_chans,
@@ -131,6 +133,8 @@ constexpr HtkVariable kVariables[] = {
     {"WINDOWSIZE", "Window length in 100 ns (default 250000 = 25 ms)",
      LIPMOTION_SETTER(o.window_size = number_value(name, value))},
     {"USEHAMMING", "Hamming window, T or F (default T)", LIPMOTION_SETTER(o.use_hamming = boolean_value(name, value))},
+    {"ADDDITHER", "Amplitude of the uniform noise added to each sample, 16-bit scale (default 0: none)",
+     LIPMOTION_SETTER(o.add_dither = number_value(name, value))},
     {"PREEMCOEF", "Pre-emphasis coefficient (default 0.97)", LIPMOTION_SETTER(o.preemphasis = number_value(name, value))},
     {"NUMCHANS", "Mel filters (default 26)", LIPMOTION_SETTER(o.num_chans = integer_value(name, value))},
     {"NUMCEPS", "Cepstra c1..cN (default 12)", LIPMOTION_SETTER(o.num_ceps = integer_value(name, value))},

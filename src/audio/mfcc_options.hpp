@@ -30,6 +30,10 @@ struct MfccOptions {
   bool normalise_energy = false;  // ENORMALISE: E relative to the utterance's maximum
   double energy_scale = 0.1;      // ESCALE
   double silence_floor = 50.0;    // SILFLOOR in dB below the maximum
+  // ADDDITHER: uniform noise of this amplitude (in the 16-bit sample scale) added to every sample,
+  // so that digital silence has a finite log energy and spectrum. The noise is a fixed function
+  // of the sample's index: the same file always gives the same features.
+  double add_dither = 0.0;
   int delta_window = 2;           // DELTAWINDOW
   int acc_window = 2;             // ACCWINDOW
 

@@ -203,6 +203,29 @@ TEST(Mfcc, ZeroMeanSourceIgnoresADcOffset) {
   EXPECT_GT(largest_difference(compute_mfcc(x, options), compute_mfcc(shifted, options)), 0.1);
 }
 
+TEST(Mfcc, DitherGivesDigitalSilenceAFiniteEnergy) {
+  // Without dither an all-zero frame's log energy is HTK's LZERO (-1e10), and its deltas beside
+  // speech are of that order; with one unit of dither it is the log of the noise's energy,
+  // about log(400 samples x 1/3) = 4.9.
+  std::vector<float> x(16000, 0.0f);
+  const std::vector<float> speech = noise(8000, 3);
+  x.insert(x.end(), speech.begin(), speech.end());
+  MfccOptions options = with_kind("MFCC_E_D_A");
+  EXPECT_EQ(compute_mfcc(x, options)(0, 12), -1.0e10);
+  options.add_dither = 1.0;
+  const MfccExtractor extractor(options);
+  const FeatureMatrix dithered = extractor.compute(x, 1);
+  EXPECT_NEAR(dithered(0, 12), std::log(400.0 / 3.0), 0.2);
+  EXPECT_LT(dithered.cwiseAbs().maxCoeff(), 100.0);
+  // The noise is a function of the sample index: threads and repeated runs agree exactly, and the
+  // speech frames hardly change (their energy is 10^7 times the noise's).
+  EXPECT_EQ(dithered, extractor.compute(x, 2));
+  const FeatureMatrix plain = compute_mfcc(x, with_kind("MFCC_E_D_A"));
+  const Eigen::Index last = plain.rows() - 3;
+  EXPECT_NEAR(dithered(last, 12), plain(last, 12), 1e-4);
+  EXPECT_NEAR(dithered(last, 0), plain(last, 0), 1e-3);
+}
+
 TEST(Mfcc, ResultDoesNotDependOnTheThreadCount) {
   const std::vector<float> x = noise(16000 * 12, 6);  // 1198 frames: several work blocks
   const MfccExtractor extractor(with_kind("MFCC_0_D_A"));
