@@ -374,12 +374,12 @@ std::string EvaluationSummary::headline() const {
       "within 20 ms         {:.1f}%\n"
       "within 40 ms         {:.1f}%\n"
       "mean |error|         {:.1f} ms\n"
-      "phone error rate     {:.1f}%\n"
+      "phone error rate     {}\n"
       "scores               lowest {:.2f}, mean {:.2f} per frame; lowest speech margin {:.2f}; "
       "largest mismatch {:.2f}\n"
       "speed                {:.0f}x real time ({:.1f} s of audio in {:.2f} s, features included)\n",
       aligned, clips, boundaries, 100.0 * within_20ms, 100.0 * within_40ms, 1000.0 * mean_abs_error,
-      100.0 * phone_error_rate, min_score, mean_score, min_speech_margin, max_mismatch, audio_seconds / std::max(align_seconds, 1e-9),
+      phone_error_rate ? fmt::format("{:.1f}%", 100.0 * *phone_error_rate) : std::string("not measured"), min_score, mean_score, min_speech_margin, max_mismatch, audio_seconds / std::max(align_seconds, 1e-9),
       audio_seconds, align_seconds);
 }
 
@@ -479,7 +479,7 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
   if (!task.report.empty()) {
     const nlohmann::json report = {{"clips", s.clips}, {"aligned", s.aligned}, {"boundaries", s.boundaries},
                                    {"within_20ms", s.within_20ms}, {"within_40ms", s.within_40ms},
-                                   {"mean_abs_error", s.mean_abs_error}, {"phone_error_rate", s.phone_error_rate},
+                                   {"mean_abs_error", s.mean_abs_error}, {"phone_error_rate", s.phone_error_rate ? nlohmann::json(*s.phone_error_rate) : nlohmann::json()},
                                    {"per_clip", clips}};
     write_text_atomically(task.report, report.dump(1) + "\n");
   }

@@ -117,7 +117,7 @@ struct EvaluationSummary {
   double within_20ms = 0.0;     // fractions of `boundaries`
   double within_40ms = 0.0;
   double mean_abs_error = 0.0;  // seconds
-  double phone_error_rate = 0.0;
+  std::optional<double> phone_error_rate;  // none without recognition
   double audio_seconds = 0.0;
   double align_seconds = 0.0;   // feature extraction and alignment, summed over clips
   double min_score = 0.0, mean_score = 0.0, min_speech_margin = 0.0, max_mismatch = 0.0;
