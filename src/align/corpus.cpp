@@ -21,12 +21,14 @@ constexpr std::array<std::string_view, 17> kMediaExtensions = {".mpg", ".mpeg", 
                                                                 ".webm", ".avi", ".wav", ".flac", ".mp3", ".ogg",
                                                                 ".opus", ".m4a", ".aac", ".wma", ".aiff"};
 
-// Transcript kinds in order of preference.
+// Transcript kinds in order of preference: plain words, then alignments (whose word times also
+// teach the aligner its boundary corrections).
+constexpr std::array<std::string_view, 4> kTranscriptExtensions = {".txt", ".align", ".json", ".textgrid"};
+
 int transcript_rank(const fs::path& path) {
   const std::string ext = to_lower(path.extension().string());
-  if (ext == ".txt") return 0;
-  if (ext == ".align") return 1;
-  return -1;
+  const auto it = std::find(kTranscriptExtensions.begin(), kTranscriptExtensions.end(), ext);
+  return it == kTranscriptExtensions.end() ? -1 : static_cast<int>(it - kTranscriptExtensions.begin());
 }
 
 std::vector<fs::path> files_under(const fs::path& root) {
@@ -111,18 +113,16 @@ std::vector<CorpusEntry> find_corpus(const CorpusOptions& options) {
       const auto role = roles.find(id);
       if (role == roles.end() || role->second != options.role) continue;
     }
-    // Beside the media file first, then the transcripts folder.
+    // Beside the media file first, then the transcripts folder, then anywhere in the corpus.
     fs::path transcript;
-    for (const fs::path& candidate : {path.parent_path() / (id + ".txt"), path.parent_path() / (id + ".align")}) {
-      std::error_code ec;
-      if (transcript.empty() && fs::is_regular_file(candidate, ec)) transcript = candidate;
-    }
+    if (const auto b = beside.find(id); b != beside.end() && b->second.parent_path() == path.parent_path())
+      transcript = b->second;
     if (transcript.empty()) {
       if (const auto it = elsewhere.find(id); it != elsewhere.end()) transcript = it->second;
       else if (const auto b = beside.find(id); b != beside.end()) transcript = b->second;
     }
     if (transcript.empty()) {
-      if (missing++ < 5) warn("{}: no transcript ({}.txt or {}.align), left out", path.string(), id, id);
+      if (missing++ < 5) warn("{}: no transcript ({}.txt, .align, .json or .TextGrid), left out", path.string(), id);
       continue;
     }
     entries.push_back(CorpusEntry{id, path, transcript});

@@ -1,5 +1,6 @@
 // A speech corpus (CONTRACT §4): folders of media files, searched recursively, each with a
-// transcript of the same stem, ID.txt (plain words) or a GRID ID.align, beside it or in a
+// transcript of the same stem, ID.txt (plain words), a GRID ID.align, or an alignment ID.json /
+// ID.TextGrid (CONTRACT §4; their word times teach boundary corrections), beside it or in a
 // transcripts folder. A split file can select the utterances of one role ("train", "test").
 #pragma once
 
@@ -11,7 +12,7 @@ namespace lipmotion::align {
 
 struct CorpusOptions {
   std::vector<std::filesystem::path> roots;  // folders or single media files
-  std::filesystem::path transcripts;         // optional folder searched (recursively) for ID.txt / ID.align
+  std::filesystem::path transcripts;         // optional folder searched (recursively) for ID.txt / .align / .json / .TextGrid
   std::filesystem::path split;               // optional `ID<TAB>ROLE` lines (# comments)
   std::string role;                          // with `split`: keep only this role
   void validate() const;
