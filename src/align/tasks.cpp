@@ -110,11 +110,11 @@ namespace {
 BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<const CorpusEntry> entries,
                                       std::span<const TrainingUtterance> utterances, std::span<const double> durations,
                                       double frame_shift, const AlignerTrainTask& task) {
+  const auto timed = [](const Alignment& a) {
+    return std::any_of(a.words.begin(), a.words.end(), [](const WordInterval& w) { return w.end > w.start; });
+  };
   std::vector<Alignment> references(entries.size());
   for (std::size_t i = 0; i < entries.size(); ++i) {
-    const auto timed = [](const Alignment& a) {
-      return std::any_of(a.words.begin(), a.words.end(), [](const WordInterval& w) { return w.end > w.start; });
-    };
     if (entries[i].transcript.extension() != ".txt") references[i] = read_alignment(entries[i].transcript);
     if (!timed(references[i])) {
       info("no boundary corrections: {} has no word times", entries[i].transcript.string());
