@@ -135,8 +135,10 @@ std::vector<CorpusEntry> find_corpus(const CorpusOptions& options) {
   return entries;
 }
 
+bool is_plain_text_transcript(const fs::path& transcript) { return transcript_rank(transcript) == 0; }
+
 std::vector<std::string> transcript_words(const fs::path& transcript) {
-  if (transcript_rank(transcript) == 0) return normalize_words(read_file(transcript));
+  if (is_plain_text_transcript(transcript)) return normalize_words(read_file(transcript));
   std::vector<std::string> words;
   for (const WordInterval& w : read_alignment(transcript).words) words.push_back(w.word);
   return words;

@@ -30,6 +30,9 @@ std::vector<CorpusEntry> find_corpus(const CorpusOptions& options);
 
 bool is_media_file(const std::filesystem::path& path);
 
+// Whether a transcript is plain words (.txt), not an alignment file with times.
+bool is_plain_text_transcript(const std::filesystem::path& transcript);
+
 // The words of a transcript: .txt normalised as text, or the words of any alignment file.
 std::vector<std::string> transcript_words(const std::filesystem::path& transcript);
 

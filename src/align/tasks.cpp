@@ -115,7 +115,7 @@ BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<cons
   };
   std::vector<Alignment> references(entries.size());
   for (std::size_t i = 0; i < entries.size(); ++i) {
-    if (entries[i].transcript.extension() != ".txt") references[i] = read_alignment(entries[i].transcript);
+    if (!is_plain_text_transcript(entries[i].transcript)) references[i] = read_alignment(entries[i].transcript);
     if (!timed(references[i])) {
       info("no boundary corrections: {} has no word times", entries[i].transcript.string());
       return {};
@@ -134,8 +134,10 @@ BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<cons
   Progress progress("aligning the training utterances", entries.size());
   parallel_for(entries.size(), [&](std::size_t i) {
     Utterance utterance{utterances[i].features, frame_shift, durations[i]};
+    std::vector<std::string> words;  // the reference's own: it was read above
+    for (const WordInterval& w : references[i].words) words.push_back(w.word);
     try {
-      aligned[i] = aligner.align(utterance, transcript_words(entries[i].transcript), utterances[i].words, options);
+      aligned[i] = aligner.align(utterance, words, utterances[i].words, options);
     } catch (const Error&) {
       refused[i] = 1;  // left out: an empty alignment matches no reference
     }

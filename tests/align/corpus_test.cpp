@@ -48,6 +48,14 @@ TEST_F(Corpus, FindsEveryTranscriptKindAndPrefersPlainWords) {
   EXPECT_EQ(entries[3].transcript, temp("words/d.align"));
 }
 
+TEST(CorpusTranscript, PlainTextIsTheTxtKindWhateverItsCase) {
+  EXPECT_TRUE(is_plain_text_transcript("a/b.txt"));
+  EXPECT_TRUE(is_plain_text_transcript("a/b.TXT"));
+  EXPECT_FALSE(is_plain_text_transcript("a/b.align"));
+  EXPECT_FALSE(is_plain_text_transcript("a/b.json"));
+  EXPECT_FALSE(is_plain_text_transcript("a/b.TextGrid"));
+}
+
 TEST_F(Corpus, TranscriptBesideTheMediaComesFirst) {
   put("media/a.wav");
   put("media/a.align");
