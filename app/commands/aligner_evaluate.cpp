@@ -29,6 +29,8 @@ Runner setup(CLI::App& app) {
   app.add_flag("!--no-boundary-corrections", task->align.correct_boundaries,
                "Leave the word boundaries where the HMMs put them (no corrections learnt in training)");
   app.add_option("--report", task->report, "JSON file with every clip's figures");
+  app.add_option("--figure", task->figure,
+                 "Figure of the boundary errors, .png or .svg (its gnuplot data and script are written beside it)");
   return [task]() {
     const std::string summary = align::evaluate_aligner(*task).text();
     std::fwrite(summary.data(), 1, summary.size(), stdout);

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "align/boundary_figure.hpp"
 #include "align/features.hpp"
 #include "audio/mfcc_options.hpp"
 #include "core/atomic_file.hpp"
@@ -319,6 +320,8 @@ void EvaluateTask::validate() const {
   align.validate();
   recognition.validate();
   if (!report.empty()) ensure_not_an_input(report, {model_or_default(model)});
+  if (!figure.empty() && figure.extension() != ".png" && figure.extension() != ".svg")
+    throw UsageError("--figure must name a .png or .svg file", figure);
 }
 
 namespace {
@@ -485,6 +488,7 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
                                    {"per_clip", clips}};
     write_text_atomically(task.report, report.dump(1) + "\n");
   }
+  if (!task.figure.empty()) write_boundary_figure(clip_errors, task.figure);
   return s;
 }
 

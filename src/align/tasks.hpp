@@ -96,6 +96,7 @@ struct EvaluateTask {
   PhoneLoopOptions recognition;
   bool recognize = true;          // also measure the phone error rate
   std::filesystem::path report;   // optional JSON with every clip's figures
+  std::filesystem::path figure;   // optional .png/.svg of the boundary errors (boundary_figure.hpp)
   void validate() const;
 };
 

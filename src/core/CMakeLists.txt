@@ -2,6 +2,7 @@ add_library(lipmotion_core STATIC
   atomic_file.cpp
   error.cpp
   frame_rate.cpp
+  gnuplot.cpp
   log.cpp
   parallel.cpp
   text.cpp)

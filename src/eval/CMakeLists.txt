@@ -1,7 +1,6 @@
 add_library(lipmotion_eval STATIC
   evaluation.cpp
   folds.cpp
-  gnuplot.cpp
   interval.cpp
   metrics.cpp
   report.cpp)

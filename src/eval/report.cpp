@@ -7,7 +7,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
-#include "eval/gnuplot.hpp"
+#include "core/gnuplot.hpp"
 
 namespace lipmotion::eval {
 namespace fs = std::filesystem;

@@ -11,7 +11,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
-#include "eval/gnuplot.hpp"
+#include "core/gnuplot.hpp"
 
 namespace lipmotion::survey {
 namespace fs = std::filesystem;
@@ -73,7 +73,7 @@ std::string figure_script(const std::string& terminal, std::size_t methods) {
       "plot '{stem}.dat' using 0:2:xtic(1) with boxes linecolor rgb '#4477aa', \\\n"
       "     '' using 0:2:3:4 with yerrorbars linecolor rgb 'black' pointtype 7 pointsize 0.5\n",
       fmt::arg("stem", kFigureStem), fmt::arg("terminal", terminal), fmt::arg("right", static_cast<double>(methods) - 0.4),
-      fmt::arg("extension", eval::image_extension(terminal)));
+      fmt::arg("extension", image_extension(terminal)));
 }
 
 }  // namespace
@@ -240,11 +240,11 @@ Analysis analyse_database(const AnalyseOptions& options) {
   std::string figure, problem;
   if (options.figures) {
     try {
-      const std::string terminal = eval::image_terminal(staging.path());
+      const std::string terminal = image_terminal(staging.path());
       put(std::string(kFigureStem) + ".dat", figure_data(analysis));
       put(std::string(kFigureStem) + ".gp", figure_script(terminal, analysis.methods.size()));
-      eval::run_gnuplot(staging.path(), {std::string(kFigureStem) + ".gp"});
-      figure = std::string(kFigureStem) + "." + eval::image_extension(terminal);
+      run_gnuplot(staging.path(), {std::string(kFigureStem) + ".gp"});
+      figure = std::string(kFigureStem) + "." + image_extension(terminal);
       if (!fs::exists(staging.path() / figure)) throw Error("gnuplot wrote no " + figure);
       written.push_back(figure);
     } catch (const Error& error) {

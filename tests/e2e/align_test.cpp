@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -110,9 +111,15 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   // what brings the boundaries this close: without them the same clips fare clearly worse.
   const auto uncorrected = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
                                     (sample_dir() / "align").string(), "--aligner", shipped_model().string(),
-                                    "--no-recognition", "--no-boundary-corrections", "--report", temp("plain.json").string()});
+                                    "--no-recognition", "--no-boundary-corrections", "--report", temp("plain.json").string(),
+                                    "--figure", temp("plain.svg").string()});
   ASSERT_EQ(uncorrected.exit_code, 0) << uncorrected.err;
   const double plain_20ms = nlohmann::json::parse(std::ifstream(temp("plain.json")))["within_20ms"].get<double>();
+  // The figure's data agrees with the report: its cumulative curve at 20 ms is the same share.
+  EXPECT_NE(testing::file_contents(temp("plain.svg")).find("<svg"), std::string::npos);
+  EXPECT_NE(testing::file_contents(temp("plain.gp")).find("plain.dat"), std::string::npos);
+  EXPECT_NE(testing::file_contents(temp("plain.dat")).find(fmt::format("\n20 {:.3f} ", 100 * plain_20ms)), std::string::npos)
+      << plain_20ms;
   std::printf("embedded clips without boundary corrections: %.1f%% within 20 ms\n", 100 * plain_20ms);
   EXPECT_GT(fraction_20ms, plain_20ms + 0.03);
 }
@@ -193,6 +200,9 @@ TEST_F(AlignCli, BadInputsAreClearErrors) {
   EXPECT_EQ(run_cli({"align", video, "--aligner", model, "-o", out}).exit_code, 2);  // no words at all
   expect_one_line_error(run_cli({"recognize", temp("nothing.mpg").string(), "--aligner", model, "-o", out}), "nothing.mpg");
   expect_one_line_error(run_cli({"aligner", "train", temp("nowhere").string(), "-o", temp("m.hmm").string()}), "nowhere");
+  expect_one_line_error(run_cli({"aligner", "evaluate", video, "--transcripts", (sample_dir() / "align").string(), "--aligner",
+                                 model, "--figure", temp("errors.pdf").string()}),
+                        ".png or .svg");
   expect_no_output();
 }
 

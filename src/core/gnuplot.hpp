@@ -1,4 +1,4 @@
-// Drawing the report's figures with the gnuplot program (Debian gnuplot-nox).
+// Drawing figures with the gnuplot program (Debian gnuplot-nox): the evaluation and survey reports, the aligner's error figure.
 #pragma once
 
 #include <filesystem>
@@ -7,7 +7,7 @@
 
 #include "core/error.hpp"
 
-namespace lipmotion::eval {
+namespace lipmotion {
 
 // gnuplot is not installed (not on PATH).
 class GnuplotMissing : public Error {
@@ -26,4 +26,4 @@ std::string image_terminal(const std::filesystem::path& dir);
 // The file extension of a terminal's images: "png" or "svg".
 std::string image_extension(const std::string& terminal);
 
-}  // namespace lipmotion::eval
+}  // namespace lipmotion

@@ -1,4 +1,4 @@
-#include "eval/gnuplot.hpp"
+#include "core/gnuplot.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -10,7 +10,7 @@
 
 extern char** environ;
 
-namespace lipmotion::eval {
+namespace lipmotion {
 namespace fs = std::filesystem;
 
 std::string run_gnuplot(const fs::path& dir, const std::vector<std::string>& args) {
@@ -66,4 +66,4 @@ std::string image_terminal(const fs::path& dir) {
 
 std::string image_extension(const std::string& terminal) { return terminal == "svg" ? "svg" : "png"; }
 
-}  // namespace lipmotion::eval
+}  // namespace lipmotion
