@@ -276,6 +276,66 @@ Alignment run_align(const AlignTask& task) {
   return alignment;
 }
 
+void AlignCorpusTask::validate() const {
+  corpus.validate();
+  options.validate();
+  if (output_dir.empty()) throw UsageError("no output folder given (-o)");
+  const auto parsed = alignment_format_for(fs::path("x." + format));
+  if (!parsed || !can_write(*parsed)) throw UsageError("--format must be json, lab or TextGrid, not '" + format + "'");
+}
+
+CorpusAlignmentSummary align_corpus(const AlignCorpusTask& task) {
+  task.validate();
+  const std::vector<CorpusEntry> entries = find_corpus(task.corpus);
+  const fs::path model_path = model_or_default(task.model);
+  std::vector<fs::path> outputs;
+  for (const CorpusEntry& entry : entries) {
+    outputs.push_back(task.output_dir / (entry.id + "." + task.format));
+    ensure_not_an_input(outputs.back(), {entry.media, entry.transcript, model_path});
+  }
+  const LoadedModel loaded = load_model(model_path);
+  PronunciationSource lexicon(loaded.model, task.lexicons);
+  const Aligner aligner(loaded.model);
+  ensure_directory(task.output_dir);
+
+  std::vector<std::string> errors(entries.size());
+  std::vector<double> durations(entries.size(), 0.0);
+  Progress progress("aligning", entries.size());
+  parallel_for(entries.size(), [&](std::size_t i) {
+    try {
+      const std::vector<std::string> words = transcript_words(entries[i].transcript);
+      if (words.empty()) throw Error("the transcript has no words", entries[i].transcript);
+      const auto pronunciations = lexicon.pronounce(words);
+      const Utterance utterance = load_utterance(entries[i].media, loaded.features);
+      Alignment alignment;
+      try {
+        alignment = aligner.align(utterance, words, pronunciations, task.options);
+      } catch (const Error&) {
+        std::throw_with_nested(Error("cannot align", entries[i].media));
+      }
+      alignment.audio = entries[i].media.filename().string();
+      write_alignment(outputs[i], alignment);
+      durations[i] = utterance.duration;
+    } catch (const std::exception& e) {
+      errors[i] = describe(e);
+    }
+    progress.advance();
+  }, 0);
+
+  CorpusAlignmentSummary summary;
+  summary.clips = entries.size();
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    if (!errors[i].empty()) {
+      warn("{}: {}", entries[i].id, errors[i]);
+      summary.failures.push_back({entries[i].id, errors[i]});
+      continue;
+    }
+    ++summary.aligned;
+    summary.audio_seconds += durations[i];
+  }
+  return summary;
+}
+
 void RecognizeRequest::validate() const {
   options.validate();
   AlignOptions limits;

@@ -68,6 +68,29 @@ struct AlignTask : AlignRequest {
 // align_speech(), then the alignment written to `output`.
 Alignment run_align(const AlignTask& task);
 
+// `align` over a whole corpus in one process: the model and lexicon loaded once, the clips
+// aligned on both cores, each written to `output_dir`/ID.`format`.
+struct AlignCorpusTask {
+  CorpusOptions corpus;  // each media file's transcript: ID.txt, or any alignment's words
+  std::vector<std::filesystem::path> lexicons;
+  std::filesystem::path model;  // default_aligner_path() when empty
+  AlignOptions options;
+  std::filesystem::path output_dir;
+  std::string format = "json";  // json, lab or TextGrid
+  void validate() const;
+};
+struct ClipFailure {
+  std::string id, cause;
+};
+struct CorpusAlignmentSummary {
+  std::size_t clips = 0, aligned = 0;
+  std::vector<ClipFailure> failures;  // in ID order
+  double audio_seconds = 0.0;         // of the aligned clips
+};
+// Aligns every clip it can and writes it; a clip the aligner refuses (or cannot read) is a
+// warning and a line of `failures`, not the end of the run.
+CorpusAlignmentSummary align_corpus(const AlignCorpusTask& task);
+
 struct RecognizeRequest {
   std::filesystem::path media;
   std::filesystem::path model;  // default_aligner_path() when empty

@@ -124,6 +124,50 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   EXPECT_GT(fraction_20ms, plain_20ms + 0.03);
 }
 
+TEST_F(AlignCli, AlignsACorpusInOneRunAsClipByClip) {
+  const fs::path out = temp("aligned");
+  const auto r = run_cli({"align", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(), "--aligner",
+                          shipped_model().string(), "-o", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> ids = embedded_ids();
+  EXPECT_NE(r.out.find(fmt::format("aligned {} of {} clips", ids.size(), ids.size())), std::string::npos) << r.out;
+  EXPECT_EQ(testing::list_files(out).size(), ids.size());
+  // The same alignment as `align` of the one clip, byte for byte.
+  const auto one = run_cli({"align", sample_video(ids.front()).string(), "--transcript", sample_align(ids.front()).string(),
+                            "--aligner", shipped_model().string(), "-o", temp("one.json").string()});
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_EQ(testing::file_contents(out / (ids.front() + ".json")), testing::file_contents(temp("one.json")));
+}
+
+TEST_F(AlignCli, CorpusRunWritesWhatItCanAndNamesTheRefusedClips) {
+  // Two clips beside their transcripts: one right, one another sentence of the grammar.
+  const fs::path corpus = temp("corpus");
+  fs::create_directories(corpus);
+  fs::copy_file(sample_video("bbie9s"), corpus / "bbie9s.mpg");
+  fs::copy_file(sample_video("bbir7s"), corpus / "bbir7s.mpg");
+  fs::copy_file(sample_align("bbir7s"), corpus / "bbir7s.align");
+  testing::write_file(corpus / "bbie9s.txt", "place green with q seven again\n");
+  const auto r = run_cli({"align", corpus.string(), "--format", "lab", "-o", temp("labs").string()});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("lipmotion: error: 1 of 2 clips could not be aligned (bbie9s"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("warning: bbie9s"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(temp("labs") / "bbir7s.lab"));
+  EXPECT_FALSE(fs::exists(temp("labs") / "bbie9s.lab"));
+  // Alignment transcripts are inputs: a run that would write over them writes nothing.
+  testing::write_file(corpus / "bbie9s.txt", "bin blue in e nine soon\n");
+  const auto json_in = run_cli({"labels", (corpus / "bbir7s.align").string(), "-o", (corpus / "bbir7s.json").string()});
+  ASSERT_EQ(json_in.exit_code, 0) << json_in.err;
+  fs::remove(corpus / "bbir7s.align");
+  const std::string before = testing::file_contents(corpus / "bbir7s.json");
+  const auto over = run_cli({"align", corpus.string(), "-o", corpus.string()});
+  EXPECT_EQ(over.exit_code, 2) << over.err;
+  EXPECT_NE(over.err.find("overwrite an input"), std::string::npos) << over.err;
+  EXPECT_EQ(testing::file_contents(corpus / "bbir7s.json"), before);
+  EXPECT_FALSE(fs::exists(corpus / "bbie9s.json"));
+  EXPECT_EQ(run_cli({"align", corpus.string(), "--text", "bin", "-o", temp("x").string()}).exit_code, 2);
+  EXPECT_EQ(run_cli({"align", corpus.string(), "--format", "wav", "-o", temp("x").string()}).exit_code, 2);
+}
+
 TEST_F(AlignCli, WritesLabAndTextGridAndTakesTextAndDefaultModel) {
   const std::string id = "bbie9s";
   const auto lab = run_cli({"align", sample_video(id).string(), "--text", "bin blue in e nine soon", "-o", temp("a.lab").string()});
