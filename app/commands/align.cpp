@@ -7,6 +7,7 @@
 
 #include "align/tasks.hpp"
 #include "command.hpp"
+#include "pronunciation_options.hpp"
 #include "core/error.hpp"
 
 namespace lipmotion::cli {
@@ -34,7 +35,7 @@ Runner setup(CLI::App& app) {
     corpus_only->excludes(text);
     corpus_only->excludes(file);
   }
-  app.add_option("--lexicon", task->transcript.lexicons, "Extra pronunciations in CMUdict form (repeatable)");
+  add_pronunciation_options(app, task->transcript.pronunciation);
   app.add_option("--aligner", task->model, "Aligner model (default: the shipped GRID s1 model)");
   app.add_option("--max-score-deviations", task->options.max_score_deviations,
                  "Refuse alignments scoring this many standard deviations below the training utterances")
@@ -57,7 +58,7 @@ Runner setup(CLI::App& app) {
     }
     if (!task->transcript.text.empty() || !task->transcript.file.empty())
       throw UsageError("--text and --transcript take one media file; a corpus has a transcript per clip (--transcripts)");
-    corpus->lexicons = task->transcript.lexicons;
+    corpus->pronunciation = task->transcript.pronunciation;
     corpus->model = task->model;
     corpus->options = task->options;
     corpus->output_dir = task->output;

@@ -4,6 +4,7 @@
 
 #include "align/tasks.hpp"
 #include "command.hpp"
+#include "pronunciation_options.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -14,7 +15,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--transcripts", task->corpus.transcripts, "Folder with the reference alignments (GRID ID.align, .json …)");
   app.add_option("--split", task->corpus.split, "File of `ID ROLE` lines selecting utterances (with --role)");
   app.add_option("--role", task->corpus.role, "Role to evaluate from --split, e.g. test");
-  app.add_option("--lexicon", task->lexicons, "Extra pronunciations in CMUdict form (repeatable)");
+  add_pronunciation_options(app, task->pronunciation);
   app.add_option("--aligner", task->model, "Aligner model (default: the shipped GRID s1 model)");
   app.add_flag("!--no-recognition", task->recognize, "Skip phone recognition");
   app.add_option("--lm-scale", task->recognition.language_model_scale, "Phone bigram weight in recognition")->capture_default_str();

@@ -2,6 +2,7 @@
 // a speaker's phone aligner (the paper's HMM) from transcribed recordings.
 #include "align/tasks.hpp"
 #include "command.hpp"
+#include "pronunciation_options.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -14,7 +15,7 @@ Runner setup(CLI::App& app) {
                  "Folder with the transcripts ID.txt or GRID ID.align (default: beside each media file)");
   app.add_option("--split", task->corpus.split, "File of `ID ROLE` lines selecting utterances (with --role)");
   app.add_option("--role", task->corpus.role, "Role to train on from --split, e.g. train");
-  app.add_option("--lexicon", task->lexicons, "Extra pronunciations in CMUdict form (repeatable)");
+  add_pronunciation_options(app, task->pronunciation);
   app.add_option("--config", task->feature_config, "HTK config file changing the MFCC analysis");
   app.add_flag("!--no-cmn", task->cepstral_mean_normalisation, "Keep each utterance's cepstral mean (no _Z)");
   app.add_option("--mixtures", t.max_mixtures, "Gaussian components per state at the end")->capture_default_str();

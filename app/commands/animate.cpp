@@ -29,6 +29,8 @@ Runner setup(CLI::App& app) {
   app.add_option("--alignment", options->alignment, "With --audio: its phones' times (.json .lab .TextGrid): no aligner");
   app.add_option("--aligner", options->aligner, "With --audio: aligner model (default: the shipped GRID s1 model)");
   app.add_option("--lexicon", options->lexicons, "With --audio: extra pronunciations in CMUdict form (repeatable)");
+  app.add_flag("--strict-lexicon", options->strict_lexicon,
+               "With --audio: words in no lexicon are an error (default: eSpeak NG guesses them, with a warning)");
   app.add_option("--model", options->model, "Dynamics model from lipmotion train (default models/grid_s1/dpds.json)");
   app.add_option("--aam", options->aam, "Face model for the video (default models/grid_s1/face.aam)");
   app.add_option("--fps", *fps, "Frame rate of the track and video (25, 30000/1001 …)")->capture_default_str();

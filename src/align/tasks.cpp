@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <mutex>
+#include <shared_mutex>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -38,14 +39,14 @@ std::vector<WordPronunciations> pronounce_words(const Lexicon& lexicon, const st
 
 // Pronunciations from the model's own lexicon when it knows every word and the user gave no
 // --lexicon; otherwise from CMUdict and the --lexicon files, loaded once on first need (reading
-// all of CMUdict costs more than aligning a short clip).
+// all of CMUdict costs more than aligning a short clip), and the guesser's for words none has.
+// Safe to call from several threads.
 class PronunciationSource {
  public:
-  PronunciationSource(const AcousticModel& model, std::vector<fs::path> lexicons)
-      : model_(model), lexicons_(std::move(lexicons)) {}
+  PronunciationSource(const AcousticModel& model, PronunciationOptions options) : model_(model), options_(std::move(options)) {}
 
   std::vector<WordPronunciations> pronounce(const std::vector<std::string>& words) {
-    if (lexicons_.empty()) {
+    if (options_.lexicons.empty()) {
       std::vector<WordPronunciations> out;
       for (const std::string& word : words) {
         const auto it = model_.pronunciations.find(to_lower(word));
@@ -54,14 +55,21 @@ class PronunciationSource {
       }
       if (out.size() == words.size()) return out;
     }
-    std::call_once(loaded_, [&] { lexicon_ = load_lexicon(lexicons_); });
+    std::call_once(loaded_, [&] { lexicon_ = load_lexicon(options_.lexicons); });
+    {
+      const std::shared_lock reading(guessing_);
+      if (!options_.guess || unknown_words(lexicon_, words).empty()) return pronounce_words(lexicon_, words);
+    }
+    const std::unique_lock adding(guessing_);
+    add_guesses(lexicon_, words, options_.guess);
     return pronounce_words(lexicon_, words);
   }
 
  private:
   const AcousticModel& model_;
-  std::vector<fs::path> lexicons_;
+  PronunciationOptions options_;
   std::once_flag loaded_;
+  std::shared_mutex guessing_;  // guesses are added to lexicon_ while other threads read it
   Lexicon lexicon_;
 };
 
@@ -173,21 +181,24 @@ void train_aligner(const AlignerTrainTask& task) {
   for (const CorpusEntry& e : entries) inputs.insert(inputs.end(), {e.media, e.transcript});
   ensure_not_an_input(task.output, inputs);
 
-  const Lexicon lexicon = load_lexicon(task.lexicons);
-  std::vector<TrainingUtterance> utterances(entries.size());
-  // Every unknown word of the corpus in one message, so that one --lexicon file can fix them all.
-  std::vector<std::string> unknown;
-  for (std::size_t i = 0; i < entries.size(); ++i) {
-    utterances[i].id = entries[i].id;
-    const std::vector<std::string> words = transcript_words(entries[i].transcript);
-    for (const std::string& w : words)
-      if (lexicon.find(w) == nullptr && std::find(unknown.begin(), unknown.end(), w) == unknown.end()) unknown.push_back(w);
-    if (unknown.empty()) utterances[i].words = pronounce_words(lexicon, words);
+  std::vector<std::vector<std::string>> transcripts;
+  std::vector<std::string> corpus_words;
+  for (const CorpusEntry& entry : entries) {
+    transcripts.push_back(transcript_words(entry.transcript));
+    corpus_words.insert(corpus_words.end(), transcripts.back().begin(), transcripts.back().end());
   }
-  if (!unknown.empty()) {
+  Lexicon lexicon = load_lexicon(task.pronunciation.lexicons);
+  if (task.pronunciation.guess) add_guesses(lexicon, corpus_words, task.pronunciation.guess);
+  // Every unknown word of the corpus in one message, so that one --lexicon file can fix them all.
+  if (const std::vector<std::string> unknown = unknown_words(lexicon, corpus_words); !unknown.empty()) {
     std::string list;
     for (const std::string& w : unknown) list += (list.empty() ? "" : ", ") + w;
     throw Error("unknown words in the transcripts: " + list + " (add them with --lexicon FILE)", task.corpus.roots.front());
+  }
+  std::vector<TrainingUtterance> utterances(entries.size());
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    utterances[i].id = entries[i].id;
+    utterances[i].words = pronounce_words(lexicon, transcripts[i]);
   }
   std::vector<double> durations(entries.size());
   {
@@ -247,7 +258,7 @@ AlignedSpeech align_speech(const AlignRequest& request) {
   if (words.empty()) throw Error("the transcript has no words", request.transcript.file);
   LoadedModel loaded = load_model(model_or_default(request.model));
   const std::vector<WordPronunciations> pronunciations =
-      PronunciationSource(loaded.model, request.transcript.lexicons).pronounce(words);
+      PronunciationSource(loaded.model, request.transcript.pronunciation).pronounce(words);
   const Utterance utterance = load_utterance(request.media, loaded.features);
   const Aligner aligner(std::move(loaded.model));
   AlignedSpeech result;
@@ -294,7 +305,7 @@ CorpusAlignmentSummary align_corpus(const AlignCorpusTask& task) {
     ensure_not_an_input(outputs.back(), {entry.media, entry.transcript, model_path});
   }
   const LoadedModel loaded = load_model(model_path);
-  PronunciationSource lexicon(loaded.model, task.lexicons);
+  PronunciationSource lexicon(loaded.model, task.pronunciation);
   const Aligner aligner(loaded.model);
   ensure_directory(task.output_dir);
 
@@ -452,7 +463,7 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
   task.validate();
   const std::vector<CorpusEntry> entries = find_corpus(task.corpus);
   const LoadedModel loaded = load_model(model_or_default(task.model));
-  PronunciationSource lexicon(loaded.model, task.lexicons);
+  PronunciationSource lexicon(loaded.model, task.pronunciation);
   const Aligner aligner(loaded.model);
 
   struct ClipResult {

@@ -10,6 +10,7 @@
 #include "align/aligner.hpp"
 #include "align/corpus.hpp"
 #include "align/trainer.hpp"
+#include "phonetics/lexicon.hpp"
 
 namespace lipmotion::align {
 
@@ -17,9 +18,17 @@ namespace lipmotion::align {
 // --aligner.
 std::filesystem::path default_aligner_path();
 
+// Where the words' pronunciations come from: the model's own lexicon (its training words) or
+// CMUdict, with the --lexicon files over it; a word none has gets `guess`'s pronunciation, with
+// a warning, or is an error when there is no guesser.
+struct PronunciationOptions {
+  std::vector<std::filesystem::path> lexicons;  // extra pronunciations (--lexicon)
+  PronunciationGuesser guess;                   // none: unknown words are an error
+};
+
 struct AlignerTrainTask {
   CorpusOptions corpus;
-  std::vector<std::filesystem::path> lexicons;  // extra pronunciations (--lexicon)
+  PronunciationOptions pronunciation;
   std::filesystem::path feature_config;         // optional HTK config file over the defaults
   bool cepstral_mean_normalisation = true;      // TARGETKIND _Z
   TrainingOptions training;
@@ -38,7 +47,7 @@ void train_aligner(const AlignerTrainTask& task);
 struct TranscriptSource {
   std::string text;
   std::filesystem::path file;
-  std::vector<std::filesystem::path> lexicons;
+  PronunciationOptions pronunciation;
   void validate() const;
 };
 
@@ -72,7 +81,7 @@ Alignment run_align(const AlignTask& task);
 // aligned on both cores, each written to `output_dir`/ID.`format`.
 struct AlignCorpusTask {
   CorpusOptions corpus;  // each media file's transcript: ID.txt, or any alignment's words
-  std::vector<std::filesystem::path> lexicons;
+  PronunciationOptions pronunciation;
   std::filesystem::path model;  // default_aligner_path() when empty
   AlignOptions options;
   std::filesystem::path output_dir;
@@ -113,7 +122,7 @@ Alignment run_recognize(const RecognizeTask& task);
 
 struct EvaluateTask {
   CorpusOptions corpus;  // transcripts must be time-aligned references (GRID .align, .json …)
-  std::vector<std::filesystem::path> lexicons;
+  PronunciationOptions pronunciation;
   std::filesystem::path model;
   AlignOptions align;
   PhoneLoopOptions recognition;

@@ -7,6 +7,7 @@
 #include <unordered_set>
 
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "core/text.hpp"
 #include "phonetics/text_lines.hpp"
 
@@ -167,6 +168,10 @@ Lexicon Lexicon::load(const fs::path& dict) {
 
 void Lexicon::add_file(const fs::path& file) { read(file, true); }
 
+void Lexicon::add(std::string_view word, Pronunciation pronunciation) {
+  words_[to_lower(word)].push_back(std::move(pronunciation));
+}
+
 void Lexicon::read(const fs::path& file, bool replace) {
   const std::string text = read_text(file);
   std::unordered_set<std::string> replaced;
@@ -224,18 +229,27 @@ std::vector<std::string> normalize_words(std::string_view text) {
   return words;
 }
 
+std::vector<std::string> unknown_words(const Lexicon& lexicon, const std::vector<std::string>& words) {
+  std::vector<std::string> unknown;
+  for (const std::string& word : words)
+    if (lexicon.find(word) == nullptr && std::find(unknown.begin(), unknown.end(), word) == unknown.end()) unknown.push_back(word);
+  return unknown;
+}
+
+void add_guesses(Lexicon& lexicon, const std::vector<std::string>& words, const PronunciationGuesser& guess) {
+  for (const std::string& word : unknown_words(lexicon, words)) {
+    Pronunciation phones = guess(word);
+    warn("'{}' is in no lexicon: guessed as {} (a --lexicon FILE entry overrides it)", word, format_pronunciation(phones));
+    lexicon.add(word, std::move(phones));
+  }
+}
+
 std::vector<std::vector<Pronunciation>> pronounce(const Lexicon& lexicon, const std::vector<std::string>& words) {
   std::vector<std::vector<Pronunciation>> result;
   result.reserve(words.size());
-  std::vector<std::string> unknown;
-  for (const std::string& word : words) {
-    if (const auto* variants = lexicon.find(word)) {
-      result.push_back(*variants);
-    } else {
-      if (std::find(unknown.begin(), unknown.end(), word) == unknown.end()) unknown.push_back(word);
-    }
-  }
-  if (!unknown.empty()) {
+  for (const std::string& word : words)
+    if (const auto* variants = lexicon.find(word)) result.push_back(*variants);
+  if (const std::vector<std::string> unknown = unknown_words(lexicon, words); !unknown.empty()) {
     std::string list;
     for (const std::string& word : unknown) list += (list.empty() ? "" : ", ") + word;
     throw Error("unknown words: " + list + " (add them with --lexicon FILE)");

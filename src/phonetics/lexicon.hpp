@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -33,6 +34,9 @@ class Lexicon {
   // the word is unknown.
   const std::vector<Pronunciation>* find(std::string_view word) const;
 
+  // Adds a pronunciation of a word after its others (a new variant; the word's first if new).
+  void add(std::string_view word, Pronunciation pronunciation);
+
   std::size_t size() const { return words_.size(); }  // distinct words
 
  private:
@@ -51,6 +55,17 @@ std::vector<std::string> normalize_words(std::string_view text);
 // with --lexicon FILE)") naming every out-of-vocabulary word once, in order of appearance.
 std::vector<std::vector<Pronunciation>> pronounce(const Lexicon& lexicon,
                                                   const std::vector<std::string>& words);
+
+// The words of `words` that the lexicon lacks, each once, in order of appearance.
+std::vector<std::string> unknown_words(const Lexicon& lexicon, const std::vector<std::string>& words);
+
+// A pronunciation for a word no lexicon has (eSpeak NG's letter-to-sound rules, bound by the
+// CLI: only the synth stage links eSpeak). Throws Error when it has none.
+using PronunciationGuesser = std::function<Pronunciation(std::string_view word)>;
+
+// Adds `guess`'s pronunciation of every word of `words` the lexicon lacks, with a warning naming
+// the word and the phones (a guess can be wrong; a --lexicon entry fixes it).
+void add_guesses(Lexicon& lexicon, const std::vector<std::string>& words, const PronunciationGuesser& guess);
 
 // Phone names joined by spaces: "T UW".
 std::string format_pronunciation(const Pronunciation& pronunciation);

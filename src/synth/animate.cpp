@@ -146,7 +146,8 @@ Alignment align_audio(const AnimateOptions& options) {
   if (!options.text.empty() || !options.transcript.empty()) {
     align::AlignRequest request;
     request.media = options.audio;
-    request.transcript = {options.text, options.transcript, options.lexicons};
+    request.transcript = {options.text, options.transcript, {options.lexicons, nullptr}};
+    if (!options.strict_lexicon) request.transcript.pronunciation.guess = [](std::string_view word) { return guess_pronunciation(word); };
     request.model = options.aligner;
     return align::align_speech(request).alignment;
   }
@@ -206,8 +207,8 @@ void AnimateOptions::validate() const {
     if (!audio_output.empty())
       throw UsageError("--audio-out writes eSpeak NG's speech: with --audio the sound is the input itself", audio_output);
   } else {
-    if (!transcript.empty() || !alignment.empty() || !aligner.empty() || !lexicons.empty())
-      throw UsageError("--transcript, --alignment, --aligner and --lexicon go with --audio");
+    if (!transcript.empty() || !alignment.empty() || !aligner.empty() || !lexicons.empty() || strict_lexicon)
+      throw UsageError("--transcript, --alignment, --aligner, --lexicon and --strict-lexicon go with --audio");
     if (!text.empty() && !text_file.empty()) throw UsageError("give --text or --text-file, not both");
     if (trim(text).empty() && text_file.empty())
       throw UsageError("no text to speak and no --audio (give --text \"…\", --text-file FILE or --audio MEDIA)");

@@ -31,6 +31,7 @@ struct AnimateOptions {
   std::filesystem::path alignment;   // .json, .lab, .TextGrid or .align of `audio`
   std::filesystem::path aligner;     // aligner model; align::default_aligner_path() when empty
   std::vector<std::filesystem::path> lexicons;  // pronunciations beyond CMUdict, for the aligner
+  bool strict_lexicon = false;                  // words in no lexicon are an error, not eSpeak NG's guess
   std::filesystem::path model;       // DynamicsModel JSON (lipmotion train); default above
   std::filesystem::path aam;         // face model for the video; default above
   FrameRate fps{25, 1};

@@ -1,5 +1,6 @@
 #include "synth/speech.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
@@ -11,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "core/text.hpp"
+#include "synth/espeak_phones.hpp"
 #include "synth/event_aligner.hpp"
 
 namespace lipmotion::synth {
@@ -181,6 +183,41 @@ Speech synthesize(std::string_view text, const SpeechOptions& options) {
   SpeechCollector collector(speech);
   speech.alignment = speak(text, options, collector);
   return speech;
+}
+
+Pronunciation guess_pronunciation(std::string_view word, const std::string& voice) {
+  const std::string text(trim(word));
+  if (text.empty()) throw UsageError("no word to pronounce");
+  std::string phonemes;
+  {
+    const std::lock_guard lock(engine_mutex);
+    initialize_engine();
+    if (const auto status = select_voice(voice); status != ENS_OK)
+      throw Error("eSpeak NG voice '" + voice + "' not found (" + status_message(status) + ")");
+    // eSpeak's ASCII mnemonics (bit 1 clear) with '_' between phonemes (bits 8-23); one call per
+    // clause, which a single word is unless it holds punctuation.
+    const void* cursor = text.c_str();
+    while (cursor != nullptr) {
+      const char* clause = espeak_TextToPhonemes(&cursor, espeakCHARS_UTF8, '_' << 8);
+      if (clause != nullptr) phonemes += std::string(clause) + "_";
+    }
+  }
+  std::replace(phonemes.begin(), phonemes.end(), ' ', '_');  // between the words of a clause
+  Pronunciation phones;
+  for (std::string_view token : split(phonemes, '_')) {
+    // Stress and syllable marks prefix a phoneme.
+    while (!token.empty() && std::string_view("',%=").find(token.front()) != std::string_view::npos) token.remove_prefix(1);
+    token = trim(token);
+    if (token.empty()) continue;
+    try {
+      for (const PhoneId phone : espeak_phones(token))
+        if (phone != kSilence && (phones.empty() || !absorbed_after(phones.back(), phone))) phones.push_back(phone);
+    } catch (const Error&) {
+      std::throw_with_nested(Error("cannot use eSpeak NG's pronunciation of '" + text + "' (" + phonemes + ")"));
+    }
+  }
+  if (phones.empty()) throw Error("eSpeak NG gives no phones for '" + text + "'");
+  return phones;
 }
 
 }  // namespace lipmotion::synth

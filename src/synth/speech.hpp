@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "phonetics/alignment.hpp"
+#include "phonetics/lexicon.hpp"
 
 namespace lipmotion::synth {
 
@@ -48,5 +49,10 @@ struct Speech {
 
 // speak() into memory.
 Speech synthesize(std::string_view text, const SpeechOptions& options);
+
+// The phones eSpeak NG's dictionary and letter-to-sound rules give one word, in the 41-phone set
+// (the voice's accent: en-us by default): a guess for a word the lexicon lacks. Error when eSpeak
+// gives no phones for it.
+Pronunciation guess_pronunciation(std::string_view word, const std::string& voice = "en-us");
 
 }  // namespace lipmotion::synth

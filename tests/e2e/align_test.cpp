@@ -124,6 +124,33 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   EXPECT_GT(fraction_20ms, plain_20ms + 0.03);
 }
 
+TEST_F(AlignCli, GuessesWordsInNoLexiconWithEspeak) {
+  // "soonish" is in no lexicon: eSpeak NG's guess S UW N IH SH is used, and the user is told.
+  const auto r = run_cli({"align", sample_video("bbie9s").string(), "--text", "bin blue in e nine soonish", "--aligner",
+                          shipped_model().string(), "-o", temp("guessed.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: 'soonish' is in no lexicon: guessed as S UW N IH SH"), std::string::npos) << r.err;
+  const nlohmann::json json = nlohmann::json::parse(std::ifstream(temp("guessed.json")));
+  ASSERT_EQ(json["words"].size(), 6u);
+  std::string phones;
+  for (const auto& p : json["words"][5]["phones"]) phones += p["phone"].get<std::string>() + " ";
+  EXPECT_EQ(phones, "S UW N IH SH ");
+  // Training too: a corpus whose transcripts hold the word trains with the guess.
+  const fs::path corpus = temp("corpus");
+  fs::create_directories(corpus);
+  for (const char* id : {"bbie9s", "bbir7s", "bgig7s"}) fs::copy_file(sample_video(id), corpus / (std::string(id) + ".mpg"));
+  testing::write_file(corpus / "bbie9s.txt", "bin blue in e nine soonish\n");
+  testing::write_file(corpus / "bbir7s.txt", "bin blue in r seven soon\n");
+  testing::write_file(corpus / "bgig7s.txt", "bin green in g seven soon\n");
+  const auto trained = run_cli({"aligner", "train", corpus.string(), "-o", temp("guess.hmm").string()});
+  ASSERT_EQ(trained.exit_code, 0) << trained.err;
+  EXPECT_NE(trained.err.find("'soonish' is in no lexicon"), std::string::npos) << trained.err;
+  const auto strict = run_cli({"aligner", "train", corpus.string(), "--strict-lexicon", "-o", temp("strict.hmm").string()});
+  EXPECT_EQ(strict.exit_code, 1);
+  EXPECT_NE(strict.err.find("unknown words in the transcripts: soonish"), std::string::npos) << strict.err;
+  EXPECT_FALSE(fs::exists(temp("strict.hmm")));
+}
+
 TEST_F(AlignCli, AlignsACorpusInOneRunAsClipByClip) {
   const fs::path out = temp("aligned");
   const auto r = run_cli({"align", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(), "--aligner",
@@ -226,8 +253,9 @@ TEST_F(AlignCli, BadInputsAreClearErrors) {
                         "not a lipmotion aligner model");
   expect_one_line_error(run_cli({"align", video, "--transcript", temp("empty.txt").string(), "--aligner", model, "-o", out}),
                         "no words");
-  expect_one_line_error(run_cli({"align", video, "--text", "bin blue qzxvw in e florbt", "--aligner", model, "-o", out}),
-                        "qzxvw, florbt");
+  expect_one_line_error(
+      run_cli({"align", video, "--text", "bin blue qzxvw in e florbt", "--strict-lexicon", "--aligner", model, "-o", out}),
+      "unknown words: qzxvw, florbt");
   std::string long_text;
   for (int i = 0; i < 40; ++i) long_text += "place green with q seven again ";
   expect_one_line_error(run_cli({"align", video, "--text", long_text, "--aligner", model, "-o", out}), "too long");

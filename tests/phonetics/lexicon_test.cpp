@@ -121,5 +121,25 @@ TEST(Pronounce, ListsEveryUnknownWordOnce) {
   }
 }
 
+TEST(Pronounce, GuessesAreAddedForUnknownWordsOnly) {
+  Lexicon lexicon = cmudict();
+  std::vector<std::string> asked;
+  const PronunciationGuesser guess = [&](std::string_view word) {
+    asked.emplace_back(word);
+    return phones({"B", "L", "AO", "R", "P", "S"});
+  };
+  EXPECT_THAT(unknown_words(lexicon, {"blorpz", "the", "blorpz", "zzxq"}), ElementsAre("blorpz", "zzxq"));
+  add_guesses(lexicon, {"blorpz", "the", "blorpz"}, guess);
+  EXPECT_THAT(asked, ElementsAre("blorpz"));  // once, and never for a known word
+  ASSERT_NE(lexicon.find("BLORPZ"), nullptr);
+  EXPECT_THAT(*lexicon.find("blorpz"), ElementsAre(phones({"B", "L", "AO", "R", "P", "S"})));
+  EXPECT_EQ(lexicon.find("the")->size(), cmudict().find("the")->size());
+  EXPECT_TRUE(unknown_words(lexicon, {"blorpz", "the"}).empty());
+  // A guesser that has nothing for a word stops with its error.
+  const PronunciationGuesser none = [](std::string_view) -> Pronunciation { throw Error("no phones"); };
+  EXPECT_THROW(add_guesses(lexicon, {"zzxq"}, none), Error);
+  EXPECT_EQ(lexicon.find("zzxq"), nullptr);
+}
+
 }  // namespace
 }  // namespace lipmotion

@@ -1,6 +1,7 @@
 #include "synth/speech.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -162,15 +163,22 @@ struct Agreement {
   double share() const { return words == 0 ? 0.0 : static_cast<double>(matching) / static_cast<double>(words); }
 };
 
-Agreement agreement_with_cmudict(const std::vector<std::string>& words) {
+// The phones eSpeak speaks for a word (its phoneme events).
+Pronunciation spoken_phones(const std::string& word) {
+  const Speech speech = synthesize(word, {});
+  Pronunciation spoken;
+  for (const auto& w : speech.alignment.words)
+    for (const auto& p : w.phones) spoken.push_back(p.phone);
+  return spoken;
+}
+
+Agreement agreement_with_cmudict(const std::vector<std::string>& words,
+                                 const std::function<Pronunciation(const std::string&)>& pronounce = spoken_phones) {
   Agreement result;
   for (const std::string& word : words) {
     const auto* variants = cmudict().find(word);
     if (variants == nullptr) continue;
-    const Speech speech = synthesize(word, {});
-    Pronunciation spoken;
-    for (const auto& w : speech.alignment.words)
-      for (const auto& p : w.phones) spoken.push_back(p.phone);
+    const Pronunciation spoken = pronounce(word);
     ++result.words;
     std::size_t best = std::numeric_limits<std::size_t>::max(), best_length = 0;
     for (const Pronunciation& variant : *variants) {
@@ -229,9 +237,8 @@ TEST(Speech, CommonWordsAgreeWithCmudict) {
   EXPECT_LE(a.phone_error(), 0.02);
 }
 
-TEST(Speech, EveryPhonemeOfASampleOfCmudictMapsAndMostWordsAgree) {
-  // Every 100th base word of CMUdict (names, rare and foreign words included): speaking them
-  // fails if eSpeak emits a phoneme the table lacks.
+// Every 100th base word of CMUdict: names, rare and foreign words included.
+std::vector<std::string> cmudict_sample() {
   std::vector<std::string> words;
   std::ifstream dict(default_cmudict_path());
   std::string line;
@@ -240,12 +247,38 @@ TEST(Speech, EveryPhonemeOfASampleOfCmudictMapsAndMostWordsAgree) {
     if (fields.empty() || fields[0].find('(') != std::string_view::npos) continue;
     if (n++ % 100 == 0) words.emplace_back(fields[0]);
   }
-  const Agreement a = agreement_with_cmudict(words);
+  return words;
+}
+
+TEST(Speech, EveryPhonemeOfASampleOfCmudictMapsAndMostWordsAgree) {
+  // Speaking them fails if eSpeak emits a phoneme the table lacks.
+  const Agreement a = agreement_with_cmudict(cmudict_sample());
   ASSERT_GE(a.words, 1200u);
   std::printf("eSpeak en-us vs CMUdict, every 100th word: %zu of %zu (%.1f%%) match a variant, %.1f%% phone edits\n",
               a.matching, a.words, 100.0 * a.share(), 100.0 * a.phone_error());
   EXPECT_GE(a.share(), 0.5);
   EXPECT_LE(a.phone_error(), 0.15);
+}
+
+TEST(GuessPronunciation, AgreesWithCmudictAsTheSpokenPhonesDo) {
+  // A guess is what eSpeak would speak: the same agreement with CMUdict on the sample.
+  const auto guess = [](const std::string& word) { return guess_pronunciation(word); };
+  const Agreement a = agreement_with_cmudict(cmudict_sample(), guess);
+  std::printf("eSpeak en-us guesses vs CMUdict, every 100th word: %zu of %zu (%.1f%%) match a variant, %.1f%% phone edits\n",
+              a.matching, a.words, 100.0 * a.share(), 100.0 * a.phone_error());
+  EXPECT_GE(a.share(), 0.5);
+  EXPECT_LE(a.phone_error(), 0.15);
+  const Agreement common = agreement_with_cmudict(common_words(), guess);
+  EXPECT_GE(common.share(), 0.90);
+  for (const char* word : {"blue", "seven", "again", "please"})
+    EXPECT_EQ(guess_pronunciation(word), cmudict().find(word)->front()) << word;
+  EXPECT_EQ(format_pronunciation(guess_pronunciation("soonish")), "S UW N IH SH");
+}
+
+TEST(GuessPronunciation, BadInputsAreClearErrors) {
+  EXPECT_THROW(guess_pronunciation("  "), UsageError);
+  EXPECT_THROW(guess_pronunciation("..."), Error);
+  EXPECT_THROW(guess_pronunciation("hello", "en-xx-nonexistent"), Error);
 }
 
 }  // namespace
