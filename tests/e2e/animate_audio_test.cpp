@@ -215,7 +215,8 @@ TEST_F(AnimateAudioTest, BadAudioAndConflictingOptionsFailWithOneLineAndLeaveNot
   // Another sentence of the same grammar: the aligner's mismatch check refuses it.
   expect_failure({"animate", "--audio", clip, "--text", "place green with q seven again", "--model", model, "-o", mp4,
                   "--track-out", track}, "does not match the audio");
-  expect_failure({"animate", "--audio", clip, "--text", "bin blue qzxvw", "--model", model, "-o", mp4}, "qzxvw");
+  expect_failure({"animate", "--audio", clip, "--text", "bin blue qzxvw", "--strict-lexicon", "--model", model, "-o", mp4},
+                 "unknown words: qzxvw");
   // GRID's .align has no phones inside the words, a .lab may leave gaps; an alignment of
   // something longer is not this audio's.
   expect_failure({"animate", "--audio", clip, "--alignment", testing::sample_align(kClip).string(), "--model", model, "-o",
