@@ -8,6 +8,8 @@
 #include "align/emissions.hpp"
 #include "align/graph.hpp"
 #include "align/hmm_algorithms.hpp"
+#include "align/features.hpp"
+#include "align/streaming_recognizer.hpp"
 
 namespace {
 
@@ -89,5 +91,31 @@ void BM_PhoneLoopViterbi(benchmark::State& state) {
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(p.features.rows()) * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PhoneLoopViterbi)->Unit(benchmark::kMicrosecond);
+
+// The live path's per-frame step on the same model (phone loop, 8 Gaussians per state): 10 ms
+// of audio in, its MFCC frame (with the causal mean), the frame's emissions and one streaming
+// Viterbi step with partial traceback; the lag bound (frames) as the argument. Real time needs
+// well under 10 ms per step.
+void BM_ListenFrame(benchmark::State& state) {
+  const Problem& p = problem();
+  StreamingRecognizerOptions options;
+  options.max_lag_frames = static_cast<int>(state.range(0));
+  StreamingRecognizer recognizer(p.model, default_feature_options(true), options);
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0.0f, 1000.0f);
+  std::vector<float> audio(160 * 1000);
+  for (float& sample : audio) sample = std::round(noise(rng));
+  std::vector<LivePhone> phones;
+  phones.reserve(1024);
+  std::size_t at = 0;
+  for (auto _ : state) {
+    recognizer.push({audio.data() + at, 160}, phones);
+    at = (at + 160) % audio.size();
+    if (phones.size() > 1000) phones.clear();
+  }
+  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["forced/frame"] = static_cast<double>(recognizer.forced_decisions()) / static_cast<double>(recognizer.frames());
+}
+BENCHMARK(BM_ListenFrame)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -9,6 +9,9 @@ add_library(lipmotion_align STATIC
   features.cpp
   graph.cpp
   hmm_algorithms.cpp
+  listen.cpp
+  streaming_features.cpp
+  streaming_recognizer.cpp
   tasks.cpp
   trainer.cpp)
 target_link_libraries(lipmotion_align PUBLIC lipmotion_audio lipmotion_media lipmotion_phonetics lipmotion_core Eigen3::Eigen

@@ -28,13 +28,10 @@ StateScorer::StateScorer(const AcousticModel& model) : dim_(model.dim()) {
   }
 }
 
-void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out) {
-  const Eigen::Index D = scorer.dim();
-  if (features.cols() != D)
-    throw Error("features have " + std::to_string(features.cols()) + " dimensions, the aligner model " + std::to_string(D));
+GraphComponents gather_components(const StateScorer& scorer, const HmmGraph& graph) {
+  GraphComponents out;
   // Columns for the distinct states, in order of first use.
   std::vector<int> column_of_state(static_cast<std::size_t>(scorer.state_count()), -1);
-  out.used_states.clear();
   out.column_of_node.resize(graph.nodes.size());
   for (std::size_t n = 0; n < graph.nodes.size(); ++n) {
     if (graph.nodes[n].state < 0 || graph.nodes[n].state >= scorer.state_count())
@@ -49,15 +46,28 @@ void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const R
   out.component_offsets.assign(1, 0);
   for (int s : out.used_states) out.component_offsets.push_back(out.component_offsets.back() + scorer.component_count(s));
   const int M = out.component_offsets.back();
-  RowMatrix forms(M, 2 * D);
-  Eigen::VectorXd constants(M);
+  out.forms.resize(M, 2 * scorer.dim());
+  out.constants.resize(M);
   for (std::size_t c = 0; c < out.used_states.size(); ++c) {
     const int s = out.used_states[c];
-    forms.middleRows(out.component_offsets[c], scorer.component_count(s)) =
+    out.forms.middleRows(out.component_offsets[c], scorer.component_count(s)) =
         scorer.linear_forms().middleRows(scorer.first_component(s), scorer.component_count(s));
-    constants.segment(out.component_offsets[c], scorer.component_count(s)) =
+    out.constants.segment(out.component_offsets[c], scorer.component_count(s)) =
         scorer.constants().segment(scorer.first_component(s), scorer.component_count(s));
   }
+  return out;
+}
+
+void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out) {
+  const Eigen::Index D = scorer.dim();
+  if (features.cols() != D)
+    throw Error("features have " + std::to_string(features.cols()) + " dimensions, the aligner model " + std::to_string(D));
+  GraphComponents components = gather_components(scorer, graph);
+  out.used_states = std::move(components.used_states);
+  out.column_of_node = std::move(components.column_of_node);
+  out.component_offsets = std::move(components.component_offsets);
+  const RowMatrix& forms = components.forms;
+  const Eigen::VectorXd& constants = components.constants;
   const Eigen::Index T = features.rows();
   RowMatrix lifted(T, 2 * D);
   lifted.leftCols(D) = features;

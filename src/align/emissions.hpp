@@ -41,6 +41,17 @@ struct Emissions {
   double node(Eigen::Index t, int node_index) const { return state_log_likelihood(t, column_of_node[node_index]); }
 };
 
+// The Gaussian components of the states a graph uses, gathered so that one product scores them
+// all (compute_emissions() for an utterance, FrameEmissions for one frame of a stream).
+struct GraphComponents {
+  std::vector<int> used_states;        // model state of each column, in order of first use
+  std::vector<int> column_of_node;     // graph node -> column
+  std::vector<int> component_offsets;  // column c's components: [offset[c], offset[c+1])
+  RowMatrix forms;                     // components x 2D (StateScorer::linear_forms())
+  Eigen::VectorXd constants;           // components
+};
+GraphComponents gather_components(const StateScorer& scorer, const HmmGraph& graph);
+
 // Fills `out` for `features` (frames x D) and the states of `graph`.
 void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out);
 

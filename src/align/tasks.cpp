@@ -65,10 +65,7 @@ class PronunciationSource {
   Lexicon lexicon_;
 };
 
-struct LoadedModel {
-  AcousticModel model;
-  MfccOptions features;
-};
+}  // namespace
 
 LoadedModel load_model(const fs::path& path) {
   LoadedModel loaded{AcousticModel::load(path), {}};
@@ -81,6 +78,8 @@ LoadedModel load_model(const fs::path& path) {
     throw Error("invalid aligner model: its feature configuration does not give its dimensions", path);
   return loaded;
 }
+
+namespace {
 
 fs::path model_or_default(const fs::path& model) { return model.empty() ? default_aligner_path() : model; }
 

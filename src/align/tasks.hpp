@@ -10,12 +10,21 @@
 #include "align/aligner.hpp"
 #include "align/corpus.hpp"
 #include "align/trainer.hpp"
+#include "audio/mfcc_options.hpp"
 
 namespace lipmotion::align {
 
 // The shipped GRID s1 model (models/grid_s1/aligner.hmm in the source tree), the default
 // --aligner.
 std::filesystem::path default_aligner_path();
+
+// An aligner model file with its feature configuration, checked to give the model's dimensions
+// (Error naming the file otherwise).
+struct LoadedModel {
+  AcousticModel model;
+  MfccOptions features;
+};
+LoadedModel load_model(const std::filesystem::path& path);
 
 struct AlignerTrainTask {
   CorpusOptions corpus;

@@ -182,6 +182,25 @@ void MfccExtractor::static_features(const float* samples, Workspace& w, double* 
   if (options_.target_kind.has(kEnergy)) row[cepstra_.rows()] = log_energy;
 }
 
+void MfccExtractor::frame_statics(const float* frame, std::uint64_t first_sample, Workspace& w, double* row) const {
+  if (options_.add_dither > 0) {
+    const auto amplitude = static_cast<float>(options_.add_dither);
+    for (int i = 0; i < window_samples_; ++i)
+      w.dithered[static_cast<std::size_t>(i)] = frame[i] + amplitude * dither_noise(first_sample + static_cast<std::uint64_t>(i));
+    frame = w.dithered.data();
+  }
+  static_features(frame, w, row);
+}
+
+MfccExtractor::FrameAnalyser::FrameAnalyser(const MfccExtractor& extractor)
+    : extractor_(extractor), workspace_(std::make_unique<Workspace>(extractor.make_workspace())) {}
+
+MfccExtractor::FrameAnalyser::~FrameAnalyser() = default;
+
+void MfccExtractor::FrameAnalyser::statics(const float* frame, std::uint64_t first_sample, double* row) {
+  extractor_.frame_statics(frame, first_sample, *workspace_, row);
+}
+
 FeatureMatrix MfccExtractor::compute(std::span<const float> samples, unsigned threads) const {
   const Eigen::Index frames = frame_count(samples.size());
   if (frames == 0) {
@@ -198,17 +217,9 @@ FeatureMatrix MfccExtractor::compute(std::span<const float> samples, unsigned th
         Workspace w = make_workspace();
         const Eigen::Index begin = static_cast<Eigen::Index>(block) * kFramesPerBlock;
         const Eigen::Index end = std::min(frames, begin + kFramesPerBlock);
-        for (Eigen::Index t = begin; t < end; ++t) {
-          const float* frame = samples.data() + t * shift_samples_;
-          if (options_.add_dither > 0) {
-            const auto first = static_cast<std::uint64_t>(t * shift_samples_);
-            const auto amplitude = static_cast<float>(options_.add_dither);
-            for (int i = 0; i < window_samples_; ++i)
-              w.dithered[static_cast<std::size_t>(i)] = frame[i] + amplitude * dither_noise(first + static_cast<std::uint64_t>(i));
-            frame = w.dithered.data();
-          }
-          static_features(frame, w, features.row(t).data());
-        }
+        for (Eigen::Index t = begin; t < end; ++t)
+          frame_statics(samples.data() + t * shift_samples_, static_cast<std::uint64_t>(t * shift_samples_), w,
+                        features.row(t).data());
       },
       threads == 0 ? 0 : std::min<unsigned>(threads, static_cast<unsigned>(blocks)));
 

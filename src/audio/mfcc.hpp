@@ -7,6 +7,8 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -43,9 +45,29 @@ class MfccExtractor {
   // Centre frequency of each mel filter, Hz.
   std::vector<double> filter_centres() const;
 
- private:
   struct Workspace;
+  // One frame at a time, for a stream that never holds the whole utterance: the static features
+  // (static_dimension() values) of the frame whose first sample is sample `first_sample` of the
+  // stream, exactly (bit for bit) the row compute() makes before its utterance-wide steps
+  // (ENORMALISE, _Z, _D, _A). Allocates nothing per frame.
+  class FrameAnalyser {
+   public:
+    explicit FrameAnalyser(const MfccExtractor& extractor);
+    ~FrameAnalyser();
+    FrameAnalyser(const FrameAnalyser&) = delete;
+    FrameAnalyser& operator=(const FrameAnalyser&) = delete;
+    // `frame` holds window_samples() samples.
+    void statics(const float* frame, std::uint64_t first_sample, double* row);
+
+   private:
+    const MfccExtractor& extractor_;
+    std::unique_ptr<Workspace> workspace_;
+  };
+
+ private:
   Workspace make_workspace() const;
+  // Dither (when ADDDITHER is set, a function of the sample index) and static_features().
+  void frame_statics(const float* frame, std::uint64_t first_sample, Workspace& workspace, double* row) const;
   // Computes the log filterbank of the frame in `workspace` and the frame's log energy.
   double analyse_frame(const float* samples, Workspace& workspace) const;
   void static_features(const float* samples, Workspace& workspace, double* row) const;

@@ -122,4 +122,11 @@ AudioClip decode_audio(const fs::path& path, int sample_rate) {
   return clip;
 }
 
+int audio_sample_rate(const fs::path& path) {
+  const media_detail::StreamDecoder decoder(path, AVMEDIA_TYPE_AUDIO, media_detail::StreamDecoder::Damage::report);
+  const int rate = decoder.codec()->sample_rate;
+  if (rate <= 0) throw Error("the audio stream declares no sample rate", path);
+  return rate;
+}
+
 }  // namespace lipmotion

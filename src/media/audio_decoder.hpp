@@ -27,4 +27,8 @@ struct AudioClip {
 // not readable by FFmpeg, has no audio stream, holds no samples, or is truncated or corrupt.
 AudioClip decode_audio(const std::filesystem::path& path, int sample_rate = 16000);
 
+// The sample rate of the best audio stream of `path`, as its codec declares it (errors as
+// decode_audio's).
+int audio_sample_rate(const std::filesystem::path& path);
+
 }  // namespace lipmotion

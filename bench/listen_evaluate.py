@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""Live recognition (`lipmotion listen`) against offline `recognize` on the held-out GRID s1 clips.
+
+Both are scored as `aligner evaluate` scores recognition: the phone error rate (edit distance over
+the phones other than SIL) against the phones of the forced alignment of the clip's transcript.
+For `listen`, also the latency of every phone decided before the end of the input (the audio time
+at which its line could be written, from `listen --report`, minus its end) and the CPU time per
+second of audio. Usage:
+
+    bench/listen_evaluate.py [--lag 10 20 40] [--listen-args "..."] [--corpus DIR] [--jobs 2]
+"""
+import argparse
+import concurrent.futures
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def edit_distance(a, b):
+    row = list(range(len(b) + 1))
+    for i in range(1, len(a) + 1):
+        diagonal, row[0] = row[0], i
+        for j in range(1, len(b) + 1):
+            up = row[j]
+            row[j] = min(row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1]))
+            diagonal = up
+    return row[len(b)]
+
+
+def speech(phones):
+    return [p for p in phones if p != "SIL"]
+
+
+def json_phones(path):
+    with open(path) as f:
+        return [p["phone"] for p in json.load(f)["phones"]]
+
+
+def run(args):
+    subprocess.run(args, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+
+
+def percentile(values, q):
+    values = sorted(values)
+    return values[min(len(values) - 1, int(round(q * (len(values) - 1))))]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--binary", default=os.path.join(ROOT, "build", "lipmotion"))
+    parser.add_argument("--corpus", default=os.environ.get("LIPMOTION_GRID_CORPUS", os.path.join(ROOT, "..", "..", "shared", "data", "grid_s1")))
+    parser.add_argument("--aligner", default=os.path.join(ROOT, "models", "grid_s1", "aligner.hmm"))
+    parser.add_argument("--lag", type=int, nargs="+", default=[10, 20, 40])
+    parser.add_argument("--listen-args", default="", help="more options for listen, e.g. '--cmn-prior-frames 0'")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--work", default=None, help="folder for the forced and offline results (reused)")
+    options = parser.parse_args()
+
+    with open(os.path.join(ROOT, "data", "grid_s1", "SPLIT.tsv")) as f:
+        ids = [line.split("\t")[0] for line in f if not line.startswith("#") and line.split("\t")[1] == "test"]
+    work = options.work or tempfile.mkdtemp(prefix="listen_evaluate_")
+    os.makedirs(work, exist_ok=True)
+    video = lambda i: os.path.join(options.corpus, "video", i + ".mpg")
+    transcript = lambda i: os.path.join(options.corpus, "align", i + ".align")
+
+    def offline(i):
+        forced, recognized = os.path.join(work, i + ".forced.json"), os.path.join(work, i + ".recognized.json")
+        if not os.path.exists(forced):
+            run([options.binary, "align", video(i), "--transcript", transcript(i), "--aligner", options.aligner, "-o", forced])
+        if not os.path.exists(recognized):
+            run([options.binary, "recognize", video(i), "--aligner", options.aligner, "-o", recognized])
+        return speech(json_phones(forced)), speech(json_phones(recognized))
+
+    with concurrent.futures.ThreadPoolExecutor(options.jobs) as pool:
+        references = dict(zip(ids, pool.map(offline, ids)))
+    truth_count = sum(len(t) for t, _ in references.values())
+    offline_errors = sum(edit_distance(t, r) for t, r in references.values())
+    print(f"{len(ids)} test clips, {truth_count} reference phones (forced alignment, SIL excluded)")
+    print(f"offline recognize: PER {100.0 * offline_errors / truth_count:.1f}%")
+
+    for lag in options.lag:
+        def live(i):
+            report = os.path.join(work, f"{i}.lag{lag}.report.json")
+            start = time.monotonic()
+            run([options.binary, "listen", "--input", video(i), "--aligner", options.aligner, "--lag", str(lag),
+                 "--report", report] + options.listen_args.split())
+            wall = time.monotonic() - start
+            with open(report) as f:
+                return json.load(f), wall
+
+        with concurrent.futures.ThreadPoolExecutor(options.jobs) as pool:
+            results = dict(zip(ids, pool.map(live, ids)))
+        errors = 0
+        latencies = []
+        audio = cpu = wall = forced = frames = 0.0
+        for i, (report, seconds) in results.items():
+            errors += edit_distance(references[i][0], speech([p["phone"] for p in report["phones"]]))
+            latencies += [p["decided_at"] - p["end"] for p in report["phones"] if not p["at_end"]]
+            audio += report["audio_seconds"]
+            cpu += report["cpu_seconds"]
+            wall += seconds
+            forced += report["forced_decisions"]
+            frames += report["frames"]
+        print(f"listen --lag {lag} {options.listen_args}: PER {100.0 * errors / truth_count:.1f}%, latency median "
+              f"{1000 * statistics.median(latencies):.0f} ms, 95th percentile {1000 * percentile(latencies, 0.95):.0f} ms, "
+              f"max {1000 * max(latencies):.0f} ms ({len(latencies)} phones); forced decisions on {100 * forced / frames:.1f}% "
+              f"of frames; CPU {cpu:.2f} s for {audio:.1f} s of audio ({audio / cpu:.0f}x real time, model loading and "
+              f"decoding included); wall {wall:.1f} s for the {len(ids)} processes")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,265 @@
+#include "align/streaming_recognizer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "align/hmm_algorithms.hpp"
+#include "core/error.hpp"
+
+namespace lipmotion::align {
+
+FrameEmissions::FrameEmissions(const StateScorer& scorer, const HmmGraph& graph)
+    : components_(gather_components(scorer, graph)),
+      lifted_(2 * scorer.dim()),
+      component_log_likelihood_(components_.forms.rows()),
+      state_log_likelihood_(static_cast<Eigen::Index>(components_.used_states.size())) {}
+
+void FrameEmissions::score(std::span<const double> features, std::span<double> node_log_likelihood) {
+  const Eigen::Index D = lifted_.size() / 2;
+  if (features.size() != static_cast<std::size_t>(D) || node_log_likelihood.size() != components_.column_of_node.size())
+    throw Error("internal error: frame scoring with the wrong sizes");
+  const Eigen::Map<const Eigen::VectorXd> x(features.data(), D);
+  lifted_.head(D) = x;
+  lifted_.tail(D) = x.array().square();
+  component_log_likelihood_.noalias() = components_.forms * lifted_;
+  component_log_likelihood_ += components_.constants;
+  for (std::size_t c = 0; c + 1 < components_.component_offsets.size(); ++c) {
+    const int first = components_.component_offsets[c];
+    const auto block = component_log_likelihood_.segment(first, components_.component_offsets[c + 1] - first);
+    const double top = block.maxCoeff();
+    state_log_likelihood_[static_cast<Eigen::Index>(c)] =
+        block.size() == 1 ? top : top + std::log((block.array() - top).exp().sum());
+  }
+  for (std::size_t n = 0; n < node_log_likelihood.size(); ++n)
+    node_log_likelihood[n] = state_log_likelihood_[components_.column_of_node[n]];
+}
+
+StreamingViterbi::StreamingViterbi(const HmmGraph& graph, int max_lag_frames)
+    : graph_(graph),
+      nodes_(graph.node_count()),
+      max_lag_(max_lag_frames),
+      // The undecided frames (at most max_lag + 1 before a forced decision) and the new one.
+      ring_frames_(static_cast<std::int64_t>(max_lag_frames) + 2),
+      came_by_(static_cast<std::size_t>(ring_frames_) * static_cast<std::size_t>(graph.node_count()), -1),
+      score_(static_cast<std::size_t>(graph.node_count()), kLogZero),
+      next_score_(score_.size(), kLogZero),
+      mark_(score_.size(), 0),
+      path_(static_cast<std::size_t>(ring_frames_), -1) {
+  if (max_lag_frames < 1) throw UsageError("the maximum lag must be at least one frame");
+  if (nodes_ == 0) throw Error("internal error: streaming Viterbi over an empty graph");
+  frontier_.reserve(score_.size());
+  next_frontier_.reserve(score_.size());
+}
+
+int StreamingViterbi::ancestor(int node, std::int64_t frame) {
+  for (std::int64_t t = frames_ - 1; t > frame; --t) node = predecessor(t, node);
+  return node;
+}
+
+void StreamingViterbi::decide(std::int64_t last, int node, std::vector<DecodedSegment>& decided) {
+  for (std::int64_t t = last; t >= decided_; --t) {
+    path_[static_cast<std::size_t>(t - decided_)] = node;
+    if (t > 0) node = predecessor(t, node);
+  }
+  for (std::int64_t t = decided_; t <= last; ++t) {
+    const int here = path_[static_cast<std::size_t>(t - decided_)];
+    const bool starts = t == 0 || graph_.arcs[static_cast<std::size_t>(came_by(t, here))].enters_segment;
+    if (!starts) continue;
+    if (open_)
+      decided.push_back(DecodedSegment{graph_.segments[static_cast<std::size_t>(open_segment_)],
+                                       static_cast<int>(open_first_frame_), static_cast<int>(t)});
+    open_ = true;
+    open_segment_ = graph_.nodes[static_cast<std::size_t>(here)].segment;
+    open_first_frame_ = t;
+  }
+  decided_ = last + 1;
+}
+
+void StreamingViterbi::step(std::span<const double> emission, std::vector<DecodedSegment>& decided) {
+  if (emission.size() != static_cast<std::size_t>(nodes_)) throw Error("internal error: emissions of the wrong size");
+  const std::int64_t t = frames_;
+  // The recursion of viterbi() in hmm_algorithms.cpp, the same comparisons in the same order, so
+  // that with an unbounded lag the decided path is the offline one exactly.
+  if (t == 0) {
+    std::fill(next_score_.begin(), next_score_.end(), kLogZero);
+    for (int j = 0; j < nodes_; ++j) came_by(0, j) = -1;
+    for (std::size_t k = 0; k < graph_.initial_arcs.size(); ++k) {
+      const GraphArc& arc = graph_.initial_arcs[k];
+      if (arc.log_prob > next_score_[static_cast<std::size_t>(arc.to)]) {
+        next_score_[static_cast<std::size_t>(arc.to)] = arc.log_prob;
+        came_by(0, arc.to) = -1 - static_cast<int>(k);
+      }
+    }
+    for (int j = 0; j < nodes_; ++j) next_score_[static_cast<std::size_t>(j)] += emission[static_cast<std::size_t>(j)];
+  } else {
+    for (int j = 0; j < nodes_; ++j) {
+      double best = kLogZero;
+      int best_arc = -1;
+      for (int a : graph_.incoming(j)) {
+        const GraphArc& arc = graph_.arcs[static_cast<std::size_t>(a)];
+        const double candidate = score_[static_cast<std::size_t>(arc.from)] + arc.log_prob;
+        if (candidate > best) {
+          best = candidate;
+          best_arc = a;
+        }
+      }
+      next_score_[static_cast<std::size_t>(j)] = best == kLogZero ? kLogZero : best + emission[static_cast<std::size_t>(j)];
+      came_by(t, j) = best_arc;
+    }
+  }
+  score_.swap(next_score_);
+  ++frames_;
+
+  frontier_.clear();
+  for (int j = 0; j < nodes_; ++j)
+    if (score_[static_cast<std::size_t>(j)] > kLogZero) frontier_.push_back(j);
+  if (frontier_.empty()) throw Error(fmt::format("no path of the phone loop reaches frame {}", t));
+
+  // Where do all surviving paths meet? Follow them back together until they are one.
+  std::int64_t frame = t;
+  while (frontier_.size() > 1 && frame > decided_) {
+    ++stamp_;
+    next_frontier_.clear();
+    for (int node : frontier_) {
+      const int from = predecessor(frame, node);
+      if (mark_[static_cast<std::size_t>(from)] != stamp_) {
+        mark_[static_cast<std::size_t>(from)] = stamp_;
+        next_frontier_.push_back(from);
+      }
+    }
+    frontier_.swap(next_frontier_);
+    --frame;
+  }
+  if (frontier_.size() == 1) {
+    decide(frame, frontier_.front(), decided);
+    return;
+  }
+  if (frames_ - decided_ <= max_lag_) return;
+
+  // Out of time: the best path so far decides the oldest undecided frame, and the paths that do
+  // not pass through its node there are dropped, so that no later decision contradicts it.
+  ++forced_;
+  const auto best = static_cast<int>(std::max_element(score_.begin(), score_.end()) - score_.begin());
+  const std::int64_t forced_frame = frames_ - 1 - max_lag_;
+  const int forced_node = ancestor(best, forced_frame);
+  for (int j = 0; j < nodes_; ++j)
+    if (score_[static_cast<std::size_t>(j)] > kLogZero && ancestor(j, forced_frame) != forced_node)
+      score_[static_cast<std::size_t>(j)] = kLogZero;
+  decide(forced_frame, forced_node, decided);
+}
+
+void StreamingViterbi::finish(std::vector<DecodedSegment>& decided) {
+  if (frames_ == 0) return;
+  double best = kLogZero;
+  int node = -1;
+  for (const GraphArc& arc : graph_.final_arcs) {
+    const double candidate = score_[static_cast<std::size_t>(arc.from)] + arc.log_prob;
+    if (candidate > best) {
+      best = candidate;
+      node = arc.from;
+    }
+  }
+  if (node < 0) node = static_cast<int>(std::max_element(score_.begin(), score_.end()) - score_.begin());
+  if (decided_ < frames_) decide(frames_ - 1, node, decided);
+  if (open_)
+    decided.push_back(DecodedSegment{graph_.segments[static_cast<std::size_t>(open_segment_)],
+                                     static_cast<int>(open_first_frame_), static_cast<int>(frames_)});
+  open_ = false;
+}
+
+void StreamingRecognizerOptions::validate() const {
+  loop.validate();
+  mean.validate();
+  if (max_lag_frames < 1 || max_lag_frames > 30000)
+    throw UsageError(fmt::format("the maximum lag must be 1 to 30000 frames, not {}", max_lag_frames));
+}
+
+Eigen::VectorXd silence_cepstra(const AcousticModel& model, int dimensions) {
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(dimensions);
+  const std::vector<int>& states = model.hmms[kSilence].states;
+  for (int s : states) {
+    const DiagonalGmm& g = model.states[static_cast<std::size_t>(s)];
+    mean += (g.means.leftCols(dimensions).transpose() * g.weights) / static_cast<double>(states.size());
+  }
+  return mean;
+}
+
+namespace {
+
+const StreamingRecognizerOptions& validated(const StreamingRecognizerOptions& options) {
+  options.validate();
+  return options;
+}
+
+int cepstral_dimensions(const MfccOptions& features) {
+  return features.num_ceps + (features.target_kind.has(kZerothCepstrum) ? 1 : 0);
+}
+
+}  // namespace
+
+StreamingRecognizer::StreamingRecognizer(const AcousticModel& model, const MfccOptions& features,
+                                         const StreamingRecognizerOptions& options)
+    : scorer_(model),
+      graph_(build_phone_loop(model, validated(options).loop)),
+      features_(features, options.mean, silence_cepstra(model, std::min<int>(cepstral_dimensions(features), static_cast<int>(model.dim())))),
+      emissions_(scorer_, graph_),
+      viterbi_(graph_, options.max_lag_frames),
+      frame_shift_(features.target_rate * 1e-7),
+      row_(static_cast<std::size_t>(features.dimension())),
+      node_log_likelihood_(static_cast<std::size_t>(graph_.node_count())) {
+  if (features.dimension() != model.dim())
+    throw Error(fmt::format("the features have {} dimensions, the aligner model {}", features.dimension(), model.dim()));
+  decided_.reserve(64);
+}
+
+void StreamingRecognizer::take_decided(std::vector<LivePhone>& phones, double decided_at, bool at_end) {
+  // As offline recognition reads its path (to_alignment in aligner.cpp): a phone from its first
+  // frame's start to its last frame's end, neighbouring silences merged. A silence is held until
+  // the phone after it is known not to be one.
+  for (const DecodedSegment& segment : decided_) {
+    const PhoneInterval phone{segment.segment.phone, segment.first_frame * frame_shift_, segment.end_frame * frame_shift_};
+    if (pending_ && pending_phone_.phone == kSilence && phone.phone == kSilence) {
+      pending_phone_.end = phone.end;
+      continue;
+    }
+    if (pending_) phones.push_back(LivePhone{pending_phone_, decided_at, at_end});
+    pending_ = true;
+    pending_phone_ = phone;
+  }
+  decided_.clear();
+  const Segment* next = viterbi_.open_segment();
+  if (pending_ && (pending_phone_.phone != kSilence || (next != nullptr && next->phone != kSilence))) {
+    phones.push_back(LivePhone{pending_phone_, decided_at, at_end});
+    pending_ = false;
+  }
+}
+
+void StreamingRecognizer::decode_ready_frames(std::vector<LivePhone>& phones) {
+  while (features_.next(row_)) {
+    emissions_.score(row_, node_log_likelihood_);
+    viterbi_.step(node_log_likelihood_, decided_);
+    if (!decided_.empty())
+      take_decided(phones, static_cast<double>(features_.samples_needed()) / sample_rate(), false);
+  }
+}
+
+void StreamingRecognizer::push(std::span<const float> samples, std::vector<LivePhone>& phones) {
+  features_.push(samples);
+  decode_ready_frames(phones);
+}
+
+void StreamingRecognizer::finish(std::vector<LivePhone>& phones) {
+  features_.end_of_input();
+  decode_ready_frames(phones);
+  viterbi_.finish(decided_);
+  const double duration = audio_seconds();
+  take_decided(phones, duration, true);
+  if (pending_) phones.push_back(LivePhone{pending_phone_, duration, true});
+  pending_ = false;
+  // The last phone runs to the end of the audio, as offline.
+  if (!phones.empty() && phones.back().at_end) phones.back().phone.end = std::max(phones.back().phone.end, duration);
+}
+
+}  // namespace lipmotion::align
