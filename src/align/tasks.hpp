@@ -11,6 +11,7 @@
 #include "align/corpus.hpp"
 #include "align/trainer.hpp"
 #include "audio/mfcc_options.hpp"
+#include "phonetics/lexicon.hpp"
 
 namespace lipmotion::align {
 
@@ -26,9 +27,17 @@ struct LoadedModel {
 };
 LoadedModel load_model(const std::filesystem::path& path);
 
+// Where the words' pronunciations come from: the model's own lexicon (its training words) or
+// CMUdict, with the --lexicon files over it; a word none has gets `guess`'s pronunciation, with
+// a warning, or is an error when there is no guesser.
+struct PronunciationOptions {
+  std::vector<std::filesystem::path> lexicons;  // extra pronunciations (--lexicon)
+  PronunciationGuesser guess;                   // none: unknown words are an error
+};
+
 struct AlignerTrainTask {
   CorpusOptions corpus;
-  std::vector<std::filesystem::path> lexicons;  // extra pronunciations (--lexicon)
+  PronunciationOptions pronunciation;
   std::filesystem::path feature_config;         // optional HTK config file over the defaults
   bool cepstral_mean_normalisation = true;      // TARGETKIND _Z
   TrainingOptions training;
@@ -47,7 +56,7 @@ void train_aligner(const AlignerTrainTask& task);
 struct TranscriptSource {
   std::string text;
   std::filesystem::path file;
-  std::vector<std::filesystem::path> lexicons;
+  PronunciationOptions pronunciation;
   void validate() const;
 };
 
@@ -77,6 +86,29 @@ struct AlignTask : AlignRequest {
 // align_speech(), then the alignment written to `output`.
 Alignment run_align(const AlignTask& task);
 
+// `align` over a whole corpus in one process: the model and lexicon loaded once, the clips
+// aligned on both cores, each written to `output_dir`/ID.`format`.
+struct AlignCorpusTask {
+  CorpusOptions corpus;  // each media file's transcript: ID.txt, or any alignment's words
+  PronunciationOptions pronunciation;
+  std::filesystem::path model;  // default_aligner_path() when empty
+  AlignOptions options;
+  std::filesystem::path output_dir;
+  std::string format = "json";  // json, lab or TextGrid
+  void validate() const;
+};
+struct ClipFailure {
+  std::string id, cause;
+};
+struct CorpusAlignmentSummary {
+  std::size_t clips = 0, aligned = 0;
+  std::vector<ClipFailure> failures;  // in ID order
+  double audio_seconds = 0.0;         // of the aligned clips
+};
+// Aligns every clip it can and writes it; a clip the aligner refuses (or cannot read) is a
+// warning and a line of `failures`, not the end of the run.
+CorpusAlignmentSummary align_corpus(const AlignCorpusTask& task);
+
 struct RecognizeRequest {
   std::filesystem::path media;
   std::filesystem::path model;  // default_aligner_path() when empty
@@ -99,7 +131,7 @@ Alignment run_recognize(const RecognizeTask& task);
 
 struct EvaluateTask {
   CorpusOptions corpus;  // transcripts must be time-aligned references (GRID .align, .json …)
-  std::vector<std::filesystem::path> lexicons;
+  PronunciationOptions pronunciation;
   std::filesystem::path model;
   AlignOptions align;
   PhoneLoopOptions recognition;

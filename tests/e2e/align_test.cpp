@@ -124,6 +124,77 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   EXPECT_GT(fraction_20ms, plain_20ms + 0.03);
 }
 
+TEST_F(AlignCli, GuessesWordsInNoLexiconWithEspeak) {
+  // "soonish" is in no lexicon: eSpeak NG's guess S UW N IH SH is used, and the user is told.
+  const auto r = run_cli({"align", sample_video("bbie9s").string(), "--text", "bin blue in e nine soonish", "--aligner",
+                          shipped_model().string(), "-o", temp("guessed.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: 'soonish' is in no lexicon: guessed as S UW N IH SH"), std::string::npos) << r.err;
+  const nlohmann::json json = nlohmann::json::parse(std::ifstream(temp("guessed.json")));
+  ASSERT_EQ(json["words"].size(), 6u);
+  std::string phones;
+  for (const auto& p : json["words"][5]["phones"]) phones += p["phone"].get<std::string>() + " ";
+  EXPECT_EQ(phones, "S UW N IH SH ");
+  // Training too: a corpus whose transcripts hold the word trains with the guess.
+  const fs::path corpus = temp("corpus");
+  fs::create_directories(corpus);
+  for (const char* id : {"bbie9s", "bbir7s", "bgig7s"}) fs::copy_file(sample_video(id), corpus / (std::string(id) + ".mpg"));
+  testing::write_file(corpus / "bbie9s.txt", "bin blue in e nine soonish\n");
+  testing::write_file(corpus / "bbir7s.txt", "bin blue in r seven soon\n");
+  testing::write_file(corpus / "bgig7s.txt", "bin green in g seven soon\n");
+  const auto trained = run_cli({"aligner", "train", corpus.string(), "-o", temp("guess.hmm").string()});
+  ASSERT_EQ(trained.exit_code, 0) << trained.err;
+  EXPECT_NE(trained.err.find("'soonish' is in no lexicon"), std::string::npos) << trained.err;
+  const auto strict = run_cli({"aligner", "train", corpus.string(), "--strict-lexicon", "-o", temp("strict.hmm").string()});
+  EXPECT_EQ(strict.exit_code, 1);
+  EXPECT_NE(strict.err.find("unknown words in the transcripts: soonish"), std::string::npos) << strict.err;
+  EXPECT_FALSE(fs::exists(temp("strict.hmm")));
+}
+
+TEST_F(AlignCli, AlignsACorpusInOneRunAsClipByClip) {
+  const fs::path out = temp("aligned");
+  const auto r = run_cli({"align", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(), "--aligner",
+                          shipped_model().string(), "-o", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> ids = embedded_ids();
+  EXPECT_NE(r.out.find(fmt::format("aligned {} of {} clips", ids.size(), ids.size())), std::string::npos) << r.out;
+  EXPECT_EQ(testing::list_files(out).size(), ids.size());
+  // The same alignment as `align` of the one clip, byte for byte.
+  const auto one = run_cli({"align", sample_video(ids.front()).string(), "--transcript", sample_align(ids.front()).string(),
+                            "--aligner", shipped_model().string(), "-o", temp("one.json").string()});
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_EQ(testing::file_contents(out / (ids.front() + ".json")), testing::file_contents(temp("one.json")));
+}
+
+TEST_F(AlignCli, CorpusRunWritesWhatItCanAndNamesTheRefusedClips) {
+  // Two clips beside their transcripts: one right, one another sentence of the grammar.
+  const fs::path corpus = temp("corpus");
+  fs::create_directories(corpus);
+  fs::copy_file(sample_video("bbie9s"), corpus / "bbie9s.mpg");
+  fs::copy_file(sample_video("bbir7s"), corpus / "bbir7s.mpg");
+  fs::copy_file(sample_align("bbir7s"), corpus / "bbir7s.align");
+  testing::write_file(corpus / "bbie9s.txt", "place green with q seven again\n");
+  const auto r = run_cli({"align", corpus.string(), "--format", "lab", "-o", temp("labs").string()});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("lipmotion: error: 1 of 2 clips could not be aligned (bbie9s"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("warning: bbie9s"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(temp("labs") / "bbir7s.lab"));
+  EXPECT_FALSE(fs::exists(temp("labs") / "bbie9s.lab"));
+  // Alignment transcripts are inputs: a run that would write over them writes nothing.
+  testing::write_file(corpus / "bbie9s.txt", "bin blue in e nine soon\n");
+  const auto json_in = run_cli({"labels", (corpus / "bbir7s.align").string(), "-o", (corpus / "bbir7s.json").string()});
+  ASSERT_EQ(json_in.exit_code, 0) << json_in.err;
+  fs::remove(corpus / "bbir7s.align");
+  const std::string before = testing::file_contents(corpus / "bbir7s.json");
+  const auto over = run_cli({"align", corpus.string(), "-o", corpus.string()});
+  EXPECT_EQ(over.exit_code, 2) << over.err;
+  EXPECT_NE(over.err.find("overwrite an input"), std::string::npos) << over.err;
+  EXPECT_EQ(testing::file_contents(corpus / "bbir7s.json"), before);
+  EXPECT_FALSE(fs::exists(corpus / "bbie9s.json"));
+  EXPECT_EQ(run_cli({"align", corpus.string(), "--text", "bin", "-o", temp("x").string()}).exit_code, 2);
+  EXPECT_EQ(run_cli({"align", corpus.string(), "--format", "wav", "-o", temp("x").string()}).exit_code, 2);
+}
+
 TEST_F(AlignCli, WritesLabAndTextGridAndTakesTextAndDefaultModel) {
   const std::string id = "bbie9s";
   const auto lab = run_cli({"align", sample_video(id).string(), "--text", "bin blue in e nine soon", "-o", temp("a.lab").string()});
@@ -182,8 +253,9 @@ TEST_F(AlignCli, BadInputsAreClearErrors) {
                         "not a lipmotion aligner model");
   expect_one_line_error(run_cli({"align", video, "--transcript", temp("empty.txt").string(), "--aligner", model, "-o", out}),
                         "no words");
-  expect_one_line_error(run_cli({"align", video, "--text", "bin blue qzxvw in e florbt", "--aligner", model, "-o", out}),
-                        "qzxvw, florbt");
+  expect_one_line_error(
+      run_cli({"align", video, "--text", "bin blue qzxvw in e florbt", "--strict-lexicon", "--aligner", model, "-o", out}),
+      "unknown words: qzxvw, florbt");
   std::string long_text;
   for (int i = 0; i < 40; ++i) long_text += "place green with q seven again ";
   expect_one_line_error(run_cli({"align", video, "--text", long_text, "--aligner", model, "-o", out}), "too long");
