@@ -1,8 +1,10 @@
-// lipmotion phones "TEXT" [--lexicon FILE]: each word's pronunciations, one line per variant.
+// lipmotion phones "TEXT" [--lexicon FILE]: each word's pronunciations, one line per variant (eSpeak NG's
+// guess for a word in no lexicon, unless --strict-lexicon).
 #include <cstdio>
 
 #include "command.hpp"
 #include "phonetics/tasks.hpp"
+#include "synth/speech.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -15,6 +17,9 @@ Runner setup(CLI::App& app) {
                  "defined here replaces the dictionary's pronunciations. Repeatable")
       ->allow_extra_args(false);
   app.add_option("--dictionary", options->dictionary, "The main dictionary (default: pocketsphinx-en-us's CMUdict)");
+  options->guess = [](std::string_view word) { return synth::guess_pronunciation(word); };
+  app.add_flag_callback("--strict-lexicon", [options] { options->guess = nullptr; },
+                        "Words in no lexicon are an error (default: eSpeak NG guesses them, with a warning)");
   return [options]() {
     const std::string listing = list_pronunciations(*options);
     std::fwrite(listing.data(), 1, listing.size(), stdout);

@@ -24,6 +24,7 @@ std::string list_pronunciations(const PhonesOptions& options) {
   Lexicon lexicon = Lexicon::load(options.dictionary.empty() ? default_cmudict_path() : options.dictionary);
   for (const auto& file : options.lexicons) lexicon.add_file(file);
   const std::vector<std::string> words = normalize_words(options.text);
+  if (options.guess) add_guesses(lexicon, words, options.guess);
   const auto pronunciations = pronounce(lexicon, words);
   std::string listing;
   for (std::size_t i = 0; i < words.size(); ++i)

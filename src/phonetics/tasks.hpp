@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/frame_rate.hpp"
+#include "phonetics/lexicon.hpp"
 
 namespace lipmotion {
 
@@ -16,11 +17,12 @@ struct PhonesOptions {
   std::string text;
   std::filesystem::path dictionary;               // default_cmudict_path() when empty
   std::vector<std::filesystem::path> lexicons;    // --lexicon: extra words, in order
+  PronunciationGuesser guess;                     // for words in no lexicon; none: they are an error
   void validate() const;                          // UsageError when the text has no words
 };
 
 // One line per word and pronunciation variant, "word<TAB>PH ON ES", words in text order. Error
-// listing every unknown word.
+// listing every unknown word when there is no guesser.
 std::string list_pronunciations(const PhonesOptions& options);
 
 struct LabelsOptions {

@@ -27,10 +27,17 @@ TEST(PhonesCommand, PrintsEveryVariantOfEveryWord) {
   EXPECT_EQ(r.out, "read\tR EH D\nread\tR IY D\ntwo\tT UW\nbin\tB IH N\n");
 }
 
-TEST(PhonesCommand, ListsAllUnknownWords) {
-  const auto r = run_cli({"phones", "blorpz the zzxq"});
+TEST(PhonesCommand, ListsAllUnknownWordsWhenStrict) {
+  const auto r = run_cli({"phones", "blorpz the zzxq", "--strict-lexicon"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(r.err, "lipmotion: error: unknown words: blorpz, zzxq (add them with --lexicon FILE)\n");
+}
+
+TEST(PhonesCommand, GuessesUnknownWordsWithEspeak) {
+  const auto r = run_cli({"phones", "the soonish"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "the\tDH AH\nthe\tDH IY\nsoonish\tS UW N IH SH\n");
+  EXPECT_EQ(r.err, "lipmotion: warning: 'soonish' is in no lexicon: guessed as S UW N IH SH (a --lexicon FILE entry overrides it)\n");
 }
 
 using PhonesLexiconTest = testing::TempDirTest;
