@@ -21,6 +21,8 @@ Runner setup(CLI::App& app) {
                  "Refuse alignments scoring more than this per frame below free phone recognition (raised to the "
                  "model's training mean + 6 deviations when that is higher)")
       ->capture_default_str();
+  app.add_flag("!--no-posterior-boundaries", task->options.posterior_boundaries,
+               "Word boundaries from the Viterbi path even when the model puts them at their posterior medians");
   app.add_flag("!--no-boundary-corrections", task->options.correct_boundaries,
                "Leave the word boundaries where the HMMs put them (no corrections learnt in training)");
   app.add_option("-o,--output", task->output, "Alignment: .json, .lab or .TextGrid")->required();

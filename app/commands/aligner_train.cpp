@@ -39,6 +39,10 @@ Runner setup(CLI::App& app) {
   app.add_option("--word-hmm-mixtures", t.word_hmms.mixtures,
                  "Gaussian components of the word HMM states at the end (0: as --mixtures)")
       ->capture_default_str();
+  app.add_option("--posterior-boundary-scale", task->posterior_boundary_scale,
+                 "Put word boundaries at the medians of their forward-backward posteriors, with the acoustic "
+                 "log-likelihoods scaled by this (0: the Viterbi path's boundaries); corrections are learnt on top")
+      ->capture_default_str();
   app.add_flag("!--no-boundary-corrections", task->learn_boundary_corrections,
                "Do not learn boundary corrections. By default, when the transcripts have word times (.align .json "
                ".TextGrid .lab), the model learns per phone pair how its word boundaries differ from them and "

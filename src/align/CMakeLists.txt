@@ -2,6 +2,7 @@ add_library(lipmotion_align STATIC
   acoustic_model.cpp
   aligner.cpp
   boundary_corrections.cpp
+  boundary_refinement.cpp
   corpus.cpp
   decoder.cpp
   emissions.cpp

@@ -22,8 +22,9 @@ static_assert(std::endian::native == std::endian::little, "the model file is lit
 // save(), then a u64 FNV-1a checksum of every byte before it.
 constexpr std::string_view kMagic = "LIPMOTION-ALIGNER\n";
 // Version 2 added the word HMMs (a section after the pronunciations), version 3 the boundary
-// corrections (after the word HMMs); older files still load.
-constexpr std::uint32_t kVersion = 3;
+// corrections (after the word HMMs), version 4 the posterior boundary scale (last); older files
+// still load, with Viterbi boundaries (scale 0), as their corrections were learnt on them.
+constexpr std::uint32_t kVersion = 4;
 constexpr std::uint32_t kOldestVersion = 1;
 // Bounds that no real model comes near; they keep a corrupt count from allocating gigabytes.
 constexpr std::uint32_t kMaxDim = 1024;
@@ -185,6 +186,7 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
   if (D <= 0) fail("no feature dimensions");
   if (!all_finite(variance_floor) || (variance_floor.array() <= 0.0).any()) fail("variance floor not positive");
   if (states.empty()) fail("no states");
+  if (!(posterior_boundary_scale >= 0.0 && posterior_boundary_scale <= 1.0)) fail("posterior boundary scale not in [0, 1]");
   for (std::size_t i = 0; i < states.size(); ++i) {
     const DiagonalGmm& g = states[i];
     const std::string name = "state " + std::to_string(i);
@@ -305,6 +307,7 @@ void AcousticModel::save(const std::filesystem::path& path) const {
     w.put(shift.seconds);
     w.put<std::uint64_t>(shift.count);
   }
+  w.put(posterior_boundary_scale);
   const std::string bytes = w.finish();
   write_atomically(path, [&](std::ostream& os) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }, true);
 }
@@ -391,6 +394,7 @@ AcousticModel AcousticModel::load(const std::filesystem::path& path) {
       model.boundary_corrections.set({left, right}, {seconds, static_cast<std::size_t>(count)});
     }
   }
+  if (version >= 4) model.posterior_boundary_scale = r.get<double>();
   if (!r.at_end()) throw Error("not a valid aligner model (unexpected bytes at the end)", path);
   model.validate(path);
   return model;

@@ -99,6 +99,11 @@ class AcousticModel {
   // Learnt from reference alignments of the training utterances when they had times
   // (by `aligner train`, unless --no-boundary-corrections); empty otherwise.
   BoundaryCorrections boundary_corrections;
+  // When positive, word boundaries are put at the medians of their forward-backward posteriors
+  // over the sentence HMM with the acoustic log-likelihoods scaled by this (flattening the
+  // posteriors so that they weigh the paths near the best one); the corrections above were
+  // learnt on those boundaries. 0: the Viterbi path's boundaries.
+  double posterior_boundary_scale = 0.0;
 
   Eigen::Index dim() const { return variance_floor.size(); }
   int hmm_count() const { return kHmmCount + static_cast<int>(word_hmms.size()); }
@@ -117,7 +122,8 @@ class AcousticModel {
   // Throws Error (naming `file`) unless every part is consistent and finite.
   void validate(const std::filesystem::path& file = {}) const;
 
-  // Version 3 (with word HMMs and boundary corrections); load() also reads versions 1 and 2.
+  // Version 4 (with word HMMs, boundary corrections and the posterior boundary scale); load() also
+  // reads versions 1 to 3.
   void save(const std::filesystem::path& path) const;  // atomically
   static AcousticModel load(const std::filesystem::path& path);
 };

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "align/boundary_refinement.hpp"
 #include "align/decoder.hpp"
 #include "align/hmm_algorithms.hpp"
 #include "core/error.hpp"
@@ -101,6 +102,14 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
     throw Error(fmt::format("the alignment is implausible: score {:.2f} per frame, while the model's training "
                             "utterances score {:.2f} +- {:.2f} (the transcript probably does not match the audio)",
                             *alignment.score, model_.scores.mean, model_.scores.stddev));
+  if (options.posterior_boundaries && model_.posterior_boundary_scale > 0.0) {
+    // Emissions are not needed after this: scaled in place.
+    emissions.state_log_likelihood *= model_.posterior_boundary_scale;
+    ForwardBackwardWorkspace posterior_workspace;
+    move_to_posterior_medians(alignment,
+                              word_boundary_posteriors(graph, emissions, static_cast<int>(words.size()), posterior_workspace),
+                              utterance.frame_shift);
+  }
   if (options.correct_boundaries) model_.boundary_corrections.apply(alignment, utterance.frame_shift);
   return alignment;
 }

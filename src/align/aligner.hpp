@@ -33,6 +33,9 @@ struct AlignOptions {
   double max_mismatch_deviations = 6.0;
   // Move the word boundaries by the model's boundary corrections, when it has any.
   bool correct_boundaries = true;
+  // Put the word boundaries at the medians of their posteriors when the model says so
+  // (AcousticModel::posterior_boundary_scale), before the corrections.
+  bool posterior_boundaries = true;
   void validate() const;
 };
 

@@ -87,26 +87,33 @@ void BoundaryCorrections::set(PhonePair pair, BoundaryShift shift) {
   shifts_[pair] = shift;
 }
 
-void BoundaryCorrections::apply(Alignment& alignment, double frame_shift) const {
-  if (shifts_.empty() || alignment.words.empty()) return;
+void move_word_boundaries(Alignment& alignment, double frame_shift,
+                          const std::function<double(const WordBoundary&)>& target) {
+  if (alignment.words.empty()) return;
   const std::vector<std::size_t> first = first_phone_indices(alignment);
-  std::vector<std::size_t> boundaries;
+  std::vector<WordBoundary> boundaries;  // in time order, one per phone index
+  const auto at = [&](std::size_t phone) -> WordBoundary& {
+    if (boundaries.empty() || boundaries.back().phone != phone) {
+      boundaries.emplace_back();
+      boundaries.back().phone = phone;
+    }
+    return boundaries.back();
+  };
   for (std::size_t w = 0; w < alignment.words.size(); ++w) {
     const std::size_t end = first[w] + alignment.words[w].phones.size();
-    if (first[w] > 0) boundaries.push_back(first[w]);
-    if (end < alignment.phones.size()) boundaries.push_back(end);
+    if (first[w] > 0) at(first[w]).starting_word = static_cast<int>(w);
+    if (end < alignment.phones.size()) at(end).ending_word = static_cast<int>(w);
   }
-  boundaries.erase(std::unique(boundaries.begin(), boundaries.end()), boundaries.end());  // in time order already
-
   std::vector<PhoneInterval>& phones = alignment.phones;
-  for (const std::size_t b : boundaries) {
-    const auto found = shifts_.find(pair_at(alignment, b));
-    if (found == shifts_.end() || found->second.seconds == 0.0) continue;
+  for (WordBoundary& boundary : boundaries) {
+    const std::size_t b = boundary.phone;
+    boundary.pair = pair_at(alignment, b);
+    boundary.time = phones[b].start;
     // Both neighbours keep at least one frame; boundaries stay on the frame grid.
     const double lowest = phones[b - 1].start + frame_shift;
     const double highest = phones[b].end - frame_shift;
     if (lowest > highest + kTimeTolerance) continue;
-    const double moved = std::round((phones[b].start + found->second.seconds) / frame_shift) * frame_shift;
+    const double moved = std::round(target(boundary) / frame_shift) * frame_shift;
     const double time = std::clamp(moved, lowest, std::max(lowest, highest));
     phones[b - 1].end = time;
     phones[b].start = time;
@@ -118,6 +125,14 @@ void BoundaryCorrections::apply(Alignment& alignment, double frame_shift) const 
     word.start = word.phones.front().start;
     word.end = word.phones.back().end;
   }
+}
+
+void BoundaryCorrections::apply(Alignment& alignment, double frame_shift) const {
+  if (shifts_.empty()) return;
+  move_word_boundaries(alignment, frame_shift, [&](const WordBoundary& boundary) {
+    const auto found = shifts_.find(boundary.pair);
+    return found == shifts_.end() ? boundary.time : boundary.time + found->second.seconds;
+  });
 }
 
 }  // namespace lipmotion::align

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <map>
 #include <span>
 #include <utility>
@@ -35,6 +36,22 @@ struct BoundaryShift {
 // The phones on either side of a word boundary in an alignment: SIL where the word meets a pause
 // or the edge of the utterance.
 using PhonePair = std::pair<PhoneId, PhoneId>;
+
+// A word boundary of an alignment: where phone `phone` of Alignment::phones starts, which word
+// starts there and which ends there (-1: none, e.g. beside a pause or the utterance's edge).
+struct WordBoundary {
+  std::size_t phone = 0;
+  int starting_word = -1;
+  int ending_word = -1;
+  PhonePair pair;
+  double time = 0.0;
+};
+
+// Moves every word boundary of `alignment`, in time order, to `target(boundary)` rounded to the
+// frame grid, keeping every phone (and any pause) at least one frame long and the whole file
+// covered; the words follow their phones. Error when a word does not start on one of its phones.
+void move_word_boundaries(Alignment& alignment, double frame_shift,
+                          const std::function<double(const WordBoundary&)>& target);
 
 class BoundaryCorrections {
  public:

@@ -159,6 +159,8 @@ void AlignerTrainTask::validate() const {
   corpus.validate();
   training.validate();
   boundary_corrections.validate();
+  if (!(posterior_boundary_scale >= 0.0 && posterior_boundary_scale <= 1.0))
+    throw UsageError("the posterior boundary scale must be 0 to 1");
   if (output.empty()) throw UsageError("no output model given (-o)");
 }
 
@@ -215,6 +217,8 @@ void train_aligner(const AlignerTrainTask& task) {
       const std::vector<Pronunciation>& variants = *lexicon.find(word);
       model.pronunciations[to_lower(word)] = WordPronunciations(variants.begin(), variants.end());
     }
+  // Set before the corrections are learnt: they correct the posterior boundaries.
+  model.posterior_boundary_scale = task.posterior_boundary_scale;
   if (task.learn_boundary_corrections)
     model.boundary_corrections =
         learn_corrections(model, entries, utterances, durations, features.target_rate * 1e-7, task);

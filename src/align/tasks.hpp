@@ -28,6 +28,9 @@ struct AlignerTrainTask {
   // differ from the transcripts' (BoundaryCorrections), to correct new alignments.
   bool learn_boundary_corrections = true;
   BoundaryCorrectionOptions boundary_corrections;
+  // AcousticModel::posterior_boundary_scale of the trained model (0: Viterbi boundaries); chosen
+  // on two dev folds of the GRID s1 'train' clips (docs/PERFORMANCE.md).
+  double posterior_boundary_scale = 0.05;
   std::filesystem::path output;
   void validate() const;
 };
