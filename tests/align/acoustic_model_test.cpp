@@ -92,26 +92,28 @@ TEST_F(AcousticModelFile, RoundTripKeepsWordHmms) {
 }
 
 // The file of `model` as an older version wrote it: without the sections that came later, which
-// for a model without word HMMs and corrections are their (zero) counts, 4 bytes each.
+// for a model without word HMMs and corrections are their (zero) counts, 4 bytes each, and the
+// posterior boundary scale (a double).
 std::string as_older_version(const std::string& current, int version) {
   std::string bytes = current;
-  const std::size_t later_sections = version == 1 ? 2 : 1;
-  bytes.erase(bytes.size() - 8 - 4 * later_sections);  // checksum and the zero counts
+  const std::size_t later_counts = version == 1 ? 2 : version == 2 ? 1 : 0;
+  bytes.erase(bytes.size() - 8 - 8 - 4 * later_counts);  // checksum, scale and the zero counts
   bytes[18] = static_cast<char>(version);
   const std::uint64_t sum = fnv1a(bytes);
   bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
   return bytes;
 }
 
-TEST_F(AcousticModelFile, ReadsVersionOneAndTwoFiles) {
+TEST_F(AcousticModelFile, ReadsVersionOneToThreeFiles) {
   const AcousticModel model = small_model();
   model.save(temp("m.aligner"));
-  for (int version : {1, 2}) {
+  for (int version : {1, 2, 3}) {
     const auto path = temp("v" + std::to_string(version) + ".aligner");
     std::ofstream(path, std::ios::binary) << as_older_version(read_file(temp("m.aligner")), version);
     const AcousticModel back = AcousticModel::load(path);
     EXPECT_TRUE(back.word_hmms.empty());
     EXPECT_TRUE(back.boundary_corrections.empty());
+    EXPECT_EQ(back.posterior_boundary_scale, 0.0);  // Viterbi boundaries, as those versions had
     EXPECT_EQ(back.states.size(), model.states.size());
     EXPECT_EQ(back.pronunciations, model.pronunciations);
   }
@@ -127,6 +129,17 @@ TEST_F(AcousticModelFile, BoundaryCorrectionsRoundTrip) {
   EXPECT_EQ(back.boundary_corrections.shifts().at({parse_phone("N"), parse_phone("B")}).seconds, 0.02);
   EXPECT_EQ(back.boundary_corrections.shifts().at({parse_phone("N"), parse_phone("B")}).count, 17u);
   EXPECT_EQ(back.boundary_corrections.shifts().at({kSilence, parse_phone("S")}).seconds, -0.03);
+}
+
+TEST_F(AcousticModelFile, PosteriorBoundaryScaleRoundTripsAndIsValidated) {
+  AcousticModel model = small_model();
+  model.posterior_boundary_scale = 0.05;
+  model.save(temp("m.aligner"));
+  EXPECT_EQ(AcousticModel::load(temp("m.aligner")).posterior_boundary_scale, 0.05);
+  model.posterior_boundary_scale = -0.1;
+  EXPECT_THROW(model.validate(), Error);
+  model.posterior_boundary_scale = 2.0;
+  EXPECT_THROW(model.validate(), Error);
 }
 
 TEST_F(AcousticModelFile, RejectsForeignTruncatedAndCorruptFiles) {

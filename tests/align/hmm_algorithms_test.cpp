@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "align/acoustic_model.hpp"
+#include "align/boundary_refinement.hpp"
 #include "align/emissions.hpp"
 #include "align/graph.hpp"
 #include "align/hmm_algorithms.hpp"
@@ -73,6 +74,7 @@ struct BruteForce {
   double best = kLogZero;
   std::vector<int> best_nodes;
   RowMatrix posterior;  // frames x nodes
+  std::vector<std::pair<std::vector<int>, double>> paths;  // nodes per frame, log-probability
 };
 
 // Lists every path of exactly T frames from the start to the end of the graph.
@@ -105,6 +107,7 @@ BruteForce enumerate_paths(const HmmGraph& graph, const Emissions& emissions) {
   for (const auto& [p, w] : paths)
     for (Eigen::Index t = 0; t < T; ++t) result.posterior(t, p[t]) += std::exp(w - result.log_total);
   EXPECT_GT(paths.size(), 10u) << "the test graph should allow many paths";
+  result.paths = std::move(paths);
   return result;
 }
 
@@ -186,6 +189,53 @@ TEST_P(HmmAgainstBruteForce, WordHmmGraphsMatchEnumeration) {
   const ViterbiPath path = viterbi(graph, emissions, vw);
   EXPECT_NEAR(path.log_prob, expected.best, 1e-9);
   EXPECT_EQ(path.nodes, expected.best_nodes);
+}
+
+// Each word's start (end) posterior is the share of paths on which the word's first frame is t
+// (its last frame is t - 1), at every acoustic scale.
+TEST_P(HmmAgainstBruteForce, WordBoundaryPosteriorsMatchEnumeration) {
+  const AcousticModel model = tiny_model(static_cast<unsigned>(GetParam()));
+  const StateScorer scorer(model);
+  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kAH}, {kB}}, {{kIY}}};
+  SentenceGraphOptions options;
+  options.silence_between_words = false;
+  const HmmGraph graph = build_sentence_graph(model, words, options);
+  const Eigen::Index T = 8;
+  Emissions emissions;
+  compute_emissions(scorer, graph, random_features(T, 29u + static_cast<unsigned>(GetParam())), emissions);
+  for (const double scale : {1.0, 0.05}) {
+    Emissions scaled = emissions;
+    scaled.state_log_likelihood *= scale;
+    const BruteForce expected = enumerate_paths(graph, scaled);
+    std::vector<std::vector<double>> starts(2, std::vector<double>(T + 1, 0.0)), ends = starts;
+    for (const auto& [nodes, log_prob] : expected.paths) {
+      const double share = std::exp(log_prob - expected.log_total);
+      for (int word = 0; word < 2; ++word) {
+        Eigen::Index first = -1, last = -1;
+        for (Eigen::Index t = 0; t < T; ++t)
+          if (graph.segments[graph.nodes[nodes[t]].segment].word == word) {
+            if (first < 0) first = t;
+            last = t;
+          }
+        ASSERT_GE(first, 0) << "every path passes every word";
+        starts[word][first] += share;
+        ends[word][last + 1] += share;
+      }
+    }
+    ForwardBackwardWorkspace workspace;
+    const WordBoundaryPosteriors posteriors = word_boundary_posteriors(graph, scaled, 2, workspace);
+    ASSERT_EQ(posteriors.starts.size(), 2u);
+    for (int word = 0; word < 2; ++word)
+      for (Eigen::Index t = 0; t <= T; ++t) {
+        EXPECT_NEAR(posteriors.starts[word][t], starts[word][t], 1e-9) << "scale " << scale << " word " << word << " t " << t;
+        EXPECT_NEAR(posteriors.ends[word][t], ends[word][t], 1e-9) << "scale " << scale << " word " << word << " t " << t;
+      }
+  }
+  // Too few frames for any path: no posteriors.
+  Emissions short_emissions;
+  compute_emissions(scorer, graph, random_features(2, 3), short_emissions);
+  ForwardBackwardWorkspace workspace;
+  EXPECT_TRUE(word_boundary_posteriors(graph, short_emissions, 2, workspace).starts.empty());
 }
 
 TEST(HmmAlgorithms, NoPathWhenTooFewFrames) {
