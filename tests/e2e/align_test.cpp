@@ -122,6 +122,15 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
       << plain_20ms;
   std::printf("embedded clips without boundary corrections: %.1f%% within 20 ms\n", 100 * plain_20ms);
   EXPECT_GT(fraction_20ms, plain_20ms + 0.03);
+  // The shipped model puts word boundaries at their posterior medians before correcting them
+  // (88.6% within 20 ms on these clips); from the Viterbi path instead, 86.9%.
+  const auto viterbi = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
+                                (sample_dir() / "align").string(), "--aligner", shipped_model().string(), "--no-recognition",
+                                "--no-posterior-boundaries", "--report", temp("viterbi.json").string()});
+  ASSERT_EQ(viterbi.exit_code, 0) << viterbi.err;
+  const double viterbi_20ms = nlohmann::json::parse(std::ifstream(temp("viterbi.json")))["within_20ms"].get<double>();
+  std::printf("embedded clips with Viterbi boundaries: %.1f%% within 20 ms\n", 100 * viterbi_20ms);
+  EXPECT_GT(fraction_20ms, viterbi_20ms);
 }
 
 TEST_F(AlignCli, AlignsACorpusInOneRunAsClipByClip) {
@@ -322,7 +331,9 @@ TEST_F(AlignTraining, WordHmmsTrainDeterministicallyAndAlign) {
   ASSERT_EQ(evaluated.exit_code, 0) << evaluated.err;
   EXPECT_NE(evaluated.out.find("clips aligned        10/10"), std::string::npos) << evaluated.out;
   const nlohmann::json report = nlohmann::json::parse(std::ifstream(temp("report.json")));
-  EXPECT_GE(report["within_40ms"].get<double>(), 0.5) << evaluated.out;
+  // 49.2% (51.7% with Viterbi boundaries, --posterior-boundary-scale 0): so rough a model's
+  // posteriors are broad, and their medians move a few boundaries further off.
+  EXPECT_GE(report["within_40ms"].get<double>(), 0.45) << evaluated.out;
   // A word outside GRID ("into", from CMUdict) aligns through the phone HMMs, the others through
   // the word HMMs of their pronunciations.
   const auto aligned = run_cli({"align", sample_video("bbie9s").string(), "--text", "bin blue into e nine soon", "--aligner",
