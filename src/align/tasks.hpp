@@ -10,6 +10,7 @@
 #include "align/aligner.hpp"
 #include "align/corpus.hpp"
 #include "align/trainer.hpp"
+#include "audio/mfcc_options.hpp"
 #include "phonetics/lexicon.hpp"
 
 namespace lipmotion::align {
@@ -17,6 +18,14 @@ namespace lipmotion::align {
 // The shipped GRID s1 model (models/grid_s1/aligner.hmm in the source tree), the default
 // --aligner.
 std::filesystem::path default_aligner_path();
+
+// An aligner model file with its feature configuration, checked to give the model's dimensions
+// (Error naming the file otherwise).
+struct LoadedModel {
+  AcousticModel model;
+  MfccOptions features;
+};
+LoadedModel load_model(const std::filesystem::path& path);
 
 // Where the words' pronunciations come from: the model's own lexicon (its training words) or
 // CMUdict, with the --lexicon files over it; a word none has gets `guess`'s pronunciation, with
