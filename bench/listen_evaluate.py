@@ -7,7 +7,13 @@ For `listen`, also the latency of every phone decided before the end of the inpu
 at which its line could be written, from `listen --report`, minus its end) and the CPU time per
 second of audio. Usage:
 
-    bench/listen_evaluate.py [--lag 10 20 40] [--listen-args "..."] [--corpus DIR] [--jobs 2]
+    bench/listen_evaluate.py [--lag 10 20 40] [--listen-args "..."] [--corpus DIR] [--jobs 2] [--joined]
+
+--joined also feeds the 80 clips as one stream (decoded to 16 kHz PCM by ffmpeg, back to back,
+on listen's stdin, the cepstral mean never reset) and scores each clip's stretch of the output
+(phones assigned to clips by their midpoints). --start-in-speech cuts each clip's opening
+silence (16 kHz WAV from the forced alignment's first phone other than SIL, by ffmpeg), the worst
+case for the causal mean's prior, and scores listen and offline recognize on the cut clips.
 """
 import argparse
 import concurrent.futures
@@ -59,6 +65,8 @@ def main():
     parser.add_argument("--lag", type=int, nargs="+", default=[10, 20, 40])
     parser.add_argument("--listen-args", default="", help="more options for listen, e.g. '--cmn-prior-frames 0'")
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--joined", action="store_true", help="also one stream of all the clips on stdin")
+    parser.add_argument("--start-in-speech", action="store_true", help="also clips cut to start at the first phone")
     parser.add_argument("--work", default=None, help="folder for the forced and offline results (reused)")
     options = parser.parse_args()
 
@@ -112,6 +120,49 @@ def main():
               f"max {1000 * max(latencies):.0f} ms ({len(latencies)} phones); forced decisions on {100 * forced / frames:.1f}% "
               f"of frames; CPU {cpu:.2f} s for {audio:.1f} s of audio ({audio / cpu:.0f}x real time, model loading and "
               f"decoding included); wall {wall:.1f} s for the {len(ids)} processes")
+    if options.joined:
+        pcm = [subprocess.run(["ffmpeg", "-v", "error", "-i", video(i), "-ac", "1", "-ar", "16000", "-f", "s16le", "-"],
+                              check=True, capture_output=True).stdout for i in ids]
+        starts = [0.0]
+        for clip in pcm:
+            starts.append(starts[-1] + len(clip) / 2 / 16000.0)
+        for lag in options.lag:
+            report = os.path.join(work, f"joined.lag{lag}.report.json")
+            run_start = time.monotonic()
+            subprocess.run([options.binary, "listen", "--aligner", options.aligner, "--lag", str(lag), "--report", report]
+                           + options.listen_args.split(), input=b"".join(pcm), check=True, stdout=subprocess.DEVNULL)
+            wall = time.monotonic() - run_start
+            with open(report) as f:
+                result = json.load(f)
+            by_clip = [[] for _ in ids]
+            for p in result["phones"]:
+                middle = (p["start"] + p["end"]) / 2
+                k = max(j for j in range(len(ids)) if starts[j] <= middle)
+                by_clip[min(k, len(ids) - 1)].append(p["phone"])
+            errors = sum(edit_distance(references[i][0], speech(by_clip[k])) for k, i in enumerate(ids))
+            print(f"joined stream of {starts[-1]:.1f} s, listen --lag {lag} {options.listen_args}: PER "
+                  f"{100.0 * errors / truth_count:.1f}%; CPU {result['cpu_seconds']:.2f} s "
+                  f"({starts[-1] / result['cpu_seconds']:.0f}x real time), wall {wall:.2f} s")
+    if options.start_in_speech:
+        def cut(i):
+            with open(os.path.join(work, i + ".forced.json")) as f:
+                onset = next(p["start"] for p in json.load(f)["phones"] if p["phone"] != "SIL")
+            wav = os.path.join(work, i + ".cut.wav")
+            run(["ffmpeg", "-v", "error", "-y", "-i", video(i), "-ss", f"{onset:.3f}", "-ac", "1", "-ar", "16000", wav])
+            recognized = os.path.join(work, i + ".cut.recognized.json")
+            run([options.binary, "recognize", wav, "--aligner", options.aligner, "-o", recognized])
+            lines = subprocess.run([options.binary, "listen", "--input", wav, "--aligner", options.aligner, "--lag",
+                                    str(options.lag[0])] + options.listen_args.split(), check=True, capture_output=True,
+                                   text=True).stdout.split("\n")
+            live = [l.split()[2] for l in lines if l.strip()]
+            return speech(json_phones(recognized)), speech(live)
+
+        with concurrent.futures.ThreadPoolExecutor(options.jobs) as pool:
+            results = dict(zip(ids, pool.map(cut, ids)))
+        offline_cut = sum(edit_distance(references[i][0], r[0]) for i, r in results.items())
+        live_cut = sum(edit_distance(references[i][0], r[1]) for i, r in results.items())
+        print(f"clips cut to start in speech: offline recognize PER {100.0 * offline_cut / truth_count:.1f}%, "
+              f"listen --lag {options.lag[0]} {options.listen_args}: PER {100.0 * live_cut / truth_count:.1f}%")
     return 0
 
 

@@ -8,3 +8,9 @@ lipmotion_test(align_tests
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   set_source_files_properties(hmm_algorithms_test.cpp acoustic_model_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
 endif()
+# streaming_test.cpp replaces operator new/delete with malloc/free to count allocations; GCC 12
+# sees std::allocator's inlined sized delete reach free() for memory from operator new and warns
+# (-Wmismatched-new-delete), although the replaced pair matches.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(streaming_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
+endif()

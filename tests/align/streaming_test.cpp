@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <atomic>
+#include <cstdlib>
+#include <new>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -17,10 +20,24 @@
 #include "align/hmm_algorithms.hpp"
 #include "align/streaming_features.hpp"
 #include "align/streaming_recognizer.hpp"
+#include "align/tasks.hpp"
 #include "audio/mfcc.hpp"
 #include "core/error.hpp"
 #include "media/audio_decoder.hpp"
 #include "support/test_support.hpp"
+
+// Every allocation of this test program is counted, so that a test can check that the live
+// path's steady state allocates nothing.
+namespace {
+std::atomic<long> allocations{0};
+}  // namespace
+void* operator new(std::size_t size) {
+  ++allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace lipmotion::align {
 namespace {
@@ -327,6 +344,25 @@ TEST(StreamingViterbi, BoundedLagIsRespected) {
       EXPECT_GE(same, offline.segments.size() * 9 / 10);
     }
   }
+}
+
+TEST(StreamingRecognizer, AllocatesNothingPerFrameOnceRunning) {
+  const LoadedModel shipped = load_model(testing::source_dir() / "models" / "grid_s1" / "aligner.hmm");
+  StreamingRecognizer recognizer(shipped.model, shipped.features, {});
+  const std::vector<float>& samples = clip_samples();
+  std::vector<LivePhone> phones;
+  phones.reserve(256);
+  std::size_t at = 0;
+  const auto feed = [&](std::size_t until) {
+    for (; at + 160 <= until; at += 160) recognizer.push({samples.data() + at, 160}, phones);
+  };
+  feed(16000);  // 1 s: every buffer at its working size
+  const long before = allocations.load();
+  feed(samples.size());
+  EXPECT_EQ(allocations.load() - before, 0) << "allocations while recognising " << (samples.size() - 16000) / 16000.0 << " s";
+  EXPECT_GT(phones.size(), 10u);
+  recognizer.finish(phones);
+  EXPECT_EQ(phones.back().phone.phone, kSilence);
 }
 
 TEST(StreamingRecognizer, RejectsAbsurdOptions) {
