@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "align/acoustic_model.hpp"
+#include "align/aligner.hpp"
 #include "align/decoder.hpp"
 #include "align/emissions.hpp"
 #include "align/features.hpp"
@@ -363,6 +364,36 @@ TEST(StreamingRecognizer, AllocatesNothingPerFrameOnceRunning) {
   EXPECT_GT(phones.size(), 10u);
   recognizer.finish(phones);
   EXPECT_EQ(phones.back().phone.phone, kSilence);
+}
+
+TEST(StreamingRecognizer, WithoutTheCausalMeanAndLagItIsOfflineRecognition) {
+  // The shipped model's features without _Z: then the live features are the offline ones (up to
+  // rounding in the deltas), and with an unbounded lag every phone and time must be offline
+  // recognition's.
+  LoadedModel shipped = load_model(testing::source_dir() / "models" / "grid_s1" / "aligner.hmm");
+  MfccOptions features = shipped.features;
+  features.target_kind = ParameterKind::parse("MFCC_E_D_A");
+  StreamingRecognizerOptions options;
+  options.max_lag_frames = 30000;
+  for (const std::string id : {"bbie9s", "lbbk6p"}) {
+    const AudioClip clip = decode_audio(testing::sample_video(id), 16000);
+    StreamingRecognizer recognizer(shipped.model, features, options);
+    std::vector<LivePhone> live;
+    for (std::size_t at = 0; at < clip.samples.size(); at += 160)
+      recognizer.push({clip.samples.data() + at, std::min<std::size_t>(160, clip.samples.size() - at)}, live);
+    recognizer.finish(live);
+    const Utterance utterance{compute_mfcc(clip, features), features.target_rate * 1e-7, clip.duration()};
+    const Alignment offline = Aligner(shipped.model).recognize(utterance);
+    ASSERT_EQ(live.size(), offline.phones.size()) << id;
+    for (std::size_t i = 0; i < live.size(); ++i) {
+      EXPECT_EQ(live[i].phone.phone, offline.phones[i].phone) << id << " " << i;
+      EXPECT_NEAR(live[i].phone.start, offline.phones[i].start, 1e-9) << id << " " << i;
+      EXPECT_NEAR(live[i].phone.end, offline.phones[i].end, 1e-9) << id << " " << i;
+      EXPECT_LE(live[i].decided_at, clip.duration() + 1e-9);
+    }
+    // Most phones were decided while the audio was still coming.
+    EXPECT_GT(std::count_if(live.begin(), live.end(), [](const LivePhone& p) { return !p.at_end; }), 10) << id;
+  }
 }
 
 TEST(StreamingRecognizer, RejectsAbsurdOptions) {
