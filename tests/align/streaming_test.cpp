@@ -5,11 +5,15 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <atomic>
+#include <cstdlib>
+#include <new>
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "align/acoustic_model.hpp"
+#include "align/aligner.hpp"
 #include "align/decoder.hpp"
 #include "align/emissions.hpp"
 #include "align/features.hpp"
@@ -17,10 +21,24 @@
 #include "align/hmm_algorithms.hpp"
 #include "align/streaming_features.hpp"
 #include "align/streaming_recognizer.hpp"
+#include "align/tasks.hpp"
 #include "audio/mfcc.hpp"
 #include "core/error.hpp"
 #include "media/audio_decoder.hpp"
 #include "support/test_support.hpp"
+
+// Every allocation of this test program is counted, so that a test can check that the live
+// path's steady state allocates nothing.
+namespace {
+std::atomic<long> allocations{0};
+}  // namespace
+void* operator new(std::size_t size) {
+  ++allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace lipmotion::align {
 namespace {
@@ -326,6 +344,55 @@ TEST(StreamingViterbi, BoundedLagIsRespected) {
         });
       EXPECT_GE(same, offline.segments.size() * 9 / 10);
     }
+  }
+}
+
+TEST(StreamingRecognizer, AllocatesNothingPerFrameOnceRunning) {
+  const LoadedModel shipped = load_model(testing::source_dir() / "models" / "grid_s1" / "aligner.hmm");
+  StreamingRecognizer recognizer(shipped.model, shipped.features, {});
+  const std::vector<float>& samples = clip_samples();
+  std::vector<LivePhone> phones;
+  phones.reserve(256);
+  std::size_t at = 0;
+  const auto feed = [&](std::size_t until) {
+    for (; at + 160 <= until; at += 160) recognizer.push({samples.data() + at, 160}, phones);
+  };
+  feed(16000);  // 1 s: every buffer at its working size
+  const long before = allocations.load();
+  feed(samples.size());
+  EXPECT_EQ(allocations.load() - before, 0) << "allocations while recognising " << (samples.size() - 16000) / 16000.0 << " s";
+  EXPECT_GT(phones.size(), 10u);
+  recognizer.finish(phones);
+  EXPECT_EQ(phones.back().phone.phone, kSilence);
+}
+
+TEST(StreamingRecognizer, WithoutTheCausalMeanAndLagItIsOfflineRecognition) {
+  // The shipped model's features without _Z: then the live features are the offline ones (up to
+  // rounding in the deltas), and with an unbounded lag every phone and time must be offline
+  // recognition's.
+  LoadedModel shipped = load_model(testing::source_dir() / "models" / "grid_s1" / "aligner.hmm");
+  MfccOptions features = shipped.features;
+  features.target_kind = ParameterKind::parse("MFCC_E_D_A");
+  StreamingRecognizerOptions options;
+  options.max_lag_frames = 30000;
+  for (const std::string id : {"bbie9s", "lbbk6p"}) {
+    const AudioClip clip = decode_audio(testing::sample_video(id), 16000);
+    StreamingRecognizer recognizer(shipped.model, features, options);
+    std::vector<LivePhone> live;
+    for (std::size_t at = 0; at < clip.samples.size(); at += 160)
+      recognizer.push({clip.samples.data() + at, std::min<std::size_t>(160, clip.samples.size() - at)}, live);
+    recognizer.finish(live);
+    const Utterance utterance{compute_mfcc(clip, features), features.target_rate * 1e-7, clip.duration()};
+    const Alignment offline = Aligner(shipped.model).recognize(utterance);
+    ASSERT_EQ(live.size(), offline.phones.size()) << id;
+    for (std::size_t i = 0; i < live.size(); ++i) {
+      EXPECT_EQ(live[i].phone.phone, offline.phones[i].phone) << id << " " << i;
+      EXPECT_NEAR(live[i].phone.start, offline.phones[i].start, 1e-9) << id << " " << i;
+      EXPECT_NEAR(live[i].phone.end, offline.phones[i].end, 1e-9) << id << " " << i;
+      EXPECT_LE(live[i].decided_at, clip.duration() + 1e-9);
+    }
+    // Most phones were decided while the audio was still coming.
+    EXPECT_GT(std::count_if(live.begin(), live.end(), [](const LivePhone& p) { return !p.at_end; }), 10) << id;
   }
 }
 
