@@ -3,6 +3,7 @@ add_library(lipmotion_align STATIC
   aligner.cpp
   boundary_corrections.cpp
   boundary_figure.cpp
+  boundary_refinement.cpp
   corpus.cpp
   decoder.cpp
   emissions.cpp
