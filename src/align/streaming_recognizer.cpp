@@ -207,6 +207,7 @@ StreamingRecognizer::StreamingRecognizer(const AcousticModel& model, const MfccO
       emissions_(scorer_, graph_),
       viterbi_(graph_, options.max_lag_frames),
       frame_shift_(features.target_rate * 1e-7),
+      max_lag_frames_(options.max_lag_frames),
       row_(static_cast<std::size_t>(features.dimension())),
       node_log_likelihood_(static_cast<std::size_t>(graph_.node_count())) {
   if (features.dimension() != model.dim())
@@ -219,7 +220,11 @@ void StreamingRecognizer::take_decided(std::vector<LivePhone>& phones, double de
   // frame's start to its last frame's end, neighbouring silences merged. A silence is held until
   // the phone after it is known not to be one.
   for (const DecodedSegment& segment : decided_) {
-    const PhoneInterval phone{segment.segment.phone, segment.first_frame * frame_shift_, segment.end_frame * frame_shift_};
+    PhoneInterval phone{segment.segment.phone, segment.first_frame * frame_shift_, segment.end_frame * frame_shift_};
+    if (phone.phone == kSilence && phone.start < silence_written_until_) {
+      phone.start = silence_written_until_;  // its first part is written already
+      if (phone.end <= phone.start) continue;
+    }
     if (pending_ && pending_phone_.phone == kSilence && phone.phone == kSilence) {
       pending_phone_.end = phone.end;
       continue;
@@ -234,14 +239,23 @@ void StreamingRecognizer::take_decided(std::vector<LivePhone>& phones, double de
     phones.push_back(LivePhone{pending_phone_, decided_at, at_end});
     pending_ = false;
   }
+  // A silence under way (with the decided one before it, if any) is written as far as it is
+  // decided once that is max_lag_frames long.
+  if (next == nullptr || next->phone != kSilence) return;
+  const double start = pending_ ? pending_phone_.start
+                                : std::max(silence_written_until_, viterbi_.open_segment_first_frame() * frame_shift_);
+  const double decided_end = static_cast<double>(viterbi_.decided_frames()) * frame_shift_;
+  if (decided_end - start < max_lag_frames_ * frame_shift_ - 1e-9) return;
+  phones.push_back(LivePhone{PhoneInterval{kSilence, start, decided_end}, decided_at, at_end});
+  pending_ = false;
+  silence_written_until_ = decided_end;
 }
 
 void StreamingRecognizer::decode_ready_frames(std::vector<LivePhone>& phones) {
   while (features_.next(row_)) {
     emissions_.score(row_, node_log_likelihood_);
     viterbi_.step(node_log_likelihood_, decided_);
-    if (!decided_.empty())
-      take_decided(phones, static_cast<double>(features_.samples_needed()) / sample_rate(), false);
+    take_decided(phones, static_cast<double>(features_.samples_needed()) / sample_rate(), false);
   }
 }
 

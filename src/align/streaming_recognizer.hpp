@@ -53,6 +53,7 @@ class StreamingViterbi {
   std::int64_t forced_decisions() const { return forced_; }
   // The segment under way on the decided path (begun, not ended), or nullptr before the first.
   const Segment* open_segment() const { return open_ ? &graph_.segments[open_segment_] : nullptr; }
+  std::int64_t open_segment_first_frame() const { return open_first_frame_; }
 
  private:
   int& came_by(std::int64_t frame, int node) {
@@ -105,7 +106,9 @@ class StreamingRecognizer {
 
   int sample_rate() const { return features_.options().sample_rate; }
   // Samples at sample_rate() in 16-bit units; appends to `phones` each phone they decide, in
-  // time order, neighbouring silences merged (as offline recognition writes them).
+  // time order, neighbouring silences merged (as offline recognition writes them), except that a
+  // silence is written in pieces once max_lag_frames of it are decided, so that a listener sees
+  // time pass during a pause rather than waiting for the speech after it.
   void push(std::span<const float> samples, std::vector<LivePhone>& phones);
   // End of input: the remaining phones, the last ending at the end of the audio.
   void finish(std::vector<LivePhone>& phones);
@@ -124,10 +127,12 @@ class StreamingRecognizer {
   FrameEmissions emissions_;
   StreamingViterbi viterbi_;
   double frame_shift_;
+  int max_lag_frames_;
   std::vector<double> row_, node_log_likelihood_;
   std::vector<DecodedSegment> decided_;
   bool pending_ = false;  // a decided phone held back: a silence that the next may extend
   PhoneInterval pending_phone_;
+  double silence_written_until_ = 0.0;  // a long silence is written in pieces: up to here
 };
 
 }  // namespace lipmotion::align
