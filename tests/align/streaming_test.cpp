@@ -396,6 +396,35 @@ TEST(StreamingRecognizer, WithoutTheCausalMeanAndLagItIsOfflineRecognition) {
   }
 }
 
+TEST(StreamingRecognizer, APauseIsWrittenInPiecesAsItIsDecided) {
+  // The clip, 3 s of its own opening background, the clip again.
+  const LoadedModel shipped = load_model(testing::source_dir() / "models" / "grid_s1" / "aligner.hmm");
+  std::vector<float> samples = clip_samples();
+  for (int k = 0; k < 12; ++k) samples.insert(samples.end(), clip_samples().begin(), clip_samples().begin() + 4000);
+  samples.insert(samples.end(), clip_samples().begin(), clip_samples().end());
+  StreamingRecognizerOptions options;
+  options.max_lag_frames = 20;
+  StreamingRecognizer recognizer(shipped.model, shipped.features, options);
+  std::vector<LivePhone> phones;
+  for (std::size_t at = 0; at < samples.size(); at += 160)
+    recognizer.push({samples.data() + at, std::min<std::size_t>(160, samples.size() - at)}, phones);
+  recognizer.finish(phones);
+  const double pause_start = static_cast<double>(clip_samples().size()) / 16000, pause_end = pause_start + 3.0;
+  int pieces = 0;
+  for (std::size_t i = 0; i < phones.size(); ++i) {
+    const PhoneInterval& p = phones[i].phone;
+    if (i > 0) {
+      EXPECT_NEAR(p.start, phones[i - 1].phone.end, 1e-9);
+    }
+    if (p.phone != kSilence || p.end < pause_start + 0.3 || p.end > pause_end - 0.3) continue;
+    ++pieces;
+    // Written within the lag (and the features' 65 ms) of its end, each piece at least the lag.
+    EXPECT_LE(phones[i].decided_at - p.end, 0.2 + 0.065 + 1e-9) << p.start << " " << p.end;
+    EXPECT_GE(p.end - p.start, 0.2 - 1e-9) << p.start << " " << p.end;
+  }
+  EXPECT_GE(pieces, 8) << "the pause is written as it goes, not after it";
+}
+
 TEST(StreamingRecognizer, RejectsAbsurdOptions) {
   StreamingRecognizerOptions options;
   options.max_lag_frames = 0;
