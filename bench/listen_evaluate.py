@@ -106,10 +106,12 @@ def main():
             results = dict(zip(ids, pool.map(live, ids)))
         errors = 0
         latencies = []
+        speech_latencies = []
         audio = cpu = wall = forced = frames = 0.0
         for i, (report, seconds) in results.items():
             errors += edit_distance(references[i][0], speech([p["phone"] for p in report["phones"]]))
             latencies += [p["decided_at"] - p["end"] for p in report["phones"] if not p["at_end"]]
+            speech_latencies += [p["decided_at"] - p["end"] for p in report["phones"] if not p["at_end"] and p["phone"] != "SIL"]
             audio += report["audio_seconds"]
             cpu += report["cpu_seconds"]
             wall += seconds
@@ -117,7 +119,9 @@ def main():
             frames += report["frames"]
         print(f"listen --lag {lag} {options.listen_args}: PER {100.0 * errors / truth_count:.1f}%, latency median "
               f"{1000 * statistics.median(latencies):.0f} ms, 95th percentile {1000 * percentile(latencies, 0.95):.0f} ms, "
-              f"max {1000 * max(latencies):.0f} ms ({len(latencies)} phones); forced decisions on {100 * forced / frames:.1f}% "
+              f"max {1000 * max(latencies):.0f} ms ({len(latencies)} lines; phones other than SIL: median "
+              f"{1000 * statistics.median(speech_latencies):.0f} ms, 95th percentile "
+              f"{1000 * percentile(speech_latencies, 0.95):.0f} ms, max {1000 * max(speech_latencies):.0f} ms); forced decisions on {100 * forced / frames:.1f}% "
               f"of frames; CPU {cpu:.2f} s for {audio:.1f} s of audio ({audio / cpu:.0f}x real time, model loading and "
               f"decoding included); wall {wall:.1f} s for the {len(ids)} processes")
     if options.joined:
