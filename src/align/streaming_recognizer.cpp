@@ -223,7 +223,8 @@ void StreamingRecognizer::take_decided(std::vector<LivePhone>& phones, double de
     PhoneInterval phone{segment.segment.phone, segment.first_frame * frame_shift_, segment.end_frame * frame_shift_};
     if (phone.phone == kSilence && phone.start < silence_written_until_) {
       phone.start = silence_written_until_;  // its first part is written already
-      if (phone.end <= phone.start) continue;
+      // Nothing is left of it, unless it is the last, which runs on to the end of the audio.
+      if (phone.end <= phone.start && !(at_end && &segment == &decided_.back())) continue;
     }
     if (pending_ && pending_phone_.phone == kSilence && phone.phone == kSilence) {
       pending_phone_.end = phone.end;
