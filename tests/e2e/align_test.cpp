@@ -281,6 +281,9 @@ TEST_F(AlignCli, BadInputsAreClearErrors) {
   EXPECT_EQ(run_cli({"align", video, "--aligner", model, "-o", out}).exit_code, 2);  // no words at all
   expect_one_line_error(run_cli({"recognize", temp("nothing.mpg").string(), "--aligner", model, "-o", out}), "nothing.mpg");
   expect_one_line_error(run_cli({"aligner", "train", temp("nowhere").string(), "-o", temp("m.hmm").string()}), "nowhere");
+  const auto bad_scale = run_cli({"aligner", "train", video, "--posterior-boundary-scale", "-1", "-o", temp("m.hmm").string()});
+  expect_one_line_error(bad_scale, "posterior boundary scale must be 0 to 1");
+  EXPECT_EQ(bad_scale.exit_code, 2);
   expect_one_line_error(run_cli({"aligner", "evaluate", video, "--transcripts", (sample_dir() / "align").string(), "--aligner",
                                  model, "--figure", temp("errors.pdf").string()}),
                         ".png or .svg");
