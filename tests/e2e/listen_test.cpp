@@ -114,8 +114,9 @@ TEST_F(ListenCli, PhonesOfEmbeddedClipsAreNearlyAsGoodAsOfflineRecognition) {
       EXPECT_DOUBLE_EQ(lines[i].start, lines[i - 1].end) << id;
       // Neighbouring silences are merged, except that a long one is written in pieces of at
       // least the lag (20 frames) as it is decided.
-      if (lines[i].phone == "SIL" && lines[i - 1].phone == "SIL")
+      if (lines[i].phone == "SIL" && lines[i - 1].phone == "SIL") {
         EXPECT_GE(lines[i - 1].end - lines[i - 1].start, 0.2 - 1e-9) << id << " line " << i;
+      }
     }
     EXPECT_NEAR(lines.back().end, 3.0, 0.1) << id;
     const auto truth = speech(forced);
