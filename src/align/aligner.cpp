@@ -1,5 +1,6 @@
 #include "align/aligner.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -16,7 +17,7 @@ namespace {
 Alignment to_alignment(const Decoding& decoding, const Utterance& utterance, const std::vector<std::string>& words) {
   Alignment alignment;
   alignment.duration = utterance.duration;
-  alignment.score = decoding.score(utterance.features.rows());
+  alignment.score = decoding.score();
   const auto time_of = [&](int frame) { return std::min(frame * utterance.frame_shift, utterance.duration); };
   int current_word = -1;
   for (const DecodedSegment& decoded : decoding.segments) {
@@ -38,10 +39,13 @@ Alignment to_alignment(const Decoding& decoding, const Utterance& utterance, con
   return alignment;
 }
 
-void check_dimensions(const AcousticModel& model, const Utterance& utterance) {
+void check_utterance(const AcousticModel& model, const Utterance& utterance) {
   if (utterance.features.cols() != model.dim())
     throw Error(fmt::format("features have {} dimensions, the aligner model expects {}", utterance.features.cols(), model.dim()));
   if (utterance.features.rows() == 0) throw Error("the audio is too short for a single analysis frame");
+  if (!utterance.digital_silence.empty() &&
+      std::find(utterance.digital_silence.begin(), utterance.digital_silence.end(), false) == utterance.digital_silence.end())
+    throw Error("no speech: the audio is digital silence throughout (every sample is zero)");
 }
 
 }  // namespace
@@ -66,27 +70,39 @@ double Aligner::mismatch_threshold(const AlignOptions& options) const {
                   model_.mismatches.mean + options.max_mismatch_deviations * model_.mismatches.stddev);
 }
 
-Alignment Aligner::align(const Utterance& utterance, const std::vector<std::string>& words,
-                         const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options,
-                         AlignmentChecks* checks) const {
-  options.validate();
+Decoding Aligner::decode_transcript(const Utterance& utterance, const std::vector<std::string>& words,
+                                    const std::vector<WordPronunciations>& pronunciations,
+                                    const SentenceGraphOptions& graph_options) const {
   if (words.empty()) throw Error("the transcript has no words");
   if (words.size() != pronunciations.size()) throw Error("internal error: words and pronunciations differ in number");
-  check_dimensions(model_, utterance);
-  const HmmGraph graph = build_sentence_graph(model_, pronunciations, options.graph);
-  const Eigen::Index T = utterance.features.rows();
+  check_utterance(model_, utterance);
+  const HmmGraph graph = build_sentence_graph(model_, pronunciations, graph_options);
   const int needed = graph.minimum_frames();
-  if (needed > T)
+  if (needed > utterance.features.rows())
     throw Error(fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
                             "the audio lasts {:.2f} s",
                             words.size(), needed * utterance.frame_shift, utterance.duration));
   Emissions emissions;
   ViterbiWorkspace workspace;
-  compute_emissions(scorer_, graph, utterance.features, emissions);
-  const Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
+  compute_emissions(scorer_, graph, utterance.features, emissions, utterance.digital_silence);
+  Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
   if (!decoding.found) throw Error("no alignment of the transcript fits the audio");
+  return decoding;
+}
+
+Alignment Aligner::force_align(const Utterance& utterance, const std::vector<std::string>& words,
+                               const std::vector<WordPronunciations>& pronunciations,
+                               const SentenceGraphOptions& graph) const {
+  return to_alignment(decode_transcript(utterance, words, pronunciations, graph), utterance, words);
+}
+
+Alignment Aligner::align(const Utterance& utterance, const std::vector<std::string>& words,
+                         const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options,
+                         AlignmentChecks* checks) const {
+  options.validate();
+  const Decoding decoding = decode_transcript(utterance, words, pronunciations, options.graph);
   const Decoding free = recognize_decoding(utterance, PhoneLoopOptions{});
-  AlignmentChecks figures{decoding.speech_margin, decoding.score(T), free.score(T)};
+  AlignmentChecks figures{decoding.speech_margin, decoding.score(), free.score()};
   if (checks != nullptr) *checks = figures;
   if (!(decoding.speech_margin >= options.min_speech_margin))
     throw Error(fmt::format("no speech found where the transcript's words would be (speech/silence margin {:.2f} per "
@@ -106,14 +122,14 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
 }
 
 Decoding Aligner::recognize_decoding(const Utterance& utterance, const PhoneLoopOptions& options) const {
-  check_dimensions(model_, utterance);
+  check_utterance(model_, utterance);
   const bool default_loop = options.language_model_scale == PhoneLoopOptions{}.language_model_scale &&
                             options.phone_insertion_log_penalty == PhoneLoopOptions{}.phone_insertion_log_penalty;
   const HmmGraph custom = default_loop ? HmmGraph{} : build_phone_loop(model_, options);
   const HmmGraph& graph = default_loop ? phone_loop_ : custom;
   Emissions emissions;
   ViterbiWorkspace workspace;
-  compute_emissions(scorer_, graph, utterance.features, emissions);
+  compute_emissions(scorer_, graph, utterance.features, emissions, utterance.digital_silence);
   Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
   if (!decoding.found) throw Error("the audio is too short for phone recognition");
   return decoding;

@@ -49,6 +49,9 @@ struct Utterance {
   RowMatrix features;         // frames x D, as the model's feature configuration makes them
   double frame_shift = 0.01;  // seconds
   double duration = 0.0;      // of the audio, seconds
+  // Per frame, whether it is digital silence (MfccExtractor::digital_silence); empty: none is.
+  // Such frames are no evidence for any state, and the scores and checks leave them out.
+  std::vector<bool> digital_silence;
 };
 
 class Aligner {
@@ -56,12 +59,19 @@ class Aligner {
   explicit Aligner(AcousticModel model);
   const AcousticModel& model() const { return model_; }
 
-  // Throws Error when the transcript is empty or cannot fit, the audio shows no speech, the
-  // score is implausibly low, or free phone recognition explains the audio much better. The alignment's `score` is the mean log-likelihood per frame.
-  // `checks`, when given, receives the figures the checks used (also when one fails).
+  // Throws Error when the transcript is empty or cannot fit, the audio shows no speech (or is
+  // digital silence throughout), the score is implausibly low, or free phone recognition
+  // explains the audio much better. The alignment's `score` is the mean log-likelihood per frame
+  // with sound. `checks`, when given, receives the figures the checks used (also when one fails).
   Alignment align(const Utterance& utterance, const std::vector<std::string>& words,
                   const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options = {},
                   AlignmentChecks* checks = nullptr) const;
+  // The transcript's best path without the refusal checks (and so without free phone
+  // recognition) and without boundary corrections: for utterances whose transcripts are known to
+  // be right, as training's. Error only when the transcript is empty or cannot fit the audio.
+  Alignment force_align(const Utterance& utterance, const std::vector<std::string>& words,
+                        const std::vector<WordPronunciations>& pronunciations,
+                        const SentenceGraphOptions& graph = {}) const;
   // Phone recognition with the model's phone bigram: `words` is empty.
   Alignment recognize(const Utterance& utterance, const PhoneLoopOptions& options = {}) const;
 
@@ -71,6 +81,9 @@ class Aligner {
 
  private:
   Decoding recognize_decoding(const Utterance& utterance, const PhoneLoopOptions& options) const;
+  Decoding decode_transcript(const Utterance& utterance, const std::vector<std::string>& words,
+                             const std::vector<WordPronunciations>& pronunciations,
+                             const SentenceGraphOptions& graph) const;
 
   AcousticModel model_;
   StateScorer scorer_;

@@ -25,6 +25,7 @@ Decoding decode(const HmmGraph& graph, const Emissions& emissions, ViterbiWorksp
     const Segment& segment = graph.segments[graph.nodes[node].segment];
     if (path.starts_segment[t]) result.segments.push_back(DecodedSegment{segment, t, t});
     result.segments.back().end_frame = t + 1;
+    if (!emissions.digital_silence.empty() && emissions.digital_silence[static_cast<std::size_t>(t)]) continue;
     const double own = emissions.node(t, node);
     result.acoustic_log_likelihood += own;
     if (segment.word >= 0 && !silence_columns.empty()) {
@@ -34,6 +35,7 @@ Decoding decode(const HmmGraph& graph, const Emissions& emissions, ViterbiWorksp
       ++word_frames;
     }
   }
+  result.sound_frames = emissions.sound_frames;
   result.speech_margin = word_frames > 0 ? margin_sum / word_frames : std::numeric_limits<double>::quiet_NaN();
   return result;
 }

@@ -1,6 +1,7 @@
 // The Viterbi path read back as phone segments with frame ranges, and its acoustic score.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "align/emissions.hpp"
@@ -19,12 +20,18 @@ struct Decoding {
   bool found = false;  // false: no path fits the frames
   std::vector<DecodedSegment> segments;
   double log_prob = kLogZero;        // of the path, transitions included
-  double acoustic_log_likelihood = 0;  // summed over frames
-  // Mean over the frames of words of (their state's log-likelihood - the best SIL state's):
-  // how much better speech explains them than silence does. NaN when no frame is in a word or
-  // the graph has no SIL state.
+  // Summed over the frames with sound (digital silence is no evidence, Emissions), and their number.
+  double acoustic_log_likelihood = 0;
+  Eigen::Index sound_frames = 0;
+  // Mean over the frames of words that have sound of (their state's log-likelihood - the best
+  // SIL state's): how much better speech explains them than silence does. NaN when no such frame
+  // is in a word or the graph has no SIL state.
   double speech_margin = 0.0;
-  double score(Eigen::Index frames) const { return acoustic_log_likelihood / static_cast<double>(frames); }
+  // Mean acoustic log-likelihood per frame with sound (NaN when there is none).
+  double score() const {
+    return sound_frames > 0 ? acoustic_log_likelihood / static_cast<double>(sound_frames)
+                            : std::numeric_limits<double>::quiet_NaN();
+  }
 };
 
 // `silence_states` are the model's SIL states (for the speech margin).

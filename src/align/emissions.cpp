@@ -28,10 +28,13 @@ StateScorer::StateScorer(const AcousticModel& model) : dim_(model.dim()) {
   }
 }
 
-void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out) {
+void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out,
+                       const std::vector<bool>& digital_silence) {
   const Eigen::Index D = scorer.dim();
   if (features.cols() != D)
     throw Error("features have " + std::to_string(features.cols()) + " dimensions, the aligner model " + std::to_string(D));
+  if (!digital_silence.empty() && digital_silence.size() != static_cast<std::size_t>(features.rows()))
+    throw Error("internal error: the digital silence flags do not match the frames");
   // Columns for the distinct states, in order of first use.
   std::vector<int> column_of_state(static_cast<std::size_t>(scorer.state_count()), -1);
   out.used_states.clear();
@@ -77,6 +80,13 @@ void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const R
     out.state_log_likelihood.col(static_cast<Eigen::Index>(c)) =
         top.array() + (block.colwise() - top).array().exp().rowwise().sum().log();
   }
+  out.digital_silence = digital_silence;
+  out.sound_frames = T;
+  for (std::size_t t = 0; t < digital_silence.size(); ++t)
+    if (digital_silence[t]) {
+      out.state_log_likelihood.row(static_cast<Eigen::Index>(t)).setZero();
+      --out.sound_frames;
+    }
 }
 
 }  // namespace lipmotion::align

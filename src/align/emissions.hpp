@@ -31,6 +31,11 @@ class StateScorer {
 
 struct Emissions {
   std::vector<int> used_states;        // model state of each column of state_log_likelihood
+  // Frames of digital silence (empty: none) carry no evidence: every state's log-likelihood there
+  // is 0, the observation marginalised out (missing data), so the neighbouring frames and the
+  // transitions decide where the path goes. Their component columns mean nothing.
+  std::vector<bool> digital_silence;
+  Eigen::Index sound_frames = 0;       // frames that are not digital silence
   std::vector<int> column_of_node;     // graph node -> column
   RowMatrix state_log_likelihood;      // frames x used states
   // Per used state, its components' columns in component_log_likelihood: [offset[c], offset[c+1]).
@@ -41,7 +46,9 @@ struct Emissions {
   double node(Eigen::Index t, int node_index) const { return state_log_likelihood(t, column_of_node[node_index]); }
 };
 
-// Fills `out` for `features` (frames x D) and the states of `graph`.
-void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out);
+// Fills `out` for `features` (frames x D) and the states of `graph`; `digital_silence` is empty or
+// has a flag per frame.
+void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out,
+                       const std::vector<bool>& digital_silence = {});
 
 }  // namespace lipmotion::align

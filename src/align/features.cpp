@@ -1,5 +1,7 @@
 #include "align/features.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "audio/mfcc.hpp"
@@ -51,7 +53,10 @@ Utterance load_utterance(const std::filesystem::path& media, const MfccOptions& 
   if (clip.size() < static_cast<std::size_t>(options.window_samples()))
     throw Error(fmt::format("the audio is too short to align ({:.3f} s)", clip.duration()), media);
   try {
-    utterance.features = compute_mfcc(clip, options);
+    const MfccExtractor extractor(options);
+    utterance.features = extractor.compute(clip.samples);
+    std::vector<bool> silent = extractor.digital_silence(clip.samples);
+    if (std::find(silent.begin(), silent.end(), true) != silent.end()) utterance.digital_silence = std::move(silent);
   } catch (const Error&) {
     std::throw_with_nested(Error("cannot compute its features", media));
   }

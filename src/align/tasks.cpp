@@ -122,28 +122,23 @@ BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<cons
     }
   }
   const Aligner aligner(model);
-  // The refusal checks are for new audio; the training transcripts are known to be right, and a
-  // model from little data would refuse its own training utterances.
-  AlignOptions options;
-  options.correct_boundaries = false;
-  options.max_score_deviations = 1e5;
-  options.min_speech_margin = -1e9;
-  options.min_mismatch_threshold = 1e5;
   std::vector<Alignment> aligned(entries.size());
-  std::vector<char> refused(entries.size(), 0);
+  std::vector<char> unaligned(entries.size(), 0);
   Progress progress("aligning the training utterances", entries.size());
   parallel_for(entries.size(), [&](std::size_t i) {
-    Utterance utterance{utterances[i].features, frame_shift, durations[i]};
+    const Utterance utterance{utterances[i].features, frame_shift, durations[i], utterances[i].digital_silence};
     std::vector<std::string> words;  // the reference's own: it was read above
     for (const WordInterval& w : references[i].words) words.push_back(w.word);
+    // Without the refusal checks: they are for new audio, the training transcripts are known to be
+    // right, and a model from little data would refuse its own training utterances.
     try {
-      aligned[i] = aligner.align(utterance, words, utterances[i].words, options);
+      aligned[i] = aligner.force_align(utterance, words, utterances[i].words, AlignOptions{}.graph);
     } catch (const Error&) {
-      refused[i] = 1;  // left out: an empty alignment matches no reference
+      unaligned[i] = 1;  // left out: an empty alignment matches no reference
     }
     progress.advance();
   }, task.training.threads);
-  const auto left_out = std::count(refused.begin(), refused.end(), 1);
+  const auto left_out = std::count(unaligned.begin(), unaligned.end(), 1);
   if (left_out > 0) warn("{} training utterances could not be aligned and teach no boundary corrections", left_out);
   BoundaryCorrections corrections =
       BoundaryCorrections::learn(aligned, references, frame_shift, task.boundary_corrections);
@@ -194,6 +189,7 @@ void train_aligner(const AlignerTrainTask& task) {
     parallel_for(entries.size(), [&](std::size_t i) {
       Utterance utterance = load_utterance(entries[i].media, features);
       utterances[i].features = std::move(utterance.features);
+      utterances[i].digital_silence = std::move(utterance.digital_silence);
       durations[i] = utterance.duration;
       progress.advance();
     }, task.training.threads);
@@ -288,12 +284,17 @@ Alignment recognize_speech(const RecognizeRequest& request) {
   LoadedModel loaded = load_model(model_or_default(request.model));
   const Utterance utterance = load_utterance(request.media, loaded.features);
   const Aligner aligner(std::move(loaded.model));
-  Alignment alignment = aligner.recognize(utterance, request.options);
+  Alignment alignment;
+  try {
+    alignment = aligner.recognize(utterance, request.options);
+  } catch (const Error&) {
+    std::throw_with_nested(Error("cannot recognise its phones", request.media));
+  }
   AlignOptions limits;
   limits.max_score_deviations = request.max_score_deviations;
   if (*alignment.score < aligner.score_threshold(limits))
     throw Error(fmt::format("cannot recognise its phones: score {:.4g} per frame, while the model's training utterances "
-                            "score {:.2f} +- {:.2f} (not this speaker's speech, or digital silence)",
+                            "score {:.2f} +- {:.2f} (not this speaker's speech)",
                             *alignment.score, aligner.model().scores.mean, aligner.model().scores.stddev),
                 request.media);
   alignment.audio = request.media.filename().string();

@@ -73,7 +73,8 @@ struct RecognizeRequest {
   std::filesystem::path model;  // default_aligner_path() when empty
   PhoneLoopOptions options;
   // Recognition scoring this many standard deviations below the model's training utterances is
-  // refused, as align() refuses alignments (digital silence, another speaker, not speech).
+  // refused, as align() refuses alignments (another speaker, not speech); so is audio that is
+  // digital silence throughout.
   double max_score_deviations = AlignOptions{}.max_score_deviations;
   void validate() const;
 };

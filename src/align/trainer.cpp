@@ -73,7 +73,7 @@ bool accumulate(const AcousticModel& model, const StateScorer& scorer, const Tra
   const Eigen::Index T = x.rows();
   if (graph.minimum_frames() > T || T == 0) return false;
   Emissions& em = ws.emissions;
-  compute_emissions(scorer, graph, x, em);
+  compute_emissions(scorer, graph, x, em, utterance.digital_silence);
   const double log_total = forward(graph, em, ws.fb.alpha);
   if (!std::isfinite(log_total)) return false;
   backward(graph, em, ws.fb.beta);
@@ -97,11 +97,13 @@ bool accumulate(const AcousticModel& model, const StateScorer& scorer, const Tra
   // State occupancies (nodes sharing a state, as sp and SIL's middle state do, add up).
   const auto S = static_cast<Eigen::Index>(em.used_states.size());
   ws.state_posterior.setZero(T, S);
-  for (Eigen::Index t = 0; t < T; ++t)
+  for (Eigen::Index t = 0; t < T; ++t) {
+    if (!em.digital_silence.empty() && em.digital_silence[static_cast<std::size_t>(t)]) continue;  // no observation
     for (int j = 0; j < graph.node_count(); ++j) {
       const double gamma = std::exp(alpha(t, j) + beta(t, j) - log_total);
       if (gamma > kMinPosterior) ws.state_posterior(t, em.column_of_node[j]) += gamma;
     }
+  }
   const Eigen::Index D = x.cols();
   ws.lifted.resize(T, 2 * D);
   ws.lifted.leftCols(D) = x;
@@ -120,7 +122,7 @@ bool accumulate(const AcousticModel& model, const StateScorer& scorer, const Tra
     sa.moments.noalias() += ws.responsibilities.transpose() * ws.lifted;
   }
   acc.pass.log_likelihood += log_total;
-  acc.pass.frames += static_cast<std::size_t>(T);
+  acc.pass.frames += static_cast<std::size_t>(em.sound_frames);
   acc.pass.utterances += 1;
   return true;
 }
@@ -170,16 +172,18 @@ void maximise(AcousticModel& model, const Accumulators& acc, const TrainingOptio
   }
 }
 
-// Global mean and variance of every frame (Chan's pairwise update in utterance order).
+// Global mean and variance of every frame with sound, summed in utterance order.
 std::pair<Eigen::VectorXd, Eigen::VectorXd> global_moments(std::span<const TrainingUtterance> utterances) {
   const Eigen::Index D = utterances.front().features.cols();
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(D), sum_sq = Eigen::VectorXd::Zero(D);
   double n = 0.0;
   for (const TrainingUtterance& u : utterances) {
     if (u.features.cols() != D) throw Error("utterance " + u.id + " has features of another dimension");
-    sum += u.features.colwise().sum().transpose();
-    sum_sq += u.features.array().square().colwise().sum().matrix().transpose();
-    n += static_cast<double>(u.features.rows());
+    const RowMatrix sound = u.digital_silence.empty() ? RowMatrix() : u.sound_features();
+    const RowMatrix& x = u.digital_silence.empty() ? u.features : sound;
+    sum += x.colwise().sum().transpose();
+    sum_sq += x.array().square().colwise().sum().matrix().transpose();
+    n += static_cast<double>(x.rows());
   }
   if (n < 2.0) throw Error("the training utterances hold no frames");
   const Eigen::VectorXd mean = sum / n;
@@ -197,7 +201,7 @@ std::vector<Decoding> decode_utterances(const AcousticModel& model, const StateS
         if (graph.minimum_frames() > utterances[i].features.rows()) return;
         Emissions em;
         ViterbiWorkspace ws;
-        compute_emissions(scorer, graph, utterances[i].features, em);
+        compute_emissions(scorer, graph, utterances[i].features, em, utterances[i].digital_silence);
         decodings[i] = decode(graph, em, ws, model.hmms[kSilence].states);
       },
       options.threads);
@@ -214,7 +218,7 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
   std::vector<double> scores;
   for (std::size_t i = 0; i < utterances.size(); ++i) {
     if (!decodings[i].found) continue;
-    scores.push_back(decodings[i].score(utterances[i].features.rows()));
+    scores.push_back(decodings[i].score());
     int previous = kSentenceBoundary;
     for (const DecodedSegment& segment : decodings[i].segments) {
       const int phone = segment.segment.phone;
@@ -250,10 +254,9 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
         if (!decodings[i].found) return;
         Emissions em;
         ViterbiWorkspace ws;
-        compute_emissions(scorer, loop, utterances[i].features, em);
+        compute_emissions(scorer, loop, utterances[i].features, em, utterances[i].digital_silence);
         const Decoding free = decode(loop, em, ws, silence_states);
-        const Eigen::Index T = utterances[i].features.rows();
-        if (free.found) mismatch[i] = free.score(T) - decodings[i].score(T);
+        if (free.found) mismatch[i] = free.score() - decodings[i].score();
       },
       options.threads);
   std::erase_if(mismatch, [](double m) { return std::isnan(m); });
@@ -261,6 +264,14 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
 }
 
 }  // namespace
+
+RowMatrix TrainingUtterance::sound_features() const {
+  if (digital_silence.empty()) return features;
+  RowMatrix sound(std::count(digital_silence.begin(), digital_silence.end(), false), features.cols());
+  for (Eigen::Index t = 0, row = 0; t < features.rows(); ++t)
+    if (!digital_silence[static_cast<std::size_t>(t)]) sound.row(row++) = features.row(t);
+  return sound;
+}
 
 void WordHmmOptions::validate() const {
   if (min_count < 1 || min_count > 1000000) throw UsageError("word HMM minimum count must be 1 to 1000000");
@@ -401,6 +412,9 @@ AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances
     for (const TrainingUtterance& u : utterances) {
       if (u.words.empty()) {
         warn("{}: empty transcript, left out of training", u.id);
+      } else if (!u.digital_silence.empty() &&
+                 std::find(u.digital_silence.begin(), u.digital_silence.end(), false) == u.digital_silence.end()) {
+        warn("{}: digital silence throughout, left out of training", u.id);
       } else if (build_sentence_graph(shape, u.words, options.graph).minimum_frames() > u.features.rows()) {
         warn("{}: transcript too long for its {} frames, left out of training", u.id, u.features.rows());
       } else {
@@ -415,11 +429,13 @@ AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances
   if (options.silence_seed_frames > 0) {
     std::vector<TrainingUtterance> edges;
     for (const TrainingUtterance& u : usable) {
-      const Eigen::Index n = std::min<Eigen::Index>(options.silence_seed_frames, u.features.rows() / 4);
+      // The first and last frames with sound: digital silence says nothing of the room's.
+      const RowMatrix sound = u.sound_features();
+      const Eigen::Index n = std::min<Eigen::Index>(options.silence_seed_frames, sound.rows() / 4);
       if (n == 0) continue;
       TrainingUtterance edge;
-      edge.features.resize(2 * n, u.features.cols());
-      edge.features << u.features.topRows(n), u.features.bottomRows(n);
+      edge.features.resize(2 * n, sound.cols());
+      edge.features << sound.topRows(n), sound.bottomRows(n);
       edges.push_back(std::move(edge));
     }
     if (!edges.empty()) {

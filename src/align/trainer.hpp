@@ -21,6 +21,11 @@ struct TrainingUtterance {
   std::string id;
   RowMatrix features;                       // frames x D
   std::vector<WordPronunciations> words;    // in spoken order
+  // Per frame, whether it is digital silence (empty: none is): such frames teach no state
+  // anything (Emissions), they only take time.
+  std::vector<bool> digital_silence;
+  // The frames that are not digital silence.
+  RowMatrix sound_features() const;
 };
 
 // Whole-word HMMs for the speaker's frequent pronunciations, as HTK word models (GRID's own

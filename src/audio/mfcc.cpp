@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -24,6 +26,30 @@ constexpr double kLogZero = -1.0e10;
 
 // Frames per parallel work item: large enough that the per-item workspace costs nothing.
 constexpr Eigen::Index kFramesPerBlock = 512;
+
+// A sample below half a 16-bit step rounds to 0: digital silence.
+constexpr float kDigitalSilence = 0.5f;
+
+// Maximal runs [first, end) of frames that are all digital silence or all not.
+std::vector<std::pair<Eigen::Index, Eigen::Index>> runs_of(const std::vector<bool>& silent) {
+  std::vector<std::pair<Eigen::Index, Eigen::Index>> runs;
+  const auto frames = static_cast<Eigen::Index>(silent.size());
+  for (Eigen::Index first = 0, t = 1; t <= frames; ++t)
+    if (t == frames || silent[static_cast<std::size_t>(t)] != silent[static_cast<std::size_t>(first)]) {
+      runs.emplace_back(first, t);
+      first = t;
+    }
+  return runs;
+}
+
+// Columns [first, first + count) become HTK's regression of columns [from, from + count), within
+// each run (a single run: exactly HTK's, over the whole utterance).
+void regress_within_runs(FeatureMatrix& features, Eigen::Index from, Eigen::Index first, Eigen::Index count, int window,
+                         const std::vector<std::pair<Eigen::Index, Eigen::Index>>& runs) {
+  for (const auto& [begin, end] : runs)
+    features.block(begin, first, end - begin, count) =
+        regression_deltas(features.block(begin, from, end - begin, count), window);
+}
 
 const MfccOptions& validated(const MfccOptions& options) {
   options.validate();
@@ -219,20 +245,44 @@ FeatureMatrix MfccExtractor::compute(std::span<const float> samples, unsigned th
     const double floor = max_energy - options_.silence_floor * std::log(10.0) / 10.0;
     energy = (1.0 - (max_energy - energy.array().max(floor)) * options_.energy_scale).matrix();
   }
+  const std::vector<bool> silent = digital_silence(samples);
+  const auto sound_frames = static_cast<Eigen::Index>(std::count(silent.begin(), silent.end(), false));
   if (options_.target_kind.has(kZeroMean)) {
-    // The static cepstra (c1 ... cN and C0) lose their mean over the utterance; E keeps its own.
+    // The static cepstra (c1 ... cN and C0) lose their mean over the utterance's frames with sound
+    // (over all when it has none); E keeps its own.
     const int cepstral = static_cast<int>(cepstra_.rows());
     auto block = features.leftCols(cepstral);
-    block.rowwise() -= block.colwise().mean().eval();
+    if (sound_frames == frames || sound_frames == 0) {
+      block.rowwise() -= block.colwise().mean().eval();
+    } else {
+      Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(cepstral);
+      for (Eigen::Index t = 0; t < frames; ++t)
+        if (!silent[static_cast<std::size_t>(t)]) sum += block.row(t);
+      block.rowwise() -= (sum / static_cast<double>(sound_frames)).eval();
+    }
   }
-  if (options_.target_kind.has(kDelta)) {
-    features.middleCols(statics, statics) = regression_deltas(features.leftCols(statics), options_.delta_window);
-  }
-  if (options_.target_kind.has(kAcceleration)) {
-    features.middleCols(2 * statics, statics) =
-        regression_deltas(features.middleCols(statics, statics), options_.acc_window);
-  }
+  const auto runs = runs_of(silent);
+  if (options_.target_kind.has(kDelta)) regress_within_runs(features, 0, statics, statics, options_.delta_window, runs);
+  if (options_.target_kind.has(kAcceleration))
+    regress_within_runs(features, statics, 2 * statics, statics, options_.acc_window, runs);
   return features;
+}
+
+std::vector<bool> MfccExtractor::digital_silence(std::span<const float> samples) const {
+  const Eigen::Index frames = frame_count(samples.size());
+  std::vector<bool> silent(static_cast<std::size_t>(frames), false);
+  if (options_.add_dither > 0) return silent;
+  // One pass over the samples: a frame is silent when the last audible sample up to its end
+  // comes before its start.
+  std::ptrdiff_t last_audible = -1;
+  std::size_t scanned = 0;
+  for (Eigen::Index t = 0; t < frames; ++t) {
+    const auto start = static_cast<std::size_t>(t * shift_samples_);
+    for (const std::size_t end = start + static_cast<std::size_t>(window_samples_); scanned < end; ++scanned)
+      if (std::abs(samples[scanned]) >= kDigitalSilence) last_audible = static_cast<std::ptrdiff_t>(scanned);
+    silent[static_cast<std::size_t>(t)] = last_audible < static_cast<std::ptrdiff_t>(start);
+  }
+  return silent;
 }
 
 std::vector<double> MfccExtractor::log_filterbank(std::span<const float> frame) const {

@@ -4,6 +4,16 @@
 // DCT with sqrt(2/NUMCHANS), cepstral liftering; C0 and log energy E as the kind asks. Over the
 // utterance: energy normalisation (ENORMALISE), mean subtraction (_Z), then deltas (_D) and
 // accelerations (_A) by HTK's regression formula with the edge frames replicated.
+//
+// Digital silence (a frame whose samples all round to 0 at 16 bits, e.g. zero padding, a noise
+// gate, a synthesiser's pauses) has no spectrum: HTK gives it the floors (every log filterbank
+// output log 1.0 = 0, log energy LZERO = -1e10), and so do we. Left at that, the floors would
+// reach the frames that have sound: the cepstral mean would average them in, and the regression
+// would carry LZERO into the deltas of the neighbouring frames (about 1e9). So the mean is taken
+// over the frames with sound, and the regression runs within each run of frames of one kind,
+// replicating the run's edge frames as at the utterance's ends. Audio without digital silence
+// gets HTK's features exactly; with it, the frames with sound get what they would get if the
+// digital silence were cut out (up to the mean's other frames).
 #pragma once
 
 #include <cstddef>
@@ -36,6 +46,10 @@ class MfccExtractor {
   // the deltas of those, then the accelerations. Frames are computed on up to `threads` threads
   // (0: all cores); the result does not depend on it. Error when there is not one whole window.
   FeatureMatrix compute(std::span<const float> samples, unsigned threads = 1) const;
+
+  // Per frame of compute(): whether it is digital silence (every sample of its window within half
+  // a 16-bit step of 0). Never with ADDDITHER, whose noise gives every frame a spectrum.
+  std::vector<bool> digital_silence(std::span<const float> samples) const;
 
   // The log mel filterbank outputs (NUMCHANS values, floored at log 1 = 0) of one frame of
   // window_samples() samples, for inspection.
