@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "align/decoder.hpp"
 #include "align/hmm_algorithms.hpp"
@@ -37,6 +38,32 @@ Alignment to_alignment(const Decoding& decoding, const Utterance& utterance, con
     alignment.words.back().phones.push_back(phone);
   }
   return alignment;
+}
+
+// Frames from the first with sound to the last (all of them without digital silence).
+Eigen::Index sound_span(const std::vector<bool>& digital_silence) {
+  const auto first = std::find(digital_silence.begin(), digital_silence.end(), false);
+  const auto last = std::find(digital_silence.rbegin(), digital_silence.rend(), false);
+  return std::max<Eigen::Index>(0, static_cast<Eigen::Index>(digital_silence.rend() - last) - (first - digital_silence.begin()));
+}
+
+// The words that the decoding puts mostly (at least half their frames) on digital silence: nothing
+// can have been said there.
+std::vector<std::string> words_in_digital_silence(const Decoding& decoding, const std::vector<bool>& digital_silence,
+                                                  const std::vector<std::string>& words) {
+  std::vector<std::string> unsounded;
+  if (digital_silence.empty()) return unsounded;
+  std::vector<int> frames(words.size(), 0), silent(words.size(), 0);
+  for (const DecodedSegment& decoded : decoding.segments) {
+    if (decoded.segment.word < 0) continue;
+    const auto w = static_cast<std::size_t>(decoded.segment.word);
+    frames[w] += decoded.end_frame - decoded.first_frame;
+    silent[w] += static_cast<int>(std::count(digital_silence.begin() + decoded.first_frame,
+                                             digital_silence.begin() + decoded.end_frame, true));
+  }
+  for (std::size_t w = 0; w < words.size(); ++w)
+    if (2 * silent[w] >= frames[w]) unsounded.push_back(words[w]);
+  return unsounded;
 }
 
 void check_utterance(const AcousticModel& model, const Utterance& utterance) {
@@ -84,8 +111,14 @@ Decoding Aligner::decode_transcript(const Utterance& utterance, const std::vecto
                             words.size(), needed * utterance.frame_shift, utterance.duration));
   Emissions emissions;
   ViterbiWorkspace workspace;
-  compute_emissions(scorer_, graph, utterance.features, emissions, utterance.digital_silence);
+  compute_emissions(scorer_, graph, utterance.features, emissions, utterance.digital_silence, model_.hmms[kSilence].states);
   Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
+  if (!decoding.found && !utterance.digital_silence.empty())
+    throw Error(fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
+                            "the audio has sound for only {:.2f} s of its {:.2f} s (the rest is digital silence)",
+                            words.size(), needed * utterance.frame_shift,
+                            static_cast<double>(sound_span(utterance.digital_silence)) * utterance.frame_shift,
+                            utterance.duration));
   if (!decoding.found) throw Error("no alignment of the transcript fits the audio");
   return decoding;
 }
@@ -108,6 +141,11 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
     throw Error(fmt::format("no speech found where the transcript's words would be (speech/silence margin {:.2f} per "
                             "frame, at least {:.2f} needed): is the audio silent or the wrong file?",
                             decoding.speech_margin, options.min_speech_margin));
+  const std::vector<std::string> unsounded = words_in_digital_silence(decoding, utterance.digital_silence, words);
+  if (!unsounded.empty())
+    throw Error(fmt::format("the transcript does not match the audio: aligned to it, {} of its words ('{}') fall where "
+                            "the audio is digital silence",
+                            unsounded.size(), fmt::join(unsounded, "', '")));
   Alignment alignment = to_alignment(decoding, utterance, words);
   if (figures.mismatch() > mismatch_threshold(options))
     throw Error(fmt::format("the transcript does not match the audio: aligned to it, the audio scores {:.2f} per frame "
@@ -129,7 +167,7 @@ Decoding Aligner::recognize_decoding(const Utterance& utterance, const PhoneLoop
   const HmmGraph& graph = default_loop ? phone_loop_ : custom;
   Emissions emissions;
   ViterbiWorkspace workspace;
-  compute_emissions(scorer_, graph, utterance.features, emissions, utterance.digital_silence);
+  compute_emissions(scorer_, graph, utterance.features, emissions, utterance.digital_silence, model_.hmms[kSilence].states);
   Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
   if (!decoding.found) throw Error("the audio is too short for phone recognition");
   return decoding;

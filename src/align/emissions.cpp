@@ -1,8 +1,10 @@
 #include "align/emissions.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "align/hmm_algorithms.hpp"
 #include "core/error.hpp"
 
 namespace lipmotion::align {
@@ -29,7 +31,7 @@ StateScorer::StateScorer(const AcousticModel& model) : dim_(model.dim()) {
 }
 
 void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out,
-                       const std::vector<bool>& digital_silence) {
+                       const std::vector<bool>& digital_silence, const std::vector<int>& silence_states) {
   const Eigen::Index D = scorer.dim();
   if (features.cols() != D)
     throw Error("features have " + std::to_string(features.cols()) + " dimensions, the aligner model " + std::to_string(D));
@@ -82,11 +84,21 @@ void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const R
   }
   out.digital_silence = digital_silence;
   out.sound_frames = T;
-  for (std::size_t t = 0; t < digital_silence.size(); ++t)
-    if (digital_silence[t]) {
-      out.state_log_likelihood.row(static_cast<Eigen::Index>(t)).setZero();
-      --out.sound_frames;
-    }
+  if (digital_silence.empty()) return;
+  const auto first_sound = static_cast<Eigen::Index>(std::find(digital_silence.begin(), digital_silence.end(), false) - digital_silence.begin());
+  const auto end_of_sound = static_cast<Eigen::Index>(digital_silence.rend() - std::find(digital_silence.rbegin(), digital_silence.rend(), false));
+  Eigen::RowVectorXd only_silence = Eigen::RowVectorXd::Constant(static_cast<Eigen::Index>(out.used_states.size()), kLogZero);
+  for (std::size_t c = 0; c < out.used_states.size(); ++c)
+    if (std::find(silence_states.begin(), silence_states.end(), out.used_states[c]) != silence_states.end())
+      only_silence[static_cast<Eigen::Index>(c)] = 0.0;
+  for (Eigen::Index t = 0; t < T; ++t) {
+    if (!digital_silence[static_cast<std::size_t>(t)]) continue;
+    --out.sound_frames;
+    if (t < first_sound || t >= end_of_sound)
+      out.state_log_likelihood.row(t) = only_silence;
+    else
+      out.state_log_likelihood.row(t).setZero();
+  }
 }
 
 }  // namespace lipmotion::align

@@ -31,9 +31,12 @@ class StateScorer {
 
 struct Emissions {
   std::vector<int> used_states;        // model state of each column of state_log_likelihood
-  // Frames of digital silence (empty: none) carry no evidence: every state's log-likelihood there
-  // is 0, the observation marginalised out (missing data), so the neighbouring frames and the
-  // transitions decide where the path goes. Their component columns mean nothing.
+  // Frames of digital silence (empty: none) between frames with sound carry no evidence: every
+  // state's log-likelihood there is 0, the observation marginalised out (missing data), so the
+  // neighbouring frames and the transitions decide where the path goes (a stop's closure, a pause).
+  // Before the first frame with sound and after the last nothing is being said: only the silence
+  // states may be there (log-likelihood 0), every other state is impossible. The component
+  // columns of digital silence mean nothing.
   std::vector<bool> digital_silence;
   Eigen::Index sound_frames = 0;       // frames that are not digital silence
   std::vector<int> column_of_node;     // graph node -> column
@@ -47,8 +50,8 @@ struct Emissions {
 };
 
 // Fills `out` for `features` (frames x D) and the states of `graph`; `digital_silence` is empty or
-// has a flag per frame.
+// has a flag per frame, `silence_states` are the model's SIL states.
 void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out,
-                       const std::vector<bool>& digital_silence = {});
+                       const std::vector<bool>& digital_silence = {}, const std::vector<int>& silence_states = {});
 
 }  // namespace lipmotion::align

@@ -73,7 +73,7 @@ bool accumulate(const AcousticModel& model, const StateScorer& scorer, const Tra
   const Eigen::Index T = x.rows();
   if (graph.minimum_frames() > T || T == 0) return false;
   Emissions& em = ws.emissions;
-  compute_emissions(scorer, graph, x, em, utterance.digital_silence);
+  compute_emissions(scorer, graph, x, em, utterance.digital_silence, model.hmms[kSilence].states);
   const double log_total = forward(graph, em, ws.fb.alpha);
   if (!std::isfinite(log_total)) return false;
   backward(graph, em, ws.fb.beta);
@@ -97,13 +97,11 @@ bool accumulate(const AcousticModel& model, const StateScorer& scorer, const Tra
   // State occupancies (nodes sharing a state, as sp and SIL's middle state do, add up).
   const auto S = static_cast<Eigen::Index>(em.used_states.size());
   ws.state_posterior.setZero(T, S);
-  for (Eigen::Index t = 0; t < T; ++t) {
-    if (!em.digital_silence.empty() && em.digital_silence[static_cast<std::size_t>(t)]) continue;  // no observation
+  for (Eigen::Index t = 0; t < T; ++t)
     for (int j = 0; j < graph.node_count(); ++j) {
       const double gamma = std::exp(alpha(t, j) + beta(t, j) - log_total);
       if (gamma > kMinPosterior) ws.state_posterior(t, em.column_of_node[j]) += gamma;
     }
-  }
   const Eigen::Index D = x.cols();
   ws.lifted.resize(T, 2 * D);
   ws.lifted.leftCols(D) = x;
@@ -117,6 +115,10 @@ bool accumulate(const AcousticModel& model, const StateScorer& scorer, const Tra
                               .exp()
                               .colwise() *
                           ws.state_posterior.col(c).array();
+    // Digital silence is no observation: it teaches the Gaussians nothing (and the -inf
+    // log-likelihoods of the speech states before and after the sound would make the shares NaN).
+    for (std::size_t t = 0; t < em.digital_silence.size(); ++t)
+      if (em.digital_silence[t]) ws.responsibilities.row(static_cast<Eigen::Index>(t)).setZero();
     StateAccumulator& sa = acc.states[em.used_states[c]];
     sa.occupancy += ws.responsibilities.colwise().sum().transpose();
     sa.moments.noalias() += ws.responsibilities.transpose() * ws.lifted;
@@ -201,7 +203,7 @@ std::vector<Decoding> decode_utterances(const AcousticModel& model, const StateS
         if (graph.minimum_frames() > utterances[i].features.rows()) return;
         Emissions em;
         ViterbiWorkspace ws;
-        compute_emissions(scorer, graph, utterances[i].features, em, utterances[i].digital_silence);
+        compute_emissions(scorer, graph, utterances[i].features, em, utterances[i].digital_silence, model.hmms[kSilence].states);
         decodings[i] = decode(graph, em, ws, model.hmms[kSilence].states);
       },
       options.threads);
@@ -254,7 +256,7 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
         if (!decodings[i].found) return;
         Emissions em;
         ViterbiWorkspace ws;
-        compute_emissions(scorer, loop, utterances[i].features, em, utterances[i].digital_silence);
+        compute_emissions(scorer, loop, utterances[i].features, em, utterances[i].digital_silence, silence_states);
         const Decoding free = decode(loop, em, ws, silence_states);
         if (free.found) mismatch[i] = free.score() - decodings[i].score();
       },
