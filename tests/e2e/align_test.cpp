@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -110,11 +111,61 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   // what brings the boundaries this close: without them the same clips fare clearly worse.
   const auto uncorrected = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
                                     (sample_dir() / "align").string(), "--aligner", shipped_model().string(),
-                                    "--no-recognition", "--no-boundary-corrections", "--report", temp("plain.json").string()});
+                                    "--no-recognition", "--no-boundary-corrections", "--report", temp("plain.json").string(),
+                                    "--figure", temp("plain.svg").string()});
   ASSERT_EQ(uncorrected.exit_code, 0) << uncorrected.err;
   const double plain_20ms = nlohmann::json::parse(std::ifstream(temp("plain.json")))["within_20ms"].get<double>();
+  // The figure's data agrees with the report: its cumulative curve at 20 ms is the same share.
+  EXPECT_NE(testing::file_contents(temp("plain.svg")).find("<svg"), std::string::npos);
+  EXPECT_NE(testing::file_contents(temp("plain.gp")).find("plain.dat"), std::string::npos);
+  EXPECT_NE(testing::file_contents(temp("plain.dat")).find(fmt::format("\n20 {:.3f} ", 100 * plain_20ms)), std::string::npos)
+      << plain_20ms;
   std::printf("embedded clips without boundary corrections: %.1f%% within 20 ms\n", 100 * plain_20ms);
   EXPECT_GT(fraction_20ms, plain_20ms + 0.03);
+}
+
+TEST_F(AlignCli, AlignsACorpusInOneRunAsClipByClip) {
+  const fs::path out = temp("aligned");
+  const auto r = run_cli({"align", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(), "--aligner",
+                          shipped_model().string(), "-o", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> ids = embedded_ids();
+  EXPECT_NE(r.out.find(fmt::format("aligned {} of {} clips", ids.size(), ids.size())), std::string::npos) << r.out;
+  EXPECT_EQ(testing::list_files(out).size(), ids.size());
+  // The same alignment as `align` of the one clip, byte for byte.
+  const auto one = run_cli({"align", sample_video(ids.front()).string(), "--transcript", sample_align(ids.front()).string(),
+                            "--aligner", shipped_model().string(), "-o", temp("one.json").string()});
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_EQ(testing::file_contents(out / (ids.front() + ".json")), testing::file_contents(temp("one.json")));
+}
+
+TEST_F(AlignCli, CorpusRunWritesWhatItCanAndNamesTheRefusedClips) {
+  // Two clips beside their transcripts: one right, one another sentence of the grammar.
+  const fs::path corpus = temp("corpus");
+  fs::create_directories(corpus);
+  fs::copy_file(sample_video("bbie9s"), corpus / "bbie9s.mpg");
+  fs::copy_file(sample_video("bbir7s"), corpus / "bbir7s.mpg");
+  fs::copy_file(sample_align("bbir7s"), corpus / "bbir7s.align");
+  testing::write_file(corpus / "bbie9s.txt", "place green with q seven again\n");
+  const auto r = run_cli({"align", corpus.string(), "--format", "lab", "-o", temp("labs").string()});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("lipmotion: error: 1 of 2 clips could not be aligned (bbie9s"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("warning: bbie9s"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(temp("labs") / "bbir7s.lab"));
+  EXPECT_FALSE(fs::exists(temp("labs") / "bbie9s.lab"));
+  // Alignment transcripts are inputs: a run that would write over them writes nothing.
+  testing::write_file(corpus / "bbie9s.txt", "bin blue in e nine soon\n");
+  const auto json_in = run_cli({"labels", (corpus / "bbir7s.align").string(), "-o", (corpus / "bbir7s.json").string()});
+  ASSERT_EQ(json_in.exit_code, 0) << json_in.err;
+  fs::remove(corpus / "bbir7s.align");
+  const std::string before = testing::file_contents(corpus / "bbir7s.json");
+  const auto over = run_cli({"align", corpus.string(), "-o", corpus.string()});
+  EXPECT_EQ(over.exit_code, 2) << over.err;
+  EXPECT_NE(over.err.find("overwrite an input"), std::string::npos) << over.err;
+  EXPECT_EQ(testing::file_contents(corpus / "bbir7s.json"), before);
+  EXPECT_FALSE(fs::exists(corpus / "bbie9s.json"));
+  EXPECT_EQ(run_cli({"align", corpus.string(), "--text", "bin", "-o", temp("x").string()}).exit_code, 2);
+  EXPECT_EQ(run_cli({"align", corpus.string(), "--format", "wav", "-o", temp("x").string()}).exit_code, 2);
 }
 
 TEST_F(AlignCli, WritesLabAndTextGridAndTakesTextAndDefaultModel) {
@@ -193,6 +244,9 @@ TEST_F(AlignCli, BadInputsAreClearErrors) {
   EXPECT_EQ(run_cli({"align", video, "--aligner", model, "-o", out}).exit_code, 2);  // no words at all
   expect_one_line_error(run_cli({"recognize", temp("nothing.mpg").string(), "--aligner", model, "-o", out}), "nothing.mpg");
   expect_one_line_error(run_cli({"aligner", "train", temp("nowhere").string(), "-o", temp("m.hmm").string()}), "nowhere");
+  expect_one_line_error(run_cli({"aligner", "evaluate", video, "--transcripts", (sample_dir() / "align").string(), "--aligner",
+                                 model, "--figure", temp("errors.pdf").string()}),
+                        ".png or .svg");
   expect_no_output();
 }
 
