@@ -1,5 +1,6 @@
 // Training on synthetic speech drawn from known phone models: EM never lowers the likelihood,
 // the trained model finds the true phone boundaries, and threads do not change the result.
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -77,7 +78,8 @@ double boundaries_found(const AcousticModel& model, const Synthetic& corpus) {
     const HmmGraph graph = build_sentence_graph(model, corpus.utterances[u].words);
     Emissions em;
     ViterbiWorkspace ws;
-    compute_emissions(scorer, graph, corpus.utterances[u].features, em);
+    compute_emissions(scorer, graph, corpus.utterances[u].features, em, corpus.utterances[u].digital_silence,
+                      model.hmms[kSilence].states);
     const Decoding d = decode(graph, em, ws, model.hmms[kSilence].states);
     EXPECT_TRUE(d.found);
     EXPECT_GT(d.speech_margin, 1.0);
@@ -189,6 +191,69 @@ TEST(Trainer, WordHmmStatesAreClonedFromTheirPhones) {
       EXPECT_GE(word.hmm.states[static_cast<std::size_t>(s)], static_cast<int>(phones.states.size()));
     }
   EXPECT_EQ(add_word_hmms(model, corpus.utterances, options), 0u) << "a pronunciation gets one word HMM";
+}
+
+// `corpus` with `before` frames of digital silence in front of every utterance and `after` at its
+// end: features as HTK gives them there (log energy LZERO in the last dimension), flagged.
+Synthetic with_digital_silence(Synthetic corpus, Eigen::Index before, Eigen::Index after) {
+  for (std::size_t u = 0; u < corpus.utterances.size(); ++u) {
+    TrainingUtterance& utt = corpus.utterances[u];
+    const Eigen::Index T = utt.features.rows();
+    RowMatrix padded = RowMatrix::Zero(before + T + after, utt.features.cols());
+    padded.col(utt.features.cols() - 1).setConstant(-1.0e10);
+    padded.middleRows(before, T) = utt.features;
+    utt.features = padded;
+    utt.digital_silence.assign(static_cast<std::size_t>(before + T + after), true);
+    std::fill_n(utt.digital_silence.begin() + before, T, false);
+    for (int& b : corpus.boundaries[u]) b += static_cast<int>(before);
+  }
+  return corpus;
+}
+
+TEST(Trainer, DigitalSilenceTeachesNothingAndOnlySilenceLiesAtTheEdges) {
+  const Synthetic corpus = make_corpus(30, 5);
+  const Synthetic padded = with_digital_silence(corpus, 12, 7);
+  TrainingOptions options = quick_options();
+  const AcousticModel model = train_acoustic_model(padded.utterances, options, "X");
+  // No state learnt anything from the floors.
+  for (const DiagonalGmm& g : model.states) {
+    EXPECT_LT(g.means.cwiseAbs().maxCoeff(), 100.0);
+    EXPECT_LT(g.variances.maxCoeff(), 100.0);
+  }
+  EXPECT_GE(boundaries_found(model, padded), 0.95);
+
+  // Before the first frame with sound and after the last only SIL's states; digital silence
+  // between frames with sound is no evidence for any state.
+  TrainingUtterance utt = padded.utterances[0];
+  std::fill_n(utt.digital_silence.begin() + 40, 3, true);
+  const HmmGraph graph = build_sentence_graph(model, utt.words);
+  const StateScorer scorer(model);
+  Emissions em;
+  compute_emissions(scorer, graph, utt.features, em, utt.digital_silence, model.hmms[kSilence].states);
+  const std::vector<int>& silence = model.hmms[kSilence].states;
+  for (std::size_t c = 0; c < em.used_states.size(); ++c) {
+    const bool is_silence = std::find(silence.begin(), silence.end(), em.used_states[c]) != silence.end();
+    const auto column = static_cast<Eigen::Index>(c);
+    EXPECT_EQ(em.state_log_likelihood(0, column), is_silence ? 0.0 : kLogZero);
+    EXPECT_EQ(em.state_log_likelihood(em.frames() - 1, column), is_silence ? 0.0 : kLogZero);
+    EXPECT_EQ(em.state_log_likelihood(41, column), 0.0);
+  }
+  EXPECT_EQ(em.sound_frames, corpus.utterances[0].features.rows() - 3);
+
+  // The score is the mean over the frames with sound, close to what the utterance scores without
+  // the zeros.
+  ViterbiWorkspace ws;
+  const Decoding with_zeros = decode(graph, em, ws, silence);
+  compute_emissions(scorer, graph, corpus.utterances[0].features, em);
+  const Decoding without = decode(graph, em, ws, silence);
+  ASSERT_TRUE(with_zeros.found && without.found);
+  EXPECT_NEAR(with_zeros.score(), without.score(), 2.0);
+  EXPECT_TRUE(std::isfinite(with_zeros.speech_margin));
+
+  // An utterance that is digital silence throughout is left out of training.
+  Synthetic silent = with_digital_silence(make_corpus(1, 3), 0, 0);
+  silent.utterances[0].digital_silence.assign(silent.utterances[0].digital_silence.size(), true);
+  EXPECT_THROW(train_acoustic_model(silent.utterances, options, "X"), Error);
 }
 
 TEST(Trainer, RejectsUnusableInput) {

@@ -226,6 +226,71 @@ TEST(Mfcc, DitherGivesDigitalSilenceAFiniteEnergy) {
   EXPECT_NEAR(dithered(last, 0), plain(last, 0), 1e-3);
 }
 
+TEST(Mfcc, DigitalSilenceIsEveryFrameWhoseWindowHoldsOnlyZeros) {
+  // 1 s of zeros (frames 0 ... 97 lie inside it; 98 and 99 reach the noise), 0.5 s of noise,
+  // 0.2 s of zeros (frames 150 ... 167 lie inside), then noise again.
+  std::vector<float> x(16000, 0.0f);
+  const std::vector<float> a = noise(8000, 7), b = noise(8000, 8);
+  x.insert(x.end(), a.begin(), a.end());
+  x.insert(x.end(), 3200, 0.0f);
+  x.insert(x.end(), b.begin(), b.end());
+  const MfccExtractor extractor(with_kind("MFCC_E_D_A_Z"));
+  const std::vector<bool> silent = extractor.digital_silence(x);
+  ASSERT_EQ(static_cast<Eigen::Index>(silent.size()), extractor.frame_count(x.size()));
+  for (std::size_t t = 0; t < silent.size(); ++t) {
+    const bool expected = t <= 97 || (t >= 150 && t <= 167);
+    EXPECT_EQ(silent[t], expected) << "frame " << t;
+  }
+  MfccOptions dithered = with_kind("MFCC_E_D_A_Z");
+  dithered.add_dither = 1.0;
+  const std::vector<bool> none = MfccExtractor(dithered).digital_silence(x);
+  EXPECT_EQ(std::count(none.begin(), none.end(), true), 0);
+}
+
+TEST(Mfcc, DigitalSilenceDoesNotReachTheFramesWithSound) {
+  // The same noise with 1 s of zeros before it (100 frames exactly) and 0.3 s inside: the frames
+  // with sound get the features they have without the zeros: the deltas and accelerations of
+  // each run of sound from that run alone (frames more than 4 from its edges exactly the same),
+  // the cepstral mean from the frames with sound only.
+  const std::vector<float> speech = noise(24000, 9);
+  std::vector<float> padded(16000, 0.0f);
+  padded.insert(padded.end(), speech.begin(), speech.end());
+  const MfccExtractor plain(with_kind("MFCC_E_D_A"));
+  const FeatureMatrix reference = plain.compute(speech);
+  const FeatureMatrix moved = plain.compute(padded);
+  ASSERT_EQ(moved.rows(), reference.rows() + 100);
+  EXPECT_EQ(moved(0, 12), -1.0e10);  // HTK's LZERO, kept for the silent frames themselves
+  EXPECT_EQ(moved.bottomRows(reference.rows() - 4), reference.bottomRows(reference.rows() - 4));
+  EXPECT_LT(moved.bottomRows(reference.rows()).cwiseAbs().maxCoeff(), 1e3);  // no LZERO in the deltas
+
+  // A gap of zeros inside the sound: the frames with sound stay finite, and the frames far from
+  // it are as without it.
+  std::vector<float> gapped = speech;
+  gapped.insert(gapped.begin() + 12000, 4800, 0.0f);
+  const FeatureMatrix with_gap = plain.compute(gapped);
+  const std::vector<bool> silent = plain.digital_silence(gapped);
+  for (Eigen::Index t = 0; t < with_gap.rows(); ++t) {
+    if (!silent[static_cast<std::size_t>(t)]) {
+      EXPECT_LT(with_gap.row(t).cwiseAbs().maxCoeff(), 1e3) << "frame " << t;
+    }
+  }
+  EXPECT_EQ(with_gap.topRows(60), reference.topRows(60));
+
+  // _Z: the mean over the frames with sound is removed, the zeros' floors do not pull it.
+  const MfccExtractor centred(with_kind("MFCC_E_D_A_Z"));
+  const FeatureMatrix z = centred.compute(padded);
+  const std::vector<bool> padded_silent = centred.digital_silence(padded);
+  Eigen::RowVectorXd mean = Eigen::RowVectorXd::Zero(13);
+  int sound = 0;
+  for (Eigen::Index t = 0; t < z.rows(); ++t)
+    if (!padded_silent[static_cast<std::size_t>(t)]) mean += z.row(t).head(13), ++sound;
+  mean /= sound;
+  for (int j = 0; j < 12; ++j) EXPECT_NEAR(mean[j], 0.0, 1e-9) << j;
+  const FeatureMatrix z_reference = centred.compute(speech);
+  // Two frames reach into the zeros, so the means differ a little.
+  EXPECT_LT(largest_difference(z.bottomRows(reference.rows() - 4), z_reference.bottomRows(reference.rows() - 4)), 0.2);
+}
+
 TEST(Mfcc, ResultDoesNotDependOnTheThreadCount) {
   const std::vector<float> x = noise(16000 * 12, 6);  // 1198 frames: several work blocks
   const MfccExtractor extractor(with_kind("MFCC_0_D_A"));

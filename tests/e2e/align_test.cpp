@@ -50,17 +50,6 @@ std::vector<WordTimes> read_grid_words(const fs::path& path) {
   return words;
 }
 
-// A 16-bit mono WAV file of `samples`.
-void write_wav(const fs::path& path, const std::vector<std::int16_t>& samples, int rate = 16000) {
-  std::ofstream out(path, std::ios::binary);
-  const auto u32 = [&](std::uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
-  const auto u16 = [&](std::uint16_t v) { out.write(reinterpret_cast<const char*>(&v), 2); };
-  const auto bytes = static_cast<std::uint32_t>(samples.size() * 2);
-  out.write("RIFF", 4), u32(36 + bytes), out.write("WAVEfmt ", 8), u32(16), u16(1), u16(1), u32(rate),
-      u32(rate * 2), u16(2), u16(16), out.write("data", 4), u32(bytes);
-  out.write(reinterpret_cast<const char*>(samples.data()), bytes);
-}
-
 class AlignCli : public testing::TempDirTest {
  protected:
   void expect_one_line_error(const testing::CliResult& r, const std::string& fragment) {
@@ -213,12 +202,12 @@ TEST_F(AlignCli, BadInputsAreClearErrors) {
   std::ofstream(temp("corrupt.hmm")) << "LIPMOTION-ALIGNER\n garbage";
   std::ofstream(temp("foreign.hmm")) << "{\"not\": \"a model\"}";
   std::ofstream(temp("empty.txt")) << "  \n";
-  write_wav(temp("silence.wav"), std::vector<std::int16_t>(48000, 0));
+  testing::write_wav(temp("silence.wav"), std::vector<std::int16_t>(48000, 0));
   std::mt19937 rng(1);
   std::normal_distribution<double> hiss(0.0, 30.0);
   std::vector<std::int16_t> noise(48000);
   for (auto& s : noise) s = static_cast<std::int16_t>(hiss(rng));
-  write_wav(temp("hiss.wav"), noise);
+  testing::write_wav(temp("hiss.wav"), noise);
   inputs_ = testing::list_files(temp_dir()).size();
   expect_one_line_error(run_cli({"align", video, "--text", "bin blue", "--aligner", temp("corrupt.hmm").string(), "-o", out}),
                         "corrupt.hmm");

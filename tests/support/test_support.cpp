@@ -112,6 +112,23 @@ CliResult run_cli(const std::vector<std::string>& args, const std::string& input
   return ::testing::AssertionSuccess();
 }
 
+void write_wav(const fs::path& file, const std::vector<std::int16_t>& samples, int sample_rate) {
+  std::ofstream out(file, std::ios::binary);
+  const auto put = [&](std::uint32_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) out.put(static_cast<char>((v >> (8 * i)) & 0xff));
+  };
+  const auto data_bytes = static_cast<std::uint32_t>(samples.size() * 2);
+  const auto rate = static_cast<std::uint32_t>(sample_rate);
+  out.write("RIFF", 4);
+  put(36 + data_bytes, 4);
+  out.write("WAVEfmt ", 8);
+  put(16, 4), put(1, 2), put(1, 2), put(rate, 4), put(rate * 2, 4), put(2, 2), put(16, 2);
+  out.write("data", 4);
+  put(data_bytes, 4);
+  for (std::int16_t s : samples) put(static_cast<std::uint16_t>(s), 2);
+  if (!out) throw std::runtime_error("cannot write " + file.string());
+}
+
 void TempDirTest::SetUp() {
   std::random_device rd;
   dir_ = fs::temp_directory_path() /

@@ -2,6 +2,7 @@
 // and running the lipmotion CLI as a user would.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -48,6 +49,9 @@ class TempDirTest : public ::testing::Test {
 std::string file_contents(const std::filesystem::path& file);
 // Writes `content` to `file` byte for byte (test inputs, good and bad).
 void write_file(const std::filesystem::path& file, const std::string& content);
+
+// A 16-bit PCM mono WAV file of `samples` (made-up test audio).
+void write_wav(const std::filesystem::path& file, const std::vector<std::int16_t>& samples, int sample_rate = 16000);
 
 // Files in a folder (recursively), for checking that a failed command left nothing behind.
 std::vector<std::filesystem::path> list_files(const std::filesystem::path& dir);
