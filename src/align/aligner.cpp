@@ -40,13 +40,6 @@ Alignment to_alignment(const Decoding& decoding, const Utterance& utterance, con
   return alignment;
 }
 
-// Frames from the first with sound to the last (all of them without digital silence).
-Eigen::Index sound_span(const std::vector<bool>& digital_silence) {
-  const auto first = std::find(digital_silence.begin(), digital_silence.end(), false);
-  const auto last = std::find(digital_silence.rbegin(), digital_silence.rend(), false);
-  return std::max<Eigen::Index>(0, static_cast<Eigen::Index>(digital_silence.rend() - last) - (first - digital_silence.begin()));
-}
-
 // The words that the decoding puts mostly (at least half their frames) on digital silence: nothing
 // can have been said there.
 std::vector<std::string> words_in_digital_silence(const Decoding& decoding, const std::vector<bool>& digital_silence,
@@ -113,12 +106,13 @@ Decoding Aligner::decode_transcript(const Utterance& utterance, const std::vecto
   ViterbiWorkspace workspace;
   compute_emissions(scorer_, graph, utterance.features, emissions, utterance.digital_silence, model_.hmms[kSilence].states);
   Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
-  if (!decoding.found && !utterance.digital_silence.empty())
+  if (!decoding.found && !utterance.digital_silence.empty()) {
+    const auto [first_sound, end_of_sound] = sound_bounds(utterance.digital_silence);
     throw Error(fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
                             "the audio has sound for only {:.2f} s of its {:.2f} s (the rest is digital silence)",
                             words.size(), needed * utterance.frame_shift,
-                            static_cast<double>(sound_span(utterance.digital_silence)) * utterance.frame_shift,
-                            utterance.duration));
+                            static_cast<double>(end_of_sound - first_sound) * utterance.frame_shift, utterance.duration));
+  }
   if (!decoding.found) throw Error("no alignment of the transcript fits the audio");
   return decoding;
 }

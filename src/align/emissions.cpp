@@ -30,6 +30,13 @@ StateScorer::StateScorer(const AcousticModel& model) : dim_(model.dim()) {
   }
 }
 
+std::pair<Eigen::Index, Eigen::Index> sound_bounds(const std::vector<bool>& digital_silence) {
+  const auto first = std::find(digital_silence.begin(), digital_silence.end(), false);
+  if (first == digital_silence.end()) return {0, 0};
+  const auto last = std::find(digital_silence.rbegin(), digital_silence.rend(), false);
+  return {static_cast<Eigen::Index>(first - digital_silence.begin()), static_cast<Eigen::Index>(digital_silence.rend() - last)};
+}
+
 void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out,
                        const std::vector<bool>& digital_silence, const std::vector<int>& silence_states) {
   const Eigen::Index D = scorer.dim();
@@ -85,8 +92,7 @@ void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const R
   out.digital_silence = digital_silence;
   out.sound_frames = T;
   if (digital_silence.empty()) return;
-  const auto first_sound = static_cast<Eigen::Index>(std::find(digital_silence.begin(), digital_silence.end(), false) - digital_silence.begin());
-  const auto end_of_sound = static_cast<Eigen::Index>(digital_silence.rend() - std::find(digital_silence.rbegin(), digital_silence.rend(), false));
+  const auto [first_sound, end_of_sound] = sound_bounds(digital_silence);
   Eigen::RowVectorXd only_silence = Eigen::RowVectorXd::Constant(static_cast<Eigen::Index>(out.used_states.size()), kLogZero);
   for (std::size_t c = 0; c < out.used_states.size(); ++c)
     if (std::find(silence_states.begin(), silence_states.end(), out.used_states[c]) != silence_states.end())

@@ -4,6 +4,7 @@
 // product (frames x 2D times 2D x components).
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include "align/acoustic_model.hpp"
@@ -48,6 +49,9 @@ struct Emissions {
   Eigen::Index frames() const { return state_log_likelihood.rows(); }
   double node(Eigen::Index t, int node_index) const { return state_log_likelihood(t, column_of_node[node_index]); }
 };
+
+// [first, end): the frames from the first with sound to the last ([0, 0) when none has sound).
+std::pair<Eigen::Index, Eigen::Index> sound_bounds(const std::vector<bool>& digital_silence);
 
 // Fills `out` for `features` (frames x D) and the states of `graph`; `digital_silence` is empty or
 // has a flag per frame, `silence_states` are the model's SIL states.

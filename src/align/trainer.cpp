@@ -181,8 +181,7 @@ std::pair<Eigen::VectorXd, Eigen::VectorXd> global_moments(std::span<const Train
   double n = 0.0;
   for (const TrainingUtterance& u : utterances) {
     if (u.features.cols() != D) throw Error("utterance " + u.id + " has features of another dimension");
-    const RowMatrix sound = u.digital_silence.empty() ? RowMatrix() : u.sound_features();
-    const RowMatrix& x = u.digital_silence.empty() ? u.features : sound;
+    const RowMatrix x = u.sound_features();
     sum += x.colwise().sum().transpose();
     sum_sq += x.array().square().colwise().sum().matrix().transpose();
     n += static_cast<double>(x.rows());
