@@ -3,12 +3,16 @@ add_library(lipmotion_align STATIC
   aligner.cpp
   boundary_corrections.cpp
   boundary_figure.cpp
+  boundary_refinement.cpp
   corpus.cpp
   decoder.cpp
   emissions.cpp
   features.cpp
   graph.cpp
   hmm_algorithms.cpp
+  listen.cpp
+  streaming_features.cpp
+  streaming_recognizer.cpp
   tasks.cpp
   trainer.cpp)
 target_link_libraries(lipmotion_align PUBLIC lipmotion_audio lipmotion_media lipmotion_phonetics lipmotion_core Eigen3::Eigen
