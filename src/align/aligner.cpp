@@ -91,44 +91,61 @@ double Aligner::mismatch_threshold(const AlignOptions& options) const {
                   model_.mismatches.mean + options.max_mismatch_deviations * model_.mismatches.stddev);
 }
 
-Decoding Aligner::decode_transcript(const Utterance& utterance, const std::vector<std::string>& words,
-                                    const std::vector<WordPronunciations>& pronunciations,
-                                    const SentenceGraphOptions& graph_options) const {
+Aligner::TranscriptDecoding Aligner::decode_transcript(const Utterance& utterance, const std::vector<std::string>& words,
+                                                       const std::vector<WordPronunciations>& pronunciations,
+                                                       const SentenceGraphOptions& graph_options) const {
   if (words.empty()) throw Error("the transcript has no words");
   if (words.size() != pronunciations.size()) throw Error("internal error: words and pronunciations differ in number");
   check_utterance(model_, utterance);
-  const HmmGraph graph = build_sentence_graph(model_, pronunciations, graph_options);
-  const int needed = graph.minimum_frames();
+  TranscriptDecoding forced{build_sentence_graph(model_, pronunciations, graph_options), {}, {}};
+  const int needed = forced.graph.minimum_frames();
   if (needed > utterance.features.rows())
     throw Error(fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
                             "the audio lasts {:.2f} s",
                             words.size(), needed * utterance.frame_shift, utterance.duration));
-  Emissions emissions;
   ViterbiWorkspace workspace;
-  compute_emissions(scorer_, graph, utterance.features, emissions, utterance.digital_silence, model_.hmms[kSilence].states);
-  Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
-  if (!decoding.found && !utterance.digital_silence.empty()) {
+  compute_emissions(scorer_, forced.graph, utterance.features, forced.emissions, utterance.digital_silence,
+                    model_.hmms[kSilence].states);
+  forced.decoding = decode(forced.graph, forced.emissions, workspace, model_.hmms[kSilence].states);
+  if (!forced.decoding.found && !utterance.digital_silence.empty()) {
     const auto [first_sound, end_of_sound] = sound_bounds(utterance.digital_silence);
     throw Error(fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
                             "the audio has sound for only {:.2f} s of its {:.2f} s (the rest is digital silence)",
                             words.size(), needed * utterance.frame_shift,
                             static_cast<double>(end_of_sound - first_sound) * utterance.frame_shift, utterance.duration));
   }
-  if (!decoding.found) throw Error("no alignment of the transcript fits the audio");
-  return decoding;
+  if (!forced.decoding.found) throw Error("no alignment of the transcript fits the audio");
+  return forced;
+}
+
+void Aligner::place_boundaries(Alignment& alignment, TranscriptDecoding& forced, std::size_t words,
+                               const AlignOptions& options, double frame_shift) const {
+  if (options.posterior_boundaries && model_.posterior_boundary_scale > 0.0) {
+    // Emissions are not needed after this: scaled in place.
+    forced.emissions.state_log_likelihood *= model_.posterior_boundary_scale;
+    ForwardBackwardWorkspace posterior_workspace;
+    move_to_posterior_medians(
+        alignment, word_boundary_posteriors(forced.graph, forced.emissions, static_cast<int>(words), posterior_workspace),
+        frame_shift);
+  }
+  if (options.correct_boundaries) model_.boundary_corrections.apply(alignment, frame_shift);
 }
 
 Alignment Aligner::force_align(const Utterance& utterance, const std::vector<std::string>& words,
-                               const std::vector<WordPronunciations>& pronunciations,
-                               const SentenceGraphOptions& graph) const {
-  return to_alignment(decode_transcript(utterance, words, pronunciations, graph), utterance, words);
+                               const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options) const {
+  options.validate();
+  TranscriptDecoding forced = decode_transcript(utterance, words, pronunciations, options.graph);
+  Alignment alignment = to_alignment(forced.decoding, utterance, words);
+  place_boundaries(alignment, forced, words.size(), options, utterance.frame_shift);
+  return alignment;
 }
 
 Alignment Aligner::align(const Utterance& utterance, const std::vector<std::string>& words,
                          const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options,
                          AlignmentChecks* checks) const {
   options.validate();
-  const Decoding decoding = decode_transcript(utterance, words, pronunciations, options.graph);
+  TranscriptDecoding forced = decode_transcript(utterance, words, pronunciations, options.graph);
+  const Decoding& decoding = forced.decoding;
   const Decoding free = recognize_decoding(utterance, PhoneLoopOptions{});
   AlignmentChecks figures{decoding.speech_margin, decoding.score(), free.score()};
   if (checks != nullptr) *checks = figures;
@@ -150,15 +167,7 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
     throw Error(fmt::format("the alignment is implausible: score {:.2f} per frame, while the model's training "
                             "utterances score {:.2f} +- {:.2f} (the transcript probably does not match the audio)",
                             *alignment.score, model_.scores.mean, model_.scores.stddev));
-  if (options.posterior_boundaries && model_.posterior_boundary_scale > 0.0) {
-    // Emissions are not needed after this: scaled in place.
-    emissions.state_log_likelihood *= model_.posterior_boundary_scale;
-    ForwardBackwardWorkspace posterior_workspace;
-    move_to_posterior_medians(alignment,
-                              word_boundary_posteriors(graph, emissions, static_cast<int>(words.size()), posterior_workspace),
-                              utterance.frame_shift);
-  }
-  if (options.correct_boundaries) model_.boundary_corrections.apply(alignment, utterance.frame_shift);
+  place_boundaries(alignment, forced, words.size(), options, utterance.frame_shift);
   return alignment;
 }
 

@@ -70,11 +70,11 @@ class Aligner {
                   const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options = {},
                   AlignmentChecks* checks = nullptr) const;
   // The transcript's best path without the refusal checks (and so without free phone
-  // recognition) and without boundary corrections: for utterances whose transcripts are known to
-  // be right, as training's. Error only when the transcript is empty or cannot fit the audio.
+  // recognition), its word boundaries placed as `options` say (posteriors, corrections; its
+  // thresholds are not used): for utterances whose transcripts are known to be right, as
+  // training's. Error only when the transcript is empty or cannot fit the audio.
   Alignment force_align(const Utterance& utterance, const std::vector<std::string>& words,
-                        const std::vector<WordPronunciations>& pronunciations,
-                        const SentenceGraphOptions& graph = {}) const;
+                        const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options = {}) const;
   // Phone recognition with the model's phone bigram: `words` is empty.
   Alignment recognize(const Utterance& utterance, const PhoneLoopOptions& options = {}) const;
 
@@ -84,9 +84,18 @@ class Aligner {
 
  private:
   Decoding recognize_decoding(const Utterance& utterance, const PhoneLoopOptions& options) const;
-  Decoding decode_transcript(const Utterance& utterance, const std::vector<std::string>& words,
-                             const std::vector<WordPronunciations>& pronunciations,
-                             const SentenceGraphOptions& graph) const;
+  // The transcript's sentence graph, its emissions and its best path.
+  struct TranscriptDecoding {
+    HmmGraph graph;
+    Emissions emissions;
+    Decoding decoding;
+  };
+  TranscriptDecoding decode_transcript(const Utterance& utterance, const std::vector<std::string>& words,
+                                       const std::vector<WordPronunciations>& pronunciations,
+                                       const SentenceGraphOptions& graph) const;
+  // The posterior medians and the corrections, as `options` ask (uses up `forced`'s emissions).
+  void place_boundaries(Alignment& alignment, TranscriptDecoding& forced, std::size_t words, const AlignOptions& options,
+                        double frame_shift) const;
 
   AcousticModel model_;
   StateScorer scorer_;

@@ -130,6 +130,8 @@ BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<cons
     }
   }
   const Aligner aligner(model);
+  AlignOptions options;  // as `align` places boundaries, uncorrected
+  options.correct_boundaries = false;
   std::vector<Alignment> aligned(entries.size());
   std::vector<char> unaligned(entries.size(), 0);
   Progress progress("aligning the training utterances", entries.size());
@@ -140,7 +142,7 @@ BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<cons
     // Without the refusal checks: they are for new audio, the training transcripts are known to be
     // right, and a model from little data would refuse its own training utterances.
     try {
-      aligned[i] = aligner.force_align(utterance, words, utterances[i].words, AlignOptions{}.graph);
+      aligned[i] = aligner.force_align(utterance, words, utterances[i].words, options);
     } catch (const Error&) {
       unaligned[i] = 1;  // left out: an empty alignment matches no reference
     }

@@ -382,7 +382,7 @@ TEST(StreamingRecognizer, WithoutTheCausalMeanAndLagItIsOfflineRecognition) {
     for (std::size_t at = 0; at < clip.samples.size(); at += 160)
       recognizer.push({clip.samples.data() + at, std::min<std::size_t>(160, clip.samples.size() - at)}, live);
     recognizer.finish(live);
-    const Utterance utterance{compute_mfcc(clip, features), features.target_rate * 1e-7, clip.duration()};
+    const Utterance utterance{compute_mfcc(clip, features), features.target_rate * 1e-7, clip.duration(), {}};
     const Alignment offline = Aligner(shipped.model).recognize(utterance);
     ASSERT_EQ(live.size(), offline.phones.size()) << id;
     for (std::size_t i = 0; i < live.size(); ++i) {
