@@ -1,8 +1,10 @@
 #include "align/aligner.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "align/boundary_refinement.hpp"
 #include "align/decoder.hpp"
@@ -17,7 +19,7 @@ namespace {
 Alignment to_alignment(const Decoding& decoding, const Utterance& utterance, const std::vector<std::string>& words) {
   Alignment alignment;
   alignment.duration = utterance.duration;
-  alignment.score = decoding.score(utterance.features.rows());
+  alignment.score = decoding.score();
   const auto time_of = [&](int frame) { return std::min(frame * utterance.frame_shift, utterance.duration); };
   int current_word = -1;
   for (const DecodedSegment& decoded : decoding.segments) {
@@ -39,10 +41,32 @@ Alignment to_alignment(const Decoding& decoding, const Utterance& utterance, con
   return alignment;
 }
 
-void check_dimensions(const AcousticModel& model, const Utterance& utterance) {
+// The words that the decoding puts mostly (at least half their frames) on digital silence: nothing
+// can have been said there.
+std::vector<std::string> words_in_digital_silence(const Decoding& decoding, const std::vector<bool>& digital_silence,
+                                                  const std::vector<std::string>& words) {
+  std::vector<std::string> unsounded;
+  if (digital_silence.empty()) return unsounded;
+  std::vector<int> frames(words.size(), 0), silent(words.size(), 0);
+  for (const DecodedSegment& decoded : decoding.segments) {
+    if (decoded.segment.word < 0) continue;
+    const auto w = static_cast<std::size_t>(decoded.segment.word);
+    frames[w] += decoded.end_frame - decoded.first_frame;
+    silent[w] += static_cast<int>(std::count(digital_silence.begin() + decoded.first_frame,
+                                             digital_silence.begin() + decoded.end_frame, true));
+  }
+  for (std::size_t w = 0; w < words.size(); ++w)
+    if (2 * silent[w] >= frames[w]) unsounded.push_back(words[w]);
+  return unsounded;
+}
+
+void check_utterance(const AcousticModel& model, const Utterance& utterance) {
   if (utterance.features.cols() != model.dim())
     throw Error(fmt::format("features have {} dimensions, the aligner model expects {}", utterance.features.cols(), model.dim()));
   if (utterance.features.rows() == 0) throw Error("the audio is too short for a single analysis frame");
+  if (!utterance.digital_silence.empty() &&
+      std::find(utterance.digital_silence.begin(), utterance.digital_silence.end(), false) == utterance.digital_silence.end())
+    throw Error("no speech: the audio is digital silence throughout (every sample is zero)");
 }
 
 }  // namespace
@@ -67,32 +91,73 @@ double Aligner::mismatch_threshold(const AlignOptions& options) const {
                   model_.mismatches.mean + options.max_mismatch_deviations * model_.mismatches.stddev);
 }
 
+Aligner::TranscriptDecoding Aligner::decode_transcript(const Utterance& utterance, const std::vector<std::string>& words,
+                                                       const std::vector<WordPronunciations>& pronunciations,
+                                                       const SentenceGraphOptions& graph_options) const {
+  if (words.empty()) throw Error("the transcript has no words");
+  if (words.size() != pronunciations.size()) throw Error("internal error: words and pronunciations differ in number");
+  check_utterance(model_, utterance);
+  TranscriptDecoding forced{build_sentence_graph(model_, pronunciations, graph_options), {}, {}};
+  const int needed = forced.graph.minimum_frames();
+  if (needed > utterance.features.rows())
+    throw Error(fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
+                            "the audio lasts {:.2f} s",
+                            words.size(), needed * utterance.frame_shift, utterance.duration));
+  ViterbiWorkspace workspace;
+  compute_emissions(scorer_, forced.graph, utterance.features, forced.emissions, utterance.digital_silence,
+                    model_.hmms[kSilence].states);
+  forced.decoding = decode(forced.graph, forced.emissions, workspace, model_.hmms[kSilence].states);
+  if (!forced.decoding.found && !utterance.digital_silence.empty()) {
+    const auto [first_sound, end_of_sound] = sound_bounds(utterance.digital_silence);
+    throw Error(fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
+                            "the audio has sound for only {:.2f} s of its {:.2f} s (the rest is digital silence)",
+                            words.size(), needed * utterance.frame_shift,
+                            static_cast<double>(end_of_sound - first_sound) * utterance.frame_shift, utterance.duration));
+  }
+  if (!forced.decoding.found) throw Error("no alignment of the transcript fits the audio");
+  return forced;
+}
+
+void Aligner::place_boundaries(Alignment& alignment, TranscriptDecoding& forced, std::size_t words,
+                               const AlignOptions& options, double frame_shift) const {
+  if (options.posterior_boundaries && model_.posterior_boundary_scale > 0.0) {
+    // Emissions are not needed after this: scaled in place.
+    forced.emissions.state_log_likelihood *= model_.posterior_boundary_scale;
+    ForwardBackwardWorkspace posterior_workspace;
+    move_to_posterior_medians(
+        alignment, word_boundary_posteriors(forced.graph, forced.emissions, static_cast<int>(words), posterior_workspace),
+        frame_shift);
+  }
+  if (options.correct_boundaries) model_.boundary_corrections.apply(alignment, frame_shift);
+}
+
+Alignment Aligner::force_align(const Utterance& utterance, const std::vector<std::string>& words,
+                               const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options) const {
+  options.validate();
+  TranscriptDecoding forced = decode_transcript(utterance, words, pronunciations, options.graph);
+  Alignment alignment = to_alignment(forced.decoding, utterance, words);
+  place_boundaries(alignment, forced, words.size(), options, utterance.frame_shift);
+  return alignment;
+}
+
 Alignment Aligner::align(const Utterance& utterance, const std::vector<std::string>& words,
                          const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options,
                          AlignmentChecks* checks) const {
   options.validate();
-  if (words.empty()) throw Error("the transcript has no words");
-  if (words.size() != pronunciations.size()) throw Error("internal error: words and pronunciations differ in number");
-  check_dimensions(model_, utterance);
-  const HmmGraph graph = build_sentence_graph(model_, pronunciations, options.graph);
-  const Eigen::Index T = utterance.features.rows();
-  const int needed = graph.minimum_frames();
-  if (needed > T)
-    throw Error(fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
-                            "the audio lasts {:.2f} s",
-                            words.size(), needed * utterance.frame_shift, utterance.duration));
-  Emissions emissions;
-  ViterbiWorkspace workspace;
-  compute_emissions(scorer_, graph, utterance.features, emissions);
-  const Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
-  if (!decoding.found) throw Error("no alignment of the transcript fits the audio");
+  TranscriptDecoding forced = decode_transcript(utterance, words, pronunciations, options.graph);
+  const Decoding& decoding = forced.decoding;
   const Decoding free = recognize_decoding(utterance, PhoneLoopOptions{});
-  AlignmentChecks figures{decoding.speech_margin, decoding.score(T), free.score(T)};
+  AlignmentChecks figures{decoding.speech_margin, decoding.score(), free.score()};
   if (checks != nullptr) *checks = figures;
   if (!(decoding.speech_margin >= options.min_speech_margin))
     throw Error(fmt::format("no speech found where the transcript's words would be (speech/silence margin {:.2f} per "
                             "frame, at least {:.2f} needed): is the audio silent or the wrong file?",
                             decoding.speech_margin, options.min_speech_margin));
+  const std::vector<std::string> unsounded = words_in_digital_silence(decoding, utterance.digital_silence, words);
+  if (!unsounded.empty())
+    throw Error(fmt::format("the transcript does not match the audio: aligned to it, {} of its words ('{}') fall where "
+                            "the audio is digital silence",
+                            unsounded.size(), fmt::join(unsounded, "', '")));
   Alignment alignment = to_alignment(decoding, utterance, words);
   if (figures.mismatch() > mismatch_threshold(options))
     throw Error(fmt::format("the transcript does not match the audio: aligned to it, the audio scores {:.2f} per frame "
@@ -102,27 +167,19 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
     throw Error(fmt::format("the alignment is implausible: score {:.2f} per frame, while the model's training "
                             "utterances score {:.2f} +- {:.2f} (the transcript probably does not match the audio)",
                             *alignment.score, model_.scores.mean, model_.scores.stddev));
-  if (options.posterior_boundaries && model_.posterior_boundary_scale > 0.0) {
-    // Emissions are not needed after this: scaled in place.
-    emissions.state_log_likelihood *= model_.posterior_boundary_scale;
-    ForwardBackwardWorkspace posterior_workspace;
-    move_to_posterior_medians(alignment,
-                              word_boundary_posteriors(graph, emissions, static_cast<int>(words.size()), posterior_workspace),
-                              utterance.frame_shift);
-  }
-  if (options.correct_boundaries) model_.boundary_corrections.apply(alignment, utterance.frame_shift);
+  place_boundaries(alignment, forced, words.size(), options, utterance.frame_shift);
   return alignment;
 }
 
 Decoding Aligner::recognize_decoding(const Utterance& utterance, const PhoneLoopOptions& options) const {
-  check_dimensions(model_, utterance);
+  check_utterance(model_, utterance);
   const bool default_loop = options.language_model_scale == PhoneLoopOptions{}.language_model_scale &&
                             options.phone_insertion_log_penalty == PhoneLoopOptions{}.phone_insertion_log_penalty;
   const HmmGraph custom = default_loop ? HmmGraph{} : build_phone_loop(model_, options);
   const HmmGraph& graph = default_loop ? phone_loop_ : custom;
   Emissions emissions;
   ViterbiWorkspace workspace;
-  compute_emissions(scorer_, graph, utterance.features, emissions);
+  compute_emissions(scorer_, graph, utterance.features, emissions, utterance.digital_silence, model_.hmms[kSilence].states);
   Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
   if (!decoding.found) throw Error("the audio is too short for phone recognition");
   return decoding;

@@ -52,6 +52,9 @@ struct Utterance {
   RowMatrix features;         // frames x D, as the model's feature configuration makes them
   double frame_shift = 0.01;  // seconds
   double duration = 0.0;      // of the audio, seconds
+  // Per frame, whether it is digital silence (MfccExtractor::digital_silence); empty: none is.
+  // Such frames are no evidence for any state, and the scores and checks leave them out.
+  std::vector<bool> digital_silence;
 };
 
 class Aligner {
@@ -59,12 +62,19 @@ class Aligner {
   explicit Aligner(AcousticModel model);
   const AcousticModel& model() const { return model_; }
 
-  // Throws Error when the transcript is empty or cannot fit, the audio shows no speech, the
-  // score is implausibly low, or free phone recognition explains the audio much better. The alignment's `score` is the mean log-likelihood per frame.
-  // `checks`, when given, receives the figures the checks used (also when one fails).
+  // Throws Error when the transcript is empty or cannot fit, the audio shows no speech (or is
+  // digital silence throughout), the score is implausibly low, or free phone recognition
+  // explains the audio much better. The alignment's `score` is the mean log-likelihood per frame
+  // with sound. `checks`, when given, receives the figures the checks used (also when one fails).
   Alignment align(const Utterance& utterance, const std::vector<std::string>& words,
                   const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options = {},
                   AlignmentChecks* checks = nullptr) const;
+  // The transcript's best path without the refusal checks (and so without free phone
+  // recognition), its word boundaries placed as `options` say (posteriors, corrections; its
+  // thresholds are not used): for utterances whose transcripts are known to be right, as
+  // training's. Error only when the transcript is empty or cannot fit the audio.
+  Alignment force_align(const Utterance& utterance, const std::vector<std::string>& words,
+                        const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options = {}) const;
   // Phone recognition with the model's phone bigram: `words` is empty.
   Alignment recognize(const Utterance& utterance, const PhoneLoopOptions& options = {}) const;
 
@@ -74,6 +84,18 @@ class Aligner {
 
  private:
   Decoding recognize_decoding(const Utterance& utterance, const PhoneLoopOptions& options) const;
+  // The transcript's sentence graph, its emissions and its best path.
+  struct TranscriptDecoding {
+    HmmGraph graph;
+    Emissions emissions;
+    Decoding decoding;
+  };
+  TranscriptDecoding decode_transcript(const Utterance& utterance, const std::vector<std::string>& words,
+                                       const std::vector<WordPronunciations>& pronunciations,
+                                       const SentenceGraphOptions& graph) const;
+  // The posterior medians and the corrections, as `options` ask (uses up `forced`'s emissions).
+  void place_boundaries(Alignment& alignment, TranscriptDecoding& forced, std::size_t words, const AlignOptions& options,
+                        double frame_shift) const;
 
   AcousticModel model_;
   StateScorer scorer_;

@@ -1,8 +1,10 @@
 #include "align/emissions.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "align/hmm_algorithms.hpp"
 #include "core/error.hpp"
 
 namespace lipmotion::align {
@@ -58,10 +60,20 @@ GraphComponents gather_components(const StateScorer& scorer, const HmmGraph& gra
   return out;
 }
 
-void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out) {
+std::pair<Eigen::Index, Eigen::Index> sound_bounds(const std::vector<bool>& digital_silence) {
+  const auto first = std::find(digital_silence.begin(), digital_silence.end(), false);
+  if (first == digital_silence.end()) return {0, 0};
+  const auto last = std::find(digital_silence.rbegin(), digital_silence.rend(), false);
+  return {static_cast<Eigen::Index>(first - digital_silence.begin()), static_cast<Eigen::Index>(digital_silence.rend() - last)};
+}
+
+void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out,
+                       const std::vector<bool>& digital_silence, const std::vector<int>& silence_states) {
   const Eigen::Index D = scorer.dim();
   if (features.cols() != D)
     throw Error("features have " + std::to_string(features.cols()) + " dimensions, the aligner model " + std::to_string(D));
+  if (!digital_silence.empty() && digital_silence.size() != static_cast<std::size_t>(features.rows()))
+    throw Error("internal error: the digital silence flags do not match the frames");
   GraphComponents components = gather_components(scorer, graph);
   out.used_states = std::move(components.used_states);
   out.column_of_node = std::move(components.column_of_node);
@@ -86,6 +98,22 @@ void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const R
     const Eigen::VectorXd top = block.rowwise().maxCoeff();
     out.state_log_likelihood.col(static_cast<Eigen::Index>(c)) =
         top.array() + (block.colwise() - top).array().exp().rowwise().sum().log();
+  }
+  out.digital_silence = digital_silence;
+  out.sound_frames = T;
+  if (digital_silence.empty()) return;
+  const auto [first_sound, end_of_sound] = sound_bounds(digital_silence);
+  Eigen::RowVectorXd only_silence = Eigen::RowVectorXd::Constant(static_cast<Eigen::Index>(out.used_states.size()), kLogZero);
+  for (std::size_t c = 0; c < out.used_states.size(); ++c)
+    if (std::find(silence_states.begin(), silence_states.end(), out.used_states[c]) != silence_states.end())
+      only_silence[static_cast<Eigen::Index>(c)] = 0.0;
+  for (Eigen::Index t = 0; t < T; ++t) {
+    if (!digital_silence[static_cast<std::size_t>(t)]) continue;
+    --out.sound_frames;
+    if (t < first_sound || t >= end_of_sound)
+      out.state_log_likelihood.row(t) = only_silence;
+    else
+      out.state_log_likelihood.row(t).setZero();
   }
 }
 
