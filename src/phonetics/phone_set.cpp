@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "core/edit_distance.hpp"
 #include "core/error.hpp"
 #include "core/text.hpp"
 
@@ -31,19 +32,6 @@ PhoneId parse_phone(std::string_view label) {
   throw Error("unknown phone label '" + std::string(label) + "'");
 }
 
-std::size_t phone_edit_distance(std::span<const PhoneId> a, std::span<const PhoneId> b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
+std::size_t phone_edit_distance(std::span<const PhoneId> a, std::span<const PhoneId> b) { return edit_distance(a, b); }
 
 }  // namespace lipmotion

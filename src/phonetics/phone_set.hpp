@@ -32,8 +32,7 @@ std::optional<PhoneId> find_phone(std::string_view label);
 // As find_phone, but throws Error("unknown phone label 'X'") instead of returning nullopt.
 PhoneId parse_phone(std::string_view label);
 
-// Levenshtein distance between two phone sequences: the substitutions, insertions and deletions
-// that turn one into the other (phone error rates, pronunciation agreement).
+// core/edit_distance.hpp's Levenshtein distance between two phone sequences.
 std::size_t phone_edit_distance(std::span<const PhoneId> a, std::span<const PhoneId> b);
 
 }  // namespace lipmotion

@@ -111,20 +111,30 @@ BruteForce enumerate_paths(const HmmGraph& graph, const Emissions& emissions) {
   return result;
 }
 
-class HmmAgainstBruteForce : public ::testing::TestWithParam<int> {};
+// One word of two pronunciations, another word, sp between them and optional silence around:
+// alternatives, skips, tee model and silence back-transitions all take part.
+class HmmAgainstBruteForce : public ::testing::TestWithParam<int> {
+ protected:
+  HmmGraph two_word_graph() const {
+    SentenceGraphOptions options;
+    options.silence_between_words = false;
+    const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kAH}, {kB}}, {{kIY}}};
+    return build_sentence_graph(model, words, options);
+  }
+  // Emissions of T random frames, drawn from `seed` and the test's parameter.
+  Emissions random_emissions(const HmmGraph& graph, Eigen::Index T, unsigned seed) const {
+    Emissions emissions;
+    compute_emissions(scorer, graph, random_features(T, seed + static_cast<unsigned>(GetParam())), emissions);
+    return emissions;
+  }
+  const AcousticModel model = tiny_model(static_cast<unsigned>(GetParam()));
+  const StateScorer scorer{model};
+};
 
 TEST_P(HmmAgainstBruteForce, ForwardViterbiAndPosteriorsMatchEnumeration) {
-  const AcousticModel model = tiny_model(static_cast<unsigned>(GetParam()));
-  const StateScorer scorer(model);
-  // One word of two pronunciations, another word, sp between them and optional silence around:
-  // alternatives, skips, tee model and silence back-transitions all take part.
-  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kAH}, {kB}}, {{kIY}}};
-  SentenceGraphOptions options;
-  options.silence_between_words = false;
-  const HmmGraph graph = build_sentence_graph(model, words, options);
+  const HmmGraph graph = two_word_graph();
   const Eigen::Index T = 7;
-  Emissions emissions;
-  compute_emissions(scorer, graph, random_features(T, 7u + static_cast<unsigned>(GetParam())), emissions);
+  const Emissions emissions = random_emissions(graph, T, 7u);
 
   const BruteForce expected = enumerate_paths(graph, emissions);
   ForwardBackwardWorkspace fb;
@@ -194,15 +204,9 @@ TEST_P(HmmAgainstBruteForce, WordHmmGraphsMatchEnumeration) {
 // Each word's start (end) posterior is the share of paths on which the word's first frame is t
 // (its last frame is t - 1), at every acoustic scale.
 TEST_P(HmmAgainstBruteForce, WordBoundaryPosteriorsMatchEnumeration) {
-  const AcousticModel model = tiny_model(static_cast<unsigned>(GetParam()));
-  const StateScorer scorer(model);
-  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kAH}, {kB}}, {{kIY}}};
-  SentenceGraphOptions options;
-  options.silence_between_words = false;
-  const HmmGraph graph = build_sentence_graph(model, words, options);
+  const HmmGraph graph = two_word_graph();
   const Eigen::Index T = 8;
-  Emissions emissions;
-  compute_emissions(scorer, graph, random_features(T, 29u + static_cast<unsigned>(GetParam())), emissions);
+  const Emissions emissions = random_emissions(graph, T, 29u);
   for (const double scale : {1.0, 0.05}) {
     Emissions scaled = emissions;
     scaled.state_log_likelihood *= scale;

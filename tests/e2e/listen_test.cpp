@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/edit_distance.hpp"
 #include "support/test_support.hpp"
 
 namespace lipmotion {
@@ -61,18 +62,7 @@ std::vector<std::string> speech(const fs::path& json_file) {
 }
 
 std::size_t edit_distance(const std::vector<std::string>& a, const std::vector<std::string>& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
+  return lipmotion::edit_distance(std::span<const std::string>(a), std::span<const std::string>(b));
 }
 
 void write_wav(const fs::path& path, const std::string& pcm, int rate) {
