@@ -31,6 +31,10 @@ Runner setup(CLI::App& app) {
   app.add_option("--lexicon", options->lexicons, "With --audio: extra pronunciations in CMUdict form (repeatable)");
   app.add_flag("--strict-lexicon", options->strict_lexicon,
                "With --audio: words in no lexicon are an error (default: eSpeak NG guesses them, with a warning)");
+  app.add_flag("!--no-posterior-boundaries", options->posterior_boundaries,
+               "With --audio and words: word boundaries from the Viterbi path, not their posterior medians");
+  app.add_flag("!--no-boundary-corrections", options->boundary_corrections,
+               "With --audio and words: leave the word boundaries where the HMMs put them");
   app.add_option("--model", options->model, "Dynamics model from lipmotion train (default models/grid_s1/dpds.json)");
   app.add_option("--aam", options->aam, "Face model for the video (default models/grid_s1/face.aam)");
   app.add_option("--fps", *fps, "Frame rate of the track and video (25, 30000/1001 …)")->capture_default_str();

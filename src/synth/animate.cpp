@@ -149,6 +149,8 @@ Alignment align_audio(const AnimateOptions& options) {
     request.transcript = {options.text, options.transcript, {options.lexicons, nullptr}};
     if (!options.strict_lexicon) request.transcript.pronunciation.guess = [](std::string_view word) { return guess_pronunciation(word); };
     request.model = options.aligner;
+    request.options.posterior_boundaries = options.posterior_boundaries;
+    request.options.correct_boundaries = options.boundary_corrections;
     return align::align_speech(request).alignment;
   }
   align::RecognizeRequest request;
@@ -207,8 +209,10 @@ void AnimateOptions::validate() const {
     if (!audio_output.empty())
       throw UsageError("--audio-out writes eSpeak NG's speech: with --audio the sound is the input itself", audio_output);
   } else {
-    if (!transcript.empty() || !alignment.empty() || !aligner.empty() || !lexicons.empty() || strict_lexicon)
-      throw UsageError("--transcript, --alignment, --aligner, --lexicon and --strict-lexicon go with --audio");
+    if (!transcript.empty() || !alignment.empty() || !aligner.empty() || !lexicons.empty() || strict_lexicon ||
+        !posterior_boundaries || !boundary_corrections)
+      throw UsageError("--transcript, --alignment, --aligner, --lexicon, --strict-lexicon, --no-posterior-boundaries and "
+                       "--no-boundary-corrections go with --audio");
     if (!text.empty() && !text_file.empty()) throw UsageError("give --text or --text-file, not both");
     if (trim(text).empty() && text_file.empty())
       throw UsageError("no text to speak and no --audio (give --text \"…\", --text-file FILE or --audio MEDIA)");

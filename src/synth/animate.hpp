@@ -32,6 +32,8 @@ struct AnimateOptions {
   std::filesystem::path aligner;     // aligner model; align::default_aligner_path() when empty
   std::vector<std::filesystem::path> lexicons;  // pronunciations beyond CMUdict, for the aligner
   bool strict_lexicon = false;                  // words in no lexicon are an error, not eSpeak NG's guess
+  bool posterior_boundaries = true;             // the aligner's word boundaries as `align` places them …
+  bool boundary_corrections = true;             // … (align::AlignOptions), unless switched off
   std::filesystem::path model;       // DynamicsModel JSON (lipmotion train); default above
   std::filesystem::path aam;         // face model for the video; default above
   FrameRate fps{25, 1};

@@ -121,6 +121,19 @@ TEST_F(AnimateAudioTest, AlignedClipGivesVideoTrackAndTheAlignmentOfAlign) {
   const double clip_frames = static_cast<double>(mfcc_frames(clip, temp("clip.csv")));
   EXPECT_NEAR(static_cast<double>(mfcc_frames(temp("clip.mp4"), temp("mp4.csv"))), clip_frames, 6.0);
   EXPECT_NEAR(clip_frames / 100.0, duration, 0.02);
+
+  // The aligner's boundary options reach it as `align`'s do.
+  const std::vector<std::string> plain = {"--no-posterior-boundaries", "--no-boundary-corrections"};
+  std::vector<std::string> animate = {"animate", "--audio", clip.string(), "--text", "bin blue in e nine soon", "--model", dpds(),
+                                      "--alignment-out", temp("plain_animate.json").string(), "--quiet"};
+  std::vector<std::string> align = {"align", clip.string(), "--text", "bin blue in e nine soon", "-o", temp("plain_align.json").string()};
+  animate.insert(animate.end(), plain.begin(), plain.end());
+  align.insert(align.end(), plain.begin(), plain.end());
+  const auto plain_animate = run_cli(animate), plain_align = run_cli(align);
+  ASSERT_EQ(plain_animate.exit_code, 0) << plain_animate.err;
+  ASSERT_EQ(plain_align.exit_code, 0) << plain_align.err;
+  EXPECT_EQ(phone_intervals(read_json(temp("plain_animate.json"))), phone_intervals(read_json(temp("plain_align.json"))));
+  EXPECT_NE(phone_intervals(read_json(temp("plain_animate.json"))), phone_intervals(mine));
 }
 
 TEST_F(AnimateAudioTest, TheAudioDrivesTheFace) {
@@ -235,6 +248,7 @@ TEST_F(AnimateAudioTest, BadAudioAndConflictingOptionsFailWithOneLineAndLeaveNot
                   "-o", mp4}, "--alignment");
   expect_failure({"animate", "--text", "bin", "--transcript", temp("long.lab").string(), "--model", model, "-o", mp4}, "--transcript");
   expect_failure({"animate", "--text", "bin", "--aligner", temp("long.lab").string(), "--model", model, "-o", mp4}, "--audio");
+  expect_failure({"animate", "--text", "bin", "--no-boundary-corrections", "--model", model, "-o", mp4}, "go with --audio");
   for (const char* fps : {"0", "-25", "5000", "abc"})
     expect_failure({"animate", "--audio", clip, "--model", model, "-o", mp4, "--fps", fps}, fps);
   expect_failure({"animate", "--audio", clip, "--model", model, "-o", clip}, "overwrite an input");
