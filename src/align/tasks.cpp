@@ -91,6 +91,22 @@ namespace {
 
 fs::path model_or_default(const fs::path& model) { return model.empty() ? default_aligner_path() : model; }
 
+// One media file aligned to its words by a loaded aligner, as `align` does for one clip and for
+// each clip of a corpus. Error naming the media when the aligner refuses it.
+AlignedSpeech align_media(const Aligner& aligner, const MfccOptions& features, const fs::path& media,
+                          const std::vector<std::string>& words, const std::vector<WordPronunciations>& pronunciations,
+                          const AlignOptions& options) {
+  const Utterance utterance = load_utterance(media, features);
+  AlignedSpeech result;
+  try {
+    result.alignment = aligner.align(utterance, words, pronunciations, options, &result.checks);
+  } catch (const Error&) {
+    std::throw_with_nested(Error("cannot align", media));
+  }
+  result.alignment.audio = media.filename().string();
+  return result;
+}
+
 void check_output(const fs::path& output, std::initializer_list<fs::path> inputs) {
   if (output.empty()) throw UsageError("no output file given (-o)");
   ensure_not_an_input(output, inputs);
@@ -260,15 +276,8 @@ AlignedSpeech align_speech(const AlignRequest& request) {
   LoadedModel loaded = load_model(model_or_default(request.model));
   const std::vector<WordPronunciations> pronunciations =
       PronunciationSource(loaded.model, request.transcript.pronunciation).pronounce(words);
-  const Utterance utterance = load_utterance(request.media, loaded.features);
   const Aligner aligner(std::move(loaded.model));
-  AlignedSpeech result;
-  try {
-    result.alignment = aligner.align(utterance, words, pronunciations, request.options, &result.checks);
-  } catch (const Error&) {
-    std::throw_with_nested(Error("cannot align", request.media));
-  }
-  result.alignment.audio = request.media.filename().string();
+  const AlignedSpeech result = align_media(aligner, loaded.features, request.media, words, pronunciations, request.options);
   info("{}: score {:.3f} per frame (refused below {:.3f}), {:.3f} below free phone recognition (refused above "
        "{:.2f}), speech/silence margin {:.2f}",
        request.media.string(), *result.alignment.score, aligner.score_threshold(request.options),
@@ -317,17 +326,10 @@ CorpusAlignmentSummary align_corpus(const AlignCorpusTask& task) {
     try {
       const std::vector<std::string> words = transcript_words(entries[i].transcript);
       if (words.empty()) throw Error("the transcript has no words", entries[i].transcript);
-      const auto pronunciations = lexicon.pronounce(words);
-      const Utterance utterance = load_utterance(entries[i].media, loaded.features);
-      Alignment alignment;
-      try {
-        alignment = aligner.align(utterance, words, pronunciations, task.options);
-      } catch (const Error&) {
-        std::throw_with_nested(Error("cannot align", entries[i].media));
-      }
-      alignment.audio = entries[i].media.filename().string();
+      const Alignment alignment =
+          align_media(aligner, loaded.features, entries[i].media, words, lexicon.pronounce(words), task.options).alignment;
       write_alignment(outputs[i], alignment);
-      durations[i] = utterance.duration;
+      durations[i] = alignment.duration;
     } catch (const std::exception& e) {
       errors[i] = describe(e);
     }
