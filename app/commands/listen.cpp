@@ -31,6 +31,20 @@ Runner setup(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--cmn-window", task->recognizer.mean.window_frames, "Time constant, in frames, of the running cepstral mean")
       ->capture_default_str();
+  app.add_option("--digital-gap", task->recognizer.digital_gap_frames,
+                 "Frames of digital silence (exact zeros) after sound taken as a gap inside speech (no evidence);\n"
+                 "a longer run is silence (a pause, a muted microphone), as are zeros before the first sound")
+      ->capture_default_str();
+  app.add_flag("!--no-score-check", task->recognizer.score_check.enabled,
+               "Write what the path says even where the audio scores far below the speaker's (see --max-score-deviations)");
+  app.add_option("--max-score-deviations", task->recognizer.score_check.max_score_deviations,
+                 "Write SIL (and warn once) while the decided path's mean log-likelihood per frame over the last\n"
+                 "--score-window frames with sound is more than this many standard deviations of the aligner's\n"
+                 "training utterances below their mean (recognize refuses such audio); resumes when it recovers")
+      ->capture_default_str();
+  app.add_option("--score-window", task->recognizer.score_check.window_frames,
+                 "Frames with sound (10 ms) over which the score check averages")
+      ->capture_default_str();
   app.add_option("--report", task->report, "Also write JSON: each phone with the audio time it was decided at, speed");
   return [=]() {
     if (rate_option->count() > 0) task->rate = *rate;

@@ -80,10 +80,14 @@ void AlignOptions::validate() const {
 
 Aligner::Aligner(AcousticModel model) : model_(std::move(model)), scorer_(model_), phone_loop_(build_phone_loop(model_)) {}
 
-double Aligner::score_threshold(const AlignOptions& options) const {
+double score_threshold(const AcousticModel& model, double max_score_deviations) {
   // A floor on the spread keeps a model trained on a handful of near-identical clips usable.
-  const double spread = std::max(model_.scores.stddev, 1.0);
-  return model_.scores.mean - options.max_score_deviations * spread;
+  const double spread = std::max(model.scores.stddev, 1.0);
+  return model.scores.mean - max_score_deviations * spread;
+}
+
+double Aligner::score_threshold(const AlignOptions& options) const {
+  return align::score_threshold(model_, options.max_score_deviations);
 }
 
 double Aligner::mismatch_threshold(const AlignOptions& options) const {

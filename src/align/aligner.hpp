@@ -39,6 +39,10 @@ struct AlignOptions {
   void validate() const;
 };
 
+// The lowest plausible score (mean acoustic log-likelihood per frame) for `model`'s speaker: its
+// training utterances' mean less `max_score_deviations` standard deviations (at least 1).
+double score_threshold(const AcousticModel& model, double max_score_deviations);
+
 // The figures behind align()'s checks, per frame.
 struct AlignmentChecks {
   double speech_margin = 0.0;

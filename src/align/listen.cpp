@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <ctime>
 #include <memory>
@@ -42,13 +43,18 @@ std::string phone_line(const PhoneInterval& phone) {
 
 namespace {
 
-// Writes each new phone's line, flushed, and keeps it for the summary.
+// Writes each new phone's line, flushed, and keeps it for the summary; warns the first time the
+// score check refuses what the path says.
 class PhoneWriter {
  public:
-  explicit PhoneWriter(std::ostream& out) : out_(out) {}
+  PhoneWriter(std::ostream& out, const StreamingRecognizer& recognizer) : out_(out), recognizer_(recognizer) {}
   std::vector<LivePhone>& batch() { return batch_; }
   void write(ListenSummary& summary) {
     for (const LivePhone& p : batch_) {
+      if (p.refused && summary.refused_phones++ == 0)
+        warn("from {:.2f} s the audio scores {:.1f} per frame over up to its last {} frames with sound, below the {:.1f} that "
+             "the aligner's training utterances reach (not this speaker's speech?): writing SIL until it scores above",
+             p.phone.start, recognizer_.window_score(), recognizer_.window_frames(), recognizer_.score_threshold());
       out_ << phone_line(p.phone) << '\n';
       summary.phones.push_back(p);
     }
@@ -59,6 +65,7 @@ class PhoneWriter {
 
  private:
   std::ostream& out_;
+  const StreamingRecognizer& recognizer_;
   std::vector<LivePhone> batch_;
 };
 
@@ -99,16 +106,27 @@ class PcmReader {
 
 double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
-void write_report(const ListenTask& task, const ListenSummary& summary) {
+void write_report(const ListenTask& task, const StreamingRecognizer& recognizer, const ListenSummary& summary) {
   nlohmann::json phones = nlohmann::json::array();
   for (const LivePhone& p : summary.phones)
     phones.push_back({{"start", p.phone.start}, {"end", p.phone.end}, {"phone", std::string(phone_name(p.phone.phone))},
-                      {"decided_at", p.decided_at}, {"at_end", p.at_end}});
+                      {"decided_at", p.decided_at}, {"at_end", p.at_end}, {"refused", p.refused}});
+  nlohmann::json score_check = nullptr;  // off
+  if (recognizer.score_check_enabled()) {
+    score_check = {{"threshold", recognizer.score_threshold()}, {"window_frames", recognizer.window_frames()},
+                   {"refused_phones", summary.refused_phones}};
+    // The lowest window score, when any frame with sound was decided.
+    score_check["lowest_window_score"] = std::isfinite(recognizer.lowest_window_score())
+                                             ? nlohmann::json(recognizer.lowest_window_score())
+                                             : nlohmann::json(nullptr);
+  }
   const nlohmann::json report = {{"frames", summary.frames},
+                                 {"digital_silence_frames", summary.digital_silence_frames},
                                  {"audio_seconds", summary.audio_seconds},
                                  {"cpu_seconds", summary.cpu_seconds},
                                  {"max_lag_frames", task.recognizer.max_lag_frames},
                                  {"forced_decisions", summary.forced_decisions},
+                                 {"score_check", score_check},
                                  {"phones", phones}};
   write_text_atomically(task.report, report.dump(1) + "\n");
 }
@@ -121,7 +139,7 @@ ListenSummary run_listen(const ListenTask& task, int input_fd, std::ostream& out
   const LoadedModel loaded = load_model(task.model.empty() ? default_aligner_path() : task.model);
   StreamingRecognizer recognizer(loaded.model, loaded.features, task.recognizer);
   ListenSummary summary;
-  PhoneWriter writer(out);
+  PhoneWriter writer(out, recognizer);
 
   // Samples at `rate` in 16-bit units, resampled to the model's rate when they are not at it.
   const int rate = task.input.empty() ? task.rate.value_or(16000) : audio_sample_rate(task.input);
@@ -156,12 +174,15 @@ ListenSummary run_listen(const ListenTask& task, int input_fd, std::ostream& out
 
   summary.frames = recognizer.frames();
   summary.forced_decisions = recognizer.forced_decisions();
+  summary.digital_silence_frames = recognizer.digital_silence_frames();
   summary.audio_seconds = recognizer.audio_seconds();
   summary.cpu_seconds = cpu_seconds() - cpu_start;
-  info("{:.2f} s of audio, {} frames, {} phones, {} forced decisions; {:.3f} s CPU ({:.0f}x real time)",
-       summary.audio_seconds, summary.frames, summary.phones.size(), summary.forced_decisions, summary.cpu_seconds,
+  info("{:.2f} s of audio, {} frames ({} digital silence), {} phones ({} refused by the score check), {} forced "
+       "decisions; {:.3f} s CPU ({:.0f}x real time)",
+       summary.audio_seconds, summary.frames, summary.digital_silence_frames, summary.phones.size(),
+       summary.refused_phones, summary.forced_decisions, summary.cpu_seconds,
        summary.audio_seconds / std::max(summary.cpu_seconds, 1e-9));
-  if (!task.report.empty()) write_report(task, summary);
+  if (!task.report.empty()) write_report(task, recognizer, summary);
   return summary;
 }
 

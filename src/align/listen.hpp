@@ -29,6 +29,8 @@ struct ListenTask {
 struct ListenSummary {
   std::int64_t frames = 0;
   std::int64_t forced_decisions = 0;
+  std::int64_t digital_silence_frames = 0;
+  std::int64_t refused_phones = 0;  // SIL lines written for phones the score check refused
   double audio_seconds = 0.0;
   double cpu_seconds = 0.0;  // of the whole run: decoding, features, recognition, output
   std::vector<LivePhone> phones;

@@ -46,6 +46,7 @@ StreamingFeatures::StreamingFeatures(const MfccOptions& options, const CausalMea
   statics_.resize(ring, statics_dimension_);
   deltas_.resize(ring, statics_dimension_);
   accelerations_.resize(ring, statics_dimension_);
+  silent_.assign(static_cast<std::size_t>(ring), 0);
   weighted_sum_ = Eigen::VectorXd::Zero(cepstral_);
   mean_ = Eigen::VectorXd::Zero(cepstral_);
   samples_.reserve(static_cast<std::size_t>(extractor_.window_samples() + 4 * extractor_.shift_samples()));
@@ -74,9 +75,12 @@ bool StreamingFeatures::compute_static() {
   const std::uint64_t start = static_cast<std::uint64_t>(statics_count_) * static_cast<std::uint64_t>(extractor_.shift_samples());
   if (start < base_ || start + static_cast<std::uint64_t>(extractor_.window_samples()) > samples_pushed()) return false;
   double* row = ring_row(statics_, statics_count_);
-  analyser_.statics(samples_.data() + (start - base_), start, row);
+  const float* frame = samples_.data() + (start - base_);
+  analyser_.statics(frame, start, row);
+  const bool frame_silent = extractor_.is_digital_silence(frame);
+  silent_[static_cast<std::size_t>(statics_count_ % statics_.rows())] = frame_silent;
   ++statics_count_;
-  if (causal_mean_) {
+  if (causal_mean_ && !frame_silent) {
     const Eigen::Map<const Eigen::VectorXd> cepstra(row, cepstral_);
     weighted_sum_ = forgetting_ * weighted_sum_ + cepstra;
     weight_ = forgetting_ * weight_ + 1.0;
@@ -84,18 +88,23 @@ bool StreamingFeatures::compute_static() {
   return true;
 }
 
-// HTK's regression at frame t over the `available` frames of `source` so far, with the first
-// frame replicated before the start and, once the input has ended, the last after the end:
-// regression_deltas()'s arithmetic, one frame at a time.
+// HTK's regression at frame t over the `available` frames of `source` so far, within t's run of
+// frames of one kind (digital silence or sound), the run's first frame replicated before it and
+// its last after it (the stream's first frame, and once the input has ended its last, are run
+// edges): regression_deltas()'s arithmetic, one frame at a time.
 void StreamingFeatures::regression(const RowMatrix& source, std::int64_t available, int window, std::int64_t t,
                                    RowMatrix& target) const {
   double denominator = 0.0;
   for (int k = 1; k <= window; ++k) denominator += 2.0 * k * k;
   double* out = ring_row(target, t);
   std::fill(out, out + statics_dimension_, 0.0);
+  const bool kind = silent(t);
+  std::int64_t last = t, first = t;  // the run's frames reached so far either side
   for (int k = 1; k <= window; ++k) {
-    const double* ahead = ring_row(source, std::min<std::int64_t>(t + k, available - 1));
-    const double* behind = ring_row(source, std::max<std::int64_t>(t - k, 0));
+    if (last == t + k - 1 && t + k < available && silent(t + k) == kind) last = t + k;
+    if (first == t - k + 1 && t - k >= 0 && silent(t - k) == kind) first = t - k;
+    const double* ahead = ring_row(source, last);
+    const double* behind = ring_row(source, first);
     for (int c = 0; c < statics_dimension_; ++c) out[c] += k * (ahead[c] - behind[c]);
   }
   for (int c = 0; c < statics_dimension_; ++c) out[c] /= denominator;
@@ -119,11 +128,17 @@ std::int64_t StreamingFeatures::ready_frames() const {
   return acc_window_ > 0 ? accelerations_count_ : delta_window_ > 0 ? deltas_count_ : statics_count_;
 }
 
-void StreamingFeatures::seed_prior() {
-  // The frames computed so far (frame 0 and its lookahead) stand for the stream's opening silence.
+void StreamingFeatures::seed_prior(std::int64_t first_sound) {
+  // The frames with sound computed so far (the first frame with sound and its lookahead) stand
+  // for the stream's opening silence.
   Eigen::VectorXd opening = Eigen::VectorXd::Zero(cepstral_);
-  for (std::int64_t t = 0; t < statics_count_; ++t) opening += Eigen::Map<const Eigen::VectorXd>(ring_row(statics_, t), cepstral_);
-  opening /= static_cast<double>(statics_count_);
+  int sound = 0;
+  for (std::int64_t t = first_sound; t < statics_count_; ++t) {
+    if (silent(t)) continue;
+    opening += Eigen::Map<const Eigen::VectorXd>(ring_row(statics_, t), cepstral_);
+    ++sound;
+  }
+  opening /= static_cast<double>(sound);
   weighted_sum_ += mean_options_.prior_frames * (opening - silence_cepstra_);
   weight_ += mean_options_.prior_frames;
 }
@@ -138,8 +153,11 @@ bool StreamingFeatures::next(std::span<double> row) {
   const std::int64_t t = released_++;
   const double* statics = ring_row(statics_, t);
   std::copy(statics, statics + statics_dimension_, row.data());
-  if (causal_mean_) {
-    if (t == 0 && mean_options_.prior_frames > 0) seed_prior();
+  released_silent_ = silent(t);
+  // Digital silence keeps its floors: there is no mean to subtract before the first sound.
+  if (causal_mean_ && !released_silent_) {
+    if (!seeded_ && mean_options_.prior_frames > 0) seed_prior(t);
+    seeded_ = true;
     mean_ = weighted_sum_ / weight_;
     for (int c = 0; c < cepstral_; ++c) row[static_cast<std::size_t>(c)] -= mean_[c];
   }

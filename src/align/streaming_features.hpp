@@ -15,6 +15,14 @@
 // model's silence mean). Speech from the first frame makes p wrong; it fades over about P frames.
 // The deltas and accelerations do not depend on the mean (the regression of a constant is zero),
 // so they are computed from the raw statics and equal offline's up to rounding.
+//
+// Digital silence (a frame whose every sample is 0 at 16 bits: a muted microphone, zero padding)
+// is handled as offline (audio/mfcc.hpp), causally: such a frame keeps HTK's floors (cepstra 0,
+// log energy -1e10) and is flagged (released_digital_silence()); it never enters the causal mean
+// (neither its sum nor its forgetting: the mean is what it would be with the zeros cut out), the
+// prior is seeded from the first frames with sound, and the regressions run within each run of
+// frames of one kind, the run's edge frames replicated as at the stream's ends. Audio without
+// digital silence takes the same arithmetic as before, bit for bit.
 #pragma once
 
 #include <cstdint>
@@ -56,6 +64,8 @@ class StreamingFeatures {
   // Writes the next frame's features (dimension() values) and returns true, or returns false
   // when the samples for it have not arrived yet (or, after end_of_input(), all were released).
   bool next(std::span<double> row);
+  // Whether the frame next() released last is digital silence (its features then mean nothing).
+  bool released_digital_silence() const { return released_silent_; }
 
   std::int64_t frames_released() const { return released_; }
   std::uint64_t samples_pushed() const { return base_ + samples_.size(); }
@@ -68,7 +78,8 @@ class StreamingFeatures {
   void compute_regressions();
   void regression(const RowMatrix& source, std::int64_t available, int window, std::int64_t t, RowMatrix& target) const;
   std::int64_t ready_frames() const;
-  void seed_prior();
+  void seed_prior(std::int64_t first_sound);
+  bool silent(std::int64_t t) const { return silent_[static_cast<std::size_t>(t % statics_.rows())] != 0; }
   double* ring_row(RowMatrix& ring, std::int64_t t) const { return ring.row(t % ring.rows()).data(); }
   const double* ring_row(const RowMatrix& ring, std::int64_t t) const { return ring.row(t % ring.rows()).data(); }
 
@@ -88,6 +99,9 @@ class StreamingFeatures {
   std::uint64_t base_ = 0;
   bool ended_ = false;
   RowMatrix statics_, deltas_, accelerations_;  // rings of the recent frames
+  std::vector<char> silent_;                    // ring, as statics_: the frame is digital silence
+  bool released_silent_ = false;
+  bool seeded_ = false;                         // the prior is in the mean (at the first frame with sound)
   std::int64_t statics_count_ = 0, deltas_count_ = 0, accelerations_count_ = 0, released_ = 0;
   Eigen::VectorXd weighted_sum_;  // cepstral dims: decayed sum of the statics (and the prior)
   double weight_ = 0.0;           // its decayed count

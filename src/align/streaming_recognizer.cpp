@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
+#include "align/aligner.hpp"
 #include "align/hmm_algorithms.hpp"
 #include "core/error.hpp"
 
@@ -43,6 +45,8 @@ StreamingViterbi::StreamingViterbi(const HmmGraph& graph, int max_lag_frames)
       // The undecided frames (at most max_lag + 1 before a forced decision) and the new one.
       ring_frames_(static_cast<std::int64_t>(max_lag_frames) + 2),
       came_by_(static_cast<std::size_t>(ring_frames_) * static_cast<std::size_t>(graph.node_count()), -1),
+      emissions_(came_by_.size(), 0.0),
+      newly_decided_(static_cast<std::size_t>(ring_frames_), 0.0),
       score_(static_cast<std::size_t>(graph.node_count()), kLogZero),
       next_score_(score_.size(), kLogZero),
       mark_(score_.size(), 0),
@@ -65,6 +69,8 @@ void StreamingViterbi::decide(std::int64_t last, int node, std::vector<DecodedSe
   }
   for (std::int64_t t = decided_; t <= last; ++t) {
     const int here = path_[static_cast<std::size_t>(t - decided_)];
+    newly_decided_[static_cast<std::size_t>(newly_decided_count_++)] =
+        emissions_[static_cast<std::size_t>(t % ring_frames_) * static_cast<std::size_t>(nodes_) + static_cast<std::size_t>(here)];
     const bool starts = t == 0 || graph_.arcs[static_cast<std::size_t>(came_by(t, here))].enters_segment;
     if (!starts) continue;
     if (open_)
@@ -80,6 +86,8 @@ void StreamingViterbi::decide(std::int64_t last, int node, std::vector<DecodedSe
 void StreamingViterbi::step(std::span<const double> emission, std::vector<DecodedSegment>& decided) {
   if (emission.size() != static_cast<std::size_t>(nodes_)) throw Error("internal error: emissions of the wrong size");
   const std::int64_t t = frames_;
+  newly_decided_count_ = 0;
+  std::copy(emission.begin(), emission.end(), emissions_.begin() + (t % ring_frames_) * nodes_);
   // The recursion of viterbi() in hmm_algorithms.cpp, the same comparisons in the same order, so
   // that with an unbounded lag the decided path is the offline one exactly.
   if (t == 0) {
@@ -151,6 +159,7 @@ void StreamingViterbi::step(std::span<const double> emission, std::vector<Decode
 }
 
 void StreamingViterbi::finish(std::vector<DecodedSegment>& decided) {
+  newly_decided_count_ = 0;
   if (frames_ == 0) return;
   double best = kLogZero;
   int node = -1;
@@ -169,11 +178,22 @@ void StreamingViterbi::finish(std::vector<DecodedSegment>& decided) {
   open_ = false;
 }
 
+void ScoreCheckOptions::validate() const {
+  AlignOptions limits;
+  limits.max_score_deviations = max_score_deviations;
+  limits.validate();
+  if (window_frames < 1 || window_frames > 30000)
+    throw UsageError(fmt::format("the score check's window must be 1 to 30000 frames, not {}", window_frames));
+}
+
 void StreamingRecognizerOptions::validate() const {
   loop.validate();
   mean.validate();
+  score_check.validate();
   if (max_lag_frames < 1 || max_lag_frames > 30000)
     throw UsageError(fmt::format("the maximum lag must be 1 to 30000 frames, not {}", max_lag_frames));
+  if (digital_gap_frames < 0 || digital_gap_frames > 30000)
+    throw UsageError(fmt::format("the digital silence gap must be 0 to 30000 frames, not {}", digital_gap_frames));
 }
 
 Eigen::VectorXd silence_cepstra(const AcousticModel& model, int dimensions) {
@@ -209,53 +229,119 @@ StreamingRecognizer::StreamingRecognizer(const AcousticModel& model, const MfccO
       frame_shift_(features.target_rate * 1e-7),
       max_lag_frames_(options.max_lag_frames),
       row_(static_cast<std::size_t>(features.dimension())),
-      node_log_likelihood_(static_cast<std::size_t>(graph_.node_count())) {
+      node_log_likelihood_(static_cast<std::size_t>(graph_.node_count())),
+      missing_data_(node_log_likelihood_.size(), 0.0),
+      silence_only_(node_log_likelihood_.size(), kLogZero),
+      digital_gap_frames_(options.digital_gap_frames),
+      frame_silent_(static_cast<std::size_t>(options.max_lag_frames) + 2, 0),
+      // A model without training scores (none aligned) gives nothing to judge against.
+      score_check_enabled_(options.score_check.enabled && model.scores.count > 0),
+      score_threshold_(score_check_enabled_ ? align::score_threshold(model, options.score_check.max_score_deviations) : kLogZero),
+      window_(static_cast<std::size_t>(options.score_check.window_frames), 0.0),
+      lowest_window_score_(std::numeric_limits<double>::infinity()) {
   if (features.dimension() != model.dim())
     throw Error(fmt::format("the features have {} dimensions, the aligner model {}", features.dimension(), model.dim()));
+  const std::vector<int>& silence_states = model.hmms[kSilence].states;
+  for (std::size_t n = 0; n < silence_only_.size(); ++n)
+    if (std::find(silence_states.begin(), silence_states.end(), graph_.nodes[n].state) != silence_states.end())
+      silence_only_[n] = 0.0;
   decided_.reserve(64);
+}
+
+double StreamingRecognizer::window_score() const {
+  return window_count_ == 0 ? std::numeric_limits<double>::quiet_NaN() : window_sum_ / static_cast<double>(window_count_);
+}
+
+void StreamingRecognizer::check_scores() {
+  if (!score_check_enabled_) return;
+  const std::span<const double> scores = viterbi_.newly_decided_log_likelihoods();
+  const std::int64_t first = viterbi_.decided_frames() - static_cast<std::int64_t>(scores.size());
+  bool added = false;
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    if (frame_silent_[static_cast<std::size_t>((first + static_cast<std::int64_t>(i)) % static_cast<std::int64_t>(frame_silent_.size()))])
+      continue;  // no evidence, as offline scores leave digital silence out
+    if (window_count_ == window_.size())
+      window_sum_ -= window_[window_next_];
+    else
+      ++window_count_;
+    window_[window_next_] = scores[i];
+    window_sum_ += scores[i];
+    window_next_ = (window_next_ + 1) % window_.size();
+    added = true;
+  }
+  if (!added) return;
+  const double score = window_score();
+  lowest_window_score_ = std::min(lowest_window_score_, score);
+  refusing_ = score < score_threshold_;
 }
 
 void StreamingRecognizer::take_decided(std::vector<LivePhone>& phones, double decided_at, bool at_end) {
   // As offline recognition reads its path (to_alignment in aligner.cpp): a phone from its first
   // frame's start to its last frame's end, neighbouring silences merged. A silence is held until
   // the phone after it is known not to be one.
+  // While the score check refuses, every phone decided is written as SIL.
   for (const DecodedSegment& segment : decided_) {
     PhoneInterval phone{segment.segment.phone, segment.first_frame * frame_shift_, segment.end_frame * frame_shift_};
-    if (phone.phone == kSilence && phone.start < silence_written_until_) {
+    const bool refused = refusing_ && phone.phone != kSilence;
+    if (refused) phone.phone = kSilence;
+    // Only a silence (or a phone refused while it was under way) starts before what is written.
+    if (phone.start < silence_written_until_) {
       phone.start = silence_written_until_;  // its first part is written already
       // Nothing is left of it, unless it is the last, which runs on to the end of the audio.
       if (phone.end <= phone.start && !(at_end && &segment == &decided_.back())) continue;
     }
     if (pending_ && pending_phone_.phone == kSilence && phone.phone == kSilence) {
       pending_phone_.end = phone.end;
+      pending_refused_ = pending_refused_ || refused;
       continue;
     }
-    if (pending_) phones.push_back(LivePhone{pending_phone_, decided_at, at_end});
+    if (pending_) phones.push_back(LivePhone{pending_phone_, decided_at, at_end, pending_refused_});
     pending_ = true;
     pending_phone_ = phone;
+    pending_refused_ = refused;
   }
   decided_.clear();
   const Segment* next = viterbi_.open_segment();
-  if (pending_ && (pending_phone_.phone != kSilence || (next != nullptr && next->phone != kSilence))) {
-    phones.push_back(LivePhone{pending_phone_, decided_at, at_end});
+  const bool next_refused = next != nullptr && next->phone != kSilence && refusing_;
+  const bool silence_under_way = next != nullptr && (next->phone == kSilence || next_refused);
+  if (pending_ && (pending_phone_.phone != kSilence || (next != nullptr && !silence_under_way))) {
+    phones.push_back(LivePhone{pending_phone_, decided_at, at_end, pending_refused_});
     pending_ = false;
   }
   // A silence under way (with the decided one before it, if any) is written as far as it is
   // decided once that is max_lag_frames long.
-  if (next == nullptr || next->phone != kSilence) return;
+  if (!silence_under_way) return;
   const double start = pending_ ? pending_phone_.start
                                 : std::max(silence_written_until_, viterbi_.open_segment_first_frame() * frame_shift_);
   const double decided_end = static_cast<double>(viterbi_.decided_frames()) * frame_shift_;
   if (decided_end - start < max_lag_frames_ * frame_shift_ - 1e-9) return;
-  phones.push_back(LivePhone{PhoneInterval{kSilence, start, decided_end}, decided_at, at_end});
+  phones.push_back(LivePhone{PhoneInterval{kSilence, start, decided_end}, decided_at, at_end,
+                             (pending_ && pending_refused_) || next_refused});
   pending_ = false;
   silence_written_until_ = decided_end;
 }
 
 void StreamingRecognizer::decode_ready_frames(std::vector<LivePhone>& phones) {
   while (features_.next(row_)) {
-    emissions_.score(row_, node_log_likelihood_);
+    const bool silent = features_.released_digital_silence();
+    frame_silent_[static_cast<std::size_t>(viterbi_.frames() % static_cast<std::int64_t>(frame_silent_.size()))] = silent;
+    if (!silent) {
+      heard_sound_ = true;
+      digital_run_ = 0;
+      emissions_.score(row_, node_log_likelihood_);
+    } else {
+      // Before any sound nothing has been said yet: silence. Later, offline knows whether sound
+      // follows (then the zeros are between sounds: no evidence) or not (silence after the last
+      // sound); a stream does not. A short run is taken for a gap inside speech (a closure), so
+      // no evidence, the transitions decide; once longer than any such gap it is a pause or a
+      // muted microphone, silence, so that the phone before it ends and the pause is written.
+      ++digital_silence_frames_;
+      ++digital_run_;
+      const std::vector<double>& scores = heard_sound_ && digital_run_ <= digital_gap_frames_ ? missing_data_ : silence_only_;
+      std::copy(scores.begin(), scores.end(), node_log_likelihood_.begin());
+    }
     viterbi_.step(node_log_likelihood_, decided_);
+    check_scores();
     take_decided(phones, static_cast<double>(features_.samples_needed()) / sample_rate(), false);
   }
 }
@@ -269,9 +355,10 @@ void StreamingRecognizer::finish(std::vector<LivePhone>& phones) {
   features_.end_of_input();
   decode_ready_frames(phones);
   viterbi_.finish(decided_);
+  check_scores();
   const double duration = audio_seconds();
   take_decided(phones, duration, true);
-  if (pending_) phones.push_back(LivePhone{pending_phone_, duration, true});
+  if (pending_) phones.push_back(LivePhone{pending_phone_, duration, true, pending_refused_});
   pending_ = false;
   // The last phone runs to the end of the audio, as offline.
   if (!phones.empty() && phones.back().at_end) phones.back().phone.end = std::max(phones.back().phone.end, duration);

@@ -54,6 +54,11 @@ class StreamingViterbi {
   // The segment under way on the decided path (begun, not ended), or nullptr before the first.
   const Segment* open_segment() const { return open_ ? &graph_.segments[open_segment_] : nullptr; }
   std::int64_t open_segment_first_frame() const { return open_first_frame_; }
+  // The emission (acoustic log-likelihood) of the decided path at each frame that the last
+  // step() or finish() decided: frames decided_frames() - size() … decided_frames() - 1.
+  std::span<const double> newly_decided_log_likelihoods() const {
+    return {newly_decided_.data(), static_cast<std::size_t>(newly_decided_count_)};
+  }
 
  private:
   int& came_by(std::int64_t frame, int node) {
@@ -70,6 +75,9 @@ class StreamingViterbi {
   int max_lag_;
   std::int64_t ring_frames_;
   std::vector<int> came_by_;  // ring of frames x nodes: arc index, or -1 - initial arc at frame 0
+  std::vector<double> emissions_;  // ring of frames x nodes, as came_by_
+  std::vector<double> newly_decided_;
+  std::int64_t newly_decided_count_ = 0;
   std::vector<double> score_, next_score_;
   std::vector<int> frontier_, next_frontier_, mark_;
   int stamp_ = 0;
@@ -80,10 +88,27 @@ class StreamingViterbi {
   std::int64_t open_first_frame_ = 0;
 };
 
+// The live counterpart of `recognize`'s refusal of audio that scores far below the speaker's
+// training utterances (RecognizeRequest::max_score_deviations): the mean acoustic log-likelihood
+// of the decided path over its last `window_frames` frames with sound, against the model's
+// threshold (score_threshold(): its training utterances' mean score less `max_score_deviations`
+// standard deviations). While it is below, the phones decided are written as SIL.
+struct ScoreCheckOptions {
+  bool enabled = true;
+  double max_score_deviations = 8.0;  // as recognize's --max-score-deviations
+  int window_frames = 100;            // 1 s at 10 ms frames
+  void validate() const;              // UsageError when out of range
+};
+
 struct StreamingRecognizerOptions {
   PhoneLoopOptions loop;
   CausalMeanOptions mean;
+  ScoreCheckOptions score_check;
   int max_lag_frames = 20;  // 200 ms at 10 ms frames
+  // Digital silence after sound is no evidence for the first this many frames of its run (a
+  // stop's closure, a synthesiser's gap inside a word: eSpeak NG's last up to 50 ms), silence
+  // after them (a pause, a muted microphone, padding), so that the phone before it ends.
+  int digital_gap_frames = 10;
   void validate() const;    // UsageError when out of range
 };
 
@@ -92,7 +117,8 @@ struct StreamingRecognizerOptions {
 struct LivePhone {
   PhoneInterval phone;
   double decided_at = 0.0;
-  bool at_end = false;  // decided by the end of the input, not by the audio
+  bool at_end = false;    // decided by the end of the input, not by the audio
+  bool refused = false;  // a SIL written for what the path said, which the score check refused
 };
 
 // The mean-normalised static cepstra the model expects in silence: its SIL states' means,
@@ -116,9 +142,23 @@ class StreamingRecognizer {
   std::int64_t frames() const { return viterbi_.frames(); }
   std::int64_t forced_decisions() const { return viterbi_.forced_decisions(); }
   double audio_seconds() const { return static_cast<double>(features_.samples_pushed()) / sample_rate(); }
+  // Frames of digital silence among frames().
+  std::int64_t digital_silence_frames() const { return digital_silence_frames_; }
+
+  // The score check: whether it is on (options, and a model with training score statistics),
+  // its threshold, the decided path's mean log-likelihood per frame with sound over the window
+  // (NaN before the first such frame), the lowest it has been once judged, and whether the
+  // phones being decided are refused.
+  bool score_check_enabled() const { return score_check_enabled_; }
+  double score_threshold() const { return score_threshold_; }
+  double window_score() const;
+  int window_frames() const { return static_cast<int>(window_.size()); }
+  double lowest_window_score() const { return lowest_window_score_; }
+  bool refusing() const { return refusing_; }
 
  private:
   void decode_ready_frames(std::vector<LivePhone>& phones);
+  void check_scores();
   void take_decided(std::vector<LivePhone>& phones, double decided_at, bool at_end);
 
   StateScorer scorer_;
@@ -129,9 +169,26 @@ class StreamingRecognizer {
   double frame_shift_;
   int max_lag_frames_;
   std::vector<double> row_, node_log_likelihood_;
+  // A frame of digital silence is no evidence: every node scores 0 there (missing_data_), except
+  // before the first frame with sound and after digital_gap_frames of a run, where only SIL's
+  // nodes may be (silence_only_).
+  std::vector<double> missing_data_, silence_only_;
+  int digital_gap_frames_;
+  bool heard_sound_ = false;
+  std::int64_t digital_run_ = 0;  // frames of digital silence up to the current one
+  std::vector<char> frame_silent_;  // ring, as the Viterbi's: the frame is digital silence
+  std::int64_t digital_silence_frames_ = 0;
+  bool score_check_enabled_;
+  double score_threshold_;
+  std::vector<double> window_;  // ring of the decided path's last log-likelihoods with sound
+  double window_sum_ = 0.0;
+  std::size_t window_count_ = 0, window_next_ = 0;
+  double lowest_window_score_;
+  bool refusing_ = false;
   std::vector<DecodedSegment> decided_;
   bool pending_ = false;  // a decided phone held back: a silence that the next may extend
   PhoneInterval pending_phone_;
+  bool pending_refused_ = false;
   double silence_written_until_ = 0.0;  // a long silence is written in pieces: up to here
 };
 

@@ -296,6 +296,11 @@ std::vector<bool> MfccExtractor::digital_silence(std::span<const float> samples)
   return silent;
 }
 
+bool MfccExtractor::is_digital_silence(const float* frame) const {
+  return options_.add_dither <= 0 &&
+         std::none_of(frame, frame + window_samples_, [](float s) { return std::abs(s) >= kDigitalSilence; });
+}
+
 std::vector<double> MfccExtractor::log_filterbank(std::span<const float> frame) const {
   if (frame.size() != static_cast<std::size_t>(window_samples_)) {
     throw Error("a frame must have " + std::to_string(window_samples_) + " samples, not " + std::to_string(frame.size()));

@@ -52,6 +52,8 @@ class MfccExtractor {
   // Per frame of compute(): whether it is digital silence (every sample of its window within half
   // a 16-bit step of 0). Never with ADDDITHER, whose noise gives every frame a spectrum.
   std::vector<bool> digital_silence(std::span<const float> samples) const;
+  // The same judgement for one frame of window_samples() samples, for a stream.
+  bool is_digital_silence(const float* frame) const;
 
   // The log mel filterbank outputs (NUMCHANS values, floored at log 1 = 0) of one frame of
   // window_samples() samples, for inspection.
