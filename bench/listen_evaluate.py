@@ -14,6 +14,10 @@ on listen's stdin, the cepstral mean never reset) and scores each clip's stretch
 (phones assigned to clips by their midpoints). --start-in-speech cuts each clip's opening
 silence (16 kHz WAV from the forced alignment's first phone other than SIL, by ffmpeg), the worst
 case for the causal mean's prior, and scores listen and offline recognize on the cut clips.
+--digital-silence feeds each clip as 16 kHz PCM (ffmpeg) on listen's stdin as it is and with exact
+zeros added, as scripts/digital_silence_figures does for align: 1 s before it, 0.5 s halfway into
+its leading silence (on a 10 ms boundary), 1 s after it; scored per variant and lag as above.
+Every listen line also counts the phones the score check refused (written as SIL).
 """
 import argparse
 import concurrent.futures
@@ -57,6 +61,31 @@ def percentile(values, q):
     return values[min(len(values) - 1, int(round(q * (len(values) - 1))))]
 
 
+def summary(label, reports, references, truth_count):
+    """One line for listen's reports (clip id -> (report, wall seconds)): PER, latency, speed."""
+    errors = 0
+    latencies, speech_latencies = [], []
+    audio = cpu = wall = forced = frames = refused = 0.0
+    for i, (report, seconds) in reports.items():
+        errors += edit_distance(references[i][0], speech([p["phone"] for p in report["phones"]]))
+        latencies += [p["decided_at"] - p["end"] for p in report["phones"] if not p["at_end"]]
+        speech_latencies += [p["decided_at"] - p["end"] for p in report["phones"] if not p["at_end"] and p["phone"] != "SIL"]
+        audio += report["audio_seconds"]
+        cpu += report["cpu_seconds"]
+        wall += seconds
+        forced += report["forced_decisions"]
+        frames += report["frames"]
+        refused += sum(p.get("refused", False) for p in report["phones"])
+    return (f"{label}: PER {100.0 * errors / truth_count:.1f}%, latency median "
+            f"{1000 * statistics.median(latencies):.0f} ms, 95th percentile {1000 * percentile(latencies, 0.95):.0f} ms, "
+            f"max {1000 * max(latencies):.0f} ms ({len(latencies)} lines; phones other than SIL: median "
+            f"{1000 * statistics.median(speech_latencies):.0f} ms, 95th percentile "
+            f"{1000 * percentile(speech_latencies, 0.95):.0f} ms, max {1000 * max(speech_latencies):.0f} ms); forced "
+            f"decisions on {100 * forced / frames:.1f}% of frames; {refused:.0f} phones refused by the score check; CPU "
+            f"{cpu:.2f} s for {audio:.1f} s of audio ({audio / cpu:.0f}x real time, model loading and decoding "
+            f"included); wall {wall:.1f} s for the {len(reports)} processes")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--binary", default=os.path.join(ROOT, "build", "lipmotion"))
@@ -67,6 +96,7 @@ def main():
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--joined", action="store_true", help="also one stream of all the clips on stdin")
     parser.add_argument("--start-in-speech", action="store_true", help="also clips cut to start at the first phone")
+    parser.add_argument("--digital-silence", action="store_true", help="also the clips with exact zeros added, on stdin")
     parser.add_argument("--work", default=None, help="folder for the forced and offline results (reused)")
     options = parser.parse_args()
 
@@ -104,26 +134,7 @@ def main():
 
         with concurrent.futures.ThreadPoolExecutor(options.jobs) as pool:
             results = dict(zip(ids, pool.map(live, ids)))
-        errors = 0
-        latencies = []
-        speech_latencies = []
-        audio = cpu = wall = forced = frames = 0.0
-        for i, (report, seconds) in results.items():
-            errors += edit_distance(references[i][0], speech([p["phone"] for p in report["phones"]]))
-            latencies += [p["decided_at"] - p["end"] for p in report["phones"] if not p["at_end"]]
-            speech_latencies += [p["decided_at"] - p["end"] for p in report["phones"] if not p["at_end"] and p["phone"] != "SIL"]
-            audio += report["audio_seconds"]
-            cpu += report["cpu_seconds"]
-            wall += seconds
-            forced += report["forced_decisions"]
-            frames += report["frames"]
-        print(f"listen --lag {lag} {options.listen_args}: PER {100.0 * errors / truth_count:.1f}%, latency median "
-              f"{1000 * statistics.median(latencies):.0f} ms, 95th percentile {1000 * percentile(latencies, 0.95):.0f} ms, "
-              f"max {1000 * max(latencies):.0f} ms ({len(latencies)} lines; phones other than SIL: median "
-              f"{1000 * statistics.median(speech_latencies):.0f} ms, 95th percentile "
-              f"{1000 * percentile(speech_latencies, 0.95):.0f} ms, max {1000 * max(speech_latencies):.0f} ms); forced decisions on {100 * forced / frames:.1f}% "
-              f"of frames; CPU {cpu:.2f} s for {audio:.1f} s of audio ({audio / cpu:.0f}x real time, model loading and "
-              f"decoding included); wall {wall:.1f} s for the {len(ids)} processes")
+        print(summary(f"listen --lag {lag} {options.listen_args}", results, references, truth_count))
     if options.joined:
         pcm = [subprocess.run(["ffmpeg", "-v", "error", "-i", video(i), "-ac", "1", "-ar", "16000", "-f", "s16le", "-"],
                               check=True, capture_output=True).stdout for i in ids]
@@ -147,6 +158,36 @@ def main():
             print(f"joined stream of {starts[-1]:.1f} s, listen --lag {lag} {options.listen_args}: PER "
                   f"{100.0 * errors / truth_count:.1f}%; CPU {result['cpu_seconds']:.2f} s "
                   f"({starts[-1] / result['cpu_seconds']:.0f}x real time), wall {wall:.2f} s")
+    if options.digital_silence:
+        rate, zero = 16000, b"\0\0"
+
+        def variants(i):
+            sound = subprocess.run(["ffmpeg", "-v", "error", "-i", video(i), "-ac", "1", "-ar", str(rate), "-f", "s16le", "-"],
+                                   check=True, capture_output=True).stdout
+            with open(os.path.join(work, i + ".forced.json")) as f:
+                onset = next(p["start"] for p in json.load(f)["phones"] if p["phone"] != "SIL")
+            middle = int(onset / 2 / 0.01) * rate // 100 * 2  # bytes, on a 10 ms frame boundary
+            return {"as decoded": sound, "1 s of zeros before": zero * rate + sound,
+                    "0.5 s inside the leading silence": sound[:middle] + zero * (rate // 2) + sound[middle:],
+                    "1 s of zeros after": sound + zero * rate}
+
+        with concurrent.futures.ThreadPoolExecutor(options.jobs) as pool:
+            pcm = dict(zip(ids, pool.map(variants, ids)))
+        for lag in options.lag:
+            for name in pcm[ids[0]]:
+                def live_pcm(i):
+                    report = os.path.join(work, f"{i}.{name.replace(' ', '_')}.lag{lag}.report.json")
+                    start = time.monotonic()
+                    subprocess.run([options.binary, "listen", "--aligner", options.aligner, "--lag", str(lag), "--report",
+                                    report] + options.listen_args.split(), input=pcm[i][name], check=True,
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                    wall = time.monotonic() - start
+                    with open(report) as f:
+                        return json.load(f), wall
+
+                with concurrent.futures.ThreadPoolExecutor(options.jobs) as pool:
+                    results = dict(zip(ids, pool.map(live_pcm, ids)))
+                print(summary(f"{name}, listen --lag {lag} {options.listen_args}", results, references, truth_count))
     if options.start_in_speech:
         def cut(i):
             with open(os.path.join(work, i + ".forced.json")) as f:

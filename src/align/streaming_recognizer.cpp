@@ -269,7 +269,7 @@ void StreamingRecognizer::check_scores() {
     window_next_ = (window_next_ + 1) % window_.size();
     added = true;
   }
-  if (!added) return;
+  if (!added || window_count_ * 2 < window_.size()) return;
   const double score = window_score();
   lowest_window_score_ = std::min(lowest_window_score_, score);
   refusing_ = score < score_threshold_;

@@ -96,7 +96,7 @@ class StreamingViterbi {
 struct ScoreCheckOptions {
   bool enabled = true;
   double max_score_deviations = 8.0;  // as recognize's --max-score-deviations
-  int window_frames = 100;            // 1 s at 10 ms frames
+  int window_frames = 200;            // 2 s at 10 ms frames
   void validate() const;              // UsageError when out of range
 };
 

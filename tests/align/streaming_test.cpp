@@ -48,14 +48,19 @@ const std::vector<float>& clip_samples() {
   return clip.samples;
 }
 
-// Streams `samples` in chunks of `chunk` and returns every frame released.
+// Streams `samples` in chunks of `chunk` and returns every frame released (and, into `silent`
+// when given, whether each is digital silence).
 RowMatrix stream_features(const std::vector<float>& samples, const MfccOptions& options, const CausalMeanOptions& mean,
-                          std::size_t chunk, const Eigen::VectorXd& silence = Eigen::VectorXd::Zero(13)) {
+                          std::size_t chunk, const Eigen::VectorXd& silence = Eigen::VectorXd::Zero(13),
+                          std::vector<bool>* silent = nullptr) {
   StreamingFeatures features(options, mean, silence);
   std::vector<std::vector<double>> rows;
   std::vector<double> row(static_cast<std::size_t>(features.dimension()));
   const auto drain = [&] {
-    while (features.next(row)) rows.push_back(row);
+    while (features.next(row)) {
+      rows.push_back(row);
+      if (silent != nullptr) silent->push_back(features.released_digital_silence());
+    }
   };
   for (std::size_t first = 0; first < samples.size(); first += chunk) {
     features.push({samples.data() + first, std::min(chunk, samples.size() - first)});
@@ -141,6 +146,79 @@ TEST(StreamingFeatures, CausalMeanIsTheRunningMeanWithItsPrior) {
     const Eigen::RowVectorXd mean = expected_mean(t, P, 1.0 - 1.0 / window, prior);
     EXPECT_LT((primed.row(t).head(12) - (raw.row(t).head(12) - mean)).cwiseAbs().maxCoeff(), 1e-9) << t;
   }
+}
+
+// 1 s of zeros, the clip, 0.5 s of zeros, the clip's first second: digital silence before any
+// sound and between sounds.
+std::vector<float> clip_with_zeros() {
+  std::vector<float> samples(16000, 0.0f);
+  samples.insert(samples.end(), clip_samples().begin(), clip_samples().end());
+  samples.insert(samples.end(), 8000, 0.0f);
+  samples.insert(samples.end(), clip_samples().begin(), clip_samples().begin() + 16000);
+  return samples;
+}
+
+TEST(StreamingFeatures, DigitalSilenceStaysOutOfTheMeanAndTheRegressions) {
+  MfccOptions options = default_feature_options(true);
+  options.target_kind = ParameterKind::parse("MFCC_E_D_A_Z");
+  MfccOptions raw_options = options;
+  raw_options.target_kind = ParameterKind::parse("MFCC_E_D_A");
+  const std::vector<float> samples = clip_with_zeros();
+  // Offline: the statics, and the regressions within the runs of digital silence and sound.
+  const RowMatrix raw = compute_mfcc(samples, raw_options);
+  const std::vector<bool> offline_silent = MfccExtractor(raw_options).digital_silence(samples);
+  const Eigen::Index T = raw.rows();
+  const std::size_t inner_zeros = (16000 + clip_samples().size() + 4000) / 160;
+  ASSERT_TRUE(offline_silent[50] && !offline_silent[150] && offline_silent[inner_zeros] && !offline_silent[T - 10]);
+
+  const double long_window = 1e9;
+  std::vector<bool> silent;
+  const RowMatrix live = stream_features(samples, options, {0.0, long_window}, 160, Eigen::VectorXd::Zero(13), &silent);
+  ASSERT_EQ(live.rows(), T);
+  EXPECT_EQ(silent, offline_silent);
+  // The deltas and accelerations are offline's, within runs: no -1e10 reaches the sound frames.
+  EXPECT_LT((live.rightCols(26) - raw.rightCols(26)).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_EQ(live.col(12), raw.col(12)) << "E keeps its own value, LZERO in digital silence";
+  for (Eigen::Index t = 0; t < T; ++t)
+    if (!silent[static_cast<std::size_t>(t)]) {
+      ASSERT_LT(live.row(t).cwiseAbs().maxCoeff(), 1e3) << t;
+    }
+
+  // The causal mean of frame t: the mean of the frames with sound among those computed when it is
+  // released (t and its lookahead of 4), the zeros neither counted nor forgetting anything.
+  const double lambda = 1.0 - 1.0 / long_window;
+  const auto sound_mean = [&](Eigen::Index t) {
+    Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(12);
+    double weight = 0.0, age = 0.0;  // age: frames with sound after frame i
+    for (Eigen::Index i = std::min(t + 5, T) - 1; i >= 0; --i) {
+      if (silent[static_cast<std::size_t>(i)]) continue;
+      sum += std::pow(lambda, age) * raw.row(i).head(12);
+      weight += std::pow(lambda, age);
+      age += 1.0;
+    }
+    return Eigen::RowVectorXd(sum / weight);
+  };
+  const auto first_sound = static_cast<Eigen::Index>(std::find(silent.begin(), silent.end(), false) - silent.begin());
+  for (const Eigen::Index t : {first_sound, first_sound + 100, T - 10})
+    EXPECT_LT((live.row(t).head(12) - (raw.row(t).head(12) - sound_mean(t))).cwiseAbs().maxCoeff(), 1e-9) << t;
+
+  // The prior is seeded from the first frames with sound, not from the zeros before them.
+  const Eigen::VectorXd model_silence = Eigen::VectorXd::LinSpaced(13, -1.0, 1.0);
+  const double P = 50.0;
+  const RowMatrix primed = stream_features(samples, options, {P, long_window}, 160, model_silence);
+  const Eigen::RowVectorXd prior =
+      raw.middleRows(first_sound, 5).leftCols(12).colwise().mean() - model_silence.head(12).transpose();
+  const Eigen::RowVectorXd expected =
+      (P * prior + sound_mean(first_sound) * static_cast<double>(5)) / (P + 5.0);
+  EXPECT_LT((primed.row(first_sound).head(12) - (raw.row(first_sound).head(12) - expected)).cwiseAbs().maxCoeff(), 1e-6);
+
+  // Audio without digital silence is computed as before: the clip's own frames, after the
+  // zeros, are those of the clip alone, once the edge of the zeros is out of reach.
+  MfccOptions plain = raw_options;
+  const RowMatrix alone = stream_features(clip_samples(), plain, {}, 160);
+  const RowMatrix after_zeros = stream_features(samples, plain, {}, 160);
+  for (Eigen::Index t = 10; t < alone.rows() - 10; ++t)
+    ASSERT_EQ(after_zeros.row(100 + t), alone.row(t)) << t;
 }
 
 TEST(StreamingFeatures, ShortAndEmptyInputReleaseWhatOfflineWould) {
@@ -350,7 +428,10 @@ TEST(StreamingViterbi, BoundedLagIsRespected) {
 TEST(StreamingRecognizer, AllocatesNothingPerFrameOnceRunning) {
   const LoadedModel shipped = load_model(testing::source_dir() / "models" / "grid_s1" / "aligner.hmm");
   StreamingRecognizer recognizer(shipped.model, shipped.features, {});
-  const std::vector<float>& samples = clip_samples();
+  // The clip, 0.5 s of digital silence, the clip again.
+  std::vector<float> samples = clip_samples();
+  samples.insert(samples.end(), 8000, 0.0f);
+  samples.insert(samples.end(), clip_samples().begin(), clip_samples().end());
   std::vector<LivePhone> phones;
   phones.reserve(256);
   std::size_t at = 0;
@@ -425,6 +506,145 @@ TEST(StreamingRecognizer, APauseIsWrittenInPiecesAsItIsDecided) {
   EXPECT_GE(pieces, 8) << "the pause is written as it goes, not after it";
 }
 
+const LoadedModel& shipped_model() {
+  static const LoadedModel model = load_model(testing::source_dir() / "models" / "grid_s1" / "aligner.hmm");
+  return model;
+}
+
+// Streams `samples` 10 ms at a time through `recognizer` to the end.
+std::vector<LivePhone> recognise(StreamingRecognizer& recognizer, const std::vector<float>& samples) {
+  std::vector<LivePhone> phones;
+  for (std::size_t at = 0; at < samples.size(); at += 160)
+    recognizer.push({samples.data() + at, std::min<std::size_t>(160, samples.size() - at)}, phones);
+  recognizer.finish(phones);
+  for (std::size_t i = 1; i < phones.size(); ++i) EXPECT_NEAR(phones[i].phone.start, phones[i - 1].phone.end, 1e-9) << i;
+  return phones;
+}
+std::vector<LivePhone> recognise(const std::vector<float>& samples, const StreamingRecognizerOptions& options = {}) {
+  StreamingRecognizer recognizer(shipped_model().model, shipped_model().features, options);
+  return recognise(recognizer, samples);
+}
+
+std::vector<PhoneId> speech_phones(const std::vector<LivePhone>& phones) {
+  std::vector<PhoneId> out;
+  for (const LivePhone& p : phones)
+    if (p.phone.phone != kSilence) out.push_back(p.phone.phone);
+  return out;
+}
+
+// `samples` with `count` zeros inserted at sample `at`.
+std::vector<float> with_zeros(std::vector<float> samples, std::size_t at, std::size_t count) {
+  samples.insert(samples.begin() + static_cast<std::ptrdiff_t>(at), count, 0.0f);
+  return samples;
+}
+
+TEST(StreamingRecognizer, DigitalSilenceBeforeInsideOrAfterTheClipChangesNoPhone) {
+  // bbie9s's speech starts at 0.34 s: zeros 1 s before it, 0.5 s into its opening silence at
+  // 0.2 s, 1 s after it. Before the fix the zeros' log energy (-1e10) wrecked all three.
+  const std::vector<PhoneId> plain = speech_phones(recognise(clip_samples()));
+  ASSERT_GT(plain.size(), 10u);
+  const std::vector<LivePhone> before = recognise(with_zeros(clip_samples(), 0, 16000));
+  EXPECT_EQ(speech_phones(before), plain);
+  for (const LivePhone& p : before)
+    if (p.phone.start < 1.0) {
+      EXPECT_EQ(p.phone.phone, kSilence) << p.phone.start << " " << p.phone.end;
+    }
+  EXPECT_EQ(speech_phones(recognise(with_zeros(clip_samples(), 3200, 8000))), plain);
+  const std::vector<LivePhone> after = recognise(with_zeros(clip_samples(), clip_samples().size(), 16000));
+  EXPECT_EQ(speech_phones(after), plain);
+  EXPECT_NEAR(after.back().phone.end, static_cast<double>(clip_samples().size() + 16000) / 16000, 1e-9);
+}
+
+TEST(StreamingRecognizer, AMutedMicrophoneIsSilenceWrittenAsItGoes) {
+  // 1 s of zeros in the middle of "nine" (at 1.5 s): after digital_gap_frames of them, silence.
+  StreamingRecognizerOptions options;
+  const std::vector<float> muted = with_zeros(clip_samples(), 24000, 16000);
+  const double mute_start = 1.5, mute_end = 2.5;
+  const std::vector<LivePhone> phones = recognise(muted, options);
+  int pieces = 0;
+  for (const LivePhone& p : phones) {
+    // (The frames whose 25 ms window reaches the sound after the zeros have sound.)
+    if (p.phone.end <= mute_start + options.digital_gap_frames * 0.01 + 0.03 || p.phone.start >= mute_end - 0.025) continue;
+    EXPECT_EQ(p.phone.phone, kSilence) << p.phone.start << " " << p.phone.end;
+    // Written while the zeros came in, within the lag (and the features' 65 ms) of its end.
+    if (p.phone.end < mute_end - 0.1) {
+      ++pieces;
+      EXPECT_LE(p.decided_at - p.phone.end, options.max_lag_frames * 0.01 + 0.065 + 1e-9) << p.phone.start;
+    }
+  }
+  EXPECT_GE(pieces, 3);
+  // Taken for a gap inside speech throughout, the zeros would keep the phone before them going.
+  options.digital_gap_frames = 30000;
+  const std::vector<LivePhone> held = recognise(muted, options);
+  EXPECT_TRUE(std::any_of(held.begin(), held.end(), [](const LivePhone& p) {
+    return p.phone.phone != kSilence && p.phone.end - p.phone.start > 0.8;
+  }));
+}
+
+// A 3 s frequency sweep, 100 Hz rising: no speech of anyone's, which recognize refuses.
+std::vector<float> sweep() {
+  std::vector<float> samples(48000);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const double t = static_cast<double>(i) / 16000;
+    samples[i] = static_cast<float>(std::round(8000.0 * std::sin(2.0 * M_PI * (100.0 * t + 1000.0 * t * t))));
+  }
+  return samples;
+}
+
+TEST(StreamingRecognizer, TheScoreCheckWritesSilenceForWhatTheSpeakerNeverSaid) {
+  // The sweep, then the clip: refused while the sweep fills the window, phones again once the
+  // clip's speech does.
+  std::vector<float> samples = sweep();
+  samples.insert(samples.end(), clip_samples().begin(), clip_samples().end());
+  StreamingRecognizerOptions options;
+  StreamingRecognizer checked(shipped_model().model, shipped_model().features, options);
+  ASSERT_TRUE(checked.score_check_enabled());
+  const std::vector<LivePhone> phones = recognise(checked, samples);
+  // Judged once half the window (100 frames with sound) is decided: 1 s and the lag.
+  const double judged = options.score_check.window_frames / 2 * 0.01 + options.max_lag_frames * 0.01;
+  for (const LivePhone& p : phones)
+    if (p.phone.start >= judged && p.phone.start < 3.0) {
+      EXPECT_EQ(p.phone.phone, kSilence) << p.phone.start;
+    }
+  EXPECT_GT(std::count_if(phones.begin(), phones.end(), [](const LivePhone& p) { return p.refused; }), 3);
+  EXPECT_LT(checked.lowest_window_score(), checked.score_threshold() - 10.0);
+  EXPECT_TRUE(std::any_of(phones.begin(), phones.end(), [](const LivePhone& p) {
+    return p.phone.phone != kSilence && p.phone.start > 3.0 + 1.5;
+  })) << "resumes when the speech fills the window";
+  EXPECT_FALSE(checked.refusing());
+
+  // Without the check, the sweep is phones.
+  options.score_check.enabled = false;
+  const std::vector<LivePhone> unchecked = recognise(samples, options);
+  EXPECT_GT(std::count_if(unchecked.begin(), unchecked.end(), [&](const LivePhone& p) {
+              return p.phone.phone != kSilence && p.phone.start >= judged && p.phone.start < 3.0;
+            }),
+            2);
+  EXPECT_FALSE(std::any_of(unchecked.begin(), unchecked.end(), [](const LivePhone& p) { return p.refused; }));
+}
+
+TEST(StreamingRecognizer, TheScoreCheckLeavesTheSpeakersSpeechAlone) {
+  for (const std::string id : {"bbie9s", "lbbk6p", "srab1s"}) {
+    const AudioClip clip = decode_audio(testing::sample_video(id), 16000);
+    StreamingRecognizer checked(shipped_model().model, shipped_model().features, {});
+    const std::vector<LivePhone> phones = recognise(checked, clip.samples);
+    EXPECT_GT(checked.lowest_window_score(), checked.score_threshold() + 2.0) << id;
+    StreamingRecognizerOptions off;
+    off.score_check.enabled = false;
+    const std::vector<LivePhone> unchecked = recognise(clip.samples, off);
+    ASSERT_EQ(phones.size(), unchecked.size()) << id;
+    for (std::size_t i = 0; i < phones.size(); ++i) {
+      EXPECT_FALSE(phones[i].refused);
+      EXPECT_EQ(phones[i].phone.phone, unchecked[i].phone.phone);
+      EXPECT_EQ(phones[i].phone.end, unchecked[i].phone.end);
+    }
+  }
+  // A model without training scores has nothing to judge against: no check.
+  AcousticModel unscored = shipped_model().model;
+  unscored.scores = ScoreStatistics{};
+  EXPECT_FALSE(StreamingRecognizer(unscored, shipped_model().features, {}).score_check_enabled());
+}
+
 TEST(StreamingRecognizer, RejectsAbsurdOptions) {
   StreamingRecognizerOptions options;
   options.max_lag_frames = 0;
@@ -433,6 +653,21 @@ TEST(StreamingRecognizer, RejectsAbsurdOptions) {
   EXPECT_THROW(options.validate(), UsageError);
   options.max_lag_frames = 20;
   EXPECT_NO_THROW(options.validate());
+  for (const int frames : {-1, 30001}) {
+    StreamingRecognizerOptions gap;
+    gap.digital_gap_frames = frames;
+    EXPECT_THROW(gap.validate(), UsageError) << frames;
+  }
+  for (const int frames : {0, -5, 30001}) {
+    StreamingRecognizerOptions window;
+    window.score_check.window_frames = frames;
+    EXPECT_THROW(window.validate(), UsageError) << frames;
+  }
+  for (const double deviations : {0.0, -1.0, std::nan(""), 1e7}) {
+    StreamingRecognizerOptions check;
+    check.score_check.max_score_deviations = deviations;
+    EXPECT_THROW(check.validate(), UsageError) << deviations;
+  }
 }
 
 }  // namespace
