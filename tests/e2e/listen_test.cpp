@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -165,6 +166,67 @@ TEST_F(ListenCli, PipedIntoStreamMakesATrack) {
   EXPECT_LE(rows, 75u);
 }
 
+TEST_F(ListenCli, ZerosOnStdinAreSilenceAndChangeNoPhone) {
+  // The clip as 16 kHz PCM from the ffmpeg CLI; then with 1 s of zeros before and after it (a
+  // muted microphone), which wrecked the features before listen took digital silence apart.
+  const fs::path raw = temp("clip.raw");
+  const std::string command = "ffmpeg -nostdin -loglevel error -y -i '" + testing::sample_video("bbie9s").string() +
+                              "' -ac 1 -ar 16000 -f s16le '" + raw.string() + "'";
+  if (std::system(command.c_str()) != 0) GTEST_SKIP() << "the ffmpeg CLI is not available";
+  const std::string pcm = testing::file_contents(raw);
+  const auto plain = run_cli({"listen"}, pcm);
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const std::string zeros(32000, '\0');
+  const auto padded = run_cli({"listen"}, zeros + pcm + zeros);
+  ASSERT_EQ(padded.exit_code, 0) << padded.err;
+  EXPECT_EQ(padded.err, "");
+  const std::vector<Line> lines = parse_lines(padded.out);
+  ASSERT_GT(speech(lines).size(), 10u);
+  EXPECT_EQ(speech(lines), speech(parse_lines(plain.out)));
+  for (const Line& l : lines)
+    if (l.start < 1.0 || l.end > 1.0 + static_cast<double>(pcm.size() / 2) / 16000 + 0.03) {
+      EXPECT_EQ(l.phone, "SIL") << l.start;
+    }
+  EXPECT_NEAR(lines.back().end, static_cast<double>(pcm.size() / 2) / 16000 + 2.0, 1e-6);
+  // Nothing but zeros is silence.
+  const auto muted = run_cli({"listen"}, zeros);
+  ASSERT_EQ(muted.exit_code, 0) << muted.err;
+  EXPECT_TRUE(speech(parse_lines(muted.out)).empty());
+  EXPECT_FALSE(parse_lines(muted.out).empty());
+}
+
+TEST_F(ListenCli, AnotherVoiceIsSilenceWithOneWarning) {
+  // eSpeak NG is not the GRID s1 speaker: offline recognize refuses it, listen writes SIL once
+  // its score check has judged (100 frames with sound and the lag) and warns once.
+  const fs::path spoken = temp("spoken.wav");
+  ASSERT_EQ(run_cli({"say", "Place green with q seven again, bin blue at f two now.", "-o", spoken.string()}).exit_code, 0);
+  const fs::path report = temp("report.json");
+  const auto checked = run_cli({"listen", "--input", spoken.string(), "--report", report.string()});
+  ASSERT_EQ(checked.exit_code, 0) << checked.err;
+  EXPECT_EQ(std::count(checked.err.begin(), checked.err.end(), '\n'), 1) << checked.err;
+  EXPECT_NE(checked.err.find("warning"), std::string::npos) << checked.err;
+  EXPECT_NE(checked.err.find("writing SIL"), std::string::npos) << checked.err;
+  const std::vector<Line> lines = parse_lines(checked.out);
+  ASSERT_FALSE(lines.empty());
+  for (const Line& l : lines)
+    if (l.start >= 1.2) {
+      EXPECT_EQ(l.phone, "SIL") << l.start;
+    }
+  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(report));
+  EXPECT_GT(summary["score_check"]["refused_phones"].get<int>(), 0);
+  EXPECT_LT(summary["score_check"]["lowest_window_score"].get<double>(), summary["score_check"]["threshold"].get<double>());
+  // Without the check, eSpeak's voice comes out as phones.
+  const auto unchecked = run_cli({"listen", "--input", spoken.string(), "--no-score-check"});
+  ASSERT_EQ(unchecked.exit_code, 0) << unchecked.err;
+  EXPECT_EQ(unchecked.err, "");
+  const std::vector<Line> phones = parse_lines(unchecked.out);
+  EXPECT_GT(std::count_if(phones.begin(), phones.end(), [](const Line& l) { return l.start >= 1.2 && l.phone != "SIL"; }), 5);
+  // The speaker's own clip passes without a word on stderr.
+  const auto own = run_cli({"listen", "--input", testing::sample_video("bbie9s").string()});
+  ASSERT_EQ(own.exit_code, 0) << own.err;
+  EXPECT_EQ(own.err, "");
+}
+
 TEST_F(ListenCli, BadInputIsOneClearLineOrAnEmptyOutput) {
   const auto empty = run_cli({"listen"});
   EXPECT_EQ(empty.exit_code, 0) << empty.err;
@@ -180,6 +242,16 @@ TEST_F(ListenCli, BadInputIsOneClearLineOrAnEmptyOutput) {
     EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--lag", lag}, std::string(3200, '\0')), "lag", 2)) << lag;
   EXPECT_TRUE(testing::is_one_error_line(
       run_cli({"listen", "--rate", "16000", "--input", testing::sample_video("bbie9s").string()}), "--rate", 2));
+  for (const std::string frames : {"0", "-1", "30001", "x"})
+    EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--score-window", frames}, std::string(3200, '\0')), "window", 2))
+        << frames;
+  for (const std::string deviations : {"0", "-2", "nan", "x"})
+    EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--max-score-deviations", deviations}, std::string(3200, '\0')),
+                                           "deviations", 2))
+        << deviations;
+  for (const std::string frames : {"-1", "30001", "x"})
+    EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--digital-gap", frames}, std::string(3200, '\0')), "gap", 2))
+        << frames;
 
   EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--aligner", temp("missing.hmm").string()}, std::string(3200, '\0')),
                                          "missing.hmm", 1));
