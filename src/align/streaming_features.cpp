@@ -35,7 +35,8 @@ StreamingFeatures::StreamingFeatures(const MfccOptions& options, const CausalMea
       acc_window_(options.target_kind.has(kAcceleration) ? options.acc_window : 0),
       lookahead_(delta_window_ + acc_window_),
       causal_mean_(options.target_kind.has(kZeroMean)),
-      forgetting_(1.0 - 1.0 / mean.window_frames) {
+      forgetting_(1.0 - 1.0 / mean.window_frames),
+      overlapping_frames_((extractor_.window_samples() - 1) / extractor_.shift_samples()) {
   mean.validate();
   if (causal_mean_ && mean.prior_frames > 0 && silence_cepstra.size() < cepstral_)
     throw Error("internal error: the model's silence mean has fewer dimensions than the cepstra");
@@ -110,14 +111,14 @@ void StreamingFeatures::regression(const RowMatrix& source, std::int64_t availab
   for (int c = 0; c < statics_dimension_; ++c) out[c] /= denominator;
 }
 
-void StreamingFeatures::compute_regressions() {
+void StreamingFeatures::compute_regressions(bool statics_complete) {
   if (delta_window_ == 0) return;
-  while (deltas_count_ < statics_count_ && (ended_ || deltas_count_ + delta_window_ < statics_count_)) {
+  while (deltas_count_ < statics_count_ && (statics_complete || deltas_count_ + delta_window_ < statics_count_)) {
     regression(statics_, statics_count_, delta_window_, deltas_count_, deltas_);
     ++deltas_count_;
   }
   if (acc_window_ == 0) return;
-  const bool deltas_complete = ended_ && deltas_count_ == statics_count_;
+  const bool deltas_complete = statics_complete && deltas_count_ == statics_count_;
   while (accelerations_count_ < deltas_count_ && (deltas_complete || accelerations_count_ + acc_window_ < deltas_count_)) {
     regression(deltas_, deltas_count_, acc_window_, accelerations_count_, accelerations_);
     ++accelerations_count_;
@@ -147,17 +148,27 @@ bool StreamingFeatures::next(std::span<double> row) {
   if (row.size() != static_cast<std::size_t>(dimension())) throw Error("internal error: feature row of the wrong size");
   while (released_ >= ready_frames()) {
     const bool computed = compute_static();
-    compute_regressions();
+    // The last frames replicate the last one only once no more can come (not merely once the
+    // input has ended: samples pushed before the end may hold more frames).
+    compute_regressions(ended_ && !computed);
     if (!computed && released_ >= ready_frames()) return false;
   }
   const std::int64_t t = released_++;
   const double* statics = ring_row(statics_, t);
   std::copy(statics, statics + statics_dimension_, row.data());
   released_silent_ = silent(t);
-  // Digital silence keeps its floors: there is no mean to subtract before the first sound.
+  released_near_silence_ = released_silent_;
+  for (std::int64_t k = std::max<std::int64_t>(0, t - overlapping_frames_);
+       k < std::min<std::int64_t>(statics_count_, t + overlapping_frames_ + 1) && !released_near_silence_; ++k)
+    released_near_silence_ = silent(k);
+  // Digital silence keeps its floors: there is no mean to subtract before the first sound. The
+  // prior comes from the first frames with sound that the zeros' edge does not cut (a frame of
+  // sound between zeros is not the room's silence).
   if (causal_mean_ && !released_silent_) {
-    if (!seeded_ && mean_options_.prior_frames > 0) seed_prior(t);
-    seeded_ = true;
+    if (!seeded_ && !released_near_silence_ && mean_options_.prior_frames > 0) {
+      seed_prior(t);
+      seeded_ = true;
+    }
     mean_ = weighted_sum_ / weight_;
     for (int c = 0; c < cepstral_; ++c) row[static_cast<std::size_t>(c)] -= mean_[c];
   }

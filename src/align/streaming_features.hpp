@@ -20,7 +20,8 @@
 // is handled as offline (audio/mfcc.hpp), causally: such a frame keeps HTK's floors (cepstra 0,
 // log energy -1e10) and is flagged (released_digital_silence()); it never enters the causal mean
 // (neither its sum nor its forgetting: the mean is what it would be with the zeros cut out), the
-// prior is seeded from the first frames with sound, and the regressions run within each run of
+// prior is seeded from the first frames with sound whose windows the zeros do not reach
+// (released_near_digital_silence()), and the regressions run within each run of
 // frames of one kind, the run's edge frames replicated as at the stream's ends. Audio without
 // digital silence takes the same arithmetic as before, bit for bit.
 #pragma once
@@ -66,6 +67,10 @@ class StreamingFeatures {
   bool next(std::span<double> row);
   // Whether the frame next() released last is digital silence (its features then mean nothing).
   bool released_digital_silence() const { return released_silent_; }
+  // Whether its window overlaps that of a frame of digital silence (itself included): a frame
+  // cut by the zeros' edge, whose spectrum is the cut's as much as the sound's. Known at release
+  // when the lookahead reaches as far as the windows overlap (the 4 frames of _D_A do: 2).
+  bool released_near_digital_silence() const { return released_near_silence_; }
 
   std::int64_t frames_released() const { return released_; }
   std::uint64_t samples_pushed() const { return base_ + samples_.size(); }
@@ -75,7 +80,7 @@ class StreamingFeatures {
 
  private:
   bool compute_static();  // false when its samples have not arrived
-  void compute_regressions();
+  void compute_regressions(bool statics_complete);
   void regression(const RowMatrix& source, std::int64_t available, int window, std::int64_t t, RowMatrix& target) const;
   std::int64_t ready_frames() const;
   void seed_prior(std::int64_t first_sound);
@@ -101,7 +106,9 @@ class StreamingFeatures {
   RowMatrix statics_, deltas_, accelerations_;  // rings of the recent frames
   std::vector<char> silent_;                    // ring, as statics_: the frame is digital silence
   bool released_silent_ = false;
-  bool seeded_ = false;                         // the prior is in the mean (at the first frame with sound)
+  bool released_near_silence_ = false;
+  int overlapping_frames_;  // frames either side whose windows overlap a frame's
+  bool seeded_ = false;                         // the prior is in the mean
   std::int64_t statics_count_ = 0, deltas_count_ = 0, accelerations_count_ = 0, released_ = 0;
   Eigen::VectorXd weighted_sum_;  // cepstral dims: decayed sum of the statics (and the prior)
   double weight_ = 0.0;           // its decayed count

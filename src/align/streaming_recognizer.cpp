@@ -323,9 +323,12 @@ void StreamingRecognizer::take_decided(std::vector<LivePhone>& phones, double de
 
 void StreamingRecognizer::decode_ready_frames(std::vector<LivePhone>& phones) {
   while (features_.next(row_)) {
-    const bool silent = features_.released_digital_silence();
-    frame_silent_[static_cast<std::size_t>(viterbi_.frames() % static_cast<std::int64_t>(frame_silent_.size()))] = silent;
-    if (!silent) {
+    // Digital silence, and the frames whose window its edge cuts (their sudden onset or cut-off
+    // looks like a stop's burst to the model: offline `recognize` takes it for one), carry no
+    // evidence about what is said.
+    const bool no_evidence = features_.released_near_digital_silence();
+    frame_silent_[static_cast<std::size_t>(viterbi_.frames() % static_cast<std::int64_t>(frame_silent_.size()))] = no_evidence;
+    if (!no_evidence) {
       heard_sound_ = true;
       digital_run_ = 0;
       emissions_.score(row_, node_log_likelihood_);
@@ -335,7 +338,7 @@ void StreamingRecognizer::decode_ready_frames(std::vector<LivePhone>& phones) {
       // sound); a stream does not. A short run is taken for a gap inside speech (a closure), so
       // no evidence, the transitions decide; once longer than any such gap it is a pause or a
       // muted microphone, silence, so that the phone before it ends and the pause is written.
-      ++digital_silence_frames_;
+      if (features_.released_digital_silence()) ++digital_silence_frames_;
       ++digital_run_;
       const std::vector<double>& scores = heard_sound_ && digital_run_ <= digital_gap_frames_ ? missing_data_ : silence_only_;
       std::copy(scores.begin(), scores.end(), node_log_likelihood_.begin());

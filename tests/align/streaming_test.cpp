@@ -202,15 +202,33 @@ TEST(StreamingFeatures, DigitalSilenceStaysOutOfTheMeanAndTheRegressions) {
   for (const Eigen::Index t : {first_sound, first_sound + 100, T - 10})
     EXPECT_LT((live.row(t).head(12) - (raw.row(t).head(12) - sound_mean(t))).cwiseAbs().maxCoeff(), 1e-9) << t;
 
-  // The prior is seeded from the first frames with sound, not from the zeros before them.
+  // The prior is seeded from the first frames with sound whose windows the zeros do not reach
+  // (two frames after the last frame of zeros, whose windows overlap it), not from the zeros.
+  const Eigen::Index first_clean = first_sound + 2;
   const Eigen::VectorXd model_silence = Eigen::VectorXd::LinSpaced(13, -1.0, 1.0);
   const double P = 50.0;
-  const RowMatrix primed = stream_features(samples, options, {P, long_window}, 160, model_silence);
+  std::vector<bool> near;
+  StreamingFeatures streamed(options, {P, long_window}, model_silence);
+  std::vector<double> row(static_cast<std::size_t>(streamed.dimension()));
+  RowMatrix primed(T, streamed.dimension());
+  streamed.push(samples);
+  streamed.end_of_input();
+  for (Eigen::Index t = 0; streamed.next(row); ++t) {
+    primed.row(t) = Eigen::Map<const Eigen::RowVectorXd>(row.data(), streamed.dimension());
+    near.push_back(streamed.released_near_digital_silence());
+  }
+  ASSERT_EQ(near.size(), silent.size());
+  // All samples pushed before the end and read after it: the same deltas as read on the way.
+  EXPECT_LT((primed.rightCols(26) - raw.rightCols(26)).cwiseAbs().maxCoeff(), 1e-6);
+  const auto zeros_start = static_cast<std::size_t>(std::find(silent.begin() + first_sound, silent.end(), true) - silent.begin());
+  EXPECT_TRUE(near[static_cast<std::size_t>(first_sound)] && near[static_cast<std::size_t>(first_sound + 1)]);
+  EXPECT_FALSE(near[static_cast<std::size_t>(first_clean)]);
+  EXPECT_TRUE(near[zeros_start - 1] && near[zeros_start - 2] && !near[zeros_start - 3]) << "cut by the zeros after it";
   const Eigen::RowVectorXd prior =
-      raw.middleRows(first_sound, 5).leftCols(12).colwise().mean() - model_silence.head(12).transpose();
-  const Eigen::RowVectorXd expected =
-      (P * prior + sound_mean(first_sound) * static_cast<double>(5)) / (P + 5.0);
-  EXPECT_LT((primed.row(first_sound).head(12) - (raw.row(first_sound).head(12) - expected)).cwiseAbs().maxCoeff(), 1e-6);
+      raw.middleRows(first_clean, 5).leftCols(12).colwise().mean() - model_silence.head(12).transpose();
+  const double sound_before = static_cast<double>(first_clean + 5 - first_sound);  // the frames with sound so far
+  const Eigen::RowVectorXd expected = (P * prior + sound_mean(first_clean) * sound_before) / (P + sound_before);
+  EXPECT_LT((primed.row(first_clean).head(12) - (raw.row(first_clean).head(12) - expected)).cwiseAbs().maxCoeff(), 1e-6);
 
   // Audio without digital silence is computed as before: the clip's own frames, after the
   // zeros, are those of the clip alone, once the edge of the zeros is out of reach.
