@@ -94,13 +94,15 @@ BENCHMARK(BM_PhoneLoopViterbi)->Unit(benchmark::kMicrosecond);
 
 // The live path's per-frame step on the same model (phone loop, 8 Gaussians per state): 10 ms
 // of audio in, its MFCC frame (with the causal mean), the frame's emissions and one streaming
-// Viterbi step with partial traceback; the lag bound (frames) as the argument. Real time needs
-// well under 10 ms per step.
+// Viterbi step with partial traceback, the score check over its window (the model given the
+// shipped model's training score statistics, so that the check runs); the lag bound (frames) as
+// the argument. Real time needs well under 10 ms per step.
 void BM_ListenFrame(benchmark::State& state) {
-  const Problem& p = problem();
+  AcousticModel model = problem().model;
+  model.scores = ScoreStatistics{-61.6, 2.14, -70.0, -55.0, 320};
   StreamingRecognizerOptions options;
   options.max_lag_frames = static_cast<int>(state.range(0));
-  StreamingRecognizer recognizer(p.model, default_feature_options(true), options);
+  StreamingRecognizer recognizer(model, default_feature_options(true), options);
   std::mt19937 rng(3);
   std::normal_distribution<float> noise(0.0f, 1000.0f);
   std::vector<float> audio(160 * 1000);
@@ -115,6 +117,7 @@ void BM_ListenFrame(benchmark::State& state) {
   }
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["forced/frame"] = static_cast<double>(recognizer.forced_decisions()) / static_cast<double>(recognizer.frames());
+  if (!recognizer.score_check_enabled()) state.SkipWithError("the score check is off");
 }
 BENCHMARK(BM_ListenFrame)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMicrosecond);
 
