@@ -7,6 +7,12 @@
 namespace lipmotion::cli {
 namespace {
 
+// --NAME and --no-NAME for an option that is automatic otherwise.
+void add_choice_flags(CLI::App& app, const std::string& name, align::Choice& choice, const std::string& help) {
+  auto* on = app.add_flag_callback("--" + name, [&choice] { choice = align::Choice::yes; }, help);
+  app.add_flag_callback("--no-" + name, [&choice] { choice = align::Choice::no; }, "Do not: see --" + name)->excludes(on);
+}
+
 Runner setup(CLI::App& app) {
   auto task = std::make_shared<align::AlignerTrainTask>();
   align::TrainingOptions& t = task->training;
@@ -30,8 +36,9 @@ Runner setup(CLI::App& app) {
   app.add_flag("!--no-inter-word-silence", t.graph.silence_between_words, "No SIL between words");
   app.add_flag("!--no-phone-skips", t.topology.phone_skips, "Phones may not skip their middle state");
   app.add_option("--states", t.topology.states_per_phone, "Emitting states per phone HMM")->capture_default_str();
-  app.add_flag("--word-hmms", t.word_hmms.enabled,
-               "Also train whole-word HMMs for the pronunciations the training alignments use often");
+  add_choice_flags(app, "word-hmms", task->word_hmms,
+                   "Also train whole-word HMMs for the pronunciations the training alignments use often "
+                   "(default: with reference times)");
   app.add_option("--word-hmm-min-count", t.word_hmms.min_count, "Uses a pronunciation needs for a word HMM")
       ->capture_default_str();
   app.add_option("--word-hmm-states", t.word_hmms.states_per_phone, "Word HMM states per phone")->capture_default_str();
@@ -39,6 +46,13 @@ Runner setup(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--word-hmm-mixtures", t.word_hmms.mixtures,
                  "Gaussian components of the word HMM states at the end (0: as --mixtures)")
+      ->capture_default_str();
+  add_choice_flags(app, "reference-times", task->reference_times,
+                   "Confine each word to its transcript's own times in training, so that the model learns where "
+                   "the references put word boundaries (default: when every transcript has word times: .align "
+                   ".json .TextGrid .lab)");
+  app.add_option("--reference-tolerance", t.reference_times.tolerance_frames,
+                 "Frames a word may reach beyond its reference times in training (0 fits GRID s1 best)")
       ->capture_default_str();
   app.add_option("--posterior-boundary-scale", task->posterior_boundary_scale,
                  "Put word boundaries at the medians of their forward-backward posteriors, with the acoustic "

@@ -131,27 +131,16 @@ namespace {
 
 // Aligns every training utterance with the trained model (as `align` would, uncorrected) and
 // learns the corrections from the transcripts' own word times.
-BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<const CorpusEntry> entries,
+BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<const Alignment> references,
                                       std::span<const TrainingUtterance> utterances, std::span<const double> durations,
                                       double frame_shift, const AlignerTrainTask& task) {
-  const auto timed = [](const Alignment& a) {
-    return std::any_of(a.words.begin(), a.words.end(), [](const WordInterval& w) { return w.end > w.start; });
-  };
-  std::vector<Alignment> references(entries.size());
-  for (std::size_t i = 0; i < entries.size(); ++i) {
-    if (!is_plain_text_transcript(entries[i].transcript)) references[i] = read_alignment(entries[i].transcript);
-    if (!timed(references[i])) {
-      info("no boundary corrections: {} has no word times", entries[i].transcript.string());
-      return {};
-    }
-  }
   const Aligner aligner(model);
   AlignOptions options;  // as `align` places boundaries, uncorrected
   options.correct_boundaries = false;
-  std::vector<Alignment> aligned(entries.size());
-  std::vector<char> unaligned(entries.size(), 0);
-  Progress progress("aligning the training utterances", entries.size());
-  parallel_for(entries.size(), [&](std::size_t i) {
+  std::vector<Alignment> aligned(references.size());
+  std::vector<char> unaligned(references.size(), 0);
+  Progress progress("aligning the training utterances", references.size());
+  parallel_for(references.size(), [&](std::size_t i) {
     const Utterance utterance{utterances[i].features, frame_shift, durations[i], utterances[i].digital_silence};
     std::vector<std::string> words;  // the reference's own: it was read above
     for (const WordInterval& w : references[i].words) words.push_back(w.word);
@@ -170,6 +159,32 @@ BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<cons
       BoundaryCorrections::learn(aligned, references, frame_shift, task.boundary_corrections);
   info("boundary corrections for {} phone pairs", corrections.shifts().size());
   return corrections;
+}
+
+// The transcripts' own word times, when every one has them (GRID .align, .json, .TextGrid, .lab);
+// empty otherwise, naming the first transcript without.
+std::vector<Alignment> timed_references(std::span<const CorpusEntry> entries) {
+  const auto timed = [](const Alignment& a) {
+    return std::any_of(a.words.begin(), a.words.end(), [](const WordInterval& w) { return w.end > w.start; });
+  };
+  std::vector<Alignment> references(entries.size());
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    if (!is_plain_text_transcript(entries[i].transcript)) references[i] = read_alignment(entries[i].transcript);
+    if (!timed(references[i])) {
+      info("{} has no word times: no reference times in training, no boundary corrections", entries[i].transcript.string());
+      return {};
+    }
+  }
+  return references;
+}
+
+// Each word's reference span in frames of `frame_shift` seconds (HTK's: frame t covers
+// [t, t + 1) x shift).
+std::vector<WordFrames> word_frames(const Alignment& reference, double frame_shift) {
+  std::vector<WordFrames> frames;
+  for (const WordInterval& w : reference.words)
+    frames.push_back({static_cast<int>(std::lround(w.start / frame_shift)), static_cast<int>(std::lround(w.end / frame_shift))});
+  return frames;
 }
 
 }  // namespace
@@ -225,10 +240,22 @@ void train_aligner(const AlignerTrainTask& task) {
       progress.advance();
     }, task.training.threads);
   }
-  info("training on {} utterances", utterances.size());
+  const double frame_shift = features.target_rate * 1e-7;
+  const std::vector<Alignment> references = timed_references(entries);
+  TrainingOptions training = task.training;
+  training.reference_times.enabled =
+      task.reference_times == Choice::yes || (task.reference_times == Choice::automatic && !references.empty());
+  training.word_hmms.enabled =
+      task.word_hmms == Choice::yes || (task.word_hmms == Choice::automatic && training.reference_times.enabled);
+  if (training.reference_times.enabled) {
+    if (references.empty()) throw Error("reference times need word times in every transcript", task.corpus.roots.front());
+    for (std::size_t i = 0; i < entries.size(); ++i) utterances[i].word_frames = word_frames(references[i], frame_shift);
+  }
+  info("training on {} utterances{}{}", utterances.size(), training.reference_times.enabled ? ", within their reference times" : "",
+       training.word_hmms.enabled ? ", with word HMMs" : "");
   Progress progress("training", static_cast<std::size_t>(task.training.flat_start_iterations));
   AcousticModel model = train_acoustic_model(
-      utterances, task.training, to_htk_config(features), [&](int pass, int passes, int mixtures, double per_frame) {
+      utterances, training, to_htk_config(features), [&](int pass, int passes, int mixtures, double per_frame) {
         info("pass {}/{}: {} mixture component{}, log-likelihood {:.3f} per frame", pass, passes, mixtures,
              mixtures == 1 ? "" : "s", per_frame);
         if (pass <= task.training.flat_start_iterations) progress.advance();
@@ -244,9 +271,8 @@ void train_aligner(const AlignerTrainTask& task) {
     }
   // Set before the corrections are learnt: they correct the posterior boundaries.
   model.posterior_boundary_scale = task.posterior_boundary_scale;
-  if (task.learn_boundary_corrections)
-    model.boundary_corrections =
-        learn_corrections(model, entries, utterances, durations, features.target_rate * 1e-7, task);
+  if (task.learn_boundary_corrections && !references.empty())
+    model.boundary_corrections = learn_corrections(model, references, utterances, durations, frame_shift, task);
   model.save(task.output);
 }
 

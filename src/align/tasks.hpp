@@ -35,12 +35,22 @@ struct PronunciationOptions {
   PronunciationGuesser guess;                   // none: unknown words are an error
 };
 
+// An option that is on by default when the corpus allows it.
+enum class Choice { automatic, yes, no };
+
 struct AlignerTrainTask {
   CorpusOptions corpus;
   PronunciationOptions pronunciation;
   std::filesystem::path feature_config;         // optional HTK config file over the defaults
   bool cepstral_mean_normalisation = true;      // TARGETKIND _Z
-  TrainingOptions training;
+  TrainingOptions training;  // its reference_times.enabled and word_hmms.enabled are set by the two below
+  // Confine each word to the transcript's own times in training (TrainingOptions::reference_times):
+  // automatic when every transcript has word times.
+  Choice reference_times = Choice::automatic;
+  // Whole-word HMMs (TrainingOptions::word_hmms): automatic with reference times. Taught by the
+  // references they gain 3-4 points within 20 ms on GRID s1; trained freely they lose 1-3
+  // (docs/PERFORMANCE.md, "Training on reference times").
+  Choice word_hmms = Choice::automatic;
   // When every transcript has word times (GRID .align, .json, .TextGrid, .lab): after training,
   // align every training utterance and learn per phone pair how the model's word boundaries
   // differ from the transcripts' (BoundaryCorrections), to correct new alignments.

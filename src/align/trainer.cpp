@@ -55,6 +55,7 @@ struct Accumulators {
 // Per-thread scratch space, grown to the longest utterance and then reused.
 struct Workspace {
   Emissions emissions;
+  Emissions confined;  // one column per graph node, for reference times
   ForwardBackwardWorkspace fb;
   RowMatrix state_posterior;
   RowMatrix lifted;
@@ -63,6 +64,31 @@ struct Workspace {
 
 void add_transition_counts(const HmmGraph& graph, const GraphArc& arc, double count, Accumulators& acc) {
   for (const TransitionRef& tr : graph.transitions_of(arc)) acc.transitions[tr.hmm](tr.from, tr.to) += count;
+}
+
+// The emissions with one column per node of `graph`, impossible (log 0) where the reference
+// times forbid the node: a word's states outside its span widened by `tolerance`, a silence's
+// inside some word's span narrowed by as much.
+void confine_to_reference(const HmmGraph& graph, const Emissions& em, std::span<const WordFrames> words, int tolerance,
+                          Emissions& out) {
+  const Eigen::Index T = em.frames();
+  const int N = graph.node_count();
+  out.state_log_likelihood.resize(T, N);
+  out.column_of_node.resize(static_cast<std::size_t>(N));
+  std::vector<bool> within_word(static_cast<std::size_t>(T), false);
+  for (const WordFrames& w : words)
+    for (Eigen::Index t = std::max<Eigen::Index>(0, w.first + tolerance); t < std::min<Eigen::Index>(T, w.end - tolerance); ++t)
+      within_word[static_cast<std::size_t>(t)] = true;
+  for (int j = 0; j < N; ++j) {
+    out.column_of_node[static_cast<std::size_t>(j)] = j;
+    const int word = graph.segments[static_cast<std::size_t>(graph.nodes[static_cast<std::size_t>(j)].segment)].word;
+    for (Eigen::Index t = 0; t < T; ++t) {
+      const bool allowed = word < 0 ? !within_word[static_cast<std::size_t>(t)]
+                                    : t >= words[static_cast<std::size_t>(word)].first - tolerance &&
+                                          t < words[static_cast<std::size_t>(word)].end + tolerance;
+      out.state_log_likelihood(t, j) = allowed ? em.node(t, j) : kLogZero;
+    }
+  }
 }
 
 // E-step for one utterance: state, component and transition posteriors into `acc`.
@@ -74,21 +100,30 @@ bool accumulate(const AcousticModel& model, const StateScorer& scorer, const Tra
   if (graph.minimum_frames() > T || T == 0) return false;
   Emissions& em = ws.emissions;
   compute_emissions(scorer, graph, x, em, utterance.digital_silence, model.hmms[kSilence].states);
-  const double log_total = forward(graph, em, ws.fb.alpha);
+  // The paths the reference times allow, or all of them when none fits the references' spans.
+  const Emissions* path_emissions = &em;
+  double log_total = kLogZero;
+  if (options.reference_times.enabled && utterance.word_frames.size() == utterance.words.size()) {
+    confine_to_reference(graph, em, utterance.word_frames, options.reference_times.tolerance_frames, ws.confined);
+    log_total = forward(graph, ws.confined, ws.fb.alpha);
+    if (std::isfinite(log_total)) path_emissions = &ws.confined;
+  }
+  if (path_emissions == &em) log_total = forward(graph, em, ws.fb.alpha);
   if (!std::isfinite(log_total)) return false;
-  backward(graph, em, ws.fb.beta);
+  backward(graph, *path_emissions, ws.fb.beta);
   const RowMatrix& alpha = ws.fb.alpha;
   const RowMatrix& beta = ws.fb.beta;
 
   // Transitions: each arc's expected number of uses.
   for (const GraphArc& arc : graph.initial_arcs)
-    add_transition_counts(graph, arc, std::exp(arc.log_prob + em.node(0, arc.to) + beta(0, arc.to) - log_total), acc);
+    add_transition_counts(graph, arc, std::exp(arc.log_prob + path_emissions->node(0, arc.to) + beta(0, arc.to) - log_total), acc);
   for (const GraphArc& arc : graph.final_arcs)
     add_transition_counts(graph, arc, std::exp(alpha(T - 1, arc.from) + arc.log_prob - log_total), acc);
   for (const GraphArc& arc : graph.arcs) {
     double count = 0.0;
     for (Eigen::Index t = 0; t + 1 < T; ++t) {
-      const double log_xi = alpha(t, arc.from) + arc.log_prob + em.node(t + 1, arc.to) + beta(t + 1, arc.to) - log_total;
+      const double log_xi =
+          alpha(t, arc.from) + arc.log_prob + path_emissions->node(t + 1, arc.to) + beta(t + 1, arc.to) - log_total;
       if (log_xi > -30.0) count += std::exp(log_xi);
     }
     if (count > 0.0) add_transition_counts(graph, arc, count, acc);
@@ -281,6 +316,10 @@ void WordHmmOptions::validate() const {
   if (mixtures < 0 || mixtures > 256) throw UsageError("word HMM mixtures must be 0 to 256");
 }
 
+void ReferenceTimesOptions::validate() const {
+  if (tolerance_frames < 0 || tolerance_frames > 100) throw UsageError("reference time tolerance must be 0 to 100 frames");
+}
+
 void TrainingOptions::validate() const {
   if (flat_start_iterations < 1 || flat_start_iterations > 100) throw UsageError("flat-start iterations must be 1 to 100");
   if (silence_seed_frames < 0 || silence_seed_frames > 1000) throw UsageError("silence seed frames must be 0 to 1000");
@@ -294,6 +333,7 @@ void TrainingOptions::validate() const {
     throw UsageError("minimum transition probability must be in (0, 0.1)");
   if (!(bigram_smoothing > 0.0 && bigram_smoothing <= 100.0)) throw UsageError("bigram smoothing must be in (0, 100]");
   word_hmms.validate();
+  reference_times.validate();
   if (word_hmms.mixtures != 0 && word_hmms.mixtures < max_mixtures)
     throw UsageError("word HMM mixtures must be 0 or at least the phones' mixtures");
 }

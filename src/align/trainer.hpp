@@ -17,6 +17,12 @@ namespace lipmotion::align {
 // One word's pronunciations (CMUdict variants), each a phone sequence.
 using WordPronunciations = std::vector<std::vector<PhoneId>>;
 
+// A word's frames in a time-aligned transcript: [first, end).
+struct WordFrames {
+  int first = 0;
+  int end = 0;
+};
+
 struct TrainingUtterance {
   std::string id;
   RowMatrix features;                       // frames x D
@@ -24,6 +30,8 @@ struct TrainingUtterance {
   // Per frame, whether it is digital silence (empty: none is): such frames teach no state
   // anything (Emissions), they only take time.
   std::vector<bool> digital_silence;
+  // Per word, its frames in the transcript's own times (empty: the transcript has none).
+  std::vector<WordFrames> word_frames;
   // The frames that are not digital silence.
   RowMatrix sound_features() const;
 };
@@ -40,6 +48,18 @@ struct WordHmmOptions {
   int states_per_phone = 2;
   int iterations = 8;  // re-estimation passes after cloning
   int mixtures = 0;    // components of the word states at the end (0: as the phones'), by splitting
+  void validate() const;
+};
+
+// Training on time-aligned transcripts (GRID's .align, .json, .TextGrid): every word's states may
+// only take the frames of the word's reference span, widened by `tolerance_frames` on each side,
+// and silences only the frames outside the words' spans narrowed by as much. The model then learns
+// the references' own convention of where a word starts and ends (the breath before a first word,
+// a stop's closure) instead of finding one of its own. An utterance whose words cannot fit their
+// spans is trained without them.
+struct ReferenceTimesOptions {
+  bool enabled = false;
+  int tolerance_frames = 0;
   void validate() const;
 };
 
@@ -63,6 +83,7 @@ struct TrainingOptions {
   // Between words only HTK's skippable sp (a full SIL there soaks up stop closures).
   SentenceGraphOptions graph{.silence_between_words = false, .optional_edge_silence = false};
   WordHmmOptions word_hmms;
+  ReferenceTimesOptions reference_times;
   unsigned threads = 0;  // 0: all cores
   void validate() const;
 };

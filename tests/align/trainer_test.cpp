@@ -256,6 +256,59 @@ TEST(Trainer, DigitalSilenceTeachesNothingAndOnlySilenceLiesAtTheEdges) {
   EXPECT_THROW(train_acoustic_model(silent.utterances, options, "X"), Error);
 }
 
+// A labeller's convention: references that start every word on the faint breath before it, up
+// to `lead` frames of the silence (as GRID's often start first words). The corpus's boundaries
+// become the references'.
+Synthetic with_breath_references(Synthetic corpus, int lead) {
+  Eigen::RowVectorXd breath(3);  // dynamic: a fixed-size row trips GCC 12's -Warray-bounds here
+  breath << 0.8, -0.8, -0.8;     // 3.5 noise deviations from silence
+  for (std::size_t u = 0; u < corpus.utterances.size(); ++u) {
+    std::vector<int>& bounds = corpus.boundaries[u];
+    for (std::size_t w = 0; 2 * w < bounds.size(); ++w) {
+      const int previous_end = w == 0 ? 0 : bounds[2 * w - 1];
+      const int onset = bounds[2 * w];
+      bounds[2 * w] = std::max(previous_end, onset - lead);
+      for (int t = bounds[2 * w]; t < onset; ++t) corpus.utterances[u].features.row(t) += breath;
+      corpus.utterances[u].word_frames.push_back({bounds[2 * w], bounds[2 * w + 1]});
+    }
+  }
+  return corpus;
+}
+
+TEST(Trainer, ReferenceTimesTeachTheReferencesConvention) {
+  const Synthetic corpus = with_breath_references(make_corpus(30, 5), 3);
+  TrainingOptions options = quick_options();
+  const AcousticModel free = train_acoustic_model(corpus.utterances, options, "X");
+  options.reference_times.enabled = true;
+  options.reference_times.tolerance_frames = 0;
+  const AcousticModel confined = train_acoustic_model(corpus.utterances, options, "X");
+  // Trained freely, SIL takes the breaths: the word starts stay at the onsets, after the references'.
+  const double free_found = boundaries_found(free, corpus);
+  EXPECT_LT(free_found, 0.8);
+  EXPECT_GE(boundaries_found(confined, corpus), 0.9);
+  EXPECT_GT(boundaries_found(confined, corpus), free_found + 0.15);
+
+  // EM over the paths the references allow never lowers their likelihood either.
+  AcousticModel model = AcousticModel::prototype(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Constant(3, 4.0),
+                                                 Eigen::VectorXd::Constant(3, 0.01));
+  double previous = -std::numeric_limits<double>::infinity();
+  for (int pass = 0; pass < 6; ++pass) {
+    const PassStatistics stats = reestimate(model, corpus.utterances, options);
+    EXPECT_GE(stats.log_likelihood, previous - 1e-6 * std::abs(previous)) << "pass " << pass;
+    EXPECT_EQ(stats.utterances, corpus.utterances.size());
+    previous = stats.log_likelihood;
+  }
+
+  // References too short for their words, or for other words, train the utterance freely.
+  Synthetic wrong = corpus;
+  wrong.utterances[0].word_frames[1].end = wrong.utterances[0].word_frames[1].first + 1;
+  wrong.utterances[1].word_frames.pop_back();
+  const PassStatistics stats = reestimate(model, wrong.utterances, options);
+  EXPECT_EQ(stats.utterances, corpus.utterances.size());
+  options.reference_times.tolerance_frames = -1;
+  EXPECT_THROW(options.validate(), UsageError);
+}
+
 TEST(Trainer, RejectsUnusableInput) {
   EXPECT_THROW(train_acoustic_model({}, quick_options(), "X"), Error);
   Synthetic corpus = make_corpus(1, 3);
