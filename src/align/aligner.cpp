@@ -118,6 +118,20 @@ Aligner::TranscriptDecoding Aligner::decode_transcript(const Utterance& utteranc
   return forced;
 }
 
+double Aligner::phone_hmm_score(const Utterance& utterance, const std::vector<WordPronunciations>& pronunciations,
+                                const SentenceGraphOptions& graph, const TranscriptDecoding& forced) const {
+  if (model_.word_hmms.empty() || !graph.word_hmms) return forced.decoding.score();
+  SentenceGraphOptions phones_only = graph;
+  phones_only.word_hmms = false;
+  const HmmGraph phone_graph = build_sentence_graph(model_, pronunciations, phones_only);
+  Emissions emissions;
+  ViterbiWorkspace workspace;
+  compute_emissions(scorer_, phone_graph, utterance.features, emissions, utterance.digital_silence,
+                    model_.hmms[kSilence].states);
+  const Decoding decoding = decode(phone_graph, emissions, workspace, model_.hmms[kSilence].states);
+  return decoding.found ? decoding.score() : forced.decoding.score();
+}
+
 void Aligner::place_boundaries(Alignment& alignment, TranscriptDecoding& forced, std::size_t words,
                                const AlignOptions& options, double frame_shift) const {
   if (options.posterior_boundaries && model_.posterior_boundary_scale > 0.0) {
@@ -147,7 +161,8 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
   TranscriptDecoding forced = decode_transcript(utterance, words, pronunciations, options.graph);
   const Decoding& decoding = forced.decoding;
   const Decoding free = recognize_decoding(utterance, PhoneLoopOptions{});
-  AlignmentChecks figures{decoding.speech_margin, decoding.score(), free.score()};
+  AlignmentChecks figures{decoding.speech_margin, phone_hmm_score(utterance, pronunciations, options.graph, forced),
+                          free.score()};
   if (checks != nullptr) *checks = figures;
   if (!(decoding.speech_margin >= options.min_speech_margin))
     throw Error(fmt::format("no speech found where the transcript's words would be (speech/silence margin {:.2f} per "

@@ -42,7 +42,10 @@ struct AlignOptions {
 // The figures behind align()'s checks, per frame.
 struct AlignmentChecks {
   double speech_margin = 0.0;
-  double score = 0.0;             // forced alignment, mean acoustic log-likelihood
+  // Forced alignment on the phone HMMs, as free recognition runs (a model's word HMMs fit any
+  // sentence of the corpus's words better than the phones do, wrong ones too): mean acoustic
+  // log-likelihood.
+  double score = 0.0;
   double recognition_score = 0.0; // free phone recognition, the same
   double mismatch() const { return recognition_score - score; }
 };
@@ -93,6 +96,9 @@ class Aligner {
   TranscriptDecoding decode_transcript(const Utterance& utterance, const std::vector<std::string>& words,
                                        const std::vector<WordPronunciations>& pronunciations,
                                        const SentenceGraphOptions& graph) const;
+  // The score of `forced`'s transcript on the phone HMMs alone (its own when it used none).
+  double phone_hmm_score(const Utterance& utterance, const std::vector<WordPronunciations>& pronunciations,
+                         const SentenceGraphOptions& graph, const TranscriptDecoding& forced) const;
   // The posterior medians and the corrections, as `options` ask (uses up `forced`'s emissions).
   void place_boundaries(Alignment& alignment, TranscriptDecoding& forced, std::size_t words, const AlignOptions& options,
                         double frame_shift) const;

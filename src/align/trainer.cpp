@@ -281,18 +281,23 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
   }
   model.scores = ScoreStatistics::of(scores);
 
-  // Free phone recognition with the finished bigram, for the mismatch statistics.
+  // Free phone recognition with the finished bigram, for the mismatch statistics, against the
+  // transcripts scored on the phone HMMs as recognition is (Aligner::align does the same).
+  TrainingOptions phone_hmms_only = options;
+  phone_hmms_only.graph.word_hmms = false;
+  const std::vector<Decoding> phone_decodings =
+      model.word_hmms.empty() ? decodings : decode_utterances(model, scorer, utterances, phone_hmms_only);
   const HmmGraph loop = build_phone_loop(model);
   std::vector<double> mismatch(utterances.size(), std::numeric_limits<double>::quiet_NaN());
   parallel_for(
       utterances.size(),
       [&](std::size_t i) {
-        if (!decodings[i].found) return;
+        if (!phone_decodings[i].found) return;
         Emissions em;
         ViterbiWorkspace ws;
         compute_emissions(scorer, loop, utterances[i].features, em, utterances[i].digital_silence, silence_states);
         const Decoding free = decode(loop, em, ws, silence_states);
-        if (free.found) mismatch[i] = free.score() - decodings[i].score();
+        if (free.found) mismatch[i] = free.score() - phone_decodings[i].score();
       },
       options.threads);
   std::erase_if(mismatch, [](double m) { return std::isnan(m); });

@@ -50,14 +50,15 @@ std::vector<WordTimes> read_grid_words(const fs::path& path) {
   return words;
 }
 
+void expect_one_line_error(const testing::CliResult& r, const std::string& fragment) {
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(r.err.rfind("lipmotion: error: ", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
+}
+
 class AlignCli : public testing::TempDirTest {
  protected:
-  void expect_one_line_error(const testing::CliResult& r, const std::string& fragment) {
-    EXPECT_NE(r.exit_code, 0);
-    EXPECT_EQ(r.err.rfind("lipmotion: error: ", 0), 0u) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
-  }
   void expect_no_output() { EXPECT_TRUE(testing::list_files(temp_dir()).size() <= inputs_) << "a failed run left a file"; }
   std::size_t inputs_ = 0;
 };
@@ -94,32 +95,35 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   const double fraction_20ms = static_cast<double>(within_20ms) / boundaries;
   const double fraction_40ms = static_cast<double>(within_40ms) / boundaries;
   std::printf("embedded clips: %.1f%% within 20 ms, %.1f%% within 40 ms\n", 100 * fraction_20ms, 100 * fraction_40ms);
-  EXPECT_GE(fraction_20ms, 0.85);
-  EXPECT_GE(fraction_40ms, 0.92);
-  // The boundary corrections the shipped model learnt from its training clips' .align times are
-  // what brings the boundaries this close: without them the same clips fare clearly worse.
+  EXPECT_GE(fraction_20ms, 0.90);
+  EXPECT_GE(fraction_40ms, 0.96);
+  // The shipped model was trained within its clips' .align times, with word HMMs: its own
+  // boundaries are close already (95.0% / 96.7% on these clips); the per-pair corrections bring a
+  // few more within 40 ms (97.2%) at a small cost within 20 ms (93.6%).
   const auto uncorrected = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
                                     (sample_dir() / "align").string(), "--aligner", shipped_model().string(),
                                     "--no-recognition", "--no-boundary-corrections", "--report", temp("plain.json").string(),
                                     "--figure", temp("plain.svg").string()});
   ASSERT_EQ(uncorrected.exit_code, 0) << uncorrected.err;
-  const double plain_20ms = nlohmann::json::parse(std::ifstream(temp("plain.json")))["within_20ms"].get<double>();
+  const nlohmann::json plain = nlohmann::json::parse(std::ifstream(temp("plain.json")));
+  const double plain_20ms = plain["within_20ms"].get<double>();
   // The figure's data agrees with the report: its cumulative curve at 20 ms is the same share.
   EXPECT_NE(testing::file_contents(temp("plain.svg")).find("<svg"), std::string::npos);
   EXPECT_NE(testing::file_contents(temp("plain.gp")).find("plain.dat"), std::string::npos);
   EXPECT_NE(testing::file_contents(temp("plain.dat")).find(fmt::format("\n20 {:.3f} ", 100 * plain_20ms)), std::string::npos)
       << plain_20ms;
   std::printf("embedded clips without boundary corrections: %.1f%% within 20 ms\n", 100 * plain_20ms);
-  EXPECT_GT(fraction_20ms, plain_20ms + 0.03);
-  // The shipped model puts word boundaries at their posterior medians before correcting them
-  // (88.6% within 20 ms on these clips); from the Viterbi path instead, 86.9%.
+  EXPECT_GE(plain_20ms, 0.90);
+  EXPECT_GT(fraction_40ms, plain["within_40ms"].get<double>());
+  // The shipped model puts word boundaries at their posterior medians before correcting them;
+  // from the Viterbi path instead, 95.8% within 40 ms on these clips.
   const auto viterbi = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
                                 (sample_dir() / "align").string(), "--aligner", shipped_model().string(), "--no-recognition",
                                 "--no-posterior-boundaries", "--report", temp("viterbi.json").string()});
   ASSERT_EQ(viterbi.exit_code, 0) << viterbi.err;
-  const double viterbi_20ms = nlohmann::json::parse(std::ifstream(temp("viterbi.json")))["within_20ms"].get<double>();
-  std::printf("embedded clips with Viterbi boundaries: %.1f%% within 20 ms\n", 100 * viterbi_20ms);
-  EXPECT_GT(fraction_20ms, viterbi_20ms);
+  const double viterbi_40ms = nlohmann::json::parse(std::ifstream(temp("viterbi.json")))["within_40ms"].get<double>();
+  std::printf("embedded clips with Viterbi boundaries: %.1f%% within 40 ms\n", 100 * viterbi_40ms);
+  EXPECT_GT(fraction_40ms, viterbi_40ms + 0.01);
 }
 
 TEST_F(AlignCli, GuessesWordsInNoLexiconWithEspeak) {
@@ -336,6 +340,49 @@ TEST_F(AlignTraining, TrainsOnEmbeddedClipsAndAlignsWithTheResult) {
   EXPECT_GT(bytes(model).size(), bytes(temp("plain.hmm")).size() + 10 * 20);
 }
 
+TEST_F(AlignTraining, LearnsWithinTheReferenceTimesWhenTheTranscriptsHaveThem) {
+  // .align transcripts have word times: by default each word is confined to them in training,
+  // and word HMMs are trained. 79.2% / 94.2% within 20 / 40 ms on the ten held-out clips, against
+  // 50.8% / 64.2% trained freely.
+  const auto confined = train(temp("confined.hmm"), {}, true);
+  ASSERT_EQ(confined.exit_code, 0) << confined.err;
+  EXPECT_NE(confined.err.find("training on 20 utterances, within their reference times, with word HMMs"), std::string::npos)
+      << confined.err;
+  ASSERT_EQ(evaluate(temp("confined.hmm")).exit_code, 0);
+  const double confined_40ms = nlohmann::json::parse(std::ifstream(temp("report.json")))["within_40ms"].get<double>();
+  const auto free = train(temp("free.hmm"), {"--no-reference-times"}, true);
+  ASSERT_EQ(free.exit_code, 0) << free.err;
+  EXPECT_NE(free.err.find("training on 20 utterances\n"), std::string::npos) << free.err;
+  ASSERT_EQ(evaluate(temp("free.hmm")).exit_code, 0);
+  const double free_40ms = nlohmann::json::parse(std::ifstream(temp("report.json")))["within_40ms"].get<double>();
+  EXPECT_GE(confined_40ms, 0.85);
+  EXPECT_GT(confined_40ms, free_40ms + 0.15);
+
+  // Plain-text transcripts have no times: trained freely by default, an error when asked for.
+  fs::create_directories(temp("txt"));
+  for (const std::string& id : embedded_ids()) {
+    std::ofstream txt(temp("txt") / (id + ".txt"));
+    for (const WordTimes& w : read_grid_words(sample_align(id))) txt << w.word << ' ';
+  }
+  const std::vector<std::string> plain_text = {"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
+                                               temp("txt").string(), "--split", temp("split.tsv").string(), "--role",
+                                               "train", "--mixtures", "1", "--flat-iterations", "2"};
+  std::vector<std::string> args = plain_text;
+  args.insert(args.end(), {"--reference-times", "-o", temp("txt.hmm").string()});
+  expect_one_line_error(run_cli(args), "reference times need word times");
+  EXPECT_FALSE(fs::exists(temp("txt.hmm")));
+  args = plain_text;
+  args.insert(args.begin(), "--verbose");
+  args.insert(args.end(), {"-o", temp("txt.hmm").string()});
+  const auto untimed = run_cli(args);
+  ASSERT_EQ(untimed.exit_code, 0) << untimed.err;
+  EXPECT_EQ(untimed.err.find("within their reference times"), std::string::npos) << untimed.err;
+
+  EXPECT_EQ(train(temp("bad.hmm"), {"--reference-tolerance", "-1"}).exit_code, 2);
+  EXPECT_EQ(train(temp("bad.hmm"), {"--reference-times", "--no-reference-times"}).exit_code, 2);
+  EXPECT_FALSE(fs::exists(temp("bad.hmm")));
+}
+
 TEST_F(AlignTraining, WordHmmsTrainDeterministicallyAndAlign) {
   const std::vector<std::string> words = {"--word-hmms", "--word-hmm-min-count", "3", "--word-hmm-iterations", "2"};
   const fs::path model = temp("words.hmm");
@@ -351,9 +398,9 @@ TEST_F(AlignTraining, WordHmmsTrainDeterministicallyAndAlign) {
   ASSERT_EQ(evaluated.exit_code, 0) << evaluated.err;
   EXPECT_NE(evaluated.out.find("clips aligned        10/10"), std::string::npos) << evaluated.out;
   const nlohmann::json report = nlohmann::json::parse(std::ifstream(temp("report.json")));
-  // 49.2% (51.7% with Viterbi boundaries, --posterior-boundary-scale 0): so rough a model's
-  // posteriors are broad, and their medians move a few boundaries further off.
-  EXPECT_GE(report["within_40ms"].get<double>(), 0.45) << evaluated.out;
+  // 93.3% (90.8% with Viterbi boundaries): trained within the .align times. Trained freely
+  // (--no-reference-times) so rough a model reached only 49.2%.
+  EXPECT_GE(report["within_40ms"].get<double>(), 0.85) << evaluated.out;
   // A word outside GRID ("into", from CMUdict) aligns through the phone HMMs, the others through
   // the word HMMs of their pronunciations.
   const auto aligned = run_cli({"align", sample_video("bbie9s").string(), "--text", "bin blue into e nine soon", "--aligner",
