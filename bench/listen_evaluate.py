@@ -17,12 +17,16 @@ case for the causal mean's prior, and scores listen and offline recognize on the
 --digital-silence feeds each clip as 16 kHz PCM (ffmpeg) on listen's stdin as it is and with exact
 zeros added, as scripts/digital_silence_figures does for align: 1 s before it, 0.5 s halfway into
 its leading silence (on a 10 ms boundary), 1 s after it; scored per variant and lag as above.
-Every listen line also counts the phones the score check refused (written as SIL).
+Every listen line also counts the phones the score check refused (written as SIL). --signals runs
+listen on 3 s of signals that are not the speaker's speech (white noise, a 440 Hz tone, a
+frequency sweep, clicks, eSpeak NG's voice from `lipmotion say`), with and without the check.
 """
 import argparse
 import concurrent.futures
 import json
+import math
 import os
+import random
 import statistics
 import subprocess
 import sys
@@ -61,6 +65,16 @@ def percentile(values, q):
     return values[min(len(values) - 1, int(round(q * (len(values) - 1))))]
 
 
+def timed_listen(options, lag, report, args, stdin=None):
+    """listen's report of one run (with `args`, PCM `stdin` when given) and its wall time."""
+    start = time.monotonic()
+    subprocess.run([options.binary, "listen", "--aligner", options.aligner, "--lag", str(lag), "--report", report] + args
+                   + options.listen_args.split(), input=stdin, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    wall = time.monotonic() - start
+    with open(report) as f:
+        return json.load(f), wall
+
+
 def summary(label, reports, references, truth_count):
     """One line for listen's reports (clip id -> (report, wall seconds)): PER, latency, speed."""
     errors = 0
@@ -86,6 +100,43 @@ def summary(label, reports, references, truth_count):
             f"included); wall {wall:.1f} s for the {len(reports)} processes")
 
 
+def signals(options):
+    """Phones listen writes for signals that are not the speaker's speech, with and without the check."""
+    work = options.work or tempfile.mkdtemp(prefix="listen_signals_")
+    os.makedirs(work, exist_ok=True)
+    rate, n = 16000, 48000
+    noise = random.Random(1)
+    made = {"white noise (sd 3000)": [noise.gauss(0, 3000) for _ in range(n)],
+            "440 Hz tone": [8000 * math.sin(2 * math.pi * 440 * i / rate) for i in range(n)],
+            "sweep 100 Hz rising": [8000 * math.sin(2 * math.pi * (100 * i / rate + 1000 * (i / rate) ** 2)) for i in range(n)],
+            "clicks (20/s)": [20000 if i % 800 == 0 else noise.gauss(0, 10) for i in range(n)]}
+    paths = {}
+    for name, samples in made.items():
+        pcm = b"".join(int(max(-32768, min(32767, round(x)))).to_bytes(2, "little", signed=True) for x in samples)
+        paths[name] = (pcm, [])
+    espeak = os.path.join(work, "espeak.wav")
+    subprocess.run([options.binary, "say", "Place green with q seven again, bin blue at f two now.", "-o", espeak], check=True,
+                   capture_output=True)
+    paths["eSpeak NG's voice"] = (None, ["--input", espeak])
+    for name, (pcm, args) in paths.items():
+        line = name
+        for check in ([], ["--no-score-check"]):
+            report = os.path.join(work, "signal.report.json")
+            subprocess.run([options.binary, "listen", "--aligner", options.aligner, "--report", report] + args + check +
+                           options.listen_args.split(), input=pcm, check=True, capture_output=True)
+            with open(report) as f:
+                result = json.load(f)
+            phones = [p for p in result["phones"] if p["phone"] != "SIL"]
+            if check:
+                line += f"; without it {len(phones)}"
+            else:
+                score = result["score_check"]
+                line += (f": {len(phones)} phones other than SIL with the check ({score['refused_phones']} refused, lowest "
+                         f"window score {score['lowest_window_score']:.1f}, threshold {score['threshold']:.1f})")
+        print(line)
+    return 0
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--binary", default=os.path.join(ROOT, "build", "lipmotion"))
@@ -97,9 +148,12 @@ def main():
     parser.add_argument("--joined", action="store_true", help="also one stream of all the clips on stdin")
     parser.add_argument("--start-in-speech", action="store_true", help="also clips cut to start at the first phone")
     parser.add_argument("--digital-silence", action="store_true", help="also the clips with exact zeros added, on stdin")
+    parser.add_argument("--signals", action="store_true", help="only: listen on signals that are not speech, or another voice")
     parser.add_argument("--work", default=None, help="folder for the forced and offline results (reused)")
     options = parser.parse_args()
 
+    if options.signals:
+        return signals(options)
     with open(os.path.join(ROOT, "data", "grid_s1", "SPLIT.tsv")) as f:
         ids = [line.split("\t")[0] for line in f if not line.startswith("#") and line.split("\t")[1] == "test"]
     work = options.work or tempfile.mkdtemp(prefix="listen_evaluate_")
@@ -124,13 +178,7 @@ def main():
 
     for lag in options.lag:
         def live(i):
-            report = os.path.join(work, f"{i}.lag{lag}.report.json")
-            start = time.monotonic()
-            run([options.binary, "listen", "--input", video(i), "--aligner", options.aligner, "--lag", str(lag),
-                 "--report", report] + options.listen_args.split())
-            wall = time.monotonic() - start
-            with open(report) as f:
-                return json.load(f), wall
+            return timed_listen(options, lag, os.path.join(work, f"{i}.lag{lag}.report.json"), ["--input", video(i)])
 
         with concurrent.futures.ThreadPoolExecutor(options.jobs) as pool:
             results = dict(zip(ids, pool.map(live, ids)))
@@ -177,13 +225,7 @@ def main():
             for name in pcm[ids[0]]:
                 def live_pcm(i):
                     report = os.path.join(work, f"{i}.{name.replace(' ', '_')}.lag{lag}.report.json")
-                    start = time.monotonic()
-                    subprocess.run([options.binary, "listen", "--aligner", options.aligner, "--lag", str(lag), "--report",
-                                    report] + options.listen_args.split(), input=pcm[i][name], check=True,
-                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-                    wall = time.monotonic() - start
-                    with open(report) as f:
-                        return json.load(f), wall
+                    return timed_listen(options, lag, report, [], pcm[i][name])
 
                 with concurrent.futures.ThreadPoolExecutor(options.jobs) as pool:
                     results = dict(zip(ids, pool.map(live_pcm, ids)))
