@@ -90,12 +90,15 @@ def summary(label, reports, references, truth_count):
         forced += report["forced_decisions"]
         frames += report["frames"]
         refused += sum(p.get("refused", False) for p in report["phones"])
+    margins = [r["score_check"]["lowest_margin"] for r, _ in reports.values()
+               if (r.get("score_check") or {}).get("lowest_margin") is not None]
     return (f"{label}: PER {100.0 * errors / truth_count:.1f}%, latency median "
             f"{1000 * statistics.median(latencies):.0f} ms, 95th percentile {1000 * percentile(latencies, 0.95):.0f} ms, "
             f"max {1000 * max(latencies):.0f} ms ({len(latencies)} lines; phones other than SIL: median "
             f"{1000 * statistics.median(speech_latencies):.0f} ms, 95th percentile "
             f"{1000 * percentile(speech_latencies, 0.95):.0f} ms, max {1000 * max(speech_latencies):.0f} ms); forced "
-            f"decisions on {100 * forced / frames:.1f}% of frames; {refused:.0f} phones refused by the score check; CPU "
+            f"decisions on {100 * forced / frames:.1f}% of frames; {refused:.0f} phones refused by the score check"
+            f"{f' (lowest margin {min(margins):.1f})' if margins else ''}; CPU "
             f"{cpu:.2f} s for {audio:.1f} s of audio ({audio / cpu:.0f}x real time, model loading and decoding "
             f"included); wall {wall:.1f} s for the {len(reports)} processes")
 
@@ -132,7 +135,7 @@ def signals(options):
             else:
                 score = result["score_check"]
                 line += (f": {len(phones)} phones other than SIL with the check ({score['refused_phones']} refused, lowest "
-                         f"window score {score['lowest_window_score']:.1f}, threshold {score['threshold']:.1f})")
+                         f"margin {score['lowest_margin']:.1f} to the threshold, {score['threshold']:.1f} for a full window)")
         print(line)
     return 0
 

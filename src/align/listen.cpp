@@ -52,9 +52,10 @@ class PhoneWriter {
   void write(ListenSummary& summary) {
     for (const LivePhone& p : batch_) {
       if (p.refused && summary.refused_phones++ == 0)
-        warn("from {:.2f} s the audio scores {:.1f} per frame over up to its last {} frames with sound, below the {:.1f} that "
-             "the aligner's training utterances reach (not this speaker's speech?): writing SIL until it scores above",
-             p.phone.start, recognizer_.window_score(), recognizer_.window_frames(), recognizer_.score_threshold());
+        warn("from {:.2f} s the audio scores {:.1f} per frame (the decided path over up to its last {} frames with sound), "
+             "below the {:.1f} that the aligner's training utterances allow for that many frames: not this speaker's "
+             "speech? Writing SIL until it scores above",
+             p.phone.start, recognizer_.window_score(), recognizer_.window_frames(), recognizer_.window_threshold());
       out_ << phone_line(p.phone) << '\n';
       summary.phones.push_back(p);
     }
@@ -115,10 +116,9 @@ void write_report(const ListenTask& task, const StreamingRecognizer& recognizer,
   if (recognizer.score_check_enabled()) {
     score_check = {{"threshold", recognizer.score_threshold()}, {"window_frames", recognizer.window_frames()},
                    {"refused_phones", summary.refused_phones}};
-    // The lowest window score, when any frame with sound was decided.
-    score_check["lowest_window_score"] = std::isfinite(recognizer.lowest_window_score())
-                                             ? nlohmann::json(recognizer.lowest_window_score())
-                                             : nlohmann::json(nullptr);
+    // How close the window came to its threshold (below 0: refused), when it was ever judged.
+    score_check["lowest_margin"] =
+        std::isfinite(recognizer.lowest_margin()) ? nlohmann::json(recognizer.lowest_margin()) : nlohmann::json(nullptr);
   }
   const nlohmann::json report = {{"frames", summary.frames},
                                  {"digital_silence_frames", summary.digital_silence_frames},

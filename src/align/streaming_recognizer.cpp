@@ -236,9 +236,10 @@ StreamingRecognizer::StreamingRecognizer(const AcousticModel& model, const MfccO
       frame_silent_(static_cast<std::size_t>(options.max_lag_frames) + 2, 0),
       // A model without training scores (none aligned) gives nothing to judge against.
       score_check_enabled_(options.score_check.enabled && model.scores.count > 0),
+      score_mean_(model.scores.mean),
       score_threshold_(score_check_enabled_ ? align::score_threshold(model, options.score_check.max_score_deviations) : kLogZero),
       window_(static_cast<std::size_t>(options.score_check.window_frames), 0.0),
-      lowest_window_score_(std::numeric_limits<double>::infinity()) {
+      lowest_margin_(std::numeric_limits<double>::infinity()) {
   if (features.dimension() != model.dim())
     throw Error(fmt::format("the features have {} dimensions, the aligner model {}", features.dimension(), model.dim()));
   const std::vector<int>& silence_states = model.hmms[kSilence].states;
@@ -246,6 +247,12 @@ StreamingRecognizer::StreamingRecognizer(const AcousticModel& model, const MfccO
     if (std::find(silence_states.begin(), silence_states.end(), graph_.nodes[n].state) != silence_states.end())
       silence_only_[n] = 0.0;
   decided_.reserve(64);
+}
+
+double StreamingRecognizer::window_threshold() const {
+  if (window_count_ == 0) return kLogZero;
+  const double widening = std::sqrt(static_cast<double>(window_.size()) / static_cast<double>(window_count_));
+  return score_mean_ - (score_mean_ - score_threshold_) * widening;
 }
 
 double StreamingRecognizer::window_score() const {
@@ -269,10 +276,10 @@ void StreamingRecognizer::check_scores() {
     window_next_ = (window_next_ + 1) % window_.size();
     added = true;
   }
-  if (!added || window_count_ * 2 < window_.size()) return;
-  const double score = window_score();
-  lowest_window_score_ = std::min(lowest_window_score_, score);
-  refusing_ = score < score_threshold_;
+  if (!added || window_count_ * 8 < window_.size()) return;
+  const double margin = window_score() - window_threshold();
+  lowest_margin_ = std::min(lowest_margin_, margin);
+  refusing_ = margin < 0.0;
 }
 
 void StreamingRecognizer::take_decided(std::vector<LivePhone>& phones, double decided_at, bool at_end) {

@@ -92,7 +92,11 @@ class StreamingViterbi {
 // training utterances (RecognizeRequest::max_score_deviations): the mean acoustic log-likelihood
 // of the decided path over its last `window_frames` frames with sound, against the model's
 // threshold (score_threshold(): its training utterances' mean score less `max_score_deviations`
-// standard deviations). While it is below, the phones decided are written as SIL.
+// standard deviations). While it is below, the phones decided are written as SIL. A window not
+// yet full (the stream's first seconds) is judged from an eighth of it on, the threshold's
+// distance below the mean widened by sqrt(window_frames / frames in it), as the spread of a mean
+// over fewer frames grows: the speaker's speech passes while the window fills, and what is far
+// below (another voice, a sweep) is refused within a quarter of a second.
 struct ScoreCheckOptions {
   bool enabled = true;
   double max_score_deviations = 8.0;  // as recognize's --max-score-deviations
@@ -148,14 +152,16 @@ class StreamingRecognizer {
   std::int64_t digital_silence_frames() const { return digital_silence_frames_; }
 
   // The score check: whether it is on (options, and a model with training score statistics),
-  // its threshold, the decided path's mean log-likelihood per frame with sound over the window
-  // (NaN before the first such frame), the lowest it has been once judged, and whether the
-  // phones being decided are refused.
+  // its threshold for a full window and for the window as it is now, the decided path's mean
+  // log-likelihood per frame with sound over the window (NaN before the first such frame), the
+  // lowest that has been above the threshold of its moment (+inf before the first judgement;
+  // below 0: refused), and whether the phones being decided are refused.
   bool score_check_enabled() const { return score_check_enabled_; }
   double score_threshold() const { return score_threshold_; }
+  double window_threshold() const;
   double window_score() const;
   int window_frames() const { return static_cast<int>(window_.size()); }
-  double lowest_window_score() const { return lowest_window_score_; }
+  double lowest_margin() const { return lowest_margin_; }
   bool refusing() const { return refusing_; }
 
  private:
@@ -181,11 +187,11 @@ class StreamingRecognizer {
   std::vector<char> frame_silent_;  // ring, as the Viterbi's: the frame is digital silence
   std::int64_t digital_silence_frames_ = 0;
   bool score_check_enabled_;
-  double score_threshold_;
+  double score_mean_, score_threshold_;
   std::vector<double> window_;  // ring of the decided path's last log-likelihoods with sound
   double window_sum_ = 0.0;
   std::size_t window_count_ = 0, window_next_ = 0;
-  double lowest_window_score_;
+  double lowest_margin_;
   bool refusing_ = false;
   std::vector<DecodedSegment> decided_;
   bool pending_ = false;  // a decided phone held back: a silence that the next may extend

@@ -618,14 +618,14 @@ TEST(StreamingRecognizer, TheScoreCheckWritesSilenceForWhatTheSpeakerNeverSaid) 
   StreamingRecognizer checked(shipped_model().model, shipped_model().features, options);
   ASSERT_TRUE(checked.score_check_enabled());
   const std::vector<LivePhone> phones = recognise(checked, samples);
-  // Judged once half the window (100 frames with sound) is decided: 1 s and the lag.
-  const double judged = options.score_check.window_frames / 2 * 0.01 + options.max_lag_frames * 0.01;
+  // Judged once an eighth of the window (25 frames with sound) is decided, and the lag.
+  const double judged = options.score_check.window_frames / 8 * 0.01 + options.max_lag_frames * 0.01;
   for (const LivePhone& p : phones)
     if (p.phone.start >= judged && p.phone.start < 3.0) {
       EXPECT_EQ(p.phone.phone, kSilence) << p.phone.start;
     }
   EXPECT_GT(std::count_if(phones.begin(), phones.end(), [](const LivePhone& p) { return p.refused; }), 3);
-  EXPECT_LT(checked.lowest_window_score(), checked.score_threshold() - 10.0);
+  EXPECT_LT(checked.lowest_margin(), -10.0);
   EXPECT_TRUE(std::any_of(phones.begin(), phones.end(), [](const LivePhone& p) {
     return p.phone.phone != kSilence && p.phone.start > 3.0 + 1.5;
   })) << "resumes when the speech fills the window";
@@ -646,7 +646,7 @@ TEST(StreamingRecognizer, TheScoreCheckLeavesTheSpeakersSpeechAlone) {
     const AudioClip clip = decode_audio(testing::sample_video(id), 16000);
     StreamingRecognizer checked(shipped_model().model, shipped_model().features, {});
     const std::vector<LivePhone> phones = recognise(checked, clip.samples);
-    EXPECT_GT(checked.lowest_window_score(), checked.score_threshold() + 2.0) << id;
+    EXPECT_GT(checked.lowest_margin(), 2.0) << id;
     StreamingRecognizerOptions off;
     off.score_check.enabled = false;
     const std::vector<LivePhone> unchecked = recognise(clip.samples, off);

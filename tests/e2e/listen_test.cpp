@@ -197,7 +197,7 @@ TEST_F(ListenCli, ZerosOnStdinAreSilenceAndChangeNoPhone) {
 
 TEST_F(ListenCli, AnotherVoiceIsSilenceWithOneWarning) {
   // eSpeak NG is not the GRID s1 speaker: offline recognize refuses it, listen writes SIL once
-  // its score check has judged (100 frames with sound and the lag) and warns once.
+  // its score check has judged (25 frames with sound and the lag) and warns once.
   const fs::path spoken = temp("spoken.wav");
   ASSERT_EQ(run_cli({"say", "Place green with q seven again, bin blue at f two now.", "-o", spoken.string()}).exit_code, 0);
   const fs::path report = temp("report.json");
@@ -209,12 +209,12 @@ TEST_F(ListenCli, AnotherVoiceIsSilenceWithOneWarning) {
   const std::vector<Line> lines = parse_lines(checked.out);
   ASSERT_FALSE(lines.empty());
   for (const Line& l : lines)
-    if (l.start >= 1.2) {
+    if (l.start >= 0.5) {
       EXPECT_EQ(l.phone, "SIL") << l.start;
     }
   const nlohmann::json summary = nlohmann::json::parse(std::ifstream(report));
   EXPECT_GT(summary["score_check"]["refused_phones"].get<int>(), 0);
-  EXPECT_LT(summary["score_check"]["lowest_window_score"].get<double>(), summary["score_check"]["threshold"].get<double>());
+  EXPECT_LT(summary["score_check"]["lowest_margin"].get<double>(), 0.0);
   // Without the check, eSpeak's voice comes out as phones.
   const auto unchecked = run_cli({"listen", "--input", spoken.string(), "--no-score-check"});
   ASSERT_EQ(unchecked.exit_code, 0) << unchecked.err;
