@@ -205,7 +205,7 @@ TEST_F(ListenCli, AnotherVoiceIsSilenceWithOneWarning) {
   ASSERT_EQ(checked.exit_code, 0) << checked.err;
   EXPECT_EQ(std::count(checked.err.begin(), checked.err.end(), '\n'), 1) << checked.err;
   EXPECT_NE(checked.err.find("warning"), std::string::npos) << checked.err;
-  EXPECT_NE(checked.err.find("writing SIL"), std::string::npos) << checked.err;
+  EXPECT_NE(checked.err.find("Writing SIL"), std::string::npos) << checked.err;
   const std::vector<Line> lines = parse_lines(checked.out);
   ASSERT_FALSE(lines.empty());
   for (const Line& l : lines)
