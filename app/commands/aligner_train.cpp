@@ -66,6 +66,11 @@ Runner setup(CLI::App& app) {
                  "Reference boundaries a phone pair needs for a correction")->capture_default_str();
   app.add_option("--boundary-max-shift", task->boundary_corrections.max_shift,
                  "Largest correction, seconds")->capture_default_str();
+  app.add_option("--boundary-corrections-from", task->boundary_corrections_from,
+                 "For transcripts without word times: use the boundary corrections of this model of another voice "
+                 "(trained with --no-reference-times --no-word-hmms on transcripts whose times have the wanted "
+                 "convention)")
+      ->check(CLI::ExistingFile);
   app.add_option("--threads", t.threads, "Threads (0: all cores)")->capture_default_str();
   app.add_option("-o,--output", task->output, "The model file to write")->required();
   return [task]() { align::train_aligner(*task); };

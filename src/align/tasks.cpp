@@ -242,6 +242,13 @@ void train_aligner(const AlignerTrainTask& task) {
   }
   const double frame_shift = features.target_rate * 1e-7;
   const std::vector<Alignment> references = timed_references(entries);
+  std::optional<AcousticModel> donor;  // of the corrections, for transcripts without times
+  if (!task.boundary_corrections_from.empty()) {
+    if (!references.empty()) throw UsageError("--boundary-corrections-from is for transcripts without word times");
+    donor = load_model(task.boundary_corrections_from).model;
+    if (donor->boundary_corrections.shifts().empty())
+      throw Error("the model has no boundary corrections", task.boundary_corrections_from);
+  }
   TrainingOptions training = task.training;
   training.reference_times.enabled =
       task.reference_times == Choice::yes || (task.reference_times == Choice::automatic && !references.empty());
@@ -273,6 +280,15 @@ void train_aligner(const AlignerTrainTask& task) {
   model.posterior_boundary_scale = task.posterior_boundary_scale;
   if (task.learn_boundary_corrections && !references.empty())
     model.boundary_corrections = learn_corrections(model, references, utterances, durations, frame_shift, task);
+  if (donor) {
+    // The corrections undo that model's own bias, which depends on how it was trained.
+    if (donor->feature_config != model.feature_config || !donor->word_hmms.empty())
+      warn("{}: its boundary corrections were learnt {}: they may not fit this model", task.boundary_corrections_from.string(),
+           donor->word_hmms.empty() ? "with other features" : "with word HMMs");
+    model.boundary_corrections = donor->boundary_corrections;
+    info("boundary corrections for {} phone pairs from {}", model.boundary_corrections.shifts().size(),
+         task.boundary_corrections_from.string());
+  }
   model.save(task.output);
 }
 

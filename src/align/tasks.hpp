@@ -56,6 +56,9 @@ struct AlignerTrainTask {
   // differ from the transcripts' (BoundaryCorrections), to correct new alignments.
   bool learn_boundary_corrections = true;
   BoundaryCorrectionOptions boundary_corrections;
+  // For transcripts without word times: the boundary corrections of this (freely trained) model of
+  // another voice, whose references had the convention wanted (docs/PERFORMANCE.md, "A new voice").
+  std::filesystem::path boundary_corrections_from;
   // AcousticModel::posterior_boundary_scale of the trained model (0: Viterbi boundaries); chosen
   // on two dev folds of the GRID s1 'train' clips (docs/PERFORMANCE.md).
   double posterior_boundary_scale = 0.05;

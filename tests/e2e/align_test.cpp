@@ -307,6 +307,21 @@ class AlignTraining : public testing::TempDirTest {
                     // a model from 20 clips generalises poorly: do not refuse its alignments
                     "--mismatch-threshold", "20"});
   }
+  // Trains on the 20 'train' clips with ID.txt transcripts (their .align words, no times).
+  testing::CliResult train_on_plain_text(const fs::path& model, const std::vector<std::string>& options) {
+    if (!fs::exists(temp("txt"))) {
+      fs::create_directories(temp("txt"));
+      for (const std::string& id : embedded_ids()) {
+        std::ofstream txt(temp("txt") / (id + ".txt"));
+        for (const WordTimes& w : read_grid_words(sample_align(id))) txt << w.word << ' ';
+      }
+    }
+    std::vector<std::string> args = {"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
+                                     temp("txt").string(), "--split", temp("split.tsv").string(), "--role", "train",
+                                     "--mixtures", "1", "--flat-iterations", "2", "-o", model.string()};
+    args.insert(args.end(), options.begin(), options.end());
+    return run_cli(args);
+  }
   static std::string bytes(const fs::path& p) {
     std::ifstream f(p, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(f), {});
@@ -359,28 +374,64 @@ TEST_F(AlignTraining, LearnsWithinTheReferenceTimesWhenTheTranscriptsHaveThem) {
   EXPECT_GT(confined_40ms, free_40ms + 0.15);
 
   // Plain-text transcripts have no times: trained freely by default, an error when asked for.
-  fs::create_directories(temp("txt"));
-  for (const std::string& id : embedded_ids()) {
-    std::ofstream txt(temp("txt") / (id + ".txt"));
-    for (const WordTimes& w : read_grid_words(sample_align(id))) txt << w.word << ' ';
-  }
-  const std::vector<std::string> plain_text = {"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
-                                               temp("txt").string(), "--split", temp("split.tsv").string(), "--role",
-                                               "train", "--mixtures", "1", "--flat-iterations", "2"};
-  std::vector<std::string> args = plain_text;
-  args.insert(args.end(), {"--reference-times", "-o", temp("txt.hmm").string()});
-  expect_one_line_error(run_cli(args), "reference times need word times");
+  expect_one_line_error(train_on_plain_text(temp("txt.hmm"), {"--reference-times"}), "reference times need word times");
   EXPECT_FALSE(fs::exists(temp("txt.hmm")));
-  args = plain_text;
-  args.insert(args.begin(), "--verbose");
-  args.insert(args.end(), {"-o", temp("txt.hmm").string()});
-  const auto untimed = run_cli(args);
+  const auto untimed = train_on_plain_text(temp("txt.hmm"), {"--verbose"});
   ASSERT_EQ(untimed.exit_code, 0) << untimed.err;
   EXPECT_EQ(untimed.err.find("within their reference times"), std::string::npos) << untimed.err;
 
   EXPECT_EQ(train(temp("bad.hmm"), {"--reference-tolerance", "-1"}).exit_code, 2);
   EXPECT_EQ(train(temp("bad.hmm"), {"--reference-times", "--no-reference-times"}).exit_code, 2);
   EXPECT_FALSE(fs::exists(temp("bad.hmm")));
+}
+
+TEST_F(AlignTraining, PlainTextVoicesBorrowTheCorrectionsOfAFreelyTrainedModel) {
+  const fs::path donor = testing::source_dir() / "models" / "grid_s1" / "aligner_free.hmm";
+  ASSERT_EQ(train_on_plain_text(temp("own.hmm"), {}).exit_code, 0);
+  // With the donor's recipe (its features, no pauses between words) nothing is said but what was done.
+  const std::vector<std::string> recipe = {"--config", temp("grid.cfg").string(), "--no-short-pause", "--no-inter-word-silence"};
+  std::ofstream(temp("grid.cfg")) << "TARGETKIND = MFCC_E_D_A_Z\n";
+  std::vector<std::string> options = recipe;
+  options.insert(options.end(), {"--boundary-corrections-from", donor.string()});
+  const auto borrowed = train_on_plain_text(temp("borrowed.hmm"), options);
+  ASSERT_EQ(borrowed.exit_code, 0) << borrowed.err;
+  EXPECT_EQ(borrowed.err, "") << borrowed.err;
+  ASSERT_EQ(train_on_plain_text(temp("plain.hmm"), recipe).exit_code, 0);
+  // The donor's 184 phone pairs, 10 bytes each, are the difference between the two files.
+  EXPECT_GT(bytes(temp("borrowed.hmm")).size(), bytes(temp("plain.hmm")).size() + 10 * 150);
+  // Aligned with them, the boundaries move, by whole frames and at most the donor's 50 ms cap.
+  const auto align_with = [&](const fs::path& model, const fs::path& out) {
+    return run_cli({"align", sample_video("bbie9s").string(), "--transcript", sample_align("bbie9s").string(), "--aligner",
+                    model.string(), "--mismatch-threshold", "20", "-o", out.string()});
+  };
+  ASSERT_EQ(align_with(temp("borrowed.hmm"), temp("b.json")).exit_code, 0);
+  ASSERT_EQ(align_with(temp("plain.hmm"), temp("p.json")).exit_code, 0);
+  const nlohmann::json b = nlohmann::json::parse(std::ifstream(temp("b.json")));
+  const nlohmann::json p = nlohmann::json::parse(std::ifstream(temp("p.json")));
+  int moved = 0;
+  for (std::size_t w = 0; w < p["words"].size(); ++w)
+    for (const char* edge : {"start", "end"}) {
+      const double shift = b["words"][w][edge].get<double>() - p["words"][w][edge].get<double>();
+      EXPECT_LE(std::abs(shift), 0.050 + 1e-9);
+      EXPECT_NEAR(shift * 100, std::round(shift * 100), 1e-6);
+      moved += std::abs(shift) > 1e-9;
+    }
+  EXPECT_GE(moved, 3);
+
+  // Trained otherwise than the donor: warned. Transcripts with times learn their own: a usage
+  // error. A donor without corrections, or no file: errors.
+  const auto other = train_on_plain_text(temp("other.hmm"), {"--boundary-corrections-from", donor.string()});
+  ASSERT_EQ(other.exit_code, 0) << other.err;
+  EXPECT_NE(other.err.find("its boundary corrections were learnt with other features: they may not fit"), std::string::npos)
+      << other.err;
+  const auto timed = train(temp("timed.hmm"), {"--boundary-corrections-from", donor.string()});
+  EXPECT_EQ(timed.exit_code, 2) << timed.err;
+  EXPECT_NE(timed.err.find("is for transcripts without word times"), std::string::npos) << timed.err;
+  EXPECT_FALSE(fs::exists(temp("timed.hmm")));
+  expect_one_line_error(train_on_plain_text(temp("x.hmm"), {"--boundary-corrections-from", temp("own.hmm").string()}),
+                        "has no boundary corrections");
+  EXPECT_EQ(train_on_plain_text(temp("x.hmm"), {"--boundary-corrections-from", temp("missing.hmm").string()}).exit_code, 2);
+  EXPECT_FALSE(fs::exists(temp("x.hmm")));
 }
 
 TEST_F(AlignTraining, WordHmmsTrainDeterministicallyAndAlign) {
