@@ -49,7 +49,7 @@ struct AlignerTrainTask {
   Choice reference_times = Choice::automatic;
   // Whole-word HMMs (TrainingOptions::word_hmms): automatic with reference times. Taught by the
   // references they gain 3-4 points within 20 ms on GRID s1; trained freely they lose 1-3
-  // (docs/PERFORMANCE.md, "Training on reference times").
+  // (docs/PERFORMANCE.md, "Training within the reference times").
   Choice word_hmms = Choice::automatic;
   // When every transcript has word times (GRID .align, .json, .TextGrid, .lab): after training,
   // align every training utterance and learn per phone pair how the model's word boundaries
