@@ -49,13 +49,16 @@ struct AlignerTrainTask {
   Choice reference_times = Choice::automatic;
   // Whole-word HMMs (TrainingOptions::word_hmms): automatic with reference times. Taught by the
   // references they gain 3-4 points within 20 ms on GRID s1; trained freely they lose 1-3
-  // (docs/PERFORMANCE.md, "Training on reference times").
+  // (docs/PERFORMANCE.md, "Training within the reference times").
   Choice word_hmms = Choice::automatic;
   // When every transcript has word times (GRID .align, .json, .TextGrid, .lab): after training,
   // align every training utterance and learn per phone pair how the model's word boundaries
   // differ from the transcripts' (BoundaryCorrections), to correct new alignments.
   bool learn_boundary_corrections = true;
   BoundaryCorrectionOptions boundary_corrections;
+  // For transcripts without word times: the boundary corrections of this (freely trained) model of
+  // another voice, whose references had the convention wanted (docs/PERFORMANCE.md, "A new voice").
+  std::filesystem::path boundary_corrections_from;
   // AcousticModel::posterior_boundary_scale of the trained model (0: Viterbi boundaries); chosen
   // on two dev folds of the GRID s1 'train' clips (docs/PERFORMANCE.md).
   double posterior_boundary_scale = 0.05;
