@@ -17,7 +17,9 @@ Runner setup(CLI::App& app) {
       "--input MEDIA fed through the same streaming path. Output, one phone a line in time order: START END PHONE\n"
       "(seconds from the first sample, the 41-phone set, neighbouring silences merged), each line flushed once every\n"
       "surviving Viterbi path agrees on it, or --lag frames after its end at the latest. The end of the input writes\n"
-      "the rest. Example: arecord -q -f S16_LE -r 16000 -c 1 | lipmotion listen | lipmotion stream --model M --fps 25");
+      "the rest. Exact zeros (a muted microphone) are silence. Audio that scores far below the speaker's training\n"
+      "utterances (another voice, noise that is not stationary) is written as SIL, with one warning on stderr.\n"
+      "Example: arecord -q -f S16_LE -r 16000 -c 1 | lipmotion listen | lipmotion stream --model M --fps 25");
   app.add_option("--aligner", task->model, "Aligner model (default: the shipped GRID s1 model)");
   auto* rate_option = app.add_option("--rate", *rate, "Sample rate of the PCM on stdin, Hz (default 16000)");
   app.add_option("--input", task->input, "Read this audio or video file instead of stdin");
@@ -43,7 +45,8 @@ Runner setup(CLI::App& app) {
                  "training utterances below their mean (recognize refuses such audio); resumes when it recovers")
       ->capture_default_str();
   app.add_option("--score-window", task->recognizer.score_check.window_frames,
-                 "Frames with sound (10 ms) over which the score check averages")
+                 "Frames with sound (10 ms) over which the score check averages; a window not yet full is judged\n"
+                 "from an eighth of it on, its threshold's distance below the mean widened by sqrt(window / frames)")
       ->capture_default_str();
   app.add_option("--report", task->report, "Also write JSON: each phone with the audio time it was decided at, speed");
   return [=]() {

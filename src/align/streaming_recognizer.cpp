@@ -233,7 +233,7 @@ StreamingRecognizer::StreamingRecognizer(const AcousticModel& model, const MfccO
       missing_data_(node_log_likelihood_.size(), 0.0),
       silence_only_(node_log_likelihood_.size(), kLogZero),
       digital_gap_frames_(options.digital_gap_frames),
-      frame_silent_(static_cast<std::size_t>(options.max_lag_frames) + 2, 0),
+      frame_no_evidence_(static_cast<std::size_t>(options.max_lag_frames) + 2, 0),
       // A model without training scores (none aligned) gives nothing to judge against.
       score_check_enabled_(options.score_check.enabled && model.scores.count > 0),
       score_mean_(model.scores.mean),
@@ -265,8 +265,8 @@ void StreamingRecognizer::check_scores() {
   const std::int64_t first = viterbi_.decided_frames() - static_cast<std::int64_t>(scores.size());
   bool added = false;
   for (std::size_t i = 0; i < scores.size(); ++i) {
-    if (frame_silent_[static_cast<std::size_t>((first + static_cast<std::int64_t>(i)) % static_cast<std::int64_t>(frame_silent_.size()))])
-      continue;  // no evidence, as offline scores leave digital silence out
+    if (frame_no_evidence_[static_cast<std::size_t>((first + static_cast<std::int64_t>(i)) % static_cast<std::int64_t>(frame_no_evidence_.size()))])
+      continue;  // no evidence: as offline scores leave digital silence out
     if (window_count_ == window_.size())
       window_sum_ -= window_[window_next_];
     else
@@ -334,7 +334,7 @@ void StreamingRecognizer::decode_ready_frames(std::vector<LivePhone>& phones) {
     // looks like a stop's burst to the model: offline `recognize` takes it for one), carry no
     // evidence about what is said.
     const bool no_evidence = features_.released_near_digital_silence();
-    frame_silent_[static_cast<std::size_t>(viterbi_.frames() % static_cast<std::int64_t>(frame_silent_.size()))] = no_evidence;
+    frame_no_evidence_[static_cast<std::size_t>(viterbi_.frames() % static_cast<std::int64_t>(frame_no_evidence_.size()))] = no_evidence;
     if (!no_evidence) {
       heard_sound_ = true;
       digital_run_ = 0;

@@ -3,7 +3,10 @@
 // with partial traceback: a phone is written once every surviving path agrees on it and on the
 // phone after it (then it is exactly what offline Viterbi over the whole input would say), and
 // at the latest `max_lag_frames` after a frame arrived, when the best path so far decides and
-// the paths that disagree are dropped. Nothing is allocated per frame once running.
+// the paths that disagree are dropped. Digital silence is no evidence, or silence where nothing
+// can be being said (StreamingRecognizerOptions::digital_gap_frames); a score check writes SIL
+// where the audio scores far below the speaker's (ScoreCheckOptions). Nothing is allocated per
+// frame once running.
 #pragma once
 
 #include <cstdint>
@@ -184,7 +187,7 @@ class StreamingRecognizer {
   int digital_gap_frames_;
   bool heard_sound_ = false;
   std::int64_t digital_run_ = 0;  // frames of digital silence up to the current one
-  std::vector<char> frame_silent_;  // ring, as the Viterbi's: the frame is digital silence
+  std::vector<char> frame_no_evidence_;  // ring, as the Viterbi's: digital silence or cut by its edge
   std::int64_t digital_silence_frames_ = 0;
   bool score_check_enabled_;
   double score_mean_, score_threshold_;
