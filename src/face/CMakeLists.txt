@@ -25,4 +25,10 @@ target_link_libraries(lipmotion_face
 # dlib-1.pc lists BLAS, LAPACK and the image libraries as plain file paths, which an imported
 # pkg-config target would put before the objects on the link line: link its flags in order.
 target_include_directories(lipmotion_face SYSTEM PRIVATE ${DLIB_INCLUDE_DIRS})
+# dlib's static archive (libdlib-dev ships it) when there is one: the shared library's relocations
+# cost every lipmotion command a few ms of start-up (docs/PERFORMANCE.md, "Aligner", speed).
+find_library(DLIB_STATIC_LIBRARY NAMES libdlib.a HINTS ${DLIB_LIBRARY_DIRS})
+if(DLIB_STATIC_LIBRARY)
+  list(TRANSFORM DLIB_LDFLAGS REPLACE "^-ldlib$" "${DLIB_STATIC_LIBRARY}")
+endif()
 target_link_libraries(lipmotion_face PRIVATE ${DLIB_LDFLAGS})

@@ -1,12 +1,15 @@
 # eSpeak NG (libespeak-ng) is used only in this stage: text to speech with timed phonemes, and
 # `animate`, which drives the dynamics and face stages with it (and the aligner, for recorded speech).
-pkg_check_modules(ESPEAK_NG REQUIRED IMPORTED_TARGET espeak-ng)
+# Its headers at build time; the library itself is loaded when first needed (espeak_library.hpp).
+pkg_check_modules(ESPEAK_NG REQUIRED espeak-ng)
 
 add_library(lipmotion_synth STATIC
   animate.cpp
+  espeak_library.cpp
   espeak_phones.cpp
   event_aligner.cpp
   say.cpp
   speech.cpp
   wav_file.cpp)
-target_link_libraries(lipmotion_synth PUBLIC lipmotion_phonetics lipmotion_media PRIVATE lipmotion_align lipmotion_dynamics lipmotion_face PkgConfig::ESPEAK_NG)
+target_link_libraries(lipmotion_synth PUBLIC lipmotion_phonetics lipmotion_media PRIVATE lipmotion_align lipmotion_dynamics lipmotion_face ${CMAKE_DL_LIBS})
+target_include_directories(lipmotion_synth PRIVATE ${ESPEAK_NG_INCLUDE_DIRS})

@@ -7,11 +7,9 @@
 #include <mutex>
 #include <vector>
 
-#include <espeak-ng/espeak_ng.h>
-#include <espeak-ng/speak_lib.h>
-
 #include "core/error.hpp"
 #include "core/text.hpp"
+#include "synth/espeak_library.hpp"
 #include "synth/espeak_phones.hpp"
 #include "synth/event_aligner.hpp"
 
@@ -32,7 +30,7 @@ Session* current_session = nullptr;
 
 std::string status_message(espeak_ng_STATUS status) {
   char buffer[512] = {};
-  espeak_ng_GetStatusCodeMessage(status, buffer, sizeof buffer);
+  espeak_library().ng_GetStatusCodeMessage(status, buffer, sizeof buffer);
   return buffer;
 }
 
@@ -74,19 +72,19 @@ int initialize_engine() {
   const std::filesystem::path where = env != nullptr ? std::filesystem::path(env) : std::filesystem::path("espeak-ng-data");
   // A first initialisation that reports failure instead of printing it and exiting, as
   // espeak_Initialize would...
-  espeak_ng_InitializePath(nullptr);
+  espeak_library().ng_InitializePath(nullptr);
   espeak_ng_ERROR_CONTEXT context = nullptr;
-  const espeak_ng_STATUS status = espeak_ng_Initialize(&context);
-  espeak_ng_ClearErrorContext(&context);
+  const espeak_ng_STATUS status = espeak_library().ng_Initialize(&context);
+  espeak_library().ng_ClearErrorContext(&context);
   if (status != ENS_OK) {
     throw Error("eSpeak NG's data could not be loaded (" + status_message(status) +
                 "): install the espeak-ng-data package or set ESPEAK_DATA_PATH to the folder that holds it", where);
   }
   // ...then the one call that can turn phoneme events on (espeak_ng_* has no way to).
-  const int rate = espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, nullptr,
+  const int rate = espeak_library().Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, nullptr,
                                      espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_DONT_EXIT);
   if (rate <= 0) throw Error("eSpeak NG failed to start its synchronous output", where);
-  espeak_SetSynthCallback(on_synthesis);
+  espeak_library().SetSynthCallback(on_synthesis);
   sample_rate = rate;
   return sample_rate;
 }
@@ -96,7 +94,7 @@ int initialize_engine() {
 // (By language eSpeak takes the nearest one, so the language must be one a voice names.)
 bool some_voice_speaks(const std::string& language) {
   const std::string wanted = to_lower(language);
-  for (const espeak_VOICE* const* voice = espeak_ListVoices(nullptr); voice != nullptr && *voice != nullptr; ++voice) {
+  for (const espeak_VOICE* const* voice = espeak_library().ListVoices(nullptr); voice != nullptr && *voice != nullptr; ++voice) {
     // `languages`: entries of one priority byte and a zero-terminated name, then a zero byte.
     for (const char* entry = (*voice)->languages; entry != nullptr && *entry != 0;) {
       const std::string name(entry + 1);
@@ -108,11 +106,11 @@ bool some_voice_speaks(const std::string& language) {
 }
 
 espeak_ng_STATUS select_voice(const std::string& voice) {
-  if (espeak_ng_SetVoiceByName(voice.c_str()) == ENS_OK) return ENS_OK;
+  if (espeak_library().ng_SetVoiceByName(voice.c_str()) == ENS_OK) return ENS_OK;
   if (!some_voice_speaks(voice)) return ENS_VOICE_NOT_FOUND;
   espeak_VOICE properties{};
   properties.languages = voice.c_str();
-  return espeak_ng_SetVoiceByProperties(&properties);
+  return espeak_library().ng_SetVoiceByProperties(&properties);
 }
 
 bool is_blank_text(std::string_view text) { return trim(text).empty(); }
@@ -154,13 +152,13 @@ Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink&
     throw Error("eSpeak NG voice '" + options.voice + "' not found (" + status_message(status) +
                 "; `espeak-ng --voices=en` lists them)");
   }
-  espeak_ng_SetParameter(espeakRATE, options.rate, 0);
+  espeak_library().ng_SetParameter(espeakRATE, options.rate, 0);
 
   EventAligner aligner(text_copy, sample_rate);
   Session session{&aligner, &sink, 0, nullptr};
   current_session = &session;
   sink.start(sample_rate);
-  const espeak_ng_STATUS status = espeak_ng_Synthesize(text_copy.c_str(), text_copy.size() + 1, 0, POS_CHARACTER, 0,
+  const espeak_ng_STATUS status = espeak_library().ng_Synthesize(text_copy.c_str(), text_copy.size() + 1, 0, POS_CHARACTER, 0,
                                                        espeakCHARS_UTF8, nullptr, nullptr);
   current_session = nullptr;
   if (session.error) std::rethrow_exception(session.error);
@@ -198,7 +196,7 @@ Pronunciation guess_pronunciation(std::string_view word, const std::string& voic
     // clause, which a single word is unless it holds punctuation.
     const void* cursor = text.c_str();
     while (cursor != nullptr) {
-      const char* clause = espeak_TextToPhonemes(&cursor, espeakCHARS_UTF8, '_' << 8);
+      const char* clause = espeak_library().TextToPhonemes(&cursor, espeakCHARS_UTF8, '_' << 8);
       if (clause != nullptr) phonemes += std::string(clause) + "_";
     }
   }
