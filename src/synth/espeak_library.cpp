@@ -27,18 +27,9 @@ EspeakLibrary load() {
   }
   // Never closed: eSpeak keeps its state in the library's globals for the whole run.
   EspeakLibrary library;
-  resolve(handle, "espeak_ng_InitializePath", library.ng_InitializePath);
-  resolve(handle, "espeak_ng_Initialize", library.ng_Initialize);
-  resolve(handle, "espeak_ng_ClearErrorContext", library.ng_ClearErrorContext);
-  resolve(handle, "espeak_ng_GetStatusCodeMessage", library.ng_GetStatusCodeMessage);
-  resolve(handle, "espeak_ng_SetVoiceByName", library.ng_SetVoiceByName);
-  resolve(handle, "espeak_ng_SetVoiceByProperties", library.ng_SetVoiceByProperties);
-  resolve(handle, "espeak_ng_SetParameter", library.ng_SetParameter);
-  resolve(handle, "espeak_ng_Synthesize", library.ng_Synthesize);
-  resolve(handle, "espeak_Initialize", library.Initialize);
-  resolve(handle, "espeak_SetSynthCallback", library.SetSynthCallback);
-  resolve(handle, "espeak_ListVoices", library.ListVoices);
-  resolve(handle, "espeak_TextToPhonemes", library.TextToPhonemes);
+#define LIPMOTION_ESPEAK_RESOLVE(c_name, member) resolve(handle, #c_name, library.member);
+  LIPMOTION_ESPEAK_FUNCTIONS(LIPMOTION_ESPEAK_RESOLVE)
+#undef LIPMOTION_ESPEAK_RESOLVE
   return library;
 }
 

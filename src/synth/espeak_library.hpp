@@ -8,20 +8,27 @@
 
 namespace lipmotion::synth {
 
-// The eSpeak NG functions lipmotion calls, by their C names without the prefix.
+// The eSpeak NG functions lipmotion calls: X(C name, member of EspeakLibrary), listed once for
+// the declarations and the lookups.
+#define LIPMOTION_ESPEAK_FUNCTIONS(X)                     \
+  X(espeak_ng_InitializePath, ng_InitializePath)         \
+  X(espeak_ng_Initialize, ng_Initialize)                 \
+  X(espeak_ng_ClearErrorContext, ng_ClearErrorContext)   \
+  X(espeak_ng_GetStatusCodeMessage, ng_GetStatusCodeMessage) \
+  X(espeak_ng_SetVoiceByName, ng_SetVoiceByName)         \
+  X(espeak_ng_SetVoiceByProperties, ng_SetVoiceByProperties) \
+  X(espeak_ng_SetParameter, ng_SetParameter)             \
+  X(espeak_ng_Synthesize, ng_Synthesize)                 \
+  X(espeak_Initialize, Initialize)                       \
+  X(espeak_SetSynthCallback, SetSynthCallback)           \
+  X(espeak_ListVoices, ListVoices)                       \
+  X(espeak_TextToPhonemes, TextToPhonemes)
+
+// The functions, by their C names without the prefix.
 struct EspeakLibrary {
-  decltype(&espeak_ng_InitializePath) ng_InitializePath = nullptr;
-  decltype(&espeak_ng_Initialize) ng_Initialize = nullptr;
-  decltype(&espeak_ng_ClearErrorContext) ng_ClearErrorContext = nullptr;
-  decltype(&espeak_ng_GetStatusCodeMessage) ng_GetStatusCodeMessage = nullptr;
-  decltype(&espeak_ng_SetVoiceByName) ng_SetVoiceByName = nullptr;
-  decltype(&espeak_ng_SetVoiceByProperties) ng_SetVoiceByProperties = nullptr;
-  decltype(&espeak_ng_SetParameter) ng_SetParameter = nullptr;
-  decltype(&espeak_ng_Synthesize) ng_Synthesize = nullptr;
-  decltype(&espeak_Initialize) Initialize = nullptr;
-  decltype(&espeak_SetSynthCallback) SetSynthCallback = nullptr;
-  decltype(&espeak_ListVoices) ListVoices = nullptr;
-  decltype(&espeak_TextToPhonemes) TextToPhonemes = nullptr;
+#define LIPMOTION_ESPEAK_MEMBER(c_name, member) decltype(&c_name) member = nullptr;
+  LIPMOTION_ESPEAK_FUNCTIONS(LIPMOTION_ESPEAK_MEMBER)
+#undef LIPMOTION_ESPEAK_MEMBER
 };
 
 // libespeak-ng.so.1, loaded on the first call (thread-safe). Error naming the library when it
