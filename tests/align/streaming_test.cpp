@@ -444,7 +444,7 @@ TEST(StreamingViterbi, BoundedLagIsRespected) {
 }
 
 TEST(StreamingRecognizer, AllocatesNothingPerFrameOnceRunning) {
-  const LoadedModel shipped = load_model(testing::source_dir() / "models" / "grid_s1" / "aligner.hmm");
+  const LoadedModel shipped = load_model(testing::shipped_model_file("aligner.hmm"));
   StreamingRecognizer recognizer(shipped.model, shipped.features, {});
   // The clip, 0.5 s of digital silence, the clip again.
   std::vector<float> samples = clip_samples();
@@ -469,7 +469,7 @@ TEST(StreamingRecognizer, WithoutTheCausalMeanAndLagItIsOfflineRecognition) {
   // The shipped model's features without _Z: then the live features are the offline ones (up to
   // rounding in the deltas), and with an unbounded lag every phone and time must be offline
   // recognition's.
-  LoadedModel shipped = load_model(testing::source_dir() / "models" / "grid_s1" / "aligner.hmm");
+  LoadedModel shipped = load_model(testing::shipped_model_file("aligner.hmm"));
   MfccOptions features = shipped.features;
   features.target_kind = ParameterKind::parse("MFCC_E_D_A");
   StreamingRecognizerOptions options;
@@ -497,7 +497,7 @@ TEST(StreamingRecognizer, WithoutTheCausalMeanAndLagItIsOfflineRecognition) {
 
 TEST(StreamingRecognizer, APauseIsWrittenInPiecesAsItIsDecided) {
   // The clip, 3 s of its own opening background, the clip again.
-  const LoadedModel shipped = load_model(testing::source_dir() / "models" / "grid_s1" / "aligner.hmm");
+  const LoadedModel shipped = load_model(testing::shipped_model_file("aligner.hmm"));
   std::vector<float> samples = clip_samples();
   for (int k = 0; k < 12; ++k) samples.insert(samples.end(), clip_samples().begin(), clip_samples().begin() + 4000);
   samples.insert(samples.end(), clip_samples().begin(), clip_samples().end());
@@ -525,7 +525,7 @@ TEST(StreamingRecognizer, APauseIsWrittenInPiecesAsItIsDecided) {
 }
 
 const LoadedModel& shipped_model() {
-  static const LoadedModel model = load_model(testing::source_dir() / "models" / "grid_s1" / "aligner.hmm");
+  static const LoadedModel model = load_model(testing::shipped_model_file("aligner.hmm"));
   return model;
 }
 

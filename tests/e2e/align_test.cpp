@@ -22,17 +22,7 @@ using testing::sample_align;
 using testing::sample_dir;
 using testing::sample_video;
 
-const fs::path& shipped_model() {
-  static const fs::path path = testing::source_dir() / "models" / "grid_s1" / "aligner.hmm";
-  return path;
-}
-
-std::vector<std::string> embedded_ids() {
-  std::vector<std::string> ids;
-  for (const auto& entry : fs::directory_iterator(sample_dir() / "align")) ids.push_back(entry.path().stem().string());
-  std::sort(ids.begin(), ids.end());
-  return ids;
-}
+fs::path shipped_model() { return testing::shipped_model_file("aligner.hmm"); }
 
 struct WordTimes {
   std::string word;
@@ -50,12 +40,6 @@ std::vector<WordTimes> read_grid_words(const fs::path& path) {
   return words;
 }
 
-void expect_one_line_error(const testing::CliResult& r, const std::string& fragment) {
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_EQ(r.err.rfind("lipmotion: error: ", 0), 0u) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
-}
 
 class AlignCli : public testing::TempDirTest {
  protected:
@@ -66,7 +50,7 @@ class AlignCli : public testing::TempDirTest {
 TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   ASSERT_TRUE(fs::exists(shipped_model()));
   std::size_t boundaries = 0, within_20ms = 0, within_40ms = 0;
-  for (const std::string& id : embedded_ids()) {
+  for (const std::string& id : testing::sample_ids()) {
     const fs::path out = temp(id + ".json");
     const auto r = run_cli({"align", sample_video(id).string(), "--transcript", sample_align(id).string(), "--aligner",
                             shipped_model().string(), "-o", out.string()});
@@ -158,7 +142,7 @@ TEST_F(AlignCli, AlignsACorpusInOneRunAsClipByClip) {
   const auto r = run_cli({"align", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(), "--aligner",
                           shipped_model().string(), "-o", out.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::vector<std::string> ids = embedded_ids();
+  const std::vector<std::string> ids = testing::sample_ids();
   EXPECT_NE(r.out.find(fmt::format("aligned {} of {} clips", ids.size(), ids.size())), std::string::npos) << r.out;
   EXPECT_EQ(testing::list_files(out).size(), ids.size());
   // The same alignment as `align` of the one clip, byte for byte.
@@ -237,8 +221,9 @@ TEST_F(AlignCli, BadInputsAreClearErrors) {
   const std::string video = sample_video("bbie9s").string();
   const std::string model = shipped_model().string();
   const std::string out = temp("out.json").string();
-  expect_one_line_error(run_cli({"align", video, "--text", "bin blue", "--aligner", temp("missing.hmm").string(), "-o", out}),
-                        "missing.hmm");
+  EXPECT_TRUE(testing::is_one_error_line(
+      run_cli({"align", video, "--text", "bin blue", "--aligner", temp("missing.hmm").string(), "-o", out}),
+      "missing.hmm", 1));
   std::ofstream(temp("corrupt.hmm")) << "LIPMOTION-ALIGNER\n garbage";
   std::ofstream(temp("foreign.hmm")) << "{\"not\": \"a model\"}";
   std::ofstream(temp("empty.txt")) << "  \n";
@@ -249,37 +234,49 @@ TEST_F(AlignCli, BadInputsAreClearErrors) {
   for (auto& s : noise) s = static_cast<std::int16_t>(hiss(rng));
   testing::write_wav(temp("hiss.wav"), noise);
   inputs_ = testing::list_files(temp_dir()).size();
-  expect_one_line_error(run_cli({"align", video, "--text", "bin blue", "--aligner", temp("corrupt.hmm").string(), "-o", out}),
-                        "corrupt.hmm");
-  expect_one_line_error(run_cli({"align", video, "--text", "bin blue", "--aligner", temp("foreign.hmm").string(), "-o", out}),
-                        "not a lipmotion aligner model");
-  expect_one_line_error(run_cli({"align", video, "--transcript", temp("empty.txt").string(), "--aligner", model, "-o", out}),
-                        "no words");
-  expect_one_line_error(
-      run_cli({"align", video, "--text", "bin blue qzxvw in e florbt", "--strict-lexicon", "--aligner", model, "-o", out}),
-      "unknown words: qzxvw, florbt");
+  EXPECT_TRUE(testing::is_one_error_line(
+      run_cli({"align", video, "--text", "bin blue", "--aligner", temp("corrupt.hmm").string(), "-o", out}),
+      "corrupt.hmm", 1));
+  EXPECT_TRUE(testing::is_one_error_line(
+      run_cli({"align", video, "--text", "bin blue", "--aligner", temp("foreign.hmm").string(), "-o", out}),
+      "not a lipmotion aligner model", 1));
+  EXPECT_TRUE(testing::is_one_error_line(
+      run_cli({"align", video, "--transcript", temp("empty.txt").string(), "--aligner", model, "-o", out}), "no words",
+      1));
+  EXPECT_TRUE(testing::is_one_error_line(run_cli({"align", video, "--text", "bin blue qzxvw in e florbt",
+                                                  "--strict-lexicon", "--aligner", model, "-o", out}),
+                                         "unknown words: qzxvw, florbt", 1));
   std::string long_text;
   for (int i = 0; i < 40; ++i) long_text += "place green with q seven again ";
-  expect_one_line_error(run_cli({"align", video, "--text", long_text, "--aligner", model, "-o", out}), "too long");
+  EXPECT_TRUE(testing::is_one_error_line(run_cli({"align", video, "--text", long_text, "--aligner", model, "-o", out}),
+                                         "too long", 1));
   // Fits the frames, but is not what was said: another sentence of the same grammar.
-  expect_one_line_error(run_cli({"align", video, "--text", "place green with q seven again", "--aligner", model, "-o", out}),
-                        "does not match the audio");
+  EXPECT_TRUE(testing::is_one_error_line(
+      run_cli({"align", video, "--text", "place green with q seven again", "--aligner", model, "-o", out}),
+      "does not match the audio", 1));
   for (const char* silent : {"silence.wav", "hiss.wav"})
-    expect_one_line_error(run_cli({"align", temp(silent).string(), "--text", "bin blue in e nine soon", "--aligner", model, "-o", out}),
-                          "no speech");
-  expect_one_line_error(run_cli({"align", video, "--text", "bin", "--aligner", model, "-o", video}), "overwrite an input");
-  expect_one_line_error(run_cli({"align", video, "--text", "bin", "--aligner", model, "-o", model}), "overwrite an input");
-  expect_one_line_error(run_cli({"align", video, "--text", "bin", "--aligner", model, "-o", temp("x.align").string()}),
-                        ".json, .lab or .TextGrid");
+    EXPECT_TRUE(testing::is_one_error_line(
+        run_cli({"align", temp(silent).string(), "--text", "bin blue in e nine soon", "--aligner", model, "-o", out}),
+        "no speech", 1));
+  EXPECT_TRUE(testing::is_one_error_line(run_cli({"align", video, "--text", "bin", "--aligner", model, "-o", video}),
+                                         "overwrite an input", 2));
+  EXPECT_TRUE(testing::is_one_error_line(run_cli({"align", video, "--text", "bin", "--aligner", model, "-o", model}),
+                                         "overwrite an input", 2));
+  EXPECT_TRUE(testing::is_one_error_line(
+      run_cli({"align", video, "--text", "bin", "--aligner", model, "-o", temp("x.align").string()}),
+      ".json, .lab or .TextGrid", 2));
   EXPECT_EQ(run_cli({"align", video, "--aligner", model, "-o", out}).exit_code, 2);  // no words at all
-  expect_one_line_error(run_cli({"recognize", temp("nothing.mpg").string(), "--aligner", model, "-o", out}), "nothing.mpg");
-  expect_one_line_error(run_cli({"aligner", "train", temp("nowhere").string(), "-o", temp("m.hmm").string()}), "nowhere");
-  const auto bad_scale = run_cli({"aligner", "train", video, "--posterior-boundary-scale", "-1", "-o", temp("m.hmm").string()});
-  expect_one_line_error(bad_scale, "posterior boundary scale must be 0 to 1");
-  EXPECT_EQ(bad_scale.exit_code, 2);
-  expect_one_line_error(run_cli({"aligner", "evaluate", video, "--transcripts", (sample_dir() / "align").string(), "--aligner",
-                                 model, "--figure", temp("errors.pdf").string()}),
-                        ".png or .svg");
+  EXPECT_TRUE(testing::is_one_error_line(
+      run_cli({"recognize", temp("nothing.mpg").string(), "--aligner", model, "-o", out}), "nothing.mpg", 1));
+  EXPECT_TRUE(testing::is_one_error_line(
+      run_cli({"aligner", "train", temp("nowhere").string(), "-o", temp("m.hmm").string()}), "nowhere", 1));
+  const auto bad_scale =
+      run_cli({"aligner", "train", video, "--posterior-boundary-scale", "-1", "-o", temp("m.hmm").string()});
+  EXPECT_TRUE(testing::is_one_error_line(bad_scale, "posterior boundary scale must be 0 to 1", 2));
+  EXPECT_TRUE(testing::is_one_error_line(
+      run_cli({"aligner", "evaluate", video, "--transcripts", (sample_dir() / "align").string(), "--aligner", model,
+               "--figure", temp("errors.pdf").string()}),
+      ".png or .svg", 2));
   expect_no_output();
 }
 
@@ -289,7 +286,7 @@ class AlignTraining : public testing::TempDirTest {
   void SetUp() override {
     testing::TempDirTest::SetUp();
     std::ofstream split(temp("split.tsv"));
-    const std::vector<std::string> ids = embedded_ids();
+    const std::vector<std::string> ids = testing::sample_ids();
     for (std::size_t i = 0; i < ids.size(); ++i) split << ids[i] << '\t' << (i < 20 ? "train" : "test") << '\n';
   }
   testing::CliResult train(const fs::path& model, std::vector<std::string> options, bool verbose = false) {
@@ -311,7 +308,7 @@ class AlignTraining : public testing::TempDirTest {
   testing::CliResult train_on_plain_text(const fs::path& model, const std::vector<std::string>& options) {
     if (!fs::exists(temp("txt"))) {
       fs::create_directories(temp("txt"));
-      for (const std::string& id : embedded_ids()) {
+      for (const std::string& id : testing::sample_ids()) {
         std::ofstream txt(temp("txt") / (id + ".txt"));
         for (const WordTimes& w : read_grid_words(sample_align(id))) txt << w.word << ' ';
       }
@@ -361,7 +358,8 @@ TEST_F(AlignTraining, LearnsWithinTheReferenceTimesWhenTheTranscriptsHaveThem) {
   // 50.8% / 64.2% trained freely.
   const auto confined = train(temp("confined.hmm"), {}, true);
   ASSERT_EQ(confined.exit_code, 0) << confined.err;
-  EXPECT_NE(confined.err.find("training on 20 utterances, within their reference times, with word HMMs"), std::string::npos)
+  EXPECT_NE(confined.err.find("training on 20 utterances, within their reference times, with word HMMs"),
+            std::string::npos)
       << confined.err;
   ASSERT_EQ(evaluate(temp("confined.hmm")).exit_code, 0);
   const double confined_40ms = nlohmann::json::parse(std::ifstream(temp("report.json")))["within_40ms"].get<double>();
@@ -374,7 +372,8 @@ TEST_F(AlignTraining, LearnsWithinTheReferenceTimesWhenTheTranscriptsHaveThem) {
   EXPECT_GT(confined_40ms, free_40ms + 0.15);
 
   // Plain-text transcripts have no times: trained freely by default, an error when asked for.
-  expect_one_line_error(train_on_plain_text(temp("txt.hmm"), {"--reference-times"}), "reference times need word times");
+  EXPECT_TRUE(testing::is_one_error_line(train_on_plain_text(temp("txt.hmm"), {"--reference-times"}),
+                                         "reference times need word times", 1));
   EXPECT_FALSE(fs::exists(temp("txt.hmm")));
   const auto untimed = train_on_plain_text(temp("txt.hmm"), {"--verbose"});
   ASSERT_EQ(untimed.exit_code, 0) << untimed.err;
@@ -386,7 +385,7 @@ TEST_F(AlignTraining, LearnsWithinTheReferenceTimesWhenTheTranscriptsHaveThem) {
 }
 
 TEST_F(AlignTraining, PlainTextVoicesBorrowTheCorrectionsOfAFreelyTrainedModel) {
-  const fs::path donor = testing::source_dir() / "models" / "grid_s1" / "aligner_free.hmm";
+  const fs::path donor = testing::shipped_model_file("aligner_free.hmm");
   ASSERT_EQ(train_on_plain_text(temp("own.hmm"), {}).exit_code, 0);
   // With the donor's recipe (its features, no pauses between words) nothing is said but what was done.
   const std::vector<std::string> recipe = {"--config", temp("grid.cfg").string(), "--no-short-pause", "--no-inter-word-silence"};
@@ -428,8 +427,8 @@ TEST_F(AlignTraining, PlainTextVoicesBorrowTheCorrectionsOfAFreelyTrainedModel) 
   EXPECT_EQ(timed.exit_code, 2) << timed.err;
   EXPECT_NE(timed.err.find("is for transcripts without word times"), std::string::npos) << timed.err;
   EXPECT_FALSE(fs::exists(temp("timed.hmm")));
-  expect_one_line_error(train_on_plain_text(temp("x.hmm"), {"--boundary-corrections-from", temp("own.hmm").string()}),
-                        "has no boundary corrections");
+  EXPECT_TRUE(testing::is_one_error_line(train_on_plain_text(temp("x.hmm"), {"--boundary-corrections-from", temp("own.hmm").string()}),
+                        "has no boundary corrections", 1));
   EXPECT_EQ(train_on_plain_text(temp("x.hmm"), {"--boundary-corrections-from", temp("missing.hmm").string()}).exit_code, 2);
   EXPECT_FALSE(fs::exists(temp("x.hmm")));
 }

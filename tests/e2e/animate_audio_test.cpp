@@ -26,7 +26,7 @@ using testing::sample_video;
 
 constexpr const char* kClip = "bbie9s";  // "bin blue in e nine soon"
 
-std::string dpds() { return (testing::source_dir() / "models" / "grid_s1" / "dpds.json").string(); }
+std::string dpds() { return (testing::shipped_model_file("dpds.json")).string(); }
 
 // The data rows of a track file: each row's phone and features.
 struct TrackRows {

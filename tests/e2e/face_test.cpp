@@ -21,7 +21,7 @@ using testing::TempDirTest;
 
 const std::string kClip = "bbie9s";
 
-std::string shipped_model() { return (testing::source_dir() / "models" / "grid_s1" / "face.aam").string(); }
+std::string shipped_model() { return (testing::shipped_model_file("face.aam")).string(); }
 
 // The numbers of the table's "all" row of `aam evaluate`.
 std::vector<double> overall_row(const std::string& table) {

@@ -23,7 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::run_cli;
 
-fs::path shipped_model() { return testing::source_dir() / "models" / "grid_s1" / "aligner.hmm"; }
+fs::path shipped_model() { return testing::shipped_model_file("aligner.hmm"); }
 
 struct Line {
   double start = 0, end = 0;
@@ -151,7 +151,7 @@ TEST_F(ListenCli, RawPcmOnStdinGivesWhatTheFileGives) {
 TEST_F(ListenCli, PipedIntoStreamMakesATrack) {
   const auto listened = run_cli({"listen", "--input", testing::sample_video("bbie9s").string(), "--lag", "10"});
   ASSERT_EQ(listened.exit_code, 0) << listened.err;
-  const fs::path dpds = testing::source_dir() / "models" / "grid_s1" / "dpds.json";
+  const fs::path dpds = testing::shipped_model_file("dpds.json");
   const auto streamed = run_cli({"stream", "--model", dpds.string(), "--fps", "25"}, listened.out);
   ASSERT_EQ(streamed.exit_code, 0) << streamed.err;
   std::istringstream track(streamed.out);

@@ -26,15 +26,6 @@ using testing::sample_video;
 
 constexpr int kRate = 16000;
 
-std::string shipped(const std::string& file) { return (testing::source_dir() / "models" / "grid_s1" / file).string(); }
-
-std::vector<std::string> embedded_ids() {
-  std::vector<std::string> ids;
-  for (const auto& entry : fs::directory_iterator(sample_dir() / "align")) ids.push_back(entry.path().stem().string());
-  std::sort(ids.begin(), ids.end());
-  return ids;
-}
-
 // Each word's start and end, in order.
 std::vector<double> word_boundaries(const fs::path& alignment) {
   std::vector<double> times;
@@ -67,7 +58,7 @@ class DigitalSilence : public testing::TempDirTest {
     return file;
   }
   testing::CliResult align(const fs::path& media, const fs::path& transcript, const fs::path& out) {
-    return run_cli({"align", media.string(), "--transcript", transcript.string(), "--aligner", shipped("aligner.hmm"), "-o",
+    return run_cli({"align", media.string(), "--transcript", transcript.string(), "--aligner", testing::shipped_model_file("aligner.hmm").string(), "-o",
                     out.string()});
   }
 };
@@ -110,7 +101,7 @@ TEST_F(DigitalSilence, RecognizeAndAnimateTakeAClipWithZerosBeforeIt) {
   const std::vector<std::int16_t> sound = clip_sound("bbie9s");
   if (sound.empty()) GTEST_SKIP() << "the ffmpeg CLI is not available";
   const fs::path media = with_zeros("padded", sound, 0, 1.0);
-  const auto recognised = run_cli({"recognize", media.string(), "--aligner", shipped("aligner.hmm"), "-o", temp("r.json").string()});
+  const auto recognised = run_cli({"recognize", media.string(), "--aligner", testing::shipped_model_file("aligner.hmm").string(), "-o", temp("r.json").string()});
   ASSERT_EQ(recognised.exit_code, 0) << recognised.err;
   const nlohmann::json phones = nlohmann::json::parse(std::ifstream(temp("r.json")))["phones"];
   ASSERT_GE(phones.size(), 10u);
@@ -118,7 +109,7 @@ TEST_F(DigitalSilence, RecognizeAndAnimateTakeAClipWithZerosBeforeIt) {
   EXPECT_EQ(phones.front()["phone"], "SIL");
   EXPECT_GE(phones.front()["end"].get<double>(), 1.0);
   const auto animated = run_cli({"animate", "--audio", media.string(), "--text", "bin blue in e nine soon", "--model",
-                                 shipped("dpds.json"), "-o", temp("padded.mp4").string(), "--alignment-out",
+                                 testing::shipped_model_file("dpds.json").string(), "-o", temp("padded.mp4").string(), "--alignment-out",
                                  temp("a.json").string(), "--quiet"});
   ASSERT_EQ(animated.exit_code, 0) << animated.err;
   EXPECT_GT(fs::file_size(temp("padded.mp4")), 1000u);
@@ -134,7 +125,7 @@ TEST_F(DigitalSilence, NothingButZerosOrHissIsStillRefused) {
   testing::write_wav(temp("hiss.wav"), noise);
   with_zeros("hiss_after_zeros", noise, 0, 1.0);
   const std::size_t inputs = testing::list_files(temp_dir()).size();
-  const std::string model = shipped("aligner.hmm");
+  const std::string model = testing::shipped_model_file("aligner.hmm").string();
   const std::string out = temp("out.json").string();
   EXPECT_TRUE(testing::is_one_error_line(
       run_cli({"align", temp("zeros.wav").string(), "--text", "bin blue in e nine soon", "--aligner", model, "-o", out}),
@@ -152,7 +143,7 @@ TEST_F(DigitalSilence, NothingButZerosOrHissIsStillRefused) {
 // Every embedded clip, with a second of zeros before it, aligns to its own sentence; aligned to
 // the next clip's sentence it is refused, with the zeros and without (one `align` per corpus).
 TEST_F(DigitalSilence, WrongSentencesAreStillRefusedWithZerosAndWithout) {
-  const std::vector<std::string> ids = embedded_ids();
+  const std::vector<std::string> ids = testing::sample_ids();
   ASSERT_EQ(ids.size(), 30u);
   fs::create_directories(temp("padded"));
   fs::create_directories(temp("wrong"));
@@ -163,7 +154,7 @@ TEST_F(DigitalSilence, WrongSentencesAreStillRefusedWithZerosAndWithout) {
     fs::copy_file(sample_align(ids[(i + 1) % ids.size()]), temp("wrong") / (ids[i] + ".align"));
   }
   const auto align_corpus = [&](const fs::path& media, const fs::path& transcripts, const fs::path& out) {
-    return run_cli({"align", media.string(), "--transcripts", transcripts.string(), "--aligner", shipped("aligner.hmm"), "-o",
+    return run_cli({"align", media.string(), "--transcripts", transcripts.string(), "--aligner", testing::shipped_model_file("aligner.hmm").string(), "-o",
                     out.string()});
   };
   const auto right = align_corpus(temp("padded"), sample_dir() / "align", temp("right"));

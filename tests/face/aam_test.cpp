@@ -15,7 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::TempDirTest;
 
-fs::path shipped_model() { return testing::source_dir() / "models" / "grid_s1" / "face.aam"; }
+fs::path shipped_model() { return testing::shipped_model_file("face.aam"); }
 
 const AamModel& model() {
   static const AamModel m = AamModel::load(shipped_model());

@@ -24,6 +24,15 @@ fs::path sample_dir() { return source_dir() / "data" / "grid_s1"; }
 fs::path sample_video(const std::string& id) { return sample_dir() / "video" / (id + ".mpg"); }
 fs::path sample_align(const std::string& id) { return sample_dir() / "align" / (id + ".align"); }
 
+std::vector<std::string> sample_ids() {
+  std::vector<std::string> ids;
+  for (const auto& entry : fs::directory_iterator(sample_dir() / "align")) ids.push_back(entry.path().stem().string());
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+fs::path shipped_model_file(const std::string& file) { return source_dir() / "models" / "grid_s1" / file; }
+
 fs::path shared_corpus_dir() {
   // LIPMOTION_GRID_CORPUS points elsewhere (e.g. from a git worktree); CI has ../shared.
   const char* env = std::getenv("LIPMOTION_GRID_CORPUS");

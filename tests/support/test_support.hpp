@@ -16,6 +16,10 @@ std::filesystem::path source_dir();
 std::filesystem::path sample_dir();
 std::filesystem::path sample_video(const std::string& id);  // data/grid_s1/video/ID.mpg
 std::filesystem::path sample_align(const std::string& id);  // data/grid_s1/align/ID.align
+// The embedded clips' IDs, sorted.
+std::vector<std::string> sample_ids();
+// A shipped model: models/grid_s1/FILE in the repository.
+std::filesystem::path shipped_model_file(const std::string& file);
 // ../shared/data/grid_s1 beside the repository (or $LIPMOTION_GRID_CORPUS), or empty when
 // absent (a fresh clone): tests that need it skip.
 std::filesystem::path shared_corpus_dir();

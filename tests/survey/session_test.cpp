@@ -87,7 +87,7 @@ class SurveySession : public TempDirTest {
     }
     const fs::path video = pool_ / "short.mp4";
     const CliResult render = run_cli({"--quiet", "aam", "render", track.string(), "--aam",
-                                      (source_dir() / "models" / "grid_s1" / "face.aam").string(), "--audio",
+                                      (testing::shipped_model_file("face.aam")).string(), "--audio",
                                       sample_video("bbie9s").string(), "-o", video.string()});
     if (render.exit_code != 0) {
       pool_problem_ = "aam render failed: " + render.err;

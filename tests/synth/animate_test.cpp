@@ -24,8 +24,8 @@ TEST_F(AnimateFromAudio, TheVideoHasAFrameForEachFramePeriodOfTheAudioAndItsSoun
     AnimateOptions options;
     options.audio = clip;
     options.text = "bin blue in e nine soon";
-    options.model = testing::source_dir() / "models" / "grid_s1" / "dpds.json";
-    options.aam = testing::source_dir() / "models" / "grid_s1" / "face.aam";
+    options.model = testing::shipped_model_file("dpds.json");
+    options.aam = testing::shipped_model_file("face.aam");
     options.fps = fps;
     options.video_output = temp("clip.mp4");
     const AnimateReport report = animate(options);
