@@ -229,17 +229,7 @@ void train_aligner(const AlignerTrainTask& task) {
     utterances[i].id = entries[i].id;
     utterances[i].words = pronounce_words(lexicon, transcripts[i]);
   }
-  std::vector<double> durations(entries.size());
-  {
-    Progress progress("reading corpus", entries.size());
-    parallel_for(entries.size(), [&](std::size_t i) {
-      Utterance utterance = load_utterance(entries[i].media, features);
-      utterances[i].features = std::move(utterance.features);
-      utterances[i].digital_silence = std::move(utterance.digital_silence);
-      durations[i] = utterance.duration;
-      progress.advance();
-    }, task.training.threads);
-  }
+  // Decided before the audio is read, so that a usage error costs nothing.
   const double frame_shift = features.target_rate * 1e-7;
   const std::vector<Alignment> references = timed_references(entries);
   std::optional<AcousticModel> donor;  // of the corrections, for transcripts without times
@@ -258,6 +248,17 @@ void train_aligner(const AlignerTrainTask& task) {
     if (references.empty()) throw Error("reference times need word times in every transcript", task.corpus.roots.front());
     for (std::size_t i = 0; i < entries.size(); ++i) utterances[i].word_frames = word_frames(references[i], frame_shift);
   }
+  std::vector<double> durations(entries.size());
+  {
+    Progress progress("reading corpus", entries.size());
+    parallel_for(entries.size(), [&](std::size_t i) {
+      Utterance utterance = load_utterance(entries[i].media, features);
+      utterances[i].features = std::move(utterance.features);
+      utterances[i].digital_silence = std::move(utterance.digital_silence);
+      durations[i] = utterance.duration;
+      progress.advance();
+    }, task.training.threads);
+  }
   info("training on {} utterances{}{}", utterances.size(), training.reference_times.enabled ? ", within their reference times" : "",
        training.word_hmms.enabled ? ", with word HMMs" : "");
   Progress progress("training", static_cast<std::size_t>(task.training.flat_start_iterations));
@@ -271,8 +272,8 @@ void train_aligner(const AlignerTrainTask& task) {
        "recognition (most {:.3f})",
        model.scores.mean, model.scores.stddev, model.scores.minimum, model.mismatches.mean, model.mismatches.stddev,
        model.mismatches.maximum);
-  for (const CorpusEntry& entry : entries)
-    for (const std::string& word : transcript_words(entry.transcript)) {
+  for (const std::vector<std::string>& transcript : transcripts)
+    for (const std::string& word : transcript) {
       const std::vector<Pronunciation>& variants = *lexicon.find(word);
       model.pronunciations[to_lower(word)] = WordPronunciations(variants.begin(), variants.end());
     }
