@@ -127,12 +127,9 @@ double Aligner::phone_hmm_score(const Utterance& utterance, const std::vector<Wo
   if (model_.word_hmms.empty() || !graph.word_hmms) return forced.decoding.score();
   SentenceGraphOptions phones_only = graph;
   phones_only.word_hmms = false;
-  const HmmGraph phone_graph = build_sentence_graph(model_, pronunciations, phones_only);
-  Emissions emissions;
-  ViterbiWorkspace workspace;
-  compute_emissions(scorer_, phone_graph, utterance.features, emissions, utterance.digital_silence,
-                    model_.hmms[kSilence].states);
-  const Decoding decoding = decode(phone_graph, emissions, workspace, model_.hmms[kSilence].states);
+  const Decoding decoding =
+      decode_features(scorer_, build_sentence_graph(model_, pronunciations, phones_only), utterance.features,
+                      utterance.digital_silence, model_.hmms[kSilence].states);
   return decoding.found ? decoding.score() : forced.decoding.score();
 }
 
@@ -196,10 +193,8 @@ Decoding Aligner::recognize_decoding(const Utterance& utterance, const PhoneLoop
                             options.phone_insertion_log_penalty == PhoneLoopOptions{}.phone_insertion_log_penalty;
   const HmmGraph custom = default_loop ? HmmGraph{} : build_phone_loop(model_, options);
   const HmmGraph& graph = default_loop ? phone_loop_ : custom;
-  Emissions emissions;
-  ViterbiWorkspace workspace;
-  compute_emissions(scorer_, graph, utterance.features, emissions, utterance.digital_silence, model_.hmms[kSilence].states);
-  Decoding decoding = decode(graph, emissions, workspace, model_.hmms[kSilence].states);
+  Decoding decoding =
+      decode_features(scorer_, graph, utterance.features, utterance.digital_silence, model_.hmms[kSilence].states);
   if (!decoding.found) throw Error("the audio is too short for phone recognition");
   return decoding;
 }

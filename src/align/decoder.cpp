@@ -40,4 +40,12 @@ Decoding decode(const HmmGraph& graph, const Emissions& emissions, ViterbiWorksp
   return result;
 }
 
+Decoding decode_features(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features,
+                         const std::vector<bool>& digital_silence, const std::vector<int>& silence_states) {
+  Emissions emissions;
+  ViterbiWorkspace workspace;
+  compute_emissions(scorer, graph, features, emissions, digital_silence, silence_states);
+  return decode(graph, emissions, workspace, silence_states);
+}
+
 }  // namespace lipmotion::align

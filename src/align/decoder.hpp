@@ -38,4 +38,9 @@ struct Decoding {
 Decoding decode(const HmmGraph& graph, const Emissions& emissions, ViterbiWorkspace& workspace,
                 const std::vector<int>& silence_states);
 
+// compute_emissions() for `features` (frames of digital silence flagged, or none), then decode(),
+// with scratch space of its own: one utterance, one graph.
+Decoding decode_features(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features,
+                         const std::vector<bool>& digital_silence, const std::vector<int>& silence_states);
+
 }  // namespace lipmotion::align

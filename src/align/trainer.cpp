@@ -235,10 +235,8 @@ std::vector<Decoding> decode_utterances(const AcousticModel& model, const StateS
       [&](std::size_t i) {
         const HmmGraph graph = build_sentence_graph(model, utterances[i].words, options.graph);
         if (graph.minimum_frames() > utterances[i].features.rows()) return;
-        Emissions em;
-        ViterbiWorkspace ws;
-        compute_emissions(scorer, graph, utterances[i].features, em, utterances[i].digital_silence, model.hmms[kSilence].states);
-        decodings[i] = decode(graph, em, ws, model.hmms[kSilence].states);
+        decodings[i] =
+            decode_features(scorer, graph, utterances[i].features, utterances[i].digital_silence, model.hmms[kSilence].states);
       },
       options.threads);
   return decodings;
@@ -293,10 +291,7 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
       utterances.size(),
       [&](std::size_t i) {
         if (!phone_decodings[i].found) return;
-        Emissions em;
-        ViterbiWorkspace ws;
-        compute_emissions(scorer, loop, utterances[i].features, em, utterances[i].digital_silence, silence_states);
-        const Decoding free = decode(loop, em, ws, silence_states);
+        const Decoding free = decode_features(scorer, loop, utterances[i].features, utterances[i].digital_silence, silence_states);
         if (free.found) mismatch[i] = free.score() - phone_decodings[i].score();
       },
       options.threads);
