@@ -282,17 +282,8 @@ FeatureMatrix MfccExtractor::compute(std::span<const float> samples, unsigned th
 std::vector<bool> MfccExtractor::digital_silence(std::span<const float> samples) const {
   const Eigen::Index frames = frame_count(samples.size());
   std::vector<bool> silent(static_cast<std::size_t>(frames), false);
-  if (options_.add_dither > 0) return silent;
-  // One pass over the samples: a frame is silent when the last audible sample up to its end
-  // comes before its start.
-  std::ptrdiff_t last_audible = -1;
-  std::size_t scanned = 0;
-  for (Eigen::Index t = 0; t < frames; ++t) {
-    const auto start = static_cast<std::size_t>(t * shift_samples_);
-    for (const std::size_t end = start + static_cast<std::size_t>(window_samples_); scanned < end; ++scanned)
-      if (std::abs(samples[scanned]) >= kDigitalSilence) last_audible = static_cast<std::ptrdiff_t>(scanned);
-    silent[static_cast<std::size_t>(t)] = last_audible < static_cast<std::ptrdiff_t>(start);
-  }
+  for (Eigen::Index t = 0; t < frames; ++t)
+    silent[static_cast<std::size_t>(t)] = is_digital_silence(samples.data() + t * shift_samples_);
   return silent;
 }
 
