@@ -34,7 +34,7 @@ find_package(PkgConfig REQUIRED)
 
 # The pipeline's stages, in the order data flows through them: one static library each
 # (lipmotion_<stage>), linking only stages before it. Stages not written yet are skipped.
-set(LIPMOTION_STAGES core media audio phonetics align face dynamics eval synth survey)
+set(LIPMOTION_STAGES core media audio phonetics align face dynamics eval synth speaker survey)
 
 add_subdirectory(src)
 add_subdirectory(app)
@@ -46,3 +46,9 @@ endif()
 if(LIPMOTION_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# `cmake --install build [--prefix P]`: the program, and the shipped GRID s1 speaker as the default
+# speaker that the model resolver finds from the program's own path (src/core/speaker_locator.hpp).
+include(GNUInstallDirs)
+install(TARGETS lipmotion RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY models/grid_s1/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lipmotion/speakers/default)

@@ -47,6 +47,12 @@ int main(int argc, char** argv) {
   bool verbose = false;
   app.add_flag("-q,--quiet", quiet, "Print only errors")->configurable(false);
   app.add_flag("-v,--verbose", verbose, "Print details of the work as it goes");
+  std::string progress = "auto";
+  app.add_option("--progress", progress,
+                 "Progress of long work on stderr: auto (a bar on a terminal), json (one JSON line per update: "
+                 "stage, done, total, seconds) or none")
+      ->check(CLI::IsMember({"auto", "json", "none"}))
+      ->capture_default_str();
 
   auto& commands = cli::registered_commands();
   std::stable_sort(commands.begin(), commands.end(),
@@ -72,6 +78,9 @@ int main(int argc, char** argv) {
   }
 
   set_verbosity(quiet ? Verbosity::quiet : verbose ? Verbosity::verbose : Verbosity::normal);
+  set_progress_format(progress == "json" ? ProgressFormat::json
+                      : progress == "none" ? ProgressFormat::none
+                                           : ProgressFormat::automatic);
   try {
     for (const auto& [sub, run] : runners) {
       if (sub->parsed()) run();

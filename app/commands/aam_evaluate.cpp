@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "speaker_option.hpp"
 #include "face/evaluate.hpp"
 
 namespace lipmotion::cli {
@@ -11,14 +12,18 @@ namespace {
 Runner setup(CLI::App& app) {
   auto request = std::make_shared<face::EvaluateRequest>();
   app.add_option("videos", request->videos, "Held-out videos to track")->required();
-  app.add_option("--aam", request->model, "Face model (.aam)")->required();
+  auto models = ModelOptions::add_to(app);
+  models->add(app, "--aam", request->model, SpeakerModel::face, "Face model (.aam)");
   app.add_option("-o,--output", request->output, "Also write the figures as JSON");
   app.add_option("--iterations", request->tracking.fit.max_iterations, "Fit iterations per frame at most")->capture_default_str();
   app.add_option("--refine-iterations", request->tracking.fit.refine_iterations,
                  "Refinement steps on the combined parameters per frame at most")
       ->capture_default_str();
   app.add_option("--predictor", request->tracking.predictor, "dlib's 68-point shape predictor")->capture_default_str();
-  return [request]() { std::cout << face::evaluate_face_model(*request).table(); };
+  return [request, models]() {
+    models->resolve();
+    std::cout << face::evaluate_face_model(*request).table();
+  };
 }
 
 const bool registered = register_command({"aam evaluate", "Measure the face model against dlib on held-out videos", 56, setup});

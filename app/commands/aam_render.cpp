@@ -1,6 +1,7 @@
 // lipmotion aam render TRACK.track.csv --aam FACE.aam [--background VIDEO] [--pose P.pose.csv]
 // [--audio MEDIA] -o OUT.mp4: the track's faces drawn and encoded as H.264 with sound.
 #include "command.hpp"
+#include "speaker_option.hpp"
 #include "core/log.hpp"
 #include "face/render.hpp"
 
@@ -10,7 +11,8 @@ namespace {
 Runner setup(CLI::App& app) {
   auto request = std::make_shared<face::RenderRequest>();
   app.add_option("track", request->track, "Track of combined parameters (*.track.csv)")->required();
-  app.add_option("--aam", request->model, "Face model (.aam)")->required();
+  auto models = ModelOptions::add_to(app);
+  models->add(app, "--aam", request->model, SpeakerModel::face, "Face model (.aam)");
   app.add_option("-o,--output", request->output, "Video to write (.mp4, .mkv, .mov)")->required();
   app.add_option("--background", request->background, "Video whose frames to draw on (default: the model's mean frame)");
   app.add_option("--pose", request->pose,
@@ -19,7 +21,8 @@ Runner setup(CLI::App& app) {
   app.add_option("--audio", request->audio, "Media whose sound to put in the video");
   app.add_option("--crf", request->video.crf, "H.264 quality (x264 CRF, lower is better)")->capture_default_str();
   app.add_option("--preset", request->video.preset, "x264 speed preset")->capture_default_str();
-  return [request]() {
+  return [request, models]() {
+    models->resolve();
     const face::RenderReport report = face::render_to_file(*request);
     summarise("{} frames rendered, faces placed by {}", report.frames, report.pose_source);
   };

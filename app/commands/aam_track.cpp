@@ -2,6 +2,7 @@
 // [--alignment A.json]: the AAM's combined parameters for every frame, and each frame's pose in
 // OUT.pose.csv beside the track.
 #include "command.hpp"
+#include "speaker_option.hpp"
 #include "core/log.hpp"
 #include "face/tracker.hpp"
 
@@ -11,7 +12,8 @@ namespace {
 Runner setup(CLI::App& app) {
   auto request = std::make_shared<face::TrackFilesRequest>();
   app.add_option("video", request->video, "Video to track")->required();
-  app.add_option("--aam", request->model, "Face model (.aam)")->required();
+  auto models = ModelOptions::add_to(app);
+  models->add(app, "--aam", request->model, SpeakerModel::face, "Face model (.aam)");
   app.add_option("-o,--output", request->output, "Track to write (*.track.csv); the poses go to *.pose.csv beside it")
       ->required();
   app.add_option("--landmarks-out", request->landmarks_output, "Also write the model's landmarks per frame (*.landmarks.csv)");
@@ -24,7 +26,8 @@ Runner setup(CLI::App& app) {
                  "Unexplained texture (RMS, normalised units) beyond which the face counts as lost")
       ->capture_default_str();
   app.add_option("--predictor", request->options.predictor, "dlib's 68-point shape predictor")->capture_default_str();
-  return [request]() {
+  return [request, models]() {
+    models->resolve();
     const face::FaceTrack result = face::track_to_files(*request);
     summarise("{} frames tracked, {} lost, dlib run {} times", result.track.frames(), result.lost_frames, result.detections);
   };

@@ -7,6 +7,7 @@
 
 #include "align/tasks.hpp"
 #include "command.hpp"
+#include "speaker_option.hpp"
 #include "pronunciation_options.hpp"
 #include "core/error.hpp"
 
@@ -36,7 +37,8 @@ Runner setup(CLI::App& app) {
     corpus_only->excludes(file);
   }
   add_pronunciation_options(app, task->transcript.pronunciation);
-  app.add_option("--aligner", task->model, "Aligner model (default: the shipped GRID s1 model)");
+  auto models = ModelOptions::add_to(app);
+  models->add(app, "--aligner", task->model, SpeakerModel::aligner, "Aligner model");
   app.add_option("--max-score-deviations", task->options.max_score_deviations,
                  "Refuse alignments scoring this many standard deviations below the training utterances")
       ->capture_default_str();
@@ -50,6 +52,7 @@ Runner setup(CLI::App& app) {
                "Leave the word boundaries where the HMMs put them (no corrections learnt in training)");
   app.add_option("-o,--output", task->output, "Alignment: .json, .lab or .TextGrid (a folder for a corpus)")->required();
   return [=]() {
+    models->resolve();
     const auto& roots = corpus->corpus.roots;
     const bool one_clip = roots.size() == 1 && !std::filesystem::is_directory(roots.front()) && corpus->corpus.transcripts.empty() &&
                           corpus->corpus.split.empty() && format->count() == 0;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "speaker_option.hpp"
 #include "core/frame_rate.hpp"
 #include "core/log.hpp"
 #include "synth/animate.hpp"
@@ -27,7 +28,7 @@ Runner setup(CLI::App& app) {
   auto* audio = app.add_option("--audio", options->audio, "Animate this recorded speech instead (any audio or video file FFmpeg reads)");
   auto* transcript = app.add_option("--transcript", options->transcript, "With --audio: its words (.txt, or an alignment's words: .align …)");
   app.add_option("--alignment", options->alignment, "With --audio: its phones' times (.json .lab .TextGrid): no aligner");
-  app.add_option("--aligner", options->aligner, "With --audio: aligner model (default: the shipped GRID s1 model)");
+  app.add_option("--aligner", options->aligner, "With --audio: aligner model (default: the speaker's)");
   app.add_option("--lexicon", options->lexicons, "With --audio: extra pronunciations in CMUdict form (repeatable)");
   app.add_flag("--strict-lexicon", options->strict_lexicon,
                "With --audio: words in no lexicon are an error (default: eSpeak NG guesses them, with a warning)");
@@ -35,8 +36,10 @@ Runner setup(CLI::App& app) {
                "With --audio and words: word boundaries from the Viterbi path, not their posterior medians");
   app.add_flag("!--no-boundary-corrections", options->boundary_corrections,
                "With --audio and words: leave the word boundaries where the HMMs put them");
-  app.add_option("--model", options->model, "Dynamics model from lipmotion train (default models/grid_s1/dpds.json)");
-  app.add_option("--aam", options->aam, "Face model for the video (default models/grid_s1/face.aam)");
+  add_speaker_option(app, options->speaker);
+  app.add_option("--model", options->model,
+                 "Dynamics model: a file from lipmotion train, or a kind (dpds, slds …) of the speaker's (default: the speaker's)");
+  app.add_option("--aam", options->aam, "Face model for the video (default: the speaker's)");
   app.add_option("--fps", *fps, "Frame rate of the track and video (25, 30000/1001 …)")->capture_default_str();
   app.add_option("-o,--output", options->video_output, "The video with sound (.mp4, or any container FFmpeg writes)");
   app.add_option("--track-out", options->track_output, "The face parameters, one row per frame (*.track.csv; - for standard output, a row flushed per frame)");

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "speaker_option.hpp"
 #include "core/frame_rate.hpp"
 #include "dynamics/tasks.hpp"
 
@@ -17,7 +18,9 @@ Runner setup(CLI::App& app) {
   auto track = std::make_shared<std::filesystem::path>();
   auto fps = std::make_shared<std::string>();
   auto seed = std::make_shared<std::uint64_t>(0);
-  app.add_option("--model", options->model, "Model file from lipmotion train")->required();
+  auto models = ModelOptions::add_to(app);
+  models->add(app, "--model", options->model, SpeakerModel::dynamics,
+              "Dynamics model: a file from lipmotion train, or a kind (dpds, slds …) of the speaker's");
   auto* labels_option = app.add_option("--labels", *labels, "HTK label file (.lab) of the phones");
   auto* alignment_option = app.add_option("--alignment", *alignment, "Alignment (.json, or .TextGrid) of the phones");
   auto* track_option = app.add_option("--track", *track, "A *.track.csv: only its phone column and fps are used");
@@ -26,6 +29,7 @@ Runner setup(CLI::App& app) {
   auto* seed_option = app.add_option("--seed", *seed, "Random seed for --sample (default 0)");
   app.add_option("-o,--output", options->output, "Output track (.track.csv)")->required();
   return [=]() {
+    models->resolve();
     if (labels_option->count() > 0) options->labels = *labels;
     if (alignment_option->count() > 0) options->alignment = *alignment;
     if (track_option->count() > 0) options->track = *track;

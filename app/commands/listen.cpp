@@ -5,6 +5,7 @@
 
 #include "align/listen.hpp"
 #include "command.hpp"
+#include "speaker_option.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -20,7 +21,8 @@ Runner setup(CLI::App& app) {
       "the rest. Exact zeros (a muted microphone) are silence. Audio that scores far below the speaker's training\n"
       "utterances (another voice, noise that is not stationary) is written as SIL, with one warning on stderr.\n"
       "Example: arecord -q -f S16_LE -r 16000 -c 1 | lipmotion listen | lipmotion stream --model M --fps 25");
-  app.add_option("--aligner", task->model, "Aligner model (default: the shipped GRID s1 model)");
+  auto models = ModelOptions::add_to(app);
+  models->add(app, "--aligner", task->model, SpeakerModel::aligner, "Aligner model");
   auto* rate_option = app.add_option("--rate", *rate, "Sample rate of the PCM on stdin, Hz (default 16000)");
   app.add_option("--input", task->input, "Read this audio or video file instead of stdin");
   app.add_option("--lag", task->recognizer.max_lag_frames, "Most frames (10 ms) a phone's end may wait for the decision")
@@ -50,6 +52,7 @@ Runner setup(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--report", task->report, "Also write JSON: each phone with the audio time it was decided at, speed");
   return [=]() {
+    models->resolve();
     if (rate_option->count() > 0) task->rate = *rate;
     std::ios::sync_with_stdio(false);
     align::run_listen(*task, 0, std::cout);

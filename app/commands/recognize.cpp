@@ -2,6 +2,7 @@
 // and its phone bigram, when no transcript exists.
 #include "align/tasks.hpp"
 #include "command.hpp"
+#include "speaker_option.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -9,7 +10,8 @@ namespace {
 Runner setup(CLI::App& app) {
   auto task = std::make_shared<align::RecognizeTask>();
   app.add_option("media", task->media, "Audio or video file")->required();
-  app.add_option("--aligner", task->model, "Aligner model (default: the shipped GRID s1 model)");
+  auto models = ModelOptions::add_to(app);
+  models->add(app, "--aligner", task->model, SpeakerModel::aligner, "Aligner model");
   app.add_option("--lm-scale", task->options.language_model_scale, "Phone bigram weight")->capture_default_str();
   app.add_option("--insertion-penalty", task->options.phone_insertion_log_penalty, "Log-probability added per phone")
       ->capture_default_str();
@@ -17,7 +19,10 @@ Runner setup(CLI::App& app) {
                  "Refuse recognitions scoring this many standard deviations below the training utterances")
       ->capture_default_str();
   app.add_option("-o,--output", task->output, "Phones: .json, .lab or .TextGrid")->required();
-  return [task]() { align::run_recognize(*task); };
+  return [task, models]() {
+    models->resolve();
+    align::run_recognize(*task);
+  };
 }
 
 const bool registered = register_command({"recognize", "Recognise the phones of speech without a transcript", 23, setup});

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "speaker_option.hpp"
 #include "core/frame_rate.hpp"
 #include "dynamics/tasks.hpp"
 
@@ -21,10 +22,13 @@ Runner setup(CLI::App& app) {
       "each row written and flushed once its frame is determined: when a label reaches the frame's end (voting\n"
       "as in §5). dpds, slds, hmm and arhmm then emit the frame at once, in O(d) memory; brand needs lookahead\n"
       "(--lookahead frames, default 25 = 1 s at 25 fps) because its trajectory depends on later phones.");
-  app.add_option("--model", options->model, "Model file from lipmotion train")->required();
+  auto models = ModelOptions::add_to(app);
+  models->add(app, "--model", options->model, SpeakerModel::dynamics,
+              "Dynamics model: a file from lipmotion train, or a kind (dpds, slds …) of the speaker's");
   app.add_option("--fps", *fps, "Output frame rate (25, 30000/1001, 29.97 …)")->required();
   auto* lookahead_option = app.add_option("--lookahead", *lookahead, "brand: frames of lookahead before a frame is emitted");
   return [=]() {
+    models->resolve();
     options->fps = FrameRate::parse(*fps);
     if (lookahead_option->count() > 0) options->lookahead = *lookahead;
     std::ios::sync_with_stdio(false);

@@ -17,5 +17,3 @@ add_library(lipmotion_align STATIC
   trainer.cpp)
 target_link_libraries(lipmotion_align PUBLIC lipmotion_audio lipmotion_media lipmotion_phonetics lipmotion_core Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json)
-# The shipped models, for the default --aligner.
-target_compile_definitions(lipmotion_align PRIVATE LIPMOTION_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

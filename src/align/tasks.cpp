@@ -17,6 +17,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/parallel.hpp"
+#include "core/speaker_locator.hpp"
 #include "core/text.hpp"
 #include "phonetics/label_io.hpp"
 #include "phonetics/lexicon.hpp"
@@ -189,7 +190,7 @@ std::vector<WordFrames> word_frames(const Alignment& reference, double frame_shi
 
 }  // namespace
 
-fs::path default_aligner_path() { return fs::path(LIPMOTION_MODELS_DIR) / "grid_s1" / "aligner.hmm"; }
+fs::path default_aligner_path() { return resolve_model({}, {}, SpeakerModel::aligner); }
 
 void AlignerTrainTask::validate() const {
   corpus.validate();

@@ -15,8 +15,7 @@
 
 namespace lipmotion::align {
 
-// The shipped GRID s1 model (models/grid_s1/aligner.hmm in the source tree), the default
-// --aligner.
+// The default speaker's aligner (core/speaker_locator.hpp), the default --aligner.
 std::filesystem::path default_aligner_path();
 
 // An aligner model file with its feature configuration, checked to give the model's dimensions

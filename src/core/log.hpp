@@ -37,8 +37,16 @@ void info(fmt::format_string<Args...> format, Args&&... args) {
   if (verbosity() == Verbosity::verbose) write_info(fmt::format(format, std::forward<Args>(args)...));
 }
 
-// Thread-safe progress counter. Draws "label: 40/400 (10%)" on stderr once the work has run
-// about a second, at most ten times a second, and only when stderr is a terminal.
+// How progress is shown: a bar on a terminal (automatic), JSON lines for a program that drives
+// lipmotion (`--progress=json`: {"stage","done","total","seconds"} per line on stderr, at most ten a
+// second and always the last), or not at all.
+enum class ProgressFormat { automatic, json, none };
+void set_progress_format(ProgressFormat format);
+ProgressFormat progress_format();
+
+// Thread-safe progress counter. Draws "label: 40/400 (10%), 1:05 left" on stderr once the work
+// has run about a second, at most ten times a second, and only when stderr is a terminal; or
+// writes JSON lines (ProgressFormat::json).
 class Progress {
  public:
   Progress(std::string label, std::size_t total);
@@ -49,10 +57,12 @@ class Progress {
 
  private:
   void draw(std::size_t done);
+  void write_json(std::size_t done);
   std::string label_;
   std::size_t total_;
   std::atomic<std::size_t> done_{0};
   bool enabled_;
+  bool json_;
   bool drawn_ = false;
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_draw_;

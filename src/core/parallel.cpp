@@ -12,7 +12,14 @@
 
 namespace lipmotion {
 
+namespace {
+std::atomic<unsigned> chosen_thread_count{0};
+}  // namespace
+
+void set_default_thread_count(unsigned threads) { chosen_thread_count = threads; }
+
 unsigned default_thread_count() {
+  if (const unsigned chosen = chosen_thread_count; chosen > 0) return chosen;
   if (const char* env = std::getenv("LIPMOTION_THREADS")) {
     if (const auto n = parse_integer(env); n && *n > 0 && *n <= 256) return static_cast<unsigned>(*n);
   }

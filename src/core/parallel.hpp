@@ -7,8 +7,11 @@
 
 namespace lipmotion {
 
-// Threads to use: LIPMOTION_THREADS if set, else the hardware's count.
+// Threads to use: the count set by set_default_thread_count() (a command's --jobs), else
+// LIPMOTION_THREADS if set, else the hardware's count.
 unsigned default_thread_count();
+// 0 goes back to LIPMOTION_THREADS or the hardware's count.
+void set_default_thread_count(unsigned threads);
 
 // Calls body(i) for i in [0, count) on up to `threads` threads (0: default_thread_count()).
 // The first exception thrown by any item is rethrown after all threads stop.

@@ -578,6 +578,8 @@ void DpdsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& 
   ProfileProblem problem(objective, start);
   Eigen::VectorXd theta = Eigen::Map<const Eigen::VectorXd>(theta0.data(), theta0.size());
   minimise(problem, theta, options, "dpds");
+  if (problem.best().mu.size() == 0)
+    throw Error("dpds: no parameters give the training tracks a finite likelihood (are their features degenerate?)");
   DpdsParameters best = problem.best();
   if (options.full_transition) fit_full_transitions(objective, best, options);
 

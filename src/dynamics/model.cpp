@@ -196,6 +196,7 @@ nlohmann::json DynamicsModel::to_json() const {
   for (std::size_t p = 0; p < kPhoneCount; ++p)
     if (parents_[p] != p) backoff[std::string(phone_name(static_cast<PhoneId>(p)))] = phone_name(parents_[p]);
   json["backoff"] = backoff;
+  if (!face_model_id_.empty()) json["face_model_id"] = face_model_id_;
   write_parameters(json);
   return json;
 }
@@ -221,6 +222,11 @@ void DynamicsModel::from_json(const nlohmann::json& json, const fs::path& source
     std::throw_with_nested(Error("bad \"fps\"", source));
   }
   dim_ = dim->get<Eigen::Index>();
+  face_model_id_.clear();
+  if (const auto face = json.find("face_model_id"); face != json.end()) {
+    if (!face->is_string() || face->get<std::string>().size() > 256) throw Error("bad \"face_model_id\"", source);
+    face_model_id_ = face->get<std::string>();
+  }
   for (std::size_t p = 0; p < kPhoneCount; ++p) parents_[p] = static_cast<PhoneId>(p);
   for (const auto& [name, parent] : require_object(json, "backoff", source).items()) {
     const auto child = find_phone(name);

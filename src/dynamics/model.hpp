@@ -100,6 +100,11 @@ class DynamicsModel {
   // this model's parameters: the model must outlive it.
   std::unique_ptr<FrameStream> stream() const;
 
+  // The face model whose parameters this model generates (AamModel::id(), from the training
+  // tracks' `face_model_id`); empty when the tracks did not say.
+  const std::string& face_model_id() const { return face_model_id_; }
+  void set_face_model_id(std::string id) { face_model_id_ = std::move(id); }
+
   nlohmann::json to_json() const;
   // Replaces this model's parameters by the file's; Error on anything inconsistent.
   void from_json(const nlohmann::json& json, const std::filesystem::path& source);
@@ -123,6 +128,7 @@ class DynamicsModel {
 
   Eigen::Index dim_ = 0;
   FrameRate fps_;
+  std::string face_model_id_;
   std::array<PhoneId, kPhoneCount> parents_{};
 };
 

@@ -1,6 +1,7 @@
 #include "dynamics/tasks.hpp"
 
 #include <deque>
+#include <span>
 #include <istream>
 #include <ostream>
 #include <string>
@@ -27,6 +28,26 @@ void warn_if_other_rate(const DynamicsModel& model, const FrameRate& fps, const 
          model.fps().to_string(), fps.to_string());
 }
 
+// The face model every track was made with, or empty when any track does not say; Error when
+// two say different ones (their parameters mean different faces).
+std::string common_face_model_id(std::span<const Track> tracks, std::span<const fs::path> files) {
+  std::string id;
+  std::size_t first = 0;
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    const std::string* own = tracks[i].find_metadata("face_model_id");
+    if (own == nullptr) return {};
+    if (id.empty()) {
+      id = *own;
+      first = i;
+    } else if (*own != id) {
+      throw Error(fmt::format("tracked with another face model ({}) than {} ({}): train on tracks of one face model",
+                              *own, files[first].filename().string(), id),
+                  files[i]);
+    }
+  }
+  return id;
+}
+
 }  // namespace
 
 void TrainOptions::validate() const {
@@ -48,6 +69,7 @@ void train_model(const TrainOptions& options) {
   const std::vector<Track> tracks = read_tracks(files, options.fps);
   auto model = make_model(options.kind);
   model->fit(tracks, options.fit, files);
+  model->set_face_model_id(common_face_model_id(tracks, files));
   save_model(*model, options.output);
   std::size_t frames = 0;
   for (const Track& track : tracks) frames += track.frames();
@@ -92,6 +114,7 @@ void generate_track(const GenerateOptions& options) {
   }
   out.metadata = {{"model", options.model.string()}, {"kind", std::string(kind_name(model->kind()))},
                   {"labels", input.string()}};
+  if (!model->face_model_id().empty()) out.metadata.emplace_back("face_model_id", model->face_model_id());
   if (options.sample) out.metadata.emplace_back("seed", std::to_string(options.seed.value_or(0)));
   write_track(options.output, out);
 }
@@ -110,7 +133,9 @@ void stream_track(const StreamOptions& options, std::istream& in, std::ostream& 
   }
   warn_if_other_rate(*model, options.fps, options.model);
   const auto stream = model->stream();
-  TrackWriter writer(out, options.fps, model->dim(), {{"model", options.model.string()}});
+  TrackMetadata metadata{{"model", options.model.string()}};
+  if (!model->face_model_id().empty()) metadata.emplace_back("face_model_id", model->face_model_id());
+  TrackWriter writer(out, options.fps, model->dim(), metadata);
   out.flush();
   FrameVoter voter(options.fps);
   std::deque<PhoneId> waiting;  // phones of frames pushed but not yet out (at most the latency)

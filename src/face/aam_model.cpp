@@ -75,6 +75,8 @@ namespace {
 constexpr char kMagic[8] = {'L', 'M', 'A', 'A', 'M', '\r', '\n', '\x1a'};
 constexpr std::uint32_t kVersion = 1;
 
+std::string model_id(std::uint64_t checksum) { return fmt::format("fnv1a64:{:016x}", checksum); }
+
 std::uint64_t fnv1a(const char* data, std::size_t size) {
   std::uint64_t hash = 1469598103934665603ull;
   for (std::size_t i = 0; i < size; ++i) hash = (hash ^ std::uint8_t(data[i])) * 1099511628211ull;
@@ -233,11 +235,21 @@ AamModel AamModel::load(const std::filesystem::path& path) {
     if (!(m.shape_weight > 0) || !(m.mean_gain > 0) || !(m.reference_pose.scale() > 0))
       throw Error("corrupt face model (non-positive scale)", path);
     m.finish();
+    m.id_ = model_id(stored);
   } catch (const Error& e) {
     if (!e.file().empty()) throw;
     throw Error(std::string("corrupt face model (") + e.what() + ")", path);
   }
   return m;
+}
+
+void check_made_for(const Track& track, const AamModel& model, const std::filesystem::path& model_file,
+                    const std::filesystem::path& track_file) {
+  const std::string* id = track.find_metadata("face_model_id");
+  if (id != nullptr && !model.id().empty() && *id != model.id())
+    throw Error(fmt::format("was made for another face model ({}) than {} ({}): give the face model of the same speaker",
+                            *id, model_file.filename().string(), model.id()),
+                track_file);
 }
 
 }  // namespace lipmotion::face

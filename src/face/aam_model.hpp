@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "face/image.hpp"
+#include "phonetics/track.hpp"
 #include "face/landmarks.hpp"
 #include "face/procrustes.hpp"
 #include "face/warp.hpp"
@@ -79,12 +80,22 @@ class AamModel {
   // Versioned binary file with a checksum; load() rejects anything else with a clear error.
   void save(const std::filesystem::path& path) const;
   static AamModel load(const std::filesystem::path& path);
+  // The model's identity, "fnv1a64:" and its file's checksum in hex, set by load():
+  // tracks record it (`# face_model_id=`) and dynamics models trained on them carry it, so that
+  // a face model and a dynamics model that were not made together are refused.
+  const std::string& id() const { return id_; }
 
  private:
   PiecewiseAffineWarp warp_;
+  std::string id_;
   Eigen::MatrixXd combined_shape_basis_;  // 2N x nc: combined -> shape params
   TextureModes combined_texture_basis_;   // 3P x nc: combined -> normalised texture
 };
+
+// Error naming `track_file` when the track records a face model other than `model` (its
+// `face_model_id`, written by aam track and by generation from a dynamics model trained on such tracks).
+void check_made_for(const Track& track, const AamModel& model, const std::filesystem::path& model_file,
+                    const std::filesystem::path& track_file);
 
 // Normalises a raw texture in place to zero mean and unit variance; returns (gain, bias).
 std::pair<double, double> normalise_texture(float* texture, int size);

@@ -32,6 +32,7 @@ RenderReport render_to_file(const RenderRequest& request) {
   const AamModel model = AamModel::load(request.model);
   const Track track = read_track(request.track);
   if (track.frames() == 0) throw Error("the track has no frames", request.track);
+  check_made_for(track, model, request.model, request.track);
   if (track.dim() != model.parameter_count())
     throw Error(fmt::format("has {} parameters per frame but the face model {} has {}", track.dim(),
                             request.model.filename().string(), model.parameter_count()), request.track);

@@ -159,14 +159,20 @@ FaceTrack track_to_files(const TrackFilesRequest& request) {
   std::optional<Alignment> alignment;
   if (!request.alignment.empty()) alignment = read_alignment(request.alignment);
   FaceTrack result = track_video(request.video, model, request.options, alignment ? &*alignment : nullptr);
+  write_track_files(result, request, model);
+  return result;
+}
+
+void write_track_files(FaceTrack& result, const TrackFilesRequest& request, const AamModel& model) {
+  const fs::path pose_output = pose_path_for(request.output);
   result.track.metadata = {{"source", request.video.filename().string()},
                            {"face_model", request.model.filename().string()},
+                           {"face_model_id", model.id()},
                            {"pose", pose_output.filename().string()},
                            {"lost_frames", std::to_string(result.lost_frames)}};
   write_poses(pose_output, result.track.fps, result.poses);
   if (!request.landmarks_output.empty()) write_landmarks_csv(request.landmarks_output, result.landmarks);
   write_track(request.output, result.track);
-  return result;
 }
 
 }  // namespace lipmotion::face

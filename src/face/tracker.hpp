@@ -73,5 +73,8 @@ struct TrackFilesRequest {
   TrackOptions options;
 };
 FaceTrack track_to_files(const TrackFilesRequest& request);
+// What track_to_files writes, for a result tracked with `model` (the request's model file): the
+// track with its metadata, its pose sidecar and, when asked, the landmarks.
+void write_track_files(FaceTrack& result, const TrackFilesRequest& request, const AamModel& model);
 
 }  // namespace lipmotion::face

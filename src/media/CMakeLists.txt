@@ -3,6 +3,7 @@ pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavut
 
 add_library(lipmotion_media STATIC
   audio_decoder.cpp
+  checksum.cpp
   ffmpeg_input.cpp
   stream_resampler.cpp
   video_decoder.cpp

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -23,6 +24,12 @@ struct Track {
   std::vector<std::pair<std::string, std::string>> metadata;
 
   std::size_t frames() const { return phones.size(); }
+  // The value of a metadata key, or null when the track has none.
+  const std::string* find_metadata(std::string_view key) const {
+    for (const auto& [name, value] : metadata)
+      if (name == key) return &value;
+    return nullptr;
+  }
   Eigen::Index dim() const { return features.cols(); }
 };
 

@@ -15,6 +15,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "core/speaker_locator.hpp"
 #include "core/text.hpp"
 #include "dynamics/frame_voter.hpp"
 #include "dynamics/model.hpp"
@@ -34,13 +35,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-fs::path model_or_default(const fs::path& given, const fs::path& fallback, const char* option) {
-  if (!given.empty()) return given;
-  if (!fs::exists(fallback))
-    throw UsageError(fmt::format("no {} given, and the shipped one is not there", option), fallback);
-  return fallback;
 }
 
 // Speech in, face frames out as soon as the model can give them: eSpeak's final phone
@@ -148,14 +142,14 @@ Alignment align_audio(const AnimateOptions& options) {
     request.media = options.audio;
     request.transcript = {options.text, options.transcript, {options.lexicons, nullptr}};
     if (!options.strict_lexicon) request.transcript.pronunciation.guess = [](std::string_view word) { return guess_pronunciation(word); };
-    request.model = options.aligner;
+    request.model = resolve_model(options.aligner, options.speaker, SpeakerModel::aligner);
     request.options.posterior_boundaries = options.posterior_boundaries;
     request.options.correct_boundaries = options.boundary_corrections;
     return align::align_speech(request).alignment;
   }
   align::RecognizeRequest request;
   request.media = options.audio;
-  request.model = options.aligner;
+  request.model = resolve_model(options.aligner, options.speaker, SpeakerModel::aligner);
   Alignment alignment = align::recognize_speech(request);
   if (std::none_of(alignment.phones.begin(), alignment.phones.end(),
                    [](const PhoneInterval& p) { return p.phone != kSilence && p.phone != kBreath; }))
@@ -188,9 +182,6 @@ void check_alignment_fits(const Alignment& alignment, double audio_duration, con
 }
 
 }  // namespace
-
-fs::path default_dynamics_model_path() { return "models/grid_s1/dpds.json"; }
-fs::path default_face_model_path() { return "models/grid_s1/face.aam"; }
 
 void AnimateOptions::validate() const {
   if (from_audio()) {
@@ -240,15 +231,15 @@ void AnimateOptions::validate() const {
 
 AnimateReport animate(const AnimateOptions& options) {
   options.validate();
-  const fs::path model_path = model_or_default(options.model, default_dynamics_model_path(), "--model");
+  const fs::path model_path = resolve_model(options.model, options.speaker, SpeakerModel::dynamics);
   const fs::path aam_path =
-      options.video_output.empty() ? fs::path() : model_or_default(options.aam, default_face_model_path(), "--aam");
+      options.video_output.empty() ? fs::path() : resolve_model(options.aam, options.speaker, SpeakerModel::face);
   std::vector<fs::path> inputs{model_path};
   if (!aam_path.empty()) inputs.push_back(aam_path);
   for (const fs::path& input : {options.text_file, options.audio, options.transcript, options.alignment})
     if (!input.empty()) inputs.push_back(input);
   if (options.from_audio() && options.alignment.empty())
-    inputs.push_back(options.aligner.empty() ? align::default_aligner_path() : options.aligner);
+    inputs.push_back(resolve_model(options.aligner, options.speaker, SpeakerModel::aligner));
   for (const fs::path& output : {options.video_output, options.track_output, options.alignment_output, options.audio_output})
     if (!output.empty() && output != "-") ensure_not_an_input(output, inputs);
 
@@ -261,6 +252,10 @@ AnimateReport animate(const AnimateOptions& options) {
     if (aam->parameter_count() != model->dim())
       throw Error(fmt::format("the face model has {} parameters, the dynamics model {} generates {}",
                               aam->parameter_count(), model_path.string(), model->dim()), aam_path);
+    if (!model->face_model_id().empty() && model->face_model_id() != aam->id())
+      throw Error(fmt::format("the dynamics model {} was trained on tracks of another face model ({}, this one is {}): "
+                              "give the face model of the same speaker",
+                              model_path.string(), model->face_model_id(), aam->id()), aam_path);
   }
   if (!(model->fps() == options.fps))
     warn("{}: trained at {} fps, generating at {} fps", model_path.string(), model->fps().to_string(), options.fps.to_string());
@@ -270,6 +265,7 @@ AnimateReport animate(const AnimateOptions& options) {
   std::optional<AtomicOutput> track_file, audio_file;
   std::optional<TrackWriter> track_writer;
   TrackMetadata metadata{{"model", model_path.string()}};
+  if (!model->face_model_id().empty()) metadata.emplace_back("face_model_id", model->face_model_id());
   if (options.from_audio()) metadata.emplace_back("source", options.audio.filename().string());
   if (options.track_to_stdout()) {
     track_writer.emplace(std::cout, options.fps, model->dim(), metadata);

@@ -15,10 +15,6 @@
 
 namespace lipmotion::synth {
 
-// Shipped models, used when no --model / --aam is given (relative to the working folder).
-std::filesystem::path default_dynamics_model_path();  // models/grid_s1/dpds.json
-std::filesystem::path default_face_model_path();      // models/grid_s1/face.aam
-
 struct AnimateOptions {
   std::string text;                  // spoken by eSpeak NG; with `audio`, the words spoken in it
   std::filesystem::path text_file;   // instead of `text`, for eSpeak NG
@@ -29,13 +25,15 @@ struct AnimateOptions {
   std::filesystem::path audio;
   std::filesystem::path transcript;  // .txt, or an alignment file's words (.align, .json …)
   std::filesystem::path alignment;   // .json, .lab, .TextGrid or .align of `audio`
-  std::filesystem::path aligner;     // aligner model; align::default_aligner_path() when empty
+  // The models: each one given as a file, or else the speaker's (core/speaker_locator.hpp).
+  std::filesystem::path speaker;     // the speaker folder; empty: the default speaker
+  std::filesystem::path aligner;     // aligner model
   std::vector<std::filesystem::path> lexicons;  // pronunciations beyond CMUdict, for the aligner
   bool strict_lexicon = false;                  // words in no lexicon are an error, not eSpeak NG's guess
   bool posterior_boundaries = true;             // the aligner's word boundaries as `align` places them …
   bool boundary_corrections = true;             // … (align::AlignOptions), unless switched off
-  std::filesystem::path model;       // DynamicsModel JSON (lipmotion train); default above
-  std::filesystem::path aam;         // face model for the video; default above
+  std::filesystem::path model;       // DynamicsModel JSON (lipmotion train), or a kind name
+  std::filesystem::path aam;         // face model for the video
   FrameRate fps{25, 1};
   std::filesystem::path video_output;      // -o OUT.mp4 (or any container FFmpeg writes)
   std::filesystem::path track_output;      // --track-out OUT.track.csv, or "-": standard output,

@@ -12,6 +12,8 @@
 #include <random>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <csignal>
+#include <chrono>
 #include <unistd.h>
 
 extern char** environ;
@@ -40,9 +42,16 @@ fs::path shared_corpus_dir() {
   return fs::is_directory(dir) ? dir : fs::path{};
 }
 
-CliResult run_cli(const std::vector<std::string>& args, const std::string& input) {
-  std::vector<std::string> argv_storage{LIPMOTION_BINARY};
-  argv_storage.insert(argv_storage.end(), args.begin(), args.end());
+fs::path lipmotion_binary() { return LIPMOTION_BINARY; }
+
+CliResult run_cli(const std::vector<std::string>& args, const std::string& input, const CliOptions& how) {
+  std::vector<std::string> argv{LIPMOTION_BINARY};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return run_program(argv, input, how);
+}
+
+CliResult run_program(const std::vector<std::string>& program, const std::string& input, const CliOptions& how) {
+  std::vector<std::string> argv_storage = program;
   std::vector<char*> argv;
   for (auto& a : argv_storage) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -56,8 +65,20 @@ CliResult run_cli(const std::vector<std::string>& args, const std::string& input
   posix_spawn_file_actions_adddup2(&actions, err_pipe[1], 2);
   for (int fd : {in_pipe[0], in_pipe[1], out_pipe[0], out_pipe[1], err_pipe[0], err_pipe[1]})
     posix_spawn_file_actions_addclose(&actions, fd);
+  if (!how.working_dir.empty()) posix_spawn_file_actions_addchdir_np(&actions, how.working_dir.c_str());
+  std::vector<std::string> env_storage;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string entry(*e);
+    const bool replaced = std::any_of(how.env.begin(), how.env.end(), [&](const auto& kv) { return entry.rfind(kv.first + "=", 0) == 0; });
+    if (!replaced) env_storage.push_back(entry);
+  }
+  for (const auto& [name, value] : how.env)
+    if (!value.empty()) env_storage.push_back(name + "=" + value);
+  std::vector<char*> envp;
+  for (auto& e : env_storage) envp.push_back(e.data());
+  envp.push_back(nullptr);
   pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   close(in_pipe[0]);
   close(out_pipe[1]);
@@ -81,9 +102,23 @@ CliResult run_cli(const std::vector<std::string>& args, const std::string& input
   std::array<pollfd, 3> fds{{{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}, {in_pipe[1], POLLOUT, 0}}};
   int open_outputs = 2;
   std::array<char, 65536> buffer;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(how.kill_after_seconds);
+  bool killed = false;
   while (open_outputs > 0) {
     const nfds_t n = in_pipe[1] >= 0 ? 3 : 2;
-    if (poll(fds.data(), n, -1) < 0) break;
+    int wait_ms = -1;
+    if (how.kill_after_seconds > 0 && !killed) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) {
+        kill(pid, SIGKILL);
+        killed = true;
+      } else {
+        wait_ms = static_cast<int>(left.count());
+      }
+    }
+    const int ready = poll(fds.data(), n, wait_ms);
+    if (ready < 0) break;
+    if (ready == 0) continue;
     for (int k = 0; k < 2; ++k) {
       if (fds[k].fd < 0 || !(fds[k].revents & (POLLIN | POLLHUP))) continue;
       const ssize_t got = read(fds[k].fd, buffer.data(), buffer.size());
@@ -93,6 +128,10 @@ CliResult run_cli(const std::vector<std::string>& args, const std::string& input
         --open_outputs;
       } else {
         (k == 0 ? result.out : result.err).append(buffer.data(), static_cast<std::size_t>(got));
+        if (k == 1 && !killed && !how.kill_when_err_has.empty() && result.err.find(how.kill_when_err_has) != std::string::npos) {
+          kill(pid, SIGKILL);
+          killed = true;
+        }
       }
     }
     if (n == 3 && (fds[2].revents & (POLLOUT | POLLERR | POLLHUP))) {

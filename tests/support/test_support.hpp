@@ -29,8 +29,19 @@ struct CliResult {
   std::string out;  // stdout
   std::string err;  // stderr
 };
+// How to run it beyond its arguments.
+struct CliOptions {
+  std::filesystem::path working_dir;                          // default: the test's own
+  std::vector<std::pair<std::string, std::string>> env;       // set (or, with an empty value, unset)
+  double kill_after_seconds = 0;                              // > 0: SIGKILL it then, if still running
+  std::string kill_when_err_has;                              // not empty: SIGKILL it once stderr holds this
+};
 // Runs the built lipmotion with `args` (no shell), with stdin from `input` when given.
-CliResult run_cli(const std::vector<std::string>& args, const std::string& input = {});
+CliResult run_cli(const std::vector<std::string>& args, const std::string& input = {}, const CliOptions& how = {});
+// Runs another program (argv[0] a path) the same way.
+CliResult run_program(const std::vector<std::string>& argv, const std::string& input = {}, const CliOptions& how = {});
+// The built lipmotion's path.
+std::filesystem::path lipmotion_binary();
 // Whether the command failed as CONTRACT §1 says: exit `exit_code` (1 runtime, 2 usage) after
 // exactly one line on stderr, "lipmotion: error: …", that contains `part`.
 ::testing::AssertionResult is_one_error_line(const CliResult& result, const std::string& part, int exit_code);

@@ -1,0 +1,219 @@
+// lipmotion speaker build on embedded clips with plain-text transcripts, as a new user brings
+// them: the speaker folder (manifest, models, report card), used by animate from another working
+// folder, a killed build resumed to the same speaker, and the model resolver's refusals.
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "support/test_support.hpp"
+
+namespace lipmotion::testing {
+namespace {
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+// The words of a GRID .align file, as a user's plain ID.txt would hold them.
+std::string words_of(const fs::path& align) {
+  std::ifstream in(align);
+  std::string start, end, word, words;
+  while (in >> start >> end >> word)
+    if (word != "sil" && word != "sp") words += (words.empty() ? "" : " ") + word;
+  return words + "\n";
+}
+
+// `count` embedded clips, each ID.mpg beside ID.txt.
+fs::path make_recordings(const fs::path& dir, std::size_t count) {
+  fs::create_directories(dir);
+  const std::vector<std::string> ids = sample_ids();
+  for (std::size_t i = 0; i < count && i < ids.size(); ++i) {
+    fs::copy_file(sample_video(ids[i]), dir / (ids[i] + ".mpg"));
+    write_file(dir / (ids[i] + ".txt"), words_of(sample_align(ids[i])));
+  }
+  return dir;
+}
+
+// One long recording of the embedded clips `ids` one after another (each 3 s), with its SubRip
+// subtitles, one cue per clip: what a user with a talk and its captions brings.
+void make_long_recording(const fs::path& dir, const std::vector<std::string>& ids) {
+  std::vector<std::string> ffmpeg{"/usr/bin/ffmpeg", "-nostdin", "-loglevel", "error", "-y"};
+  std::string streams;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    ffmpeg.insert(ffmpeg.end(), {"-i", sample_video(ids[i]).string()});
+    streams += fmt::format("[{0}:v][{0}:a]", i);
+  }
+  ffmpeg.insert(ffmpeg.end(), {"-filter_complex", streams + fmt::format("concat=n={}:v=1:a=1[v][a]", ids.size()), "-map",
+                               "[v]", "-map", "[a]", "-c:v", "libx264", "-preset", "veryfast", "-crf", "18", "-c:a", "aac",
+                               (dir / "talk.mp4").string()});
+  const CliResult made = run_program(ffmpeg);
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  std::string srt;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const std::string words = words_of(sample_align(ids[i]));
+    srt += fmt::format("{}\n00:00:{:02d},020 --> 00:00:{:02d},980\n{}\n", i + 1, 3 * i, 3 * i + 2, words);
+  }
+  write_file(dir / "talk.srt", srt);
+}
+
+Json read_json(const fs::path& file) { return Json::parse(file_contents(file)); }
+
+std::vector<Json> json_lines(const std::string& text) {
+  std::vector<Json> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line.front() == '{') lines.push_back(Json::parse(line));
+  return lines;
+}
+
+class SpeakerBuildTest : public TempDirTest {};
+
+TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
+  const fs::path recordings = make_recordings(temp("recordings"), 12);
+  write_file(recordings / "stray.mp4", "not a video");  // a clip that cannot be used, and no transcript
+  const std::vector<std::string> ids = sample_ids();
+  make_long_recording(recordings, {ids[12], ids[13], ids[14]});  // cut into talk_001 … talk_003
+  const fs::path speaker = fs::absolute(temp("me"));
+  const CliResult built = run_cli({"speaker", "build", recordings.string(), "-o", speaker.string(), "--held-out", "2",
+                                   "--annotate-frames", "120", "--progress=json"});
+  ASSERT_EQ(built.exit_code, 0) << built.err;
+  EXPECT_NE(built.out.find("15 of 16 clips used"), std::string::npos) << built.out;
+
+  // Progress for programs: JSON lines naming the stages, each ending at its total.
+  std::set<std::string> stages;
+  for (const Json& line : json_lines(built.err)) {
+    ASSERT_TRUE(line.contains("stage") && line.contains("done") && line.contains("total") && line.contains("seconds"));
+    stages.insert(line["stage"].get<std::string>());
+  }
+  for (const char* stage : {"reading clips", "tracking"}) EXPECT_TRUE(stages.count(stage)) << stage << " in " << built.err;
+
+  // The manifest names the models with their checksums; the resolver reads it.
+  const Json manifest = read_json(speaker / "speaker.json");
+  EXPECT_EQ(manifest["format"], "lipmotion-speaker");
+  EXPECT_EQ(manifest["version"], 1);
+  EXPECT_EQ(manifest["models"]["default_dynamics"], "dpds");
+  for (const char* file : {"aligner.hmm", "face.aam", "dpds.json"}) {
+    EXPECT_TRUE(fs::file_size(speaker / file) > 0) << file;
+    EXPECT_EQ(manifest["checksums"][file].get<std::string>().size(), 64u) << file;
+  }
+  ASSERT_EQ(manifest["clips"].size(), 16u);
+  std::size_t held_out = 0, used = 0;
+  for (const Json& clip : manifest["clips"]) {
+    held_out += clip["role"] == "held-out" ? 1 : 0;
+    used += clip["used"].get<bool>() ? 1 : 0;
+    if (clip["id"].get<std::string>().rfind("talk_", 0) == 0)
+      EXPECT_TRUE(clip["transcript"].get<std::string>().ends_with(".txt"));
+    if (clip["id"] == "stray") {
+      EXPECT_FALSE(clip["used"].get<bool>());
+      EXPECT_NE(clip["problem"].get<std::string>().find("no transcript"), std::string::npos);
+    }
+  }
+  EXPECT_EQ(held_out, 2u);
+  EXPECT_EQ(used, 15u);
+
+  // The report card: every clip, the held-out figures, a figure and the preview.
+  const Json report = read_json(speaker / "report" / "report.json");
+  ASSERT_EQ(report["held_out"].size(), 1u);
+  const Json& dpds = report["held_out"][0];
+  EXPECT_EQ(dpds["clips"], 2);
+  EXPECT_GT(dpds["relative_l1"].get<double>(), 0.1);
+  EXPECT_LT(dpds["relative_l1"].get<double>(), 2.0);
+  EXPECT_GT(dpds["velocity_ratio"].get<double>(), 0.2);
+  const std::string clips_csv = file_contents(speaker / "report" / "clips.csv");
+  EXPECT_EQ(std::count(clips_csv.begin(), clips_csv.end(), '\n'), 17);
+  EXPECT_NE(file_contents(speaker / "report" / "report.md").find("relative L1"), std::string::npos);
+  EXPECT_GT(fs::file_size(speaker / "report" / "preview.mp4"), 10000u);
+
+  // From another working folder: by --speaker, and by LIPMOTION_SPEAKER.
+  const fs::path elsewhere = temp("elsewhere");
+  fs::create_directories(elsewhere);
+  CliOptions in_elsewhere{elsewhere, {}, 0};
+  const CliResult by_option = run_cli({"animate", "--speaker", speaker.string(), "--text", "bin blue at f two now",
+                                       "-o", "a.mp4", "--track-out", "a.track.csv"}, {}, in_elsewhere);
+  ASSERT_EQ(by_option.exit_code, 0) << by_option.err;
+  EXPECT_GT(fs::file_size(elsewhere / "a.mp4"), 1000u);
+  EXPECT_NE(file_contents(elsewhere / "a.track.csv").find("# face_model_id=fnv1a64:"), std::string::npos);
+  CliOptions by_env = in_elsewhere;
+  by_env.env = {{"LIPMOTION_SPEAKER", speaker.string()}};
+  const CliResult by_variable = run_cli({"align", (recordings / "bbie9s.mpg").string(), "--text",
+                                         "bin blue in e nine soon", "-o", "b.json"}, {}, by_env);
+  ASSERT_EQ(by_variable.exit_code, 0) << by_variable.err;
+  EXPECT_TRUE(fs::exists(elsewhere / "b.json"));
+  const CliResult kind_name = run_cli({"generate", "--speaker", speaker.string(), "--model", "dpds", "--alignment",
+                                       "b.json", "--fps", "25", "-o", "b.track.csv"}, {}, in_elsewhere);
+  ASSERT_EQ(kind_name.exit_code, 0) << kind_name.err;
+
+  // A face model and a dynamics model that were not trained together are refused.
+  EXPECT_TRUE(is_one_error_line(run_cli({"animate", "--speaker", speaker.string(), "--aam",
+                                         shipped_model_file("face.aam").string(), "--text", "bin blue", "-o", "c.mp4"},
+                                        {}, in_elsewhere),
+                                "another face model", 1));
+  EXPECT_TRUE(is_one_error_line(run_cli({"aam", "render", "b.track.csv", "--aam", shipped_model_file("face.aam").string(),
+                                         "-o", "c.mp4"}, {}, in_elsewhere),
+                                "another face model", 1));
+  EXPECT_TRUE(is_one_error_line(run_cli({"generate", "--speaker", speaker.string(), "--model", "slds", "--alignment",
+                                         "b.json", "--fps", "25", "-o", "c.track.csv"}, {}, in_elsewhere),
+                                "has no dynamics model", 1));
+  EXPECT_TRUE(is_one_error_line(run_cli({"animate", "--speaker", elsewhere.string(), "--text", "bin", "-o", "c.mp4"}),
+                                "not a speaker folder", 1));
+
+  // Run again: everything is reused.
+  const CliResult again = run_cli({"-v", "speaker", "build", recordings.string(), "-o", speaker.string(), "--held-out",
+                                   "2", "--annotate-frames", "120", "--no-preview"});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  for (const char* pass : {"aligner reused", "align reused", "face reused", "track reused", "dynamics reused"})
+    EXPECT_NE(again.err.find(pass), std::string::npos) << pass << " in " << again.err;
+}
+
+TEST_F(SpeakerBuildTest, APlanRunByGnuParallelAndAKilledBuildResumedMakeTheSameSpeaker) {
+  const fs::path recordings = fs::absolute(make_recordings(temp("recordings"), 8));
+  const std::vector<std::string> options{"--held-out", "1", "--annotate-frames", "60", "--no-preview"};
+  auto with_options = [&](std::vector<std::string> call) {
+    call.insert(call.end(), options.begin(), options.end());
+    return call;
+  };
+  // One way: the plan, its per-clip jobs run by GNU parallel, and the build from the plan.
+  const fs::path jobs = temp("jobs"), planned = temp("a") / "me";
+  const CliResult plan = run_cli(with_options({"speaker", "plan", recordings.string(), "-o", jobs.string()}));
+  ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  const std::string lines = file_contents(jobs / "jobs.txt");
+  ASSERT_EQ(std::count(lines.begin(), lines.end(), '\n'), 8) << lines;
+  EXPECT_NE(lines.find(" speaker clip "), std::string::npos);
+  const CliResult parallel =
+      run_program({(source_dir() / "scripts" / "speaker_parallel").string(), jobs.string(), planned.string(), "2"}, {},
+                  CliOptions{{}, {{"LIPMOTION", lipmotion_binary().string()}}, 0});
+  ASSERT_EQ(parallel.exit_code, 0) << parallel.err;
+  // The other: a build killed part-way (after the joint passes, during the per-clip work), then run again.
+  const fs::path resumed = temp("b") / "me";
+  const std::vector<std::string> build = with_options({"speaker", "build", recordings.string(), "-o", resumed.string()});
+  std::vector<std::string> progress = build;
+  progress.push_back("--progress=json");
+  CliOptions kill_while_tracking;
+  kill_while_tracking.kill_when_err_has = R"({"stage":"tracking","done":1,)";
+  const CliResult killed = run_cli(progress, {}, kill_while_tracking);
+  ASSERT_NE(killed.exit_code, 0) << "the build finished before it was killed: kill it earlier";
+  EXPECT_FALSE(fs::exists(resumed / "speaker.json"));
+  const CliResult rest = run_cli(build);
+  ASSERT_EQ(rest.exit_code, 0) << rest.err;
+  for (const char* file : {"speaker.json", "aligner.hmm", "face.aam", "dpds.json", "report/report.json", "report/clips.csv"})
+    EXPECT_EQ(file_contents(planned / file), file_contents(resumed / file)) << file;
+}
+
+TEST_F(SpeakerBuildTest, BadCallsAreOneLineErrors) {
+  EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", temp("none").string(), "-o", temp("me").string()}),
+                                "not a file or folder", 1));
+  const fs::path recordings = make_recordings(temp("recordings"), 2);
+  EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", recordings.string(), "-o", temp("me").string(), "--models",
+                                         "dpds,nope"}),
+                                "nope", 2));
+  EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", recordings.string(), "-o", temp("me").string(),
+                                         "--held-out", "2"}),
+                                "leaves no clip to train on", 2));
+  EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", recordings.string(), "-o", recordings.string()}),
+                                "must not be one of the recordings", 2));
+}
+
+}  // namespace
+}  // namespace lipmotion::testing
