@@ -29,6 +29,7 @@ inline void add_build_options(CLI::App& app, speaker::SpeakerBuildOptions& optio
       app.add_option("--held-out", binding.held_out, "Clips held out to measure the speaker (default: a tenth, 1 to 20; none below 5 clips)");
   binding.options = {
       binding.held_out_option,
+      app.add_option("--held-out-list", options.held_out_list, "Or hold out the clips this file names (one ID a line)"),
       app.add_option("--transcripts", options.transcripts, "Folder searched for each clip's transcript (ID.txt, ID.align …)"),
       app.add_option("--models", models, "Dynamics models to train, comma-separated (dpds slds brand hmm arhmm)")
           ->delimiter(',')

@@ -107,7 +107,6 @@ class Builder {
     timed("face", [&] { return build_face_model(); });
   }
 
-  std::size_t usable_clips() const { return std::size_t(std::count_if(clips_.begin(), clips_.end(), usable_clip)); }
   const std::vector<Clip>& clips() const { return clips_; }
 
   // A plan's per-clip passes for one clip, the joint models already in the work folder.
@@ -185,10 +184,14 @@ class Builder {
     for (std::size_t i = 0; i < clips_.size(); ++i)
       if (usable_clip(clips_[i])) usable.push_back(i);
     if (usable.empty()) throw Error("no usable clip: every media file lacks a transcript or cannot be read", out_);
-    const std::size_t held_out = held_out_count(options_, usable.size());
-    if (held_out >= usable.size())
-      throw UsageError(fmt::format("--held-out {} leaves no clip to train on ({} usable clips)", held_out, usable.size()));
-    for (const std::size_t k : spread_indices(usable.size(), held_out)) clips_[usable[k]].result.role = ClipRole::held_out;
+    if (!options_.held_out_list.empty()) {
+      hold_out_listed(usable);
+    } else {
+      const std::size_t held_out = held_out_count(options_, usable.size());
+      if (held_out >= usable.size())
+        throw UsageError(fmt::format("--held-out {} leaves no clip to train on ({} usable clips)", held_out, usable.size()));
+      for (const std::size_t k : spread_indices(usable.size(), held_out)) clips_[usable[k]].result.role = ClipRole::held_out;
+    }
     write_clips();
     return false;
   }
@@ -207,6 +210,24 @@ class Builder {
     write_text_atomically(corpus.split, lines);
     corpus.role = role;
     return corpus;
+  }
+
+  // --held-out-list: the clips it names are held out.
+  void hold_out_listed(const std::vector<std::size_t>& usable) {
+    for (const std::string_view line : split(read_file(options_.held_out_list), '\n')) {
+      const std::string id(trim(line));
+      if (id.empty() || id.front() == '#') continue;
+      const auto it = std::find_if(clips_.begin(), clips_.end(), [&](const Clip& c) { return c.result.id == id; });
+      if (it == clips_.end())
+        throw UsageError(fmt::format("no clip '{}' among the recordings", id.substr(0, 60)), options_.held_out_list);
+      it->result.role = ClipRole::held_out;
+    }
+    const auto usable_held_out = std::count_if(usable.begin(), usable.end(), [&](std::size_t i) {
+      return clips_[i].result.role == ClipRole::held_out;
+    });
+    if (std::size_t(usable_held_out) >= usable.size())
+      throw UsageError(fmt::format("it holds out all {} usable clips: none is left to train on", usable.size()),
+                       options_.held_out_list);
   }
 
   // ID.srt or ID.vtt beside the recording or in --transcripts, or empty.
@@ -591,7 +612,9 @@ class Builder {
       inputs.clips.push_back({clip.result.id, clip.result.media, clip.result.transcript, std::string(role_name(clip.result.role)),
                               clip.media_sha, clip.transcript_sha, clip.result.used, clip.result.problem});
     inputs.options = Json{{"annotate_frames", options_.annotate_frames},
-                          {"held_out", held_out_count(options_, usable_clips())},
+                          {"held_out", std::count_if(clips_.begin(), clips_.end(), [](const Clip& c) {
+                             return usable_clip(c) && c.result.role == ClipRole::held_out;
+                           })},
                           {"models", Json::array()}};
     for (const dynamics::ModelKind kind : options_.models) inputs.options["models"].push_back(dynamics::kind_name(kind));
     return inputs;
@@ -614,6 +637,7 @@ void SpeakerBuildOptions::validate() const {
   if (models.empty()) throw UsageError("--models names no dynamics model");
   if (annotate_frames < 20 || annotate_frames > 5000) throw UsageError("--annotate-frames must be 20 to 5000");
   if (held_out && *held_out > 1000) throw UsageError("--held-out must be at most 1000 clips");
+  if (held_out && !held_out_list.empty()) throw UsageError("give --held-out or --held-out-list, not both");
   // The speaker folder inside a recordings folder would feed its own work files back as recordings.
   const fs::path speaker_folder = fs::weakly_canonical(fs::absolute(output));
   for (const fs::path& input : inputs) {
@@ -657,6 +681,7 @@ void write_plan_options(const fs::path& jobs_dir, const SpeakerBuildOptions& opt
             {"annotate_frames", options.annotate_frames},
             {"preview", options.preview}};
   if (options.held_out) plan["held_out"] = *options.held_out;
+  if (!options.held_out_list.empty()) plan["held_out_list"] = fs::absolute(options.held_out_list).string();
   write_text_atomically(jobs_dir / "plan.json", plan.dump(2) + "\n");
 }
 
@@ -674,6 +699,7 @@ SpeakerBuildOptions read_plan_options(const fs::path& jobs_dir) {
     options.annotate_frames = plan.at("annotate_frames").get<int>();
     options.preview = plan.at("preview").get<bool>();
     if (plan.contains("held_out")) options.held_out = plan.at("held_out").get<std::size_t>();
+    if (plan.contains("held_out_list")) options.held_out_list = plan.at("held_out_list").get<std::string>();
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("not a speaker plan ({})", e.what()), file);
   }

@@ -38,6 +38,7 @@ struct SpeakerBuildOptions {
   std::vector<dynamics::ModelKind> models{dynamics::ModelKind::dpds};
   std::optional<std::size_t> held_out;        // clips held out to measure the speaker; default
                                               // a tenth of them, at least 1 and at most 20
+  std::filesystem::path held_out_list;        // or: a file naming them, one ID a line
   int annotate_frames = 400;                  // frames in the face model's training sample
   bool preview = true;                        // report/preview.mp4
   // The work folder: SPEAKER_DIR/work by default; a plan's (JOBS_DIR/work) with --from.

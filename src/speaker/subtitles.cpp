@@ -89,7 +89,10 @@ std::string spoken_words(std::string_view text) {
     plain += c == '\t' ? ' ' : c;
   }
   std::string words;
-  for (const std::string_view word : split_whitespace(plain)) words += (words.empty() ? "" : " ") + std::string(word);
+  for (const std::string_view word : split_whitespace(plain)) {
+    if (!words.empty()) words += ' ';
+    words += word;
+  }
   return words;
 }
 
