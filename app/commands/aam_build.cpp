@@ -19,6 +19,9 @@ Runner setup(CLI::App& app) {
   app.add_option("--texture-variance", options->texture_variance, "Fraction of texture variance the texture model keeps")
       ->capture_default_str();
   app.add_option("--max-texture-modes", options->max_texture_modes, "At most this many texture modes")->capture_default_str();
+  app.add_option("--max-texture-pixels", options->max_texture_pixels,
+                 "Larger faces get a reference frame smaller by a whole factor (faster fitting)")
+      ->capture_default_str();
   return [dirs, output, options]() {
     const face::AamBuildReport report = face::build_aam_file(*dirs, *output, *options);
     summarise("{}", report.summary());

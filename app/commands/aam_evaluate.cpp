@@ -17,6 +17,9 @@ Runner setup(CLI::App& app) {
   app.add_option("--refine-iterations", request->tracking.fit.refine_iterations,
                  "Refinement steps on the combined parameters per frame at most")
       ->capture_default_str();
+  app.add_option("--detect-size", request->tracking.detect_size,
+                 "Longer side, in pixels, of the frames dlib's detector sees (larger frames are scaled down for it)")
+      ->capture_default_str();
   app.add_option("--predictor", request->tracking.predictor, "dlib's 68-point shape predictor")->capture_default_str();
   return [request]() { std::cout << face::evaluate_face_model(*request).table(); };
 }

@@ -10,6 +10,7 @@ add_library(lipmotion_face STATIC
   annotate.cpp
   dlib_landmarks.cpp
   evaluate.cpp
+  face_window.cpp
   image.cpp
   inspect.cpp
   landmarks.cpp

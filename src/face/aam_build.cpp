@@ -11,6 +11,7 @@
 #include "core/log.hpp"
 #include "core/parallel.hpp"
 #include "core/text.hpp"
+#include "face/face_window.hpp"
 #include "face/pca.hpp"
 
 namespace lipmotion::face {
@@ -23,6 +24,8 @@ void AamBuildOptions::validate() const {
   if (!(shape_variance > 0 && shape_variance <= 1) || !(texture_variance > 0 && texture_variance <= 1))
     throw UsageError("variance fractions must be in (0, 1]");
   if (max_texture_modes < 1) throw UsageError("the texture model needs at least one mode");
+  if (max_texture_pixels < 500)
+    throw UsageError(fmt::format("--max-texture-pixels must be at least 500, not {}", max_texture_pixels));
 }
 
 std::vector<AnnotatedImage> load_annotated_images(const std::vector<fs::path>& dirs, PointScheme scheme) {
@@ -90,24 +93,30 @@ AamModel build_aam(const std::vector<AnnotatedImage>& examples, const AamBuildOp
   model.shape_variances = shape_pca.variances;
 
   // Reference frame: the mean shape at the training faces' average size, one pixel in from the
-  // frame's top-left corner.
+  // frame's top-left corner; for large faces, smaller by the whole factor that brings its pixels
+  // within the cap.
   double size = 0;
   for (const auto& pose : procrustes.poses) size += pose.scale();
   size /= double(n);
-  const Points scaled = procrustes.mean * size;
-  const Eigen::RowVector2d low = scaled.colwise().minCoeff();
-  model.reference_pose = {size, 0, 2.0 - low.x(), 2.0 - low.y()};
-  model.triangles = delaunay_triangulation(scaled);
+  model.triangles = delaunay_triangulation(procrustes.mean * size);
+  const auto warp_at = [&](double s) {
+    const Eigen::RowVector2d low = (procrustes.mean * s).colwise().minCoeff();
+    model.reference_pose = {s, 0, 2.0 - low.x(), 2.0 - low.y()};
+    return PiecewiseAffineWarp(model.reference_pose.apply(procrustes.mean), model.triangles);
+  };
+  PiecewiseAffineWarp warp = warp_at(size);
+  if (warp.pixel_count() > options.max_texture_pixels)
+    warp = warp_at(size / std::ceil(std::sqrt(double(warp.pixel_count()) / options.max_texture_pixels)));
 
   // Texture model: each image's pixels under its own shape, warped to the mean shape.
-  const Points reference = model.reference_pose.apply(procrustes.mean);
-  const PiecewiseAffineWarp warp(reference, model.triangles);
   const int texture_size = warp.pixel_count() * 3;
   Eigen::MatrixXd texture_samples(n, texture_size);
   std::vector<std::pair<double, double>> lighting(n);
   parallel_for(n, [&](std::size_t i) {
     TextureVector texture(texture_size);
-    warp.sample(examples[i].image.view(), examples[i].points, texture.data());
+    FaceWindow window;
+    window.frame(examples[i].image.view(), examples[i].points, procrustes.poses[i].scale() / model.reference_pose.scale());
+    warp.sample(window.view(), window.to_window().apply(examples[i].points), texture.data());
     lighting[i] = normalise_texture(texture.data(), texture_size);
     texture_samples.row(i) = texture.cast<double>().transpose();
   });

@@ -17,6 +17,10 @@ struct AamBuildOptions {
   double shape_variance = 0.98;   // fraction the shape model keeps
   double texture_variance = 0.98; // fraction the texture model keeps
   int max_texture_modes = 48;     // caps the model's size (3 * pixels * 4 bytes each)
+  // Caps the reference frame's size, which sets the cost of every fit: faces larger than this
+  // (720p, 1080p video) get a reference frame smaller by a whole factor, and are read through
+  // FaceWindows scaled down by it, in building as in tracking.
+  int max_texture_pixels = 10000;
   void validate() const;
 };
 

@@ -23,6 +23,11 @@ namespace fs = std::filesystem;
 void AnnotateOptions::validate() const {
   if (frames < 3 || frames > 100000) throw UsageError(fmt::format("--frames must be between 3 and 100000, not {}", frames));
   if (detect_every < 1) throw UsageError(fmt::format("--detect-every must be at least 1, not {}", detect_every));
+  if (sample_every < 0) throw UsageError(fmt::format("--sample-every must be 0 (automatic) or more, not {}", sample_every));
+}
+
+int sample_step(std::int64_t total_frames, int frames) {
+  return int(std::max<std::int64_t>(1, total_frames / (std::int64_t(kCandidatesPerFrame) * std::max(1, frames))));
 }
 
 namespace {
@@ -39,7 +44,7 @@ FaceBox follow(const FaceBox& box, const Points& then, const Points& now) {
 }  // namespace
 
 std::vector<std::optional<Points>> dlib_landmarks_of_video(const fs::path& video, DlibLandmarker& landmarker,
-                                                           int detect_every) {
+                                                           int detect_every, int every) {
   VideoDecoder decoder(video);
   VideoFrame frame;
   std::vector<std::optional<Points>> result;
@@ -47,6 +52,10 @@ std::vector<std::optional<Points>> dlib_landmarks_of_video(const fs::path& video
   Points at_detection, previous;
   std::int64_t last_detection = 0;
   while (decoder.next_frame(frame)) {
+    if (frame.index % every != 0) {
+      result.emplace_back();
+      continue;
+    }
     const ImageView image = view_of(frame);
     if (!box || frame.index - last_detection >= detect_every) {
       box = landmarker.detect(image);
@@ -92,8 +101,8 @@ std::vector<std::size_t> farthest_point_sample(const Eigen::MatrixXd& features, 
 }
 
 std::string AnnotateReport::summary() const {
-  return fmt::format("{} media files, {} frames, {} with a face; {} frames selected and annotated", media, frames_seen,
-                     frames_with_face, selected);
+  return fmt::format("{} media files, {} frames, {} annotated (every {}), {} with a face; {} frames selected", media,
+                     frames_seen, frames_annotated, sample_every, frames_with_face, selected);
 }
 
 std::vector<fs::path> expand_media_paths(const std::vector<fs::path>& paths) {
@@ -125,21 +134,27 @@ AnnotateReport annotate_media(const std::vector<fs::path>& inputs, const fs::pat
                                              m.stem().string(), at->second.string(), m.string()));
   }
   require_readable_file(options.predictor);
+  AnnotateReport report;
+  report.media = media.size();
+  report.sample_every = options.sample_every;
+  if (report.sample_every == 0) {
+    std::int64_t total = 0;
+    for (const auto& m : media) total += VideoDecoder(m).frame_count_estimate();
+    report.sample_every = sample_step(total, options.frames);
+  }
 
-  // Pass 1: the predictor on every frame of every clip.
+  // Pass 1: the predictor on every sample_every-th frame of every clip.
   std::vector<std::vector<std::optional<Points>>> landmarks(media.size());
   const unsigned workers = std::max(1u, std::min<unsigned>(default_thread_count(), unsigned(media.size())));
   Progress progress("annotating", media.size());
   parallel_for(workers, [&](std::size_t worker) {
-    DlibLandmarker landmarker(options.predictor);
+    DlibLandmarker landmarker(options.predictor, options.detect_size);
     for (std::size_t i = worker; i < media.size(); i += workers) {
-      landmarks[i] = dlib_landmarks_of_video(media[i], landmarker, options.detect_every);
+      landmarks[i] = dlib_landmarks_of_video(media[i], landmarker, options.detect_every, report.sample_every);
       progress.advance();
     }
   }, workers);
 
-  AnnotateReport report;
-  report.media = media.size();
   struct Candidate {
     std::size_t media, frame;
   };
@@ -147,6 +162,7 @@ AnnotateReport annotate_media(const std::vector<fs::path>& inputs, const fs::pat
   std::vector<Points> shapes;
   for (std::size_t i = 0; i < media.size(); ++i) {
     report.frames_seen += landmarks[i].size();
+    report.frames_annotated += (landmarks[i].size() + std::size_t(report.sample_every) - 1) / std::size_t(report.sample_every);
     bool any = false;
     for (std::size_t f = 0; f < landmarks[i].size(); ++f)
       if (landmarks[i][f]) {

@@ -75,7 +75,7 @@ Evaluation evaluate_face_model(const EvaluateRequest& request) {
     ensure_not_an_input(request.output, inputs);
   }
   const AamModel model = AamModel::load(request.model);
-  DlibLandmarker landmarker(request.tracking.predictor);
+  DlibLandmarker landmarker(request.tracking.predictor, request.tracking.detect_size);
   FaceTracker tracker(model, request.tracking);
   Evaluation evaluation;
   double error_sum = 0, aam_jitter_sum = 0, dlib_jitter_sum = 0;

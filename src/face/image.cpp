@@ -59,7 +59,8 @@ void put_chunk(std::string& out, const char* type, const std::string& data) {
 
 void write_png(const std::filesystem::path& path, const ImageView& image) {
   // Each row is filtered with "Sub" (difference to the pixel on the left), which makes photos
-  // compress well without the cost of choosing a filter per row.
+  // compress well without the cost of choosing a filter per row. zlib's fastest level: annotation
+  // writes hundreds of (720p) frames, and level 6 takes four times as long for files a fifth smaller.
   const std::size_t row_bytes = std::size_t(image.width) * 3;
   std::string raw;
   raw.resize((row_bytes + 1) * std::size_t(image.height));
@@ -72,7 +73,7 @@ void write_png(const std::filesystem::path& path, const ImageView& image) {
   uLongf packed_size = compressBound(uLong(raw.size()));
   std::string packed(packed_size, '\0');
   if (compress2(reinterpret_cast<Bytef*>(packed.data()), &packed_size, reinterpret_cast<const Bytef*>(raw.data()),
-                uLong(raw.size()), 6) != Z_OK)
+                uLong(raw.size()), Z_BEST_SPEED) != Z_OK)
     throw Error("cannot compress the PNG image", path);
   packed.resize(packed_size);
 

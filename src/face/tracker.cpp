@@ -24,31 +24,45 @@ void TrackOptions::validate() const {
 }
 
 FaceTracker::FaceTracker(const AamModel& model, const TrackOptions& options)
-    : model_(model), options_((options.validate(), options)), landmarker_(options.predictor), fitter_(model, options.fit) {}
+    : model_(model),
+      options_((options.validate(), options)),
+      landmarker_(options.predictor, options.detect_size),
+      fitter_(model, options.fit) {}
 
 FaceTrack track_video(const fs::path& video, const AamModel& model, const TrackOptions& options, const Alignment* alignment) {
   FaceTracker tracker(model, options);
-  return tracker.track(video, alignment);
+  FaceTrack result = tracker.track(video, alignment);
+  if (!result.face_found()) throw Error("no face found in any frame", video);
+  return result;
+}
+
+AamFit FaceTracker::fit_in_window(const ImageView& image, const Points& around, const Eigen::VectorXd& shape_params,
+                                  const Similarity& pose) {
+  window_.frame(image, around, pose.scale() / model_.reference_pose.scale());
+  AamFit fit = fitter_.fit(window_.view(), shape_params, pose.then(window_.to_window()));
+  fit.pose = fit.pose.then(window_.to_image());
+  return fit;
 }
 
 FaceTrack FaceTracker::track(const fs::path& video, const Alignment* alignment) {
   const AamModel& model = model_;
   const TrackOptions& options = options_;
-  DlibLandmarker& landmarker = landmarker_;
-  AamFitter& fitter = fitter_;
   VideoDecoder decoder(video);
   FaceTrack result;
   result.track.fps = decoder.frame_rate();
   result.landmarks.fps = decoder.frame_rate();
   std::vector<Eigen::VectorXd> features;
   std::optional<AamFit> previous;
+  Points previous_points;  // the previous fit's mesh in the image
   VideoFrame frame;
 
   const auto restart = [&](const ImageView& image) -> std::optional<AamFit> {
     ++result.detections;
-    const auto points = landmarker.detect_and_predict(image);
+    const auto points = landmarker_.detect_and_predict(image);
     if (!points) return std::nullopt;
-    AamFit fit = fitter.fit_from_points(image, select_scheme_points(*points, model.scheme));
+    const Points start = select_scheme_points(*points, model.scheme);
+    const auto [pose, params] = model.explain_points(start);
+    AamFit fit = fit_in_window(image, start, params, pose);
     if (fit.residual > options.lost_residual) return std::nullopt;
     return fit;
   };
@@ -59,7 +73,7 @@ FaceTrack FaceTracker::track(const fs::path& video, const Alignment* alignment) 
     const ImageView image = view_of(frame);
     std::optional<AamFit> fit;
     if (previous) {
-      fit = fitter.fit(image, previous->shape_params, previous->pose);
+      fit = fit_in_window(image, previous_points, previous->shape_params, previous->pose);
       if (fit->residual > options.lost_residual) fit = restart(image);
     } else {
       fit = restart(image);
@@ -67,9 +81,10 @@ FaceTrack FaceTracker::track(const fs::path& video, const Alignment* alignment) 
     FramePose pose;
     if (fit) {
       previous = fit;
+      previous_points = model.image_points(fit->shape_params, fit->pose);
       pose = {true, fit->pose, fit->gain, fit->bias, fit->residual};
       features.push_back(fit->combined);
-      result.landmarks.frames.emplace_back(model.image_points(model.shape_params_of(fit->combined), fit->pose));
+      result.landmarks.frames.emplace_back(previous_points);
     } else {
       ++result.lost_frames;
       // Lost: hold the last good face (its pose too, so a render stays put); frames before the
@@ -80,15 +95,20 @@ FaceTrack FaceTracker::track(const fs::path& video, const Alignment* alignment) 
     }
     result.poses.push_back(pose);
   }
-  if (!previous) throw Error("no face found in any frame", video);
 
-  // Frames before the first face take the first face's parameters and pose.
+  // Frames before the first face take the first face's parameters and pose; without any face,
+  // every frame holds the model's mean face where the model's mean frame has it.
   std::size_t first = 0;
-  while (!result.poses[first].found) ++first;
+  while (first < result.poses.size() && !result.poses[first].found) ++first;
+  const FramePose held = first < result.poses.size()
+                             ? FramePose{false, result.poses[first].pose, result.poses[first].gain, result.poses[first].bias,
+                                         result.poses[first].residual}
+                             : FramePose{false, model.mean_frame_pose, model.mean_gain, model.mean_bias, 0};
+  const Eigen::VectorXd held_features =
+      first < features.size() ? features[first] : Eigen::VectorXd::Zero(model.parameter_count());
   for (std::size_t f = 0; f < first; ++f) {
-    features[f] = features[first];
-    result.poses[f] = result.poses[first];
-    result.poses[f].found = false;
+    features[f] = held_features;
+    result.poses[f] = held;
   }
   const std::size_t frames = features.size();
   result.track.features.resize(Eigen::Index(frames), model.parameter_count());
