@@ -60,7 +60,8 @@ void put_chunk(std::string& out, const char* type, const std::string& data) {
 void write_png(const std::filesystem::path& path, const ImageView& image) {
   // Each row is filtered with "Sub" (difference to the pixel on the left), which makes photos
   // compress well without the cost of choosing a filter per row. zlib's fastest level: annotation
-  // writes hundreds of (720p) frames, and level 6 takes four times as long for files a fifth smaller.
+  // writes hundreds of (720p) frames, and the default level costs several times as long for files
+  // only a little smaller.
   const std::size_t row_bytes = std::size_t(image.width) * 3;
   std::string raw;
   raw.resize((row_bytes + 1) * std::size_t(image.height));
