@@ -2,6 +2,10 @@
 
 #include <array>
 
+extern "C" {
+#include <libavutil/intreadwrite.h>
+}
+
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/text.hpp"
@@ -96,12 +100,21 @@ bool StreamDecoder::receive(AVFrame* frame) {
       av_packet_unref(packet_.get());
       continue;
     }
+    count_discarded_samples(*packet_);
     status = avcodec_send_packet(codec_.get(), packet_.get());
     av_packet_unref(packet_.get());
     if (status < 0 && status != AVERROR(EAGAIN)) {
       throw_corrupt(status);
     }
   }
+}
+
+void StreamDecoder::count_discarded_samples(const AVPacket& packet) {
+  std::size_t size = 0;
+  const std::uint8_t* data = av_packet_get_side_data(&packet, AV_PKT_DATA_SKIP_SAMPLES, &size);
+  if (data == nullptr || size < 8) return;
+  start_discarded_ += AV_RL32(data);
+  end_discarded_ += AV_RL32(data + 4);
 }
 
 void StreamDecoder::throw_corrupt(int status) const {

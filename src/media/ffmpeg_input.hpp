@@ -56,9 +56,17 @@ class StreamDecoder {
   double seconds_from_start(std::int64_t timestamp) const;
   // The stream's duration as the container declares it, in seconds; negative when unknown.
   double declared_duration() const;
+  // True when the declared duration is the stream's own, false when it is the container's (the
+  // end of its longest stream).
+  bool declares_stream_duration() const { return stream()->duration != AV_NOPTS_VALUE; }
+  // Samples the demuxer told the decoder to discard so far, in the packets' skip-samples side data:
+  // at the start (encoder delay) and at the end (padding of the last frame).
+  std::int64_t start_samples_discarded() const { return start_discarded_; }
+  std::int64_t end_samples_discarded() const { return end_discarded_; }
 
  private:
   [[noreturn]] void throw_corrupt(int status) const;
+  void count_discarded_samples(const AVPacket& packet);
 
   std::filesystem::path path_;
   std::unique_ptr<AVFormatContext, FormatContextDeleter> format_;
@@ -66,6 +74,8 @@ class StreamDecoder {
   std::unique_ptr<AVPacket, PacketDeleter> packet_;
   int stream_index_ = -1;
   bool input_finished_ = false;
+  std::int64_t start_discarded_ = 0;
+  std::int64_t end_discarded_ = 0;
 };
 
 }  // namespace lipmotion::media_detail

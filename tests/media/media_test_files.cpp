@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -44,12 +45,26 @@ bool run_ffmpeg(const std::string& arguments) {
   return std::system(("ffmpeg -nostdin -hide_banner -loglevel error -y " + arguments).c_str()) == 0;
 }
 
+bool transcode(const fs::path& source, const std::string& options, const fs::path& target) {
+  return run_ffmpeg("-i " + source.string() + " " + options + " " + target.string());
+}
+
 void write_prefix(const fs::path& source, const fs::path& target, std::size_t bytes) {
   std::ifstream in(source, std::ios::binary);
   std::string content(bytes, '\0');
   in.read(content.data(), static_cast<std::streamsize>(bytes));
   content.resize(static_cast<std::size_t>(in.gcount()));
   write_bytes(target, content);
+}
+
+void write_cut(const fs::path& source, const fs::path& target, double fraction) {
+  write_prefix(source, target, static_cast<std::size_t>(static_cast<double>(fs::file_size(source)) * fraction));
+}
+
+std::string ffmpeg_first_frame(const fs::path& video, const fs::path& raw) {
+  if (!transcode(video, "-frames:v 1 -f rawvideo -pix_fmt rgb24", raw)) return {};
+  std::ifstream in(raw, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 void write_bytes(const fs::path& path, const std::string& bytes) {

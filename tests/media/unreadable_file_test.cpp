@@ -38,6 +38,11 @@ TEST_P(UnreadableFileTest, RandomBytes) {
   EXPECT_THAT(error_of(temp("noise.mpg")), HasSubstr(temp("noise.mpg").string()));
 }
 
+TEST_P(UnreadableFileTest, TextWithAMediaFilesName) {
+  testing::write_bytes(temp("notes.mp4"), "milk, eggs, a new phone\n");
+  EXPECT_THAT(error_of(temp("notes.mp4")), HasSubstr("not a media file FFmpeg can read"));
+}
+
 TEST_P(UnreadableFileTest, Folder) {
   std::filesystem::create_directory(temp("clip.mpg"));
   EXPECT_THAT(error_of(temp("clip.mpg")), HasSubstr("is a folder"));
