@@ -91,9 +91,10 @@ double longest_other_frame(const media_detail::StreamDecoder& decoder) {
 // FFmpeg declares counts samples that decoding drops or never had: the encoder's delay and the
 // last frame's padding (the codec parameters or the packets' skip-samples side data, whichever
 // says more: formats report them in either), up to one codec frame more where the container
-// counts whole frames and signals no padding (MP3 without a LAME tag, AAC without an edit list),
-// and the declaration's rounding to the stream's time base. A duration that is the container's,
-// not the stream's, is the end of its longest stream, which may outlast this one by its last frame.
+// counts whole frames and signals no padding (an MP3 without its LAME tag), and the declaration's
+// rounding to the stream's time base. A duration that is the container's, not the stream's, is
+// the end of its longest stream, which may outlast this one by its last frame. Anything more is
+// missing data: a cut file.
 double shortfall_allowed(const media_detail::StreamDecoder& decoder, int largest_decoded_frame, int sample_rate) {
   const AVCodecParameters& codec = *decoder.stream()->codecpar;
   const std::int64_t padding = std::max<std::int64_t>(codec.initial_padding, decoder.start_samples_discarded()) +

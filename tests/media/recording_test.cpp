@@ -1,6 +1,7 @@
 // What users bring from phones, webcams and browsers: every audio format decodes to the sound of
-// the original, and a copy of each cut short is still refused. All made at test time from the
-// embedded clip by the ffmpeg CLI.
+// the original, and a copy of each cut short is still refused; videos in every usual size, rate
+// and codec, rotated and at a variable frame rate, come out upright at their nominal rate. All
+// made at test time from the embedded clip by the ffmpeg CLI.
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "media/audio_decoder.hpp"
+#include "media/video_decoder.hpp"
 #include "media_test_files.hpp"
 #include "support/test_support.hpp"
 
@@ -112,6 +114,156 @@ TEST_F(RecordingTest, AnImageHasNoSound) {
   ASSERT_TRUE(transcode(sample_video("bbie9s"), "-frames:v 1", temp("frame.png")));
   EXPECT_THAT(testing::error_about(temp("frame.png"), [&] { decode_audio(temp("frame.png")); }),
               HasSubstr("no audio stream"));
+}
+
+struct VideoFormat {
+  std::string name;
+  std::string file;
+  std::string options;  // ffmpeg's, making one second of `file` from the embedded clip
+  FrameRate rate;
+  int width;
+  int height;
+};
+
+void PrintTo(const VideoFormat& format, std::ostream* out) { *out << format.name; }
+
+const VideoFormat kVideoFormats[] = {
+    {"h264_720p_30", "720p.mp4", "-vf scale=1280:720 -r 30 -c:v libx264 -preset ultrafast", {30, 1}, 1280, 720},
+    {"h264_1080p_ntsc", "1080p.mp4", "-vf scale=1920:1080 -r 30000/1001 -c:v libx264 -preset ultrafast",
+     {30000, 1001}, 1920, 1080},
+    {"h264_portrait", "portrait.mp4", "-vf scale=720:1280 -r 30 -c:v libx264 -preset ultrafast", {30, 1}, 720, 1280},
+    {"vp9_webm", "clip.webm", "-c:v libvpx-vp9 -deadline realtime -cpu-used 8 -b:v 300k", {25, 1}, 360, 288},
+};
+
+class VideoFormatTest : public testing::TempDirTest, public ::testing::WithParamInterface<VideoFormat> {};
+
+double mean_level(const VideoFrame& frame) {
+  return std::accumulate(frame.rgb.begin(), frame.rgb.end(), 0.0) / static_cast<double>(frame.rgb.size());
+}
+
+TEST_P(VideoFormatTest, FramesAtTheStreamsRateAndSize) {
+  const VideoFormat& format = GetParam();
+  const fs::path path = temp(format.file);
+  ASSERT_TRUE(transcode(sample_video("bbie9s"), "-t 1 -an " + format.options, path));
+  VideoDecoder decoder(path);
+  EXPECT_EQ(decoder.frame_rate(), format.rate);
+  EXPECT_EQ(decoder.width(), format.width);
+  EXPECT_EQ(decoder.height(), format.height);
+
+  VideoDecoder original(sample_video("bbie9s"));
+  VideoFrame first_original;
+  ASSERT_TRUE(original.next_frame(first_original));
+  VideoFrame frame;
+  std::int64_t count = 0;
+  while (decoder.next_frame(frame)) {
+    ASSERT_EQ(frame.index, count);
+    ASSERT_NEAR(frame.time, format.rate.frame_time(count), 1e-9);
+    ASSERT_EQ(frame.width, format.width);
+    ASSERT_EQ(frame.height, format.height);
+    if (count == 0) {
+      EXPECT_NEAR(mean_level(frame), mean_level(first_original), 3.0);
+    }
+    ++count;
+  }
+  // The frames that start within the second.
+  EXPECT_EQ(count, format.rate.frames_in(1.0));
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, VideoFormatTest, ::testing::ValuesIn(kVideoFormats),
+                         [](const ::testing::TestParamInfo<VideoFormat>& info) { return info.param.name; });
+
+double mean_difference(const std::vector<std::uint8_t>& a, const std::string& b) {
+  if (a.size() != b.size()) return 255.0;
+  double sum = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) sum += std::abs(static_cast<int>(a[i]) - static_cast<unsigned char>(b[i]));
+  return sum / static_cast<double>(a.size());
+}
+
+class RotationTest : public testing::TempDirTest, public ::testing::WithParamInterface<int> {};
+
+TEST_P(RotationTest, FramesComeOutAsFFmpegDisplaysThem) {
+  // A phone held upright stores its picture landscape, turned a quarter, and a display matrix
+  // saying how to turn it back. Here the stored picture is 288 x 216: a portrait crop of the
+  // clip, turned; losslessly coded, so that the only difference can be the turn.
+  ASSERT_TRUE(transcode(sample_video("bbie9s"), "-an -frames:v 3 -vf crop=216:288,transpose=cclock -c:v libx264 -qp 0",
+                        temp("stored.mp4")));
+  const int degrees = GetParam();
+  ASSERT_TRUE(transcode(temp("stored.mp4"), "-c copy -metadata:s:v:0 rotate=" + std::to_string(degrees),
+                        temp("tagged.mp4")));
+  const std::string shown = testing::ffmpeg_first_frame(temp("tagged.mp4"), temp("shown.rgb"));
+  ASSERT_FALSE(shown.empty());
+
+  VideoDecoder decoder(temp("tagged.mp4"));
+  const bool sideways = degrees != 180;
+  EXPECT_EQ(decoder.width(), sideways ? 216 : 288);
+  EXPECT_EQ(decoder.height(), sideways ? 288 : 216);
+  VideoFrame frame;
+  ASSERT_TRUE(decoder.next_frame(frame));
+  EXPECT_EQ(frame.width, decoder.width());
+  EXPECT_EQ(frame.height, decoder.height());
+  EXPECT_LT(mean_difference(frame.rgb, shown), 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(QuarterTurns, RotationTest, ::testing::Values(90, 180, 270));
+
+TEST_F(RecordingTest, PhonePortraitVideoComesOutUpright) {
+  // The upright portrait crop, and that crop stored turned a quarter counterclockwise as a phone's
+  // sensor records it. Which `rotate` tag the ffmpeg CLI writes as "turn it back clockwise" has
+  // changed between its versions: the file is the one of the two that FFmpeg shows upright.
+  ASSERT_TRUE(transcode(sample_video("bbie9s"), "-an -frames:v 1 -vf crop=216:288 -c:v libx264 -qp 0", temp("upright.mp4")));
+  ASSERT_TRUE(transcode(temp("upright.mp4"), "-vf transpose=cclock -c:v libx264 -qp 0", temp("stored.mp4")));
+  VideoFrame upright;
+  ASSERT_TRUE(VideoDecoder(temp("upright.mp4")).next_frame(upright));
+  const std::string upright_rgb(upright.rgb.begin(), upright.rgb.end());
+  fs::path phone;
+  for (const char* degrees : {"90", "270"}) {
+    const fs::path tagged = temp(std::string("rotate") + degrees + ".mp4");
+    ASSERT_TRUE(transcode(temp("stored.mp4"), std::string("-c copy -metadata:s:v:0 rotate=") + degrees, tagged));
+    const std::string shown = testing::ffmpeg_first_frame(tagged, temp("shown.rgb"));
+    if (shown.size() == upright_rgb.size() && mean_difference(upright.rgb, shown) < 1.0) phone = tagged;
+  }
+  ASSERT_FALSE(phone.empty()) << "FFmpeg shows neither file upright";
+  VideoFrame frame;
+  ASSERT_TRUE(VideoDecoder(phone).next_frame(frame));
+  ASSERT_EQ(frame.width, 216);
+  ASSERT_EQ(frame.height, 288);
+  EXPECT_LT(mean_difference(frame.rgb, upright_rgb), 1.0);
+}
+
+TEST_F(RecordingTest, VariableFrameRateFramesShowTheirTimes) {
+  // 50 frames a second whose grey level counts them; the camera keeps three of every five (0, 1
+  // and 3), so frames come 20 and 40 ms apart, 30 a second on average. The nominal rate is that
+  // of the timestamps' grid, 50: the gaps are filled by repeating the frame before.
+  ASSERT_TRUE(testing::run_ffmpeg(
+      "-f lavfi -i \"color=black:size=64x48:rate=50:duration=1,format=yuv420p,geq=lum='16+2*N':cb=128:cr=128,"
+      "select='not(eq(mod(n\\,5)\\,2))*not(eq(mod(n\\,5)\\,4))'\" -fps_mode vfr -c:v libx264 -qp 0 " +
+      temp("vfr.mp4").string()));
+  VideoDecoder decoder(temp("vfr.mp4"));
+  const FrameRate rate = decoder.frame_rate();
+  EXPECT_EQ(rate, (FrameRate{50, 1}));
+
+  std::vector<int> kept;
+  for (int n = 0; n < 50; ++n) {
+    if (n % 5 != 2 && n % 5 != 4) kept.push_back(n);
+  }
+  VideoFrame frame;
+  std::int64_t count = 0;
+  while (decoder.next_frame(frame)) {
+    ASSERT_EQ(frame.index, count);
+    ASSERT_NEAR(frame.time, rate.frame_time(count), 1e-9);
+    // Which source frame this is, from its grey level (limited-range luma, 16 + 2n).
+    const int shown = static_cast<int>(std::lround(frame.pixel(32, 24)[0] * 219.0 / 255.0 / 2.0));
+    // The latest kept frame whose time is nearest this frame or an earlier one, as FFmpeg's fps
+    // filter picks it: never more than one frame away from the frame's time.
+    int expected = kept.front();
+    for (int n : kept) {
+      if (std::llround(n / 50.0 * rate.value()) <= count) expected = n;
+    }
+    ASSERT_EQ(shown, expected) << "frame " << count;
+    ASSERT_LE(std::abs(shown / 50.0 - frame.time), rate.frame_duration() + 1e-9) << "frame " << count;
+    ++count;
+  }
+  EXPECT_EQ(count, std::llround(kept.back() / 50.0 * rate.value()) + 1);
 }
 
 }  // namespace
