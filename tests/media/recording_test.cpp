@@ -210,7 +210,8 @@ TEST_F(RecordingTest, PhonePortraitVideoComesOutUpright) {
   // The upright portrait crop, and that crop stored turned a quarter counterclockwise as a phone's
   // sensor records it. Which `rotate` tag the ffmpeg CLI writes as "turn it back clockwise" has
   // changed between its versions: the file is the one of the two that FFmpeg shows upright.
-  ASSERT_TRUE(transcode(sample_video("bbie9s"), "-an -frames:v 1 -vf crop=216:288 -c:v libx264 -qp 0", temp("upright.mp4")));
+  ASSERT_TRUE(
+      transcode(sample_video("bbie9s"), "-an -frames:v 1 -vf crop=216:288 -c:v libx264 -qp 0", temp("upright.mp4")));
   ASSERT_TRUE(transcode(temp("upright.mp4"), "-vf transpose=cclock -c:v libx264 -qp 0", temp("stored.mp4")));
   VideoFrame upright;
   ASSERT_TRUE(VideoDecoder(temp("upright.mp4")).next_frame(upright));
