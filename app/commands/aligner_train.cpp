@@ -71,6 +71,26 @@ Runner setup(CLI::App& app) {
                  "(trained with --no-reference-times --no-word-hmms on transcripts whose times have the wanted "
                  "convention)")
       ->check(CLI::ExistingFile);
+  app.add_option("--adapt-from", task->adapt_from,
+                 "MAP-adapt this model of another voice (e.g. models/grid_s1/aligner_free.hmm) to the corpus instead of "
+                 "training from a flat start: its HMMs, mixtures and features, and for transcripts without word times "
+                 "its boundary corrections (Gauvain & Lee 1994)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--map-prior-weight", t.adaptation.prior_weight,
+                 "With --adapt-from: frames of data the prior's parameters count as in each Gaussian (tau)")
+      ->capture_default_str();
+  app.add_flag("--map-variances", t.adaptation.variances, "With --adapt-from: adapt the variances too");
+  app.add_flag("--map-weights", t.adaptation.weights, "With --adapt-from: adapt the mixture weights too");
+  app.add_option("--adapt-iterations", t.adaptation.iterations, "With --adapt-from: MAP re-estimation passes")
+      ->capture_default_str();
+  app.add_option("--held-out-folds", t.held_out.folds,
+                 "Measure the statistics that refuse a bad alignment (score, mismatch) on held-out folds of the "
+                 "training utterances, each aligned by a model trained on the other folds (below 2: on the training "
+                 "utterances themselves, which fit a model from little data far better than new clips do)")
+      ->capture_default_str();
+  app.add_option("--held-out-utterances", t.held_out.min_utterances,
+                 "Folds are held out until this many utterances are measured (or all are)")
+      ->capture_default_str();
   app.add_option("--threads", t.threads, "Threads (0: all cores)")->capture_default_str();
   app.add_option("-o,--output", task->output, "The model file to write")->required();
   return [task]() { align::train_aligner(*task); };

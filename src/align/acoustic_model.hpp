@@ -87,8 +87,10 @@ class AcousticModel {
   // log P(next phone | previous phone) over kBigramSize x kBigramSize (see kSentenceBoundary);
   // -inf for phones never seen in training, which phone recognition then leaves out.
   Eigen::MatrixXd phone_bigram;
-  // Per training utterance: its alignment's mean acoustic log-likelihood per frame, and how far
-  // that falls below free phone recognition's (the mismatch).
+  // Per utterance of the speaker: its alignment's mean acoustic log-likelihood per frame, and how
+  // far that falls below free phone recognition's (the mismatch); measured on held-out training
+  // utterances (HeldOutOptions) or, in older models and with --held-out-folds 0, on the training
+  // utterances themselves.
   ScoreStatistics scores;
   ScoreStatistics mismatches;
   // The pronunciations of the training transcripts' words (lower case), so that aligning the

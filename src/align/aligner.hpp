@@ -26,7 +26,7 @@ struct AlignOptions {
   double min_speech_margin = 1.0;
   // The forced alignment's acoustic log-likelihood per frame may fall below that of free phone
   // recognition of the same audio by at most the larger of `min_mismatch_threshold` and the
-  // training utterances' mean mismatch + `max_mismatch_deviations` standard deviations. With the
+  // model's mean mismatch (AcousticModel::mismatches) + `max_mismatch_deviations` standard deviations. With the
   // GRID s1 model, right transcripts of test clips fall 0.01 to 0.66 below, other sentences of
   // the same grammar 1.3 to 10 (docs/PERFORMANCE.md).
   double min_mismatch_threshold = 1.0;

@@ -202,7 +202,13 @@ void AlignerTrainTask::validate() const {
 
 void train_aligner(const AlignerTrainTask& task) {
   task.validate();
-  MfccOptions features = default_feature_options(task.cepstral_mean_normalisation);
+  std::optional<LoadedModel> prior;  // to adapt
+  if (!task.adapt_from.empty()) {
+    if (!task.feature_config.empty() || !task.cepstral_mean_normalisation)
+      throw UsageError("--adapt-from keeps the prior model's features: no --config or --no-cmn");
+    prior = load_model(task.adapt_from);
+  }
+  MfccOptions features = prior ? prior->features : default_feature_options(task.cepstral_mean_normalisation);
   if (!task.feature_config.empty()) read_htk_config(task.feature_config, features);
   features.validate();
   const std::vector<CorpusEntry> entries = find_corpus(task.corpus);
@@ -259,17 +265,20 @@ void train_aligner(const AlignerTrainTask& task) {
       progress.advance();
     }, task.training.threads);
   }
-  info("training on {} utterances{}{}", utterances.size(), training.reference_times.enabled ? ", within their reference times" : "",
-       training.word_hmms.enabled ? ", with word HMMs" : "");
-  Progress progress("training", static_cast<std::size_t>(task.training.flat_start_iterations));
-  AcousticModel model = train_acoustic_model(
-      utterances, training, to_htk_config(features), [&](int pass, int passes, int mixtures, double per_frame) {
-        info("pass {}/{}: {} mixture component{}, log-likelihood {:.3f} per frame", pass, passes, mixtures,
-             mixtures == 1 ? "" : "s", per_frame);
-        if (pass <= task.training.flat_start_iterations) progress.advance();
-      });
-  info("training utterances score {:.3f} +- {:.3f} per frame (lowest {:.3f}), {:.3f} +- {:.3f} below free phone "
-       "recognition (most {:.3f})",
+  info("training on {} utterances{}{}{}", utterances.size(), training.reference_times.enabled ? ", within their reference times" : "",
+       training.word_hmms.enabled ? ", with word HMMs" : "", prior ? ", adapted from " + task.adapt_from.string() : "");
+  // The first passes are the slow ones (the longest graphs per frame): their progress is shown.
+  const int first_passes = prior ? training.adaptation.iterations : training.flat_start_iterations;
+  Progress progress("training", static_cast<std::size_t>(first_passes));
+  const TrainingProgress report_pass = [&](int pass, int passes, int mixtures, double per_frame) {
+    info("pass {}/{}: {} mixture component{}, log-likelihood {:.3f} per frame", pass, passes, mixtures,
+         mixtures == 1 ? "" : "s", per_frame);
+    if (pass <= first_passes) progress.advance();
+  };
+  AcousticModel model = prior ? adapt_acoustic_model(prior->model, utterances, training, report_pass)
+                              : train_acoustic_model(utterances, training, to_htk_config(features), report_pass);
+  info("alignments are judged by utterances that score {:.3f} +- {:.3f} per frame (lowest {:.3f}), {:.3f} +- {:.3f} below "
+       "free phone recognition (most {:.3f})",
        model.scores.mean, model.scores.stddev, model.scores.minimum, model.mismatches.mean, model.mismatches.stddev,
        model.mismatches.maximum);
   for (const std::vector<std::string>& transcript : transcripts)
@@ -281,6 +290,12 @@ void train_aligner(const AlignerTrainTask& task) {
   model.posterior_boundary_scale = task.posterior_boundary_scale;
   if (task.learn_boundary_corrections && !references.empty())
     model.boundary_corrections = learn_corrections(model, references, utterances, durations, frame_shift, task);
+  if (prior && references.empty() && !donor && task.learn_boundary_corrections) {
+    // Adapted, the phone HMMs keep the prior's bias of where a word starts and ends.
+    model.boundary_corrections = prior->model.boundary_corrections;
+    if (!model.boundary_corrections.shifts().empty())
+      info("boundary corrections for {} phone pairs from {}", model.boundary_corrections.shifts().size(), task.adapt_from.string());
+  }
   if (donor) {
     // The corrections undo that model's own bias, which depends on how it was trained.
     if (donor->feature_config != model.feature_config || !donor->word_hmms.empty())
@@ -555,6 +570,11 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
     progress.advance();
   }, 0);
 
+  // An evaluation of nothing has no figures to give: one error instead of a warning per clip.
+  if (std::none_of(results.begin(), results.end(), [](const ClipResult& r) { return r.aligned; }))
+    throw Error(fmt::format("the aligner aligned none of the {} clips (the first, {}: {})", entries.size(), entries.front().id,
+                            results.front().error));
+
   EvaluationSummary s;
   s.clips = entries.size();
   std::size_t phone_errors = 0, reference_phones = 0;
@@ -603,6 +623,9 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
   if (reference_phones > 0) s.phone_error_rate = static_cast<double>(phone_errors) / static_cast<double>(reference_phones);
   if (s.aligned > 0) s.mean_score = score_sum / static_cast<double>(s.aligned);
   s.by_boundary = boundary_statistics(clip_errors);
+  for (const double figure : {s.within_20ms, s.within_40ms, s.mean_abs_error, s.phone_error_rate.value_or(0.0), s.min_score,
+                              s.mean_score, s.min_speech_margin, s.max_mismatch})
+    if (!std::isfinite(figure)) throw Error("the evaluation's figures are not all finite: a clip's scores are not numbers");
   if (!task.report.empty()) {
     const nlohmann::json report = {{"clips", s.clips}, {"aligned", s.aligned}, {"boundaries", s.boundaries},
                                    {"within_20ms", s.within_20ms}, {"within_40ms", s.within_40ms},

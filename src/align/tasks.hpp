@@ -59,6 +59,12 @@ struct AlignerTrainTask {
   // For transcripts without word times: the boundary corrections of this (freely trained) model of
   // another voice, whose references had the convention wanted (docs/PERFORMANCE.md, "A new voice").
   std::filesystem::path boundary_corrections_from;
+  // A prior speaker's model to MAP-adapt to the corpus (adapt_acoustic_model, options in
+  // training.adaptation) instead of training from a flat start: its phone HMMs, topology, mixtures
+  // and features (feature_config must then be empty and cepstral_mean_normalisation true). For
+  // transcripts without word times the model keeps the prior's boundary corrections (unless
+  // learn_boundary_corrections is false or boundary_corrections_from names others).
+  std::filesystem::path adapt_from;
   // AcousticModel::posterior_boundary_scale of the trained model (0: Viterbi boundaries); chosen
   // on two dev folds of the GRID s1 'train' clips (docs/PERFORMANCE.md).
   double posterior_boundary_scale = 0.05;

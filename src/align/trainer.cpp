@@ -4,6 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
+
+#include <fmt/format.h>
 
 #include "align/decoder.hpp"
 #include "align/emissions.hpp"
@@ -164,7 +167,28 @@ bool accumulate(const AcousticModel& model, const StateScorer& scorer, const Tra
   return true;
 }
 
-void maximise(AcousticModel& model, const Accumulators& acc, const TrainingOptions& options, ReestimationScope scope) {
+// A state's Gaussians mixed with its prior's (MapAdaptationOptions): `sa`'s sums count in full,
+// the prior's parameters as `prior_weight` frames of data.
+void map_update(DiagonalGmm& g, const DiagonalGmm& prior, const StateAccumulator& sa, const MapAdaptationOptions& map,
+                const Eigen::VectorXd& variance_floor) {
+  const Eigen::Index D = g.dim();
+  const double tau = map.prior_weight;
+  const double total = sa.occupancy.sum();
+  for (Eigen::Index k = 0; k < g.components(); ++k) {
+    const double n = sa.occupancy[k];
+    g.means.row(k) = (tau * prior.means.row(k) + sa.moments.row(k).head(D)) / (tau + n);
+    if (map.variances) {
+      const Eigen::RowVectorXd prior_second = prior.variances.row(k) + prior.means.row(k).cwiseProduct(prior.means.row(k));
+      g.variances.row(k) = ((tau * prior_second + sa.moments.row(k).tail(D)) / (tau + n) - g.means.row(k).cwiseProduct(g.means.row(k)))
+                               .cwiseMax(variance_floor.transpose());
+    }
+    if (map.weights) g.weights[k] = (tau * prior.weights[k] + n) / (tau + total);
+  }
+}
+
+// The M-step: maximum likelihood, or MAP against `prior` (when given) for its states.
+void maximise(AcousticModel& model, const Accumulators& acc, const TrainingOptions& options, ReestimationScope scope,
+              const AcousticModel* prior = nullptr) {
   const Eigen::Index D = model.dim();
   std::vector<bool> learns(model.states.size(), true);
   std::vector<bool> hmm_learns(static_cast<std::size_t>(model.hmm_count()), true);
@@ -178,9 +202,13 @@ void maximise(AcousticModel& model, const Accumulators& acc, const TrainingOptio
   for (std::size_t s = 0; s < model.states.size(); ++s) {
     if (!learns[s]) continue;
     const StateAccumulator& sa = acc.states[s];
+    DiagonalGmm& g = model.states[s];
+    if (prior != nullptr && s < prior->states.size()) {
+      map_update(g, prior->states[s], sa, options.adaptation, model.variance_floor);
+      continue;
+    }
     const double total = sa.occupancy.sum();
     if (total < options.min_state_occupancy) continue;  // too little data: keep what it has
-    DiagonalGmm& g = model.states[s];
     for (Eigen::Index k = 0; k < g.components(); ++k) {
       const double n = sa.occupancy[k];
       // A component with almost no data keeps its Gaussian and a tiny weight.
@@ -242,19 +270,48 @@ std::vector<Decoding> decode_utterances(const AcousticModel& model, const StateS
   return decodings;
 }
 
+// What align() checks, per utterance that fits: the transcript's score (of `decodings`, the
+// model's best alignments) and how far it falls below free phone recognition, the transcript
+// scored on the phone HMMs as recognition is (Aligner::align does the same).
+struct UtteranceFigures {
+  std::vector<double> scores, mismatches;
+};
+UtteranceFigures utterance_figures(const AcousticModel& model, const StateScorer& scorer,
+                                   std::span<const TrainingUtterance> utterances, const std::vector<Decoding>& decodings,
+                                   const TrainingOptions& options) {
+  UtteranceFigures figures;
+  for (const Decoding& d : decodings)
+    if (d.found) figures.scores.push_back(d.score());
+  TrainingOptions phone_hmms_only = options;
+  phone_hmms_only.graph.word_hmms = false;
+  const std::vector<Decoding> phone_decodings =
+      model.word_hmms.empty() ? decodings : decode_utterances(model, scorer, utterances, phone_hmms_only);
+  const HmmGraph loop = build_phone_loop(model);
+  std::vector<double> mismatch(utterances.size(), std::numeric_limits<double>::quiet_NaN());
+  parallel_for(
+      utterances.size(),
+      [&](std::size_t i) {
+        if (!phone_decodings[i].found) return;
+        const Decoding free =
+            decode_features(scorer, loop, utterances[i].features, utterances[i].digital_silence, model.hmms[kSilence].states);
+        if (free.found) mismatch[i] = free.score() - phone_decodings[i].score();
+      },
+      options.threads);
+  std::erase_if(mismatch, [](double m) { return std::isnan(m); });
+  figures.mismatches = std::move(mismatch);
+  return figures;
+}
+
 // The phone sequence of each utterance's best alignment gives the phone bigram, and its
 // per-frame scores the model's score statistics.
 void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utterances, const TrainingOptions& options) {
   const StateScorer scorer(model);
   const std::vector<Decoding> decodings = decode_utterances(model, scorer, utterances, options);
-  const std::vector<int>& silence_states = model.hmms[kSilence].states;
   Eigen::MatrixXd counts = Eigen::MatrixXd::Zero(kBigramSize, kBigramSize);
-  std::vector<double> scores;
-  for (std::size_t i = 0; i < utterances.size(); ++i) {
-    if (!decodings[i].found) continue;
-    scores.push_back(decodings[i].score());
+  for (const Decoding& decoding : decodings) {
+    if (!decoding.found) continue;
     int previous = kSentenceBoundary;
-    for (const DecodedSegment& segment : decodings[i].segments) {
+    for (const DecodedSegment& segment : decoding.segments) {
       const int phone = segment.segment.phone;
       if (phone == kSilence && previous == kSilence) continue;  // sp next to SIL is one silence
       counts(previous, phone) += 1.0;
@@ -262,7 +319,8 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
     }
     counts(previous, kSentenceBoundary) += 1.0;
   }
-  if (scores.empty()) throw Error("no training utterance could be aligned");
+  if (std::none_of(decodings.begin(), decodings.end(), [](const Decoding& d) { return d.found; }))
+    throw Error("no training utterance could be aligned");
   // Add-k smoothing over the phones that occur; the others stay impossible.
   std::vector<bool> seen(kBigramSize, false);
   seen[kSentenceBoundary] = true;
@@ -277,26 +335,10 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
       if (seen[q] && !(q == kSentenceBoundary && p == kSentenceBoundary))
         model.phone_bigram(p, q) = std::log((counts(p, q) + options.bigram_smoothing) / total);
   }
-  model.scores = ScoreStatistics::of(scores);
-
-  // Free phone recognition with the finished bigram, for the mismatch statistics, against the
-  // transcripts scored on the phone HMMs as recognition is (Aligner::align does the same).
-  TrainingOptions phone_hmms_only = options;
-  phone_hmms_only.graph.word_hmms = false;
-  const std::vector<Decoding> phone_decodings =
-      model.word_hmms.empty() ? decodings : decode_utterances(model, scorer, utterances, phone_hmms_only);
-  const HmmGraph loop = build_phone_loop(model);
-  std::vector<double> mismatch(utterances.size(), std::numeric_limits<double>::quiet_NaN());
-  parallel_for(
-      utterances.size(),
-      [&](std::size_t i) {
-        if (!phone_decodings[i].found) return;
-        const Decoding free = decode_features(scorer, loop, utterances[i].features, utterances[i].digital_silence, silence_states);
-        if (free.found) mismatch[i] = free.score() - phone_decodings[i].score();
-      },
-      options.threads);
-  std::erase_if(mismatch, [](double m) { return std::isnan(m); });
-  model.mismatches = ScoreStatistics::of(mismatch);
+  // With the finished bigram: the mismatches are against recognition as align() runs it.
+  const UtteranceFigures figures = utterance_figures(model, scorer, utterances, decodings, options);
+  model.scores = ScoreStatistics::of(figures.scores);
+  model.mismatches = ScoreStatistics::of(figures.mismatches);
 }
 
 }  // namespace
@@ -320,6 +362,16 @@ void ReferenceTimesOptions::validate() const {
   if (tolerance_frames < 0 || tolerance_frames > 100) throw UsageError("reference time tolerance must be 0 to 100 frames");
 }
 
+void MapAdaptationOptions::validate() const {
+  if (!(prior_weight > 0.0 && prior_weight <= 1e6)) throw UsageError("MAP prior weight must be in (0, 1e6]");
+  if (iterations < 1 || iterations > 100) throw UsageError("adaptation iterations must be 1 to 100");
+}
+
+void HeldOutOptions::validate() const {
+  if (folds < 0 || folds > 100) throw UsageError("held-out folds must be 0 to 100");
+  if (min_utterances < 1 || min_utterances > 1000000) throw UsageError("held-out utterances must be 1 to 1000000");
+}
+
 void TrainingOptions::validate() const {
   if (flat_start_iterations < 1 || flat_start_iterations > 100) throw UsageError("flat-start iterations must be 1 to 100");
   if (silence_seed_frames < 0 || silence_seed_frames > 1000) throw UsageError("silence seed frames must be 0 to 1000");
@@ -334,12 +386,17 @@ void TrainingOptions::validate() const {
   if (!(bigram_smoothing > 0.0 && bigram_smoothing <= 100.0)) throw UsageError("bigram smoothing must be in (0, 100]");
   word_hmms.validate();
   reference_times.validate();
+  adaptation.validate();
+  held_out.validate();
   if (word_hmms.mixtures != 0 && word_hmms.mixtures < max_mixtures)
     throw UsageError("word HMM mixtures must be 0 or at least the phones' mixtures");
 }
 
-PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtterance> utterances,
-                          const TrainingOptions& options, ReestimationScope scope) {
+namespace {
+
+// The E-step of a pass: every utterance's statistics summed, in a fixed order.
+Accumulators expectation(const AcousticModel& model, std::span<const TrainingUtterance> utterances,
+                         const TrainingOptions& options) {
   const StateScorer scorer(model);
   const std::size_t chunks = (utterances.size() + kUtterancesPerChunk - 1) / kUtterancesPerChunk;
   std::vector<Accumulators> partial(chunks, Accumulators(model));
@@ -355,7 +412,26 @@ PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtteranc
   Accumulators total(model);
   for (const Accumulators& a : partial) total.add(a);
   if (total.pass.utterances == 0) throw Error("no training utterance fits its transcript");
+  return total;
+}
+
+}  // namespace
+
+PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtterance> utterances,
+                          const TrainingOptions& options, ReestimationScope scope) {
+  const Accumulators total = expectation(model, utterances, options);
   maximise(model, total, options, scope);
+  return total.pass;
+}
+
+PassStatistics map_reestimate(AcousticModel& model, const AcousticModel& prior, std::span<const TrainingUtterance> utterances,
+                              const TrainingOptions& options, ReestimationScope scope) {
+  if (prior.states.size() > model.states.size()) throw Error("internal error: the model lacks the prior's states");
+  for (std::size_t s = 0; s < prior.states.size(); ++s)
+    if (prior.states[s].components() != model.states[s].components() || prior.states[s].dim() != model.dim())
+      throw Error("internal error: the model's states differ from the prior's");
+  const Accumulators total = expectation(model, utterances, options);
+  maximise(model, total, options, scope, &prior);
   return total.pass;
 }
 
@@ -441,29 +517,31 @@ std::size_t add_word_hmms(AcousticModel& model, std::span<const TrainingUtteranc
   return added;
 }
 
-AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
-                                   const std::string& feature_config, const TrainingProgress& progress) {
-  options.validate();
-  if (utterances.empty()) throw Error("no training utterances");
-  // Leave out what cannot fit: a transcript needing more frames than its audio has.
+namespace {
+
+// The utterances that can teach anything: a transcript, sound, and enough frames for the
+// transcript in `shape`'s topology. The others are left out with a warning.
+std::vector<TrainingUtterance> usable_utterances(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
+                                                 const AcousticModel& shape) {
   std::vector<TrainingUtterance> usable;
-  {
-    const auto [mean, variance] = global_moments(utterances);
-    const AcousticModel shape = AcousticModel::prototype(mean, variance, variance, options.topology);
-    for (const TrainingUtterance& u : utterances) {
-      if (u.words.empty()) {
-        warn("{}: empty transcript, left out of training", u.id);
-      } else if (!u.digital_silence.empty() &&
-                 std::find(u.digital_silence.begin(), u.digital_silence.end(), false) == u.digital_silence.end()) {
-        warn("{}: digital silence throughout, left out of training", u.id);
-      } else if (build_sentence_graph(shape, u.words, options.graph).minimum_frames() > u.features.rows()) {
-        warn("{}: transcript too long for its {} frames, left out of training", u.id, u.features.rows());
-      } else {
-        usable.push_back(u);
-      }
+  for (const TrainingUtterance& u : utterances) {
+    if (u.words.empty()) {
+      warn("{}: empty transcript, left out of training", u.id);
+    } else if (!u.digital_silence.empty() &&
+               std::find(u.digital_silence.begin(), u.digital_silence.end(), false) == u.digital_silence.end()) {
+      warn("{}: digital silence throughout, left out of training", u.id);
+    } else if (build_sentence_graph(shape, u.words, options.graph).minimum_frames() > u.features.rows()) {
+      warn("{}: transcript too long for its {} frames, left out of training", u.id, u.features.rows());
+    } else {
+      usable.push_back(u);
     }
   }
   if (usable.empty()) throw Error("no training utterance has a transcript that fits its audio");
+  return usable;
+}
+
+// The prototype at the global mean and variance, SIL seeded from the utterances' edges.
+AcousticModel flat_start(std::span<const TrainingUtterance> usable, const TrainingOptions& options) {
   const auto [mean, variance] = global_moments(usable);
   AcousticModel model =
       AcousticModel::prototype(mean, variance, options.variance_floor_scale * variance, options.topology);
@@ -487,18 +565,54 @@ AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances
       }
     }
   }
-  model.feature_config = feature_config;
+  return model;
+}
 
-  std::vector<int> schedule(static_cast<std::size_t>(options.flat_start_iterations), 1);
-  for (int k = 2; k / 2 < options.max_mixtures; k *= 2)
-    for (int i = 0; i < options.iterations_per_split; ++i) schedule.push_back(std::min(k, options.max_mixtures));
+// `prior` without its word HMMs and their states: the phone HMMs and sp.
+AcousticModel phone_hmms_of(const AcousticModel& prior) {
+  AcousticModel model = prior;
+  model.word_hmms.clear();
+  model.boundary_corrections = {};
+  std::vector<int> renumbered(prior.states.size(), -1);
+  model.states.clear();
+  for (PhoneHmm& hmm : model.hmms)
+    for (int& s : hmm.states) {
+      if (renumbered[static_cast<std::size_t>(s)] < 0) {
+        renumbered[static_cast<std::size_t>(s)] = static_cast<int>(model.states.size());
+        model.states.push_back(prior.states[static_cast<std::size_t>(s)]);
+      }
+      s = renumbered[static_cast<std::size_t>(s)];
+    }
+  return model;
+}
+
+// Training proper on usable utterances: from the flat start, or MAP-adapted from `prior` (phone
+// HMMs only: phone_hmms_of()) when given; then the word HMMs; then the bigram and the training
+// statistics.
+AcousticModel train_usable(std::span<const TrainingUtterance> usable, const TrainingOptions& options,
+                           const std::string& feature_config, const AcousticModel* prior, const TrainingProgress& progress,
+                           bool verbose) {
+  // Mixture sizes per pass: the phone passes, then the word HMMs' at the phones' size and
+  // splitting up to theirs.
+  std::vector<int> schedule;
+  AcousticModel model = prior != nullptr ? *prior : flat_start(usable, options);
+  int phone_mixtures = options.max_mixtures;
+  if (prior != nullptr) {
+    phone_mixtures = 1;
+    for (const DiagonalGmm& g : model.states) phone_mixtures = std::max(phone_mixtures, static_cast<int>(g.components()));
+    schedule.assign(static_cast<std::size_t>(options.adaptation.iterations), phone_mixtures);
+  } else {
+    model.feature_config = feature_config;
+    schedule.assign(static_cast<std::size_t>(options.flat_start_iterations), 1);
+    for (int k = 2; k / 2 < options.max_mixtures; k *= 2)
+      for (int i = 0; i < options.iterations_per_split; ++i) schedule.push_back(std::min(k, options.max_mixtures));
+  }
   const int phone_passes = static_cast<int>(schedule.size());
-  // Then the word HMMs: passes at the phones' mixture size, then splitting up to theirs.
   const WordHmmOptions& words = options.word_hmms;
   if (words.enabled) {
-    const int word_mixtures = words.mixtures > 0 ? words.mixtures : options.max_mixtures;
-    for (int i = 0; i < words.iterations; ++i) schedule.push_back(options.max_mixtures);
-    for (int k = 2 * options.max_mixtures; k / 2 < word_mixtures; k *= 2)
+    const int word_mixtures = std::max(words.mixtures, phone_mixtures);
+    for (int i = 0; i < words.iterations; ++i) schedule.push_back(phone_mixtures);
+    for (int k = 2 * phone_mixtures; k / 2 < word_mixtures; k *= 2)
       for (int i = 0; i < options.iterations_per_split; ++i) schedule.push_back(std::min(k, word_mixtures));
   }
   const int passes = static_cast<int>(schedule.size());
@@ -507,16 +621,83 @@ AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances
     if (pass == phone_passes) {
       first_word_state = model.states.size();
       const std::size_t added = add_word_hmms(model, usable, options);
-      info("{} word HMMs, for the pronunciations used at least {} times", added, words.min_count);
+      if (verbose) info("{} word HMMs, for the pronunciations used at least {} times", added, words.min_count);
     } else if (pass > 0 && schedule[pass] > schedule[pass - 1]) {
       split_mixtures(model, schedule[pass], options.silence_mixtures, pass > phone_passes ? first_word_state : 0);
     }
-    const PassStatistics stats = reestimate(
-        model, usable, options, pass < phone_passes ? ReestimationScope::everything : ReestimationScope::word_hmms_and_silence);
+    const ReestimationScope scope =
+        pass < phone_passes ? ReestimationScope::everything : ReestimationScope::word_hmms_and_silence;
+    // Once word HMMs exist, the phones are frozen and SIL has data enough for maximum likelihood.
+    const PassStatistics stats = prior != nullptr && pass < phone_passes
+                                     ? map_reestimate(model, *prior, usable, options, scope)
+                                     : reestimate(model, usable, options, scope);
     if (progress) progress(pass + 1, passes, schedule[pass], stats.log_likelihood / static_cast<double>(stats.frames));
   }
   finish_model(model, usable, options);
   return model;
+}
+
+// Replaces `model`'s score and mismatch statistics by those of held-out folds (HeldOutOptions),
+// each fold's models trained by train_usable() as `model` was.
+void measure_held_out(AcousticModel& model, std::span<const TrainingUtterance> usable, const TrainingOptions& options,
+                      const std::string& feature_config, const AcousticModel* prior) {
+  const std::size_t folds = std::min(static_cast<std::size_t>(options.held_out.folds), usable.size());
+  if (folds < 2) return;
+  UtteranceFigures held_out;
+  std::size_t measured = 0;
+  for (std::size_t fold = 0; fold < folds && measured < static_cast<std::size_t>(options.held_out.min_utterances); ++fold) {
+    std::vector<TrainingUtterance> training, testing;
+    for (std::size_t i = 0; i < usable.size(); ++i) (i % folds == fold ? testing : training).push_back(usable[i]);
+    const AcousticModel fold_model = train_usable(training, options, feature_config, prior, {}, false);
+    const StateScorer scorer(fold_model);
+    const UtteranceFigures figures =
+        utterance_figures(fold_model, scorer, testing, decode_utterances(fold_model, scorer, testing, options), options);
+    held_out.scores.insert(held_out.scores.end(), figures.scores.begin(), figures.scores.end());
+    held_out.mismatches.insert(held_out.mismatches.end(), figures.mismatches.begin(), figures.mismatches.end());
+    measured += testing.size();
+  }
+  if (held_out.scores.size() < 2 || held_out.mismatches.size() < 2) {
+    warn("too few held-out utterances fit their transcripts: the refusal checks use the training utterances' figures");
+    return;
+  }
+  model.scores = ScoreStatistics::of(held_out.scores);
+  model.mismatches = ScoreStatistics::of(held_out.mismatches);
+  info("refusal statistics from {} held-out utterances: score {:.3f} +- {:.3f}, mismatch {:.3f} +- {:.3f} (most {:.3f})",
+       held_out.mismatches.size(), model.scores.mean, model.scores.stddev, model.mismatches.mean, model.mismatches.stddev,
+       model.mismatches.maximum);
+}
+
+AcousticModel train_checked(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
+                            const std::string& feature_config, const AcousticModel* prior, const TrainingProgress& progress) {
+  options.validate();
+  if (utterances.empty()) throw Error("no training utterances");
+  std::optional<AcousticModel> phones;  // of the prior
+  if (prior != nullptr) {
+    for (const TrainingUtterance& u : utterances)
+      if (u.features.cols() != prior->dim())
+        throw Error(fmt::format("utterance {} has features of {} dimensions, the prior model {}", u.id, u.features.cols(),
+                                prior->dim()));
+    phones = phone_hmms_of(*prior);
+  }
+  const auto [mean, variance] = global_moments(utterances);
+  const std::vector<TrainingUtterance> usable = usable_utterances(
+      utterances, options, phones ? *phones : AcousticModel::prototype(mean, variance, variance, options.topology));
+  const AcousticModel* start = phones ? &*phones : nullptr;
+  AcousticModel model = train_usable(usable, options, feature_config, start, progress, true);
+  measure_held_out(model, usable, options, feature_config, start);
+  return model;
+}
+
+}  // namespace
+
+AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
+                                   const std::string& feature_config, const TrainingProgress& progress) {
+  return train_checked(utterances, options, feature_config, nullptr, progress);
+}
+
+AcousticModel adapt_acoustic_model(const AcousticModel& prior, std::span<const TrainingUtterance> utterances,
+                                   const TrainingOptions& options, const TrainingProgress& progress) {
+  return train_checked(utterances, options, prior.feature_config, &prior, progress);
 }
 
 }  // namespace lipmotion::align

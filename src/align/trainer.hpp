@@ -63,6 +63,33 @@ struct ReferenceTimesOptions {
   void validate() const;
 };
 
+// Maximum a posteriori adaptation of a prior speaker's model to a new voice (adapt_acoustic_model;
+// Gauvain & Lee 1994, as HTK's HERest -u mvw with MAP): each Gaussian's statistics are mixed with
+// its prior parameters weighted as `prior_weight` (tau) frames, so that states the new voice's
+// data barely visits stay near the prior and well-observed ones move to the data:
+// mean = (tau prior_mean + sum gamma x) / (tau + sum gamma), and likewise the second moments and,
+// over a state's components, the weights. Transitions are re-estimated by maximum likelihood
+// (every frame teaches them).
+struct MapAdaptationOptions {
+  double prior_weight = 10.0;
+  bool variances = false;  // adapt the variances too (else the prior's are kept)
+  bool weights = false;    // adapt the mixture weights too
+  int iterations = 4;      // EM passes, each against the same prior
+  void validate() const;
+};
+
+// The statistics that align() judges new audio by (AcousticModel::scores and mismatches), measured
+// on utterances the model did not see: the training utterances split into `folds` (utterance i in
+// fold i mod folds), each held-out fold aligned and recognised by a model trained as this one on
+// the other folds. A model from a few dozen clips fits its training clips far better than new
+// clips of the same voice, so their own figures would refuse every new clip. Folds are held out
+// in order until `min_utterances` utterances have been measured (or every fold has).
+struct HeldOutOptions {
+  int folds = 4;  // below 2: the training utterances' own figures
+  int min_utterances = 40;
+  void validate() const;
+};
+
 struct TrainingOptions {
   int flat_start_iterations = 3;   // single-Gaussian passes from the flat start (HTK tutorial: 3)
   // SIL starts from the first and last frames of every utterance (recordings begin and end in
@@ -84,6 +111,8 @@ struct TrainingOptions {
   SentenceGraphOptions graph{.silence_between_words = false, .optional_edge_silence = false};
   WordHmmOptions word_hmms;
   ReferenceTimesOptions reference_times;
+  MapAdaptationOptions adaptation;  // adapt_acoustic_model only
+  HeldOutOptions held_out;
   unsigned threads = 0;  // 0: all cores
   void validate() const;
 };
@@ -96,6 +125,14 @@ using TrainingProgress = std::function<void(int, int, int, double)>;
 // none remains. The result depends only on the inputs, not on the number of threads.
 AcousticModel train_acoustic_model(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
                                    const std::string& feature_config, const TrainingProgress& progress = {});
+
+// The same from a prior speaker's model instead of a flat start: its phone HMMs (its word HMMs
+// left out; its topology, mixtures, variance floor and features kept) MAP-adapted to `utterances`
+// (options.adaptation), then word HMMs as options.word_hmms say. The flat start's options
+// (topology, mixtures, passes, variance floor scale) do not apply. Error when the utterances'
+// features have another dimension than the prior's.
+AcousticModel adapt_acoustic_model(const AcousticModel& prior, std::span<const TrainingUtterance> utterances,
+                                   const TrainingOptions& options, const TrainingProgress& progress = {});
 
 // Statistics of one expectation pass, exposed for tests of EM's monotonicity.
 struct PassStatistics {
@@ -112,6 +149,13 @@ enum class ReestimationScope { everything, word_hmms_and_silence };
 // statistics of the E-step (the data's log-likelihood under the model before the update).
 PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtterance> utterances,
                           const TrainingOptions& options, ReestimationScope scope = ReestimationScope::everything);
+
+// One MAP adaptation pass (MapAdaptationOptions): E-step over all utterances as reestimate()'s,
+// M-step mixing the statistics with `prior`'s Gaussians. `model`'s states must begin with
+// `prior`'s, component for component; states beyond them (word HMMs) are re-estimated by maximum
+// likelihood.
+PassStatistics map_reestimate(AcousticModel& model, const AcousticModel& prior, std::span<const TrainingUtterance> utterances,
+                              const TrainingOptions& options, ReestimationScope scope = ReestimationScope::everything);
 
 // Raises every state from `first_state` on to `components` mixture components by splitting the
 // heaviest one in two (means moved 0.2 standard deviations apart, weights halved), as HTK's HHEd

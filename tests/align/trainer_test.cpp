@@ -309,6 +309,100 @@ TEST(Trainer, ReferenceTimesTeachTheReferencesConvention) {
   EXPECT_THROW(options.validate(), UsageError);
 }
 
+// The corpus as another voice would say it: every frame moved, silence too.
+Synthetic shifted(Synthetic corpus, const Eigen::Vector3d& offset) {
+  for (TrainingUtterance& u : corpus.utterances) u.features.rowwise() += offset.transpose();
+  return corpus;
+}
+
+TEST(Trainer, MapPassMixesTheStatisticsWithThePriorAsItsDefinitionSays) {
+  TrainingOptions options = quick_options();
+  options.held_out.folds = 0;
+  const AcousticModel prior = train_acoustic_model(make_corpus(30, 5).utterances, options, "X");
+  const Synthetic voice = shifted(make_corpus(20, 9), Eigen::Vector3d(0.6, -0.4, 0.3));
+  // From the same model both passes have the same posteriors: the ML pass gives each component's
+  // sum gamma x / sum gamma and its weight, from which the MAP estimates follow by definition.
+  AcousticModel ml = prior;
+  reestimate(ml, voice.utterances, options);
+  options.adaptation = {.prior_weight = 7.0, .variances = true, .weights = true, .iterations = 1};
+  AcousticModel map = prior;
+  map_reestimate(map, prior, voice.utterances, options);
+  const double tau = options.adaptation.prior_weight;
+  int checked = 0;
+  for (std::size_t s = 0; s < prior.states.size(); ++s) {
+    const DiagonalGmm &p = prior.states[s], &m = ml.states[s], &a = map.states[s];
+    // The component occupancies n_k, from the first dimension's mean: a = (tau p + n m) / (tau + n).
+    Eigen::VectorXd n(p.components());
+    for (Eigen::Index k = 0; k < p.components(); ++k) {
+      const double lambda = (a.means(k, 0) - p.means(k, 0)) / (m.means(k, 0) - p.means(k, 0));
+      n[k] = tau * lambda / (1.0 - lambda);
+    }
+    if (!(n.array() > 2.0).all() || !std::isfinite(n.sum())) continue;  // ML keeps what little data cannot move
+    for (Eigen::Index k = 0; k < p.components(); ++k) {
+      for (Eigen::Index d = 1; d < 3; ++d)
+        EXPECT_NEAR(a.means(k, d), (tau * p.means(k, d) + n[k] * m.means(k, d)) / (tau + n[k]), 1e-6) << s;
+      for (Eigen::Index d = 0; d < 3; ++d) {
+        if (m.variances(k, d) <= ml.variance_floor[d] || a.variances(k, d) <= map.variance_floor[d]) continue;  // floored
+        const double prior_second = p.variances(k, d) + p.means(k, d) * p.means(k, d);
+        const double data_second = m.variances(k, d) + m.means(k, d) * m.means(k, d);
+        EXPECT_NEAR(a.variances(k, d), (tau * prior_second + n[k] * data_second) / (tau + n[k]) - a.means(k, d) * a.means(k, d),
+                    1e-6) << s;
+      }
+      EXPECT_NEAR(m.weights[k], n[k] / n.sum(), 1e-6) << s;
+      EXPECT_NEAR(a.weights[k], (tau * p.weights[k] + n[k]) / (tau + n.sum()), 1e-6) << s;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 20);
+
+  // tau weighs the prior: with a huge one the Gaussians stay the prior's.
+  options.adaptation.prior_weight = 1e6;
+  AcousticModel stiff = prior;
+  map_reestimate(stiff, prior, voice.utterances, options);
+  for (std::size_t s = 0; s < prior.states.size(); ++s)
+    EXPECT_LT((stiff.states[s].means - prior.states[s].means).cwiseAbs().maxCoeff(), 1e-3) << s;
+}
+
+TEST(Trainer, AdaptsAPriorModelWithWordHmmsToANewVoice) {
+  TrainingOptions options = quick_options();
+  options.held_out.folds = 0;
+  options.word_hmms = {.enabled = true, .min_count = 5, .iterations = 2};
+  const AcousticModel prior = train_acoustic_model(make_corpus(30, 5).utterances, options, "PRIOR");
+  ASSERT_FALSE(prior.word_hmms.empty());
+  const Synthetic voice = shifted(make_corpus(12, 21), Eigen::Vector3d(0.9, -0.7, 0.5));
+  TrainingOptions adapt = quick_options();
+  adapt.held_out.folds = 0;
+  adapt.adaptation.prior_weight = 5.0;
+  const AcousticModel adapted = adapt_acoustic_model(prior, voice.utterances, adapt);
+  // The prior's phone HMMs, its word HMMs and their states left out, its features kept.
+  EXPECT_TRUE(adapted.word_hmms.empty());
+  EXPECT_EQ(adapted.feature_config, "PRIOR");
+  std::size_t phone_states = 0;
+  for (const PhoneHmm& hmm : prior.hmms) phone_states += hmm.states.size();
+  EXPECT_EQ(adapted.states.size(), phone_states - 1);  // sp shares SIL's middle state
+  EXPECT_GE(boundaries_found(adapted, voice), 0.95);
+  adapted.validate();
+  TrainingUtterance flat = voice.utterances.front();
+  flat.features.conservativeResize(Eigen::NoChange, 2);
+  EXPECT_THROW(adapt_acoustic_model(prior, std::vector<TrainingUtterance>{flat}, adapt), Error);
+}
+
+TEST(Trainer, RefusalStatisticsComeFromHeldOutUtterances) {
+  const Synthetic corpus = make_corpus(16, 4);
+  TrainingOptions options = quick_options();
+  options.held_out.folds = 0;
+  const AcousticModel own = train_acoustic_model(corpus.utterances, options, "X");
+  options.held_out = {.folds = 4, .min_utterances = 100};
+  const AcousticModel held_out = train_acoustic_model(corpus.utterances, options, "X");
+  EXPECT_EQ(own.mismatches.count, 16u);
+  EXPECT_EQ(held_out.mismatches.count, 16u);  // every fold held out: fewer than 100 utterances
+  // The same model; only the statistics differ, unseen utterances scoring no better.
+  EXPECT_EQ(own.states.front().means, held_out.states.front().means);
+  EXPECT_LE(held_out.scores.mean, own.scores.mean + 1e-9);
+  options.held_out.min_utterances = 4;  // one fold of four utterances is enough
+  EXPECT_EQ(train_acoustic_model(corpus.utterances, options, "X").mismatches.count, 4u);
+}
+
 TEST(Trainer, RejectsUnusableInput) {
   EXPECT_THROW(train_acoustic_model({}, quick_options(), "X"), Error);
   Synthetic corpus = make_corpus(1, 3);
@@ -322,6 +416,12 @@ TEST(Trainer, RejectsUnusableInput) {
   EXPECT_THROW(bad.validate(), UsageError);
   bad = quick_options();
   bad.word_hmms.mixtures = 1;  // fewer than the phones' 2
+  EXPECT_THROW(bad.validate(), UsageError);
+  bad = quick_options();
+  bad.adaptation.prior_weight = 0.0;
+  EXPECT_THROW(bad.validate(), UsageError);
+  bad = quick_options();
+  bad.held_out.folds = -1;
   EXPECT_THROW(bad.validate(), UsageError);
 }
 

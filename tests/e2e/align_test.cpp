@@ -280,6 +280,22 @@ TEST_F(AlignCli, BadInputsAreClearErrors) {
   expect_no_output();
 }
 
+TEST_F(AlignCli, AnEvaluationThatAlignsNothingIsAnError) {
+  // Each clip's reference is the next clip's sentence: the shipped model refuses all three.
+  const std::vector<std::string> ids = testing::sample_ids();
+  fs::create_directories(temp("wrong"));
+  std::vector<std::string> args = {"aligner", "evaluate"};
+  for (std::size_t i = 0; i < 3; ++i) {
+    fs::copy_file(sample_align(ids[i + 1]), temp("wrong") / (ids[i] + ".align"));
+    args.push_back(sample_video(ids[i]).string());
+  }
+  args.insert(args.end(), {"--transcripts", temp("wrong").string(), "--aligner", shipped_model().string(), "--no-recognition"});
+  const auto result = run_cli(args);
+  EXPECT_TRUE(testing::is_one_error_line(result, "aligned none of the 3 clips", 1));
+  EXPECT_EQ(result.out, "");
+  EXPECT_EQ(result.err.find("inf"), std::string::npos) << result.err;
+}
+
 // Twenty embedded clips for training through a split file, the other ten held out.
 class AlignTraining : public testing::TempDirTest {
  protected:
@@ -318,6 +334,21 @@ class AlignTraining : public testing::TempDirTest {
                                      "--mixtures", "1", "--flat-iterations", "2", "-o", model.string()};
     args.insert(args.end(), options.begin(), options.end());
     return run_cli(args);
+  }
+  // The 'test' clips' .align files, each holding the next test clip's sentence.
+  fs::path wrong_transcripts() {
+    const std::vector<std::string> ids = testing::sample_ids();
+    fs::create_directories(temp("wrong"));
+    for (std::size_t i = 20; i < ids.size(); ++i)
+      fs::copy_file(sample_align(ids[i + 1 < ids.size() ? i + 1 : 20]), temp("wrong") / (ids[i] + ".align"),
+                    fs::copy_options::overwrite_existing);
+    return temp("wrong");
+  }
+  // `aligner evaluate` on the 'test' clips with `transcripts`, the model's own refusal checks on.
+  testing::CliResult evaluate_checked(const fs::path& model, const fs::path& transcripts) {
+    return run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts", transcripts.string(), "--split",
+                    temp("split.tsv").string(), "--role", "test", "--aligner", model.string(), "--no-recognition",
+                    "--report", temp("report.json").string()});
   }
   static std::string bytes(const fs::path& p) {
     std::ifstream f(p, std::ios::binary);
@@ -459,6 +490,60 @@ TEST_F(AlignTraining, WordHmmsTrainDeterministicallyAndAlign) {
   const auto bad = train(temp("bad.hmm"), {"--word-hmms", "--word-hmm-states", "0"});
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
   EXPECT_FALSE(fs::exists(temp("bad.hmm")));
+}
+
+TEST_F(AlignTraining, TwentyClipsAcceptTheirVoicesNewSentences) {
+  // Trained from a flat start on the 20 clips' words, the refusal statistics measured on held-out
+  // folds. (So rough a model cannot tell wrong sentences of the same grammar from right ones; adapted
+  // from another voice's model it can: AdaptsAnotherVoicesModelToPlainTextClips.)
+  ASSERT_EQ(run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(),
+                     "--split", temp("split.tsv").string(), "--role", "train", "--no-reference-times", "-o",
+                     temp("twenty.hmm").string()})
+                .exit_code,
+            0);
+  const auto right = evaluate_checked(temp("twenty.hmm"), sample_dir() / "align");
+  ASSERT_EQ(right.exit_code, 0) << right.err;
+  EXPECT_NE(right.out.find("clips aligned        10/10"), std::string::npos) << right.out;
+  // Judged by the training clips' own figures, as before, the new sentences are refused too.
+  ASSERT_EQ(run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(),
+                     "--split", temp("split.tsv").string(), "--role", "train", "--no-reference-times", "--held-out-folds",
+                     "0", "-o", temp("own.hmm").string()})
+                .exit_code,
+            0);
+  const auto own = evaluate_checked(temp("own.hmm"), sample_dir() / "align");
+  if (own.exit_code == 0) {
+    EXPECT_LE(nlohmann::json::parse(std::ifstream(temp("report.json")))["aligned"].get<int>(), 5) << own.out;
+  }
+}
+
+TEST_F(AlignTraining, AdaptsAnotherVoicesModelToPlainTextClips) {
+  const fs::path prior = testing::shipped_model_file("aligner_free.hmm");
+  const auto adapted = train_on_plain_text(temp("adapted.hmm"), {"--adapt-from", prior.string(), "--verbose"});
+  ASSERT_EQ(adapted.exit_code, 0) << adapted.err;
+  EXPECT_NE(adapted.err.find("training on 20 utterances, adapted from "), std::string::npos) << adapted.err;
+  EXPECT_NE(adapted.err.find("phone pairs from " + prior.string()), std::string::npos) << adapted.err;  // its corrections
+  ASSERT_EQ(train_on_plain_text(temp("again.hmm"), {"--adapt-from", prior.string(), "--threads", "1"}).exit_code, 0);
+  EXPECT_EQ(bytes(temp("adapted.hmm")), bytes(temp("again.hmm")));
+  const auto right = evaluate_checked(temp("adapted.hmm"), sample_dir() / "align");
+  ASSERT_EQ(right.exit_code, 0) << right.err;
+  EXPECT_NE(right.out.find("clips aligned        10/10"), std::string::npos) << right.out;
+  const double adapted_20ms = nlohmann::json::parse(std::ifstream(temp("report.json")))["within_20ms"].get<double>();
+  EXPECT_TRUE(testing::is_one_error_line(evaluate_checked(temp("adapted.hmm"), wrong_transcripts()),
+                                         "aligned none of the 10 clips", 1));
+  // From a flat start the same 20 clips teach far less.
+  ASSERT_EQ(train_on_plain_text(temp("flat.hmm"), {}).exit_code, 0);
+  ASSERT_EQ(evaluate(temp("flat.hmm")).exit_code, 0);
+  const double flat_20ms = nlohmann::json::parse(std::ifstream(temp("report.json")))["within_20ms"].get<double>();
+  EXPECT_GE(adapted_20ms, 0.85);
+  EXPECT_GT(adapted_20ms, flat_20ms + 0.1);
+
+  // The prior's features are the model's: another configuration is a usage error.
+  std::ofstream(temp("grid.cfg")) << "TARGETKIND = MFCC_E_D_A_Z\n";
+  const auto configured = train_on_plain_text(temp("x.hmm"), {"--adapt-from", prior.string(), "--config", temp("grid.cfg").string()});
+  EXPECT_TRUE(testing::is_one_error_line(configured, "keeps the prior model's features", 2));
+  EXPECT_EQ(train_on_plain_text(temp("x.hmm"), {"--adapt-from", temp("missing.hmm").string()}).exit_code, 2);
+  EXPECT_EQ(train_on_plain_text(temp("x.hmm"), {"--adapt-from", prior.string(), "--map-prior-weight", "0"}).exit_code, 2);
+  EXPECT_FALSE(fs::exists(temp("x.hmm")));
 }
 
 }  // namespace
