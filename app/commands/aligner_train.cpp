@@ -61,7 +61,8 @@ Runner setup(CLI::App& app) {
   app.add_flag("!--no-boundary-corrections", task->learn_boundary_corrections,
                "Do not learn boundary corrections. By default, when the transcripts have word times (.align .json "
                ".TextGrid .lab), the model learns per phone pair how its word boundaries differ from them and "
-               "corrects new alignments by as much (Toledano et al. 2003)");
+               "corrects new alignments by as much (Toledano et al. 2003); with --adapt-from and plain-text transcripts, do "
+               "not keep the prior's");
   app.add_option("--boundary-min-count", task->boundary_corrections.min_count,
                  "Reference boundaries a phone pair needs for a correction")->capture_default_str();
   app.add_option("--boundary-max-shift", task->boundary_corrections.max_shift,
