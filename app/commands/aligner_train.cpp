@@ -92,6 +92,9 @@ Runner setup(CLI::App& app) {
   app.add_option("--held-out-utterances", t.held_out.min_utterances,
                  "Folds are held out until this many utterances are measured (or all are)")
       ->capture_default_str();
+  app.add_option("--held-out-max-corpus", t.held_out.max_corpus,
+                 "Larger corpora are judged by their training utterances' own figures")
+      ->capture_default_str();
   app.add_option("--threads", t.threads, "Threads (0: all cores)")->capture_default_str();
   app.add_option("-o,--output", task->output, "The model file to write")->required();
   return [task]() { align::train_aligner(*task); };

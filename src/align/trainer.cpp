@@ -370,6 +370,7 @@ void MapAdaptationOptions::validate() const {
 void HeldOutOptions::validate() const {
   if (folds < 0 || folds > 100) throw UsageError("held-out folds must be 0 to 100");
   if (min_utterances < 1 || min_utterances > 1000000) throw UsageError("held-out utterances must be 1 to 1000000");
+  if (max_corpus < 0) throw UsageError("the largest corpus with held-out statistics must be at least 0");
 }
 
 void TrainingOptions::validate() const {
@@ -642,7 +643,7 @@ AcousticModel train_usable(std::span<const TrainingUtterance> usable, const Trai
 void measure_held_out(AcousticModel& model, std::span<const TrainingUtterance> usable, const TrainingOptions& options,
                       const std::string& feature_config, const AcousticModel* prior) {
   const std::size_t folds = std::min(static_cast<std::size_t>(options.held_out.folds), usable.size());
-  if (folds < 2) return;
+  if (folds < 2 || usable.size() > static_cast<std::size_t>(options.held_out.max_corpus)) return;
   UtteranceFigures held_out;
   std::size_t measured = 0;
   for (std::size_t fold = 0; fold < folds && measured < static_cast<std::size_t>(options.held_out.min_utterances); ++fold) {

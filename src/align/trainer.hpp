@@ -83,10 +83,13 @@ struct MapAdaptationOptions {
 // fold i mod folds), each held-out fold aligned and recognised by a model trained as this one on
 // the other folds. A model from a few dozen clips fits its training clips far better than new
 // clips of the same voice, so their own figures would refuse every new clip. Folds are held out
-// in order until `min_utterances` utterances have been measured (or every fold has).
+// in order until `min_utterances` utterances have been measured (or every fold has). A corpus of
+// more than `max_corpus` utterances keeps its own figures: a model from that many fits new clips
+// about as well as its own, and the held-out spread would only loosen the check.
 struct HeldOutOptions {
   int folds = 4;  // below 2: the training utterances' own figures
   int min_utterances = 40;
+  int max_corpus = 160;
   void validate() const;
 };
 

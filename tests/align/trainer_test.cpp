@@ -401,6 +401,10 @@ TEST(Trainer, RefusalStatisticsComeFromHeldOutUtterances) {
   EXPECT_LE(held_out.scores.mean, own.scores.mean + 1e-9);
   options.held_out.min_utterances = 4;  // one fold of four utterances is enough
   EXPECT_EQ(train_acoustic_model(corpus.utterances, options, "X").mismatches.count, 4u);
+  options.held_out.max_corpus = 15;  // a larger corpus keeps its own figures
+  const AcousticModel large = train_acoustic_model(corpus.utterances, options, "X");
+  EXPECT_EQ(large.mismatches.count, 16u);
+  EXPECT_EQ(large.mismatches.mean, own.mismatches.mean);
 }
 
 TEST(Trainer, RejectsUnusableInput) {
