@@ -37,6 +37,9 @@ inline void add_build_options(CLI::App& app, speaker::SpeakerBuildOptions& optio
       app.add_option("--annotate-frames", options.annotate_frames, "Frames in the face model's training sample")
           ->capture_default_str(),
       app.add_flag("!--no-preview", options.preview, "No report/preview.mp4"),
+      app.add_option("--adapt-from", options.aligner_prior,
+                     "Prior aligner the speaker's is adapted from (default: the shipped speaker's)"),
+      app.add_flag("!--no-adapt", options.adapt, "Train the aligner from a flat start instead of adapting a prior's"),
   };
 }
 

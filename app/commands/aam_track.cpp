@@ -26,6 +26,9 @@ Runner setup(CLI::App& app) {
                  "Unexplained texture (RMS, normalised units) beyond which the face counts as lost")
       ->capture_default_str();
   app.add_option("--predictor", request->options.predictor, "dlib's 68-point shape predictor")->capture_default_str();
+  app.add_option("--detect-size", request->options.detect_size,
+                 "Longer side, in pixels, of the frames dlib's face detector sees (larger frames are shrunk for it)")
+      ->capture_default_str();
   return [request, models]() {
     models->resolve();
     const face::FaceTrack result = face::track_to_files(*request);

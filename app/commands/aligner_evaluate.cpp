@@ -4,6 +4,7 @@
 
 #include "align/tasks.hpp"
 #include "command.hpp"
+#include "speaker_option.hpp"
 #include "pronunciation_options.hpp"
 
 namespace lipmotion::cli {
@@ -16,7 +17,8 @@ Runner setup(CLI::App& app) {
   app.add_option("--split", task->corpus.split, "File of `ID ROLE` lines selecting utterances (with --role)");
   app.add_option("--role", task->corpus.role, "Role to evaluate from --split, e.g. test");
   add_pronunciation_options(app, task->pronunciation);
-  app.add_option("--aligner", task->model, "Aligner model (default: the shipped GRID s1 model)");
+  auto models = ModelOptions::add_to(app);
+  models->add(app, "--aligner", task->model, SpeakerModel::aligner, "Aligner model");
   app.add_flag("!--no-recognition", task->recognize, "Skip phone recognition");
   app.add_option("--lm-scale", task->recognition.language_model_scale, "Phone bigram weight in recognition")->capture_default_str();
   app.add_option("--insertion-penalty", task->recognition.phone_insertion_log_penalty,
@@ -34,7 +36,8 @@ Runner setup(CLI::App& app) {
   app.add_option("--report", task->report, "JSON file with every clip's figures");
   app.add_option("--figure", task->figure,
                  "Figure of the boundary errors, .png or .svg (its gnuplot data and script are written beside it)");
-  return [task]() {
+  return [task, models]() {
+    models->resolve();
     const std::string summary = align::evaluate_aligner(*task).text();
     std::fwrite(summary.data(), 1, summary.size(), stdout);
   };

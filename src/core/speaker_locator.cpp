@@ -86,6 +86,15 @@ std::vector<fs::path> default_speaker_candidates() {
   return places;
 }
 
+fs::path find_shipped_speaker() {
+  std::string looked;
+  for (const fs::path& place : default_speaker_candidates()) {
+    if (is_speaker_dir(place)) return place;
+    looked += (looked.empty() ? "" : ", ") + place.string();
+  }
+  throw Error(fmt::format("no shipped speaker found (looked in {})", looked));
+}
+
 fs::path find_speaker(const fs::path& requested) {
   if (!requested.empty()) {
     if (!is_speaker_dir(requested))
@@ -99,13 +108,11 @@ fs::path find_speaker(const fs::path& requested) {
                   env);
     return env;
   }
-  std::string looked;
-  for (const fs::path& place : default_speaker_candidates()) {
-    if (is_speaker_dir(place)) return place;
-    looked += (looked.empty() ? "" : ", ") + place.string();
+  try {
+    return find_shipped_speaker();
+  } catch (const Error& e) {
+    throw Error(fmt::format("no speaker found: give --speaker DIR or set {} ({})", kSpeakerEnvironmentVariable, e.what()));
   }
-  throw Error(fmt::format("no speaker found: give --speaker DIR or set {} (looked in {})",
-                          kSpeakerEnvironmentVariable, looked));
 }
 
 fs::path speaker_model_file(const fs::path& speaker_dir, SpeakerModel model, std::string_view dynamics_kind) {

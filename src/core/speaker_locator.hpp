@@ -27,8 +27,12 @@ inline constexpr std::string_view kSpeakerManifest = "speaker.json";
 // listing the places looked in when none is.
 std::filesystem::path find_speaker(const std::filesystem::path& requested);
 
-// The places tried after an explicit request, in order (for messages and docs).
+// The places tried after an explicit request and LIPMOTION_SPEAKER, in order (for messages and docs).
 std::vector<std::filesystem::path> default_speaker_candidates();
+
+// The shipped speaker (the installed default, else the source tree's), whatever LIPMOTION_SPEAKER
+// says: the prior a new speaker's aligner is adapted from. Error when neither is there.
+std::filesystem::path find_shipped_speaker();
 
 // The file of `model` in the speaker folder `speaker_dir`: from its speaker.json's "models" when it
 // has one, else the conventional name. `dynamics_kind` names the dynamics model (dpds, slds …);

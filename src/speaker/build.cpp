@@ -18,6 +18,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/parallel.hpp"
+#include "core/speaker_locator.hpp"
 #include "core/text.hpp"
 #include "dynamics/tasks.hpp"
 #include "eval/metrics.hpp"
@@ -170,6 +171,10 @@ class Builder {
     Progress progress("reading clips", clips_.size());
     parallel_for(clips_.size(), [&](std::size_t i) {
       Clip& clip = clips_[i];
+      if (clip.result.transcript.empty()) {  // left out already: not worth reading
+        progress.advance();
+        return;
+      }
       try {
         clip.media_sha = sha256_of_file(clip.result.media);
         if (!clip.result.transcript.empty()) clip.transcript_sha = sha256_of_file(clip.result.transcript);
@@ -320,8 +325,13 @@ class Builder {
   // ---- aligner: trained on the training clips' transcripts.
   bool train_aligner() {
     const fs::path model = work_ / "aligner.hmm";
+    const fs::path prior = options_.adapt ? (options_.aligner_prior.empty()
+                                                 ? speaker_model_file(find_shipped_speaker(), SpeakerModel::aligner)
+                                                 : options_.aligner_prior)
+                                          : fs::path();
     Json key = version_key();
     key["pass"] = "aligner";
+    key["prior"] = prior.empty() ? std::string() : sha256_of_file(prior);
     for (const Clip* clip : training_clips()) key["clips"].push_back(clip_key(*clip));
     if (is_fresh(model, key)) {
       aligner_sha_ = sha256_of_file(model);
@@ -330,6 +340,7 @@ class Builder {
     align::AlignerTrainTask task;
     task.corpus = corpus_of(training_clips(), "train");
     task.pronunciation.guess = [](std::string_view word) { return synth::guess_pronunciation(word); };
+    task.adapt_from = prior;
     task.output = model;
     align::train_aligner(task);
     record_key(model, key);
@@ -612,6 +623,7 @@ class Builder {
       inputs.clips.push_back({clip.result.id, clip.result.media, clip.result.transcript, std::string(role_name(clip.result.role)),
                               clip.media_sha, clip.transcript_sha, clip.result.used, clip.result.problem});
     inputs.options = Json{{"annotate_frames", options_.annotate_frames},
+                          {"aligner", options_.adapt ? "adapted from a prior speaker's" : "flat start"},
                           {"held_out", std::count_if(clips_.begin(), clips_.end(), [](const Clip& c) {
                              return usable_clip(c) && c.result.role == ClipRole::held_out;
                            })},
@@ -638,6 +650,7 @@ void SpeakerBuildOptions::validate() const {
   if (annotate_frames < 20 || annotate_frames > 5000) throw UsageError("--annotate-frames must be 20 to 5000");
   if (held_out && *held_out > 1000) throw UsageError("--held-out must be at most 1000 clips");
   if (held_out && !held_out_list.empty()) throw UsageError("give --held-out or --held-out-list, not both");
+  if (!adapt && !aligner_prior.empty()) throw UsageError("--adapt-from and --no-adapt: give one");
   // The speaker folder inside a recordings folder would feed its own work files back as recordings.
   const fs::path speaker_folder = fs::weakly_canonical(fs::absolute(output));
   for (const fs::path& input : inputs) {
@@ -679,6 +692,8 @@ void write_plan_options(const fs::path& jobs_dir, const SpeakerBuildOptions& opt
             {"transcripts", options.transcripts.empty() ? std::string() : fs::absolute(options.transcripts).string()},
             {"models", models},
             {"annotate_frames", options.annotate_frames},
+            {"adapt", options.adapt},
+            {"aligner_prior", options.aligner_prior.empty() ? std::string() : fs::absolute(options.aligner_prior).string()},
             {"preview", options.preview}};
   if (options.held_out) plan["held_out"] = *options.held_out;
   if (!options.held_out_list.empty()) plan["held_out_list"] = fs::absolute(options.held_out_list).string();
@@ -698,6 +713,8 @@ SpeakerBuildOptions read_plan_options(const fs::path& jobs_dir) {
     for (const Json& kind : plan.at("models")) options.models.push_back(dynamics::parse_kind(kind.get<std::string>()));
     options.annotate_frames = plan.at("annotate_frames").get<int>();
     options.preview = plan.at("preview").get<bool>();
+    options.adapt = plan.at("adapt").get<bool>();
+    options.aligner_prior = plan.at("aligner_prior").get<std::string>();
     if (plan.contains("held_out")) options.held_out = plan.at("held_out").get<std::size_t>();
     if (plan.contains("held_out_list")) options.held_out_list = plan.at("held_out_list").get<std::string>();
   } catch (const nlohmann::json::exception& e) {

@@ -40,6 +40,11 @@ struct SpeakerBuildOptions {
                                               // a tenth of them, at least 1 and at most 20
   std::filesystem::path held_out_list;        // or: a file naming them, one ID a line
   int annotate_frames = 400;                  // frames in the face model's training sample
+  // The aligner is MAP-adapted from this prior speaker's aligner (align::AlignerTrainTask::
+  // adapt_from): a few minutes of speech are too little for a flat start. Empty: the shipped
+  // speaker's (find_shipped_speaker()); with `adapt` false, a flat start.
+  std::filesystem::path aligner_prior;
+  bool adapt = true;
   bool preview = true;                        // report/preview.mp4
   // The work folder: SPEAKER_DIR/work by default; a plan's (JOBS_DIR/work) with --from.
   std::filesystem::path work;
