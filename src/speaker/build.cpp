@@ -50,6 +50,9 @@ struct Clip {
   bool readable = false;      // its audio decoded
 };
 
+// Words no lexicon has: eSpeak NG's pronunciation, with a warning (as `align` does).
+Pronunciation guess_with_espeak(std::string_view word) { return synth::guess_pronunciation(word); }
+
 // A clip the passes can work on: its audio decodes and it has a transcript.
 bool usable_clip(const Clip& clip) { return clip.readable && !clip.result.transcript.empty(); }
 
@@ -219,7 +222,8 @@ class Builder {
 
   // --held-out-list: the clips it names are held out.
   void hold_out_listed(const std::vector<std::size_t>& usable) {
-    for (const std::string_view line : split(read_file(options_.held_out_list), '\n')) {
+    const std::string list = read_file(options_.held_out_list);
+    for (const std::string_view line : split(list, '\n')) {
       const std::string id(trim(line));
       if (id.empty() || id.front() == '#') continue;
       const auto it = std::find_if(clips_.begin(), clips_.end(), [&](const Clip& c) { return c.result.id == id; });
@@ -339,7 +343,7 @@ class Builder {
     }
     align::AlignerTrainTask task;
     task.corpus = corpus_of(training_clips(), "train");
-    task.pronunciation.guess = [](std::string_view word) { return synth::guess_pronunciation(word); };
+    task.pronunciation.guess = guess_with_espeak;
     task.adapt_from = prior;
     task.output = model;
     align::train_aligner(task);
@@ -366,7 +370,7 @@ class Builder {
       align::AlignCorpusTask task;
       task.corpus = corpus_of(std::vector<const Clip*>(stale.begin(), stale.end()),
                               only != nullptr ? "align-" + *only : std::string("align"));
-      task.pronunciation.guess = [](std::string_view word) { return synth::guess_pronunciation(word); };
+      task.pronunciation.guess = guess_with_espeak;
       task.model = work_ / "aligner.hmm";
       task.output_dir = dir;
       const align::CorpusAlignmentSummary summary = align::align_corpus(task);

@@ -103,8 +103,9 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   for (const Json& clip : manifest["clips"]) {
     held_out += clip["role"] == "held-out" ? 1 : 0;
     used += clip["used"].get<bool>() ? 1 : 0;
-    if (clip["id"].get<std::string>().rfind("talk_", 0) == 0)
+    if (clip["id"].get<std::string>().rfind("talk_", 0) == 0) {
       EXPECT_TRUE(clip["transcript"].get<std::string>().ends_with(".txt"));
+    }
     if (clip["id"] == "stray") {
       EXPECT_FALSE(clip["used"].get<bool>());
       EXPECT_NE(clip["problem"].get<std::string>().find("no transcript"), std::string::npos);
@@ -129,7 +130,8 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   // From another working folder: by --speaker, and by LIPMOTION_SPEAKER.
   const fs::path elsewhere = temp("elsewhere");
   fs::create_directories(elsewhere);
-  CliOptions in_elsewhere{elsewhere, {}, 0};
+  CliOptions in_elsewhere;
+  in_elsewhere.working_dir = elsewhere;
   const CliResult by_option = run_cli({"animate", "--speaker", speaker.string(), "--text", "bin blue at f two now",
                                        "-o", "a.mp4", "--track-out", "a.track.csv"}, {}, in_elsewhere);
   ASSERT_EQ(by_option.exit_code, 0) << by_option.err;
@@ -181,9 +183,10 @@ TEST_F(SpeakerBuildTest, APlanRunByGnuParallelAndAKilledBuildResumedMakeTheSameS
   const std::string lines = file_contents(jobs / "jobs.txt");
   ASSERT_EQ(std::count(lines.begin(), lines.end(), '\n'), 8) << lines;
   EXPECT_NE(lines.find(" speaker clip "), std::string::npos);
-  const CliResult parallel =
-      run_program({(source_dir() / "scripts" / "speaker_parallel").string(), jobs.string(), planned.string(), "2"}, {},
-                  CliOptions{{}, {{"LIPMOTION", lipmotion_binary().string()}}, 0});
+  CliOptions with_this_build;
+  with_this_build.env = {{"LIPMOTION", lipmotion_binary().string()}};
+  const CliResult parallel = run_program(
+      {(source_dir() / "scripts" / "speaker_parallel").string(), jobs.string(), planned.string(), "2"}, {}, with_this_build);
   ASSERT_EQ(parallel.exit_code, 0) << parallel.err;
   // The other: a build killed part-way (after the joint passes, during the per-clip work), then run again.
   const fs::path resumed = temp("b") / "me";
@@ -213,6 +216,17 @@ TEST_F(SpeakerBuildTest, BadCallsAreOneLineErrors) {
                                 "leaves no clip to train on", 2));
   EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", recordings.string(), "-o", recordings.string()}),
                                 "must not be one of the recordings", 2));
+  EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", recordings.string(), "-o", (recordings / "me").string()}),
+                                "nor inside one", 2));
+  const std::vector<std::string> ids = sample_ids();
+  write_file(temp("list.txt"), "# held out\n" + ids[0] + "\nnosuchclip\n");
+  EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", recordings.string(), "-o", temp("me").string(),
+                                         "--held-out-list", temp("list.txt").string()}),
+                                "no clip 'nosuchclip' among the recordings", 2));
+  write_file(temp("list.txt"), ids[0] + "\n" + ids[1] + "\n");
+  EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", recordings.string(), "-o", temp("me").string(),
+                                         "--held-out-list", temp("list.txt").string()}),
+                                "holds out all 2 usable clips", 2));
 }
 
 }  // namespace
