@@ -20,7 +20,8 @@ Runner setup(CLI::App& app) {
   auto plan = std::make_shared<std::filesystem::path>();
   app.footer(
       "Each media file is a clip (ID.mp4 …, folders searched recursively) with its transcript ID.txt (plain words)\n"
-      "or a timed alignment (ID.align .json .TextGrid) beside it or in --transcripts DIR. The build trains the\n"
+      "or a timed alignment (ID.align .json .TextGrid) beside it or in --transcripts DIR; a long recording with\n"
+      "subtitles beside it (ID.srt, ID.vtt) is cut at their cues into clips ID_001 …. The build trains the\n"
       "speaker's aligner on the training clips, aligns every clip, annotates a sample of frames with dlib, builds\n"
       "the face model, tracks every clip, trains the dynamics models on the training clips whose face was never\n"
       "lost, and measures them on the held-out clips. SPEAKER_DIR gets speaker.json, the models, report/ (the\n"
