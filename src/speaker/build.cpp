@@ -53,6 +53,20 @@ struct Clip {
 // Words no lexicon has: eSpeak NG's pronunciation, with a warning (as `align` does).
 Pronunciation guess_with_espeak(std::string_view word) { return synth::guess_pronunciation(word); }
 
+// Warnings off while it lives (and normal verbosity back after, whatever happens).
+class QuietWarnings {
+ public:
+  QuietWarnings() : saved_(verbosity()) {
+    if (saved_ == Verbosity::normal) set_verbosity(Verbosity::quiet);
+  }
+  ~QuietWarnings() { set_verbosity(saved_); }
+  QuietWarnings(const QuietWarnings&) = delete;
+  QuietWarnings& operator=(const QuietWarnings&) = delete;
+
+ private:
+  Verbosity saved_;
+};
+
 // A clip the passes can work on: its audio decodes and it has a transcript.
 bool usable_clip(const Clip& clip) { return clip.readable && !clip.result.transcript.empty(); }
 
@@ -566,6 +580,8 @@ class Builder {
       tracks.push_back(read_track(clip->track));
     }
     const double spread = mean_absolute_deviation(tracks);
+    // The held-out phones back off as the training already warned: not again for every clip.
+    const QuietWarnings quiet;
     for (const dynamics::ModelKind kind : options_.models) {
       const auto model = dynamics::load_model(work_ / (std::string(dynamics::kind_name(kind)) + ".json"));
       eval::TrajectoryComparison comparison(model->dim());
