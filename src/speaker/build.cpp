@@ -47,25 +47,12 @@ struct Clip {
   ClipResult result;
   std::string media_sha, transcript_sha;
   fs::path alignment, track;  // in the work folder, once made
+  FrameRate fps;              // the track's, once made
   bool readable = false;      // its audio decoded
 };
 
 // Words no lexicon has: eSpeak NG's pronunciation, with a warning (as `align` does).
 Pronunciation guess_with_espeak(std::string_view word) { return synth::guess_pronunciation(word); }
-
-// Warnings off while it lives (and normal verbosity back after, whatever happens).
-class QuietWarnings {
- public:
-  QuietWarnings() : saved_(verbosity()) {
-    if (saved_ == Verbosity::normal) set_verbosity(Verbosity::quiet);
-  }
-  ~QuietWarnings() { set_verbosity(saved_); }
-  QuietWarnings(const QuietWarnings&) = delete;
-  QuietWarnings& operator=(const QuietWarnings&) = delete;
-
- private:
-  Verbosity saved_;
-};
 
 // A clip the passes can work on: its audio decodes and it has a transcript.
 bool usable_clip(const Clip& clip) { return clip.readable && !clip.result.transcript.empty(); }
@@ -140,13 +127,14 @@ class Builder {
   }
 
  private:
-  // Runs a pass, timing it; `pass` returns whether it reused the cache for all its work.
+  // Runs a pass, saying (with --verbose) how long it took; `pass` returns whether it reused the
+  // cache for all its work.
   template <typename Pass>
   void timed(const std::string& stage, Pass pass) {
     const auto start = Clock::now();
     const bool reused = pass();
-    report_.stages.push_back({stage, std::chrono::duration<double>(Clock::now() - start).count(), reused});
-    info("speaker build: {} {} in {:.1f} s", stage, reused ? "reused" : "done", report_.stages.back().seconds);
+    info("speaker build: {} {} in {:.1f} s", stage, reused ? "reused" : "done",
+         std::chrono::duration<double>(Clock::now() - start).count());
   }
 
   Json version_key() const { return Json{{"lipmotion", LIPMOTION_VERSION}}; }
@@ -194,7 +182,7 @@ class Builder {
       }
       try {
         clip.media_sha = sha256_of_file(clip.result.media);
-        if (!clip.result.transcript.empty()) clip.transcript_sha = sha256_of_file(clip.result.transcript);
+        clip.transcript_sha = sha256_of_file(clip.result.transcript);
         clip.result.seconds = decode_audio(clip.result.media).duration();
         clip.readable = true;
       } catch (const std::exception& e) {
@@ -505,6 +493,7 @@ class Builder {
 
   static void summarise_track(Clip& clip) {
     const Track track = read_track(clip.track);
+    clip.fps = track.fps;
     clip.result.frames = track.frames();
     if (const std::string* lost = track.find_metadata("lost_frames")) clip.result.lost_frames = std::stoul(*lost);
     const std::vector<face::FramePose> poses = face::read_poses(face::pose_path_for(clip.track));
@@ -528,7 +517,7 @@ class Builder {
   std::vector<Clip*> clean_tracks(ClipRole role) {
     std::map<std::string, std::size_t> rates;
     for (Clip& clip : clips_)
-      if (!clip.track.empty() && clip.result.frames > 0) ++rates[read_track(clip.track).fps.to_string()];
+      if (!clip.track.empty() && clip.result.frames > 0) ++rates[clip.fps.to_string()];
     std::string speaker_rate;
     std::size_t most = 0;
     for (const auto& [rate, count] : rates)
@@ -537,7 +526,7 @@ class Builder {
     for (Clip& clip : clips_) {
       if (clip.track.empty() || clip.result.frames == 0 || clip.result.lost_frames > 0 || clip.result.role != role)
         continue;
-      if (const std::string rate = read_track(clip.track).fps.to_string(); rate != speaker_rate) {
+      if (const std::string rate = clip.fps.to_string(); rate != speaker_rate) {
         clip.result.problem = fmt::format("{} fps where the speaker's clips have {} fps: not used", rate, speaker_rate);
         continue;
       }
@@ -551,13 +540,17 @@ class Builder {
     const std::vector<Clip*> train = clean_tracks(ClipRole::train);
     if (train.empty()) throw Error("no training clip has a clean face track: the report's clips say why", work_);
     bool reused = true;
-    for (Clip* clip : train) clip->result.used = true;
+    Json tracks = Json::array();
+    for (Clip* clip : train) {
+      clip->result.used = true;
+      tracks.push_back(sha256_of_file(clip->track));
+    }
     for (const dynamics::ModelKind kind : options_.models) {
       const fs::path model = work_ / (std::string(dynamics::kind_name(kind)) + ".json");
       Json key = version_key();
       key["pass"] = "dynamics";
       key["kind"] = dynamics::kind_name(kind);
-      for (const Clip* clip : train) key["tracks"].push_back(sha256_of_file(clip->track));
+      key["tracks"] = tracks;
       if (is_fresh(model, key)) continue;
       reused = false;
       dynamics::TrainOptions train_options;
@@ -580,12 +573,16 @@ class Builder {
       tracks.push_back(read_track(clip->track));
     }
     const double spread = mean_absolute_deviation(tracks);
-    // The held-out phones back off as the training already warned: not again for every clip.
-    const QuietWarnings quiet;
     for (const dynamics::ModelKind kind : options_.models) {
       const auto model = dynamics::load_model(work_ / (std::string(dynamics::kind_name(kind)) + ".json"));
       eval::TrajectoryComparison comparison(model->dim());
-      for (const Track& track : tracks) comparison.add(model->most_likely(track.phones), track.features);
+      for (const Track& track : tracks) {
+        // Phones the model did not fit are mapped to their backoff phone here, as the evaluation
+        // does: the training warned about them once, the model would again for every clip.
+        std::vector<PhoneId> phones = track.phones;
+        for (PhoneId& phone : phones) phone = model->parents()[phone];
+        comparison.add(model->most_likely(phones), track.features);
+      }
       HeldOutFigures figures;
       figures.model = dynamics::kind_name(kind);
       figures.clips = tracks.size();

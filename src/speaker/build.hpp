@@ -82,16 +82,9 @@ struct HeldOutFigures {
   double l1 = 0, relative_l1 = 0, rms = 0, velocity_ratio = 0, acceleration_ratio = 0, correlation = 0;
 };
 
-struct StageTime {
-  std::string stage;
-  double seconds = 0;
-  bool reused = false;  // taken from the work cache
-};
-
 struct SpeakerBuildReport {
   std::vector<ClipResult> clips;
   std::vector<HeldOutFigures> held_out;
-  std::vector<StageTime> stages;
   std::filesystem::path speaker_dir;
   std::string summary() const;  // one line
 };

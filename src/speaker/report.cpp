@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/gnuplot.hpp"
 #include "core/log.hpp"
+#include "dynamics/tasks.hpp"
 #include "face/render.hpp"
 #include "face/tracker.hpp"
 #include "media/audio_decoder.hpp"
@@ -93,16 +94,6 @@ std::string report_markdown(const SpeakerBuildReport& report, const std::vector<
   return md;
 }
 
-// The held-out clip's tracked face generated again by the speaker's default dynamics model.
-Track generated_track(const PreviewClip& clip, const fs::path& model_file) {
-  const auto model = dynamics::load_model(model_file);
-  Track track = read_track(clip.track);
-  track.features = model->most_likely(track.phones);
-  track.metadata = {{"model", model_file.filename().string()}};
-  if (!model->face_model_id().empty()) track.metadata.emplace_back("face_model_id", model->face_model_id());
-  return track;
-}
-
 // held_out.png: the clip's two leading face parameters over time, tracked and generated.
 void write_parameter_figure(const Track& tracked, const Track& generated, const std::string& id, const fs::path& staging) {
   std::string data;
@@ -163,9 +154,15 @@ void write_report(const SpeakerBuildReport& report, const ReportInputs& inputs) 
   if (inputs.preview) {
     const StagingFolder staging(inputs.dir);
     const fs::path model_file = inputs.face_model.parent_path() / (std::string(dynamics::kind_name(inputs.models.front())) + ".json");
-    const Track generated = generated_track(*inputs.preview, model_file);
-    const fs::path generated_file = staging.path() / "generated.track.csv";
-    write_track(generated_file, generated);
+    // The held-out clip's phones generated again by the speaker's default dynamics model, as
+    // `lipmotion generate --track` does.
+    dynamics::GenerateOptions generate;
+    generate.model = model_file;
+    generate.track = inputs.preview->track;
+    generate.output = staging.path() / "generated.track.csv";
+    dynamics::generate_track(generate);
+    const fs::path& generated_file = generate.output;
+    const Track generated = read_track(generated_file);
     try {
       write_parameter_figure(read_track(inputs.preview->track), generated, inputs.preview->id, staging.path());
       for (const std::string picture : {"held_out.png", "held_out.svg"})

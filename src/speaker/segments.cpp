@@ -44,8 +44,10 @@ std::vector<Segment> cut_at_cues(const fs::path& media, const std::vector<Cue>& 
     write_text_atomically(dir / (id + ".txt"), cue.text + "\n");
     segments.push_back({id, dir / (id + ".mp4"), dir / (id + ".txt")});
   };
+  std::size_t first_open = 0;  // cues before it are finished: a frame need not look at them
   while (video.next_frame(frame)) {
-    for (std::size_t k = 0; k < cues.size(); ++k) {
+    while (first_open < cues.size() && finished[first_open]) ++first_open;
+    for (std::size_t k = first_open; k < cues.size(); ++k) {
       if (finished[k] || frame.time < cues[k].start) continue;
       if (frame.time >= cues[k].end) {
         if (writers[k]) writers[k]->finish();
