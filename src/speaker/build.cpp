@@ -22,10 +22,13 @@
 #include "core/speaker_locator.hpp"
 #include "core/text.hpp"
 #include "dynamics/tasks.hpp"
+#include "export/face_geometry.hpp"
+#include "export/mouth_calibration.hpp"
 #include "eval/metrics.hpp"
 #include "face/aam_build.hpp"
 #include "face/annotate.hpp"
 #include "face/dlib_landmarks.hpp"
+#include "face/head_motion.hpp"
 #include "face/tracker.hpp"
 #include "media/audio_decoder.hpp"
 #include "media/checksum.hpp"
@@ -93,6 +96,7 @@ class Builder {
     timed("align", [&] { return align_clips(nullptr); });
     timed("track", [&] { return track_clips(nullptr); });
     timed("dynamics", [&] { return train_dynamics(); });
+    timed("face extras", [&] { return learn_face_extras(); });
     timed("measure", [&] { return measure(); });
     timed("install", [&] { return install(); });
     report_.speaker_dir = out_;
@@ -649,6 +653,43 @@ class Builder {
     return reused;
   }
 
+  // ---- face extras: what the face model needs beside it, from the clean training tracks: the
+  // mouth calibration the exports scale by, and the head motion animate draws without a video.
+  bool learn_face_extras() {
+    const std::vector<Clip*> train = clean_tracks(ClipRole::train);
+    Json key = version_key();
+    key["face"] = face_sha_;
+    key["tracks"] = Json::array();
+    for (const Clip* clip : train) key["tracks"].push_back(sha256_of_file(clip->track));
+    bool reused = true;
+    const fs::path calibration = exports::calibration_file_for(work_ / "face.aam");
+    key["pass"] = "mouth calibration";
+    if (!is_fresh(calibration, key)) {
+      reused = false;
+      std::vector<Track> tracks;
+      for (const Clip* clip : train) tracks.push_back(read_track(clip->track));
+      exports::calibrate_mouth(exports::FaceGeometry(face::AamModel::load(work_ / "face.aam")), tracks).save(calibration);
+      record_key(calibration, key);
+    }
+    const fs::path head_motion = face::head_motion_path_for(work_ / "face.aam");
+    key["pass"] = "head motion";
+    if (!is_fresh(head_motion, key)) {
+      reused = false;
+      std::vector<std::vector<face::FramePose>> poses;
+      for (const Clip* clip : train) poses.push_back(face::read_poses(face::pose_path_for(clip->track)));
+      try {
+        face::HeadMotionModel::learn(poses, train.front()->fps).save(head_motion);
+        record_key(head_motion, key);
+      } catch (const Error& e) {
+        // Too few steady frames for a head-motion model: animate then keeps the head still.
+        warn("speaker build: no head motion: {}", describe(e));
+        std::error_code ignored;
+        fs::remove(head_motion, ignored);
+      }
+    }
+    return reused;
+  }
+
   // ---- measure: each model on the clean held-out tracks, generated from their phones.
   bool measure() {
     held_out_ = clean_tracks(ClipRole::held_out);
@@ -702,6 +743,13 @@ class Builder {
   bool install() const {
     std::vector<std::string> files{"aligner.hmm", "face.aam"};
     for (const dynamics::ModelKind kind : options_.models) files.push_back(std::string(dynamics::kind_name(kind)) + ".json");
+    for (const fs::path& extra : face_extra_files(work_ / "face.aam"))
+      if (fs::exists(extra)) {
+        files.push_back(extra.filename().string());
+      } else {
+        std::error_code ignored;
+        fs::remove(out_ / extra.filename(), ignored);  // an earlier build's, not this face's
+      }
     bool reused = true;
     for (const std::string& file : files) {
       const std::string bytes = read_file(work_ / file);

@@ -2,6 +2,8 @@
 
 #include "core/atomic_file.hpp"
 #include "core/speaker_locator.hpp"
+#include "export/mouth_calibration.hpp"
+#include "face/head_motion.hpp"
 #include "media/checksum.hpp"
 
 namespace lipmotion::speaker {
@@ -20,6 +22,10 @@ Json held_out_json(const HeldOutFigures& f) {
               {"correlation", f.correlation}};
 }
 
+std::vector<fs::path> face_extra_files(const fs::path& face_model) {
+  return {exports::calibration_file_for(face_model), face::head_motion_path_for(face_model)};
+}
+
 void write_manifest(const fs::path& speaker_dir, const ManifestInputs& inputs) {
   Json models{{"aligner", "aligner.hmm"}, {"face", "face.aam"}, {"dynamics", Json::object()}};
   Json checksums = Json::object();
@@ -30,6 +36,12 @@ void write_manifest(const fs::path& speaker_dir, const ManifestInputs& inputs) {
     files.push_back(name + ".json");
   }
   models["default_dynamics"] = dynamics::kind_name(inputs.models.front());
+  const std::vector<fs::path> extras = face_extra_files(speaker_dir / "face.aam");
+  for (const auto& [name, file] : {std::pair{"mouth_calibration", extras[0]}, std::pair{"head_motion", extras[1]}})
+    if (fs::exists(file)) {
+      models[name] = file.filename().string();
+      files.push_back(file.filename().string());
+    }
   for (const std::string& file : files) checksums[file] = sha256_of_file(speaker_dir / file);
   Json clips = Json::array();
   for (const ManifestClip& clip : inputs.clips) {

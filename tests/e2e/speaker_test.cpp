@@ -96,7 +96,10 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   EXPECT_EQ(manifest["format"], "lipmotion-speaker");
   EXPECT_EQ(manifest["version"], 1);
   EXPECT_EQ(manifest["models"]["default_dynamics"], "dpds");
-  for (const char* file : {"aligner.hmm", "face.aam", "dpds.json"}) {
+  EXPECT_EQ(manifest["models"]["mouth_calibration"], "face.mouth.json");
+  EXPECT_EQ(manifest["models"]["head_motion"], "head_motion.json");
+  for (const char* file : {"aligner.hmm", "face.aam", "dpds.json", "face.mouth.json", "head_motion.json"}) {
+    ASSERT_TRUE(fs::exists(speaker / file)) << file;
     EXPECT_TRUE(fs::file_size(speaker / file) > 0) << file;
     EXPECT_EQ(manifest["checksums"][file].get<std::string>().size(), 64u) << file;
   }
@@ -135,9 +138,10 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   CliOptions in_elsewhere;
   in_elsewhere.working_dir = elsewhere;
   const CliResult by_option = run_cli({"animate", "--speaker", speaker.string(), "--text", "bin blue at f two now",
-                                       "-o", "a.mp4", "--track-out", "a.track.csv"}, {}, in_elsewhere);
+                                       "-o", "a.mp4", "--track-out", "a.track.csv", "--blendshapes", "a.blend.csv"}, {}, in_elsewhere);
   ASSERT_EQ(by_option.exit_code, 0) << by_option.err;
   EXPECT_GT(fs::file_size(elsewhere / "a.mp4"), 1000u);
+  EXPECT_NE(file_contents(elsewhere / "a.blend.csv").find("JawOpen"), std::string::npos) << "the speaker's own calibration";
   EXPECT_NE(file_contents(elsewhere / "a.track.csv").find("# face_model_id=fnv1a64:"), std::string::npos);
   CliOptions by_env = in_elsewhere;
   by_env.env = {{"LIPMOTION_SPEAKER", speaker.string()}};
@@ -167,7 +171,7 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   const CliResult again = run_cli({"-v", "speaker", "build", recordings.string(), "-o", speaker.string(), "--held-out",
                                    "2", "--annotate-frames", "120", "--no-preview"});
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  for (const char* pass : {"aligner reused", "align reused", "face reused", "track reused", "dynamics reused"})
+  for (const char* pass : {"aligner reused", "align reused", "face reused", "track reused", "dynamics reused", "face extras reused"})
     EXPECT_NE(again.err.find(pass), std::string::npos) << pass << " in " << again.err;
 
   // A clip added: the joint models are made again, but each old clip's reading (checksums,
