@@ -1,6 +1,6 @@
 // lipmotion: the command-line program. Builds the subcommand tree from the registry, parses,
 // runs the chosen command, and turns any error into one line on stderr and an exit code
-// (CONTRACT §9: 0 success, 1 runtime failure, 2 usage error).
+// (docs/CLI.md, "Exit codes": 0 success, 1 runtime failure, 2 usage error).
 #include <algorithm>
 #include <cstdio>
 #include <map>

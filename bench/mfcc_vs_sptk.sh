@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Whole-command comparison of `lipmotion mfcc` with SPTK's pipeline (CONTRACT §3) on the same five
+# Whole-command comparison of `lipmotion mfcc` with SPTK's pipeline (docs/FORMATS.md, "MFCC features") on the same five
 # minutes of GRID audio: the first 100 'train' clips of data/grid_s1/SPLIT.tsv, from
 # ../shared/data/grid_s1, decoded to 16 kHz mono once (ffmpeg) and concatenated. SPTK reads the
 # raw 16-bit samples, lipmotion the same samples as a wav file. Needs hyperfine and sptk.

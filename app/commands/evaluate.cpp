@@ -1,5 +1,5 @@
 // lipmotion evaluate TRACKS… --models dpds,slds,brand,hmm --folds 10 -o REPORT_DIR: the paper's
-// evaluation (section 4, Figure 4), cross-validation split by sequences (CONTRACT §8).
+// evaluation (section 4, Figure 4), cross-validation split by sequences (docs/EVALUATION.md).
 #include <cstdint>
 #include <memory>
 #include <string>

@@ -1,5 +1,5 @@
 // lipmotion generate --model MODEL.json (--labels F.lab | --alignment F.json | --track F.track.csv)
-// --fps F [--sample --seed N] -o OUT.track.csv: face features for a phone sequence (CONTRACT §8).
+// --fps F [--sample --seed N] -o OUT.track.csv: face features for a phone sequence (docs/DYNAMICS.md, "Generation").
 #include <memory>
 #include <string>
 

@@ -1,5 +1,5 @@
 // lipmotion mfcc AUDIO... -o OUT [--config FILE] [--sample-rate N] [--kind KIND] [--NAME VALUE ...]:
-// HTK MFCC of media files (CONTRACT §3); HTK variables by their own names.
+// HTK MFCC of media files (docs/FORMATS.md, "MFCC features"); HTK variables by their own names.
 #include <memory>
 #include <string>
 #include <vector>

@@ -15,7 +15,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--text-file", options->text_file, "Read the text from this UTF-8 file instead");
   app.add_option("-o,--output", options->output, "The speech: 16-bit mono WAV at 22050 Hz")->required();
   app.add_option("--alignment", options->alignment,
-                 "Also write the words' and phones' times (.json, .lab or .TextGrid, CONTRACT §4)");
+                 "Also write the words' and phones' times (.json, .lab or .TextGrid: docs/FORMATS.md, \"Alignments\")");
   app.add_option("--voice", options->speech.voice, "eSpeak NG English voice (en-us, en-gb, en-us+f3 …)")
       ->capture_default_str();
   app.add_option("--rate", options->speech.rate, "Speaking rate in words per minute (80 to 450)")->capture_default_str();

@@ -1,5 +1,5 @@
 // lipmotion stream --model M --fps F: timed phone labels on stdin, face features on stdout as
-// soon as each frame is determined (CONTRACT §8).
+// soon as each frame is determined (docs/DYNAMICS.md, "Streaming").
 #include <iostream>
 #include <memory>
 #include <string>
@@ -21,10 +21,11 @@ Runner setup(CLI::App& app) {
   auto lookahead = std::make_shared<std::size_t>(25);
   app.footer(
       "Input, one phone a line, in time order: START END PHONE (seconds), e.g. '0.00 0.32 SIL'; blank lines and\n"
-      "lines starting with # are skipped. Output: a track (CONTRACT §5: '# fps=F', header, one row per frame),\n"
-      "each row written and flushed once its frame is determined: when a label reaches the frame's end (voting\n"
-      "as in §5). dpds, slds, hmm and arhmm then emit the frame at once, in O(d) memory; brand needs lookahead\n"
-      "(--lookahead frames, default 25 = 1 s at 25 fps) because its trajectory depends on later phones.");
+      "lines starting with # are skipped. Output: a track (docs/FORMATS.md, \"Tracks\": '# fps=F', header, one\n"
+      "row per frame), each row written and flushed once its frame is determined: when a label reaches the\n"
+      "frame's end (voting as in docs/FORMATS.md). dpds, slds, hmm and arhmm then emit the frame at once, in O(d)\n"
+      "memory; brand needs lookahead (--lookahead frames, default 25 = 1 s at 25 fps) because its trajectory\n"
+      "depends on later phones.");
   auto models = ModelOptions::add_to(app);
   models->add(app, "--model", options->model, SpeakerModel::dynamics,
               "Dynamics model: a file from lipmotion train, or a kind (dpds, slds …) of the speaker's");

@@ -1,5 +1,5 @@
 // lipmotion train --model KIND TRACKS... -o MODEL.json [options]: fits a dynamical model of the
-// face to frame-labelled tracks (CONTRACT §8).
+// face to frame-labelled tracks (docs/DYNAMICS.md).
 #include <memory>
 #include <string>
 

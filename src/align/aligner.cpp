@@ -100,7 +100,8 @@ double Aligner::mismatch_threshold(const AlignOptions& options) const {
 
 // The local mismatch threshold's floor: a model from more clips than HeldOutOptions::max_corpus is
 // judged by its training clips' own figures, a narrow spread, and GRID s1's 320-clip model puts
-// some of its own training clips up to 7.8 (docs/PERFORMANCE.md, "The mismatch check at 20 clips").
+// some of its own training clips just below this floor (docs/experiments/aligner.md, "The mismatch
+// check at 20 clips").
 constexpr double kMinLocalMismatchThreshold = 8.0;
 
 double Aligner::local_mismatch_threshold(const AlignOptions& options) const {

@@ -1,6 +1,6 @@
-// A speech corpus (CONTRACT §4): folders of media files, searched recursively, each with a
+// A speech corpus (docs/FORMATS.md, "Speech corpus"): folders of media files, searched recursively, each with a
 // transcript of the same stem, ID.txt (plain words), a GRID ID.align, or an alignment ID.json /
-// ID.TextGrid (CONTRACT §4; their word times teach boundary corrections), beside it or in a
+// ID.TextGrid (docs/FORMATS.md, "Alignments"; their word times teach boundary corrections), beside it or in a
 // transcripts folder. A split file can select the utterances of one role ("train", "test").
 #pragma once
 

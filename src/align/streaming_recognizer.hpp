@@ -115,8 +115,8 @@ struct StreamingRecognizerOptions {
   // Digital silence after sound is no evidence for the first this many frames of its run (a
   // stop's closure, a synthesiser's gap inside a word: eSpeak NG's last up to 50 ms, 3 frames of
   // zeros), silence after them (a pause, a muted microphone, padding), so that the phone before
-  // it ends. (More costs accuracy: a phone slips into the stretch without evidence; on GRID with
-  // 1 s of zeros after each clip, PER 19.3% at --lag 10 with 10 frames, 18.3% with 3.)
+  // it ends. (More costs accuracy: a phone slips into the stretch without evidence; measured in
+  // docs/experiments/aligner.md, "With the retrained aligner, digital silence and the score check".)
   int digital_gap_frames = 3;
   void validate() const;    // UsageError when out of range
 };

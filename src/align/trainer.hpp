@@ -71,7 +71,7 @@ struct ReferenceTimesOptions {
 // over a state's components, the weights. Transitions are re-estimated by maximum likelihood
 // (every frame teaches them).
 struct MapAdaptationOptions {
-  double prior_weight = 3.0;  // chosen on dev clips of a new voice (docs/PERFORMANCE.md, "A new voice from few clips")
+  double prior_weight = 3.0;  // chosen on dev clips (docs/experiments/aligner.md, "A new voice from few clips")
   bool variances = false;  // adapt the variances too (else the prior's are kept)
   bool weights = false;    // adapt the mixture weights too
   int iterations = 4;      // EM passes, each against the same prior

@@ -1,4 +1,4 @@
-// MFCC as CSV (CONTRACT §3): a header `t,c1,...,c12,c0` (delta columns d_c1 ..., accelerations
+// MFCC as CSV (docs/FORMATS.md, "MFCC features"): a header `t,c1,...,c12,c0` (delta columns d_c1 ..., accelerations
 // a_c1 ...), then one row per frame with t = the frame's start in seconds.
 #pragma once
 

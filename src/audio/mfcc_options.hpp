@@ -1,5 +1,5 @@
 // The MFCC configuration, by HTK's variable names (HTK Book, HParm), with the defaults of
-// CONTRACT §3. Set from an HTK config file and from options, then validate() (Kaldi style).
+// docs/FORMATS.md, "MFCC features". Set from an HTK config file and from options, then validate() (Kaldi style).
 #pragma once
 
 #include <filesystem>

@@ -1,6 +1,6 @@
-// Frame labelling by voting (CONTRACT §5), incrementally: phone intervals arrive in time order
-// and each frame's phone is final as soon as an interval reaches the frame's end (no later
-// interval can overlap it). Gives the same labels as phonetics' label_frames on the whole list.
+// Frame labelling by voting (docs/FORMATS.md, "Frame labelling by voting"), incrementally: phone
+// intervals arrive in time order and each frame's phone is final as soon as an interval reaches
+// the frame's end (no later interval can overlap it). The same labels as label_frames on the whole list.
 #pragma once
 
 #include <cstddef>

@@ -1,4 +1,4 @@
-// The family of dynamical models of the face (CONTRACT §8): each learns, from frame-labelled
+// The family of dynamical models of the face (docs/DYNAMICS.md, "Model kinds"): each learns, from frame-labelled
 // tracks, how the face features move through each phone, and generates features for a new
 // sequence of per-frame phones. One interface, five kinds (dpds, slds, brand, hmm, arhmm).
 #pragma once

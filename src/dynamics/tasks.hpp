@@ -1,4 +1,4 @@
-// The work behind `lipmotion train`, `generate` and `stream` (CONTRACT §8): options with their
+// The work behind `lipmotion train`, `generate` and `stream` (docs/DYNAMICS.md): options with their
 // checks, and the calls that do it, so that the CLI only binds options.
 #pragma once
 

@@ -30,7 +30,7 @@ inline constexpr std::size_t kDefaultFolds = 10;
 inline constexpr std::uint64_t kDefaultSeed = 2007;
 inline constexpr double kConfidence = 0.95;
 
-// `lipmotion evaluate` (CONTRACT §8).
+// `lipmotion evaluate` (docs/EVALUATION.md).
 struct EvaluateOptions {
   std::vector<std::filesystem::path> inputs;  // *.track.csv files or folders of them
   std::vector<dynamics::ModelKind> models = {dynamics::ModelKind::dpds, dynamics::ModelKind::slds,

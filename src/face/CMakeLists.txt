@@ -28,7 +28,8 @@ target_link_libraries(lipmotion_face
 # pkg-config target would put before the objects on the link line: link its flags in order.
 target_include_directories(lipmotion_face SYSTEM PRIVATE ${DLIB_INCLUDE_DIRS})
 # dlib's static archive (libdlib-dev ships it) when there is one: the shared library's relocations
-# cost every lipmotion command a few ms of start-up (docs/PERFORMANCE.md, "Aligner", speed).
+# cost every lipmotion command start-up time (docs/experiments/aligner.md, "Training within the reference
+# times (shipped)", start-up).
 find_library(DLIB_STATIC_LIBRARY NAMES libdlib.a HINTS ${DLIB_LIBRARY_DIRS})
 if(DLIB_STATIC_LIBRARY)
   list(TRANSFORM DLIB_LDFLAGS REPLACE "^-ldlib$" "${DLIB_STATIC_LIBRARY}")

@@ -21,7 +21,7 @@ namespace lipmotion::face {
 struct AnnotateOptions {
   int frames = 200;         // frames to select in all
   int detect_every = 10;    // run the detector every this many frames; in between, the face box
-                            // follows the previous frame's landmarks (the predictor alone is ~50x faster)
+                            // follows the previous frame's landmarks (docs/FACE_MODEL.md, "Decisions")
   int sample_every = 0;     // candidates: every this many frames; 0: automatic (see sample_step)
   int detect_size = kDefaultDetectSize;  // longer side of the frames dlib's detector sees
   std::filesystem::path predictor = default_shape_predictor_path();

@@ -1,4 +1,4 @@
-// Landmark shapes and their files (CONTRACT §6): iBUG .pts for one image, .landmarks.csv for a
+// Landmark shapes and their files (docs/FORMATS.md, "Landmarks"): iBUG .pts for one image, .landmarks.csv for a
 // video, and the paper's 23-point scheme as a selection of the iBUG 68 points.
 #pragma once
 
@@ -23,7 +23,7 @@ inline Eigen::Map<Eigen::VectorXd> as_vector(Points& p) { return {p.data(), p.si
 inline Eigen::Map<const Eigen::VectorXd> as_vector(const Points& p) { return {p.data(), p.size()}; }
 Points points_from_vector(const Eigen::VectorXd& v);
 
-// The paper's "eyes, mouth and jaw-line" points, as indices into iBUG 68, in CONTRACT order.
+// The paper's "eyes, mouth and jaw-line" points, as indices into iBUG 68 (docs/FORMATS.md, "Landmarks").
 inline constexpr std::array<int, 23> kPaperPointIndices = {
     36, 39, 42, 45,                  // eye corners
     48, 50, 51, 52, 54, 56, 57, 58,  // outer lip

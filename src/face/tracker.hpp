@@ -8,7 +8,7 @@
 // Faces larger than the model (720p and 1080p video) are fitted in a FaceWindow around the
 // previous frame's face, scaled down to the model's size.
 //
-// Besides the track (CONTRACT §5: y0..y{d-1} are the combined parameters), each frame's pose and
+// Besides the track (docs/FORMATS.md, "Tracks": y0..y{d-1} are the combined parameters), each frame's pose and
 // lighting go to a sidecar file X.pose.csv beside X.track.csv, so that `aam render` can put the
 // face back where it was: `frame,t,found,scale,rotation,tx,ty,gain,bias,residual` where the pose
 // maps the model's normalised frame to image pixels (x' = s R x + t).

@@ -1,4 +1,4 @@
-// A time alignment of words and phones to audio (CONTRACT §4). Times are seconds.
+// A time alignment of words and phones to audio (docs/FORMATS.md, "Alignments"). Times are seconds.
 #pragma once
 
 #include <optional>

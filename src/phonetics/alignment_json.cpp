@@ -1,4 +1,4 @@
-// The alignment JSON of CONTRACT §4.
+// The alignment JSON (docs/FORMATS.md, "Alignments").
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 

@@ -1,5 +1,5 @@
-// Frame labelling by voting (CONTRACT §5): each video frame gets the phone that covers the
-// largest part of its interval [t, t + 1/fps).
+// Frame labelling by voting (docs/FORMATS.md, "Frame labelling by voting"): each video frame gets
+// the phone that covers the largest part of its interval [t, t + 1/fps).
 #pragma once
 
 #include <cstddef>

@@ -1,4 +1,4 @@
-// Alignment files (CONTRACT §4), the format chosen by the extension (case-insensitive):
+// Alignment files (docs/FORMATS.md, "Alignments"), the format chosen by the extension (case-insensitive):
 //   .json      the alignment JSON: audio, duration, words with their phones, phones, [score]
 //   .lab       HTK label file: `start end PHONE [score]` a line, times in 100 ns units. Written
 //              with phones only (words are dropped). Read also with HVite's word auxiliary label

@@ -1,4 +1,4 @@
-// Pronunciations (CONTRACT §2): CMUdict as shipped by Debian's pocketsphinx-en-us, with all its
+// Pronunciations (docs/PHONES.md, "The phone set"): CMUdict as shipped by Debian's pocketsphinx-en-us, with all its
 // variants, plus the user's extra words (--lexicon); text normalisation into dictionary words.
 #pragma once
 

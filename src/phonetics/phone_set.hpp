@@ -1,4 +1,4 @@
-// The 41-phone set shared by every stage (CONTRACT §2): CMUdict's 39 phonemes without stress,
+// The 41-phone set shared by every stage (docs/PHONES.md, "The phone set"): CMUdict's 39 phonemes without stress,
 // then silence and breath. A PhoneId indexes kPhoneNames.
 #pragma once
 

@@ -1,4 +1,4 @@
-// A frame-synchronous face track (CONTRACT §5): frame rate, one phone per frame, and the face
+// A frame-synchronous face track (docs/FORMATS.md, "Tracks"): frame rate, one phone per frame, and the face
 // features (one row per frame). The unit of training data for the dynamical models.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Frame-synchronous tracks on disk: `*.track.csv` (CONTRACT §5).
+// Frame-synchronous tracks on disk: `*.track.csv` (docs/FORMATS.md, "Tracks").
 //
 //     # fps=25            `# key=value` lines first; fps here or given by the caller
 //     # source=clip.mpg   other keys are kept in Track::metadata, in order

@@ -1,6 +1,6 @@
 // eSpeak NG, loaded when first needed (dlopen) instead of when the program starts: libespeak-ng
-// and the 30-odd libraries it pulls in (PulseAudio, ALSA, D-Bus …) cost every lipmotion command
-// about 10 ms of start-up, and most commands never speak (docs/PERFORMANCE.md, "Aligner", speed).
+// and the libraries it pulls in (PulseAudio, ALSA, D-Bus …) would slow every command's start, and
+// most commands never speak (docs/experiments/aligner.md, "Training within the reference times").
 #pragma once
 
 #include <espeak-ng/espeak_ng.h>

@@ -1,5 +1,5 @@
 // eSpeak NG's English phoneme mnemonics (the names its phoneme events carry, e.g. "tS", "3:",
-// "aI@") in the 41-phone set (CONTRACT §2). The table follows CMUdict's conventions, so that a
+// "aI@") in the 41-phone set (docs/PHONES.md). The table follows CMUdict's conventions, so that a
 // word eSpeak speaks gets the phones CMUdict would give it.
 #pragma once
 

@@ -1,4 +1,4 @@
-// eSpeak NG's events turned into an Alignment (CONTRACT §4) as they arrive: word events name
+// eSpeak NG's events turned into an Alignment (docs/FORMATS.md, "Alignments") as they arrive: word events name
 // the words, phoneme events start phones, and a phone is final when the next one starts. The
 // streaming path hands each final interval on at once; the whole alignment is there at the end.
 #pragma once

@@ -1,5 +1,5 @@
 // Text to speech with eSpeak NG: 16-bit mono samples at eSpeak's rate (22050 Hz) and the
-// alignment its own phoneme events give (CONTRACT §4), handed on while it speaks, so that face
+// alignment its own phoneme events give (docs/FORMATS.md, "Alignments"), handed on while it speaks, so that face
 // frames can follow the phones as they come.
 #pragma once
 

@@ -194,7 +194,7 @@ TEST_F(ExportCommandTest, AnimateCuesCoverTheSpeechWithClosuresAndSilence) {
       ++bilabials;
       EXPECT_NE(during.find('A'), std::string::npos) << p.name << " at " << p.start << ": " << during;
     }
-    // A silence that covers most of a frame is that frame's phone (CONTRACT §5): X.
+    // A silence that covers most of a frame is that frame's phone (docs/FORMATS.md, "Frame labelling by voting"): X.
     if (p.name == "SIL" && p.end - p.start >= 0.06) {
       ++silences;
       EXPECT_NE(during.find('X'), std::string::npos) << "silence at " << p.start << ": " << during;

@@ -1,4 +1,4 @@
-// The face model end to end (CONTRACT §7): annotate and build on embedded clips, track and render
+// The face model end to end (docs/FACE_MODEL.md): annotate and build on embedded clips, track and render
 // an embedded clip with the shipped model and check the rendering against the original, and the
 // bad inputs: a video without a face, corrupt and missing models, outputs that would overwrite inputs.
 #include <cstdlib>

@@ -42,7 +42,7 @@ CliResult run_cli(const std::vector<std::string>& args, const std::string& input
 CliResult run_program(const std::vector<std::string>& argv, const std::string& input = {}, const CliOptions& how = {});
 // The built lipmotion's path.
 std::filesystem::path lipmotion_binary();
-// Whether the command failed as CONTRACT §1 says: exit `exit_code` (1 runtime, 2 usage) after
+// Whether the command failed as docs/CLI.md says: exit `exit_code` (1 runtime, 2 usage) after
 // exactly one line on stderr, "lipmotion: error: …", that contains `part`.
 ::testing::AssertionResult is_one_error_line(const CliResult& result, const std::string& part, int exit_code);
 
