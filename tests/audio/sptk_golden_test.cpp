@@ -1,5 +1,5 @@
-// Golden test against SPTK's mfcc, run exactly as CONTRACT §3 shows, on embedded GRID clips
-// decoded by our own decoder: every coefficient of every frame within 0.05, HTK's frame count.
+// Golden test against SPTK's mfcc, run exactly as docs/FORMATS.md ("MFCC features") shows, on embedded GRID
+// clips decoded by our own decoder: every coefficient of every frame within kTolerance, HTK's frame count.
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
@@ -14,6 +14,11 @@
 
 namespace lipmotion {
 namespace {
+
+// SPTK writes float32 and sums in another order: the two agree to a few float32 roundings of the
+// coefficients' magnitude. The bound sits near the largest difference measured over the 30 embedded
+// clips (docs/PERFORMANCE.md, "MFCC"), so that a change to the definition cannot pass.
+constexpr double kTolerance = 1e-3;
 
 class SptkGoldenTest : public testing::TempDirTest, public ::testing::WithParamInterface<std::string> {};
 
@@ -51,7 +56,7 @@ TEST_P(SptkGoldenTest, EveryCoefficientOfEveryFrameAgrees) {
     for (Eigen::Index j = 0; j < 13; ++j) {
       const double difference = std::abs(ours(t, j) - reference[static_cast<std::size_t>(t * 13 + j)]);
       worst = std::max(worst, difference);
-      ASSERT_LT(difference, 0.05) << "frame " << t << ", column " << j;
+      ASSERT_LT(difference, kTolerance) << "frame " << t << ", column " << j;
     }
   }
   RecordProperty("largest_difference", std::to_string(worst));

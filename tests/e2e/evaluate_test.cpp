@@ -107,21 +107,15 @@ class Evaluate : public testing::TempDirTest {
 
 TEST_F(Evaluate, WritesTheReportAndRanksTheTrueModelFirst) {
   const fs::path report = temp("report");
-  const bool figures = gnuplot_installed();
-  // The paper's plain paths: the motion filter would make every model move like the data.
-  std::vector<std::string> args = {"--models", "dpds,slds,brand,hmm", "--folds", "3", "--plain", "-o", report.string()};
-  if (!figures) args.push_back("--no-figures");
-  const auto r = evaluate(args);
+  // The paper's plain paths: the motion filter would make every model move like the data. The
+  // figures are DrawsAFigurePerMeasure's.
+  const auto r =
+      evaluate({"--models", "dpds,slds,brand,hmm", "--folds", "3", "--plain", "--no-figures", "-o", report.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   for (const std::string name : {"report.json", "summary.csv", "differences.csv", "report.md"})
     EXPECT_TRUE(fs::is_regular_file(report / name)) << name;
-  if (figures)
-    for (const std::string metric : {"l1", "rms", "linf", "loglik", "velocity_ratio", "acceleration_ratio", "correlation"}) {
-      EXPECT_EQ(file_contents(report / ("figure_" + metric + ".png")).substr(0, 4), "\x89PNG") << metric;
-      EXPECT_THAT(file_contents(report / ("figure_" + metric + ".gp")), HasSubstr("figure_" + metric + ".dat"));
-      EXPECT_TRUE(fs::is_regular_file(report / ("figure_" + metric + ".dat")));
-    }
+  EXPECT_FALSE(fs::exists(report / "figure_l1.png")) << "--no-figures drew a figure";
   for (const auto& file : fs::directory_iterator(report)) EXPECT_NE(file.path().filename().string()[0], '.') << "staging left";
 
   // Data drawn from a DPDS: the DPDS generates it far better than the mean face per phone, and
@@ -172,6 +166,20 @@ TEST_F(Evaluate, WritesTheReportAndRanksTheTrueModelFirst) {
   const std::string md = file_contents(report / "report.md");
   EXPECT_THAT(md, HasSubstr("3-fold cross-validation"));
   EXPECT_THAT(md, HasSubstr("| dpds |"));
+}
+
+TEST_F(Evaluate, DrawsAFigurePerMeasure) {
+  if (!gnuplot_installed()) GTEST_SKIP() << "gnuplot is not installed (scripts/setup installs it)";
+  const fs::path report = temp("report");
+  const auto r = evaluate({"--models", "hmm,brand", "--folds", "3", "-o", report.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  for (const std::string metric :
+       {"l1", "rms", "linf", "loglik", "velocity_ratio", "acceleration_ratio", "correlation"}) {
+    EXPECT_EQ(file_contents(report / ("figure_" + metric + ".png")).substr(0, 4), "\x89PNG") << metric;
+    EXPECT_THAT(file_contents(report / ("figure_" + metric + ".gp")), HasSubstr("figure_" + metric + ".dat"));
+    EXPECT_TRUE(fs::is_regular_file(report / ("figure_" + metric + ".dat"))) << metric;
+  }
 }
 
 TEST_F(Evaluate, SameResultWithOneThreadOrTwoAndOnRerun) {
