@@ -1,7 +1,7 @@
-// The global --quiet (CONTRACT §1): a command that succeeds with -q prints nothing at all, on
-// stdout or stderr, and still writes its outputs. Representative commands on the embedded data:
-// face tracking (which prints a summary), MFCC, training (which warns about rare phones) and
-// cross-validation.
+// The global --quiet (docs/CLI.md, "Quiet, verbose and progress"): a command that succeeds with -q
+// prints nothing at all, on stdout or stderr, and still writes its outputs. Representative commands
+// on the embedded data: face tracking (which prints a summary), MFCC, training (which warns about
+// rare phones), cross-validation, and the alignment of a corpus (which prints a summary).
 #include <algorithm>
 
 #include <gtest/gtest.h>
@@ -66,6 +66,19 @@ TEST_F(QuietCommands, MfccTrainAndEvaluatePrintNothing) {
   for (const std::string& track : sample_tracks(6)) evaluate.push_back(track);
   evaluate.insert(evaluate.end(), {"--models", "hmm", "--folds", "3", "--no-figures", "-o", temp("report").string()});
   expect_silent_success(evaluate, {temp("report") / "report.json", temp("report") / "summary.csv"});
+}
+
+TEST_F(QuietCommands, AlignOfACorpusPrintsNothing) {
+  // Two clips beside their GRID transcripts. Without -q it says how many it aligned
+  // (tests/e2e/align_test.cpp checks the line).
+  const fs::path corpus = temp("corpus");
+  fs::create_directories(corpus);
+  for (const std::string id : {"bbie9s", "bbir7s"}) {
+    fs::copy_file(sample_video(id), corpus / (id + ".mpg"));
+    fs::copy_file(sample_dir() / "align" / (id + ".align"), corpus / (id + ".align"));
+  }
+  expect_silent_success({"align", corpus.string(), "-o", temp("aligned").string()},
+                        {temp("aligned") / "bbie9s.json", temp("aligned") / "bbir7s.json"});
 }
 
 }  // namespace
