@@ -82,8 +82,8 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   EXPECT_GE(fraction_20ms, 0.90);
   EXPECT_GE(fraction_40ms, 0.96);
   // The shipped model was trained within its clips' .align times, with word HMMs: its own
-  // boundaries are close already (95.0% / 96.7% on these clips); the per-pair corrections bring a
-  // few more within 40 ms (97.2%) at a small cost within 20 ms (93.6%).
+  // boundaries are close already; the per-pair corrections bring a few more within 40 ms at a
+  // small cost within 20 ms (docs/PERFORMANCE.md, "Aligner", "In the test suite").
   const auto uncorrected = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
                                     (sample_dir() / "align").string(), "--aligner", shipped_model().string(),
                                     "--no-recognition", "--no-boundary-corrections", "--report", temp("plain.json").string(),
@@ -100,7 +100,7 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   EXPECT_GE(plain_20ms, 0.90);
   EXPECT_GT(fraction_40ms, plain["within_40ms"].get<double>());
   // The shipped model puts word boundaries at their posterior medians before correcting them;
-  // from the Viterbi path instead, 95.8% within 40 ms on these clips.
+  // from the Viterbi path instead, fewer fall within 40 ms (docs/PERFORMANCE.md, "Aligner").
   const auto viterbi = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
                                 (sample_dir() / "align").string(), "--aligner", shipped_model().string(), "--no-recognition",
                                 "--no-posterior-boundaries", "--report", temp("viterbi.json").string()});
@@ -385,8 +385,8 @@ TEST_F(AlignTraining, TrainsOnEmbeddedClipsAndAlignsWithTheResult) {
 
 TEST_F(AlignTraining, LearnsWithinTheReferenceTimesWhenTheTranscriptsHaveThem) {
   // .align transcripts have word times: by default each word is confined to them in training,
-  // and word HMMs are trained. 79.2% / 94.2% within 20 / 40 ms on the ten held-out clips, against
-  // 50.8% / 64.2% trained freely.
+  // and word HMMs are trained; far more boundaries fall within 40 ms on the ten held-out clips
+  // than trained freely (docs/PERFORMANCE.md, "Aligner", "In the test suite").
   const auto confined = train(temp("confined.hmm"), {}, true);
   ASSERT_EQ(confined.exit_code, 0) << confined.err;
   EXPECT_NE(confined.err.find("training on 20 utterances, within their reference times, with word HMMs"),
@@ -479,8 +479,8 @@ TEST_F(AlignTraining, WordHmmsTrainDeterministicallyAndAlign) {
   ASSERT_EQ(evaluated.exit_code, 0) << evaluated.err;
   EXPECT_NE(evaluated.out.find("clips aligned        10/10"), std::string::npos) << evaluated.out;
   const nlohmann::json report = nlohmann::json::parse(std::ifstream(temp("report.json")));
-  // 93.3% (90.8% with Viterbi boundaries): trained within the .align times. Trained freely
-  // (--no-reference-times) so rough a model reached only 49.2%.
+  // Trained within the .align times; trained freely (--no-reference-times) so rough a model falls
+  // far below (docs/PERFORMANCE.md, "Aligner", "In the test suite").
   EXPECT_GE(report["within_40ms"].get<double>(), 0.85) << evaluated.out;
   // A word outside GRID ("into", from CMUdict) aligns through the phone HMMs, the others through
   // the word HMMs of their pronunciations.
