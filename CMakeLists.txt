@@ -57,7 +57,7 @@ find_package(PkgConfig REQUIRED)
 
 # The pipeline's stages, in the order data flows through them: one static library each
 # (lipmotion_<stage>), linking only stages before it. Stages not written yet are skipped.
-set(LIPMOTION_STAGES core media audio phonetics align face export dynamics eval synth speaker survey)
+set(LIPMOTION_STAGES core media audio phonetics align face export dynamics eval synth speaker web survey serve)
 
 add_subdirectory(src)
 add_subdirectory(app)

@@ -1,23 +1,15 @@
 #include "survey/server.hpp"
 
 #include <fcntl.h>
-#include <netdb.h>
-#include <pthread.h>
-#include <signal.h>
-#include <sys/resource.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <cctype>
 #include <chrono>
-#include <condition_variable>
 #include <memory>
 #include <mutex>
 #include <regex>
 #include <thread>
-#include <unordered_map>
 #include <vector>
 
 #include <fmt/format.h>
@@ -31,6 +23,9 @@
 #include "survey/pages.hpp"
 #include "survey/pool.hpp"
 #include "survey/store.hpp"
+#include "web/connection_deadlines.hpp"
+#include "web/listening_socket.hpp"
+#include "web/request_checks.hpp"
 
 namespace lipmotion::survey {
 namespace fs = std::filesystem;
@@ -129,13 +124,6 @@ std::vector<std::string> form_values(std::string_view body, std::string_view nam
       values.push_back(equals == std::string_view::npos ? std::string() : form_decode(field.substr(equals + 1)));
   }
   return values;
-}
-
-// An HTTP token (RFC 7230): what a header's name must be.
-bool is_token(std::string_view name) {
-  return !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || std::string_view("!#$%&'*+-.^_`|~").find(c) != std::string_view::npos;
-  });
 }
 
 // A request as the routes see it: read whole, its header lookups from the connection.
@@ -293,85 +281,6 @@ class SurveyRoutes {
   const std::regex video_route_{"/v/([0-9a-f]{16})"};
 };
 
-// Every open connection and whether it is waiting for a request, since when: a watcher thread
-// shuts down those whose request has not arrived whole within the deadline (slow senders and
-// idle keep-alives alike). libmicrohttpd's own timeout only closes connections that are silent.
-class ConnectionDeadlines {
- public:
-  explicit ConnectionDeadlines(std::chrono::seconds deadline) : deadline_(deadline) {
-    watcher_ = std::thread([this] { watch(); });
-  }
-  ConnectionDeadlines(const ConnectionDeadlines&) = delete;
-  ConnectionDeadlines& operator=(const ConnectionDeadlines&) = delete;
-  ~ConnectionDeadlines() {
-    {
-      std::lock_guard lock(mutex_);
-      stopping_ = true;
-    }
-    wake_.notify_all();
-    watcher_.join();
-  }
-
-  void opened(MHD_Connection* connection) {
-    const MHD_ConnectionInfo* info = MHD_get_connection_info(connection, MHD_CONNECTION_INFO_CONNECTION_FD);
-    std::lock_guard lock(mutex_);
-    open_[connection] = {info ? info->connect_fd : -1, Clock::now(), false};
-  }
-  // Called by libmicrohttpd before it closes the socket: the watcher never touches a closed one.
-  void closed(MHD_Connection* connection) {
-    std::lock_guard lock(mutex_);
-    open_.erase(connection);
-  }
-  void answering(MHD_Connection* connection) { set_waiting(connection, false); }
-  void answered(MHD_Connection* connection) { set_waiting(connection, true); }
-
-  std::size_t open_count() const {
-    std::lock_guard lock(mutex_);
-    return open_.size();
-  }
-  std::size_t answering_count() const {
-    std::lock_guard lock(mutex_);
-    std::size_t count = 0;
-    for (const auto& [connection, state] : open_) count += state.answering ? 1 : 0;
-    return count;
-  }
-
- private:
-  struct State {
-    int fd = -1;
-    Clock::time_point waiting_since;
-    bool answering = false;
-  };
-
-  void set_waiting(MHD_Connection* connection, bool waiting) {
-    std::lock_guard lock(mutex_);
-    const auto it = open_.find(connection);
-    if (it == open_.end()) return;
-    it->second.answering = !waiting;
-    it->second.waiting_since = Clock::now();
-  }
-
-  void watch() {
-    std::unique_lock lock(mutex_);
-    while (!stopping_) {
-      wake_.wait_for(lock, std::chrono::milliseconds(100));
-      const Clock::time_point now = Clock::now();
-      for (auto& [connection, state] : open_)
-        if (!state.answering && state.fd >= 0 && now - state.waiting_since > deadline_) {
-          shutdown(state.fd, SHUT_RDWR);  // libmicrohttpd sees the end of the stream and closes it
-          state.fd = -1;
-        }
-    }
-  }
-
-  const std::chrono::seconds deadline_;
-  mutable std::mutex mutex_;
-  std::condition_variable wake_;
-  bool stopping_ = false;
-  std::unordered_map<MHD_Connection*, State> open_;
-  std::thread watcher_;
-};
-
 // A request in progress: its body so far.
 struct Upload {
   std::string body;
@@ -382,7 +291,7 @@ struct Upload {
 // then the route's reply; failures become a 500 page.
 class SurveyHttp {
  public:
-  SurveyHttp(SurveyRoutes& routes, ConnectionDeadlines& deadlines, std::size_t max_connections)
+  SurveyHttp(SurveyRoutes& routes, web::ConnectionDeadlines& deadlines, std::size_t max_connections)
       : routes_(routes), deadlines_(deadlines), max_connections_(max_connections) {}
 
   MHD_Result on_request(MHD_Connection* connection, const char* url, const char* method, const char* upload_data,
@@ -418,35 +327,8 @@ class SurveyHttp {
   std::optional<Reply> check_headers(MHD_Connection* connection) const {
     if (deadlines_.open_count() > max_connections_)
       return refusal(503, "The test has too many visitors at the moment; please try again in a minute.");
-    struct Counts {
-      std::size_t lengths = 0, encodings = 0, hosts = 0, bad_names = 0;
-    } counts;
-    MHD_get_connection_values(
-        connection, MHD_HEADER_KIND,
-        [](void* context, MHD_ValueKind, const char* key, const char*) {
-          auto& n = *static_cast<Counts*>(context);
-          const std::string name = to_lower(key);
-          n.lengths += name == "content-length";
-          n.encodings += name == "transfer-encoding";
-          n.hosts += name == "host";
-          n.bad_names += !is_token(name);
-          return MHD_YES;
-        },
-        &counts);
-    // Each of these would let a proxy in front and this server disagree on where a request ends.
-    if (counts.hosts != 1) return refusal(400, "A request names its host once.");
-    if (counts.bad_names > 0) return refusal(400, "A header's name is malformed.");
-    if (counts.lengths > 1 || (counts.lengths == 1 && counts.encodings > 0))
-      return refusal(400, "The request's length is ambiguous.");
-    // libmicrohttpd can refuse a body only before reading it, so an answer must say its length
-    // (a browser's form always does): a chunked body is refused unread.
-    if (counts.encodings > 0) return refusal(411, "The request must state its length.");
-    const char* length = MHD_lookup_connection_value(connection, MHD_HEADER_KIND, "Content-Length");
-    if (length) {
-      const std::optional<std::int64_t> bytes = parse_integer(length);
-      if (!bytes || *bytes < 0) return refusal(400, "The request's length is not a number.");
-      if (static_cast<std::uint64_t>(*bytes) > kMaxBody) return refusal(413, "The request is too large.");
-    }
+    if (const std::optional<web::Refusal> refused = web::check_request_headers(connection, kMaxBody))
+      return refusal(refused->status, refused->text);
     return std::nullopt;
   }
 
@@ -486,7 +368,7 @@ class SurveyHttp {
   }
 
   SurveyRoutes& routes_;
-  ConnectionDeadlines& deadlines_;
+  web::ConnectionDeadlines& deadlines_;
   const std::size_t max_connections_;
 };
 
@@ -500,89 +382,6 @@ MHD_Result on_request(void* server, MHD_Connection* connection, const char* url,
 void on_completed(void* server, MHD_Connection* connection, void** request_context, MHD_RequestTerminationCode) {
   static_cast<SurveyHttp*>(server)->on_completed(connection, request_context);
 }
-
-void on_connection(void* deadlines, MHD_Connection* connection, void**, MHD_ConnectionNotificationCode code) {
-  auto* watch = static_cast<ConnectionDeadlines*>(deadlines);
-  if (code == MHD_CONNECTION_NOTIFY_STARTED) watch->opened(connection);
-  else watch->closed(connection);
-}
-
-// A listening socket of our own, so that a busy port is found before the database is opened.
-class ListeningSocket {
- public:
-  ListeningSocket(const std::string& host, int port) {
-    addrinfo hints{};
-    hints.ai_family = AF_UNSPEC;
-    hints.ai_socktype = SOCK_STREAM;
-    hints.ai_flags = AI_PASSIVE | AI_NUMERICSERV;
-    addrinfo* found = nullptr;
-    if (getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found) == 0 && found) {
-      fd_ = socket(found->ai_family, found->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-      const int on = 1;
-      if (fd_ >= 0) setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on);
-      if (fd_ >= 0 && (bind(fd_, found->ai_addr, found->ai_addrlen) != 0 || listen(fd_, SOMAXCONN) != 0)) {
-        ::close(fd_);
-        fd_ = -1;
-      }
-      ipv6_ = found->ai_family == AF_INET6;
-    }
-    if (found) freeaddrinfo(found);
-    if (fd_ < 0)
-      throw Error(fmt::format("cannot listen on {}:{} (is the port in use, or the address not this machine's?)", host, port));
-    sockaddr_storage bound{};
-    socklen_t length = sizeof bound;
-    getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &length);
-    port_ = ntohs(bound.ss_family == AF_INET6 ? reinterpret_cast<sockaddr_in6*>(&bound)->sin6_port
-                                              : reinterpret_cast<sockaddr_in*>(&bound)->sin_port);
-  }
-  ListeningSocket(const ListeningSocket&) = delete;
-  ListeningSocket& operator=(const ListeningSocket&) = delete;
-  ~ListeningSocket() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  // libmicrohttpd takes it over (and closes it when stopped).
-  int release() { return std::exchange(fd_, -1); }
-  int port() const { return port_; }
-  bool ipv6() const { return ipv6_; }
-
- private:
-  int fd_ = -1, port_ = 0;
-  bool ipv6_ = false;
-};
-
-// Each connection holds a socket: the process must be allowed that many descriptors, and some.
-void allow_descriptors(rlim_t needed) {
-  rlimit limit{};
-  getrlimit(RLIMIT_NOFILE, &limit);
-  if (limit.rlim_cur >= needed) return;
-  limit.rlim_cur = std::min(needed, limit.rlim_max);
-  setrlimit(RLIMIT_NOFILE, &limit);
-  if (limit.rlim_cur < needed)
-    throw UsageError(fmt::format("--max-connections {} needs {} open files, but this process may open {} (ulimit -n)",
-                                 needed - 64 - kRefusalSlots, needed, limit.rlim_cur));
-}
-
-// SIGINT and SIGTERM blocked in this thread (and so in the server's threads, started after) and
-// taken with sigwait; the previous mask is restored at the end.
-class BlockedStopSignals {
- public:
-  BlockedStopSignals() {
-    sigemptyset(&signals_);
-    sigaddset(&signals_, SIGINT);
-    sigaddset(&signals_, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &signals_, &previous_);
-  }
-  BlockedStopSignals(const BlockedStopSignals&) = delete;
-  BlockedStopSignals& operator=(const BlockedStopSignals&) = delete;
-  ~BlockedStopSignals() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
-  void wait() const {
-    int signal = 0;
-    sigwait(&signals_, &signal);
-  }
-
- private:
-  sigset_t signals_{}, previous_{};
-};
 
 }  // namespace
 
@@ -641,14 +440,14 @@ void serve(const ServeOptions& options, const std::function<void(const std::stri
   for (const SurveyVideo& video : survey.videos) inputs.push_back(video.file);
   ensure_not_an_input(options.database, inputs);
   const auto max_connections = static_cast<unsigned>(options.max_connections);
-  allow_descriptors(max_connections + kRefusalSlots + 64);
-  ListeningSocket listening(options.host, options.port);
+  web::allow_descriptors(max_connections + kRefusalSlots + 64, fmt::format("--max-connections {}", max_connections));
+  web::ListeningSocket listening(options.host, options.port);
   const int port = listening.port();
   ResponseStore store = ResponseStore::open_for_test(options.database, survey, now_seconds());
   SurveyRoutes routes(std::move(survey), std::move(store));
-  ConnectionDeadlines deadlines{std::chrono::seconds(options.timeout_seconds)};
+  web::ConnectionDeadlines deadlines{std::chrono::seconds(options.timeout_seconds)};
   SurveyHttp http(routes, deadlines, max_connections);
-  const BlockedStopSignals stop_signals;
+  const web::BlockedStopSignals stop_signals;
 
   unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL | MHD_USE_ITC;
   if (listening.ipv6()) flags |= MHD_USE_IPv6;
@@ -661,11 +460,10 @@ void serve(const ServeOptions& options, const std::function<void(const std::stri
       MHD_OPTION_CONNECTION_MEMORY_LIMIT, kConnectionMemory,                                   //
       MHD_OPTION_STRICT_FOR_CLIENT, 1,                                                         //
       MHD_OPTION_NOTIFY_COMPLETED, &on_completed, &http,                                       //
-      MHD_OPTION_NOTIFY_CONNECTION, &on_connection, &deadlines,                                //
+      MHD_OPTION_NOTIFY_CONNECTION, &web::ConnectionDeadlines::on_connection, &deadlines,                                //
       MHD_OPTION_END);
   if (!daemon) throw Error(fmt::format("cannot start the web server on {}:{}", options.host, port));
-  const std::string shown_host = options.host == "0.0.0.0" ? "localhost" : options.host;
-  ready(fmt::format("http://{}:{}/", shown_host, port));
+  ready(web::server_url(options.host, port));
   stop_signals.wait();
   // No new connections; the requests being answered finish (an answer is committed before its
   // reply is queued, so none is lost either way), then every connection is closed.
