@@ -1,0 +1,236 @@
+#include "serve/visitor.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "phonetics/phone_set.hpp"
+#include "synth/speech.hpp"
+
+namespace lipmotion::serve {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+
+void append_u32(std::string& out, std::uint32_t value) {
+  for (int shift = 0; shift < 32; shift += 8) out += static_cast<char>((value >> shift) & 0xff);
+}
+
+ProtocolViolation not_understood(std::string reason) { return {CloseCode::unsupported, std::move(reason)}; }
+
+// eSpeak's sound and phones as they come, passed on to the page: the sound as it is, the phones
+// through the frame stream.
+class PageSpeechSink : public synth::SpeechSink {
+ public:
+  PageSpeechSink(const Visitor::Send& send, LiveFrames& frames) : send_(send), frames_(frames) {}
+  void start(int sample_rate) override {
+    send_(Opcode::text, json{{"type", "speech"}, {"rate", sample_rate}}.dump());
+  }
+  void audio(std::span<const std::int16_t> samples) override {
+    send_(Opcode::binary, encode_sound_chunk(samples_sent_, samples));
+    samples_sent_ += static_cast<std::int64_t>(samples.size());
+  }
+  void phones(std::span<const PhoneInterval> intervals) override {
+    for (const PhoneInterval& phone : intervals) {
+      send_(Opcode::text, json{{"type", "phone"}, {"phone", phone_name(phone.phone)}, {"start", phone.start}, {"end", phone.end}}.dump());
+      frames_.add(phone);
+    }
+  }
+
+ private:
+  const Visitor::Send& send_;
+  LiveFrames& frames_;
+  std::int64_t samples_sent_ = 0;
+};
+
+}  // namespace
+
+void VisitorLimits::validate() const {
+  if (max_text_characters < 1 || max_text_characters > 100000)
+    throw UsageError(fmt::format("--max-text {} is not between 1 and 100000 characters", max_text_characters));
+  if (!(max_messages_per_second >= 1 && max_messages_per_second <= 100000))
+    throw UsageError(fmt::format("--max-message-rate {} is not between 1 and 100000 a second", max_messages_per_second));
+  if (recognizer_lag_frames < 1 || recognizer_lag_frames > 200)
+    throw UsageError(fmt::format("--lag {} is not between 1 and 200 frames", recognizer_lag_frames));
+}
+
+std::string encode_face_frame(std::int64_t index, PhoneId phone, const Eigen::VectorXd& frame) {
+  std::string out;
+  out.reserve(8 + 4 * static_cast<std::size_t>(frame.size()));
+  out += static_cast<char>(kFaceFrame);
+  out += static_cast<char>(phone);
+  out += std::string(2, '\0');
+  append_u32(out, static_cast<std::uint32_t>(index));
+  for (const double value : frame) {
+    const auto single = static_cast<float>(value);
+    std::uint32_t bits = 0;
+    std::memcpy(&bits, &single, sizeof bits);
+    append_u32(out, bits);
+  }
+  return out;
+}
+
+std::string encode_sound_chunk(std::int64_t first_sample, std::span<const std::int16_t> samples) {
+  std::string out;
+  out.reserve(8 + 2 * samples.size());
+  out += static_cast<char>(kSoundChunk);
+  out += std::string(3, '\0');
+  append_u32(out, static_cast<std::uint32_t>(first_sample));
+  for (const std::int16_t sample : samples) {
+    out += static_cast<char>(static_cast<std::uint16_t>(sample) & 0xff);
+    out += static_cast<char>(static_cast<std::uint16_t>(sample) >> 8);
+  }
+  return out;
+}
+
+Visitor::Visitor(const SpeakerModels& models, const VisitorLimits& limits, Send send)
+    : models_(models), limits_(limits), send_(std::move(send)), tokens_(limits.message_burst), last_refill_(Clock::now()) {}
+
+Visitor::~Visitor() = default;
+
+void Visitor::greet() {
+  json names = json::array();
+  for (const std::string_view name : kPhoneNames) names.push_back(name);
+  send_json(json{{"type", "hello"},
+                 {"fps", models_.fps.value()},
+                 {"parameters", models_.dynamics->dim()},
+                 {"phones", names},
+                 {"sample_rate", kPageSampleRate},
+                 {"max_text_characters", limits_.max_text_characters},
+                 {"max_listen_seconds", limits_.max_listen_seconds}}
+                .dump());
+}
+
+std::optional<ProtocolViolation> Visitor::on_message(const WebSocketMessage& message) {
+  if (!within_rate())
+    return ProtocolViolation{CloseCode::policy, fmt::format("more than {:g} messages a second", limits_.max_messages_per_second)};
+  switch (message.opcode) {
+    case Opcode::text: return on_text(message.payload);
+    case Opcode::binary: return on_samples(message.payload);
+    default: return std::nullopt;  // ping, pong and close are the connection's
+  }
+}
+
+bool Visitor::within_rate() {
+  const Clock::time_point now = Clock::now();
+  tokens_ = std::min(limits_.message_burst,
+                     tokens_ + std::chrono::duration<double>(now - last_refill_).count() * limits_.max_messages_per_second);
+  last_refill_ = now;
+  if (tokens_ < 1.0) return false;
+  tokens_ -= 1.0;
+  return true;
+}
+
+std::optional<ProtocolViolation> Visitor::on_text(std::string_view text) {
+  const json message = json::parse(text, nullptr, false);
+  if (message.is_discarded() || !message.is_object() || !message.contains("type") || !message["type"].is_string())
+    return not_understood("a text message that is not a JSON object with a type");
+  const std::string type = message["type"];
+  if (type == "say") {
+    if (!message.contains("text") || !message["text"].is_string()) return not_understood("a say message without text");
+    const std::string voice = message.value("voice", std::string("en-us"));
+    say(message["text"], voice);
+  } else if (type == "listen") {
+    start_listening();
+  } else if (type == "stop") {
+    stop_listening();
+  } else {
+    return not_understood(fmt::format("a message of unknown type '{}'", type.substr(0, 40)));
+  }
+  return std::nullopt;
+}
+
+std::optional<ProtocolViolation> Visitor::on_samples(std::string_view bytes) {
+  if (!recognizer_) return not_understood("sound before a listen message");
+  if (bytes.size() % 2 != 0) return not_understood("sound that is not whole 16-bit samples");
+  samples_.resize(bytes.size() / 2);
+  for (std::size_t k = 0; k < samples_.size(); ++k)
+    samples_[k] = static_cast<float>(static_cast<std::int16_t>(static_cast<std::uint8_t>(bytes[2 * k]) |
+                                                               (static_cast<std::uint8_t>(bytes[2 * k + 1]) << 8)));
+  std::span<const float> samples = samples_;
+  if (resampler_) {
+    resampler_->convert(samples, resampled_);
+    samples = resampled_;
+  }
+  recognizer_->push(samples, phones_);
+  take_phones();
+  if (recognizer_->audio_seconds() > limits_.max_listen_seconds) {
+    stop_listening();
+    send_error(fmt::format("Listening stops after {:g} s; press the microphone button again to go on.", limits_.max_listen_seconds));
+  }
+  return std::nullopt;
+}
+
+void Visitor::say(const std::string& text, const std::string& voice) {
+  if (recognizer_) return send_error("Stop the microphone before typing.");
+  const std::size_t characters = static_cast<std::size_t>(
+      std::count_if(text.begin(), text.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xc0) != 0x80; }));
+  if (characters > limits_.max_text_characters)
+    return send_error(fmt::format("The text has {} characters; at most {} are spoken at once.", characters, limits_.max_text_characters));
+  synth::SpeechOptions options;
+  options.voice = voice;
+  try {
+    options.validate();
+    LiveFrames frames(*models_.dynamics, models_.fps, [this](std::int64_t index, PhoneId phone, const Eigen::VectorXd& frame) {
+      send_(Opcode::binary, encode_face_frame(index, phone, frame));
+    });
+    PageSpeechSink sink(send_, frames);
+    synth::speak(text, options, sink);
+    frames.finish();
+    send_json(json{{"type", "done"}, {"frames", frames.frames()}}.dump());
+  } catch (const std::exception& e) {
+    send_error(describe(e));
+  }
+}
+
+void Visitor::start_listening() {
+  if (recognizer_) return;
+  align::StreamingRecognizerOptions options;
+  options.max_lag_frames = limits_.recognizer_lag_frames;
+  recognizer_ = std::make_unique<align::StreamingRecognizer>(models_.aligner.model, models_.aligner.features, options);
+  if (recognizer_->sample_rate() != kPageSampleRate)
+    resampler_ = std::make_unique<StreamResampler>(kPageSampleRate, recognizer_->sample_rate());
+  frames_ = std::make_unique<LiveFrames>(*models_.dynamics, models_.fps, [this](std::int64_t index, PhoneId phone, const Eigen::VectorXd& frame) {
+    send_(Opcode::binary, encode_face_frame(index, phone, frame));
+  });
+  send_json(json{{"type", "listening"}, {"rate", kPageSampleRate}}.dump());
+}
+
+void Visitor::stop_listening() {
+  if (!recognizer_) return;
+  if (resampler_) {
+    resampler_->flush(resampled_);
+    recognizer_->push(resampled_, phones_);
+  }
+  recognizer_->finish(phones_);
+  take_phones();
+  frames_->finish();
+  send_json(json{{"type", "done"}, {"frames", frames_->frames()}}.dump());
+  frames_.reset();
+  resampler_.reset();
+  recognizer_.reset();
+}
+
+void Visitor::take_phones() {
+  for (const align::LivePhone& live : phones_) {
+    send_json(json{{"type", "phone"},
+                   {"phone", phone_name(live.phone.phone)},
+                   {"start", live.phone.start},
+                   {"end", live.phone.end},
+                   {"decided_at", live.decided_at}}
+                  .dump());
+    frames_->add(live.phone);
+  }
+  phones_.clear();
+}
+
+void Visitor::send_json(const std::string& text) { send_(Opcode::text, text); }
+
+void Visitor::send_error(const std::string& message) { send_json(json{{"type", "error"}, {"message", message}}.dump()); }
+
+}  // namespace lipmotion::serve

@@ -1,0 +1,93 @@
+// One visitor's conversation with the page over its WebSocket (docs/SERVE.md, "The protocol"):
+// a typed sentence spoken by eSpeak NG and sent back as sound and face frames, or the microphone's
+// samples recognised live and answered with face frames. Messages from the page are JSON text
+// ({"type":"say","text":…,"voice":…}, {"type":"listen"}, {"type":"stop"}) or, while listening,
+// binary 16-bit little-endian PCM at 16 kHz. Messages to the page are JSON text (hello, speech,
+// phone, done, error) and binary sound chunks (kind 1) and face frames (kind 2).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "align/streaming_recognizer.hpp"
+#include "align/tasks.hpp"
+#include "dynamics/model.hpp"
+#include "media/stream_resampler.hpp"
+#include "serve/live_frames.hpp"
+#include "serve/websocket.hpp"
+
+namespace lipmotion::serve {
+
+// What every visitor shares, loaded once.
+struct SpeakerModels {
+  std::unique_ptr<dynamics::DynamicsModel> dynamics;
+  align::LoadedModel aligner;
+  FrameRate fps{25, 1};
+};
+
+struct VisitorLimits {
+  std::size_t max_text_characters = 300;  // a typed sentence
+  double max_messages_per_second = 100;   // sustained (the microphone sends 50)
+  double message_burst = 200;             // messages at once before the rate applies
+  double max_listen_seconds = 600;        // one microphone session
+  int recognizer_lag_frames = 10;         // the recogniser's decision lag (10 ms frames)
+  void validate() const;                  // UsageError
+};
+
+inline constexpr std::uint8_t kSoundChunk = 1;
+inline constexpr std::uint8_t kFaceFrame = 2;
+inline constexpr int kPageSampleRate = 16000;  // the microphone's samples as the page sends them
+
+// A binary face frame: kind, phone id, two zero bytes, the frame's index (u32 LE), then the
+// parameters as f32 LE.
+std::string encode_face_frame(std::int64_t index, PhoneId phone, const Eigen::VectorXd& frame);
+// A binary sound chunk: kind, three zero bytes, the index of its first sample (u32 LE), then
+// 16-bit LE samples at the rate the speech message gave.
+std::string encode_sound_chunk(std::int64_t first_sample, std::span<const std::int16_t> samples);
+
+class Visitor {
+ public:
+  // `send` writes one message to the visitor; false when the connection is gone.
+  using Send = std::function<bool(Opcode, std::string_view)>;
+  Visitor(const SpeakerModels& models, const VisitorLimits& limits, Send send);
+  ~Visitor();
+
+  // The greeting: frame rate, phone names, limits.
+  void greet();
+  // A message from the page. A violation (garbage, a message the page never sends, too many
+  // messages) ends the connection with its reason; mistakes the visitor can fix (text too long,
+  // an unknown voice) are answered with an error message and the connection stays.
+  std::optional<ProtocolViolation> on_message(const WebSocketMessage& message);
+
+ private:
+  std::optional<ProtocolViolation> on_text(std::string_view text);
+  std::optional<ProtocolViolation> on_samples(std::string_view bytes);
+  bool within_rate();
+  void say(const std::string& text, const std::string& voice);
+  void start_listening();
+  void stop_listening();
+  void take_phones();
+  void send_json(const std::string& json);
+  void send_error(const std::string& message);
+
+  const SpeakerModels& models_;
+  const VisitorLimits limits_;
+  Send send_;
+  double tokens_;
+  std::chrono::steady_clock::time_point last_refill_;
+  // While listening.
+  std::unique_ptr<align::StreamingRecognizer> recognizer_;
+  std::unique_ptr<StreamResampler> resampler_;
+  std::unique_ptr<LiveFrames> frames_;
+  std::vector<align::LivePhone> phones_;
+  std::vector<float> samples_, resampled_;
+};
+
+}  // namespace lipmotion::serve

@@ -1,0 +1,198 @@
+// `lipmotion serve` as a visitor meets it, in headless Chromium driven by playwright-core: the
+// page loads the face, a typed sentence is spoken and animated (the first sound and frame after
+// the click, the frame rate, the mouth opening and closing), then the microphone (Chromium's
+// fake device playing a GRID clip) drives the face live (phones recognised, the mouth-to-sound
+// delay and the frame rate, measured in the page on its audio clock).
+//
+//   node tests/browser/serve.test.mjs --lipmotion build/lipmotion --source . --work /tmp/dir
+//        [--listen-seconds 8] [--screenshot docs/figures/serve.png] [--figures out.json]
+//
+// Exit 0 passed, 1 failed, 77 skipped (no chromium, or playwright-core not installed), which
+// CTest reports as a skip.
+import { spawn, spawnSync } from 'node:child_process';
+import { existsSync, mkdirSync, rmSync, writeFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import readline from 'node:readline';
+
+const SKIP = 77;
+const here = path.dirname(fileURLToPath(import.meta.url));
+const args = Object.fromEntries(
+  process.argv.slice(2).reduce((pairs, arg, k, all) => (arg.startsWith('--') ? [...pairs, [arg.slice(2), all[k + 1]]] : pairs), []));
+const lipmotion = path.resolve(args.lipmotion ?? 'build/lipmotion');
+const source = path.resolve(args.source ?? path.join(here, '..', '..'));
+const work = path.resolve(args.work ?? path.join('/tmp', `lipmotion-serve-browser-${process.pid}`));
+const chromium = args.chromium ?? '/usr/bin/chromium';
+const listenSeconds = Number(args['listen-seconds'] ?? 8);
+const clip = 'bbie9s';
+
+function skip(reason) {
+  console.log(`SKIP: ${reason}`);
+  process.exit(SKIP);
+}
+
+let failures = 0;
+function check(condition, what) {
+  if (!condition) {
+    failures += 1;
+    console.error(`FAILED: ${what}`);
+  } else {
+    console.log(`ok: ${what}`);
+  }
+}
+
+async function loadPlaywright() {
+  const require = createRequire(path.join(here, 'package.json'));
+  const installed = () => {
+    try {
+      return require.resolve('playwright-core');
+    } catch {
+      return null;
+    }
+  };
+  if (!installed()) spawnSync('npm', ['ci', '--offline', '--no-audit', '--no-fund'], { cwd: here, stdio: 'inherit' });
+  const entry = installed();
+  if (!entry) skip('playwright-core is not installed (cd tests/browser && npm ci)');
+  return (await import(entry)).default ?? (await import(entry));
+}
+
+// The GRID clip's sound as the WAV file Chromium's fake microphone plays (in a loop).
+function microphoneWav() {
+  const wav = path.join(work, `${clip}.wav`);
+  const video = path.join(source, 'data', 'grid_s1', 'video', `${clip}.mpg`);
+  const result = spawnSync('ffmpeg', ['-v', 'error', '-y', '-i', video, '-vn', '-ac', '1', '-ar', '48000', '-c:a', 'pcm_s16le', wav]);
+  if (result.status !== 0) throw new Error(`ffmpeg could not make ${wav}: ${result.stderr}`);
+  return wav;
+}
+
+function startServer() {
+  const server = spawn(lipmotion, ['serve', '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
+  const lines = readline.createInterface({ input: server.stdout });
+  const url = new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error('the server printed no URL within 30 s')), 30000);
+    lines.on('line', (line) => {
+      const found = line.match(/http:\/\/127\.0\.0\.1:[0-9]+\//);
+      if (found) {
+        clearTimeout(timer);
+        resolve(found[0]);
+      }
+    });
+    server.on('exit', (code) => reject(new Error(`the server exited (${code}) before serving`)));
+  });
+  return { server, url };
+}
+
+function stopServer(server) {
+  return new Promise((resolve) => {
+    const timer = setTimeout(() => server.kill('SIGKILL'), 15000);
+    server.on('exit', (code) => {
+      clearTimeout(timer);
+      resolve(code);
+    });
+    server.kill('SIGTERM');
+  });
+}
+
+const percentile = (values, p) => {
+  const sorted = [...values].sort((a, b) => a - b);
+  return sorted.length ? sorted[Math.min(sorted.length - 1, Math.floor(p * (sorted.length - 1)))] : NaN;
+};
+
+// Distinct frames drawn per second over the draw times in [from, to] (page milliseconds).
+function frameRate(times, from, to) {
+  const inside = times.filter((t) => t >= from && t <= to);
+  return inside.length > 1 ? (inside.length - 1) / ((inside.at(-1) - inside[0]) / 1000) : 0;
+}
+
+async function typedText(page, figures) {
+  await page.fill('#text', 'Bin blue at F two now, lay green by D four soon please.');  // ten words
+  await page.click('#say');
+  await page.waitForFunction(() => window.lipmotion.stats.done >= 1 && window.lipmotion.stats.firstFrameMs !== null, null,
+                             { timeout: 20000 });
+  await page.waitForTimeout(3500);  // the sentence plays out
+  const s = await page.evaluate(() => window.lipmotion.stats);
+  const openings = s.openings.slice(1);
+  figures.text = {
+    first_sound_ms: s.firstSoundMs, first_frame_ms: s.firstFrameMs, frames_received: s.framesReceived,
+    frames_drawn: s.framesDrawn - 1, frame_rate: frameRate(s.drawTimes.slice(1), -Infinity, Infinity),
+    opening_range_px: Math.max(...openings) - Math.min(...openings),
+  };
+  console.log('typed text:', JSON.stringify(figures.text));
+  check(s.errors.length === 0, `no error on the page (${s.errors.join('; ')})`);
+  check(s.framesReceived > 50, `the sentence's frames arrived (${s.framesReceived})`);
+  check(figures.text.frames_drawn > 0.8 * s.framesReceived, `most of them were drawn on the audio clock (${figures.text.frames_drawn})`);
+  check(s.firstSoundMs < 1000 && s.firstFrameMs < 1000, `sound and face began soon after the click (${s.firstSoundMs.toFixed(0)} / ${s.firstFrameMs.toFixed(0)} ms)`);
+  check(figures.text.frame_rate > 20, `the face moved at about 25 frames/s (${figures.text.frame_rate.toFixed(1)})`);
+  check(figures.text.opening_range_px > 2, `the mouth opened and closed (${figures.text.opening_range_px.toFixed(1)} px)`);
+}
+
+async function microphone(page, figures) {
+  const before = await page.evaluate(() => window.lipmotion.stats.drawTimes.length);
+  await page.click('#mic');
+  await page.waitForFunction(() => window.lipmotion.stats.delays.length > 0, null, { timeout: 15000 });
+  const started = await page.evaluate(() => performance.now());
+  await page.waitForTimeout(listenSeconds * 1000);
+  const ended = await page.evaluate(() => performance.now());
+  const s = await page.evaluate(() => window.lipmotion.stats);
+  await page.click('#mic');
+  const openings = s.openings.slice(before);
+  const spoken = s.phones.filter((p) => p.decided_at !== undefined && p.phone !== 'SIL');
+  figures.microphone = {
+    seconds: (ended - started) / 1000, frame_rate: frameRate(s.drawTimes, started, ended),
+    delay_ms_median: percentile(s.delays, 0.5), delay_ms_p95: percentile(s.delays, 0.95),
+    arrival_ms_median: percentile(s.arrivals, 0.5), arrival_ms_p95: percentile(s.arrivals, 0.95),
+    phones: spoken.length, opening_range_px: Math.max(...openings) - Math.min(...openings),
+  };
+  console.log('microphone:', JSON.stringify(figures.microphone));
+  check(s.errors.length === 0, `no error on the page (${s.errors.join('; ')})`);
+  check(spoken.length >= 5, `phones were recognised from the voice (${spoken.map((p) => p.phone).join(' ')})`);
+  check(figures.microphone.frame_rate > 20, `the face moved at about 25 frames/s (${figures.microphone.frame_rate.toFixed(1)})`);
+  check(figures.microphone.opening_range_px > 2, `the mouth moved with the voice (${figures.microphone.opening_range_px.toFixed(1)} px)`);
+  check(figures.microphone.delay_ms_p95 < 1000, `the mouth followed the voice within a second (p95 ${figures.microphone.delay_ms_p95.toFixed(0)} ms)`);
+}
+
+async function main() {
+  if (!existsSync(chromium)) skip(`${chromium} is not installed (scripts/setup installs it)`);
+  const playwright = await loadPlaywright();
+  rmSync(work, { recursive: true, force: true });
+  mkdirSync(work, { recursive: true });
+  const wav = microphoneWav();
+  const { server, url } = startServer();
+  const figures = {};
+  try {
+    const address = await url;
+    const browser = await playwright.chromium.launch({
+      executablePath: chromium,
+      headless: true,
+      args: ['--headless', '--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking',
+             '--disable-component-update', '--disable-sync', '--disable-dev-shm-usage', '--mute-audio',
+             '--autoplay-policy=no-user-gesture-required', '--use-fake-ui-for-media-stream',
+             '--use-fake-device-for-media-stream', `--use-file-for-fake-audio-capture=${wav}`],
+    });
+    try {
+      const context = await browser.newContext({ viewport: { width: 1100, height: 620 } });
+      await context.grantPermissions(['microphone'], { origin: address.replace(/\/$/, '') });
+      const page = await context.newPage();
+      page.on('pageerror', (error) => check(false, `a script error on the page: ${error.message}`));
+      await page.goto(address);
+      await page.waitForFunction(() => window.lipmotion && window.lipmotion.stats.ready, null, { timeout: 20000 });
+      await typedText(page, figures);
+      if (args.screenshot) await page.screenshot({ path: path.resolve(args.screenshot) });
+      await microphone(page, figures);
+    } finally {
+      await browser.close();
+    }
+  } finally {
+    check((await stopServer(server)) === 0, 'the server stopped cleanly on SIGTERM');
+  }
+  if (args.figures) writeFileSync(path.resolve(args.figures), JSON.stringify(figures, null, 2) + '\n');
+  if (failures === 0) rmSync(work, { recursive: true, force: true });
+  console.log(failures === 0 ? 'PASSED: typed text and the microphone through headless Chromium' : `${failures} checks failed (kept ${work})`);
+  process.exit(failures === 0 ? 0 : 1);
+}
+
+main().catch((error) => {
+  console.error(`FAILED: ${error.stack ?? error}`);
+  process.exit(1);
+});
