@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "generation_option.hpp"
 #include "core/log.hpp"
 #include "serve/server.hpp"
 #include "speaker_option.hpp"
@@ -35,6 +36,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--lag", options->visitor.recognizer_lag_frames,
                  "Most 10 ms frames the live recogniser waits before deciding a phone (the mouth's delay behind the voice)")
       ->capture_default_str();
+  add_generation_option(app, options->generation);
   return [options, upload_mib]() {
     options->max_upload_bytes = *upload_mib << 20;
     // The URL is the command's result (with --port 0 the only way to learn the port): it prints

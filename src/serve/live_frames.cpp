@@ -4,8 +4,9 @@
 
 namespace lipmotion::serve {
 
-LiveFrames::LiveFrames(const dynamics::DynamicsModel& model, FrameRate fps, FrameCallback on_frame)
-    : voter_(fps), stream_(model.stream()), on_frame_(std::move(on_frame)), frame_(model.dim()) {}
+LiveFrames::LiveFrames(const dynamics::DynamicsModel& model, dynamics::Generation generation, FrameRate fps,
+                       FrameCallback on_frame)
+    : voter_(fps), stream_(model.stream(generation)), on_frame_(std::move(on_frame)), frame_(model.dim()) {}
 
 void LiveFrames::add(const PhoneInterval& phone) {
   voter_.add(phone, completed_);

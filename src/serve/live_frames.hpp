@@ -19,7 +19,7 @@ namespace lipmotion::serve {
 class LiveFrames {
  public:
   using FrameCallback = std::function<void(std::int64_t index, PhoneId phone, const Eigen::VectorXd& frame)>;
-  LiveFrames(const dynamics::DynamicsModel& model, FrameRate fps, FrameCallback on_frame);
+  LiveFrames(const dynamics::DynamicsModel& model, dynamics::Generation generation, FrameRate fps, FrameCallback on_frame);
   // The next phone (starting where the last ended); Error for a phone out of order.
   void add(const PhoneInterval& phone);
   // No more phones: the frames still held back come out.

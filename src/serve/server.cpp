@@ -26,6 +26,7 @@
 #include "serve/assets.hpp"
 #include "serve/face_pack.hpp"
 #include "serve/uploads.hpp"
+#include "synth/speech.hpp"
 #include "web/connection_deadlines.hpp"
 #include "web/listening_socket.hpp"
 #include "web/request_checks.hpp"
@@ -425,8 +426,9 @@ void on_completed(void* server, MHD_Connection* connection, void** context, MHD_
   static_cast<ServeHttp*>(server)->on_completed(connection, context);
 }
 
-SpeakerModels load_models(const fs::path& speaker) {
+SpeakerModels load_models(const fs::path& speaker, dynamics::Generation generation) {
   SpeakerModels models;
+  models.generation = generation;
   models.dynamics = dynamics::load_model(resolve_model({}, speaker, SpeakerModel::dynamics));
   models.aligner = align::load_model(resolve_model({}, speaker, SpeakerModel::aligner));
   models.fps = models.dynamics->fps();
@@ -458,11 +460,13 @@ void serve(const ServeOptions& options, const std::function<void(const std::stri
   web::allow_descriptors(connection_limit + kRefusalSlots + 64, fmt::format("--max-connections {}", options.max_connections));
   web::ListeningSocket listening(options.host, options.port);
   const fs::path speaker = find_speaker(options.speaker);
-  const SpeakerModels models = load_models(speaker);
+  const SpeakerModels models = load_models(speaker, options.generation);
   const face::AamModel face_model = face::AamModel::load(resolve_model({}, speaker, SpeakerModel::face));
   if (face_model.parameter_count() != models.dynamics->dim())
     throw Error(fmt::format("the face model has {} parameters, the dynamics model {}", face_model.parameter_count(), models.dynamics->dim()),
                 speaker);
+  // eSpeak NG loads its library and voice data on first use: done now, not on a visitor's click.
+  synth::synthesize("ready", synth::SpeechOptions{});
   Uploads uploads(speaker);
   Visitors visitors(models, options.visitor, options.max_visitors);
   UpgradeContext upgrade{&visitors, options.max_visitors};

@@ -101,6 +101,8 @@ void Visitor::greet() {
                  {"parameters", models_.dynamics->dim()},
                  {"phones", names},
                  {"sample_rate", kPageSampleRate},
+                 {"face_latency_frames", models_.dynamics->stream(models_.generation)->latency()},
+                 {"recognizer_lag_frames", limits_.recognizer_lag_frames},
                  {"max_text_characters", limits_.max_text_characters},
                  {"max_listen_seconds", limits_.max_listen_seconds}}
                 .dump());
@@ -176,9 +178,7 @@ void Visitor::say(const std::string& text, const std::string& voice) {
   options.voice = voice;
   try {
     options.validate();
-    LiveFrames frames(*models_.dynamics, models_.fps, [this](std::int64_t index, PhoneId phone, const Eigen::VectorXd& frame) {
-      send_(Opcode::binary, encode_face_frame(index, phone, frame));
-    });
+    LiveFrames frames = make_frames();
     PageSpeechSink sink(send_, frames);
     synth::speak(text, options, sink);
     frames.finish();
@@ -195,9 +195,7 @@ void Visitor::start_listening() {
   recognizer_ = std::make_unique<align::StreamingRecognizer>(models_.aligner.model, models_.aligner.features, options);
   if (recognizer_->sample_rate() != kPageSampleRate)
     resampler_ = std::make_unique<StreamResampler>(kPageSampleRate, recognizer_->sample_rate());
-  frames_ = std::make_unique<LiveFrames>(*models_.dynamics, models_.fps, [this](std::int64_t index, PhoneId phone, const Eigen::VectorXd& frame) {
-    send_(Opcode::binary, encode_face_frame(index, phone, frame));
-  });
+  frames_ = std::make_unique<LiveFrames>(make_frames());
   send_json(json{{"type", "listening"}, {"rate", kPageSampleRate}}.dump());
 }
 
@@ -227,6 +225,12 @@ void Visitor::take_phones() {
     frames_->add(live.phone);
   }
   phones_.clear();
+}
+
+LiveFrames Visitor::make_frames() {
+  return LiveFrames(*models_.dynamics, models_.generation, models_.fps, [this](std::int64_t index, PhoneId phone, const Eigen::VectorXd& frame) {
+    send_(Opcode::binary, encode_face_frame(index, phone, frame));
+  });
 }
 
 void Visitor::send_json(const std::string& text) { send_(Opcode::text, text); }

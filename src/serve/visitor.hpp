@@ -30,6 +30,7 @@ struct SpeakerModels {
   std::unique_ptr<dynamics::DynamicsModel> dynamics;
   align::LoadedModel aligner;
   FrameRate fps{25, 1};
+  dynamics::Generation generation = dynamics::Generation::motion_filtered;
 };
 
 struct VisitorLimits {
@@ -74,6 +75,7 @@ class Visitor {
   void start_listening();
   void stop_listening();
   void take_phones();
+  LiveFrames make_frames();  // frames sent to the page as they come
   void send_json(const std::string& json);
   void send_error(const std::string& message);
 

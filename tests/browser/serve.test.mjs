@@ -6,6 +6,7 @@
 //
 //   node tests/browser/serve.test.mjs --lipmotion build/lipmotion --source . --work /tmp/dir
 //        [--listen-seconds 8] [--screenshot docs/figures/serve.png] [--figures out.json]
+//        [--serve-args '--plain --lag 5']
 //
 // Exit 0 passed, 1 failed, 77 skipped (no chromium, or playwright-core not installed), which
 // CTest reports as a skip.
@@ -26,6 +27,7 @@ const work = path.resolve(args.work ?? path.join('/tmp', `lipmotion-serve-browse
 const chromium = args.chromium ?? '/usr/bin/chromium';
 const listenSeconds = Number(args['listen-seconds'] ?? 8);
 const clip = 'bbie9s';
+const serveArgs = (args['serve-args'] ?? '').split(' ').filter((a) => a !== '');
 
 function skip(reason) {
   console.log(`SKIP: ${reason}`);
@@ -67,7 +69,7 @@ function microphoneWav() {
 }
 
 function startServer() {
-  const server = spawn(lipmotion, ['serve', '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
+  const server = spawn(lipmotion, ['serve', '--port', '0', ...serveArgs], { stdio: ['ignore', 'pipe', 'inherit'] });
   const lines = readline.createInterface({ input: server.stdout });
   const url = new Promise((resolve, reject) => {
     const timer = setTimeout(() => reject(new Error('the server printed no URL within 30 s')), 30000);

@@ -150,6 +150,7 @@ function onText(message) {
       break;
     case 'speech':
       if (speech) speech.rate = message.rate;
+      stats.speechMs = performance.now() - stats.clickAt;
       break;
     case 'phone':
       recentPhones.push(message.phone);
@@ -244,7 +245,6 @@ async function say() {
   stats.clickAt = performance.now();
   stats.firstSoundMs = stats.firstFrameMs = null;
   stats.mode = 'text';
-  if (!playback) playback = new AudioContext({ latencyHint: 'interactive' });
   await playback.resume();
   speech = { rate: 22050, start: null, end: 0, frames: new Map(), drawn: -1, total: null };
   socket.send(JSON.stringify({ type: 'say', text: $('text').value, voice: $('voice').value }));
@@ -347,6 +347,8 @@ async function start() {
   $('say').onclick = () => say().catch((error) => showError(error.message));
   $('mic').onclick = () => (listening ? stopListening() : startListening()).catch((error) => showError(`The microphone: ${error.message}`));
   $('upload').onclick = () => upload().catch((error) => showError(error.message));
+  // Made now (suspended until the first click resumes it), so that the click does not wait for it.
+  playback = new AudioContext({ latencyHint: 'interactive' });
   connect();
   requestAnimationFrame(animate);
 }
