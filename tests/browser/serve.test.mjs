@@ -6,12 +6,15 @@
 //
 //   node tests/browser/serve.test.mjs --lipmotion build/lipmotion --source . --work /tmp/dir
 //        [--listen-seconds 8] [--screenshot docs/figures/serve.png] [--figures out.json]
-//        [--serve-args '--plain --lag 5']
+//        [--serve-args '--plain --lag 5'] [--visitors 4]
+//
+// With --visitors N, N pages listen at once and the server's resident memory is sampled every
+// 10 s (figures.memory_kib) to show whether it grows.
 //
 // Exit 0 passed, 1 failed, 77 skipped (no chromium, or playwright-core not installed), which
 // CTest reports as a skip.
 import { spawn, spawnSync } from 'node:child_process';
-import { existsSync, mkdirSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -26,6 +29,7 @@ const source = path.resolve(args.source ?? path.join(here, '..', '..'));
 const work = path.resolve(args.work ?? path.join('/tmp', `lipmotion-serve-browser-${process.pid}`));
 const chromium = args.chromium ?? '/usr/bin/chromium';
 const listenSeconds = Number(args['listen-seconds'] ?? 8);
+const visitors = Number(args.visitors ?? 1);  // pages listening at once
 const clip = 'bbie9s';
 const serveArgs = (args['serve-args'] ?? '').split(' ').filter((a) => a !== '');
 
@@ -129,29 +133,44 @@ async function typedText(page, figures) {
   check(figures.text.opening_range_px > 2, `the mouth opened and closed (${figures.text.opening_range_px.toFixed(1)} px)`);
 }
 
-async function microphone(page, figures) {
-  const before = await page.evaluate(() => window.lipmotion.stats.drawTimes.length);
-  await page.click('#mic');
-  await page.waitForFunction(() => window.lipmotion.stats.delays.length > 0, null, { timeout: 15000 });
-  const started = await page.evaluate(() => performance.now());
-  await page.waitForTimeout(listenSeconds * 1000);
-  const ended = await page.evaluate(() => performance.now());
-  const s = await page.evaluate(() => window.lipmotion.stats);
-  await page.click('#mic');
-  const openings = s.openings.slice(before);
-  const spoken = s.phones.filter((p) => p.decided_at !== undefined && p.phone !== 'SIL');
-  figures.microphone = {
-    seconds: (ended - started) / 1000, frame_rate: frameRate(s.drawTimes, started, ended),
-    delay_ms_median: percentile(s.delays, 0.5), delay_ms_p95: percentile(s.delays, 0.95),
-    arrival_ms_median: percentile(s.arrivals, 0.5), arrival_ms_p95: percentile(s.arrivals, 0.95),
-    phones: spoken.length, opening_range_px: Math.max(...openings) - Math.min(...openings),
-  };
-  console.log('microphone:', JSON.stringify(figures.microphone));
-  check(s.errors.length === 0, `no error on the page (${s.errors.join('; ')})`);
-  check(spoken.length >= 5, `phones were recognised from the voice (${spoken.map((p) => p.phone).join(' ')})`);
-  check(figures.microphone.frame_rate > 20, `the face moved at about 25 frames/s (${figures.microphone.frame_rate.toFixed(1)})`);
-  check(figures.microphone.opening_range_px > 2, `the mouth moved with the voice (${figures.microphone.opening_range_px.toFixed(1)} px)`);
-  check(figures.microphone.delay_ms_p95 < 1000, `the mouth followed the voice within a second (p95 ${figures.microphone.delay_ms_p95.toFixed(0)} ms)`);
+function residentKib(pid) {
+  const status = readFileSync(`/proc/${pid}/status`, 'utf8');
+  return Number(status.match(/VmRSS:\s+([0-9]+)/)[1]);
+}
+
+async function microphone(pages, figures, serverPid) {
+  const before = await Promise.all(pages.map((page) => page.evaluate(() => window.lipmotion.stats.drawTimes.length)));
+  await Promise.all(pages.map((page) => page.click('#mic')));
+  await Promise.all(pages.map((page) => page.waitForFunction(() => window.lipmotion.stats.delays.length > 0, null, { timeout: 15000 })));
+  const started = await Promise.all(pages.map((page) => page.evaluate(() => performance.now())));
+  const memory = [];
+  for (let waited = 0; waited < listenSeconds; waited += 10) {
+    memory.push(residentKib(serverPid));
+    await pages[0].waitForTimeout(Math.min(10, listenSeconds - waited) * 1000);
+  }
+  memory.push(residentKib(serverPid));
+  const ended = await Promise.all(pages.map((page) => page.evaluate(() => performance.now())));
+  const all = await Promise.all(pages.map((page) => page.evaluate(() => window.lipmotion.stats)));
+  await Promise.all(pages.map((page) => page.click('#mic')));
+  figures.microphone = all.map((s, k) => {
+    const openings = s.openings.slice(before[k]);
+    const spoken = s.phones.filter((p) => p.decided_at !== undefined && p.phone !== 'SIL');
+    const f = {
+      seconds: (ended[k] - started[k]) / 1000, frame_rate: frameRate(s.drawTimes, started[k], ended[k]),
+      delay_ms_median: percentile(s.delays, 0.5), delay_ms_p95: percentile(s.delays, 0.95),
+      arrival_ms_median: percentile(s.arrivals, 0.5), arrival_ms_p95: percentile(s.arrivals, 0.95),
+      phones: spoken.length, opening_range_px: Math.max(...openings) - Math.min(...openings),
+    };
+    console.log(`microphone, visitor ${k + 1}:`, JSON.stringify(f));
+    check(s.errors.length === 0, `no error on the page (${s.errors.join('; ')})`);
+    check(spoken.length >= 5, `phones were recognised from the voice (${spoken.slice(0, 30).map((p) => p.phone).join(' ')})`);
+    check(f.frame_rate > 20, `the face moved at about 25 frames/s (${f.frame_rate.toFixed(1)})`);
+    check(f.opening_range_px > 2, `the mouth moved with the voice (${f.opening_range_px.toFixed(1)} px)`);
+    check(f.delay_ms_p95 < 1000, `the mouth followed the voice within a second (p95 ${f.delay_ms_p95.toFixed(0)} ms)`);
+    return f;
+  });
+  figures.memory_kib = memory;
+  console.log('server memory (KiB, every 10 s):', memory.join(' '));
 }
 
 async function main() {
@@ -169,19 +188,24 @@ async function main() {
       headless: true,
       args: ['--headless', '--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking',
              '--disable-component-update', '--disable-sync', '--disable-dev-shm-usage', '--mute-audio',
-             '--autoplay-policy=no-user-gesture-required', '--use-fake-ui-for-media-stream',
+             '--autoplay-policy=no-user-gesture-required', '--disable-background-timer-throttling',
+             '--disable-renderer-backgrounding', '--disable-backgrounding-occluded-windows', '--use-fake-ui-for-media-stream',
              '--use-fake-device-for-media-stream', `--use-file-for-fake-audio-capture=${wav}`],
     });
     try {
-      const context = await browser.newContext({ viewport: { width: 1100, height: 620 } });
-      await context.grantPermissions(['microphone'], { origin: address.replace(/\/$/, '') });
-      const page = await context.newPage();
-      page.on('pageerror', (error) => check(false, `a script error on the page: ${error.message}`));
-      await page.goto(address);
-      await page.waitForFunction(() => window.lipmotion && window.lipmotion.stats.ready, null, { timeout: 20000 });
-      await typedText(page, figures);
-      if (args.screenshot) await page.screenshot({ path: path.resolve(args.screenshot) });
-      await microphone(page, figures);
+      const pages = [];
+      for (let k = 0; k < visitors; ++k) {
+        const context = await browser.newContext({ viewport: { width: 1100, height: 620 } });
+        await context.grantPermissions(['microphone'], { origin: address.replace(/\/$/, '') });
+        const page = await context.newPage();
+        page.on('pageerror', (error) => check(false, `a script error on the page: ${error.message}`));
+        await page.goto(address);
+        await page.waitForFunction(() => window.lipmotion && window.lipmotion.stats.ready, null, { timeout: 20000 });
+        pages.push(page);
+      }
+      await typedText(pages[0], figures);
+      if (args.screenshot) await pages[0].screenshot({ path: path.resolve(args.screenshot) });
+      await microphone(pages, figures, server.pid);
     } finally {
       await browser.close();
     }
