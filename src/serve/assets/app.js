@@ -6,7 +6,7 @@
 const $ = (id) => document.getElementById(id);
 const stats = {
   ready: false, mode: null, clickAt: 0, firstSoundMs: null, firstFrameMs: null, framesReceived: 0, framesDrawn: 0,
-  drawTimes: [], delays: [], arrivals: [], openings: [], phones: [], errors: [], done: 0,
+  drawTimes: [], drawMs: [], delays: [], arrivals: [], openings: [], phones: [], errors: [], done: 0,
 };
 window.lipmotion = { stats };
 
@@ -74,9 +74,17 @@ class Face {
     this.points = new Float32Array(pack.meanPoints.length);
     this.texture = new Float32Array(pack.textureMean.length);
     this.referenceTriangles = h.triangles.map((t) => t.flatMap((v) => h.reference_points[v]));
+    // Each triangle's box in the reference frame (a pixel of margin): only that much is warped.
+    this.referenceBoxes = this.referenceTriangles.map((r) => {
+      const x0 = Math.max(0, Math.floor(Math.min(r[0], r[2], r[4])) - 1), y0 = Math.max(0, Math.floor(Math.min(r[1], r[3], r[5])) - 1);
+      const x1 = Math.min(h.reference_width, Math.ceil(Math.max(r[0], r[2], r[4])) + 1);
+      const y1 = Math.min(h.reference_height, Math.ceil(Math.max(r[1], r[3], r[5])) + 1);
+      return [x0, y0, x1 - x0, y1 - y0];
+    });
   }
 
   draw(parameters) {
+    const started = performance.now();
     const { pack } = this;
     const points = this.points, texture = this.texture;
     points.set(pack.meanPoints);
@@ -115,9 +123,12 @@ class Face {
       g.closePath();
       g.clip();
       g.setTransform(...affine(this.referenceTriangles[index], d));
-      g.drawImage(this.reference, 0, 0);
+      const [bx, by, bw, bh] = this.referenceBoxes[index];
+      g.drawImage(this.reference, bx, by, bw, bh, bx, by, bw, bh);
       g.restore();
     });
+    stats.drawMs.push(performance.now() - started);
+    if (stats.drawMs.length > 20000) stats.drawMs.splice(0, 10000);
     const [top, bottom] = pack.header.inner_lips;
     return Math.hypot(points[2 * bottom] - points[2 * top], points[2 * bottom + 1] - points[2 * top + 1]);
   }
