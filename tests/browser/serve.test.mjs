@@ -13,17 +13,14 @@
 //
 // Exit 0 passed, 1 failed, 77 skipped (no chromium, or playwright-core not installed), which
 // CTest reports as a skip.
-import { spawn, spawnSync } from 'node:child_process';
+import { spawnSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import readline from 'node:readline';
 
-const SKIP = 77;
+import { args, check as checkQuietly, chromiumFlags, failures, loadPlaywright, skip, startServer, stopServer } from './harness.mjs';
+
 const here = path.dirname(fileURLToPath(import.meta.url));
-const args = Object.fromEntries(
-  process.argv.slice(2).reduce((pairs, arg, k, all) => (arg.startsWith('--') ? [...pairs, [arg.slice(2), all[k + 1]]] : pairs), []));
 const lipmotion = path.resolve(args.lipmotion ?? 'build/lipmotion');
 const source = path.resolve(args.source ?? path.join(here, '..', '..'));
 const work = path.resolve(args.work ?? path.join('/tmp', `lipmotion-serve-browser-${process.pid}`));
@@ -33,38 +30,9 @@ const visitors = Number(args.visitors ?? 1);  // pages listening at once
 // The frame rate below which the test fails: low, because the suite runs on shared, loaded cores
 // (the figures printed are what docs/SERVE.md reports).
 const minFrameRate = Number(args['min-frame-rate'] ?? 10);
+const check = (condition, what) => checkQuietly(condition, what, { quiet: false });
 const clip = 'bbie9s';
 const serveArgs = (args['serve-args'] ?? '').split(' ').filter((a) => a !== '');
-
-function skip(reason) {
-  console.log(`SKIP: ${reason}`);
-  process.exit(SKIP);
-}
-
-let failures = 0;
-function check(condition, what) {
-  if (!condition) {
-    failures += 1;
-    console.error(`FAILED: ${what}`);
-  } else {
-    console.log(`ok: ${what}`);
-  }
-}
-
-async function loadPlaywright() {
-  const require = createRequire(path.join(here, 'package.json'));
-  const installed = () => {
-    try {
-      return require.resolve('playwright-core');
-    } catch {
-      return null;
-    }
-  };
-  if (!installed()) spawnSync('npm', ['ci', '--offline', '--no-audit', '--no-fund'], { cwd: here, stdio: 'inherit' });
-  const entry = installed();
-  if (!entry) skip('playwright-core is not installed (cd tests/browser && npm ci)');
-  return (await import(entry)).default ?? (await import(entry));
-}
 
 // The GRID clip's sound as the WAV file Chromium's fake microphone plays (in a loop).
 function microphoneWav() {
@@ -73,34 +41,6 @@ function microphoneWav() {
   const result = spawnSync('ffmpeg', ['-v', 'error', '-y', '-i', video, '-vn', '-ac', '1', '-ar', '48000', '-c:a', 'pcm_s16le', wav]);
   if (result.status !== 0) throw new Error(`ffmpeg could not make ${wav}: ${result.stderr}`);
   return wav;
-}
-
-function startServer() {
-  const server = spawn(lipmotion, ['serve', '--port', '0', ...serveArgs], { stdio: ['ignore', 'pipe', 'inherit'] });
-  const lines = readline.createInterface({ input: server.stdout });
-  const url = new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error('the server printed no URL within 30 s')), 30000);
-    lines.on('line', (line) => {
-      const found = line.match(/http:\/\/127\.0\.0\.1:[0-9]+\//);
-      if (found) {
-        clearTimeout(timer);
-        resolve(found[0]);
-      }
-    });
-    server.on('exit', (code) => reject(new Error(`the server exited (${code}) before serving`)));
-  });
-  return { server, url };
-}
-
-function stopServer(server) {
-  return new Promise((resolve) => {
-    const timer = setTimeout(() => server.kill('SIGKILL'), 15000);
-    server.on('exit', (code) => {
-      clearTimeout(timer);
-      resolve(code);
-    });
-    server.kill('SIGTERM');
-  });
 }
 
 const percentile = (values, p) => {
@@ -184,16 +124,14 @@ async function main() {
   rmSync(work, { recursive: true, force: true });
   mkdirSync(work, { recursive: true });
   const wav = microphoneWav();
-  const { server, url } = startServer();
+  const { server, url } = startServer(lipmotion, ['serve', '--port', '0', ...serveArgs]);
   const figures = {};
   try {
     const address = await url;
     const browser = await playwright.chromium.launch({
       executablePath: chromium,
       headless: true,
-      args: ['--headless', '--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking',
-             '--disable-component-update', '--disable-sync', '--disable-dev-shm-usage', '--mute-audio',
-             '--autoplay-policy=no-user-gesture-required', '--disable-background-timer-throttling',
+      args: [...chromiumFlags, '--autoplay-policy=no-user-gesture-required', '--disable-background-timer-throttling',
              '--disable-renderer-backgrounding', '--disable-backgrounding-occluded-windows', '--use-fake-ui-for-media-stream',
              '--use-fake-device-for-media-stream', `--use-file-for-fake-audio-capture=${wav}`],
     });
@@ -218,9 +156,9 @@ async function main() {
     check((await stopServer(server)) === 0, 'the server stopped cleanly on SIGTERM');
   }
   if (args.figures) writeFileSync(path.resolve(args.figures), JSON.stringify(figures, null, 2) + '\n');
-  if (failures === 0) rmSync(work, { recursive: true, force: true });
-  console.log(failures === 0 ? 'PASSED: typed text and the microphone through headless Chromium' : `${failures} checks failed (kept ${work})`);
-  process.exit(failures === 0 ? 0 : 1);
+  if (failures() === 0) rmSync(work, { recursive: true, force: true });
+  console.log(failures() === 0 ? 'PASSED: typed text and the microphone through headless Chromium' : `${failures()} checks failed (kept ${work})`);
+  process.exit(failures() === 0 ? 0 : 1);
 }
 
 main().catch((error) => {

@@ -7,17 +7,14 @@
 //
 // Exit 0 passed, 1 failed, 77 skipped (no chromium, or playwright-core not installed and not
 // installable offline), which CTest reports as a skip.
-import { spawn, spawnSync } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync, writeFileSync, copyFileSync, rmSync, readdirSync } from 'node:fs';
-import { createRequire } from 'node:module';
+import { spawnSync } from 'node:child_process';
+import { existsSync, mkdirSync, readFileSync, writeFileSync, copyFileSync, rmSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import readline from 'node:readline';
 
-const SKIP = 77;
+import { args, check, chromiumFlags, failures, loadPlaywright, skip, startServer, stopServer } from './harness.mjs';
+
 const here = path.dirname(fileURLToPath(import.meta.url));
-const args = Object.fromEntries(
-  process.argv.slice(2).reduce((pairs, arg, k, all) => (arg.startsWith('--') ? [...pairs, [arg.slice(2), all[k + 1]]] : pairs), []));
 const lipmotion = path.resolve(args.lipmotion ?? 'build/lipmotion');
 const source = path.resolve(args.source ?? path.join(here, '..', '..'));
 const work = path.resolve(args.work ?? path.join('/tmp', `lipmotion-browser-${process.pid}`));
@@ -25,35 +22,6 @@ const chromium = args.chromium ?? '/usr/bin/chromium';
 const methods = ['real', 'dpds', 'slds', 'brand'];
 const clips = ['bbie9s', 'bgwu8p'];
 const pairs = 12;
-
-function skip(reason) {
-  console.log(`SKIP: ${reason}`);
-  process.exit(SKIP);
-}
-
-let failures = 0;
-function check(condition, what) {
-  if (!condition) {
-    failures += 1;
-    console.error(`FAILED: ${what}`);
-  }
-}
-
-// playwright-core from tests/browser/node_modules, installed from the lock file when missing.
-async function loadPlaywright() {
-  const require = createRequire(path.join(here, 'package.json'));
-  const installed = () => {
-    try {
-      return require.resolve('playwright-core');
-    } catch {
-      return null;
-    }
-  };
-  if (!installed()) spawnSync('npm', ['ci', '--offline', '--no-audit', '--no-fund'], { cwd: here, stdio: 'inherit' });
-  const entry = installed();
-  if (!entry) skip('playwright-core is not installed (cd tests/browser && npm ci)');
-  return (await import(entry)).default ?? (await import(entry));
-}
 
 function run(argv, what) {
   const result = spawnSync(lipmotion, argv, { encoding: 'utf8' });
@@ -85,37 +53,6 @@ function preparePool() {
   return { test, videoBytes: readFileSync(video).length };
 }
 
-// `survey serve --port 0` in the background; resolves with its URL.
-function startServer(test, db) {
-  const server = spawn(lipmotion, ['survey', 'serve', test, '--db', db, '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
-  const lines = readline.createInterface({ input: server.stdout });
-  const url = new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error('the server printed no URL within 20 s')), 20000);
-    lines.on('line', (line) => {
-      const found = line.match(/http:\/\/127\.0\.0\.1:[0-9]+\//);
-      if (found) {
-        clearTimeout(timer);
-        resolve(found[0]);
-      }
-    });
-    server.on('exit', (code) => reject(new Error(`the server exited (${code}) before serving`)));
-  });
-  return { server, url };
-}
-
-function stopServer(server) {
-  return new Promise((resolve) => {
-    const timer = setTimeout(() => server.kill('SIGKILL'), 15000);
-    server.on('exit', (code) => {
-      clearTimeout(timer);
-      resolve(code);
-    });
-    server.kill('SIGTERM');
-  });
-}
-
-// Plays a video until its time moves, then seeks to its middle (a range request for a real
-// browser), reporting what the element went through.
 async function playAndSeek(page, id) {
   return page.evaluate(async (id) => {
     const video = document.getElementById(id);
@@ -209,16 +146,13 @@ async function main() {
   mkdirSync(work, { recursive: true });
   const { test } = preparePool();
   const db = path.join(work, 'responses.sqlite');
-  const { server, url } = startServer(test, db);
+  const { server, url } = startServer(lipmotion, ['survey', 'serve', test, '--db', db, '--port', '0'], 20);
   try {
     const address = await url;
-    // The closed network refuses Chromium's own connections; these flags keep it to the test's.
-    // playwright-core gives every launch a fresh profile (its own --user-data-dir).
     const browser = await playwright.chromium.launch({
       executablePath: chromium,
       headless: true,
-      args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-             '--disable-component-update', '--disable-sync', '--disable-dev-shm-usage', '--mute-audio'],
+      args: [...chromiumFlags, '--disable-gpu'],
     });
     try {
       const token = await firstParticipant(browser, address);
@@ -240,9 +174,9 @@ async function main() {
         `the sides chosen (${JSON.stringify(analysed.sides)})`);
   const csv = readFileSync(path.join(report, 'responses.csv'), 'utf8').trim().split('\n').slice(1);
   check(csv.every((row) => row.split(',')[7] !== ''), 'every answered pair was shown first');
-  if (failures === 0) rmSync(work, { recursive: true, force: true });
-  console.log(failures === 0 ? 'PASSED: two participants through headless Chromium' : `${failures} checks failed (kept ${work})`);
-  process.exit(failures === 0 ? 0 : 1);
+  if (failures() === 0) rmSync(work, { recursive: true, force: true });
+  console.log(failures() === 0 ? 'PASSED: two participants through headless Chromium' : `${failures()} checks failed (kept ${work})`);
+  process.exit(failures() === 0 ? 0 : 1);
 }
 
 main().catch((error) => {
