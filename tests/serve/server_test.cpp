@@ -385,5 +385,16 @@ TEST_F(ServeServer, AnUploadIsAnimatedAndOneTooLargeIsRefused) {
   expect_still_serving(port);
 }
 
+TEST(ServeCli, RefusesBadOptionsWithOneLine) {
+  EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--port", "70000"}), "--port 70000", 2));
+  EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--max-upload", "0"}), "--max-upload", 2));
+  EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--max-visitors", "0"}), "--max-visitors", 2));
+  EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--lag", "0"}), "--lag", 2));
+  EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--speaker", "/nonexistent/speaker", "--port", "0"}), "/nonexistent/speaker", 1));
+  const CliResult help = run_cli({"serve", "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_THAT(help.out, HasSubstr("--max-visitors"));
+}
+
 }  // namespace
 }  // namespace lipmotion::testing
