@@ -2,7 +2,8 @@
 // page loads the face, a typed sentence is spoken and animated (the first sound and frame after
 // the click, the frame rate, the mouth opening and closing), then the microphone (Chromium's
 // fake device playing a GRID clip) drives the face live (phones recognised, the mouth-to-sound
-// delay and the frame rate, measured in the page on its audio clock).
+// delay and the frame rate, measured in the page on its audio clock), and the clip uploaded through
+// the form comes back as an MP4 and the exports.
 //
 //   node tests/browser/serve.test.mjs --lipmotion build/lipmotion --source . --work /tmp/dir
 //        [--listen-seconds 8] [--screenshot docs/figures/serve.png] [--figures out.json]
@@ -77,6 +78,21 @@ async function typedText(page, figures) {
   check(figures.text.opening_range_px > 2, `the mouth opened and closed (${figures.text.opening_range_px.toFixed(1)} px)`);
 }
 
+// The recording uploaded through the page's form: its four downloads appear and the video is one.
+async function upload(page, wav) {
+  await page.setInputFiles('#file', wav);
+  await page.click('#upload');
+  await page.waitForFunction(() => document.querySelectorAll('#downloads a').length === 4, null, { timeout: 60000 });
+  const links = await page.$$eval('#downloads a', (anchors) => anchors.map((a) => a.getAttribute('href')));
+  check(links.some((l) => l.endsWith('/face.mp4')) && links.some((l) => l.endsWith('/cues.tsv')), `the downloads are offered (${links.join(' ')})`);
+  const video = await page.evaluate(async (href) => {
+    const reply = await fetch(href);
+    const bytes = new Uint8Array(await reply.arrayBuffer());
+    return { status: reply.status, type: reply.headers.get('content-type'), box: new TextDecoder().decode(bytes.slice(4, 8)) };
+  }, links.find((l) => l.endsWith('/face.mp4')));
+  check(video.status === 200 && video.type === 'video/mp4' && video.box === 'ftyp', `the animated video downloads as MP4 (${JSON.stringify(video)})`);
+}
+
 function residentKib(pid) {
   const status = readFileSync(`/proc/${pid}/status`, 'utf8');
   return Number(status.match(/VmRSS:\s+([0-9]+)/)[1]);
@@ -149,6 +165,7 @@ async function main() {
       await typedText(pages[0], figures);
       if (args.screenshot) await pages[0].screenshot({ path: path.resolve(args.screenshot) });
       await microphone(pages, figures, server.pid);
+      await upload(pages[0], wav);
     } finally {
       await browser.close();
     }
@@ -157,7 +174,7 @@ async function main() {
   }
   if (args.figures) writeFileSync(path.resolve(args.figures), JSON.stringify(figures, null, 2) + '\n');
   if (failures() === 0) rmSync(work, { recursive: true, force: true });
-  console.log(failures() === 0 ? 'PASSED: typed text and the microphone through headless Chromium' : `${failures()} checks failed (kept ${work})`);
+  console.log(failures() === 0 ? 'PASSED: typed text, the microphone and an upload through headless Chromium' : `${failures()} checks failed (kept ${work})`);
   process.exit(failures() === 0 ? 0 : 1);
 }
 
