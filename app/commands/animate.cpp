@@ -25,7 +25,7 @@ Runner setup(CLI::App& app) {
       "and the dynamics model generates the face frame by frame (dpds, slds, hmm, arhmm at once; brand after its\n"
       "lookahead). The video draws the face model over its mean frame, with the speech as its sound track: frame\n"
       "k shows time k/fps, and t = 0 is the first sample of the audio (docs/ANIMATE.md).");
-  auto* text = app.add_option("--text", options->text, "What to say (English); with --audio, the words spoken in it");
+  auto* text = app.add_option("--text", options->text, "What to say (in the voice's language); with --audio, the words spoken in it");
   auto* text_file = app.add_option("--text-file", options->text_file, "Read the text to say from this UTF-8 file instead");
   auto* audio = app.add_option("--audio", options->audio, "Animate this recorded speech instead (any audio or video file FFmpeg reads)");
   auto* transcript = app.add_option("--transcript", options->transcript, "With --audio: its words (.txt, or an alignment's words: .align …)");
@@ -47,7 +47,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--track-out", options->track_output, "The face parameters, one row per frame (*.track.csv; - for standard output, a row flushed per frame)");
   app.add_option("--alignment-out", options->alignment_output, "The words' and phones' times (.json, .lab, .TextGrid)");
   auto* audio_out = app.add_option("--audio-out", options->audio_output, "The synthesised speech alone (.wav, 22050 Hz)");
-  auto* voice = app.add_option("--voice", options->speech.voice, "eSpeak NG English voice (en-us, en-gb, en-us+f3 …)")->capture_default_str();
+  auto* voice = app.add_option("--voice", options->speech.voice, "eSpeak NG voice (en-us, en-gb, en-us+f3; fr, de, es … with a warning: the face was learnt on English)")->capture_default_str();
   auto* rate = app.add_option("--rate", options->speech.rate, "Speaking rate in words per minute (80 to 450)")->capture_default_str();
   add_generation_option(app, options->generation);
   app.add_flag("--still-head", options->still_head,

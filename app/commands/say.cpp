@@ -11,12 +11,12 @@ namespace {
 
 Runner setup(CLI::App& app) {
   auto options = std::make_shared<synth::SayOptions>();
-  app.add_option("text", options->text, "What to say (English; numbers and abbreviations are read as eSpeak NG reads them)");
+  app.add_option("text", options->text, "What to say (in the voice's language; numbers and abbreviations are read as eSpeak NG reads them)");
   app.add_option("--text-file", options->text_file, "Read the text from this UTF-8 file instead");
   app.add_option("-o,--output", options->output, "The speech: 16-bit mono WAV at 22050 Hz")->required();
   app.add_option("--alignment", options->alignment,
                  "Also write the words' and phones' times (.json, .lab or .TextGrid, CONTRACT §4)");
-  app.add_option("--voice", options->speech.voice, "eSpeak NG English voice (en-us, en-gb, en-us+f3 …)")
+  app.add_option("--voice", options->speech.voice, "eSpeak NG voice (en-us, en-gb, en-us+f3; fr, de, es … with a warning: the face was learnt on English)")
       ->capture_default_str();
   app.add_option("--rate", options->speech.rate, "Speaking rate in words per minute (80 to 450)")->capture_default_str();
   return [options]() {

@@ -1,6 +1,8 @@
 #include "phonetics/articulation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string_view>
 
 namespace lipmotion {
@@ -85,7 +87,124 @@ std::array<Articulation, kPhoneCount> build_table() {
   return table;
 }
 
+// Per Place, in its order: where the constriction is on the scale above, and how far the jaw
+// and lips open for a closure there (the table's B, D, G, HH).
+constexpr std::array<double, 14> kPlaceValue = {0.0, 0.1, 0.2, 0.3, 0.4, 0.4, 0.45, 0.5, 0.5, 0.7, 0.7, 0.85, 0.95, 1.0};
+constexpr std::array<double, 14> kClosureOpenness = {0.0, 0.1, 0.15, 0.15, 0.15, 0.15, 0.15, 0.2, 0.15, 0.15, 0.2, 0.2, 0.4, 0.65};
+
+// Per Height, in its order: the table's IY, IH, (EY's parts' span), EH, AE, AA; lips protrude
+// less as the jaw opens (UW, UH, OW, AO).
+constexpr std::array<double, 7> kVowelOpenness = {0.25, 0.35, 0.5, 0.575, 0.65, 0.85, 1.0};
+constexpr std::array<double, 7> kVowelRounding = {1.0, 0.9, 0.85, 0.8, 0.7, 0.65, 0.6};
+
+std::size_t ordinal(auto value) { return static_cast<std::size_t>(value); }
+
+double consonant_openness(Place place, Manner manner) {
+  const bool sibilant_or_labiodental = place == Place::labiodental || place == Place::alveolar ||
+                                       place == Place::postalveolar || place == Place::alveolopalatal;
+  const bool lingual = place != Place::bilabial && place != Place::labiodental && place != Place::palatal &&
+                       place != Place::labial_palatal && place != Place::labial_velar && place != Place::glottal;
+  switch (manner) {
+    case Manner::fricative:
+    case Manner::affricate:
+    case Manner::lateral_fricative:
+      // The teeth nearly meet for a groove or a lip-teeth contact; lips nearly meet for a
+      // bilabial fricative.
+      if (sibilant_or_labiodental) return 0.1;
+      if (place == Place::bilabial) return 0.05;
+      return kClosureOpenness[ordinal(place)];
+    case Manner::approximant:
+    case Manner::lateral:
+      return lingual ? std::max(0.25, kClosureOpenness[ordinal(place)]) : kClosureOpenness[ordinal(place)];
+    default:
+      return kClosureOpenness[ordinal(place)];
+  }
+}
+
+double consonant_stricture(Place place, Manner manner) {
+  if (place == Place::glottal && manner != Manner::stop) return 0.85;  // the tract is open: the table's HH
+  switch (manner) {
+    case Manner::stop:
+    case Manner::nasal: return 0.0;
+    case Manner::affricate: return 0.2;
+    case Manner::fricative:
+    case Manner::lateral_fricative: return 0.4;
+    // A tap's one contact and a trill's beats are too brief for the face: between them the
+    // tract is open as for an approximant.
+    case Manner::tap:
+    case Manner::trill:
+    case Manner::approximant:
+    case Manner::lateral: return 0.7;
+  }
+  return 0.0;
+}
+
+double consonant_rounding(Place place, Manner manner) {
+  if (place == Place::labial_velar || place == Place::labial_palatal) return 1.0;
+  const bool hissing = manner == Manner::fricative || manner == Manner::affricate;
+  if (hissing && place == Place::postalveolar) return 0.6;  // the table's SH, CH
+  if (hissing && place == Place::retroflex) return 0.4;
+  return 0.0;
+}
+
 }  // namespace
+
+Articulation consonant(Place place, Manner manner, bool voiced, bool rhotic) {
+  Articulation a;
+  a.place = kPlaceValue[ordinal(place)];
+  a.stricture = consonant_stricture(place, manner);
+  a.openness = consonant_openness(place, manner);
+  a.rounding = consonant_rounding(place, manner);
+  a.voiced = voiced;
+  a.nasal = manner == Manner::nasal;
+  a.lateral = manner == Manner::lateral || manner == Manner::lateral_fricative;
+  a.rhotic = rhotic || manner == Manner::tap || manner == Manner::trill;
+  return a;
+}
+
+Articulation vowel(Height height, Backness backness, bool rounded) {
+  Articulation a;
+  a.place = 0.5 + 0.1 * static_cast<double>(ordinal(backness));
+  a.stricture = 1.0;
+  a.openness = kVowelOpenness[ordinal(height)];
+  a.rounding = rounded ? kVowelRounding[ordinal(height)] : 0.0;
+  a.voiced = true;
+  return a;
+}
+
+std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds) {
+  const auto is_vowel = [](const Articulation& a) { return a.stricture == 1.0 && !a.silent; };
+  std::array<bool, kPhoneCount> speech{};
+  speech.fill(true);
+  speech[kSilence] = speech[kBreath] = false;
+  // A diphthong phone is a movement between its parts: it stands only for two vowels.
+  std::array<bool, kPhoneCount> monophthongs = speech;
+  for (const auto& [diphthong, first, second] : kDiphthongs) monophthongs[diphthong] = false;
+  // cost[i]: the cheapest phones for the first i sounds; the last phone and how many sounds it took.
+  const std::size_t n = sounds.size();
+  std::vector<double> cost(n + 1, std::numeric_limits<double>::infinity());
+  std::vector<std::pair<PhoneId, std::size_t>> last(n + 1);
+  cost[0] = 0.0;
+  for (std::size_t i = 1; i <= n; ++i) {
+    const PhoneId single = *nearest_phone(sounds[i - 1], is_vowel(sounds[i - 1]) ? monophthongs : speech);
+    cost[i] = cost[i - 1] + articulatory_distance(sounds[i - 1], articulation(single)) + kPhoneChangeCost;
+    last[i] = {single, 1};
+    if (i < 2 || !is_vowel(sounds[i - 2]) || !is_vowel(sounds[i - 1])) continue;
+    for (const auto& [diphthong, first, second] : kDiphthongs) {
+      const double c = cost[i - 2] + articulatory_distance(sounds[i - 2], articulation(first)) +
+                       articulatory_distance(sounds[i - 1], articulation(second)) + kPhoneChangeCost;
+      if (c < cost[i]) {
+        cost[i] = c;
+        last[i] = {diphthong, 2};
+      }
+    }
+  }
+  std::vector<PhoneId> phones;
+  for (std::size_t i = n; i > 0; i -= last[i].second) phones.push_back(last[i].first);
+  std::reverse(phones.begin(), phones.end());
+  phones.erase(std::unique(phones.begin(), phones.end()), phones.end());
+  return phones;
+}
 
 const Articulation& articulation(PhoneId phone) {
   static const std::array<Articulation, kPhoneCount> table = build_table();

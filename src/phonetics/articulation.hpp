@@ -9,6 +9,7 @@
 #include <optional>
 #include <span>
 #include <utility>
+#include <vector>
 
 #include "phonetics/phone_set.hpp"
 
@@ -49,6 +50,35 @@ bool is_vocalic(PhoneId phone);
 // The two phones a diphthong moves between (AW: AA UW, AY: AA IY, EY: EH IY, OW: AO UW,
 // OY: OW IY); nullopt for any other phone.
 std::optional<std::pair<PhoneId, PhoneId>> diphthong_parts(PhoneId phone);
+
+// Sounds of any language, by the IPA chart's coordinates, in the features above: the way a
+// phoneme the 41 lack (a French front rounded vowel, a Polish alveolo-palatal) finds its
+// nearest phones.
+enum class Place {
+  bilabial, labiodental, dental, alveolar, postalveolar, retroflex, alveolopalatal, palatal,
+  labial_palatal,  // the glide of French "huit"
+  labial_velar,    // w
+  velar, uvular, pharyngeal, glottal
+};
+enum class Manner { stop, nasal, affricate, fricative, approximant, lateral, lateral_fricative, tap, trill };
+enum class Height { close, near_close, close_mid, mid, open_mid, near_open, open };
+enum class Backness { front, central, back };
+
+// Taps and trills are rhotic, as is any other consonant when `rhotic` says so (the uvular
+// fricative r of French and German).
+Articulation consonant(Place place, Manner manner, bool voiced, bool rhotic = false);
+Articulation vowel(Height height, Backness backness, bool rounded);
+
+// The speech phones (not SIL or BR) nearest to a sequence of sounds: each sound becomes its
+// nearest phone (a vowel its nearest monophthong), and two vowels in a row may become one
+// diphthong phone instead, when its two parts lie nearer them than a pair of phones does once
+// the cost of a phone's movement is counted (kPhoneChangeCost). Repeats of a phone merge (a
+// long vowel written twice). Empty for no sounds.
+std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds);
+
+// The cost of one more phone in nearest_phones: what going from one vowel to the next costs the
+// face beyond their distances. One diphthong phone is one movement, two phones are two.
+inline constexpr double kPhoneChangeCost = 0.5;
 
 // The phone whose mouth is that of the vowel it precedes.
 inline constexpr PhoneId kAspirate = 15;  // HH

@@ -6,6 +6,7 @@ pkg_check_modules(ESPEAK_NG REQUIRED espeak-ng)
 add_library(lipmotion_synth STATIC
   animate.cpp
   espeak_library.cpp
+  espeak_mnemonic.cpp
   espeak_phones.cpp
   event_aligner.cpp
   say.cpp

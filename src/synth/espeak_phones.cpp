@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <array>
+#include <map>
+#include <mutex>
 #include <string>
 
-#include "core/error.hpp"
+#include "core/text.hpp"
+#include "synth/espeak_mnemonic.hpp"
 
 namespace lipmotion::synth {
 namespace {
@@ -87,19 +90,68 @@ const std::array<MappedRow, kTable.size()>& mapped_table() {
 
 constexpr PhoneId kSilencePhones[] = {kSilence};
 
+struct Articulated {
+  std::vector<PhoneId> phones;
+  bool understood = true;
+};
+
+// Mnemonics by their articulation, each worked out once. std::map's nodes stay put, so the
+// spans handed out stay valid as it grows.
+const Articulated& articulated(std::string_view mnemonic) {
+  static std::mutex mutex;
+  static std::map<std::string, Articulated, std::less<>> cache;
+  const std::lock_guard lock(mutex);
+  if (const auto found = cache.find(mnemonic); found != cache.end()) return found->second;
+  const MnemonicSounds sounds = mnemonic_sounds(mnemonic);
+  Articulated entry{nearest_phones(sounds.sounds), sounds.not_understood.empty()};
+  return cache.emplace(std::string(mnemonic), std::move(entry)).first->second;
+}
+
+const MappedRow* english_row(std::string_view mnemonic) {
+  const auto& table = mapped_table();
+  const auto row = std::find_if(table.begin(), table.end(), [&](const MappedRow& r) { return r.mnemonic == mnemonic; });
+  return row == table.end() ? nullptr : &*row;
+}
+
 }  // namespace
 
-std::span<const PhoneId> espeak_phones(std::string_view mnemonic) {
-  // Every pause eSpeak inserts starts with '_': "_" short, "_:" clause, "_!" and "_|" others.
-  if (!mnemonic.empty() && mnemonic.front() == '_') return kSilencePhones;
-  const auto& table = mapped_table();
-  const auto row = std::find_if(table.begin(), table.end(),
-                                [&](const MappedRow& r) { return r.mnemonic == mnemonic; });
-  if (row == table.end()) {
-    throw Error("eSpeak NG phoneme '" + std::string(mnemonic) +
-                "' has no equivalent in the phone set (the table covers English voices)");
+std::string voice_language(std::string_view voice) {
+  voice = voice.substr(0, voice.find('+'));
+  if (const auto slash = voice.rfind('/'); slash != std::string_view::npos) voice.remove_prefix(slash + 1);
+  return to_lower(voice);
+}
+
+bool is_english(std::string_view language) {
+  const std::string lower = to_lower(language);
+  return lower == "en" || lower.starts_with("en-");
+}
+
+std::span<const LanguageSound> language_sounds() {
+  // eSpeak writes the close central vowel ɨ of Polish "y", Russian "ы" and European Portuguese's
+  // reduced e as "y", the notation's front rounded vowel (French "u"); the face tells them apart.
+  static constexpr std::array kSounds = {
+      LanguageSound{"pl", "y", "i\""},
+      LanguageSound{"pt", "y", "i\""},
+      LanguageSound{"ru", "y", "i\""},
+  };
+  return kSounds;
+}
+
+EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language) {
+  // Every pause eSpeak inserts starts with '_' ("_" short, "_:" clause, "_!", "_|" …) but "||".
+  if (mnemonic.starts_with('_') || mnemonic.starts_with('|')) return {kSilencePhones};
+  // "(fr)": eSpeak switches language for the words that follow; no sound of its own.
+  if (mnemonic.starts_with('(')) return {};
+  const bool english = is_english(language);
+  if (english) {
+    if (const MappedRow* row = english_row(mnemonic)) return {{row->phones.data(), row->count}};
   }
-  return {row->phones.data(), row->count};
+  const std::string family = to_lower(language.substr(0, language.find('-')));
+  std::string_view notation = mnemonic;
+  for (const LanguageSound& sound : language_sounds())
+    if (sound.language == family && sound.mnemonic == mnemonic) notation = sound.notation;
+  const Articulated& entry = articulated(notation);
+  return {entry.phones, english || !entry.understood};
 }
 
 std::vector<std::string_view> known_espeak_phonemes() {

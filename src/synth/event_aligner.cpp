@@ -22,7 +22,8 @@ std::string word_name(std::string_view token) {
 
 }  // namespace
 
-EventAligner::EventAligner(std::string_view text, int sample_rate) : sample_rate_(sample_rate) {
+EventAligner::EventAligner(std::string_view text, int sample_rate, std::string_view language)
+    : sample_rate_(sample_rate), language_(language) {
   // Blank-separated tokens, with their positions counted in code points as eSpeak counts them.
   std::size_t position = 0;
   std::size_t byte = 0;
@@ -61,7 +62,9 @@ void EventAligner::word(std::size_t position, std::size_t length) {
 
 std::span<const PhoneInterval> EventAligner::phoneme(std::string_view mnemonic, std::int64_t sample) {
   closed_.clear();
-  const auto phones = espeak_phones(mnemonic);
+  if (mnemonic.starts_with('(') && mnemonic.ends_with(')')) language_ = mnemonic.substr(1, mnemonic.size() - 2);
+  const auto [phones, fallback] = espeak_phones(mnemonic, language_);
+  if (fallback) note_fallback(mnemonic, phones);
   if (phones.empty()) return {};  // a modifier: its time stays with the phone before
   // eSpeak's events come in time order; a stray earlier one must not make an interval reversed.
   sample = std::max(sample, pending_.start);
@@ -82,6 +85,22 @@ std::span<const PhoneInterval> EventAligner::phoneme(std::string_view mnemonic, 
     alignment_.words.push_back({"", 0.0, 0.0, {}});
   }
   return closed_;
+}
+
+void EventAligner::note_fallback(std::string_view mnemonic, std::span<const PhoneId> phones) {
+  if (std::find(fallen_back_.begin(), fallen_back_.end(), mnemonic) != fallen_back_.end()) return;
+  fallen_back_.emplace_back(mnemonic);
+  // The word eSpeak is in (its word event comes before its phonemes).
+  const std::string word =
+      current_word_ >= 0 ? alignment_.words[static_cast<std::size_t>(current_word_)].word : "(before the first word)";
+  std::string names;
+  for (const PhoneId phone : phones) {
+    if (!names.empty()) names += ' ';
+    names += phone_name(phone);
+  }
+  fallbacks_.push_back("eSpeak NG phoneme '" + std::string(mnemonic) + "' in '" + word + "' is not in the " +
+                       (is_english(language_) ? "English table" : "notation docs/PHONES.md reads") +
+                       ": spoken as " + (names.empty() ? std::string("nothing") : names) + ", the nearest by articulation");
 }
 
 void EventAligner::close_pending(std::int64_t end) {

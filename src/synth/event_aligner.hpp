@@ -11,21 +11,26 @@
 #include <vector>
 
 #include "phonetics/alignment.hpp"
+#include "synth/espeak_phones.hpp"
 
 namespace lipmotion::synth {
 
 class EventAligner {
  public:
-  // `text` is what eSpeak was given (word events point into it); `sample_rate` its output rate.
-  EventAligner(std::string_view text, int sample_rate);
+  // `text` is what eSpeak was given (word events point into it); `sample_rate` its output rate;
+  // `language` the voice's (voice_language): its phonemes become phones by its table until
+  // eSpeak switches language ("(en)"), then by the new one's.
+  EventAligner(std::string_view text, int sample_rate, std::string_view language = "en");
 
   // eSpeak's word event: 1-based position and length in characters (code points) of `text`.
   // Events inside the same blank-separated token ("1999" spoken as three words, "e-mail") make
   // one word, named by the token in lower case without its surrounding punctuation.
   void word(std::size_t position, std::size_t length);
   // A phoneme event starting at output sample `sample`. Returns the intervals that became final
-  // (valid until the next call). Error for a mnemonic without a phone (espeak_phones).
+  // (valid until the next call). A mnemonic whose phones are a fallback (espeak_phones) is noted.
   std::span<const PhoneInterval> phoneme(std::string_view mnemonic, std::int64_t sample);
+  // One line per mnemonic that fell back, naming the first word it came in and its phones.
+  const std::vector<std::string>& fallbacks() const { return fallbacks_; }
   // The latest sample an event named: at high rates (eSpeak speeds speech up after making it)
   // events can point a few milliseconds past the last sample, and the audio must then be padded.
   std::int64_t last_event_sample() const { return pending_.start; }
@@ -50,9 +55,13 @@ class EventAligner {
   double seconds(std::int64_t sample) const { return static_cast<double>(sample) / sample_rate_; }
   void close_pending(std::int64_t end);
   void emit_held();
+  void note_fallback(std::string_view mnemonic, std::span<const PhoneId> phones);
 
   std::vector<Token> tokens_;
   int sample_rate_;
+  std::string language_;
+  std::vector<std::string> fallen_back_;  // mnemonics already noted
+  std::vector<std::string> fallbacks_;
   std::ptrdiff_t current_token_ = -1;
   std::ptrdiff_t current_word_ = -1;
   Unit pending_;        // started, end unknown

@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/limits.hpp"
+#include "core/log.hpp"
 #include "core/text.hpp"
 #include "synth/espeak_library.hpp"
 #include "synth/espeak_phones.hpp"
@@ -162,10 +163,6 @@ void SpeechOptions::validate() const {
     throw UsageError("--rate " + std::to_string(rate) + " is outside eSpeak NG's range of " +
                      std::to_string(kMinimumRate) + " to " + std::to_string(kMaximumRate) + " words per minute");
   }
-  const std::string lower = to_lower(voice);
-  if (!(lower == "en" || lower.starts_with("en-") || lower.starts_with("en+"))) {
-    throw UsageError("voice '" + shorten(voice) + "' is not an English eSpeak NG voice (en, en-us, en-gb …): the phone set is English");
-  }
 }
 
 Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink) {
@@ -181,7 +178,8 @@ Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink&
   }
   espeak_library().ng_SetParameter(espeakRATE, options.rate, 0);
 
-  EventAligner aligner(text_copy, sample_rate);
+  const std::string language = voice_language(options.voice);
+  EventAligner aligner(text_copy, sample_rate, language);
   Session session{&aligner, &sink, 0, nullptr};
   current_session = &session;
   sink.start(sample_rate);
@@ -200,6 +198,11 @@ Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink&
   if (!last_phones.empty()) sink.phones(last_phones);
   Alignment alignment = aligner.take_alignment();
   if (alignment.words.empty()) throw Error("eSpeak NG spoke no words for the text '" + shorten(text_copy) + "'");
+  if (!is_english(language)) {
+    warn("voice '{}' is not English: its phonemes become the nearest of the speaker's English phones by "
+         "articulation (docs/PHONES.md), and the face was learnt on English speech", shorten(options.voice));
+  }
+  for (const std::string& fallback : aligner.fallbacks()) warn("{}", fallback);
   return alignment;
 }
 
@@ -234,12 +237,10 @@ Pronunciation guess_pronunciation(std::string_view word, const std::string& voic
     while (!token.empty() && std::string_view("',%=").find(token.front()) != std::string_view::npos) token.remove_prefix(1);
     token = trim(token);
     if (token.empty()) continue;
-    try {
-      for (const PhoneId phone : espeak_phones(token))
-        if (phone != kSilence && (phones.empty() || !absorbed_after(phones.back(), phone))) phones.push_back(phone);
-    } catch (const Error&) {
-      std::throw_with_nested(Error("cannot use eSpeak NG's pronunciation of '" + text + "' (" + phonemes + ")"));
-    }
+    const auto [token_phones, fallback] = espeak_phones(token, voice_language(voice));
+    if (fallback) warn("eSpeak NG phoneme '{}' in '{}' is not in the English table: spoken as its nearest by articulation", token, text);
+    for (const PhoneId phone : token_phones)
+      if (phone != kSilence && (phones.empty() || !absorbed_after(phones.back(), phone))) phones.push_back(phone);
   }
   if (phones.empty()) throw Error("eSpeak NG gives no phones for '" + text + "'");
   return phones;

@@ -19,10 +19,11 @@ inline constexpr int kMaximumRate = 450;
 inline constexpr int kDefaultRate = 175;
 
 struct SpeechOptions {
-  // An eSpeak NG English voice ("en-us", "en-gb", "en-us+f3" …): the phone table is English.
+  // An eSpeak NG voice ("en-us", "en-gb", "en-us+f3", "fr", "de" …). Another language's
+  // phonemes become the nearest English phones by articulation (espeak_phones.hpp), with a warning.
   std::string voice = "en-us";
   int rate = kDefaultRate;  // words per minute
-  void validate() const;    // UsageError for a rate outside [80, 450] or a non-English voice
+  void validate() const;    // UsageError for a rate outside [80, 450]
 };
 
 // What a synthesis hands on as it goes, in time order.
@@ -36,8 +37,9 @@ class SpeechSink {
 };
 
 // Speaks `text`, calling the sink as eSpeak produces audio and phones, and returns the whole
-// alignment (its `audio` left empty). One synthesis at a time across threads: eSpeak NG is a
-// process-wide singleton. UsageError for blank text; Error when eSpeak's data is missing, the
+// alignment (its `audio` left empty). Warns once when the voice is not English, and once for
+// each phoneme that fell back to its articulation, naming its word. One synthesis at a time
+// across threads: eSpeak NG is a process-wide singleton. UsageError for blank text; Error when eSpeak's data is missing, the
 // voice is unknown, or eSpeak speaks no word.
 Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink);
 
@@ -51,8 +53,8 @@ struct Speech {
 Speech synthesize(std::string_view text, const SpeechOptions& options);
 
 // The phones eSpeak NG's dictionary and letter-to-sound rules give one word, in the 41-phone set
-// (the voice's accent: en-us by default): a guess for a word the lexicon lacks. Error when eSpeak
-// gives no phones for it.
+// (the voice's accent: en-us by default): a guess for a word the lexicon lacks. A phoneme outside
+// the voice's table warns and falls back to its articulation. Error when eSpeak gives no phones for it.
 Pronunciation guess_pronunciation(std::string_view word, const std::string& voice = "en-us");
 
 }  // namespace lipmotion::synth

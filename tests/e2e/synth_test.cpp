@@ -100,7 +100,6 @@ TEST_F(SayCommandTest, BadInputsFailWithOneLineAndLeaveNothing) {
   expect_failure({"say", "hello", "-o", temp("out.mp3").string()}, 2, "out.mp3");
   expect_failure({"say", "hello", "-o", wav, "--alignment", wav}, 2, "out.wav");
   expect_failure({"say", "hello", "-o", wav, "--alignment", temp("out.txt").string()}, 2, "out.txt");
-  expect_failure({"say", "hello", "-o", wav, "--voice", "fr"}, 2, "'fr'");
   expect_failure({"say", "hello", "-o", wav, "--voice", "en-nowhere"}, 1, "en-nowhere");
   expect_failure({"say", "...", "-o", wav}, 1, "no words");
   { std::ofstream(temp("in.wav")) << "hello\n"; }

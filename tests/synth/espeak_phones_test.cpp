@@ -14,7 +14,7 @@ using ::testing::ElementsAre;
 
 std::vector<std::string_view> names(std::string_view mnemonic) {
   std::vector<std::string_view> out;
-  for (const PhoneId id : espeak_phones(mnemonic)) out.push_back(phone_name(id));
+  for (const PhoneId id : espeak_phones(mnemonic).phones) out.push_back(phone_name(id));
   return out;
 }
 
@@ -24,7 +24,8 @@ TEST(EspeakPhones, EveryKnownMnemonicMapsToPhonesOfTheSet) {
   EXPECT_EQ(std::set<std::string_view>(known.begin(), known.end()).size(), known.size()) << "a mnemonic twice";
   std::set<PhoneId> reached;
   for (const auto mnemonic : known) {
-    for (const PhoneId id : espeak_phones(mnemonic)) {
+    EXPECT_FALSE(espeak_phones(mnemonic).fallback) << mnemonic;
+    for (const PhoneId id : espeak_phones(mnemonic).phones) {
       EXPECT_LT(id, kPhoneCount) << mnemonic;
       reached.insert(id);
     }
@@ -71,14 +72,70 @@ TEST(EspeakPhones, PausesAreSilence) {
   for (const auto pause : {"_", "_:", "_!", "_|"}) EXPECT_THAT(names(pause), ElementsAre("SIL")) << pause;
 }
 
-TEST(EspeakPhones, UnknownMnemonicIsAnErrorNamingIt) {
-  try {
-    espeak_phones("y#");
-    FAIL() << "no error";
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("'y#'"));
+TEST(EspeakPhones, AnEnglishPhonemeOutsideTheTableFallsBackByArticulation) {
+  // Russian's long o, as the en-us voice says "Москва"; a French front rounded vowel.
+  const auto o = espeak_phones("o:");
+  EXPECT_TRUE(o.fallback);
+  ASSERT_EQ(o.phones.size(), 1u);
+  EXPECT_EQ(phone_name(o.phones[0]), "UH");
+  const auto y = espeak_phones("y");
+  EXPECT_TRUE(y.fallback);
+  ASSERT_EQ(y.phones.size(), 1u);
+  EXPECT_EQ(phone_name(y.phones[0]), "UW");
+  // Characters the notation lacks: a guess from the rest, flagged in any language.
+  for (const char* language : {"en", "fr"}) {
+    const auto guess = espeak_phones("t{", language);
+    EXPECT_TRUE(guess.fallback);
+    ASSERT_EQ(guess.phones.size(), 1u);
+    EXPECT_EQ(phone_name(guess.phones[0]), "T");
   }
-  EXPECT_THROW(espeak_phones(""), Error);
+  EXPECT_FALSE(espeak_phones("", "fr").fallback);
+  EXPECT_TRUE(espeak_phones("", "fr").phones.empty());
+  EXPECT_EQ(phone_name(espeak_phones("{}", "fr").phones[0]), "AH") << "nothing understood: the neutral vowel";
+}
+
+TEST(EspeakPhones, OtherLanguagesGoByArticulation) {
+  const auto in = [](std::string_view language, std::string_view mnemonic) {
+    std::vector<std::string_view> out;
+    const auto mapped = espeak_phones(mnemonic, language);
+    EXPECT_FALSE(mapped.fallback) << language << " " << mnemonic;
+    for (const PhoneId id : mapped.phones) out.push_back(phone_name(id));
+    return out;
+  };
+  EXPECT_THAT(in("fr", "y"), ElementsAre("UW"));       // front rounded: the rounding shows
+  EXPECT_THAT(in("pl", "y"), ElementsAre("IY"));       // Polish y is ɨ: spread
+  EXPECT_THAT(in("fr", "a"), ElementsAre("AA"));
+  EXPECT_THAT(in("es", "e"), ElementsAre("EH"));
+  EXPECT_THAT(in("de", "aI"), ElementsAre("AY"));      // a diphthong stays one phone
+  EXPECT_THAT(in("de", "aU"), ElementsAre("AW"));
+  EXPECT_THAT(in("de", "OY"), ElementsAre("OW"));      // ɔʏ: rounded throughout, as OW's movement
+  EXPECT_THAT(in("cmn", "iAu"), ElementsAre("IY", "AW"));
+  EXPECT_THAT(in("de", "pF"), ElementsAre("F"));       // an affricate is one sound
+  EXPECT_THAT(in("cmn", "ts.h"), ElementsAre("CH"));   // aspirated retroflex affricate
+  EXPECT_THAT(in("pl", "tS;"), ElementsAre("S"));      // alveolo-palatal: spread, not rounded
+  EXPECT_THAT(in("de", "x"), ElementsAre("K"));
+  EXPECT_THAT(in("es", "r"), ElementsAre("R"));
+  EXPECT_THAT(in("de", "R"), ElementsAre("R"));        // uvular: still the rhotic
+  EXPECT_THAT(in("fr", "r\""), ElementsAre("G"));      // a uvular fricative: the back closure's mouth
+  EXPECT_THAT(in("de", "?"), ElementsAre("K"));        // a closure far back
+  EXPECT_THAT(in("es", "B"), ElementsAre("V"));        // β: lips near, not closed
+  EXPECT_THAT(in("fr", "E~"), ElementsAre("EH"));
+  EXPECT_THAT(in("es", "_:"), ElementsAre("SIL"));
+  EXPECT_THAT(in("es", "||"), ElementsAre("SIL"));
+  EXPECT_TRUE(in("es", ";").empty());
+  EXPECT_TRUE(in("cmn", "(en)").empty());
+  // English voices keep the English table: "a" is the vowel of "trap" there.
+  EXPECT_THAT(in("en-us", "a"), ElementsAre("AE"));
+}
+
+TEST(EspeakPhones, VoiceLanguages) {
+  EXPECT_EQ(voice_language("en-us+f3"), "en-us");
+  EXPECT_EQ(voice_language("roa/pt"), "pt");
+  EXPECT_EQ(voice_language("FR"), "fr");
+  EXPECT_TRUE(is_english("en"));
+  EXPECT_TRUE(is_english("en-gb-x-rp"));
+  EXPECT_FALSE(is_english("eo"));
+  EXPECT_FALSE(is_english("fr"));
 }
 
 TEST(EspeakPhones, RepeatedRIsAbsorbed) {

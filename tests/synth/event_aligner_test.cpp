@@ -1,6 +1,7 @@
 #include "synth/event_aligner.hpp"
 
 #include <cmath>
+#include <tuple>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -156,9 +157,49 @@ TEST(EventAligner, SilenceWithoutDurationIsDroppedAndAcrossWordsNothingIsShared)
   EXPECT_DOUBLE_EQ(a.duration, 0.6);
 }
 
-TEST(EventAligner, UnknownPhonemeAndEarlyTakeAreErrors) {
+TEST(EventAligner, AnUnknownPhonemeFallsBackByArticulationNamingItsWord) {
+  // English: "o:" is Russian's, outside the English table; in French, "t{" has a character
+  // eSpeak's notation lacks. Each is noted once, with the first word it came in.
+  for (const auto& [language, mnemonic, phone] : {std::tuple{"en-us", "o:", "UH"}, std::tuple{"fr", "t{", "T"}}) {
+    EventAligner aligner("da Moskva moskva", kRate, language);
+    aligner.word(1, 2);
+    aligner.phoneme("d", 0);
+    aligner.phoneme("a", 10);
+    aligner.word(4, 6);
+    aligner.phoneme(mnemonic, 20);
+    aligner.word(11, 6);
+    aligner.phoneme(mnemonic, 30);
+    aligner.finish(40);
+    ASSERT_EQ(aligner.fallbacks().size(), 1u) << language;
+    EXPECT_THAT(aligner.fallbacks()[0], ::testing::HasSubstr("'" + std::string(mnemonic) + "' in 'moskva'"));
+    EXPECT_THAT(aligner.fallbacks()[0], ::testing::HasSubstr(std::string("spoken as ") + phone));
+    const Alignment alignment = aligner.take_alignment();
+    ASSERT_EQ(alignment.words.size(), 3u);
+    EXPECT_EQ(phone_name(alignment.words[1].phones.at(0).phone), phone);
+  }
+}
+
+TEST(EventAligner, LanguageSwitchesChangeTheTable) {
+  // A French voice reading an English word: eSpeak marks the switch; "a" is then English's AE.
+  EventAligner aligner("la cat", kRate, "fr");
+  aligner.word(1, 2);
+  aligner.phoneme("l", 0);
+  aligner.phoneme("a", 10);
+  aligner.word(4, 3);
+  aligner.phoneme("(en)", 20);
+  aligner.phoneme("k", 20);
+  aligner.phoneme("a", 30);
+  aligner.phoneme("(fr)", 40);
+  aligner.phoneme("t", 40);
+  aligner.finish(50);
+  EXPECT_TRUE(aligner.fallbacks().empty());
+  std::vector<std::string> phones;
+  for (const auto& p : aligner.take_alignment().phones) phones.emplace_back(phone_name(p.phone));
+  EXPECT_THAT(phones, ElementsAre("L", "AA", "K", "AE", "T"));
+}
+
+TEST(EventAligner, EarlyTakeIsAnError) {
   EventAligner aligner("x", kRate);
-  EXPECT_THROW(aligner.phoneme("Q!", 0), Error);
   EXPECT_THROW(aligner.take_alignment(), Error);
   aligner.phoneme("a", 50);
   EXPECT_EQ(aligner.last_event_sample(), 50);

@@ -141,8 +141,6 @@ TEST(Speech, BadInputsAreClearErrors) {
   options.rate = 79;
   EXPECT_THROW(synthesize("hello", options), UsageError);
   options = {};
-  options.voice = "de";
-  EXPECT_THROW(synthesize("hallo", options), UsageError);
   options.voice = "en-xx-nonexistent";
   try {
     synthesize("hello", options);
