@@ -172,25 +172,33 @@ Articulation vowel(Height height, Backness backness, bool rounded) {
   return a;
 }
 
-std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds) {
+std::array<bool, kPhoneCount> all_phones() {
+  std::array<bool, kPhoneCount> all{};
+  all.fill(true);
+  return all;
+}
+
+std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds, const std::array<bool, kPhoneCount>& available) {
   const auto is_vowel = [](const Articulation& a) { return a.stricture == 1.0 && !a.silent; };
-  std::array<bool, kPhoneCount> speech{};
-  speech.fill(true);
+  std::array<bool, kPhoneCount> speech = available;
   speech[kSilence] = speech[kBreath] = false;
+  if (std::find(speech.begin(), speech.end(), true) == speech.end()) return {};
   // A diphthong phone is a movement between its parts: it stands only for two vowels.
   std::array<bool, kPhoneCount> monophthongs = speech;
   for (const auto& [diphthong, first, second] : kDiphthongs) monophthongs[diphthong] = false;
+  const bool any_monophthong = std::find(monophthongs.begin(), monophthongs.end(), true) != monophthongs.end();
   // cost[i]: the cheapest phones for the first i sounds; the last phone and how many sounds it took.
   const std::size_t n = sounds.size();
   std::vector<double> cost(n + 1, std::numeric_limits<double>::infinity());
   std::vector<std::pair<PhoneId, std::size_t>> last(n + 1);
   cost[0] = 0.0;
   for (std::size_t i = 1; i <= n; ++i) {
-    const PhoneId single = *nearest_phone(sounds[i - 1], is_vowel(sounds[i - 1]) ? monophthongs : speech);
+    const PhoneId single = *nearest_phone(sounds[i - 1], is_vowel(sounds[i - 1]) && any_monophthong ? monophthongs : speech);
     cost[i] = cost[i - 1] + articulatory_distance(sounds[i - 1], articulation(single)) + kPhoneChangeCost;
     last[i] = {single, 1};
     if (i < 2 || !is_vowel(sounds[i - 2]) || !is_vowel(sounds[i - 1])) continue;
     for (const auto& [diphthong, first, second] : kDiphthongs) {
+      if (!speech[diphthong]) continue;
       const double c = cost[i - 2] + articulatory_distance(sounds[i - 2], articulation(first)) +
                        articulatory_distance(sounds[i - 1], articulation(second)) + kPhoneChangeCost;
       if (c < cost[i]) {

@@ -69,12 +69,16 @@ enum class Backness { front, central, back };
 Articulation consonant(Place place, Manner manner, bool voiced, bool rhotic = false);
 Articulation vowel(Height height, Backness backness, bool rounded);
 
-// The speech phones (not SIL or BR) nearest to a sequence of sounds: each sound becomes its
+// The phones of `available` that are speech (not SIL or BR) nearest to a sequence of sounds
+// (a speaker's fitted phones: what the face knows): each sound becomes its
 // nearest phone (a vowel its nearest monophthong), and two vowels in a row may become one
 // diphthong phone instead, when its two parts lie nearer them than a pair of phones does once
 // the cost of a phone's movement is counted (kPhoneChangeCost). Repeats of a phone merge (a
-// long vowel written twice). Empty for no sounds.
-std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds);
+// long vowel written twice). Empty for no sounds, or no speech phone available.
+std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds, const std::array<bool, kPhoneCount>& available);
+
+// Every phone available.
+std::array<bool, kPhoneCount> all_phones();
 
 // The cost of one more phone in nearest_phones: what going from one vowel to the next costs the
 // face beyond their distances. One diphthong phone is one movement, two phones are two.

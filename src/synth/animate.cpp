@@ -332,7 +332,11 @@ AnimateReport animate(const AnimateOptions& options) {
     }
     report.speech_seconds = recorded->duration();
   } else {
-    alignment = speak(text, options.speech, sink);
+    // Another language's phonemes go to the phones this model was fitted on, not to those it
+    // backs off.
+    SpeechOptions speech = options.speech;
+    for (std::size_t p = 0; p < kPhoneCount; ++p) speech.face_phones[p] = model->parents()[p] == p;
+    alignment = speak(text, speech, sink);
     report.speech_seconds = alignment.duration;
   }
   sink.finish();

@@ -155,7 +155,11 @@ Articulation articulate(const Sound& sound) {
 MnemonicSounds mnemonic_sounds(std::string_view mnemonic) {
   MnemonicSounds result;
   std::vector<Sound> sounds;
-  for (const char c : mnemonic) {
+  for (std::size_t i = 0; i < mnemonic.size(); ++i) {
+    const char c = mnemonic[i];
+    // A digit after the first character numbers a variant ("E3", "R2", "t2"); only first is it
+    // a vowel letter ("3" ɜ, "8" ɵ, "0" ɒ).
+    if (i > 0 && c >= '0' && c <= '9') continue;
     // Aspiration after a stop or an affricate ("ph", "tsh") is breath, not another sound.
     if (c == 'h' && !sounds.empty() && std::holds_alternative<Consonant>(sounds.back()) &&
         (is_stop(sounds.back()) || std::get<Consonant>(sounds.back()).manner == Manner::affricate))

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <map>
 #include <mutex>
 #include <string>
@@ -95,16 +96,20 @@ struct Articulated {
   bool understood = true;
 };
 
-// Mnemonics by their articulation, each worked out once. std::map's nodes stay put, so the
-// spans handed out stay valid as it grows.
-const Articulated& articulated(std::string_view mnemonic) {
+// Mnemonics by their articulation, each worked out once for each set of available phones.
+// std::map's nodes stay put, so the spans handed out stay valid as it grows.
+const Articulated& articulated(std::string_view mnemonic, const std::array<bool, kPhoneCount>& available) {
+  static_assert(kPhoneCount <= 64);
+  std::uint64_t mask = 0;
+  for (std::size_t p = 0; p < kPhoneCount; ++p) mask |= available[p] ? std::uint64_t{1} << p : 0;
   static std::mutex mutex;
-  static std::map<std::string, Articulated, std::less<>> cache;
+  static std::map<std::pair<std::uint64_t, std::string>, Articulated, std::less<>> cache;
   const std::lock_guard lock(mutex);
-  if (const auto found = cache.find(mnemonic); found != cache.end()) return found->second;
+  auto key = std::pair{mask, std::string(mnemonic)};
+  if (const auto found = cache.find(key); found != cache.end()) return found->second;
   const MnemonicSounds sounds = mnemonic_sounds(mnemonic);
-  Articulated entry{nearest_phones(sounds.sounds), sounds.not_understood.empty()};
-  return cache.emplace(std::string(mnemonic), std::move(entry)).first->second;
+  Articulated entry{nearest_phones(sounds.sounds, available), sounds.not_understood.empty()};
+  return cache.emplace(std::move(key), std::move(entry)).first->second;
 }
 
 const MappedRow* english_row(std::string_view mnemonic) {
@@ -137,9 +142,12 @@ std::span<const LanguageSound> language_sounds() {
   return kSounds;
 }
 
-EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language) {
-  // Every pause eSpeak inserts starts with '_' ("_" short, "_:" clause, "_!", "_|" …) but "||".
-  if (mnemonic.starts_with('_') || mnemonic.starts_with('|')) return {kSilencePhones};
+EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language,
+                           const std::array<bool, kPhoneCount>& available) {
+  // Every pause eSpeak inserts starts with '_' ("_" short, "_:" clause, "_!", "_|" …) but "||";
+  // "_j" (Japanese's palatal glide) is a sound.
+  const bool named_sound = mnemonic.size() > 1 && mnemonic[1] >= 'a' && mnemonic[1] <= 'z';
+  if ((mnemonic.starts_with('_') && !named_sound) || mnemonic.starts_with('|')) return {kSilencePhones};
   // "(fr)": eSpeak switches language for the words that follow; no sound of its own.
   if (mnemonic.starts_with('(')) return {};
   const bool english = is_english(language);
@@ -150,7 +158,7 @@ EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language)
   std::string_view notation = mnemonic;
   for (const LanguageSound& sound : language_sounds())
     if (sound.language == family && sound.mnemonic == mnemonic) notation = sound.notation;
-  const Articulated& entry = articulated(notation);
+  const Articulated& entry = articulated(notation, available);
   return {entry.phones, english || !entry.understood};
 }
 

@@ -5,11 +5,13 @@
 // (espeak_mnemonic.hpp, docs/PHONES.md). Every mnemonic maps: none is an error.
 #pragma once
 
+#include <array>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "phonetics/articulation.hpp"
 #include "phonetics/phone_set.hpp"
 
 namespace lipmotion::synth {
@@ -33,8 +35,10 @@ struct EspeakPhones {
 };
 
 // The phones of one eSpeak phoneme of `language` (valid for the program's life): English ones
-// by the English table, any other by its articulation. Thread-safe.
-EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language = "en");
+// by the English table, any other by its articulation, as the nearest of `available` (the
+// phones the speaker's face was fitted on). Thread-safe.
+EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language = "en",
+                           const std::array<bool, kPhoneCount>& available = all_phones());
 
 // A mnemonic some language's table gives another sound than eSpeak's notation says: that
 // language's mnemonic, and the sound in the notation.

@@ -179,7 +179,7 @@ Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink&
   espeak_library().ng_SetParameter(espeakRATE, options.rate, 0);
 
   const std::string language = voice_language(options.voice);
-  EventAligner aligner(text_copy, sample_rate, language);
+  EventAligner aligner(text_copy, sample_rate, language, options.face_phones);
   Session session{&aligner, &sink, 0, nullptr};
   current_session = &session;
   sink.start(sample_rate);

@@ -3,6 +3,7 @@
 // frames can follow the phones as they come.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "phonetics/alignment.hpp"
+#include "phonetics/articulation.hpp"
 #include "phonetics/lexicon.hpp"
 
 namespace lipmotion::synth {
@@ -23,6 +25,8 @@ struct SpeechOptions {
   // phonemes become the nearest English phones by articulation (espeak_phones.hpp), with a warning.
   std::string voice = "en-us";
   int rate = kDefaultRate;  // words per minute
+  // The phones the face was fitted on: another language's phonemes become the nearest of these.
+  std::array<bool, kPhoneCount> face_phones = all_phones();
   void validate() const;    // UsageError for a rate outside [80, 450]
 };
 

@@ -1,11 +1,14 @@
 #include "synth/espeak_phones.hpp"
 
 #include <set>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
+#include "core/text.hpp"
+#include "support/test_support.hpp"
 
 namespace lipmotion::synth {
 namespace {
@@ -126,6 +129,37 @@ TEST(EspeakPhones, OtherLanguagesGoByArticulation) {
   EXPECT_TRUE(in("cmn", "(en)").empty());
   // English voices keep the English table: "a" is the vowel of "trap" there.
   EXPECT_THAT(in("en-us", "a"), ElementsAre("AE"));
+}
+
+// docs/PHONES.md's table of other languages' phonemes (scripts/espeak_phonemes.py lists what
+// eSpeak's tables hold, and --check finds each in the document): every row's mnemonic maps, in
+// each of its voices, to the phones the row gives, and none is a fallback.
+TEST(EspeakPhones, TheDocumentedTableOfOtherLanguagesIsTheMapping) {
+  std::istringstream doc(read_file(testing::source_dir() / "docs/PHONES.md"));
+  std::set<std::string> mnemonics;
+  bool inside = false;
+  for (std::string line; std::getline(doc, line);) {
+    if (line.find("<!-- espeak-phonemes -->") != std::string::npos) inside = !inside;
+    if (!inside || !line.starts_with("| `")) continue;
+    const auto cells = split(std::string_view(line).substr(1), '|');
+    ASSERT_GE(cells.size(), 3u) << line;
+    std::string_view cell = trim(cells[0]);
+    const std::size_t ticks = cell.starts_with("``") ? 2 : 1;
+    const std::string mnemonic(trim(cell.substr(ticks, cell.size() - 2 * ticks)));
+    mnemonics.insert(mnemonic);
+    for (const auto voice : split_whitespace(cells[1])) {
+      const auto mapped = espeak_phones(mnemonic, voice);
+      std::string phones;
+      for (const PhoneId id : mapped.phones) {
+        if (!phones.empty()) phones += ' ';
+        phones += phone_name(id);
+      }
+      EXPECT_EQ(phones.empty() ? "—" : phones, trim(cells[2])) << voice << " " << mnemonic;
+      EXPECT_FALSE(mapped.fallback) << voice << " " << mnemonic;
+    }
+  }
+  EXPECT_FALSE(inside) << "the table's end marker is missing";
+  EXPECT_GE(mnemonics.size(), 235u);
 }
 
 TEST(EspeakPhones, VoiceLanguages) {
