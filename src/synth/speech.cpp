@@ -238,7 +238,7 @@ Pronunciation guess_pronunciation(std::string_view word, const std::string& voic
     token = trim(token);
     if (token.empty()) continue;
     const auto [token_phones, fallback] = espeak_phones(token, voice_language(voice));
-    if (fallback) warn("eSpeak NG phoneme '{}' in '{}' is not in the English table: spoken as its nearest by articulation", token, text);
+    if (fallback) warn("eSpeak NG phoneme '{}' in '{}' is not in the voice's table: spoken as its nearest by articulation", token, text);
     for (const PhoneId phone : token_phones)
       if (phone != kSilence && (phones.empty() || !absorbed_after(phones.back(), phone))) phones.push_back(phone);
   }

@@ -65,3 +65,59 @@ TEST(Articulation, DiphthongsAndVocalicPhones) {
 
 }  // namespace
 }  // namespace lipmotion
+
+namespace lipmotion {
+namespace {
+
+bool same_features(const Articulation& a, const Articulation& b) { return articulatory_distance(a, b) == 0.0; }
+
+TEST(IpaArticulation, TheChartLandsOnThePhonesTable) {
+  EXPECT_TRUE(same_features(vowel(Height::close, Backness::front, false), articulation(parse_phone("IY"))));
+  EXPECT_TRUE(same_features(vowel(Height::open_mid, Backness::front, false), articulation(parse_phone("EH"))));
+  EXPECT_TRUE(same_features(vowel(Height::open, Backness::back, false), articulation(parse_phone("AA"))));
+  EXPECT_TRUE(same_features(vowel(Height::close, Backness::back, true), articulation(parse_phone("UW"))));
+  EXPECT_TRUE(same_features(consonant(Place::bilabial, Manner::stop, true), articulation(parse_phone("B"))));
+  EXPECT_TRUE(same_features(consonant(Place::alveolar, Manner::fricative, false), articulation(parse_phone("S"))));
+  EXPECT_TRUE(same_features(consonant(Place::postalveolar, Manner::affricate, false), articulation(parse_phone("CH"))));
+  EXPECT_TRUE(same_features(consonant(Place::labiodental, Manner::fricative, true), articulation(parse_phone("V"))));
+  EXPECT_TRUE(same_features(consonant(Place::velar, Manner::nasal, true), articulation(parse_phone("NG"))));
+  EXPECT_TRUE(same_features(consonant(Place::alveolar, Manner::lateral, true), articulation(parse_phone("L"))));
+  EXPECT_TRUE(same_features(consonant(Place::labial_velar, Manner::approximant, true), articulation(parse_phone("W"))));
+  EXPECT_TRUE(same_features(consonant(Place::glottal, Manner::fricative, false), articulation(parse_phone("HH"))));
+  const Articulation trill = consonant(Place::alveolar, Manner::trill, true);
+  EXPECT_TRUE(trill.rhotic);
+  EXPECT_FALSE(consonant(Place::uvular, Manner::fricative, true).rhotic);
+  EXPECT_TRUE(consonant(Place::uvular, Manner::fricative, true, true).rhotic);
+}
+
+std::vector<std::string> names(const std::vector<PhoneId>& phones) {
+  std::vector<std::string> out;
+  for (const PhoneId p : phones) out.emplace_back(phone_name(p));
+  return out;
+}
+
+TEST(IpaArticulation, NearestPhonesOfASequence) {
+  const Articulation a = vowel(Height::open, Backness::central, false);
+  const Articulation i = vowel(Height::close, Backness::front, false);
+  const Articulation o = vowel(Height::close_mid, Backness::back, true);
+  const Articulation schwa = vowel(Height::mid, Backness::central, false);
+  const Articulation k = consonant(Place::velar, Manner::stop, false);
+  const auto all = all_phones();
+  EXPECT_EQ(names(nearest_phones(std::vector{a, i}, all)), (std::vector<std::string>{"AY"}));  // one movement
+  EXPECT_EQ(names(nearest_phones(std::vector{schwa}, all)), (std::vector<std::string>{"AH"}));  // not AY's mean
+  EXPECT_EQ(names(nearest_phones(std::vector{k, a, a}, all)), (std::vector<std::string>{"K", "AA"}));  // repeats merge
+  EXPECT_TRUE(nearest_phones({}, all).empty());
+  // The speaker's phones only: without AY the two vowels are two phones; without UH, o is AO.
+  auto fitted = all;
+  fitted[parse_phone("AY")] = false;
+  EXPECT_EQ(names(nearest_phones(std::vector{a, i}, fitted)), (std::vector<std::string>{"AA", "IY"}));
+  EXPECT_EQ(names(nearest_phones(std::vector{o}, all)), (std::vector<std::string>{"UH"}));
+  fitted[parse_phone("UH")] = false;
+  EXPECT_EQ(names(nearest_phones(std::vector{o}, fitted)), (std::vector<std::string>{"AO"}));
+  std::array<bool, kPhoneCount> silence_only{};
+  silence_only[kSilence] = true;
+  EXPECT_TRUE(nearest_phones(std::vector{a}, silence_only).empty());
+}
+
+}  // namespace
+}  // namespace lipmotion
