@@ -79,6 +79,7 @@ std::optional<Sound> base_letter(char c) {
     case 'Q':
     case 'G': return Consonant{P::velar, M::fricative, voiced};
     case 'X': return Consonant{P::uvular, M::fricative, voiceless};
+    case 'H': return Consonant{P::pharyngeal, M::fricative, voiceless};
     case 'h': return Consonant{P::glottal, M::fricative, voiceless};
     // Approximants, laterals, rhotics.
     case 'j': return Consonant{P::palatal, M::approximant, voiced};
