@@ -1,14 +1,8 @@
-<<<<<<< HEAD
-// eSpeak NG's English phoneme mnemonics (the names its phoneme events carry, e.g. "tS", "3:",
-// "aI@") in the 41-phone set (docs/PHONES.md). The table follows CMUdict's conventions, so that a
-// word eSpeak speaks gets the phones CMUdict would give it.
-=======
 // eSpeak NG's phoneme mnemonics (the names its phoneme events carry, e.g. "tS", "3:", "aI@") in
-// the 41-phone set (docs/PHONES.md, "The phone set"). An English voice's phonemes go through a table that follows
-// CMUdict's conventions, so that a word eSpeak speaks gets the phones CMUdict would give it;
+// the 41-phone set (docs/PHONES.md, "The phone set"). An English voice's phonemes go through a
+// table that follows CMUdict's conventions, so that a word eSpeak speaks gets the phones CMUdict would give it;
 // any other voice's become the phones nearest their articulation, read from the mnemonic
 // (espeak_mnemonic.hpp, docs/PHONES.md). Every mnemonic maps: none is an error.
->>>>>>> s4-lang
 #pragma once
 
 #include <array>
