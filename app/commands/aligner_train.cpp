@@ -82,6 +82,8 @@ Runner setup(CLI::App& app) {
       ->capture_default_str();
   app.add_flag("--map-variances", t.adaptation.variances, "With --adapt-from: adapt the variances too");
   app.add_flag("--map-weights", t.adaptation.weights, "With --adapt-from: adapt the mixture weights too");
+  app.add_flag("--map-transitions", t.adaptation.transitions,
+               "With --adapt-from: re-estimate the transitions too (by maximum likelihood; else the prior's are kept)");
   app.add_option("--adapt-iterations", t.adaptation.iterations, "With --adapt-from: MAP re-estimation passes")
       ->capture_default_str();
   app.add_option("--held-out-folds", t.held_out.folds,

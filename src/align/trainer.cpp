@@ -224,7 +224,9 @@ void maximise(AcousticModel& model, const Accumulators& acc, const TrainingOptio
     }
     g.weights /= g.weights.sum();
   }
-  for (int h = 0; h < model.hmm_count(); ++h) {
+  // Under MAP, the prior's HMMs keep their transitions unless asked (MapAdaptationOptions).
+  const int kept_transitions = prior != nullptr && !options.adaptation.transitions ? prior->hmm_count() : 0;
+  for (int h = kept_transitions; h < model.hmm_count(); ++h) {
     if (!hmm_learns[static_cast<std::size_t>(h)]) continue;
     PhoneHmm& hmm = model.hmm(h);
     for (Eigen::Index r = 0; r <= hmm.emitting(); ++r) {

@@ -68,12 +68,15 @@ struct ReferenceTimesOptions {
 // its prior parameters weighted as `prior_weight` (tau) frames, so that states the new voice's
 // data barely visits stay near the prior and well-observed ones move to the data:
 // mean = (tau prior_mean + sum gamma x) / (tau + sum gamma), and likewise the second moments and,
-// over a state's components, the weights. Transitions are re-estimated by maximum likelihood
-// (every frame teaches them).
+// over a state's components, the weights. The prior's transitions are kept unless `transitions`
+// asks for their maximum-likelihood re-estimation: estimated from plain-text transcripts alone,
+// the leading silence's transitions learn to swallow the first word's onset, which the prior's
+// (learnt from more speech) do not (docs/experiments/aligner.md, "Adapting the transitions").
 struct MapAdaptationOptions {
   double prior_weight = 3.0;  // chosen on dev clips of a new voice (docs/PERFORMANCE.md, "A new voice from few clips")
   bool variances = false;  // adapt the variances too (else the prior's are kept)
   bool weights = false;    // adapt the mixture weights too
+  bool transitions = false;  // re-estimate the prior's HMMs' transitions (else they are kept)
   int iterations = 4;      // EM passes, each against the same prior
   void validate() const;
 };

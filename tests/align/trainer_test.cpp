@@ -366,6 +366,19 @@ TEST(Trainer, MapPassMixesTheStatisticsWithThePriorAsItsDefinitionSays) {
   map_reestimate(stiff, prior, voice.utterances, options);
   for (std::size_t s = 0; s < prior.states.size(); ++s)
     EXPECT_LT((stiff.states[s].means - prior.states[s].means).cwiseAbs().maxCoeff(), 1e-3) << s;
+
+  // The prior's transitions are kept, unless asked for: then they are the ML pass's.
+  bool ml_moved_them = false;
+  for (std::size_t h = 0; h < prior.hmms.size(); ++h) {
+    EXPECT_EQ(map.hmms[h].transitions, prior.hmms[h].transitions) << h;
+    ml_moved_them = ml_moved_them || (ml.hmms[h].transitions - prior.hmms[h].transitions).cwiseAbs().maxCoeff() > 1e-6;
+  }
+  EXPECT_TRUE(ml_moved_them) << "the voice's data must teach other transitions, or this checks nothing";
+  options.adaptation.transitions = true;
+  AcousticModel timed = prior;
+  map_reestimate(timed, prior, voice.utterances, options);
+  for (std::size_t h = 0; h < prior.hmms.size(); ++h)
+    EXPECT_LT((timed.hmms[h].transitions - ml.hmms[h].transitions).cwiseAbs().maxCoeff(), 1e-9) << h;
 }
 
 TEST(Trainer, AdaptsAPriorModelWithWordHmmsToANewVoice) {
