@@ -38,7 +38,7 @@ inline void add_build_options(CLI::App& app, speaker::SpeakerBuildOptions& optio
           ->capture_default_str(),
       app.add_flag("!--no-preview", options.preview, "No report/preview.mp4"),
       app.add_option("--adapt-from", options.aligner_prior,
-                     "Prior aligner the speaker's is adapted from (default: the shipped speaker's)"),
+                     "Prior aligner the speaker's is adapted from (default: the shipped speaker's aligner_free.hmm, else its aligner)"),
       app.add_flag("!--no-adapt", options.adapt, "Train the aligner from a flat start instead of adapting a prior's"),
       app.add_option("--aligner-config", options.aligner_config,
                      "With --no-adapt: HTK config file changing the aligner's MFCC analysis (as aligner train --config)"),

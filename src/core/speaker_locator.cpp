@@ -67,6 +67,7 @@ std::string_view model_description(SpeakerModel model) {
     case SpeakerModel::aligner: return "aligner";
     case SpeakerModel::face: return "face model";
     case SpeakerModel::dynamics: return "dynamics model";
+    case SpeakerModel::adaptation_prior: return "aligner prior";
   }
   return "model";
 }
@@ -125,6 +126,13 @@ fs::path speaker_model_file(const fs::path& speaker_dir, SpeakerModel model, std
       const std::string named = models.is_null() ? std::string() : manifest_string(models, key, speaker_dir);
       file = named.empty() ? speaker_dir / (model == SpeakerModel::aligner ? "aligner.hmm" : "face.aam")
                            : inside(speaker_dir, named);
+      break;
+    }
+    case SpeakerModel::adaptation_prior: {
+      const std::string named = models.is_null() ? std::string() : manifest_string(models, "adaptation_prior", speaker_dir);
+      file = named.empty() ? speaker_dir / "aligner_free.hmm" : inside(speaker_dir, named);
+      std::error_code error;
+      if (!fs::is_regular_file(file, error)) return speaker_model_file(speaker_dir, SpeakerModel::aligner);
       break;
     }
     case SpeakerModel::dynamics: {

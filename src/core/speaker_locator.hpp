@@ -17,7 +17,10 @@
 
 namespace lipmotion {
 
-enum class SpeakerModel { aligner, face, dynamics };
+// adaptation_prior: the aligner a new voice's is MAP-adapted from (aligner_free.hmm: trained
+// without the reference times and word HMMs that the speaker's own aligner leans on at the
+// utterance's edges); a speaker without one offers its aligner.
+enum class SpeakerModel { aligner, face, dynamics, adaptation_prior };
 
 inline constexpr std::string_view kSpeakerEnvironmentVariable = "LIPMOTION_SPEAKER";
 inline constexpr std::string_view kSpeakerManifest = "speaker.json";

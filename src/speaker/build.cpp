@@ -373,7 +373,7 @@ class Builder {
   bool train_aligner() {
     const fs::path model = work_ / "aligner.hmm";
     const fs::path prior = options_.adapt ? (options_.aligner_prior.empty()
-                                                 ? speaker_model_file(find_shipped_speaker(), SpeakerModel::aligner)
+                                                 ? speaker_model_file(find_shipped_speaker(), SpeakerModel::adaptation_prior)
                                                  : options_.aligner_prior)
                                           : fs::path();
     Json key = version_key();

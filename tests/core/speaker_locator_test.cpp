@@ -46,6 +46,16 @@ TEST_F(SpeakerLocatorTest, TheManifestNamesTheFilesAndTheDefaultDynamics) {
   EXPECT_EQ(resolve_model("dpds", dir, SpeakerModel::dynamics), dir / "d1.json");
 }
 
+TEST_F(SpeakerLocatorTest, TheAdaptationPriorIsTheFreeAlignerElseTheAligner) {
+  const fs::path with_free = speaker_with("free", {"aligner.hmm", "aligner_free.hmm", "face.aam", "dpds.json"});
+  EXPECT_EQ(speaker_model_file(with_free, SpeakerModel::adaptation_prior), with_free / "aligner_free.hmm");
+  const fs::path without = speaker_with("plain", {"aligner.hmm", "face.aam", "dpds.json"});
+  EXPECT_EQ(speaker_model_file(without, SpeakerModel::adaptation_prior), without / "aligner.hmm");
+  const fs::path named = speaker_with("named", {"a.hmm", "prior.hmm", "face.aam", "dpds.json"});
+  testing::write_file(named / "speaker.json", R"({"models": {"aligner": "a.hmm", "adaptation_prior": "prior.hmm"}})");
+  EXPECT_EQ(speaker_model_file(named, SpeakerModel::adaptation_prior), named / "prior.hmm");
+}
+
 void expect_error(const std::function<void()>& call, const std::string& part) {
   try {
     call();
