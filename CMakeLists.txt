@@ -59,6 +59,9 @@ find_package(PkgConfig REQUIRED)
 # (lipmotion_<stage>), linking only stages before it. Stages not written yet are skipped.
 set(LIPMOTION_STAGES core media audio phonetics align face export dynamics eval synth speaker survey)
 
+# Install folders (bin, lib, share …) for the install rules of app/ and capi/ and below.
+include(GNUInstallDirs)
+
 add_subdirectory(src)
 add_subdirectory(app)
 
@@ -75,6 +78,26 @@ endif()
 
 # `cmake --install build [--prefix P]`: the program, and the shipped GRID s1 speaker as the default
 # speaker that the model resolver finds from the program's own path (src/core/speaker_locator.hpp).
-include(GNUInstallDirs)
 install(TARGETS lipmotion RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY models/grid_s1/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lipmotion/speakers/default)
+
+# `cpack -G DEB` (in the build folder): a Debian package of everything `cmake --install` puts in
+# /usr. Its Depends come from the libraries the installed binaries link (dpkg-shlibdeps, from
+# dpkg-dev), plus eSpeak NG's library, which synth/espeak_library.cpp loads at run time.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME lipmotion)
+set(CPACK_PACKAGE_VENDOR lipmotion)
+set(CPACK_PACKAGE_CONTACT "lipmotion maintainers <lipmotion@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_PACKAGE_DESCRIPTION
+    "Learns how one person's face moves when they speak, from video, and animates that face for new speech\n(text, recorded or live audio): video, face parameters, Rhubarb mouth cues, visemes and ARKit blendshapes.")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libespeak-ng1")
+# The aligner's pronunciation dictionary (recorded speech with its words) and dlib's landmark model
+# (tracking video, building a speaker); animating text needs neither.
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "pocketsphinx-en-us, libdlib-data")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "gnuplot-nox")
+include(CPack)
