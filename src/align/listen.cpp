@@ -41,6 +41,36 @@ std::string phone_line(const PhoneInterval& phone) {
   return fmt::format("{} {} {}", seconds(phone.start), seconds(phone.end), phone_name(phone.phone));
 }
 
+PcmRecognizer::PcmRecognizer(const AcousticModel& model, const MfccOptions& features,
+                             const StreamingRecognizerOptions& options, int input_rate)
+    : recognizer_(model, features, options) {
+  if (input_rate != recognizer_.sample_rate())
+    resampler_ = std::make_unique<StreamResampler>(input_rate, recognizer_.sample_rate());
+}
+
+PcmRecognizer::~PcmRecognizer() = default;
+
+void PcmRecognizer::push(std::span<const float> samples, std::vector<LivePhone>& phones) {
+  if (resampler_) {
+    resampler_->convert(samples, resampled_);
+    samples = resampled_;
+  }
+  recognizer_.push(samples, phones);
+}
+
+void PcmRecognizer::push(std::span<const std::int16_t> samples, std::vector<LivePhone>& phones) {
+  converted_.assign(samples.begin(), samples.end());
+  push(std::span<const float>(converted_), phones);
+}
+
+void PcmRecognizer::finish(std::vector<LivePhone>& phones) {
+  if (resampler_) {
+    resampler_->flush(resampled_);
+    recognizer_.push(resampled_, phones);
+  }
+  recognizer_.finish(phones);
+}
+
 namespace {
 
 // Writes each new phone's line, flushed, and keeps it for the summary; warns the first time the
@@ -137,21 +167,13 @@ ListenSummary run_listen(const ListenTask& task, int input_fd, std::ostream& out
   task.validate();
   const double cpu_start = cpu_seconds();
   const LoadedModel loaded = load_model(task.model.empty() ? default_aligner_path() : task.model);
-  StreamingRecognizer recognizer(loaded.model, loaded.features, task.recognizer);
+  const int rate = task.input.empty() ? task.rate.value_or(16000) : audio_sample_rate(task.input);
+  PcmRecognizer live(loaded.model, loaded.features, task.recognizer, rate);
+  const StreamingRecognizer& recognizer = live.recognizer();
   ListenSummary summary;
   PhoneWriter writer(out, recognizer);
-
-  // Samples at `rate` in 16-bit units, resampled to the model's rate when they are not at it.
-  const int rate = task.input.empty() ? task.rate.value_or(16000) : audio_sample_rate(task.input);
-  std::unique_ptr<StreamResampler> resampler;
-  if (rate != recognizer.sample_rate()) resampler = std::make_unique<StreamResampler>(rate, recognizer.sample_rate());
-  std::vector<float> resampled;
   const auto feed = [&](std::span<const float> samples) {
-    if (resampler) {
-      resampler->convert(samples, resampled);
-      samples = resampled;
-    }
-    recognizer.push(samples, writer.batch());
+    live.push(samples, writer.batch());
     writer.write(summary);
   };
   if (!task.input.empty()) {
@@ -165,11 +187,7 @@ ListenSummary run_listen(const ListenTask& task, int input_fd, std::ostream& out
     PcmReader reader(input_fd);
     for (std::span<const float> samples = reader.read(); !samples.empty(); samples = reader.read()) feed(samples);
   }
-  if (resampler) {
-    resampler->flush(resampled);
-    recognizer.push(resampled, writer.batch());
-  }
-  recognizer.finish(writer.batch());
+  live.finish(writer.batch());
   writer.write(summary);
 
   summary.frames = recognizer.frames();

@@ -6,12 +6,15 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
+#include <span>
 #include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "align/streaming_recognizer.hpp"
+#include "media/stream_resampler.hpp"
 
 namespace lipmotion::align {
 
@@ -34,6 +37,27 @@ struct ListenSummary {
   double audio_seconds = 0.0;
   double cpu_seconds = 0.0;  // of the whole run: decoding, features, recognition, output
   std::vector<LivePhone> phones;
+};
+
+// The streaming recogniser fed 16-bit samples at any rate, resampled to the model's as they
+// come: what `listen` and the C library's PCM input share.
+class PcmRecognizer {
+ public:
+  // `input_rate` in Hz (StreamResampler's range when it differs from the model's).
+  PcmRecognizer(const AcousticModel& model, const MfccOptions& features, const StreamingRecognizerOptions& options,
+                int input_rate);
+  ~PcmRecognizer();
+  // Samples in 16-bit units; appends the phones they decide (StreamingRecognizer::push).
+  void push(std::span<const float> samples, std::vector<LivePhone>& phones);
+  void push(std::span<const std::int16_t> samples, std::vector<LivePhone>& phones);
+  // End of input: the samples the resampler held back, then the remaining phones.
+  void finish(std::vector<LivePhone>& phones);
+  const StreamingRecognizer& recognizer() const { return recognizer_; }
+
+ private:
+  StreamingRecognizer recognizer_;
+  std::unique_ptr<StreamResampler> resampler_;
+  std::vector<float> converted_, resampled_;
 };
 
 // One output line without its newline: "START END PHONE", seconds with up to 6 decimals.

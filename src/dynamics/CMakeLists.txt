@@ -6,6 +6,7 @@ add_library(lipmotion_dynamics STATIC
   frame_voter.cpp
   hmm.cpp
   linear_chain.cpp
+  live_frames.cpp
   mlpg.cpp
   model.cpp
   motion_filter.cpp

@@ -1,6 +1,5 @@
 #include "dynamics/tasks.hpp"
 
-#include <deque>
 #include <span>
 #include <istream>
 #include <ostream>
@@ -14,7 +13,7 @@
 #include "core/log.hpp"
 #include "core/text.hpp"
 #include "dynamics/brand.hpp"
-#include "dynamics/frame_voter.hpp"
+#include "dynamics/live_frames.hpp"
 #include "phonetics/frame_labels.hpp"
 #include "phonetics/label_io.hpp"
 #include "phonetics/track_io.hpp"
@@ -138,29 +137,19 @@ void stream_track(const StreamOptions& options, std::istream& in, std::ostream& 
     brand->set_stream_lookahead(*options.lookahead);
   }
   warn_if_other_rate(*model, options.fps, options.model);
-  const auto stream = model->stream(options.generation);
   TrackMetadata metadata{{"model", options.model.string()}};
   if (!model->face_model_id().empty()) metadata.emplace_back("face_model_id", model->face_model_id());
   TrackWriter writer(out, options.fps, model->dim(), metadata);
   out.flush();
-  FrameVoter voter(options.fps);
-  std::deque<PhoneId> waiting;  // phones of frames pushed but not yet out (at most the latency)
-  std::vector<PhoneId> completed;
+  LiveFrames frames(*model, options.fps, options.generation);
   Eigen::VectorXd frame(model->dim());
-  const auto drain = [&]() {
-    for (const PhoneId phone : completed) {
-      if (phone == kNoPhone)
-        throw Error(fmt::format("stdin: frame {} is covered by no phone (the labels have a gap)", writer.frames_written() + waiting.size()));
-      stream->push(phone);
-      waiting.push_back(phone);
-      while (stream->pop(frame.data())) {
-        writer.write(writer.frames_written(), waiting.front(), frame.data());
-        if (options.on_frame) options.on_frame(waiting.front(), frame);
-        waiting.pop_front();
-        out.flush();
-      }
+  PhoneId phone = kNoPhone;
+  const auto write_ready = [&]() {
+    while (frames.pop(phone, frame.data())) {
+      writer.write(writer.frames_written(), phone, frame.data());
+      if (options.on_frame) options.on_frame(phone, frame);
+      out.flush();
     }
-    completed.clear();
   };
   std::string line;
   std::size_t number = 0;
@@ -171,30 +160,23 @@ void stream_track(const StreamOptions& options, std::istream& in, std::ostream& 
     const auto fields = split_whitespace(text);
     const auto start = fields.size() == 3 ? parse_number(fields[0]) : std::nullopt;
     const auto end = fields.size() == 3 ? parse_number(fields[1]) : std::nullopt;
-    const auto phone = fields.size() == 3 ? find_phone(fields[2]) : std::nullopt;
-    if (!start || !end || !phone || *phone == kNoPhone)
+    const auto label = fields.size() == 3 ? find_phone(fields[2]) : std::nullopt;
+    if (!start || !end || !label || *label == kNoPhone)
       throw Error(fmt::format("stdin line {}: expected 'START END PHONE' (seconds, a phone of the 41-phone set), got '{}'",
                               number, shorten(text)));
     if (*end > options.max_duration)
       throw Error(fmt::format("stdin line {}: ends at {} s, beyond the {:.0f} s allowed (--max-duration raises the limit)",
                               number, *end, options.max_duration));
     try {
-      voter.add(PhoneInterval{*phone, *start, *end}, completed);
+      frames.add(PhoneInterval{*label, *start, *end});
     } catch (const Error& e) {
       throw Error(fmt::format("stdin line {}: {}", number, e.what()));
     }
-    drain();
+    write_ready();
   }
   if (in.bad()) throw Error("stdin: read failed");
-  voter.finish(completed);
-  drain();
-  stream->finish();
-  while (stream->pop(frame.data())) {
-    writer.write(writer.frames_written(), waiting.front(), frame.data());
-    if (options.on_frame) options.on_frame(waiting.front(), frame);
-    waiting.pop_front();
-  }
-  out.flush();
+  frames.finish();
+  write_ready();
   if (!out) throw Error("stdout: write failed");
 }
 

@@ -1,0 +1,45 @@
+#include "dynamics/live_frames.hpp"
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
+namespace lipmotion::dynamics {
+
+LiveFrames::LiveFrames(const DynamicsModel& model, FrameRate fps, Generation generation)
+    : voter_(fps), stream_(model.stream(generation)), fps_(fps) {}
+
+void LiveFrames::add(const PhoneInterval& interval) {
+  voter_.add(interval, completed_);
+  push_completed();
+}
+
+void LiveFrames::finish() {
+  voter_.finish(completed_);
+  push_completed();
+  stream_->finish();
+}
+
+bool LiveFrames::pop(PhoneId& phone, double* values) {
+  if (waiting_.empty() || !stream_->pop(values)) return false;
+  phone = waiting_.front();
+  waiting_.pop_front();
+  ++out_;
+  return true;
+}
+
+void LiveFrames::push_completed() {
+  for (const PhoneId phone : completed_) {
+    if (phone == kNoPhone) {
+      completed_.clear();
+      throw Error(fmt::format("frame {} (t = {:.3f} s) is covered by no phone (the labels have a gap)", pushed_,
+                              fps_.frame_time(static_cast<std::int64_t>(pushed_))));
+    }
+    stream_->push(phone);
+    waiting_.push_back(phone);
+    ++pushed_;
+  }
+  completed_.clear();
+}
+
+}  // namespace lipmotion::dynamics
