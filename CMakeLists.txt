@@ -15,6 +15,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(LIPMOTION_NATIVE "Optimise for the building machine's CPU" OFF)
 option(LIPMOTION_BUILD_TESTS "Build the test suite" ON)
 option(LIPMOTION_BUILD_BENCH "Build the benchmarks" ON)
+# The C library (capi/, docs/LIBRARY.md); the stages it links are then built position-independent.
+option(LIPMOTION_BUILD_CAPI "Build the C library liblipmotion" ON)
 # The suite under AddressSanitizer and UndefinedBehaviorSanitizer (.ci/run builds it so), and the
 # libFuzzer programs of fuzz/ (clang only; sanitized too).
 option(LIPMOTION_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -64,6 +66,9 @@ include(GNUInstallDirs)
 
 add_subdirectory(src)
 add_subdirectory(app)
+if(LIPMOTION_BUILD_CAPI)
+  add_subdirectory(capi)
+endif()
 
 if(LIPMOTION_BUILD_TESTS OR LIPMOTION_FUZZ)
   add_subdirectory(fuzz)

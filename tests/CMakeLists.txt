@@ -19,7 +19,7 @@ function(lipmotion_test name)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(dir IN LISTS LIPMOTION_STAGES ITEMS e2e fuzz)
+foreach(dir IN LISTS LIPMOTION_STAGES ITEMS e2e fuzz capi)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
