@@ -1,7 +1,7 @@
 // Timed phones in, face frames out as soon as the model has determined them: the phone
-// intervals voted into frames (CONTRACT §5, FrameVoter), each frame's phone pushed into the
-// model's stream, and the frames it releases handed out with their phones, in order. What
-// `stream`, the C library's sessions and live input share.
+// intervals voted into frames (docs/FORMATS.md, "Frame labelling by voting"; FrameVoter), each
+// frame's phone pushed into the model's stream, and the frames it releases handed out with their
+// phones, in order. What `stream`, the C library's sessions and the live page share.
 #pragma once
 
 #include <cstddef>

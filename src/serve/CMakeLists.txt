@@ -18,7 +18,6 @@ add_custom_command(
 add_library(lipmotion_serve STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/assets.cpp
   face_pack.cpp
-  live_frames.cpp
   server.cpp
   uploads.cpp
   visitor.cpp

@@ -27,7 +27,8 @@ ProtocolViolation not_understood(std::string reason) { return {CloseCode::unsupp
 // through the frame stream.
 class PageSpeechSink : public synth::SpeechSink {
  public:
-  PageSpeechSink(const Visitor::Send& send, LiveFrames& frames) : send_(send), frames_(frames) {}
+  PageSpeechSink(const Visitor::Send& send, dynamics::LiveFrames& frames, std::function<void()> frames_added)
+      : send_(send), frames_(frames), frames_added_(std::move(frames_added)) {}
   void start(int sample_rate) override {
     send_(Opcode::text, json{{"type", "speech"}, {"rate", sample_rate}}.dump());
   }
@@ -40,11 +41,13 @@ class PageSpeechSink : public synth::SpeechSink {
       send_(Opcode::text, json{{"type", "phone"}, {"phone", phone_name(phone.phone)}, {"start", phone.start}, {"end", phone.end}}.dump());
       frames_.add(phone);
     }
+    frames_added_();
   }
 
  private:
   const Visitor::Send& send_;
-  LiveFrames& frames_;
+  dynamics::LiveFrames& frames_;
+  std::function<void()> frames_added_;
   std::int64_t samples_sent_ = 0;
 };
 
@@ -178,11 +181,12 @@ void Visitor::say(const std::string& text, const std::string& voice) {
   options.voice = voice;
   try {
     options.validate();
-    LiveFrames frames = make_frames();
-    PageSpeechSink sink(send_, frames);
+    dynamics::LiveFrames frames = make_frames();
+    PageSpeechSink sink(send_, frames, [&] { send_ready_frames(frames); });
     synth::speak(text, options, sink);
     frames.finish();
-    send_json(json{{"type", "done"}, {"frames", frames.frames()}}.dump());
+    send_ready_frames(frames);
+    send_json(json{{"type", "done"}, {"frames", frames.frames_out()}}.dump());
   } catch (const std::exception& e) {
     send_error(describe(e));
   }
@@ -195,7 +199,7 @@ void Visitor::start_listening() {
   recognizer_ = std::make_unique<align::StreamingRecognizer>(models_.aligner.model, models_.aligner.features, options);
   if (recognizer_->sample_rate() != kPageSampleRate)
     resampler_ = std::make_unique<StreamResampler>(kPageSampleRate, recognizer_->sample_rate());
-  frames_ = std::make_unique<LiveFrames>(make_frames());
+  frames_ = std::make_unique<dynamics::LiveFrames>(make_frames());
   send_json(json{{"type", "listening"}, {"rate", kPageSampleRate}}.dump());
 }
 
@@ -208,7 +212,8 @@ void Visitor::stop_listening() {
   recognizer_->finish(phones_);
   take_phones();
   frames_->finish();
-  send_json(json{{"type", "done"}, {"frames", frames_->frames()}}.dump());
+  send_ready_frames(*frames_);
+  send_json(json{{"type", "done"}, {"frames", frames_->frames_out()}}.dump());
   frames_.reset();
   resampler_.reset();
   recognizer_.reset();
@@ -225,12 +230,17 @@ void Visitor::take_phones() {
     frames_->add(live.phone);
   }
   phones_.clear();
+  send_ready_frames(*frames_);
 }
 
-LiveFrames Visitor::make_frames() {
-  return LiveFrames(*models_.dynamics, models_.generation, models_.fps, [this](std::int64_t index, PhoneId phone, const Eigen::VectorXd& frame) {
-    send_(Opcode::binary, encode_face_frame(index, phone, frame));
-  });
+dynamics::LiveFrames Visitor::make_frames() {
+  frame_.resize(models_.dynamics->dim());
+  return dynamics::LiveFrames(*models_.dynamics, models_.fps, models_.generation);
+}
+
+void Visitor::send_ready_frames(dynamics::LiveFrames& frames) {
+  for (PhoneId phone = kSilence; frames.pop(phone, frame_.data());)
+    send_(Opcode::binary, encode_face_frame(static_cast<std::int64_t>(frames.frames_out()) - 1, phone, frame_));
 }
 
 void Visitor::send_json(const std::string& text) { send_(Opcode::text, text); }

@@ -20,7 +20,7 @@
 #include "align/tasks.hpp"
 #include "dynamics/model.hpp"
 #include "media/stream_resampler.hpp"
-#include "serve/live_frames.hpp"
+#include "dynamics/live_frames.hpp"
 #include "serve/websocket.hpp"
 
 namespace lipmotion::serve {
@@ -75,7 +75,8 @@ class Visitor {
   void start_listening();
   void stop_listening();
   void take_phones();
-  LiveFrames make_frames();  // frames sent to the page as they come
+  dynamics::LiveFrames make_frames();
+  void send_ready_frames(dynamics::LiveFrames& frames);  // to the page, as they come
   void send_json(const std::string& json);
   void send_error(const std::string& message);
 
@@ -87,9 +88,10 @@ class Visitor {
   // While listening.
   std::unique_ptr<align::StreamingRecognizer> recognizer_;
   std::unique_ptr<StreamResampler> resampler_;
-  std::unique_ptr<LiveFrames> frames_;
+  std::unique_ptr<dynamics::LiveFrames> frames_;
   std::vector<align::LivePhone> phones_;
   std::vector<float> samples_, resampled_;
+  Eigen::VectorXd frame_;  // the frame being sent
 };
 
 }  // namespace lipmotion::serve
