@@ -48,6 +48,9 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
   app.add_option("--motion-velocity", fit.motion_filter.velocity_target,
                  "The motion filter's velocity RMS as a fraction of the training tracks'")
       ->capture_default_str();
+  app.add_option("--motion-acceleration", fit.motion_filter.acceleration_target,
+                 "The motion filter's acceleration RMS as a fraction of the training tracks'")
+      ->capture_default_str();
   return [&fit, per_phone, shared]() {
     if (*per_phone) fit.per_phone_output_noise = true;
     if (*shared) fit.per_phone_output_noise = false;

@@ -35,6 +35,8 @@ struct MotionFilterOptions {
   int future = 2;  // taps on later frames: the filter's latency when streaming
   // The filtered paths' velocity RMS as a fraction of the real tracks' (on the training data).
   double velocity_target = 1.0;
+  // Their acceleration RMS likewise.
+  double acceleration_target = 1.0;
   void validate() const;  // UsageError on absurd values
 };
 

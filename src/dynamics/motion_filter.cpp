@@ -1,12 +1,12 @@
 #include "dynamics/motion_filter.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
 #include "core/error.hpp"
 #include "dynamics/parameters.hpp"
@@ -28,17 +28,20 @@ void fill_window(const FeatureMatrix& x, Eigen::Index t, Eigen::Index k, double 
 // The sufficient statistics of one feature's constrained least-squares problem.
 struct FeatureSystem {
   explicit FeatureSystem(int taps)
-      : r(Eigen::MatrixXd::Zero(taps, taps)), q(Eigen::MatrixXd::Zero(taps, taps)), c(Eigen::VectorXd::Zero(taps)) {}
-  Eigen::MatrixXd r, q;  // Σ w w', Σ Δw Δw'
-  Eigen::VectorXd c;     // Σ w (y − m)
-  double real_motion = 0.0;  // Σ (Δy)²
+      : r(Eigen::MatrixXd::Zero(taps, taps)),
+        q_velocity(Eigen::MatrixXd::Zero(taps, taps)),
+        q_acceleration(Eigen::MatrixXd::Zero(taps, taps)),
+        c(Eigen::VectorXd::Zero(taps)) {}
+  Eigen::MatrixXd r, q_velocity, q_acceleration;  // Σ w w', Σ Δw Δw', Σ Δ²w Δ²w'
+  Eigen::VectorXd c;                              // Σ w (y − m)
+  double real_velocity = 0.0, real_acceleration = 0.0;  // Σ (Δy)², Σ (Δ²y)²
 };
 
 FeatureSystem accumulate(std::span<const FeatureMatrix> paths, std::span<const FeatureMatrix> real, Eigen::Index k,
                          double mean, int past, int future) {
   const int taps = past + future + 1;
   FeatureSystem system(taps);
-  Eigen::VectorXd window(taps), previous(taps), step(taps);
+  Eigen::VectorXd window(taps), previous(taps), step(taps), previous_step(taps), bend(taps);
   for (std::size_t s = 0; s < paths.size(); ++s) {
     const FeatureMatrix& x = paths[s];
     const FeatureMatrix& y = real[s];
@@ -48,58 +51,113 @@ FeatureSystem accumulate(std::span<const FeatureMatrix> paths, std::span<const F
       system.c += window * (y(t, k) - mean);
       if (t > 0) {
         step = window - previous;
-        system.q.noalias() += step * step.transpose();
+        system.q_velocity.noalias() += step * step.transpose();
         const double dy = y(t, k) - y(t - 1, k);
-        system.real_motion += dy * dy;
+        system.real_velocity += dy * dy;
+      }
+      if (t > 1) {
+        bend = step - previous_step;
+        system.q_acceleration.noalias() += bend * bend.transpose();
+        const double ddy = y(t, k) - 2.0 * y(t - 1, k) + y(t - 2, k);
+        system.real_acceleration += ddy * ddy;
       }
       previous = window;
+      previous_step = step;
     }
   }
   return system;
 }
 
-// h = (R − μQ)^{-1} c with h'Qh = target. In the basis where R = I and Q = diag(q) (R = LL',
-// L^{-1} Q L^{-T} = U diag(q) U'), h = L^{-T} U z with z_i = b_i / (1 − μ q_i), b = U' L^{-1} c,
-// and h'Qh = Σ q_i z_i² grows monotonically with μ on (−∞, 1 / max q).
-Eigen::VectorXd constrained_taps(const FeatureSystem& system, double target_motion) {
+// The dual of the problem in the basis where R = I (R = LL', A_i = L^{-1} Q_i L^{-T},
+// b = L^{-1} c): for multipliers μ, M = I − μ_v A_v − μ_a A_a, z = M^{-1} b, and the dual
+// D(μ) = −b'z + μ't (up to a constant) is concave, with gradient t_i − z'A_i z and Hessian
+// −2 z'A_i M^{-1} A_j z.
+class Dual {
+ public:
+  Dual(const std::array<Eigen::MatrixXd, 2>& a, const Eigen::VectorXd& b, const Eigen::Vector2d& targets)
+      : a_(a), b_(b), targets_(targets) {}
+
+  // False outside the domain M ≥ kMinimumCurvature · I.
+  bool evaluate(const Eigen::Vector2d& mu) {
+    const Eigen::Index n = b_.size();
+    m_ = Eigen::MatrixXd::Identity(n, n) - mu[0] * a_[0] - mu[1] * a_[1];
+    const Eigen::LLT<Eigen::MatrixXd> margin(m_ - kMinimumCurvature * Eigen::MatrixXd::Identity(n, n));
+    if (margin.info() != Eigen::Success) return false;
+    llt_.compute(m_);
+    z_ = llt_.solve(b_);
+    value_ = -b_.dot(z_) + mu.dot(targets_);
+    for (int i = 0; i < 2; ++i) {
+      pulled_[i] = a_[i] * z_;
+      gradient_[i] = targets_[i] - z_.dot(pulled_[i]);
+    }
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::VectorXd solved = llt_.solve(pulled_[i]);
+      for (int j = 0; j < 2; ++j) hessian_(i, j) = -2.0 * pulled_[j].dot(solved);
+    }
+    return true;
+  }
+  double value() const { return value_; }
+  const Eigen::Vector2d& gradient() const { return gradient_; }
+  const Eigen::Matrix2d& hessian() const { return hessian_; }
+  const Eigen::VectorXd& z() const { return z_; }
+
+  // At most a thousandfold gain on any direction of the path: where even that cannot meet the
+  // targets (a path that hardly moves), the filter gets as near as it can.
+  static constexpr double kMinimumCurvature = 1e-3;
+
+ private:
+  const std::array<Eigen::MatrixXd, 2>& a_;
+  const Eigen::VectorXd& b_;
+  Eigen::Vector2d targets_;
+  Eigen::MatrixXd m_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::VectorXd z_;
+  std::array<Eigen::VectorXd, 2> pulled_;
+  double value_ = 0.0;
+  Eigen::Vector2d gradient_;
+  Eigen::Matrix2d hessian_;
+};
+
+// Maximises the concave dual by damped Newton steps from μ = 0 (the Wiener filter), staying in
+// its domain; at the maximum both constraints hold, and the taps are the constrained optimum.
+Eigen::VectorXd constrained_taps(const FeatureSystem& system, double target_velocity, double target_acceleration) {
   const Eigen::Index n = system.c.size();
   // A ridge of a millionth of the mean diagonal keeps R invertible on constant paths.
   const double ridge = 1e-6 * std::max(system.r.trace() / static_cast<double>(n), 1e-300);
   const Eigen::LLT<Eigen::MatrixXd> llt(system.r + ridge * Eigen::MatrixXd::Identity(n, n));
   const Eigen::MatrixXd l_inverse = llt.matrixL().solve(Eigen::MatrixXd::Identity(n, n));
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(l_inverse * system.q * l_inverse.transpose());
-  const Eigen::VectorXd q = eigen.eigenvalues().cwiseMax(0.0);
-  const Eigen::VectorXd b = eigen.eigenvectors().transpose() * (l_inverse * system.c);
-  const double q_max = q.maxCoeff();
-  const auto motion = [&](double mu) {
-    return (q.array() * b.array().square() / (1.0 - mu * q.array()).square()).sum();
-  };
-  const auto taps_for = [&](double mu) -> Eigen::VectorXd {
-    const Eigen::VectorXd z = (b.array() / (1.0 - mu * q.array())).matrix();
-    return l_inverse.transpose() * (eigen.eigenvectors() * z);
-  };
-  double mu = 0.0;  // the Wiener filter, when nothing moves
-  if (q_max > 0.0 && target_motion > 0.0) {
-    double lo, hi;
-    // At most a thousandfold gain on any direction of the path: where even that does not move
-    // enough (a path that hardly moves), the filter moves as much as it can.
-    const double highest = (1.0 - 1e-3) / q_max;
-    if (motion(highest) <= target_motion) return taps_for(highest);
-    if (motion(0.0) < target_motion) {
-      lo = 0.0;
-      hi = highest;
-    } else {
-      hi = 0.0;
-      lo = -1.0 / q_max;
-      while (motion(lo) > target_motion && lo > -1e300) lo *= 2.0;
-    }
+  const std::array<Eigen::MatrixXd, 2> a = {l_inverse * system.q_velocity * l_inverse.transpose(),
+                                            l_inverse * system.q_acceleration * l_inverse.transpose()};
+  const Eigen::VectorXd b = l_inverse * system.c;
+  const Eigen::Vector2d targets(target_velocity, target_acceleration);
+  Dual dual(a, b, targets);
+  Eigen::Vector2d mu = Eigen::Vector2d::Zero();
+  dual.evaluate(mu);
+  if (targets.maxCoeff() > 0.0 && a[0].trace() > 0.0 && a[1].trace() > 0.0) {
+    const double tolerance = 1e-13;
     for (int iteration = 0; iteration < 200; ++iteration) {
-      const double middle = 0.5 * (lo + hi);
-      (motion(middle) < target_motion ? lo : hi) = middle;
+      if ((dual.gradient().array().abs() <= tolerance * targets.array()).all()) break;
+      // Newton ascent: H is negative semidefinite; a tiny ridge covers collinear constraints.
+      Eigen::Matrix2d curvature = -dual.hessian();
+      curvature.diagonal().array() += 1e-12 * std::max(curvature.trace(), 1e-300);
+      const Eigen::Vector2d step = curvature.ldlt().solve(dual.gradient());
+      if (!step.allFinite()) break;
+      const Eigen::Vector2d start = mu;
+      const double value = dual.value(), slope = dual.gradient().dot(step);
+      double length = 1.0;
+      bool moved = false;
+      for (int halving = 0; halving < 60 && !moved; ++halving, length *= 0.5) {
+        const Eigen::Vector2d trial = start + length * step;
+        moved = dual.evaluate(trial) && dual.value() >= value + 1e-4 * length * slope;
+        if (moved) mu = trial;
+      }
+      if (!moved) {
+        dual.evaluate(start);  // at the domain's edge: as near as the gain cap allows
+        break;
+      }
     }
-    mu = lo;
   }
-  return taps_for(mu);
+  return l_inverse.transpose() * dual.z();
 }
 
 }  // namespace
@@ -109,6 +167,8 @@ void MotionFilterOptions::validate() const {
   if (future < 0 || future > kMaxTaps) throw UsageError("--motion-filter-future must lie in [0, 50] frames");
   if (!(velocity_target > 0.0 && velocity_target <= 3.0))
     throw UsageError("--motion-velocity must lie in (0, 3]");
+  if (!(acceleration_target > 0.0 && acceleration_target <= 3.0))
+    throw UsageError("--motion-acceleration must lie in (0, 3]");
 }
 
 MotionFilter MotionFilter::fit(std::span<const FeatureMatrix> paths, std::span<const FeatureMatrix> real,
@@ -138,8 +198,9 @@ MotionFilter MotionFilter::fit(std::span<const FeatureMatrix> paths, std::span<c
   filter.high_ += margin;
   for (Eigen::Index k = 0; k < d; ++k) {
     const FeatureSystem system = accumulate(paths, real, k, filter.mean_[k], options.past, options.future);
-    const double target = options.velocity_target * options.velocity_target * system.real_motion;
-    const Eigen::VectorXd taps = constrained_taps(system, target);
+    const Eigen::VectorXd taps =
+        constrained_taps(system, options.velocity_target * options.velocity_target * system.real_velocity,
+                         options.acceleration_target * options.acceleration_target * system.real_acceleration);
     if (!taps.allFinite()) throw Error("motion filter: the taps of feature y" + std::to_string(k) + " are not finite");
     filter.taps_.row(k) = taps.transpose();
   }

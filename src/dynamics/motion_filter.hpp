@@ -8,16 +8,26 @@
 //                                                 m the training mean, edges replicated
 //
 // and the taps h minimise the squared error to the real tracks under the constraint that the
-// output moves like them:
+// output moves like them, in velocity and in acceleration:
 //
-//   min_h  Σ_t (y_t − ŷ_t)²   subject to   Σ_t (ŷ_t − ŷ_{t−1})² = ρ² Σ_t (y_t − y_{t−1})²
+//   min_h  Σ_t (y_t − ŷ_t)²   subject to   Σ_t (Δŷ_t)² = ρ_v² Σ_t (Δy_t)²,
+//                                          Σ_t (Δ²ŷ_t)² = ρ_a² Σ_t (Δ²y_t)²
 //
-// (ρ the velocity target, 1 by default), over the training tracks' own most likely paths. With
-// R = Σ w_t w_t', c = Σ w_t (y_t − m), Q = Σ Δw_t Δw_t' (w_t the window of x − m) the solution is
-// h = (R − μ Q)^{-1} c with the multiplier μ < 1 / λ_max(R^{-1} Q) found by bisection: μ = 0 is the
-// Wiener filter, μ > 0 trades error for motion. Its frequency response is a learnt modulation-
-// spectrum gain; with F > 0 its taps can also shift each transition in time. The filter is a
-// linear FIR per feature, so it streams with a latency of F frames.
+// (Δ the first, Δ² the second difference within each sequence; ρ_v, ρ_a the targets, 1 by
+// default), over the training tracks' own most likely paths. A velocity constraint alone makes
+// the filter boost the highest modulation frequencies, which overshoots in acceleration; the
+// pair pins both the low and the high end of the output's modulation spectrum.
+// With R = Σ w_t w_t', c = Σ w_t (y_t − m), Q_v = Σ Δw_t Δw_t', Q_a = Σ Δ²w_t Δ²w_t' (w_t the
+// window of x − m) and the Lagrangian L(h, μ) = |y − Wh|² − Σ_i μ_i (h'Q_i h − t_i), the
+// stationary taps are h(μ) = (R − μ_v Q_v − μ_a Q_a)^{-1} c. Where M(μ) = R − μ_v Q_v − μ_a Q_a
+// is positive definite, L(·, μ) is convex, so h(μ) is its global minimum; if h(μ) meets both
+// constraints, every feasible h' has |y − Wh'|² = L(h', μ) ≥ L(h(μ), μ) = |y − Wh(μ)|²: h(μ) is
+// the constrained optimum. The multipliers maximise the concave dual D(μ) = min_h L(h, μ), whose
+// gradient is the constraint residual (t_i − h'Q_i h) and whose Hessian is −2 h'Q_i M^{-1} Q_j h:
+// damped Newton from μ = 0 (the Wiener filter), keeping M ≥ 10^{-3} R (a gain cap: where the
+// targets need more, the filter gets as close as the cap allows). Its frequency response is a
+// learnt modulation-spectrum gain; with F > 0 its taps can also shift each transition in time.
+// The filter is a linear FIR per feature, so it streams with a latency of F frames.
 // Outputs stay within the training tracks' range widened by a tenth on either side.
 #pragma once
 

@@ -1,11 +1,12 @@
 // The motion filter against its definition (dynamics/motion_filter.hpp): on its training pairs it
-// moves exactly as fast as the real tracks, no other filter of the same taps that moves as fast
-// has a smaller squared error, it streams exactly what it gives offline, and it round-trips
+// moves exactly as fast as the real tracks and accelerates exactly as much, no other filter of the
+// same taps that meets both constraints has a smaller squared error, it streams exactly what it gives offline, and it round-trips
 // through the model file.
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -63,6 +64,13 @@ double motion(const std::vector<FeatureMatrix>& tracks, Eigen::Index k) {
   return sum;
 }
 
+double acceleration(const std::vector<FeatureMatrix>& tracks, Eigen::Index k) {
+  double sum = 0.0;
+  for (const FeatureMatrix& y : tracks)
+    for (Eigen::Index t = 2; t < y.rows(); ++t) sum += std::pow(y(t, k) - 2.0 * y(t - 1, k) + y(t - 2, k), 2);
+  return sum;
+}
+
 double squared_error(const MotionFilter& filter, const Pairs& pairs, Eigen::Index k) {
   double sum = 0.0;
   for (std::size_t s = 0; s < pairs.paths.size(); ++s)
@@ -87,33 +95,48 @@ MotionFilter with_taps(const MotionFilter& filter, const Eigen::MatrixXd& taps) 
   return MotionFilter::from_json(json, filter.dim(), "test");
 }
 
-TEST(MotionFilter, MovesAsFastAsTheRealTracksItWasFittedTo) {
+TEST(MotionFilter, MovesAndAcceleratesLikeTheRealTracksItWasFittedTo) {
   for (const bool jitter : {false, true}) {
     const Pairs pairs = make_pairs(7, jitter);
     const MotionFilterOptions options;
     const MotionFilter filter = MotionFilter::fit(pairs.paths, pairs.real, options);
     const auto out = filtered(filter, pairs);
     for (Eigen::Index k = 0; k < 3; ++k) {
+      const std::string where = "feature " + std::to_string(k) + (jitter ? " (jittery paths)" : " (smooth paths)");
       const double before = std::sqrt(motion(pairs.paths, k) / motion(pairs.real, k));
-      const double after = std::sqrt(motion(out, k) / motion(pairs.real, k));
-      EXPECT_NEAR(after, 1.0, 1e-6) << "feature " << k << (jitter ? " (jittery paths)" : " (smooth paths)");
+      EXPECT_NEAR(std::sqrt(motion(out, k) / motion(pairs.real, k)), 1.0, 1e-6) << where;
+      EXPECT_NEAR(std::sqrt(acceleration(out, k) / acceleration(pairs.real, k)), 1.0, 1e-6) << where;
       EXPECT_GT(std::abs(before - 1.0), 0.1) << "the test needs paths that move at another speed";
     }
   }
 }
 
-TEST(MotionFilter, HitsAnyVelocityTarget) {
+// The same taps without the clamp to the training range (the constraints are on the linear filter).
+MotionFilter unclamped(const MotionFilter& filter) {
+  nlohmann::json json = filter.to_json();
+  json["low"] = std::vector<double>(static_cast<std::size_t>(filter.dim()), -1e9);
+  json["high"] = std::vector<double>(static_cast<std::size_t>(filter.dim()), 1e9);
+  return MotionFilter::from_json(json, filter.dim(), "test");
+}
+
+// Fast targets push a few frames past the training range, where the clamp takes over: measured
+// on the linear filter.
+TEST(MotionFilter, HitsAnyVelocityAndAccelerationTargets) {
   const Pairs pairs = make_pairs(11, false);
-  for (const double target : {0.7, 0.9, 1.2}) {
+  for (const auto& [velocity, accel] : {std::pair{0.7, 0.7}, std::pair{0.9, 1.1}, std::pair{1.2, 1.0}}) {
     MotionFilterOptions options;
-    options.velocity_target = target;
-    const auto out = filtered(MotionFilter::fit(pairs.paths, pairs.real, options), pairs);
-    EXPECT_NEAR(std::sqrt(motion(out, 1) / motion(pairs.real, 1)), target, 1e-6);
+    options.velocity_target = velocity;
+    options.acceleration_target = accel;
+    const auto out = filtered(unclamped(MotionFilter::fit(pairs.paths, pairs.real, options)), pairs);
+    EXPECT_NEAR(std::sqrt(motion(out, 1) / motion(pairs.real, 1)), velocity, 1e-6);
+    EXPECT_NEAR(std::sqrt(acceleration(out, 1) / acceleration(pairs.real, 1)), accel, 1e-6);
   }
 }
 
-// The taps minimise the error among those meeting the velocity constraint: perturbed taps,
-// rescaled back onto the constraint, never do better.
+// The taps minimise the error among those meeting both constraints: perturbed taps, moved back
+// onto the constraints, never do better. Both motions are quadratic in the taps (the mean term
+// has no motion), so h0 + βd is first turned until its acceleration-to-velocity ratio is the
+// real one (bisection on β) and then scaled onto the velocity constraint.
 TEST(MotionFilter, NoOtherTapsOfTheSameMotionHaveASmallerError) {
   const Pairs pairs = make_pairs(3, false);
   const MotionFilter best = MotionFilter::fit(pairs.paths, pairs.real, MotionFilterOptions{});
@@ -121,19 +144,42 @@ TEST(MotionFilter, NoOtherTapsOfTheSameMotionHaveASmallerError) {
   std::normal_distribution<double> normal(0.0, 1.0);
   const Eigen::Index k = 2;
   const double best_error = squared_error(best, pairs, k);
-  const double real_motion = motion(pairs.real, k);
+  const double real_velocity = motion(pairs.real, k), real_acceleration = acceleration(pairs.real, k);
   const double size = best.taps().row(k).norm();
+  const auto ratio_error = [&](const Eigen::MatrixXd& taps) {
+    const auto out = filtered(with_taps(best, taps), pairs);
+    return acceleration(out, k) / motion(out, k) - real_acceleration / real_velocity;
+  };
+  int checked = 0;
   for (int trial = 0; trial < 20; ++trial) {
-    Eigen::MatrixXd taps = best.taps();
-    for (Eigen::Index j = 0; j < taps.cols(); ++j) taps(k, j) += 0.01 * size * normal(rng);
-    MotionFilter perturbed = with_taps(best, taps);
-    // Output motion is quadratic in the taps (the mean term has no motion): rescale exactly.
-    const double scale = std::sqrt(real_motion / motion(filtered(perturbed, pairs), k));
-    taps.row(k) *= scale;
-    perturbed = with_taps(best, taps);
-    ASSERT_NEAR(motion(filtered(perturbed, pairs), k) / real_motion, 1.0, 1e-9);
+    Eigen::MatrixXd start = best.taps(), direction = Eigen::MatrixXd::Zero(start.rows(), start.cols());
+    for (Eigen::Index j = 0; j < start.cols(); ++j) {
+      start(k, j) += 0.01 * size * normal(rng);
+      direction(k, j) = size * normal(rng);
+    }
+    // Bracket a root of the ratio's error along β, then bisect.
+    double lo = 0.0, hi = 0.0;
+    const double at_zero = ratio_error(start);
+    for (double beta = 0.002; beta <= 0.2 && hi == 0.0; beta *= 1.5)
+      for (const double candidate : {beta, -beta})
+        if (hi == 0.0 && (ratio_error(start + candidate * direction) > 0.0) != (at_zero > 0.0)) hi = candidate;
+    if (hi == 0.0) continue;
+    for (int iteration = 0; iteration < 100; ++iteration) {
+      const double middle = 0.5 * (lo + hi);
+      ((ratio_error(start + middle * direction) > 0.0) == (at_zero > 0.0) ? lo : hi) = middle;
+    }
+    Eigen::MatrixXd taps = start + lo * direction;
+    const auto unscaled = filtered(with_taps(best, taps), pairs);
+    taps.row(k) *= std::sqrt(real_velocity / motion(unscaled, k));
+    const MotionFilter perturbed = with_taps(best, taps);
+    const auto out = filtered(perturbed, pairs);
+    ASSERT_NEAR(motion(out, k) / real_velocity, 1.0, 1e-9);
+    ASSERT_NEAR(acceleration(out, k) / real_acceleration, 1.0, 1e-9);
+    EXPECT_GT((taps.row(k) - best.taps().row(k)).norm(), 1e-4 * size) << "trial " << trial << " found the optimum";
     EXPECT_GE(squared_error(perturbed, pairs, k), best_error * (1.0 - 1e-9)) << "trial " << trial;
+    ++checked;
   }
+  EXPECT_GE(checked, 15) << "too few perturbations could be moved back onto the constraints";
 }
 
 TEST(MotionFilter, OutputStaysNearTheTrainingRange) {
@@ -233,7 +279,9 @@ TEST(MotionFilter, CanBeSwitchedOffAndRejectsAbsurdOptions) {
   for (const auto& change : std::vector<std::function<void(MotionFilterOptions&)>>{
            [](MotionFilterOptions& o) { o.past = -1; }, [](MotionFilterOptions& o) { o.future = 51; },
            [](MotionFilterOptions& o) { o.velocity_target = 0.0; },
-           [](MotionFilterOptions& o) { o.velocity_target = std::nan(""); }}) {
+           [](MotionFilterOptions& o) { o.velocity_target = std::nan(""); },
+           [](MotionFilterOptions& o) { o.acceleration_target = 3.5; },
+           [](MotionFilterOptions& o) { o.acceleration_target = -1.0; }}) {
     FitOptions bad;
     change(bad.motion_filter);
     EXPECT_THROW(bad.validate(), UsageError);
