@@ -56,7 +56,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 
 # The pipeline's stages, in the order data flows through them: one static library each
-# (lipmotion_<stage>), linking only stages before it. Stages not written yet are skipped.
+# (lipmotion_<stage>), linking only stages before it.
 set(LIPMOTION_STAGES core media audio phonetics align face export dynamics eval synth speaker survey)
 
 add_subdirectory(src)

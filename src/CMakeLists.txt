@@ -1,5 +1,3 @@
 foreach(stage IN LISTS LIPMOTION_STAGES)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
-    add_subdirectory(${stage})
-  endif()
+  add_subdirectory(${stage})
 endforeach()

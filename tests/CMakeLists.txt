@@ -20,7 +20,5 @@ function(lipmotion_test name)
 endfunction()
 
 foreach(dir IN LISTS LIPMOTION_STAGES ITEMS e2e fuzz)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()
