@@ -1,15 +1,15 @@
 // lipmotion align MEDIA (--text "…" | --transcript FILE) [--aligner MODEL] -o OUT: forced
 // alignment of words and phones to the audio of any media file; given folders, several files or
 // --transcripts, a whole corpus in one run, each clip written to the -o folder.
-#include <cstdio>
-
 #include <fmt/format.h>
 
 #include "align/tasks.hpp"
+#include "align_options.hpp"
 #include "command.hpp"
 #include "speaker_option.hpp"
 #include "pronunciation_options.hpp"
 #include "core/error.hpp"
+#include "core/log.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -39,17 +39,7 @@ Runner setup(CLI::App& app) {
   add_pronunciation_options(app, task->transcript.pronunciation);
   auto models = ModelOptions::add_to(app);
   models->add(app, "--aligner", task->model, SpeakerModel::aligner, "Aligner model");
-  app.add_option("--max-score-deviations", task->options.max_score_deviations,
-                 "Refuse alignments scoring this many standard deviations below the training utterances")
-      ->capture_default_str();
-  app.add_option("--mismatch-threshold", task->options.min_mismatch_threshold,
-                 "Refuse alignments scoring more than this per frame below free phone recognition (raised to the "
-                 "model's training mean + 6 deviations when that is higher)")
-      ->capture_default_str();
-  app.add_flag("!--no-posterior-boundaries", task->options.posterior_boundaries,
-               "Word boundaries from the Viterbi path even when the model puts them at their posterior medians");
-  app.add_flag("!--no-boundary-corrections", task->options.correct_boundaries,
-               "Leave the word boundaries where the HMMs put them (no corrections learnt in training)");
+  add_align_options(app, task->options);
   app.add_option("-o,--output", task->output, "Alignment: .json, .lab or .TextGrid (a folder for a corpus)")->required();
   return [=]() {
     models->resolve();
@@ -68,10 +58,8 @@ Runner setup(CLI::App& app) {
     corpus->options = task->options;
     corpus->output_dir = task->output;
     const align::CorpusAlignmentSummary summary = align::align_corpus(*corpus);
-    std::fputs(fmt::format("aligned {} of {} clips ({:.1f} s of audio) into {}\n", summary.aligned, summary.clips,
-                           summary.audio_seconds, corpus->output_dir.string())
-                   .c_str(),
-               stdout);
+    summarise("aligned {} of {} clips ({:.1f} s of audio) into {}", summary.aligned, summary.clips,
+              summary.audio_seconds, corpus->output_dir.string());
     if (!summary.failures.empty()) {
       std::string ids;
       for (std::size_t i = 0; i < summary.failures.size() && i < 5; ++i) ids += (i ? ", " : "") + summary.failures[i].id;

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "align/tasks.hpp"
+#include "align_options.hpp"
 #include "command.hpp"
 #include "speaker_option.hpp"
 #include "pronunciation_options.hpp"
@@ -23,20 +24,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--lm-scale", task->recognition.language_model_scale, "Phone bigram weight in recognition")->capture_default_str();
   app.add_option("--insertion-penalty", task->recognition.phone_insertion_log_penalty,
                  "Log-probability added per recognised phone")->capture_default_str();
-  app.add_flag("!--no-short-pause", task->align.graph.short_pause_between_words, "No sp between words");
-  app.add_flag("!--no-inter-word-silence", task->align.graph.silence_between_words, "No SIL between words");
-  app.add_option("--mismatch-threshold", task->align.min_mismatch_threshold,
-                 "Refuse alignments scoring more than this per frame below free phone recognition (raised to the "
-                 "model's training mean + 6 deviations when that is higher)")
-      ->capture_default_str();
-  app.add_option("--local-mismatch-deviations", task->align.max_local_mismatch_deviations,
-                 "Refuse alignments whose worst stretch falls below free phone recognition by more than the model's "
-                 "held-out mean + this many deviations")
-      ->capture_default_str();
-  app.add_flag("!--no-posterior-boundaries", task->align.posterior_boundaries,
-               "Word boundaries from the Viterbi path even when the model puts them at their posterior medians");
-  app.add_flag("!--no-boundary-corrections", task->align.correct_boundaries,
-               "Leave the word boundaries where the HMMs put them (no corrections learnt in training)");
+  add_align_options(app, task->align);
   app.add_option("--report", task->report, "JSON file with every clip's figures");
   app.add_option("--figure", task->figure,
                  "Figure of the boundary errors, .png or .svg (its gnuplot data and script are written beside it)");

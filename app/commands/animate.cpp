@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "align_options.hpp"
 #include "command.hpp"
 #include "generation_option.hpp"
 #include "export_options.hpp"
@@ -21,23 +22,19 @@ Runner setup(CLI::App& app) {
   app.footer(
       "Text: eSpeak NG speaks it; its phoneme events are the alignment. Audio (--audio): the speaker's aligner\n"
       "aligns the words given by --text or --transcript to it, or recognises its phones when no words are given,\n"
-      "or --alignment gives its phones. Each video frame takes the phone that covers most of it (CONTRACT §5)\n"
-      "and the dynamics model generates the face frame by frame (dpds, slds, hmm, arhmm at once; brand after its\n"
-      "lookahead). The video draws the face model over its mean frame, with the speech as its sound track: frame\n"
-      "k shows time k/fps, and t = 0 is the first sample of the audio (docs/ANIMATE.md).");
+      "or --alignment gives its phones. Each video frame takes the phone that covers most of it\n"
+      "(docs/FORMATS.md#frame-labelling-by-voting) and the dynamics model generates the face frame by frame\n"
+      "(dpds, slds, hmm, arhmm at once; brand after its lookahead). The video draws the face model over its\n"
+      "mean frame, with the speech as its sound track: frame k shows time k/fps, and t = 0 is the first sample\n"
+      "of the audio (docs/ANIMATE.md).");
   auto* text = app.add_option("--text", options->text, "What to say (English); with --audio, the words spoken in it");
   auto* text_file = app.add_option("--text-file", options->text_file, "Read the text to say from this UTF-8 file instead");
   auto* audio = app.add_option("--audio", options->audio, "Animate this recorded speech instead (any audio or video file FFmpeg reads)");
   auto* transcript = app.add_option("--transcript", options->transcript, "With --audio: its words (.txt, or an alignment's words: .align …)");
   app.add_option("--alignment", options->alignment, "With --audio: its phones' times (.json .lab .TextGrid): no aligner");
   app.add_option("--aligner", options->aligner, "With --audio: aligner model (default: the speaker's)");
-  app.add_option("--lexicon", options->lexicons, "With --audio: extra pronunciations in CMUdict form (repeatable)");
-  app.add_flag("--strict-lexicon", options->strict_lexicon,
-               "With --audio: words in no lexicon are an error (default: eSpeak NG guesses them, with a warning)");
-  app.add_flag("!--no-posterior-boundaries", options->posterior_boundaries,
-               "With --audio and words: word boundaries from the Viterbi path, not their posterior medians");
-  app.add_flag("!--no-boundary-corrections", options->boundary_corrections,
-               "With --audio and words: leave the word boundaries where the HMMs put them");
+  add_pronunciation_options(app, options->pronunciation, "With --audio");
+  add_align_options(app, options->align, "With --audio and words");
   add_speaker_option(app, options->speaker);
   app.add_option("--model", options->model,
                  "Dynamics model: a file from lipmotion train, or a kind (dpds, slds …) of the speaker's (default: the speaker's)");

@@ -26,22 +26,22 @@ struct AlignOptions {
   double min_speech_margin = 1.0;
   // The forced alignment's acoustic log-likelihood per frame may fall below that of free phone
   // recognition of the same audio by at most the larger of `min_mismatch_threshold` and the
-  // model's mean mismatch (AcousticModel::mismatches) + `max_mismatch_deviations` standard deviations. With the
-  // GRID s1 model, right transcripts of test clips fall 0.01 to 0.66 below, other sentences of
-  // the same grammar 1.3 to 10 (docs/PERFORMANCE.md).
+  // model's mean mismatch (AcousticModel::mismatches) + `max_mismatch_deviations` standard
+  // deviations (docs/experiments/aligner.md, "The mismatch check at 20 clips").
   double min_mismatch_threshold = 1.0;
   double max_mismatch_deviations = 6.0;
   // The local mismatch (local_mismatch: the stretch of kLocalMismatchSeconds that falls furthest
   // below) may be at most the larger of a floor (8 per frame) and the model's held-out mean + this
   // many standard deviations (AcousticModel::local_mismatches; models without them have no local
   // check).
-  double max_local_mismatch_deviations = 2.0;  // chosen on dev clips (docs/PERFORMANCE.md)
+  double max_local_mismatch_deviations = 2.0;  // chosen on dev clips (docs/experiments/aligner.md)
   // Move the word boundaries by the model's boundary corrections, when it has any.
   bool correct_boundaries = true;
   // Put the word boundaries at the medians of their posteriors when the model says so
   // (AcousticModel::posterior_boundary_scale), before the corrections.
   bool posterior_boundaries = true;
   void validate() const;
+  bool operator==(const AlignOptions&) const = default;
 };
 
 // The lowest plausible score (mean acoustic log-likelihood per frame) for `model`'s speaker: its

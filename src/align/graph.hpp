@@ -118,6 +118,7 @@ struct SentenceGraphOptions {
   bool optional_edge_silence = true;      // SIL at the start and end may be skipped
   // A pronunciation that has a word HMM in the model is built from it instead of its phones.
   bool word_hmms = true;
+  bool operator==(const SentenceGraphOptions&) const = default;
 };
 
 // The sentence HMM: words in order, each as any of its pronunciation variants.

@@ -39,7 +39,7 @@ double seconds_since(Clock::time_point start) {
 }
 
 // Speech in, face frames out as soon as the model can give them: eSpeak's final phone
-// intervals are voted into frames (CONTRACT §5), each frame's phone goes into the model's
+// intervals are voted into frames (docs/FORMATS.md#frame-labelling-by-voting), each frame's phone goes into the model's
 // stream, and whatever frames the stream releases are kept (and written to the track file).
 class FaceFrameSink final : public SpeechSink {
  public:
@@ -164,16 +164,15 @@ Alignment align_audio(const AnimateOptions& options) {
   if (!options.text.empty() || !options.transcript.empty()) {
     align::AlignRequest request;
     request.media = options.audio;
-    request.transcript = {options.text, options.transcript, {options.lexicons, nullptr}};
-    if (!options.strict_lexicon) request.transcript.pronunciation.guess = [](std::string_view word) { return guess_pronunciation(word); };
+    request.transcript = {options.text, options.transcript, options.pronunciation};
     request.model = resolve_model(options.aligner, options.speaker, SpeakerModel::aligner);
-    request.options.posterior_boundaries = options.posterior_boundaries;
-    request.options.correct_boundaries = options.boundary_corrections;
+    request.options = options.align;
     return align::align_speech(request).alignment;
   }
   align::RecognizeRequest request;
   request.media = options.audio;
   request.model = resolve_model(options.aligner, options.speaker, SpeakerModel::aligner);
+  request.max_score_deviations = options.align.max_score_deviations;
   Alignment alignment = align::recognize_speech(request);
   if (std::none_of(alignment.phones.begin(), alignment.phones.end(),
                    [](const PhoneInterval& p) { return p.phone != kSilence && p.phone != kBreath; }))
@@ -224,10 +223,10 @@ void AnimateOptions::validate() const {
     if (!audio_output.empty())
       throw UsageError("--audio-out writes eSpeak NG's speech: with --audio the sound is the input itself", audio_output);
   } else {
-    if (!transcript.empty() || !alignment.empty() || !aligner.empty() || !lexicons.empty() || strict_lexicon ||
-        !posterior_boundaries || !boundary_corrections)
-      throw UsageError("--transcript, --alignment, --aligner, --lexicon, --strict-lexicon, --no-posterior-boundaries and "
-                       "--no-boundary-corrections go with --audio");
+    if (!transcript.empty() || !alignment.empty() || !aligner.empty() || !pronunciation.lexicons.empty() ||
+        !pronunciation.guess || align != align::AlignOptions{})
+      throw UsageError("--transcript, --alignment, --aligner, the lexicon options (--lexicon, --strict-lexicon) and "
+                       "the aligner's (--mismatch-threshold, --no-boundary-corrections …) go with --audio");
     if (!text.empty() && !text_file.empty()) throw UsageError("give --text or --text-file, not both");
     if (trim(text).empty() && text_file.empty())
       throw UsageError("no text to speak and no --audio (give --text \"…\", --text-file FILE or --audio MEDIA)");

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "align/tasks.hpp"
 #include "core/frame_rate.hpp"
 #include "dynamics/model.hpp"
 #include "export/exports.hpp"
@@ -30,10 +31,10 @@ struct AnimateOptions {
   // The models: each one given as a file, or else the speaker's (core/speaker_locator.hpp).
   std::filesystem::path speaker;     // the speaker folder; empty: the default speaker
   std::filesystem::path aligner;     // aligner model
-  std::vector<std::filesystem::path> lexicons;  // pronunciations beyond CMUdict, for the aligner
-  bool strict_lexicon = false;                  // words in no lexicon are an error, not eSpeak NG's guess
-  bool posterior_boundaries = true;             // the aligner's word boundaries as `align` places them …
-  bool boundary_corrections = true;             // … (align::AlignOptions), unless switched off
+  // The words' pronunciations for the aligner, as `align` finds them: CMUdict and the lexicons,
+  // eSpeak NG guessing the rest unless `guess` is cleared (--strict-lexicon).
+  align::PronunciationOptions pronunciation{{}, [](std::string_view word) { return guess_pronunciation(word); }};
+  align::AlignOptions align;         // the aligner's checks and word boundaries, as `align` takes them
   std::filesystem::path model;       // DynamicsModel JSON (lipmotion train), or a kind name
   std::filesystem::path aam;         // face model for the video
   FrameRate fps{25, 1};
@@ -53,8 +54,8 @@ struct AnimateOptions {
   bool from_audio() const { return !audio.empty(); }
   // UsageError: no text or both forms, no output, outputs sharing a path, unknown formats, a
   // frame rate outside (0, 1000], bad speech or video options; with audio, a text file, an
-  // alignment together with words, or --audio-out; without it, a transcript, alignment or
-  // aligner.
+  // alignment together with words, or --audio-out; without it, a transcript, alignment, aligner,
+  // lexicon or aligner option.
   void validate() const;
 };
 
