@@ -1,7 +1,6 @@
 // lipmotion: the command-line program. Builds the subcommand tree from the registry, parses,
 // runs the chosen command, and turns any error into one line on stderr and an exit code
-// (CONTRACT §9: 0 success, 1 runtime failure, 2 usage error).
-#include <algorithm>
+// (docs/CLI.md#exit-codes: 0 success, 1 runtime failure, 2 usage error).
 #include <cstdio>
 #include <map>
 #include <new>
@@ -56,12 +55,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "json", "none"}))
       ->capture_default_str();
 
-  auto& commands = cli::registered_commands();
-  std::stable_sort(commands.begin(), commands.end(),
-                   [](const cli::Command& a, const cli::Command& b) { return a.order < b.order; });
   std::map<std::string, CLI::App*> groups;
   std::vector<std::pair<CLI::App*, cli::Runner>> runners;
-  for (const cli::Command& command : commands) {
+  for (const cli::Command& command : cli::registered_commands()) {
+    if (!command.setup) return print_error("internal error: no file registers the command '" + command.name + "'", 1);
     CLI::App* sub = subcommand_for(app, command.name, groups, command.summary);
     sub->fallthrough();
     runners.emplace_back(sub, command.setup(*sub));

@@ -31,7 +31,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"aam annotate", "Annotate a sample of video frames with dlib's 68 landmarks", 50, setup});
+const bool registered = register_command("aam annotate", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

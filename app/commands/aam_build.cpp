@@ -28,7 +28,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"aam build", "Build the face model (AAM) from annotated images", 51, setup});
+const bool registered = register_command("aam build", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

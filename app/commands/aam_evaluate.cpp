@@ -29,7 +29,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"aam evaluate", "Measure the face model against dlib on held-out videos", 56, setup});
+const bool registered = register_command("aam evaluate", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

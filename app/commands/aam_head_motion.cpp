@@ -57,7 +57,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"aam head-motion", "Learn a speaker's head motion from tracked poses", 57, setup});
+const bool registered = register_command("aam head-motion", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

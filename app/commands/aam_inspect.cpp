@@ -18,7 +18,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"aam inspect", "Picture the face model's mean and leading modes", 54, setup});
+const bool registered = register_command("aam inspect", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

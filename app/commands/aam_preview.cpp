@@ -20,7 +20,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"aam preview", "Picture a tracked video: frames, reconstructions, landmarks", 55, setup});
+const bool registered = register_command("aam preview", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

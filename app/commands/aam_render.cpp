@@ -28,7 +28,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"aam render", "Render a track of face parameters as video", 53, setup});
+const bool registered = register_command("aam render", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

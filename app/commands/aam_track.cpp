@@ -43,7 +43,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"aam track", "Fit the face model to every frame of a video", 52, setup});
+const bool registered = register_command("aam track", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -70,7 +70,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"align", "Align a transcript's words and phones to speech", 21, setup});
+const bool registered = register_command("align", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

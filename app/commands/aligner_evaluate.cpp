@@ -35,7 +35,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"aligner evaluate", "Measure an aligner against reference alignments", 22, setup});
+const bool registered = register_command("aligner evaluate", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -100,7 +100,7 @@ Runner setup(CLI::App& app) {
   return [task]() { align::train_aligner(*task); };
 }
 
-const bool registered = register_command({"aligner train", "Train a speaker's phone aligner from transcribed recordings", 20, setup});
+const bool registered = register_command("aligner train", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -65,7 +65,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"animate", "Speech (text, or recorded audio) to face animation and video, in one command", 81, setup});
+const bool registered = register_command("animate", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -58,8 +58,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command(
-    {"evaluate", "Cross-validate dynamical models on tracks: errors, likelihoods, intervals, figures", 73, setup});
+const bool registered = register_command("evaluate", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

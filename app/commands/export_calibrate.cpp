@@ -21,7 +21,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"export calibrate", "Calibrate the exports' mouth measures on a speaker's tracks", 73, setup});
+const bool registered = register_command("export calibrate", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

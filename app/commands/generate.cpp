@@ -50,7 +50,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"generate", "Generate face features for phone labels with a trained model", 71, setup});
+const bool registered = register_command("generate", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -25,7 +25,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"labels", "Convert alignments (.json .lab .TextGrid .align) or label frames by voting", 41, setup});
+const bool registered = register_command("labels", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -59,7 +59,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"listen", "Recognise phones live from an audio stream, for lipmotion stream", 24, setup});
+const bool registered = register_command("listen", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -49,7 +49,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"mfcc", "HTK MFCC of audio or video files (.mfc/.htk or .csv)", 20, setup});
+const bool registered = register_command("mfcc", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -26,7 +26,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"phones", "Print each word's pronunciations (CMUdict)", 40, setup});
+const bool registered = register_command("phones", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -25,7 +25,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"recognize", "Recognise the phones of speech without a transcript", 23, setup});
+const bool registered = register_command("recognize", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

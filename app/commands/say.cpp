@@ -25,7 +25,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"say", "Speak text with eSpeak NG into a WAV file and its alignment", 80, setup});
+const bool registered = register_command("say", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

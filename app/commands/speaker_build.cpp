@@ -53,8 +53,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command(
-    {"speaker build", "A speaker (aligner, face and dynamics models, report) from a person's recordings", 5, setup});
+const bool registered = register_command("speaker build", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

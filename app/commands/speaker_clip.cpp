@@ -23,8 +23,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered =
-    register_command({"speaker clip", "One clip's work of a speaker plan (a line of its jobs.txt)", 7, setup});
+const bool registered = register_command("speaker clip", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

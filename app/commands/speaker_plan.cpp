@@ -45,8 +45,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command(
-    {"speaker plan", "The per-clip work of a speaker build as commands for a scheduler (GNU parallel, Slurm)", 6, setup});
+const bool registered = register_command("speaker plan", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

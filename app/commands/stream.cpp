@@ -51,7 +51,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"stream", "Stream face features for timed phone labels read from stdin", 72, setup});
+const bool registered = register_command("stream", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

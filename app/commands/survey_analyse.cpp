@@ -26,8 +26,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command(
-    {"survey analyse", "Tabulate a forced-choice test: Table 1, shares judged real, sign tests", 92, setup});
+const bool registered = register_command("survey analyse", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -35,8 +35,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered =
-    register_command({"survey prepare", "Build a forced-choice test from a pool of videos (one per clip and method)", 90, setup});
+const bool registered = register_command("survey prepare", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -38,8 +38,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered =
-    register_command({"survey serve", "Run the forced-choice test as a web page; answers go into SQLite", 91, setup});
+const bool registered = register_command("survey serve", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -32,7 +32,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"train", "Train a dynamical face model (dpds, slds, brand, hmm, arhmm) on tracks", 70, setup});
+const bool registered = register_command("train", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli
