@@ -1,6 +1,9 @@
 add_library(lipmotion_align STATIC
   acoustic_model.cpp
+  align_task.cpp
   aligner.cpp
+  aligner_evaluate_task.cpp
+  aligner_train_task.cpp
   boundary_corrections.cpp
   boundary_figure.cpp
   boundary_refinement.cpp
@@ -11,9 +14,10 @@ add_library(lipmotion_align STATIC
   graph.cpp
   hmm_algorithms.cpp
   listen.cpp
+  recognize_task.cpp
   streaming_features.cpp
   streaming_recognizer.cpp
-  tasks.cpp
+  task_support.cpp
   trainer.cpp)
 target_link_libraries(lipmotion_align PUBLIC lipmotion_audio lipmotion_media lipmotion_phonetics lipmotion_core Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json)

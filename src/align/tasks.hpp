@@ -1,5 +1,7 @@
 // The work behind `lipmotion aligner train`, `align`, `recognize` and `aligner evaluate`: option
 // structs with their checks, and the calls that do the work, so that the CLI only binds options.
+// One source file per command (aligner_train_task.cpp, align_task.cpp, recognize_task.cpp,
+// aligner_evaluate_task.cpp), what they share in task_support.hpp.
 #pragma once
 
 #include <filesystem>
@@ -46,9 +48,9 @@ struct AlignerTrainTask {
   // Confine each word to the transcript's own times in training (TrainingOptions::reference_times):
   // automatic when every transcript has word times.
   Choice reference_times = Choice::automatic;
-  // Whole-word HMMs (TrainingOptions::word_hmms): automatic with reference times. Taught by the
-  // references they gain 3-4 points within 20 ms on GRID s1; trained freely they lose 1-3
-  // (docs/PERFORMANCE.md, "Training within the reference times").
+  // Whole-word HMMs (TrainingOptions::word_hmms): automatic with reference times, where they help;
+  // trained freely they hurt (docs/experiments/aligner.md, "Training within the reference times
+  // (shipped)").
   Choice word_hmms = Choice::automatic;
   // When every transcript has word times (GRID .align, .json, .TextGrid, .lab): after training,
   // align every training utterance and learn per phone pair how the model's word boundaries
@@ -56,7 +58,8 @@ struct AlignerTrainTask {
   bool learn_boundary_corrections = true;
   BoundaryCorrectionOptions boundary_corrections;
   // For transcripts without word times: the boundary corrections of this (freely trained) model of
-  // another voice, whose references had the convention wanted (docs/PERFORMANCE.md, "A new voice").
+  // another voice, whose references had the convention wanted (docs/experiments/aligner.md, "A new
+  // voice").
   std::filesystem::path boundary_corrections_from;
   // A prior speaker's model to MAP-adapt to the corpus (adapt_acoustic_model, options in
   // training.adaptation) instead of training from a flat start: its phone HMMs, topology, mixtures
@@ -65,7 +68,7 @@ struct AlignerTrainTask {
   // learn_boundary_corrections is false or boundary_corrections_from names others).
   std::filesystem::path adapt_from;
   // AcousticModel::posterior_boundary_scale of the trained model (0: Viterbi boundaries); chosen
-  // on two dev folds of the GRID s1 'train' clips (docs/PERFORMANCE.md).
+  // on two dev folds of the GRID s1 'train' clips (docs/experiments/aligner.md).
   double posterior_boundary_scale = 0.05;
   std::filesystem::path output;
   void validate() const;

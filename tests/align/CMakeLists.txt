@@ -1,5 +1,6 @@
 lipmotion_test(align_tests
-  SOURCES boundary_corrections_test.cpp boundary_refinement_test.cpp boundary_figure_test.cpp corpus_test.cpp decoder_test.cpp features_test.cpp hmm_algorithms_test.cpp acoustic_model_test.cpp trainer_test.cpp streaming_test.cpp
+  SOURCES boundary_corrections_test.cpp boundary_refinement_test.cpp boundary_figure_test.cpp corpus_test.cpp decoder_test.cpp features_test.cpp hmm_algorithms_test.cpp acoustic_model_test.cpp trainer_test.cpp streaming_features_test.cpp streaming_viterbi_test.cpp
+    streaming_recognizer_test.cpp allocation_count.cpp
   LIBS lipmotion_align)
 # GCC 12 false positive: assigning a fixed-size Eigen::Vector2d to a VectorXd instantiates Eigen's
 # AVX-512 8-double packet load on the 16-byte object in a branch that never runs for size 2, and
@@ -8,9 +9,9 @@ lipmotion_test(align_tests
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   set_source_files_properties(hmm_algorithms_test.cpp acoustic_model_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
 endif()
-# streaming_test.cpp replaces operator new/delete with malloc/free to count allocations; GCC 12
+# allocation_count.cpp replaces operator new/delete with malloc/free to count allocations; GCC 12
 # sees std::allocator's inlined sized delete reach free() for memory from operator new and warns
 # (-Wmismatched-new-delete), although the replaced pair matches.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(streaming_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
+  set_source_files_properties(allocation_count.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
 endif()
