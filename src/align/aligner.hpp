@@ -42,6 +42,7 @@ struct AlignOptions {
   // (AcousticModel::posterior_boundary_scale), before the corrections.
   bool posterior_boundaries = true;
   void validate() const;
+  bool operator==(const AlignOptions&) const = default;
 };
 
 // The lowest plausible score (mean acoustic log-likelihood per frame) for `model`'s speaker: its
