@@ -39,6 +39,8 @@ std::vector<Command>& table() {
       {"survey prepare", "Build a forced-choice test from a pool of videos (one per clip and method)", {}},
       {"survey serve", "Run the forced-choice test as a web page; answers go into SQLite", {}},
       {"survey analyse", "Tabulate a forced-choice test: Table 1, shares judged real, sign tests", {}},
+      {"serve", "A live web page: type, talk or upload, and watch the speaker's face say it", {}},
+      {"completion", "Print the bash completion script, or the command list", {}},
   };
   return commands;
 }

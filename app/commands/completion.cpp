@@ -105,7 +105,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered = register_command({"completion", "Print the bash completion script, or the command list", 200, setup});
+const bool registered = register_command("completion", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli

@@ -48,8 +48,7 @@ Runner setup(CLI::App& app) {
   };
 }
 
-const bool registered =
-    register_command({"serve", "A live web page: type, talk or upload, and watch the speaker's face say it", 92, setup});
+const bool registered = register_command("serve", setup);
 
 }  // namespace
 }  // namespace lipmotion::cli
