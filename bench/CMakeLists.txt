@@ -7,3 +7,7 @@ foreach(source IN LISTS LIPMOTION_BENCH_SOURCES)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE lipmotion_${stage} benchmark::benchmark_main)
 endforeach()
+# The hand-written FFT is measured against FFTW's (bench_audio's power_spectrum_512*).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3 fftw3f)
+target_link_libraries(bench_audio PRIVATE PkgConfig::FFTW3)

@@ -1,11 +1,15 @@
-// MFCC speed: the analysis alone on 3 s of audio (the length of a GRID clip), its FFT, and decoding
+// MFCC speed: the analysis alone on 3 s of audio (the length of a GRID clip), its FFT (against FFTWs), and decoding
 // plus analysis of an embedded clip. The realtime counter is seconds of audio per second of work.
 // Run from the repository root: build/bench/bench_audio
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <span>
 #include <random>
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include <fftw3.h>
 
 #include "audio/mfcc.hpp"
 #include "audio/real_fft.hpp"
@@ -41,6 +45,27 @@ void mfcc_of_three_seconds(benchmark::State& state, const char* kind) {
 BENCHMARK_CAPTURE(mfcc_of_three_seconds, MFCC_0, "MFCC_0")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mfcc_of_three_seconds, MFCC_0_D_A, "MFCC_0_D_A")->Unit(benchmark::kMicrosecond);
 
+// The same power spectrum by FFTW (single precision, FFTW_MEASURE plan), the library the
+// hand-written RealFft is measured against (src/audio/real_fft.hpp); counters give each one's
+// largest error, relative to the frame's largest power, against FFTW in double precision.
+double largest_relative_error(std::span<const float> power, const std::vector<double>& exact) {
+  double largest = 0.0, scale = 0.0;
+  for (const double p : exact) scale = std::max(scale, p);
+  for (std::size_t k = 0; k < exact.size(); ++k) largest = std::max(largest, std::abs(power[k] - exact[k]) / scale);
+  return largest;
+}
+
+std::vector<double> exact_power_512(const std::vector<float>& frame) {
+  std::vector<double> in(frame.begin(), frame.end());
+  std::vector<fftw_complex> out(257);
+  const fftw_plan plan = fftw_plan_dft_r2c_1d(512, in.data(), out.data(), FFTW_ESTIMATE);
+  fftw_execute(plan);
+  fftw_destroy_plan(plan);
+  std::vector<double> power(257);
+  for (std::size_t k = 0; k < power.size(); ++k) power[k] = out[k][0] * out[k][0] + out[k][1] * out[k][1];
+  return power;
+}
+
 void power_spectrum_512(benchmark::State& state) {
   const RealFft fft(512);
   auto workspace = fft.make_workspace();
@@ -51,8 +76,28 @@ void power_spectrum_512(benchmark::State& state) {
     benchmark::DoNotOptimize(power.data());
     benchmark::ClobberMemory();
   }
+  state.counters["max_rel_error"] = largest_relative_error(power, exact_power_512(frame));
 }
 BENCHMARK(power_spectrum_512);
+
+void power_spectrum_512_fftw(benchmark::State& state) {
+  const std::vector<float> frame = speech_like_noise(512);
+  std::vector<float> in(frame);
+  fftwf_complex* out = fftwf_alloc_complex(257);
+  const fftwf_plan plan = fftwf_plan_dft_r2c_1d(512, in.data(), out, FFTW_MEASURE);
+  std::copy(frame.begin(), frame.end(), in.begin());  // planning with FFTW_MEASURE overwrites the input
+  std::vector<float> power(257);
+  for (auto _ : state) {
+    fftwf_execute(plan);
+    for (std::size_t k = 0; k < power.size(); ++k) power[k] = out[k][0] * out[k][0] + out[k][1] * out[k][1];
+    benchmark::DoNotOptimize(power.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["max_rel_error"] = largest_relative_error(power, exact_power_512(frame));
+  fftwf_destroy_plan(plan);
+  fftwf_free(out);
+}
+BENCHMARK(power_spectrum_512_fftw);
 
 void decode_and_mfcc_of_a_grid_clip(benchmark::State& state) {
   const std::filesystem::path clip = "data/grid_s1/video/bbie9s.mpg";

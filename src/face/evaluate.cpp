@@ -67,6 +67,97 @@ void accumulate_lower_face_error(const AamModel& model, const Points& points, co
     }
 }
 
+namespace {
+
+// The tracked landmarks against dlib's on the same frames: the clip's landmark error and both
+// jitters, as percentages of the eye distance.
+void compare_landmarks(const FaceTrack& tracked, const std::vector<std::optional<Points>>& dlib68, PointScheme scheme,
+                       ClipEvaluation& clip) {
+  const std::size_t n = std::min(dlib68.size(), tracked.landmarks.frames.size());
+  std::vector<std::optional<Points>> dlib(n), aam(n);
+  std::vector<double> eye_distance(n, 0);
+  const auto [left_eye, right_eye] = outer_eye_corners(scheme);
+  double error = 0;
+  for (std::size_t f = 0; f < n; ++f) {
+    if (dlib68[f]) {
+      dlib[f] = select_scheme_points(*dlib68[f], scheme);
+      eye_distance[f] = (dlib[f]->row(left_eye) - dlib[f]->row(right_eye)).norm();
+    }
+    aam[f] = tracked.landmarks.frames[f];
+    if (dlib[f] && aam[f] && eye_distance[f] > 0) {
+      error += (*aam[f] - *dlib[f]).rowwise().norm().mean() / eye_distance[f];
+      ++clip.compared;
+    }
+  }
+  clip.landmark_error = clip.compared ? 100 * error / double(clip.compared) : 0;
+  clip.aam_jitter = jitter(aam, eye_distance);
+  clip.dlib_jitter = jitter(dlib, eye_distance);
+}
+
+// The track rendered over its own frames, against those frames: the clip's lower-face error.
+void compare_rendering(const fs::path& video, const FaceTrack& tracked, const AamModel& model, ClipEvaluation& clip) {
+  VideoDecoder decoder(video);
+  VideoFrame frame;
+  FaceRenderer renderer(model);
+  RgbImage rendered;
+  while (decoder.next_frame(frame) && std::size_t(frame.index) < tracked.poses.size()) {
+    const FramePose& pose = tracked.poses[std::size_t(frame.index)];
+    if (!pose.found) continue;
+    rendered = RgbImage::copy_of(view_of(frame));
+    renderer.draw(tracked.track.features.row(frame.index).transpose(), pose.pose, pose.gain, pose.bias, rendered);
+    accumulate_lower_face_error(model, renderer.last_points(), view_of(frame), rendered.view(), clip.squared_error,
+                                clip.pixels);
+  }
+  clip.psnr = psnr_of(clip.squared_error, clip.pixels);
+}
+
+// Sums over the clips, each figure weighted as its clip's share of frames (or compared frames).
+struct OverallSums {
+  double error = 0, aam_jitter = 0, dlib_jitter = 0;
+};
+
+void add_to_overall(const ClipEvaluation& clip, ClipEvaluation& all, OverallSums& sums) {
+  all.frames += clip.frames;
+  all.compared += clip.compared;
+  all.aam_lost += clip.aam_lost;
+  all.aam_seconds += clip.aam_seconds;
+  all.dlib_seconds += clip.dlib_seconds;
+  all.squared_error += clip.squared_error;
+  all.pixels += clip.pixels;
+  sums.error += clip.landmark_error * double(clip.compared);
+  sums.aam_jitter += clip.aam_jitter * double(clip.frames);
+  sums.dlib_jitter += clip.dlib_jitter * double(clip.frames);
+}
+
+void finish_overall(const OverallSums& sums, ClipEvaluation& all) {
+  all.clip = "all";
+  all.landmark_error = all.compared ? sums.error / double(all.compared) : 0;
+  all.aam_jitter = all.frames ? sums.aam_jitter / double(all.frames) : 0;
+  all.dlib_jitter = all.frames ? sums.dlib_jitter / double(all.frames) : 0;
+  all.psnr = psnr_of(all.squared_error, all.pixels);
+}
+
+void write_report(const Evaluation& evaluation, const fs::path& model, const fs::path& output) {
+  nlohmann::json report = nlohmann::json::array();
+  auto entry = [](const ClipEvaluation& c) {
+    return nlohmann::json{{"clip", c.clip},
+                          {"frames", c.frames},
+                          {"compared_frames", c.compared},
+                          {"lost_frames", c.aam_lost},
+                          {"landmark_error_percent", c.landmark_error},
+                          {"aam_jitter_percent", c.aam_jitter},
+                          {"dlib_jitter_percent", c.dlib_jitter},
+                          {"lower_face_psnr_db", c.psnr},
+                          {"aam_frames_per_second", c.aam_seconds > 0 ? double(c.frames) / c.aam_seconds : 0},
+                          {"dlib_frames_per_second", c.dlib_seconds > 0 ? double(c.frames) / c.dlib_seconds : 0}};
+  };
+  for (const auto& c : evaluation.clips) report.push_back(entry(c));
+  const nlohmann::json document{{"model", model.string()}, {"overall", entry(evaluation.overall)}, {"clips", report}};
+  write_text_atomically(output, document.dump(2) + "\n");
+}
+
+}  // namespace
+
 Evaluation evaluate_face_model(const EvaluateRequest& request) {
   if (request.videos.empty()) throw UsageError("no videos to evaluate");
   if (!request.output.empty()) {
@@ -78,7 +169,7 @@ Evaluation evaluate_face_model(const EvaluateRequest& request) {
   DlibLandmarker landmarker(request.tracking.predictor, request.tracking.detect_size);
   FaceTracker tracker(model, request.tracking);
   Evaluation evaluation;
-  double error_sum = 0, aam_jitter_sum = 0, dlib_jitter_sum = 0;
+  OverallSums sums;
   for (const fs::path& video : request.videos) {
     ClipEvaluation clip;
     clip.clip = video.stem().string();
@@ -90,80 +181,13 @@ Evaluation evaluate_face_model(const EvaluateRequest& request) {
     clip.dlib_seconds = seconds_since(start);
     clip.frames = tracked.poses.size();
     clip.aam_lost = tracked.lost_frames;
-
-    const std::size_t n = std::min(dlib68.size(), tracked.landmarks.frames.size());
-    std::vector<std::optional<Points>> dlib(n), aam(n);
-    std::vector<double> eye_distance(n, 0);
-    const auto [left_eye, right_eye] = outer_eye_corners(model.scheme);
-    double error = 0;
-    for (std::size_t f = 0; f < n; ++f) {
-      if (dlib68[f]) {
-        dlib[f] = select_scheme_points(*dlib68[f], model.scheme);
-        eye_distance[f] = (dlib[f]->row(left_eye) - dlib[f]->row(right_eye)).norm();
-      }
-      aam[f] = tracked.landmarks.frames[f];
-      if (dlib[f] && aam[f] && eye_distance[f] > 0) {
-        error += (*aam[f] - *dlib[f]).rowwise().norm().mean() / eye_distance[f];
-        ++clip.compared;
-      }
-    }
-    clip.landmark_error = clip.compared ? 100 * error / double(clip.compared) : 0;
-    clip.aam_jitter = jitter(aam, eye_distance);
-    clip.dlib_jitter = jitter(dlib, eye_distance);
-
-    // The track rendered over its own frames, against those frames.
-    VideoDecoder decoder(video);
-    VideoFrame frame;
-    FaceRenderer renderer(model);
-    RgbImage rendered;
-    while (decoder.next_frame(frame) && std::size_t(frame.index) < tracked.poses.size()) {
-      const FramePose& pose = tracked.poses[std::size_t(frame.index)];
-      if (!pose.found) continue;
-      rendered = RgbImage::copy_of(view_of(frame));
-      renderer.draw(tracked.track.features.row(frame.index).transpose(), pose.pose, pose.gain, pose.bias, rendered);
-      accumulate_lower_face_error(model, renderer.last_points(), view_of(frame), rendered.view(), clip.squared_error,
-                                  clip.pixels);
-    }
-    clip.psnr = psnr_of(clip.squared_error, clip.pixels);
-
-    ClipEvaluation& all = evaluation.overall;
-    all.frames += clip.frames;
-    all.compared += clip.compared;
-    all.aam_lost += clip.aam_lost;
-    all.aam_seconds += clip.aam_seconds;
-    all.dlib_seconds += clip.dlib_seconds;
-    all.squared_error += clip.squared_error;
-    all.pixels += clip.pixels;
-    error_sum += clip.landmark_error * double(clip.compared);
-    aam_jitter_sum += clip.aam_jitter * double(clip.frames);
-    dlib_jitter_sum += clip.dlib_jitter * double(clip.frames);
+    compare_landmarks(tracked, dlib68, model.scheme, clip);
+    compare_rendering(video, tracked, model, clip);
+    add_to_overall(clip, evaluation.overall, sums);
     evaluation.clips.push_back(clip);
   }
-  ClipEvaluation& all = evaluation.overall;
-  all.clip = "all";
-  all.landmark_error = all.compared ? error_sum / double(all.compared) : 0;
-  all.aam_jitter = all.frames ? aam_jitter_sum / double(all.frames) : 0;
-  all.dlib_jitter = all.frames ? dlib_jitter_sum / double(all.frames) : 0;
-  all.psnr = psnr_of(all.squared_error, all.pixels);
-
-  if (!request.output.empty()) {
-    nlohmann::json report = nlohmann::json::array();
-    auto entry = [](const ClipEvaluation& c) {
-      return nlohmann::json{{"clip", c.clip},
-                            {"frames", c.frames},
-                            {"compared_frames", c.compared},
-                            {"lost_frames", c.aam_lost},
-                            {"landmark_error_percent", c.landmark_error},
-                            {"aam_jitter_percent", c.aam_jitter},
-                            {"dlib_jitter_percent", c.dlib_jitter},
-                            {"lower_face_psnr_db", c.psnr},
-                            {"aam_frames_per_second", c.aam_seconds > 0 ? double(c.frames) / c.aam_seconds : 0},
-                            {"dlib_frames_per_second", c.dlib_seconds > 0 ? double(c.frames) / c.dlib_seconds : 0}};
-    };
-    for (const auto& c : evaluation.clips) report.push_back(entry(c));
-    const nlohmann::json document{{"model", request.model.string()}, {"overall", entry(all)}, {"clips", report}};
-    write_text_atomically(request.output, document.dump(2) + "\n");
-  }
+  finish_overall(sums, evaluation.overall);
+  if (!request.output.empty()) write_report(evaluation, request.model, request.output);
   return evaluation;
 }
 

@@ -253,55 +253,72 @@ void AnimateOptions::validate() const {
   video.validate();
 }
 
-AnimateReport animate(const AnimateOptions& options) {
-  options.validate();
-  const fs::path model_path = resolve_model(options.model, options.speaker, SpeakerModel::dynamics);
-  const fs::path aam_path =
-      options.video_output.empty() ? fs::path() : resolve_model(options.aam, options.speaker, SpeakerModel::face);
-  std::vector<fs::path> inputs{model_path};
-  if (!aam_path.empty()) inputs.push_back(aam_path);
-  for (const fs::path& input : {options.text_file, options.audio, options.transcript, options.alignment})
-    if (!input.empty()) inputs.push_back(input);
-  if (options.from_audio() && options.alignment.empty())
-    inputs.push_back(resolve_model(options.aligner, options.speaker, SpeakerModel::aligner));
-  for (const fs::path& output : {options.video_output, options.track_output, options.alignment_output, options.audio_output})
-    if (!output.empty() && output != "-") ensure_not_an_input(output, inputs);
+namespace {
 
-  // Everything read, and every output opened, before the work: bad inputs fail at once.
-  const std::string text = options.from_audio() ? std::string() : text_to_speak(options.text, options.text_file);
-  const auto model = dynamics::load_model(model_path);
+// The files `animate` reads, each resolved to the speaker's when not given.
+struct AnimateInputs {
+  fs::path model;  // the dynamics model
+  fs::path aam;    // the face model; empty without a video
+  std::vector<fs::path> all;
+};
+
+// The inputs, checked not to be any of the outputs.
+AnimateInputs resolve_inputs(const AnimateOptions& options) {
+  AnimateInputs inputs;
+  inputs.model = resolve_model(options.model, options.speaker, SpeakerModel::dynamics);
+  inputs.aam = options.video_output.empty() ? fs::path() : resolve_model(options.aam, options.speaker, SpeakerModel::face);
+  inputs.all.push_back(inputs.model);
+  if (!inputs.aam.empty()) inputs.all.push_back(inputs.aam);
+  for (const fs::path& input : {options.text_file, options.audio, options.transcript, options.alignment})
+    if (!input.empty()) inputs.all.push_back(input);
+  if (options.from_audio() && options.alignment.empty())
+    inputs.all.push_back(resolve_model(options.aligner, options.speaker, SpeakerModel::aligner));
+  for (const fs::path& output : {options.video_output, options.track_output, options.alignment_output, options.audio_output})
+    if (!output.empty() && output != "-") ensure_not_an_input(output, inputs.all);
+  return inputs;
+}
+
+// The face model for the video and its head motion, checked to be the dynamics model's face.
+struct FaceForVideo {
   std::optional<face::AamModel> aam;
   std::optional<face::HeadMotionModel> head;
-  if (!aam_path.empty()) {
-    aam.emplace(face::AamModel::load(aam_path));
-    head = head_motion_for(aam_path, options.still_head);
-    if (aam->parameter_count() != model->dim())
-      throw Error(fmt::format("the face model has {} parameters, the dynamics model {} generates {}",
-                              aam->parameter_count(), model_path.string(), model->dim()), aam_path);
-    if (!model->face_model_id().empty() && model->face_model_id() != aam->id())
-      throw Error(fmt::format("the dynamics model {} was trained on tracks of another face model ({}, this one is {}): "
-                              "give the face model of the same speaker",
-                              model_path.string(), model->face_model_id(), aam->id()), aam_path);
-  }
-  exports::ExportSession exported(options.exports, options.aam, options.speaker, inputs);
-  if (!(model->fps() == options.fps))
-    warn("{}: trained at {} fps, generating at {} fps", model_path.string(), model->fps().to_string(), options.fps.to_string());
-  // The sound of recorded speech, decoded first: a missing or unreadable file fails before the aligner.
-  std::optional<AudioClip> recorded;
-  if (options.from_audio()) recorded.emplace(decode_sound(options.audio));
+};
+
+FaceForVideo load_face(const AnimateInputs& inputs, const dynamics::DynamicsModel& model, bool still_head) {
+  FaceForVideo face;
+  if (inputs.aam.empty()) return face;
+  face.aam.emplace(face::AamModel::load(inputs.aam));
+  face.head = head_motion_for(inputs.aam, still_head);
+  if (face.aam->parameter_count() != model.dim())
+    throw Error(fmt::format("the face model has {} parameters, the dynamics model {} generates {}",
+                            face.aam->parameter_count(), inputs.model.string(), model.dim()), inputs.aam);
+  if (!model.face_model_id().empty() && model.face_model_id() != face.aam->id())
+    throw Error(fmt::format("the dynamics model {} was trained on tracks of another face model ({}, this one is {}): "
+                            "give the face model of the same speaker",
+                            inputs.model.string(), model.face_model_id(), face.aam->id()), inputs.aam);
+  return face;
+}
+
+// The outputs opened before the work, so that one that cannot be written fails at once.
+struct AnimateOutputs {
   std::optional<AtomicOutput> track_file, audio_file;
   std::optional<TrackWriter> track_writer;
-  TrackMetadata metadata{{"model", model_path.string()}};
-  if (!model->face_model_id().empty()) metadata.emplace_back("face_model_id", model->face_model_id());
+  std::optional<VideoWriter> video;
+};
+
+void open_outputs(const AnimateOptions& options, const AnimateInputs& inputs, const dynamics::DynamicsModel& model,
+                  const std::optional<face::AamModel>& aam, AnimateOutputs& outputs) {
+  TrackMetadata metadata{{"model", inputs.model.string()}};
+  if (!model.face_model_id().empty()) metadata.emplace_back("face_model_id", model.face_model_id());
   if (options.from_audio()) metadata.emplace_back("source", options.audio.filename().string());
   if (options.track_to_stdout()) {
-    track_writer.emplace(std::cout, options.fps, model->dim(), metadata);
+    outputs.track_writer.emplace(std::cout, options.fps, model.dim(), metadata);
     std::cout.flush();
   } else if (!options.track_output.empty()) {
-    track_file.emplace(options.track_output);
-    track_writer.emplace(track_file->stream(), options.fps, model->dim(), metadata);
+    outputs.track_file.emplace(options.track_output);
+    outputs.track_writer.emplace(outputs.track_file->stream(), options.fps, model.dim(), metadata);
   }
-  if (!options.audio_output.empty()) audio_file.emplace(options.audio_output, /*binary=*/true);
+  if (!options.audio_output.empty()) outputs.audio_file.emplace(options.audio_output, /*binary=*/true);
   // The video writer and the alignment's writer create their files at the end: a folder that
   // cannot hold them is found now.
   for (const fs::path& output : {options.video_output, options.alignment_output}) {
@@ -311,49 +328,76 @@ AnimateReport animate(const AnimateOptions& options) {
   }
   // The video's sound track must be whole before its first frame: the writer opens now, and
   // gets the speech and the frames once the speech is complete.
-  std::optional<VideoWriter> video;
-  if (aam) video.emplace(options.video_output, aam->mean_frame.width, aam->mean_frame.height, options.fps, options.video);
+  if (aam) outputs.video.emplace(options.video_output, aam->mean_frame.width, aam->mean_frame.height, options.fps, options.video);
+}
+
+// The speech's phones into `sink`, frame by frame: recorded speech aligned (or recognised), or
+// `text` spoken by eSpeak NG. Returns the alignment; sets the report's speech and align times.
+Alignment speech_to_frames(const AnimateOptions& options, const std::string& text, const std::optional<AudioClip>& recorded,
+                           FaceFrameSink& sink, Clock::time_point start, AnimateReport& report) {
+  if (!recorded) {
+    Alignment alignment = speak(text, options.speech, sink);
+    report.speech_seconds = alignment.duration;
+    return alignment;
+  }
+  Alignment alignment = align_audio(options);
+  report.align_seconds = seconds_since(start);
+  if (!options.alignment.empty()) check_alignment_fits(alignment, recorded->duration(), options.alignment);
+  // The whole alignment at once: the frames are the same as if it had streamed in.
+  try {
+    sink.phones(alignment.phones);
+  } catch (const Error&) {
+    std::throw_with_nested(Error("cannot animate its phones", options.alignment.empty() ? options.audio : options.alignment));
+  }
+  report.speech_seconds = recorded->duration();
+  return alignment;
+}
+
+}  // namespace
+
+AnimateReport animate(const AnimateOptions& options) {
+  options.validate();
+  const AnimateInputs inputs = resolve_inputs(options);
+  // Everything read, and every output opened, before the work: bad inputs fail at once.
+  const std::string text = options.from_audio() ? std::string() : text_to_speak(options.text, options.text_file);
+  const auto model = dynamics::load_model(inputs.model);
+  FaceForVideo face = load_face(inputs, *model, options.still_head);
+  exports::ExportSession exported(options.exports, options.aam, options.speaker, inputs.all);
+  if (!(model->fps() == options.fps))
+    warn("{}: trained at {} fps, generating at {} fps", inputs.model.string(), model->fps().to_string(), options.fps.to_string());
+  // The sound of recorded speech, decoded first: a missing or unreadable file fails before the aligner.
+  std::optional<AudioClip> recorded;
+  if (options.from_audio()) recorded.emplace(decode_sound(options.audio));
+  AnimateOutputs outputs;
+  open_outputs(options, inputs, *model, face.aam, outputs);
 
   AnimateReport report;
   const auto start = Clock::now();
-  FaceFrameSink sink(*model, options.generation, options.fps, track_writer ? &*track_writer : nullptr,
+  FaceFrameSink sink(*model, options.generation, options.fps, outputs.track_writer ? &*outputs.track_writer : nullptr,
                      options.track_to_stdout() ? &std::cout : nullptr, start);
-  Alignment alignment;
-  if (recorded) {
-    alignment = align_audio(options);
-    report.align_seconds = seconds_since(start);
-    if (!options.alignment.empty()) check_alignment_fits(alignment, recorded->duration(), options.alignment);
-    // The whole alignment at once: the frames are the same as if it had streamed in.
-    try {
-      sink.phones(alignment.phones);
-    } catch (const Error&) {
-      std::throw_with_nested(Error("cannot animate its phones", options.alignment.empty() ? options.audio : options.alignment));
-    }
-    report.speech_seconds = recorded->duration();
-  } else {
-    alignment = speak(text, options.speech, sink);
-    report.speech_seconds = alignment.duration;
-  }
+  Alignment alignment = speech_to_frames(options, text, recorded, sink, start, report);
   sink.finish();
   report.all_frames_seconds = seconds_since(start);
   report.first_frame_seconds = sink.first_frame_seconds().value_or(report.all_frames_seconds);
   const Track track = sink.take_track(model->dim());
   report.frames = track.frames();
 
-  if (video) {
+  // The outputs written.
+  const face::HeadMotionModel* head = face.head ? &*face.head : nullptr;
+  if (outputs.video) {
     const auto video_start = Clock::now();
     if (recorded) {
-      write_video(*video, *aam, head ? &*head : nullptr, track, std::move(recorded->samples), recorded->sample_rate);
+      write_video(*outputs.video, *face.aam, head, track, std::move(recorded->samples), recorded->sample_rate);
     } else {
-      write_video(*video, *aam, head ? &*head : nullptr, track, std::vector<float>(sink.samples().begin(), sink.samples().end()), sink.sample_rate());
+      write_video(*outputs.video, *face.aam, head, track, std::vector<float>(sink.samples().begin(), sink.samples().end()), sink.sample_rate());
     }
     report.video_seconds = seconds_since(video_start);
   }
-  if (audio_file) {
-    write_wav(audio_file->stream(), sink.samples(), sink.sample_rate());
-    audio_file->commit();
+  if (outputs.audio_file) {
+    write_wav(outputs.audio_file->stream(), sink.samples(), sink.sample_rate());
+    outputs.audio_file->commit();
   }
-  if (track_file) track_file->commit();
+  if (outputs.track_file) outputs.track_file->commit();
   if (options.track_to_stdout() && !std::cout) throw Error("standard output: write failed");
   if (!options.alignment_output.empty()) {
     const fs::path& sound = options.from_audio() ? options.audio : options.audio_output.empty() ? options.video_output : options.audio_output;

@@ -1,5 +1,5 @@
-// 16-bit PCM mono WAV (RIFF) files: what `say` writes and what FFmpeg, Praat and every game
-// engine read.
+// 16-bit PCM mono WAV (RIFF) files, written by libsndfile: what `say` writes and what FFmpeg,
+// Praat and every game engine read.
 #pragma once
 
 #include <cstdint>

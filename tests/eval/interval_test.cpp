@@ -31,6 +31,23 @@ TEST(StudentT, QuantilesMatchClosedFormsAndTables) {
   EXPECT_EQ(student_t_quantile(0.5, 3), 0.0);
 }
 
+// Golden quantiles to 15 significant digits (R's qt()): the library must give them to within a
+// few units in the last place, both tails, and its cdf must invert them.
+TEST(StudentT, QuantilesMatchGoldenValues) {
+  struct Golden {
+    double p, dof, quantile;
+  };
+  const Golden golden[] = {
+      {0.975, 1, 12.7062047361747}, {0.975, 2, 4.30265272974946},
+      {0.975, 10, 2.22813885198627}, {0.975, 29, 2.04522964213270}, {0.95, 4, 2.13184678632665},
+  };
+  for (const Golden& g : golden) {
+    EXPECT_NEAR(student_t_quantile(g.p, g.dof), g.quantile, 1e-13 * g.quantile) << g.p << " " << g.dof;
+    EXPECT_NEAR(student_t_quantile(1.0 - g.p, g.dof), -g.quantile, 1e-13 * g.quantile) << g.p << " " << g.dof;
+    EXPECT_NEAR(student_t_cdf(g.quantile, g.dof), g.p, 1e-14) << g.p << " " << g.dof;
+  }
+}
+
 TEST(StudentT, CdfMatchesClosedFormsForOneAndTwoDegreesOfFreedom) {
   for (const double t : {-30.0, -3.0, -0.7, 0.0, 0.2, 1.0, 4.5, 100.0}) {
     EXPECT_NEAR(student_t_cdf(t, 1), 0.5 + std::atan(t) / std::numbers::pi, 1e-13) << t;  // Cauchy
