@@ -11,6 +11,7 @@ add_library(lipmotion_survey STATIC
   pages.cpp
   pool.cpp
   report.cpp
+  request.cpp
   server.cpp
   statistics.cpp
   store.cpp)

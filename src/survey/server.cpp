@@ -10,12 +10,10 @@
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <chrono>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
-#include <regex>
 #include <thread>
 #include <unordered_map>
 #include <vector>
@@ -30,6 +28,7 @@
 #include "survey/design.hpp"
 #include "survey/pages.hpp"
 #include "survey/pool.hpp"
+#include "survey/request.hpp"
 #include "survey/store.hpp"
 
 namespace lipmotion::survey {
@@ -39,8 +38,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr const char* kCookie = "lipmotion_survey";
-constexpr std::size_t kMaxBody = 4096;  // an answer is a few bytes
 // A connection's whole buffer: request line, headers, and what is read and written at once. A
 // browser's request with the survey's cookie needs a few KiB.
 constexpr std::size_t kConnectionMemory = 32 * 1024;
@@ -103,41 +100,6 @@ std::string next_url(const Session& session) {
   return session.finished() ? done_url(session.token) : pair_url(session.token, session.answered + 1);
 }
 
-// "%41+b" -> "A b" (application/x-www-form-urlencoded); a broken escape stays as it is.
-std::string form_decode(std::string_view text) {
-  std::string out;
-  for (std::size_t k = 0; k < text.size(); ++k) {
-    if (text[k] == '+') {
-      out += ' ';
-    } else if (text[k] == '%' && k + 2 < text.size() && std::isxdigit(static_cast<unsigned char>(text[k + 1])) &&
-               std::isxdigit(static_cast<unsigned char>(text[k + 2]))) {
-      out += static_cast<char>(std::stoi(std::string(text.substr(k + 1, 2)), nullptr, 16));
-      k += 2;
-    } else {
-      out += text[k];
-    }
-  }
-  return out;
-}
-
-// The values of one field of a form body.
-std::vector<std::string> form_values(std::string_view body, std::string_view name) {
-  std::vector<std::string> values;
-  for (const std::string_view field : split(body, '&')) {
-    const std::size_t equals = field.find('=');
-    if (form_decode(field.substr(0, equals)) == name)
-      values.push_back(equals == std::string_view::npos ? std::string() : form_decode(field.substr(equals + 1)));
-  }
-  return values;
-}
-
-// An HTTP token (RFC 7230): what a header's name must be.
-bool is_token(std::string_view name) {
-  return !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || std::string_view("!#$%&'*+-.^_`|~").find(c) != std::string_view::npos;
-  });
-}
-
 // A request as the routes see it: read whole, its header lookups from the connection.
 struct Request {
   MHD_Connection* connection = nullptr;
@@ -148,31 +110,23 @@ struct Request {
   }
 };
 
-std::optional<std::string> cookie_token(const Request& request) {
-  const std::string prefix = std::string(kCookie) + "=";
-  const std::string cookies = request.header("Cookie");
-  for (const std::string_view part : split(cookies, ';'))
-    if (const std::string_view pair = trim(part); pair.starts_with(prefix)) return std::string(pair.substr(prefix.size()));
-  return std::nullopt;
-}
-
 // The test's routes.
 class SurveyRoutes {
  public:
   SurveyRoutes(Survey survey, ResponseStore store) : survey_(std::move(survey)), store_(std::move(store)) {}
 
   Reply route(const Request& request) {
-    const bool get = request.method == "GET" || request.method == "HEAD";
-    const bool post = request.method == "POST";
-    std::smatch match;
-    if (request.path == "/" && get) return start_page_for(request);
-    if (request.path == "/start" && post) return start(request);
-    if (std::regex_match(request.path, match, pair_route_)) {
-      if (get) return show_pair(match[1].str(), match[2].str());
-      if (post) return answer(request, match[1].str(), match[2].str());
+    using Kind = Route::Kind;
+    const Route route = route_of(request.method, request.path);
+    switch (route.kind) {
+      case Kind::start_page: return start_page_for(request);
+      case Kind::start: return start(request);
+      case Kind::pair_page: return show_pair(route.token, route.pair);
+      case Kind::answer: return answer(request, route.token, route.pair);
+      case Kind::done: return done(route.token);
+      case Kind::video: return video(request, route.video);
+      case Kind::not_found: break;
     }
-    if (get && std::regex_match(request.path, match, done_route_)) return done(match[1].str());
-    if (get && std::regex_match(request.path, match, video_route_)) return video(request, match[1].str());
     return not_found();
   }
 
@@ -184,7 +138,7 @@ class SurveyRoutes {
 
   Reply start_page_for(const Request& request) {
     std::optional<std::string> resume;
-    if (const std::optional<std::string> token = cookie_token(request))
+    if (const std::optional<std::string> token = session_cookie(request.header("Cookie")))
       if (const std::optional<Session> session = store_.find_session(*token); session && !session->finished())
         resume = next_url(*session);
     return page(200, start_page(survey_.pairs_per_participant(), resume));
@@ -205,7 +159,7 @@ class SurveyRoutes {
         request.header("User-Agent"), now_seconds());
     info("participant {} started", session.ordinal);
     Reply reply = redirect(next_url(session));
-    reply.headers.emplace_back("Set-Cookie", fmt::format("{}={}; Path=/; HttpOnly; SameSite=Lax", kCookie, session.token));
+    reply.headers.emplace_back("Set-Cookie", fmt::format("{}={}; Path=/; HttpOnly; SameSite=Lax", kSessionCookie, session.token));
     return reply;
   }
 
@@ -225,10 +179,7 @@ class SurveyRoutes {
   }
 
   Reply answer(const Request& request, const std::string& token, const std::string& pair_text) {
-    // Only a form body carries an answer (what a browser's form posts).
-    const bool form = to_lower(request.header("Content-Type")).starts_with("application/x-www-form-urlencoded");
-    const std::vector<std::string> choices = form ? form_values(request.body, "choice") : std::vector<std::string>{};
-    const std::optional<Choice> choice = choices.size() == 1 ? parse_choice(choices.front()) : std::nullopt;
+    const std::optional<Choice> choice = answer_choice(request.header("Content-Type"), request.body);
     if (!choice) return page(400, message_page("Bad answer", "An answer is one of: left, right, undecided."));
     const std::optional<std::int64_t> pair = parse_integer(pair_text);
     const AnswerOutcome outcome = store_.record_answer(token, static_cast<std::size_t>(*pair), *choice, now_seconds());
@@ -288,9 +239,6 @@ class SurveyRoutes {
 
   Survey survey_;
   ResponseStore store_;
-  const std::regex pair_route_{"/p/([0-9a-f]{32})/([0-9]{1,6})"};
-  const std::regex done_route_{"/p/([0-9a-f]{32})/done"};
-  const std::regex video_route_{"/v/([0-9a-f]{16})"};
 };
 
 // Every open connection and whether it is waiting for a request, since when: a watcher thread
@@ -397,7 +345,7 @@ class SurveyHttp {
       }
       return MHD_YES;
     }
-    if (*upload_size > 0) {  // at most kMaxBody in all: check_headers saw to that
+    if (*upload_size > 0) {  // at most kMaxRequestBody in all: check_headers saw to that
       if (!upload->refused) upload->body.append(upload_data, *upload_size);
       *upload_size = 0;
       return MHD_YES;
@@ -418,35 +366,15 @@ class SurveyHttp {
   std::optional<Reply> check_headers(MHD_Connection* connection) const {
     if (deadlines_.open_count() > max_connections_)
       return refusal(503, "The test has too many visitors at the moment; please try again in a minute.");
-    struct Counts {
-      std::size_t lengths = 0, encodings = 0, hosts = 0, bad_names = 0;
-    } counts;
+    std::vector<std::pair<std::string, std::string>> headers;
     MHD_get_connection_values(
         connection, MHD_HEADER_KIND,
-        [](void* context, MHD_ValueKind, const char* key, const char*) {
-          auto& n = *static_cast<Counts*>(context);
-          const std::string name = to_lower(key);
-          n.lengths += name == "content-length";
-          n.encodings += name == "transfer-encoding";
-          n.hosts += name == "host";
-          n.bad_names += !is_token(name);
+        [](void* context, MHD_ValueKind, const char* key, const char* value) {
+          static_cast<std::vector<std::pair<std::string, std::string>>*>(context)->emplace_back(key, value ? value : "");
           return MHD_YES;
         },
-        &counts);
-    // Each of these would let a proxy in front and this server disagree on where a request ends.
-    if (counts.hosts != 1) return refusal(400, "A request names its host once.");
-    if (counts.bad_names > 0) return refusal(400, "A header's name is malformed.");
-    if (counts.lengths > 1 || (counts.lengths == 1 && counts.encodings > 0))
-      return refusal(400, "The request's length is ambiguous.");
-    // libmicrohttpd can refuse a body only before reading it, so an answer must say its length
-    // (a browser's form always does): a chunked body is refused unread.
-    if (counts.encodings > 0) return refusal(411, "The request must state its length.");
-    const char* length = MHD_lookup_connection_value(connection, MHD_HEADER_KIND, "Content-Length");
-    if (length) {
-      const std::optional<std::int64_t> bytes = parse_integer(length);
-      if (!bytes || *bytes < 0) return refusal(400, "The request's length is not a number.");
-      if (static_cast<std::uint64_t>(*bytes) > kMaxBody) return refusal(413, "The request is too large.");
-    }
+        &headers);
+    if (const std::optional<HeaderRefusal> refused = refuse_headers(headers)) return refusal(refused->status, refused->text);
     return std::nullopt;
   }
 

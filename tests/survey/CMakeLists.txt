@@ -1,5 +1,5 @@
 lipmotion_test(survey_tests
-  SOURCES analysis_test.cpp design_test.cpp pages_test.cpp pool_test.cpp statistics_test.cpp store_test.cpp
+  SOURCES analysis_test.cpp design_test.cpp pages_test.cpp pool_test.cpp request_test.cpp statistics_test.cpp store_test.cpp
   LIBS lipmotion_survey PkgConfig::SQLITE)
 
 # The server in a real process, driven over HTTP (cpp-httplib's client), over raw sockets (its
