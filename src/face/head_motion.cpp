@@ -35,6 +35,12 @@ namespace {
 
 bool stationary(double a1, double a2) { return std::abs(a2) < 1 && a1 + a2 < 1 && a2 - a1 < 1; }
 
+// A head moves by a fraction of its own size: a process this spread out (near the edge of
+// stationarity) would scale the face by e or more, turn it by a radian, or move it off the frame.
+constexpr double kMaxStationarySd = 1.0;
+
+bool small_enough(const HeadMotionModel::Component& c) { return c.stationary_sd() <= kMaxStationarySd; }
+
 // Each found frame's offset from its clip's mean pose; runs of found frames are kept apart.
 std::vector<std::vector<Offsets>> runs_of_offsets(const std::vector<FramePose>& clip) {
   Offsets mean{};
@@ -90,6 +96,10 @@ HeadMotionModel::Component component_from_json(const nlohmann::json& j, const st
     throw Error(fmt::format("component {}: ar [{}, {}] is not a stationary process", name, c.a1, c.a2), path);
   if (!std::isfinite(c.innovation_sd) || c.innovation_sd < 0 || c.innovation_sd > 1)
     throw Error(fmt::format("component {}: innovation_sd must be in [0, 1], not {}", name, c.innovation_sd), path);
+  if (!small_enough(c))
+    throw Error(fmt::format("component {}: its stationary spread {:.3g} is beyond {} (a head moving by more than its size)",
+                            name, c.stationary_sd(), kMaxStationarySd),
+                path);
   return c;
 }
 
@@ -115,9 +125,10 @@ HeadMotionModel HeadMotionModel::learn(const std::vector<std::vector<FramePose>>
                             kMinimumFrames, model.frames));
   for (int c = 0; c < kComponents; ++c) {
     model.components[c] = fit_ar2(runs, c);
-    if (!stationary(model.components[c].a1, model.components[c].a2))
-      throw Error(fmt::format("the {} of the tracked heads does not fit a stationary motion (ar {} {})",
-                              component_names()[c], model.components[c].a1, model.components[c].a2));
+    if (!stationary(model.components[c].a1, model.components[c].a2) || !small_enough(model.components[c]))
+      throw Error(fmt::format("the {} of the tracked heads does not fit a small stationary motion (ar {} {}, innovation {})",
+                              component_names()[c], model.components[c].a1, model.components[c].a2,
+                              model.components[c].innovation_sd));
   }
   return model;
 }

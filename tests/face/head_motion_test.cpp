@@ -89,6 +89,11 @@ TEST_F(HeadMotionTest, SaveLoadRoundTripAndBadFiles) {
   const auto ar = exploding.find("\"ar\": [");
   exploding.replace(ar, exploding.find(']', ar) - ar + 1, "\"ar\": [1.5, 0.5]");
   EXPECT_NE(message_of(exploding).find("not a stationary process"), std::string::npos);
+  // Stationary, but at its edge: a spread that would throw the face off the frame.
+  std::string edge = good;
+  const auto first = edge.find("\"ar\": [");
+  edge.replace(first, edge.find(']', first) - first + 1, "\"ar\": [0.9999999999, 0]");
+  EXPECT_NE(message_of(edge).find("stationary spread"), std::string::npos) << message_of(edge);
   EXPECT_THROW(HeadMotionModel::load(temp("missing.json")), Error);
 }
 
