@@ -7,6 +7,7 @@
 #include "command.hpp"
 #include "generation_option.hpp"
 #include "export_options.hpp"
+#include "max_duration_option.hpp"
 #include "speaker_option.hpp"
 #include "core/frame_rate.hpp"
 #include "core/log.hpp"
@@ -55,6 +56,7 @@ Runner setup(CLI::App& app) {
                "speaker's models hold its head motion: head_motion.json beside the face model)");
   app.add_option("--crf", options->video.crf, "x264 quality: lower is better, 0 lossless")->capture_default_str();
   add_export_options(app, options->exports);
+  add_max_duration_option(app, options->speech.max_duration);
   text->excludes(transcript);
   // eSpeak NG's options mean nothing for recorded speech.
   for (CLI::Option* speech_option : {text_file, audio_out, voice, rate}) audio->excludes(speech_option);

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "max_duration_option.hpp"
 #include "core/log.hpp"
 #include "synth/say.hpp"
 
@@ -19,6 +20,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--voice", options->speech.voice, "eSpeak NG English voice (en-us, en-gb, en-us+f3 …)")
       ->capture_default_str();
   app.add_option("--rate", options->speech.rate, "Speaking rate in words per minute (80 to 450)")->capture_default_str();
+  add_max_duration_option(app, options->speech.max_duration);
   return [options]() {
     const synth::SayReport report = synth::say(*options);
     info("{}: {:.2f} s, {} words, {} phones", options->output.string(), report.duration, report.words, report.phones);

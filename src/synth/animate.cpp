@@ -14,6 +14,7 @@
 #include "align/tasks.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/limits.hpp"
 #include "core/log.hpp"
 #include "core/speaker_locator.hpp"
 #include "core/text.hpp"
@@ -289,7 +290,10 @@ AnimateReport animate(const AnimateOptions& options) {
     warn("{}: trained at {} fps, generating at {} fps", model_path.string(), model->fps().to_string(), options.fps.to_string());
   // The sound of recorded speech, decoded first: a missing or unreadable file fails before the aligner.
   std::optional<AudioClip> recorded;
-  if (options.from_audio()) recorded.emplace(decode_sound(options.audio));
+  if (options.from_audio()) {
+    recorded.emplace(decode_sound(options.audio));
+    check_duration(recorded->duration(), options.speech.max_duration, options.audio);
+  }
   std::optional<AtomicOutput> track_file, audio_file;
   std::optional<TrackWriter> track_writer;
   TrackMetadata metadata{{"model", model_path.string()}};
@@ -332,7 +336,7 @@ AnimateReport animate(const AnimateOptions& options) {
     }
     report.speech_seconds = recorded->duration();
   } else {
-    alignment = speak(text, options.speech, sink);
+    alignment = speak(text, options.speech, sink, options.text_file.empty() ? fs::path("the text") : options.text_file);
     report.speech_seconds = alignment.duration;
   }
   sink.finish();

@@ -35,7 +35,7 @@ SayReport say(const SayOptions& options) {
     if (!options.alignment.empty()) ensure_not_an_input(options.alignment, {options.text_file});
   }
   const std::string text = text_to_speak(options.text, options.text_file);
-  Speech speech = synthesize(text, options.speech);
+  Speech speech = synthesize(text, options.speech, options.text_file.empty() ? std::filesystem::path("the text") : options.text_file);
   speech.alignment.audio = options.output.filename().string();
 
   // The WAV's temporary file first (an unwritable folder fails here, before anything exists),

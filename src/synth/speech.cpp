@@ -7,6 +7,8 @@
 #include <mutex>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "core/error.hpp"
 #include "core/limits.hpp"
 #include "core/text.hpp"
@@ -25,6 +27,9 @@ struct Session {
   EventAligner* aligner = nullptr;
   SpeechSink* sink = nullptr;
   std::int64_t samples = 0;
+  int sample_rate = 0;
+  double max_duration = 0;  // seconds: the speech stops with an Error beyond them
+  const std::filesystem::path* source = nullptr;  // where the text came from, for that Error
   std::exception_ptr error;
 };
 Session* current_session = nullptr;
@@ -43,6 +48,10 @@ int on_synthesis(short* wav, int count, espeak_EVENT* events) {
     if (wav != nullptr && count > 0) {
       session.sink->audio({reinterpret_cast<const std::int16_t*>(wav), static_cast<std::size_t>(count)});
       session.samples += count;
+      if (double(session.samples) > session.max_duration * session.sample_rate)
+        throw Error(fmt::format("its speech lasts longer than the {:g} s allowed (--max-duration raises the limit)",
+                                session.max_duration),
+                    *session.source);
     }
     for (const espeak_EVENT* event = events; event != nullptr && event->type != espeakEVENT_LIST_TERMINATED; ++event) {
       if (event->type == espeakEVENT_WORD) {
@@ -166,9 +175,10 @@ void SpeechOptions::validate() const {
   if (!(lower == "en" || lower.starts_with("en-") || lower.starts_with("en+"))) {
     throw UsageError("voice '" + shorten(voice) + "' is not an English eSpeak NG voice (en, en-us, en-gb …): the phone set is English");
   }
+  check_max_duration_option(max_duration);
 }
 
-Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink) {
+Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink, const std::filesystem::path& source) {
   options.validate();
   if (is_blank_text(text)) throw UsageError("no text to speak");
   const std::string text_copy(text);  // zero-terminated for eSpeak
@@ -182,7 +192,7 @@ Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink&
   espeak_library().ng_SetParameter(espeakRATE, options.rate, 0);
 
   EventAligner aligner(text_copy, sample_rate);
-  Session session{&aligner, &sink, 0, nullptr};
+  Session session{&aligner, &sink, 0, sample_rate, options.max_duration, &source, nullptr};
   current_session = &session;
   sink.start(sample_rate);
   const espeak_ng_STATUS status = espeak_library().ng_Synthesize(text_copy.c_str(), text_copy.size() + 1, 0, POS_CHARACTER, 0,
@@ -203,10 +213,10 @@ Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink&
   return alignment;
 }
 
-Speech synthesize(std::string_view text, const SpeechOptions& options) {
+Speech synthesize(std::string_view text, const SpeechOptions& options, const std::filesystem::path& source) {
   Speech speech;
   SpeechCollector collector(speech);
-  speech.alignment = speak(text, options, collector);
+  speech.alignment = speak(text, options, collector, source);
   return speech;
 }
 

@@ -4,11 +4,13 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "core/limits.hpp"
 #include "phonetics/alignment.hpp"
 #include "phonetics/lexicon.hpp"
 
@@ -22,7 +24,12 @@ struct SpeechOptions {
   // An eSpeak NG English voice ("en-us", "en-gb", "en-us+f3" …): the phone table is English.
   std::string voice = "en-us";
   int rate = kDefaultRate;  // words per minute
-  void validate() const;    // UsageError for a rate outside [80, 450] or a non-English voice
+  // The longest speech made (--max-duration): a long text stops with an Error once its speech
+  // passes this, before its samples take unbounded memory.
+  double max_duration = kDefaultMaxDurationSeconds;
+  // UsageError for a rate outside [80, 450], a non-English voice or a max_duration that is not
+  // a positive number.
+  void validate() const;
 };
 
 // What a synthesis hands on as it goes, in time order.
@@ -38,8 +45,10 @@ class SpeechSink {
 // Speaks `text`, calling the sink as eSpeak produces audio and phones, and returns the whole
 // alignment (its `audio` left empty). One synthesis at a time across threads: eSpeak NG is a
 // process-wide singleton. UsageError for blank text; Error when eSpeak's data is missing, the
-// voice is unknown, or eSpeak speaks no word.
-Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink);
+// voice is unknown, eSpeak speaks no word, or the speech lasts longer than max_duration (naming
+// `source`, where the text came from).
+Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink,
+                const std::filesystem::path& source = "the text");
 
 struct Speech {
   int sample_rate = 0;
@@ -48,7 +57,7 @@ struct Speech {
 };
 
 // speak() into memory.
-Speech synthesize(std::string_view text, const SpeechOptions& options);
+Speech synthesize(std::string_view text, const SpeechOptions& options, const std::filesystem::path& source = "the text");
 
 // The phones eSpeak NG's dictionary and letter-to-sound rules give one word, in the 41-phone set
 // (the voice's accent: en-us by default): a guess for a word the lexicon lacks. Error when eSpeak

@@ -77,6 +77,46 @@ TEST_F(Abuse, GenerateRefusesLabelsThatLastMonths) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// A text whose speech lasts about a minute: far past a --max-duration of 2 s.
+std::string minute_of_text() {
+  std::string text;
+  for (int i = 0; i < 30; ++i) text += "Place green with nine again, lay red at g nine soon. ";
+  return text;
+}
+
+TEST_F(Abuse, SayStopsASpeechBeyondTheMaximumDuration) {
+  write_file(temp("long.txt"), minute_of_text());
+  const std::string wav = temp("o.wav").string(), alignment = temp("o.json").string();
+  const auto from_file = run_cli({"say", "--text-file", temp("long.txt").string(), "-o", wav, "--alignment", alignment,
+                                  "--max-duration", "2"});
+  EXPECT_TRUE(is_one_error_line(from_file, "long.txt: its speech lasts longer than the 2 s allowed (--max-duration raises the limit)", 1));
+  EXPECT_FALSE(fs::exists(wav));
+  EXPECT_FALSE(fs::exists(alignment));
+  EXPECT_TRUE(is_one_error_line(run_cli({"say", minute_of_text(), "-o", wav, "--max-duration", "2"}),
+                                "the text: its speech lasts longer than the 2 s allowed", 1));
+  EXPECT_TRUE(is_one_error_line(run_cli({"say", "hello", "-o", wav, "--max-duration", "0"}),
+                                "--max-duration must be a positive number", 2));
+  const auto within = run_cli({"say", "Bin blue at F two now.", "-o", wav, "--max-duration", "5"});
+  EXPECT_EQ(within.exit_code, 0) << within.err;
+  EXPECT_TRUE(fs::exists(wav));
+}
+
+TEST_F(Abuse, AnimateStopsASpeechOrRecordingBeyondTheMaximumDuration) {
+  const std::string track = temp("o.track.csv").string();
+  EXPECT_TRUE(is_one_error_line(run_cli({"animate", "--text", minute_of_text(), "--track-out", track, "--max-duration", "2"}),
+                                "the text: its speech lasts longer than the 2 s allowed", 1));
+  EXPECT_FALSE(fs::exists(track));
+  // A GRID clip lasts 3 s.
+  const fs::path clip = testing::sample_video("bbie9s");
+  const auto recorded = run_cli({"animate", "--audio", clip.string(), "--alignment",
+                                 (testing::sample_dir() / "alignments" / "bbie9s.json").string(), "--track-out", track,
+                                 "--max-duration", "1"});
+  EXPECT_TRUE(is_one_error_line(recorded, clip.filename().string() + ": lasts 3 s, more than the 1 s allowed", 1));
+  EXPECT_FALSE(fs::exists(track));
+  EXPECT_TRUE(is_one_error_line(run_cli({"animate", "--text", "hello", "--track-out", track, "--max-duration", "-3"}),
+                                "--max-duration must be a positive number", 2));
+}
+
 TEST_F(Abuse, DevicesAreRefusedNotReadForever) {
   const std::string out = temp("out.track.csv").string();
   EXPECT_TRUE(is_one_error_line(run_cli({"generate", "--model", model(), "--track", "/dev/zero", "-o", out}),
