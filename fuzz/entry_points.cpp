@@ -15,6 +15,10 @@ constexpr Target kTargets[] = {
     {"face_model", fuzz_face_model},
     {"aligner_model", fuzz_aligner_model},
     {"stream", fuzz_stream},
+    {"head_motion", fuzz_head_motion},
+    {"face_mouth", fuzz_face_mouth},
+    {"landmarks", fuzz_landmarks},
+    {"survey_request", fuzz_survey_request},
 };
 
 }  // namespace

@@ -21,8 +21,9 @@ struct Violation : std::logic_error {
   using std::logic_error::logic_error;
 };
 
-// The entry points, each in the file of the stage it fuzzes (text_, audio_ and
-// model_entry_points.cpp), so that a fuzz program links only that stage.
+// The entry points, each in the file of the stage it fuzzes (text_, audio_, dynamics_, face_,
+// align_, export_, speaker_ and survey_entry_points.cpp), so that a fuzz program links only that
+// stage.
 void fuzz_track(std::span<const std::uint8_t> input);
 void fuzz_lab(std::span<const std::uint8_t> input);
 void fuzz_textgrid(std::span<const std::uint8_t> input);
@@ -34,6 +35,10 @@ void fuzz_dynamics_model(std::span<const std::uint8_t> input);
 void fuzz_face_model(std::span<const std::uint8_t> input);
 void fuzz_aligner_model(std::span<const std::uint8_t> input);
 void fuzz_stream(std::span<const std::uint8_t> input);
+void fuzz_head_motion(std::span<const std::uint8_t> input);
+void fuzz_face_mouth(std::span<const std::uint8_t> input);
+void fuzz_landmarks(std::span<const std::uint8_t> input);
+void fuzz_survey_request(std::span<const std::uint8_t> input);
 
 using EntryPoint = void (*)(std::span<const std::uint8_t> input);
 
