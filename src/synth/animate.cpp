@@ -14,6 +14,7 @@
 #include "align/tasks.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/limits.hpp"
 #include "core/log.hpp"
 #include "core/speaker_locator.hpp"
 #include "core/text.hpp"
@@ -341,7 +342,7 @@ Alignment speech_to_frames(const AnimateOptions& options, const std::string& tex
     // backs off.
     SpeechOptions speech = options.speech;
     for (std::size_t p = 0; p < kPhoneCount; ++p) speech.face_phones[p] = model.parents()[p] == p;
-    Alignment alignment = speak(text, speech, sink);
+    Alignment alignment = speak(text, speech, sink, options.text_file.empty() ? fs::path("the text") : options.text_file);
     report.speech_seconds = alignment.duration;
     return alignment;
   }
@@ -372,7 +373,10 @@ AnimateReport animate(const AnimateOptions& options) {
     warn("{}: trained at {} fps, generating at {} fps", inputs.model.string(), model->fps().to_string(), options.fps.to_string());
   // The sound of recorded speech, decoded first: a missing or unreadable file fails before the aligner.
   std::optional<AudioClip> recorded;
-  if (options.from_audio()) recorded.emplace(decode_sound(options.audio));
+  if (options.from_audio()) {
+    recorded.emplace(decode_sound(options.audio));
+    check_duration(recorded->duration(), options.speech.max_duration, options.audio);
+  }
   AnimateOutputs outputs;
   open_outputs(options, inputs, *model, face.aam, outputs);
 

@@ -5,11 +5,13 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "core/limits.hpp"
 #include "phonetics/alignment.hpp"
 #include "phonetics/articulation.hpp"
 #include "phonetics/lexicon.hpp"
@@ -27,7 +29,11 @@ struct SpeechOptions {
   int rate = kDefaultRate;  // words per minute
   // The phones the face was fitted on: another language's phonemes become the nearest of these.
   std::array<bool, kPhoneCount> face_phones = all_phones();
-  void validate() const;    // UsageError for a rate outside [80, 450]
+  // The longest speech made (--max-duration): a long text stops with an Error once its speech
+  // passes this, before its samples take unbounded memory.
+  double max_duration = kDefaultMaxDurationSeconds;
+  // UsageError for a rate outside [80, 450] or a max_duration that is not a positive number.
+  void validate() const;
 };
 
 // What a synthesis hands on as it goes, in time order.
@@ -43,9 +49,11 @@ class SpeechSink {
 // Speaks `text`, calling the sink as eSpeak produces audio and phones, and returns the whole
 // alignment (its `audio` left empty). Warns once when the voice is not English, and once for
 // each phoneme that fell back to its articulation, naming its word. One synthesis at a time
-// across threads: eSpeak NG is a process-wide singleton. UsageError for blank text; Error when eSpeak's data is missing, the
-// voice is unknown, or eSpeak speaks no word.
-Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink);
+// across threads: eSpeak NG is a process-wide singleton. UsageError for blank text; Error when
+// eSpeak's data is missing, the voice is unknown, eSpeak speaks no word, or the speech lasts
+// longer than max_duration (naming `source`, where the text came from).
+Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink,
+                const std::filesystem::path& source = "the text");
 
 struct Speech {
   int sample_rate = 0;
@@ -54,7 +62,7 @@ struct Speech {
 };
 
 // speak() into memory.
-Speech synthesize(std::string_view text, const SpeechOptions& options);
+Speech synthesize(std::string_view text, const SpeechOptions& options, const std::filesystem::path& source = "the text");
 
 // The phones eSpeak NG's dictionary and letter-to-sound rules give one word, in the 41-phone set
 // (the voice's accent: en-us by default): a guess for a word the lexicon lacks. A phoneme outside

@@ -5,8 +5,10 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include <microhttpd.h>
 
@@ -22,7 +24,11 @@ struct Refusal {
 
 // Exactly one Host, header names that are tokens, at most one Content-Length (a number, not with
 // Transfer-Encoding), no chunked body (411: libmicrohttpd can refuse a body only before reading
-// it), and a body of at most `max_body` bytes (413).
+// it), and a body of at most `max_body` bytes (413); else (400) a refusal. A pure function of the
+// headers (name, value), so that it is fuzzed without sockets.
+std::optional<Refusal> refuse_headers(std::span<const std::pair<std::string, std::string>> headers, std::uint64_t max_body);
+
+// refuse_headers() on a connection's request headers.
 std::optional<Refusal> check_request_headers(MHD_Connection* connection, std::uint64_t max_body);
 
 // The value of a request header, or "" when it is missing.
