@@ -28,6 +28,7 @@
 #include "serve/uploads.hpp"
 #include "synth/speech.hpp"
 #include "web/connection_deadlines.hpp"
+#include "web/daemon.hpp"
 #include "web/listening_socket.hpp"
 #include "web/request_checks.hpp"
 
@@ -39,8 +40,6 @@ using Clock = std::chrono::steady_clock;
 
 constexpr std::size_t kMaxRequestBody = 4096;           // every request but an upload has none
 constexpr std::size_t kMaxMessageBytes = 64 * 1024;     // a WebSocket message from the page
-constexpr std::size_t kConnectionMemory = 32 * 1024;   // request line and headers, as the survey's
-constexpr unsigned kRefusalSlots = 16;                   // connections past the limit, told 503
 constexpr unsigned kServerThreads = 2;
 constexpr auto kSendTimeout = std::chrono::seconds(5);   // a visitor that stopped reading
 constexpr auto kPingInterval = std::chrono::seconds(15);
@@ -457,7 +456,7 @@ void ServeOptions::validate() const {
 void serve(const ServeOptions& options, const std::function<void(const std::string&)>& ready) {
   options.validate();
   const auto connection_limit = static_cast<unsigned>(options.max_connections);
-  web::allow_descriptors(connection_limit + kRefusalSlots + 64, fmt::format("--max-connections {}", options.max_connections));
+  web::allow_descriptors(connection_limit + web::kRefusalSlots + 64, fmt::format("--max-connections {}", options.max_connections));
   web::ListeningSocket listening(options.host, options.port);
   const fs::path speaker = find_speaker(options.speaker);
   const SpeakerModels models = load_models(speaker, options.generation);
@@ -474,21 +473,18 @@ void serve(const ServeOptions& options, const std::function<void(const std::stri
   ServeHttp http(options, make_face_pack(face_model), uploads, deadlines, upgrade);
   const web::BlockedStopSignals stop_signals;
 
-  unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL | MHD_USE_ITC | MHD_ALLOW_UPGRADE;
-  if (listening.ipv6()) flags |= MHD_USE_IPv6;
-  MHD_Daemon* daemon = MHD_start_daemon(
-      flags, 0, nullptr, nullptr, &on_request, &http,                                   //
-      MHD_OPTION_LISTEN_SOCKET, listening.release(),                                   //
-      MHD_OPTION_THREAD_POOL_SIZE, kServerThreads,                                      //
-      MHD_OPTION_CONNECTION_LIMIT, connection_limit + kRefusalSlots,                    //
-      MHD_OPTION_CONNECTION_TIMEOUT, static_cast<unsigned>(options.timeout_seconds),    //
-      MHD_OPTION_CONNECTION_MEMORY_LIMIT, kConnectionMemory,                            //
-      MHD_OPTION_STRICT_FOR_CLIENT, 1,                                                  //
-      MHD_OPTION_NOTIFY_COMPLETED, &on_completed, &http,                                //
-      MHD_OPTION_NOTIFY_CONNECTION, &web::ConnectionDeadlines::on_connection, &deadlines,  //
-      MHD_OPTION_END);
-  if (!daemon) throw Error(fmt::format("cannot start the web server on {}:{}", options.host, listening.port()));
-  ready(web::server_url(options.host, listening.port()));
+  web::DaemonSettings settings;
+  settings.on_request = &on_request;
+  settings.on_completed = &on_completed;
+  settings.context = &http;
+  settings.deadlines = &deadlines;
+  settings.threads = kServerThreads;
+  settings.max_connections = static_cast<unsigned>(connection_limit);
+  settings.timeout_seconds = static_cast<unsigned>(options.timeout_seconds);
+  settings.allow_upgrade = true;
+  const int port = listening.port();
+  MHD_Daemon* daemon = web::start_daemon(listening, options.host, settings);
+  ready(web::server_url(options.host, port));
   stop_signals.wait();
   const int listener = MHD_quiesce_daemon(daemon);
   visitors.stop();  // every visitor's socket closed before the daemon that gave it goes

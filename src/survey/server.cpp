@@ -23,6 +23,7 @@
 #include "survey/request.hpp"
 #include "survey/store.hpp"
 #include "web/connection_deadlines.hpp"
+#include "web/daemon.hpp"
 #include "web/listening_socket.hpp"
 #include "web/request_checks.hpp"
 
@@ -33,11 +34,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// A connection's whole buffer: request line, headers, and what is read and written at once. A
-// browser's request with the survey's cookie needs a few KiB.
-constexpr std::size_t kConnectionMemory = 32 * 1024;
-// Connections above max_connections that are still accepted, so that they can be told 503.
-constexpr unsigned kRefusalSlots = 16;
 constexpr unsigned kServerThreads = 4;  // an SQLite commit on one does not hold up the others
 constexpr const char* kHtml = "text/html; charset=utf-8";
 
@@ -395,7 +391,7 @@ void serve(const ServeOptions& options, const std::function<void(const std::stri
   for (const SurveyVideo& video : survey.videos) inputs.push_back(video.file);
   ensure_not_an_input(options.database, inputs);
   const auto max_connections = static_cast<unsigned>(options.max_connections);
-  web::allow_descriptors(max_connections + kRefusalSlots + 64, fmt::format("--max-connections {}", max_connections));
+  web::allow_descriptors(max_connections + web::kRefusalSlots + 64, fmt::format("--max-connections {}", max_connections));
   web::ListeningSocket listening(options.host, options.port);
   const int port = listening.port();
   ResponseStore store = ResponseStore::open_for_test(options.database, survey, now_seconds());
@@ -404,20 +400,15 @@ void serve(const ServeOptions& options, const std::function<void(const std::stri
   SurveyHttp http(routes, deadlines, max_connections);
   const web::BlockedStopSignals stop_signals;
 
-  unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL | MHD_USE_ITC;
-  if (listening.ipv6()) flags |= MHD_USE_IPv6;
-  MHD_Daemon* daemon = MHD_start_daemon(
-      flags, 0, nullptr, nullptr, &on_request, &http,                                          //
-      MHD_OPTION_LISTEN_SOCKET, listening.release(),                                          //
-      MHD_OPTION_THREAD_POOL_SIZE, kServerThreads,                                             //
-      MHD_OPTION_CONNECTION_LIMIT, max_connections + kRefusalSlots,                            //
-      MHD_OPTION_CONNECTION_TIMEOUT, static_cast<unsigned>(options.timeout_seconds),           //
-      MHD_OPTION_CONNECTION_MEMORY_LIMIT, kConnectionMemory,                                   //
-      MHD_OPTION_STRICT_FOR_CLIENT, 1,                                                         //
-      MHD_OPTION_NOTIFY_COMPLETED, &on_completed, &http,                                       //
-      MHD_OPTION_NOTIFY_CONNECTION, &web::ConnectionDeadlines::on_connection, &deadlines,                                //
-      MHD_OPTION_END);
-  if (!daemon) throw Error(fmt::format("cannot start the web server on {}:{}", options.host, port));
+  web::DaemonSettings settings;
+  settings.on_request = &on_request;
+  settings.on_completed = &on_completed;
+  settings.context = &http;
+  settings.deadlines = &deadlines;
+  settings.threads = kServerThreads;
+  settings.max_connections = static_cast<unsigned>(max_connections);
+  settings.timeout_seconds = static_cast<unsigned>(options.timeout_seconds);
+  MHD_Daemon* daemon = web::start_daemon(listening, options.host, settings);
   ready(web::server_url(options.host, port));
   stop_signals.wait();
   // No new connections; the requests being answered finish (an answer is committed before its

@@ -5,6 +5,7 @@ pkg_check_modules(MICROHTTPD REQUIRED IMPORTED_TARGET GLOBAL libmicrohttpd)
 
 add_library(lipmotion_web STATIC
   connection_deadlines.cpp
+  daemon.cpp
   listening_socket.cpp
   request_checks.cpp)
 target_link_libraries(lipmotion_web
