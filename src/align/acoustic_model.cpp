@@ -88,6 +88,7 @@ class Reader {
     return n;
   }
   void get_doubles(double* out, std::size_t count) {
+    if (count == 0) return;  // `out` may be an empty matrix's null data, which memcpy must not get
     std::memcpy(out, take(count * sizeof(double)), count * sizeof(double));
   }
   std::string get_string(std::uint32_t limit) {
