@@ -237,7 +237,8 @@ TEST(DpdsFullTransitions, AdjointGradientMatchesFiniteDifferencesAndEquationTwo)
       return (objective.objective(plus) - objective.objective(minus)) / (2 * h);
     };
     for (const PhoneId phone : {PhoneId{2}, kSilence, PhoneId{17}}) {
-      for (const auto& [i, j] : {std::pair<Eigen::Index, Eigen::Index>{0, 1}, {2, 0}, {1, 1}}) {
+      for (const auto& entry : {std::pair<Eigen::Index, Eigen::Index>{0, 1}, {2, 0}, {1, 1}}) {
+        const Eigen::Index i = entry.first, j = entry.second;  // named, not bound: lambdas capture them
         const double n = numeric([&](DpdsParameters& q) -> double& { return q.a_full[phone](i, j); });
         EXPECT_NEAR(d_a[phone](i, j), n, 1e-5 * std::max(1.0, std::abs(n))) << regularisation;
       }
