@@ -1,6 +1,7 @@
 // lipmotion aam render TRACK.track.csv --aam FACE.aam [--background VIDEO] [--pose P.pose.csv]
 // [--audio MEDIA] -o OUT.mp4: the track's faces drawn and encoded as H.264 with sound.
 #include "command.hpp"
+#include "max_duration_option.hpp"
 #include "speaker_option.hpp"
 #include "core/log.hpp"
 #include "face/render.hpp"
@@ -21,6 +22,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--audio", request->audio, "Media whose sound to put in the video");
   app.add_option("--crf", request->video.crf, "H.264 quality (x264 CRF, lower is better)")->capture_default_str();
   app.add_option("--preset", request->video.preset, "x264 speed preset")->capture_default_str();
+  add_max_duration_option(app, request->max_duration);
   return [request, models]() {
     models->resolve();
     const face::RenderReport report = face::render_to_file(*request);

@@ -219,9 +219,11 @@ RenderReport render_to_file(const RenderRequest& request) {
     if (!p.empty()) inputs.push_back(p);
   ensure_not_an_input(request.output, inputs);
   request.video.validate();
+  check_max_duration_option(request.max_duration);
   const AamModel model = AamModel::load(request.model);
   const Track track = read_track(request.track);
   if (track.frames() == 0) throw Error("the track has no frames", request.track);
+  check_duration(track.fps.frame_time(static_cast<std::int64_t>(track.frames())), request.max_duration, request.track);
   check_made_for(track, model, request.model, request.track);
   if (track.dim() != model.parameter_count())
     throw Error(fmt::format("has {} parameters per frame but the face model {} has {}", track.dim(),

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/limits.hpp"
 #include "face/aam_model.hpp"
 #include "face/tracker.hpp"
 #include "media/video_writer.hpp"
@@ -67,6 +68,7 @@ struct RenderRequest {
   std::filesystem::path pose;        // optional pose sidecar (from `aam track`)
   VideoWriterOptions video;
   TrackOptions background_fit;       // to find the face in the background when no pose is given
+  double max_duration = kDefaultMaxDurationSeconds;  // longest track rendered: a bound on the video's size
 };
 
 struct RenderReport {

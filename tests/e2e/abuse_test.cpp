@@ -117,6 +117,17 @@ TEST_F(Abuse, AnimateStopsASpeechOrRecordingBeyondTheMaximumDuration) {
                                 "--max-duration must be a positive number", 2));
 }
 
+TEST_F(Abuse, RenderStopsATrackBeyondTheMaximumDuration) {
+  const fs::path track = testing::sample_dir() / "tracks" / "bbie9s.track.csv";  // 3 s
+  const std::string video = temp("o.mp4").string();
+  EXPECT_TRUE(is_one_error_line(run_cli({"aam", "render", track.string(), "-o", video, "--max-duration", "1"}),
+                                "bbie9s.track.csv: lasts 3 s, more than the 1 s allowed (--max-duration raises the limit)", 1));
+  EXPECT_FALSE(fs::exists(video));
+  EXPECT_TRUE(is_one_error_line(run_cli({"aam", "render", track.string(), "-o", video, "--max-duration", "nan"}),
+                                "--max-duration must be a positive number", 2));
+  EXPECT_FALSE(fs::exists(video));
+}
+
 TEST_F(Abuse, DevicesAreRefusedNotReadForever) {
   const std::string out = temp("out.track.csv").string();
   EXPECT_TRUE(is_one_error_line(run_cli({"generate", "--model", model(), "--track", "/dev/zero", "-o", out}),
