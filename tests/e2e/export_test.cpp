@@ -316,8 +316,13 @@ TEST_F(ExportCommandTest, CalibrateWritesBesideTheFaceModel) {
   const auto json = nlohmann::json::parse(file_contents(at("calibrated.mouth.json")));
   EXPECT_EQ(json["format"], "lipmotion-mouth-calibration");
   EXPECT_EQ(json["tracks"], testing::sample_ids().size());
-  // It is the shipped speaker's calibration, made the same way.
-  EXPECT_EQ(json["measures"], nlohmann::json::parse(file_contents("models/grid_s1/face.mouth.json"))["measures"]);
+  // The shipped speaker's calibration was made the same way from its 317 training tracks: the 30
+  // embedded (test) tracks give the same percentiles to within a hundredth of the eye-corner distance.
+  const auto shipped = nlohmann::json::parse(file_contents("models/grid_s1/face.mouth.json"))["measures"];
+  ASSERT_EQ(json["measures"].size(), shipped.size());
+  for (const auto& [measure, percentiles] : shipped.items())
+    for (const auto& [percentile, value] : percentiles.items())
+      EXPECT_NEAR(json["measures"][measure][percentile].get<double>(), value.get<double>(), 0.01) << measure << ' ' << percentile;
   const auto empty = run_cli({"export", "calibrate", at("nothing_here"), "--aam", at("calibrated.aam")});
   EXPECT_NE(empty.exit_code, 0);
 }

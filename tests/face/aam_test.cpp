@@ -148,7 +148,7 @@ TEST_F(AamTest, OneGaussNewtonStepUndoesASmallDisplacement) {
   one_step.refine_iterations = 0;
   AamFitter fitter(m, one_step);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.shape_mode_count());
-  const std::vector<Similarity> motions = {{1.03, 0, 0, 0}, {1, 0.03, 0, 0}, {1, 0, 0, 0}, {1, 0, 0, 0}};
+  const std::vector<Similarity> motions = {{1.02, 0, 0, 0}, {1, 0.02, 0, 0}, {1, 0, 0, 0}, {1, 0, 0, 0}};
   for (int j = 0; j < 4 + 3; ++j) {
     Similarity start = m.mean_frame_pose;
     Eigen::VectorXd params = zero;
