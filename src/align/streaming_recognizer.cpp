@@ -328,6 +328,21 @@ void StreamingRecognizer::take_decided(std::vector<LivePhone>& phones, double de
   silence_written_until_ = decided_end;
 }
 
+void StreamingRecognizer::decided_unwritten(std::vector<PhoneInterval>& out) const {
+  out.clear();
+  if (pending_) out.push_back(pending_phone_);
+  const Segment* open = viterbi_.open_segment();
+  if (open == nullptr) return;
+  const double start = std::max(silence_written_until_, static_cast<double>(viterbi_.open_segment_first_frame()) * frame_shift_);
+  const double end = decided_seconds();
+  if (!(end > start)) return;
+  const PhoneId phone = refusing_ ? kSilence : open->phone;
+  if (!out.empty() && out.back().phone == kSilence && phone == kSilence)
+    out.back().end = end;
+  else
+    out.push_back(PhoneInterval{phone, start, end});
+}
+
 void StreamingRecognizer::decode_ready_frames(std::vector<LivePhone>& phones) {
   while (features_.next(row_)) {
     // Digital silence, and the frames whose window its edge cuts (their sudden onset or cut-off

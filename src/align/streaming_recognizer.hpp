@@ -148,6 +148,16 @@ class StreamingRecognizer {
   // End of input: the remaining phones, the last ending at the end of the audio.
   void finish(std::vector<LivePhone>& phones);
 
+  // The decided path beyond the phones written so far, up to the last decided frame
+  // (decided_seconds()), replacing `out`'s contents: a silence held back (the next phone may
+  // extend it) and the phone under way, as they will be written (SIL while the score check
+  // refuses; neighbouring silences merged). The path is decided, so frame by frame these are the
+  // phones that will be written, long before the phone under way ends; only a change of the score
+  // check's verdict before then writes it otherwise.
+  void decided_unwritten(std::vector<PhoneInterval>& out) const;
+  // The audio time (seconds from the first sample) up to which the path is decided.
+  double decided_seconds() const { return static_cast<double>(viterbi_.decided_frames()) * frame_shift_; }
+
   std::int64_t frames() const { return viterbi_.frames(); }
   std::int64_t forced_decisions() const { return viterbi_.forced_decisions(); }
   double audio_seconds() const { return static_cast<double>(features_.samples_pushed()) / sample_rate(); }

@@ -1,6 +1,8 @@
 #include "serve/server.hpp"
 
 #include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -100,6 +102,10 @@ bool send_all(int fd, std::string_view bytes) {
 // closes, the protocol is broken, or the server stops.
 void converse(int fd, std::string extra_in, const SpeakerModels& models, const VisitorLimits& limits,
               const std::atomic<bool>& stopping) {
+  // Face frames are small writes that must go at once, not wait for the last one's
+  // acknowledgement (Nagle's algorithm).
+  const int no_delay = 1;
+  setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &no_delay, sizeof no_delay);
   bool connected = true;
   const Visitor::Send send = [&](Opcode opcode, std::string_view payload) {
     connected = connected && send_all(fd, websocket_frame(opcode, payload));

@@ -200,6 +200,7 @@ void Visitor::start_listening() {
   if (recognizer_->sample_rate() != kPageSampleRate)
     resampler_ = std::make_unique<StreamResampler>(kPageSampleRate, recognizer_->sample_rate());
   frames_ = std::make_unique<dynamics::LiveFrames>(make_frames());
+  fed_until_ = 0.0;
   send_json(json{{"type", "listening"}, {"rate", kPageSampleRate}}.dump());
 }
 
@@ -227,10 +228,24 @@ void Visitor::take_phones() {
                    {"end", live.phone.end},
                    {"decided_at", live.decided_at}}
                   .dump());
-    frames_->add(live.phone);
+    feed_frames(live.phone, live.phone.end);
   }
   phones_.clear();
+  // The face need not wait for a phone to end: its frames go to the face stream as soon as the
+  // recogniser's path is decided there, up to the last whole face frame (so that every face
+  // frame's vote sees the phones it would see whole).
+  recognizer_->decided_unwritten(unwritten_);
+  const double whole_frames_end = models_.fps.frame_time(models_.fps.frame_at(recognizer_->decided_seconds()));
+  for (const PhoneInterval& phone : unwritten_) feed_frames(phone, whole_frames_end);
   send_ready_frames(*frames_);
+}
+
+void Visitor::feed_frames(PhoneInterval phone, double until) {
+  phone.start = std::max(phone.start, fed_until_);
+  phone.end = std::min(phone.end, until);
+  if (!(phone.end > phone.start)) return;
+  frames_->add(phone);
+  fed_until_ = phone.end;
 }
 
 dynamics::LiveFrames Visitor::make_frames() {

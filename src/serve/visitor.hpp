@@ -75,6 +75,8 @@ class Visitor {
   void start_listening();
   void stop_listening();
   void take_phones();
+  // The part of `phone` after what the face stream has, up to `until`, into it.
+  void feed_frames(PhoneInterval phone, double until);
   dynamics::LiveFrames make_frames();
   void send_ready_frames(dynamics::LiveFrames& frames);  // to the page, as they come
   void send_json(const std::string& json);
@@ -90,6 +92,8 @@ class Visitor {
   std::unique_ptr<StreamResampler> resampler_;
   std::unique_ptr<dynamics::LiveFrames> frames_;
   std::vector<align::LivePhone> phones_;
+  std::vector<PhoneInterval> unwritten_;  // the decided path beyond the written phones
+  double fed_until_ = 0.0;                // the face stream has the phones up to here
   std::vector<float> samples_, resampled_;
   Eigen::VectorXd frame_;  // the frame being sent
 };

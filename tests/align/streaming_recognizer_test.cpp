@@ -240,6 +240,52 @@ TEST(StreamingRecognizer, TheScoreCheckLeavesTheSpeakersSpeechAlone) {
   EXPECT_FALSE(StreamingRecognizer(unscored, shipped_model().features, {}).score_check_enabled());
 }
 
+TEST(StreamingRecognizer, TheDecidedPathRunsAheadOfTheWrittenPhonesAndIsWhatTheyWillSay) {
+  // The clip, 1 s of its own opening background (a pause, written in pieces), the clip again.
+  std::vector<float> samples = clip_samples();
+  for (int k = 0; k < 4; ++k) samples.insert(samples.end(), clip_samples().begin(), clip_samples().begin() + 4000);
+  samples.insert(samples.end(), clip_samples().begin(), clip_samples().end());
+  StreamingRecognizerOptions options;
+  options.max_lag_frames = 10;
+  StreamingRecognizer recognizer(shipped_model().model, shipped_model().features, options);
+  std::vector<LivePhone> phones;
+  std::vector<PhoneInterval> unwritten, seen;
+  double written_lag = 0.0, decided_lag = 0.0;
+  int steps = 0;
+  for (std::size_t at = 0; at + 160 <= samples.size(); at += 160) {
+    recognizer.push({samples.data() + at, 160}, phones);
+    recognizer.decided_unwritten(unwritten);
+    const double written_end = phones.empty() ? 0.0 : phones.back().phone.end;
+    // The written phones and the unwritten rest cover the audio without a gap up to the decided frame.
+    if (unwritten.empty()) {
+      EXPECT_NEAR(written_end, recognizer.decided_seconds(), 1e-9) << at;
+    } else {
+      EXPECT_NEAR(unwritten.front().start, written_end, 1e-9) << at;
+      EXPECT_NEAR(unwritten.back().end, recognizer.decided_seconds(), 1e-9) << at;
+      for (std::size_t i = 1; i < unwritten.size(); ++i) EXPECT_NEAR(unwritten[i].start, unwritten[i - 1].end, 1e-9) << at;
+    }
+    // Never further behind the audio than the lag and the features' 65 ms.
+    EXPECT_LE(recognizer.audio_seconds() - recognizer.decided_seconds(), options.max_lag_frames * 0.01 + 0.065 + 1e-9) << at;
+    if (!unwritten.empty()) seen.push_back(unwritten.back());
+    written_lag += recognizer.audio_seconds() - written_end;
+    decided_lag += recognizer.audio_seconds() - recognizer.decided_seconds();
+    ++steps;
+  }
+  recognizer.finish(phones);
+  recognizer.decided_unwritten(unwritten);
+  EXPECT_TRUE(unwritten.empty());
+  // Every frame said early is the phone written for it later.
+  ASSERT_GT(seen.size(), 100u);
+  for (const PhoneInterval& early : seen)
+    for (double t = early.start + 0.005; t < early.end; t += 0.01) {
+      const auto written = std::find_if(phones.begin(), phones.end(), [&](const LivePhone& p) { return p.phone.start <= t && t < p.phone.end; });
+      ASSERT_NE(written, phones.end()) << t;
+      EXPECT_EQ(written->phone.phone, early.phone) << t;
+    }
+  // The decided frames run well ahead of the whole phones: a phone's own length is out of the delay.
+  EXPECT_LT(decided_lag / steps, 0.7 * written_lag / steps) << decided_lag / steps << " s against " << written_lag / steps << " s";
+}
+
 TEST(StreamingRecognizer, RejectsAbsurdOptions) {
   StreamingRecognizerOptions options;
   options.max_lag_frames = 0;

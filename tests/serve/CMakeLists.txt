@@ -1,5 +1,5 @@
 lipmotion_test(serve_tests
-  SOURCES websocket_test.cpp face_pack_test.cpp
+  SOURCES websocket_test.cpp face_pack_test.cpp visitor_test.cpp
   LIBS lipmotion_serve lipmotion_face)
 
 # The server in a real process, driven over raw sockets: the handshake and its refusals, broken
