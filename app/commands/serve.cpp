@@ -31,10 +31,14 @@ Runner setup(CLI::App& app) {
   app.add_option("--max-upload", *upload_mib, "Largest recording accepted, MiB")->capture_default_str();
   app.add_option("--max-text", options->visitor.max_text_characters, "Longest sentence spoken, characters")->capture_default_str();
   app.add_option("--max-message-rate", options->visitor.max_messages_per_second,
-                 "WebSocket messages a visitor may send a second (the microphone sends 50)")
+                 "WebSocket messages a visitor may send a second (the microphone sends 100)")
       ->capture_default_str();
   app.add_option("--lag", options->visitor.recognizer_lag_frames,
                  "Most 10 ms frames the live recogniser waits before deciding a phone (the mouth's delay behind the voice)")
+      ->capture_default_str();
+  app.add_option("--face-lag", options->visitor.face_lag_frames,
+                 "10 ms frames the face's phones wait behind the voice where the recogniser has not decided yet "
+                 "(its best path so far; --lag or more: the decided phones only)")
       ->capture_default_str();
   add_generation_option(app, options->generation);
   return [options, upload_mib]() {

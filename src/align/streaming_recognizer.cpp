@@ -158,6 +158,18 @@ void StreamingViterbi::step(std::span<const double> emission, std::vector<Decode
   decide(forced_frame, forced_node, decided);
 }
 
+void StreamingViterbi::best_path(std::int64_t last, std::vector<int>& nodes) {
+  nodes.clear();
+  if (last < decided_ || last >= frames_) return;
+  const auto best = static_cast<int>(std::max_element(score_.begin(), score_.end()) - score_.begin());
+  int node = ancestor(best, last);
+  nodes.resize(static_cast<std::size_t>(last - decided_ + 1));
+  for (std::int64_t t = last; t >= decided_; --t) {
+    nodes[static_cast<std::size_t>(t - decided_)] = node;
+    if (t > 0) node = predecessor(t, node);
+  }
+}
+
 void StreamingViterbi::finish(std::vector<DecodedSegment>& decided) {
   newly_decided_count_ = 0;
   if (frames_ == 0) return;
@@ -247,6 +259,7 @@ StreamingRecognizer::StreamingRecognizer(const AcousticModel& model, const MfccO
     if (std::find(silence_states.begin(), silence_states.end(), graph_.nodes[n].state) != silence_states.end())
       silence_only_[n] = 0.0;
   decided_.reserve(64);
+  best_path_.reserve(static_cast<std::size_t>(options.max_lag_frames) + 2);
 }
 
 double StreamingRecognizer::window_threshold() const {
@@ -341,6 +354,21 @@ void StreamingRecognizer::decided_unwritten(std::vector<PhoneInterval>& out) con
     out.back().end = end;
   else
     out.push_back(PhoneInterval{phone, start, end});
+}
+
+void StreamingRecognizer::likely_unwritten(int hold_frames, std::vector<PhoneInterval>& out) {
+  decided_unwritten(out);
+  viterbi_.best_path(viterbi_.frames() - 1 - hold_frames, best_path_);
+  std::int64_t frame = viterbi_.decided_frames();
+  for (const int node : best_path_) {
+    const PhoneId said = graph_.segments[static_cast<std::size_t>(graph_.nodes[static_cast<std::size_t>(node)].segment)].phone;
+    const PhoneId phone = refusing_ ? kSilence : said;
+    const double start = static_cast<double>(frame) * frame_shift_, end = static_cast<double>(++frame) * frame_shift_;
+    if (!out.empty() && out.back().phone == phone && out.back().end == start)
+      out.back().end = end;
+    else
+      out.push_back(PhoneInterval{phone, start, end});
+  }
 }
 
 void StreamingRecognizer::decode_ready_frames(std::vector<LivePhone>& phones) {

@@ -9,6 +9,7 @@
 // frame once running.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -48,6 +49,10 @@ class StreamingViterbi {
   // so far when none may) decides the rest, which is appended, the last segment ending at
   // frames(). Nothing when no frame came.
   void finish(std::vector<DecodedSegment>& decided);
+
+  // The nodes of the best path so far at frames decided_frames() … `last` (< frames()), replacing
+  // `nodes`' contents: what the decided path will most likely be there, though it may still differ.
+  void best_path(std::int64_t last, std::vector<int>& nodes);
 
   std::int64_t frames() const { return frames_; }
   // Frames whose node is decided; the rest (at most max_lag_frames) are not yet.
@@ -157,6 +162,13 @@ class StreamingRecognizer {
   void decided_unwritten(std::vector<PhoneInterval>& out) const;
   // The audio time (seconds from the first sample) up to which the path is decided.
   double decided_seconds() const { return static_cast<double>(viterbi_.decided_frames()) * frame_shift_; }
+  // As decided_unwritten(), then beyond the decided frames the best path so far up to
+  // `hold_frames` before the newest frame (likely_seconds()): the phones most likely written
+  // there, sooner than the paths agree on them, which the decided path may still revise.
+  void likely_unwritten(int hold_frames, std::vector<PhoneInterval>& out);
+  double likely_seconds(int hold_frames) const {
+    return static_cast<double>(std::max(viterbi_.decided_frames(), viterbi_.frames() - hold_frames)) * frame_shift_;
+  }
 
   std::int64_t frames() const { return viterbi_.frames(); }
   std::int64_t forced_decisions() const { return viterbi_.forced_decisions(); }
@@ -207,6 +219,7 @@ class StreamingRecognizer {
   double lowest_margin_;
   bool refusing_ = false;
   std::vector<DecodedSegment> decided_;
+  std::vector<int> best_path_;  // likely_unwritten()'s nodes
   bool pending_ = false;  // a decided phone held back: a silence that the next may extend
   PhoneInterval pending_phone_;
   bool pending_refused_ = false;

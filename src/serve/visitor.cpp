@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <ctime>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -22,6 +23,12 @@ void append_u32(std::string& out, std::uint32_t value) {
 }
 
 ProtocolViolation not_understood(std::string reason) { return {CloseCode::unsupported, std::move(reason)}; }
+
+double thread_cpu_seconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
 
 // eSpeak's sound and phones as they come, passed on to the page: the sound as it is, the phones
 // through the frame stream.
@@ -60,6 +67,8 @@ void VisitorLimits::validate() const {
     throw UsageError(fmt::format("--max-message-rate {} is not between 1 and 100000 a second", max_messages_per_second));
   if (recognizer_lag_frames < 1 || recognizer_lag_frames > 200)
     throw UsageError(fmt::format("--lag {} is not between 1 and 200 frames", recognizer_lag_frames));
+  if (face_lag_frames < 0 || face_lag_frames > 200)
+    throw UsageError(fmt::format("--face-lag {} is not between 0 and 200 frames", face_lag_frames));
 }
 
 std::string encode_face_frame(std::int64_t index, PhoneId phone, const Eigen::VectorXd& frame) {
@@ -106,6 +115,7 @@ void Visitor::greet() {
                  {"sample_rate", kPageSampleRate},
                  {"face_latency_frames", models_.dynamics->stream(models_.generation)->latency()},
                  {"recognizer_lag_frames", limits_.recognizer_lag_frames},
+                 {"face_lag_frames", limits_.face_lag_frames},
                  {"max_text_characters", limits_.max_text_characters},
                  {"max_listen_seconds", limits_.max_listen_seconds}}
                 .dump());
@@ -158,12 +168,14 @@ std::optional<ProtocolViolation> Visitor::on_samples(std::string_view bytes) {
     samples_[k] = static_cast<float>(static_cast<std::int16_t>(static_cast<std::uint8_t>(bytes[2 * k]) |
                                                                (static_cast<std::uint8_t>(bytes[2 * k + 1]) << 8)));
   std::span<const float> samples = samples_;
+  const double cpu_before = thread_cpu_seconds();
   if (resampler_) {
     resampler_->convert(samples, resampled_);
     samples = resampled_;
   }
   recognizer_->push(samples, phones_);
   take_phones();
+  recognising_cpu_seconds_ += thread_cpu_seconds() - cpu_before;
   if (recognizer_->audio_seconds() > limits_.max_listen_seconds) {
     stop_listening();
     send_error(fmt::format("Listening stops after {:g} s; press the microphone button again to go on.", limits_.max_listen_seconds));
@@ -201,6 +213,8 @@ void Visitor::start_listening() {
     resampler_ = std::make_unique<StreamResampler>(kPageSampleRate, recognizer_->sample_rate());
   frames_ = std::make_unique<dynamics::LiveFrames>(make_frames());
   fed_until_ = 0.0;
+  listening_since_ = Clock::now();
+  recognising_cpu_seconds_ = 0.0;
   send_json(json{{"type", "listening"}, {"rate", kPageSampleRate}}.dump());
 }
 
@@ -214,7 +228,12 @@ void Visitor::stop_listening() {
   take_phones();
   frames_->finish();
   send_ready_frames(*frames_);
-  send_json(json{{"type", "done"}, {"frames", frames_->frames_out()}}.dump());
+  send_json(json{{"type", "done"},
+                 {"frames", frames_->frames_out()},
+                 {"audio_seconds", recognizer_->audio_seconds()},
+                 {"seconds", std::chrono::duration<double>(Clock::now() - listening_since_).count()},
+                 {"cpu_seconds", recognising_cpu_seconds_}}
+                .dump());
   frames_.reset();
   resampler_.reset();
   recognizer_.reset();
@@ -231,11 +250,12 @@ void Visitor::take_phones() {
     feed_frames(live.phone, live.phone.end);
   }
   phones_.clear();
-  // The face need not wait for a phone to end: its frames go to the face stream as soon as the
-  // recogniser's path is decided there, up to the last whole face frame (so that every face
-  // frame's vote sees the phones it would see whole).
-  recognizer_->decided_unwritten(unwritten_);
-  const double whole_frames_end = models_.fps.frame_time(models_.fps.frame_at(recognizer_->decided_seconds()));
+  // The face need not wait for a phone to end, nor for every path to agree: its frames go to the
+  // face stream with the best path's phones face_lag_frames behind the newest, up to the last
+  // whole face frame (so that every face frame's vote sees the phones it would see whole). What
+  // the decided path later revises there stays as it was drawn.
+  recognizer_->likely_unwritten(limits_.face_lag_frames, unwritten_);
+  const double whole_frames_end = models_.fps.frame_time(models_.fps.frame_at(recognizer_->likely_seconds(limits_.face_lag_frames)));
   for (const PhoneInterval& phone : unwritten_) feed_frames(phone, whole_frames_end);
   send_ready_frames(*frames_);
 }

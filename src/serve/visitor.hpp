@@ -35,10 +35,13 @@ struct SpeakerModels {
 
 struct VisitorLimits {
   std::size_t max_text_characters = 300;  // a typed sentence
-  double max_messages_per_second = 100;   // sustained (the microphone sends 50)
-  double message_burst = 200;             // messages at once before the rate applies
+  double max_messages_per_second = 200;   // sustained (the microphone sends 100)
+  double message_burst = 400;             // messages at once before the rate applies
   double max_listen_seconds = 600;        // one microphone session
   int recognizer_lag_frames = 10;         // the recogniser's decision lag (10 ms frames)
+  // The face's phones: the recogniser's best path so far, this many 10 ms frames behind the
+  // newest, where its path is not yet decided (at least the lag: the decided path only).
+  int face_lag_frames = 3;
   void validate() const;                  // UsageError
 };
 
@@ -94,6 +97,10 @@ class Visitor {
   std::vector<align::LivePhone> phones_;
   std::vector<PhoneInterval> unwritten_;  // the decided path beyond the written phones
   double fed_until_ = 0.0;                // the face stream has the phones up to here
+  // The session's cost, reported in its done message: since when, and this thread's CPU time
+  // spent recognising and making frames.
+  std::chrono::steady_clock::time_point listening_since_;
+  double recognising_cpu_seconds_ = 0.0;
   std::vector<float> samples_, resampled_;
   Eigen::VectorXd frame_;  // the frame being sent
 };

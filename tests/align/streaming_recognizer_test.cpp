@@ -286,6 +286,43 @@ TEST(StreamingRecognizer, TheDecidedPathRunsAheadOfTheWrittenPhonesAndIsWhatThey
   EXPECT_LT(decided_lag / steps, 0.7 * written_lag / steps) << decided_lag / steps << " s against " << written_lag / steps << " s";
 }
 
+TEST(StreamingRecognizer, TheLikelyPhonesAreTheDecidedOnesThenTheBestPathUpToTheHold) {
+  StreamingRecognizerOptions options;
+  options.max_lag_frames = 10;
+  StreamingRecognizer recognizer(shipped_model().model, shipped_model().features, options);
+  const std::vector<float>& samples = clip_samples();
+  std::vector<LivePhone> phones;
+  std::vector<PhoneInterval> decided, likely;
+  const auto same = [](const PhoneInterval& a, const PhoneInterval& b) { return a.phone == b.phone && a.start == b.start && a.end == b.end; };
+  int ahead = 0;
+  for (std::size_t at = 0; at + 160 <= samples.size(); at += 160) {
+    recognizer.push({samples.data() + at, 160}, phones);
+    recognizer.decided_unwritten(decided);
+    // Holding back the lag or more: the decided phones only.
+    recognizer.likely_unwritten(options.max_lag_frames, likely);
+    ASSERT_EQ(likely.size(), decided.size()) << at;
+    for (std::size_t i = 0; i < likely.size(); ++i) EXPECT_TRUE(same(likely[i], decided[i])) << at;
+    EXPECT_NEAR(recognizer.likely_seconds(options.max_lag_frames), recognizer.decided_seconds(), 1e-9);
+    for (const int hold : {0, 3}) {
+      recognizer.likely_unwritten(hold, likely);
+      const double until = recognizer.likely_seconds(hold);
+      EXPECT_NEAR(until, std::max(recognizer.decided_seconds(), static_cast<double>(recognizer.frames() - hold) * 0.01), 1e-9);
+      // The decided part first (the last decided phone perhaps extended), then contiguous to the hold.
+      ASSERT_GE(likely.size(), decided.size()) << at;
+      for (std::size_t i = 0; i + 1 < decided.size(); ++i) EXPECT_TRUE(same(likely[i], decided[i])) << at;
+      for (std::size_t i = 1; i < likely.size(); ++i) {
+        EXPECT_EQ(likely[i].start, likely[i - 1].end) << at;
+        EXPECT_NE(likely[i].phone, likely[i - 1].phone) << at;
+      }
+      if (!likely.empty()) {
+        EXPECT_NEAR(likely.back().end, until, 1e-9) << at;
+      }
+      if (hold == 0 && until > recognizer.decided_seconds() + 1e-9) ++ahead;
+    }
+  }
+  EXPECT_GT(ahead, 100) << "the best path runs ahead of the decided one";
+}
+
 TEST(StreamingRecognizer, RejectsAbsurdOptions) {
   StreamingRecognizerOptions options;
   options.max_lag_frames = 0;

@@ -103,6 +103,7 @@ async function microphone(pages, figures, serverPid) {
   await Promise.all(pages.map((page) => page.click('#mic')));
   await Promise.all(pages.map((page) => page.waitForFunction(() => window.lipmotion.stats.delays.length > 0, null, { timeout: 15000 })));
   const started = await Promise.all(pages.map((page) => page.evaluate(() => performance.now())));
+  const receivedAtStart = await Promise.all(pages.map((page) => page.evaluate(() => window.lipmotion.stats.framesReceived)));
   const memory = [];
   for (let waited = 0; waited < listenSeconds; waited += 10) {
     memory.push(residentKib(serverPid));
@@ -112,11 +113,21 @@ async function microphone(pages, figures, serverPid) {
   const ended = await Promise.all(pages.map((page) => page.evaluate(() => performance.now())));
   const all = await Promise.all(pages.map((page) => page.evaluate(() => window.lipmotion.stats)));
   await Promise.all(pages.map((page) => page.click('#mic')));
+  // The server's own account of each session (its done message): frames sent, audio received,
+  // wall time and the visitor thread's CPU time recognising.
+  const sessions = await Promise.all(pages.map(async (page) => {
+    await page.waitForFunction(() => window.lipmotion.stats.sessions.length > 0, null, { timeout: 15000 });
+    return page.evaluate(() => window.lipmotion.stats.sessions.at(-1));
+  }));
   figures.microphone = all.map((s, k) => {
+    const session = sessions[k];
     const openings = s.openings.slice(before[k]);
     const spoken = s.phones.filter((p) => p.decided_at !== undefined && p.phone !== 'SIL');
     const f = {
       seconds: (ended[k] - started[k]) / 1000, frame_rate: frameRate(s.drawTimes, started[k], ended[k]),
+      frames_received_rate: (s.framesReceived - receivedAtStart[k]) / ((ended[k] - started[k]) / 1000),
+      server_frame_rate: session.frames / session.seconds, server_audio_per_second: session.audio_seconds / session.seconds,
+      server_cpu_per_audio_second: session.cpu_seconds / session.audio_seconds,
       delay_ms_median: percentile(s.delays, 0.5), delay_ms_p95: percentile(s.delays, 0.95),
       arrival_ms_median: percentile(s.arrivals, 0.5), arrival_ms_p95: percentile(s.arrivals, 0.95),
       phones: spoken.length, opening_range_px: Math.max(...openings) - Math.min(...openings),

@@ -312,7 +312,7 @@ TEST_F(ServeServer, VisitorsBeyondTheLimitAndFloodingVisitorsAreToldWhy) {
   ASSERT_TRUE(close);
   EXPECT_EQ(close_code(*close), 1013);
 
-  for (int k = 0; k < 400; ++k) second.send_frame(Opcode::text, R"({"type": "stop"})");
+  for (int k = 0; k < 800; ++k) second.send_frame(Opcode::text, R"({"type": "stop"})");  // beyond the burst of 400
   close = second.close_frame();
   ASSERT_TRUE(close);
   EXPECT_EQ(close_code(*close), 1008);

@@ -1,8 +1,8 @@
 // A visitor's microphone session without a socket: the embedded clip sent as the page sends it
-// (20 ms blocks of 16-bit PCM at 16 kHz), the face frames it is answered with, and when, in
-// audio time: each frame leaves as soon as the recogniser's path is decided through it and the
-// face stream's latency has passed, not when its phone ends, with the phones that the whole
-// phones sent to the page give it.
+// (10 ms blocks of 16-bit PCM at 16 kHz), the face frames it is answered with, and when, in
+// audio time: each frame leaves once the recogniser's best path is --face-lag frames past it and
+// the face stream's latency has passed, not when its phone ends, nearly always with the phone
+// that voting over the written phones gives it (exactly, with a face lag of the recogniser's).
 #include <algorithm>
 #include <cstring>
 
@@ -37,6 +37,8 @@ const SpeakerModels& shipped_models() {
   return models;
 }
 
+constexpr std::size_t kBlock = 160;  // the page's worklet's block
+
 std::string pcm_block(const std::vector<float>& samples, std::size_t at, std::size_t count) {
   std::string bytes(2 * count, '\0');
   for (std::size_t k = 0; k < count; ++k) {
@@ -46,60 +48,97 @@ std::string pcm_block(const std::vector<float>& samples, std::size_t at, std::si
   return bytes;
 }
 
-TEST(ServeVisitor, LiveFramesLeaveAsTheirPathIsDecidedWithTheWholePhonesLabels) {
-  const SpeakerModels& models = shipped_models();
-  VisitorLimits limits;
-  limits.max_messages_per_second = 100000;  // the clip is sent faster than real time
-  limits.message_burst = 100000;
-  double audio_sent = 0.0, stopped_at = -1.0;
+// A microphone session: `samples` sent 10 ms at a time, then stop; the frames, the phones and
+// the face stream's latency the visitor sent back.
+struct Session {
   std::vector<SentFrame> frames;
   std::vector<PhoneInterval> phones;
   std::size_t face_latency = 0;
-  Visitor visitor(models, limits, [&](Opcode opcode, std::string_view payload) {
+  double stopped_at = -1.0;
+};
+
+Session listen_to(const std::vector<float>& samples, VisitorLimits limits) {
+  limits.max_messages_per_second = 100000;  // the clip is sent faster than real time
+  limits.message_burst = 100000;
+  Session session;
+  double audio_sent = 0.0;
+  Visitor visitor(shipped_models(), limits, [&](Opcode opcode, std::string_view payload) {
     if (opcode == Opcode::binary && static_cast<std::uint8_t>(payload[0]) == kFaceFrame) {
       std::uint32_t index = 0;
       for (int b = 0; b < 4; ++b) index |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(payload[4 + b])) << (8 * b);
-      frames.push_back({index, static_cast<PhoneId>(static_cast<std::uint8_t>(payload[1])), stopped_at >= 0 ? stopped_at : audio_sent});
+      session.frames.push_back({index, static_cast<PhoneId>(static_cast<std::uint8_t>(payload[1])),
+                                session.stopped_at >= 0 ? session.stopped_at : audio_sent});
     } else if (opcode == Opcode::text) {
       const nlohmann::json message = nlohmann::json::parse(payload);
-      if (message["type"] == "phone") phones.push_back({parse_phone(message["phone"].get<std::string>()), message["start"], message["end"]});
-      if (message["type"] == "hello") face_latency = message["face_latency_frames"];
+      if (message["type"] == "phone")
+        session.phones.push_back({parse_phone(message["phone"].get<std::string>()), message["start"], message["end"]});
+      if (message["type"] == "hello") session.face_latency = message["face_latency_frames"];
       EXPECT_NE(message["type"], "error") << payload;
     }
     return true;
   });
   visitor.greet();
-  ASSERT_FALSE(visitor.on_message({Opcode::text, R"({"type":"listen"})"}));
-  // The clip twice: a pause between sentences and the phones after it.
-  const AudioClip clip = decode_audio(testing::sample_video("bbie9s"), kPageSampleRate);
+  EXPECT_FALSE(visitor.on_message({Opcode::text, R"({"type":"listen"})"}));
+  for (std::size_t at = 0; at + kBlock <= samples.size(); at += kBlock) {
+    audio_sent = static_cast<double>(at + kBlock) / kPageSampleRate;
+    EXPECT_FALSE(visitor.on_message({Opcode::binary, pcm_block(samples, at, kBlock)}));
+  }
+  session.stopped_at = audio_sent;
+  EXPECT_FALSE(visitor.on_message({Opcode::text, R"({"type":"stop"})"}));
+  for (std::size_t k = 0; k < session.frames.size(); ++k) EXPECT_EQ(session.frames[k].index, static_cast<std::int64_t>(k));
+  return session;
+}
+
+// The clip twice: a pause between sentences and the phones after it.
+std::vector<float> clip_twice(const std::string& id) {
+  const AudioClip clip = decode_audio(testing::sample_video(id), kPageSampleRate);
   std::vector<float> samples = clip.samples;
   samples.insert(samples.end(), clip.samples.begin(), clip.samples.end());
-  for (std::size_t at = 0; at + 320 <= samples.size(); at += 320) {
-    audio_sent = static_cast<double>(at + 320) / kPageSampleRate;
-    ASSERT_FALSE(visitor.on_message({Opcode::binary, pcm_block(samples, at, 320)}));
-  }
-  stopped_at = audio_sent;
-  ASSERT_FALSE(visitor.on_message({Opcode::text, R"({"type":"stop"})"}));
+  return samples;
+}
 
-  // Every frame, in order, with the phone that voting over the whole phones gives it.
-  const FrameRate fps = models.fps;
-  ASSERT_GT(frames.size(), 140u);
-  const std::vector<PhoneId> labels = label_frames(phones, fps, frames.size());
+// The frames whose phone is not the one voting over the written phones gives them.
+std::size_t revised_frames(const Session& session) {
+  const std::vector<PhoneId> labels = label_frames(session.phones, shipped_models().fps, session.frames.size());
+  std::size_t revised = 0;
+  for (std::size_t k = 0; k < session.frames.size(); ++k) revised += session.frames[k].phone != labels[k];
+  return revised;
+}
+
+TEST(ServeVisitor, LiveFramesLeaveSoonAfterTheirSound) {
+  const VisitorLimits limits;
+  const Session session = listen_to(clip_twice("bbie9s"), limits);
+  ASSERT_GT(session.frames.size(), 140u);
+  const FrameRate fps = shipped_models().fps;
   std::vector<double> delays;
-  for (std::size_t k = 0; k < frames.size(); ++k) {
-    ASSERT_EQ(frames[k].index, static_cast<std::int64_t>(k));
-    EXPECT_EQ(frames[k].phone, labels[k]) << "frame " << k;
-    if (frames[k].audio_sent < stopped_at) delays.push_back(frames[k].audio_sent - fps.frame_time(static_cast<std::int64_t>(k)));
-  }
-  // A frame needs its own 40 ms, the features' 65 ms and the page's 20 ms block; then the
-  // recogniser's path to converge (at most its lag) and, for a phone the face stream rewrites
-  // from the ones after it, that stream's latency. Waiting for whole phones, the median was
-  // higher by the phones' own length.
+  for (std::size_t k = 0; k < session.frames.size(); ++k)
+    if (session.frames[k].audio_sent < session.stopped_at)
+      delays.push_back(session.frames[k].audio_sent - fps.frame_time(static_cast<std::int64_t>(k)));
+  // A frame needs its own 40 ms, the features' 65 ms and the page's block; then the face's lag
+  // behind the newest recognised frame and, for a phone the face stream rewrites from the ones
+  // after it, that stream's latency. Waiting for whole phones, the median was higher by the
+  // phones' own length, and the worst by the recogniser's lag.
   ASSERT_GT(delays.size(), 120u);
   std::sort(delays.begin(), delays.end());
-  const double own = fps.frame_duration() + 0.065 + 0.02;
-  EXPECT_LE(delays.back(), own + fps.frame_duration() * static_cast<double>(face_latency) + limits.recognizer_lag_frames * 0.01 + 1e-9);
-  EXPECT_LE(delays[delays.size() / 2], own + 0.03 + 1e-9) << "median " << delays[delays.size() / 2] << " s";
+  const double own = fps.frame_duration() + 0.065 + static_cast<double>(kBlock) / kPageSampleRate + limits.face_lag_frames * 0.01;
+  EXPECT_LE(delays.back(), own + fps.frame_duration() * static_cast<double>(session.face_latency) + 1e-9);
+  EXPECT_LE(delays[delays.size() / 2], own + 0.01 + 1e-9) << "median " << delays[delays.size() / 2] << " s";
+  // The best path this close behind the voice is nearly always what the decided path says.
+  EXPECT_LE(revised_frames(session), session.frames.size() / 50) << "of " << session.frames.size();
+}
+
+TEST(ServeVisitor, AFaceLagOfTheRecognisersLagGivesTheWrittenPhonesExactly) {
+  VisitorLimits limits;
+  limits.face_lag_frames = limits.recognizer_lag_frames;
+  for (const std::string id : {"bbie9s", "lbbk6p"}) {
+    const Session session = listen_to(clip_twice(id), limits);
+    ASSERT_GT(session.frames.size(), 140u) << id;
+    EXPECT_EQ(revised_frames(session), 0u) << id;
+  }
+  // With no lag at all the newest frame's best path is sometimes revised.
+  limits.face_lag_frames = 0;
+  const Session eager = listen_to(clip_twice("bbie9s"), limits);
+  EXPECT_GT(revised_frames(eager), 0u);
 }
 
 }  // namespace

@@ -6,7 +6,7 @@
 const $ = (id) => document.getElementById(id);
 const stats = {
   ready: false, mode: null, clickAt: 0, firstSoundMs: null, firstFrameMs: null, framesReceived: 0, framesDrawn: 0,
-  drawTimes: [], drawMs: [], delays: [], arrivals: [], openings: [], phones: [], errors: [], done: 0,
+  drawTimes: [], drawMs: [], delays: [], arrivals: [], openings: [], phones: [], errors: [], done: 0, sessions: [],
 };
 window.lipmotion = { stats };
 
@@ -175,6 +175,7 @@ function onText(message) {
       break;
     case 'done':
       stats.done += 1;
+      if (message.audio_seconds !== undefined) stats.sessions.push(message);  // a microphone session's figures
       if (speech) speech.total = message.frames;
       break;
     case 'error':
@@ -283,15 +284,16 @@ async function startListening() {
   $('mic').textContent = 'Stop the microphone';
 }
 
-// A live frame is drawn at its sound's time plus the playout delay: the 95th percentile of the
-// last frames' arrival delays, so that the face moves at an even frame rate although the
-// recogniser decides phones in bursts.
+// A live frame is drawn at its sound's time plus the playout delay: this quantile of the last
+// frames' arrival delays (and 10 ms), so that the face moves at an even frame rate although
+// frames arrive unevenly; a frame later than that is drawn as soon as it arrives.
+const PLAYOUT_QUANTILE = Number(new URLSearchParams(location.search).get('playout') ?? 0.75);
 function onLiveFrame(index, parameters) {
   if (listening.first === null) return;
   const arrival = (listening.context.currentTime - soundTime(index)) * 1000;
   stats.arrivals.push(arrival);
   const recent = stats.arrivals.slice(-100).sort((a, b) => a - b);
-  listening.delay = Math.min(0.5, Math.max(0.04, recent[Math.floor(0.95 * (recent.length - 1))] / 1000 + 0.01));
+  listening.delay = Math.min(0.5, Math.max(0.04, recent[Math.floor(PLAYOUT_QUANTILE * (recent.length - 1))] / 1000 + 0.01));
   listening.frames.set(index, parameters);
 }
 

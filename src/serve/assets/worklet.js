@@ -1,9 +1,9 @@
-// The microphone's samples, 20 ms at a time as 16-bit PCM, with the audio clock's frame of the
+// The microphone's samples, 10 ms at a time as 16-bit PCM, with the audio clock's frame of the
 // first sample of each block (the context runs at the 16 kHz the server takes).
 class Capture extends AudioWorkletProcessor {
   constructor() {
     super();
-    this.block = new Int16Array(320);
+    this.block = new Int16Array(160);
     this.filled = 0;
     this.first = 0;
   }
@@ -16,7 +16,7 @@ class Capture extends AudioWorkletProcessor {
       this.block[this.filled++] = v < 0 ? v * 32768 : v * 32767;
       if (this.filled === this.block.length) {
         this.port.postMessage({ first: this.first, samples: this.block.buffer }, [this.block.buffer]);
-        this.block = new Int16Array(320);
+        this.block = new Int16Array(160);
         this.filled = 0;
       }
     }
