@@ -7,7 +7,8 @@
 //
 //   node tests/browser/serve.test.mjs --lipmotion build/lipmotion --source . --work /tmp/dir
 //        [--listen-seconds 8] [--screenshot docs/figures/serve.png] [--figures out.json]
-//        [--serve-args '--plain --lag 5'] [--visitors 4] [--min-frame-rate 10]
+//        [--serve-args '--plain --lag 5'] [--visitors 4] [--min-frame-rate 10] [--max-delay-median 300]
+//        [--playout 0.95]
 //
 // With --visitors N, N pages listen at once and the server's resident memory is sampled every
 // 10 s (figures.memory_kib) to show whether it grows.
@@ -28,12 +29,18 @@ const work = path.resolve(args.work ?? path.join('/tmp', `lipmotion-serve-browse
 const chromium = args.chromium ?? '/usr/bin/chromium';
 const listenSeconds = Number(args['listen-seconds'] ?? 8);
 const visitors = Number(args.visitors ?? 1);  // pages listening at once
-// The frame rate below which the test fails: low, because the suite runs on shared, loaded cores
-// (the figures printed are what docs/SERVE.md reports).
+// The page's frame rate and mouth-to-sound delay beyond which the test fails: looser than the
+// targets (25 frames/s, a median of 150 ms), because the suite runs on shared, loaded cores where
+// the page's own thread is late (the figures printed are what docs/SERVE.md reports). The
+// server's own frame rate per visitor is held to the target.
 const minFrameRate = Number(args['min-frame-rate'] ?? 10);
+const maxDelayMedian = Number(args['max-delay-median'] ?? 300);
+const minServerFrameRate = 24;
 const check = (condition, what) => checkQuietly(condition, what, { quiet: false });
 const clip = 'bbie9s';
 const serveArgs = (args['serve-args'] ?? '').split(' ').filter((a) => a !== '');
+// The page's playout quantile (app.js, PLAYOUT_QUANTILE), when not its own.
+const pageQuery = args.playout ? `?playout=${Number(args.playout)}` : '';
 
 // The GRID clip's sound as the WAV file Chromium's fake microphone plays (in a loop).
 function microphoneWav() {
@@ -139,6 +146,10 @@ async function microphone(pages, figures, serverPid) {
     check(f.frame_rate > minFrameRate, `the face moved at ${f.frame_rate.toFixed(1)} frames/s (at least ${minFrameRate})`);
     check(f.opening_range_px > 2, `the mouth moved with the voice (${f.opening_range_px.toFixed(1)} px)`);
     check(f.delay_ms_p95 < 1000, `the mouth followed the voice within a second (p95 ${f.delay_ms_p95.toFixed(0)} ms)`);
+    check(f.delay_ms_median <= maxDelayMedian, `the mouth's median delay behind the voice was ${f.delay_ms_median.toFixed(0)} ms (at most ${maxDelayMedian}; target 150)`);
+    check(f.server_audio_per_second > 0.95, `the page sent the microphone in real time (${f.server_audio_per_second.toFixed(3)} s a second)`);
+    check(f.server_frame_rate >= minServerFrameRate,
+          `the server sent ${f.server_frame_rate.toFixed(1)} frames/s to this visitor (at least ${minServerFrameRate})`);
     return f;
   });
   figures.memory_kib = memory;
@@ -169,7 +180,7 @@ async function main() {
         await context.grantPermissions(['microphone'], { origin: address.replace(/\/$/, '') });
         const page = await context.newPage();
         page.on('pageerror', (error) => check(false, `a script error on the page: ${error.message}`));
-        await page.goto(address);
+        await page.goto(address + pageQuery);
         await page.waitForFunction(() => window.lipmotion && window.lipmotion.stats.ready, null, { timeout: 20000 });
         pages.push(page);
       }
