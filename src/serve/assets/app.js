@@ -285,15 +285,16 @@ async function startListening() {
 }
 
 // A live frame is drawn at its sound's time plus the playout delay: this quantile of the last
-// frames' arrival delays (and 10 ms), so that the face moves at an even frame rate although
-// frames arrive unevenly; a frame later than that is drawn as soon as it arrives.
-const PLAYOUT_QUANTILE = Number(new URLSearchParams(location.search).get('playout') ?? 0.75);
+// frames' arrival delays, so that the face moves at an even frame rate although frames arrive
+// unevenly; a frame later than that is drawn as soon as it arrives. (`?playout=0.95` on the
+// page's address trades delay for evenness.)
+const PLAYOUT_QUANTILE = Number(new URLSearchParams(location.search).get('playout') ?? 0.5);
 function onLiveFrame(index, parameters) {
   if (listening.first === null) return;
   const arrival = (listening.context.currentTime - soundTime(index)) * 1000;
   stats.arrivals.push(arrival);
   const recent = stats.arrivals.slice(-100).sort((a, b) => a - b);
-  listening.delay = Math.min(0.5, Math.max(0.04, recent[Math.floor(PLAYOUT_QUANTILE * (recent.length - 1))] / 1000 + 0.01));
+  listening.delay = Math.min(0.5, Math.max(0.04, recent[Math.floor(PLAYOUT_QUANTILE * (recent.length - 1))] / 1000));
   listening.frames.set(index, parameters);
 }
 
