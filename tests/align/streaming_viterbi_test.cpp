@@ -77,8 +77,9 @@ struct TinyLoop {
 };
 
 // The best state path by listing every one: log-probability of initial arc, arcs, final arc and
-// emissions (the best arc when junctions give several between two nodes).
-double brute_force_best(const HmmGraph& graph, const RowMatrix& e, std::vector<int>& best_path) {
+// emissions (the best arc when junctions give several between two nodes). Without `to_an_end`,
+// the best path that may go on (no final arc).
+double brute_force_best(const HmmGraph& graph, const RowMatrix& e, std::vector<int>& best_path, bool to_an_end = true) {
   const int N = graph.node_count();
   const auto T = static_cast<int>(e.rows());
   Eigen::MatrixXd arc = Eigen::MatrixXd::Constant(N, N, kLogZero);
@@ -91,7 +92,7 @@ double brute_force_best(const HmmGraph& graph, const RowMatrix& e, std::vector<i
   std::function<void(int, double)> extend = [&](int t, double so_far) {
     if (so_far == kLogZero) return;
     if (t == T) {
-      const double total = so_far + final_[path.back()];
+      const double total = so_far + (to_an_end ? final_[path.back()] : 0.0);
       if (total > best) best = total, best_path = path;
       return;
     }
@@ -127,6 +128,38 @@ TEST(StreamingViterbi, UnboundedLagDecidesTheBruteForceBestPath) {
     for (const DecodedSegment& s : live) live_phones.insert(live_phones.end(), static_cast<std::size_t>(s.end_frame - s.first_frame), s.segment.phone);
     for (std::size_t t = 0; t < best_path.size(); ++t)
       EXPECT_EQ(live_phones[t], loop.graph.segments[loop.graph.nodes[best_path[t]].segment].phone) << seed << " frame " << t;
+  }
+}
+
+TEST(StreamingViterbi, TheBestPathSoFarIsTheBruteForceBestOfThePrefix) {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const TinyLoop loop(seed);
+    const int N = loop.graph.node_count();
+    std::mt19937 rng(200 + seed);
+    std::normal_distribution<double> normal(0.0, 2.0);
+    const RowMatrix e = RowMatrix::NullaryExpr(7, N, [&]() { return normal(rng); });
+    for (const int lag : {1, 100}) {
+      StreamingViterbi viterbi(loop.graph, lag);
+      std::vector<DecodedSegment> decided;
+      std::vector<int> nodes;
+      for (Eigen::Index t = 0; t < e.rows(); ++t) {
+        viterbi.step({e.row(t).data(), static_cast<std::size_t>(N)}, decided);
+        viterbi.best_path(t, nodes);
+        ASSERT_EQ(static_cast<std::int64_t>(nodes.size()), t + 1 - viterbi.decided_frames()) << seed << " " << t;
+        if (lag == 100) {
+          // Nothing forced: the best path so far is the best of all the prefix's state paths.
+          std::vector<int> best;
+          ASSERT_GT(brute_force_best(loop.graph, e.topRows(t + 1), best, false), kLogZero);
+          for (std::size_t i = 0; i < nodes.size(); ++i)
+            EXPECT_EQ(nodes[i], best[static_cast<std::size_t>(viterbi.decided_frames()) + i]) << seed << " frame " << t;
+        }
+        // Asking for frames before the decided ones or beyond the newest gives nothing.
+        viterbi.best_path(viterbi.decided_frames() - 1, nodes);
+        EXPECT_TRUE(nodes.empty());
+        viterbi.best_path(t + 1, nodes);
+        EXPECT_TRUE(nodes.empty());
+      }
+    }
   }
 }
 
