@@ -111,6 +111,7 @@ async function microphone(pages, figures, serverPid) {
   await Promise.all(pages.map((page) => page.waitForFunction(() => window.lipmotion.stats.delays.length > 0, null, { timeout: 15000 })));
   const started = await Promise.all(pages.map((page) => page.evaluate(() => performance.now())));
   const receivedAtStart = await Promise.all(pages.map((page) => page.evaluate(() => window.lipmotion.stats.framesReceived)));
+  const callbacksAtStart = await Promise.all(pages.map((page) => page.evaluate(() => window.lipmotion.stats.callbacks)));
   const memory = [];
   for (let waited = 0; waited < listenSeconds; waited += 10) {
     memory.push(residentKib(serverPid));
@@ -133,6 +134,8 @@ async function microphone(pages, figures, serverPid) {
     const f = {
       seconds: (ended[k] - started[k]) / 1000, frame_rate: frameRate(s.drawTimes, started[k], ended[k]),
       frames_received_rate: (s.framesReceived - receivedAtStart[k]) / ((ended[k] - started[k]) / 1000),
+      animation_callback_rate: (s.callbacks - callbacksAtStart[k]) / ((ended[k] - started[k]) / 1000),
+      frames_drawn_late: s.delays.filter((d) => d > 2 * percentile(s.delays, 0.5)).length / Math.max(1, s.delays.length),
       server_frame_rate: session.frames / session.seconds, server_audio_per_second: session.audio_seconds / session.seconds,
       server_cpu_per_audio_second: session.cpu_seconds / session.audio_seconds,
       delay_ms_median: percentile(s.delays, 0.5), delay_ms_p95: percentile(s.delays, 0.95),

@@ -6,7 +6,7 @@
 const $ = (id) => document.getElementById(id);
 const stats = {
   ready: false, mode: null, clickAt: 0, firstSoundMs: null, firstFrameMs: null, framesReceived: 0, framesDrawn: 0,
-  drawTimes: [], drawMs: [], delays: [], arrivals: [], openings: [], phones: [], errors: [], done: 0, sessions: [],
+  drawTimes: [], drawMs: [], delays: [], arrivals: [], openings: [], phones: [], errors: [], done: 0, sessions: [], callbacks: 0,
 };
 window.lipmotion = { stats };
 
@@ -236,6 +236,7 @@ function showFigures() {
 }
 
 function animate() {
+  stats.callbacks += 1;  // the page's animation callbacks: how often it could draw
   if (speech && speech.start !== null) {
     const index = Math.floor((playback.currentTime - speech.start) * hello.fps);
     if (index >= 0 && index !== speech.drawn && speech.frames.has(index)) {
