@@ -390,6 +390,8 @@ TEST(ServeCli, RefusesBadOptionsWithOneLine) {
   EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--max-upload", "0"}), "--max-upload", 2));
   EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--max-visitors", "0"}), "--max-visitors", 2));
   EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--lag", "0"}), "--lag", 2));
+  EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--face-lag", "-1"}), "--face-lag", 2));
+  EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--face-lag", "201"}), "--face-lag", 2));
   EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--speaker", "/nonexistent/speaker", "--port", "0"}), "/nonexistent/speaker", 1));
   const CliResult help = run_cli({"serve", "--help"});
   EXPECT_EQ(help.exit_code, 0);
