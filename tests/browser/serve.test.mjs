@@ -7,7 +7,8 @@
 //
 //   node tests/browser/serve.test.mjs --lipmotion build/lipmotion --source . --work /tmp/dir
 //        [--listen-seconds 8] [--screenshot docs/figures/serve.png] [--figures out.json]
-//        [--serve-args '--plain --lag 5'] [--visitors 4] [--min-frame-rate 10]
+//        [--serve-args '--plain --lag 5'] [--visitors 4] [--min-frame-rate 10] [--max-delay-median 300]
+//        [--playout 0.95]
 //
 // With --visitors N, N pages listen at once and the server's resident memory is sampled every
 // 10 s (figures.memory_kib) to show whether it grows.
@@ -28,12 +29,18 @@ const work = path.resolve(args.work ?? path.join('/tmp', `lipmotion-serve-browse
 const chromium = args.chromium ?? '/usr/bin/chromium';
 const listenSeconds = Number(args['listen-seconds'] ?? 8);
 const visitors = Number(args.visitors ?? 1);  // pages listening at once
-// The frame rate below which the test fails: low, because the suite runs on shared, loaded cores
-// (the figures printed are what docs/SERVE.md reports).
+// The page's frame rate and mouth-to-sound delay beyond which the test fails: looser than the
+// targets (25 frames/s, a median of 150 ms), because the suite runs on shared, loaded cores where
+// the page's own thread is late (the figures printed are what docs/SERVE.md reports). The
+// server's own frame rate per visitor is held to the target.
 const minFrameRate = Number(args['min-frame-rate'] ?? 10);
+const maxDelayMedian = Number(args['max-delay-median'] ?? 300);
+const minServerFrameRate = 24;
 const check = (condition, what) => checkQuietly(condition, what, { quiet: false });
 const clip = 'bbie9s';
 const serveArgs = (args['serve-args'] ?? '').split(' ').filter((a) => a !== '');
+// The page's playout quantile (app.js, PLAYOUT_QUANTILE), when not its own.
+const pageQuery = args.playout ? `?playout=${Number(args.playout)}` : '';
 
 // The GRID clip's sound as the WAV file Chromium's fake microphone plays (in a loop).
 function microphoneWav() {
@@ -103,6 +110,8 @@ async function microphone(pages, figures, serverPid) {
   await Promise.all(pages.map((page) => page.click('#mic')));
   await Promise.all(pages.map((page) => page.waitForFunction(() => window.lipmotion.stats.delays.length > 0, null, { timeout: 15000 })));
   const started = await Promise.all(pages.map((page) => page.evaluate(() => performance.now())));
+  const receivedAtStart = await Promise.all(pages.map((page) => page.evaluate(() => window.lipmotion.stats.framesReceived)));
+  const callbacksAtStart = await Promise.all(pages.map((page) => page.evaluate(() => window.lipmotion.stats.callbacks)));
   const memory = [];
   for (let waited = 0; waited < listenSeconds; waited += 10) {
     memory.push(residentKib(serverPid));
@@ -112,11 +121,23 @@ async function microphone(pages, figures, serverPid) {
   const ended = await Promise.all(pages.map((page) => page.evaluate(() => performance.now())));
   const all = await Promise.all(pages.map((page) => page.evaluate(() => window.lipmotion.stats)));
   await Promise.all(pages.map((page) => page.click('#mic')));
+  // The server's own account of each session (its done message): frames sent, audio received,
+  // wall time and the visitor thread's CPU time recognising.
+  const sessions = await Promise.all(pages.map(async (page) => {
+    await page.waitForFunction(() => window.lipmotion.stats.sessions.length > 0, null, { timeout: 15000 });
+    return page.evaluate(() => window.lipmotion.stats.sessions.at(-1));
+  }));
   figures.microphone = all.map((s, k) => {
+    const session = sessions[k];
     const openings = s.openings.slice(before[k]);
     const spoken = s.phones.filter((p) => p.decided_at !== undefined && p.phone !== 'SIL');
     const f = {
       seconds: (ended[k] - started[k]) / 1000, frame_rate: frameRate(s.drawTimes, started[k], ended[k]),
+      frames_received_rate: (s.framesReceived - receivedAtStart[k]) / ((ended[k] - started[k]) / 1000),
+      animation_callback_rate: (s.callbacks - callbacksAtStart[k]) / ((ended[k] - started[k]) / 1000),
+      frames_drawn_late: s.delays.filter((d) => d > 2 * percentile(s.delays, 0.5)).length / Math.max(1, s.delays.length),
+      server_frame_rate: session.frames / session.seconds, server_audio_per_second: session.audio_seconds / session.seconds,
+      server_cpu_per_audio_second: session.cpu_seconds / session.audio_seconds,
       delay_ms_median: percentile(s.delays, 0.5), delay_ms_p95: percentile(s.delays, 0.95),
       arrival_ms_median: percentile(s.arrivals, 0.5), arrival_ms_p95: percentile(s.arrivals, 0.95),
       phones: spoken.length, opening_range_px: Math.max(...openings) - Math.min(...openings),
@@ -128,6 +149,10 @@ async function microphone(pages, figures, serverPid) {
     check(f.frame_rate > minFrameRate, `the face moved at ${f.frame_rate.toFixed(1)} frames/s (at least ${minFrameRate})`);
     check(f.opening_range_px > 2, `the mouth moved with the voice (${f.opening_range_px.toFixed(1)} px)`);
     check(f.delay_ms_p95 < 1000, `the mouth followed the voice within a second (p95 ${f.delay_ms_p95.toFixed(0)} ms)`);
+    check(f.delay_ms_median <= maxDelayMedian, `the mouth's median delay behind the voice was ${f.delay_ms_median.toFixed(0)} ms (at most ${maxDelayMedian}; target 150)`);
+    check(f.server_audio_per_second > 0.95, `the page sent the microphone in real time (${f.server_audio_per_second.toFixed(3)} s a second)`);
+    check(f.server_frame_rate >= minServerFrameRate,
+          `the server sent ${f.server_frame_rate.toFixed(1)} frames/s to this visitor (at least ${minServerFrameRate})`);
     return f;
   });
   figures.memory_kib = memory;
@@ -158,7 +183,7 @@ async function main() {
         await context.grantPermissions(['microphone'], { origin: address.replace(/\/$/, '') });
         const page = await context.newPage();
         page.on('pageerror', (error) => check(false, `a script error on the page: ${error.message}`));
-        await page.goto(address);
+        await page.goto(address + pageQuery);
         await page.waitForFunction(() => window.lipmotion && window.lipmotion.stats.ready, null, { timeout: 20000 });
         pages.push(page);
       }
