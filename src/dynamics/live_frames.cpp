@@ -32,7 +32,7 @@ void LiveFrames::push_completed() {
   for (const PhoneId phone : completed_) {
     if (phone == kNoPhone) {
       completed_.clear();
-      throw Error(fmt::format("frame {} (t = {:.3f} s) is covered by no phone (the labels have a gap)", pushed_,
+      throw Error(fmt::format("frame {} (t = {:.3f} s) has no phone (the labels have a gap there)", pushed_,
                               fps_.frame_time(static_cast<std::int64_t>(pushed_))));
     }
     stream_->push(phone);

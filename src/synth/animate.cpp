@@ -18,7 +18,7 @@
 #include "core/log.hpp"
 #include "core/speaker_locator.hpp"
 #include "core/text.hpp"
-#include "dynamics/frame_voter.hpp"
+#include "dynamics/live_frames.hpp"
 #include "dynamics/model.hpp"
 #include "face/aam_model.hpp"
 #include "face/head_motion.hpp"
@@ -40,29 +40,29 @@ double seconds_since(Clock::time_point start) {
 }
 
 // Speech in, face frames out as soon as the model can give them: eSpeak's final phone
-// intervals are voted into frames (docs/FORMATS.md#frame-labelling-by-voting), each frame's phone goes into the model's
-// stream, and whatever frames the stream releases are kept (and written to the track file).
+// intervals go into the live frame stream (dynamics::LiveFrames, as for `stream` and the C
+// library), and whatever frames it releases are kept (and written to the track file).
 class FaceFrameSink final : public SpeechSink {
  public:
   // `flush`: the stream to flush after every row (standard output, for a live consumer).
   FaceFrameSink(const dynamics::DynamicsModel& model, dynamics::Generation generation, FrameRate fps,
                 TrackWriter* writer, std::ostream* flush, Clock::time_point start)
-      : voter_(fps), stream_(model.stream(generation)), writer_(writer), flush_(flush), frame_(model.dim()), start_(start) {
+      : frames_(model, fps, generation), writer_(writer), flush_(flush), frame_(model.dim()), start_(start) {
     track_.fps = fps;
   }
 
   void start(int sample_rate) override { sample_rate_ = sample_rate; }
   void audio(std::span<const std::int16_t> samples) override { samples_.insert(samples_.end(), samples.begin(), samples.end()); }
   void phones(std::span<const PhoneInterval> intervals) override {
-    for (const PhoneInterval& interval : intervals) voter_.add(interval, completed_);
-    drain();
+    for (const PhoneInterval& interval : intervals) {
+      frames_.add(interval);
+      pop_ready();
+    }
   }
 
   // No more speech: the last frames.
   void finish() {
-    voter_.finish(completed_);
-    drain();
-    stream_->finish();
+    frames_.finish();
     pop_ready();
   }
 
@@ -78,23 +78,10 @@ class FaceFrameSink final : public SpeechSink {
   std::optional<double> first_frame_seconds() const { return first_frame_; }
 
  private:
-  void drain() {
-    for (const PhoneId phone : completed_) {
-      // eSpeak's and the aligner's phones cover the speech without gaps; a given alignment may not.
-      if (phone == kNoPhone)
-        throw Error(fmt::format("frame {} (t = {:.3f} s) has no phone (the alignment has a gap there)", pushed_,
-                                track_.fps.frame_time(pushed_)));
-      stream_->push(phone);
-      waiting_.push_back(phone);
-      ++pushed_;
-      pop_ready();
-    }
-    completed_.clear();
-  }
   void pop_ready() {
-    while (stream_->pop(frame_.data())) {
+    PhoneId phone = kNoPhone;
+    while (frames_.pop(phone, frame_.data())) {
       if (!first_frame_) first_frame_ = seconds_since(start_);
-      const PhoneId phone = waiting_[track_.phones.size()];
       if (writer_ != nullptr) writer_->write(track_.phones.size(), phone, frame_.data());
       if (flush_ != nullptr) flush_->flush();
       track_.phones.push_back(phone);
@@ -102,15 +89,11 @@ class FaceFrameSink final : public SpeechSink {
     }
   }
 
-  dynamics::FrameVoter voter_;
-  std::unique_ptr<dynamics::FrameStream> stream_;
+  dynamics::LiveFrames frames_;
   TrackWriter* writer_;
   std::ostream* flush_;
   Eigen::VectorXd frame_;
   Clock::time_point start_;
-  std::vector<PhoneId> completed_;
-  std::vector<PhoneId> waiting_;  // every frame's phone, in order
-  std::size_t pushed_ = 0;
   std::vector<double> rows_;
   Track track_;
   int sample_rate_ = 0;
