@@ -39,7 +39,7 @@ Runner setup(CLI::App& app) {
   add_speaker_option(app, options->speaker);
   app.add_option("--model", options->model,
                  "Dynamics model: a file from lipmotion train, or a kind (dpds, slds …) of the speaker's (default: the speaker's)");
-  app.add_option("--aam", options->aam, "Face model for the video (default: the speaker's)");
+  app.add_option("--aam", options->aam, "Face model for the video, and whose mouth shapes map another language's phonemes (default: the speaker's)");
   app.add_option("--fps", *fps, "Frame rate of the track and video (25, 30000/1001 …)")->capture_default_str();
   app.add_option("-o,--output", options->video_output, "The video with sound (.mp4, or any container FFmpeg writes)");
   app.add_option("--track-out", options->track_output, "The face parameters, one row per frame (*.track.csv; - for standard output, a row flushed per frame)");

@@ -79,9 +79,9 @@ Articulation mean(const Articulation& a, const Articulation& b) {
   return m;
 }
 
-std::array<Articulation, kPhoneCount> build_table() {
+PhoneArticulations build_table() {
   static_assert(kTable[4].phone == "AW" && kTable[25].phone == "OY" && kTable[38].phone == "ZH");
-  std::array<Articulation, kPhoneCount> table{};
+  PhoneArticulations table{};
   for (std::size_t p = 0; p < kPhoneCount; ++p) table[p] = kTable[p].articulation;
   for (const auto& [diphthong, first, second] : kDiphthongs) table[diphthong] = mean(table[first], table[second]);
   return table;
@@ -178,7 +178,8 @@ std::array<bool, kPhoneCount> all_phones() {
   return all;
 }
 
-std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds, const std::array<bool, kPhoneCount>& available) {
+std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds, const std::array<bool, kPhoneCount>& available,
+                                    const PhoneArticulations& table) {
   const auto is_vowel = [](const Articulation& a) { return a.stricture == 1.0 && !a.silent; };
   std::array<bool, kPhoneCount> speech = available;
   speech[kSilence] = speech[kBreath] = false;
@@ -193,14 +194,15 @@ std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds, const 
   std::vector<std::pair<PhoneId, std::size_t>> last(n + 1);
   cost[0] = 0.0;
   for (std::size_t i = 1; i <= n; ++i) {
-    const PhoneId single = *nearest_phone(sounds[i - 1], is_vowel(sounds[i - 1]) && any_monophthong ? monophthongs : speech);
-    cost[i] = cost[i - 1] + articulatory_distance(sounds[i - 1], articulation(single)) + kPhoneChangeCost;
+    const PhoneId single =
+        *nearest_phone(sounds[i - 1], is_vowel(sounds[i - 1]) && any_monophthong ? monophthongs : speech, table);
+    cost[i] = cost[i - 1] + articulatory_distance(sounds[i - 1], table[single]) + kPhoneChangeCost;
     last[i] = {single, 1};
     if (i < 2 || !is_vowel(sounds[i - 2]) || !is_vowel(sounds[i - 1])) continue;
     for (const auto& [diphthong, first, second] : kDiphthongs) {
       if (!speech[diphthong]) continue;
-      const double c = cost[i - 2] + articulatory_distance(sounds[i - 2], articulation(first)) +
-                       articulatory_distance(sounds[i - 1], articulation(second)) + kPhoneChangeCost;
+      const double c = cost[i - 2] + articulatory_distance(sounds[i - 2], table[first]) +
+                       articulatory_distance(sounds[i - 1], table[second]) + kPhoneChangeCost;
       if (c < cost[i]) {
         cost[i] = c;
         last[i] = {diphthong, 2};
@@ -214,10 +216,12 @@ std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds, const 
   return phones;
 }
 
-const Articulation& articulation(PhoneId phone) {
-  static const std::array<Articulation, kPhoneCount> table = build_table();
-  return table[phone < kPhoneCount ? phone : kSilence];
+const PhoneArticulations& phone_articulations() {
+  static const PhoneArticulations table = build_table();
+  return table;
 }
+
+const Articulation& articulation(PhoneId phone) { return phone_articulations()[phone < kPhoneCount ? phone : kSilence]; }
 
 double articulatory_distance(const Articulation& a, const Articulation& b) {
   const auto differ = [](bool x, bool y) { return x != y ? 1.0 : 0.0; };
@@ -227,12 +231,13 @@ double articulatory_distance(const Articulation& a, const Articulation& b) {
          1.5 * differ(a.rhotic, b.rhotic) + 5.0 * differ(a.silent, b.silent);
 }
 
-std::optional<PhoneId> nearest_phone(const Articulation& target, const std::array<bool, kPhoneCount>& available) {
+std::optional<PhoneId> nearest_phone(const Articulation& target, const std::array<bool, kPhoneCount>& available,
+                                     const PhoneArticulations& table) {
   std::optional<PhoneId> best;
   double best_distance = 0.0;
   for (std::size_t p = 0; p < kPhoneCount; ++p) {
     if (!available[p]) continue;
-    const double distance = articulatory_distance(target, articulation(static_cast<PhoneId>(p)));
+    const double distance = articulatory_distance(target, table[p]);
     if (!best || distance < best_distance) {
       best = static_cast<PhoneId>(p);
       best_distance = distance;

@@ -36,13 +36,18 @@ struct Articulation {
 // The table of docs/PHONES.md (a diphthong: the mean of its two parts).
 const Articulation& articulation(PhoneId phone);
 
+// Every phone's articulation, by id: the table above, or a speaker's own (synth/face_phones.hpp).
+using PhoneArticulations = std::array<Articulation, kPhoneCount>;
+const PhoneArticulations& phone_articulations();
+
 // Weighted L1 distance: place, stricture, openness and rounding weigh most, being what the
 // lips and jaw show; voicing least, being invisible.
 double articulatory_distance(const Articulation& a, const Articulation& b);
 
-// The phone nearest `target` among those with available[phone] set (ties: the lower id);
-// nullopt when none is available.
-std::optional<PhoneId> nearest_phone(const Articulation& target, const std::array<bool, kPhoneCount>& available);
+// The phone nearest `target` among those with available[phone] set (ties: the lower id), each
+// phone as `table` has it; nullopt when none is available.
+std::optional<PhoneId> nearest_phone(const Articulation& target, const std::array<bool, kPhoneCount>& available,
+                                     const PhoneArticulations& table = phone_articulations());
 
 // A vowel (stricture 1), or a glide W or Y whose open tract the preceding HH already takes.
 bool is_vocalic(PhoneId phone);
@@ -74,8 +79,10 @@ Articulation vowel(Height height, Backness backness, bool rounded);
 // nearest phone (a vowel its nearest monophthong), and two vowels in a row may become one
 // diphthong phone instead, when its two parts lie nearer them than a pair of phones does once
 // the cost of a phone's movement is counted (kPhoneChangeCost). Repeats of a phone merge (a
-// long vowel written twice). Empty for no sounds, or no speech phone available.
-std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds, const std::array<bool, kPhoneCount>& available);
+// long vowel written twice). Each phone as `table` has it. Empty for no sounds, or no speech
+// phone available.
+std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds, const std::array<bool, kPhoneCount>& available,
+                                    const PhoneArticulations& table = phone_articulations());
 
 // Every phone available.
 std::array<bool, kPhoneCount> all_phones();

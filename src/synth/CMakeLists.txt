@@ -11,6 +11,7 @@ add_library(lipmotion_synth STATIC
   espeak_mnemonic.cpp
   espeak_phones.cpp
   event_aligner.cpp
+  face_phones.cpp
   say.cpp
   speech.cpp
   wav_file.cpp)

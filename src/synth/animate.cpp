@@ -26,6 +26,8 @@
 #include "media/audio_decoder.hpp"
 #include "phonetics/label_io.hpp"
 #include "phonetics/track_io.hpp"
+#include "synth/espeak_phones.hpp"
+#include "synth/face_phones.hpp"
 #include "synth/say.hpp"
 #include "synth/wav_file.hpp"
 
@@ -239,10 +241,16 @@ void AnimateOptions::validate() const {
 
 namespace {
 
+// Text in a voice that is not English: its phonemes go to the speaker's phones by his own
+// mouth shapes (face_phones.hpp), which the face model shows.
+bool speaks_another_language(const AnimateOptions& options) {
+  return !options.from_audio() && !is_english(voice_language(options.speech.voice));
+}
+
 // The files `animate` reads, each resolved to the speaker's when not given.
 struct AnimateInputs {
   fs::path model;  // the dynamics model
-  fs::path aam;    // the face model; empty without a video
+  fs::path aam;    // the face model; empty without a video or another language
   std::vector<fs::path> all;
 };
 
@@ -250,7 +258,8 @@ struct AnimateInputs {
 AnimateInputs resolve_inputs(const AnimateOptions& options) {
   AnimateInputs inputs;
   inputs.model = resolve_model(options.model, options.speaker, SpeakerModel::dynamics);
-  inputs.aam = options.video_output.empty() ? fs::path() : resolve_model(options.aam, options.speaker, SpeakerModel::face);
+  if (!options.video_output.empty() || speaks_another_language(options))
+    inputs.aam = resolve_model(options.aam, options.speaker, SpeakerModel::face);
   inputs.all.push_back(inputs.model);
   if (!inputs.aam.empty()) inputs.all.push_back(inputs.aam);
   for (const fs::path& input : {options.text_file, options.audio, options.transcript, options.alignment})
@@ -262,17 +271,18 @@ AnimateInputs resolve_inputs(const AnimateOptions& options) {
   return inputs;
 }
 
-// The face model for the video and its head motion, checked to be the dynamics model's face.
-struct FaceForVideo {
+// The face model (for the video, or for another language's mouth shapes) and, for the video, its head
+// motion; checked to be the dynamics model's face.
+struct SpeakerFace {
   std::optional<face::AamModel> aam;
   std::optional<face::HeadMotionModel> head;
 };
 
-FaceForVideo load_face(const AnimateInputs& inputs, const dynamics::DynamicsModel& model, bool still_head) {
-  FaceForVideo face;
+SpeakerFace load_face(const AnimateOptions& options, const AnimateInputs& inputs, const dynamics::DynamicsModel& model) {
+  SpeakerFace face;
   if (inputs.aam.empty()) return face;
   face.aam.emplace(face::AamModel::load(inputs.aam));
-  face.head = head_motion_for(inputs.aam, still_head);
+  if (!options.video_output.empty()) face.head = head_motion_for(inputs.aam, options.still_head);
   if (face.aam->parameter_count() != model.dim())
     throw Error(fmt::format("the face model has {} parameters, the dynamics model {} generates {}",
                             face.aam->parameter_count(), inputs.model.string(), model.dim()), inputs.aam);
@@ -312,19 +322,22 @@ void open_outputs(const AnimateOptions& options, const AnimateInputs& inputs, co
   }
   // The video's sound track must be whole before its first frame: the writer opens now, and
   // gets the speech and the frames once the speech is complete.
-  if (aam) outputs.video.emplace(options.video_output, aam->mean_frame.width, aam->mean_frame.height, options.fps, options.video);
+  if (!options.video_output.empty())
+    outputs.video.emplace(options.video_output, aam->mean_frame.width, aam->mean_frame.height, options.fps, options.video);
 }
 
 // The speech's phones into `sink`, frame by frame: recorded speech aligned (or recognised), or
 // `text` spoken by eSpeak NG. Returns the alignment; sets the report's speech and align times.
 Alignment speech_to_frames(const AnimateOptions& options, const std::string& text, const std::optional<AudioClip>& recorded,
-                           const dynamics::DynamicsModel& model, FaceFrameSink& sink, Clock::time_point start,
-                           AnimateReport& report) {
+                           const dynamics::DynamicsModel& model, const SpeakerFace& face, FaceFrameSink& sink,
+                           Clock::time_point start, AnimateReport& report) {
   if (!recorded) {
     // Another language's phonemes go to the phones this model was fitted on, not to those it
-    // backs off.
+    // backs off, as the speaker's face makes them.
     SpeechOptions speech = options.speech;
     for (std::size_t p = 0; p < kPhoneCount; ++p) speech.face_phones[p] = model.parents()[p] == p;
+    if (speaks_another_language(options))
+      speech.face_articulations = speaker_articulations(held_phone_openings(model, *face.aam, options.generation), speech.face_phones);
     Alignment alignment = speak(text, speech, sink, options.text_file.empty() ? fs::path("the text") : options.text_file);
     report.speech_seconds = alignment.duration;
     return alignment;
@@ -350,7 +363,7 @@ AnimateReport animate(const AnimateOptions& options) {
   // Everything read, and every output opened, before the work: bad inputs fail at once.
   const std::string text = options.from_audio() ? std::string() : text_to_speak(options.text, options.text_file);
   const auto model = dynamics::load_model(inputs.model);
-  FaceForVideo face = load_face(inputs, *model, options.still_head);
+  SpeakerFace face = load_face(options, inputs, *model);
   exports::ExportSession exported(options.exports, options.aam, options.speaker, inputs.all);
   if (!(model->fps() == options.fps))
     warn("{}: trained at {} fps, generating at {} fps", inputs.model.string(), model->fps().to_string(), options.fps.to_string());
@@ -367,7 +380,7 @@ AnimateReport animate(const AnimateOptions& options) {
   const auto start = Clock::now();
   FaceFrameSink sink(*model, options.generation, options.fps, outputs.track_writer ? &*outputs.track_writer : nullptr,
                      options.track_to_stdout() ? &std::cout : nullptr, start);
-  Alignment alignment = speech_to_frames(options, text, recorded, *model, sink, start, report);
+  Alignment alignment = speech_to_frames(options, text, recorded, *model, face, sink, start, report);
   sink.finish();
   report.all_frames_seconds = seconds_since(start);
   report.first_frame_seconds = sink.first_frame_seconds().value_or(report.all_frames_seconds);

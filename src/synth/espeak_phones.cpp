@@ -96,19 +96,28 @@ struct Articulated {
   bool understood = true;
 };
 
-// Mnemonics by their articulation, each worked out once for each set of available phones.
-// std::map's nodes stay put, so the spans handed out stay valid as it grows.
-const Articulated& articulated(std::string_view mnemonic, const std::array<bool, kPhoneCount>& available) {
+// Mnemonics by their articulation, each worked out once for each set of available phones and
+// each face's articulations. std::map's nodes stay put, so the spans handed out stay valid as it grows.
+const Articulated& articulated(std::string_view mnemonic, const std::array<bool, kPhoneCount>& available,
+                               const PhoneArticulations& face) {
   static_assert(kPhoneCount <= 64);
   std::uint64_t mask = 0;
   for (std::size_t p = 0; p < kPhoneCount; ++p) mask |= available[p] ? std::uint64_t{1} << p : 0;
+  // The face's articulations as text (exact: the doubles' bytes): equal tables, one entry.
+  std::string key_text;
+  for (const Articulation& a : face) {
+    for (const double value : {a.place, a.stricture, a.openness, a.rounding})
+      key_text.append(reinterpret_cast<const char*>(&value), sizeof value);
+    for (const bool flag : {a.voiced, a.nasal, a.lateral, a.rhotic, a.silent}) key_text += flag ? '1' : '0';
+  }
+  key_text += mnemonic;
   static std::mutex mutex;
   static std::map<std::pair<std::uint64_t, std::string>, Articulated, std::less<>> cache;
   const std::lock_guard lock(mutex);
-  auto key = std::pair{mask, std::string(mnemonic)};
+  auto key = std::pair{mask, std::move(key_text)};
   if (const auto found = cache.find(key); found != cache.end()) return found->second;
   const MnemonicSounds sounds = mnemonic_sounds(mnemonic);
-  Articulated entry{nearest_phones(sounds.sounds, available), sounds.not_understood.empty()};
+  Articulated entry{nearest_phones(sounds.sounds, available, face), sounds.not_understood.empty()};
   return cache.emplace(std::move(key), std::move(entry)).first->second;
 }
 
@@ -143,7 +152,7 @@ std::span<const LanguageSound> language_sounds() {
 }
 
 EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language,
-                           const std::array<bool, kPhoneCount>& available) {
+                           const std::array<bool, kPhoneCount>& available, const PhoneArticulations& face) {
   // Every pause eSpeak inserts starts with '_' ("_" short, "_:" clause, "_!", "_|" …) but "||";
   // "_j" (Japanese's palatal glide) is a sound.
   const bool named_sound = mnemonic.size() > 1 && mnemonic[1] >= 'a' && mnemonic[1] <= 'z';
@@ -158,7 +167,7 @@ EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language,
   std::string_view notation = mnemonic;
   for (const LanguageSound& sound : language_sounds())
     if (sound.language == family && sound.mnemonic == mnemonic) notation = sound.notation;
-  const Articulated& entry = articulated(notation, available);
+  const Articulated& entry = articulated(notation, available, face);
   return {entry.phones, english || !entry.understood};
 }
 

@@ -36,9 +36,11 @@ struct EspeakPhones {
 
 // The phones of one eSpeak phoneme of `language` (valid for the program's life): English ones
 // by the English table, any other by its articulation, as the nearest of `available` (the
-// phones the speaker's face was fitted on). Thread-safe.
+// phones the speaker's face was fitted on), each phone as `face` has it (the speaker's own
+// shapes, synth/face_phones.hpp, or the table). Thread-safe.
 EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language = "en",
-                           const std::array<bool, kPhoneCount>& available = all_phones());
+                           const std::array<bool, kPhoneCount>& available = all_phones(),
+                           const PhoneArticulations& face = phone_articulations());
 
 // A mnemonic some language's table gives another sound than eSpeak's notation says: that
 // language's mnemonic, and the sound in the notation.

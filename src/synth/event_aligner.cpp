@@ -23,8 +23,8 @@ std::string word_name(std::string_view token) {
 }  // namespace
 
 EventAligner::EventAligner(std::string_view text, int sample_rate, std::string_view language,
-                           const std::array<bool, kPhoneCount>& available)
-    : sample_rate_(sample_rate), language_(language), available_(available) {
+                           const std::array<bool, kPhoneCount>& available, const PhoneArticulations& face)
+    : sample_rate_(sample_rate), language_(language), available_(available), face_(face) {
   // Blank-separated tokens, with their positions counted in code points as eSpeak counts them.
   std::size_t position = 0;
   std::size_t byte = 0;
@@ -64,7 +64,7 @@ void EventAligner::word(std::size_t position, std::size_t length) {
 std::span<const PhoneInterval> EventAligner::phoneme(std::string_view mnemonic, std::int64_t sample) {
   closed_.clear();
   if (mnemonic.starts_with('(') && mnemonic.ends_with(')')) language_ = mnemonic.substr(1, mnemonic.size() - 2);
-  const auto [phones, fallback] = espeak_phones(mnemonic, language_, available_);
+  const auto [phones, fallback] = espeak_phones(mnemonic, language_, available_, face_);
   if (fallback) note_fallback(mnemonic, phones);
   if (phones.empty()) return {};  // a modifier: its time stays with the phone before
   // eSpeak's events come in time order; a stray earlier one must not make an interval reversed.

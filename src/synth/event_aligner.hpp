@@ -20,9 +20,10 @@ class EventAligner {
   // `text` is what eSpeak was given (word events point into it); `sample_rate` its output rate;
   // `language` the voice's (voice_language): its phonemes become phones by its table until
   // eSpeak switches language ("(en)"), then by the new one's; by articulation, as the nearest
-  // of `available` (espeak_phones).
+  // of `available`, each as `face` has it (espeak_phones).
   EventAligner(std::string_view text, int sample_rate, std::string_view language = "en",
-               const std::array<bool, kPhoneCount>& available = all_phones());
+               const std::array<bool, kPhoneCount>& available = all_phones(),
+               const PhoneArticulations& face = phone_articulations());
 
   // eSpeak's word event: 1-based position and length in characters (code points) of `text`.
   // Events inside the same blank-separated token ("1999" spoken as three words, "e-mail") make
@@ -63,6 +64,7 @@ class EventAligner {
   int sample_rate_;
   std::string language_;
   std::array<bool, kPhoneCount> available_;
+  PhoneArticulations face_;
   std::vector<std::string> fallen_back_;  // mnemonics already noted
   std::vector<std::string> fallbacks_;
   std::ptrdiff_t current_token_ = -1;

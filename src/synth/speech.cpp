@@ -189,7 +189,7 @@ Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink&
   espeak_library().ng_SetParameter(espeakRATE, options.rate, 0);
 
   const std::string language = voice_language(options.voice);
-  EventAligner aligner(text_copy, sample_rate, language, options.face_phones);
+  EventAligner aligner(text_copy, sample_rate, language, options.face_phones, options.face_articulations);
   Session session{&aligner, &sink, 0, sample_rate, options.max_duration, &source, nullptr};
   current_session = &session;
   sink.start(sample_rate);

@@ -29,6 +29,9 @@ struct SpeechOptions {
   int rate = kDefaultRate;  // words per minute
   // The phones the face was fitted on: another language's phonemes become the nearest of these.
   std::array<bool, kPhoneCount> face_phones = all_phones();
+  // How the face makes each phone, as that choice sees it: the articulatory table, or the
+  // speaker's own measured mouth shapes (face_phones.hpp).
+  PhoneArticulations face_articulations = phone_articulations();
   // The longest speech made (--max-duration): a long text stops with an Error once its speech
   // passes this, before its samples take unbounded memory.
   double max_duration = kDefaultMaxDurationSeconds;
