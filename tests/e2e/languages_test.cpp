@@ -2,6 +2,10 @@
 // on the embedded speaker for six of eSpeak NG's languages, the warning that the face learnt
 // English, and the fallback of an unknown phoneme naming its word.
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <numeric>
 #include <set>
 #include <sstream>
 
@@ -36,6 +40,61 @@ std::vector<std::string> track_phones(const std::string& track) {
     phones.push_back(row.substr(a, row.find(',', a) - a));
   }
   return phones;
+}
+
+// The comma-separated numbers of a CSV row (empty fields are NaN).
+std::vector<double> csv_numbers(const std::string& row) {
+  std::vector<double> values;
+  std::istringstream in(row);
+  for (std::string field; std::getline(in, field, ',');) values.push_back(field.empty() ? NAN : std::stod(field));
+  return values;
+}
+
+// The inner-lip opening (iBUG 62 to 66) over the outer eye-corner distance (36 to 45) of each
+// frame of a 23-point *.landmarks.csv: scripts/mouth_energy.py's measure.
+std::vector<double> landmark_openings(const std::string& landmarks) {
+  std::vector<double> openings;
+  for (const std::string& row : lines(landmarks)) {
+    if (row.front() < '0' || row.front() > '9') continue;
+    const std::vector<double> v = csv_numbers(row);
+    const auto point = [&](int i) { return std::pair{v[2 + 2 * i], v[3 + 2 * i]}; };
+    const auto distance = [](std::pair<double, double> a, std::pair<double, double> b) {
+      return std::hypot(a.first - b.first, a.second - b.second);
+    };
+    openings.push_back(distance(point(12), point(13)) / distance(point(0), point(3)));
+  }
+  return openings;
+}
+
+// The 16-bit mono samples of a PCM WAV file, and its sample rate.
+std::pair<std::vector<std::int16_t>, int> read_wav(const std::string& bytes) {
+  std::size_t at = 12;
+  int rate = 0;
+  while (at + 8 <= bytes.size()) {
+    std::uint32_t size = 0;
+    std::memcpy(&size, bytes.data() + at + 4, 4);
+    const std::string id = bytes.substr(at, 4);
+    if (id == "fmt ") std::memcpy(&rate, bytes.data() + at + 12, 4);
+    if (id == "data") {
+      std::vector<std::int16_t> samples(std::min<std::size_t>(size, bytes.size() - at - 8) / 2);
+      std::memcpy(samples.data(), bytes.data() + at + 8, samples.size() * 2);
+      return {samples, rate};
+    }
+    at += 8 + size + (size & 1);
+  }
+  return {{}, rate};
+}
+
+double pearson(const std::vector<double>& x, const std::vector<double>& y) {
+  const double n = static_cast<double>(x.size());
+  const double mx = std::accumulate(x.begin(), x.end(), 0.0) / n, my = std::accumulate(y.begin(), y.end(), 0.0) / n;
+  double sxy = 0, sxx = 0, syy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sxy += (x[i] - mx) * (y[i] - my);
+    sxx += (x[i] - mx) * (x[i] - mx);
+    syy += (y[i] - my) * (y[i] - my);
+  }
+  return sxy / std::sqrt(sxx * syy);
 }
 
 class LanguagesTest : public testing::TempDirTest {};
@@ -75,6 +134,47 @@ TEST_F(LanguagesTest, SixLanguagesAnimateASentenceEachWithOneWarning) {
               static_cast<long>(phones.size() / 2))
         << voice;
   }
+}
+
+TEST_F(LanguagesTest, SixLanguagesMouthsFollowTheSound) {
+  // Sentences of neither the measure (scripts/sentences/) nor the development set the mapping
+  // was chosen on (scripts/sentences/dev/). docs/PHONES.md, "Does the mouth follow the sound?".
+  const std::vector<std::pair<std::string, std::string>> sentences = {
+      {"fr", "Le chat boit du lait sur la table."},
+      {"de", "Der Junge spielt im Garten mit dem Ball."},
+      {"es", "La niña come una manzana roja."},
+      {"pt", "O pão quente está em cima da mesa."},
+      {"it", "Il treno parte alle otto di sera."},
+      {"pl", "Kot śpi cicho na miękkiej poduszce."},
+  };
+  double sum = 0.0;
+  for (const auto& [voice, sentence] : sentences) {
+    const auto track = temp(voice + ".track.csv"), audio = temp(voice + ".wav"), points = temp(voice + ".landmarks.csv");
+    const auto r = run_cli({"-q", "animate", "--text", sentence, "--voice", voice, "--track-out", track.string(),
+                            "--audio-out", audio.string(), "--landmarks-out", points.string()});
+    ASSERT_EQ(r.exit_code, 0) << voice << ": " << r.err;
+    const auto phones = track_phones(file_contents(track));
+    const auto openings = landmark_openings(file_contents(points));
+    const auto [samples, rate] = read_wav(file_contents(audio));
+    ASSERT_EQ(openings.size(), phones.size()) << voice;
+    ASSERT_GT(rate, 0) << voice;
+    // Over the speech frames: the opening against the log RMS energy of the frame's samples.
+    std::vector<double> opening, energy;
+    for (std::size_t k = 0; k < phones.size(); ++k) {
+      if (phones[k] == "SIL") continue;
+      const std::size_t first = k * static_cast<std::size_t>(rate) / 25, last = (k + 1) * static_cast<std::size_t>(rate) / 25;
+      double squares = 0.0;
+      for (std::size_t i = first; i < std::min(last, samples.size()); ++i) squares += double(samples[i]) * samples[i];
+      opening.push_back(openings[k]);
+      energy.push_back(20.0 * std::log10(std::sqrt(squares / double(std::max<std::size_t>(last - first, 1))) + 1.0));
+    }
+    ASSERT_GE(opening.size(), 20u) << voice;
+    const double correlation = pearson(opening, energy);
+    EXPECT_GT(correlation, 0.05) << voice << ": the mouth does not follow the sound";
+    sum += correlation;
+  }
+  // The articulatory table alone, without the speaker's consonants, stays below this.
+  EXPECT_GT(sum / static_cast<double>(sentences.size()), 0.18);
 }
 
 TEST_F(LanguagesTest, QuietSilencesTheWarning) {
