@@ -177,6 +177,21 @@ TEST_F(LanguagesTest, SixLanguagesMouthsFollowTheSound) {
   EXPECT_GT(sum / static_cast<double>(sentences.size()), 0.18);
 }
 
+TEST_F(LanguagesTest, AnotherLanguageNeedsTheSpeakersFaceModelAndEnglishDoesNot) {
+  // Another language's consonants are measured on the face model: a missing or broken one is one
+  // error line naming it, and nothing is written. English text does not read it.
+  testing::write_file(temp("broken.aam"), "LMAAM\r\n\x1a");
+  for (const std::string& aam : {temp("missing.aam").string(), temp("broken.aam").string()}) {
+    const auto r = run_cli({"animate", "--text", "Bonjour.", "--voice", "fr", "--aam", aam, "--track-out",
+                            temp("fr.track.csv").string()});
+    EXPECT_TRUE(testing::is_one_error_line(r, std::filesystem::path(aam).filename().string(), 1)) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(temp("fr.track.csv")));
+  }
+  const auto english = run_cli({"-q", "animate", "--text", "Hello.", "--aam", temp("missing.aam").string(), "--track-out",
+                                temp("en.track.csv").string()});
+  EXPECT_EQ(english.exit_code, 0) << english.err;
+}
+
 TEST_F(LanguagesTest, QuietSilencesTheWarning) {
   const auto r = run_cli({"-q", "say", "Bonjour tout le monde.", "--voice", "fr", "-o", temp("fr.wav").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
