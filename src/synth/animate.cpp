@@ -18,7 +18,7 @@
 #include "core/log.hpp"
 #include "core/speaker_locator.hpp"
 #include "core/text.hpp"
-#include "dynamics/frame_voter.hpp"
+#include "dynamics/live_frames.hpp"
 #include "dynamics/model.hpp"
 #include "face/aam_model.hpp"
 #include "face/head_motion.hpp"
@@ -26,6 +26,8 @@
 #include "media/audio_decoder.hpp"
 #include "phonetics/label_io.hpp"
 #include "phonetics/track_io.hpp"
+#include "synth/espeak_phones.hpp"
+#include "synth/face_phones.hpp"
 #include "synth/say.hpp"
 #include "synth/wav_file.hpp"
 
@@ -40,29 +42,29 @@ double seconds_since(Clock::time_point start) {
 }
 
 // Speech in, face frames out as soon as the model can give them: eSpeak's final phone
-// intervals are voted into frames (docs/FORMATS.md#frame-labelling-by-voting), each frame's phone goes into the model's
-// stream, and whatever frames the stream releases are kept (and written to the track file).
+// intervals go into the live frame stream (dynamics::LiveFrames, as for `stream` and the C
+// library), and whatever frames it releases are kept (and written to the track file).
 class FaceFrameSink final : public SpeechSink {
  public:
   // `flush`: the stream to flush after every row (standard output, for a live consumer).
   FaceFrameSink(const dynamics::DynamicsModel& model, dynamics::Generation generation, FrameRate fps,
                 TrackWriter* writer, std::ostream* flush, Clock::time_point start)
-      : voter_(fps), stream_(model.stream(generation)), writer_(writer), flush_(flush), frame_(model.dim()), start_(start) {
+      : frames_(model, fps, generation), writer_(writer), flush_(flush), frame_(model.dim()), start_(start) {
     track_.fps = fps;
   }
 
   void start(int sample_rate) override { sample_rate_ = sample_rate; }
   void audio(std::span<const std::int16_t> samples) override { samples_.insert(samples_.end(), samples.begin(), samples.end()); }
   void phones(std::span<const PhoneInterval> intervals) override {
-    for (const PhoneInterval& interval : intervals) voter_.add(interval, completed_);
-    drain();
+    for (const PhoneInterval& interval : intervals) {
+      frames_.add(interval);
+      pop_ready();
+    }
   }
 
   // No more speech: the last frames.
   void finish() {
-    voter_.finish(completed_);
-    drain();
-    stream_->finish();
+    frames_.finish();
     pop_ready();
   }
 
@@ -78,23 +80,10 @@ class FaceFrameSink final : public SpeechSink {
   std::optional<double> first_frame_seconds() const { return first_frame_; }
 
  private:
-  void drain() {
-    for (const PhoneId phone : completed_) {
-      // eSpeak's and the aligner's phones cover the speech without gaps; a given alignment may not.
-      if (phone == kNoPhone)
-        throw Error(fmt::format("frame {} (t = {:.3f} s) has no phone (the alignment has a gap there)", pushed_,
-                                track_.fps.frame_time(pushed_)));
-      stream_->push(phone);
-      waiting_.push_back(phone);
-      ++pushed_;
-      pop_ready();
-    }
-    completed_.clear();
-  }
   void pop_ready() {
-    while (stream_->pop(frame_.data())) {
+    PhoneId phone = kNoPhone;
+    while (frames_.pop(phone, frame_.data())) {
       if (!first_frame_) first_frame_ = seconds_since(start_);
-      const PhoneId phone = waiting_[track_.phones.size()];
       if (writer_ != nullptr) writer_->write(track_.phones.size(), phone, frame_.data());
       if (flush_ != nullptr) flush_->flush();
       track_.phones.push_back(phone);
@@ -102,15 +91,11 @@ class FaceFrameSink final : public SpeechSink {
     }
   }
 
-  dynamics::FrameVoter voter_;
-  std::unique_ptr<dynamics::FrameStream> stream_;
+  dynamics::LiveFrames frames_;
   TrackWriter* writer_;
   std::ostream* flush_;
   Eigen::VectorXd frame_;
   Clock::time_point start_;
-  std::vector<PhoneId> completed_;
-  std::vector<PhoneId> waiting_;  // every frame's phone, in order
-  std::size_t pushed_ = 0;
   std::vector<double> rows_;
   Track track_;
   int sample_rate_ = 0;
@@ -256,10 +241,16 @@ void AnimateOptions::validate() const {
 
 namespace {
 
+// Text in a voice that is not English: its phonemes go to the speaker's phones by his own
+// mouth shapes (face_phones.hpp), which the face model shows.
+bool speaks_another_language(const AnimateOptions& options) {
+  return !options.from_audio() && !is_english(voice_language(options.speech.voice));
+}
+
 // The files `animate` reads, each resolved to the speaker's when not given.
 struct AnimateInputs {
   fs::path model;  // the dynamics model
-  fs::path aam;    // the face model; empty without a video
+  fs::path aam;    // the face model; empty without a video or another language
   std::vector<fs::path> all;
 };
 
@@ -267,7 +258,8 @@ struct AnimateInputs {
 AnimateInputs resolve_inputs(const AnimateOptions& options) {
   AnimateInputs inputs;
   inputs.model = resolve_model(options.model, options.speaker, SpeakerModel::dynamics);
-  inputs.aam = options.video_output.empty() ? fs::path() : resolve_model(options.aam, options.speaker, SpeakerModel::face);
+  if (!options.video_output.empty() || speaks_another_language(options))
+    inputs.aam = resolve_model(options.aam, options.speaker, SpeakerModel::face);
   inputs.all.push_back(inputs.model);
   if (!inputs.aam.empty()) inputs.all.push_back(inputs.aam);
   for (const fs::path& input : {options.text_file, options.audio, options.transcript, options.alignment})
@@ -279,17 +271,18 @@ AnimateInputs resolve_inputs(const AnimateOptions& options) {
   return inputs;
 }
 
-// The face model for the video and its head motion, checked to be the dynamics model's face.
-struct FaceForVideo {
+// The face model (for the video, or for another language's mouth shapes) and, for the video, its head
+// motion; checked to be the dynamics model's face.
+struct SpeakerFace {
   std::optional<face::AamModel> aam;
   std::optional<face::HeadMotionModel> head;
 };
 
-FaceForVideo load_face(const AnimateInputs& inputs, const dynamics::DynamicsModel& model, bool still_head) {
-  FaceForVideo face;
+SpeakerFace load_face(const AnimateOptions& options, const AnimateInputs& inputs, const dynamics::DynamicsModel& model) {
+  SpeakerFace face;
   if (inputs.aam.empty()) return face;
   face.aam.emplace(face::AamModel::load(inputs.aam));
-  face.head = head_motion_for(inputs.aam, still_head);
+  if (!options.video_output.empty()) face.head = head_motion_for(inputs.aam, options.still_head);
   if (face.aam->parameter_count() != model.dim())
     throw Error(fmt::format("the face model has {} parameters, the dynamics model {} generates {}",
                             face.aam->parameter_count(), inputs.model.string(), model.dim()), inputs.aam);
@@ -329,19 +322,22 @@ void open_outputs(const AnimateOptions& options, const AnimateInputs& inputs, co
   }
   // The video's sound track must be whole before its first frame: the writer opens now, and
   // gets the speech and the frames once the speech is complete.
-  if (aam) outputs.video.emplace(options.video_output, aam->mean_frame.width, aam->mean_frame.height, options.fps, options.video);
+  if (!options.video_output.empty())
+    outputs.video.emplace(options.video_output, aam->mean_frame.width, aam->mean_frame.height, options.fps, options.video);
 }
 
 // The speech's phones into `sink`, frame by frame: recorded speech aligned (or recognised), or
 // `text` spoken by eSpeak NG. Returns the alignment; sets the report's speech and align times.
 Alignment speech_to_frames(const AnimateOptions& options, const std::string& text, const std::optional<AudioClip>& recorded,
-                           const dynamics::DynamicsModel& model, FaceFrameSink& sink, Clock::time_point start,
-                           AnimateReport& report) {
+                           const dynamics::DynamicsModel& model, const SpeakerFace& face, FaceFrameSink& sink,
+                           Clock::time_point start, AnimateReport& report) {
   if (!recorded) {
     // Another language's phonemes go to the phones this model was fitted on, not to those it
-    // backs off.
+    // backs off, as the speaker's face makes them.
     SpeechOptions speech = options.speech;
     for (std::size_t p = 0; p < kPhoneCount; ++p) speech.face_phones[p] = model.parents()[p] == p;
+    if (speaks_another_language(options))
+      speech.face_articulations = speaker_articulations(held_phone_openings(model, *face.aam, options.generation), speech.face_phones);
     Alignment alignment = speak(text, speech, sink, options.text_file.empty() ? fs::path("the text") : options.text_file);
     report.speech_seconds = alignment.duration;
     return alignment;
@@ -367,7 +363,7 @@ AnimateReport animate(const AnimateOptions& options) {
   // Everything read, and every output opened, before the work: bad inputs fail at once.
   const std::string text = options.from_audio() ? std::string() : text_to_speak(options.text, options.text_file);
   const auto model = dynamics::load_model(inputs.model);
-  FaceForVideo face = load_face(inputs, *model, options.still_head);
+  SpeakerFace face = load_face(options, inputs, *model);
   exports::ExportSession exported(options.exports, options.aam, options.speaker, inputs.all);
   if (!(model->fps() == options.fps))
     warn("{}: trained at {} fps, generating at {} fps", inputs.model.string(), model->fps().to_string(), options.fps.to_string());
@@ -384,7 +380,7 @@ AnimateReport animate(const AnimateOptions& options) {
   const auto start = Clock::now();
   FaceFrameSink sink(*model, options.generation, options.fps, outputs.track_writer ? &*outputs.track_writer : nullptr,
                      options.track_to_stdout() ? &std::cout : nullptr, start);
-  Alignment alignment = speech_to_frames(options, text, recorded, *model, sink, start, report);
+  Alignment alignment = speech_to_frames(options, text, recorded, *model, face, sink, start, report);
   sink.finish();
   report.all_frames_seconds = seconds_since(start);
   report.first_frame_seconds = sink.first_frame_seconds().value_or(report.all_frames_seconds);
