@@ -7,7 +7,8 @@ foreach(source IN LISTS LIPMOTION_BENCH_SOURCES)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE lipmotion_${stage} benchmark::benchmark_main)
 endforeach()
-# The hand-written FFT is measured against FFTW's (bench_audio's power_spectrum_512*).
+# bench_audio's power_spectrum_512* compare RealFft's FFTW plan with a timed one and check both
+# against FFTW in double precision.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3 fftw3f)
 target_link_libraries(bench_audio PRIVATE PkgConfig::FFTW3)

@@ -45,9 +45,10 @@ void mfcc_of_three_seconds(benchmark::State& state, const char* kind) {
 BENCHMARK_CAPTURE(mfcc_of_three_seconds, MFCC_0, "MFCC_0")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(mfcc_of_three_seconds, MFCC_0_D_A, "MFCC_0_D_A")->Unit(benchmark::kMicrosecond);
 
-// The same power spectrum by FFTW (single precision, FFTW_MEASURE plan), the library the
-// hand-written RealFft is measured against (src/audio/real_fft.hpp); counters give each one's
-// largest error, relative to the frame's largest power, against FFTW in double precision.
+// RealFft (src/audio/real_fft.hpp: FFTW in single precision, an FFTW_ESTIMATE plan, the frame
+// copied into its aligned buffer) beside FFTW with an FFTW_MEASURE plan on its own buffers, which is
+// what a timed plan would buy at the cost of run-to-run bits; counters give each one's largest
+// error, relative to the frame's largest power, against FFTW in double precision.
 double largest_relative_error(std::span<const float> power, const std::vector<double>& exact) {
   double largest = 0.0, scale = 0.0;
   for (const double p : exact) scale = std::max(scale, p);

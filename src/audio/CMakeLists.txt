@@ -6,4 +6,6 @@ add_library(lipmotion_audio STATIC
   mfcc_task.cpp
   parameter_kind.cpp
   real_fft.cpp)
-target_link_libraries(lipmotion_audio PUBLIC lipmotion_core lipmotion_media Eigen3::Eigen)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
+target_link_libraries(lipmotion_audio PUBLIC lipmotion_core lipmotion_media Eigen3::Eigen PRIVATE PkgConfig::FFTW3F)

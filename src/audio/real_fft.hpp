@@ -1,41 +1,46 @@
-// The power spectrum of a real frame by a radix-2 FFT: the N real samples are packed into N/2
-// complex ones, transformed in split (separate real and imaginary arrays) form so that the
-// butterflies of each stage are contiguous and vectorise, then unpacked. Tables are computed once;
-// the scratch space lives in a Workspace so that one RealFft serves many threads.
+// The power spectrum of a real frame, |X_k|^2 with X_k = sum_n x_n exp(-2 pi i k n / N), by FFTW's
+// real-to-complex transform in single precision (faster and closer to the exact DFT than the
+// radix-2 transform lipmotion had: bench/bench_audio.cpp's power_spectrum_512*). The plan is made
+// once, with FFTW_ESTIMATE so that it, and with it every feature's bits, does not depend on timing;
+// the buffers live in a Workspace so that one RealFft serves many threads (FFTW's new-array execute
+// is thread-safe; its planner is not, so planning is serialised).
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <span>
-#include <vector>
 
 namespace lipmotion {
 
 class RealFft {
  public:
-  struct Workspace {
-    std::vector<float> re;
-    std::vector<float> im;
+  // The transform's input and output, aligned as FFTW plans them.
+  class Workspace {
+   public:
+    Workspace() = default;
+    explicit Workspace(std::size_t size);
+    float* input() const { return input_.get(); }
+    float* output() const { return output_.get(); }  // (re, im) pairs, size / 2 + 1 of them
+
+   private:
+    struct Free {
+      void operator()(float* p) const;
+    };
+    std::unique_ptr<float[], Free> input_, output_;
   };
 
-  // `size` must be a power of two, at least 4.
+  // `size`: the frame's length, at least 2.
   explicit RealFft(std::size_t size);
 
   std::size_t size() const { return size_; }
-  Workspace make_workspace() const;
+  Workspace make_workspace() const { return Workspace(size_); }
 
   // power[k] = |X_k|^2 for k = 0 ... size/2, where X is the DFT of `input` (size() samples).
   void power_spectrum(std::span<const float> input, std::span<float> power, Workspace& workspace) const;
 
  private:
   std::size_t size_;
-  std::size_t half_;
-  std::vector<std::size_t> bit_reversed_;  // of the half-size complex transform
-  // Twiddles of every stage, stage after stage: for the stage of span 2h, cos and sin of -pi j/h.
-  std::vector<float> stage_cos_;
-  std::vector<float> stage_sin_;
-  // exp(-2 pi i k / size) for unpacking the half-size transform.
-  std::vector<float> unpack_cos_;
-  std::vector<float> unpack_sin_;
+  std::shared_ptr<void> plan_;  // an fftwf_plan, shared by copies (a plan is never changed after planning)
 };
 
 }  // namespace lipmotion

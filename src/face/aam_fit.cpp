@@ -18,36 +18,46 @@ void AamFitOptions::validate() const {
 
 AamFitter::AamFitter(const AamModel& model, AamFitOptions options) : model_(model), options_(options) {
   options_.validate();
-  const PiecewiseAffineWarp& warp = model.warp();
-  reference_mean_ = warp.reference();
+  reference_mean_ = model.warp().reference();
   reference_scale_ = model.reference_pose.scale();
-  const int n = model.point_total();
-  const Eigen::Index ns = model.shape_mode_count();
-  const Eigen::Index m = 4 + ns;
-  const int size = model.texture_size();
   shape_sd_ = model.shape_variances.cwiseSqrt();
+  set_vertex_jacobian();
+  set_interior_weights();
+  const Eigen::MatrixXf steepest = fit_weight_.asDiagonal() * steepest_descent_images();
+  set_shape_update(steepest);
+  set_refinement_update(steepest);
+  const int size = model.texture_size();
+  model_texture_.resize(size);
+  texture_.resize(size);
+  error_.resize(size);
+}
 
+void AamFitter::set_vertex_jacobian() {
   // Vertex motion per parameter: the similarity's generators about the mean's centroid (scale
   // and rotation, x and y shifts), then the shape modes in reference pixels.
-  jacobian_.resize(2 * n, m);
+  const int n = model_.point_total();
+  const Eigen::Index ns = model_.shape_mode_count();
+  jacobian_.resize(2 * n, 4 + ns);
   const Eigen::RowVector2d centre = reference_mean_.colwise().mean();
   for (int i = 0; i < n; ++i) {
     const double x = reference_mean_(i, 0) - centre.x(), y = reference_mean_(i, 1) - centre.y();
     jacobian_.row(2 * i) << x, -y, 1, 0;
     jacobian_.row(2 * i + 1) << y, x, 0, 1;
   }
-  jacobian_.rightCols(ns) = reference_scale_ * model.shape_modes;
+  jacobian_.rightCols(ns) = reference_scale_ * model_.shape_modes;
+}
 
+Eigen::MatrixXf AamFitter::steepest_descent_images() const {
   // The mean texture's gradient in the reference frame (central differences; the ring of
-  // spread texture around the mesh stands in for the neighbours beyond its edge).
+  // spread texture around the mesh stands in for the neighbours beyond its edge), times the
+  // warp's Jacobian (the barycentric weights of a pixel spread its vertices' motion over it).
+  const PiecewiseAffineWarp& warp = model_.warp();
+  const Eigen::Index m = jacobian_.cols();
   std::vector<float> dense;
-  warp.spread(model.texture_mean.data(), dense);
+  warp.spread(model_.texture_mean.data(), dense);
   const int width = warp.width();
   const auto value = [&](int x, int y, int c) { return dense[(std::size_t(y) * width + x) * 3 + c]; };
-
-  // Steepest-descent images: gradient times the warp's Jacobian (the barycentric weights of a
-  // pixel spread its vertices' motion over it).
-  Eigen::MatrixXf steepest(size, m);
+  Eigen::MatrixXf steepest(model_.texture_size(), m);
   for (std::size_t t = 0; t < warp.triangles().size(); ++t) {
     const Triangle& tri = warp.triangles()[t];
     for (int k = warp.triangle_begin(int(t)); k < warp.triangle_begin(int(t) + 1); ++k) {
@@ -65,12 +75,16 @@ AamFitter::AamFitter(const AamModel& model, AamFitOptions options) : model_(mode
       }
     }
   }
+  return steepest;
+}
 
+void AamFitter::set_interior_weights() {
   // Pixels near the mesh's edge mix face and whatever lies beyond it (background, neck, hair), in
   // training and in every new image alike: they would pull the outline towards the edges the
   // image happens to have there. The fit reads only the pixels at least kEdge pixels inside.
   constexpr int kEdge = 2;
-  fit_weight_ = TextureVector::Ones(size);
+  const PiecewiseAffineWarp& warp = model_.warp();
+  fit_weight_ = TextureVector::Ones(model_.texture_size());
   for (int k = 0; k < warp.pixel_count(); ++k) {
     const int x = warp.pixel_x(k), y = warp.pixel_y(k);
     bool interior = true;
@@ -81,35 +95,39 @@ AamFitter::AamFitter(const AamModel& model, AamFitOptions options) : model_(mode
       }
     if (!interior) fit_weight_.segment<3>(3 * k).setZero();
   }
-  steepest = fit_weight_.asDiagonal() * steepest;
+}
 
+void AamFitter::set_shape_update(const Eigen::MatrixXf& steepest) {
   // Project out the appearance subspace: the texture modes, and the constant and the mean that
   // the texture normalisation removes.
-  Eigen::MatrixXd basis(size, model.texture_mode_count() + 2);
-  basis.leftCols(model.texture_mode_count()) = model.texture_modes.cast<double>();
+  const int size = model_.texture_size();
+  Eigen::MatrixXd basis(size, model_.texture_mode_count() + 2);
+  basis.leftCols(model_.texture_mode_count()) = model_.texture_modes.cast<double>();
   basis.col(basis.cols() - 2).setOnes();
-  basis.col(basis.cols() - 1) = model.texture_mean.cast<double>();
+  basis.col(basis.cols() - 1) = model_.texture_mean.cast<double>();
   basis = fit_weight_.cast<double>().asDiagonal() * basis;
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(basis);
   const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(size, basis.cols());
   Eigen::MatrixXd sd = steepest.cast<double>();
   sd -= q * (q.transpose() * sd);
-  const Eigen::MatrixXd hessian = sd.transpose() * sd;
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(hessian);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(sd.transpose() * sd);
   if (ldlt.info() != Eigen::Success) throw Error("the face model's fitting Hessian is singular");
   update_ = ldlt.solve(sd.transpose()).cast<float>();
+}
 
+void AamFitter::set_refinement_update(const Eigen::MatrixXf& steepest) {
   // The refinement's Jacobian: the similarity's steepest-descent images and, per combined
   // parameter, the image change its shape causes less the texture change it makes; with the
   // directions the texture normalisation removes projected out.
-  const Eigen::Index nc = model.parameter_count();
+  const int size = model_.texture_size();
+  const Eigen::Index ns = model_.shape_mode_count(), nc = model_.parameter_count();
   Eigen::MatrixXd combined_jacobian(size, 4 + nc);
   combined_jacobian.leftCols(4) = steepest.leftCols(4).cast<double>();
-  combined_jacobian.rightCols(nc) = steepest.rightCols(ns).cast<double>() * model.combined_shape_basis() -
-                                    fit_weight_.cast<double>().asDiagonal() * model.combined_texture_basis().cast<double>();
+  combined_jacobian.rightCols(nc) = steepest.rightCols(ns).cast<double>() * model_.combined_shape_basis() -
+                                    fit_weight_.cast<double>().asDiagonal() * model_.combined_texture_basis().cast<double>();
   Eigen::MatrixXd normalisation(size, 2);
   normalisation.col(0) = fit_weight_.cast<double>();
-  normalisation.col(1) = fit_weight_.cast<double>().cwiseProduct(model.texture_mean.cast<double>());
+  normalisation.col(1) = fit_weight_.cast<double>().cwiseProduct(model_.texture_mean.cast<double>());
   const Eigen::HouseholderQR<Eigen::MatrixXd> nqr(normalisation);
   const Eigen::MatrixXd nq = nqr.householderQ() * Eigen::MatrixXd::Identity(size, 2);
   normalisation_basis_ = nq.cast<float>();
@@ -117,9 +135,6 @@ AamFitter::AamFitter(const AamModel& model, AamFitOptions options) : model_(mode
   const Eigen::LDLT<Eigen::MatrixXd> refine_ldlt(combined_jacobian.transpose() * combined_jacobian);
   if (refine_ldlt.info() != Eigen::Success) throw Error("the face model's refinement Hessian is singular");
   refine_update_ = refine_ldlt.solve(combined_jacobian.transpose()).cast<float>();
-  model_texture_.resize(size);
-  texture_.resize(size);
-  error_.resize(size);
 }
 
 Points AamFitter::vertices_of(const Similarity& placement, const Eigen::VectorXd& shape_params) const {

@@ -46,6 +46,12 @@ class AamFitter {
   const AamModel& model() const { return model_; }
 
  private:
+  // The constructor's steps, in order: what each precomputes for the fit.
+  void set_vertex_jacobian();
+  void set_interior_weights();
+  Eigen::MatrixXf steepest_descent_images() const;
+  void set_shape_update(const Eigen::MatrixXf& steepest);
+  void set_refinement_update(const Eigen::MatrixXf& steepest);
   // The texture under the mesh at `image_vertices`, normalised; returns (gain, bias).
   std::pair<double, double> sample_normalised(const ImageView& image, const Points& image_vertices);
   // Refines pose and combined parameters; returns the final error's RMS.

@@ -41,7 +41,7 @@ TEST_P(RealFftTest, MatchesTheDefinitionOfTheDft) {
   for (std::size_t k = 0; k <= n / 2; ++k) EXPECT_NEAR(power[k], expected[k], 1e-5 * peak) << "bin " << k;
 }
 
-INSTANTIATE_TEST_SUITE_P(Sizes, RealFftTest, ::testing::Values(4, 8, 16, 64, 512, 1024));
+INSTANTIATE_TEST_SUITE_P(Sizes, RealFftTest, ::testing::Values(2, 4, 8, 16, 64, 400, 512, 1024));
 
 TEST(RealFft, ACosineAtABinFrequencyHasAllItsPowerThere) {
   const std::size_t n = 256;
@@ -54,9 +54,21 @@ TEST(RealFft, ACosineAtABinFrequencyHasAllItsPowerThere) {
   for (std::size_t k = 0; k <= n / 2; ++k) EXPECT_NEAR(power[k], k == 10 ? (n / 2.0) * (n / 2.0) : 0.0, 1e-2) << k;
 }
 
-TEST(RealFft, RejectsSizesThatAreNoPowerOfTwo) {
-  EXPECT_THROW(RealFft(400), std::invalid_argument);
-  EXPECT_THROW(RealFft(2), std::invalid_argument);
+TEST(RealFft, RejectsSizesWithoutASpectrum) {
+  EXPECT_THROW(RealFft(1), std::invalid_argument);
+  EXPECT_THROW(RealFft(0), std::invalid_argument);
+}
+
+TEST(RealFft, CopiesShareThePlanAndGiveTheSameSpectrum) {
+  std::vector<float> x(512);
+  for (std::size_t t = 0; t < x.size(); ++t) x[t] = static_cast<float>(std::sin(0.3 * static_cast<double>(t * t % 97)));
+  const RealFft fft(512);
+  const RealFft copy = fft;
+  auto first = fft.make_workspace(), second = copy.make_workspace();
+  std::vector<float> a(257), b(257);
+  fft.power_spectrum(x, a, first);
+  copy.power_spectrum(x, b, second);
+  EXPECT_EQ(a, b);
 }
 
 }  // namespace
