@@ -46,10 +46,17 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
                  "Motion filter taps on later frames (its latency when streaming)")
       ->capture_default_str();
   app.add_option("--motion-velocity", fit.motion_filter.velocity_target,
-                 "The motion filter's velocity RMS as a fraction of the training tracks'")
+                 "The generated paths' velocity RMS as a fraction of the training tracks' (motion filter and residual process)")
       ->capture_default_str();
   app.add_option("--motion-acceleration", fit.motion_filter.acceleration_target,
                  "The motion filter's acceleration RMS as a fraction of the training tracks'")
+      ->capture_default_str();
+  app.add_flag("!--no-residual-process", fit.residual.enabled,
+               "Learn no residual process: generation gives the motion-filtered path alone");
+  app.add_option("--residual-order", fit.residual.order, "Order of the residual process's autoregression per feature")
+      ->capture_default_str();
+  app.add_option("--residual-share", fit.residual.share,
+                 "The fraction of the real velocity variance the residual process supplies (the motion filter the rest)")
       ->capture_default_str();
   return [&fit, per_phone, shared]() {
     if (*per_phone) fit.per_phone_output_noise = true;

@@ -30,7 +30,7 @@ Runner setup(CLI::App& app) {
   auto* fps_option = app.add_option("--fps", *fps, "Frame rate of the output (25, 30000/1001, 29.97 …); from --track by default");
   app.add_flag("--sample", options->sample, "A draw from the model instead of the most likely trajectory");
   add_generation_option(app, options->generation);
-  auto* seed_option = app.add_option("--seed", *seed, "Random seed for --sample (default 0)");
+  auto* seed_option = app.add_option("--seed", *seed, "Random seed for --sample (default 0) or for the residual process (default 2014)");
   app.add_option("-o,--output", options->output, "Output track (.track.csv)")->required();
   auto exports = std::make_shared<exports::ExportRequest>();
   auto aam = std::make_shared<std::filesystem::path>();

@@ -10,6 +10,7 @@ add_library(lipmotion_dynamics STATIC
   mlpg.cpp
   model.cpp
   motion_filter.cpp
+  residual_process.cpp
   parameters.cpp
   regression.cpp
   slds.cpp

@@ -22,6 +22,7 @@
 #include "dynamics/hmm.hpp"
 #include "dynamics/motion_filter.hpp"
 #include "dynamics/parameters.hpp"
+#include "dynamics/residual_process.hpp"
 #include "dynamics/slds.hpp"
 
 namespace lipmotion::dynamics {
@@ -29,8 +30,9 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::string_view kFormat = "lipmotion-dynamics";
-// Version 2 added the optional "motion_filter"; version 1 files (without it) still load.
-constexpr int kVersion = 2;
+// Version 2 added the optional "motion_filter", version 3 the optional "residual_process"; older
+// files (without them) still load.
+constexpr int kVersion = 3;
 // The most features per frame a dynamics model has: several times any face parameterisation, and
 // a bound on what a model file and the generation of a bounded duration can ask for.
 constexpr Eigen::Index kMaxDim = 1024;
@@ -59,6 +61,7 @@ void FitOptions::validate() const {
   if (!(regularisation >= 0.0 && regularisation <= 1e6)) throw UsageError("--regularisation must lie in [0, 1e6]");
   if (threads > 256) throw UsageError("--threads must be at most 256");
   motion_filter.validate();
+  residual.validate();
 }
 
 void DynamicsModel::fit(std::span<const Track> tracks, const FitOptions& options, std::span<const fs::path> sources) {
@@ -99,8 +102,16 @@ void DynamicsModel::fit(std::span<const Track> tracks, const FitOptions& options
   dim_ = d;
   fps_ = tracks.front().fps;
   motion_filter_.reset();
+  residual_.reset();
   fit_parameters(relabelled, options);
-  if (options.motion_filter.enabled) fit_motion_filter(relabelled, options.motion_filter);
+  MotionFilterOptions filter = options.motion_filter;
+  if (options.residual.enabled) {
+    const double kept = std::sqrt(1.0 - options.residual.share);
+    filter.velocity_target *= kept;
+    filter.acceleration_target *= kept;
+  }
+  if (filter.enabled) fit_motion_filter(relabelled, filter);
+  if (options.residual.enabled) fit_residual(relabelled, options.residual, options.motion_filter.velocity_target);
 }
 
 void DynamicsModel::fit_motion_filter(std::span<const Track> tracks, const MotionFilterOptions& options) {
@@ -112,6 +123,18 @@ void DynamicsModel::fit_motion_filter(std::span<const Track> tracks, const Motio
     real.push_back(track.features);
   }
   motion_filter_ = std::make_shared<const MotionFilter>(MotionFilter::fit(paths, real, options));
+}
+
+void DynamicsModel::fit_residual(std::span<const Track> tracks, const ResidualOptions& options, double velocity_target) {
+  std::vector<FeatureMatrix> paths, real;
+  paths.reserve(tracks.size());
+  real.reserve(tracks.size());
+  for (const Track& track : tracks) {
+    const FeatureMatrix path = mean_trajectory(track.phones);
+    paths.push_back(motion_filter_ ? motion_filter_->apply(path) : path);
+    real.push_back(track.features);
+  }
+  residual_ = std::make_shared<const ResidualProcess>(ResidualProcess::fit(paths, real, options, velocity_target));
 }
 
 std::vector<PhoneId> DynamicsModel::resolve(std::span<const PhoneId> phones) const {
@@ -183,20 +206,26 @@ class ResolvingStream final : public FrameStream {
 
 }  // namespace
 
-FeatureMatrix DynamicsModel::most_likely(std::span<const PhoneId> phones, Generation generation) const {
+FeatureMatrix DynamicsModel::most_likely(std::span<const PhoneId> phones, Generation generation,
+                                        std::uint64_t seed) const {
   FeatureMatrix path = mean_trajectory(resolve(phones));
-  if (generation == Generation::plain || !motion_filter_) return path;
-  return motion_filter_->apply(path);
+  if (generation == Generation::plain) return path;
+  if (motion_filter_) path = motion_filter_->apply(path);
+  if (generation == Generation::motion_filtered && residual_) path = residual_->apply(path, seed);
+  return path;
 }
 
 FeatureMatrix DynamicsModel::sample(std::span<const PhoneId> phones, std::mt19937_64& rng) const {
   return draw(resolve(phones), rng);
 }
 
-std::unique_ptr<FrameStream> DynamicsModel::stream(Generation generation) const {
-  auto resolving = std::make_unique<ResolvingStream>(make_stream(), parents_, backoff_lookahead(fps_));
-  if (generation == Generation::plain || !motion_filter_) return resolving;
-  return motion_filter_->wrap(std::move(resolving));
+std::unique_ptr<FrameStream> DynamicsModel::stream(Generation generation, std::uint64_t seed) const {
+  std::unique_ptr<FrameStream> frames =
+      std::make_unique<ResolvingStream>(make_stream(), parents_, backoff_lookahead(fps_));
+  if (generation == Generation::plain) return frames;
+  if (motion_filter_) frames = motion_filter_->wrap(std::move(frames));
+  if (generation == Generation::motion_filtered && residual_) frames = residual_->wrap(std::move(frames), seed);
+  return frames;
 }
 
 void DynamicsModel::check_track(const Track& track) const {
@@ -221,6 +250,7 @@ nlohmann::json DynamicsModel::to_json() const {
   json["backoff"] = backoff;
   if (!face_model_id_.empty()) json["face_model_id"] = face_model_id_;
   if (motion_filter_) json["motion_filter"] = motion_filter_->to_json();
+  if (residual_) json["residual_process"] = residual_->to_json();
   write_parameters(json);
   return json;
 }
@@ -267,6 +297,9 @@ void DynamicsModel::from_json(const nlohmann::json& json, const fs::path& source
   motion_filter_.reset();
   if (const auto filter = json.find("motion_filter"); filter != json.end())
     motion_filter_ = std::make_shared<const MotionFilter>(MotionFilter::from_json(*filter, dim_, source));
+  residual_.reset();
+  if (const auto residual = json.find("residual_process"); residual != json.end())
+    residual_ = std::make_shared<const ResidualProcess>(ResidualProcess::from_json(*residual, dim_, source));
 }
 
 std::unique_ptr<DynamicsModel> make_model(ModelKind kind) {

@@ -22,6 +22,9 @@
 
 namespace lipmotion::dynamics {
 
+// The seed the residual process draws with unless a caller gives another.
+inline constexpr std::uint64_t kDefaultResidualSeed = 2014;
+
 enum class ModelKind { dpds, slds, brand, hmm, arhmm };
 
 std::string_view kind_name(ModelKind kind);
@@ -37,6 +40,17 @@ struct MotionFilterOptions {
   double velocity_target = 1.0;
   // Their acceleration RMS likewise.
   double acceleration_target = 1.0;
+  void validate() const;  // UsageError on absurd values
+};
+
+// The residual process learnt after the motion filter (dynamics/residual_process.hpp).
+struct ResidualOptions {
+  bool enabled = true;
+  int order = 2;  // of its autoregression per feature
+  // The fraction of the real velocity variance the process supplies: the motion filter then
+  // aims at √(1 − share) of its velocity and acceleration targets, the process makes up the
+  // velocity the filtered paths lack.
+  double share = 0.6;
   void validate() const;  // UsageError on absurd values
 };
 
@@ -71,6 +85,7 @@ struct FitOptions {
   // Threads for training (0: all cores). Results do not depend on it.
   unsigned threads = 0;
   MotionFilterOptions motion_filter;
+  ResidualOptions residual;
 
   void validate() const;  // UsageError on absurd values
 };
@@ -90,10 +105,12 @@ class FrameStream {
 };
 
 class MotionFilter;
+class ResidualProcess;
 
-// How a most likely path is generated: through the model's motion filter when it has one (the
-// default), or the paper's plain most likely path.
-enum class Generation { motion_filtered, plain };
+// How a trajectory is generated: the model's most likely path through its motion filter, with
+// its residual process added (each when the model has one; the default), the filtered path
+// alone (smooth), or the paper's plain most likely path.
+enum class Generation { motion_filtered, smooth, plain };
 
 class DynamicsModel {
  public:
@@ -114,16 +131,21 @@ class DynamicsModel {
   // the paper reports it. For brand the density is over [y, Δy] (twice the features).
   virtual double log_likelihood(const Track& track) const = 0;
   // The most likely feature trajectory for the per-frame phones (frames x d), through the motion
-  // filter unless `generation` is plain or the model has none.
-  FeatureMatrix most_likely(std::span<const PhoneId> phones, Generation generation = Generation::motion_filtered) const;
+  // filter unless `generation` is plain or the model has none, and with a draw of the residual
+  // process (from `seed`) when `generation` is motion_filtered and the model has one.
+  FeatureMatrix most_likely(std::span<const PhoneId> phones, Generation generation = Generation::motion_filtered,
+                            std::uint64_t seed = kDefaultResidualSeed) const;
   // A draw from the model for the per-frame phones.
   FeatureMatrix sample(std::span<const PhoneId> phones, std::mt19937_64& rng) const;
   // The streaming form of most_likely; it warns once per backed-off phone. The stream reads
   // this model's parameters: the model must outlive it. The motion filter adds its future taps to
   // the latency.
-  std::unique_ptr<FrameStream> stream(Generation generation = Generation::motion_filtered) const;
+  std::unique_ptr<FrameStream> stream(Generation generation = Generation::motion_filtered,
+                                     std::uint64_t seed = kDefaultResidualSeed) const;
   // The filter learnt with the model; null for models trained without one (or before it existed).
   const MotionFilter* motion_filter() const { return motion_filter_.get(); }
+  // The residual process likewise.
+  const ResidualProcess* residual_process() const { return residual_.get(); }
 
   // The face model whose parameters this model generates (AamModel::id(), from the training
   // tracks' `face_model_id`); empty when the tracks did not say.
@@ -150,6 +172,9 @@ class DynamicsModel {
   std::vector<PhoneId> resolve(std::span<const PhoneId> phones) const;
   // Learns the motion filter from the relabelled training tracks and the model's paths for them.
   void fit_motion_filter(std::span<const Track> tracks, const MotionFilterOptions& options);
+  // Learns the residual process from the relabelled training tracks and the model's (filtered)
+  // paths for them.
+  void fit_residual(std::span<const Track> tracks, const ResidualOptions& options, double velocity_target);
   // Checks that the track fits this model (dimension, labels, finite values).
   void check_track(const Track& track) const;
 
@@ -158,6 +183,7 @@ class DynamicsModel {
   std::string face_model_id_;
   std::array<PhoneId, kPhoneCount> parents_{};
   std::shared_ptr<const MotionFilter> motion_filter_;
+  std::shared_ptr<const ResidualProcess> residual_;
 };
 
 std::unique_ptr<DynamicsModel> make_model(ModelKind kind);

@@ -73,7 +73,7 @@ FoldResult evaluate_fold(std::span<const Track> tracks, std::span<const std::str
       result.backed_off_frames += parent != phone ? 1 : 0;
       phone = parent;
     }
-    const FeatureMatrix generated = model->most_likely(test.phones, generation);
+    const FeatureMatrix generated = model->most_likely(test.phones, generation, dynamics::kDefaultResidualSeed + i);
     if (!generated.allFinite())
       throw Error(fmt::format("the {} model generates values that are not finite for test sequence {}",
                               dynamics::kind_name(kind), ids[i]),

@@ -197,20 +197,9 @@ TEST(MotionFilter, OutputStaysNearTheTrainingRange) {
   EXPECT_GE(out.col(0).minCoeff(), low - 0.1 * (high - low) - 1e-9);
 }
 
-Track synthetic_track(std::mt19937_64& rng, const testing::TrueLinearModel& truth, std::size_t frames) {
-  return truth.draw(testing::random_phones(rng, frames), rng, false, true);
-}
-
-std::vector<Track> synthetic_tracks(std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  const auto truth = testing::TrueLinearModel::random(rng, 2, 0.3, 0.0);
-  std::vector<Track> tracks;
-  for (int i = 0; i < 60; ++i) tracks.push_back(synthetic_track(rng, truth, 60 + i % 20));
-  return tracks;
-}
 
 TEST(MotionFilter, EveryModelLearnsOneAndStreamsExactlyItsFilteredPath) {
-  const std::vector<Track> tracks = synthetic_tracks(17);
+  const std::vector<Track> tracks = testing::two_feature_tracks(17);
   for (const ModelKind kind : {ModelKind::dpds, ModelKind::slds, ModelKind::hmm, ModelKind::arhmm}) {
     auto model = make_model(kind);
     FitOptions options;
@@ -219,10 +208,10 @@ TEST(MotionFilter, EveryModelLearnsOneAndStreamsExactlyItsFilteredPath) {
     ASSERT_NE(model->motion_filter(), nullptr) << kind_name(kind);
     const Track& test = tracks.front();
     const FeatureMatrix plain = model->most_likely(test.phones, Generation::plain);
-    const FeatureMatrix offline = model->most_likely(test.phones);
+    const FeatureMatrix offline = model->most_likely(test.phones, Generation::smooth);
     EXPECT_GT((offline - plain).cwiseAbs().maxCoeff(), 1e-6) << kind_name(kind) << ": the filter changes nothing";
     EXPECT_LT((model->motion_filter()->apply(plain) - offline).cwiseAbs().maxCoeff(), 1e-12);
-    const auto stream = model->stream();
+    const auto stream = model->stream(Generation::smooth);
     EXPECT_EQ(stream->latency(), static_cast<std::size_t>(MotionFilterOptions{}.future));
     FeatureMatrix streamed(offline.rows(), offline.cols());
     Eigen::Index popped = 0;
@@ -239,13 +228,13 @@ TEST(MotionFilter, EveryModelLearnsOneAndStreamsExactlyItsFilteredPath) {
 }
 
 TEST(MotionFilter, RoundTripsThroughTheModelFileAndOldFilesLoadWithout) {
-  const std::vector<Track> tracks = synthetic_tracks(19);
+  const std::vector<Track> tracks = testing::two_feature_tracks(19);
   auto model = make_model(ModelKind::dpds);
   FitOptions options;
   options.max_iterations = 30;
   model->fit(tracks, options);
   nlohmann::json json = model->to_json();
-  EXPECT_EQ(json["version"], 2);
+  EXPECT_EQ(json["version"], 3);
   auto reloaded = make_model(ModelKind::dpds);
   reloaded->from_json(json, "model.json");
   ASSERT_NE(reloaded->motion_filter(), nullptr);
@@ -253,6 +242,7 @@ TEST(MotionFilter, RoundTripsThroughTheModelFileAndOldFilesLoadWithout) {
 
   nlohmann::json old = json;
   old.erase("motion_filter");
+  old.erase("residual_process");
   old["version"] = 1;
   reloaded->from_json(old, "old.json");
   EXPECT_EQ(reloaded->motion_filter(), nullptr);
@@ -269,7 +259,7 @@ TEST(MotionFilter, RoundTripsThroughTheModelFileAndOldFilesLoadWithout) {
 }
 
 TEST(MotionFilter, CanBeSwitchedOffAndRejectsAbsurdOptions) {
-  const std::vector<Track> tracks = synthetic_tracks(23);
+  const std::vector<Track> tracks = testing::two_feature_tracks(23);
   auto model = make_model(ModelKind::hmm);
   FitOptions options;
   options.motion_filter.enabled = false;

@@ -93,6 +93,16 @@ inline std::vector<Track> draw_tracks(const TrueLinearModel& model, std::mt19937
   return tracks;
 }
 
+// 60 tracks of 60 to 79 frames from a random two-feature linear model (process noise off,
+// output noise on): training data for what every model learns after its fit.
+inline std::vector<Track> two_feature_tracks(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const auto truth = TrueLinearModel::random(rng, 2, 0.3, 0.0);
+  std::vector<Track> tracks;
+  for (int i = 0; i < 60; ++i) tracks.push_back(truth.draw(random_phones(rng, 60 + i % 20), rng, false, true));
+  return tracks;
+}
+
 // RMS of (generated - truth) relative to the spread (standard deviation) of the truth.
 inline double relative_rms(const FeatureMatrix& generated, const FeatureMatrix& truth) {
   const double rms = std::sqrt((generated - truth).array().square().mean());
