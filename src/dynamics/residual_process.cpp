@@ -18,21 +18,19 @@ namespace {
 constexpr int kMaxOrder = 12;
 constexpr double kTinyVariance = 1e-12;
 
-// Autocovariances at lags 0 … order of one feature's residuals, pooled within the sequences
-// around their pooled mean.
+// Autocovariances at lags 0 … order of one feature's residuals within the sequences, each
+// around its own sequence's mean: a sequence's mean residual is an offset for the whole clip
+// (the model's mean face against that clip's), not motion, and adding it would only add error.
 Eigen::VectorXd pooled_autocovariance(std::span<const FeatureMatrix> paths, std::span<const FeatureMatrix> real,
                                       Eigen::Index k, int order) {
-  double mean = 0.0, frames = 0.0;
-  for (std::size_t s = 0; s < real.size(); ++s) {
-    mean += (real[s].col(k) - paths[s].col(k)).sum();
-    frames += static_cast<double>(real[s].rows());
-  }
-  mean /= frames;
   Eigen::VectorXd c = Eigen::VectorXd::Zero(order + 1);
+  double frames = 0.0;
   for (std::size_t s = 0; s < real.size(); ++s) {
-    const Eigen::VectorXd r = (real[s].col(k) - paths[s].col(k)).array() - mean;
+    Eigen::VectorXd r = real[s].col(k) - paths[s].col(k);
+    r.array() -= r.mean();
     for (int lag = 0; lag <= order; ++lag)
       for (Eigen::Index t = lag; t < r.size(); ++t) c[lag] += r[t] * r[t - lag];
+    frames += static_cast<double>(r.size());
   }
   return c / frames;
 }

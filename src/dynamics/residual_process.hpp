@@ -11,8 +11,9 @@
 //
 // per feature k, x the model's path (motion-filtered when the model has a filter). The AR(p)
 // coefficients a_k and innovations σ_k come from the Yule–Walker equations of the residuals
-// r = y − x of the training tracks (autocovariances pooled within sequences, solved by
-// Levinson–Durbin, so the process is stationary): the residuals' modulation spectrum, per feature.
+// r = y − x of the training tracks (autocovariances pooled over the sequences, each around its own
+// mean: a clip's mean residual is an offset, not motion; solved by Levinson–Durbin, so the process
+// is stationary): the residuals' modulation spectrum, per feature.
 // One gain g scales every σ_k so that the output's velocity variance, summed over the features,
 // meets the target:
 //
