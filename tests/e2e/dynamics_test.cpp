@@ -109,7 +109,7 @@ TEST_F(DynamicsCommands, GenerateFromATrackUsesItsPhonesAndRate) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto in_lines = lines_of(file_contents(temp("tracks") / "clip3.track.csv"));
   const auto out_lines = lines_of(file_contents(out));
-  ASSERT_EQ(out_lines.size(), in_lines.size() + 3);  // model, kind, labels metadata lines
+  ASSERT_EQ(out_lines.size(), in_lines.size() + 4);  // model, kind, labels, residual_seed metadata lines
   // Same frame and phone columns.
   const auto column = [](const std::string& line, int index) {
     std::istringstream in(line);
@@ -118,8 +118,38 @@ TEST_F(DynamicsCommands, GenerateFromATrackUsesItsPhonesAndRate) {
     return field;
   };
   for (std::size_t i = 2; i < in_lines.size(); ++i) {
-    EXPECT_EQ(column(out_lines[i + 3], 0), column(in_lines[i], 0));
-    EXPECT_EQ(column(out_lines[i + 3], 2), column(in_lines[i], 2));
+    EXPECT_EQ(column(out_lines[i + 4], 0), column(in_lines[i], 0));
+    EXPECT_EQ(column(out_lines[i + 4], 2), column(in_lines[i], 2));
+  }
+}
+
+TEST_F(DynamicsCommands, TheResidualProcessIsSeededAndOneFlagAway) {
+  const std::string model = train("dpds");
+  const auto run = [&](std::vector<std::string> extra, const std::string& name) {
+    std::vector<std::string> args{"generate", "--model", model, "--labels", temp("new.lab").string(), "--fps", "25",
+                                  "-o", temp(name).string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = run_cli(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return file_contents(temp(name));
+  };
+  EXPECT_EQ(run({"--seed", "4"}, "a.track.csv"), run({"--seed", "4"}, "b.track.csv"));
+  EXPECT_NE(run({"--seed", "4"}, "a.track.csv"), run({"--seed", "5"}, "c.track.csv"));
+  const std::string smooth = run({"--no-residual"}, "smooth.track.csv");
+  EXPECT_NE(smooth, run({}, "full.track.csv"));
+  EXPECT_NE(smooth, run({"--plain"}, "plain.track.csv"));
+  // A model trained without the process generates its smooth path by default.
+  const std::string without = train("dpds", {"--no-residual-process"});
+  const auto r = run_cli({"generate", "--model", without, "--labels", temp("new.lab").string(), "--fps", "25", "-o",
+                          temp("without.track.csv").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(file_contents(temp("without.track.csv")).find("residual_seed"), std::string::npos);
+  for (const std::vector<std::string> bad : {std::vector<std::string>{"--plain", "--no-residual"},
+                                             std::vector<std::string>{"--plain", "--seed", "3"}}) {
+    std::vector<std::string> args{"generate", "--model", model, "--labels", temp("new.lab").string(), "--fps", "25",
+                                  "-o", temp("bad.track.csv").string()};
+    args.insert(args.end(), bad.begin(), bad.end());
+    EXPECT_EQ(run_cli(args).exit_code, 2) << bad.front() << " " << bad.back();
   }
 }
 
