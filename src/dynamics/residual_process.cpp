@@ -283,6 +283,13 @@ ResidualProcess ResidualProcess::from_json(const nlohmann::json& json, Eigen::In
       throw Error("\"residual_process\": the process of y" + std::to_string(k) + " is not stationary", source);
   }
   process.prepare_start();
+  // A process all but on the unit circle has a stationary variance no track has: refused.
+  for (Eigen::Index k = 0; k < dim; ++k) {
+    const double variance = process.autocovariance(k)[0];
+    if (!process.start_[static_cast<std::size_t>(k)].allFinite() || !(variance >= 0.0 && variance <= 1e12))
+      throw Error("\"residual_process\": the process of y" + std::to_string(k) + " has no usable stationary variance",
+                  source);
+  }
   return process;
 }
 

@@ -207,6 +207,10 @@ TEST(ResidualProcess, RoundTripsThroughTheModelFileAndOlderFilesLoadWithout) {
   nlohmann::json explosive = json;
   explosive["residual_process"]["coefficients"][0] = {1.5, 0.2};  // a root outside the unit circle
   EXPECT_THROW(reloaded->from_json(explosive, "explosive.json"), Error);
+  nlohmann::json near_unit_root = json;
+  near_unit_root["residual_process"]["coefficients"][0] = {0.999999999999, 0.0};
+  near_unit_root["residual_process"]["innovation"][0] = 1000.0;
+  EXPECT_THROW(reloaded->from_json(near_unit_root, "near.json"), Error);
   nlohmann::json negative = json;
   negative["residual_process"]["innovation"][0] = -1.0;
   EXPECT_THROW(reloaded->from_json(negative, "negative.json"), Error);
