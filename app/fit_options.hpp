@@ -51,8 +51,9 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
   app.add_option("--motion-acceleration", fit.motion_filter.acceleration_target,
                  "The motion filter's acceleration RMS as a fraction of the training tracks'")
       ->capture_default_str();
-  app.add_flag("!--no-residual-process", fit.residual.enabled,
-               "Learn no residual process: generation gives the motion-filtered path alone");
+  app.add_flag("--residual-process,!--no-residual-process", fit.residual.enabled,
+               "Learn a residual process too: generation adds a seeded draw of the real tracks' motion "
+               "around the filtered path (docs/DYNAMICS.md)");
   app.add_option("--residual-order", fit.residual.order, "Order of the residual process's autoregression per feature")
       ->capture_default_str();
   app.add_option("--residual-share", fit.residual.share,

@@ -45,7 +45,9 @@ struct MotionFilterOptions {
 
 // The residual process learnt after the motion filter (dynamics/residual_process.hpp).
 struct ResidualOptions {
-  bool enabled = true;
+  // Off unless asked: on held-out GRID s1 it lowers the discriminator's AUC but raises L1 by more
+  // than the motion filter's whole allowance (docs/EVALUATION.md).
+  bool enabled = false;
   int order = 2;  // of its autoregression per feature
   // The fraction of the real velocity variance the process supplies: the motion filter then
   // aims at √(1 − share) of its velocity and acceleration targets, the process makes up the

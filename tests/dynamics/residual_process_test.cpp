@@ -134,6 +134,7 @@ TEST(ResidualProcess, EveryModelLearnsOneAndStreamsExactlyWhatItGivesOffline) {
     auto model = make_model(kind);
     FitOptions options;
     options.max_iterations = 30;
+    options.residual.enabled = true;
     model->fit(tracks, options);
     ASSERT_NE(model->residual_process(), nullptr) << kind_name(kind);
     const Track& test = tracks.front();
@@ -160,6 +161,7 @@ TEST(ResidualProcess, SharesTheVelocityWithTheMotionFilter) {
   auto model = make_model(ModelKind::dpds);
   FitOptions options;
   options.max_iterations = 30;
+  options.residual.enabled = true;
   options.residual.share = 0.5;
   model->fit(tracks, options);
   // The filter aims at √(1 − share) of the real motion, the process makes up the rest.
@@ -184,6 +186,7 @@ TEST(ResidualProcess, RoundTripsThroughTheModelFileAndOlderFilesLoadWithout) {
   auto model = make_model(ModelKind::dpds);
   FitOptions options;
   options.max_iterations = 30;
+  options.residual.enabled = true;
   model->fit(tracks, options);
   const nlohmann::json json = model->to_json();
   EXPECT_EQ(json["version"], 3);
@@ -219,16 +222,16 @@ TEST(ResidualProcess, RoundTripsThroughTheModelFileAndOlderFilesLoadWithout) {
   EXPECT_THROW(reloaded->from_json(newer, "newer.json"), Error);
 }
 
-TEST(ResidualProcess, CanBeSwitchedOffAndRejectsAbsurdOptions) {
+TEST(ResidualProcess, IsLearntOnlyWhenAskedAndRejectsAbsurdOptions) {
   const std::vector<Track> tracks = testing::two_feature_tracks(37);
   auto model = make_model(ModelKind::hmm);
-  FitOptions options;
-  options.residual.enabled = false;
+  const FitOptions options;  // the process is off by default
   model->fit(tracks, options);
   EXPECT_EQ(model->residual_process(), nullptr);
   EXPECT_EQ(model->most_likely(tracks[0].phones), model->most_likely(tracks[0].phones, Generation::smooth));
   for (const auto& [order, share] : {std::pair{0, 0.5}, std::pair{13, 0.5}, std::pair{2, 1.0}, std::pair{2, -0.1}}) {
     FitOptions bad;
+    bad.residual.enabled = true;
     bad.residual.order = order;
     bad.residual.share = share;
     EXPECT_THROW(bad.validate(), UsageError) << order << " " << share;

@@ -124,7 +124,7 @@ TEST_F(DynamicsCommands, GenerateFromATrackUsesItsPhonesAndRate) {
 }
 
 TEST_F(DynamicsCommands, TheResidualProcessIsSeededAndOneFlagAway) {
-  const std::string model = train("dpds");
+  const std::string model = train("dpds", {"--residual-process"});
   const auto run = [&](std::vector<std::string> extra, const std::string& name) {
     std::vector<std::string> args{"generate", "--model", model, "--labels", temp("new.lab").string(), "--fps", "25",
                                   "-o", temp(name).string()};
@@ -138,8 +138,8 @@ TEST_F(DynamicsCommands, TheResidualProcessIsSeededAndOneFlagAway) {
   const std::string smooth = run({"--no-residual"}, "smooth.track.csv");
   EXPECT_NE(smooth, run({}, "full.track.csv"));
   EXPECT_NE(smooth, run({"--plain"}, "plain.track.csv"));
-  // A model trained without the process generates its smooth path by default.
-  const std::string without = train("dpds", {"--no-residual-process"});
+  // A model trained without the process (the default) generates its smooth path.
+  const std::string without = train("dpds");
   const auto r = run_cli({"generate", "--model", without, "--labels", temp("new.lab").string(), "--fps", "25", "-o",
                           temp("without.track.csv").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
