@@ -49,7 +49,7 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
                  "The motion filter's velocity RMS as a fraction of the training tracks'")
       ->capture_default_str();
   app.add_option("--motion-acceleration", fit.motion_filter.acceleration_target,
-                 "The motion filter's acceleration RMS as a fraction of the training tracks'")
+                 "The most the motion filter's acceleration RMS may reach, as a fraction of the training tracks'")
       ->capture_default_str();
   return [&fit, per_phone, shared]() {
     if (*per_phone) fit.per_phone_output_noise = true;

@@ -61,6 +61,20 @@ void FitOptions::validate() const {
   motion_filter.validate();
 }
 
+nlohmann::json FitOptions::to_json() const {
+  nlohmann::json out = {{"min_phone_frames", min_phone_frames}, {"min_first_frames", min_first_frames},
+                        {"variance_floor", variance_floor},     {"max_iterations", max_iterations},
+                        {"tolerance", tolerance},               {"full_transition", full_transition},
+                        {"full_covariance", full_covariance},   {"regularisation", regularisation}};
+  out["per_phone_output_noise"] = per_phone_output_noise ? nlohmann::json(*per_phone_output_noise) : nlohmann::json(nullptr);
+  out["motion_filter"] = {{"enabled", motion_filter.enabled},
+                          {"past", motion_filter.past},
+                          {"future", motion_filter.future},
+                          {"velocity_target", motion_filter.velocity_target},
+                          {"acceleration_target", motion_filter.acceleration_target}};
+  return out;
+}
+
 void DynamicsModel::fit(std::span<const Track> tracks, const FitOptions& options, std::span<const fs::path> sources) {
   options.validate();
   if (tracks.empty()) throw Error("no training tracks");

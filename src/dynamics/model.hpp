@@ -33,10 +33,11 @@ struct MotionFilterOptions {
   bool enabled = true;
   int past = 6;    // taps on earlier frames of the most likely path
   int future = 2;  // taps on later frames: the filter's latency when streaming
-  // The filtered paths' velocity RMS as a fraction of the real tracks' (on the training data).
-  double velocity_target = 1.0;
-  // Their acceleration RMS likewise.
-  double acceleration_target = 1.0;
+  // The filtered paths' velocity RMS as a fraction of the real tracks' (on the training data):
+  // below 1, since each step towards the real motion costs error on unseen clips (docs/EVALUATION.md).
+  double velocity_target = 0.9;
+  // The most their acceleration RMS may reach, likewise.
+  double acceleration_target = 1.1;
   void validate() const;  // UsageError on absurd values
 };
 
@@ -73,7 +74,13 @@ struct FitOptions {
   MotionFilterOptions motion_filter;
 
   void validate() const;  // UsageError on absurd values
+  // Every option, for records of how a model was trained (reports, cache keys).
+  nlohmann::json to_json() const;
 };
+
+// The version of what training makes of the same tracks and options: raised whenever a change to
+// the fitting changes the models, so that caches keyed on it retrain.
+inline constexpr int kTrainingAlgorithmVersion = 2;
 
 // Frames fed one phone at a time, coming out as soon as they are determined.
 class FrameStream {

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 
 #include "core/error.hpp"
 #include "dynamics/parameters.hpp"
@@ -70,35 +72,28 @@ FeatureSystem accumulate(std::span<const FeatureMatrix> paths, std::span<const F
 
 // The dual of the problem in the basis where R = I (R = LL', A_i = L^{-1} Q_i L^{-T},
 // b = L^{-1} c): for multipliers μ, M = I − μ_v A_v − μ_a A_a, z = M^{-1} b, and the dual
-// D(μ) = −b'z + μ't (up to a constant) is concave, with gradient t_i − z'A_i z and Hessian
-// −2 z'A_i M^{-1} A_j z.
+// D(μ) = −b'z + μ't (up to a constant) is concave, with gradient t_i − z'A_i z (the constraint's
+// shortfall: positive while the filter moves less than its target).
 class Dual {
  public:
   Dual(const std::array<Eigen::MatrixXd, 2>& a, const Eigen::VectorXd& b, const Eigen::Vector2d& targets)
-      : a_(a), b_(b), targets_(targets) {}
+      : a_(a), b_(b), targets_(targets), identity_(Eigen::MatrixXd::Identity(b.size(), b.size())) {}
 
-  // False outside the domain M ≥ kMinimumCurvature · I.
-  bool evaluate(const Eigen::Vector2d& mu) {
-    const Eigen::Index n = b_.size();
-    m_ = Eigen::MatrixXd::Identity(n, n) - mu[0] * a_[0] - mu[1] * a_[1];
-    const Eigen::LLT<Eigen::MatrixXd> margin(m_ - kMinimumCurvature * Eigen::MatrixXd::Identity(n, n));
-    if (margin.info() != Eigen::Success) return false;
-    llt_.compute(m_);
-    z_ = llt_.solve(b_);
-    value_ = -b_.dot(z_) + mu.dot(targets_);
-    for (int i = 0; i < 2; ++i) {
-      pulled_[i] = a_[i] * z_;
-      gradient_[i] = targets_[i] - z_.dot(pulled_[i]);
-    }
-    for (int i = 0; i < 2; ++i) {
-      const Eigen::VectorXd solved = llt_.solve(pulled_[i]);
-      for (int j = 0; j < 2; ++j) hessian_(i, j) = -2.0 * pulled_[j].dot(solved);
-    }
-    return true;
+  // The largest μ_v for this μ_a ≤ 0 that keeps M ≥ kMinimumCurvature · I, from the largest
+  // eigenvalue λ of A_v x = λ C x with C = (1 − kMinimumCurvature) I − μ_a A_a (positive
+  // definite for μ_a ≤ 0): 1/λ, or no limit when A_v has no positive eigenvalue.
+  double velocity_limit(double mu_acceleration) const {
+    const Eigen::MatrixXd rest = (1.0 - kMinimumCurvature) * identity_ - mu_acceleration * a_[1];
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> pencil(a_[0], rest, Eigen::EigenvaluesOnly);
+    const double largest = pencil.eigenvalues().maxCoeff();
+    return largest > 0.0 ? 1.0 / largest : std::numeric_limits<double>::max();
   }
-  double value() const { return value_; }
-  const Eigen::Vector2d& gradient() const { return gradient_; }
-  const Eigen::Matrix2d& hessian() const { return hessian_; }
+  // The taps z(μ) in the whitened basis and the shortfall of constraint `which` at μ.
+  double shortfall(const Eigen::Vector2d& mu, int which) {
+    llt_.compute(identity_ - mu[0] * a_[0] - mu[1] * a_[1]);
+    z_ = llt_.solve(b_);
+    return targets_[which] - z_.dot(a_[which] * z_);
+  }
   const Eigen::VectorXd& z() const { return z_; }
 
   // At most a thousandfold gain on any direction of the path: where even that cannot meet the
@@ -109,17 +104,33 @@ class Dual {
   const std::array<Eigen::MatrixXd, 2>& a_;
   const Eigen::VectorXd& b_;
   Eigen::Vector2d targets_;
-  Eigen::MatrixXd m_;
+  Eigen::MatrixXd identity_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   Eigen::VectorXd z_;
-  std::array<Eigen::VectorXd, 2> pulled_;
-  double value_ = 0.0;
-  Eigen::Vector2d gradient_;
-  Eigen::Matrix2d hessian_;
 };
 
-// Maximises the concave dual by damped Newton steps from μ = 0 (the Wiener filter), staying in
-// its domain; at the maximum both constraints hold, and the taps are the constrained optimum.
+// The root of a nonincreasing f on (−∞, high], or high itself when f(high) ≥ 0 (the constraint
+// cannot be met there): a bracket grown downwards, then bisection to a relative 10^{-13}. It
+// returns the end where f ≥ 0, so a constraint is never overshot.
+template <typename F>
+double decreasing_root(F&& f, double high) {
+  if (f(high) >= 0.0) return high;
+  double width = std::max(1.0, std::abs(high)), low = high - width;
+  for (int grow = 0; grow < 200 && f(low) < 0.0; ++grow) {
+    high = low;
+    width *= 2.0;
+    low = high - width;
+  }
+  for (int halving = 0; halving < 200 && high - low > 1e-13 * std::max(1.0, std::abs(low) + std::abs(high)); ++halving) {
+    const double middle = 0.5 * (low + high);
+    (f(middle) >= 0.0 ? low : high) = middle;
+  }
+  return low;
+}
+
+// Maximises the concave dual over μ_v for each μ_a (the velocity constraint's root) and over
+// μ_a ≤ 0 (acceleration as an upper bound: penalised, never boosted beyond what the velocity
+// target brings).
 Eigen::VectorXd constrained_taps(const FeatureSystem& system, double target_velocity, double target_acceleration) {
   const Eigen::Index n = system.c.size();
   // A ridge of a millionth of the mean diagonal keeps R invertible on constant paths.
@@ -132,31 +143,17 @@ Eigen::VectorXd constrained_taps(const FeatureSystem& system, double target_velo
   const Eigen::Vector2d targets(target_velocity, target_acceleration);
   Dual dual(a, b, targets);
   Eigen::Vector2d mu = Eigen::Vector2d::Zero();
-  dual.evaluate(mu);
-  if (targets.maxCoeff() > 0.0 && a[0].trace() > 0.0 && a[1].trace() > 0.0) {
-    const double tolerance = 1e-13;
-    for (int iteration = 0; iteration < 200; ++iteration) {
-      if ((dual.gradient().array().abs() <= tolerance * targets.array()).all()) break;
-      // Newton ascent: H is negative semidefinite; a tiny ridge covers collinear constraints.
-      Eigen::Matrix2d curvature = -dual.hessian();
-      curvature.diagonal().array() += 1e-12 * std::max(curvature.trace(), 1e-300);
-      const Eigen::Vector2d step = curvature.ldlt().solve(dual.gradient());
-      if (!step.allFinite()) break;
-      const Eigen::Vector2d start = mu;
-      const double value = dual.value(), slope = dual.gradient().dot(step);
-      double length = 1.0;
-      bool moved = false;
-      for (int halving = 0; halving < 60 && !moved; ++halving, length *= 0.5) {
-        const Eigen::Vector2d trial = start + length * step;
-        moved = dual.evaluate(trial) && dual.value() >= value + 1e-4 * length * slope;
-        if (moved) mu = trial;
-      }
-      if (!moved) {
-        dual.evaluate(start);  // at the domain's edge: as near as the gain cap allows
-        break;
-      }
-    }
+  if (a[0].trace() > 0.0 && b.squaredNorm() > 0.0) {
+    const auto velocity_root = [&](double mu_acceleration) {
+      return decreasing_root([&](double mu_velocity) { return dual.shortfall({mu_velocity, mu_acceleration}, 0); },
+                             dual.velocity_limit(mu_acceleration));
+    };
+    mu[1] = decreasing_root(
+        [&](double mu_acceleration) { return dual.shortfall({velocity_root(mu_acceleration), mu_acceleration}, 1); },
+        0.0);
+    mu[0] = velocity_root(mu[1]);
   }
+  dual.shortfall(mu, 0);
   return l_inverse.transpose() * dual.z();
 }
 

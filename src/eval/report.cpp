@@ -26,15 +26,6 @@ json metrics_json(const MetricValues& values) {
   return out;
 }
 
-json fit_json(const dynamics::FitOptions& fit) {
-  json out = {{"min_phone_frames", fit.min_phone_frames}, {"min_first_frames", fit.min_first_frames},
-              {"variance_floor", fit.variance_floor},     {"max_iterations", fit.max_iterations},
-              {"tolerance", fit.tolerance},               {"full_transition", fit.full_transition},
-              {"full_covariance", fit.full_covariance},   {"regularisation", fit.regularisation}};
-  out["per_phone_output_noise"] = fit.per_phone_output_noise ? json(*fit.per_phone_output_noise) : json(nullptr);
-  return out;
-}
-
 std::size_t frames_of(const Evaluation& e, const std::vector<std::size_t>& sequences) {
   std::size_t frames = 0;
   for (const std::size_t s : sequences) frames += e.frames[s];
@@ -142,7 +133,7 @@ json report_json(const Evaluation& e) {
   out["design"] = design;
   out["models"] = json::array();
   for (std::size_t k = 0; k < e.setup.models.size(); ++k) out["models"].push_back(model_name(e, k));
-  out["fit"] = fit_json(e.setup.fit);
+  out["fit"] = e.setup.fit.to_json();
   std::size_t total_frames = 0;
   for (const std::size_t f : e.frames) total_frames += f;
   out["data"] = {{"sequences", e.ids.size()}, {"frames", total_frames}, {"dim", e.dim}, {"fps", e.fps.to_string()}};

@@ -641,10 +641,13 @@ class Builder {
       key["pass"] = "dynamics";
       key["kind"] = dynamics::kind_name(kind);
       key["tracks"] = tracks;
-      if (is_fresh(model, key)) continue;
-      reused = false;
       dynamics::TrainOptions train_options;
       train_options.kind = kind;
+      // What decides the model beside its tracks: a change to either retrains it.
+      key["fit"] = train_options.fit.to_json();
+      key["training_algorithm"] = dynamics::kTrainingAlgorithmVersion;
+      if (is_fresh(model, key)) continue;
+      reused = false;
       for (const Clip* clip : train) train_options.inputs.push_back(clip->track);
       train_options.output = model;
       dynamics::train_model(train_options);

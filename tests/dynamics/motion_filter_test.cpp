@@ -1,6 +1,6 @@
 // The motion filter against its definition (dynamics/motion_filter.hpp): on its training pairs it
-// moves exactly as fast as the real tracks and accelerates exactly as much, no other filter of the
-// same taps that meets both constraints has a smaller squared error, it streams exactly what it gives offline, and it round-trips
+// moves exactly as fast as the real tracks and accelerates at most as much (exactly, where the
+// bound binds), no other filter of the same taps that meets both has a smaller squared error, it streams exactly what it gives offline, and it round-trips
 // through the model file.
 #include <algorithm>
 #include <cmath>
@@ -95,10 +95,18 @@ MotionFilter with_taps(const MotionFilter& filter, const Eigen::MatrixXd& taps) 
   return MotionFilter::from_json(json, filter.dim(), "test");
 }
 
+// Targets of the real tracks' own velocity and acceleration (the defaults stay below them).
+MotionFilterOptions like_the_real_tracks() {
+  MotionFilterOptions options;
+  options.velocity_target = 1.0;
+  options.acceleration_target = 1.0;
+  return options;
+}
+
 TEST(MotionFilter, MovesAndAcceleratesLikeTheRealTracksItWasFittedTo) {
   for (const bool jitter : {false, true}) {
     const Pairs pairs = make_pairs(7, jitter);
-    const MotionFilterOptions options;
+    const MotionFilterOptions options = like_the_real_tracks();
     const MotionFilter filter = MotionFilter::fit(pairs.paths, pairs.real, options);
     const auto out = filtered(filter, pairs);
     for (Eigen::Index k = 0; k < 3; ++k) {
@@ -120,16 +128,49 @@ MotionFilter unclamped(const MotionFilter& filter) {
 }
 
 // Fast targets push a few frames past the training range, where the clamp takes over: measured
-// on the linear filter.
-TEST(MotionFilter, HitsAnyVelocityAndAccelerationTargets) {
+// on the linear filter. The velocity is met exactly; the acceleration is a bound: met exactly
+// where the velocity-only filter would exceed it, else the velocity-only filter's own.
+TEST(MotionFilter, HitsAnyVelocityTargetAndBoundsTheAcceleration) {
   const Pairs pairs = make_pairs(11, false);
-  for (const auto& [velocity, accel] : {std::pair{0.7, 0.7}, std::pair{0.9, 1.1}, std::pair{1.2, 1.0}}) {
+  int binding = 0;
+  for (const auto& [velocity, accel] :
+       {std::pair{0.7, 0.5}, std::pair{1.0, 0.8}, std::pair{1.2, 1.0}, std::pair{1.0, 3.0}, std::pair{0.8, 2.0}}) {
     MotionFilterOptions options;
     options.velocity_target = velocity;
     options.acceleration_target = accel;
     const auto out = filtered(unclamped(MotionFilter::fit(pairs.paths, pairs.real, options)), pairs);
+    options.acceleration_target = 3.0;
+    const auto free = filtered(unclamped(MotionFilter::fit(pairs.paths, pairs.real, options)), pairs);
+    const double unbounded = std::sqrt(acceleration(free, 1) / acceleration(pairs.real, 1));
     EXPECT_NEAR(std::sqrt(motion(out, 1) / motion(pairs.real, 1)), velocity, 1e-6);
-    EXPECT_NEAR(std::sqrt(acceleration(out, 1) / acceleration(pairs.real, 1)), accel, 1e-6);
+    const double reached = std::sqrt(acceleration(out, 1) / acceleration(pairs.real, 1));
+    EXPECT_NEAR(reached, std::min(accel, unbounded), 1e-6) << velocity << " " << accel;
+    binding += unbounded > accel;
+  }
+  EXPECT_GE(binding, 2) << "the test needs targets where the bound binds";
+  EXPECT_LE(binding, 4) << "the test needs targets where it does not";
+}
+
+// Fitted on half the sequences, the filter never moves or accelerates more than the targets on
+// them, and on the other half (paths it has not seen, of the same kind) it stays near them rather
+// than amplifying their detail.
+TEST(MotionFilter, NeverOvershootsAndHoldsOnPathsItWasNotFittedTo) {
+  const Pairs pairs = make_pairs(29, false, 80, 4);
+  const std::size_t half = pairs.paths.size() / 2;
+  const std::vector<FeatureMatrix> fit_paths(pairs.paths.begin(), pairs.paths.begin() + half),
+      fit_real(pairs.real.begin(), pairs.real.begin() + half), test_paths(pairs.paths.begin() + half, pairs.paths.end()),
+      test_real(pairs.real.begin() + half, pairs.real.end());
+  const MotionFilter filter = unclamped(MotionFilter::fit(fit_paths, fit_real, like_the_real_tracks()));
+  std::vector<FeatureMatrix> fitted, tested;
+  for (const FeatureMatrix& x : fit_paths) fitted.push_back(filter.apply(x));
+  for (const FeatureMatrix& x : test_paths) tested.push_back(filter.apply(x));
+  for (Eigen::Index k = 0; k < 4; ++k) {
+    EXPECT_LE(std::sqrt(motion(fitted, k) / motion(fit_real, k)), 1.0 + 1e-6) << "feature " << k;
+    EXPECT_LE(std::sqrt(acceleration(fitted, k) / acceleration(fit_real, k)), 1.0 + 1e-6) << "feature " << k;
+    const double held_out = std::sqrt(motion(tested, k) / motion(test_real, k));
+    EXPECT_GT(held_out, 0.8) << "feature " << k;
+    EXPECT_LT(held_out, 1.2) << "feature " << k;
+    EXPECT_LT(std::sqrt(acceleration(tested, k) / acceleration(test_real, k)), 1.2) << "feature " << k;
   }
 }
 
@@ -139,7 +180,7 @@ TEST(MotionFilter, HitsAnyVelocityAndAccelerationTargets) {
 // real one (bisection on β) and then scaled onto the velocity constraint.
 TEST(MotionFilter, NoOtherTapsOfTheSameMotionHaveASmallerError) {
   const Pairs pairs = make_pairs(3, false);
-  const MotionFilter best = MotionFilter::fit(pairs.paths, pairs.real, MotionFilterOptions{});
+  const MotionFilter best = MotionFilter::fit(pairs.paths, pairs.real, like_the_real_tracks());
   std::mt19937_64 rng(5);
   std::normal_distribution<double> normal(0.0, 1.0);
   const Eigen::Index k = 2;

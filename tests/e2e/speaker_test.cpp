@@ -174,6 +174,19 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   for (const char* pass : {"aligner reused", "align reused", "face reused", "track reused", "dynamics reused", "face extras reused"})
     EXPECT_NE(again.err.find(pass), std::string::npos) << pass << " in " << again.err;
 
+  // A dynamics model trained by another version of the fitting (so its key says) is trained again.
+  const fs::path dynamics_key = speaker / "work" / "dpds.json.key";
+  nlohmann::json key = read_json(dynamics_key);
+  ASSERT_TRUE(key.contains("fit") && key["fit"].contains("motion_filter")) << key.dump();
+  ASSERT_TRUE(key.contains("training_algorithm")) << key.dump();
+  key["training_algorithm"] = key["training_algorithm"].get<int>() - 1;
+  write_file(dynamics_key, key.dump());
+  const CliResult retrained = run_cli({"-v", "speaker", "build", recordings.string(), "-o", speaker.string(), "--held-out",
+                                       "2", "--annotate-frames", "120", "--no-preview"});
+  ASSERT_EQ(retrained.exit_code, 0) << retrained.err;
+  EXPECT_EQ(retrained.err.find("dynamics reused"), std::string::npos) << retrained.err;
+  EXPECT_NE(retrained.err.find("face reused"), std::string::npos) << retrained.err;
+
   // A clip added: the joint models are made again, but each old clip's reading (checksums,
   // duration) and its annotation landmarks are reused, untouched; the new clip gets its own.
   const fs::path work = speaker / "work";
