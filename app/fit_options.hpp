@@ -49,7 +49,7 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
                  "The generated paths' velocity RMS as a fraction of the training tracks' (motion filter and residual process)")
       ->capture_default_str();
   app.add_option("--motion-acceleration", fit.motion_filter.acceleration_target,
-                 "The motion filter's acceleration RMS as a fraction of the training tracks'")
+                 "The most the motion filter's acceleration RMS may reach, as a fraction of the training tracks'")
       ->capture_default_str();
   app.add_flag("--residual-process,!--no-residual-process", fit.residual.enabled,
                "Learn a residual process too: generation adds a seeded draw of the real tracks' motion "
