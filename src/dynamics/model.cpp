@@ -75,6 +75,7 @@ nlohmann::json FitOptions::to_json() const {
                           {"future", motion_filter.future},
                           {"velocity_target", motion_filter.velocity_target},
                           {"acceleration_target", motion_filter.acceleration_target}};
+  out["residual_process"] = {{"enabled", residual.enabled}, {"order", residual.order}, {"share", residual.share}};
   return out;
 }
 

@@ -163,6 +163,7 @@ TEST(ResidualProcess, SharesTheVelocityWithTheMotionFilter) {
   options.max_iterations = 30;
   options.residual.enabled = true;
   options.residual.share = 0.5;
+  options.motion_filter.velocity_target = 1.0;
   model->fit(tracks, options);
   // The filter aims at √(1 − share) of the real motion, the process makes up the rest.
   std::vector<FeatureMatrix> real, smooth, full;

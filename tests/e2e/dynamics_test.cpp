@@ -109,7 +109,8 @@ TEST_F(DynamicsCommands, GenerateFromATrackUsesItsPhonesAndRate) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto in_lines = lines_of(file_contents(temp("tracks") / "clip3.track.csv"));
   const auto out_lines = lines_of(file_contents(out));
-  ASSERT_EQ(out_lines.size(), in_lines.size() + 4);  // model, kind, labels, residual_seed metadata lines
+  constexpr std::size_t kAddedMetadata = 3;  // model, kind, labels (no residual process: no seed)
+  ASSERT_EQ(out_lines.size(), in_lines.size() + kAddedMetadata);
   // Same frame and phone columns.
   const auto column = [](const std::string& line, int index) {
     std::istringstream in(line);
@@ -118,8 +119,8 @@ TEST_F(DynamicsCommands, GenerateFromATrackUsesItsPhonesAndRate) {
     return field;
   };
   for (std::size_t i = 2; i < in_lines.size(); ++i) {
-    EXPECT_EQ(column(out_lines[i + 4], 0), column(in_lines[i], 0));
-    EXPECT_EQ(column(out_lines[i + 4], 2), column(in_lines[i], 2));
+    EXPECT_EQ(column(out_lines[i + kAddedMetadata], 0), column(in_lines[i], 0));
+    EXPECT_EQ(column(out_lines[i + kAddedMetadata], 2), column(in_lines[i], 2));
   }
 }
 
@@ -144,7 +145,7 @@ TEST_F(DynamicsCommands, TheResidualProcessIsSeededAndOneFlagAway) {
                           temp("without.track.csv").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(file_contents(temp("without.track.csv")).find("residual_seed"), std::string::npos);
-  for (const std::vector<std::string> bad : {std::vector<std::string>{"--plain", "--no-residual"},
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--plain", "--no-residual"},
                                              std::vector<std::string>{"--plain", "--seed", "3"}}) {
     std::vector<std::string> args{"generate", "--model", model, "--labels", temp("new.lab").string(), "--fps", "25",
                                   "-o", temp("bad.track.csv").string()};

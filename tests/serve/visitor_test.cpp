@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/speaker_locator.hpp"
+#include "dynamics/motion_filter.hpp"
 #include "media/audio_decoder.hpp"
 #include "phonetics/frame_labels.hpp"
 #include "phonetics/phone_set.hpp"
@@ -122,7 +123,10 @@ TEST(ServeVisitor, LiveFramesLeaveSoonAfterTheirSound) {
   std::sort(delays.begin(), delays.end());
   const double own = fps.frame_duration() + 0.065 + static_cast<double>(kBlock) / kPageSampleRate + limits.face_lag_frames * 0.01;
   EXPECT_LE(delays.back(), own + fps.frame_duration() * static_cast<double>(session.face_latency) + 1e-9);
-  EXPECT_LE(delays[delays.size() / 2], own + 0.01 + 1e-9) << "median " << delays[delays.size() / 2] << " s";
+  // The motion filter holds each frame until its future taps' frames are known.
+  const dynamics::MotionFilter* filter = shipped_models().dynamics->motion_filter();
+  const double filter_wait = filter == nullptr ? 0.0 : fps.frame_duration() * filter->future();
+  EXPECT_LE(delays[delays.size() / 2], own + filter_wait + 0.01 + 1e-9) << "median " << delays[delays.size() / 2] << " s";
   // The best path this close behind the voice is nearly always what the decided path says.
   EXPECT_LE(revised_frames(session), session.frames.size() / 50) << "of " << session.frames.size();
 }
