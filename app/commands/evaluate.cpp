@@ -11,6 +11,7 @@
 #include "eval/evaluation.hpp"
 #include "fit_options.hpp"
 #include "generation_option.hpp"
+#include "speaker_option.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -45,7 +46,13 @@ Runner setup(CLI::App& app) {
   add_generation_option(app, options->generation);
   app.add_flag("!--no-discriminator", options->discriminator,
                "Skip the real-vs-generated discriminator (the perceptual proxy beside the errors)");
+  // The mouth openings need the face model the tracks were made with: only when one is named.
+  auto face_models = ModelOptions::add_to(app);
+  auto* aam_option = face_models->add(app, "--aam", options->face_model, SpeakerModel::face,
+                                      "Face model of the tracks: also measure the mouth openings at open vowels, "
+                                      "bilabials and silence");
   return [=]() {
+    if (aam_option->count() > 0 || !face_models->speaker().empty()) face_models->resolve();
     options->models.clear();
     for (const std::string_view name : split(*models, ',')) options->models.push_back(dynamics::parse_kind(trim(name)));
     if (folds_option->count() > 0) options->folds = *folds;

@@ -14,6 +14,7 @@
 #include "core/parallel.hpp"
 #include "dynamics/tasks.hpp"
 #include "eval/report.hpp"
+#include "export/face_geometry.hpp"
 #include "phonetics/track_io.hpp"
 
 namespace lipmotion::eval {
@@ -99,6 +100,25 @@ FoldResult evaluate_fold(std::span<const Track> tracks, std::span<const std::str
     throw Error("the real test tracks have no acceleration (no test sequence of 3 frames or more that bends): the "
                 "acceleration ratio is undefined");
   return result;
+}
+
+// The real test tracks' mouth openings and every model's generated ones, by the test frames' phones.
+void measure_mouths(std::span<const Track> tracks, Evaluation& evaluation) {
+  const exports::FaceGeometry face(*evaluation.setup.face_model);
+  std::vector<FeatureMatrix> real;
+  std::vector<std::vector<PhoneId>> phones;
+  for (const Partition& partition : evaluation.setup.partitions)
+    for (const std::size_t i : partition.test) {
+      real.push_back(tracks[i].features);
+      phones.push_back(tracks[i].phones);
+    }
+  evaluation.real_mouth = mouth_opening(face, real, phones);
+  for (std::size_t k = 0; k < evaluation.setup.models.size(); ++k) {
+    std::vector<FeatureMatrix> generated;
+    for (const auto& partition : evaluation.results)
+      generated.insert(generated.end(), partition[k].generated.begin(), partition[k].generated.end());
+    evaluation.generated_mouth.push_back(mouth_opening(face, generated, phones));
+  }
 }
 
 // Every model's generated test tracks against the real ones; then frees the generated tracks.
@@ -270,6 +290,7 @@ Evaluation cross_validate(std::span<const Track> tracks, std::span<const std::st
       for (std::size_t b = a + 1; b < models; ++b)
         evaluation.differences.push_back({a, b, metric, paired_t_test(values[a], values[b], kConfidence)});
   }
+  if (plan.face_model) measure_mouths(tracks, evaluation);
   if (plan.discriminator) run_discriminator(tracks, evaluation);
   return evaluation;
 }
@@ -282,6 +303,15 @@ void evaluate(const EvaluateOptions& options) {
     throw Error("exists and is not a folder (-o names the report folder)", options.output);
   for (const fs::path& output : report_files(options.output)) ensure_not_an_input(output, files);
   const std::vector<Track> tracks = read_tracks(files, options.fps);
+  std::shared_ptr<const face::AamModel> face_model;
+  if (!options.face_model.empty()) {
+    face_model = std::make_shared<const face::AamModel>(face::AamModel::load(options.face_model));
+    for (std::size_t i = 0; i < tracks.size(); ++i) face::check_made_for(tracks[i], *face_model, options.face_model, files[i]);
+    if (tracks.front().dim() != face_model->parameter_count())
+      throw Error(fmt::format("has {} features per frame but the face model {} has {} parameters", tracks.front().dim(),
+                              options.face_model.filename().string(), face_model->parameter_count()),
+                  files.front());
+  }
   std::vector<std::string> ids;
   for (const fs::path& file : files) ids.push_back(sequence_id(file));
 
@@ -290,6 +320,7 @@ void evaluate(const EvaluateOptions& options) {
   setup.fit = options.fit;
   setup.generation = options.generation;
   setup.discriminator = options.discriminator;
+  setup.face_model = std::move(face_model);
   setup.threads = options.threads;
   if (options.split) {
     if (std::set<std::string>(ids.begin(), ids.end()).size() != ids.size())

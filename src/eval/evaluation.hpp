@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -22,6 +23,8 @@
 #include "eval/folds.hpp"
 #include "eval/interval.hpp"
 #include "eval/metrics.hpp"
+#include "eval/mouth_opening.hpp"
+#include "face/aam_model.hpp"
 #include "phonetics/track.hpp"
 
 namespace lipmotion::eval {
@@ -42,6 +45,7 @@ struct EvaluateOptions {
   dynamics::FitOptions fit;                        // the same for every model (each reads its fields)
   dynamics::Generation generation = dynamics::Generation::motion_filtered;  // or the paper's plain path
   bool discriminator = true;                       // the real-vs-generated discriminator (discriminator.hpp)
+  std::filesystem::path face_model;                // the tracks' face model: the mouth openings (mouth_opening.hpp)
   unsigned threads = 0;                            // 0: all cores; results do not depend on it
   bool figures = true;                             // draw the figures with gnuplot
   std::filesystem::path output;                    // REPORT_DIR
@@ -58,6 +62,7 @@ struct EvaluationSetup {
   dynamics::FitOptions fit;
   dynamics::Generation generation = dynamics::Generation::motion_filtered;
   bool discriminator = true;
+  std::shared_ptr<const face::AamModel> face_model;  // when given, the mouth openings are measured
   unsigned threads = 0;
 };
 
@@ -97,6 +102,9 @@ struct Evaluation {
   // the reason in discriminator_problem).
   std::vector<DiscriminatorSummary> discriminator;
   std::string discriminator_problem;
+  // With setup.face_model: the real test tracks' mouth openings and each model's ([model]).
+  std::optional<MouthOpening> real_mouth;
+  std::vector<MouthOpening> generated_mouth;
 
   // "folds" or "test sequences".
   std::string_view unit_name() const;

@@ -1,6 +1,7 @@
 #include "eval/report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -197,6 +198,20 @@ json report_json(const Evaluation& e) {
   } else if (!e.discriminator_problem.empty()) {
     out["discriminator"] = {{"not_run", e.discriminator_problem}};
   }
+  if (e.real_mouth) {
+    const auto opening = [](const MouthOpening& m) {
+      json by_kind = json::object();
+      for (const MouthFrame kind : kMouthFrames) {
+        const auto k = static_cast<std::size_t>(kind);
+        by_kind[std::string(mouth_frame_name(kind))] = {
+            {"mean", std::isfinite(m.mean[k]) ? json(m.mean[k]) : json(nullptr)}, {"frames", m.frames[k]}};
+      }
+      return by_kind;
+    };
+    json mouth = {{"real", opening(*e.real_mouth)}};
+    for (std::size_t k = 0; k < e.setup.models.size(); ++k) mouth[model_name(e, k)] = opening(e.generated_mouth[k]);
+    out["mouth_opening"] = mouth;
+  }
   out["differences"] = json::array();
   for (const ModelDifference& d : e.differences)
     out["differences"].push_back({{"model_a", model_name(e, d.a)},
@@ -247,6 +262,27 @@ std::string discriminator_markdown(const Evaluation& e) {
   return md + "\n";
 }
 
+std::string mouth_markdown(const Evaluation& e) {
+  if (!e.real_mouth) return {};
+  const auto cell = [](double value) { return std::isfinite(value) ? fmt::format("{:.3f}", value) : std::string("–"); };
+  std::string md =
+      "## Mouth opening\n\nThe inner lips' gap over the outer eye-corner distance, in the face model's landmarks, "
+      "mean over the test frames of open vowels (AA AE AH AO AW AY), bilabials (P B M) and silence; in brackets, "
+      "over the real tracks' value.\n\n| tracks | open vowels | bilabials | silence |\n|---|---|---|---|\n";
+  md += fmt::format("| real | {} | {} | {} |\n", cell(e.real_mouth->of(MouthFrame::open_vowel)),
+                    cell(e.real_mouth->of(MouthFrame::bilabial)), cell(e.real_mouth->of(MouthFrame::silence)));
+  for (std::size_t k = 0; k < e.setup.models.size(); ++k) {
+    md += fmt::format("| {} |", model_name(e, k));
+    for (const MouthFrame kind : kMouthFrames) {
+      const double value = e.generated_mouth[k].of(kind), real = e.real_mouth->of(kind);
+      const std::string ratio = std::isfinite(value) && real > 0 ? fmt::format(" ({:.2f})", value / real) : "";
+      md += fmt::format(" {}{} |", cell(value), ratio);
+    }
+    md += "\n";
+  }
+  return md + "\n";
+}
+
 }  // namespace
 
 std::string report_markdown(const Evaluation& e, const std::vector<std::string>& figures,
@@ -273,6 +309,7 @@ std::string report_markdown(const Evaluation& e, const std::vector<std::string>&
           "others' (as the paper notes).\n\n";
 
   md += discriminator_markdown(e);
+  md += mouth_markdown(e);
   md += fmt::format("## Differences between models (a − b, paired by {})\n\n", e.setup.fixed_split ? "test sequence" : "fold");
   md += fmt::format("Significant: the {:.0f}% interval of the mean difference excludes 0 (two-sided paired t-test, "
                     "p < {:.2g}).\n\n",

@@ -15,5 +15,7 @@ inline bool is_phone(PhoneId phone, std::initializer_list<std::string_view> name
 }
 // The lips close for P, B and M.
 inline bool is_bilabial(PhoneId phone) { return is_phone(phone, {"P", "B", "M"}); }
+// The vowels whose tongue is low, so the jaw and lips open widest (the diphthongs that start low).
+inline bool is_open_vowel(PhoneId phone) { return is_phone(phone, {"AA", "AE", "AH", "AO", "AW", "AY"}); }
 
 }  // namespace lipmotion::exports

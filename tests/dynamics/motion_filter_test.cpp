@@ -254,15 +254,8 @@ TEST(MotionFilter, EveryModelLearnsOneAndStreamsExactlyItsFilteredPath) {
     EXPECT_LT((model->motion_filter()->apply(plain) - offline).cwiseAbs().maxCoeff(), 1e-12);
     const auto stream = model->stream(Generation::smooth);
     EXPECT_EQ(stream->latency(), static_cast<std::size_t>(MotionFilterOptions{}.future));
-    FeatureMatrix streamed(offline.rows(), offline.cols());
     Eigen::Index popped = 0;
-    for (const PhoneId phone : test.phones) {
-      stream->push(phone);
-      while (stream->pop(streamed.row(popped).data())) ++popped;
-      EXPECT_GE(popped + static_cast<Eigen::Index>(stream->latency()), 0);
-    }
-    stream->finish();
-    while (popped < streamed.rows() && stream->pop(streamed.row(popped).data())) ++popped;
+    const FeatureMatrix streamed = testing::stream_whole(*stream, test.phones, offline.rows(), offline.cols(), popped);
     ASSERT_EQ(popped, offline.rows()) << kind_name(kind);
     EXPECT_LT((streamed - offline).cwiseAbs().maxCoeff(), 1e-12) << kind_name(kind);
   }

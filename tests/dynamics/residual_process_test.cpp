@@ -143,14 +143,8 @@ TEST(ResidualProcess, EveryModelLearnsOneAndStreamsExactlyWhatItGivesOffline) {
     EXPECT_LT((model->residual_process()->apply(smooth, 5) - offline).cwiseAbs().maxCoeff(), 1e-12) << kind_name(kind);
     EXPECT_GT((offline - smooth).cwiseAbs().maxCoeff(), 1e-6) << kind_name(kind) << ": the process adds nothing";
     const auto stream = model->stream(Generation::motion_filtered, 5);
-    FeatureMatrix streamed(offline.rows(), offline.cols());
     Eigen::Index popped = 0;
-    for (const PhoneId phone : test.phones) {
-      stream->push(phone);
-      while (popped < streamed.rows() && stream->pop(streamed.row(popped).data())) ++popped;
-    }
-    stream->finish();
-    while (popped < streamed.rows() && stream->pop(streamed.row(popped).data())) ++popped;
+    const FeatureMatrix streamed = testing::stream_whole(*stream, test.phones, offline.rows(), offline.cols(), popped);
     ASSERT_EQ(popped, offline.rows()) << kind_name(kind);
     EXPECT_LT((streamed - offline).cwiseAbs().maxCoeff(), 1e-12) << kind_name(kind);
   }

@@ -9,10 +9,26 @@
 
 #include <Eigen/Core>
 
+#include "dynamics/model.hpp"
 #include "phonetics/phone_set.hpp"
 #include "phonetics/track.hpp"
 
 namespace lipmotion::dynamics::testing {
+
+// Every frame `stream` gives for `phones` pushed one by one and then finished, at most `rows`;
+// `popped` is how many it gave.
+inline FeatureMatrix stream_whole(FrameStream& stream, const std::vector<PhoneId>& phones, Eigen::Index rows,
+                                  Eigen::Index dim, Eigen::Index& popped) {
+  FeatureMatrix streamed(rows, dim);
+  popped = 0;
+  for (const PhoneId phone : phones) {
+    stream.push(phone);
+    while (popped < rows && stream.pop(streamed.row(popped).data())) ++popped;
+  }
+  stream.finish();
+  while (popped < rows && stream.pop(streamed.row(popped).data())) ++popped;
+  return streamed;
+}
 
 using Table = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 

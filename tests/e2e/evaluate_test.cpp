@@ -213,6 +213,35 @@ TEST_F(Evaluate, FixedSplitScoresTheTestSequences) {
   EXPECT_LT(json["summary"]["dpds"]["l1"]["mean"].get<double>(), json["summary"]["hmm"]["l1"]["mean"].get<double>());
 }
 
+TEST_F(Evaluate, MeasuresTheMouthOpeningsWithTheTracksFaceModel) {
+  // The embedded sample's real tracks, made with the shipped face model.
+  const auto r = run_cli({"evaluate", (testing::sample_dir() / "tracks").string(), "--models", "dpds", "--folds", "3",
+                          "--no-figures", "--no-discriminator", "--aam", testing::shipped_model_file("face.aam").string(),
+                          "-o", temp("mouth").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto json = nlohmann::json::parse(file_contents(temp("mouth/report.json")));
+  ASSERT_TRUE(json.contains("mouth_opening")) << json.dump();
+  const auto& real = json["mouth_opening"]["real"];
+  const auto& dpds = json["mouth_opening"]["dpds"];
+  for (const char* kind : {"open_vowels", "bilabials", "silence"}) {
+    EXPECT_GT(real[kind]["frames"].get<int>(), 50) << kind;
+    EXPECT_EQ(dpds[kind]["frames"], real[kind]["frames"]) << kind;
+  }
+  // The speaker opens wider at open vowels than at closures or at rest, and so does the model.
+  EXPECT_GT(real["open_vowels"]["mean"].get<double>(), 2 * real["bilabials"]["mean"].get<double>());
+  EXPECT_GT(dpds["open_vowels"]["mean"].get<double>(), dpds["bilabials"]["mean"].get<double>());
+  EXPECT_THAT(file_contents(temp("mouth/report.md")), HasSubstr("## Mouth opening"));
+  // Without a face model there is no such section; tracks of another face model are refused.
+  const auto plain = run_cli({"evaluate", (testing::sample_dir() / "tracks").string(), "--models", "dpds", "--folds", "3",
+                              "--no-figures", "--no-discriminator", "-o", temp("no_mouth").string()});
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_FALSE(nlohmann::json::parse(file_contents(temp("no_mouth/report.json"))).contains("mouth_opening"));
+  // The synthetic tracks of SetUp have 4 features, not the face model's parameters.
+  const auto other = evaluate({"--models", "dpds", "--folds", "3", "--no-figures", "--aam",
+                               testing::shipped_model_file("face.aam").string(), "-o", temp("bad").string()});
+  EXPECT_TRUE(is_one_error_line(other, "features per frame but the face model face.aam has 32 parameters", 1));
+}
+
 TEST_F(Evaluate, WithoutGnuplotTheNumbersAreStillWritten) {
   const char* path = std::getenv("PATH");
   const std::string saved = path ? path : "";

@@ -99,15 +99,18 @@ double pearson(const std::vector<double>& x, const std::vector<double>& y) {
 
 class LanguagesTest : public testing::TempDirTest {};
 
+// One sentence of each of the six languages the issue names, by voice.
+const std::vector<std::pair<std::string, std::string>> kSentenceOfEachLanguage = {
+    {"fr", "Le chat boit du lait sur la table."},
+    {"de", "Der Junge spielt im Garten mit dem Ball."},
+    {"es", "La niña come una manzana roja."},
+    {"pt", "O pão quente está em cima da mesa."},
+    {"it", "Il treno parte alle otto di sera."},
+    {"pl", "Kot śpi cicho na miękkiej poduszce."},
+};
+
 TEST_F(LanguagesTest, SixLanguagesAnimateASentenceEachWithOneWarning) {
-  const std::vector<std::pair<std::string, std::string>> sentences = {
-      {"fr", "Le chat boit du lait sur la table."},
-      {"de", "Der Junge spielt im Garten mit dem Ball."},
-      {"es", "La niña come una manzana roja."},
-      {"pt", "O pão quente está em cima da mesa."},
-      {"it", "Il treno parte alle otto di sera."},
-      {"pl", "Kot śpi cicho na miękkiej poduszce."},
-  };
+  const auto& sentences = kSentenceOfEachLanguage;
   for (const auto& [voice, sentence] : sentences) {
     const auto track = temp(voice + ".track.csv"), alignment = temp(voice + ".json");
     const auto r = run_cli({"animate", "--text", sentence, "--voice", voice, "--track-out", track.string(),
@@ -137,16 +140,10 @@ TEST_F(LanguagesTest, SixLanguagesAnimateASentenceEachWithOneWarning) {
 }
 
 TEST_F(LanguagesTest, SixLanguagesMouthsFollowTheSound) {
-  // Sentences of neither the measure (scripts/sentences/) nor the development set the mapping
-  // was chosen on (scripts/sentences/dev/). docs/PHONES.md, "Does the mouth follow the sound?".
-  const std::vector<std::pair<std::string, std::string>> sentences = {
-      {"fr", "Le chat boit du lait sur la table."},
-      {"de", "Der Junge spielt im Garten mit dem Ball."},
-      {"es", "La niña come una manzana roja."},
-      {"pt", "O pão quente está em cima da mesa."},
-      {"it", "Il treno parte alle otto di sera."},
-      {"pl", "Kot śpi cicho na miękkiej poduszce."},
-  };
+  // kSentenceOfEachLanguage is in neither the measure (scripts/sentences/) nor the development
+  // set the mapping was chosen on (scripts/sentences/dev/). docs/PHONES.md, "Does the mouth follow
+  // the sound?".
+  const auto& sentences = kSentenceOfEachLanguage;
   double sum = 0.0;
   for (const auto& [voice, sentence] : sentences) {
     const auto track = temp(voice + ".track.csv"), audio = temp(voice + ".wav"), points = temp(voice + ".landmarks.csv");
