@@ -179,10 +179,7 @@ class ServeServer : public TempDirTest {
     std::vector<std::string> argv = {lipmotion_binary().string(), "serve", "--port", "0"};
     argv.insert(argv.end(), options.begin(), options.end());
     server_ = std::make_unique<ChildProcess>(argv, temp("serve.err").string());
-    const std::optional<std::string> line = server_->read_line(30s);
-    std::smatch match;
-    if (!line || !std::regex_search(*line, match, std::regex("http://127\\.0\\.0\\.1:([0-9]+)/"))) return 0;
-    return std::stoi(match[1].str());
+    return server_->read_server_port(30s);
   }
   // A visitor past the handshake and the greeting.
   Client visitor(int port) {

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <regex>
 #include <thread>
 #include <utility>
 
@@ -71,6 +72,13 @@ bool ChildProcess::read_some(Clock::time_point deadline) {
   }
   pending_.append(buffer, static_cast<std::size_t>(got));
   return true;
+}
+
+int ChildProcess::read_server_port(std::chrono::milliseconds timeout) {
+  const std::optional<std::string> line = read_line(timeout);
+  std::smatch match;
+  if (!line || !std::regex_search(*line, match, std::regex("http://127\\.0\\.0\\.1:([0-9]+)/"))) return 0;
+  return std::stoi(match[1].str());
 }
 
 std::optional<std::string> ChildProcess::read_line(std::chrono::milliseconds timeout) {

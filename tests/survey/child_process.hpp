@@ -27,6 +27,9 @@ class ChildProcess {
   pid_t pid() const { return pid_; }
   // The next line of stdout, or nullopt at end of output or when the deadline passes.
   std::optional<std::string> read_line(std::chrono::milliseconds timeout);
+  // The port of the URL a lipmotion server prints on its first line once it listens
+  // (http://127.0.0.1:PORT/); 0 when no such line comes by the deadline.
+  int read_server_port(std::chrono::milliseconds timeout);
   // All of stdout until the child closes it, or what came before the deadline.
   std::string read_all(std::chrono::milliseconds timeout);
   void signal(int number);

@@ -150,10 +150,7 @@ class SurveyLimits : public TempDirTest {
                                      "--db", temp("responses.sqlite").string(), "--port", "0"};
     argv.insert(argv.end(), options.begin(), options.end());
     server_ = std::make_unique<ChildProcess>(argv, temp("serve.err").string());
-    const std::optional<std::string> line = server_->read_line(20s);
-    std::smatch match;
-    if (!line || !std::regex_search(*line, match, std::regex("http://127\\.0\\.0\\.1:([0-9]+)/"))) return 0;
-    return std::stoi(match[1].str());
+    return server_->read_server_port(20s);
   }
   void expect_still_serving(int port) {
     EXPECT_FALSE(server_->wait(0ms).has_value()) << "the server died: " << read_file(temp("serve.err"));

@@ -118,11 +118,7 @@ class SurveySession : public TempDirTest {
     server = std::make_unique<ChildProcess>(
         std::vector<std::string>{LIPMOTION_BINARY, "survey", "serve", test_file_.string(), "--db", db.string(), "--port", "0"},
         temp("serve.err").string());
-    const std::optional<std::string> line = server->read_line(20s);
-    if (!line) return 0;
-    std::smatch match;
-    if (!std::regex_search(*line, match, std::regex("http://127\\.0\\.0\\.1:([0-9]+)/"))) return 0;
-    return std::stoi(match[1].str());
+    return server->read_server_port(20s);
   }
 
   // POST /start: the new participant's token, from the redirect to their first pair.
