@@ -19,8 +19,9 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
   app.add_option("--min-phone-frames", fit.min_phone_frames,
                  "Phones with fewer training frames join the articulatorily nearest phone (docs/PHONES.md)")
       ->capture_default_str();
-  app.add_option("--min-first-frames", fit.min_first_frames,
-                 "dpds/slds/arhmm: phones starting fewer tracks pool their first frames with their frames in all contexts")
+  app.add_option(
+         "--min-first-frames", fit.min_first_frames,
+         "dpds/slds/arhmm: phones starting fewer tracks pool their first frames with their frames in all contexts")
       ->capture_default_str();
   app.add_option("--variance-floor", fit.variance_floor, "Variance floor, as a fraction of each feature's variance")
       ->capture_default_str();
@@ -28,7 +29,8 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
       ->capture_default_str();
   app.add_option("--tolerance", fit.tolerance, "Stop training when the log-likelihood per frame gains less than this")
       ->capture_default_str();
-  app.add_flag("--full-transition", fit.full_transition, "dpds, arhmm: a full d x d transition matrix per phone (dpds: starts from the diagonal fit)");
+  app.add_flag("--full-transition", fit.full_transition,
+               "dpds, arhmm: a full d x d transition matrix per phone (dpds: starts from the diagonal fit)");
   auto* per_phone_flag =
       app.add_flag("--per-phone-output-noise", *per_phone, "dpds: output noise R per phone (default shared)");
   app.add_flag("--shared-output-noise", *shared, "slds: one output noise R for all phones (default per phone)")
@@ -45,8 +47,9 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
   app.add_option("--motion-filter-future", fit.motion_filter.future,
                  "Motion filter taps on later frames (its latency when streaming)")
       ->capture_default_str();
-  app.add_option("--motion-velocity", fit.motion_filter.velocity_target,
-                 "The generated paths' velocity RMS as a fraction of the training tracks' (motion filter and residual process)")
+  app.add_option(
+         "--motion-velocity", fit.motion_filter.velocity_target,
+         "The generated paths' velocity RMS as a fraction of the training tracks' (motion filter and residual process)")
       ->capture_default_str();
   app.add_option("--motion-acceleration", fit.motion_filter.acceleration_target,
                  "The most the motion filter's acceleration RMS may reach, as a fraction of the training tracks'")
@@ -56,8 +59,9 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
                "around the filtered path (docs/DYNAMICS.md)");
   app.add_option("--residual-order", fit.residual.order, "Order of the residual process's autoregression per feature")
       ->capture_default_str();
-  app.add_option("--residual-share", fit.residual.share,
-                 "The fraction of the real velocity variance the residual process supplies (the motion filter the rest)")
+  app.add_option(
+         "--residual-share", fit.residual.share,
+         "The fraction of the real velocity variance the residual process supplies (the motion filter the rest)")
       ->capture_default_str();
   return [&fit, per_phone, shared]() {
     if (*per_phone) fit.per_phone_output_noise = true;

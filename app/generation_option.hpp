@@ -12,13 +12,11 @@ namespace lipmotion::cli {
 // process; --no-residual: the motion-filtered path alone. `generation` must outlive the parse.
 inline void add_generation_option(CLI::App& app, dynamics::Generation& generation) {
   auto* plain = app.add_flag_function(
-      "--plain",
-      [&generation](std::int64_t) { generation = dynamics::Generation::plain; },
+      "--plain", [&generation](std::int64_t) { generation = dynamics::Generation::plain; },
       "The paper's plain most likely path, without the motion filter and residual process the model learnt "
       "(docs/EVALUATION.md)");
   app.add_flag_function(
-         "--no-residual",
-         [&generation](std::int64_t) { generation = dynamics::Generation::smooth; },
+         "--no-residual", [&generation](std::int64_t) { generation = dynamics::Generation::smooth; },
          "The motion-filtered path without the residual process the model learnt (docs/DYNAMICS.md)")
       ->excludes(plain);
 }

@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   }
 
   set_verbosity(quiet ? Verbosity::quiet : verbose ? Verbosity::verbose : Verbosity::normal);
-  set_progress_format(progress == "json" ? ProgressFormat::json
+  set_progress_format(progress == "json"   ? ProgressFormat::json
                       : progress == "none" ? ProgressFormat::none
                                            : ProgressFormat::automatic);
   try {

@@ -26,11 +26,13 @@ struct BuildOptionBinding {
 inline void add_build_options(CLI::App& app, speaker::SpeakerBuildOptions& options, BuildOptionBinding& binding) {
   std::vector<std::string>& models = binding.models;
   binding.held_out_option =
-      app.add_option("--held-out", binding.held_out, "Clips held out to measure the speaker (default: a tenth, 1 to 20; none below 5 clips)");
+      app.add_option("--held-out", binding.held_out,
+                     "Clips held out to measure the speaker (default: a tenth, 1 to 20; none below 5 clips)");
   binding.options = {
       binding.held_out_option,
       app.add_option("--held-out-list", options.held_out_list, "Or hold out the clips this file names (one ID a line)"),
-      app.add_option("--transcripts", options.transcripts, "Folder searched for each clip's transcript (ID.txt, ID.align …)"),
+      app.add_option("--transcripts", options.transcripts,
+                     "Folder searched for each clip's transcript (ID.txt, ID.align …)"),
       app.add_option("--models", models, "Dynamics models to train, comma-separated (dpds slds brand hmm arhmm)")
           ->delimiter(',')
           ->capture_default_str(),
@@ -38,11 +40,14 @@ inline void add_build_options(CLI::App& app, speaker::SpeakerBuildOptions& optio
           ->capture_default_str(),
       app.add_flag("!--no-preview", options.preview, "No report/preview.mp4"),
       app.add_option("--adapt-from", options.aligner_prior,
-                     "Prior aligner the speaker's is adapted from (default: the shipped speaker's aligner_free.hmm, else its aligner)"),
+                     "Prior aligner the speaker's is adapted from (default: the shipped speaker's aligner_free.hmm, "
+                     "else its aligner)"),
       app.add_flag("!--no-adapt", options.adapt, "Train the aligner from a flat start instead of adapting a prior's"),
-      app.add_option("--aligner-config", options.aligner_config,
-                     "With --no-adapt: HTK config file changing the aligner's MFCC analysis (as aligner train --config)"),
-      app.add_flag("!--no-short-pause", options.short_pause, "With --no-adapt: no sp between words in the aligner's training"),
+      app.add_option(
+          "--aligner-config", options.aligner_config,
+          "With --no-adapt: HTK config file changing the aligner's MFCC analysis (as aligner train --config)"),
+      app.add_flag("!--no-short-pause", options.short_pause,
+                   "With --no-adapt: no sp between words in the aligner's training"),
   };
 }
 

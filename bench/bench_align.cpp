@@ -6,9 +6,9 @@
 
 #include "align/acoustic_model.hpp"
 #include "align/emissions.hpp"
+#include "align/features.hpp"
 #include "align/graph.hpp"
 #include "align/hmm_algorithms.hpp"
-#include "align/features.hpp"
 #include "align/streaming_recognizer.hpp"
 
 namespace {
@@ -24,16 +24,18 @@ struct Problem {
     constexpr int D = 39;
     std::mt19937 rng(7);
     std::normal_distribution<double> normal;
-    model = AcousticModel::prototype(Eigen::VectorXd::Zero(D), Eigen::VectorXd::Ones(D), Eigen::VectorXd::Constant(D, 0.01));
+    model = AcousticModel::prototype(Eigen::VectorXd::Zero(D), Eigen::VectorXd::Ones(D),
+                                     Eigen::VectorXd::Constant(D, 0.01));
     for (DiagonalGmm& g : model.states) {
       g.weights = Eigen::VectorXd::Constant(8, 1.0 / 8);
       g.means = RowMatrix::NullaryExpr(8, D, [&]() { return normal(rng); });
       g.variances = RowMatrix::Constant(8, D, 1.0);
     }
-    // "place green with q seven again": P L EY S / G R IY N / W IH TH (W IH DH) / K Y UW / S EH V AH N / AH G EH N (AH G EY N)
+    // "place green with q seven again": P L EY S / G R IY N / W IH TH (W IH DH) / K Y UW / S EH V AH N / AH G EH N (AH
+    // G EY N)
     const std::vector<std::vector<std::vector<PhoneId>>> words = {
-        {{26, 20, 12, 28}}, {{14, 27, 17, 22}}, {{35, 16, 31}, {35, 16, 9}}, {{19, 36, 33}},
-        {{28, 10, 34, 2, 22}}, {{2, 14, 10, 22}, {2, 14, 12, 22}}};
+        {{26, 20, 12, 28}}, {{14, 27, 17, 22}},    {{35, 16, 31}, {35, 16, 9}},
+        {{19, 36, 33}},     {{28, 10, 34, 2, 22}}, {{2, 14, 10, 22}, {2, 14, 12, 22}}};
     graph = build_sentence_graph(model, words);
     features = RowMatrix::NullaryExpr(300, D, [&]() { return normal(rng); });
   }
@@ -52,7 +54,8 @@ void BM_Emissions(benchmark::State& state) {
     compute_emissions(scorer, p.graph, p.features, emissions);
     benchmark::DoNotOptimize(emissions.state_log_likelihood.data());
   }
-  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(p.features.rows()) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(p.features.rows()) * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Emissions)->Unit(benchmark::kMicrosecond);
 
@@ -67,7 +70,8 @@ void BM_ForwardBackward(benchmark::State& state) {
     benchmark::DoNotOptimize(ws.beta.data());
   }
   state.counters["nodes"] = p.graph.node_count();
-  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(p.features.rows()) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(p.features.rows()) * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ForwardBackward)->Unit(benchmark::kMicrosecond);
 
@@ -77,7 +81,8 @@ void BM_Viterbi(benchmark::State& state) {
   compute_emissions(StateScorer(p.model), p.graph, p.features, emissions);
   ViterbiWorkspace ws;
   for (auto _ : state) benchmark::DoNotOptimize(viterbi(p.graph, emissions, ws).log_prob);
-  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(p.features.rows()) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(p.features.rows()) * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Viterbi)->Unit(benchmark::kMicrosecond);
 
@@ -88,7 +93,8 @@ void BM_PhoneLoopViterbi(benchmark::State& state) {
   compute_emissions(StateScorer(p.model), loop, p.features, emissions);
   ViterbiWorkspace ws;
   for (auto _ : state) benchmark::DoNotOptimize(viterbi(loop, emissions, ws).log_prob);
-  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(p.features.rows()) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(p.features.rows()) * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PhoneLoopViterbi)->Unit(benchmark::kMicrosecond);
 
@@ -116,7 +122,8 @@ void BM_ListenFrame(benchmark::State& state) {
     if (phones.size() > 1000) phones.clear();
   }
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["forced/frame"] = static_cast<double>(recognizer.forced_decisions()) / static_cast<double>(recognizer.frames());
+  state.counters["forced/frame"] =
+      static_cast<double>(recognizer.forced_decisions()) / static_cast<double>(recognizer.frames());
   if (!recognizer.score_check_enabled()) state.SkipWithError("the score check is off");
 }
 BENCHMARK(BM_ListenFrame)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMicrosecond);

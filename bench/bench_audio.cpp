@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <span>
 #include <random>
+#include <span>
 #include <vector>
 
 #include <benchmark/benchmark.h>

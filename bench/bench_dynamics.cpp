@@ -17,7 +17,8 @@ constexpr Eigen::Index kDim = 32;
 std::vector<PhoneId> speech_phones(std::size_t frames, std::mt19937_64& rng) {
   std::uniform_int_distribution<int> phone(0, static_cast<int>(kPhoneCount) - 1), duration(2, 8);
   std::vector<PhoneId> phones;
-  while (phones.size() < frames) phones.insert(phones.end(), static_cast<std::size_t>(duration(rng)), static_cast<PhoneId>(phone(rng)));
+  while (phones.size() < frames)
+    phones.insert(phones.end(), static_cast<std::size_t>(duration(rng)), static_cast<PhoneId>(phone(rng)));
   phones.resize(frames);
   return phones;
 }
@@ -46,7 +47,8 @@ void BM_DpdsMeanPath(benchmark::State& state) {
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
-  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_DpdsMeanPath)->Arg(1000)->Arg(90000);
 

@@ -34,8 +34,8 @@ const Scene& scene() {
     out.frame = RgbImage::copy_of(view_of(frame));
     DlibLandmarker landmarker;
     AamFitter fitter(model());
-    out.fit = fitter.fit_from_points(out.frame.view(),
-                                     select_scheme_points(*landmarker.detect_and_predict(out.frame.view()), model().scheme));
+    out.fit = fitter.fit_from_points(
+        out.frame.view(), select_scheme_points(*landmarker.detect_and_predict(out.frame.view()), model().scheme));
     return out;
   }();
   return s;

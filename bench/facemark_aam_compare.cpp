@@ -24,7 +24,8 @@
 namespace fs = std::filesystem;
 using Shape = std::vector<cv::Point2f>;
 
-constexpr std::array<int, 23> kPaper = {36, 39, 42, 45, 48, 50, 51, 52, 54, 56, 57, 58, 62, 66, 4, 5, 6, 7, 8, 9, 10, 11, 12};
+constexpr std::array<int, 23> kPaper = {36, 39, 42, 45, 48, 50, 51, 52, 54, 56, 57, 58,
+                                        62, 66, 4,  5,  6,  7,  8,  9,  10, 11, 12};
 
 Shape read_pts(const fs::path& path) {
   std::ifstream in(path);
@@ -32,7 +33,10 @@ Shape read_pts(const fs::path& path) {
   Shape shape;
   bool inside = false;
   while (std::getline(in, line)) {
-    if (line.rfind("{", 0) == 0) { inside = true; continue; }
+    if (line.rfind("{", 0) == 0) {
+      inside = true;
+      continue;
+    }
     if (line.rfind("}", 0) == 0) break;
     if (!inside) continue;
     std::istringstream s(line);
@@ -54,7 +58,10 @@ std::vector<fs::path> frames_in(const fs::path& dir) {
 // Least-squares similarity from `from` to `to`: scale, rotation matrix and translation.
 void similarity(const Shape& from, const Shape& to, float& scale, cv::Mat& rotation, cv::Point2f& translation) {
   cv::Point2f cf(0, 0), ct(0, 0);
-  for (std::size_t i = 0; i < from.size(); ++i) { cf += from[i]; ct += to[i]; }
+  for (std::size_t i = 0; i < from.size(); ++i) {
+    cf += from[i];
+    ct += to[i];
+  }
   cf /= float(from.size());
   ct /= float(to.size());
   double sxx = 0, sxy = 0, norm = 0;
@@ -116,7 +123,8 @@ int main(int argc, char** argv) {
       cv::Mat rotation;
       cv::Point2f translation;
       similarity(data.s0, previous.empty() ? truth : previous, scale, rotation, translation);
-      std::vector<cv::face::FacemarkAAM::Config> config = {cv::face::FacemarkAAM::Config(rotation, translation, scale, 0)};
+      std::vector<cv::face::FacemarkAAM::Config> config = {
+          cv::face::FacemarkAAM::Config(rotation, translation, scale, 0)};
       std::vector<cv::Rect> faces = {cv::Rect(0, 0, image.cols, image.rows)};
       std::vector<Shape> result;
       start = std::chrono::steady_clock::now();
@@ -138,6 +146,7 @@ int main(int argc, char** argv) {
     std::printf("%s: %zu frames\n", argv[a], test.size());
   }
   std::printf("FacemarkAAM: error %.2f%% of eye distance, jitter %.3f%%, %.2f frames/s (fitting only), %zu frames\n",
-              100 * error_sum / double(frames), 100 * jitter_sum / double(jitter_count), double(frames) / fit_seconds, frames);
+              100 * error_sum / double(frames), 100 * jitter_sum / double(jitter_count), double(frames) / fit_seconds,
+              frames);
   return 0;
 }

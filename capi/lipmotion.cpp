@@ -77,7 +77,8 @@ void silence_messages() {
 // <prefix>/<datadir>/lipmotion/speakers/default.
 std::optional<fs::path> speaker_beside_library() {
   Dl_info info{};
-  if (dladdr(reinterpret_cast<void*>(&lipmotion_speaker_open), &info) == 0 || info.dli_fname == nullptr) return std::nullopt;
+  if (dladdr(reinterpret_cast<void*>(&lipmotion_speaker_open), &info) == 0 || info.dli_fname == nullptr)
+    return std::nullopt;
   std::error_code error;
   const fs::path library = fs::canonical(info.dli_fname, error);
   if (error) return std::nullopt;
@@ -102,7 +103,8 @@ struct lipmotion_speaker {
 };
 
 struct lipmotion_session {
-  explicit lipmotion_session(const capi::SpeakerModels& models, const capi::SessionOptions& options) : session(models, options) {}
+  explicit lipmotion_session(const capi::SpeakerModels& models, const capi::SessionOptions& options)
+      : session(models, options) {}
   capi::Session session;
 };
 
@@ -156,9 +158,9 @@ lipmotion_status lipmotion_session_open(const lipmotion_speaker* speaker, const 
     lipmotion_session_options_init(&given);
     if (options != nullptr) given = *options;
     capi::SessionOptions chosen;
-    require(given.fps_numerator > 0 && given.fps_denominator > 0 &&
-                given.fps_numerator <= 1000LL * given.fps_denominator,
-            "the frame rate must be a positive fraction of at most 1000 fps");
+    require(
+        given.fps_numerator > 0 && given.fps_denominator > 0 && given.fps_numerator <= 1000LL * given.fps_denominator,
+        "the frame rate must be a positive fraction of at most 1000 fps");
     chosen.fps = FrameRate{given.fps_numerator, given.fps_denominator};
     chosen.generation = given.plain != 0 ? dynamics::Generation::plain : dynamics::Generation::motion_filtered;
     if (given.voice != nullptr) chosen.speech.voice = given.voice;
@@ -187,7 +189,8 @@ size_t lipmotion_speech_audio(const lipmotion_session* session, const int16_t** 
 
 lipmotion_status lipmotion_push_phones(lipmotion_session* session, const lipmotion_phone* phones, size_t count) {
   return guarded([&] {
-    require(session != nullptr && (phones != nullptr || count == 0), "lipmotion_push_phones: session or phones is NULL");
+    require(session != nullptr && (phones != nullptr || count == 0),
+            "lipmotion_push_phones: session or phones is NULL");
     std::vector<PhoneInterval> intervals;
     intervals.reserve(count);
     for (size_t i = 0; i < count; ++i) {
@@ -253,14 +256,24 @@ const char* lipmotion_blendshape_name(int index) {
 
 lipmotion_status lipmotion_export(lipmotion_session* session, lipmotion_export_kind kind, const char* path) {
   return guarded([&] {
-    require(session != nullptr && path != nullptr && *path != '\0', "lipmotion_export: session or path is NULL or empty");
+    require(session != nullptr && path != nullptr && *path != '\0',
+            "lipmotion_export: session or path is NULL or empty");
     exports::ExportRequest request;
     switch (kind) {
-      case LIPMOTION_EXPORT_CUES: request.cues = path; break;
-      case LIPMOTION_EXPORT_VISEMES: request.visemes = path; break;
-      case LIPMOTION_EXPORT_BLENDSHAPES: request.blendshapes = path; break;
-      case LIPMOTION_EXPORT_LANDMARKS: request.landmarks = path; break;
-      default: throw UsageError("lipmotion_export: unknown export kind");
+      case LIPMOTION_EXPORT_CUES:
+        request.cues = path;
+        break;
+      case LIPMOTION_EXPORT_VISEMES:
+        request.visemes = path;
+        break;
+      case LIPMOTION_EXPORT_BLENDSHAPES:
+        request.blendshapes = path;
+        break;
+      case LIPMOTION_EXPORT_LANDMARKS:
+        request.landmarks = path;
+        break;
+      default:
+        throw UsageError("lipmotion_export: unknown export kind");
     }
     session->session.write_export(request);
   });

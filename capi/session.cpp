@@ -145,7 +145,8 @@ const Frame* Session::pull() {
   const face::Points points = geometry_.image_points(values_, speaker_.face.mean_frame_pose);
   frame_.points.assign(points.data(), points.data() + points.size());
   const exports::MouthFrame mouth{phone, geometry_.measures(values_)};
-  frame_.mouth_shape = exports::shape_letter(exports::choose_shapes({&mouth, 1}, speaker_.calibration, shapes_).front());
+  frame_.mouth_shape =
+      exports::shape_letter(exports::choose_shapes({&mouth, 1}, speaker_.calibration, shapes_).front());
   frame_.visemes = exports::viseme_weights(mouth, speaker_.calibration);
   frame_.blendshapes = exports::blendshape_weights(mouth, speaker_.calibration);
   pulled_.phones.push_back(phone);
@@ -176,7 +177,8 @@ void Session::write_export(const exports::ExportRequest& request) const {
   track.fps = pulled_.fps;
   track.phones = pulled_.phones;
   const auto dim = static_cast<Eigen::Index>(values_.size());
-  track.features = Eigen::Map<const FeatureMatrix>(pulled_values_.data(), static_cast<Eigen::Index>(track.phones.size()), dim);
+  track.features =
+      Eigen::Map<const FeatureMatrix>(pulled_values_.data(), static_cast<Eigen::Index>(track.phones.size()), dim);
   const double pulled_end = track.fps.frame_time(static_cast<std::int64_t>(track.phones.size()));
   exported.write_generated(track, finished_ ? input_end_ : pulled_end, {});
 }

@@ -103,7 +103,7 @@ class Session {
   bool has_frame_ = false;
   Eigen::VectorXd values_;   // the last pulled frame's parameters
   Eigen::VectorXd scratch_;  // the next frame's, as the stream writes them
-  Track pulled_;                // every frame pulled, for the exports
+  Track pulled_;             // every frame pulled, for the exports
   std::vector<double> pulled_values_;
   std::unique_ptr<face::FaceRenderer> renderer_;
   face::RgbImage canvas_;

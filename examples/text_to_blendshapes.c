@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
     fprintf(stderr, "usage: text_to_blendshapes TEXT [SPEAKER_FOLDER] > OUT.csv\n");
     return 2;
   }
-  if (lipmotion_speaker_open(argc == 3 ? argv[2] : NULL, &speaker) != LIPMOTION_OK) return failed("lipmotion_speaker_open");
+  if (lipmotion_speaker_open(argc == 3 ? argv[2] : NULL, &speaker) != LIPMOTION_OK)
+    return failed("lipmotion_speaker_open");
   if (lipmotion_session_open(speaker, NULL, &session) != LIPMOTION_OK) {
     status = failed("lipmotion_session_open");
     goto done;

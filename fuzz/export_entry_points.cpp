@@ -20,7 +20,8 @@ void fuzz_face_mouth(std::span<const std::uint8_t> input) {
     for (const double value : {-1e300, -1.0, 0.0, 0.5, 1.0, 1e300}) {
       const exports::MeasureRange& r = calibration->ranges[m];
       for (const double v : {value, r.p5, r.p50, r.p95}) {
-        const double placed[] = {calibration->scaled(m, v), calibration->above_median(m, v), calibration->below_median(m, v)};
+        const double placed[] = {calibration->scaled(m, v), calibration->above_median(m, v),
+                                 calibration->below_median(m, v)};
         for (const double p : placed)
           if (!(p >= 0.0 && p <= 1.0)) throw Violation("a calibration that loads places a measure outside [0, 1]");
       }

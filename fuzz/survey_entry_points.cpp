@@ -41,8 +41,9 @@ RequestText split_request(std::string_view text) {
   if (first.size() > 1) request.path = std::string(first[1]);
   for (std::size_t l = 1; l < lines.size(); ++l) {
     const std::size_t colon = lines[l].find(':');
-    request.headers.emplace_back(std::string(lines[l].substr(0, colon)),
-                                 colon == std::string_view::npos ? std::string() : std::string(trim(lines[l].substr(colon + 1))));
+    request.headers.emplace_back(
+        std::string(lines[l].substr(0, colon)),
+        colon == std::string_view::npos ? std::string() : std::string(trim(lines[l].substr(colon + 1))));
   }
   return request;
 }
@@ -57,7 +58,8 @@ void check_route(const survey::Route& route) {
   if (participant != (route.token.size() == 32) || !all_lower_hex(route.token))
     throw Violation("a route with a participant token that is not 32 hex digits");
   const bool pair = route.kind == Kind::pair_page || route.kind == Kind::answer;
-  if (pair != !route.pair.empty() || route.pair.size() > 6 || route.pair.find_first_not_of("0123456789") != std::string::npos)
+  if (pair != !route.pair.empty() || route.pair.size() > 6 ||
+      route.pair.find_first_not_of("0123456789") != std::string::npos)
     throw Violation("a route with a pair that is not 1 to 6 digits");
   if ((route.kind == Kind::video) != (route.video.size() == 16) || !all_lower_hex(route.video))
     throw Violation("a video route whose id is not 16 hex digits");
@@ -68,19 +70,22 @@ void check_range(const std::string& header) {
   const auto ranges = survey::parse_byte_ranges(header);
   if (!ranges) return;
   const std::optional<survey::ByteRange> range = survey::resolve_byte_range(*ranges, kVideoBytes);
-  if (range && (range->first > kVideoBytes || range->length > kVideoBytes - range->first || (range->partial && range->length == 0)))
+  if (range && (range->first > kVideoBytes || range->length > kVideoBytes - range->first ||
+                (range->partial && range->length == 0)))
     throw Violation("a byte range outside the file");
 }
 
 }  // namespace
 
 void fuzz_survey_request(std::span<const std::uint8_t> input) {
-  const RequestText request = split_request(std::string_view(reinterpret_cast<const char*>(input.data()), input.size()));
+  const RequestText request =
+      split_request(std::string_view(reinterpret_cast<const char*>(input.data()), input.size()));
   check_route(survey::route_of(request.method, request.path));
   if (const auto refused = web::refuse_headers(request.headers, survey::kMaxRequestBody); refused) {
     if (refused->status != 400 && refused->status != 411 && refused->status != 413)
       throw Violation("a refusal with status " + std::to_string(refused->status));
-  } else if (request.body.size() > survey::kMaxRequestBody && request.header("Content-Length") == std::to_string(request.body.size())) {
+  } else if (request.body.size() > survey::kMaxRequestBody &&
+             request.header("Content-Length") == std::to_string(request.body.size())) {
     throw Violation("a body over the limit that says its length is not refused");
   }
   survey::answer_choice(request.header("Content-Type"), request.body);

@@ -17,8 +17,9 @@ Runner setup(CLI::App& app) {
   app.add_option("--detect-every", options->detect_every,
                  "Run dlib's face detector every N frames; between, the face box follows the landmarks")
       ->capture_default_str();
-  app.add_option("--sample-every", options->sample_every,
-                 "Annotate every Nth frame as a candidate; 0: the largest step leaving 8 candidates per frame to select")
+  app.add_option(
+         "--sample-every", options->sample_every,
+         "Annotate every Nth frame as a candidate; 0: the largest step leaving 8 candidates per frame to select")
       ->capture_default_str();
   app.add_option("--detect-size", options->detect_size,
                  "Longer side, in pixels, of the frames dlib's detector sees (larger frames are scaled down for it)")

@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "speaker_option.hpp"
 #include "face/evaluate.hpp"
+#include "speaker_option.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -15,7 +15,8 @@ Runner setup(CLI::App& app) {
   auto models = ModelOptions::add_to(app);
   models->add(app, "--aam", request->model, SpeakerModel::face, "Face model (.aam)");
   app.add_option("-o,--output", request->output, "Also write the figures as JSON");
-  app.add_option("--iterations", request->tracking.fit.max_iterations, "Fit iterations per frame at most")->capture_default_str();
+  app.add_option("--iterations", request->tracking.fit.max_iterations, "Fit iterations per frame at most")
+      ->capture_default_str();
   app.add_option("--refine-iterations", request->tracking.fit.refine_iterations,
                  "Refinement steps on the combined parameters per frame at most")
       ->capture_default_str();

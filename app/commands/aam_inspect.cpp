@@ -1,7 +1,7 @@
 // lipmotion aam inspect FACE.aam -o modes.png: the mean face and the leading modes at ±3 s.d.
 #include "command.hpp"
-#include "speaker_option.hpp"
 #include "face/inspect.hpp"
+#include "speaker_option.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -10,7 +10,8 @@ Runner setup(CLI::App& app) {
   auto request = std::make_shared<face::InspectRequest>();
   auto models = ModelOptions::add_to(app);
   models->add(app, "model", request->model, SpeakerModel::face, "Face model (.aam)");
-  app.add_option("-o,--output", request->output, "Picture to write (.png): a row per mode at -3, 0, +3 s.d.")->required();
+  app.add_option("-o,--output", request->output, "Picture to write (.png): a row per mode at -3, 0, +3 s.d.")
+      ->required();
   app.add_option("--modes", request->modes, "Leading combined modes to show")->capture_default_str();
   return [request, models]() {
     models->resolve();

@@ -1,8 +1,8 @@
 // lipmotion aam preview VIDEO --aam FACE.aam -o sheet.png: frames of a tracked video beside the
 // model's reconstruction and the fitted landmarks.
 #include "command.hpp"
-#include "speaker_option.hpp"
 #include "face/inspect.hpp"
+#include "speaker_option.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -12,7 +12,8 @@ Runner setup(CLI::App& app) {
   app.add_option("video", request->video, "Video to track")->required();
   auto models = ModelOptions::add_to(app);
   models->add(app, "--aam", request->model, SpeakerModel::face, "Face model (.aam)");
-  app.add_option("-o,--output", request->output, "Picture to write (.png): frame, reconstruction, landmarks per row")->required();
+  app.add_option("-o,--output", request->output, "Picture to write (.png): frame, reconstruction, landmarks per row")
+      ->required();
   app.add_option("--frames", request->frames, "Frames to show, spread over the video")->capture_default_str();
   return [request, models]() {
     models->resolve();

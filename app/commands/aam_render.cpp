@@ -1,10 +1,10 @@
 // lipmotion aam render TRACK.track.csv --aam FACE.aam [--background VIDEO] [--pose P.pose.csv]
 // [--audio MEDIA] -o OUT.mp4: the track's faces drawn and encoded as H.264 with sound.
 #include "command.hpp"
-#include "max_duration_option.hpp"
-#include "speaker_option.hpp"
 #include "core/log.hpp"
 #include "face/render.hpp"
+#include "max_duration_option.hpp"
+#include "speaker_option.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -15,7 +15,8 @@ Runner setup(CLI::App& app) {
   auto models = ModelOptions::add_to(app);
   models->add(app, "--aam", request->model, SpeakerModel::face, "Face model (.aam)");
   app.add_option("-o,--output", request->output, "Video to write (.mp4, .mkv, .mov)")->required();
-  app.add_option("--background", request->background, "Video whose frames to draw on (default: the model's mean frame)");
+  app.add_option("--background", request->background,
+                 "Video whose frames to draw on (default: the model's mean frame)");
   app.add_option("--pose", request->pose,
                  "Pose of each frame's face (*.pose.csv from aam track); default: fitted to the background, "
                  "or the mean frame's");

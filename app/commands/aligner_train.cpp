@@ -9,14 +9,18 @@ namespace {
 
 // --NAME and --no-NAME for an option that is automatic otherwise.
 void add_choice_flags(CLI::App& app, const std::string& name, align::Choice& choice, const std::string& help) {
-  auto* on = app.add_flag_callback("--" + name, [&choice] { choice = align::Choice::yes; }, help);
-  app.add_flag_callback("--no-" + name, [&choice] { choice = align::Choice::no; }, "Do not: see --" + name)->excludes(on);
+  auto* on = app.add_flag_callback(
+      "--" + name, [&choice] { choice = align::Choice::yes; }, help);
+  app.add_flag_callback(
+         "--no-" + name, [&choice] { choice = align::Choice::no; }, "Do not: see --" + name)
+      ->excludes(on);
 }
 
 Runner setup(CLI::App& app) {
   auto task = std::make_shared<align::AlignerTrainTask>();
   align::TrainingOptions& t = task->training;
-  app.add_option("corpus", task->corpus.roots, "Folders of media files (searched recursively) or media files")->required();
+  app.add_option("corpus", task->corpus.roots, "Folders of media files (searched recursively) or media files")
+      ->required();
   app.add_option("--transcripts", task->corpus.transcripts,
                  "Folder with the transcripts ID.txt or GRID ID.align (default: beside each media file)");
   app.add_option("--split", task->corpus.split, "File of `ID ROLE` lines selecting utterances (with --role)");
@@ -27,7 +31,8 @@ Runner setup(CLI::App& app) {
   app.add_option("--mixtures", t.max_mixtures, "Gaussian components per state at the end")->capture_default_str();
   app.add_option("--silence-mixtures", t.silence_mixtures, "Gaussian components of the SIL states (0: as --mixtures)")
       ->capture_default_str();
-  app.add_option("--flat-iterations", t.flat_start_iterations, "Re-estimation passes with one Gaussian")->capture_default_str();
+  app.add_option("--flat-iterations", t.flat_start_iterations, "Re-estimation passes with one Gaussian")
+      ->capture_default_str();
   app.add_option("--split-iterations", t.iterations_per_split, "Re-estimation passes after each mixture doubling")
       ->capture_default_str();
   app.add_option("--variance-floor", t.variance_floor_scale, "Variance floor as a fraction of the global variance")
@@ -58,24 +63,27 @@ Runner setup(CLI::App& app) {
                  "Put word boundaries at the medians of their forward-backward posteriors, with the acoustic "
                  "log-likelihoods scaled by this (0: the Viterbi path's boundaries); corrections are learnt on top")
       ->capture_default_str();
-  app.add_flag("!--no-boundary-corrections", task->learn_boundary_corrections,
-               "Do not learn boundary corrections. By default, when the transcripts have word times (.align .json "
-               ".TextGrid .lab), the model learns per phone pair how its word boundaries differ from them and "
-               "corrects new alignments by as much (Toledano et al. 2003); with --adapt-from and plain-text transcripts, do "
-               "not keep the prior's");
+  app.add_flag(
+      "!--no-boundary-corrections", task->learn_boundary_corrections,
+      "Do not learn boundary corrections. By default, when the transcripts have word times (.align .json "
+      ".TextGrid .lab), the model learns per phone pair how its word boundaries differ from them and "
+      "corrects new alignments by as much (Toledano et al. 2003); with --adapt-from and plain-text transcripts, do "
+      "not keep the prior's");
   app.add_option("--boundary-min-count", task->boundary_corrections.min_count,
-                 "Reference boundaries a phone pair needs for a correction")->capture_default_str();
-  app.add_option("--boundary-max-shift", task->boundary_corrections.max_shift,
-                 "Largest correction, seconds")->capture_default_str();
+                 "Reference boundaries a phone pair needs for a correction")
+      ->capture_default_str();
+  app.add_option("--boundary-max-shift", task->boundary_corrections.max_shift, "Largest correction, seconds")
+      ->capture_default_str();
   app.add_option("--boundary-corrections-from", task->boundary_corrections_from,
                  "For transcripts without word times: use the boundary corrections of this model of another voice "
                  "(trained with --no-reference-times --no-word-hmms on transcripts whose times have the wanted "
                  "convention)")
       ->check(CLI::ExistingFile);
-  app.add_option("--adapt-from", task->adapt_from,
-                 "MAP-adapt this model of another voice (e.g. models/grid_s1/aligner_free.hmm) to the corpus instead of "
-                 "training from a flat start: its HMMs, mixtures and features, and for transcripts without word times "
-                 "its boundary corrections (Gauvain & Lee 1994)")
+  app.add_option(
+         "--adapt-from", task->adapt_from,
+         "MAP-adapt this model of another voice (e.g. models/grid_s1/aligner_free.hmm) to the corpus instead of "
+         "training from a flat start: its HMMs, mixtures and features, and for transcripts without word times "
+         "its boundary corrections (Gauvain & Lee 1994)")
       ->check(CLI::ExistingFile);
   app.add_option("--map-prior-weight", t.adaptation.prior_weight,
                  "With --adapt-from: frames of data the prior's parameters count as in each Gaussian (tau)")

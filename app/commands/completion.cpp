@@ -33,7 +33,8 @@ void collect(const CLI::App& app, const std::string& path, std::vector<CommandTa
       table.valued_options.insert(table.valued_options.end(), spellings.begin(), spellings.end());
   }
   tables.push_back(table);
-  for (const CLI::App* sub : subcommands) collect(*sub, path.empty() ? sub->get_name() : path + " " + sub->get_name(), tables);
+  for (const CLI::App* sub : subcommands)
+    collect(*sub, path.empty() ? sub->get_name() : path + " " + sub->get_name(), tables);
 }
 
 std::string joined(const std::vector<std::string>& words) {

@@ -28,13 +28,14 @@ Runner setup(CLI::App& app) {
       ->required();
   app.add_option("--models", *models, "Comma-separated models to compare: dpds, slds, brand, hmm, arhmm")
       ->capture_default_str();
-  auto* folds_option = app.add_option("--folds", *folds, "Number of cross-validation folds, split by sequences")
-                           ->capture_default_str();
+  auto* folds_option =
+      app.add_option("--folds", *folds, "Number of cross-validation folds, split by sequences")->capture_default_str();
   auto* seed_option =
       app.add_option("--seed", *seed, "Seed of the shuffle that deals the sequences into folds")->capture_default_str();
   auto* split_option =
-      app.add_option("--split", *split_file,
-                     "A fixed train/test split instead of folds: lines 'ID train' or 'ID test' (as data/grid_s1/SPLIT.tsv)")
+      app.add_option(
+             "--split", *split_file,
+             "A fixed train/test split instead of folds: lines 'ID train' or 'ID test' (as data/grid_s1/SPLIT.tsv)")
           ->excludes(folds_option)
           ->excludes(seed_option);
   app.add_option("-o,--output", options->output, "Report folder (report.json, summary.csv, report.md, figures)")

@@ -4,12 +4,12 @@
 #include <string>
 
 #include "command.hpp"
-#include "generation_option.hpp"
-#include "export_options.hpp"
-#include "max_duration_option.hpp"
-#include "speaker_option.hpp"
 #include "core/frame_rate.hpp"
 #include "dynamics/tasks.hpp"
+#include "export_options.hpp"
+#include "generation_option.hpp"
+#include "max_duration_option.hpp"
+#include "speaker_option.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -27,10 +27,12 @@ Runner setup(CLI::App& app) {
   auto* labels_option = app.add_option("--labels", *labels, "HTK label file (.lab) of the phones");
   auto* alignment_option = app.add_option("--alignment", *alignment, "Alignment (.json, or .TextGrid) of the phones");
   auto* track_option = app.add_option("--track", *track, "A *.track.csv: only its phone column and fps are used");
-  auto* fps_option = app.add_option("--fps", *fps, "Frame rate of the output (25, 30000/1001, 29.97 …); from --track by default");
+  auto* fps_option =
+      app.add_option("--fps", *fps, "Frame rate of the output (25, 30000/1001, 29.97 …); from --track by default");
   app.add_flag("--sample", options->sample, "A draw from the model instead of the most likely trajectory");
   add_generation_option(app, options->generation);
-  auto* seed_option = app.add_option("--seed", *seed, "Random seed for --sample (default 0) or for the residual process (default 2014)");
+  auto* seed_option = app.add_option("--seed", *seed,
+                                     "Random seed for --sample (default 0) or for the residual process (default 2014)");
   app.add_option("-o,--output", options->output, "Output track (.track.csv)")->required();
   auto exports = std::make_shared<exports::ExportRequest>();
   auto aam = std::make_shared<std::filesystem::path>();
@@ -44,7 +46,8 @@ Runner setup(CLI::App& app) {
     if (fps_option->count() > 0) options->fps = FrameRate::parse(*fps);
     if (seed_option->count() > 0) options->seed = *seed;
     const std::filesystem::path timed_labels = options->labels.value_or(options->alignment.value_or(""));
-    exports::ExportSession exported(*exports, *aam, models->speaker(), {options->model, timed_labels, options->track.value_or("")});
+    exports::ExportSession exported(*exports, *aam, models->speaker(),
+                                    {options->model, timed_labels, options->track.value_or("")});
     dynamics::generate_track(*options);
     exported.write_generated_file(options->output, timed_labels);
   };

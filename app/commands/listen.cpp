@@ -25,22 +25,27 @@ Runner setup(CLI::App& app) {
   models->add(app, "--aligner", task->model, SpeakerModel::aligner, "Aligner model");
   auto* rate_option = app.add_option("--rate", *rate, "Sample rate of the PCM on stdin, Hz (default 16000)");
   app.add_option("--input", task->input, "Read this audio or video file instead of stdin");
-  app.add_option("--lag", task->recognizer.max_lag_frames, "Most frames (10 ms) a phone's end may wait for the decision")
+  app.add_option("--lag", task->recognizer.max_lag_frames,
+                 "Most frames (10 ms) a phone's end may wait for the decision")
       ->capture_default_str();
-  app.add_option("--lm-scale", task->recognizer.loop.language_model_scale, "Phone bigram weight")->capture_default_str();
-  app.add_option("--insertion-penalty", task->recognizer.loop.phone_insertion_log_penalty, "Log-probability added per phone")
+  app.add_option("--lm-scale", task->recognizer.loop.language_model_scale, "Phone bigram weight")
+      ->capture_default_str();
+  app.add_option("--insertion-penalty", task->recognizer.loop.phone_insertion_log_penalty,
+                 "Log-probability added per phone")
       ->capture_default_str();
   app.add_option("--cmn-prior-frames", task->recognizer.mean.prior_frames,
                  "Weight in frames of the cepstral mean's prior (the opening frames minus the model's silence)")
       ->capture_default_str();
-  app.add_option("--cmn-window", task->recognizer.mean.window_frames, "Time constant, in frames, of the running cepstral mean")
+  app.add_option("--cmn-window", task->recognizer.mean.window_frames,
+                 "Time constant, in frames, of the running cepstral mean")
       ->capture_default_str();
   app.add_option("--digital-gap", task->recognizer.digital_gap_frames,
                  "Frames of digital silence (exact zeros) after sound taken as a gap inside speech (no evidence);\n"
                  "a longer run is silence (a pause, a muted microphone), as are zeros before the first sound")
       ->capture_default_str();
-  app.add_flag("!--no-score-check", task->recognizer.score_check.enabled,
-               "Write what the path says even where the audio scores far below the speaker's (see --max-score-deviations)");
+  app.add_flag(
+      "!--no-score-check", task->recognizer.score_check.enabled,
+      "Write what the path says even where the audio scores far below the speaker's (see --max-score-deviations)");
   app.add_option("--max-score-deviations", task->recognizer.score_check.max_score_deviations,
                  "Write SIL (and warn once) while the decided path's mean log-likelihood per frame over the last\n"
                  "--score-window frames with sound is more than this many standard deviations of the aligner's\n"

@@ -22,8 +22,10 @@ Runner setup(CLI::App& app) {
   app.add_option("--format", task->format, "File type written into the output folder for several inputs: mfc, htk, csv")
       ->capture_default_str();
   app.add_option("--config", task->config, "HTK config file (NAME = VALUE lines), applied before the options below");
-  auto* rate_option = app.add_option("--sample-rate", *sample_rate, "Analysis rate in Hz; the audio is resampled to it (default 16000)");
-  auto* kind_option = app.add_option("--kind", *kind, "TARGETKIND, e.g. MFCC_0, MFCC_E_D_A, MFCC_0_D_A_Z (default MFCC_0)");
+  auto* rate_option = app.add_option("--sample-rate", *sample_rate,
+                                     "Analysis rate in Hz; the audio is resampled to it (default 16000)");
+  auto* kind_option =
+      app.add_option("--kind", *kind, "TARGETKIND, e.g. MFCC_0, MFCC_E_D_A, MFCC_0_D_A_Z (default MFCC_0)");
 
   // One option per HTK variable, by its HTK name (--NUMCHANS 24); given ones are applied in order.
   struct Variable {

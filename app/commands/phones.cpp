@@ -18,8 +18,9 @@ Runner setup(CLI::App& app) {
       ->allow_extra_args(false);
   app.add_option("--dictionary", options->dictionary, "The main dictionary (default: pocketsphinx-en-us's CMUdict)");
   options->guess = [](std::string_view word) { return synth::guess_pronunciation(word); };
-  app.add_flag_callback("--strict-lexicon", [options] { options->guess = nullptr; },
-                        "Words in no lexicon are an error (default: eSpeak NG guesses them, with a warning)");
+  app.add_flag_callback(
+      "--strict-lexicon", [options] { options->guess = nullptr; },
+      "Words in no lexicon are an error (default: eSpeak NG guesses them, with a warning)");
   return [options]() {
     const std::string listing = list_pronunciations(*options);
     std::fwrite(listing.data(), 1, listing.size(), stdout);

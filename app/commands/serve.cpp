@@ -5,8 +5,8 @@
 #include <memory>
 
 #include "command.hpp"
-#include "generation_option.hpp"
 #include "core/log.hpp"
+#include "generation_option.hpp"
 #include "serve/server.hpp"
 #include "speaker_option.hpp"
 
@@ -24,17 +24,21 @@ Runner setup(CLI::App& app) {
   add_speaker_option(app, options->speaker);
   app.add_option("--host", options->host, "Address to listen on (0.0.0.0: every interface)")->capture_default_str();
   app.add_option("--port", options->port, "TCP port (0: any free port)")->capture_default_str();
-  app.add_option("--max-visitors", options->max_visitors, "Visitors talking to the face at once")->capture_default_str();
+  app.add_option("--max-visitors", options->max_visitors, "Visitors talking to the face at once")
+      ->capture_default_str();
   app.add_option("--max-connections", options->max_connections, "HTTP connections open at once; beyond get 503")
       ->capture_default_str();
-  app.add_option("--timeout", options->timeout_seconds, "Seconds a request may take to arrive whole")->capture_default_str();
+  app.add_option("--timeout", options->timeout_seconds, "Seconds a request may take to arrive whole")
+      ->capture_default_str();
   app.add_option("--max-upload", *upload_mib, "Largest recording accepted, MiB")->capture_default_str();
-  app.add_option("--max-text", options->visitor.max_text_characters, "Longest sentence spoken, characters")->capture_default_str();
+  app.add_option("--max-text", options->visitor.max_text_characters, "Longest sentence spoken, characters")
+      ->capture_default_str();
   app.add_option("--max-message-rate", options->visitor.max_messages_per_second,
                  "WebSocket messages a visitor may send a second (the microphone sends 100)")
       ->capture_default_str();
-  app.add_option("--lag", options->visitor.recognizer_lag_frames,
-                 "Most 10 ms frames the live recogniser waits before deciding a phone (the mouth's delay behind the voice)")
+  app.add_option(
+         "--lag", options->visitor.recognizer_lag_frames,
+         "Most 10 ms frames the live recogniser waits before deciding a phone (the mouth's delay behind the voice)")
       ->capture_default_str();
   app.add_option("--face-lag", options->visitor.face_lag_frames,
                  "10 ms frames the face's phones wait behind the voice where the recogniser has not decided yet "

@@ -40,8 +40,8 @@ Runner setup(CLI::App& app) {
     set_jobs(*jobs);
     complete_build_options(*options, *binding);
     const speaker::SpeakerPlan plan = speaker::plan_speaker(*options, *jobs_dir, this_program("lipmotion"));
-    summarise("{} per-clip jobs in {}; when they have run: lipmotion speaker build --from {} -o SPEAKER_DIR", plan.clips,
-              plan.jobs.string(), jobs_dir->string());
+    summarise("{} per-clip jobs in {}; when they have run: lipmotion speaker build --from {} -o SPEAKER_DIR",
+              plan.clips, plan.jobs.string(), jobs_dir->string());
   };
 }
 

@@ -5,12 +5,12 @@
 #include <string>
 
 #include "command.hpp"
-#include "generation_option.hpp"
-#include "export_options.hpp"
-#include "max_duration_option.hpp"
-#include "speaker_option.hpp"
 #include "core/frame_rate.hpp"
 #include "dynamics/tasks.hpp"
+#include "export_options.hpp"
+#include "generation_option.hpp"
+#include "max_duration_option.hpp"
+#include "speaker_option.hpp"
 
 namespace lipmotion::cli {
 namespace {
@@ -31,7 +31,8 @@ Runner setup(CLI::App& app) {
               "Dynamics model: a file from lipmotion train, or a kind (dpds, slds …) of the speaker's");
   app.add_option("--fps", *fps, "Output frame rate (25, 30000/1001, 29.97 …)")->required();
   add_generation_option(app, options->generation);
-  auto* lookahead_option = app.add_option("--lookahead", *lookahead, "brand: frames of lookahead before a frame is emitted");
+  auto* lookahead_option =
+      app.add_option("--lookahead", *lookahead, "brand: frames of lookahead before a frame is emitted");
   auto exports = std::make_shared<exports::ExportRequest>();
   auto aam = std::make_shared<std::filesystem::path>();
   add_export_options(app, *exports, aam.get());

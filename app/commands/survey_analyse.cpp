@@ -13,8 +13,9 @@ Runner setup(CLI::App& app) {
   auto options = std::make_shared<survey::AnalyseOptions>();
   auto no_figures = std::make_shared<bool>(false);
   app.add_option("database", options->database, "Response database written by survey serve")->required();
-  app.add_option("-o,--output", options->output,
-                 "Report folder (report.md, table.csv, methods.csv, participants.csv, responses.csv, report.json, figure)")
+  app.add_option(
+         "-o,--output", options->output,
+         "Report folder (report.md, table.csv, methods.csv, participants.csv, responses.csv, report.json, figure)")
       ->required();
   app.add_flag("--complete-only", options->complete_only, "Count only participants who answered every pair");
   app.add_flag("--no-figures", *no_figures, "Write the numeric report only (no gnuplot)");

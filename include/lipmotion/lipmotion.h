@@ -110,7 +110,8 @@ typedef struct lipmotion_session lipmotion_session;
 /* A new session on `speaker` (which must outlive it). `options` NULL: the defaults. On failure
  * *session is NULL. LIPMOTION_ERROR_ARGUMENT for a frame rate outside (0, 1000] fps, an unknown
  * voice or a speech rate out of range. */
-LIPMOTION_API lipmotion_status lipmotion_session_open(const lipmotion_speaker* speaker, const lipmotion_session_options* options,
+LIPMOTION_API lipmotion_status lipmotion_session_open(const lipmotion_speaker* speaker,
+                                                      const lipmotion_session_options* options,
                                                       lipmotion_session** session);
 
 /* Frees the session. NULL is ignored. */
@@ -127,7 +128,8 @@ LIPMOTION_API lipmotion_status lipmotion_speak(lipmotion_session* session, const
 
 /* The samples lipmotion_speak() has synthesised so far (16-bit mono at *sample_rate Hz), their
  * count returned. *samples points into the session: valid until the next call on it. */
-LIPMOTION_API size_t lipmotion_speech_audio(const lipmotion_session* session, const int16_t** samples, int* sample_rate);
+LIPMOTION_API size_t lipmotion_speech_audio(const lipmotion_session* session, const int16_t** samples,
+                                            int* sample_rate);
 
 /* A timed phone: seconds from the start of the input, and its label in lipmotion's 41-phone set
  * (CMU phones without stress, "SIL" for silence, case-insensitive: docs/PHONES.md). */
@@ -140,7 +142,8 @@ typedef struct lipmotion_phone {
 /* Feeds `count` phones, in time order (each starting at or after the previous end; a gap leaves
  * frames without a phone, which is an error). LIPMOTION_ERROR_ARGUMENT for an unknown label;
  * LIPMOTION_ERROR_FAILED for phones out of order or a gap. */
-LIPMOTION_API lipmotion_status lipmotion_push_phones(lipmotion_session* session, const lipmotion_phone* phones, size_t count);
+LIPMOTION_API lipmotion_status lipmotion_push_phones(lipmotion_session* session, const lipmotion_phone* phones,
+                                                     size_t count);
 
 /* Feeds `count` samples of 16-bit mono PCM at `sample_rate` Hz (8000 to 384000; resampled to the
  * aligner's 16 kHz when different; every call of a session at the same rate), in chunks of any
@@ -159,12 +162,12 @@ LIPMOTION_API lipmotion_status lipmotion_finish(lipmotion_session* session);
 /* One frame. Every pointer is owned by the session and valid until the next lipmotion_pull_frame()
  * or lipmotion_session_close() on it. */
 typedef struct lipmotion_frame {
-  int64_t index;             /* 0, 1, 2 … */
-  double time;               /* the frame's start, seconds: index / fps */
-  const char* phone;         /* the phone that covers most of the frame ("SIL", "AA" …) */
-  const double* parameters;  /* parameter_count face parameters (the speaker's AAM) */
+  int64_t index;            /* 0, 1, 2 … */
+  double time;              /* the frame's start, seconds: index / fps */
+  const char* phone;        /* the phone that covers most of the frame ("SIL", "AA" …) */
+  const double* parameters; /* parameter_count face parameters (the speaker's AAM) */
   int parameter_count;
-  const double* points;      /* point_count (x, y) pairs, in pixels of the speaker's video frame */
+  const double* points; /* point_count (x, y) pairs, in pixels of the speaker's video frame */
   int point_count;
   char mouth_shape;          /* Rhubarb Lip Sync's shape: 'A' … 'H', or 'X' (silence) */
   const double* visemes;     /* LIPMOTION_VISEME_COUNT weights summing to 1 (names: lipmotion_viseme_name) */
@@ -201,7 +204,8 @@ typedef enum lipmotion_export_kind {
  * mouth is most closed), so they may differ from the frames' live mouth_shape; they end at the
  * end of the input. LIPMOTION_ERROR_ARGUMENT for an unknown extension; LIPMOTION_ERROR_STATE
  * before any frame. */
-LIPMOTION_API lipmotion_status lipmotion_export(lipmotion_session* session, lipmotion_export_kind kind, const char* path);
+LIPMOTION_API lipmotion_status lipmotion_export(lipmotion_session* session, lipmotion_export_kind kind,
+                                                const char* path);
 
 #ifdef __cplusplus
 }

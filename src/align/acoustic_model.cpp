@@ -84,7 +84,8 @@ class Reader {
   }
   std::uint32_t get_count(std::uint32_t limit, const char* what) {
     const auto n = get<std::uint32_t>();
-    if (n > limit) throw Error(std::string("not a valid aligner model (implausible ") + what + " " + std::to_string(n) + ")", file_);
+    if (n > limit)
+      throw Error(std::string("not a valid aligner model (implausible ") + what + " " + std::to_string(n) + ")", file_);
     return n;
   }
   void get_doubles(double* out, std::size_t count) {
@@ -189,7 +190,8 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
   if (D <= 0) fail("no feature dimensions");
   if (!all_finite(variance_floor) || (variance_floor.array() <= 0.0).any()) fail("variance floor not positive");
   if (states.empty()) fail("no states");
-  if (!(posterior_boundary_scale >= 0.0 && posterior_boundary_scale <= 1.0)) fail("posterior boundary scale not in [0, 1]");
+  if (!(posterior_boundary_scale >= 0.0 && posterior_boundary_scale <= 1.0))
+    fail("posterior boundary scale not in [0, 1]");
   for (std::size_t i = 0; i < states.size(); ++i) {
     const DiagonalGmm& g = states[i];
     const std::string name = "state " + std::to_string(i);
@@ -213,7 +215,8 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
     check_pronunciation(name, word.pronunciation);
     if (word.states_per_phone < 1 || word.states_per_phone > static_cast<int>(kMaxStatesPerPhone))
       fail(name + " has an implausible number of states per phone");
-    if (static_cast<std::size_t>(word.hmm.emitting()) != word.pronunciation.size() * static_cast<std::size_t>(word.states_per_phone) ||
+    if (static_cast<std::size_t>(word.hmm.emitting()) !=
+            word.pronunciation.size() * static_cast<std::size_t>(word.states_per_phone) ||
         static_cast<std::uint32_t>(word.hmm.emitting()) > kMaxWordHmmStates)
       fail(name + " does not have its phones' states");
     if (w > 0 && !(word_hmms[w - 1].pronunciation < word.pronunciation)) fail("word HMMs are not sorted and distinct");
@@ -226,16 +229,20 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
                                                  : "word HMM " + std::to_string(h - kHmmCount);
     const int S = hmm.emitting();
     if (S <= 0) fail(name + " has no states");
-    if (hmm.transitions.rows() != S + 2 || hmm.transitions.cols() != S + 2) fail(name + " transitions have the wrong size");
-    if (!all_finite(hmm.transitions) || (hmm.transitions.array() < 0.0).any()) fail(name + " transitions are not probabilities");
+    if (hmm.transitions.rows() != S + 2 || hmm.transitions.cols() != S + 2)
+      fail(name + " transitions have the wrong size");
+    if (!all_finite(hmm.transitions) || (hmm.transitions.array() < 0.0).any())
+      fail(name + " transitions are not probabilities");
     for (int s : hmm.states)
       if (s < 0 || static_cast<std::size_t>(s) >= states.size()) fail(name + " refers to a missing state");
     for (int r = 0; r <= S; ++r)
       if (std::abs(hmm.transitions.row(r).sum() - 1.0) > 1e-6) fail(name + " transition row does not sum to 1");
-    if (hmm.transitions.col(0).any() || hmm.transitions.row(S + 1).any()) fail(name + " has transitions into its entry or out of its exit");
+    if (hmm.transitions.col(0).any() || hmm.transitions.row(S + 1).any())
+      fail(name + " has transitions into its entry or out of its exit");
   }
   if (phone_bigram.rows() != kBigramSize || phone_bigram.cols() != kBigramSize) fail("phone bigram has the wrong size");
-  if (phone_bigram.array().isNaN().any() || (phone_bigram.array() > 1e-9).any()) fail("phone bigram is not log probabilities");
+  if (phone_bigram.array().isNaN().any() || (phone_bigram.array() > 1e-9).any())
+    fail("phone bigram is not log probabilities");
   for (const ScoreStatistics* stats : {&scores, &mismatches, &local_mismatches})
     if (!std::isfinite(stats->mean) || !std::isfinite(stats->stddev) || !std::isfinite(stats->minimum) ||
         !std::isfinite(stats->maximum) || stats->stddev < 0.0)
@@ -248,10 +255,12 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
 }
 
 int AcousticModel::find_word_hmm(std::span<const PhoneId> pronunciation) const {
-  const auto it = std::lower_bound(word_hmms.begin(), word_hmms.end(), pronunciation, [](const WordHmm& w, std::span<const PhoneId> p) {
-    return std::lexicographical_compare(w.pronunciation.begin(), w.pronunciation.end(), p.begin(), p.end());
-  });
-  if (it == word_hmms.end() || !std::equal(it->pronunciation.begin(), it->pronunciation.end(), pronunciation.begin(), pronunciation.end()))
+  const auto it = std::lower_bound(
+      word_hmms.begin(), word_hmms.end(), pronunciation, [](const WordHmm& w, std::span<const PhoneId> p) {
+        return std::lexicographical_compare(w.pronunciation.begin(), w.pronunciation.end(), p.begin(), p.end());
+      });
+  if (it == word_hmms.end() ||
+      !std::equal(it->pronunciation.begin(), it->pronunciation.end(), pronunciation.begin(), pronunciation.end()))
     return -1;
   return kHmmCount + static_cast<int>(it - word_hmms.begin());
 }
@@ -315,7 +324,8 @@ void AcousticModel::save(const std::filesystem::path& path) const {
   w.put(posterior_boundary_scale);
   put_statistics(local_mismatches);
   const std::string bytes = w.finish();
-  write_atomically(path, [&](std::ostream& os) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }, true);
+  write_atomically(
+      path, [&](std::ostream& os) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }, true);
 }
 
 namespace {
@@ -334,9 +344,12 @@ AcousticModel parse_model(const std::string& bytes, const std::filesystem::path&
   const std::size_t body = bytes.size() - sizeof(std::uint64_t);
   std::uint64_t stored_sum = 0;
   std::memcpy(&stored_sum, bytes.data() + body, sizeof stored_sum);
-  if (fnv1a(bytes.data(), body) != stored_sum) throw Error("aligner model is corrupt or truncated (checksum mismatch)", path);
+  if (fnv1a(bytes.data(), body) != stored_sum)
+    throw Error("aligner model is corrupt or truncated (checksum mismatch)", path);
 
-  Reader r(std::string_view(bytes).substr(kMagic.size() + sizeof(std::uint32_t), body - kMagic.size() - sizeof(std::uint32_t)), path);
+  Reader r(std::string_view(bytes).substr(kMagic.size() + sizeof(std::uint32_t),
+                                          body - kMagic.size() - sizeof(std::uint32_t)),
+           path);
   AcousticModel model;
   model.feature_config = r.get_string(kMaxConfigBytes);
   const auto D = r.get_count(kMaxDim, "feature dimension");
@@ -392,7 +405,8 @@ AcousticModel parse_model(const std::string& bytes, const std::filesystem::path&
     }
   }
   if (version >= 3) {
-    const std::uint32_t pairs = r.get_count(static_cast<std::uint32_t>(kPhoneCount * kPhoneCount), "boundary correction count");
+    const std::uint32_t pairs =
+        r.get_count(static_cast<std::uint32_t>(kPhoneCount * kPhoneCount), "boundary correction count");
     for (std::uint32_t i = 0; i < pairs; ++i) {
       const auto left = r.get<std::uint8_t>();
       const auto right = r.get<std::uint8_t>();

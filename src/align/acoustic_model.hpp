@@ -1,8 +1,9 @@
 // The speaker's acoustic model (the paper's HMM): one left-to-right HMM per phone of the 41, with
 // diagonal-covariance Gaussian-mixture states, plus HTK's short pause `sp` (one state tied to the
 // middle state of SIL, skippable), and optionally whole-word HMMs for the speaker's frequent
-// pronunciations (each state belonging to one phone of the word, so phone boundaries still come out). Transition matrices follow HTK's convention: state 0 is the
-// non-emitting entry, 1..S the emitting states, S+1 the non-emitting exit.
+// pronunciations (each state belonging to one phone of the word, so phone boundaries still come out). Transition
+// matrices follow HTK's convention: state 0 is the non-emitting entry, 1..S the emitting states, S+1 the non-emitting
+// exit.
 #pragma once
 
 #include <array>

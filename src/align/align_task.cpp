@@ -41,12 +41,14 @@ AlignedSpeech align_speech(const AlignRequest& request) {
   const std::vector<WordPronunciations> pronunciations =
       PronunciationSource(loaded.model, request.transcript.pronunciation).pronounce(words);
   const Aligner aligner(std::move(loaded.model));
-  const AlignedSpeech result = align_media(aligner, loaded.features, request.media, words, pronunciations, request.options);
-  info("{}: score {:.3f} per frame (refused below {:.3f}), {:.3f} below free phone recognition (refused above "
-       "{:.2f}), {:.3f} where furthest below (refused above {:.2f}), speech/silence margin {:.2f}",
-       request.media.string(), *result.alignment.score, aligner.score_threshold(request.options),
-       result.checks.mismatch(), aligner.mismatch_threshold(request.options), result.checks.local_mismatch,
-       aligner.local_mismatch_threshold(request.options), result.checks.speech_margin);
+  const AlignedSpeech result =
+      align_media(aligner, loaded.features, request.media, words, pronunciations, request.options);
+  info(
+      "{}: score {:.3f} per frame (refused below {:.3f}), {:.3f} below free phone recognition (refused above "
+      "{:.2f}), {:.3f} where furthest below (refused above {:.2f}), speech/silence margin {:.2f}",
+      request.media.string(), *result.alignment.score, aligner.score_threshold(request.options),
+      result.checks.mismatch(), aligner.mismatch_threshold(request.options), result.checks.local_mismatch,
+      aligner.local_mismatch_threshold(request.options), result.checks.speech_margin);
   return result;
 }
 
@@ -87,19 +89,23 @@ CorpusAlignmentSummary align_corpus(const AlignCorpusTask& task) {
   std::vector<std::string> errors(entries.size());
   std::vector<double> durations(entries.size(), 0.0);
   Progress progress("aligning", entries.size());
-  parallel_for(entries.size(), [&](std::size_t i) {
-    try {
-      const std::vector<std::string> words = transcript_words(entries[i].transcript);
-      if (words.empty()) throw Error("the transcript has no words", entries[i].transcript);
-      const Alignment alignment =
-          align_media(aligner, loaded.features, entries[i].media, words, lexicon.pronounce(words), task.options).alignment;
-      write_alignment(outputs[i], alignment);
-      durations[i] = alignment.duration;
-    } catch (const std::exception& e) {
-      errors[i] = describe(e);
-    }
-    progress.advance();
-  }, 0);
+  parallel_for(
+      entries.size(),
+      [&](std::size_t i) {
+        try {
+          const std::vector<std::string> words = transcript_words(entries[i].transcript);
+          if (words.empty()) throw Error("the transcript has no words", entries[i].transcript);
+          const Alignment alignment =
+              align_media(aligner, loaded.features, entries[i].media, words, lexicon.pronounce(words), task.options)
+                  .alignment;
+          write_alignment(outputs[i], alignment);
+          durations[i] = alignment.duration;
+        } catch (const std::exception& e) {
+          errors[i] = describe(e);
+        }
+        progress.advance();
+      },
+      0);
 
   CorpusAlignmentSummary summary;
   summary.clips = entries.size();

@@ -53,8 +53,8 @@ std::vector<std::string> words_in_digital_silence(const Decoding& decoding, cons
     if (decoded.segment.word < 0) continue;
     const auto w = static_cast<std::size_t>(decoded.segment.word);
     frames[w] += decoded.end_frame - decoded.first_frame;
-    silent[w] += static_cast<int>(std::count(digital_silence.begin() + decoded.first_frame,
-                                             digital_silence.begin() + decoded.end_frame, true));
+    silent[w] += static_cast<int>(
+        std::count(digital_silence.begin() + decoded.first_frame, digital_silence.begin() + decoded.end_frame, true));
   }
   for (std::size_t w = 0; w < words.size(); ++w)
     if (2 * silent[w] >= frames[w]) unsounded.push_back(words[w]);
@@ -63,25 +63,31 @@ std::vector<std::string> words_in_digital_silence(const Decoding& decoding, cons
 
 void check_utterance(const AcousticModel& model, const Utterance& utterance) {
   if (utterance.features.cols() != model.dim())
-    throw Error(fmt::format("features have {} dimensions, the aligner model expects {}", utterance.features.cols(), model.dim()));
+    throw Error(fmt::format("features have {} dimensions, the aligner model expects {}", utterance.features.cols(),
+                            model.dim()));
   if (utterance.features.rows() == 0) throw Error("the audio is too short for a single analysis frame");
   if (!utterance.digital_silence.empty() &&
-      std::find(utterance.digital_silence.begin(), utterance.digital_silence.end(), false) == utterance.digital_silence.end())
+      std::find(utterance.digital_silence.begin(), utterance.digital_silence.end(), false) ==
+          utterance.digital_silence.end())
     throw Error("no speech: the audio is digital silence throughout (every sample is zero)");
 }
 
 }  // namespace
 
 void AlignOptions::validate() const {
-  if (!(max_score_deviations > 0.0 && max_score_deviations <= 1e6)) throw UsageError("score deviations must be positive");
+  if (!(max_score_deviations > 0.0 && max_score_deviations <= 1e6))
+    throw UsageError("score deviations must be positive");
   if (!std::isfinite(min_speech_margin)) throw UsageError("minimum speech margin must be a number");
-  if (!(min_mismatch_threshold > 0.0 && min_mismatch_threshold < 1e6)) throw UsageError("mismatch threshold must be positive");
-  if (!(max_mismatch_deviations > 0.0 && max_mismatch_deviations < 1e6)) throw UsageError("mismatch deviations must be positive");
+  if (!(min_mismatch_threshold > 0.0 && min_mismatch_threshold < 1e6))
+    throw UsageError("mismatch threshold must be positive");
+  if (!(max_mismatch_deviations > 0.0 && max_mismatch_deviations < 1e6))
+    throw UsageError("mismatch deviations must be positive");
   if (!(max_local_mismatch_deviations > 0.0 && max_local_mismatch_deviations < 1e6))
     throw UsageError("local mismatch deviations must be positive");
 }
 
-Aligner::Aligner(AcousticModel model) : model_(std::move(model)), scorer_(model_), phone_loop_(build_phone_loop(model_)) {}
+Aligner::Aligner(AcousticModel model)
+    : model_(std::move(model)), scorer_(model_), phone_loop_(build_phone_loop(model_)) {}
 
 double score_threshold(const AcousticModel& model, double max_score_deviations) {
   // A floor on the spread keeps a model trained on a handful of near-identical clips usable.
@@ -106,11 +112,12 @@ constexpr double kMinLocalMismatchThreshold = 8.0;
 
 double Aligner::local_mismatch_threshold(const AlignOptions& options) const {
   if (model_.local_mismatches.count == 0) return std::numeric_limits<double>::infinity();  // older models: no check
-  return std::max(kMinLocalMismatchThreshold,
-                  model_.local_mismatches.mean + options.max_local_mismatch_deviations * model_.local_mismatches.stddev);
+  return std::max(kMinLocalMismatchThreshold, model_.local_mismatches.mean + options.max_local_mismatch_deviations *
+                                                                                 model_.local_mismatches.stddev);
 }
 
-Aligner::TranscriptDecoding Aligner::decode_transcript(const Utterance& utterance, const std::vector<std::string>& words,
+Aligner::TranscriptDecoding Aligner::decode_transcript(const Utterance& utterance,
+                                                       const std::vector<std::string>& words,
                                                        const std::vector<WordPronunciations>& pronunciations,
                                                        const SentenceGraphOptions& graph_options) const {
   if (words.empty()) throw Error("the transcript has no words");
@@ -119,19 +126,21 @@ Aligner::TranscriptDecoding Aligner::decode_transcript(const Utterance& utteranc
   TranscriptDecoding forced{build_sentence_graph(model_, pronunciations, graph_options), {}, {}};
   const int needed = forced.graph.minimum_frames();
   if (needed > utterance.features.rows())
-    throw Error(fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
-                            "the audio lasts {:.2f} s",
-                            words.size(), needed * utterance.frame_shift, utterance.duration));
+    throw Error(
+        fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
+                    "the audio lasts {:.2f} s",
+                    words.size(), needed * utterance.frame_shift, utterance.duration));
   ViterbiWorkspace workspace;
   compute_emissions(scorer_, forced.graph, utterance.features, forced.emissions, utterance.digital_silence,
                     model_.hmms[kSilence].states);
   forced.decoding = decode(forced.graph, forced.emissions, workspace, model_.hmms[kSilence].states);
   if (!forced.decoding.found && !utterance.digital_silence.empty()) {
     const auto [first_sound, end_of_sound] = sound_bounds(utterance.digital_silence);
-    throw Error(fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
-                            "the audio has sound for only {:.2f} s of its {:.2f} s (the rest is digital silence)",
-                            words.size(), needed * utterance.frame_shift,
-                            static_cast<double>(end_of_sound - first_sound) * utterance.frame_shift, utterance.duration));
+    throw Error(
+        fmt::format("the transcript is too long for the audio: its {} words need at least {:.2f} s of speech, "
+                    "the audio has sound for only {:.2f} s of its {:.2f} s (the rest is digital silence)",
+                    words.size(), needed * utterance.frame_shift,
+                    static_cast<double>(end_of_sound - first_sound) * utterance.frame_shift, utterance.duration));
   }
   if (!forced.decoding.found) throw Error("no alignment of the transcript fits the audio");
   return forced;
@@ -154,14 +163,16 @@ void Aligner::place_boundaries(Alignment& alignment, TranscriptDecoding& forced,
     forced.emissions.state_log_likelihood *= model_.posterior_boundary_scale;
     ForwardBackwardWorkspace posterior_workspace;
     move_to_posterior_medians(
-        alignment, word_boundary_posteriors(forced.graph, forced.emissions, static_cast<int>(words), posterior_workspace),
+        alignment,
+        word_boundary_posteriors(forced.graph, forced.emissions, static_cast<int>(words), posterior_workspace),
         frame_shift);
   }
   if (options.correct_boundaries) model_.boundary_corrections.apply(alignment, frame_shift);
 }
 
 Alignment Aligner::force_align(const Utterance& utterance, const std::vector<std::string>& words,
-                               const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options) const {
+                               const std::vector<WordPronunciations>& pronunciations,
+                               const AlignOptions& options) const {
   options.validate();
   TranscriptDecoding forced = decode_transcript(utterance, words, pronunciations, options.graph);
   Alignment alignment = to_alignment(forced.decoding, utterance, words);
@@ -181,27 +192,32 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
                           local_mismatch(free, phones, local_mismatch_window(utterance.frame_shift))};
   if (checks != nullptr) *checks = figures;
   if (!(decoding.speech_margin >= options.min_speech_margin))
-    throw Error(fmt::format("no speech found where the transcript's words would be (speech/silence margin {:.2f} per "
-                            "frame, at least {:.2f} needed): is the audio silent or the wrong file?",
-                            decoding.speech_margin, options.min_speech_margin));
+    throw Error(
+        fmt::format("no speech found where the transcript's words would be (speech/silence margin {:.2f} per "
+                    "frame, at least {:.2f} needed): is the audio silent or the wrong file?",
+                    decoding.speech_margin, options.min_speech_margin));
   const std::vector<std::string> unsounded = words_in_digital_silence(decoding, utterance.digital_silence, words);
   if (!unsounded.empty())
-    throw Error(fmt::format("the transcript does not match the audio: aligned to it, {} of its words ('{}') fall where "
-                            "the audio is digital silence",
-                            unsounded.size(), fmt::join(unsounded, "', '")));
+    throw Error(
+        fmt::format("the transcript does not match the audio: aligned to it, {} of its words ('{}') fall where "
+                    "the audio is digital silence",
+                    unsounded.size(), fmt::join(unsounded, "', '")));
   Alignment alignment = to_alignment(decoding, utterance, words);
   if (figures.mismatch() > mismatch_threshold(options))
-    throw Error(fmt::format("the transcript does not match the audio: aligned to it, the audio scores {:.2f} per frame "
-                            "below free phone recognition (at most {:.2f} allowed)",
-                            figures.mismatch(), mismatch_threshold(options)));
+    throw Error(
+        fmt::format("the transcript does not match the audio: aligned to it, the audio scores {:.2f} per frame "
+                    "below free phone recognition (at most {:.2f} allowed)",
+                    figures.mismatch(), mismatch_threshold(options)));
   if (figures.local_mismatch > local_mismatch_threshold(options))
-    throw Error(fmt::format("the transcript does not match the audio: aligned to it, a stretch of {:.2f} s scores {:.2f} "
-                            "per frame below free phone recognition (at most {:.2f} allowed)",
-                            kLocalMismatchSeconds, figures.local_mismatch, local_mismatch_threshold(options)));
+    throw Error(
+        fmt::format("the transcript does not match the audio: aligned to it, a stretch of {:.2f} s scores {:.2f} "
+                    "per frame below free phone recognition (at most {:.2f} allowed)",
+                    kLocalMismatchSeconds, figures.local_mismatch, local_mismatch_threshold(options)));
   if (*alignment.score < score_threshold(options))
-    throw Error(fmt::format("the alignment is implausible: score {:.2f} per frame, while the model's training "
-                            "utterances score {:.2f} +- {:.2f} (the transcript probably does not match the audio)",
-                            *alignment.score, model_.scores.mean, model_.scores.stddev));
+    throw Error(
+        fmt::format("the alignment is implausible: score {:.2f} per frame, while the model's training "
+                    "utterances score {:.2f} +- {:.2f} (the transcript probably does not match the audio)",
+                    *alignment.score, model_.scores.mean, model_.scores.stddev));
   place_boundaries(alignment, forced, words.size(), options, utterance.frame_shift);
   return alignment;
 }

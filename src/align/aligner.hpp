@@ -56,7 +56,7 @@ struct AlignmentChecks {
   // sentence of the corpus's words better than the phones do, wrong ones too): mean acoustic
   // log-likelihood.
   double score = 0.0;
-  double recognition_score = 0.0; // free phone recognition, the same
+  double recognition_score = 0.0;  // free phone recognition, the same
   double local_mismatch = 0.0;     // align::local_mismatch of the two paths
   double mismatch() const { return recognition_score - score; }
 };
@@ -110,10 +110,10 @@ class Aligner {
                                        const SentenceGraphOptions& graph) const;
   // The path of `forced`'s transcript on the phone HMMs alone (its own when it used none).
   Decoding phone_hmm_decoding(const Utterance& utterance, const std::vector<WordPronunciations>& pronunciations,
-                         const SentenceGraphOptions& graph, const TranscriptDecoding& forced) const;
+                              const SentenceGraphOptions& graph, const TranscriptDecoding& forced) const;
   // The posterior medians and the corrections, as `options` ask (uses up `forced`'s emissions).
-  void place_boundaries(Alignment& alignment, TranscriptDecoding& forced, std::size_t words, const AlignOptions& options,
-                        double frame_shift) const;
+  void place_boundaries(Alignment& alignment, TranscriptDecoding& forced, std::size_t words,
+                        const AlignOptions& options, double frame_shift) const;
 
   AcousticModel model_;
   StateScorer scorer_;

@@ -39,14 +39,15 @@ std::vector<BoundaryStatistics> boundary_statistics(const std::vector<std::vecto
     if (errors.empty()) continue;
     groups.front().push_back(errors.front());
     groups.back().push_back(errors.back());
-    for (std::size_t i = 1; i + 1 < errors.size(); ++i) groups[std::min((i + 1) / 2, kMaxJunction)].push_back(errors[i]);
+    for (std::size_t i = 1; i + 1 < errors.size(); ++i)
+      groups[std::min((i + 1) / 2, kMaxJunction)].push_back(errors[i]);
   }
   std::vector<BoundaryStatistics> out;
   for (std::size_t g = 0; g < groups.size(); ++g) {
     std::vector<double>& errors = groups[g];
     if (errors.empty()) continue;
     BoundaryStatistics b;
-    b.name = g == 0                 ? std::string("first word start")
+    b.name = g == 0                   ? std::string("first word start")
              : g + 1 == groups.size() ? std::string("last word end")
              : g == kMaxJunction      ? fmt::format("after word {}+", g)
                                       : fmt::format("after word {}", g);
@@ -65,7 +66,6 @@ std::vector<BoundaryStatistics> boundary_statistics(const std::vector<std::vecto
   return out;
 }
 
-
 // One clip's alignment against its reference, or why it failed.
 struct ClipResult {
   bool aligned = false;
@@ -81,33 +81,36 @@ std::vector<ClipResult> align_clips(const EvaluateTask& task, const std::vector<
                                     const LoadedModel& loaded, PronunciationSource& lexicon, const Aligner& aligner) {
   std::vector<ClipResult> results(entries.size());
   Progress progress("evaluating", entries.size());
-  parallel_for(entries.size(), [&](std::size_t i) {
-    ClipResult& r = results[i];
-    const Alignment reference = read_alignment(entries[i].transcript);
-    std::vector<std::string> words;
-    for (const WordInterval& w : reference.words) words.push_back(w.word);
-    const auto pronunciations = lexicon.pronounce(words);
-    try {
-      const auto start = std::chrono::steady_clock::now();
-      const Utterance utterance = load_utterance(entries[i].media, loaded.features);
-      const Alignment hypothesis = aligner.align(utterance, words, pronunciations, task.align, &r.checks);
-      r.seconds = seconds_since(start);
-      r.audio = utterance.duration;
-      r.aligned = true;
-      for (std::size_t w = 0; w < words.size(); ++w) {
-        r.boundary_errors.push_back(hypothesis.words[w].start - reference.words[w].start);
-        r.boundary_errors.push_back(hypothesis.words[w].end - reference.words[w].end);
-      }
-      if (task.recognize) {
-        const std::vector<PhoneId> truth = speech_phones(hypothesis);
-        r.phone_errors = phone_edit_distance(truth, speech_phones(aligner.recognize(utterance, task.recognition)));
-        r.reference_phones = truth.size();
-      }
-    } catch (const std::exception& e) {
-      r.error = describe(e);
-    }
-    progress.advance();
-  }, 0);
+  parallel_for(
+      entries.size(),
+      [&](std::size_t i) {
+        ClipResult& r = results[i];
+        const Alignment reference = read_alignment(entries[i].transcript);
+        std::vector<std::string> words;
+        for (const WordInterval& w : reference.words) words.push_back(w.word);
+        const auto pronunciations = lexicon.pronounce(words);
+        try {
+          const auto start = std::chrono::steady_clock::now();
+          const Utterance utterance = load_utterance(entries[i].media, loaded.features);
+          const Alignment hypothesis = aligner.align(utterance, words, pronunciations, task.align, &r.checks);
+          r.seconds = seconds_since(start);
+          r.audio = utterance.duration;
+          r.aligned = true;
+          for (std::size_t w = 0; w < words.size(); ++w) {
+            r.boundary_errors.push_back(hypothesis.words[w].start - reference.words[w].start);
+            r.boundary_errors.push_back(hypothesis.words[w].end - reference.words[w].end);
+          }
+          if (task.recognize) {
+            const std::vector<PhoneId> truth = speech_phones(hypothesis);
+            r.phone_errors = phone_edit_distance(truth, speech_phones(aligner.recognize(utterance, task.recognition)));
+            r.reference_phones = truth.size();
+          }
+        } catch (const std::exception& e) {
+          r.error = describe(e);
+        }
+        progress.advance();
+      },
+      0);
   return results;
 }
 
@@ -148,10 +151,13 @@ EvaluationSummary summarise_clips(const std::vector<CorpusEntry>& entries, const
     s.max_mismatch = std::max(s.max_mismatch, r.checks.mismatch());
     s.audio_seconds += r.audio;
     s.align_seconds += r.seconds;
-    clip.update({{"score", r.checks.score}, {"speech_margin", r.checks.speech_margin},
-                 {"mismatch", r.checks.mismatch()}, {"local_mismatch", r.checks.local_mismatch},
+    clip.update({{"score", r.checks.score},
+                 {"speech_margin", r.checks.speech_margin},
+                 {"mismatch", r.checks.mismatch()},
+                 {"local_mismatch", r.checks.local_mismatch},
                  {"boundary_errors", r.boundary_errors},
-                 {"phone_errors", r.phone_errors}, {"reference_phones", r.reference_phones}});
+                 {"phone_errors", r.phone_errors},
+                 {"reference_phones", r.reference_phones}});
     clips.push_back(clip);
   }
   if (s.boundaries > 0) {
@@ -159,20 +165,27 @@ EvaluationSummary summarise_clips(const std::vector<CorpusEntry>& entries, const
     s.within_40ms /= static_cast<double>(s.boundaries);
     s.mean_abs_error = error_sum / static_cast<double>(s.boundaries);
   }
-  if (reference_phones > 0) s.phone_error_rate = static_cast<double>(phone_errors) / static_cast<double>(reference_phones);
+  if (reference_phones > 0)
+    s.phone_error_rate = static_cast<double>(phone_errors) / static_cast<double>(reference_phones);
   if (s.aligned > 0) s.mean_score = score_sum / static_cast<double>(s.aligned);
   s.by_boundary = boundary_statistics(clip_errors);
-  for (const double figure : {s.within_20ms, s.within_40ms, s.mean_abs_error, s.phone_error_rate.value_or(0.0), s.min_score,
-                              s.mean_score, s.min_speech_margin, s.max_mismatch})
-    if (!std::isfinite(figure)) throw Error("the evaluation's figures are not all finite: a clip's scores are not numbers");
+  for (const double figure : {s.within_20ms, s.within_40ms, s.mean_abs_error, s.phone_error_rate.value_or(0.0),
+                              s.min_score, s.mean_score, s.min_speech_margin, s.max_mismatch})
+    if (!std::isfinite(figure))
+      throw Error("the evaluation's figures are not all finite: a clip's scores are not numbers");
   return s;
 }
 
 void write_report(const EvaluationSummary& s, const nlohmann::json& clips, const std::filesystem::path& report) {
-  const nlohmann::json json = {{"clips", s.clips}, {"aligned", s.aligned}, {"boundaries", s.boundaries},
-                               {"within_20ms", s.within_20ms}, {"within_40ms", s.within_40ms},
-                               {"mean_abs_error", s.mean_abs_error}, {"phone_error_rate", s.phone_error_rate ? nlohmann::json(*s.phone_error_rate) : nlohmann::json()},
-                               {"per_clip", clips}};
+  const nlohmann::json json = {
+      {"clips", s.clips},
+      {"aligned", s.aligned},
+      {"boundaries", s.boundaries},
+      {"within_20ms", s.within_20ms},
+      {"within_40ms", s.within_40ms},
+      {"mean_abs_error", s.mean_abs_error},
+      {"phone_error_rate", s.phone_error_rate ? nlohmann::json(*s.phone_error_rate) : nlohmann::json()},
+      {"per_clip", clips}};
   write_text_atomically(report, json.dump(1) + "\n");
 }
 
@@ -190,9 +203,9 @@ void EvaluateTask::validate() const {
 std::string EvaluationSummary::text() const {
   std::string table;
   for (const BoundaryStatistics& b : by_boundary)
-    table += fmt::format("  {:<18} {:>4}  {:5.1f}% within 20 ms, error mean {:+5.1f} median {:+5.1f} |mean| {:4.1f} ms\n",
-                         b.name, b.count, 100.0 * b.within_20ms, 1000.0 * b.mean_error, 1000.0 * b.median_error,
-                         1000.0 * b.mean_abs_error);
+    table += fmt::format(
+        "  {:<18} {:>4}  {:5.1f}% within 20 ms, error mean {:+5.1f} median {:+5.1f} |mean| {:4.1f} ms\n", b.name,
+        b.count, 100.0 * b.within_20ms, 1000.0 * b.mean_error, 1000.0 * b.median_error, 1000.0 * b.mean_abs_error);
   return table.empty() ? headline() : headline() + "by boundary (error = aligned - reference)\n" + table;
 }
 
@@ -208,8 +221,9 @@ std::string EvaluationSummary::headline() const {
       "largest mismatch {:.2f}\n"
       "speed                {:.0f}x real time ({:.1f} s of audio in {:.2f} s, features included)\n",
       aligned, clips, boundaries, 100.0 * within_20ms, 100.0 * within_40ms, 1000.0 * mean_abs_error,
-      phone_error_rate ? fmt::format("{:.1f}%", 100.0 * *phone_error_rate) : std::string("not measured"), min_score, mean_score, min_speech_margin, max_mismatch, audio_seconds / std::max(align_seconds, 1e-9),
-      audio_seconds, align_seconds);
+      phone_error_rate ? fmt::format("{:.1f}%", 100.0 * *phone_error_rate) : std::string("not measured"), min_score,
+      mean_score, min_speech_margin, max_mismatch, audio_seconds / std::max(align_seconds, 1e-9), audio_seconds,
+      align_seconds);
 }
 
 EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
@@ -221,8 +235,8 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
   const std::vector<ClipResult> results = align_clips(task, entries, loaded, lexicon, aligner);
   // An evaluation of nothing has no figures to give: one error instead of a warning per clip.
   if (std::none_of(results.begin(), results.end(), [](const ClipResult& r) { return r.aligned; }))
-    throw Error(fmt::format("the aligner aligned none of the {} clips (the first, {}: {})", entries.size(), entries.front().id,
-                            results.front().error));
+    throw Error(fmt::format("the aligner aligned none of the {} clips (the first, {}: {})", entries.size(),
+                            entries.front().id, results.front().error));
   nlohmann::json clips = nlohmann::json::array();
   std::vector<std::vector<double>> clip_errors;
   const EvaluationSummary s = summarise_clips(entries, results, clips, clip_errors);

@@ -32,19 +32,22 @@ BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<cons
   std::vector<Alignment> aligned(references.size());
   std::vector<char> unaligned(references.size(), 0);
   Progress progress("aligning the training utterances", references.size());
-  parallel_for(references.size(), [&](std::size_t i) {
-    const Utterance utterance{utterances[i].features, frame_shift, durations[i], utterances[i].digital_silence};
-    std::vector<std::string> words;  // the reference's own: it was read above
-    for (const WordInterval& w : references[i].words) words.push_back(w.word);
-    // Without the refusal checks: they are for new audio, the training transcripts are known to be
-    // right, and a model from little data would refuse its own training utterances.
-    try {
-      aligned[i] = aligner.force_align(utterance, words, utterances[i].words, options);
-    } catch (const Error&) {
-      unaligned[i] = 1;  // left out: an empty alignment matches no reference
-    }
-    progress.advance();
-  }, task.training.threads);
+  parallel_for(
+      references.size(),
+      [&](std::size_t i) {
+        const Utterance utterance{utterances[i].features, frame_shift, durations[i], utterances[i].digital_silence};
+        std::vector<std::string> words;  // the reference's own: it was read above
+        for (const WordInterval& w : references[i].words) words.push_back(w.word);
+        // Without the refusal checks: they are for new audio, the training transcripts are known to be
+        // right, and a model from little data would refuse its own training utterances.
+        try {
+          aligned[i] = aligner.force_align(utterance, words, utterances[i].words, options);
+        } catch (const Error&) {
+          unaligned[i] = 1;  // left out: an empty alignment matches no reference
+        }
+        progress.advance();
+      },
+      task.training.threads);
   const auto left_out = std::count(unaligned.begin(), unaligned.end(), 1);
   if (left_out > 0) warn("{} training utterances could not be aligned and teach no boundary corrections", left_out);
   BoundaryCorrections corrections =
@@ -63,7 +66,8 @@ std::vector<Alignment> timed_references(std::span<const CorpusEntry> entries) {
   for (std::size_t i = 0; i < entries.size(); ++i) {
     if (!is_plain_text_transcript(entries[i].transcript)) references[i] = read_alignment(entries[i].transcript);
     if (!timed(references[i])) {
-      info("{} has no word times: no reference times in training, no boundary corrections", entries[i].transcript.string());
+      info("{} has no word times: no reference times in training, no boundary corrections",
+           entries[i].transcript.string());
       return {};
     }
   }
@@ -75,7 +79,8 @@ std::vector<Alignment> timed_references(std::span<const CorpusEntry> entries) {
 std::vector<WordFrames> word_frames(const Alignment& reference, double frame_shift) {
   std::vector<WordFrames> frames;
   for (const WordInterval& w : reference.words)
-    frames.push_back({static_cast<int>(std::lround(w.start / frame_shift)), static_cast<int>(std::lround(w.end / frame_shift))});
+    frames.push_back(
+        {static_cast<int>(std::lround(w.start / frame_shift)), static_cast<int>(std::lround(w.end / frame_shift))});
   return frames;
 }
 
@@ -118,7 +123,8 @@ void train_aligner(const AlignerTrainTask& task) {
   if (const std::vector<std::string> unknown = unknown_words(lexicon, corpus_words); !unknown.empty()) {
     std::string list;
     for (const std::string& w : unknown) list += (list.empty() ? "" : ", ") + w;
-    throw Error("unknown words in the transcripts: " + list + " (add them with --lexicon FILE)", task.corpus.roots.front());
+    throw Error("unknown words in the transcripts: " + list + " (add them with --lexicon FILE)",
+                task.corpus.roots.front());
   }
   std::vector<TrainingUtterance> utterances(entries.size());
   for (std::size_t i = 0; i < entries.size(); ++i) {
@@ -141,21 +147,27 @@ void train_aligner(const AlignerTrainTask& task) {
   training.word_hmms.enabled =
       task.word_hmms == Choice::yes || (task.word_hmms == Choice::automatic && training.reference_times.enabled);
   if (training.reference_times.enabled) {
-    if (references.empty()) throw Error("reference times need word times in every transcript", task.corpus.roots.front());
-    for (std::size_t i = 0; i < entries.size(); ++i) utterances[i].word_frames = word_frames(references[i], frame_shift);
+    if (references.empty())
+      throw Error("reference times need word times in every transcript", task.corpus.roots.front());
+    for (std::size_t i = 0; i < entries.size(); ++i)
+      utterances[i].word_frames = word_frames(references[i], frame_shift);
   }
   std::vector<double> durations(entries.size());
   {
     Progress progress("reading corpus", entries.size());
-    parallel_for(entries.size(), [&](std::size_t i) {
-      Utterance utterance = load_utterance(entries[i].media, features);
-      utterances[i].features = std::move(utterance.features);
-      utterances[i].digital_silence = std::move(utterance.digital_silence);
-      durations[i] = utterance.duration;
-      progress.advance();
-    }, task.training.threads);
+    parallel_for(
+        entries.size(),
+        [&](std::size_t i) {
+          Utterance utterance = load_utterance(entries[i].media, features);
+          utterances[i].features = std::move(utterance.features);
+          utterances[i].digital_silence = std::move(utterance.digital_silence);
+          durations[i] = utterance.duration;
+          progress.advance();
+        },
+        task.training.threads);
   }
-  info("training on {} utterances{}{}{}", utterances.size(), training.reference_times.enabled ? ", within their reference times" : "",
+  info("training on {} utterances{}{}{}", utterances.size(),
+       training.reference_times.enabled ? ", within their reference times" : "",
        training.word_hmms.enabled ? ", with word HMMs" : "", prior ? ", adapted from " + task.adapt_from.string() : "");
   // The first passes are the slow ones (the longest graphs per frame): their progress is shown.
   const int first_passes = prior ? training.adaptation.iterations : training.flat_start_iterations;
@@ -167,10 +179,12 @@ void train_aligner(const AlignerTrainTask& task) {
   };
   AcousticModel model = prior ? adapt_acoustic_model(prior->model, utterances, training, report_pass)
                               : train_acoustic_model(utterances, training, to_htk_config(features), report_pass);
-  info("alignments are judged by utterances that score {:.3f} +- {:.3f} per frame (lowest {:.3f}), {:.3f} +- {:.3f} below "
-       "free phone recognition (most {:.3f})",
-       model.scores.mean, model.scores.stddev, model.scores.minimum, model.mismatches.mean, model.mismatches.stddev,
-       model.mismatches.maximum);
+  info(
+      "alignments are judged by utterances that score {:.3f} +- {:.3f} per frame (lowest {:.3f}), {:.3f} +- {:.3f} "
+      "below "
+      "free phone recognition (most {:.3f})",
+      model.scores.mean, model.scores.stddev, model.scores.minimum, model.mismatches.mean, model.mismatches.stddev,
+      model.mismatches.maximum);
   for (const std::vector<std::string>& transcript : transcripts)
     for (const std::string& word : transcript) {
       const std::vector<Pronunciation>& variants = *lexicon.find(word);
@@ -184,12 +198,14 @@ void train_aligner(const AlignerTrainTask& task) {
     // Adapted, the phone HMMs keep the prior's bias of where a word starts and ends.
     model.boundary_corrections = prior->model.boundary_corrections;
     if (!model.boundary_corrections.shifts().empty())
-      info("boundary corrections for {} phone pairs from {}", model.boundary_corrections.shifts().size(), task.adapt_from.string());
+      info("boundary corrections for {} phone pairs from {}", model.boundary_corrections.shifts().size(),
+           task.adapt_from.string());
   }
   if (donor) {
     // The corrections undo that model's own bias, which depends on how it was trained.
     if (donor->feature_config != model.feature_config || !donor->word_hmms.empty())
-      warn("{}: its boundary corrections were learnt {}: they may not fit this model", task.boundary_corrections_from.string(),
+      warn("{}: its boundary corrections were learnt {}: they may not fit this model",
+           task.boundary_corrections_from.string(),
            donor->word_hmms.empty() ? "with other features" : "with word HMMs");
     model.boundary_corrections = donor->boundary_corrections;
     info("boundary corrections for {} phone pairs from {}", model.boundary_corrections.shifts().size(),

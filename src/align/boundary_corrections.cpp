@@ -53,8 +53,9 @@ void BoundaryCorrectionOptions::validate() const {
   if (!(max_shift >= 0.0 && max_shift <= 1.0)) throw UsageError("the largest boundary shift must be 0 to 1 s");
 }
 
-BoundaryCorrections BoundaryCorrections::learn(std::span<const Alignment> aligned, std::span<const Alignment> references,
-                                               double frame_shift, const BoundaryCorrectionOptions& options) {
+BoundaryCorrections BoundaryCorrections::learn(std::span<const Alignment> aligned,
+                                               std::span<const Alignment> references, double frame_shift,
+                                               const BoundaryCorrectionOptions& options) {
   options.validate();
   if (aligned.size() != references.size()) throw Error("boundary corrections need one reference per alignment");
   if (!(frame_shift > 0.0)) throw Error("boundary corrections need a positive frame shift");

@@ -29,8 +29,8 @@ struct BoundaryCorrectionOptions {
 };
 
 struct BoundaryShift {
-  double seconds = 0.0;     // added to an aligned boundary between the pair's phones
-  std::size_t count = 0;    // reference boundaries it was learnt from
+  double seconds = 0.0;   // added to an aligned boundary between the pair's phones
+  std::size_t count = 0;  // reference boundaries it was learnt from
 };
 
 // The phones on either side of a word boundary in an alignment: SIL where the word meets a pause

@@ -54,18 +54,20 @@ std::string boundary_figure_data(const std::vector<ClipBoundaryErrors>& clips) {
       "share of each kind's boundaries in the bin (%): first_start inner last_end\n",
       kinds[kFirstStart].size(), kinds[kInner].size(), kinds[kLastEnd].size(), kBinMs, kRangeMs);
   for (int b = 0; b < kBins; ++b)
-    data += fmt::format("{} {:.3f} {:.3f} {:.3f}\n", b * kBinMs - kRangeMs, percent(counts[kFirstStart][b], kinds[kFirstStart].size()),
-                        percent(counts[kInner][b], kinds[kInner].size()), percent(counts[kLastEnd][b], kinds[kLastEnd].size()));
+    data += fmt::format(
+        "{} {:.3f} {:.3f} {:.3f}\n", b * kBinMs - kRangeMs, percent(counts[kFirstStart][b], kinds[kFirstStart].size()),
+        percent(counts[kInner][b], kinds[kInner].size()), percent(counts[kLastEnd][b], kinds[kLastEnd].size()));
   data += "\n\n# index 1: tolerance (ms), then the share of boundaries within it (%): all first_start inner last_end\n";
   const std::size_t total = kinds[kFirstStart].size() + kinds[kInner].size() + kinds[kLastEnd].size();
   for (int t = 0; t <= kRangeMs; t += kToleranceStepMs) {
     std::array<std::size_t, kKinds> within{};
     for (int k = 0; k < kKinds; ++k)
-      within[k] = static_cast<std::size_t>(std::count_if(kinds[k].begin(), kinds[k].end(),
-                                                         [&](double e) { return std::abs(e) <= t + kSlackMs; }));
-    data += fmt::format("{} {:.3f} {:.3f} {:.3f} {:.3f}\n", t, percent(within[0] + within[1] + within[2], total),
-                        percent(within[kFirstStart], kinds[kFirstStart].size()), percent(within[kInner], kinds[kInner].size()),
-                        percent(within[kLastEnd], kinds[kLastEnd].size()));
+      within[k] = static_cast<std::size_t>(
+          std::count_if(kinds[k].begin(), kinds[k].end(), [&](double e) { return std::abs(e) <= t + kSlackMs; }));
+    data +=
+        fmt::format("{} {:.3f} {:.3f} {:.3f} {:.3f}\n", t, percent(within[0] + within[1] + within[2], total),
+                    percent(within[kFirstStart], kinds[kFirstStart].size()),
+                    percent(within[kInner], kinds[kInner].size()), percent(within[kLastEnd], kinds[kLastEnd].size()));
   }
   return data;
 }
@@ -79,8 +81,9 @@ std::string boundary_figure_script(const std::vector<ClipBoundaryErrors>& clips,
       within_20ms += std::abs(1000.0 * e) <= 20 + kSlackMs;
       within_40ms += std::abs(1000.0 * e) <= 40 + kSlackMs;
     }
-  const std::string title = fmt::format("Word boundaries against the reference: {} boundaries, {:.1f}% within 20 ms, {:.1f}% within 40 ms",
-                                        boundaries, percent(within_20ms, boundaries), percent(within_40ms, boundaries));
+  const std::string title =
+      fmt::format("Word boundaries against the reference: {} boundaries, {:.1f}% within 20 ms, {:.1f}% within 40 ms",
+                  boundaries, percent(within_20ms, boundaries), percent(within_40ms, boundaries));
   return fmt::format(
       "# Word-boundary errors of lipmotion aligner evaluate. Restyle freely and redraw with: gnuplot {script}\n"
       "set terminal {terminal} size 1200,480\n"
@@ -108,9 +111,9 @@ std::string boundary_figure_script(const std::vector<ClipBoundaryErrors>& clips,
       "     '' index 1 using 1:3 with lines linewidth 2 linecolor rgb '#ee6677' title 'first word start', \\\n"
       "     '' index 1 using 1:5 with lines linewidth 2 linecolor rgb '#228833' title 'last word end'\n"
       "unset multiplot\n",
-      fmt::arg("title", title), fmt::arg("script", fs::path(image).replace_extension(".gp").string()), fmt::arg("terminal", terminal),
-      fmt::arg("image", image), fmt::arg("data", data_file), fmt::arg("range", kRangeMs),
-      fmt::arg("range_pad", kRangeMs + kBinMs));
+      fmt::arg("title", title), fmt::arg("script", fs::path(image).replace_extension(".gp").string()),
+      fmt::arg("terminal", terminal), fmt::arg("image", image), fmt::arg("data", data_file),
+      fmt::arg("range", kRangeMs), fmt::arg("range_pad", kRangeMs + kBinMs));
 }
 
 void write_boundary_figure(const std::vector<ClipBoundaryErrors>& clips, const fs::path& image) {
@@ -151,8 +154,9 @@ void write_boundary_figure(const std::vector<ClipBoundaryErrors>& clips, const f
     // An image of an earlier run would contradict the new numbers.
     std::error_code ignored;
     fs::remove(image, ignored);
-    throw Error(fmt::format("the figure's data and script were written ({}, {}), but not the image: {}", data, script, problem),
-                image);
+    throw Error(
+        fmt::format("the figure's data and script were written ({}, {}), but not the image: {}", data, script, problem),
+        image);
   }
 }
 

@@ -17,9 +17,9 @@ namespace lipmotion::align {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr std::array<std::string_view, 17> kMediaExtensions = {".mpg", ".mpeg", ".mp4", ".m4v", ".mov", ".mkv",
-                                                                ".webm", ".avi", ".wav", ".flac", ".mp3", ".ogg",
-                                                                ".opus", ".m4a", ".aac", ".wma", ".aiff"};
+constexpr std::array<std::string_view, 17> kMediaExtensions = {".mpg",  ".mpeg", ".mp4", ".m4v",  ".mov", ".mkv",
+                                                               ".webm", ".avi",  ".wav", ".flac", ".mp3", ".ogg",
+                                                               ".opus", ".m4a",  ".aac", ".wma",  ".aiff"};
 
 // Transcript kinds in order of preference: plain words, then alignments (whose word times also
 // teach the aligner its boundary corrections).
@@ -66,8 +66,7 @@ std::map<std::string, std::string> read_split(const fs::path& split) {
     line = trim(line);
     if (line.empty() || line.front() == '#') continue;
     const auto fields = split_whitespace(line);
-    if (fields.size() < 2)
-      throw Error("line " + std::to_string(line_number) + ": expected `ID ROLE`", split);
+    if (fields.size() < 2) throw Error("line " + std::to_string(line_number) + ": expected `ID ROLE`", split);
     roles[std::string(fields[0])] = std::string(fields[1]);
   }
   if (roles.empty()) throw Error("the split file lists no utterances", split);
@@ -98,7 +97,8 @@ std::vector<CorpusEntry> list_corpus(const CorpusOptions& options) {
       const std::string id = f.stem().string();
       const auto [it, inserted] = media.emplace(id, f);
       if (!inserted && it->second != f)
-        throw Error("two media files have the same ID '" + id + "': " + it->second.string() + " and " + f.string(), root);
+        throw Error("two media files have the same ID '" + id + "': " + it->second.string() + " and " + f.string(),
+                    root);
     }
   }
   std::map<std::string, fs::path> elsewhere;
@@ -117,8 +117,10 @@ std::vector<CorpusEntry> list_corpus(const CorpusOptions& options) {
     if (const auto b = beside.find(id); b != beside.end() && b->second.parent_path() == path.parent_path())
       transcript = b->second;
     if (transcript.empty()) {
-      if (const auto it = elsewhere.find(id); it != elsewhere.end()) transcript = it->second;
-      else if (const auto b = beside.find(id); b != beside.end()) transcript = b->second;
+      if (const auto it = elsewhere.find(id); it != elsewhere.end())
+        transcript = it->second;
+      else if (const auto b = beside.find(id); b != beside.end())
+        transcript = b->second;
     }
     entries.push_back(CorpusEntry{id, path, transcript});
   }

@@ -12,9 +12,9 @@ namespace lipmotion::align {
 
 struct CorpusOptions {
   std::vector<std::filesystem::path> roots;  // folders or single media files
-  std::filesystem::path transcripts;         // optional folder searched (recursively) for ID.txt / .align / .json / .TextGrid
-  std::filesystem::path split;               // optional `ID<TAB>ROLE` lines (# comments)
-  std::string role;                          // with `split`: keep only this role
+  std::filesystem::path transcripts;  // optional folder searched (recursively) for ID.txt / .align / .json / .TextGrid
+  std::filesystem::path split;        // optional `ID<TAB>ROLE` lines (# comments)
+  std::string role;                   // with `split`: keep only this role
   void validate() const;
 };
 

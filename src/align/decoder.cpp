@@ -48,7 +48,8 @@ int local_mismatch_window(double frame_shift) {
 
 double local_mismatch(const Decoding& free, const Decoding& forced, int window) {
   const std::size_t T = std::min(free.frame_log_likelihood.size(), forced.frame_log_likelihood.size());
-  const std::size_t span = std::clamp<std::size_t>(static_cast<std::size_t>(std::max(window, 1)), 1, std::max<std::size_t>(T, 1));
+  const std::size_t span =
+      std::clamp<std::size_t>(static_cast<std::size_t>(std::max(window, 1)), 1, std::max<std::size_t>(T, 1));
   // A window needs half its frames with sound to count (digital silence is no evidence).
   const std::size_t needed = (span + 1) / 2;
   double sum = 0.0, largest = std::numeric_limits<double>::quiet_NaN();

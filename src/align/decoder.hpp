@@ -19,7 +19,7 @@ struct DecodedSegment {
 struct Decoding {
   bool found = false;  // false: no path fits the frames
   std::vector<DecodedSegment> segments;
-  double log_prob = kLogZero;        // of the path, transitions included
+  double log_prob = kLogZero;  // of the path, transitions included
   // Summed over the frames with sound (digital silence is no evidence, Emissions), and their number.
   double acoustic_log_likelihood = 0;
   Eigen::Index sound_frames = 0;

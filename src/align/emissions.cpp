@@ -23,9 +23,9 @@ StateScorer::StateScorer(const AcousticModel& model) : dim_(model.dim()) {
       const auto precision = g.variances.row(k).array().inverse();
       forms_.row(row).head(dim_) = mean * precision;
       forms_.row(row).tail(dim_) = -0.5 * precision;
-      constants_[row] = std::log(g.weights[k]) -
-                        0.5 * (static_cast<double>(dim_) * log_two_pi + g.variances.row(k).array().log().sum() +
-                               (mean.square() * precision).sum());
+      constants_[row] =
+          std::log(g.weights[k]) - 0.5 * (static_cast<double>(dim_) * log_two_pi +
+                                          g.variances.row(k).array().log().sum() + (mean.square() * precision).sum());
     }
   }
 }
@@ -46,7 +46,8 @@ GraphComponents gather_components(const StateScorer& scorer, const HmmGraph& gra
     out.column_of_node[n] = column;
   }
   out.component_offsets.assign(1, 0);
-  for (int s : out.used_states) out.component_offsets.push_back(out.component_offsets.back() + scorer.component_count(s));
+  for (int s : out.used_states)
+    out.component_offsets.push_back(out.component_offsets.back() + scorer.component_count(s));
   const int M = out.component_offsets.back();
   out.forms.resize(M, 2 * scorer.dim());
   out.constants.resize(M);
@@ -64,14 +65,16 @@ std::pair<Eigen::Index, Eigen::Index> sound_bounds(const std::vector<bool>& digi
   const auto first = std::find(digital_silence.begin(), digital_silence.end(), false);
   if (first == digital_silence.end()) return {0, 0};
   const auto last = std::find(digital_silence.rbegin(), digital_silence.rend(), false);
-  return {static_cast<Eigen::Index>(first - digital_silence.begin()), static_cast<Eigen::Index>(digital_silence.rend() - last)};
+  return {static_cast<Eigen::Index>(first - digital_silence.begin()),
+          static_cast<Eigen::Index>(digital_silence.rend() - last)};
 }
 
 void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const RowMatrix& features, Emissions& out,
                        const std::vector<bool>& digital_silence, const std::vector<int>& silence_states) {
   const Eigen::Index D = scorer.dim();
   if (features.cols() != D)
-    throw Error("features have " + std::to_string(features.cols()) + " dimensions, the aligner model " + std::to_string(D));
+    throw Error("features have " + std::to_string(features.cols()) + " dimensions, the aligner model " +
+                std::to_string(D));
   if (!digital_silence.empty() && digital_silence.size() != static_cast<std::size_t>(features.rows()))
     throw Error("internal error: the digital silence flags do not match the frames");
   GraphComponents components = gather_components(scorer, graph);
@@ -103,7 +106,8 @@ void compute_emissions(const StateScorer& scorer, const HmmGraph& graph, const R
   out.sound_frames = T;
   if (digital_silence.empty()) return;
   const auto [first_sound, end_of_sound] = sound_bounds(digital_silence);
-  Eigen::RowVectorXd only_silence = Eigen::RowVectorXd::Constant(static_cast<Eigen::Index>(out.used_states.size()), kLogZero);
+  Eigen::RowVectorXd only_silence =
+      Eigen::RowVectorXd::Constant(static_cast<Eigen::Index>(out.used_states.size()), kLogZero);
   for (std::size_t c = 0; c < out.used_states.size(); ++c)
     if (std::find(silence_states.begin(), silence_states.end(), out.used_states[c]) != silence_states.end())
       only_silence[static_cast<Eigen::Index>(c)] = 0.0;

@@ -20,7 +20,7 @@ class StateScorer {
   int state_count() const { return static_cast<int>(first_.size()) - 1; }
   int first_component(int state) const { return first_[state]; }
   int component_count(int state) const { return first_[state + 1] - first_[state]; }
-  const RowMatrix& linear_forms() const { return forms_; }        // components x 2D
+  const RowMatrix& linear_forms() const { return forms_; }         // components x 2D
   const Eigen::VectorXd& constants() const { return constants_; }  // components
 
  private:
@@ -31,7 +31,7 @@ class StateScorer {
 };
 
 struct Emissions {
-  std::vector<int> used_states;        // model state of each column of state_log_likelihood
+  std::vector<int> used_states;  // model state of each column of state_log_likelihood
   // Frames of digital silence (empty: none) between frames with sound carry no evidence: every
   // state's log-likelihood there is 0, the observation marginalised out (missing data), so the
   // neighbouring frames and the transitions decide where the path goes (a stop's closure, a pause).
@@ -39,9 +39,9 @@ struct Emissions {
   // states may be there (log-likelihood 0), every other state is impossible. The component
   // columns of digital silence mean nothing.
   std::vector<bool> digital_silence;
-  Eigen::Index sound_frames = 0;       // frames that are not digital silence
-  std::vector<int> column_of_node;     // graph node -> column
-  RowMatrix state_log_likelihood;      // frames x used states
+  Eigen::Index sound_frames = 0;    // frames that are not digital silence
+  std::vector<int> column_of_node;  // graph node -> column
+  RowMatrix state_log_likelihood;   // frames x used states
   // Per used state, its components' columns in component_log_likelihood: [offset[c], offset[c+1]).
   std::vector<int> component_offsets;
   RowMatrix component_log_likelihood;  // frames x components of the used states

@@ -21,14 +21,15 @@ std::string to_htk_config(const MfccOptions& o) {
   const auto flag = [](bool b) { return b ? "T" : "F"; };
   // SOURCERATE is the sample period in 100 ns units.
   return fmt::format(
-      "SOURCERATE = {}\nTARGETKIND = {}\nTARGETRATE = {}\nWINDOWSIZE = {}\nUSEHAMMING = {}\nPREEMCOEF = {}\n"
-      "NUMCHANS = {}\nNUMCEPS = {}\nCEPLIFTER = {}\nUSEPOWER = {}\nLOFREQ = {}\nHIFREQ = {}\nZMEANSOURCE = {}\n"
-      "RAWENERGY = {}\nENORMALISE = {}\nESCALE = {}\nSILFLOOR = {}\nDELTAWINDOW = {}\nACCWINDOW = {}\n",
-      1e7 / o.sample_rate, o.target_kind.to_string(), o.target_rate, o.window_size, flag(o.use_hamming), o.preemphasis,
-      o.num_chans, o.num_ceps, o.cep_lifter, flag(o.use_power), o.lo_freq, o.hi_freq, flag(o.zero_mean_source),
-      flag(o.raw_energy), flag(o.normalise_energy), o.energy_scale, o.silence_floor, o.delta_window, o.acc_window) +
-      // Only when set, so that the configuration of models trained without it reads as before.
-      (o.add_dither > 0 ? fmt::format("ADDDITHER = {}\n", o.add_dither) : std::string());
+             "SOURCERATE = {}\nTARGETKIND = {}\nTARGETRATE = {}\nWINDOWSIZE = {}\nUSEHAMMING = {}\nPREEMCOEF = {}\n"
+             "NUMCHANS = {}\nNUMCEPS = {}\nCEPLIFTER = {}\nUSEPOWER = {}\nLOFREQ = {}\nHIFREQ = {}\nZMEANSOURCE = {}\n"
+             "RAWENERGY = {}\nENORMALISE = {}\nESCALE = {}\nSILFLOOR = {}\nDELTAWINDOW = {}\nACCWINDOW = {}\n",
+             1e7 / o.sample_rate, o.target_kind.to_string(), o.target_rate, o.window_size, flag(o.use_hamming),
+             o.preemphasis, o.num_chans, o.num_ceps, o.cep_lifter, flag(o.use_power), o.lo_freq, o.hi_freq,
+             flag(o.zero_mean_source), flag(o.raw_energy), flag(o.normalise_energy), o.energy_scale, o.silence_floor,
+             o.delta_window, o.acc_window) +
+         // Only when set, so that the configuration of models trained without it reads as before.
+         (o.add_dither > 0 ? fmt::format("ADDDITHER = {}\n", o.add_dither) : std::string());
 }
 
 MfccOptions parse_htk_config(const std::string& text) {
@@ -37,7 +38,8 @@ MfccOptions parse_htk_config(const std::string& text) {
     line = trim(line);
     if (line.empty()) continue;
     const auto equals = line.find('=');
-    if (equals == std::string_view::npos) throw UsageError("feature configuration line without '=': " + std::string(line));
+    if (equals == std::string_view::npos)
+      throw UsageError("feature configuration line without '=': " + std::string(line));
     if (!options.set(trim(line.substr(0, equals)), trim(line.substr(equals + 1))))
       throw UsageError("feature configuration has an unknown variable: " + std::string(line));
   }

@@ -55,7 +55,8 @@ void GraphBuilder::add_hmm(int from, int to, int hmm_index, int word) {
   const int first_segment = static_cast<int>(segments_.size());
   std::vector<int> segment_of_state(S, first_segment);
   if (hmm_index < kHmmCount) {
-    segments_.push_back(Segment{hmm_index, word, hmm_index == kShortPauseHmm ? kSilence : static_cast<PhoneId>(hmm_index)});
+    segments_.push_back(
+        Segment{hmm_index, word, hmm_index == kShortPauseHmm ? kSilence : static_cast<PhoneId>(hmm_index)});
   } else {
     const WordHmm& word_hmm = model_.word_hmms[hmm_index - kHmmCount];
     for (int s = 0; s < S; ++s) {
@@ -239,8 +240,10 @@ HmmGraph build_phone_loop(const AcousticModel& model, const PhoneLoopOptions& op
     if (std::isfinite(bigram(kSentenceBoundary, q)))
       builder.add_skip(builder.start(), entry[q], weight(kSentenceBoundary, q) + options.phone_insertion_log_penalty);
     for (int p : phones)
-      if (std::isfinite(bigram(p, q))) builder.add_skip(exit[p], entry[q], weight(p, q) + options.phone_insertion_log_penalty);
-    if (std::isfinite(bigram(q, kSentenceBoundary))) builder.add_skip(exit[q], final_junction, weight(q, kSentenceBoundary));
+      if (std::isfinite(bigram(p, q)))
+        builder.add_skip(exit[p], entry[q], weight(p, q) + options.phone_insertion_log_penalty);
+    if (std::isfinite(bigram(q, kSentenceBoundary)))
+      builder.add_skip(exit[q], final_junction, weight(q, kSentenceBoundary));
   }
   return builder.compile(final_junction);
 }

@@ -25,8 +25,8 @@ struct TransitionRef {
 // One phone instance of the graph: what a run of its states is written as. A word HMM has one
 // segment per phone.
 struct Segment {
-  int hmm = 0;     // phone index, kShortPauseHmm, or a word HMM (AcousticModel::hmm)
-  int word = -1;   // index of the word it belongs to; -1 for silences
+  int hmm = 0;    // phone index, kShortPauseHmm, or a word HMM (AcousticModel::hmm)
+  int word = -1;  // index of the word it belongs to; -1 for silences
   PhoneId phone = kSilence;
 };
 
@@ -52,10 +52,10 @@ class HmmGraph {
  public:
   std::vector<GraphNode> nodes;
   std::vector<Segment> segments;
-  std::vector<GraphArc> arcs;               // between emitting nodes
-  std::vector<GraphArc> initial_arcs;       // from kStart
-  std::vector<GraphArc> final_arcs;         // to kFinal
-  std::vector<TransitionRef> transitions;   // the HMM transitions each arc used, by range
+  std::vector<GraphArc> arcs;              // between emitting nodes
+  std::vector<GraphArc> initial_arcs;      // from kStart
+  std::vector<GraphArc> final_arcs;        // to kFinal
+  std::vector<TransitionRef> transitions;  // the HMM transitions each arc used, by range
   // Arcs by destination (for the forward pass) and by source (backward), as CSR offsets into
   // `arcs_by_destination` / `arcs_by_source` (indices into `arcs`).
   std::vector<int> in_offsets, arcs_by_destination;
@@ -63,10 +63,12 @@ class HmmGraph {
 
   int node_count() const { return static_cast<int>(nodes.size()); }
   std::span<const int> incoming(int node) const {
-    return {arcs_by_destination.data() + in_offsets[node], static_cast<std::size_t>(in_offsets[node + 1] - in_offsets[node])};
+    return {arcs_by_destination.data() + in_offsets[node],
+            static_cast<std::size_t>(in_offsets[node + 1] - in_offsets[node])};
   }
   std::span<const int> outgoing(int node) const {
-    return {arcs_by_source.data() + out_offsets[node], static_cast<std::size_t>(out_offsets[node + 1] - out_offsets[node])};
+    return {arcs_by_source.data() + out_offsets[node],
+            static_cast<std::size_t>(out_offsets[node + 1] - out_offsets[node])};
   }
   std::span<const TransitionRef> transitions_of(const GraphArc& arc) const {
     return {transitions.data() + arc.first_transition, static_cast<std::size_t>(arc.transition_count)};
@@ -126,7 +128,7 @@ HmmGraph build_sentence_graph(const AcousticModel& model, std::span<const std::v
                               const SentenceGraphOptions& options = {});
 
 struct PhoneLoopOptions {
-  double language_model_scale = 1.0;  // weight of the phone bigram's log probabilities
+  double language_model_scale = 1.0;         // weight of the phone bigram's log probabilities
   double phone_insertion_log_penalty = 0.0;  // added each time a phone is entered
   void validate() const;
 };

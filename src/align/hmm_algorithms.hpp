@@ -35,8 +35,8 @@ struct ViterbiWorkspace {
 };
 
 struct ViterbiPath {
-  double log_prob = kLogZero;     // of the best path, transitions included; kLogZero: none fits
-  std::vector<int> nodes;         // one per frame
+  double log_prob = kLogZero;        // of the best path, transitions included; kLogZero: none fits
+  std::vector<int> nodes;            // one per frame
   std::vector<bool> starts_segment;  // per frame: a new phone instance begins here
 };
 

@@ -24,7 +24,8 @@ namespace fs = std::filesystem;
 
 void ListenTask::validate() const {
   recognizer.validate();
-  if (rate && !input.empty()) throw UsageError("--rate is for raw PCM on standard input; a --input file carries its own rate");
+  if (rate && !input.empty())
+    throw UsageError("--rate is for raw PCM on standard input; a --input file carries its own rate");
   if (rate && (*rate < 8000 || *rate > 384000))
     throw UsageError(fmt::format("--rate must be 8000 to 384000 Hz, not {}", *rate));
   if (!report.empty()) ensure_not_an_input(report, {model.empty() ? default_aligner_path() : model, input});
@@ -82,10 +83,12 @@ class PhoneWriter {
   void write(ListenSummary& summary) {
     for (const LivePhone& p : batch_) {
       if (p.refused && summary.refused_phones++ == 0)
-        warn("from {:.2f} s the audio scores {:.1f} per frame (the decided path over up to its last {} frames with sound), "
-             "below the {:.1f} that the aligner's training utterances allow for that many frames: not this speaker's "
-             "speech? Writing SIL until it scores above",
-             p.phone.start, recognizer_.window_score(), recognizer_.window_frames(), recognizer_.window_threshold());
+        warn(
+            "from {:.2f} s the audio scores {:.1f} per frame (the decided path over up to its last {} frames with "
+            "sound), "
+            "below the {:.1f} that the aligner's training utterances allow for that many frames: not this speaker's "
+            "speech? Writing SIL until it scores above",
+            p.phone.start, recognizer_.window_score(), recognizer_.window_frames(), recognizer_.window_threshold());
       out_ << phone_line(p.phone) << '\n';
       summary.phones.push_back(p);
     }
@@ -140,15 +143,21 @@ double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC
 void write_report(const ListenTask& task, const StreamingRecognizer& recognizer, const ListenSummary& summary) {
   nlohmann::json phones = nlohmann::json::array();
   for (const LivePhone& p : summary.phones)
-    phones.push_back({{"start", p.phone.start}, {"end", p.phone.end}, {"phone", std::string(phone_name(p.phone.phone))},
-                      {"decided_at", p.decided_at}, {"at_end", p.at_end}, {"refused", p.refused}});
+    phones.push_back({{"start", p.phone.start},
+                      {"end", p.phone.end},
+                      {"phone", std::string(phone_name(p.phone.phone))},
+                      {"decided_at", p.decided_at},
+                      {"at_end", p.at_end},
+                      {"refused", p.refused}});
   nlohmann::json score_check = nullptr;  // off
   if (recognizer.score_check_enabled()) {
-    score_check = {{"threshold", recognizer.score_threshold()}, {"window_frames", recognizer.window_frames()},
+    score_check = {{"threshold", recognizer.score_threshold()},
+                   {"window_frames", recognizer.window_frames()},
                    {"refused_phones", summary.refused_phones}};
     // How close the window came to its threshold (below 0: refused), when it was ever judged.
-    score_check["lowest_margin"] =
-        std::isfinite(recognizer.lowest_margin()) ? nlohmann::json(recognizer.lowest_margin()) : nlohmann::json(nullptr);
+    score_check["lowest_margin"] = std::isfinite(recognizer.lowest_margin())
+                                       ? nlohmann::json(recognizer.lowest_margin())
+                                       : nlohmann::json(nullptr);
   }
   const nlohmann::json report = {{"frames", summary.frames},
                                  {"digital_silence_frames", summary.digital_silence_frames},
@@ -195,11 +204,12 @@ ListenSummary run_listen(const ListenTask& task, int input_fd, std::ostream& out
   summary.digital_silence_frames = recognizer.digital_silence_frames();
   summary.audio_seconds = recognizer.audio_seconds();
   summary.cpu_seconds = cpu_seconds() - cpu_start;
-  info("{:.2f} s of audio, {} frames ({} digital silence), {} phones ({} refused by the score check), {} forced "
-       "decisions; {:.3f} s CPU ({:.0f}x real time)",
-       summary.audio_seconds, summary.frames, summary.digital_silence_frames, summary.phones.size(),
-       summary.refused_phones, summary.forced_decisions, summary.cpu_seconds,
-       summary.audio_seconds / std::max(summary.cpu_seconds, 1e-9));
+  info(
+      "{:.2f} s of audio, {} frames ({} digital silence), {} phones ({} refused by the score check), {} forced "
+      "decisions; {:.3f} s CPU ({:.0f}x real time)",
+      summary.audio_seconds, summary.frames, summary.digital_silence_frames, summary.phones.size(),
+      summary.refused_phones, summary.forced_decisions, summary.cpu_seconds,
+      summary.audio_seconds / std::max(summary.cpu_seconds, 1e-9));
   if (!task.report.empty()) write_report(task, recognizer, summary);
   return summary;
 }

@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
-#include <span>
 #include <optional>
 #include <ostream>
+#include <span>
 #include <string>
 #include <vector>
 

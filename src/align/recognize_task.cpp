@@ -33,10 +33,11 @@ Alignment recognize_speech(const RecognizeRequest& request) {
   AlignOptions limits;
   limits.max_score_deviations = request.max_score_deviations;
   if (*alignment.score < aligner.score_threshold(limits))
-    throw Error(fmt::format("cannot recognise its phones: score {:.4g} per frame, while the model's training utterances "
-                            "score {:.2f} +- {:.2f} (not this speaker's speech)",
-                            *alignment.score, aligner.model().scores.mean, aligner.model().scores.stddev),
-                request.media);
+    throw Error(
+        fmt::format("cannot recognise its phones: score {:.4g} per frame, while the model's training utterances "
+                    "score {:.2f} +- {:.2f} (not this speaker's speech)",
+                    *alignment.score, aligner.model().scores.mean, aligner.model().scores.stddev),
+        request.media);
   alignment.audio = request.media.filename().string();
   info("{}: score {:.3f} per frame, {} phones", request.media.string(), *alignment.score,
        speech_phones(alignment).size());

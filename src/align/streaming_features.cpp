@@ -8,7 +8,8 @@
 namespace lipmotion::align {
 
 void CausalMeanOptions::validate() const {
-  if (!(prior_frames >= 0.0 && prior_frames <= 1e6)) throw UsageError("the cepstral mean's prior weight must be 0 to 1e6 frames");
+  if (!(prior_frames >= 0.0 && prior_frames <= 1e6))
+    throw UsageError("the cepstral mean's prior weight must be 0 to 1e6 frames");
   if (!(window_frames >= 10.0 && window_frames <= 1e9))
     throw UsageError("the cepstral mean's window must be 10 to 1e9 frames");
 }
@@ -40,7 +41,8 @@ StreamingFeatures::StreamingFeatures(const MfccOptions& options, const CausalMea
   mean.validate();
   if (causal_mean_ && mean.prior_frames > 0 && silence_cepstra.size() < cepstral_)
     throw Error("internal error: the model's silence mean has fewer dimensions than the cepstra");
-  silence_cepstra_ = causal_mean_ ? silence_cepstra.head(std::min<Eigen::Index>(silence_cepstra.size(), cepstral_)) : Eigen::VectorXd();
+  silence_cepstra_ = causal_mean_ ? silence_cepstra.head(std::min<Eigen::Index>(silence_cepstra.size(), cepstral_))
+                                  : Eigen::VectorXd();
   // A delta needs the statics DELTAWINDOW either side, an acceleration the deltas ACCWINDOW either
   // side: the rings hold every frame still needed, with room to spare.
   const Eigen::Index ring = 2 * (lookahead_ + 1) + 2;
@@ -56,7 +58,8 @@ StreamingFeatures::StreamingFeatures(const MfccOptions& options, const CausalMea
 void StreamingFeatures::push(std::span<const float> samples) {
   if (ended_) throw Error("internal error: samples pushed after the end of the input");
   // Drop the samples no future frame reads (the next frame starts at statics_count_ * shift).
-  const std::uint64_t next_start = static_cast<std::uint64_t>(statics_count_) * static_cast<std::uint64_t>(extractor_.shift_samples());
+  const std::uint64_t next_start =
+      static_cast<std::uint64_t>(statics_count_) * static_cast<std::uint64_t>(extractor_.shift_samples());
   const std::uint64_t unused = std::min<std::uint64_t>(next_start - std::min(next_start, base_), samples_.size());
   samples_.erase(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(unused));
   base_ += unused;
@@ -73,7 +76,8 @@ std::uint64_t StreamingFeatures::samples_needed() const {
 }
 
 bool StreamingFeatures::compute_static() {
-  const std::uint64_t start = static_cast<std::uint64_t>(statics_count_) * static_cast<std::uint64_t>(extractor_.shift_samples());
+  const std::uint64_t start =
+      static_cast<std::uint64_t>(statics_count_) * static_cast<std::uint64_t>(extractor_.shift_samples());
   if (start < base_ || start + static_cast<std::uint64_t>(extractor_.window_samples()) > samples_pushed()) return false;
   double* row = ring_row(statics_, statics_count_);
   const float* frame = samples_.data() + (start - base_);
@@ -119,7 +123,8 @@ void StreamingFeatures::compute_regressions(bool statics_complete) {
   }
   if (acc_window_ == 0) return;
   const bool deltas_complete = statics_complete && deltas_count_ == statics_count_;
-  while (accelerations_count_ < deltas_count_ && (deltas_complete || accelerations_count_ + acc_window_ < deltas_count_)) {
+  while (accelerations_count_ < deltas_count_ &&
+         (deltas_complete || accelerations_count_ + acc_window_ < deltas_count_)) {
     regression(deltas_, deltas_count_, acc_window_, accelerations_count_, accelerations_);
     ++accelerations_count_;
   }

@@ -108,7 +108,7 @@ class StreamingFeatures {
   bool released_silent_ = false;
   bool released_near_silence_ = false;
   int overlapping_frames_;  // frames either side whose windows overlap a frame's
-  bool seeded_ = false;                         // the prior is in the mean
+  bool seeded_ = false;     // the prior is in the mean
   std::int64_t statics_count_ = 0, deltas_count_ = 0, accelerations_count_ = 0, released_ = 0;
   Eigen::VectorXd weighted_sum_;  // cepstral dims: decayed sum of the statics (and the prior)
   double weight_ = 0.0;           // its decayed count

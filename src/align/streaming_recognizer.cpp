@@ -70,7 +70,8 @@ void StreamingViterbi::decide(std::int64_t last, int node, std::vector<DecodedSe
   for (std::int64_t t = decided_; t <= last; ++t) {
     const int here = path_[static_cast<std::size_t>(t - decided_)];
     newly_decided_[static_cast<std::size_t>(newly_decided_count_++)] =
-        emissions_[static_cast<std::size_t>(t % ring_frames_) * static_cast<std::size_t>(nodes_) + static_cast<std::size_t>(here)];
+        emissions_[static_cast<std::size_t>(t % ring_frames_) * static_cast<std::size_t>(nodes_) +
+                   static_cast<std::size_t>(here)];
     const bool starts = t == 0 || graph_.arcs[static_cast<std::size_t>(came_by(t, here))].enters_segment;
     if (!starts) continue;
     if (open_)
@@ -113,7 +114,8 @@ void StreamingViterbi::step(std::span<const double> emission, std::vector<Decode
           best_arc = a;
         }
       }
-      next_score_[static_cast<std::size_t>(j)] = best == kLogZero ? kLogZero : best + emission[static_cast<std::size_t>(j)];
+      next_score_[static_cast<std::size_t>(j)] =
+          best == kLogZero ? kLogZero : best + emission[static_cast<std::size_t>(j)];
       came_by(t, j) = best_arc;
     }
   }
@@ -235,7 +237,8 @@ StreamingRecognizer::StreamingRecognizer(const AcousticModel& model, const MfccO
                                          const StreamingRecognizerOptions& options)
     : scorer_(model),
       graph_(build_phone_loop(model, validated(options).loop)),
-      features_(features, options.mean, silence_cepstra(model, std::min<int>(cepstral_dimensions(features), static_cast<int>(model.dim())))),
+      features_(features, options.mean,
+                silence_cepstra(model, std::min<int>(cepstral_dimensions(features), static_cast<int>(model.dim())))),
       emissions_(scorer_, graph_),
       viterbi_(graph_, options.max_lag_frames),
       frame_shift_(features.target_rate * 1e-7),
@@ -249,11 +252,13 @@ StreamingRecognizer::StreamingRecognizer(const AcousticModel& model, const MfccO
       // A model without training scores (none aligned) gives nothing to judge against.
       score_check_enabled_(options.score_check.enabled && model.scores.count > 0),
       score_mean_(model.scores.mean),
-      score_threshold_(score_check_enabled_ ? align::score_threshold(model, options.score_check.max_score_deviations) : kLogZero),
+      score_threshold_(score_check_enabled_ ? align::score_threshold(model, options.score_check.max_score_deviations)
+                                            : kLogZero),
       window_(static_cast<std::size_t>(options.score_check.window_frames), 0.0),
       lowest_margin_(std::numeric_limits<double>::infinity()) {
   if (features.dimension() != model.dim())
-    throw Error(fmt::format("the features have {} dimensions, the aligner model {}", features.dimension(), model.dim()));
+    throw Error(
+        fmt::format("the features have {} dimensions, the aligner model {}", features.dimension(), model.dim()));
   const std::vector<int>& silence_states = model.hmms[kSilence].states;
   for (std::size_t n = 0; n < silence_only_.size(); ++n)
     if (std::find(silence_states.begin(), silence_states.end(), graph_.nodes[n].state) != silence_states.end())
@@ -269,7 +274,8 @@ double StreamingRecognizer::window_threshold() const {
 }
 
 double StreamingRecognizer::window_score() const {
-  return window_count_ == 0 ? std::numeric_limits<double>::quiet_NaN() : window_sum_ / static_cast<double>(window_count_);
+  return window_count_ == 0 ? std::numeric_limits<double>::quiet_NaN()
+                            : window_sum_ / static_cast<double>(window_count_);
 }
 
 void StreamingRecognizer::check_scores() {
@@ -278,7 +284,8 @@ void StreamingRecognizer::check_scores() {
   const std::int64_t first = viterbi_.decided_frames() - static_cast<std::int64_t>(scores.size());
   bool added = false;
   for (std::size_t i = 0; i < scores.size(); ++i) {
-    if (frame_no_evidence_[static_cast<std::size_t>((first + static_cast<std::int64_t>(i)) % static_cast<std::int64_t>(frame_no_evidence_.size()))])
+    if (frame_no_evidence_[static_cast<std::size_t>((first + static_cast<std::int64_t>(i)) %
+                                                    static_cast<std::int64_t>(frame_no_evidence_.size()))])
       continue;  // no evidence: as offline scores leave digital silence out
     if (window_count_ == window_.size())
       window_sum_ -= window_[window_next_];
@@ -346,7 +353,8 @@ void StreamingRecognizer::decided_unwritten(std::vector<PhoneInterval>& out) con
   if (pending_) out.push_back(pending_phone_);
   const Segment* open = viterbi_.open_segment();
   if (open == nullptr) return;
-  const double start = std::max(silence_written_until_, static_cast<double>(viterbi_.open_segment_first_frame()) * frame_shift_);
+  const double start =
+      std::max(silence_written_until_, static_cast<double>(viterbi_.open_segment_first_frame()) * frame_shift_);
   const double end = decided_seconds();
   if (!(end > start)) return;
   const PhoneId phone = refusing_ ? kSilence : open->phone;
@@ -361,7 +369,8 @@ void StreamingRecognizer::likely_unwritten(int hold_frames, std::vector<PhoneInt
   viterbi_.best_path(viterbi_.frames() - 1 - hold_frames, best_path_);
   std::int64_t frame = viterbi_.decided_frames();
   for (const int node : best_path_) {
-    const PhoneId said = graph_.segments[static_cast<std::size_t>(graph_.nodes[static_cast<std::size_t>(node)].segment)].phone;
+    const PhoneId said =
+        graph_.segments[static_cast<std::size_t>(graph_.nodes[static_cast<std::size_t>(node)].segment)].phone;
     const PhoneId phone = refusing_ ? kSilence : said;
     const double start = static_cast<double>(frame) * frame_shift_, end = static_cast<double>(++frame) * frame_shift_;
     if (!out.empty() && out.back().phone == phone && out.back().end == start)
@@ -377,7 +386,8 @@ void StreamingRecognizer::decode_ready_frames(std::vector<LivePhone>& phones) {
     // looks like a stop's burst to the model: offline `recognize` takes it for one), carry no
     // evidence about what is said.
     const bool no_evidence = features_.released_near_digital_silence();
-    frame_no_evidence_[static_cast<std::size_t>(viterbi_.frames() % static_cast<std::int64_t>(frame_no_evidence_.size()))] = no_evidence;
+    frame_no_evidence_[static_cast<std::size_t>(viterbi_.frames() %
+                                                static_cast<std::int64_t>(frame_no_evidence_.size()))] = no_evidence;
     if (!no_evidence) {
       heard_sound_ = true;
       digital_run_ = 0;
@@ -390,7 +400,8 @@ void StreamingRecognizer::decode_ready_frames(std::vector<LivePhone>& phones) {
       // muted microphone, silence, so that the phone before it ends and the pause is written.
       if (features_.released_digital_silence()) ++digital_silence_frames_;
       ++digital_run_;
-      const std::vector<double>& scores = heard_sound_ && digital_run_ <= digital_gap_frames_ ? missing_data_ : silence_only_;
+      const std::vector<double>& scores =
+          heard_sound_ && digital_run_ <= digital_gap_frames_ ? missing_data_ : silence_only_;
       std::copy(scores.begin(), scores.end(), node_log_likelihood_.begin());
     }
     viterbi_.step(node_log_likelihood_, decided_);

@@ -70,9 +70,12 @@ class StreamingViterbi {
 
  private:
   int& came_by(std::int64_t frame, int node) {
-    return came_by_[static_cast<std::size_t>(frame % ring_frames_) * static_cast<std::size_t>(nodes_) + static_cast<std::size_t>(node)];
+    return came_by_[static_cast<std::size_t>(frame % ring_frames_) * static_cast<std::size_t>(nodes_) +
+                    static_cast<std::size_t>(node)];
   }
-  int predecessor(std::int64_t frame, int node) { return graph_.arcs[static_cast<std::size_t>(came_by(frame, node))].from; }
+  int predecessor(std::int64_t frame, int node) {
+    return graph_.arcs[static_cast<std::size_t>(came_by(frame, node))].from;
+  }
   // The node at `frame` on the path that is at `node` at the last frame.
   int ancestor(int node, std::int64_t frame);
   // Decides frames decided_ … last, the path there being at `node` at `last`.
@@ -82,7 +85,7 @@ class StreamingViterbi {
   int nodes_;
   int max_lag_;
   std::int64_t ring_frames_;
-  std::vector<int> came_by_;  // ring of frames x nodes: arc index, or -1 - initial arc at frame 0
+  std::vector<int> came_by_;       // ring of frames x nodes: arc index, or -1 - initial arc at frame 0
   std::vector<double> emissions_;  // ring of frames x nodes, as came_by_
   std::vector<double> newly_decided_;
   std::int64_t newly_decided_count_ = 0;
@@ -123,7 +126,7 @@ struct StreamingRecognizerOptions {
   // it ends. (More costs accuracy: a phone slips into the stretch without evidence; measured in
   // docs/experiments/aligner.md, "With the retrained aligner, digital silence and the score check".)
   int digital_gap_frames = 3;
-  void validate() const;    // UsageError when out of range
+  void validate() const;  // UsageError when out of range
 };
 
 // A recognised phone and when it could be written: the audio time (seconds from the stream's
@@ -131,7 +134,7 @@ struct StreamingRecognizerOptions {
 struct LivePhone {
   PhoneInterval phone;
   double decided_at = 0.0;
-  bool at_end = false;    // decided by the end of the input, not by the audio
+  bool at_end = false;   // decided by the end of the input, not by the audio
   bool refused = false;  // a SIL written for what the path said, which the score check refused
 };
 
@@ -142,7 +145,8 @@ Eigen::VectorXd silence_cepstra(const AcousticModel& model, int dimensions);
 class StreamingRecognizer {
  public:
   // `features`: the model's feature configuration (its TARGETKIND's _Z becomes the causal mean).
-  StreamingRecognizer(const AcousticModel& model, const MfccOptions& features, const StreamingRecognizerOptions& options);
+  StreamingRecognizer(const AcousticModel& model, const MfccOptions& features,
+                      const StreamingRecognizerOptions& options);
 
   int sample_rate() const { return features_.options().sample_rate; }
   // Samples at sample_rate() in 16-bit units; appends to `phones` each phone they decide, in
@@ -208,7 +212,7 @@ class StreamingRecognizer {
   std::vector<double> missing_data_, silence_only_;
   int digital_gap_frames_;
   bool heard_sound_ = false;
-  std::int64_t digital_run_ = 0;  // frames of digital silence up to the current one
+  std::int64_t digital_run_ = 0;         // frames of digital silence up to the current one
   std::vector<char> frame_no_evidence_;  // ring, as the Viterbi's: digital silence or cut by its edge
   std::int64_t digital_silence_frames_ = 0;
   bool score_check_enabled_;
@@ -220,7 +224,7 @@ class StreamingRecognizer {
   bool refusing_ = false;
   std::vector<DecodedSegment> decided_;
   std::vector<int> best_path_;  // likely_unwritten()'s nodes
-  bool pending_ = false;  // a decided phone held back: a silence that the next may extend
+  bool pending_ = false;        // a decided phone held back: a silence that the next may extend
   PhoneInterval pending_phone_;
   bool pending_refused_ = false;
   double silence_written_until_ = 0.0;  // a long silence is written in pieces: up to here

@@ -20,7 +20,8 @@ Lexicon load_lexicon(const std::vector<fs::path>& extra) {
 
 std::vector<WordPronunciations> pronounce_words(const Lexicon& lexicon, const std::vector<std::string>& words) {
   std::vector<WordPronunciations> out;
-  for (const std::vector<Pronunciation>& variants : pronounce(lexicon, words)) out.emplace_back(variants.begin(), variants.end());
+  for (const std::vector<Pronunciation>& variants : pronounce(lexicon, words))
+    out.emplace_back(variants.begin(), variants.end());
   return out;
 }
 

@@ -25,7 +25,8 @@ std::vector<WordPronunciations> pronounce_words(const Lexicon& lexicon, const st
 // Safe to call from several threads.
 class PronunciationSource {
  public:
-  PronunciationSource(const AcousticModel& model, PronunciationOptions options) : model_(model), options_(std::move(options)) {}
+  PronunciationSource(const AcousticModel& model, PronunciationOptions options)
+      : model_(model), options_(std::move(options)) {}
 
   std::vector<WordPronunciations> pronounce(const std::vector<std::string>& words);
 

@@ -42,8 +42,8 @@ enum class Choice { automatic, yes, no };
 struct AlignerTrainTask {
   CorpusOptions corpus;
   PronunciationOptions pronunciation;
-  std::filesystem::path feature_config;         // optional HTK config file over the defaults
-  bool cepstral_mean_normalisation = true;      // TARGETKIND _Z
+  std::filesystem::path feature_config;     // optional HTK config file over the defaults
+  bool cepstral_mean_normalisation = true;  // TARGETKIND _Z
   TrainingOptions training;  // its reference_times.enabled and word_hmms.enabled are set by the two below
   // Confine each word to the transcript's own times in training (TrainingOptions::reference_times):
   // automatic when every transcript has word times.
@@ -160,9 +160,9 @@ struct EvaluateTask {
   std::filesystem::path model;
   AlignOptions align;
   PhoneLoopOptions recognition;
-  bool recognize = true;          // also measure the phone error rate
-  std::filesystem::path report;   // optional JSON with every clip's figures
-  std::filesystem::path figure;   // optional .png/.svg of the boundary errors (boundary_figure.hpp)
+  bool recognize = true;         // also measure the phone error rate
+  std::filesystem::path report;  // optional JSON with every clip's figures
+  std::filesystem::path figure;  // optional .png/.svg of the boundary errors (boundary_figure.hpp)
   void validate() const;
 };
 
@@ -171,8 +171,8 @@ struct EvaluateTask {
 struct BoundaryStatistics {
   std::string name;
   std::size_t count = 0;
-  double within_20ms = 0.0;      // fraction of `count`
-  double mean_error = 0.0;       // signed, hypothesis - reference, seconds
+  double within_20ms = 0.0;  // fraction of `count`
+  double mean_error = 0.0;   // signed, hypothesis - reference, seconds
   double median_error = 0.0;
   double mean_abs_error = 0.0;
 };
@@ -180,17 +180,17 @@ struct BoundaryStatistics {
 struct EvaluationSummary {
   std::size_t clips = 0;
   std::size_t aligned = 0;
-  std::size_t boundaries = 0;   // word starts and ends compared
-  double within_20ms = 0.0;     // fractions of `boundaries`
+  std::size_t boundaries = 0;  // word starts and ends compared
+  double within_20ms = 0.0;    // fractions of `boundaries`
   double within_40ms = 0.0;
-  double mean_abs_error = 0.0;  // seconds
+  double mean_abs_error = 0.0;             // seconds
   std::optional<double> phone_error_rate;  // none without recognition
   double audio_seconds = 0.0;
-  double align_seconds = 0.0;   // feature extraction and alignment, summed over clips
+  double align_seconds = 0.0;  // feature extraction and alignment, summed over clips
   double min_score = 0.0, mean_score = 0.0, min_speech_margin = 0.0, max_mismatch = 0.0;
   std::vector<BoundaryStatistics> by_boundary;  // first start, junctions in order, last end
-  std::string text() const;     // the human-readable summary, with the boundary table
-  std::string headline() const; // the summary's overall figures
+  std::string text() const;                     // the human-readable summary, with the boundary table
+  std::string headline() const;                 // the summary's overall figures
 };
 EvaluationSummary evaluate_aligner(const EvaluateTask& task);
 

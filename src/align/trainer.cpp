@@ -81,7 +81,8 @@ void confine_to_reference(const HmmGraph& graph, const Emissions& em, std::span<
   out.column_of_node.resize(static_cast<std::size_t>(N));
   std::vector<bool> within_word(static_cast<std::size_t>(T), false);
   for (const WordFrames& w : words)
-    for (Eigen::Index t = std::max<Eigen::Index>(0, w.first + tolerance); t < std::min<Eigen::Index>(T, w.end - tolerance); ++t)
+    for (Eigen::Index t = std::max<Eigen::Index>(0, w.first + tolerance);
+         t < std::min<Eigen::Index>(T, w.end - tolerance); ++t)
       within_word[static_cast<std::size_t>(t)] = true;
   for (int j = 0; j < N; ++j) {
     out.column_of_node[static_cast<std::size_t>(j)] = j;
@@ -120,7 +121,8 @@ bool accumulate(const AcousticModel& model, const StateScorer& scorer, const Tra
 
   // Transitions: each arc's expected number of uses.
   for (const GraphArc& arc : graph.initial_arcs)
-    add_transition_counts(graph, arc, std::exp(arc.log_prob + path_emissions->node(0, arc.to) + beta(0, arc.to) - log_total), acc);
+    add_transition_counts(graph, arc,
+                          std::exp(arc.log_prob + path_emissions->node(0, arc.to) + beta(0, arc.to) - log_total), acc);
   for (const GraphArc& arc : graph.final_arcs)
     add_transition_counts(graph, arc, std::exp(alpha(T - 1, arc.from) + arc.log_prob - log_total), acc);
   for (const GraphArc& arc : graph.arcs) {
@@ -179,9 +181,11 @@ void map_update(DiagonalGmm& g, const DiagonalGmm& prior, const StateAccumulator
     const double n = sa.occupancy[k];
     g.means.row(k) = (tau * prior.means.row(k) + sa.moments.row(k).head(D)) / (tau + n);
     if (map.variances) {
-      const Eigen::RowVectorXd prior_second = prior.variances.row(k) + prior.means.row(k).cwiseProduct(prior.means.row(k));
-      g.variances.row(k) = ((tau * prior_second + sa.moments.row(k).tail(D)) / (tau + n) - g.means.row(k).cwiseProduct(g.means.row(k)))
-                               .cwiseMax(variance_floor.transpose());
+      const Eigen::RowVectorXd prior_second =
+          prior.variances.row(k) + prior.means.row(k).cwiseProduct(prior.means.row(k));
+      g.variances.row(k) =
+          ((tau * prior_second + sa.moments.row(k).tail(D)) / (tau + n) - g.means.row(k).cwiseProduct(g.means.row(k)))
+              .cwiseMax(variance_floor.transpose());
     }
     if (map.weights) g.weights[k] = (tau * prior.weights[k] + n) / (tau + total);
   }
@@ -266,8 +270,8 @@ std::vector<Decoding> decode_utterances(const AcousticModel& model, const StateS
       [&](std::size_t i) {
         const HmmGraph graph = build_sentence_graph(model, utterances[i].words, options.graph);
         if (graph.minimum_frames() > utterances[i].features.rows()) return;
-        decodings[i] =
-            decode_features(scorer, graph, utterances[i].features, utterances[i].digital_silence, model.hmms[kSilence].states);
+        decodings[i] = decode_features(scorer, graph, utterances[i].features, utterances[i].digital_silence,
+                                       model.hmms[kSilence].states);
       },
       options.threads);
   return decodings;
@@ -280,8 +284,8 @@ struct UtteranceFigures {
   std::vector<double> scores, mismatches, local_mismatches;
 };
 UtteranceFigures utterance_figures(const AcousticModel& model, const StateScorer& scorer,
-                                   std::span<const TrainingUtterance> utterances, const std::vector<Decoding>& decodings,
-                                   const TrainingOptions& options) {
+                                   std::span<const TrainingUtterance> utterances,
+                                   const std::vector<Decoding>& decodings, const TrainingOptions& options) {
   UtteranceFigures figures;
   for (const Decoding& d : decodings)
     if (d.found) figures.scores.push_back(d.score());
@@ -297,8 +301,8 @@ UtteranceFigures utterance_figures(const AcousticModel& model, const StateScorer
       utterances.size(),
       [&](std::size_t i) {
         if (!phone_decodings[i].found) return;
-        const Decoding free =
-            decode_features(scorer, loop, utterances[i].features, utterances[i].digital_silence, model.hmms[kSilence].states);
+        const Decoding free = decode_features(scorer, loop, utterances[i].features, utterances[i].digital_silence,
+                                              model.hmms[kSilence].states);
         if (!free.found) return;
         mismatch[i] = free.score() - phone_decodings[i].score();
         local[i] = local_mismatch(free, phone_decodings[i], window);
@@ -339,7 +343,8 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
     if (!seen[p]) continue;
     double total = 0.0;
     for (int q = 0; q < kBigramSize; ++q)
-      if (seen[q] && !(q == kSentenceBoundary && p == kSentenceBoundary)) total += counts(p, q) + options.bigram_smoothing;
+      if (seen[q] && !(q == kSentenceBoundary && p == kSentenceBoundary))
+        total += counts(p, q) + options.bigram_smoothing;
     for (int q = 0; q < kBigramSize; ++q)
       if (seen[q] && !(q == kSentenceBoundary && p == kSentenceBoundary))
         model.phone_bigram(p, q) = std::log((counts(p, q) + options.bigram_smoothing) / total);
@@ -369,7 +374,8 @@ void WordHmmOptions::validate() const {
 }
 
 void ReferenceTimesOptions::validate() const {
-  if (tolerance_frames < 0 || tolerance_frames > 100) throw UsageError("reference time tolerance must be 0 to 100 frames");
+  if (tolerance_frames < 0 || tolerance_frames > 100)
+    throw UsageError("reference time tolerance must be 0 to 100 frames");
 }
 
 void MapAdaptationOptions::validate() const {
@@ -384,14 +390,19 @@ void HeldOutOptions::validate() const {
 }
 
 void TrainingOptions::validate() const {
-  if (flat_start_iterations < 1 || flat_start_iterations > 100) throw UsageError("flat-start iterations must be 1 to 100");
+  if (flat_start_iterations < 1 || flat_start_iterations > 100)
+    throw UsageError("flat-start iterations must be 1 to 100");
   if (silence_seed_frames < 0 || silence_seed_frames > 1000) throw UsageError("silence seed frames must be 0 to 1000");
   if (max_mixtures < 1 || max_mixtures > 256) throw UsageError("mixtures must be 1 to 256");
-  if (topology.states_per_phone < 1 || topology.states_per_phone > 8) throw UsageError("states per phone must be 1 to 8");
+  if (topology.states_per_phone < 1 || topology.states_per_phone > 8)
+    throw UsageError("states per phone must be 1 to 8");
   if (silence_mixtures < 0 || silence_mixtures > 256) throw UsageError("silence mixtures must be 0 to 256");
-  if (iterations_per_split < 1 || iterations_per_split > 100) throw UsageError("iterations per mixture split must be 1 to 100");
-  if (!(variance_floor_scale > 0.0 && variance_floor_scale <= 1.0)) throw UsageError("variance floor scale must be in (0, 1]");
-  if (!(min_state_occupancy >= 0.0 && min_state_occupancy < 1e6)) throw UsageError("minimum state occupancy must be >= 0");
+  if (iterations_per_split < 1 || iterations_per_split > 100)
+    throw UsageError("iterations per mixture split must be 1 to 100");
+  if (!(variance_floor_scale > 0.0 && variance_floor_scale <= 1.0))
+    throw UsageError("variance floor scale must be in (0, 1]");
+  if (!(min_state_occupancy >= 0.0 && min_state_occupancy < 1e6))
+    throw UsageError("minimum state occupancy must be >= 0");
   if (!(min_transition_probability > 0.0 && min_transition_probability < 0.1))
     throw UsageError("minimum transition probability must be in (0, 0.1)");
   if (!(bigram_smoothing > 0.0 && bigram_smoothing <= 100.0)) throw UsageError("bigram smoothing must be in (0, 100]");
@@ -435,8 +446,9 @@ PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtteranc
   return total.pass;
 }
 
-PassStatistics map_reestimate(AcousticModel& model, const AcousticModel& prior, std::span<const TrainingUtterance> utterances,
-                              const TrainingOptions& options, ReestimationScope scope) {
+PassStatistics map_reestimate(AcousticModel& model, const AcousticModel& prior,
+                              std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
+                              ReestimationScope scope) {
   if (prior.states.size() > model.states.size()) throw Error("internal error: the model lacks the prior's states");
   for (std::size_t s = 0; s < prior.states.size(); ++s)
     if (prior.states[s].components() != model.states[s].components() || prior.states[s].dim() != model.dim())
@@ -473,11 +485,13 @@ void split_mixtures(AcousticModel& model, int components, int silence_components
 // which GCC 12 compiles to a memcmp it then warns about (-Wstringop-overread, a false positive).
 struct PronunciationOrder {
   bool operator()(const std::vector<PhoneId>& a, const std::vector<PhoneId>& b) const {
-    return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end(), [](PhoneId x, PhoneId y) { return x < y; });
+    return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end(),
+                                        [](PhoneId x, PhoneId y) { return x < y; });
   }
 };
 
-std::size_t add_word_hmms(AcousticModel& model, std::span<const TrainingUtterance> utterances, const TrainingOptions& options) {
+std::size_t add_word_hmms(AcousticModel& model, std::span<const TrainingUtterance> utterances,
+                          const TrainingOptions& options) {
   const WordHmmOptions& word_options = options.word_hmms;
   word_options.validate();
   // How often the best alignments use each pronunciation (the variant the path went through).
@@ -520,8 +534,9 @@ std::size_t add_word_hmms(AcousticModel& model, std::span<const TrainingUtteranc
         word.hmm.transitions(s, s + 1) = 1.0 - stay;
       }
     }
-    const auto at = std::lower_bound(model.word_hmms.begin(), model.word_hmms.end(), word,
-                                     [](const WordHmm& a, const WordHmm& b) { return PronunciationOrder{}(a.pronunciation, b.pronunciation); });
+    const auto at = std::lower_bound(
+        model.word_hmms.begin(), model.word_hmms.end(), word,
+        [](const WordHmm& a, const WordHmm& b) { return PronunciationOrder{}(a.pronunciation, b.pronunciation); });
     model.word_hmms.insert(at, std::move(word));
     ++added;
   }
@@ -532,8 +547,8 @@ namespace {
 
 // The utterances that can teach anything: a transcript, sound, and enough frames for the
 // transcript in `shape`'s topology. The others are left out with a warning.
-std::vector<TrainingUtterance> usable_utterances(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
-                                                 const AcousticModel& shape) {
+std::vector<TrainingUtterance> usable_utterances(std::span<const TrainingUtterance> utterances,
+                                                 const TrainingOptions& options, const AcousticModel& shape) {
   std::vector<TrainingUtterance> usable;
   for (const TrainingUtterance& u : utterances) {
     if (u.words.empty()) {
@@ -601,8 +616,8 @@ AcousticModel phone_hmms_of(const AcousticModel& prior) {
 // HMMs only: phone_hmms_of()) when given; then the word HMMs; then the bigram and the training
 // statistics.
 AcousticModel train_usable(std::span<const TrainingUtterance> usable, const TrainingOptions& options,
-                           const std::string& feature_config, const AcousticModel* prior, const TrainingProgress& progress,
-                           bool verbose) {
+                           const std::string& feature_config, const AcousticModel* prior,
+                           const TrainingProgress& progress, bool verbose) {
   // Mixture sizes per pass: the phone passes, then the word HMMs' at the phones' size and
   // splitting up to theirs.
   std::vector<int> schedule;
@@ -610,7 +625,8 @@ AcousticModel train_usable(std::span<const TrainingUtterance> usable, const Trai
   int phone_mixtures = options.max_mixtures;
   if (prior != nullptr) {
     phone_mixtures = 1;
-    for (const DiagonalGmm& g : model.states) phone_mixtures = std::max(phone_mixtures, static_cast<int>(g.components()));
+    for (const DiagonalGmm& g : model.states)
+      phone_mixtures = std::max(phone_mixtures, static_cast<int>(g.components()));
     schedule.assign(static_cast<std::size_t>(options.adaptation.iterations), phone_mixtures);
   } else {
     model.feature_config = feature_config;
@@ -656,13 +672,14 @@ void measure_held_out(AcousticModel& model, std::span<const TrainingUtterance> u
   if (folds < 2 || usable.size() > static_cast<std::size_t>(options.held_out.max_corpus)) return;
   UtteranceFigures held_out;
   std::size_t measured = 0;
-  for (std::size_t fold = 0; fold < folds && measured < static_cast<std::size_t>(options.held_out.min_utterances); ++fold) {
+  for (std::size_t fold = 0; fold < folds && measured < static_cast<std::size_t>(options.held_out.min_utterances);
+       ++fold) {
     std::vector<TrainingUtterance> training, testing;
     for (std::size_t i = 0; i < usable.size(); ++i) (i % folds == fold ? testing : training).push_back(usable[i]);
     const AcousticModel fold_model = train_usable(training, options, feature_config, prior, {}, false);
     const StateScorer scorer(fold_model);
-    const UtteranceFigures figures =
-        utterance_figures(fold_model, scorer, testing, decode_utterances(fold_model, scorer, testing, options), options);
+    const UtteranceFigures figures = utterance_figures(
+        fold_model, scorer, testing, decode_utterances(fold_model, scorer, testing, options), options);
     held_out.scores.insert(held_out.scores.end(), figures.scores.begin(), figures.scores.end());
     held_out.mismatches.insert(held_out.mismatches.end(), figures.mismatches.begin(), figures.mismatches.end());
     held_out.local_mismatches.insert(held_out.local_mismatches.end(), figures.local_mismatches.begin(),
@@ -676,23 +693,26 @@ void measure_held_out(AcousticModel& model, std::span<const TrainingUtterance> u
   model.scores = ScoreStatistics::of(held_out.scores);
   model.mismatches = ScoreStatistics::of(held_out.mismatches);
   model.local_mismatches = ScoreStatistics::of(held_out.local_mismatches);
-  info("refusal statistics from {} held-out utterances: score {:.3f} +- {:.3f}, mismatch {:.3f} +- {:.3f} (most {:.3f}), "
-       "local mismatch {:.3f} +- {:.3f} (most {:.3f})",
-       held_out.mismatches.size(), model.scores.mean, model.scores.stddev, model.mismatches.mean, model.mismatches.stddev,
-       model.mismatches.maximum, model.local_mismatches.mean, model.local_mismatches.stddev,
-       model.local_mismatches.maximum);
+  info(
+      "refusal statistics from {} held-out utterances: score {:.3f} +- {:.3f}, mismatch {:.3f} +- {:.3f} (most "
+      "{:.3f}), "
+      "local mismatch {:.3f} +- {:.3f} (most {:.3f})",
+      held_out.mismatches.size(), model.scores.mean, model.scores.stddev, model.mismatches.mean,
+      model.mismatches.stddev, model.mismatches.maximum, model.local_mismatches.mean, model.local_mismatches.stddev,
+      model.local_mismatches.maximum);
 }
 
 AcousticModel train_checked(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
-                            const std::string& feature_config, const AcousticModel* prior, const TrainingProgress& progress) {
+                            const std::string& feature_config, const AcousticModel* prior,
+                            const TrainingProgress& progress) {
   options.validate();
   if (utterances.empty()) throw Error("no training utterances");
   std::optional<AcousticModel> phones;  // of the prior
   if (prior != nullptr) {
     for (const TrainingUtterance& u : utterances)
       if (u.features.cols() != prior->dim())
-        throw Error(fmt::format("utterance {} has features of {} dimensions, the prior model {}", u.id, u.features.cols(),
-                                prior->dim()));
+        throw Error(fmt::format("utterance {} has features of {} dimensions, the prior model {}", u.id,
+                                u.features.cols(), prior->dim()));
     phones = phone_hmms_of(*prior);
   }
   const auto [mean, variance] = global_moments(utterances);

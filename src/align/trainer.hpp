@@ -25,8 +25,8 @@ struct WordFrames {
 
 struct TrainingUtterance {
   std::string id;
-  RowMatrix features;                       // frames x D
-  std::vector<WordPronunciations> words;    // in spoken order
+  RowMatrix features;                     // frames x D
+  std::vector<WordPronunciations> words;  // in spoken order
   // Per frame, whether it is digital silence (empty: none is): such frames teach no state
   // anything (Emissions), they only take time.
   std::vector<bool> digital_silence;
@@ -74,10 +74,10 @@ struct ReferenceTimesOptions {
 // (learnt from more speech) do not (docs/experiments/aligner.md, "Adapting the transitions").
 struct MapAdaptationOptions {
   double prior_weight = 3.0;  // chosen on dev clips (docs/experiments/aligner.md, "A new voice from few clips")
-  bool variances = false;  // adapt the variances too (else the prior's are kept)
-  bool weights = false;    // adapt the mixture weights too
-  bool transitions = false;  // re-estimate the prior's HMMs' transitions (else they are kept)
-  int iterations = 4;      // EM passes, each against the same prior
+  bool variances = false;     // adapt the variances too (else the prior's are kept)
+  bool weights = false;       // adapt the mixture weights too
+  bool transitions = false;   // re-estimate the prior's HMMs' transitions (else they are kept)
+  int iterations = 4;         // EM passes, each against the same prior
   void validate() const;
 };
 
@@ -97,20 +97,20 @@ struct HeldOutOptions {
 };
 
 struct TrainingOptions {
-  int flat_start_iterations = 3;   // single-Gaussian passes from the flat start (HTK tutorial: 3)
+  int flat_start_iterations = 3;  // single-Gaussian passes from the flat start (HTK tutorial: 3)
   // SIL starts from the first and last frames of every utterance (recordings begin and end in
   // silence), the phones from the global mean and variance: with every state alike, long edge
   // silences would be shared out among the neighbouring phones. 0: a pure flat start.
   int silence_seed_frames = 10;
   // Phone HMM shape. Short words ("at", "in") are often faster than three frames a phone.
   Topology topology{.states_per_phone = 3, .phone_skips = true};
-  int max_mixtures = 4;            // components per state at the end
-  int silence_mixtures = 0;        // cap for the SIL states (0: max_mixtures)
-  int iterations_per_split = 4;    // passes after each mixture increase (1 -> 2 -> 4 -> ... -> max)
-  double variance_floor_scale = 0.01;  // floor = scale x global variance, per dimension
-  double min_state_occupancy = 3.0;    // frames of data a state needs to be re-estimated
+  int max_mixtures = 4;                      // components per state at the end
+  int silence_mixtures = 0;                  // cap for the SIL states (0: max_mixtures)
+  int iterations_per_split = 4;              // passes after each mixture increase (1 -> 2 -> 4 -> ... -> max)
+  double variance_floor_scale = 0.01;        // floor = scale x global variance, per dimension
+  double min_state_occupancy = 3.0;          // frames of data a state needs to be re-estimated
   double min_transition_probability = 1e-4;  // keeps every transition of the topology usable
-  double bigram_smoothing = 0.5;       // added to every phone-pair count of the phone bigram
+  double bigram_smoothing = 0.5;             // added to every phone-pair count of the phone bigram
   // Training utterances begin and end with silence: required there, the flat start learns what
   // silence is (optional, any phone could soak it up).
   // Between words only HTK's skippable sp (a full SIL there soaks up stop closures).
@@ -160,8 +160,9 @@ PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtteranc
 // M-step mixing the statistics with `prior`'s Gaussians. `model`'s states must begin with
 // `prior`'s, component for component; states beyond them (word HMMs) are re-estimated by maximum
 // likelihood.
-PassStatistics map_reestimate(AcousticModel& model, const AcousticModel& prior, std::span<const TrainingUtterance> utterances,
-                              const TrainingOptions& options, ReestimationScope scope = ReestimationScope::everything);
+PassStatistics map_reestimate(AcousticModel& model, const AcousticModel& prior,
+                              std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
+                              ReestimationScope scope = ReestimationScope::everything);
 
 // Raises every state from `first_state` on to `components` mixture components by splitting the
 // heaviest one in two (means moved 0.2 standard deviations apart, weights halved), as HTK's HHEd
@@ -172,6 +173,7 @@ void split_mixtures(AcousticModel& model, int components, int silence_components
 // `utterances` use at least options.word_hmms.min_count times, its states cloned from the phone
 // HMMs' (state j of K in a phone of S states takes phone state floor((j + 1/2) S / K); the self
 // loops keep the phone's expected duration). Returns how many were added.
-std::size_t add_word_hmms(AcousticModel& model, std::span<const TrainingUtterance> utterances, const TrainingOptions& options);
+std::size_t add_word_hmms(AcousticModel& model, std::span<const TrainingUtterance> utterances,
+                          const TrainingOptions& options);
 
 }  // namespace lipmotion::align

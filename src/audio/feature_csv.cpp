@@ -26,7 +26,8 @@ void write_feature_csv(std::ostream& out, const FeatureMatrix& features, const s
   for (Eigen::Index t = 0; t < features.rows(); ++t) {
     fmt::format_to(std::back_inserter(buffer), "{:.{}f}", static_cast<double>(t) * frame_period_seconds, decimals);
     // Float precision is what the analysis carries; {:.7g} keeps all of it.
-    for (Eigen::Index j = 0; j < features.cols(); ++j) fmt::format_to(std::back_inserter(buffer), ",{:.7g}", features(t, j));
+    for (Eigen::Index j = 0; j < features.cols(); ++j)
+      fmt::format_to(std::back_inserter(buffer), ",{:.7g}", features(t, j));
     buffer.push_back('\n');
   }
   out.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));

@@ -18,7 +18,8 @@ namespace {
 template <typename T>
 void put_big_endian(std::string& out, T value) {
   const auto bits = std::bit_cast<std::make_unsigned_t<T>>(value);
-  for (std::size_t i = 0; i < sizeof(T); ++i) out.push_back(static_cast<char>((bits >> (8 * (sizeof(T) - 1 - i))) & 0xff));
+  for (std::size_t i = 0; i < sizeof(T); ++i)
+    out.push_back(static_cast<char>((bits >> (8 * (sizeof(T) - 1 - i))) & 0xff));
 }
 
 // Reads big-endian values from a byte string, with an Error naming the file past its end.
@@ -65,13 +66,15 @@ void write_htk_parameters(std::ostream& out, const HtkParameters& parameters) {
   put_big_endian(bytes, static_cast<std::int16_t>(x.cols() * 4));
   put_big_endian(bytes, static_cast<std::int16_t>(parameters.kind.code()));
   for (Eigen::Index t = 0; t < x.rows(); ++t) {
-    for (Eigen::Index j = 0; j < x.cols(); ++j) put_big_endian(bytes, std::bit_cast<std::int32_t>(static_cast<float>(x(t, j))));
+    for (Eigen::Index j = 0; j < x.cols(); ++j)
+      put_big_endian(bytes, std::bit_cast<std::int32_t>(static_cast<float>(x(t, j))));
   }
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
 void write_htk_parameters(const std::filesystem::path& path, const HtkParameters& parameters) {
-  write_atomically(path, [&](std::ostream& out) { write_htk_parameters(out, parameters); }, true);
+  write_atomically(
+      path, [&](std::ostream& out) { write_htk_parameters(out, parameters); }, true);
 }
 
 namespace {
@@ -97,18 +100,20 @@ HtkParameters parse_htk_parameters(const std::filesystem::path& path) {
   const bool compressed = result.kind.has(kCompressed);
   const int value_bytes = compressed ? 2 : 4;
   if (frame_bytes % value_bytes != 0) {
-    throw Error("not an HTK parameter file (" + std::to_string(frame_bytes) + " bytes per frame is not a whole number of values)",
+    throw Error("not an HTK parameter file (" + std::to_string(frame_bytes) +
+                    " bytes per frame is not a whole number of values)",
                 path);
   }
   const int dims = frame_bytes / value_bytes;
   // A compressed file stores its frame count including the 4 frames' worth of scale and offset.
   const std::int64_t stored_frames = compressed ? static_cast<std::int64_t>(frames) - 4 : frames;
   if (stored_frames < 0) throw Error("not an HTK parameter file (a compressed file with fewer than 4 rows)", path);
-  const std::size_t needed =
-      static_cast<std::size_t>(stored_frames) * static_cast<std::size_t>(frame_bytes) + (compressed ? 8u * static_cast<std::size_t>(dims) : 0u);
+  const std::size_t needed = static_cast<std::size_t>(stored_frames) * static_cast<std::size_t>(frame_bytes) +
+                             (compressed ? 8u * static_cast<std::size_t>(dims) : 0u);
   if (in.remaining() < needed) {
     throw Error("truncated HTK parameter file: the header promises " + std::to_string(stored_frames) + " frames of " +
-                    std::to_string(frame_bytes) + " bytes, the file holds " + std::to_string(in.remaining()) + " bytes of data",
+                    std::to_string(frame_bytes) + " bytes, the file holds " + std::to_string(in.remaining()) +
+                    " bytes of data",
                 path);
   }
 

@@ -74,7 +74,7 @@ float dither_noise(std::uint64_t index) {
 
 struct MfccExtractor::Workspace {
   std::vector<float> dithered;  // window_samples(), when ADDDITHER is set
-  std::vector<float> frame;  // fft_size(): the windowed frame, zero padded
+  std::vector<float> frame;     // fft_size(): the windowed frame, zero padded
   RealFft::Workspace fft;
   Eigen::VectorXf spectrum;  // magnitude or power, bins 0 ... fft_size()/2
   Eigen::VectorXd log_filterbank;
@@ -146,8 +146,9 @@ MfccExtractor::MfccExtractor(const MfccOptions& options)
   cepstra_.resize(ceps + (c0 ? 1 : 0), channels);
   const double scale = std::sqrt(2.0 / channels);
   for (int j = 1; j <= ceps; ++j) {
-    const double lifter =
-        options_.cep_lifter > 0 ? 1.0 + options_.cep_lifter / 2.0 * std::sin(std::numbers::pi * j / options_.cep_lifter) : 1.0;
+    const double lifter = options_.cep_lifter > 0
+                              ? 1.0 + options_.cep_lifter / 2.0 * std::sin(std::numbers::pi * j / options_.cep_lifter)
+                              : 1.0;
     for (int m = 0; m < channels; ++m) {
       cepstra_(j - 1, m) = lifter * scale * std::cos(std::numbers::pi * j * (m + 0.5) / channels);
     }
@@ -158,7 +159,8 @@ MfccExtractor::MfccExtractor(const MfccOptions& options)
 Eigen::Index MfccExtractor::frame_count(std::size_t samples) const {
   if (samples < static_cast<std::size_t>(window_samples_)) return 0;
   return static_cast<Eigen::Index>((samples - static_cast<std::size_t>(window_samples_)) /
-                                   static_cast<std::size_t>(shift_samples_)) + 1;
+                                   static_cast<std::size_t>(shift_samples_)) +
+         1;
 }
 
 MfccExtractor::Workspace MfccExtractor::make_workspace() const {
@@ -195,8 +197,8 @@ double MfccExtractor::analyse_frame(const float* __restrict samples, Workspace& 
   }
   for (std::size_t c = 0; c < filters_.size(); ++c) {
     const FilterSpan& f = filters_[c];
-    w.log_filterbank[static_cast<Eigen::Index>(c)] =
-        std::log(std::max(1.0f, filter_weights_.segment(f.weight_offset, f.bins).dot(w.spectrum.segment(f.first_bin, f.bins))));
+    w.log_filterbank[static_cast<Eigen::Index>(c)] = std::log(
+        std::max(1.0f, filter_weights_.segment(f.weight_offset, f.bins).dot(w.spectrum.segment(f.first_bin, f.bins))));
   }
   return energy < kMinLogArgument ? kLogZero : std::log(energy);
 }
@@ -212,7 +214,8 @@ void MfccExtractor::frame_statics(const float* frame, std::uint64_t first_sample
   if (options_.add_dither > 0) {
     const auto amplitude = static_cast<float>(options_.add_dither);
     for (int i = 0; i < window_samples_; ++i)
-      w.dithered[static_cast<std::size_t>(i)] = frame[i] + amplitude * dither_noise(first_sample + static_cast<std::uint64_t>(i));
+      w.dithered[static_cast<std::size_t>(i)] =
+          frame[i] + amplitude * dither_noise(first_sample + static_cast<std::uint64_t>(i));
     frame = w.dithered.data();
   }
   static_features(frame, w, row);
@@ -294,7 +297,8 @@ bool MfccExtractor::is_digital_silence(const float* frame) const {
 
 std::vector<double> MfccExtractor::log_filterbank(std::span<const float> frame) const {
   if (frame.size() != static_cast<std::size_t>(window_samples_)) {
-    throw Error("a frame must have " + std::to_string(window_samples_) + " samples, not " + std::to_string(frame.size()));
+    throw Error("a frame must have " + std::to_string(window_samples_) + " samples, not " +
+                std::to_string(frame.size()));
   }
   Workspace w = make_workspace();
   analyse_frame(frame.data(), w);

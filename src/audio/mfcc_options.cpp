@@ -81,20 +81,21 @@ void MfccOptions::validate() const {
           "TARGETKIND " + target_kind.to_string() + ": only the qualifiers _E _0 _D _A _Z are supported for analysis");
   require(!target_kind.has(kAcceleration) || target_kind.has(kDelta),
           "TARGETKIND " + target_kind.to_string() + ": _A needs _D");
-  require(std::isfinite(target_rate) && target_rate > 0, "TARGETRATE must be positive, not " + number_text(target_rate));
-  require(std::isfinite(window_size) && window_size > 0, "WINDOWSIZE must be positive, not " + number_text(window_size));
+  require(std::isfinite(target_rate) && target_rate > 0,
+          "TARGETRATE must be positive, not " + number_text(target_rate));
+  require(std::isfinite(window_size) && window_size > 0,
+          "WINDOWSIZE must be positive, not " + number_text(window_size));
   require(window_samples() >= 16 && window_samples() <= (1 << 20),
-          "WINDOWSIZE " + number_text(window_size) + " is " + std::to_string(window_samples()) +
-              " samples at " + std::to_string(sample_rate) + " Hz; it must be 16 to 1048576");
+          "WINDOWSIZE " + number_text(window_size) + " is " + std::to_string(window_samples()) + " samples at " +
+              std::to_string(sample_rate) + " Hz; it must be 16 to 1048576");
   require(shift_samples() >= 1, "TARGETRATE " + number_text(target_rate) + " is less than one sample at " +
                                     std::to_string(sample_rate) + " Hz");
   require(std::isfinite(add_dither) && add_dither >= 0 && add_dither <= 32768,
           "ADDDITHER must be 0 to 32768, not " + number_text(add_dither));
   require(preemphasis >= 0 && preemphasis < 1, "PREEMCOEF must be in [0, 1), not " + number_text(preemphasis));
   require(num_chans >= 2 && num_chans <= 1000, "NUMCHANS must be 2 to 1000, not " + std::to_string(num_chans));
-  require(num_ceps >= 1 && num_ceps < num_chans,
-          "NUMCEPS must be at least 1 and less than NUMCHANS (" + std::to_string(num_chans) + "), not " +
-              std::to_string(num_ceps));
+  require(num_ceps >= 1 && num_ceps < num_chans, "NUMCEPS must be at least 1 and less than NUMCHANS (" +
+                                                     std::to_string(num_chans) + "), not " + std::to_string(num_ceps));
   require(cep_lifter >= 0, "CEPLIFTER must not be negative, not " + std::to_string(cep_lifter));
   const double nyquist = sample_rate / 2.0;
   const double lo = lo_freq < 0 ? 0.0 : lo_freq;
@@ -104,7 +105,8 @@ void MfccOptions::validate() const {
   require(hi_freq == -1.0 || (hi_freq > 0 && hi_freq <= nyquist),
           "HIFREQ must be -1 or in (0, " + number_text(nyquist) + "] Hz, not " + number_text(hi_freq));
   require(lo < hi, "LOFREQ (" + number_text(lo) + " Hz) must be below HIFREQ (" + number_text(hi) + " Hz)");
-  require(delta_window >= 1 && delta_window <= 100, "DELTAWINDOW must be 1 to 100, not " + std::to_string(delta_window));
+  require(delta_window >= 1 && delta_window <= 100,
+          "DELTAWINDOW must be 1 to 100, not " + std::to_string(delta_window));
   require(acc_window >= 1 && acc_window <= 100, "ACCWINDOW must be 1 to 100, not " + std::to_string(acc_window));
   require(std::isfinite(energy_scale) && energy_scale > 0, "ESCALE must be positive, not " + number_text(energy_scale));
   require(std::isfinite(silence_floor) && silence_floor >= 0,
@@ -121,8 +123,11 @@ double source_rate_to_hz(std::string_view name, std::string_view value) {
 }
 
 // The setters, as plain function pointers so that the table is constant.
-#define LIPMOTION_SETTER(expression) \
-  [](MfccOptions& o, std::string_view name, std::string_view value) { (void)name; expression; }
+#define LIPMOTION_SETTER(expression)                                  \
+  [](MfccOptions& o, std::string_view name, std::string_view value) { \
+    (void)name;                                                       \
+    expression;                                                       \
+  }
 
 constexpr HtkVariable kVariables[] = {
     {"SOURCERATE", "Analysis sample period in 100 ns (625 = 16 kHz; default: --sample-rate)",
@@ -136,10 +141,12 @@ constexpr HtkVariable kVariables[] = {
     {"USEHAMMING", "Hamming window, T or F (default T)", LIPMOTION_SETTER(o.use_hamming = boolean_value(name, value))},
     {"ADDDITHER", "Amplitude of the uniform noise added to each sample, 16-bit scale (default 0: none)",
      LIPMOTION_SETTER(o.add_dither = number_value(name, value))},
-    {"PREEMCOEF", "Pre-emphasis coefficient (default 0.97)", LIPMOTION_SETTER(o.preemphasis = number_value(name, value))},
+    {"PREEMCOEF", "Pre-emphasis coefficient (default 0.97)",
+     LIPMOTION_SETTER(o.preemphasis = number_value(name, value))},
     {"NUMCHANS", "Mel filters (default 26)", LIPMOTION_SETTER(o.num_chans = integer_value(name, value))},
     {"NUMCEPS", "Cepstra c1..cN (default 12)", LIPMOTION_SETTER(o.num_ceps = integer_value(name, value))},
-    {"CEPLIFTER", "Cepstral lifter, 0 for none (default 22)", LIPMOTION_SETTER(o.cep_lifter = integer_value(name, value))},
+    {"CEPLIFTER", "Cepstral lifter, 0 for none (default 22)",
+     LIPMOTION_SETTER(o.cep_lifter = integer_value(name, value))},
     {"USEPOWER", "Filter the power spectrum, not the magnitude, T or F (default F)",
      LIPMOTION_SETTER(o.use_power = boolean_value(name, value))},
     {"LOFREQ", "Lowest filterbank frequency in Hz, -1 for 0 (default -1)",

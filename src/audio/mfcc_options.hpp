@@ -15,13 +15,13 @@ struct MfccOptions {
   // (in 100 ns units) sets it: SOURCERATE = 625 is 16 kHz.
   int sample_rate = 16000;
   ParameterKind target_kind{HtkBaseKind::mfcc, kZerothCepstrum};  // TARGETKIND = MFCC_0
-  double target_rate = 100000.0;  // TARGETRATE: frame period, 100 ns units (10 ms)
-  double window_size = 250000.0;  // WINDOWSIZE: 100 ns units (25 ms)
-  bool use_hamming = true;        // USEHAMMING
-  double preemphasis = 0.97;      // PREEMCOEF (0: none)
-  int num_chans = 26;             // NUMCHANS: mel filters
-  int num_ceps = 12;              // NUMCEPS: c1 ... cN
-  int cep_lifter = 22;            // CEPLIFTER (0: no liftering)
+  double target_rate = 100000.0;                                  // TARGETRATE: frame period, 100 ns units (10 ms)
+  double window_size = 250000.0;                                  // WINDOWSIZE: 100 ns units (25 ms)
+  bool use_hamming = true;                                        // USEHAMMING
+  double preemphasis = 0.97;                                      // PREEMCOEF (0: none)
+  int num_chans = 26;                                             // NUMCHANS: mel filters
+  int num_ceps = 12;                                              // NUMCEPS: c1 ... cN
+  int cep_lifter = 22;                                            // CEPLIFTER (0: no liftering)
   bool use_power = false;         // USEPOWER: filter the power, not the magnitude, spectrum
   double lo_freq = -1.0;          // LOFREQ in Hz (-1: 0 Hz)
   double hi_freq = -1.0;          // HIFREQ in Hz (-1: Nyquist)
@@ -34,8 +34,8 @@ struct MfccOptions {
   // so that digital silence has a finite log energy and spectrum. The noise is a fixed function
   // of the sample's index: the same file always gives the same features.
   double add_dither = 0.0;
-  int delta_window = 2;           // DELTAWINDOW
-  int acc_window = 2;             // ACCWINDOW
+  int delta_window = 2;  // DELTAWINDOW
+  int acc_window = 2;    // ACCWINDOW
 
   // Throws UsageError naming the HTK variable that is out of range or unsupported.
   void validate() const;

@@ -24,9 +24,9 @@ OutputFormat format_of(const fs::path& output) {
   const std::string extension = to_lower(output.extension().string());
   if (extension == ".mfc" || extension == ".htk") return OutputFormat::htk;
   if (extension == ".csv") return OutputFormat::csv;
-  throw UsageError("unknown output format '" + output.extension().string() +
-                       "': use .mfc or .htk (HTK parameter file) or .csv",
-                   output);
+  throw UsageError(
+      "unknown output format '" + output.extension().string() + "': use .mfc or .htk (HTK parameter file) or .csv",
+      output);
 }
 
 void write_features(const fs::path& input, const fs::path& output, const MfccOptions& options, unsigned threads) {
@@ -38,8 +38,9 @@ void write_features(const fs::path& input, const fs::path& output, const MfccOpt
     throw Error(e.what(), input);
   }
   if (format_of(output) == OutputFormat::htk) {
-    write_htk_parameters(output, HtkParameters{options.target_kind, static_cast<std::int32_t>(std::lround(options.target_rate)),
-                                               std::move(features)});
+    write_htk_parameters(output,
+                         HtkParameters{options.target_kind, static_cast<std::int32_t>(std::lround(options.target_rate)),
+                                       std::move(features)});
   } else {
     write_feature_csv(output, features, mfcc_column_names(options), options.target_rate * 1e-7);
   }
@@ -66,7 +67,8 @@ void MfccTaskOptions::validate() const {
     std::set<fs::path> stems;
     for (const fs::path& input : inputs) {
       if (!stems.insert(input.stem()).second) {
-        throw UsageError("two inputs share the name " + input.stem().string() + ", so their outputs would collide", input);
+        throw UsageError("two inputs share the name " + input.stem().string() + ", so their outputs would collide",
+                         input);
       }
     }
   }
@@ -84,7 +86,8 @@ void MfccTaskOptions::validate() const {
   format_of(output_for(0));
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const fs::path target = output_for(i);
-    if (read_paths.contains(fs::weakly_canonical(target, ec))) throw UsageError("output would overwrite an input", target);
+    if (read_paths.contains(fs::weakly_canonical(target, ec)))
+      throw UsageError("output would overwrite an input", target);
   }
 }
 

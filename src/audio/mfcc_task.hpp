@@ -16,10 +16,10 @@ struct MfccTaskOptions {
   // One input: the output file (.mfc/.htk: HTK parameter file; .csv). Several: a folder that
   // receives STEM.FORMAT for each input.
   std::filesystem::path output;
-  std::string format = "mfc";                  // for several inputs: mfc, htk or csv
-  std::filesystem::path config;                // HTK config file (optional), read first
+  std::string format = "mfc";                                  // for several inputs: mfc, htk or csv
+  std::filesystem::path config;                                // HTK config file (optional), read first
   std::vector<std::pair<std::string, std::string>> variables;  // HTK variables set after it, in order
-  std::optional<int> sample_rate;              // Hz, set last (overrides SOURCERATE)
+  std::optional<int> sample_rate;                              // Hz, set last (overrides SOURCERATE)
 
   // UsageError for no inputs, an unknown output format, repeated stems, or an output that is
   // an input (the config file included).

@@ -10,14 +10,19 @@
 namespace lipmotion {
 namespace {
 
-constexpr std::array<std::string_view, 13> kBaseNames = {
-    "WAVEFORM", "LPC", "LPREFC", "LPCEPSTRA", "LPDELCEP", "IREFC", "MFCC",
-    "FBANK",    "MELSPEC", "USER", "DISCRETE", "PLP", "ANON"};
+constexpr std::array<std::string_view, 13> kBaseNames = {"WAVEFORM", "LPC",  "LPREFC", "LPCEPSTRA", "LPDELCEP",
+                                                         "IREFC",    "MFCC", "FBANK",  "MELSPEC",   "USER",
+                                                         "DISCRETE", "PLP",  "ANON"};
 
 // In HTK's order of the suffixes.
-constexpr std::array<std::pair<char, HtkQualifier>, 8> kQualifierLetters = {{
-    {'E', kEnergy}, {'N', kNoAbsoluteEnergy}, {'D', kDelta}, {'A', kAcceleration},
-    {'C', kCompressed}, {'Z', kZeroMean}, {'K', kChecksum}, {'0', kZerothCepstrum}}};
+constexpr std::array<std::pair<char, HtkQualifier>, 8> kQualifierLetters = {{{'E', kEnergy},
+                                                                             {'N', kNoAbsoluteEnergy},
+                                                                             {'D', kDelta},
+                                                                             {'A', kAcceleration},
+                                                                             {'C', kCompressed},
+                                                                             {'Z', kZeroMean},
+                                                                             {'K', kChecksum},
+                                                                             {'0', kZerothCepstrum}}};
 
 constexpr std::uint16_t kBaseMask = 077;
 constexpr std::uint16_t kKnownQualifiers = 64 | 128 | 256 | 512 | 1024 | 2048 | 4096 | 8192;

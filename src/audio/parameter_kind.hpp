@@ -9,20 +9,31 @@
 namespace lipmotion {
 
 enum class HtkBaseKind : std::uint16_t {
-  waveform = 0, lpc = 1, lpc_reflection = 2, lpc_cepstra = 3, lpc_delta_cepstra = 4,
-  reflection = 5, mfcc = 6, fbank = 7, melspec = 8, user = 9, discrete = 10, plp = 11, anon = 12,
+  waveform = 0,
+  lpc = 1,
+  lpc_reflection = 2,
+  lpc_cepstra = 3,
+  lpc_delta_cepstra = 4,
+  reflection = 5,
+  mfcc = 6,
+  fbank = 7,
+  melspec = 8,
+  user = 9,
+  discrete = 10,
+  plp = 11,
+  anon = 12,
 };
 
 // Qualifier bits, HTK's octal values written in decimal.
 enum HtkQualifier : std::uint16_t {
-  kEnergy = 64,            // _E log energy
-  kNoAbsoluteEnergy = 128, // _N
-  kDelta = 256,            // _D
-  kAcceleration = 512,     // _A
-  kCompressed = 1024,      // _C
-  kZeroMean = 2048,        // _Z cepstral mean subtracted
-  kChecksum = 4096,        // _K CRC appended
-  kZerothCepstrum = 8192,  // _0 C0
+  kEnergy = 64,             // _E log energy
+  kNoAbsoluteEnergy = 128,  // _N
+  kDelta = 256,             // _D
+  kAcceleration = 512,      // _A
+  kCompressed = 1024,       // _C
+  kZeroMean = 2048,         // _Z cepstral mean subtracted
+  kChecksum = 4096,         // _K CRC appended
+  kZerothCepstrum = 8192,   // _0 C0
 };
 
 struct ParameterKind {

@@ -1,10 +1,10 @@
 #include "core/atomic_file.hpp"
 
+#include <unistd.h>
 #include <atomic>
 #include <random>
 #include <string>
 #include <system_error>
-#include <unistd.h>
 
 #include "core/error.hpp"
 
@@ -15,8 +15,8 @@ namespace {
 fs::path temporary_name_for(const fs::path& target) {
   static std::atomic<unsigned> counter{0};
   static const unsigned salt = std::random_device{}();
-  const std::string suffix = ".tmp." + std::to_string(::getpid()) + "." + std::to_string(salt) +
-                             "." + std::to_string(counter++);
+  const std::string suffix =
+      ".tmp." + std::to_string(::getpid()) + "." + std::to_string(salt) + "." + std::to_string(counter++);
   return target.parent_path() / (target.filename().string() + suffix);
 }
 
@@ -52,15 +52,15 @@ void AtomicOutput::commit() {
   committed_ = true;
 }
 
-void write_atomically(const fs::path& target, const std::function<void(std::ostream&)>& write,
-                      bool binary) {
+void write_atomically(const fs::path& target, const std::function<void(std::ostream&)>& write, bool binary) {
   AtomicOutput out(target, binary);
   write(out.stream());
   out.commit();
 }
 
 void write_text_atomically(const fs::path& target, std::string_view text) {
-  write_atomically(target, [text](std::ostream& os) { os.write(text.data(), static_cast<std::streamsize>(text.size())); });
+  write_atomically(target,
+                   [text](std::ostream& os) { os.write(text.data(), static_cast<std::streamsize>(text.size())); });
 }
 
 void ensure_not_an_input(const fs::path& output, std::span<const fs::path> inputs) {
@@ -68,9 +68,8 @@ void ensure_not_an_input(const fs::path& output, std::span<const fs::path> input
   const fs::path out = fs::weakly_canonical(output, ec);
   for (const fs::path& input : inputs) {
     std::error_code ec_in;
-    const bool same = fs::exists(output, ec_in) && fs::exists(input, ec_in)
-                          ? fs::equivalent(output, input, ec_in)
-                          : out == fs::weakly_canonical(input, ec_in);
+    const bool same = fs::exists(output, ec_in) && fs::exists(input, ec_in) ? fs::equivalent(output, input, ec_in)
+                                                                            : out == fs::weakly_canonical(input, ec_in);
     if (same) throw UsageError("output would overwrite an input", output);
   }
 }

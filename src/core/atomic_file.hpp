@@ -31,15 +31,13 @@ class AtomicOutput {
 };
 
 // Writes the file through `write` atomically.
-void write_atomically(const std::filesystem::path& target,
-                      const std::function<void(std::ostream&)>& write, bool binary = false);
+void write_atomically(const std::filesystem::path& target, const std::function<void(std::ostream&)>& write,
+                      bool binary = false);
 void write_text_atomically(const std::filesystem::path& target, std::string_view text);
 
 // Throws a UsageError if `output` names the same file as one of `inputs`.
-void ensure_not_an_input(const std::filesystem::path& output,
-                         std::span<const std::filesystem::path> inputs);
-void ensure_not_an_input(const std::filesystem::path& output,
-                         std::initializer_list<std::filesystem::path> inputs);
+void ensure_not_an_input(const std::filesystem::path& output, std::span<const std::filesystem::path> inputs);
+void ensure_not_an_input(const std::filesystem::path& output, std::initializer_list<std::filesystem::path> inputs);
 
 // Creates the folder (and its parents) for an output, with a clear error on failure.
 void ensure_directory(const std::filesystem::path& dir);

@@ -40,9 +40,8 @@ std::string describe(const std::exception& e) {
 
 bool is_usage_error(const std::exception& e) {
   bool usage = false;
-  visit_chain(e, [&usage](const std::exception& x) {
-    usage = usage || dynamic_cast<const UsageError*>(&x) != nullptr;
-  });
+  visit_chain(e,
+              [&usage](const std::exception& x) { usage = usage || dynamic_cast<const UsageError*>(&x) != nullptr; });
   return usage;
 }
 

@@ -47,7 +47,8 @@ FrameRate FrameRate::parse(std::string_view text) {
   const auto v = parse_number(t);
   if (!v || !(*v >= kMinimum) || *v > kMaximum) throw bad();
   for (const double ntsc : {23.976, 29.97, 59.94}) {
-    if (std::abs(*v - ntsc) < 0.006) return {static_cast<std::int64_t>(std::lround(ntsc * 1001.0 / 1000.0)) * 1000, 1001};
+    if (std::abs(*v - ntsc) < 0.006)
+      return {static_cast<std::int64_t>(std::lround(ntsc * 1001.0 / 1000.0)) * 1000, 1001};
   }
   // Exact decimal: up to 6 fractional digits.
   const std::int64_t scaled = std::llround(*v * 1e6);

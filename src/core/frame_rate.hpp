@@ -27,9 +27,7 @@ struct FrameRate {
   static FrameRate parse(std::string_view text);
   std::string to_string() const;  // "25" or "30000/1001"
 
-  friend bool operator==(const FrameRate& a, const FrameRate& b) {
-    return a.num * b.den == b.num * a.den;
-  }
+  friend bool operator==(const FrameRate& a, const FrameRate& b) { return a.num * b.den == b.num * a.den; }
 };
 
 }  // namespace lipmotion

@@ -1,10 +1,10 @@
 #include "core/gnuplot.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <cerrno>
+#include <cstring>
 
 #include "core/text.hpp"
 

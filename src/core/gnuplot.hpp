@@ -1,4 +1,5 @@
-// Drawing figures with the gnuplot program (Debian gnuplot-nox): the evaluation and survey reports, the aligner's error figure.
+// Drawing figures with the gnuplot program (Debian gnuplot-nox): the evaluation and survey reports, the aligner's error
+// figure.
 #pragma once
 
 #include <filesystem>

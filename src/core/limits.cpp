@@ -15,7 +15,8 @@ std::string read_file_at_most(const std::filesystem::path& path, std::size_t max
   require_readable_file(path);
   std::ifstream in(path, std::ios::binary);
   const auto too_long = [&]() {
-    return Error(fmt::format("longer than {} MB, the limit for this kind of file (docs/LIMITS.md)", max_bytes >> 20), path);
+    return Error(fmt::format("longer than {} MB, the limit for this kind of file (docs/LIMITS.md)", max_bytes >> 20),
+                 path);
   };
   std::error_code ec;
   const std::uintmax_t size = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;

@@ -1,7 +1,7 @@
 #include "core/log.hpp"
 
-#include <cstdio>
 #include <unistd.h>
+#include <cstdio>
 
 namespace lipmotion {
 namespace {

@@ -15,7 +15,6 @@ void set_default_thread_count(unsigned threads);
 
 // Calls body(i) for i in [0, count) on up to `threads` threads (0: default_thread_count()).
 // The first exception thrown by any item is rethrown after all threads stop.
-void parallel_for(std::size_t count, const std::function<void(std::size_t)>& body,
-                  unsigned threads = 0);
+void parallel_for(std::size_t count, const std::function<void(std::size_t)>& body, unsigned threads = 0);
 
 }  // namespace lipmotion

@@ -64,10 +64,14 @@ fs::path inside(const fs::path& speaker_dir, const std::string& name) {
 
 std::string_view model_description(SpeakerModel model) {
   switch (model) {
-    case SpeakerModel::aligner: return "aligner";
-    case SpeakerModel::face: return "face model";
-    case SpeakerModel::dynamics: return "dynamics model";
-    case SpeakerModel::adaptation_prior: return "aligner prior";
+    case SpeakerModel::aligner:
+      return "aligner";
+    case SpeakerModel::face:
+      return "face model";
+    case SpeakerModel::dynamics:
+      return "dynamics model";
+    case SpeakerModel::adaptation_prior:
+      return "aligner prior";
   }
   return "model";
 }
@@ -112,7 +116,8 @@ fs::path find_speaker(const fs::path& requested) {
   try {
     return find_shipped_speaker();
   } catch (const Error& e) {
-    throw Error(fmt::format("no speaker found: give --speaker DIR or set {} ({})", kSpeakerEnvironmentVariable, e.what()));
+    throw Error(
+        fmt::format("no speaker found: give --speaker DIR or set {} ({})", kSpeakerEnvironmentVariable, e.what()));
   }
 }
 
@@ -129,7 +134,8 @@ fs::path speaker_model_file(const fs::path& speaker_dir, SpeakerModel model, std
       break;
     }
     case SpeakerModel::adaptation_prior: {
-      const std::string named = models.is_null() ? std::string() : manifest_string(models, "adaptation_prior", speaker_dir);
+      const std::string named =
+          models.is_null() ? std::string() : manifest_string(models, "adaptation_prior", speaker_dir);
       file = named.empty() ? speaker_dir / "aligner_free.hmm" : inside(speaker_dir, named);
       std::error_code error;
       if (!fs::is_regular_file(file, error)) return speaker_model_file(speaker_dir, SpeakerModel::aligner);
@@ -151,8 +157,9 @@ fs::path speaker_model_file(const fs::path& speaker_dir, SpeakerModel model, std
   }
   std::error_code error;
   if (!fs::is_regular_file(file, error))
-    throw Error(fmt::format("the speaker has no {} ({} is missing)", model_description(model), file.filename().string()),
-                speaker_dir);
+    throw Error(
+        fmt::format("the speaker has no {} ({} is missing)", model_description(model), file.filename().string()),
+        speaker_dir);
   return file;
 }
 

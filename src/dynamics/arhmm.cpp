@@ -18,7 +18,8 @@ void ArHmmModel::fit_parameters(std::span<const Track> tracks, const FitOptions&
   PhoneMoments first(dim_), all(dim_);
   for (const Track& track : tracks) {
     first.add(track.phones.front(), track.features.row(0));
-    for (std::size_t t = 0; t < track.frames(); ++t) all.add(track.phones[t], track.features.row(static_cast<Eigen::Index>(t)));
+    for (std::size_t t = 0; t < track.frames(); ++t)
+      all.add(track.phones[t], track.features.row(static_cast<Eigen::Index>(t)));
   }
   pooled_first_frames(first, all, parents_, options.min_first_frames, floor, chain_.mu, chain_.initial_var);
   if (options.full_transition) {
@@ -74,7 +75,8 @@ void ArHmmModel::fit_full_transitions(std::span<const Track> tracks, const Eigen
 double ArHmmModel::log_likelihood(const Track& track) const {
   check_track(track);
   const std::vector<PhoneId> phones = resolve(track.phones);
-  double total = log_normal_diagonal(track.features.row(0), chain_.mu.row(phones[0]), chain_.initial_var.row(phones[0]));
+  double total =
+      log_normal_diagonal(track.features.row(0), chain_.mu.row(phones[0]), chain_.initial_var.row(phones[0]));
   Eigen::RowVectorXd predicted(dim_);
   for (std::size_t t = 1; t < phones.size(); ++t) {
     const auto row = static_cast<Eigen::Index>(t);
@@ -92,7 +94,9 @@ void ArHmmModel::write_parameters(nlohmann::json& json) const {
   nlohmann::json phones = nlohmann::json::object();
   write_transitions(json, phones);
   write_tables(phones,
-               {{"nu", &chain_.nu}, {"process_variance", &chain_.process_var}, {"mu", &chain_.mu},
+               {{"nu", &chain_.nu},
+                {"process_variance", &chain_.process_var},
+                {"mu", &chain_.mu},
                 {"first_variance", &chain_.initial_var}},
                parents_);
   json["phones"] = phones;
@@ -102,7 +106,9 @@ void ArHmmModel::read_parameters(const nlohmann::json& json, const std::filesyst
   const nlohmann::json& phones = require_object(json, "phones", source);
   read_transitions(json, phones, source);
   read_tables(phones,
-              {{"nu", &chain_.nu}, {"process_variance", &chain_.process_var, true}, {"mu", &chain_.mu},
+              {{"nu", &chain_.nu},
+               {"process_variance", &chain_.process_var, true},
+               {"mu", &chain_.mu},
                {"first_variance", &chain_.initial_var, true}},
               dim_, parents_, source);
 }

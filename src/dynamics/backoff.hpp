@@ -53,7 +53,7 @@ class BackoffRewriter {
   std::vector<PhoneId> ring_;  // the raw phones of the frames not yet popped
   std::size_t arrived_ = 0, popped_ = 0;
   PhoneId previous_ = kNoPhone;  // the raw phone of the last frame popped
-  std::size_t run_index_ = 0;     // of the last frame popped, within its run of one phone
+  std::size_t run_index_ = 0;    // of the last frame popped, within its run of one phone
   bool finished_ = false;
 };
 

@@ -12,10 +12,17 @@ namespace {
 class MlpgStream final : public FrameStream {
  public:
   MlpgStream(const DiagonalTrajectoryModel& model, std::size_t lookahead)
-      : m_(model), lookahead_(lookahead), ring_(lookahead + 2), d_(model.static_mean.cols()),
-        pivot_(static_cast<Eigen::Index>(ring_), d_), eliminated_(static_cast<Eigen::Index>(ring_), d_),
-        coupling_(static_cast<Eigen::Index>(ring_), d_), end_pivot_(d_), end_eliminated_(d_),
-        solution_(static_cast<Eigen::Index>(ring_), d_), ready_(static_cast<Eigen::Index>(ring_), d_) {}
+      : m_(model),
+        lookahead_(lookahead),
+        ring_(lookahead + 2),
+        d_(model.static_mean.cols()),
+        pivot_(static_cast<Eigen::Index>(ring_), d_),
+        eliminated_(static_cast<Eigen::Index>(ring_), d_),
+        coupling_(static_cast<Eigen::Index>(ring_), d_),
+        end_pivot_(d_),
+        end_eliminated_(d_),
+        solution_(static_cast<Eigen::Index>(ring_), d_),
+        ready_(static_cast<Eigen::Index>(ring_), d_) {}
 
   void push(PhoneId phone) override {
     const std::size_t n = arrived_++;
@@ -76,8 +83,8 @@ class MlpgStream final : public FrameStream {
     solution_.row(slot(last)) = end_eliminated_.cwiseQuotient(end_pivot_);
     for (std::size_t t = last; t-- > emitted_;) {
       const Eigen::Index r = slot(t);
-      solution_.row(r) = (eliminated_.row(r) - coupling_.row(r).cwiseProduct(solution_.row(slot(t + 1))))
-                             .cwiseQuotient(pivot_.row(r));
+      solution_.row(r) =
+          (eliminated_.row(r) - coupling_.row(r).cwiseProduct(solution_.row(slot(t + 1)))).cwiseQuotient(pivot_.row(r));
     }
     for (; emitted_ < end; ++emitted_) ready_.row(slot(emitted_)) = solution_.row(slot(emitted_));
   }
@@ -110,7 +117,8 @@ void BrandModel::fit_parameters(std::span<const Track> tracks, const FitOptions&
   deltas.estimate(parents_, 2.0 * floor, diagonal_.delta_mean, delta_var);
   for (std::size_t p = 0; p < kPhoneCount; ++p) {
     // A phone seen only on first frames has no delta: a flat one, as uncertain as the data.
-    if (deltas.count[parents_[p]] == 0.0) delta_var.row(static_cast<Eigen::Index>(p)) = 2.0 * static_var.row(parents_[p]);
+    if (deltas.count[parents_[p]] == 0.0)
+      delta_var.row(static_cast<Eigen::Index>(p)) = 2.0 * static_var.row(parents_[p]);
   }
   diagonal_.static_precision = static_var.cwiseInverse();
   diagonal_.delta_precision = delta_var.cwiseInverse();
@@ -141,7 +149,8 @@ void BrandModel::fit_full(std::span<const Track> tracks, const Eigen::VectorXd& 
     const auto row = static_cast<Eigen::Index>(parent);
     if (count[parent] > static_cast<double>(2 * d)) {
       mean[p] = sum[parent] / count[parent];
-      covariance[p] = Eigen::MatrixXd(outer[parent].selfadjointView<Eigen::Lower>()) / count[parent] - mean[p] * mean[p].transpose();
+      covariance[p] = Eigen::MatrixXd(outer[parent].selfadjointView<Eigen::Lower>()) / count[parent] -
+                      mean[p] * mean[p].transpose();
       // A floor on the covariance: add the variance floor to the diagonal (keeps it SPD).
       covariance[p].diagonal() += ridge;
     } else {
@@ -165,12 +174,14 @@ void BrandModel::set_full_covariances(std::vector<Eigen::VectorXd> mean, std::ve
     Eigen::LLT<Eigen::MatrixXd> joint(covariance[p]);
     Eigen::LLT<Eigen::MatrixXd> statics(covariance[p].topLeftCorner(d, d));
     if (joint.info() != Eigen::Success || statics.info() != Eigen::Success)
-      throw Error("brand: covariance of phone " + std::string(phone_name(static_cast<PhoneId>(p))) + " is not positive definite",
+      throw Error("brand: covariance of phone " + std::string(phone_name(static_cast<PhoneId>(p))) +
+                      " is not positive definite",
                   source);
     full_model_.precision.push_back(joint.solve(Eigen::MatrixXd::Identity(2 * d, 2 * d)));
     full_model_.static_precision.push_back(statics.solve(Eigen::MatrixXd::Identity(d, d)));
     // log|W| = -log|C| = -2 sum log diag(chol(C)).
-    full_model_.log_det_precision.push_back(-2.0 * sum_of_logs(Eigen::VectorXd(joint.matrixL().toDenseMatrix().diagonal())));
+    full_model_.log_det_precision.push_back(-2.0 *
+                                            sum_of_logs(Eigen::VectorXd(joint.matrixL().toDenseMatrix().diagonal())));
     full_model_.log_det_static_precision.push_back(
         -2.0 * sum_of_logs(Eigen::VectorXd(statics.matrixL().toDenseMatrix().diagonal())));
   }
@@ -264,7 +275,8 @@ void BrandModel::read_parameters(const nlohmann::json& json, const std::filesyst
       throw Error("phone " + name + ": full covariance model needs \"joint_mean\" and \"joint_covariance\"", source);
     mean[p] = vector_from_json(entry["joint_mean"], n, "phone " + name + " \"joint_mean\"", source);
     cov[p] = matrix_from_json(entry["joint_covariance"], n, n, "phone " + name + " \"joint_covariance\"", source);
-    if (!cov[p].isApprox(cov[p].transpose(), 1e-12)) throw Error("phone " + name + ": covariance is not symmetric", source);
+    if (!cov[p].isApprox(cov[p].transpose(), 1e-12))
+      throw Error("phone " + name + ": covariance is not symmetric", source);
   }
   for (std::size_t p = 0; p < kPhoneCount; ++p) {
     mean[p] = mean[parents_[p]];

@@ -31,10 +31,10 @@ class BrandModel final : public DynamicsModel {
   void set_full_covariances(std::vector<Eigen::VectorXd> mean, std::vector<Eigen::MatrixXd> covariance,
                             const std::filesystem::path& source);
   bool full_ = false;
-  DiagonalTrajectoryModel diagonal_;   // also the variances' source when full_ is false
+  DiagonalTrajectoryModel diagonal_;  // also the variances' source when full_ is false
   std::vector<Eigen::VectorXd> full_mean_;
   std::vector<Eigen::MatrixXd> full_covariance_;
-  FullTrajectoryModel full_model_;     // precisions of full_covariance_
+  FullTrajectoryModel full_model_;  // precisions of full_covariance_
   std::size_t lookahead_ = 25;
 };
 

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#include <LBFGS.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
-#include <LBFGS.h>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -27,7 +27,9 @@ constexpr int kUnknowns = 2 * kPhones;
 // sum_t w_t y_t g_t over t >= 2; the first frames' terms are diagonal and added in solve().
 struct DpdsObjective::NormalEquations {
   explicit NormalEquations(Eigen::Index d)
-      : dim(d), h(static_cast<std::size_t>(kUnknowns * kUnknowns * d), 0.0), b(static_cast<std::size_t>(kUnknowns * d), 0.0) {}
+      : dim(d),
+        h(static_cast<std::size_t>(kUnknowns * kUnknowns * d), 0.0),
+        b(static_cast<std::size_t>(kUnknowns * d), 0.0) {}
   void add(const NormalEquations& other) {
     for (std::size_t i = 0; i < h.size(); ++i) h[i] += other.h[i];
     for (std::size_t i = 0; i < b.size(); ++i) b[i] += other.b[i];
@@ -87,7 +89,8 @@ DpdsObjective::DpdsObjective(std::span<const Track> tracks, const Parents& paren
 
 void DpdsObjective::initial_variances(DpdsParameters& parameters) const {
   const Eigen::RowVectorXd mean = y_.colwise().mean();
-  const Eigen::RowVectorXd variance = ((y_.rowwise() - mean).array().square().colwise().mean()).matrix().cwiseMax(floor_.transpose());
+  const Eigen::RowVectorXd variance =
+      ((y_.rowwise() - mean).array().square().colwise().mean()).matrix().cwiseMax(floor_.transpose());
   parameters.first_var = variance.replicate(kPhones, 1);
   parameters.output_var = variance.replicate(kPhones, 1);
 }
@@ -193,7 +196,8 @@ void DpdsObjective::solve(const NormalEquations& eq, DpdsParameters& parameters)
     Eigen::VectorXd right(n);
     for (Eigen::Index i = 0; i < n; ++i) {
       right[i] = rhs[active[static_cast<std::size_t>(i)]];
-      for (Eigen::Index j = 0; j < n; ++j) system(i, j) = m(active[static_cast<std::size_t>(i)], active[static_cast<std::size_t>(j)]);
+      for (Eigen::Index j = 0; j < n; ++j)
+        system(i, j) = m(active[static_cast<std::size_t>(i)], active[static_cast<std::size_t>(j)]);
     }
     // A tiny ridge keeps the system positive definite when a phone's mu and nu are nearly
     // collinear (a close to 1 with few tracks starting on it).
@@ -247,7 +251,8 @@ DpdsObjective::Residuals DpdsObjective::residuals(const DpdsParameters& paramete
       const std::size_t t0 = starts_[s];
       const PhoneId first = phones_[t0];
       x = parameters.mu.row(first).transpose();
-      r.first_sq.row(first).array() += (y_.row(static_cast<Eigen::Index>(t0)).transpose() - x).array().square().transpose();
+      r.first_sq.row(first).array() +=
+          (y_.row(static_cast<Eigen::Index>(t0)).transpose() - x).array().square().transpose();
       for (std::size_t t = t0 + 1; t < starts_[s + 1]; ++t) {
         const PhoneId n = phones_[t];
         const double* an = parameters.a.row(n).data();
@@ -391,8 +396,8 @@ double DpdsObjective::profile_variances(DpdsParameters& parameters) const {
   return update_variances(residuals(parameters), parameters) + log_prior(parameters);
 }
 
-void DpdsObjective::full_gradient(const DpdsParameters& parameters, std::vector<Eigen::MatrixXd>& d_a, PhoneMatrix& d_mu,
-                                  PhoneMatrix& d_nu) const {
+void DpdsObjective::full_gradient(const DpdsParameters& parameters, std::vector<Eigen::MatrixXd>& d_a,
+                                  PhoneMatrix& d_mu, PhoneMatrix& d_nu) const {
   const Eigen::Index d = dim();
   struct Part {
     std::vector<Eigen::MatrixXd> a;
@@ -485,8 +490,10 @@ void minimise(Problem& problem, Eigen::VectorXd& x, const FitOptions& options, c
 class TrackedProblem {
  public:
   TrackedProblem(const DpdsObjective& objective, const DpdsParameters& start)
-      : objective_(objective), scale_(1.0 / (static_cast<double>(objective.frames()) * static_cast<double>(objective.dim()))),
-        current_(start), best_(start) {}
+      : objective_(objective),
+        scale_(1.0 / (static_cast<double>(objective.frames()) * static_cast<double>(objective.dim()))),
+        current_(start),
+        best_(start) {}
   const DpdsParameters& best() const { return best_; }
   double best_objective_per_frame() const { return -best_value_ / scale_ / static_cast<double>(objective_.frames()); }
   int evaluations() const { return evaluations_; }
@@ -539,8 +546,10 @@ class FullProblem : public TrackedProblem {
     const Eigen::Index d = p.mu.cols(), block = d * d, table = p.mu.size();
     Eigen::VectorXd x(static_cast<Eigen::Index>(kPhoneCount) * block + 2 * table);
     for (std::size_t n = 0; n < kPhoneCount; ++n)
-      x.segment(static_cast<Eigen::Index>(n) * block, block) = Eigen::Map<const Eigen::VectorXd>(p.a_full[n].data(), block);
-    x.segment(static_cast<Eigen::Index>(kPhoneCount) * block, table) = Eigen::Map<const Eigen::VectorXd>(p.mu.data(), table);
+      x.segment(static_cast<Eigen::Index>(n) * block, block) =
+          Eigen::Map<const Eigen::VectorXd>(p.a_full[n].data(), block);
+    x.segment(static_cast<Eigen::Index>(kPhoneCount) * block, table) =
+        Eigen::Map<const Eigen::VectorXd>(p.mu.data(), table);
     x.tail(table) = Eigen::Map<const Eigen::VectorXd>(p.nu.data(), table);
     return x;
   }
@@ -550,7 +559,8 @@ class FullProblem : public TrackedProblem {
     for (std::size_t n = 0; n < kPhoneCount; ++n)
       current_.a_full[n] = Eigen::Map<const Eigen::MatrixXd>(x.data() + static_cast<Eigen::Index>(n) * block, d, d);
     current_.mu = Eigen::Map<const PhoneMatrix>(x.data() + static_cast<Eigen::Index>(kPhoneCount) * block, kPhones, d);
-    current_.nu = Eigen::Map<const PhoneMatrix>(x.data() + static_cast<Eigen::Index>(kPhoneCount) * block + table, kPhones, d);
+    current_.nu =
+        Eigen::Map<const PhoneMatrix>(x.data() + static_cast<Eigen::Index>(kPhoneCount) * block + table, kPhones, d);
     const double value = -objective_.profile_variances(current_) * scale_;
     DpdsParameters g;
     objective_.full_gradient(current_, g.a_full, g.mu, g.nu);
@@ -594,7 +604,8 @@ void DpdsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& 
 
 // From the diagonal optimum, (A, mu, nu) together by L-BFGS. Nothing bounds a full A's spectral
 // radius: the data do (an unstable A explains bounded tracks badly); a warning says if it fails.
-void DpdsModel::fit_full_transitions(const DpdsObjective& objective, DpdsParameters& parameters, const FitOptions& options) {
+void DpdsModel::fit_full_transitions(const DpdsObjective& objective, DpdsParameters& parameters,
+                                     const FitOptions& options) {
   parameters.a_full.clear();
   for (std::size_t p = 0; p < kPhoneCount; ++p)
     parameters.a_full.push_back(parameters.a.row(static_cast<Eigen::Index>(p)).transpose().asDiagonal());
@@ -607,8 +618,8 @@ void DpdsModel::fit_full_transitions(const DpdsObjective& objective, DpdsParamet
     if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
     const double radius = parameters.a_full[p].eigenvalues().cwiseAbs().maxCoeff();
     if (radius >= 1.0)
-      warn("dpds: the full transition of phone {} is unstable (spectral radius {:.3f})", phone_name(static_cast<PhoneId>(p)),
-           radius);
+      warn("dpds: the full transition of phone {} is unstable (spectral radius {:.3f})",
+           phone_name(static_cast<PhoneId>(p)), radius);
   }
 }
 
@@ -628,7 +639,8 @@ void DpdsModel::write_parameters(nlohmann::json& json) const {
   json["output_noise"] = per_phone_output_ ? "per_phone" : "shared";
   nlohmann::json phones = nlohmann::json::object();
   write_transitions(json, phones);
-  write_tables(phones, {{"mu", &chain_.mu}, {"nu", &chain_.nu}, {"first_variance", &chain_.first_output_var}}, parents_);
+  write_tables(phones, {{"mu", &chain_.mu}, {"nu", &chain_.nu}, {"first_variance", &chain_.first_output_var}},
+               parents_);
   if (per_phone_output_)
     write_rows(phones, "output_variance", chain_.output_var, parents_);
   else
@@ -640,15 +652,16 @@ void DpdsModel::read_parameters(const nlohmann::json& json, const std::filesyste
   per_phone_output_ = read_choice(json, "output_noise", {"shared", "per_phone"}, source) == "per_phone";
   const nlohmann::json& phones = require_object(json, "phones", source);
   read_transitions(json, phones, source);
-  read_tables(phones, {{"mu", &chain_.mu}, {"nu", &chain_.nu}, {"first_variance", &chain_.first_output_var, true}}, dim_,
-              parents_, source);
+  read_tables(phones, {{"mu", &chain_.mu}, {"nu", &chain_.nu}, {"first_variance", &chain_.first_output_var, true}},
+              dim_, parents_, source);
   if ((chain_.a.array().abs() >= 1.0).any()) throw Error("a transition coefficient has |a| >= 1 (unstable)", source);
   if (per_phone_output_) {
     chain_.output_var = read_rows(phones, "output_variance", dim_, parents_, source, true);
   } else {
     const auto it = json.find("output_variance");
     if (it == json.end()) throw Error("missing \"output_variance\"", source);
-    chain_.output_var = vector_from_json(*it, dim_, "\"output_variance\"", source, true).transpose().replicate(kPhones, 1);
+    chain_.output_var =
+        vector_from_json(*it, dim_, "\"output_variance\"", source, true).transpose().replicate(kPhones, 1);
   }
 }
 

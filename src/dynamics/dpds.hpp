@@ -35,11 +35,11 @@ namespace lipmotion::dynamics {
 inline constexpr double kMaxTransition = 0.999;
 
 struct DpdsParameters {
-  PhoneMatrix a;            // diagonal transition per phone
+  PhoneMatrix a;                        // diagonal transition per phone
   std::vector<Eigen::MatrixXd> a_full;  // a full d x d transition per phone instead, when set
-  PhoneMatrix mu, nu;       // first-frame mean, state bias
-  PhoneMatrix first_var;    // Sigma_p, the first frame's output noise
-  PhoneMatrix output_var;   // R (every row equal when shared)
+  PhoneMatrix mu, nu;                   // first-frame mean, state bias
+  PhoneMatrix first_var;                // Sigma_p, the first frame's output noise
+  PhoneMatrix output_var;               // R (every row equal when shared)
 };
 
 // The training problem: the tracks (relabelled to fitted phones) and what is fixed about them.
@@ -99,9 +99,9 @@ class DpdsObjective {
   // (I - A_p)^{-1} nu_p with the diagonal or the full transition.
   Eigen::RowVectorXd stationary_mean(const DpdsParameters& parameters, int phone) const;
 
-  FeatureMatrix y_;                      // every frame of every track, in order
-  std::vector<PhoneId> phones_;          // the frame's (fitted) phone
-  std::vector<std::size_t> starts_;      // first frame of each track, then frames()
+  FeatureMatrix y_;                  // every frame of every track, in order
+  std::vector<PhoneId> phones_;      // the frame's (fitted) phone
+  std::vector<std::size_t> starts_;  // first frame of each track, then frames()
   TrackChunks chunks_;
   Parents parents_;
   bool per_phone_output_;
@@ -111,9 +111,9 @@ class DpdsObjective {
   std::array<double, kPhoneCount> rest_count_{};   // later frames (t >= 2) per phone
   std::size_t min_first_frames_;
   unsigned threads_;
-  double regularisation_;       // λ
-  PhoneMatrix prior_mean_;      // m_p: each phone's mean face
-  PhoneMatrix prior_precision_; // λ / v_p
+  double regularisation_;        // λ
+  PhoneMatrix prior_mean_;       // m_p: each phone's mean face
+  PhoneMatrix prior_precision_;  // λ / v_p
 };
 
 class DpdsModel final : public ChainModel {

@@ -27,8 +27,8 @@ void FrameVoter::add(const PhoneInterval& interval, std::vector<PhoneId>& comple
       !(interval.end > interval.start))
     throw Error(fmt::format("phone interval {} .. {} s is empty or not a time span", interval.start, interval.end));
   if (interval.start < last_end_ - kTieTolerance)
-    throw Error(fmt::format("phone interval starting at {} s overlaps the previous one (ending at {} s)", interval.start,
-                            last_end_));
+    throw Error(fmt::format("phone interval starting at {} s overlaps the previous one (ending at {} s)",
+                            interval.start, last_end_));
   last_end_ = interval.end;
   for (;;) {
     const double frame_start = fps_.frame_time(static_cast<std::int64_t>(next_));

@@ -30,7 +30,8 @@ class MeanStream final : public FrameStream {
 void HmmModel::fit_parameters(std::span<const Track> tracks, const FitOptions& options) {
   PhoneMoments moments(dim_);
   for (const Track& track : tracks)
-    for (std::size_t t = 0; t < track.frames(); ++t) moments.add(track.phones[t], track.features.row(static_cast<Eigen::Index>(t)));
+    for (std::size_t t = 0; t < track.frames(); ++t)
+      moments.add(track.phones[t], track.features.row(static_cast<Eigen::Index>(t)));
   moments.estimate(parents_, variance_floor(tracks, options.variance_floor), mean_, variance_);
 }
 

@@ -18,8 +18,7 @@ inline void diagonal_step(const double* __restrict a, const double* __restrict n
 
 class ChainStream final : public FrameStream {
  public:
-  explicit ChainStream(const LinearChain& chain)
-      : chain_(chain), state_(chain.dim), scratch_(chain.dim) {}
+  explicit ChainStream(const LinearChain& chain) : chain_(chain), state_(chain.dim), scratch_(chain.dim) {}
   void push(PhoneId phone) override {
     const double* mu = chain_.mu.row(phone).data();
     if (started_) {
@@ -96,8 +95,8 @@ FeatureMatrix LinearChain::draw(std::span<const PhoneId> phones, std::mt19937_64
     if (t == 0) {
       state = mu.row(p).transpose() + initial_var.row(p).transpose().cwiseSqrt().cwiseProduct(noise);
     } else {
-      const Eigen::VectorXd driven = full() ? Eigen::VectorXd(a_full[p] * state)
-                                            : Eigen::VectorXd(a.row(p).transpose().cwiseProduct(state));
+      const Eigen::VectorXd driven =
+          full() ? Eigen::VectorXd(a_full[p] * state) : Eigen::VectorXd(a.row(p).transpose().cwiseProduct(state));
       state = driven + nu.row(p).transpose() + process_var.row(p).transpose().cwiseSqrt().cwiseProduct(noise);
     }
     standard_normal(rng, noise.data(), d);

@@ -80,8 +80,8 @@ BlockTrajectory::BlockTrajectory(const FullTrajectoryModel& m, std::span<const P
   // and J_u' W o, J_v' W o to the right-hand sides.
   Eigen::MatrixXd diagonal(d, d), next_diagonal(d, d), coupling(d, d);
   Eigen::VectorXd rhs(d), next_rhs(d);
-  const auto blocks = [&](PhoneId p, Eigen::MatrixXd& uu, Eigen::MatrixXd& vv, Eigen::MatrixXd& vu,
-                          Eigen::VectorXd& ru, Eigen::VectorXd& rv) {
+  const auto blocks = [&](PhoneId p, Eigen::MatrixXd& uu, Eigen::MatrixXd& vv, Eigen::MatrixXd& vu, Eigen::VectorXd& ru,
+                          Eigen::VectorXd& rv) {
     const Eigen::MatrixXd& w = m.precision[p];
     const auto ss = w.topLeftCorner(d, d), sd = w.topRightCorner(d, d), ds = w.bottomLeftCorner(d, d),
                dd = w.bottomRightCorner(d, d);
@@ -121,8 +121,7 @@ BlockTrajectory::BlockTrajectory(const FullTrajectoryModel& m, std::span<const P
     if (llt.info() != Eigen::Success) throw Error("brand: trajectory system is not positive definite");
     diagonal_factor_[ti] = llt.matrixL();
     eliminated_[ti] = llt.matrixL().solve(rhs);
-    if (t + 1 < frames_)
-      below_factor_[ti] = llt.matrixL().solve(coupling).transpose();  // A_{t+1,t} = coupling'
+    if (t + 1 < frames_) below_factor_[ti] = llt.matrixL().solve(coupling).transpose();  // A_{t+1,t} = coupling'
   }
 }
 

@@ -65,11 +65,16 @@ void FitOptions::validate() const {
 }
 
 nlohmann::json FitOptions::to_json() const {
-  nlohmann::json out = {{"min_phone_frames", min_phone_frames}, {"min_first_frames", min_first_frames},
-                        {"variance_floor", variance_floor},     {"max_iterations", max_iterations},
-                        {"tolerance", tolerance},               {"full_transition", full_transition},
-                        {"full_covariance", full_covariance},   {"regularisation", regularisation}};
-  out["per_phone_output_noise"] = per_phone_output_noise ? nlohmann::json(*per_phone_output_noise) : nlohmann::json(nullptr);
+  nlohmann::json out = {{"min_phone_frames", min_phone_frames},
+                        {"min_first_frames", min_first_frames},
+                        {"variance_floor", variance_floor},
+                        {"max_iterations", max_iterations},
+                        {"tolerance", tolerance},
+                        {"full_transition", full_transition},
+                        {"full_covariance", full_covariance},
+                        {"regularisation", regularisation}};
+  out["per_phone_output_noise"] =
+      per_phone_output_noise ? nlohmann::json(*per_phone_output_noise) : nlohmann::json(nullptr);
   out["motion_filter"] = {{"enabled", motion_filter.enabled},
                           {"past", motion_filter.past},
                           {"future", motion_filter.future},
@@ -93,8 +98,8 @@ void DynamicsModel::fit(std::span<const Track> tracks, const FitOptions& options
     const std::string name = track_name(sources, i);
     if (track.frames() == 0) throw Error("track has no frames", name);
     if (track.dim() != d)
-      throw Error("track has " + std::to_string(track.dim()) + " features per frame but " +
-                      track_name(sources, 0) + " has " + std::to_string(d),
+      throw Error("track has " + std::to_string(track.dim()) + " features per frame but " + track_name(sources, 0) +
+                      " has " + std::to_string(d),
                   name);
     if (!(track.fps == tracks.front().fps))
       throw Error("track is at " + track.fps.to_string() + " fps but " + track_name(sources, 0) + " is at " +
@@ -140,7 +145,8 @@ void DynamicsModel::fit_motion_filter(std::span<const Track> tracks, const Motio
   motion_filter_ = std::make_shared<const MotionFilter>(MotionFilter::fit(paths, real, options));
 }
 
-void DynamicsModel::fit_residual(std::span<const Track> tracks, const ResidualOptions& options, double velocity_target) {
+void DynamicsModel::fit_residual(std::span<const Track> tracks, const ResidualOptions& options,
+                                 double velocity_target) {
   std::vector<FeatureMatrix> paths, real;
   paths.reserve(tracks.size());
   real.reserve(tracks.size());
@@ -162,7 +168,8 @@ std::vector<PhoneId> DynamicsModel::resolve(std::span<const PhoneId> phones) con
   for (std::size_t p = 0; p < kPhoneCount; ++p)
     if (backed_off[p]) {
       if (!names.empty()) names += ", ";
-      names += std::string(phone_name(static_cast<PhoneId>(p))) + " -> " + describe_backoff(parents_, static_cast<PhoneId>(p));
+      names += std::string(phone_name(static_cast<PhoneId>(p))) + " -> " +
+               describe_backoff(parents_, static_cast<PhoneId>(p));
     }
   if (!names.empty()) warn("the model was not fitted on phones it is given: {}", names);
   return rewrite_phones(phones, parents_, backoff_lookahead(fps_));
@@ -222,7 +229,7 @@ class ResolvingStream final : public FrameStream {
 }  // namespace
 
 FeatureMatrix DynamicsModel::most_likely(std::span<const PhoneId> phones, Generation generation,
-                                        std::uint64_t seed) const {
+                                         std::uint64_t seed) const {
   FeatureMatrix path = mean_trajectory(resolve(phones));
   if (generation == Generation::plain) return path;
   if (motion_filter_) path = motion_filter_->apply(path);
@@ -277,11 +284,12 @@ void DynamicsModel::from_json(const nlohmann::json& json, const fs::path& source
   const auto version = json.find("version");
   if (version == json.end() || !version->is_number_integer()) throw Error("missing \"version\"", source);
   if (version->get<int>() < 1 || version->get<int>() > kVersion)
-    throw Error("model file version " + std::to_string(version->get<int>()) + " is not supported (this program reads versions 1 to " +
-                    std::to_string(kVersion) + ")",
+    throw Error("model file version " + std::to_string(version->get<int>()) +
+                    " is not supported (this program reads versions 1 to " + std::to_string(kVersion) + ")",
                 source);
   const auto dim = json.find("dim");
-  if (dim == json.end() || !dim->is_number_integer() || dim->get<std::int64_t>() < 1 || dim->get<std::int64_t>() > kMaxDim)
+  if (dim == json.end() || !dim->is_number_integer() || dim->get<std::int64_t>() < 1 ||
+      dim->get<std::int64_t>() > kMaxDim)
     throw Error("\"dim\" must be an integer from 1 to " + std::to_string(kMaxDim), source);
   const auto fps = json.find("fps");
   if (fps == json.end() || !fps->is_string()) throw Error("missing \"fps\"", source);
@@ -306,8 +314,9 @@ void DynamicsModel::from_json(const nlohmann::json& json, const fs::path& source
   }
   for (std::size_t p = 0; p < kPhoneCount; ++p)
     if (parents_[parents_[p]] != parents_[p])
-      throw Error("backoff of " + std::string(phone_name(static_cast<PhoneId>(p))) + " leads to a phone that backs off itself",
-                  source);
+      throw Error(
+          "backoff of " + std::string(phone_name(static_cast<PhoneId>(p))) + " leads to a phone that backs off itself",
+          source);
   read_parameters(json, source);
   motion_filter_.reset();
   if (const auto filter = json.find("motion_filter"); filter != json.end())
@@ -319,11 +328,16 @@ void DynamicsModel::from_json(const nlohmann::json& json, const fs::path& source
 
 std::unique_ptr<DynamicsModel> make_model(ModelKind kind) {
   switch (kind) {
-    case ModelKind::dpds: return std::make_unique<DpdsModel>();
-    case ModelKind::slds: return std::make_unique<SldsModel>();
-    case ModelKind::brand: return std::make_unique<BrandModel>();
-    case ModelKind::hmm: return std::make_unique<HmmModel>();
-    case ModelKind::arhmm: return std::make_unique<ArHmmModel>();
+    case ModelKind::dpds:
+      return std::make_unique<DpdsModel>();
+    case ModelKind::slds:
+      return std::make_unique<SldsModel>();
+    case ModelKind::brand:
+      return std::make_unique<BrandModel>();
+    case ModelKind::hmm:
+      return std::make_unique<HmmModel>();
+    case ModelKind::arhmm:
+      return std::make_unique<ArHmmModel>();
   }
   throw Error("unknown model kind");
 }
@@ -345,9 +359,10 @@ bool all_numbers_finite(const nlohmann::json& json) {
 void save_model(const DynamicsModel& model, const fs::path& path) {
   const nlohmann::json json = model.to_json();
   if (!all_numbers_finite(json))
-    throw Error("not written: the trained model has a parameter that is not a finite number (are the tracks' values "
-                "far out of range?)",
-                path);
+    throw Error(
+        "not written: the trained model has a parameter that is not a finite number (are the tracks' values "
+        "far out of range?)",
+        path);
   // 17 significant digits: a saved model reloads bit for bit.
   const std::string text = json.dump(1, ' ', false, nlohmann::json::error_handler_t::strict);
   write_text_atomically(path, text + "\n");

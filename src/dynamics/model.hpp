@@ -150,7 +150,7 @@ class DynamicsModel {
   // this model's parameters: the model must outlive it. The motion filter adds its future taps to
   // the latency.
   std::unique_ptr<FrameStream> stream(Generation generation = Generation::motion_filtered,
-                                     std::uint64_t seed = kDefaultResidualSeed) const;
+                                      std::uint64_t seed = kDefaultResidualSeed) const;
   // The filter learnt with the model; null for models trained without one (or before it existed).
   const MotionFilter* motion_filter() const { return motion_filter_.get(); }
   // The residual process likewise.

@@ -23,8 +23,7 @@ constexpr int kMaxTaps = 50;  // on either side: two seconds at 25 fps
 void fill_window(const FeatureMatrix& x, Eigen::Index t, Eigen::Index k, double mean, int past, int future,
                  Eigen::VectorXd& window) {
   const Eigen::Index last = x.rows() - 1;
-  for (int j = -past; j <= future; ++j)
-    window[j + past] = x(std::clamp<Eigen::Index>(t + j, 0, last), k) - mean;
+  for (int j = -past; j <= future; ++j) window[j + past] = x(std::clamp<Eigen::Index>(t + j, 0, last), k) - mean;
 }
 
 // The sufficient statistics of one feature's constrained least-squares problem.
@@ -34,8 +33,8 @@ struct FeatureSystem {
         q_velocity(Eigen::MatrixXd::Zero(taps, taps)),
         q_acceleration(Eigen::MatrixXd::Zero(taps, taps)),
         c(Eigen::VectorXd::Zero(taps)) {}
-  Eigen::MatrixXd r, q_velocity, q_acceleration;  // Σ w w', Σ Δw Δw', Σ Δ²w Δ²w'
-  Eigen::VectorXd c;                              // Σ w (y − m)
+  Eigen::MatrixXd r, q_velocity, q_acceleration;        // Σ w w', Σ Δw Δw', Σ Δ²w Δ²w'
+  Eigen::VectorXd c;                                    // Σ w (y − m)
   double real_velocity = 0.0, real_acceleration = 0.0;  // Σ (Δy)², Σ (Δ²y)²
 };
 
@@ -121,7 +120,8 @@ double decreasing_root(F&& f, double high) {
     width *= 2.0;
     low = high - width;
   }
-  for (int halving = 0; halving < 200 && high - low > 1e-13 * std::max(1.0, std::abs(low) + std::abs(high)); ++halving) {
+  for (int halving = 0; halving < 200 && high - low > 1e-13 * std::max(1.0, std::abs(low) + std::abs(high));
+       ++halving) {
     const double middle = 0.5 * (low + high);
     (f(middle) >= 0.0 ? low : high) = middle;
   }
@@ -145,11 +145,16 @@ Eigen::VectorXd constrained_taps(const FeatureSystem& system, double target_velo
   Eigen::Vector2d mu = Eigen::Vector2d::Zero();
   if (a[0].trace() > 0.0 && b.squaredNorm() > 0.0) {
     const auto velocity_root = [&](double mu_acceleration) {
-      return decreasing_root([&](double mu_velocity) { return dual.shortfall({mu_velocity, mu_acceleration}, 0); },
-                             dual.velocity_limit(mu_acceleration));
+      return decreasing_root(
+          [&](double mu_velocity) {
+            return dual.shortfall({mu_velocity, mu_acceleration}, 0);
+          },
+          dual.velocity_limit(mu_acceleration));
     };
     mu[1] = decreasing_root(
-        [&](double mu_acceleration) { return dual.shortfall({velocity_root(mu_acceleration), mu_acceleration}, 1); },
+        [&](double mu_acceleration) {
+          return dual.shortfall({velocity_root(mu_acceleration), mu_acceleration}, 1);
+        },
         0.0);
     mu[0] = velocity_root(mu[1]);
   }
@@ -162,8 +167,7 @@ Eigen::VectorXd constrained_taps(const FeatureSystem& system, double target_velo
 void MotionFilterOptions::validate() const {
   if (past < 0 || past > kMaxTaps) throw UsageError("--motion-filter-past must lie in [0, 50] frames");
   if (future < 0 || future > kMaxTaps) throw UsageError("--motion-filter-future must lie in [0, 50] frames");
-  if (!(velocity_target > 0.0 && velocity_target <= 3.0))
-    throw UsageError("--motion-velocity must lie in (0, 3]");
+  if (!(velocity_target > 0.0 && velocity_target <= 3.0)) throw UsageError("--motion-velocity must lie in (0, 3]");
   if (!(acceleration_target > 0.0 && acceleration_target <= 3.0))
     throw UsageError("--motion-acceleration must lie in (0, 3]");
 }

@@ -47,8 +47,8 @@ void PhoneMoments::estimate(const Parents& parents, const Eigen::VectorXd& floor
     if (!is_fitted(parents, static_cast<PhoneId>(p)) || count[p] == 0.0) continue;
     const auto row = static_cast<Eigen::Index>(p);
     mean.row(row) = sum.row(row) / count[p];
-    variance.row(row) = (sum_sq.row(row) / count[p] - mean.row(row).cwiseProduct(mean.row(row)))
-                            .cwiseMax(floor.transpose());
+    variance.row(row) =
+        (sum_sq.row(row) / count[p] - mean.row(row).cwiseProduct(mean.row(row))).cwiseMax(floor.transpose());
   }
   fill_backed_off_rows(mean, parents);
   fill_backed_off_rows(variance, parents);
@@ -80,7 +80,8 @@ TrackChunks::TrackChunks(std::size_t tracks) {
 }
 
 void TrackChunks::run(unsigned threads, const std::function<void(std::size_t, std::size_t, std::size_t)>& body) const {
-  parallel_for(count(), [&](std::size_t c) { body(c, bounds_[c], bounds_[c + 1]); }, threads);
+  parallel_for(
+      count(), [&](std::size_t c) { body(c, bounds_[c], bounds_[c + 1]); }, threads);
 }
 
 nlohmann::json vector_to_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
@@ -99,8 +100,9 @@ Eigen::VectorXd vector_from_json(const nlohmann::json& json, Eigen::Index size, 
     if (!item.is_number()) throw Error(what + ": element " + std::to_string(i) + " is not a number", source);
     v[i] = item.get<double>();
     if (!std::isfinite(v[i]) || (positive && v[i] <= 0.0))
-      throw Error(what + ": element " + std::to_string(i) + (positive ? " must be a positive number" : " is not finite"),
-                  source);
+      throw Error(
+          what + ": element " + std::to_string(i) + (positive ? " must be a positive number" : " is not finite"),
+          source);
   }
   return v;
 }
@@ -111,8 +113,8 @@ nlohmann::json matrix_to_json(const Eigen::MatrixXd& m) {
   return rows;
 }
 
-Eigen::MatrixXd matrix_from_json(const nlohmann::json& json, Eigen::Index rows, Eigen::Index cols, const std::string& what,
-                                 const std::filesystem::path& source) {
+Eigen::MatrixXd matrix_from_json(const nlohmann::json& json, Eigen::Index rows, Eigen::Index cols,
+                                 const std::string& what, const std::filesystem::path& source) {
   if (!json.is_array() || static_cast<Eigen::Index>(json.size()) != rows)
     throw Error(what + ": expected " + std::to_string(rows) + " rows", source);
   // Every row's length before the allocation: the matrix is then no larger than the file.
@@ -158,7 +160,8 @@ void write_tables(nlohmann::json& phones, std::initializer_list<std::pair<const 
 
 void read_tables(const nlohmann::json& phones, std::initializer_list<TableField> tables, Eigen::Index dim,
                  const Parents& parents, const std::filesystem::path& source) {
-  for (const TableField& field : tables) *field.table = read_rows(phones, field.name, dim, parents, source, field.positive);
+  for (const TableField& field : tables)
+    *field.table = read_rows(phones, field.name, dim, parents, source, field.positive);
 }
 
 std::string read_choice(const nlohmann::json& json, const char* key, std::initializer_list<const char*> allowed,

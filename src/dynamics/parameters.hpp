@@ -37,13 +37,11 @@ Eigen::VectorXd variance_floor(std::span<const Track> tracks, double fraction);
 void fill_backed_off_rows(PhoneMatrix& table, const Parents& parents);
 
 // Per phone: "phones": {"AA": {"field": [...], ...}, ...} for the fitted phones.
-void write_rows(nlohmann::json& phones, const char* field, const PhoneMatrix& table,
-                const Parents& parents);
+void write_rows(nlohmann::json& phones, const char* field, const PhoneMatrix& table, const Parents& parents);
 // Reads a field of every fitted phone (d values each, finite, and > 0 when `positive`), then
 // fills the backed-off rows. Error naming `source` on anything missing or malformed.
-PhoneMatrix read_rows(const nlohmann::json& phones, const char* field, Eigen::Index dim,
-                      const Parents& parents, const std::filesystem::path& source,
-                      bool positive = false);
+PhoneMatrix read_rows(const nlohmann::json& phones, const char* field, Eigen::Index dim, const Parents& parents,
+                      const std::filesystem::path& source, bool positive = false);
 
 // Several tables at once: {"file name", &table} (and for reading, whether values must be > 0).
 struct TableField {
@@ -64,12 +62,11 @@ Eigen::VectorXd vector_from_json(const nlohmann::json& json, Eigen::Index size, 
                                  const std::filesystem::path& source, bool positive = false);
 
 nlohmann::json matrix_to_json(const Eigen::MatrixXd& m);  // an array of rows
-Eigen::MatrixXd matrix_from_json(const nlohmann::json& json, Eigen::Index rows, Eigen::Index cols, const std::string& what,
-                                 const std::filesystem::path& source);
+Eigen::MatrixXd matrix_from_json(const nlohmann::json& json, Eigen::Index rows, Eigen::Index cols,
+                                 const std::string& what, const std::filesystem::path& source);
 
 // The object at json[key]; Error naming the file when it is missing or not an object.
-const nlohmann::json& require_object(const nlohmann::json& json, const char* key,
-                                     const std::filesystem::path& source);
+const nlohmann::json& require_object(const nlohmann::json& json, const char* key, const std::filesystem::path& source);
 bool read_bool(const nlohmann::json& json, const char* key, const std::filesystem::path& source);
 
 // Count, sum and sum of squares of vectors per phone: the sufficient statistics of diagonal
@@ -83,8 +80,7 @@ struct PhoneMoments {
     sum_sq.row(phone) += y.array().square().matrix();
   }
   // Per phone mean and variance (floored) into the rows of fitted phones.
-  void estimate(const Parents& parents, const Eigen::VectorXd& floor, PhoneMatrix& mean,
-                PhoneMatrix& variance) const;
+  void estimate(const Parents& parents, const Eigen::VectorXd& floor, PhoneMatrix& mean, PhoneMatrix& variance) const;
 
   std::array<double, kPhoneCount> count{};
   PhoneMatrix sum, sum_sq;

@@ -270,12 +270,14 @@ ResidualProcess ResidualProcess::from_json(const nlohmann::json& json, Eigen::In
   const int p = order->get<int>();
   ResidualProcess process;
   process.low_ = vector_from_json(json.value("low", nlohmann::json()), dim, "residual_process low", source).transpose();
-  process.high_ = vector_from_json(json.value("high", nlohmann::json()), dim, "residual_process high", source).transpose();
+  process.high_ =
+      vector_from_json(json.value("high", nlohmann::json()), dim, "residual_process high", source).transpose();
   if ((process.low_.array() > process.high_.array()).any())
     throw Error("\"residual_process\": a low bound lies above its high bound", source);
   process.coefficients_ =
       matrix_from_json(json.value("coefficients", nlohmann::json()), dim, p, "residual_process coefficients", source);
-  process.innovation_ = vector_from_json(json.value("innovation", nlohmann::json()), dim, "residual_process innovation", source);
+  process.innovation_ =
+      vector_from_json(json.value("innovation", nlohmann::json()), dim, "residual_process innovation", source);
   for (Eigen::Index k = 0; k < dim; ++k) {
     if (!(process.innovation_[k] >= 0.0) || process.innovation_[k] > 1e6)
       throw Error("\"residual_process\": innovation of y" + std::to_string(k) + " must lie in [0, 1e6]", source);

@@ -76,8 +76,8 @@ class ResidualProcess {
 
   Eigen::MatrixXd coefficients_;
   Eigen::VectorXd innovation_;
-  Eigen::RowVectorXd low_, high_;          // the output's bounds
-  std::vector<Eigen::MatrixXd> start_;     // per feature, order x order lower triangular
+  Eigen::RowVectorXd low_, high_;       // the output's bounds
+  std::vector<Eigen::MatrixXd> start_;  // per feature, order x order lower triangular
 };
 
 }  // namespace lipmotion::dynamics

@@ -28,8 +28,7 @@ double filter(const LinearChain& c, const Track& track, std::span<const PhoneId>
     const PhoneId p = phones[static_cast<std::size_t>(t)];
     for (Eigen::Index k = 0; k < d; ++k) {
       const double mp = t == 0 ? c.mu(p, k) : c.a(p, k) * post.mean(t - 1, k) + c.nu(p, k);
-      const double pp = t == 0 ? c.initial_var(p, k)
-                               : c.a(p, k) * c.a(p, k) * post.var(t - 1, k) + c.process_var(p, k);
+      const double pp = t == 0 ? c.initial_var(p, k) : c.a(p, k) * c.a(p, k) * post.var(t - 1, k) + c.process_var(p, k);
       const double r = c.output_var(p, k);
       const double s = pp + r;
       const double gain = pp / s;
@@ -51,9 +50,17 @@ struct Statistics {
       *m = PhoneMatrix::Zero(kPhones, d);
   }
   void add(const Statistics& o) {
-    for (auto [mine, theirs] : {std::pair{&n, &o.n}, {&sc, &o.sc}, {&sp, &o.sp}, {&scc, &o.scc}, {&spp, &o.spp},
-                                {&scp, &o.scp}, {&output_sq, &o.output_sq}, {&output_n, &o.output_n},
-                                {&first, &o.first}, {&first_sq, &o.first_sq}, {&first_n, &o.first_n}})
+    for (auto [mine, theirs] : {std::pair{&n, &o.n},
+                                {&sc, &o.sc},
+                                {&sp, &o.sp},
+                                {&scc, &o.scc},
+                                {&spp, &o.spp},
+                                {&scp, &o.scp},
+                                {&output_sq, &o.output_sq},
+                                {&output_n, &o.output_n},
+                                {&first, &o.first},
+                                {&first_sq, &o.first_sq},
+                                {&first_n, &o.first_n}})
       *mine += *theirs;
   }
   // Transitions into phone p: counts, E[x_t], E[x_{t-1}], E[x_t^2], E[x_{t-1}^2], E[x_t x_{t-1}].
@@ -167,8 +174,9 @@ void SldsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& 
         (s.output_sq.colwise().sum().cwiseQuotient(s.output_n.colwise().sum())).cwiseMax(floor.transpose());
     for (int p = 0; p < kPhones; ++p) {
       const bool own = per_phone_output_ && s.output_n(p, 0) > 0.0;
-      chain_.output_var.row(p) = own ? Eigen::RowVectorXd(s.output_sq.row(p).cwiseQuotient(s.output_n.row(p)).cwiseMax(floor.transpose()))
-                                     : shared_r;
+      chain_.output_var.row(p) =
+          own ? Eigen::RowVectorXd(s.output_sq.row(p).cwiseQuotient(s.output_n.row(p)).cwiseMax(floor.transpose()))
+              : shared_r;
     }
     // First states: per phone mean; variance per phone, or tied over the phones that start
     // fewer than min_first_frames tracks.
@@ -195,15 +203,18 @@ void SldsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& 
   // contexts (its steady state nu / (1 - a) can lie far outside the faces when a is near 1).
   PhoneMoments all(d);
   for (const Track& track : tracks)
-    for (std::size_t t = 0; t < track.frames(); ++t) all.add(track.phones[t], track.features.row(static_cast<Eigen::Index>(t)));
+    for (std::size_t t = 0; t < track.frames(); ++t)
+      all.add(track.phones[t], track.features.row(static_cast<Eigen::Index>(t)));
   PhoneMatrix pooled_mean, pooled_var;
   pooled_first_frames(first, all, parents_, options.min_first_frames, floor, pooled_mean, pooled_var);
   for (int p = 0; p < kPhones; ++p)
-    if (is_fitted(parents_, static_cast<PhoneId>(p)) && first.count[p] < static_cast<double>(options.min_first_frames)) {
+    if (is_fitted(parents_, static_cast<PhoneId>(p)) &&
+        first.count[p] < static_cast<double>(options.min_first_frames)) {
       chain_.mu.row(p) = pooled_mean.row(p);
       chain_.initial_var.row(p) = pooled_var.row(p);
     }
-  for (PhoneMatrix* table : {&chain_.a, &chain_.nu, &chain_.process_var, &chain_.output_var, &chain_.mu, &chain_.initial_var})
+  for (PhoneMatrix* table :
+       {&chain_.a, &chain_.nu, &chain_.process_var, &chain_.output_var, &chain_.mu, &chain_.initial_var})
     fill_backed_off_rows(*table, parents_);
   chain_.first_output_var = chain_.output_var;
 }
@@ -219,8 +230,12 @@ void SldsModel::write_parameters(nlohmann::json& json) const {
   json["output_noise"] = per_phone_output_ ? "per_phone" : "shared";
   nlohmann::json phones = nlohmann::json::object();
   write_tables(phones,
-               {{"a", &chain_.a}, {"nu", &chain_.nu}, {"process_variance", &chain_.process_var},
-                {"output_variance", &chain_.output_var}, {"mu", &chain_.mu}, {"first_variance", &chain_.initial_var}},
+               {{"a", &chain_.a},
+                {"nu", &chain_.nu},
+                {"process_variance", &chain_.process_var},
+                {"output_variance", &chain_.output_var},
+                {"mu", &chain_.mu},
+                {"first_variance", &chain_.initial_var}},
                parents_);
   json["phones"] = phones;
 }
@@ -229,8 +244,12 @@ void SldsModel::read_parameters(const nlohmann::json& json, const std::filesyste
   per_phone_output_ = read_choice(json, "output_noise", {"shared", "per_phone"}, source) == "per_phone";
   chain_.reset(dim_);
   read_tables(require_object(json, "phones", source),
-              {{"a", &chain_.a}, {"nu", &chain_.nu}, {"process_variance", &chain_.process_var, true},
-               {"output_variance", &chain_.output_var, true}, {"mu", &chain_.mu}, {"first_variance", &chain_.initial_var, true}},
+              {{"a", &chain_.a},
+               {"nu", &chain_.nu},
+               {"process_variance", &chain_.process_var, true},
+               {"output_variance", &chain_.output_var, true},
+               {"mu", &chain_.mu},
+               {"first_variance", &chain_.initial_var, true}},
               dim_, parents_, source);
   if ((chain_.a.array().abs() >= 1.0).any()) throw Error("a transition coefficient has |a| >= 1 (unstable)", source);
   chain_.first_output_var = chain_.output_var;

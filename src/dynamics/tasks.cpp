@@ -1,8 +1,8 @@
 #include "dynamics/tasks.hpp"
 
-#include <span>
 #include <istream>
 #include <ostream>
+#include <span>
 #include <string>
 
 #include <fmt/format.h>
@@ -56,7 +56,8 @@ void TrainOptions::validate() const {
   if (output.empty()) throw UsageError("no output model file given (-o)");
   if (fit.full_transition && kind != ModelKind::arhmm && kind != ModelKind::dpds)
     throw UsageError("--full-transition is available for dpds and arhmm only");
-  if (fit.full_covariance && kind != ModelKind::brand) throw UsageError("--full-covariance is available for brand only");
+  if (fit.full_covariance && kind != ModelKind::brand)
+    throw UsageError("--full-covariance is available for brand only");
   if (fit.per_phone_output_noise && kind != ModelKind::dpds && kind != ModelKind::slds)
     throw UsageError("output noise options apply to dpds and slds only");
 }
@@ -117,10 +118,11 @@ void generate_track(const GenerateOptions& options) {
   } else {
     out.features = model->most_likely(out.phones, options.generation, options.seed.value_or(kDefaultResidualSeed));
   }
-  out.metadata = {{"model", options.model.string()}, {"kind", std::string(kind_name(model->kind()))},
-                  {"labels", input.string()}};
+  out.metadata = {
+      {"model", options.model.string()}, {"kind", std::string(kind_name(model->kind()))}, {"labels", input.string()}};
   if (!model->face_model_id().empty()) out.metadata.emplace_back("face_model_id", model->face_model_id());
-  if (options.sample) out.metadata.emplace_back("seed", std::to_string(options.seed.value_or(0)));
+  if (options.sample)
+    out.metadata.emplace_back("seed", std::to_string(options.seed.value_or(0)));
   else if (options.generation == Generation::motion_filtered && model->residual_process())
     out.metadata.emplace_back("residual_seed", std::to_string(options.seed.value_or(kDefaultResidualSeed)));
   write_track(options.output, out);
@@ -165,11 +167,13 @@ void stream_track(const StreamOptions& options, std::istream& in, std::ostream& 
     const auto end = fields.size() == 3 ? parse_number(fields[1]) : std::nullopt;
     const auto label = fields.size() == 3 ? find_phone(fields[2]) : std::nullopt;
     if (!start || !end || !label || *label == kNoPhone)
-      throw Error(fmt::format("stdin line {}: expected 'START END PHONE' (seconds, a phone of the 41-phone set), got '{}'",
-                              number, shorten(text)));
+      throw Error(
+          fmt::format("stdin line {}: expected 'START END PHONE' (seconds, a phone of the 41-phone set), got '{}'",
+                      number, shorten(text)));
     if (*end > options.max_duration)
-      throw Error(fmt::format("stdin line {}: ends at {} s, beyond the {:.0f} s allowed (--max-duration raises the limit)",
-                              number, *end, options.max_duration));
+      throw Error(
+          fmt::format("stdin line {}: ends at {} s, beyond the {:.0f} s allowed (--max-duration raises the limit)",
+                      number, *end, options.max_duration));
     try {
       frames.add(PhoneInterval{*label, *start, *end});
     } catch (const Error& e) {

@@ -34,10 +34,10 @@ struct GenerateOptions {
   std::optional<std::filesystem::path> track;      // *.track.csv: its phone column and fps
   std::optional<FrameRate> fps;                    // required unless --track
   bool sample = false;
-  std::optional<std::uint64_t> seed;               // with sample (default 0), or of the residual process
+  std::optional<std::uint64_t> seed;                    // with sample (default 0), or of the residual process
   Generation generation = Generation::motion_filtered;  // plain: the paper's path, unfiltered
-  std::filesystem::path output;                    // OUT.track.csv
-  double max_duration = kDefaultMaxDurationSeconds;  // seconds of labels at most
+  std::filesystem::path output;                         // OUT.track.csv
+  double max_duration = kDefaultMaxDurationSeconds;     // seconds of labels at most
   void validate() const;
 };
 

@@ -5,8 +5,8 @@
 #include <numbers>
 #include <numeric>
 
-#include <Eigen/Cholesky>
 #include <fmt/format.h>
+#include <Eigen/Cholesky>
 
 #include "core/error.hpp"
 #include "eval/folds.hpp"
@@ -33,7 +33,8 @@ void band_powers(const Eigen::VectorXd& signal, double fps, double* out) {
   const auto n = signal.size();
   Eigen::VectorXd tapered(n);
   for (Eigen::Index t = 0; t < n; ++t)
-    tapered[t] = signal[t] * 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * static_cast<double>(t) / static_cast<double>(n)));
+    tapered[t] =
+        signal[t] * 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * static_cast<double>(t) / static_cast<double>(n)));
   double bands[3] = {0.0, 0.0, 0.0};
   for (Eigen::Index j = 1; j <= n / 2; ++j) {
     double re = 0.0, im = 0.0;
@@ -74,7 +75,8 @@ Eigen::VectorXd fit_logistic(const Eigen::MatrixXd& x, const Eigen::VectorXd& la
   penalty[p - 1] = 0.0;
   for (int iteration = 0; iteration < 50; ++iteration) {
     const Eigen::ArrayXd probability = 1.0 / (1.0 + (-(design * w).array()).exp());
-    const Eigen::VectorXd gradient = design.transpose() * (labels.array() - probability).matrix() - penalty.cwiseProduct(w);
+    const Eigen::VectorXd gradient =
+        design.transpose() * (labels.array() - probability).matrix() - penalty.cwiseProduct(w);
     const Eigen::ArrayXd weight = (probability * (1.0 - probability)).max(1e-12);
     Eigen::MatrixXd hessian = design.transpose() * (design.array().colwise() * weight).matrix();
     hessian.diagonal() += penalty;
@@ -147,7 +149,8 @@ DiscriminatorResult discriminate(std::span<const FeatureMatrix> real, std::span<
     generated_windows.push_back(window_features(generated[i], options));
     result.windows += static_cast<std::size_t>(real_windows.back().rows() + generated_windows.back().rows());
   }
-  if (result.windows == 0) throw Error(fmt::format("no track is {} frames long: nothing to discriminate", options.window));
+  if (result.windows == 0)
+    throw Error(fmt::format("no track is {} frames long: nothing to discriminate", options.window));
   for (std::size_t i = 0; i < real.size(); ++i)
     if (!real_windows[i].allFinite() || !generated_windows[i].allFinite())
       throw Error(fmt::format("sequence {}: a track holds values whose window features are not finite", i + 1));

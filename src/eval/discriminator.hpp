@@ -29,16 +29,16 @@ struct DiscriminatorOptions {
   std::size_t window = 25;  // frames (one second at 25 fps)
   std::size_t hop = 12;
   std::size_t folds = 5;
-  double ridge = 1.0;       // the L2 penalty on the standardised weights
-  double fps = 25.0;        // for the modulation bands
-  std::uint64_t seed = 1;   // of the fold shuffle
+  double ridge = 1.0;      // the L2 penalty on the standardised weights
+  double fps = 25.0;       // for the modulation bands
+  std::uint64_t seed = 1;  // of the fold shuffle
   // The face features the classifier sees (empty: all).
   std::vector<Eigen::Index> features;
 };
 
 struct DiscriminatorResult {
-  Interval auc;              // over the folds
-  std::size_t windows = 0;   // real and generated, in all
+  Interval auc;             // over the folds
+  std::size_t windows = 0;  // real and generated, in all
 };
 
 // The window features (rows: windows; columns: 6 per face feature used).

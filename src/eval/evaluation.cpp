@@ -94,11 +94,13 @@ FoldResult evaluate_fold(std::span<const Track> tracks, std::span<const std::str
   result.values = metric_values(pooled, log_likelihood / static_cast<double>(pooled.frames()));
   result.feature_correlations = pooled.feature_correlations();
   if (std::isnan(value_of(result.values, Metric::velocity_ratio)))
-    throw Error("the real test tracks do not move (each feature constant within each sequence, or one-frame "
-                "sequences): the velocity ratio is undefined");
+    throw Error(
+        "the real test tracks do not move (each feature constant within each sequence, or one-frame "
+        "sequences): the velocity ratio is undefined");
   if (std::isnan(value_of(result.values, Metric::acceleration_ratio)))
-    throw Error("the real test tracks have no acceleration (no test sequence of 3 frames or more that bends): the "
-                "acceleration ratio is undefined");
+    throw Error(
+        "the real test tracks have no acceleration (no test sequence of 3 frames or more that bends): the "
+        "acceleration ratio is undefined");
   return result;
 }
 
@@ -198,7 +200,8 @@ std::vector<std::vector<double>> Evaluation::unit_values(Metric metric) const {
   }
   const std::vector<FoldResult>& only = results.front();
   for (std::size_t s = 0; s < setup.partitions.front().test.size(); ++s) {
-    const bool defined = std::all_of(only.begin(), only.end(), [&](const FoldResult& r) { return std::isfinite(r.sequences[s][m]); });
+    const bool defined =
+        std::all_of(only.begin(), only.end(), [&](const FoldResult& r) { return std::isfinite(r.sequences[s][m]); });
     if (!defined) continue;
     for (std::size_t k = 0; k < models; ++k) values[k].push_back(only[k].sequences[s][m]);
   }
@@ -214,9 +217,9 @@ void check_tracks(std::span<const Track> tracks, std::span<const fs::path> sourc
     if (track.frames() == 0) throw Error("track has no frames", name);
     if (track.dim() == 0) throw Error("track has no feature columns: nothing to evaluate", name);
     if (track.dim() != first.dim())
-      throw Error(fmt::format("track has {} features per frame but {} has {}", track.dim(), name_of(sources, 0),
-                              first.dim()),
-                  name);
+      throw Error(
+          fmt::format("track has {} features per frame but {} has {}", track.dim(), name_of(sources, 0), first.dim()),
+          name);
     if (!(track.fps == first.fps))
       throw Error(fmt::format("track is at {} fps but {} is at {} fps", track.fps.to_string(), name_of(sources, 0),
                               first.fps.to_string()),
@@ -260,21 +263,23 @@ Evaluation cross_validate(std::span<const Track> tracks, std::span<const std::st
       [&](std::size_t job) {
         const std::size_t p = job / models, k = job % models;
         const std::string_view kind = dynamics::kind_name(plan.models[k]);
-        const std::string where = plan.fixed_split ? std::string(kind)
-                                                    : fmt::format("fold {}/{} ({})", p + 1, plan.partitions.size(), kind);
+        const std::string where =
+            plan.fixed_split ? std::string(kind) : fmt::format("fold {}/{} ({})", p + 1, plan.partitions.size(), kind);
         const auto start = std::chrono::steady_clock::now();
         try {
-          evaluation.results[p][k] = evaluate_fold(tracks, ids, sources, plan.partitions[p], plan.models[k], fit,
-                                                        plan.generation);
+          evaluation.results[p][k] =
+              evaluate_fold(tracks, ids, sources, plan.partitions[p], plan.models[k], fit, plan.generation);
         } catch (const std::exception&) {
           std::throw_with_nested(Error(where));
         }
         const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
         const MetricValues& v = evaluation.results[p][k].values;
-        info("{}: trained on {} tracks, tested on {} in {:.1f} s: L1 {:.4g}, RMS {:.4g}, Linf {:.4g}, log-lik/frame {:.4g}",
-             where, plan.partitions[p].train.size(), plan.partitions[p].test.size(), took.count(),
-             value_of(v, Metric::l1), value_of(v, Metric::rms), value_of(v, Metric::linf),
-             value_of(v, Metric::log_likelihood));
+        info(
+            "{}: trained on {} tracks, tested on {} in {:.1f} s: L1 {:.4g}, RMS {:.4g}, Linf {:.4g}, log-lik/frame "
+            "{:.4g}",
+            where, plan.partitions[p].train.size(), plan.partitions[p].test.size(), took.count(),
+            value_of(v, Metric::l1), value_of(v, Metric::rms), value_of(v, Metric::linf),
+            value_of(v, Metric::log_likelihood));
         progress.advance();
       },
       outer);
@@ -284,7 +289,8 @@ Evaluation cross_validate(std::span<const Track> tracks, std::span<const std::st
     const auto values = evaluation.unit_values(metric);
     const auto m = static_cast<std::size_t>(metric);
     if (values.front().size() < 2)
-      throw Error(fmt::format("{}: defined on fewer than 2 test sequences, so no interval can be given", metric_name(metric)));
+      throw Error(
+          fmt::format("{}: defined on fewer than 2 test sequences, so no interval can be given", metric_name(metric)));
     for (std::size_t k = 0; k < models; ++k) evaluation.summary[k][m] = t_interval(values[k], kConfidence);
     for (std::size_t a = 0; a < models; ++a)
       for (std::size_t b = a + 1; b < models; ++b)
@@ -306,7 +312,8 @@ void evaluate(const EvaluateOptions& options) {
   std::shared_ptr<const face::AamModel> face_model;
   if (!options.face_model.empty()) {
     face_model = std::make_shared<const face::AamModel>(face::AamModel::load(options.face_model));
-    for (std::size_t i = 0; i < tracks.size(); ++i) face::check_made_for(tracks[i], *face_model, options.face_model, files[i]);
+    for (std::size_t i = 0; i < tracks.size(); ++i)
+      face::check_made_for(tracks[i], *face_model, options.face_model, files[i]);
     if (tracks.front().dim() != face_model->parameter_count())
       throw Error(fmt::format("has {} features per frame but the face model {} has {} parameters", tracks.front().dim(),
                               options.face_model.filename().string(), face_model->parameter_count()),

@@ -38,25 +38,25 @@ struct EvaluateOptions {
   std::vector<std::filesystem::path> inputs;  // *.track.csv files or folders of them
   std::vector<dynamics::ModelKind> models = {dynamics::ModelKind::dpds, dynamics::ModelKind::slds,
                                              dynamics::ModelKind::brand, dynamics::ModelKind::hmm};
-  std::optional<std::size_t> folds;                // k-fold (default kDefaultFolds) …
-  std::optional<std::uint64_t> seed;               // … shuffled with this seed (default kDefaultSeed)
-  std::optional<std::filesystem::path> split;      // or one fixed train/test split (folds.hpp)
-  std::optional<FrameRate> fps;                    // for tracks without a `# fps=` line
-  dynamics::FitOptions fit;                        // the same for every model (each reads its fields)
+  std::optional<std::size_t> folds;            // k-fold (default kDefaultFolds) …
+  std::optional<std::uint64_t> seed;           // … shuffled with this seed (default kDefaultSeed)
+  std::optional<std::filesystem::path> split;  // or one fixed train/test split (folds.hpp)
+  std::optional<FrameRate> fps;                // for tracks without a `# fps=` line
+  dynamics::FitOptions fit;                    // the same for every model (each reads its fields)
   dynamics::Generation generation = dynamics::Generation::motion_filtered;  // or the paper's plain path
-  bool discriminator = true;                       // the real-vs-generated discriminator (discriminator.hpp)
-  std::filesystem::path face_model;                // the tracks' face model: the mouth openings (mouth_opening.hpp)
-  unsigned threads = 0;                            // 0: all cores; results do not depend on it
-  bool figures = true;                             // draw the figures with gnuplot
-  std::filesystem::path output;                    // REPORT_DIR
-  void validate() const;                           // UsageError on absurd or conflicting options
+  bool discriminator = true;         // the real-vs-generated discriminator (discriminator.hpp)
+  std::filesystem::path face_model;  // the tracks' face model: the mouth openings (mouth_opening.hpp)
+  unsigned threads = 0;              // 0: all cores; results do not depend on it
+  bool figures = true;               // draw the figures with gnuplot
+  std::filesystem::path output;      // REPORT_DIR
+  void validate() const;             // UsageError on absurd or conflicting options
 };
 
 // What is evaluated and how.
 struct EvaluationSetup {
   std::vector<dynamics::ModelKind> models;
   std::vector<Partition> partitions;
-  bool fixed_split = false;        // one given partition instead of k folds
+  bool fixed_split = false;           // one given partition instead of k folds
   std::uint64_t seed = kDefaultSeed;  // of the k-fold shuffle
   std::optional<std::filesystem::path> split_file;
   dynamics::FitOptions fit;
@@ -68,11 +68,11 @@ struct EvaluationSetup {
 
 // One model trained and tested on one partition.
 struct FoldResult {
-  MetricValues values{};                  // pooled over all frames of the test set
-  Eigen::VectorXd feature_correlations;   // per feature, pooled likewise
-  std::vector<MetricValues> sequences;    // per test sequence, in Partition::test order
-  std::size_t backed_off_frames = 0;      // test frames whose phone the model had not fitted
-  std::vector<FeatureMatrix> generated;   // per test sequence, for the discriminator
+  MetricValues values{};                 // pooled over all frames of the test set
+  Eigen::VectorXd feature_correlations;  // per feature, pooled likewise
+  std::vector<MetricValues> sequences;   // per test sequence, in Partition::test order
+  std::size_t backed_off_frames = 0;     // test frames whose phone the model had not fitted
+  std::vector<FeatureMatrix> generated;  // per test sequence, for the discriminator
 };
 
 // How well a classifier tells a model's tracks from the real ones, on every feature and on the
@@ -84,20 +84,20 @@ struct DiscriminatorSummary {
 struct ModelDifference {
   std::size_t a = 0, b = 0;  // indices into models
   Metric metric = Metric::l1;
-  PairedTest test;           // of a − b
+  PairedTest test;  // of a − b
 };
 
 struct Evaluation {
   EvaluationSetup setup;
-  std::vector<std::string> ids;                 // per sequence
-  std::vector<std::filesystem::path> sources;   // per sequence (may be empty)
-  std::vector<std::size_t> frames;              // per sequence
+  std::vector<std::string> ids;                // per sequence
+  std::vector<std::filesystem::path> sources;  // per sequence (may be empty)
+  std::vector<std::size_t> frames;             // per sequence
   Eigen::Index dim = 0;
   FrameRate fps;
   std::vector<std::vector<FoldResult>> results;  // [partition][model]
   // Over the units (the folds; with a fixed split, the test sequences): [model][metric].
   std::vector<std::array<Interval, kMetricCount>> summary;
-  std::vector<ModelDifference> differences;     // every metric, every pair a < b
+  std::vector<ModelDifference> differences;  // every metric, every pair a < b
   // Per model, when setup.discriminator and there are enough test sequences (else empty, with
   // the reason in discriminator_problem).
   std::vector<DiscriminatorSummary> discriminator;

@@ -17,7 +17,8 @@ namespace {
 
 // A uniform draw from [0, bound) without modulo bias: rejects the top partial range.
 std::uint64_t draw_below(std::mt19937_64& rng, std::uint64_t bound) {
-  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % bound;
+  const std::uint64_t limit =
+      std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % bound;
   for (;;) {
     const std::uint64_t value = rng();
     if (value < limit) return value % bound;
@@ -37,7 +38,8 @@ std::vector<std::size_t> shuffled_indices(std::size_t n, std::uint64_t seed) {
 std::vector<Partition> k_fold_partitions(std::size_t sequences, std::size_t folds, std::uint64_t seed) {
   if (folds < 2) throw UsageError("cross-validation needs at least 2 folds");
   if (sequences < folds)
-    throw Error(fmt::format("{} folds need at least {} sequences, but only {} tracks were given", folds, folds, sequences));
+    throw Error(
+        fmt::format("{} folds need at least {} sequences, but only {} tracks were given", folds, folds, sequences));
   const std::vector<std::size_t> order = shuffled_indices(sequences, seed);
   std::vector<std::size_t> fold_of(sequences);
   std::size_t position = 0;
@@ -83,7 +85,8 @@ Partition fixed_partition(std::span<const std::string> ids, const std::filesyste
   }
   if (!unlisted.empty()) {
     const std::size_t shown = std::min<std::size_t>(unlisted.size(), 10);
-    std::string list = fmt::format("{}", fmt::join(unlisted.begin(), unlisted.begin() + static_cast<std::ptrdiff_t>(shown), " "));
+    std::string list =
+        fmt::format("{}", fmt::join(unlisted.begin(), unlisted.begin() + static_cast<std::ptrdiff_t>(shown), " "));
     if (shown < unlisted.size()) list += fmt::format(" … ({} in all)", unlisted.size());
     throw Error("the split does not say whether these tracks are for training or testing: " + list, split_file);
   }

@@ -14,7 +14,8 @@ namespace {
 
 // Boost.Math's Student t, returning infinity where a quantile overflows (p within rounding of 1
 // for few degrees of freedom) instead of throwing.
-using TPolicy = boost::math::policies::policy<boost::math::policies::overflow_error<boost::math::policies::errno_on_error>>;
+using TPolicy =
+    boost::math::policies::policy<boost::math::policies::overflow_error<boost::math::policies::errno_on_error>>;
 using StudentT = boost::math::students_t_distribution<double, TPolicy>;
 
 double mean_of(std::span<const double> values) {

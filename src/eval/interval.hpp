@@ -15,10 +15,10 @@ double student_t_cdf(double t, double dof);
 double student_t_quantile(double p, double dof);
 
 struct Interval {
-  std::size_t n = 0;   // estimates
+  std::size_t n = 0;  // estimates
   double mean = 0.0;
-  double sd = 0.0;     // sample standard deviation (n - 1 in the denominator)
-  double low = 0.0;    // mean ± t_{(1+confidence)/2, n-1} · sd / √n
+  double sd = 0.0;   // sample standard deviation (n - 1 in the denominator)
+  double low = 0.0;  // mean ± t_{(1+confidence)/2, n-1} · sd / √n
   double high = 0.0;
 };
 
@@ -26,8 +26,8 @@ struct Interval {
 Interval t_interval(std::span<const double> values, double confidence = 0.95);
 
 struct PairedTest {
-  Interval difference;  // of a − b, unit by unit
-  double p_value = 1.0; // two-sided paired t-test of "no difference"
+  Interval difference;       // of a − b, unit by unit
+  double p_value = 1.0;      // two-sided paired t-test of "no difference"
   bool significant = false;  // the interval excludes 0 (p < 1 − confidence)
 };
 

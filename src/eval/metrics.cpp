@@ -117,7 +117,8 @@ double TrajectoryComparison::rms() const {
 double TrajectoryComparison::linf() const { return max_abs_; }
 
 double TrajectoryComparison::velocity_ratio() const {
-  return velocity_real_ > 0.0 ? std::sqrt(velocity_generated_ / velocity_real_) : std::numeric_limits<double>::quiet_NaN();
+  return velocity_real_ > 0.0 ? std::sqrt(velocity_generated_ / velocity_real_)
+                              : std::numeric_limits<double>::quiet_NaN();
 }
 
 double TrajectoryComparison::acceleration_ratio() const {
@@ -128,8 +129,8 @@ double TrajectoryComparison::acceleration_ratio() const {
 Eigen::VectorXd TrajectoryComparison::feature_correlations() const {
   Eigen::VectorXd r(dim_);
   for (Eigen::Index k = 0; k < dim_; ++k) {
-    const bool defined = varies(moment_generated_[k], mean_generated_[k], frames_) &&
-                         varies(moment_real_[k], mean_real_[k], frames_);
+    const bool defined =
+        varies(moment_generated_[k], mean_generated_[k], frames_) && varies(moment_real_[k], mean_real_[k], frames_);
     r[k] = defined ? co_moment_[k] / std::sqrt(moment_generated_[k] * moment_real_[k]) : 0.0;
   }
   return r;

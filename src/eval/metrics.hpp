@@ -18,13 +18,17 @@ namespace lipmotion::eval {
 
 enum class Metric { l1, rms, linf, log_likelihood, velocity_ratio, acceleration_ratio, correlation };
 inline constexpr std::size_t kMetricCount = 7;
-inline constexpr std::array<Metric, kMetricCount> kMetrics = {Metric::l1, Metric::rms, Metric::linf,
-                                                             Metric::log_likelihood, Metric::velocity_ratio,
-                                                             Metric::acceleration_ratio, Metric::correlation};
+inline constexpr std::array<Metric, kMetricCount> kMetrics = {Metric::l1,
+                                                              Metric::rms,
+                                                              Metric::linf,
+                                                              Metric::log_likelihood,
+                                                              Metric::velocity_ratio,
+                                                              Metric::acceleration_ratio,
+                                                              Metric::correlation};
 
-std::string_view metric_name(Metric metric);   // "l1", "rms", "linf", "loglik", …: file and JSON key
-std::string_view metric_title(Metric metric);  // "L1 error", …: for tables and plots
-std::string_view metric_goal(Metric metric);   // "lower", "higher" or "closer to 1"
+std::string_view metric_name(Metric metric);        // "l1", "rms", "linf", "loglik", …: file and JSON key
+std::string_view metric_title(Metric metric);       // "L1 error", …: for tables and plots
+std::string_view metric_goal(Metric metric);        // "lower", "higher" or "closer to 1"
 std::string_view metric_definition(Metric metric);  // the exact formula, for the report
 
 using MetricValues = std::array<double, kMetricCount>;

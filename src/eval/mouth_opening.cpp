@@ -19,9 +19,12 @@ std::optional<MouthFrame> kind_of(PhoneId phone) {
 
 std::string_view mouth_frame_name(MouthFrame kind) {
   switch (kind) {
-    case MouthFrame::open_vowel: return "open_vowels";
-    case MouthFrame::bilabial: return "bilabials";
-    case MouthFrame::silence: return "silence";
+    case MouthFrame::open_vowel:
+      return "open_vowels";
+    case MouthFrame::bilabial:
+      return "bilabials";
+    case MouthFrame::silence:
+      return "silence";
   }
   return "";
 }

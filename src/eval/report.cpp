@@ -16,10 +16,13 @@ using nlohmann::json;
 
 namespace {
 
-constexpr std::array<std::string_view, 4> kNumericFiles = {"report.json", "summary.csv", "differences.csv", "report.md"};
+constexpr std::array<std::string_view, 4> kNumericFiles = {"report.json", "summary.csv", "differences.csv",
+                                                           "report.md"};
 constexpr std::array<std::string_view, 2> kImageExtensions = {"png", "svg"};
 
-std::string model_name(const Evaluation& e, std::size_t k) { return std::string(dynamics::kind_name(e.setup.models[k])); }
+std::string model_name(const Evaluation& e, std::size_t k) {
+  return std::string(dynamics::kind_name(e.setup.models[k]));
+}
 
 json metrics_json(const MetricValues& values) {
   json out = json::object();
@@ -50,26 +53,30 @@ std::string design_text(const Evaluation& e) {
                                  total_frames, e.fps.to_string(), e.dim);
   if (e.setup.fixed_split) {
     const Partition& p = e.setup.partitions.front();
-    text += fmt::format("Fixed split from {}: {} training and {} test sequences. The intervals are over the {} test "
-                        "sequences (Student t, {} degrees of freedom), each scored on its own frames.",
-                        e.setup.split_file ? e.setup.split_file->string() : std::string("the given split"),
-                        p.train.size(), p.test.size(), p.test.size(), p.test.size() - 1);
+    text += fmt::format(
+        "Fixed split from {}: {} training and {} test sequences. The intervals are over the {} test "
+        "sequences (Student t, {} degrees of freedom), each scored on its own frames.",
+        e.setup.split_file ? e.setup.split_file->string() : std::string("the given split"), p.train.size(),
+        p.test.size(), p.test.size(), p.test.size() - 1);
   } else {
     const auto by_test_size = [](const Partition& a, const Partition& b) { return a.test.size() < b.test.size(); };
-    const auto [smallest, largest] = std::minmax_element(e.setup.partitions.begin(), e.setup.partitions.end(), by_test_size);
-    text += fmt::format("{}-fold cross-validation split by sequences (shuffled with seed {}; test sets of {} to {} "
-                        "sequences); each fold's models are trained on the other folds. The intervals are over the {} "
-                        "fold values (Student t, {} degrees of freedom), each fold scored on all frames of its test set.",
-                        e.setup.partitions.size(), e.setup.seed, smallest->test.size(), largest->test.size(),
-                        e.setup.partitions.size(), e.setup.partitions.size() - 1);
+    const auto [smallest, largest] =
+        std::minmax_element(e.setup.partitions.begin(), e.setup.partitions.end(), by_test_size);
+    text += fmt::format(
+        "{}-fold cross-validation split by sequences (shuffled with seed {}; test sets of {} to {} "
+        "sequences); each fold's models are trained on the other folds. The intervals are over the {} "
+        "fold values (Student t, {} degrees of freedom), each fold scored on all frames of its test set.",
+        e.setup.partitions.size(), e.setup.seed, smallest->test.size(), largest->test.size(), e.setup.partitions.size(),
+        e.setup.partitions.size() - 1);
   }
   return text;
 }
 
 // A bar per model with its 95 % interval, as one of the paper's Figure 4 plots.
 std::string figure_data(const Evaluation& e, Metric metric) {
-  std::string out = fmt::format("# {}: mean over the {} with the {:.0f}% confidence interval\n# model mean ci_low ci_high\n",
-                                metric_title(metric), e.unit_name(), 100.0 * kConfidence);
+  std::string out =
+      fmt::format("# {}: mean over the {} with the {:.0f}% confidence interval\n# model mean ci_low ci_high\n",
+                  metric_title(metric), e.unit_name(), 100.0 * kConfidence);
   for (std::size_t k = 0; k < e.setup.models.size(); ++k) {
     const Interval& i = e.summary[k][static_cast<std::size_t>(metric)];
     out += fmt::format("{} {} {} {}\n", model_name(e, k), i.mean, i.low, i.high);
@@ -102,14 +109,18 @@ std::string figure_script(const Evaluation& e, Metric metric, const std::string&
   switch (metric) {
     case Metric::l1:
     case Metric::rms:
-    case Metric::linf: script += "set yrange [0:*]\n"; break;
+    case Metric::linf:
+      script += "set yrange [0:*]\n";
+      break;
     case Metric::velocity_ratio:
     case Metric::acceleration_ratio:
-      script += "set yrange [0:*]\n# 1: the generated face moves as much as the real one\n"
-                "set arrow from graph 0, first 1 to graph 1, first 1 nohead dashtype 2\n";
+      script +=
+          "set yrange [0:*]\n# 1: the generated face moves as much as the real one\n"
+          "set arrow from graph 0, first 1 to graph 1, first 1 nohead dashtype 2\n";
       break;
     case Metric::log_likelihood:
-    case Metric::correlation: break;
+    case Metric::correlation:
+      break;
   }
   script += fmt::format("plot 'figure_{}.dat' using 2:3:4:xtic(1) linecolor rgb '#4477aa'\n", name);
   return script;
@@ -146,8 +157,10 @@ json report_json(const Evaluation& e) {
   }
   out["metrics"] = json::array();
   for (const Metric metric : kMetrics)
-    out["metrics"].push_back({{"name", metric_name(metric)}, {"title", metric_title(metric)},
-                              {"better", metric_goal(metric)}, {"definition", metric_definition(metric)}});
+    out["metrics"].push_back({{"name", metric_name(metric)},
+                              {"title", metric_title(metric)},
+                              {"better", metric_goal(metric)},
+                              {"definition", metric_definition(metric)}});
   out["folds"] = json::array();
   for (std::size_t p = 0; p < e.setup.partitions.size(); ++p) {
     const Partition& partition = e.setup.partitions[p];
@@ -180,7 +193,8 @@ json report_json(const Evaluation& e) {
     json model = json::object();
     for (const Metric metric : kMetrics) {
       const Interval& i = e.summary[k][static_cast<std::size_t>(metric)];
-      model[std::string(metric_name(metric))] = {{"mean", i.mean}, {"sd", i.sd}, {"n", i.n}, {"ci_low", i.low}, {"ci_high", i.high}};
+      model[std::string(metric_name(metric))] = {
+          {"mean", i.mean}, {"sd", i.sd}, {"n", i.n}, {"ci_low", i.low}, {"ci_high", i.high}};
     }
     summary[model_name(e, k)] = model;
   }
@@ -188,7 +202,10 @@ json report_json(const Evaluation& e) {
   if (!e.discriminator.empty()) {
     json discriminator = json::object();
     const auto auc = [](const DiscriminatorResult& r) {
-      return json{{"auc", r.auc.mean}, {"ci_low", r.auc.low}, {"ci_high", r.auc.high}, {"folds", r.auc.n},
+      return json{{"auc", r.auc.mean},
+                  {"ci_low", r.auc.low},
+                  {"ci_high", r.auc.high},
+                  {"folds", r.auc.n},
                   {"windows", r.windows}};
     };
     for (std::size_t k = 0; k < e.setup.models.size(); ++k)
@@ -252,10 +269,11 @@ std::string discriminator_markdown(const Evaluation& e) {
     if (e.discriminator_problem.empty()) return {};
     return md + "Not run: " + e.discriminator_problem + ".\n\n";
   }
-  md += "How easily logistic regression on one-second windows (the log RMS velocity, acceleration, deviation and three "
-        "modulation-band powers of each feature) tells each model's test tracks from the real ones, cross-validated by "
-        "sequence: the ROC AUC over 5 folds [95% interval]. 0.5: indistinguishable; 1: always told apart.\n\n"
-        "| model | all features | the first feature |\n|---|---|---|\n";
+  md +=
+      "How easily logistic regression on one-second windows (the log RMS velocity, acceleration, deviation and three "
+      "modulation-band powers of each feature) tells each model's test tracks from the real ones, cross-validated by "
+      "sequence: the ROC AUC over 5 folds [95% interval]. 0.5: indistinguishable; 1: always told apart.\n\n"
+      "| model | all features | the first feature |\n|---|---|---|\n";
   for (std::size_t k = 0; k < e.setup.models.size(); ++k)
     md += fmt::format("| {} | {} | {} |\n", model_name(e, k), interval_text(e.discriminator[k].all_features.auc),
                       interval_text(e.discriminator[k].first_feature.auc));
@@ -298,22 +316,26 @@ std::string report_markdown(const Evaluation& e, const std::vector<std::string>&
   md += "\n";
   for (std::size_t k = 0; k < models; ++k) {
     md += fmt::format("| {} |", model_name(e, k));
-    for (const Metric metric : kMetrics) md += fmt::format(" {} |", interval_text(e.summary[k][static_cast<std::size_t>(metric)]));
+    for (const Metric metric : kMetrics)
+      md += fmt::format(" {} |", interval_text(e.summary[k][static_cast<std::size_t>(metric)]));
     md += "\n";
   }
   md += "| *better* |";
   for (const Metric metric : kMetrics) md += fmt::format(" *{}* |", metric_goal(metric));
   md += "\n\n";
   if (has_brand(e))
-    md += "brand's log-likelihood is a density over [y, Δy], twice the features: it cannot be compared with the "
-          "others' (as the paper notes).\n\n";
+    md +=
+        "brand's log-likelihood is a density over [y, Δy], twice the features: it cannot be compared with the "
+        "others' (as the paper notes).\n\n";
 
   md += discriminator_markdown(e);
   md += mouth_markdown(e);
-  md += fmt::format("## Differences between models (a − b, paired by {})\n\n", e.setup.fixed_split ? "test sequence" : "fold");
-  md += fmt::format("Significant: the {:.0f}% interval of the mean difference excludes 0 (two-sided paired t-test, "
-                    "p < {:.2g}).\n\n",
-                    100.0 * kConfidence, 1.0 - kConfidence);
+  md += fmt::format("## Differences between models (a − b, paired by {})\n\n",
+                    e.setup.fixed_split ? "test sequence" : "fold");
+  md += fmt::format(
+      "Significant: the {:.0f}% interval of the mean difference excludes 0 (two-sided paired t-test, "
+      "p < {:.2g}).\n\n",
+      100.0 * kConfidence, 1.0 - kConfidence);
   md += "| measure | a − b | mean difference | interval | p | significant |\n|---|---|---|---|---|---|\n";
   for (const ModelDifference& d : e.differences)
     md += fmt::format("| {} | {} − {} | {} | [{}, {}] | {:.3g} | {} |\n", metric_title(d.metric), model_name(e, d.a),
@@ -338,8 +360,9 @@ std::string report_markdown(const Evaluation& e, const std::vector<std::string>&
   md += "\n";
 
   md += e.setup.fixed_split ? "## The test set\n\n" : "## Per fold\n\n";
-  md += "| fold | test sequences | test frames | model | L1 | RMS | L-infinity | log-lik/frame | velocity ratio | "
-        "backed-off test frames |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  md +=
+      "| fold | test sequences | test frames | model | L1 | RMS | L-infinity | log-lik/frame | velocity ratio | "
+      "backed-off test frames |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t p = 0; p < e.setup.partitions.size(); ++p) {
     const Partition& partition = e.setup.partitions[p];
     for (std::size_t k = 0; k < models; ++k) {
@@ -361,7 +384,8 @@ std::vector<fs::path> report_files(const fs::path& dir) {
     const std::string stem = "figure_" + std::string(metric_name(metric));
     files.push_back(dir / (stem + ".gp"));
     files.push_back(dir / (stem + ".dat"));
-    for (const std::string_view extension : kImageExtensions) files.push_back(dir / (stem + "." + std::string(extension)));
+    for (const std::string_view extension : kImageExtensions)
+      files.push_back(dir / (stem + "." + std::string(extension)));
   }
   return files;
 }
@@ -423,7 +447,8 @@ void write_report(const Evaluation& e, const fs::path& dir, bool figures) {
   std::error_code ignored;
   for (const fs::path& file : report_files(dir))
     if (file.extension() == ".png" || file.extension() == ".svg")
-      if (std::find(written.begin(), written.end(), file.filename().string()) == written.end()) fs::remove(file, ignored);
+      if (std::find(written.begin(), written.end(), file.filename().string()) == written.end())
+        fs::remove(file, ignored);
   for (const std::string& name : written) {
     std::error_code error;
     fs::rename(staging.path() / name, dir / name, error);

@@ -21,8 +21,10 @@ std::vector<MouthCue> cues_of(std::span<const MouthShape> shapes, FrameRate fps,
     if (start >= duration) break;
     const std::int64_t end = std::min(frame_start_cs(k + 1, fps), duration);
     if (end <= start) continue;
-    if (!cues.empty() && cues.back().shape == shapes[k]) cues.back().end = end;
-    else cues.push_back({start, end, shapes[k]});
+    if (!cues.empty() && cues.back().shape == shapes[k])
+      cues.back().end = end;
+    else
+      cues.push_back({start, end, shapes[k]});
   }
   if (!cues.empty()) {
     cues.front().start = 0;
@@ -31,8 +33,8 @@ std::vector<MouthCue> cues_of(std::span<const MouthShape> shapes, FrameRate fps,
   return cues;
 }
 
-Animation make_animation(std::span<const MouthFrame> frames, FrameRate fps, double duration_seconds, std::string sound_file,
-                         const MouthCalibration& calibration, const ShapeSet& shape_set) {
+Animation make_animation(std::span<const MouthFrame> frames, FrameRate fps, double duration_seconds,
+                         std::string sound_file, const MouthCalibration& calibration, const ShapeSet& shape_set) {
   if (!std::isfinite(duration_seconds) || duration_seconds < 0) throw Error("the sound's length is not a duration");
   Animation a;
   a.fps = fps;

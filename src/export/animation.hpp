@@ -24,7 +24,7 @@ struct Animation {
   std::int64_t duration = 0;  // the sound's length, in centiseconds (truncated, as Rhubarb does)
   std::string sound_file;     // absolute path of the sound, or empty when there is none
   ShapeSet shape_set;
-  std::vector<MouthCue> cues;       // in order, each ending where the next starts
+  std::vector<MouthCue> cues;                  // in order, each ending where the next starts
   std::vector<VisemeWeights> visemes;          // per frame
   std::vector<BlendshapeWeights> blendshapes;  // per frame
 };
@@ -35,7 +35,7 @@ struct Animation {
 std::vector<MouthCue> cues_of(std::span<const MouthShape> shapes, FrameRate fps, std::int64_t duration);
 
 // The animation of `frames` (their phones and mouths) for a sound of `duration_seconds`.
-Animation make_animation(std::span<const MouthFrame> frames, FrameRate fps, double duration_seconds, std::string sound_file,
-                         const MouthCalibration& calibration, const ShapeSet& shape_set);
+Animation make_animation(std::span<const MouthFrame> frames, FrameRate fps, double duration_seconds,
+                         std::string sound_file, const MouthCalibration& calibration, const ShapeSet& shape_set);
 
 }  // namespace lipmotion::exports

@@ -6,7 +6,8 @@
 namespace lipmotion::exports {
 
 MouthCalibration calibrate_to_file(const CalibrateRequest& request) {
-  const std::filesystem::path output = request.output.empty() ? calibration_file_for(request.face_model) : request.output;
+  const std::filesystem::path output =
+      request.output.empty() ? calibration_file_for(request.face_model) : request.output;
   const std::vector<std::filesystem::path> files = expand_track_paths(request.tracks);
   std::vector<std::filesystem::path> inputs = files;
   inputs.push_back(request.face_model);

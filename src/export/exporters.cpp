@@ -9,20 +9,34 @@ namespace lipmotion::exports {
 namespace {
 
 // Rhubarb's times: seconds with two decimals, from whole centiseconds.
-std::string seconds(std::int64_t centiseconds) { return fmt::format("{}.{:02}", centiseconds / 100, centiseconds % 100); }
+std::string seconds(std::int64_t centiseconds) {
+  return fmt::format("{}.{:02}", centiseconds / 100, centiseconds % 100);
+}
 
 std::string json_string(std::string_view text) {
   std::string out = "\"";
   for (const char c : text) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
-        if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04x}", static_cast<unsigned char>(c));
-        else out += c;
+        if (static_cast<unsigned char>(c) < 0x20)
+          out += fmt::format("\\u{:04x}", static_cast<unsigned char>(c));
+        else
+          out += c;
     }
   }
   return out + "\"";
@@ -32,11 +46,20 @@ std::string xml_text(std::string_view text) {
   std::string out;
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -60,12 +83,12 @@ class TsvCues final : public Exporter {
 class JsonCues final : public Exporter {
  public:
   void write(const Animation& a, std::ostream& out) const override {
-    out << "{\n  \"metadata\": {\n    \"soundFile\": " << json_string(a.sound_file) << ",\n    \"duration\": "
-        << seconds(a.duration) << "\n  },\n  \"mouthCues\": [\n";
+    out << "{\n  \"metadata\": {\n    \"soundFile\": " << json_string(a.sound_file)
+        << ",\n    \"duration\": " << seconds(a.duration) << "\n  },\n  \"mouthCues\": [\n";
     const std::vector<MouthCue> cues = cues_to_write(a);
     for (std::size_t i = 0; i < cues.size(); ++i)
-      out << (i > 0 ? ",\n" : "") << "    { \"start\": " << seconds(cues[i].start) << ", \"end\": " << seconds(cues[i].end)
-          << ", \"value\": \"" << shape_letter(cues[i].shape) << "\" }";
+      out << (i > 0 ? ",\n" : "") << "    { \"start\": " << seconds(cues[i].start)
+          << ", \"end\": " << seconds(cues[i].end) << ", \"value\": \"" << shape_letter(cues[i].shape) << "\" }";
     out << "\n  ]\n}\n";
   }
 };
@@ -74,8 +97,10 @@ class XmlCues final : public Exporter {
  public:
   void write(const Animation& a, std::ostream& out) const override {
     out << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<rhubarbResult>\n  <metadata>\n";
-    if (a.sound_file.empty()) out << "    <soundFile/>\n";
-    else out << "    <soundFile>" << xml_text(a.sound_file) << "</soundFile>\n";
+    if (a.sound_file.empty())
+      out << "    <soundFile/>\n";
+    else
+      out << "    <soundFile>" << xml_text(a.sound_file) << "</soundFile>\n";
     out << "    <duration>" << seconds(a.duration) << "</duration>\n  </metadata>\n  <mouthCues>\n";
     for (const MouthCue& cue : cues_to_write(a))
       out << "    <mouthCue start=\"" << seconds(cue.start) << "\" end=\"" << seconds(cue.end) << "\">"
@@ -125,7 +150,8 @@ void write_json_frames(const Animation& a, std::string_view format, const std::a
   }
   out << "],\n  \"frames\": [";
   for (std::size_t f = 0; f < rows.size(); ++f) {
-    out << (f > 0 ? ",\n" : "\n") << fmt::format("    {{ \"t\": {:.3f}, \"weights\": [", a.fps.frame_time(std::int64_t(f)));
+    out << (f > 0 ? ",\n" : "\n")
+        << fmt::format("    {{ \"t\": {:.3f}, \"weights\": [", a.fps.frame_time(std::int64_t(f)));
     for (std::size_t i = 0; i < N; ++i) out << (i > 0 ? ", " : "") << fmt::format("{:.4f}", rows[f][i]);
     out << "] }";
   }
@@ -155,8 +181,9 @@ class JsonVisemes final : public Exporter {
 class LiveLinkFaceBlendshapes final : public Exporter {
  public:
   void write(const Animation& a, std::ostream& out) const override {
-    static constexpr std::string_view kRotations[] = {"HeadYaw",     "HeadPitch",    "HeadRoll",      "LeftEyeYaw",  "LeftEyePitch",
-                                                      "LeftEyeRoll", "RightEyeYaw", "RightEyePitch", "RightEyeRoll"};
+    static constexpr std::string_view kRotations[] = {"HeadYaw",     "HeadPitch",     "HeadRoll",
+                                                      "LeftEyeYaw",  "LeftEyePitch",  "LeftEyeRoll",
+                                                      "RightEyeYaw", "RightEyePitch", "RightEyeRoll"};
     out << "Timecode,BlendShapeCount";
     for (const std::string_view name : kBlendshapeNames) out << ',' << name;
     for (const std::string_view name : kRotations) out << ',' << name;
@@ -166,7 +193,8 @@ class LiveLinkFaceBlendshapes final : public Exporter {
     for (std::size_t f = 0; f < a.blendshapes.size(); ++f) {
       const auto frame = static_cast<std::int64_t>(f);
       const std::int64_t second = frame / per_second;
-      out << fmt::format("{:02}:{:02}:{:02}:{:02}.000,{}", second / 3600, second / 60 % 60, second % 60, frame % per_second, count);
+      out << fmt::format("{:02}:{:02}:{:02}:{:02}.000,{}", second / 3600, second / 60 % 60, second % 60,
+                         frame % per_second, count);
       for (const double w : a.blendshapes[f]) out << fmt::format(",{:.6f}", w);
       for (std::size_t i = 0; i < std::size(kRotations); ++i) out << ",0";
       out << '\n';
@@ -185,9 +213,12 @@ class JsonBlendshapes final : public Exporter {
 
 std::string_view kind_option(ExportKind kind) {
   switch (kind) {
-    case ExportKind::cues: return "--cues";
-    case ExportKind::visemes: return "--visemes";
-    case ExportKind::blendshapes: return "--blendshapes";
+    case ExportKind::cues:
+      return "--cues";
+    case ExportKind::visemes:
+      return "--visemes";
+    case ExportKind::blendshapes:
+      return "--blendshapes";
   }
   return "";
 }

@@ -5,9 +5,9 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/speaker_locator.hpp"
+#include "export/face_geometry.hpp"
 #include "phonetics/label_io.hpp"
 #include "phonetics/track_io.hpp"
-#include "export/face_geometry.hpp"
 
 namespace lipmotion::exports {
 namespace fs = std::filesystem;
@@ -45,7 +45,8 @@ ExportSession::ExportSession(const ExportRequest& request, const fs::path& face_
   for (const fs::path& output : request_.outputs()) {
     ensure_not_an_input(output, all_inputs);
     const fs::path folder = fs::absolute(output).parent_path();
-    if (!fs::is_directory(folder)) throw Error("cannot create the file: " + folder.string() + " is not a folder", output);
+    if (!fs::is_directory(folder))
+      throw Error("cannot create the file: " + folder.string() + " is not a folder", output);
   }
   model_ = face::AamModel::load(face_model_file);
   if (missing == MissingCalibration::fail || fs::exists(calibration_file_for(face_model_file)))
@@ -68,7 +69,8 @@ void ExportSession::write_generated_file(const fs::path& track_file, const fs::p
   write_generated(track, end, {});
 }
 
-void ExportSession::write_tracked(const Track& track, const std::vector<face::FramePose>& poses, const fs::path& video) {
+void ExportSession::write_tracked(const Track& track, const std::vector<face::FramePose>& poses,
+                                  const fs::path& video) {
   if (!active()) return;
   if (!calibration_) calibration_ = calibrate_mouth(FaceGeometry(model_), {track});
   std::vector<face::Similarity> placed;
@@ -98,8 +100,9 @@ void ExportSession::write(const Track& track, const std::vector<face::Similarity
 
   // Every file complete before any replaces what was there.
   std::vector<std::unique_ptr<AtomicOutput>> files;
-  const std::pair<ExportKind, const fs::path*> exports[] = {
-      {ExportKind::cues, &request_.cues}, {ExportKind::visemes, &request_.visemes}, {ExportKind::blendshapes, &request_.blendshapes}};
+  const std::pair<ExportKind, const fs::path*> exports[] = {{ExportKind::cues, &request_.cues},
+                                                            {ExportKind::visemes, &request_.visemes},
+                                                            {ExportKind::blendshapes, &request_.blendshapes}};
   for (const auto& [kind, file] : exports) {
     if (file->empty()) continue;
     files.push_back(std::make_unique<AtomicOutput>(*file));
@@ -119,7 +122,8 @@ void FrameRecorder::add(PhoneId phone, const Eigen::VectorXd& features) {
 Track FrameRecorder::take() {
   const auto rows = static_cast<Eigen::Index>(track_.phones.size());
   const Eigen::Index dim = rows == 0 ? 0 : static_cast<Eigen::Index>(values_.size()) / rows;
-  track_.features = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(values_.data(), rows, dim);
+  track_.features = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      values_.data(), rows, dim);
   values_.clear();
   return std::move(track_);
 }

@@ -19,7 +19,7 @@ namespace lipmotion::exports {
 
 struct ExportRequest {
   std::filesystem::path cues, visemes, blendshapes;
-  std::filesystem::path landmarks;  // the face's points per frame, in the video's pixels (*.landmarks.csv)
+  std::filesystem::path landmarks;      // the face's points per frame, in the video's pixels (*.landmarks.csv)
   std::string extended_shapes = "GHX";  // Rhubarb's --extendedShapes
   bool any() const { return !cues.empty() || !visemes.empty() || !blendshapes.empty() || !landmarks.empty(); }
   std::vector<std::filesystem::path> outputs() const;  // the ones given
@@ -37,8 +37,9 @@ class ExportSession {
   // Checks the request and where its outputs go (none may be one of `inputs`), and loads the
   // face model (`face_model`, else the speaker's: core/speaker_locator.hpp) and its mouth
   // calibration (mouth_calibration.hpp).
-  ExportSession(const ExportRequest& request, const std::filesystem::path& face_model, const std::filesystem::path& speaker,
-                const std::vector<std::filesystem::path>& inputs, MissingCalibration missing = MissingCalibration::fail);
+  ExportSession(const ExportRequest& request, const std::filesystem::path& face_model,
+                const std::filesystem::path& speaker, const std::vector<std::filesystem::path>& inputs,
+                MissingCalibration missing = MissingCalibration::fail);
   bool active() const { return request_.any(); }
   // Generated faces, drawn at the face model's mean frame pose (as animate's video draws them),
   // for a sound of `duration_seconds` (the cues end there) named in the cues' metadata.

@@ -60,7 +60,8 @@ void MouthCalibration::save(const std::filesystem::path& file) const {
   json["closed_opening"] = closed_opening;
   nlohmann::ordered_json measures = nlohmann::ordered_json::object();
   for (std::size_t i = 0; i < MouthMeasures::kCount; ++i)
-    measures[std::string(MouthMeasures::kNames[i])] = {{"p5", ranges[i].p5}, {"p50", ranges[i].p50}, {"p95", ranges[i].p95}};
+    measures[std::string(MouthMeasures::kNames[i])] = {
+        {"p5", ranges[i].p5}, {"p50", ranges[i].p50}, {"p95", ranges[i].p95}};
   json["measures"] = std::move(measures);
   write_text_atomically(file, json.dump(2) + "\n");
 }
@@ -72,7 +73,9 @@ MouthCalibration MouthCalibration::load(const std::filesystem::path& file) {
     const auto json = nlohmann::json::parse(text);
     if (!json.is_object() || json.value("format", "") != kFormat) throw Error("not a mouth calibration", file);
     if (json.at("version").get<int>() != kVersion)
-      throw Error(fmt::format("mouth calibration version {} (this program reads version {})", json.at("version").dump(), kVersion), file);
+      throw Error(fmt::format("mouth calibration version {} (this program reads version {})", json.at("version").dump(),
+                              kVersion),
+                  file);
     c.face_model_id = json.at("face_model_id").get<std::string>();
     c.frames = json.at("frames").get<std::size_t>();
     c.tracks = json.at("tracks").get<std::size_t>();
@@ -98,7 +101,8 @@ MouthCalibration calibrate_mouth(const FaceGeometry& geometry, const std::vector
   std::size_t frames = 0;
   for (const Track& track : tracks) {
     if (track.dim() != geometry.model().parameter_count())
-      throw Error(fmt::format("a track has {} parameters, the face model {}", track.dim(), geometry.model().parameter_count()));
+      throw Error(
+          fmt::format("a track has {} parameters, the face model {}", track.dim(), geometry.model().parameter_count()));
     for (Eigen::Index f = 0; f < track.features.rows(); ++f) {
       const MouthMeasures m = geometry.measures(track.features.row(f).transpose());
       for (std::size_t i = 0; i < MouthMeasures::kCount; ++i) values[i].push_back(m[i]);
@@ -118,7 +122,8 @@ MouthCalibration calibrate_mouth(const FaceGeometry& geometry, const std::vector
   }
   const MeasureRange& opening = c.ranges[measure::opening];
   std::sort(closures.begin(), closures.end());
-  c.closed_opening = closures.empty() ? opening.p5 + kUnlabelledClosure * (opening.p95 - opening.p5) : percentile(closures, 0.75);
+  c.closed_opening =
+      closures.empty() ? opening.p5 + kUnlabelledClosure * (opening.p95 - opening.p5) : percentile(closures, 0.75);
   c.face_model_id = geometry.model().id();
   c.frames = frames;
   c.tracks = tracks.size();

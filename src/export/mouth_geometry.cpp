@@ -18,14 +18,18 @@ Eigen::Index row_of(int ibug, face::PointScheme scheme) {
 }  // namespace
 
 double& MouthMeasures::operator[](std::size_t i) {
-  double* fields[kCount] = {&opening,          &width,             &outer_height,     &upper_lip,
-                            &lower_lip,        &corner_lift_left,  &corner_lift_right,
-                            &upper_raise_left, &upper_raise_right, &lower_drop_left,  &lower_drop_right};
+  double* fields[kCount] = {&opening,           &width,
+                            &outer_height,      &upper_lip,
+                            &lower_lip,         &corner_lift_left,
+                            &corner_lift_right, &upper_raise_left,
+                            &upper_raise_right, &lower_drop_left,
+                            &lower_drop_right};
   return *fields[i];
 }
 
 MouthMeasures measure_mouth(const face::Points& points, face::PointScheme scheme) {
-  if (points.rows() != face::point_count(scheme)) throw Error("measure_mouth: the points are not of the face model's scheme");
+  if (points.rows() != face::point_count(scheme))
+    throw Error("measure_mouth: the points are not of the face model's scheme");
   const auto at = [&](int ibug) -> Eigen::Vector2d { return points.row(row_of(ibug, scheme)).transpose(); };
   const Eigen::Vector2d right_eye = at(36), left_eye = at(45);
   const Eigen::Vector2d across = left_eye - right_eye;

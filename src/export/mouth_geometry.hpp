@@ -25,9 +25,12 @@ struct MouthMeasures {
   double lower_drop_left = 0, lower_drop_right = 0;    // the lower lip (56, 58) below its corner
 
   static constexpr std::size_t kCount = 11;
-  static constexpr std::array<std::string_view, kCount> kNames = {
-      "opening",          "width",           "outer_height",      "upper_lip",        "lower_lip",
-      "corner_lift_left", "corner_lift_right", "upper_raise_left", "upper_raise_right", "lower_drop_left", "lower_drop_right"};
+  static constexpr std::array<std::string_view, kCount> kNames = {"opening",           "width",
+                                                                  "outer_height",      "upper_lip",
+                                                                  "lower_lip",         "corner_lift_left",
+                                                                  "corner_lift_right", "upper_raise_left",
+                                                                  "upper_raise_right", "lower_drop_left",
+                                                                  "lower_drop_right"};
   // The measures by index, in kNames' order (the calibration keeps one range per index).
   double& operator[](std::size_t i);
   double operator[](std::size_t i) const { return const_cast<MouthMeasures&>(*this)[i]; }

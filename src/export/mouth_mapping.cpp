@@ -19,7 +19,6 @@ constexpr double kSmallOpening = 0.25, kWideOpening = 0.55;
 
 double clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
 
-
 MouthShape shape_of(const MouthFrame& frame, const MouthState& s) {
   if (is_silence(frame.phone)) return MouthShape::X;
   if (is_phone(frame.phone, {"F", "V"}) && s.apart < kSmallOpening) return MouthShape::G;
@@ -37,8 +36,9 @@ int consonant_viseme(PhoneId phone) {
     int viseme;
     std::initializer_list<std::string_view> phones;
   };
-  static const Class classes[] = {{2, {"F", "V"}},  {3, {"TH", "DH"}},           {4, {"T", "D"}},  {5, {"K", "G", "NG", "HH"}},
-                                  {6, {"CH", "JH", "SH", "ZH"}}, {7, {"S", "Z"}}, {8, {"N", "L"}}, {9, {"R", "ER"}}};
+  static const Class classes[] = {
+      {2, {"F", "V"}}, {3, {"TH", "DH"}}, {4, {"T", "D"}}, {5, {"K", "G", "NG", "HH"}}, {6, {"CH", "JH", "SH", "ZH"}},
+      {7, {"S", "Z"}}, {8, {"N", "L"}},   {9, {"R", "ER"}}};
   for (const Class& c : classes)
     if (is_phone(phone, c.phones)) return c.viseme;
   return -1;
@@ -63,12 +63,22 @@ ShapeSet ShapeSet::parse(std::string_view letters) {
   set.g_ = set.h_ = set.x_ = false;
   for (const char letter : letters) {
     switch (letter) {
-      case 'G': case 'g': set.g_ = true; break;
-      case 'H': case 'h': set.h_ = true; break;
-      case 'X': case 'x': set.x_ = true; break;
+      case 'G':
+      case 'g':
+        set.g_ = true;
+        break;
+      case 'H':
+      case 'h':
+        set.h_ = true;
+        break;
+      case 'X':
+      case 'x':
+        set.x_ = true;
+        break;
       default:
-        throw UsageError(std::string("--extended-shapes takes the letters G, H and X (Rhubarb's extended shapes), not '") +
-                         letter + "'");
+        throw UsageError(
+            std::string("--extended-shapes takes the letters G, H and X (Rhubarb's extended shapes), not '") + letter +
+            "'");
     }
   }
   return set;
@@ -76,10 +86,14 @@ ShapeSet ShapeSet::parse(std::string_view letters) {
 
 bool ShapeSet::has(MouthShape shape) const {
   switch (shape) {
-    case MouthShape::G: return g_;
-    case MouthShape::H: return h_;
-    case MouthShape::X: return x_;
-    default: return true;
+    case MouthShape::G:
+      return g_;
+    case MouthShape::H:
+      return h_;
+    case MouthShape::X:
+      return x_;
+    default:
+      return true;
   }
 }
 
@@ -124,7 +138,8 @@ VisemeWeights viseme_weights(const MouthFrame& frame, const MouthCalibration& ca
     int viseme;
     double open, width;
   };
-  static constexpr Prototype prototypes[] = {{10, 0.9, 0.6}, {11, 0.5, 0.85}, {12, 0.3, 0.8}, {13, 0.6, 0.2}, {14, 0.25, 0.0}};
+  static constexpr Prototype prototypes[] = {
+      {10, 0.9, 0.6}, {11, 0.5, 0.85}, {12, 0.3, 0.8}, {13, 0.6, 0.2}, {14, 0.25, 0.0}};
   constexpr double kWidth = 0.25;
   std::array<double, std::size(prototypes)> near{};
   const double width = 1.0 - s.rounding;
@@ -133,7 +148,8 @@ VisemeWeights viseme_weights(const MouthFrame& frame, const MouthCalibration& ca
     near[i] = std::exp(-(d_open * d_open + d_width * d_width) / (2 * kWidth * kWidth));
   }
   const double total = std::accumulate(near.begin(), near.end(), 0.0);
-  for (std::size_t i = 0; i < near.size(); ++i) w[std::size_t(prototypes[i].viseme)] += (1.0 - s.contact) * near[i] / total;
+  for (std::size_t i = 0; i < near.size(); ++i)
+    w[std::size_t(prototypes[i].viseme)] += (1.0 - s.contact) * near[i] / total;
   // A consonant the lips do not tell apart takes half the weight from its sound.
   const int consonant = consonant_viseme(frame.phone);
   if (consonant >= 0) {

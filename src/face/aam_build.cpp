@@ -42,7 +42,8 @@ std::vector<AnnotatedImage> load_annotated_images(const std::vector<fs::path>& d
     }
   }
   std::sort(images.begin(), images.end());
-  if (images.empty()) throw Error("no images with .pts landmarks of the same name", dirs.empty() ? fs::path{} : dirs.front());
+  if (images.empty())
+    throw Error("no images with .pts landmarks of the same name", dirs.empty() ? fs::path{} : dirs.front());
   std::vector<AnnotatedImage> examples(images.size());
   parallel_for(images.size(), [&](std::size_t i) {
     fs::path pts = images[i];
@@ -77,8 +78,10 @@ struct ShapeModel {
 };
 
 ShapeModel fit_shape_model(const std::vector<Points>& shapes, const AamBuildOptions& options, AamModel& model) {
-  ShapeModel shape{generalised_procrustes(shapes), Eigen::MatrixXd(Eigen::Index(shapes.size()), 2 * options.points), {}};
-  for (std::size_t i = 0; i < shapes.size(); ++i) shape.samples.row(i) = as_vector(shape.procrustes.aligned[i]).transpose();
+  ShapeModel shape{
+      generalised_procrustes(shapes), Eigen::MatrixXd(Eigen::Index(shapes.size()), 2 * options.points), {}};
+  for (std::size_t i = 0; i < shapes.size(); ++i)
+    shape.samples.row(i) = as_vector(shape.procrustes.aligned[i]).transpose();
   PcaLimits limits;
   limits.variance_fraction = options.shape_variance;
   shape.pca = fit_pca(shape.samples, limits);
@@ -124,7 +127,8 @@ TextureModel fit_texture_model(const std::vector<AnnotatedImage>& examples, cons
   parallel_for(n, [&](std::size_t i) {
     TextureVector pixels(texture_size);
     FaceWindow window;
-    window.frame(examples[i].image.view(), examples[i].points, procrustes.poses[i].scale() / model.reference_pose.scale());
+    window.frame(examples[i].image.view(), examples[i].points,
+                 procrustes.poses[i].scale() / model.reference_pose.scale());
     warp.sample(window.view(), window.to_window().apply(examples[i].points), pixels.data());
     lighting[i] = normalise_texture(pixels.data(), texture_size);
     texture.samples.row(i) = pixels.cast<double>().transpose();
@@ -153,11 +157,14 @@ Eigen::MatrixXd fit_combined_model(const ShapeModel& shape, const TextureModel& 
   model.shape_weight = std::sqrt(texture.pca.variances.sum() / shape.pca.variances.sum());
   const Eigen::Index ns = shape.pca.mode_count(), nt = texture.pca.mode_count();
   if (ns + nt < options.params)
-    throw Error(fmt::format("the shape and texture models have {} modes together, fewer than the {} parameters asked for "
-                            "(annotate more frames)", ns + nt, options.params));
+    throw Error(
+        fmt::format("the shape and texture models have {} modes together, fewer than the {} parameters asked for "
+                    "(annotate more frames)",
+                    ns + nt, options.params));
   Eigen::MatrixXd combined_samples(n, ns + nt);
   for (Eigen::Index i = 0; i < n; ++i) {
-    combined_samples.row(i).head(ns) = model.shape_weight * shape.pca.project(shape.samples.row(i).transpose()).transpose();
+    combined_samples.row(i).head(ns) =
+        model.shape_weight * shape.pca.project(shape.samples.row(i).transpose()).transpose();
     combined_samples.row(i).tail(nt) = texture.pca.project(texture.samples.row(i).transpose()).transpose();
   }
   PcaLimits limits;
@@ -221,7 +228,8 @@ AamModel build_aam(const std::vector<AnnotatedImage>& examples, const AamBuildOp
   return model;
 }
 
-AamBuildReport build_aam_file(const std::vector<fs::path>& dirs, const fs::path& output, const AamBuildOptions& options) {
+AamBuildReport build_aam_file(const std::vector<fs::path>& dirs, const fs::path& output,
+                              const AamBuildOptions& options) {
   options.validate();
   ensure_not_an_input(output, dirs);
   const auto examples = load_annotated_images(dirs, scheme_for_point_count(options.points));

@@ -12,11 +12,11 @@
 namespace lipmotion::face {
 
 struct AamBuildOptions {
-  int points = 23;                // 23 (the paper's scheme) or 68
-  int params = 32;                // combined parameters
-  double shape_variance = 0.98;   // fraction the shape model keeps
-  double texture_variance = 0.98; // fraction the texture model keeps
-  int max_texture_modes = 48;     // caps the model's size (3 * pixels * 4 bytes each)
+  int points = 23;                 // 23 (the paper's scheme) or 68
+  int params = 32;                 // combined parameters
+  double shape_variance = 0.98;    // fraction the shape model keeps
+  double texture_variance = 0.98;  // fraction the texture model keeps
+  int max_texture_modes = 48;      // caps the model's size (3 * pixels * 4 bytes each)
   // Caps the reference frame's size, which sets the cost of every fit: faces larger than this
   // (720p, 1080p video) get a reference frame smaller by a whole factor, and are read through
   // FaceWindows scaled down by it, in building as in tracking.
@@ -32,8 +32,7 @@ struct AnnotatedImage {
 
 // Every image in the folders (recursively; .png, .jpg, .jpeg) that has a .pts file of the same
 // stem, with the points of `scheme`. Error when a folder is missing or holds no such pair.
-std::vector<AnnotatedImage> load_annotated_images(const std::vector<std::filesystem::path>& dirs,
-                                                  PointScheme scheme);
+std::vector<AnnotatedImage> load_annotated_images(const std::vector<std::filesystem::path>& dirs, PointScheme scheme);
 
 struct AamBuildReport {
   std::size_t images = 0;

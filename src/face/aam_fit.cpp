@@ -2,16 +2,17 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 
 namespace lipmotion::face {
 
 void AamFitOptions::validate() const {
-  if (max_iterations < 1 || max_iterations > 1000) throw UsageError(fmt::format("fit iterations must be 1..1000, not {}", max_iterations));
+  if (max_iterations < 1 || max_iterations > 1000)
+    throw UsageError(fmt::format("fit iterations must be 1..1000, not {}", max_iterations));
   if (!(tolerance > 0)) throw UsageError("the fit tolerance must be positive");
   if (!(shape_limit > 0)) throw UsageError("the shape limit must be positive");
 }
@@ -123,8 +124,9 @@ void AamFitter::set_refinement_update(const Eigen::MatrixXf& steepest) {
   const Eigen::Index ns = model_.shape_mode_count(), nc = model_.parameter_count();
   Eigen::MatrixXd combined_jacobian(size, 4 + nc);
   combined_jacobian.leftCols(4) = steepest.leftCols(4).cast<double>();
-  combined_jacobian.rightCols(nc) = steepest.rightCols(ns).cast<double>() * model_.combined_shape_basis() -
-                                    fit_weight_.cast<double>().asDiagonal() * model_.combined_texture_basis().cast<double>();
+  combined_jacobian.rightCols(nc) =
+      steepest.rightCols(ns).cast<double>() * model_.combined_shape_basis() -
+      fit_weight_.cast<double>().asDiagonal() * model_.combined_texture_basis().cast<double>();
   Eigen::MatrixXd normalisation(size, 2);
   normalisation.col(0) = fit_weight_.cast<double>();
   normalisation.col(1) = fit_weight_.cast<double>().cwiseProduct(model_.texture_mean.cast<double>());
@@ -162,7 +164,8 @@ double AamFitter::refine(const ImageView& image, Similarity& placement, Eigen::V
     const Eigen::VectorXd step = -(refine_update_ * error_).cast<double>();
     // The similarity step is a small motion of the reference frame about the mean's centre.
     const double da = step(0), db = step(1);
-    const Similarity motion{1 + da, db, step(2) - da * centre.x() + db * centre.y(), step(3) - db * centre.x() - da * centre.y()};
+    const Similarity motion{1 + da, db, step(2) - da * centre.x() + db * centre.y(),
+                            step(3) - db * centre.x() - da * centre.y()};
     const Similarity next_placement = motion.then(placement);
     const Eigen::VectorXd next_combined = combined + step.tail(combined.size());
     const TextureVector kept = error_;
@@ -223,9 +226,10 @@ AamFit AamFitter::fit(const ImageView& image, const Eigen::VectorXd& shape_param
       const auto& around = model_.warp().triangles_of_vertex()[i];
       for (int t : around) {
         const Triangle& tri = triangles[t];
-        const auto affine = triangle_affine(reference_mean_.row(tri[0]).transpose(), reference_mean_.row(tri[1]).transpose(),
-                                            reference_mean_.row(tri[2]).transpose(), current.row(tri[0]).transpose(),
-                                            current.row(tri[1]).transpose(), current.row(tri[2]).transpose());
+        const auto affine =
+            triangle_affine(reference_mean_.row(tri[0]).transpose(), reference_mean_.row(tri[1]).transpose(),
+                            reference_mean_.row(tri[2]).transpose(), current.row(tri[0]).transpose(),
+                            current.row(tri[1]).transpose(), current.row(tri[2]).transpose());
         sum += affine.leftCols<2>() * moved + affine.col(2);
       }
       composed.row(i) = (sum / double(around.size())).transpose();

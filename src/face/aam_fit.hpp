@@ -14,9 +14,9 @@
 namespace lipmotion::face {
 
 struct AamFitOptions {
-  int max_iterations = 5;   // project-out steps: they bring the mesh near; the refinement finishes
-  double tolerance = 0.01;  // stop once no mesh vertex moves more than this many pixels
-  double shape_limit = 3.0;  // shape parameters are kept within this many standard deviations
+  int max_iterations = 5;      // project-out steps: they bring the mesh near; the refinement finishes
+  double tolerance = 0.01;     // stop once no mesh vertex moves more than this many pixels
+  double shape_limit = 3.0;    // shape parameters are kept within this many standard deviations
   int refine_iterations = 10;  // Gauss-Newton steps on the combined parameters after the fit
   void validate() const;
 };
@@ -62,13 +62,13 @@ class AamFitter {
   AamFitOptions options_;
   Points reference_mean_;
   double reference_scale_ = 1;
-  Eigen::MatrixXd jacobian_;               // 2N x (4 + ns): vertex motion per parameter, at the mean
-  Eigen::MatrixXf update_;                 // (4 + ns) x 3P: Gauss-Newton step per texture error
-  Eigen::MatrixXf refine_update_;          // (4 + nc) x 3P: the refinement's Gauss-Newton step
-  Eigen::MatrixXf normalisation_basis_;    // 3P x 2, orthonormal: the constant and the mean texture
-  Eigen::VectorXd shape_sd_;               // per shape mode
+  Eigen::MatrixXd jacobian_;             // 2N x (4 + ns): vertex motion per parameter, at the mean
+  Eigen::MatrixXf update_;               // (4 + ns) x 3P: Gauss-Newton step per texture error
+  Eigen::MatrixXf refine_update_;        // (4 + nc) x 3P: the refinement's Gauss-Newton step
+  Eigen::MatrixXf normalisation_basis_;  // 3P x 2, orthonormal: the constant and the mean texture
+  Eigen::VectorXd shape_sd_;             // per shape mode
   TextureVector model_texture_;
-  TextureVector fit_weight_;               // 1 for the texture values the fit reads, 0 near the edge
+  TextureVector fit_weight_;  // 1 for the texture values the fit reads, 0 near the edge
   TextureVector texture_, error_;
 };
 

@@ -29,10 +29,12 @@ void AamModel::finish() {
   const Points reference = reference_pose.apply(points_from_vector(mean_shape));
   warp_ = PiecewiseAffineWarp(reference, triangles);
   if (texture_mean.size() != texture_size())
-    throw Error(fmt::format("the texture has {} values but the reference frame {}", texture_mean.size(), texture_size()));
+    throw Error(
+        fmt::format("the texture has {} values but the reference frame {}", texture_mean.size(), texture_size()));
   const Eigen::Index ns = shape_mode_count();
   combined_shape_basis_ = combined_modes.topRows(ns) / shape_weight;
-  combined_texture_basis_ = (texture_modes.cast<double>() * combined_modes.bottomRows(texture_mode_count())).cast<float>();
+  combined_texture_basis_ =
+      (texture_modes.cast<double>() * combined_modes.bottomRows(texture_mode_count())).cast<float>();
 }
 
 Points AamModel::normalised_points(const Eigen::VectorXd& shape_params) const {
@@ -60,7 +62,8 @@ void AamModel::texture_of(const Eigen::VectorXd& combined, float* normalised_tex
   out = texture_mean + combined_texture_basis_ * combined.cast<float>();
 }
 
-Eigen::VectorXd AamModel::combined_of(const Eigen::VectorXd& shape_params, const Eigen::VectorXd& texture_params) const {
+Eigen::VectorXd AamModel::combined_of(const Eigen::VectorXd& shape_params,
+                                      const Eigen::VectorXd& texture_params) const {
   const Eigen::Index ns = shape_mode_count();
   return combined_modes.topRows(ns).transpose() * (shape_weight * shape_params) +
          combined_modes.bottomRows(texture_mode_count()).transpose() * texture_params;
@@ -87,11 +90,18 @@ std::uint64_t fnv1a(const char* data, std::size_t size) {
 class Writer {
  public:
   template <typename T>
-  void put(T value) { bytes_.append(reinterpret_cast<const char*>(&value), sizeof(T)); }
+  void put(T value) {
+    bytes_.append(reinterpret_cast<const char*>(&value), sizeof(T));
+  }
   template <typename T>
-  void put_array(const T* data, std::size_t count) { bytes_.append(reinterpret_cast<const char*>(data), count * sizeof(T)); }
+  void put_array(const T* data, std::size_t count) {
+    bytes_.append(reinterpret_cast<const char*>(data), count * sizeof(T));
+  }
   void put_similarity(const Similarity& s) {
-    put(s.a); put(s.b); put(s.tx); put(s.ty);
+    put(s.a);
+    put(s.b);
+    put(s.tx);
+    put(s.ty);
   }
   std::string& bytes() { return bytes_; }
 
@@ -118,7 +128,10 @@ class Reader {
   }
   Similarity get_similarity() {
     Similarity s;
-    s.a = get<double>(); s.b = get<double>(); s.tx = get<double>(); s.ty = get<double>();
+    s.a = get<double>();
+    s.b = get<double>();
+    s.tx = get<double>();
+    s.ty = get<double>();
     return s;
   }
   std::uint32_t get_size(std::uint32_t limit, const char* what) {
@@ -195,7 +208,8 @@ void AamModel::save(const std::filesystem::path& path) const {
   w.put_array(combined_variances.data(), combined_variances.size());
   w.put_array(mean_frame.pixels.data(), mean_frame.pixels.size());
   w.put(fnv1a(w.bytes().data(), w.bytes().size()));
-  write_atomically(path, [&](std::ostream& out) { out.write(w.bytes().data(), std::streamsize(w.bytes().size())); }, true);
+  write_atomically(
+      path, [&](std::ostream& out) { out.write(w.bytes().data(), std::streamsize(w.bytes().size())); }, true);
 }
 
 AamModel AamModel::load(const std::filesystem::path& path) {
@@ -212,7 +226,9 @@ AamModel AamModel::load(const std::filesystem::path& path) {
     r.get_array(magic, 8);
     const auto version = r.get<std::uint32_t>();
     if (version != kVersion)
-      throw Error(fmt::format("face model version {} is not supported (this program reads version {})", version, kVersion), path);
+      throw Error(
+          fmt::format("face model version {} is not supported (this program reads version {})", version, kVersion),
+          path);
     AamModel m;
     try {
       const auto points = r.get_size(kIbugPointCount, "point count");
@@ -227,7 +243,8 @@ AamModel AamModel::load(const std::filesystem::path& path) {
       const std::size_t expected = std::size_t(8) * (2 * points + 2 * points * ns + ns + (ns + nt) * nc + nc + nt) +
                                    std::size_t(4) * (3 * nt_triangles + texture_size * (1 + std::size_t(nt))) +
                                    std::size_t(3) * frame_width * frame_height + 8 * 14 + 8;
-      if (bytes.size() - r.position() != expected) throw Error("corrupt face model (sizes do not match its length)", path);
+      if (bytes.size() - r.position() != expected)
+        throw Error("corrupt face model (sizes do not match its length)", path);
       m.reference_pose = r.get_similarity();
       m.mean_frame_pose = r.get_similarity();
       m.shape_weight = r.get<double>();
@@ -275,9 +292,10 @@ void check_made_for(const Track& track, const AamModel& model, const std::filesy
                     const std::filesystem::path& track_file) {
   const std::string* id = track.find_metadata("face_model_id");
   if (id != nullptr && !model.id().empty() && *id != model.id())
-    throw Error(fmt::format("was made for another face model ({}) than {} ({}): give the face model of the same speaker",
-                            *id, model_file.filename().string(), model.id()),
-                track_file);
+    throw Error(
+        fmt::format("was made for another face model ({}) than {} ({}): give the face model of the same speaker", *id,
+                    model_file.filename().string(), model.id()),
+        track_file);
 }
 
 }  // namespace lipmotion::face

@@ -11,10 +11,10 @@
 #include <Eigen/Core>
 
 #include "face/image.hpp"
-#include "phonetics/track.hpp"
 #include "face/landmarks.hpp"
 #include "face/procrustes.hpp"
 #include "face/warp.hpp"
+#include "phonetics/track.hpp"
 
 namespace lipmotion::face {
 

@@ -21,9 +21,11 @@ namespace lipmotion::face {
 namespace fs = std::filesystem;
 
 void AnnotateOptions::validate() const {
-  if (frames < 3 || frames > 100000) throw UsageError(fmt::format("--frames must be between 3 and 100000, not {}", frames));
+  if (frames < 3 || frames > 100000)
+    throw UsageError(fmt::format("--frames must be between 3 and 100000, not {}", frames));
   if (detect_every < 1) throw UsageError(fmt::format("--detect-every must be at least 1, not {}", detect_every));
-  if (sample_every < 0) throw UsageError(fmt::format("--sample-every must be 0 (automatic) or more, not {}", sample_every));
+  if (sample_every < 0)
+    throw UsageError(fmt::format("--sample-every must be 0 (automatic) or more, not {}", sample_every));
 }
 
 int sample_step(std::int64_t total_frames, int frames) {
@@ -37,7 +39,8 @@ namespace {
 FaceBox follow(const FaceBox& box, const Points& then, const Points& now) {
   const Similarity motion = fit_similarity(then, now);
   const Eigen::Vector2d centre = motion.apply(Eigen::Vector2d((box.left + box.right) / 2, (box.top + box.bottom) / 2));
-  const double half_w = (box.right - box.left) / 2 * motion.scale(), half_h = (box.bottom - box.top) / 2 * motion.scale();
+  const double half_w = (box.right - box.left) / 2 * motion.scale(),
+               half_h = (box.bottom - box.top) / 2 * motion.scale();
   return {centre.x() - half_w, centre.y() - half_h, centre.x() + half_w, centre.y() + half_h};
 }
 
@@ -87,13 +90,15 @@ std::vector<std::size_t> farthest_point_sample(const Eigen::MatrixXd& features, 
   std::vector<std::size_t> pool(order.begin(), order.begin() + std::ptrdiff_t(usable));
   std::vector<std::size_t> chosen;
   if (pool.empty() || count == 0) return chosen;
-  Eigen::VectorXd nearest = Eigen::VectorXd::Constant(Eigen::Index(pool.size()), std::numeric_limits<double>::infinity());
+  Eigen::VectorXd nearest =
+      Eigen::VectorXd::Constant(Eigen::Index(pool.size()), std::numeric_limits<double>::infinity());
   std::size_t next = 0;  // the pool is sorted by distance to the mean: its first is the most typical
   while (chosen.size() < std::min(count, pool.size())) {
     chosen.push_back(pool[next]);
     const Eigen::RowVectorXd picked = features.row(Eigen::Index(pool[next]));
     for (std::size_t i = 0; i < pool.size(); ++i)
-      nearest(Eigen::Index(i)) = std::min(nearest(Eigen::Index(i)), (features.row(Eigen::Index(pool[i])) - picked).squaredNorm());
+      nearest(Eigen::Index(i)) =
+          std::min(nearest(Eigen::Index(i)), (features.row(Eigen::Index(pool[i])) - picked).squaredNorm());
     nearest.maxCoeff(&next);
   }
   std::sort(chosen.begin(), chosen.end());
@@ -115,7 +120,8 @@ std::vector<fs::path> expand_media_paths(const std::vector<fs::path>& paths) {
     }
     std::vector<fs::path> found;
     for (const auto& entry : fs::recursive_directory_iterator(path))
-      if (entry.is_regular_file() && kVideo.count(to_lower(entry.path().extension().string()))) found.push_back(entry.path());
+      if (entry.is_regular_file() && kVideo.count(to_lower(entry.path().extension().string())))
+        found.push_back(entry.path());
     if (found.empty()) throw Error("no video files in this folder", path);
     std::sort(found.begin(), found.end());
     files.insert(files.end(), found.begin(), found.end());
@@ -135,15 +141,17 @@ std::vector<std::optional<Points>> annotation_landmarks(const fs::path& media, D
   return dlib_landmarks_of_video(media, landmarker, options.detect_every, step);
 }
 
-AnnotateReport annotate_media(const std::vector<fs::path>& inputs, const fs::path& out_dir, const AnnotateOptions& options) {
+AnnotateReport annotate_media(const std::vector<fs::path>& inputs, const fs::path& out_dir,
+                              const AnnotateOptions& options) {
   options.validate();
   const std::vector<fs::path> media = expand_media_paths(inputs);
   if (media.empty()) throw UsageError("no media files to annotate");
   std::map<std::string, fs::path> stems;
   for (const auto& m : media) {
     const auto [at, fresh] = stems.emplace(m.stem().string(), m);
-    if (!fresh) throw UsageError(fmt::format("two media files have the same name '{}' ({} and {}): their frames would collide",
-                                             m.stem().string(), at->second.string(), m.string()));
+    if (!fresh)
+      throw UsageError(fmt::format("two media files have the same name '{}' ({} and {}): their frames would collide",
+                                   m.stem().string(), at->second.string(), m.string()));
   }
   require_readable_file(options.predictor);
   const int step = annotation_step(media, options);
@@ -152,13 +160,16 @@ AnnotateReport annotate_media(const std::vector<fs::path>& inputs, const fs::pat
   std::vector<std::vector<std::optional<Points>>> landmarks(media.size());
   const unsigned workers = std::max(1u, std::min<unsigned>(default_thread_count(), unsigned(media.size())));
   Progress progress("annotating", media.size());
-  parallel_for(workers, [&](std::size_t worker) {
-    DlibLandmarker landmarker(options.predictor, options.detect_size);
-    for (std::size_t i = worker; i < media.size(); i += workers) {
-      landmarks[i] = annotation_landmarks(media[i], landmarker, options, step);
-      progress.advance();
-    }
-  }, workers);
+  parallel_for(
+      workers,
+      [&](std::size_t worker) {
+        DlibLandmarker landmarker(options.predictor, options.detect_size);
+        for (std::size_t i = worker; i < media.size(); i += workers) {
+          landmarks[i] = annotation_landmarks(media[i], landmarker, options, step);
+          progress.advance();
+        }
+      },
+      workers);
   return annotate_from_landmarks(media, landmarks, step, out_dir, options);
 }
 
@@ -176,7 +187,8 @@ AnnotateReport annotate_from_landmarks(const std::vector<fs::path>& media,
   std::vector<Points> shapes;
   for (std::size_t i = 0; i < media.size(); ++i) {
     report.frames_seen += landmarks[i].size();
-    report.frames_annotated += (landmarks[i].size() + std::size_t(report.sample_every) - 1) / std::size_t(report.sample_every);
+    report.frames_annotated +=
+        (landmarks[i].size() + std::size_t(report.sample_every) - 1) / std::size_t(report.sample_every);
     bool any = false;
     for (std::size_t f = 0; f < landmarks[i].size(); ++f)
       if (landmarks[i][f]) {
@@ -187,7 +199,8 @@ AnnotateReport annotate_from_landmarks(const std::vector<fs::path>& media,
     if (!any) report.media_without_face.push_back(media[i]);
   }
   report.frames_with_face = candidates.size();
-  if (candidates.size() < 3) throw Error(fmt::format("found a face in only {} frames: too few to annotate", candidates.size()));
+  if (candidates.size() < 3)
+    throw Error(fmt::format("found a face in only {} frames: too few to annotate", candidates.size()));
 
   // Mouth-and-jaw shape space: every shape aligned on all 68 points to the Procrustes mean, so
   // that the features say how the mouth and jaw move within the face.

@@ -19,10 +19,10 @@
 namespace lipmotion::face {
 
 struct AnnotateOptions {
-  int frames = 200;         // frames to select in all
-  int detect_every = 10;    // run the detector every this many frames; in between, the face box
-                            // follows the previous frame's landmarks (docs/FACE_MODEL.md, "Decisions")
-  int sample_every = 0;     // candidates: every this many frames; 0: automatic (see sample_step)
+  int frames = 200;                      // frames to select in all
+  int detect_every = 10;                 // run the detector every this many frames; in between, the face box
+                                         // follows the previous frame's landmarks (docs/FACE_MODEL.md, "Decisions")
+  int sample_every = 0;                  // candidates: every this many frames; 0: automatic (see sample_step)
   int detect_size = kDefaultDetectSize;  // longer side of the frames dlib's detector sees
   std::filesystem::path predictor = default_shape_predictor_path();
   void validate() const;
@@ -36,8 +36,8 @@ int sample_step(std::int64_t total_frames, int frames);
 // dlib's 68 points on every `every`-th frame of a video (frames 0, every, 2 every, …), one entry
 // per frame: nullopt where no face was found and on the frames skipped. The detector runs when at
 // least `detect_every` frames have passed since it last did, and whenever the face was lost.
-std::vector<std::optional<Points>> dlib_landmarks_of_video(const std::filesystem::path& video, DlibLandmarker& landmarker,
-                                                           int detect_every, int every = 1);
+std::vector<std::optional<Points>> dlib_landmarks_of_video(const std::filesystem::path& video,
+                                                           DlibLandmarker& landmarker, int detect_every, int every = 1);
 
 // Indices of `count` shapes spread over the space of `features` (one row each): the one nearest
 // the mean first, then each time the one farthest from all chosen so far. The `outlier_fraction`
@@ -48,9 +48,9 @@ std::vector<std::size_t> farthest_point_sample(const Eigen::MatrixXd& features, 
 struct AnnotateReport {
   std::size_t media = 0;
   std::size_t frames_seen = 0;
-  int sample_every = 1;               // the step used
-  std::size_t frames_annotated = 0;   // frames dlib ran on (every sample_every-th)
-  std::size_t frames_with_face = 0;   // of those
+  int sample_every = 1;              // the step used
+  std::size_t frames_annotated = 0;  // frames dlib ran on (every sample_every-th)
+  std::size_t frames_with_face = 0;  // of those
   std::size_t selected = 0;
   std::vector<std::filesystem::path> media_without_face;  // none of their annotated frames has a face
   std::string summary() const;

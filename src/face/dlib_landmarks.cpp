@@ -42,9 +42,7 @@ struct dlib::image_traits<lipmotion::face::GreyImage> {
 
 namespace lipmotion::face {
 
-std::filesystem::path default_shape_predictor_path() {
-  return "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
-}
+std::filesystem::path default_shape_predictor_path() { return "/usr/share/dlib/shape_predictor_68_face_landmarks.dat"; }
 
 struct DlibLandmarker::Impl {
   dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
@@ -83,7 +81,8 @@ void to_grey(const ImageView& image, int left, int top, int width, int height, i
 
 }  // namespace
 
-DlibLandmarker::DlibLandmarker(const std::filesystem::path& predictor, int detect_size) : impl_(std::make_unique<Impl>()) {
+DlibLandmarker::DlibLandmarker(const std::filesystem::path& predictor, int detect_size)
+    : impl_(std::make_unique<Impl>()) {
   if (detect_size < 80) throw UsageError(fmt::format("--detect-size must be at least 80 pixels, not {}", detect_size));
   impl_->detect_size = detect_size;
   require_readable_file(predictor);
@@ -106,8 +105,8 @@ std::optional<FaceBox> DlibLandmarker::detect(const ImageView& image) {
   to_grey(image, 0, 0, image.width, image.height, factor, impl_->grey);
   const std::vector<dlib::rectangle> faces = impl_->detector(impl_->grey);
   if (faces.empty()) return std::nullopt;
-  const auto largest = std::max_element(faces.begin(), faces.end(),
-                                        [](const auto& a, const auto& b) { return a.area() < b.area(); });
+  const auto largest =
+      std::max_element(faces.begin(), faces.end(), [](const auto& a, const auto& b) { return a.area() < b.area(); });
   // Back to the frame's pixels: the box covers the same blocks of pixels it covered scaled down.
   const double f = factor;
   return FaceBox{f * double(largest->left()), f * double(largest->top()), f * double(largest->right()) + f - 1,

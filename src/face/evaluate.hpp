@@ -27,11 +27,11 @@ struct EvaluateRequest {
 struct ClipEvaluation {
   std::string clip;
   std::size_t frames = 0;
-  std::size_t compared = 0;     // frames where both the model and dlib found the face
+  std::size_t compared = 0;  // frames where both the model and dlib found the face
   std::size_t aam_lost = 0;
-  double landmark_error = 0;    // % of eye distance, mean over compared frames and points
-  double aam_jitter = 0, dlib_jitter = 0;  // % of eye distance
-  double psnr = 0;              // lower face, dB
+  double landmark_error = 0;                 // % of eye distance, mean over compared frames and points
+  double aam_jitter = 0, dlib_jitter = 0;    // % of eye distance
+  double psnr = 0;                           // lower face, dB
   double aam_seconds = 0, dlib_seconds = 0;  // wall time, each including decoding
   double squared_error = 0, pixels = 0;      // pooled for the overall PSNR
 };

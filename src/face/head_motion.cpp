@@ -90,16 +90,19 @@ HeadMotionModel::Component component_from_json(const nlohmann::json& j, const st
   if (!j.is_object() || j.value("name", std::string()) != name || !j.contains("ar") || !j["ar"].is_array() ||
       j["ar"].size() != 2 || !j["ar"][0].is_number() || !j["ar"][1].is_number() || !j.contains("innovation_sd") ||
       !j["innovation_sd"].is_number())
-    throw Error(fmt::format("component {} must be {{\"name\": \"{}\", \"ar\": [a1, a2], \"innovation_sd\": …}}", name, name), path);
+    throw Error(
+        fmt::format("component {} must be {{\"name\": \"{}\", \"ar\": [a1, a2], \"innovation_sd\": …}}", name, name),
+        path);
   HeadMotionModel::Component c{j["ar"][0].get<double>(), j["ar"][1].get<double>(), j["innovation_sd"].get<double>()};
   if (!std::isfinite(c.a1) || !std::isfinite(c.a2) || !stationary(c.a1, c.a2))
     throw Error(fmt::format("component {}: ar [{}, {}] is not a stationary process", name, c.a1, c.a2), path);
   if (!std::isfinite(c.innovation_sd) || c.innovation_sd < 0 || c.innovation_sd > 1)
     throw Error(fmt::format("component {}: innovation_sd must be in [0, 1], not {}", name, c.innovation_sd), path);
   if (!small_enough(c))
-    throw Error(fmt::format("component {}: its stationary spread {:.3g} is beyond {} (a head moving by more than its size)",
-                            name, c.stationary_sd(), kMaxStationarySd),
-                path);
+    throw Error(
+        fmt::format("component {}: its stationary spread {:.3g} is beyond {} (a head moving by more than its size)",
+                    name, c.stationary_sd(), kMaxStationarySd),
+        path);
   return c;
 }
 
@@ -126,9 +129,9 @@ HeadMotionModel HeadMotionModel::learn(const std::vector<std::vector<FramePose>>
   for (int c = 0; c < kComponents; ++c) {
     model.components[c] = fit_ar2(runs, c);
     if (!stationary(model.components[c].a1, model.components[c].a2) || !small_enough(model.components[c]))
-      throw Error(fmt::format("the {} of the tracked heads does not fit a small stationary motion (ar {} {}, innovation {})",
-                              component_names()[c], model.components[c].a1, model.components[c].a2,
-                              model.components[c].innovation_sd));
+      throw Error(fmt::format(
+          "the {} of the tracked heads does not fit a small stationary motion (ar {} {}, innovation {})",
+          component_names()[c], model.components[c].a1, model.components[c].a2, model.components[c].innovation_sd));
   }
   return model;
 }
@@ -170,8 +173,12 @@ void HeadMotionModel::save(const fs::path& path) const {
                                {"ar", {components[c].a1, components[c].a2}},
                                {"innovation_sd", components[c].innovation_sd},
                                {"sd", components[c].stationary_sd()}});
-  const nlohmann::json j{{"format", "lipmotion-head-motion"}, {"version", kVersion}, {"fps", fps.to_string()},
-                         {"clips", clips}, {"frames", frames}, {"components", components_json}};
+  const nlohmann::json j{{"format", "lipmotion-head-motion"},
+                         {"version", kVersion},
+                         {"fps", fps.to_string()},
+                         {"clips", clips},
+                         {"frames", frames},
+                         {"components", components_json}};
   write_text_atomically(path, j.dump(2) + "\n");
 }
 

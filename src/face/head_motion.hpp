@@ -36,8 +36,8 @@ class HeadMotionModel {
   static constexpr int kVersion = 1;
   static constexpr int kComponents = 4;
   struct Component {
-    double a1 = 0, a2 = 0;      // x_t = a1 x_{t-1} + a2 x_{t-2} + e_t
-    double innovation_sd = 0;   // of e_t
+    double a1 = 0, a2 = 0;     // x_t = a1 x_{t-1} + a2 x_{t-2} + e_t
+    double innovation_sd = 0;  // of e_t
     double stationary_sd() const;
   };
   static const std::array<std::string, kComponents>& component_names();
@@ -54,7 +54,7 @@ class HeadMotionModel {
   // `count` offsets at `rate` (interpolated from the model's own rate), the same for the same seed.
   std::vector<HeadOffset> sample(std::size_t count, FrameRate rate, std::uint64_t seed) const;
 
-  void save(const std::filesystem::path& path) const;  // atomically
+  void save(const std::filesystem::path& path) const;              // atomically
   static HeadMotionModel load(const std::filesystem::path& path);  // Error naming the file
 };
 

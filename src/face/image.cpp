@@ -86,7 +86,8 @@ void write_png(const std::filesystem::path& path, const ImageView& image) {
   put_chunk(png, "IHDR", header);
   put_chunk(png, "IDAT", packed);
   put_chunk(png, "IEND", {});
-  write_atomically(path, [&](std::ostream& out) { out.write(png.data(), std::streamsize(png.size())); }, true);
+  write_atomically(
+      path, [&](std::ostream& out) { out.write(png.data(), std::streamsize(png.size())); }, true);
 }
 
 }  // namespace lipmotion::face

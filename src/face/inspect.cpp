@@ -87,8 +87,8 @@ void write_preview_sheet(const PreviewRequest& request) {
     paste(reconstruction.view(), w, y, sheet);
     RgbImage marked = RgbImage::copy_of(original);
     // Green where the face was found in this frame, red where the track only holds a lost face.
-    const std::array<std::uint8_t, 3> colour = pose.found ? std::array<std::uint8_t, 3>{0, 255, 0}
-                                                          : std::array<std::uint8_t, 3>{255, 0, 0};
+    const std::array<std::uint8_t, 3> colour =
+        pose.found ? std::array<std::uint8_t, 3>{0, 255, 0} : std::array<std::uint8_t, 3>{255, 0, 0};
     const Points& points = renderer.last_points();
     for (Eigen::Index i = 0; i < points.rows(); ++i) mark_point(marked, points(i, 0), points(i, 1), 1, colour);
     paste(marked.view(), 2 * w, y, sheet);

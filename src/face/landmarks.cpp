@@ -29,8 +29,8 @@ PointScheme scheme_for_point_count(int count) {
 Points select_scheme_points(const Points& shape, PointScheme scheme) {
   if (shape.rows() == point_count(scheme)) return shape;
   if (shape.rows() != kIbugPointCount)
-    throw Error(fmt::format("cannot take the {}-point scheme from a {}-point shape", point_count(scheme),
-                            shape.rows()));
+    throw Error(
+        fmt::format("cannot take the {}-point scheme from a {}-point shape", point_count(scheme), shape.rows()));
   Points out(kPaperPointIndices.size(), 2);
   for (std::size_t i = 0; i < kPaperPointIndices.size(); ++i) out.row(i) = shape.row(kPaperPointIndices[i]);
   return out;
@@ -97,8 +97,10 @@ void write_landmarks_csv(const std::filesystem::path& path, const LandmarkTrack&
       out << frame << fmt::format(",{:.3f}", track.fps.frame_time(static_cast<std::int64_t>(frame)));
       const auto& points = track.frames[frame];
       for (Eigen::Index i = 0; i < count; ++i) {
-        if (points) out << fmt::format(",{:.2f},{:.2f}", (*points)(i, 0), (*points)(i, 1));
-        else out << ",,";
+        if (points)
+          out << fmt::format(",{:.2f},{:.2f}", (*points)(i, 0), (*points)(i, 1));
+        else
+          out << ",,";
       }
       out << '\n';
     }
@@ -127,7 +129,9 @@ LandmarkTrack read_landmarks_csv(const std::filesystem::path& path, FrameRate fp
       continue;
     }
     if (fields.size() != columns)
-      throw Error(fmt::format("landmarks row {} has {} fields, the header {}", track.frames.size(), fields.size(), columns), path);
+      throw Error(
+          fmt::format("landmarks row {} has {} fields, the header {}", track.frames.size(), fields.size(), columns),
+          path);
     const std::size_t n = (columns - 2) / 2;
     if (n == 0 || trim(fields[2]).empty()) {
       track.frames.emplace_back();
@@ -136,7 +140,8 @@ LandmarkTrack read_landmarks_csv(const std::filesystem::path& path, FrameRate fp
     Points p(n, 2);
     for (std::size_t i = 0; i < 2 * n; ++i) {
       const auto value = parse_number(fields[2 + i]);
-      if (!value) throw Error(fmt::format("bad number '{}' in landmarks row {}", fields[2 + i], track.frames.size()), path);
+      if (!value)
+        throw Error(fmt::format("bad number '{}' in landmarks row {}", fields[2 + i], track.frames.size()), path);
       p.data()[i] = *value;
     }
     track.frames.emplace_back(std::move(p));

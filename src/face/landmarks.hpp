@@ -24,11 +24,10 @@ inline Eigen::Map<const Eigen::VectorXd> as_vector(const Points& p) { return {p.
 Points points_from_vector(const Eigen::VectorXd& v);
 
 // The paper's "eyes, mouth and jaw-line" points, as indices into iBUG 68 (docs/FORMATS.md, "Landmarks").
-inline constexpr std::array<int, 23> kPaperPointIndices = {
-    36, 39, 42, 45,                  // eye corners
-    48, 50, 51, 52, 54, 56, 57, 58,  // outer lip
-    62, 66,                          // inner lip
-    4,  5,  6,  7,  8,  9,  10, 11, 12};  // jaw line
+inline constexpr std::array<int, 23> kPaperPointIndices = {36, 39, 42, 45,                       // eye corners
+                                                           48, 50, 51, 52, 54, 56, 57, 58,       // outer lip
+                                                           62, 66,                               // inner lip
+                                                           4,  5,  6,  7,  8,  9,  10, 11, 12};  // jaw line
 inline constexpr int kIbugPointCount = 68;
 
 // Which points a model uses: the paper's 23 or all 68.

@@ -19,9 +19,9 @@ struct Pca {
 };
 
 struct PcaLimits {
-  Eigen::Index max_modes = 0;        // 0: no limit
-  double variance_fraction = 1.0;    // keep the fewest modes that explain this much
-  bool centre = true;                // subtract the sample mean (false: the data are already centred)
+  Eigen::Index max_modes = 0;      // 0: no limit
+  double variance_fraction = 1.0;  // keep the fewest modes that explain this much
+  bool centre = true;              // subtract the sample mean (false: the data are already centred)
 };
 
 // `samples` has one sample per row. When there are fewer samples than dimensions, the modes come

@@ -17,7 +17,9 @@ struct Similarity {
   double ty = 0.0;
 
   Points apply(const Points& p) const;
-  Eigen::Vector2d apply(const Eigen::Vector2d& p) const { return {a * p.x() - b * p.y() + tx, b * p.x() + a * p.y() + ty}; }
+  Eigen::Vector2d apply(const Eigen::Vector2d& p) const {
+    return {a * p.x() - b * p.y() + tx, b * p.x() + a * p.y() + ty};
+  }
   Similarity inverse() const;
   Similarity then(const Similarity& next) const;  // next ∘ this
   double scale() const;
@@ -29,8 +31,8 @@ struct Similarity {
 Similarity fit_similarity(const Points& from, const Points& to);
 
 struct ProcrustesResult {
-  Points mean;                  // centred, unit norm (the sum of squared coordinates is 1)
-  std::vector<Points> aligned;  // each shape aligned to the mean and projected into its tangent space
+  Points mean;                    // centred, unit norm (the sum of squared coordinates is 1)
+  std::vector<Points> aligned;    // each shape aligned to the mean and projected into its tangent space
   std::vector<Similarity> poses;  // maps the mean frame to each original shape (the inverse alignment)
 };
 

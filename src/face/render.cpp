@@ -97,7 +97,8 @@ std::vector<std::pair<int, int>> rim_sources(const AamModel& model, const std::v
     const Eigen::Vector2d p(warp.pixel_x(k), warp.pixel_y(k));
     const double d = distance_to_segments(p, jaw_side, nearest);
     if (d >= width) continue;
-    const Eigen::Vector2d inward = d > 1e-9 ? Eigen::Vector2d((p - nearest) / d) : Eigen::Vector2d((centre - p).normalized());
+    const Eigen::Vector2d inward =
+        d > 1e-9 ? Eigen::Vector2d((p - nearest) / d) : Eigen::Vector2d((centre - p).normalized());
     for (double step = width - d; step < 3 * width; step += 0.5) {
       const Eigen::Vector2d s = p + step * inward;
       const int x = int(std::lround(s.x())), y = int(std::lround(s.y()));
@@ -132,9 +133,11 @@ FaceRenderer::FaceRenderer(const AamModel& model, bool blend_edge)
   if (blend_edge_) rim_sources_ = rim_sources(model, outline_, kRimFraction * model.warp().width());
 }
 
-void FaceRenderer::draw(const Eigen::VectorXd& combined, const Similarity& pose, double gain, double bias, RgbImage& target) {
+void FaceRenderer::draw(const Eigen::VectorXd& combined, const Similarity& pose, double gain, double bias,
+                        RgbImage& target) {
   if (combined.size() != model_.parameter_count())
-    throw Error(fmt::format("the track has {} parameters per frame, the face model {}", combined.size(), model_.parameter_count()));
+    throw Error(fmt::format("the track has {} parameters per frame, the face model {}", combined.size(),
+                            model_.parameter_count()));
   model_.texture_of(combined, texture_.data());
   texture_.array() = texture_.array() * float(gain) + float(bias);
   points_ = model_.image_points(model_.shape_params_of(combined), pose);
@@ -155,7 +158,8 @@ FaceRenderer::Box FaceRenderer::box_around_outline(const RgbImage& target) const
   }
   const double margin = kFeatherPixels + 2;
   return {std::max(0, int(std::floor(x0 - margin))), std::max(0, int(std::floor(y0 - margin))),
-          std::min(target.width - 1, int(std::ceil(x1 + margin))), std::min(target.height - 1, int(std::ceil(y1 + margin)))};
+          std::min(target.width - 1, int(std::ceil(x1 + margin))),
+          std::min(target.height - 1, int(std::ceil(y1 + margin)))};
 }
 
 void FaceRenderer::draw_rim_nearest_target(const Box& box, RgbImage& target) {
@@ -227,7 +231,8 @@ RenderReport render_to_file(const RenderRequest& request) {
   check_made_for(track, model, request.model, request.track);
   if (track.dim() != model.parameter_count())
     throw Error(fmt::format("has {} parameters per frame but the face model {} has {}", track.dim(),
-                            request.model.filename().string(), model.parameter_count()), request.track);
+                            request.model.filename().string(), model.parameter_count()),
+                request.track);
 
   RenderReport report;
   std::vector<FramePose> poses;

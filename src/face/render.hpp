@@ -54,7 +54,7 @@ class FaceRenderer {
   PiecewiseAffineWarp::DrawBuffer buffer_;
   bool blend_edge_;
   std::vector<int> outline_;
-  std::vector<std::pair<int, int>> rim_sources_;  // (rim texture pixel, the pixel inside it that it copies)
+  std::vector<std::pair<int, int>> rim_sources_;   // (rim texture pixel, the pixel inside it that it copies)
   std::vector<std::uint8_t> under_, as_modelled_;  // the box's pixels before drawing, and as modelled
 };
 
@@ -67,7 +67,7 @@ struct RenderRequest {
   std::filesystem::path audio;       // optional media whose sound to mux
   std::filesystem::path pose;        // optional pose sidecar (from `aam track`)
   VideoWriterOptions video;
-  TrackOptions background_fit;       // to find the face in the background when no pose is given
+  TrackOptions background_fit;                       // to find the face in the background when no pose is given
   double max_duration = kDefaultMaxDurationSeconds;  // longest track rendered: a bound on the video's size
 };
 

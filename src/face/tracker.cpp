@@ -29,7 +29,8 @@ FaceTracker::FaceTracker(const AamModel& model, const TrackOptions& options)
       landmarker_(options.predictor, options.detect_size),
       fitter_(model, options.fit) {}
 
-FaceTrack track_video(const fs::path& video, const AamModel& model, const TrackOptions& options, const Alignment* alignment) {
+FaceTrack track_video(const fs::path& video, const AamModel& model, const TrackOptions& options,
+                      const Alignment* alignment) {
   FaceTracker tracker(model, options);
   FaceTrack result = tracker.track(video, alignment);
   if (!result.face_found()) throw Error("no face found in any frame", video);
@@ -67,7 +68,8 @@ FaceTrack FaceTracker::track(const fs::path& video, const Alignment* alignment) 
     return fit;
   };
 
-  Progress progress("tracking " + video.filename().string(), std::size_t(std::max<std::int64_t>(1, decoder.frame_count_estimate())));
+  Progress progress("tracking " + video.filename().string(),
+                    std::size_t(std::max<std::int64_t>(1, decoder.frame_count_estimate())));
   while (decoder.next_frame(frame)) {
     progress.advance();
     const ImageView image = view_of(frame);
@@ -101,8 +103,8 @@ FaceTrack FaceTracker::track(const fs::path& video, const Alignment* alignment) 
   std::size_t first = 0;
   while (first < result.poses.size() && !result.poses[first].found) ++first;
   const FramePose held = first < result.poses.size()
-                             ? FramePose{false, result.poses[first].pose, result.poses[first].gain, result.poses[first].bias,
-                                         result.poses[first].residual}
+                             ? FramePose{false, result.poses[first].pose, result.poses[first].gain,
+                                         result.poses[first].bias, result.poses[first].residual}
                              : FramePose{false, model.mean_frame_pose, model.mean_gain, model.mean_bias, 0};
   const Eigen::VectorXd held_features =
       first < features.size() ? features[first] : Eigen::VectorXd::Zero(model.parameter_count());
@@ -113,8 +115,8 @@ FaceTrack FaceTracker::track(const fs::path& video, const Alignment* alignment) 
   const std::size_t frames = features.size();
   result.track.features.resize(Eigen::Index(frames), model.parameter_count());
   for (std::size_t f = 0; f < frames; ++f) result.track.features.row(Eigen::Index(f)) = features[f].transpose();
-  result.track.phones = alignment ? label_frames(alignment->phones, result.track.fps, frames)
-                                  : std::vector<PhoneId>(frames, kNoPhone);
+  result.track.phones =
+      alignment ? label_frames(alignment->phones, result.track.fps, frames) : std::vector<PhoneId>(frames, kNoPhone);
   return result;
 }
 
@@ -160,8 +162,10 @@ std::vector<FramePose> read_poses(const fs::path& path) {
       if (!value) throw Error(fmt::format("line {}: expected 10 numbers", line_number), path);
       v[i] = *value;
     }
-    if (std::size_t(v[0]) != poses.size()) throw Error(fmt::format("line {}: frames must count 0, 1, 2 …", line_number), path);
-    if (!(v[3] > 0) || !(v[7] > 0)) throw Error(fmt::format("line {}: scale and gain must be positive", line_number), path);
+    if (std::size_t(v[0]) != poses.size())
+      throw Error(fmt::format("line {}: frames must count 0, 1, 2 …", line_number), path);
+    if (!(v[3] > 0) || !(v[7] > 0))
+      throw Error(fmt::format("line {}: scale and gain must be positive", line_number), path);
     poses.push_back({v[2] != 0, Similarity::from_pose(v[3], v[4], v[5], v[6]), v[7], v[8], v[9]});
   }
   if (poses.empty()) throw Error("no frames in this pose file", path);

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/LU>
 #include <fmt/format.h>
+#include <Eigen/LU>
 
 #include "core/error.hpp"
 
@@ -49,8 +49,10 @@ PiecewiseAffineWarp::PiecewiseAffineWarp(Points reference, std::vector<Triangle>
                           c = reference_.row(tri[2]).transpose();
     const double area = signed_double_area(a, b, c);
     if (std::abs(area) < 1e-9) throw Error("the reference mesh has a degenerate triangle");
-    const int x0 = int(std::floor(std::min({a.x(), b.x(), c.x()}))), x1 = int(std::ceil(std::max({a.x(), b.x(), c.x()})));
-    const int y0 = int(std::floor(std::min({a.y(), b.y(), c.y()}))), y1 = int(std::ceil(std::max({a.y(), b.y(), c.y()})));
+    const int x0 = int(std::floor(std::min({a.x(), b.x(), c.x()}))),
+              x1 = int(std::ceil(std::max({a.x(), b.x(), c.x()})));
+    const int y0 = int(std::floor(std::min({a.y(), b.y(), c.y()}))),
+              y1 = int(std::ceil(std::max({a.y(), b.y(), c.y()})));
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const Eigen::Vector2d p(x, y);

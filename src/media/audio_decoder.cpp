@@ -52,17 +52,16 @@ ResamplerPtr make_resampler(const AVFrame& frame, int rate, const fs::path& path
 }
 
 // Resamples `frame` (or flushes the resampler's tail when null) onto the end of `samples`.
-void append_resampled(SwrContext* resampler, const AVFrame* frame, std::vector<float>& samples,
-                      const fs::path& path) {
+void append_resampled(SwrContext* resampler, const AVFrame* frame, std::vector<float>& samples, const fs::path& path) {
   const int input_count = frame ? frame->nb_samples : 0;
   const int capacity = swr_get_out_samples(resampler, input_count);
   if (capacity <= 0) return;
   const std::size_t old_size = samples.size();
   samples.resize(old_size + static_cast<std::size_t>(capacity));
   auto* output = reinterpret_cast<std::uint8_t*>(samples.data() + old_size);
-  const int produced = swr_convert(resampler, &output, capacity,
-                                   frame ? const_cast<const std::uint8_t**>(frame->extended_data) : nullptr,
-                                   input_count);
+  const int produced =
+      swr_convert(resampler, &output, capacity,
+                  frame ? const_cast<const std::uint8_t**>(frame->extended_data) : nullptr, input_count);
   if (produced < 0) throw Error("resampling failed (" + ffmpeg_error_text(produced) + ")", path);
   samples.resize(old_size + static_cast<std::size_t>(produced));
 }

@@ -13,10 +13,10 @@ struct AudioClip {
   // 16-bit PCM file of this audio would hold, stored as float. HTK reads 16-bit integers, so the
   // MFCC defined on these values is HTK's whatever the file's own sample format.
   std::vector<float> samples;
-  int sample_rate = 16000;       // of `samples`
-  int source_sample_rate = 0;    // of the file's stream
-  int source_channels = 0;       // averaged into the one channel
-  double start_time = 0.0;       // seconds from the file's start to the first sample
+  int sample_rate = 16000;     // of `samples`
+  int source_sample_rate = 0;  // of the file's stream
+  int source_channels = 0;     // averaged into the one channel
+  double start_time = 0.0;     // seconds from the file's start to the first sample
 
   std::size_t size() const { return samples.size(); }
   double duration() const { return static_cast<double>(samples.size()) / sample_rate; }

@@ -24,7 +24,8 @@ std::string sha256_of_file(const std::filesystem::path& path) {
   std::array<char, 1 << 16> buffer{};
   while (in) {
     in.read(buffer.data(), buffer.size());
-    av_sha_update(sha.get(), reinterpret_cast<const std::uint8_t*>(buffer.data()), static_cast<std::size_t>(in.gcount()));
+    av_sha_update(sha.get(), reinterpret_cast<const std::uint8_t*>(buffer.data()),
+                  static_cast<std::size_t>(in.gcount()));
   }
   if (in.bad()) throw Error("read error", path);
   std::array<std::uint8_t, 32> digest{};

@@ -66,8 +66,7 @@ StreamDecoder::StreamDecoder(const fs::path& path, AVMediaType type, Damage dama
   if (damage == Damage::report) codec_->err_recognition |= AV_EF_EXPLODE;
   status = avcodec_open2(codec_.get(), decoder, nullptr);
   if (status < 0) {
-    throw Error(std::string("cannot open the ") + stream_kind(type) + " decoder (" +
-                    ffmpeg_error_text(status) + ")",
+    throw Error(std::string("cannot open the ") + stream_kind(type) + " decoder (" + ffmpeg_error_text(status) + ")",
                 path);
   }
   packet_.reset(av_packet_alloc());
@@ -131,7 +130,8 @@ double StreamDecoder::seconds_from_start(std::int64_t timestamp) const {
 }
 
 double StreamDecoder::declared_duration() const {
-  if (stream()->duration != AV_NOPTS_VALUE) return static_cast<double>(stream()->duration) * av_q2d(stream()->time_base);
+  if (stream()->duration != AV_NOPTS_VALUE)
+    return static_cast<double>(stream()->duration) * av_q2d(stream()->time_base);
   if (format_->duration != AV_NOPTS_VALUE) return static_cast<double>(format_->duration) / AV_TIME_BASE;
   return -1.0;
 }

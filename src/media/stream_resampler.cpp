@@ -19,7 +19,8 @@ void StreamResampler::Deleter::operator()(SwrContext* context) const { swr_free(
 
 StreamResampler::StreamResampler(int input_rate, int output_rate) {
   for (const int rate : {input_rate, output_rate})
-    if (rate < 1000 || rate > 768000) throw Error("cannot resample at " + std::to_string(rate) + " Hz (1000 to 768000 Hz)");
+    if (rate < 1000 || rate > 768000)
+      throw Error("cannot resample at " + std::to_string(rate) + " Hz (1000 to 768000 Hz)");
   AVChannelLayout mono = AV_CHANNEL_LAYOUT_MONO;  // not const: FFmpeg 5.1 takes a mutable pointer
   SwrContext* raw = nullptr;
   int status = swr_alloc_set_opts2(&raw, &mono, AV_SAMPLE_FMT_FLT, output_rate, &mono, AV_SAMPLE_FMT_FLT, input_rate, 0,

@@ -27,8 +27,8 @@ bool usable(AVRational rate) { return rate.num > 0 && rate.den > 0; }
 // angles round to the nearest.
 int quarter_turns_to_display(const AVStream& stream) {
   std::size_t size = 0;  // FFmpeg 5.1's API (Debian 12); 7.0 moved it to codecpar->coded_side_data
-  const auto* matrix = reinterpret_cast<const std::int32_t*>(
-      av_stream_get_side_data(&stream, AV_PKT_DATA_DISPLAYMATRIX, &size));
+  const auto* matrix =
+      reinterpret_cast<const std::int32_t*>(av_stream_get_side_data(&stream, AV_PKT_DATA_DISPLAYMATRIX, &size));
   if (matrix == nullptr || size < 9 * sizeof(std::int32_t)) return 0;
   // av_display_rotation_get() measures counterclockwise.
   const double counterclockwise = av_display_rotation_get(matrix);
@@ -111,11 +111,11 @@ bool VideoDecoder::Impl::decode_ahead() {
     first_timestamp = timestamp;
     first_time = decoder.seconds_from_start(timestamp);
   }
-  ahead_slot = timestamp == AV_NOPTS_VALUE || first_timestamp == AV_NOPTS_VALUE
-                   ? ahead_slot + 1
-                   : av_rescale_q_rnd(timestamp - first_timestamp, decoder.stream()->time_base,
-                                      AVRational{static_cast<int>(rate.den), static_cast<int>(rate.num)},
-                                      AV_ROUND_NEAR_INF);
+  ahead_slot =
+      timestamp == AV_NOPTS_VALUE || first_timestamp == AV_NOPTS_VALUE
+          ? ahead_slot + 1
+          : av_rescale_q_rnd(timestamp - first_timestamp, decoder.stream()->time_base,
+                             AVRational{static_cast<int>(rate.den), static_cast<int>(rate.num)}, AV_ROUND_NEAR_INF);
   return true;
 }
 

@@ -119,10 +119,15 @@ struct VideoWriter::Impl {
         const float v = i < count ? std::clamp(in[i] / 32768.0f, -1.0f, 1.0f) : 0.0f;
         switch (audio->sample_fmt) {
           case AV_SAMPLE_FMT_FLTP:
-          case AV_SAMPLE_FMT_FLT: reinterpret_cast<float*>(f->data[0])[i] = v; break;
+          case AV_SAMPLE_FMT_FLT:
+            reinterpret_cast<float*>(f->data[0])[i] = v;
+            break;
           case AV_SAMPLE_FMT_S16P:
-          case AV_SAMPLE_FMT_S16: reinterpret_cast<std::int16_t*>(f->data[0])[i] = std::int16_t(v * 32767.0f); break;
-          default: throw Error("the audio encoder wants an unsupported sample format", target);
+          case AV_SAMPLE_FMT_S16:
+            reinterpret_cast<std::int16_t*>(f->data[0])[i] = std::int16_t(v * 32767.0f);
+            break;
+          default:
+            throw Error("the audio encoder wants an unsupported sample format", target);
         }
       }
       f->pts = std::int64_t(samples_sent);

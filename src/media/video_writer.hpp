@@ -15,8 +15,8 @@
 namespace lipmotion {
 
 struct VideoWriterOptions {
-  int crf = 18;                      // x264 constant rate factor: lower is better (0 = lossless)
-  std::string preset = "veryfast";   // x264 speed preset
+  int crf = 18;                     // x264 constant rate factor: lower is better (0 = lossless)
+  std::string preset = "veryfast";  // x264 speed preset
   void validate() const;
 };
 

@@ -23,8 +23,8 @@ struct WordInterval {
 };
 
 struct Alignment {
-  std::string audio;     // the media file it was made from, if known
-  double duration = 0.0;  // of the audio, seconds
+  std::string audio;                  // the media file it was made from, if known
+  double duration = 0.0;              // of the audio, seconds
   std::vector<WordInterval> words;    // spoken words only, in order
   std::vector<PhoneInterval> phones;  // the whole file without gaps, silences included
   // Average acoustic log-likelihood per frame, when an aligner made it (to spot bad alignments).

@@ -39,7 +39,8 @@ std::string text_of(const Json& object, const char* key, const std::string& wher
 
 const Json& array(const Json& object, const char* key, const std::string& where, const fs::path& file) {
   const Json& value = member(object, key, where, file);
-  if (!value.is_array()) throw Error(fmt::format("{}{}: expected an array", where.empty() ? "" : where + ".", key), file);
+  if (!value.is_array())
+    throw Error(fmt::format("{}{}: expected an array", where.empty() ? "" : where + ".", key), file);
   return value;
 }
 
@@ -105,7 +106,8 @@ Alignment read_json(std::string_view text, const fs::path& file) {
     word.start = number(words[i], "start", at, file);
     word.end = number(words[i], "end", at, file);
     checker.check(word.start, word.end, at);
-    if (words[i].contains("phones")) word.phones = read_phones(array(words[i], "phones", at, file), at + ".phones", file);
+    if (words[i].contains("phones"))
+      word.phones = read_phones(array(words[i], "phones", at, file), at + ".phones", file);
     for (std::size_t k = 0; k < word.phones.size(); ++k) {
       if (!phone_within(word.phones[k], word))
         throw Error(fmt::format("{}.phones[{}]: phone lies outside its word", at, k), file);
@@ -122,7 +124,8 @@ void write_json(std::ostream& out, const Alignment& alignment) {
   root["duration"] = alignment.duration;
   nlohmann::ordered_json words = nlohmann::ordered_json::array();
   for (const WordInterval& w : alignment.words)
-    words.push_back(nlohmann::ordered_json{{"word", w.word}, {"start", w.start}, {"end", w.end}, {"phones", phones_json(w.phones)}});
+    words.push_back(nlohmann::ordered_json{
+        {"word", w.word}, {"start", w.start}, {"end", w.end}, {"phones", phones_json(w.phones)}});
   root["words"] = std::move(words);
   root["phones"] = phones_json(alignment.phones);
   if (alignment.score) root["score"] = *alignment.score;

@@ -63,11 +63,11 @@ constexpr std::array<Entry, kPhoneCount> kTable = {{
 
 // In dependency order: OY's first part is OW.
 constexpr std::array<std::array<PhoneId, 3>, 5> kDiphthongs = {{
-    {4, 0, 33},   // AW: AA UW
-    {5, 0, 17},   // AY: AA IY
-    {12, 10, 17}, // EY: EH IY
-    {24, 3, 33},  // OW: AO UW
-    {25, 24, 17}, // OY: OW IY
+    {4, 0, 33},    // AW: AA UW
+    {5, 0, 17},    // AY: AA IY
+    {12, 10, 17},  // EY: EH IY
+    {24, 3, 33},   // OW: AO UW
+    {25, 24, 17},  // OY: OW IY
 }};
 
 Articulation mean(const Articulation& a, const Articulation& b) {
@@ -89,8 +89,10 @@ PhoneArticulations build_table() {
 
 // Per Place, in its order: where the constriction is on the scale above, and how far the jaw
 // and lips open for a closure there (the table's B, D, G, HH).
-constexpr std::array<double, 14> kPlaceValue = {0.0, 0.1, 0.2, 0.3, 0.4, 0.4, 0.45, 0.5, 0.5, 0.7, 0.7, 0.85, 0.95, 1.0};
-constexpr std::array<double, 14> kClosureOpenness = {0.0, 0.1, 0.15, 0.15, 0.15, 0.15, 0.15, 0.2, 0.15, 0.15, 0.2, 0.2, 0.4, 0.65};
+constexpr std::array<double, 14> kPlaceValue = {0.0, 0.1, 0.2, 0.3, 0.4,  0.4,  0.45,
+                                                0.5, 0.5, 0.7, 0.7, 0.85, 0.95, 1.0};
+constexpr std::array<double, 14> kClosureOpenness = {0.0, 0.1,  0.15, 0.15, 0.15, 0.15, 0.15,
+                                                     0.2, 0.15, 0.15, 0.2,  0.2,  0.4,  0.65};
 
 // Per Height, in its order: the table's IY, IH, (EY's parts' span), EH, AE, AA; lips protrude
 // less as the jaw opens (UW, UH, OW, AO).
@@ -125,16 +127,20 @@ double consonant_stricture(Place place, Manner manner) {
   if (place == Place::glottal && manner != Manner::stop) return 0.85;  // the tract is open: the table's HH
   switch (manner) {
     case Manner::stop:
-    case Manner::nasal: return 0.0;
-    case Manner::affricate: return 0.2;
+    case Manner::nasal:
+      return 0.0;
+    case Manner::affricate:
+      return 0.2;
     case Manner::fricative:
-    case Manner::lateral_fricative: return 0.4;
+    case Manner::lateral_fricative:
+      return 0.4;
     // A tap's one contact and a trill's beats are too brief for the face: between them the
     // tract is open as for an approximant.
     case Manner::tap:
     case Manner::trill:
     case Manner::approximant:
-    case Manner::lateral: return 0.7;
+    case Manner::lateral:
+      return 0.7;
   }
   return 0.0;
 }
@@ -178,8 +184,8 @@ std::array<bool, kPhoneCount> all_phones() {
   return all;
 }
 
-std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds, const std::array<bool, kPhoneCount>& available,
-                                    const PhoneArticulations& table) {
+std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds,
+                                    const std::array<bool, kPhoneCount>& available, const PhoneArticulations& table) {
   const auto is_vowel = [](const Articulation& a) { return a.stricture == 1.0 && !a.silent; };
   std::array<bool, kPhoneCount> speech = available;
   speech[kSilence] = speech[kBreath] = false;
@@ -221,7 +227,9 @@ const PhoneArticulations& phone_articulations() {
   return table;
 }
 
-const Articulation& articulation(PhoneId phone) { return phone_articulations()[phone < kPhoneCount ? phone : kSilence]; }
+const Articulation& articulation(PhoneId phone) {
+  return phone_articulations()[phone < kPhoneCount ? phone : kSilence];
+}
 
 double articulatory_distance(const Articulation& a, const Articulation& b) {
   const auto differ = [](bool x, bool y) { return x != y ? 1.0 : 0.0; };

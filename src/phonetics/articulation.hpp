@@ -60,10 +60,20 @@ std::optional<std::pair<PhoneId, PhoneId>> diphthong_parts(PhoneId phone);
 // phoneme the 41 lack (a French front rounded vowel, a Polish alveolo-palatal) finds its
 // nearest phones.
 enum class Place {
-  bilabial, labiodental, dental, alveolar, postalveolar, retroflex, alveolopalatal, palatal,
+  bilabial,
+  labiodental,
+  dental,
+  alveolar,
+  postalveolar,
+  retroflex,
+  alveolopalatal,
+  palatal,
   labial_palatal,  // the glide of French "huit"
   labial_velar,    // w
-  velar, uvular, pharyngeal, glottal
+  velar,
+  uvular,
+  pharyngeal,
+  glottal
 };
 enum class Manner { stop, nasal, affricate, fricative, approximant, lateral, lateral_fricative, tap, trill };
 enum class Height { close, near_close, close_mid, mid, open_mid, near_open, open };
@@ -81,7 +91,8 @@ Articulation vowel(Height height, Backness backness, bool rounded);
 // the cost of a phone's movement is counted (kPhoneChangeCost). Repeats of a phone merge (a
 // long vowel written twice). Each phone as `table` has it. Empty for no sounds, or no speech
 // phone available.
-std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds, const std::array<bool, kPhoneCount>& available,
+std::vector<PhoneId> nearest_phones(std::span<const Articulation> sounds,
+                                    const std::array<bool, kPhoneCount>& available,
                                     const PhoneArticulations& table = phone_articulations());
 
 // Every phone available.

@@ -19,8 +19,7 @@ std::size_t frame_count_for(double duration, FrameRate fps) {
   return static_cast<std::size_t>(fps.frames_in(duration));
 }
 
-std::vector<PhoneId> label_frames(const std::vector<PhoneInterval>& phones, FrameRate fps,
-                                  std::size_t frame_count) {
+std::vector<PhoneId> label_frames(const std::vector<PhoneInterval>& phones, FrameRate fps, std::size_t frame_count) {
   std::vector<PhoneId> labels(frame_count, kNoPhone);
   std::size_t first = 0;  // first phone that may still overlap the current frame
   for (std::size_t k = 0; k < frame_count; ++k) {

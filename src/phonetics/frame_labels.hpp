@@ -23,8 +23,7 @@ std::size_t frame_count_for(double duration, FrameRate fps);
 // Uncovered time does not vote: a frame partly covered takes the best covering phone, and only
 // a frame no phone touches at all (e.g. beyond the alignment's end, or inside a GRID word, which
 // has no phone level) is kNoPhone, written "-".
-std::vector<PhoneId> label_frames(const std::vector<PhoneInterval>& phones, FrameRate fps,
-                                  std::size_t frame_count);
+std::vector<PhoneId> label_frames(const std::vector<PhoneInterval>& phones, FrameRate fps, std::size_t frame_count);
 // The frames that start within the alignment's duration, labelled as above.
 std::vector<PhoneId> label_frames(const Alignment& alignment, FrameRate fps);
 

@@ -23,9 +23,9 @@ Alignment read_grid_align(std::string_view text, const fs::path& file) {
     const auto start = parse_integer(fields[0]);
     const auto end = parse_integer(fields[1]);
     if (!start || !end)
-      throw Error(lines.at("times must be integers in 1/25000 s, got '" + shorten(fields[0]) + " " +
-                           shorten(fields[1]) + "'"),
-                  file);
+      throw Error(
+          lines.at("times must be integers in 1/25000 s, got '" + shorten(fields[0]) + " " + shorten(fields[1]) + "'"),
+          file);
     const double start_s = static_cast<double>(*start) / kGridUnitsPerSecond;
     const double end_s = static_cast<double>(*end) / kGridUnitsPerSecond;
     checker.check(start_s, end_s, lines.where());

@@ -33,7 +33,8 @@ Alignment read_htk_lab(std::string_view text, const fs::path& file) {
   while (lines.next(line)) {
     const auto fields = split_whitespace(line);
     if (fields.empty()) continue;
-    if (fields[0] == "///") throw Error(lines.at("multiple alternative transcriptions ('///') are not supported"), file);
+    if (fields[0] == "///")
+      throw Error(lines.at("multiple alternative transcriptions ('///') are not supported"), file);
     if (fields.size() < 3) {
       if (!parse_integer(fields[0]))
         throw Error(lines.at("a label without times: an alignment needs 'start end PHONE' (times in 100 ns)"), file);
@@ -62,7 +63,8 @@ Alignment read_htk_lab(std::string_view text, const fs::path& file) {
     alignment.phones.push_back(interval);
 
     if (word_label || interval.phone == kSilence) close_word();
-    if (word_label && !is_silence_word(*word_label)) word = WordInterval{std::string(*word_label), interval.start, interval.end, {}};
+    if (word_label && !is_silence_word(*word_label))
+      word = WordInterval{std::string(*word_label), interval.start, interval.end, {}};
     if (word && interval.phone != kSilence) word->phones.push_back(interval);
   }
   close_word();

@@ -17,8 +17,7 @@ namespace fs = std::filesystem;
 namespace label_formats {
 
 void IntervalChecker::check(double start, double end, const std::string& where) {
-  if (!std::isfinite(start) || !std::isfinite(end))
-    throw Error(where + ": time is not a finite number", file_);
+  if (!std::isfinite(start) || !std::isfinite(end)) throw Error(where + ": time is not a finite number", file_);
   if (start < 0.0) throw Error(fmt::format("{}: negative start time {}", where, start), file_);
   if (end > kLatestTime) throw Error(fmt::format("{}: time {} s is beyond any recording", where, end), file_);
   if (!(end > start))
@@ -40,7 +39,8 @@ void finish(Alignment& alignment, const fs::path& file) {
   if (alignment.duration > kLatestTime)
     throw Error(fmt::format("duration {} s is beyond any recording", alignment.duration), file);
   if (alignment.duration < last - kTimeTolerance)
-    throw Error(fmt::format("duration {} is shorter than the intervals (they end at {})", alignment.duration, last), file);
+    throw Error(fmt::format("duration {} is shorter than the intervals (they end at {})", alignment.duration, last),
+                file);
 }
 
 bool is_silence_word(std::string_view word) {
@@ -66,10 +66,14 @@ namespace {
 
 Alignment parse_alignment(const std::string& text, AlignmentFormat format, const fs::path& file) {
   switch (format) {
-    case AlignmentFormat::json: return label_formats::read_json(text, file);
-    case AlignmentFormat::htk_lab: return label_formats::read_htk_lab(text, file);
-    case AlignmentFormat::textgrid: return label_formats::read_textgrid(text, file);
-    case AlignmentFormat::grid_align: return label_formats::read_grid_align(text, file);
+    case AlignmentFormat::json:
+      return label_formats::read_json(text, file);
+    case AlignmentFormat::htk_lab:
+      return label_formats::read_htk_lab(text, file);
+    case AlignmentFormat::textgrid:
+      return label_formats::read_textgrid(text, file);
+    case AlignmentFormat::grid_align:
+      return label_formats::read_grid_align(text, file);
   }
   throw Error("unsupported alignment format", file);
 }
@@ -82,18 +86,23 @@ Alignment read_alignment(const fs::path& file) {
   return reading(file, [&]() { return parse_alignment(read_text(file), *format, file); });
 }
 
-
-
 void write_alignment(const fs::path& file, const Alignment& alignment) {
   const auto format = alignment_format_for(file);
   if (!format || !can_write(*format))
     throw UsageError("cannot write alignments in this format (expected .json, .lab or .TextGrid)", file);
   write_atomically(file, [&](std::ostream& out) {
     switch (*format) {
-      case AlignmentFormat::json: label_formats::write_json(out, alignment); break;
-      case AlignmentFormat::htk_lab: label_formats::write_htk_lab(out, alignment); break;
-      case AlignmentFormat::textgrid: label_formats::write_textgrid(out, alignment); break;
-      case AlignmentFormat::grid_align: break;
+      case AlignmentFormat::json:
+        label_formats::write_json(out, alignment);
+        break;
+      case AlignmentFormat::htk_lab:
+        label_formats::write_htk_lab(out, alignment);
+        break;
+      case AlignmentFormat::textgrid:
+        label_formats::write_textgrid(out, alignment);
+        break;
+      case AlignmentFormat::grid_align:
+        break;
     }
   });
 }

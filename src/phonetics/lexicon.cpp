@@ -41,8 +41,8 @@ std::optional<PhoneId> dictionary_phone(std::string_view label) {
     t.fill(kNoPhone);
     for (std::size_t i = 0; i < kPhoneCount; ++i) {
       const std::string_view name = kPhoneNames[i];
-      t[static_cast<std::size_t>(name[0] - 'A') * 27 + (name.size() > 1 ? static_cast<std::size_t>(name[1] - 'A' + 1) : 0)] =
-          static_cast<PhoneId>(i);
+      t[static_cast<std::size_t>(name[0] - 'A') * 27 +
+        (name.size() > 1 ? static_cast<std::size_t>(name[1] - 'A' + 1) : 0)] = static_cast<PhoneId>(i);
     }
     return t;
   }();
@@ -50,7 +50,8 @@ std::optional<PhoneId> dictionary_phone(std::string_view label) {
   if (label.size() == 1 && capital(label[0])) {
     if (const PhoneId id = table[static_cast<std::size_t>(label[0] - 'A') * 27]; id != kNoPhone) return id;
   } else if (label.size() == 2 && capital(label[0]) && capital(label[1])) {
-    const PhoneId id = table[static_cast<std::size_t>(label[0] - 'A') * 27 + static_cast<std::size_t>(label[1] - 'A' + 1)];
+    const PhoneId id =
+        table[static_cast<std::size_t>(label[0] - 'A') * 27 + static_cast<std::size_t>(label[1] - 'A' + 1)];
     if (id != kNoPhone) return id;
   }
   const auto phone = find_phone(label);
@@ -61,9 +62,9 @@ std::optional<PhoneId> dictionary_phone(std::string_view label) {
 // --- numbers as words -------------------------------------------------------------------------
 
 constexpr std::array<std::string_view, 20> kSmall = {
-    "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
-    "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"};
-constexpr std::array<std::string_view, 10> kTens = {"", "", "twenty", "thirty", "forty",
+    "zero", "one",    "two",    "three",    "four",     "five",    "six",     "seven",     "eight",    "nine",
+    "ten",  "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"};
+constexpr std::array<std::string_view, 10> kTens = {"",      "",      "twenty",  "thirty", "forty",
                                                     "fifty", "sixty", "seventy", "eighty", "ninety"};
 constexpr std::array<std::string_view, 5> kScales = {"", "thousand", "million", "billion", "trillion"};
 
@@ -121,11 +122,16 @@ void normalize_token(std::string_view token, std::vector<std::string>& out) {
     const char c = token[i];
     const bool inner = i > 0 && i + 1 < token.size() && std::isdigit(static_cast<unsigned char>(token[i - 1])) &&
                        std::isdigit(static_cast<unsigned char>(token[i + 1]));
-    if (std::isdigit(static_cast<unsigned char>(c))) number += c;
-    else if (c == ',' && inner && point == std::string::npos) continue;
-    else if (c == '.' && inner && point == std::string::npos) point = number.size();
-    else if (std::ispunct(static_cast<unsigned char>(c)) && (i == 0 || i + 1 == token.size())) continue;
-    else numeric = false;
+    if (std::isdigit(static_cast<unsigned char>(c)))
+      number += c;
+    else if (c == ',' && inner && point == std::string::npos)
+      continue;
+    else if (c == '.' && inner && point == std::string::npos)
+      point = number.size();
+    else if (std::ispunct(static_cast<unsigned char>(c)) && (i == 0 || i + 1 == token.size()))
+      continue;
+    else
+      numeric = false;
   }
   if (numeric && !number.empty()) {
     const std::string_view digits(number);
@@ -233,14 +239,16 @@ std::vector<std::string> normalize_words(std::string_view text) {
 std::vector<std::string> unknown_words(const Lexicon& lexicon, const std::vector<std::string>& words) {
   std::vector<std::string> unknown;
   for (const std::string& word : words)
-    if (lexicon.find(word) == nullptr && std::find(unknown.begin(), unknown.end(), word) == unknown.end()) unknown.push_back(word);
+    if (lexicon.find(word) == nullptr && std::find(unknown.begin(), unknown.end(), word) == unknown.end())
+      unknown.push_back(word);
   return unknown;
 }
 
 void add_guesses(Lexicon& lexicon, const std::vector<std::string>& words, const PronunciationGuesser& guess) {
   for (const std::string& word : unknown_words(lexicon, words)) {
     Pronunciation phones = guess(word);
-    warn("'{}' is in no lexicon: guessed as {} (a --lexicon FILE entry overrides it)", word, format_pronunciation(phones));
+    warn("'{}' is in no lexicon: guessed as {} (a --lexicon FILE entry overrides it)", word,
+         format_pronunciation(phones));
     lexicon.add(word, std::move(phones));
   }
 }

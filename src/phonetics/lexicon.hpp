@@ -53,8 +53,7 @@ std::vector<std::string> normalize_words(std::string_view text);
 
 // The pronunciations of each word, in order. Throws Error("unknown words: foo, bar (add them
 // with --lexicon FILE)") naming every out-of-vocabulary word once, in order of appearance.
-std::vector<std::vector<Pronunciation>> pronounce(const Lexicon& lexicon,
-                                                  const std::vector<std::string>& words);
+std::vector<std::vector<Pronunciation>> pronounce(const Lexicon& lexicon, const std::vector<std::string>& words);
 
 // The words of `words` that the lexicon lacks, each once, in order of appearance.
 std::vector<std::string> unknown_words(const Lexicon& lexicon, const std::vector<std::string>& words);

@@ -14,9 +14,9 @@ namespace lipmotion {
 using PhoneId = std::uint8_t;
 
 inline constexpr std::array<std::string_view, 41> kPhoneNames = {
-    "AA", "AE", "AH", "AO", "AW", "AY", "B",  "CH", "D",  "DH", "EH", "ER", "EY", "F",
-    "G",  "HH", "IH", "IY", "JH", "K",  "L",  "M",  "N",  "NG", "OW", "OY", "P",  "R",
-    "S",  "SH", "T",  "TH", "UH", "UW", "V",  "W",  "Y",  "Z",  "ZH", "SIL", "BR"};
+    "AA", "AE", "AH", "AO", "AW", "AY", "B", "CH", "D", "DH", "EH", "ER",  "EY", "F",
+    "G",  "HH", "IH", "IY", "JH", "K",  "L", "M",  "N", "NG", "OW", "OY",  "P",  "R",
+    "S",  "SH", "T",  "TH", "UH", "UW", "V", "W",  "Y", "Z",  "ZH", "SIL", "BR"};
 
 inline constexpr std::size_t kPhoneCount = kPhoneNames.size();
 inline constexpr PhoneId kSilence = 39;

@@ -3,10 +3,10 @@
 #include <algorithm>
 
 #include "core/atomic_file.hpp"
-#include "core/text.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
 #include "core/log.hpp"
+#include "core/text.hpp"
 #include "phonetics/frame_labels.hpp"
 #include "phonetics/label_io.hpp"
 #include "phonetics/lexicon.hpp"
@@ -30,7 +30,8 @@ std::string list_pronunciations(const PhonesOptions& options) {
   const auto pronunciations = pronounce(lexicon, words);
   std::string listing;
   for (std::size_t i = 0; i < words.size(); ++i)
-    for (const Pronunciation& variant : pronunciations[i]) listing += words[i] + "\t" + format_pronunciation(variant) + "\n";
+    for (const Pronunciation& variant : pronunciations[i])
+      listing += words[i] + "\t" + format_pronunciation(variant) + "\n";
   return listing;
 }
 
@@ -76,7 +77,9 @@ void convert_labels(const LabelsOptions& options) {
   if (unlabelled > 0)
     warn("{}: {} of {} frames lie outside every phone interval and are labelled '-'{}", options.output.string(),
          unlabelled, track.phones.size(),
-         alignment_format_for(options.input) == AlignmentFormat::grid_align ? " (GRID .align files have no phones, only words)" : "");
+         alignment_format_for(options.input) == AlignmentFormat::grid_align
+             ? " (GRID .align files have no phones, only words)"
+             : "");
 }
 
 }  // namespace lipmotion

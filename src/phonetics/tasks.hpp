@@ -15,10 +15,10 @@ namespace lipmotion {
 
 struct PhonesOptions {
   std::string text;
-  std::filesystem::path dictionary;               // default_cmudict_path() when empty
-  std::vector<std::filesystem::path> lexicons;    // --lexicon: extra words, in order
-  PronunciationGuesser guess;                     // for words in no lexicon; none: they are an error
-  void validate() const;                          // UsageError when the text has no words
+  std::filesystem::path dictionary;             // default_cmudict_path() when empty
+  std::vector<std::filesystem::path> lexicons;  // --lexicon: extra words, in order
+  PronunciationGuesser guess;                   // for words in no lexicon; none: they are an error
+  void validate() const;                        // UsageError when the text has no words
 };
 
 // One line per word and pronunciation variant, "word<TAB>PH ON ES", words in text order. Error
@@ -26,12 +26,12 @@ struct PhonesOptions {
 std::string list_pronunciations(const PhonesOptions& options);
 
 struct LabelsOptions {
-  std::filesystem::path input;   // .json, .lab, .TextGrid or .align
-  std::filesystem::path output;  // .json, .lab, .TextGrid, or *.track.csv / *.frames.csv
-  std::optional<FrameRate> fps;  // required for frame outputs
+  std::filesystem::path input;        // .json, .lab, .TextGrid or .align
+  std::filesystem::path output;       // .json, .lab, .TextGrid, or *.track.csv / *.frames.csv
+  std::optional<FrameRate> fps;       // required for frame outputs
   std::optional<std::size_t> frames;  // default: the frames that start within the duration
-  bool frame_output() const;     // output is *.track.csv or *.frames.csv
-  void validate() const;         // UsageError for unknown formats, missing/misplaced options
+  bool frame_output() const;          // output is *.track.csv or *.frames.csv
+  void validate() const;              // UsageError for unknown formats, missing/misplaced options
 };
 
 // Converts the alignment, or writes its per-frame voted labels as a track with no feature

@@ -1,8 +1,8 @@
 #include "phonetics/text_lines.hpp"
 
+#include <fmt/format.h>
 #include <cstdint>
 #include <cstring>
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "core/text.hpp"
@@ -23,10 +23,14 @@ std::size_t utf8_sequence_length(std::string_view text, std::size_t i) {
   if (lead < 0x80) return 1;
   std::size_t length = 0;
   std::uint32_t code = 0;
-  if ((lead & 0xE0) == 0xC0) length = 2, code = lead & 0x1F;
-  else if ((lead & 0xF0) == 0xE0) length = 3, code = lead & 0x0F;
-  else if ((lead & 0xF8) == 0xF0) length = 4, code = lead & 0x07;
-  else return 0;
+  if ((lead & 0xE0) == 0xC0)
+    length = 2, code = lead & 0x1F;
+  else if ((lead & 0xF0) == 0xE0)
+    length = 3, code = lead & 0x0F;
+  else if ((lead & 0xF8) == 0xF0)
+    length = 4, code = lead & 0x07;
+  else
+    return 0;
   if (i + length > text.size()) return 0;
   for (std::size_t k = 1; k < length; ++k) {
     if ((byte(i + k) & 0xC0) != 0x80) return 0;
@@ -107,9 +111,9 @@ std::string read_text(const std::filesystem::path& file) {
       throw Error(fmt::format("line {}: binary data (NUL byte), expected text", line_of(text, i)), file);
     const std::size_t length = utf8_sequence_length(text, i);
     if (length == 0)
-      throw Error(fmt::format("line {}: not UTF-8 text (byte 0x{:02X})", line_of(text, i),
-                              static_cast<unsigned char>(text[i])),
-                  file);
+      throw Error(
+          fmt::format("line {}: not UTF-8 text (byte 0x{:02X})", line_of(text, i), static_cast<unsigned char>(text[i])),
+          file);
     i += length;
   }
   return text;
@@ -128,8 +132,6 @@ bool LineCursor::next(std::string_view& line) {
 
 std::string LineCursor::where() const { return fmt::format("line {}", number_); }
 
-std::string LineCursor::at(std::string_view message) const {
-  return fmt::format("line {}: {}", number_, message);
-}
+std::string LineCursor::at(std::string_view message) const { return fmt::format("line {}: {}", number_, message); }
 
 }  // namespace lipmotion

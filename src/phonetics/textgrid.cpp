@@ -25,9 +25,12 @@ struct Token {
 
 const char* kind_name(Token::Kind kind) {
   switch (kind) {
-    case Token::number: return "a number";
-    case Token::string: return "a quoted string";
-    case Token::flag: return "a <flag>";
+    case Token::number:
+      return "a number";
+    case Token::string:
+      return "a quoted string";
+    case Token::flag:
+      return "a <flag>";
   }
   return "a value";
 }
@@ -101,7 +104,9 @@ class TokenReader {
       throw Error(fmt::format("truncated TextGrid: ended where {} ({}) was expected", kind_name(kind), what), file_);
     const Token& token = tokens_[pos_++];
     if (token.kind != kind)
-      throw Error(fmt::format("line {}: expected {} ({}), found {}", token.line, kind_name(kind), what, kind_name(token.kind)), file_);
+      throw Error(
+          fmt::format("line {}: expected {} ({}), found {}", token.line, kind_name(kind), what, kind_name(token.kind)),
+          file_);
     return token;
   }
   double number(std::string_view what) { return next(Token::number, what).value; }
@@ -112,7 +117,9 @@ class TokenReader {
     return static_cast<std::size_t>(token.value);
   }
   bool at_end() const { return pos_ >= tokens_.size(); }
-  std::size_t line() const { return pos_ < tokens_.size() ? tokens_[pos_].line : tokens_.empty() ? 0 : tokens_.back().line; }
+  std::size_t line() const {
+    return pos_ < tokens_.size() ? tokens_[pos_].line : tokens_.empty() ? 0 : tokens_.back().line;
+  }
 
  private:
   std::vector<Token> tokens_;
@@ -176,13 +183,15 @@ void write_tier(std::ostream& out, std::size_t index, std::string_view name, dou
 Alignment read_textgrid(std::string_view text, const fs::path& file) {
   TokenReader in(tokenize(text, file), file);
   const Token& type = in.next(Token::string, "File type = \"ooTextFile\"");
-  if (!type.text.starts_with("ooTextFile")) throw Error("not a Praat text file (File type is not \"ooTextFile\")", file);
+  if (!type.text.starts_with("ooTextFile"))
+    throw Error("not a Praat text file (File type is not \"ooTextFile\")", file);
   if (in.next(Token::string, "Object class = \"TextGrid\"").text != "TextGrid")
     throw Error("not a TextGrid (Object class is not \"TextGrid\")", file);
   const double xmin = in.number("xmin");
   const double xmax = in.number("xmax");
   if (!(xmin >= 0.0) || !(xmax > xmin))
-    throw Error(fmt::format("the TextGrid's times xmin = {}, xmax = {} are not a time span from 0 or later", xmin, xmax), file);
+    throw Error(
+        fmt::format("the TextGrid's times xmin = {}, xmax = {} are not a time span from 0 or later", xmin, xmax), file);
   const Token& exists = in.next(Token::flag, "tiers? <exists>");
   std::vector<Tier> tiers;
   if (exists.text == "exists") {
@@ -227,7 +236,8 @@ Alignment read_textgrid(std::string_view text, const fs::path& file) {
     const std::string_view label = trim(item.text);
     if (label == "-") continue;  // a gap: no phone known here
     const auto phone = label.empty() ? std::optional<PhoneId>(kSilence) : find_phone(label);
-    if (!phone || *phone == kNoPhone) throw Error(fmt::format("{}: unknown phone label '{}'", where, shorten(label)), file);
+    if (!phone || *phone == kNoPhone)
+      throw Error(fmt::format("{}: unknown phone label '{}'", where, shorten(label)), file);
     alignment.phones.push_back({*phone, item.start, item.end});
   }
   if (const Tier* words = find_tier("words")) {

@@ -49,8 +49,8 @@ class RowParser {
     if (!std::isfinite(value))
       fail(fmt::format("{} is {} (only finite numbers are allowed)", column_name(what, index), shorten(text)));
     if (std::abs(value) > kMaxTrackValue)
-      fail(fmt::format("{} = {} is beyond any face feature or time (at most {:g} in magnitude)", column_name(what, index),
-                       shorten(text), kMaxTrackValue));
+      fail(fmt::format("{} = {} is beyond any face feature or time (at most {:g} in magnitude)",
+                       column_name(what, index), shorten(text), kMaxTrackValue));
     return value;
   }
   void expect_end() {
@@ -123,7 +123,8 @@ Track parse_track(const fs::path& file, std::optional<FrameRate> fps) {
   }
   if (!dim) throw Error("no header line 'frame,t,phone,…' (truncated file?)", file);
   if (file_fps && fps && !(*file_fps == *fps))
-    throw Error(fmt::format("the file says fps={} but {} was asked for", file_fps->to_string(), fps->to_string()), file);
+    throw Error(fmt::format("the file says fps={} but {} was asked for", file_fps->to_string(), fps->to_string()),
+                file);
   if (!file_fps && !fps) throw Error("no frame rate: add a '# fps=25' line or give the frame rate", file);
   track.fps = file_fps ? *file_fps : *fps;
   const double time_tolerance = std::min(1e-3, 0.25 * track.fps.frame_duration());
@@ -142,11 +143,13 @@ Track parse_track(const fs::path& file, std::optional<FrameRate> fps) {
     const auto [ptr, ec] = std::from_chars(frame_text.data(), frame_text.data() + frame_text.size(), frame_number);
     if (ec != std::errc{} || ptr != frame_text.data() + frame_text.size() || frame_text.empty())
       row.fail(fmt::format("frame '{}' is not a frame number", shorten(frame_text)));
-    if (frame_number != frame) row.fail(fmt::format("frame {} where frame {} was expected (frames count 0, 1, 2 …)", frame_number, frame));
+    if (frame_number != frame)
+      row.fail(fmt::format("frame {} where frame {} was expected (frames count 0, 1, 2 …)", frame_number, frame));
     const double t = row.number("t");
     const double expected_t = track.fps.frame_time(static_cast<std::int64_t>(frame));
     if (std::abs(t - expected_t) > time_tolerance)
-      row.fail(fmt::format("t = {} but frame {} at {} fps starts at {:.6f}", t, frame, track.fps.to_string(), expected_t));
+      row.fail(
+          fmt::format("t = {} but frame {} at {} fps starts at {:.6f}", t, frame, track.fps.to_string(), expected_t));
     const std::string_view label = row.field("phone");
     const auto phone = find_phone(label);
     if (!phone) row.fail(fmt::format("unknown phone label '{}'", shorten(label)));
@@ -181,7 +184,8 @@ TrackWriter::TrackWriter(std::ostream& out, FrameRate fps, Eigen::Index dim, con
 }
 
 void TrackWriter::write(std::size_t frame, PhoneId phone, const double* features) {
-  if (frame != next_frame_) throw Error(fmt::format("track frame {} written where frame {} was due", frame, next_frame_));
+  if (frame != next_frame_)
+    throw Error(fmt::format("track frame {} written where frame {} was due", frame, next_frame_));
   char buffer[64];
   row_.clear();
   auto append = [&](const std::to_chars_result& result) { row_.append(buffer, result.ptr); };
@@ -203,7 +207,9 @@ void TrackWriter::write(std::size_t frame, PhoneId phone, const double* features
 
 void write_track(const fs::path& file, const Track& track) {
   if (static_cast<Eigen::Index>(track.phones.size()) != track.features.rows())
-    throw Error(fmt::format("cannot write a track of {} phones and {} feature rows", track.phones.size(), track.features.rows()), file);
+    throw Error(fmt::format("cannot write a track of {} phones and {} feature rows", track.phones.size(),
+                            track.features.rows()),
+                file);
   write_atomically(file, [&](std::ostream& out) {
     TrackWriter writer(out, track.fps, track.dim(), track.metadata);
     for (std::size_t frame = 0; frame < track.frames(); ++frame)
@@ -221,7 +227,8 @@ std::vector<fs::path> expand_track_paths(const std::vector<fs::path>& paths) {
     }
     std::vector<fs::path> found;
     for (const auto& entry : fs::directory_iterator(path, ec))
-      if (entry.is_regular_file() && entry.path().filename().string().ends_with(kTrackSuffix)) found.push_back(entry.path());
+      if (entry.is_regular_file() && entry.path().filename().string().ends_with(kTrackSuffix))
+        found.push_back(entry.path());
     if (ec) throw Error("cannot list folder: " + ec.message(), path);
     if (found.empty()) throw Error("no *.track.csv files in this folder", path);
     std::sort(found.begin(), found.end());

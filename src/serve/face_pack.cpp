@@ -56,13 +56,15 @@ void add_shape(const face::AamModel& model, nlohmann::json& header, PackData& da
 void add_texture(const face::AamModel& model, nlohmann::json& header, PackData& data) {
   const auto gain = static_cast<float>(model.mean_gain), bias = static_cast<float>(model.mean_bias);
   std::vector<float> mean(static_cast<std::size_t>(model.texture_size()));
-  for (std::size_t k = 0; k < mean.size(); ++k) mean[k] = gain * model.texture_mean[static_cast<Eigen::Index>(k)] + bias;
+  for (std::size_t k = 0; k < mean.size(); ++k)
+    mean[k] = gain * model.texture_mean[static_cast<Eigen::Index>(k)] + bias;
   const face::TextureModes& modes = model.combined_texture_basis();
   std::vector<std::int16_t> basis;
   basis.reserve(static_cast<std::size_t>(modes.size()));
   nlohmann::json scales = nlohmann::json::array();
   for (Eigen::Index column = 0; column < modes.cols(); ++column) {
-    const float largest = std::max(modes.col(column).cwiseAbs().maxCoeff() * std::abs(gain), std::numeric_limits<float>::min());
+    const float largest =
+        std::max(modes.col(column).cwiseAbs().maxCoeff() * std::abs(gain), std::numeric_limits<float>::min());
     const float scale = largest / 32767.0f;
     scales.push_back(scale);
     for (Eigen::Index row = 0; row < modes.rows(); ++row)
@@ -83,7 +85,8 @@ void add_texture(const face::AamModel& model, nlohmann::json& header, PackData& 
 void add_mesh_and_picture(const face::AamModel& model, nlohmann::json& header, PackData& data) {
   const face::PiecewiseAffineWarp& warp = model.warp();
   nlohmann::json reference = nlohmann::json::array();
-  for (Eigen::Index k = 0; k < warp.reference().rows(); ++k) reference.push_back({warp.reference()(k, 0), warp.reference()(k, 1)});
+  for (Eigen::Index k = 0; k < warp.reference().rows(); ++k)
+    reference.push_back({warp.reference()(k, 0), warp.reference()(k, 1)});
   header["reference_points"] = reference;
   header["triangles"] = warp.triangles();
   header["reference_width"] = warp.width();
@@ -95,8 +98,10 @@ void add_mesh_and_picture(const face::AamModel& model, nlohmann::json& header, P
 
 template <typename T>
 std::vector<T> array_of(const nlohmann::json& header, const std::string& data, const char* name) {
-  const auto offset = header.at(name).at("offset").get<std::size_t>(), count = header.at(name).at("count").get<std::size_t>();
-  if (offset + count * sizeof(T) > data.size()) throw Error(std::string("the face pack's ") + name + " runs past its end");
+  const auto offset = header.at(name).at("offset").get<std::size_t>(),
+             count = header.at(name).at("count").get<std::size_t>();
+  if (offset + count * sizeof(T) > data.size())
+    throw Error(std::string("the face pack's ") + name + " runs past its end");
   std::vector<T> values(count);
   std::memcpy(values.data(), data.data() + offset, count * sizeof(T));
   return values;
@@ -113,7 +118,8 @@ std::string make_face_pack(const face::AamModel& model) {
   header["texture_pixels"] = model.warp().pixel_count();
   header["face_model_id"] = model.id();
   // The inner lips' middle points (iBUG 62 and 66): how far the mouth is open.
-  header["inner_lips"] = model.scheme == face::PointScheme::paper23 ? std::vector<int>{12, 13} : std::vector<int>{62, 66};
+  header["inner_lips"] =
+      model.scheme == face::PointScheme::paper23 ? std::vector<int>{12, 13} : std::vector<int>{62, 66};
   PackData data;
   add_shape(model, header, data);
   add_texture(model, header, data);
@@ -127,7 +133,8 @@ std::string make_face_pack(const face::AamModel& model) {
 }
 
 DecodedFace decode_face_pack(const std::string& pack, const Eigen::VectorXd& combined) {
-  if (pack.size() < 12 || std::memcmp(pack.data(), kFacePackMagic, sizeof kFacePackMagic) != 0) throw Error("not a face pack");
+  if (pack.size() < 12 || std::memcmp(pack.data(), kFacePackMagic, sizeof kFacePackMagic) != 0)
+    throw Error("not a face pack");
   std::uint32_t length = 0;
   for (int k = 0; k < 4; ++k) length |= std::uint32_t(std::uint8_t(pack[8 + k])) << (8 * k);
   if (12 + std::size_t(length) > pack.size()) throw Error("the face pack's header runs past its end");
@@ -140,7 +147,8 @@ DecodedFace decode_face_pack(const std::string& pack, const Eigen::VectorXd& com
   const std::vector<float> shape_basis = array_of<float>(header, data, "shape_basis");
   face.points.assign(mean_points.begin(), mean_points.end());
   for (Eigen::Index j = 0; j < parameters; ++j)
-    for (std::size_t k = 0; k < face.points.size(); ++k) face.points[k] += shape_basis[std::size_t(j) * face.points.size() + k] * combined[j];
+    for (std::size_t k = 0; k < face.points.size(); ++k)
+      face.points[k] += shape_basis[std::size_t(j) * face.points.size() + k] * combined[j];
   face.texture = array_of<float>(header, data, "texture_mean");
   const std::vector<std::int16_t> texture_basis = array_of<std::int16_t>(header, data, "texture_basis");
   for (Eigen::Index j = 0; j < parameters; ++j) {

@@ -40,10 +40,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr std::size_t kMaxRequestBody = 4096;           // every request but an upload has none
-constexpr std::size_t kMaxMessageBytes = 64 * 1024;     // a WebSocket message from the page
+constexpr std::size_t kMaxRequestBody = 4096;        // every request but an upload has none
+constexpr std::size_t kMaxMessageBytes = 64 * 1024;  // a WebSocket message from the page
 constexpr unsigned kServerThreads = 2;
-constexpr auto kSendTimeout = std::chrono::seconds(5);   // a visitor that stopped reading
+constexpr auto kSendTimeout = std::chrono::seconds(5);  // a visitor that stopped reading
 constexpr auto kPingInterval = std::chrono::seconds(15);
 constexpr auto kSilenceLimit = std::chrono::seconds(45);  // no message, not even a pong
 
@@ -70,8 +70,10 @@ Reply text_reply(int status, std::string text, bool close = false) {
 bool loopback_host_name(std::string_view host) {
   // The Host header without its port.
   std::string_view name = host;
-  if (name.starts_with('[')) name = name.substr(0, name.find(']') + 1);
-  else name = name.substr(0, name.find(':'));
+  if (name.starts_with('['))
+    name = name.substr(0, name.find(']') + 1);
+  else
+    name = name.substr(0, name.find(':'));
   const std::string lower = to_lower(name);
   return lower == "localhost" || lower == "127.0.0.1" || lower == "[::1]";
 }
@@ -163,7 +165,8 @@ void converse(int fd, std::string extra_in, const SpeakerModels& models, const V
 // The visitors' threads: at most `max` at once; all told to stop, and joined, when the server stops.
 class Visitors {
  public:
-  Visitors(const SpeakerModels& models, const VisitorLimits& limits, int max) : models_(models), limits_(limits), max_(max) {}
+  Visitors(const SpeakerModels& models, const VisitorLimits& limits, int max)
+      : models_(models), limits_(limits), max_(max) {}
   ~Visitors() { stop(); }
 
   // Takes over an upgraded socket; false (the socket untouched) when `max` visitors are here.
@@ -219,7 +222,8 @@ class Visitors {
 
 // Told to a visitor beyond the limit, over the WebSocket, so that the page can show it.
 void refuse_visitor(int fd, int max) {
-  const std::string message = fmt::format("The page has {} visitors already, as many as it takes; please try again in a minute.", max);
+  const std::string message =
+      fmt::format("The page has {} visitors already, as many as it takes; please try again in a minute.", max);
   send_all(fd, websocket_frame(Opcode::text, nlohmann::json{{"type", "error"}, {"message", message}}.dump()));
   send_all(fd, close_frame(CloseCode::try_again_later, "too many visitors"));
 }
@@ -229,8 +233,8 @@ struct UpgradeContext {
   int max_visitors;
 };
 
-void on_upgrade(void* context, MHD_Connection*, void*, const char* extra_in, std::size_t extra_in_size, MHD_socket socket,
-                MHD_UpgradeResponseHandle* handle) {
+void on_upgrade(void* context, MHD_Connection*, void*, const char* extra_in, std::size_t extra_in_size,
+                MHD_socket socket, MHD_UpgradeResponseHandle* handle) {
   auto* upgrade = static_cast<UpgradeContext*>(context);
   std::string extra(extra_in ? extra_in : "", extra_in ? extra_in_size : 0);
   if (!upgrade->visitors->admit(socket, std::move(extra), handle)) {
@@ -251,7 +255,11 @@ class ServeHttp {
  public:
   ServeHttp(const ServeOptions& options, std::string face_pack, Uploads& uploads, web::ConnectionDeadlines& deadlines,
             UpgradeContext& upgrade)
-      : options_(options), face_pack_(std::move(face_pack)), uploads_(uploads), deadlines_(deadlines), upgrade_(upgrade),
+      : options_(options),
+        face_pack_(std::move(face_pack)),
+        uploads_(uploads),
+        deadlines_(deadlines),
+        upgrade_(upgrade),
         loopback_(is_loopback_address(options.host)) {}
 
   MHD_Result on_request(MHD_Connection* connection, const std::string& url, const std::string& method, const char* data,
@@ -268,7 +276,8 @@ class ServeHttp {
         state->upload_folder = uploads_.begin();
         if (!state->upload_folder) {
           state->refused = true;
-          return send(connection, text_reply(503, "Another recording is being animated; please try again in a minute.", true));
+          return send(connection,
+                      text_reply(503, "Another recording is being animated; please try again in a minute.", true));
         }
         state->upload = std::fopen((*state->upload_folder / std::string(Uploads::kRecordingName)).c_str(), "wb");
         state->write_failed = state->upload == nullptr;
@@ -276,7 +285,8 @@ class ServeHttp {
       return MHD_YES;
     }
     if (*size > 0) {
-      if (state->upload && !state->write_failed) state->write_failed = std::fwrite(data, 1, *size, state->upload) != *size;
+      if (state->upload && !state->write_failed)
+        state->write_failed = std::fwrite(data, 1, *size, state->upload) != *size;
       *size = 0;
       return MHD_YES;
     }
@@ -318,10 +328,12 @@ class ServeHttp {
     const std::string host = web::request_header(connection, "Host");
     // A page on another site could reach a loopback server through a name of its own that
     // resolves here (DNS rebinding): a loopback server answers only its loopback names.
-    if (loopback_ && !loopback_host_name(host)) return text_reply(403, "This server answers only to its loopback address.", true);
+    if (loopback_ && !loopback_host_name(host))
+      return text_reply(403, "This server answers only to its loopback address.", true);
     if (url == "/live" || upload) {
       const std::string origin = web::request_header(connection, "Origin");
-      if (!same_origin(origin, host)) return text_reply(403, "Only the page served here may talk to it (Origin check).", true);
+      if (!same_origin(origin, host))
+        return text_reply(403, "Only the page served here may talk to it (Origin check).", true);
     }
     if (upload && web::request_header(connection, "Content-Length").empty())
       return text_reply(411, "The recording must be sent with its length.", true);
@@ -329,7 +341,8 @@ class ServeHttp {
   }
 
   Reply route(const std::string& url) const {
-    if (const Asset* asset = find_asset(url)) return content(200, std::string(asset->content_type), std::string(asset->body));
+    if (const Asset* asset = find_asset(url))
+      return content(200, std::string(asset->content_type), std::string(asset->body));
     if (url == "/face.pack") return content(200, "application/octet-stream", face_pack_);
     if (url.starts_with("/result/")) {
       const std::string_view rest = std::string_view(url).substr(8);
@@ -359,7 +372,8 @@ class ServeHttp {
     try {
       const std::string id = uploads_.animate(folder);
       nlohmann::json files = nlohmann::json::object();
-      for (const ResultFile& result : kResultFiles) files[std::string(result.name)] = fmt::format("/result/{}/{}", id, result.name);
+      for (const ResultFile& result : kResultFiles)
+        files[std::string(result.name)] = fmt::format("/result/{}/{}", id, result.name);
       return content(200, "application/json", nlohmann::json{{"id", id}, {"files", files}}.dump());
     } catch (const std::exception& e) {
       return content(422, "application/json", nlohmann::json{{"error", describe(e)}}.dump());
@@ -397,15 +411,17 @@ class ServeHttp {
       response = MHD_create_response_from_fd64(size, fd);
       if (!response) close(fd);
     } else {
-      response = MHD_create_response_from_buffer(reply.body.size(), const_cast<char*>(reply.body.data()), MHD_RESPMEM_MUST_COPY);
+      response = MHD_create_response_from_buffer(reply.body.size(), const_cast<char*>(reply.body.data()),
+                                                 MHD_RESPMEM_MUST_COPY);
     }
     if (!response) return MHD_NO;
     MHD_add_response_header(response, "Content-Type", reply.content_type.c_str());
     MHD_add_response_header(response, "Cache-Control", "no-store");
     MHD_add_response_header(response, "X-Content-Type-Options", "nosniff");
     // The page fetches nothing from elsewhere, and no other site may frame it.
-    MHD_add_response_header(response, "Content-Security-Policy",
-                            "default-src 'self'; style-src 'self' 'unsafe-inline'; connect-src 'self'; frame-ancestors 'none'");
+    MHD_add_response_header(
+        response, "Content-Security-Policy",
+        "default-src 'self'; style-src 'self' 'unsafe-inline'; connect-src 'self'; frame-ancestors 'none'");
     if (reply.file) MHD_add_response_header(response, "Content-Disposition", "attachment");
     if (reply.close) MHD_add_response_header(response, "Connection", "close");
     deadlines_.answering(connection);
@@ -449,7 +465,8 @@ bool same_origin(std::string_view origin, std::string_view host) {
 void ServeOptions::validate() const {
   if (port < 0 || port > 65535) throw UsageError(fmt::format("--port {} is not a TCP port (0 to 65535)", port));
   if (host.empty()) throw UsageError("--host is empty");
-  if (max_visitors < 1 || max_visitors > 1000) throw UsageError(fmt::format("--max-visitors {} is not between 1 and 1000", max_visitors));
+  if (max_visitors < 1 || max_visitors > 1000)
+    throw UsageError(fmt::format("--max-visitors {} is not between 1 and 1000", max_visitors));
   if (max_connections < max_visitors || max_connections > 100000)
     throw UsageError(fmt::format("--max-connections {} is not between --max-visitors and 100000", max_connections));
   if (timeout_seconds < 1 || timeout_seconds > 3600)
@@ -462,13 +479,15 @@ void ServeOptions::validate() const {
 void serve(const ServeOptions& options, const std::function<void(const std::string&)>& ready) {
   options.validate();
   const auto connection_limit = static_cast<unsigned>(options.max_connections);
-  web::allow_descriptors(connection_limit + web::kRefusalSlots + 64, fmt::format("--max-connections {}", options.max_connections));
+  web::allow_descriptors(connection_limit + web::kRefusalSlots + 64,
+                         fmt::format("--max-connections {}", options.max_connections));
   web::ListeningSocket listening(options.host, options.port);
   const fs::path speaker = find_speaker(options.speaker);
   const SpeakerModels models = load_models(speaker, options.generation);
   const face::AamModel face_model = face::AamModel::load(resolve_model({}, speaker, SpeakerModel::face));
   if (face_model.parameter_count() != models.dynamics->dim())
-    throw Error(fmt::format("the face model has {} parameters, the dynamics model {}", face_model.parameter_count(), models.dynamics->dim()),
+    throw Error(fmt::format("the face model has {} parameters, the dynamics model {}", face_model.parameter_count(),
+                            models.dynamics->dim()),
                 speaker);
   // eSpeak NG loads its library and voice data on first use: done now, not on a visitor's click.
   synth::synthesize("ready", synth::SpeechOptions{});

@@ -27,7 +27,7 @@ struct ServeOptions {
   std::size_t max_upload_bytes = 16u << 20;
   VisitorLimits visitor;
   dynamics::Generation generation = dynamics::Generation::motion_filtered;  // plain: no filter latency
-  void validate() const;  // UsageError
+  void validate() const;                                                    // UsageError
 };
 
 // Serves until SIGINT or SIGTERM; `ready` is called with the URL once connections are accepted.

@@ -90,7 +90,8 @@ std::string Uploads::animate(const fs::path& folder) {
 
 std::optional<fs::path> Uploads::find(std::string_view id, std::string_view name) const {
   if (!is_hex_id(id)) return std::nullopt;
-  const bool known_name = std::any_of(std::begin(kResultFiles), std::end(kResultFiles), [&](const ResultFile& f) { return f.name == name; });
+  const bool known_name = std::any_of(std::begin(kResultFiles), std::end(kResultFiles),
+                                      [&](const ResultFile& f) { return f.name == name; });
   if (!known_name) return std::nullopt;
   std::lock_guard lock(mutex_);
   if (std::find(results_.begin(), results_.end(), id) == results_.end()) return std::nullopt;

@@ -36,16 +36,16 @@ class PageSpeechSink : public synth::SpeechSink {
  public:
   PageSpeechSink(const Visitor::Send& send, dynamics::LiveFrames& frames, std::function<void()> frames_added)
       : send_(send), frames_(frames), frames_added_(std::move(frames_added)) {}
-  void start(int sample_rate) override {
-    send_(Opcode::text, json{{"type", "speech"}, {"rate", sample_rate}}.dump());
-  }
+  void start(int sample_rate) override { send_(Opcode::text, json{{"type", "speech"}, {"rate", sample_rate}}.dump()); }
   void audio(std::span<const std::int16_t> samples) override {
     send_(Opcode::binary, encode_sound_chunk(samples_sent_, samples));
     samples_sent_ += static_cast<std::int64_t>(samples.size());
   }
   void phones(std::span<const PhoneInterval> intervals) override {
     for (const PhoneInterval& phone : intervals) {
-      send_(Opcode::text, json{{"type", "phone"}, {"phone", phone_name(phone.phone)}, {"start", phone.start}, {"end", phone.end}}.dump());
+      send_(Opcode::text,
+            json{{"type", "phone"}, {"phone", phone_name(phone.phone)}, {"start", phone.start}, {"end", phone.end}}
+                .dump());
       frames_.add(phone);
     }
     frames_added_();
@@ -64,7 +64,8 @@ void VisitorLimits::validate() const {
   if (max_text_characters < 1 || max_text_characters > 100000)
     throw UsageError(fmt::format("--max-text {} is not between 1 and 100000 characters", max_text_characters));
   if (!(max_messages_per_second >= 1 && max_messages_per_second <= 100000))
-    throw UsageError(fmt::format("--max-message-rate {} is not between 1 and 100000 a second", max_messages_per_second));
+    throw UsageError(
+        fmt::format("--max-message-rate {} is not between 1 and 100000 a second", max_messages_per_second));
   if (recognizer_lag_frames < 1 || recognizer_lag_frames > 200)
     throw UsageError(fmt::format("--lag {} is not between 1 and 200 frames", recognizer_lag_frames));
   if (face_lag_frames < 0 || face_lag_frames > 200)
@@ -101,7 +102,11 @@ std::string encode_sound_chunk(std::int64_t first_sample, std::span<const std::i
 }
 
 Visitor::Visitor(const SpeakerModels& models, const VisitorLimits& limits, Send send)
-    : models_(models), limits_(limits), send_(std::move(send)), tokens_(limits.message_burst), last_refill_(Clock::now()) {}
+    : models_(models),
+      limits_(limits),
+      send_(std::move(send)),
+      tokens_(limits.message_burst),
+      last_refill_(Clock::now()) {}
 
 Visitor::~Visitor() = default;
 
@@ -123,18 +128,22 @@ void Visitor::greet() {
 
 std::optional<ProtocolViolation> Visitor::on_message(const WebSocketMessage& message) {
   if (!within_rate())
-    return ProtocolViolation{CloseCode::policy, fmt::format("more than {:g} messages a second", limits_.max_messages_per_second)};
+    return ProtocolViolation{CloseCode::policy,
+                             fmt::format("more than {:g} messages a second", limits_.max_messages_per_second)};
   switch (message.opcode) {
-    case Opcode::text: return on_text(message.payload);
-    case Opcode::binary: return on_samples(message.payload);
-    default: return std::nullopt;  // ping, pong and close are the connection's
+    case Opcode::text:
+      return on_text(message.payload);
+    case Opcode::binary:
+      return on_samples(message.payload);
+    default:
+      return std::nullopt;  // ping, pong and close are the connection's
   }
 }
 
 bool Visitor::within_rate() {
   const Clock::time_point now = Clock::now();
-  tokens_ = std::min(limits_.message_burst,
-                     tokens_ + std::chrono::duration<double>(now - last_refill_).count() * limits_.max_messages_per_second);
+  tokens_ = std::min(limits_.message_burst, tokens_ + std::chrono::duration<double>(now - last_refill_).count() *
+                                                          limits_.max_messages_per_second);
   last_refill_ = now;
   if (tokens_ < 1.0) return false;
   tokens_ -= 1.0;
@@ -178,7 +187,8 @@ std::optional<ProtocolViolation> Visitor::on_samples(std::string_view bytes) {
   recognising_cpu_seconds_ += thread_cpu_seconds() - cpu_before;
   if (recognizer_->audio_seconds() > limits_.max_listen_seconds) {
     stop_listening();
-    send_error(fmt::format("Listening stops after {:g} s; press the microphone button again to go on.", limits_.max_listen_seconds));
+    send_error(fmt::format("Listening stops after {:g} s; press the microphone button again to go on.",
+                           limits_.max_listen_seconds));
   }
   return std::nullopt;
 }
@@ -188,7 +198,8 @@ void Visitor::say(const std::string& text, const std::string& voice) {
   const std::size_t characters = static_cast<std::size_t>(
       std::count_if(text.begin(), text.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xc0) != 0x80; }));
   if (characters > limits_.max_text_characters)
-    return send_error(fmt::format("The text has {} characters; at most {} are spoken at once.", characters, limits_.max_text_characters));
+    return send_error(fmt::format("The text has {} characters; at most {} are spoken at once.", characters,
+                                  limits_.max_text_characters));
   synth::SpeechOptions options;
   options.voice = voice;
   try {
@@ -255,7 +266,8 @@ void Visitor::take_phones() {
   // whole face frame (so that every face frame's vote sees the phones it would see whole). What
   // the decided path later revises there stays as it was drawn.
   recognizer_->likely_unwritten(limits_.face_lag_frames, unwritten_);
-  const double whole_frames_end = models_.fps.frame_time(models_.fps.frame_at(recognizer_->likely_seconds(limits_.face_lag_frames)));
+  const double whole_frames_end =
+      models_.fps.frame_time(models_.fps.frame_at(recognizer_->likely_seconds(limits_.face_lag_frames)));
   for (const PhoneInterval& phone : unwritten_) feed_frames(phone, whole_frames_end);
   send_ready_frames(*frames_);
 }
@@ -280,6 +292,8 @@ void Visitor::send_ready_frames(dynamics::LiveFrames& frames) {
 
 void Visitor::send_json(const std::string& text) { send_(Opcode::text, text); }
 
-void Visitor::send_error(const std::string& message) { send_json(json{{"type", "error"}, {"message", message}}.dump()); }
+void Visitor::send_error(const std::string& message) {
+  send_json(json{{"type", "error"}, {"message", message}}.dump());
+}
 
 }  // namespace lipmotion::serve

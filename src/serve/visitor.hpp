@@ -18,9 +18,9 @@
 
 #include "align/streaming_recognizer.hpp"
 #include "align/tasks.hpp"
+#include "dynamics/live_frames.hpp"
 #include "dynamics/model.hpp"
 #include "media/stream_resampler.hpp"
-#include "dynamics/live_frames.hpp"
 #include "serve/websocket.hpp"
 
 namespace lipmotion::serve {
@@ -42,7 +42,7 @@ struct VisitorLimits {
   // The face's phones: the recogniser's best path so far, this many 10 ms frames behind the
   // newest, where its path is not yet decided (at least the lag: the decided path only).
   int face_lag_frames = 3;
-  void validate() const;                  // UsageError
+  void validate() const;  // UsageError
 };
 
 inline constexpr std::uint8_t kSoundChunk = 1;

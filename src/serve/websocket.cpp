@@ -46,7 +46,8 @@ std::string websocket_accept(std::string_view key) {
 bool is_websocket_key(std::string_view key) {
   constexpr std::string_view kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   if (key.size() != 24 || !key.ends_with("==")) return false;
-  return std::all_of(key.begin(), key.begin() + 22, [&](char c) { return kAlphabet.find(c) != std::string_view::npos; });
+  return std::all_of(key.begin(), key.begin() + 22,
+                     [&](char c) { return kAlphabet.find(c) != std::string_view::npos; });
 }
 
 bool is_utf8(std::string_view text) {
@@ -59,10 +60,14 @@ bool is_utf8(std::string_view text) {
     }
     std::size_t extra = 0;
     std::uint32_t code = 0, lowest = 0;
-    if ((lead & 0xe0) == 0xc0) extra = 1, code = lead & 0x1f, lowest = 0x80;
-    else if ((lead & 0xf0) == 0xe0) extra = 2, code = lead & 0x0f, lowest = 0x800;
-    else if ((lead & 0xf8) == 0xf0) extra = 3, code = lead & 0x07, lowest = 0x10000;
-    else return false;
+    if ((lead & 0xe0) == 0xc0)
+      extra = 1, code = lead & 0x1f, lowest = 0x80;
+    else if ((lead & 0xf0) == 0xe0)
+      extra = 2, code = lead & 0x0f, lowest = 0x800;
+    else if ((lead & 0xf8) == 0xf0)
+      extra = 3, code = lead & 0x07, lowest = 0x10000;
+    else
+      return false;
     if (k + extra >= text.size()) return false;
     for (std::size_t j = 1; j <= extra; ++j) {
       const auto next = static_cast<std::uint8_t>(text[k + j]);
@@ -76,7 +81,8 @@ bool is_utf8(std::string_view text) {
   return true;
 }
 
-std::optional<ProtocolViolation> WebSocketReader::feed(std::span<const char> bytes, std::vector<WebSocketMessage>& messages) {
+std::optional<ProtocolViolation> WebSocketReader::feed(std::span<const char> bytes,
+                                                       std::vector<WebSocketMessage>& messages) {
   std::size_t at = 0;
   while (!broken_ && at < bytes.size()) {
     if (!in_payload_) {
@@ -145,8 +151,10 @@ std::optional<ProtocolViolation> WebSocketReader::take_header() {
 std::optional<ProtocolViolation> WebSocketReader::finish_frame(std::vector<WebSocketMessage>& messages) {
   in_payload_ = false;
   if (is_control(frame_opcode_)) {
-    if (frame_opcode_ == Opcode::close && control_.payload.size() == 1) return violation("a close frame with a one-byte body");
-    if (frame_opcode_ == Opcode::close && control_.payload.size() > 2 && !is_utf8(std::string_view(control_.payload).substr(2)))
+    if (frame_opcode_ == Opcode::close && control_.payload.size() == 1)
+      return violation("a close frame with a one-byte body");
+    if (frame_opcode_ == Opcode::close && control_.payload.size() > 2 &&
+        !is_utf8(std::string_view(control_.payload).substr(2)))
       return ProtocolViolation{CloseCode::invalid_data, "a close reason that is not UTF-8"};
     messages.push_back(std::move(control_));
     control_ = {};
@@ -173,7 +181,8 @@ std::string websocket_frame(Opcode opcode, std::string_view payload) {
     frame += static_cast<char>(payload.size() & 0xff);
   } else {
     frame += static_cast<char>(127);
-    for (int shift = 56; shift >= 0; shift -= 8) frame += static_cast<char>((std::uint64_t(payload.size()) >> shift) & 0xff);
+    for (int shift = 56; shift >= 0; shift -= 8)
+      frame += static_cast<char>((std::uint64_t(payload.size()) >> shift) & 0xff);
   }
   frame += payload;
   return frame;
@@ -185,7 +194,8 @@ std::string close_frame(CloseCode code, std::string_view reason) {
   body += static_cast<char>(value >> 8);
   body += static_cast<char>(value & 0xff);
   std::size_t cut = std::min(reason.size(), kMaxCloseReason);
-  while (cut > 0 && cut < reason.size() && (static_cast<std::uint8_t>(reason[cut]) & 0xc0) == 0x80) --cut;  // whole characters
+  while (cut > 0 && cut < reason.size() && (static_cast<std::uint8_t>(reason[cut]) & 0xc0) == 0x80)
+    --cut;  // whole characters
   body += reason.substr(0, cut);
   return websocket_frame(Opcode::close, body);
 }

@@ -22,9 +22,9 @@
 #include "core/speaker_locator.hpp"
 #include "core/text.hpp"
 #include "dynamics/tasks.hpp"
+#include "eval/metrics.hpp"
 #include "export/face_geometry.hpp"
 #include "export/mouth_calibration.hpp"
-#include "eval/metrics.hpp"
 #include "face/aam_build.hpp"
 #include "face/annotate.hpp"
 #include "face/dlib_landmarks.hpp"
@@ -173,7 +173,8 @@ class Builder {
         }
         continue;
       } else {
-        clip.result.problem = "no transcript (ID.txt, .align, .json, .TextGrid, or .srt/.vtt subtitles) beside it or in --transcripts";
+        clip.result.problem =
+            "no transcript (ID.txt, .align, .json, .TextGrid, or .srt/.vtt subtitles) beside it or in --transcripts";
       }
       clips_.push_back(std::move(clip));
     }
@@ -207,8 +208,10 @@ class Builder {
     } else {
       const std::size_t held_out = held_out_count(options_, usable.size());
       if (held_out >= usable.size())
-        throw UsageError(fmt::format("--held-out {} leaves no clip to train on ({} usable clips)", held_out, usable.size()));
-      for (const std::size_t k : spread_indices(usable.size(), held_out)) clips_[usable[k]].result.role = ClipRole::held_out;
+        throw UsageError(
+            fmt::format("--held-out {} leaves no clip to train on ({} usable clips)", held_out, usable.size()));
+      for (const std::size_t k : spread_indices(usable.size(), held_out))
+        clips_[usable[k]].result.role = ClipRole::held_out;
     }
     write_clips();
     return false;
@@ -224,7 +227,8 @@ class Builder {
     };
     const fs::path dir = work_ / "clips";
     const fs::path file = dir / (clip.result.id + ".json");
-    const Json key{{"pass", "read"}, {"media", stamp(clip.result.media)}, {"transcript", stamp(clip.result.transcript)}};
+    const Json key{
+        {"pass", "read"}, {"media", stamp(clip.result.media)}, {"transcript", stamp(clip.result.transcript)}};
     if (is_fresh(file, key)) {
       try {
         const Json read = Json::parse(read_file(file));
@@ -243,7 +247,9 @@ class Builder {
     clip.readable = true;
     write_text_atomically(file, Json{{"media_sha256", clip.media_sha},
                                      {"transcript_sha256", clip.transcript_sha},
-                                     {"seconds", clip.result.seconds}}.dump(1) + "\n");
+                                     {"seconds", clip.result.seconds}}
+                                        .dump(1) +
+                                    "\n");
     record_key(file, key);
   }
 
@@ -274,9 +280,8 @@ class Builder {
         throw UsageError(fmt::format("no clip '{}' among the recordings", id.substr(0, 60)), options_.held_out_list);
       it->result.role = ClipRole::held_out;
     }
-    const auto usable_held_out = std::count_if(usable.begin(), usable.end(), [&](std::size_t i) {
-      return clips_[i].result.role == ClipRole::held_out;
-    });
+    const auto usable_held_out = std::count_if(
+        usable.begin(), usable.end(), [&](std::size_t i) { return clips_[i].result.role == ClipRole::held_out; });
     if (std::size_t(usable_held_out) >= usable.size())
       throw UsageError(fmt::format("it holds out all {} usable clips: none is left to train on", usable.size()),
                        options_.held_out_list);
@@ -357,7 +362,6 @@ class Builder {
     }
   }
 
-
   Json clip_key(const Clip& clip) const {
     return Json{{"id", clip.result.id}, {"media", clip.media_sha}, {"transcript", clip.transcript_sha}};
   }
@@ -372,10 +376,11 @@ class Builder {
   // ---- aligner: trained on the training clips' transcripts.
   bool train_aligner() {
     const fs::path model = work_ / "aligner.hmm";
-    const fs::path prior = options_.adapt ? (options_.aligner_prior.empty()
-                                                 ? speaker_model_file(find_shipped_speaker(), SpeakerModel::adaptation_prior)
-                                                 : options_.aligner_prior)
-                                          : fs::path();
+    const fs::path prior = options_.adapt
+                               ? (options_.aligner_prior.empty()
+                                      ? speaker_model_file(find_shipped_speaker(), SpeakerModel::adaptation_prior)
+                                      : options_.aligner_prior)
+                               : fs::path();
     Json key = version_key();
     key["pass"] = "aligner";
     key["prior"] = prior.empty() ? std::string() : sha256_of_file(prior);
@@ -453,7 +458,8 @@ class Builder {
     std::vector<fs::path> media;
     for (const Clip* clip : clips) media.push_back(clip->result.media);
     // A power of two: adding clips seldom changes it, and so seldom the landmarks they need.
-    annotate.sample_every = static_cast<int>(std::bit_floor(static_cast<unsigned>(face::annotation_step(media, annotate))));
+    annotate.sample_every =
+        static_cast<int>(std::bit_floor(static_cast<unsigned>(face::annotation_step(media, annotate))));
     Json key = version_key();
     key["pass"] = "annotate";
     key["frames"] = options_.annotate_frames;
@@ -477,7 +483,8 @@ class Builder {
 
   // Each clip's annotation landmarks, from work/landmarks/ID.landmarks when made with the same
   // clip and options, else from dlib's predictor (a predictor per thread).
-  std::vector<ClipLandmarks> clip_landmarks(const std::vector<const Clip*>& clips, const face::AnnotateOptions& annotate) {
+  std::vector<ClipLandmarks> clip_landmarks(const std::vector<const Clip*>& clips,
+                                            const face::AnnotateOptions& annotate) {
     const fs::path dir = work_ / "landmarks";
     ensure_directory(dir);
     std::vector<ClipLandmarks> landmarks(clips.size());
@@ -501,17 +508,21 @@ class Builder {
     const unsigned threads = std::max(1u, std::min<unsigned>(default_thread_count(), unsigned(stale.size())));
     std::atomic<std::size_t> next{0};
     Progress progress("annotating", stale.size());
-    parallel_for(threads, [&](std::size_t) {
-      face::DlibLandmarker landmarker(annotate.predictor, annotate.detect_size);
-      for (std::size_t k = next++; k < stale.size(); k = next++) {
-        const std::size_t i = stale[k];
-        const fs::path file = dir / (clips[i]->result.id + ".landmarks");
-        landmarks[i] = face::annotation_landmarks(clips[i]->result.media, landmarker, annotate, annotate.sample_every);
-        write_landmarks(file, landmarks[i]);
-        record_key(file, keys[i]);
-        progress.advance();
-      }
-    }, threads);
+    parallel_for(
+        threads,
+        [&](std::size_t) {
+          face::DlibLandmarker landmarker(annotate.predictor, annotate.detect_size);
+          for (std::size_t k = next++; k < stale.size(); k = next++) {
+            const std::size_t i = stale[k];
+            const fs::path file = dir / (clips[i]->result.id + ".landmarks");
+            landmarks[i] =
+                face::annotation_landmarks(clips[i]->result.media, landmarker, annotate, annotate.sample_every);
+            write_landmarks(file, landmarks[i]);
+            record_key(file, keys[i]);
+            progress.advance();
+          }
+        },
+        threads);
     return landmarks;
   }
 
@@ -554,25 +565,28 @@ class Builder {
       const unsigned threads = std::max(1u, std::min<unsigned>(default_thread_count(), unsigned(stale.size())));
       std::atomic<std::size_t> next{0};
       Progress progress("tracking", stale.size());
-      parallel_for(threads, [&](std::size_t) {
-        face::FaceTracker tracker(model, track_options);
-        for (std::size_t i = next++; i < stale.size(); i = next++) {
-          Clip& clip = *stale[i];
-          try {
-            const Alignment alignment = read_alignment(clip.alignment);
-            face::FaceTrack result = tracker.track(clip.result.media, &alignment);
-            face::TrackFilesRequest request;
-            request.video = clip.result.media;
-            request.model = work_ / "face.aam";
-            request.output = clip.track;
-            face::write_track_files(result, request, model);
-            record_key(clip.track, keys[clip.result.id]);
-          } catch (const std::exception& e) {
-            clip.result.problem = "not tracked: " + describe(e);
-          }
-          progress.advance();
-        }
-      }, threads);
+      parallel_for(
+          threads,
+          [&](std::size_t) {
+            face::FaceTracker tracker(model, track_options);
+            for (std::size_t i = next++; i < stale.size(); i = next++) {
+              Clip& clip = *stale[i];
+              try {
+                const Alignment alignment = read_alignment(clip.alignment);
+                face::FaceTrack result = tracker.track(clip.result.media, &alignment);
+                face::TrackFilesRequest request;
+                request.video = clip.result.media;
+                request.model = work_ / "face.aam";
+                request.output = clip.track;
+                face::write_track_files(result, request, model);
+                record_key(clip.track, keys[clip.result.id]);
+              } catch (const std::exception& e) {
+                clip.result.problem = "not tracked: " + describe(e);
+              }
+              progress.advance();
+            }
+          },
+          threads);
     }
     for (Clip* clip : aligned) {
       if (!is_fresh(clip->track, keys[clip->result.id])) continue;
@@ -598,8 +612,8 @@ class Builder {
     if (found == 0)
       clip.result.problem = "no face found in any frame";
     else if (clip.result.lost_frames > 0)
-      clip.result.problem = fmt::format("face lost in {} of {} frames: not used for the dynamics", clip.result.lost_frames,
-                                        clip.result.frames);
+      clip.result.problem = fmt::format("face lost in {} of {} frames: not used for the dynamics",
+                                        clip.result.lost_frames, clip.result.frames);
   }
 
   // Tracks fit for training or measuring: the face never lost, at the speaker's frame rate (that
@@ -671,7 +685,8 @@ class Builder {
       reused = false;
       std::vector<Track> tracks;
       for (const Clip* clip : train) tracks.push_back(read_track(clip->track));
-      exports::calibrate_mouth(exports::FaceGeometry(face::AamModel::load(work_ / "face.aam")), tracks).save(calibration);
+      exports::calibrate_mouth(exports::FaceGeometry(face::AamModel::load(work_ / "face.aam")), tracks)
+          .save(calibration);
       record_key(calibration, key);
     }
     const fs::path head_motion = face::head_motion_path_for(work_ / "face.aam");
@@ -745,7 +760,8 @@ class Builder {
   // ---- install: the models from the work folder into the speaker folder.
   bool install() const {
     std::vector<std::string> files{"aligner.hmm", "face.aam"};
-    for (const dynamics::ModelKind kind : options_.models) files.push_back(std::string(dynamics::kind_name(kind)) + ".json");
+    for (const dynamics::ModelKind kind : options_.models)
+      files.push_back(std::string(dynamics::kind_name(kind)) + ".json");
     for (const fs::path& extra : face_extra_files(work_ / "face.aam"))
       if (fs::exists(extra)) {
         files.push_back(extra.filename().string());
@@ -774,17 +790,20 @@ class Builder {
     inputs.models = options_.models;
     inputs.held_out = report_.held_out;
     for (const Clip& clip : clips_)
-      inputs.clips.push_back({clip.result.id, clip.result.media, clip.result.transcript, std::string(role_name(clip.result.role)),
-                              clip.media_sha, clip.transcript_sha, clip.result.used, clip.result.problem});
-    inputs.options = Json{{"annotate_frames", options_.annotate_frames},
-                          {"aligner", options_.adapt ? "adapted from a prior speaker's" : "flat start"},
-                          {"aligner_config", options_.aligner_config.empty() ? std::string() : sha256_of_file(options_.aligner_config)},
-                          {"short_pause", options_.short_pause},
-                          {"held_out", std::count_if(clips_.begin(), clips_.end(), [](const Clip& c) {
-                             return usable_clip(c) && c.result.role == ClipRole::held_out;
-                           })},
-                          {"models", Json::array()}};
-    for (const dynamics::ModelKind kind : options_.models) inputs.options["models"].push_back(dynamics::kind_name(kind));
+      inputs.clips.push_back({clip.result.id, clip.result.media, clip.result.transcript,
+                              std::string(role_name(clip.result.role)), clip.media_sha, clip.transcript_sha,
+                              clip.result.used, clip.result.problem});
+    inputs.options = Json{
+        {"annotate_frames", options_.annotate_frames},
+        {"aligner", options_.adapt ? "adapted from a prior speaker's" : "flat start"},
+        {"aligner_config", options_.aligner_config.empty() ? std::string() : sha256_of_file(options_.aligner_config)},
+        {"short_pause", options_.short_pause},
+        {"held_out",
+         std::count_if(clips_.begin(), clips_.end(),
+                       [](const Clip& c) { return usable_clip(c) && c.result.role == ClipRole::held_out; })},
+        {"models", Json::array()}};
+    for (const dynamics::ModelKind kind : options_.models)
+      inputs.options["models"].push_back(dynamics::kind_name(kind));
     return inputs;
   }
 
@@ -813,7 +832,8 @@ void SpeakerBuildOptions::validate() const {
   const fs::path speaker_folder = fs::weakly_canonical(fs::absolute(output));
   for (const fs::path& input : inputs) {
     const fs::path recordings = fs::weakly_canonical(fs::absolute(input));
-    const auto [differs, rest] = std::mismatch(recordings.begin(), recordings.end(), speaker_folder.begin(), speaker_folder.end());
+    const auto [differs, rest] =
+        std::mismatch(recordings.begin(), recordings.end(), speaker_folder.begin(), speaker_folder.end());
     if (differs == recordings.end())
       throw UsageError("the speaker folder must not be one of the recordings' folders, nor inside one", output);
   }
@@ -830,8 +850,8 @@ std::string SpeakerBuildReport::summary() const {
   for (const HeldOutFigures& f : held_out)
     figures += fmt::format("; {} on {} held-out clips: relative L1 {:.2f}, velocity ratio {:.2f}", f.model, f.clips,
                            f.relative_l1, f.velocity_ratio);
-  return fmt::format("speaker in {}: {} of {} clips used ({} to train){}{}", speaker_dir.string(), used, clips.size(), train,
-                     problems ? fmt::format(", {} left out (see report/)", problems) : std::string(), figures);
+  return fmt::format("speaker in {}: {} of {} clips used ({} to train){}{}", speaker_dir.string(), used, clips.size(),
+                     train, problems ? fmt::format(", {} left out (see report/)", problems) : std::string(), figures);
 }
 
 SpeakerBuildReport build_speaker(const SpeakerBuildOptions& options) {
@@ -844,17 +864,19 @@ void write_plan_options(const fs::path& jobs_dir, const SpeakerBuildOptions& opt
   for (const fs::path& input : options.inputs) inputs.push_back(fs::absolute(input).lexically_normal().string());
   Json models = Json::array();
   for (const dynamics::ModelKind kind : options.models) models.push_back(dynamics::kind_name(kind));
-  Json plan{{"format", "lipmotion-speaker-plan"},
-            {"version", 1},
-            {"inputs", inputs},
-            {"transcripts", options.transcripts.empty() ? std::string() : fs::absolute(options.transcripts).string()},
-            {"models", models},
-            {"annotate_frames", options.annotate_frames},
-            {"adapt", options.adapt},
-            {"aligner_prior", options.aligner_prior.empty() ? std::string() : fs::absolute(options.aligner_prior).string()},
-            {"preview", options.preview},
-            {"aligner_config", options.aligner_config.empty() ? std::string() : fs::absolute(options.aligner_config).string()},
-            {"short_pause", options.short_pause}};
+  Json plan{
+      {"format", "lipmotion-speaker-plan"},
+      {"version", 1},
+      {"inputs", inputs},
+      {"transcripts", options.transcripts.empty() ? std::string() : fs::absolute(options.transcripts).string()},
+      {"models", models},
+      {"annotate_frames", options.annotate_frames},
+      {"adapt", options.adapt},
+      {"aligner_prior", options.aligner_prior.empty() ? std::string() : fs::absolute(options.aligner_prior).string()},
+      {"preview", options.preview},
+      {"aligner_config",
+       options.aligner_config.empty() ? std::string() : fs::absolute(options.aligner_config).string()},
+      {"short_pause", options.short_pause}};
   if (options.held_out) plan["held_out"] = *options.held_out;
   if (!options.held_out_list.empty()) plan["held_out_list"] = fs::absolute(options.held_out_list).string();
   write_text_atomically(jobs_dir / "plan.json", plan.dump(2) + "\n");

@@ -36,10 +36,10 @@ struct SpeakerBuildOptions {
                                               // (default: beside each media file)
   std::filesystem::path output;               // the speaker folder
   std::vector<dynamics::ModelKind> models{dynamics::ModelKind::dpds};
-  std::optional<std::size_t> held_out;        // clips held out to measure the speaker; default
-                                              // a tenth of them, at least 1 and at most 20
-  std::filesystem::path held_out_list;        // or: a file naming them, one ID a line
-  int annotate_frames = 400;                  // frames in the face model's training sample
+  std::optional<std::size_t> held_out;  // clips held out to measure the speaker; default
+                                        // a tenth of them, at least 1 and at most 20
+  std::filesystem::path held_out_list;  // or: a file naming them, one ID a line
+  int annotate_frames = 400;            // frames in the face model's training sample
   // The aligner is MAP-adapted from this prior speaker's aligner (align::AlignerTrainTask::
   // adapt_from): a few minutes of speech are too little for a flat start. Empty: the shipped
   // speaker's (find_shipped_speaker()); with `adapt` false, a flat start.
@@ -49,7 +49,7 @@ struct SpeakerBuildOptions {
   // config file over the default MFCC analysis, and sp between words in training or not.
   std::filesystem::path aligner_config;
   bool short_pause = true;
-  bool preview = true;                        // report/preview.mp4
+  bool preview = true;  // report/preview.mp4
   // The work folder: SPEAKER_DIR/work by default; a plan's (JOBS_DIR/work) with --from.
   std::filesystem::path work;
   void validate() const;
@@ -68,13 +68,13 @@ struct ClipResult {
   std::string id;
   std::filesystem::path media, transcript;
   ClipRole role = ClipRole::train;
-  double seconds = 0;          // the audio's length
+  double seconds = 0;  // the audio's length
   bool aligned = false;
   double alignment_score = 0;  // the aligner's per-frame score (its confidence)
   std::size_t frames = 0, lost_frames = 0;
-  double face_residual = 0;    // mean unexplained texture of the fitted frames
-  bool used = false;           // in the dynamics' training (train) or measurement (held out)
-  std::string problem;         // why the clip was left out, or what is wrong with it
+  double face_residual = 0;  // mean unexplained texture of the fitted frames
+  bool used = false;         // in the dynamics' training (train) or measurement (held out)
+  std::string problem;       // why the clip was left out, or what is wrong with it
 };
 
 // The dynamics models' figures on the held-out clips: generated from the clips' phones, against
@@ -96,7 +96,7 @@ struct SpeakerBuildReport {
 SpeakerBuildReport build_speaker(const SpeakerBuildOptions& options);
 
 struct SpeakerPlan {
-  std::filesystem::path jobs;      // JOBS_DIR/jobs.txt: one command line per clip
+  std::filesystem::path jobs;  // JOBS_DIR/jobs.txt: one command line per clip
   std::size_t clips = 0;
 };
 // The passes up to face into JOBS_DIR/work, then the per-clip commands. `lipmotion` is the

@@ -42,7 +42,8 @@ ClipLandmarks read_landmarks(const fs::path& file) {
     return Error(fmt::format("not a landmark cache file: line {}: {}", line + 1, what), file);
   };
   const std::vector<std::string_view> header = split_whitespace(lines.empty() ? std::string_view() : lines.front());
-  if (header.size() != 4 || header[0] != kHeader || header[1] != "1") throw fail(0, "expected `lipmotion-landmarks 1 FRAMES POINTS`");
+  if (header.size() != 4 || header[0] != kHeader || header[1] != "1")
+    throw fail(0, "expected `lipmotion-landmarks 1 FRAMES POINTS`");
   const std::optional<std::int64_t> frames = parse_integer(header[2]), points = parse_integer(header[3]);
   if (!frames || *frames < 0 || *frames > kMaxFrames || !points || *points < 0 || *points > kMaxPoints)
     throw fail(0, "frame or point count out of range");

@@ -45,8 +45,11 @@ void write_manifest(const fs::path& speaker_dir, const ManifestInputs& inputs) {
   for (const std::string& file : files) checksums[file] = sha256_of_file(speaker_dir / file);
   Json clips = Json::array();
   for (const ManifestClip& clip : inputs.clips) {
-    Json entry{{"id", clip.id},          {"media", clip.media.string()},       {"media_sha256", clip.media_sha256},
-               {"role", clip.role},      {"used", clip.used}};
+    Json entry{{"id", clip.id},
+               {"media", clip.media.string()},
+               {"media_sha256", clip.media_sha256},
+               {"role", clip.role},
+               {"used", clip.used}};
     if (!clip.transcript.empty()) {
       entry["transcript"] = clip.transcript.string();
       entry["transcript_sha256"] = clip.transcript_sha256;

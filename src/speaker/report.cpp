@@ -47,9 +47,15 @@ std::string clips_csv(const SpeakerBuildReport& report) {
 Json report_json(const SpeakerBuildReport& report) {
   Json clips = Json::array();
   for (const ClipResult& c : report.clips) {
-    Json entry{{"id", c.id},           {"role", role_name(c.role)},         {"seconds", c.seconds},
-               {"aligned", c.aligned}, {"alignment_score", c.alignment_score}, {"frames", c.frames},
-               {"lost_frames", c.lost_frames}, {"face_residual", c.face_residual}, {"used", c.used}};
+    Json entry{{"id", c.id},
+               {"role", role_name(c.role)},
+               {"seconds", c.seconds},
+               {"aligned", c.aligned},
+               {"alignment_score", c.alignment_score},
+               {"frames", c.frames},
+               {"lost_frames", c.lost_frames},
+               {"face_residual", c.face_residual},
+               {"used", c.used}};
     if (!c.problem.empty()) entry["problem"] = c.problem;
     clips.push_back(entry);
   }
@@ -63,44 +69,47 @@ std::string report_markdown(const SpeakerBuildReport& report, const std::vector<
   std::size_t used = 0, left_out = 0;
   for (const ClipResult& c : report.clips) (c.used ? used : left_out) += 1;
   std::string md = "# Speaker report\n\n";
-  md += fmt::format("{} clips: {} used, {} left out or not used (their reason is in the table).\n\n", report.clips.size(),
-                    used, left_out);
+  md += fmt::format("{} clips: {} used, {} left out or not used (their reason is in the table).\n\n",
+                    report.clips.size(), used, left_out);
   md += "## The dynamics on the held-out clips\n\n";
   if (report.held_out.empty()) {
     md += "No held-out clip with a clean face track: nothing measured (give more clips, or `--held-out N`).\n\n";
   } else {
-    md += "Each held-out clip's face generated from its phones, against its tracked face. Relative L1 is the L1 error "
-          "divided by the clips' own spread (the mean absolute deviation of their parameters from their mean face); "
-          "the motion ratios are the RMS velocity and acceleration of the generated face over the tracked one's (1 is "
-          "right, below 1 too smooth).\n\n";
+    md +=
+        "Each held-out clip's face generated from its phones, against its tracked face. Relative L1 is the L1 error "
+        "divided by the clips' own spread (the mean absolute deviation of their parameters from their mean face); "
+        "the motion ratios are the RMS velocity and acceleration of the generated face over the tracked one's (1 is "
+        "right, below 1 too smooth).\n\n";
     md += "| model | clips | frames | L1 | relative L1 | RMS | velocity ratio | acceleration ratio | correlation |\n";
     md += "|---|---|---|---|---|---|---|---|---|\n";
     for (const HeldOutFigures& f : report.held_out)
-      md += fmt::format("| {} | {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} |\n", f.model, f.clips, f.frames,
-                        f.l1, f.relative_l1, f.rms, f.velocity_ratio, f.acceleration_ratio, f.correlation);
+      md += fmt::format("| {} | {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} |\n", f.model, f.clips,
+                        f.frames, f.l1, f.relative_l1, f.rms, f.velocity_ratio, f.acceleration_ratio, f.correlation);
     md += "\n";
   }
   for (const std::string& picture : pictures) md += fmt::format("![{}]({})\n\n", picture, picture);
   if (!picture_problem.empty()) md += fmt::format("(No figure: {}.)\n\n", picture_problem);
   md += "## Clips\n\n";
-  md += "Alignment score: the aligner's log-likelihood per frame (its confidence; far below the others is suspect). "
-        "Face residual: the texture the face model could not explain, mean over the fitted frames.\n\n";
+  md +=
+      "Alignment score: the aligner's log-likelihood per frame (its confidence; far below the others is suspect). "
+      "Face residual: the texture the face model could not explain, mean over the fitted frames.\n\n";
   md += "| clip | role | seconds | aligned | alignment score | frames | lost | face residual | used | problem |\n";
   md += "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const ClipResult& c : report.clips)
-    md += fmt::format("| {} | {} | {:.2f} | {} | {:.2f} | {} | {} | {:.3f} | {} | {} |\n", c.id, role_name(c.role), c.seconds,
-                      c.aligned ? "yes" : "no", c.alignment_score, c.frames, c.lost_frames, c.face_residual,
+    md += fmt::format("| {} | {} | {:.2f} | {} | {:.2f} | {} | {} | {:.3f} | {} | {} |\n", c.id, role_name(c.role),
+                      c.seconds, c.aligned ? "yes" : "no", c.alignment_score, c.frames, c.lost_frames, c.face_residual,
                       c.used ? "yes" : "no", c.problem);
   return md;
 }
 
 // held_out.png: the clip's two leading face parameters over time, tracked and generated.
-void write_parameter_figure(const Track& tracked, const Track& generated, const std::string& id, const fs::path& staging) {
+void write_parameter_figure(const Track& tracked, const Track& generated, const std::string& id,
+                            const fs::path& staging) {
   std::string data;
   for (std::size_t t = 0; t < tracked.frames(); ++t)
-    data += fmt::format("{:.4f} {} {} {} {}\n", tracked.fps.frame_time(std::int64_t(t)), tracked.features(Eigen::Index(t), 0),
-                        generated.features(Eigen::Index(t), 0), tracked.features(Eigen::Index(t), 1),
-                        generated.features(Eigen::Index(t), 1));
+    data += fmt::format("{:.4f} {} {} {} {}\n", tracked.fps.frame_time(std::int64_t(t)),
+                        tracked.features(Eigen::Index(t), 0), generated.features(Eigen::Index(t), 0),
+                        tracked.features(Eigen::Index(t), 1), generated.features(Eigen::Index(t), 1));
   write_text_atomically(staging / "held_out.dat", data);
   const std::string terminal = image_terminal(staging);
   const std::string script = fmt::format(
@@ -118,7 +127,8 @@ void write_parameter_figure(const Track& tracked, const Track& generated, const 
 // clip's sound.
 void write_preview(const PreviewClip& clip, const fs::path& face_model, const fs::path& generated_file,
                    const fs::path& staging, const fs::path& output) {
-  for (const auto& [track, video] : {std::pair{clip.track, staging / "tracked.mp4"}, {generated_file, staging / "generated.mp4"}}) {
+  for (const auto& [track, video] :
+       {std::pair{clip.track, staging / "tracked.mp4"}, {generated_file, staging / "generated.mp4"}}) {
     face::RenderRequest request;
     request.track = track;
     request.model = face_model;
@@ -153,7 +163,8 @@ void write_report(const SpeakerBuildReport& report, const ReportInputs& inputs) 
   std::string picture_problem;
   if (inputs.preview) {
     const StagingFolder staging(inputs.dir);
-    const fs::path model_file = inputs.face_model.parent_path() / (std::string(dynamics::kind_name(inputs.models.front())) + ".json");
+    const fs::path model_file =
+        inputs.face_model.parent_path() / (std::string(dynamics::kind_name(inputs.models.front())) + ".json");
     // The held-out clip's phones generated again by the speaker's default dynamics model, as
     // `lipmotion generate --track` does.
     dynamics::GenerateOptions generate;
@@ -174,7 +185,8 @@ void write_report(const SpeakerBuildReport& report, const ReportInputs& inputs) 
       picture_problem = e.what();
       warn("speaker report: no figure ({})", picture_problem);
     }
-    if (inputs.write_preview) write_preview(*inputs.preview, inputs.face_model, generated_file, staging.path(), inputs.dir / "preview.mp4");
+    if (inputs.write_preview)
+      write_preview(*inputs.preview, inputs.face_model, generated_file, staging.path(), inputs.dir / "preview.mp4");
   } else {
     picture_problem = "no held-out clip with a clean track";
   }

@@ -36,11 +36,12 @@ std::vector<Segment> cut_at_cues(const fs::path& media, const std::vector<Cue>& 
     writers[k] = std::make_unique<VideoWriter>(dir / (id + ".mp4"), frame.width, frame.height, video.frame_rate());
     const auto first = std::size_t(std::clamp(std::llround((cue.start - sound.start_time) * kSegmentSampleRate), 0LL,
                                               static_cast<long long>(sound.samples.size())));
-    const auto last = std::size_t(std::clamp(std::llround((cue.end - sound.start_time) * kSegmentSampleRate),
-                                             static_cast<long long>(first), static_cast<long long>(sound.samples.size())));
-    writers[k]->set_audio(std::vector<float>(sound.samples.begin() + std::ptrdiff_t(first),
-                                             sound.samples.begin() + std::ptrdiff_t(last)),
-                          kSegmentSampleRate);
+    const auto last =
+        std::size_t(std::clamp(std::llround((cue.end - sound.start_time) * kSegmentSampleRate),
+                               static_cast<long long>(first), static_cast<long long>(sound.samples.size())));
+    writers[k]->set_audio(
+        std::vector<float>(sound.samples.begin() + std::ptrdiff_t(first), sound.samples.begin() + std::ptrdiff_t(last)),
+        kSegmentSampleRate);
     write_text_atomically(dir / (id + ".txt"), cue.text + "\n");
     segments.push_back({id, dir / (id + ".mp4"), dir / (id + ".txt")});
   };

@@ -51,8 +51,10 @@ std::pair<double, double> parse_timing(std::string_view line, std::size_t number
     end_part = end_part.substr(0, space);
   const auto start = parse_time(line.substr(0, arrow));
   const auto end = parse_time(end_part);
-  if (!start || !end) throw Error(fmt::format("line {}: not a cue timing (START --> END): {}", number, quoted(line)), file);
-  if (*end <= *start) throw Error(fmt::format("line {}: the cue ends before it starts: {}", number, quoted(line)), file);
+  if (!start || !end)
+    throw Error(fmt::format("line {}: not a cue timing (START --> END): {}", number, quoted(line)), file);
+  if (*end <= *start)
+    throw Error(fmt::format("line {}: the cue ends before it starts: {}", number, quoted(line)), file);
   return {*start, *end};
 }
 
@@ -67,15 +69,24 @@ std::string spoken_words(std::string_view text) {
       continue;
     }
     switch (c) {
-      case '<': closing = '>'; continue;
-      case '{': closing = '}'; continue;
-      case '[': closing = ']'; continue;
-      case '(': closing = ')'; continue;
-      default: break;
+      case '<':
+        closing = '>';
+        continue;
+      case '{':
+        closing = '}';
+        continue;
+      case '[':
+        closing = ']';
+        continue;
+      case '(':
+        closing = ')';
+        continue;
+      default:
+        break;
     }
     if (c == '&') {
-      static constexpr std::pair<std::string_view, char> kEntities[] = {{"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'},
-                                                                      {"&nbsp;", ' '}};
+      static constexpr std::pair<std::string_view, char> kEntities[] = {
+          {"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&nbsp;", ' '}};
       bool replaced = false;
       for (const auto& [entity, character] : kEntities)
         if (text.substr(i, entity.size()) == entity) {
@@ -151,7 +162,9 @@ bool is_subtitle_file(const fs::path& path) {
   return ext == ".srt" || ext == ".vtt";
 }
 
-std::vector<Cue> parse_srt(std::string_view text, const fs::path& file) { return cues_of_blocks(lines_of(text), 0, file, false); }
+std::vector<Cue> parse_srt(std::string_view text, const fs::path& file) {
+  return cues_of_blocks(lines_of(text), 0, file, false);
+}
 
 std::vector<Cue> parse_vtt(std::string_view text, const fs::path& file) {
   const std::vector<Line> lines = lines_of(text);

@@ -13,7 +13,8 @@ namespace {
 
 std::size_t index_of(std::span<const std::string> methods, const std::string& method) {
   const auto found = std::find(methods.begin(), methods.end(), method);
-  if (found == methods.end()) throw Error(fmt::format("a response names the method '{}', which the test does not have", method));
+  if (found == methods.end())
+    throw Error(fmt::format("a response names the method '{}', which the test does not have", method));
   return static_cast<std::size_t>(found - methods.begin());
 }
 

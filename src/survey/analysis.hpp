@@ -29,15 +29,15 @@ inline constexpr double kSignificance = 0.05;
 struct PairwiseCounts {
   std::string a, b;  // a before b in the test's method order
   std::size_t prefer_a = 0, undecided = 0, prefer_b = 0;
-  double p_value = 1.0;       // sign test on prefer_a vs prefer_b
-  double p_holm = 1.0;        // adjusted over all pairs
+  double p_value = 1.0;  // sign test on prefer_a vs prefer_b
+  double p_holm = 1.0;   // adjusted over all pairs
   std::size_t total() const { return prefer_a + undecided + prefer_b; }
 };
 
 struct MethodShare {
   std::string method;
-  std::size_t shown = 0;       // pairs it appeared in
-  std::size_t undecided = 0;   // of those, answered "cannot decide"
+  std::size_t shown = 0;      // pairs it appeared in
+  std::size_t undecided = 0;  // of those, answered "cannot decide"
   std::size_t other_chosen = 0;
   ProportionInterval judged_real;  // chosen as real, out of `shown`
 };
@@ -57,10 +57,10 @@ struct ParticipantSummary {
 
 struct Analysis {
   std::vector<std::string> methods;
-  std::vector<PairwiseCounts> pairs;   // every unordered pair, in method order
-  std::vector<MethodShare> shares;     // in method order
-  std::vector<std::string> ranking;    // methods, most often judged real first
-  std::string ranking_text;            // "dpds ≈ real ≻ brand ≻ slds"
+  std::vector<PairwiseCounts> pairs;  // every unordered pair, in method order
+  std::vector<MethodShare> shares;    // in method order
+  std::vector<std::string> ranking;   // methods, most often judged real first
+  std::string ranking_text;           // "dpds ≈ real ≻ brand ≻ slds"
   SideCounts sides;
   std::vector<ParticipantSummary> participants;
   std::size_t responses = 0;           // answers counted

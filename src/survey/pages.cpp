@@ -44,12 +44,23 @@ std::string html_escape(std::string_view text) {
   out.reserve(text.size());
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -94,15 +105,17 @@ std::string pair_page(const PairPage& page) {
 }
 
 std::string done_page(std::size_t pairs) {
-  return document("Thank you",
-                  fmt::format("<h1>Thank you</h1>\n<p>All {} answers are recorded. You may close this page.</p>\n", pairs));
+  return document(
+      "Thank you",
+      fmt::format("<h1>Thank you</h1>\n<p>All {} answers are recorded. You may close this page.</p>\n", pairs));
 }
 
 std::string message_page(std::string_view title, std::string_view text, std::string_view link_url,
                          std::string_view link_text) {
   std::string body = fmt::format("<h1>{}</h1>\n<p>{}</p>\n", html_escape(title), html_escape(text));
   if (!link_url.empty())
-    body += fmt::format("<p><a class=\"button\" href=\"{}\">{}</a></p>\n", html_escape(link_url), html_escape(link_text));
+    body +=
+        fmt::format("<p><a class=\"button\" href=\"{}\">{}</a></p>\n", html_escape(link_url), html_escape(link_text));
   return document(title, body);
 }
 

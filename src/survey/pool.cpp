@@ -142,9 +142,8 @@ json to_json(const Survey& survey, const fs::path& folder) {
                       {"bytes", video.bytes},
                       {"seconds", std::round(video.seconds * 1000.0) / 1000.0}});
   }
-  return {{"format", kFormat},  {"version", kVersion},         {"test_id", survey.test_id},
-          {"seed", survey.seed}, {"methods", survey.methods}, {"clips", survey.clips},
-          {"videos", videos}};
+  return {{"format", kFormat},         {"version", kVersion},   {"test_id", survey.test_id}, {"seed", survey.seed},
+          {"methods", survey.methods}, {"clips", survey.clips}, {"videos", videos}};
 }
 
 }  // namespace
@@ -201,8 +200,9 @@ Survey prepare_survey(const PrepareOptions& options) {
   std::map<std::string, std::set<std::string>> methods_of_clip;
   for (const PoolVideo& video : pool) {
     methods_of_clip[video.clip].insert(video.method);
-    if (wanted.contains(video.method)) survey.videos.push_back({random_token(8), video.clip, video.method,
-                                                                fs::absolute(video.file).lexically_normal(), 0, 0.0});
+    if (wanted.contains(video.method))
+      survey.videos.push_back(
+          {random_token(8), video.clip, video.method, fs::absolute(video.file).lexically_normal(), 0, 0.0});
   }
   std::vector<std::string> incomplete;
   for (const auto& [clip, methods] : methods_of_clip) {
@@ -249,16 +249,16 @@ Survey load_survey(const fs::path& file_or_folder) {
     if (!root.is_object() || root.value("format", "") != kFormat)
       throw Error("not a lipmotion test file (made by lipmotion survey prepare)", file);
     if (root.at("version").get<int>() != kVersion)
-      throw Error(fmt::format("test file version {} (this lipmotion reads {})", root.at("version").get<int>(), kVersion),
-                  file);
+      throw Error(
+          fmt::format("test file version {} (this lipmotion reads {})", root.at("version").get<int>(), kVersion), file);
     survey.test_id = root.at("test_id").get<std::string>();
     survey.seed = root.at("seed").get<std::uint64_t>();
     survey.methods = root.at("methods").get<std::vector<std::string>>();
     survey.clips = root.at("clips").get<std::vector<std::string>>();
     const fs::path folder = fs::absolute(file).parent_path();
     for (const json& v : root.at("videos")) {
-      SurveyVideo video{v.at("id").get<std::string>(), v.at("clip").get<std::string>(),
-                        v.at("method").get<std::string>(), fs::path(v.at("file").get<std::string>()),
+      SurveyVideo video{v.at("id").get<std::string>(),       v.at("clip").get<std::string>(),
+                        v.at("method").get<std::string>(),   fs::path(v.at("file").get<std::string>()),
                         v.at("bytes").get<std::uintmax_t>(), v.at("seconds").get<double>()};
       if (video.file.is_relative()) video.file = (folder / video.file).lexically_normal();
       survey.videos.push_back(std::move(video));
@@ -271,7 +271,8 @@ Survey load_survey(const fs::path& file_or_folder) {
     make_design(survey.methods, survey.clips, survey.seed);
     std::set<std::string> ids;
     for (const SurveyVideo& video : survey.videos)
-      if (!ids.insert(video.id).second || !is_name(video.id)) throw Error("a video id is repeated or malformed: " + video.id);
+      if (!ids.insert(video.id).second || !is_name(video.id))
+        throw Error("a video id is repeated or malformed: " + video.id);
     for (const std::string& clip : survey.clips)
       for (const std::string& method : survey.methods) require_readable_file(survey.video(clip, method).file);
   } catch (const Error&) {

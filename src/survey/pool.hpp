@@ -58,9 +58,9 @@ struct Survey {
 };
 
 struct PrepareOptions {
-  std::filesystem::path pool;    // folder or manifest CSV
-  std::filesystem::path output;  // the test file (survey.json)
-  std::vector<std::string> methods;  // those to test, in this order; empty: all (real first)
+  std::filesystem::path pool;         // folder or manifest CSV
+  std::filesystem::path output;       // the test file (survey.json)
+  std::vector<std::string> methods;   // those to test, in this order; empty: all (real first)
   std::uint64_t seed = kDefaultSeed;  // of the participants' designs
   void validate() const;
 };

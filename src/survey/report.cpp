@@ -10,8 +10,8 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
-#include "core/log.hpp"
 #include "core/gnuplot.hpp"
+#include "core/log.hpp"
 
 namespace lipmotion::survey {
 namespace fs = std::filesystem;
@@ -36,9 +36,12 @@ std::string optional_seconds(const std::optional<double>& seconds) {
 
 std::string chosen_method(const Response& r) {
   switch (r.choice) {
-    case Choice::left: return r.left_method;
-    case Choice::right: return r.right_method;
-    case Choice::undecided: break;
+    case Choice::left:
+      return r.left_method;
+    case Choice::right:
+      return r.right_method;
+    case Choice::undecided:
+      break;
   }
   return {};
 }
@@ -72,8 +75,8 @@ std::string figure_script(const std::string& terminal, std::size_t methods) {
       "set key off\n"
       "plot '{stem}.dat' using 0:2:xtic(1) with boxes linecolor rgb '#4477aa', \\\n"
       "     '' using 0:2:3:4 with yerrorbars linecolor rgb 'black' pointtype 7 pointsize 0.5\n",
-      fmt::arg("stem", kFigureStem), fmt::arg("terminal", terminal), fmt::arg("right", static_cast<double>(methods) - 0.4),
-      fmt::arg("extension", image_extension(terminal)));
+      fmt::arg("stem", kFigureStem), fmt::arg("terminal", terminal),
+      fmt::arg("right", static_cast<double>(methods) - 0.4), fmt::arg("extension", image_extension(terminal)));
 }
 
 }  // namespace
@@ -105,8 +108,8 @@ json report_json(const Analysis& a, const StoreInfo& info) {
                       {"ci_high", s.judged_real.high}});
   json people = json::array();
   for (const ParticipantSummary& p : a.participants) {
-    json row = {{"participant", p.ordinal}, {"pairs", p.pairs},         {"answered", p.answered},
-                {"left", p.left},           {"right", p.right},         {"undecided", p.undecided}};
+    json row = {{"participant", p.ordinal}, {"pairs", p.pairs}, {"answered", p.answered},
+                {"left", p.left},           {"right", p.right}, {"undecided", p.undecided}};
     row["median_response_s"] = p.median_response_seconds ? json(*p.median_response_seconds) : json(nullptr);
     people.push_back(row);
   }
@@ -123,8 +126,11 @@ json report_json(const Analysis& a, const StoreInfo& info) {
           {"significance", kSignificance},
           {"ranking", a.ranking},
           {"ranking_text", a.ranking_text},
-          {"sides", {{"left", a.sides.left}, {"right", a.sides.right}, {"undecided", a.sides.undecided},
-                     {"p_value", a.sides.p_value}}},
+          {"sides",
+           {{"left", a.sides.left},
+            {"right", a.sides.right},
+            {"undecided", a.sides.undecided},
+            {"p_value", a.sides.p_value}}},
           {"participants", people},
           {"median_response_s", a.median_response_seconds ? json(*a.median_response_seconds) : json(nullptr)}};
 }
@@ -140,8 +146,8 @@ std::string table_csv(const Analysis& a) {
 std::string methods_csv(const Analysis& a) {
   std::string csv = "method,shown,judged_real,undecided,other_chosen,proportion_real,ci_low,ci_high\n";
   for (const MethodShare& s : a.shares)
-    csv += fmt::format("{},{},{},{},{},{:.6f},{:.6f},{:.6f}\n", s.method, s.shown, s.judged_real.successes,
-                       s.undecided, s.other_chosen, s.judged_real.proportion, s.judged_real.low, s.judged_real.high);
+    csv += fmt::format("{},{},{},{},{},{:.6f},{:.6f},{:.6f}\n", s.method, s.shown, s.judged_real.successes, s.undecided,
+                       s.other_chosen, s.judged_real.proportion, s.judged_real.low, s.judged_real.high);
   return csv;
 }
 
@@ -169,12 +175,13 @@ std::string report_markdown(const Analysis& a, const StoreInfo& info, const std:
       "Test `{}` (methods {}; started {}). {} participants ({} answered every pair), {} answers counted{}.\n\n",
       info.test_id, fmt::join(a.methods, ", "), utc_time(info.created_at), a.participants.size(),
       complete_participants(a), a.responses,
-      a.complete_only ? fmt::format(" (only complete sessions: {} answers of incomplete ones left out)",
-                                    a.excluded_responses)
-                      : std::string());
+      a.complete_only
+          ? fmt::format(" (only complete sessions: {} answers of incomplete ones left out)", a.excluded_responses)
+          : std::string());
   md += "## Judged real, pair by pair (the paper's Table 1)\n\n";
-  md += "Each row pools both sides (A left and A right). The sign test asks whether A and B are chosen equally\n"
-        "often, on the decided answers only (two-sided, exact binomial); Holm's adjustment is over all rows.\n\n";
+  md +=
+      "Each row pools both sides (A left and A right). The sign test asks whether A and B are chosen equally\n"
+      "often, on the decided answers only (two-sided, exact binomial); Holm's adjustment is over all rows.\n\n";
   md += "| A | prefer A | undecided | prefer B | B | p (sign test) | p (Holm) |\n|---|---:|---:|---:|---|---:|---:|\n";
   for (const PairwiseCounts& p : a.pairs)
     md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", p.a, p.prefer_a, p.undecided, p.prefer_b, p.b,
@@ -184,14 +191,16 @@ std::string report_markdown(const Analysis& a, const StoreInfo& info, const std:
       "after Holm's adjustment, `≈` where it does not).\n\n",
       a.ranking_text, 100.0 * kSignificance);
   md += "## Share of appearances judged real\n\n";
-  md += "| method | shown | judged real | undecided | other chosen | share | 95 % interval (Wilson) |\n"
-        "|---|---:|---:|---:|---:|---:|---|\n";
+  md +=
+      "| method | shown | judged real | undecided | other chosen | share | 95 % interval (Wilson) |\n"
+      "|---|---:|---:|---:|---:|---:|---|\n";
   for (const MethodShare& s : a.shares)
     md += fmt::format("| {} | {} | {} | {} | {} | {:.3f} | [{:.3f}, {:.3f}] |\n", s.method, s.shown,
-                      s.judged_real.successes, s.undecided, s.other_chosen, s.judged_real.proportion,
-                      s.judged_real.low, s.judged_real.high);
-  md += "\nA participant's answers are not independent of each other: read the intervals as descriptive when\n"
-        "participants disagree a lot (compare participants.csv).\n\n";
+                      s.judged_real.successes, s.undecided, s.other_chosen, s.judged_real.proportion, s.judged_real.low,
+                      s.judged_real.high);
+  md +=
+      "\nA participant's answers are not independent of each other: read the intervals as descriptive when\n"
+      "participants disagree a lot (compare participants.csv).\n\n";
   if (!figure.empty()) md += fmt::format("![share judged real]({})\n\n", figure);
   if (!figure_problem.empty()) md += fmt::format("(No figure: {}.)\n\n", figure_problem);
   md += "## Side bias\n\n";
@@ -199,8 +208,9 @@ std::string report_markdown(const Analysis& a, const StoreInfo& info, const std:
       "Left chosen {}, right chosen {}, undecided {}: two-sided sign test p = {}. Each participant sees every\n"
       "pair once on each side, so a side bias inflates no method; it only adds noise.\n\n",
       a.sides.left, a.sides.right, a.sides.undecided, format_p(a.sides.p_value));
-  md += "## Participants\n\n| participant | answered | left | right | undecided | median response (s) |\n"
-        "|---:|---:|---:|---:|---:|---:|\n";
+  md +=
+      "## Participants\n\n| participant | answered | left | right | undecided | median response (s) |\n"
+      "|---:|---:|---:|---:|---:|---:|\n";
   for (const ParticipantSummary& p : a.participants)
     md += fmt::format("| {} | {} of {} | {} | {} | {} | {} |\n", p.ordinal, p.answered, p.pairs, p.left, p.right,
                       p.undecided, optional_seconds(p.median_response_seconds));
@@ -220,9 +230,15 @@ Analysis analyse_database(const AnalyseOptions& options) {
   if (analysis.responses == 0) warn("{}: no answers to analyse yet", options.database.string());
 
   ensure_directory(options.output);
-  const std::vector<std::string> names = {"report.json", "table.csv", "methods.csv", "participants.csv",
-                                          "responses.csv", "report.md", std::string(kFigureStem) + ".dat",
-                                          std::string(kFigureStem) + ".gp", std::string(kFigureStem) + ".png",
+  const std::vector<std::string> names = {"report.json",
+                                          "table.csv",
+                                          "methods.csv",
+                                          "participants.csv",
+                                          "responses.csv",
+                                          "report.md",
+                                          std::string(kFigureStem) + ".dat",
+                                          std::string(kFigureStem) + ".gp",
+                                          std::string(kFigureStem) + ".png",
                                           std::string(kFigureStem) + ".svg"};
   for (const std::string& name : names) ensure_not_an_input(options.output / name, {options.database});
 

@@ -10,7 +10,8 @@ namespace lipmotion::survey {
 namespace {
 
 bool all_of_class(std::string_view text, int (*is_class)(int)) {
-  return std::all_of(text.begin(), text.end(), [is_class](char c) { return is_class(static_cast<unsigned char>(c)) != 0; });
+  return std::all_of(text.begin(), text.end(),
+                     [is_class](char c) { return is_class(static_cast<unsigned char>(c)) != 0; });
 }
 
 int is_digit(int c) { return std::isdigit(c); }
@@ -61,8 +62,10 @@ Route route_of(std::string_view method, std::string_view path) {
   const bool get = method == "GET" || method == "HEAD";
   const bool post = method == "POST";
   Route route;
-  if (path == "/" && get) route.kind = Kind::start_page;
-  else if (path == "/start" && post) route.kind = Kind::start;
+  if (path == "/" && get)
+    route.kind = Kind::start_page;
+  else if (path == "/start" && post)
+    route.kind = Kind::start;
   else if (const auto participant = participant_path(path)) {
     const auto& [token, rest] = *participant;
     const bool pair = !rest.empty() && rest.size() <= 6 && all_of_class(rest, is_digit);
@@ -86,7 +89,8 @@ std::optional<Choice> answer_choice(std::string_view content_type, std::string_v
 std::optional<std::string> session_cookie(std::string_view cookie_header) {
   const std::string prefix = std::string(kSessionCookie) + "=";
   for (const std::string_view part : split(cookie_header, ';'))
-    if (const std::string_view pair = trim(part); pair.starts_with(prefix)) return std::string(pair.substr(prefix.size()));
+    if (const std::string_view pair = trim(part); pair.starts_with(prefix))
+      return std::string(pair.substr(prefix.size()));
   return std::nullopt;
 }
 

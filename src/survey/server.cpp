@@ -68,12 +68,18 @@ Reply redirect(const std::string& url) {
 
 std::string status_title(int status) {
   switch (status) {
-    case 400: return "Bad request";
-    case 404: return "Not found";
-    case 411: return "Length required";
-    case 413: return "Request too large";
-    case 503: return "Busy";
-    default: return fmt::format("Error {}", status);
+    case 400:
+      return "Bad request";
+    case 404:
+      return "Not found";
+    case 411:
+      return "Length required";
+    case 413:
+      return "Request too large";
+    case 503:
+      return "Busy";
+    default:
+      return fmt::format("Error {}", status);
   }
 }
 
@@ -84,7 +90,9 @@ Reply refusal(int status, std::string_view text) {
   return reply;
 }
 
-Reply not_found() { return page(404, message_page(status_title(404), "There is no such page.", "/", "Go to the start page")); }
+Reply not_found() {
+  return page(404, message_page(status_title(404), "There is no such page.", "/", "Go to the start page"));
+}
 
 // The next page of a session: its current pair, or the end.
 std::string next_url(const Session& session) {
@@ -110,13 +118,20 @@ class SurveyRoutes {
     using Kind = Route::Kind;
     const Route route = route_of(request.method, request.path);
     switch (route.kind) {
-      case Kind::start_page: return start_page_for(request);
-      case Kind::start: return start(request);
-      case Kind::pair_page: return show_pair(route.token, route.pair);
-      case Kind::answer: return answer(request, route.token, route.pair);
-      case Kind::done: return done(route.token);
-      case Kind::video: return video(request, route.video);
-      case Kind::not_found: break;
+      case Kind::start_page:
+        return start_page_for(request);
+      case Kind::start:
+        return start(request);
+      case Kind::pair_page:
+        return show_pair(route.token, route.pair);
+      case Kind::answer:
+        return answer(request, route.token, route.pair);
+      case Kind::done:
+        return done(route.token);
+      case Kind::video:
+        return video(request, route.video);
+      case Kind::not_found:
+        break;
     }
     return not_found();
   }
@@ -139,8 +154,8 @@ class SurveyRoutes {
     const Session session = store_.start_session(
         [this](std::int64_t ordinal) {
           std::vector<StoredTrial> trials;
-          for (Trial& trial :
-               make_design(survey_.methods, survey_.clips, participant_seed(survey_.seed, static_cast<std::uint64_t>(ordinal)))) {
+          for (Trial& trial : make_design(survey_.methods, survey_.clips,
+                                          participant_seed(survey_.seed, static_cast<std::uint64_t>(ordinal)))) {
             const std::string left = survey_.video(trial.clip, trial.left_method).id;
             const std::string right = survey_.video(trial.clip, trial.right_method).id;
             trials.push_back({std::move(trial), left, right});
@@ -150,7 +165,8 @@ class SurveyRoutes {
         request.header("User-Agent"), now_seconds());
     info("participant {} started", session.ordinal);
     Reply reply = redirect(next_url(session));
-    reply.headers.emplace_back("Set-Cookie", fmt::format("{}={}; Path=/; HttpOnly; SameSite=Lax", kSessionCookie, session.token));
+    reply.headers.emplace_back("Set-Cookie",
+                               fmt::format("{}={}; Path=/; HttpOnly; SameSite=Lax", kSessionCookie, session.token));
     return reply;
   }
 
@@ -165,8 +181,8 @@ class SurveyRoutes {
     const SurveyVideo* left = survey_.find_video(trial.left_video);
     const SurveyVideo* right = survey_.find_video(trial.right_video);
     if (!left || !right) throw Error("the database names a video that the test file does not have", store_.file());
-    return page(200, pair_page({session->token, trial.trial.pair, session->trials.size(), "/v/" + left->id, "/v/" + right->id,
-                                video_content_type(left->file), video_content_type(right->file)}));
+    return page(200, pair_page({session->token, trial.trial.pair, session->trials.size(), "/v/" + left->id,
+                                "/v/" + right->id, video_content_type(left->file), video_content_type(right->file)}));
   }
 
   Reply answer(const Request& request, const std::string& token, const std::string& pair_text) {
@@ -206,8 +222,10 @@ class SurveyRoutes {
     if (error) throw Error("cannot read the video", video->file);
     const std::string range_header = request.header("Range");
     std::optional<std::vector<std::pair<std::int64_t, std::int64_t>>> ranges;
-    if (range_header.empty()) ranges.emplace();
-    else ranges = parse_byte_ranges(range_header);
+    if (range_header.empty())
+      ranges.emplace();
+    else
+      ranges = parse_byte_ranges(range_header);
     const std::optional<ByteRange> range = ranges ? resolve_byte_range(*ranges, size) : std::nullopt;
     if (!range) {
       Reply reply = page(416, message_page("Range not satisfiable", "The video is not that long."));
@@ -306,7 +324,8 @@ class SurveyHttp {
 
   static MHD_Response* make_response(const Reply& reply) {
     if (!reply.file)
-      return MHD_create_response_from_buffer(reply.body.size(), const_cast<char*>(reply.body.data()), MHD_RESPMEM_MUST_COPY);
+      return MHD_create_response_from_buffer(reply.body.size(), const_cast<char*>(reply.body.data()),
+                                             MHD_RESPMEM_MUST_COPY);
     const int fd = open(reply.file->c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) {
       warn("{}: cannot open the video", reply.file->string());
@@ -323,11 +342,11 @@ class SurveyHttp {
   const std::size_t max_connections_;
 };
 
-
 // The callbacks libmicrohttpd calls, passed on to the server object.
 MHD_Result on_request(void* server, MHD_Connection* connection, const char* url, const char* method, const char*,
                       const char* upload_data, std::size_t* upload_size, void** request_context) {
-  return static_cast<SurveyHttp*>(server)->on_request(connection, url, method, upload_data, upload_size, request_context);
+  return static_cast<SurveyHttp*>(server)->on_request(connection, url, method, upload_data, upload_size,
+                                                      request_context);
 }
 
 void on_completed(void* server, MHD_Connection* connection, void** request_context, MHD_RequestTerminationCode) {
@@ -350,7 +369,8 @@ std::optional<std::vector<std::pair<std::int64_t, std::int64_t>>> parse_byte_ran
       return parse_integer(digits);
     };
     const std::optional<std::int64_t> first = number(spec.substr(0, dash)), last = number(spec.substr(dash + 1));
-    if (!first || !last || (*first < 0 && *last < 0) || (*first >= 0 && *last >= 0 && *last < *first)) return std::nullopt;
+    if (!first || !last || (*first < 0 && *last < 0) || (*first >= 0 && *last >= 0 && *last < *first))
+      return std::nullopt;
     ranges.emplace_back(*first, *last);
   }
   if (ranges.empty()) return std::nullopt;
@@ -358,7 +378,7 @@ std::optional<std::vector<std::pair<std::int64_t, std::int64_t>>> parse_byte_ran
 }
 
 std::optional<ByteRange> resolve_byte_range(std::span<const std::pair<std::int64_t, std::int64_t>> ranges,
-                                           std::uintmax_t size) {
+                                            std::uintmax_t size) {
   if (ranges.size() != 1) return ByteRange{0, size, false};
   const auto [first, last] = ranges.front();
   if (size == 0) return std::nullopt;
@@ -369,7 +389,8 @@ std::optional<ByteRange> resolve_byte_range(std::span<const std::pair<std::int64
   }
   const auto start = static_cast<std::uintmax_t>(first);
   if (start >= size || (last >= 0 && last < first)) return std::nullopt;
-  const std::uintmax_t end = last < 0 ? size - 1 : std::min<std::uintmax_t>(static_cast<std::uintmax_t>(last), size - 1);
+  const std::uintmax_t end =
+      last < 0 ? size - 1 : std::min<std::uintmax_t>(static_cast<std::uintmax_t>(last), size - 1);
   return ByteRange{start, end - start + 1, true};
 }
 
@@ -391,7 +412,8 @@ void serve(const ServeOptions& options, const std::function<void(const std::stri
   for (const SurveyVideo& video : survey.videos) inputs.push_back(video.file);
   ensure_not_an_input(options.database, inputs);
   const auto max_connections = static_cast<unsigned>(options.max_connections);
-  web::allow_descriptors(max_connections + web::kRefusalSlots + 64, fmt::format("--max-connections {}", max_connections));
+  web::allow_descriptors(max_connections + web::kRefusalSlots + 64,
+                         fmt::format("--max-connections {}", max_connections));
   web::ListeningSocket listening(options.host, options.port);
   const int port = listening.port();
   ResponseStore store = ResponseStore::open_for_test(options.database, survey, now_seconds());
@@ -415,7 +437,8 @@ void serve(const ServeOptions& options, const std::function<void(const std::stri
   // reply is queued, so none is lost either way), then every connection is closed.
   const int listener = MHD_quiesce_daemon(daemon);
   const Clock::time_point give_up = Clock::now() + std::chrono::seconds(2);
-  while (deadlines.answering_count() > 0 && Clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  while (deadlines.answering_count() > 0 && Clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   MHD_stop_daemon(daemon);
   if (listener >= 0) ::close(listener);
 }

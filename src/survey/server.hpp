@@ -55,7 +55,7 @@ struct ByteRange {
   bool partial = false;  // a 206 answer
 };
 std::optional<ByteRange> resolve_byte_range(std::span<const std::pair<std::int64_t, std::int64_t>> ranges,
-                                           std::uintmax_t size);
+                                            std::uintmax_t size);
 
 // Serves until SIGINT or SIGTERM, then finishes the requests in progress, closes the database
 // and returns. `ready` is called with the URL once the server accepts connections.

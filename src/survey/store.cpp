@@ -97,7 +97,8 @@ class Statement {
   bool is_null(int column) const { return sqlite3_column_type(statement_, column) == SQLITE_NULL; }
   std::string text(int column) const {
     const auto* chars = reinterpret_cast<const char*>(sqlite3_column_text(statement_, column));
-    return chars ? std::string(chars, static_cast<std::size_t>(sqlite3_column_bytes(statement_, column))) : std::string();
+    return chars ? std::string(chars, static_cast<std::size_t>(sqlite3_column_bytes(statement_, column)))
+                 : std::string();
   }
 
  private:
@@ -176,9 +177,8 @@ std::vector<StoredTrial> read_trials(sqlite3* db, const fs::path& file, std::int
                    file);
   select.bind(1, ordinal);
   return select.rows([](const Statement& row) {
-    return StoredTrial{{static_cast<std::size_t>(row.integer(0)), row.text(1), row.text(2), row.text(3)},
-                       row.text(4),
-                       row.text(5)};
+    return StoredTrial{
+        {static_cast<std::size_t>(row.integer(0)), row.text(1), row.text(2), row.text(3)}, row.text(4), row.text(5)};
   });
 }
 
@@ -200,9 +200,12 @@ std::optional<std::int64_t> ordinal_of(sqlite3* db, const fs::path& file, std::s
 
 std::string_view choice_name(Choice choice) {
   switch (choice) {
-    case Choice::left: return "left";
-    case Choice::right: return "right";
-    case Choice::undecided: return "undecided";
+    case Choice::left:
+      return "left";
+    case Choice::right:
+      return "right";
+    case Choice::undecided:
+      return "undecided";
   }
   return "undecided";
 }
@@ -217,7 +220,9 @@ ResponseStore::ResponseStore(fs::path file, sqlite3* db)
     : file_(std::move(file)), db_(db), mutex_(std::make_unique<std::mutex>()) {}
 
 ResponseStore::ResponseStore(ResponseStore&& other) noexcept
-    : file_(std::move(other.file_)), db_(std::exchange(other.db_, nullptr)), info_(std::move(other.info_)),
+    : file_(std::move(other.file_)),
+      db_(std::exchange(other.db_, nullptr)),
+      info_(std::move(other.info_)),
       mutex_(std::move(other.mutex_)) {}
 
 ResponseStore& ResponseStore::operator=(ResponseStore&& other) noexcept {
@@ -249,7 +254,8 @@ void ResponseStore::read_info() {
   } catch (const Error&) {
     std::throw_with_nested(Error("not a lipmotion survey response database (made by lipmotion survey serve)", file_));
   }
-  if (format != kFormat) throw Error("not a lipmotion survey response database (made by lipmotion survey serve)", file_);
+  if (format != kFormat)
+    throw Error("not a lipmotion survey response database (made by lipmotion survey serve)", file_);
   if (version != std::to_string(kVersion))
     throw Error(fmt::format("response database version {} (this lipmotion reads {})", version, kVersion), file_);
   try {
@@ -281,13 +287,12 @@ ResponseStore ResponseStore::open_for_test(const fs::path& file, const Survey& s
   if (fresh) {
     Transaction transaction(store.db_, file);
     execute(store.db_, kSchema, file);
-    const std::vector<std::pair<std::string, std::string>> meta = {
-        {"format", kFormat},
-        {"version", std::to_string(kVersion)},
-        {"test_id", survey.test_id},
-        {"methods", nlohmann::json(survey.methods).dump()},
-        {"seed", std::to_string(survey.seed)},
-        {"created_at", fmt::format("{:.3f}", now)}};
+    const std::vector<std::pair<std::string, std::string>> meta = {{"format", kFormat},
+                                                                   {"version", std::to_string(kVersion)},
+                                                                   {"test_id", survey.test_id},
+                                                                   {"methods", nlohmann::json(survey.methods).dump()},
+                                                                   {"seed", std::to_string(survey.seed)},
+                                                                   {"created_at", fmt::format("{:.3f}", now)}};
     for (const auto& [key, value] : meta) {
       Statement row(store.db_, "INSERT INTO meta(key, value) VALUES (?1, ?2)", file);
       row.bind(1, key).bind(2, value).run();
@@ -302,8 +307,7 @@ ResponseStore ResponseStore::open_read_only(const fs::path& file) {
   std::error_code error;
   if (!fs::is_regular_file(file, error)) throw Error("no such response database", file);
   ResponseStore store(file, open_database(file, SQLITE_OPEN_READONLY));
-  if (table_count(store.db_, file) == 0)
-    throw Error("not a lipmotion survey response database (it is empty)", file);
+  if (table_count(store.db_, file) == 0) throw Error("not a lipmotion survey response database (it is empty)", file);
   store.read_info();
   return store;
 }
@@ -365,8 +369,9 @@ AnswerOutcome ResponseStore::record_answer(std::string_view token, std::size_t p
   std::optional<double> shown_at;
   std::size_t pairs = 0;
   {
-    Statement trial(db_, "SELECT shown_at, (SELECT count(*) FROM trials WHERE participant = ?1) FROM trials "
-                         "WHERE participant = ?1 AND pair = ?2",
+    Statement trial(db_,
+                    "SELECT shown_at, (SELECT count(*) FROM trials WHERE participant = ?1) FROM trials "
+                    "WHERE participant = ?1 AND pair = ?2",
                     file_);
     trial.bind(1, *ordinal).bind(2, static_cast<std::int64_t>(pair));
     if (!trial.step()) return AnswerOutcome::out_of_order;  // no such pair in the session
@@ -375,8 +380,9 @@ AnswerOutcome ResponseStore::record_answer(std::string_view token, std::size_t p
   }
   if (pair <= answered) return AnswerOutcome::already_answered;
   if (pair != answered + 1) return AnswerOutcome::out_of_order;
-  Statement insert(db_, "INSERT INTO responses(participant, pair, choice, response_ms, answered_at) VALUES (?1, ?2, ?3, ?4, ?5)",
-                   file_);
+  Statement insert(
+      db_, "INSERT INTO responses(participant, pair, choice, response_ms, answered_at) VALUES (?1, ?2, ?3, ?4, ?5)",
+      file_);
   insert.bind(1, *ordinal).bind(2, static_cast<std::int64_t>(pair)).bind(3, choice_name(choice)).bind(5, now);
   if (shown_at)
     insert.bind(4, static_cast<std::int64_t>(std::llround(1000.0 * std::max(0.0, now - *shown_at))));
@@ -400,8 +406,10 @@ std::vector<Response> ResponseStore::responses() const {
   return Statement(db_, kSelect, file_).rows([this](const Statement& row) {
     const std::optional<Choice> choice = parse_choice(row.text(5));
     if (!choice) throw Error("a damaged response database (an unknown choice '" + row.text(5) + "')", file_);
-    Response response{row.integer(0), static_cast<std::size_t>(row.integer(1)), row.text(2), row.text(3),
-                      row.text(4),    *choice, std::nullopt, row.real(7)};
+    Response response{row.integer(0), static_cast<std::size_t>(row.integer(1)),
+                      row.text(2),    row.text(3),
+                      row.text(4),    *choice,
+                      std::nullopt,   row.real(7)};
     if (!row.is_null(6)) response.response_seconds = static_cast<double>(row.integer(6)) / 1000.0;
     return response;
   });

@@ -37,9 +37,7 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 // Speech in, face frames out as soon as the model can give them: eSpeak's final phone
 // intervals go into the live frame stream (dynamics::LiveFrames, as for `stream` and the C
@@ -54,7 +52,9 @@ class FaceFrameSink final : public SpeechSink {
   }
 
   void start(int sample_rate) override { sample_rate_ = sample_rate; }
-  void audio(std::span<const std::int16_t> samples) override { samples_.insert(samples_.end(), samples.begin(), samples.end()); }
+  void audio(std::span<const std::int16_t> samples) override {
+    samples_.insert(samples_.end(), samples.begin(), samples.end());
+  }
   void phones(std::span<const PhoneInterval> intervals) override {
     for (const PhoneInterval& interval : intervals) {
       frames_.add(interval);
@@ -114,8 +114,8 @@ void write_video(VideoWriter& writer, const face::AamModel& aam, const face::Hea
   face::FaceRenderer renderer(aam);
   face::RgbImage canvas = aam.mean_frame;
   Eigen::VectorXd parameters(track.dim());
-  const std::vector<face::HeadOffset> motion = head ? head->sample(track.frames(), track.fps, kHeadMotionSeed)
-                                                    : std::vector<face::HeadOffset>(track.frames());
+  const std::vector<face::HeadOffset> motion =
+      head ? head->sample(track.frames(), track.fps, kHeadMotionSeed) : std::vector<face::HeadOffset>(track.frames());
   for (Eigen::Index f = 0; f < static_cast<Eigen::Index>(track.frames()); ++f) {
     const face::Similarity pose = motion[std::size_t(f)].applied_to(aam.mean_frame_pose);
     if (head) {
@@ -187,7 +187,8 @@ void check_alignment_fits(const Alignment& alignment, double audio_duration, con
   const double end = alignment.phones.back().end;
   if (std::abs(end - audio_duration) > kAlignmentEndTolerance)
     throw Error(fmt::format("the alignment ends at {:.3f} s but the audio lasts {:.3f} s: not this audio's alignment",
-                            end, audio_duration), file);
+                            end, audio_duration),
+                file);
 }
 
 }  // namespace
@@ -195,29 +196,37 @@ void check_alignment_fits(const Alignment& alignment, double audio_duration, con
 void AnimateOptions::validate() const {
   if (from_audio()) {
     if (!text_file.empty())
-      throw UsageError("--text-file is text for eSpeak NG to speak: with --audio give its words with --text or --transcript");
-    if (!text.empty() && !transcript.empty()) throw UsageError("give the audio's words with --text or --transcript, not both");
-    if (!text.empty() && trim(text).empty()) throw UsageError("--text is blank: give the audio's words, or none for phone recognition");
+      throw UsageError(
+          "--text-file is text for eSpeak NG to speak: with --audio give its words with --text or --transcript");
+    if (!text.empty() && !transcript.empty())
+      throw UsageError("give the audio's words with --text or --transcript, not both");
+    if (!text.empty() && trim(text).empty())
+      throw UsageError("--text is blank: give the audio's words, or none for phone recognition");
     if (!alignment.empty() && (!text.empty() || !transcript.empty()))
       throw UsageError("--alignment already times the audio's phones: give no --text or --transcript with it");
-    if (!alignment.empty() && !aligner.empty()) throw UsageError("--alignment and --aligner: the alignment needs no aligner");
+    if (!alignment.empty() && !aligner.empty())
+      throw UsageError("--alignment and --aligner: the alignment needs no aligner");
     const auto given_format = alignment.empty() ? std::nullopt : alignment_format_for(alignment);
     if (!alignment.empty() && (!given_format || *given_format == AlignmentFormat::grid_align))
-      throw UsageError(given_format ? "a GRID .align times the words, not their phones: give it as --transcript to align them"
-                                    : "unknown alignment format (expected .json, .lab or .TextGrid)",
+      throw UsageError(given_format
+                           ? "a GRID .align times the words, not their phones: give it as --transcript to align them"
+                           : "unknown alignment format (expected .json, .lab or .TextGrid)",
                        alignment);
     if (!audio_output.empty())
-      throw UsageError("--audio-out writes eSpeak NG's speech: with --audio the sound is the input itself", audio_output);
+      throw UsageError("--audio-out writes eSpeak NG's speech: with --audio the sound is the input itself",
+                       audio_output);
   } else {
     if (!transcript.empty() || !alignment.empty() || !aligner.empty() || !pronunciation.lexicons.empty() ||
         !pronunciation.guess || align != align::AlignOptions{})
-      throw UsageError("--transcript, --alignment, --aligner, the lexicon options (--lexicon, --strict-lexicon) and "
-                       "the aligner's (--mismatch-threshold, --no-boundary-corrections …) go with --audio");
+      throw UsageError(
+          "--transcript, --alignment, --aligner, the lexicon options (--lexicon, --strict-lexicon) and "
+          "the aligner's (--mismatch-threshold, --no-boundary-corrections …) go with --audio");
     if (!text.empty() && !text_file.empty()) throw UsageError("give --text or --text-file, not both");
     if (trim(text).empty() && text_file.empty())
       throw UsageError("no text to speak and no --audio (give --text \"…\", --text-file FILE or --audio MEDIA)");
   }
-  if (video_output.empty() && track_output.empty() && alignment_output.empty() && audio_output.empty() && !exports.any())
+  if (video_output.empty() && track_output.empty() && alignment_output.empty() && audio_output.empty() &&
+      !exports.any())
     throw UsageError("no output given (-o OUT.mp4, --track-out, --alignment-out, --audio-out or an export)");
   if (fps.num <= 0 || fps.den <= 0 || fps.value() > 1000.0) throw UsageError("--fps must be above 0 and at most 1000");
   if (!track_output.empty() && !track_to_stdout() && !track_output.filename().string().ends_with(".track.csv"))
@@ -229,7 +238,8 @@ void AnimateOptions::validate() const {
     if (!format || !can_write(*format))
       throw UsageError("unknown alignment format (expected .json, .lab or .TextGrid)", alignment_output);
   }
-  std::vector<fs::path> outputs{video_output, track_to_stdout() ? fs::path() : track_output, alignment_output, audio_output};
+  std::vector<fs::path> outputs{video_output, track_to_stdout() ? fs::path() : track_output, alignment_output,
+                                audio_output};
   exports.validate();
   for (const fs::path& file : exports.outputs()) outputs.push_back(file);
   for (std::size_t i = 0; i < outputs.size(); ++i)
@@ -266,7 +276,8 @@ AnimateInputs resolve_inputs(const AnimateOptions& options) {
     if (!input.empty()) inputs.all.push_back(input);
   if (options.from_audio() && options.alignment.empty())
     inputs.all.push_back(resolve_model(options.aligner, options.speaker, SpeakerModel::aligner));
-  for (const fs::path& output : {options.video_output, options.track_output, options.alignment_output, options.audio_output})
+  for (const fs::path& output :
+       {options.video_output, options.track_output, options.alignment_output, options.audio_output})
     if (!output.empty() && output != "-") ensure_not_an_input(output, inputs.all);
   return inputs;
 }
@@ -278,18 +289,21 @@ struct SpeakerFace {
   std::optional<face::HeadMotionModel> head;
 };
 
-SpeakerFace load_face(const AnimateOptions& options, const AnimateInputs& inputs, const dynamics::DynamicsModel& model) {
+SpeakerFace load_face(const AnimateOptions& options, const AnimateInputs& inputs,
+                      const dynamics::DynamicsModel& model) {
   SpeakerFace face;
   if (inputs.aam.empty()) return face;
   face.aam.emplace(face::AamModel::load(inputs.aam));
   if (!options.video_output.empty()) face.head = head_motion_for(inputs.aam, options.still_head);
   if (face.aam->parameter_count() != model.dim())
     throw Error(fmt::format("the face model has {} parameters, the dynamics model {} generates {}",
-                            face.aam->parameter_count(), inputs.model.string(), model.dim()), inputs.aam);
+                            face.aam->parameter_count(), inputs.model.string(), model.dim()),
+                inputs.aam);
   if (!model.face_model_id().empty() && model.face_model_id() != face.aam->id())
     throw Error(fmt::format("the dynamics model {} was trained on tracks of another face model ({}, this one is {}): "
                             "give the face model of the same speaker",
-                            inputs.model.string(), model.face_model_id(), face.aam->id()), inputs.aam);
+                            inputs.model.string(), model.face_model_id(), face.aam->id()),
+                inputs.aam);
   return face;
 }
 
@@ -318,27 +332,32 @@ void open_outputs(const AnimateOptions& options, const AnimateInputs& inputs, co
   for (const fs::path& output : {options.video_output, options.alignment_output}) {
     if (output.empty()) continue;
     const fs::path folder = fs::absolute(output).parent_path();
-    if (!fs::is_directory(folder)) throw Error("cannot create the file: " + folder.string() + " is not a folder", output);
+    if (!fs::is_directory(folder))
+      throw Error("cannot create the file: " + folder.string() + " is not a folder", output);
   }
   // The video's sound track must be whole before its first frame: the writer opens now, and
   // gets the speech and the frames once the speech is complete.
   if (!options.video_output.empty())
-    outputs.video.emplace(options.video_output, aam->mean_frame.width, aam->mean_frame.height, options.fps, options.video);
+    outputs.video.emplace(options.video_output, aam->mean_frame.width, aam->mean_frame.height, options.fps,
+                          options.video);
 }
 
 // The speech's phones into `sink`, frame by frame: recorded speech aligned (or recognised), or
 // `text` spoken by eSpeak NG. Returns the alignment; sets the report's speech and align times.
-Alignment speech_to_frames(const AnimateOptions& options, const std::string& text, const std::optional<AudioClip>& recorded,
-                           const dynamics::DynamicsModel& model, const SpeakerFace& face, FaceFrameSink& sink,
-                           Clock::time_point start, AnimateReport& report) {
+Alignment speech_to_frames(const AnimateOptions& options, const std::string& text,
+                           const std::optional<AudioClip>& recorded, const dynamics::DynamicsModel& model,
+                           const SpeakerFace& face, FaceFrameSink& sink, Clock::time_point start,
+                           AnimateReport& report) {
   if (!recorded) {
     // Another language's phonemes go to the phones this model was fitted on, not to those it
     // backs off, as the speaker's face makes them.
     SpeechOptions speech = options.speech;
     for (std::size_t p = 0; p < kPhoneCount; ++p) speech.face_phones[p] = model.parents()[p] == p;
     if (speaks_another_language(options))
-      speech.face_articulations = speaker_articulations(held_phone_openings(model, *face.aam, options.generation), speech.face_phones);
-    Alignment alignment = speak(text, speech, sink, options.text_file.empty() ? fs::path("the text") : options.text_file);
+      speech.face_articulations =
+          speaker_articulations(held_phone_openings(model, *face.aam, options.generation), speech.face_phones);
+    Alignment alignment =
+        speak(text, speech, sink, options.text_file.empty() ? fs::path("the text") : options.text_file);
     report.speech_seconds = alignment.duration;
     return alignment;
   }
@@ -349,7 +368,8 @@ Alignment speech_to_frames(const AnimateOptions& options, const std::string& tex
   try {
     sink.phones(alignment.phones);
   } catch (const Error&) {
-    std::throw_with_nested(Error("cannot animate its phones", options.alignment.empty() ? options.audio : options.alignment));
+    std::throw_with_nested(
+        Error("cannot animate its phones", options.alignment.empty() ? options.audio : options.alignment));
   }
   report.speech_seconds = recorded->duration();
   return alignment;
@@ -366,7 +386,8 @@ AnimateReport animate(const AnimateOptions& options) {
   SpeakerFace face = load_face(options, inputs, *model);
   exports::ExportSession exported(options.exports, options.aam, options.speaker, inputs.all);
   if (!(model->fps() == options.fps))
-    warn("{}: trained at {} fps, generating at {} fps", inputs.model.string(), model->fps().to_string(), options.fps.to_string());
+    warn("{}: trained at {} fps, generating at {} fps", inputs.model.string(), model->fps().to_string(),
+         options.fps.to_string());
   // The sound of recorded speech, decoded first: a missing or unreadable file fails before the aligner.
   std::optional<AudioClip> recorded;
   if (options.from_audio()) {
@@ -394,7 +415,8 @@ AnimateReport animate(const AnimateOptions& options) {
     if (recorded) {
       write_video(*outputs.video, *face.aam, head, track, std::move(recorded->samples), recorded->sample_rate);
     } else {
-      write_video(*outputs.video, *face.aam, head, track, std::vector<float>(sink.samples().begin(), sink.samples().end()), sink.sample_rate());
+      write_video(*outputs.video, *face.aam, head, track,
+                  std::vector<float>(sink.samples().begin(), sink.samples().end()), sink.sample_rate());
     }
     report.video_seconds = seconds_since(video_start);
   }
@@ -405,7 +427,9 @@ AnimateReport animate(const AnimateOptions& options) {
   if (outputs.track_file) outputs.track_file->commit();
   if (options.track_to_stdout() && !std::cout) throw Error("standard output: write failed");
   if (!options.alignment_output.empty()) {
-    const fs::path& sound = options.from_audio() ? options.audio : options.audio_output.empty() ? options.video_output : options.audio_output;
+    const fs::path& sound = options.from_audio()           ? options.audio
+                            : options.audio_output.empty() ? options.video_output
+                                                           : options.audio_output;
     alignment.audio = sound.filename().string();
     write_alignment(options.alignment_output, alignment);
   }

@@ -19,8 +19,8 @@
 namespace lipmotion::synth {
 
 struct AnimateOptions {
-  std::string text;                  // spoken by eSpeak NG; with `audio`, the words spoken in it
-  std::filesystem::path text_file;   // instead of `text`, for eSpeak NG
+  std::string text;                 // spoken by eSpeak NG; with `audio`, the words spoken in it
+  std::filesystem::path text_file;  // instead of `text`, for eSpeak NG
   SpeechOptions speech;
   // Recorded speech instead of eSpeak NG: any file FFmpeg reads, with its words (`text` or
   // `transcript`: forced alignment), its alignment (`alignment`: used as it is), or neither
@@ -29,14 +29,14 @@ struct AnimateOptions {
   std::filesystem::path transcript;  // .txt, or an alignment file's words (.align, .json …)
   std::filesystem::path alignment;   // .json, .lab, .TextGrid or .align of `audio`
   // The models: each one given as a file, or else the speaker's (core/speaker_locator.hpp).
-  std::filesystem::path speaker;     // the speaker folder; empty: the default speaker
-  std::filesystem::path aligner;     // aligner model
+  std::filesystem::path speaker;  // the speaker folder; empty: the default speaker
+  std::filesystem::path aligner;  // aligner model
   // The words' pronunciations for the aligner, as `align` finds them: CMUdict and the lexicons,
   // eSpeak NG guessing the rest unless `guess` is cleared (--strict-lexicon).
   align::PronunciationOptions pronunciation{{}, [](std::string_view word) { return guess_pronunciation(word); }};
-  align::AlignOptions align;         // the aligner's checks and word boundaries, as `align` takes them
-  std::filesystem::path model;       // DynamicsModel JSON (lipmotion train), or a kind name
-  std::filesystem::path aam;         // face model for the video, and for another language's mouth shapes (face_phones.hpp)
+  align::AlignOptions align;    // the aligner's checks and word boundaries, as `align` takes them
+  std::filesystem::path model;  // DynamicsModel JSON (lipmotion train), or a kind name
+  std::filesystem::path aam;    // face model for the video, and for another language's mouth shapes (face_phones.hpp)
   FrameRate fps{25, 1};
   std::filesystem::path video_output;      // -o OUT.mp4 (or any container FFmpeg writes)
   std::filesystem::path track_output;      // --track-out OUT.track.csv, or "-": standard output,
@@ -49,7 +49,7 @@ struct AnimateOptions {
   bool still_head = false;
   // The model's motion-filtered path, or the paper's plain one.
   dynamics::Generation generation = dynamics::Generation::motion_filtered;
-  exports::ExportRequest exports;          // --cues, --visemes, --blendshapes, --landmarks-out
+  exports::ExportRequest exports;  // --cues, --visemes, --blendshapes, --landmarks-out
   bool track_to_stdout() const { return track_output == "-"; }
   bool from_audio() const { return !audio.empty(); }
   // UsageError: no text or both forms, no output, outputs sharing a path, unknown formats, a
@@ -65,10 +65,10 @@ struct AnimateReport {
   // Wall-clock seconds from the start of synthesis (or of the audio's alignment) to the first
   // face frame and to the last (speech -> frames, before any video encoding): the real-time
   // figures of the streaming path.
-  double align_seconds = 0.0;   // of those, aligning or recognising the audio
+  double align_seconds = 0.0;  // of those, aligning or recognising the audio
   double first_frame_seconds = 0.0;
   double all_frames_seconds = 0.0;
-  double video_seconds = 0.0;   // encoding the video, when asked for
+  double video_seconds = 0.0;  // encoding the video, when asked for
 };
 
 // Every output written atomically; a failure leaves none of them. Never writes over an input.

@@ -10,18 +10,18 @@ namespace lipmotion::synth {
 
 // The eSpeak NG functions lipmotion calls: X(C name, member of EspeakLibrary), listed once for
 // the declarations and the lookups.
-#define LIPMOTION_ESPEAK_FUNCTIONS(X)                     \
-  X(espeak_ng_InitializePath, ng_InitializePath)         \
-  X(espeak_ng_Initialize, ng_Initialize)                 \
-  X(espeak_ng_ClearErrorContext, ng_ClearErrorContext)   \
+#define LIPMOTION_ESPEAK_FUNCTIONS(X)                        \
+  X(espeak_ng_InitializePath, ng_InitializePath)             \
+  X(espeak_ng_Initialize, ng_Initialize)                     \
+  X(espeak_ng_ClearErrorContext, ng_ClearErrorContext)       \
   X(espeak_ng_GetStatusCodeMessage, ng_GetStatusCodeMessage) \
-  X(espeak_ng_SetVoiceByName, ng_SetVoiceByName)         \
+  X(espeak_ng_SetVoiceByName, ng_SetVoiceByName)             \
   X(espeak_ng_SetVoiceByProperties, ng_SetVoiceByProperties) \
-  X(espeak_ng_SetParameter, ng_SetParameter)             \
-  X(espeak_ng_Synthesize, ng_Synthesize)                 \
-  X(espeak_Initialize, Initialize)                       \
-  X(espeak_SetSynthCallback, SetSynthCallback)           \
-  X(espeak_ListVoices, ListVoices)                       \
+  X(espeak_ng_SetParameter, ng_SetParameter)                 \
+  X(espeak_ng_Synthesize, ng_Synthesize)                     \
+  X(espeak_Initialize, Initialize)                           \
+  X(espeak_SetSynthCallback, SetSynthCallback)               \
+  X(espeak_ListVoices, ListVoices)                           \
   X(espeak_TextToPhonemes, TextToPhonemes)
 
 // The functions, by their C names without the prefix.

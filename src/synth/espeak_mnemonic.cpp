@@ -29,67 +29,123 @@ std::optional<Sound> base_letter(char c) {
   constexpr bool voiced = true, voiceless = false, rounded = true, spread = false;
   switch (c) {
     // Vowels.
-    case 'i': return Vowel{H::close, B::front, spread};
-    case 'I': return Vowel{H::near_close, B::front, spread};
-    case 'e': return Vowel{H::close_mid, B::front, spread};
-    case 'E': return Vowel{H::open_mid, B::front, spread};
-    case '&': return Vowel{H::near_open, B::front, spread};
-    case 'a': return Vowel{H::open, B::central, spread};
-    case 'A': return Vowel{H::open, B::back, spread};
-    case '0': return Vowel{H::open, B::back, rounded};
-    case 'O': return Vowel{H::open_mid, B::back, rounded};
-    case 'o': return Vowel{H::close_mid, B::back, rounded};
-    case 'U': return Vowel{H::near_close, B::back, rounded};
-    case 'u': return Vowel{H::close, B::back, rounded};
-    case 'V': return Vowel{H::open_mid, B::back, spread};
-    case '@': return Vowel{H::mid, B::central, spread};
-    case '3': return Vowel{H::open_mid, B::central, spread};
-    case 'y': return Vowel{H::close, B::front, rounded};
-    case 'Y': return Vowel{H::close_mid, B::front, rounded};
-    case 'W': return Vowel{H::open_mid, B::front, rounded};
-    case '8': return Vowel{H::close_mid, B::central, rounded};
-    case 'M': return Vowel{H::close, B::back, spread};
+    case 'i':
+      return Vowel{H::close, B::front, spread};
+    case 'I':
+      return Vowel{H::near_close, B::front, spread};
+    case 'e':
+      return Vowel{H::close_mid, B::front, spread};
+    case 'E':
+      return Vowel{H::open_mid, B::front, spread};
+    case '&':
+      return Vowel{H::near_open, B::front, spread};
+    case 'a':
+      return Vowel{H::open, B::central, spread};
+    case 'A':
+      return Vowel{H::open, B::back, spread};
+    case '0':
+      return Vowel{H::open, B::back, rounded};
+    case 'O':
+      return Vowel{H::open_mid, B::back, rounded};
+    case 'o':
+      return Vowel{H::close_mid, B::back, rounded};
+    case 'U':
+      return Vowel{H::near_close, B::back, rounded};
+    case 'u':
+      return Vowel{H::close, B::back, rounded};
+    case 'V':
+      return Vowel{H::open_mid, B::back, spread};
+    case '@':
+      return Vowel{H::mid, B::central, spread};
+    case '3':
+      return Vowel{H::open_mid, B::central, spread};
+    case 'y':
+      return Vowel{H::close, B::front, rounded};
+    case 'Y':
+      return Vowel{H::close_mid, B::front, rounded};
+    case 'W':
+      return Vowel{H::open_mid, B::front, rounded};
+    case '8':
+      return Vowel{H::close_mid, B::central, rounded};
+    case 'M':
+      return Vowel{H::close, B::back, spread};
     // Stops and nasals.
-    case 'p': return Consonant{P::bilabial, M::stop, voiceless};
-    case 'b': return Consonant{P::bilabial, M::stop, voiced};
-    case 't': return Consonant{P::alveolar, M::stop, voiceless};
-    case 'd': return Consonant{P::alveolar, M::stop, voiced};
-    case 'c': return Consonant{P::palatal, M::stop, voiceless};
-    case 'J': return Consonant{P::palatal, M::stop, voiced};
-    case 'k': return Consonant{P::velar, M::stop, voiceless};
-    case 'g': return Consonant{P::velar, M::stop, voiced};
-    case 'q': return Consonant{P::uvular, M::stop, voiceless};
-    case '?': return Consonant{P::glottal, M::stop, voiceless};
-    case 'm': return Consonant{P::bilabial, M::nasal, voiced};
-    case 'n': return Consonant{P::alveolar, M::nasal, voiced};
-    case 'N': return Consonant{P::velar, M::nasal, voiced};
+    case 'p':
+      return Consonant{P::bilabial, M::stop, voiceless};
+    case 'b':
+      return Consonant{P::bilabial, M::stop, voiced};
+    case 't':
+      return Consonant{P::alveolar, M::stop, voiceless};
+    case 'd':
+      return Consonant{P::alveolar, M::stop, voiced};
+    case 'c':
+      return Consonant{P::palatal, M::stop, voiceless};
+    case 'J':
+      return Consonant{P::palatal, M::stop, voiced};
+    case 'k':
+      return Consonant{P::velar, M::stop, voiceless};
+    case 'g':
+      return Consonant{P::velar, M::stop, voiced};
+    case 'q':
+      return Consonant{P::uvular, M::stop, voiceless};
+    case '?':
+      return Consonant{P::glottal, M::stop, voiceless};
+    case 'm':
+      return Consonant{P::bilabial, M::nasal, voiced};
+    case 'n':
+      return Consonant{P::alveolar, M::nasal, voiced};
+    case 'N':
+      return Consonant{P::velar, M::nasal, voiced};
     // Fricatives.
-    case 'B': return Consonant{P::bilabial, M::fricative, voiced};
+    case 'B':
+      return Consonant{P::bilabial, M::fricative, voiced};
     case 'f':
-    case 'F': return Consonant{P::labiodental, M::fricative, voiceless};
-    case 'v': return Consonant{P::labiodental, M::fricative, voiced};
-    case 'T': return Consonant{P::dental, M::fricative, voiceless};
-    case 'D': return Consonant{P::dental, M::fricative, voiced};
-    case 's': return Consonant{P::alveolar, M::fricative, voiceless};
-    case 'z': return Consonant{P::alveolar, M::fricative, voiced};
-    case 'S': return Consonant{P::postalveolar, M::fricative, voiceless};
-    case 'Z': return Consonant{P::postalveolar, M::fricative, voiced};
-    case 'C': return Consonant{P::palatal, M::fricative, voiceless};
-    case 'x': return Consonant{P::velar, M::fricative, voiceless};
+    case 'F':
+      return Consonant{P::labiodental, M::fricative, voiceless};
+    case 'v':
+      return Consonant{P::labiodental, M::fricative, voiced};
+    case 'T':
+      return Consonant{P::dental, M::fricative, voiceless};
+    case 'D':
+      return Consonant{P::dental, M::fricative, voiced};
+    case 's':
+      return Consonant{P::alveolar, M::fricative, voiceless};
+    case 'z':
+      return Consonant{P::alveolar, M::fricative, voiced};
+    case 'S':
+      return Consonant{P::postalveolar, M::fricative, voiceless};
+    case 'Z':
+      return Consonant{P::postalveolar, M::fricative, voiced};
+    case 'C':
+      return Consonant{P::palatal, M::fricative, voiceless};
+    case 'x':
+      return Consonant{P::velar, M::fricative, voiceless};
     case 'Q':
-    case 'G': return Consonant{P::velar, M::fricative, voiced};
-    case 'X': return Consonant{P::uvular, M::fricative, voiceless};
-    case 'H': return Consonant{P::pharyngeal, M::fricative, voiceless};
-    case 'h': return Consonant{P::glottal, M::fricative, voiceless};
+    case 'G':
+      return Consonant{P::velar, M::fricative, voiced};
+    case 'X':
+      return Consonant{P::uvular, M::fricative, voiceless};
+    case 'H':
+      return Consonant{P::pharyngeal, M::fricative, voiceless};
+    case 'h':
+      return Consonant{P::glottal, M::fricative, voiceless};
     // Approximants, laterals, rhotics.
-    case 'j': return Consonant{P::palatal, M::approximant, voiced};
-    case 'w': return Consonant{P::labial_velar, M::approximant, voiced};
-    case 'l': return Consonant{P::alveolar, M::lateral, voiced};
-    case 'L': return Consonant{P::palatal, M::lateral, voiced};
-    case 'r': return Consonant{P::alveolar, M::trill, voiced};
-    case '*': return Consonant{P::alveolar, M::tap, voiced};
-    case 'R': return Consonant{P::uvular, M::trill, voiced};
-    default: return std::nullopt;
+    case 'j':
+      return Consonant{P::palatal, M::approximant, voiced};
+    case 'w':
+      return Consonant{P::labial_velar, M::approximant, voiced};
+    case 'l':
+      return Consonant{P::alveolar, M::lateral, voiced};
+    case 'L':
+      return Consonant{P::palatal, M::lateral, voiced};
+    case 'r':
+      return Consonant{P::alveolar, M::trill, voiced};
+    case '*':
+      return Consonant{P::alveolar, M::tap, voiced};
+    case 'R':
+      return Consonant{P::uvular, M::trill, voiced};
+    default:
+      return std::nullopt;
   }
 }
 

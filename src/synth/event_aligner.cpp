@@ -12,7 +12,9 @@ namespace {
 
 bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
 
-bool is_ascii_punctuation(char c) { return static_cast<unsigned char>(c) < 0x80 && std::ispunct(static_cast<unsigned char>(c)); }
+bool is_ascii_punctuation(char c) {
+  return static_cast<unsigned char>(c) < 0x80 && std::ispunct(static_cast<unsigned char>(c));
+}
 
 std::string word_name(std::string_view token) {
   while (!token.empty() && is_ascii_punctuation(token.front())) token.remove_prefix(1);
@@ -51,8 +53,8 @@ EventAligner::EventAligner(std::string_view text, int sample_rate, std::string_v
 void EventAligner::word(std::size_t position, std::size_t length) {
   const std::size_t first = position > 0 ? position - 1 : 0;
   const std::size_t last = first + std::max<std::size_t>(length, 1);
-  const auto token = std::find_if(tokens_.begin(), tokens_.end(),
-                                  [&](const Token& t) { return t.begin < last && first < t.end; });
+  const auto token =
+      std::find_if(tokens_.begin(), tokens_.end(), [&](const Token& t) { return t.begin < last && first < t.end; });
   if (token == tokens_.end()) return;  // a word eSpeak made up outside the text: keep the last
   const auto index = token - tokens_.begin();
   if (index == current_token_) return;
@@ -100,8 +102,8 @@ void EventAligner::note_fallback(std::string_view mnemonic, std::span<const Phon
     names += phone_name(phone);
   }
   fallbacks_.push_back("eSpeak NG phoneme '" + std::string(mnemonic) + "' in '" + word + "' is not in the " +
-                       (is_english(language_) ? "English table" : "notation docs/PHONES.md reads") +
-                       ": spoken as " + (names.empty() ? std::string("nothing") : names) + ", the nearest by articulation");
+                       (is_english(language_) ? "English table" : "notation docs/PHONES.md reads") + ": spoken as " +
+                       (names.empty() ? std::string("nothing") : names) + ", the nearest by articulation");
 }
 
 void EventAligner::close_pending(std::int64_t end) {

@@ -69,8 +69,8 @@ class EventAligner {
   std::vector<std::string> fallbacks_;
   std::ptrdiff_t current_token_ = -1;
   std::ptrdiff_t current_word_ = -1;
-  Unit pending_;        // started, end unknown
-  Unit held_;           // ended, handed on once the next unit shows it needs no share of its time
+  Unit pending_;  // started, end unknown
+  Unit held_;     // ended, handed on once the next unit shows it needs no share of its time
   bool has_held_ = false;
   std::vector<PhoneInterval> closed_;
   Alignment alignment_;

@@ -12,7 +12,8 @@ void SayOptions::validate() const {
   if (!text.empty() && !text_file.empty()) throw UsageError("give the text or --text-file, not both");
   if (text.empty() && text_file.empty()) throw UsageError("no text to speak (give TEXT or --text-file FILE)");
   if (output.empty()) throw UsageError("no output given (-o FILE.wav)");
-  if (to_lower(output.extension().string()) != ".wav") throw UsageError("the speech is written as WAV: name the output *.wav", output);
+  if (to_lower(output.extension().string()) != ".wav")
+    throw UsageError("the speech is written as WAV: name the output *.wav", output);
   if (!alignment.empty()) {
     const auto format = alignment_format_for(alignment);
     if (!format || !can_write(*format))
@@ -35,7 +36,8 @@ SayReport say(const SayOptions& options) {
     if (!options.alignment.empty()) ensure_not_an_input(options.alignment, {options.text_file});
   }
   const std::string text = text_to_speak(options.text, options.text_file);
-  Speech speech = synthesize(text, options.speech, options.text_file.empty() ? std::filesystem::path("the text") : options.text_file);
+  Speech speech = synthesize(text, options.speech,
+                             options.text_file.empty() ? std::filesystem::path("the text") : options.text_file);
   speech.alignment.audio = options.output.filename().string();
 
   // The WAV's temporary file first (an unwritable folder fails here, before anything exists),

@@ -29,7 +29,7 @@ struct Session {
   SpeechSink* sink = nullptr;
   std::int64_t samples = 0;
   int sample_rate = 0;
-  double max_duration = 0;  // seconds: the speech stops with an Error beyond them
+  double max_duration = 0;                        // seconds: the speech stops with an Error beyond them
   const std::filesystem::path* source = nullptr;  // where the text came from, for that Error
   std::exception_ptr error;
 };
@@ -80,7 +80,8 @@ int initialize_engine() {
   // Where eSpeak looks: $ESPEAK_DATA_PATH, ~/espeak-ng-data, then its built-in folder
   // (/usr/lib/x86_64-linux-gnu/espeak-ng-data on Debian, package espeak-ng-data).
   const char* env = std::getenv("ESPEAK_DATA_PATH");
-  const std::filesystem::path where = env != nullptr ? std::filesystem::path(env) : std::filesystem::path("espeak-ng-data");
+  const std::filesystem::path where =
+      env != nullptr ? std::filesystem::path(env) : std::filesystem::path("espeak-ng-data");
   // A first initialisation that reports failure instead of printing it and exiting, as
   // espeak_Initialize would...
   espeak_library().ng_InitializePath(nullptr);
@@ -89,11 +90,12 @@ int initialize_engine() {
   espeak_library().ng_ClearErrorContext(&context);
   if (status != ENS_OK) {
     throw Error("eSpeak NG's data could not be loaded (" + status_message(status) +
-                "): install the espeak-ng-data package or set ESPEAK_DATA_PATH to the folder that holds it", where);
+                    "): install the espeak-ng-data package or set ESPEAK_DATA_PATH to the folder that holds it",
+                where);
   }
   // ...then the one call that can turn phoneme events on (espeak_ng_* has no way to).
   const int rate = espeak_library().Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, nullptr,
-                                     espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_DONT_EXIT);
+                                               espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_DONT_EXIT);
   if (rate <= 0) throw Error("eSpeak NG failed to start its synchronous output", where);
   espeak_library().SetSynthCallback(on_synthesis);
   sample_rate = rate;
@@ -105,7 +107,8 @@ int initialize_engine() {
 // (By language eSpeak takes the nearest one, so the language must be one a voice names.)
 bool some_voice_speaks(const std::string& language) {
   const std::string wanted = to_lower(language);
-  for (const espeak_VOICE* const* voice = espeak_library().ListVoices(nullptr); voice != nullptr && *voice != nullptr; ++voice) {
+  for (const espeak_VOICE* const* voice = espeak_library().ListVoices(nullptr); voice != nullptr && *voice != nullptr;
+       ++voice) {
     // `languages`: entries of one priority byte and a zero-terminated name, then a zero byte.
     for (const char* entry = (*voice)->languages; entry != nullptr && *entry != 0;) {
       const std::string name(entry + 1);
@@ -128,7 +131,8 @@ bool is_listed_voice(const std::string& voice) {
     return false;
   };
   bool base_found = some_voice_speaks(base);
-  for (const espeak_VOICE* const* v = espeak_library().ListVoices(nullptr); !base_found && v != nullptr && *v != nullptr; ++v)
+  for (const espeak_VOICE* const* v = espeak_library().ListVoices(nullptr);
+       !base_found && v != nullptr && *v != nullptr; ++v)
     base_found = names_voice(**v);
   if (!base_found || plus == std::string::npos) return base_found;
   const std::string variant = to_lower(voice.substr(plus + 1));
@@ -175,7 +179,8 @@ void SpeechOptions::validate() const {
   check_max_duration_option(max_duration);
 }
 
-Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink, const std::filesystem::path& source) {
+Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink,
+                const std::filesystem::path& source) {
   options.validate();
   if (is_blank_text(text)) throw UsageError("no text to speak");
   const std::string text_copy(text);  // zero-terminated for eSpeak
@@ -193,8 +198,8 @@ Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink&
   Session session{&aligner, &sink, 0, sample_rate, options.max_duration, &source, nullptr};
   current_session = &session;
   sink.start(sample_rate);
-  const espeak_ng_STATUS status = espeak_library().ng_Synthesize(text_copy.c_str(), text_copy.size() + 1, 0, POS_CHARACTER, 0,
-                                                       espeakCHARS_UTF8, nullptr, nullptr);
+  const espeak_ng_STATUS status = espeak_library().ng_Synthesize(text_copy.c_str(), text_copy.size() + 1, 0,
+                                                                 POS_CHARACTER, 0, espeakCHARS_UTF8, nullptr, nullptr);
   current_session = nullptr;
   if (session.error) std::rethrow_exception(session.error);
   if (status != ENS_OK) throw Error("eSpeak NG failed to speak the text (" + status_message(status) + ")");
@@ -209,8 +214,10 @@ Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink&
   Alignment alignment = aligner.take_alignment();
   if (alignment.words.empty()) throw Error("eSpeak NG spoke no words for the text '" + shorten(text_copy) + "'");
   if (!is_english(language)) {
-    warn("voice '{}' is not English: its phonemes become the nearest of the speaker's English phones by "
-         "articulation (docs/PHONES.md), and the face was learnt on English speech", shorten(options.voice));
+    warn(
+        "voice '{}' is not English: its phonemes become the nearest of the speaker's English phones by "
+        "articulation (docs/PHONES.md), and the face was learnt on English speech",
+        shorten(options.voice));
   }
   for (const std::string& fallback : aligner.fallbacks()) warn("{}", fallback);
   return alignment;
@@ -244,11 +251,14 @@ Pronunciation guess_pronunciation(std::string_view word, const std::string& voic
   Pronunciation phones;
   for (std::string_view token : split(phonemes, '_')) {
     // Stress and syllable marks prefix a phoneme.
-    while (!token.empty() && std::string_view("',%=").find(token.front()) != std::string_view::npos) token.remove_prefix(1);
+    while (!token.empty() && std::string_view("',%=").find(token.front()) != std::string_view::npos)
+      token.remove_prefix(1);
     token = trim(token);
     if (token.empty()) continue;
     const auto [token_phones, fallback] = espeak_phones(token, voice_language(voice));
-    if (fallback) warn("eSpeak NG phoneme '{}' in '{}' is not in the voice's table: spoken as its nearest by articulation", token, text);
+    if (fallback)
+      warn("eSpeak NG phoneme '{}' in '{}' is not in the voice's table: spoken as its nearest by articulation", token,
+           text);
     for (const PhoneId phone : token_phones)
       if (phone != kSilence && (phones.empty() || !absorbed_after(phones.back(), phone))) phones.push_back(phone);
   }

@@ -18,7 +18,7 @@
 
 namespace lipmotion::synth {
 
-inline constexpr int kMinimumRate = 80;   // words per minute: eSpeak's own limits
+inline constexpr int kMinimumRate = 80;  // words per minute: eSpeak's own limits
 inline constexpr int kMaximumRate = 450;
 inline constexpr int kDefaultRate = 175;
 
@@ -65,7 +65,8 @@ struct Speech {
 };
 
 // speak() into memory.
-Speech synthesize(std::string_view text, const SpeechOptions& options, const std::filesystem::path& source = "the text");
+Speech synthesize(std::string_view text, const SpeechOptions& options,
+                  const std::filesystem::path& source = "the text");
 
 // The phones eSpeak NG's dictionary and letter-to-sound rules give one word, in the 41-phone set
 // (the voice's accent: en-us by default): a guess for a word the lexicon lacks. A phoneme outside

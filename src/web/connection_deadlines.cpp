@@ -45,10 +45,13 @@ std::size_t ConnectionDeadlines::answering_count() const {
   return count;
 }
 
-void ConnectionDeadlines::on_connection(void* deadlines, MHD_Connection* connection, void**, MHD_ConnectionNotificationCode code) {
+void ConnectionDeadlines::on_connection(void* deadlines, MHD_Connection* connection, void**,
+                                        MHD_ConnectionNotificationCode code) {
   auto* watch = static_cast<ConnectionDeadlines*>(deadlines);
-  if (code == MHD_CONNECTION_NOTIFY_STARTED) watch->opened(connection);
-  else watch->closed(connection);
+  if (code == MHD_CONNECTION_NOTIFY_STARTED)
+    watch->opened(connection);
+  else
+    watch->closed(connection);
 }
 
 void ConnectionDeadlines::set_waiting(MHD_Connection* connection, bool waiting) {

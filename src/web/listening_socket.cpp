@@ -32,7 +32,8 @@ ListeningSocket::ListeningSocket(const std::string& host, int port) {
   }
   if (found) freeaddrinfo(found);
   if (fd_ < 0)
-    throw Error(fmt::format("cannot listen on {}:{} (is the port in use, or the address not this machine's?)", host, port));
+    throw Error(
+        fmt::format("cannot listen on {}:{} (is the port in use, or the address not this machine's?)", host, port));
   sockaddr_storage bound{};
   socklen_t length = sizeof bound;
   getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &length);
@@ -53,7 +54,8 @@ void allow_descriptors(rlim_t needed, std::string_view what) {
   limit.rlim_cur = std::min(needed, limit.rlim_max);
   setrlimit(RLIMIT_NOFILE, &limit);
   if (limit.rlim_cur < needed)
-    throw UsageError(fmt::format("{} needs {} open files, but this process may open {} (ulimit -n)", what, needed, limit.rlim_cur));
+    throw UsageError(
+        fmt::format("{} needs {} open files, but this process may open {} (ulimit -n)", what, needed, limit.rlim_cur));
 }
 
 BlockedStopSignals::BlockedStopSignals() {
@@ -71,7 +73,9 @@ void BlockedStopSignals::wait() const {
 }
 
 std::string server_url(const std::string& host, int port) {
-  const std::string shown = host == "0.0.0.0" ? "localhost" : host.find(':') != std::string::npos ? "[" + host + "]" : host;
+  const std::string shown = host == "0.0.0.0"                     ? "localhost"
+                            : host.find(':') != std::string::npos ? "[" + host + "]"
+                                                                  : host;
   return fmt::format("http://{}:{}/", shown, port);
 }
 

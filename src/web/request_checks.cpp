@@ -10,11 +10,13 @@ namespace lipmotion::web {
 
 bool is_token(std::string_view name) {
   return !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || std::string_view("!#$%&'*+-.^_`|~").find(c) != std::string_view::npos;
+    return std::isalnum(static_cast<unsigned char>(c)) ||
+           std::string_view("!#$%&'*+-.^_`|~").find(c) != std::string_view::npos;
   });
 }
 
-std::optional<Refusal> refuse_headers(std::span<const std::pair<std::string, std::string>> headers, std::uint64_t max_body) {
+std::optional<Refusal> refuse_headers(std::span<const std::pair<std::string, std::string>> headers,
+                                      std::uint64_t max_body) {
   std::size_t lengths = 0, encodings = 0, hosts = 0, bad_names = 0;
   std::string_view length;
   for (const auto& [key, value] : headers) {

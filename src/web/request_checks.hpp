@@ -26,7 +26,8 @@ struct Refusal {
 // Transfer-Encoding), no chunked body (411: libmicrohttpd can refuse a body only before reading
 // it), and a body of at most `max_body` bytes (413); else (400) a refusal. A pure function of the
 // headers (name, value), so that it is fuzzed without sockets.
-std::optional<Refusal> refuse_headers(std::span<const std::pair<std::string, std::string>> headers, std::uint64_t max_body);
+std::optional<Refusal> refuse_headers(std::span<const std::pair<std::string, std::string>> headers,
+                                      std::uint64_t max_body);
 
 // refuse_headers() on a connection's request headers.
 std::optional<Refusal> check_request_headers(MHD_Connection* connection, std::uint64_t max_body);

@@ -14,7 +14,8 @@ namespace lipmotion::align {
 namespace {
 
 AcousticModel small_model() {
-  AcousticModel model = AcousticModel::prototype(Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0.5, 1, 2), Eigen::Vector3d::Constant(0.005));
+  AcousticModel model =
+      AcousticModel::prototype(Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0.5, 1, 2), Eigen::Vector3d::Constant(0.005));
   model.feature_config = "TARGETKIND = MFCC_0\n";
   model.states[4].weights = Eigen::Vector2d(0.25, 0.75);
   model.states[4].means = RowMatrix::Constant(2, 3, 0.5);

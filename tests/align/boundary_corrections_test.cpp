@@ -93,7 +93,7 @@ TEST(BoundaryCorrections, ApplyMovesWordBoundariesAndTheirPhones) {
 
 TEST(BoundaryCorrections, ApplyKeepsEveryPhoneAtLeastOneFrame) {
   BoundaryCorrections c;
-  c.set({N, B}, {0.08, 10});         // would swallow blue's B (60 ms)
+  c.set({N, B}, {0.08, 10});          // would swallow blue's B (60 ms)
   c.set({kSilence, B}, {-0.05, 10});  // would swallow the 30 ms of leading silence
   Alignment a = bin_blue(0.03, 0.50, 0.62, 0.80);
   c.apply(a, kFrame);
@@ -104,10 +104,10 @@ TEST(BoundaryCorrections, ApplyKeepsEveryPhoneAtLeastOneFrame) {
 
 TEST(BoundaryCorrections, PausesBetweenWordsAreTheirOwnContext) {
   // "bin", 100 ms pause, "blue": the boundaries are N|SIL and SIL|B, not N|B.
-  Alignment a = make_alignment(0.30,
-                               {{"bin", {{B, 0.35}, {IH, 0.40}, {N, 0.50}}},
-                                {"blue", {{kSilence, 0.60}, {B, 0.66}, {L, 0.72}, {UW, 0.80}}}},
-                               1.0);
+  Alignment a = make_alignment(
+      0.30,
+      {{"bin", {{B, 0.35}, {IH, 0.40}, {N, 0.50}}}, {"blue", {{kSilence, 0.60}, {B, 0.66}, {L, 0.72}, {UW, 0.80}}}},
+      1.0);
   BoundaryCorrections c;
   c.set({N, B}, {0.03, 10});
   c.set({N, kSilence}, {0.02, 10});

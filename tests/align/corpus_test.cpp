@@ -34,11 +34,11 @@ TEST_F(Corpus, FindsEveryTranscriptKindAndPrefersPlainWords) {
   put("media/c.mp4");
   put("media/d.flac");
   put("media/a.txt");
-  put("media/a.json");            // a.txt wins: plain words first
+  put("media/a.json");  // a.txt wins: plain words first
   put("words/b.json");
   put("words/c.TextGrid");
   put("words/d.align");
-  put("media/notes.json");        // no media file of that stem: ignored
+  put("media/notes.json");  // no media file of that stem: ignored
   const std::vector<CorpusEntry> entries = find_corpus(options("media", "words"));
   ASSERT_EQ(entries.size(), 4u);
   EXPECT_EQ(entries[0].id, "a");

@@ -23,7 +23,8 @@ constexpr PhoneId kAH = 2, kB = 6, kIY = 17;
 AcousticModel tiny_model(unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> uniform(0.2, 1.0);
-  AcousticModel model = AcousticModel::prototype(Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones(), Eigen::Vector2d::Constant(0.01));
+  AcousticModel model =
+      AcousticModel::prototype(Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones(), Eigen::Vector2d::Constant(0.01));
   for (DiagonalGmm& g : model.states) {
     g.weights = Eigen::Vector2d(0.3, 0.7);
     g.means = RowMatrix::NullaryExpr(2, 2, [&]() { return 2.0 * uniform(rng) - 1.0; });
@@ -73,7 +74,7 @@ struct BruteForce {
   double log_total = kLogZero;
   double best = kLogZero;
   std::vector<int> best_nodes;
-  RowMatrix posterior;  // frames x nodes
+  RowMatrix posterior;                                     // frames x nodes
   std::vector<std::pair<std::vector<int>, double>> paths;  // nodes per frame, log-probability
 };
 
@@ -231,8 +232,10 @@ TEST_P(HmmAgainstBruteForce, WordBoundaryPosteriorsMatchEnumeration) {
     ASSERT_EQ(posteriors.starts.size(), 2u);
     for (int word = 0; word < 2; ++word)
       for (Eigen::Index t = 0; t <= T; ++t) {
-        EXPECT_NEAR(posteriors.starts[word][t], starts[word][t], 1e-9) << "scale " << scale << " word " << word << " t " << t;
-        EXPECT_NEAR(posteriors.ends[word][t], ends[word][t], 1e-9) << "scale " << scale << " word " << word << " t " << t;
+        EXPECT_NEAR(posteriors.starts[word][t], starts[word][t], 1e-9)
+            << "scale " << scale << " word " << word << " t " << t;
+        EXPECT_NEAR(posteriors.ends[word][t], ends[word][t], 1e-9)
+            << "scale " << scale << " word " << word << " t " << t;
       }
   }
   // Too few frames for any path: no posteriors.
@@ -323,7 +326,8 @@ TEST(Emissions, MatchDirectGaussianMixtureDensity) {
   compute_emissions(scorer, graph, features, emissions);
   for (Eigen::Index t = 0; t < features.rows(); ++t)
     for (int j = 0; j < graph.node_count(); ++j)
-      EXPECT_NEAR(emissions.node(t, j), model.states[graph.nodes[j].state].log_likelihood(features.row(t).transpose()), 1e-9);
+      EXPECT_NEAR(emissions.node(t, j), model.states[graph.nodes[j].state].log_likelihood(features.row(t).transpose()),
+                  1e-9);
 }
 
 TEST(LogAdd, HandlesZeroProbabilityAndLargeGaps) {

@@ -35,13 +35,15 @@ RowMatrix stream_features(const std::vector<float>& samples, const MfccOptions& 
     features.push({samples.data() + first, std::min(chunk, samples.size() - first)});
     drain();
     // No frame is held back longer than its lookahead needs.
-    if (features.samples_pushed() >= features.samples_needed() + 10 * static_cast<std::uint64_t>(options.shift_samples()))
+    if (features.samples_pushed() >=
+        features.samples_needed() + 10 * static_cast<std::uint64_t>(options.shift_samples()))
       ADD_FAILURE() << "frames held back";
   }
   features.end_of_input();
   drain();
   RowMatrix out(static_cast<Eigen::Index>(rows.size()), features.dimension());
-  for (std::size_t t = 0; t < rows.size(); ++t) out.row(static_cast<Eigen::Index>(t)) = Eigen::Map<const Eigen::RowVectorXd>(rows[t].data(), features.dimension());
+  for (std::size_t t = 0; t < rows.size(); ++t)
+    out.row(static_cast<Eigen::Index>(t)) = Eigen::Map<const Eigen::RowVectorXd>(rows[t].data(), features.dimension());
   return out;
 }
 
@@ -189,7 +191,8 @@ TEST(StreamingFeatures, DigitalSilenceStaysOutOfTheMeanAndTheRegressions) {
   ASSERT_EQ(near.size(), silent.size());
   // All samples pushed before the end and read after it: the same deltas as read on the way.
   EXPECT_LT((primed.rightCols(26) - raw.rightCols(26)).cwiseAbs().maxCoeff(), 1e-6);
-  const auto zeros_start = static_cast<std::size_t>(std::find(silent.begin() + first_sound, silent.end(), true) - silent.begin());
+  const auto zeros_start =
+      static_cast<std::size_t>(std::find(silent.begin() + first_sound, silent.end(), true) - silent.begin());
   EXPECT_TRUE(near[static_cast<std::size_t>(first_sound)] && near[static_cast<std::size_t>(first_sound + 1)]);
   EXPECT_FALSE(near[static_cast<std::size_t>(first_clean)]);
   EXPECT_TRUE(near[zeros_start - 1] && near[zeros_start - 2] && !near[zeros_start - 3]) << "cut by the zeros after it";
@@ -197,21 +200,22 @@ TEST(StreamingFeatures, DigitalSilenceStaysOutOfTheMeanAndTheRegressions) {
       raw.middleRows(first_clean, 5).leftCols(12).colwise().mean() - model_silence.head(12).transpose();
   const double sound_before = static_cast<double>(first_clean + 5 - first_sound);  // the frames with sound so far
   const Eigen::RowVectorXd expected = (P * prior + sound_mean(first_clean) * sound_before) / (P + sound_before);
-  EXPECT_LT((primed.row(first_clean).head(12) - (raw.row(first_clean).head(12) - expected)).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((primed.row(first_clean).head(12) - (raw.row(first_clean).head(12) - expected)).cwiseAbs().maxCoeff(),
+            1e-6);
 
   // Audio without digital silence is computed as before: the clip's own frames, after the
   // zeros, are those of the clip alone, once the edge of the zeros is out of reach.
   MfccOptions plain = raw_options;
   const RowMatrix alone = stream_features(clip_samples(), plain, {}, 160);
   const RowMatrix after_zeros = stream_features(samples, plain, {}, 160);
-  for (Eigen::Index t = 10; t < alone.rows() - 10; ++t)
-    ASSERT_EQ(after_zeros.row(100 + t), alone.row(t)) << t;
+  for (Eigen::Index t = 10; t < alone.rows() - 10; ++t) ASSERT_EQ(after_zeros.row(100 + t), alone.row(t)) << t;
 }
 
 TEST(StreamingFeatures, ShortAndEmptyInputReleaseWhatOfflineWould) {
   const MfccOptions options = default_feature_options(true);
   for (const std::size_t samples : {0ul, 399ul, 400ul, 401ul, 560ul, 1200ul}) {
-    const std::vector<float> head(clip_samples().begin(), clip_samples().begin() + static_cast<std::ptrdiff_t>(samples));
+    const std::vector<float> head(clip_samples().begin(),
+                                  clip_samples().begin() + static_cast<std::ptrdiff_t>(samples));
     const RowMatrix live = stream_features(head, options, {}, 100);
     EXPECT_EQ(live.rows(), MfccExtractor(options).frame_count(samples)) << samples;
   }

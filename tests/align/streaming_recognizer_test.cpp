@@ -36,7 +36,8 @@ TEST(StreamingRecognizer, AllocatesNothingPerFrameOnceRunning) {
   feed(16000);  // 1 s: every buffer at its working size
   const long before = testing::allocations_so_far();
   feed(samples.size());
-  EXPECT_EQ(testing::allocations_so_far() - before, 0) << "allocations while recognising " << (samples.size() - 16000) / 16000.0 << " s";
+  EXPECT_EQ(testing::allocations_so_far() - before, 0)
+      << "allocations while recognising " << (samples.size() - 16000) / 16000.0 << " s";
   EXPECT_GT(phones.size(), 10u);
   recognizer.finish(phones);
   EXPECT_EQ(phones.back().phone.phone, kSilence);
@@ -112,7 +113,8 @@ std::vector<LivePhone> recognise(StreamingRecognizer& recognizer, const std::vec
   for (std::size_t at = 0; at < samples.size(); at += 160)
     recognizer.push({samples.data() + at, std::min<std::size_t>(160, samples.size() - at)}, phones);
   recognizer.finish(phones);
-  for (std::size_t i = 1; i < phones.size(); ++i) EXPECT_NEAR(phones[i].phone.start, phones[i - 1].phone.end, 1e-9) << i;
+  for (std::size_t i = 1; i < phones.size(); ++i)
+    EXPECT_NEAR(phones[i].phone.start, phones[i - 1].phone.end, 1e-9) << i;
   return phones;
 }
 std::vector<LivePhone> recognise(const std::vector<float>& samples, const StreamingRecognizerOptions& options = {}) {
@@ -159,7 +161,8 @@ TEST(StreamingRecognizer, AMutedMicrophoneIsSilenceWrittenAsItGoes) {
   int pieces = 0;
   for (const LivePhone& p : phones) {
     // (The frames whose 25 ms window reaches the sound after the zeros have sound.)
-    if (p.phone.end <= mute_start + options.digital_gap_frames * 0.01 + 0.03 || p.phone.start >= mute_end - 0.025) continue;
+    if (p.phone.end <= mute_start + options.digital_gap_frames * 0.01 + 0.03 || p.phone.start >= mute_end - 0.025)
+      continue;
     EXPECT_EQ(p.phone.phone, kSilence) << p.phone.start << " " << p.phone.end;
     // Written while the zeros came in, within the lag (and the features' 65 ms) of its end.
     if (p.phone.end < mute_end - 0.1) {
@@ -211,9 +214,10 @@ TEST(StreamingRecognizer, TheScoreCheckWritesSilenceForWhatTheSpeakerNeverSaid) 
   // Without the check, the sweep is phones.
   options.score_check.enabled = false;
   const std::vector<LivePhone> unchecked = recognise(samples, options);
-  EXPECT_GT(std::count_if(unchecked.begin(), unchecked.end(), [&](const LivePhone& p) {
-              return p.phone.phone != kSilence && p.phone.start >= judged && p.phone.start < 3.0;
-            }),
+  EXPECT_GT(std::count_if(unchecked.begin(), unchecked.end(),
+                          [&](const LivePhone& p) {
+                            return p.phone.phone != kSilence && p.phone.start >= judged && p.phone.start < 3.0;
+                          }),
             2);
   EXPECT_FALSE(std::any_of(unchecked.begin(), unchecked.end(), [](const LivePhone& p) { return p.refused; }));
 }
@@ -262,10 +266,12 @@ TEST(StreamingRecognizer, TheDecidedPathRunsAheadOfTheWrittenPhonesAndIsWhatThey
     } else {
       EXPECT_NEAR(unwritten.front().start, written_end, 1e-9) << at;
       EXPECT_NEAR(unwritten.back().end, recognizer.decided_seconds(), 1e-9) << at;
-      for (std::size_t i = 1; i < unwritten.size(); ++i) EXPECT_NEAR(unwritten[i].start, unwritten[i - 1].end, 1e-9) << at;
+      for (std::size_t i = 1; i < unwritten.size(); ++i)
+        EXPECT_NEAR(unwritten[i].start, unwritten[i - 1].end, 1e-9) << at;
     }
     // Never further behind the audio than the lag and the features' 65 ms.
-    EXPECT_LE(recognizer.audio_seconds() - recognizer.decided_seconds(), options.max_lag_frames * 0.01 + 0.065 + 1e-9) << at;
+    EXPECT_LE(recognizer.audio_seconds() - recognizer.decided_seconds(), options.max_lag_frames * 0.01 + 0.065 + 1e-9)
+        << at;
     if (!unwritten.empty()) seen.push_back(unwritten.back());
     written_lag += recognizer.audio_seconds() - written_end;
     decided_lag += recognizer.audio_seconds() - recognizer.decided_seconds();
@@ -278,12 +284,14 @@ TEST(StreamingRecognizer, TheDecidedPathRunsAheadOfTheWrittenPhonesAndIsWhatThey
   ASSERT_GT(seen.size(), 100u);
   for (const PhoneInterval& early : seen)
     for (double t = early.start + 0.005; t < early.end; t += 0.01) {
-      const auto written = std::find_if(phones.begin(), phones.end(), [&](const LivePhone& p) { return p.phone.start <= t && t < p.phone.end; });
+      const auto written = std::find_if(phones.begin(), phones.end(),
+                                        [&](const LivePhone& p) { return p.phone.start <= t && t < p.phone.end; });
       ASSERT_NE(written, phones.end()) << t;
       EXPECT_EQ(written->phone.phone, early.phone) << t;
     }
   // The decided frames run well ahead of the whole phones: a phone's own length is out of the delay.
-  EXPECT_LT(decided_lag / steps, 0.7 * written_lag / steps) << decided_lag / steps << " s against " << written_lag / steps << " s";
+  EXPECT_LT(decided_lag / steps, 0.7 * written_lag / steps)
+      << decided_lag / steps << " s against " << written_lag / steps << " s";
 }
 
 TEST(StreamingRecognizer, TheLikelyPhonesAreTheDecidedOnesThenTheBestPathUpToTheHold) {
@@ -293,7 +301,9 @@ TEST(StreamingRecognizer, TheLikelyPhonesAreTheDecidedOnesThenTheBestPathUpToThe
   const std::vector<float>& samples = clip_samples();
   std::vector<LivePhone> phones;
   std::vector<PhoneInterval> decided, likely;
-  const auto same = [](const PhoneInterval& a, const PhoneInterval& b) { return a.phone == b.phone && a.start == b.start && a.end == b.end; };
+  const auto same = [](const PhoneInterval& a, const PhoneInterval& b) {
+    return a.phone == b.phone && a.start == b.start && a.end == b.end;
+  };
   int ahead = 0;
   for (std::size_t at = 0; at + 160 <= samples.size(); at += 160) {
     recognizer.push({samples.data() + at, 160}, phones);
@@ -306,7 +316,8 @@ TEST(StreamingRecognizer, TheLikelyPhonesAreTheDecidedOnesThenTheBestPathUpToThe
     for (const int hold : {0, 3}) {
       recognizer.likely_unwritten(hold, likely);
       const double until = recognizer.likely_seconds(hold);
-      EXPECT_NEAR(until, std::max(recognizer.decided_seconds(), static_cast<double>(recognizer.frames() - hold) * 0.01), 1e-9);
+      EXPECT_NEAR(until, std::max(recognizer.decided_seconds(), static_cast<double>(recognizer.frames() - hold) * 0.01),
+                  1e-9);
       // The decided part first (the last decided phone perhaps extended), then contiguous to the hold.
       ASSERT_GE(likely.size(), decided.size()) << at;
       for (std::size_t i = 0; i + 1 < decided.size(); ++i) EXPECT_TRUE(same(likely[i], decided[i])) << at;

@@ -125,9 +125,11 @@ TEST(StreamingViterbi, UnboundedLagDecidesTheBruteForceBestPath) {
     expect_same_segments(live, decode(loop.graph, emissions, workspace, {}).segments);
     ASSERT_EQ(live.back().end_frame, 7);
     std::vector<PhoneId> live_phones;
-    for (const DecodedSegment& s : live) live_phones.insert(live_phones.end(), static_cast<std::size_t>(s.end_frame - s.first_frame), s.segment.phone);
+    for (const DecodedSegment& s : live)
+      live_phones.insert(live_phones.end(), static_cast<std::size_t>(s.end_frame - s.first_frame), s.segment.phone);
     for (std::size_t t = 0; t < best_path.size(); ++t)
-      EXPECT_EQ(live_phones[t], loop.graph.segments[loop.graph.nodes[best_path[t]].segment].phone) << seed << " frame " << t;
+      EXPECT_EQ(live_phones[t], loop.graph.segments[loop.graph.nodes[best_path[t]].segment].phone)
+          << seed << " frame " << t;
   }
 }
 
@@ -172,7 +174,8 @@ struct RandomProblem {
     constexpr int D = 39;
     std::mt19937 rng(11);
     std::normal_distribution<double> normal;
-    model = AcousticModel::prototype(Eigen::VectorXd::Zero(D), Eigen::VectorXd::Ones(D), Eigen::VectorXd::Constant(D, 0.01));
+    model = AcousticModel::prototype(Eigen::VectorXd::Zero(D), Eigen::VectorXd::Ones(D),
+                                     Eigen::VectorXd::Constant(D, 0.01));
     for (DiagonalGmm& g : model.states) {
       g.weights = Eigen::VectorXd::Constant(4, 0.25);
       g.means = RowMatrix::NullaryExpr(4, D, [&]() { return normal(rng); });

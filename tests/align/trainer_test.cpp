@@ -42,7 +42,8 @@ Synthetic make_corpus(int count, unsigned seed) {
     std::vector<Eigen::Vector3d> frames;
     std::vector<int> bounds;
     const auto emit = [&](PhoneId phone, int state, int n) {
-      for (int i = 0; i < n; ++i) frames.push_back(state_mean(phone, state) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+      for (int i = 0; i < n; ++i)
+        frames.push_back(state_mean(phone, state) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
     };
     TrainingUtterance utt;
     utt.id = "u" + std::to_string(u);
@@ -59,7 +60,8 @@ Synthetic make_corpus(int count, unsigned seed) {
     }
     emit(kSilence, 0, edge(rng));
     utt.features.resize(static_cast<Eigen::Index>(frames.size()), 3);
-    for (std::size_t t = 0; t < frames.size(); ++t) utt.features.row(static_cast<Eigen::Index>(t)) = frames[t].transpose();
+    for (std::size_t t = 0; t < frames.size(); ++t)
+      utt.features.row(static_cast<Eigen::Index>(t)) = frames[t].transpose();
     corpus.utterances.push_back(std::move(utt));
     corpus.boundaries.push_back(bounds);
   }
@@ -167,9 +169,11 @@ TEST(Trainer, WordHmmsForFrequentPronunciationsKeepPhonesAndDeterminism) {
     const WordHmm& word = model.word_hmms[w];
     EXPECT_EQ(word.pronunciation, expected[w]);
     ASSERT_EQ(word.hmm.emitting(), 2 * static_cast<int>(expected[w].size()));
-    for (int s = 0; s < word.hmm.emitting(); ++s) EXPECT_EQ(word.phone_of_state(s), expected[w][static_cast<std::size_t>(s / 2)]);
+    for (int s = 0; s < word.hmm.emitting(); ++s)
+      EXPECT_EQ(word.phone_of_state(s), expected[w][static_cast<std::size_t>(s / 2)]);
     // Left to right without skips: each state goes to itself or the next.
-    for (int s = 1; s <= word.hmm.emitting(); ++s) EXPECT_NEAR(word.hmm.transitions(s, s) + word.hmm.transitions(s, s + 1), 1.0, 1e-12);
+    for (int s = 1; s <= word.hmm.emitting(); ++s)
+      EXPECT_NEAR(word.hmm.transitions(s, s) + word.hmm.transitions(s, s + 1), 1.0, 1e-12);
     EXPECT_EQ(model.find_word_hmm(expected[w]), kHmmCount + static_cast<int>(w));
   }
   EXPECT_EQ(model.find_word_hmm(std::vector<PhoneId>{kB}), -1);
@@ -192,7 +196,8 @@ TEST(Trainer, WordHmmStatesAreClonedFromTheirPhones) {
       // Of a phone's three states, word state 0 takes the first, word state 1 the last.
       const PhoneHmm& phone = phones.hmms[word.phone_of_state(s)];
       const int source = phone.states[s % 2 == 0 ? 0 : 2];
-      EXPECT_EQ(model.states[static_cast<std::size_t>(word.hmm.states[static_cast<std::size_t>(s)])].means, phones.states[source].means);
+      EXPECT_EQ(model.states[static_cast<std::size_t>(word.hmm.states[static_cast<std::size_t>(s)])].means,
+                phones.states[source].means);
       EXPECT_GE(word.hmm.states[static_cast<std::size_t>(s)], static_cast<int>(phones.states.size()));
     }
   EXPECT_EQ(add_word_hmms(model, corpus.utterances, options), 0u) << "a pronunciation gets one word HMM";
@@ -347,11 +352,13 @@ TEST(Trainer, MapPassMixesTheStatisticsWithThePriorAsItsDefinitionSays) {
       for (Eigen::Index d = 1; d < 3; ++d)
         EXPECT_NEAR(a.means(k, d), (tau * p.means(k, d) + n[k] * m.means(k, d)) / (tau + n[k]), 1e-6) << s;
       for (Eigen::Index d = 0; d < 3; ++d) {
-        if (m.variances(k, d) <= ml.variance_floor[d] || a.variances(k, d) <= map.variance_floor[d]) continue;  // floored
+        if (m.variances(k, d) <= ml.variance_floor[d] || a.variances(k, d) <= map.variance_floor[d])
+          continue;  // floored
         const double prior_second = p.variances(k, d) + p.means(k, d) * p.means(k, d);
         const double data_second = m.variances(k, d) + m.means(k, d) * m.means(k, d);
-        EXPECT_NEAR(a.variances(k, d), (tau * prior_second + n[k] * data_second) / (tau + n[k]) - a.means(k, d) * a.means(k, d),
-                    1e-6) << s;
+        EXPECT_NEAR(a.variances(k, d),
+                    (tau * prior_second + n[k] * data_second) / (tau + n[k]) - a.means(k, d) * a.means(k, d), 1e-6)
+            << s;
       }
       EXPECT_NEAR(m.weights[k], n[k] / n.sum(), 1e-6) << s;
       EXPECT_NEAR(a.weights[k], (tau * p.weights[k] + n[k]) / (tau + n.sum()), 1e-6) << s;
@@ -448,7 +455,8 @@ TEST(Trainer, RejectsUnusableInput) {
 }
 
 TEST(Trainer, SplitMixturesKeepsTheDensityNormalised) {
-  AcousticModel model = AcousticModel::prototype(Eigen::Vector2d(1, -1), Eigen::Vector2d(4, 1), Eigen::Vector2d::Constant(0.01));
+  AcousticModel model =
+      AcousticModel::prototype(Eigen::Vector2d(1, -1), Eigen::Vector2d(4, 1), Eigen::Vector2d::Constant(0.01));
   split_mixtures(model, 3);
   const DiagonalGmm& g = model.states[0];
   ASSERT_EQ(g.components(), 3);

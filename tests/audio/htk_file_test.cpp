@@ -33,12 +33,14 @@ TEST_F(HtkFileTest, HeaderAndDataAreBigEndian) {
   std::ostringstream out;
   write_htk_parameters(out, small_file());
   const std::string expected{
-      "\x00\x00\x00\x02"   // 2 frames
-      "\x00\x01\x86\xa0"   // 100000 x 100 ns
-      "\x00\x08"           // 8 bytes per frame
-      "\x20\x06"           // MFCC_0 = 6 + 8192
-      "\x3f\x80\x00\x00" "\xc0\x00\x00\x00"   // 1.0, -2.0
-      "\x3f\x00\x00\x00" "\x40\x50\x00\x00",  // 0.5, 3.25
+      "\x00\x00\x00\x02"  // 2 frames
+      "\x00\x01\x86\xa0"  // 100000 x 100 ns
+      "\x00\x08"          // 8 bytes per frame
+      "\x20\x06"          // MFCC_0 = 6 + 8192
+      "\x3f\x80\x00\x00"
+      "\xc0\x00\x00\x00"  // 1.0, -2.0
+      "\x3f\x00\x00\x00"
+      "\x40\x50\x00\x00",  // 0.5, 3.25
       28};
   EXPECT_EQ(out.str(), expected);
 }
@@ -61,12 +63,19 @@ TEST_F(HtkFileTest, RoundTrip) {
 TEST_F(HtkFileTest, ReadsCompressedAndChecksummedFiles) {
   // _C: 2 frames stored as 4 + 2 rows; A = [2, 4], B = [1, 0]; x = (short + B) / A. _K: 2 bytes after.
   const std::string bytes{
-      "\x00\x00\x00\x06" "\x00\x01\x86\xa0" "\x00\x04" "\x14\x06"  // MFCC_C_K = 6 + 1024 + 4096
-      "\x40\x00\x00\x00" "\x40\x80\x00\x00"                        // A
-      "\x3f\x80\x00\x00" "\x00\x00\x00\x00"                        // B
-      "\x00\x03" "\xff\xf8"                                        // (3 + 1) / 2, -8 / 4
-      "\xff\xff" "\x00\x10"                                        // (-1 + 1) / 2, 16 / 4
-      "\xab\xcd",                                                  // CRC
+      "\x00\x00\x00\x06"
+      "\x00\x01\x86\xa0"
+      "\x00\x04"
+      "\x14\x06"  // MFCC_C_K = 6 + 1024 + 4096
+      "\x40\x00\x00\x00"
+      "\x40\x80\x00\x00"  // A
+      "\x3f\x80\x00\x00"
+      "\x00\x00\x00\x00"  // B
+      "\x00\x03"
+      "\xff\xf8"  // (3 + 1) / 2, -8 / 4
+      "\xff\xff"
+      "\x00\x10"   // (-1 + 1) / 2, 16 / 4
+      "\xab\xcd",  // CRC
       38};
   write_bytes("c.mfc", bytes);
   const HtkParameters p = read_htk_parameters(temp("c.mfc"));

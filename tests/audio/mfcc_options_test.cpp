@@ -134,12 +134,18 @@ TEST(MfccOptions, AbsurdValuesAreRejectedByName) {
     const char* value;
     const char* message;
   } cases[] = {
-      {"NUMCHANS", "0", "NUMCHANS"},           {"NUMCEPS", "26", "NUMCEPS"},
-      {"TARGETRATE", "0", "TARGETRATE"},       {"TARGETRATE", "1", "less than one sample"},
-      {"WINDOWSIZE", "-5", "WINDOWSIZE"},      {"PREEMCOEF", "1.5", "PREEMCOEF"},
-      {"HIFREQ", "9000", "HIFREQ"},            {"LOFREQ", "8000", "LOFREQ"},
-      {"DELTAWINDOW", "0", "DELTAWINDOW"},     {"TARGETKIND", "MFCC_A", "_A needs _D"},
-      {"TARGETKIND", "FBANK", "TARGETKIND must be MFCC"}, {"TARGETKIND", "MFCC_C", "only the qualifiers"},
+      {"NUMCHANS", "0", "NUMCHANS"},
+      {"NUMCEPS", "26", "NUMCEPS"},
+      {"TARGETRATE", "0", "TARGETRATE"},
+      {"TARGETRATE", "1", "less than one sample"},
+      {"WINDOWSIZE", "-5", "WINDOWSIZE"},
+      {"PREEMCOEF", "1.5", "PREEMCOEF"},
+      {"HIFREQ", "9000", "HIFREQ"},
+      {"LOFREQ", "8000", "LOFREQ"},
+      {"DELTAWINDOW", "0", "DELTAWINDOW"},
+      {"TARGETKIND", "MFCC_A", "_A needs _D"},
+      {"TARGETKIND", "FBANK", "TARGETKIND must be MFCC"},
+      {"TARGETKIND", "MFCC_C", "only the qualifiers"},
   };
   for (const auto& c : cases) EXPECT_THAT(with(c.name, c.value), HasSubstr(c.message)) << c.name << " = " << c.value;
   MfccOptions options;

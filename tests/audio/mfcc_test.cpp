@@ -15,7 +15,8 @@ namespace {
 std::vector<float> tone(double hz, double amplitude, std::size_t count, int rate = 16000) {
   std::vector<float> x(count);
   for (std::size_t t = 0; t < count; ++t) {
-    x[t] = static_cast<float>(std::round(amplitude * std::sin(2.0 * std::numbers::pi * hz * static_cast<double>(t) / rate)));
+    x[t] = static_cast<float>(
+        std::round(amplitude * std::sin(2.0 * std::numbers::pi * hz * static_cast<double>(t) / rate)));
   }
   return x;
 }

@@ -16,7 +16,8 @@ std::vector<double> naive_power(const std::vector<float>& x) {
   for (std::size_t k = 0; k <= n / 2; ++k) {
     std::complex<double> sum = 0;
     for (std::size_t t = 0; t < n; ++t) {
-      sum += static_cast<double>(x[t]) * std::polar(1.0, -2.0 * std::numbers::pi * static_cast<double>(k * t) / static_cast<double>(n));
+      sum += static_cast<double>(x[t]) *
+             std::polar(1.0, -2.0 * std::numbers::pi * static_cast<double>(k * t) / static_cast<double>(n));
     }
     power[k] = std::norm(sum);
   }
@@ -46,7 +47,8 @@ INSTANTIATE_TEST_SUITE_P(Sizes, RealFftTest, ::testing::Values(2, 4, 8, 16, 64, 
 TEST(RealFft, ACosineAtABinFrequencyHasAllItsPowerThere) {
   const std::size_t n = 256;
   std::vector<float> x(n);
-  for (std::size_t t = 0; t < n; ++t) x[t] = static_cast<float>(std::cos(2.0 * std::numbers::pi * 10.0 * static_cast<double>(t) / n));
+  for (std::size_t t = 0; t < n; ++t)
+    x[t] = static_cast<float>(std::cos(2.0 * std::numbers::pi * 10.0 * static_cast<double>(t) / n));
   const RealFft fft(n);
   auto workspace = fft.make_workspace();
   std::vector<float> power(n / 2 + 1);

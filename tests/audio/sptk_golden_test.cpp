@@ -23,7 +23,8 @@ constexpr double kTolerance = 1e-3;
 class SptkGoldenTest : public testing::TempDirTest, public ::testing::WithParamInterface<std::string> {};
 
 TEST_P(SptkGoldenTest, EveryCoefficientOfEveryFrameAgrees) {
-  if (std::system("command -v sptk > /dev/null 2>&1") != 0) GTEST_SKIP() << "SPTK is not installed (Debian package sptk)";
+  if (std::system("command -v sptk > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "SPTK is not installed (Debian package sptk)";
   const AudioClip clip = decode_audio(testing::sample_video(GetParam()));
   {
     std::ofstream raw(temp("in16k.raw"), std::ios::binary);

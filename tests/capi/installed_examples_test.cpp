@@ -45,8 +45,8 @@ class InstalledExamplesTest : public TempDirTest {
   void SetUp() override {
     TempDirTest::SetUp();
     prefix_ = temp("prefix");
-    const CliResult installed =
-        run_program({"/usr/bin/cmake", "--install", lipmotion_binary().parent_path().string(), "--prefix", prefix_.string()});
+    const CliResult installed = run_program(
+        {"/usr/bin/cmake", "--install", lipmotion_binary().parent_path().string(), "--prefix", prefix_.string()});
     ASSERT_EQ(installed.exit_code, 0) << installed.err;
     elsewhere_ = temp("elsewhere");
     fs::create_directories(elsewhere_);

@@ -47,8 +47,9 @@ class CApiTest : public TempDirTest {
   lipmotion_session* session_ = nullptr;
 };
 
-const std::vector<lipmotion_phone> kBinBlue = {{0.0, 0.3, "SIL"}, {0.3, 0.38, "B"}, {0.38, 0.5, "IH"}, {0.5, 0.6, "N"},
-                                               {0.6, 0.68, "B"},  {0.68, 0.76, "L"}, {0.76, 0.95, "UW"}, {0.95, 1.4, "SIL"}};
+const std::vector<lipmotion_phone> kBinBlue = {{0.0, 0.3, "SIL"},  {0.3, 0.38, "B"},  {0.38, 0.5, "IH"},
+                                               {0.5, 0.6, "N"},    {0.6, 0.68, "B"},  {0.68, 0.76, "L"},
+                                               {0.76, 0.95, "UW"}, {0.95, 1.4, "SIL"}};
 
 TEST_F(CApiTest, PhonesBecomeOneFramePerFrameIntervalWithAMovingMouth) {
   ASSERT_STREQ(lipmotion_blendshape_name(17), "JawOpen");
@@ -102,7 +103,8 @@ TEST_F(CApiTest, ExportsAreWrittenInTheCommandsFormats) {
   ASSERT_EQ(lipmotion_push_phones(session_, kBinBlue.data(), kBinBlue.size()), LIPMOTION_OK);
   ASSERT_EQ(lipmotion_finish(session_), LIPMOTION_OK);
   EXPECT_EQ(pull_jaw_open().size(), 35u);
-  ASSERT_EQ(lipmotion_export(session_, LIPMOTION_EXPORT_CUES, temp("cues.tsv").c_str()), LIPMOTION_OK) << lipmotion_last_error();
+  ASSERT_EQ(lipmotion_export(session_, LIPMOTION_EXPORT_CUES, temp("cues.tsv").c_str()), LIPMOTION_OK)
+      << lipmotion_last_error();
   const std::string cues = file_contents(temp("cues.tsv"));
   EXPECT_EQ(cues.rfind("0.00\tX\n", 0), 0u) << cues;
   EXPECT_NE(cues.find("\tA\n"), std::string::npos) << "the B closures show as A: " << cues;
@@ -149,7 +151,8 @@ TEST_F(CApiTest, PcmOfSilenceGivesSilentFrames) {
   const std::vector<int16_t> silence(16000, 0);  // 1 s
   for (std::size_t first = 0; first < silence.size(); first += 320)
     ASSERT_EQ(lipmotion_push_pcm(session_, silence.data() + first, 320, 16000), LIPMOTION_OK) << lipmotion_last_error();
-  EXPECT_EQ(lipmotion_push_pcm(session_, silence.data(), 320, 22050), LIPMOTION_ERROR_ARGUMENT) << "one rate per session";
+  EXPECT_EQ(lipmotion_push_pcm(session_, silence.data(), 320, 22050), LIPMOTION_ERROR_ARGUMENT)
+      << "one rate per session";
   ASSERT_EQ(lipmotion_finish(session_), LIPMOTION_OK);
   lipmotion_frame frame{};
   int ready = 0, frames = 0;

@@ -22,10 +22,11 @@ TEST_F(AtomicOutputTest, CommitReplacesTheTarget) {
 TEST_F(AtomicOutputTest, FailureLeavesTheOldFileAndNoTemporary) {
   const auto target = temp("out.txt");
   write_text_atomically(target, "old");
-  EXPECT_THROW(write_atomically(target, [](std::ostream& os) {
-                 os << "partial";
-                 throw Error("interrupted");
-               }),
+  EXPECT_THROW(write_atomically(target,
+                                [](std::ostream& os) {
+                                  os << "partial";
+                                  throw Error("interrupted");
+                                }),
                Error);
   EXPECT_EQ(read_file(target), "old");
   EXPECT_EQ(testing::list_files(temp_dir()).size(), 1u);

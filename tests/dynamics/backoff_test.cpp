@@ -143,10 +143,10 @@ TEST_F(ModelsOnTheEmbeddedSample, NoFrameLeavesTheRealFacesRangeWhateverTheFirst
   const Eigen::RowVectorXd margin = 0.1 * (high - low);
   // "The quick brown fox jumps over the lazy dog" after the first phone, then silence.
   const std::vector<PhoneId> sentence =
-      phones_of({{"DH", 2}, {"AH", 2}, {"K", 2}, {"W", 2}, {"IH", 3}, {"K", 2}, {"B", 2}, {"R", 2}, {"AW", 4}, {"N", 2},
-                 {"F", 3}, {"AA", 4}, {"K", 2}, {"S", 3}, {"JH", 2}, {"AH", 2}, {"M", 2}, {"P", 1}, {"S", 3}, {"OW", 3},
-                 {"V", 2}, {"ER", 3}, {"DH", 2}, {"AH", 2}, {"L", 2}, {"EY", 4}, {"Z", 2}, {"IY", 3}, {"D", 2},
-                 {"AO", 4}, {"G", 3}, {"SIL", 5}});
+      phones_of({{"DH", 2}, {"AH", 2}, {"K", 2}, {"W", 2},  {"IH", 3}, {"K", 2},  {"B", 2},  {"R", 2},
+                 {"AW", 4}, {"N", 2},  {"F", 3}, {"AA", 4}, {"K", 2},  {"S", 3},  {"JH", 2}, {"AH", 2},
+                 {"M", 2},  {"P", 1},  {"S", 3}, {"OW", 3}, {"V", 2},  {"ER", 3}, {"DH", 2}, {"AH", 2},
+                 {"L", 2},  {"EY", 4}, {"Z", 2}, {"IY", 3}, {"D", 2},  {"AO", 4}, {"G", 3},  {"SIL", 5}});
   for (const ModelKind kind : {ModelKind::dpds, ModelKind::slds, ModelKind::brand, ModelKind::hmm, ModelKind::arhmm}) {
     auto model = make_model(kind);
     FitOptions options;
@@ -160,7 +160,8 @@ TEST_F(ModelsOnTheEmbeddedSample, NoFrameLeavesTheRealFacesRangeWhateverTheFirst
         for (Eigen::Index k = 0; k < d; ++k)
           ASSERT_TRUE(frames(t, k) >= low[k] - margin[k] && frames(t, k) <= high[k] + margin[k])
               << kind_name(kind) << " starting with " << phone_name(static_cast<PhoneId>(first)) << ": frame " << t
-              << " y" << k << " = " << frames(t, k) << " outside [" << low[k] << ", " << high[k] << "] by more than 10%";
+              << " y" << k << " = " << frames(t, k) << " outside [" << low[k] << ", " << high[k]
+              << "] by more than 10%";
     }
   }
 }

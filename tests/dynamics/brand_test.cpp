@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "dynamics/mlpg.hpp"
 #include "support/test_support.hpp"
@@ -100,7 +100,8 @@ TEST(Mlpg, BlockSolveWithFullCovariancesSetsTheGradientToZero) {
   // The gradient of the objective at y, term by term.
   const auto frames = static_cast<Eigen::Index>(phones.size());
   FeatureMatrix gradient = FeatureMatrix::Zero(frames, d);
-  gradient.row(0) = (full.static_precision[phones[0]] * (y.row(0).transpose() - full.mean[phones[0]].head(d))).transpose();
+  gradient.row(0) =
+      (full.static_precision[phones[0]] * (y.row(0).transpose() - full.mean[phones[0]].head(d))).transpose();
   for (Eigen::Index t = 1; t < frames; ++t) {
     const PhoneId p = phones[static_cast<std::size_t>(t)];
     Eigen::VectorXd o(2 * d);
@@ -141,7 +142,8 @@ TEST(Mlpg, MatchesSptk) {
     std::vector<float> padding(static_cast<std::size_t>(4 * d), 0.0f);
     std::fill_n(padding.begin() + 2 * d, d, 1.0f);  // static precision 1, delta precision 0
     for (int t = 0; t < 30; ++t)
-      pdf.write(reinterpret_cast<const char*>(padding.data()), static_cast<std::streamsize>(padding.size() * sizeof(float)));
+      pdf.write(reinterpret_cast<const char*>(padding.data()),
+                static_cast<std::streamsize>(padding.size() * sizeof(float)));
   }
   const std::string command = sptk.string() + " -l " + std::to_string(d) + " -d -1 1 0 -i 1 -s 30 " +
                               (dir / "in.pdf").string() + " > " + (dir / "out.raw").string();
@@ -155,7 +157,8 @@ TEST(Mlpg, MatchesSptk) {
   double worst = 0.0;
   for (std::size_t t = 0; t < phones.size(); ++t)
     for (Eigen::Index k = 0; k < d; ++k)
-      worst = std::max(worst, std::abs(ours(static_cast<Eigen::Index>(t), k) - out[t * static_cast<std::size_t>(d) + static_cast<std::size_t>(k)]));
+      worst = std::max(worst, std::abs(ours(static_cast<Eigen::Index>(t), k) -
+                                       out[t * static_cast<std::size_t>(d) + static_cast<std::size_t>(k)]));
   EXPECT_LT(worst, 1e-4);
 }
 
@@ -171,7 +174,8 @@ TEST(Brand, FitsTheClosedFormMomentsAndGeneratesTheirTrajectory) {
   for (const Track& track : tracks)
     for (Eigen::Index t = 0; t < track.features.rows(); ++t) {
       statics.add(track.phones[static_cast<std::size_t>(t)], track.features.row(t));
-      if (t > 0) deltas.add(track.phones[static_cast<std::size_t>(t)], track.features.row(t) - track.features.row(t - 1));
+      if (t > 0)
+        deltas.add(track.phones[static_cast<std::size_t>(t)], track.features.row(t) - track.features.row(t - 1));
     }
   Parents parents = model.parents();
   PhoneMatrix sv, dv;

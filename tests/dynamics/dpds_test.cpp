@@ -223,7 +223,8 @@ TEST(DpdsFullTransitions, AdjointGradientMatchesFiniteDifferencesAndEquationTwo)
     objective.full_gradient(p, d_a, d_mu, d_nu);
     const PhoneMatrix forward = objective.gradient_a(p);
     for (std::size_t n = 0; n < kPhoneCount; ++n)
-      EXPECT_LT((d_a[n].diagonal().transpose() - forward.row(static_cast<Eigen::Index>(n))).cwiseAbs().maxCoeff(), 1e-8);
+      EXPECT_LT((d_a[n].diagonal().transpose() - forward.row(static_cast<Eigen::Index>(n))).cwiseAbs().maxCoeff(),
+                1e-8);
     // Off the diagonal, and for mu and nu, against central differences of the objective.
     std::mt19937_64 rng(5);
     p.a_full = coupled_transitions(rng, p.a, 0.1);
@@ -262,7 +263,8 @@ TEST(DpdsFullTransitions, RecoverACoupledSystemThatTheDiagonalModelCannot) {
     x.row(0) = truth.mu.row(phones[0]);
     for (std::size_t t = 1; t < phones.size(); ++t)
       x.row(static_cast<Eigen::Index>(t)) =
-          (a_full[phones[t]] * x.row(static_cast<Eigen::Index>(t - 1)).transpose()).transpose() + truth.nu.row(phones[t]);
+          (a_full[phones[t]] * x.row(static_cast<Eigen::Index>(t - 1)).transpose()).transpose() +
+          truth.nu.row(phones[t]);
     return x;
   };
   std::vector<Track> tracks;

@@ -19,7 +19,7 @@ std::vector<PhoneInterval> random_intervals(std::mt19937_64& rng, double fps) {
   while (t < 5.0) {
     double duration = length(rng);
     if (kind(rng) == 0) duration = (std::round(t * fps) + 0.5) / fps - t + 1.0 / fps;  // ends on a midpoint
-    if (kind(rng) == 1) t += gap(rng) * 0.1;                                          // a gap before it
+    if (kind(rng) == 1) t += gap(rng) * 0.1;                                           // a gap before it
     intervals.push_back({static_cast<PhoneId>(phone(rng)), t, t + duration});
     t += duration;
   }

@@ -9,9 +9,14 @@
 namespace lipmotion::dynamics {
 namespace {
 
-const std::vector<PhoneInterval> kBinBlue = {
-    {kSilence, 0.0, 0.3}, {*find_phone("B"), 0.3, 0.38}, {*find_phone("IH"), 0.38, 0.5}, {*find_phone("N"), 0.5, 0.6},
-    {*find_phone("B"), 0.6, 0.68}, {*find_phone("L"), 0.68, 0.76}, {*find_phone("UW"), 0.76, 0.95}, {kSilence, 0.95, 1.4}};
+const std::vector<PhoneInterval> kBinBlue = {{kSilence, 0.0, 0.3},
+                                             {*find_phone("B"), 0.3, 0.38},
+                                             {*find_phone("IH"), 0.38, 0.5},
+                                             {*find_phone("N"), 0.5, 0.6},
+                                             {*find_phone("B"), 0.6, 0.68},
+                                             {*find_phone("L"), 0.68, 0.76},
+                                             {*find_phone("UW"), 0.76, 0.95},
+                                             {kSilence, 0.95, 1.4}};
 
 // The shipped speaker's model, its frames taken as they come after every interval.
 TEST(LiveFrames, GivesTheModelsMostLikelyPathFrameByFrame) {

@@ -102,7 +102,8 @@ TEST(Hmm, GeneratesEachPhoneMeanExactly) {
     }
   const std::vector<PhoneId> phones = testing::random_phones(rng, 100);
   FeatureMatrix exact(static_cast<Eigen::Index>(phones.size()), 5);
-  for (std::size_t t = 0; t < phones.size(); ++t) exact.row(static_cast<Eigen::Index>(t)) = sum.row(phones[t]) / count[phones[t]];
+  for (std::size_t t = 0; t < phones.size(); ++t)
+    exact.row(static_cast<Eigen::Index>(t)) = sum.row(phones[t]) / count[phones[t]];
   EXPECT_LT(testing::relative_rms(model.most_likely(phones, Generation::plain), exact), 1e-12);
 }
 
@@ -129,7 +130,8 @@ TEST_F(ModelFiles, EveryKindRoundTripsExactly) {
     if (c.kind == ModelKind::dpds || c.kind == ModelKind::slds) options.per_phone_output_noise = c.per_phone;
     options.max_iterations = 20;
     model->fit(tracks, options);
-    const auto path = temp(std::string(kind_name(c.kind)) + (c.full ? "_full" : "") + (c.per_phone ? "_r" : "") + ".json");
+    const auto path =
+        temp(std::string(kind_name(c.kind)) + (c.full ? "_full" : "") + (c.per_phone ? "_r" : "") + ".json");
     save_model(*model, path);
     const auto loaded = load_model(path);
     EXPECT_EQ(loaded->kind(), c.kind);
@@ -226,11 +228,13 @@ TEST(Training, RejectsBadTracksClearly) {
   };
   std::vector<Track> narrow = tracks;
   narrow[1].features = narrow[1].features.leftCols(2).eval();
-  EXPECT_NE(message(narrow).find("b.track.csv: track has 2 features per frame but a.track.csv has 3"), std::string::npos)
+  EXPECT_NE(message(narrow).find("b.track.csv: track has 2 features per frame but a.track.csv has 3"),
+            std::string::npos)
       << message(narrow);
   std::vector<Track> nan = tracks;
   nan[2].features(5, 1) = std::nan("");
-  EXPECT_NE(message(nan).find("c.track.csv: frame 5 feature y1 is not a finite number"), std::string::npos) << message(nan);
+  EXPECT_NE(message(nan).find("c.track.csv: frame 5 feature y1 is not a finite number"), std::string::npos)
+      << message(nan);
   std::vector<Track> unlabelled = tracks;
   unlabelled[0].phones[3] = kNoPhone;
   EXPECT_NE(message(unlabelled).find("a.track.csv: frame 3 has no phone label"), std::string::npos);

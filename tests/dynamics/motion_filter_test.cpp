@@ -1,7 +1,7 @@
 // The motion filter against its definition (dynamics/motion_filter.hpp): on its training pairs it
 // moves exactly as fast as the real tracks and accelerates at most as much (exactly, where the
-// bound binds), no other filter of the same taps that meets both has a smaller squared error, it streams exactly what it gives offline, and it round-trips
-// through the model file.
+// bound binds), no other filter of the same taps that meets both has a smaller squared error, it streams exactly what
+// it gives offline, and it round-trips through the model file.
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -158,8 +158,8 @@ TEST(MotionFilter, NeverOvershootsAndHoldsOnPathsItWasNotFittedTo) {
   const Pairs pairs = make_pairs(29, false, 80, 4);
   const std::size_t half = pairs.paths.size() / 2;
   const std::vector<FeatureMatrix> fit_paths(pairs.paths.begin(), pairs.paths.begin() + half),
-      fit_real(pairs.real.begin(), pairs.real.begin() + half), test_paths(pairs.paths.begin() + half, pairs.paths.end()),
-      test_real(pairs.real.begin() + half, pairs.real.end());
+      fit_real(pairs.real.begin(), pairs.real.begin() + half),
+      test_paths(pairs.paths.begin() + half, pairs.paths.end()), test_real(pairs.real.begin() + half, pairs.real.end());
   const MotionFilter filter = unclamped(MotionFilter::fit(fit_paths, fit_real, like_the_real_tracks()));
   std::vector<FeatureMatrix> fitted, tested;
   for (const FeatureMatrix& x : fit_paths) fitted.push_back(filter.apply(x));
@@ -237,7 +237,6 @@ TEST(MotionFilter, OutputStaysNearTheTrainingRange) {
   EXPECT_LE(out.col(0).maxCoeff(), high + 0.1 * (high - low) + 1e-9);
   EXPECT_GE(out.col(0).minCoeff(), low - 0.1 * (high - low) - 1e-9);
 }
-
 
 TEST(MotionFilter, EveryModelLearnsOneAndStreamsExactlyItsFilteredPath) {
   const std::vector<Track> tracks = testing::two_feature_tracks(17);

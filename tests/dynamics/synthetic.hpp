@@ -94,7 +94,8 @@ struct TrueLinearModel {
         else
           x[k] = a(p, k) * x[k] + nu(p, k) + (process_noise ? std::sqrt(process_var(p, k)) * normal(rng) : 0.0);
         const double noise_var = t == 0 && !process_noise ? first_var(p, k) : output_var(p, k);
-        track.features(static_cast<Eigen::Index>(t), k) = x[k] + (output_noise ? std::sqrt(noise_var) * normal(rng) : 0.0);
+        track.features(static_cast<Eigen::Index>(t), k) =
+            x[k] + (output_noise ? std::sqrt(noise_var) * normal(rng) : 0.0);
       }
     }
     return track;

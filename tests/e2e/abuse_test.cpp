@@ -14,8 +14,8 @@ namespace lipmotion {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using testing::file_contents;
+using ::testing::HasSubstr;
 using testing::is_one_error_line;
 using testing::run_cli;
 using testing::write_file;
@@ -87,9 +87,10 @@ std::string minute_of_text() {
 TEST_F(Abuse, SayStopsASpeechBeyondTheMaximumDuration) {
   write_file(temp("long.txt"), minute_of_text());
   const std::string wav = temp("o.wav").string(), alignment = temp("o.json").string();
-  const auto from_file = run_cli({"say", "--text-file", temp("long.txt").string(), "-o", wav, "--alignment", alignment,
-                                  "--max-duration", "2"});
-  EXPECT_TRUE(is_one_error_line(from_file, "long.txt: its speech lasts longer than the 2 s allowed (--max-duration raises the limit)", 1));
+  const auto from_file = run_cli(
+      {"say", "--text-file", temp("long.txt").string(), "-o", wav, "--alignment", alignment, "--max-duration", "2"});
+  EXPECT_TRUE(is_one_error_line(
+      from_file, "long.txt: its speech lasts longer than the 2 s allowed (--max-duration raises the limit)", 1));
   EXPECT_FALSE(fs::exists(wav));
   EXPECT_FALSE(fs::exists(alignment));
   EXPECT_TRUE(is_one_error_line(run_cli({"say", minute_of_text(), "-o", wav, "--max-duration", "2"}),
@@ -103,8 +104,9 @@ TEST_F(Abuse, SayStopsASpeechBeyondTheMaximumDuration) {
 
 TEST_F(Abuse, AnimateStopsASpeechOrRecordingBeyondTheMaximumDuration) {
   const std::string track = temp("o.track.csv").string();
-  EXPECT_TRUE(is_one_error_line(run_cli({"animate", "--text", minute_of_text(), "--track-out", track, "--max-duration", "2"}),
-                                "the text: its speech lasts longer than the 2 s allowed", 1));
+  EXPECT_TRUE(
+      is_one_error_line(run_cli({"animate", "--text", minute_of_text(), "--track-out", track, "--max-duration", "2"}),
+                        "the text: its speech lasts longer than the 2 s allowed", 1));
   EXPECT_FALSE(fs::exists(track));
   // A GRID clip lasts 3 s.
   const fs::path clip = testing::sample_video("bbie9s");
@@ -120,8 +122,9 @@ TEST_F(Abuse, AnimateStopsASpeechOrRecordingBeyondTheMaximumDuration) {
 TEST_F(Abuse, RenderStopsATrackBeyondTheMaximumDuration) {
   const fs::path track = testing::sample_dir() / "tracks" / "bbie9s.track.csv";  // 3 s
   const std::string video = temp("o.mp4").string();
-  EXPECT_TRUE(is_one_error_line(run_cli({"aam", "render", track.string(), "-o", video, "--max-duration", "1"}),
-                                "bbie9s.track.csv: lasts 3 s, more than the 1 s allowed (--max-duration raises the limit)", 1));
+  EXPECT_TRUE(
+      is_one_error_line(run_cli({"aam", "render", track.string(), "-o", video, "--max-duration", "1"}),
+                        "bbie9s.track.csv: lasts 3 s, more than the 1 s allowed (--max-duration raises the limit)", 1));
   EXPECT_FALSE(fs::exists(video));
   EXPECT_TRUE(is_one_error_line(run_cli({"aam", "render", track.string(), "-o", video, "--max-duration", "nan"}),
                                 "--max-duration must be a positive number", 2));
@@ -140,8 +143,8 @@ TEST_F(Abuse, DevicesAreRefusedNotReadForever) {
 TEST_F(Abuse, FrameRatesOutsideTheSaneRangeAreUsageErrors) {
   write_file(temp("short.lab"), "0 3000000 SIL\n");
   for (const char* fps : {"1e-10", "0.5", "1001", "1/1000000000"}) {
-    const auto result = run_cli(
-        {"generate", "--model", model(), "--labels", temp("short.lab").string(), "--fps", fps, "-o", temp("o.track.csv").string()});
+    const auto result = run_cli({"generate", "--model", model(), "--labels", temp("short.lab").string(), "--fps", fps,
+                                 "-o", temp("o.track.csv").string()});
     EXPECT_TRUE(is_one_error_line(result, "from 1 to 1000 frames a second", 2)) << fps;
   }
   EXPECT_TRUE(is_one_error_line(run_cli({"stream", "--model", model(), "--fps", "1e-10"}, "0 1 SIL\n"),
@@ -172,16 +175,16 @@ TEST_F(Abuse, ModelsTrainedOnTheLargestValuesLoadAgain) {
     const std::string model = temp(kind + ".json").string();
     const auto trained = run_cli({"train", "--model", kind, temp("tracks").string(), "-o", model});
     ASSERT_EQ(trained.exit_code, 0) << kind << ": " << trained.err;
-    const auto generated = run_cli(
-        {"generate", "--model", model, "--labels", temp("short.lab").string(), "--fps", "25", "-o", temp(kind + ".track.csv").string()});
+    const auto generated = run_cli({"generate", "--model", model, "--labels", temp("short.lab").string(), "--fps", "25",
+                                    "-o", temp(kind + ".track.csv").string()});
     EXPECT_EQ(generated.exit_code, 0) << kind << ": " << generated.err;
   }
 }
 
 TEST_F(Abuse, AHugeInputLineIsCutInTheMessage) {
   write_file(temp("long.track.csv"), "# fps=25\nframe,t,phone,y0\n0,0," + std::string(1 << 20, 'Q') + ",1\n");
-  const auto result = run_cli({"generate", "--model", model(), "--track", temp("long.track.csv").string(), "-o",
-                               temp("o.track.csv").string()});
+  const auto result = run_cli(
+      {"generate", "--model", model(), "--track", temp("long.track.csv").string(), "-o", temp("o.track.csv").string()});
   EXPECT_TRUE(is_one_error_line(result, "long.track.csv: line 3: unknown phone label 'QQQ", 1));
   EXPECT_LT(result.err.size(), 600u);
   EXPECT_THAT(result.err, HasSubstr("Q\xE2\x80\xA6'"));
@@ -191,9 +194,9 @@ TEST_F(Abuse, ALongVoiceNameIsRefusedNotPassedToEspeak) {
   const std::string voice = "en-" + std::string(40, 'x');
   EXPECT_TRUE(is_one_error_line(run_cli({"say", "hello", "--voice", voice, "-o", temp("o.wav").string()}),
                                 "eSpeak NG voice 'en-xxxx", 1));
-  EXPECT_TRUE(is_one_error_line(run_cli({"say", "hello", "--voice", "en-us+" + std::string(40, 'f'), "-o",
-                                         temp("o.wav").string()}),
-                                "not found", 1));
+  EXPECT_TRUE(is_one_error_line(
+      run_cli({"say", "hello", "--voice", "en-us+" + std::string(40, 'f'), "-o", temp("o.wav").string()}), "not found",
+      1));
   const auto listed = run_cli({"say", "hello", "--voice", "en-us+f3", "-o", temp("o.wav").string()});
   EXPECT_EQ(listed.exit_code, 0) << listed.err;
 }

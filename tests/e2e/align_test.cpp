@@ -40,10 +40,11 @@ std::vector<WordTimes> read_grid_words(const fs::path& path) {
   return words;
 }
 
-
 class AlignCli : public testing::TempDirTest {
  protected:
-  void expect_no_output() { EXPECT_TRUE(testing::list_files(temp_dir()).size() <= inputs_) << "a failed run left a file"; }
+  void expect_no_output() {
+    EXPECT_TRUE(testing::list_files(temp_dir()).size() <= inputs_) << "a failed run left a file";
+  }
   std::size_t inputs_ = 0;
 };
 
@@ -86,24 +87,26 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   // small cost within 20 ms (docs/PERFORMANCE.md, "Aligner", "In the test suite").
   const auto uncorrected = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
                                     (sample_dir() / "align").string(), "--aligner", shipped_model().string(),
-                                    "--no-recognition", "--no-boundary-corrections", "--report", temp("plain.json").string(),
-                                    "--figure", temp("plain.svg").string()});
+                                    "--no-recognition", "--no-boundary-corrections", "--report",
+                                    temp("plain.json").string(), "--figure", temp("plain.svg").string()});
   ASSERT_EQ(uncorrected.exit_code, 0) << uncorrected.err;
   const nlohmann::json plain = nlohmann::json::parse(std::ifstream(temp("plain.json")));
   const double plain_20ms = plain["within_20ms"].get<double>();
   // The figure's data agrees with the report: its cumulative curve at 20 ms is the same share.
   EXPECT_NE(testing::file_contents(temp("plain.svg")).find("<svg"), std::string::npos);
   EXPECT_NE(testing::file_contents(temp("plain.gp")).find("plain.dat"), std::string::npos);
-  EXPECT_NE(testing::file_contents(temp("plain.dat")).find(fmt::format("\n20 {:.3f} ", 100 * plain_20ms)), std::string::npos)
+  EXPECT_NE(testing::file_contents(temp("plain.dat")).find(fmt::format("\n20 {:.3f} ", 100 * plain_20ms)),
+            std::string::npos)
       << plain_20ms;
   std::printf("embedded clips without boundary corrections: %.1f%% within 20 ms\n", 100 * plain_20ms);
   EXPECT_GE(plain_20ms, 0.90);
   EXPECT_GT(fraction_40ms, plain["within_40ms"].get<double>());
   // The shipped model puts word boundaries at their posterior medians before correcting them;
   // from the Viterbi path instead, fewer fall within 40 ms (docs/PERFORMANCE.md, "Aligner").
-  const auto viterbi = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
-                                (sample_dir() / "align").string(), "--aligner", shipped_model().string(), "--no-recognition",
-                                "--no-posterior-boundaries", "--report", temp("viterbi.json").string()});
+  const auto viterbi =
+      run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
+               (sample_dir() / "align").string(), "--aligner", shipped_model().string(), "--no-recognition",
+               "--no-posterior-boundaries", "--report", temp("viterbi.json").string()});
   ASSERT_EQ(viterbi.exit_code, 0) << viterbi.err;
   const double viterbi_40ms = nlohmann::json::parse(std::ifstream(temp("viterbi.json")))["within_40ms"].get<double>();
   std::printf("embedded clips with Viterbi boundaries: %.1f%% within 40 ms\n", 100 * viterbi_40ms);
@@ -124,14 +127,16 @@ TEST_F(AlignCli, GuessesWordsInNoLexiconWithEspeak) {
   // Training too: a corpus whose transcripts hold the word trains with the guess.
   const fs::path corpus = temp("corpus");
   fs::create_directories(corpus);
-  for (const char* id : {"bbie9s", "bbir7s", "bgig7s"}) fs::copy_file(sample_video(id), corpus / (std::string(id) + ".mpg"));
+  for (const char* id : {"bbie9s", "bbir7s", "bgig7s"})
+    fs::copy_file(sample_video(id), corpus / (std::string(id) + ".mpg"));
   testing::write_file(corpus / "bbie9s.txt", "bin blue in e nine soonish\n");
   testing::write_file(corpus / "bbir7s.txt", "bin blue in r seven soon\n");
   testing::write_file(corpus / "bgig7s.txt", "bin green in g seven soon\n");
   const auto trained = run_cli({"aligner", "train", corpus.string(), "-o", temp("guess.hmm").string()});
   ASSERT_EQ(trained.exit_code, 0) << trained.err;
   EXPECT_NE(trained.err.find("'soonish' is in no lexicon"), std::string::npos) << trained.err;
-  const auto strict = run_cli({"aligner", "train", corpus.string(), "--strict-lexicon", "-o", temp("strict.hmm").string()});
+  const auto strict =
+      run_cli({"aligner", "train", corpus.string(), "--strict-lexicon", "-o", temp("strict.hmm").string()});
   EXPECT_EQ(strict.exit_code, 1);
   EXPECT_NE(strict.err.find("unknown words in the transcripts: soonish"), std::string::npos) << strict.err;
   EXPECT_FALSE(fs::exists(temp("strict.hmm")));
@@ -139,15 +144,17 @@ TEST_F(AlignCli, GuessesWordsInNoLexiconWithEspeak) {
 
 TEST_F(AlignCli, AlignsACorpusInOneRunAsClipByClip) {
   const fs::path out = temp("aligned");
-  const auto r = run_cli({"align", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(), "--aligner",
-                          shipped_model().string(), "-o", out.string()});
+  const auto r =
+      run_cli({"align", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(),
+               "--aligner", shipped_model().string(), "-o", out.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<std::string> ids = testing::sample_ids();
   EXPECT_NE(r.out.find(fmt::format("aligned {} of {} clips", ids.size(), ids.size())), std::string::npos) << r.out;
   EXPECT_EQ(testing::list_files(out).size(), ids.size());
   // The same alignment as `align` of the one clip, byte for byte.
-  const auto one = run_cli({"align", sample_video(ids.front()).string(), "--transcript", sample_align(ids.front()).string(),
-                            "--aligner", shipped_model().string(), "-o", temp("one.json").string()});
+  const auto one =
+      run_cli({"align", sample_video(ids.front()).string(), "--transcript", sample_align(ids.front()).string(),
+               "--aligner", shipped_model().string(), "-o", temp("one.json").string()});
   ASSERT_EQ(one.exit_code, 0) << one.err;
   EXPECT_EQ(testing::file_contents(out / (ids.front() + ".json")), testing::file_contents(temp("one.json")));
 }
@@ -183,7 +190,8 @@ TEST_F(AlignCli, CorpusRunWritesWhatItCanAndNamesTheRefusedClips) {
 
 TEST_F(AlignCli, WritesLabAndTextGridAndTakesTextAndDefaultModel) {
   const std::string id = "bbie9s";
-  const auto lab = run_cli({"align", sample_video(id).string(), "--text", "bin blue in e nine soon", "-o", temp("a.lab").string()});
+  const auto lab =
+      run_cli({"align", sample_video(id).string(), "--text", "bin blue in e nine soon", "-o", temp("a.lab").string()});
   ASSERT_EQ(lab.exit_code, 0) << lab.err;
   std::ifstream in(temp("a.lab"));
   std::string first;
@@ -193,11 +201,14 @@ TEST_F(AlignCli, WritesLabAndTextGridAndTakesTextAndDefaultModel) {
   const auto grid = run_cli({"align", sample_video(id).string(), "--text", "Bin blue, in E nine soon!", "--aligner",
                              shipped_model().string(), "-o", temp("a.TextGrid").string()});
   ASSERT_EQ(grid.exit_code, 0) << grid.err;
-  const std::string text = [&] { std::ifstream f(temp("a.TextGrid")); return std::string(std::istreambuf_iterator<char>(f), {}); }();
+  const std::string text = [&] {
+    std::ifstream f(temp("a.TextGrid"));
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  }();
   EXPECT_NE(text.find("\"words\""), std::string::npos);
   EXPECT_NE(text.find("\"soon\""), std::string::npos);
-  const auto verbose = run_cli({"--verbose", "align", sample_video(id).string(), "--text", "bin blue in e nine soon", "-o",
-                                temp("b.json").string()});
+  const auto verbose = run_cli({"--verbose", "align", sample_video(id).string(), "--text", "bin blue in e nine soon",
+                                "-o", temp("b.json").string()});
   EXPECT_NE(verbose.err.find("score"), std::string::npos) << verbose.err;
 }
 
@@ -213,7 +224,11 @@ TEST_F(AlignCli, RecognizeWritesPhonesWithoutWords) {
   EXPECT_EQ(phones.front(), "SIL");
   EXPECT_EQ(phones.back(), "SIL");
   // "lay white in r two now": the recogniser finds most of L EY W AY T IH N AA R T UW N AW.
-  const std::string joined = [&] { std::string s; for (const auto& p : phones) s += p + " "; return s; }();
+  const std::string joined = [&] {
+    std::string s;
+    for (const auto& p : phones) s += p + " ";
+    return s;
+  }();
   EXPECT_NE(joined.find("W AY T"), std::string::npos) << joined;
 }
 
@@ -289,7 +304,8 @@ TEST_F(AlignCli, AnEvaluationThatAlignsNothingIsAnError) {
     fs::copy_file(sample_align(ids[i + 1]), temp("wrong") / (ids[i] + ".align"));
     args.push_back(sample_video(ids[i]).string());
   }
-  args.insert(args.end(), {"--transcripts", temp("wrong").string(), "--aligner", shipped_model().string(), "--no-recognition"});
+  args.insert(args.end(),
+              {"--transcripts", temp("wrong").string(), "--aligner", shipped_model().string(), "--no-recognition"});
   const auto result = run_cli(args);
   EXPECT_TRUE(testing::is_one_error_line(result, "aligned none of the 3 clips", 1));
   EXPECT_EQ(result.out, "");
@@ -306,17 +322,29 @@ class AlignTraining : public testing::TempDirTest {
     for (std::size_t i = 0; i < ids.size(); ++i) split << ids[i] << '\t' << (i < 20 ? "train" : "test") << '\n';
   }
   testing::CliResult train(const fs::path& model, std::vector<std::string> options, bool verbose = false) {
-    std::vector<std::string> args = {"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
-                                     (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role",
-                                     "train", "--mixtures", "1", "--flat-iterations", "4", "-o", model.string()};
+    std::vector<std::string> args = {"aligner",
+                                     "train",
+                                     (sample_dir() / "video").string(),
+                                     "--transcripts",
+                                     (sample_dir() / "align").string(),
+                                     "--split",
+                                     temp("split.tsv").string(),
+                                     "--role",
+                                     "train",
+                                     "--mixtures",
+                                     "1",
+                                     "--flat-iterations",
+                                     "4",
+                                     "-o",
+                                     model.string()};
     args.insert(args.end(), options.begin(), options.end());
     if (verbose) args.insert(args.begin(), "--verbose");
     return run_cli(args);
   }
   testing::CliResult evaluate(const fs::path& model) {
-    return run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(),
-                    "--split", temp("split.tsv").string(), "--role", "test", "--aligner", model.string(), "--report",
-                    temp("report.json").string(),
+    return run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
+                    (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "test",
+                    "--aligner", model.string(), "--report", temp("report.json").string(),
                     // a model from 20 clips generalises poorly: do not refuse its alignments
                     "--mismatch-threshold", "20"});
   }
@@ -329,9 +357,21 @@ class AlignTraining : public testing::TempDirTest {
         for (const WordTimes& w : read_grid_words(sample_align(id))) txt << w.word << ' ';
       }
     }
-    std::vector<std::string> args = {"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
-                                     temp("txt").string(), "--split", temp("split.tsv").string(), "--role", "train",
-                                     "--mixtures", "1", "--flat-iterations", "2", "-o", model.string()};
+    std::vector<std::string> args = {"aligner",
+                                     "train",
+                                     (sample_dir() / "video").string(),
+                                     "--transcripts",
+                                     temp("txt").string(),
+                                     "--split",
+                                     temp("split.tsv").string(),
+                                     "--role",
+                                     "train",
+                                     "--mixtures",
+                                     "1",
+                                     "--flat-iterations",
+                                     "2",
+                                     "-o",
+                                     model.string()};
     args.insert(args.end(), options.begin(), options.end());
     return run_cli(args);
   }
@@ -346,9 +386,9 @@ class AlignTraining : public testing::TempDirTest {
   }
   // `aligner evaluate` on the 'test' clips with `transcripts`, the model's own refusal checks on.
   testing::CliResult evaluate_checked(const fs::path& model, const fs::path& transcripts) {
-    return run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts", transcripts.string(), "--split",
-                    temp("split.tsv").string(), "--role", "test", "--aligner", model.string(), "--no-recognition",
-                    "--report", temp("report.json").string()});
+    return run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts", transcripts.string(),
+                    "--split", temp("split.tsv").string(), "--role", "test", "--aligner", model.string(),
+                    "--no-recognition", "--report", temp("report.json").string()});
   }
   static std::string bytes(const fs::path& p) {
     std::ifstream f(p, std::ios::binary);
@@ -376,8 +416,8 @@ TEST_F(AlignTraining, TrainsOnEmbeddedClipsAndAlignsWithTheResult) {
   // The .align transcripts have word times, so the model learnt boundary corrections (10 bytes a
   // phone pair); without them the file is the same model less that section.
   const auto plain = run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
-                              (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "train",
-                              "--mixtures", "1", "--flat-iterations", "4", "--no-boundary-corrections", "-o",
+                              (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role",
+                              "train", "--mixtures", "1", "--flat-iterations", "4", "--no-boundary-corrections", "-o",
                               temp("plain.hmm").string()});
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   EXPECT_GT(bytes(model).size(), bytes(temp("plain.hmm")).size() + 10 * 20);
@@ -419,7 +459,8 @@ TEST_F(AlignTraining, PlainTextVoicesBorrowTheCorrectionsOfAFreelyTrainedModel) 
   const fs::path donor = testing::shipped_model_file("aligner_free.hmm");
   ASSERT_EQ(train_on_plain_text(temp("own.hmm"), {}).exit_code, 0);
   // With the donor's recipe (its features, no pauses between words) nothing is said but what was done.
-  const std::vector<std::string> recipe = {"--config", temp("grid.cfg").string(), "--no-short-pause", "--no-inter-word-silence"};
+  const std::vector<std::string> recipe = {"--config", temp("grid.cfg").string(), "--no-short-pause",
+                                           "--no-inter-word-silence"};
   std::ofstream(temp("grid.cfg")) << "TARGETKIND = MFCC_E_D_A_Z\n";
   std::vector<std::string> options = recipe;
   options.insert(options.end(), {"--boundary-corrections-from", donor.string()});
@@ -431,8 +472,8 @@ TEST_F(AlignTraining, PlainTextVoicesBorrowTheCorrectionsOfAFreelyTrainedModel) 
   EXPECT_GT(bytes(temp("borrowed.hmm")).size(), bytes(temp("plain.hmm")).size() + 10 * 150);
   // Aligned with them, the boundaries move, by whole frames and at most the donor's 50 ms cap.
   const auto align_with = [&](const fs::path& model, const fs::path& out) {
-    return run_cli({"align", sample_video("bbie9s").string(), "--transcript", sample_align("bbie9s").string(), "--aligner",
-                    model.string(), "--mismatch-threshold", "20", "-o", out.string()});
+    return run_cli({"align", sample_video("bbie9s").string(), "--transcript", sample_align("bbie9s").string(),
+                    "--aligner", model.string(), "--mismatch-threshold", "20", "-o", out.string()});
   };
   ASSERT_EQ(align_with(temp("borrowed.hmm"), temp("b.json")).exit_code, 0);
   ASSERT_EQ(align_with(temp("plain.hmm"), temp("p.json")).exit_code, 0);
@@ -452,15 +493,18 @@ TEST_F(AlignTraining, PlainTextVoicesBorrowTheCorrectionsOfAFreelyTrainedModel) 
   // error. A donor without corrections, or no file: errors.
   const auto other = train_on_plain_text(temp("other.hmm"), {"--boundary-corrections-from", donor.string()});
   ASSERT_EQ(other.exit_code, 0) << other.err;
-  EXPECT_NE(other.err.find("its boundary corrections were learnt with other features: they may not fit"), std::string::npos)
+  EXPECT_NE(other.err.find("its boundary corrections were learnt with other features: they may not fit"),
+            std::string::npos)
       << other.err;
   const auto timed = train(temp("timed.hmm"), {"--boundary-corrections-from", donor.string()});
   EXPECT_EQ(timed.exit_code, 2) << timed.err;
   EXPECT_NE(timed.err.find("is for transcripts without word times"), std::string::npos) << timed.err;
   EXPECT_FALSE(fs::exists(temp("timed.hmm")));
-  EXPECT_TRUE(testing::is_one_error_line(train_on_plain_text(temp("x.hmm"), {"--boundary-corrections-from", temp("own.hmm").string()}),
-                        "has no boundary corrections", 1));
-  EXPECT_EQ(train_on_plain_text(temp("x.hmm"), {"--boundary-corrections-from", temp("missing.hmm").string()}).exit_code, 2);
+  EXPECT_TRUE(testing::is_one_error_line(
+      train_on_plain_text(temp("x.hmm"), {"--boundary-corrections-from", temp("own.hmm").string()}),
+      "has no boundary corrections", 1));
+  EXPECT_EQ(train_on_plain_text(temp("x.hmm"), {"--boundary-corrections-from", temp("missing.hmm").string()}).exit_code,
+            2);
   EXPECT_FALSE(fs::exists(temp("x.hmm")));
 }
 
@@ -469,7 +513,8 @@ TEST_F(AlignTraining, WordHmmsTrainDeterministicallyAndAlign) {
   const fs::path model = temp("words.hmm");
   const auto trained = train(model, words, true);
   ASSERT_EQ(trained.exit_code, 0) << trained.err;
-  EXPECT_NE(trained.err.find(" word HMMs, for the pronunciations used at least 3 times"), std::string::npos) << trained.err;
+  EXPECT_NE(trained.err.find(" word HMMs, for the pronunciations used at least 3 times"), std::string::npos)
+      << trained.err;
   EXPECT_EQ(trained.err.find("lipmotion: 0 word HMMs"), std::string::npos) << trained.err;
   std::vector<std::string> one_thread = words;
   one_thread.insert(one_thread.end(), {"--threads", "1"});
@@ -484,8 +529,9 @@ TEST_F(AlignTraining, WordHmmsTrainDeterministicallyAndAlign) {
   EXPECT_GE(report["within_40ms"].get<double>(), 0.85) << evaluated.out;
   // A word outside GRID ("into", from CMUdict) aligns through the phone HMMs, the others through
   // the word HMMs of their pronunciations.
-  const auto aligned = run_cli({"align", sample_video("bbie9s").string(), "--text", "bin blue into e nine soon", "--aligner",
-                                model.string(), "--mismatch-threshold", "20", "-o", temp("a.json").string()});
+  const auto aligned =
+      run_cli({"align", sample_video("bbie9s").string(), "--text", "bin blue into e nine soon", "--aligner",
+               model.string(), "--mismatch-threshold", "20", "-o", temp("a.json").string()});
   EXPECT_EQ(aligned.exit_code, 0) << aligned.err;
   const auto bad = train(temp("bad.hmm"), {"--word-hmms", "--word-hmm-states", "0"});
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
@@ -496,18 +542,18 @@ TEST_F(AlignTraining, TwentyClipsAcceptTheirVoicesNewSentences) {
   // Trained from a flat start on the 20 clips' words, the refusal statistics measured on held-out
   // folds. (So rough a model cannot tell wrong sentences of the same grammar from right ones; adapted
   // from another voice's model it can: AdaptsAnotherVoicesModelToPlainTextClips.)
-  ASSERT_EQ(run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(),
-                     "--split", temp("split.tsv").string(), "--role", "train", "--no-reference-times", "-o",
-                     temp("twenty.hmm").string()})
+  ASSERT_EQ(run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
+                     (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "train",
+                     "--no-reference-times", "-o", temp("twenty.hmm").string()})
                 .exit_code,
             0);
   const auto right = evaluate_checked(temp("twenty.hmm"), sample_dir() / "align");
   ASSERT_EQ(right.exit_code, 0) << right.err;
   EXPECT_NE(right.out.find("clips aligned        10/10"), std::string::npos) << right.out;
   // Judged by the training clips' own figures, as before, the new sentences are refused too.
-  ASSERT_EQ(run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts", (sample_dir() / "align").string(),
-                     "--split", temp("split.tsv").string(), "--role", "train", "--no-reference-times", "--held-out-folds",
-                     "0", "-o", temp("own.hmm").string()})
+  ASSERT_EQ(run_cli({"aligner", "train", (sample_dir() / "video").string(), "--transcripts",
+                     (sample_dir() / "align").string(), "--split", temp("split.tsv").string(), "--role", "train",
+                     "--no-reference-times", "--held-out-folds", "0", "-o", temp("own.hmm").string()})
                 .exit_code,
             0);
   const auto own = evaluate_checked(temp("own.hmm"), sample_dir() / "align");
@@ -521,7 +567,8 @@ TEST_F(AlignTraining, AdaptsAnotherVoicesModelToPlainTextClips) {
   const auto adapted = train_on_plain_text(temp("adapted.hmm"), {"--adapt-from", prior.string(), "--verbose"});
   ASSERT_EQ(adapted.exit_code, 0) << adapted.err;
   EXPECT_NE(adapted.err.find("training on 20 utterances, adapted from "), std::string::npos) << adapted.err;
-  EXPECT_NE(adapted.err.find("phone pairs from " + prior.string()), std::string::npos) << adapted.err;  // its corrections
+  EXPECT_NE(adapted.err.find("phone pairs from " + prior.string()), std::string::npos)
+      << adapted.err;  // its corrections
   ASSERT_EQ(train_on_plain_text(temp("again.hmm"), {"--adapt-from", prior.string(), "--threads", "1"}).exit_code, 0);
   EXPECT_EQ(bytes(temp("adapted.hmm")), bytes(temp("again.hmm")));
   const auto right = evaluate_checked(temp("adapted.hmm"), sample_dir() / "align");
@@ -545,10 +592,12 @@ TEST_F(AlignTraining, AdaptsAnotherVoicesModelToPlainTextClips) {
 
   // The prior's features are the model's: another configuration is a usage error.
   std::ofstream(temp("grid.cfg")) << "TARGETKIND = MFCC_E_D_A_Z\n";
-  const auto configured = train_on_plain_text(temp("x.hmm"), {"--adapt-from", prior.string(), "--config", temp("grid.cfg").string()});
+  const auto configured =
+      train_on_plain_text(temp("x.hmm"), {"--adapt-from", prior.string(), "--config", temp("grid.cfg").string()});
   EXPECT_TRUE(testing::is_one_error_line(configured, "keeps the prior model's features", 2));
   EXPECT_EQ(train_on_plain_text(temp("x.hmm"), {"--adapt-from", temp("missing.hmm").string()}).exit_code, 2);
-  EXPECT_EQ(train_on_plain_text(temp("x.hmm"), {"--adapt-from", prior.string(), "--map-prior-weight", "0"}).exit_code, 2);
+  EXPECT_EQ(train_on_plain_text(temp("x.hmm"), {"--adapt-from", prior.string(), "--map-prior-weight", "0"}).exit_code,
+            2);
   EXPECT_FALSE(fs::exists(temp("x.hmm")));
 }
 

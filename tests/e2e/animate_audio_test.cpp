@@ -57,7 +57,8 @@ double motion_distance(const TrackRows& a, const TrackRows& b) {
   const std::size_t dim = a.features.front().size();
   std::vector<double> difference_mean(dim, 0.0);
   for (std::size_t f = 0; f < frames; ++f)
-    for (std::size_t k = 0; k < dim; ++k) difference_mean[k] += (a.features[f][k] - b.features[f][k]) / static_cast<double>(frames);
+    for (std::size_t k = 0; k < dim; ++k)
+      difference_mean[k] += (a.features[f][k] - b.features[f][k]) / static_cast<double>(frames);
   double sum = 0.0;
   for (std::size_t f = 0; f < frames; ++f)
     for (std::size_t k = 0; k < dim; ++k) sum += std::pow(a.features[f][k] - b.features[f][k] - difference_mean[k], 2);
@@ -97,11 +98,12 @@ class AnimateAudioTest : public testing::TempDirTest {
 
 TEST_F(AnimateAudioTest, AlignedClipGivesVideoTrackAndTheAlignmentOfAlign) {
   const fs::path clip = sample_video(kClip);
-  const auto r = run_cli({"animate", "--audio", clip.string(), "--text", "bin blue in e nine soon", "--model", dpds(), "-o",
-                          temp("clip.mp4").string(), "--track-out", temp("clip.track.csv").string(), "--alignment-out",
-                          temp("clip.json").string(), "--quiet"});
+  const auto r = run_cli({"animate", "--audio", clip.string(), "--text", "bin blue in e nine soon", "--model", dpds(),
+                          "-o", temp("clip.mp4").string(), "--track-out", temp("clip.track.csv").string(),
+                          "--alignment-out", temp("clip.json").string(), "--quiet"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto aligned = run_cli({"align", clip.string(), "--text", "bin blue in e nine soon", "-o", temp("align.json").string()});
+  const auto aligned =
+      run_cli({"align", clip.string(), "--text", "bin blue in e nine soon", "-o", temp("align.json").string()});
   ASSERT_EQ(aligned.exit_code, 0) << aligned.err;
   const nlohmann::json mine = read_json(temp("clip.json")), reference = read_json(temp("align.json"));
   EXPECT_EQ(phone_intervals(mine), phone_intervals(reference));
@@ -112,7 +114,8 @@ TEST_F(AnimateAudioTest, AlignedClipGivesVideoTrackAndTheAlignmentOfAlign) {
   const double duration = mine["duration"].get<double>();
   const TrackRows track = read_rows(temp("clip.track.csv"));
   EXPECT_EQ(track.features.size(), static_cast<std::size_t>(std::ceil(duration * 25.0 - 1e-9)));
-  const auto voted = run_cli({"labels", temp("align.json").string(), "--fps", "25", "-o", temp("voted.track.csv").string()});
+  const auto voted =
+      run_cli({"labels", temp("align.json").string(), "--fps", "25", "-o", temp("voted.track.csv").string()});
   ASSERT_EQ(voted.exit_code, 0) << voted.err;
   EXPECT_EQ(track.phones, read_rows(temp("voted.track.csv")).phones);
   ASSERT_EQ(track.features.front().size(), 32u);
@@ -124,15 +127,25 @@ TEST_F(AnimateAudioTest, AlignedClipGivesVideoTrackAndTheAlignmentOfAlign) {
 
   // The aligner's boundary options reach it as `align`'s do.
   const std::vector<std::string> plain = {"--no-posterior-boundaries", "--no-boundary-corrections"};
-  std::vector<std::string> animate = {"animate", "--audio", clip.string(), "--text", "bin blue in e nine soon", "--model", dpds(),
-                                      "--alignment-out", temp("plain_animate.json").string(), "--quiet"};
-  std::vector<std::string> align = {"align", clip.string(), "--text", "bin blue in e nine soon", "-o", temp("plain_align.json").string()};
+  std::vector<std::string> animate = {"animate",
+                                      "--audio",
+                                      clip.string(),
+                                      "--text",
+                                      "bin blue in e nine soon",
+                                      "--model",
+                                      dpds(),
+                                      "--alignment-out",
+                                      temp("plain_animate.json").string(),
+                                      "--quiet"};
+  std::vector<std::string> align = {
+      "align", clip.string(), "--text", "bin blue in e nine soon", "-o", temp("plain_align.json").string()};
   animate.insert(animate.end(), plain.begin(), plain.end());
   align.insert(align.end(), plain.begin(), plain.end());
   const auto plain_animate = run_cli(animate), plain_align = run_cli(align);
   ASSERT_EQ(plain_animate.exit_code, 0) << plain_animate.err;
   ASSERT_EQ(plain_align.exit_code, 0) << plain_align.err;
-  EXPECT_EQ(phone_intervals(read_json(temp("plain_animate.json"))), phone_intervals(read_json(temp("plain_align.json"))));
+  EXPECT_EQ(phone_intervals(read_json(temp("plain_animate.json"))),
+            phone_intervals(read_json(temp("plain_align.json"))));
   EXPECT_NE(phone_intervals(read_json(temp("plain_animate.json"))), phone_intervals(mine));
 }
 
@@ -142,17 +155,17 @@ TEST_F(AnimateAudioTest, TheAudioDrivesTheFace) {
   // mouth. bbir7s ("bin blue in r seven soon") shares four of the clip's six words and nearly
   // their timing, so its phones drive the face about as near: within 1% is asked of it.
   const fs::path clip = sample_video(kClip);
-  const auto r = run_cli({"animate", "--audio", clip.string(), "--transcript", testing::sample_align(kClip).string(), "--model",
-                          dpds(), "--track-out", temp("clip.track.csv").string(), "--quiet"});
+  const auto r = run_cli({"animate", "--audio", clip.string(), "--transcript", testing::sample_align(kClip).string(),
+                          "--model", dpds(), "--track-out", temp("clip.track.csv").string(), "--quiet"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const TrackRows real = read_rows(sample_dir() / "tracks" / (kClip + std::string(".track.csv")));
   const double own = motion_distance(read_rows(temp("clip.track.csv")), real);
   // Among them the nearest sentences: "bin blue in r seven soon", "place blue in i zero now".
   for (const std::string other : {"bgig7s", "bbir7s", "pbiizn", "lwir2n", "pgix8p", "sbwb4p", "swao5s"}) {
     const fs::path out = temp(other + ".track.csv");
-    const auto generated = run_cli({"generate", "--model", dpds(), "--alignment",
-                                    (sample_dir() / "alignments" / (other + ".json")).string(), "--fps", "25",
-                                    "-o", out.string()});
+    const auto generated =
+        run_cli({"generate", "--model", dpds(), "--alignment",
+                 (sample_dir() / "alignments" / (other + ".json")).string(), "--fps", "25", "-o", out.string()});
     ASSERT_EQ(generated.exit_code, 0) << generated.err;
     const double allowance = other == "bbir7s" ? 1.01 : 1.0;
     EXPECT_LT(own, allowance * motion_distance(read_rows(out), real)) << "driven by " << other << "'s phones";
@@ -169,7 +182,8 @@ TEST_F(AnimateAudioTest, WithoutWordsThePhonesAreRecognised) {
   const nlohmann::json mine = read_json(temp("r.json"));
   EXPECT_TRUE(mine["words"].empty());
   EXPECT_EQ(phone_intervals(mine), phone_intervals(read_json(temp("recognize.json"))));
-  const auto voted = run_cli({"labels", temp("r.json").string(), "--fps", "30000/1001", "-o", temp("voted.track.csv").string()});
+  const auto voted =
+      run_cli({"labels", temp("r.json").string(), "--fps", "30000/1001", "-o", temp("voted.track.csv").string()});
   ASSERT_EQ(voted.exit_code, 0) << voted.err;
   EXPECT_EQ(read_rows(temp("r.track.csv")).phones, read_rows(temp("voted.track.csv")).phones);
 }
@@ -177,8 +191,8 @@ TEST_F(AnimateAudioTest, WithoutWordsThePhonesAreRecognised) {
 TEST_F(AnimateAudioTest, AGivenAlignmentSkipsTheAligner) {
   // The clip's phones from a file: the same frames as `generate` makes from that file.
   const fs::path alignment = sample_dir() / "alignments" / (kClip + std::string(".json"));
-  const auto r = run_cli({"animate", "--audio", sample_video(kClip).string(), "--alignment", alignment.string(), "--model",
-                          dpds(), "--track-out", temp("given.track.csv").string(), "--alignment-out",
+  const auto r = run_cli({"animate", "--audio", sample_video(kClip).string(), "--alignment", alignment.string(),
+                          "--model", dpds(), "--track-out", temp("given.track.csv").string(), "--alignment-out",
                           temp("given.TextGrid").string(), "--quiet"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto generated = run_cli({"generate", "--model", dpds(), "--alignment", alignment.string(), "--fps", "25", "-o",
@@ -196,10 +210,11 @@ void write_wav(const fs::path& path, const std::vector<std::int16_t>& samples) {
   std::string header(44, '\0');
   header.replace(0, 4, "RIFF").replace(8, 8, "WAVEfmt ").replace(36, 4, "data");
   const auto put = [&](std::size_t at, std::uint32_t value, int size) {
-    for (int i = 0; i < size; ++i) header[at + static_cast<std::size_t>(i)] = static_cast<char>((value >> (8 * i)) & 0xff);
+    for (int i = 0; i < size; ++i)
+      header[at + static_cast<std::size_t>(i)] = static_cast<char>((value >> (8 * i)) & 0xff);
   };
-  put(4, 36 + bytes, 4), put(16, 16, 4), put(20, 1, 2), put(22, 1, 2), put(24, 16000, 4), put(28, 32000, 4), put(32, 2, 2),
-      put(34, 16, 2), put(40, bytes, 4);
+  put(4, 36 + bytes, 4), put(16, 16, 4), put(20, 1, 2), put(22, 1, 2), put(24, 16000, 4), put(28, 32000, 4),
+      put(32, 2, 2), put(34, 16, 2), put(40, bytes, 4);
   std::ofstream out(path, std::ios::binary);
   out << header;
   out.write(reinterpret_cast<const char*>(samples.data()), bytes);
@@ -220,8 +235,9 @@ TEST_F(AnimateAudioTest, BadAudioAndConflictingOptionsFailWithOneLineAndLeaveNot
   const std::string model = dpds();
   expect_failure({"animate", "--audio", temp("missing.wav").string(), "--model", model, "-o", mp4}, "missing.wav");
   expect_failure({"animate", "--audio", temp("garbage.wav").string(), "--model", model, "-o", mp4}, "garbage.wav");
-  expect_failure({"animate", "--audio", temp("silence.wav").string(), "--text", "bin blue in e nine soon", "--model", model,
-                  "-o", mp4, "--track-out", track}, "no speech");
+  expect_failure({"animate", "--audio", temp("silence.wav").string(), "--text", "bin blue in e nine soon", "--model",
+                  model, "-o", mp4, "--track-out", track},
+                 "no speech");
   // Digital silence: phone recognition scores it far below any speech of the speaker (`recognize` refuses it too).
   expect_failure({"animate", "--audio", temp("silence.wav").string(), "--model", model, "-o", mp4}, "digital silence");
   expect_failure({"recognize", temp("silence.wav").string(), "-o", temp("out.json").string()}, "digital silence");
@@ -229,32 +245,43 @@ TEST_F(AnimateAudioTest, BadAudioAndConflictingOptionsFailWithOneLineAndLeaveNot
   expect_failure({"animate", "--audio", temp("noise.wav").string(), "--model", model, "-o", mp4}, "no speech");
   // Another sentence of the same grammar: the aligner's mismatch check refuses it.
   expect_failure({"animate", "--audio", clip, "--text", "place green with q seven again", "--model", model, "-o", mp4,
-                  "--track-out", track}, "does not match the audio");
-  expect_failure({"animate", "--audio", clip, "--text", "bin blue qzxvw", "--strict-lexicon", "--model", model, "-o", mp4},
-                 "unknown words: qzxvw");
+                  "--track-out", track},
+                 "does not match the audio");
+  expect_failure(
+      {"animate", "--audio", clip, "--text", "bin blue qzxvw", "--strict-lexicon", "--model", model, "-o", mp4},
+      "unknown words: qzxvw");
   // GRID's .align has no phones inside the words, a .lab may leave gaps; an alignment of
   // something longer is not this audio's.
-  expect_failure({"animate", "--audio", clip, "--alignment", testing::sample_align(kClip).string(), "--model", model, "-o",
-                  mp4}, "give it as --transcript");
+  expect_failure(
+      {"animate", "--audio", clip, "--alignment", testing::sample_align(kClip).string(), "--model", model, "-o", mp4},
+      "give it as --transcript");
   expect_failure({"animate", "--audio", clip, "--alignment", temp("gap.lab").string(), "--model", model, "-o", mp4},
                  "frame 25 (t = 1.000 s) has no phone");
   expect_failure({"animate", "--audio", clip, "--alignment", temp("long.lab").string(), "--model", model, "-o", mp4},
                  "not this audio's alignment");
   // Options that belong to eSpeak NG, or to audio input, in the wrong place.
-  expect_failure({"animate", "--audio", clip, "--text-file", temp("long.lab").string(), "--model", model, "-o", mp4}, "--text-file");
+  expect_failure({"animate", "--audio", clip, "--text-file", temp("long.lab").string(), "--model", model, "-o", mp4},
+                 "--text-file");
   expect_failure({"animate", "--audio", clip, "--voice", "en-gb", "--model", model, "-o", mp4}, "--voice");
-  expect_failure({"animate", "--audio", clip, "--audio-out", temp("out.wav").string(), "--model", model, "-o", mp4}, "--audio-out");
-  expect_failure({"animate", "--audio", clip, "--text", "bin", "--transcript", testing::sample_align(kClip).string(), "--model",
-                  model, "-o", mp4}, "--transcript");
-  expect_failure({"animate", "--audio", clip, "--text", "bin", "--alignment", temp("long.lab").string(), "--model", model,
-                  "-o", mp4}, "--alignment");
-  expect_failure({"animate", "--text", "bin", "--transcript", temp("long.lab").string(), "--model", model, "-o", mp4}, "--transcript");
-  expect_failure({"animate", "--text", "bin", "--aligner", temp("long.lab").string(), "--model", model, "-o", mp4}, "--audio");
-  expect_failure({"animate", "--text", "bin", "--no-boundary-corrections", "--model", model, "-o", mp4}, "go with --audio");
+  expect_failure({"animate", "--audio", clip, "--audio-out", temp("out.wav").string(), "--model", model, "-o", mp4},
+                 "--audio-out");
+  expect_failure({"animate", "--audio", clip, "--text", "bin", "--transcript", testing::sample_align(kClip).string(),
+                  "--model", model, "-o", mp4},
+                 "--transcript");
+  expect_failure({"animate", "--audio", clip, "--text", "bin", "--alignment", temp("long.lab").string(), "--model",
+                  model, "-o", mp4},
+                 "--alignment");
+  expect_failure({"animate", "--text", "bin", "--transcript", temp("long.lab").string(), "--model", model, "-o", mp4},
+                 "--transcript");
+  expect_failure({"animate", "--text", "bin", "--aligner", temp("long.lab").string(), "--model", model, "-o", mp4},
+                 "--audio");
+  expect_failure({"animate", "--text", "bin", "--no-boundary-corrections", "--model", model, "-o", mp4},
+                 "go with --audio");
   for (const char* fps : {"0", "-25", "5000", "abc"})
     expect_failure({"animate", "--audio", clip, "--model", model, "-o", mp4, "--fps", fps}, fps);
   expect_failure({"animate", "--audio", clip, "--model", model, "-o", clip}, "overwrite an input");
-  expect_failure({"animate", "--audio", clip, "--model", model, "--aligner", temp("missing.hmm").string(), "-o", mp4}, "missing.hmm");
+  expect_failure({"animate", "--audio", clip, "--model", model, "--aligner", temp("missing.hmm").string(), "-o", mp4},
+                 "missing.hmm");
 }
 
 }  // namespace

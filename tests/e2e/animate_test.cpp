@@ -15,8 +15,8 @@ namespace lipmotion {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using testing::file_contents;
+using ::testing::HasSubstr;
 using testing::run_cli;
 
 std::vector<std::string> data_rows(const fs::path& file) {
@@ -54,7 +54,8 @@ class AnimateCommandTest : public testing::TempDirTest {
       out << line << '\n';
     }
     out.close();
-    const auto trained = run_cli({"train", "--model", "hmm", (dir_ / "labelled.track.csv").string(), "-o", model().string()});
+    const auto trained =
+        run_cli({"train", "--model", "hmm", (dir_ / "labelled.track.csv").string(), "-o", model().string()});
     ASSERT_EQ(trained.exit_code, 0) << trained.err;
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
@@ -80,7 +81,8 @@ TEST_F(AnimateCommandTest, TextBecomesAVideoWithSoundAndATrackThatFollowsTheAlig
 
   // The track's phone column is the alignment voted into frames, one row for each 40 ms frame
   // that starts within the speech.
-  const auto voted = run_cli({"labels", temp("bin.json").string(), "--fps", "25", "-o", temp("voted.track.csv").string()});
+  const auto voted =
+      run_cli({"labels", temp("bin.json").string(), "--fps", "25", "-o", temp("voted.track.csv").string()});
   ASSERT_EQ(voted.exit_code, 0) << voted.err;
   const auto track = data_rows(temp("bin.track.csv"));
   const auto expected = data_rows(temp("voted.track.csv"));
@@ -109,19 +111,21 @@ TEST_F(AnimateCommandTest, OtherFrameRatesAndTextFiles) {
                           "30000/1001", "--track-out", temp("line.track.csv").string(), "--alignment-out",
                           temp("line.json").string(), "--quiet"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto voted = run_cli({"labels", temp("line.json").string(), "--fps", "30000/1001", "-o", temp("voted.track.csv").string()});
+  const auto voted =
+      run_cli({"labels", temp("line.json").string(), "--fps", "30000/1001", "-o", temp("voted.track.csv").string()});
   ASSERT_EQ(voted.exit_code, 0) << voted.err;
   EXPECT_EQ(data_rows(temp("line.track.csv")).size(), data_rows(temp("voted.track.csv")).size());
   EXPECT_THAT(file_contents(temp("line.track.csv")), HasSubstr("# fps=30000/1001\n"));
 }
 
 TEST_F(AnimateCommandTest, TrackToStandardOutput) {
-  const auto r = run_cli({"animate", "--text", "Set white by A four please.", "--model", model().string(), "--track-out",
-                          "-", "--alignment-out", temp("set.json").string(), "--quiet"});
+  const auto r = run_cli({"animate", "--text", "Set white by A four please.", "--model", model().string(),
+                          "--track-out", "-", "--alignment-out", temp("set.json").string(), "--quiet"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out.rfind("# fps=25\n", 0), 0u);
   { std::ofstream(temp("stdout.track.csv")) << r.out; }
-  const auto voted = run_cli({"labels", temp("set.json").string(), "--fps", "25", "-o", temp("voted.track.csv").string()});
+  const auto voted =
+      run_cli({"labels", temp("set.json").string(), "--fps", "25", "-o", temp("voted.track.csv").string()});
   ASSERT_EQ(voted.exit_code, 0) << voted.err;
   const auto rows = data_rows(temp("stdout.track.csv"));
   const auto expected = data_rows(temp("voted.track.csv"));
@@ -136,21 +140,27 @@ TEST_F(AnimateCommandTest, BadInputsFailWithOneLineAndLeaveNothing) {
   expect_failure({"animate", "--model", m, "--track-out", track}, 2, "no text");
   expect_failure({"animate", "--text", "  ", "--model", m, "--track-out", track}, 2, "no text");
   expect_failure({"animate", "--text", "hello", "--model", m, "--track-out", track, "--fps", "0"}, 2, "frame rate '0'");
-  expect_failure({"animate", "--text", "hello", "--model", m, "--track-out", track, "--rate", "9000"}, 2, "--rate 9000");
+  expect_failure({"animate", "--text", "hello", "--model", m, "--track-out", track, "--rate", "9000"}, 2,
+                 "--rate 9000");
   expect_failure({"animate", "--text", "hello", "--model", m, "--track-out", temp("out.csv").string()}, 2, "out.csv");
-  expect_failure({"animate", "--text", "hello", "--model", m, "--track-out", track, "--alignment-out", track}, 2, "out.track.csv");
+  expect_failure({"animate", "--text", "hello", "--model", m, "--track-out", track, "--alignment-out", track}, 2,
+                 "out.track.csv");
   expect_failure({"animate", "--text", "hello", "--model", m, "--track-out", m}, 2, "hmm.json");
-  expect_failure({"animate", "--text", "hello", "--model", temp("missing.json").string(), "--track-out", track}, 1, "missing.json");
+  expect_failure({"animate", "--text", "hello", "--model", temp("missing.json").string(), "--track-out", track}, 1,
+                 "missing.json");
   { std::ofstream(temp("bad.json")) << "{\"format\": 1"; }
-  expect_failure({"animate", "--text", "hello", "--model", temp("bad.json").string(), "--track-out", track}, 1, "bad.json");
+  expect_failure({"animate", "--text", "hello", "--model", temp("bad.json").string(), "--track-out", track}, 1,
+                 "bad.json");
   expect_failure({"animate", "--text", "hello", "--model", m, "-o", temp("out.mp4").string(), "--aam",
-                  temp("missing.aam").string()}, 1, "missing.aam");
+                  temp("missing.aam").string()},
+                 1, "missing.aam");
   expect_failure({"animate", "--text", "...", "--model", m, "--track-out", track}, 1, "no words");
   // A folder that cannot hold files (it is a file), even for root.
-  expect_failure({"animate", "--text", "hello", "--model", m, "--track-out", temp("bad.json/out.track.csv").string()}, 1,
-                 "out.track.csv");
-  expect_failure({"animate", "--text", "hello", "--model", m, "--track-out", track, "-o",
-                  temp("bad.json/out.mp4").string()}, 1, "out.mp4");
+  expect_failure({"animate", "--text", "hello", "--model", m, "--track-out", temp("bad.json/out.track.csv").string()},
+                 1, "out.track.csv");
+  expect_failure(
+      {"animate", "--text", "hello", "--model", m, "--track-out", track, "-o", temp("bad.json/out.mp4").string()}, 1,
+      "out.mp4");
 }
 
 }  // namespace

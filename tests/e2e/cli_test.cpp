@@ -35,9 +35,9 @@ TEST(Cli, HelpListsTheSubcommandsAndSucceeds) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("Usage: lipmotion"), std::string::npos);
   // Every subcommand of docs/CLI.md, "Subcommands", with its summary, and no other.
-  const std::set<std::string> expected = {"mfcc",  "aligner",  "align",  "recognize", "listen",   "phones",
-                                          "labels", "aam",     "train",  "generate",  "stream",   "evaluate",
-                                          "export", "say",     "animate", "speaker",  "survey", "serve", "completion"};
+  const std::set<std::string> expected = {
+      "mfcc",   "aligner",  "align",  "recognize", "listen",  "phones",  "labels", "aam",   "train",     "generate",
+      "stream", "evaluate", "export", "say",       "animate", "speaker", "survey", "serve", "completion"};
   const auto listed = listed_subcommands(r.out);
   EXPECT_EQ(std::set<std::string>(listed.begin(), listed.end()), expected) << r.out;
   EXPECT_EQ(listed.size(), expected.size()) << "a subcommand listed twice:\n" << r.out;

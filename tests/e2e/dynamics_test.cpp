@@ -14,8 +14,8 @@ namespace lipmotion {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using testing::file_contents;
+using ::testing::HasSubstr;
 using testing::is_one_error_line;
 using testing::run_cli;
 using testing::write_file;
@@ -59,8 +59,10 @@ class DynamicsCommands : public testing::TempDirTest {
     TempDirTest::SetUp();
     write_tracks(temp("tracks"), 25);
     // 2 s of labels, in the three input forms.
-    write_file(temp("new.lab"), "0 3000000 SIL\n3000000 6000000 AA\n6000000 9000000 M\n9000000 14000000 IY\n14000000 20000000 SIL\n");
-    write_file(temp("new.json"),
+    write_file(temp("new.lab"),
+               "0 3000000 SIL\n3000000 6000000 AA\n6000000 9000000 M\n9000000 14000000 IY\n14000000 20000000 SIL\n");
+    write_file(
+        temp("new.json"),
         R"({"audio": "x.wav", "duration": 2.0, "words": [], "phones": [{"phone": "SIL", "start": 0.0, "end": 0.3},
             {"phone": "AA", "start": 0.3, "end": 0.6}, {"phone": "M", "start": 0.6, "end": 0.9},
             {"phone": "IY", "start": 0.9, "end": 1.4}, {"phone": "SIL", "start": 1.4, "end": 2.0}]})");
@@ -78,10 +80,11 @@ class DynamicsCommands : public testing::TempDirTest {
 TEST_F(DynamicsCommands, TrainAndGenerateEveryKind) {
   for (const std::string kind : {"dpds", "slds", "brand", "hmm", "arhmm"}) {
     const std::string model = train(kind);
-    for (const auto& [option, file] : std::vector<std::pair<std::string, std::string>>{
-             {"--labels", "new.lab"}, {"--alignment", "new.json"}}) {
+    for (const auto& [option, file] :
+         std::vector<std::pair<std::string, std::string>>{{"--labels", "new.lab"}, {"--alignment", "new.json"}}) {
       const fs::path out = temp(kind + option.substr(2) + ".track.csv");
-      const auto r = run_cli({"generate", "--model", model, option, temp(file).string(), "--fps", "25", "-o", out.string()});
+      const auto r =
+          run_cli({"generate", "--model", model, option, temp(file).string(), "--fps", "25", "-o", out.string()});
       ASSERT_EQ(r.exit_code, 0) << kind << r.err;
       const auto lines = lines_of(file_contents(out));
       ASSERT_GE(lines.size(), 52u) << kind;
@@ -105,7 +108,8 @@ TEST_F(DynamicsCommands, TrainAndGenerateEveryKind) {
 TEST_F(DynamicsCommands, GenerateFromATrackUsesItsPhonesAndRate) {
   const std::string model = train("dpds");
   const fs::path out = temp("again.track.csv");
-  const auto r = run_cli({"generate", "--model", model, "--track", (temp("tracks") / "clip3.track.csv").string(), "-o", out.string()});
+  const auto r = run_cli(
+      {"generate", "--model", model, "--track", (temp("tracks") / "clip3.track.csv").string(), "-o", out.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto in_lines = lines_of(file_contents(temp("tracks") / "clip3.track.csv"));
   const auto out_lines = lines_of(file_contents(out));
@@ -127,8 +131,8 @@ TEST_F(DynamicsCommands, GenerateFromATrackUsesItsPhonesAndRate) {
 TEST_F(DynamicsCommands, TheResidualProcessIsSeededAndOneFlagAway) {
   const std::string model = train("dpds", {"--residual-process"});
   const auto run = [&](std::vector<std::string> extra, const std::string& name) {
-    std::vector<std::string> args{"generate", "--model", model, "--labels", temp("new.lab").string(), "--fps", "25",
-                                  "-o", temp(name).string()};
+    std::vector<std::string> args{"generate", "--model", model, "--labels",         temp("new.lab").string(),
+                                  "--fps",    "25",      "-o",  temp(name).string()};
     args.insert(args.end(), extra.begin(), extra.end());
     const auto r = run_cli(args);
     EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -145,10 +149,17 @@ TEST_F(DynamicsCommands, TheResidualProcessIsSeededAndOneFlagAway) {
                           temp("without.track.csv").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(file_contents(temp("without.track.csv")).find("residual_seed"), std::string::npos);
-  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--plain", "--no-residual"},
-                                             std::vector<std::string>{"--plain", "--seed", "3"}}) {
-    std::vector<std::string> args{"generate", "--model", model, "--labels", temp("new.lab").string(), "--fps", "25",
-                                  "-o", temp("bad.track.csv").string()};
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"--plain", "--no-residual"}, std::vector<std::string>{"--plain", "--seed", "3"}}) {
+    std::vector<std::string> args{"generate",
+                                  "--model",
+                                  model,
+                                  "--labels",
+                                  temp("new.lab").string(),
+                                  "--fps",
+                                  "25",
+                                  "-o",
+                                  temp("bad.track.csv").string()};
     args.insert(args.end(), bad.begin(), bad.end());
     EXPECT_EQ(run_cli(args).exit_code, 2) << bad.front() << " " << bad.back();
   }
@@ -157,8 +168,8 @@ TEST_F(DynamicsCommands, TheResidualProcessIsSeededAndOneFlagAway) {
 TEST_F(DynamicsCommands, SamplingIsReproducibleBySeed) {
   const std::string model = train("slds");
   const auto run = [&](const std::string& seed, const std::string& name) {
-    const auto r = run_cli({"generate", "--model", model, "--labels", temp("new.lab").string(), "--fps", "25", "--sample",
-                            "--seed", seed, "-o", temp(name).string()});
+    const auto r = run_cli({"generate", "--model", model, "--labels", temp("new.lab").string(), "--fps", "25",
+                            "--sample", "--seed", seed, "-o", temp(name).string()});
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return file_contents(temp(name));
   };
@@ -212,18 +223,21 @@ TEST_F(DynamicsCommands, BadInputIsOneClearErrorAndLeavesNothing) {
   EXPECT_TRUE(train_fails("hmm", tracks, {"--iterations", "0"}, "--iterations", 2));
   EXPECT_TRUE(train_fails("dpds", tracks, {"--regularisation", "-1"}, "--regularisation must lie in [0, 1e6]", 2));
   EXPECT_TRUE(train_fails("dpds", tracks, {"--regularisation", "nan"}, "--regularisation", 2));
-  EXPECT_TRUE(train_fails("hmm", tracks, {"--motion-acceleration", "0"}, "--motion-acceleration must lie in (0, 3]", 2));
+  EXPECT_TRUE(
+      train_fails("hmm", tracks, {"--motion-acceleration", "0"}, "--motion-acceleration must lie in (0, 3]", 2));
   EXPECT_TRUE(testing::list_files(out_dir).empty());
 
   const std::string track_out = (out_dir / "x.track.csv").string();
   const std::string labels = temp("new.lab").string();
   write_file(temp("broken.json"), "{\"format\": \"lipmotion-dynamics\", \"kind\": \"dpds\", \"version\": 1");
-  EXPECT_TRUE(is_one_error_line(
-      run_cli({"generate", "--model", temp("broken.json").string(), "--labels", labels, "--fps", "25", "-o", track_out}),
-      "broken.json: not a lipmotion model file", 1));
-  EXPECT_TRUE(is_one_error_line(
-      run_cli({"generate", "--model", model, "--labels", labels, "--track", input, "-o", track_out}), "exactly one of", 2));
-  EXPECT_TRUE(is_one_error_line(run_cli({"generate", "--model", model, "--labels", labels, "-o", track_out}), "--fps", 2));
+  EXPECT_TRUE(is_one_error_line(run_cli({"generate", "--model", temp("broken.json").string(), "--labels", labels,
+                                         "--fps", "25", "-o", track_out}),
+                                "broken.json: not a lipmotion model file", 1));
+  EXPECT_TRUE(
+      is_one_error_line(run_cli({"generate", "--model", model, "--labels", labels, "--track", input, "-o", track_out}),
+                        "exactly one of", 2));
+  EXPECT_TRUE(
+      is_one_error_line(run_cli({"generate", "--model", model, "--labels", labels, "-o", track_out}), "--fps", 2));
   write_file(temp("gap.lab"), "0 3000000 SIL\n6000000 9000000 AA\n");
   EXPECT_TRUE(is_one_error_line(
       run_cli({"generate", "--model", model, "--labels", temp("gap.lab").string(), "--fps", "25", "-o", track_out}),

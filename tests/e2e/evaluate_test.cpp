@@ -19,8 +19,8 @@ namespace lipmotion {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using testing::file_contents;
+using ::testing::HasSubstr;
 using testing::is_one_error_line;
 using testing::run_cli;
 using testing::write_file;
@@ -116,7 +116,8 @@ TEST_F(Evaluate, WritesTheReportAndRanksTheTrueModelFirst) {
   for (const std::string name : {"report.json", "summary.csv", "differences.csv", "report.md"})
     EXPECT_TRUE(fs::is_regular_file(report / name)) << name;
   EXPECT_FALSE(fs::exists(report / "figure_l1.png")) << "--no-figures drew a figure";
-  for (const auto& file : fs::directory_iterator(report)) EXPECT_NE(file.path().filename().string()[0], '.') << "staging left";
+  for (const auto& file : fs::directory_iterator(report))
+    EXPECT_NE(file.path().filename().string()[0], '.') << "staging left";
 
   // Data drawn from a DPDS: the DPDS generates it far better than the mean face per phone, and
   // moves as much as the real face; the HMM's steps jump where the real face glides.
@@ -216,8 +217,8 @@ TEST_F(Evaluate, FixedSplitScoresTheTestSequences) {
 TEST_F(Evaluate, MeasuresTheMouthOpeningsWithTheTracksFaceModel) {
   // The embedded sample's real tracks, made with the shipped face model.
   const auto r = run_cli({"evaluate", (testing::sample_dir() / "tracks").string(), "--models", "dpds", "--folds", "3",
-                          "--no-figures", "--no-discriminator", "--aam", testing::shipped_model_file("face.aam").string(),
-                          "-o", temp("mouth").string()});
+                          "--no-figures", "--no-discriminator", "--aam",
+                          testing::shipped_model_file("face.aam").string(), "-o", temp("mouth").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto json = nlohmann::json::parse(file_contents(temp("mouth/report.json")));
   ASSERT_TRUE(json.contains("mouth_opening")) << json.dump();
@@ -232,8 +233,8 @@ TEST_F(Evaluate, MeasuresTheMouthOpeningsWithTheTracksFaceModel) {
   EXPECT_GT(dpds["open_vowels"]["mean"].get<double>(), dpds["bilabials"]["mean"].get<double>());
   EXPECT_THAT(file_contents(temp("mouth/report.md")), HasSubstr("## Mouth opening"));
   // Without a face model there is no such section; tracks of another face model are refused.
-  const auto plain = run_cli({"evaluate", (testing::sample_dir() / "tracks").string(), "--models", "dpds", "--folds", "3",
-                              "--no-figures", "--no-discriminator", "-o", temp("no_mouth").string()});
+  const auto plain = run_cli({"evaluate", (testing::sample_dir() / "tracks").string(), "--models", "dpds", "--folds",
+                              "3", "--no-figures", "--no-discriminator", "-o", temp("no_mouth").string()});
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   EXPECT_FALSE(nlohmann::json::parse(file_contents(temp("no_mouth/report.json"))).contains("mouth_opening"));
   // The synthetic tracks of SetUp have 4 features, not the face model's parameters.
@@ -268,7 +269,8 @@ TEST_F(Evaluate, BadInputsAreClearErrorsAndLeaveNothing) {
   fails({"--folds", "1", "-o", out}, "--folds must be at least 2", 2);
   fails({"--models", "dpds,lstm", "-o", out}, "unknown model kind 'lstm'", 2);
   fails({"--models", "dpds,dpds", "-o", out}, "twice", 2);
-  fails({"--models", "hmm,brand", "--full-transition", "-o", out}, "--full-transition is available for dpds and arhmm", 2);
+  fails({"--models", "hmm,brand", "--full-transition", "-o", out}, "--full-transition is available for dpds and arhmm",
+        2);
   fails({"--models", "hmm", "--shared-output-noise", "-o", out}, "output noise options apply to dpds and slds", 2);
   fails({"--split", temp("tracks/seq100.track.csv").string(), "--folds", "3", "-o", out}, "excludes", 2);
   fails({"--iterations", "0", "-o", out}, "--iterations", 2);
@@ -283,7 +285,8 @@ TEST_F(Evaluate, BadInputsAreClearErrorsAndLeaveNothing) {
   fs::remove(temp("tracks/fast.track.csv"));
   const std::string labelled = file_contents(track(3));
   const std::size_t phone = labelled.find("\n5,0.2,") + 7;  // frame 5's phone: '-' is "no label"
-  write_file(temp("tracks/unlabelled.track.csv"), labelled.substr(0, phone) + '-' + labelled.substr(labelled.find(',', phone)));
+  write_file(temp("tracks/unlabelled.track.csv"),
+             labelled.substr(0, phone) + '-' + labelled.substr(labelled.find(',', phone)));
   fails({"--folds", "3", "-o", out}, "unlabelled.track.csv: frame 5 has no phone label", 1);
   fs::remove(temp("tracks/unlabelled.track.csv"));
 

@@ -58,7 +58,8 @@ std::vector<Cue> read_json_cues(const fs::path& file, double* duration) {
   *duration = json.at("metadata").at("duration").get<double>();
   std::vector<Cue> cues;
   for (const auto& cue : json.at("mouthCues"))
-    cues.push_back({cue.at("start").get<double>(), cue.at("end").get<double>(), cue.at("value").get<std::string>().at(0)});
+    cues.push_back(
+        {cue.at("start").get<double>(), cue.at("end").get<double>(), cue.at("value").get<std::string>().at(0)});
   return cues;
 }
 
@@ -166,10 +167,10 @@ class ExportCommandTest : public testing::TempDirTest {
   static void SetUpTestSuite() {
     dir_ = fs::temp_directory_path() / ("lipmotion_export_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
-    const auto r = run_cli({"animate", "--text", kSentence, "--alignment-out", at("speech.json"), "--audio-out", at("speech.wav"),
-                            "--track-out", at("speech.track.csv"), "--cues", at("speech.cues.json"), "--visemes",
-                            at("speech.visemes.csv"), "--blendshapes", at("speech.blendshapes.csv"), "--landmarks-out",
-                            at("speech.landmarks.csv")});
+    const auto r = run_cli({"animate", "--text", kSentence, "--alignment-out", at("speech.json"), "--audio-out",
+                            at("speech.wav"), "--track-out", at("speech.track.csv"), "--cues", at("speech.cues.json"),
+                            "--visemes", at("speech.visemes.csv"), "--blendshapes", at("speech.blendshapes.csv"),
+                            "--landmarks-out", at("speech.landmarks.csv")});
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
@@ -231,8 +232,8 @@ TEST_F(ExportCommandTest, GenerateWritesTheSameCuesInEveryFormat) {
   double json_end = 0, tsv_end = 0, xml_end = 0;
   const auto reference = read_json_cues(at("speech.cues.json"), &json_end);
   for (const std::string format : {"tsv", "xml", "dat"}) {
-    const auto r = run_cli({"generate", "--alignment", at("speech.json"), "--fps", "25", "-o", at("gen.track.csv"), "--cues",
-                            at("gen." + format)});
+    const auto r = run_cli({"generate", "--alignment", at("speech.json"), "--fps", "25", "-o", at("gen.track.csv"),
+                            "--cues", at("gen." + format)});
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   const auto tsv = read_tsv_cues(at("gen.tsv"), &tsv_end);
@@ -254,8 +255,8 @@ TEST_F(ExportCommandTest, GenerateWritesTheSameCuesInEveryFormat) {
 }
 
 TEST_F(ExportCommandTest, BasicShapesOnlyWhenAsked) {
-  const auto r = run_cli({"generate", "--alignment", at("speech.json"), "--fps", "25", "-o", at("basic.track.csv"), "--cues",
-                          at("basic.tsv"), "--extended-shapes", ""});
+  const auto r = run_cli({"generate", "--alignment", at("speech.json"), "--fps", "25", "-o", at("basic.track.csv"),
+                          "--cues", at("basic.tsv"), "--extended-shapes", ""});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   double end = 0;
   const auto cues = read_tsv_cues(at("basic.tsv"), &end);
@@ -265,8 +266,10 @@ TEST_F(ExportCommandTest, BasicShapesOnlyWhenAsked) {
 
 TEST_F(ExportCommandTest, StreamWritesExportsAtItsEnd) {
   std::string labels;
-  for (const Phone& p : alignment_phones(at("speech.json"))) labels += std::to_string(p.start) + " " + std::to_string(p.end) + " " + p.name + "\n";
-  const auto r = run_cli({"stream", "--fps", "25", "--cues", at("stream.tsv"), "--blendshapes", at("stream.blendshapes.json")}, labels);
+  for (const Phone& p : alignment_phones(at("speech.json")))
+    labels += std::to_string(p.start) + " " + std::to_string(p.end) + " " + p.name + "\n";
+  const auto r = run_cli(
+      {"stream", "--fps", "25", "--cues", at("stream.tsv"), "--blendshapes", at("stream.blendshapes.json")}, labels);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   double end = 0;
   const auto cues = read_tsv_cues(at("stream.tsv"), &end);
@@ -279,8 +282,9 @@ TEST_F(ExportCommandTest, StreamWritesExportsAtItsEnd) {
 // A face model with no calibration beside it: aam track calibrates on the video's own frames.
 TEST_F(ExportCommandTest, TrackedVideoGivesLandmarksAndCues) {
   fs::copy_file("models/grid_s1/face.aam", at("tracking.aam"), fs::copy_options::overwrite_existing);
-  const auto r = run_cli({"aam", "track", testing::sample_video("bbie9s").string(), "--aam", at("tracking.aam"), "-o", at("clip.track.csv"),
-                          "--landmarks-out", at("clip.landmarks.csv"), "--cues", at("clip.tsv"), "--blendshapes", at("clip.csv")});
+  const auto r = run_cli({"aam", "track", testing::sample_video("bbie9s").string(), "--aam", at("tracking.aam"), "-o",
+                          at("clip.track.csv"), "--landmarks-out", at("clip.landmarks.csv"), "--cues", at("clip.tsv"),
+                          "--blendshapes", at("clip.csv")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::size_t frames = csv_column(at("clip.track.csv"), "y0").size();
   EXPECT_EQ(csv_column(at("clip.landmarks.csv"), "x22").size(), frames);
@@ -296,12 +300,13 @@ TEST_F(ExportCommandTest, BadRequestsFailWithOneLine) {
   EXPECT_TRUE(testing::is_one_error_line(wrong_format, "--cues", 2));
   const auto bad_shapes = run_cli({"animate", "--text", "hello", "--cues", at("x.tsv"), "--extended-shapes", "GQ"});
   EXPECT_TRUE(testing::is_one_error_line(bad_shapes, "extended", 2));
-  const auto same_file = run_cli({"animate", "--text", "hello", "--cues", at("same.json"), "--visemes", at("same.json")});
+  const auto same_file =
+      run_cli({"animate", "--text", "hello", "--cues", at("same.json"), "--visemes", at("same.json")});
   EXPECT_EQ(same_file.exit_code, 2);
   // A face model without a mouth calibration beside it: named, with how to make one.
   fs::copy_file("models/grid_s1/face.aam", at("face.aam"), fs::copy_options::overwrite_existing);
-  const auto uncalibrated = run_cli({"generate", "--alignment", at("speech.json"), "--fps", "25", "-o", at("u.track.csv"),
-                                     "--aam", at("face.aam"), "--cues", at("u.tsv")});
+  const auto uncalibrated = run_cli({"generate", "--alignment", at("speech.json"), "--fps", "25", "-o",
+                                     at("u.track.csv"), "--aam", at("face.aam"), "--cues", at("u.tsv")});
   EXPECT_TRUE(testing::is_one_error_line(uncalibrated, "export calibrate", 1));
   EXPECT_FALSE(fs::exists(at("u.tsv")));
   EXPECT_FALSE(fs::exists(at("u.track.csv")));
@@ -311,7 +316,8 @@ TEST_F(ExportCommandTest, BadRequestsFailWithOneLine) {
 
 TEST_F(ExportCommandTest, CalibrateWritesBesideTheFaceModel) {
   fs::copy_file("models/grid_s1/face.aam", at("calibrated.aam"), fs::copy_options::overwrite_existing);
-  const auto r = run_cli({"export", "calibrate", (testing::sample_dir() / "tracks").string(), "--aam", at("calibrated.aam")});
+  const auto r =
+      run_cli({"export", "calibrate", (testing::sample_dir() / "tracks").string(), "--aam", at("calibrated.aam")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto json = nlohmann::json::parse(file_contents(at("calibrated.mouth.json")));
   EXPECT_EQ(json["format"], "lipmotion-mouth-calibration");
@@ -322,7 +328,8 @@ TEST_F(ExportCommandTest, CalibrateWritesBesideTheFaceModel) {
   ASSERT_EQ(json["measures"].size(), shipped.size());
   for (const auto& [measure, percentiles] : shipped.items())
     for (const auto& [percentile, value] : percentiles.items())
-      EXPECT_NEAR(json["measures"][measure][percentile].get<double>(), value.get<double>(), 0.01) << measure << ' ' << percentile;
+      EXPECT_NEAR(json["measures"][measure][percentile].get<double>(), value.get<double>(), 0.01)
+          << measure << ' ' << percentile;
   const auto empty = run_cli({"export", "calibrate", at("nothing_here"), "--aam", at("calibrated.aam")});
   EXPECT_NE(empty.exit_code, 0);
 }

@@ -30,9 +30,10 @@ std::string shipped_model() { return testing::shipped_model_file("face.aam").str
 // Runs ffmpeg on the clip and a grey 1280x720 background with `overlay` placing the face (the
 // clip's own 25 fps, so frames correspond one to one).
 bool make_720p(const fs::path& out, const std::string& overlay) {
-  const std::string command = "ffmpeg -nostdin -v error -i " + sample_video(kClip).string() + " -f lavfi -i " + kGrey720 +
-                              " -filter_complex \"" + kTo720 + overlay + ":shortest=1\" -an -c:v libx264 -preset veryfast " +
-                              "-pix_fmt yuv420p -y " + out.string();
+  const std::string command = "ffmpeg -nostdin -v error -i " + sample_video(kClip).string() + " -f lavfi -i " +
+                              kGrey720 + " -filter_complex \"" + kTo720 + overlay +
+                              ":shortest=1\" -an -c:v libx264 -preset veryfast " + "-pix_fmt yuv420p -y " +
+                              out.string();
   return std::system(command.c_str()) == 0;
 }
 
@@ -61,8 +62,8 @@ TEST_F(FaceRealCli, Tracks720pLikeTheOriginal) {
   const auto original = run_cli({"aam", "track", sample_video(kClip).string(), "--aam", shipped_model(), "-o",
                                  temp("sd.track.csv").string(), "--landmarks-out", temp("sd.landmarks.csv").string()});
   ASSERT_EQ(original.exit_code, 0) << original.err;
-  const auto hd = run_cli({"aam", "track", video.string(), "--aam", shipped_model(), "-o", temp("hd.track.csv").string(),
-                           "--landmarks-out", temp("hd.landmarks.csv").string()});
+  const auto hd = run_cli({"aam", "track", video.string(), "--aam", shipped_model(), "-o",
+                           temp("hd.track.csv").string(), "--landmarks-out", temp("hd.landmarks.csv").string()});
   ASSERT_EQ(hd.exit_code, 0) << hd.err;
   EXPECT_NE(hd.out.find("75 frames tracked, 0 lost"), std::string::npos) << hd.out;
 
@@ -89,8 +90,8 @@ TEST_F(FaceRealCli, FaceLeavingTheFrameIsLostThenFoundAgain) {
   // Frames 30 to 49 have the face beyond the frame's right edge.
   const fs::path video = temp("away.mp4");
   if (!make_720p(video, "x='if(between(t,1.18,1.98),1400,340)':y=120:eval=frame")) GTEST_SKIP() << "no ffmpeg CLI";
-  const auto r = run_cli({"aam", "track", video.string(), "--aam", shipped_model(), "-o", temp("away.track.csv").string(),
-                          "--landmarks-out", temp("away.landmarks.csv").string()});
+  const auto r = run_cli({"aam", "track", video.string(), "--aam", shipped_model(), "-o",
+                          temp("away.track.csv").string(), "--landmarks-out", temp("away.landmarks.csv").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("75 frames tracked, 20 lost"), std::string::npos) << r.out;
   EXPECT_NE(file_contents(temp("away.track.csv")).find("# lost_frames=20\n"), std::string::npos);
@@ -106,10 +107,11 @@ TEST_F(FaceRealCli, FaceLeavingTheFrameIsLostThenFoundAgain) {
 
 TEST_F(FaceRealCli, VideoWithoutAFaceIsReportedNotFatalToAnnotation) {
   const fs::path grey = temp("grey.mp4");
-  const std::string command = "ffmpeg -nostdin -v error -f lavfi -i " + kGrey720 + ":d=2 -c:v libx264 -preset veryfast " +
-                              "-pix_fmt yuv420p -y " + grey.string();
+  const std::string command = "ffmpeg -nostdin -v error -f lavfi -i " + kGrey720 +
+                              ":d=2 -c:v libx264 -preset veryfast " + "-pix_fmt yuv420p -y " + grey.string();
   if (std::system(command.c_str()) != 0) GTEST_SKIP() << "the ffmpeg CLI is not available";
-  const auto tracked = run_cli({"aam", "track", grey.string(), "--aam", shipped_model(), "-o", temp("grey.track.csv").string()});
+  const auto tracked =
+      run_cli({"aam", "track", grey.string(), "--aam", shipped_model(), "-o", temp("grey.track.csv").string()});
   EXPECT_TRUE(testing::is_one_error_line(tracked, "no face found in any frame", 1));
   EXPECT_NE(tracked.err.find("grey.mp4"), std::string::npos) << tracked.err;
   EXPECT_FALSE(fs::exists(temp("grey.track.csv")));
@@ -117,7 +119,8 @@ TEST_F(FaceRealCli, VideoWithoutAFaceIsReportedNotFatalToAnnotation) {
   // Annotating a faceless recording with a good one: the good one's frames, and a warning.
   const fs::path hd = temp("hd.mp4");
   ASSERT_TRUE(make_720p(hd, "x=340:y=120"));
-  const auto annotated = run_cli({"aam", "annotate", grey.string(), hd.string(), "-o", temp("frames").string(), "--frames", "10"});
+  const auto annotated =
+      run_cli({"aam", "annotate", grey.string(), hd.string(), "-o", temp("frames").string(), "--frames", "10"});
   ASSERT_EQ(annotated.exit_code, 0) << annotated.err;
   EXPECT_NE(annotated.err.find("no face found in " + grey.string()), std::string::npos) << annotated.err;
   EXPECT_NE(annotated.out.find("2 media files, 125 frames"), std::string::npos) << annotated.out;

@@ -46,7 +46,8 @@ TEST_F(FaceCli, AnnotatesAndBuildsAModel) {
   }
   EXPECT_EQ(pts, 40u);
   EXPECT_EQ(png, 40u);
-  const auto build = run_cli({"aam", "build", temp("frames").string(), "-o", temp("small.aam").string(), "--params", "16"});
+  const auto build =
+      run_cli({"aam", "build", temp("frames").string(), "-o", temp("small.aam").string(), "--params", "16"});
   ASSERT_EQ(build.exit_code, 0) << build.err;
   EXPECT_NE(build.out.find("combined model 16 parameters"), std::string::npos) << build.out;
   EXPECT_NE(build.out.find("% of the variance"), std::string::npos);
@@ -90,9 +91,11 @@ TEST_F(FaceCli, TracksAndRendersAnEmbeddedClip) {
 
 TEST_F(FaceCli, VideoWithoutAFaceIsAClearError) {
   const fs::path grey = temp("grey.mp4");
-  const std::string command = "ffmpeg -v error -f lavfi -i color=c=gray:s=320x240:d=1:r=25 -pix_fmt yuv420p -y " + grey.string();
+  const std::string command =
+      "ffmpeg -v error -f lavfi -i color=c=gray:s=320x240:d=1:r=25 -pix_fmt yuv420p -y " + grey.string();
   if (std::system(command.c_str()) != 0) GTEST_SKIP() << "the ffmpeg CLI is not available";
-  const auto r = run_cli({"aam", "track", grey.string(), "--aam", shipped_model(), "-o", temp("grey.track.csv").string()});
+  const auto r =
+      run_cli({"aam", "track", grey.string(), "--aam", shipped_model(), "-o", temp("grey.track.csv").string()});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("no face found"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
@@ -105,7 +108,8 @@ TEST_F(FaceCli, FramesWithoutTheFaceAreMarkedLost) {
   const fs::path joined = temp("joined.mp4");
   const std::string command = "ffmpeg -v error -i " + sample_video(kClip).string() +
                               " -f lavfi -i color=c=gray:s=360x288:d=1:r=25 -filter_complex "
-                              "\"[0:v][1:v]concat=n=2:v=1:a=0\" -pix_fmt yuv420p -y " + joined.string();
+                              "\"[0:v][1:v]concat=n=2:v=1:a=0\" -pix_fmt yuv420p -y " +
+                              joined.string();
   if (std::system(command.c_str()) != 0) GTEST_SKIP() << "the ffmpeg CLI is not available";
   const auto r = run_cli({"aam", "track", joined.string(), "--aam", shipped_model(), "-o", temp("j.track.csv").string(),
                           "--landmarks-out", temp("j.landmarks.csv").string()});
@@ -127,13 +131,13 @@ TEST_F(FaceCli, CorruptOrMissingInputsAreClearErrors) {
   EXPECT_EQ(corrupt.exit_code, 1);
   EXPECT_NE(corrupt.err.find("bad.aam: not a lipmotion face model"), std::string::npos) << corrupt.err;
 
-  const auto no_video = run_cli({"aam", "track", temp("none.mpg").string(), "--aam", shipped_model(), "-o",
-                                 temp("x.track.csv").string()});
+  const auto no_video = run_cli(
+      {"aam", "track", temp("none.mpg").string(), "--aam", shipped_model(), "-o", temp("x.track.csv").string()});
   EXPECT_EQ(no_video.exit_code, 1);
   EXPECT_NE(no_video.err.find("none.mpg"), std::string::npos) << no_video.err;
 
-  const auto no_track = run_cli({"aam", "render", temp("none.track.csv").string(), "--aam", shipped_model(), "-o",
-                                 temp("x.mp4").string()});
+  const auto no_track = run_cli(
+      {"aam", "render", temp("none.track.csv").string(), "--aam", shipped_model(), "-o", temp("x.mp4").string()});
   EXPECT_EQ(no_track.exit_code, 1);
   EXPECT_NE(no_track.err.find("none.track.csv"), std::string::npos) << no_track.err;
 
@@ -141,8 +145,8 @@ TEST_F(FaceCli, CorruptOrMissingInputsAreClearErrors) {
   EXPECT_EQ(no_images.exit_code, 1);
   EXPECT_NE(no_images.err.find(".pts"), std::string::npos) << no_images.err;
 
-  const auto over_input = run_cli({"aam", "track", sample_video(kClip).string(), "--aam", shipped_model(), "-o",
-                                   sample_video(kClip).string()});
+  const auto over_input = run_cli(
+      {"aam", "track", sample_video(kClip).string(), "--aam", shipped_model(), "-o", sample_video(kClip).string()});
   EXPECT_EQ(over_input.exit_code, 2) << over_input.err;
   EXPECT_TRUE(list_files(temp_dir()).size() == 1u);  // only bad.aam
 }

@@ -14,7 +14,8 @@ class InstallTest : public TempDirTest {
  protected:
   fs::path build_dir() const { return lipmotion_binary().parent_path(); }
   void install(const fs::path& prefix) const {
-    const CliResult installed = run_program({"/usr/bin/cmake", "--install", build_dir().string(), "--prefix", prefix.string()});
+    const CliResult installed =
+        run_program({"/usr/bin/cmake", "--install", build_dir().string(), "--prefix", prefix.string()});
     ASSERT_EQ(installed.exit_code, 0) << installed.err;
   }
 };
@@ -36,13 +37,14 @@ TEST_F(InstallTest, TheInstalledProgramUsesTheInstalledSpeakerFromAnyFolder) {
   CliOptions how;
   how.working_dir = elsewhere;
   how.env = {{"LIPMOTION_SPEAKER", ""}};
-  const CliResult animated =
-      run_program({program.string(), "animate", "--text", "bin blue at f two now", "-o", "a.mp4", "--track-out", "a.track.csv"},
-                  {}, how);
+  const CliResult animated = run_program(
+      {program.string(), "animate", "--text", "bin blue at f two now", "-o", "a.mp4", "--track-out", "a.track.csv"}, {},
+      how);
   ASSERT_EQ(animated.exit_code, 0) << animated.err;
   EXPECT_GT(fs::file_size(elsewhere / "a.mp4"), 1000u);
   // The dynamics model came from the installed speaker, not the source tree.
-  EXPECT_NE(file_contents(elsewhere / "a.track.csv").find("# model=" + (speaker / "dpds.json").string()), std::string::npos)
+  EXPECT_NE(file_contents(elsewhere / "a.track.csv").find("# model=" + (speaker / "dpds.json").string()),
+            std::string::npos)
       << file_contents(elsewhere / "a.track.csv").substr(0, 300);
 }
 
@@ -51,14 +53,15 @@ TEST_F(InstallTest, TheManPageAndTheCompletionAreInstalledFromTheProgramsOwnTabl
   ASSERT_NO_FATAL_FAILURE(install(prefix));
   const std::string completion = file_contents(prefix / "share" / "bash-completion" / "completions" / "lipmotion");
   // Every command's options, as the program has them: animate's exports, aam track's …
-  for (const char* part : {"\"animate\") subs=\"\" opts=\"", "--cues", "--blendshapes", "\"aam track\")", "complete -o filenames -F _lipmotion lipmotion"})
+  for (const char* part : {"\"animate\") subs=\"\" opts=\"", "--cues", "--blendshapes", "\"aam track\")",
+                           "complete -o filenames -F _lipmotion lipmotion"})
     EXPECT_NE(completion.find(part), std::string::npos) << part;
   // Completing "lipmotion an" in bash offers animate; "--mo" after animate offers --model.
-  const CliResult completed = run_program(
-      {"/bin/bash", "-c",
-       "source \"$0\"; COMP_WORDS=(lipmotion an); COMP_CWORD=1; _lipmotion; echo \"${COMPREPLY[*]}\"; "
-       "COMP_WORDS=(lipmotion animate --mo); COMP_CWORD=2; _lipmotion; echo \"${COMPREPLY[*]}\"",
-       (prefix / "share" / "bash-completion" / "completions" / "lipmotion").string()});
+  const CliResult completed =
+      run_program({"/bin/bash", "-c",
+                   "source \"$0\"; COMP_WORDS=(lipmotion an); COMP_CWORD=1; _lipmotion; echo \"${COMPREPLY[*]}\"; "
+                   "COMP_WORDS=(lipmotion animate --mo); COMP_CWORD=2; _lipmotion; echo \"${COMPREPLY[*]}\"",
+                   (prefix / "share" / "bash-completion" / "completions" / "lipmotion").string()});
   ASSERT_EQ(completed.exit_code, 0) << completed.err;
   EXPECT_EQ(completed.out, "animate\n--model\n");
   if (!installed_program("help2man")) GTEST_SKIP() << "help2man is not installed (scripts/setup): no man page";
@@ -89,9 +92,9 @@ TEST_F(InstallTest, TheDebianPackageHoldsTheInstallAndDependsOnTheLinkedLibrarie
 
   const CliResult listing = run_program({"/usr/bin/dpkg-deb", "--contents", deb.string()});
   ASSERT_EQ(listing.exit_code, 0) << listing.err;
-  for (const char* file : {"./usr/bin/lipmotion", "./usr/share/lipmotion/speakers/default/face.aam",
-                           "./usr/share/lipmotion/speakers/default/dpds.json",
-                           "./usr/share/bash-completion/completions/lipmotion"})
+  for (const char* file :
+       {"./usr/bin/lipmotion", "./usr/share/lipmotion/speakers/default/face.aam",
+        "./usr/share/lipmotion/speakers/default/dpds.json", "./usr/share/bash-completion/completions/lipmotion"})
     EXPECT_NE(listing.out.find(file), std::string::npos) << file;
 
   // Unpacked anywhere, its program runs and finds its own speaker.

@@ -18,9 +18,9 @@
 namespace lipmotion {
 namespace {
 
+using testing::file_contents;
 using ::testing::HasSubstr;
 using ::testing::Not;
-using testing::file_contents;
 using testing::run_cli;
 
 std::vector<std::string> lines(const std::string& text) {
@@ -101,12 +101,9 @@ class LanguagesTest : public testing::TempDirTest {};
 
 // One sentence of each of the six languages the issue names, by voice.
 const std::vector<std::pair<std::string, std::string>> kSentenceOfEachLanguage = {
-    {"fr", "Le chat boit du lait sur la table."},
-    {"de", "Der Junge spielt im Garten mit dem Ball."},
-    {"es", "La niña come una manzana roja."},
-    {"pt", "O pão quente está em cima da mesa."},
-    {"it", "Il treno parte alle otto di sera."},
-    {"pl", "Kot śpi cicho na miękkiej poduszce."},
+    {"fr", "Le chat boit du lait sur la table."}, {"de", "Der Junge spielt im Garten mit dem Ball."},
+    {"es", "La niña come una manzana roja."},     {"pt", "O pão quente está em cima da mesa."},
+    {"it", "Il treno parte alle otto di sera."},  {"pl", "Kot śpi cicho na miękkiej poduszce."},
 };
 
 TEST_F(LanguagesTest, SixLanguagesAnimateASentenceEachWithOneWarning) {
@@ -120,7 +117,9 @@ TEST_F(LanguagesTest, SixLanguagesAnimateASentenceEachWithOneWarning) {
     // model may warn of its own backoffs).
     const auto warnings = lines(r.err);
     EXPECT_EQ(std::count_if(warnings.begin(), warnings.end(),
-                            [&](const std::string& w) { return w.find("voice '" + voice + "' is not English") != std::string::npos; }),
+                            [&](const std::string& w) {
+                              return w.find("voice '" + voice + "' is not English") != std::string::npos;
+                            }),
               1)
         << voice << ": " << r.err;
     EXPECT_THAT(r.err, Not(HasSubstr("eSpeak NG phoneme"))) << voice;
@@ -146,7 +145,8 @@ TEST_F(LanguagesTest, SixLanguagesMouthsFollowTheSound) {
   const auto& sentences = kSentenceOfEachLanguage;
   double sum = 0.0;
   for (const auto& [voice, sentence] : sentences) {
-    const auto track = temp(voice + ".track.csv"), audio = temp(voice + ".wav"), points = temp(voice + ".landmarks.csv");
+    const auto track = temp(voice + ".track.csv"), audio = temp(voice + ".wav"),
+               points = temp(voice + ".landmarks.csv");
     const auto r = run_cli({"-q", "animate", "--text", sentence, "--voice", voice, "--track-out", track.string(),
                             "--audio-out", audio.string(), "--landmarks-out", points.string()});
     ASSERT_EQ(r.exit_code, 0) << voice << ": " << r.err;
@@ -159,7 +159,8 @@ TEST_F(LanguagesTest, SixLanguagesMouthsFollowTheSound) {
     std::vector<double> opening, energy;
     for (std::size_t k = 0; k < phones.size(); ++k) {
       if (phones[k] == "SIL") continue;
-      const std::size_t first = k * static_cast<std::size_t>(rate) / 25, last = (k + 1) * static_cast<std::size_t>(rate) / 25;
+      const std::size_t first = k * static_cast<std::size_t>(rate) / 25,
+                        last = (k + 1) * static_cast<std::size_t>(rate) / 25;
       double squares = 0.0;
       for (std::size_t i = first; i < std::min(last, samples.size()); ++i) squares += double(samples[i]) * samples[i];
       opening.push_back(openings[k]);
@@ -182,13 +183,13 @@ TEST_F(LanguagesTest, AnotherLanguageNeedsTheSpeakersFaceModelAndEnglishDoesNot)
   // error line naming it, and nothing is written. English text does not read it.
   testing::write_file(temp("broken.aam"), "LMAAM\r\n\x1a");
   for (const std::string& aam : {temp("missing.aam").string(), temp("broken.aam").string()}) {
-    const auto r = run_cli({"animate", "--text", "Bonjour.", "--voice", "fr", "--aam", aam, "--track-out",
-                            temp("fr.track.csv").string()});
+    const auto r = run_cli(
+        {"animate", "--text", "Bonjour.", "--voice", "fr", "--aam", aam, "--track-out", temp("fr.track.csv").string()});
     EXPECT_TRUE(testing::is_one_error_line(r, std::filesystem::path(aam).filename().string(), 1)) << r.err;
     EXPECT_FALSE(std::filesystem::exists(temp("fr.track.csv")));
   }
-  const auto english = run_cli({"-q", "animate", "--text", "Hello.", "--aam", temp("missing.aam").string(), "--track-out",
-                                temp("en.track.csv").string()});
+  const auto english = run_cli({"-q", "animate", "--text", "Hello.", "--aam", temp("missing.aam").string(),
+                                "--track-out", temp("en.track.csv").string()});
   EXPECT_EQ(english.exit_code, 0) << english.err;
 }
 
@@ -201,8 +202,8 @@ TEST_F(LanguagesTest, QuietSilencesTheWarning) {
 
 TEST_F(LanguagesTest, AForeignPhonemeInAnEnglishVoiceNamesItsWordAndFallsBack) {
   // en-us reads Cyrillic with Russian's phonemes: "o:" is not in the English table.
-  const auto r = run_cli({"say", "I flew to Москва today.", "-o", temp("m.wav").string(), "--alignment",
-                          temp("m.json").string()});
+  const auto r =
+      run_cli({"say", "I flew to Москва today.", "-o", temp("m.wav").string(), "--alignment", temp("m.json").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("'o:' in 'Москва'"));
   EXPECT_THAT(r.err, HasSubstr("nearest by articulation"));
@@ -215,8 +216,8 @@ TEST_F(LanguagesTest, AForeignPhonemeInAnEnglishVoiceNamesItsWordAndFallsBack) {
 
 TEST_F(LanguagesTest, EnglishIsUnchanged) {
   // No warning, and the phones of the English table (tests/e2e/synth_test.cpp checks more).
-  const auto r = run_cli({"say", "Lay green at J three again.", "-o", temp("en.wav").string(), "--alignment",
-                          temp("en.json").string()});
+  const auto r = run_cli(
+      {"say", "Lay green at J three again.", "-o", temp("en.wav").string(), "--alignment", temp("en.json").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
   std::string phones;

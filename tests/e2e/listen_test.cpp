@@ -71,8 +71,9 @@ void write_wav(const fs::path& path, const std::string& pcm, int rate) {
   const auto u32 = [&](std::uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
   const auto u16 = [&](std::uint16_t v) { out.write(reinterpret_cast<const char*>(&v), 2); };
   const auto bytes = static_cast<std::uint32_t>(pcm.size());
-  out.write("RIFF", 4), u32(36 + bytes), out.write("WAVEfmt ", 8), u32(16), u16(1), u16(1), u32(static_cast<std::uint32_t>(rate)),
-      u32(static_cast<std::uint32_t>(rate) * 2), u16(2), u16(16), out.write("data", 4), u32(bytes);
+  out.write("RIFF", 4), u32(36 + bytes), out.write("WAVEfmt ", 8), u32(16), u16(1), u16(1),
+      u32(static_cast<std::uint32_t>(rate)), u32(static_cast<std::uint32_t>(rate) * 2), u16(2), u16(16),
+      out.write("data", 4), u32(bytes);
   out.write(pcm.data(), static_cast<std::streamsize>(pcm.size()));
 }
 
@@ -93,7 +94,10 @@ TEST_F(ListenCli, PhonesOfEmbeddedClipsAreNearlyAsGoodAsOfflineRecognition) {
   for (const std::string id : {"bbie9s", "bbir7s", "bbwg2p", "bgig7s", "lbbk6p", "pbiizn", "sgac4p", "swao5s"}) {
     const fs::path clip = testing::sample_video(id);
     const fs::path forced = temp(id + ".forced.json"), recognized = temp(id + ".recognized.json");
-    ASSERT_EQ(run_cli({"align", clip.string(), "--transcript", testing::sample_align(id).string(), "-o", forced.string()}).exit_code, 0);
+    ASSERT_EQ(
+        run_cli({"align", clip.string(), "--transcript", testing::sample_align(id).string(), "-o", forced.string()})
+            .exit_code,
+        0);
     ASSERT_EQ(run_cli({"recognize", clip.string(), "-o", recognized.string()}).exit_code, 0);
     const auto live = run_cli({"listen", "--input", clip.string(), "--aligner", shipped_model().string()});
     ASSERT_EQ(live.exit_code, 0) << live.err;
@@ -199,7 +203,8 @@ TEST_F(ListenCli, AnotherVoiceIsSilenceWithOneWarning) {
   // eSpeak NG is not the GRID s1 speaker: offline recognize refuses it, listen writes SIL once
   // its score check has judged (25 frames with sound and the lag) and warns once.
   const fs::path spoken = temp("spoken.wav");
-  ASSERT_EQ(run_cli({"say", "Place green with q seven again, bin blue at f two now.", "-o", spoken.string()}).exit_code, 0);
+  ASSERT_EQ(run_cli({"say", "Place green with q seven again, bin blue at f two now.", "-o", spoken.string()}).exit_code,
+            0);
   const fs::path report = temp("report.json");
   const auto checked = run_cli({"listen", "--input", spoken.string(), "--report", report.string()});
   ASSERT_EQ(checked.exit_code, 0) << checked.err;
@@ -220,7 +225,8 @@ TEST_F(ListenCli, AnotherVoiceIsSilenceWithOneWarning) {
   ASSERT_EQ(unchecked.exit_code, 0) << unchecked.err;
   EXPECT_EQ(unchecked.err, "");
   const std::vector<Line> phones = parse_lines(unchecked.out);
-  EXPECT_GT(std::count_if(phones.begin(), phones.end(), [](const Line& l) { return l.start >= 1.2 && l.phone != "SIL"; }), 5);
+  EXPECT_GT(
+      std::count_if(phones.begin(), phones.end(), [](const Line& l) { return l.start >= 1.2 && l.phone != "SIL"; }), 5);
   // The speaker's own clip passes without a word on stderr.
   const auto own = run_cli({"listen", "--input", testing::sample_video("bbie9s").string()});
   ASSERT_EQ(own.exit_code, 0) << own.err;
@@ -237,34 +243,40 @@ TEST_F(ListenCli, BadInputIsOneClearLineOrAnEmptyOutput) {
 
   EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen"}, std::string(3201, '\x01')), "odd number of bytes", 1));
   for (const std::string rate : {"0", "-16000", "10", "1000000000", "abc"})
-    EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--rate", rate}, std::string(3200, '\0')), "rate", 2)) << rate;
+    EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--rate", rate}, std::string(3200, '\0')), "rate", 2))
+        << rate;
   for (const std::string lag : {"0", "-3", "100000000", "x"})
-    EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--lag", lag}, std::string(3200, '\0')), "lag", 2)) << lag;
+    EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--lag", lag}, std::string(3200, '\0')), "lag", 2))
+        << lag;
   EXPECT_TRUE(testing::is_one_error_line(
       run_cli({"listen", "--rate", "16000", "--input", testing::sample_video("bbie9s").string()}), "--rate", 2));
   for (const std::string frames : {"0", "-1", "30001", "x"})
-    EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--score-window", frames}, std::string(3200, '\0')), "window", 2))
+    EXPECT_TRUE(
+        testing::is_one_error_line(run_cli({"listen", "--score-window", frames}, std::string(3200, '\0')), "window", 2))
         << frames;
   for (const std::string deviations : {"0", "-2", "nan", "x"})
-    EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--max-score-deviations", deviations}, std::string(3200, '\0')),
-                                           "deviations", 2))
+    EXPECT_TRUE(testing::is_one_error_line(
+        run_cli({"listen", "--max-score-deviations", deviations}, std::string(3200, '\0')), "deviations", 2))
         << deviations;
   for (const std::string frames : {"-1", "30001", "x"})
-    EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--digital-gap", frames}, std::string(3200, '\0')), "gap", 2))
+    EXPECT_TRUE(
+        testing::is_one_error_line(run_cli({"listen", "--digital-gap", frames}, std::string(3200, '\0')), "gap", 2))
         << frames;
 
-  EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--aligner", temp("missing.hmm").string()}, std::string(3200, '\0')),
-                                         "missing.hmm", 1));
+  EXPECT_TRUE(testing::is_one_error_line(
+      run_cli({"listen", "--aligner", temp("missing.hmm").string()}, std::string(3200, '\0')), "missing.hmm", 1));
   const fs::path foreign = temp("foreign.hmm");
   testing::write_file(foreign, "not an aligner\n");
-  EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--aligner", foreign.string()}, std::string(3200, '\0')), "foreign.hmm", 1));
-  EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--input", temp("missing.wav").string()}), "missing.wav", 1));
+  EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--aligner", foreign.string()}, std::string(3200, '\0')),
+                                         "foreign.hmm", 1));
+  EXPECT_TRUE(
+      testing::is_one_error_line(run_cli({"listen", "--input", temp("missing.wav").string()}), "missing.wav", 1));
   const fs::path not_audio = temp("not_audio.wav");
   testing::write_file(not_audio, "RIFF garbage");
   EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--input", not_audio.string()}), "not_audio.wav", 1));
   // The report may not overwrite the input.
-  EXPECT_TRUE(testing::is_one_error_line(run_cli({"listen", "--input", not_audio.string(), "--report", not_audio.string()}),
-                                         "not_audio.wav", 2));
+  EXPECT_TRUE(testing::is_one_error_line(
+      run_cli({"listen", "--input", not_audio.string(), "--report", not_audio.string()}), "not_audio.wav", 2));
   EXPECT_EQ(testing::file_contents(not_audio), "RIFF garbage");
 }
 

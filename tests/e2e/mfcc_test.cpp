@@ -40,7 +40,8 @@ class MfccCommandTest : public testing::TempDirTest {
 
 std::int64_t big_endian(const std::string& bytes, std::size_t at, int size) {
   std::int64_t value = 0;
-  for (int i = 0; i < size; ++i) value = (value << 8) | static_cast<unsigned char>(bytes[at + static_cast<std::size_t>(i)]);
+  for (int i = 0; i < size; ++i)
+    value = (value << 8) | static_cast<unsigned char>(bytes[at + static_cast<std::size_t>(i)]);
   return value;
 }
 
@@ -52,7 +53,8 @@ void write_wav_header(const fs::path& path, int rate, std::uint32_t samples, con
   out.write("RIFF", 4);
   put(36 + samples * 2, 4);
   out.write("WAVEfmt ", 8);
-  put(16, 4), put(1, 2), put(1, 2), put(static_cast<std::uint32_t>(rate), 4), put(static_cast<std::uint32_t>(rate) * 2, 4);
+  put(16, 4), put(1, 2), put(1, 2), put(static_cast<std::uint32_t>(rate), 4),
+      put(static_cast<std::uint32_t>(rate) * 2, 4);
   put(2, 2), put(16, 2);
   out.write("data", 4);
   put(samples * 2, 4);
@@ -94,8 +96,9 @@ TEST_F(MfccCommandTest, HtkFileHeaderAndAgreementWithCsv) {
 
 TEST_F(MfccCommandTest, ConfigFileThenOptions) {
   std::ofstream(temp("htk.cfg")) << "# HTK config\nHPARM: TARGETKIND = MFCC_0\nNUMCHANS = 24\nNUMCEPS = 12\n";
-  const auto r = run_cli({"mfcc", clip().string(), "-o", temp("clip.htk").string(), "--config", temp("htk.cfg").string(),
-                          "--kind", "MFCC_E_D_A", "--NUMCEPS", "10", "--TARGETRATE", "200000"});
+  const auto r =
+      run_cli({"mfcc", clip().string(), "-o", temp("clip.htk").string(), "--config", temp("htk.cfg").string(), "--kind",
+               "MFCC_E_D_A", "--NUMCEPS", "10", "--TARGETRATE", "200000"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string htk = read_file(temp("clip.htk"));
   EXPECT_EQ(big_endian(htk, 0, 4), (47648 - 400) / 320 + 1);
@@ -110,27 +113,30 @@ TEST_F(MfccCommandTest, WavAtItsOwnRate) {
   std::normal_distribution<float> noise(0.0f, 2000.0f);
   for (auto& s : samples) s = static_cast<std::int16_t>(noise(generator));
   write_wav_header(temp("noise.wav"), 8000, 8000, samples);
-  const auto r = run_cli({"mfcc", temp("noise.wav").string(), "-o", temp("noise.csv").string(), "--sample-rate", "8000"});
+  const auto r =
+      run_cli({"mfcc", temp("noise.wav").string(), "-o", temp("noise.csv").string(), "--sample-rate", "8000"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // 25 ms windows and 10 ms steps at 8 kHz: 200 and 80 samples.
   EXPECT_EQ(split(trim(read_file(temp("noise.csv"))), '\n').size(), (8000u - 200u) / 80u + 1u + 1u);
 }
 
 TEST_F(MfccCommandTest, SeveralFilesIntoAFolder) {
-  const auto r = run_cli({"mfcc", testing::sample_video("bbie9s").string(), testing::sample_video("bbir7s").string(),
-                          testing::sample_video("bbwg2p").string(), "-o", temp("features").string(), "--format", "csv"});
+  const auto r =
+      run_cli({"mfcc", testing::sample_video("bbie9s").string(), testing::sample_video("bbir7s").string(),
+               testing::sample_video("bbwg2p").string(), "-o", temp("features").string(), "--format", "csv"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* id : {"bbie9s", "bbir7s", "bbwg2p"}) {
     EXPECT_EQ(split(read_file(temp("features") / (std::string(id) + ".csv")), '\n')[0].substr(0, 6), "t,c1,c") << id;
   }
-  EXPECT_TRUE(fails_cleanly({"mfcc", clip().string(), clip().string(), "-o", temp("again").string()}, 2, "share the name",
-                            3));
+  EXPECT_TRUE(
+      fails_cleanly({"mfcc", clip().string(), clip().string(), "-o", temp("again").string()}, 2, "share the name", 3));
   // An input inside the output folder with the output's name.
   std::filesystem::copy_file(temp("features") / "bbie9s.csv", temp("features") / "bbwg2p.csv",
                              std::filesystem::copy_options::overwrite_existing);
-  EXPECT_TRUE(fails_cleanly({"mfcc", testing::sample_video("bbie9s").string(), (temp("features") / "bbwg2p.csv").string(),
-                             "-o", temp("features").string(), "--format", "csv"},
-                            2, "would overwrite an input", 3));
+  EXPECT_TRUE(
+      fails_cleanly({"mfcc", testing::sample_video("bbie9s").string(), (temp("features") / "bbwg2p.csv").string(), "-o",
+                     temp("features").string(), "--format", "csv"},
+                    2, "would overwrite an input", 3));
 }
 
 TEST_F(MfccCommandTest, BadInputFilesFailWithOneLineAndNoOutput) {
@@ -157,10 +163,14 @@ TEST_F(MfccCommandTest, BadInputFilesFailWithOneLineAndNoOutput) {
   EXPECT_TRUE(fails_cleanly({"mfcc", temp("cut.wav").string(), "-o", out}, 1, "cut.wav: truncated", 5));
 
   write_wav_header(temp("short.wav"), 16000, 200, std::vector<std::int16_t>(200, 7));
-  EXPECT_TRUE(fails_cleanly({"mfcc", temp("short.wav").string(), "-o", out}, 1, "short.wav: the audio (200 samples)", 6));
+  EXPECT_TRUE(
+      fails_cleanly({"mfcc", temp("short.wav").string(), "-o", out}, 1, "short.wav: the audio (200 samples)", 6));
 
   const std::string silent = temp("silent.mpg").string();
-  ASSERT_EQ(std::system(("ffmpeg -nostdin -loglevel error -i '" + clip().string() + "' -an -c:v copy '" + silent + "'").c_str()), 0);
+  ASSERT_EQ(
+      std::system(
+          ("ffmpeg -nostdin -loglevel error -i '" + clip().string() + "' -an -c:v copy '" + silent + "'").c_str()),
+      0);
   EXPECT_TRUE(fails_cleanly({"mfcc", silent, "-o", out}, 1, "silent.mpg: no audio stream", 7));
 
   std::ofstream(temp("bad.cfg")) << "NUMCHANS = 26\nWINDOWSIZE = long\n";
@@ -190,9 +200,9 @@ TEST_F(MfccCommandTest, RefusesToOverwriteItsInput) {
                             "would overwrite an input", 2));
   EXPECT_EQ(read_file(temp("speech.mfc")), before);
   std::ofstream(temp("htk.csv")) << "NUMCHANS = 26\n";
-  EXPECT_TRUE(fails_cleanly({"mfcc", temp("speech.wav").string(), "-o", temp("htk.csv").string(), "--config",
-                             temp("htk.csv").string()},
-                            2, "would overwrite an input", 3));
+  EXPECT_TRUE(fails_cleanly(
+      {"mfcc", temp("speech.wav").string(), "-o", temp("htk.csv").string(), "--config", temp("htk.csv").string()}, 2,
+      "would overwrite an input", 3));
 }
 
 }  // namespace

@@ -10,8 +10,8 @@ namespace lipmotion {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using testing::file_contents;
+using ::testing::HasSubstr;
 using testing::run_cli;
 using testing::write_file;
 
@@ -37,7 +37,9 @@ TEST(PhonesCommand, GuessesUnknownWordsWithEspeak) {
   const auto r = run_cli({"phones", "the soonish"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out, "the\tDH AH\nthe\tDH IY\nsoonish\tS UW N IH SH\n");
-  EXPECT_EQ(r.err, "lipmotion: warning: 'soonish' is in no lexicon: guessed as S UW N IH SH (a --lexicon FILE entry overrides it)\n");
+  EXPECT_EQ(r.err,
+            "lipmotion: warning: 'soonish' is in no lexicon: guessed as S UW N IH SH (a --lexicon FILE entry overrides "
+            "it)\n");
 }
 
 using PhonesLexiconTest = testing::TempDirTest;
@@ -101,11 +103,13 @@ TEST_F(LabelsCommandTest, LabelsFramesByVotingAtAnyRate) {
   EXPECT_THAT(ntsc, HasSubstr("\n89,2.969633,SIL\n90,3.003000,-\n"));  // past the audio's end
 
   // Through a TextGrid with real phones.
-  write_file(temp("p.TextGrid"),
+  write_file(
+      temp("p.TextGrid"),
       "File type = \"ooTextFile short\"\n\"TextGrid\"\n0\n0.1\n<exists>\n1\n\"IntervalTier\"\n\"phones\"\n0\n0.1\n2\n"
       "0\n0.05\n\"\"\n0.05\n0.1\n\"B\"\n");
   ASSERT_EQ(labels(temp("p.TextGrid"), temp("p.track.csv"), {"--fps", "25"}).exit_code, 0);
-  EXPECT_THAT(file_contents(temp("p.track.csv")), HasSubstr("frame,t,phone\n0,0.000000,SIL\n1,0.040000,B\n2,0.080000,B\n"));
+  EXPECT_THAT(file_contents(temp("p.track.csv")),
+              HasSubstr("frame,t,phone\n0,0.000000,SIL\n1,0.040000,B\n2,0.080000,B\n"));
 }
 
 TEST_F(LabelsCommandTest, BadInputsGiveOneErrorAndLeaveNothing) {
@@ -138,7 +142,8 @@ TEST_F(LabelsCommandTest, AbsurdOptionsGiveOneErrorAndLeaveNothing) {
   expect_failure(align, temp("a.wav"), {}, "a.wav: unknown output format", 2);
   expect_failure(align, temp("a.align"), {}, "a.align: unknown output format", 2);
   expect_failure(align, temp("no/such/folder/a.json"), {}, "does not exist", 1);
-  write_file(temp("long.json"), "{\"duration\": 9000000, \"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}]}");
+  write_file(temp("long.json"),
+             "{\"duration\": 9000000, \"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}]}");
   expect_failure(temp("long.json"), track, {"--fps", "25"}, "long.json: the alignment lasts", 1);
   write_file(temp("in.json"), file_contents(testing::sample_align("bbie9s")));
   ASSERT_EQ(labels(align, temp("in.json")).exit_code, 0);

@@ -45,8 +45,9 @@ class QuietCommands : public testing::TempDirTest {
 TEST_F(QuietCommands, AamTrackPrintsNoSummary) {
   const std::string model = (testing::shipped_model_file("face.aam")).string();
   // Without -q it says how many frames it tracked (tests/e2e/face_test.cpp checks the line).
-  expect_silent_success({"aam", "track", sample_video("bbie9s").string(), "--aam", model, "-o", temp("clip.track.csv").string()},
-                        {temp("clip.track.csv"), temp("clip.pose.csv")});
+  expect_silent_success(
+      {"aam", "track", sample_video("bbie9s").string(), "--aam", model, "-o", temp("clip.track.csv").string()},
+      {temp("clip.track.csv"), temp("clip.pose.csv")});
 }
 
 TEST_F(QuietCommands, MfccTrainAndEvaluatePrintNothing) {

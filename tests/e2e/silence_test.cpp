@@ -30,8 +30,7 @@ constexpr int kRate = 16000;
 std::vector<double> word_boundaries(const fs::path& alignment) {
   std::vector<double> times;
   const nlohmann::json json = nlohmann::json::parse(std::ifstream(alignment));
-  for (const auto& w : json["words"])
-    times.insert(times.end(), {w["start"].get<double>(), w["end"].get<double>()});
+  for (const auto& w : json["words"]) times.insert(times.end(), {w["start"].get<double>(), w["end"].get<double>()});
   return times;
 }
 
@@ -52,14 +51,15 @@ class DigitalSilence : public testing::TempDirTest {
   }
   // `samples` with `seconds` of zeros inserted before sample `at`, as a WAV file.
   fs::path with_zeros(const std::string& name, std::vector<std::int16_t> samples, std::size_t at, double seconds) {
-    samples.insert(samples.begin() + static_cast<std::ptrdiff_t>(at), static_cast<std::size_t>(std::lround(seconds * kRate)), 0);
+    samples.insert(samples.begin() + static_cast<std::ptrdiff_t>(at),
+                   static_cast<std::size_t>(std::lround(seconds * kRate)), 0);
     const fs::path file = temp(name + ".wav");
     testing::write_wav(file, samples, kRate);
     return file;
   }
   testing::CliResult align(const fs::path& media, const fs::path& transcript, const fs::path& out) {
-    return run_cli({"align", media.string(), "--transcript", transcript.string(), "--aligner", testing::shipped_model_file("aligner.hmm").string(), "-o",
-                    out.string()});
+    return run_cli({"align", media.string(), "--transcript", transcript.string(), "--aligner",
+                    testing::shipped_model_file("aligner.hmm").string(), "-o", out.string()});
   }
 };
 
@@ -101,7 +101,8 @@ TEST_F(DigitalSilence, RecognizeAndAnimateTakeAClipWithZerosBeforeIt) {
   const std::vector<std::int16_t> sound = clip_sound("bbie9s");
   if (sound.empty()) GTEST_SKIP() << "the ffmpeg CLI is not available";
   const fs::path media = with_zeros("padded", sound, 0, 1.0);
-  const auto recognised = run_cli({"recognize", media.string(), "--aligner", testing::shipped_model_file("aligner.hmm").string(), "-o", temp("r.json").string()});
+  const auto recognised = run_cli({"recognize", media.string(), "--aligner",
+                                   testing::shipped_model_file("aligner.hmm").string(), "-o", temp("r.json").string()});
   ASSERT_EQ(recognised.exit_code, 0) << recognised.err;
   const nlohmann::json phones = nlohmann::json::parse(std::ifstream(temp("r.json")))["phones"];
   ASSERT_GE(phones.size(), 10u);
@@ -109,8 +110,8 @@ TEST_F(DigitalSilence, RecognizeAndAnimateTakeAClipWithZerosBeforeIt) {
   EXPECT_EQ(phones.front()["phone"], "SIL");
   EXPECT_GE(phones.front()["end"].get<double>(), 1.0);
   const auto animated = run_cli({"animate", "--audio", media.string(), "--text", "bin blue in e nine soon", "--model",
-                                 testing::shipped_model_file("dpds.json").string(), "-o", temp("padded.mp4").string(), "--alignment-out",
-                                 temp("a.json").string(), "--quiet"});
+                                 testing::shipped_model_file("dpds.json").string(), "-o", temp("padded.mp4").string(),
+                                 "--alignment-out", temp("a.json").string(), "--quiet"});
   ASSERT_EQ(animated.exit_code, 0) << animated.err;
   EXPECT_GT(fs::file_size(temp("padded.mp4")), 1000u);
   EXPECT_GE(word_boundaries(temp("a.json")).front(), 1.0);
@@ -127,11 +128,12 @@ TEST_F(DigitalSilence, NothingButZerosOrHissIsStillRefused) {
   const std::size_t inputs = testing::list_files(temp_dir()).size();
   const std::string model = testing::shipped_model_file("aligner.hmm").string();
   const std::string out = temp("out.json").string();
-  EXPECT_TRUE(testing::is_one_error_line(
-      run_cli({"align", temp("zeros.wav").string(), "--text", "bin blue in e nine soon", "--aligner", model, "-o", out}),
-      "digital silence throughout", 1));
-  EXPECT_TRUE(testing::is_one_error_line(run_cli({"recognize", temp("zeros.wav").string(), "--aligner", model, "-o", out}),
+  EXPECT_TRUE(testing::is_one_error_line(run_cli({"align", temp("zeros.wav").string(), "--text",
+                                                  "bin blue in e nine soon", "--aligner", model, "-o", out}),
                                          "digital silence throughout", 1));
+  EXPECT_TRUE(
+      testing::is_one_error_line(run_cli({"recognize", temp("zeros.wav").string(), "--aligner", model, "-o", out}),
+                                 "digital silence throughout", 1));
   for (const char* hissing : {"hiss.wav", "hiss_after_zeros.wav"})
     EXPECT_TRUE(testing::is_one_error_line(
         run_cli({"align", temp(hissing).string(), "--text", "bin blue in e nine soon", "--aligner", model, "-o", out}),
@@ -154,8 +156,8 @@ TEST_F(DigitalSilence, WrongSentencesAreStillRefusedWithZerosAndWithout) {
     fs::copy_file(sample_align(ids[(i + 1) % ids.size()]), temp("wrong") / (ids[i] + ".align"));
   }
   const auto align_corpus = [&](const fs::path& media, const fs::path& transcripts, const fs::path& out) {
-    return run_cli({"align", media.string(), "--transcripts", transcripts.string(), "--aligner", testing::shipped_model_file("aligner.hmm").string(), "-o",
-                    out.string()});
+    return run_cli({"align", media.string(), "--transcripts", transcripts.string(), "--aligner",
+                    testing::shipped_model_file("aligner.hmm").string(), "-o", out.string()});
   };
   const auto right = align_corpus(temp("padded"), sample_dir() / "align", temp("right"));
   EXPECT_EQ(right.exit_code, 0) << right.err;
@@ -186,7 +188,8 @@ TEST_F(DigitalSilence, EmptyAndTooLongTranscriptsAreStillRefused) {
   testing::write_file(temp("forty.txt"), forty + "\n");
   EXPECT_TRUE(testing::is_one_error_line(align(padded, temp("empty.txt"), temp("out.json")), "no words", 1));
   EXPECT_TRUE(testing::is_one_error_line(align(padded, temp("forty.txt"), temp("out.json")), "too long", 1));
-  EXPECT_TRUE(testing::is_one_error_line(align(trailing, temp("ten.txt"), temp("out.json")), "the rest is digital silence", 1));
+  EXPECT_TRUE(
+      testing::is_one_error_line(align(trailing, temp("ten.txt"), temp("out.json")), "the rest is digital silence", 1));
   EXPECT_FALSE(fs::exists(temp("out.json")));
 }
 
@@ -194,10 +197,12 @@ TEST_F(DigitalSilence, EmptyAndTooLongTranscriptsAreStillRefused) {
 // aligner of its voice, which aligns another sentence of the same voice near eSpeak's own times.
 TEST_F(DigitalSilence, ESpeakRawOutputTrainsAnAlignerAndAligns) {
   const std::vector<std::string> sentences = {
-      "bin blue at f two now",     "lay green by a five soon", "place red in c eight please", "set white with t one again",
-      "bin green with u nine now", "lay red at b three soon",  "place white by d six please", "set blue in o four again",
-      "bin red by e seven soon",   "lay white in g zero now",  "place blue with h two again", "set green at i one please",
-      "bin white in j five again", "lay blue with k six now",  "place green at l nine soon",  "set red by m eight now"};
+      "bin blue at f two now",       "lay green by a five soon",    "place red in c eight please",
+      "set white with t one again",  "bin green with u nine now",   "lay red at b three soon",
+      "place white by d six please", "set blue in o four again",    "bin red by e seven soon",
+      "lay white in g zero now",     "place blue with h two again", "set green at i one please",
+      "bin white in j five again",   "lay blue with k six now",     "place green at l nine soon",
+      "set red by m eight now"};
   fs::create_directories(temp("media"));
   fs::create_directories(temp("txt"));
   for (std::size_t i = 0; i < sentences.size(); ++i) {
@@ -207,14 +212,15 @@ TEST_F(DigitalSilence, ESpeakRawOutputTrainsAnAlignerAndAligns) {
     const auto said = run_cli({"--quiet", "say", sentences[i], "-o", (temp("media") / (id + ".wav")).string()});
     ASSERT_EQ(said.exit_code, 0) << said.err;
   }
-  const auto trained = run_cli({"aligner", "train", temp("media").string(), "--transcripts", temp("txt").string(), "--mixtures",
-                                "2", "-o", temp("voice.hmm").string()});
+  const auto trained = run_cli({"aligner", "train", temp("media").string(), "--transcripts", temp("txt").string(),
+                                "--mixtures", "2", "-o", temp("voice.hmm").string()});
   ASSERT_EQ(trained.exit_code, 0) << trained.err;
   const std::string text = "place red at n four again";
-  const auto said = run_cli({"--quiet", "say", text, "-o", temp("new.wav").string(), "--alignment", temp("espeak.json").string()});
+  const auto said =
+      run_cli({"--quiet", "say", text, "-o", temp("new.wav").string(), "--alignment", temp("espeak.json").string()});
   ASSERT_EQ(said.exit_code, 0) << said.err;
-  const auto aligned = run_cli({"align", temp("new.wav").string(), "--text", text, "--aligner", temp("voice.hmm").string(), "-o",
-                                temp("new.json").string()});
+  const auto aligned = run_cli({"align", temp("new.wav").string(), "--text", text, "--aligner",
+                                temp("voice.hmm").string(), "-o", temp("new.json").string()});
   ASSERT_EQ(aligned.exit_code, 0) << aligned.err;
   // eSpeak's word events are not acoustic boundaries (they sit some 10-50 ms off): every word's
   // middle still falls inside eSpeak's interval for it.

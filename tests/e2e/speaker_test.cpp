@@ -46,9 +46,9 @@ void make_long_recording(const fs::path& dir, const std::vector<std::string>& id
     ffmpeg.insert(ffmpeg.end(), {"-i", sample_video(ids[i]).string()});
     streams += fmt::format("[{0}:v][{0}:a]", i);
   }
-  ffmpeg.insert(ffmpeg.end(), {"-filter_complex", streams + fmt::format("concat=n={}:v=1:a=1[v][a]", ids.size()), "-map",
-                               "[v]", "-map", "[a]", "-c:v", "libx264", "-preset", "veryfast", "-crf", "18", "-c:a", "aac",
-                               (dir / "talk.mp4").string()});
+  ffmpeg.insert(ffmpeg.end(), {"-filter_complex", streams + fmt::format("concat=n={}:v=1:a=1[v][a]", ids.size()),
+                               "-map", "[v]", "-map", "[a]", "-c:v", "libx264", "-preset", "veryfast", "-crf", "18",
+                               "-c:a", "aac", (dir / "talk.mp4").string()});
   const CliResult made = run_program(ffmpeg);
   ASSERT_EQ(made.exit_code, 0) << made.err;
   std::string srt;
@@ -89,7 +89,8 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
     ASSERT_TRUE(line.contains("stage") && line.contains("done") && line.contains("total") && line.contains("seconds"));
     stages.insert(line["stage"].get<std::string>());
   }
-  for (const char* stage : {"reading clips", "tracking"}) EXPECT_TRUE(stages.count(stage)) << stage << " in " << built.err;
+  for (const char* stage : {"reading clips", "tracking"})
+    EXPECT_TRUE(stages.count(stage)) << stage << " in " << built.err;
 
   // The manifest names the models with their checksums; the resolver reads it.
   const Json manifest = read_json(speaker / "speaker.json");
@@ -138,19 +139,22 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   CliOptions in_elsewhere;
   in_elsewhere.working_dir = elsewhere;
   const CliResult by_option = run_cli({"animate", "--speaker", speaker.string(), "--text", "bin blue at f two now",
-                                       "-o", "a.mp4", "--track-out", "a.track.csv", "--blendshapes", "a.blend.csv"}, {}, in_elsewhere);
+                                       "-o", "a.mp4", "--track-out", "a.track.csv", "--blendshapes", "a.blend.csv"},
+                                      {}, in_elsewhere);
   ASSERT_EQ(by_option.exit_code, 0) << by_option.err;
   EXPECT_GT(fs::file_size(elsewhere / "a.mp4"), 1000u);
-  EXPECT_NE(file_contents(elsewhere / "a.blend.csv").find("JawOpen"), std::string::npos) << "the speaker's own calibration";
+  EXPECT_NE(file_contents(elsewhere / "a.blend.csv").find("JawOpen"), std::string::npos)
+      << "the speaker's own calibration";
   EXPECT_NE(file_contents(elsewhere / "a.track.csv").find("# face_model_id=fnv1a64:"), std::string::npos);
   CliOptions by_env = in_elsewhere;
   by_env.env = {{"LIPMOTION_SPEAKER", speaker.string()}};
-  const CliResult by_variable = run_cli({"align", (recordings / "bbie9s.mpg").string(), "--text",
-                                         "bin blue in e nine soon", "-o", "b.json"}, {}, by_env);
+  const CliResult by_variable = run_cli(
+      {"align", (recordings / "bbie9s.mpg").string(), "--text", "bin blue in e nine soon", "-o", "b.json"}, {}, by_env);
   ASSERT_EQ(by_variable.exit_code, 0) << by_variable.err;
   EXPECT_TRUE(fs::exists(elsewhere / "b.json"));
   const CliResult kind_name = run_cli({"generate", "--speaker", speaker.string(), "--model", "dpds", "--alignment",
-                                       "b.json", "--fps", "25", "-o", "b.track.csv"}, {}, in_elsewhere);
+                                       "b.json", "--fps", "25", "-o", "b.track.csv"},
+                                      {}, in_elsewhere);
   ASSERT_EQ(kind_name.exit_code, 0) << kind_name.err;
 
   // A face model and a dynamics model that were not trained together are refused.
@@ -158,11 +162,13 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
                                          shipped_model_file("face.aam").string(), "--text", "bin blue", "-o", "c.mp4"},
                                         {}, in_elsewhere),
                                 "another face model", 1));
-  EXPECT_TRUE(is_one_error_line(run_cli({"aam", "render", "b.track.csv", "--aam", shipped_model_file("face.aam").string(),
-                                         "-o", "c.mp4"}, {}, in_elsewhere),
-                                "another face model", 1));
+  EXPECT_TRUE(is_one_error_line(
+      run_cli({"aam", "render", "b.track.csv", "--aam", shipped_model_file("face.aam").string(), "-o", "c.mp4"}, {},
+              in_elsewhere),
+      "another face model", 1));
   EXPECT_TRUE(is_one_error_line(run_cli({"generate", "--speaker", speaker.string(), "--model", "slds", "--alignment",
-                                         "b.json", "--fps", "25", "-o", "c.track.csv"}, {}, in_elsewhere),
+                                         "b.json", "--fps", "25", "-o", "c.track.csv"},
+                                        {}, in_elsewhere),
                                 "has no dynamics model", 1));
   EXPECT_TRUE(is_one_error_line(run_cli({"animate", "--speaker", elsewhere.string(), "--text", "bin", "-o", "c.mp4"}),
                                 "not a speaker folder", 1));
@@ -171,7 +177,8 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   const CliResult again = run_cli({"-v", "speaker", "build", recordings.string(), "-o", speaker.string(), "--held-out",
                                    "2", "--annotate-frames", "120", "--no-preview"});
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  for (const char* pass : {"aligner reused", "align reused", "face reused", "track reused", "dynamics reused", "face extras reused"})
+  for (const char* pass :
+       {"aligner reused", "align reused", "face reused", "track reused", "dynamics reused", "face extras reused"})
     EXPECT_NE(again.err.find(pass), std::string::npos) << pass << " in " << again.err;
 
   // A dynamics model trained by another version of the fitting (so its key says) is trained again.
@@ -181,8 +188,8 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   ASSERT_TRUE(key.contains("training_algorithm")) << key.dump();
   key["training_algorithm"] = key["training_algorithm"].get<int>() - 1;
   write_file(dynamics_key, key.dump());
-  const CliResult retrained = run_cli({"-v", "speaker", "build", recordings.string(), "-o", speaker.string(), "--held-out",
-                                       "2", "--annotate-frames", "120", "--no-preview"});
+  const CliResult retrained = run_cli({"-v", "speaker", "build", recordings.string(), "-o", speaker.string(),
+                                       "--held-out", "2", "--annotate-frames", "120", "--no-preview"});
   ASSERT_EQ(retrained.exit_code, 0) << retrained.err;
   EXPECT_EQ(retrained.err.find("dynamics reused"), std::string::npos) << retrained.err;
   EXPECT_NE(retrained.err.find("face reused"), std::string::npos) << retrained.err;
@@ -204,7 +211,8 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
                                    "2", "--annotate-frames", "120", "--no-preview"});
   ASSERT_EQ(added.exit_code, 0) << added.err;
   EXPECT_NE(added.err.find("aligner done"), std::string::npos) << added.err;
-  EXPECT_NE(file_contents(work / "annotations" / "sample.done.key"), annotate_key) << "the sample includes the new clip";
+  EXPECT_NE(file_contents(work / "annotations" / "sample.done.key"), annotate_key)
+      << "the sample includes the new clip";
   for (const auto& [cached, time] : kept) EXPECT_EQ(fs::last_write_time(cached), time) << cached << " was redone";
   EXPECT_TRUE(fs::exists(work / "clips" / (ids[15] + ".json.key")));
   EXPECT_EQ(read_json(speaker / "speaker.json")["clips"].size(), 17u);
@@ -226,12 +234,14 @@ TEST_F(SpeakerBuildTest, APlanRunByGnuParallelAndAKilledBuildResumedMakeTheSameS
   EXPECT_NE(lines.find(" speaker clip "), std::string::npos);
   CliOptions with_this_build;
   with_this_build.env = {{"LIPMOTION", lipmotion_binary().string()}};
-  const CliResult parallel = run_program(
-      {(source_dir() / "scripts" / "speaker_parallel").string(), jobs.string(), planned.string(), "2"}, {}, with_this_build);
+  const CliResult parallel =
+      run_program({(source_dir() / "scripts" / "speaker_parallel").string(), jobs.string(), planned.string(), "2"}, {},
+                  with_this_build);
   ASSERT_EQ(parallel.exit_code, 0) << parallel.err;
   // The other: a build killed part-way (after the joint passes, during the per-clip work), then run again.
   const fs::path resumed = temp("b") / "me";
-  const std::vector<std::string> build = with_options({"speaker", "build", recordings.string(), "-o", resumed.string()});
+  const std::vector<std::string> build =
+      with_options({"speaker", "build", recordings.string(), "-o", resumed.string()});
   std::vector<std::string> progress = build;
   progress.push_back("--progress=json");
   CliOptions kill_while_tracking;
@@ -241,7 +251,8 @@ TEST_F(SpeakerBuildTest, APlanRunByGnuParallelAndAKilledBuildResumedMakeTheSameS
   EXPECT_FALSE(fs::exists(resumed / "speaker.json"));
   const CliResult rest = run_cli(build);
   ASSERT_EQ(rest.exit_code, 0) << rest.err;
-  for (const char* file : {"speaker.json", "aligner.hmm", "face.aam", "dpds.json", "report/report.json", "report/clips.csv"})
+  for (const char* file :
+       {"speaker.json", "aligner.hmm", "face.aam", "dpds.json", "report/report.json", "report/clips.csv"})
     EXPECT_EQ(file_contents(planned / file), file_contents(resumed / file)) << file;
 }
 
@@ -249,12 +260,12 @@ TEST_F(SpeakerBuildTest, BadCallsAreOneLineErrors) {
   EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", temp("none").string(), "-o", temp("me").string()}),
                                 "not a file or folder", 1));
   const fs::path recordings = make_recordings(temp("recordings"), 2);
-  EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", recordings.string(), "-o", temp("me").string(), "--models",
-                                         "dpds,nope"}),
-                                "nope", 2));
-  EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", recordings.string(), "-o", temp("me").string(),
-                                         "--held-out", "2"}),
-                                "leaves no clip to train on", 2));
+  EXPECT_TRUE(is_one_error_line(
+      run_cli({"speaker", "build", recordings.string(), "-o", temp("me").string(), "--models", "dpds,nope"}), "nope",
+      2));
+  EXPECT_TRUE(is_one_error_line(
+      run_cli({"speaker", "build", recordings.string(), "-o", temp("me").string(), "--held-out", "2"}),
+      "leaves no clip to train on", 2));
   EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", recordings.string(), "-o", recordings.string()}),
                                 "must not be one of the recordings", 2));
   EXPECT_TRUE(is_one_error_line(run_cli({"speaker", "build", recordings.string(), "-o", (recordings / "me").string()}),

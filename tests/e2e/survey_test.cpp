@@ -59,8 +59,8 @@ TEST_F(SurveyCli, PrepareFailsClearlyAndLeavesNothing) {
   EXPECT_TRUE(is_one_error_line(unreadable, "not a media file FFmpeg can read", 1));
   EXPECT_FALSE(fs::exists(temp("survey.json")));
 
-  const auto onto_input =
-      run_cli({"survey", "prepare", temp("pool").string(), "--methods", "real,dpds", "-o", temp("pool/c1.real.mp4").string()});
+  const auto onto_input = run_cli(
+      {"survey", "prepare", temp("pool").string(), "--methods", "real,dpds", "-o", temp("pool/c1.real.mp4").string()});
   EXPECT_TRUE(is_one_error_line(onto_input, "would overwrite an input", 2));
   EXPECT_EQ(fs::file_size(temp("pool/c1.real.mp4")), 18u);
 
@@ -86,7 +86,8 @@ TEST_F(SurveyCli, ServeRefusesBadTestsDatabasesAndPorts) {
   EXPECT_TRUE(is_one_error_line(broken, "broken.json", 1));
 
   put("notes.sqlite", "some notes, not a database, but long enough to be read as a header by SQLite....\n");
-  const auto text_db = run_cli({"survey", "serve", test.string(), "--db", temp("notes.sqlite").string(), "--port", "0"});
+  const auto text_db =
+      run_cli({"survey", "serve", test.string(), "--db", temp("notes.sqlite").string(), "--port", "0"});
   EXPECT_TRUE(is_one_error_line(text_db, "not an SQLite database", 1));
 
   const auto onto_test = run_cli({"survey", "serve", test.string(), "--db", test.string()});

@@ -14,8 +14,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::ElementsAre;
-using ::testing::HasSubstr;
 using testing::file_contents;
+using ::testing::HasSubstr;
 using testing::run_cli;
 
 std::uint32_t u32_at(const std::string& s, std::size_t at) {
@@ -45,8 +45,8 @@ class SayCommandTest : public testing::TempDirTest {
 };
 
 TEST_F(SayCommandTest, WritesSpeechAndAnAlignmentThatCoversIt) {
-  const auto r = run_cli({"say", "Bin blue at F two now.", "-o", temp("bin.wav").string(), "--alignment",
-                          temp("bin.json").string()});
+  const auto r = run_cli(
+      {"say", "Bin blue at F two now.", "-o", temp("bin.wav").string(), "--alignment", temp("bin.json").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.out.empty());
   const double seconds = wav_duration(temp("bin.wav"));

@@ -71,10 +71,10 @@ TEST(Discriminator, WindowFeaturesOfAStillTrackAreFinite) {
   options.features = {0};
   const Eigen::MatrixXd moving = window_features(ramp, options);
   ASSERT_EQ(moving.rows(), 1);
-  EXPECT_NEAR(moving(0, 0), std::log(2.0), 1e-6);              // velocity 2 every frame
-  EXPECT_NEAR(moving(0, 1), 0.5 * std::log(1e-12), 1e-6);      // no acceleration
-  EXPECT_GT(moving(0, 2), std::log(10.0));                     // a deviation of about 14
-  EXPECT_GT(moving(0, 3), moving(0, 5));                       // a ramp's power lies low
+  EXPECT_NEAR(moving(0, 0), std::log(2.0), 1e-6);          // velocity 2 every frame
+  EXPECT_NEAR(moving(0, 1), 0.5 * std::log(1e-12), 1e-6);  // no acceleration
+  EXPECT_GT(moving(0, 2), std::log(10.0));                 // a deviation of about 14
+  EXPECT_GT(moving(0, 3), moving(0, 5));                   // a ramp's power lies low
   options.features = {2};
   EXPECT_THROW(window_features(still, options), UsageError);
 }

@@ -16,7 +16,8 @@ namespace {
 using ::testing::HasSubstr;
 
 TEST(Folds, AreDisjointCoveringAndBalanced) {
-  for (const auto& [n, k] : std::vector<std::pair<std::size_t, std::size_t>>{{20, 3}, {10, 10}, {23, 10}, {400, 10}, {7, 2}}) {
+  for (const auto& [n, k] :
+       std::vector<std::pair<std::size_t, std::size_t>>{{20, 3}, {10, 10}, {23, 10}, {400, 10}, {7, 2}}) {
     const std::vector<Partition> folds = k_fold_partitions(n, k, 5);
     ASSERT_EQ(folds.size(), k);
     std::vector<int> seen(n, 0);
@@ -72,7 +73,8 @@ class FixedSplit : public testing::TempDirTest {
 
 TEST_F(FixedSplit, ReadsTheGridSplitForm) {
   const std::vector<std::string> ids = {"b", "a", "c", "d"};
-  const auto file = split("# a comment\n# id\trole\tembedded\na\ttrain\tno\nb\ttest\tyes\n\nc train\nd\ttest\nz\ttrain\n");
+  const auto file =
+      split("# a comment\n# id\trole\tembedded\na\ttrain\tno\nb\ttest\tyes\n\nc train\nd\ttest\nz\ttrain\n");
   const Partition p = fixed_partition(ids, file);
   EXPECT_EQ(p.train, (std::vector<std::size_t>{1, 2}));
   EXPECT_EQ(p.test, (std::vector<std::size_t>{0, 3}));

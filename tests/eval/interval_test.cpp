@@ -38,8 +38,8 @@ TEST(StudentT, QuantilesMatchGoldenValues) {
     double p, dof, quantile;
   };
   const Golden golden[] = {
-      {0.975, 1, 12.7062047361747}, {0.975, 2, 4.30265272974946},
-      {0.975, 10, 2.22813885198627}, {0.975, 29, 2.04522964213270}, {0.95, 4, 2.13184678632665},
+      {0.975, 1, 12.7062047361747},  {0.975, 2, 4.30265272974946}, {0.975, 10, 2.22813885198627},
+      {0.975, 29, 2.04522964213270}, {0.95, 4, 2.13184678632665},
   };
   for (const Golden& g : golden) {
     EXPECT_NEAR(student_t_quantile(g.p, g.dof), g.quantile, 1e-13 * g.quantile) << g.p << " " << g.dof;

@@ -16,7 +16,11 @@ Animation hi_animation(FrameRate fps) {
   a.fps = fps;
   a.duration = 47;
   a.sound_file = R"(C:\Users\Daniel\Desktop\av\hi\hi.wav)";
-  a.cues = {{0, 5, MouthShape::X}, {5, 27, MouthShape::D}, {27, 31, MouthShape::C}, {31, 43, MouthShape::B}, {43, 47, MouthShape::X}};
+  a.cues = {{0, 5, MouthShape::X},
+            {5, 27, MouthShape::D},
+            {27, 31, MouthShape::C},
+            {31, 43, MouthShape::B},
+            {43, 47, MouthShape::X}};
   return a;
 }
 
@@ -69,7 +73,8 @@ TEST(RhubarbFormats, JsonMatchesTheReadme) {
 // Rhubarb's .dat rule at its default 24 fps: frame 1 + floor(24 t), a frame already used is
 // skipped, and the closed mouth at the end's frame.
 TEST(RhubarbFormats, DatFramesAtTheFrameRate) {
-  EXPECT_EQ(written(ExportKind::cues, "hi.dat", hi_animation({24, 1})), "MohoSwitch1\n1 X\n2 D\n7 C\n8 B\n11 X\n12 X\n");
+  EXPECT_EQ(written(ExportKind::cues, "hi.dat", hi_animation({24, 1})),
+            "MohoSwitch1\n1 X\n2 D\n7 C\n8 B\n11 X\n12 X\n");
 }
 
 TEST(RhubarbFormats, BasicShapesOnlyCloseWithA) {
@@ -143,7 +148,9 @@ TEST(ExportFormats, LiveLinkFaceLayout) {
   EXPECT_EQ(std::count(header.begin(), header.end(), ','), 62);
   EXPECT_TRUE(header.starts_with("Timecode,BlendShapeCount,EyeBlinkLeft,EyeLookDownLeft,")) << header;
   EXPECT_NE(header.find(",JawForward,JawRight,JawLeft,JawOpen,MouthClose,MouthFunnel,MouthPucker,"), std::string::npos);
-  EXPECT_TRUE(header.ends_with(",TongueOut,HeadYaw,HeadPitch,HeadRoll,LeftEyeYaw,LeftEyePitch,LeftEyeRoll,RightEyeYaw,RightEyePitch,RightEyeRoll"));
+  EXPECT_TRUE(
+      header.ends_with(",TongueOut,HeadYaw,HeadPitch,HeadRoll,LeftEyeYaw,LeftEyePitch,LeftEyeRoll,RightEyeYaw,"
+                       "RightEyePitch,RightEyeRoll"));
   EXPECT_TRUE(first.starts_with("00:00:00:00.000,61,0.000000,")) << first;
   // Frame 30 at 30 fps: one second in; JawOpen is the 18th blendshape.
   EXPECT_TRUE(last.starts_with("00:00:01:00.000,61,")) << last;
@@ -156,7 +163,8 @@ TEST(ExportFormats, LiveLinkFaceLayout) {
 
 TEST(ExportFormats, VisemeCsvAndJson) {
   const std::string csv = written(ExportKind::visemes, "v.csv", two_frames());
-  EXPECT_TRUE(csv.starts_with("frame,t,sil,PP,FF,TH,DD,kk,CH,SS,nn,RR,aa,E,ih,oh,ou\n0,0.000,0.0000,")) << csv.substr(0, 80);
+  EXPECT_TRUE(csv.starts_with("frame,t,sil,PP,FF,TH,DD,kk,CH,SS,nn,RR,aa,E,ih,oh,ou\n0,0.000,0.0000,"))
+      << csv.substr(0, 80);
   EXPECT_NE(csv.find("\n30,1.000,0.0000,1.0000,"), std::string::npos);
   const std::string json = written(ExportKind::visemes, "v.json", two_frames());
   EXPECT_NE(json.find("\"names\": [\"sil\", \"PP\", \"FF\""), std::string::npos) << json.substr(0, 200);

@@ -25,7 +25,8 @@ const Sample& sample() {
   static const Sample s = [] {
     Sample s{face::AamModel::load(shipped_model_file("face.aam")), {}, {}};
     const std::vector<Track> tracks = read_tracks({sample_dir() / "tracks"});
-    for (std::size_t i = 0; i < tracks.size(); ++i) (i % 2 == 0 ? s.calibration_tracks : s.held_out_tracks).push_back(tracks[i]);
+    for (std::size_t i = 0; i < tracks.size(); ++i)
+      (i % 2 == 0 ? s.calibration_tracks : s.held_out_tracks).push_back(tracks[i]);
     return s;
   }();
   return s;
@@ -49,11 +50,17 @@ std::vector<MouthFrame> phone_frames(std::initializer_list<std::string_view> pho
       if (std::find(phones.begin(), phones.end(), phone_name(track.phones[begin])) != phones.end()) {
         std::vector<MouthFrame> run;
         for (std::size_t f = begin; f < end; ++f)
-          run.push_back({track.phones[f], geometry.measures(track.features.row(static_cast<Eigen::Index>(f)).transpose())});
-        const auto by_opening = [](const MouthFrame& x, const MouthFrame& y) { return x.measures.opening < y.measures.opening; };
-        if (pick == Pick::all) frames.insert(frames.end(), run.begin(), run.end());
-        else if (pick == Pick::most_closed) frames.push_back(*std::min_element(run.begin(), run.end(), by_opening));
-        else frames.push_back(*std::max_element(run.begin(), run.end(), by_opening));
+          run.push_back(
+              {track.phones[f], geometry.measures(track.features.row(static_cast<Eigen::Index>(f)).transpose())});
+        const auto by_opening = [](const MouthFrame& x, const MouthFrame& y) {
+          return x.measures.opening < y.measures.opening;
+        };
+        if (pick == Pick::all)
+          frames.insert(frames.end(), run.begin(), run.end());
+        else if (pick == Pick::most_closed)
+          frames.push_back(*std::min_element(run.begin(), run.end(), by_opening));
+        else
+          frames.push_back(*std::max_element(run.begin(), run.end(), by_opening));
       }
       begin = end;
     }
@@ -66,8 +73,10 @@ TEST(MouthGeometry, MeasuresDoNotDependOnThePose) {
   const FaceGeometry geometry(model);
   const Eigen::VectorXd combined = sample().held_out_tracks[0].features.row(10).transpose();
   const MouthMeasures in_model = geometry.measures(combined);
-  const MouthMeasures in_image = measure_mouth(geometry.image_points(combined, face::Similarity::from_pose(180, 0.2, 300, 200)), model.scheme);
-  for (std::size_t i = 0; i < MouthMeasures::kCount; ++i) EXPECT_NEAR(in_model[i], in_image[i], 1e-9) << MouthMeasures::kNames[i];
+  const MouthMeasures in_image =
+      measure_mouth(geometry.image_points(combined, face::Similarity::from_pose(180, 0.2, 300, 200)), model.scheme);
+  for (std::size_t i = 0; i < MouthMeasures::kCount; ++i)
+    EXPECT_NEAR(in_model[i], in_image[i], 1e-9) << MouthMeasures::kNames[i];
   EXPECT_GT(in_model.width, 0.3);
   EXPECT_LT(in_model.width, 1.5);
 }
@@ -92,7 +101,8 @@ TEST_F(MouthCalibrationFile, PercentilesInOrderAndSavedExactly) {
   const MouthCalibration back = MouthCalibration::load(temp("face.mouth.json"));
   for (std::size_t i = 0; i < MouthMeasures::kCount; ++i) EXPECT_EQ(back.ranges[i].p50, c.ranges[i].p50);
   EXPECT_EQ(back.frames, c.frames);
-  lipmotion::testing::write_file(temp("bad.mouth.json"), "{\"format\": \"lipmotion-mouth-calibration\", \"version\": 1}");
+  lipmotion::testing::write_file(temp("bad.mouth.json"),
+                                 "{\"format\": \"lipmotion-mouth-calibration\", \"version\": 1}");
   EXPECT_THROW(MouthCalibration::load(temp("bad.mouth.json")), Error);
   lipmotion::testing::write_file(temp("other.mouth.json"), "[1, 2");
   EXPECT_THROW(MouthCalibration::load(temp("other.mouth.json")), Error);
@@ -120,7 +130,8 @@ TEST(MouthMapping, WideOpenVowelIsJawOpenAndShapeD) {
   ASSERT_GE(vowels.size(), 10u);
   std::vector<double> jaw;
   std::size_t shape_d = 0;
-  for (const MouthFrame& frame : vowels) jaw.push_back(blendshape_weights(frame, calibration())[blendshape_index("JawOpen")]);
+  for (const MouthFrame& frame : vowels)
+    jaw.push_back(blendshape_weights(frame, calibration())[blendshape_index("JawOpen")]);
   const std::vector<MouthShape> shapes = choose_shapes(vowels, calibration(), ShapeSet::parse("GHX"));
   for (const MouthShape s : shapes) shape_d += s == MouthShape::D;
   std::sort(jaw.begin(), jaw.end());

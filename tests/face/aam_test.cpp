@@ -152,9 +152,12 @@ TEST_F(AamTest, OneGaussNewtonStepUndoesASmallDisplacement) {
   for (int j = 0; j < 4 + 3; ++j) {
     Similarity start = m.mean_frame_pose;
     Eigen::VectorXd params = zero;
-    if (j < 2) start = motions[j].then(start);
-    else if (j < 4) start = start.then({1, 0, j == 2 ? 1.5 : 0.0, j == 3 ? 1.5 : 0.0});
-    else params(j - 4) = 1.2 * std::sqrt(m.shape_variances(j - 4));
+    if (j < 2)
+      start = motions[j].then(start);
+    else if (j < 4)
+      start = start.then({1, 0, j == 2 ? 1.5 : 0.0, j == 3 ? 1.5 : 0.0});
+    else
+      params(j - 4) = 1.2 * std::sqrt(m.shape_variances(j - 4));
     const double before = (m.image_points(params, start) - truth).rowwise().norm().mean();
     const AamFit fit = fitter.fit(image.view(), params, start);
     const double after = (m.image_points(fit.shape_params, fit.pose) - truth).rowwise().norm().mean();

@@ -115,8 +115,10 @@ TEST(Triangulation, RandomPointsHaveEmptyCircumcircles) {
     area += signed_double_area(a, b, c) / 2;
     // Circumcentre and radius.
     const double d = 2 * (a.x() * (b.y() - c.y()) + b.x() * (c.y() - a.y()) + c.x() * (a.y() - b.y()));
-    const Eigen::Vector2d centre((a.squaredNorm() * (b.y() - c.y()) + b.squaredNorm() * (c.y() - a.y()) + c.squaredNorm() * (a.y() - b.y())) / d,
-                                 (a.squaredNorm() * (c.x() - b.x()) + b.squaredNorm() * (a.x() - c.x()) + c.squaredNorm() * (b.x() - a.x())) / d);
+    const Eigen::Vector2d centre(
+        (a.squaredNorm() * (b.y() - c.y()) + b.squaredNorm() * (c.y() - a.y()) + c.squaredNorm() * (a.y() - b.y())) / d,
+        (a.squaredNorm() * (c.x() - b.x()) + b.squaredNorm() * (a.x() - c.x()) + c.squaredNorm() * (b.x() - a.x())) /
+            d);
     const double radius = (a - centre).norm();
     for (int i = 0; i < p.rows(); ++i) {
       if (i == t[0] || i == t[1] || i == t[2]) continue;

@@ -67,7 +67,8 @@ TEST_F(HeadMotionTest, SaveLoadRoundTripAndBadFiles) {
   const HeadMotionModel back = HeadMotionModel::load(temp("head_motion.json"));
   EXPECT_EQ(back.fps, model.fps);
   EXPECT_EQ(back.frames, model.frames);
-  for (int c = 0; c < HeadMotionModel::kComponents; ++c) EXPECT_NEAR(back.components[c].a1, model.components[c].a1, 1e-12);
+  for (int c = 0; c < HeadMotionModel::kComponents; ++c)
+    EXPECT_NEAR(back.components[c].a1, model.components[c].a1, 1e-12);
 
   const auto message_of = [&](const std::string& content) {
     std::ofstream(temp("bad.json")) << content;

@@ -51,7 +51,8 @@ TEST_F(LandmarksTest, PaperSchemeSelectsContractIndices) {
   for (int i = 0; i < 68; ++i) ibug.row(i) << i, 1000 + i;
   const Points paper = select_scheme_points(ibug, PointScheme::paper23);
   ASSERT_EQ(paper.rows(), 23);
-  const std::vector<int> expected = {36, 39, 42, 45, 48, 50, 51, 52, 54, 56, 57, 58, 62, 66, 4, 5, 6, 7, 8, 9, 10, 11, 12};
+  const std::vector<int> expected = {36, 39, 42, 45, 48, 50, 51, 52, 54, 56, 57, 58,
+                                     62, 66, 4,  5,  6,  7,  8,  9,  10, 11, 12};
   for (int i = 0; i < 23; ++i) EXPECT_EQ(paper(i, 0), expected[i]);
   EXPECT_EQ(select_scheme_points(paper, PointScheme::paper23), paper);
   EXPECT_THROW(select_scheme_points(paper, PointScheme::ibug68), Error);

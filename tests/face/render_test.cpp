@@ -72,7 +72,8 @@ Seam backdrop_inside_outline(const FaceRenderer& renderer, const RgbImage& image
   const auto towards_backdrop = [&](const std::uint8_t* p) {
     return (chroma(p) - face).dot(axis) > kTowardsBackdrop * axis.squaredNorm();
   };
-  for (const auto& [drawn, under] : inside) seam.backdrop += towards_backdrop(drawn) && !towards_backdrop(under) ? 1 : 0;
+  for (const auto& [drawn, under] : inside)
+    seam.backdrop += towards_backdrop(drawn) && !towards_backdrop(under) ? 1 : 0;
   return seam;
 }
 
@@ -125,8 +126,10 @@ TEST(Render, InsideTheOutlineNothingIsCopiedFromTheTargetAndOutsideItFades) {
         ++inside;
         const std::uint8_t* g = green.at(x, y);
         const std::uint8_t* p = magenta.at(x, y);
-        EXPECT_FALSE(g[0] == 0 && g[1] == 255 && g[2] == 0) << "(" << x << ", " << y << ") inside the outline shows the target";
-        EXPECT_FALSE(p[0] == 255 && p[1] == 0 && p[2] == 255) << "(" << x << ", " << y << ") inside the outline shows the target";
+        EXPECT_FALSE(g[0] == 0 && g[1] == 255 && g[2] == 0)
+            << "(" << x << ", " << y << ") inside the outline shows the target";
+        EXPECT_FALSE(p[0] == 255 && p[1] == 0 && p[2] == 255)
+            << "(" << x << ", " << y << ") inside the outline shows the target";
       } else if (differs) {
         ++band;  // outside, mixing the face into the target: the feathered band
       } else if (std::equal(green.at(x, y), green.at(x, y) + 3, std::array<std::uint8_t, 3>{0, 255, 0}.begin())) {

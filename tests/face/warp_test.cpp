@@ -1,8 +1,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/LU>
 #include <gtest/gtest.h>
+#include <Eigen/LU>
 
 #include "core/error.hpp"
 #include "face/triangulation.hpp"
@@ -18,7 +18,9 @@ PiecewiseAffineWarp rectangle_warp() {
   return PiecewiseAffineWarp(reference, delaunay_triangulation(reference));
 }
 
-Eigen::Vector2d affine(const Eigen::Vector2d& p) { return {1.3 * p.x() + 0.2 * p.y() + 5, -0.1 * p.x() + 1.1 * p.y() + 10}; }
+Eigen::Vector2d affine(const Eigen::Vector2d& p) {
+  return {1.3 * p.x() + 0.2 * p.y() + 5, -0.1 * p.x() + 1.1 * p.y() + 10};
+}
 
 Points placed(const Points& reference) {
   Points out(reference.rows(), 2);

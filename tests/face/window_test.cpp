@@ -82,7 +82,8 @@ TEST(FaceWindow, ScalesDownOnlyFacesWellAboveTheModelsSize) {
   const Eigen::Vector2d centre = window.to_image().apply(Eigen::Vector2d(10, 12));
   const int bx = int(centre.x() - 0.5), by = int(centre.y() - 0.5);
   for (int c = 0; c < 3; ++c) {
-    const int mean = (big.at(bx, by)[c] + big.at(bx + 1, by)[c] + big.at(bx, by + 1)[c] + big.at(bx + 1, by + 1)[c] + 2) / 4;
+    const int mean =
+        (big.at(bx, by)[c] + big.at(bx + 1, by)[c] + big.at(bx, by + 1)[c] + big.at(bx + 1, by + 1)[c] + 2) / 4;
     EXPECT_EQ(window.view().at(10, 12)[c], mean);
   }
 }
@@ -106,7 +107,8 @@ TEST(FaceWindow, FitOfADoubledFaceMatchesTheFaceAtTheModelsSize) {
   AamFit fit = fitter.fit(window.view(), params, start);
   const Points found = m.image_points(fit.shape_params, fit.pose.then(window.to_image()));
   const double eye = (big_points.row(0) - big_points.row(3)).norm();
-  EXPECT_LT((found - big_points).rowwise().norm().mean() / eye, 0.01) << "mean point error, fraction of the eye distance";
+  EXPECT_LT((found - big_points).rowwise().norm().mean() / eye, 0.01)
+      << "mean point error, fraction of the eye distance";
   EXPECT_LT(fit.residual, 0.1);
 }
 
@@ -140,8 +142,8 @@ class FaceTrackerFaceless : public TempDirTest {};
 
 TEST_F(FaceTrackerFaceless, AVideoWithoutAFaceIsAllLostNotAnError) {
   const fs::path grey = temp("grey.mp4");
-  const std::string command = "ffmpeg -nostdin -v error -f lavfi -i color=c=gray:s=640x360:d=1:r=25 -pix_fmt yuv420p -y " +
-                              grey.string();
+  const std::string command =
+      "ffmpeg -nostdin -v error -f lavfi -i color=c=gray:s=640x360:d=1:r=25 -pix_fmt yuv420p -y " + grey.string();
   if (std::system(command.c_str()) != 0) GTEST_SKIP() << "the ffmpeg CLI is not available";
   FaceTracker tracker(model(), TrackOptions{});
   const FaceTrack track = tracker.track(grey);

@@ -25,7 +25,8 @@ std::string decode_error(const std::filesystem::path& path) {
 
 std::vector<std::int16_t> ramp(int count, int step) {
   std::vector<std::int16_t> samples(static_cast<std::size_t>(count));
-  for (int i = 0; i < count; ++i) samples[static_cast<std::size_t>(i)] = static_cast<std::int16_t>((i * step) % 30000 - 15000);
+  for (int i = 0; i < count; ++i)
+    samples[static_cast<std::size_t>(i)] = static_cast<std::int16_t>((i * step) % 30000 - 15000);
   return samples;
 }
 
@@ -70,14 +71,15 @@ TEST_F(AudioDecoderTest, StereoIsDownmixedToTheMeanOfItsChannels) {
 
 TEST_F(AudioDecoderTest, ResamplesAToneKeepingItsFrequencyAndLevel) {
   // 441 Hz at half scale, 44.1 kHz stereo, 1 s: at 16 kHz, 16000 samples of the same tone.
-  ASSERT_TRUE(run_ffmpeg("-f lavfi -i \"sine=frequency=441:sample_rate=44100:duration=1\" -af \"volume=0.5,pan=stereo|c0=c0|c1=c0\" " +
-                         temp("tone.wav").string()));
+  ASSERT_TRUE(run_ffmpeg(
+      "-f lavfi -i \"sine=frequency=441:sample_rate=44100:duration=1\" -af \"volume=0.5,pan=stereo|c0=c0|c1=c0\" " +
+      temp("tone.wav").string()));
   const AudioClip clip = decode_audio(temp("tone.wav"));
   EXPECT_EQ(clip.source_sample_rate, 44100);
   EXPECT_NEAR(static_cast<double>(clip.size()), 16000.0, 2.0);
   // ffmpeg's sine source has amplitude 1/8 of full scale; volume=0.5 halves it.
-  const double rms = std::sqrt(std::inner_product(clip.samples.begin(), clip.samples.end(), clip.samples.begin(), 0.0) /
-                               clip.size());
+  const double rms =
+      std::sqrt(std::inner_product(clip.samples.begin(), clip.samples.end(), clip.samples.begin(), 0.0) / clip.size());
   EXPECT_NEAR(rms, 32768.0 / 16 / std::sqrt(2.0), 30.0);
   int crossings = 0;
   for (std::size_t i = 1; i < clip.size(); ++i) crossings += (clip.samples[i - 1] < 0) != (clip.samples[i] < 0);
@@ -120,9 +122,7 @@ TEST_F(AudioDecoderTest, VideoWithoutSound) {
   EXPECT_THAT(decode_error(temp("silent.mpg")), HasSubstr("no audio stream"));
 }
 
-TEST_F(AudioDecoderTest, RejectsANonPositiveRate) {
-  EXPECT_THROW(decode_audio(sample_video("bbie9s"), 0), UsageError);
-}
+TEST_F(AudioDecoderTest, RejectsANonPositiveRate) { EXPECT_THROW(decode_audio(sample_video("bbie9s"), 0), UsageError); }
 
 }  // namespace
 }  // namespace lipmotion

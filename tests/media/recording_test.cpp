@@ -129,8 +129,12 @@ void PrintTo(const VideoFormat& format, std::ostream* out) { *out << format.name
 
 const VideoFormat kVideoFormats[] = {
     {"h264_720p_30", "720p.mp4", "-vf scale=1280:720 -r 30 -c:v libx264 -preset ultrafast", {30, 1}, 1280, 720},
-    {"h264_1080p_ntsc", "1080p.mp4", "-vf scale=1920:1080 -r 30000/1001 -c:v libx264 -preset ultrafast",
-     {30000, 1001}, 1920, 1080},
+    {"h264_1080p_ntsc",
+     "1080p.mp4",
+     "-vf scale=1920:1080 -r 30000/1001 -c:v libx264 -preset ultrafast",
+     {30000, 1001},
+     1920,
+     1080},
     {"h264_portrait", "portrait.mp4", "-vf scale=720:1280 -r 30 -c:v libx264 -preset ultrafast", {30, 1}, 720, 1280},
     {"vp9_webm", "clip.webm", "-c:v libvpx-vp9 -deadline realtime -cpu-used 8 -b:v 300k", {25, 1}, 360, 288},
 };
@@ -188,8 +192,8 @@ TEST_P(RotationTest, FramesComeOutAsFFmpegDisplaysThem) {
   ASSERT_TRUE(transcode(sample_video("bbie9s"), "-an -frames:v 3 -vf crop=216:288,transpose=cclock -c:v libx264 -qp 0",
                         temp("stored.mp4")));
   const int degrees = GetParam();
-  ASSERT_TRUE(transcode(temp("stored.mp4"), "-c copy -metadata:s:v:0 rotate=" + std::to_string(degrees),
-                        temp("tagged.mp4")));
+  ASSERT_TRUE(
+      transcode(temp("stored.mp4"), "-c copy -metadata:s:v:0 rotate=" + std::to_string(degrees), temp("tagged.mp4")));
   const std::string shown = testing::ffmpeg_first_frame(temp("tagged.mp4"), temp("shown.rgb"));
   ASSERT_FALSE(shown.empty());
 

@@ -86,14 +86,15 @@ TEST_F(VideoDecoderTest, AudioOnlyFileHasNoVideoStream) {
 }
 
 TEST_F(VideoDecoderTest, TruncatedMpgIsReportedNotConcealed) {
-  testing::write_prefix(sample_video("bbie9s"), temp("half.mpg"), std::filesystem::file_size(sample_video("bbie9s")) / 2);
+  testing::write_prefix(sample_video("bbie9s"), temp("half.mpg"),
+                        std::filesystem::file_size(sample_video("bbie9s")) / 2);
   EXPECT_THAT(read_error(temp("half.mpg")), HasSubstr("truncated video"));
 }
 
 TEST_F(VideoDecoderTest, StreamWithoutFrames) {
   // A container whose video stream has no packets: FFmpeg cannot even tell its size.
-  ASSERT_TRUE(run_ffmpeg("-f lavfi -i \"color=c=red:size=32x32:rate=25\" -frames:v 0 -c:v mpeg4 " +
-                         temp("none.mp4").string()));
+  ASSERT_TRUE(
+      run_ffmpeg("-f lavfi -i \"color=c=red:size=32x32:rate=25\" -frames:v 0 -c:v mpeg4 " + temp("none.mp4").string()));
   EXPECT_THAT(read_error(temp("none.mp4")), HasSubstr("no video"));
 }
 

@@ -44,7 +44,8 @@ TEST(Articulation, DistanceIsAMetricOnThePhones) {
       const Articulation& y = articulation(static_cast<PhoneId>(b));
       EXPECT_EQ(articulatory_distance(x, y), articulatory_distance(y, x));
       if (a == b) continue;
-      EXPECT_GT(articulatory_distance(x, y), 0.0) << phone_name(static_cast<PhoneId>(a)) << phone_name(static_cast<PhoneId>(b));
+      EXPECT_GT(articulatory_distance(x, y), 0.0)
+          << phone_name(static_cast<PhoneId>(a)) << phone_name(static_cast<PhoneId>(b));
     }
   }
   std::array<bool, kPhoneCount> none{};
@@ -58,8 +59,10 @@ TEST(Articulation, DiphthongsAndVocalicPhones) {
   EXPECT_EQ(phone_name(oy->second), "IY");
   EXPECT_FALSE(diphthong_parts(parse_phone("AA")).has_value());
   EXPECT_EQ(phone_name(kAspirate), "HH");
-  for (const char* vocalic : {"AA", "IY", "ER", "OY", "W", "Y"}) EXPECT_TRUE(is_vocalic(parse_phone(vocalic))) << vocalic;
-  for (const char* other : {"HH", "L", "R", "M", "S", "SIL", "BR"}) EXPECT_FALSE(is_vocalic(parse_phone(other))) << other;
+  for (const char* vocalic : {"AA", "IY", "ER", "OY", "W", "Y"})
+    EXPECT_TRUE(is_vocalic(parse_phone(vocalic))) << vocalic;
+  for (const char* other : {"HH", "L", "R", "M", "S", "SIL", "BR"})
+    EXPECT_FALSE(is_vocalic(parse_phone(other))) << other;
   EXPECT_FALSE(is_vocalic(kNoPhone));
 }
 
@@ -103,8 +106,8 @@ TEST(IpaArticulation, NearestPhonesOfASequence) {
   const Articulation schwa = vowel(Height::mid, Backness::central, false);
   const Articulation k = consonant(Place::velar, Manner::stop, false);
   const auto all = all_phones();
-  EXPECT_EQ(names(nearest_phones(std::vector{a, i}, all)), (std::vector<std::string>{"AY"}));  // one movement
-  EXPECT_EQ(names(nearest_phones(std::vector{schwa}, all)), (std::vector<std::string>{"AH"}));  // not AY's mean
+  EXPECT_EQ(names(nearest_phones(std::vector{a, i}, all)), (std::vector<std::string>{"AY"}));          // one movement
+  EXPECT_EQ(names(nearest_phones(std::vector{schwa}, all)), (std::vector<std::string>{"AH"}));         // not AY's mean
   EXPECT_EQ(names(nearest_phones(std::vector{k, a, a}, all)), (std::vector<std::string>{"K", "AA"}));  // repeats merge
   EXPECT_TRUE(nearest_phones({}, all).empty());
   // The speaker's phones only: without AY the two vowels are two phones; without UH, o is AO.

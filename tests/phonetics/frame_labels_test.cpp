@@ -20,7 +20,7 @@ TEST(FrameCount, CountsFramesStartingBeforeTheEnd) {
   EXPECT_EQ(frame_count_for(2.98, {25, 1}), 75u);
   EXPECT_EQ(frame_count_for(3.0, {25, 1}), 75u);  // frame 75 would start exactly at the end
   EXPECT_EQ(frame_count_for(3.0001, {25, 1}), 76u);
-  EXPECT_EQ(frame_count_for(1.0, {30000, 1001}), 30u);    // 29.97 frames start within a second
+  EXPECT_EQ(frame_count_for(1.0, {30000, 1001}), 30u);        // 29.97 frames start within a second
   EXPECT_EQ(frame_count_for(1001.0, {30000, 1001}), 30000u);  // exactly, despite rounding
   EXPECT_EQ(frame_count_for(0.0, {25, 1}), 0u);
   EXPECT_EQ(frame_count_for(0.1, {100, 1}), 10u);

@@ -98,7 +98,8 @@ TEST_F(LabelIoTest, TextGridRoundTripKeepsWordsAndPhones) {
 TEST_F(LabelIoTest, HtkLabRoundTripKeepsThePhones) {
   const Alignment a = sample_alignment();
   write_alignment(temp("a.lab"), a);
-  EXPECT_THAT(read_file(temp("a.lab")), ::testing::StartsWith("0 3000000 SIL\n3000000 3500000 B\n3500000 4211000 IH\n"));
+  EXPECT_THAT(read_file(temp("a.lab")),
+              ::testing::StartsWith("0 3000000 SIL\n3000000 3500000 B\n3500000 4211000 IH\n"));
   const Alignment b = read_alignment(temp("a.lab"));
   expect_same_phones(b.phones, a.phones);
   EXPECT_TRUE(b.words.empty());
@@ -106,12 +107,13 @@ TEST_F(LabelIoTest, HtkLabRoundTripKeepsThePhones) {
 }
 
 TEST_F(LabelIoTest, HtkLabWordLabelsAsHViteWritesThem) {
-  const Alignment a = read_alignment(write("w.lab",
-                                           "0 3000000 sil -50.5 sil -50.5\n"
-                                           "3000000 3500000 b -10 bin -30\n3500000 4000000 ih -10\n4000000 5000000 n -10\n"
-                                           "5000000 5200000 sp -1\n"
-                                           "5200000 5500000 b blue\n5500000 6000000 l\n6000000 8000000 uw\n"
-                                           "8000000 15000000 sil -3 sil\n"));
+  const Alignment a =
+      read_alignment(write("w.lab",
+                           "0 3000000 sil -50.5 sil -50.5\n"
+                           "3000000 3500000 b -10 bin -30\n3500000 4000000 ih -10\n4000000 5000000 n -10\n"
+                           "5000000 5200000 sp -1\n"
+                           "5200000 5500000 b blue\n5500000 6000000 l\n6000000 8000000 uw\n"
+                           "8000000 15000000 sil -3 sil\n"));
   ASSERT_EQ(a.words.size(), 2u);
   EXPECT_EQ(a.words[0].word, "bin");
   EXPECT_EQ(a.words[0].start, 0.3);
@@ -168,7 +170,8 @@ TEST_F(LabelIoTest, ReadsEveryGridAlignFileOfTheSharedCorpus) {
 }
 
 TEST_F(LabelIoTest, GridAlignUnitsAreOneTwentyFiveThousandthSeconds) {
-  const Alignment a = read_alignment(write("x.align", "0 15500 sil\n15500 21500 bin\n21500 22000 sp\n22000 74500 sil\n"));
+  const Alignment a =
+      read_alignment(write("x.align", "0 15500 sil\n15500 21500 bin\n21500 22000 sp\n22000 74500 sil\n"));
   ASSERT_EQ(a.words.size(), 1u);
   EXPECT_EQ(a.words[0].start, 0.62);
   EXPECT_EQ(a.words[0].end, 0.86);
@@ -177,10 +180,11 @@ TEST_F(LabelIoTest, GridAlignUnitsAreOneTwentyFiveThousandthSeconds) {
 }
 
 TEST_F(LabelIoTest, ReadsTheShortTextGridFormWithEmptyPhonesAsSilence) {
-  const fs::path file = write("s.TextGrid",
-                              "File type = \"ooTextFile short\"\n\"TextGrid\"\n\n0\n1\n<exists>\n2\n"
-                              "\"IntervalTier\"\n\"phones\"\n0\n1\n3\n0\n0.25\n\"\"\n0.25\n0.5\n\"b\"\n0.5\n1\n\"ih1\"\n"
-                              "\"IntervalTier\"\n\"words\"\n0\n1\n2\n0\n0.25\n\"sil\"\n0.25\n1\n\"Bi\"\"n\"\n");
+  const fs::path file =
+      write("s.TextGrid",
+            "File type = \"ooTextFile short\"\n\"TextGrid\"\n\n0\n1\n<exists>\n2\n"
+            "\"IntervalTier\"\n\"phones\"\n0\n1\n3\n0\n0.25\n\"\"\n0.25\n0.5\n\"b\"\n0.5\n1\n\"ih1\"\n"
+            "\"IntervalTier\"\n\"words\"\n0\n1\n2\n0\n0.25\n\"sil\"\n0.25\n1\n\"Bi\"\"n\"\n");
   const Alignment a = read_alignment(file);
   expect_same_phones(a.phones, {{SIL, 0.0, 0.25}, {B, 0.25, 0.5}, {IH, 0.5, 1.0}});
   ASSERT_EQ(a.words.size(), 1u);
@@ -232,7 +236,8 @@ TEST_F(LabelIoTest, StrictErrorsForGridAlign) {
 }
 
 TEST_F(LabelIoTest, StrictErrorsForJson) {
-  expect_error("a.json", "{\"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}],\n \"words\": [", "line 2: not valid JSON");
+  expect_error("a.json", "{\"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}],\n \"words\": [",
+               "line 2: not valid JSON");
   expect_error("a.json", "0 100 SIL\n", "not valid JSON");
   expect_error("a.json", "[1, 2]", "expected a JSON object");
   expect_error("a.json", "{\"words\": []}", "missing \"phones\"");
@@ -246,12 +251,15 @@ TEST_F(LabelIoTest, StrictErrorsForJson) {
                "phones[1]: interval starts at 0.5");
   expect_error("a.json",
                "{\"words\": [{\"word\": \"b\", \"start\": 0, \"end\": 0.5, \"phones\": "
-               "[{\"phone\": \"B\", \"start\": 0.4, \"end\": 0.7}]}], \"phones\": [{\"phone\": \"B\", \"start\": 0, \"end\": 1}]}",
+               "[{\"phone\": \"B\", \"start\": 0.4, \"end\": 0.7}]}], \"phones\": [{\"phone\": \"B\", \"start\": 0, "
+               "\"end\": 1}]}",
                "words[0].phones[0]: phone lies outside its word");
-  expect_error("a.json", "{\"duration\": 0.5, \"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}]}",
+  expect_error("a.json",
+               "{\"duration\": 0.5, \"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}]}",
                "duration 0.5 is shorter");
   expect_error("a.json", "{\"words\": [], \"phones\": []}", "no intervals");
-  expect_error("a.json", "{\"duration\": 1e300, \"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}]}",
+  expect_error("a.json",
+               "{\"duration\": 1e300, \"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}]}",
                "duration 1e+300 s is beyond any recording");
   expect_error("a.json", "{\"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1e12}]}",
                "phones[0]: time 1000000000000 s is beyond any recording");

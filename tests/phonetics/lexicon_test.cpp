@@ -84,7 +84,8 @@ TEST_F(LexiconFileTest, BadFilesNameFileAndLine) {
 
 TEST(NormalizeWords, LowerCasesStripsPunctuationAndSplitsOnBlanksAndHyphens) {
   EXPECT_THAT(normalize_words("  Bin BLUE, at f-two now!  "), ElementsAre("bin", "blue", "at", "f", "two", "now"));
-  EXPECT_THAT(normalize_words("Don't say \"'quoted'\" o\xE2\x80\x99" "clock"),
+  EXPECT_THAT(normalize_words("Don't say \"'quoted'\" o\xE2\x80\x99"
+                              "clock"),
               ElementsAre("don't", "say", "quoted", "o'clock"));
   EXPECT_THAT(normalize_words("(hello)... world?!"), ElementsAre("hello", "world"));
   EXPECT_THAT(normalize_words(" \t-- ... "), ::testing::IsEmpty());
@@ -93,8 +94,7 @@ TEST(NormalizeWords, LowerCasesStripsPunctuationAndSplitsOnBlanksAndHyphens) {
 TEST(NormalizeWords, SpellsOutNumbers) {
   EXPECT_THAT(normalize_words("2"), ElementsAre("two"));
   EXPECT_THAT(normalize_words("42"), ElementsAre("forty", "two"));
-  EXPECT_THAT(normalize_words("0 10 13 20 99"),
-              ElementsAre("zero", "ten", "thirteen", "twenty", "ninety", "nine"));
+  EXPECT_THAT(normalize_words("0 10 13 20 99"), ElementsAre("zero", "ten", "thirteen", "twenty", "ninety", "nine"));
   EXPECT_THAT(normalize_words("105"), ElementsAre("one", "hundred", "five"));
   EXPECT_THAT(normalize_words("1,500"), ElementsAre("one", "thousand", "five", "hundred"));
   EXPECT_THAT(normalize_words("2000000"), ElementsAre("two", "million"));

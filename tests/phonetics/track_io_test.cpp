@@ -26,7 +26,8 @@ Track random_track(std::size_t frames, Eigen::Index dim, FrameRate fps, unsigned
   track.features.resize(static_cast<Eigen::Index>(frames), dim);
   for (std::size_t i = 0; i < frames; ++i) {
     track.phones.push_back(i % 5 == 4 ? kNoPhone : static_cast<PhoneId>(rng() % kPhoneCount));
-    for (Eigen::Index k = 0; k < dim; ++k) track.features(static_cast<Eigen::Index>(i), k) = normal(rng) * std::pow(10.0, k % 7 - 3);
+    for (Eigen::Index k = 0; k < dim; ++k)
+      track.features(static_cast<Eigen::Index>(i), k) = normal(rng) * std::pow(10.0, k % 7 - 3);
   }
   return track;
 }
@@ -91,7 +92,8 @@ TEST_F(TrackIoTest, StreamingWriterWritesTheSameAsWriteTrack) {
   write_track(temp("a.track.csv"), a);
   std::ostringstream out;
   TrackWriter writer(out, a.fps, a.dim(), a.metadata);
-  for (std::size_t i = 0; i < a.frames(); ++i) writer.write(i, a.phones[i], a.features.row(static_cast<Eigen::Index>(i)).data());
+  for (std::size_t i = 0; i < a.frames(); ++i)
+    writer.write(i, a.phones[i], a.features.row(static_cast<Eigen::Index>(i)).data());
   EXPECT_EQ(writer.frames_written(), 20u);
   EXPECT_EQ(out.str(), read_file(temp("a.track.csv")));
 }
@@ -127,7 +129,8 @@ TEST_F(TrackIoTest, FrameRateFromTheFileOrTheCaller) {
 }
 
 TEST_F(TrackIoTest, AcceptsThreeDecimalTimesAndCrLf) {
-  const Track track = read_track(write("# fps=30000/1001\r\nframe,t,phone,y0\r\n0,0.000,SIL,1\r\n1,0.033,sil,2\r\n2,0.067,aa1,3\r\n"));
+  const Track track =
+      read_track(write("# fps=30000/1001\r\nframe,t,phone,y0\r\n0,0.000,SIL,1\r\n1,0.033,sil,2\r\n2,0.067,aa1,3\r\n"));
   EXPECT_EQ(track.frames(), 3u);
   EXPECT_EQ(track.phones[2], parse_phone("AA"));
   EXPECT_EQ(track.features(2, 0), 3.0);

@@ -11,10 +11,10 @@
 #include <csignal>
 #include <memory>
 #include <optional>
-#include <thread>
 #include <random>
 #include <regex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gmock/gmock.h>
@@ -29,10 +29,10 @@ namespace lipmotion::testing {
 namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
-using ::testing::HasSubstr;
-using ::testing::StartsWith;
 using serve::CloseCode;
 using serve::Opcode;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
 
 // A client connection with a receive timeout.
 class Client {
@@ -53,7 +53,8 @@ class Client {
   }
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
-  Client(Client&& other) noexcept : fd_(std::exchange(other.fd_, -1)), port_(other.port_), pending_(std::move(other.pending_)) {}
+  Client(Client&& other) noexcept
+      : fd_(std::exchange(other.fd_, -1)), port_(other.port_), pending_(std::move(other.pending_)) {}
   ~Client() {
     if (fd_ >= 0) close(fd_);
   }
@@ -78,8 +79,9 @@ class Client {
     if (end == std::string::npos) return std::exchange(pending_, {});
     std::smatch length;
     const std::string head = pending_.substr(0, end);
-    const std::size_t body =
-        std::regex_search(head, length, std::regex("Content-Length: ([0-9]+)", std::regex::icase)) ? std::stoul(length[1]) : 0;
+    const std::size_t body = std::regex_search(head, length, std::regex("Content-Length: ([0-9]+)", std::regex::icase))
+                                 ? std::stoul(length[1])
+                                 : 0;
     fill(end + 4 + body);
     std::string reply = pending_.substr(0, std::min(pending_.size(), end + 4 + body));
     pending_.erase(0, reply.size());
@@ -92,9 +94,11 @@ class Client {
   // The opening handshake of a WebSocket; the response's head.
   std::string handshake(std::optional<std::string> origin = std::nullopt, const std::string& version = "13") {
     const std::string host = "127.0.0.1:" + std::to_string(port_);
-    std::string request = "GET /live HTTP/1.1\r\nHost: " + host +
-                          "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
-                          "Sec-WebSocket-Version: " + version + "\r\n";
+    std::string request =
+        "GET /live HTTP/1.1\r\nHost: " + host +
+        "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+        "Sec-WebSocket-Version: " +
+        version + "\r\n";
     request += "Origin: " + origin.value_or("http://" + host) + "\r\n\r\n";
     send(request);
     return read_http();
@@ -146,7 +150,8 @@ class Client {
       frame += static_cast<char>(payload.size() & 0xff);
     } else {
       frame += static_cast<char>(0x80 | 127);
-      for (int shift = 56; shift >= 0; shift -= 8) frame += static_cast<char>((std::uint64_t(payload.size()) >> shift) & 0xff);
+      for (int shift = 56; shift >= 0; shift -= 8)
+        frame += static_cast<char>((std::uint64_t(payload.size()) >> shift) & 0xff);
     }
     const char mask[4] = {0x0f, 0x1e, 0x2d, 0x3c};
     frame.append(mask, 4);
@@ -170,7 +175,9 @@ class Client {
 };
 
 std::uint16_t close_code(const serve::WebSocketMessage& close) {
-  return close.payload.size() < 2 ? 0 : static_cast<std::uint16_t>((std::uint8_t(close.payload[0]) << 8) | std::uint8_t(close.payload[1]));
+  return close.payload.size() < 2
+             ? 0
+             : static_cast<std::uint16_t>((std::uint8_t(close.payload[0]) << 8) | std::uint8_t(close.payload[1]));
 }
 
 class ServeServer : public TempDirTest {
@@ -214,20 +221,23 @@ TEST_F(ServeServer, ServesThePageAndTheFacePackAndNothingElse) {
   EXPECT_THAT(page, HasSubstr("Content-Security-Policy: default-src 'self'"));
   EXPECT_THAT(client.get("/app.js"), HasSubstr("text/javascript"));
   EXPECT_THAT(client.get("/face.pack"), HasSubstr("LMFACE01"));
-  for (const std::string path : {"/etc/passwd", "/../README.md", "/%2e%2e/%2e%2e/etc/passwd", "/result/../../etc/passwd",
-                                  "/result/0123456789abcdef/face.mp4", "/models/grid_s1/face.aam", "/app.js/"})
+  for (const std::string path :
+       {"/etc/passwd", "/../README.md", "/%2e%2e/%2e%2e/etc/passwd", "/result/../../etc/passwd",
+        "/result/0123456789abcdef/face.mp4", "/models/grid_s1/face.aam", "/app.js/"})
     EXPECT_THAT(client.get(path), StartsWith("HTTP/1.1 404")) << path;
   Client post(port);
   post.send("POST / HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\n\r\n");
   EXPECT_THAT(post.read_http(), StartsWith("HTTP/1.1 405"));
   Client rebinding(port);  // another site's name for this machine
-  EXPECT_THAT(rebinding.get("/", "attacker.example:" + std::to_string(port)), AllOf(StartsWith("HTTP/1.1 403"), HasSubstr("loopback")));
+  EXPECT_THAT(rebinding.get("/", "attacker.example:" + std::to_string(port)),
+              AllOf(StartsWith("HTTP/1.1 403"), HasSubstr("loopback")));
 }
 
 TEST_F(ServeServer, TheHandshakeIsRefusedFromOtherOriginsAndOtherProtocols) {
   const int port = start_server();
   ASSERT_GT(port, 0) << file_contents(temp("serve.err"));
-  EXPECT_THAT(Client(port).handshake("http://attacker.example"), AllOf(StartsWith("HTTP/1.1 403"), HasSubstr("Origin")));
+  EXPECT_THAT(Client(port).handshake("http://attacker.example"),
+              AllOf(StartsWith("HTTP/1.1 403"), HasSubstr("Origin")));
   EXPECT_THAT(Client(port).handshake("null"), StartsWith("HTTP/1.1 403"));
   EXPECT_THAT(Client(port).handshake(std::nullopt, "8"), StartsWith("HTTP/1.1 400"));
   Client plain(port);
@@ -330,11 +340,21 @@ TEST_F(ServeServer, AHundredConnectionsOpenedAndDroppedAtRandom) {
     auto connection = std::make_unique<Client>(port);
     Client& client = *connection;
     switch (rng() % 5) {
-      case 0: break;                                                     // connect only
-      case 1: client.send("GET / HT"); break;                            // half a request line
-      case 2: client.handshake(); break;                                 // a visitor, gone at once
-      case 3: client.handshake(); client.send(std::string("\x82\xfe\x10", 3)); break;  // half a frame header
-      case 4: client.send("GET /face.pack HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n"); break;  // gone before the reply
+      case 0:
+        break;  // connect only
+      case 1:
+        client.send("GET / HT");
+        break;  // half a request line
+      case 2:
+        client.handshake();
+        break;  // a visitor, gone at once
+      case 3:
+        client.handshake();
+        client.send(std::string("\x82\xfe\x10", 3));
+        break;  // half a frame header
+      case 4:
+        client.send("GET /face.pack HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
+        break;  // gone before the reply
     }
     if (rng() % 2 == 0) open.push_back(std::move(connection));  // the rest drop now
     if (open.size() > 6 && rng() % 3 == 0) open.erase(open.begin() + static_cast<long>(rng() % open.size()));
@@ -356,7 +376,8 @@ TEST_F(ServeServer, AnUploadIsAnimatedAndOneTooLargeIsRefused) {
   ASSERT_GT(port, 0) << file_contents(temp("serve.err"));
   const std::string origin = "Origin: http://127.0.0.1:" + std::to_string(port) + "\r\n";
   Client large(port);
-  large.send("POST /upload HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\n" + origin + "Content-Length: 2000000\r\n\r\n");
+  large.send("POST /upload HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\n" + origin +
+             "Content-Length: 2000000\r\n\r\n");
   EXPECT_THAT(large.read_http(), AllOf(StartsWith("HTTP/1.1 413"), HasSubstr("larger than the 1 MiB")));
 
   const std::string recording = file_contents(sample_video("bbie9s"));
@@ -374,8 +395,8 @@ TEST_F(ServeServer, AnUploadIsAnimatedAndOneTooLargeIsRefused) {
     EXPECT_GT(file.size() - file.find("\r\n\r\n"), 100u) << name;
   }
   Client garbage(port);
-  garbage.send("POST /upload HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\n" + origin + "Content-Length: 5000\r\n\r\n" +
-               std::string(5000, 'z'));
+  garbage.send("POST /upload HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\n" + origin +
+               "Content-Length: 5000\r\n\r\n" + std::string(5000, 'z'));
   const std::string refused = garbage.read_http();
   EXPECT_THAT(refused, StartsWith("HTTP/1.1 422"));
   EXPECT_THAT(refused, HasSubstr("error"));
@@ -389,7 +410,8 @@ TEST(ServeCli, RefusesBadOptionsWithOneLine) {
   EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--lag", "0"}), "--lag", 2));
   EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--face-lag", "-1"}), "--face-lag", 2));
   EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--face-lag", "201"}), "--face-lag", 2));
-  EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--speaker", "/nonexistent/speaker", "--port", "0"}), "/nonexistent/speaker", 1));
+  EXPECT_TRUE(is_one_error_line(run_cli({"serve", "--speaker", "/nonexistent/speaker", "--port", "0"}),
+                                "/nonexistent/speaker", 1));
   const CliResult help = run_cli({"serve", "--help"});
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_THAT(help.out, HasSubstr("--max-visitors"));

@@ -66,7 +66,8 @@ Session listen_to(const std::vector<float>& samples, VisitorLimits limits) {
   Visitor visitor(shipped_models(), limits, [&](Opcode opcode, std::string_view payload) {
     if (opcode == Opcode::binary && static_cast<std::uint8_t>(payload[0]) == kFaceFrame) {
       std::uint32_t index = 0;
-      for (int b = 0; b < 4; ++b) index |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(payload[4 + b])) << (8 * b);
+      for (int b = 0; b < 4; ++b)
+        index |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(payload[4 + b])) << (8 * b);
       session.frames.push_back({index, static_cast<PhoneId>(static_cast<std::uint8_t>(payload[1])),
                                 session.stopped_at >= 0 ? session.stopped_at : audio_sent});
     } else if (opcode == Opcode::text) {
@@ -86,7 +87,8 @@ Session listen_to(const std::vector<float>& samples, VisitorLimits limits) {
   }
   session.stopped_at = audio_sent;
   EXPECT_FALSE(visitor.on_message({Opcode::text, R"({"type":"stop"})"}));
-  for (std::size_t k = 0; k < session.frames.size(); ++k) EXPECT_EQ(session.frames[k].index, static_cast<std::int64_t>(k));
+  for (std::size_t k = 0; k < session.frames.size(); ++k)
+    EXPECT_EQ(session.frames[k].index, static_cast<std::int64_t>(k));
   return session;
 }
 
@@ -121,12 +123,14 @@ TEST(ServeVisitor, LiveFramesLeaveSoonAfterTheirSound) {
   // phones' own length, and the worst by the recogniser's lag.
   ASSERT_GT(delays.size(), 120u);
   std::sort(delays.begin(), delays.end());
-  const double own = fps.frame_duration() + 0.065 + static_cast<double>(kBlock) / kPageSampleRate + limits.face_lag_frames * 0.01;
+  const double own =
+      fps.frame_duration() + 0.065 + static_cast<double>(kBlock) / kPageSampleRate + limits.face_lag_frames * 0.01;
   EXPECT_LE(delays.back(), own + fps.frame_duration() * static_cast<double>(session.face_latency) + 1e-9);
   // The motion filter holds each frame until its future taps' frames are known.
   const dynamics::MotionFilter* filter = shipped_models().dynamics->motion_filter();
   const double filter_wait = filter == nullptr ? 0.0 : fps.frame_duration() * filter->future();
-  EXPECT_LE(delays[delays.size() / 2], own + filter_wait + 0.01 + 1e-9) << "median " << delays[delays.size() / 2] << " s";
+  EXPECT_LE(delays[delays.size() / 2], own + filter_wait + 0.01 + 1e-9)
+      << "median " << delays[delays.size() / 2] << " s";
   // The best path this close behind the voice is nearly always what the decided path says.
   EXPECT_LE(revised_frames(session), session.frames.size() / 50) << "of " << session.frames.size();
 }

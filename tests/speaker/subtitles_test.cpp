@@ -9,7 +9,8 @@ namespace {
 
 TEST(Subtitles, SubRipCuesWithMarkupAndSoundDescriptionsTakenOut) {
   const std::string srt =
-      "\xEF\xBB\xBF" "1\r\n00:00:01,000 --> 00:00:03,500\r\n<i>Bin blue</i> at F\r\ntwo now.\r\n\r\n"
+      "\xEF\xBB\xBF"
+      "1\r\n00:00:01,000 --> 00:00:03,500\r\n<i>Bin blue</i> at F\r\ntwo now.\r\n\r\n"
       "2\n00:00:04,250 --> 00:00:05,000\n[music]\n\n"
       "3\n01:02:03,004 --> 01:02:04,000 X1:10\n{\\an8}Tom &amp; Jerry (laughs)\n";
   const std::vector<Cue> cues = parse_srt(srt, "a.srt");

@@ -1,20 +1,20 @@
 #include "support/test_support.hpp"
 
-#include <algorithm>
-#include <array>
-#include <cstdlib>
-#include <cstdio>
-#include <fstream>
-#include <sstream>
-#include <stdexcept>
 #include <fcntl.h>
 #include <poll.h>
-#include <random>
 #include <spawn.h>
 #include <sys/wait.h>
-#include <csignal>
-#include <chrono>
 #include <unistd.h>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
 
 extern char** environ;
 
@@ -69,7 +69,8 @@ CliResult run_program(const std::vector<std::string>& program, const std::string
   std::vector<std::string> env_storage;
   for (char** e = environ; *e != nullptr; ++e) {
     const std::string entry(*e);
-    const bool replaced = std::any_of(how.env.begin(), how.env.end(), [&](const auto& kv) { return entry.rfind(kv.first + "=", 0) == 0; });
+    const bool replaced = std::any_of(how.env.begin(), how.env.end(),
+                                      [&](const auto& kv) { return entry.rfind(kv.first + "=", 0) == 0; });
     if (!replaced) env_storage.push_back(entry);
   }
   for (const auto& [name, value] : how.env)
@@ -108,7 +109,8 @@ CliResult run_program(const std::vector<std::string>& program, const std::string
     const nfds_t n = in_pipe[1] >= 0 ? 3 : 2;
     int wait_ms = -1;
     if (how.kill_after_seconds > 0 && !killed) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) {
         kill(pid, SIGKILL);
         killed = true;
@@ -128,7 +130,8 @@ CliResult run_program(const std::vector<std::string>& program, const std::string
         --open_outputs;
       } else {
         (k == 0 ? result.out : result.err).append(buffer.data(), static_cast<std::size_t>(got));
-        if (k == 1 && !killed && !how.kill_when_err_has.empty() && result.err.find(how.kill_when_err_has) != std::string::npos) {
+        if (k == 1 && !killed && !how.kill_when_err_has.empty() &&
+            result.err.find(how.kill_when_err_has) != std::string::npos) {
           kill(pid, SIGKILL);
           killed = true;
         }
@@ -152,7 +155,8 @@ CliResult run_program(const std::vector<std::string>& program, const std::string
 
 ::testing::AssertionResult is_one_error_line(const CliResult& result, const std::string& part, int exit_code) {
   if (result.exit_code != exit_code)
-    return ::testing::AssertionFailure() << "exit " << result.exit_code << ", expected " << exit_code << ": " << result.err;
+    return ::testing::AssertionFailure() << "exit " << result.exit_code << ", expected " << exit_code << ": "
+                                         << result.err;
   if (result.err.rfind("lipmotion: error: ", 0) != 0 || std::count(result.err.begin(), result.err.end(), '\n') != 1)
     return ::testing::AssertionFailure() << "not one error line: " << result.err;
   if (result.err.find(part) == std::string::npos)
@@ -179,8 +183,7 @@ void write_wav(const fs::path& file, const std::vector<std::int16_t>& samples, i
 
 void TempDirTest::SetUp() {
   std::random_device rd;
-  dir_ = fs::temp_directory_path() /
-         ("lipmotion-test-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
+  dir_ = fs::temp_directory_path() / ("lipmotion-test-" + std::to_string(getpid()) + "-" + std::to_string(rd()));
   fs::create_directories(dir_);
 }
 

@@ -31,10 +31,10 @@ struct CliResult {
 };
 // How to run it beyond its arguments.
 struct CliOptions {
-  std::filesystem::path working_dir;                          // default: the test's own
-  std::vector<std::pair<std::string, std::string>> env;       // set (or, with an empty value, unset)
-  double kill_after_seconds = 0;                              // > 0: SIGKILL it then, if still running
-  std::string kill_when_err_has;                              // not empty: SIGKILL it once stderr holds this
+  std::filesystem::path working_dir;                     // default: the test's own
+  std::vector<std::pair<std::string, std::string>> env;  // set (or, with an empty value, unset)
+  double kill_after_seconds = 0;                         // > 0: SIGKILL it then, if still running
+  std::string kill_when_err_has;                         // not empty: SIGKILL it once stderr holds this
 };
 // Runs the built lipmotion with `args` (no shell), with stdin from `input` when given.
 CliResult run_cli(const std::vector<std::string>& args, const std::string& input = {}, const CliOptions& how = {});

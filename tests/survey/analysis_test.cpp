@@ -77,7 +77,7 @@ TEST(Analysis, ReproducesThePapersTableOneAndRanking) {
   EXPECT_EQ(a.pairs[0].b, "dpds");
   EXPECT_NEAR(a.pair("brand", "dpds").p_value / 1.9067358802971057e-11, 1.0, 1e-9);
   EXPECT_NEAR(a.pair("dpds", "real").p_value, 0.7877061896700435, 1e-12);
-  EXPECT_NEAR(a.pair("dpds", "real").p_holm, 0.7877061896700435, 1e-12);  // the largest: times 1
+  EXPECT_NEAR(a.pair("dpds", "real").p_holm, 0.7877061896700435, 1e-12);           // the largest: times 1
   EXPECT_NEAR(a.pair("brand", "slds").p_holm, 2.0 * 6.57466324582856e-05, 1e-12);  // largest but one
 
   // DPDS chosen 54 + 29 + 60 = 143 times in 198 appearances, reality 55 + 26 + 58 = 139,

@@ -71,7 +71,8 @@ class Socket {
   std::string read_until_closed() {
     std::string reply;
     char buffer[4096];
-    for (ssize_t got; (got = recv(fd_, buffer, sizeof buffer, 0)) > 0;) reply.append(buffer, static_cast<std::size_t>(got));
+    for (ssize_t got; (got = recv(fd_, buffer, sizeof buffer, 0)) > 0;)
+      reply.append(buffer, static_cast<std::size_t>(got));
     return reply;
   }
   // One response with a Content-Length body (what the server sends), leaving the connection open.
@@ -84,7 +85,9 @@ class Socket {
         std::smatch length;
         const std::string head = reply.substr(0, end);
         const std::size_t body =
-            std::regex_search(head, length, std::regex("Content-Length: ([0-9]+)", std::regex::icase)) ? std::stoul(length[1]) : 0;
+            std::regex_search(head, length, std::regex("Content-Length: ([0-9]+)", std::regex::icase))
+                ? std::stoul(length[1])
+                : 0;
         if (reply.size() >= end + 4 + body) return reply.substr(0, end + 4 + body);
       }
       const ssize_t got = recv(fd_, buffer, sizeof buffer, 0);
@@ -138,7 +141,8 @@ class SurveyLimits : public TempDirTest {
     fs::create_directories(temp("pool"));
     write_file(temp("pool/c1.real.mp4"), std::string(100000, 'r'));
     write_file(temp("pool/c1.dpds.mp4"), std::string(100000, 'd'));
-    write_file(temp("survey.json"), R"({"format": "lipmotion-survey", "version": 1, "test_id": "00112233aabbccdd", "seed": 1,
+    write_file(temp("survey.json"),
+               R"({"format": "lipmotion-survey", "version": 1, "test_id": "00112233aabbccdd", "seed": 1,
       "methods": ["real", "dpds"], "clips": ["c1"],
       "videos": [{"id": "0011223344556677", "clip": "c1", "method": "real", "file": "pool/c1.real.mp4", "bytes": 100000, "seconds": 3},
                  {"id": "8899aabbccddeeff", "clip": "c1", "method": "dpds", "file": "pool/c1.dpds.mp4", "bytes": 100000, "seconds": 3}]})");
@@ -146,8 +150,9 @@ class SurveyLimits : public TempDirTest {
 
   // Starts the server with extra options; returns its port (0 when it did not start).
   int start_server(const std::vector<std::string>& options = {}) {
-    std::vector<std::string> argv = {LIPMOTION_BINARY, "survey", "serve", temp("survey.json").string(),
-                                     "--db", temp("responses.sqlite").string(), "--port", "0"};
+    std::vector<std::string> argv = {
+        LIPMOTION_BINARY, "survey", "serve", temp("survey.json").string(), "--db", temp("responses.sqlite").string(),
+        "--port",         "0"};
     argv.insert(argv.end(), options.begin(), options.end());
     server_ = std::make_unique<ChildProcess>(argv, temp("serve.err").string());
     return server_->read_server_port(20s);
@@ -238,7 +243,8 @@ TEST_F(SurveyLimits, HugeBodiesAndHeadersAreRefusedAtOnceInBoundedMemory) {
   ASSERT_GT(port, 0) << read_file(temp("serve.err"));
   std::this_thread::sleep_for(200ms);
   const long resident_before = memory_kib(server_->pid()).first;
-  const std::string answer = "POST /p/" + kToken + "/1 HTTP/1.1\r\nHost: survey\r\n"
+  const std::string answer = "POST /p/" + kToken +
+                             "/1 HTTP/1.1\r\nHost: survey\r\n"
                              "Content-Type: application/x-www-form-urlencoded\r\n";
   // Sends `head` and then `filler` until the server answers and closes (or `limit` bytes); the
   // status line, and how many bytes it took.
@@ -250,10 +256,12 @@ TEST_F(SurveyLimits, HugeBodiesAndHeadersAreRefusedAtOnceInBoundedMemory) {
     return std::pair{status_line(client.read_until_closed()), sent};
   };
   const std::string chunk = "10000\r\n" + std::string(0x10000, 'c') + "\r\n";
-  const auto [chunked, chunked_sent] = flood(answer + "Transfer-Encoding: chunked\r\n\r\n", chunk, std::size_t{1} << 30);
+  const auto [chunked, chunked_sent] =
+      flood(answer + "Transfer-Encoding: chunked\r\n\r\n", chunk, std::size_t{1} << 30);
   EXPECT_THAT(chunked, HasSubstr(" 411 "));
   EXPECT_LT(chunked_sent, std::size_t{64} << 20) << "a 1 GiB chunked body was read on";
-  const auto [sized, sized_sent] = flood(answer + "Content-Length: 1073741824\r\n\r\n", std::string(0x10000, 's'), std::size_t{1} << 30);
+  const auto [sized, sized_sent] =
+      flood(answer + "Content-Length: 1073741824\r\n\r\n", std::string(0x10000, 's'), std::size_t{1} << 30);
   EXPECT_THAT(sized, HasSubstr(" 413 "));
   EXPECT_LT(sized_sent, std::size_t{64} << 20);
   const auto [unsized, unsized_sent] = flood(answer + "\r\n", std::string(0x10000, 'u'), std::size_t{256} << 20);
@@ -267,7 +275,8 @@ TEST_F(SurveyLimits, HugeBodiesAndHeadersAreRefusedAtOnceInBoundedMemory) {
 
   const auto [resident_after, peak] = memory_kib(server_->pid());
   EXPECT_LT(peak, 64 * 1024) << "peak resident memory, KiB";
-  EXPECT_LT(resident_after, resident_before * 11 / 10 + 1024) << "resident memory after, KiB (before: " << resident_before << ")";
+  EXPECT_LT(resident_after, resident_before * 11 / 10 + 1024)
+      << "resident memory after, KiB (before: " << resident_before << ")";
   expect_still_serving(port);
 }
 
@@ -280,7 +289,8 @@ TEST_F(SurveyLimits, AmbiguousAndMalformedRequestsAreRefused) {
       {"no Host, HTTP/1.0", "GET / HTTP/1.0\r\n\r\n"},
       {"two Hosts", "GET / HTTP/1.1\r\nHost: a\r\nHost: b\r\n\r\n"},
       {"two Content-Lengths", post + "Host: s\r\nContent-Length: 5\r\nContent-Length: 12\r\n\r\nchoice=left"},
-      {"Content-Length and chunked", post + "Host: s\r\nContent-Length: 5\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n"},
+      {"Content-Length and chunked",
+       post + "Host: s\r\nContent-Length: 5\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n"},
       {"a negative length", "GET / HTTP/1.1\r\nHost: s\r\nContent-Length: -5\r\n\r\n"},
       {"a header without a colon", "GET / HTTP/1.1\r\nHost: s\r\nNo colon here\r\n\r\n"},
       {"a space before the colon", "GET / HTTP/1.1\r\nHost: s\r\nX-Name : v\r\n\r\n"},
@@ -327,12 +337,24 @@ std::string mutated(const std::vector<std::string>& seeds, std::mt19937& random)
   for (int k = 0; k < edits && !bytes.empty(); ++k) {
     const std::size_t at = random() % bytes.size();
     switch (random() % 6) {
-      case 0: bytes[at] = static_cast<char>(random()); break;
-      case 1: bytes.insert(at, 1, static_cast<char>(random())); break;
-      case 2: bytes.erase(at, random() % 16); break;
-      case 3: bytes.insert(at, bytes.substr(random() % bytes.size(), random() % 64)); break;
-      case 4: bytes.insert(at, random() % 2 ? "\r\n" : ":"); break;
-      case 5: bytes.insert(at, std::string(random() % 5000, static_cast<char>("a9- \r\n,%"[random() % 8]))); break;
+      case 0:
+        bytes[at] = static_cast<char>(random());
+        break;
+      case 1:
+        bytes.insert(at, 1, static_cast<char>(random()));
+        break;
+      case 2:
+        bytes.erase(at, random() % 16);
+        break;
+      case 3:
+        bytes.insert(at, bytes.substr(random() % bytes.size(), random() % 64));
+        break;
+      case 4:
+        bytes.insert(at, random() % 2 ? "\r\n" : ":");
+        break;
+      case 5:
+        bytes.insert(at, std::string(random() % 5000, static_cast<char>("a9- \r\n,%"[random() % 8])));
+        break;
     }
   }
   return bytes;
@@ -347,7 +369,8 @@ TEST_F(SurveyLimits, TenThousandMutatedRequestsDoNotBringItDown) {
       "GET / HTTP/1.1\r\nHost: survey\r\nCookie: lipmotion_survey=" + kToken + "\r\n\r\n",
       "POST /start HTTP/1.1\r\nHost: survey\r\nContent-Length: 0\r\n\r\n",
       "POST /p/" + kToken + "/1 HTTP/1.1\r\nHost: survey\r\n" + form + "Content-Length: 11\r\n\r\nchoice=left",
-      "POST /p/" + kToken + "/1 HTTP/1.1\r\nHost: survey\r\n" + form + "Transfer-Encoding: chunked\r\n\r\nb\r\nchoice=left\r\n0\r\n\r\n",
+      "POST /p/" + kToken + "/1 HTTP/1.1\r\nHost: survey\r\n" + form +
+          "Transfer-Encoding: chunked\r\n\r\nb\r\nchoice=left\r\n0\r\n\r\n",
       "GET /v/0011223344556677 HTTP/1.1\r\nHost: survey\r\nRange: bytes=0-99, -5\r\n\r\n",
       "GET /p/" + kToken + "/done HTTP/1.1\r\nHost: survey\r\n\r\nGET / HTTP/1.1\r\nHost: survey\r\n\r\n",
   };
@@ -360,7 +383,8 @@ TEST_F(SurveyLimits, TenThousandMutatedRequestsDoNotBringItDown) {
       std::deque<std::pair<Socket, Clock::time_point>> open;
       // Answered or closed within the deadline: either way the server must finish with it.
       const auto finish_oldest = [&] {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(open.front().second + 3s - Clock::now());
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(open.front().second + 3s - Clock::now());
         if (!open.front().first.closed_within(std::max(left, std::chrono::milliseconds(1)))) ++unanswered;
         open.pop_front();
       };

@@ -34,7 +34,10 @@ TEST(Pages, StartPageGivesThePapersInstructions) {
 TEST(Pages, PairPageHasTwoVideosThreeAnswersAndTheProgress) {
   const std::string page = pair_page({"0123", 3, 12, "/v/aaaa", "/v/bbbb", "video/mp4", "video/webm"});
   EXPECT_THAT(page, HasSubstr("<title>Pair 3 of 12</title>"));
-  EXPECT_THAT(page, HasSubstr("<video id=\"left\" controls preload=\"auto\" playsinline><source src=\"/v/aaaa\" type=\"video/mp4\">"));
+  EXPECT_THAT(
+      page,
+      HasSubstr(
+          "<video id=\"left\" controls preload=\"auto\" playsinline><source src=\"/v/aaaa\" type=\"video/mp4\">"));
   EXPECT_THAT(page, HasSubstr("<source src=\"/v/bbbb\" type=\"video/webm\">"));
   EXPECT_THAT(page, HasSubstr("action=\"/p/0123/3\""));
   for (const char* choice : {"left", "undecided", "right"})
@@ -42,7 +45,8 @@ TEST(Pages, PairPageHasTwoVideosThreeAnswersAndTheProgress) {
 }
 
 TEST(Pages, EscapesMarkup) {
-  EXPECT_EQ(html_escape("<a href=\"x\">Tom & Jerry's</a>"), "&lt;a href=&quot;x&quot;&gt;Tom &amp; Jerry&#39;s&lt;/a&gt;");
+  EXPECT_EQ(html_escape("<a href=\"x\">Tom & Jerry's</a>"),
+            "&lt;a href=&quot;x&quot;&gt;Tom &amp; Jerry&#39;s&lt;/a&gt;");
   EXPECT_THAT(message_page("<b>", "x < y", "/?a=1&b=2", "go"), HasSubstr("href=\"/?a=1&amp;b=2\""));
 }
 

@@ -31,8 +31,8 @@ TEST_F(PoolTest, AFolderOfClipMethodVideos) {
   touch("pool/b.real.mp4");
   touch("pool/a.dpds.webm");
   touch("pool/a.real.mp4");
-  touch("pool/notes.txt");     // not a video: ignored
-  touch("pool/survey.json");   // nor this
+  touch("pool/notes.txt");    // not a video: ignored
+  touch("pool/survey.json");  // nor this
   const std::vector<PoolVideo> pool = read_pool(temp("pool"));
   ASSERT_EQ(pool.size(), 3u);
   EXPECT_EQ(pool[0].clip, "a");

@@ -107,8 +107,8 @@ class SurveySession : public TempDirTest {
     TempDirTest::SetUp();
     ASSERT_TRUE(pool_problem_.empty()) << pool_problem_;
     test_file_ = temp("survey.json");
-    const CliResult prepared = run_cli(
-        {"survey", "prepare", pool_.string(), "-o", test_file_.string(), "--seed", "11", "--methods", "real,dpds,slds,brand"});
+    const CliResult prepared = run_cli({"survey", "prepare", pool_.string(), "-o", test_file_.string(), "--seed", "11",
+                                        "--methods", "real,dpds,slds,brand"});
     ASSERT_EQ(prepared.exit_code, 0) << prepared.err;
     ASSERT_THAT(prepared.out, HasSubstr("4 methods (real, dpds, slds, brand), 2 clips, 8 videos; 12 pairs"));
   }
@@ -116,7 +116,8 @@ class SurveySession : public TempDirTest {
   // Starts the server on a free port; returns its port (0 when it did not start).
   int start_server(std::unique_ptr<ChildProcess>& server, const fs::path& db) {
     server = std::make_unique<ChildProcess>(
-        std::vector<std::string>{LIPMOTION_BINARY, "survey", "serve", test_file_.string(), "--db", db.string(), "--port", "0"},
+        std::vector<std::string>{LIPMOTION_BINARY, "survey", "serve", test_file_.string(), "--db", db.string(),
+                                 "--port", "0"},
         temp("serve.err").string());
     return server->read_server_port(20s);
   }
@@ -168,7 +169,8 @@ TEST_F(SurveySession, WholeSessionsRecordedBlindThenAnalysed) {
       EXPECT_THAT(page->body, Not(HasSubstr(name))) << url;
     const std::regex source("<video id=\"(left|right)\"[^>]*><source src=\"(/v/[0-9a-f]{16})\" type=\"video/mp4\">");
     std::vector<std::string> sources;
-    for (auto it = std::sregex_iterator(page->body.begin(), page->body.end(), source); it != std::sregex_iterator(); ++it)
+    for (auto it = std::sregex_iterator(page->body.begin(), page->body.end(), source); it != std::sregex_iterator();
+         ++it)
       sources.push_back((*it)[2].str());
     ASSERT_EQ(sources.size(), 2u) << page->body;
     EXPECT_NE(sources[0], sources[1]);
@@ -288,8 +290,8 @@ TEST_F(SurveySession, WholeSessionsRecordedBlindThenAnalysed) {
   EXPECT_EQ(report["participants"][1]["answered"], 4);
   EXPECT_TRUE(fs::exists(temp("report/report.md")));
 
-  const CliResult complete =
-      run_cli({"-q", "survey", "analyse", db.string(), "-o", temp("complete").string(), "--complete-only", "--no-figures"});
+  const CliResult complete = run_cli(
+      {"-q", "survey", "analyse", db.string(), "-o", temp("complete").string(), "--complete-only", "--no-figures"});
   ASSERT_EQ(complete.exit_code, 0) << complete.err;
   EXPECT_EQ(complete.out + complete.err, "") << "-q prints nothing";
   const nlohmann::json only = nlohmann::json::parse(read_file(temp("complete/report.json")));
@@ -302,7 +304,8 @@ TEST_F(SurveySession, WholeSessionsRecordedBlindThenAnalysed) {
   setenv("PATH", temp("no-programs-here").c_str(), 1);
   const CliResult bare = run_cli({"survey", "analyse", db.string(), "-o", temp("bare").string()});
   setenv("PATH", path.c_str(), 1);
-  EXPECT_TRUE(is_one_error_line(bare, "the numeric report was written, but not the figure: gnuplot is not installed", 1));
+  EXPECT_TRUE(
+      is_one_error_line(bare, "the numeric report was written, but not the figure: gnuplot is not installed", 1));
   EXPECT_THAT(read_file(temp("bare/report.md")), HasSubstr("(No figure: gnuplot is not installed"));
   EXPECT_TRUE(fs::exists(temp("bare/table.csv")));
   EXPECT_FALSE(fs::exists(temp("bare/figure_judged_real.png")));
@@ -319,7 +322,7 @@ TEST_F(SurveySession, BadRequestsGetAnErrorAndTheServerStaysUp) {
   const std::string first = "/p/" + token + "/1";
   const auto status_of = [](const httplib::Result& result) { return result ? result->status : -1; };
 
-  EXPECT_EQ(status_of(client.Post("/p/" + token + "/2", "choice=left", kForm)), 409);   // not reached yet
+  EXPECT_EQ(status_of(client.Post("/p/" + token + "/2", "choice=left", kForm)), 409);  // not reached yet
   EXPECT_EQ(status_of(client.Post("/p/" + token + "/0", "choice=left", kForm)), 409);
   EXPECT_EQ(status_of(client.Post(first, "choice=maybe", kForm)), 400);
   EXPECT_EQ(status_of(client.Post(first, "choice=left&choice=right", kForm)), 400);
@@ -389,14 +392,16 @@ TEST_F(SurveySession, ConcurrentParticipantsAndRacingDuplicatesAreRecordedExactl
   server->signal(SIGTERM);
   ASSERT_EQ(server->wait(15s), std::optional<int>(0));
 
-  const CliResult analysed = run_cli({"-q", "survey", "analyse", db.string(), "-o", temp("report").string(), "--no-figures"});
+  const CliResult analysed =
+      run_cli({"-q", "survey", "analyse", db.string(), "-o", temp("report").string(), "--no-figures"});
   ASSERT_EQ(analysed.exit_code, 0) << analysed.err;
   const nlohmann::json report = nlohmann::json::parse(read_file(temp("report/report.json")));
   EXPECT_EQ(report["responses"], 12 * kParticipants);
   ASSERT_EQ(report["participants"].size(), static_cast<std::size_t>(kParticipants));
   for (const nlohmann::json& person : report["participants"]) EXPECT_EQ(person["answered"], 12);
   for (const nlohmann::json& pair : report["pairs"])
-    EXPECT_EQ(pair["prefer_a"].get<int>() + pair["undecided"].get<int>() + pair["prefer_b"].get<int>(), 2 * kParticipants);
+    EXPECT_EQ(pair["prefer_a"].get<int>() + pair["undecided"].get<int>() + pair["prefer_b"].get<int>(),
+              2 * kParticipants);
 }
 
 TEST_F(SurveySession, AHeadlessBrowserLoadsAPairPageWithBothVideos) {
@@ -413,10 +418,10 @@ TEST_F(SurveySession, AHeadlessBrowserLoadsAPairPageWithBothVideos) {
   const std::string token = start_session(client);
   ASSERT_EQ(token.size(), 32u);
   const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/p/" + token + "/1";
-  ChildProcess browser({chromium.string(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-                        "--no-first-run", "--mute-audio", "--user-data-dir=" + temp("profile").string(),
-                        "--virtual-time-budget=3000", "--dump-dom", url},
-                       temp("chromium.err").string());
+  ChildProcess browser(
+      {chromium.string(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--no-first-run",
+       "--mute-audio", "--user-data-dir=" + temp("profile").string(), "--virtual-time-budget=3000", "--dump-dom", url},
+      temp("chromium.err").string());
   ASSERT_TRUE(browser.started());
   const std::string dom = browser.read_all(60s);
   const std::optional<int> status = browser.wait(10s);

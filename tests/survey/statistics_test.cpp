@@ -45,13 +45,13 @@ TEST(WilsonInterval, EmptyIsEverythingAndImpossibleCountsAreErrors) {
 }
 
 TEST(SignTest, MatchesExactBinomialTails) {
-  EXPECT_NEAR(sign_test_p_value(0, 5), 0.0625, 1e-15);        // 2 / 32
+  EXPECT_NEAR(sign_test_p_value(0, 5), 0.0625, 1e-15);  // 2 / 32
   // C(n, k) comes from lgamma: exact to about 1e-15.
   EXPECT_NEAR(sign_test_p_value(1, 10), 0.021484375, 1e-15);  // 2 · 11 / 1024
   EXPECT_NEAR(sign_test_p_value(9, 10), 0.021484375, 1e-15);  // symmetric
   EXPECT_NEAR(sign_test_p_value(2, 10), 0.109375, 1e-14);     // 2 · 56 / 1024
   EXPECT_DOUBLE_EQ(sign_test_p_value(5, 10), 1.0);
-  EXPECT_DOUBLE_EQ(sign_test_p_value(3, 7), 1.0);             // the two middle outcomes: capped
+  EXPECT_DOUBLE_EQ(sign_test_p_value(3, 7), 1.0);  // the two middle outcomes: capped
   EXPECT_DOUBLE_EQ(sign_test_p_value(0, 0), 1.0);
   EXPECT_THROW(sign_test_p_value(6, 5), Error);
 }

@@ -40,7 +40,6 @@ class StoreTest : public lipmotion::testing::TempDirTest {
       trials.push_back({t, "v-" + t.clip + "-" + t.left_method, "v-" + t.clip + "-" + t.right_method});
     return trials;
   }
-
 };
 
 TEST_F(StoreTest, SessionsAndAnswersRoundTrip) {
@@ -97,7 +96,7 @@ TEST_F(StoreTest, SessionsAndAnswersRoundTrip) {
   EXPECT_EQ(responses[0].right_method, expected[0].trial.right_method);
   EXPECT_EQ(responses[0].choice, Choice::left);
   ASSERT_TRUE(responses[0].response_seconds.has_value());
-  EXPECT_DOUBLE_EQ(*responses[0].response_seconds, 2.5);  // from the first showing, 1010, to 1012.5
+  EXPECT_DOUBLE_EQ(*responses[0].response_seconds, 2.5);    // from the first showing, 1010, to 1012.5
   EXPECT_FALSE(responses[1].response_seconds.has_value());  // answered without the page
   EXPECT_DOUBLE_EQ(responses[0].answered_at, 1012.5);
   EXPECT_EQ(responses[6].participant, 1);
@@ -123,15 +122,17 @@ TEST_F(StoreTest, NonDatabasesAreRefusedClearly) {
   const fs::path text = temp("notes.sqlite");
   std::ofstream(text) << "these are not responses, just text that is long enough to hold a header\n";
   EXPECT_THAT(error_text([&] { ResponseStore::open_read_only(text); }), HasSubstr("not an SQLite database"));
-  EXPECT_THAT(error_text([&] { ResponseStore::open_for_test(text, survey_, 0.0); }), HasSubstr("not an SQLite database"));
+  EXPECT_THAT(error_text([&] { ResponseStore::open_for_test(text, survey_, 0.0); }),
+              HasSubstr("not an SQLite database"));
   EXPECT_EQ(lipmotion::read_file(text).substr(0, 5), "these");  // untouched
 
   // A real SQLite database of some other program.
   const fs::path foreign = temp("foreign.sqlite");
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(foreign.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE songs(title TEXT); INSERT INTO songs VALUES ('x')", nullptr, nullptr, nullptr),
-            SQLITE_OK);
+  ASSERT_EQ(
+      sqlite3_exec(db, "CREATE TABLE songs(title TEXT); INSERT INTO songs VALUES ('x')", nullptr, nullptr, nullptr),
+      SQLITE_OK);
   sqlite3_close(db);
   EXPECT_THAT(error_text([&] { ResponseStore::open_read_only(foreign); }),
               HasSubstr("not a lipmotion survey response database"));

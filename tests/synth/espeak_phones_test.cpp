@@ -105,23 +105,23 @@ TEST(EspeakPhones, OtherLanguagesGoByArticulation) {
     for (const PhoneId id : mapped.phones) out.push_back(phone_name(id));
     return out;
   };
-  EXPECT_THAT(in("fr", "y"), ElementsAre("UW"));       // front rounded: the rounding shows
-  EXPECT_THAT(in("pl", "y"), ElementsAre("IY"));       // Polish y is ɨ: spread
+  EXPECT_THAT(in("fr", "y"), ElementsAre("UW"));  // front rounded: the rounding shows
+  EXPECT_THAT(in("pl", "y"), ElementsAre("IY"));  // Polish y is ɨ: spread
   EXPECT_THAT(in("fr", "a"), ElementsAre("AA"));
   EXPECT_THAT(in("es", "e"), ElementsAre("EH"));
-  EXPECT_THAT(in("de", "aI"), ElementsAre("AY"));      // a diphthong stays one phone
+  EXPECT_THAT(in("de", "aI"), ElementsAre("AY"));  // a diphthong stays one phone
   EXPECT_THAT(in("de", "aU"), ElementsAre("AW"));
-  EXPECT_THAT(in("de", "OY"), ElementsAre("OW"));      // ɔʏ: rounded throughout, as OW's movement
+  EXPECT_THAT(in("de", "OY"), ElementsAre("OW"));  // ɔʏ: rounded throughout, as OW's movement
   EXPECT_THAT(in("cmn", "iAu"), ElementsAre("IY", "AW"));
-  EXPECT_THAT(in("de", "pF"), ElementsAre("F"));       // an affricate is one sound
-  EXPECT_THAT(in("cmn", "ts.h"), ElementsAre("CH"));   // aspirated retroflex affricate
-  EXPECT_THAT(in("pl", "tS;"), ElementsAre("S"));      // alveolo-palatal: spread, not rounded
+  EXPECT_THAT(in("de", "pF"), ElementsAre("F"));      // an affricate is one sound
+  EXPECT_THAT(in("cmn", "ts.h"), ElementsAre("CH"));  // aspirated retroflex affricate
+  EXPECT_THAT(in("pl", "tS;"), ElementsAre("S"));     // alveolo-palatal: spread, not rounded
   EXPECT_THAT(in("de", "x"), ElementsAre("K"));
   EXPECT_THAT(in("es", "r"), ElementsAre("R"));
-  EXPECT_THAT(in("de", "R"), ElementsAre("R"));        // uvular: still the rhotic
-  EXPECT_THAT(in("fr", "r\""), ElementsAre("G"));      // a uvular fricative: the back closure's mouth
-  EXPECT_THAT(in("de", "?"), ElementsAre("K"));        // a closure far back
-  EXPECT_THAT(in("es", "B"), ElementsAre("V"));        // β: lips near, not closed
+  EXPECT_THAT(in("de", "R"), ElementsAre("R"));    // uvular: still the rhotic
+  EXPECT_THAT(in("fr", "r\""), ElementsAre("G"));  // a uvular fricative: the back closure's mouth
+  EXPECT_THAT(in("de", "?"), ElementsAre("K"));    // a closure far back
+  EXPECT_THAT(in("es", "B"), ElementsAre("V"));    // β: lips near, not closed
   EXPECT_THAT(in("fr", "E~"), ElementsAre("EH"));
   EXPECT_THAT(in("es", "_:"), ElementsAre("SIL"));
   EXPECT_THAT(in("es", "||"), ElementsAre("SIL"));

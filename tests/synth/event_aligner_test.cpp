@@ -22,7 +22,9 @@ struct Phone {
     return name == o.name && std::abs(start - o.start) < 1e-12 && std::abs(end - o.end) < 1e-12;
   }
 };
-std::ostream& operator<<(std::ostream& os, const Phone& p) { return os << p.name << "[" << p.start << "," << p.end << ")"; }
+std::ostream& operator<<(std::ostream& os, const Phone& p) {
+  return os << p.name << "[" << p.start << "," << p.end << ")";
+}
 
 std::vector<Phone> listed(const std::vector<PhoneInterval>& intervals) {
   std::vector<Phone> out;
@@ -48,9 +50,9 @@ TEST(EventAligner, PhonesCoverTheAudioAndWordsHoldTheirPhones) {
   aligner.finish(120);
   const Alignment a = aligner.take_alignment();
   EXPECT_DOUBLE_EQ(a.duration, 1.2);
-  EXPECT_THAT(listed(a.phones), ElementsAre(Phone{"SIL", 0, 0.1}, Phone{"HH", 0.1, 0.2}, Phone{"AY", 0.2, 0.5},
-                                            Phone{"SIL", 0.5, 0.7}, Phone{"Y", 0.7, 0.8}, Phone{"UW", 0.8, 1.0},
-                                            Phone{"SIL", 1.0, 1.2}));
+  EXPECT_THAT(listed(a.phones),
+              ElementsAre(Phone{"SIL", 0, 0.1}, Phone{"HH", 0.1, 0.2}, Phone{"AY", 0.2, 0.5}, Phone{"SIL", 0.5, 0.7},
+                          Phone{"Y", 0.7, 0.8}, Phone{"UW", 0.8, 1.0}, Phone{"SIL", 1.0, 1.2}));
   ASSERT_EQ(a.words.size(), 2u);
   EXPECT_EQ(a.words[0].word, "hi");
   EXPECT_DOUBLE_EQ(a.words[0].start, 0.1);
@@ -98,9 +100,11 @@ TEST(EventAligner, AnRAfterErInOneWordIsOnePhoneButNotAcrossWords) {
   aligner.finish(120);
   const Alignment a = aligner.take_alignment();
   ASSERT_EQ(a.words.size(), 3u);
-  EXPECT_THAT(listed(a.words[0].phones), ElementsAre(Phone{"K", 0, 0.1}, Phone{"AH", 0.1, 0.2}, Phone{"L", 0.2, 0.3},
-                                                     Phone{"ER", 0.3, 0.5}, Phone{"IH", 0.5, 0.6}, Phone{"NG", 0.6, 0.7}));
-  EXPECT_THAT(listed(a.words[2].phones), ElementsAre(Phone{"R", 0.9, 1.0}, Phone{"EH", 1.0, 1.1}, Phone{"D", 1.1, 1.2}));
+  EXPECT_THAT(listed(a.words[0].phones),
+              ElementsAre(Phone{"K", 0, 0.1}, Phone{"AH", 0.1, 0.2}, Phone{"L", 0.2, 0.3}, Phone{"ER", 0.3, 0.5},
+                          Phone{"IH", 0.5, 0.6}, Phone{"NG", 0.6, 0.7}));
+  EXPECT_THAT(listed(a.words[2].phones),
+              ElementsAre(Phone{"R", 0.9, 1.0}, Phone{"EH", 1.0, 1.1}, Phone{"D", 1.1, 1.2}));
 }
 
 TEST(EventAligner, WordEventsInsideOneTokenMakeOneWordNamedByTheToken) {

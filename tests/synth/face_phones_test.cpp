@@ -25,15 +25,15 @@ TEST(FacePhones, ConsonantsTakeTheirMeasuredOpeningOnTheTablesScale) {
   for (const char* p : {"P", "B", "M", "AA", "IY", "S", "K", "T", "D", "AY"}) fitted[id(p)] = true;
   openings[id("P")] = 0.03;
   openings[id("B")] = 0.05;
-  openings[id("M")] = 0.04;  // the closures' mean: 0.04
+  openings[id("M")] = 0.04;   // the closures' mean: 0.04
   openings[id("AA")] = 0.14;  // the most open vowel
   openings[id("IY")] = 0.10;
-  openings[id("S")] = 0.09;   // half way
-  openings[id("K")] = 0.20;   // beyond the most open vowel: clamped
-  openings[id("T")] = 0.01;   // below the closures: clamped
+  openings[id("S")] = 0.09;  // half way
+  openings[id("K")] = 0.20;  // beyond the most open vowel: clamped
+  openings[id("T")] = 0.01;  // below the closures: clamped
   openings[id("D")] = 0.04;
   openings[id("AY")] = 0.5;
-  openings[id("G")] = 0.14;   // not fitted: the table's
+  openings[id("G")] = 0.14;  // not fitted: the table's
   const PhoneArticulations table = speaker_articulations(openings, fitted);
   EXPECT_NEAR(table[id("S")].openness, 0.5, 1e-12);
   EXPECT_EQ(table[id("K")].openness, 1.0);
@@ -81,7 +81,8 @@ TEST(FacePhones, TheShippedSpeakersHeldPhonesOpenAsTheyShould) {
   }
   // Open vowels open the mouth more than the lips' closures do.
   for (const char* vowel : {"AA", "AE", "EH"})
-    for (const char* closure : {"P", "B", "M"}) EXPECT_GT(openings[id(vowel)], openings[id(closure)] + 0.03) << vowel << closure;
+    for (const char* closure : {"P", "B", "M"})
+      EXPECT_GT(openings[id(vowel)], openings[id(closure)] + 0.03) << vowel << closure;
   // The speaker's own mapping: another language's consonants find his nearest by these.
   const PhoneArticulations table = speaker_articulations(openings, [&] {
     std::array<bool, kPhoneCount> fitted{};

@@ -1,8 +1,8 @@
 #include "synth/speech.hpp"
 
 #include <algorithm>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <set>
 #include <thread>
@@ -156,8 +156,10 @@ TEST(Speech, BadInputsAreClearErrors) {
 struct Agreement {
   std::size_t words = 0, matching = 0;
   std::size_t phones = 0, phone_edits = 0;  // CMUdict's phones, and edits to the nearest variant
-  std::vector<std::string> differing;  // "word: espeak phones"
-  double phone_error() const { return phones == 0 ? 0.0 : static_cast<double>(phone_edits) / static_cast<double>(phones); }
+  std::vector<std::string> differing;       // "word: espeak phones"
+  double phone_error() const {
+    return phones == 0 ? 0.0 : static_cast<double>(phone_edits) / static_cast<double>(phones);
+  }
   double share() const { return words == 0 ? 0.0 : static_cast<double>(matching) / static_cast<double>(words); }
 };
 
@@ -214,8 +216,8 @@ TEST(Speech, EveryEnglishVoiceSpeaksOnlyPhonemesTheTableKnows) {
   std::string text;
   const auto words = common_words();
   for (std::size_t i = 0; i < words.size(); i += 3) text += words[i] + " ";
-  for (const char* voice : {"en-us", "en-gb", "en-gb-scotland", "en-gb-x-rp", "en-029", "en-us-nyc", "en-gb-x-gbclan",
-                            "en-gb-x-gbcwmd"}) {
+  for (const char* voice :
+       {"en-us", "en-gb", "en-gb-scotland", "en-gb-x-rp", "en-029", "en-us-nyc", "en-gb-x-gbclan", "en-gb-x-gbcwmd"}) {
     SpeechOptions options;
     options.voice = voice;
     options.rate = kMaximumRate;
@@ -262,8 +264,9 @@ TEST(GuessPronunciation, AgreesWithCmudictAsTheSpokenPhonesDo) {
   // A guess is what eSpeak would speak: the same agreement with CMUdict on the sample.
   const auto guess = [](const std::string& word) { return guess_pronunciation(word); };
   const Agreement a = agreement_with_cmudict(cmudict_sample(), guess);
-  std::printf("eSpeak en-us guesses vs CMUdict, every 100th word: %zu of %zu (%.1f%%) match a variant, %.1f%% phone edits\n",
-              a.matching, a.words, 100.0 * a.share(), 100.0 * a.phone_error());
+  std::printf(
+      "eSpeak en-us guesses vs CMUdict, every 100th word: %zu of %zu (%.1f%%) match a variant, %.1f%% phone edits\n",
+      a.matching, a.words, 100.0 * a.share(), 100.0 * a.phone_error());
   EXPECT_GE(a.share(), 0.5);
   EXPECT_LE(a.phone_error(), 0.15);
   const Agreement common = agreement_with_cmudict(common_words(), guess);

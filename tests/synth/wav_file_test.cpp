@@ -33,7 +33,7 @@ TEST_F(WavFileTest, HeaderIsCanonicalPcm) {
   EXPECT_EQ(u32_at(bytes, 16), 16u);
   EXPECT_EQ(u32_at(bytes, 20), 1u | 1u << 16);  // PCM, mono
   EXPECT_EQ(u32_at(bytes, 24), 22050u);
-  EXPECT_EQ(u32_at(bytes, 28), 44100u);         // bytes per second
+  EXPECT_EQ(u32_at(bytes, 28), 44100u);          // bytes per second
   EXPECT_EQ(u32_at(bytes, 32), 2u | 16u << 16);  // block align, bits
   EXPECT_EQ(bytes.substr(36, 4), "data");
   EXPECT_EQ(u32_at(bytes, 40), 10u);
@@ -44,7 +44,8 @@ TEST_F(WavFileTest, HeaderIsCanonicalPcm) {
 TEST_F(WavFileTest, FfmpegReadsTheSamplesBack) {
   std::vector<std::int16_t> samples(22050);
   for (std::size_t i = 0; i < samples.size(); ++i) samples[i] = static_cast<std::int16_t>((i * 37) % 20000 - 10000);
-  write_atomically(temp("tone.wav"), [&](std::ostream& out) { write_wav(out, samples, 22050); }, true);
+  write_atomically(
+      temp("tone.wav"), [&](std::ostream& out) { write_wav(out, samples, 22050); }, true);
   const AudioClip clip = decode_audio(temp("tone.wav"), 22050);
   EXPECT_EQ(clip.source_sample_rate, 22050);
   EXPECT_EQ(clip.source_channels, 1);
