@@ -59,7 +59,7 @@ find_package(PkgConfig REQUIRED)
 
 # The pipeline's stages, in the order data flows through them: one static library each
 # (lipmotion_<stage>), linking only stages before it.
-set(LIPMOTION_STAGES core media audio phonetics align face export dynamics eval synth speaker web survey serve)
+set(LIPMOTION_STAGES core media audio phonetics track align face export dynamics eval synth speaker web survey serve)
 
 # Install folders (bin, lib, share …) for the install rules of app/ and capi/ and below.
 include(GNUInstallDirs)

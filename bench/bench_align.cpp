@@ -33,7 +33,7 @@ struct Problem {
     }
     // "place green with q seven again": P L EY S / G R IY N / W IH TH (W IH DH) / K Y UW / S EH V AH N / AH G EH N (AH
     // G EY N)
-    const std::vector<std::vector<std::vector<PhoneId>>> words = {
+    const std::vector<std::vector<std::vector<phonetics::PhoneId>>> words = {
         {{26, 20, 12, 28}}, {{14, 27, 17, 22}},    {{35, 16, 31}, {35, 16, 9}},
         {{19, 36, 33}},     {{28, 10, 34, 2, 22}}, {{2, 14, 10, 22}, {2, 14, 12, 22}}};
     graph = build_sentence_graph(model, words);

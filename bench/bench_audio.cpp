@@ -36,9 +36,9 @@ void set_realtime(benchmark::State& state, double seconds_per_iteration) {
 
 void mfcc_of_three_seconds(benchmark::State& state, const char* kind) {
   const std::vector<float> samples = speech_like_noise(static_cast<std::size_t>(kSeconds * 16000));
-  MfccOptions options;
-  options.target_kind = ParameterKind::parse(kind);
-  const MfccExtractor extractor(options);
+  audio::MfccOptions options;
+  options.target_kind = audio::ParameterKind::parse(kind);
+  const audio::MfccExtractor extractor(options);
   for (auto _ : state) benchmark::DoNotOptimize(extractor.compute(samples));
   set_realtime(state, kSeconds);
 }
@@ -68,7 +68,7 @@ std::vector<double> exact_power_512(const std::vector<float>& frame) {
 }
 
 void power_spectrum_512(benchmark::State& state) {
-  const RealFft fft(512);
+  const audio::RealFft fft(512);
   auto workspace = fft.make_workspace();
   const std::vector<float> frame = speech_like_noise(512);
   std::vector<float> power(257);
@@ -106,11 +106,11 @@ void decode_and_mfcc_of_a_grid_clip(benchmark::State& state) {
     state.SkipWithError("run from the repository root (needs data/grid_s1/video/bbie9s.mpg)");
     return;
   }
-  const MfccOptions options;
+  const audio::MfccOptions options;
   double seconds = 0;
   for (auto _ : state) {
-    const AudioClip audio = decode_audio(clip, options.sample_rate);
-    benchmark::DoNotOptimize(compute_mfcc(audio, options));
+    const media::AudioClip audio = media::decode_audio(clip, options.sample_rate);
+    benchmark::DoNotOptimize(audio::compute_mfcc(audio, options));
     seconds = audio.duration();
   }
   set_realtime(state, seconds);

@@ -14,11 +14,11 @@ namespace {
 constexpr Eigen::Index kDim = 32;
 
 // Phones with durations of 2-8 frames, as speech at 25 fps.
-std::vector<PhoneId> speech_phones(std::size_t frames, std::mt19937_64& rng) {
-  std::uniform_int_distribution<int> phone(0, static_cast<int>(kPhoneCount) - 1), duration(2, 8);
-  std::vector<PhoneId> phones;
+std::vector<phonetics::PhoneId> speech_phones(std::size_t frames, std::mt19937_64& rng) {
+  std::uniform_int_distribution<int> phone(0, static_cast<int>(phonetics::kPhoneCount) - 1), duration(2, 8);
+  std::vector<phonetics::PhoneId> phones;
   while (phones.size() < frames)
-    phones.insert(phones.end(), static_cast<std::size_t>(duration(rng)), static_cast<PhoneId>(phone(rng)));
+    phones.insert(phones.end(), static_cast<std::size_t>(duration(rng)), static_cast<phonetics::PhoneId>(phone(rng)));
   phones.resize(frames);
   return phones;
 }
@@ -27,11 +27,11 @@ LinearChain random_chain(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> a(-0.95, 0.95), value(-1.0, 1.0), variance(0.01, 0.1);
   LinearChain chain;
   chain.reset(kDim);
-  chain.a = PhoneMatrix::NullaryExpr(kPhoneCount, kDim, [&] { return a(rng); });
-  chain.mu = PhoneMatrix::NullaryExpr(kPhoneCount, kDim, [&] { return value(rng); });
-  chain.nu = PhoneMatrix::NullaryExpr(kPhoneCount, kDim, [&] { return value(rng); });
-  chain.first_output_var = PhoneMatrix::NullaryExpr(kPhoneCount, kDim, [&] { return variance(rng); });
-  chain.output_var = chain.first_output_var.row(0).replicate(kPhoneCount, 1);
+  chain.a = PhoneMatrix::NullaryExpr(phonetics::kPhoneCount, kDim, [&] { return a(rng); });
+  chain.mu = PhoneMatrix::NullaryExpr(phonetics::kPhoneCount, kDim, [&] { return value(rng); });
+  chain.nu = PhoneMatrix::NullaryExpr(phonetics::kPhoneCount, kDim, [&] { return value(rng); });
+  chain.first_output_var = PhoneMatrix::NullaryExpr(phonetics::kPhoneCount, kDim, [&] { return variance(rng); });
+  chain.output_var = chain.first_output_var.row(0).replicate(phonetics::kPhoneCount, 1);
   return chain;
 }
 
@@ -40,7 +40,7 @@ void BM_DpdsMeanPath(benchmark::State& state) {
   std::mt19937_64 rng(1);
   const LinearChain chain = random_chain(rng);
   const auto frames = static_cast<std::size_t>(state.range(0));
-  const std::vector<PhoneId> phones = speech_phones(frames, rng);
+  const std::vector<phonetics::PhoneId> phones = speech_phones(frames, rng);
   FeatureMatrix out(static_cast<Eigen::Index>(frames), kDim);
   for (auto _ : state) {
     chain.mean_path(phones, out.data());
@@ -56,11 +56,11 @@ BENCHMARK(BM_DpdsMeanPath)->Arg(1000)->Arg(90000);
 void BM_DpdsStream(benchmark::State& state) {
   std::mt19937_64 rng(2);
   const LinearChain chain = random_chain(rng);
-  const std::vector<PhoneId> phones = speech_phones(90000, rng);
+  const std::vector<phonetics::PhoneId> phones = speech_phones(90000, rng);
   std::vector<double> frame(kDim);
   for (auto _ : state) {
     auto stream = chain.make_stream();
-    for (const PhoneId p : phones) {
+    for (const phonetics::PhoneId p : phones) {
       stream->push(p);
       stream->pop(frame.data());
     }
@@ -70,11 +70,11 @@ void BM_DpdsStream(benchmark::State& state) {
 }
 BENCHMARK(BM_DpdsStream);
 
-std::vector<Track> dpds_tracks(std::size_t count, std::size_t frames, std::mt19937_64& rng) {
+std::vector<track::Track> dpds_tracks(std::size_t count, std::size_t frames, std::mt19937_64& rng) {
   LinearChain chain = random_chain(rng);
-  std::vector<Track> tracks;
+  std::vector<track::Track> tracks;
   for (std::size_t i = 0; i < count; ++i) {
-    Track track;
+    track::Track track;
     track.phones = speech_phones(frames, rng);
     track.features = chain.draw(track.phones, rng);
     tracks.push_back(std::move(track));
@@ -85,7 +85,7 @@ std::vector<Track> dpds_tracks(std::size_t count, std::size_t frames, std::mt199
 // Training on one hour at 25 fps: 1200 tracks of 75 frames (3 s, as GRID), d = 32, 41 phones.
 void BM_DpdsTrainOneHour(benchmark::State& state) {
   std::mt19937_64 rng(3);
-  const std::vector<Track> tracks = dpds_tracks(1200, 75, rng);
+  const std::vector<track::Track> tracks = dpds_tracks(1200, 75, rng);
   FitOptions options;
   options.threads = 2;
   for (auto _ : state) {
@@ -100,15 +100,15 @@ BENCHMARK(BM_DpdsTrainOneHour)->Iterations(1)->Unit(benchmark::kSecond)->UseReal
 // with respect to A) on that hour.
 void BM_DpdsProfileAndGradient(benchmark::State& state) {
   std::mt19937_64 rng(4);
-  const std::vector<Track> tracks = dpds_tracks(1200, 75, rng);
+  const std::vector<track::Track> tracks = dpds_tracks(1200, 75, rng);
   Parents parents;
-  for (std::size_t p = 0; p < kPhoneCount; ++p) parents[p] = static_cast<PhoneId>(p);
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) parents[p] = static_cast<phonetics::PhoneId>(p);
   FitOptions options;
   options.threads = 2;
   const DpdsObjective objective(tracks, parents, options);
   DpdsParameters parameters;
   objective.initial_variances(parameters);
-  const PhoneMatrix a = PhoneMatrix::Constant(kPhoneCount, kDim, 0.5);
+  const PhoneMatrix a = PhoneMatrix::Constant(phonetics::kPhoneCount, kDim, 0.5);
   for (auto _ : state) {
     benchmark::DoNotOptimize(objective.profile(a, parameters));
     benchmark::DoNotOptimize(objective.gradient_a(parameters).data());
@@ -121,11 +121,11 @@ void BM_BrandMlpg(benchmark::State& state) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> value(-1.0, 1.0), precision(1.0, 50.0);
   DiagonalTrajectoryModel m;
-  m.static_mean = PhoneMatrix::NullaryExpr(kPhoneCount, kDim, [&] { return value(rng); });
-  m.delta_mean = PhoneMatrix::NullaryExpr(kPhoneCount, kDim, [&] { return 0.1 * value(rng); });
-  m.static_precision = PhoneMatrix::NullaryExpr(kPhoneCount, kDim, [&] { return precision(rng); });
-  m.delta_precision = PhoneMatrix::NullaryExpr(kPhoneCount, kDim, [&] { return precision(rng); });
-  const std::vector<PhoneId> phones = speech_phones(90000, rng);
+  m.static_mean = PhoneMatrix::NullaryExpr(phonetics::kPhoneCount, kDim, [&] { return value(rng); });
+  m.delta_mean = PhoneMatrix::NullaryExpr(phonetics::kPhoneCount, kDim, [&] { return 0.1 * value(rng); });
+  m.static_precision = PhoneMatrix::NullaryExpr(phonetics::kPhoneCount, kDim, [&] { return precision(rng); });
+  m.delta_precision = PhoneMatrix::NullaryExpr(phonetics::kPhoneCount, kDim, [&] { return precision(rng); });
+  const std::vector<phonetics::PhoneId> phones = speech_phones(90000, rng);
   for (auto _ : state) benchmark::DoNotOptimize(TridiagonalTrajectory(m, phones).solve().data());
   state.counters["frames/s"] = benchmark::Counter(90000.0, benchmark::Counter::kIsIterationInvariantRate);
 }

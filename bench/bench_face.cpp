@@ -27,8 +27,8 @@ struct Scene {
 };
 const Scene& scene() {
   static const Scene s = [] {
-    VideoDecoder decoder("data/grid_s1/video/bbie9s.mpg");
-    VideoFrame frame;
+    media::VideoDecoder decoder("data/grid_s1/video/bbie9s.mpg");
+    media::VideoFrame frame;
     decoder.next_frame(frame);
     Scene out;
     out.frame = RgbImage::copy_of(view_of(frame));

@@ -22,8 +22,8 @@ void video_frames_to_rgb(benchmark::State& state) {
   if (!have_clip(state)) return;
   std::int64_t frames = 0;
   for (auto _ : state) {
-    VideoDecoder decoder(kClip);
-    VideoFrame frame;
+    media::VideoDecoder decoder(kClip);
+    media::VideoFrame frame;
     while (decoder.next_frame(frame)) ++frames;
     benchmark::DoNotOptimize(frame.rgb.data());
   }
@@ -33,7 +33,7 @@ BENCHMARK(video_frames_to_rgb)->Unit(benchmark::kMillisecond);
 
 void audio_to_16k_mono(benchmark::State& state) {
   if (!have_clip(state)) return;
-  for (auto _ : state) benchmark::DoNotOptimize(decode_audio(kClip, 16000));
+  for (auto _ : state) benchmark::DoNotOptimize(media::decode_audio(kClip, 16000));
 }
 BENCHMARK(audio_to_16k_mono)->Unit(benchmark::kMillisecond);
 

@@ -1,12 +1,7 @@
-// Phonetics: CMUdict loading and *.track.csv reading/writing at the size of an hour of 25 fps
-// video with 32 face features (90 000 x 32).
-#include <filesystem>
-#include <random>
-
+// Phonetics: CMUdict loading.
 #include <benchmark/benchmark.h>
 
 #include "phonetics/lexicon.hpp"
-#include "phonetics/track_io.hpp"
 
 namespace {
 
@@ -14,45 +9,10 @@ using namespace lipmotion;
 
 void BM_LoadCmudict(benchmark::State& state) {
   for (auto _ : state) {
-    Lexicon lexicon = Lexicon::load();
+    phonetics::Lexicon lexicon = phonetics::Lexicon::load();
     benchmark::DoNotOptimize(lexicon.size());
   }
 }
 BENCHMARK(BM_LoadCmudict)->Unit(benchmark::kMillisecond);
-
-Track hour_of_features() {
-  Track track;
-  track.fps = {25, 1};
-  std::mt19937 rng(1);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  track.features.resize(90000, 32);
-  for (Eigen::Index i = 0; i < track.features.rows(); ++i) {
-    track.phones.push_back(static_cast<PhoneId>(i / 4 % kPhoneCount));
-    for (Eigen::Index k = 0; k < track.features.cols(); ++k) track.features(i, k) = normal(rng);
-  }
-  return track;
-}
-
-const std::filesystem::path& bench_file() {
-  static const std::filesystem::path file = std::filesystem::temp_directory_path() / "lipmotion-bench-hour.track.csv";
-  return file;
-}
-
-void BM_WriteTrack90000x32(benchmark::State& state) {
-  const Track track = hour_of_features();
-  for (auto _ : state) write_track(bench_file(), track);
-  state.counters["MB"] = static_cast<double>(std::filesystem::file_size(bench_file())) / 1e6;
-}
-BENCHMARK(BM_WriteTrack90000x32)->Unit(benchmark::kMillisecond);
-
-void BM_ReadTrack90000x32(benchmark::State& state) {
-  write_track(bench_file(), hour_of_features());
-  for (auto _ : state) {
-    Track track = read_track(bench_file());
-    benchmark::DoNotOptimize(track.features.data());
-  }
-  std::filesystem::remove(bench_file());
-}
-BENCHMARK(BM_ReadTrack90000x32)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -5,7 +5,7 @@ add_library(lipmotion_capi SHARED lipmotion.cpp session.cpp)
 target_include_directories(lipmotion_capi
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_SOURCE_DIR})
-set(LIPMOTION_CAPI_STAGES core media audio phonetics align face export dynamics synth)
+set(LIPMOTION_CAPI_STAGES core media audio phonetics track align face export dynamics synth)
 foreach(stage IN LISTS LIPMOTION_CAPI_STAGES)
   # Code linked into a shared library must be position-independent.
   set_target_properties(lipmotion_${stage} PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -191,13 +191,14 @@ lipmotion_status lipmotion_push_phones(lipmotion_session* session, const lipmoti
   return guarded([&] {
     require(session != nullptr && (phones != nullptr || count == 0),
             "lipmotion_push_phones: session or phones is NULL");
-    std::vector<PhoneInterval> intervals;
+    std::vector<phonetics::PhoneInterval> intervals;
     intervals.reserve(count);
     for (size_t i = 0; i < count; ++i) {
       require(phones[i].phone != nullptr, "lipmotion_push_phones: a phone's label is NULL");
-      const auto phone = find_phone(phones[i].phone);
-      if (!phone || *phone == kNoPhone) throw UsageError(std::string("unknown phone label '") + phones[i].phone + "'");
-      intervals.push_back(PhoneInterval{*phone, phones[i].start, phones[i].end});
+      const auto phone = phonetics::find_phone(phones[i].phone);
+      if (!phone || *phone == phonetics::kNoPhone)
+        throw UsageError(std::string("unknown phone label '") + phones[i].phone + "'");
+      intervals.push_back(phonetics::PhoneInterval{*phone, phones[i].start, phones[i].end});
     }
     session->session.push_phones(intervals);
   });

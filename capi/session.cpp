@@ -51,8 +51,8 @@ class Session::SpeechToFrames final : public synth::SpeechSink {
   void audio(std::span<const std::int16_t> samples) override {
     session_.speech_samples_.insert(session_.speech_samples_.end(), samples.begin(), samples.end());
   }
-  void phones(std::span<const PhoneInterval> intervals) override {
-    for (PhoneInterval interval : intervals) {
+  void phones(std::span<const phonetics::PhoneInterval> intervals) override {
+    for (phonetics::PhoneInterval interval : intervals) {
       interval.start += offset_;
       interval.end += offset_;
       session_.add(interval);
@@ -81,7 +81,7 @@ void Session::check_input(Input input) const {
     throw StateError("a session takes one kind of input (text, phones or PCM): open a new session for another");
 }
 
-void Session::add(const PhoneInterval& phone) {
+void Session::add(const phonetics::PhoneInterval& phone) {
   frames_.add(phone);
   input_end_ = std::max(input_end_, phone.end);
 }
@@ -90,14 +90,14 @@ void Session::speak(const std::string& text) {
   check_input(Input::text);
   const double offset = input_end_;
   SpeechToFrames sink(*this, offset);
-  const Alignment alignment = synth::speak(text, options_.speech, sink);
+  const phonetics::Alignment alignment = synth::speak(text, options_.speech, sink);
   input_end_ = offset + alignment.duration;
   input_ = Input::text;
 }
 
-void Session::push_phones(std::span<const PhoneInterval> phones) {
+void Session::push_phones(std::span<const phonetics::PhoneInterval> phones) {
   check_input(Input::phones);
-  for (const PhoneInterval& phone : phones) add(phone);
+  for (const phonetics::PhoneInterval& phone : phones) add(phone);
   input_ = Input::phones;
 }
 
@@ -135,12 +135,12 @@ void Session::finish() {
 }
 
 const Frame* Session::pull() {
-  PhoneId phone = kNoPhone;
+  phonetics::PhoneId phone = phonetics::kNoPhone;
   if (!frames_.pop(phone, scratch_.data())) return nullptr;
   values_ = scratch_;
   frame_.index = static_cast<std::int64_t>(frames_.frames_out()) - 1;
   frame_.time = options_.fps.frame_time(frame_.index);
-  frame_.phone_name = phone_name(phone).data();
+  frame_.phone_name = phonetics::phone_name(phone).data();
   frame_.parameters.assign(values_.data(), values_.data() + values_.size());
   const face::Points points = geometry_.image_points(values_, speaker_.face.mean_frame_pose);
   frame_.points.assign(points.data(), points.data() + points.size());
@@ -173,7 +173,7 @@ void Session::render(std::span<std::uint8_t> rgb) {
 void Session::write_export(const exports::ExportRequest& request) const {
   if (pulled_.phones.empty()) throw StateError("no frames to export: pull them first");
   exports::ExportSession exported(request, speaker_.face_file, speaker_.folder, {});
-  Track track;
+  track::Track track;
   track.fps = pulled_.fps;
   track.phones = pulled_.phones;
   const auto dim = static_cast<Eigen::Index>(values_.size());

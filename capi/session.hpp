@@ -66,7 +66,7 @@ class Session {
  public:
   Session(const SpeakerModels& speaker, const SessionOptions& options);
   void speak(const std::string& text);
-  void push_phones(std::span<const PhoneInterval> phones);
+  void push_phones(std::span<const phonetics::PhoneInterval> phones);
   void push_pcm(std::span<const std::int16_t> samples, int sample_rate);
   void finish();
   // The next ready frame, or nullptr; valid until the next call.
@@ -82,7 +82,7 @@ class Session {
   // StateError when the session has ended or has another kind of input; the first call that
   // succeeds sets the kind.
   void check_input(Input input) const;
-  void add(const PhoneInterval& phone);
+  void add(const phonetics::PhoneInterval& phone);
   void add_recognised();
   class SpeechToFrames;
 
@@ -103,7 +103,7 @@ class Session {
   bool has_frame_ = false;
   Eigen::VectorXd values_;   // the last pulled frame's parameters
   Eigen::VectorXd scratch_;  // the next frame's, as the stream writes them
-  Track pulled_;             // every frame pulled, for the exports
+  track::Track pulled_;      // every frame pulled, for the exports
   std::vector<double> pulled_values_;
   std::unique_ptr<face::FaceRenderer> renderer_;
   face::RgbImage canvas_;

@@ -6,7 +6,7 @@ target_include_directories(lipmotion_fuzz_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lipmotion_fuzz_support PUBLIC lipmotion_core)
 
 add_library(lipmotion_fuzz_text STATIC text_entry_points.cpp)
-target_link_libraries(lipmotion_fuzz_text PUBLIC lipmotion_fuzz_support lipmotion_phonetics)
+target_link_libraries(lipmotion_fuzz_text PUBLIC lipmotion_fuzz_support lipmotion_track lipmotion_phonetics)
 add_library(lipmotion_fuzz_audio STATIC audio_entry_points.cpp)
 target_link_libraries(lipmotion_fuzz_audio PUBLIC lipmotion_fuzz_support lipmotion_audio)
 add_library(lipmotion_fuzz_dynamics STATIC dynamics_entry_points.cpp)

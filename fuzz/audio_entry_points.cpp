@@ -9,14 +9,14 @@ namespace fs = std::filesystem;
 
 void fuzz_htk_features(std::span<const std::uint8_t> input) {
   const fs::path file = input_file(input, ".mfc");
-  parse_or_clean_error(file, [&] { read_htk_parameters(file); });
+  parse_or_clean_error(file, [&] { audio::read_htk_parameters(file); });
 }
 
 void fuzz_htk_config(std::span<const std::uint8_t> input) {
   const fs::path file = input_file(input, ".cfg");
   parse_or_clean_error(file, [&] {
-    MfccOptions options;
-    read_htk_config(file, options);
+    audio::MfccOptions options;
+    audio::read_htk_config(file, options);
   });
 }
 

@@ -15,9 +15,10 @@ namespace fs = std::filesystem;
 namespace {
 
 // A phone sequence over every phone, a few frames each: generation reaches every table row.
-std::vector<PhoneId> every_phone() {
-  std::vector<PhoneId> phones;
-  for (std::size_t p = 0; p < kPhoneCount; ++p) phones.insert(phones.end(), 3, static_cast<PhoneId>(p));
+std::vector<phonetics::PhoneId> every_phone() {
+  std::vector<phonetics::PhoneId> phones;
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
+    phones.insert(phones.end(), 3, static_cast<phonetics::PhoneId>(p));
   return phones;
 }
 
@@ -28,7 +29,7 @@ void fuzz_dynamics_model(std::span<const std::uint8_t> input) {
   std::unique_ptr<dynamics::DynamicsModel> model;
   parse_or_clean_error(file, [&] { model = dynamics::load_model(file); });
   if (!model) return;
-  const std::vector<PhoneId> phones = every_phone();
+  const std::vector<phonetics::PhoneId> phones = every_phone();
   std::mt19937_64 rng(0);
   parse_or_clean_error(file, [&] {
     model->most_likely(phones);

@@ -3,7 +3,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(lipmotion_test_support STATIC support/test_support.cpp)
+add_library(lipmotion_test_support STATIC support/test_support.cpp support/child_process.cpp support/loopback_socket.cpp)
 target_include_directories(lipmotion_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lipmotion_test_support PUBLIC lipmotion_core GTest::gtest)
 target_compile_definitions(lipmotion_test_support PRIVATE

@@ -2,13 +2,13 @@
 // writes their per-frame voted phone labels.
 #include "command.hpp"
 #include "core/frame_rate.hpp"
-#include "phonetics/tasks.hpp"
+#include "track/labels_task.hpp"
 
 namespace lipmotion::cli {
 namespace {
 
 Runner setup(CLI::App& app) {
-  auto options = std::make_shared<LabelsOptions>();
+  auto options = std::make_shared<track::LabelsOptions>();
   auto fps = std::make_shared<std::string>();
   auto frames = std::make_shared<std::size_t>(0);
   app.add_option("input", options->input, "Alignment: .json, .lab (HTK), .TextGrid (Praat) or .align (GRID)")
@@ -23,7 +23,7 @@ Runner setup(CLI::App& app) {
   return [options, fps, frames, fps_option, frames_option]() {
     if (fps_option->count() > 0) options->fps = FrameRate::parse(*fps);
     if (frames_option->count() > 0) options->frames = *frames;
-    convert_labels(*options);
+    track::convert_labels(*options);
   };
 }
 

@@ -11,7 +11,7 @@ namespace lipmotion::cli {
 namespace {
 
 Runner setup(CLI::App& app) {
-  auto task = std::make_shared<MfccTaskOptions>();
+  auto task = std::make_shared<audio::MfccTaskOptions>();
   auto sample_rate = std::make_shared<int>(16000);
   auto kind = std::make_shared<std::string>();
   app.add_option("audio", task->inputs, "Media files with sound (wav, flac, mp3, mpg, mp4 … anything FFmpeg reads)")
@@ -34,8 +34,8 @@ Runner setup(CLI::App& app) {
     CLI::Option* option;
   };
   auto variables = std::make_shared<std::vector<Variable>>();
-  variables->reserve(htk_variables().size());
-  for (const HtkVariable& variable : htk_variables()) {
+  variables->reserve(audio::htk_variables().size());
+  for (const audio::HtkVariable& variable : audio::htk_variables()) {
     variables->push_back({std::string(variable.name), {}, nullptr});
     Variable& bound = variables->back();
     bound.option = app.add_option("--" + bound.name, bound.value, std::string(variable.help))->group("HTK variables");
@@ -47,7 +47,7 @@ Runner setup(CLI::App& app) {
     for (const Variable& variable : *variables) {
       if (variable.option->count() > 0) task->variables.emplace_back(variable.name, variable.value);
     }
-    run_mfcc_task(*task);
+    audio::run_mfcc_task(*task);
   };
 }
 

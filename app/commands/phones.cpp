@@ -10,7 +10,7 @@ namespace lipmotion::cli {
 namespace {
 
 Runner setup(CLI::App& app) {
-  auto options = std::make_shared<PhonesOptions>();
+  auto options = std::make_shared<phonetics::PhonesOptions>();
   app.add_option("text", options->text, "Words to pronounce (numbers are spelled out)")->required();
   app.add_option("--lexicon", options->lexicons,
                  "Extra pronunciations, CMUdict format ('word PH ON ES', variants 'word(2)'); a word "
@@ -22,7 +22,7 @@ Runner setup(CLI::App& app) {
       "--strict-lexicon", [options] { options->guess = nullptr; },
       "Words in no lexicon are an error (default: eSpeak NG guesses them, with a warning)");
   return [options]() {
-    const std::string listing = list_pronunciations(*options);
+    const std::string listing = phonetics::list_pronunciations(*options);
     std::fwrite(listing.data(), 1, listing.size(), stdout);
   };
 }

@@ -46,7 +46,9 @@ Runner setup(CLI::App& app) {
     exports::ExportSession exported(*exports, *aam, models->speaker(), {options->model});
     exports::FrameRecorder recorder(options->fps);
     if (exported.active())
-      options->on_frame = [&recorder](PhoneId phone, const Eigen::VectorXd& frame) { recorder.add(phone, frame); };
+      options->on_frame = [&recorder](phonetics::PhoneId phone, const Eigen::VectorXd& frame) {
+        recorder.add(phone, frame);
+      };
     dynamics::stream_track(*options, std::cin, std::cout);
     const double end = options->fps.frame_time(static_cast<std::int64_t>(recorder.frames()));
     exported.write_generated(recorder.take(), end, {});

@@ -157,9 +157,9 @@ AcousticModel AcousticModel::prototype(const Eigen::VectorXd& mean, const Eigen:
   flat.weights = Eigen::VectorXd::Ones(1);
   flat.means = mean.transpose();
   flat.variances = variance.cwiseMax(variance_floor).transpose();
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     PhoneHmm& hmm = model.hmms[p];
-    const int S = p == kSilence ? 3 : topology.states_per_phone;
+    const int S = p == phonetics::kSilence ? 3 : topology.states_per_phone;
     hmm.transitions = Eigen::MatrixXd::Zero(S + 2, S + 2);
     hmm.transitions(0, 1) = 1.0;
     for (int s = 1; s <= S; ++s) {
@@ -168,15 +168,16 @@ AcousticModel AcousticModel::prototype(const Eigen::VectorXd& mean, const Eigen:
       hmm.transitions(s, s) = 0.6;
       hmm.transitions(s, s + 1) = 0.4;
     }
-    if (topology.phone_skips && S >= 3 && p != kSilence) hmm.transitions(1, 2) = 0.3, hmm.transitions(1, 3) = 0.1;
+    if (topology.phone_skips && S >= 3 && p != phonetics::kSilence)
+      hmm.transitions(1, 2) = 0.3, hmm.transitions(1, 3) = 0.1;
   }
   // HTK tutorial's silence: a skip over the middle state and a way back, so that long and
   // irregular silences need not pass through the states in order.
-  Eigen::MatrixXd& sil = model.hmms[kSilence].transitions;
+  Eigen::MatrixXd& sil = model.hmms[phonetics::kSilence].transitions;
   sil(1, 1) = 0.6, sil(1, 2) = 0.2, sil(1, 3) = 0.2;
   sil(3, 1) = 0.2, sil(3, 3) = 0.6, sil(3, 4) = 0.2;
   PhoneHmm& sp = model.hmms[kShortPauseHmm];
-  sp.states = {model.hmms[kSilence].states[1]};
+  sp.states = {model.hmms[phonetics::kSilence].states[1]};
   sp.transitions = Eigen::MatrixXd::Zero(3, 3);
   sp.transitions(0, 1) = 0.7, sp.transitions(0, 2) = 0.3;
   sp.transitions(1, 1) = 0.6, sp.transitions(1, 2) = 0.4;
@@ -204,10 +205,10 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
       fail(name + " mixture weights do not sum to 1");
     if ((g.variances.array() <= 0.0).any()) fail(name + " has a non-positive variance");
   }
-  const auto check_pronunciation = [&](const std::string& word, const std::vector<PhoneId>& phones) {
+  const auto check_pronunciation = [&](const std::string& word, const std::vector<phonetics::PhoneId>& phones) {
     if (phones.empty()) fail("word '" + word + "' has an empty pronunciation");
-    for (PhoneId p : phones)
-      if (p >= kPhoneCount) fail("word '" + word + "' has an unknown phone");
+    for (phonetics::PhoneId p : phones)
+      if (p >= phonetics::kPhoneCount) fail("word '" + word + "' has an unknown phone");
   };
   for (std::size_t w = 0; w < word_hmms.size(); ++w) {
     const WordHmm& word = word_hmms[w];
@@ -225,8 +226,8 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
   for (int h = 0; h < hmm_count(); ++h) {
     const PhoneHmm& hmm = this->hmm(h);
     const std::string name = h == kShortPauseHmm ? std::string("sp")
-                             : h < kHmmCount     ? std::string(phone_name(static_cast<PhoneId>(h)))
-                                                 : "word HMM " + std::to_string(h - kHmmCount);
+                             : h < kHmmCount ? std::string(phonetics::phone_name(static_cast<phonetics::PhoneId>(h)))
+                                             : "word HMM " + std::to_string(h - kHmmCount);
     const int S = hmm.emitting();
     if (S <= 0) fail(name + " has no states");
     if (hmm.transitions.rows() != S + 2 || hmm.transitions.cols() != S + 2)
@@ -254,9 +255,9 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
   }
 }
 
-int AcousticModel::find_word_hmm(std::span<const PhoneId> pronunciation) const {
+int AcousticModel::find_word_hmm(std::span<const phonetics::PhoneId> pronunciation) const {
   const auto it = std::lower_bound(
-      word_hmms.begin(), word_hmms.end(), pronunciation, [](const WordHmm& w, std::span<const PhoneId> p) {
+      word_hmms.begin(), word_hmms.end(), pronunciation, [](const WordHmm& w, std::span<const phonetics::PhoneId> p) {
         return std::lexicographical_compare(w.pronunciation.begin(), w.pronunciation.end(), p.begin(), p.end());
       });
   if (it == word_hmms.end() ||
@@ -287,9 +288,9 @@ void AcousticModel::save(const std::filesystem::path& path) const {
     for (int s : hmm.states) w.put<std::uint32_t>(static_cast<std::uint32_t>(s));
     w.put_doubles(hmm.transitions.data(), hmm.transitions.size());
   };
-  const auto put_phones = [&](const std::vector<PhoneId>& phones) {
+  const auto put_phones = [&](const std::vector<phonetics::PhoneId>& phones) {
     w.put<std::uint32_t>(static_cast<std::uint32_t>(phones.size()));
-    for (PhoneId p : phones) w.put<std::uint8_t>(p);
+    for (phonetics::PhoneId p : phones) w.put<std::uint8_t>(p);
   };
   for (const PhoneHmm& hmm : hmms) put_hmm(hmm);
   w.put_doubles(phone_bigram.data(), phone_bigram.size());
@@ -373,9 +374,9 @@ AcousticModel parse_model(const std::string& bytes, const std::filesystem::path&
     hmm.transitions.resize(S + 2, S + 2);
     r.get_doubles(hmm.transitions.data(), hmm.transitions.size());
   };
-  const auto get_phones = [&](std::vector<PhoneId>& phones) {
+  const auto get_phones = [&](std::vector<phonetics::PhoneId>& phones) {
     phones.resize(r.get_count(kMaxPhonesPerWord, "pronunciation length"));
-    for (PhoneId& p : phones) p = r.get<std::uint8_t>();
+    for (phonetics::PhoneId& p : phones) p = r.get<std::uint8_t>();
   };
   for (PhoneHmm& hmm : model.hmms) get_hmm(hmm, kMaxHmmStates);
   model.phone_bigram.resize(kBigramSize, kBigramSize);
@@ -405,14 +406,15 @@ AcousticModel parse_model(const std::string& bytes, const std::filesystem::path&
     }
   }
   if (version >= 3) {
-    const std::uint32_t pairs =
-        r.get_count(static_cast<std::uint32_t>(kPhoneCount * kPhoneCount), "boundary correction count");
+    const std::uint32_t pairs = r.get_count(static_cast<std::uint32_t>(phonetics::kPhoneCount * phonetics::kPhoneCount),
+                                            "boundary correction count");
     for (std::uint32_t i = 0; i < pairs; ++i) {
       const auto left = r.get<std::uint8_t>();
       const auto right = r.get<std::uint8_t>();
       const auto seconds = r.get<double>();
       const auto count = r.get<std::uint64_t>();
-      if (left >= kPhoneCount || right >= kPhoneCount || !std::isfinite(seconds) || std::abs(seconds) > 1.0)
+      if (left >= phonetics::kPhoneCount || right >= phonetics::kPhoneCount || !std::isfinite(seconds) ||
+          std::abs(seconds) > 1.0)
         throw Error("not a valid aligner model (bad boundary correction)", path);
       model.boundary_corrections.set({left, right}, {seconds, static_cast<std::size_t>(count)});
     }

@@ -29,12 +29,12 @@ struct Topology {
   bool phone_skips = false;  // a phone may jump over its middle state (1 -> 3)
 };
 // HMM indices: 0..40 are the phones of the phone set, then sp.
-inline constexpr int kShortPauseHmm = static_cast<int>(kPhoneCount);
+inline constexpr int kShortPauseHmm = static_cast<int>(phonetics::kPhoneCount);
 inline constexpr int kHmmCount = kShortPauseHmm + 1;
 // Rows and columns of the phone bigram: the phones, then the sentence boundary (<s> as a row,
 // </s> as a column).
-inline constexpr int kBigramSize = static_cast<int>(kPhoneCount) + 1;
-inline constexpr int kSentenceBoundary = static_cast<int>(kPhoneCount);
+inline constexpr int kBigramSize = static_cast<int>(phonetics::kPhoneCount) + 1;
+inline constexpr int kSentenceBoundary = static_cast<int>(phonetics::kPhoneCount);
 
 // A diagonal-covariance Gaussian mixture over D-dimensional feature vectors.
 struct DiagonalGmm {
@@ -59,10 +59,12 @@ struct PhoneHmm {
 // to the phone HMMs'). It models one phone sequence as this speaker says it, so it serves every
 // word spelt with that sequence (homophones share it).
 struct WordHmm {
-  std::vector<PhoneId> pronunciation;
+  std::vector<phonetics::PhoneId> pronunciation;
   int states_per_phone = 2;
   PhoneHmm hmm;  // states_per_phone x pronunciation.size() emitting states
-  PhoneId phone_of_state(int emitting_state) const { return pronunciation[emitting_state / states_per_phone]; }
+  phonetics::PhoneId phone_of_state(int emitting_state) const {
+    return pronunciation[emitting_state / states_per_phone];
+  }
 };
 
 // The distribution of a per-utterance figure over the training utterances, kept in the model so
@@ -99,7 +101,7 @@ class AcousticModel {
   ScoreStatistics local_mismatches;
   // The pronunciations of the training transcripts' words (lower case), so that aligning the
   // speaker's own vocabulary needs no dictionary: the same variants as in training.
-  std::map<std::string, std::vector<std::vector<PhoneId>>> pronunciations;
+  std::map<std::string, std::vector<std::vector<phonetics::PhoneId>>> pronunciations;
   // Sorted by pronunciation, no two alike. HMM index kHmmCount + i is word_hmms[i].
   std::vector<WordHmm> word_hmms;
   // Learnt from reference alignments of the training utterances when they had times
@@ -117,7 +119,7 @@ class AcousticModel {
   const PhoneHmm& hmm(int index) const { return index < kHmmCount ? hmms[index] : word_hmms[index - kHmmCount].hmm; }
   PhoneHmm& hmm(int index) { return index < kHmmCount ? hmms[index] : word_hmms[index - kHmmCount].hmm; }
   // The HMM index of the word HMM for `pronunciation`, or -1 when there is none.
-  int find_word_hmm(std::span<const PhoneId> pronunciation) const;
+  int find_word_hmm(std::span<const phonetics::PhoneId> pronunciation) const;
 
   // The HTK-style prototype with every state a single Gaussian (mean, variance) and the usual
   // starting transitions (self loop 0.6; SIL with the extra skip 1->3 and back 3->1 transitions;

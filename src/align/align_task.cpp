@@ -22,7 +22,7 @@ namespace {
 
 std::vector<std::string> words_of(const TranscriptSource& source) {
   source.validate();
-  return source.file.empty() ? normalize_words(source.text) : transcript_words(source.file);
+  return source.file.empty() ? phonetics::normalize_words(source.text) : transcript_words(source.file);
 }
 
 }  // namespace
@@ -57,10 +57,10 @@ void AlignTask::validate() const {
   check_output(output, {media, model_or_default(model), transcript.file});
 }
 
-Alignment run_align(const AlignTask& task) {
+phonetics::Alignment run_align(const AlignTask& task) {
   task.validate();
-  Alignment alignment = align_speech(task).alignment;
-  write_alignment(task.output, alignment);
+  phonetics::Alignment alignment = align_speech(task).alignment;
+  phonetics::write_alignment(task.output, alignment);
   return alignment;
 }
 
@@ -68,8 +68,9 @@ void AlignCorpusTask::validate() const {
   corpus.validate();
   options.validate();
   if (output_dir.empty()) throw UsageError("no output folder given (-o)");
-  const auto parsed = alignment_format_for(fs::path("x." + format));
-  if (!parsed || !can_write(*parsed)) throw UsageError("--format must be json, lab or TextGrid, not '" + format + "'");
+  const auto parsed = phonetics::alignment_format_for(fs::path("x." + format));
+  if (!parsed || !phonetics::can_write(*parsed))
+    throw UsageError("--format must be json, lab or TextGrid, not '" + format + "'");
 }
 
 CorpusAlignmentSummary align_corpus(const AlignCorpusTask& task) {
@@ -95,10 +96,10 @@ CorpusAlignmentSummary align_corpus(const AlignCorpusTask& task) {
         try {
           const std::vector<std::string> words = transcript_words(entries[i].transcript);
           if (words.empty()) throw Error("the transcript has no words", entries[i].transcript);
-          const Alignment alignment =
+          const phonetics::Alignment alignment =
               align_media(aligner, loaded.features, entries[i].media, words, lexicon.pronounce(words), task.options)
                   .alignment;
-          write_alignment(outputs[i], alignment);
+          phonetics::write_alignment(outputs[i], alignment);
           durations[i] = alignment.duration;
         } catch (const std::exception& e) {
           errors[i] = describe(e);

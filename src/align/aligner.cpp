@@ -17,16 +17,18 @@ namespace {
 
 // Reads the decoded segments back as times: each phone from its first frame's start to its last
 // frame's end, the last one to the end of the audio; neighbouring silences (sp beside SIL) merge.
-Alignment to_alignment(const Decoding& decoding, const Utterance& utterance, const std::vector<std::string>& words) {
-  Alignment alignment;
+phonetics::Alignment to_alignment(const Decoding& decoding, const Utterance& utterance,
+                                  const std::vector<std::string>& words) {
+  phonetics::Alignment alignment;
   alignment.duration = utterance.duration;
   alignment.score = decoding.score();
   const auto time_of = [&](int frame) { return std::min(frame * utterance.frame_shift, utterance.duration); };
   int current_word = -1;
   for (const DecodedSegment& decoded : decoding.segments) {
-    PhoneInterval phone{decoded.segment.phone, time_of(decoded.first_frame), time_of(decoded.end_frame)};
+    phonetics::PhoneInterval phone{decoded.segment.phone, time_of(decoded.first_frame), time_of(decoded.end_frame)};
     if (&decoded == &decoding.segments.back()) phone.end = std::max(phone.end, utterance.duration);
-    if (!alignment.phones.empty() && phone.phone == kSilence && alignment.phones.back().phone == kSilence)
+    if (!alignment.phones.empty() && phone.phone == phonetics::kSilence &&
+        alignment.phones.back().phone == phonetics::kSilence)
       alignment.phones.back().end = phone.end;
     else
       alignment.phones.push_back(phone);
@@ -34,7 +36,8 @@ Alignment to_alignment(const Decoding& decoding, const Utterance& utterance, con
     if (word < 0) continue;
     if (word != current_word) {
       current_word = word;
-      alignment.words.push_back(WordInterval{words.at(static_cast<std::size_t>(word)), phone.start, phone.end, {}});
+      alignment.words.push_back(
+          phonetics::WordInterval{words.at(static_cast<std::size_t>(word)), phone.start, phone.end, {}});
     }
     alignment.words.back().end = phone.end;
     alignment.words.back().phones.push_back(phone);
@@ -132,8 +135,8 @@ Aligner::TranscriptDecoding Aligner::decode_transcript(const Utterance& utteranc
                     words.size(), needed * utterance.frame_shift, utterance.duration));
   ViterbiWorkspace workspace;
   compute_emissions(scorer_, forced.graph, utterance.features, forced.emissions, utterance.digital_silence,
-                    model_.hmms[kSilence].states);
-  forced.decoding = decode(forced.graph, forced.emissions, workspace, model_.hmms[kSilence].states);
+                    model_.hmms[phonetics::kSilence].states);
+  forced.decoding = decode(forced.graph, forced.emissions, workspace, model_.hmms[phonetics::kSilence].states);
   if (!forced.decoding.found && !utterance.digital_silence.empty()) {
     const auto [first_sound, end_of_sound] = sound_bounds(utterance.digital_silence);
     throw Error(
@@ -151,12 +154,13 @@ Decoding Aligner::phone_hmm_decoding(const Utterance& utterance, const std::vect
   if (model_.word_hmms.empty() || !graph.word_hmms) return forced.decoding;
   SentenceGraphOptions phones_only = graph;
   phones_only.word_hmms = false;
-  Decoding decoding = decode_features(scorer_, build_sentence_graph(model_, pronunciations, phones_only),
-                                      utterance.features, utterance.digital_silence, model_.hmms[kSilence].states);
+  Decoding decoding =
+      decode_features(scorer_, build_sentence_graph(model_, pronunciations, phones_only), utterance.features,
+                      utterance.digital_silence, model_.hmms[phonetics::kSilence].states);
   return decoding.found ? decoding : forced.decoding;
 }
 
-void Aligner::place_boundaries(Alignment& alignment, TranscriptDecoding& forced, std::size_t words,
+void Aligner::place_boundaries(phonetics::Alignment& alignment, TranscriptDecoding& forced, std::size_t words,
                                const AlignOptions& options, double frame_shift) const {
   if (options.posterior_boundaries && model_.posterior_boundary_scale > 0.0) {
     // Emissions are not needed after this: scaled in place.
@@ -170,19 +174,19 @@ void Aligner::place_boundaries(Alignment& alignment, TranscriptDecoding& forced,
   if (options.correct_boundaries) model_.boundary_corrections.apply(alignment, frame_shift);
 }
 
-Alignment Aligner::force_align(const Utterance& utterance, const std::vector<std::string>& words,
-                               const std::vector<WordPronunciations>& pronunciations,
-                               const AlignOptions& options) const {
+phonetics::Alignment Aligner::force_align(const Utterance& utterance, const std::vector<std::string>& words,
+                                          const std::vector<WordPronunciations>& pronunciations,
+                                          const AlignOptions& options) const {
   options.validate();
   TranscriptDecoding forced = decode_transcript(utterance, words, pronunciations, options.graph);
-  Alignment alignment = to_alignment(forced.decoding, utterance, words);
+  phonetics::Alignment alignment = to_alignment(forced.decoding, utterance, words);
   place_boundaries(alignment, forced, words.size(), options, utterance.frame_shift);
   return alignment;
 }
 
-Alignment Aligner::align(const Utterance& utterance, const std::vector<std::string>& words,
-                         const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options,
-                         AlignmentChecks* checks) const {
+phonetics::Alignment Aligner::align(const Utterance& utterance, const std::vector<std::string>& words,
+                                    const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options,
+                                    AlignmentChecks* checks) const {
   options.validate();
   TranscriptDecoding forced = decode_transcript(utterance, words, pronunciations, options.graph);
   const Decoding& decoding = forced.decoding;
@@ -202,7 +206,7 @@ Alignment Aligner::align(const Utterance& utterance, const std::vector<std::stri
         fmt::format("the transcript does not match the audio: aligned to it, {} of its words ('{}') fall where "
                     "the audio is digital silence",
                     unsounded.size(), fmt::join(unsounded, "', '")));
-  Alignment alignment = to_alignment(decoding, utterance, words);
+  phonetics::Alignment alignment = to_alignment(decoding, utterance, words);
   if (figures.mismatch() > mismatch_threshold(options))
     throw Error(
         fmt::format("the transcript does not match the audio: aligned to it, the audio scores {:.2f} per frame "
@@ -228,13 +232,13 @@ Decoding Aligner::recognize_decoding(const Utterance& utterance, const PhoneLoop
                             options.phone_insertion_log_penalty == PhoneLoopOptions{}.phone_insertion_log_penalty;
   const HmmGraph custom = default_loop ? HmmGraph{} : build_phone_loop(model_, options);
   const HmmGraph& graph = default_loop ? phone_loop_ : custom;
-  Decoding decoding =
-      decode_features(scorer_, graph, utterance.features, utterance.digital_silence, model_.hmms[kSilence].states);
+  Decoding decoding = decode_features(scorer_, graph, utterance.features, utterance.digital_silence,
+                                      model_.hmms[phonetics::kSilence].states);
   if (!decoding.found) throw Error("the audio is too short for phone recognition");
   return decoding;
 }
 
-Alignment Aligner::recognize(const Utterance& utterance, const PhoneLoopOptions& options) const {
+phonetics::Alignment Aligner::recognize(const Utterance& utterance, const PhoneLoopOptions& options) const {
   return to_alignment(recognize_decoding(utterance, options), utterance, {});
 }
 

@@ -80,17 +80,18 @@ class Aligner {
   // digital silence throughout), the score is implausibly low, or free phone recognition
   // explains the audio much better. The alignment's `score` is the mean log-likelihood per frame
   // with sound. `checks`, when given, receives the figures the checks used (also when one fails).
-  Alignment align(const Utterance& utterance, const std::vector<std::string>& words,
-                  const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options = {},
-                  AlignmentChecks* checks = nullptr) const;
+  phonetics::Alignment align(const Utterance& utterance, const std::vector<std::string>& words,
+                             const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options = {},
+                             AlignmentChecks* checks = nullptr) const;
   // The transcript's best path without the refusal checks (and so without free phone
   // recognition), its word boundaries placed as `options` say (posteriors, corrections; its
   // thresholds are not used): for utterances whose transcripts are known to be right, as
   // training's. Error only when the transcript is empty or cannot fit the audio.
-  Alignment force_align(const Utterance& utterance, const std::vector<std::string>& words,
-                        const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options = {}) const;
+  phonetics::Alignment force_align(const Utterance& utterance, const std::vector<std::string>& words,
+                                   const std::vector<WordPronunciations>& pronunciations,
+                                   const AlignOptions& options = {}) const;
   // Phone recognition with the model's phone bigram: `words` is empty.
-  Alignment recognize(const Utterance& utterance, const PhoneLoopOptions& options = {}) const;
+  phonetics::Alignment recognize(const Utterance& utterance, const PhoneLoopOptions& options = {}) const;
 
   // Score below which, and mismatch above which, align() refuses a result.
   double score_threshold(const AlignOptions& options) const;
@@ -112,7 +113,7 @@ class Aligner {
   Decoding phone_hmm_decoding(const Utterance& utterance, const std::vector<WordPronunciations>& pronunciations,
                               const SentenceGraphOptions& graph, const TranscriptDecoding& forced) const;
   // The posterior medians and the corrections, as `options` ask (uses up `forced`'s emissions).
-  void place_boundaries(Alignment& alignment, TranscriptDecoding& forced, std::size_t words,
+  void place_boundaries(phonetics::Alignment& alignment, TranscriptDecoding& forced, std::size_t words,
                         const AlignOptions& options, double frame_shift) const;
 
   AcousticModel model_;

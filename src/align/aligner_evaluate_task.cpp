@@ -85,14 +85,15 @@ std::vector<ClipResult> align_clips(const EvaluateTask& task, const std::vector<
       entries.size(),
       [&](std::size_t i) {
         ClipResult& r = results[i];
-        const Alignment reference = read_alignment(entries[i].transcript);
+        const phonetics::Alignment reference = phonetics::read_alignment(entries[i].transcript);
         std::vector<std::string> words;
-        for (const WordInterval& w : reference.words) words.push_back(w.word);
+        for (const phonetics::WordInterval& w : reference.words) words.push_back(w.word);
         const auto pronunciations = lexicon.pronounce(words);
         try {
           const auto start = std::chrono::steady_clock::now();
           const Utterance utterance = load_utterance(entries[i].media, loaded.features);
-          const Alignment hypothesis = aligner.align(utterance, words, pronunciations, task.align, &r.checks);
+          const phonetics::Alignment hypothesis =
+              aligner.align(utterance, words, pronunciations, task.align, &r.checks);
           r.seconds = seconds_since(start);
           r.audio = utterance.duration;
           r.aligned = true;
@@ -101,8 +102,9 @@ std::vector<ClipResult> align_clips(const EvaluateTask& task, const std::vector<
             r.boundary_errors.push_back(hypothesis.words[w].end - reference.words[w].end);
           }
           if (task.recognize) {
-            const std::vector<PhoneId> truth = speech_phones(hypothesis);
-            r.phone_errors = phone_edit_distance(truth, speech_phones(aligner.recognize(utterance, task.recognition)));
+            const std::vector<phonetics::PhoneId> truth = speech_phones(hypothesis);
+            r.phone_errors =
+                phonetics::phone_edit_distance(truth, speech_phones(aligner.recognize(utterance, task.recognition)));
             r.reference_phones = truth.size();
           }
         } catch (const std::exception& e) {

@@ -23,13 +23,13 @@ namespace {
 
 // Aligns every training utterance with the trained model (as `align` would, uncorrected) and
 // learns the corrections from the transcripts' own word times.
-BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<const Alignment> references,
+BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<const phonetics::Alignment> references,
                                       std::span<const TrainingUtterance> utterances, std::span<const double> durations,
                                       double frame_shift, const AlignerTrainTask& task) {
   const Aligner aligner(model);
   AlignOptions options;  // as `align` places boundaries, uncorrected
   options.correct_boundaries = false;
-  std::vector<Alignment> aligned(references.size());
+  std::vector<phonetics::Alignment> aligned(references.size());
   std::vector<char> unaligned(references.size(), 0);
   Progress progress("aligning the training utterances", references.size());
   parallel_for(
@@ -37,7 +37,7 @@ BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<cons
       [&](std::size_t i) {
         const Utterance utterance{utterances[i].features, frame_shift, durations[i], utterances[i].digital_silence};
         std::vector<std::string> words;  // the reference's own: it was read above
-        for (const WordInterval& w : references[i].words) words.push_back(w.word);
+        for (const phonetics::WordInterval& w : references[i].words) words.push_back(w.word);
         // Without the refusal checks: they are for new audio, the training transcripts are known to be
         // right, and a model from little data would refuse its own training utterances.
         try {
@@ -58,13 +58,15 @@ BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<cons
 
 // The transcripts' own word times, when every one has them (GRID .align, .json, .TextGrid, .lab);
 // empty otherwise, naming the first transcript without.
-std::vector<Alignment> timed_references(std::span<const CorpusEntry> entries) {
-  const auto timed = [](const Alignment& a) {
-    return std::any_of(a.words.begin(), a.words.end(), [](const WordInterval& w) { return w.end > w.start; });
+std::vector<phonetics::Alignment> timed_references(std::span<const CorpusEntry> entries) {
+  const auto timed = [](const phonetics::Alignment& a) {
+    return std::any_of(a.words.begin(), a.words.end(),
+                       [](const phonetics::WordInterval& w) { return w.end > w.start; });
   };
-  std::vector<Alignment> references(entries.size());
+  std::vector<phonetics::Alignment> references(entries.size());
   for (std::size_t i = 0; i < entries.size(); ++i) {
-    if (!is_plain_text_transcript(entries[i].transcript)) references[i] = read_alignment(entries[i].transcript);
+    if (!is_plain_text_transcript(entries[i].transcript))
+      references[i] = phonetics::read_alignment(entries[i].transcript);
     if (!timed(references[i])) {
       info("{} has no word times: no reference times in training, no boundary corrections",
            entries[i].transcript.string());
@@ -76,9 +78,9 @@ std::vector<Alignment> timed_references(std::span<const CorpusEntry> entries) {
 
 // Each word's reference span in frames of `frame_shift` seconds (HTK's: frame t covers
 // [t, t + 1) x shift).
-std::vector<WordFrames> word_frames(const Alignment& reference, double frame_shift) {
+std::vector<WordFrames> word_frames(const phonetics::Alignment& reference, double frame_shift) {
   std::vector<WordFrames> frames;
-  for (const WordInterval& w : reference.words)
+  for (const phonetics::WordInterval& w : reference.words)
     frames.push_back(
         {static_cast<int>(std::lround(w.start / frame_shift)), static_cast<int>(std::lround(w.end / frame_shift))});
   return frames;
@@ -103,8 +105,8 @@ void train_aligner(const AlignerTrainTask& task) {
       throw UsageError("--adapt-from keeps the prior model's features: no --config or --no-cmn");
     prior = load_model(task.adapt_from);
   }
-  MfccOptions features = prior ? prior->features : default_feature_options(task.cepstral_mean_normalisation);
-  if (!task.feature_config.empty()) read_htk_config(task.feature_config, features);
+  audio::MfccOptions features = prior ? prior->features : default_feature_options(task.cepstral_mean_normalisation);
+  if (!task.feature_config.empty()) audio::read_htk_config(task.feature_config, features);
   features.validate();
   const std::vector<CorpusEntry> entries = find_corpus(task.corpus);
   std::vector<fs::path> inputs;
@@ -117,10 +119,10 @@ void train_aligner(const AlignerTrainTask& task) {
     transcripts.push_back(transcript_words(entry.transcript));
     corpus_words.insert(corpus_words.end(), transcripts.back().begin(), transcripts.back().end());
   }
-  Lexicon lexicon = load_lexicon(task.pronunciation.lexicons);
-  if (task.pronunciation.guess) add_guesses(lexicon, corpus_words, task.pronunciation.guess);
+  phonetics::Lexicon lexicon = load_lexicon(task.pronunciation.lexicons);
+  if (task.pronunciation.guess) phonetics::add_guesses(lexicon, corpus_words, task.pronunciation.guess);
   // Every unknown word of the corpus in one message, so that one --lexicon file can fix them all.
-  if (const std::vector<std::string> unknown = unknown_words(lexicon, corpus_words); !unknown.empty()) {
+  if (const std::vector<std::string> unknown = phonetics::unknown_words(lexicon, corpus_words); !unknown.empty()) {
     std::string list;
     for (const std::string& w : unknown) list += (list.empty() ? "" : ", ") + w;
     throw Error("unknown words in the transcripts: " + list + " (add them with --lexicon FILE)",
@@ -133,7 +135,7 @@ void train_aligner(const AlignerTrainTask& task) {
   }
   // Decided before the audio is read, so that a usage error costs nothing.
   const double frame_shift = features.target_rate * 1e-7;
-  const std::vector<Alignment> references = timed_references(entries);
+  const std::vector<phonetics::Alignment> references = timed_references(entries);
   std::optional<AcousticModel> donor;  // of the corrections, for transcripts without times
   if (!task.boundary_corrections_from.empty()) {
     if (!references.empty()) throw UsageError("--boundary-corrections-from is for transcripts without word times");
@@ -187,7 +189,7 @@ void train_aligner(const AlignerTrainTask& task) {
       model.mismatches.maximum);
   for (const std::vector<std::string>& transcript : transcripts)
     for (const std::string& word : transcript) {
-      const std::vector<Pronunciation>& variants = *lexicon.find(word);
+      const std::vector<phonetics::Pronunciation>& variants = *lexicon.find(word);
       model.pronunciations[to_lower(word)] = WordPronunciations(variants.begin(), variants.end());
     }
   // Set before the corrections are learnt: they correct the posterior boundaries.

@@ -13,10 +13,10 @@ namespace {
 constexpr double kTimeTolerance = 1e-6;  // seconds; alignment times are whole frames
 
 // Where each word's phones are in `alignment.phones`: the index of its first phone.
-std::vector<std::size_t> first_phone_indices(const Alignment& alignment) {
+std::vector<std::size_t> first_phone_indices(const phonetics::Alignment& alignment) {
   std::vector<std::size_t> first;
   std::size_t next = 0;
-  for (const WordInterval& word : alignment.words) {
+  for (const phonetics::WordInterval& word : alignment.words) {
     while (next < alignment.phones.size() && alignment.phones[next].start < word.start - kTimeTolerance) ++next;
     if (next == alignment.phones.size() || std::abs(alignment.phones[next].start - word.start) > kTimeTolerance ||
         word.phones.empty() || next + word.phones.size() > alignment.phones.size())
@@ -27,7 +27,7 @@ std::vector<std::size_t> first_phone_indices(const Alignment& alignment) {
   return first;
 }
 
-PhonePair pair_at(const Alignment& alignment, std::size_t boundary) {
+PhonePair pair_at(const phonetics::Alignment& alignment, std::size_t boundary) {
   return {alignment.phones[boundary - 1].phone, alignment.phones[boundary].phone};
 }
 
@@ -39,7 +39,7 @@ double median(std::vector<double> values) {
   return 0.5 * (upper + *std::max_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid)));
 }
 
-bool same_words(const Alignment& a, const Alignment& b) {
+bool same_words(const phonetics::Alignment& a, const phonetics::Alignment& b) {
   if (a.words.size() != b.words.size()) return false;
   for (std::size_t i = 0; i < a.words.size(); ++i)
     if (to_lower(a.words[i].word) != to_lower(b.words[i].word)) return false;
@@ -53,16 +53,16 @@ void BoundaryCorrectionOptions::validate() const {
   if (!(max_shift >= 0.0 && max_shift <= 1.0)) throw UsageError("the largest boundary shift must be 0 to 1 s");
 }
 
-BoundaryCorrections BoundaryCorrections::learn(std::span<const Alignment> aligned,
-                                               std::span<const Alignment> references, double frame_shift,
+BoundaryCorrections BoundaryCorrections::learn(std::span<const phonetics::Alignment> aligned,
+                                               std::span<const phonetics::Alignment> references, double frame_shift,
                                                const BoundaryCorrectionOptions& options) {
   options.validate();
   if (aligned.size() != references.size()) throw Error("boundary corrections need one reference per alignment");
   if (!(frame_shift > 0.0)) throw Error("boundary corrections need a positive frame shift");
   std::map<PhonePair, std::vector<double>> errors;
   for (std::size_t u = 0; u < aligned.size(); ++u) {
-    const Alignment& hyp = aligned[u];
-    const Alignment& ref = references[u];
+    const phonetics::Alignment& hyp = aligned[u];
+    const phonetics::Alignment& ref = references[u];
     if (!same_words(hyp, ref)) continue;
     const std::vector<std::size_t> first = first_phone_indices(hyp);
     for (std::size_t w = 0; w < hyp.words.size(); ++w) {
@@ -83,12 +83,12 @@ BoundaryCorrections BoundaryCorrections::learn(std::span<const Alignment> aligne
 }
 
 void BoundaryCorrections::set(PhonePair pair, BoundaryShift shift) {
-  if (!std::isfinite(shift.seconds) || pair.first >= kPhoneCount || pair.second >= kPhoneCount)
+  if (!std::isfinite(shift.seconds) || pair.first >= phonetics::kPhoneCount || pair.second >= phonetics::kPhoneCount)
     throw Error("invalid boundary correction");
   shifts_[pair] = shift;
 }
 
-void move_word_boundaries(Alignment& alignment, double frame_shift,
+void move_word_boundaries(phonetics::Alignment& alignment, double frame_shift,
                           const std::function<double(const WordBoundary&)>& target) {
   if (alignment.words.empty()) return;
   const std::vector<std::size_t> first = first_phone_indices(alignment);
@@ -105,7 +105,7 @@ void move_word_boundaries(Alignment& alignment, double frame_shift,
     if (first[w] > 0) at(first[w]).starting_word = static_cast<int>(w);
     if (end < alignment.phones.size()) at(end).ending_word = static_cast<int>(w);
   }
-  std::vector<PhoneInterval>& phones = alignment.phones;
+  std::vector<phonetics::PhoneInterval>& phones = alignment.phones;
   for (WordBoundary& boundary : boundaries) {
     const std::size_t b = boundary.phone;
     boundary.pair = pair_at(alignment, b);
@@ -120,7 +120,7 @@ void move_word_boundaries(Alignment& alignment, double frame_shift,
     phones[b].start = time;
   }
   for (std::size_t w = 0; w < alignment.words.size(); ++w) {
-    WordInterval& word = alignment.words[w];
+    phonetics::WordInterval& word = alignment.words[w];
     const auto begin = phones.begin() + static_cast<std::ptrdiff_t>(first[w]);
     word.phones.assign(begin, begin + static_cast<std::ptrdiff_t>(word.phones.size()));
     word.start = word.phones.front().start;
@@ -128,7 +128,7 @@ void move_word_boundaries(Alignment& alignment, double frame_shift,
   }
 }
 
-void BoundaryCorrections::apply(Alignment& alignment, double frame_shift) const {
+void BoundaryCorrections::apply(phonetics::Alignment& alignment, double frame_shift) const {
   if (shifts_.empty()) return;
   move_word_boundaries(alignment, frame_shift, [&](const WordBoundary& boundary) {
     const auto found = shifts_.find(boundary.pair);

@@ -35,7 +35,7 @@ struct BoundaryShift {
 
 // The phones on either side of a word boundary in an alignment: SIL where the word meets a pause
 // or the edge of the utterance.
-using PhonePair = std::pair<PhoneId, PhoneId>;
+using PhonePair = std::pair<phonetics::PhoneId, phonetics::PhoneId>;
 
 // A word boundary of an alignment: where phone `phone` of Alignment::phones starts, which word
 // starts there and which ends there (-1: none, e.g. beside a pause or the utterance's edge).
@@ -50,7 +50,7 @@ struct WordBoundary {
 // Moves every word boundary of `alignment`, in time order, to `target(boundary)` rounded to the
 // frame grid, keeping every phone (and any pause) at least one frame long and the whole file
 // covered; the words follow their phones. Error when a word does not start on one of its phones.
-void move_word_boundaries(Alignment& alignment, double frame_shift,
+void move_word_boundaries(phonetics::Alignment& alignment, double frame_shift,
                           const std::function<double(const WordBoundary&)>& target);
 
 class BoundaryCorrections {
@@ -58,8 +58,9 @@ class BoundaryCorrections {
   // From training utterances aligned by the model (`aligned`) and their reference alignments
   // (`references`, same order; only the word times are used). Utterances whose words differ from
   // their reference's are skipped. Shifts are rounded to whole frames of `frame_shift` seconds.
-  static BoundaryCorrections learn(std::span<const Alignment> aligned, std::span<const Alignment> references,
-                                   double frame_shift, const BoundaryCorrectionOptions& options = {});
+  static BoundaryCorrections learn(std::span<const phonetics::Alignment> aligned,
+                                   std::span<const phonetics::Alignment> references, double frame_shift,
+                                   const BoundaryCorrectionOptions& options = {});
 
   bool empty() const { return shifts_.empty(); }
   const std::map<PhonePair, BoundaryShift>& shifts() const { return shifts_; }
@@ -67,7 +68,7 @@ class BoundaryCorrections {
 
   // Moves every word boundary of `alignment` by its pair's shift, keeping every phone (and any
   // pause) at least one frame long and the whole file covered; the words follow their phones.
-  void apply(Alignment& alignment, double frame_shift) const;
+  void apply(phonetics::Alignment& alignment, double frame_shift) const;
 
  private:
   std::map<PhonePair, BoundaryShift> shifts_;

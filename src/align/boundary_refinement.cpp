@@ -48,7 +48,8 @@ int median_boundary(const std::vector<double>& distribution) {
   return static_cast<int>(distribution.size()) - 1;
 }
 
-void move_to_posterior_medians(Alignment& alignment, const WordBoundaryPosteriors& posteriors, double frame_shift) {
+void move_to_posterior_medians(phonetics::Alignment& alignment, const WordBoundaryPosteriors& posteriors,
+                               double frame_shift) {
   if (posteriors.starts.size() != alignment.words.size()) return;
   move_word_boundaries(alignment, frame_shift, [&](const WordBoundary& boundary) {
     if (boundary.starting_word >= 0)

@@ -35,6 +35,7 @@ int median_boundary(const std::vector<double>& distribution);
 // median of its posterior, keeping every phone and pause at least one frame long; the words
 // follow their phones. A boundary shared by a word's end and the next word's start takes the
 // start's posterior (the same distribution when nothing can come between them).
-void move_to_posterior_medians(Alignment& alignment, const WordBoundaryPosteriors& posteriors, double frame_shift);
+void move_to_posterior_medians(phonetics::Alignment& alignment, const WordBoundaryPosteriors& posteriors,
+                               double frame_shift);
 
 }  // namespace lipmotion::align

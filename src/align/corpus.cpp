@@ -147,9 +147,9 @@ std::vector<CorpusEntry> find_corpus(const CorpusOptions& options) {
 bool is_plain_text_transcript(const fs::path& transcript) { return transcript_rank(transcript) == 0; }
 
 std::vector<std::string> transcript_words(const fs::path& transcript) {
-  if (is_plain_text_transcript(transcript)) return normalize_words(read_file(transcript));
+  if (is_plain_text_transcript(transcript)) return phonetics::normalize_words(read_file(transcript));
   std::vector<std::string> words;
-  for (const WordInterval& w : read_alignment(transcript).words) words.push_back(w.word);
+  for (const phonetics::WordInterval& w : phonetics::read_alignment(transcript).words) words.push_back(w.word);
   return words;
 }
 

@@ -11,13 +11,13 @@
 
 namespace lipmotion::align {
 
-MfccOptions default_feature_options(bool cepstral_mean_normalisation) {
-  MfccOptions options;
-  options.target_kind = ParameterKind::parse(cepstral_mean_normalisation ? "MFCC_0_D_A_Z" : "MFCC_0_D_A");
+audio::MfccOptions default_feature_options(bool cepstral_mean_normalisation) {
+  audio::MfccOptions options;
+  options.target_kind = audio::ParameterKind::parse(cepstral_mean_normalisation ? "MFCC_0_D_A_Z" : "MFCC_0_D_A");
   return options;
 }
 
-std::string to_htk_config(const MfccOptions& o) {
+std::string to_htk_config(const audio::MfccOptions& o) {
   const auto flag = [](bool b) { return b ? "T" : "F"; };
   // SOURCERATE is the sample period in 100 ns units.
   return fmt::format(
@@ -32,8 +32,8 @@ std::string to_htk_config(const MfccOptions& o) {
          (o.add_dither > 0 ? fmt::format("ADDDITHER = {}\n", o.add_dither) : std::string());
 }
 
-MfccOptions parse_htk_config(const std::string& text) {
-  MfccOptions options;
+audio::MfccOptions parse_htk_config(const std::string& text) {
+  audio::MfccOptions options;
   for (std::string_view line : split(text, '\n')) {
     line = trim(line);
     if (line.empty()) continue;
@@ -47,15 +47,15 @@ MfccOptions parse_htk_config(const std::string& text) {
   return options;
 }
 
-Utterance load_utterance(const std::filesystem::path& media, const MfccOptions& options) {
-  const AudioClip clip = decode_audio(media, options.sample_rate);
+Utterance load_utterance(const std::filesystem::path& media, const audio::MfccOptions& options) {
+  const media::AudioClip clip = media::decode_audio(media, options.sample_rate);
   Utterance utterance;
   utterance.duration = clip.duration();
   utterance.frame_shift = options.target_rate * 1e-7;
   if (clip.size() < static_cast<std::size_t>(options.window_samples()))
     throw Error(fmt::format("the audio is too short to align ({:.3f} s)", clip.duration()), media);
   try {
-    const MfccExtractor extractor(options);
+    const audio::MfccExtractor extractor(options);
     utterance.features = extractor.compute(clip.samples);
     std::vector<bool> silent = extractor.digital_silence(clip.samples);
     if (std::find(silent.begin(), silent.end(), true) != silent.end()) utterance.digital_silence = std::move(silent);

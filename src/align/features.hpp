@@ -11,13 +11,13 @@
 
 namespace lipmotion::align {
 
-MfccOptions default_feature_options(bool cepstral_mean_normalisation = true);
+audio::MfccOptions default_feature_options(bool cepstral_mean_normalisation = true);
 
 // `NAME = VALUE` lines for every MFCC variable, and back (UsageError for a bad line).
-std::string to_htk_config(const MfccOptions& options);
-MfccOptions parse_htk_config(const std::string& text);
+std::string to_htk_config(const audio::MfccOptions& options);
+audio::MfccOptions parse_htk_config(const std::string& text);
 
 // Decodes the media file's audio and computes its features.
-Utterance load_utterance(const std::filesystem::path& media, const MfccOptions& options);
+Utterance load_utterance(const std::filesystem::path& media, const audio::MfccOptions& options);
 
 }  // namespace lipmotion::align

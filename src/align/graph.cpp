@@ -56,7 +56,8 @@ void GraphBuilder::add_hmm(int from, int to, int hmm_index, int word) {
   std::vector<int> segment_of_state(S, first_segment);
   if (hmm_index < kHmmCount) {
     segments_.push_back(
-        Segment{hmm_index, word, hmm_index == kShortPauseHmm ? kSilence : static_cast<PhoneId>(hmm_index)});
+        Segment{hmm_index, word,
+                hmm_index == kShortPauseHmm ? phonetics::kSilence : static_cast<phonetics::PhoneId>(hmm_index)});
   } else {
     const WordHmm& word_hmm = model_.word_hmms[hmm_index - kHmmCount];
     for (int s = 0; s < S; ++s) {
@@ -171,19 +172,20 @@ HmmGraph GraphBuilder::compile(int final_junction) const {
   return graph;
 }
 
-HmmGraph build_sentence_graph(const AcousticModel& model, std::span<const std::vector<std::vector<PhoneId>>> words,
+HmmGraph build_sentence_graph(const AcousticModel& model,
+                              std::span<const std::vector<std::vector<phonetics::PhoneId>>> words,
                               const SentenceGraphOptions& options) {
   GraphBuilder builder(model);
   const auto edge_silence = [&](int from) {
     const int to = builder.add_junction();
-    builder.add_hmm(from, to, kSilence, -1);
+    builder.add_hmm(from, to, phonetics::kSilence, -1);
     if (options.optional_edge_silence) builder.add_skip(from, to);
     return to;
   };
   int junction = edge_silence(builder.start());
   for (std::size_t w = 0; w < words.size(); ++w) {
     const int word_end = builder.add_junction();
-    std::vector<std::vector<PhoneId>> variants;
+    std::vector<std::vector<phonetics::PhoneId>> variants;
     for (const auto& variant : words[w]) {
       if (variant.empty()) throw Error("internal error: empty pronunciation");
       if (std::find(variants.begin(), variants.end(), variant) == variants.end()) variants.push_back(variant);
@@ -208,7 +210,7 @@ HmmGraph build_sentence_graph(const AcousticModel& model, std::span<const std::v
       builder.add_hmm(junction, next_word, kShortPauseHmm, -1);  // its tee transition skips it
     else
       builder.add_skip(junction, next_word);
-    if (options.silence_between_words) builder.add_hmm(junction, next_word, kSilence, -1);
+    if (options.silence_between_words) builder.add_hmm(junction, next_word, phonetics::kSilence, -1);
     junction = next_word;
   }
   return builder.compile(edge_silence(junction));
@@ -225,8 +227,8 @@ HmmGraph build_phone_loop(const AcousticModel& model, const PhoneLoopOptions& op
   options.validate();
   GraphBuilder builder(model);
   const Eigen::MatrixXd& bigram = model.phone_bigram;
-  std::vector<int> phones, entry(kPhoneCount, -1), exit(kPhoneCount, -1);
-  for (int q = 0; q < static_cast<int>(kPhoneCount); ++q) {
+  std::vector<int> phones, entry(phonetics::kPhoneCount, -1), exit(phonetics::kPhoneCount, -1);
+  for (int q = 0; q < static_cast<int>(phonetics::kPhoneCount); ++q) {
     if (!std::isfinite(bigram.col(q).maxCoeff())) continue;  // never seen in training
     phones.push_back(q);
     entry[q] = builder.add_junction();

@@ -27,7 +27,7 @@ struct TransitionRef {
 struct Segment {
   int hmm = 0;    // phone index, kShortPauseHmm, or a word HMM (AcousticModel::hmm)
   int word = -1;  // index of the word it belongs to; -1 for silences
-  PhoneId phone = kSilence;
+  phonetics::PhoneId phone = phonetics::kSilence;
 };
 
 struct GraphNode {
@@ -124,7 +124,8 @@ struct SentenceGraphOptions {
 };
 
 // The sentence HMM: words in order, each as any of its pronunciation variants.
-HmmGraph build_sentence_graph(const AcousticModel& model, std::span<const std::vector<std::vector<PhoneId>>> words,
+HmmGraph build_sentence_graph(const AcousticModel& model,
+                              std::span<const std::vector<std::vector<phonetics::PhoneId>>> words,
                               const SentenceGraphOptions& options = {});
 
 struct PhoneLoopOptions {

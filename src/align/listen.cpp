@@ -31,7 +31,7 @@ void ListenTask::validate() const {
   if (!report.empty()) ensure_not_an_input(report, {model.empty() ? default_aligner_path() : model, input});
 }
 
-std::string phone_line(const PhoneInterval& phone) {
+std::string phone_line(const phonetics::PhoneInterval& phone) {
   // Frame times are multiples of 10 ms; the last end is the audio's duration, which at 16 kHz
   // needs six decimals to be exact. Trailing zeros go, two decimals stay.
   const auto seconds = [](double t) {
@@ -39,14 +39,14 @@ std::string phone_line(const PhoneInterval& phone) {
     while (text.size() > 4 && text.back() == '0' && text[text.size() - 3] != '.') text.pop_back();
     return text;
   };
-  return fmt::format("{} {} {}", seconds(phone.start), seconds(phone.end), phone_name(phone.phone));
+  return fmt::format("{} {} {}", seconds(phone.start), seconds(phone.end), phonetics::phone_name(phone.phone));
 }
 
-PcmRecognizer::PcmRecognizer(const AcousticModel& model, const MfccOptions& features,
+PcmRecognizer::PcmRecognizer(const AcousticModel& model, const audio::MfccOptions& features,
                              const StreamingRecognizerOptions& options, int input_rate)
     : recognizer_(model, features, options) {
   if (input_rate != recognizer_.sample_rate())
-    resampler_ = std::make_unique<StreamResampler>(input_rate, recognizer_.sample_rate());
+    resampler_ = std::make_unique<media::StreamResampler>(input_rate, recognizer_.sample_rate());
 }
 
 PcmRecognizer::~PcmRecognizer() = default;
@@ -145,7 +145,7 @@ void write_report(const ListenTask& task, const StreamingRecognizer& recognizer,
   for (const LivePhone& p : summary.phones)
     phones.push_back({{"start", p.phone.start},
                       {"end", p.phone.end},
-                      {"phone", std::string(phone_name(p.phone.phone))},
+                      {"phone", std::string(phonetics::phone_name(p.phone.phone))},
                       {"decided_at", p.decided_at},
                       {"at_end", p.at_end},
                       {"refused", p.refused}});
@@ -176,7 +176,7 @@ ListenSummary run_listen(const ListenTask& task, int input_fd, std::ostream& out
   task.validate();
   const double cpu_start = cpu_seconds();
   const LoadedModel loaded = load_model(task.model.empty() ? default_aligner_path() : task.model);
-  const int rate = task.input.empty() ? task.rate.value_or(16000) : audio_sample_rate(task.input);
+  const int rate = task.input.empty() ? task.rate.value_or(16000) : media::audio_sample_rate(task.input);
   PcmRecognizer live(loaded.model, loaded.features, task.recognizer, rate);
   const StreamingRecognizer& recognizer = live.recognizer();
   ListenSummary summary;
@@ -188,7 +188,7 @@ ListenSummary run_listen(const ListenTask& task, int input_fd, std::ostream& out
   if (!task.input.empty()) {
     // The file at its own rate, through the very path of standard input's samples, 10 ms at a
     // time as a live source would bring them.
-    const AudioClip clip = decode_audio(task.input, rate);
+    const media::AudioClip clip = media::decode_audio(task.input, rate);
     const auto chunk = static_cast<std::size_t>(std::max(1, rate / 100));
     for (std::size_t first = 0; first < clip.samples.size(); first += chunk)
       feed({clip.samples.data() + first, std::min(chunk, clip.samples.size() - first)});

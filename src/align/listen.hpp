@@ -44,8 +44,8 @@ struct ListenSummary {
 class PcmRecognizer {
  public:
   // `input_rate` in Hz (StreamResampler's range when it differs from the model's).
-  PcmRecognizer(const AcousticModel& model, const MfccOptions& features, const StreamingRecognizerOptions& options,
-                int input_rate);
+  PcmRecognizer(const AcousticModel& model, const audio::MfccOptions& features,
+                const StreamingRecognizerOptions& options, int input_rate);
   ~PcmRecognizer();
   // Samples in 16-bit units; appends the phones they decide (StreamingRecognizer::push).
   void push(std::span<const float> samples, std::vector<LivePhone>& phones);
@@ -56,12 +56,12 @@ class PcmRecognizer {
 
  private:
   StreamingRecognizer recognizer_;
-  std::unique_ptr<StreamResampler> resampler_;
+  std::unique_ptr<media::StreamResampler> resampler_;
   std::vector<float> converted_, resampled_;
 };
 
 // One output line without its newline: "START END PHONE", seconds with up to 6 decimals.
-std::string phone_line(const PhoneInterval& phone);
+std::string phone_line(const phonetics::PhoneInterval& phone);
 
 // Reads the audio (from `input_fd` unless task.input is set) and writes each decided phone's
 // line to `out`, flushed at once. Error for unreadable input, a PCM stream that ends inside a

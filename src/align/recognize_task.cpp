@@ -19,12 +19,12 @@ void RecognizeRequest::validate() const {
   if (media.empty()) throw UsageError("no media file given");
 }
 
-Alignment recognize_speech(const RecognizeRequest& request) {
+phonetics::Alignment recognize_speech(const RecognizeRequest& request) {
   request.validate();
   LoadedModel loaded = load_model(model_or_default(request.model));
   const Utterance utterance = load_utterance(request.media, loaded.features);
   const Aligner aligner(std::move(loaded.model));
-  Alignment alignment;
+  phonetics::Alignment alignment;
   try {
     alignment = aligner.recognize(utterance, request.options);
   } catch (const Error&) {
@@ -49,10 +49,10 @@ void RecognizeTask::validate() const {
   check_output(output, {media, model_or_default(model)});
 }
 
-Alignment run_recognize(const RecognizeTask& task) {
+phonetics::Alignment run_recognize(const RecognizeTask& task) {
   task.validate();
-  Alignment alignment = recognize_speech(task);
-  write_alignment(task.output, alignment);
+  phonetics::Alignment alignment = recognize_speech(task);
+  phonetics::write_alignment(task.output, alignment);
   return alignment;
 }
 

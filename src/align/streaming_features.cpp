@@ -16,26 +16,26 @@ void CausalMeanOptions::validate() const {
 
 namespace {
 
-const MfccOptions& streamable(const MfccOptions& options) {
+const audio::MfccOptions& streamable(const audio::MfccOptions& options) {
   options.validate();
-  if (options.target_kind.has(kEnergy) && options.normalise_energy)
+  if (options.target_kind.has(audio::kEnergy) && options.normalise_energy)
     throw UsageError("ENORMALISE needs the whole utterance's maximum energy: these features cannot be computed live");
   return options;
 }
 
 }  // namespace
 
-StreamingFeatures::StreamingFeatures(const MfccOptions& options, const CausalMeanOptions& mean,
+StreamingFeatures::StreamingFeatures(const audio::MfccOptions& options, const CausalMeanOptions& mean,
                                      const Eigen::VectorXd& silence_cepstra)
     : extractor_(streamable(options)),
       analyser_(extractor_),
       mean_options_(mean),
       statics_dimension_(options.static_dimension()),
-      cepstral_(options.num_ceps + (options.target_kind.has(kZerothCepstrum) ? 1 : 0)),
-      delta_window_(options.target_kind.has(kDelta) ? options.delta_window : 0),
-      acc_window_(options.target_kind.has(kAcceleration) ? options.acc_window : 0),
+      cepstral_(options.num_ceps + (options.target_kind.has(audio::kZerothCepstrum) ? 1 : 0)),
+      delta_window_(options.target_kind.has(audio::kDelta) ? options.delta_window : 0),
+      acc_window_(options.target_kind.has(audio::kAcceleration) ? options.acc_window : 0),
       lookahead_(delta_window_ + acc_window_),
-      causal_mean_(options.target_kind.has(kZeroMean)),
+      causal_mean_(options.target_kind.has(audio::kZeroMean)),
       forgetting_(1.0 - 1.0 / mean.window_frames),
       overlapping_frames_((extractor_.window_samples() - 1) / extractor_.shift_samples()) {
   mean.validate();

@@ -48,9 +48,10 @@ class StreamingFeatures {
   // `silence_cepstra`: the mean-normalised static cepstra the model expects for silence (its
   // first cepstral_dimensions() values are used); ignored without _Z or with no prior. UsageError
   // for features a stream cannot make (ENORMALISE needs the utterance's maximum energy).
-  StreamingFeatures(const MfccOptions& options, const CausalMeanOptions& mean, const Eigen::VectorXd& silence_cepstra);
+  StreamingFeatures(const audio::MfccOptions& options, const CausalMeanOptions& mean,
+                    const Eigen::VectorXd& silence_cepstra);
 
-  const MfccOptions& options() const { return extractor_.options(); }
+  const audio::MfccOptions& options() const { return extractor_.options(); }
   int dimension() const { return options().dimension(); }
   // Frames after t that must have arrived before frame t is released.
   int lookahead_frames() const { return lookahead_; }
@@ -88,8 +89,8 @@ class StreamingFeatures {
   double* ring_row(RowMatrix& ring, std::int64_t t) const { return ring.row(t % ring.rows()).data(); }
   const double* ring_row(const RowMatrix& ring, std::int64_t t) const { return ring.row(t % ring.rows()).data(); }
 
-  MfccExtractor extractor_;
-  MfccExtractor::FrameAnalyser analyser_;
+  audio::MfccExtractor extractor_;
+  audio::MfccExtractor::FrameAnalyser analyser_;
   CausalMeanOptions mean_options_;
   Eigen::VectorXd silence_cepstra_;
   int statics_dimension_;

@@ -212,7 +212,7 @@ void StreamingRecognizerOptions::validate() const {
 
 Eigen::VectorXd silence_cepstra(const AcousticModel& model, int dimensions) {
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(dimensions);
-  const std::vector<int>& states = model.hmms[kSilence].states;
+  const std::vector<int>& states = model.hmms[phonetics::kSilence].states;
   for (int s : states) {
     const DiagonalGmm& g = model.states[static_cast<std::size_t>(s)];
     mean += (g.means.leftCols(dimensions).transpose() * g.weights) / static_cast<double>(states.size());
@@ -227,13 +227,13 @@ const StreamingRecognizerOptions& validated(const StreamingRecognizerOptions& op
   return options;
 }
 
-int cepstral_dimensions(const MfccOptions& features) {
-  return features.num_ceps + (features.target_kind.has(kZerothCepstrum) ? 1 : 0);
+int cepstral_dimensions(const audio::MfccOptions& features) {
+  return features.num_ceps + (features.target_kind.has(audio::kZerothCepstrum) ? 1 : 0);
 }
 
 }  // namespace
 
-StreamingRecognizer::StreamingRecognizer(const AcousticModel& model, const MfccOptions& features,
+StreamingRecognizer::StreamingRecognizer(const AcousticModel& model, const audio::MfccOptions& features,
                                          const StreamingRecognizerOptions& options)
     : scorer_(model),
       graph_(build_phone_loop(model, validated(options).loop)),
@@ -259,7 +259,7 @@ StreamingRecognizer::StreamingRecognizer(const AcousticModel& model, const MfccO
   if (features.dimension() != model.dim())
     throw Error(
         fmt::format("the features have {} dimensions, the aligner model {}", features.dimension(), model.dim()));
-  const std::vector<int>& silence_states = model.hmms[kSilence].states;
+  const std::vector<int>& silence_states = model.hmms[phonetics::kSilence].states;
   for (std::size_t n = 0; n < silence_only_.size(); ++n)
     if (std::find(silence_states.begin(), silence_states.end(), graph_.nodes[n].state) != silence_states.end())
       silence_only_[n] = 0.0;
@@ -308,16 +308,17 @@ void StreamingRecognizer::take_decided(std::vector<LivePhone>& phones, double de
   // the phone after it is known not to be one.
   // While the score check refuses, every phone decided is written as SIL.
   for (const DecodedSegment& segment : decided_) {
-    PhoneInterval phone{segment.segment.phone, segment.first_frame * frame_shift_, segment.end_frame * frame_shift_};
-    const bool refused = refusing_ && phone.phone != kSilence;
-    if (refused) phone.phone = kSilence;
+    phonetics::PhoneInterval phone{segment.segment.phone, segment.first_frame * frame_shift_,
+                                   segment.end_frame * frame_shift_};
+    const bool refused = refusing_ && phone.phone != phonetics::kSilence;
+    if (refused) phone.phone = phonetics::kSilence;
     // Only a silence (or a phone refused while it was under way) starts before what is written.
     if (phone.start < silence_written_until_) {
       phone.start = silence_written_until_;  // its first part is written already
       // Nothing is left of it, unless it is the last, which runs on to the end of the audio.
       if (phone.end <= phone.start && !(at_end && &segment == &decided_.back())) continue;
     }
-    if (pending_ && pending_phone_.phone == kSilence && phone.phone == kSilence) {
+    if (pending_ && pending_phone_.phone == phonetics::kSilence && phone.phone == phonetics::kSilence) {
       pending_phone_.end = phone.end;
       pending_refused_ = pending_refused_ || refused;
       continue;
@@ -329,9 +330,9 @@ void StreamingRecognizer::take_decided(std::vector<LivePhone>& phones, double de
   }
   decided_.clear();
   const Segment* next = viterbi_.open_segment();
-  const bool next_refused = next != nullptr && next->phone != kSilence && refusing_;
-  const bool silence_under_way = next != nullptr && (next->phone == kSilence || next_refused);
-  if (pending_ && (pending_phone_.phone != kSilence || (next != nullptr && !silence_under_way))) {
+  const bool next_refused = next != nullptr && next->phone != phonetics::kSilence && refusing_;
+  const bool silence_under_way = next != nullptr && (next->phone == phonetics::kSilence || next_refused);
+  if (pending_ && (pending_phone_.phone != phonetics::kSilence || (next != nullptr && !silence_under_way))) {
     phones.push_back(LivePhone{pending_phone_, decided_at, at_end, pending_refused_});
     pending_ = false;
   }
@@ -342,13 +343,13 @@ void StreamingRecognizer::take_decided(std::vector<LivePhone>& phones, double de
                                 : std::max(silence_written_until_, viterbi_.open_segment_first_frame() * frame_shift_);
   const double decided_end = static_cast<double>(viterbi_.decided_frames()) * frame_shift_;
   if (decided_end - start < max_lag_frames_ * frame_shift_ - 1e-9) return;
-  phones.push_back(LivePhone{PhoneInterval{kSilence, start, decided_end}, decided_at, at_end,
+  phones.push_back(LivePhone{phonetics::PhoneInterval{phonetics::kSilence, start, decided_end}, decided_at, at_end,
                              (pending_ && pending_refused_) || next_refused});
   pending_ = false;
   silence_written_until_ = decided_end;
 }
 
-void StreamingRecognizer::decided_unwritten(std::vector<PhoneInterval>& out) const {
+void StreamingRecognizer::decided_unwritten(std::vector<phonetics::PhoneInterval>& out) const {
   out.clear();
   if (pending_) out.push_back(pending_phone_);
   const Segment* open = viterbi_.open_segment();
@@ -357,26 +358,26 @@ void StreamingRecognizer::decided_unwritten(std::vector<PhoneInterval>& out) con
       std::max(silence_written_until_, static_cast<double>(viterbi_.open_segment_first_frame()) * frame_shift_);
   const double end = decided_seconds();
   if (!(end > start)) return;
-  const PhoneId phone = refusing_ ? kSilence : open->phone;
-  if (!out.empty() && out.back().phone == kSilence && phone == kSilence)
+  const phonetics::PhoneId phone = refusing_ ? phonetics::kSilence : open->phone;
+  if (!out.empty() && out.back().phone == phonetics::kSilence && phone == phonetics::kSilence)
     out.back().end = end;
   else
-    out.push_back(PhoneInterval{phone, start, end});
+    out.push_back(phonetics::PhoneInterval{phone, start, end});
 }
 
-void StreamingRecognizer::likely_unwritten(int hold_frames, std::vector<PhoneInterval>& out) {
+void StreamingRecognizer::likely_unwritten(int hold_frames, std::vector<phonetics::PhoneInterval>& out) {
   decided_unwritten(out);
   viterbi_.best_path(viterbi_.frames() - 1 - hold_frames, best_path_);
   std::int64_t frame = viterbi_.decided_frames();
   for (const int node : best_path_) {
-    const PhoneId said =
+    const phonetics::PhoneId said =
         graph_.segments[static_cast<std::size_t>(graph_.nodes[static_cast<std::size_t>(node)].segment)].phone;
-    const PhoneId phone = refusing_ ? kSilence : said;
+    const phonetics::PhoneId phone = refusing_ ? phonetics::kSilence : said;
     const double start = static_cast<double>(frame) * frame_shift_, end = static_cast<double>(++frame) * frame_shift_;
     if (!out.empty() && out.back().phone == phone && out.back().end == start)
       out.back().end = end;
     else
-      out.push_back(PhoneInterval{phone, start, end});
+      out.push_back(phonetics::PhoneInterval{phone, start, end});
   }
 }
 

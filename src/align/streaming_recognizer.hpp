@@ -132,7 +132,7 @@ struct StreamingRecognizerOptions {
 // A recognised phone and when it could be written: the audio time (seconds from the stream's
 // first sample) by which the samples that decided it had arrived.
 struct LivePhone {
-  PhoneInterval phone;
+  phonetics::PhoneInterval phone;
   double decided_at = 0.0;
   bool at_end = false;   // decided by the end of the input, not by the audio
   bool refused = false;  // a SIL written for what the path said, which the score check refused
@@ -145,7 +145,7 @@ Eigen::VectorXd silence_cepstra(const AcousticModel& model, int dimensions);
 class StreamingRecognizer {
  public:
   // `features`: the model's feature configuration (its TARGETKIND's _Z becomes the causal mean).
-  StreamingRecognizer(const AcousticModel& model, const MfccOptions& features,
+  StreamingRecognizer(const AcousticModel& model, const audio::MfccOptions& features,
                       const StreamingRecognizerOptions& options);
 
   int sample_rate() const { return features_.options().sample_rate; }
@@ -163,13 +163,13 @@ class StreamingRecognizer {
   // refuses; neighbouring silences merged). The path is decided, so frame by frame these are the
   // phones that will be written, long before the phone under way ends; only a change of the score
   // check's verdict before then writes it otherwise.
-  void decided_unwritten(std::vector<PhoneInterval>& out) const;
+  void decided_unwritten(std::vector<phonetics::PhoneInterval>& out) const;
   // The audio time (seconds from the first sample) up to which the path is decided.
   double decided_seconds() const { return static_cast<double>(viterbi_.decided_frames()) * frame_shift_; }
   // As decided_unwritten(), then beyond the decided frames the best path so far up to
   // `hold_frames` before the newest frame (likely_seconds()): the phones most likely written
   // there, sooner than the paths agree on them, which the decided path may still revise.
-  void likely_unwritten(int hold_frames, std::vector<PhoneInterval>& out);
+  void likely_unwritten(int hold_frames, std::vector<phonetics::PhoneInterval>& out);
   double likely_seconds(int hold_frames) const {
     return static_cast<double>(std::max(viterbi_.decided_frames(), viterbi_.frames() - hold_frames)) * frame_shift_;
   }
@@ -225,7 +225,7 @@ class StreamingRecognizer {
   std::vector<DecodedSegment> decided_;
   std::vector<int> best_path_;  // likely_unwritten()'s nodes
   bool pending_ = false;        // a decided phone held back: a silence that the next may extend
-  PhoneInterval pending_phone_;
+  phonetics::PhoneInterval pending_phone_;
   bool pending_refused_ = false;
   double silence_written_until_ = 0.0;  // a long silence is written in pieces: up to here
 };

@@ -12,15 +12,16 @@
 namespace lipmotion::align {
 namespace fs = std::filesystem;
 
-Lexicon load_lexicon(const std::vector<fs::path>& extra) {
-  Lexicon lexicon = Lexicon::load();
+phonetics::Lexicon load_lexicon(const std::vector<fs::path>& extra) {
+  phonetics::Lexicon lexicon = phonetics::Lexicon::load();
   for (const fs::path& file : extra) lexicon.add_file(file);
   return lexicon;
 }
 
-std::vector<WordPronunciations> pronounce_words(const Lexicon& lexicon, const std::vector<std::string>& words) {
+std::vector<WordPronunciations> pronounce_words(const phonetics::Lexicon& lexicon,
+                                                const std::vector<std::string>& words) {
   std::vector<WordPronunciations> out;
-  for (const std::vector<Pronunciation>& variants : pronounce(lexicon, words))
+  for (const std::vector<phonetics::Pronunciation>& variants : phonetics::pronounce(lexicon, words))
     out.emplace_back(variants.begin(), variants.end());
   return out;
 }
@@ -38,10 +39,10 @@ std::vector<WordPronunciations> PronunciationSource::pronounce(const std::vector
   std::call_once(loaded_, [&] { lexicon_ = load_lexicon(options_.lexicons); });
   {
     const std::shared_lock reading(guessing_);
-    if (!options_.guess || unknown_words(lexicon_, words).empty()) return pronounce_words(lexicon_, words);
+    if (!options_.guess || phonetics::unknown_words(lexicon_, words).empty()) return pronounce_words(lexicon_, words);
   }
   const std::unique_lock adding(guessing_);
-  add_guesses(lexicon_, words, options_.guess);
+  phonetics::add_guesses(lexicon_, words, options_.guess);
   return pronounce_words(lexicon_, words);
 }
 
@@ -61,7 +62,7 @@ fs::path default_aligner_path() { return resolve_model({}, {}, SpeakerModel::ali
 
 fs::path model_or_default(const fs::path& model) { return model.empty() ? default_aligner_path() : model; }
 
-AlignedSpeech align_media(const Aligner& aligner, const MfccOptions& features, const fs::path& media,
+AlignedSpeech align_media(const Aligner& aligner, const audio::MfccOptions& features, const fs::path& media,
                           const std::vector<std::string>& words, const std::vector<WordPronunciations>& pronunciations,
                           const AlignOptions& options) {
   const Utterance utterance = load_utterance(media, features);
@@ -78,18 +79,18 @@ AlignedSpeech align_media(const Aligner& aligner, const MfccOptions& features, c
 void check_output(const fs::path& output, std::initializer_list<fs::path> inputs) {
   if (output.empty()) throw UsageError("no output file given (-o)");
   ensure_not_an_input(output, inputs);
-  const auto format = alignment_format_for(output);
-  if (!format || !can_write(*format)) throw UsageError("output must be .json, .lab or .TextGrid", output);
+  const auto format = phonetics::alignment_format_for(output);
+  if (!format || !phonetics::can_write(*format)) throw UsageError("output must be .json, .lab or .TextGrid", output);
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-std::vector<PhoneId> speech_phones(const Alignment& a) {
-  std::vector<PhoneId> phones;
-  for (const PhoneInterval& p : a.phones)
-    if (p.phone != kSilence) phones.push_back(p.phone);
+std::vector<phonetics::PhoneId> speech_phones(const phonetics::Alignment& a) {
+  std::vector<phonetics::PhoneId> phones;
+  for (const phonetics::PhoneInterval& p : a.phones)
+    if (p.phone != phonetics::kSilence) phones.push_back(p.phone);
   return phones;
 }
 

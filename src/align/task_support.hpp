@@ -15,9 +15,10 @@
 namespace lipmotion::align {
 
 // CMUdict with the `extra` lexicons over it.
-Lexicon load_lexicon(const std::vector<std::filesystem::path>& extra);
+phonetics::Lexicon load_lexicon(const std::vector<std::filesystem::path>& extra);
 
-std::vector<WordPronunciations> pronounce_words(const Lexicon& lexicon, const std::vector<std::string>& words);
+std::vector<WordPronunciations> pronounce_words(const phonetics::Lexicon& lexicon,
+                                                const std::vector<std::string>& words);
 
 // Pronunciations from the model's own lexicon when it knows every word and the user gave no
 // --lexicon; otherwise from CMUdict and the --lexicon files, loaded once on first need (reading
@@ -35,7 +36,7 @@ class PronunciationSource {
   PronunciationOptions options_;
   std::once_flag loaded_;
   std::shared_mutex guessing_;  // guesses are added to lexicon_ while other threads read it
-  Lexicon lexicon_;
+  phonetics::Lexicon lexicon_;
 };
 
 // `model`, or the default speaker's aligner when empty.
@@ -43,9 +44,9 @@ std::filesystem::path model_or_default(const std::filesystem::path& model);
 
 // One media file aligned to its words by a loaded aligner, as `align` does for one clip and for
 // each clip of a corpus. Error naming the media when the aligner refuses it.
-AlignedSpeech align_media(const Aligner& aligner, const MfccOptions& features, const std::filesystem::path& media,
-                          const std::vector<std::string>& words, const std::vector<WordPronunciations>& pronunciations,
-                          const AlignOptions& options);
+AlignedSpeech align_media(const Aligner& aligner, const audio::MfccOptions& features,
+                          const std::filesystem::path& media, const std::vector<std::string>& words,
+                          const std::vector<WordPronunciations>& pronunciations, const AlignOptions& options);
 
 // UsageError unless `output` is given, is none of `inputs` and names a writable alignment format.
 void check_output(const std::filesystem::path& output, std::initializer_list<std::filesystem::path> inputs);
@@ -53,6 +54,6 @@ void check_output(const std::filesystem::path& output, std::initializer_list<std
 double seconds_since(std::chrono::steady_clock::time_point start);
 
 // The alignment's phones without its silences.
-std::vector<PhoneId> speech_phones(const Alignment& a);
+std::vector<phonetics::PhoneId> speech_phones(const phonetics::Alignment& a);
 
 }  // namespace lipmotion::align

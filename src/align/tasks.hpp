@@ -24,7 +24,7 @@ std::filesystem::path default_aligner_path();
 // (Error naming the file otherwise).
 struct LoadedModel {
   AcousticModel model;
-  MfccOptions features;
+  audio::MfccOptions features;
 };
 LoadedModel load_model(const std::filesystem::path& path);
 
@@ -33,7 +33,7 @@ LoadedModel load_model(const std::filesystem::path& path);
 // a warning, or is an error when there is no guesser.
 struct PronunciationOptions {
   std::vector<std::filesystem::path> lexicons;  // extra pronunciations (--lexicon)
-  PronunciationGuesser guess;                   // none: unknown words are an error
+  phonetics::PronunciationGuesser guess;        // none: unknown words are an error
 };
 
 // An option that is on by default when the corpus allows it.
@@ -95,7 +95,7 @@ struct AlignRequest {
 
 // A forced alignment with the figures its refusal checks used.
 struct AlignedSpeech {
-  Alignment alignment;  // `audio` is the media's file name, `score` is set
+  phonetics::Alignment alignment;  // `audio` is the media's file name, `score` is set
   AlignmentChecks checks;
 };
 // Aligns without writing anything. Error naming the media when the aligner refuses the result
@@ -108,7 +108,7 @@ struct AlignTask : AlignRequest {
   void validate() const;  // the request's checks and the output's
 };
 // align_speech(), then the alignment written to `output`.
-Alignment run_align(const AlignTask& task);
+phonetics::Alignment run_align(const AlignTask& task);
 
 // `align` over a whole corpus in one process: the model and lexicon loaded once, the clips
 // aligned on both cores, each written to `output_dir`/ID.`format`.
@@ -145,14 +145,14 @@ struct RecognizeRequest {
 };
 // Phone recognition without writing anything: phones only, no words, `score` set. Error naming
 // the media when the score is implausibly low.
-Alignment recognize_speech(const RecognizeRequest& request);
+phonetics::Alignment recognize_speech(const RecognizeRequest& request);
 
 struct RecognizeTask : RecognizeRequest {
   std::filesystem::path output;
   void validate() const;
 };
 // recognize_speech(), then the phones written to `output`.
-Alignment run_recognize(const RecognizeTask& task);
+phonetics::Alignment run_recognize(const RecognizeTask& task);
 
 struct EvaluateTask {
   CorpusOptions corpus;  // transcripts must be time-aligned references (GRID .align, .json …)

@@ -104,7 +104,7 @@ bool accumulate(const AcousticModel& model, const StateScorer& scorer, const Tra
   const Eigen::Index T = x.rows();
   if (graph.minimum_frames() > T || T == 0) return false;
   Emissions& em = ws.emissions;
-  compute_emissions(scorer, graph, x, em, utterance.digital_silence, model.hmms[kSilence].states);
+  compute_emissions(scorer, graph, x, em, utterance.digital_silence, model.hmms[phonetics::kSilence].states);
   // The paths the reference times allow, or all of them when none fits the references' spans.
   const Emissions* path_emissions = &em;
   double log_total = kLogZero;
@@ -198,8 +198,8 @@ void maximise(AcousticModel& model, const Accumulators& acc, const TrainingOptio
   std::vector<bool> learns(model.states.size(), true);
   std::vector<bool> hmm_learns(static_cast<std::size_t>(model.hmm_count()), true);
   if (scope == ReestimationScope::word_hmms_and_silence) {
-    for (std::size_t p = 0; p < kPhoneCount; ++p) {
-      if (p == kSilence) continue;
+    for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+      if (p == phonetics::kSilence) continue;
       hmm_learns[p] = false;
       for (int s : model.hmms[p].states) learns[static_cast<std::size_t>(s)] = false;
     }
@@ -271,7 +271,7 @@ std::vector<Decoding> decode_utterances(const AcousticModel& model, const StateS
         const HmmGraph graph = build_sentence_graph(model, utterances[i].words, options.graph);
         if (graph.minimum_frames() > utterances[i].features.rows()) return;
         decodings[i] = decode_features(scorer, graph, utterances[i].features, utterances[i].digital_silence,
-                                       model.hmms[kSilence].states);
+                                       model.hmms[phonetics::kSilence].states);
       },
       options.threads);
   return decodings;
@@ -302,7 +302,7 @@ UtteranceFigures utterance_figures(const AcousticModel& model, const StateScorer
       [&](std::size_t i) {
         if (!phone_decodings[i].found) return;
         const Decoding free = decode_features(scorer, loop, utterances[i].features, utterances[i].digital_silence,
-                                              model.hmms[kSilence].states);
+                                              model.hmms[phonetics::kSilence].states);
         if (!free.found) return;
         mismatch[i] = free.score() - phone_decodings[i].score();
         local[i] = local_mismatch(free, phone_decodings[i], window);
@@ -326,7 +326,7 @@ void finish_model(AcousticModel& model, std::span<const TrainingUtterance> utter
     int previous = kSentenceBoundary;
     for (const DecodedSegment& segment : decoding.segments) {
       const int phone = segment.segment.phone;
-      if (phone == kSilence && previous == kSilence) continue;  // sp next to SIL is one silence
+      if (phone == phonetics::kSilence && previous == phonetics::kSilence) continue;  // sp next to SIL is one silence
       counts(previous, phone) += 1.0;
       previous = phone;
     }
@@ -459,7 +459,7 @@ PassStatistics map_reestimate(AcousticModel& model, const AcousticModel& prior,
 }
 
 void split_mixtures(AcousticModel& model, int components, int silence_components, std::size_t first_state) {
-  const std::vector<int>& silence = model.hmms[kSilence].states;
+  const std::vector<int>& silence = model.hmms[phonetics::kSilence].states;
   for (std::size_t s = first_state; s < model.states.size(); ++s) {
     DiagonalGmm& g = model.states[s];
     const bool is_silence = std::find(silence.begin(), silence.end(), static_cast<int>(s)) != silence.end();
@@ -484,9 +484,9 @@ void split_mixtures(AcousticModel& model, int components, int silence_components
 // Pronunciations in lexicographic order. An element-wise predicate instead of vector's operator<,
 // which GCC 12 compiles to a memcmp it then warns about (-Wstringop-overread, a false positive).
 struct PronunciationOrder {
-  bool operator()(const std::vector<PhoneId>& a, const std::vector<PhoneId>& b) const {
+  bool operator()(const std::vector<phonetics::PhoneId>& a, const std::vector<phonetics::PhoneId>& b) const {
     return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end(),
-                                        [](PhoneId x, PhoneId y) { return x < y; });
+                                        [](phonetics::PhoneId x, phonetics::PhoneId y) { return x < y; });
   }
 };
 
@@ -495,9 +495,9 @@ std::size_t add_word_hmms(AcousticModel& model, std::span<const TrainingUtteranc
   const WordHmmOptions& word_options = options.word_hmms;
   word_options.validate();
   // How often the best alignments use each pronunciation (the variant the path went through).
-  std::map<std::vector<PhoneId>, int, PronunciationOrder> uses;
+  std::map<std::vector<phonetics::PhoneId>, int, PronunciationOrder> uses;
   for (const Decoding& decoding : decode_utterances(model, StateScorer(model), utterances, options)) {
-    std::vector<PhoneId> phones;
+    std::vector<phonetics::PhoneId> phones;
     int word = -1;
     for (const DecodedSegment& decoded : decoding.segments) {
       if (decoded.segment.word != word) {
@@ -585,7 +585,7 @@ AcousticModel flat_start(std::span<const TrainingUtterance> usable, const Traini
     }
     if (!edges.empty()) {
       const auto [silence_mean, silence_variance] = global_moments(edges);
-      for (int s : model.hmms[kSilence].states) {
+      for (int s : model.hmms[phonetics::kSilence].states) {
         model.states[s].means.row(0) = silence_mean.transpose();
         model.states[s].variances.row(0) = silence_variance.cwiseMax(model.variance_floor).transpose();
       }

@@ -15,7 +15,7 @@
 namespace lipmotion::align {
 
 // One word's pronunciations (CMUdict variants), each a phone sequence.
-using WordPronunciations = std::vector<std::vector<PhoneId>>;
+using WordPronunciations = std::vector<std::vector<phonetics::PhoneId>>;
 
 // A word's frames in a time-aligned transcript: [first, end).
 struct WordFrames {

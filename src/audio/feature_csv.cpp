@@ -8,7 +8,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 
 void write_feature_csv(std::ostream& out, const FeatureMatrix& features, const std::vector<std::string>& columns,
                        double frame_period_seconds) {
@@ -38,4 +38,4 @@ void write_feature_csv(const std::filesystem::path& path, const FeatureMatrix& f
   write_atomically(path, [&](std::ostream& out) { write_feature_csv(out, features, columns, frame_period_seconds); });
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

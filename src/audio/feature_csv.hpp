@@ -9,11 +9,11 @@
 
 #include "audio/mfcc.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 
 void write_feature_csv(std::ostream& out, const FeatureMatrix& features, const std::vector<std::string>& columns,
                        double frame_period_seconds);
 void write_feature_csv(const std::filesystem::path& path, const FeatureMatrix& features,
                        const std::vector<std::string>& columns, double frame_period_seconds);  // atomic
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

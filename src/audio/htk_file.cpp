@@ -12,7 +12,7 @@
 #include "core/limits.hpp"
 #include "core/text.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 namespace {
 
 template <typename T>
@@ -152,4 +152,4 @@ HtkParameters read_htk_parameters(const std::filesystem::path& path) {
   return reading(path, [&]() { return parse_htk_parameters(path); });
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

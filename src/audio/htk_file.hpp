@@ -11,7 +11,7 @@
 #include "audio/mfcc.hpp"
 #include "audio/parameter_kind.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 
 struct HtkParameters {
   ParameterKind kind;
@@ -26,4 +26,4 @@ void write_htk_parameters(const std::filesystem::path& path, const HtkParameters
 // Error naming the file for a short, inconsistent or truncated file.
 HtkParameters read_htk_parameters(const std::filesystem::path& path);
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

@@ -13,7 +13,7 @@
 #include "core/error.hpp"
 #include "core/parallel.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 namespace {
 
 // HTK's mel scale.
@@ -345,7 +345,7 @@ FeatureMatrix compute_mfcc(std::span<const float> samples, const MfccOptions& op
   return MfccExtractor(options).compute(samples, threads);
 }
 
-FeatureMatrix compute_mfcc(const AudioClip& clip, const MfccOptions& options, unsigned threads) {
+FeatureMatrix compute_mfcc(const media::AudioClip& clip, const MfccOptions& options, unsigned threads) {
   if (clip.sample_rate != options.sample_rate) {
     throw Error("the audio is at " + std::to_string(clip.sample_rate) + " Hz but the analysis is at " +
                 std::to_string(options.sample_rate) + " Hz");
@@ -353,4 +353,4 @@ FeatureMatrix compute_mfcc(const AudioClip& clip, const MfccOptions& options, un
   return compute_mfcc(clip.samples, options, threads);
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

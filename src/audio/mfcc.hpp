@@ -30,7 +30,7 @@
 #include "core/feature_matrix.hpp"
 #include "media/audio_decoder.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 
 class MfccExtractor {
  public:
@@ -116,7 +116,7 @@ FeatureMatrix regression_deltas(const FeatureMatrix& x, int window);
 std::vector<std::string> mfcc_column_names(const MfccOptions& options);
 
 // The MFCC of a decoded clip; its sample rate must be options.sample_rate.
-FeatureMatrix compute_mfcc(const AudioClip& clip, const MfccOptions& options, unsigned threads = 1);
+FeatureMatrix compute_mfcc(const media::AudioClip& clip, const MfccOptions& options, unsigned threads = 1);
 FeatureMatrix compute_mfcc(std::span<const float> samples, const MfccOptions& options, unsigned threads = 1);
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

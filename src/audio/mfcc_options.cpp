@@ -12,7 +12,7 @@
 #include "core/log.hpp"
 #include "core/text.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 namespace {
 
 constexpr double kHundredNanoseconds = 1e-7;
@@ -222,4 +222,4 @@ void read_htk_config(const std::filesystem::path& path, MfccOptions& options) {
   reading(path, [&]() { parse_htk_config(path, options); });
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

@@ -8,7 +8,7 @@
 
 #include "audio/parameter_kind.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 
 struct MfccOptions {
   // The analysis rate in Hz: audio is resampled to it before analysis. HTK's SOURCERATE
@@ -67,4 +67,4 @@ std::span<const HtkVariable> htk_variables();
 // line for a malformed line or a bad value.
 void read_htk_config(const std::filesystem::path& path, MfccOptions& options);
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

@@ -13,7 +13,7 @@
 #include "core/text.hpp"
 #include "media/audio_decoder.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 namespace fs = std::filesystem;
 
 namespace {
@@ -30,7 +30,7 @@ OutputFormat format_of(const fs::path& output) {
 }
 
 void write_features(const fs::path& input, const fs::path& output, const MfccOptions& options, unsigned threads) {
-  const AudioClip clip = decode_audio(input, options.sample_rate);
+  const media::AudioClip clip = media::decode_audio(input, options.sample_rate);
   FeatureMatrix features;
   try {
     features = compute_mfcc(clip, options, threads);
@@ -117,4 +117,4 @@ void run_mfcc_task(const MfccTaskOptions& task) {
   });
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

@@ -9,7 +9,7 @@
 
 #include "audio/mfcc_options.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 
 struct MfccTaskOptions {
   std::vector<std::filesystem::path> inputs;  // media files (any FFmpeg reads)
@@ -35,4 +35,4 @@ MfccOptions resolve_mfcc_options(const MfccTaskOptions& task);
 // the first failure; outputs finished before it stay, none is left half-written.
 void run_mfcc_task(const MfccTaskOptions& task);
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

@@ -7,7 +7,7 @@
 #include "core/limits.hpp"
 #include "core/text.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 namespace {
 
 constexpr std::array<std::string_view, 13> kBaseNames = {"WAVEFORM", "LPC",  "LPREFC", "LPCEPSTRA", "LPDELCEP",
@@ -79,4 +79,4 @@ std::string ParameterKind::to_string() const {
   return name;
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-namespace lipmotion {
+namespace lipmotion::audio {
 
 enum class HtkBaseKind : std::uint16_t {
   waveform = 0,
@@ -52,4 +52,4 @@ struct ParameterKind {
   friend bool operator==(const ParameterKind&, const ParameterKind&) = default;
 };
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

@@ -6,7 +6,7 @@
 
 #include <fftw3.h>
 
-namespace lipmotion {
+namespace lipmotion::audio {
 namespace {
 
 std::mutex& planner_mutex() {
@@ -48,4 +48,4 @@ void RealFft::power_spectrum(std::span<const float> input, std::span<float> powe
   for (std::size_t k = 0; k <= size_ / 2; ++k) power[k] = out[2 * k] * out[2 * k] + out[2 * k + 1] * out[2 * k + 1];
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

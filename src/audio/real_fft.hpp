@@ -10,7 +10,7 @@
 #include <memory>
 #include <span>
 
-namespace lipmotion {
+namespace lipmotion::audio {
 
 class RealFft {
  public:
@@ -43,4 +43,4 @@ class RealFft {
   std::shared_ptr<void> plan_;  // an fftwf_plan, shared by copies (a plan is never changed after planning)
 };
 
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

@@ -15,4 +15,4 @@ add_library(lipmotion_dynamics STATIC
   regression.cpp
   slds.cpp
   tasks.cpp)
-target_link_libraries(lipmotion_dynamics PUBLIC lipmotion_phonetics lipmotion_core Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(lipmotion_dynamics PUBLIC lipmotion_track lipmotion_phonetics lipmotion_core Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -10,13 +10,13 @@
 
 namespace lipmotion::dynamics {
 
-void ArHmmModel::fit_parameters(std::span<const Track> tracks, const FitOptions& options) {
+void ArHmmModel::fit_parameters(std::span<const track::Track> tracks, const FitOptions& options) {
   const Eigen::VectorXd floor = variance_floor(tracks, options.variance_floor);
   chain_.reset(dim_);
   // First frames: a diagonal Gaussian per phone, pooled with the phone's other frames when it
   // starts few tracks.
   PhoneMoments first(dim_), all(dim_);
-  for (const Track& track : tracks) {
+  for (const track::Track& track : tracks) {
     first.add(track.phones.front(), track.features.row(0));
     for (std::size_t t = 0; t < track.frames(); ++t)
       all.add(track.phones[t], track.features.row(static_cast<Eigen::Index>(t)));
@@ -30,21 +30,21 @@ void ArHmmModel::fit_parameters(std::span<const Track> tracks, const FitOptions&
   for (PhoneMatrix* table : {&chain_.a, &chain_.nu, &chain_.process_var, &chain_.mu, &chain_.initial_var})
     fill_backed_off_rows(*table, parents_);
   if (chain_.full())
-    for (std::size_t p = 0; p < kPhoneCount; ++p) chain_.a_full[p] = chain_.a_full[parents_[p]];
+    for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) chain_.a_full[p] = chain_.a_full[parents_[p]];
 }
 
 // Per phone, y_t ~ A y_{t-1} + nu by least squares on [y_{t-1}, 1], with Q the diagonal of the
 // residual covariance.
-void ArHmmModel::fit_full_transitions(std::span<const Track> tracks, const Eigen::VectorXd& floor) {
+void ArHmmModel::fit_full_transitions(std::span<const track::Track> tracks, const Eigen::VectorXd& floor) {
   const Eigen::Index d = dim_;
-  std::vector<Eigen::MatrixXd> gram(kPhoneCount, Eigen::MatrixXd::Zero(d + 1, d + 1));
-  std::vector<Eigen::MatrixXd> cross(kPhoneCount, Eigen::MatrixXd::Zero(d + 1, d));
-  std::vector<Eigen::MatrixXd> outer(kPhoneCount, Eigen::MatrixXd::Zero(d, d));
-  std::array<double, kPhoneCount> count{};
+  std::vector<Eigen::MatrixXd> gram(phonetics::kPhoneCount, Eigen::MatrixXd::Zero(d + 1, d + 1));
+  std::vector<Eigen::MatrixXd> cross(phonetics::kPhoneCount, Eigen::MatrixXd::Zero(d + 1, d));
+  std::vector<Eigen::MatrixXd> outer(phonetics::kPhoneCount, Eigen::MatrixXd::Zero(d, d));
+  std::array<double, phonetics::kPhoneCount> count{};
   Eigen::VectorXd regressor(d + 1);
-  for (const Track& track : tracks) {
+  for (const track::Track& track : tracks) {
     for (Eigen::Index t = 1; t < track.features.rows(); ++t) {
-      const PhoneId p = track.phones[static_cast<std::size_t>(t)];
+      const phonetics::PhoneId p = track.phones[static_cast<std::size_t>(t)];
       regressor << track.features.row(t - 1).transpose(), 1.0;
       gram[p].selfadjointView<Eigen::Lower>().rankUpdate(regressor);
       cross[p].noalias() += regressor * track.features.row(t);
@@ -52,10 +52,10 @@ void ArHmmModel::fit_full_transitions(std::span<const Track> tracks, const Eigen
       count[p] += 1.0;
     }
   }
-  chain_.a_full.assign(kPhoneCount, Eigen::MatrixXd::Zero(d, d));
-  chain_.process_var = floor.transpose().replicate(static_cast<Eigen::Index>(kPhoneCount), 1);
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
-    if (!is_fitted(parents_, static_cast<PhoneId>(p)) || count[p] == 0.0) continue;
+  chain_.a_full.assign(phonetics::kPhoneCount, Eigen::MatrixXd::Zero(d, d));
+  chain_.process_var = floor.transpose().replicate(static_cast<Eigen::Index>(phonetics::kPhoneCount), 1);
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+    if (!is_fitted(parents_, static_cast<phonetics::PhoneId>(p)) || count[p] == 0.0) continue;
     Eigen::MatrixXd g = gram[p].selfadjointView<Eigen::Lower>();
     // A small ridge: with fewer transitions than d + 1 the regression is underdetermined.
     g.diagonal().array() += 1e-9 * g.diagonal().maxCoeff();
@@ -68,19 +68,19 @@ void ArHmmModel::fit_full_transitions(std::span<const Track> tracks, const Eigen
     const double radius = chain_.a_full[p].eigenvalues().cwiseAbs().maxCoeff();
     if (radius >= 1.0)
       warn("arhmm: the fitted transition of phone {} is unstable (spectral radius {:.3f}): its mean path grows",
-           phone_name(static_cast<PhoneId>(p)), radius);
+           phonetics::phone_name(static_cast<phonetics::PhoneId>(p)), radius);
   }
 }
 
-double ArHmmModel::log_likelihood(const Track& track) const {
+double ArHmmModel::log_likelihood(const track::Track& track) const {
   check_track(track);
-  const std::vector<PhoneId> phones = resolve(track.phones);
+  const std::vector<phonetics::PhoneId> phones = resolve(track.phones);
   double total =
       log_normal_diagonal(track.features.row(0), chain_.mu.row(phones[0]), chain_.initial_var.row(phones[0]));
   Eigen::RowVectorXd predicted(dim_);
   for (std::size_t t = 1; t < phones.size(); ++t) {
     const auto row = static_cast<Eigen::Index>(t);
-    const PhoneId p = phones[t];
+    const phonetics::PhoneId p = phones[t];
     if (chain_.full())
       predicted = (chain_.a_full[p] * track.features.row(row - 1).transpose()).transpose() + chain_.nu.row(p);
     else

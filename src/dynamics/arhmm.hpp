@@ -12,15 +12,15 @@ namespace lipmotion::dynamics {
 class ArHmmModel final : public ChainModel {
  public:
   ModelKind kind() const override { return ModelKind::arhmm; }
-  double log_likelihood(const Track& track) const override;
+  double log_likelihood(const track::Track& track) const override;
 
  protected:
-  void fit_parameters(std::span<const Track> tracks, const FitOptions& options) override;
+  void fit_parameters(std::span<const track::Track> tracks, const FitOptions& options) override;
   void write_parameters(nlohmann::json& json) const override;
   void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) override;
 
  private:
-  void fit_full_transitions(std::span<const Track> tracks, const Eigen::VectorXd& floor);
+  void fit_full_transitions(std::span<const track::Track> tracks, const Eigen::VectorXd& floor);
 };
 
 }  // namespace lipmotion::dynamics

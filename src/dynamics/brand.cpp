@@ -24,7 +24,7 @@ class MlpgStream final : public FrameStream {
         solution_(static_cast<Eigen::Index>(ring_), d_),
         ready_(static_cast<Eigen::Index>(ring_), d_) {}
 
-  void push(PhoneId phone) override {
+  void push(phonetics::PhoneId phone) override {
     const std::size_t n = arrived_++;
     const Eigen::Index row = slot(n);
     // Row n's own terms: its static term and the delta of frame n (n >= 1).
@@ -100,13 +100,13 @@ class MlpgStream final : public FrameStream {
 
 }  // namespace
 
-void BrandModel::fit_parameters(std::span<const Track> tracks, const FitOptions& options) {
+void BrandModel::fit_parameters(std::span<const track::Track> tracks, const FitOptions& options) {
   full_ = options.full_covariance;
   const Eigen::VectorXd floor = variance_floor(tracks, options.variance_floor);
   PhoneMoments statics(dim_), deltas(dim_);
-  for (const Track& track : tracks) {
+  for (const track::Track& track : tracks) {
     for (Eigen::Index t = 0; t < track.features.rows(); ++t) {
-      const PhoneId p = track.phones[static_cast<std::size_t>(t)];
+      const phonetics::PhoneId p = track.phones[static_cast<std::size_t>(t)];
       statics.add(p, track.features.row(t));
       if (t > 0) deltas.add(p, track.features.row(t) - track.features.row(t - 1));
     }
@@ -115,7 +115,7 @@ void BrandModel::fit_parameters(std::span<const Track> tracks, const FitOptions&
   statics.estimate(parents_, floor, diagonal_.static_mean, static_var);
   // Deltas are differences of two frames: their floor is twice the static one.
   deltas.estimate(parents_, 2.0 * floor, diagonal_.delta_mean, delta_var);
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     // A phone seen only on first frames has no delta: a flat one, as uncertain as the data.
     if (deltas.count[parents_[p]] == 0.0)
       delta_var.row(static_cast<Eigen::Index>(p)) = 2.0 * static_var.row(parents_[p]);
@@ -125,27 +125,27 @@ void BrandModel::fit_parameters(std::span<const Track> tracks, const FitOptions&
   if (full_) fit_full(tracks, floor);
 }
 
-void BrandModel::fit_full(std::span<const Track> tracks, const Eigen::VectorXd& floor) {
+void BrandModel::fit_full(std::span<const track::Track> tracks, const Eigen::VectorXd& floor) {
   const Eigen::Index d = dim_;
-  std::vector<Eigen::VectorXd> sum(kPhoneCount, Eigen::VectorXd::Zero(2 * d));
-  std::vector<Eigen::MatrixXd> outer(kPhoneCount, Eigen::MatrixXd::Zero(2 * d, 2 * d));
-  std::array<double, kPhoneCount> count{};
+  std::vector<Eigen::VectorXd> sum(phonetics::kPhoneCount, Eigen::VectorXd::Zero(2 * d));
+  std::vector<Eigen::MatrixXd> outer(phonetics::kPhoneCount, Eigen::MatrixXd::Zero(2 * d, 2 * d));
+  std::array<double, phonetics::kPhoneCount> count{};
   Eigen::VectorXd o(2 * d);
-  for (const Track& track : tracks) {
+  for (const track::Track& track : tracks) {
     for (Eigen::Index t = 1; t < track.features.rows(); ++t) {
-      const PhoneId p = track.phones[static_cast<std::size_t>(t)];
+      const phonetics::PhoneId p = track.phones[static_cast<std::size_t>(t)];
       o << track.features.row(t).transpose(), (track.features.row(t) - track.features.row(t - 1)).transpose();
       sum[p] += o;
       outer[p].selfadjointView<Eigen::Lower>().rankUpdate(o);
       count[p] += 1.0;
     }
   }
-  std::vector<Eigen::VectorXd> mean(kPhoneCount);
-  std::vector<Eigen::MatrixXd> covariance(kPhoneCount);
+  std::vector<Eigen::VectorXd> mean(phonetics::kPhoneCount);
+  std::vector<Eigen::MatrixXd> covariance(phonetics::kPhoneCount);
   Eigen::VectorXd ridge(2 * d);
   ridge << floor, 2.0 * floor;
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
-    const PhoneId parent = parents_[p];
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+    const phonetics::PhoneId parent = parents_[p];
     const auto row = static_cast<Eigen::Index>(parent);
     if (count[parent] > static_cast<double>(2 * d)) {
       mean[p] = sum[parent] / count[parent];
@@ -170,11 +170,12 @@ void BrandModel::set_full_covariances(std::vector<Eigen::VectorXd> mean, std::ve
                                       const std::filesystem::path& source) {
   const Eigen::Index d = dim_;
   full_model_ = FullTrajectoryModel{};
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     Eigen::LLT<Eigen::MatrixXd> joint(covariance[p]);
     Eigen::LLT<Eigen::MatrixXd> statics(covariance[p].topLeftCorner(d, d));
     if (joint.info() != Eigen::Success || statics.info() != Eigen::Success)
-      throw Error("brand: covariance of phone " + std::string(phone_name(static_cast<PhoneId>(p))) +
+      throw Error("brand: covariance of phone " +
+                      std::string(phonetics::phone_name(static_cast<phonetics::PhoneId>(p))) +
                       " is not positive definite",
                   source);
     full_model_.precision.push_back(joint.solve(Eigen::MatrixXd::Identity(2 * d, 2 * d)));
@@ -190,14 +191,14 @@ void BrandModel::set_full_covariances(std::vector<Eigen::VectorXd> mean, std::ve
   full_covariance_ = std::move(covariance);
 }
 
-double BrandModel::log_likelihood(const Track& track) const {
+double BrandModel::log_likelihood(const track::Track& track) const {
   check_track(track);
-  const std::vector<PhoneId> phones = resolve(track.phones);
+  const std::vector<phonetics::PhoneId> phones = resolve(track.phones);
   const Eigen::Index d = dim_;
   double total = 0.0;
   Eigen::VectorXd o(2 * d);
   for (Eigen::Index t = 0; t < track.features.rows(); ++t) {
-    const PhoneId p = phones[static_cast<std::size_t>(t)];
+    const phonetics::PhoneId p = phones[static_cast<std::size_t>(t)];
     if (!full_) {
       total += log_normal_diagonal(track.features.row(t), diagonal_.static_mean.row(p),
                                    diagonal_.static_precision.row(p).cwiseInverse());
@@ -221,13 +222,13 @@ double BrandModel::log_likelihood(const Track& track) const {
   return total / static_cast<double>(phones.size());
 }
 
-FeatureMatrix BrandModel::mean_trajectory(std::span<const PhoneId> phones) const {
+FeatureMatrix BrandModel::mean_trajectory(std::span<const phonetics::PhoneId> phones) const {
   if (phones.empty()) return FeatureMatrix(0, dim_);
   if (full_) return BlockTrajectory(full_model_, phones, dim_).solve();
   return TridiagonalTrajectory(diagonal_, phones).solve();
 }
 
-FeatureMatrix BrandModel::draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const {
+FeatureMatrix BrandModel::draw(std::span<const phonetics::PhoneId> phones, std::mt19937_64& rng) const {
   if (phones.empty()) return FeatureMatrix(0, dim_);
   if (full_) return BlockTrajectory(full_model_, phones, dim_).sample(rng);
   return TridiagonalTrajectory(diagonal_, phones).sample(rng);
@@ -246,9 +247,9 @@ void BrandModel::write_parameters(nlohmann::json& json) const {
   write_rows(phones, "delta_mean", diagonal_.delta_mean, parents_);
   write_rows(phones, "delta_variance", PhoneMatrix(diagonal_.delta_precision.cwiseInverse()), parents_);
   if (full_) {
-    for (std::size_t p = 0; p < kPhoneCount; ++p) {
-      if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
-      nlohmann::json& entry = phones[std::string(phone_name(static_cast<PhoneId>(p)))];
+    for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+      if (!is_fitted(parents_, static_cast<phonetics::PhoneId>(p))) continue;
+      nlohmann::json& entry = phones[std::string(phonetics::phone_name(static_cast<phonetics::PhoneId>(p)))];
       entry["joint_mean"] = vector_to_json(full_mean_[p]);
       entry["joint_covariance"] = matrix_to_json(full_covariance_[p]);
     }
@@ -265,11 +266,11 @@ void BrandModel::read_parameters(const nlohmann::json& json, const std::filesyst
   diagonal_.delta_precision = read_rows(phones, "delta_variance", dim_, parents_, source, true).cwiseInverse();
   if (!full_) return;
   const Eigen::Index n = 2 * dim_;
-  std::vector<Eigen::VectorXd> mean(kPhoneCount);
-  std::vector<Eigen::MatrixXd> cov(kPhoneCount, Eigen::MatrixXd(n, n));
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
-    if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
-    const std::string name(phone_name(static_cast<PhoneId>(p)));
+  std::vector<Eigen::VectorXd> mean(phonetics::kPhoneCount);
+  std::vector<Eigen::MatrixXd> cov(phonetics::kPhoneCount, Eigen::MatrixXd(n, n));
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+    if (!is_fitted(parents_, static_cast<phonetics::PhoneId>(p))) continue;
+    const std::string name(phonetics::phone_name(static_cast<phonetics::PhoneId>(p)));
     const nlohmann::json& entry = phones[name];
     if (!entry.contains("joint_mean") || !entry.contains("joint_covariance"))
       throw Error("phone " + name + ": full covariance model needs \"joint_mean\" and \"joint_covariance\"", source);
@@ -278,7 +279,7 @@ void BrandModel::read_parameters(const nlohmann::json& json, const std::filesyst
     if (!cov[p].isApprox(cov[p].transpose(), 1e-12))
       throw Error("phone " + name + ": covariance is not symmetric", source);
   }
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     mean[p] = mean[parents_[p]];
     cov[p] = cov[parents_[p]];
   }

@@ -14,20 +14,20 @@ namespace lipmotion::dynamics {
 class BrandModel final : public DynamicsModel {
  public:
   ModelKind kind() const override { return ModelKind::brand; }
-  double log_likelihood(const Track& track) const override;
+  double log_likelihood(const track::Track& track) const override;
   // Frames of lookahead of the stream (default 25: one second at 25 fps).
   void set_stream_lookahead(std::size_t frames) { lookahead_ = frames; }
 
  protected:
-  void fit_parameters(std::span<const Track> tracks, const FitOptions& options) override;
-  FeatureMatrix mean_trajectory(std::span<const PhoneId> phones) const override;
-  FeatureMatrix draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const override;
+  void fit_parameters(std::span<const track::Track> tracks, const FitOptions& options) override;
+  FeatureMatrix mean_trajectory(std::span<const phonetics::PhoneId> phones) const override;
+  FeatureMatrix draw(std::span<const phonetics::PhoneId> phones, std::mt19937_64& rng) const override;
   std::unique_ptr<FrameStream> make_stream() const override;
   void write_parameters(nlohmann::json& json) const override;
   void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) override;
 
  private:
-  void fit_full(std::span<const Track> tracks, const Eigen::VectorXd& floor);
+  void fit_full(std::span<const track::Track> tracks, const Eigen::VectorXd& floor);
   void set_full_covariances(std::vector<Eigen::VectorXd> mean, std::vector<Eigen::MatrixXd> covariance,
                             const std::filesystem::path& source);
   bool full_ = false;

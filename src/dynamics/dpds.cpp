@@ -16,7 +16,7 @@
 namespace lipmotion::dynamics {
 namespace {
 
-constexpr int kPhones = static_cast<int>(kPhoneCount);
+constexpr int kPhones = static_cast<int>(phonetics::kPhoneCount);
 // Unknowns per dimension: mu_p (index p) and nu_p (index kPhones + p).
 constexpr int kUnknowns = 2 * kPhones;
 
@@ -52,7 +52,7 @@ struct DpdsObjective::Residuals {
   PhoneMatrix first_sq, rest_sq;
 };
 
-DpdsObjective::DpdsObjective(std::span<const Track> tracks, const Parents& parents, const FitOptions& options)
+DpdsObjective::DpdsObjective(std::span<const track::Track> tracks, const Parents& parents, const FitOptions& options)
     : chunks_(tracks.size()),
       parents_(parents),
       per_phone_output_(options.per_phone_output_noise.value_or(false)),
@@ -62,12 +62,12 @@ DpdsObjective::DpdsObjective(std::span<const Track> tracks, const Parents& paren
       regularisation_(options.regularisation) {
   const Eigen::Index d = tracks.front().dim();
   std::size_t total = 0;
-  for (const Track& track : tracks) total += track.frames();
+  for (const track::Track& track : tracks) total += track.frames();
   if (total == tracks.size()) throw Error("every training track has a single frame: nothing to learn dynamics from");
   y_.resize(static_cast<Eigen::Index>(total), d);
   phones_.reserve(total);
   first_sum_ = PhoneMatrix::Zero(kPhones, d);
-  for (const Track& track : tracks) {
+  for (const track::Track& track : tracks) {
     starts_.push_back(phones_.size());
     y_.middleRows(static_cast<Eigen::Index>(phones_.size()), track.features.rows()) = track.features;
     phones_.insert(phones_.end(), track.phones.begin(), track.phones.end());
@@ -113,7 +113,7 @@ void DpdsObjective::accumulate(const PhoneMatrix& a, const PhoneMatrix& weights,
       unknown_of.push_back(phones_[t0]);
       std::fill_n(g.begin(), d, 1.0);
       for (std::size_t t = t0 + 1; t < starts_[s + 1]; ++t) {
-        const PhoneId n = phones_[t];
+        const phonetics::PhoneId n = phones_[t];
         const double* an = a.row(n).data();
         const double* wn = weights.row(n).data();
         const double* yt = y_.row(static_cast<Eigen::Index>(t)).data();
@@ -216,7 +216,7 @@ void DpdsObjective::solve(const NormalEquations& eq, DpdsParameters& parameters)
 // (I - A)^{-1} nu can lie far outside the faces when A is near I.
 void DpdsObjective::steady_start(DpdsParameters& parameters) const {
   for (int p = 0; p < kPhones; ++p) {
-    if (first_count_[p] > 0.0 || !is_fitted(parents_, static_cast<PhoneId>(p))) continue;
+    if (first_count_[p] > 0.0 || !is_fitted(parents_, static_cast<phonetics::PhoneId>(p))) continue;
     parameters.mu.row(p) = prior_mean_.row(p);
   }
 }
@@ -249,12 +249,12 @@ DpdsObjective::Residuals DpdsObjective::residuals(const DpdsParameters& paramete
     Eigen::VectorXd x(d), next(d);
     for (std::size_t s = begin; s < end; ++s) {
       const std::size_t t0 = starts_[s];
-      const PhoneId first = phones_[t0];
+      const phonetics::PhoneId first = phones_[t0];
       x = parameters.mu.row(first).transpose();
       r.first_sq.row(first).array() +=
           (y_.row(static_cast<Eigen::Index>(t0)).transpose() - x).array().square().transpose();
       for (std::size_t t = t0 + 1; t < starts_[s + 1]; ++t) {
-        const PhoneId n = phones_[t];
+        const phonetics::PhoneId n = phones_[t];
         const double* an = parameters.a.row(n).data();
         const double* nun = parameters.nu.row(n).data();
         const double* yt = y_.row(static_cast<Eigen::Index>(t)).data();
@@ -320,10 +320,10 @@ PhoneMatrix DpdsObjective::gradient_a(const DpdsParameters& parameters) const {
     PhoneMatrix& gradient = parts[c];
     // sensitivity[j] = dx_t/da_(phone_of[j]) for the phones met so far in the track (eq. 2:
     // dx_t/da_n = delta(n, p_t) x_{t-1} + a_pt dx_{t-1}/da_n; the paper prints x_t for x_{t-1}).
-    std::array<int, kPhoneCount> slot_of;
-    std::vector<PhoneId> phone_of;
-    phone_of.reserve(kPhoneCount);
-    std::vector<double> sensitivity(kPhoneCount * static_cast<std::size_t>(d));
+    std::array<int, phonetics::kPhoneCount> slot_of;
+    std::vector<phonetics::PhoneId> phone_of;
+    phone_of.reserve(phonetics::kPhoneCount);
+    std::vector<double> sensitivity(phonetics::kPhoneCount * static_cast<std::size_t>(d));
     Eigen::VectorXd x(d), residual(d);
     for (std::size_t s = begin; s < end; ++s) {
       slot_of.fill(-1);
@@ -331,7 +331,7 @@ PhoneMatrix DpdsObjective::gradient_a(const DpdsParameters& parameters) const {
       const std::size_t t0 = starts_[s];
       x = parameters.mu.row(phones_[t0]).transpose();
       for (std::size_t t = t0 + 1; t < starts_[s + 1]; ++t) {
-        const PhoneId n = phones_[t];
+        const phonetics::PhoneId n = phones_[t];
         const double* an = parameters.a.row(n).data();
         for (std::size_t j = 0; j < phone_of.size(); ++j) {
           double* dj = &sensitivity[j * static_cast<std::size_t>(d)];
@@ -403,8 +403,9 @@ void DpdsObjective::full_gradient(const DpdsParameters& parameters, std::vector<
     std::vector<Eigen::MatrixXd> a;
     PhoneMatrix mu, nu;
   };
-  std::vector<Part> parts(chunks_.count(), Part{std::vector<Eigen::MatrixXd>(kPhoneCount, Eigen::MatrixXd::Zero(d, d)),
-                                                PhoneMatrix::Zero(kPhones, d), PhoneMatrix::Zero(kPhones, d)});
+  std::vector<Part> parts(chunks_.count(),
+                          Part{std::vector<Eigen::MatrixXd>(phonetics::kPhoneCount, Eigen::MatrixXd::Zero(d, d)),
+                               PhoneMatrix::Zero(kPhones, d), PhoneMatrix::Zero(kPhones, d)});
   chunks_.run(threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
     Part& part = parts[c];
     FeatureMatrix x;
@@ -415,15 +416,15 @@ void DpdsObjective::full_gradient(const DpdsParameters& parameters, std::vector<
       x.resize(frames, d);
       x.row(0) = parameters.mu.row(phones_[starts_[s]]);
       for (Eigen::Index t = 1; t < frames; ++t) {
-        const PhoneId n = phones_[static_cast<std::size_t>(t0 + t)];
+        const phonetics::PhoneId n = phones_[static_cast<std::size_t>(t0 + t)];
         x.row(t) = (parameters.a_full[n] * x.row(t - 1).transpose()).transpose() + parameters.nu.row(n);
       }
       for (Eigen::Index t = frames - 1; t >= 0; --t) {
-        const PhoneId n = phones_[static_cast<std::size_t>(t0 + t)];
+        const phonetics::PhoneId n = phones_[static_cast<std::size_t>(t0 + t)];
         const auto& variance = t == 0 ? parameters.first_var : parameters.output_var;
         const Eigen::VectorXd local = ((y_.row(t0 + t) - x.row(t)).cwiseQuotient(variance.row(n))).transpose();
         if (t + 1 < frames) {
-          const PhoneId later = phones_[static_cast<std::size_t>(t0 + t + 1)];
+          const phonetics::PhoneId later = phones_[static_cast<std::size_t>(t0 + t + 1)];
           next.noalias() = parameters.a_full[later].transpose() * g;
           g = local + next;
         } else {
@@ -438,11 +439,11 @@ void DpdsObjective::full_gradient(const DpdsParameters& parameters, std::vector<
       }
     }
   });
-  d_a.assign(kPhoneCount, Eigen::MatrixXd::Zero(d, d));
+  d_a.assign(phonetics::kPhoneCount, Eigen::MatrixXd::Zero(d, d));
   d_mu = PhoneMatrix::Zero(kPhones, d);
   d_nu = PhoneMatrix::Zero(kPhones, d);
   for (const Part& part : parts) {
-    for (std::size_t p = 0; p < kPhoneCount; ++p) d_a[p] += part.a[p];
+    for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) d_a[p] += part.a[p];
     d_mu += part.mu;
     d_nu += part.nu;
   }
@@ -544,11 +545,11 @@ class FullProblem : public TrackedProblem {
 
   static Eigen::VectorXd pack(const DpdsParameters& p) {
     const Eigen::Index d = p.mu.cols(), block = d * d, table = p.mu.size();
-    Eigen::VectorXd x(static_cast<Eigen::Index>(kPhoneCount) * block + 2 * table);
-    for (std::size_t n = 0; n < kPhoneCount; ++n)
+    Eigen::VectorXd x(static_cast<Eigen::Index>(phonetics::kPhoneCount) * block + 2 * table);
+    for (std::size_t n = 0; n < phonetics::kPhoneCount; ++n)
       x.segment(static_cast<Eigen::Index>(n) * block, block) =
           Eigen::Map<const Eigen::VectorXd>(p.a_full[n].data(), block);
-    x.segment(static_cast<Eigen::Index>(kPhoneCount) * block, table) =
+    x.segment(static_cast<Eigen::Index>(phonetics::kPhoneCount) * block, table) =
         Eigen::Map<const Eigen::VectorXd>(p.mu.data(), table);
     x.tail(table) = Eigen::Map<const Eigen::VectorXd>(p.nu.data(), table);
     return x;
@@ -556,11 +557,12 @@ class FullProblem : public TrackedProblem {
 
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) {
     const Eigen::Index d = objective_.dim(), block = d * d, table = current_.mu.size();
-    for (std::size_t n = 0; n < kPhoneCount; ++n)
+    for (std::size_t n = 0; n < phonetics::kPhoneCount; ++n)
       current_.a_full[n] = Eigen::Map<const Eigen::MatrixXd>(x.data() + static_cast<Eigen::Index>(n) * block, d, d);
-    current_.mu = Eigen::Map<const PhoneMatrix>(x.data() + static_cast<Eigen::Index>(kPhoneCount) * block, kPhones, d);
-    current_.nu =
-        Eigen::Map<const PhoneMatrix>(x.data() + static_cast<Eigen::Index>(kPhoneCount) * block + table, kPhones, d);
+    current_.mu =
+        Eigen::Map<const PhoneMatrix>(x.data() + static_cast<Eigen::Index>(phonetics::kPhoneCount) * block, kPhones, d);
+    current_.nu = Eigen::Map<const PhoneMatrix>(
+        x.data() + static_cast<Eigen::Index>(phonetics::kPhoneCount) * block + table, kPhones, d);
     const double value = -objective_.profile_variances(current_) * scale_;
     DpdsParameters g;
     objective_.full_gradient(current_, g.a_full, g.mu, g.nu);
@@ -571,7 +573,7 @@ class FullProblem : public TrackedProblem {
 
 }  // namespace
 
-void DpdsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& options) {
+void DpdsModel::fit_parameters(std::span<const track::Track> tracks, const FitOptions& options) {
   per_phone_output_ = options.per_phone_output_noise.value_or(false);
   const DpdsObjective objective(tracks, parents_, options);
   DpdsParameters start;
@@ -599,7 +601,7 @@ void DpdsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& 
   for (PhoneMatrix* table : {&chain_.a, &chain_.mu, &chain_.nu, &chain_.first_output_var, &chain_.output_var})
     fill_backed_off_rows(*table, parents_);
   if (chain_.full())
-    for (std::size_t p = 0; p < kPhoneCount; ++p) chain_.a_full[p] = chain_.a_full[parents_[p]];
+    for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) chain_.a_full[p] = chain_.a_full[parents_[p]];
 }
 
 // From the diagonal optimum, (A, mu, nu) together by L-BFGS. Nothing bounds a full A's spectral
@@ -607,25 +609,25 @@ void DpdsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& 
 void DpdsModel::fit_full_transitions(const DpdsObjective& objective, DpdsParameters& parameters,
                                      const FitOptions& options) {
   parameters.a_full.clear();
-  for (std::size_t p = 0; p < kPhoneCount; ++p)
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
     parameters.a_full.push_back(parameters.a.row(static_cast<Eigen::Index>(p)).transpose().asDiagonal());
   FullProblem problem(objective, parameters);
   Eigen::VectorXd x = FullProblem::pack(parameters);
   minimise(problem, x, options, "dpds (full transitions)");
   parameters = problem.best();
   objective.steady_start(parameters);
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
-    if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+    if (!is_fitted(parents_, static_cast<phonetics::PhoneId>(p))) continue;
     const double radius = parameters.a_full[p].eigenvalues().cwiseAbs().maxCoeff();
     if (radius >= 1.0)
       warn("dpds: the full transition of phone {} is unstable (spectral radius {:.3f})",
-           phone_name(static_cast<PhoneId>(p)), radius);
+           phonetics::phone_name(static_cast<phonetics::PhoneId>(p)), radius);
   }
 }
 
-double DpdsModel::log_likelihood(const Track& track) const {
+double DpdsModel::log_likelihood(const track::Track& track) const {
   check_track(track);
-  const std::vector<PhoneId> phones = resolve(track.phones);
+  const std::vector<phonetics::PhoneId> phones = resolve(track.phones);
   const FeatureMatrix mean = chain_.mean_trajectory(phones);
   double total = log_normal_diagonal(track.features.row(0), mean.row(0), chain_.first_output_var.row(phones[0]));
   for (std::size_t t = 1; t < phones.size(); ++t) {

@@ -45,7 +45,7 @@ struct DpdsParameters {
 // The training problem: the tracks (relabelled to fitted phones) and what is fixed about them.
 class DpdsObjective {
  public:
-  DpdsObjective(std::span<const Track> tracks, const Parents& parents, const FitOptions& options);
+  DpdsObjective(std::span<const track::Track> tracks, const Parents& parents, const FitOptions& options);
 
   // eq. 1 summed over all tracks.
   double log_likelihood(const DpdsParameters& parameters) const;
@@ -99,16 +99,16 @@ class DpdsObjective {
   // (I - A_p)^{-1} nu_p with the diagonal or the full transition.
   Eigen::RowVectorXd stationary_mean(const DpdsParameters& parameters, int phone) const;
 
-  FeatureMatrix y_;                  // every frame of every track, in order
-  std::vector<PhoneId> phones_;      // the frame's (fitted) phone
-  std::vector<std::size_t> starts_;  // first frame of each track, then frames()
+  FeatureMatrix y_;                         // every frame of every track, in order
+  std::vector<phonetics::PhoneId> phones_;  // the frame's (fitted) phone
+  std::vector<std::size_t> starts_;         // first frame of each track, then frames()
   TrackChunks chunks_;
   Parents parents_;
   bool per_phone_output_;
   Eigen::VectorXd floor_;
-  std::array<double, kPhoneCount> first_count_{};  // tracks starting with each phone
-  PhoneMatrix first_sum_;                          // sum of their first frames
-  std::array<double, kPhoneCount> rest_count_{};   // later frames (t >= 2) per phone
+  std::array<double, phonetics::kPhoneCount> first_count_{};  // tracks starting with each phone
+  PhoneMatrix first_sum_;                                     // sum of their first frames
+  std::array<double, phonetics::kPhoneCount> rest_count_{};   // later frames (t >= 2) per phone
   std::size_t min_first_frames_;
   unsigned threads_;
   double regularisation_;        // λ
@@ -119,10 +119,10 @@ class DpdsObjective {
 class DpdsModel final : public ChainModel {
  public:
   ModelKind kind() const override { return ModelKind::dpds; }
-  double log_likelihood(const Track& track) const override;
+  double log_likelihood(const track::Track& track) const override;
 
  protected:
-  void fit_parameters(std::span<const Track> tracks, const FitOptions& options) override;
+  void fit_parameters(std::span<const track::Track> tracks, const FitOptions& options) override;
   void write_parameters(nlohmann::json& json) const override;
   void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) override;
 

@@ -14,15 +14,15 @@ namespace {
 constexpr double kTieTolerance = 1e-9;
 }  // namespace
 
-void FrameVoter::complete(std::vector<PhoneId>& completed) {
-  completed.push_back(covered_ ? phone_ : kNoPhone);
+void FrameVoter::complete(std::vector<phonetics::PhoneId>& completed) {
+  completed.push_back(covered_ ? phone_ : phonetics::kNoPhone);
   ++next_;
   covered_ = false;
   best_ = 0.0;
-  phone_ = kNoPhone;
+  phone_ = phonetics::kNoPhone;
 }
 
-void FrameVoter::add(const PhoneInterval& interval, std::vector<PhoneId>& completed) {
+void FrameVoter::add(const phonetics::PhoneInterval& interval, std::vector<phonetics::PhoneId>& completed) {
   if (!std::isfinite(interval.start) || !std::isfinite(interval.end) || interval.start < 0.0 ||
       !(interval.end > interval.start))
     throw Error(fmt::format("phone interval {} .. {} s is empty or not a time span", interval.start, interval.end));
@@ -45,8 +45,8 @@ void FrameVoter::add(const PhoneInterval& interval, std::vector<PhoneId>& comple
   }
 }
 
-void FrameVoter::finish(std::vector<PhoneId>& completed) {
-  const std::size_t frames = frame_count_for(last_end_, fps_);
+void FrameVoter::finish(std::vector<phonetics::PhoneId>& completed) {
+  const std::size_t frames = phonetics::frame_count_for(last_end_, fps_);
   while (next_ < frames) complete(completed);
 }
 

@@ -16,18 +16,18 @@ class FrameVoter {
   explicit FrameVoter(FrameRate fps) : fps_(fps) {}
   // The next interval (start >= the previous end, end > start; Error otherwise). Appends the
   // phones of the frames it completes (kNoPhone for a frame that only a gap covered).
-  void add(const PhoneInterval& interval, std::vector<PhoneId>& completed);
+  void add(const phonetics::PhoneInterval& interval, std::vector<phonetics::PhoneId>& completed);
   // No more intervals: completes the frames that start before the last end.
-  void finish(std::vector<PhoneId>& completed);
+  void finish(std::vector<phonetics::PhoneId>& completed);
 
  private:
-  void complete(std::vector<PhoneId>& completed);
+  void complete(std::vector<phonetics::PhoneId>& completed);
   FrameRate fps_;
   std::size_t next_ = 0;
   double last_end_ = 0.0;
   bool covered_ = false;
   double best_ = 0.0;
-  PhoneId phone_ = kNoPhone;
+  phonetics::PhoneId phone_ = phonetics::kNoPhone;
 };
 
 }  // namespace lipmotion::dynamics

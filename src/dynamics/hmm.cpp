@@ -6,7 +6,7 @@ namespace {
 class MeanStream final : public FrameStream {
  public:
   explicit MeanStream(const PhoneMatrix& mean) : mean_(mean) {}
-  void push(PhoneId phone) override {
+  void push(phonetics::PhoneId phone) override {
     phone_ = phone;
     ready_ = true;
   }
@@ -21,23 +21,23 @@ class MeanStream final : public FrameStream {
 
  private:
   const PhoneMatrix& mean_;
-  PhoneId phone_ = 0;
+  phonetics::PhoneId phone_ = 0;
   bool ready_ = false;
 };
 
 }  // namespace
 
-void HmmModel::fit_parameters(std::span<const Track> tracks, const FitOptions& options) {
+void HmmModel::fit_parameters(std::span<const track::Track> tracks, const FitOptions& options) {
   PhoneMoments moments(dim_);
-  for (const Track& track : tracks)
+  for (const track::Track& track : tracks)
     for (std::size_t t = 0; t < track.frames(); ++t)
       moments.add(track.phones[t], track.features.row(static_cast<Eigen::Index>(t)));
   moments.estimate(parents_, variance_floor(tracks, options.variance_floor), mean_, variance_);
 }
 
-double HmmModel::log_likelihood(const Track& track) const {
+double HmmModel::log_likelihood(const track::Track& track) const {
   check_track(track);
-  const std::vector<PhoneId> phones = resolve(track.phones);
+  const std::vector<phonetics::PhoneId> phones = resolve(track.phones);
   double total = 0.0;
   for (std::size_t t = 0; t < phones.size(); ++t)
     total += log_normal_diagonal(track.features.row(static_cast<Eigen::Index>(t)), mean_.row(phones[t]),
@@ -45,13 +45,13 @@ double HmmModel::log_likelihood(const Track& track) const {
   return total / static_cast<double>(phones.size());
 }
 
-FeatureMatrix HmmModel::mean_trajectory(std::span<const PhoneId> phones) const {
+FeatureMatrix HmmModel::mean_trajectory(std::span<const phonetics::PhoneId> phones) const {
   FeatureMatrix out(static_cast<Eigen::Index>(phones.size()), dim_);
   for (std::size_t t = 0; t < phones.size(); ++t) out.row(static_cast<Eigen::Index>(t)) = mean_.row(phones[t]);
   return out;
 }
 
-FeatureMatrix HmmModel::draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const {
+FeatureMatrix HmmModel::draw(std::span<const phonetics::PhoneId> phones, std::mt19937_64& rng) const {
   FeatureMatrix out = mean_trajectory(phones);
   Eigen::RowVectorXd noise(dim_);
   for (std::size_t t = 0; t < phones.size(); ++t) {

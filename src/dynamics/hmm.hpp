@@ -10,12 +10,12 @@ namespace lipmotion::dynamics {
 class HmmModel final : public DynamicsModel {
  public:
   ModelKind kind() const override { return ModelKind::hmm; }
-  double log_likelihood(const Track& track) const override;
+  double log_likelihood(const track::Track& track) const override;
 
  protected:
-  void fit_parameters(std::span<const Track> tracks, const FitOptions& options) override;
-  FeatureMatrix mean_trajectory(std::span<const PhoneId> phones) const override;
-  FeatureMatrix draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const override;
+  void fit_parameters(std::span<const track::Track> tracks, const FitOptions& options) override;
+  FeatureMatrix mean_trajectory(std::span<const phonetics::PhoneId> phones) const override;
+  FeatureMatrix draw(std::span<const phonetics::PhoneId> phones, std::mt19937_64& rng) const override;
   std::unique_ptr<FrameStream> make_stream() const override;
   void write_parameters(nlohmann::json& json) const override;
   void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) override;

@@ -19,7 +19,7 @@ inline void diagonal_step(const double* __restrict a, const double* __restrict n
 class ChainStream final : public FrameStream {
  public:
   explicit ChainStream(const LinearChain& chain) : chain_(chain), state_(chain.dim), scratch_(chain.dim) {}
-  void push(PhoneId phone) override {
+  void push(phonetics::PhoneId phone) override {
     const double* mu = chain_.mu.row(phone).data();
     if (started_) {
       if (chain_.full()) {
@@ -56,19 +56,19 @@ class ChainStream final : public FrameStream {
 
 void LinearChain::reset(Eigen::Index d) {
   dim = d;
-  const auto rows = static_cast<Eigen::Index>(kPhoneCount);
+  const auto rows = static_cast<Eigen::Index>(phonetics::kPhoneCount);
   for (PhoneMatrix* table : {&a, &mu, &nu, &initial_var, &process_var, &first_output_var, &output_var})
     *table = PhoneMatrix::Zero(rows, d);
   a_full.clear();
 }
 
-void LinearChain::mean_path(std::span<const PhoneId> phones, double* out) const {
+void LinearChain::mean_path(std::span<const phonetics::PhoneId> phones, double* out) const {
   if (phones.empty()) return;
   const Eigen::Index d = dim;
   ConstRow first(mu.row(phones[0]).data(), d);
   Row(out, d) = first;
   for (std::size_t t = 1; t < phones.size(); ++t) {
-    const PhoneId p = phones[t];
+    const phonetics::PhoneId p = phones[t];
     const double* prev = out + static_cast<Eigen::Index>(t - 1) * d;
     double* next = out + static_cast<Eigen::Index>(t) * d;
     if (full()) {
@@ -79,18 +79,18 @@ void LinearChain::mean_path(std::span<const PhoneId> phones, double* out) const 
   }
 }
 
-FeatureMatrix LinearChain::mean_trajectory(std::span<const PhoneId> phones) const {
+FeatureMatrix LinearChain::mean_trajectory(std::span<const phonetics::PhoneId> phones) const {
   FeatureMatrix out(static_cast<Eigen::Index>(phones.size()), dim);
   mean_path(phones, out.data());
   return out;
 }
 
-FeatureMatrix LinearChain::draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const {
+FeatureMatrix LinearChain::draw(std::span<const phonetics::PhoneId> phones, std::mt19937_64& rng) const {
   const Eigen::Index d = dim;
   FeatureMatrix out(static_cast<Eigen::Index>(phones.size()), d);
   Eigen::VectorXd state(d), noise(d);
   for (std::size_t t = 0; t < phones.size(); ++t) {
-    const PhoneId p = phones[t];
+    const phonetics::PhoneId p = phones[t];
     standard_normal(rng, noise.data(), d);
     if (t == 0) {
       state = mu.row(p).transpose() + initial_var.row(p).transpose().cwiseSqrt().cwiseProduct(noise);
@@ -115,9 +115,10 @@ void ChainModel::write_transitions(nlohmann::json& json, nlohmann::json& phones)
     write_rows(phones, "a", chain_.a, parents_);
     return;
   }
-  for (std::size_t p = 0; p < kPhoneCount; ++p)
-    if (is_fitted(parents_, static_cast<PhoneId>(p)))
-      phones[std::string(phone_name(static_cast<PhoneId>(p)))]["A"] = matrix_to_json(chain_.a_full[p]);
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
+    if (is_fitted(parents_, static_cast<phonetics::PhoneId>(p)))
+      phones[std::string(phonetics::phone_name(static_cast<phonetics::PhoneId>(p)))]["A"] =
+          matrix_to_json(chain_.a_full[p]);
 }
 
 void ChainModel::read_transitions(const nlohmann::json& json, const nlohmann::json& phones,
@@ -127,16 +128,16 @@ void ChainModel::read_transitions(const nlohmann::json& json, const nlohmann::js
     chain_.a = read_rows(phones, "a", dim_, parents_, source);
     return;
   }
-  chain_.a_full.assign(kPhoneCount, Eigen::MatrixXd());
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
-    if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
-    const std::string name(phone_name(static_cast<PhoneId>(p)));
+  chain_.a_full.assign(phonetics::kPhoneCount, Eigen::MatrixXd());
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+    if (!is_fitted(parents_, static_cast<phonetics::PhoneId>(p))) continue;
+    const std::string name(phonetics::phone_name(static_cast<phonetics::PhoneId>(p)));
     const auto entry = phones.find(name);
     if (entry == phones.end() || !entry->is_object() || !entry->contains("A"))
       throw Error("phone " + name + " lacks \"A\"", source);
     chain_.a_full[p] = matrix_from_json((*entry)["A"], dim_, dim_, "phone " + name + " \"A\"", source);
   }
-  for (std::size_t p = 0; p < kPhoneCount; ++p) chain_.a_full[p] = chain_.a_full[parents_[p]];
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) chain_.a_full[p] = chain_.a_full[parents_[p]];
 }
 
 }  // namespace lipmotion::dynamics

@@ -31,9 +31,9 @@ struct LinearChain {
 
   // Writes the noiseless trajectory for the phones (each fitted) to `out` (frames x dim,
   // row-major, preallocated). Allocation-free: the hot path of generation.
-  void mean_path(std::span<const PhoneId> phones, double* out) const;
-  FeatureMatrix mean_trajectory(std::span<const PhoneId> phones) const;
-  FeatureMatrix draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const;
+  void mean_path(std::span<const phonetics::PhoneId> phones, double* out) const;
+  FeatureMatrix mean_trajectory(std::span<const phonetics::PhoneId> phones) const;
+  FeatureMatrix draw(std::span<const phonetics::PhoneId> phones, std::mt19937_64& rng) const;
   std::unique_ptr<FrameStream> make_stream() const;
 };
 
@@ -43,10 +43,10 @@ class ChainModel : public DynamicsModel {
   const LinearChain& chain() const { return chain_; }
 
  protected:
-  FeatureMatrix mean_trajectory(std::span<const PhoneId> phones) const override {
+  FeatureMatrix mean_trajectory(std::span<const phonetics::PhoneId> phones) const override {
     return chain_.mean_trajectory(phones);
   }
-  FeatureMatrix draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const override {
+  FeatureMatrix draw(std::span<const phonetics::PhoneId> phones, std::mt19937_64& rng) const override {
     return chain_.draw(phones, rng);
   }
   // The stream refers to this model's chain: the model must outlive it.

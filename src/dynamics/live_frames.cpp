@@ -9,7 +9,7 @@ namespace lipmotion::dynamics {
 LiveFrames::LiveFrames(const DynamicsModel& model, FrameRate fps, Generation generation)
     : voter_(fps), stream_(model.stream(generation)), fps_(fps) {}
 
-void LiveFrames::add(const PhoneInterval& interval) {
+void LiveFrames::add(const phonetics::PhoneInterval& interval) {
   voter_.add(interval, completed_);
   push_completed();
 }
@@ -20,7 +20,7 @@ void LiveFrames::finish() {
   stream_->finish();
 }
 
-bool LiveFrames::pop(PhoneId& phone, double* values) {
+bool LiveFrames::pop(phonetics::PhoneId& phone, double* values) {
   if (waiting_.empty() || !stream_->pop(values)) return false;
   phone = waiting_.front();
   waiting_.pop_front();
@@ -29,8 +29,8 @@ bool LiveFrames::pop(PhoneId& phone, double* values) {
 }
 
 void LiveFrames::push_completed() {
-  for (const PhoneId phone : completed_) {
-    if (phone == kNoPhone) {
+  for (const phonetics::PhoneId phone : completed_) {
+    if (phone == phonetics::kNoPhone) {
       completed_.clear();
       throw Error(fmt::format("frame {} (t = {:.3f} s) has no phone (the labels have a gap there)", pushed_,
                               fps_.frame_time(static_cast<std::int64_t>(pushed_))));

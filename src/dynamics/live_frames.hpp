@@ -20,11 +20,11 @@ class LiveFrames {
   LiveFrames(const DynamicsModel& model, FrameRate fps, Generation generation);
   // The next interval, in time order (Error otherwise, or for a frame that a gap leaves without
   // a phone).
-  void add(const PhoneInterval& interval);
+  void add(const phonetics::PhoneInterval& interval);
   // No more intervals: every remaining frame becomes ready.
   void finish();
   // The next ready frame: its phone, and its dim() values into `values`; false when none is ready.
-  bool pop(PhoneId& phone, double* values);
+  bool pop(phonetics::PhoneId& phone, double* values);
   std::size_t frames_out() const { return out_; }
 
  private:
@@ -33,8 +33,8 @@ class LiveFrames {
   FrameVoter voter_;
   std::unique_ptr<FrameStream> stream_;
   FrameRate fps_;
-  std::vector<PhoneId> completed_;
-  std::deque<PhoneId> waiting_;  // phones of frames pushed but not yet out (at most the latency)
+  std::vector<phonetics::PhoneId> completed_;
+  std::deque<phonetics::PhoneId> waiting_;  // phones of frames pushed but not yet out (at most the latency)
   std::size_t pushed_ = 0, out_ = 0;
 };
 

@@ -8,14 +8,15 @@
 
 namespace lipmotion::dynamics {
 
-TridiagonalTrajectory::TridiagonalTrajectory(const DiagonalTrajectoryModel& m, std::span<const PhoneId> phones)
+TridiagonalTrajectory::TridiagonalTrajectory(const DiagonalTrajectoryModel& m,
+                                             std::span<const phonetics::PhoneId> phones)
     : frames_(static_cast<Eigen::Index>(phones.size())), dim_(m.static_mean.cols()) {
   const Eigen::Index d = dim_;
   pivot_.resize(frames_, d);
   eliminated_.resize(frames_, d);
   coupling_.resize(frames_, d);
   for (Eigen::Index t = 0; t < frames_; ++t) {
-    const PhoneId p = phones[static_cast<std::size_t>(t)];
+    const phonetics::PhoneId p = phones[static_cast<std::size_t>(t)];
     // Row t of the normal equations: the static term, the delta of frame t (t >= 1) and the
     // delta of frame t + 1, which involves y_t with coefficient -1.
     auto diag = pivot_.row(t);
@@ -27,7 +28,7 @@ TridiagonalTrajectory::TridiagonalTrajectory(const DiagonalTrajectoryModel& m, s
       rhs += m.delta_precision.row(p).cwiseProduct(m.delta_mean.row(p));
     }
     if (t + 1 < frames_) {
-      const PhoneId next = phones[static_cast<std::size_t>(t + 1)];
+      const phonetics::PhoneId next = phones[static_cast<std::size_t>(t + 1)];
       diag += m.delta_precision.row(next);
       rhs -= m.delta_precision.row(next).cwiseProduct(m.delta_mean.row(next));
       coupling_.row(t) = -m.delta_precision.row(next);
@@ -69,7 +70,8 @@ FeatureMatrix TridiagonalTrajectory::sample(std::mt19937_64& rng) const {
   return solve() + x;
 }
 
-BlockTrajectory::BlockTrajectory(const FullTrajectoryModel& m, std::span<const PhoneId> phones, Eigen::Index dim)
+BlockTrajectory::BlockTrajectory(const FullTrajectoryModel& m, std::span<const phonetics::PhoneId> phones,
+                                 Eigen::Index dim)
     : frames_(static_cast<Eigen::Index>(phones.size())), dim_(dim) {
   const Eigen::Index d = dim;
   diagonal_factor_.resize(static_cast<std::size_t>(frames_));
@@ -80,8 +82,8 @@ BlockTrajectory::BlockTrajectory(const FullTrajectoryModel& m, std::span<const P
   // and J_u' W o, J_v' W o to the right-hand sides.
   Eigen::MatrixXd diagonal(d, d), next_diagonal(d, d), coupling(d, d);
   Eigen::VectorXd rhs(d), next_rhs(d);
-  const auto blocks = [&](PhoneId p, Eigen::MatrixXd& uu, Eigen::MatrixXd& vv, Eigen::MatrixXd& vu, Eigen::VectorXd& ru,
-                          Eigen::VectorXd& rv) {
+  const auto blocks = [&](phonetics::PhoneId p, Eigen::MatrixXd& uu, Eigen::MatrixXd& vv, Eigen::MatrixXd& vu,
+                          Eigen::VectorXd& ru, Eigen::VectorXd& rv) {
     const Eigen::MatrixXd& w = m.precision[p];
     const auto ss = w.topLeftCorner(d, d), sd = w.topRightCorner(d, d), ds = w.bottomLeftCorner(d, d),
                dd = w.bottomRightCorner(d, d);
@@ -95,7 +97,7 @@ BlockTrajectory::BlockTrajectory(const FullTrajectoryModel& m, std::span<const P
   Eigen::MatrixXd uu(d, d), vv(d, d), vu(d, d);
   Eigen::VectorXd ru(d), rv(d);
   for (Eigen::Index t = 0; t < frames_; ++t) {
-    const PhoneId p = phones[static_cast<std::size_t>(t)];
+    const phonetics::PhoneId p = phones[static_cast<std::size_t>(t)];
     if (t == 0) {
       diagonal = m.static_precision[p];
       rhs = m.static_precision[p] * m.mean[p].head(d);

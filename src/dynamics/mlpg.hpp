@@ -25,7 +25,7 @@ struct DiagonalTrajectoryModel {
 // pivot[t] = D_t, the eliminated right-hand side z_t, and the coupling E_t = -U_{t+1}^{-1}.
 class TridiagonalTrajectory {
  public:
-  TridiagonalTrajectory(const DiagonalTrajectoryModel& model, std::span<const PhoneId> phones);
+  TridiagonalTrajectory(const DiagonalTrajectoryModel& model, std::span<const phonetics::PhoneId> phones);
   // The most likely trajectory (frames x d).
   FeatureMatrix solve() const;
   // A draw from the trajectory's Gaussian N(solve(), (L D L^T)^{-1}).
@@ -48,7 +48,7 @@ struct FullTrajectoryModel {
 // The block-tridiagonal system, factorised by block Cholesky.
 class BlockTrajectory {
  public:
-  BlockTrajectory(const FullTrajectoryModel& model, std::span<const PhoneId> phones, Eigen::Index dim);
+  BlockTrajectory(const FullTrajectoryModel& model, std::span<const phonetics::PhoneId> phones, Eigen::Index dim);
   FeatureMatrix solve() const;
   FeatureMatrix sample(std::mt19937_64& rng) const;
 

@@ -84,7 +84,8 @@ nlohmann::json FitOptions::to_json() const {
   return out;
 }
 
-void DynamicsModel::fit(std::span<const Track> tracks, const FitOptions& options, std::span<const fs::path> sources) {
+void DynamicsModel::fit(std::span<const track::Track> tracks, const FitOptions& options,
+                        std::span<const fs::path> sources) {
   options.validate();
   if (tracks.empty()) throw Error("no training tracks");
   const Eigen::Index d = tracks.front().dim();
@@ -92,9 +93,9 @@ void DynamicsModel::fit(std::span<const Track> tracks, const FitOptions& options
   if (d > kMaxDim)
     throw Error(fmt::format("track has {} feature columns, more than a dynamics model takes ({})", d, kMaxDim),
                 track_name(sources, 0));
-  std::vector<Track> relabelled(tracks.begin(), tracks.end());
+  std::vector<track::Track> relabelled(tracks.begin(), tracks.end());
   for (std::size_t i = 0; i < tracks.size(); ++i) {
-    const Track& track = tracks[i];
+    const track::Track& track = tracks[i];
     const std::string name = track_name(sources, i);
     if (track.frames() == 0) throw Error("track has no frames", name);
     if (track.dim() != d)
@@ -108,7 +109,7 @@ void DynamicsModel::fit(std::span<const Track> tracks, const FitOptions& options
     if (static_cast<Eigen::Index>(track.phones.size()) != track.features.rows())
       throw Error("track has a different number of phones and feature rows", name);
     for (std::size_t t = 0; t < track.frames(); ++t) {
-      if (track.phones[t] >= kPhoneCount)
+      if (track.phones[t] >= phonetics::kPhoneCount)
         throw Error("frame " + std::to_string(t) + " has no phone label (train needs labelled tracks)", name);
       for (Eigen::Index k = 0; k < d; ++k)
         if (!std::isfinite(track.features(static_cast<Eigen::Index>(t), k)))
@@ -117,8 +118,8 @@ void DynamicsModel::fit(std::span<const Track> tracks, const FitOptions& options
     }
   }
   parents_ = choose_parents(count_frames(tracks), options.min_phone_frames);
-  for (Track& track : relabelled)
-    for (PhoneId& phone : track.phones) phone = parents_[phone];
+  for (track::Track& track : relabelled)
+    for (phonetics::PhoneId& phone : track.phones) phone = parents_[phone];
   dim_ = d;
   fps_ = tracks.front().fps;
   motion_filter_.reset();
@@ -134,23 +135,23 @@ void DynamicsModel::fit(std::span<const Track> tracks, const FitOptions& options
   if (options.residual.enabled) fit_residual(relabelled, options.residual, options.motion_filter.velocity_target);
 }
 
-void DynamicsModel::fit_motion_filter(std::span<const Track> tracks, const MotionFilterOptions& options) {
+void DynamicsModel::fit_motion_filter(std::span<const track::Track> tracks, const MotionFilterOptions& options) {
   std::vector<FeatureMatrix> paths, real;
   paths.reserve(tracks.size());
   real.reserve(tracks.size());
-  for (const Track& track : tracks) {
+  for (const track::Track& track : tracks) {
     paths.push_back(mean_trajectory(track.phones));
     real.push_back(track.features);
   }
   motion_filter_ = std::make_shared<const MotionFilter>(MotionFilter::fit(paths, real, options));
 }
 
-void DynamicsModel::fit_residual(std::span<const Track> tracks, const ResidualOptions& options,
+void DynamicsModel::fit_residual(std::span<const track::Track> tracks, const ResidualOptions& options,
                                  double velocity_target) {
   std::vector<FeatureMatrix> paths, real;
   paths.reserve(tracks.size());
   real.reserve(tracks.size());
-  for (const Track& track : tracks) {
+  for (const track::Track& track : tracks) {
     const FeatureMatrix path = mean_trajectory(track.phones);
     paths.push_back(motion_filter_ ? motion_filter_->apply(path) : path);
     real.push_back(track.features);
@@ -158,18 +159,18 @@ void DynamicsModel::fit_residual(std::span<const Track> tracks, const ResidualOp
   residual_ = std::make_shared<const ResidualProcess>(ResidualProcess::fit(paths, real, options, velocity_target));
 }
 
-std::vector<PhoneId> DynamicsModel::resolve(std::span<const PhoneId> phones) const {
-  std::array<bool, kPhoneCount> backed_off{};
+std::vector<phonetics::PhoneId> DynamicsModel::resolve(std::span<const phonetics::PhoneId> phones) const {
+  std::array<bool, phonetics::kPhoneCount> backed_off{};
   for (std::size_t t = 0; t < phones.size(); ++t) {
-    if (phones[t] >= kPhoneCount) throw Error("frame " + std::to_string(t) + " has no phone label");
+    if (phones[t] >= phonetics::kPhoneCount) throw Error("frame " + std::to_string(t) + " has no phone label");
     backed_off[phones[t]] = !is_fitted(parents_, phones[t]);
   }
   std::string names;
-  for (std::size_t p = 0; p < kPhoneCount; ++p)
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
     if (backed_off[p]) {
       if (!names.empty()) names += ", ";
-      names += std::string(phone_name(static_cast<PhoneId>(p))) + " -> " +
-               describe_backoff(parents_, static_cast<PhoneId>(p));
+      names += std::string(phonetics::phone_name(static_cast<phonetics::PhoneId>(p))) + " -> " +
+               describe_backoff(parents_, static_cast<phonetics::PhoneId>(p));
     }
   if (!names.empty()) warn("the model was not fitted on phones it is given: {}", names);
   return rewrite_phones(phones, parents_, backoff_lookahead(fps_));
@@ -185,11 +186,12 @@ class ResolvingStream final : public FrameStream {
  public:
   ResolvingStream(std::unique_ptr<FrameStream> inner, const Parents& parents, std::size_t lookahead)
       : inner_(std::move(inner)), parents_(parents), rewriter_(parents, lookahead) {}
-  void push(PhoneId phone) override {
-    if (phone >= kPhoneCount) throw Error("frame " + std::to_string(frames_) + " has no phone label");
+  void push(phonetics::PhoneId phone) override {
+    if (phone >= phonetics::kPhoneCount) throw Error("frame " + std::to_string(frames_) + " has no phone label");
     if (!is_fitted(parents_, phone) && !warned_[phone]) {
       warned_[phone] = true;
-      warn("the model was not fitted on phone {}: it uses {}", phone_name(phone), describe_backoff(parents_, phone));
+      warn("the model was not fitted on phone {}: it uses {}", phonetics::phone_name(phone),
+           describe_backoff(parents_, phone));
     }
     ++frames_;
     rewriter_.push(phone);
@@ -220,15 +222,15 @@ class ResolvingStream final : public FrameStream {
   std::unique_ptr<FrameStream> inner_;
   Parents parents_;
   BackoffRewriter rewriter_;
-  std::deque<PhoneId> pending_;
-  std::array<bool, kPhoneCount> warned_{};
+  std::deque<phonetics::PhoneId> pending_;
+  std::array<bool, phonetics::kPhoneCount> warned_{};
   std::size_t frames_ = 0;
   bool finishing_ = false, inner_finished_ = false;
 };
 
 }  // namespace
 
-FeatureMatrix DynamicsModel::most_likely(std::span<const PhoneId> phones, Generation generation,
+FeatureMatrix DynamicsModel::most_likely(std::span<const phonetics::PhoneId> phones, Generation generation,
                                          std::uint64_t seed) const {
   FeatureMatrix path = mean_trajectory(resolve(phones));
   if (generation == Generation::plain) return path;
@@ -237,7 +239,7 @@ FeatureMatrix DynamicsModel::most_likely(std::span<const PhoneId> phones, Genera
   return path;
 }
 
-FeatureMatrix DynamicsModel::sample(std::span<const PhoneId> phones, std::mt19937_64& rng) const {
+FeatureMatrix DynamicsModel::sample(std::span<const phonetics::PhoneId> phones, std::mt19937_64& rng) const {
   return draw(resolve(phones), rng);
 }
 
@@ -250,7 +252,7 @@ std::unique_ptr<FrameStream> DynamicsModel::stream(Generation generation, std::u
   return frames;
 }
 
-void DynamicsModel::check_track(const Track& track) const {
+void DynamicsModel::check_track(const track::Track& track) const {
   if (track.dim() != dim_)
     throw Error("track has " + std::to_string(track.dim()) + " features per frame, the model " + std::to_string(dim_));
   if (static_cast<Eigen::Index>(track.phones.size()) != track.features.rows())
@@ -267,8 +269,10 @@ nlohmann::json DynamicsModel::to_json() const {
   json["dim"] = dim_;
   json["fps"] = fps_.to_string();
   nlohmann::json backoff = nlohmann::json::object();
-  for (std::size_t p = 0; p < kPhoneCount; ++p)
-    if (parents_[p] != p) backoff[std::string(phone_name(static_cast<PhoneId>(p)))] = phone_name(parents_[p]);
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
+    if (parents_[p] != p)
+      backoff[std::string(phonetics::phone_name(static_cast<phonetics::PhoneId>(p)))] =
+          phonetics::phone_name(parents_[p]);
   json["backoff"] = backoff;
   if (!face_model_id_.empty()) json["face_model_id"] = face_model_id_;
   if (motion_filter_) json["motion_filter"] = motion_filter_->to_json();
@@ -304,19 +308,19 @@ void DynamicsModel::from_json(const nlohmann::json& json, const fs::path& source
     if (!face->is_string() || face->get<std::string>().size() > 256) throw Error("bad \"face_model_id\"", source);
     face_model_id_ = face->get<std::string>();
   }
-  for (std::size_t p = 0; p < kPhoneCount; ++p) parents_[p] = static_cast<PhoneId>(p);
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) parents_[p] = static_cast<phonetics::PhoneId>(p);
   for (const auto& [name, parent] : require_object(json, "backoff", source).items()) {
-    const auto child = find_phone(name);
-    const auto target = parent.is_string() ? find_phone(parent.get<std::string>()) : std::nullopt;
-    if (!child || *child >= kPhoneCount || !target || *target >= kPhoneCount)
+    const auto child = phonetics::find_phone(name);
+    const auto target = parent.is_string() ? phonetics::find_phone(parent.get<std::string>()) : std::nullopt;
+    if (!child || *child >= phonetics::kPhoneCount || !target || *target >= phonetics::kPhoneCount)
       throw Error("bad backoff entry \"" + name + "\"", source);
     parents_[*child] = *target;
   }
-  for (std::size_t p = 0; p < kPhoneCount; ++p)
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
     if (parents_[parents_[p]] != parents_[p])
-      throw Error(
-          "backoff of " + std::string(phone_name(static_cast<PhoneId>(p))) + " leads to a phone that backs off itself",
-          source);
+      throw Error("backoff of " + std::string(phonetics::phone_name(static_cast<phonetics::PhoneId>(p))) +
+                      " leads to a phone that backs off itself",
+                  source);
   read_parameters(json, source);
   motion_filter_.reset();
   if (const auto filter = json.find("motion_filter"); filter != json.end())

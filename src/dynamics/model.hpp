@@ -18,7 +18,7 @@
 
 #include "core/frame_rate.hpp"
 #include "phonetics/phone_set.hpp"
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
 namespace lipmotion::dynamics {
 
@@ -104,7 +104,7 @@ class FrameStream {
  public:
   virtual ~FrameStream() = default;
   // The phone of the next frame (after backoff the model knows every phone).
-  virtual void push(PhoneId phone) = 0;
+  virtual void push(phonetics::PhoneId phone) = 0;
   // No more phones: every remaining frame becomes ready.
   virtual void finish() = 0;
   // Writes the next ready frame (dim values) to `out` and returns true; false when none is ready.
@@ -129,23 +129,24 @@ class DynamicsModel {
   Eigen::Index dim() const { return dim_; }
   const FrameRate& fps() const { return fps_; }
   // The phone whose parameters each phone uses (itself when it was fitted).
-  const std::array<PhoneId, kPhoneCount>& parents() const { return parents_; }
+  const std::array<phonetics::PhoneId, phonetics::kPhoneCount>& parents() const { return parents_; }
 
   // Fits the model to labelled tracks (same dimension and frame rate, every frame labelled).
   // `sources` (optional, one per track) names the tracks in error messages.
-  void fit(std::span<const Track> tracks, const FitOptions& options,
+  void fit(std::span<const track::Track> tracks, const FitOptions& options,
            std::span<const std::filesystem::path> sources = {});
 
   // Log-likelihood of the track's features given its phones, per frame (total / frames), as
   // the paper reports it. For brand the density is over [y, Δy] (twice the features).
-  virtual double log_likelihood(const Track& track) const = 0;
+  virtual double log_likelihood(const track::Track& track) const = 0;
   // The most likely feature trajectory for the per-frame phones (frames x d), through the motion
   // filter unless `generation` is plain or the model has none, and with a draw of the residual
   // process (from `seed`) when `generation` is motion_filtered and the model has one.
-  FeatureMatrix most_likely(std::span<const PhoneId> phones, Generation generation = Generation::motion_filtered,
+  FeatureMatrix most_likely(std::span<const phonetics::PhoneId> phones,
+                            Generation generation = Generation::motion_filtered,
                             std::uint64_t seed = kDefaultResidualSeed) const;
   // A draw from the model for the per-frame phones.
-  FeatureMatrix sample(std::span<const PhoneId> phones, std::mt19937_64& rng) const;
+  FeatureMatrix sample(std::span<const phonetics::PhoneId> phones, std::mt19937_64& rng) const;
   // The streaming form of most_likely; it warns once per backed-off phone. The stream reads
   // this model's parameters: the model must outlive it. The motion filter adds its future taps to
   // the latency.
@@ -168,29 +169,29 @@ class DynamicsModel {
  protected:
   // The phones a model fits and the data it sees: relabelled so that every frame carries a
   // phone with its own parameters (its parent).
-  virtual void fit_parameters(std::span<const Track> tracks, const FitOptions& options) = 0;
+  virtual void fit_parameters(std::span<const track::Track> tracks, const FitOptions& options) = 0;
   // The generators, given phones already mapped to their parents.
-  virtual FeatureMatrix mean_trajectory(std::span<const PhoneId> phones) const = 0;
-  virtual FeatureMatrix draw(std::span<const PhoneId> phones, std::mt19937_64& rng) const = 0;
+  virtual FeatureMatrix mean_trajectory(std::span<const phonetics::PhoneId> phones) const = 0;
+  virtual FeatureMatrix draw(std::span<const phonetics::PhoneId> phones, std::mt19937_64& rng) const = 0;
   virtual std::unique_ptr<FrameStream> make_stream() const = 0;
   virtual void write_parameters(nlohmann::json& json) const = 0;
   virtual void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) = 0;
 
   // Maps phones to their parents, warning once per call about phones that back off; Error on
   // a frame without a phone.
-  std::vector<PhoneId> resolve(std::span<const PhoneId> phones) const;
+  std::vector<phonetics::PhoneId> resolve(std::span<const phonetics::PhoneId> phones) const;
   // Learns the motion filter from the relabelled training tracks and the model's paths for them.
-  void fit_motion_filter(std::span<const Track> tracks, const MotionFilterOptions& options);
+  void fit_motion_filter(std::span<const track::Track> tracks, const MotionFilterOptions& options);
   // Learns the residual process from the relabelled training tracks and the model's (filtered)
   // paths for them.
-  void fit_residual(std::span<const Track> tracks, const ResidualOptions& options, double velocity_target);
+  void fit_residual(std::span<const track::Track> tracks, const ResidualOptions& options, double velocity_target);
   // Checks that the track fits this model (dimension, labels, finite values).
-  void check_track(const Track& track) const;
+  void check_track(const track::Track& track) const;
 
   Eigen::Index dim_ = 0;
   FrameRate fps_;
   std::string face_model_id_;
-  std::array<PhoneId, kPhoneCount> parents_{};
+  std::array<phonetics::PhoneId, phonetics::kPhoneCount> parents_{};
   std::shared_ptr<const MotionFilter> motion_filter_;
   std::shared_ptr<const ResidualProcess> residual_;
 };

@@ -241,7 +241,7 @@ class FilteringStream final : public FrameStream {
         size_(filter.past() + filter.future() + 1),
         ring_(static_cast<std::size_t>(size_ * filter.dim())),
         window_(static_cast<std::size_t>(size_)) {}
-  void push(PhoneId phone) override { inner_->push(phone); }
+  void push(phonetics::PhoneId phone) override { inner_->push(phone); }
   void finish() override {
     inner_->finish();
     finished_ = true;

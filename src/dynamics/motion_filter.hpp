@@ -44,7 +44,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dynamics/model.hpp"
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
 namespace lipmotion::dynamics {
 

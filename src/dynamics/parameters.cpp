@@ -8,19 +8,19 @@
 
 namespace lipmotion::dynamics {
 
-std::array<std::size_t, kPhoneCount> count_frames(std::span<const Track> tracks) {
-  std::array<std::size_t, kPhoneCount> counts{};
-  for (const Track& track : tracks)
-    for (const PhoneId phone : track.phones) ++counts[phone];
+std::array<std::size_t, phonetics::kPhoneCount> count_frames(std::span<const track::Track> tracks) {
+  std::array<std::size_t, phonetics::kPhoneCount> counts{};
+  for (const track::Track& track : tracks)
+    for (const phonetics::PhoneId phone : track.phones) ++counts[phone];
   return counts;
 }
 
-Eigen::VectorXd variance_floor(std::span<const Track> tracks, double fraction) {
+Eigen::VectorXd variance_floor(std::span<const track::Track> tracks, double fraction) {
   const Eigen::Index d = tracks.front().dim();
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(d);
   Eigen::VectorXd sum_sq = Eigen::VectorXd::Zero(d);
   double n = 0.0;
-  for (const Track& track : tracks) {
+  for (const track::Track& track : tracks) {
     sum += track.features.colwise().sum().transpose();
     sum_sq += track.features.array().square().matrix().colwise().sum().transpose();
     n += static_cast<double>(track.frames());
@@ -31,20 +31,20 @@ Eigen::VectorXd variance_floor(std::span<const Track> tracks, double fraction) {
 }
 
 void fill_backed_off_rows(PhoneMatrix& table, const Parents& parents) {
-  for (std::size_t p = 0; p < kPhoneCount; ++p)
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
     if (parents[p] != p) table.row(static_cast<Eigen::Index>(p)) = table.row(parents[p]);
 }
 
 PhoneMoments::PhoneMoments(Eigen::Index dim)
-    : sum(PhoneMatrix::Zero(static_cast<Eigen::Index>(kPhoneCount), dim)),
-      sum_sq(PhoneMatrix::Zero(static_cast<Eigen::Index>(kPhoneCount), dim)) {}
+    : sum(PhoneMatrix::Zero(static_cast<Eigen::Index>(phonetics::kPhoneCount), dim)),
+      sum_sq(PhoneMatrix::Zero(static_cast<Eigen::Index>(phonetics::kPhoneCount), dim)) {}
 
 void PhoneMoments::estimate(const Parents& parents, const Eigen::VectorXd& floor, PhoneMatrix& mean,
                             PhoneMatrix& variance) const {
   mean = PhoneMatrix::Zero(sum.rows(), sum.cols());
   variance = PhoneMatrix::Zero(sum.rows(), sum.cols());
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
-    if (!is_fitted(parents, static_cast<PhoneId>(p)) || count[p] == 0.0) continue;
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+    if (!is_fitted(parents, static_cast<phonetics::PhoneId>(p)) || count[p] == 0.0) continue;
     const auto row = static_cast<Eigen::Index>(p);
     mean.row(row) = sum.row(row) / count[p];
     variance.row(row) =
@@ -59,8 +59,8 @@ void pooled_first_frames(const PhoneMoments& first, const PhoneMoments& all, con
                          PhoneMatrix& variance) {
   mean = PhoneMatrix::Zero(first.sum.rows(), first.sum.cols());
   variance = PhoneMatrix::Zero(first.sum.rows(), first.sum.cols());
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
-    if (!is_fitted(parents, static_cast<PhoneId>(p)) || all.count[p] == 0.0) continue;
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+    if (!is_fitted(parents, static_cast<phonetics::PhoneId>(p)) || all.count[p] == 0.0) continue;
     const auto row = static_cast<Eigen::Index>(p);
     const double own = first.count[p];
     const double borrowed = std::max(0.0, static_cast<double>(min_starts) - own);
@@ -128,19 +128,19 @@ Eigen::MatrixXd matrix_from_json(const nlohmann::json& json, Eigen::Index rows, 
 }
 
 void write_rows(nlohmann::json& phones, const char* field, const PhoneMatrix& table, const Parents& parents) {
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
-    if (!is_fitted(parents, static_cast<PhoneId>(p))) continue;
-    phones[std::string(phone_name(static_cast<PhoneId>(p)))][field] =
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+    if (!is_fitted(parents, static_cast<phonetics::PhoneId>(p))) continue;
+    phones[std::string(phonetics::phone_name(static_cast<phonetics::PhoneId>(p)))][field] =
         vector_to_json(table.row(static_cast<Eigen::Index>(p)).transpose());
   }
 }
 
 PhoneMatrix read_rows(const nlohmann::json& phones, const char* field, Eigen::Index dim, const Parents& parents,
                       const std::filesystem::path& source, bool positive) {
-  PhoneMatrix table = PhoneMatrix::Zero(static_cast<Eigen::Index>(kPhoneCount), dim);
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
-    if (!is_fitted(parents, static_cast<PhoneId>(p))) continue;
-    const std::string name(phone_name(static_cast<PhoneId>(p)));
+  PhoneMatrix table = PhoneMatrix::Zero(static_cast<Eigen::Index>(phonetics::kPhoneCount), dim);
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+    if (!is_fitted(parents, static_cast<phonetics::PhoneId>(p))) continue;
+    const std::string name(phonetics::phone_name(static_cast<phonetics::PhoneId>(p)));
     const auto entry = phones.find(name);
     if (entry == phones.end() || !entry->is_object())
       throw Error("phone " + name + " has no parameters and no backoff", source);

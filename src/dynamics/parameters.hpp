@@ -16,22 +16,22 @@
 #include <nlohmann/json.hpp>
 
 #include "phonetics/phone_set.hpp"
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
 namespace lipmotion::dynamics {
 
 // One row per phone (kPhoneCount rows), one column per feature dimension.
 using PhoneMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-using Parents = std::array<PhoneId, kPhoneCount>;
+using Parents = std::array<phonetics::PhoneId, phonetics::kPhoneCount>;
 
-inline bool is_fitted(const Parents& parents, PhoneId phone) { return parents[phone] == phone; }
+inline bool is_fitted(const Parents& parents, phonetics::PhoneId phone) { return parents[phone] == phone; }
 
 // Frames per phone in the tracks.
-std::array<std::size_t, kPhoneCount> count_frames(std::span<const Track> tracks);
+std::array<std::size_t, phonetics::kPhoneCount> count_frames(std::span<const track::Track> tracks);
 
 // Each dimension's variance over all frames of all tracks, times `fraction` (at least 1e-12):
 // the floor under every fitted variance.
-Eigen::VectorXd variance_floor(std::span<const Track> tracks, double fraction);
+Eigen::VectorXd variance_floor(std::span<const track::Track> tracks, double fraction);
 
 // Copies each fitted phone's row to the phones that back off to it.
 void fill_backed_off_rows(PhoneMatrix& table, const Parents& parents);
@@ -74,7 +74,7 @@ bool read_bool(const nlohmann::json& json, const char* key, const std::filesyste
 struct PhoneMoments {
   explicit PhoneMoments(Eigen::Index dim);
   template <typename Vector>
-  void add(PhoneId phone, const Vector& y) {
+  void add(phonetics::PhoneId phone, const Vector& y) {
     count[phone] += 1.0;
     sum.row(phone) += y;
     sum_sq.row(phone) += y.array().square().matrix();
@@ -82,7 +82,7 @@ struct PhoneMoments {
   // Per phone mean and variance (floored) into the rows of fitted phones.
   void estimate(const Parents& parents, const Eigen::VectorXd& floor, PhoneMatrix& mean, PhoneMatrix& variance) const;
 
-  std::array<double, kPhoneCount> count{};
+  std::array<double, phonetics::kPhoneCount> count{};
   PhoneMatrix sum, sum_sq;
 };
 

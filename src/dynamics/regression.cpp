@@ -4,13 +4,13 @@
 
 namespace lipmotion::dynamics {
 
-TransitionMoments::TransitionMoments(std::span<const Track> tracks, Eigen::Index dim) {
-  const auto rows = static_cast<Eigen::Index>(kPhoneCount);
+TransitionMoments::TransitionMoments(std::span<const track::Track> tracks, Eigen::Index dim) {
+  const auto rows = static_cast<Eigen::Index>(phonetics::kPhoneCount);
   for (PhoneMatrix* table : {&sum_prev, &sum_next, &sum_prev_sq, &sum_next_sq, &sum_cross})
     *table = PhoneMatrix::Zero(rows, dim);
-  for (const Track& track : tracks) {
+  for (const track::Track& track : tracks) {
     for (Eigen::Index t = 1; t < track.features.rows(); ++t) {
-      const PhoneId p = track.phones[static_cast<std::size_t>(t)];
+      const phonetics::PhoneId p = track.phones[static_cast<std::size_t>(t)];
       const auto prev = track.features.row(t - 1).array();
       const auto next = track.features.row(t).array();
       count[p] += 1.0;
@@ -29,7 +29,7 @@ void TransitionMoments::regress(double bound, const Eigen::VectorXd& floor, Phon
   a = PhoneMatrix::Zero(sum_prev.rows(), d);
   nu = PhoneMatrix::Zero(sum_prev.rows(), d);
   residual_var = floor.transpose().replicate(sum_prev.rows(), 1);
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     const double n = count[p];
     if (n == 0.0) continue;
     const auto row = static_cast<Eigen::Index>(p);

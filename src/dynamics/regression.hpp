@@ -10,7 +10,7 @@
 namespace lipmotion::dynamics {
 
 struct TransitionMoments {
-  TransitionMoments(std::span<const Track> tracks, Eigen::Index dim);
+  TransitionMoments(std::span<const track::Track> tracks, Eigen::Index dim);
 
   // The exact least-squares a, nu under |a| <= bound (the unconstrained slope clamped: the
   // profile over nu is a concave parabola in a), and the residual variance (floored). Rows of
@@ -18,7 +18,7 @@ struct TransitionMoments {
   void regress(double bound, const Eigen::VectorXd& floor, PhoneMatrix& a, PhoneMatrix& nu,
                PhoneMatrix& residual_var) const;
 
-  std::array<double, kPhoneCount> count{};
+  std::array<double, phonetics::kPhoneCount> count{};
   PhoneMatrix sum_prev, sum_next, sum_prev_sq, sum_next_sq, sum_cross;
 };
 

@@ -231,7 +231,7 @@ class ResidualStream final : public FrameStream {
  public:
   ResidualStream(const ResidualProcess& process, std::unique_ptr<FrameStream> inner, std::uint64_t seed)
       : inner_(std::move(inner)), draws_(process, seed) {}
-  void push(PhoneId phone) override { inner_->push(phone); }
+  void push(phonetics::PhoneId phone) override { inner_->push(phone); }
   void finish() override { inner_->finish(); }
   bool pop(double* out) override {
     if (!inner_->pop(out)) return false;

@@ -11,7 +11,7 @@
 namespace lipmotion::dynamics {
 namespace {
 
-constexpr int kPhones = static_cast<int>(kPhoneCount);
+constexpr int kPhones = static_cast<int>(phonetics::kPhoneCount);
 
 // Filtered and smoothed moments of one track, per frame and dimension.
 struct Posterior {
@@ -20,12 +20,13 @@ struct Posterior {
 
 // The Kalman filter; returns log p(y_1..T). Joseph form: P = (1-K)^2 P- + K^2 R, which stays
 // positive whatever the rounding.
-double filter(const LinearChain& c, const Track& track, std::span<const PhoneId> phones, Posterior& post) {
+double filter(const LinearChain& c, const track::Track& track, std::span<const phonetics::PhoneId> phones,
+              Posterior& post) {
   const Eigen::Index frames = track.features.rows(), d = c.dim;
   for (FeatureMatrix* m : {&post.predicted_mean, &post.predicted_var, &post.mean, &post.var}) m->resize(frames, d);
   double log_likelihood = 0.0;
   for (Eigen::Index t = 0; t < frames; ++t) {
-    const PhoneId p = phones[static_cast<std::size_t>(t)];
+    const phonetics::PhoneId p = phones[static_cast<std::size_t>(t)];
     for (Eigen::Index k = 0; k < d; ++k) {
       const double mp = t == 0 ? c.mu(p, k) : c.a(p, k) * post.mean(t - 1, k) + c.nu(p, k);
       const double pp = t == 0 ? c.initial_var(p, k) : c.a(p, k) * c.a(p, k) * post.var(t - 1, k) + c.process_var(p, k);
@@ -70,14 +71,15 @@ struct Statistics {
 };
 
 // The RTS smoother over a filtered track, adding its expected statistics.
-void smooth(const LinearChain& c, const Track& track, std::span<const PhoneId> phones, Posterior& post, Statistics& s) {
+void smooth(const LinearChain& c, const track::Track& track, std::span<const phonetics::PhoneId> phones,
+            Posterior& post, Statistics& s) {
   const Eigen::Index frames = track.features.rows(), d = c.dim;
   // post.mean/var become the smoothed moments in place, from the end backwards.
   Eigen::RowVectorXd cross(d);  // Cov(x_{t+1}, x_t | all)
   for (Eigen::Index t = frames - 1; t >= 0; --t) {
-    const PhoneId p = phones[static_cast<std::size_t>(t)];
+    const phonetics::PhoneId p = phones[static_cast<std::size_t>(t)];
     if (t + 1 < frames) {
-      const PhoneId next = phones[static_cast<std::size_t>(t + 1)];
+      const phonetics::PhoneId next = phones[static_cast<std::size_t>(t + 1)];
       for (Eigen::Index k = 0; k < d; ++k) {
         const double j = post.var(t, k) * c.a(next, k) / post.predicted_var(t + 1, k);
         const double smoothed_next_mean = post.mean(t + 1, k), smoothed_next_var = post.var(t + 1, k);
@@ -100,7 +102,7 @@ void smooth(const LinearChain& c, const Track& track, std::span<const PhoneId> p
       s.output_n(p, k) += 1.0;
     }
   }
-  const PhoneId first = phones.front();
+  const phonetics::PhoneId first = phones.front();
   for (Eigen::Index k = 0; k < d; ++k) {
     s.first(first, k) += post.mean(0, k);
     s.first_sq(first, k) += post.mean(0, k) * post.mean(0, k) + post.var(0, k);
@@ -110,7 +112,7 @@ void smooth(const LinearChain& c, const Track& track, std::span<const PhoneId> p
 
 }  // namespace
 
-void SldsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& options) {
+void SldsModel::fit_parameters(std::span<const track::Track> tracks, const FitOptions& options) {
   per_phone_output_ = options.per_phone_output_noise.value_or(true);
   const Eigen::VectorXd floor = variance_floor(tracks, options.variance_floor);
   const Eigen::Index d = dim_;
@@ -122,7 +124,7 @@ void SldsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& 
   chain_.process_var = (0.5 * residual_var).cwiseMax(floor.transpose().replicate(kPhones, 1));
   chain_.output_var = chain_.process_var;
   PhoneMoments first(d);
-  for (const Track& track : tracks) first.add(track.phones.front(), track.features.row(0));
+  for (const track::Track& track : tracks) first.add(track.phones.front(), track.features.row(0));
   PhoneMatrix first_var;
   first.estimate(parents_, floor, chain_.mu, first_var);
   chain_.initial_var = first_var.cwiseMax(floor.transpose().replicate(kPhones, 1));
@@ -131,7 +133,7 @@ void SldsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& 
   std::vector<Posterior> posteriors(chunks.count());
   history_.clear();
   double frames = 0.0;
-  for (const Track& track : tracks) frames += static_cast<double>(track.frames());
+  for (const track::Track& track : tracks) frames += static_cast<double>(track.frames());
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     std::vector<Statistics> parts(chunks.count(), Statistics(d));
     std::vector<double> log_likelihoods(chunks.count(), 0.0);
@@ -153,7 +155,7 @@ void SldsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& 
 
     // M-step. Transitions: least squares in expectation, slope clamped (exact constrained max).
     for (int p = 0; p < kPhones; ++p) {
-      if (!is_fitted(parents_, static_cast<PhoneId>(p))) continue;
+      if (!is_fitted(parents_, static_cast<phonetics::PhoneId>(p))) continue;
       for (Eigen::Index k = 0; k < d; ++k) {
         const double n = s.n(p, k);
         if (n == 0.0) continue;
@@ -202,13 +204,13 @@ void SldsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& 
   // A phone that starts few training tracks has its first state pooled with its frames in all
   // contexts (its steady state nu / (1 - a) can lie far outside the faces when a is near 1).
   PhoneMoments all(d);
-  for (const Track& track : tracks)
+  for (const track::Track& track : tracks)
     for (std::size_t t = 0; t < track.frames(); ++t)
       all.add(track.phones[t], track.features.row(static_cast<Eigen::Index>(t)));
   PhoneMatrix pooled_mean, pooled_var;
   pooled_first_frames(first, all, parents_, options.min_first_frames, floor, pooled_mean, pooled_var);
   for (int p = 0; p < kPhones; ++p)
-    if (is_fitted(parents_, static_cast<PhoneId>(p)) &&
+    if (is_fitted(parents_, static_cast<phonetics::PhoneId>(p)) &&
         first.count[p] < static_cast<double>(options.min_first_frames)) {
       chain_.mu.row(p) = pooled_mean.row(p);
       chain_.initial_var.row(p) = pooled_var.row(p);
@@ -219,9 +221,9 @@ void SldsModel::fit_parameters(std::span<const Track> tracks, const FitOptions& 
   chain_.first_output_var = chain_.output_var;
 }
 
-double SldsModel::log_likelihood(const Track& track) const {
+double SldsModel::log_likelihood(const track::Track& track) const {
   check_track(track);
-  const std::vector<PhoneId> phones = resolve(track.phones);
+  const std::vector<phonetics::PhoneId> phones = resolve(track.phones);
   Posterior post;
   return filter(chain_, track, phones, post) / static_cast<double>(phones.size());
 }

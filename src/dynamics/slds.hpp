@@ -18,12 +18,12 @@ namespace lipmotion::dynamics {
 class SldsModel final : public ChainModel {
  public:
   ModelKind kind() const override { return ModelKind::slds; }
-  double log_likelihood(const Track& track) const override;
+  double log_likelihood(const track::Track& track) const override;
   // Total log-likelihood of the training tracks after each EM iteration (from the last fit).
   const std::vector<double>& training_log_likelihoods() const { return history_; }
 
  protected:
-  void fit_parameters(std::span<const Track> tracks, const FitOptions& options) override;
+  void fit_parameters(std::span<const track::Track> tracks, const FitOptions& options) override;
   void write_parameters(nlohmann::json& json) const override;
   void read_parameters(const nlohmann::json& json, const std::filesystem::path& source) override;
 

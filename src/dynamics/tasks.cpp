@@ -16,7 +16,7 @@
 #include "dynamics/live_frames.hpp"
 #include "phonetics/frame_labels.hpp"
 #include "phonetics/label_io.hpp"
-#include "phonetics/track_io.hpp"
+#include "track/track_io.hpp"
 
 namespace lipmotion::dynamics {
 namespace fs = std::filesystem;
@@ -30,7 +30,7 @@ void warn_if_other_rate(const DynamicsModel& model, const FrameRate& fps, const 
 
 // The face model every track was made with, or empty when any track does not say; Error when
 // two say different ones (their parameters mean different faces).
-std::string common_face_model_id(std::span<const Track> tracks, std::span<const fs::path> files) {
+std::string common_face_model_id(std::span<const track::Track> tracks, std::span<const fs::path> files) {
   std::string id;
   std::size_t first = 0;
   for (std::size_t i = 0; i < tracks.size(); ++i) {
@@ -64,16 +64,16 @@ void TrainOptions::validate() const {
 
 void train_model(const TrainOptions& options) {
   options.validate();
-  const std::vector<fs::path> files = expand_track_paths(options.inputs);
+  const std::vector<fs::path> files = track::expand_track_paths(options.inputs);
   if (files.empty()) throw Error("no *.track.csv files in the given folders");
   ensure_not_an_input(options.output, files);
-  const std::vector<Track> tracks = read_tracks(files, options.fps);
+  const std::vector<track::Track> tracks = track::read_tracks(files, options.fps);
   auto model = make_model(options.kind);
   model->fit(tracks, options.fit, files);
   model->set_face_model_id(common_face_model_id(tracks, files));
   save_model(*model, options.output);
   std::size_t frames = 0;
-  for (const Track& track : tracks) frames += track.frames();
+  for (const track::Track& track : tracks) frames += track.frames();
   info("{} model of {} features trained on {} tracks ({} frames)", kind_name(options.kind), model->dim(), tracks.size(),
        frames);
 }
@@ -93,21 +93,21 @@ void generate_track(const GenerateOptions& options) {
   const fs::path input = options.labels ? *options.labels : options.alignment ? *options.alignment : *options.track;
   ensure_not_an_input(options.output, {options.model, input});
   const auto model = load_model(options.model);
-  Track out;
+  track::Track out;
   if (options.track) {
-    Track labels = read_track(input, options.fps);
+    track::Track labels = track::read_track(input, options.fps);
     check_duration(labels.fps.frame_time(static_cast<std::int64_t>(labels.frames())), options.max_duration, input);
     out.fps = labels.fps;
     out.phones = std::move(labels.phones);
   } else {
     out.fps = *options.fps;
-    const Alignment alignment = read_alignment(input);
+    const phonetics::Alignment alignment = phonetics::read_alignment(input);
     check_duration(alignment.duration, options.max_duration, input);
-    out.phones = label_frames(alignment, out.fps);
+    out.phones = phonetics::label_frames(alignment, out.fps);
   }
   if (out.phones.empty()) throw Error("no frames to generate", input);
   for (std::size_t t = 0; t < out.phones.size(); ++t)
-    if (out.phones[t] == kNoPhone)
+    if (out.phones[t] == phonetics::kNoPhone)
       throw Error(fmt::format("frame {} (t = {:.3f} s) has no phone (the labels have a gap there)", t,
                               out.fps.frame_time(static_cast<std::int64_t>(t))),
                   input);
@@ -125,7 +125,7 @@ void generate_track(const GenerateOptions& options) {
     out.metadata.emplace_back("seed", std::to_string(options.seed.value_or(0)));
   else if (options.generation == Generation::motion_filtered && model->residual_process())
     out.metadata.emplace_back("residual_seed", std::to_string(options.seed.value_or(kDefaultResidualSeed)));
-  write_track(options.output, out);
+  track::write_track(options.output, out);
 }
 
 void StreamOptions::validate() const {
@@ -142,13 +142,13 @@ void stream_track(const StreamOptions& options, std::istream& in, std::ostream& 
     brand->set_stream_lookahead(*options.lookahead);
   }
   warn_if_other_rate(*model, options.fps, options.model);
-  TrackMetadata metadata{{"model", options.model.string()}};
+  track::TrackMetadata metadata{{"model", options.model.string()}};
   if (!model->face_model_id().empty()) metadata.emplace_back("face_model_id", model->face_model_id());
-  TrackWriter writer(out, options.fps, model->dim(), metadata);
+  track::TrackWriter writer(out, options.fps, model->dim(), metadata);
   out.flush();
   LiveFrames frames(*model, options.fps, options.generation);
   Eigen::VectorXd frame(model->dim());
-  PhoneId phone = kNoPhone;
+  phonetics::PhoneId phone = phonetics::kNoPhone;
   const auto write_ready = [&]() {
     while (frames.pop(phone, frame.data())) {
       writer.write(writer.frames_written(), phone, frame.data());
@@ -165,8 +165,8 @@ void stream_track(const StreamOptions& options, std::istream& in, std::ostream& 
     const auto fields = split_whitespace(text);
     const auto start = fields.size() == 3 ? parse_number(fields[0]) : std::nullopt;
     const auto end = fields.size() == 3 ? parse_number(fields[1]) : std::nullopt;
-    const auto label = fields.size() == 3 ? find_phone(fields[2]) : std::nullopt;
-    if (!start || !end || !label || *label == kNoPhone)
+    const auto label = fields.size() == 3 ? phonetics::find_phone(fields[2]) : std::nullopt;
+    if (!start || !end || !label || *label == phonetics::kNoPhone)
       throw Error(
           fmt::format("stdin line {}: expected 'START END PHONE' (seconds, a phone of the 41-phone set), got '{}'",
                       number, shorten(text)));
@@ -175,7 +175,7 @@ void stream_track(const StreamOptions& options, std::istream& in, std::ostream& 
           fmt::format("stdin line {}: ends at {} s, beyond the {:.0f} s allowed (--max-duration raises the limit)",
                       number, *end, options.max_duration));
     try {
-      frames.add(PhoneInterval{*label, *start, *end});
+      frames.add(phonetics::PhoneInterval{*label, *start, *end});
     } catch (const Error& e) {
       throw Error(fmt::format("stdin line {}: {}", number, e.what()));
     }

@@ -50,7 +50,7 @@ struct StreamOptions {
   std::optional<std::size_t> lookahead;  // brand only: frames of lookahead (default 25)
   Generation generation = Generation::motion_filtered;
   // Called with each frame as it is written (for the exports kept to the stream's end).
-  std::function<void(PhoneId, const Eigen::VectorXd&)> on_frame;
+  std::function<void(phonetics::PhoneId, const Eigen::VectorXd&)> on_frame;
   double max_duration = kDefaultMaxDurationSeconds;  // no label may end later (seconds)
   void validate() const;
 };

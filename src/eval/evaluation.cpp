@@ -15,7 +15,7 @@
 #include "dynamics/tasks.hpp"
 #include "eval/report.hpp"
 #include "export/face_geometry.hpp"
-#include "phonetics/track_io.hpp"
+#include "track/track_io.hpp"
 
 namespace lipmotion::eval {
 namespace fs = std::filesystem;
@@ -47,10 +47,10 @@ std::string name_of(std::span<const fs::path> sources, std::size_t index) {
   return index < sources.size() ? sources[index].string() : "track " + std::to_string(index + 1);
 }
 
-FoldResult evaluate_fold(std::span<const Track> tracks, std::span<const std::string> ids,
+FoldResult evaluate_fold(std::span<const track::Track> tracks, std::span<const std::string> ids,
                          std::span<const fs::path> sources, const Partition& partition, ModelKind kind,
                          const dynamics::FitOptions& fit, dynamics::Generation generation) {
-  std::vector<Track> training;
+  std::vector<track::Track> training;
   std::vector<fs::path> training_sources;
   training.reserve(partition.train.size());
   for (const std::size_t i : partition.train) {
@@ -68,9 +68,9 @@ FoldResult evaluate_fold(std::span<const Track> tracks, std::span<const std::str
   for (const std::size_t i : partition.test) {
     // Phones the model did not fit are mapped to their backoff phone here, counted once for the
     // report, rather than warned about once per test sequence by the model.
-    Track test = tracks[i];
-    for (PhoneId& phone : test.phones) {
-      const PhoneId parent = model->parents()[phone];
+    track::Track test = tracks[i];
+    for (phonetics::PhoneId& phone : test.phones) {
+      const phonetics::PhoneId parent = model->parents()[phone];
       result.backed_off_frames += parent != phone ? 1 : 0;
       phone = parent;
     }
@@ -105,10 +105,10 @@ FoldResult evaluate_fold(std::span<const Track> tracks, std::span<const std::str
 }
 
 // The real test tracks' mouth openings and every model's generated ones, by the test frames' phones.
-void measure_mouths(std::span<const Track> tracks, Evaluation& evaluation) {
+void measure_mouths(std::span<const track::Track> tracks, Evaluation& evaluation) {
   const exports::FaceGeometry face(*evaluation.setup.face_model);
   std::vector<FeatureMatrix> real;
-  std::vector<std::vector<PhoneId>> phones;
+  std::vector<std::vector<phonetics::PhoneId>> phones;
   for (const Partition& partition : evaluation.setup.partitions)
     for (const std::size_t i : partition.test) {
       real.push_back(tracks[i].features);
@@ -124,7 +124,7 @@ void measure_mouths(std::span<const Track> tracks, Evaluation& evaluation) {
 }
 
 // Every model's generated test tracks against the real ones; then frees the generated tracks.
-void run_discriminator(std::span<const Track> tracks, Evaluation& evaluation) {
+void run_discriminator(std::span<const track::Track> tracks, Evaluation& evaluation) {
   const EvaluationSetup& plan = evaluation.setup;
   DiscriminatorOptions options;
   options.fps = evaluation.fps.value();
@@ -208,11 +208,11 @@ std::vector<std::vector<double>> Evaluation::unit_values(Metric metric) const {
   return values;
 }
 
-void check_tracks(std::span<const Track> tracks, std::span<const fs::path> sources) {
+void check_tracks(std::span<const track::Track> tracks, std::span<const fs::path> sources) {
   if (tracks.empty()) throw Error("no tracks to evaluate");
-  const Track& first = tracks.front();
+  const track::Track& first = tracks.front();
   for (std::size_t i = 0; i < tracks.size(); ++i) {
-    const Track& track = tracks[i];
+    const track::Track& track = tracks[i];
     const std::string name = name_of(sources, i);
     if (track.frames() == 0) throw Error("track has no frames", name);
     if (track.dim() == 0) throw Error("track has no feature columns: nothing to evaluate", name);
@@ -224,7 +224,7 @@ void check_tracks(std::span<const Track> tracks, std::span<const fs::path> sourc
       throw Error(fmt::format("track is at {} fps but {} is at {} fps", track.fps.to_string(), name_of(sources, 0),
                               first.fps.to_string()),
                   name);
-    const auto unlabelled = std::find(track.phones.begin(), track.phones.end(), kNoPhone);
+    const auto unlabelled = std::find(track.phones.begin(), track.phones.end(), phonetics::kNoPhone);
     if (unlabelled != track.phones.end())
       throw Error(fmt::format("frame {} has no phone label (evaluation needs frame-labelled tracks)",
                               unlabelled - track.phones.begin()),
@@ -232,7 +232,7 @@ void check_tracks(std::span<const Track> tracks, std::span<const fs::path> sourc
   }
 }
 
-Evaluation cross_validate(std::span<const Track> tracks, std::span<const std::string> ids,
+Evaluation cross_validate(std::span<const track::Track> tracks, std::span<const std::string> ids,
                           std::span<const fs::path> sources, EvaluationSetup setup) {
   check_tracks(tracks, sources);
   if (ids.size() != tracks.size()) throw Error("cross-validation: one id per track is needed");
@@ -244,7 +244,7 @@ Evaluation cross_validate(std::span<const Track> tracks, std::span<const std::st
   const EvaluationSetup& plan = evaluation.setup;
   evaluation.ids.assign(ids.begin(), ids.end());
   evaluation.sources.assign(sources.begin(), sources.end());
-  for (const Track& track : tracks) evaluation.frames.push_back(track.frames());
+  for (const track::Track& track : tracks) evaluation.frames.push_back(track.frames());
   evaluation.dim = tracks.front().dim();
   evaluation.fps = tracks.front().fps;
 
@@ -303,12 +303,12 @@ Evaluation cross_validate(std::span<const Track> tracks, std::span<const std::st
 
 void evaluate(const EvaluateOptions& options) {
   options.validate();
-  const std::vector<fs::path> files = expand_track_paths(options.inputs);
+  const std::vector<fs::path> files = track::expand_track_paths(options.inputs);
   if (files.empty()) throw Error("no *.track.csv files in the given folders");
   if (fs::exists(options.output) && !fs::is_directory(options.output))
     throw Error("exists and is not a folder (-o names the report folder)", options.output);
   for (const fs::path& output : report_files(options.output)) ensure_not_an_input(output, files);
-  const std::vector<Track> tracks = read_tracks(files, options.fps);
+  const std::vector<track::Track> tracks = track::read_tracks(files, options.fps);
   std::shared_ptr<const face::AamModel> face_model;
   if (!options.face_model.empty()) {
     face_model = std::make_shared<const face::AamModel>(face::AamModel::load(options.face_model));

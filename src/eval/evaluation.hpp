@@ -25,7 +25,7 @@
 #include "eval/metrics.hpp"
 #include "eval/mouth_opening.hpp"
 #include "face/aam_model.hpp"
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
 namespace lipmotion::eval {
 
@@ -116,11 +116,11 @@ struct Evaluation {
 
 // Checks that the tracks can be evaluated together (frames, same dimension and frame rate,
 // every frame labelled), naming the offending file.
-void check_tracks(std::span<const Track> tracks, std::span<const std::filesystem::path> sources);
+void check_tracks(std::span<const track::Track> tracks, std::span<const std::filesystem::path> sources);
 
 // Trains and tests every model on every partition, (partition, model) pairs in parallel; the
 // result does not depend on the number of threads.
-Evaluation cross_validate(std::span<const Track> tracks, std::span<const std::string> ids,
+Evaluation cross_validate(std::span<const track::Track> tracks, std::span<const std::string> ids,
                           std::span<const std::filesystem::path> sources, EvaluationSetup setup);
 
 // Reads the tracks, cross-validates and writes the report into options.output (report.hpp).

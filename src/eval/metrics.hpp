@@ -12,7 +12,7 @@
 
 #include <Eigen/Core>
 
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
 namespace lipmotion::eval {
 

@@ -8,10 +8,10 @@
 namespace lipmotion::eval {
 namespace {
 
-std::optional<MouthFrame> kind_of(PhoneId phone) {
+std::optional<MouthFrame> kind_of(phonetics::PhoneId phone) {
   if (exports::is_open_vowel(phone)) return MouthFrame::open_vowel;
   if (exports::is_bilabial(phone)) return MouthFrame::bilabial;
-  if (exports::is_silence(phone) && phone != kNoPhone) return MouthFrame::silence;
+  if (exports::is_silence(phone) && phone != phonetics::kNoPhone) return MouthFrame::silence;
   return std::nullopt;
 }
 
@@ -30,7 +30,7 @@ std::string_view mouth_frame_name(MouthFrame kind) {
 }
 
 MouthOpening mouth_opening(const exports::FaceGeometry& face, std::span<const FeatureMatrix> features,
-                           std::span<const std::vector<PhoneId>> phones) {
+                           std::span<const std::vector<phonetics::PhoneId>> phones) {
   if (features.size() != phones.size()) throw Error("mouth opening: as many phone sequences as tracks are needed");
   std::array<double, 3> sum{};
   MouthOpening result;

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "export/face_geometry.hpp"
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
 namespace lipmotion::eval {
 
@@ -34,6 +34,6 @@ struct MouthOpening {
 // Over every sequence: the rows of features[i] are combined face parameters, phones[i] its
 // frames' phones (as many).
 MouthOpening mouth_opening(const exports::FaceGeometry& face, std::span<const FeatureMatrix> features,
-                           std::span<const std::vector<PhoneId>> phones);
+                           std::span<const std::vector<phonetics::PhoneId>> phones);
 
 }  // namespace lipmotion::eval

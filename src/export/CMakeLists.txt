@@ -10,5 +10,5 @@ add_library(lipmotion_export STATIC
   mouth_geometry.cpp
   mouth_mapping.cpp)
 target_link_libraries(lipmotion_export
-  PUBLIC lipmotion_face lipmotion_phonetics lipmotion_core
+  PUBLIC lipmotion_face lipmotion_track lipmotion_phonetics lipmotion_core
   PRIVATE fmt::fmt nlohmann_json::nlohmann_json)

@@ -7,7 +7,7 @@
 #include "core/speaker_locator.hpp"
 #include "export/face_geometry.hpp"
 #include "phonetics/label_io.hpp"
-#include "phonetics/track_io.hpp"
+#include "track/track_io.hpp"
 
 namespace lipmotion::exports {
 namespace fs = std::filesystem;
@@ -53,23 +53,23 @@ ExportSession::ExportSession(const ExportRequest& request, const fs::path& face_
     calibration_ = load_calibration_for(model_, face_model_file);
 }
 
-void ExportSession::write_generated(const Track& track, double duration_seconds, const fs::path& sound_file) {
+void ExportSession::write_generated(const track::Track& track, double duration_seconds, const fs::path& sound_file) {
   if (!active()) return;
   write(track, {model_.mean_frame_pose}, duration_seconds, sound_file);
 }
 
 void ExportSession::write_generated_file(const fs::path& track_file, const fs::path& labels) {
   if (!active()) return;
-  const Track track = read_track(track_file);
+  const track::Track track = track::read_track(track_file);
   double end = track.fps.frame_time(static_cast<std::int64_t>(track.frames()));
   if (!labels.empty()) {
-    const Alignment alignment = read_alignment(labels);
+    const phonetics::Alignment alignment = phonetics::read_alignment(labels);
     if (!alignment.phones.empty()) end = alignment.phones.back().end;
   }
   write_generated(track, end, {});
 }
 
-void ExportSession::write_tracked(const Track& track, const std::vector<face::FramePose>& poses,
+void ExportSession::write_tracked(const track::Track& track, const std::vector<face::FramePose>& poses,
                                   const fs::path& video) {
   if (!active()) return;
   if (!calibration_) calibration_ = calibrate_mouth(FaceGeometry(model_), {track});
@@ -78,8 +78,8 @@ void ExportSession::write_tracked(const Track& track, const std::vector<face::Fr
   write(track, placed, track.fps.frame_time(static_cast<std::int64_t>(track.frames())), video);
 }
 
-void ExportSession::write(const Track& track, const std::vector<face::Similarity>& poses, double duration_seconds,
-                          const fs::path& sound_file) {
+void ExportSession::write(const track::Track& track, const std::vector<face::Similarity>& poses,
+                          double duration_seconds, const fs::path& sound_file) {
   face::check_made_for(track, model_, face_model_file_, "the exported track");
   if (track.dim() != model_.parameter_count())
     throw Error(fmt::format("the track has {} parameters, the face model {}", track.dim(), model_.parameter_count()),
@@ -112,14 +112,14 @@ void ExportSession::write(const Track& track, const std::vector<face::Similarity
   if (!request_.landmarks.empty()) face::write_landmarks_csv(request_.landmarks, landmarks);
 }
 
-void FrameRecorder::add(PhoneId phone, const Eigen::VectorXd& features) {
+void FrameRecorder::add(phonetics::PhoneId phone, const Eigen::VectorXd& features) {
   if (!track_.phones.empty() && std::size_t(features.size()) != values_.size() / track_.phones.size())
     throw Error("a stream's frames differ in size");
   track_.phones.push_back(phone);
   values_.insert(values_.end(), features.data(), features.data() + features.size());
 }
 
-Track FrameRecorder::take() {
+track::Track FrameRecorder::take() {
   const auto rows = static_cast<Eigen::Index>(track_.phones.size());
   const Eigen::Index dim = rows == 0 ? 0 : static_cast<Eigen::Index>(values_.size()) / rows;
   track_.features = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(

@@ -13,7 +13,7 @@
 #include "export/exporters.hpp"
 #include "face/aam_model.hpp"
 #include "face/tracker.hpp"
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
 namespace lipmotion::exports {
 
@@ -43,16 +43,17 @@ class ExportSession {
   bool active() const { return request_.any(); }
   // Generated faces, drawn at the face model's mean frame pose (as animate's video draws them),
   // for a sound of `duration_seconds` (the cues end there) named in the cues' metadata.
-  void write_generated(const Track& track, double duration_seconds, const std::filesystem::path& sound_file);
+  void write_generated(const track::Track& track, double duration_seconds, const std::filesystem::path& sound_file);
   // What `generate` wrote: its track file, for the phones of `labels` (.lab .json .TextGrid; the
   // cues end where they end) or, when empty, of a track (the cues end with its last frame).
   void write_generated_file(const std::filesystem::path& track_file, const std::filesystem::path& labels);
   // A tracked video's faces at their poses; the cues end at the video's end.
-  void write_tracked(const Track& track, const std::vector<face::FramePose>& poses, const std::filesystem::path& video);
+  void write_tracked(const track::Track& track, const std::vector<face::FramePose>& poses,
+                     const std::filesystem::path& video);
 
  private:
   // `poses`: one for every frame, or one per frame.
-  void write(const Track& track, const std::vector<face::Similarity>& poses, double duration_seconds,
+  void write(const track::Track& track, const std::vector<face::Similarity>& poses, double duration_seconds,
              const std::filesystem::path& sound_file);
 
   ExportRequest request_;
@@ -66,13 +67,13 @@ class ExportSession {
 class FrameRecorder {
  public:
   explicit FrameRecorder(FrameRate fps) { track_.fps = fps; }
-  void add(PhoneId phone, const Eigen::VectorXd& features);
+  void add(phonetics::PhoneId phone, const Eigen::VectorXd& features);
   // The frames as a track. Error when frames differed in size.
-  Track take();
+  track::Track take();
   std::size_t frames() const { return track_.phones.size(); }
 
  private:
-  Track track_;
+  track::Track track_;
   std::vector<double> values_;
 };
 

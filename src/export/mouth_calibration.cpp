@@ -95,11 +95,11 @@ MouthCalibration MouthCalibration::load(const std::filesystem::path& file) {
   return c;
 }
 
-MouthCalibration calibrate_mouth(const FaceGeometry& geometry, const std::vector<Track>& tracks) {
+MouthCalibration calibrate_mouth(const FaceGeometry& geometry, const std::vector<track::Track>& tracks) {
   std::array<std::vector<double>, MouthMeasures::kCount> values;
   std::vector<double> closures;  // each bilabial run's least opening
   std::size_t frames = 0;
-  for (const Track& track : tracks) {
+  for (const track::Track& track : tracks) {
     if (track.dim() != geometry.model().parameter_count())
       throw Error(
           fmt::format("a track has {} parameters, the face model {}", track.dim(), geometry.model().parameter_count()));

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "export/face_geometry.hpp"
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
 namespace lipmotion::exports {
 
@@ -45,7 +45,7 @@ struct MouthCalibration {
 
 // The calibration of `geometry`'s face over every frame of `tracks` (the face model's tracks of
 // the speaker). Error when a track was made with another face model or has no frames.
-MouthCalibration calibrate_mouth(const FaceGeometry& geometry, const std::vector<Track>& tracks);
+MouthCalibration calibrate_mouth(const FaceGeometry& geometry, const std::vector<track::Track>& tracks);
 
 // Where the calibration of the face model `face_model_file` is kept: FACE.mouth.json beside it.
 std::filesystem::path calibration_file_for(const std::filesystem::path& face_model_file);

@@ -31,7 +31,7 @@ MouthShape shape_of(const MouthFrame& frame, const MouthState& s) {
 }
 
 // The viseme that a phone's sound makes, for the consonants whose difference the lips do not show.
-int consonant_viseme(PhoneId phone) {
+int consonant_viseme(phonetics::PhoneId phone) {
   struct Class {
     int viseme;
     std::initializer_list<std::string_view> phones;

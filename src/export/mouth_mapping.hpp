@@ -15,7 +15,7 @@
 namespace lipmotion::exports {
 
 struct MouthFrame {
-  PhoneId phone = kNoPhone;
+  phonetics::PhoneId phone = phonetics::kNoPhone;
   MouthMeasures measures;
 };
 

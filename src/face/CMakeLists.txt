@@ -22,7 +22,7 @@ add_library(lipmotion_face STATIC
   triangulation.cpp
   warp.cpp)
 target_link_libraries(lipmotion_face
-  PUBLIC lipmotion_media lipmotion_phonetics lipmotion_core Eigen3::Eigen
+  PUBLIC lipmotion_media lipmotion_track lipmotion_phonetics lipmotion_core Eigen3::Eigen
   PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json)
 # dlib-1.pc lists BLAS, LAPACK and the image libraries as plain file paths, which an imported
 # pkg-config target would put before the objects on the link line: link its flags in order.

@@ -288,7 +288,7 @@ AamModel AamModel::load(const std::filesystem::path& path) {
   });
 }
 
-void check_made_for(const Track& track, const AamModel& model, const std::filesystem::path& model_file,
+void check_made_for(const track::Track& track, const AamModel& model, const std::filesystem::path& model_file,
                     const std::filesystem::path& track_file) {
   const std::string* id = track.find_metadata("face_model_id");
   if (id != nullptr && !model.id().empty() && *id != model.id())

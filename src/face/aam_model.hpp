@@ -14,7 +14,7 @@
 #include "face/landmarks.hpp"
 #include "face/procrustes.hpp"
 #include "face/warp.hpp"
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
 namespace lipmotion::face {
 
@@ -94,7 +94,7 @@ class AamModel {
 
 // Error naming `track_file` when the track records a face model other than `model` (its
 // `face_model_id`, written by aam track and by generation from a dynamics model trained on such tracks).
-void check_made_for(const Track& track, const AamModel& model, const std::filesystem::path& model_file,
+void check_made_for(const track::Track& track, const AamModel& model, const std::filesystem::path& model_file,
                     const std::filesystem::path& track_file);
 
 // Normalises a raw texture in place to zero mean and unit variance; returns (gain, bias).

@@ -48,8 +48,8 @@ FaceBox follow(const FaceBox& box, const Points& then, const Points& now) {
 
 std::vector<std::optional<Points>> dlib_landmarks_of_video(const fs::path& video, DlibLandmarker& landmarker,
                                                            int detect_every, int every) {
-  VideoDecoder decoder(video);
-  VideoFrame frame;
+  media::VideoDecoder decoder(video);
+  media::VideoFrame frame;
   std::vector<std::optional<Points>> result;
   std::optional<FaceBox> box;
   Points at_detection, previous;
@@ -132,7 +132,7 @@ std::vector<fs::path> expand_media_paths(const std::vector<fs::path>& paths) {
 int annotation_step(const std::vector<fs::path>& media, const AnnotateOptions& options) {
   if (options.sample_every != 0) return options.sample_every;
   std::int64_t total = 0;
-  for (const auto& m : media) total += VideoDecoder(m).frame_count_estimate();
+  for (const auto& m : media) total += media::VideoDecoder(m).frame_count_estimate();
   return sample_step(total, options.frames);
 }
 
@@ -225,8 +225,8 @@ AnnotateReport annotate_from_landmarks(const std::vector<fs::path>& media,
     if (!wanted[i].empty()) clips.push_back(i);
   parallel_for(clips.size(), [&](std::size_t k) {
     const std::size_t i = clips[k];
-    VideoDecoder decoder(media[i]);
-    VideoFrame frame;
+    media::VideoDecoder decoder(media[i]);
+    media::VideoFrame frame;
     std::size_t next = 0;
     while (next < wanted[i].size() && decoder.next_frame(frame)) {
       if (std::size_t(frame.index) != wanted[i][next]) continue;

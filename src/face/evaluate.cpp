@@ -96,8 +96,8 @@ void compare_landmarks(const FaceTrack& tracked, const std::vector<std::optional
 
 // The track rendered over its own frames, against those frames: the clip's lower-face error.
 void compare_rendering(const fs::path& video, const FaceTrack& tracked, const AamModel& model, ClipEvaluation& clip) {
-  VideoDecoder decoder(video);
-  VideoFrame frame;
+  media::VideoDecoder decoder(video);
+  media::VideoFrame frame;
   FaceRenderer renderer(model);
   RgbImage rendered;
   while (decoder.next_frame(frame) && std::size_t(frame.index) < tracked.poses.size()) {

@@ -34,7 +34,7 @@ struct RgbImage {
   bool empty() const { return pixels.empty(); }
 };
 
-inline ImageView view_of(const VideoFrame& frame) {
+inline ImageView view_of(const media::VideoFrame& frame) {
   return {frame.rgb.data(), frame.width, frame.height, std::ptrdiff_t(frame.width) * 3};
 }
 

@@ -69,11 +69,11 @@ void write_preview_sheet(const PreviewRequest& request) {
   std::vector<std::size_t> chosen;
   for (int r = 0; r < rows; ++r) chosen.push_back(rows == 1 ? 0 : std::size_t(r) * (total - 1) / std::size_t(rows - 1));
 
-  VideoDecoder decoder(request.video);
+  media::VideoDecoder decoder(request.video);
   const int w = decoder.width(), h = decoder.height();
   RgbImage sheet(3 * w, rows * h, 255);
   FaceRenderer renderer(model);
-  VideoFrame frame;
+  media::VideoFrame frame;
   std::size_t next = 0;
   while (next < chosen.size() && decoder.next_frame(frame)) {
     if (std::size_t(frame.index) != chosen[next]) continue;

@@ -11,7 +11,7 @@
 #include "core/error.hpp"
 #include "media/audio_decoder.hpp"
 #include "media/video_decoder.hpp"
-#include "phonetics/track_io.hpp"
+#include "track/track_io.hpp"
 
 namespace lipmotion::face {
 
@@ -225,7 +225,7 @@ RenderReport render_to_file(const RenderRequest& request) {
   request.video.validate();
   check_max_duration_option(request.max_duration);
   const AamModel model = AamModel::load(request.model);
-  const Track track = read_track(request.track);
+  const track::Track track = track::read_track(request.track);
   if (track.frames() == 0) throw Error("the track has no frames", request.track);
   check_duration(track.fps.frame_time(static_cast<std::int64_t>(track.frames())), request.max_duration, request.track);
   check_made_for(track, model, request.model, request.track);
@@ -247,9 +247,9 @@ RenderReport render_to_file(const RenderRequest& request) {
     report.pose_source = "the model's mean frame";
   }
 
-  std::optional<VideoDecoder> background;
+  std::optional<media::VideoDecoder> background;
   RgbImage canvas;
-  VideoFrame frame;
+  media::VideoFrame frame;
   bool background_left = false;
   if (!request.background.empty()) {
     background.emplace(request.background);
@@ -257,9 +257,9 @@ RenderReport render_to_file(const RenderRequest& request) {
   }
   const int width = background ? background->width() : model.mean_frame.width;
   const int height = background ? background->height() : model.mean_frame.height;
-  VideoWriter writer(request.output, width, height, track.fps, request.video);
+  media::VideoWriter writer(request.output, width, height, track.fps, request.video);
   if (!request.audio.empty()) {
-    AudioClip clip = decode_audio(request.audio, 48000);
+    media::AudioClip clip = media::decode_audio(request.audio, 48000);
     writer.set_audio(std::move(clip.samples), clip.sample_rate);
   }
   FaceRenderer renderer(model);

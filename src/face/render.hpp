@@ -12,7 +12,7 @@
 #include "face/aam_model.hpp"
 #include "face/tracker.hpp"
 #include "media/video_writer.hpp"
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
 namespace lipmotion::face {
 
@@ -66,7 +66,7 @@ struct RenderRequest {
   std::filesystem::path background;  // optional video to draw on
   std::filesystem::path audio;       // optional media whose sound to mux
   std::filesystem::path pose;        // optional pose sidecar (from `aam track`)
-  VideoWriterOptions video;
+  media::VideoWriterOptions video;
   TrackOptions background_fit;                       // to find the face in the background when no pose is given
   double max_duration = kDefaultMaxDurationSeconds;  // longest track rendered: a bound on the video's size
 };

@@ -12,7 +12,7 @@
 #include "media/video_decoder.hpp"
 #include "phonetics/frame_labels.hpp"
 #include "phonetics/label_io.hpp"
-#include "phonetics/track_io.hpp"
+#include "track/track_io.hpp"
 
 namespace lipmotion::face {
 
@@ -30,7 +30,7 @@ FaceTracker::FaceTracker(const AamModel& model, const TrackOptions& options)
       fitter_(model, options.fit) {}
 
 FaceTrack track_video(const fs::path& video, const AamModel& model, const TrackOptions& options,
-                      const Alignment* alignment) {
+                      const phonetics::Alignment* alignment) {
   FaceTracker tracker(model, options);
   FaceTrack result = tracker.track(video, alignment);
   if (!result.face_found()) throw Error("no face found in any frame", video);
@@ -45,17 +45,17 @@ AamFit FaceTracker::fit_in_window(const ImageView& image, const Points& around, 
   return fit;
 }
 
-FaceTrack FaceTracker::track(const fs::path& video, const Alignment* alignment) {
+FaceTrack FaceTracker::track(const fs::path& video, const phonetics::Alignment* alignment) {
   const AamModel& model = model_;
   const TrackOptions& options = options_;
-  VideoDecoder decoder(video);
+  media::VideoDecoder decoder(video);
   FaceTrack result;
   result.track.fps = decoder.frame_rate();
   result.landmarks.fps = decoder.frame_rate();
   std::vector<Eigen::VectorXd> features;
   std::optional<AamFit> previous;
   Points previous_points;  // the previous fit's mesh in the image
-  VideoFrame frame;
+  media::VideoFrame frame;
 
   const auto restart = [&](const ImageView& image) -> std::optional<AamFit> {
     ++result.detections;
@@ -115,8 +115,8 @@ FaceTrack FaceTracker::track(const fs::path& video, const Alignment* alignment) 
   const std::size_t frames = features.size();
   result.track.features.resize(Eigen::Index(frames), model.parameter_count());
   for (std::size_t f = 0; f < frames; ++f) result.track.features.row(Eigen::Index(f)) = features[f].transpose();
-  result.track.phones =
-      alignment ? label_frames(alignment->phones, result.track.fps, frames) : std::vector<PhoneId>(frames, kNoPhone);
+  result.track.phones = alignment ? phonetics::label_frames(alignment->phones, result.track.fps, frames)
+                                  : std::vector<phonetics::PhoneId>(frames, phonetics::kNoPhone);
   return result;
 }
 
@@ -180,8 +180,8 @@ FaceTrack track_to_files(const TrackFilesRequest& request) {
     if (!out.empty()) ensure_not_an_input(out, inputs);
   request.options.validate();
   const AamModel model = AamModel::load(request.model);
-  std::optional<Alignment> alignment;
-  if (!request.alignment.empty()) alignment = read_alignment(request.alignment);
+  std::optional<phonetics::Alignment> alignment;
+  if (!request.alignment.empty()) alignment = phonetics::read_alignment(request.alignment);
   FaceTrack result = track_video(request.video, model, request.options, alignment ? &*alignment : nullptr);
   write_track_files(result, request, model);
   return result;
@@ -196,7 +196,7 @@ void write_track_files(FaceTrack& result, const TrackFilesRequest& request, cons
                            {"lost_frames", std::to_string(result.lost_frames)}};
   write_poses(pose_output, result.track.fps, result.poses);
   if (!request.landmarks_output.empty()) write_landmarks_csv(request.landmarks_output, result.landmarks);
-  write_track(request.output, result.track);
+  track::write_track(request.output, result.track);
 }
 
 }  // namespace lipmotion::face

@@ -24,7 +24,7 @@
 #include "face/face_window.hpp"
 #include "face/landmarks.hpp"
 #include "phonetics/alignment.hpp"
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
 namespace lipmotion::face {
 
@@ -44,7 +44,7 @@ struct FramePose {
 };
 
 struct FaceTrack {
-  Track track;
+  track::Track track;
   LandmarkTrack landmarks;  // the model's points per frame (none where lost)
   std::vector<FramePose> poses;
   std::size_t lost_frames = 0;
@@ -57,7 +57,7 @@ struct FaceTrack {
 class FaceTracker {
  public:
   FaceTracker(const AamModel& model, const TrackOptions& options);
-  FaceTrack track(const std::filesystem::path& video, const Alignment* alignment = nullptr);
+  FaceTrack track(const std::filesystem::path& video, const phonetics::Alignment* alignment = nullptr);
 
  private:
   // The fit started from (shape_params, pose) in the window around `around` (image pixels), its
@@ -73,7 +73,7 @@ class FaceTracker {
 
 // One video with a FaceTracker of its own; Error naming the video when no frame has a face.
 FaceTrack track_video(const std::filesystem::path& video, const AamModel& model, const TrackOptions& options,
-                      const Alignment* alignment = nullptr);
+                      const phonetics::Alignment* alignment = nullptr);
 
 // X.track.csv -> X.pose.csv (any other name: the name with .pose.csv appended).
 std::filesystem::path pose_path_for(const std::filesystem::path& track_path);

@@ -16,9 +16,9 @@ extern "C" {
 #include "core/error.hpp"
 #include "media/ffmpeg_input.hpp"
 
-namespace lipmotion {
+namespace lipmotion::media {
 namespace fs = std::filesystem;
-using media_detail::ffmpeg_error_text;
+using media::detail::ffmpeg_error_text;
 
 namespace {
 
@@ -68,7 +68,7 @@ void append_resampled(SwrContext* resampler, const AVFrame* frame, std::vector<f
 
 // The longest frame of the file's other streams, in seconds: how much later than this stream
 // the container's end may fall when the streams end together.
-double longest_other_frame(const media_detail::StreamDecoder& decoder) {
+double longest_other_frame(const media::detail::StreamDecoder& decoder) {
   double longest = 0.0;
   for (unsigned i = 0; i < decoder.format()->nb_streams; ++i) {
     const AVStream* other = decoder.format()->streams[i];
@@ -94,7 +94,7 @@ double longest_other_frame(const media_detail::StreamDecoder& decoder) {
 // rounding to the stream's time base. A duration that is the container's, not the stream's, is
 // the end of its longest stream, which may outlast this one by its last frame. Anything more is
 // missing data: a cut file.
-double shortfall_allowed(const media_detail::StreamDecoder& decoder, int largest_decoded_frame, int sample_rate) {
+double shortfall_allowed(const media::detail::StreamDecoder& decoder, int largest_decoded_frame, int sample_rate) {
   const AVCodecParameters& codec = *decoder.stream()->codecpar;
   const std::int64_t padding = std::max<std::int64_t>(codec.initial_padding, decoder.start_samples_discarded()) +
                                std::max<std::int64_t>(codec.trailing_padding, decoder.end_samples_discarded());
@@ -135,7 +135,7 @@ bool ogg_ends_with_last_page(const fs::path& path) {
 }
 
 // Throws when the stream decoded is shorter than the file declares, beyond what padding explains.
-void require_complete(const media_detail::StreamDecoder& decoder, std::int64_t decoded_samples, int largest_frame,
+void require_complete(const media::detail::StreamDecoder& decoder, std::int64_t decoded_samples, int largest_frame,
                       int sample_rate) {
   const fs::path& path = decoder.path();
   if (std::string_view(decoder.format()->iformat->name) == "ogg" && !ogg_ends_with_last_page(path)) {
@@ -158,13 +158,13 @@ void require_complete(const media_detail::StreamDecoder& decoder, std::int64_t d
 AudioClip decode_audio(const fs::path& path, int sample_rate) {
   if (sample_rate <= 0) throw UsageError("the sample rate must be positive, not " + std::to_string(sample_rate));
   // A damaged audio frame is an error, not a gap: the MFCC and the alignment would silently shift.
-  media_detail::StreamDecoder decoder(path, AVMEDIA_TYPE_AUDIO, media_detail::StreamDecoder::Damage::report);
+  media::detail::StreamDecoder decoder(path, AVMEDIA_TYPE_AUDIO, media::detail::StreamDecoder::Damage::report);
   AudioClip clip;
   clip.sample_rate = sample_rate;
   clip.source_sample_rate = decoder.codec()->sample_rate;
   clip.source_channels = decoder.codec()->ch_layout.nb_channels;
 
-  media_detail::FramePtr frame = media_detail::allocate_frame();
+  media::detail::FramePtr frame = media::detail::allocate_frame();
   ResamplerPtr resampler;
   int resampler_rate = 0;
   int resampler_channels = 0;
@@ -204,10 +204,10 @@ AudioClip decode_audio(const fs::path& path, int sample_rate) {
 }
 
 int audio_sample_rate(const fs::path& path) {
-  const media_detail::StreamDecoder decoder(path, AVMEDIA_TYPE_AUDIO, media_detail::StreamDecoder::Damage::report);
+  const media::detail::StreamDecoder decoder(path, AVMEDIA_TYPE_AUDIO, media::detail::StreamDecoder::Damage::report);
   const int rate = decoder.codec()->sample_rate;
   if (rate <= 0) throw Error("the audio stream declares no sample rate", path);
   return rate;
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::media

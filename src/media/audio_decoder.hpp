@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <vector>
 
-namespace lipmotion {
+namespace lipmotion::media {
 
 struct AudioClip {
   // Mono samples in 16-bit integer units: each is the whole number in [-32768, 32767] that a
@@ -31,4 +31,4 @@ AudioClip decode_audio(const std::filesystem::path& path, int sample_rate = 1600
 // decode_audio's).
 int audio_sample_rate(const std::filesystem::path& path);
 
-}  // namespace lipmotion
+}  // namespace lipmotion::media

@@ -14,7 +14,7 @@ extern "C" {
 
 #include "core/error.hpp"
 
-namespace lipmotion {
+namespace lipmotion::media {
 
 std::string sha256_of_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -36,4 +36,4 @@ std::string sha256_of_file(const std::filesystem::path& path) {
   return hex;
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::media

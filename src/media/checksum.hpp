@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <string>
 
-namespace lipmotion {
+namespace lipmotion::media {
 
 // Error naming the file when it cannot be read.
 std::string sha256_of_file(const std::filesystem::path& path);
 
-}  // namespace lipmotion
+}  // namespace lipmotion::media

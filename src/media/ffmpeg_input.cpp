@@ -10,7 +10,7 @@ extern "C" {
 #include "core/log.hpp"
 #include "core/text.hpp"
 
-namespace lipmotion::media_detail {
+namespace lipmotion::media::detail {
 namespace fs = std::filesystem;
 
 FramePtr allocate_frame() {
@@ -136,4 +136,4 @@ double StreamDecoder::declared_duration() const {
   return -1.0;
 }
 
-}  // namespace lipmotion::media_detail
+}  // namespace lipmotion::media::detail

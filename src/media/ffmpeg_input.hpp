@@ -13,7 +13,7 @@ extern "C" {
 #include <libavformat/avformat.h>
 }
 
-namespace lipmotion::media_detail {
+namespace lipmotion::media::detail {
 
 struct FormatContextDeleter {
   void operator()(AVFormatContext* context) const { avformat_close_input(&context); }
@@ -78,4 +78,4 @@ class StreamDecoder {
   std::int64_t end_discarded_ = 0;
 };
 
-}  // namespace lipmotion::media_detail
+}  // namespace lipmotion::media::detail

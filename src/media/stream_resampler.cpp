@@ -13,7 +13,7 @@ extern "C" {
 #include "core/error.hpp"
 #include "media/ffmpeg_input.hpp"
 
-namespace lipmotion {
+namespace lipmotion::media {
 
 void StreamResampler::Deleter::operator()(SwrContext* context) const { swr_free(&context); }
 
@@ -27,7 +27,7 @@ StreamResampler::StreamResampler(int input_rate, int output_rate) {
                                    nullptr);
   context_.reset(raw);
   if (status >= 0) status = swr_init(context_.get());
-  if (status < 0) throw Error("cannot set up resampling (" + media_detail::ffmpeg_error_text(status) + ")");
+  if (status < 0) throw Error("cannot set up resampling (" + media::detail::ffmpeg_error_text(status) + ")");
 }
 
 StreamResampler::~StreamResampler() = default;
@@ -39,7 +39,7 @@ void StreamResampler::run(const float* input, int count, std::vector<float>& out
   auto* out = reinterpret_cast<std::uint8_t*>(output.data());
   const auto* in = reinterpret_cast<const std::uint8_t*>(input);
   const int produced = swr_convert(context_.get(), &out, capacity, input != nullptr ? &in : nullptr, count);
-  if (produced < 0) throw Error("resampling failed (" + media_detail::ffmpeg_error_text(produced) + ")");
+  if (produced < 0) throw Error("resampling failed (" + media::detail::ffmpeg_error_text(produced) + ")");
   output.resize(static_cast<std::size_t>(produced));
   for (float& sample : output) sample = std::clamp(std::nearbyint(sample), -32768.0f, 32767.0f);
 }
@@ -50,4 +50,4 @@ void StreamResampler::convert(std::span<const float> input, std::vector<float>& 
 
 void StreamResampler::flush(std::vector<float>& output) { run(nullptr, 0, output); }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::media

@@ -9,7 +9,7 @@
 
 struct SwrContext;
 
-namespace lipmotion {
+namespace lipmotion::media {
 
 class StreamResampler {
  public:
@@ -33,4 +33,4 @@ class StreamResampler {
   std::unique_ptr<SwrContext, Deleter> context_;
 };
 
-}  // namespace lipmotion
+}  // namespace lipmotion::media

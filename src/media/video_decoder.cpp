@@ -11,7 +11,7 @@ extern "C" {
 #include "core/error.hpp"
 #include "media/ffmpeg_input.hpp"
 
-namespace lipmotion {
+namespace lipmotion::media {
 namespace fs = std::filesystem;
 
 struct ScalerDeleter {
@@ -70,18 +70,18 @@ struct VideoDecoder::Impl {
   // Damaged video frames are concealed, as FFmpeg's tools do: genuine recordings hold some (one
   // GRID s1 clip has a damaged frame mid-stream). A damaged last frame means the file was cut.
   explicit Impl(const fs::path& path)
-      : decoder(path, AVMEDIA_TYPE_VIDEO, media_detail::StreamDecoder::Damage::conceal) {}
+      : decoder(path, AVMEDIA_TYPE_VIDEO, media::detail::StreamDecoder::Damage::conceal) {}
 
   // Decodes the next frame into `ahead` and gives it its slot; false at the end of the stream.
   bool decode_ahead();
 
-  media_detail::StreamDecoder decoder;
+  media::detail::StreamDecoder decoder;
   // Slots are the frames at the nominal rate (next_frame()), chosen as FFmpeg's fps filter
   // chooses: consumers count frames at frame_rate(), so a frame a phone's camera delivered late
   // or dropped must not shift every later one. `shown` fills the slots up to the next decoded
   // frame's, `ahead`.
-  media_detail::FramePtr shown = media_detail::allocate_frame();
-  media_detail::FramePtr ahead = media_detail::allocate_frame();
+  media::detail::FramePtr shown = media::detail::allocate_frame();
+  media::detail::FramePtr ahead = media::detail::allocate_frame();
   std::int64_t shown_slot = -1;
   std::int64_t ahead_slot = -1;
   bool has_ahead = false;
@@ -90,7 +90,7 @@ struct VideoDecoder::Impl {
   std::int64_t next_slot = 0;
   // libswscale's vector code writes past the end of unpadded rows, so it converts into this
   // padded, aligned frame and the rows are copied out packed.
-  media_detail::FramePtr rgb = media_detail::allocate_frame();
+  media::detail::FramePtr rgb = media::detail::allocate_frame();
   std::unique_ptr<SwsContext, ScalerDeleter> scaler;
   FrameRate rate;
   int quarter_turns = 0;
@@ -198,4 +198,4 @@ std::vector<VideoFrame> read_video_frames(const fs::path& path) {
   return frames;
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::media

@@ -11,7 +11,7 @@
 
 #include "core/frame_rate.hpp"
 
-namespace lipmotion {
+namespace lipmotion::media {
 
 struct VideoFrame {
   int width = 0;
@@ -68,4 +68,4 @@ class VideoDecoder {
 // Every frame of the file's video stream (each with its own buffer).
 std::vector<VideoFrame> read_video_frames(const std::filesystem::path& path);
 
-}  // namespace lipmotion
+}  // namespace lipmotion::media

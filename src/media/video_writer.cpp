@@ -20,7 +20,7 @@ extern "C" {
 #include "core/log.hpp"
 #include "media/ffmpeg_input.hpp"
 
-namespace lipmotion {
+namespace lipmotion::media {
 namespace fs = std::filesystem;
 
 void VideoWriterOptions::validate() const {
@@ -45,12 +45,12 @@ struct ScalerDeleter {
 struct VideoWriter::Impl {
   fs::path target, temporary;
   std::unique_ptr<AVFormatContext, OutputDeleter> format;
-  std::unique_ptr<AVCodecContext, media_detail::CodecContextDeleter> video, audio;
+  std::unique_ptr<AVCodecContext, media::detail::CodecContextDeleter> video, audio;
   AVStream* video_stream = nullptr;
   AVStream* audio_stream = nullptr;
   std::unique_ptr<SwsContext, ScalerDeleter> scaler;
-  media_detail::FramePtr picture, sound;
-  std::unique_ptr<AVPacket, media_detail::PacketDeleter> packet{av_packet_alloc()};
+  media::detail::FramePtr picture, sound;
+  std::unique_ptr<AVPacket, media::detail::PacketDeleter> packet{av_packet_alloc()};
   int width = 0, height = 0;
   FrameRate fps;
   VideoWriterOptions options;
@@ -61,7 +61,7 @@ struct VideoWriter::Impl {
   bool header_written = false, finished = false;
 
   [[noreturn]] void fail(const std::string& what, int status) const {
-    throw Error(what + " (" + media_detail::ffmpeg_error_text(status) + ")", target);
+    throw Error(what + " (" + media::detail::ffmpeg_error_text(status) + ")", target);
   }
 
   void write_packets(AVCodecContext* codec, AVStream* stream) {
@@ -96,7 +96,7 @@ struct VideoWriter::Impl {
     audio_stream->time_base = audio->time_base;
     status = avcodec_parameters_from_context(audio_stream->codecpar, audio.get());
     if (status < 0) fail("cannot set up the audio stream", status);
-    sound = media_detail::allocate_frame();
+    sound = media::detail::allocate_frame();
   }
 
   // Encodes the audio up to `until` samples (all of it when until >= size).
@@ -196,7 +196,7 @@ VideoWriter::VideoWriter(const fs::path& path, int width, int height, FrameRate 
   status = avcodec_parameters_from_context(m.video_stream->codecpar, v);
   if (status < 0) m.fail("cannot set up the video stream", status);
 
-  m.picture = media_detail::allocate_frame();
+  m.picture = media::detail::allocate_frame();
   m.picture->format = v->pix_fmt;
   m.picture->width = m.width;
   m.picture->height = m.height;
@@ -263,4 +263,4 @@ void VideoWriter::finish() {
 
 std::int64_t VideoWriter::frames_written() const { return impl_->frames; }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::media

@@ -12,7 +12,7 @@
 
 #include "core/frame_rate.hpp"
 
-namespace lipmotion {
+namespace lipmotion::media {
 
 struct VideoWriterOptions {
   int crf = 18;                     // x264 constant rate factor: lower is better (0 = lossless)
@@ -44,4 +44,4 @@ class VideoWriter {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace lipmotion
+}  // namespace lipmotion::media

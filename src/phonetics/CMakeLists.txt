@@ -9,6 +9,5 @@ add_library(lipmotion_phonetics STATIC
   phone_set.cpp
   tasks.cpp
   text_lines.cpp
-  textgrid.cpp
-  track_io.cpp)
+  textgrid.cpp)
 target_link_libraries(lipmotion_phonetics PUBLIC lipmotion_core Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)

@@ -7,7 +7,7 @@
 
 #include "phonetics/phone_set.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 
 struct PhoneInterval {
   PhoneId phone = kSilence;
@@ -31,4 +31,4 @@ struct Alignment {
   std::optional<double> score;
 };
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

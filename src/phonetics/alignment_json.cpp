@@ -7,7 +7,7 @@
 #include "core/text.hpp"
 #include "phonetics/label_formats.hpp"
 
-namespace lipmotion::label_formats {
+namespace lipmotion::phonetics::label_formats {
 namespace fs = std::filesystem;
 namespace {
 
@@ -132,4 +132,4 @@ void write_json(std::ostream& out, const Alignment& alignment) {
   out << root.dump(1) << '\n';
 }
 
-}  // namespace lipmotion::label_formats
+}  // namespace lipmotion::phonetics::label_formats

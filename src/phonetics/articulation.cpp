@@ -5,7 +5,7 @@
 #include <limits>
 #include <string_view>
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 namespace {
 
 struct Entry {
@@ -265,4 +265,4 @@ std::optional<std::pair<PhoneId, PhoneId>> diphthong_parts(PhoneId phone) {
   return std::nullopt;
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

@@ -13,7 +13,7 @@
 
 #include "phonetics/phone_set.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 
 struct Articulation {
   // 0 lips, 0.1 lip and teeth, 0.2 teeth, 0.3 alveolar ridge, 0.4 behind it, 0.5 hard palate
@@ -105,4 +105,4 @@ inline constexpr double kPhoneChangeCost = 0.5;
 // The phone whose mouth is that of the vowel it precedes.
 inline constexpr PhoneId kAspirate = 15;  // HH
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

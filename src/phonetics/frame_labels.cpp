@@ -7,7 +7,7 @@
 
 #include "core/error.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 namespace {
 constexpr double kTieTolerance = 1e-9;  // seconds
 }
@@ -45,4 +45,4 @@ std::vector<PhoneId> label_frames(const Alignment& alignment, FrameRate fps) {
   return label_frames(alignment.phones, fps, frame_count_for(alignment.duration, fps));
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

@@ -9,7 +9,7 @@
 #include "phonetics/alignment.hpp"
 #include "phonetics/phone_set.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 
 // Frames whose start lies before `duration` seconds: ceil(duration * fps) (a frame that starts
 // within a nanosecond of the end does not count). 2.98 s at 25 fps -> 75 frames. Error for a
@@ -27,4 +27,4 @@ std::vector<PhoneId> label_frames(const std::vector<PhoneInterval>& phones, Fram
 // The frames that start within the alignment's duration, labelled as above.
 std::vector<PhoneId> label_frames(const Alignment& alignment, FrameRate fps);
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

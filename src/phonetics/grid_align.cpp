@@ -5,7 +5,7 @@
 #include "phonetics/label_formats.hpp"
 #include "phonetics/text_lines.hpp"
 
-namespace lipmotion::label_formats {
+namespace lipmotion::phonetics::label_formats {
 namespace fs = std::filesystem;
 namespace {
 constexpr double kGridUnitsPerSecond = 25000.0;
@@ -40,4 +40,4 @@ Alignment read_grid_align(std::string_view text, const fs::path& file) {
   return alignment;
 }
 
-}  // namespace lipmotion::label_formats
+}  // namespace lipmotion::phonetics::label_formats

@@ -11,7 +11,7 @@
 #include "phonetics/label_formats.hpp"
 #include "phonetics/text_lines.hpp"
 
-namespace lipmotion::label_formats {
+namespace lipmotion::phonetics::label_formats {
 namespace fs = std::filesystem;
 namespace {
 constexpr double kHtkUnitsPerSecond = 1e7;
@@ -79,4 +79,4 @@ void write_htk_lab(std::ostream& out, const Alignment& alignment) {
   }
 }
 
-}  // namespace lipmotion::label_formats
+}  // namespace lipmotion::phonetics::label_formats

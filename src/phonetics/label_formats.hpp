@@ -8,7 +8,7 @@
 
 #include "phonetics/alignment.hpp"
 
-namespace lipmotion::label_formats {
+namespace lipmotion::phonetics::label_formats {
 
 // Times are compared with a tolerance far below any format's resolution (HTK's is 100 ns), so
 // that a boundary written in one unit and read in another still meets its neighbour.
@@ -53,4 +53,4 @@ void write_textgrid(std::ostream& out, const Alignment& alignment);
 
 Alignment read_grid_align(std::string_view text, const std::filesystem::path& file);
 
-}  // namespace lipmotion::label_formats
+}  // namespace lipmotion::phonetics::label_formats

@@ -11,7 +11,7 @@
 #include "phonetics/label_formats.hpp"
 #include "phonetics/text_lines.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 namespace fs = std::filesystem;
 
 namespace label_formats {
@@ -67,13 +67,13 @@ namespace {
 Alignment parse_alignment(const std::string& text, AlignmentFormat format, const fs::path& file) {
   switch (format) {
     case AlignmentFormat::json:
-      return label_formats::read_json(text, file);
+      return phonetics::label_formats::read_json(text, file);
     case AlignmentFormat::htk_lab:
-      return label_formats::read_htk_lab(text, file);
+      return phonetics::label_formats::read_htk_lab(text, file);
     case AlignmentFormat::textgrid:
-      return label_formats::read_textgrid(text, file);
+      return phonetics::label_formats::read_textgrid(text, file);
     case AlignmentFormat::grid_align:
-      return label_formats::read_grid_align(text, file);
+      return phonetics::label_formats::read_grid_align(text, file);
   }
   throw Error("unsupported alignment format", file);
 }
@@ -93,13 +93,13 @@ void write_alignment(const fs::path& file, const Alignment& alignment) {
   write_atomically(file, [&](std::ostream& out) {
     switch (*format) {
       case AlignmentFormat::json:
-        label_formats::write_json(out, alignment);
+        phonetics::label_formats::write_json(out, alignment);
         break;
       case AlignmentFormat::htk_lab:
-        label_formats::write_htk_lab(out, alignment);
+        phonetics::label_formats::write_htk_lab(out, alignment);
         break;
       case AlignmentFormat::textgrid:
-        label_formats::write_textgrid(out, alignment);
+        phonetics::label_formats::write_textgrid(out, alignment);
         break;
       case AlignmentFormat::grid_align:
         break;
@@ -107,4 +107,4 @@ void write_alignment(const fs::path& file, const Alignment& alignment) {
   });
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

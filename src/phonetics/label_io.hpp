@@ -25,7 +25,7 @@
 
 #include "phonetics/alignment.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 
 enum class AlignmentFormat { json, htk_lab, textgrid, grid_align };
 
@@ -37,4 +37,4 @@ Alignment read_alignment(const std::filesystem::path& file);
 // Written atomically. UsageError for an extension that is not .json, .lab or .TextGrid.
 void write_alignment(const std::filesystem::path& file, const Alignment& alignment);
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

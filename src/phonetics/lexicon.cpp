@@ -12,7 +12,7 @@
 #include "core/text.hpp"
 #include "phonetics/text_lines.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 namespace fs = std::filesystem;
 namespace {
 
@@ -275,4 +275,4 @@ std::string format_pronunciation(const Pronunciation& pronunciation) {
   return text;
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

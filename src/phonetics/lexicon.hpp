@@ -12,7 +12,7 @@
 
 #include "phonetics/phone_set.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 
 using Pronunciation = std::vector<PhoneId>;
 
@@ -69,4 +69,4 @@ void add_guesses(Lexicon& lexicon, const std::vector<std::string>& words, const 
 // Phone names joined by spaces: "T UW".
 std::string format_pronunciation(const Pronunciation& pronunciation);
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

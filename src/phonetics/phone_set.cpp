@@ -9,7 +9,7 @@
 #include "core/limits.hpp"
 #include "core/text.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 
 std::string_view phone_name(PhoneId id) {
   if (id < kPhoneCount) return kPhoneNames[id];
@@ -35,4 +35,4 @@ PhoneId parse_phone(std::string_view label) {
 
 std::size_t phone_edit_distance(std::span<const PhoneId> a, std::span<const PhoneId> b) { return edit_distance(a, b); }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

@@ -9,7 +9,7 @@
 #include <span>
 #include <string_view>
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 
 using PhoneId = std::uint8_t;
 
@@ -35,4 +35,4 @@ PhoneId parse_phone(std::string_view label);
 // core/edit_distance.hpp's Levenshtein distance between two phone sequences.
 std::size_t phone_edit_distance(std::span<const PhoneId> a, std::span<const PhoneId> b);
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

@@ -7,7 +7,7 @@
 #include "core/error.hpp"
 #include "core/text.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 namespace {
 
 std::size_t line_of(std::string_view text, std::size_t offset) {
@@ -134,4 +134,4 @@ std::string LineCursor::where() const { return fmt::format("line {}", number_); 
 
 std::string LineCursor::at(std::string_view message) const { return fmt::format("line {}: {}", number_, message); }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 
 // The file's text without a UTF-8 byte-order mark. Error naming the file when it is missing,
 // empty (or only blanks), contains NUL bytes (binary data) or is not valid UTF-8, the latter two
@@ -30,4 +30,4 @@ class LineCursor {
   std::size_t number_ = 0;
 };
 
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

@@ -12,7 +12,7 @@
 #include "core/text.hpp"
 #include "phonetics/label_formats.hpp"
 
-namespace lipmotion::label_formats {
+namespace lipmotion::phonetics::label_formats {
 namespace fs = std::filesystem;
 namespace {
 
@@ -275,4 +275,4 @@ void write_textgrid(std::ostream& out, const Alignment& alignment) {
   write_tier(out, 2, "phones", duration, phones, "-");
 }
 
-}  // namespace lipmotion::label_formats
+}  // namespace lipmotion::phonetics::label_formats

@@ -41,11 +41,13 @@ class PageSpeechSink : public synth::SpeechSink {
     send_(Opcode::binary, encode_sound_chunk(samples_sent_, samples));
     samples_sent_ += static_cast<std::int64_t>(samples.size());
   }
-  void phones(std::span<const PhoneInterval> intervals) override {
-    for (const PhoneInterval& phone : intervals) {
-      send_(Opcode::text,
-            json{{"type", "phone"}, {"phone", phone_name(phone.phone)}, {"start", phone.start}, {"end", phone.end}}
-                .dump());
+  void phones(std::span<const phonetics::PhoneInterval> intervals) override {
+    for (const phonetics::PhoneInterval& phone : intervals) {
+      send_(Opcode::text, json{{"type", "phone"},
+                               {"phone", phonetics::phone_name(phone.phone)},
+                               {"start", phone.start},
+                               {"end", phone.end}}
+                              .dump());
       frames_.add(phone);
     }
     frames_added_();
@@ -72,7 +74,7 @@ void VisitorLimits::validate() const {
     throw UsageError(fmt::format("--face-lag {} is not between 0 and 200 frames", face_lag_frames));
 }
 
-std::string encode_face_frame(std::int64_t index, PhoneId phone, const Eigen::VectorXd& frame) {
+std::string encode_face_frame(std::int64_t index, phonetics::PhoneId phone, const Eigen::VectorXd& frame) {
   std::string out;
   out.reserve(8 + 4 * static_cast<std::size_t>(frame.size()));
   out += static_cast<char>(kFaceFrame);
@@ -112,7 +114,7 @@ Visitor::~Visitor() = default;
 
 void Visitor::greet() {
   json names = json::array();
-  for (const std::string_view name : kPhoneNames) names.push_back(name);
+  for (const std::string_view name : phonetics::kPhoneNames) names.push_back(name);
   send_json(json{{"type", "hello"},
                  {"fps", models_.fps.value()},
                  {"parameters", models_.dynamics->dim()},
@@ -221,7 +223,7 @@ void Visitor::start_listening() {
   options.max_lag_frames = limits_.recognizer_lag_frames;
   recognizer_ = std::make_unique<align::StreamingRecognizer>(models_.aligner.model, models_.aligner.features, options);
   if (recognizer_->sample_rate() != kPageSampleRate)
-    resampler_ = std::make_unique<StreamResampler>(kPageSampleRate, recognizer_->sample_rate());
+    resampler_ = std::make_unique<media::StreamResampler>(kPageSampleRate, recognizer_->sample_rate());
   frames_ = std::make_unique<dynamics::LiveFrames>(make_frames());
   fed_until_ = 0.0;
   listening_since_ = Clock::now();
@@ -253,7 +255,7 @@ void Visitor::stop_listening() {
 void Visitor::take_phones() {
   for (const align::LivePhone& live : phones_) {
     send_json(json{{"type", "phone"},
-                   {"phone", phone_name(live.phone.phone)},
+                   {"phone", phonetics::phone_name(live.phone.phone)},
                    {"start", live.phone.start},
                    {"end", live.phone.end},
                    {"decided_at", live.decided_at}}
@@ -268,11 +270,11 @@ void Visitor::take_phones() {
   recognizer_->likely_unwritten(limits_.face_lag_frames, unwritten_);
   const double whole_frames_end =
       models_.fps.frame_time(models_.fps.frame_at(recognizer_->likely_seconds(limits_.face_lag_frames)));
-  for (const PhoneInterval& phone : unwritten_) feed_frames(phone, whole_frames_end);
+  for (const phonetics::PhoneInterval& phone : unwritten_) feed_frames(phone, whole_frames_end);
   send_ready_frames(*frames_);
 }
 
-void Visitor::feed_frames(PhoneInterval phone, double until) {
+void Visitor::feed_frames(phonetics::PhoneInterval phone, double until) {
   phone.start = std::max(phone.start, fed_until_);
   phone.end = std::min(phone.end, until);
   if (!(phone.end > phone.start)) return;
@@ -286,7 +288,7 @@ dynamics::LiveFrames Visitor::make_frames() {
 }
 
 void Visitor::send_ready_frames(dynamics::LiveFrames& frames) {
-  for (PhoneId phone = kSilence; frames.pop(phone, frame_.data());)
+  for (phonetics::PhoneId phone = phonetics::kSilence; frames.pop(phone, frame_.data());)
     send_(Opcode::binary, encode_face_frame(static_cast<std::int64_t>(frames.frames_out()) - 1, phone, frame_));
 }
 

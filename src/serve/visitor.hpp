@@ -51,7 +51,7 @@ inline constexpr int kPageSampleRate = 16000;  // the microphone's samples as th
 
 // A binary face frame: kind, phone id, two zero bytes, the frame's index (u32 LE), then the
 // parameters as f32 LE.
-std::string encode_face_frame(std::int64_t index, PhoneId phone, const Eigen::VectorXd& frame);
+std::string encode_face_frame(std::int64_t index, phonetics::PhoneId phone, const Eigen::VectorXd& frame);
 // A binary sound chunk: kind, three zero bytes, the index of its first sample (u32 LE), then
 // 16-bit LE samples at the rate the speech message gave.
 std::string encode_sound_chunk(std::int64_t first_sample, std::span<const std::int16_t> samples);
@@ -79,7 +79,7 @@ class Visitor {
   void stop_listening();
   void take_phones();
   // The part of `phone` after what the face stream has, up to `until`, into it.
-  void feed_frames(PhoneInterval phone, double until);
+  void feed_frames(phonetics::PhoneInterval phone, double until);
   dynamics::LiveFrames make_frames();
   void send_ready_frames(dynamics::LiveFrames& frames);  // to the page, as they come
   void send_json(const std::string& json);
@@ -92,11 +92,11 @@ class Visitor {
   std::chrono::steady_clock::time_point last_refill_;
   // While listening.
   std::unique_ptr<align::StreamingRecognizer> recognizer_;
-  std::unique_ptr<StreamResampler> resampler_;
+  std::unique_ptr<media::StreamResampler> resampler_;
   std::unique_ptr<dynamics::LiveFrames> frames_;
   std::vector<align::LivePhone> phones_;
-  std::vector<PhoneInterval> unwritten_;  // the decided path beyond the written phones
-  double fed_until_ = 0.0;                // the face stream has the phones up to here
+  std::vector<phonetics::PhoneInterval> unwritten_;  // the decided path beyond the written phones
+  double fed_until_ = 0.0;                           // the face stream has the phones up to here
   // The session's cost, reported in its done message: since when, and this thread's CPU time
   // spent recognising and making frames.
   std::chrono::steady_clock::time_point listening_since_;

@@ -8,5 +8,5 @@ add_library(lipmotion_speaker STATIC
   subtitles.cpp
   work_cache.cpp)
 target_link_libraries(lipmotion_speaker PUBLIC lipmotion_dynamics lipmotion_core nlohmann_json::nlohmann_json
-  PRIVATE lipmotion_export lipmotion_synth lipmotion_eval lipmotion_face lipmotion_align lipmotion_media lipmotion_phonetics)
+  PRIVATE lipmotion_export lipmotion_synth lipmotion_eval lipmotion_face lipmotion_align lipmotion_media lipmotion_track lipmotion_phonetics)
 target_compile_definitions(lipmotion_speaker PRIVATE LIPMOTION_VERSION="${PROJECT_VERSION}")

@@ -33,13 +33,13 @@
 #include "media/audio_decoder.hpp"
 #include "media/checksum.hpp"
 #include "phonetics/label_io.hpp"
-#include "phonetics/track_io.hpp"
 #include "speaker/landmark_cache.hpp"
 #include "speaker/manifest.hpp"
 #include "speaker/report.hpp"
 #include "speaker/segments.hpp"
 #include "speaker/work_cache.hpp"
 #include "synth/speech.hpp"
+#include "track/track_io.hpp"
 
 namespace lipmotion::speaker {
 namespace fs = std::filesystem;
@@ -58,7 +58,7 @@ struct Clip {
 };
 
 // Words no lexicon has: eSpeak NG's pronunciation, with a warning (as `align` does).
-Pronunciation guess_with_espeak(std::string_view word) { return synth::guess_pronunciation(word); }
+phonetics::Pronunciation guess_with_espeak(std::string_view word) { return synth::guess_pronunciation(word); }
 
 // A clip the passes can work on: its audio decodes and it has a transcript.
 bool usable_clip(const Clip& clip) { return clip.readable && !clip.result.transcript.empty(); }
@@ -127,8 +127,8 @@ class Builder {
     const auto it = std::find_if(clips_.begin(), clips_.end(), [&](const Clip& c) { return c.result.id == id; });
     if (it == clips_.end()) throw UsageError(fmt::format("the plan has no clip '{}'", id), work_ / "clips.json");
     if (!usable_clip(*it)) return;
-    aligner_sha_ = sha256_of_file(work_ / "aligner.hmm");
-    face_sha_ = sha256_of_file(work_ / "face.aam");
+    aligner_sha_ = media::sha256_of_file(work_ / "aligner.hmm");
+    face_sha_ = media::sha256_of_file(work_ / "face.aam");
     align_clips(&id);
     track_clips(&id);
   }
@@ -241,9 +241,9 @@ class Builder {
         // A damaged cache entry: read the clip again.
       }
     }
-    clip.media_sha = sha256_of_file(clip.result.media);
-    clip.transcript_sha = sha256_of_file(clip.result.transcript);
-    clip.result.seconds = decode_audio(clip.result.media).duration();
+    clip.media_sha = media::sha256_of_file(clip.result.media);
+    clip.transcript_sha = media::sha256_of_file(clip.result.transcript);
+    clip.result.seconds = media::decode_audio(clip.result.media).duration();
     clip.readable = true;
     write_text_atomically(file, Json{{"media_sha256", clip.media_sha},
                                      {"transcript_sha256", clip.transcript_sha},
@@ -302,7 +302,8 @@ class Builder {
   std::vector<Segment> cut_recording(const fs::path& media, const fs::path& subtitles) const {
     const fs::path dir = work_ / "segments" / media.stem().string();
     const fs::path list = dir / "segments.json";
-    const Json key{{"pass", "segments"}, {"media", sha256_of_file(media)}, {"subtitles", sha256_of_file(subtitles)}};
+    const Json key{
+        {"pass", "segments"}, {"media", media::sha256_of_file(media)}, {"subtitles", media::sha256_of_file(subtitles)}};
     std::vector<Segment> segments;
     if (is_fresh(list, key)) {
       for (const Json& entry : Json::parse(read_file(list)))
@@ -383,12 +384,12 @@ class Builder {
                                : fs::path();
     Json key = version_key();
     key["pass"] = "aligner";
-    key["prior"] = prior.empty() ? std::string() : sha256_of_file(prior);
-    if (!options_.aligner_config.empty()) key["config"] = sha256_of_file(options_.aligner_config);
+    key["prior"] = prior.empty() ? std::string() : media::sha256_of_file(prior);
+    if (!options_.aligner_config.empty()) key["config"] = media::sha256_of_file(options_.aligner_config);
     if (!options_.short_pause) key["short_pause"] = false;
     for (const Clip* clip : training_clips()) key["clips"].push_back(clip_key(*clip));
     if (is_fresh(model, key)) {
-      aligner_sha_ = sha256_of_file(model);
+      aligner_sha_ = media::sha256_of_file(model);
       return true;
     }
     align::AlignerTrainTask task;
@@ -400,7 +401,7 @@ class Builder {
     task.output = model;
     align::train_aligner(task);
     record_key(model, key);
-    aligner_sha_ = sha256_of_file(model);
+    aligner_sha_ = media::sha256_of_file(model);
     return false;
   }
 
@@ -440,7 +441,7 @@ class Builder {
     }
     for (Clip& clip : clips_) {
       if (!keys.contains(clip.result.id) || !is_fresh(clip.alignment, keys[clip.result.id])) continue;
-      const Alignment alignment = read_alignment(clip.alignment);
+      const phonetics::Alignment alignment = phonetics::read_alignment(clip.alignment);
       clip.result.aligned = true;
       clip.result.alignment_score = alignment.score.value_or(0.0);
     }
@@ -539,7 +540,7 @@ class Builder {
       face::build_aam_file({annotations_}, model, build);
       record_key(model, key);
     }
-    face_sha_ = sha256_of_file(model);
+    face_sha_ = media::sha256_of_file(model);
     return reused;
   }
 
@@ -553,7 +554,7 @@ class Builder {
       if (!clip.result.aligned || (only != nullptr && clip.result.id != *only)) continue;
       clip.track = dir / (clip.result.id + ".track.csv");
       Json key = clip_key(clip);
-      key["alignment"] = sha256_of_file(clip.alignment);
+      key["alignment"] = media::sha256_of_file(clip.alignment);
       key["face"] = face_sha_;
       if (!is_fresh(clip.track, key)) stale.push_back(&clip);
       keys[clip.result.id] = key;
@@ -572,7 +573,7 @@ class Builder {
             for (std::size_t i = next++; i < stale.size(); i = next++) {
               Clip& clip = *stale[i];
               try {
-                const Alignment alignment = read_alignment(clip.alignment);
+                const phonetics::Alignment alignment = phonetics::read_alignment(clip.alignment);
                 face::FaceTrack result = tracker.track(clip.result.media, &alignment);
                 face::TrackFilesRequest request;
                 request.video = clip.result.media;
@@ -596,7 +597,7 @@ class Builder {
   }
 
   static void summarise_track(Clip& clip) {
-    const Track track = read_track(clip.track);
+    const track::Track track = track::read_track(clip.track);
     clip.fps = track.fps;
     clip.result.frames = track.frames();
     if (const std::string* lost = track.find_metadata("lost_frames")) clip.result.lost_frames = std::stoul(*lost);
@@ -647,7 +648,7 @@ class Builder {
     Json tracks = Json::array();
     for (Clip* clip : train) {
       clip->result.used = true;
-      tracks.push_back(sha256_of_file(clip->track));
+      tracks.push_back(media::sha256_of_file(clip->track));
     }
     for (const dynamics::ModelKind kind : options_.models) {
       const fs::path model = work_ / (std::string(dynamics::kind_name(kind)) + ".json");
@@ -677,14 +678,14 @@ class Builder {
     Json key = version_key();
     key["face"] = face_sha_;
     key["tracks"] = Json::array();
-    for (const Clip* clip : train) key["tracks"].push_back(sha256_of_file(clip->track));
+    for (const Clip* clip : train) key["tracks"].push_back(media::sha256_of_file(clip->track));
     bool reused = true;
     const fs::path calibration = exports::calibration_file_for(work_ / "face.aam");
     key["pass"] = "mouth calibration";
     if (!is_fresh(calibration, key)) {
       reused = false;
-      std::vector<Track> tracks;
-      for (const Clip* clip : train) tracks.push_back(read_track(clip->track));
+      std::vector<track::Track> tracks;
+      for (const Clip* clip : train) tracks.push_back(track::read_track(clip->track));
       exports::calibrate_mouth(exports::FaceGeometry(face::AamModel::load(work_ / "face.aam")), tracks)
           .save(calibration);
       record_key(calibration, key);
@@ -712,20 +713,20 @@ class Builder {
   bool measure() {
     held_out_ = clean_tracks(ClipRole::held_out);
     if (held_out_.empty()) return true;
-    std::vector<Track> tracks;
+    std::vector<track::Track> tracks;
     for (Clip* clip : held_out_) {
       clip->result.used = true;
-      tracks.push_back(read_track(clip->track));
+      tracks.push_back(track::read_track(clip->track));
     }
     const double spread = mean_absolute_deviation(tracks);
     for (const dynamics::ModelKind kind : options_.models) {
       const auto model = dynamics::load_model(work_ / (std::string(dynamics::kind_name(kind)) + ".json"));
       eval::TrajectoryComparison comparison(model->dim());
-      for (const Track& track : tracks) {
+      for (const track::Track& track : tracks) {
         // Phones the model did not fit are mapped to their backoff phone here, as the evaluation
         // does: the training warned about them once, the model would again for every clip.
-        std::vector<PhoneId> phones = track.phones;
-        for (PhoneId& phone : phones) phone = model->parents()[phone];
+        std::vector<phonetics::PhoneId> phones = track.phones;
+        for (phonetics::PhoneId& phone : phones) phone = model->parents()[phone];
         comparison.add(model->most_likely(phones), track.features);
       }
       HeldOutFigures figures;
@@ -744,16 +745,16 @@ class Builder {
   }
 
   // Σ|y − ȳ| / (T·d) over every frame and feature of the tracks, ȳ their mean face.
-  static double mean_absolute_deviation(const std::vector<Track>& tracks) {
+  static double mean_absolute_deviation(const std::vector<track::Track>& tracks) {
     Eigen::RowVectorXd mean = Eigen::RowVectorXd::Zero(tracks.front().dim());
     std::size_t frames = 0;
-    for (const Track& track : tracks) {
+    for (const track::Track& track : tracks) {
       mean += track.features.colwise().sum();
       frames += track.frames();
     }
     mean /= double(frames);
     double total = 0;
-    for (const Track& track : tracks) total += (track.features.rowwise() - mean).cwiseAbs().sum();
+    for (const track::Track& track : tracks) total += (track.features.rowwise() - mean).cwiseAbs().sum();
     return total / double(frames * std::size_t(mean.size()));
   }
 
@@ -793,15 +794,16 @@ class Builder {
       inputs.clips.push_back({clip.result.id, clip.result.media, clip.result.transcript,
                               std::string(role_name(clip.result.role)), clip.media_sha, clip.transcript_sha,
                               clip.result.used, clip.result.problem});
-    inputs.options = Json{
-        {"annotate_frames", options_.annotate_frames},
-        {"aligner", options_.adapt ? "adapted from a prior speaker's" : "flat start"},
-        {"aligner_config", options_.aligner_config.empty() ? std::string() : sha256_of_file(options_.aligner_config)},
-        {"short_pause", options_.short_pause},
-        {"held_out",
-         std::count_if(clips_.begin(), clips_.end(),
-                       [](const Clip& c) { return usable_clip(c) && c.result.role == ClipRole::held_out; })},
-        {"models", Json::array()}};
+    inputs.options =
+        Json{{"annotate_frames", options_.annotate_frames},
+             {"aligner", options_.adapt ? "adapted from a prior speaker's" : "flat start"},
+             {"aligner_config",
+              options_.aligner_config.empty() ? std::string() : media::sha256_of_file(options_.aligner_config)},
+             {"short_pause", options_.short_pause},
+             {"held_out",
+              std::count_if(clips_.begin(), clips_.end(),
+                            [](const Clip& c) { return usable_clip(c) && c.result.role == ClipRole::held_out; })},
+             {"models", Json::array()}};
     for (const dynamics::ModelKind kind : options_.models)
       inputs.options["models"].push_back(dynamics::kind_name(kind));
     return inputs;

@@ -42,7 +42,7 @@ void write_manifest(const fs::path& speaker_dir, const ManifestInputs& inputs) {
       models[name] = file.filename().string();
       files.push_back(file.filename().string());
     }
-  for (const std::string& file : files) checksums[file] = sha256_of_file(speaker_dir / file);
+  for (const std::string& file : files) checksums[file] = media::sha256_of_file(speaker_dir / file);
   Json clips = Json::array();
   for (const ManifestClip& clip : inputs.clips) {
     Json entry{{"id", clip.id},

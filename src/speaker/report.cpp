@@ -15,8 +15,8 @@
 #include "media/audio_decoder.hpp"
 #include "media/video_decoder.hpp"
 #include "media/video_writer.hpp"
-#include "phonetics/track_io.hpp"
 #include "speaker/manifest.hpp"
+#include "track/track_io.hpp"
 
 namespace lipmotion::speaker {
 namespace fs = std::filesystem;
@@ -103,7 +103,7 @@ std::string report_markdown(const SpeakerBuildReport& report, const std::vector<
 }
 
 // held_out.png: the clip's two leading face parameters over time, tracked and generated.
-void write_parameter_figure(const Track& tracked, const Track& generated, const std::string& id,
+void write_parameter_figure(const track::Track& tracked, const track::Track& generated, const std::string& id,
                             const fs::path& staging) {
   std::string data;
   for (std::size_t t = 0; t < tracked.frames(); ++t)
@@ -137,11 +137,11 @@ void write_preview(const PreviewClip& clip, const fs::path& face_model, const fs
     request.pose = face::pose_path_for(clip.track);
     face::render_to_file(request);
   }
-  VideoDecoder left(staging / "tracked.mp4"), right(staging / "generated.mp4");
+  media::VideoDecoder left(staging / "tracked.mp4"), right(staging / "generated.mp4");
   const int width = left.width(), height = left.height();
-  VideoWriter writer(staging / "preview.mp4", 2 * width, height, left.frame_rate());
-  writer.set_audio(decode_audio(clip.media, kPreviewSampleRate).samples, kPreviewSampleRate);
-  VideoFrame a, b;
+  media::VideoWriter writer(staging / "preview.mp4", 2 * width, height, left.frame_rate());
+  writer.set_audio(media::decode_audio(clip.media, kPreviewSampleRate).samples, kPreviewSampleRate);
+  media::VideoFrame a, b;
   std::vector<std::uint8_t> both(std::size_t(2 * width) * std::size_t(height) * 3);
   while (left.next_frame(a) && right.next_frame(b)) {
     for (int y = 0; y < height; ++y) {
@@ -173,9 +173,9 @@ void write_report(const SpeakerBuildReport& report, const ReportInputs& inputs) 
     generate.output = staging.path() / "generated.track.csv";
     dynamics::generate_track(generate);
     const fs::path& generated_file = generate.output;
-    const Track generated = read_track(generated_file);
+    const track::Track generated = track::read_track(generated_file);
     try {
-      write_parameter_figure(read_track(inputs.preview->track), generated, inputs.preview->id, staging.path());
+      write_parameter_figure(track::read_track(inputs.preview->track), generated, inputs.preview->id, staging.path());
       for (const std::string picture : {"held_out.png", "held_out.svg"})
         if (fs::exists(staging.path() / picture)) {
           fs::rename(staging.path() / picture, inputs.dir / picture);

@@ -23,17 +23,18 @@ constexpr int kSegmentSampleRate = 48000;
 
 std::vector<Segment> cut_at_cues(const fs::path& media, const std::vector<Cue>& cues, const fs::path& dir) {
   ensure_directory(dir);
-  const AudioClip sound = decode_audio(media, kSegmentSampleRate);
-  VideoDecoder video(media);
+  const media::AudioClip sound = media::decode_audio(media, kSegmentSampleRate);
+  media::VideoDecoder video(media);
   const std::string stem = media.stem().string();
   std::vector<Segment> segments;
-  std::vector<std::unique_ptr<VideoWriter>> writers(cues.size());
+  std::vector<std::unique_ptr<media::VideoWriter>> writers(cues.size());
   std::vector<bool> finished(cues.size(), false);
-  VideoFrame frame;
+  media::VideoFrame frame;
   auto open = [&](std::size_t k) {
     const Cue& cue = cues[k];
     const std::string id = fmt::format("{}_{:03d}", stem, k + 1);
-    writers[k] = std::make_unique<VideoWriter>(dir / (id + ".mp4"), frame.width, frame.height, video.frame_rate());
+    writers[k] =
+        std::make_unique<media::VideoWriter>(dir / (id + ".mp4"), frame.width, frame.height, video.frame_rate());
     const auto first = std::size_t(std::clamp(std::llround((cue.start - sound.start_time) * kSegmentSampleRate), 0LL,
                                               static_cast<long long>(sound.samples.size())));
     const auto last =

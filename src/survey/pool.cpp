@@ -120,12 +120,12 @@ void probe(SurveyVideo& video) {
   std::error_code error;
   video.bytes = fs::file_size(video.file, error);
   if (error) throw Error("cannot read the video: " + error.message(), video.file);
-  const VideoDecoder decoder(video.file);
+  const media::VideoDecoder decoder(video.file);
   video.seconds = decoder.duration();
   if (!(video.seconds > 0.0))
     video.seconds = static_cast<double>(decoder.frame_count_estimate()) / decoder.frame_rate().value();
   try {
-    decode_audio(video.file);
+    media::decode_audio(video.file);
   } catch (const Error&) {
     std::throw_with_nested(Error("every video of the test carries its clip's original sound", video.file));
   }

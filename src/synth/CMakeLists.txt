@@ -15,5 +15,5 @@ add_library(lipmotion_synth STATIC
   say.cpp
   speech.cpp
   wav_file.cpp)
-target_link_libraries(lipmotion_synth PUBLIC lipmotion_phonetics lipmotion_media lipmotion_export lipmotion_align PRIVATE lipmotion_dynamics lipmotion_face PkgConfig::SNDFILE ${CMAKE_DL_LIBS})
+target_link_libraries(lipmotion_synth PUBLIC lipmotion_phonetics lipmotion_media lipmotion_export lipmotion_align PRIVATE lipmotion_dynamics lipmotion_face lipmotion_track PkgConfig::SNDFILE ${CMAKE_DL_LIBS})
 target_include_directories(lipmotion_synth PRIVATE ${ESPEAK_NG_INCLUDE_DIRS})

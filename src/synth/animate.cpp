@@ -25,11 +25,11 @@
 #include "face/render.hpp"
 #include "media/audio_decoder.hpp"
 #include "phonetics/label_io.hpp"
-#include "phonetics/track_io.hpp"
 #include "synth/espeak_phones.hpp"
 #include "synth/face_phones.hpp"
 #include "synth/say.hpp"
 #include "synth/wav_file.hpp"
+#include "track/track_io.hpp"
 
 namespace lipmotion::synth {
 namespace {
@@ -46,7 +46,7 @@ class FaceFrameSink final : public SpeechSink {
  public:
   // `flush`: the stream to flush after every row (standard output, for a live consumer).
   FaceFrameSink(const dynamics::DynamicsModel& model, dynamics::Generation generation, FrameRate fps,
-                TrackWriter* writer, std::ostream* flush, Clock::time_point start)
+                track::TrackWriter* writer, std::ostream* flush, Clock::time_point start)
       : frames_(model, fps, generation), writer_(writer), flush_(flush), frame_(model.dim()), start_(start) {
     track_.fps = fps;
   }
@@ -55,8 +55,8 @@ class FaceFrameSink final : public SpeechSink {
   void audio(std::span<const std::int16_t> samples) override {
     samples_.insert(samples_.end(), samples.begin(), samples.end());
   }
-  void phones(std::span<const PhoneInterval> intervals) override {
-    for (const PhoneInterval& interval : intervals) {
+  void phones(std::span<const phonetics::PhoneInterval> intervals) override {
+    for (const phonetics::PhoneInterval& interval : intervals) {
       frames_.add(interval);
       pop_ready();
     }
@@ -70,7 +70,7 @@ class FaceFrameSink final : public SpeechSink {
 
   int sample_rate() const { return sample_rate_; }
   const std::vector<std::int16_t>& samples() const { return samples_; }
-  Track take_track(Eigen::Index dim) {
+  track::Track take_track(Eigen::Index dim) {
     track_.features.resize(static_cast<Eigen::Index>(track_.phones.size()), dim);
     for (std::size_t f = 0; f < track_.phones.size(); ++f)
       track_.features.row(static_cast<Eigen::Index>(f)) =
@@ -81,7 +81,7 @@ class FaceFrameSink final : public SpeechSink {
 
  private:
   void pop_ready() {
-    PhoneId phone = kNoPhone;
+    phonetics::PhoneId phone = phonetics::kNoPhone;
     while (frames_.pop(phone, frame_.data())) {
       if (!first_frame_) first_frame_ = seconds_since(start_);
       if (writer_ != nullptr) writer_->write(track_.phones.size(), phone, frame_.data());
@@ -92,12 +92,12 @@ class FaceFrameSink final : public SpeechSink {
   }
 
   dynamics::LiveFrames frames_;
-  TrackWriter* writer_;
+  track::TrackWriter* writer_;
   std::ostream* flush_;
   Eigen::VectorXd frame_;
   Clock::time_point start_;
   std::vector<double> rows_;
-  Track track_;
+  track::Track track_;
   int sample_rate_ = 0;
   std::vector<std::int16_t> samples_;
   std::optional<double> first_frame_;
@@ -108,8 +108,8 @@ constexpr std::uint64_t kHeadMotionSeed = 2007;
 
 // Each frame's face over the model's mean frame, at its mean lighting and at its mean pose moved
 // by `head` (the whole frame moves with it), with the speech.
-void write_video(VideoWriter& writer, const face::AamModel& aam, const face::HeadMotionModel* head, const Track& track,
-                 std::vector<float> samples, int sample_rate) {
+void write_video(media::VideoWriter& writer, const face::AamModel& aam, const face::HeadMotionModel* head,
+                 const track::Track& track, std::vector<float> samples, int sample_rate) {
   writer.set_audio(std::move(samples), sample_rate);
   face::FaceRenderer renderer(aam);
   face::RgbImage canvas = aam.mean_frame;
@@ -145,8 +145,8 @@ std::optional<face::HeadMotionModel> head_motion_for(const fs::path& aam_path, b
 // The phones of recorded speech: the given alignment, or forced alignment to its words, or
 // phone recognition. The aligner's refusals (no speech where the words should be, a transcript
 // that does not fit) come out as its Error, naming the audio.
-Alignment align_audio(const AnimateOptions& options) {
-  if (!options.alignment.empty()) return read_alignment(options.alignment);
+phonetics::Alignment align_audio(const AnimateOptions& options) {
+  if (!options.alignment.empty()) return phonetics::read_alignment(options.alignment);
   if (!options.text.empty() || !options.transcript.empty()) {
     align::AlignRequest request;
     request.media = options.audio;
@@ -159,9 +159,10 @@ Alignment align_audio(const AnimateOptions& options) {
   request.media = options.audio;
   request.model = resolve_model(options.aligner, options.speaker, SpeakerModel::aligner);
   request.max_score_deviations = options.align.max_score_deviations;
-  Alignment alignment = align::recognize_speech(request);
-  if (std::none_of(alignment.phones.begin(), alignment.phones.end(),
-                   [](const PhoneInterval& p) { return p.phone != kSilence && p.phone != kBreath; }))
+  phonetics::Alignment alignment = align::recognize_speech(request);
+  if (std::none_of(alignment.phones.begin(), alignment.phones.end(), [](const phonetics::PhoneInterval& p) {
+        return p.phone != phonetics::kSilence && p.phone != phonetics::kBreath;
+      }))
     throw Error("no speech recognised in the audio (nothing to animate)", options.audio);
   return alignment;
 }
@@ -169,12 +170,12 @@ Alignment align_audio(const AnimateOptions& options) {
 // The input's sound for the video at its own sample rate, mono, when the AAC encoder takes
 // that rate (all the usual ones); otherwise at 48 kHz. Decoding is what tells the rate, so a
 // file not at 48 kHz is decoded twice (a few milliseconds for a GRID clip).
-AudioClip decode_sound(const fs::path& media) {
+media::AudioClip decode_sound(const fs::path& media) {
   constexpr std::array kAacRates{96000, 88200, 64000, 48000, 44100, 32000, 24000, 22050, 16000, 12000, 11025, 8000};
-  AudioClip clip = decode_audio(media, 48000);
+  media::AudioClip clip = media::decode_audio(media, 48000);
   if (clip.source_sample_rate != clip.sample_rate &&
       std::find(kAacRates.begin(), kAacRates.end(), clip.source_sample_rate) != kAacRates.end())
-    clip = decode_audio(media, clip.source_sample_rate);
+    clip = media::decode_audio(media, clip.source_sample_rate);
   return clip;
 }
 
@@ -182,7 +183,7 @@ AudioClip decode_sound(const fs::path& media) {
 // tools' alignments may run to a video's end, GRID's 22 ms past the sound, or stop a little short).
 constexpr double kAlignmentEndTolerance = 0.1;  // seconds
 
-void check_alignment_fits(const Alignment& alignment, double audio_duration, const fs::path& file) {
+void check_alignment_fits(const phonetics::Alignment& alignment, double audio_duration, const fs::path& file) {
   if (alignment.phones.empty()) throw Error("the alignment has no phones", file);
   const double end = alignment.phones.back().end;
   if (std::abs(end - audio_duration) > kAlignmentEndTolerance)
@@ -206,8 +207,8 @@ void AnimateOptions::validate() const {
       throw UsageError("--alignment already times the audio's phones: give no --text or --transcript with it");
     if (!alignment.empty() && !aligner.empty())
       throw UsageError("--alignment and --aligner: the alignment needs no aligner");
-    const auto given_format = alignment.empty() ? std::nullopt : alignment_format_for(alignment);
-    if (!alignment.empty() && (!given_format || *given_format == AlignmentFormat::grid_align))
+    const auto given_format = alignment.empty() ? std::nullopt : phonetics::alignment_format_for(alignment);
+    if (!alignment.empty() && (!given_format || *given_format == phonetics::AlignmentFormat::grid_align))
       throw UsageError(given_format
                            ? "a GRID .align times the words, not their phones: give it as --transcript to align them"
                            : "unknown alignment format (expected .json, .lab or .TextGrid)",
@@ -234,8 +235,8 @@ void AnimateOptions::validate() const {
   if (!audio_output.empty() && to_lower(audio_output.extension().string()) != ".wav")
     throw UsageError("the speech is written as WAV: name it *.wav", audio_output);
   if (!alignment_output.empty()) {
-    const auto format = alignment_format_for(alignment_output);
-    if (!format || !can_write(*format))
+    const auto format = phonetics::alignment_format_for(alignment_output);
+    if (!format || !phonetics::can_write(*format))
       throw UsageError("unknown alignment format (expected .json, .lab or .TextGrid)", alignment_output);
   }
   std::vector<fs::path> outputs{video_output, track_to_stdout() ? fs::path() : track_output, alignment_output,
@@ -310,13 +311,13 @@ SpeakerFace load_face(const AnimateOptions& options, const AnimateInputs& inputs
 // The outputs opened before the work, so that one that cannot be written fails at once.
 struct AnimateOutputs {
   std::optional<AtomicOutput> track_file, audio_file;
-  std::optional<TrackWriter> track_writer;
-  std::optional<VideoWriter> video;
+  std::optional<track::TrackWriter> track_writer;
+  std::optional<media::VideoWriter> video;
 };
 
 void open_outputs(const AnimateOptions& options, const AnimateInputs& inputs, const dynamics::DynamicsModel& model,
                   const std::optional<face::AamModel>& aam, AnimateOutputs& outputs) {
-  TrackMetadata metadata{{"model", inputs.model.string()}};
+  track::TrackMetadata metadata{{"model", inputs.model.string()}};
   if (!model.face_model_id().empty()) metadata.emplace_back("face_model_id", model.face_model_id());
   if (options.from_audio()) metadata.emplace_back("source", options.audio.filename().string());
   if (options.track_to_stdout()) {
@@ -344,24 +345,24 @@ void open_outputs(const AnimateOptions& options, const AnimateInputs& inputs, co
 
 // The speech's phones into `sink`, frame by frame: recorded speech aligned (or recognised), or
 // `text` spoken by eSpeak NG. Returns the alignment; sets the report's speech and align times.
-Alignment speech_to_frames(const AnimateOptions& options, const std::string& text,
-                           const std::optional<AudioClip>& recorded, const dynamics::DynamicsModel& model,
-                           const SpeakerFace& face, FaceFrameSink& sink, Clock::time_point start,
-                           AnimateReport& report) {
+phonetics::Alignment speech_to_frames(const AnimateOptions& options, const std::string& text,
+                                      const std::optional<media::AudioClip>& recorded,
+                                      const dynamics::DynamicsModel& model, const SpeakerFace& face,
+                                      FaceFrameSink& sink, Clock::time_point start, AnimateReport& report) {
   if (!recorded) {
     // Another language's phonemes go to the phones this model was fitted on, not to those it
     // backs off, as the speaker's face makes them.
     SpeechOptions speech = options.speech;
-    for (std::size_t p = 0; p < kPhoneCount; ++p) speech.face_phones[p] = model.parents()[p] == p;
+    for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) speech.face_phones[p] = model.parents()[p] == p;
     if (speaks_another_language(options))
       speech.face_articulations =
           speaker_articulations(held_phone_openings(model, *face.aam, options.generation), speech.face_phones);
-    Alignment alignment =
+    phonetics::Alignment alignment =
         speak(text, speech, sink, options.text_file.empty() ? fs::path("the text") : options.text_file);
     report.speech_seconds = alignment.duration;
     return alignment;
   }
-  Alignment alignment = align_audio(options);
+  phonetics::Alignment alignment = align_audio(options);
   report.align_seconds = seconds_since(start);
   if (!options.alignment.empty()) check_alignment_fits(alignment, recorded->duration(), options.alignment);
   // The whole alignment at once: the frames are the same as if it had streamed in.
@@ -389,7 +390,7 @@ AnimateReport animate(const AnimateOptions& options) {
     warn("{}: trained at {} fps, generating at {} fps", inputs.model.string(), model->fps().to_string(),
          options.fps.to_string());
   // The sound of recorded speech, decoded first: a missing or unreadable file fails before the aligner.
-  std::optional<AudioClip> recorded;
+  std::optional<media::AudioClip> recorded;
   if (options.from_audio()) {
     recorded.emplace(decode_sound(options.audio));
     check_duration(recorded->duration(), options.speech.max_duration, options.audio);
@@ -401,11 +402,11 @@ AnimateReport animate(const AnimateOptions& options) {
   const auto start = Clock::now();
   FaceFrameSink sink(*model, options.generation, options.fps, outputs.track_writer ? &*outputs.track_writer : nullptr,
                      options.track_to_stdout() ? &std::cout : nullptr, start);
-  Alignment alignment = speech_to_frames(options, text, recorded, *model, face, sink, start, report);
+  phonetics::Alignment alignment = speech_to_frames(options, text, recorded, *model, face, sink, start, report);
   sink.finish();
   report.all_frames_seconds = seconds_since(start);
   report.first_frame_seconds = sink.first_frame_seconds().value_or(report.all_frames_seconds);
-  const Track track = sink.take_track(model->dim());
+  const track::Track track = sink.take_track(model->dim());
   report.frames = track.frames();
 
   // The outputs written.
@@ -431,7 +432,7 @@ AnimateReport animate(const AnimateOptions& options) {
                             : options.audio_output.empty() ? options.video_output
                                                            : options.audio_output;
     alignment.audio = sound.filename().string();
-    write_alignment(options.alignment_output, alignment);
+    phonetics::write_alignment(options.alignment_output, alignment);
   }
   exported.write_generated(track, report.speech_seconds, options.from_audio() ? options.audio : options.audio_output);
   return report;

@@ -43,7 +43,7 @@ struct AnimateOptions {
                                            // each row flushed as soon as its frame is made
   std::filesystem::path alignment_output;  // --alignment-out (.json, .lab, .TextGrid)
   std::filesystem::path audio_output;      // --audio-out OUT.wav
-  VideoWriterOptions video;
+  media::VideoWriterOptions video;
   // The video's head stays still even when the speaker's models hold a head motion
   // (head_motion.json beside the face model, face/head_motion.hpp).
   bool still_head = false;

@@ -7,14 +7,14 @@ namespace lipmotion::synth {
 namespace {
 
 struct Vowel {
-  Height height;
-  Backness backness;
+  phonetics::Height height;
+  phonetics::Backness backness;
   bool rounded;
 };
 
 struct Consonant {
-  Place place;
-  Manner manner;
+  phonetics::Place place;
+  phonetics::Manner manner;
   bool voiced;
   bool rhotic = false;
 };
@@ -22,10 +22,10 @@ struct Consonant {
 using Sound = std::variant<Vowel, Consonant>;
 
 std::optional<Sound> base_letter(char c) {
-  using H = Height;
-  using B = Backness;
-  using P = Place;
-  using M = Manner;
+  using H = phonetics::Height;
+  using B = phonetics::Backness;
+  using P = phonetics::Place;
+  using M = phonetics::Manner;
   constexpr bool voiced = true, voiceless = false, rounded = true, spread = false;
   switch (c) {
     // Vowels.
@@ -157,12 +157,12 @@ bool is_variant_mark(char c) {
 
 bool is_stop(const Sound& sound) {
   const auto* c = std::get_if<Consonant>(&sound);
-  return c != nullptr && c->manner == Manner::stop && c->place != Place::glottal;
+  return c != nullptr && c->manner == phonetics::Manner::stop && c->place != phonetics::Place::glottal;
 }
 
 bool is_fricative(const Sound& sound) {
   const auto* c = std::get_if<Consonant>(&sound);
-  return c != nullptr && c->manner == Manner::fricative && c->place != Place::glottal;
+  return c != nullptr && c->manner == phonetics::Manner::fricative && c->place != phonetics::Place::glottal;
 }
 
 // A modifier after `sound`; false when it means nothing for it.
@@ -171,40 +171,41 @@ bool modify(Sound& sound, char modifier) {
   auto* vowel = std::get_if<Vowel>(&sound);
   switch (modifier) {
     case ';':  // palatalised: a hissing sound becomes alveolo-palatal, anything else keeps its place
-      if (consonant != nullptr && (consonant->manner == Manner::fricative || consonant->manner == Manner::affricate) &&
-          (consonant->place == Place::alveolar || consonant->place == Place::postalveolar))
-        consonant->place = Place::alveolopalatal;
+      if (consonant != nullptr &&
+          (consonant->manner == phonetics::Manner::fricative || consonant->manner == phonetics::Manner::affricate) &&
+          (consonant->place == phonetics::Place::alveolar || consonant->place == phonetics::Place::postalveolar))
+        consonant->place = phonetics::Place::alveolopalatal;
       return true;
     case '^':  // palatal ("n^" ɲ, "l^" ʎ, "J^" ʝ); on a vowel, a variant
       if (consonant != nullptr) {
-        if (consonant->manner == Manner::stop) consonant->manner = Manner::fricative;
-        consonant->place = Place::palatal;
+        if (consonant->manner == phonetics::Manner::stop) consonant->manner = phonetics::Manner::fricative;
+        consonant->place = phonetics::Place::palatal;
       }
       return true;
     case '.':  // retroflex; on a vowel (Mandarin's apical "i."), a variant
     case '`':
-      if (consonant != nullptr) consonant->place = Place::retroflex;
+      if (consonant != nullptr) consonant->place = phonetics::Place::retroflex;
       return true;
     case '[':  // dental; on a vowel, a variant
-      if (consonant != nullptr) consonant->place = Place::dental;
+      if (consonant != nullptr) consonant->place = phonetics::Place::dental;
       return true;
     case '"':  // a consonant at the uvula ("r\"" ʁ), a vowel centralised ("u\"" ʉ)
       if (consonant != nullptr) {
-        consonant->place = Place::uvular;
-        if (consonant->manner == Manner::trill) consonant->manner = Manner::fricative;
+        consonant->place = phonetics::Place::uvular;
+        if (consonant->manner == phonetics::Manner::trill) consonant->manner = phonetics::Manner::fricative;
         consonant->rhotic = true;
       }
-      if (vowel != nullptr) vowel->backness = Backness::central;
+      if (vowel != nullptr) vowel->backness = phonetics::Backness::central;
       return true;
     default:
       return is_variant_mark(modifier);
   }
 }
 
-Articulation articulate(const Sound& sound) {
-  if (const auto* v = std::get_if<Vowel>(&sound)) return vowel(v->height, v->backness, v->rounded);
+phonetics::Articulation articulate(const Sound& sound) {
+  if (const auto* v = std::get_if<Vowel>(&sound)) return phonetics::vowel(v->height, v->backness, v->rounded);
   const auto& c = std::get<Consonant>(sound);
-  return consonant(c.place, c.manner, c.voiced, c.rhotic);
+  return phonetics::consonant(c.place, c.manner, c.voiced, c.rhotic);
 }
 
 }  // namespace
@@ -219,13 +220,13 @@ MnemonicSounds mnemonic_sounds(std::string_view mnemonic) {
     if (i > 0 && c >= '0' && c <= '9') continue;
     // Aspiration after a stop or an affricate ("ph", "tsh") is breath, not another sound.
     if (c == 'h' && !sounds.empty() && std::holds_alternative<Consonant>(sounds.back()) &&
-        (is_stop(sounds.back()) || std::get<Consonant>(sounds.back()).manner == Manner::affricate))
+        (is_stop(sounds.back()) || std::get<Consonant>(sounds.back()).manner == phonetics::Manner::affricate))
       continue;
     if (auto sound = base_letter(c)) {
       if (!sounds.empty() && is_stop(sounds.back()) && is_fricative(*sound)) {
         // A stop released into a fricative: one affricate at the fricative's place ("tS", "pF").
         auto& affricate = std::get<Consonant>(*sound);
-        affricate.manner = Manner::affricate;
+        affricate.manner = phonetics::Manner::affricate;
         sounds.back() = affricate;
       } else {
         sounds.push_back(*sound);
@@ -237,7 +238,7 @@ MnemonicSounds mnemonic_sounds(std::string_view mnemonic) {
   }
   for (const Sound& sound : sounds) result.sounds.push_back(articulate(sound));
   if (result.sounds.empty() && !result.not_understood.empty())
-    result.sounds.push_back(vowel(Height::mid, Backness::central, false));
+    result.sounds.push_back(phonetics::vowel(phonetics::Height::mid, phonetics::Backness::central, false));
   return result;
 }
 

@@ -15,8 +15,8 @@
 namespace lipmotion::synth {
 
 struct MnemonicSounds {
-  std::vector<Articulation> sounds;  // in order; empty for a mark that only colours the phone before (";")
-  std::string not_understood;        // characters the notation does not define, in order
+  std::vector<phonetics::Articulation> sounds;  // in order; empty for a mark that only colours the phone before (";")
+  std::string not_understood;                   // characters the notation does not define, in order
 };
 
 // The sounds a mnemonic names. Characters outside the notation are skipped and listed in

@@ -125,7 +125,7 @@ constexpr std::array kTable = {
 
 struct MappedRow {
   std::string_view mnemonic;
-  std::array<PhoneId, 2> phones;
+  std::array<phonetics::PhoneId, 2> phones;
   std::size_t count;
 };
 
@@ -134,7 +134,7 @@ std::array<MappedRow, kTable.size()> build_mapped_table() {
   for (std::size_t i = 0; i < kTable.size(); ++i) {
     mapped[i].mnemonic = kTable[i].mnemonic;
     for (const auto name : kTable[i].phones) {
-      if (!name.empty()) mapped[i].phones[mapped[i].count++] = parse_phone(name);
+      if (!name.empty()) mapped[i].phones[mapped[i].count++] = phonetics::parse_phone(name);
     }
   }
   return mapped;
@@ -145,23 +145,23 @@ const std::array<MappedRow, kTable.size()>& mapped_table() {
   return table;
 }
 
-constexpr PhoneId kSilencePhones[] = {kSilence};
+constexpr phonetics::PhoneId kSilencePhones[] = {phonetics::kSilence};
 
 struct Articulated {
-  std::vector<PhoneId> phones;
+  std::vector<phonetics::PhoneId> phones;
   bool understood = true;
 };
 
 // Mnemonics by their articulation, each worked out once for each set of available phones and
 // each face's articulations. std::map's nodes stay put, so the spans handed out stay valid as it grows.
-const Articulated& articulated(std::string_view mnemonic, const std::array<bool, kPhoneCount>& available,
-                               const PhoneArticulations& face) {
-  static_assert(kPhoneCount <= 64);
+const Articulated& articulated(std::string_view mnemonic, const std::array<bool, phonetics::kPhoneCount>& available,
+                               const phonetics::PhoneArticulations& face) {
+  static_assert(phonetics::kPhoneCount <= 64);
   std::uint64_t mask = 0;
-  for (std::size_t p = 0; p < kPhoneCount; ++p) mask |= available[p] ? std::uint64_t{1} << p : 0;
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) mask |= available[p] ? std::uint64_t{1} << p : 0;
   // The face's articulations as text (exact: the doubles' bytes): equal tables, one entry.
   std::string key_text;
-  for (const Articulation& a : face) {
+  for (const phonetics::Articulation& a : face) {
     for (const double value : {a.place, a.stricture, a.openness, a.rounding})
       key_text.append(reinterpret_cast<const char*>(&value), sizeof value);
     for (const bool flag : {a.voiced, a.nasal, a.lateral, a.rhotic, a.silent}) key_text += flag ? '1' : '0';
@@ -173,7 +173,7 @@ const Articulated& articulated(std::string_view mnemonic, const std::array<bool,
   auto key = std::pair{mask, std::move(key_text)};
   if (const auto found = cache.find(key); found != cache.end()) return found->second;
   const MnemonicSounds sounds = mnemonic_sounds(mnemonic);
-  Articulated entry{nearest_phones(sounds.sounds, available, face), sounds.not_understood.empty()};
+  Articulated entry{phonetics::nearest_phones(sounds.sounds, available, face), sounds.not_understood.empty()};
   return cache.emplace(std::move(key), std::move(entry)).first->second;
 }
 
@@ -208,7 +208,8 @@ std::span<const LanguageSound> language_sounds() {
 }
 
 EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language,
-                           const std::array<bool, kPhoneCount>& available, const PhoneArticulations& face) {
+                           const std::array<bool, phonetics::kPhoneCount>& available,
+                           const phonetics::PhoneArticulations& face) {
   // Every pause eSpeak inserts starts with '_' ("_" short, "_:" clause, "_!", "_|" …) but "||";
   // "_j" (Japanese's palatal glide) is a sound.
   const bool named_sound = mnemonic.size() > 1 && mnemonic[1] >= 'a' && mnemonic[1] <= 'z';
@@ -235,9 +236,9 @@ std::vector<std::string_view> known_espeak_phonemes() {
   return names;
 }
 
-bool absorbed_after(PhoneId previous, PhoneId phone) {
-  static const PhoneId r = parse_phone("R");
-  static const PhoneId er = parse_phone("ER");
+bool absorbed_after(phonetics::PhoneId previous, phonetics::PhoneId phone) {
+  static const phonetics::PhoneId r = phonetics::parse_phone("R");
+  static const phonetics::PhoneId er = phonetics::parse_phone("ER");
   return phone == r && (previous == r || previous == er);
 }
 

@@ -27,7 +27,7 @@ struct EspeakPhones {
   // consonants ("aI@" -> AY AH, "A@" -> AA R, "n-" -> AH N) or a sequence its articulation
   // needs; none for a mark that only colours the phone before it (";", a palatal glide) and for
   // eSpeak's language switches ("(en)"). Pauses ("_", "_:", "_!", "||" …) are SIL.
-  std::span<const PhoneId> phones;
+  std::span<const phonetics::PhoneId> phones;
   // The phones are a fallback worth a warning: an English phoneme outside the English table
   // (eSpeak reading a foreign word in its own language: "o:" in "Москва"), or a mnemonic with
   // characters eSpeak's notation does not define (a guess from the rest).
@@ -39,8 +39,8 @@ struct EspeakPhones {
 // phones the speaker's face was fitted on), each phone as `face` has it (the speaker's own
 // shapes, synth/face_phones.hpp, or the table). Thread-safe.
 EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language = "en",
-                           const std::array<bool, kPhoneCount>& available = all_phones(),
-                           const PhoneArticulations& face = phone_articulations());
+                           const std::array<bool, phonetics::kPhoneCount>& available = phonetics::all_phones(),
+                           const phonetics::PhoneArticulations& face = phonetics::phone_articulations());
 
 // A mnemonic some language's table gives another sound than eSpeak's notation says: that
 // language's mnemonic, and the sound in the notation.
@@ -56,6 +56,6 @@ std::vector<std::string_view> known_espeak_phonemes();
 
 // True when `phone`, coming right after `previous` in one word, is the same sound eSpeak marks
 // twice and CMUdict once: an R after ER or R ("3 r" in "alphandery", "A@ r" in "starry").
-bool absorbed_after(PhoneId previous, PhoneId phone);
+bool absorbed_after(phonetics::PhoneId previous, phonetics::PhoneId phone);
 
 }  // namespace lipmotion::synth

@@ -25,7 +25,8 @@ std::string word_name(std::string_view token) {
 }  // namespace
 
 EventAligner::EventAligner(std::string_view text, int sample_rate, std::string_view language,
-                           const std::array<bool, kPhoneCount>& available, const PhoneArticulations& face)
+                           const std::array<bool, phonetics::kPhoneCount>& available,
+                           const phonetics::PhoneArticulations& face)
     : sample_rate_(sample_rate), language_(language), available_(available), face_(face) {
   // Blank-separated tokens, with their positions counted in code points as eSpeak counts them.
   std::size_t position = 0;
@@ -63,7 +64,7 @@ void EventAligner::word(std::size_t position, std::size_t length) {
   alignment_.words.push_back({token->word, 0.0, 0.0, {}});
 }
 
-std::span<const PhoneInterval> EventAligner::phoneme(std::string_view mnemonic, std::int64_t sample) {
+std::span<const phonetics::PhoneInterval> EventAligner::phoneme(std::string_view mnemonic, std::int64_t sample) {
   closed_.clear();
   if (mnemonic.starts_with('(') && mnemonic.ends_with(')')) language_ = mnemonic.substr(1, mnemonic.size() - 2);
   const auto [phones, fallback] = espeak_phones(mnemonic, language_, available_, face_);
@@ -71,7 +72,7 @@ std::span<const PhoneInterval> EventAligner::phoneme(std::string_view mnemonic, 
   if (phones.empty()) return {};  // a modifier: its time stays with the phone before
   // eSpeak's events come in time order; a stray earlier one must not make an interval reversed.
   sample = std::max(sample, pending_.start);
-  const bool silence = phones.front() == kSilence;
+  const bool silence = phones.front() == phonetics::kSilence;
   const bool pending_silence = pending_.word < 0;
   if (silence && pending_silence) return {};
   if (!silence && !pending_silence && pending_.word == current_word_ && phones.size() == 1 &&
@@ -90,16 +91,16 @@ std::span<const PhoneInterval> EventAligner::phoneme(std::string_view mnemonic, 
   return closed_;
 }
 
-void EventAligner::note_fallback(std::string_view mnemonic, std::span<const PhoneId> phones) {
+void EventAligner::note_fallback(std::string_view mnemonic, std::span<const phonetics::PhoneId> phones) {
   if (std::find(fallen_back_.begin(), fallen_back_.end(), mnemonic) != fallen_back_.end()) return;
   fallen_back_.emplace_back(mnemonic);
   // The word eSpeak is in (its word event comes before its phonemes).
   const std::string word =
       current_word_ >= 0 ? alignment_.words[static_cast<std::size_t>(current_word_)].word : "(before the first word)";
   std::string names;
-  for (const PhoneId phone : phones) {
+  for (const phonetics::PhoneId phone : phones) {
     if (!names.empty()) names += ' ';
-    names += phone_name(phone);
+    names += phonetics::phone_name(phone);
   }
   fallbacks_.push_back("eSpeak NG phoneme '" + std::string(mnemonic) + "' in '" + word + "' is not in the " +
                        (is_english(language_) ? "English table" : "notation docs/PHONES.md reads") + ": spoken as " +
@@ -130,7 +131,7 @@ void EventAligner::emit_held() {
     // eSpeak gives one time for its two-phone units: the phones share it equally.
     const double start = t0 + (t1 - t0) * static_cast<double>(i) / parts;
     const double end = i + 1 == held_.phones.size() ? t1 : t0 + (t1 - t0) * static_cast<double>(i + 1) / parts;
-    const PhoneInterval interval{held_.phones[i], start, end};
+    const phonetics::PhoneInterval interval{held_.phones[i], start, end};
     alignment_.phones.push_back(interval);
     closed_.push_back(interval);
     if (held_.word >= 0) {
@@ -142,7 +143,7 @@ void EventAligner::emit_held() {
   }
 }
 
-std::span<const PhoneInterval> EventAligner::finish(std::int64_t total_samples) {
+std::span<const phonetics::PhoneInterval> EventAligner::finish(std::int64_t total_samples) {
   closed_.clear();
   if (total_samples < pending_.start)
     throw Error("internal: eSpeak's audio ends before its last phoneme starts (pad it to last_event_sample())");
@@ -150,11 +151,11 @@ std::span<const PhoneInterval> EventAligner::finish(std::int64_t total_samples) 
   emit_held();
   finished_ = true;
   alignment_.duration = seconds(total_samples);
-  std::erase_if(alignment_.words, [](const WordInterval& w) { return w.phones.empty(); });
+  std::erase_if(alignment_.words, [](const phonetics::WordInterval& w) { return w.phones.empty(); });
   return closed_;
 }
 
-Alignment EventAligner::take_alignment() {
+phonetics::Alignment EventAligner::take_alignment() {
   if (!finished_) throw Error("internal: the alignment of eSpeak's events was taken before the end of the speech");
   return std::move(alignment_);
 }

@@ -22,8 +22,8 @@ class EventAligner {
   // eSpeak switches language ("(en)"), then by the new one's; by articulation, as the nearest
   // of `available`, each as `face` has it (espeak_phones).
   EventAligner(std::string_view text, int sample_rate, std::string_view language = "en",
-               const std::array<bool, kPhoneCount>& available = all_phones(),
-               const PhoneArticulations& face = phone_articulations());
+               const std::array<bool, phonetics::kPhoneCount>& available = phonetics::all_phones(),
+               const phonetics::PhoneArticulations& face = phonetics::phone_articulations());
 
   // eSpeak's word event: 1-based position and length in characters (code points) of `text`.
   // Events inside the same blank-separated token ("1999" spoken as three words, "e-mail") make
@@ -31,7 +31,7 @@ class EventAligner {
   void word(std::size_t position, std::size_t length);
   // A phoneme event starting at output sample `sample`. Returns the intervals that became final
   // (valid until the next call). A mnemonic whose phones are a fallback (espeak_phones) is noted.
-  std::span<const PhoneInterval> phoneme(std::string_view mnemonic, std::int64_t sample);
+  std::span<const phonetics::PhoneInterval> phoneme(std::string_view mnemonic, std::int64_t sample);
   // One line per mnemonic that fell back, naming the first word it came in and its phones.
   const std::vector<std::string>& fallbacks() const { return fallbacks_; }
   // The latest sample an event named: at high rates (eSpeak speeds speech up after making it)
@@ -39,10 +39,10 @@ class EventAligner {
   std::int64_t last_event_sample() const { return pending_.start; }
   // The end of the audio (at least last_event_sample()): the last phone ends here. Returns the
   // last final intervals.
-  std::span<const PhoneInterval> finish(std::int64_t total_samples);
+  std::span<const phonetics::PhoneInterval> finish(std::int64_t total_samples);
 
   // After finish(): words with phones, phones covering [0, duration) without gaps.
-  Alignment take_alignment();
+  phonetics::Alignment take_alignment();
 
  private:
   struct Token {
@@ -51,20 +51,20 @@ class EventAligner {
   };
   // eSpeak's unit of time: one phoneme event's phones, from its sample to the next event's.
   struct Unit {
-    std::vector<PhoneId> phones{kSilence};
+    std::vector<phonetics::PhoneId> phones{phonetics::kSilence};
     std::int64_t start = 0, end = 0;
     std::ptrdiff_t word = -1;  // index into alignment_.words, -1 for silence
   };
   double seconds(std::int64_t sample) const { return static_cast<double>(sample) / sample_rate_; }
   void close_pending(std::int64_t end);
   void emit_held();
-  void note_fallback(std::string_view mnemonic, std::span<const PhoneId> phones);
+  void note_fallback(std::string_view mnemonic, std::span<const phonetics::PhoneId> phones);
 
   std::vector<Token> tokens_;
   int sample_rate_;
   std::string language_;
-  std::array<bool, kPhoneCount> available_;
-  PhoneArticulations face_;
+  std::array<bool, phonetics::kPhoneCount> available_;
+  phonetics::PhoneArticulations face_;
   std::vector<std::string> fallen_back_;  // mnemonics already noted
   std::vector<std::string> fallbacks_;
   std::ptrdiff_t current_token_ = -1;
@@ -72,8 +72,8 @@ class EventAligner {
   Unit pending_;  // started, end unknown
   Unit held_;     // ended, handed on once the next unit shows it needs no share of its time
   bool has_held_ = false;
-  std::vector<PhoneInterval> closed_;
-  Alignment alignment_;
+  std::vector<phonetics::PhoneInterval> closed_;
+  phonetics::Alignment alignment_;
   bool finished_ = false;
 };
 

@@ -15,25 +15,26 @@ namespace {
 // A phone held long enough for the generated mouth to reach it, between silences as long.
 constexpr double kHeldSeconds = 0.2;
 
-bool is_monophthong(PhoneId phone) {
-  const Articulation& a = articulation(phone);
-  return a.stricture == 1.0 && !a.silent && !diphthong_parts(phone);
+bool is_monophthong(phonetics::PhoneId phone) {
+  const phonetics::Articulation& a = phonetics::articulation(phone);
+  return a.stricture == 1.0 && !a.silent && !phonetics::diphthong_parts(phone);
 }
 
 }  // namespace
 
-std::array<double, kPhoneCount> held_phone_openings(const dynamics::DynamicsModel& model, const face::AamModel& aam,
-                                                    dynamics::Generation generation) {
+std::array<double, phonetics::kPhoneCount> held_phone_openings(const dynamics::DynamicsModel& model,
+                                                               const face::AamModel& aam,
+                                                               dynamics::Generation generation) {
   if (aam.parameter_count() != model.dim())
     throw Error(fmt::format("the face model has {} parameters, the dynamics model generates {}", aam.parameter_count(),
                             model.dim()));
   const exports::FaceGeometry geometry(aam);
   const auto held = static_cast<std::ptrdiff_t>(std::max(1.0, std::round(kHeldSeconds * model.fps().value())));
-  std::array<double, kPhoneCount> openings{};
-  std::vector<PhoneId> phones(static_cast<std::size_t>(3 * held), kSilence);
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+  std::array<double, phonetics::kPhoneCount> openings{};
+  std::vector<phonetics::PhoneId> phones(static_cast<std::size_t>(3 * held), phonetics::kSilence);
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     if (model.parents()[p] != p) continue;
-    std::fill(phones.begin() + held, phones.begin() + 2 * held, static_cast<PhoneId>(p));
+    std::fill(phones.begin() + held, phones.begin() + 2 * held, static_cast<phonetics::PhoneId>(p));
     const FeatureMatrix frames = model.most_likely(phones, generation);
     double sum = 0.0;
     for (Eigen::Index f = held; f < 2 * held; ++f) sum += geometry.measures(frames.row(f).transpose()).opening;
@@ -42,15 +43,15 @@ std::array<double, kPhoneCount> held_phone_openings(const dynamics::DynamicsMode
   return openings;
 }
 
-PhoneArticulations speaker_articulations(const std::array<double, kPhoneCount>& openings,
-                                         const std::array<bool, kPhoneCount>& fitted) {
-  PhoneArticulations table = phone_articulations();
+phonetics::PhoneArticulations speaker_articulations(const std::array<double, phonetics::kPhoneCount>& openings,
+                                                    const std::array<bool, phonetics::kPhoneCount>& fitted) {
+  phonetics::PhoneArticulations table = phonetics::phone_articulations();
   double closed = 0.0, open = 0.0;
   int closures = 0;
   bool any_vowel = false;
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     if (!fitted[p]) continue;
-    const auto phone = static_cast<PhoneId>(p);
+    const auto phone = static_cast<phonetics::PhoneId>(p);
     if (table[p].place == 0.0 && table[p].stricture == 0.0 && !table[p].silent) {
       closed += openings[p];
       ++closures;
@@ -63,8 +64,8 @@ PhoneArticulations speaker_articulations(const std::array<double, kPhoneCount>& 
   if (closures == 0 || !any_vowel) return table;
   closed /= closures;
   if (!(open > closed)) return table;
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
-    const Articulation& a = table[p];
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+    const phonetics::Articulation& a = table[p];
     if (!fitted[p] || a.silent || a.stricture == 1.0) continue;
     table[p].openness = std::clamp((openings[p] - closed) / (open - closed), 0.0, 1.0);
   }

@@ -17,8 +17,9 @@ namespace lipmotion::synth {
 // The mouth's opening (exports::MouthMeasures::opening, in eye-corner distances) over the frames
 // of each fitted phone held between silences, as the model generates it on this face; 0 for a
 // phone the model backs off. Error when the face model's parameters are not the model's.
-std::array<double, kPhoneCount> held_phone_openings(const dynamics::DynamicsModel& model, const face::AamModel& aam,
-                                                    dynamics::Generation generation);
+std::array<double, phonetics::kPhoneCount> held_phone_openings(const dynamics::DynamicsModel& model,
+                                                               const face::AamModel& aam,
+                                                               dynamics::Generation generation);
 
 // The table, with the openness of each fitted consonant measured: its opening on the table's
 // scale, 0 at the mean opening of the fitted bilabial closures (P B M) and 1 at the most open
@@ -26,7 +27,7 @@ std::array<double, kPhoneCount> held_phone_openings(const dynamics::DynamicsMode
 // height is what the notation names, and so do the diphthongs made of them), as do silence and
 // what `fitted` leaves out. The table itself when no bilabial or no vowel is fitted, or the
 // most open vowel opens no more than the closures.
-PhoneArticulations speaker_articulations(const std::array<double, kPhoneCount>& openings,
-                                         const std::array<bool, kPhoneCount>& fitted);
+phonetics::PhoneArticulations speaker_articulations(const std::array<double, phonetics::kPhoneCount>& openings,
+                                                    const std::array<bool, phonetics::kPhoneCount>& fitted);
 
 }  // namespace lipmotion::synth

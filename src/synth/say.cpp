@@ -15,8 +15,8 @@ void SayOptions::validate() const {
   if (to_lower(output.extension().string()) != ".wav")
     throw UsageError("the speech is written as WAV: name the output *.wav", output);
   if (!alignment.empty()) {
-    const auto format = alignment_format_for(alignment);
-    if (!format || !can_write(*format))
+    const auto format = phonetics::alignment_format_for(alignment);
+    if (!format || !phonetics::can_write(*format))
       throw UsageError("unknown alignment format (expected .json, .lab or .TextGrid)", alignment);
     ensure_not_an_input(alignment, {output});
   }
@@ -44,7 +44,7 @@ SayReport say(const SayOptions& options) {
   // then the alignment, then the WAV into place: a failure leaves neither file.
   AtomicOutput wav(options.output, /*binary=*/true);
   write_wav(wav.stream(), speech.samples, speech.sample_rate);
-  if (!options.alignment.empty()) write_alignment(options.alignment, speech.alignment);
+  if (!options.alignment.empty()) phonetics::write_alignment(options.alignment, speech.alignment);
   wav.commit();
   return {speech.alignment.duration, speech.alignment.words.size(), speech.alignment.phones.size()};
 }

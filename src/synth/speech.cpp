@@ -163,7 +163,7 @@ class SpeechCollector final : public SpeechSink {
   void audio(std::span<const std::int16_t> samples) override {
     speech_.samples.insert(speech_.samples.end(), samples.begin(), samples.end());
   }
-  void phones(std::span<const PhoneInterval>) override {}
+  void phones(std::span<const phonetics::PhoneInterval>) override {}
 
  private:
   Speech& speech_;
@@ -179,8 +179,8 @@ void SpeechOptions::validate() const {
   check_max_duration_option(max_duration);
 }
 
-Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink,
-                const std::filesystem::path& source) {
+phonetics::Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink,
+                           const std::filesystem::path& source) {
   options.validate();
   if (is_blank_text(text)) throw UsageError("no text to speak");
   const std::string text_copy(text);  // zero-terminated for eSpeak
@@ -211,7 +211,7 @@ Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink&
   }
   const auto last_phones = aligner.finish(session.samples);
   if (!last_phones.empty()) sink.phones(last_phones);
-  Alignment alignment = aligner.take_alignment();
+  phonetics::Alignment alignment = aligner.take_alignment();
   if (alignment.words.empty()) throw Error("eSpeak NG spoke no words for the text '" + shorten(text_copy) + "'");
   if (!is_english(language)) {
     warn(
@@ -230,7 +230,7 @@ Speech synthesize(std::string_view text, const SpeechOptions& options, const std
   return speech;
 }
 
-Pronunciation guess_pronunciation(std::string_view word, const std::string& voice) {
+phonetics::Pronunciation guess_pronunciation(std::string_view word, const std::string& voice) {
   const std::string text(trim(word));
   if (text.empty()) throw UsageError("no word to pronounce");
   std::string phonemes;
@@ -248,7 +248,7 @@ Pronunciation guess_pronunciation(std::string_view word, const std::string& voic
     }
   }
   std::replace(phonemes.begin(), phonemes.end(), ' ', '_');  // between the words of a clause
-  Pronunciation phones;
+  phonetics::Pronunciation phones;
   for (std::string_view token : split(phonemes, '_')) {
     // Stress and syllable marks prefix a phoneme.
     while (!token.empty() && std::string_view("',%=").find(token.front()) != std::string_view::npos)
@@ -259,8 +259,9 @@ Pronunciation guess_pronunciation(std::string_view word, const std::string& voic
     if (fallback)
       warn("eSpeak NG phoneme '{}' in '{}' is not in the voice's table: spoken as its nearest by articulation", token,
            text);
-    for (const PhoneId phone : token_phones)
-      if (phone != kSilence && (phones.empty() || !absorbed_after(phones.back(), phone))) phones.push_back(phone);
+    for (const phonetics::PhoneId phone : token_phones)
+      if (phone != phonetics::kSilence && (phones.empty() || !absorbed_after(phones.back(), phone)))
+        phones.push_back(phone);
   }
   if (phones.empty()) throw Error("eSpeak NG gives no phones for '" + text + "'");
   return phones;

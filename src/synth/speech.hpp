@@ -28,10 +28,10 @@ struct SpeechOptions {
   std::string voice = "en-us";
   int rate = kDefaultRate;  // words per minute
   // The phones the face was fitted on: another language's phonemes become the nearest of these.
-  std::array<bool, kPhoneCount> face_phones = all_phones();
+  std::array<bool, phonetics::kPhoneCount> face_phones = phonetics::all_phones();
   // How the face makes each phone, as that choice sees it: the articulatory table, or the
   // speaker's own measured mouth shapes (face_phones.hpp).
-  PhoneArticulations face_articulations = phone_articulations();
+  phonetics::PhoneArticulations face_articulations = phonetics::phone_articulations();
   // The longest speech made (--max-duration): a long text stops with an Error once its speech
   // passes this, before its samples take unbounded memory.
   double max_duration = kDefaultMaxDurationSeconds;
@@ -46,7 +46,7 @@ class SpeechSink {
   virtual void start(int sample_rate) = 0;
   virtual void audio(std::span<const std::int16_t> samples) = 0;
   // Phone intervals that have become final (each ends where the next starts; SIL included).
-  virtual void phones(std::span<const PhoneInterval> intervals) = 0;
+  virtual void phones(std::span<const phonetics::PhoneInterval> intervals) = 0;
 };
 
 // Speaks `text`, calling the sink as eSpeak produces audio and phones, and returns the whole
@@ -55,13 +55,13 @@ class SpeechSink {
 // across threads: eSpeak NG is a process-wide singleton. UsageError for blank text; Error when
 // eSpeak's data is missing, the voice is unknown, eSpeak speaks no word, or the speech lasts
 // longer than max_duration (naming `source`, where the text came from).
-Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink,
-                const std::filesystem::path& source = "the text");
+phonetics::Alignment speak(std::string_view text, const SpeechOptions& options, SpeechSink& sink,
+                           const std::filesystem::path& source = "the text");
 
 struct Speech {
   int sample_rate = 0;
   std::vector<std::int16_t> samples;
-  Alignment alignment;
+  phonetics::Alignment alignment;
 };
 
 // speak() into memory.
@@ -71,6 +71,6 @@ Speech synthesize(std::string_view text, const SpeechOptions& options,
 // The phones eSpeak NG's dictionary and letter-to-sound rules give one word, in the 41-phone set
 // (the voice's accent: en-us by default): a guess for a word the lexicon lacks. A phoneme outside
 // the voice's table warns and falls back to its articulation. Error when eSpeak gives no phones for it.
-Pronunciation guess_pronunciation(std::string_view word, const std::string& voice = "en-us");
+phonetics::Pronunciation guess_pronunciation(std::string_view word, const std::string& voice = "en-us");
 
 }  // namespace lipmotion::synth

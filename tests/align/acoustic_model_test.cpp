@@ -70,7 +70,7 @@ TEST_F(AcousticModelFile, RoundTripKeepsEveryValue) {
     EXPECT_EQ(back.hmms[h].states, model.hmms[h].states);
     EXPECT_EQ(back.hmms[h].transitions, model.hmms[h].transitions);
   }
-  EXPECT_EQ(back.hmms[kShortPauseHmm].states[0], back.hmms[kSilence].states[1]);
+  EXPECT_EQ(back.hmms[kShortPauseHmm].states[0], back.hmms[phonetics::kSilence].states[1]);
   EXPECT_EQ(back.phone_bigram, model.phone_bigram);
   EXPECT_EQ(back.scores.count, 12u);
   EXPECT_EQ(back.scores.stddev, 3.25);
@@ -92,7 +92,7 @@ TEST_F(AcousticModelFile, RoundTripKeepsWordHmms) {
   EXPECT_EQ(back.word_hmms[0].hmm.transitions, model.word_hmms[0].hmm.transitions);
   EXPECT_EQ(back.states.size(), model.states.size());
   EXPECT_EQ(back.hmm_count(), kHmmCount + 1);
-  EXPECT_EQ(back.find_word_hmm(std::vector<PhoneId>{35, 5, 30}), kHmmCount);
+  EXPECT_EQ(back.find_word_hmm(std::vector<phonetics::PhoneId>{35, 5, 30}), kHmmCount);
   EXPECT_EQ(back.word_hmms[0].phone_of_state(3), 5);
 }
 
@@ -129,14 +129,16 @@ TEST_F(AcousticModelFile, ReadsVersionOneToFourFiles) {
 
 TEST_F(AcousticModelFile, BoundaryCorrectionsRoundTrip) {
   AcousticModel model = small_model();
-  model.boundary_corrections.set({parse_phone("N"), parse_phone("B")}, {0.02, 17});
-  model.boundary_corrections.set({kSilence, parse_phone("S")}, {-0.03, 4});
+  model.boundary_corrections.set({phonetics::parse_phone("N"), phonetics::parse_phone("B")}, {0.02, 17});
+  model.boundary_corrections.set({phonetics::kSilence, phonetics::parse_phone("S")}, {-0.03, 4});
   model.save(temp("m.aligner"));
   const AcousticModel back = AcousticModel::load(temp("m.aligner"));
   ASSERT_EQ(back.boundary_corrections.shifts().size(), 2u);
-  EXPECT_EQ(back.boundary_corrections.shifts().at({parse_phone("N"), parse_phone("B")}).seconds, 0.02);
-  EXPECT_EQ(back.boundary_corrections.shifts().at({parse_phone("N"), parse_phone("B")}).count, 17u);
-  EXPECT_EQ(back.boundary_corrections.shifts().at({kSilence, parse_phone("S")}).seconds, -0.03);
+  EXPECT_EQ(back.boundary_corrections.shifts().at({phonetics::parse_phone("N"), phonetics::parse_phone("B")}).seconds,
+            0.02);
+  EXPECT_EQ(back.boundary_corrections.shifts().at({phonetics::parse_phone("N"), phonetics::parse_phone("B")}).count,
+            17u);
+  EXPECT_EQ(back.boundary_corrections.shifts().at({phonetics::kSilence, phonetics::parse_phone("S")}).seconds, -0.03);
 }
 
 TEST_F(AcousticModelFile, PosteriorBoundaryScaleRoundTripsAndIsValidated) {
@@ -193,7 +195,7 @@ TEST(AcousticModel, ValidateRejectsBadParameters) {
   model.states[1].means(0, 0) = std::nan("");
   EXPECT_THROW(model.validate(), Error);
   model = small_model();
-  model.pronunciations["white"][1].push_back(kNoPhone);
+  model.pronunciations["white"][1].push_back(phonetics::kNoPhone);
   EXPECT_THROW(model.validate(), Error);
   model = model_with_word_hmm();
   model.validate();

@@ -16,18 +16,18 @@ constexpr double kFrame = 0.01;
 // `pause_after` puts a SIL of `pause` seconds after that word.
 struct WordSpec {
   const char* word;
-  std::vector<std::pair<PhoneId, double>> phones;  // phone, end time
+  std::vector<std::pair<phonetics::PhoneId, double>> phones;  // phone, end time
 };
-Alignment make_alignment(double lead_in, const std::vector<WordSpec>& words, double duration) {
-  Alignment a;
+phonetics::Alignment make_alignment(double lead_in, const std::vector<WordSpec>& words, double duration) {
+  phonetics::Alignment a;
   a.duration = duration;
-  a.phones.push_back({kSilence, 0.0, lead_in});
+  a.phones.push_back({phonetics::kSilence, 0.0, lead_in});
   double t = lead_in;
   for (const WordSpec& spec : words) {
-    WordInterval w{spec.word, t, t, {}};
+    phonetics::WordInterval w{spec.word, t, t, {}};
     for (const auto& [phone, end] : spec.phones) {
-      if (end - t > 1e-9 && phone == kSilence) {  // a pause before the word
-        a.phones.push_back({kSilence, t, end});
+      if (end - t > 1e-9 && phone == phonetics::kSilence) {  // a pause before the word
+        a.phones.push_back({phonetics::kSilence, t, end});
         w.start = end;
         t = end;
         continue;
@@ -39,14 +39,15 @@ Alignment make_alignment(double lead_in, const std::vector<WordSpec>& words, dou
     w.end = t;
     a.words.push_back(w);
   }
-  a.phones.push_back({kSilence, t, duration});
+  a.phones.push_back({phonetics::kSilence, t, duration});
   return a;
 }
 
-const PhoneId B = parse_phone("B"), IH = parse_phone("IH"), N = parse_phone("N"), L = parse_phone("L"),
-              UW = parse_phone("UW");
+const phonetics::PhoneId B = phonetics::parse_phone("B"), IH = phonetics::parse_phone("IH"),
+                         N = phonetics::parse_phone("N"), L = phonetics::parse_phone("L"),
+                         UW = phonetics::parse_phone("UW");
 
-Alignment bin_blue(double lead_in, double n_end, double l_end, double uw_end) {
+phonetics::Alignment bin_blue(double lead_in, double n_end, double l_end, double uw_end) {
   return make_alignment(lead_in,
                         {{"bin", {{B, lead_in + 0.05}, {IH, lead_in + 0.10}, {N, n_end}}},
                          {"blue", {{B, n_end + 0.06}, {L, l_end}, {UW, uw_end}}}},
@@ -56,27 +57,27 @@ Alignment bin_blue(double lead_in, double n_end, double l_end, double uw_end) {
 TEST(BoundaryCorrections, LearnsTheMedianOffsetPerPhonePair) {
   // The aligner ends "bin" (N|B) 20 ms before the reference in two utterances and 30 ms in a third:
   // median 20 ms. The first word's start (SIL|B) is 10 ms late each time: shift -10 ms.
-  std::vector<Alignment> aligned, references;
+  std::vector<phonetics::Alignment> aligned, references;
   const double lateness[] = {0.02, 0.02, 0.03};
   for (double late : lateness) {
     aligned.push_back(bin_blue(0.30, 0.50, 0.62, 0.80));
-    Alignment ref = bin_blue(0.29, 0.50 + late, 0.62 + late, 0.80);
+    phonetics::Alignment ref = bin_blue(0.29, 0.50 + late, 0.62 + late, 0.80);
     references.push_back(ref);
   }
   const BoundaryCorrections c = BoundaryCorrections::learn(aligned, references, kFrame);
   ASSERT_EQ(c.shifts().count({N, B}), 1u);
   EXPECT_NEAR(c.shifts().at({N, B}).seconds, 0.02, 1e-9);
   EXPECT_EQ(c.shifts().at({N, B}).count, 6u);  // the end of "bin" and the start of "blue" in each
-  EXPECT_NEAR(c.shifts().at({kSilence, B}).seconds, -0.01, 1e-9);
-  EXPECT_NEAR(c.shifts().at({UW, kSilence}).seconds, 0.0, 1e-9);
+  EXPECT_NEAR(c.shifts().at({phonetics::kSilence, B}).seconds, -0.01, 1e-9);
+  EXPECT_NEAR(c.shifts().at({UW, phonetics::kSilence}).seconds, 0.0, 1e-9);
   EXPECT_EQ(c.shifts().count({B, IH}), 0u);  // inside a word: references have no phone times
 }
 
 TEST(BoundaryCorrections, ApplyMovesWordBoundariesAndTheirPhones) {
   BoundaryCorrections c;
   c.set({N, B}, {0.02, 10});
-  c.set({kSilence, B}, {-0.01, 10});
-  Alignment a = bin_blue(0.30, 0.50, 0.62, 0.80);
+  c.set({phonetics::kSilence, B}, {-0.01, 10});
+  phonetics::Alignment a = bin_blue(0.30, 0.50, 0.62, 0.80);
   c.apply(a, kFrame);
   ASSERT_EQ(a.words.size(), 2u);
   EXPECT_NEAR(a.words[0].start, 0.29, 1e-9);
@@ -93,25 +94,25 @@ TEST(BoundaryCorrections, ApplyMovesWordBoundariesAndTheirPhones) {
 
 TEST(BoundaryCorrections, ApplyKeepsEveryPhoneAtLeastOneFrame) {
   BoundaryCorrections c;
-  c.set({N, B}, {0.08, 10});          // would swallow blue's B (60 ms)
-  c.set({kSilence, B}, {-0.05, 10});  // would swallow the 30 ms of leading silence
-  Alignment a = bin_blue(0.03, 0.50, 0.62, 0.80);
+  c.set({N, B}, {0.08, 10});                     // would swallow blue's B (60 ms)
+  c.set({phonetics::kSilence, B}, {-0.05, 10});  // would swallow the 30 ms of leading silence
+  phonetics::Alignment a = bin_blue(0.03, 0.50, 0.62, 0.80);
   c.apply(a, kFrame);
   EXPECT_NEAR(a.phones.front().end, 0.01, 1e-9);  // one frame of SIL left
   EXPECT_NEAR(a.words[1].start, 0.55, 1e-9);      // B keeps one frame
-  for (const PhoneInterval& p : a.phones) EXPECT_GE(p.end - p.start, kFrame - 1e-9);
+  for (const phonetics::PhoneInterval& p : a.phones) EXPECT_GE(p.end - p.start, kFrame - 1e-9);
 }
 
 TEST(BoundaryCorrections, PausesBetweenWordsAreTheirOwnContext) {
   // "bin", 100 ms pause, "blue": the boundaries are N|SIL and SIL|B, not N|B.
-  Alignment a = make_alignment(
-      0.30,
-      {{"bin", {{B, 0.35}, {IH, 0.40}, {N, 0.50}}}, {"blue", {{kSilence, 0.60}, {B, 0.66}, {L, 0.72}, {UW, 0.80}}}},
-      1.0);
+  phonetics::Alignment a = make_alignment(0.30,
+                                          {{"bin", {{B, 0.35}, {IH, 0.40}, {N, 0.50}}},
+                                           {"blue", {{phonetics::kSilence, 0.60}, {B, 0.66}, {L, 0.72}, {UW, 0.80}}}},
+                                          1.0);
   BoundaryCorrections c;
   c.set({N, B}, {0.03, 10});
-  c.set({N, kSilence}, {0.02, 10});
-  c.set({kSilence, B}, {-0.01, 10});
+  c.set({N, phonetics::kSilence}, {0.02, 10});
+  c.set({phonetics::kSilence, B}, {-0.01, 10});
   c.apply(a, kFrame);
   EXPECT_NEAR(a.words[0].end, 0.52, 1e-9);
   EXPECT_NEAR(a.words[1].start, 0.59, 1e-9);
@@ -119,29 +120,29 @@ TEST(BoundaryCorrections, PausesBetweenWordsAreTheirOwnContext) {
 }
 
 TEST(BoundaryCorrections, CapsAndMinimumCounts) {
-  std::vector<Alignment> aligned{bin_blue(0.30, 0.50, 0.62, 0.80), bin_blue(0.30, 0.50, 0.62, 0.80)};
-  std::vector<Alignment> references{bin_blue(0.10, 0.50, 0.62, 0.80), bin_blue(0.10, 0.50, 0.62, 0.80)};
+  std::vector<phonetics::Alignment> aligned{bin_blue(0.30, 0.50, 0.62, 0.80), bin_blue(0.30, 0.50, 0.62, 0.80)};
+  std::vector<phonetics::Alignment> references{bin_blue(0.10, 0.50, 0.62, 0.80), bin_blue(0.10, 0.50, 0.62, 0.80)};
   BoundaryCorrectionOptions options;
   options.max_shift = 0.05;
   BoundaryCorrections c = BoundaryCorrections::learn(aligned, references, kFrame, options);
-  EXPECT_NEAR(c.shifts().at({kSilence, B}).seconds, -0.05, 1e-9);  // 200 ms capped
+  EXPECT_NEAR(c.shifts().at({phonetics::kSilence, B}).seconds, -0.05, 1e-9);  // 200 ms capped
   options.min_count = 3;
   c = BoundaryCorrections::learn(aligned, references, kFrame, options);
-  EXPECT_EQ(c.shifts().count({kSilence, B}), 0u);
+  EXPECT_EQ(c.shifts().count({phonetics::kSilence, B}), 0u);
   EXPECT_EQ(c.shifts().count({N, B}), 1u);  // 4 samples: two per utterance
 }
 
 TEST(BoundaryCorrections, UtterancesWithOtherWordsAreSkipped) {
-  std::vector<Alignment> aligned{bin_blue(0.30, 0.50, 0.62, 0.80)};
-  Alignment ref = bin_blue(0.10, 0.50, 0.62, 0.80);
+  std::vector<phonetics::Alignment> aligned{bin_blue(0.30, 0.50, 0.62, 0.80)};
+  phonetics::Alignment ref = bin_blue(0.10, 0.50, 0.62, 0.80);
   ref.words[1].word = "green";
-  std::vector<Alignment> references{ref};
+  std::vector<phonetics::Alignment> references{ref};
   EXPECT_TRUE(BoundaryCorrections::learn(aligned, references, kFrame).empty());
 }
 
 TEST(BoundaryCorrections, BadInputsAreErrors) {
-  std::vector<Alignment> one{bin_blue(0.30, 0.50, 0.62, 0.80)};
-  std::vector<Alignment> none;
+  std::vector<phonetics::Alignment> one{bin_blue(0.30, 0.50, 0.62, 0.80)};
+  std::vector<phonetics::Alignment> none;
   EXPECT_THROW(BoundaryCorrections::learn(one, none, kFrame), Error);
   EXPECT_THROW(BoundaryCorrections::learn(one, one, 0.0), Error);
   BoundaryCorrectionOptions options;
@@ -149,7 +150,7 @@ TEST(BoundaryCorrections, BadInputsAreErrors) {
   EXPECT_THROW(BoundaryCorrections::learn(one, one, kFrame, options), UsageError);
   BoundaryCorrections c;
   EXPECT_THROW(c.set({N, B}, {std::nan(""), 1}), Error);
-  Alignment broken = bin_blue(0.30, 0.50, 0.62, 0.80);
+  phonetics::Alignment broken = bin_blue(0.30, 0.50, 0.62, 0.80);
   broken.words[1].start = 0.555;  // not on a phone boundary
   c.set({N, B}, {0.01, 5});
   EXPECT_THROW(c.apply(broken, kFrame), Error);

@@ -20,13 +20,20 @@ TEST(PosteriorBoundaries, MedianIsTheFirstFrameReachingHalfTheMass) {
 }
 
 // SIL | bin: B IH N | blue: B L UW | SIL over 1 s; word boundaries at 0.30, 0.50 and 0.80.
-Alignment bin_blue() {
-  const PhoneId B = parse_phone("B"), IH = parse_phone("IH"), N = parse_phone("N"), L = parse_phone("L"),
-                UW = parse_phone("UW");
-  Alignment a;
+phonetics::Alignment bin_blue() {
+  const phonetics::PhoneId B = phonetics::parse_phone("B"), IH = phonetics::parse_phone("IH"),
+                           N = phonetics::parse_phone("N"), L = phonetics::parse_phone("L"),
+                           UW = phonetics::parse_phone("UW");
+  phonetics::Alignment a;
   a.duration = 1.0;
-  a.phones = {{kSilence, 0.0, 0.30}, {B, 0.30, 0.35}, {IH, 0.35, 0.40}, {N, 0.40, 0.50},
-              {B, 0.50, 0.56},       {L, 0.56, 0.62}, {UW, 0.62, 0.80}, {kSilence, 0.80, 1.0}};
+  a.phones = {{phonetics::kSilence, 0.0, 0.30},
+              {B, 0.30, 0.35},
+              {IH, 0.35, 0.40},
+              {N, 0.40, 0.50},
+              {B, 0.50, 0.56},
+              {L, 0.56, 0.62},
+              {UW, 0.62, 0.80},
+              {phonetics::kSilence, 0.80, 1.0}};
   a.words = {{"bin", 0.30, 0.50, {a.phones.begin() + 1, a.phones.begin() + 4}},
              {"blue", 0.50, 0.80, {a.phones.begin() + 4, a.phones.begin() + 7}}};
   return a;
@@ -39,7 +46,7 @@ std::vector<double> spike(int frame, int frames = 100) {
 }
 
 TEST(PosteriorBoundaries, WordBoundariesMoveToTheirMedians) {
-  Alignment a = bin_blue();
+  phonetics::Alignment a = bin_blue();
   WordBoundaryPosteriors posteriors;
   std::vector<double> spread(101, 0.0);
   spread[27] = 0.3, spread[29] = 0.3, spread[31] = 0.4;  // median 29
@@ -64,7 +71,7 @@ TEST(PosteriorBoundaries, WordBoundariesMoveToTheirMedians) {
 }
 
 TEST(PosteriorBoundaries, EveryPhoneKeepsAFrame) {
-  Alignment a = bin_blue();
+  phonetics::Alignment a = bin_blue();
   WordBoundaryPosteriors posteriors;
   posteriors.starts = {spike(0), spike(70)};  // beyond the end of blue's B (0.56)
   posteriors.ends = {spike(70), spike(100)};  // into the end of the audio
@@ -72,11 +79,11 @@ TEST(PosteriorBoundaries, EveryPhoneKeepsAFrame) {
   EXPECT_NEAR(a.phones[0].end, 0.01, 1e-9);
   EXPECT_NEAR(a.words[1].start, 0.55, 1e-9);
   EXPECT_NEAR(a.words[1].end, 0.99, 1e-9);
-  for (const PhoneInterval& p : a.phones) EXPECT_GE(p.end - p.start, kFrame - 1e-9);
+  for (const phonetics::PhoneInterval& p : a.phones) EXPECT_GE(p.end - p.start, kFrame - 1e-9);
 }
 
 TEST(PosteriorBoundaries, PosteriorsOfAnotherSentenceChangeNothing) {
-  Alignment a = bin_blue();
+  phonetics::Alignment a = bin_blue();
   WordBoundaryPosteriors posteriors;
   posteriors.starts = {spike(10)};
   posteriors.ends = {spike(20)};

@@ -11,13 +11,13 @@ namespace {
 // A model keeps its feature extraction as HTK configuration text; reading it back must give the
 // same analysis, or alignment would compute other features than training did.
 TEST(FeatureConfig, RoundTripsEveryOptionTheModelKeeps) {
-  MfccOptions options = default_feature_options(true);
-  options.target_kind = ParameterKind::parse("MFCC_E_D_A_Z");
+  audio::MfccOptions options = default_feature_options(true);
+  options.target_kind = audio::ParameterKind::parse("MFCC_E_D_A_Z");
   options.num_chans = 24;
   options.preemphasis = 0.95;
   options.normalise_energy = true;
   options.add_dither = 2.5;
-  const MfccOptions back = parse_htk_config(to_htk_config(options));
+  const audio::MfccOptions back = parse_htk_config(to_htk_config(options));
   EXPECT_EQ(back.target_kind.to_string(), "MFCC_E_D_A_Z");
   EXPECT_EQ(back.num_chans, 24);
   EXPECT_EQ(back.preemphasis, 0.95);

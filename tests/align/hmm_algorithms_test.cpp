@@ -17,7 +17,7 @@
 namespace lipmotion::align {
 namespace {
 
-constexpr PhoneId kAH = 2, kB = 6, kIY = 17;
+constexpr phonetics::PhoneId kAH = 2, kB = 6, kIY = 17;
 
 // A model over 2-D features whose states all differ and whose transitions are uneven.
 AcousticModel tiny_model(unsigned seed) {
@@ -42,7 +42,8 @@ AcousticModel tiny_model(unsigned seed) {
 
 // Adds a word HMM for `pronunciation` with K states per phone, its own states drawn at random,
 // uneven self loops, left to right.
-void add_random_word_hmm(AcousticModel& model, const std::vector<PhoneId>& pronunciation, int K, unsigned seed) {
+void add_random_word_hmm(AcousticModel& model, const std::vector<phonetics::PhoneId>& pronunciation, int K,
+                         unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> uniform(0.2, 1.0);
   WordHmm word{pronunciation, K, {}};
@@ -119,7 +120,7 @@ class HmmAgainstBruteForce : public ::testing::TestWithParam<int> {
   HmmGraph two_word_graph() const {
     SentenceGraphOptions options;
     options.silence_between_words = false;
-    const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kAH}, {kB}}, {{kIY}}};
+    const std::vector<std::vector<std::vector<phonetics::PhoneId>>> words = {{{kAH}, {kB}}, {{kIY}}};
     return build_sentence_graph(model, words, options);
   }
   // Emissions of T random frames, drawn from `seed` and the test's parameter.
@@ -166,7 +167,7 @@ TEST_P(HmmAgainstBruteForce, WordHmmGraphsMatchEnumeration) {
   model.validate();
   const StateScorer scorer(model);
   // The first word's variant B IY comes from its word HMM, its variant AH from the phone HMM.
-  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kB, kIY}, {kAH}}, {{kIY}}};
+  const std::vector<std::vector<std::vector<phonetics::PhoneId>>> words = {{{kB, kIY}, {kAH}}, {{kIY}}};
   SentenceGraphOptions options;
   options.silence_between_words = false;
   const HmmGraph graph = build_sentence_graph(model, words, options);
@@ -248,7 +249,7 @@ TEST_P(HmmAgainstBruteForce, WordBoundaryPosteriorsMatchEnumeration) {
 TEST(HmmAlgorithms, NoPathWhenTooFewFrames) {
   const AcousticModel model = tiny_model(4);
   const StateScorer scorer(model);
-  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kB, kIY}}};
+  const std::vector<std::vector<std::vector<phonetics::PhoneId>>> words = {{{kB, kIY}}};
   const HmmGraph graph = build_sentence_graph(model, words);
   EXPECT_EQ(graph.minimum_frames(), 6);
   Emissions emissions;
@@ -261,7 +262,7 @@ TEST(HmmAlgorithms, NoPathWhenTooFewFrames) {
 
 TEST(HmmGraph, MinimumFramesCountsRequiredStates) {
   const AcousticModel model = tiny_model(5);
-  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kAH}}, {{kB, kIY}}};
+  const std::vector<std::vector<std::vector<phonetics::PhoneId>>> words = {{{kAH}}, {{kB, kIY}}};
   EXPECT_EQ(build_sentence_graph(model, words).minimum_frames(), 9);
   SentenceGraphOptions options;
   options.optional_edge_silence = false;
@@ -272,7 +273,7 @@ TEST(HmmGraph, MinimumFramesCountsRequiredStates) {
 TEST(HmmGraph, ViterbiPathMarksPhoneStarts) {
   AcousticModel model = tiny_model(6);
   const StateScorer scorer(model);
-  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kB, kIY}}};
+  const std::vector<std::vector<std::vector<phonetics::PhoneId>>> words = {{{kB, kIY}}};
   SentenceGraphOptions options;
   options.optional_edge_silence = false;
   const HmmGraph graph = build_sentence_graph(model, words, options);
@@ -295,7 +296,7 @@ TEST(HmmGraph, WordHmmPathMarksEachOfItsPhones) {
   AcousticModel model = tiny_model(9);
   add_random_word_hmm(model, {kB, kIY, kAH}, 2, 3);
   const StateScorer scorer(model);
-  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kB, kIY, kAH}}};
+  const std::vector<std::vector<std::vector<phonetics::PhoneId>>> words = {{{kB, kIY, kAH}}};
   SentenceGraphOptions options;
   options.optional_edge_silence = false;
   const HmmGraph graph = build_sentence_graph(model, words, options);
@@ -305,7 +306,7 @@ TEST(HmmGraph, WordHmmPathMarksEachOfItsPhones) {
   ViterbiWorkspace vw;
   const ViterbiPath path = viterbi(graph, emissions, vw);
   ASSERT_EQ(path.nodes.size(), 16u);
-  std::vector<PhoneId> phones;
+  std::vector<phonetics::PhoneId> phones;
   for (std::size_t t = 0; t < path.nodes.size(); ++t) {
     const int segment = graph.nodes[path.nodes[t]].segment;
     if (t > 0) {
@@ -313,13 +314,13 @@ TEST(HmmGraph, WordHmmPathMarksEachOfItsPhones) {
     }
     if (path.starts_segment[t]) phones.push_back(graph.segments[segment].phone);
   }
-  EXPECT_EQ(phones, (std::vector<PhoneId>{kSilence, kB, kIY, kAH, kSilence}));
+  EXPECT_EQ(phones, (std::vector<phonetics::PhoneId>{phonetics::kSilence, kB, kIY, kAH, phonetics::kSilence}));
 }
 
 TEST(Emissions, MatchDirectGaussianMixtureDensity) {
   const AcousticModel model = tiny_model(8);
   const StateScorer scorer(model);
-  const std::vector<std::vector<std::vector<PhoneId>>> words = {{{kAH, kB}}};
+  const std::vector<std::vector<std::vector<phonetics::PhoneId>>> words = {{{kAH, kB}}};
   const HmmGraph graph = build_sentence_graph(model, words);
   const RowMatrix features = random_features(9, 2);
   Emissions emissions;

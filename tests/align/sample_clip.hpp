@@ -9,7 +9,7 @@
 namespace lipmotion::testing {
 
 inline const std::vector<float>& clip_samples() {
-  static const AudioClip clip = decode_audio(sample_video("bbie9s"), 16000);
+  static const media::AudioClip clip = media::decode_audio(sample_video("bbie9s"), 16000);
   return clip.samples;
 }
 

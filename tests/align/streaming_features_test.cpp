@@ -19,8 +19,9 @@ using testing::clip_samples;
 
 // Streams `samples` in chunks of `chunk` and returns every frame released (and, into `silent`
 // when given, whether each is digital silence).
-RowMatrix stream_features(const std::vector<float>& samples, const MfccOptions& options, const CausalMeanOptions& mean,
-                          std::size_t chunk, const Eigen::VectorXd& silence = Eigen::VectorXd::Zero(13),
+RowMatrix stream_features(const std::vector<float>& samples, const audio::MfccOptions& options,
+                          const CausalMeanOptions& mean, std::size_t chunk,
+                          const Eigen::VectorXd& silence = Eigen::VectorXd::Zero(13),
                           std::vector<bool>* silent = nullptr) {
   StreamingFeatures features(options, mean, silence);
   std::vector<std::vector<double>> rows;
@@ -48,9 +49,9 @@ RowMatrix stream_features(const std::vector<float>& samples, const MfccOptions& 
 }
 
 TEST(StreamingFeatures, StaticsAreBitIdenticalToOfflineAndRegressionsEqual) {
-  MfccOptions options = default_feature_options(false);
-  options.target_kind = ParameterKind::parse("MFCC_E_D_A");  // the shipped model's kind, without _Z
-  const RowMatrix offline = compute_mfcc(clip_samples(), options);
+  audio::MfccOptions options = default_feature_options(false);
+  options.target_kind = audio::ParameterKind::parse("MFCC_E_D_A");  // the shipped model's kind, without _Z
+  const RowMatrix offline = audio::compute_mfcc(clip_samples(), options);
   for (const std::size_t chunk : {1ul, 37ul, 160ul, 4096ul, 1000000ul}) {
     const RowMatrix live = stream_features(clip_samples(), options, {}, chunk);
     ASSERT_EQ(live.rows(), offline.rows()) << chunk;
@@ -62,10 +63,10 @@ TEST(StreamingFeatures, StaticsAreBitIdenticalToOfflineAndRegressionsEqual) {
 }
 
 TEST(StreamingFeatures, DitheredStaticsAreBitIdenticalToo) {
-  MfccOptions options = default_feature_options(false);
-  options.target_kind = ParameterKind::parse("MFCC_0_D");
+  audio::MfccOptions options = default_feature_options(false);
+  options.target_kind = audio::ParameterKind::parse("MFCC_0_D");
   options.add_dither = 1.0;
-  const RowMatrix offline = compute_mfcc(clip_samples(), options);
+  const RowMatrix offline = audio::compute_mfcc(clip_samples(), options);
   const RowMatrix live = stream_features(clip_samples(), options, {}, 333);
   ASSERT_EQ(live.rows(), offline.rows());
   EXPECT_EQ((live.leftCols(13) - offline.leftCols(13)).cwiseAbs().maxCoeff(), 0.0);
@@ -73,12 +74,12 @@ TEST(StreamingFeatures, DitheredStaticsAreBitIdenticalToo) {
 }
 
 TEST(StreamingFeatures, CausalMeanIsTheRunningMeanWithItsPrior) {
-  MfccOptions options = default_feature_options(true);
-  options.target_kind = ParameterKind::parse("MFCC_E_D_A_Z");
-  MfccOptions raw_options = options;
-  raw_options.target_kind = ParameterKind::parse("MFCC_E_D_A");
-  const RowMatrix offline = compute_mfcc(clip_samples(), options);  // the utterance's mean removed
-  const RowMatrix raw = compute_mfcc(clip_samples(), raw_options);
+  audio::MfccOptions options = default_feature_options(true);
+  options.target_kind = audio::ParameterKind::parse("MFCC_E_D_A_Z");
+  audio::MfccOptions raw_options = options;
+  raw_options.target_kind = audio::ParameterKind::parse("MFCC_E_D_A");
+  const RowMatrix offline = audio::compute_mfcc(clip_samples(), options);  // the utterance's mean removed
+  const RowMatrix raw = audio::compute_mfcc(clip_samples(), raw_options);
   const Eigen::Index T = raw.rows();
 
   // The mean frame t loses: the frames computed when it is released (t and its lookahead of 4),
@@ -130,14 +131,14 @@ std::vector<float> clip_with_zeros() {
 }
 
 TEST(StreamingFeatures, DigitalSilenceStaysOutOfTheMeanAndTheRegressions) {
-  MfccOptions options = default_feature_options(true);
-  options.target_kind = ParameterKind::parse("MFCC_E_D_A_Z");
-  MfccOptions raw_options = options;
-  raw_options.target_kind = ParameterKind::parse("MFCC_E_D_A");
+  audio::MfccOptions options = default_feature_options(true);
+  options.target_kind = audio::ParameterKind::parse("MFCC_E_D_A_Z");
+  audio::MfccOptions raw_options = options;
+  raw_options.target_kind = audio::ParameterKind::parse("MFCC_E_D_A");
   const std::vector<float> samples = clip_with_zeros();
   // Offline: the statics, and the regressions within the runs of digital silence and sound.
-  const RowMatrix raw = compute_mfcc(samples, raw_options);
-  const std::vector<bool> offline_silent = MfccExtractor(raw_options).digital_silence(samples);
+  const RowMatrix raw = audio::compute_mfcc(samples, raw_options);
+  const std::vector<bool> offline_silent = audio::MfccExtractor(raw_options).digital_silence(samples);
   const Eigen::Index T = raw.rows();
   const std::size_t inner_zeros = (16000 + clip_samples().size() + 4000) / 160;
   ASSERT_TRUE(offline_silent[50] && !offline_silent[150] && offline_silent[inner_zeros] && !offline_silent[T - 10]);
@@ -205,26 +206,26 @@ TEST(StreamingFeatures, DigitalSilenceStaysOutOfTheMeanAndTheRegressions) {
 
   // Audio without digital silence is computed as before: the clip's own frames, after the
   // zeros, are those of the clip alone, once the edge of the zeros is out of reach.
-  MfccOptions plain = raw_options;
+  audio::MfccOptions plain = raw_options;
   const RowMatrix alone = stream_features(clip_samples(), plain, {}, 160);
   const RowMatrix after_zeros = stream_features(samples, plain, {}, 160);
   for (Eigen::Index t = 10; t < alone.rows() - 10; ++t) ASSERT_EQ(after_zeros.row(100 + t), alone.row(t)) << t;
 }
 
 TEST(StreamingFeatures, ShortAndEmptyInputReleaseWhatOfflineWould) {
-  const MfccOptions options = default_feature_options(true);
+  const audio::MfccOptions options = default_feature_options(true);
   for (const std::size_t samples : {0ul, 399ul, 400ul, 401ul, 560ul, 1200ul}) {
     const std::vector<float> head(clip_samples().begin(),
                                   clip_samples().begin() + static_cast<std::ptrdiff_t>(samples));
     const RowMatrix live = stream_features(head, options, {}, 100);
-    EXPECT_EQ(live.rows(), MfccExtractor(options).frame_count(samples)) << samples;
+    EXPECT_EQ(live.rows(), audio::MfccExtractor(options).frame_count(samples)) << samples;
   }
 }
 
 TEST(StreamingFeatures, RefusesFeaturesThatNeedTheWholeUtterance) {
-  MfccOptions options = default_feature_options(true);
+  audio::MfccOptions options = default_feature_options(true);
   options.normalise_energy = true;
-  options.target_kind = ParameterKind::parse("MFCC_E_D_A_Z");
+  options.target_kind = audio::ParameterKind::parse("MFCC_E_D_A_Z");
   EXPECT_THROW(StreamingFeatures(options, {}, Eigen::VectorXd::Zero(13)), UsageError);
   EXPECT_THROW((CausalMeanOptions{-1.0, 100.0}.validate()), UsageError);
   EXPECT_THROW((CausalMeanOptions{10.0, 0.5}.validate()), UsageError);

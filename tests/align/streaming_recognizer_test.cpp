@@ -40,7 +40,7 @@ TEST(StreamingRecognizer, AllocatesNothingPerFrameOnceRunning) {
       << "allocations while recognising " << (samples.size() - 16000) / 16000.0 << " s";
   EXPECT_GT(phones.size(), 10u);
   recognizer.finish(phones);
-  EXPECT_EQ(phones.back().phone.phone, kSilence);
+  EXPECT_EQ(phones.back().phone.phone, phonetics::kSilence);
 }
 
 TEST(StreamingRecognizer, WithoutTheCausalMeanAndLagItIsOfflineRecognition) {
@@ -48,19 +48,19 @@ TEST(StreamingRecognizer, WithoutTheCausalMeanAndLagItIsOfflineRecognition) {
   // rounding in the deltas), and with an unbounded lag every phone and time must be offline
   // recognition's.
   LoadedModel shipped = load_model(testing::shipped_model_file("aligner.hmm"));
-  MfccOptions features = shipped.features;
-  features.target_kind = ParameterKind::parse("MFCC_E_D_A");
+  audio::MfccOptions features = shipped.features;
+  features.target_kind = audio::ParameterKind::parse("MFCC_E_D_A");
   StreamingRecognizerOptions options;
   options.max_lag_frames = 30000;
   for (const std::string id : {"bbie9s", "lbbk6p"}) {
-    const AudioClip clip = decode_audio(testing::sample_video(id), 16000);
+    const media::AudioClip clip = media::decode_audio(testing::sample_video(id), 16000);
     StreamingRecognizer recognizer(shipped.model, features, options);
     std::vector<LivePhone> live;
     for (std::size_t at = 0; at < clip.samples.size(); at += 160)
       recognizer.push({clip.samples.data() + at, std::min<std::size_t>(160, clip.samples.size() - at)}, live);
     recognizer.finish(live);
-    const Utterance utterance{compute_mfcc(clip, features), features.target_rate * 1e-7, clip.duration(), {}};
-    const Alignment offline = Aligner(shipped.model).recognize(utterance);
+    const Utterance utterance{audio::compute_mfcc(clip, features), features.target_rate * 1e-7, clip.duration(), {}};
+    const phonetics::Alignment offline = Aligner(shipped.model).recognize(utterance);
     ASSERT_EQ(live.size(), offline.phones.size()) << id;
     for (std::size_t i = 0; i < live.size(); ++i) {
       EXPECT_EQ(live[i].phone.phone, offline.phones[i].phone) << id << " " << i;
@@ -89,11 +89,11 @@ TEST(StreamingRecognizer, APauseIsWrittenInPiecesAsItIsDecided) {
   const double pause_start = static_cast<double>(clip_samples().size()) / 16000, pause_end = pause_start + 3.0;
   int pieces = 0;
   for (std::size_t i = 0; i < phones.size(); ++i) {
-    const PhoneInterval& p = phones[i].phone;
+    const phonetics::PhoneInterval& p = phones[i].phone;
     if (i > 0) {
       EXPECT_NEAR(p.start, phones[i - 1].phone.end, 1e-9);
     }
-    if (p.phone != kSilence || p.end < pause_start + 0.3 || p.end > pause_end - 0.3) continue;
+    if (p.phone != phonetics::kSilence || p.end < pause_start + 0.3 || p.end > pause_end - 0.3) continue;
     ++pieces;
     // Written within the lag (and the features' 65 ms) of its end, each piece at least the lag.
     EXPECT_LE(phones[i].decided_at - p.end, 0.2 + 0.065 + 1e-9) << p.start << " " << p.end;
@@ -122,10 +122,10 @@ std::vector<LivePhone> recognise(const std::vector<float>& samples, const Stream
   return recognise(recognizer, samples);
 }
 
-std::vector<PhoneId> speech_phones(const std::vector<LivePhone>& phones) {
-  std::vector<PhoneId> out;
+std::vector<phonetics::PhoneId> speech_phones(const std::vector<LivePhone>& phones) {
+  std::vector<phonetics::PhoneId> out;
   for (const LivePhone& p : phones)
-    if (p.phone.phone != kSilence) out.push_back(p.phone.phone);
+    if (p.phone.phone != phonetics::kSilence) out.push_back(p.phone.phone);
   return out;
 }
 
@@ -138,13 +138,13 @@ std::vector<float> with_zeros(std::vector<float> samples, std::size_t at, std::s
 TEST(StreamingRecognizer, DigitalSilenceBeforeInsideOrAfterTheClipChangesNoPhone) {
   // bbie9s's speech starts at 0.34 s: zeros 1 s before it, 0.5 s into its opening silence at
   // 0.2 s, 1 s after it. Before the fix the zeros' log energy (-1e10) wrecked all three.
-  const std::vector<PhoneId> plain = speech_phones(recognise(clip_samples()));
+  const std::vector<phonetics::PhoneId> plain = speech_phones(recognise(clip_samples()));
   ASSERT_GT(plain.size(), 10u);
   const std::vector<LivePhone> before = recognise(with_zeros(clip_samples(), 0, 16000));
   EXPECT_EQ(speech_phones(before), plain);
   for (const LivePhone& p : before)
     if (p.phone.start < 1.0) {
-      EXPECT_EQ(p.phone.phone, kSilence) << p.phone.start << " " << p.phone.end;
+      EXPECT_EQ(p.phone.phone, phonetics::kSilence) << p.phone.start << " " << p.phone.end;
     }
   EXPECT_EQ(speech_phones(recognise(with_zeros(clip_samples(), 3200, 8000))), plain);
   const std::vector<LivePhone> after = recognise(with_zeros(clip_samples(), clip_samples().size(), 16000));
@@ -163,7 +163,7 @@ TEST(StreamingRecognizer, AMutedMicrophoneIsSilenceWrittenAsItGoes) {
     // (The frames whose 25 ms window reaches the sound after the zeros have sound.)
     if (p.phone.end <= mute_start + options.digital_gap_frames * 0.01 + 0.03 || p.phone.start >= mute_end - 0.025)
       continue;
-    EXPECT_EQ(p.phone.phone, kSilence) << p.phone.start << " " << p.phone.end;
+    EXPECT_EQ(p.phone.phone, phonetics::kSilence) << p.phone.start << " " << p.phone.end;
     // Written while the zeros came in, within the lag (and the features' 65 ms) of its end.
     if (p.phone.end < mute_end - 0.1) {
       ++pieces;
@@ -175,7 +175,7 @@ TEST(StreamingRecognizer, AMutedMicrophoneIsSilenceWrittenAsItGoes) {
   options.digital_gap_frames = 30000;
   const std::vector<LivePhone> held = recognise(muted, options);
   EXPECT_TRUE(std::any_of(held.begin(), held.end(), [](const LivePhone& p) {
-    return p.phone.phone != kSilence && p.phone.end - p.phone.start > 0.8;
+    return p.phone.phone != phonetics::kSilence && p.phone.end - p.phone.start > 0.8;
   }));
 }
 
@@ -202,12 +202,12 @@ TEST(StreamingRecognizer, TheScoreCheckWritesSilenceForWhatTheSpeakerNeverSaid) 
   const double judged = options.score_check.window_frames / 8 * 0.01 + options.max_lag_frames * 0.01;
   for (const LivePhone& p : phones)
     if (p.phone.start >= judged && p.phone.start < 3.0) {
-      EXPECT_EQ(p.phone.phone, kSilence) << p.phone.start;
+      EXPECT_EQ(p.phone.phone, phonetics::kSilence) << p.phone.start;
     }
   EXPECT_GT(std::count_if(phones.begin(), phones.end(), [](const LivePhone& p) { return p.refused; }), 3);
   EXPECT_LT(checked.lowest_margin(), -10.0);
   EXPECT_TRUE(std::any_of(phones.begin(), phones.end(), [](const LivePhone& p) {
-    return p.phone.phone != kSilence && p.phone.start > 3.0 + 1.5;
+    return p.phone.phone != phonetics::kSilence && p.phone.start > 3.0 + 1.5;
   })) << "resumes when the speech fills the window";
   EXPECT_FALSE(checked.refusing());
 
@@ -216,7 +216,8 @@ TEST(StreamingRecognizer, TheScoreCheckWritesSilenceForWhatTheSpeakerNeverSaid) 
   const std::vector<LivePhone> unchecked = recognise(samples, options);
   EXPECT_GT(std::count_if(unchecked.begin(), unchecked.end(),
                           [&](const LivePhone& p) {
-                            return p.phone.phone != kSilence && p.phone.start >= judged && p.phone.start < 3.0;
+                            return p.phone.phone != phonetics::kSilence && p.phone.start >= judged &&
+                                   p.phone.start < 3.0;
                           }),
             2);
   EXPECT_FALSE(std::any_of(unchecked.begin(), unchecked.end(), [](const LivePhone& p) { return p.refused; }));
@@ -224,7 +225,7 @@ TEST(StreamingRecognizer, TheScoreCheckWritesSilenceForWhatTheSpeakerNeverSaid) 
 
 TEST(StreamingRecognizer, TheScoreCheckLeavesTheSpeakersSpeechAlone) {
   for (const std::string id : {"bbie9s", "lbbk6p", "srab1s"}) {
-    const AudioClip clip = decode_audio(testing::sample_video(id), 16000);
+    const media::AudioClip clip = media::decode_audio(testing::sample_video(id), 16000);
     StreamingRecognizer checked(shipped_model().model, shipped_model().features, {});
     const std::vector<LivePhone> phones = recognise(checked, clip.samples);
     EXPECT_GT(checked.lowest_margin(), 2.0) << id;
@@ -253,7 +254,7 @@ TEST(StreamingRecognizer, TheDecidedPathRunsAheadOfTheWrittenPhonesAndIsWhatThey
   options.max_lag_frames = 10;
   StreamingRecognizer recognizer(shipped_model().model, shipped_model().features, options);
   std::vector<LivePhone> phones;
-  std::vector<PhoneInterval> unwritten, seen;
+  std::vector<phonetics::PhoneInterval> unwritten, seen;
   double written_lag = 0.0, decided_lag = 0.0;
   int steps = 0;
   for (std::size_t at = 0; at + 160 <= samples.size(); at += 160) {
@@ -282,7 +283,7 @@ TEST(StreamingRecognizer, TheDecidedPathRunsAheadOfTheWrittenPhonesAndIsWhatThey
   EXPECT_TRUE(unwritten.empty());
   // Every frame said early is the phone written for it later.
   ASSERT_GT(seen.size(), 100u);
-  for (const PhoneInterval& early : seen)
+  for (const phonetics::PhoneInterval& early : seen)
     for (double t = early.start + 0.005; t < early.end; t += 0.01) {
       const auto written = std::find_if(phones.begin(), phones.end(),
                                         [&](const LivePhone& p) { return p.phone.start <= t && t < p.phone.end; });
@@ -300,8 +301,8 @@ TEST(StreamingRecognizer, TheLikelyPhonesAreTheDecidedOnesThenTheBestPathUpToThe
   StreamingRecognizer recognizer(shipped_model().model, shipped_model().features, options);
   const std::vector<float>& samples = clip_samples();
   std::vector<LivePhone> phones;
-  std::vector<PhoneInterval> decided, likely;
-  const auto same = [](const PhoneInterval& a, const PhoneInterval& b) {
+  std::vector<phonetics::PhoneInterval> decided, likely;
+  const auto same = [](const phonetics::PhoneInterval& a, const phonetics::PhoneInterval& b) {
     return a.phone == b.phone && a.start == b.start && a.end == b.end;
   };
   int ahead = 0;

@@ -66,7 +66,7 @@ struct TinyLoop {
         hmm.transitions.row(r) /= hmm.transitions.row(r).sum();
       }
     model.phone_bigram = Eigen::MatrixXd::Constant(kBigramSize, kBigramSize, kLogZero);
-    const std::vector<int> phones = {kSilence, 2, 6};
+    const std::vector<int> phones = {phonetics::kSilence, 2, 6};
     for (int p : phones) {
       model.phone_bigram(kSentenceBoundary, p) = std::log(uniform(rng));
       model.phone_bigram(p, kSentenceBoundary) = std::log(uniform(rng));
@@ -124,7 +124,7 @@ TEST(StreamingViterbi, UnboundedLagDecidesTheBruteForceBestPath) {
     // path re-enters a segment (the offline path records which).
     expect_same_segments(live, decode(loop.graph, emissions, workspace, {}).segments);
     ASSERT_EQ(live.back().end_frame, 7);
-    std::vector<PhoneId> live_phones;
+    std::vector<phonetics::PhoneId> live_phones;
     for (const DecodedSegment& s : live)
       live_phones.insert(live_phones.end(), static_cast<std::size_t>(s.end_frame - s.first_frame), s.segment.phone);
     for (std::size_t t = 0; t < best_path.size(); ++t)

@@ -19,7 +19,7 @@ constexpr const char* kFeatureConfig = "TARGETRATE = 100000.0\n";
 // The prior speaker's own configuration, to tell which one an adapted model keeps.
 constexpr const char* kPriorConfig = "TARGETRATE = 100000.0\nNUMCEPS = 12\n";
 
-constexpr PhoneId kAH = 2, kB = 6, kIY = 17, kS = 28;
+constexpr phonetics::PhoneId kAH = 2, kB = 6, kIY = 17, kS = 28;
 
 struct Synthetic {
   std::vector<TrainingUtterance> utterances;
@@ -32,33 +32,33 @@ Synthetic make_corpus(int count, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, 0.4);
   std::uniform_int_distribution<int> state_frames(2, 5), pause(0, 12), edge(5, 15), word_pick(0, 3);
-  const std::vector<std::vector<PhoneId>> lexicon = {{kB, kIY}, {kS, kAH}, {kAH, kB, kS}, {kIY, kS}};
-  const auto state_mean = [](PhoneId phone, int state) -> Eigen::Vector3d {
-    if (phone == kSilence) return Eigen::Vector3d(0, 0, 0);
+  const std::vector<std::vector<phonetics::PhoneId>> lexicon = {{kB, kIY}, {kS, kAH}, {kAH, kB, kS}, {kIY, kS}};
+  const auto state_mean = [](phonetics::PhoneId phone, int state) -> Eigen::Vector3d {
+    if (phone == phonetics::kSilence) return Eigen::Vector3d(0, 0, 0);
     return Eigen::Vector3d(std::cos(phone * 1.3 + state), std::sin(phone * 0.7 - state), 0.5 * state - 0.5) * 3.0;
   };
   Synthetic corpus;
   for (int u = 0; u < count; ++u) {
     std::vector<Eigen::Vector3d> frames;
     std::vector<int> bounds;
-    const auto emit = [&](PhoneId phone, int state, int n) {
+    const auto emit = [&](phonetics::PhoneId phone, int state, int n) {
       for (int i = 0; i < n; ++i)
         frames.push_back(state_mean(phone, state) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
     };
     TrainingUtterance utt;
     utt.id = "u" + std::to_string(u);
-    emit(kSilence, 0, edge(rng));
+    emit(phonetics::kSilence, 0, edge(rng));
     const int words = 3;
     for (int w = 0; w < words; ++w) {
       const auto& pron = lexicon[word_pick(rng)];
       utt.words.push_back({pron});
       bounds.push_back(static_cast<int>(frames.size()));
-      for (PhoneId p : pron)
+      for (phonetics::PhoneId p : pron)
         for (int s = 0; s < 3; ++s) emit(p, s, state_frames(rng));
       bounds.push_back(static_cast<int>(frames.size()));
-      if (w + 1 < words) emit(kSilence, 0, pause(rng));
+      if (w + 1 < words) emit(phonetics::kSilence, 0, pause(rng));
     }
-    emit(kSilence, 0, edge(rng));
+    emit(phonetics::kSilence, 0, edge(rng));
     utt.features.resize(static_cast<Eigen::Index>(frames.size()), 3);
     for (std::size_t t = 0; t < frames.size(); ++t)
       utt.features.row(static_cast<Eigen::Index>(t)) = frames[t].transpose();
@@ -86,14 +86,14 @@ double boundaries_found(const AcousticModel& model, const Synthetic& corpus) {
     Emissions em;
     ViterbiWorkspace ws;
     compute_emissions(scorer, graph, corpus.utterances[u].features, em, corpus.utterances[u].digital_silence,
-                      model.hmms[kSilence].states);
-    const Decoding d = decode(graph, em, ws, model.hmms[kSilence].states);
+                      model.hmms[phonetics::kSilence].states);
+    const Decoding d = decode(graph, em, ws, model.hmms[phonetics::kSilence].states);
     EXPECT_TRUE(d.found);
     EXPECT_GT(d.speech_margin, 1.0);
     std::vector<int> found;
     for (int w = 0; w < 3; ++w) {
       int first = -1, end = -1;
-      std::vector<PhoneId> phones;
+      std::vector<phonetics::PhoneId> phones;
       for (const DecodedSegment& s : d.segments)
         if (s.segment.word == w) {
           if (first < 0) first = s.first_frame;
@@ -163,7 +163,7 @@ TEST(Trainer, WordHmmsForFrequentPronunciationsKeepPhonesAndDeterminism) {
   ASSERT_EQ(model.states.size(), again.states.size());
   for (std::size_t s = 0; s < model.states.size(); ++s) ASSERT_EQ(model.states[s].means, again.states[s].means) << s;
   // Each of the four words occurs about 22 times: all get a word HMM, sorted, 2 states a phone.
-  const std::vector<std::vector<PhoneId>> expected = {{kAH, kB, kS}, {kB, kIY}, {kIY, kS}, {kS, kAH}};
+  const std::vector<std::vector<phonetics::PhoneId>> expected = {{kAH, kB, kS}, {kB, kIY}, {kIY, kS}, {kS, kAH}};
   ASSERT_EQ(model.word_hmms.size(), expected.size());
   for (std::size_t w = 0; w < expected.size(); ++w) {
     const WordHmm& word = model.word_hmms[w];
@@ -176,7 +176,7 @@ TEST(Trainer, WordHmmsForFrequentPronunciationsKeepPhonesAndDeterminism) {
       EXPECT_NEAR(word.hmm.transitions(s, s) + word.hmm.transitions(s, s + 1), 1.0, 1e-12);
     EXPECT_EQ(model.find_word_hmm(expected[w]), kHmmCount + static_cast<int>(w));
   }
-  EXPECT_EQ(model.find_word_hmm(std::vector<PhoneId>{kB}), -1);
+  EXPECT_EQ(model.find_word_hmm(std::vector<phonetics::PhoneId>{kB}), -1);
   EXPECT_GE(boundaries_found(model, corpus), 0.95);
 }
 
@@ -239,8 +239,8 @@ TEST(Trainer, DigitalSilenceTeachesNothingAndOnlySilenceLiesAtTheEdges) {
   const HmmGraph graph = build_sentence_graph(model, utt.words);
   const StateScorer scorer(model);
   Emissions em;
-  compute_emissions(scorer, graph, utt.features, em, utt.digital_silence, model.hmms[kSilence].states);
-  const std::vector<int>& silence = model.hmms[kSilence].states;
+  compute_emissions(scorer, graph, utt.features, em, utt.digital_silence, model.hmms[phonetics::kSilence].states);
+  const std::vector<int>& silence = model.hmms[phonetics::kSilence].states;
   for (std::size_t c = 0; c < em.used_states.size(); ++c) {
     const bool is_silence = std::find(silence.begin(), silence.end(), em.used_states[c]) != silence.end();
     const auto column = static_cast<Eigen::Index>(c);

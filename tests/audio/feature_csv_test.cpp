@@ -6,7 +6,7 @@
 
 #include "core/error.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 namespace {
 
 TEST(FeatureCsv, HeaderThenOneRowPerFrameWithItsStartTime) {
@@ -29,4 +29,4 @@ TEST(FeatureCsv, ColumnNamesMustMatch) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

@@ -9,7 +9,7 @@
 #include "core/error.hpp"
 #include "support/test_support.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 namespace {
 using ::testing::HasSubstr;
 
@@ -118,4 +118,4 @@ TEST_F(HtkFileTest, RefusesToWriteCompressedKinds) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

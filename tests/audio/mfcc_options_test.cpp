@@ -8,7 +8,7 @@
 #include "core/error.hpp"
 #include "support/test_support.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 namespace {
 using ::testing::HasSubstr;
 
@@ -157,4 +157,4 @@ TEST(MfccOptions, AbsurdValuesAreRejectedByName) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

@@ -9,7 +9,7 @@
 
 #include "core/error.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 namespace {
 
 std::vector<float> tone(double hz, double amplitude, std::size_t count, int rate = 16000) {
@@ -66,7 +66,7 @@ TEST(Mfcc, AudioShorterThanOneWindowIsAnError) {
 }
 
 TEST(Mfcc, ClipAtAnotherRateIsAnError) {
-  AudioClip clip;
+  media::AudioClip clip;
   clip.sample_rate = 8000;
   clip.samples.assign(8000, 0.0f);
   EXPECT_THROW(compute_mfcc(clip, MfccOptions{}), Error);
@@ -299,4 +299,4 @@ TEST(Mfcc, ResultDoesNotDependOnTheThreadCount) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

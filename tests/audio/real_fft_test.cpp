@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-namespace lipmotion {
+namespace lipmotion::audio {
 namespace {
 
 std::vector<double> naive_power(const std::vector<float>& x) {
@@ -74,4 +74,4 @@ TEST(RealFft, CopiesShareThePlanAndGiveTheSameSpectrum) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

@@ -12,7 +12,7 @@
 #include "media/audio_decoder.hpp"
 #include "support/test_support.hpp"
 
-namespace lipmotion {
+namespace lipmotion::audio {
 namespace {
 
 // SPTK writes float32 and sums in another order: the two agree to a few float32 roundings of the
@@ -25,7 +25,7 @@ class SptkGoldenTest : public testing::TempDirTest, public ::testing::WithParamI
 TEST_P(SptkGoldenTest, EveryCoefficientOfEveryFrameAgrees) {
   if (std::system("command -v sptk > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "SPTK is not installed (Debian package sptk)";
-  const AudioClip clip = decode_audio(testing::sample_video(GetParam()));
+  const media::AudioClip clip = media::decode_audio(testing::sample_video(GetParam()));
   {
     std::ofstream raw(temp("in16k.raw"), std::ios::binary);
     for (float sample : clip.samples) {
@@ -66,4 +66,4 @@ TEST_P(SptkGoldenTest, EveryCoefficientOfEveryFrameAgrees) {
 INSTANTIATE_TEST_SUITE_P(EmbeddedClips, SptkGoldenTest, ::testing::Values("bbie9s", "bbir7s", "bbwg2p"));
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::audio

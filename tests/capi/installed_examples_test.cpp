@@ -100,7 +100,7 @@ TEST_F(InstalledExamplesTest, TextBecomesABlendshapeCsvWithTheCommandsFrames) {
 
 TEST_F(InstalledExamplesTest, LivePcmBecomesFramesForTheWholeClip) {
   const fs::path program = build_example("pcm_to_frames");
-  const AudioClip clip = decode_audio(sample_video("bbie9s"), 16000);
+  const media::AudioClip clip = media::decode_audio(sample_video("bbie9s"), 16000);
   std::string pcm;
   for (const float sample : clip.samples) {
     const auto value = static_cast<std::uint16_t>(static_cast<std::int16_t>(sample));

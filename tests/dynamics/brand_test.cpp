@@ -17,7 +17,7 @@ namespace {
 DiagonalTrajectoryModel random_trajectory_model(std::mt19937_64& rng, Eigen::Index d) {
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> precision(0.5, 20.0);
-  const Eigen::Index n = static_cast<Eigen::Index>(kPhoneCount);
+  const Eigen::Index n = static_cast<Eigen::Index>(phonetics::kPhoneCount);
   DiagonalTrajectoryModel m;
   m.static_mean = PhoneMatrix::NullaryExpr(n, d, [&] { return normal(rng); });
   m.delta_mean = PhoneMatrix::NullaryExpr(n, d, [&] { return 0.3 * normal(rng); });
@@ -27,7 +27,7 @@ DiagonalTrajectoryModel random_trajectory_model(std::mt19937_64& rng, Eigen::Ind
 }
 
 // The same objective written densely: W' P W y = W' P o over the stacked [statics; deltas].
-FeatureMatrix dense_mlpg(const DiagonalTrajectoryModel& m, const std::vector<PhoneId>& phones) {
+FeatureMatrix dense_mlpg(const DiagonalTrajectoryModel& m, const std::vector<phonetics::PhoneId>& phones) {
   const auto frames = static_cast<Eigen::Index>(phones.size());
   const Eigen::Index d = m.static_mean.cols();
   FeatureMatrix y(frames, d);
@@ -35,7 +35,7 @@ FeatureMatrix dense_mlpg(const DiagonalTrajectoryModel& m, const std::vector<Pho
     Eigen::MatrixXd window = Eigen::MatrixXd::Zero(2 * frames - 1, frames);
     Eigen::VectorXd precision(2 * frames - 1), target(2 * frames - 1);
     for (Eigen::Index t = 0; t < frames; ++t) {
-      const PhoneId p = phones[static_cast<std::size_t>(t)];
+      const phonetics::PhoneId p = phones[static_cast<std::size_t>(t)];
       window(t, t) = 1.0;
       precision[t] = m.static_precision(p, k);
       target[t] = m.static_mean(p, k);
@@ -55,12 +55,12 @@ FeatureMatrix dense_mlpg(const DiagonalTrajectoryModel& m, const std::vector<Pho
 TEST(Mlpg, TridiagonalSolveMatchesTheDenseSolve) {
   std::mt19937_64 rng(3);
   const DiagonalTrajectoryModel m = random_trajectory_model(rng, 4);
-  const std::vector<PhoneId> phones = testing::random_phones(rng, 80);
+  const std::vector<phonetics::PhoneId> phones = testing::random_phones(rng, 80);
   const FeatureMatrix fast = TridiagonalTrajectory(m, phones).solve();
   const FeatureMatrix dense = dense_mlpg(m, phones);
   EXPECT_LT((fast - dense).cwiseAbs().maxCoeff(), 1e-10);
   // One frame: only its static term.
-  const std::vector<PhoneId> one{PhoneId{5}};
+  const std::vector<phonetics::PhoneId> one{phonetics::PhoneId{5}};
   EXPECT_LT((TridiagonalTrajectory(m, one).solve().row(0) - m.static_mean.row(5)).cwiseAbs().maxCoeff(), 1e-12);
 }
 
@@ -69,7 +69,7 @@ TEST(Mlpg, BlockSolveWithDiagonalCovariancesMatchesTheTridiagonalOne) {
   const Eigen::Index d = 3;
   const DiagonalTrajectoryModel m = random_trajectory_model(rng, d);
   FullTrajectoryModel full;
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     const auto row = static_cast<Eigen::Index>(p);
     Eigen::VectorXd mean(2 * d), precision(2 * d);
     mean << m.static_mean.row(row).transpose(), m.delta_mean.row(row).transpose();
@@ -78,7 +78,7 @@ TEST(Mlpg, BlockSolveWithDiagonalCovariancesMatchesTheTridiagonalOne) {
     full.precision.push_back(precision.asDiagonal());
     full.static_precision.push_back(m.static_precision.row(row).transpose().asDiagonal());
   }
-  const std::vector<PhoneId> phones = testing::random_phones(rng, 50);
+  const std::vector<phonetics::PhoneId> phones = testing::random_phones(rng, 50);
   EXPECT_LT((BlockTrajectory(full, phones, d).solve() - TridiagonalTrajectory(m, phones).solve()).cwiseAbs().maxCoeff(),
             1e-10);
 }
@@ -88,14 +88,14 @@ TEST(Mlpg, BlockSolveWithFullCovariancesSetsTheGradientToZero) {
   const Eigen::Index d = 2;
   std::normal_distribution<double> normal(0.0, 1.0);
   FullTrajectoryModel full;
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     const Eigen::MatrixXd b = Eigen::MatrixXd::NullaryExpr(2 * d, 2 * d, [&] { return normal(rng); });
     const Eigen::MatrixXd covariance = b * b.transpose() + 0.5 * Eigen::MatrixXd::Identity(2 * d, 2 * d);
     full.mean.push_back(Eigen::VectorXd::NullaryExpr(2 * d, [&] { return normal(rng); }));
     full.precision.push_back(covariance.inverse());
     full.static_precision.push_back(covariance.topLeftCorner(d, d).inverse());
   }
-  const std::vector<PhoneId> phones = testing::random_phones(rng, 30);
+  const std::vector<phonetics::PhoneId> phones = testing::random_phones(rng, 30);
   const FeatureMatrix y = BlockTrajectory(full, phones, d).solve();
   // The gradient of the objective at y, term by term.
   const auto frames = static_cast<Eigen::Index>(phones.size());
@@ -103,7 +103,7 @@ TEST(Mlpg, BlockSolveWithFullCovariancesSetsTheGradientToZero) {
   gradient.row(0) =
       (full.static_precision[phones[0]] * (y.row(0).transpose() - full.mean[phones[0]].head(d))).transpose();
   for (Eigen::Index t = 1; t < frames; ++t) {
-    const PhoneId p = phones[static_cast<std::size_t>(t)];
+    const phonetics::PhoneId p = phones[static_cast<std::size_t>(t)];
     Eigen::VectorXd o(2 * d);
     o << y.row(t).transpose(), (y.row(t) - y.row(t - 1)).transpose();
     const Eigen::VectorXd g = full.precision[p] * (o - full.mean[p]);
@@ -125,13 +125,13 @@ TEST(Mlpg, MatchesSptk) {
   std::mt19937_64 rng(6);
   const Eigen::Index d = 3;
   const DiagonalTrajectoryModel m = random_trajectory_model(rng, d);
-  const std::vector<PhoneId> phones = testing::random_phones(rng, 60);
+  const std::vector<phonetics::PhoneId> phones = testing::random_phones(rng, 60);
   const auto dir = std::filesystem::temp_directory_path() / ("lipmotion_mlpg_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   {
     std::ofstream pdf(dir / "in.pdf", std::ios::binary);
     for (std::size_t t = 0; t < phones.size(); ++t) {
-      const PhoneId p = phones[t];
+      const phonetics::PhoneId p = phones[t];
       std::vector<float> row;
       for (Eigen::Index k = 0; k < d; ++k) row.push_back(static_cast<float>(m.static_mean(p, k)));
       for (Eigen::Index k = 0; k < d; ++k) row.push_back(static_cast<float>(m.delta_mean(p, k)));
@@ -165,13 +165,13 @@ TEST(Mlpg, MatchesSptk) {
 TEST(Brand, FitsTheClosedFormMomentsAndGeneratesTheirTrajectory) {
   std::mt19937_64 rng(8);
   const testing::TrueLinearModel truth = testing::TrueLinearModel::random(rng, 8, 0.3, 0.0);
-  const std::vector<Track> tracks = testing::draw_tracks(truth, rng, 150, 80, false, true);
+  const std::vector<track::Track> tracks = testing::draw_tracks(truth, rng, 150, 80, false, true);
   BrandModel model;
   model.fit(tracks, FitOptions{});
   // The exact closed-form answer: per phone moments of y and Δy, then the dense MLPG.
   DiagonalTrajectoryModel exact;
   PhoneMoments statics(8), deltas(8);
-  for (const Track& track : tracks)
+  for (const track::Track& track : tracks)
     for (Eigen::Index t = 0; t < track.features.rows(); ++t) {
       statics.add(track.phones[static_cast<std::size_t>(t)], track.features.row(t));
       if (t > 0)
@@ -183,7 +183,7 @@ TEST(Brand, FitsTheClosedFormMomentsAndGeneratesTheirTrajectory) {
   deltas.estimate(parents, Eigen::VectorXd::Constant(8, 1e-12), exact.delta_mean, dv);
   exact.static_precision = sv.cwiseInverse();
   exact.delta_precision = dv.cwiseInverse();
-  const std::vector<PhoneId> phones = testing::random_phones(rng, 100);
+  const std::vector<phonetics::PhoneId> phones = testing::random_phones(rng, 100);
   EXPECT_LT(testing::relative_rms(model.most_likely(phones, Generation::plain), dense_mlpg(exact, phones)), 0.03);
 }
 
@@ -192,7 +192,7 @@ TEST(Brand, StreamWithLookaheadMatchesTheWholeSequenceSolve) {
   const testing::TrueLinearModel truth = testing::TrueLinearModel::random(rng, 4, 0.3, 0.0);
   BrandModel model;
   model.fit(testing::draw_tracks(truth, rng, 60, 80, false, true), FitOptions{});
-  const std::vector<PhoneId> phones = testing::random_phones(rng, 200);
+  const std::vector<phonetics::PhoneId> phones = testing::random_phones(rng, 200);
   const FeatureMatrix whole = model.most_likely(phones, Generation::plain);
   for (const std::size_t lookahead : {std::size_t{0}, std::size_t{25}}) {
     model.set_stream_lookahead(lookahead);

@@ -7,9 +7,9 @@
 #include <gtest/gtest.h>
 
 #include "dynamics/hmm.hpp"
-#include "phonetics/track_io.hpp"
 #include "support/test_support.hpp"
 #include "synthetic.hpp"
+#include "track/track_io.hpp"
 
 namespace lipmotion::dynamics {
 namespace {
@@ -18,7 +18,7 @@ using testing::TrueLinearModel;
 
 Parents every_phone_fitted() {
   Parents parents;
-  for (std::size_t p = 0; p < kPhoneCount; ++p) parents[p] = static_cast<PhoneId>(p);
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) parents[p] = static_cast<phonetics::PhoneId>(p);
   return parents;
 }
 
@@ -40,7 +40,7 @@ struct SmallProblem {
     return p;
   }
   TrueLinearModel truth;
-  std::vector<Track> tracks;
+  std::vector<track::Track> tracks;
   FitOptions options;
 };
 
@@ -60,7 +60,8 @@ TEST(DpdsObjective, GradientMatchesFiniteDifferencesWithAndWithoutThePrior) {
     p.nu.array() += 0.05;
     const PhoneMatrix analytic = objective.gradient_a(p);
     double largest = 0.0;
-    for (const PhoneId phone : {PhoneId{0}, PhoneId{7}, kSilence, PhoneId{22}}) {
+    for (const phonetics::PhoneId phone :
+         {phonetics::PhoneId{0}, phonetics::PhoneId{7}, phonetics::kSilence, phonetics::PhoneId{22}}) {
       for (Eigen::Index k = 0; k < 3; ++k) {
         const double h = 1e-6;
         DpdsParameters plus = p, minus = p;
@@ -68,7 +69,7 @@ TEST(DpdsObjective, GradientMatchesFiniteDifferencesWithAndWithoutThePrior) {
         minus.a(phone, k) -= h;
         const double numeric = (objective.objective(plus) - objective.objective(minus)) / (2 * h);
         EXPECT_NEAR(analytic(phone, k), numeric, 1e-5 * std::max(1.0, std::abs(numeric)))
-            << regularisation << " " << phone_name(phone) << " " << k;
+            << regularisation << " " << phonetics::phone_name(phone) << " " << k;
         largest = std::max(largest, std::abs(numeric));
       }
     }
@@ -88,10 +89,10 @@ TEST(DpdsObjective, NormalEquationsGiveTheExactMaximumInMuAndNu) {
     const DpdsObjective objective(problem.tracks, every_phone_fitted(), problem.options);
     const DpdsParameters p = problem.profiled(objective, 1.0);
     // eq. 1 and the prior are quadratic in mu and nu: central differences are exact up to rounding.
-    for (const PhoneId phone : {PhoneId{3}, kSilence, PhoneId{30}}) {
+    for (const phonetics::PhoneId phone : {phonetics::PhoneId{3}, phonetics::kSilence, phonetics::PhoneId{30}}) {
       for (Eigen::Index k = 0; k < 3; ++k) {
         for (PhoneMatrix DpdsParameters::*field : {&DpdsParameters::mu, &DpdsParameters::nu}) {
-          if (field == &DpdsParameters::mu && phone != kSilence) continue;  // only SIL starts tracks
+          if (field == &DpdsParameters::mu && phone != phonetics::kSilence) continue;  // only SIL starts tracks
           const double h = 1e-3;
           DpdsParameters plus = p, minus = p;
           (plus.*field)(phone, k) += h;
@@ -103,7 +104,7 @@ TEST(DpdsObjective, NormalEquationsGiveTheExactMaximumInMuAndNu) {
           // The Newton step to the maximum along this coordinate is negligible (the alternation
           // with the variances stops on the objective's change, leaving mu, nu within ~1e-7).
           EXPECT_LT(std::abs(slope / curvature), 1e-6)
-              << per_phone << " " << regularisation << " " << phone_name(phone) << " " << k;
+              << per_phone << " " << regularisation << " " << phonetics::phone_name(phone) << " " << k;
         }
       }
     }
@@ -128,7 +129,7 @@ TEST(DpdsObjective, ProfileGradientIsThePartialGradientAtTheOptimum) {
     const PhoneMatrix a = problem.truth.a * 0.7;
     objective.profile(a, p);
     const PhoneMatrix analytic = objective.gradient_a(p);
-    for (const PhoneId phone : {PhoneId{1}, PhoneId{12}, kSilence}) {
+    for (const phonetics::PhoneId phone : {phonetics::PhoneId{1}, phonetics::PhoneId{12}, phonetics::kSilence}) {
       for (Eigen::Index k = 0; k < 3; ++k) {
         const double h = 1e-5;
         PhoneMatrix plus = a, minus = a;
@@ -140,7 +141,7 @@ TEST(DpdsObjective, ProfileGradientIsThePartialGradientAtTheOptimum) {
         const double down = objective.profile(minus, scratch);
         const double numeric = (up - down) / (2 * h);
         EXPECT_NEAR(analytic(phone, k), numeric, 1e-4 * std::max(1.0, std::abs(numeric)))
-            << per_phone << " " << regularisation << " " << phone_name(phone) << " " << k;
+            << per_phone << " " << regularisation << " " << phonetics::phone_name(phone) << " " << k;
       }
     }
   }
@@ -161,7 +162,7 @@ class DpdsRecovery : public ::testing::Test {
   static void SetUpTestSuite() {
     std::mt19937_64 rng(2024);
     truth_ = new TrueLinearModel(TrueLinearModel::random(rng, 32, 0.3, 0.0));
-    const std::vector<Track> tracks = testing::draw_tracks(*truth_, rng, 250, 90, false, true);
+    const std::vector<track::Track> tracks = testing::draw_tracks(*truth_, rng, 250, 90, false, true);
     model_ = new DpdsModel();
     model_->fit(tracks, FitOptions{});
     test_rng_ = new std::mt19937_64(99);
@@ -222,7 +223,7 @@ TEST(DpdsFullTransitions, AdjointGradientMatchesFiniteDifferencesAndEquationTwo)
     PhoneMatrix d_mu, d_nu;
     objective.full_gradient(p, d_a, d_mu, d_nu);
     const PhoneMatrix forward = objective.gradient_a(p);
-    for (std::size_t n = 0; n < kPhoneCount; ++n)
+    for (std::size_t n = 0; n < phonetics::kPhoneCount; ++n)
       EXPECT_LT((d_a[n].diagonal().transpose() - forward.row(static_cast<Eigen::Index>(n))).cwiseAbs().maxCoeff(),
                 1e-8);
     // Off the diagonal, and for mu and nu, against central differences of the objective.
@@ -237,7 +238,7 @@ TEST(DpdsFullTransitions, AdjointGradientMatchesFiniteDifferencesAndEquationTwo)
       entry(minus) -= h;
       return (objective.objective(plus) - objective.objective(minus)) / (2 * h);
     };
-    for (const PhoneId phone : {PhoneId{2}, kSilence, PhoneId{17}}) {
+    for (const phonetics::PhoneId phone : {phonetics::PhoneId{2}, phonetics::kSilence, phonetics::PhoneId{17}}) {
       for (const auto& entry : {std::pair<Eigen::Index, Eigen::Index>{0, 1}, {2, 0}, {1, 1}}) {
         const Eigen::Index i = entry.first, j = entry.second;  // named, not bound: lambdas capture them
         const double n = numeric([&](DpdsParameters& q) -> double& { return q.a_full[phone](i, j); });
@@ -246,8 +247,8 @@ TEST(DpdsFullTransitions, AdjointGradientMatchesFiniteDifferencesAndEquationTwo)
       const double nu = numeric([&](DpdsParameters& q) -> double& { return q.nu(phone, 1); });
       EXPECT_NEAR(d_nu(phone, 1), nu, 1e-5 * std::max(1.0, std::abs(nu))) << regularisation;
     }
-    const double mu = numeric([&](DpdsParameters& q) -> double& { return q.mu(kSilence, 2); });
-    EXPECT_NEAR(d_mu(kSilence, 2), mu, 1e-5 * std::max(1.0, std::abs(mu))) << regularisation;
+    const double mu = numeric([&](DpdsParameters& q) -> double& { return q.mu(phonetics::kSilence, 2); });
+    EXPECT_NEAR(d_mu(phonetics::kSilence, 2), mu, 1e-5 * std::max(1.0, std::abs(mu))) << regularisation;
   }
 }
 
@@ -258,7 +259,7 @@ TEST(DpdsFullTransitions, RecoverACoupledSystemThatTheDiagonalModelCannot) {
   const std::vector<Eigen::MatrixXd> a_full = coupled_transitions(rng, truth.a, 0.15);
   // Tracks from the coupled system: x_t = A x_{t-1} + nu, y = x + noise.
   std::normal_distribution<double> normal(0.0, 1.0);
-  const auto mean = [&](const std::vector<PhoneId>& phones) {
+  const auto mean = [&](const std::vector<phonetics::PhoneId>& phones) {
     FeatureMatrix x(static_cast<Eigen::Index>(phones.size()), 4);
     x.row(0) = truth.mu.row(phones[0]);
     for (std::size_t t = 1; t < phones.size(); ++t)
@@ -267,9 +268,9 @@ TEST(DpdsFullTransitions, RecoverACoupledSystemThatTheDiagonalModelCannot) {
           truth.nu.row(phones[t]);
     return x;
   };
-  std::vector<Track> tracks;
+  std::vector<track::Track> tracks;
   for (int i = 0; i < 150; ++i) {
-    Track track;
+    track::Track track;
     track.phones = testing::random_phones(rng, 90);
     track.features = mean(track.phones);
     for (Eigen::Index t = 0; t < track.features.rows(); ++t)
@@ -280,7 +281,7 @@ TEST(DpdsFullTransitions, RecoverACoupledSystemThatTheDiagonalModelCannot) {
     std::mt19937_64 test_rng(32);
     double worst = 0.0;
     for (int i = 0; i < 5; ++i) {
-      const std::vector<PhoneId> phones = testing::random_phones(test_rng, 120);
+      const std::vector<phonetics::PhoneId> phones = testing::random_phones(test_rng, 120);
       worst = std::max(worst, testing::relative_rms(model.most_likely(phones, Generation::plain), mean(phones)));
     }
     return worst;
@@ -311,7 +312,7 @@ class DpdsOnATinyRealTrainingSet : public ::testing::Test {
     for (const auto& entry : std::filesystem::directory_iterator(lipmotion::testing::sample_dir() / "tracks"))
       if (entry.path().string().ends_with(".track.csv")) files.push_back(entry.path());
     std::sort(files.begin(), files.end());
-    for (std::size_t i = 0; i < 7; ++i) (i < 2 ? training_ : held_out_).push_back(read_track(files[i]));
+    for (std::size_t i = 0; i < 7; ++i) (i < 2 ? training_ : held_out_).push_back(track::read_track(files[i]));
   }
   static void TearDownTestSuite() {
     training_.clear();
@@ -322,17 +323,17 @@ class DpdsOnATinyRealTrainingSet : public ::testing::Test {
   // phone's first-frame mean or stationary mean nu / (1 - a) and the phone's mean face.
   static double worst_mean_distance(const DpdsModel& dpds, const HmmModel& hmm) {
     FeatureMatrix all(0, training_.front().dim());
-    for (const Track& track : training_) {
+    for (const track::Track& track : training_) {
       all.conservativeResize(all.rows() + track.features.rows(), Eigen::NoChange);
       all.bottomRows(track.features.rows()) = track.features;
     }
     const Eigen::RowVectorXd sd = ((all.rowwise() - all.colwise().mean()).array().square().colwise().mean()).sqrt();
     const LinearChain& chain = dpds.chain();
     double worst = 0.0;
-    for (std::size_t p = 0; p < kPhoneCount; ++p) {
+    for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
       if (static_cast<std::size_t>(dpds.parents()[p]) != p) continue;
-      const auto phone = static_cast<PhoneId>(p);
-      const Eigen::RowVectorXd face = hmm.most_likely(std::vector<PhoneId>{phone}, Generation::plain).row(0);
+      const auto phone = static_cast<phonetics::PhoneId>(p);
+      const Eigen::RowVectorXd face = hmm.most_likely(std::vector<phonetics::PhoneId>{phone}, Generation::plain).row(0);
       const Eigen::RowVectorXd stationary = chain.nu.row(phone).array() / (1.0 - chain.a.row(phone).array());
       worst = std::max({worst, ((stationary - face).array() / sd.array()).abs().maxCoeff(),
                         ((chain.mu.row(phone) - face).array() / sd.array()).abs().maxCoeff()});
@@ -343,7 +344,7 @@ class DpdsOnATinyRealTrainingSet : public ::testing::Test {
   // RMS error of the most likely trajectories on the held-out tracks, relative to their spread.
   static double held_out_error(const DynamicsModel& model) {
     double squared = 0.0, spread = 0.0;
-    for (const Track& track : held_out_) {
+    for (const track::Track& track : held_out_) {
       const FeatureMatrix generated = model.most_likely(track.phones);
       squared += (generated - track.features).array().square().sum();
       spread += (track.features.rowwise() - track.features.colwise().mean()).array().square().sum();
@@ -351,10 +352,10 @@ class DpdsOnATinyRealTrainingSet : public ::testing::Test {
     return std::sqrt(squared / spread);
   }
 
-  static std::vector<Track> training_, held_out_;
+  static std::vector<track::Track> training_, held_out_;
 };
-std::vector<Track> DpdsOnATinyRealTrainingSet::training_;
-std::vector<Track> DpdsOnATinyRealTrainingSet::held_out_;
+std::vector<track::Track> DpdsOnATinyRealTrainingSet::training_;
+std::vector<track::Track> DpdsOnATinyRealTrainingSet::held_out_;
 
 TEST_F(DpdsOnATinyRealTrainingSet, WithoutThePriorTheMeansBlowUpWithItTheyStayNearTheMeanFace) {
   HmmModel hmm;

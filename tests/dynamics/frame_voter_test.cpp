@@ -11,16 +11,16 @@ namespace lipmotion::dynamics {
 namespace {
 
 // Random alignments with gaps, boundaries on frame midpoints (ties) and very short phones.
-std::vector<PhoneInterval> random_intervals(std::mt19937_64& rng, double fps) {
+std::vector<phonetics::PhoneInterval> random_intervals(std::mt19937_64& rng, double fps) {
   std::uniform_real_distribution<double> length(0.001, 0.2), gap(0.0, 1.0);
   std::uniform_int_distribution<int> phone(0, 40), kind(0, 9);
-  std::vector<PhoneInterval> intervals;
+  std::vector<phonetics::PhoneInterval> intervals;
   double t = 0.0;
   while (t < 5.0) {
     double duration = length(rng);
     if (kind(rng) == 0) duration = (std::round(t * fps) + 0.5) / fps - t + 1.0 / fps;  // ends on a midpoint
     if (kind(rng) == 1) t += gap(rng) * 0.1;                                           // a gap before it
-    intervals.push_back({static_cast<PhoneId>(phone(rng)), t, t + duration});
+    intervals.push_back({static_cast<phonetics::PhoneId>(phone(rng)), t, t + duration});
     t += duration;
   }
   return intervals;
@@ -30,10 +30,10 @@ TEST(FrameVoter, GivesTheSameLabelsAsVotingOverTheWholeAlignment) {
   std::mt19937_64 rng(1);
   for (const FrameRate fps : {FrameRate{25, 1}, FrameRate{30000, 1001}}) {
     for (int trial = 0; trial < 50; ++trial) {
-      const std::vector<PhoneInterval> intervals = random_intervals(rng, fps.value());
+      const std::vector<phonetics::PhoneInterval> intervals = random_intervals(rng, fps.value());
       FrameVoter voter(fps);
-      std::vector<PhoneId> streamed;
-      for (const PhoneInterval& interval : intervals) {
+      std::vector<phonetics::PhoneId> streamed;
+      for (const phonetics::PhoneInterval& interval : intervals) {
         const std::size_t before = streamed.size();
         voter.add(interval, streamed);
         // Every frame that ends by this interval's end is out; none that goes on past it.
@@ -42,7 +42,8 @@ TEST(FrameVoter, GivesTheSameLabelsAsVotingOverTheWholeAlignment) {
         EXPECT_GE(streamed.size(), before);
       }
       voter.finish(streamed);
-      const std::vector<PhoneId> whole = label_frames(intervals, fps, frame_count_for(intervals.back().end, fps));
+      const std::vector<phonetics::PhoneId> whole =
+          phonetics::label_frames(intervals, fps, phonetics::frame_count_for(intervals.back().end, fps));
       ASSERT_EQ(streamed, whole) << "trial " << trial;
     }
   }
@@ -50,10 +51,10 @@ TEST(FrameVoter, GivesTheSameLabelsAsVotingOverTheWholeAlignment) {
 
 TEST(FrameVoter, RejectsOverlappingAndEmptyIntervals) {
   FrameVoter voter(FrameRate{25, 1});
-  std::vector<PhoneId> out;
-  voter.add({kSilence, 0.0, 0.5}, out);
-  EXPECT_THROW(voter.add({kSilence, 0.4, 0.6}, out), Error);
-  EXPECT_THROW(voter.add({kSilence, 0.7, 0.7}, out), Error);
+  std::vector<phonetics::PhoneId> out;
+  voter.add({phonetics::kSilence, 0.0, 0.5}, out);
+  EXPECT_THROW(voter.add({phonetics::kSilence, 0.4, 0.6}, out), Error);
+  EXPECT_THROW(voter.add({phonetics::kSilence, 0.7, 0.7}, out), Error);
 }
 
 }  // namespace

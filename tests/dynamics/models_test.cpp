@@ -21,7 +21,7 @@ TEST(Slds, LikelihoodNeverDropsOverEmIterations) {
   for (const bool per_phone : {true, false}) {
     std::mt19937_64 rng(11);
     TrueLinearModel truth = TrueLinearModel::random(rng, 4, 0.3, 0.2);
-    const std::vector<Track> tracks = testing::draw_tracks(truth, rng, 60, 80, true, true);
+    const std::vector<track::Track> tracks = testing::draw_tracks(truth, rng, 60, 80, true, true);
     SldsModel model;
     FitOptions options;
     options.max_iterations = 40;
@@ -39,7 +39,7 @@ TEST(Slds, LikelihoodNeverDropsOverEmIterations) {
 TEST(Slds, RecoversTheMeanTrajectoryOfAKnownSystem) {
   std::mt19937_64 rng(12);
   TrueLinearModel truth = TrueLinearModel::random(rng, 8, 0.3, 0.15);
-  const std::vector<Track> tracks = testing::draw_tracks(truth, rng, 200, 90, true, true);
+  const std::vector<track::Track> tracks = testing::draw_tracks(truth, rng, 200, 90, true, true);
   SldsModel model;
   FitOptions options;
   options.max_iterations = 100;
@@ -52,7 +52,7 @@ TEST(Slds, KalmanLikelihoodWithoutProcessNoiseIsTheDpdsLikelihood) {
   // noise set to R, the Kalman filter's likelihood must be eq. 1's.
   std::mt19937_64 rng(13);
   TrueLinearModel truth = TrueLinearModel::random(rng, 3, 0.3, 0.0);
-  const std::vector<Track> tracks = testing::draw_tracks(truth, rng, 30, 60, false, true);
+  const std::vector<track::Track> tracks = testing::draw_tracks(truth, rng, 30, 60, false, true);
   DpdsModel fitted;
   fitted.fit(tracks, FitOptions{});
   nlohmann::json dpds_json = fitted.to_json();
@@ -69,13 +69,13 @@ TEST(Slds, KalmanLikelihoodWithoutProcessNoiseIsTheDpdsLikelihood) {
   dpds.from_json(dpds_json, "dpds");
   SldsModel slds;
   slds.from_json(slds_json, "slds");
-  for (const Track& track : tracks) EXPECT_NEAR(slds.log_likelihood(track), dpds.log_likelihood(track), 1e-9);
+  for (const track::Track& track : tracks) EXPECT_NEAR(slds.log_likelihood(track), dpds.log_likelihood(track), 1e-9);
 }
 
 TEST(ArHmm, RecoversTheMeanTrajectoryOfAKnownProcess) {
   std::mt19937_64 rng(14);
   TrueLinearModel truth = TrueLinearModel::random(rng, 16, 0.0, 0.2);
-  const std::vector<Track> tracks = testing::draw_tracks(truth, rng, 250, 90, true, false);
+  const std::vector<track::Track> tracks = testing::draw_tracks(truth, rng, 250, 90, true, false);
   for (const bool full : {false, true}) {
     ArHmmModel model;
     FitOptions options;
@@ -89,18 +89,18 @@ TEST(ArHmm, RecoversTheMeanTrajectoryOfAKnownProcess) {
 TEST(Hmm, GeneratesEachPhoneMeanExactly) {
   std::mt19937_64 rng(16);
   TrueLinearModel truth = TrueLinearModel::random(rng, 5, 0.3, 0.0);
-  const std::vector<Track> tracks = testing::draw_tracks(truth, rng, 80, 80, false, true);
+  const std::vector<track::Track> tracks = testing::draw_tracks(truth, rng, 80, 80, false, true);
   HmmModel model;
   model.fit(tracks, FitOptions{});
   // The closed form: the average of the frames of each phone.
-  PhoneMatrix sum = PhoneMatrix::Zero(static_cast<Eigen::Index>(kPhoneCount), 5);
-  std::vector<double> count(kPhoneCount, 0.0);
-  for (const Track& track : tracks)
+  PhoneMatrix sum = PhoneMatrix::Zero(static_cast<Eigen::Index>(phonetics::kPhoneCount), 5);
+  std::vector<double> count(phonetics::kPhoneCount, 0.0);
+  for (const track::Track& track : tracks)
     for (std::size_t t = 0; t < track.frames(); ++t) {
       sum.row(track.phones[t]) += track.features.row(static_cast<Eigen::Index>(t));
       count[track.phones[t]] += 1.0;
     }
-  const std::vector<PhoneId> phones = testing::random_phones(rng, 100);
+  const std::vector<phonetics::PhoneId> phones = testing::random_phones(rng, 100);
   FeatureMatrix exact(static_cast<Eigen::Index>(phones.size()), 5);
   for (std::size_t t = 0; t < phones.size(); ++t)
     exact.row(static_cast<Eigen::Index>(t)) = sum.row(phones[t]) / count[phones[t]];
@@ -112,8 +112,8 @@ class ModelFiles : public lipmotion::testing::TempDirTest {};
 TEST_F(ModelFiles, EveryKindRoundTripsExactly) {
   std::mt19937_64 rng(17);
   TrueLinearModel truth = TrueLinearModel::random(rng, 3, 0.3, 0.1);
-  const std::vector<Track> tracks = testing::draw_tracks(truth, rng, 40, 60, true, true);
-  const std::vector<PhoneId> phones = testing::random_phones(rng, 50);
+  const std::vector<track::Track> tracks = testing::draw_tracks(truth, rng, 40, 60, true, true);
+  const std::vector<phonetics::PhoneId> phones = testing::random_phones(rng, 50);
   struct Case {
     ModelKind kind;
     bool full;
@@ -148,7 +148,7 @@ TEST_F(ModelFiles, NoKindWritesAModelItCannotReadBack) {
   // track reader now refuses such values; training and saving must hold without it.
   std::mt19937_64 rng(23);
   TrueLinearModel truth = TrueLinearModel::random(rng, 2, 0.3, 0.1);
-  std::vector<Track> tracks = testing::draw_tracks(truth, rng, 20, 60, true, true);
+  std::vector<track::Track> tracks = testing::draw_tracks(truth, rng, 20, 60, true, true);
   tracks[3].features(10, 1) = 1e155;
   for (const ModelKind kind : {ModelKind::dpds, ModelKind::slds, ModelKind::brand, ModelKind::hmm, ModelKind::arhmm}) {
     const auto path = temp(std::string(kind_name(kind)) + ".json");
@@ -216,9 +216,9 @@ TEST_F(ModelFiles, CorruptFilesAreClearErrors) {
 TEST(Training, RejectsBadTracksClearly) {
   std::mt19937_64 rng(19);
   TrueLinearModel truth = TrueLinearModel::random(rng, 3, 0.3, 0.0);
-  std::vector<Track> tracks = testing::draw_tracks(truth, rng, 3, 40, false, true);
+  std::vector<track::Track> tracks = testing::draw_tracks(truth, rng, 3, 40, false, true);
   const std::vector<std::filesystem::path> names{"a.track.csv", "b.track.csv", "c.track.csv"};
-  const auto message = [&](std::vector<Track> bad) {
+  const auto message = [&](std::vector<track::Track> bad) {
     try {
       DpdsModel().fit(bad, FitOptions{}, names);
     } catch (const Error& e) {
@@ -226,19 +226,19 @@ TEST(Training, RejectsBadTracksClearly) {
     }
     return std::string("no error");
   };
-  std::vector<Track> narrow = tracks;
+  std::vector<track::Track> narrow = tracks;
   narrow[1].features = narrow[1].features.leftCols(2).eval();
   EXPECT_NE(message(narrow).find("b.track.csv: track has 2 features per frame but a.track.csv has 3"),
             std::string::npos)
       << message(narrow);
-  std::vector<Track> nan = tracks;
+  std::vector<track::Track> nan = tracks;
   nan[2].features(5, 1) = std::nan("");
   EXPECT_NE(message(nan).find("c.track.csv: frame 5 feature y1 is not a finite number"), std::string::npos)
       << message(nan);
-  std::vector<Track> unlabelled = tracks;
-  unlabelled[0].phones[3] = kNoPhone;
+  std::vector<track::Track> unlabelled = tracks;
+  unlabelled[0].phones[3] = phonetics::kNoPhone;
   EXPECT_NE(message(unlabelled).find("a.track.csv: frame 3 has no phone label"), std::string::npos);
-  std::vector<Track> other_rate = tracks;
+  std::vector<track::Track> other_rate = tracks;
   other_rate[1].fps = FrameRate{30, 1};
   EXPECT_NE(message(other_rate).find("30 fps"), std::string::npos);
   EXPECT_NE(message({}).find("no training tracks"), std::string::npos);
@@ -247,12 +247,13 @@ TEST(Training, RejectsBadTracksClearly) {
 TEST(Training, RarePhonesBackOffToTheirArticulatoryNeighbours) {
   std::mt19937_64 rng(20);
   TrueLinearModel truth = TrueLinearModel::random(rng, 2, 0.3, 0.0);
-  std::vector<Track> tracks = testing::draw_tracks(truth, rng, 40, 60, false, true);
+  std::vector<track::Track> tracks = testing::draw_tracks(truth, rng, 40, 60, false, true);
   // Make ZH rare (3 frames) and remove OY entirely: ZH goes to SH (which differs only in voicing).
-  const PhoneId zh = parse_phone("ZH"), sh = parse_phone("SH"), oy = parse_phone("OY");
+  const phonetics::PhoneId zh = phonetics::parse_phone("ZH"), sh = phonetics::parse_phone("SH"),
+                           oy = phonetics::parse_phone("OY");
   std::size_t rare = 0;
-  for (Track& track : tracks)
-    for (PhoneId& p : track.phones) {
+  for (track::Track& track : tracks)
+    for (phonetics::PhoneId& p : track.phones) {
       if (p == zh && ++rare > 3) p = 0;
       if (p == oy) p = 1;
     }
@@ -265,20 +266,22 @@ TEST(Training, RarePhonesBackOffToTheirArticulatoryNeighbours) {
     EXPECT_NE(model->parents()[oy], oy) << kind_name(kind);
     EXPECT_EQ(model->parents()[0], 0) << kind_name(kind);
     // Generating a backed-off phone gives the parent's frames; an unfitted diphthong its parts'.
-    EXPECT_EQ(model->most_likely(std::vector<PhoneId>(10, zh)), model->most_likely(std::vector<PhoneId>(10, sh)))
+    EXPECT_EQ(model->most_likely(std::vector<phonetics::PhoneId>(10, zh)),
+              model->most_likely(std::vector<phonetics::PhoneId>(10, sh)))
         << kind_name(kind);
-    std::vector<PhoneId> parts(3, parse_phone("OW"));
-    parts.resize(10, parse_phone("IY"));
-    EXPECT_EQ(model->most_likely(std::vector<PhoneId>(10, oy)), model->most_likely(parts)) << kind_name(kind);
-    EXPECT_THROW(model->most_likely(std::vector<PhoneId>{kNoPhone}), Error);
+    std::vector<phonetics::PhoneId> parts(3, phonetics::parse_phone("OW"));
+    parts.resize(10, phonetics::parse_phone("IY"));
+    EXPECT_EQ(model->most_likely(std::vector<phonetics::PhoneId>(10, oy)), model->most_likely(parts))
+        << kind_name(kind);
+    EXPECT_THROW(model->most_likely(std::vector<phonetics::PhoneId>{phonetics::kNoPhone}), Error);
   }
 }
 
 TEST(Streams, CausalModelsStreamExactlyTheirPlainMostLikelyTrajectory) {
   std::mt19937_64 rng(21);
   TrueLinearModel truth = TrueLinearModel::random(rng, 4, 0.3, 0.1);
-  const std::vector<Track> tracks = testing::draw_tracks(truth, rng, 40, 60, true, true);
-  const std::vector<PhoneId> phones = testing::random_phones(rng, 90);
+  const std::vector<track::Track> tracks = testing::draw_tracks(truth, rng, 40, 60, true, true);
+  const std::vector<phonetics::PhoneId> phones = testing::random_phones(rng, 90);
   for (const ModelKind kind : {ModelKind::dpds, ModelKind::slds, ModelKind::hmm, ModelKind::arhmm}) {
     auto model = make_model(kind);
     FitOptions options;

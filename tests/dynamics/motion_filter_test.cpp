@@ -239,14 +239,14 @@ TEST(MotionFilter, OutputStaysNearTheTrainingRange) {
 }
 
 TEST(MotionFilter, EveryModelLearnsOneAndStreamsExactlyItsFilteredPath) {
-  const std::vector<Track> tracks = testing::two_feature_tracks(17);
+  const std::vector<track::Track> tracks = testing::two_feature_tracks(17);
   for (const ModelKind kind : {ModelKind::dpds, ModelKind::slds, ModelKind::hmm, ModelKind::arhmm}) {
     auto model = make_model(kind);
     FitOptions options;
     options.max_iterations = 30;
     model->fit(tracks, options);
     ASSERT_NE(model->motion_filter(), nullptr) << kind_name(kind);
-    const Track& test = tracks.front();
+    const track::Track& test = tracks.front();
     const FeatureMatrix plain = model->most_likely(test.phones, Generation::plain);
     const FeatureMatrix offline = model->most_likely(test.phones, Generation::smooth);
     EXPECT_GT((offline - plain).cwiseAbs().maxCoeff(), 1e-6) << kind_name(kind) << ": the filter changes nothing";
@@ -261,7 +261,7 @@ TEST(MotionFilter, EveryModelLearnsOneAndStreamsExactlyItsFilteredPath) {
 }
 
 TEST(MotionFilter, RoundTripsThroughTheModelFileAndOldFilesLoadWithout) {
-  const std::vector<Track> tracks = testing::two_feature_tracks(19);
+  const std::vector<track::Track> tracks = testing::two_feature_tracks(19);
   auto model = make_model(ModelKind::dpds);
   FitOptions options;
   options.max_iterations = 30;
@@ -292,7 +292,7 @@ TEST(MotionFilter, RoundTripsThroughTheModelFileAndOldFilesLoadWithout) {
 }
 
 TEST(MotionFilter, CanBeSwitchedOffAndRejectsAbsurdOptions) {
-  const std::vector<Track> tracks = testing::two_feature_tracks(23);
+  const std::vector<track::Track> tracks = testing::two_feature_tracks(23);
   auto model = make_model(ModelKind::hmm);
   FitOptions options;
   options.motion_filter.enabled = false;

@@ -129,7 +129,7 @@ TEST(ResidualProcess, ASeedFixesTheDrawAndAPathThatMovesEnoughGetsNone) {
 }
 
 TEST(ResidualProcess, EveryModelLearnsOneAndStreamsExactlyWhatItGivesOffline) {
-  const std::vector<Track> tracks = testing::two_feature_tracks(23);
+  const std::vector<track::Track> tracks = testing::two_feature_tracks(23);
   for (const ModelKind kind : {ModelKind::dpds, ModelKind::slds, ModelKind::brand, ModelKind::hmm, ModelKind::arhmm}) {
     auto model = make_model(kind);
     FitOptions options;
@@ -137,7 +137,7 @@ TEST(ResidualProcess, EveryModelLearnsOneAndStreamsExactlyWhatItGivesOffline) {
     options.residual.enabled = true;
     model->fit(tracks, options);
     ASSERT_NE(model->residual_process(), nullptr) << kind_name(kind);
-    const Track& test = tracks.front();
+    const track::Track& test = tracks.front();
     const FeatureMatrix smooth = model->most_likely(test.phones, Generation::smooth);
     const FeatureMatrix offline = model->most_likely(test.phones, Generation::motion_filtered, 5);
     EXPECT_LT((model->residual_process()->apply(smooth, 5) - offline).cwiseAbs().maxCoeff(), 1e-12) << kind_name(kind);
@@ -151,7 +151,7 @@ TEST(ResidualProcess, EveryModelLearnsOneAndStreamsExactlyWhatItGivesOffline) {
 }
 
 TEST(ResidualProcess, SharesTheVelocityWithTheMotionFilter) {
-  const std::vector<Track> tracks = testing::two_feature_tracks(29);
+  const std::vector<track::Track> tracks = testing::two_feature_tracks(29);
   auto model = make_model(ModelKind::dpds);
   FitOptions options;
   options.max_iterations = 30;
@@ -177,7 +177,7 @@ TEST(ResidualProcess, SharesTheVelocityWithTheMotionFilter) {
 }
 
 TEST(ResidualProcess, RoundTripsThroughTheModelFileAndOlderFilesLoadWithout) {
-  const std::vector<Track> tracks = testing::two_feature_tracks(31);
+  const std::vector<track::Track> tracks = testing::two_feature_tracks(31);
   auto model = make_model(ModelKind::dpds);
   FitOptions options;
   options.max_iterations = 30;
@@ -218,7 +218,7 @@ TEST(ResidualProcess, RoundTripsThroughTheModelFileAndOlderFilesLoadWithout) {
 }
 
 TEST(ResidualProcess, IsLearntOnlyWhenAskedAndRejectsAbsurdOptions) {
-  const std::vector<Track> tracks = testing::two_feature_tracks(37);
+  const std::vector<track::Track> tracks = testing::two_feature_tracks(37);
   auto model = make_model(ModelKind::hmm);
   const FitOptions options;  // the process is off by default
   model->fit(tracks, options);

@@ -11,17 +11,17 @@
 
 #include "dynamics/model.hpp"
 #include "phonetics/phone_set.hpp"
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
 namespace lipmotion::dynamics::testing {
 
 // Every frame `stream` gives for `phones` pushed one by one and then finished, at most `rows`;
 // `popped` is how many it gave.
-inline FeatureMatrix stream_whole(FrameStream& stream, const std::vector<PhoneId>& phones, Eigen::Index rows,
+inline FeatureMatrix stream_whole(FrameStream& stream, const std::vector<phonetics::PhoneId>& phones, Eigen::Index rows,
                                   Eigen::Index dim, Eigen::Index& popped) {
   FeatureMatrix streamed(rows, dim);
   popped = 0;
-  for (const PhoneId phone : phones) {
+  for (const phonetics::PhoneId phone : phones) {
     stream.push(phone);
     while (popped < rows && stream.pop(streamed.row(popped).data())) ++popped;
   }
@@ -34,15 +34,15 @@ using Table = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMa
 
 // Phone sequences with realistic durations at 25 fps: silence (3-10 frames), then phones of
 // 2-8 frames each drawn from the 39 speech phones (and now and then a breath), then silence.
-inline std::vector<PhoneId> random_phones(std::mt19937_64& rng, std::size_t frames) {
+inline std::vector<phonetics::PhoneId> random_phones(std::mt19937_64& rng, std::size_t frames) {
   std::uniform_int_distribution<int> speech(0, 38), duration(2, 8), pause(3, 10);
   std::bernoulli_distribution breath(0.02);
-  std::vector<PhoneId> phones(static_cast<std::size_t>(pause(rng)), kSilence);
+  std::vector<phonetics::PhoneId> phones(static_cast<std::size_t>(pause(rng)), phonetics::kSilence);
   while (phones.size() + 10 < frames) {
-    const PhoneId p = breath(rng) ? kBreath : static_cast<PhoneId>(speech(rng));
+    const phonetics::PhoneId p = breath(rng) ? phonetics::kBreath : static_cast<phonetics::PhoneId>(speech(rng));
     phones.insert(phones.end(), static_cast<std::size_t>(duration(rng)), p);
   }
-  phones.resize(frames, kSilence);
+  phones.resize(frames, phonetics::kSilence);
   return phones;
 }
 
@@ -54,7 +54,7 @@ struct TrueLinearModel {
     std::uniform_real_distribution<double> transition(-0.95, 0.95), scale(0.5, 1.5);
     std::normal_distribution<double> normal(0.0, 1.0);
     TrueLinearModel m;
-    const Eigen::Index n = static_cast<Eigen::Index>(kPhoneCount);
+    const Eigen::Index n = static_cast<Eigen::Index>(phonetics::kPhoneCount);
     m.a = Table::NullaryExpr(n, d, [&] { return transition(rng); });
     m.mu = Table::NullaryExpr(n, d, [&] { return normal(rng); });
     m.nu = Table::NullaryExpr(n, d, [&] { return normal(rng); });
@@ -65,11 +65,11 @@ struct TrueLinearModel {
   }
 
   // The noiseless path x_1 = mu, x_t = a x_{t-1} + nu.
-  FeatureMatrix mean(const std::vector<PhoneId>& phones) const {
+  FeatureMatrix mean(const std::vector<phonetics::PhoneId>& phones) const {
     FeatureMatrix x(static_cast<Eigen::Index>(phones.size()), a.cols());
     for (std::size_t t = 0; t < phones.size(); ++t) {
       const auto row = static_cast<Eigen::Index>(t);
-      const PhoneId p = phones[t];
+      const phonetics::PhoneId p = phones[t];
       x.row(row) = t == 0 ? Eigen::RowVectorXd(mu.row(p))
                           : Eigen::RowVectorXd(a.row(p).cwiseProduct(x.row(row - 1)) + nu.row(p));
     }
@@ -78,16 +78,17 @@ struct TrueLinearModel {
 
   // x_1 ~ N(mu, first_var) when the process is noisy (else x_1 = mu and y_1 has first_var),
   // x_t = a x_{t-1} + nu + N(0, process_var), y_t = x_t + N(0, output_var).
-  Track draw(const std::vector<PhoneId>& phones, std::mt19937_64& rng, bool process_noise, bool output_noise) const {
+  track::Track draw(const std::vector<phonetics::PhoneId>& phones, std::mt19937_64& rng, bool process_noise,
+                    bool output_noise) const {
     std::normal_distribution<double> normal(0.0, 1.0);
     const Eigen::Index d = a.cols();
-    Track track;
+    track::Track track;
     track.fps = FrameRate{25, 1};
     track.phones = phones;
     track.features.resize(static_cast<Eigen::Index>(phones.size()), d);
     Eigen::RowVectorXd x(d);
     for (std::size_t t = 0; t < phones.size(); ++t) {
-      const PhoneId p = phones[t];
+      const phonetics::PhoneId p = phones[t];
       for (Eigen::Index k = 0; k < d; ++k) {
         if (t == 0)
           x[k] = mu(p, k) + (process_noise ? std::sqrt(first_var(p, k)) * normal(rng) : 0.0);
@@ -102,9 +103,9 @@ struct TrueLinearModel {
   }
 };
 
-inline std::vector<Track> draw_tracks(const TrueLinearModel& model, std::mt19937_64& rng, std::size_t count,
-                                      std::size_t frames, bool process_noise, bool output_noise) {
-  std::vector<Track> tracks;
+inline std::vector<track::Track> draw_tracks(const TrueLinearModel& model, std::mt19937_64& rng, std::size_t count,
+                                             std::size_t frames, bool process_noise, bool output_noise) {
+  std::vector<track::Track> tracks;
   for (std::size_t i = 0; i < count; ++i)
     tracks.push_back(model.draw(random_phones(rng, frames), rng, process_noise, output_noise));
   return tracks;
@@ -112,10 +113,10 @@ inline std::vector<Track> draw_tracks(const TrueLinearModel& model, std::mt19937
 
 // 60 tracks of 60 to 79 frames from a random two-feature linear model (process noise off,
 // output noise on): training data for what every model learns after its fit.
-inline std::vector<Track> two_feature_tracks(std::uint64_t seed) {
+inline std::vector<track::Track> two_feature_tracks(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   const auto truth = TrueLinearModel::random(rng, 2, 0.3, 0.0);
-  std::vector<Track> tracks;
+  std::vector<track::Track> tracks;
   for (int i = 0; i < 60; ++i) tracks.push_back(truth.draw(random_phones(rng, 60 + i % 20), rng, false, true));
   return tracks;
 }
@@ -133,7 +134,7 @@ template <typename Model>
 double worst_generation_error(const Model& model, const TrueLinearModel& truth, std::mt19937_64& rng, int count) {
   double worst = 0.0;
   for (int i = 0; i < count; ++i) {
-    const std::vector<PhoneId> phones = random_phones(rng, 120);
+    const std::vector<phonetics::PhoneId> phones = random_phones(rng, 120);
     worst = std::max(worst, relative_rms(model.most_likely(phones, Generation::plain), truth.mean(phones)));
   }
   return worst;

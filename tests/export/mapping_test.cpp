@@ -7,8 +7,8 @@
 
 #include "core/error.hpp"
 #include "export/mouth_mapping.hpp"
-#include "phonetics/track_io.hpp"
 #include "support/test_support.hpp"
+#include "track/track_io.hpp"
 
 namespace lipmotion::exports {
 namespace {
@@ -18,13 +18,13 @@ using lipmotion::testing::shipped_model_file;
 
 struct Sample {
   face::AamModel model;
-  std::vector<Track> calibration_tracks, held_out_tracks;
+  std::vector<track::Track> calibration_tracks, held_out_tracks;
 };
 
 const Sample& sample() {
   static const Sample s = [] {
     Sample s{face::AamModel::load(shipped_model_file("face.aam")), {}, {}};
-    const std::vector<Track> tracks = read_tracks({sample_dir() / "tracks"});
+    const std::vector<track::Track> tracks = track::read_tracks({sample_dir() / "tracks"});
     for (std::size_t i = 0; i < tracks.size(); ++i)
       (i % 2 == 0 ? s.calibration_tracks : s.held_out_tracks).push_back(tracks[i]);
     return s;
@@ -43,11 +43,11 @@ enum class Pick { all, most_closed, most_open };
 std::vector<MouthFrame> phone_frames(std::initializer_list<std::string_view> phones, Pick pick) {
   const FaceGeometry geometry(sample().model);
   std::vector<MouthFrame> frames;
-  for (const Track& track : sample().held_out_tracks) {
+  for (const track::Track& track : sample().held_out_tracks) {
     for (std::size_t begin = 0; begin < track.frames();) {
       std::size_t end = begin;
       while (end < track.frames() && track.phones[end] == track.phones[begin]) ++end;
-      if (std::find(phones.begin(), phones.end(), phone_name(track.phones[begin])) != phones.end()) {
+      if (std::find(phones.begin(), phones.end(), phonetics::phone_name(track.phones[begin])) != phones.end()) {
         std::vector<MouthFrame> run;
         for (std::size_t f = begin; f < end; ++f)
           run.push_back(
@@ -117,7 +117,7 @@ TEST(MouthMapping, ClosedMouthIsMouthCloseAndShapeA) {
   for (const MouthFrame& closure : closures) {
     if (blendshape_weights(closure, calibration())[blendshape_index("MouthClose")] >= 0.9) ++closed;
     // The shape the mouth itself gives, with a phone that does not ask for a closure.
-    const MouthFrame neutral{parse_phone("AH"), closure.measures};
+    const MouthFrame neutral{phonetics::parse_phone("AH"), closure.measures};
     if (choose_shapes({&neutral, 1}, calibration(), ShapeSet::parse("GHX"))[0] == MouthShape::A) ++shape_a;
   }
   EXPECT_GE(double(closed) / double(closures.size()), 0.6) << closed << " of " << closures.size();
@@ -161,7 +161,8 @@ TEST(MouthMapping, EveryBilabialShowsAClosureAndSilenceIsX) {
   MouthMeasures half_open;
   half_open.opening = 0.5 * (c.ranges[measure::opening].p5 + c.ranges[measure::opening].p95);
   half_open.width = c.ranges[measure::width].p50;
-  const PhoneId sil = kSilence, b = parse_phone("B"), aa = parse_phone("AA");
+  const phonetics::PhoneId sil = phonetics::kSilence, b = phonetics::parse_phone("B"),
+                           aa = phonetics::parse_phone("AA");
   std::vector<MouthFrame> frames = {{sil, half_open}, {b, half_open}, {b, half_open}, {aa, half_open}};
   frames[2].measures.opening *= 0.9;
   const std::vector<MouthShape> shapes = choose_shapes(frames, c, ShapeSet::parse("GHX"));

@@ -11,8 +11,8 @@
 
 #include "face/aam_model.hpp"
 #include "media/video_decoder.hpp"
-#include "phonetics/track_io.hpp"
 #include "support/test_support.hpp"
+#include "track/track_io.hpp"
 
 namespace lipmotion::face {
 namespace {
@@ -25,7 +25,7 @@ const AamModel& model() {
 // Faces whose jaws differ from the background frame's: another clip's tracked frames, and the
 // leading modes pushed 2.5 standard deviations either way.
 std::vector<Eigen::VectorXd> other_faces(const AamModel& m) {
-  const Track other = read_track(testing::sample_dir() / "tracks" / "lgif2p.track.csv");
+  const track::Track other = track::read_track(testing::sample_dir() / "tracks" / "lgif2p.track.csv");
   std::vector<Eigen::VectorXd> faces;
   for (std::size_t f = 0; f < other.frames(); f += 6) faces.push_back(other.features.row(Eigen::Index(f)).transpose());
   for (int k = 0; k < 4; ++k)
@@ -79,7 +79,7 @@ Seam backdrop_inside_outline(const FaceRenderer& renderer, const RgbImage& image
 
 TEST(Render, HardlyAnyBackdropInsideTheFaceOutlineWhateverTheJaw) {
   const AamModel& m = model();
-  const VideoFrame background = read_video_frames(testing::sample_video("bbie9s"))[40];
+  const media::VideoFrame background = media::read_video_frames(testing::sample_video("bbie9s"))[40];
   const FramePose pose = read_poses(testing::sample_dir() / "tracks" / "bbie9s.pose.csv")[40];
   Eigen::Vector3d backdrop = Eigen::Vector3d::Zero();
   for (int y = 0; y < 16; ++y)

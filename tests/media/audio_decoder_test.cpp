@@ -10,7 +10,7 @@
 #include "media_test_files.hpp"
 #include "support/test_support.hpp"
 
-namespace lipmotion {
+namespace lipmotion::media {
 namespace {
 using ::testing::HasSubstr;
 using testing::run_ffmpeg;
@@ -125,4 +125,4 @@ TEST_F(AudioDecoderTest, VideoWithoutSound) {
 TEST_F(AudioDecoderTest, RejectsANonPositiveRate) { EXPECT_THROW(decode_audio(sample_video("bbie9s"), 0), UsageError); }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::media

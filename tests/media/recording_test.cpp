@@ -16,7 +16,7 @@
 #include "media_test_files.hpp"
 #include "support/test_support.hpp"
 
-namespace lipmotion {
+namespace lipmotion::media {
 namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -272,4 +272,4 @@ TEST_F(RecordingTest, VariableFrameRateFramesShowTheirTimes) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::media

@@ -10,7 +10,7 @@
 #include "media_test_files.hpp"
 #include "support/test_support.hpp"
 
-namespace lipmotion {
+namespace lipmotion::media {
 namespace {
 using ::testing::HasSubstr;
 
@@ -55,4 +55,4 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<Reader>& info) { return info.param.name; });
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::media

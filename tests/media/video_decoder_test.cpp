@@ -9,7 +9,7 @@
 #include "media_test_files.hpp"
 #include "support/test_support.hpp"
 
-namespace lipmotion {
+namespace lipmotion::media {
 namespace {
 using ::testing::HasSubstr;
 using testing::run_ffmpeg;
@@ -99,4 +99,4 @@ TEST_F(VideoDecoderTest, StreamWithoutFrames) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::media

@@ -8,7 +8,7 @@
 #include "media/video_decoder.hpp"
 #include "support/test_support.hpp"
 
-namespace lipmotion {
+namespace lipmotion::media {
 namespace {
 
 class VideoWriterTest : public testing::TempDirTest {};
@@ -57,4 +57,4 @@ TEST_F(VideoWriterTest, SingleFrameVideoKeepsItsFrame) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::media

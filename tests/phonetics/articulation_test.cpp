@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 namespace {
 
 // The phones GRID s1's speaker says: all but ER HH NG OY SH UH ZH (and breath).
@@ -67,9 +67,9 @@ TEST(Articulation, DiphthongsAndVocalicPhones) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 namespace {
 
 bool same_features(const Articulation& a, const Articulation& b) { return articulatory_distance(a, b) == 0.0; }
@@ -123,4 +123,4 @@ TEST(IpaArticulation, NearestPhonesOfASequence) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

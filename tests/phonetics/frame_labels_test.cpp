@@ -7,7 +7,7 @@
 
 #include "core/error.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 namespace {
 
 using ::testing::ElementsAre;
@@ -88,4 +88,4 @@ TEST(LabelFrames, AtOneHundredFramesPerSecond) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

@@ -8,7 +8,7 @@
 #include "core/text.hpp"
 #include "support/test_support.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 namespace {
 
 namespace fs = std::filesystem;
@@ -298,4 +298,4 @@ TEST_F(LabelIoTest, UnknownExtensionsAndMissingFiles) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

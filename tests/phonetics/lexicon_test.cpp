@@ -10,7 +10,7 @@
 #include "phonetics/label_io.hpp"
 #include "support/test_support.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 namespace {
 
 using ::testing::ElementsAre;
@@ -142,4 +142,4 @@ TEST(Pronounce, GuessesAreAddedForUnknownWordsOnly) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

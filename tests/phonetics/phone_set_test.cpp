@@ -6,7 +6,7 @@
 
 #include "core/error.hpp"
 
-namespace lipmotion {
+namespace lipmotion::phonetics {
 namespace {
 
 TEST(PhoneSet, FindsLabelsWithStressAndSilenceAliases) {
@@ -27,4 +27,4 @@ TEST(PhoneEditDistance, CountsSubstitutionsInsertionsAndDeletions) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::phonetics

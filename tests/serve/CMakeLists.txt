@@ -5,7 +5,7 @@ lipmotion_test(serve_tests
 # The server in a real process, driven over raw sockets: the handshake and its refusals, broken
 # and oversized frames, the limits, many connections opened and dropped.
 lipmotion_test(serve_server_tests
-  SOURCES server_test.cpp ../survey/child_process.cpp
+  SOURCES server_test.cpp
   LIBS lipmotion_serve nlohmann_json::nlohmann_json)
 
 # A visitor in headless Chromium (tests/browser/serve.test.mjs): typed text, then the fake

@@ -2,17 +2,11 @@
 // the WebSocket handshake and its refusals, broken and oversized frames that close only their own
 // connection, the limits on visitors, text and message rate, an upload animated and one refused
 // for its size, and 100 connections opened and dropped at random while a visitor talks on.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <csignal>
 #include <memory>
 #include <optional>
 #include <random>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -21,8 +15,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../survey/child_process.hpp"
 #include "serve/websocket.hpp"
+#include "support/child_process.hpp"
+#include "support/loopback_socket.hpp"
 #include "support/test_support.hpp"
 
 namespace lipmotion::testing {
@@ -34,66 +29,19 @@ using serve::Opcode;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-// A client connection with a receive timeout.
+// A visitor's connection: HTTP requests and WebSocket frames over a LoopbackSocket.
 class Client {
  public:
-  explicit Client(int port) {
-    fd_ = socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_port = htons(static_cast<std::uint16_t>(port));
-    inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
-    timeval wait{10, 0};
-    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &wait, sizeof wait);
-    if (connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-      close(fd_);
-      fd_ = -1;
-    }
-    port_ = port;
-  }
-  Client(const Client&) = delete;
-  Client& operator=(const Client&) = delete;
-  Client(Client&& other) noexcept
-      : fd_(std::exchange(other.fd_, -1)), port_(other.port_), pending_(std::move(other.pending_)) {}
-  ~Client() {
-    if (fd_ >= 0) close(fd_);
-  }
-  bool send(std::string_view bytes) {
-    return fd_ >= 0 && ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(bytes.size());
-  }
-  // Reads at least `count` bytes into pending_ (false at the end of the stream or the timeout).
-  bool fill(std::size_t count) {
-    char buffer[8192];
-    while (pending_.size() < count) {
-      const ssize_t got = recv(fd_, buffer, sizeof buffer, 0);
-      if (got <= 0) return false;
-      pending_.append(buffer, static_cast<std::size_t>(got));
-    }
-    return true;
-  }
-  // An HTTP response's head (and its body when it states a length).
-  std::string read_http() {
-    while (pending_.find("\r\n\r\n") == std::string::npos)
-      if (!fill(pending_.size() + 1)) break;
-    const std::size_t end = pending_.find("\r\n\r\n");
-    if (end == std::string::npos) return std::exchange(pending_, {});
-    std::smatch length;
-    const std::string head = pending_.substr(0, end);
-    const std::size_t body = std::regex_search(head, length, std::regex("Content-Length: ([0-9]+)", std::regex::icase))
-                                 ? std::stoul(length[1])
-                                 : 0;
-    fill(end + 4 + body);
-    std::string reply = pending_.substr(0, std::min(pending_.size(), end + 4 + body));
-    pending_.erase(0, reply.size());
-    return reply;
-  }
+  explicit Client(int port) : socket_(port, 10s) {}
+  bool send(std::string_view bytes) { return socket_.send(bytes); }
+  std::string read_http() { return socket_.read_response(); }
   std::string get(const std::string& path, const std::string& host = "127.0.0.1") {
     send("GET " + path + " HTTP/1.1\r\nHost: " + host + "\r\n\r\n");
     return read_http();
   }
   // The opening handshake of a WebSocket; the response's head.
   std::string handshake(std::optional<std::string> origin = std::nullopt, const std::string& version = "13") {
-    const std::string host = "127.0.0.1:" + std::to_string(port_);
+    const std::string host = "127.0.0.1:" + std::to_string(socket_.port());
     std::string request =
         "GET /live HTTP/1.1\r\nHost: " + host +
         "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
@@ -105,22 +53,21 @@ class Client {
   }
   // The next server frame (unmasked): opcode and payload; nullopt at the end of the stream.
   std::optional<serve::WebSocketMessage> frame() {
-    if (!fill(2)) return std::nullopt;
-    std::size_t length = static_cast<std::uint8_t>(pending_[1]) & 0x7f, header = 2;
+    if (!socket_.fill(2)) return std::nullopt;
+    std::size_t length = static_cast<std::uint8_t>(socket_.buffered()[1]) & 0x7f, header = 2;
     if (length == 126) {
-      if (!fill(4)) return std::nullopt;
-      length = (std::size_t(std::uint8_t(pending_[2])) << 8) | std::uint8_t(pending_[3]);
+      if (!socket_.fill(4)) return std::nullopt;
+      length = (std::size_t(std::uint8_t(socket_.buffered()[2])) << 8) | std::uint8_t(socket_.buffered()[3]);
       header = 4;
     } else if (length == 127) {
-      if (!fill(10)) return std::nullopt;
+      if (!socket_.fill(10)) return std::nullopt;
       length = 0;
-      for (int k = 0; k < 8; ++k) length = (length << 8) | std::uint8_t(pending_[2 + k]);
+      for (int k = 0; k < 8; ++k) length = (length << 8) | std::uint8_t(socket_.buffered()[2 + k]);
       header = 10;
     }
-    if (!fill(header + length)) return std::nullopt;
-    serve::WebSocketMessage message{static_cast<Opcode>(pending_[0] & 0x0f), pending_.substr(header, length)};
-    pending_.erase(0, header + length);
-    return message;
+    if (!socket_.fill(header + length)) return std::nullopt;
+    const std::string bytes = socket_.take(header + length);
+    return serve::WebSocketMessage{static_cast<Opcode>(bytes[0] & 0x0f), bytes.substr(header)};
   }
   // The next text message's JSON (skipping binary frames and pings), or null at a close.
   nlohmann::json next_json(std::optional<serve::WebSocketMessage>* close = nullptr) {
@@ -158,20 +105,10 @@ class Client {
     for (std::size_t k = 0; k < payload.size(); ++k) frame += static_cast<char>(payload[k] ^ mask[k % 4]);
     return send(frame);
   }
-  bool closed_within(std::chrono::milliseconds timeout) {
-    pollfd watched{fd_, POLLIN, 0};
-    char buffer[4096];
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (poll(&watched, 1, 100) > 0 && recv(fd_, buffer, sizeof buffer, MSG_DONTWAIT) <= 0) return true;
-    }
-    return false;
-  }
+  bool closed_within(std::chrono::milliseconds timeout) { return socket_.closed_within(timeout); }
 
  private:
-  int fd_ = -1;
-  int port_ = 0;
-  std::string pending_;
+  LoopbackSocket socket_;
 };
 
 std::uint16_t close_code(const serve::WebSocketMessage& close) {

@@ -22,7 +22,7 @@ namespace {
 
 struct SentFrame {
   std::int64_t index;
-  PhoneId phone;
+  phonetics::PhoneId phone;
   double audio_sent;  // seconds of audio the visitor had been sent when the frame left
 };
 
@@ -53,7 +53,7 @@ std::string pcm_block(const std::vector<float>& samples, std::size_t at, std::si
 // the face stream's latency the visitor sent back.
 struct Session {
   std::vector<SentFrame> frames;
-  std::vector<PhoneInterval> phones;
+  std::vector<phonetics::PhoneInterval> phones;
   std::size_t face_latency = 0;
   double stopped_at = -1.0;
 };
@@ -68,12 +68,13 @@ Session listen_to(const std::vector<float>& samples, VisitorLimits limits) {
       std::uint32_t index = 0;
       for (int b = 0; b < 4; ++b)
         index |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(payload[4 + b])) << (8 * b);
-      session.frames.push_back({index, static_cast<PhoneId>(static_cast<std::uint8_t>(payload[1])),
+      session.frames.push_back({index, static_cast<phonetics::PhoneId>(static_cast<std::uint8_t>(payload[1])),
                                 session.stopped_at >= 0 ? session.stopped_at : audio_sent});
     } else if (opcode == Opcode::text) {
       const nlohmann::json message = nlohmann::json::parse(payload);
       if (message["type"] == "phone")
-        session.phones.push_back({parse_phone(message["phone"].get<std::string>()), message["start"], message["end"]});
+        session.phones.push_back(
+            {phonetics::parse_phone(message["phone"].get<std::string>()), message["start"], message["end"]});
       if (message["type"] == "hello") session.face_latency = message["face_latency_frames"];
       EXPECT_NE(message["type"], "error") << payload;
     }
@@ -94,7 +95,7 @@ Session listen_to(const std::vector<float>& samples, VisitorLimits limits) {
 
 // The clip twice: a pause between sentences and the phones after it.
 std::vector<float> clip_twice(const std::string& id) {
-  const AudioClip clip = decode_audio(testing::sample_video(id), kPageSampleRate);
+  const media::AudioClip clip = media::decode_audio(testing::sample_video(id), kPageSampleRate);
   std::vector<float> samples = clip.samples;
   samples.insert(samples.end(), clip.samples.begin(), clip.samples.end());
   return samples;
@@ -102,7 +103,8 @@ std::vector<float> clip_twice(const std::string& id) {
 
 // The frames whose phone is not the one voting over the written phones gives them.
 std::size_t revised_frames(const Session& session) {
-  const std::vector<PhoneId> labels = label_frames(session.phones, shipped_models().fps, session.frames.size());
+  const std::vector<phonetics::PhoneId> labels =
+      phonetics::label_frames(session.phones, shipped_models().fps, session.frames.size());
   std::size_t revised = 0;
   for (std::size_t k = 0; k < session.frames.size(); ++k) revised += session.frames[k].phone != labels[k];
   return revised;

@@ -5,7 +5,7 @@ lipmotion_test(survey_tests
 # The server in a real process, driven over HTTP (cpp-httplib's client), over raw sockets (its
 # limits) and by a headless browser.
 lipmotion_test(survey_session_tests
-  SOURCES session_test.cpp limits_test.cpp child_process.cpp
+  SOURCES session_test.cpp limits_test.cpp
   LIBS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 target_compile_definitions(survey_session_tests PRIVATE LIPMOTION_BINARY="$<TARGET_FILE:lipmotion>")
 

@@ -4,18 +4,12 @@
 // requests refused, replies in one piece, and 10,000 mutated requests that must not bring it down.
 // The test file is hand-made over stand-in videos (the server checks that they exist, and sends
 // their bytes), so every server starts at once.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
 #include <signal.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <deque>
 #include <fstream>
 #include <random>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -23,8 +17,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "child_process.hpp"
 #include "core/text.hpp"
+#include "support/child_process.hpp"
+#include "support/loopback_socket.hpp"
 #include "support/test_support.hpp"
 
 namespace lipmotion::testing {
@@ -39,85 +34,12 @@ const std::string kToken(32, 'a');  // no such participant: answers to it are re
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// A client socket to the server, with a receive timeout.
-class Socket {
- public:
-  explicit Socket(int port, std::chrono::milliseconds timeout = 5s) {
-    fd_ = socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_port = htons(static_cast<std::uint16_t>(port));
-    inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
-    timeval wait{static_cast<time_t>(timeout.count() / 1000), static_cast<suseconds_t>(timeout.count() % 1000 * 1000)};
-    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &wait, sizeof wait);
-    setsockopt(fd_, SOL_SOCKET, SO_SNDTIMEO, &wait, sizeof wait);
-    if (connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-      close(fd_);
-      fd_ = -1;
-    }
-  }
-  Socket(const Socket&) = delete;
-  Socket& operator=(const Socket&) = delete;
-  Socket(Socket&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
-  ~Socket() {
-    if (fd_ >= 0) close(fd_);
-  }
-  bool connected() const { return fd_ >= 0; }
-  bool send(std::string_view bytes) {
-    return fd_ >= 0 && ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(bytes.size());
-  }
-  void end_sending() { shutdown(fd_, SHUT_WR); }
-  // Everything until the server closes the connection (or the receive timeout).
-  std::string read_until_closed() {
-    std::string reply;
-    char buffer[4096];
-    for (ssize_t got; (got = recv(fd_, buffer, sizeof buffer, 0)) > 0;)
-      reply.append(buffer, static_cast<std::size_t>(got));
-    return reply;
-  }
-  // One response with a Content-Length body (what the server sends), leaving the connection open.
-  std::string read_response() {
-    std::string reply;
-    char buffer[4096];
-    while (true) {
-      const std::size_t end = reply.find("\r\n\r\n");
-      if (end != std::string::npos) {
-        std::smatch length;
-        const std::string head = reply.substr(0, end);
-        const std::size_t body =
-            std::regex_search(head, length, std::regex("Content-Length: ([0-9]+)", std::regex::icase))
-                ? std::stoul(length[1])
-                : 0;
-        if (reply.size() >= end + 4 + body) return reply.substr(0, end + 4 + body);
-      }
-      const ssize_t got = recv(fd_, buffer, sizeof buffer, 0);
-      if (got <= 0) return reply;
-      reply.append(buffer, static_cast<std::size_t>(got));
-    }
-  }
-  // Whether the server closes the connection within `timeout` (what it sends before is read).
-  bool closed_within(std::chrono::milliseconds timeout) {
-    const Clock::time_point deadline = Clock::now() + timeout;
-    char buffer[4096];
-    while (Clock::now() < deadline) {
-      pollfd watched{fd_, POLLIN, 0};
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-      if (poll(&watched, 1, static_cast<int>(std::max<long>(left.count(), 1))) <= 0) return false;
-      if (recv(fd_, buffer, sizeof buffer, MSG_DONTWAIT) <= 0) return true;
-    }
-    return false;
-  }
-
- private:
-  int fd_ = -1;
-};
-
 std::string status_line(const std::string& reply) { return reply.substr(0, reply.find("\r\n")); }
 
 // The status line of `GET /` on a new connection, and how long the whole page took.
 std::pair<std::string, double> timed_start_page(int port) {
   const Clock::time_point start = Clock::now();
-  Socket client(port);
+  LoopbackSocket client(port);
   client.send("GET / HTTP/1.1\r\nHost: survey\r\nConnection: close\r\n\r\n");
   const std::string reply = client.read_until_closed();
   return {status_line(reply), seconds_since(start)};
@@ -170,7 +92,7 @@ TEST_F(SurveyLimits, SlowSendersIdleAndKeptAliveConnectionsDoNotDelayANewPartici
   ASSERT_GT(port, 0) << read_file(temp("serve.err"));
   // 8 connections sending their headers a byte at a time, 200 connections that send nothing,
   // 48 browsers keeping their connection open after a page: all at once.
-  std::vector<Socket> slow, idle, kept;
+  std::vector<LoopbackSocket> slow, idle, kept;
   for (int k = 0; k < 8; ++k) {
     slow.emplace_back(port);
     slow.back().send("GET / HTTP/1.1\r\nHost: survey\r\nX-Slow: ");
@@ -184,7 +106,7 @@ TEST_F(SurveyLimits, SlowSendersIdleAndKeptAliveConnectionsDoNotDelayANewPartici
   std::atomic<bool> sending = true;
   std::thread trickle([&] {
     while (sending) {
-      for (Socket& socket : slow) socket.send("x");
+      for (LoopbackSocket& socket : slow) socket.send("x");
       std::this_thread::sleep_for(100ms);
     }
   });
@@ -195,7 +117,7 @@ TEST_F(SurveyLimits, SlowSendersIdleAndKeptAliveConnectionsDoNotDelayANewPartici
   }
   sending = false;
   trickle.join();
-  for (Socket& socket : kept) {  // the kept-alive connections still serve
+  for (LoopbackSocket& socket : kept) {  // the kept-alive connections still serve
     socket.send("GET / HTTP/1.1\r\nHost: survey\r\n\r\n");
     EXPECT_THAT(status_line(socket.read_response()), HasSubstr(" 200 "));
   }
@@ -204,7 +126,7 @@ TEST_F(SurveyLimits, SlowSendersIdleAndKeptAliveConnectionsDoNotDelayANewPartici
 TEST_F(SurveyLimits, ARequestMustArriveWholeWithinTheTimeout) {
   const int port = start_server({"--timeout", "1"});
   ASSERT_GT(port, 0) << read_file(temp("serve.err"));
-  Socket slow(port), idle(port), kept(port);
+  LoopbackSocket slow(port), idle(port), kept(port);
   kept.send("GET / HTTP/1.1\r\nHost: survey\r\n\r\n");
   ASSERT_THAT(status_line(kept.read_response()), HasSubstr(" 200 "));
   slow.send("GET / HTTP/1.1\r\nHost: survey\r\n");
@@ -225,10 +147,10 @@ TEST_F(SurveyLimits, ConnectionsBeyondTheLimitAreToldTheServerIsBusy) {
   const int port = start_server({"--max-connections", "4"});
   ASSERT_GT(port, 0) << read_file(temp("serve.err"));
   {
-    std::vector<Socket> held;
+    std::vector<LoopbackSocket> held;
     for (int k = 0; k < 4; ++k) held.emplace_back(port);
     std::this_thread::sleep_for(300ms);  // accepted by the server
-    Socket late(port);
+    LoopbackSocket late(port);
     late.send("GET / HTTP/1.1\r\nHost: survey\r\n\r\n");
     const std::string reply = late.read_until_closed();
     EXPECT_THAT(status_line(reply), HasSubstr(" 503 "));
@@ -249,7 +171,7 @@ TEST_F(SurveyLimits, HugeBodiesAndHeadersAreRefusedAtOnceInBoundedMemory) {
   // Sends `head` and then `filler` until the server answers and closes (or `limit` bytes); the
   // status line, and how many bytes it took.
   const auto flood = [&](const std::string& head, const std::string& filler, std::size_t limit) {
-    Socket client(port);
+    LoopbackSocket client(port);
     client.send(head);
     std::size_t sent = 0;
     while (sent < limit && client.send(filler)) sent += filler.size();
@@ -297,14 +219,14 @@ TEST_F(SurveyLimits, AmbiguousAndMalformedRequestsAreRefused) {
       {"a name that is not a token", "GET / HTTP/1.1\r\nHost: s\r\nX(a): v\r\n\r\n"},
   };
   for (const auto& [what, bytes] : requests) {
-    Socket client(port);
+    LoopbackSocket client(port);
     client.send(bytes);
     const std::string reply = client.read_until_closed();
     EXPECT_THAT(status_line(reply), StartsWith("HTTP/1.1 400")) << what;
   }
   // Not HTTP at all: nothing to answer in, the connection is closed.
   for (const std::string& bytes : {std::string("GARBAGE\r\n\r\n"), std::string(2000, '\xff') + "\r\n\r\n"}) {
-    Socket client(port);
+    LoopbackSocket client(port);
     client.send(bytes);
     EXPECT_EQ(client.read_until_closed(), "");
   }
@@ -314,7 +236,7 @@ TEST_F(SurveyLimits, AmbiguousAndMalformedRequestsAreRefused) {
 TEST_F(SurveyLimits, RepliesOnOneConnectionDoNotStall) {
   const int port = start_server();
   ASSERT_GT(port, 0) << read_file(temp("serve.err"));
-  Socket client(port);
+  LoopbackSocket client(port);
   const Clock::time_point start = Clock::now();
   constexpr int kRequests = 50;
   for (int k = 0; k < kRequests; ++k) {
@@ -380,7 +302,7 @@ TEST_F(SurveyLimits, TenThousandMutatedRequestsDoNotBringItDown) {
   for (int t = 0; t < kThreads; ++t)
     threads.emplace_back([&, t] {
       std::mt19937 random(1234u + static_cast<unsigned>(t));
-      std::deque<std::pair<Socket, Clock::time_point>> open;
+      std::deque<std::pair<LoopbackSocket, Clock::time_point>> open;
       // Answered or closed within the deadline: either way the server must finish with it.
       const auto finish_oldest = [&] {
         const auto left =
@@ -389,7 +311,7 @@ TEST_F(SurveyLimits, TenThousandMutatedRequestsDoNotBringItDown) {
         open.pop_front();
       };
       for (int k = 0; k < kPerThread; ++k) {
-        Socket client(port, 3s);
+        LoopbackSocket client(port, 3s);
         client.send(mutated(seeds, random));
         client.end_sending();
         open.emplace_back(std::move(client), Clock::now());

@@ -22,8 +22,8 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
-#include "child_process.hpp"
 #include "core/text.hpp"
+#include "support/child_process.hpp"
 #include "support/test_support.hpp"
 
 namespace lipmotion::testing {

@@ -17,7 +17,7 @@ class AnimateFromAudio : public testing::TempDirTest {};
 
 TEST_F(AnimateFromAudio, TheVideoHasAFrameForEachFramePeriodOfTheAudioAndItsSound) {
   const std::filesystem::path clip = testing::sample_video("bbie9s");
-  const AudioClip original = decode_audio(clip, 44100);
+  const media::AudioClip original = media::decode_audio(clip, 44100);
   ASSERT_EQ(original.source_sample_rate, 44100);  // GRID's MP2 track
 
   for (const FrameRate fps : {FrameRate{25, 1}, FrameRate{30000, 1001}}) {
@@ -34,13 +34,14 @@ TEST_F(AnimateFromAudio, TheVideoHasAFrameForEachFramePeriodOfTheAudioAndItsSoun
     EXPECT_NEAR(report.speech_seconds, original.duration(), 1e-9);
     EXPECT_EQ(report.frames, static_cast<std::size_t>(std::ceil(expected_frames)));
     std::int64_t frames = 0;
-    VideoDecoder video(options.video_output);
+    media::VideoDecoder video(options.video_output);
     // Frame k at k / fps: the first at t = 0, the time of the audio's first sample.
-    for (VideoFrame frame; video.next_frame(frame); ++frames) EXPECT_NEAR(frame.time, fps.frame_time(frames), 1e-3);
+    for (media::VideoFrame frame; video.next_frame(frame); ++frames)
+      EXPECT_NEAR(frame.time, fps.frame_time(frames), 1e-3);
     EXPECT_NEAR(static_cast<double>(frames), expected_frames, 1.0) << fps.to_string();
     EXPECT_EQ(frames, static_cast<std::int64_t>(report.frames)) << "every track frame is in the MP4";
 
-    const AudioClip sound = decode_audio(options.video_output, 44100);
+    const media::AudioClip sound = media::decode_audio(options.video_output, 44100);
     EXPECT_EQ(sound.source_sample_rate, 44100);  // the original rate, not the aligner's 16 kHz
     EXPECT_EQ(sound.source_channels, 1);
     EXPECT_NEAR(sound.duration(), original.duration(), 0.05);  // AAC frames of 1024 samples: priming and padding
@@ -50,8 +51,8 @@ TEST_F(AnimateFromAudio, TheVideoHasAFrameForEachFramePeriodOfTheAudioAndItsSoun
 // Mean absolute difference over the top quarter of the frames (hair and backdrop, away from the
 // mouth), frame by frame, of two videos of the same length.
 double top_difference(const std::filesystem::path& a, const std::filesystem::path& b) {
-  VideoDecoder first(a), second(b);
-  VideoFrame x, y;
+  media::VideoDecoder first(a), second(b);
+  media::VideoFrame x, y;
   double sum = 0, count = 0;
   while (first.next_frame(x)) {
     EXPECT_TRUE(second.next_frame(y));
@@ -83,8 +84,8 @@ TEST_F(AnimateFromAudio, TheHeadMovesAsTheSpeakersDidUnlessKeptStill) {
   animate(options);
 
   std::int64_t decoded = 0;
-  VideoDecoder moving(temp("moving.mp4"));
-  for (VideoFrame frame; moving.next_frame(frame);) ++decoded;
+  media::VideoDecoder moving(temp("moving.mp4"));
+  for (media::VideoFrame frame; moving.next_frame(frame);) ++decoded;
   EXPECT_EQ(decoded, static_cast<std::int64_t>(frames));
   EXPECT_GT(top_difference(temp("moving.mp4"), temp("still.mp4")), 1.0);
   EXPECT_LT(top_difference(temp("old.mp4"), temp("still.mp4")), 0.01);

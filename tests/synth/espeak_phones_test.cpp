@@ -17,7 +17,7 @@ using ::testing::ElementsAre;
 
 std::vector<std::string_view> names(std::string_view mnemonic) {
   std::vector<std::string_view> out;
-  for (const PhoneId id : espeak_phones(mnemonic).phones) out.push_back(phone_name(id));
+  for (const phonetics::PhoneId id : espeak_phones(mnemonic).phones) out.push_back(phonetics::phone_name(id));
   return out;
 }
 
@@ -25,17 +25,17 @@ TEST(EspeakPhones, EveryKnownMnemonicMapsToPhonesOfTheSet) {
   const auto known = known_espeak_phonemes();
   EXPECT_GE(known.size(), 70u);
   EXPECT_EQ(std::set<std::string_view>(known.begin(), known.end()).size(), known.size()) << "a mnemonic twice";
-  std::set<PhoneId> reached;
+  std::set<phonetics::PhoneId> reached;
   for (const auto mnemonic : known) {
     EXPECT_FALSE(espeak_phones(mnemonic).fallback) << mnemonic;
-    for (const PhoneId id : espeak_phones(mnemonic).phones) {
-      EXPECT_LT(id, kPhoneCount) << mnemonic;
+    for (const phonetics::PhoneId id : espeak_phones(mnemonic).phones) {
+      EXPECT_LT(id, phonetics::kPhoneCount) << mnemonic;
       reached.insert(id);
     }
   }
   // Every phone but breath (eSpeak has none) is something eSpeak can say.
-  EXPECT_EQ(reached.size(), kPhoneCount - 1);
-  EXPECT_EQ(reached.count(kBreath), 0u);
+  EXPECT_EQ(reached.size(), phonetics::kPhoneCount - 1);
+  EXPECT_EQ(reached.count(phonetics::kBreath), 0u);
 }
 
 TEST(EspeakPhones, FollowsCmudictConventions) {
@@ -80,21 +80,22 @@ TEST(EspeakPhones, AnEnglishPhonemeOutsideTheTableFallsBackByArticulation) {
   const auto o = espeak_phones("o:");
   EXPECT_TRUE(o.fallback);
   ASSERT_EQ(o.phones.size(), 1u);
-  EXPECT_EQ(phone_name(o.phones[0]), "UH");
+  EXPECT_EQ(phonetics::phone_name(o.phones[0]), "UH");
   const auto y = espeak_phones("y");
   EXPECT_TRUE(y.fallback);
   ASSERT_EQ(y.phones.size(), 1u);
-  EXPECT_EQ(phone_name(y.phones[0]), "UW");
+  EXPECT_EQ(phonetics::phone_name(y.phones[0]), "UW");
   // Characters the notation lacks: a guess from the rest, flagged in any language.
   for (const char* language : {"en", "fr"}) {
     const auto guess = espeak_phones("t{", language);
     EXPECT_TRUE(guess.fallback);
     ASSERT_EQ(guess.phones.size(), 1u);
-    EXPECT_EQ(phone_name(guess.phones[0]), "T");
+    EXPECT_EQ(phonetics::phone_name(guess.phones[0]), "T");
   }
   EXPECT_FALSE(espeak_phones("", "fr").fallback);
   EXPECT_TRUE(espeak_phones("", "fr").phones.empty());
-  EXPECT_EQ(phone_name(espeak_phones("{}", "fr").phones[0]), "AH") << "nothing understood: the neutral vowel";
+  EXPECT_EQ(phonetics::phone_name(espeak_phones("{}", "fr").phones[0]), "AH")
+      << "nothing understood: the neutral vowel";
 }
 
 TEST(EspeakPhones, OtherLanguagesGoByArticulation) {
@@ -102,7 +103,7 @@ TEST(EspeakPhones, OtherLanguagesGoByArticulation) {
     std::vector<std::string_view> out;
     const auto mapped = espeak_phones(mnemonic, language);
     EXPECT_FALSE(mapped.fallback) << language << " " << mnemonic;
-    for (const PhoneId id : mapped.phones) out.push_back(phone_name(id));
+    for (const phonetics::PhoneId id : mapped.phones) out.push_back(phonetics::phone_name(id));
     return out;
   };
   EXPECT_THAT(in("fr", "y"), ElementsAre("UW"));  // front rounded: the rounding shows
@@ -150,9 +151,9 @@ TEST(EspeakPhones, TheDocumentedTableOfOtherLanguagesIsTheMapping) {
     for (const auto voice : split_whitespace(cells[1])) {
       const auto mapped = espeak_phones(mnemonic, voice);
       std::string phones;
-      for (const PhoneId id : mapped.phones) {
+      for (const phonetics::PhoneId id : mapped.phones) {
         if (!phones.empty()) phones += ' ';
-        phones += phone_name(id);
+        phones += phonetics::phone_name(id);
       }
       EXPECT_EQ(phones.empty() ? "—" : phones, trim(cells[2])) << voice << " " << mnemonic;
       EXPECT_FALSE(mapped.fallback) << voice << " " << mnemonic;
@@ -173,7 +174,8 @@ TEST(EspeakPhones, VoiceLanguages) {
 }
 
 TEST(EspeakPhones, RepeatedRIsAbsorbed) {
-  const PhoneId r = parse_phone("R"), er = parse_phone("ER"), aa = parse_phone("AA");
+  const phonetics::PhoneId r = phonetics::parse_phone("R"), er = phonetics::parse_phone("ER"),
+                           aa = phonetics::parse_phone("AA");
   EXPECT_TRUE(absorbed_after(er, r));
   EXPECT_TRUE(absorbed_after(r, r));
   EXPECT_FALSE(absorbed_after(aa, r));

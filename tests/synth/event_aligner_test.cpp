@@ -26,9 +26,9 @@ std::ostream& operator<<(std::ostream& os, const Phone& p) {
   return os << p.name << "[" << p.start << "," << p.end << ")";
 }
 
-std::vector<Phone> listed(const std::vector<PhoneInterval>& intervals) {
+std::vector<Phone> listed(const std::vector<phonetics::PhoneInterval>& intervals) {
   std::vector<Phone> out;
-  for (const auto& p : intervals) out.push_back({std::string(phone_name(p.phone)), p.start, p.end});
+  for (const auto& p : intervals) out.push_back({std::string(phonetics::phone_name(p.phone)), p.start, p.end});
   return out;
 }
 
@@ -48,7 +48,7 @@ TEST(EventAligner, PhonesCoverTheAudioAndWordsHoldTheirPhones) {
   aligner.phoneme("u:", 80);
   aligner.phoneme("_:", 100);
   aligner.finish(120);
-  const Alignment a = aligner.take_alignment();
+  const phonetics::Alignment a = aligner.take_alignment();
   EXPECT_DOUBLE_EQ(a.duration, 1.2);
   EXPECT_THAT(listed(a.phones),
               ElementsAre(Phone{"SIL", 0, 0.1}, Phone{"HH", 0.1, 0.2}, Phone{"AY", 0.2, 0.5}, Phone{"SIL", 0.5, 0.7},
@@ -73,7 +73,7 @@ TEST(EventAligner, TwoPhoneUnitsShareTheirTimeAndModifiersJoinThePhoneBefore) {
   aligner.phoneme(";", 70);  // the glide stays in IY
   aligner.phoneme("aI", 80);
   aligner.finish(100);
-  const Alignment a = aligner.take_alignment();
+  const phonetics::Alignment a = aligner.take_alignment();
   EXPECT_THAT(listed(a.phones), ElementsAre(Phone{"F", 0, 0.1}, Phone{"AY", 0.1, 0.3}, Phone{"ER", 0.3, 0.5},
                                             Phone{"P", 0.5, 0.6}, Phone{"IY", 0.6, 0.8}, Phone{"AY", 0.8, 1.0}));
   EXPECT_EQ(a.words[0].phones.size(), 3u);
@@ -98,7 +98,7 @@ TEST(EventAligner, AnRAfterErInOneWordIsOnePhoneButNotAcrossWords) {
   aligner.phoneme("E", 100);
   aligner.phoneme("d", 110);
   aligner.finish(120);
-  const Alignment a = aligner.take_alignment();
+  const phonetics::Alignment a = aligner.take_alignment();
   ASSERT_EQ(a.words.size(), 3u);
   EXPECT_THAT(listed(a.words[0].phones),
               ElementsAre(Phone{"K", 0, 0.1}, Phone{"AH", 0.1, 0.2}, Phone{"L", 0.2, 0.3}, Phone{"ER", 0.3, 0.5},
@@ -123,7 +123,7 @@ TEST(EventAligner, WordEventsInsideOneTokenMakeOneWordNamedByTheToken) {
   aligner.phoneme("i:", 40);
   aligner.phoneme("m", 50);
   aligner.finish(60);
-  const Alignment a = aligner.take_alignment();
+  const phonetics::Alignment a = aligner.take_alignment();
   ASSERT_EQ(a.words.size(), 3u);
   EXPECT_EQ(a.words[0].word, "café");
   EXPECT_EQ(a.words[1].word, "1999");
@@ -142,7 +142,7 @@ TEST(EventAligner, APhoneWithoutDurationSharesThePreviousPhonesTimeInItsWord) {
   EXPECT_TRUE(aligner.phoneme("_:", 40).empty());  // L lasted nothing: it shares AO's time
   const auto last = aligner.finish(50);
   EXPECT_EQ(last.size(), 3u);
-  const Alignment a = aligner.take_alignment();
+  const phonetics::Alignment a = aligner.take_alignment();
   EXPECT_THAT(listed(a.phones), ElementsAre(Phone{"AO", 0, 0.2}, Phone{"L", 0.2, 0.4}, Phone{"SIL", 0.4, 0.5}));
   EXPECT_EQ(a.words[0].phones.size(), 2u);
 }
@@ -156,7 +156,7 @@ TEST(EventAligner, SilenceWithoutDurationIsDroppedAndAcrossWordsNothingIsShared)
   aligner.phoneme("b", 30);  // lasts nothing, and the phone before is another word's
   aligner.phoneme("i:", 30);
   aligner.finish(60);
-  const Alignment a = aligner.take_alignment();
+  const phonetics::Alignment a = aligner.take_alignment();
   EXPECT_THAT(listed(a.phones), ElementsAre(Phone{"AH", 0, 0.3}, Phone{"IY", 0.3, 0.6}));
   EXPECT_DOUBLE_EQ(a.duration, 0.6);
 }
@@ -177,9 +177,9 @@ TEST(EventAligner, AnUnknownPhonemeFallsBackByArticulationNamingItsWord) {
     ASSERT_EQ(aligner.fallbacks().size(), 1u) << language;
     EXPECT_THAT(aligner.fallbacks()[0], ::testing::HasSubstr("'" + std::string(mnemonic) + "' in 'moskva'"));
     EXPECT_THAT(aligner.fallbacks()[0], ::testing::HasSubstr(std::string("spoken as ") + phone));
-    const Alignment alignment = aligner.take_alignment();
+    const phonetics::Alignment alignment = aligner.take_alignment();
     ASSERT_EQ(alignment.words.size(), 3u);
-    EXPECT_EQ(phone_name(alignment.words[1].phones.at(0).phone), phone);
+    EXPECT_EQ(phonetics::phone_name(alignment.words[1].phones.at(0).phone), phone);
   }
 }
 
@@ -198,7 +198,7 @@ TEST(EventAligner, LanguageSwitchesChangeTheTable) {
   aligner.finish(50);
   EXPECT_TRUE(aligner.fallbacks().empty());
   std::vector<std::string> phones;
-  for (const auto& p : aligner.take_alignment().phones) phones.emplace_back(phone_name(p.phone));
+  for (const auto& p : aligner.take_alignment().phones) phones.emplace_back(phonetics::phone_name(p.phone));
   EXPECT_THAT(phones, ElementsAre("L", "AA", "K", "AE", "T"));
 }
 

@@ -12,15 +12,15 @@
 namespace lipmotion::synth {
 namespace {
 
-PhoneId id(const char* name) { return parse_phone(name); }
+phonetics::PhoneId id(const char* name) { return phonetics::parse_phone(name); }
 
-std::array<bool, kPhoneCount> none() {
-  std::array<bool, kPhoneCount> fitted{};
+std::array<bool, phonetics::kPhoneCount> none() {
+  std::array<bool, phonetics::kPhoneCount> fitted{};
   return fitted;
 }
 
 TEST(FacePhones, ConsonantsTakeTheirMeasuredOpeningOnTheTablesScale) {
-  std::array<double, kPhoneCount> openings{};
+  std::array<double, phonetics::kPhoneCount> openings{};
   auto fitted = none();
   for (const char* p : {"P", "B", "M", "AA", "IY", "S", "K", "T", "D", "AY"}) fitted[id(p)] = true;
   openings[id("P")] = 0.03;
@@ -34,29 +34,29 @@ TEST(FacePhones, ConsonantsTakeTheirMeasuredOpeningOnTheTablesScale) {
   openings[id("D")] = 0.04;
   openings[id("AY")] = 0.5;
   openings[id("G")] = 0.14;  // not fitted: the table's
-  const PhoneArticulations table = speaker_articulations(openings, fitted);
+  const phonetics::PhoneArticulations table = speaker_articulations(openings, fitted);
   EXPECT_NEAR(table[id("S")].openness, 0.5, 1e-12);
   EXPECT_EQ(table[id("K")].openness, 1.0);
   EXPECT_EQ(table[id("T")].openness, 0.0);
   EXPECT_NEAR(table[id("D")].openness, 0.0, 1e-12);
   EXPECT_NEAR(table[id("B")].openness, 0.1, 1e-12);
   EXPECT_EQ(table[id("P")].openness, 0.0);
-  EXPECT_EQ(table[id("G")].openness, articulation(id("G")).openness);
+  EXPECT_EQ(table[id("G")].openness, phonetics::articulation(id("G")).openness);
   // Vowels, diphthongs and silence keep the table's entries; so does everything but openness.
   for (const char* p : {"AA", "IY", "AY", "SIL"})
-    EXPECT_EQ(articulatory_distance(table[id(p)], articulation(id(p))), 0.0) << p;
-  EXPECT_EQ(table[id("S")].place, articulation(id("S")).place);
-  EXPECT_EQ(table[id("S")].rounding, articulation(id("S")).rounding);
+    EXPECT_EQ(phonetics::articulatory_distance(table[id(p)], phonetics::articulation(id(p))), 0.0) << p;
+  EXPECT_EQ(table[id("S")].place, phonetics::articulation(id("S")).place);
+  EXPECT_EQ(table[id("S")].rounding, phonetics::articulation(id("S")).rounding);
 }
 
 TEST(FacePhones, WithoutClosuresOrVowelsOrARangeTheTableStays) {
-  std::array<double, kPhoneCount> openings{};
+  std::array<double, phonetics::kPhoneCount> openings{};
   openings.fill(0.1);
   auto fitted = none();
   fitted[id("AA")] = fitted[id("S")] = true;  // no bilabial closure
-  auto same = [](const PhoneArticulations& a) {
-    for (std::size_t p = 0; p < kPhoneCount; ++p)
-      if (articulatory_distance(a[p], phone_articulations()[p]) != 0.0) return false;
+  auto same = [](const phonetics::PhoneArticulations& a) {
+    for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
+      if (phonetics::articulatory_distance(a[p], phonetics::phone_articulations()[p]) != 0.0) return false;
     return true;
   };
   EXPECT_TRUE(same(speaker_articulations(openings, fitted)));
@@ -72,24 +72,24 @@ TEST(FacePhones, TheShippedSpeakersHeldPhonesOpenAsTheyShould) {
   const auto model = dynamics::load_model(testing::shipped_model_file("dpds.json"));
   const auto aam = face::AamModel::load(testing::shipped_model_file("face.aam"));
   const auto openings = held_phone_openings(*model, aam, dynamics::Generation::motion_filtered);
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     if (model->parents()[p] != p) {
-      EXPECT_EQ(openings[p], 0.0) << phone_name(static_cast<PhoneId>(p));
+      EXPECT_EQ(openings[p], 0.0) << phonetics::phone_name(static_cast<phonetics::PhoneId>(p));
       continue;
     }
-    EXPECT_TRUE(std::isfinite(openings[p])) << phone_name(static_cast<PhoneId>(p));
+    EXPECT_TRUE(std::isfinite(openings[p])) << phonetics::phone_name(static_cast<phonetics::PhoneId>(p));
   }
   // Open vowels open the mouth more than the lips' closures do.
   for (const char* vowel : {"AA", "AE", "EH"})
     for (const char* closure : {"P", "B", "M"})
       EXPECT_GT(openings[id(vowel)], openings[id(closure)] + 0.03) << vowel << closure;
   // The speaker's own mapping: another language's consonants find his nearest by these.
-  const PhoneArticulations table = speaker_articulations(openings, [&] {
-    std::array<bool, kPhoneCount> fitted{};
-    for (std::size_t p = 0; p < kPhoneCount; ++p) fitted[p] = model->parents()[p] == p;
+  const phonetics::PhoneArticulations table = speaker_articulations(openings, [&] {
+    std::array<bool, phonetics::kPhoneCount> fitted{};
+    for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) fitted[p] = model->parents()[p] == p;
     return fitted;
   }());
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     EXPECT_GE(table[p].openness, 0.0);
     EXPECT_LE(table[p].openness, 1.0);
   }

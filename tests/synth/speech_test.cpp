@@ -21,14 +21,14 @@ namespace {
 
 using ::testing::HasSubstr;
 
-const Lexicon& cmudict() {
-  static const Lexicon lexicon = Lexicon::load();
+const phonetics::Lexicon& cmudict() {
+  static const phonetics::Lexicon lexicon = phonetics::Lexicon::load();
   return lexicon;
 }
 
 // Phones cover [0, duration) in order without gaps; words hold phones of the phone list.
 void expect_consistent(const Speech& speech) {
-  const Alignment& a = speech.alignment;
+  const phonetics::Alignment& a = speech.alignment;
   ASSERT_FALSE(a.phones.empty());
   EXPECT_DOUBLE_EQ(a.duration, static_cast<double>(speech.samples.size()) / speech.sample_rate);
   EXPECT_EQ(a.phones.front().start, 0.0);
@@ -40,17 +40,17 @@ void expect_consistent(const Speech& speech) {
     }
   }
   double last_end = 0.0;
-  for (const WordInterval& w : a.words) {
+  for (const phonetics::WordInterval& w : a.words) {
     ASSERT_FALSE(w.phones.empty()) << w.word;
     EXPECT_GE(w.start, last_end) << w.word;
     EXPECT_EQ(w.start, w.phones.front().start);
     EXPECT_EQ(w.end, w.phones.back().end);
-    for (const PhoneInterval& p : w.phones) EXPECT_NE(p.phone, kSilence) << w.word;
+    for (const phonetics::PhoneInterval& p : w.phones) EXPECT_NE(p.phone, phonetics::kSilence) << w.word;
     last_end = w.end;
   }
 }
 
-std::vector<std::string> word_names(const Alignment& a) {
+std::vector<std::string> word_names(const phonetics::Alignment& a) {
   std::vector<std::string> names;
   for (const auto& w : a.words) names.push_back(w.word);
   return names;
@@ -61,14 +61,14 @@ TEST(Speech, SpeaksGridSentenceWithConsistentAlignment) {
   EXPECT_EQ(speech.sample_rate, 22050);
   expect_consistent(speech);
   EXPECT_THAT(word_names(speech.alignment), ::testing::ElementsAre("bin", "blue", "at", "f", "two", "now"));
-  EXPECT_EQ(format_pronunciation([&] {
-              Pronunciation p;
+  EXPECT_EQ(phonetics::format_pronunciation([&] {
+              phonetics::Pronunciation p;
               for (const auto& ph : speech.alignment.words[0].phones) p.push_back(ph.phone);
               return p;
             }()),
             "B IH N");
-  EXPECT_EQ(speech.alignment.phones.front().phone, kSilence);
-  EXPECT_EQ(speech.alignment.phones.back().phone, kSilence);
+  EXPECT_EQ(speech.alignment.phones.front().phone, phonetics::kSilence);
+  EXPECT_EQ(speech.alignment.phones.back().phone, phonetics::kSilence);
   // Speech, not silence: the samples carry energy.
   double energy = 0.0;
   for (const auto s : speech.samples) energy += static_cast<double>(s) * s;
@@ -88,11 +88,11 @@ TEST(Speech, StreamsPhonesInTimeOrderAsTheyBecomeFinal) {
   struct Recorder final : SpeechSink {
     int rate = 0;
     std::size_t samples = 0;
-    std::vector<PhoneInterval> received;
+    std::vector<phonetics::PhoneInterval> received;
     bool phone_ahead_of_audio = false;
     void start(int r) override { rate = r; }
     void audio(std::span<const std::int16_t> s) override { samples += s.size(); }
-    void phones(std::span<const PhoneInterval> p) override {
+    void phones(std::span<const phonetics::PhoneInterval> p) override {
       for (const auto& x : p) {
         // A phone is handed on only once the audio it covers has been.
         if (x.end * rate > static_cast<double>(samples) + 1e-6) phone_ahead_of_audio = true;
@@ -100,7 +100,7 @@ TEST(Speech, StreamsPhonesInTimeOrderAsTheyBecomeFinal) {
       }
     }
   } recorder;
-  const Alignment a = speak("Set white by a four please.", {}, recorder);
+  const phonetics::Alignment a = speak("Set white by a four please.", {}, recorder);
   EXPECT_EQ(recorder.rate, 22050);
   EXPECT_FALSE(recorder.phone_ahead_of_audio);
   ASSERT_EQ(recorder.received.size(), a.phones.size());
@@ -111,8 +111,8 @@ TEST(Speech, StreamsPhonesInTimeOrderAsTheyBecomeFinal) {
   }
 }
 
-std::vector<PhoneId> phone_sequence(const Alignment& a) {
-  std::vector<PhoneId> ids;
+std::vector<phonetics::PhoneId> phone_sequence(const phonetics::Alignment& a) {
+  std::vector<phonetics::PhoneId> ids;
   for (const auto& p : a.phones) ids.push_back(p.phone);
   return ids;
 }
@@ -164,25 +164,26 @@ struct Agreement {
 };
 
 // The phones eSpeak speaks for a word (its phoneme events).
-Pronunciation spoken_phones(const std::string& word) {
+phonetics::Pronunciation spoken_phones(const std::string& word) {
   const Speech speech = synthesize(word, {});
-  Pronunciation spoken;
+  phonetics::Pronunciation spoken;
   for (const auto& w : speech.alignment.words)
     for (const auto& p : w.phones) spoken.push_back(p.phone);
   return spoken;
 }
 
-Agreement agreement_with_cmudict(const std::vector<std::string>& words,
-                                 const std::function<Pronunciation(const std::string&)>& pronounce = spoken_phones) {
+Agreement agreement_with_cmudict(
+    const std::vector<std::string>& words,
+    const std::function<phonetics::Pronunciation(const std::string&)>& pronounce = spoken_phones) {
   Agreement result;
   for (const std::string& word : words) {
     const auto* variants = cmudict().find(word);
     if (variants == nullptr) continue;
-    const Pronunciation spoken = pronounce(word);
+    const phonetics::Pronunciation spoken = pronounce(word);
     ++result.words;
     std::size_t best = std::numeric_limits<std::size_t>::max(), best_length = 0;
-    for (const Pronunciation& variant : *variants) {
-      if (const std::size_t d = phone_edit_distance(spoken, variant); d < best) {
+    for (const phonetics::Pronunciation& variant : *variants) {
+      if (const std::size_t d = phonetics::phone_edit_distance(spoken, variant); d < best) {
         best = d;
         best_length = variant.size();
       }
@@ -192,8 +193,8 @@ Agreement agreement_with_cmudict(const std::vector<std::string>& words,
     if (std::find(variants->begin(), variants->end(), spoken) != variants->end()) {
       ++result.matching;
     } else {
-      result.differing.push_back(word + ": " + format_pronunciation(spoken) + " (CMUdict " +
-                                 format_pronunciation(variants->front()) + ")");
+      result.differing.push_back(word + ": " + phonetics::format_pronunciation(spoken) + " (CMUdict " +
+                                 phonetics::format_pronunciation(variants->front()) + ")");
     }
   }
   return result;
@@ -240,7 +241,7 @@ TEST(Speech, CommonWordsAgreeWithCmudict) {
 // Every 100th base word of CMUdict: names, rare and foreign words included.
 std::vector<std::string> cmudict_sample() {
   std::vector<std::string> words;
-  std::ifstream dict(default_cmudict_path());
+  std::ifstream dict(phonetics::default_cmudict_path());
   std::string line;
   for (std::size_t n = 0; std::getline(dict, line);) {
     const auto fields = split_whitespace(line);
@@ -273,7 +274,7 @@ TEST(GuessPronunciation, AgreesWithCmudictAsTheSpokenPhonesDo) {
   EXPECT_GE(common.share(), 0.90);
   for (const char* word : {"blue", "seven", "again", "please"})
     EXPECT_EQ(guess_pronunciation(word), cmudict().find(word)->front()) << word;
-  EXPECT_EQ(format_pronunciation(guess_pronunciation("soonish")), "S UW N IH SH");
+  EXPECT_EQ(phonetics::format_pronunciation(guess_pronunciation("soonish")), "S UW N IH SH");
 }
 
 TEST(GuessPronunciation, BadInputsAreClearErrors) {

@@ -46,7 +46,7 @@ TEST_F(WavFileTest, FfmpegReadsTheSamplesBack) {
   for (std::size_t i = 0; i < samples.size(); ++i) samples[i] = static_cast<std::int16_t>((i * 37) % 20000 - 10000);
   write_atomically(
       temp("tone.wav"), [&](std::ostream& out) { write_wav(out, samples, 22050); }, true);
-  const AudioClip clip = decode_audio(temp("tone.wav"), 22050);
+  const media::AudioClip clip = media::decode_audio(temp("tone.wav"), 22050);
   EXPECT_EQ(clip.source_sample_rate, 22050);
   EXPECT_EQ(clip.source_channels, 1);
   ASSERT_EQ(clip.samples.size(), samples.size());

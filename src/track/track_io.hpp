@@ -25,9 +25,9 @@
 #include <vector>
 
 #include "core/frame_rate.hpp"
-#include "phonetics/track.hpp"
+#include "track/track.hpp"
 
-namespace lipmotion {
+namespace lipmotion::track {
 
 using TrackMetadata = std::vector<std::pair<std::string, std::string>>;
 
@@ -44,7 +44,7 @@ class TrackWriter {
  public:
   TrackWriter(std::ostream& out, FrameRate fps, Eigen::Index dim, const TrackMetadata& metadata = {});
   // `features` points to dim() values. Error for a frame out of order or a non-finite value.
-  void write(std::size_t frame, PhoneId phone, const double* features);
+  void write(std::size_t frame, phonetics::PhoneId phone, const double* features);
   std::size_t frames_written() const { return next_frame_; }
   Eigen::Index dim() const { return dim_; }
 
@@ -61,4 +61,4 @@ class TrackWriter {
 std::vector<std::filesystem::path> expand_track_paths(const std::vector<std::filesystem::path>& paths);
 std::vector<Track> read_tracks(const std::vector<std::filesystem::path>& paths, std::optional<FrameRate> fps = {});
 
-}  // namespace lipmotion
+}  // namespace lipmotion::track

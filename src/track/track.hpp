@@ -14,12 +14,12 @@
 #include "core/frame_rate.hpp"
 #include "phonetics/phone_set.hpp"
 
-namespace lipmotion {
+namespace lipmotion::track {
 
 struct Track {
   FrameRate fps;
-  std::vector<PhoneId> phones;  // one per frame; kNoPhone where unlabelled
-  FeatureMatrix features;       // frames x d
+  std::vector<phonetics::PhoneId> phones;  // one per frame; kNoPhone where unlabelled
+  FeatureMatrix features;                  // frames x d
   // `# key=value` header lines other than fps, kept in order.
   std::vector<std::pair<std::string, std::string>> metadata;
 
@@ -33,4 +33,4 @@ struct Track {
   Eigen::Index dim() const { return features.cols(); }
 };
 
-}  // namespace lipmotion
+}  // namespace lipmotion::track

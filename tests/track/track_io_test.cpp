@@ -1,4 +1,4 @@
-#include "phonetics/track_io.hpp"
+#include "track/track_io.hpp"
 
 #include <random>
 #include <sstream>
@@ -11,7 +11,7 @@
 #include "core/text.hpp"
 #include "support/test_support.hpp"
 
-namespace lipmotion {
+namespace lipmotion::track {
 namespace {
 
 namespace fs = std::filesystem;
@@ -25,7 +25,8 @@ Track random_track(std::size_t frames, Eigen::Index dim, FrameRate fps, unsigned
   track.metadata = {{"source", "s1/bbaf2n.mpg"}, {"aam", "face.aam"}};
   track.features.resize(static_cast<Eigen::Index>(frames), dim);
   for (std::size_t i = 0; i < frames; ++i) {
-    track.phones.push_back(i % 5 == 4 ? kNoPhone : static_cast<PhoneId>(rng() % kPhoneCount));
+    track.phones.push_back(i % 5 == 4 ? phonetics::kNoPhone
+                                      : static_cast<phonetics::PhoneId>(rng() % phonetics::kPhoneCount));
     for (Eigen::Index k = 0; k < dim; ++k)
       track.features(static_cast<Eigen::Index>(i), k) = normal(rng) * std::pow(10.0, k % 7 - 3);
   }
@@ -78,7 +79,7 @@ TEST_F(TrackIoTest, TracksWithoutFeaturesRoundTrip) {
 TEST_F(TrackIoTest, WritesTheContractsForm) {
   Track track;
   track.fps = {30000, 1001};
-  track.phones = {kSilence, parse_phone("AA"), kNoPhone};
+  track.phones = {phonetics::kSilence, phonetics::parse_phone("AA"), phonetics::kNoPhone};
   track.features.resize(3, 2);
   track.features << 0.1234, -2, 1e-300, 5.5, 3, 0;
   write_track(temp("x.track.csv"), track);
@@ -103,9 +104,9 @@ TEST_F(TrackIoTest, StreamingWriterRefusesDisorderAndNonFiniteValues) {
   TrackWriter writer(out, {25, 1}, 2);
   const double good[2] = {1, 2};
   const double bad[2] = {1, std::nan("")};
-  EXPECT_THROW(writer.write(1, kSilence, good), Error);
-  writer.write(0, kSilence, good);
-  EXPECT_THROW(writer.write(1, kSilence, bad), Error);
+  EXPECT_THROW(writer.write(1, phonetics::kSilence, good), Error);
+  writer.write(0, phonetics::kSilence, good);
+  EXPECT_THROW(writer.write(1, phonetics::kSilence, bad), Error);
   EXPECT_THROW(TrackWriter(out, {25, 1}, 0, {{"a=b", "c"}}), Error);
 }
 
@@ -132,7 +133,7 @@ TEST_F(TrackIoTest, AcceptsThreeDecimalTimesAndCrLf) {
   const Track track =
       read_track(write("# fps=30000/1001\r\nframe,t,phone,y0\r\n0,0.000,SIL,1\r\n1,0.033,sil,2\r\n2,0.067,aa1,3\r\n"));
   EXPECT_EQ(track.frames(), 3u);
-  EXPECT_EQ(track.phones[2], parse_phone("AA"));
+  EXPECT_EQ(track.phones[2], phonetics::parse_phone("AA"));
   EXPECT_EQ(track.features(2, 0), 3.0);
 }
 
@@ -184,4 +185,4 @@ TEST_F(TrackIoTest, ReadTracksExpandsFoldersInNameOrder) {
 }
 
 }  // namespace
-}  // namespace lipmotion
+}  // namespace lipmotion::track

@@ -1,4 +1,4 @@
-#include "phonetics/track_io.hpp"
+#include "track/track_io.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -14,7 +14,7 @@
 #include "core/text.hpp"
 #include "phonetics/text_lines.hpp"
 
-namespace lipmotion {
+namespace lipmotion::track {
 namespace fs = std::filesystem;
 namespace {
 
@@ -26,7 +26,7 @@ constexpr double kMaxTrackValue = 1e9;
 // One comma-separated row, parsed in place with from_chars: no allocation per number.
 class RowParser {
  public:
-  RowParser(std::string_view row, const LineCursor& lines, const fs::path& file)
+  RowParser(std::string_view row, const phonetics::LineCursor& lines, const fs::path& file)
       : p_(row.data()), end_(row.data() + row.size()), lines_(lines), file_(file) {}
 
   std::string_view field(std::string_view what) {
@@ -64,7 +64,7 @@ class RowParser {
  private:
   const char* p_;
   const char* end_;
-  const LineCursor& lines_;
+  const phonetics::LineCursor& lines_;
   const fs::path& file_;
 };
 
@@ -90,8 +90,8 @@ std::optional<Eigen::Index> header_dim(std::string_view header) {
 namespace {
 
 Track parse_track(const fs::path& file, std::optional<FrameRate> fps) {
-  const std::string text = read_text(file);
-  LineCursor lines(text);
+  const std::string text = phonetics::read_text(file);
+  phonetics::LineCursor lines(text);
   std::string_view line;
   Track track;
   std::optional<FrameRate> file_fps;
@@ -151,7 +151,7 @@ Track parse_track(const fs::path& file, std::optional<FrameRate> fps) {
       row.fail(
           fmt::format("t = {} but frame {} at {} fps starts at {:.6f}", t, frame, track.fps.to_string(), expected_t));
     const std::string_view label = row.field("phone");
-    const auto phone = find_phone(label);
+    const auto phone = phonetics::find_phone(label);
     if (!phone) row.fail(fmt::format("unknown phone label '{}'", shorten(label)));
     track.phones.push_back(*phone);
     for (Eigen::Index k = 0; k < *dim; ++k) values.push_back(row.number("y", k));
@@ -183,7 +183,7 @@ TrackWriter::TrackWriter(std::ostream& out, FrameRate fps, Eigen::Index dim, con
   row_.reserve(static_cast<std::size_t>(32 + 25 * dim));
 }
 
-void TrackWriter::write(std::size_t frame, PhoneId phone, const double* features) {
+void TrackWriter::write(std::size_t frame, phonetics::PhoneId phone, const double* features) {
   if (frame != next_frame_)
     throw Error(fmt::format("track frame {} written where frame {} was due", frame, next_frame_));
   char buffer[64];
@@ -194,7 +194,7 @@ void TrackWriter::write(std::size_t frame, PhoneId phone, const double* features
   append(std::to_chars(buffer, buffer + sizeof buffer, fps_.frame_time(static_cast<std::int64_t>(frame)),
                        std::chars_format::fixed, 6));
   row_ += ',';
-  row_ += phone_name(phone);
+  row_ += phonetics::phone_name(phone);
   for (Eigen::Index k = 0; k < dim_; ++k) {
     if (!std::isfinite(features[k])) throw Error(fmt::format("feature y{} of track frame {} is not finite", k, frame));
     row_ += ',';
@@ -244,4 +244,4 @@ std::vector<Track> read_tracks(const std::vector<fs::path>& paths, std::optional
   return tracks;
 }
 
-}  // namespace lipmotion
+}  // namespace lipmotion::track
