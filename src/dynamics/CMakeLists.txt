@@ -7,6 +7,7 @@ add_library(lipmotion_dynamics STATIC
   hmm.cpp
   linear_chain.cpp
   live_frames.cpp
+  live_motion_filter.cpp
   mlpg.cpp
   model.cpp
   motion_filter.cpp

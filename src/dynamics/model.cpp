@@ -20,6 +20,7 @@
 #include "dynamics/brand.hpp"
 #include "dynamics/dpds.hpp"
 #include "dynamics/hmm.hpp"
+#include "dynamics/live_motion_filter.hpp"
 #include "dynamics/motion_filter.hpp"
 #include "dynamics/parameters.hpp"
 #include "dynamics/residual_process.hpp"
@@ -232,8 +233,9 @@ FeatureMatrix DynamicsModel::most_likely(std::span<const PhoneId> phones, Genera
                                          std::uint64_t seed) const {
   FeatureMatrix path = mean_trajectory(resolve(phones));
   if (generation == Generation::plain) return path;
-  if (motion_filter_) path = motion_filter_->apply(path);
-  if (generation == Generation::motion_filtered && residual_) path = residual_->apply(path, seed);
+  if (motion_filter_)
+    path = generation == Generation::live ? LiveMotionFilter(*motion_filter_).apply(path) : motion_filter_->apply(path);
+  if (adds_residual(generation) && residual_) path = residual_->apply(path, seed);
   return path;
 }
 
@@ -245,8 +247,10 @@ std::unique_ptr<FrameStream> DynamicsModel::stream(Generation generation, std::u
   std::unique_ptr<FrameStream> frames =
       std::make_unique<ResolvingStream>(make_stream(), parents_, backoff_lookahead(fps_));
   if (generation == Generation::plain) return frames;
-  if (motion_filter_) frames = motion_filter_->wrap(std::move(frames));
-  if (generation == Generation::motion_filtered && residual_) frames = residual_->wrap(std::move(frames), seed);
+  if (motion_filter_)
+    frames = generation == Generation::live ? LiveMotionFilter(*motion_filter_).wrap(std::move(frames))
+                                            : motion_filter_->wrap(std::move(frames));
+  if (adds_residual(generation) && residual_) frames = residual_->wrap(std::move(frames), seed);
   return frames;
 }
 

@@ -118,8 +118,13 @@ class ResidualProcess;
 
 // How a trajectory is generated: the model's most likely path through its motion filter, with
 // its residual process added (each when the model has one; the default), the filtered path
-// alone (smooth), or the paper's plain most likely path.
-enum class Generation { motion_filtered, smooth, plain };
+// alone (smooth), the paper's plain most likely path, or as the default but with the filter run
+// live, without its future taps' wait (live_motion_filter.hpp).
+enum class Generation { motion_filtered, smooth, plain, live };
+// Whether a generation adds the model's residual process.
+constexpr bool adds_residual(Generation generation) {
+  return generation == Generation::motion_filtered || generation == Generation::live;
+}
 
 class DynamicsModel {
  public:
@@ -148,7 +153,7 @@ class DynamicsModel {
   FeatureMatrix sample(std::span<const PhoneId> phones, std::mt19937_64& rng) const;
   // The streaming form of most_likely; it warns once per backed-off phone. The stream reads
   // this model's parameters: the model must outlive it. The motion filter adds its future taps to
-  // the latency.
+  // the latency, but for live generation.
   std::unique_ptr<FrameStream> stream(Generation generation = Generation::motion_filtered,
                                       std::uint64_t seed = kDefaultResidualSeed) const;
   // The filter learnt with the model; null for models trained without one (or before it existed).

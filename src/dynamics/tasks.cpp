@@ -82,7 +82,7 @@ void GenerateOptions::validate() const {
   const int sources = (labels ? 1 : 0) + (alignment ? 1 : 0) + (track ? 1 : 0);
   if (sources != 1) throw UsageError("give exactly one of --labels, --alignment or --track");
   if (!track && !fps) throw UsageError("--fps is required with --labels and --alignment");
-  if (seed && !sample && generation != Generation::motion_filtered)
+  if (seed && !sample && !adds_residual(generation))
     throw UsageError("--seed needs --sample or the residual process (not with --plain or --no-residual)");
   if (output.empty()) throw UsageError("no output track given (-o)");
   check_max_duration_option(max_duration);
@@ -123,7 +123,7 @@ void generate_track(const GenerateOptions& options) {
   if (!model->face_model_id().empty()) out.metadata.emplace_back("face_model_id", model->face_model_id());
   if (options.sample)
     out.metadata.emplace_back("seed", std::to_string(options.seed.value_or(0)));
-  else if (options.generation == Generation::motion_filtered && model->residual_process())
+  else if (adds_residual(options.generation) && model->residual_process())
     out.metadata.emplace_back("residual_seed", std::to_string(options.seed.value_or(kDefaultResidualSeed)));
   write_track(options.output, out);
 }

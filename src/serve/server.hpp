@@ -26,7 +26,7 @@ struct ServeOptions {
   int timeout_seconds = 10;        // a request arriving whole; a silent connection
   std::size_t max_upload_bytes = 16u << 20;
   VisitorLimits visitor;
-  dynamics::Generation generation = dynamics::Generation::motion_filtered;  // plain: no filter latency
+  dynamics::Generation generation = dynamics::Generation::motion_filtered;  // as SpeakerModels'
   void validate() const;                                                    // UsageError
 };
 

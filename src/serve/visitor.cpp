@@ -58,6 +58,12 @@ class PageSpeechSink : public synth::SpeechSink {
   std::int64_t samples_sent_ = 0;
 };
 
+// The microphone's face is drawn as soon as its phones are known: the motion filter in its live
+// form, which does not wait for its future taps.
+dynamics::Generation microphone_generation(dynamics::Generation typed) {
+  return typed == dynamics::Generation::motion_filtered ? dynamics::Generation::live : typed;
+}
+
 }  // namespace
 
 void VisitorLimits::validate() const {
@@ -113,17 +119,18 @@ Visitor::~Visitor() = default;
 void Visitor::greet() {
   json names = json::array();
   for (const std::string_view name : kPhoneNames) names.push_back(name);
-  send_json(json{{"type", "hello"},
-                 {"fps", models_.fps.value()},
-                 {"parameters", models_.dynamics->dim()},
-                 {"phones", names},
-                 {"sample_rate", kPageSampleRate},
-                 {"face_latency_frames", models_.dynamics->stream(models_.generation)->latency()},
-                 {"recognizer_lag_frames", limits_.recognizer_lag_frames},
-                 {"face_lag_frames", limits_.face_lag_frames},
-                 {"max_text_characters", limits_.max_text_characters},
-                 {"max_listen_seconds", limits_.max_listen_seconds}}
-                .dump());
+  send_json(
+      json{{"type", "hello"},
+           {"fps", models_.fps.value()},
+           {"parameters", models_.dynamics->dim()},
+           {"phones", names},
+           {"sample_rate", kPageSampleRate},
+           {"face_latency_frames", models_.dynamics->stream(microphone_generation(models_.generation))->latency()},
+           {"recognizer_lag_frames", limits_.recognizer_lag_frames},
+           {"face_lag_frames", limits_.face_lag_frames},
+           {"max_text_characters", limits_.max_text_characters},
+           {"max_listen_seconds", limits_.max_listen_seconds}}
+          .dump());
 }
 
 std::optional<ProtocolViolation> Visitor::on_message(const WebSocketMessage& message) {
@@ -204,7 +211,7 @@ void Visitor::say(const std::string& text, const std::string& voice) {
   options.voice = voice;
   try {
     options.validate();
-    dynamics::LiveFrames frames = make_frames();
+    dynamics::LiveFrames frames = make_frames(models_.generation);
     PageSpeechSink sink(send_, frames, [&] { send_ready_frames(frames); });
     synth::speak(text, options, sink);
     frames.finish();
@@ -222,7 +229,7 @@ void Visitor::start_listening() {
   recognizer_ = std::make_unique<align::StreamingRecognizer>(models_.aligner.model, models_.aligner.features, options);
   if (recognizer_->sample_rate() != kPageSampleRate)
     resampler_ = std::make_unique<StreamResampler>(kPageSampleRate, recognizer_->sample_rate());
-  frames_ = std::make_unique<dynamics::LiveFrames>(make_frames());
+  frames_ = std::make_unique<dynamics::LiveFrames>(make_frames(microphone_generation(models_.generation)));
   fed_until_ = 0.0;
   listening_since_ = Clock::now();
   recognising_cpu_seconds_ = 0.0;
@@ -280,9 +287,9 @@ void Visitor::feed_frames(PhoneInterval phone, double until) {
   fed_until_ = phone.end;
 }
 
-dynamics::LiveFrames Visitor::make_frames() {
+dynamics::LiveFrames Visitor::make_frames(dynamics::Generation generation) {
   frame_.resize(models_.dynamics->dim());
-  return dynamics::LiveFrames(*models_.dynamics, models_.fps, models_.generation);
+  return dynamics::LiveFrames(*models_.dynamics, models_.fps, generation);
 }
 
 void Visitor::send_ready_frames(dynamics::LiveFrames& frames) {

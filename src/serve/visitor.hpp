@@ -30,6 +30,7 @@ struct SpeakerModels {
   std::unique_ptr<dynamics::DynamicsModel> dynamics;
   align::LoadedModel aligner;
   FrameRate fps{25, 1};
+  // Typed text's; the microphone's face uses the motion filter's live form (no future wait).
   dynamics::Generation generation = dynamics::Generation::motion_filtered;
 };
 
@@ -80,7 +81,7 @@ class Visitor {
   void take_phones();
   // The part of `phone` after what the face stream has, up to `until`, into it.
   void feed_frames(PhoneInterval phone, double until);
-  dynamics::LiveFrames make_frames();
+  dynamics::LiveFrames make_frames(dynamics::Generation generation);
   void send_ready_frames(dynamics::LiveFrames& frames);  // to the page, as they come
   void send_json(const std::string& json);
   void send_error(const std::string& message);

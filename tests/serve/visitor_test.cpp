@@ -126,11 +126,10 @@ TEST(ServeVisitor, LiveFramesLeaveSoonAfterTheirSound) {
   const double own =
       fps.frame_duration() + 0.065 + static_cast<double>(kBlock) / kPageSampleRate + limits.face_lag_frames * 0.01;
   EXPECT_LE(delays.back(), own + fps.frame_duration() * static_cast<double>(session.face_latency) + 1e-9);
-  // The motion filter holds each frame until its future taps' frames are known.
-  const dynamics::MotionFilter* filter = shipped_models().dynamics->motion_filter();
-  const double filter_wait = filter == nullptr ? 0.0 : fps.frame_duration() * filter->future();
-  EXPECT_LE(delays[delays.size() / 2], own + filter_wait + 0.01 + 1e-9)
-      << "median " << delays[delays.size() / 2] << " s";
+  // The motion filter, in its live form, holds no frame for its future taps.
+  ASSERT_NE(shipped_models().dynamics->motion_filter(), nullptr);
+  EXPECT_GT(shipped_models().dynamics->motion_filter()->future(), 0);
+  EXPECT_LE(delays[delays.size() / 2], own + 1e-9) << "median " << delays[delays.size() / 2] << " s";
   // The best path this close behind the voice is nearly always what the decided path says.
   EXPECT_LE(revised_frames(session), session.frames.size() / 50) << "of " << session.frames.size();
 }
