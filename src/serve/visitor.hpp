@@ -42,7 +42,7 @@ struct VisitorLimits {
   int recognizer_lag_frames = 10;         // the recogniser's decision lag (10 ms frames)
   // The face's phones: the recogniser's best path so far, this many 10 ms frames behind the
   // newest, where its path is not yet decided (at least the lag: the decided path only).
-  int face_lag_frames = 3;
+  int face_lag_frames = 1;
   void validate() const;  // UsageError
 };
 
