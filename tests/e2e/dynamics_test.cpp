@@ -143,6 +143,11 @@ TEST_F(DynamicsCommands, TheResidualProcessIsSeededAndOneFlagAway) {
   const std::string smooth = run({"--no-residual"}, "smooth.track.csv");
   EXPECT_NE(smooth, run({}, "full.track.csv"));
   EXPECT_NE(smooth, run({"--plain"}, "plain.track.csv"));
+  // The motion filter's live form, with the same residual draw.
+  const std::string live = run({"--live", "--seed", "4"}, "live.track.csv");
+  EXPECT_NE(live, run({"--seed", "4"}, "a.track.csv"));
+  EXPECT_NE(live, smooth);
+  EXPECT_NE(live.find("residual_seed"), std::string::npos);
   // A model trained without the process (the default) generates its smooth path.
   const std::string without = train("dpds");
   const auto r = run_cli({"generate", "--model", without, "--labels", temp("new.lab").string(), "--fps", "25", "-o",
@@ -150,7 +155,8 @@ TEST_F(DynamicsCommands, TheResidualProcessIsSeededAndOneFlagAway) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(file_contents(temp("without.track.csv")).find("residual_seed"), std::string::npos);
   for (const std::vector<std::string>& bad :
-       {std::vector<std::string>{"--plain", "--no-residual"}, std::vector<std::string>{"--plain", "--seed", "3"}}) {
+       {std::vector<std::string>{"--plain", "--no-residual"}, std::vector<std::string>{"--plain", "--seed", "3"},
+        std::vector<std::string>{"--live", "--plain"}, std::vector<std::string>{"--live", "--no-residual"}}) {
     std::vector<std::string> args{"generate",
                                   "--model",
                                   model,
