@@ -139,7 +139,8 @@ async function microphone(pages, figures, serverPid) {
       server_frame_rate: session.frames / session.seconds, server_audio_per_second: session.audio_seconds / session.seconds,
       server_cpu_per_audio_second: session.cpu_seconds / session.audio_seconds,
       delay_ms_median: percentile(s.delays, 0.5), delay_ms_p95: percentile(s.delays, 0.95),
-      arrival_ms_median: percentile(s.arrivals, 0.5), arrival_ms_p95: percentile(s.arrivals, 0.95),
+      arrival_ms_p05: percentile(s.arrivals, 0.05), arrival_ms_median: percentile(s.arrivals, 0.5),
+      arrival_ms_p95: percentile(s.arrivals, 0.95),
       phones: spoken.length, opening_range_px: Math.max(...openings) - Math.min(...openings),
       draw_ms_median: percentile(s.drawMs, 0.5), draw_ms_p95: percentile(s.drawMs, 0.95),
     };
