@@ -153,7 +153,7 @@ class DynamicsModel {
   FeatureMatrix sample(std::span<const PhoneId> phones, std::mt19937_64& rng) const;
   // The streaming form of most_likely; it warns once per backed-off phone. The stream reads
   // this model's parameters: the model must outlive it. The motion filter adds its future taps to
-  // the latency, but for live generation.
+  // the latency, except in live generation (its live form waits for none).
   std::unique_ptr<FrameStream> stream(Generation generation = Generation::motion_filtered,
                                       std::uint64_t seed = kDefaultResidualSeed) const;
   // The filter learnt with the model; null for models trained without one (or before it existed).
