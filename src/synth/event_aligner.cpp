@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdlib>
 
 #include "core/error.hpp"
 #include "core/text.hpp"
+#include "phonetics/articulation.hpp"
 #include "synth/espeak_phones.hpp"
 
 namespace lipmotion::synth {
@@ -14,6 +17,18 @@ bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' |
 
 bool is_ascii_punctuation(char c) {
   return static_cast<unsigned char>(c) < 0x80 && std::ispunct(static_cast<unsigned char>(c));
+}
+
+// Digital silence, as eSpeak writes a closure: this quiet for at least this long.
+constexpr int kSilentAmplitude = 8;
+constexpr double kMinimumClosureSeconds = 0.005;
+// A closure's silence ends at its release's event, give or take this.
+constexpr double kReleaseToleranceSeconds = 0.001;
+
+// A stop or an affricate of the mouth (the table's stricture, nasals and silence aside).
+bool is_oral_closure(PhoneId phone) {
+  const Articulation& a = articulation(phone);
+  return a.stricture <= 0.2 && !a.nasal && !a.silent;
 }
 
 std::string word_name(std::string_view token) {
@@ -63,6 +78,32 @@ void EventAligner::word(std::size_t position, std::size_t length) {
   alignment_.words.push_back({token->word, 0.0, 0.0, {}});
 }
 
+void EventAligner::audio(std::span<const std::int16_t> samples) {
+  const auto minimum = static_cast<std::int64_t>(std::ceil(kMinimumClosureSeconds * sample_rate_));
+  for (const std::int16_t value : samples) {
+    if (std::abs(int{value}) <= kSilentAmplitude) {
+      if (silent_since_ < 0) silent_since_ = samples_;
+    } else if (silent_since_ >= 0) {
+      if (samples_ - silent_since_ >= minimum) silences_.emplace_back(silent_since_, samples_);
+      silent_since_ = -1;
+    }
+    ++samples_;
+  }
+}
+
+std::optional<std::int64_t> EventAligner::closure_start(std::int64_t sample) {
+  std::erase_if(silences_, [&](const auto& silence) { return silence.second < pending_.start; });
+  const auto tolerance = static_cast<std::int64_t>(kReleaseToleranceSeconds * sample_rate_);
+  const auto releases_here = [&](std::int64_t start, std::int64_t end) {
+    return end - start >= static_cast<std::int64_t>(std::ceil(kMinimumClosureSeconds * sample_rate_)) &&
+           std::abs(end - sample) <= tolerance;
+  };
+  if (silent_since_ >= 0 && releases_here(silent_since_, samples_)) return silent_since_;
+  for (const auto& [start, end] : silences_)
+    if (releases_here(start, end)) return start;
+  return std::nullopt;
+}
+
 std::span<const PhoneInterval> EventAligner::phoneme(std::string_view mnemonic, std::int64_t sample) {
   closed_.clear();
   if (mnemonic.starts_with('(') && mnemonic.ends_with(')')) language_ = mnemonic.substr(1, mnemonic.size() - 2);
@@ -78,6 +119,10 @@ std::span<const PhoneInterval> EventAligner::phoneme(std::string_view mnemonic, 
       absorbed_after(pending_.phones.back(), phones.front())) {
     return {};
   }
+  // A voiceless closure inside speech starts where its silence does (after a pause, the pause
+  // keeps its silence).
+  if (!silence && !pending_silence && is_oral_closure(phones.front()))
+    if (const auto start = closure_start(sample)) sample = std::max(*start, pending_.start);
   close_pending(sample);
   pending_.phones.assign(phones.begin(), phones.end());
   pending_.start = sample;

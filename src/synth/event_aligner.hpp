@@ -1,13 +1,18 @@
 // eSpeak NG's events turned into an Alignment (docs/FORMATS.md, "Alignments") as they arrive: word events name
 // the words, phoneme events start phones, and a phone is final when the next one starts. The
 // streaming path hands each final interval on at once; the whole alignment is there at the end.
+// eSpeak's event for a voiceless stop or affricate comes at its release, after the silence of
+// its closure: that silence is the stop's (the lips or tongue are closed), as an aligner of
+// recorded speech would have it, not the sound's before.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "phonetics/alignment.hpp"
@@ -29,6 +34,8 @@ class EventAligner {
   // Events inside the same blank-separated token ("1999" spoken as three words, "e-mail") make
   // one word, named by the token in lower case without its surrounding punctuation.
   void word(std::size_t position, std::size_t length);
+  // eSpeak's output as it comes, before the events of the same samples: where it is silent.
+  void audio(std::span<const std::int16_t> samples);
   // A phoneme event starting at output sample `sample`. Returns the intervals that became final
   // (valid until the next call). A mnemonic whose phones are a fallback (espeak_phones) is noted.
   std::span<const PhoneInterval> phoneme(std::string_view mnemonic, std::int64_t sample);
@@ -59,6 +66,8 @@ class EventAligner {
   void close_pending(std::int64_t end);
   void emit_held();
   void note_fallback(std::string_view mnemonic, std::span<const PhoneId> phones);
+  // The start of the silence that ends where a closure's event at `sample` releases it, if any.
+  std::optional<std::int64_t> closure_start(std::int64_t sample);
 
   std::vector<Token> tokens_;
   int sample_rate_;
@@ -69,6 +78,10 @@ class EventAligner {
   std::vector<std::string> fallbacks_;
   std::ptrdiff_t current_token_ = -1;
   std::ptrdiff_t current_word_ = -1;
+  // Silences in the audio since the pending unit's start, [start, end) in samples, and the one
+  // the audio ends in (start, or -1).
+  std::vector<std::pair<std::int64_t, std::int64_t>> silences_;
+  std::int64_t samples_ = 0, silent_since_ = -1;
   Unit pending_;  // started, end unknown
   Unit held_;     // ended, handed on once the next unit shows it needs no share of its time
   bool has_held_ = false;

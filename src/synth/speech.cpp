@@ -47,7 +47,10 @@ int on_synthesis(short* wav, int count, espeak_EVENT* events) {
     // The events of a call fall inside the samples it delivers: audio first, then the phones
     // those samples complete.
     if (wav != nullptr && count > 0) {
-      session.sink->audio({reinterpret_cast<const std::int16_t*>(wav), static_cast<std::size_t>(count)});
+      const std::span<const std::int16_t> samples(reinterpret_cast<const std::int16_t*>(wav),
+                                                  static_cast<std::size_t>(count));
+      session.aligner->audio(samples);
+      session.sink->audio(samples);
       session.samples += count;
       if (double(session.samples) > session.max_duration * session.sample_rate)
         throw Error(fmt::format("its speech lasts longer than the {:g} s allowed (--max-duration raises the limit)",

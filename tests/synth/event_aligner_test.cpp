@@ -202,6 +202,58 @@ TEST(EventAligner, LanguageSwitchesChangeTheTable) {
   EXPECT_THAT(phones, ElementsAre("L", "AA", "K", "AE", "T"));
 }
 
+// A millisecond a sample: `loud` and `silent` stretches of audio.
+constexpr int kMilliRate = 1000;
+void feed(EventAligner& aligner, std::int64_t count, bool silent) {
+  const std::vector<std::int16_t> samples(static_cast<std::size_t>(count), silent ? 0 : 3000);
+  aligner.audio(samples);
+}
+
+TEST(EventAligner, AVoicelessClosureStartsWhereItsSilenceDoes) {
+  // "a pa, a ba" as eSpeak makes it: the p's event at its release, after 40 ms of silence; the
+  // aspiration's silence before the vowel stays the p's; b's voiced closure is heard, so its
+  // event is its start; after a pause a stop keeps its event's time.
+  EventAligner aligner("a pa, pa ba", kMilliRate);
+  aligner.word(1, 1);
+  feed(aligner, 100, false);  // a
+  feed(aligner, 40, true);    // p's closure
+  feed(aligner, 10, false);   // p's release
+  feed(aligner, 10, true);    // p's aspiration, silent
+  aligner.phoneme("a", 0);
+  aligner.word(3, 3);
+  aligner.phoneme("p", 140);
+  feed(aligner, 100, false);  // a
+  aligner.phoneme("a", 160);
+  feed(aligner, 60, true);  // pause
+  aligner.phoneme("_:", 260);
+  feed(aligner, 20, false);  // p's release
+  aligner.word(7, 2);
+  aligner.phoneme("p", 320);
+  aligner.phoneme("a", 340);
+  feed(aligner, 100, false);  // a, b's voiced closure, a
+  aligner.word(10, 2);
+  aligner.phoneme("b", 400);
+  aligner.phoneme("a", 420);
+  aligner.finish(460);
+  EXPECT_THAT(
+      listed(aligner.take_alignment().phones),
+      ElementsAre(Phone{"AE", 0, 0.1}, Phone{"P", 0.1, 0.16}, Phone{"AE", 0.16, 0.26}, Phone{"SIL", 0.26, 0.32},
+                  Phone{"P", 0.32, 0.34}, Phone{"AE", 0.34, 0.4}, Phone{"B", 0.4, 0.42}, Phone{"AE", 0.42, 0.46}));
+}
+
+TEST(EventAligner, AClosureWhoseSilenceEndsAsTheAudioDoesStartsThereToo) {
+  // The release's event can come with the last silent sample of a callback's audio.
+  EventAligner aligner("at", kMilliRate);
+  aligner.word(1, 2);
+  feed(aligner, 80, false);
+  aligner.phoneme("a", 0);
+  feed(aligner, 30, true);
+  aligner.phoneme("t", 110);
+  feed(aligner, 20, false);
+  aligner.finish(130);
+  EXPECT_THAT(listed(aligner.take_alignment().phones), ElementsAre(Phone{"AE", 0, 0.08}, Phone{"T", 0.08, 0.13}));
+}
+
 TEST(EventAligner, EarlyTakeIsAnError) {
   EventAligner aligner("x", kRate);
   EXPECT_THROW(aligner.take_alignment(), Error);

@@ -1,11 +1,14 @@
 #include "synth/speech.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <limits>
 #include <set>
 #include <thread>
+#include <utility>
 
 #include <fmt/format.h>
 #include <gmock/gmock.h>
@@ -73,6 +76,33 @@ TEST(Speech, SpeaksGridSentenceWithConsistentAlignment) {
   double energy = 0.0;
   for (const auto s : speech.samples) energy += static_cast<double>(s) * s;
   EXPECT_GT(energy / static_cast<double>(speech.samples.size()), 1e4);
+}
+
+// eSpeak's event for a voiceless stop comes at its release; the closure's silence before it is
+// the stop's, in every language, so no sound before a stop ends in silence.
+TEST(Speech, AVoicelessStopHoldsTheSilenceOfItsClosure) {
+  for (const auto& [voice, text] : {std::pair{"en-us", "a papa top, a catch"}, std::pair{"it", "otto papa accia"},
+                                    std::pair{"fr", "le petit café"}}) {
+    SpeechOptions options;
+    options.voice = voice;
+    const Speech speech = synthesize(text, options);
+    int stops = 0;
+    for (std::size_t i = 1; i < speech.alignment.phones.size(); ++i) {
+      const PhoneInterval& phone = speech.alignment.phones[i];
+      const PhoneInterval& before = speech.alignment.phones[i - 1];
+      const std::string name(phone_name(phone.phone));
+      if ((name != "P" && name != "T" && name != "K" && name != "CH") || before.phone == kSilence) continue;
+      ++stops;
+      // The last 5 ms of the sound before: not all silent.
+      const auto end = static_cast<std::size_t>(std::lround(before.end * speech.sample_rate));
+      const auto begin = end - static_cast<std::size_t>(speech.sample_rate / 200);
+      const bool silent = std::all_of(speech.samples.begin() + static_cast<std::ptrdiff_t>(begin),
+                                      speech.samples.begin() + static_cast<std::ptrdiff_t>(end),
+                                      [](std::int16_t s) { return std::abs(int{s}) <= 8; });
+      EXPECT_FALSE(silent) << voice << ": " << phone_name(before.phone) << " before " << name << " at " << phone.start;
+    }
+    EXPECT_GE(stops, 3) << voice;
+  }
 }
 
 TEST(Speech, RateChangesTheDuration) {
