@@ -199,10 +199,11 @@ bool is_english(std::string_view language) {
 std::span<const LanguageSound> language_sounds() {
   // eSpeak writes the close central vowel ɨ of Polish "y", Russian "ы" and European Portuguese's
   // reduced e as "y", the notation's front rounded vowel (French "u"); the face tells them apart.
+  // Italian and Portuguese write a tap in a cluster with a short schwa beside it ("t@-*" in
+  // "treno", "a*@-v" in "árvores"): the tap's own vocalic release, not a vowel the jaw makes.
   static constexpr std::array kSounds = {
-      LanguageSound{"pl", "y", "i\""},
-      LanguageSound{"pt", "y", "i\""},
-      LanguageSound{"ru", "y", "i\""},
+      LanguageSound{"pl", "y", "i\""}, LanguageSound{"pt", "y", "i\""}, LanguageSound{"ru", "y", "i\""},
+      LanguageSound{"it", "@-", "*"},  LanguageSound{"pt", "@-", "*"},
   };
   return kSounds;
 }

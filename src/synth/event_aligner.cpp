@@ -7,7 +7,7 @@
 
 #include "core/error.hpp"
 #include "core/text.hpp"
-#include "phonetics/articulation.hpp"
+#include "synth/espeak_mnemonic.hpp"
 #include "synth/espeak_phones.hpp"
 
 namespace lipmotion::synth {
@@ -25,9 +25,12 @@ constexpr double kMinimumClosureSeconds = 0.005;
 // A closure's silence ends at its release's event, give or take this.
 constexpr double kReleaseToleranceSeconds = 0.001;
 
-// A stop or an affricate of the mouth (the table's stricture, nasals and silence aside).
-bool is_oral_closure(PhoneId phone) {
-  const Articulation& a = articulation(phone);
+// A mnemonic that starts with a stop or an affricate of the mouth, nasals aside (by the
+// notation: "p", "t#", "tS", "?").
+bool is_oral_closure(std::string_view mnemonic) {
+  const MnemonicSounds sounds = mnemonic_sounds(mnemonic);
+  if (sounds.sounds.empty()) return false;
+  const Articulation& a = sounds.sounds.front();
   return a.stricture <= 0.2 && !a.nasal && !a.silent;
 }
 
@@ -121,7 +124,7 @@ std::span<const PhoneInterval> EventAligner::phoneme(std::string_view mnemonic, 
   }
   // A voiceless closure inside speech starts where its silence does (after a pause, the pause
   // keeps its silence).
-  if (!silence && !pending_silence && is_oral_closure(phones.front()))
+  if (!silence && !pending_silence && is_oral_closure(mnemonic))
     if (const auto start = closure_start(sample)) sample = std::max(*start, pending_.start);
   close_pending(sample);
   pending_.phones.assign(phones.begin(), phones.end());
