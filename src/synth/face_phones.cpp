@@ -64,8 +64,9 @@ PhoneArticulations speaker_articulations(const std::array<double, kPhoneCount>& 
   closed /= closures;
   if (!(open > closed)) return table;
   for (std::size_t p = 0; p < kPhoneCount; ++p) {
-    const Articulation& a = table[p];
-    if (!fitted[p] || a.silent || a.stricture == 1.0) continue;
+    const auto phone = static_cast<PhoneId>(p);
+    const bool consonant = table[p].stricture < 1.0 && !table[p].silent;
+    if (!fitted[p] || !(consonant || is_monophthong(phone))) continue;
     table[p].openness = std::clamp((openings[p] - closed) / (open - closed), 0.0, 1.0);
   }
   return table;

@@ -1,9 +1,10 @@
-// The speaker's own consonants as the choice of another language's phones sees them
+// The speaker's own phones as the choice of another language's phones sees them
 // (docs/PHONES.md, "The speaker's mouth shapes"). The articulatory table guesses how far the jaw
 // and lips open for a consonant; a speaker's face opens for each as his speech taught it (a
 // velar stop after an open vowel, a sibilant with the teeth apart). So another language's
 // consonant goes to the speaker's consonant whose measured mouth is nearest, not to the one the
-// table calls so: of T and D, or S and Z, the one this face shows as the sound's.
+// table calls so: of T and D, or S and Z, the one this face shows as the sound's; and a vowel to
+// his vowel that opens his mouth as far as its height says.
 #pragma once
 
 #include <array>
@@ -20,10 +21,11 @@ namespace lipmotion::synth {
 std::array<double, kPhoneCount> held_phone_openings(const dynamics::DynamicsModel& model, const face::AamModel& aam,
                                                     dynamics::Generation generation);
 
-// The table, with the openness of each fitted consonant measured: its opening on the table's
-// scale, 0 at the mean opening of the fitted bilabial closures (P B M) and 1 at the most open
-// fitted monophthong (the table's AA), clamped to [0, 1]. Vowels keep the table's openness (their
-// height is what the notation names, and so do the diphthongs made of them), as do silence and
+// The table, with the openness of each fitted consonant and monophthong measured: its opening
+// on the table's scale, 0 at the mean opening of the fitted bilabial closures (P B M) and 1 at
+// the most open fitted monophthong, clamped to [0, 1]. A vowel of another language then goes to
+// the speaker's vowel that opens his mouth as far as its height says (close i to the least open
+// of his front vowels). Diphthongs keep the table's (the mean of their parts), as do silence and
 // what `fitted` leaves out. The table itself when no bilabial or no vowel is fitted, or the
 // most open vowel opens no more than the closures.
 PhoneArticulations speaker_articulations(const std::array<double, kPhoneCount>& openings,

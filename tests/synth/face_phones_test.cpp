@@ -19,7 +19,7 @@ std::array<bool, kPhoneCount> none() {
   return fitted;
 }
 
-TEST(FacePhones, ConsonantsTakeTheirMeasuredOpeningOnTheTablesScale) {
+TEST(FacePhones, ConsonantsAndVowelsTakeTheirMeasuredOpeningOnTheTablesScale) {
   std::array<double, kPhoneCount> openings{};
   auto fitted = none();
   for (const char* p : {"P", "B", "M", "AA", "IY", "S", "K", "T", "D", "AY"}) fitted[id(p)] = true;
@@ -42,9 +42,12 @@ TEST(FacePhones, ConsonantsTakeTheirMeasuredOpeningOnTheTablesScale) {
   EXPECT_NEAR(table[id("B")].openness, 0.1, 1e-12);
   EXPECT_EQ(table[id("P")].openness, 0.0);
   EXPECT_EQ(table[id("G")].openness, articulation(id("G")).openness);
-  // Vowels, diphthongs and silence keep the table's entries; so does everything but openness.
-  for (const char* p : {"AA", "IY", "AY", "SIL"})
-    EXPECT_EQ(articulatory_distance(table[id(p)], articulation(id(p))), 0.0) << p;
+  // Monophthongs too: the most open is 1.
+  EXPECT_EQ(table[id("AA")].openness, 1.0);
+  EXPECT_NEAR(table[id("IY")].openness, 0.6, 1e-12);
+  // Diphthongs and silence keep the table's entries; so does everything but openness.
+  for (const char* p : {"AY", "SIL"}) EXPECT_EQ(articulatory_distance(table[id(p)], articulation(id(p))), 0.0) << p;
+  EXPECT_EQ(table[id("IY")].place, articulation(id("IY")).place);
   EXPECT_EQ(table[id("S")].place, articulation(id("S")).place);
   EXPECT_EQ(table[id("S")].rounding, articulation(id("S")).rounding);
 }
