@@ -12,6 +12,8 @@ the mouth opening with the audio energy, and prints Pearson's r per sentence and
                             [--lipmotion build/lipmotion]
     scripts/mouth_energy.py --real [DIR]   the same measure on real tracks: DIR/tracks/ID.track.csv
                                            with the sound of DIR/video/ID.mpg (default data/grid_s1)
+    --lag K                                the opening of frame k + K against the energy of frame k
+                                           (K > 0 higher than at 0: the mouth follows the sound late)
 Sentences: one per line (default: scripts/out_of_grammar_sentences.txt).
 """
 import argparse
@@ -114,11 +116,11 @@ def pearson(x, y):
     return sxy / math.sqrt(sxx * syy) if sxx > 0 and syy > 0 else float("nan")
 
 
-def measure(geometry, track, audio, label):
+def measure(geometry, track, audio, label, lag=0):
     fps, phones, frames = read_track(track)
     energies = frame_energies(audio, fps, len(frames))
-    speech = [k for k, p in enumerate(phones) if p != "SIL"]
-    r = pearson([opening(frames[k], *geometry) for k in speech], [energies[k] for k in speech])
+    speech = [k for k, p in enumerate(phones) if p != "SIL" and 0 <= k + lag < len(frames)]
+    r = pearson([opening(frames[k + lag], *geometry) for k in speech], [energies[k] for k in speech])
     print(f"{r:6.3f}  {len(speech):4d} speech frames  {label}")
     return r
 
@@ -130,10 +132,10 @@ def generated(args, geometry, work):
         track, audio = os.path.join(work, f"{i}.track.csv"), os.path.join(work, f"{i}.wav")
         subprocess.run([args.lipmotion, "--quiet", "animate", "--text", sentence, "--model", args.model,
                         "--voice", args.voice, "--track-out", track, "--audio-out", audio], check=True)
-        yield measure(geometry, track, audio, sentence)
+        yield measure(geometry, track, audio, sentence, args.lag)
 
 
-def real(directory, geometry, work):
+def real(directory, geometry, work, lag):
     for name in sorted(os.listdir(os.path.join(directory, "tracks"))):
         if not name.endswith(".track.csv"):
             continue
@@ -141,7 +143,7 @@ def real(directory, geometry, work):
         audio = os.path.join(work, clip + ".wav")
         subprocess.run(["ffmpeg", "-loglevel", "error", "-i", os.path.join(directory, "video", clip + ".mpg"),
                         "-ac", "1", "-ar", "22050", "-c:a", "pcm_s16le", audio], check=True)
-        yield measure(geometry, os.path.join(directory, "tracks", name), audio, clip)
+        yield measure(geometry, os.path.join(directory, "tracks", name), audio, clip, lag)
 
 
 def main():
@@ -152,10 +154,12 @@ def main():
     parser.add_argument("--voice", default="en-us")
     parser.add_argument("--lipmotion", default=os.path.join(ROOT, "build/lipmotion"))
     parser.add_argument("--real", nargs="?", const=os.path.join(ROOT, "data/grid_s1"), default=None)
+    parser.add_argument("--lag", type=int, default=0,
+                        help="correlate the opening of frame k + LAG with the energy of frame k")
     args = parser.parse_args()
     geometry = read_mouth_geometry(args.aam)
     with tempfile.TemporaryDirectory() as work:
-        results = list(real(args.real, geometry, work) if args.real else generated(args, geometry, work))
+        results = list(real(args.real, geometry, work, args.lag) if args.real else generated(args, geometry, work))
     valid = [r for r in results if not math.isnan(r)]
     what = "real tracks" if args.real else os.path.basename(args.model)
     print(f"mean r {sum(valid) / len(valid):.3f} over {len(valid)} sequences ({what})")
