@@ -5,6 +5,7 @@ add_library(lipmotion_core STATIC
   gnuplot.cpp
   limits.cpp
   log.cpp
+  markup.cpp
   parallel.cpp
   speaker_locator.cpp
   text.cpp)

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/markup.hpp"
 #include "core/text.hpp"
 
 namespace lipmotion::exports {
@@ -42,29 +43,6 @@ std::string json_string(std::string_view text) {
   return out + "\"";
 }
 
-std::string xml_text(std::string_view text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 // The cues to write: a sound too short for any frame still gets one (empty) closed-mouth cue, as Rhubarb writes.
 std::vector<MouthCue> cues_to_write(const Animation& a) {
   std::vector<MouthCue> cues = a.cues;
@@ -100,7 +78,7 @@ class XmlCues final : public Exporter {
     if (a.sound_file.empty())
       out << "    <soundFile/>\n";
     else
-      out << "    <soundFile>" << xml_text(a.sound_file) << "</soundFile>\n";
+      out << "    <soundFile>" << escape_markup(a.sound_file) << "</soundFile>\n";
     out << "    <duration>" << seconds(a.duration) << "</duration>\n  </metadata>\n  <mouthCues>\n";
     for (const MouthCue& cue : cues_to_write(a))
       out << "    <mouthCue start=\"" << seconds(cue.start) << "\" end=\"" << seconds(cue.end) << "\">"

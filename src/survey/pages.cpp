@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "core/markup.hpp"
+
 namespace lipmotion::survey {
 namespace {
 
@@ -27,44 +29,17 @@ std::string document(std::string_view title, std::string_view body) {
       "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
       "<title>{}</title>\n<style>{}</style>\n</head>\n<body>\n<main>\n{}</main>\n</body>\n</html>\n",
-      html_escape(title), kStyle, body);
+      escape_markup(title), kStyle, body);
 }
 
 std::string video_element(std::string_view id, const std::string& url, const std::string& type) {
   return fmt::format(
       "<video id=\"{}\" controls preload=\"auto\" playsinline>"
       "<source src=\"{}\" type=\"{}\">Your browser cannot play this video.</video>",
-      id, html_escape(url), html_escape(type));
+      id, escape_markup(url), escape_markup(type));
 }
 
 }  // namespace
-
-std::string html_escape(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 std::string pair_url(std::string_view token, std::size_t pair) { return fmt::format("/p/{}/{}", token, pair); }
 std::string done_url(std::string_view token) { return fmt::format("/p/{}/done", token); }
@@ -80,7 +55,7 @@ std::string start_page(std::size_t pairs, const std::optional<std::string>& resu
       pairs);
   if (resume_url)
     body += fmt::format("<p><a class=\"button\" href=\"{}\">Continue where you left off</a></p>\n",
-                        html_escape(*resume_url));
+                        escape_markup(*resume_url));
   body += "<form method=\"post\" action=\"/start\"><button type=\"submit\">Start the test</button></form>\n";
   return document("Which video is real?", body);
 }
@@ -100,7 +75,7 @@ std::string pair_page(const PairPage& page) {
       fmt::arg("pair", page.pair), fmt::arg("pairs", page.pairs),
       fmt::arg("left", video_element("left", page.left_video_url, page.left_type)),
       fmt::arg("right", video_element("right", page.right_video_url, page.right_type)),
-      fmt::arg("action", html_escape(pair_url(page.token, page.pair))));
+      fmt::arg("action", escape_markup(pair_url(page.token, page.pair))));
   return document(fmt::format("Pair {} of {}", page.pair, page.pairs), body);
 }
 
@@ -112,10 +87,10 @@ std::string done_page(std::size_t pairs) {
 
 std::string message_page(std::string_view title, std::string_view text, std::string_view link_url,
                          std::string_view link_text) {
-  std::string body = fmt::format("<h1>{}</h1>\n<p>{}</p>\n", html_escape(title), html_escape(text));
+  std::string body = fmt::format("<h1>{}</h1>\n<p>{}</p>\n", escape_markup(title), escape_markup(text));
   if (!link_url.empty())
-    body +=
-        fmt::format("<p><a class=\"button\" href=\"{}\">{}</a></p>\n", html_escape(link_url), html_escape(link_text));
+    body += fmt::format("<p><a class=\"button\" href=\"{}\">{}</a></p>\n", escape_markup(link_url),
+                        escape_markup(link_text));
   return document(title, body);
 }
 

@@ -34,6 +34,4 @@ std::string message_page(std::string_view title, std::string_view text, std::str
 std::string pair_url(std::string_view token, std::size_t pair);
 std::string done_url(std::string_view token);
 
-std::string html_escape(std::string_view text);
-
 }  // namespace lipmotion::survey

@@ -45,9 +45,10 @@ TEST(Pages, PairPageHasTwoVideosThreeAnswersAndTheProgress) {
 }
 
 TEST(Pages, EscapesMarkup) {
-  EXPECT_EQ(html_escape("<a href=\"x\">Tom & Jerry's</a>"),
-            "&lt;a href=&quot;x&quot;&gt;Tom &amp; Jerry&#39;s&lt;/a&gt;");
-  EXPECT_THAT(message_page("<b>", "x < y", "/?a=1&b=2", "go"), HasSubstr("href=\"/?a=1&amp;b=2\""));
+  const std::string page = message_page("<b>", "x < y", "/?a=1&b=2", "go");
+  EXPECT_THAT(page, HasSubstr("href=\"/?a=1&amp;b=2\""));
+  EXPECT_THAT(page, HasSubstr("<h1>&lt;b&gt;</h1>"));
+  EXPECT_THAT(page, HasSubstr("<p>x &lt; y</p>"));
 }
 
 std::optional<ByteRange> resolve(std::vector<std::pair<std::int64_t, std::int64_t>> ranges, std::uintmax_t size) {
