@@ -438,15 +438,6 @@ class ServeHttp {
   const bool loopback_;
 };
 
-MHD_Result on_request(void* server, MHD_Connection* connection, const char* url, const char* method, const char*,
-                      const char* data, std::size_t* size, void** context) {
-  return static_cast<ServeHttp*>(server)->on_request(connection, url, method, data, size, context);
-}
-
-void on_completed(void* server, MHD_Connection* connection, void** context, MHD_RequestTerminationCode) {
-  static_cast<ServeHttp*>(server)->on_completed(connection, context);
-}
-
 SpeakerModels load_models(const fs::path& speaker, dynamics::Generation generation) {
   SpeakerModels models;
   models.generation = generation;
@@ -498,14 +489,9 @@ void serve(const ServeOptions& options, const std::function<void(const std::stri
   ServeHttp http(options, make_face_pack(face_model), uploads, deadlines, upgrade);
   const web::BlockedStopSignals stop_signals;
 
-  web::DaemonSettings settings;
-  settings.on_request = &on_request;
-  settings.on_completed = &on_completed;
-  settings.context = &http;
-  settings.deadlines = &deadlines;
-  settings.threads = kServerThreads;
-  settings.max_connections = static_cast<unsigned>(connection_limit);
-  settings.timeout_seconds = static_cast<unsigned>(options.timeout_seconds);
+  web::DaemonSettings settings =
+      web::settings_for(http, deadlines, kServerThreads, static_cast<unsigned>(connection_limit),
+                        static_cast<unsigned>(options.timeout_seconds));
   settings.allow_upgrade = true;
   const int port = listening.port();
   MHD_Daemon* daemon = web::start_daemon(listening, options.host, settings);

@@ -342,17 +342,6 @@ class SurveyHttp {
   const std::size_t max_connections_;
 };
 
-// The callbacks libmicrohttpd calls, passed on to the server object.
-MHD_Result on_request(void* server, MHD_Connection* connection, const char* url, const char* method, const char*,
-                      const char* upload_data, std::size_t* upload_size, void** request_context) {
-  return static_cast<SurveyHttp*>(server)->on_request(connection, url, method, upload_data, upload_size,
-                                                      request_context);
-}
-
-void on_completed(void* server, MHD_Connection* connection, void** request_context, MHD_RequestTerminationCode) {
-  static_cast<SurveyHttp*>(server)->on_completed(connection, request_context);
-}
-
 }  // namespace
 
 std::optional<std::vector<std::pair<std::int64_t, std::int64_t>>> parse_byte_ranges(std::string_view header) {
@@ -422,14 +411,9 @@ void serve(const ServeOptions& options, const std::function<void(const std::stri
   SurveyHttp http(routes, deadlines, max_connections);
   const web::BlockedStopSignals stop_signals;
 
-  web::DaemonSettings settings;
-  settings.on_request = &on_request;
-  settings.on_completed = &on_completed;
-  settings.context = &http;
-  settings.deadlines = &deadlines;
-  settings.threads = kServerThreads;
-  settings.max_connections = static_cast<unsigned>(max_connections);
-  settings.timeout_seconds = static_cast<unsigned>(options.timeout_seconds);
+  const web::DaemonSettings settings =
+      web::settings_for(http, deadlines, kServerThreads, static_cast<unsigned>(max_connections),
+                        static_cast<unsigned>(options.timeout_seconds));
   MHD_Daemon* daemon = web::start_daemon(listening, options.host, settings);
   ready(web::server_url(options.host, port));
   stop_signals.wait();
