@@ -8,8 +8,6 @@
 
 #include <memory>
 
-#include <Eigen/Core>
-
 #include "dynamics/model.hpp"
 #include "dynamics/motion_filter.hpp"
 
@@ -18,22 +16,15 @@ namespace lipmotion::dynamics {
 class LiveMotionFilter {
  public:
   // The filter must outlive this and every stream it wraps.
-  explicit LiveMotionFilter(const MotionFilter& filter);
+  explicit LiveMotionFilter(const MotionFilter& filter) : filter_(filter) {}
 
   // The path (frames x dim) filtered frame by frame as the stream does: row t from rows 0..t.
   FeatureMatrix apply(const FeatureMatrix& path) const;
   // A stream that filters `inner`'s frames as they come (no latency added).
   std::unique_ptr<FrameStream> wrap(std::unique_ptr<FrameStream> inner) const;
 
-  // One output frame from the last past() + 1 input rows (row pointers, oldest first, the
-  // sequence's first row repeated where it has fewer).
-  void filter_frame(const double* const* history, double* out) const;
-  int past() const { return filter_.past(); }
-  Eigen::Index dim() const { return filter_.dim(); }
-
  private:
   const MotionFilter& filter_;
-  Eigen::RowVectorXd low_, high_;  // the bounds the filter clamps its outputs to
 };
 
 }  // namespace lipmotion::dynamics

@@ -66,14 +66,15 @@ class MotionFilter {
   // A stream that filters `inner`'s frames, `future()` frames behind it.
   std::unique_ptr<FrameStream> wrap(std::unique_ptr<FrameStream> inner) const;
 
+  // One output frame from a window of past + future + 1 input rows (row pointers, oldest first),
+  // clamped to the output's bounds. Where a row is missing (a sequence's edge, or a future not
+  // known yet), the window holds the nearest one.
+  void filter_frame(const double* const* window, double* out) const;
+
   nlohmann::json to_json() const;
   static MotionFilter from_json(const nlohmann::json& json, Eigen::Index dim, const std::filesystem::path& source);
 
  private:
-  friend class FilteringStream;
-  // One output frame from a window of past + future + 1 input rows (row pointers, oldest first).
-  void filter_frame(const double* const* window, double* out) const;
-
   int past_ = 0, future_ = 0;
   Eigen::MatrixXd taps_;
   Eigen::RowVectorXd mean_, low_, high_;  // training mean and the output's bounds
