@@ -45,7 +45,11 @@ std::string word_name(std::string_view token) {
 EventAligner::EventAligner(std::string_view text, int sample_rate, std::string_view language,
                            const std::array<bool, phonetics::kPhoneCount>& available,
                            const phonetics::PhoneArticulations& face)
-    : sample_rate_(sample_rate), language_(language), available_(available), face_(face) {
+    : sample_rate_(sample_rate),
+      language_(language),
+      available_(available),
+      face_(face),
+      min_closure_samples_(static_cast<std::int64_t>(std::ceil(kMinimumClosureSeconds * sample_rate))) {
   // Blank-separated tokens, with their positions counted in code points as eSpeak counts them.
   std::size_t position = 0;
   std::size_t byte = 0;
@@ -83,12 +87,11 @@ void EventAligner::word(std::size_t position, std::size_t length) {
 }
 
 void EventAligner::audio(std::span<const std::int16_t> samples) {
-  const auto minimum = static_cast<std::int64_t>(std::ceil(kMinimumClosureSeconds * sample_rate_));
   for (const std::int16_t value : samples) {
     if (std::abs(int{value}) <= kSilentAmplitude) {
       if (silent_since_ < 0) silent_since_ = samples_;
     } else if (silent_since_ >= 0) {
-      if (samples_ - silent_since_ >= minimum) silences_.emplace_back(silent_since_, samples_);
+      if (samples_ - silent_since_ >= min_closure_samples_) silences_.emplace_back(silent_since_, samples_);
       silent_since_ = -1;
     }
     ++samples_;
@@ -99,8 +102,7 @@ std::optional<std::int64_t> EventAligner::closure_start(std::int64_t sample) {
   std::erase_if(silences_, [&](const auto& silence) { return silence.second < pending_.start; });
   const auto tolerance = static_cast<std::int64_t>(kReleaseToleranceSeconds * sample_rate_);
   const auto releases_here = [&](std::int64_t start, std::int64_t end) {
-    return end - start >= static_cast<std::int64_t>(std::ceil(kMinimumClosureSeconds * sample_rate_)) &&
-           std::abs(end - sample) <= tolerance;
+    return end - start >= min_closure_samples_ && std::abs(end - sample) <= tolerance;
   };
   if (silent_since_ >= 0 && releases_here(silent_since_, samples_)) return silent_since_;
   for (const auto& [start, end] : silences_)

@@ -82,8 +82,9 @@ class EventAligner {
   // the audio ends in (start, or -1).
   std::vector<std::pair<std::int64_t, std::int64_t>> silences_;
   std::int64_t samples_ = 0, silent_since_ = -1;
-  Unit pending_;  // started, end unknown
-  Unit held_;     // ended, handed on once the next unit shows it needs no share of its time
+  std::int64_t min_closure_samples_;  // the shortest silence that is a closure
+  Unit pending_;                      // started, end unknown
+  Unit held_;                         // ended, handed on once the next unit shows it needs no share of its time
   bool has_held_ = false;
   std::vector<phonetics::PhoneInterval> closed_;
   phonetics::Alignment alignment_;
