@@ -118,6 +118,18 @@ async function microphone(pages, figures, serverPid) {
     await pages[0].waitForTimeout(Math.min(10, listenSeconds - waited) * 1000);
   }
   memory.push(residentKib(serverPid));
+  // How far each page's audio clock (currentTime, on which the delays are read) runs ahead of the
+  // sound its context is putting out at that moment (getOutputTimestamp), median of 50 readings:
+  // a page whose clock runs further ahead reads every delay longer by as much.
+  const clockLeads = await Promise.all(pages.map((page) => page.evaluate(async () => {
+    const context = listening.context, leads = [];
+    for (let k = 0; k < 50; ++k) {
+      const stamp = context.getOutputTimestamp();
+      leads.push((context.currentTime - stamp.contextTime - (performance.now() - stamp.performanceTime) / 1000) * 1000);
+      await new Promise((resolve) => setTimeout(resolve, 7));
+    }
+    return leads.sort((a, b) => a - b)[25];
+  })));
   const ended = await Promise.all(pages.map((page) => page.evaluate(() => performance.now())));
   const all = await Promise.all(pages.map((page) => page.evaluate(() => window.lipmotion.stats)));
   await Promise.all(pages.map((page) => page.click('#mic')));
@@ -143,6 +155,7 @@ async function microphone(pages, figures, serverPid) {
       arrival_ms_p95: percentile(s.arrivals, 0.95),
       phones: spoken.length, opening_range_px: Math.max(...openings) - Math.min(...openings),
       draw_ms_median: percentile(s.drawMs, 0.5), draw_ms_p95: percentile(s.drawMs, 0.95),
+      clock_lead_ms: clockLeads[k],
     };
     console.log(`microphone, visitor ${k + 1}:`, JSON.stringify(f));
     check(s.errors.length === 0, `no error on the page (${s.errors.join('; ')})`);
