@@ -169,18 +169,29 @@ Lexicon Lexicon::load(const fs::path& dict) {
     throw Error("no such file (CMUdict comes with Debian's pocketsphinx-en-us: run scripts/setup)", dict);
   Lexicon lexicon;
   lexicon.words_.reserve(140000);
-  lexicon.read(dict, false);
+  lexicon.parse(read_text(dict), dict, false);
+  lexicon.add_missing_variants(kCommonwealthVariants);
   return lexicon;
 }
 
-void Lexicon::add_file(const fs::path& file) { read(file, true); }
+void Lexicon::add_file(const fs::path& file) { parse(read_text(file), file, true); }
+
+void Lexicon::add_missing_variants(std::string_view entries) {
+  Lexicon extra;
+  extra.parse(entries, "the built-in pronunciations", false);
+  for (auto& [word, pronunciations] : extra.words_) {
+    std::vector<Pronunciation>& variants = words_[word];
+    for (Pronunciation& pronunciation : pronunciations)
+      if (std::find(variants.begin(), variants.end(), pronunciation) == variants.end())
+        variants.push_back(std::move(pronunciation));
+  }
+}
 
 void Lexicon::add(std::string_view word, Pronunciation pronunciation) {
   words_[to_lower(word)].push_back(std::move(pronunciation));
 }
 
-void Lexicon::read(const fs::path& file, bool replace) {
-  const std::string text = read_text(file);
+void Lexicon::parse(std::string_view text, const fs::path& file, bool replace) {
   std::unordered_set<std::string> replaced;
   LineCursor lines(text);
   std::string_view line;

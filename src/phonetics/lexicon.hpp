@@ -18,11 +18,17 @@ using Pronunciation = std::vector<PhoneId>;
 
 std::filesystem::path default_cmudict_path();  // /usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict
 
+// Pronunciations CMUdict (North American English) lacks for words that speakers elsewhere say
+// otherwise, kept as further variants so that an aligner takes whichever the speaker says: the
+// letter Z as "zed" (GRID's British speakers spell with it).
+inline constexpr std::string_view kCommonwealthVariants = "z(2) Z EH D\n";
+
 class Lexicon {
  public:
   // Reads a dictionary in CMUdict form: `word PH ON ES` a line, variants as `word(2) …`, phones
-  // with or without stress digits, `;;;` and `#` lines ignored. Error naming file and line for
-  // anything else (unknown phone, word without phones, non-UTF-8 bytes).
+  // with or without stress digits, `;;;` and `#` lines ignored, then adds kCommonwealthVariants
+  // it lacks. Error naming file and line for anything else (unknown phone, word without phones,
+  // non-UTF-8 bytes).
   static Lexicon load(const std::filesystem::path& dict = default_cmudict_path());
 
   // Adds the words of another file of the same form (--lexicon). A word the file defines
@@ -40,8 +46,11 @@ class Lexicon {
   std::size_t size() const { return words_.size(); }  // distinct words
 
  private:
-  // `replace`: a word's first entry in this file discards its earlier pronunciations.
-  void read(const std::filesystem::path& file, bool replace);
+  // `replace`: a word's first entry in this text discards its earlier pronunciations. `file`
+  // names the text in errors.
+  void parse(std::string_view text, const std::filesystem::path& file, bool replace);
+  // Adds the entries' pronunciations (CMUdict form) that their words do not have yet.
+  void add_missing_variants(std::string_view entries);
   std::unordered_map<std::string, std::vector<Pronunciation>> words_;
 };
 

@@ -384,6 +384,7 @@ class Builder {
                                : fs::path();
     Json key = version_key();
     key["pass"] = "aligner";
+    key["aligner_algorithm"] = align::kAlignerAlgorithmVersion;
     key["prior"] = prior.empty() ? std::string() : media::sha256_of_file(prior);
     if (!options_.aligner_config.empty()) key["config"] = media::sha256_of_file(options_.aligner_config);
     if (!options_.short_pause) key["short_pause"] = false;
@@ -416,6 +417,7 @@ class Builder {
       clip.alignment = dir / (clip.result.id + ".json");
       Json key = clip_key(clip);
       key["aligner"] = aligner_sha_;
+      key["aligner_algorithm"] = align::kAlignerAlgorithmVersion;
       if (!is_fresh(clip.alignment, key)) stale.push_back(&clip);
       keys[clip.result.id] = key;
     }

@@ -60,6 +60,18 @@ TEST_F(LexiconFileTest, AddedWordsReplaceTheDictionarysAndKeepTheirOwnVariants) 
   EXPECT_THAT(*lexicon.find("read"), ::testing::SizeIs(2));  // untouched words stay
 }
 
+TEST(Lexicon, SaysTheLetterZBothWays) {
+  // CMUdict has only "zee"; GRID's British speakers say "zed", and an aligner given only "zee"
+  // refuses their right transcripts.
+  EXPECT_THAT(*cmudict().find("z"), ElementsAre(phones({"Z", "IY"}), phones({"Z", "EH", "D"})));
+}
+
+TEST_F(LexiconFileTest, ADictionaryWithTheBuiltInVariantsDoesNotGetThemTwice) {
+  write_text_atomically(temp("own.dict"), "z Z EH D\nzee Z IY\n");
+  const Lexicon own = Lexicon::load(temp("own.dict"));
+  EXPECT_THAT(*own.find("z"), ElementsAre(phones({"Z", "EH", "D"})));
+}
+
 TEST_F(LexiconFileTest, BadFilesNameFileAndLine) {
   const auto expect_error = [&](const std::string& content, const std::string& part) {
     const fs::path file = temp("bad.dict");
