@@ -31,6 +31,8 @@ struct Articulation {
   bool lateral = false;
   bool rhotic = false;
   bool silent = false;  // no speech sound: silence, breath
+
+  bool operator==(const Articulation&) const = default;
 };
 
 // The table of docs/PHONES.md (a diphthong: the mean of its two parts).

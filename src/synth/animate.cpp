@@ -252,16 +252,14 @@ void AnimateOptions::validate() const {
 
 namespace {
 
-// Text in a voice that is not English: its phonemes go to the speaker's phones by his own
-// mouth shapes (face_phones.hpp), which the face model shows.
-bool speaks_another_language(const AnimateOptions& options) {
-  return !options.from_audio() && !is_english(voice_language(options.speech.voice));
-}
+// Text spoken by eSpeak: its phonemes go to the speaker's phones by his own mouth shapes
+// (face_phones.hpp), which the face model shows.
+bool speaks_text(const AnimateOptions& options) { return !options.from_audio(); }
 
 // The files `animate` reads, each resolved to the speaker's when not given.
 struct AnimateInputs {
   fs::path model;  // the dynamics model
-  fs::path aam;    // the face model; empty without a video or another language
+  fs::path aam;    // the face model; empty without a video or text to speak
   std::vector<fs::path> all;
 };
 
@@ -269,7 +267,7 @@ struct AnimateInputs {
 AnimateInputs resolve_inputs(const AnimateOptions& options) {
   AnimateInputs inputs;
   inputs.model = resolve_model(options.model, options.speaker, SpeakerModel::dynamics);
-  if (!options.video_output.empty() || speaks_another_language(options))
+  if (!options.video_output.empty() || speaks_text(options))
     inputs.aam = resolve_model(options.aam, options.speaker, SpeakerModel::face);
   inputs.all.push_back(inputs.model);
   if (!inputs.aam.empty()) inputs.all.push_back(inputs.aam);
@@ -283,7 +281,7 @@ AnimateInputs resolve_inputs(const AnimateOptions& options) {
   return inputs;
 }
 
-// The face model (for the video, or for another language's mouth shapes) and, for the video, its head
+// The face model (for the video, or for the mouth shapes of text spoken) and, for the video, its head
 // motion; checked to be the dynamics model's face.
 struct SpeakerFace {
   std::optional<face::AamModel> aam;
@@ -350,13 +348,12 @@ phonetics::Alignment speech_to_frames(const AnimateOptions& options, const std::
                                       const dynamics::DynamicsModel& model, const SpeakerFace& face,
                                       FaceFrameSink& sink, Clock::time_point start, AnimateReport& report) {
   if (!recorded) {
-    // Another language's phonemes go to the phones this model was fitted on, not to those it
-    // backs off, as the speaker's face makes them.
+    // eSpeak's phonemes go to the phones this model was fitted on, not to those it backs off, as
+    // the speaker's face makes them (an English vowel stays the English table's).
     SpeechOptions speech = options.speech;
     for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) speech.face_phones[p] = model.parents()[p] == p;
-    if (speaks_another_language(options))
-      speech.face_articulations =
-          speaker_articulations(held_phone_openings(model, *face.aam, options.generation), speech.face_phones);
+    speech.face_articulations =
+        speaker_articulations(held_phone_openings(model, *face.aam, options.generation), speech.face_phones);
     phonetics::Alignment alignment =
         speak(text, speech, sink, options.text_file.empty() ? fs::path("the text") : options.text_file);
     report.speech_seconds = alignment.duration;

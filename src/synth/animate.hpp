@@ -36,7 +36,7 @@ struct AnimateOptions {
   align::PronunciationOptions pronunciation{{}, [](std::string_view word) { return guess_pronunciation(word); }};
   align::AlignOptions align;    // the aligner's checks and word boundaries, as `align` takes them
   std::filesystem::path model;  // DynamicsModel JSON (lipmotion train), or a kind name
-  std::filesystem::path aam;    // face model for the video, and for another language's mouth shapes (face_phones.hpp)
+  std::filesystem::path aam;    // face model for the video, and for the mouth shapes of text spoken (face_phones.hpp)
   FrameRate fps{25, 1};
   std::filesystem::path video_output;      // -o OUT.mp4 (or any container FFmpeg writes)
   std::filesystem::path track_output;      // --track-out OUT.track.csv, or "-": standard output,

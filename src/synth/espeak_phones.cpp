@@ -5,7 +5,9 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "core/text.hpp"
 #include "synth/espeak_mnemonic.hpp"
@@ -152,10 +154,12 @@ struct Articulated {
   bool understood = true;
 };
 
-// Mnemonics by their articulation, each worked out once for each set of available phones and
-// each face's articulations. std::map's nodes stay put, so the spans handed out stay valid as it grows.
-const Articulated& articulated(std::string_view mnemonic, const std::array<bool, phonetics::kPhoneCount>& available,
-                               const phonetics::PhoneArticulations& face) {
+// Phones worked out once for each mnemonic, each set of available phones and each face's
+// articulations. std::map's nodes stay put, so the spans handed out stay valid as it grows.
+template <typename Work>
+const Articulated& cached(std::string_view kind, std::string_view mnemonic,
+                          const std::array<bool, phonetics::kPhoneCount>& available,
+                          const phonetics::PhoneArticulations& face, Work work) {
   static_assert(phonetics::kPhoneCount <= 64);
   std::uint64_t mask = 0;
   for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) mask |= available[p] ? std::uint64_t{1} << p : 0;
@@ -166,15 +170,51 @@ const Articulated& articulated(std::string_view mnemonic, const std::array<bool,
       key_text.append(reinterpret_cast<const char*>(&value), sizeof value);
     for (const bool flag : {a.voiced, a.nasal, a.lateral, a.rhotic, a.silent}) key_text += flag ? '1' : '0';
   }
+  key_text += kind;
+  key_text += '\0';
   key_text += mnemonic;
   static std::mutex mutex;
   static std::map<std::pair<std::uint64_t, std::string>, Articulated, std::less<>> cache;
   const std::lock_guard lock(mutex);
   auto key = std::pair{mask, std::move(key_text)};
   if (const auto found = cache.find(key); found != cache.end()) return found->second;
-  const MnemonicSounds sounds = mnemonic_sounds(mnemonic);
-  Articulated entry{phonetics::nearest_phones(sounds.sounds, available, face), sounds.not_understood.empty()};
-  return cache.emplace(std::move(key), std::move(entry)).first->second;
+  return cache.emplace(std::move(key), work()).first->second;
+}
+
+// A mnemonic by its articulation.
+const Articulated& articulated(std::string_view mnemonic, const std::array<bool, phonetics::kPhoneCount>& available,
+                               const phonetics::PhoneArticulations& face) {
+  return cached("notation", mnemonic, available, face, [&] {
+    const MnemonicSounds sounds = mnemonic_sounds(mnemonic);
+    return Articulated{phonetics::nearest_phones(sounds.sounds, available, face), sounds.not_understood.empty()};
+  });
+}
+
+bool is_consonant(phonetics::PhoneId phone) {
+  const phonetics::Articulation& a = phonetics::articulation(phone);
+  return a.stricture < 1.0 && !a.silent;
+}
+
+// An English row's phones on the speaker's face: each consonant the nearest of the available
+// consonants as `face` has them (of K and G, the one this face shows as a velar stop), each
+// vowel kept. A consonant's held mouth is mostly its neighbours' (the jaw and lips of the
+// vowels around it in the speaker's recordings), a vowel's its own target.
+const Articulated& english_on_face(const MappedRow& row, const std::array<bool, phonetics::kPhoneCount>& available,
+                                   const phonetics::PhoneArticulations& face) {
+  return cached("english", row.mnemonic, available, face, [&] {
+    std::array<bool, phonetics::kPhoneCount> consonants{};
+    for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
+      consonants[p] = available[p] && is_consonant(static_cast<phonetics::PhoneId>(p));
+    Articulated entry;
+    for (std::size_t i = 0; i < row.count; ++i) {
+      const phonetics::PhoneId phone = row.phones[i];
+      const auto nearest = is_consonant(phone)
+                               ? phonetics::nearest_phone(phonetics::articulation(phone), consonants, face)
+                               : std::nullopt;
+      entry.phones.push_back(nearest.value_or(phone));
+    }
+    return entry;
+  });
 }
 
 const MappedRow* english_row(std::string_view mnemonic) {
@@ -219,7 +259,10 @@ EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language,
   if (mnemonic.starts_with('(')) return {};
   const bool english = is_english(language);
   if (english) {
-    if (const MappedRow* row = english_row(mnemonic)) return {{row->phones.data(), row->count}};
+    if (const MappedRow* row = english_row(mnemonic)) {
+      if (face == phonetics::phone_articulations()) return {{row->phones.data(), row->count}};
+      return {english_on_face(*row, available, face).phones};
+    }
   }
   const std::string family = to_lower(language.substr(0, language.find('-')));
   std::string_view notation = mnemonic;

@@ -37,7 +37,9 @@ struct EspeakPhones {
 // The phones of one eSpeak phoneme of `language` (valid for the program's life): English ones
 // by the English table, any other by its articulation, as the nearest of `available` (the
 // phones the speaker's face was fitted on), each phone as `face` has it (the speaker's own
-// shapes, synth/face_phones.hpp, or the table). Thread-safe.
+// shapes, synth/face_phones.hpp, or the table). With the speaker's own shapes, an English
+// consonant too becomes the nearest of his consonants as his face makes them (docs/PHONES.md,
+// "The speaker's mouth shapes"); his vowels stay the table's. Thread-safe.
 EspeakPhones espeak_phones(std::string_view mnemonic, std::string_view language = "en",
                            const std::array<bool, phonetics::kPhoneCount>& available = phonetics::all_phones(),
                            const phonetics::PhoneArticulations& face = phonetics::phone_articulations());

@@ -178,19 +178,33 @@ TEST_F(LanguagesTest, SixLanguagesMouthsFollowTheSound) {
   EXPECT_GT(sum / static_cast<double>(sentences.size()), 0.15);
 }
 
-TEST_F(LanguagesTest, AnotherLanguageNeedsTheSpeakersFaceModelAndEnglishDoesNot) {
-  // Another language's consonants are measured on the face model: a missing or broken one is one
-  // error line naming it, and nothing is written. English text does not read it.
+TEST_F(LanguagesTest, TextInAnyLanguageNeedsTheSpeakersFaceModel) {
+  // The speaker's consonants (and another language's vowels) are measured on the face model: a
+  // missing or broken one is one error line naming it, and nothing is written, in English too.
   testing::write_file(temp("broken.aam"), "LMAAM\r\n\x1a");
   for (const std::string& aam : {temp("missing.aam").string(), temp("broken.aam").string()}) {
-    const auto r = run_cli(
-        {"animate", "--text", "Bonjour.", "--voice", "fr", "--aam", aam, "--track-out", temp("fr.track.csv").string()});
-    EXPECT_TRUE(testing::is_one_error_line(r, std::filesystem::path(aam).filename().string(), 1)) << r.err;
-    EXPECT_FALSE(std::filesystem::exists(temp("fr.track.csv")));
+    for (const auto& [voice, text] : {std::pair{"fr", "Bonjour."}, std::pair{"en-us", "Hello."}}) {
+      const auto track = temp(std::string(voice) + ".track.csv");
+      const auto r =
+          run_cli({"animate", "--text", text, "--voice", voice, "--aam", aam, "--track-out", track.string()});
+      EXPECT_TRUE(testing::is_one_error_line(r, std::filesystem::path(aam).filename().string(), 1))
+          << voice << ": " << r.err;
+      EXPECT_FALSE(std::filesystem::exists(track)) << voice;
+    }
   }
-  const auto english = run_cli({"-q", "animate", "--text", "Hello.", "--aam", temp("missing.aam").string(),
-                                "--track-out", temp("en.track.csv").string()});
-  EXPECT_EQ(english.exit_code, 0) << english.err;
+}
+
+TEST_F(LanguagesTest, EnglishTextTakesTheSpeakersVelarStop) {
+  // The shipped speaker's K opens his mouth further than any vowel (GRID says it between open
+  // vowels), his G little: an English k is his G on the face, its vowels the English table's.
+  const auto track = temp("cake.track.csv");
+  const auto r = run_cli({"-q", "animate", "--text", "Take a cake.", "--track-out", track.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::set<std::string> phones;
+  for (const std::string& phone : track_phones(file_contents(track))) phones.insert(phone);
+  EXPECT_EQ(phones.count("K"), 0u);
+  EXPECT_EQ(phones.count("G"), 1u);
+  EXPECT_EQ(phones.count("EY"), 1u);
 }
 
 TEST_F(LanguagesTest, QuietSilencesTheWarning) {

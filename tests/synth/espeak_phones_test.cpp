@@ -132,6 +132,39 @@ TEST(EspeakPhones, OtherLanguagesGoByArticulation) {
   EXPECT_THAT(in("en-us", "a"), ElementsAre("AE"));
 }
 
+TEST(EspeakPhones, EnglishConsonantsGoToTheSpeakersOwnAndItsVowelsStay) {
+  // A face whose K opens the mouth as far as an open vowel (a velar stop learnt between open
+  // vowels) and whose G does not, and whose IY opens as far as AE.
+  phonetics::PhoneArticulations face = phonetics::phone_articulations();
+  const auto id = [](std::string_view name) { return phonetics::parse_phone(name); };
+  face[id("K")].openness = 1.0;
+  face[id("IY")].openness = face[id("AE")].openness;
+  const auto all = phonetics::all_phones();
+  const auto on_face = [&](std::string_view mnemonic, const std::array<bool, phonetics::kPhoneCount>& available) {
+    std::vector<std::string_view> out;
+    const auto mapped = espeak_phones(mnemonic, "en-us", available, face);
+    EXPECT_FALSE(mapped.fallback) << mnemonic;
+    for (const phonetics::PhoneId phone : mapped.phones) out.push_back(phonetics::phone_name(phone));
+    return out;
+  };
+  EXPECT_THAT(on_face("k", all), ElementsAre("G"));  // the velar stop this face shows as one
+  EXPECT_THAT(on_face("g", all), ElementsAre("G"));
+  EXPECT_THAT(on_face("t", all), ElementsAre("T"));    // measured as the table has it: itself
+  EXPECT_THAT(on_face("i:", all), ElementsAre("IY"));  // a vowel keeps the English table's phone
+  EXPECT_THAT(on_face("a", all), ElementsAre("AE"));
+  EXPECT_THAT(on_face("A@", all), ElementsAre("AA", "R"));
+  EXPECT_THAT(on_face("_:", all), ElementsAre("SIL"));
+  // A consonant the face was not fitted on goes to its nearest fitted one; an unfitted vowel
+  // stays for the model's own backoff.
+  auto fitted = all;
+  fitted[id("SH")] = fitted[id("ZH")] = fitted[id("ER")] = false;
+  EXPECT_THAT(on_face("S", fitted), ElementsAre("CH"));
+  EXPECT_THAT(on_face("3:", fitted), ElementsAre("ER"));
+  // With the table itself (no speaker's face: `say`, `stream`), the English table as it is.
+  EXPECT_THAT(names("k"), ElementsAre("K"));
+  EXPECT_THAT(names("S"), ElementsAre("SH"));
+}
+
 // docs/PHONES.md's table of other languages' phonemes (scripts/espeak_phonemes.py lists what
 // eSpeak's tables hold, and --check finds each in the document): every row's mnemonic maps, in
 // each of its voices, to the phones the row gives, and none is a fallback.
