@@ -7,6 +7,7 @@
 
 #include "core/speaker_locator.hpp"
 #include "export/mouth_calibration.hpp"
+#include "synth/face_phones.hpp"
 
 namespace lipmotion::capi {
 namespace fs = std::filesystem;
@@ -88,6 +89,11 @@ void Session::add(const phonetics::PhoneInterval& phone) {
 
 void Session::speak(const std::string& text) {
   check_input(Input::text);
+  // As `animate` speaks: the speaker's phones as his face makes them, measured once.
+  if (!speaks_as_speaker_) {
+    synth::speak_as_speaker(options_.speech, *speaker_.dynamics, speaker_.face, options_.generation);
+    speaks_as_speaker_ = true;
+  }
   const double offset = input_end_;
   SpeechToFrames sink(*this, offset);
   const phonetics::Alignment alignment = synth::speak(text, options_.speech, sink);

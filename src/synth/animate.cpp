@@ -348,12 +348,8 @@ phonetics::Alignment speech_to_frames(const AnimateOptions& options, const std::
                                       const dynamics::DynamicsModel& model, const SpeakerFace& face,
                                       FaceFrameSink& sink, Clock::time_point start, AnimateReport& report) {
   if (!recorded) {
-    // eSpeak's phonemes go to the phones this model was fitted on, not to those it backs off, as
-    // the speaker's face makes them (an English vowel stays the English table's).
     SpeechOptions speech = options.speech;
-    for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) speech.face_phones[p] = model.parents()[p] == p;
-    speech.face_articulations =
-        speaker_articulations(held_phone_openings(model, *face.aam, options.generation), speech.face_phones);
+    speak_as_speaker(speech, model, *face.aam, options.generation);
     phonetics::Alignment alignment =
         speak(text, speech, sink, options.text_file.empty() ? fs::path("the text") : options.text_file);
     report.speech_seconds = alignment.duration;

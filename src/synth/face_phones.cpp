@@ -73,4 +73,10 @@ phonetics::PhoneArticulations speaker_articulations(const std::array<double, pho
   return table;
 }
 
+void speak_as_speaker(SpeechOptions& speech, const dynamics::DynamicsModel& model, const face::AamModel& aam,
+                      dynamics::Generation generation) {
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) speech.face_phones[p] = model.parents()[p] == p;
+  speech.face_articulations = speaker_articulations(held_phone_openings(model, aam, generation), speech.face_phones);
+}
+
 }  // namespace lipmotion::synth

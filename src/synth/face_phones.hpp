@@ -12,6 +12,7 @@
 #include "dynamics/model.hpp"
 #include "face/aam_model.hpp"
 #include "phonetics/articulation.hpp"
+#include "synth/speech.hpp"
 
 namespace lipmotion::synth {
 
@@ -31,5 +32,11 @@ std::array<double, phonetics::kPhoneCount> held_phone_openings(const dynamics::D
 // most open vowel opens no more than the closures.
 phonetics::PhoneArticulations speaker_articulations(const std::array<double, phonetics::kPhoneCount>& openings,
                                                     const std::array<bool, phonetics::kPhoneCount>& fitted);
+
+// `speech` made to speak for this speaker: eSpeak's phonemes go to the phones `model` was fitted
+// on (not to those it backs off), as his face makes them when `generation` draws them
+// (speaker_articulations of held_phone_openings). Errors as held_phone_openings.
+void speak_as_speaker(SpeechOptions& speech, const dynamics::DynamicsModel& model, const face::AamModel& aam,
+                      dynamics::Generation generation);
 
 }  // namespace lipmotion::synth
