@@ -29,6 +29,7 @@ std::vector<Command>& table() {
       {"aam preview", "Picture a tracked video: frames, reconstructions, landmarks", {}},
       {"aam evaluate", "Measure the face model against dlib on held-out videos", {}},
       {"aam head-motion", "Learn a speaker's head motion from tracked poses", {}},
+      {"aam blinks", "Learn a speaker's blinks from its videos (dlib's eye aspect ratio)", {}},
       {"train", "Train a dynamical face model (dpds, slds, brand, hmm, arhmm) on tracks", {}},
       {"generate", "Generate face features for phone labels with a trained model", {}},
       {"stream", "Stream face features for timed phone labels read from stdin", {}},

@@ -8,6 +8,7 @@ add_library(lipmotion_face STATIC
   aam_fit.cpp
   aam_model.cpp
   annotate.cpp
+  blink_model.cpp
   dlib_landmarks.cpp
   evaluate.cpp
   face_window.cpp

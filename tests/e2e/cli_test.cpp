@@ -45,7 +45,7 @@ TEST(Cli, HelpListsTheSubcommandsAndSucceeds) {
 
   // Each group lists its members.
   const std::map<std::string, std::set<std::string>> groups = {
-      {"aam", {"annotate", "build", "track", "render", "inspect", "preview", "evaluate", "head-motion"}},
+      {"aam", {"annotate", "build", "track", "render", "inspect", "preview", "evaluate", "head-motion", "blinks"}},
       {"aligner", {"train", "evaluate"}},
       {"export", {"calibrate"}},
       {"speaker", {"plan", "clip", "build"}},

@@ -1,0 +1,77 @@
+// lipmotion aam blinks CLIPS… --aam face.aam -o blinks.json: the blinks of a speaker's clips
+// (videos, or folders of them), for animate to blink as the speaker did.
+#include <algorithm>
+#include <memory>
+#include <vector>
+
+#include "command.hpp"
+#include "core/atomic_file.hpp"
+#include "core/log.hpp"
+#include "core/parallel.hpp"
+#include "face/annotate.hpp"
+#include "face/blink_model.hpp"
+
+namespace lipmotion::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+Runner setup(CLI::App& app) {
+  auto inputs = std::make_shared<std::vector<fs::path>>();
+  auto aam = std::make_shared<fs::path>();
+  auto output = std::make_shared<fs::path>();
+  auto fps = std::make_shared<std::string>("25");
+  auto detect_every = std::make_shared<int>(10);
+  app.footer(
+      "Finds the blinks in the clips (dips of dlib's eye aspect ratio, docs/FACE_MODEL.md \"Blinks\") and learns "
+      "their\n"
+      "rate, intervals, duration and closure, and the closed eyes' look in the face model's mean frame. Put it beside\n"
+      "the speaker's face model as blinks.json: animate then blinks (--no-blinks keeps the eyes open). Give it\n"
+      "training clips only.");
+  app.add_option("clips", *inputs, "Videos of the speaker, or folders of them")->required();
+  app.add_option("--aam", *aam, "The speaker's face model (the blinks are drawn in its mean frame)")->required();
+  app.add_option("-o,--output", *output, "Blinks file to write (blinks.json)")->required();
+  app.add_option("--fps", *fps, "Frame rate of the clips")->capture_default_str();
+  app.add_option("--detect-every", *detect_every, "Run dlib's face detector every this many frames")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  return [inputs, aam, output, fps, detect_every]() {
+    const std::vector<fs::path> clips = face::expand_media_paths(*inputs);
+    std::vector<fs::path> all_inputs = clips;
+    all_inputs.push_back(*aam);
+    ensure_not_an_input(*output, all_inputs);
+    const FrameRate rate = FrameRate::parse(*fps);
+    const face::AamModel model = face::AamModel::load(*aam);
+    face::DlibLandmarker mean_frame_landmarker;
+    const face::BlinkPatchFrame frame(model, *aam, mean_frame_landmarker);
+    std::vector<face::ClipEyes> eyes(clips.size());
+    const unsigned workers = std::max(1u, std::min<unsigned>(default_thread_count(), unsigned(clips.size())));
+    Progress progress("finding blinks", clips.size());
+    parallel_for(
+        workers,
+        [&](std::size_t worker) {
+          face::DlibLandmarker landmarker;
+          for (std::size_t i = worker; i < clips.size(); i += workers) {
+            eyes[i] = frame.observe(clips[i], rate, landmarker, *detect_every);
+            progress.advance();
+          }
+        },
+        workers);
+    for (std::size_t i = 0; i < clips.size(); ++i)
+      for (const face::Blink& b : eyes[i].blinks)
+        info("{}: blink at frame {} (frames {} to {}), closure {:.2f}", clips[i].string(), b.deepest, b.start,
+             b.end - 1, b.depth);
+    const face::BlinkModel blinks = face::BlinkModel::learn(eyes, frame, rate);
+    blinks.save(*output);
+    summarise(
+        "{} blinks in {} clips ({} frames): {:.1f} a minute (gamma intervals, shape {:.2f}), {:.0f} ± {:.0f} ms at "
+        "half closure",
+        blinks.blinks, blinks.clips, blinks.frames, blinks.rate_per_minute, blinks.interval_shape,
+        1e3 * blinks.duration_mean, 1e3 * blinks.duration_sd);
+  };
+}
+
+const bool registered = register_command("aam blinks", setup);
+
+}  // namespace
+}  // namespace lipmotion::cli
