@@ -67,6 +67,9 @@ Runner setup(CLI::App& app) {
   app.add_flag("--still-head", options->still_head,
                "Keep the head still (default: it moves and sways as the speaker's tracked head does, when the "
                "speaker's models hold its head motion: head_motion.json beside the face model)");
+  app.add_flag("--no-blinks", options->no_blinks,
+               "Keep the eyes open (default: they blink as the speaker's did, when the speaker's models hold its "
+               "blinks: blinks.json beside the face model)");
   app.add_option("--crf", options->video.crf, "x264 quality: lower is better, 0 lossless")->capture_default_str();
   add_export_options(app, options->exports);
   add_max_duration_option(app, options->speech.max_duration);

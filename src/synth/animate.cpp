@@ -21,6 +21,7 @@
 #include "dynamics/live_frames.hpp"
 #include "dynamics/model.hpp"
 #include "face/aam_model.hpp"
+#include "face/blink_model.hpp"
 #include "face/head_motion.hpp"
 #include "face/render.hpp"
 #include "media/audio_decoder.hpp"
@@ -103,43 +104,71 @@ class FaceFrameSink final : public SpeechSink {
   std::optional<double> first_frame_;
 };
 
-// The seed of the head's motion: every video of the same length moves the same way.
+// The seeds of the head's motion and of the blinks: every video of the same length moves and
+// blinks the same way.
 constexpr std::uint64_t kHeadMotionSeed = 2007;
+constexpr std::uint64_t kBlinkSeed = 1996;
+
+// The speaker's head motion and blinks, for a video drawn over the face model's mean frame.
+struct SpeakerMotion {
+  std::optional<face::HeadMotionModel> head;
+  std::optional<face::BlinkModel> blinks;
+};
 
 // Each frame's face over the model's mean frame, at its mean lighting and at its mean pose moved
-// by `head` (the whole frame moves with it), with the speech.
-void write_video(media::VideoWriter& writer, const face::AamModel& aam, const face::HeadMotionModel* head,
+// by the head's motion (the whole frame moves with it), its eyes closing as the speaker's blinks
+// did, with the speech.
+void write_video(media::VideoWriter& writer, const face::AamModel& aam, const SpeakerMotion& motion,
                  const track::Track& track, std::vector<float> samples, int sample_rate) {
   writer.set_audio(std::move(samples), sample_rate);
   face::FaceRenderer renderer(aam);
   face::RgbImage canvas = aam.mean_frame;
   Eigen::VectorXd parameters(track.dim());
-  const std::vector<face::HeadOffset> motion =
-      head ? head->sample(track.frames(), track.fps, kHeadMotionSeed) : std::vector<face::HeadOffset>(track.frames());
+  const std::vector<face::HeadOffset> offsets = motion.head
+                                                    ? motion.head->sample(track.frames(), track.fps, kHeadMotionSeed)
+                                                    : std::vector<face::HeadOffset>(track.frames());
+  std::vector<double> closures(track.frames(), 0.0);
+  if (motion.blinks) motion.blinks->sample_closure(track.fps, kBlinkSeed, closures);
   for (Eigen::Index f = 0; f < static_cast<Eigen::Index>(track.frames()); ++f) {
-    const face::Similarity pose = motion[std::size_t(f)].applied_to(aam.mean_frame_pose);
-    if (head) {
-      face::move_image(aam.mean_frame.view(), aam.mean_frame_pose.inverse().then(pose), canvas);
+    const face::Similarity pose = offsets[std::size_t(f)].applied_to(aam.mean_frame_pose);
+    const face::Similarity mean_to_frame = aam.mean_frame_pose.inverse().then(pose);
+    if (motion.head) {
+      face::move_image(aam.mean_frame.view(), mean_to_frame, canvas);
     } else {
       canvas.pixels = aam.mean_frame.pixels;
     }
     parameters = track.features.row(f).transpose();
     renderer.draw(parameters, pose, aam.mean_gain, aam.mean_bias, canvas);
+    if (motion.blinks) face::draw_blink(*motion.blinks, closures[std::size_t(f)], mean_to_frame, canvas);
     writer.write_frame(canvas.pixels.data(), std::ptrdiff_t(canvas.width) * 3);
   }
   writer.finish();
 }
 
-// The speaker's head motion beside its face model, unless the head is to stay still; a face
-// model without one (made before head motion was learnt) animates with a still head.
-std::optional<face::HeadMotionModel> head_motion_for(const fs::path& aam_path, bool still_head) {
-  if (still_head) return std::nullopt;
-  const fs::path path = face::head_motion_path_for(aam_path);
-  if (!fs::exists(path)) {
-    info("{}: no head motion beside the face model, the head stays still", path.string());
-    return std::nullopt;
+// The speaker's head motion and blinks beside its face model, unless turned off; a face model
+// without them (made before they were learnt) animates with a still head and open eyes.
+SpeakerMotion motion_for(const fs::path& aam_path, const face::AamModel& aam, bool still_head, bool no_blinks) {
+  SpeakerMotion motion;
+  const fs::path head = face::head_motion_path_for(aam_path), blinks = face::blinks_path_for(aam_path);
+  if (!still_head) {
+    if (fs::exists(head))
+      motion.head = face::HeadMotionModel::load(head);
+    else
+      info("{}: no head motion beside the face model, the head stays still", head.string());
   }
-  return face::HeadMotionModel::load(path);
+  if (!no_blinks) {
+    if (fs::exists(blinks))
+      motion.blinks = face::BlinkModel::load(blinks);
+    else
+      info("{}: no blinks beside the face model, the eyes stay open", blinks.string());
+  }
+  if (motion.blinks &&
+      (motion.blinks->frame_width != aam.mean_frame.width || motion.blinks->frame_height != aam.mean_frame.height))
+    throw Error(fmt::format("the blinks were learnt for a {}x{} mean frame, the face model's is {}x{}",
+                            motion.blinks->frame_width, motion.blinks->frame_height, aam.mean_frame.width,
+                            aam.mean_frame.height),
+                blinks);
+  return motion;
 }
 
 // The phones of recorded speech: the given alignment, or forced alignment to its words, or
@@ -287,7 +316,7 @@ AnimateInputs resolve_inputs(const AnimateOptions& options) {
 // motion; checked to be the dynamics model's face.
 struct SpeakerFace {
   std::optional<face::AamModel> aam;
-  std::optional<face::HeadMotionModel> head;
+  SpeakerMotion motion;
 };
 
 SpeakerFace load_face(const AnimateOptions& options, const AnimateInputs& inputs,
@@ -295,7 +324,8 @@ SpeakerFace load_face(const AnimateOptions& options, const AnimateInputs& inputs
   SpeakerFace face;
   if (inputs.aam.empty()) return face;
   face.aam.emplace(face::AamModel::load(inputs.aam));
-  if (!options.video_output.empty()) face.head = head_motion_for(inputs.aam, options.still_head);
+  if (!options.video_output.empty())
+    face.motion = motion_for(inputs.aam, *face.aam, options.still_head, options.no_blinks);
   if (face.aam->parameter_count() != model.dim())
     throw Error(fmt::format("the face model has {} parameters, the dynamics model {} generates {}",
                             face.aam->parameter_count(), inputs.model.string(), model.dim()),
@@ -410,13 +440,12 @@ AnimateReport animate(const AnimateOptions& options) {
   report.frames = track.frames();
 
   // The outputs written.
-  const face::HeadMotionModel* head = face.head ? &*face.head : nullptr;
   if (outputs.video) {
     const auto video_start = Clock::now();
     if (recorded) {
-      write_video(*outputs.video, *face.aam, head, track, std::move(recorded->samples), recorded->sample_rate);
+      write_video(*outputs.video, *face.aam, face.motion, track, std::move(recorded->samples), recorded->sample_rate);
     } else {
-      write_video(*outputs.video, *face.aam, head, track,
+      write_video(*outputs.video, *face.aam, face.motion, track,
                   std::vector<float>(sink.samples().begin(), sink.samples().end()), sink.sample_rate());
     }
     report.video_seconds = seconds_since(video_start);

@@ -47,6 +47,9 @@ struct AnimateOptions {
   // The video's head stays still even when the speaker's models hold a head motion
   // (head_motion.json beside the face model, face/head_motion.hpp).
   bool still_head = false;
+  // The video's eyes stay open even when the speaker's models hold its blinks (blinks.json beside
+  // the face model, face/blink_model.hpp).
+  bool no_blinks = false;
   // The model's motion-filtered path, or the paper's plain one.
   dynamics::Generation generation = dynamics::Generation::motion_filtered;
   exports::ExportRequest exports;  // --cues, --visemes, --blendshapes, --landmarks-out

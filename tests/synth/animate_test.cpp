@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "face/blink_model.hpp"
 #include "media/audio_decoder.hpp"
 #include "media/video_decoder.hpp"
 #include "support/test_support.hpp"
@@ -69,6 +70,7 @@ TEST_F(AnimateFromAudio, TheHeadMovesAsTheSpeakersDidUnlessKeptStill) {
   options.alignment = testing::sample_dir() / "alignments" / "bbie9s.json";
   options.model = testing::shipped_model_file("dpds.json");
   options.aam = testing::shipped_model_file("face.aam");
+  options.no_blinks = true;  // the head alone
   ASSERT_TRUE(std::filesystem::exists(testing::shipped_model_file("head_motion.json")));
   options.video_output = temp("moving.mp4");
   const std::size_t frames = animate(options).frames;
@@ -89,6 +91,66 @@ TEST_F(AnimateFromAudio, TheHeadMovesAsTheSpeakersDidUnlessKeptStill) {
   EXPECT_EQ(decoded, static_cast<std::int64_t>(frames));
   EXPECT_GT(top_difference(temp("moving.mp4"), temp("still.mp4")), 1.0);
   EXPECT_LT(top_difference(temp("old.mp4"), temp("still.mp4")), 0.01);
+}
+
+// The frames of a video, decoded.
+std::vector<std::vector<std::uint8_t>> frames_of(const std::filesystem::path& video) {
+  std::vector<std::vector<std::uint8_t>> frames;
+  media::VideoDecoder decoder(video);
+  for (media::VideoFrame frame; decoder.next_frame(frame);) frames.push_back(frame.rgb);
+  return frames;
+}
+
+TEST_F(AnimateFromAudio, TheEyesBlinkAsTheSpeakersDidUnlessTurnedOff) {
+  namespace fs = std::filesystem;
+  // The shipped blinks at a blink a second, so that the clip surely holds some; no head motion,
+  // so that the eyes stay where the mean frame has them.
+  face::BlinkModel blinks = face::BlinkModel::load(testing::shipped_model_file("blinks.json"));
+  blinks.rate_per_minute = 60;
+  for (const char* folder : {"blinking", "open"}) {
+    fs::create_directory(temp(folder));
+    fs::copy_file(testing::shipped_model_file("face.aam"), temp(folder) / "face.aam");
+  }
+  blinks.save(temp("blinking") / "blinks.json");
+
+  AnimateOptions options;
+  options.audio = testing::sample_video("bbie9s");
+  options.alignment = testing::sample_dir() / "alignments" / "bbie9s.json";
+  options.model = testing::shipped_model_file("dpds.json");
+  options.video.crf = 0;  // lossless: a pixel differs only where the frames drawn differ
+  options.aam = temp("blinking") / "face.aam";
+  options.video_output = temp("blinking.mp4");
+  animate(options);
+  options.no_blinks = true;
+  options.video_output = temp("no_blinks.mp4");
+  animate(options);
+  options.no_blinks = false;
+  options.aam = temp("open") / "face.aam";
+  options.video_output = temp("open.mp4");
+  animate(options);
+
+  const auto blinking = frames_of(temp("blinking.mp4")), open = frames_of(temp("open.mp4"));
+  ASSERT_EQ(blinking.size(), open.size());
+  EXPECT_EQ(frames_of(temp("no_blinks.mp4")), open) << "--no-blinks draws the frames of a speaker without blinks";
+  // The patch's box, widened by the chroma subsampling's reach.
+  constexpr int kMargin = 4;
+  const int width = 360, x0 = blinks.x0 - kMargin, x1 = blinks.x0 + blinks.patch.width + kMargin;
+  const int y0 = blinks.y0 - kMargin, y1 = blinks.y0 + blinks.patch.height + kMargin;
+  std::size_t blinked = 0;
+  for (std::size_t f = 0; f < open.size(); ++f) {
+    double inside = 0;
+    for (std::size_t i = 0; i < open[f].size(); ++i) {
+      const int pixel = int(i / 3), x = pixel % width, y = pixel / width;
+      const int d = std::abs(int(blinking[f][i]) - int(open[f][i]));
+      if (x >= x0 && x < x1 && y >= y0 && y < y1)
+        inside += d;
+      else
+        ASSERT_EQ(d, 0) << "frame " << f << " changed outside the eyes at " << x << "," << y;
+    }
+    blinked += inside / double((x1 - x0) * (y1 - y0) * 3) > 2.0;
+  }
+  EXPECT_GE(blinked, 2u) << "the eyes close in some frames";
+  EXPECT_LT(blinked, open.size() / 2) << "and are open in most";
 }
 
 }  // namespace
