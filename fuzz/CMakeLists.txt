@@ -31,7 +31,7 @@ target_link_libraries(lipmotion_fuzz_entry_points PUBLIC lipmotion_fuzz_text lip
 if(LIPMOTION_FUZZ)
   set(LIPMOTION_FUZZ_TARGETS
     track:text lab:text textgrid:text alignment_json:text grid_align:text htk_features:audio htk_config:audio
-    dynamics_model:dynamics stream:dynamics face_model:face head_motion:face aligner_model:align
+    dynamics_model:dynamics stream:dynamics face_model:face head_motion:face blinks:face aligner_model:align
     face_mouth:export landmarks:speaker survey_request:survey)
   foreach(entry IN LISTS LIPMOTION_FUZZ_TARGETS)
     string(REPLACE ":" ";" parts ${entry})

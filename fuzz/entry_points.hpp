@@ -36,6 +36,7 @@ void fuzz_face_model(std::span<const std::uint8_t> input);
 void fuzz_aligner_model(std::span<const std::uint8_t> input);
 void fuzz_stream(std::span<const std::uint8_t> input);
 void fuzz_head_motion(std::span<const std::uint8_t> input);
+void fuzz_blinks(std::span<const std::uint8_t> input);
 void fuzz_face_mouth(std::span<const std::uint8_t> input);
 void fuzz_landmarks(std::span<const std::uint8_t> input);
 void fuzz_survey_request(std::span<const std::uint8_t> input);

@@ -1,12 +1,14 @@
-// The face model (.aam) and the head motion beside it (head_motion.json).
+// The face model (.aam) and the head motion and blinks beside it (head_motion.json, blinks.json).
 #include "fuzz/fuzz_support.hpp"
 
 #include <cmath>
 #include <optional>
+#include <vector>
 
 #include "core/error.hpp"
 #include "core/limits.hpp"
 #include "face/aam_model.hpp"
+#include "face/blink_model.hpp"
 #include "face/head_motion.hpp"
 
 namespace lipmotion::fuzz {
@@ -52,6 +54,29 @@ void fuzz_head_motion(std::span<const std::uint8_t> input) {
     face::HeadMotionModel::load(saved);
   } catch (const std::exception& e) {
     throw Violation("a head motion that loads and saves does not load again: " + shorten(describe(e)));
+  }
+}
+
+void fuzz_blinks(std::span<const std::uint8_t> input) {
+  const fs::path file = input_file(input, ".json");
+  std::optional<face::BlinkModel> model;
+  parse_or_clean_error(file, [&] { model = face::BlinkModel::load(file); });
+  if (!model) return;
+  // A minute of blinks at another rate than the model's, each closure drawn as an animation would
+  // (into a small frame: the patch is clipped to it): closures in [0, 1].
+  std::vector<double> closures(1800);
+  model->sample_closure(FrameRate{30, 1}, 7, closures);
+  face::RgbImage frame(64, 48, 128);
+  for (double closure : closures) {
+    if (!(closure >= 0 && closure <= 1)) throw Violation("a blinks file that loads samples a closure outside [0, 1]");
+    face::draw_blink(*model, closure, face::Similarity{1, 0, -double(model->x0), -double(model->y0)}, frame);
+  }
+  const fs::path saved = scratch_folder() / "saved_blinks.json";
+  model->save(saved);
+  try {
+    face::BlinkModel::load(saved);
+  } catch (const std::exception& e) {
+    throw Violation("a blinks file that loads and saves does not load again: " + shorten(describe(e)));
   }
 }
 

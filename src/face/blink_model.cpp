@@ -329,10 +329,10 @@ void BlinkModel::sample_closure(FrameRate rate, std::uint64_t seed, std::vector<
   std::fill(closures.begin(), closures.end(), 0.0);
   const double mean_interval = 60 / rate_per_minute, scale = mean_interval / interval_shape;
   // The profile's own length at half closure, which each blink's drawn duration stretches.
-  const double profile_duration =
-      half_depth_frames(closure, {1, std::size_t(std::max_element(closure.begin(), closure.end()) - closure.begin()),
-                                  closure.size() - 1, 1.0}) /
-      fps.value();
+  // (A loaded profile may peak at an end: the half-depth crossings need a frame on either side.)
+  const auto peak = std::max_element(closure.begin(), closure.end());
+  const std::size_t deepest = std::clamp(std::size_t(peak - closure.begin()), std::size_t(1), closure.size() - 2);
+  const double profile_duration = half_depth_frames(closure, {1, deepest, closure.size() - 1, *peak}) / fps.value();
   const double sd = std::max(duration_sd, 1e-3);
   std::mt19937_64 random(seed);
   std::gamma_distribution<double> interval(interval_shape, scale);
@@ -472,7 +472,7 @@ BlinkModel BlinkModel::load(const fs::path& path) {
   model.rate_per_minute = number_in(j, "rate_per_minute", 0.1, 120, path);
   model.interval_shape = number_in(member(j, "interval", path), "shape", kMinShape, kMaxShape, path);
   const nlohmann::json& duration = member(j, "duration_seconds", path);
-  model.duration_mean = number_in(duration, "mean", 0, kMaxBlinkSeconds * 2, path);
+  model.duration_mean = number_in(duration, "mean", 1e-3, kMaxBlinkSeconds * 2, path);
   model.duration_sd = number_in(duration, "sd", 0, kMaxBlinkSeconds * 2, path);
   const nlohmann::json& closure = member(j, "closure", path);
   constexpr std::size_t kMaxProfile = 1000;
