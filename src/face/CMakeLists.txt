@@ -13,6 +13,7 @@ add_library(lipmotion_face STATIC
   evaluate.cpp
   face_window.cpp
   head_motion.cpp
+  json_document.cpp
   image.cpp
   inspect.cpp
   landmarks.cpp

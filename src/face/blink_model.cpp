@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "core/text.hpp"
 #include "face/annotate.hpp"
+#include "face/json_document.hpp"
 #include "media/video_decoder.hpp"
 
 namespace lipmotion::face {
@@ -450,16 +451,7 @@ void BlinkModel::save(const fs::path& path) const {
 }
 
 BlinkModel BlinkModel::load(const fs::path& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(std::string("not a blinks file: ") + e.what(), path);
-  }
-  if (!j.is_object() || j.value("format", std::string()) != "lipmotion-blinks")
-    throw Error("not a blinks file (format must be \"lipmotion-blinks\")", path);
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != kVersion)
-    throw Error(fmt::format("unsupported blinks version (this lipmotion reads version {})", kVersion), path);
+  nlohmann::json j = read_json_document(path, "lipmotion-blinks", "blinks", kVersion);
   BlinkModel model;
   const nlohmann::json& fps = member(j, "fps", path);
   try {

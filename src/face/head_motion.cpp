@@ -9,6 +9,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/text.hpp"
+#include "face/json_document.hpp"
 
 namespace lipmotion::face {
 
@@ -183,16 +184,7 @@ void HeadMotionModel::save(const fs::path& path) const {
 }
 
 HeadMotionModel HeadMotionModel::load(const fs::path& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(std::string("not a head-motion file: ") + e.what(), path);
-  }
-  if (!j.is_object() || j.value("format", std::string()) != "lipmotion-head-motion")
-    throw Error("not a head-motion file (format must be \"lipmotion-head-motion\")", path);
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != kVersion)
-    throw Error(fmt::format("unsupported head-motion version (this lipmotion reads version {})", kVersion), path);
+  nlohmann::json j = read_json_document(path, "lipmotion-head-motion", "head-motion", kVersion);
   if (!j.contains("fps") || !j["fps"].is_string()) throw Error("head-motion file without its \"fps\"", path);
   HeadMotionModel model;
   try {
