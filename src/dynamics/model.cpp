@@ -80,7 +80,8 @@ nlohmann::json FitOptions::to_json() const {
                           {"past", motion_filter.past},
                           {"future", motion_filter.future},
                           {"velocity_target", motion_filter.velocity_target},
-                          {"acceleration_target", motion_filter.acceleration_target}};
+                          {"acceleration_target", motion_filter.acceleration_target},
+                          {"variance_target", motion_filter.variance_target}};
   out["residual_process"] = {{"enabled", residual.enabled}, {"order", residual.order}, {"share", residual.share}};
   return out;
 }
@@ -131,6 +132,7 @@ void DynamicsModel::fit(std::span<const track::Track> tracks, const FitOptions& 
     const double kept = std::sqrt(1.0 - options.residual.share);
     filter.velocity_target *= kept;
     filter.acceleration_target *= kept;
+    filter.variance_target *= kept;
   }
   if (filter.enabled) fit_motion_filter(relabelled, filter);
   if (options.residual.enabled) fit_residual(relabelled, options.residual, options.motion_filter.velocity_target);

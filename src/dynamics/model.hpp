@@ -41,6 +41,10 @@ struct MotionFilterOptions {
   double velocity_target = 0.9;
   // The most their acceleration RMS may reach, likewise.
   double acceleration_target = 1.1;
+  // The least their RMS deviation from the training mean may be, likewise (the global variance of
+  // Toda and Tokuda 2007): a most likely path under-reaches the extremes (the mouth opens too
+  // little at open vowels, closes too little in silence). 0: no such bound.
+  double variance_target = 0.0;
   void validate() const;  // UsageError on absurd values
 };
 
@@ -97,7 +101,7 @@ struct FitOptions {
 
 // The version of what training makes of the same tracks and options: raised whenever a change to
 // the fitting changes the models, so that caches keyed on it retrain.
-inline constexpr int kTrainingAlgorithmVersion = 2;
+inline constexpr int kTrainingAlgorithmVersion = 3;
 
 // Frames fed one phone at a time, coming out as soon as they are determined.
 class FrameStream {

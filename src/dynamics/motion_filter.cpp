@@ -33,9 +33,9 @@ struct FeatureSystem {
         q_velocity(Eigen::MatrixXd::Zero(taps, taps)),
         q_acceleration(Eigen::MatrixXd::Zero(taps, taps)),
         c(Eigen::VectorXd::Zero(taps)) {}
-  Eigen::MatrixXd r, q_velocity, q_acceleration;        // Σ w w', Σ Δw Δw', Σ Δ²w Δ²w'
-  Eigen::VectorXd c;                                    // Σ w (y − m)
-  double real_velocity = 0.0, real_acceleration = 0.0;  // Σ (Δy)², Σ (Δ²y)²
+  Eigen::MatrixXd r, q_velocity, q_acceleration;                             // Σ w w', Σ Δw Δw', Σ Δ²w Δ²w'
+  Eigen::VectorXd c;                                                         // Σ w (y − m)
+  double real_velocity = 0.0, real_acceleration = 0.0, real_variance = 0.0;  // Σ (Δy)², Σ (Δ²y)², Σ (y − m)²
 };
 
 FeatureSystem accumulate(std::span<const FeatureMatrix> paths, std::span<const FeatureMatrix> real, Eigen::Index k,
@@ -50,6 +50,7 @@ FeatureSystem accumulate(std::span<const FeatureMatrix> paths, std::span<const F
       fill_window(x, t, k, mean, past, future, window);
       system.r.noalias() += window * window.transpose();
       system.c += window * (y(t, k) - mean);
+      system.real_variance += (y(t, k) - mean) * (y(t, k) - mean);
       if (t > 0) {
         step = window - previous;
         system.q_velocity.noalias() += step * step.transpose();
@@ -75,14 +76,19 @@ FeatureSystem accumulate(std::span<const FeatureMatrix> paths, std::span<const F
 // shortfall: positive while the filter moves less than its target).
 class Dual {
  public:
-  Dual(const std::array<Eigen::MatrixXd, 2>& a, const Eigen::VectorXd& b, const Eigen::Vector2d& targets)
-      : a_(a), b_(b), targets_(targets), identity_(Eigen::MatrixXd::Identity(b.size(), b.size())) {}
+  Dual(const std::array<Eigen::MatrixXd, 2>& a, const Eigen::VectorXd& b, const Eigen::Vector2d& targets,
+       double curvature)
+      : a_(a),
+        b_(b),
+        targets_(targets),
+        curvature_(curvature),
+        identity_(Eigen::MatrixXd::Identity(b.size(), b.size())) {}
 
-  // The largest μ_v for this μ_a ≤ 0 that keeps M ≥ kMinimumCurvature · I, from the largest
-  // eigenvalue λ of A_v x = λ C x with C = (1 − kMinimumCurvature) I − μ_a A_a (positive
-  // definite for μ_a ≤ 0): 1/λ, or no limit when A_v has no positive eigenvalue.
+  // The largest μ_v for this μ_a ≤ 0 that keeps M ≥ curvature · I, from the largest eigenvalue λ
+  // of A_v x = λ C x with C = (1 − curvature) I − μ_a A_a (positive definite for μ_a ≤ 0 and a
+  // curvature below 1): 1/λ, or no limit when A_v has no positive eigenvalue.
   double velocity_limit(double mu_acceleration) const {
-    const Eigen::MatrixXd rest = (1.0 - kMinimumCurvature) * identity_ - mu_acceleration * a_[1];
+    const Eigen::MatrixXd rest = (1.0 - curvature_) * identity_ - mu_acceleration * a_[1];
     const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> pencil(a_[0], rest, Eigen::EigenvaluesOnly);
     const double largest = pencil.eigenvalues().maxCoeff();
     return largest > 0.0 ? 1.0 / largest : std::numeric_limits<double>::max();
@@ -95,14 +101,11 @@ class Dual {
   }
   const Eigen::VectorXd& z() const { return z_; }
 
-  // At most a thousandfold gain on any direction of the path: where even that cannot meet the
-  // targets (a path that hardly moves), the filter gets as near as it can.
-  static constexpr double kMinimumCurvature = 1e-3;
-
  private:
   const std::array<Eigen::MatrixXd, 2>& a_;
   const Eigen::VectorXd& b_;
   Eigen::Vector2d targets_;
+  double curvature_;
   Eigen::MatrixXd identity_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   Eigen::VectorXd z_;
@@ -128,22 +131,35 @@ double decreasing_root(F&& f, double high) {
   return low;
 }
 
+// At most a thousandfold gain on any direction of the path (M ≥ kMinimumCurvature · I): where
+// even that cannot meet the targets (a path that hardly moves), the filter gets as near as it can.
+constexpr double kMinimumCurvature = 1e-3;
+
+// One feature's problem in the basis where R = I (R = LL', A_i = L^{-1} Q_i L^{-T}, b = L^{-1} c).
+struct WhitenedSystem {
+  explicit WhitenedSystem(const FeatureSystem& system) {
+    const Eigen::Index n = system.c.size();
+    // A ridge of a millionth of the mean diagonal keeps R invertible on constant paths.
+    const double ridge = 1e-6 * std::max(system.r.trace() / static_cast<double>(n), 1e-300);
+    const Eigen::LLT<Eigen::MatrixXd> llt(system.r + ridge * Eigen::MatrixXd::Identity(n, n));
+    l_inverse = llt.matrixL().solve(Eigen::MatrixXd::Identity(n, n));
+    a = {l_inverse * system.q_velocity * l_inverse.transpose(),
+         l_inverse * system.q_acceleration * l_inverse.transpose()};
+    b = l_inverse * system.c;
+  }
+  Eigen::MatrixXd l_inverse;
+  std::array<Eigen::MatrixXd, 2> a;
+  Eigen::VectorXd b;
+};
+
 // Maximises the concave dual over μ_v for each μ_a (the velocity constraint's root) and over
 // μ_a ≤ 0 (acceleration as an upper bound: penalised, never boosted beyond what the velocity
-// target brings).
-Eigen::VectorXd constrained_taps(const FeatureSystem& system, double target_velocity, double target_acceleration) {
-  const Eigen::Index n = system.c.size();
-  // A ridge of a millionth of the mean diagonal keeps R invertible on constant paths.
-  const double ridge = 1e-6 * std::max(system.r.trace() / static_cast<double>(n), 1e-300);
-  const Eigen::LLT<Eigen::MatrixXd> llt(system.r + ridge * Eigen::MatrixXd::Identity(n, n));
-  const Eigen::MatrixXd l_inverse = llt.matrixL().solve(Eigen::MatrixXd::Identity(n, n));
-  const std::array<Eigen::MatrixXd, 2> a = {l_inverse * system.q_velocity * l_inverse.transpose(),
-                                            l_inverse * system.q_acceleration * l_inverse.transpose()};
-  const Eigen::VectorXd b = l_inverse * system.c;
-  const Eigen::Vector2d targets(target_velocity, target_acceleration);
-  Dual dual(a, b, targets);
+// target brings), keeping M ≥ curvature · I; the taps in the whitened basis.
+Eigen::VectorXd motion_constrained(const WhitenedSystem& whitened, double target_velocity, double target_acceleration,
+                                   double curvature) {
+  Dual dual(whitened.a, whitened.b, Eigen::Vector2d(target_velocity, target_acceleration), curvature);
   Eigen::Vector2d mu = Eigen::Vector2d::Zero();
-  if (a[0].trace() > 0.0 && b.squaredNorm() > 0.0) {
+  if (whitened.a[0].trace() > 0.0 && whitened.b.squaredNorm() > 0.0) {
     const auto velocity_root = [&](double mu_acceleration) {
       return decreasing_root(
           [&](double mu_velocity) {
@@ -159,7 +175,41 @@ Eigen::VectorXd constrained_taps(const FeatureSystem& system, double target_velo
     mu[0] = velocity_root(mu[1]);
   }
   dual.shortfall(mu, 0);
-  return l_inverse.transpose() * dual.z();
+  return dual.z();
+}
+
+// The variance bound h'Rh ≥ t_g with its multiplier μ_g ≥ 0 adds −μ_g I to M in the whitened
+// basis, so M = (1/s)(I − sμ_v A_v − sμ_a A_a) with s = 1/(1 − μ_g) ≥ 1: the taps are a gain s
+// times the motion-constrained taps for the targets t/s² (and curvature κs, so that M ≥ κI
+// still). The dual's gradient in μ_g, the variance's shortfall, is nonincreasing in μ_g and so
+// in s: s = 1 where the motion constraints already give the variance, else the root of the
+// shortfall by bisection, returning the end where the bound holds (or the largest gain the cap
+// allows).
+Eigen::VectorXd constrained_taps(const FeatureSystem& system, double target_velocity, double target_acceleration,
+                                 double target_variance) {
+  const WhitenedSystem whitened(system);
+  const auto taps_at = [&](double gain) -> Eigen::VectorXd {
+    return gain * (whitened.l_inverse.transpose() * motion_constrained(whitened, target_velocity / (gain * gain),
+                                                                       target_acceleration / (gain * gain),
+                                                                       kMinimumCurvature * gain));
+  };
+  const auto variance_shortfall = [&](double gain) {
+    const Eigen::VectorXd h = taps_at(gain);
+    return target_variance - h.dot(system.r * h);
+  };
+  if (target_variance <= 0.0 || variance_shortfall(1.0) <= 0.0) return taps_at(1.0);
+  const double largest = 0.5 / kMinimumCurvature;
+  double low = 1.0, high = 2.0;
+  while (high < largest && variance_shortfall(high) > 0.0) {
+    low = high;
+    high = std::min(2.0 * high, largest);
+  }
+  if (variance_shortfall(high) > 0.0) return taps_at(high);
+  for (int halving = 0; halving < 100 && high - low > 1e-12 * high; ++halving) {
+    const double middle = 0.5 * (low + high);
+    (variance_shortfall(middle) > 0.0 ? low : high) = middle;
+  }
+  return taps_at(high);
 }
 
 }  // namespace
@@ -170,6 +220,7 @@ void MotionFilterOptions::validate() const {
   if (!(velocity_target > 0.0 && velocity_target <= 3.0)) throw UsageError("--motion-velocity must lie in (0, 3]");
   if (!(acceleration_target > 0.0 && acceleration_target <= 3.0))
     throw UsageError("--motion-acceleration must lie in (0, 3]");
+  if (!(variance_target >= 0.0 && variance_target <= 3.0)) throw UsageError("--motion-variance must lie in [0, 3]");
 }
 
 MotionFilter MotionFilter::fit(std::span<const FeatureMatrix> paths, std::span<const FeatureMatrix> real,
@@ -201,7 +252,8 @@ MotionFilter MotionFilter::fit(std::span<const FeatureMatrix> paths, std::span<c
     const FeatureSystem system = accumulate(paths, real, k, filter.mean_[k], options.past, options.future);
     const Eigen::VectorXd taps =
         constrained_taps(system, options.velocity_target * options.velocity_target * system.real_velocity,
-                         options.acceleration_target * options.acceleration_target * system.real_acceleration);
+                         options.acceleration_target * options.acceleration_target * system.real_acceleration,
+                         options.variance_target * options.variance_target * system.real_variance);
     if (!taps.allFinite()) throw Error("motion filter: the taps of feature y" + std::to_string(k) + " are not finite");
     filter.taps_.row(k) = taps.transpose();
   }

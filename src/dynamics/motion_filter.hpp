@@ -8,32 +8,34 @@
 //                                                 m the training mean, edges replicated
 //
 // and the taps h minimise the squared error to the real tracks under the constraint that the
-// output moves like them, and accelerates no more than they do:
+// output moves like them, accelerates no more than they do and strays from the mean at least as
+// far (optionally: the global variance, Toda and Tokuda 2007's constraint on statics):
 //
 //   min_h  Σ_t (y_t − ŷ_t)²   subject to   Σ_t (Δŷ_t)² = ρ_v² Σ_t (Δy_t)²,
-//                                          Σ_t (Δ²ŷ_t)² ≤ ρ_a² Σ_t (Δ²y_t)²
+//                                          Σ_t (Δ²ŷ_t)² ≤ ρ_a² Σ_t (Δ²y_t)²,
+//                                          Σ_t (ŷ_t − m)² ≥ ρ_g² Σ_t (y_t − m)²
 //
-// (Δ the first, Δ² the second difference within each sequence; ρ_v, ρ_a the targets), over the
-// training tracks' own most likely paths. A velocity constraint alone makes the filter boost the
-// highest modulation frequencies, which overshoots in acceleration; the bound stops that. It is
-// a bound, not an equality: pushing the acceleration up to a target the velocity does not bring
-// takes taps of alternating sign and large gain that fit the training paths and amplify every
-// other path's detail.
-// With R = Σ w_t w_t', c = Σ w_t (y_t − m), Q_v = Σ Δw_t Δw_t', Q_a = Σ Δ²w_t Δ²w_t' (w_t the
-// window of x − m) and the Lagrangian L(h, μ) = |y − Wh|² − Σ_i μ_i (h'Q_i h − t_i) (μ_a ≤ 0 for
-// the bound), the stationary taps are h(μ) = (R − μ_v Q_v − μ_a Q_a)^{-1} c. Where M(μ) =
-// R − μ_v Q_v − μ_a Q_a is positive definite, L(·, μ) is convex, so h(μ) is its global minimum;
-// if h(μ) meets the velocity constraint and the bound (with μ_a = 0 or the bound met exactly),
-// every feasible h' has |y − Wh'|² ≥ L(h', μ) ≥ L(h(μ), μ) = |y − Wh(μ)|²: h(μ) is the
-// constrained optimum. The multipliers maximise the concave dual D(μ) = min_h L(h, μ), whose
-// gradient is the constraint shortfall (t_i − h'Q_i h), nonincreasing in each μ_i: for each μ_a
-// the velocity's μ_v is a root of its shortfall, and μ_a ≤ 0 the root of the acceleration's,
-// both by bisection (robust where Newton's method runs into the domain's edge). M stays
-// ≥ 10^{-3} R (a gain cap: where the targets need more, the filter stops short of them, never
-// past). Its frequency response is a learnt modulation-spectrum gain; with F > 0 its taps can also
-// shift each transition in time.
-// The filter is a linear FIR per feature, so it streams with a latency of F frames.
-// Outputs stay within the training tracks' range widened by a tenth on either side.
+// (Δ the first, Δ² the second difference within each sequence; ρ_v, ρ_a, ρ_g the targets, ρ_g = 0
+// for no variance bound), over the training tracks' own most likely paths. The least-error path
+// under-reaches the extremes (it averages over how far each phone is said); the variance bound
+// makes the open vowels open and the closures close as far as the speaker's. A velocity constraint alone makes the
+// filter boost the highest modulation frequencies, which overshoots in acceleration; the bound stops that. It is a
+// bound, not an equality: pushing the acceleration up to a target the velocity does not bring takes taps of alternating
+// sign and large gain that fit the training paths and amplify every other path's detail. With R = Σ w_t w_t', c = Σ w_t
+// (y_t − m), Q_v = Σ Δw_t Δw_t', Q_a = Σ Δ²w_t Δ²w_t' (w_t the window of x − m) and the Lagrangian L(h, μ) = |y − Wh|²
+// − Σ_i μ_i (h'Q_i h − t_i) (μ_a ≤ 0 for the bound), the stationary taps are h(μ) = (R − μ_v Q_v − μ_a Q_a)^{-1} c.
+// Where M(μ) = R − μ_v Q_v − μ_a Q_a is positive definite, L(·, μ) is convex, so h(μ) is its global minimum; if h(μ)
+// meets the velocity constraint and the bound (with μ_a = 0 or the bound met exactly), every feasible h' has |y − Wh'|²
+// ≥ L(h', μ) ≥ L(h(μ), μ) = |y − Wh(μ)|²: h(μ) is the constrained optimum. The multipliers maximise the concave dual
+// D(μ) = min_h L(h, μ), whose gradient is the constraint shortfall (t_i − h'Q_i h), nonincreasing in each μ_i: for each
+// μ_a the velocity's μ_v is a root of its shortfall, and μ_a ≤ 0 the root of the acceleration's, both by bisection
+// (robust where Newton's method runs into the domain's edge). The variance bound's multiplier μ_g ≥ 0 adds −μ_g R to M,
+// which makes the taps a gain s = 1/(1 − μ_g) times the taps of the motion constraints alone at the targets t/s²: s is
+// a third bisection, on the variance's shortfall (motion_filter.cpp). M stays ≥ 10^{-3} R (a gain cap: where the
+// targets need more, the filter stops short of them, never past). Its frequency response is a learnt
+// modulation-spectrum gain; with F > 0 its taps can also shift each transition in time. The filter is a linear FIR per
+// feature, so it streams with a latency of F frames. Outputs stay within the training tracks' range widened by a tenth
+// on either side.
 #pragma once
 
 #include <filesystem>

@@ -1,6 +1,7 @@
 // The motion filter against its definition (dynamics/motion_filter.hpp): on its training pairs it
 // moves exactly as fast as the real tracks and accelerates at most as much (exactly, where the
-// bound binds), no other filter of the same taps that meets both has a smaller squared error, it streams exactly what
+// bound binds), strays from the mean at least as far as its variance target (exactly, where that
+// bound binds), no other filter of the same taps that meets them has a smaller squared error, it streams exactly what
 // it gives offline, and it round-trips through the model file.
 #include <algorithm>
 #include <cmath>
@@ -68,6 +69,13 @@ double acceleration(const std::vector<FeatureMatrix>& tracks, Eigen::Index k) {
   double sum = 0.0;
   for (const FeatureMatrix& y : tracks)
     for (Eigen::Index t = 2; t < y.rows(); ++t) sum += std::pow(y(t, k) - 2.0 * y(t - 1, k) + y(t - 2, k), 2);
+  return sum;
+}
+
+// Σ (y − m)² of feature k: the global variance's sum about the mean m.
+double deviation(const std::vector<FeatureMatrix>& tracks, Eigen::Index k, double mean) {
+  double sum = 0.0;
+  for (const FeatureMatrix& y : tracks) sum += (y.col(k).array() - mean).square().sum();
   return sum;
 }
 
@@ -149,6 +157,99 @@ TEST(MotionFilter, HitsAnyVelocityTargetAndBoundsTheAcceleration) {
   }
   EXPECT_GE(binding, 2) << "the test needs targets where the bound binds";
   EXPECT_LE(binding, 4) << "the test needs targets where it does not";
+}
+
+// The variance bound on the linear filter: where the motion constraints leave the filtered paths
+// closer to the mean than ρ_g of the real tracks' RMS deviation, the bound is met exactly and the
+// velocity still is (the acceleration bound still holds); where they already stray as far, the
+// bound changes nothing.
+TEST(MotionFilter, StraysFromTheMeanAsFarAsTheVarianceTargetAsks) {
+  const Pairs pairs = make_pairs(31, false);
+  MotionFilterOptions options;
+  options.velocity_target = 0.9;
+  options.acceleration_target = 1.1;
+  const MotionFilter unbounded = unclamped(MotionFilter::fit(pairs.paths, pairs.real, options));
+  const auto free = filtered(unbounded, pairs);
+  int binding = 0;
+  for (const double variance : {0.5, 1.0, 1.1}) {
+    options.variance_target = variance;
+    const MotionFilter filter = unclamped(MotionFilter::fit(pairs.paths, pairs.real, options));
+    const auto out = filtered(filter, pairs);
+    for (Eigen::Index k = 0; k < 3; ++k) {
+      const std::string where = "feature " + std::to_string(k) + ", target " + std::to_string(variance);
+      const double m = filter.mean()[k];
+      const double before = std::sqrt(deviation(free, k, m) / deviation(pairs.real, k, m));
+      const double reached = std::sqrt(deviation(out, k, m) / deviation(pairs.real, k, m));
+      if (before < variance) {
+        EXPECT_NEAR(reached, variance, 1e-6) << where;
+        ++binding;
+      } else {
+        EXPECT_LT((filter.taps().row(k) - unbounded.taps().row(k)).cwiseAbs().maxCoeff(), 1e-12) << where;
+      }
+      EXPECT_NEAR(std::sqrt(motion(out, k) / motion(pairs.real, k)), 0.9, 1e-6) << where;
+      EXPECT_LE(std::sqrt(acceleration(out, k) / acceleration(pairs.real, k)), 1.1 + 1e-6) << where;
+    }
+  }
+  EXPECT_GE(binding, 3) << "the test needs targets where the bound binds";
+  EXPECT_LE(binding, 8) << "the test needs targets where it does not";
+}
+
+// The taps minimise the error among those that move at the velocity target and stray from the
+// mean by the variance target (the acceleration bound left loose): perturbed taps, moved back
+// onto both constraints (turned until their variance-to-velocity ratio is the target's, then
+// scaled onto the velocity), never do better.
+TEST(MotionFilter, NoOtherTapsOfTheSameMotionAndVarianceHaveASmallerError) {
+  const Pairs pairs = make_pairs(37, false);
+  MotionFilterOptions options = like_the_real_tracks();
+  options.acceleration_target = 3.0;
+  options.variance_target = 1.05;
+  const MotionFilter best = unclamped(MotionFilter::fit(pairs.paths, pairs.real, options));
+  const Eigen::Index k = 1;
+  const double m = best.mean()[k];
+  const double target_velocity = motion(pairs.real, k);
+  const double target_variance = options.variance_target * options.variance_target * deviation(pairs.real, k, m);
+  {
+    const auto out = filtered(best, pairs);
+    ASSERT_NEAR(deviation(out, k, m) / target_variance, 1.0, 1e-6) << "the test needs the bound to bind";
+    ASSERT_LT(acceleration(out, k), 3.0 * 3.0 * acceleration(pairs.real, k)) << "the test needs the bound loose";
+  }
+  const double best_error = squared_error(best, pairs, k);
+  const double size = best.taps().row(k).norm();
+  const auto ratio_error = [&](const Eigen::MatrixXd& taps) {
+    const auto out = filtered(with_taps(best, taps), pairs);
+    return deviation(out, k, m) / motion(out, k) - target_variance / target_velocity;
+  };
+  std::mt19937_64 rng(41);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  int checked = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::MatrixXd start = best.taps(), direction = Eigen::MatrixXd::Zero(start.rows(), start.cols());
+    for (Eigen::Index j = 0; j < start.cols(); ++j) {
+      start(k, j) += 0.01 * size * normal(rng);
+      direction(k, j) = size * normal(rng);
+    }
+    double lo = 0.0, hi = 0.0;
+    const double at_zero = ratio_error(start);
+    for (double beta = 0.002; beta <= 0.2 && hi == 0.0; beta *= 1.5)
+      for (const double candidate : {beta, -beta})
+        if (hi == 0.0 && (ratio_error(start + candidate * direction) > 0.0) != (at_zero > 0.0)) hi = candidate;
+    if (hi == 0.0) continue;
+    for (int iteration = 0; iteration < 100; ++iteration) {
+      const double middle = 0.5 * (lo + hi);
+      ((ratio_error(start + middle * direction) > 0.0) == (at_zero > 0.0) ? lo : hi) = middle;
+    }
+    Eigen::MatrixXd taps = start + lo * direction;
+    const auto unscaled = filtered(with_taps(best, taps), pairs);
+    taps.row(k) *= std::sqrt(target_velocity / motion(unscaled, k));
+    const MotionFilter perturbed = with_taps(best, taps);
+    const auto out = filtered(perturbed, pairs);
+    ASSERT_NEAR(motion(out, k) / target_velocity, 1.0, 1e-9);
+    ASSERT_NEAR(deviation(out, k, m) / target_variance, 1.0, 1e-9);
+    EXPECT_GT((taps.row(k) - best.taps().row(k)).norm(), 1e-4 * size) << "trial " << trial << " found the optimum";
+    EXPECT_GE(squared_error(perturbed, pairs, k), best_error * (1.0 - 1e-9)) << "trial " << trial;
+    ++checked;
+  }
+  EXPECT_GE(checked, 15) << "too few perturbations could be moved back onto the constraints";
 }
 
 // Fitted on half the sequences, the filter never moves or accelerates more than the targets on
@@ -304,7 +405,9 @@ TEST(MotionFilter, CanBeSwitchedOffAndRejectsAbsurdOptions) {
            [](MotionFilterOptions& o) { o.velocity_target = 0.0; },
            [](MotionFilterOptions& o) { o.velocity_target = std::nan(""); },
            [](MotionFilterOptions& o) { o.acceleration_target = 3.5; },
-           [](MotionFilterOptions& o) { o.acceleration_target = -1.0; }}) {
+           [](MotionFilterOptions& o) { o.acceleration_target = -1.0; },
+           [](MotionFilterOptions& o) { o.variance_target = -0.1; },
+           [](MotionFilterOptions& o) { o.variance_target = 3.5; }}) {
     FitOptions bad;
     change(bad.motion_filter);
     EXPECT_THROW(bad.validate(), UsageError);
