@@ -138,6 +138,32 @@ void DynamicsModel::fit(std::span<const track::Track> tracks, const FitOptions& 
   if (options.residual.enabled) fit_residual(relabelled, options.residual, options.motion_filter.velocity_target);
 }
 
+namespace {
+
+// Each frame's phone's mean face over the tracks: the spread of the real tracks the phones explain,
+// which the motion filter's variance bound holds the paths to.
+std::vector<FeatureMatrix> phone_mean_faces(std::span<const track::Track> tracks) {
+  const Eigen::Index d = tracks.front().dim();
+  Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(phonetics::kPhoneCount, d);
+  Eigen::VectorXd counts = Eigen::VectorXd::Zero(phonetics::kPhoneCount);
+  for (const track::Track& track : tracks)
+    for (std::size_t t = 0; t < track.frames(); ++t) {
+      sums.row(track.phones[t]) += track.features.row(static_cast<Eigen::Index>(t));
+      counts[track.phones[t]] += 1.0;
+    }
+  std::vector<FeatureMatrix> faces;
+  faces.reserve(tracks.size());
+  for (const track::Track& track : tracks) {
+    FeatureMatrix face(track.features.rows(), d);
+    for (std::size_t t = 0; t < track.frames(); ++t)
+      face.row(static_cast<Eigen::Index>(t)) = sums.row(track.phones[t]) / counts[track.phones[t]];
+    faces.push_back(std::move(face));
+  }
+  return faces;
+}
+
+}  // namespace
+
 void DynamicsModel::fit_motion_filter(std::span<const track::Track> tracks, const MotionFilterOptions& options) {
   std::vector<FeatureMatrix> paths, real;
   paths.reserve(tracks.size());
@@ -146,7 +172,8 @@ void DynamicsModel::fit_motion_filter(std::span<const track::Track> tracks, cons
     paths.push_back(mean_trajectory(track.phones));
     real.push_back(track.features);
   }
-  motion_filter_ = std::make_shared<const MotionFilter>(MotionFilter::fit(paths, real, options));
+  motion_filter_ =
+      std::make_shared<const MotionFilter>(MotionFilter::fit(paths, real, options, phone_mean_faces(tracks)));
 }
 
 void DynamicsModel::fit_residual(std::span<const track::Track> tracks, const ResidualOptions& options,

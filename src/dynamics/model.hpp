@@ -41,9 +41,10 @@ struct MotionFilterOptions {
   double velocity_target = 0.9;
   // The most their acceleration RMS may reach, likewise.
   double acceleration_target = 1.1;
-  // The least their RMS deviation from the training mean may be, likewise (the global variance of
-  // Toda and Tokuda 2007): a most likely path under-reaches the extremes (the mouth opens too
-  // little at open vowels, closes too little in silence). 0: no such bound.
+  // The least their RMS deviation from the training mean may be, as a fraction of that of the
+  // training tracks' per-phone mean faces (a global variance, Toda and Tokuda 2007, of the part
+  // the phones explain): a most likely path under-reaches the extremes (the mouth opens too little
+  // at open vowels, closes too little in silence). 0: no such bound.
   double variance_target = 0.0;
   void validate() const;  // UsageError on absurd values
 };

@@ -35,22 +35,22 @@ struct FeatureSystem {
         c(Eigen::VectorXd::Zero(taps)) {}
   Eigen::MatrixXd r, q_velocity, q_acceleration;                             // Σ w w', Σ Δw Δw', Σ Δ²w Δ²w'
   Eigen::VectorXd c;                                                         // Σ w (y − m)
-  double real_velocity = 0.0, real_acceleration = 0.0, real_variance = 0.0;  // Σ (Δy)², Σ (Δ²y)², Σ (y − m)²
+  double real_velocity = 0.0, real_acceleration = 0.0, real_variance = 0.0;  // Σ (Δy)², Σ (Δ²y)², Σ (u − m)²
 };
 
-FeatureSystem accumulate(std::span<const FeatureMatrix> paths, std::span<const FeatureMatrix> real, Eigen::Index k,
-                         double mean, int past, int future) {
+FeatureSystem accumulate(std::span<const FeatureMatrix> paths, std::span<const FeatureMatrix> real,
+                         std::span<const FeatureMatrix> spread, Eigen::Index k, double mean, int past, int future) {
   const int taps = past + future + 1;
   FeatureSystem system(taps);
   Eigen::VectorXd window(taps), previous(taps), step(taps), previous_step(taps), bend(taps);
   for (std::size_t s = 0; s < paths.size(); ++s) {
     const FeatureMatrix& x = paths[s];
     const FeatureMatrix& y = real[s];
+    system.real_variance += (spread[s].col(k).array() - mean).square().sum();
     for (Eigen::Index t = 0; t < x.rows(); ++t) {
       fill_window(x, t, k, mean, past, future, window);
       system.r.noalias() += window * window.transpose();
       system.c += window * (y(t, k) - mean);
-      system.real_variance += (y(t, k) - mean) * (y(t, k) - mean);
       if (t > 0) {
         step = window - previous;
         system.q_velocity.noalias() += step * step.transpose();
@@ -224,9 +224,11 @@ void MotionFilterOptions::validate() const {
 }
 
 MotionFilter MotionFilter::fit(std::span<const FeatureMatrix> paths, std::span<const FeatureMatrix> real,
-                               const MotionFilterOptions& options) {
+                               const MotionFilterOptions& options, std::span<const FeatureMatrix> spread) {
   options.validate();
   if (paths.empty() || paths.size() != real.size()) throw Error("motion filter: no pairs of paths and tracks");
+  if (spread.empty()) spread = real;
+  if (spread.size() != real.size()) throw Error("motion filter: not one spread track per pair");
   const Eigen::Index d = real.front().cols();
   MotionFilter filter;
   filter.past_ = options.past;
@@ -237,7 +239,8 @@ MotionFilter MotionFilter::fit(std::span<const FeatureMatrix> paths, std::span<c
   filter.high_ = real.front().colwise().maxCoeff();
   double frames = 0.0;
   for (std::size_t s = 0; s < real.size(); ++s) {
-    if (paths[s].rows() != real[s].rows() || paths[s].cols() != d || real[s].cols() != d)
+    if (paths[s].rows() != real[s].rows() || paths[s].cols() != d || real[s].cols() != d ||
+        spread[s].rows() != real[s].rows() || spread[s].cols() != d)
       throw Error("motion filter: a path and its track differ in shape");
     filter.mean_ += real[s].colwise().sum();
     frames += static_cast<double>(real[s].rows());
@@ -249,7 +252,7 @@ MotionFilter MotionFilter::fit(std::span<const FeatureMatrix> paths, std::span<c
   filter.low_ -= margin;
   filter.high_ += margin;
   for (Eigen::Index k = 0; k < d; ++k) {
-    const FeatureSystem system = accumulate(paths, real, k, filter.mean_[k], options.past, options.future);
+    const FeatureSystem system = accumulate(paths, real, spread, k, filter.mean_[k], options.past, options.future);
     const Eigen::VectorXd taps =
         constrained_taps(system, options.velocity_target * options.velocity_target * system.real_velocity,
                          options.acceleration_target * options.acceleration_target * system.real_acceleration,

@@ -13,12 +13,15 @@
 //
 //   min_h  Σ_t (y_t − ŷ_t)²   subject to   Σ_t (Δŷ_t)² = ρ_v² Σ_t (Δy_t)²,
 //                                          Σ_t (Δ²ŷ_t)² ≤ ρ_a² Σ_t (Δ²y_t)²,
-//                                          Σ_t (ŷ_t − m)² ≥ ρ_g² Σ_t (y_t − m)²
+//                                          Σ_t (ŷ_t − m)² ≥ ρ_g² Σ_t (u_t − m)²
 //
 // (Δ the first, Δ² the second difference within each sequence; ρ_v, ρ_a, ρ_g the targets, ρ_g = 0
 // for no variance bound), over the training tracks' own most likely paths. The least-error path
-// under-reaches the extremes (it averages over how far each phone is said); the variance bound
-// makes the open vowels open and the closures close as far as the speaker's. A velocity constraint alone makes the
+// under-reaches the extremes (the mouth opens too little at open vowels, closes too little in
+// silence); the variance bound holds its spread to that of u, the real tracks themselves (Toda
+// and Tokuda's global variance) or, as the models fit it, each frame's phone's mean face in the
+// real tracks: the part of the real spread the phones explain, so that a feature the phones
+// hardly predict is not amplified into error. A velocity constraint alone makes the
 // filter boost the highest modulation frequencies, which overshoots in acceleration; the bound stops that. It is a
 // bound, not an equality: pushing the acceleration up to a target the velocity does not bring takes taps of alternating
 // sign and large gain that fit the training paths and amplify every other path's detail. With R = Σ w_t w_t', c = Σ w_t
@@ -52,9 +55,11 @@ namespace lipmotion::dynamics {
 
 class MotionFilter {
  public:
-  // Fits the taps from pairs of (most likely path, real track) of the same shape.
+  // Fits the taps from pairs of (most likely path, real track) of the same shape. `spread`
+  // (optional, one per pair, of the same shape) holds the tracks whose deviation from the mean
+  // the variance bound refers to; the real tracks when empty.
   static MotionFilter fit(std::span<const FeatureMatrix> paths, std::span<const FeatureMatrix> real,
-                          const MotionFilterOptions& options);
+                          const MotionFilterOptions& options, std::span<const FeatureMatrix> spread = {});
 
   Eigen::Index dim() const { return taps_.rows(); }
   int past() const { return past_; }

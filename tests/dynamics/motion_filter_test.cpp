@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -160,38 +161,49 @@ TEST(MotionFilter, HitsAnyVelocityTargetAndBoundsTheAcceleration) {
 }
 
 // The variance bound on the linear filter: where the motion constraints leave the filtered paths
-// closer to the mean than ρ_g of the real tracks' RMS deviation, the bound is met exactly and the
-// velocity still is (the acceleration bound still holds); where they already stray as far, the
-// bound changes nothing.
+// closer to the mean than ρ_g of the reference's RMS deviation (the real tracks, or a spread given
+// apart: here the real tracks smoothed, as the phones' mean faces are), the bound is met exactly
+// and the velocity still is (the acceleration bound still holds); where they already stray as
+// far, the bound changes nothing.
 TEST(MotionFilter, StraysFromTheMeanAsFarAsTheVarianceTargetAsks) {
   const Pairs pairs = make_pairs(31, false);
+  std::vector<FeatureMatrix> smoothed;
+  for (const FeatureMatrix& y : pairs.real) smoothed.push_back(blur(y, 3));
   MotionFilterOptions options;
   options.velocity_target = 0.9;
   options.acceleration_target = 1.1;
   const MotionFilter unbounded = unclamped(MotionFilter::fit(pairs.paths, pairs.real, options));
   const auto free = filtered(unbounded, pairs);
-  int binding = 0;
-  for (const double variance : {0.5, 1.0, 1.1}) {
-    options.variance_target = variance;
-    const MotionFilter filter = unclamped(MotionFilter::fit(pairs.paths, pairs.real, options));
-    const auto out = filtered(filter, pairs);
-    for (Eigen::Index k = 0; k < 3; ++k) {
-      const std::string where = "feature " + std::to_string(k) + ", target " + std::to_string(variance);
-      const double m = filter.mean()[k];
-      const double before = std::sqrt(deviation(free, k, m) / deviation(pairs.real, k, m));
-      const double reached = std::sqrt(deviation(out, k, m) / deviation(pairs.real, k, m));
-      if (before < variance) {
-        EXPECT_NEAR(reached, variance, 1e-6) << where;
-        ++binding;
-      } else {
-        EXPECT_LT((filter.taps().row(k) - unbounded.taps().row(k)).cwiseAbs().maxCoeff(), 1e-12) << where;
+  for (const bool real_spread : {true, false}) {
+    const std::vector<FeatureMatrix>& reference = real_spread ? pairs.real : smoothed;
+    const std::span<const FeatureMatrix> spread =
+        real_spread ? std::span<const FeatureMatrix>() : std::span<const FeatureMatrix>(smoothed);
+    int binding = 0;
+    for (const double variance : {0.5, 1.0, 1.1, 1.3}) {
+      options.variance_target = variance;
+      const MotionFilter filter = unclamped(MotionFilter::fit(pairs.paths, pairs.real, options, spread));
+      const auto out = filtered(filter, pairs);
+      for (Eigen::Index k = 0; k < 3; ++k) {
+        const std::string where = "feature " + std::to_string(k) + ", target " + std::to_string(variance) +
+                                  (real_spread ? " of the real tracks" : " of the smoothed tracks");
+        const double m = filter.mean()[k];
+        const double before = std::sqrt(deviation(free, k, m) / deviation(reference, k, m));
+        const double reached = std::sqrt(deviation(out, k, m) / deviation(reference, k, m));
+        if (before < variance) {
+          EXPECT_NEAR(reached, variance, 1e-6) << where;
+          ++binding;
+        } else {
+          EXPECT_LT((filter.taps().row(k) - unbounded.taps().row(k)).cwiseAbs().maxCoeff(), 1e-12) << where;
+        }
+        EXPECT_NEAR(std::sqrt(motion(out, k) / motion(pairs.real, k)), 0.9, 1e-6) << where;
+        EXPECT_LE(std::sqrt(acceleration(out, k) / acceleration(pairs.real, k)), 1.1 + 1e-6) << where;
       }
-      EXPECT_NEAR(std::sqrt(motion(out, k) / motion(pairs.real, k)), 0.9, 1e-6) << where;
-      EXPECT_LE(std::sqrt(acceleration(out, k) / acceleration(pairs.real, k)), 1.1 + 1e-6) << where;
     }
+    EXPECT_GE(binding, 3) << "the test needs targets where the bound binds";
+    EXPECT_LE(binding, 9) << "the test needs targets where it does not";
   }
-  EXPECT_GE(binding, 3) << "the test needs targets where the bound binds";
-  EXPECT_LE(binding, 8) << "the test needs targets where it does not";
+  std::vector<FeatureMatrix> short_spread(smoothed.begin(), smoothed.end() - 1);
+  EXPECT_THROW(MotionFilter::fit(pairs.paths, pairs.real, options, short_spread), Error);
 }
 
 // The taps minimise the error among those that move at the velocity target and stray from the
