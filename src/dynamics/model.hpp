@@ -44,8 +44,10 @@ struct MotionFilterOptions {
   // The least their RMS deviation from the training mean may be, as a fraction of that of the
   // training tracks' per-phone mean faces (a global variance, Toda and Tokuda 2007, of the part
   // the phones explain): a most likely path under-reaches the extremes (the mouth opens too little
-  // at open vowels, closes too little in silence). 0: no such bound.
-  double variance_target = 0.0;
+  // at open vowels, closes too little in silence). Above 1: the filtered paths already stray as
+  // far as the mean faces on most features; the value is chosen in docs/EVALUATION.md. 0: no such
+  // bound.
+  double variance_target = 1.3;
   void validate() const;  // UsageError on absurd values
 };
 
@@ -56,7 +58,7 @@ struct ResidualOptions {
   bool enabled = false;
   int order = 2;  // of its autoregression per feature
   // The fraction of the real velocity variance the process supplies: the motion filter then
-  // aims at √(1 − share) of its velocity and acceleration targets, the process makes up the
+  // aims at √(1 − share) of its velocity, acceleration and variance targets, the process makes up the
   // velocity the filtered paths lack.
   double share = 0.6;
   void validate() const;  // UsageError on absurd values

@@ -104,11 +104,13 @@ MotionFilter with_taps(const MotionFilter& filter, const Eigen::MatrixXd& taps) 
   return MotionFilter::from_json(json, filter.dim(), "test");
 }
 
-// Targets of the real tracks' own velocity and acceleration (the defaults stay below them).
+// Targets of the real tracks' own velocity and acceleration (the defaults stay below them), and
+// no variance bound.
 MotionFilterOptions like_the_real_tracks() {
   MotionFilterOptions options;
   options.velocity_target = 1.0;
   options.acceleration_target = 1.0;
+  options.variance_target = 0.0;
   return options;
 }
 
@@ -147,6 +149,7 @@ TEST(MotionFilter, HitsAnyVelocityTargetAndBoundsTheAcceleration) {
     MotionFilterOptions options;
     options.velocity_target = velocity;
     options.acceleration_target = accel;
+    options.variance_target = 0.0;
     const auto out = filtered(unclamped(MotionFilter::fit(pairs.paths, pairs.real, options)), pairs);
     options.acceleration_target = 3.0;
     const auto free = filtered(unclamped(MotionFilter::fit(pairs.paths, pairs.real, options)), pairs);
@@ -172,6 +175,7 @@ TEST(MotionFilter, StraysFromTheMeanAsFarAsTheVarianceTargetAsks) {
   MotionFilterOptions options;
   options.velocity_target = 0.9;
   options.acceleration_target = 1.1;
+  options.variance_target = 0.0;
   const MotionFilter unbounded = unclamped(MotionFilter::fit(pairs.paths, pairs.real, options));
   const auto free = filtered(unbounded, pairs);
   for (const bool real_spread : {true, false}) {

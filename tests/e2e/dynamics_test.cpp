@@ -231,6 +231,7 @@ TEST_F(DynamicsCommands, BadInputIsOneClearErrorAndLeavesNothing) {
   EXPECT_TRUE(train_fails("dpds", tracks, {"--regularisation", "nan"}, "--regularisation", 2));
   EXPECT_TRUE(
       train_fails("hmm", tracks, {"--motion-acceleration", "0"}, "--motion-acceleration must lie in (0, 3]", 2));
+  EXPECT_TRUE(train_fails("hmm", tracks, {"--motion-variance", "-1"}, "--motion-variance must lie in [0, 3]", 2));
   EXPECT_TRUE(testing::list_files(out_dir).empty());
 
   const std::string track_out = (out_dir / "x.track.csv").string();
