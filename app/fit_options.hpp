@@ -56,7 +56,8 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
       ->capture_default_str();
   app.add_option("--motion-variance", fit.motion_filter.variance_target,
                  "The least the motion filter's RMS deviation from the mean may be, as a fraction of the training "
-                 "tracks' per-phone mean faces' (global variance; 0: no bound)")
+                 "tracks' per-phone mean faces' (global variance; 0: no bound; 1.3 opens the mouth as far as the "
+                 "speaker on GRID s1, docs/EVALUATION.md)")
       ->capture_default_str();
   app.add_flag("--residual-process,!--no-residual-process", fit.residual.enabled,
                "Learn a residual process too: generation adds a seeded draw of the real tracks' motion "
