@@ -210,6 +210,54 @@ TEST(MotionFilter, StraysFromTheMeanAsFarAsTheVarianceTargetAsks) {
   EXPECT_THROW(MotionFilter::fit(pairs.paths, pairs.real, options, short_spread), Error);
 }
 
+// Perturbed taps of feature k moved back onto two constraints, the velocity RMS `velocity` and
+// `second(out) == second_target` (both quadratic in the taps, the mean term having no motion):
+// h0 + βd is turned until its second-to-velocity ratio is the target's (bisection on β), then
+// scaled onto the velocity. Each must keep both constraints and do no better than `best`.
+template <typename Second>
+void expect_no_better_taps_on_the_constraints(const MotionFilter& best, const Pairs& pairs, Eigen::Index k,
+                                              const Second& second, double velocity, double second_target,
+                                              std::uint64_t seed) {
+  const double best_error = squared_error(best, pairs, k);
+  const double size = best.taps().row(k).norm();
+  const auto ratio_error = [&](const Eigen::MatrixXd& taps) {
+    const auto out = filtered(with_taps(best, taps), pairs);
+    return second(out) / motion(out, k) - second_target / velocity;
+  };
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  int checked = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::MatrixXd start = best.taps(), direction = Eigen::MatrixXd::Zero(start.rows(), start.cols());
+    for (Eigen::Index j = 0; j < start.cols(); ++j) {
+      start(k, j) += 0.01 * size * normal(rng);
+      direction(k, j) = size * normal(rng);
+    }
+    // Bracket a root of the ratio's error along β, then bisect.
+    double lo = 0.0, hi = 0.0;
+    const double at_zero = ratio_error(start);
+    for (double beta = 0.002; beta <= 0.2 && hi == 0.0; beta *= 1.5)
+      for (const double candidate : {beta, -beta})
+        if (hi == 0.0 && (ratio_error(start + candidate * direction) > 0.0) != (at_zero > 0.0)) hi = candidate;
+    if (hi == 0.0) continue;
+    for (int iteration = 0; iteration < 100; ++iteration) {
+      const double middle = 0.5 * (lo + hi);
+      ((ratio_error(start + middle * direction) > 0.0) == (at_zero > 0.0) ? lo : hi) = middle;
+    }
+    Eigen::MatrixXd taps = start + lo * direction;
+    const auto unscaled = filtered(with_taps(best, taps), pairs);
+    taps.row(k) *= std::sqrt(velocity / motion(unscaled, k));
+    const MotionFilter perturbed = with_taps(best, taps);
+    const auto out = filtered(perturbed, pairs);
+    ASSERT_NEAR(motion(out, k) / velocity, 1.0, 1e-9);
+    ASSERT_NEAR(second(out) / second_target, 1.0, 1e-9);
+    EXPECT_GT((taps.row(k) - best.taps().row(k)).norm(), 1e-4 * size) << "trial " << trial << " found the optimum";
+    EXPECT_GE(squared_error(perturbed, pairs, k), best_error * (1.0 - 1e-9)) << "trial " << trial;
+    ++checked;
+  }
+  EXPECT_GE(checked, 15) << "too few perturbations could be moved back onto the constraints";
+}
+
 // The taps minimise the error among those that move at the velocity target and stray from the
 // mean by the variance target (the acceleration bound left loose): perturbed taps, moved back
 // onto both constraints (turned until their variance-to-velocity ratio is the target's, then
@@ -229,43 +277,8 @@ TEST(MotionFilter, NoOtherTapsOfTheSameMotionAndVarianceHaveASmallerError) {
     ASSERT_NEAR(deviation(out, k, m) / target_variance, 1.0, 1e-6) << "the test needs the bound to bind";
     ASSERT_LT(acceleration(out, k), 3.0 * 3.0 * acceleration(pairs.real, k)) << "the test needs the bound loose";
   }
-  const double best_error = squared_error(best, pairs, k);
-  const double size = best.taps().row(k).norm();
-  const auto ratio_error = [&](const Eigen::MatrixXd& taps) {
-    const auto out = filtered(with_taps(best, taps), pairs);
-    return deviation(out, k, m) / motion(out, k) - target_variance / target_velocity;
-  };
-  std::mt19937_64 rng(41);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  int checked = 0;
-  for (int trial = 0; trial < 20; ++trial) {
-    Eigen::MatrixXd start = best.taps(), direction = Eigen::MatrixXd::Zero(start.rows(), start.cols());
-    for (Eigen::Index j = 0; j < start.cols(); ++j) {
-      start(k, j) += 0.01 * size * normal(rng);
-      direction(k, j) = size * normal(rng);
-    }
-    double lo = 0.0, hi = 0.0;
-    const double at_zero = ratio_error(start);
-    for (double beta = 0.002; beta <= 0.2 && hi == 0.0; beta *= 1.5)
-      for (const double candidate : {beta, -beta})
-        if (hi == 0.0 && (ratio_error(start + candidate * direction) > 0.0) != (at_zero > 0.0)) hi = candidate;
-    if (hi == 0.0) continue;
-    for (int iteration = 0; iteration < 100; ++iteration) {
-      const double middle = 0.5 * (lo + hi);
-      ((ratio_error(start + middle * direction) > 0.0) == (at_zero > 0.0) ? lo : hi) = middle;
-    }
-    Eigen::MatrixXd taps = start + lo * direction;
-    const auto unscaled = filtered(with_taps(best, taps), pairs);
-    taps.row(k) *= std::sqrt(target_velocity / motion(unscaled, k));
-    const MotionFilter perturbed = with_taps(best, taps);
-    const auto out = filtered(perturbed, pairs);
-    ASSERT_NEAR(motion(out, k) / target_velocity, 1.0, 1e-9);
-    ASSERT_NEAR(deviation(out, k, m) / target_variance, 1.0, 1e-9);
-    EXPECT_GT((taps.row(k) - best.taps().row(k)).norm(), 1e-4 * size) << "trial " << trial << " found the optimum";
-    EXPECT_GE(squared_error(perturbed, pairs, k), best_error * (1.0 - 1e-9)) << "trial " << trial;
-    ++checked;
-  }
-  EXPECT_GE(checked, 15) << "too few perturbations could be moved back onto the constraints";
+  const auto variance = [&](const std::vector<FeatureMatrix>& out) { return deviation(out, k, m); };
+  expect_no_better_taps_on_the_constraints(best, pairs, k, variance, target_velocity, target_variance, 41);
 }
 
 // Fitted on half the sequences, the filter never moves or accelerates more than the targets on
@@ -291,53 +304,16 @@ TEST(MotionFilter, NeverOvershootsAndHoldsOnPathsItWasNotFittedTo) {
   }
 }
 
-// The taps minimise the error among those meeting both constraints: perturbed taps, moved back
-// onto the constraints, never do better. Both motions are quadratic in the taps (the mean term
-// has no motion), so h0 + βd is first turned until its acceleration-to-velocity ratio is the
-// real one (bisection on β) and then scaled onto the velocity constraint.
+// The taps minimise the error among those meeting both motion constraints: perturbed taps,
+// moved back onto them (turned until their acceleration-to-velocity ratio is the real one, then
+// scaled onto the velocity), never do better.
 TEST(MotionFilter, NoOtherTapsOfTheSameMotionHaveASmallerError) {
   const Pairs pairs = make_pairs(3, false);
   const MotionFilter best = MotionFilter::fit(pairs.paths, pairs.real, like_the_real_tracks());
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> normal(0.0, 1.0);
   const Eigen::Index k = 2;
-  const double best_error = squared_error(best, pairs, k);
   const double real_velocity = motion(pairs.real, k), real_acceleration = acceleration(pairs.real, k);
-  const double size = best.taps().row(k).norm();
-  const auto ratio_error = [&](const Eigen::MatrixXd& taps) {
-    const auto out = filtered(with_taps(best, taps), pairs);
-    return acceleration(out, k) / motion(out, k) - real_acceleration / real_velocity;
-  };
-  int checked = 0;
-  for (int trial = 0; trial < 20; ++trial) {
-    Eigen::MatrixXd start = best.taps(), direction = Eigen::MatrixXd::Zero(start.rows(), start.cols());
-    for (Eigen::Index j = 0; j < start.cols(); ++j) {
-      start(k, j) += 0.01 * size * normal(rng);
-      direction(k, j) = size * normal(rng);
-    }
-    // Bracket a root of the ratio's error along β, then bisect.
-    double lo = 0.0, hi = 0.0;
-    const double at_zero = ratio_error(start);
-    for (double beta = 0.002; beta <= 0.2 && hi == 0.0; beta *= 1.5)
-      for (const double candidate : {beta, -beta})
-        if (hi == 0.0 && (ratio_error(start + candidate * direction) > 0.0) != (at_zero > 0.0)) hi = candidate;
-    if (hi == 0.0) continue;
-    for (int iteration = 0; iteration < 100; ++iteration) {
-      const double middle = 0.5 * (lo + hi);
-      ((ratio_error(start + middle * direction) > 0.0) == (at_zero > 0.0) ? lo : hi) = middle;
-    }
-    Eigen::MatrixXd taps = start + lo * direction;
-    const auto unscaled = filtered(with_taps(best, taps), pairs);
-    taps.row(k) *= std::sqrt(real_velocity / motion(unscaled, k));
-    const MotionFilter perturbed = with_taps(best, taps);
-    const auto out = filtered(perturbed, pairs);
-    ASSERT_NEAR(motion(out, k) / real_velocity, 1.0, 1e-9);
-    ASSERT_NEAR(acceleration(out, k) / real_acceleration, 1.0, 1e-9);
-    EXPECT_GT((taps.row(k) - best.taps().row(k)).norm(), 1e-4 * size) << "trial " << trial << " found the optimum";
-    EXPECT_GE(squared_error(perturbed, pairs, k), best_error * (1.0 - 1e-9)) << "trial " << trial;
-    ++checked;
-  }
-  EXPECT_GE(checked, 15) << "too few perturbations could be moved back onto the constraints";
+  const auto accelerations = [&](const std::vector<FeatureMatrix>& out) { return acceleration(out, k); };
+  expect_no_better_taps_on_the_constraints(best, pairs, k, accelerations, real_velocity, real_acceleration, 5);
 }
 
 TEST(MotionFilter, OutputStaysNearTheTrainingRange) {
