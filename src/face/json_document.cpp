@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/limits.hpp"
 #include "core/text.hpp"
 
 namespace lipmotion::face {
@@ -15,7 +16,7 @@ nlohmann::json read_json_document(const std::filesystem::path& path, std::string
   try {
     j = nlohmann::json::parse(read_file(path));
   } catch (const nlohmann::json::exception& e) {
-    throw Error(fmt::format("not a {} file: {}", kind, e.what()), path);
+    throw Error(fmt::format("not a {} file: {}", kind, shorten(e.what())), path);
   }
   if (!j.is_object() || j.value("format", std::string()) != format)
     throw Error(fmt::format("not a {} file (format must be \"{}\")", kind, format), path);
