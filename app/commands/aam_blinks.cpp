@@ -1,13 +1,11 @@
 // lipmotion aam blinks CLIPS… --aam face.aam -o blinks.json: the blinks of a speaker's clips
 // (videos, or folders of them), for animate to blink as the speaker did.
-#include <algorithm>
 #include <memory>
 #include <vector>
 
 #include "command.hpp"
 #include "core/atomic_file.hpp"
 #include "core/log.hpp"
-#include "core/parallel.hpp"
 #include "face/annotate.hpp"
 #include "face/blink_model.hpp"
 
@@ -42,26 +40,7 @@ Runner setup(CLI::App& app) {
     ensure_not_an_input(*output, all_inputs);
     const FrameRate rate = FrameRate::parse(*fps);
     const face::AamModel model = face::AamModel::load(*aam);
-    face::DlibLandmarker mean_frame_landmarker;
-    const face::BlinkPatchFrame frame(model, *aam, mean_frame_landmarker);
-    std::vector<face::ClipEyes> eyes(clips.size());
-    const unsigned workers = std::max(1u, std::min<unsigned>(default_thread_count(), unsigned(clips.size())));
-    Progress progress("finding blinks", clips.size());
-    parallel_for(
-        workers,
-        [&](std::size_t worker) {
-          face::DlibLandmarker landmarker;
-          for (std::size_t i = worker; i < clips.size(); i += workers) {
-            eyes[i] = frame.observe(clips[i], rate, landmarker, *detect_every);
-            progress.advance();
-          }
-        },
-        workers);
-    for (std::size_t i = 0; i < clips.size(); ++i)
-      for (const face::Blink& b : eyes[i].blinks)
-        info("{}: blink at frame {} (frames {} to {}), closure {:.2f}", clips[i].string(), b.deepest, b.start,
-             b.end - 1, b.depth);
-    const face::BlinkModel blinks = face::BlinkModel::learn(eyes, frame, rate);
+    const face::BlinkModel blinks = face::learn_blinks(clips, model, *aam, rate, *detect_every);
     blinks.save(*output);
     summarise(
         "{} blinks in {} clips ({} frames): {:.1f} a minute (gamma intervals, shape {:.2f}), {:.0f} ± {:.0f} ms at "

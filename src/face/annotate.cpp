@@ -1,6 +1,7 @@
 #include "face/annotate.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <map>
 #include <numeric>
 #include <set>
@@ -158,19 +159,28 @@ AnnotateReport annotate_media(const std::vector<fs::path>& inputs, const fs::pat
 
   // Pass 1: the predictor on every step-th frame of every clip.
   std::vector<std::vector<std::optional<Points>>> landmarks(media.size());
-  const unsigned workers = std::max(1u, std::min<unsigned>(default_thread_count(), unsigned(media.size())));
-  Progress progress("annotating", media.size());
+  for_each_with_landmarker(media.size(), "annotating", options.predictor, options.detect_size,
+                           [&](std::size_t i, DlibLandmarker& landmarker) {
+                             landmarks[i] = annotation_landmarks(media[i], landmarker, options, step);
+                           });
+  return annotate_from_landmarks(media, landmarks, step, out_dir, options);
+}
+
+void for_each_with_landmarker(std::size_t count, const std::string& label, const fs::path& predictor, int detect_size,
+                              const std::function<void(std::size_t, DlibLandmarker&)>& work) {
+  const unsigned workers = std::max(1u, std::min<unsigned>(default_thread_count(), unsigned(count)));
+  std::atomic<std::size_t> next{0};
+  Progress progress(label, count);
   parallel_for(
       workers,
-      [&](std::size_t worker) {
-        DlibLandmarker landmarker(options.predictor, options.detect_size);
-        for (std::size_t i = worker; i < media.size(); i += workers) {
-          landmarks[i] = annotation_landmarks(media[i], landmarker, options, step);
+      [&](std::size_t) {
+        DlibLandmarker landmarker(predictor, detect_size);
+        for (std::size_t i = next++; i < count; i = next++) {
+          work(i, landmarker);
           progress.advance();
         }
       },
       workers);
-  return annotate_from_landmarks(media, landmarks, step, out_dir, options);
 }
 
 AnnotateReport annotate_from_landmarks(const std::vector<fs::path>& media,

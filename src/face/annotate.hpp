@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -38,6 +39,12 @@ int sample_step(std::int64_t total_frames, int frames);
 // least `detect_every` frames have passed since it last did, and whenever the face was lost.
 std::vector<std::optional<Points>> dlib_landmarks_of_video(const std::filesystem::path& video,
                                                            DlibLandmarker& landmarker, int detect_every, int every = 1);
+
+// work(i, landmarker) for every i < count on every core (no more workers than items), each worker
+// with a landmarker of its own (dlib's are not thread-safe) taking the next item as it frees up;
+// a progress bar labelled `label` advances after each item.
+void for_each_with_landmarker(std::size_t count, const std::string& label, const std::filesystem::path& predictor,
+                              int detect_size, const std::function<void(std::size_t, DlibLandmarker&)>& work);
 
 // Indices of `count` shapes spread over the space of `features` (one row each): the one nearest
 // the mean first, then each time the one farthest from all chosen so far. The `outlier_fraction`

@@ -11,6 +11,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "core/text.hpp"
 #include "face/annotate.hpp"
 #include "face/json_document.hpp"
@@ -324,6 +325,22 @@ BlinkModel BlinkModel::learn(const std::vector<ClipEyes>& clips, const BlinkPatc
       model.alpha[i] = to_byte(255.f * frame.mask_[i]);
     }
   return model;
+}
+
+BlinkModel learn_blinks(const std::vector<fs::path>& clips, const AamModel& aam, const fs::path& aam_path,
+                        FrameRate fps, int detect_every) {
+  DlibLandmarker mean_frame_landmarker;
+  const BlinkPatchFrame frame(aam, aam_path, mean_frame_landmarker);
+  std::vector<ClipEyes> eyes(clips.size());
+  for_each_with_landmarker(clips.size(), "finding blinks", default_shape_predictor_path(), kDefaultDetectSize,
+                           [&](std::size_t i, DlibLandmarker& landmarker) {
+                             eyes[i] = frame.observe(clips[i], fps, landmarker, detect_every);
+                           });
+  for (std::size_t i = 0; i < clips.size(); ++i)
+    for (const Blink& b : eyes[i].blinks)
+      info("{}: blink at frame {} (frames {} to {}), closure {:.2f}", clips[i].string(), b.deepest, b.start, b.end - 1,
+           b.depth);
+  return BlinkModel::learn(eyes, frame, fps);
 }
 
 void BlinkModel::sample_closure(FrameRate rate, std::uint64_t seed, std::vector<double>& closures) const {

@@ -108,6 +108,12 @@ class BlinkModel {
   static BlinkModel load(const std::filesystem::path& path);  // Error naming the file
 };
 
+// `aam blinks`: the blinks of a speaker's clips (dlib on every core, the detector every
+// `detect_every` frames), each found blink told at --verbose, learnt for the face model `aam`
+// (read from `aam_path`, named in errors). Errors as BlinkPatchFrame and BlinkModel::learn.
+BlinkModel learn_blinks(const std::vector<std::filesystem::path>& clips, const AamModel& aam,
+                        const std::filesystem::path& aam_path, FrameRate fps, int detect_every);
+
 // The closed eyes blended into `target` by `closure` (0: untouched), the mean frame's pixels
 // mapped to the target's by `mean_to_target`. Allocation-free.
 void draw_blink(const BlinkModel& model, double closure, const Similarity& mean_to_target, RgbImage& target);

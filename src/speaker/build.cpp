@@ -508,24 +508,15 @@ class Builder {
     }
     if (stale.empty()) return landmarks;
     require_readable_file(annotate.predictor);
-    const unsigned threads = std::max(1u, std::min<unsigned>(default_thread_count(), unsigned(stale.size())));
-    std::atomic<std::size_t> next{0};
-    Progress progress("annotating", stale.size());
-    parallel_for(
-        threads,
-        [&](std::size_t) {
-          face::DlibLandmarker landmarker(annotate.predictor, annotate.detect_size);
-          for (std::size_t k = next++; k < stale.size(); k = next++) {
-            const std::size_t i = stale[k];
-            const fs::path file = dir / (clips[i]->result.id + ".landmarks");
-            landmarks[i] =
-                face::annotation_landmarks(clips[i]->result.media, landmarker, annotate, annotate.sample_every);
-            write_landmarks(file, landmarks[i]);
-            record_key(file, keys[i]);
-            progress.advance();
-          }
-        },
-        threads);
+    face::for_each_with_landmarker(stale.size(), "annotating", annotate.predictor, annotate.detect_size,
+                                   [&](std::size_t k, face::DlibLandmarker& landmarker) {
+                                     const std::size_t i = stale[k];
+                                     const fs::path file = dir / (clips[i]->result.id + ".landmarks");
+                                     landmarks[i] = face::annotation_landmarks(clips[i]->result.media, landmarker,
+                                                                               annotate, annotate.sample_every);
+                                     write_landmarks(file, landmarks[i]);
+                                     record_key(file, keys[i]);
+                                   });
     return landmarks;
   }
 
