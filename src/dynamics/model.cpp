@@ -172,8 +172,10 @@ void DynamicsModel::fit_motion_filter(std::span<const track::Track> tracks, cons
     paths.push_back(mean_trajectory(track.phones));
     real.push_back(track.features);
   }
-  motion_filter_ =
-      std::make_shared<const MotionFilter>(MotionFilter::fit(paths, real, options, phone_mean_faces(tracks)));
+  // Without the variance bound the spread is not used: no copy of the tracks' mean faces.
+  const std::vector<FeatureMatrix> spread =
+      options.variance_target > 0.0 ? phone_mean_faces(tracks) : std::vector<FeatureMatrix>();
+  motion_filter_ = std::make_shared<const MotionFilter>(MotionFilter::fit(paths, real, options, spread));
 }
 
 void DynamicsModel::fit_residual(std::span<const track::Track> tracks, const ResidualOptions& options,
