@@ -91,7 +91,7 @@ void Session::speak(const std::string& text) {
   check_input(Input::text);
   // As `animate` speaks: the speaker's phones as his face makes them, measured once.
   if (!speaks_as_speaker_) {
-    synth::speak_as_speaker(options_.speech, *speaker_.dynamics, speaker_.face, options_.generation);
+    synth::speak_as_speaker(options_.speech, *speaker_.dynamics, &speaker_.calibration);
     speaks_as_speaker_ = true;
   }
   const double offset = input_end_;

@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/limits.hpp"
 #include "core/text.hpp"
 #include "export/phone_classes.hpp"
 
@@ -15,7 +16,9 @@ namespace lipmotion::exports {
 namespace {
 
 constexpr std::string_view kFormat = "lipmotion-mouth-calibration";
-constexpr int kVersion = 1;
+constexpr int kVersion = 2;
+// Version 1 files have no phones.
+constexpr int kOldestVersion = 1;
 
 // The value below which `fraction` of the sorted values lie (linear between neighbours).
 double percentile(const std::vector<double>& sorted, double fraction) {
@@ -32,6 +35,20 @@ double clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
 
 // A span that cannot be zero (a measure that never changes would divide by nothing).
 double span(double from, double to) { return std::max(to - from, 1e-9); }
+
+void read_phone_openings(const nlohmann::json& json, std::array<PhoneOpening, phonetics::kPhoneCount>& phones,
+                         const std::filesystem::path& file) {
+  if (!json.is_object()) throw Error("\"phones\" is not an object", file);
+  for (const auto& [name, entry] : json.items()) {
+    const std::optional<phonetics::PhoneId> phone = phonetics::find_phone(name);
+    if (!phone || *phone == phonetics::kNoPhone)
+      throw Error(fmt::format("\"phones\": unknown phone '{}'", shorten(name)), file);
+    PhoneOpening& p = phones[*phone];
+    p = {entry.at("frames").get<std::size_t>(), entry.at("opening").get<double>()};
+    if (p.frames == 0 || !std::isfinite(p.opening) || p.opening < 0)
+      throw Error(fmt::format("\"phones\": {} has no frames or an opening out of range", name), file);
+  }
+}
 
 }  // namespace
 
@@ -63,6 +80,12 @@ void MouthCalibration::save(const std::filesystem::path& file) const {
     measures[std::string(MouthMeasures::kNames[i])] = {
         {"p5", ranges[i].p5}, {"p50", ranges[i].p50}, {"p95", ranges[i].p95}};
   json["measures"] = std::move(measures);
+  nlohmann::ordered_json phone_openings = nlohmann::ordered_json::object();
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
+    if (phones[p].frames > 0)
+      phone_openings[std::string(phonetics::phone_name(static_cast<phonetics::PhoneId>(p)))] = {
+          {"frames", phones[p].frames}, {"opening", phones[p].opening}};
+  json["phones"] = std::move(phone_openings);
   write_text_atomically(file, json.dump(2) + "\n");
 }
 
@@ -72,9 +95,10 @@ MouthCalibration MouthCalibration::load(const std::filesystem::path& file) {
   try {
     const auto json = nlohmann::json::parse(text);
     if (!json.is_object() || json.value("format", "") != kFormat) throw Error("not a mouth calibration", file);
-    if (json.at("version").get<int>() != kVersion)
-      throw Error(fmt::format("mouth calibration version {} (this program reads version {})", json.at("version").dump(),
-                              kVersion),
+    const int version = json.at("version").get<int>();
+    if (version < kOldestVersion || version > kVersion)
+      throw Error(fmt::format("mouth calibration version {} (this program reads versions {} to {})",
+                              json.at("version").dump(), kOldestVersion, kVersion),
                   file);
     c.face_model_id = json.at("face_model_id").get<std::string>();
     c.frames = json.at("frames").get<std::size_t>();
@@ -89,6 +113,7 @@ MouthCalibration MouthCalibration::load(const std::filesystem::path& file) {
       if (!std::isfinite(r.p5) || !std::isfinite(r.p95) || !(r.p5 <= r.p50 && r.p50 <= r.p95))
         throw Error(fmt::format("measure {}: percentiles out of order", MouthMeasures::kNames[i]), file);
     }
+    if (version >= 2) read_phone_openings(json.at("phones"), c.phones, file);
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("corrupt mouth calibration (") + e.what() + ")", file);
   }
@@ -98,6 +123,7 @@ MouthCalibration MouthCalibration::load(const std::filesystem::path& file) {
 MouthCalibration calibrate_mouth(const FaceGeometry& geometry, const std::vector<track::Track>& tracks) {
   std::array<std::vector<double>, MouthMeasures::kCount> values;
   std::vector<double> closures;  // each bilabial run's least opening
+  std::array<PhoneOpening, phonetics::kPhoneCount> phones{};
   std::size_t frames = 0;
   for (const track::Track& track : tracks) {
     if (track.dim() != geometry.model().parameter_count())
@@ -107,6 +133,10 @@ MouthCalibration calibrate_mouth(const FaceGeometry& geometry, const std::vector
       const MouthMeasures m = geometry.measures(track.features.row(f).transpose());
       for (std::size_t i = 0; i < MouthMeasures::kCount; ++i) values[i].push_back(m[i]);
       const auto frame = static_cast<std::size_t>(f);
+      if (const phonetics::PhoneId phone = track.phones[frame]; phone != phonetics::kNoPhone) {
+        ++phones[phone].frames;
+        phones[phone].opening += m.opening;
+      }
       if (is_bilabial(track.phones[frame])) {
         if (frame == 0 || track.phones[frame - 1] != track.phones[frame]) closures.push_back(m.opening);
         closures.back() = std::min(closures.back(), m.opening);
@@ -124,6 +154,9 @@ MouthCalibration calibrate_mouth(const FaceGeometry& geometry, const std::vector
   std::sort(closures.begin(), closures.end());
   c.closed_opening =
       closures.empty() ? opening.p5 + kUnlabelledClosure * (opening.p95 - opening.p5) : percentile(closures, 0.75);
+  for (PhoneOpening& p : phones)
+    if (p.frames > 0) p.opening /= static_cast<double>(p.frames);
+  c.phones = phones;
   c.face_model_id = geometry.model().id();
   c.frames = frames;
   c.tracks = tracks.size();

@@ -3,10 +3,15 @@
 // exports scale each measure by it, so that "closed", "wide open" and "rounded" mean what they
 // mean for this face (docs/EXPORTS.md).
 //
+// It also keeps how far the mouth opens, on average, in each phone's frames: the speaker's own
+// mouth shapes, by which another language's phonemes find his phones (synth/face_phones.hpp).
+//
 // Stored beside the face model it was made for, as FACE.mouth.json (face.aam -> face.mouth.json):
-//   {"format": "lipmotion-mouth-calibration", "version": 1, "face_model_id": "fnv1a64:…",
+//   {"format": "lipmotion-mouth-calibration", "version": 2, "face_model_id": "fnv1a64:…",
 //    "frames": N, "tracks": K, "closed_opening": …,
-//    "measures": {"opening": {"p5": …, "p50": …, "p95": …}, …}}
+//    "measures": {"opening": {"p5": …, "p50": …, "p95": …}, …},
+//    "phones": {"AA": {"frames": n, "opening": …}, …}}
+// Version 1 (without "phones") is still read.
 #pragma once
 
 #include <array>
@@ -15,12 +20,19 @@
 #include <vector>
 
 #include "export/face_geometry.hpp"
+#include "phonetics/phone_set.hpp"
 #include "track/track.hpp"
 
 namespace lipmotion::exports {
 
 struct MeasureRange {
   double p5 = 0, p50 = 0, p95 = 1;
+};
+
+// The mean opening (MouthMeasures::opening) over the frames the tracks label with one phone.
+struct PhoneOpening {
+  std::size_t frames = 0;  // 0: the tracks never say the phone
+  double opening = 0;
 };
 
 struct MouthCalibration {
@@ -31,6 +43,9 @@ struct MouthCalibration {
   double closed_opening = 0;
   std::string face_model_id;
   std::size_t frames = 0, tracks = 0;
+  // By phone id; every entry's frames are 0 when the tracks had no phones, or the file is of
+  // version 1.
+  std::array<PhoneOpening, phonetics::kPhoneCount> phones{};
 
   // The measure placed in its range: 0 at the 5th percentile, 1 at the 95th, clamped to [0, 1].
   double scaled(std::size_t measure, double value) const;

@@ -28,6 +28,7 @@
 #include "serve/assets.hpp"
 #include "serve/face_pack.hpp"
 #include "serve/uploads.hpp"
+#include "synth/face_phones.hpp"
 #include "synth/speech.hpp"
 #include "web/connection_deadlines.hpp"
 #include "web/daemon.hpp"
@@ -438,12 +439,19 @@ class ServeHttp {
   const bool loopback_;
 };
 
-SpeakerModels load_models(const fs::path& speaker, dynamics::Generation generation) {
+SpeakerModels load_models(const fs::path& speaker, dynamics::Generation generation, const face::AamModel& face,
+                          const fs::path& face_file) {
   SpeakerModels models;
   models.generation = generation;
   models.dynamics = dynamics::load_model(resolve_model({}, speaker, SpeakerModel::dynamics));
+  if (face.parameter_count() != models.dynamics->dim())
+    throw Error(fmt::format("the face model has {} parameters, the dynamics model {}", face.parameter_count(),
+                            models.dynamics->dim()),
+                speaker);
   models.aligner = align::load_model(resolve_model({}, speaker, SpeakerModel::aligner));
   models.fps = models.dynamics->fps();
+  const std::optional<exports::MouthCalibration> mouth = synth::mouth_shapes_for(face, face_file);
+  synth::speak_as_speaker(models.speech, *models.dynamics, mouth ? &*mouth : nullptr);
   return models;
 }
 
@@ -474,12 +482,9 @@ void serve(const ServeOptions& options, const std::function<void(const std::stri
                          fmt::format("--max-connections {}", options.max_connections));
   web::ListeningSocket listening(options.host, options.port);
   const fs::path speaker = find_speaker(options.speaker);
-  const SpeakerModels models = load_models(speaker, options.generation);
-  const face::AamModel face_model = face::AamModel::load(resolve_model({}, speaker, SpeakerModel::face));
-  if (face_model.parameter_count() != models.dynamics->dim())
-    throw Error(fmt::format("the face model has {} parameters, the dynamics model {}", face_model.parameter_count(),
-                            models.dynamics->dim()),
-                speaker);
+  const fs::path face_file = resolve_model({}, speaker, SpeakerModel::face);
+  const face::AamModel face_model = face::AamModel::load(face_file);
+  const SpeakerModels models = load_models(speaker, options.generation, face_model, face_file);
   // eSpeak NG loads its library and voice data on first use: done now, not on a visitor's click.
   synth::synthesize("ready", synth::SpeechOptions{});
   Uploads uploads(speaker);

@@ -209,7 +209,7 @@ void Visitor::say(const std::string& text, const std::string& voice) {
   if (characters > limits_.max_text_characters)
     return send_error(fmt::format("The text has {} characters; at most {} are spoken at once.", characters,
                                   limits_.max_text_characters));
-  synth::SpeechOptions options;
+  synth::SpeechOptions options = models_.speech;
   options.voice = voice;
   try {
     options.validate();

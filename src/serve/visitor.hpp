@@ -22,6 +22,7 @@
 #include "dynamics/model.hpp"
 #include "media/stream_resampler.hpp"
 #include "serve/websocket.hpp"
+#include "synth/speech.hpp"
 
 namespace lipmotion::serve {
 
@@ -32,6 +33,9 @@ struct SpeakerModels {
   FrameRate fps{25, 1};
   // Typed text's; the microphone's face uses the motion filter's live form (no future wait).
   dynamics::Generation generation = dynamics::Generation::motion_filtered;
+  // How typed text is spoken: the speaker's phones as his face makes them (synth/face_phones.hpp),
+  // in the voice each visitor picks.
+  synth::SpeechOptions speech;
 };
 
 struct VisitorLimits {

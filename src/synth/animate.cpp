@@ -310,10 +310,12 @@ AnimateInputs resolve_inputs(const AnimateOptions& options) {
   return inputs;
 }
 
-// The face model (for the video, or for the mouth shapes of text spoken) and, for the video, its head
+// The face model (for the video, or for the mouth shapes of text spoken), for text its mouth
+// calibration (the speaker's own mouth shapes: face_phones.hpp) and, for the video, its head
 // motion; checked to be the dynamics model's face.
 struct SpeakerFace {
   std::optional<face::AamModel> aam;
+  std::optional<exports::MouthCalibration> calibration;
   SpeakerMotion motion;
 };
 
@@ -333,6 +335,7 @@ SpeakerFace load_face(const AnimateOptions& options, const AnimateInputs& inputs
                             "give the face model of the same speaker",
                             inputs.model.string(), model.face_model_id(), face.aam->id()),
                 inputs.aam);
+  if (speaks_text(options)) face.calibration = mouth_shapes_for(*face.aam, inputs.aam);
   return face;
 }
 
@@ -379,7 +382,7 @@ phonetics::Alignment speech_to_frames(const AnimateOptions& options, const std::
                                       FaceFrameSink& sink, Clock::time_point start, AnimateReport& report) {
   if (!recorded) {
     SpeechOptions speech = options.speech;
-    speak_as_speaker(speech, model, *face.aam, options.generation);
+    speak_as_speaker(speech, model, face.calibration ? &*face.calibration : nullptr);
     phonetics::Alignment alignment =
         speak(text, speech, sink, options.text_file.empty() ? fs::path("the text") : options.text_file);
     report.speech_seconds = alignment.duration;

@@ -1,19 +1,11 @@
 #include "synth/face_phones.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <vector>
 
-#include <fmt/format.h>
-
-#include "core/error.hpp"
-#include "export/face_geometry.hpp"
+#include "core/log.hpp"
 
 namespace lipmotion::synth {
 namespace {
-
-// A phone held long enough for the generated mouth to reach it, between silences as long.
-constexpr double kHeldSeconds = 0.2;
 
 bool is_monophthong(phonetics::PhoneId phone) {
   const phonetics::Articulation& a = phonetics::articulation(phone);
@@ -22,35 +14,14 @@ bool is_monophthong(phonetics::PhoneId phone) {
 
 }  // namespace
 
-std::array<double, phonetics::kPhoneCount> held_phone_openings(const dynamics::DynamicsModel& model,
-                                                               const face::AamModel& aam,
-                                                               dynamics::Generation generation) {
-  if (aam.parameter_count() != model.dim())
-    throw Error(fmt::format("the face model has {} parameters, the dynamics model generates {}", aam.parameter_count(),
-                            model.dim()));
-  const exports::FaceGeometry geometry(aam);
-  const auto held = static_cast<std::ptrdiff_t>(std::max(1.0, std::round(kHeldSeconds * model.fps().value())));
-  std::array<double, phonetics::kPhoneCount> openings{};
-  std::vector<phonetics::PhoneId> phones(static_cast<std::size_t>(3 * held), phonetics::kSilence);
-  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
-    if (model.parents()[p] != p) continue;
-    std::fill(phones.begin() + held, phones.begin() + 2 * held, static_cast<phonetics::PhoneId>(p));
-    const FeatureMatrix frames = model.most_likely(phones, generation);
-    double sum = 0.0;
-    for (Eigen::Index f = held; f < 2 * held; ++f) sum += geometry.measures(frames.row(f).transpose()).opening;
-    openings[p] = sum / static_cast<double>(held);
-  }
-  return openings;
-}
-
 phonetics::PhoneArticulations speaker_articulations(const std::array<double, phonetics::kPhoneCount>& openings,
-                                                    const std::array<bool, phonetics::kPhoneCount>& fitted) {
+                                                    const std::array<bool, phonetics::kPhoneCount>& measured) {
   phonetics::PhoneArticulations table = phonetics::phone_articulations();
   double closed = 0.0, open = 0.0;
   int closures = 0;
   bool any_vowel = false;
   for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
-    if (!fitted[p]) continue;
+    if (!measured[p]) continue;
     const auto phone = static_cast<phonetics::PhoneId>(p);
     if (table[p].place == 0.0 && table[p].stricture == 0.0 && !table[p].silent) {
       closed += openings[p];
@@ -67,16 +38,40 @@ phonetics::PhoneArticulations speaker_articulations(const std::array<double, pho
   for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     const auto phone = static_cast<phonetics::PhoneId>(p);
     const bool consonant = table[p].stricture < 1.0 && !table[p].silent;
-    if (!fitted[p] || !(consonant || is_monophthong(phone))) continue;
+    if (!measured[p] || !(consonant || is_monophthong(phone))) continue;
     table[p].openness = std::clamp((openings[p] - closed) / (open - closed), 0.0, 1.0);
   }
   return table;
 }
 
-void speak_as_speaker(SpeechOptions& speech, const dynamics::DynamicsModel& model, const face::AamModel& aam,
-                      dynamics::Generation generation) {
+phonetics::PhoneArticulations speaker_articulations(const exports::MouthCalibration& calibration,
+                                                    const std::array<bool, phonetics::kPhoneCount>& fitted) {
+  std::array<double, phonetics::kPhoneCount> openings{};
+  std::array<bool, phonetics::kPhoneCount> measured{};
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+    measured[p] = fitted[p] && calibration.phones[p].frames >= kMeasuredPhoneFrames;
+    openings[p] = calibration.phones[p].opening;
+  }
+  return speaker_articulations(openings, measured);
+}
+
+void speak_as_speaker(SpeechOptions& speech, const dynamics::DynamicsModel& model,
+                      const exports::MouthCalibration* calibration) {
   for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) speech.face_phones[p] = model.parents()[p] == p;
-  speech.face_articulations = speaker_articulations(held_phone_openings(model, aam, generation), speech.face_phones);
+  speech.face_articulations =
+      calibration ? speaker_articulations(*calibration, speech.face_phones) : phonetics::phone_articulations();
+}
+
+std::optional<exports::MouthCalibration> mouth_shapes_for(const face::AamModel& face,
+                                                          const std::filesystem::path& face_model_file) {
+  if (!std::filesystem::exists(exports::calibration_file_for(face_model_file))) {
+    warn(
+        "{} has no mouth calibration beside it: the speech's phones take the articulatory table's mouth shapes, "
+        "not the speaker's (docs/PHONES.md)",
+        face_model_file.string());
+    return std::nullopt;
+  }
+  return exports::load_calibration_for(face, face_model_file);
 }
 
 }  // namespace lipmotion::synth

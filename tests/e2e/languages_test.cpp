@@ -129,9 +129,10 @@ TEST_F(LanguagesTest, SixLanguagesAnimateASentenceEachWithOneWarning) {
     EXPECT_GE(words, 5u) << voice;
     const auto phones = track_phones(file_contents(track));
     EXPECT_NEAR(static_cast<double>(phones.size()), 25.0 * json["duration"].get<double>(), 1.5) << voice;
-    // The frames follow speech: most are not silence, and many phones take their turn.
+    // The frames follow speech: most are not silence, and many phones take their turn (a
+    // language's vowels may share the speaker's: Spanish's five take four of his).
     const std::set<std::string> distinct(phones.begin(), phones.end());
-    EXPECT_GE(distinct.size(), 10u) << voice;
+    EXPECT_GE(distinct.size(), 9u) << voice;
     EXPECT_GT(std::count_if(phones.begin(), phones.end(), [](const std::string& p) { return p != "SIL"; }),
               static_cast<long>(phones.size() / 2))
         << voice;

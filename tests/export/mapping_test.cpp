@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
@@ -107,6 +108,57 @@ TEST_F(MouthCalibrationFile, PercentilesInOrderAndSavedExactly) {
   lipmotion::testing::write_file(temp("other.mouth.json"), "[1, 2");
   EXPECT_THROW(MouthCalibration::load(temp("other.mouth.json")), Error);
   EXPECT_THROW(MouthCalibration::load(temp("missing.mouth.json")), Error);
+}
+
+TEST_F(MouthCalibrationFile, KeepsEachPhonesMeanOpening) {
+  const MouthCalibration& c = calibration();
+  // The sample's tracks are labelled: every frame counts for its phone.
+  std::size_t labelled = 0;
+  for (const PhoneOpening& p : c.phones) labelled += p.frames;
+  EXPECT_EQ(labelled, c.frames);
+  const PhoneOpening& silence = c.phones[phonetics::kSilence];
+  const PhoneOpening& open = c.phones[phonetics::parse_phone("AY")];
+  ASSERT_GT(silence.frames, 0u);
+  ASSERT_GT(open.frames, 0u);
+  EXPECT_GT(open.opening, silence.opening);
+  c.save(temp("face.mouth.json"));
+  const MouthCalibration back = MouthCalibration::load(temp("face.mouth.json"));
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
+    EXPECT_EQ(back.phones[p].frames, c.phones[p].frames);
+    EXPECT_EQ(back.phones[p].opening, c.phones[p].opening);
+  }
+}
+
+TEST_F(MouthCalibrationFile, AVersionOneFileIsReadWithoutPhones) {
+  const std::string measures = [] {
+    std::string m;
+    for (std::size_t i = 0; i < MouthMeasures::kCount; ++i)
+      m +=
+          fmt::format("{}\"{}\": {{\"p5\": 0.1, \"p50\": 0.2, \"p95\": 0.3}}", i ? ", " : "", MouthMeasures::kNames[i]);
+    return m;
+  }();
+  const auto file = [&](int version, const std::string& phones) {
+    return fmt::format(R"({{"format": "lipmotion-mouth-calibration", "version": {}, "face_model_id": "x",
+                           "frames": 3, "tracks": 1, "closed_opening": 0.1, "measures": {{{}}}{}}})",
+                       version, measures, phones);
+  };
+  lipmotion::testing::write_file(temp("v1.mouth.json"), file(1, ""));
+  const MouthCalibration v1 = MouthCalibration::load(temp("v1.mouth.json"));
+  for (const PhoneOpening& p : v1.phones) EXPECT_EQ(p.frames, 0u);
+  lipmotion::testing::write_file(temp("v2.mouth.json"),
+                                 file(2, R"(, "phones": {"AA": {"frames": 3, "opening": 0.2}})"));
+  EXPECT_EQ(MouthCalibration::load(temp("v2.mouth.json")).phones[phonetics::parse_phone("AA")].frames, 3u);
+  // Version 2 needs its phones, each a known phone with frames and a finite opening.
+  for (const std::string& phones : {std::string(), std::string(R"(, "phones": [])"),
+                                    std::string(R"(, "phones": {"QQ": {"frames": 3, "opening": 0.2}})"),
+                                    std::string(R"(, "phones": {"AA": {"frames": 0, "opening": 0.2}})"),
+                                    std::string(R"(, "phones": {"AA": {"frames": 3, "opening": -1}})"),
+                                    std::string(R"(, "phones": {"AA": {"frames": 3}})")}) {
+    lipmotion::testing::write_file(temp("bad.mouth.json"), file(2, phones));
+    EXPECT_THROW(MouthCalibration::load(temp("bad.mouth.json")), Error) << phones;
+  }
+  lipmotion::testing::write_file(temp("v3.mouth.json"), file(3, ""));
+  EXPECT_THROW(MouthCalibration::load(temp("v3.mouth.json")), Error);
 }
 
 // Held-out bilabial closures: the speaker's lips together give mouthClose near 1 and shape A.

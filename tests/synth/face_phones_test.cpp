@@ -1,6 +1,6 @@
-// The speaker's own consonants for another language's phonemes (synth/face_phones.hpp): held
-// openings measured on the shipped speaker's face, and the table with the consonants' openness
-// put on its scale from them.
+// The speaker's own consonants for another language's phonemes (synth/face_phones.hpp): the
+// table with the consonants' and vowels' openness put on its scale from the openings measured on
+// the speaker's tracked frames (the shipped speaker's mouth calibration).
 #include "synth/face_phones.hpp"
 
 #include <cmath>
@@ -72,31 +72,61 @@ TEST(FacePhones, WithoutClosuresOrVowelsOrARangeTheTableStays) {
   EXPECT_TRUE(same(speaker_articulations(openings, none())));
 }
 
-TEST(FacePhones, TheShippedSpeakersHeldPhonesOpenAsTheyShould) {
+std::array<bool, phonetics::kPhoneCount> fitted_by(const dynamics::DynamicsModel& model) {
+  std::array<bool, phonetics::kPhoneCount> fitted{};
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) fitted[p] = model.parents()[p] == p;
+  return fitted;
+}
+
+TEST(FacePhones, PhonesWithFewFramesKeepTheTablesOpenness) {
+  exports::MouthCalibration calibration;
+  calibration.phones[id("P")] = {100, 0.04};
+  calibration.phones[id("AA")] = {100, 0.14};
+  calibration.phones[id("S")] = {kMeasuredPhoneFrames, 0.09};
+  calibration.phones[id("K")] = {kMeasuredPhoneFrames - 1, 0.14};  // too rare to trust
+  calibration.phones[id("T")] = {100, 0.09};
+  auto fitted = none();
+  for (const char* p : {"P", "AA", "S", "K"}) fitted[id(p)] = true;  // T backed off
+  const phonetics::PhoneArticulations table = speaker_articulations(calibration, fitted);
+  EXPECT_NEAR(table[id("S")].openness, 0.5, 1e-12);
+  EXPECT_EQ(table[id("K")].openness, phonetics::articulation(id("K")).openness);
+  EXPECT_EQ(table[id("T")].openness, phonetics::articulation(id("T")).openness);
+  // A calibration without phones (version 1) leaves the table as it is.
+  const phonetics::PhoneArticulations unmeasured = speaker_articulations(exports::MouthCalibration{}, fitted);
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
+    EXPECT_EQ(phonetics::articulatory_distance(unmeasured[p], phonetics::phone_articulations()[p]), 0.0);
+}
+
+TEST(FacePhones, TheShippedSpeakersMouthShapesComeFromHisTrackedFrames) {
   const auto model = dynamics::load_model(testing::shipped_model_file("dpds.json"));
   const auto aam = face::AamModel::load(testing::shipped_model_file("face.aam"));
-  const auto openings = held_phone_openings(*model, aam, dynamics::Generation::motion_filtered);
+  const exports::MouthCalibration calibration =
+      exports::load_calibration_for(aam, testing::shipped_model_file("face.aam"));
+  const auto fitted = fitted_by(*model);
   for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
-    if (model->parents()[p] != p) {
-      EXPECT_EQ(openings[p], 0.0) << phonetics::phone_name(static_cast<phonetics::PhoneId>(p));
-      continue;
-    }
-    EXPECT_TRUE(std::isfinite(openings[p])) << phonetics::phone_name(static_cast<phonetics::PhoneId>(p));
+    if (!fitted[p] || p == phonetics::kBreath) continue;
+    EXPECT_GE(calibration.phones[p].frames, kMeasuredPhoneFrames)
+        << phonetics::phone_name(static_cast<phonetics::PhoneId>(p));
   }
-  // Open vowels open the mouth more than the lips' closures do.
+  // His tracked open vowels open the mouth more than his lips' closures.
   for (const char* vowel : {"AA", "AE", "EH"})
-    for (const char* closure : {"P", "B", "M"})
-      EXPECT_GT(openings[id(vowel)], openings[id(closure)] + 0.03) << vowel << closure;
-  // The speaker's own mapping: another language's consonants find his nearest by these.
-  const phonetics::PhoneArticulations table = speaker_articulations(openings, [&] {
-    std::array<bool, phonetics::kPhoneCount> fitted{};
-    for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) fitted[p] = model->parents()[p] == p;
-    return fitted;
-  }());
+    for (const char* closure : {"P", "B"})
+      EXPECT_GT(calibration.phones[id(vowel)].opening, calibration.phones[id(closure)].opening + 0.03)
+          << vowel << closure;
+  const phonetics::PhoneArticulations table = speaker_articulations(calibration, fitted);
   for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     EXPECT_GE(table[p].openness, 0.0);
     EXPECT_LE(table[p].openness, 1.0);
   }
+  // speak_as_speaker takes these for the phones he was fitted on.
+  SpeechOptions speech;
+  speak_as_speaker(speech, *model, &calibration);
+  EXPECT_EQ(speech.face_phones, fitted);
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
+    EXPECT_EQ(phonetics::articulatory_distance(speech.face_articulations[p], table[p]), 0.0);
+  speak_as_speaker(speech, *model, nullptr);
+  for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
+    EXPECT_EQ(phonetics::articulatory_distance(speech.face_articulations[p], phonetics::phone_articulations()[p]), 0.0);
 }
 
 }  // namespace
