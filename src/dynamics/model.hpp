@@ -45,9 +45,9 @@ struct MotionFilterOptions {
   // training tracks' per-phone mean faces (a global variance, Toda and Tokuda 2007, of the part
   // the phones explain): a most likely path under-reaches the extremes (the mouth opens too little
   // at open vowels, closes too little in silence). Above 1: the filtered paths already stray as
-  // far as the mean faces on most features; 1.3 is the value chosen in docs/EVALUATION.md. 0 (the
-  // default until the shipped speaker is rebuilt with it, docs/EVALUATION.md): no such bound.
-  double variance_target = 0.0;
+  // far as the mean faces on most features; 1.3 is the value chosen in docs/EVALUATION.md. 0: no
+  // such bound.
+  double variance_target = 1.3;
   void validate() const;  // UsageError on absurd values
 };
 

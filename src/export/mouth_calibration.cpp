@@ -16,7 +16,7 @@ namespace lipmotion::exports {
 namespace {
 
 constexpr std::string_view kFormat = "lipmotion-mouth-calibration";
-constexpr int kVersion = 2;
+constexpr int kVersion = kMouthCalibrationVersion;
 // Version 1 files have no phones.
 constexpr int kOldestVersion = 1;
 

@@ -25,6 +25,9 @@
 
 namespace lipmotion::exports {
 
+// The version of the calibration file, and of what calibrate_mouth makes of the same tracks.
+inline constexpr int kMouthCalibrationVersion = 2;
+
 struct MeasureRange {
   double p5 = 0, p50 = 0, p95 = 1;
 };

@@ -674,14 +674,16 @@ class Builder {
     for (const Clip* clip : train) key["tracks"].push_back(media::sha256_of_file(clip->track));
     bool reused = true;
     const fs::path calibration = exports::calibration_file_for(work_ / "face.aam");
-    key["pass"] = "mouth calibration";
-    if (!is_fresh(calibration, key)) {
+    Json calibration_key = key;
+    calibration_key["pass"] = "mouth calibration";
+    calibration_key["calibration_version"] = exports::kMouthCalibrationVersion;
+    if (!is_fresh(calibration, calibration_key)) {
       reused = false;
       std::vector<track::Track> tracks;
       for (const Clip* clip : train) tracks.push_back(track::read_track(clip->track));
       exports::calibrate_mouth(exports::FaceGeometry(face::AamModel::load(work_ / "face.aam")), tracks)
           .save(calibration);
-      record_key(calibration, key);
+      record_key(calibration, calibration_key);
     }
     const fs::path head_motion = face::head_motion_path_for(work_ / "face.aam");
     key["pass"] = "head motion";
