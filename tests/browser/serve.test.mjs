@@ -156,6 +156,9 @@ async function microphone(pages, figures, serverPid) {
       phones: spoken.length, opening_range_px: Math.max(...openings) - Math.min(...openings),
       draw_ms_median: percentile(s.drawMs, 0.5), draw_ms_p95: percentile(s.drawMs, 0.95),
       clock_lead_ms: clockLeads[k],
+      send_lag_ms_median: percentile(s.sendLags, 0.5), send_lag_ms_p95: percentile(s.sendLags, 0.95),
+      server_delay_ms_median: percentile(s.serverDelays, 0.5), server_delay_ms_p95: percentile(s.serverDelays, 0.95),
+      clock_skew_ms: s.clockSkewMs, silent_ms: s.silentMs,
     };
     console.log(`microphone, visitor ${k + 1}:`, JSON.stringify(f));
     check(s.errors.length === 0, `no error on the page (${s.errors.join('; ')})`);
@@ -164,6 +167,7 @@ async function microphone(pages, figures, serverPid) {
     check(f.opening_range_px > 2, `the mouth moved with the voice (${f.opening_range_px.toFixed(1)} px)`);
     check(f.delay_ms_p95 < 1000, `the mouth followed the voice within a second (p95 ${f.delay_ms_p95.toFixed(0)} ms)`);
     check(f.delay_ms_median <= maxDelayMedian, `the mouth's median delay behind the voice was ${f.delay_ms_median.toFixed(0)} ms (at most ${maxDelayMedian}; target 150)`);
+    check(f.clock_skew_ms === 0, `the sound sent kept to the page's clock (${f.clock_skew_ms} ms off; ${f.silent_ms.toFixed(0)} ms of skipped quanta sent as silence)`);
     check(f.server_audio_per_second > 0.95, `the page sent the microphone in real time (${f.server_audio_per_second.toFixed(3)} s a second)`);
     check(f.server_frame_rate >= minServerFrameRate,
           `the server sent ${f.server_frame_rate.toFixed(1)} frames/s to this visitor (at least ${minServerFrameRate})`);

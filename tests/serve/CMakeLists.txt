@@ -17,4 +17,7 @@ if(NODE_PROGRAM)
       --lipmotion $<TARGET_FILE:lipmotion> --source ${PROJECT_SOURCE_DIR}
       --work ${CMAKE_CURRENT_BINARY_DIR}/browser-test --listen-seconds 6)
   set_tests_properties(ServeBrowser.TypedTextAndMicrophoneInHeadlessChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+  # The page's microphone worklet in Node against its definition (no browser needed).
+  add_test(NAME ServeWorklet.SamplesKeepToTheAudioClock
+    COMMAND ${NODE_PROGRAM} ${CMAKE_CURRENT_SOURCE_DIR}/worklet_test.mjs ${PROJECT_SOURCE_DIR}/src/serve/assets/worklet.js)
 endif()
