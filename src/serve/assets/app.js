@@ -275,7 +275,7 @@ async function startListening() {
   await context.audioWorklet.addModule('/worklet.js');
   const source = context.createMediaStreamSource(stream);
   const capture = new AudioWorkletNode(context, 'capture');
-  listening = { stream, context, capture, accepted: false, first: null, frames: new Map(), drawn: -1, delay: 0.2, sent: 0 };
+  listening = { stream, context, capture, accepted: false, first: null, frames: new Map(), drawn: -1, delay: 0.2, samplesSent: 0 };
   capture.port.onmessage = ({ data }) => {
     if (!listening || !listening.accepted || socket.readyState !== WebSocket.OPEN) return;
     if (listening.first === null) listening.first = data.first;
@@ -292,8 +292,8 @@ async function startListening() {
 // context skipped, and how late a block leaves after its last sample's time on the clock.
 function noteSent(data) {
   const rate = hello.sample_rate;
-  stats.clockSkewMs = Math.max(stats.clockSkewMs, Math.abs(data.first - listening.first - listening.sent) / rate * 1000);
-  listening.sent += data.samples.byteLength / 2;
+  stats.clockSkewMs = Math.max(stats.clockSkewMs, Math.abs(data.first - listening.first - listening.samplesSent) / rate * 1000);
+  listening.samplesSent += data.samples.byteLength / 2;
   stats.silentMs = (data.silent / rate) * 1000;
   stats.sendLags.push((listening.context.currentTime - (data.first + data.samples.byteLength / 2) / rate) * 1000);
   if (stats.sendLags.length > 40000) stats.sendLags.splice(0, 20000);
@@ -309,7 +309,7 @@ function onLiveFrame(index, parameters) {
   const arrival = (listening.context.currentTime - soundTime(index)) * 1000;
   stats.arrivals.push(arrival);
   // The server's delay as the page sees it, whatever its clock: the sound sent beyond the frame's.
-  stats.serverDelays.push((listening.sent / hello.sample_rate - index / hello.fps) * 1000);
+  stats.serverDelays.push((listening.samplesSent / hello.sample_rate - index / hello.fps) * 1000);
   const recent = stats.arrivals.slice(-100).sort((a, b) => a - b);
   listening.delay = Math.min(0.5, Math.max(0.04, recent[Math.floor(PLAYOUT_QUANTILE * (recent.length - 1))] / 1000));
   listening.frames.set(index, parameters);
