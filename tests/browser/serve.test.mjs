@@ -158,7 +158,7 @@ async function microphone(pages, figures, serverPid) {
       clock_lead_ms: clockLeads[k],
       send_lag_ms_median: percentile(s.sendLags, 0.5), send_lag_ms_p95: percentile(s.sendLags, 0.95),
       server_delay_ms_median: percentile(s.serverDelays, 0.5), server_delay_ms_p95: percentile(s.serverDelays, 0.95),
-      clock_skew_ms: s.clockSkewMs, silent_ms: s.silentMs,
+      clock_skew_ms: s.clockSkewMs, silent_ms: s.silentMs, silent_later_ms: s.silentLaterMs,
     };
     console.log(`microphone, visitor ${k + 1}:`, JSON.stringify(f));
     check(s.errors.length === 0, `no error on the page (${s.errors.join('; ')})`);

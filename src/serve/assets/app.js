@@ -7,7 +7,7 @@ const $ = (id) => document.getElementById(id);
 const stats = {
   ready: false, mode: null, clickAt: 0, firstSoundMs: null, firstFrameMs: null, framesReceived: 0, framesDrawn: 0,
   drawTimes: [], drawMs: [], delays: [], arrivals: [], openings: [], phones: [], errors: [], done: 0, sessions: [], callbacks: 0,
-  sendLags: [], serverDelays: [], clockSkewMs: 0, silentMs: 0,
+  sendLags: [], serverDelays: [], clockSkewMs: 0, silentMs: 0, silentLaterMs: 0,
 };
 window.lipmotion = { stats };
 
@@ -289,12 +289,15 @@ async function startListening() {
 
 // The microphone's figures: how far the samples sent run behind the clock (none: the worklet
 // keeps sample n at the clock's frame first + n), the silence it filled in for render quanta the
-// context skipped, and how late a block leaves after its last sample's time on the clock.
+// context skipped (in all, and after the first block sent), and how late a block leaves after its
+// last sample's time on the clock.
 function noteSent(data) {
   const rate = hello.sample_rate;
+  if (listening.samplesSent === 0) listening.silentAtFirst = data.silent;
   stats.clockSkewMs = Math.max(stats.clockSkewMs, Math.abs(data.first - listening.first - listening.samplesSent) / rate * 1000);
   listening.samplesSent += data.samples.byteLength / 2;
   stats.silentMs = (data.silent / rate) * 1000;
+  stats.silentLaterMs = ((data.silent - listening.silentAtFirst) / rate) * 1000;
   stats.sendLags.push((listening.context.currentTime - (data.first + data.samples.byteLength / 2) / rate) * 1000);
   if (stats.sendLags.length > 40000) stats.sendLags.splice(0, 20000);
 }
