@@ -49,8 +49,9 @@ std::string pcm_block(const std::vector<float>& samples, std::size_t at, std::si
   return bytes;
 }
 
-// A microphone session: `samples` sent 10 ms at a time, then stop; the frames, the phones and
-// the face stream's latency the visitor sent back.
+// A microphone session: `samples` sent 10 ms at a time (message k `lengths[k]` samples long
+// where given), then stop; the frames, the phones and the face stream's latency the visitor sent
+// back.
 struct Session {
   std::vector<SentFrame> frames;
   std::vector<phonetics::PhoneInterval> phones;
@@ -58,7 +59,8 @@ struct Session {
   double stopped_at = -1.0;
 };
 
-Session listen_to(const std::vector<float>& samples, VisitorLimits limits) {
+Session listen_to(const std::vector<float>& samples, VisitorLimits limits,
+                  const std::vector<std::size_t>& lengths = {}) {
   limits.max_messages_per_second = 100000;  // the clip is sent faster than real time
   limits.message_burst = 100000;
   Session session;
@@ -82,9 +84,12 @@ Session listen_to(const std::vector<float>& samples, VisitorLimits limits) {
   });
   visitor.greet();
   EXPECT_FALSE(visitor.on_message({Opcode::text, R"({"type":"listen"})"}));
-  for (std::size_t at = 0; at + kBlock <= samples.size(); at += kBlock) {
-    audio_sent = static_cast<double>(at + kBlock) / kPageSampleRate;
-    EXPECT_FALSE(visitor.on_message({Opcode::binary, pcm_block(samples, at, kBlock)}));
+  for (std::size_t at = 0, k = 0;; ++k) {
+    const std::size_t length = k < lengths.size() ? lengths[k] : kBlock;
+    if (at + length > samples.size()) break;
+    audio_sent = static_cast<double>(at + length) / kPageSampleRate;
+    EXPECT_FALSE(visitor.on_message({Opcode::binary, pcm_block(samples, at, length)}));
+    at += length;
   }
   session.stopped_at = audio_sent;
   EXPECT_FALSE(visitor.on_message({Opcode::text, R"({"type":"stop"})"}));
@@ -99,6 +104,19 @@ std::vector<float> clip_twice(const std::string& id) {
   std::vector<float> samples = clip.samples;
   samples.insert(samples.end(), clip.samples.begin(), clip.samples.end());
   return samples;
+}
+
+// A frame needs its own 40 ms, the features' 65 ms and the page's block; then the face's lag
+// behind the newest recognised frame (seconds of audio after the frame's start) ...
+double own_release_delay(const VisitorLimits& limits) {
+  return shipped_models().fps.frame_duration() + 0.065 + static_cast<double>(kBlock) / kPageSampleRate +
+         limits.face_lag_frames * 0.01;
+}
+
+// ... and, for a phone the face stream rewrites from the ones after it, that stream's latency.
+double longest_release_delay(const Session& session, const VisitorLimits& limits) {
+  return own_release_delay(limits) + shipped_models().fps.frame_duration() * static_cast<double>(session.face_latency) +
+         1e-9;
 }
 
 // The frames whose phone is not the one voting over the written phones gives them.
@@ -119,21 +137,44 @@ TEST(ServeVisitor, LiveFramesLeaveSoonAfterTheirSound) {
   for (std::size_t k = 0; k < session.frames.size(); ++k)
     if (session.frames[k].audio_sent < session.stopped_at)
       delays.push_back(session.frames[k].audio_sent - fps.frame_time(static_cast<std::int64_t>(k)));
-  // A frame needs its own 40 ms, the features' 65 ms and the page's block; then the face's lag
-  // behind the newest recognised frame and, for a phone the face stream rewrites from the ones
-  // after it, that stream's latency. Waiting for whole phones, the median was higher by the
-  // phones' own length, and the worst by the recogniser's lag.
+  // Waiting for whole phones, the median was higher by the phones' own length, and the worst by
+  // the recogniser's lag.
   ASSERT_GT(delays.size(), 120u);
   std::sort(delays.begin(), delays.end());
-  const double own =
-      fps.frame_duration() + 0.065 + static_cast<double>(kBlock) / kPageSampleRate + limits.face_lag_frames * 0.01;
-  EXPECT_LE(delays.back(), own + fps.frame_duration() * static_cast<double>(session.face_latency) + 1e-9);
+  const double own = own_release_delay(limits);
+  EXPECT_LE(delays.back(), longest_release_delay(session, limits));
   // The motion filter, in its live form, holds no frame for its future taps.
   ASSERT_NE(shipped_models().dynamics->motion_filter(), nullptr);
   EXPECT_GT(shipped_models().dynamics->motion_filter()->future(), 0);
   EXPECT_LE(delays[delays.size() / 2], own + 1e-9) << "median " << delays[delays.size() / 2] << " s";
   // The best path this close behind the voice is nearly always what the decided path says.
   EXPECT_LE(revised_frames(session), session.frames.size() / 50) << "of " << session.frames.size();
+}
+
+// The page sends a stretch its audio clock skipped as up to 2 s of silence in one message: the
+// frames there leave when it arrives, every frame after it as soon as ever, and no frame is lost.
+TEST(ServeVisitor, ASkippedStretchSentAsOneSilentMessageKeepsEveryFrame) {
+  const VisitorLimits limits;
+  const media::AudioClip clip = media::decode_audio(testing::sample_video("bbie9s"), kPageSampleRate);
+  constexpr std::size_t kSilent = 32000;  // the worklet's longest silent message
+  const std::size_t silence_at = 100 * kBlock;
+  std::vector<float> samples(clip.samples.begin(), clip.samples.begin() + silence_at);
+  samples.insert(samples.end(), kSilent, 0.0f);
+  samples.insert(samples.end(), clip.samples.begin() + silence_at, clip.samples.end());
+  std::vector<std::size_t> lengths(silence_at / kBlock, kBlock);
+  lengths.push_back(kSilent);
+  const Session session = listen_to(samples, limits, lengths);
+  const FrameRate fps = shipped_models().fps;
+  EXPECT_EQ(session.frames.size(), listen_to(samples, limits).frames.size()) << "as many as in 10 ms blocks";
+  const double silence_end = static_cast<double>(silence_at + kSilent) / kPageSampleRate;
+  std::size_t after = 0;
+  for (std::size_t k = 0; k < session.frames.size(); ++k) {
+    const double start = fps.frame_time(static_cast<std::int64_t>(k));
+    if (start < silence_end || session.frames[k].audio_sent >= session.stopped_at) continue;
+    ++after;
+    EXPECT_LE(session.frames[k].audio_sent - start, longest_release_delay(session, limits)) << "frame " << k;
+  }
+  EXPECT_GT(after, 40u);
 }
 
 TEST(ServeVisitor, AFaceLagOfTheRecognisersLagGivesTheWrittenPhonesExactly) {
