@@ -18,29 +18,27 @@ Runner setup(CLI::App& app) {
   auto inputs = std::make_shared<std::vector<fs::path>>();
   auto aam = std::make_shared<fs::path>();
   auto output = std::make_shared<fs::path>();
-  auto fps = std::make_shared<std::string>("25");
   auto detect_every = std::make_shared<int>(10);
   app.footer(
       "Finds the blinks in the clips (dips of dlib's eye aspect ratio, docs/FACE_MODEL.md \"Blinks\") and learns "
       "their\n"
       "rate, intervals, duration and closure, and the closed eyes' look in the face model's mean frame. Put it beside\n"
       "the speaker's face model as blinks.json: animate then blinks (--no-blinks keeps the eyes open). Give it\n"
-      "training clips only.");
+      "training clips only. Each clip's frame rate is the one its media declares. (speaker build learns blinks\n"
+      "itself.)");
   app.add_option("clips", *inputs, "Videos of the speaker, or folders of them")->required();
   app.add_option("--aam", *aam, "The speaker's face model (the blinks are drawn in its mean frame)")->required();
   app.add_option("-o,--output", *output, "Blinks file to write (blinks.json)")->required();
-  app.add_option("--fps", *fps, "Frame rate of the clips")->capture_default_str();
   app.add_option("--detect-every", *detect_every, "Run dlib's face detector every this many frames")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  return [inputs, aam, output, fps, detect_every]() {
+  return [inputs, aam, output, detect_every]() {
     const std::vector<fs::path> clips = face::expand_media_paths(*inputs);
     std::vector<fs::path> all_inputs = clips;
     all_inputs.push_back(*aam);
     ensure_not_an_input(*output, all_inputs);
-    const FrameRate rate = FrameRate::parse(*fps);
     const face::AamModel model = face::AamModel::load(*aam);
-    const face::BlinkModel blinks = face::learn_blinks(clips, model, *aam, rate, *detect_every);
+    const face::BlinkModel blinks = face::learn_blinks(clips, model, *aam, *detect_every);
     blinks.save(*output);
     summarise(
         "{} blinks in {} clips ({} frames): {:.1f} a minute (gamma intervals, shape {:.2f}), {:.0f} ± {:.0f} ms at "

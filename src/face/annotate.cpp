@@ -167,14 +167,15 @@ AnnotateReport annotate_media(const std::vector<fs::path>& inputs, const fs::pat
 }
 
 void for_each_with_landmarker(std::size_t count, const std::string& label, const fs::path& predictor, int detect_size,
-                              const std::function<void(std::size_t, DlibLandmarker&)>& work) {
+                              const std::function<void(std::size_t, DlibLandmarker&)>& work, DlibLandmarker* loaded) {
   const unsigned workers = std::max(1u, std::min<unsigned>(default_thread_count(), unsigned(count)));
   std::atomic<std::size_t> next{0};
   Progress progress(label, count);
   parallel_for(
       workers,
-      [&](std::size_t) {
-        DlibLandmarker landmarker(predictor, detect_size);
+      [&](std::size_t worker) {
+        std::optional<DlibLandmarker> own;
+        DlibLandmarker& landmarker = worker == 0 && loaded != nullptr ? *loaded : own.emplace(predictor, detect_size);
         for (std::size_t i = next++; i < count; i = next++) {
           work(i, landmarker);
           progress.advance();

@@ -42,9 +42,11 @@ std::vector<std::optional<Points>> dlib_landmarks_of_video(const std::filesystem
 
 // work(i, landmarker) for every i < count on every core (no more workers than items), each worker
 // with a landmarker of its own (dlib's are not thread-safe) taking the next item as it frees up;
-// a progress bar labelled `label` advances after each item.
+// a progress bar labelled `label` advances after each item. `loaded`, when given (made from the
+// same predictor and detect size), is the first worker's: the predictor takes a while to load.
 void for_each_with_landmarker(std::size_t count, const std::string& label, const std::filesystem::path& predictor,
-                              int detect_size, const std::function<void(std::size_t, DlibLandmarker&)>& work);
+                              int detect_size, const std::function<void(std::size_t, DlibLandmarker&)>& work,
+                              DlibLandmarker* loaded = nullptr);
 
 // Indices of `count` shapes spread over the space of `features` (one row each): the one nearest
 // the mean first, then each time the one farthest from all chosen so far. The `outlier_fraction`

@@ -154,34 +154,55 @@ BlinkPatchFrame::BlinkPatchFrame(const AamModel& aam, const fs::path& aam_path, 
           float(std::max(eyes[0].weight(x0_ + x, y0_ + y), eyes[1].weight(x0_ + x, y0_ + y)));
 }
 
-void BlinkPatchFrame::add_difference(const ImageView& closed, const Points& closed_points, const ImageView& open,
-                                     const Points& open_points, ClipEyes& eyes) const {
-  const Similarity to_closed = fit_similarity(stable_points_, stable_points(closed_points));
-  const Similarity to_open = fit_similarity(stable_points_, stable_points(open_points));
-  eyes.difference_sum.resize(std::size_t(width_) * std::size_t(height_) * 3, 0.f);
+void BlinkPatchFrame::add_difference(const EyeFrame& closed, const EyeFrame& open, std::vector<double>& sum) const {
+  const Similarity to_closed = fit_similarity(stable_points_, stable_points(closed.points));
+  const Similarity to_open = fit_similarity(stable_points_, stable_points(open.points));
+  const ImageView closed_pixels = closed.pixels.view(), open_pixels = open.pixels.view();
   for (int y = 0; y < height_; ++y)
     for (int x = 0; x < width_; ++x) {
       const Eigen::Vector2d at(x0_ + x, y0_ + y);
       const Eigen::Vector2d c = to_closed.apply(at), o = to_open.apply(at);
       float closed_rgb[3], open_rgb[3];
-      sample_bilinear(closed, float(c.x()), float(c.y()), closed_rgb);
-      sample_bilinear(open, float(o.x()), float(o.y()), open_rgb);
-      float* sum = eyes.difference_sum.data() + (std::size_t(y) * std::size_t(width_) + std::size_t(x)) * 3;
-      for (int k = 0; k < 3; ++k) sum[k] += closed_rgb[k] - open_rgb[k];
+      sample_bilinear(closed_pixels, float(c.x() - closed.x0), float(c.y() - closed.y0), closed_rgb);
+      sample_bilinear(open_pixels, float(o.x() - open.x0), float(o.y() - open.y0), open_rgb);
+      double* total = sum.data() + (std::size_t(y) * std::size_t(width_) + std::size_t(x)) * 3;
+      for (int k = 0; k < 3; ++k) total[k] += double(closed_rgb[k] - open_rgb[k]);
     }
-  ++eyes.differences;
 }
 
-ClipEyes BlinkPatchFrame::observe(const fs::path& video, FrameRate fps, DlibLandmarker& landmarker,
-                                  int detect_every) const {
-  const std::vector<std::optional<Points>> landmarks = dlib_landmarks_of_video(video, landmarker, detect_every);
+namespace {
+
+// The frame's pixels around the eyes of `points` (EyeFrame).
+EyeFrame crop_eyes(const ImageView& frame, std::size_t index, const Points& points) {
+  const Eigen::MatrixXd eyes = points.middleRows(36, 12);
+  const double eye_width = std::max((points.row(39) - points.row(36)).norm(), (points.row(45) - points.row(42)).norm());
+  const double margin = kCropMargin * eye_width;
+  const Eigen::RowVector2d low = eyes.colwise().minCoeff(), high = eyes.colwise().maxCoeff();
+  EyeFrame crop;
+  crop.index = index;
+  crop.points = points;
+  crop.x0 = std::clamp(int(std::floor(low.x() - margin)), 0, frame.width - 2);
+  crop.y0 = std::clamp(int(std::floor(low.y() - margin)), 0, frame.height - 2);
+  const int x1 = std::clamp(int(std::ceil(high.x() + margin)), crop.x0 + 1, frame.width - 1);
+  const int y1 = std::clamp(int(std::ceil(high.y() + margin)), crop.y0 + 1, frame.height - 1);
+  crop.pixels = RgbImage(x1 - crop.x0 + 1, y1 - crop.y0 + 1);
+  for (int y = 0; y < crop.pixels.height; ++y)
+    std::copy_n(frame.at(crop.x0, crop.y0 + y), std::size_t(crop.pixels.width) * 3, crop.pixels.at(0, y));
+  return crop;
+}
+
+}  // namespace
+
+ClipEyes observe_eyes(const fs::path& video, DlibLandmarker& landmarker, int detect_every) {
   ClipEyes eyes;
+  eyes.fps = media::VideoDecoder(video).frame_rate();
+  const std::vector<std::optional<Points>> landmarks = dlib_landmarks_of_video(video, landmarker, detect_every);
   for (const auto& points : landmarks) eyes.ratios.push_back(points ? eye_aspect_ratio(*points) : kNaN);
-  eyes.blinks = detect_blinks(eyes.ratios, fps);
+  eyes.blinks = detect_blinks(eyes.ratios, eyes.fps);
   const std::vector<double> closure = closures_of(eyes.ratios);
-  // Each blink's deepest frame and an open frame beside it, decoded again (only those are kept).
+  // Each blink's deepest frame and an open frame beside it, decoded again (only their eyes kept).
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
-  std::map<std::size_t, RgbImage> frames;
+  std::map<std::size_t, EyeFrame> frames;
   for (const Blink& blink : eyes.blinks) {
     const std::size_t open = open_frame_near(closure, blink);
     if (open == closure.size() || !landmarks[open]) continue;
@@ -192,24 +213,28 @@ ClipEyes BlinkPatchFrame::observe(const fs::path& video, FrameRate fps, DlibLand
   if (pairs.empty()) return eyes;
   media::VideoDecoder decoder(video);
   for (media::VideoFrame frame; decoder.next_frame(frame);) {
-    const auto wanted = frames.find(std::size_t(frame.index));
-    if (wanted != frames.end()) wanted->second = RgbImage::copy_of(view_of(frame));
+    const auto index = std::size_t(frame.index);
+    const auto wanted = frames.find(index);
+    if (wanted != frames.end() && index < landmarks.size() && landmarks[index])
+      wanted->second = crop_eyes(view_of(frame), index, *landmarks[index]);
   }
   for (const auto& [deepest, open] : pairs)
-    if (!frames[deepest].empty() && !frames[open].empty())
-      add_difference(frames[deepest].view(), *landmarks[deepest], frames[open].view(), *landmarks[open], eyes);
+    if (!frames[deepest].pixels.empty() && !frames[open].pixels.empty())
+      eyes.closed_and_open.emplace_back(frames[deepest], frames[open]);
   return eyes;
 }
 
 namespace {
 
-// The blinks' closures divided by their depths, aligned on their deepest frames: the median at
+// The blinks' closures divided by their depths, aligned on their deepest frames (of the clips at
+// `fps`): the median at
 // each frame (the typical blink, not widened by the few long closures), clipped to [0, 1] with
 // its peak at 1, trimmed to where it is above kBlinkEdgeClosure and given an open frame at each end.
 std::vector<double> median_closure_profile(const std::vector<ClipEyes>& clips, FrameRate fps) {
   const auto reach = std::ptrdiff_t(std::ceil(kMaxBlinkSeconds * fps.value()));
   std::vector<std::vector<double>> at(std::size_t(2 * reach + 1));
   for (const ClipEyes& clip : clips) {
+    if (!(clip.fps == fps)) continue;
     const std::vector<double> closure = closures_of(clip.ratios);
     for (const Blink& blink : clip.blinks)
       for (std::ptrdiff_t d = -reach; d <= reach; ++d) {
@@ -270,38 +295,51 @@ double most_likely_interval_shape(const std::vector<std::pair<double, double>>& 
   return best;
 }
 
+// The frame rate most of the clips with a face have (of rates tied, the one that got there first).
+FrameRate most_common_rate(const std::vector<ClipEyes>& clips) {
+  std::map<std::string, std::size_t> clips_at;
+  FrameRate most = clips.empty() ? FrameRate() : clips.front().fps;
+  std::size_t most_clips = 0;
+  for (const ClipEyes& clip : clips) {
+    if (std::none_of(clip.ratios.begin(), clip.ratios.end(), [](double r) { return std::isfinite(r); })) continue;
+    if (const std::size_t n = ++clips_at[clip.fps.to_string()]; n > most_clips) most = clip.fps, most_clips = n;
+  }
+  return most;
+}
+
 }  // namespace
 
-BlinkModel BlinkModel::learn(const std::vector<ClipEyes>& clips, const BlinkPatchFrame& frame, FrameRate fps) {
+BlinkModel BlinkModel::learn(const std::vector<ClipEyes>& clips, const BlinkPatchFrame& frame) {
   BlinkModel model;
-  model.fps = fps;
+  model.fps = most_common_rate(clips);
   std::vector<double> durations;
   std::vector<std::pair<double, double>> intervals;
   std::vector<double> difference(std::size_t(frame.width_) * std::size_t(frame.height_) * 3, 0.0);
   std::size_t differences = 0;
+  double seconds = 0;
   for (const ClipEyes& clip : clips) {
     const auto found =
         std::size_t(std::count_if(clip.ratios.begin(), clip.ratios.end(), [](double r) { return std::isfinite(r); }));
+    const double fps = clip.fps.value();
     model.frames += found;
+    seconds += double(found) / fps;
     model.clips += found > 0 ? 1 : 0;
     model.blinks += clip.blinks.size();
     const std::vector<double> closure = closures_of(clip.ratios);
     for (std::size_t b = 0; b < clip.blinks.size(); ++b) {
-      durations.push_back(half_depth_frames(closure, clip.blinks[b]) / fps.value());
+      durations.push_back(half_depth_frames(closure, clip.blinks[b]) / fps);
       if (b > 0)
-        intervals.emplace_back(double(clip.blinks[b].deepest - clip.blinks[b - 1].deepest) / fps.value(),
-                               double(clip.ratios.size()) / fps.value());
+        intervals.emplace_back(double(clip.blinks[b].deepest - clip.blinks[b - 1].deepest) / fps,
+                               double(clip.ratios.size()) / fps);
     }
-    if (clip.differences == 0) continue;
-    if (clip.difference_sum.size() != difference.size())
-      throw Error("internal error: a clip's eye differences are not the patch's size");
-    for (std::size_t i = 0; i < difference.size(); ++i) difference[i] += clip.difference_sum[i];
-    differences += clip.differences;
+    for (const auto& [closed, open] : clip.closed_and_open) {
+      frame.add_difference(closed, open, difference);
+      ++differences;
+    }
   }
   if (model.blinks < kMinimumBlinks || differences == 0)
     throw Error(fmt::format("blinks need at least {} blinks seen with an open frame beside them; the clips show {}",
                             kMinimumBlinks, model.blinks));
-  const double seconds = double(model.frames) / fps.value();
   model.rate_per_minute = 60 * double(model.blinks) / seconds;
   double mean = 0, square = 0;
   for (double d : durations) mean += d, square += d * d;
@@ -309,7 +347,7 @@ BlinkModel BlinkModel::learn(const std::vector<ClipEyes>& clips, const BlinkPatc
   model.duration_mean = mean;
   model.duration_sd = std::sqrt(std::max(0.0, square / double(durations.size()) - mean * mean));
   model.interval_shape = most_likely_interval_shape(intervals, 60 / model.rate_per_minute);
-  model.closure = median_closure_profile(clips, fps);
+  model.closure = median_closure_profile(clips, model.fps);
 
   const RgbImage& mean_frame = frame.aam_.mean_frame;
   model.frame_width = mean_frame.width, model.frame_height = mean_frame.height;
@@ -328,19 +366,19 @@ BlinkModel BlinkModel::learn(const std::vector<ClipEyes>& clips, const BlinkPatc
 }
 
 BlinkModel learn_blinks(const std::vector<fs::path>& clips, const AamModel& aam, const fs::path& aam_path,
-                        FrameRate fps, int detect_every) {
-  DlibLandmarker mean_frame_landmarker;
-  const BlinkPatchFrame frame(aam, aam_path, mean_frame_landmarker);
+                        int detect_every) {
+  DlibLandmarker landmarker;
+  const BlinkPatchFrame frame(aam, aam_path, landmarker);
   std::vector<ClipEyes> eyes(clips.size());
-  for_each_with_landmarker(clips.size(), "finding blinks", default_shape_predictor_path(), kDefaultDetectSize,
-                           [&](std::size_t i, DlibLandmarker& landmarker) {
-                             eyes[i] = frame.observe(clips[i], fps, landmarker, detect_every);
-                           });
+  for_each_with_landmarker(
+      clips.size(), "finding blinks", default_shape_predictor_path(), kDefaultDetectSize,
+      [&](std::size_t i, DlibLandmarker& worker) { eyes[i] = observe_eyes(clips[i], worker, detect_every); },
+      &landmarker);
   for (std::size_t i = 0; i < clips.size(); ++i)
     for (const Blink& b : eyes[i].blinks)
       info("{}: blink at frame {} (frames {} to {}), closure {:.2f}", clips[i].string(), b.deepest, b.start, b.end - 1,
            b.depth);
-  return BlinkModel::learn(eyes, frame, fps);
+  return BlinkModel::learn(eyes, frame);
 }
 
 void BlinkModel::sample_closure(FrameRate rate, std::uint64_t seed, std::vector<double>& closures) const {

@@ -48,14 +48,35 @@ inline constexpr double kBlinkEdgeClosure = 0.1;
 inline constexpr double kMaxBlinkSeconds = 0.5;
 std::vector<Blink> detect_blinks(std::span<const double> ratios, FrameRate fps);
 
-// What one clip shows: its ratios, the blinks in them, and the sum of its blinks' closed-minus-open
-// differences over the patch box (RGB floats, row-major).
+// A frame of a clip kept for its eyes: the pixels around them (the box of the frame at (x0, y0),
+// kCropMargin eye widths beyond the eyes' points on every side, within the frame) and dlib's 68
+// points in the frame's coordinates. What the closed-eye patch needs of the frame, whatever the
+// face model: a clip's eyes are observed once and learnt from for any face model.
+struct EyeFrame {
+  std::size_t index = 0;  // in the clip
+  int x0 = 0, y0 = 0;
+  RgbImage pixels;
+  Points points;
+};
+inline constexpr double kCropMargin = 1.0;
+
+// What one clip shows: its own frame rate, its ratios, the blinks in them, and for each blink with
+// an open frame near it (closure below kBlinkEdgeClosure within 10 frames) its deepest frame and
+// that open one.
 struct ClipEyes {
+  FrameRate fps;
   std::vector<double> ratios;  // NaN where no face was found
   std::vector<Blink> blinks;
-  std::vector<float> difference_sum;
-  std::size_t differences = 0;
+  std::vector<std::pair<EyeFrame, EyeFrame>> closed_and_open;
 };
+
+// What observe_eyes makes of a clip; raised whenever that changes, so that caches of its results
+// (the speaker build's) are made again.
+inline constexpr int kEyesAlgorithmVersion = 1;
+
+// A clip's eyes: dlib on every frame (the detector every `detect_every`), at the frame rate the
+// media declares; then the blinks' frames decoded again and cropped.
+ClipEyes observe_eyes(const std::filesystem::path& video, DlibLandmarker& landmarker, int detect_every);
 
 class BlinkModel;
 
@@ -64,15 +85,12 @@ class BlinkPatchFrame {
  public:
   // Error naming the face model when dlib finds no face in its mean frame.
   BlinkPatchFrame(const AamModel& aam, const std::filesystem::path& aam_path, DlibLandmarker& landmarker);
-  // A clip's eyes: dlib on every frame (the detector every `detect_every`), then the blinks'
-  // frames mapped into the mean frame.
-  ClipEyes observe(const std::filesystem::path& video, FrameRate fps, DlibLandmarker& landmarker,
-                   int detect_every) const;
 
  private:
   friend class BlinkModel;
-  void add_difference(const ImageView& closed, const Points& closed_points, const ImageView& open,
-                      const Points& open_points, ClipEyes& eyes) const;
+  // The closed frame minus the open one over the patch box, both mapped into the mean frame,
+  // added to `sum` (RGB, row-major).
+  void add_difference(const EyeFrame& closed, const EyeFrame& open, std::vector<double>& sum) const;
   const AamModel& aam_;
   Points stable_points_;  // the mean frame's nose and eye corners
   int x0_ = 0, y0_ = 0, width_ = 0, height_ = 0;
@@ -95,8 +113,10 @@ class BlinkModel {
   RgbImage patch;                         // the closed eyes
   std::vector<std::uint8_t> alpha;        // the feathered mask, 0 to 255, one per patch pixel
 
-  // Error when the clips hold fewer than kMinimumBlinks blinks.
-  static BlinkModel learn(const std::vector<ClipEyes>& clips, const BlinkPatchFrame& frame, FrameRate fps);
+  // Error when the clips hold fewer than kMinimumBlinks blinks. Clips of another frame rate than
+  // most clips' (which the model takes) count for the rate, intervals, durations and look, not for
+  // the closure profile.
+  static BlinkModel learn(const std::vector<ClipEyes>& clips, const BlinkPatchFrame& frame);
 
   // Each output frame's closure at `rate`, 0 open to 1 closed (as many as `closures` holds):
   // blinks at seeded times drawn from the interval distribution (the first from its stationary
@@ -112,7 +132,7 @@ class BlinkModel {
 // `detect_every` frames), each found blink told at --verbose, learnt for the face model `aam`
 // (read from `aam_path`, named in errors). Errors as BlinkPatchFrame and BlinkModel::learn.
 BlinkModel learn_blinks(const std::vector<std::filesystem::path>& clips, const AamModel& aam,
-                        const std::filesystem::path& aam_path, FrameRate fps, int detect_every);
+                        const std::filesystem::path& aam_path, int detect_every);
 
 // The closed eyes blended into `target` by `closure` (0: untouched), the mean frame's pixels
 // mapped to the target's by `mean_to_target`. Allocation-free.

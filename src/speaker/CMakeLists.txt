@@ -1,6 +1,7 @@
 # A speaker bundle from a person's recordings: the last stage, driving every stage before it.
 add_library(lipmotion_speaker STATIC
   build.cpp
+  eye_cache.cpp
   landmark_cache.cpp
   manifest.cpp
   report.cpp

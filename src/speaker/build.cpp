@@ -27,12 +27,14 @@
 #include "export/mouth_calibration.hpp"
 #include "face/aam_build.hpp"
 #include "face/annotate.hpp"
+#include "face/blink_model.hpp"
 #include "face/dlib_landmarks.hpp"
 #include "face/head_motion.hpp"
 #include "face/tracker.hpp"
 #include "media/audio_decoder.hpp"
 #include "media/checksum.hpp"
 #include "phonetics/label_io.hpp"
+#include "speaker/eye_cache.hpp"
 #include "speaker/landmark_cache.hpp"
 #include "speaker/manifest.hpp"
 #include "speaker/report.hpp"
@@ -47,6 +49,9 @@ using Json = nlohmann::json;
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// dlib's detector on every this many frames of a clip's eyes, as `aam blinks` by default.
+constexpr int kEyesDetectEvery = 10;
 
 // The clips as the passes see them: the result so far, with what later passes need.
 struct Clip {
@@ -97,6 +102,7 @@ class Builder {
     timed("track", [&] { return track_clips(nullptr); });
     timed("dynamics", [&] { return train_dynamics(); });
     timed("face extras", [&] { return learn_face_extras(); });
+    timed("blinks", [&] { return learn_blinks(); });
     timed("measure", [&] { return measure(); });
     timed("install", [&] { return install(); });
     report_.speaker_dir = out_;
@@ -131,6 +137,7 @@ class Builder {
     face_sha_ = media::sha256_of_file(work_ / "face.aam");
     align_clips(&id);
     track_clips(&id);
+    if (it->result.role == ClipRole::train) observe_eyes(&id, nullptr);
   }
 
  private:
@@ -702,6 +709,133 @@ class Builder {
     return reused;
   }
 
+  // ---- blinks, per clip: each training clip's eyes (or only `only`'s), dlib over every frame;
+  // the first worker's landmarker `loaded` when given. A clip that cannot be read is told in the
+  // report and left out. Whether every clip's eyes were already there.
+  bool observe_eyes(const std::string* only, face::DlibLandmarker* loaded) {
+    const fs::path dir = work_ / "eyes";
+    ensure_directory(dir);
+    std::vector<const Clip*> stale;
+    for (const Clip* clip : training_clips())
+      if ((only == nullptr || clip->result.id == *only) && !is_fresh(eyes_file(*clip), eyes_key(*clip)))
+        stale.push_back(clip);
+    if (stale.empty()) return true;
+    require_readable_file(face::default_shape_predictor_path());
+    std::mutex problems;
+    face::for_each_with_landmarker(
+        stale.size(), "finding blinks", face::default_shape_predictor_path(), face::kDefaultDetectSize,
+        [&](std::size_t k, face::DlibLandmarker& landmarker) {
+          const Clip& clip = *stale[k];
+          try {
+            write_eyes(eyes_file(clip), face::observe_eyes(clip.result.media, landmarker, kEyesDetectEvery));
+            record_key(eyes_file(clip), eyes_key(clip));
+          } catch (const std::exception& e) {
+            const std::lock_guard lock(problems);
+            eyes_problems_[clip.result.id] = describe(e);
+          }
+        },
+        loaded);
+    return false;
+  }
+
+  fs::path eyes_file(const Clip& clip) const { return work_ / "eyes" / (clip.result.id + ".eyes.json"); }
+
+  Json eyes_key(const Clip& clip) const {
+    Json key = version_key();
+    key["pass"] = "eyes";
+    key["media"] = clip.media_sha;
+    key["eyes_algorithm"] = face::kEyesAlgorithmVersion;
+    key["detect_every"] = kEyesDetectEvery;
+    key["detect_size"] = face::kDefaultDetectSize;
+    return key;
+  }
+
+  // ---- blinks: the training clips' eyes, then the blinks learnt from them for the face model
+  // (work/blinks.json), or why there are none (work/blinks.none, its reason).
+  bool learn_blinks() {
+    Json key = version_key();
+    key["pass"] = "blinks";
+    key["face"] = face_sha_;
+    key["blink_model"] = face::BlinkModel::kVersion;
+    for (const Clip* clip : training_clips()) key["eyes"].push_back(eyes_key(*clip));
+    const fs::path blinks = face::blinks_path_for(work_ / "face.aam"), none = work_ / "blinks.none";
+    const bool fit_fresh = is_fresh(blinks, key) || is_fresh(none, key);
+    // One predictor loaded for the clips' first worker and the mean frame.
+    std::optional<face::DlibLandmarker> landmarker;
+    bool reused = true;
+    if (!eyes_fresh()) {
+      require_readable_file(face::default_shape_predictor_path());
+      reused = observe_eyes(nullptr, fit_fresh ? nullptr : &landmarker.emplace());
+    }
+    const std::vector<face::ClipEyes> eyes = read_all_eyes();
+    BlinkFigures& figures = report_.blinks;
+    if (is_fresh(blinks, key)) {
+      figures_of(face::BlinkModel::load(blinks), figures);
+      return reused;
+    }
+    if (is_fresh(none, key)) {
+      figures.problem = std::string(trim(read_file(none)));
+      return reused;
+    }
+    std::error_code ignored;
+    fs::remove(blinks, ignored);
+    fs::remove(none, ignored);
+    try {
+      const face::AamModel aam = face::AamModel::load(work_ / "face.aam");
+      if (!landmarker) landmarker.emplace();
+      const face::BlinkPatchFrame frame(aam, work_ / "face.aam", *landmarker);
+      const face::BlinkModel model = face::BlinkModel::learn(eyes, frame);
+      model.save(blinks);
+      record_key(blinks, key);
+      figures_of(model, figures);
+    } catch (const Error& e) {
+      // Too few blinks (or no face in the mean frame): animate then keeps the eyes open.
+      figures.problem = describe(e);
+      warn("speaker build: no blinks: {}", figures.problem);
+      write_text_atomically(none, figures.problem + "\n");
+      record_key(none, key);
+    }
+    return false;
+  }
+
+  bool eyes_fresh() const {
+    const std::vector<const Clip*> clips = training_clips();
+    return std::all_of(clips.begin(), clips.end(),
+                       [&](const Clip* clip) { return is_fresh(eyes_file(*clip), eyes_key(*clip)); });
+  }
+
+  // Every training clip's eyes read back from the cache (so that a resumed build learns from the
+  // same numbers as an uninterrupted one), each clip's blinks counted in its result, and the
+  // clips that showed no eyes listed in the report.
+  std::vector<face::ClipEyes> read_all_eyes() {
+    std::vector<face::ClipEyes> all;
+    BlinkFigures& figures = report_.blinks;
+    for (Clip& clip : clips_) {
+      if (!usable_clip(clip) || clip.result.role != ClipRole::train) continue;
+      if (const auto problem = eyes_problems_.find(clip.result.id); problem != eyes_problems_.end()) {
+        figures.without_eyes.push_back(clip.result.id + ": " + problem->second);
+        continue;
+      }
+      face::ClipEyes eyes = read_eyes(eyes_file(clip));
+      const auto found =
+          std::size_t(std::count_if(eyes.ratios.begin(), eyes.ratios.end(), [](double r) { return std::isfinite(r); }));
+      if (found == 0) figures.without_eyes.push_back(clip.result.id + ": no face found in any frame");
+      figures.clips += found > 0 ? 1 : 0;
+      figures.frames += found;
+      figures.blinks += eyes.blinks.size();
+      clip.result.blinks = eyes.blinks.size();
+      all.push_back(std::move(eyes));
+    }
+    return all;
+  }
+
+  static void figures_of(const face::BlinkModel& model, BlinkFigures& figures) {
+    figures.learnt = true;
+    figures.rate_per_minute = model.rate_per_minute;
+    figures.duration_mean = model.duration_mean;
+    figures.duration_sd = model.duration_sd;
+  }
+
   // ---- measure: each model on the clean held-out tracks, generated from their phones.
   bool measure() {
     held_out_ = clean_tracks(ClipRole::held_out);
@@ -808,6 +942,7 @@ class Builder {
   std::vector<Clip*> held_out_;
   std::string aligner_sha_, face_sha_;
   Json annotations_key_;
+  std::map<std::string, std::string> eyes_problems_;  // training clip → why its eyes could not be read
   SpeakerBuildReport report_;
 };
 
@@ -845,8 +980,12 @@ std::string SpeakerBuildReport::summary() const {
   for (const HeldOutFigures& f : held_out)
     figures += fmt::format("; {} on {} held-out clips: relative L1 {:.2f}, velocity ratio {:.2f}", f.model, f.clips,
                            f.relative_l1, f.velocity_ratio);
-  return fmt::format("speaker in {}: {} of {} clips used ({} to train){}{}", speaker_dir.string(), used, clips.size(),
-                     train, problems ? fmt::format(", {} left out (see report/)", problems) : std::string(), figures);
+  const std::string eyes = blinks.learnt
+                               ? fmt::format("; {} blinks, {:.1f} a minute", blinks.blinks, blinks.rate_per_minute)
+                               : std::string("; no blinks (see report/)");
+  return fmt::format("speaker in {}: {} of {} clips used ({} to train){}{}{}", speaker_dir.string(), used, clips.size(),
+                     train, problems ? fmt::format(", {} left out (see report/)", problems) : std::string(), figures,
+                     eyes);
 }
 
 SpeakerBuildReport build_speaker(const SpeakerBuildOptions& options) {

@@ -8,6 +8,9 @@
 //   align       every clip's words and phones (per clip)
 //   track       every clip's face parameters, labelled with its phones (per clip)
 //   dynamics    the dynamics models, trained on the training clips whose face was never lost
+//   face extras the mouth calibration and head motion, from the clean training tracks
+//   blinks      each training clip's eyes (dlib over every frame; per clip), then the blinks
+//               learnt from them for the face model (blinks.json), or why there are none
 //   measure     the held-out clips generated from their phones, against their tracks
 //   install     the models copied into the speaker folder
 //   report      report/: the report card, its figures and preview.mp4
@@ -72,9 +75,10 @@ struct ClipResult {
   bool aligned = false;
   double alignment_score = 0;  // the aligner's per-frame score (its confidence)
   std::size_t frames = 0, lost_frames = 0;
-  double face_residual = 0;  // mean unexplained texture of the fitted frames
-  bool used = false;         // in the dynamics' training (train) or measurement (held out)
-  std::string problem;       // why the clip was left out, or what is wrong with it
+  double face_residual = 0;           // mean unexplained texture of the fitted frames
+  std::optional<std::size_t> blinks;  // the blinks in its eyes (training clips whose eyes were read)
+  bool used = false;                  // in the dynamics' training (train) or measurement (held out)
+  std::string problem;                // why the clip was left out, or what is wrong with it
 };
 
 // The dynamics models' figures on the held-out clips: generated from the clips' phones, against
@@ -86,9 +90,19 @@ struct HeldOutFigures {
   double l1 = 0, relative_l1 = 0, rms = 0, velocity_ratio = 0, acceleration_ratio = 0, correlation = 0;
 };
 
+// The blinks learnt from the training clips (blinks.json), or why the speaker has none.
+struct BlinkFigures {
+  bool learnt = false;
+  std::size_t clips = 0, frames = 0, blinks = 0;  // clips and frames where dlib found the eyes; blinks in them
+  double rate_per_minute = 0, duration_mean = 0, duration_sd = 0;  // the durations in seconds
+  std::string problem;                                             // why there is no blinks.json
+  std::vector<std::string> without_eyes;                           // training clips that showed no eyes: "ID: why"
+};
+
 struct SpeakerBuildReport {
   std::vector<ClipResult> clips;
   std::vector<HeldOutFigures> held_out;
+  BlinkFigures blinks;
   std::filesystem::path speaker_dir;
   std::string summary() const;  // one line
 };
@@ -104,8 +118,8 @@ struct SpeakerPlan {
 SpeakerPlan plan_speaker(const SpeakerBuildOptions& options, const std::filesystem::path& jobs_dir,
                          const std::filesystem::path& lipmotion);
 
-// One clip's per-clip passes (align, track) in a plan's work folder: what a line of jobs.txt runs.
-// Error when the clip is not in the plan; a clip that cannot be used is recorded, not an error.
+// One clip's per-clip passes (align, track, and a training clip's eyes) in a plan's work folder: what a line of
+// jobs.txt runs. Error when the clip is not in the plan; a clip that cannot be used is recorded, not an error.
 void build_clip(const std::filesystem::path& jobs_dir, const std::string& id);
 
 }  // namespace lipmotion::speaker

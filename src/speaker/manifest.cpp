@@ -3,6 +3,7 @@
 #include "core/atomic_file.hpp"
 #include "core/speaker_locator.hpp"
 #include "export/mouth_calibration.hpp"
+#include "face/blink_model.hpp"
 #include "face/head_motion.hpp"
 #include "media/checksum.hpp"
 
@@ -23,7 +24,8 @@ Json held_out_json(const HeldOutFigures& f) {
 }
 
 std::vector<fs::path> face_extra_files(const fs::path& face_model) {
-  return {exports::calibration_file_for(face_model), face::head_motion_path_for(face_model)};
+  return {exports::calibration_file_for(face_model), face::head_motion_path_for(face_model),
+          face::blinks_path_for(face_model)};
 }
 
 void write_manifest(const fs::path& speaker_dir, const ManifestInputs& inputs) {
@@ -37,7 +39,8 @@ void write_manifest(const fs::path& speaker_dir, const ManifestInputs& inputs) {
   }
   models["default_dynamics"] = dynamics::kind_name(inputs.models.front());
   const std::vector<fs::path> extras = face_extra_files(speaker_dir / "face.aam");
-  for (const auto& [name, file] : {std::pair{"mouth_calibration", extras[0]}, std::pair{"head_motion", extras[1]}})
+  for (const auto& [name, file] :
+       {std::pair{"mouth_calibration", extras[0]}, std::pair{"head_motion", extras[1]}, std::pair{"blinks", extras[2]}})
     if (fs::exists(file)) {
       models[name] = file.filename().string();
       files.push_back(file.filename().string());

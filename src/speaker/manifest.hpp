@@ -35,12 +35,14 @@ struct ManifestInputs {
 nlohmann::json held_out_json(const HeldOutFigures& figures);
 
 // The files a speaker keeps beside its face model when the build could learn them: the mouth
-// calibration (for the exports) and the head motion (for animate), named as their readers look
-// for them. A speaker without them still animates, with a still head and no exports.
+// calibration (for the exports), the head motion and the blinks (for animate), named as their
+// readers look for them. A speaker without them still animates, with a still head, open eyes and
+// no exports.
 std::vector<std::filesystem::path> face_extra_files(const std::filesystem::path& face_model);
 
 // Writes SPEAKER_DIR/speaker.json atomically; the model files must already be there. The face
-// extras present are listed under "models" ("mouth_calibration", "head_motion") with checksums.
+// extras present are listed under "models" ("mouth_calibration", "head_motion", "blinks") with
+// checksums.
 void write_manifest(const std::filesystem::path& speaker_dir, const ManifestInputs& inputs);
 
 }  // namespace lipmotion::speaker

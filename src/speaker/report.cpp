@@ -56,12 +56,46 @@ Json report_json(const SpeakerBuildReport& report) {
                {"lost_frames", c.lost_frames},
                {"face_residual", c.face_residual},
                {"used", c.used}};
+    if (c.blinks) entry["blinks"] = *c.blinks;
     if (!c.problem.empty()) entry["problem"] = c.problem;
     clips.push_back(entry);
   }
   Json held_out = Json::array();
   for (const HeldOutFigures& figures : report.held_out) held_out.push_back(held_out_json(figures));
-  return Json{{"clips", clips}, {"held_out", held_out}};
+  const BlinkFigures& b = report.blinks;
+  Json blinks{{"learnt", b.learnt},
+              {"clips", b.clips},
+              {"frames", b.frames},
+              {"blinks", b.blinks},
+              {"without_eyes", b.without_eyes}};
+  if (b.learnt) {
+    blinks["rate_per_minute"] = b.rate_per_minute;
+    blinks["duration_seconds"] = Json{{"mean", b.duration_mean}, {"sd", b.duration_sd}};
+  } else {
+    blinks["problem"] = b.problem;
+  }
+  return Json{{"clips", clips}, {"held_out", held_out}, {"blinks", blinks}};
+}
+
+// The blinks' line: what blinks.json holds, or why there is none; and the clips without eyes.
+std::string blinks_markdown(const BlinkFigures& b) {
+  std::string md = "## Blinks\n\n";
+  if (b.learnt)
+    md += fmt::format(
+        "{} blinks in {} training clips ({} frames with the eyes found): {:.1f} a minute, {:.0f} ± {:.0f} ms at half "
+        "closure. `animate` draws them without a background video (blinks.json).\n\n",
+        b.blinks, b.clips, b.frames, b.rate_per_minute, 1e3 * b.duration_mean, 1e3 * b.duration_sd);
+  else
+    md += fmt::format(
+        "No blinks.json: {} ({} blinks in {} training clips, {} frames with the eyes found). `animate` keeps the eyes "
+        "open; more clips of the speaker give more blinks.\n\n",
+        b.problem, b.blinks, b.clips, b.frames);
+  if (!b.without_eyes.empty()) {
+    md += "Training clips that showed no eyes (left out of the blinks):\n\n";
+    for (const std::string& clip : b.without_eyes) md += "- " + clip + "\n";
+    md += "\n";
+  }
+  return md;
 }
 
 std::string report_markdown(const SpeakerBuildReport& report, const std::vector<std::string>& pictures,
@@ -89,6 +123,7 @@ std::string report_markdown(const SpeakerBuildReport& report, const std::vector<
   }
   for (const std::string& picture : pictures) md += fmt::format("![{}]({})\n\n", picture, picture);
   if (!picture_problem.empty()) md += fmt::format("(No figure: {}.)\n\n", picture_problem);
+  md += blinks_markdown(report.blinks);
   md += "## Clips\n\n";
   md +=
       "Alignment score: the aligner's log-likelihood per frame (its confidence; far below the others is suspect). "

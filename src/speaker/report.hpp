@@ -1,7 +1,7 @@
 // The report card of a speaker build, SPEAKER_DIR/report/:
 //   report.md    for a person: the clips used and left out (with why), alignment confidence,
 //                face-fit residuals and lost frames per clip, the dynamics' held-out errors and
-//                motion ratios, and the figures
+//                motion ratios, the figures, and the blinks learnt (or why there are none)
 //   report.json  the same for programs
 //   clips.csv    one row per clip
 //   held_out.png a held-out clip's leading face parameters, tracked and generated (gnuplot)

@@ -89,16 +89,30 @@ DlibLandmarker* BlinkLearning::landmarker_ = nullptr;
 BlinkPatchFrame* BlinkLearning::frame_ = nullptr;
 
 TEST_F(BlinkLearning, FindsTheBlinksOfAnEmbeddedClipAndLearnsTheirLook) {
-  const ClipEyes eyes = frame_->observe(testing::sample_video("bbir7s"), kFps, *landmarker_, 10);
+  const ClipEyes eyes = observe_eyes(testing::sample_video("bbir7s"), *landmarker_, 10);
   ASSERT_EQ(eyes.ratios.size(), 75u);
   ASSERT_EQ(eyes.blinks.size(), 2u);
   EXPECT_NEAR(double(eyes.blinks[0].deepest), 31, 1);
   EXPECT_NEAR(double(eyes.blinks[1].deepest), 66, 1);
-  EXPECT_EQ(eyes.differences, 2u);
+  EXPECT_EQ(eyes.fps, kFps) << "the clip's own rate";
+  ASSERT_EQ(eyes.closed_and_open.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto& [closed, open] = eyes.closed_and_open[k];
+    EXPECT_EQ(closed.index, eyes.blinks[k].deepest);
+    EXPECT_LT(eye_aspect_ratio(closed.points), eye_aspect_ratio(open.points));
+    // The crop holds the eyes, and not the whole frame.
+    for (int p = 36; p < 48; ++p) {
+      EXPECT_GE(closed.points(p, 0), closed.x0);
+      EXPECT_LT(closed.points(p, 0), closed.x0 + closed.pixels.width);
+      EXPECT_GE(closed.points(p, 1), closed.y0);
+      EXPECT_LT(closed.points(p, 1), closed.y0 + closed.pixels.height);
+    }
+    EXPECT_LT(closed.pixels.width * closed.pixels.height, 360 * 288 / 4);
+  }
 
   // Five copies of it: its rate, its blinks' durations, and a patch of closed eyes that differs
   // from the mean frame's open eyes where the mask is whole.
-  const BlinkModel model = BlinkModel::learn(std::vector<ClipEyes>(5, eyes), *frame_, kFps);
+  const BlinkModel model = BlinkModel::learn(std::vector<ClipEyes>(5, eyes), *frame_);
   EXPECT_EQ(model.blinks, 10u);
   EXPECT_NEAR(model.rate_per_minute, 2 / 3.0 * 60, 1e-9);
   EXPECT_GT(model.duration_mean, 0.04);
@@ -119,7 +133,17 @@ TEST_F(BlinkLearning, FindsTheBlinksOfAnEmbeddedClipAndLearnsTheirLook) {
   ASSERT_GT(n_inside, 0);
   EXPECT_GT(inside / n_inside, 10.0) << "the lids come down over the dark of the eyes";
 
-  EXPECT_THROW(BlinkModel::learn({eyes}, *frame_, kFps), Error);  // two blinks are too few
+  EXPECT_THROW(BlinkModel::learn({eyes}, *frame_), Error);  // two blinks are too few
+
+  // Clips at another rate count for the rate (per second of their own) and the look; the model
+  // keeps the rate of most clips.
+  ClipEyes faster = eyes;
+  faster.fps = FrameRate{50, 1};
+  const BlinkModel mixed = BlinkModel::learn({eyes, eyes, faster, eyes, faster}, *frame_);
+  EXPECT_EQ(mixed.fps, kFps);
+  EXPECT_EQ(mixed.blinks, 10u);
+  EXPECT_NEAR(mixed.rate_per_minute, 10 / (3 * 3.0 + 2 * 1.5) * 60, 1e-9);
+  EXPECT_EQ(mixed.closure, model.closure) << "the profile from the clips at its rate";
 }
 
 class BlinkModelTest : public testing::TempDirTest {};
