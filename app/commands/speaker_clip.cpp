@@ -1,5 +1,5 @@
 // lipmotion speaker clip JOBS_DIR ID: one line of a plan's jobs.txt: the clip's per-clip passes
-// (align, track) into the plan's work folder.
+// (align, track, and a training clip's eyes for the blinks) into the plan's work folder.
 #include <memory>
 #include <string>
 

@@ -99,7 +99,9 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   EXPECT_EQ(manifest["models"]["default_dynamics"], "dpds");
   EXPECT_EQ(manifest["models"]["mouth_calibration"], "face.mouth.json");
   EXPECT_EQ(manifest["models"]["head_motion"], "head_motion.json");
-  for (const char* file : {"aligner.hmm", "face.aam", "dpds.json", "face.mouth.json", "head_motion.json"}) {
+  EXPECT_EQ(manifest["models"]["blinks"], "blinks.json");
+  for (const char* file :
+       {"aligner.hmm", "face.aam", "dpds.json", "face.mouth.json", "head_motion.json", "blinks.json"}) {
     ASSERT_TRUE(fs::exists(speaker / file)) << file;
     EXPECT_TRUE(fs::file_size(speaker / file) > 0) << file;
     EXPECT_EQ(manifest["checksums"][file].get<std::string>().size(), 64u) << file;
@@ -132,6 +134,29 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   EXPECT_EQ(std::count(clips_csv.begin(), clips_csv.end(), '\n'), 17);
   EXPECT_NE(file_contents(speaker / "report" / "report.md").find("relative L1"), std::string::npos);
   EXPECT_GT(fs::file_size(speaker / "report" / "preview.mp4"), 10000u);
+
+  // The blinks, learnt from the training clips' eyes: in blinks.json, the report and each
+  // training clip's row.
+  const Json& blinks = report["blinks"];
+  ASSERT_TRUE(blinks["learnt"].get<bool>()) << blinks.dump();
+  EXPECT_EQ(blinks["clips"], 13) << "every training clip shows the eyes";
+  EXPECT_TRUE(blinks["without_eyes"].empty()) << blinks.dump();
+  EXPECT_GE(blinks["blinks"].get<int>(), 5);
+  EXPECT_GT(blinks["rate_per_minute"].get<double>(), 2);
+  EXPECT_LT(blinks["rate_per_minute"].get<double>(), 60);
+  EXPECT_GT(blinks["duration_seconds"]["mean"].get<double>(), 0.04);
+  EXPECT_LT(blinks["duration_seconds"]["mean"].get<double>(), 0.5);
+  const Json learnt = read_json(speaker / "blinks.json");
+  EXPECT_EQ(learnt["format"], "lipmotion-blinks");
+  EXPECT_EQ(learnt["blinks"], blinks["blinks"]);
+  std::size_t counted = 0;
+  for (const Json& clip : report["clips"]) {
+    EXPECT_EQ(clip.contains("blinks"), clip["role"] == "train" && clip["id"] != "stray") << clip.dump();
+    counted += clip.value("blinks", 0u);
+  }
+  EXPECT_EQ(counted, blinks["blinks"].get<std::size_t>());
+  EXPECT_NE(file_contents(speaker / "report" / "report.md").find("## Blinks"), std::string::npos);
+  EXPECT_NE(built.out.find(" a minute"), std::string::npos) << built.out;
 
   // From another working folder: by --speaker, and by LIPMOTION_SPEAKER.
   const fs::path elsewhere = temp("elsewhere");
@@ -177,8 +202,8 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   const CliResult again = run_cli({"-v", "speaker", "build", recordings.string(), "-o", speaker.string(), "--held-out",
                                    "2", "--annotate-frames", "120", "--no-preview"});
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  for (const char* pass :
-       {"aligner reused", "align reused", "face reused", "track reused", "dynamics reused", "face extras reused"})
+  for (const char* pass : {"aligner reused", "align reused", "face reused", "track reused", "dynamics reused",
+                           "face extras reused", "blinks reused"})
     EXPECT_NE(again.err.find(pass), std::string::npos) << pass << " in " << again.err;
 
   // A dynamics model trained by another version of the fitting (so its key says) is trained again.
@@ -195,11 +220,12 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   EXPECT_NE(retrained.err.find("face reused"), std::string::npos) << retrained.err;
 
   // A clip added: the joint models are made again, but each old clip's reading (checksums,
-  // duration) and its annotation landmarks are reused, untouched; the new clip gets its own.
+  // duration), its annotation landmarks and its eyes are reused, untouched; the new clip gets its own.
   const fs::path work = speaker / "work";
   const std::string old_clip = ids[0];
   std::map<fs::path, fs::file_time_type> kept;
-  for (const fs::path& file : {work / "clips" / (old_clip + ".json"), work / "landmarks" / (old_clip + ".landmarks")})
+  for (const fs::path& file : {work / "clips" / (old_clip + ".json"), work / "landmarks" / (old_clip + ".landmarks"),
+                               work / "eyes" / (old_clip + ".eyes.json")})
     for (const fs::path& cached : {file, fs::path(file.string() + ".key")}) {
       ASSERT_TRUE(fs::exists(cached)) << cached;
       kept[cached] = fs::last_write_time(cached);
@@ -215,6 +241,12 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
       << "the sample includes the new clip";
   for (const auto& [cached, time] : kept) EXPECT_EQ(fs::last_write_time(cached), time) << cached << " was redone";
   EXPECT_TRUE(fs::exists(work / "clips" / (ids[15] + ".json.key")));
+  const Json added_report = read_json(speaker / "report" / "report.json");
+  EXPECT_EQ(added_report["blinks"]["clips"], 14);
+  for (const Json& clip : added_report["clips"])
+    if (clip["role"] == "train" && clip["id"] != "stray") {
+      EXPECT_TRUE(fs::exists(work / "eyes" / (clip["id"].get<std::string>() + ".eyes.json.key"))) << clip["id"];
+    }
   EXPECT_EQ(read_json(speaker / "speaker.json")["clips"].size(), 17u);
 }
 
@@ -238,7 +270,12 @@ TEST_F(SpeakerBuildTest, APlanRunByGnuParallelAndAKilledBuildResumedMakeTheSameS
       run_program({(source_dir() / "scripts" / "speaker_parallel").string(), jobs.string(), planned.string(), "2"}, {},
                   with_this_build);
   ASSERT_EQ(parallel.exit_code, 0) << parallel.err;
-  // The other: a build killed part-way (after the joint passes, during the per-clip work), then run again.
+  std::size_t observed = 0;
+  for (const auto& entry : fs::directory_iterator(jobs / "work" / "eyes"))
+    observed += entry.path().string().ends_with(".eyes.json.key") ? 1 : 0;
+  EXPECT_EQ(observed, 7u) << "each training clip's job read its eyes";
+  // The other: a build killed part-way (after the joint passes, during the per-clip work), run
+  // again and killed while reading the clips' eyes, then run to the end.
   const fs::path resumed = temp("b") / "me";
   const std::vector<std::string> build =
       with_options({"speaker", "build", recordings.string(), "-o", resumed.string()});
@@ -249,11 +286,65 @@ TEST_F(SpeakerBuildTest, APlanRunByGnuParallelAndAKilledBuildResumedMakeTheSameS
   const CliResult killed = run_cli(progress, {}, kill_while_tracking);
   ASSERT_NE(killed.exit_code, 0) << "the build finished before it was killed: kill it earlier";
   EXPECT_FALSE(fs::exists(resumed / "speaker.json"));
+  CliOptions kill_while_finding_blinks;
+  kill_while_finding_blinks.kill_when_err_has = R"({"stage":"finding blinks","done":1,)";
+  const CliResult killed_again = run_cli(progress, {}, kill_while_finding_blinks);
+  ASSERT_NE(killed_again.exit_code, 0) << "the build finished before it was killed: kill it earlier";
+  EXPECT_FALSE(fs::exists(resumed / "speaker.json"));
   const CliResult rest = run_cli(build);
   ASSERT_EQ(rest.exit_code, 0) << rest.err;
-  for (const char* file :
-       {"speaker.json", "aligner.hmm", "face.aam", "dpds.json", "report/report.json", "report/clips.csv"})
+  for (const char* file : {"speaker.json", "aligner.hmm", "face.aam", "dpds.json", "blinks.json", "report/report.json",
+                           "report/clips.csv"})
     EXPECT_EQ(file_contents(planned / file), file_contents(resumed / file)) << file;
+}
+
+// The embedded speaker blinks often (nearly every clip shows one), so any speaker of a few of his
+// clips learns blinks; a speaker of the three clips in which he blinks once in all does not. A
+// clip without a face (a test pattern with a tone) shows no eyes.
+TEST_F(SpeakerBuildTest, ASpeakerWhoseClipsShowTooFewBlinksHasNoneAndSaysWhy) {
+  const fs::path recordings = temp("recordings");
+  fs::create_directories(recordings);
+  for (const char* id : {"bgig7s", "sria7s", "pbiizn"}) {
+    fs::copy_file(sample_video(id), recordings / (std::string(id) + ".mpg"));
+    write_file(recordings / (std::string(id) + ".txt"), words_of(sample_align(id)));
+  }
+  const CliResult pattern =
+      run_program({"/usr/bin/ffmpeg", "-nostdin", "-loglevel", "error", "-y", "-f", "lavfi", "-i",
+                   "testsrc=size=360x288:rate=25:duration=3", "-f", "lavfi", "-i", "sine=frequency=220:duration=3",
+                   "-c:v", "mpeg2video", "-c:a", "mp2", (recordings / "noface.mpg").string()});
+  ASSERT_EQ(pattern.exit_code, 0) << pattern.err;
+  write_file(recordings / "noface.txt", "bin blue at f two now\n");
+  const fs::path speaker = fs::absolute(temp("me"));
+  const std::vector<std::string> build{
+      "-v", "speaker", "build", recordings.string(), "-o", speaker.string(), "--annotate-frames", "60", "--no-preview"};
+  const CliResult built = run_cli(build);
+  ASSERT_EQ(built.exit_code, 0) << built.err;
+  EXPECT_NE(built.out.find("no blinks (see report/)"), std::string::npos) << built.out;
+  EXPECT_FALSE(fs::exists(speaker / "blinks.json"));
+  EXPECT_FALSE(read_json(speaker / "speaker.json")["models"].contains("blinks"));
+  const auto says_why = [&] {
+    const Json blinks = read_json(speaker / "report" / "report.json")["blinks"];
+    EXPECT_FALSE(blinks["learnt"].get<bool>());
+    EXPECT_EQ(blinks["blinks"], 1);
+    EXPECT_EQ(blinks["clips"], 3);
+    EXPECT_EQ(blinks["frames"], 225);
+    EXPECT_NE(blinks["problem"].get<std::string>().find("at least 5 blinks"), std::string::npos) << blinks.dump();
+    ASSERT_EQ(blinks["without_eyes"].size(), 1u);
+    EXPECT_EQ(blinks["without_eyes"][0], "noface: no face found in any frame");
+    EXPECT_NE(file_contents(speaker / "report" / "report.md").find("No blinks.json: blinks need at least 5 blinks"),
+              std::string::npos);
+  };
+  says_why();
+
+  // Run again: the reason is kept with the rest, and animate keeps the eyes open.
+  const CliResult again = run_cli(build);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.err.find("blinks reused"), std::string::npos) << again.err;
+  says_why();
+  const CliResult animated =
+      run_cli({"-v", "animate", "--speaker", speaker.string(), "--text", "bin blue", "-o", temp("a.mp4").string()});
+  ASSERT_EQ(animated.exit_code, 0) << animated.err;
+  EXPECT_NE(animated.err.find("the eyes stay open"), std::string::npos) << animated.err;
 }
 
 TEST_F(SpeakerBuildTest, BadCallsAreOneLineErrors) {
