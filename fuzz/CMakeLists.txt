@@ -32,7 +32,7 @@ if(LIPMOTION_FUZZ)
   set(LIPMOTION_FUZZ_TARGETS
     track:text lab:text textgrid:text alignment_json:text grid_align:text htk_features:audio htk_config:audio
     dynamics_model:dynamics stream:dynamics face_model:face head_motion:face blinks:face aligner_model:align
-    face_mouth:export landmarks:speaker survey_request:survey)
+    face_mouth:export landmarks:speaker eyes:speaker survey_request:survey)
   foreach(entry IN LISTS LIPMOTION_FUZZ_TARGETS)
     string(REPLACE ":" ";" parts ${entry})
     list(GET parts 0 target)

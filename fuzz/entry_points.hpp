@@ -39,6 +39,7 @@ void fuzz_head_motion(std::span<const std::uint8_t> input);
 void fuzz_blinks(std::span<const std::uint8_t> input);
 void fuzz_face_mouth(std::span<const std::uint8_t> input);
 void fuzz_landmarks(std::span<const std::uint8_t> input);
+void fuzz_eyes(std::span<const std::uint8_t> input);
 void fuzz_survey_request(std::span<const std::uint8_t> input);
 
 using EntryPoint = void (*)(std::span<const std::uint8_t> input);

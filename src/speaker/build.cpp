@@ -753,21 +753,18 @@ class Builder {
   // ---- blinks: the training clips' eyes, then the blinks learnt from them for the face model
   // (work/blinks.json), or why there are none (work/blinks.none, its reason).
   bool learn_blinks() {
+    // New eyes mean a new fit: one predictor loaded for the clips' first worker and the mean frame.
+    std::optional<face::DlibLandmarker> landmarker;
+    const bool reused = eyes_fresh() || observe_eyes(nullptr, &landmarker.emplace());
     Json key = version_key();
     key["pass"] = "blinks";
     key["face"] = face_sha_;
     key["blink_model"] = face::BlinkModel::kVersion;
-    for (const Clip* clip : training_clips()) key["eyes"].push_back(eyes_key(*clip));
-    const fs::path blinks = face::blinks_path_for(work_ / "face.aam"), none = work_ / "blinks.none";
-    const bool fit_fresh = is_fresh(blinks, key) || is_fresh(none, key);
-    // One predictor loaded for the clips' first worker and the mean frame.
-    std::optional<face::DlibLandmarker> landmarker;
-    bool reused = true;
-    if (!eyes_fresh()) {
-      require_readable_file(face::default_shape_predictor_path());
-      reused = observe_eyes(nullptr, fit_fresh ? nullptr : &landmarker.emplace());
-    }
+    key["eyes"] = Json::array();
+    for (const Clip* clip : training_clips())
+      if (!eyes_problems_.contains(clip->result.id)) key["eyes"].push_back(eyes_key(*clip));
     const std::vector<face::ClipEyes> eyes = read_all_eyes();
+    const fs::path blinks = face::blinks_path_for(work_ / "face.aam"), none = work_ / "blinks.none";
     BlinkFigures& figures = report_.blinks;
     if (is_fresh(blinks, key)) {
       figures_of(face::BlinkModel::load(blinks), figures);
