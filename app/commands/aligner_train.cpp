@@ -72,6 +72,10 @@ Runner setup(CLI::App& app) {
   app.add_option("--boundary-min-count", task->boundary_corrections.min_count,
                  "Reference boundaries a phone pair needs for a correction")
       ->capture_default_str();
+  app.add_option("--boundary-word-pair-min-count", task->boundary_corrections.word_pair_min_count,
+                 "Reference boundaries a pair of words needs for a correction of its own, in place of its phone "
+                 "pair's (0: phone pairs only)")
+      ->capture_default_str();
   app.add_option("--boundary-max-shift", task->boundary_corrections.max_shift, "Largest correction, seconds")
       ->capture_default_str();
   app.add_option("--boundary-corrections-from", task->boundary_corrections_from,

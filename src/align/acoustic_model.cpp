@@ -24,9 +24,10 @@ static_assert(std::endian::native == std::endian::little, "the model file is lit
 constexpr std::string_view kMagic = "LIPMOTION-ALIGNER\n";
 // Version 2 added the word HMMs (a section after the pronunciations), version 3 the boundary
 // corrections (after the word HMMs), version 4 the posterior boundary scale, version 5 the local
-// mismatch statistics (last); older files still load, with Viterbi boundaries (scale 0), as their
-// corrections were learnt on them, and without the local mismatch check.
-constexpr std::uint32_t kVersion = 5;
+// mismatch statistics, version 6 the word pairs' boundary corrections (last); older files still
+// load, with Viterbi boundaries (scale 0), as their corrections were learnt on them, without the
+// local mismatch check and with phone pair corrections only.
+constexpr std::uint32_t kVersion = 6;
 constexpr std::uint32_t kOldestVersion = 1;
 // Bounds that no real model comes near; they keep a corrupt count from allocating gigabytes.
 constexpr std::uint32_t kMaxDim = 1024;
@@ -324,6 +325,13 @@ void AcousticModel::save(const std::filesystem::path& path) const {
   }
   w.put(posterior_boundary_scale);
   put_statistics(local_mismatches);
+  w.put<std::uint32_t>(static_cast<std::uint32_t>(boundary_corrections.word_pair_shifts().size()));
+  for (const auto& [pair, shift] : boundary_corrections.word_pair_shifts()) {
+    w.put_string(pair.first);
+    w.put_string(pair.second);
+    w.put(shift.seconds);
+    w.put<std::uint64_t>(shift.count);
+  }
   const std::string bytes = w.finish();
   write_atomically(
       path, [&](std::ostream& os) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }, true);
@@ -421,6 +429,19 @@ AcousticModel parse_model(const std::string& bytes, const std::filesystem::path&
   }
   if (version >= 4) model.posterior_boundary_scale = r.get<double>();
   if (version >= 5) get_statistics(model.local_mismatches);
+  if (version >= 6) {
+    const std::uint32_t pairs = r.get_count(kMaxWords, "word pair correction count");
+    for (std::uint32_t i = 0; i < pairs; ++i) {
+      std::string left = r.get_string(kMaxConfigBytes);
+      std::string right = r.get_string(kMaxConfigBytes);
+      const auto seconds = r.get<double>();
+      const auto count = r.get<std::uint64_t>();
+      if (!std::isfinite(seconds) || std::abs(seconds) > 1.0)
+        throw Error("not a valid aligner model (bad word pair boundary correction)", path);
+      model.boundary_corrections.set(WordPair{std::move(left), std::move(right)},
+                                     {seconds, static_cast<std::size_t>(count)});
+    }
+  }
   if (!r.at_end()) throw Error("not a valid aligner model (unexpected bytes at the end)", path);
   model.validate(path);
   return model;

@@ -52,7 +52,8 @@ BoundaryCorrections learn_corrections(const AcousticModel& model, std::span<cons
   if (left_out > 0) warn("{} training utterances could not be aligned and teach no boundary corrections", left_out);
   BoundaryCorrections corrections =
       BoundaryCorrections::learn(aligned, references, frame_shift, task.boundary_corrections);
-  info("boundary corrections for {} phone pairs", corrections.shifts().size());
+  info("boundary corrections for {} phone pairs and {} word pairs", corrections.shifts().size(),
+       corrections.word_pair_shifts().size());
   return corrections;
 }
 
@@ -199,8 +200,9 @@ void train_aligner(const AlignerTrainTask& task) {
   if (prior && references.empty() && !donor && task.learn_boundary_corrections) {
     // Adapted, the phone HMMs keep the prior's bias of where a word starts and ends.
     model.boundary_corrections = prior->model.boundary_corrections;
-    if (!model.boundary_corrections.shifts().empty())
-      info("boundary corrections for {} phone pairs from {}", model.boundary_corrections.shifts().size(),
+    if (!model.boundary_corrections.empty())
+      info("boundary corrections for {} phone pairs and {} word pairs from {}",
+           model.boundary_corrections.shifts().size(), model.boundary_corrections.word_pair_shifts().size(),
            task.adapt_from.string());
   }
   if (donor) {
@@ -210,7 +212,8 @@ void train_aligner(const AlignerTrainTask& task) {
            task.boundary_corrections_from.string(),
            donor->word_hmms.empty() ? "with other features" : "with word HMMs");
     model.boundary_corrections = donor->boundary_corrections;
-    info("boundary corrections for {} phone pairs from {}", model.boundary_corrections.shifts().size(),
+    info("boundary corrections for {} phone pairs and {} word pairs from {}",
+         model.boundary_corrections.shifts().size(), model.boundary_corrections.word_pair_shifts().size(),
          task.boundary_corrections_from.string());
   }
   model.save(task.output);

@@ -60,25 +60,34 @@ BoundaryCorrections BoundaryCorrections::learn(std::span<const phonetics::Alignm
   if (aligned.size() != references.size()) throw Error("boundary corrections need one reference per alignment");
   if (!(frame_shift > 0.0)) throw Error("boundary corrections need a positive frame shift");
   std::map<PhonePair, std::vector<double>> errors;
+  std::map<WordPair, std::vector<double>> word_pair_errors;
   for (std::size_t u = 0; u < aligned.size(); ++u) {
     const phonetics::Alignment& hyp = aligned[u];
     const phonetics::Alignment& ref = references[u];
     if (!same_words(hyp, ref)) continue;
-    const std::vector<std::size_t> first = first_phone_indices(hyp);
-    for (std::size_t w = 0; w < hyp.words.size(); ++w) {
-      const std::size_t start = first[w];
-      const std::size_t end = first[w] + hyp.words[w].phones.size();  // boundary after the last phone
-      if (start > 0) errors[pair_at(hyp, start)].push_back(ref.words[w].start - hyp.words[w].start);
-      if (end < hyp.phones.size()) errors[pair_at(hyp, end)].push_back(ref.words[w].end - hyp.words[w].end);
+    for (const WordBoundary& boundary : word_boundaries(hyp)) {
+      std::vector<double>& phone_pair = errors[boundary.pair];
+      std::vector<double>& word_pair = word_pair_errors[word_pair_at(hyp, boundary)];
+      const auto add = [&](double error) {
+        phone_pair.push_back(error);
+        word_pair.push_back(error);
+      };
+      if (boundary.starting_word >= 0)
+        add(ref.words[static_cast<std::size_t>(boundary.starting_word)].start - boundary.time);
+      if (boundary.ending_word >= 0) add(ref.words[static_cast<std::size_t>(boundary.ending_word)].end - boundary.time);
     }
   }
   const double cap = std::floor(options.max_shift / frame_shift + kTimeTolerance) * frame_shift;
-  BoundaryCorrections corrections;
-  for (auto& [pair, values] : errors) {
-    if (values.size() < options.min_count) continue;
+  const auto shift_of = [&](const std::vector<double>& values) -> BoundaryShift {
     const double shift = std::round(median(values) / frame_shift) * frame_shift;
-    corrections.shifts_[pair] = {std::clamp(shift, -cap, cap), values.size()};
-  }
+    return {std::clamp(shift, -cap, cap), values.size()};
+  };
+  BoundaryCorrections corrections;
+  for (const auto& [pair, values] : errors)
+    if (values.size() >= options.min_count) corrections.shifts_[pair] = shift_of(values);
+  if (options.word_pair_min_count > 0)
+    for (const auto& [pair, values] : word_pair_errors)
+      if (values.size() >= options.word_pair_min_count) corrections.word_pair_shifts_[pair] = shift_of(values);
   return corrections;
 }
 
@@ -88,28 +97,48 @@ void BoundaryCorrections::set(PhonePair pair, BoundaryShift shift) {
   shifts_[pair] = shift;
 }
 
-void move_word_boundaries(phonetics::Alignment& alignment, double frame_shift,
-                          const std::function<double(const WordBoundary&)>& target) {
-  if (alignment.words.empty()) return;
-  const std::vector<std::size_t> first = first_phone_indices(alignment);
+void BoundaryCorrections::set(WordPair pair, BoundaryShift shift) {
+  if (!std::isfinite(shift.seconds)) throw Error("invalid boundary correction");
+  word_pair_shifts_[{to_lower(pair.first), to_lower(pair.second)}] = shift;
+}
+
+std::vector<WordBoundary> word_boundaries(const phonetics::Alignment& alignment) {
   std::vector<WordBoundary> boundaries;  // in time order, one per phone index
+  if (alignment.words.empty()) return boundaries;
+  const std::vector<std::size_t> first = first_phone_indices(alignment);
   const auto at = [&](std::size_t phone) -> WordBoundary& {
     if (boundaries.empty() || boundaries.back().phone != phone) {
       boundaries.emplace_back();
       boundaries.back().phone = phone;
+      boundaries.back().pair = pair_at(alignment, phone);
+      boundaries.back().time = alignment.phones[phone].start;
     }
     return boundaries.back();
   };
   for (std::size_t w = 0; w < alignment.words.size(); ++w) {
-    const std::size_t end = first[w] + alignment.words[w].phones.size();
+    const std::size_t end = first[w] + alignment.words[w].phones.size();  // the boundary after its last phone
     if (first[w] > 0) at(first[w]).starting_word = static_cast<int>(w);
     if (end < alignment.phones.size()) at(end).ending_word = static_cast<int>(w);
   }
+  return boundaries;
+}
+
+WordPair word_pair_at(const phonetics::Alignment& alignment, const WordBoundary& boundary) {
+  const auto word = [&](int index) {
+    return index < 0 ? std::string() : to_lower(alignment.words[static_cast<std::size_t>(index)].word);
+  };
+  return {word(boundary.ending_word), word(boundary.starting_word)};
+}
+
+void move_word_boundaries(phonetics::Alignment& alignment, double frame_shift,
+                          const std::function<double(const WordBoundary&)>& target) {
+  if (alignment.words.empty()) return;
+  const std::vector<std::size_t> first = first_phone_indices(alignment);
   std::vector<phonetics::PhoneInterval>& phones = alignment.phones;
-  for (WordBoundary& boundary : boundaries) {
+  // A boundary's pair and time are as enumerated: moving one boundary changes only its own time and
+  // the limits of the next.
+  for (const WordBoundary& boundary : word_boundaries(alignment)) {
     const std::size_t b = boundary.phone;
-    boundary.pair = pair_at(alignment, b);
-    boundary.time = phones[b].start;
     // Both neighbours keep at least one frame; boundaries stay on the frame grid.
     const double lowest = phones[b - 1].start + frame_shift;
     const double highest = phones[b].end - frame_shift;
@@ -128,12 +157,19 @@ void move_word_boundaries(phonetics::Alignment& alignment, double frame_shift,
   }
 }
 
+double BoundaryCorrections::shift_at(const phonetics::Alignment& alignment, const WordBoundary& boundary) const {
+  if (!word_pair_shifts_.empty()) {
+    const auto found = word_pair_shifts_.find(word_pair_at(alignment, boundary));
+    if (found != word_pair_shifts_.end()) return found->second.seconds;
+  }
+  const auto found = shifts_.find(boundary.pair);
+  return found == shifts_.end() ? 0.0 : found->second.seconds;
+}
+
 void BoundaryCorrections::apply(phonetics::Alignment& alignment, double frame_shift) const {
-  if (shifts_.empty()) return;
-  move_word_boundaries(alignment, frame_shift, [&](const WordBoundary& boundary) {
-    const auto found = shifts_.find(boundary.pair);
-    return found == shifts_.end() ? boundary.time : boundary.time + found->second.seconds;
-  });
+  if (empty()) return;
+  move_word_boundaries(alignment, frame_shift,
+                       [&](const WordBoundary& boundary) { return boundary.time + shift_at(alignment, boundary); });
 }
 
 }  // namespace lipmotion::align

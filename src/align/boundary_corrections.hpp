@@ -4,13 +4,16 @@
 // convention of reference alignments (where a stop's closure goes, how much of a vowel-to-vowel
 // transition belongs to each word, whether the breath before the first word is part of it). That
 // bias is learnt per phone pair as the median of (reference - aligned) over the training
-// utterances, and added to the aligned boundaries of new speech.
+// utterances, and added to the aligned boundaries of new speech. A pair of words met often enough
+// has a correction of its own, which takes the phone pair's place: in a small vocabulary the same
+// phones can meet with different conventions (GRID's "seven soon" against "one soon").
 #pragma once
 
 #include <cstddef>
 #include <functional>
 #include <map>
 #include <span>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -22,9 +25,12 @@ namespace lipmotion::align {
 struct BoundaryCorrectionOptions {
   // A phone pair needs this many reference boundaries for a correction of its own.
   std::size_t min_count = 2;
+  // A pair of words needs this many reference boundaries for a correction of its own (0: no word
+  // pair corrections); the word pair's count includes both the end and the start it joins.
+  std::size_t word_pair_min_count = 10;
   // Corrections larger than this are capped: a larger median means the aligner and the
   // references disagree about more than a convention.
-  double max_shift = 0.05;  // seconds
+  double max_shift = 0.1;  // seconds
   void validate() const;
 };
 
@@ -36,6 +42,9 @@ struct BoundaryShift {
 // The phones on either side of a word boundary in an alignment: SIL where the word meets a pause
 // or the edge of the utterance.
 using PhonePair = std::pair<phonetics::PhoneId, phonetics::PhoneId>;
+// The words on either side of a word boundary, lower case: empty where there is none (a pause or
+// the utterance's edge).
+using WordPair = std::pair<std::string, std::string>;
 
 // A word boundary of an alignment: where phone `phone` of Alignment::phones starts, which word
 // starts there and which ends there (-1: none, e.g. beside a pause or the utterance's edge).
@@ -46,6 +55,12 @@ struct WordBoundary {
   PhonePair pair;
   double time = 0.0;
 };
+
+// The word boundaries of `alignment` in time order, each with its phone pair and time. Error when
+// a word does not start on one of its phones.
+std::vector<WordBoundary> word_boundaries(const phonetics::Alignment& alignment);
+// The words that meet at `boundary` of `alignment`.
+WordPair word_pair_at(const phonetics::Alignment& alignment, const WordBoundary& boundary);
 
 // Moves every word boundary of `alignment`, in time order, to `target(boundary)` rounded to the
 // frame grid, keeping every phone (and any pause) at least one frame long and the whole file
@@ -62,16 +77,22 @@ class BoundaryCorrections {
                                    std::span<const phonetics::Alignment> references, double frame_shift,
                                    const BoundaryCorrectionOptions& options = {});
 
-  bool empty() const { return shifts_.empty(); }
+  bool empty() const { return shifts_.empty() && word_pair_shifts_.empty(); }
   const std::map<PhonePair, BoundaryShift>& shifts() const { return shifts_; }
+  const std::map<WordPair, BoundaryShift>& word_pair_shifts() const { return word_pair_shifts_; }
   void set(PhonePair pair, BoundaryShift shift);  // Error unless the shift is finite
+  void set(WordPair pair, BoundaryShift shift);   // the words lower-cased; Error unless finite
 
-  // Moves every word boundary of `alignment` by its pair's shift, keeping every phone (and any
+  // The shift of a boundary: its word pair's when it has one, else its phone pair's, else 0.
+  double shift_at(const phonetics::Alignment& alignment, const WordBoundary& boundary) const;
+
+  // Moves every word boundary of `alignment` by its shift_at(), keeping every phone (and any
   // pause) at least one frame long and the whole file covered; the words follow their phones.
   void apply(phonetics::Alignment& alignment, double frame_shift) const;
 
  private:
   std::map<PhonePair, BoundaryShift> shifts_;
+  std::map<WordPair, BoundaryShift> word_pair_shifts_;
 };
 
 }  // namespace lipmotion::align

@@ -98,30 +98,35 @@ TEST_F(AcousticModelFile, RoundTripKeepsWordHmms) {
 
 // The file of `model` as an older version wrote it: without the sections that came later, which
 // for a model without word HMMs and corrections are their (zero) counts, 4 bytes each, and the
-// posterior boundary scale (a double, version 4) and the local mismatch statistics (five 8-byte
-// values, version 5).
+// posterior boundary scale (a double, version 4), the local mismatch statistics (five 8-byte
+// values, version 5) and the word pair corrections' (zero) count (version 6).
 std::string as_older_version(const std::string& current, int version) {
   std::string bytes = current;
   const std::size_t later_counts = version == 1 ? 2 : version == 2 ? 1 : 0;
   const std::size_t scale = version < 4 ? 8 : 0;
-  bytes.erase(bytes.size() - 8 - 40 - scale - 4 * later_counts);  // checksum, statistics, scale, zero counts
+  const std::size_t statistics = version < 5 ? 40 : 0;
+  // checksum, word pair count, statistics, scale, zero counts
+  bytes.erase(bytes.size() - 8 - 4 - statistics - scale - 4 * later_counts);
   bytes[18] = static_cast<char>(version);
   const std::uint64_t sum = fnv1a(bytes);
   bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
   return bytes;
 }
 
-TEST_F(AcousticModelFile, ReadsVersionOneToFourFiles) {
-  const AcousticModel model = small_model();
+TEST_F(AcousticModelFile, ReadsVersionOneToFiveFiles) {
+  AcousticModel model = small_model();
+  model.posterior_boundary_scale = 0.05;
+  model.local_mismatches.count = 7;
   model.save(temp("m.aligner"));
-  for (int version : {1, 2, 3, 4}) {
+  for (int version : {1, 2, 3, 4, 5}) {
     const auto path = temp("v" + std::to_string(version) + ".aligner");
     std::ofstream(path, std::ios::binary) << as_older_version(read_file(temp("m.aligner")), version);
     const AcousticModel back = AcousticModel::load(path);
     EXPECT_TRUE(back.word_hmms.empty());
     EXPECT_TRUE(back.boundary_corrections.empty());
-    EXPECT_EQ(back.posterior_boundary_scale, 0.0);  // Viterbi boundaries, as those versions had
-    EXPECT_EQ(back.local_mismatches.count, 0u);     // no local mismatch check
+    // Viterbi boundaries before version 4, as those versions had; no local mismatch check before 5.
+    EXPECT_EQ(back.posterior_boundary_scale, version >= 4 ? 0.05 : 0.0);
+    EXPECT_EQ(back.local_mismatches.count, version >= 5 ? 7u : 0u);
     EXPECT_EQ(back.states.size(), model.states.size());
     EXPECT_EQ(back.pronunciations, model.pronunciations);
   }
@@ -139,6 +144,28 @@ TEST_F(AcousticModelFile, BoundaryCorrectionsRoundTrip) {
   EXPECT_EQ(back.boundary_corrections.shifts().at({phonetics::parse_phone("N"), phonetics::parse_phone("B")}).count,
             17u);
   EXPECT_EQ(back.boundary_corrections.shifts().at({phonetics::kSilence, phonetics::parse_phone("S")}).seconds, -0.03);
+  EXPECT_TRUE(back.boundary_corrections.word_pair_shifts().empty());
+}
+
+TEST_F(AcousticModelFile, WordPairCorrectionsRoundTrip) {
+  AcousticModel model = small_model();
+  model.boundary_corrections.set(WordPair{"seven", "soon"}, {0.04, 14});
+  model.boundary_corrections.set(WordPair{"", "place"}, {0.1, 34});
+  model.save(temp("m.aligner"));
+  const AcousticModel back = AcousticModel::load(temp("m.aligner"));
+  ASSERT_EQ(back.boundary_corrections.word_pair_shifts().size(), 2u);
+  EXPECT_EQ(back.boundary_corrections.word_pair_shifts().at({"seven", "soon"}).seconds, 0.04);
+  EXPECT_EQ(back.boundary_corrections.word_pair_shifts().at({"seven", "soon"}).count, 14u);
+  EXPECT_EQ(back.boundary_corrections.word_pair_shifts().at({"", "place"}).seconds, 0.1);
+  EXPECT_TRUE(back.boundary_corrections.shifts().empty());
+  model.boundary_corrections.set(WordPair{"seven", "soon"}, {2.0, 14});  // an absurd shift in the file
+  model.save(temp("absurd.aligner"));
+  try {
+    AcousticModel::load(temp("absurd.aligner"));
+    ADD_FAILURE() << "loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad word pair boundary correction"), std::string::npos);
+  }
 }
 
 TEST_F(AcousticModelFile, PosteriorBoundaryScaleRoundTripsAndIsValidated) {

@@ -119,6 +119,69 @@ TEST(BoundaryCorrections, PausesBetweenWordsAreTheirOwnContext) {
   EXPECT_NEAR(a.words[0].start, 0.29, 1e-9);
 }
 
+// "w1 w2" with the phones N | S at the junction (N ends at `junction`), between 0.30 and 0.90.
+phonetics::Alignment n_then_s(const char* w1, const char* w2, double junction) {
+  return make_alignment(
+      0.30, {{w1, {{IH, 0.40}, {N, junction}}}, {w2, {{phonetics::parse_phone("S"), 0.80}, {UW, 0.90}}}}, 1.2);
+}
+
+TEST(BoundaryCorrections, AFrequentWordPairHasItsOwnCorrection) {
+  // The same phone pair N|S: "seven soon" is 60 ms later in the references (3 utterances), "one
+  // soon" 10 ms (2 utterances). The phone pair takes the median of all ten errors (10 ms); the
+  // word pairs met at least 6 times (2 errors per junction) take their own.
+  const PhonePair n_s{N, phonetics::parse_phone("S")};
+  std::vector<phonetics::Alignment> aligned, references;
+  for (int i = 0; i < 3; ++i) {
+    aligned.push_back(n_then_s("seven", "soon", 0.50));
+    references.push_back(n_then_s("seven", "soon", 0.56));
+  }
+  for (int i = 0; i < 2; ++i) {
+    aligned.push_back(n_then_s("one", "soon", 0.50));
+    references.push_back(n_then_s("one", "soon", 0.51));
+  }
+  BoundaryCorrectionOptions options;
+  options.max_shift = 0.1;
+  options.word_pair_min_count = 6;
+  const BoundaryCorrections c = BoundaryCorrections::learn(aligned, references, kFrame, options);
+  EXPECT_NEAR(c.shifts().at(n_s).seconds, 0.06, 1e-9);  // median of six 60 ms and four 10 ms errors
+  EXPECT_EQ(c.shifts().at(n_s).count, 10u);
+  ASSERT_EQ(c.word_pair_shifts().count({"seven", "soon"}), 1u);
+  EXPECT_NEAR(c.word_pair_shifts().at({"seven", "soon"}).seconds, 0.06, 1e-9);
+  EXPECT_EQ(c.word_pair_shifts().at({"seven", "soon"}).count, 6u);
+  EXPECT_EQ(c.word_pair_shifts().count({"one", "soon"}), 0u);  // 4 errors: below the count
+  EXPECT_EQ(c.word_pair_shifts().count({"", "seven"}), 0u);    // the edges' pairs: 3 each
+  ASSERT_EQ(c.word_pair_shifts().count({"", "one"}), 0u);
+  options.word_pair_min_count = 4;
+  const BoundaryCorrections lower = BoundaryCorrections::learn(aligned, references, kFrame, options);
+  EXPECT_NEAR(lower.word_pair_shifts().at({"one", "soon"}).seconds, 0.01, 1e-9);
+  options.word_pair_min_count = 0;
+  EXPECT_TRUE(BoundaryCorrections::learn(aligned, references, kFrame, options).word_pair_shifts().empty());
+}
+
+TEST(BoundaryCorrections, TheWordPairsShiftTakesThePhonePairsPlace) {
+  const PhonePair n_s{N, phonetics::parse_phone("S")};
+  BoundaryCorrections c;
+  c.set(n_s, {0.01, 10});
+  c.set(WordPair{"Seven", "SOON"}, {0.06, 6});  // kept lower case
+  c.set(WordPair{"", "seven"}, {-0.02, 6});     // the first word's start, after the leading SIL
+  EXPECT_EQ(c.word_pair_shifts().count({"seven", "soon"}), 1u);
+  phonetics::Alignment seven = n_then_s("seven", "soon", 0.50), one = n_then_s("One", "soon", 0.50);
+  c.apply(seven, kFrame);
+  c.apply(one, kFrame);
+  EXPECT_NEAR(seven.words[0].end, 0.56, 1e-9);
+  EXPECT_NEAR(seven.words[1].start, 0.56, 1e-9);
+  EXPECT_NEAR(seven.words[0].start, 0.28, 1e-9);
+  EXPECT_NEAR(one.words[0].end, 0.51, 1e-9);  // no word pair: the phone pair's
+  EXPECT_NEAR(one.words[0].start, 0.30, 1e-9);
+  const std::vector<WordBoundary> boundaries = word_boundaries(seven);
+  ASSERT_EQ(boundaries.size(), 3u);  // SIL|IH, N|S, UW|SIL
+  EXPECT_EQ(word_pair_at(seven, boundaries[0]), (WordPair{"", "seven"}));
+  EXPECT_EQ(word_pair_at(seven, boundaries[1]), (WordPair{"seven", "soon"}));
+  EXPECT_EQ(word_pair_at(seven, boundaries[2]), (WordPair{"soon", ""}));
+  EXPECT_NEAR(c.shift_at(seven, boundaries[2]), 0.0, 1e-12);  // neither pair known
+  EXPECT_THROW(c.set(WordPair{"a", "b"}, {std::nan(""), 1}), Error);
+}
+
 TEST(BoundaryCorrections, CapsAndMinimumCounts) {
   std::vector<phonetics::Alignment> aligned{bin_blue(0.30, 0.50, 0.62, 0.80), bin_blue(0.30, 0.50, 0.62, 0.80)};
   std::vector<phonetics::Alignment> references{bin_blue(0.10, 0.50, 0.62, 0.80), bin_blue(0.10, 0.50, 0.62, 0.80)};
