@@ -470,7 +470,8 @@ TEST_F(AlignTraining, PlainTextVoicesBorrowTheCorrectionsOfAFreelyTrainedModel) 
   ASSERT_EQ(train_on_plain_text(temp("plain.hmm"), recipe).exit_code, 0);
   // The donor's 184 phone pairs, 10 bytes each, are the difference between the two files.
   EXPECT_GT(bytes(temp("borrowed.hmm")).size(), bytes(temp("plain.hmm")).size() + 10 * 150);
-  // Aligned with them, the boundaries move, by whole frames and at most the donor's 50 ms cap.
+  // Aligned with them, the boundaries move, by whole frames and at most the largest correction
+  // (BoundaryCorrectionOptions::max_shift, 100 ms).
   const auto align_with = [&](const fs::path& model, const fs::path& out) {
     return run_cli({"align", sample_video("bbie9s").string(), "--transcript", sample_align("bbie9s").string(),
                     "--aligner", model.string(), "--mismatch-threshold", "20", "-o", out.string()});
@@ -483,7 +484,7 @@ TEST_F(AlignTraining, PlainTextVoicesBorrowTheCorrectionsOfAFreelyTrainedModel) 
   for (std::size_t w = 0; w < p["words"].size(); ++w)
     for (const char* edge : {"start", "end"}) {
       const double shift = b["words"][w][edge].get<double>() - p["words"][w][edge].get<double>();
-      EXPECT_LE(std::abs(shift), 0.050 + 1e-9);
+      EXPECT_LE(std::abs(shift), 0.100 + 1e-9);
       EXPECT_NEAR(shift * 100, std::round(shift * 100), 1e-6);
       moved += std::abs(shift) > 1e-9;
     }
@@ -567,7 +568,7 @@ TEST_F(AlignTraining, AdaptsAnotherVoicesModelToPlainTextClips) {
   const auto adapted = train_on_plain_text(temp("adapted.hmm"), {"--adapt-from", prior.string(), "--verbose"});
   ASSERT_EQ(adapted.exit_code, 0) << adapted.err;
   EXPECT_NE(adapted.err.find("training on 20 utterances, adapted from "), std::string::npos) << adapted.err;
-  EXPECT_NE(adapted.err.find("phone pairs from " + prior.string()), std::string::npos)
+  EXPECT_NE(adapted.err.find("word pairs from " + prior.string()), std::string::npos)
       << adapted.err;  // its corrections
   ASSERT_EQ(train_on_plain_text(temp("again.hmm"), {"--adapt-from", prior.string(), "--threads", "1"}).exit_code, 0);
   EXPECT_EQ(bytes(temp("adapted.hmm")), bytes(temp("again.hmm")));
