@@ -239,19 +239,38 @@ double articulatory_distance(const Articulation& a, const Articulation& b) {
          1.5 * differ(a.rhotic, b.rhotic) + 5.0 * differ(a.silent, b.silent);
 }
 
+namespace {
+
+// The lips pressed together (P B M): what a viewer sees first of all a face's consonants.
+bool closes_lips(const Articulation& a) { return a.place == 0.0 && a.stricture == 0.0 && !a.silent; }
+
+}  // namespace
+
 std::optional<PhoneId> nearest_phone(const Articulation& target, const std::array<bool, kPhoneCount>& available,
                                      const PhoneArticulations& table) {
-  std::optional<PhoneId> best;
-  double best_distance = 0.0;
-  for (std::size_t p = 0; p < kPhoneCount; ++p) {
-    if (!available[p]) continue;
-    const double distance = articulatory_distance(target, table[p]);
-    if (!best || distance < best_distance) {
-      best = static_cast<PhoneId>(p);
-      best_distance = distance;
+  const auto nearest = [&](auto allowed) {
+    std::optional<PhoneId> best;
+    double best_distance = 0.0;
+    for (std::size_t p = 0; p < kPhoneCount; ++p) {
+      if (!available[p] || !allowed(table[p])) continue;
+      const double distance = articulatory_distance(target, table[p]);
+      if (!best || distance < best_distance) {
+        best = static_cast<PhoneId>(p);
+        best_distance = distance;
+      }
     }
-  }
-  return best;
+    return best;
+  };
+  // A lip closure stays one, and a sound made elsewhere never becomes one, while the phones
+  // allow: however a speaker's measured mouth places his phones' openness, a t must not show
+  // closed lips (nor a p open ones). A sound at the lips that does not close them (a bilabial
+  // fricative) may take either.
+  std::optional<PhoneId> kept;
+  if (closes_lips(target))
+    kept = nearest([](const Articulation& a) { return closes_lips(a); });
+  else if (target.place > 0.0 || target.silent)
+    kept = nearest([](const Articulation& a) { return !closes_lips(a); });
+  return kept ? kept : nearest([](const Articulation&) { return true; });
 }
 
 bool is_vocalic(PhoneId phone) {

@@ -47,7 +47,9 @@ const PhoneArticulations& phone_articulations();
 double articulatory_distance(const Articulation& a, const Articulation& b);
 
 // The phone nearest `target` among those with available[phone] set (ties: the lower id), each
-// phone as `table` has it; nullopt when none is available.
+// phone as `table` has it; nullopt when none is available. A sound that closes the lips (place 0,
+// stricture 0) becomes a lip closure (P B M), and one made behind the lips never does, as long as
+// `available` has a phone of the kind.
 std::optional<PhoneId> nearest_phone(const Articulation& target, const std::array<bool, kPhoneCount>& available,
                                      const PhoneArticulations& table = phone_articulations());
 

@@ -36,6 +36,39 @@ TEST(Articulation, SecondChoicesFollowTheIssuesBackoffs) {
   EXPECT_EQ(nearest_name("NG", available), "N");
 }
 
+// A speaker's measured mouth can put his alveolar stops far more open than a t is: the t still
+// never shows closed lips, nor a p open ones, while the speaker has phones of both kinds.
+TEST(Articulation, LipClosuresStayLipClosures) {
+  PhoneArticulations table = phone_articulations();
+  for (const char* open : {"T", "D", "N", "S", "Z", "TH", "DH", "L", "K", "G"}) table[parse_phone(open)].openness = 1.0;
+  std::array<bool, kPhoneCount> available{};
+  for (const char* p : {"P", "B", "T", "D", "N", "S", "Z", "TH", "DH", "L", "K", "G", "AA"})
+    available[parse_phone(p)] = true;
+  const Articulation t = articulation(parse_phone("T"));
+  // P is nearest by distance alone ...
+  PhoneId by_distance = parse_phone("T");
+  for (std::size_t p = 0; p < kPhoneCount; ++p)
+    if (available[p] && articulatory_distance(t, table[p]) < articulatory_distance(t, table[by_distance]))
+      by_distance = static_cast<PhoneId>(p);
+  ASSERT_EQ(phone_name(by_distance), "P");
+  // ... but a tongue-tip closure goes to a phone made behind the lips.
+  const PhoneId chosen = *nearest_phone(t, available, table);
+  EXPECT_NE(articulation(chosen).place, 0.0) << phone_name(chosen);
+  // A lip closure goes to a closure even when an open phone is nearer.
+  table[parse_phone("B")].openness = 1.0;
+  table[parse_phone("P")].openness = 1.0;
+  Articulation p = articulation(parse_phone("P"));
+  p.openness = 0.0;
+  EXPECT_EQ(phone_name(*nearest_phone(p, available, table)), "P");
+  // Without a phone of the allowed kind, the nearest of the others.
+  std::array<bool, kPhoneCount> closures_only{};
+  closures_only[parse_phone("P")] = closures_only[parse_phone("B")] = true;
+  EXPECT_EQ(phone_name(*nearest_phone(t, closures_only, table)), "P");
+  std::array<bool, kPhoneCount> no_closure{};
+  no_closure[parse_phone("T")] = true;
+  EXPECT_EQ(phone_name(*nearest_phone(articulation(parse_phone("M")), no_closure)), "T");
+}
+
 TEST(Articulation, DistanceIsAMetricOnThePhones) {
   for (std::size_t a = 0; a < kPhoneCount; ++a) {
     const Articulation& x = articulation(static_cast<PhoneId>(a));
