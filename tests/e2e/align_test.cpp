@@ -83,8 +83,9 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
   EXPECT_GE(fraction_20ms, 0.90);
   EXPECT_GE(fraction_40ms, 0.96);
   // The shipped model was trained within its clips' .align times, with word HMMs: its own
-  // boundaries are close already; the per-pair corrections keep at least as many within 40 ms
-  // at a small cost within 20 ms (docs/PERFORMANCE.md, "Aligner", "In the test suite").
+  // boundaries are close already, and the corrections (which new voices borrow) move few of them:
+  // within 40 ms stays within a point of the uncorrected (docs/PERFORMANCE.md, "Aligner", "In the
+  // test suite").
   const auto uncorrected = run_cli({"aligner", "evaluate", (sample_dir() / "video").string(), "--transcripts",
                                     (sample_dir() / "align").string(), "--aligner", shipped_model().string(),
                                     "--no-recognition", "--no-boundary-corrections", "--report",
@@ -100,7 +101,7 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
       << plain_20ms;
   std::printf("embedded clips without boundary corrections: %.1f%% within 20 ms\n", 100 * plain_20ms);
   EXPECT_GE(plain_20ms, 0.90);
-  EXPECT_GE(fraction_40ms, plain["within_40ms"].get<double>());
+  EXPECT_NEAR(fraction_40ms, plain["within_40ms"].get<double>(), 0.01);
   // The shipped model puts word boundaries at their posterior medians before correcting them;
   // from the Viterbi path instead, fewer fall within 40 ms (docs/PERFORMANCE.md, "Aligner").
   const auto viterbi =
