@@ -74,6 +74,8 @@ Session::Session(const SpeakerModels& speaker, const SessionOptions& options)
       values_(speaker.dynamics->dim()),
       scratch_(speaker.dynamics->dim()) {
   pulled_.fps = options.fps;
+  // Text speaks as `animate` speaks it: the speaker's phones as his face makes them.
+  synth::speak_as_speaker(options_.speech, *speaker.dynamics, &speaker.calibration);
 }
 
 void Session::check_input(Input input) const {
@@ -89,11 +91,6 @@ void Session::add(const phonetics::PhoneInterval& phone) {
 
 void Session::speak(const std::string& text) {
   check_input(Input::text);
-  // As `animate` speaks: the speaker's phones as his face makes them, measured once.
-  if (!speaks_as_speaker_) {
-    synth::speak_as_speaker(options_.speech, *speaker_.dynamics, &speaker_.calibration);
-    speaks_as_speaker_ = true;
-  }
   const double offset = input_end_;
   SpeechToFrames sink(*this, offset);
   const phonetics::Alignment alignment = synth::speak(text, options_.speech, sink);

@@ -93,8 +93,7 @@ class Session {
   exports::ShapeSet shapes_;
   Input input_ = Input::none;
   bool finished_ = false;
-  bool speaks_as_speaker_ = false;  // options_.speech has the speaker's mouth shapes
-  double input_end_ = 0;            // seconds: where the input so far ends
+  double input_end_ = 0;  // seconds: where the input so far ends
   std::vector<std::int16_t> speech_samples_;
   int speech_sample_rate_ = 0;
   std::unique_ptr<align::PcmRecognizer> recognizer_;

@@ -239,12 +239,9 @@ double articulatory_distance(const Articulation& a, const Articulation& b) {
          1.5 * differ(a.rhotic, b.rhotic) + 5.0 * differ(a.silent, b.silent);
 }
 
-namespace {
-
-// The lips pressed together (P B M): what a viewer sees first of all a face's consonants.
 bool closes_lips(const Articulation& a) { return a.place == 0.0 && a.stricture == 0.0 && !a.silent; }
 
-}  // namespace
+bool is_consonant(const Articulation& a) { return a.stricture < 1.0 && !a.silent; }
 
 std::optional<PhoneId> nearest_phone(const Articulation& target, const std::array<bool, kPhoneCount>& available,
                                      const PhoneArticulations& table) {

@@ -42,6 +42,12 @@ const Articulation& articulation(PhoneId phone);
 using PhoneArticulations = std::array<Articulation, kPhoneCount>;
 const PhoneArticulations& phone_articulations();
 
+// The lips pressed together (place 0, stricture 0: P B M), what a viewer sees first of all a
+// face's consonants.
+bool closes_lips(const Articulation& a);
+// A speech sound narrower than a vowel (stricture below 1, not silence).
+bool is_consonant(const Articulation& a);
+
 // Weighted L1 distance: place, stricture, openness and rounding weigh most, being what the
 // lips and jaw show; voicing least, being invisible.
 double articulatory_distance(const Articulation& a, const Articulation& b);

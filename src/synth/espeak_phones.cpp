@@ -190,25 +190,21 @@ const Articulated& articulated(std::string_view mnemonic, const std::array<bool,
   });
 }
 
-bool is_consonant(phonetics::PhoneId phone) {
-  const phonetics::Articulation& a = phonetics::articulation(phone);
-  return a.stricture < 1.0 && !a.silent;
-}
-
 // An English row's phones on the speaker's face: each consonant the nearest of the available
 // consonants as `face` has them (of K and G, the one this face shows as a velar stop), each
-// vowel kept. A consonant's held mouth is mostly its neighbours' (the jaw and lips of the
-// vowels around it in the speaker's recordings), a vowel's its own target.
+// vowel kept. A consonant's mouth in the speaker's recordings is mostly its neighbours' (the jaw
+// and lips of the vowels around it), a vowel's its own target.
 const Articulated& english_on_face(const MappedRow& row, const std::array<bool, phonetics::kPhoneCount>& available,
                                    const phonetics::PhoneArticulations& face) {
   return cached("english", row.mnemonic, available, face, [&] {
     std::array<bool, phonetics::kPhoneCount> consonants{};
     for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p)
-      consonants[p] = available[p] && is_consonant(static_cast<phonetics::PhoneId>(p));
+      consonants[p] =
+          available[p] && phonetics::is_consonant(phonetics::articulation(static_cast<phonetics::PhoneId>(p)));
     Articulated entry;
     for (std::size_t i = 0; i < row.count; ++i) {
       const phonetics::PhoneId phone = row.phones[i];
-      const auto nearest = is_consonant(phone)
+      const auto nearest = phonetics::is_consonant(phonetics::articulation(phone))
                                ? phonetics::nearest_phone(phonetics::articulation(phone), consonants, face)
                                : std::nullopt;
       entry.phones.push_back(nearest.value_or(phone));

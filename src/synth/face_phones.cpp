@@ -23,7 +23,7 @@ phonetics::PhoneArticulations speaker_articulations(const std::array<double, pho
   for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     if (!measured[p]) continue;
     const auto phone = static_cast<phonetics::PhoneId>(p);
-    if (table[p].place == 0.0 && table[p].stricture == 0.0 && !table[p].silent) {
+    if (phonetics::closes_lips(table[p])) {
       closed += openings[p];
       ++closures;
     }
@@ -37,8 +37,7 @@ phonetics::PhoneArticulations speaker_articulations(const std::array<double, pho
   if (!(open > closed)) return table;
   for (std::size_t p = 0; p < phonetics::kPhoneCount; ++p) {
     const auto phone = static_cast<phonetics::PhoneId>(p);
-    const bool consonant = table[p].stricture < 1.0 && !table[p].silent;
-    if (!measured[p] || !(consonant || is_monophthong(phone))) continue;
+    if (!measured[p] || !(phonetics::is_consonant(table[p]) || is_monophthong(phone))) continue;
     table[p].openness = std::clamp((openings[p] - closed) / (open - closed), 0.0, 1.0);
   }
   return table;
