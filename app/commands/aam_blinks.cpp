@@ -18,7 +18,7 @@ Runner setup(CLI::App& app) {
   auto inputs = std::make_shared<std::vector<fs::path>>();
   auto aam = std::make_shared<fs::path>();
   auto output = std::make_shared<fs::path>();
-  auto detect_every = std::make_shared<int>(10);
+  auto detect_every = std::make_shared<int>(face::kDefaultEyesDetectEvery);
   app.footer(
       "Finds the blinks in the clips (dips of dlib's eye aspect ratio, docs/FACE_MODEL.md \"Blinks\") and learns "
       "their\n"

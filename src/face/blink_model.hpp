@@ -74,6 +74,10 @@ struct ClipEyes {
 // (the speaker build's) are made again.
 inline constexpr int kEyesAlgorithmVersion = 1;
 
+// How often dlib's face detector runs while the eyes are read (`aam blinks --detect-every`, and
+// `speaker build`): the landmarks follow the face in between.
+inline constexpr int kDefaultEyesDetectEvery = 10;
+
 // A clip's eyes: dlib on every frame (the detector every `detect_every`), at the frame rate the
 // media declares; then the blinks' frames decoded again and cropped.
 ClipEyes observe_eyes(const std::filesystem::path& video, DlibLandmarker& landmarker, int detect_every);

@@ -50,9 +50,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// dlib's detector on every this many frames of a clip's eyes, as `aam blinks` by default.
-constexpr int kEyesDetectEvery = 10;
-
 // The clips as the passes see them: the result so far, with what later passes need.
 struct Clip {
   ClipResult result;
@@ -729,7 +726,8 @@ class Builder {
         [&](std::size_t k, face::DlibLandmarker& landmarker) {
           const Clip& clip = *stale[k];
           try {
-            write_eyes(eyes_file(clip), face::observe_eyes(clip.result.media, landmarker, kEyesDetectEvery));
+            write_eyes(eyes_file(clip),
+                       face::observe_eyes(clip.result.media, landmarker, face::kDefaultEyesDetectEvery));
             record_key(eyes_file(clip), eyes_key(clip));
           } catch (const std::exception& e) {
             const std::lock_guard lock(problems);
@@ -747,7 +745,7 @@ class Builder {
     key["pass"] = "eyes";
     key["media"] = clip.media_sha;
     key["eyes_algorithm"] = face::kEyesAlgorithmVersion;
-    key["detect_every"] = kEyesDetectEvery;
+    key["detect_every"] = face::kDefaultEyesDetectEvery;
     key["detect_size"] = face::kDefaultDetectSize;
     return key;
   }
