@@ -30,7 +30,14 @@ inline void add_align_options(CLI::App& app, align::AlignOptions& options, const
   app.add_option("--local-mismatch-deviations", options.max_local_mismatch_deviations,
                  help_in_context(context,
                                  "Refuse alignments whose worst stretch falls below free phone recognition "
-                                 "by more than the model's held-out mean + this many deviations"))
+                                 "by more than the model's held-out mean + this many deviations (or, when "
+                                 "that is higher, than its held-out wrong transcripts' mean less "
+                                 "--wrong-local-mismatch-deviations)"))
+      ->capture_default_str();
+  app.add_option("--wrong-local-mismatch-deviations", options.wrong_local_mismatch_deviations,
+                 help_in_context(context,
+                                 "How many deviations below the held-out wrong transcripts' mean local "
+                                 "mismatch the local check may refuse from"))
       ->capture_default_str();
   app.add_flag("!--no-short-pause", options.graph.short_pause_between_words,
                help_in_context(context, "No sp between words"));

@@ -24,10 +24,11 @@ static_assert(std::endian::native == std::endian::little, "the model file is lit
 constexpr std::string_view kMagic = "LIPMOTION-ALIGNER\n";
 // Version 2 added the word HMMs (a section after the pronunciations), version 3 the boundary
 // corrections (after the word HMMs), version 4 the posterior boundary scale, version 5 the local
-// mismatch statistics, version 6 the word pairs' boundary corrections (last); older files still
-// load, with Viterbi boundaries (scale 0), as their corrections were learnt on them, without the
-// local mismatch check and with phone pair corrections only.
-constexpr std::uint32_t kVersion = 6;
+// mismatch statistics, version 6 the word pairs' boundary corrections, version 7 the wrong
+// transcripts' local mismatch statistics (last); older files still load, with Viterbi boundaries
+// (scale 0), as their corrections were learnt on them, without the local mismatch check, with
+// phone pair corrections only and with a local check from the right transcripts alone.
+constexpr std::uint32_t kVersion = 7;
 constexpr std::uint32_t kOldestVersion = 1;
 // Bounds that no real model comes near; they keep a corrupt count from allocating gigabytes.
 constexpr std::uint32_t kMaxDim = 1024;
@@ -245,7 +246,7 @@ void AcousticModel::validate(const std::filesystem::path& file) const {
   if (phone_bigram.rows() != kBigramSize || phone_bigram.cols() != kBigramSize) fail("phone bigram has the wrong size");
   if (phone_bigram.array().isNaN().any() || (phone_bigram.array() > 1e-9).any())
     fail("phone bigram is not log probabilities");
-  for (const ScoreStatistics* stats : {&scores, &mismatches, &local_mismatches})
+  for (const ScoreStatistics* stats : {&scores, &mismatches, &local_mismatches, &wrong_local_mismatches})
     if (!std::isfinite(stats->mean) || !std::isfinite(stats->stddev) || !std::isfinite(stats->minimum) ||
         !std::isfinite(stats->maximum) || stats->stddev < 0.0)
       fail("score statistics are not finite");
@@ -332,6 +333,7 @@ void AcousticModel::save(const std::filesystem::path& path) const {
     w.put(shift.seconds);
     w.put<std::uint64_t>(shift.count);
   }
+  put_statistics(wrong_local_mismatches);
   const std::string bytes = w.finish();
   write_atomically(
       path, [&](std::ostream& os) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }, true);
@@ -442,6 +444,7 @@ AcousticModel parse_model(const std::string& bytes, const std::filesystem::path&
                                      {seconds, static_cast<std::size_t>(count)});
     }
   }
+  if (version >= 7) get_statistics(model.wrong_local_mismatches);
   if (!r.at_end()) throw Error("not a valid aligner model (unexpected bytes at the end)", path);
   model.validate(path);
   return model;

@@ -99,6 +99,11 @@ class AcousticModel {
   // The local mismatch (align::local_mismatch) of the same utterances; count 0 in models older
   // than file version 5, which have no local check.
   ScoreStatistics local_mismatches;
+  // The local mismatch of held-out utterances aligned to another held-out utterance's transcript
+  // (a wrong transcript of the same speaker's kind of sentence): how far wrong words fall, so that
+  // the local check can leave room below them (Aligner::local_mismatch_threshold). Count 0 in
+  // models older than file version 7 and in models judged by their own training utterances.
+  ScoreStatistics wrong_local_mismatches;
   // The pronunciations of the training transcripts' words (lower case), so that aligning the
   // speaker's own vocabulary needs no dictionary: the same variants as in training.
   std::map<std::string, std::vector<std::vector<phonetics::PhoneId>>> pronunciations;

@@ -87,6 +87,8 @@ void AlignOptions::validate() const {
     throw UsageError("mismatch deviations must be positive");
   if (!(max_local_mismatch_deviations > 0.0 && max_local_mismatch_deviations < 1e6))
     throw UsageError("local mismatch deviations must be positive");
+  if (!(wrong_local_mismatch_deviations >= 0.0 && wrong_local_mismatch_deviations < 1e6))
+    throw UsageError("wrong transcripts' local mismatch deviations must be 0 or more");
 }
 
 Aligner::Aligner(AcousticModel model)
@@ -115,8 +117,13 @@ constexpr double kMinLocalMismatchThreshold = 8.0;
 
 double Aligner::local_mismatch_threshold(const AlignOptions& options) const {
   if (model_.local_mismatches.count == 0) return std::numeric_limits<double>::infinity();  // older models: no check
-  return std::max(kMinLocalMismatchThreshold, model_.local_mismatches.mean + options.max_local_mismatch_deviations *
-                                                                                 model_.local_mismatches.stddev);
+  const double right =
+      model_.local_mismatches.mean + options.max_local_mismatch_deviations * model_.local_mismatches.stddev;
+  const ScoreStatistics& wrong_figures = model_.wrong_local_mismatches;
+  const double wrong = wrong_figures.count >= 2
+                           ? wrong_figures.mean - options.wrong_local_mismatch_deviations * wrong_figures.stddev
+                           : -std::numeric_limits<double>::infinity();
+  return std::max({kMinLocalMismatchThreshold, right, wrong});
 }
 
 Aligner::TranscriptDecoding Aligner::decode_transcript(const Utterance& utterance,

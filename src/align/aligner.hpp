@@ -36,6 +36,11 @@ struct AlignOptions {
   // check).
   // Chosen on dev clips (docs/experiments/aligner.md, "The mismatch check at 20 clips").
   double max_local_mismatch_deviations = 2.0;
+  // When the model knows how far wrong transcripts fall (AcousticModel::wrong_local_mismatches),
+  // the local threshold rises to their held-out mean less this many standard deviations if that
+  // is higher: a right transcript is refused only where the wrong ones begin (docs/experiments/
+  // aligner.md, "Room below the wrong transcripts").
+  double wrong_local_mismatch_deviations = 2.0;
   // Move the word boundaries by the model's boundary corrections, when it has any.
   bool correct_boundaries = true;
   // Put the word boundaries at the medians of their posteriors when the model says so

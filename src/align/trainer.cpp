@@ -664,6 +664,22 @@ AcousticModel train_usable(std::span<const TrainingUtterance> usable, const Trai
   return model;
 }
 
+// The utterances, each with the next one's words (the last with the first's): wrong transcripts
+// of the same kind of sentence. An utterance whose next one has its own words is left out.
+std::vector<TrainingUtterance> with_next_transcripts(std::span<const TrainingUtterance> utterances) {
+  std::vector<TrainingUtterance> misread;
+  if (utterances.size() < 2) return misread;
+  for (std::size_t i = 0; i < utterances.size(); ++i) {
+    const TrainingUtterance& next = utterances[(i + 1) % utterances.size()];
+    if (next.words == utterances[i].words) continue;
+    TrainingUtterance wrong = utterances[i];
+    wrong.words = next.words;
+    wrong.word_frames.clear();
+    misread.push_back(std::move(wrong));
+  }
+  return misread;
+}
+
 // Replaces `model`'s score and mismatch statistics by those of held-out folds (HeldOutOptions),
 // each fold's models trained by train_usable() as `model` was.
 void measure_held_out(AcousticModel& model, std::span<const TrainingUtterance> usable, const TrainingOptions& options,
@@ -671,6 +687,7 @@ void measure_held_out(AcousticModel& model, std::span<const TrainingUtterance> u
   const std::size_t folds = std::min(static_cast<std::size_t>(options.held_out.folds), usable.size());
   if (folds < 2 || usable.size() > static_cast<std::size_t>(options.held_out.max_corpus)) return;
   UtteranceFigures held_out;
+  std::vector<double> wrong_local_mismatches;
   std::size_t measured = 0;
   for (std::size_t fold = 0; fold < folds && measured < static_cast<std::size_t>(options.held_out.min_utterances);
        ++fold) {
@@ -684,6 +701,11 @@ void measure_held_out(AcousticModel& model, std::span<const TrainingUtterance> u
     held_out.mismatches.insert(held_out.mismatches.end(), figures.mismatches.begin(), figures.mismatches.end());
     held_out.local_mismatches.insert(held_out.local_mismatches.end(), figures.local_mismatches.begin(),
                                      figures.local_mismatches.end());
+    const std::vector<TrainingUtterance> misread = with_next_transcripts(testing);
+    const UtteranceFigures wrong = utterance_figures(fold_model, scorer, misread,
+                                                     decode_utterances(fold_model, scorer, misread, options), options);
+    wrong_local_mismatches.insert(wrong_local_mismatches.end(), wrong.local_mismatches.begin(),
+                                  wrong.local_mismatches.end());
     measured += testing.size();
   }
   if (held_out.scores.size() < 2 || held_out.mismatches.size() < 2) {
@@ -693,13 +715,16 @@ void measure_held_out(AcousticModel& model, std::span<const TrainingUtterance> u
   model.scores = ScoreStatistics::of(held_out.scores);
   model.mismatches = ScoreStatistics::of(held_out.mismatches);
   model.local_mismatches = ScoreStatistics::of(held_out.local_mismatches);
+  model.wrong_local_mismatches = ScoreStatistics::of(wrong_local_mismatches);
   info(
       "refusal statistics from {} held-out utterances: score {:.3f} +- {:.3f}, mismatch {:.3f} +- {:.3f} (most "
       "{:.3f}), "
-      "local mismatch {:.3f} +- {:.3f} (most {:.3f})",
+      "local mismatch {:.3f} +- {:.3f} (most {:.3f}); with another utterance's transcript, local mismatch "
+      "{:.3f} +- {:.3f} (least {:.3f}, {} utterances)",
       held_out.mismatches.size(), model.scores.mean, model.scores.stddev, model.mismatches.mean,
       model.mismatches.stddev, model.mismatches.maximum, model.local_mismatches.mean, model.local_mismatches.stddev,
-      model.local_mismatches.maximum);
+      model.local_mismatches.maximum, model.wrong_local_mismatches.mean, model.wrong_local_mismatches.stddev,
+      model.wrong_local_mismatches.minimum, model.wrong_local_mismatches.count);
 }
 
 AcousticModel train_checked(std::span<const TrainingUtterance> utterances, const TrainingOptions& options,

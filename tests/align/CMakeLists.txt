@@ -1,5 +1,5 @@
 lipmotion_test(align_tests
-  SOURCES boundary_corrections_test.cpp boundary_refinement_test.cpp boundary_figure_test.cpp corpus_test.cpp decoder_test.cpp features_test.cpp hmm_algorithms_test.cpp acoustic_model_test.cpp trainer_test.cpp streaming_features_test.cpp streaming_viterbi_test.cpp
+  SOURCES aligner_test.cpp boundary_corrections_test.cpp boundary_refinement_test.cpp boundary_figure_test.cpp corpus_test.cpp decoder_test.cpp features_test.cpp hmm_algorithms_test.cpp acoustic_model_test.cpp trainer_test.cpp streaming_features_test.cpp streaming_viterbi_test.cpp
     streaming_recognizer_test.cpp allocation_count.cpp
   LIBS lipmotion_align)
 # GCC 12 false positive: assigning a fixed-size Eigen::Vector2d to a VectorXd instantiates Eigen's

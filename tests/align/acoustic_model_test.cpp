@@ -24,6 +24,7 @@ AcousticModel small_model() {
   model.scores = {-60.5, 3.25, -70.0, -50.0, 12};
   model.mismatches = {0.25, 0.125, 0.0, 0.5, 12};
   model.local_mismatches = {0.75, 0.375, 0.125, 1.5, 12};
+  model.wrong_local_mismatches = {9.5, 2.25, 4.0, 20.0, 9};
   model.pronunciations["white"] = {{35, 5, 30}, {15, 35, 5, 30}};
   return model;
 }
@@ -78,6 +79,11 @@ TEST_F(AcousticModelFile, RoundTripKeepsEveryValue) {
   EXPECT_EQ(back.local_mismatches.mean, 0.75);
   EXPECT_EQ(back.local_mismatches.minimum, 0.125);
   EXPECT_EQ(back.local_mismatches.count, 12u);
+  EXPECT_EQ(back.wrong_local_mismatches.mean, 9.5);
+  EXPECT_EQ(back.wrong_local_mismatches.stddev, 2.25);
+  EXPECT_EQ(back.wrong_local_mismatches.minimum, 4.0);
+  EXPECT_EQ(back.wrong_local_mismatches.maximum, 20.0);
+  EXPECT_EQ(back.wrong_local_mismatches.count, 9u);
   EXPECT_EQ(back.pronunciations, model.pronunciations);
 }
 
@@ -99,26 +105,28 @@ TEST_F(AcousticModelFile, RoundTripKeepsWordHmms) {
 // The file of `model` as an older version wrote it: without the sections that came later, which
 // for a model without word HMMs and corrections are their (zero) counts, 4 bytes each, and the
 // posterior boundary scale (a double, version 4), the local mismatch statistics (five 8-byte
-// values, version 5) and the word pair corrections' (zero) count (version 6).
+// values, version 5), the word pair corrections' (zero) count (version 6) and the wrong
+// transcripts' local mismatch statistics (version 7).
 std::string as_older_version(const std::string& current, int version) {
   std::string bytes = current;
   const std::size_t later_counts = version == 1 ? 2 : version == 2 ? 1 : 0;
   const std::size_t scale = version < 4 ? 8 : 0;
   const std::size_t statistics = version < 5 ? 40 : 0;
-  // checksum, word pair count, statistics, scale, zero counts
-  bytes.erase(bytes.size() - 8 - 4 - statistics - scale - 4 * later_counts);
+  const std::size_t word_pairs = version < 6 ? 4 : 0;
+  // checksum, wrong transcripts' statistics, word pair count, statistics, scale, zero counts
+  bytes.erase(bytes.size() - 8 - 40 - word_pairs - statistics - scale - 4 * later_counts);
   bytes[18] = static_cast<char>(version);
   const std::uint64_t sum = fnv1a(bytes);
   bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
   return bytes;
 }
 
-TEST_F(AcousticModelFile, ReadsVersionOneToFiveFiles) {
+TEST_F(AcousticModelFile, ReadsVersionOneToSixFiles) {
   AcousticModel model = small_model();
   model.posterior_boundary_scale = 0.05;
   model.local_mismatches.count = 7;
   model.save(temp("m.aligner"));
-  for (int version : {1, 2, 3, 4, 5}) {
+  for (int version : {1, 2, 3, 4, 5, 6}) {
     const auto path = temp("v" + std::to_string(version) + ".aligner");
     std::ofstream(path, std::ios::binary) << as_older_version(read_file(temp("m.aligner")), version);
     const AcousticModel back = AcousticModel::load(path);
@@ -127,6 +135,8 @@ TEST_F(AcousticModelFile, ReadsVersionOneToFiveFiles) {
     // Viterbi boundaries before version 4, as those versions had; no local mismatch check before 5.
     EXPECT_EQ(back.posterior_boundary_scale, version >= 4 ? 0.05 : 0.0);
     EXPECT_EQ(back.local_mismatches.count, version >= 5 ? 7u : 0u);
+    // No wrong transcripts' figures before 7 (small_model() has them): the right ones' check alone.
+    EXPECT_EQ(back.wrong_local_mismatches.count, version >= 7 ? 9u : 0u);
     EXPECT_EQ(back.states.size(), model.states.size());
     EXPECT_EQ(back.pronunciations, model.pronunciations);
   }

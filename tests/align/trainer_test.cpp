@@ -424,12 +424,19 @@ TEST(Trainer, RefusalStatisticsComeFromHeldOutUtterances) {
   // The same model; only the statistics differ, unseen utterances scoring no better.
   EXPECT_EQ(own.states.front().means, held_out.states.front().means);
   EXPECT_LE(held_out.scores.mean, own.scores.mean + 1e-9);
+  // Each held-out utterance aligned to the next one's words as well (a wrong transcript): those
+  // whose transcript fits fall further below free recognition than any right one.
+  EXPECT_EQ(own.wrong_local_mismatches.count, 0u);
+  EXPECT_GE(held_out.wrong_local_mismatches.count, 8u);
+  EXPECT_LE(held_out.wrong_local_mismatches.count, 16u);
+  EXPECT_GT(held_out.wrong_local_mismatches.minimum, held_out.local_mismatches.maximum);
   options.held_out.min_utterances = 4;  // one fold of four utterances is enough
   EXPECT_EQ(train_acoustic_model(corpus.utterances, options, kFeatureConfig).mismatches.count, 4u);
   options.held_out.max_corpus = 15;  // a larger corpus keeps its own figures
   const AcousticModel large = train_acoustic_model(corpus.utterances, options, kFeatureConfig);
   EXPECT_EQ(large.mismatches.count, 16u);
   EXPECT_EQ(large.mismatches.mean, own.mismatches.mean);
+  EXPECT_EQ(large.wrong_local_mismatches.count, 0u);
 }
 
 TEST(Trainer, RejectsUnusableInput) {
