@@ -125,7 +125,7 @@ EvaluationSummary summarise_clips(const std::vector<CorpusEntry>& entries, const
   std::size_t phone_errors = 0, reference_phones = 0;
   double error_sum = 0.0, score_sum = 0.0;
   s.min_score = s.min_speech_margin = std::numeric_limits<double>::infinity();
-  s.max_mismatch = -std::numeric_limits<double>::infinity();
+  s.max_mismatch = s.max_local_mismatch = -std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const ClipResult& r = results[i];
     clip_errors.push_back(r.boundary_errors);
@@ -151,6 +151,7 @@ EvaluationSummary summarise_clips(const std::vector<CorpusEntry>& entries, const
     s.min_score = std::min(s.min_score, r.checks.score);
     s.min_speech_margin = std::min(s.min_speech_margin, r.checks.speech_margin);
     s.max_mismatch = std::max(s.max_mismatch, r.checks.mismatch());
+    s.max_local_mismatch = std::max(s.max_local_mismatch, r.checks.local_mismatch);
     s.audio_seconds += r.audio;
     s.align_seconds += r.seconds;
     clip.update({{"score", r.checks.score},
@@ -172,7 +173,7 @@ EvaluationSummary summarise_clips(const std::vector<CorpusEntry>& entries, const
   if (s.aligned > 0) s.mean_score = score_sum / static_cast<double>(s.aligned);
   s.by_boundary = boundary_statistics(clip_errors);
   for (const double figure : {s.within_20ms, s.within_40ms, s.mean_abs_error, s.phone_error_rate.value_or(0.0),
-                              s.min_score, s.mean_score, s.min_speech_margin, s.max_mismatch})
+                              s.min_score, s.mean_score, s.min_speech_margin, s.max_mismatch, s.max_local_mismatch})
     if (!std::isfinite(figure))
       throw Error("the evaluation's figures are not all finite: a clip's scores are not numbers");
   return s;
@@ -187,6 +188,10 @@ void write_report(const EvaluationSummary& s, const nlohmann::json& clips, const
       {"within_40ms", s.within_40ms},
       {"mean_abs_error", s.mean_abs_error},
       {"phone_error_rate", s.phone_error_rate ? nlohmann::json(*s.phone_error_rate) : nlohmann::json()},
+      {"refused_above",
+       {{"mismatch", s.mismatch_threshold},
+        {"local_mismatch",
+         std::isfinite(s.local_mismatch_threshold) ? nlohmann::json(s.local_mismatch_threshold) : nlohmann::json()}}},
       {"per_clip", clips}};
   write_text_atomically(report, json.dump(1) + "\n");
 }
@@ -220,12 +225,14 @@ std::string EvaluationSummary::headline() const {
       "mean |error|         {:.1f} ms\n"
       "phone error rate     {}\n"
       "scores               lowest {:.2f}, mean {:.2f} per frame; lowest speech margin {:.2f}; "
-      "largest mismatch {:.2f}\n"
+      "largest mismatch {:.2f} (refused above {:.2f}), largest local mismatch {:.2f} (refused above {})\n"
       "speed                {:.0f}x real time ({:.1f} s of audio in {:.2f} s, features included)\n",
       aligned, clips, boundaries, 100.0 * within_20ms, 100.0 * within_40ms, 1000.0 * mean_abs_error,
       phone_error_rate ? fmt::format("{:.1f}%", 100.0 * *phone_error_rate) : std::string("not measured"), min_score,
-      mean_score, min_speech_margin, max_mismatch, audio_seconds / std::max(align_seconds, 1e-9), audio_seconds,
-      align_seconds);
+      mean_score, min_speech_margin, max_mismatch, mismatch_threshold, max_local_mismatch,
+      std::isfinite(local_mismatch_threshold) ? fmt::format("{:.2f}", local_mismatch_threshold)
+                                              : std::string("no local check"),
+      audio_seconds / std::max(align_seconds, 1e-9), audio_seconds, align_seconds);
 }
 
 EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
@@ -241,7 +248,9 @@ EvaluationSummary evaluate_aligner(const EvaluateTask& task) {
                             entries.front().id, results.front().error));
   nlohmann::json clips = nlohmann::json::array();
   std::vector<std::vector<double>> clip_errors;
-  const EvaluationSummary s = summarise_clips(entries, results, clips, clip_errors);
+  EvaluationSummary s = summarise_clips(entries, results, clips, clip_errors);
+  s.mismatch_threshold = aligner.mismatch_threshold(task.align);
+  s.local_mismatch_threshold = aligner.local_mismatch_threshold(task.align);
   if (!task.report.empty()) write_report(s, clips, task.report);
   if (!task.figure.empty()) write_boundary_figure(clip_errors, task.figure);
   return s;

@@ -576,7 +576,15 @@ TEST_F(AlignTraining, AdaptsAnotherVoicesModelToPlainTextClips) {
   const auto right = evaluate_checked(temp("adapted.hmm"), sample_dir() / "align");
   ASSERT_EQ(right.exit_code, 0) << right.err;
   EXPECT_NE(right.out.find("clips aligned        10/10"), std::string::npos) << right.out;
-  const double adapted_20ms = nlohmann::json::parse(std::ifstream(temp("report.json")))["within_20ms"].get<double>();
+  const nlohmann::json right_report = nlohmann::json::parse(std::ifstream(temp("report.json")));
+  const double adapted_20ms = right_report["within_20ms"].get<double>();
+  // The report says what the checks refuse above, beside the largest figures they accepted.
+  EXPECT_NE(right.out.find("largest local mismatch"), std::string::npos) << right.out;
+  const double local_threshold = right_report["refused_above"]["local_mismatch"].get<double>();
+  EXPECT_GE(local_threshold, 8.0);
+  EXPECT_GE(right_report["refused_above"]["mismatch"].get<double>(), 1.0);
+  for (const nlohmann::json& clip : right_report["per_clip"])
+    EXPECT_LE(clip["local_mismatch"].get<double>(), local_threshold) << clip["id"];
   // Wrong sentences are refused, all or all but one or two (those sharing half their words with the
   // right one).
   const auto wrong = evaluate_checked(temp("adapted.hmm"), wrong_transcripts());
