@@ -98,6 +98,16 @@ Runner setup(CLI::App& app) {
                "With --adapt-from: re-estimate the transitions too (by maximum likelihood; else the prior's are kept)");
   app.add_option("--adapt-iterations", t.adaptation.iterations, "With --adapt-from: MAP re-estimation passes")
       ->capture_default_str();
+  app.add_option("--mllr-iterations", t.adaptation.mllr_iterations,
+                 "With --adapt-from: passes of an MLLR transform of all the prior's means before MAP, so that "
+                 "Gaussians the corpus barely visits move to the new voice too (Leggetter & Woodland 1995; 0: none)")
+      ->capture_default_str();
+  app.add_flag("--mllr-silence-class", t.adaptation.mllr_silence_class,
+               "With --mllr-iterations: silence (SIL, sp) gets a transform of its own");
+  app.add_option("--mllr-blocks", t.adaptation.mllr_blocks,
+                 "With --mllr-iterations: diagonal blocks of the transform (3: the static, delta and acceleration "
+                 "streams; 1: a full matrix)")
+      ->capture_default_str();
   app.add_option("--held-out-folds", t.held_out.folds,
                  "Measure the statistics that refuse a bad alignment (score, mismatch) on held-out folds of the "
                  "training utterances, each aligned by a model trained on the other folds (below 2: on the training "

@@ -173,7 +173,8 @@ void train_aligner(const AlignerTrainTask& task) {
        training.reference_times.enabled ? ", within their reference times" : "",
        training.word_hmms.enabled ? ", with word HMMs" : "", prior ? ", adapted from " + task.adapt_from.string() : "");
   // The first passes are the slow ones (the longest graphs per frame): their progress is shown.
-  const int first_passes = prior ? training.adaptation.iterations : training.flat_start_iterations;
+  const int first_passes =
+      prior ? training.adaptation.mllr_iterations + training.adaptation.iterations : training.flat_start_iterations;
   Progress progress("training", static_cast<std::size_t>(first_passes));
   const TrainingProgress report_pass = [&](int pass, int passes, int mixtures, double per_frame) {
     info("pass {}/{}: {} mixture component{}, log-likelihood {:.3f} per frame", pass, passes, mixtures,

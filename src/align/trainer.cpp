@@ -7,6 +7,7 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <Eigen/Cholesky>
 
 #include "align/decoder.hpp"
 #include "align/emissions.hpp"
@@ -189,6 +190,81 @@ void map_update(DiagonalGmm& g, const DiagonalGmm& prior, const StateAccumulator
     }
     if (map.weights) g.weights[k] = (tau * prior.weights[k] + n) / (tau + total);
   }
+}
+
+// MLLR (MapAdaptationOptions): per state of `prior`, its regression class (0: speech, 1: silence).
+std::vector<int> regression_classes(const AcousticModel& prior, bool silence_class) {
+  std::vector<int> class_of(prior.states.size(), 0);
+  if (silence_class)
+    for (int h : {static_cast<int>(phonetics::kSilence), kShortPauseHmm})
+      for (int s : prior.hmms[static_cast<std::size_t>(h)].states) class_of[static_cast<std::size_t>(s)] = 1;
+  return class_of;
+}
+
+// Relative weight of the ridge towards the identity, against G's mean diagonal element.
+constexpr double kMllrRidge = 1e-6;
+
+// One row of a class's transform: w solving (G + lambda I) w = k + lambda w_identity over the
+// columns of the row's block (the bias first), from the Gaussians of the states in `states`.
+Eigen::VectorXd mllr_row(const AcousticModel& prior, const Accumulators& acc, std::span<const std::size_t> states,
+                         Eigen::Index row, Eigen::Index block_first, Eigen::Index block_size) {
+  const Eigen::Index n = block_size + 1;
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd k = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd xi(n);
+  xi[0] = 1.0;
+  for (std::size_t s : states) {
+    const DiagonalGmm& g = prior.states[s];
+    const StateAccumulator& sa = acc.states[s];
+    for (Eigen::Index m = 0; m < g.components(); ++m) {
+      if (!(sa.occupancy[m] > 0.0)) continue;
+      xi.tail(block_size) = g.means.row(m).segment(block_first, block_size).transpose();
+      const double precision = 1.0 / g.variances(m, row);
+      G.selfadjointView<Eigen::Lower>().rankUpdate(xi, sa.occupancy[m] * precision);
+      k += (sa.moments(m, row) * precision) * xi;
+    }
+  }
+  G = G.selfadjointView<Eigen::Lower>();
+  Eigen::VectorXd identity = Eigen::VectorXd::Zero(n);
+  identity[1 + row - block_first] = 1.0;
+  const double lambda = kMllrRidge * G.trace() / static_cast<double>(n) + std::numeric_limits<double>::min();
+  G.diagonal().array() += lambda;
+  return G.ldlt().solve(k + lambda * identity);
+}
+
+// Each regression class's transform W (D x (1 + D), mu' = W [1; mu]) of `prior`'s means from the
+// statistics `acc`; the identity for a class with too little data.
+std::vector<Eigen::MatrixXd> estimate_mllr(const AcousticModel& prior, const Accumulators& acc,
+                                           const MapAdaptationOptions& options) {
+  const Eigen::Index D = prior.dim();
+  if (D % options.mllr_blocks != 0)
+    throw Error(fmt::format("MLLR blocks ({}) must divide the feature dimension ({})", options.mllr_blocks, D));
+  const Eigen::Index block_size = D / options.mllr_blocks;
+  const std::vector<int> class_of = regression_classes(prior, options.mllr_silence_class);
+  const int classes = options.mllr_silence_class ? 2 : 1;
+  std::vector<Eigen::MatrixXd> transforms;
+  for (int c = 0; c < classes; ++c) {
+    Eigen::MatrixXd W = Eigen::MatrixXd::Zero(D, D + 1);
+    W.rightCols(D).setIdentity();
+    std::vector<std::size_t> states;
+    double occupancy = 0.0;
+    for (std::size_t s = 0; s < prior.states.size(); ++s)
+      if (class_of[s] == c) {
+        states.push_back(s);
+        occupancy += acc.states[s].occupancy.sum();
+      }
+    // As many frames as the transform has parameters: fewer would fit the few Gaussians they saw.
+    if (occupancy >= static_cast<double>(D * (block_size + 1))) {
+      for (Eigen::Index i = 0; i < D; ++i) {
+        const Eigen::Index first = i / block_size * block_size;
+        const Eigen::VectorXd w = mllr_row(prior, acc, states, i, first, block_size);
+        W(i, 0) = w[0];
+        W.row(i).segment(1 + first, block_size) = w.tail(block_size).transpose();
+      }
+    }
+    transforms.push_back(std::move(W));
+  }
+  return transforms;
 }
 
 // The M-step: maximum likelihood, or MAP against `prior` (when given) for its states.
@@ -381,6 +457,8 @@ void ReferenceTimesOptions::validate() const {
 void MapAdaptationOptions::validate() const {
   if (!(prior_weight > 0.0 && prior_weight <= 1e6)) throw UsageError("MAP prior weight must be in (0, 1e6]");
   if (iterations < 1 || iterations > 100) throw UsageError("adaptation iterations must be 1 to 100");
+  if (mllr_iterations < 0 || mllr_iterations > 100) throw UsageError("MLLR iterations must be 0 to 100");
+  if (mllr_blocks < 1 || mllr_blocks > 1000) throw UsageError("MLLR blocks must be 1 to 1000");
 }
 
 void HeldOutOptions::validate() const {
@@ -437,6 +515,14 @@ Accumulators expectation(const AcousticModel& model, std::span<const TrainingUtt
   return total;
 }
 
+// `model`'s states begin with `prior`'s, component for component (map_reestimate, mllr_reestimate).
+void check_prior_states(const AcousticModel& model, const AcousticModel& prior) {
+  if (prior.states.size() > model.states.size()) throw Error("internal error: the model lacks the prior's states");
+  for (std::size_t s = 0; s < prior.states.size(); ++s)
+    if (prior.states[s].components() != model.states[s].components() || prior.states[s].dim() != model.dim())
+      throw Error("internal error: the model's states differ from the prior's");
+}
+
 }  // namespace
 
 PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtterance> utterances,
@@ -449,12 +535,25 @@ PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtteranc
 PassStatistics map_reestimate(AcousticModel& model, const AcousticModel& prior,
                               std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
                               ReestimationScope scope) {
-  if (prior.states.size() > model.states.size()) throw Error("internal error: the model lacks the prior's states");
-  for (std::size_t s = 0; s < prior.states.size(); ++s)
-    if (prior.states[s].components() != model.states[s].components() || prior.states[s].dim() != model.dim())
-      throw Error("internal error: the model's states differ from the prior's");
+  check_prior_states(model, prior);
   const Accumulators total = expectation(model, utterances, options);
   maximise(model, total, options, scope, &prior);
+  return total.pass;
+}
+
+PassStatistics mllr_reestimate(AcousticModel& model, const AcousticModel& prior,
+                               std::span<const TrainingUtterance> utterances, const TrainingOptions& options) {
+  check_prior_states(model, prior);
+  if (model.states.size() != prior.states.size()) throw Error("internal error: MLLR of a model with word HMMs");
+  const Accumulators total = expectation(model, utterances, options);
+  const std::vector<Eigen::MatrixXd> transforms = estimate_mllr(prior, total, options.adaptation);
+  const std::vector<int> class_of = regression_classes(prior, options.adaptation.mllr_silence_class);
+  model = prior;
+  for (std::size_t s = 0; s < prior.states.size(); ++s) {
+    const Eigen::MatrixXd& W = transforms[static_cast<std::size_t>(class_of[s])];
+    RowMatrix& means = model.states[s].means;
+    means = (prior.states[s].means * W.rightCols(W.rows()).transpose()).rowwise() + W.col(0).transpose();
+  }
   return total.pass;
 }
 
@@ -612,9 +711,9 @@ AcousticModel phone_hmms_of(const AcousticModel& prior) {
   return model;
 }
 
-// Training proper on usable utterances: from the flat start, or MAP-adapted from `prior` (phone
-// HMMs only: phone_hmms_of()) when given; then the word HMMs; then the bigram and the training
-// statistics.
+// Training proper on usable utterances: from the flat start, or adapted from `prior` (phone HMMs
+// only: phone_hmms_of()) when given, by the MLLR passes and then MAP against the transformed
+// prior; then the word HMMs; then the bigram and the training statistics.
 AcousticModel train_usable(std::span<const TrainingUtterance> usable, const TrainingOptions& options,
                            const std::string& feature_config, const AcousticModel* prior,
                            const TrainingProgress& progress, bool verbose) {
@@ -623,11 +722,13 @@ AcousticModel train_usable(std::span<const TrainingUtterance> usable, const Trai
   std::vector<int> schedule;
   AcousticModel model = prior != nullptr ? *prior : flat_start(usable, options);
   int phone_mixtures = options.max_mixtures;
+  const int mllr_passes = prior != nullptr ? options.adaptation.mllr_iterations : 0;
+  std::optional<AcousticModel> transformed_prior;  // MAP's prior once the MLLR passes are done
   if (prior != nullptr) {
     phone_mixtures = 1;
     for (const DiagonalGmm& g : model.states)
       phone_mixtures = std::max(phone_mixtures, static_cast<int>(g.components()));
-    schedule.assign(static_cast<std::size_t>(options.adaptation.iterations), phone_mixtures);
+    schedule.assign(static_cast<std::size_t>(mllr_passes + options.adaptation.iterations), phone_mixtures);
   } else {
     model.feature_config = feature_config;
     schedule.assign(static_cast<std::size_t>(options.flat_start_iterations), 1);
@@ -654,9 +755,11 @@ AcousticModel train_usable(std::span<const TrainingUtterance> usable, const Trai
     }
     const ReestimationScope scope =
         pass < phone_passes ? ReestimationScope::everything : ReestimationScope::word_hmms_and_silence;
+    if (prior != nullptr && pass == mllr_passes) transformed_prior = model;
     // Once word HMMs exist, the phones are frozen and SIL has data enough for maximum likelihood.
-    const PassStatistics stats = prior != nullptr && pass < phone_passes
-                                     ? map_reestimate(model, *prior, usable, options, scope)
+    const PassStatistics stats = pass < mllr_passes ? mllr_reestimate(model, *prior, usable, options)
+                                 : prior != nullptr && pass < phone_passes
+                                     ? map_reestimate(model, *transformed_prior, usable, options, scope)
                                      : reestimate(model, usable, options, scope);
     if (progress) progress(pass + 1, passes, schedule[pass], stats.log_likelihood / static_cast<double>(stats.frames));
   }

@@ -72,12 +72,30 @@ struct ReferenceTimesOptions {
 // asks for their maximum-likelihood re-estimation: estimated from plain-text transcripts alone,
 // the leading silence's transitions learn to swallow the first word's onset, which the prior's
 // (learnt from more speech) do not (docs/experiments/aligner.md, "Adapting the transitions").
+//
+// MAP moves only the Gaussians that see data: with a few dozen clips, rare phones keep the prior
+// voice's means. `mllr_iterations` passes of maximum-likelihood linear regression (Leggetter &
+// Woodland 1995; HTK's HERest with a global transform) first move every Gaussian towards the new
+// voice, and the MAP passes then take the transformed model as their prior. Each regression class
+// (all states, or with `mllr_silence_class` SIL/sp and the speech states apart) has one transform
+// of the prior's means, mu' = A mu + b = W xi with xi = [1, mu]. With diagonal covariances each
+// row w_i of W maximises the EM auxiliary function on its own: G_i w_i = k_i, where
+//   G_i = sum_m (gamma_m / sigma2_mi) xi_m xi_m^T,   k_i = sum_m (sum_t gamma_m(t) o_i(t) / sigma2_mi) xi_m
+// over the class's Gaussians m (prior means and variances; occupancies gamma_m and first moments
+// from the current model's E-step). Each pass re-estimates W from the prior's means under the
+// alignments of the previous transform. `mllr_blocks` > 1 makes A block-diagonal in that many equal
+// blocks (3: the static, delta and acceleration streams), fewer parameters to estimate. A class
+// with fewer frames than its transform has parameters keeps the identity, and a small ridge
+// towards the identity keeps every G_i invertible.
 struct MapAdaptationOptions {
-  double prior_weight = 3.0;  // chosen on dev clips (docs/experiments/aligner.md, "A new voice from few clips")
-  bool variances = false;     // adapt the variances too (else the prior's are kept)
-  bool weights = false;       // adapt the mixture weights too
-  bool transitions = false;   // re-estimate the prior's HMMs' transitions (else they are kept)
-  int iterations = 4;         // EM passes, each against the same prior
+  double prior_weight = 3.0;        // chosen on dev clips (docs/experiments/aligner.md, "A new voice from few clips")
+  bool variances = false;           // adapt the variances too (else the prior's are kept)
+  bool weights = false;             // adapt the mixture weights too
+  bool transitions = false;         // re-estimate the prior's HMMs' transitions (else they are kept)
+  int iterations = 4;               // EM passes, each against the same prior
+  int mllr_iterations = 0;          // MLLR mean-transform passes before the MAP passes (0: none)
+  bool mllr_silence_class = false;  // SIL and sp get a transform of their own
+  int mllr_blocks = 1;              // diagonal blocks of A (1: a full matrix); must divide the dimension
   void validate() const;
 };
 
@@ -163,6 +181,14 @@ PassStatistics reestimate(AcousticModel& model, std::span<const TrainingUtteranc
 PassStatistics map_reestimate(AcousticModel& model, const AcousticModel& prior,
                               std::span<const TrainingUtterance> utterances, const TrainingOptions& options,
                               ReestimationScope scope = ReestimationScope::everything);
+
+// One MLLR pass (MapAdaptationOptions): E-step over all utterances under `model`, then each
+// regression class's transform of `prior`'s means estimated from its statistics; `model` becomes
+// `prior` with the transformed means (its variances, weights and transitions). `model`'s states
+// must be `prior`'s, component for component. Error when the dimension is not a multiple of
+// options.adaptation.mllr_blocks.
+PassStatistics mllr_reestimate(AcousticModel& model, const AcousticModel& prior,
+                               std::span<const TrainingUtterance> utterances, const TrainingOptions& options);
 
 // Raises every state from `first_state` on to `components` mixture components by splitting the
 // heaviest one in two (means moved 0.2 standard deviations apart, weights halved), as HTK's HHEd

@@ -412,6 +412,104 @@ TEST(Trainer, AdaptsAPriorModelWithWordHmmsToANewVoice) {
   EXPECT_THROW(adapt_acoustic_model(prior, std::vector<TrainingUtterance>{flat}, adapt), Error);
 }
 
+// The corpus as a voice whose every frame is A x + b of the original's.
+Synthetic transformed(Synthetic corpus, const Eigen::Matrix3d& A, const Eigen::Vector3d& b) {
+  for (TrainingUtterance& u : corpus.utterances) u.features = (u.features * A.transpose()).rowwise() + b.transpose();
+  return corpus;
+}
+
+// The largest distance of `model`'s means from `prior`'s mapped by A mu + b, over `states`.
+double mllr_error(const AcousticModel& model, const AcousticModel& prior, const Eigen::Matrix3d& A,
+                  const Eigen::Vector3d& b, const std::vector<std::size_t>& states) {
+  double worst = 0.0;
+  for (std::size_t s : states) {
+    const RowMatrix expected = (prior.states[s].means * A.transpose()).rowwise() + b.transpose();
+    worst = std::max(worst, (model.states[s].means - expected).cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+
+std::vector<std::size_t> speech_states(const AcousticModel& model) {
+  const std::vector<int>& silence = model.hmms[phonetics::kSilence].states;
+  std::vector<std::size_t> states;
+  for (std::size_t s = 0; s < model.states.size(); ++s)
+    if (std::find(silence.begin(), silence.end(), static_cast<int>(s)) == silence.end()) states.push_back(s);
+  return states;
+}
+
+TEST(Trainer, MllrRecoversAnAffineVoiceAndNeverLowersTheLikelihood) {
+  TrainingOptions options = quick_options();
+  options.held_out.folds = 0;
+  const AcousticModel prior = train_acoustic_model(make_corpus(30, 5).utterances, options, kFeatureConfig);
+  Eigen::Matrix3d A;
+  A << 0.9, 0.25, 0.0, -0.15, 1.1, 0.1, 0.05, -0.1, 0.85;
+  const Eigen::Vector3d b(0.7, -0.5, 0.4);
+  const Synthetic voice = transformed(make_corpus(30, 9), A, b);
+  std::vector<std::size_t> all(prior.states.size());
+  for (std::size_t s = 0; s < all.size(); ++s) all[s] = s;
+  ASSERT_GT(mllr_error(prior, prior, A, b, all), 0.5) << "the voice must differ from the prior's";
+
+  AcousticModel model = prior;
+  double previous = -std::numeric_limits<double>::infinity();
+  for (int pass = 0; pass < 5; ++pass) {
+    const PassStatistics stats = mllr_reestimate(model, prior, voice.utterances, options);
+    EXPECT_GE(stats.log_likelihood, previous - 1e-6 * std::abs(previous)) << "pass " << pass;
+    previous = stats.log_likelihood;
+  }
+  // Every Gaussian moved by the voice's transform, those of states the voice visits little too.
+  EXPECT_LT(mllr_error(model, prior, A, b, all), 0.1);
+  for (std::size_t s = 0; s < prior.states.size(); ++s) {
+    EXPECT_EQ(model.states[s].variances, prior.states[s].variances) << s;
+    EXPECT_EQ(model.states[s].weights, prior.states[s].weights) << s;
+  }
+  for (std::size_t h = 0; h < prior.hmms.size(); ++h) EXPECT_EQ(model.hmms[h].transitions, prior.hmms[h].transitions);
+
+  // A block-diagonal transform (one block per dimension here) recovers a diagonal A.
+  const Eigen::Matrix3d diagonal = Eigen::Vector3d(0.8, 1.2, 0.9).asDiagonal();
+  const Synthetic scaled = transformed(make_corpus(30, 9), diagonal, b);
+  options.adaptation.mllr_blocks = 3;
+  AcousticModel blocks = prior;
+  for (int pass = 0; pass < 4; ++pass) mllr_reestimate(blocks, prior, scaled.utterances, options);
+  EXPECT_LT(mllr_error(blocks, prior, diagonal, b, all), 0.1);
+  options.adaptation.mllr_blocks = 2;  // does not divide 3 dimensions
+  EXPECT_THROW(mllr_reestimate(blocks, prior, scaled.utterances, options), Error);
+
+  // MLLR then MAP through adapt_acoustic_model: the transformed voice's words are found.
+  options.adaptation = {.mllr_iterations = 3};
+  const AcousticModel adapted = adapt_acoustic_model(prior, voice.utterances, options);
+  EXPECT_GE(boundaries_found(adapted, voice), 0.95);
+}
+
+TEST(Trainer, MllrKeepsTheIdentityForAClassWithTooLittleData) {
+  TrainingOptions options = quick_options();
+  options.held_out.folds = 0;
+  const AcousticModel prior = train_acoustic_model(make_corpus(30, 5).utterances, options, kFeatureConfig);
+  const Eigen::Vector3d b(0.7, -0.5, 0.4);
+  // One utterance with three frames of silence at each edge and no pauses: plenty of speech for
+  // the speech class's 12 parameters, too little silence for the silence class's.
+  const Synthetic voice = transformed(make_corpus(1, 9), Eigen::Matrix3d::Identity(), b);
+  const TrainingUtterance& full = voice.utterances.front();
+  const std::vector<int>& bounds = voice.boundaries.front();
+  TrainingUtterance clipped = full;
+  std::vector<Eigen::Index> rows;
+  for (int t = bounds.front() - 3; t < bounds.front(); ++t) rows.push_back(t);
+  for (std::size_t w = 0; w + 1 < bounds.size(); w += 2)
+    for (int t = bounds[w]; t < bounds[w + 1]; ++t) rows.push_back(t);
+  for (int t = bounds.back(); t < bounds.back() + 3; ++t) rows.push_back(t);
+  clipped.features.resize(static_cast<Eigen::Index>(rows.size()), 3);
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    clipped.features.row(static_cast<Eigen::Index>(i)) = full.features.row(rows[i]);
+  options.adaptation.mllr_silence_class = true;
+  AcousticModel model = prior;
+  mllr_reestimate(model, prior, std::vector<TrainingUtterance>{clipped}, options);
+  for (int s : prior.hmms[phonetics::kSilence].states)
+    EXPECT_EQ(model.states[static_cast<std::size_t>(s)].means, prior.states[static_cast<std::size_t>(s)].means) << s;
+  double moved = 0.0;
+  for (std::size_t s : speech_states(prior))
+    moved = std::max(moved, (model.states[s].means - prior.states[s].means).cwiseAbs().maxCoeff());
+  EXPECT_GT(moved, 0.1);
+}
+
 TEST(Trainer, RefusalStatisticsComeFromHeldOutUtterances) {
   const Synthetic corpus = make_corpus(16, 4);
   TrainingOptions options = quick_options();
@@ -455,6 +553,14 @@ TEST(Trainer, RejectsUnusableInput) {
   EXPECT_THROW(bad.validate(), UsageError);
   bad = quick_options();
   bad.adaptation.prior_weight = 0.0;
+  EXPECT_THROW(bad.validate(), UsageError);
+  for (const int iterations : {-1, 101}) {
+    bad = quick_options();
+    bad.adaptation.mllr_iterations = iterations;
+    EXPECT_THROW(bad.validate(), UsageError) << iterations;
+  }
+  bad = quick_options();
+  bad.adaptation.mllr_blocks = 0;
   EXPECT_THROW(bad.validate(), UsageError);
   bad = quick_options();
   bad.held_out.folds = -1;
