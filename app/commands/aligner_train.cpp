@@ -102,8 +102,8 @@ Runner setup(CLI::App& app) {
                  "With --adapt-from: passes of an MLLR transform of all the prior's means before MAP, so that "
                  "Gaussians the corpus barely visits move to the new voice too (Leggetter & Woodland 1995; 0: none)")
       ->capture_default_str();
-  app.add_flag("--mllr-silence-class", t.adaptation.mllr_silence_class,
-               "With --mllr-iterations: silence (SIL, sp) gets a transform of its own");
+  app.add_flag("!--no-mllr-silence-class", t.adaptation.mllr_silence_class,
+               "With --mllr-iterations: one transform for silence (SIL, sp) and speech alike, not one each");
   app.add_option("--mllr-blocks", t.adaptation.mllr_blocks,
                  "With --mllr-iterations: diagonal blocks of the transform (3: the static, delta and acceleration "
                  "streams; 1: a full matrix)")

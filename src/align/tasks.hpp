@@ -20,7 +20,7 @@ namespace lipmotion::align {
 // The version of what training and aligning make of the same recordings and options: raised
 // whenever a change (the lexicon, the features, the training or the decoder) changes the models
 // or the alignments, so that caches keyed on it redo them.
-inline constexpr int kAlignerAlgorithmVersion = 4;
+inline constexpr int kAlignerAlgorithmVersion = 5;
 
 // The default speaker's aligner (core/speaker_locator.hpp), the default --aligner.
 std::filesystem::path default_aligner_path();

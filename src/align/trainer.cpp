@@ -192,6 +192,11 @@ void map_update(DiagonalGmm& g, const DiagonalGmm& prior, const StateAccumulator
   }
 }
 
+void check_mllr_blocks(const MapAdaptationOptions& options, Eigen::Index dim) {
+  if (dim % options.mllr_blocks != 0)
+    throw UsageError(fmt::format("MLLR blocks ({}) must divide the feature dimension ({})", options.mllr_blocks, dim));
+}
+
 // MLLR (MapAdaptationOptions): per state of `prior`, its regression class (0: speech, 1: silence).
 std::vector<int> regression_classes(const AcousticModel& prior, bool silence_class) {
   std::vector<int> class_of(prior.states.size(), 0);
@@ -237,8 +242,7 @@ Eigen::VectorXd mllr_row(const AcousticModel& prior, const Accumulators& acc, st
 std::vector<Eigen::MatrixXd> estimate_mllr(const AcousticModel& prior, const Accumulators& acc,
                                            const MapAdaptationOptions& options) {
   const Eigen::Index D = prior.dim();
-  if (D % options.mllr_blocks != 0)
-    throw Error(fmt::format("MLLR blocks ({}) must divide the feature dimension ({})", options.mllr_blocks, D));
+  check_mllr_blocks(options, D);
   const Eigen::Index block_size = D / options.mllr_blocks;
   const std::vector<int> class_of = regression_classes(prior, options.mllr_silence_class);
   const int classes = options.mllr_silence_class ? 2 : 1;
@@ -841,6 +845,7 @@ AcousticModel train_checked(std::span<const TrainingUtterance> utterances, const
       if (u.features.cols() != prior->dim())
         throw Error(fmt::format("utterance {} has features of {} dimensions, the prior model {}", u.id,
                                 u.features.cols(), prior->dim()));
+    if (options.adaptation.mllr_iterations > 0) check_mllr_blocks(options.adaptation, prior->dim());
     phones = phone_hmms_of(*prior);
   }
   const auto [mean, variance] = global_moments(utterances);

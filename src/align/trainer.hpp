@@ -88,14 +88,16 @@ struct ReferenceTimesOptions {
 // with fewer frames than its transform has parameters keeps the identity, and a small ridge
 // towards the identity keeps every G_i invertible.
 struct MapAdaptationOptions {
-  double prior_weight = 3.0;        // chosen on dev clips (docs/experiments/aligner.md, "A new voice from few clips")
-  bool variances = false;           // adapt the variances too (else the prior's are kept)
-  bool weights = false;             // adapt the mixture weights too
-  bool transitions = false;         // re-estimate the prior's HMMs' transitions (else they are kept)
-  int iterations = 4;               // EM passes, each against the same prior
-  int mllr_iterations = 0;          // MLLR mean-transform passes before the MAP passes (0: none)
-  bool mllr_silence_class = false;  // SIL and sp get a transform of their own
-  int mllr_blocks = 1;              // diagonal blocks of A (1: a full matrix); must divide the dimension
+  double prior_weight = 3.0;  // chosen on dev clips (docs/experiments/aligner.md, "A new voice from few clips")
+  bool variances = false;     // adapt the variances too (else the prior's are kept)
+  bool weights = false;       // adapt the mixture weights too
+  bool transitions = false;   // re-estimate the prior's HMMs' transitions (else they are kept)
+  int iterations = 4;         // EM passes, each against the same prior
+  // MLLR mean-transform passes before the MAP passes (0: none); chosen on dev clips with the
+  // silence class (docs/experiments/aligner.md, "MLLR before MAP").
+  int mllr_iterations = 2;
+  bool mllr_silence_class = true;  // SIL and sp get a transform of their own
+  int mllr_blocks = 1;             // diagonal blocks of A (1: a full matrix); must divide the dimension
   void validate() const;
 };
 
@@ -185,7 +187,7 @@ PassStatistics map_reestimate(AcousticModel& model, const AcousticModel& prior,
 // One MLLR pass (MapAdaptationOptions): E-step over all utterances under `model`, then each
 // regression class's transform of `prior`'s means estimated from its statistics; `model` becomes
 // `prior` with the transformed means (its variances, weights and transitions). `model`'s states
-// must be `prior`'s, component for component. Error when the dimension is not a multiple of
+// must be `prior`'s, component for component. UsageError when the dimension is not a multiple of
 // options.adaptation.mllr_blocks.
 PassStatistics mllr_reestimate(AcousticModel& model, const AcousticModel& prior,
                                std::span<const TrainingUtterance> utterances, const TrainingOptions& options);

@@ -449,6 +449,7 @@ TEST(Trainer, MllrRecoversAnAffineVoiceAndNeverLowersTheLikelihood) {
   for (std::size_t s = 0; s < all.size(); ++s) all[s] = s;
   ASSERT_GT(mllr_error(prior, prior, A, b, all), 0.5) << "the voice must differ from the prior's";
 
+  options.adaptation.mllr_silence_class = false;  // one global transform
   AcousticModel model = prior;
   double previous = -std::numeric_limits<double>::infinity();
   for (int pass = 0; pass < 5; ++pass) {

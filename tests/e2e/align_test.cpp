@@ -600,6 +600,15 @@ TEST_F(AlignTraining, AdaptsAnotherVoicesModelToPlainTextClips) {
   EXPECT_EQ(train_on_plain_text(temp("x.hmm"), {"--adapt-from", temp("missing.hmm").string()}).exit_code, 2);
   EXPECT_EQ(train_on_plain_text(temp("x.hmm"), {"--adapt-from", prior.string(), "--map-prior-weight", "0"}).exit_code,
             2);
+  for (const std::vector<std::string>& absurd :
+       {std::vector<std::string>{"--mllr-iterations", "-1"}, {"--mllr-iterations", "101"}, {"--mllr-blocks", "0"}}) {
+    std::vector<std::string> options = {"--adapt-from", prior.string()};
+    options.insert(options.end(), absurd.begin(), absurd.end());
+    EXPECT_EQ(train_on_plain_text(temp("x.hmm"), options).exit_code, 2) << absurd.front() << " " << absurd.back();
+  }
+  EXPECT_TRUE(testing::is_one_error_line(
+      train_on_plain_text(temp("x.hmm"), {"--adapt-from", prior.string(), "--mllr-blocks", "2"}),
+      "MLLR blocks (2) must divide the feature dimension (39)", 2));
   EXPECT_FALSE(fs::exists(temp("x.hmm")));
 }
 
