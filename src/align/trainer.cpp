@@ -192,6 +192,7 @@ void map_update(DiagonalGmm& g, const DiagonalGmm& prior, const StateAccumulator
   }
 }
 
+// The blocks of a block-diagonal transform are of equal size.
 void check_mllr_blocks(const MapAdaptationOptions& options, Eigen::Index dim) {
   if (dim % options.mllr_blocks != 0)
     throw UsageError(fmt::format("MLLR blocks ({}) must divide the feature dimension ({})", options.mllr_blocks, dim));
