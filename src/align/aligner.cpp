@@ -229,6 +229,10 @@ phonetics::Alignment Aligner::align(const Utterance& utterance, const std::vecto
         fmt::format("the alignment is implausible: score {:.2f} per frame, while the model's training "
                     "utterances score {:.2f} +- {:.2f} (the transcript probably does not match the audio)",
                     *alignment.score, model_.scores.mean, model_.scores.stddev));
+  // A clip too short for any stretch to have sound enough has no local figure to report.
+  if (std::isfinite(figures.mismatch()) && std::isfinite(figures.local_mismatch))
+    alignment.transcript_fit = phonetics::Alignment::TranscriptFit{
+        figures.mismatch(), mismatch_threshold(options), figures.local_mismatch, local_mismatch_threshold(options)};
   place_boundaries(alignment, forced, words.size(), options, utterance.frame_shift);
   return alignment;
 }

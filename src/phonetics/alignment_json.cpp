@@ -1,4 +1,7 @@
 // The alignment JSON (docs/FORMATS.md, "Alignments").
+#include <cmath>
+#include <limits>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -35,6 +38,23 @@ std::string text_of(const Json& object, const char* key, const std::string& wher
   const Json& value = member(object, key, where, file);
   if (!value.is_string()) throw Error(fmt::format("{}.{}: expected a string", where, key), file);
   return value.get<std::string>();
+}
+
+// "transcript_fit": finite figures, positive limits, a null local limit for an aligner without a
+// local check.
+Alignment::TranscriptFit read_transcript_fit(const Json& object, const fs::path& file) {
+  const std::string at = "transcript_fit";
+  if (!object.is_object()) throw Error(at + ": expected an object", file);
+  Alignment::TranscriptFit fit;
+  fit.mismatch = number(object, "mismatch", at, file);
+  fit.mismatch_limit = number(object, "mismatch_limit", at, file);
+  fit.local_mismatch = number(object, "local_mismatch", at, file);
+  const Json& local_limit = member(object, "local_mismatch_limit", at, file);
+  fit.local_mismatch_limit = local_limit.is_null() ? std::numeric_limits<double>::infinity()
+                                                   : number(object, "local_mismatch_limit", at, file);
+  if (!(fit.mismatch_limit > 0.0 && fit.local_mismatch_limit > 0.0))
+    throw Error(at + ": the limits must be positive", file);
+  return fit;
 }
 
 const Json& array(const Json& object, const char* key, const std::string& where, const fs::path& file) {
@@ -95,6 +115,8 @@ Alignment read_json(std::string_view text, const fs::path& file) {
     if (!it->is_number()) throw Error("score: expected a number", file);
     alignment.score = it->get<double>();
   }
+  if (const auto it = root.find("transcript_fit"); it != root.end() && !it->is_null())
+    alignment.transcript_fit = read_transcript_fit(*it, file);
   alignment.phones = read_phones(array(root, "phones", "", file), "phones", file);
   const Json& words = array(root, "words", "", file);
   IntervalChecker checker(file);
@@ -129,6 +151,13 @@ void write_json(std::ostream& out, const Alignment& alignment) {
   root["words"] = std::move(words);
   root["phones"] = phones_json(alignment.phones);
   if (alignment.score) root["score"] = *alignment.score;
+  if (const auto& fit = alignment.transcript_fit)
+    root["transcript_fit"] = {
+        {"mismatch", fit->mismatch},
+        {"mismatch_limit", fit->mismatch_limit},
+        {"local_mismatch", fit->local_mismatch},
+        {"local_mismatch_limit",
+         std::isfinite(fit->local_mismatch_limit) ? nlohmann::ordered_json(fit->local_mismatch_limit) : nullptr}};
   out << root.dump(1) << '\n';
 }
 

@@ -450,6 +450,7 @@ class Builder {
       const phonetics::Alignment alignment = phonetics::read_alignment(clip.alignment);
       clip.result.aligned = true;
       clip.result.alignment_score = alignment.score.value_or(0.0);
+      if (alignment.transcript_fit) clip.result.transcript_fit = alignment.transcript_fit->share_of_limit();
     }
     return stale.empty();
   }

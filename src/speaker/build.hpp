@@ -74,6 +74,8 @@ struct ClipResult {
   double seconds = 0;  // the audio's length
   bool aligned = false;
   double alignment_score = 0;  // the aligner's per-frame score (its confidence)
+  // How near the aligner came to refusing the transcript (Alignment::TranscriptFit::share_of_limit).
+  std::optional<double> transcript_fit;
   std::size_t frames = 0, lost_frames = 0;
   double face_residual = 0;           // mean unexplained texture of the fitted frames
   std::optional<std::size_t> blinks;  // the blinks in its eyes (training clips whose eyes were read)

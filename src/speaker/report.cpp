@@ -36,11 +36,13 @@ std::string csv_field(const std::string& text) {
 }
 
 std::string clips_csv(const SpeakerBuildReport& report) {
-  std::string csv = "id,role,seconds,aligned,alignment_score,frames,lost_frames,face_residual,used,problem\n";
+  std::string csv =
+      "id,role,seconds,aligned,alignment_score,transcript_fit,frames,lost_frames,face_residual,used,problem\n";
   for (const ClipResult& c : report.clips)
-    csv += fmt::format("{},{},{:.3f},{},{:.4f},{},{},{:.4f},{},{}\n", csv_field(c.id), role_name(c.role), c.seconds,
-                       c.aligned ? "yes" : "no", c.alignment_score, c.frames, c.lost_frames, c.face_residual,
-                       c.used ? "yes" : "no", csv_field(c.problem));
+    csv += fmt::format("{},{},{:.3f},{},{:.4f},{},{},{},{:.4f},{},{}\n", csv_field(c.id), role_name(c.role), c.seconds,
+                       c.aligned ? "yes" : "no", c.alignment_score,
+                       c.transcript_fit ? fmt::format("{:.4f}", *c.transcript_fit) : std::string(), c.frames,
+                       c.lost_frames, c.face_residual, c.used ? "yes" : "no", csv_field(c.problem));
   return csv;
 }
 
@@ -56,6 +58,7 @@ Json report_json(const SpeakerBuildReport& report) {
                {"lost_frames", c.lost_frames},
                {"face_residual", c.face_residual},
                {"used", c.used}};
+    if (c.transcript_fit) entry["transcript_fit"] = *c.transcript_fit;
     if (c.blinks) entry["blinks"] = *c.blinks;
     if (!c.problem.empty()) entry["problem"] = c.problem;
     clips.push_back(entry);
@@ -127,13 +130,19 @@ std::string report_markdown(const SpeakerBuildReport& report, const std::vector<
   md += "## Clips\n\n";
   md +=
       "Alignment score: the aligner's log-likelihood per frame (its confidence; far below the others is suspect). "
+      "Transcript fit: how near the aligner came to refusing the words, as a share of its limit (over 100% is "
+      "refused: the sound is explained far better by free phone recognition, over the whole clip or over a "
+      "stretch of about a word; a clip near 100% may have a wrong word). "
       "Face residual: the texture the face model could not explain, mean over the fitted frames.\n\n";
-  md += "| clip | role | seconds | aligned | alignment score | frames | lost | face residual | used | problem |\n";
-  md += "|---|---|---|---|---|---|---|---|---|---|\n";
+  md +=
+      "| clip | role | seconds | aligned | alignment score | transcript fit | frames | lost | face residual | used | "
+      "problem |\n";
+  md += "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const ClipResult& c : report.clips)
-    md += fmt::format("| {} | {} | {:.2f} | {} | {:.2f} | {} | {} | {:.3f} | {} | {} |\n", c.id, role_name(c.role),
-                      c.seconds, c.aligned ? "yes" : "no", c.alignment_score, c.frames, c.lost_frames, c.face_residual,
-                      c.used ? "yes" : "no", c.problem);
+    md += fmt::format("| {} | {} | {:.2f} | {} | {:.2f} | {} | {} | {} | {:.3f} | {} | {} |\n", c.id, role_name(c.role),
+                      c.seconds, c.aligned ? "yes" : "no", c.alignment_score,
+                      c.transcript_fit ? fmt::format("{:.0f}%", 100.0 * *c.transcript_fit) : std::string(), c.frames,
+                      c.lost_frames, c.face_residual, c.used ? "yes" : "no", c.problem);
   return md;
 }
 

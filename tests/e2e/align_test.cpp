@@ -60,6 +60,10 @@ TEST_F(AlignCli, ShippedModelAlignsEmbeddedClipsLikeTheirAlignFiles) {
     const std::vector<WordTimes> reference = read_grid_words(sample_align(id));
     ASSERT_EQ(json["words"].size(), reference.size()) << id;
     ASSERT_TRUE(json["score"].is_number());
+    // An accepted transcript lies within both of the aligner's limits.
+    const nlohmann::json& fit = json["transcript_fit"];
+    EXPECT_LE(fit["mismatch"].get<double>(), fit["mismatch_limit"].get<double>()) << id;
+    EXPECT_LE(fit["local_mismatch"].get<double>(), fit["local_mismatch_limit"].get<double>()) << id;
     // phones cover the file without gaps
     double t = 0.0;
     for (const auto& p : json["phones"]) {

@@ -133,6 +133,16 @@ TEST_F(SpeakerBuildTest, BuildsASpeakerThatAnimatesFromAnyFolder) {
   const std::string clips_csv = file_contents(speaker / "report" / "clips.csv");
   EXPECT_EQ(std::count(clips_csv.begin(), clips_csv.end(), '\n'), 17);
   EXPECT_NE(file_contents(speaker / "report" / "report.md").find("relative L1"), std::string::npos);
+  EXPECT_NE(file_contents(speaker / "report" / "report.md").find("| transcript fit |"), std::string::npos);
+  // Every aligned clip says how near its transcript came to being refused (0: free recognition
+  // found nothing better than its words).
+  double largest_fit = 0.0;
+  for (const Json& clip : report["clips"])
+    if (clip["aligned"].get<bool>()) {
+      EXPECT_LE(clip["transcript_fit"].get<double>(), 1.0) << clip["id"];
+      largest_fit = std::max(largest_fit, clip["transcript_fit"].get<double>());
+    }
+  EXPECT_GT(largest_fit, 0.0);
   EXPECT_GT(fs::file_size(speaker / "report" / "preview.mp4"), 10000u);
 
   // The blinks, learnt from the training clips' eyes: in blinks.json, the report and each

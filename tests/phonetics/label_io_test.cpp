@@ -1,5 +1,8 @@
 #include "phonetics/label_io.hpp"
 
+#include <cmath>
+#include <limits>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -27,6 +30,7 @@ Alignment sample_alignment() {
   a.audio = "clip \"one\".wav";
   a.duration = 1.5;
   a.score = -61.25;
+  a.transcript_fit = Alignment::TranscriptFit{0.5, 1.25, 6.5, 8.0};
   const std::vector<PhoneInterval> bin{{B, 0.3, 0.35}, {IH, 0.35, 0.4211}, {N, 0.4211, 0.5}};
   const std::vector<PhoneInterval> blue{{B, 0.5, 0.55}, {L, 0.55, 0.6}, {UW, 0.6, 0.8}};
   a.words = {{"bin", 0.3, 0.5, bin}, {"blue", 0.5, 0.8, blue}};
@@ -82,8 +86,28 @@ TEST_F(LabelIoTest, JsonRoundTripIsExact) {
   EXPECT_EQ(b.audio, a.audio);
   EXPECT_EQ(b.duration, a.duration);
   EXPECT_EQ(b.score, a.score);
+  ASSERT_TRUE(b.transcript_fit);
+  EXPECT_EQ(b.transcript_fit->mismatch, 0.5);
+  EXPECT_EQ(b.transcript_fit->mismatch_limit, 1.25);
+  EXPECT_EQ(b.transcript_fit->local_mismatch, 6.5);
+  EXPECT_EQ(b.transcript_fit->local_mismatch_limit, 8.0);
+  EXPECT_DOUBLE_EQ(b.transcript_fit->share_of_limit(), 6.5 / 8.0);
   expect_same_words(b.words, a.words);
   expect_same_phones(b.phones, a.phones);
+}
+
+TEST_F(LabelIoTest, JsonTranscriptFitWithoutALocalCheckRoundTrips) {
+  Alignment a = sample_alignment();
+  a.transcript_fit->local_mismatch_limit = std::numeric_limits<double>::infinity();
+  write_alignment(temp("a.json"), a);
+  EXPECT_THAT(lipmotion::testing::file_contents(temp("a.json")), HasSubstr("\"local_mismatch_limit\": null"));
+  const Alignment b = read_alignment(temp("a.json"));
+  ASSERT_TRUE(b.transcript_fit);
+  EXPECT_TRUE(std::isinf(b.transcript_fit->local_mismatch_limit));
+  EXPECT_DOUBLE_EQ(b.transcript_fit->share_of_limit(), 0.5 / 1.25);  // the whole file's figure alone
+  a.transcript_fit.reset();
+  write_alignment(temp("none.json"), a);
+  EXPECT_FALSE(read_alignment(temp("none.json")).transcript_fit);
 }
 
 TEST_F(LabelIoTest, TextGridRoundTripKeepsWordsAndPhones) {
@@ -258,6 +282,15 @@ TEST_F(LabelIoTest, StrictErrorsForJson) {
                "{\"duration\": 0.5, \"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}]}",
                "duration 0.5 is shorter");
   expect_error("a.json", "{\"words\": [], \"phones\": []}", "no intervals");
+  const std::string phones = "\"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}]";
+  expect_error("a.json", "{" + phones + ", \"transcript_fit\": 3}", "transcript_fit: expected an object");
+  expect_error("a.json", "{" + phones + ", \"transcript_fit\": {\"mismatch\": 1}}",
+               "transcript_fit: missing \"mismatch_limit\"");
+  expect_error("a.json",
+               "{" + phones +
+                   ", \"transcript_fit\": {\"mismatch\": 1, \"mismatch_limit\": 0, \"local_mismatch\": 2, "
+                   "\"local_mismatch_limit\": 8}}",
+               "the limits must be positive");
   expect_error("a.json",
                "{\"duration\": 1e300, \"words\": [], \"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}]}",
                "duration 1e+300 s is beyond any recording");
