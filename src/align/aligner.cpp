@@ -214,25 +214,26 @@ phonetics::Alignment Aligner::align(const Utterance& utterance, const std::vecto
                     "the audio is digital silence",
                     unsounded.size(), fmt::join(unsounded, "', '")));
   phonetics::Alignment alignment = to_alignment(decoding, utterance, words);
-  if (figures.mismatch() > mismatch_threshold(options))
+  const double mismatch_limit = mismatch_threshold(options), local_mismatch_limit = local_mismatch_threshold(options);
+  if (figures.mismatch() > mismatch_limit)
     throw Error(
         fmt::format("the transcript does not match the audio: aligned to it, the audio scores {:.2f} per frame "
                     "below free phone recognition (at most {:.2f} allowed)",
-                    figures.mismatch(), mismatch_threshold(options)));
-  if (figures.local_mismatch > local_mismatch_threshold(options))
+                    figures.mismatch(), mismatch_limit));
+  if (figures.local_mismatch > local_mismatch_limit)
     throw Error(
         fmt::format("the transcript does not match the audio: aligned to it, a stretch of {:.2f} s scores {:.2f} "
                     "per frame below free phone recognition (at most {:.2f} allowed)",
-                    kLocalMismatchSeconds, figures.local_mismatch, local_mismatch_threshold(options)));
+                    kLocalMismatchSeconds, figures.local_mismatch, local_mismatch_limit));
   if (*alignment.score < score_threshold(options))
     throw Error(
         fmt::format("the alignment is implausible: score {:.2f} per frame, while the model's training "
                     "utterances score {:.2f} +- {:.2f} (the transcript probably does not match the audio)",
                     *alignment.score, model_.scores.mean, model_.scores.stddev));
-  // A clip too short for any stretch to have sound enough has no local figure to report.
+  // A clip with no stretch of sound enough (digital silence in every one) has no local figure.
   if (std::isfinite(figures.mismatch()) && std::isfinite(figures.local_mismatch))
-    alignment.transcript_fit = phonetics::Alignment::TranscriptFit{
-        figures.mismatch(), mismatch_threshold(options), figures.local_mismatch, local_mismatch_threshold(options)};
+    alignment.transcript_fit = phonetics::Alignment::TranscriptFit{figures.mismatch(), mismatch_limit,
+                                                                   figures.local_mismatch, local_mismatch_limit};
   place_boundaries(alignment, forced, words.size(), options, utterance.frame_shift);
   return alignment;
 }
