@@ -151,7 +151,9 @@ EvaluationSummary summarise_clips(const std::vector<CorpusEntry>& entries, const
     s.min_score = std::min(s.min_score, r.checks.score);
     s.min_speech_margin = std::min(s.min_speech_margin, r.checks.speech_margin);
     s.max_mismatch = std::max(s.max_mismatch, r.checks.mismatch());
-    s.max_local_mismatch = std::max(s.max_local_mismatch, r.checks.local_mismatch);
+    // A clip with no stretch of sound enough has no local figure (NaN): it adds nothing here.
+    if (std::isfinite(r.checks.local_mismatch))
+      s.max_local_mismatch = std::max(s.max_local_mismatch, r.checks.local_mismatch);
     s.audio_seconds += r.audio;
     s.align_seconds += r.seconds;
     clip.update({{"score", r.checks.score},
@@ -173,7 +175,7 @@ EvaluationSummary summarise_clips(const std::vector<CorpusEntry>& entries, const
   if (s.aligned > 0) s.mean_score = score_sum / static_cast<double>(s.aligned);
   s.by_boundary = boundary_statistics(clip_errors);
   for (const double figure : {s.within_20ms, s.within_40ms, s.mean_abs_error, s.phone_error_rate.value_or(0.0),
-                              s.min_score, s.mean_score, s.min_speech_margin, s.max_mismatch, s.max_local_mismatch})
+                              s.min_score, s.mean_score, s.min_speech_margin, s.max_mismatch})
     if (!std::isfinite(figure))
       throw Error("the evaluation's figures are not all finite: a clip's scores are not numbers");
   return s;
@@ -225,11 +227,12 @@ std::string EvaluationSummary::headline() const {
       "mean |error|         {:.1f} ms\n"
       "phone error rate     {}\n"
       "scores               lowest {:.2f}, mean {:.2f} per frame; lowest speech margin {:.2f}; "
-      "largest mismatch {:.2f} (refused above {:.2f}), largest local mismatch {:.2f} (refused above {})\n"
+      "largest mismatch {:.2f} (refused above {:.2f}), largest local mismatch {} (refused above {})\n"
       "speed                {:.0f}x real time ({:.1f} s of audio in {:.2f} s, features included)\n",
       aligned, clips, boundaries, 100.0 * within_20ms, 100.0 * within_40ms, 1000.0 * mean_abs_error,
       phone_error_rate ? fmt::format("{:.1f}%", 100.0 * *phone_error_rate) : std::string("not measured"), min_score,
-      mean_score, min_speech_margin, max_mismatch, mismatch_threshold, max_local_mismatch,
+      mean_score, min_speech_margin, max_mismatch, mismatch_threshold,
+      std::isfinite(max_local_mismatch) ? fmt::format("{:.2f}", max_local_mismatch) : std::string("none"),
       std::isfinite(local_mismatch_threshold) ? fmt::format("{:.2f}", local_mismatch_threshold)
                                               : std::string("no local check"),
       audio_seconds / std::max(align_seconds, 1e-9), audio_seconds, align_seconds);

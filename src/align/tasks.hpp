@@ -194,7 +194,8 @@ struct EvaluationSummary {
   double align_seconds = 0.0;  // feature extraction and alignment, summed over clips
   double min_score = 0.0, mean_score = 0.0, min_speech_margin = 0.0, max_mismatch = 0.0, max_local_mismatch = 0.0;
   // What the aligner refuses above (Aligner::mismatch_threshold, local_mismatch_threshold; the
-  // local one infinite for models without a local check), beside the largest figures accepted.
+  // local one infinite for models without a local check), beside the largest figures accepted
+  // (max_local_mismatch -inf when no aligned clip had a local figure).
   double mismatch_threshold = 0.0, local_mismatch_threshold = 0.0;
   std::vector<BoundaryStatistics> by_boundary;  // first start, junctions in order, last end
   std::string text() const;                     // the human-readable summary, with the boundary table
