@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -296,6 +297,19 @@ std::vector<std::vector<MatrixXd>> predict(const Data& d, const fs::path& cache,
         out[p][i] = paths[i] + xs[i] * w;
       }
     }
+    // SMOOTH=n: the predicted residual (prediction − path) smoothed by n passes of [¼ ½ ¼] (edges
+    // replicated), against the jumps of the per-class ridge at phone-class boundaries.
+    if (const char* smooth = std::getenv("SMOOTH"))
+      for (std::size_t i = 0; i < d.tracks.size(); ++i) {
+        MatrixXd r = out[p][i] - paths[i];
+        for (int pass = 0; pass < std::stoi(smooth); ++pass) {
+          const MatrixXd x = r;
+          for (Eigen::Index t = 0; t < r.rows(); ++t)
+            r.row(t) = 0.25 * x.row(std::max<Eigen::Index>(t - 1, 0)) + 0.5 * x.row(t) +
+                       0.25 * x.row(std::min<Eigen::Index>(t + 1, r.rows() - 1));
+        }
+        out[p][i] = paths[i] + r;
+      }
     std::cerr << "fold " << p << " ridge done\n";
   }
   return out;
@@ -345,6 +359,16 @@ void score(const Data& d, const std::vector<MatrixXd>& gen, const exports::FaceG
       rm.of(eval::MouthFrame::bilabial), gm.of(eval::MouthFrame::silence), rm.of(eval::MouthFrame::silence),
       all.auc.mean, all.auc.low, all.auc.high, one.auc.mean, one.auc.low, one.auc.high);
   std::fflush(stdout);
+  if (std::getenv("PER_FEATURE")) {
+    fmt::print("PER_FEATURE\t{}", name);
+    for (Eigen::Index k = 0; k < dim; ++k) {
+      eval::DiscriminatorOptions one_feature = options;
+      one_feature.features = {k};
+      fmt::print("\t{:.3f}", eval::discriminate(real, generated, one_feature).auc.mean);
+    }
+    fmt::print("\n");
+    std::fflush(stdout);
+  }
 }
 
 std::vector<MatrixXd> test_paths(const Data& d, const fs::path& cache, const std::string& base) {
@@ -398,6 +422,14 @@ int main(int argc, char** argv) try {
     }
     for (std::size_t a = 4; a < args.size(); ++a) {
       const double s = std::stod(args[a]);
+      // HIGH_FROM=k0 HIGH_SCALE=sh: features k0 … d−1 get the segments × sh instead of × s.
+      VectorXd scales = VectorXd::Constant(d.tracks[0].dim(), s);
+      std::string label = fmt::format("{}", s);
+      if (const char* from = std::getenv("HIGH_FROM")) {
+        const double high = std::stod(std::getenv("HIGH_SCALE"));
+        for (Eigen::Index k = std::stoi(from); k < scales.size(); ++k) scales(k) = high;
+        label = fmt::format("{} (features {}+ x {})", s, from, high);
+      }
       std::mt19937_64 rng(2026);
       std::vector<MatrixXd> noisy(d.tracks.size());
       for (std::size_t p = 0; p < kFolds; ++p) {
@@ -407,11 +439,12 @@ int main(int argc, char** argv) try {
           MatrixXd r = d.tracks[j].features - pred[p][j];
           r.rowwise() -= r.colwise().mean();
           MatrixXd y = gen[i];
-          for (Eigen::Index t = 0; t < y.rows(); ++t) y.row(t) += s * r.row(std::min(t, r.rows() - 1));
+          for (Eigen::Index t = 0; t < y.rows(); ++t)
+            y.row(t) += (r.row(std::min(t, r.rows() - 1)).array() * scales.transpose().array()).matrix();
           noisy[i] = y;
         }
       }
-      score(d, noisy, face, fmt::format("{} + real residual segments x {}", name, s));
+      score(d, noisy, face, fmt::format("{} + real residual segments x {}", name, label));
     }
     return 0;
   }
