@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -235,6 +236,10 @@ std::vector<std::vector<MatrixXd>> predict(const Data& d, const fs::path& cache,
   for (std::size_t p = 0; p < kFolds; ++p) {
     const auto paths = read_matrices(path_cache(cache, p, base));
     const auto& part = d.partitions[p];
+    if (std::getenv("NO_AUDIO")) {  // a control: the path itself, no regression
+      out[p] = paths;
+      continue;
+    }
     std::vector<MatrixXd> xs(d.tracks.size()), ys(d.tracks.size());
     for (std::size_t i = 0; i < d.tracks.size(); ++i) {
       xs[i] = design(audio[i], d.tracks[i].phones, K, classes);
@@ -407,6 +412,7 @@ int main(int argc, char** argv) try {
     const bool classes = args.size() > 3 && args[3] == "1";
     std::vector<std::vector<double>> chosen;
     const auto pred = predict(d, cache, base, K, classes, &chosen);
+    const auto audio = read_matrices(cache / "audio.bin");
     for (std::size_t p = 0; p < chosen.size(); ++p) {
       std::cerr << "fold " << p << " lambdas:";
       for (double l : chosen[p]) std::cerr << ' ' << l;
@@ -430,12 +436,29 @@ int main(int argc, char** argv) try {
         for (Eigen::Index k = std::stoi(from); k < scales.size(); ++k) scales(k) = high;
         label = fmt::format("{} (features {}+ x {})", s, from, high);
       }
+      if (const char* match = std::getenv("MATCH")) label += fmt::format(" (nearest in {})", match);
       std::mt19937_64 rng(2026);
       std::vector<MatrixXd> noisy(d.tracks.size());
       for (std::size_t p = 0; p < kFolds; ++p) {
         const auto& train = d.partitions[p].train;
         for (std::size_t i : d.partitions[p].test) {
-          const std::size_t j = train[static_cast<std::size_t>(rng() % train.size())];
+          std::size_t j = train[static_cast<std::size_t>(rng() % train.size())];
+          // MATCH=audio: instead the training clip whose audio features are nearest frame for
+          // frame (Euclidean over the clip); MATCH=phones: the one whose frames' phones differ
+          // least (ties: the first in the fold's order).
+          if (const char* match = std::getenv("MATCH")) {
+            double best = std::numeric_limits<double>::infinity();
+            for (std::size_t c : train) {
+              double dist = 0;
+              const Eigen::Index T = std::min(audio[i].rows(), audio[c].rows());
+              if (std::string(match) == "audio")
+                dist = (audio[i].topRows(T) - audio[c].topRows(T)).squaredNorm();
+              else
+                for (Eigen::Index t = 0; t < T; ++t)
+                  dist += d.tracks[i].phones[static_cast<std::size_t>(t)] != d.tracks[c].phones[static_cast<std::size_t>(t)];
+              if (dist < best) best = dist, j = c;
+            }
+          }
           MatrixXd r = d.tracks[j].features - pred[p][j];
           r.rowwise() -= r.colwise().mean();
           MatrixXd y = gen[i];
