@@ -200,7 +200,7 @@ Alignment read_textgrid(std::string_view text, const fs::path& file) {
       Tier tier;
       const std::string kind = in.next(Token::string, "the tier's class").text;
       if (kind != "IntervalTier" && kind != "TextTier")
-        throw Error(fmt::format("line {}: unknown tier class \"{}\"", in.line(), kind), file);
+        throw Error(fmt::format("line {}: unknown tier class \"{}\"", in.line(), shorten(kind)), file);
       tier.intervals = kind == "IntervalTier";
       tier.name = in.next(Token::string, "the tier's name").text;
       in.number("the tier's xmin");
