@@ -89,7 +89,9 @@ std::vector<Token> tokenize(std::string_view text, const fs::path& file) {
     } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {  // a name: "xmin", "intervals"
       while (i < text.size() && (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '_')) ++i;
     } else {
-      fail(fmt::format("unexpected character '{}'", c));
+      // A control or non-ASCII byte is named by its value: the message stays one printable line.
+      const auto byte = static_cast<unsigned char>(c);
+      fail(std::isprint(byte) ? fmt::format("unexpected character '{}'", c) : fmt::format("unexpected byte 0x{:02x}", byte));
     }
   }
   return tokens;

@@ -318,6 +318,18 @@ TEST_F(LabelIoTest, StrictErrorsForTextGrid) {
   std::string backwards = good;
   backwards.replace(backwards.find("xmax = 1.5"), 10, "xmax = -1");
   expect_error("a.TextGrid", backwards, "are not a time span");
+  // A stray byte is named by its value, and a long quoted value is cut: one short printable line.
+  expect_error("a.TextGrid", good.substr(0, good.find("xmin")) + "\x01" + good.substr(good.find("xmin")),
+               "unexpected byte 0x01");
+  std::string long_class = good;
+  long_class.replace(long_class.find("\"IntervalTier\""), 14, "\"" + std::string(5000, 'x') + "\"");
+  try {
+    read_alignment(write("long.TextGrid", long_class));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("unknown tier class"));
+    EXPECT_LT(std::string(e.what()).size(), 400u);
+  }
 }
 
 TEST_F(LabelIoTest, UnknownExtensionsAndMissingFiles) {
