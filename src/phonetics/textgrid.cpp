@@ -2,6 +2,7 @@
 // "strings" and <flags>); the long form only adds names ("xmin =", "item [1]:") between them.
 // So the reader tokenises values, skipping names and bracketed indices, and reads the sequence.
 #include <cctype>
+#include <cmath>
 #include <charconv>
 #include <optional>
 
@@ -114,8 +115,12 @@ class TokenReader {
   double number(std::string_view what) { return next(Token::number, what).value; }
   std::size_t count(std::string_view what) {
     const Token& token = next(Token::number, what);
-    if (token.value < 0 || token.value != static_cast<double>(static_cast<std::size_t>(token.value)))
-      throw Error(fmt::format("line {}: {} must be a whole number", token.line, what), file_);
+    // Bounded before the cast (a double beyond size_t's range has no size_t value): every item
+    // counted takes at least one value of the file.
+    if (!(token.value >= 0 && token.value <= static_cast<double>(tokens_.size())) ||
+        token.value != std::floor(token.value))
+      throw Error(fmt::format("line {}: {} must be a whole number, at most the file's number of values", token.line, what),
+                  file_);
     return static_cast<std::size_t>(token.value);
   }
   bool at_end() const { return pos_ >= tokens_.size(); }

@@ -321,6 +321,10 @@ TEST_F(LabelIoTest, StrictErrorsForTextGrid) {
   // A stray byte is named by its value, and a long quoted value is cut: one short printable line.
   expect_error("a.TextGrid", good.substr(0, good.find("xmin")) + "\x01" + good.substr(good.find("xmin")),
                "unexpected byte 0x01");
+  // A count beyond anything the file could hold (and beyond size_t) is refused before it is used.
+  std::string huge_count = good;
+  huge_count.replace(huge_count.find("size = "), 8, "size = 2e100 ");
+  expect_error("a.TextGrid", huge_count, "the number of tiers must be a whole number");
   std::string long_class = good;
   long_class.replace(long_class.find("\"IntervalTier\""), 14, "\"" + std::string(5000, 'x') + "\"");
   try {
