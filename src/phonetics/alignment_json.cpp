@@ -100,8 +100,9 @@ Alignment read_json(std::string_view text, const fs::path& file) {
     std::string reason = e.what();
     if (const auto colon = reason.rfind(": "); colon != std::string::npos) reason = reason.substr(colon + 2);
     // The parser's reason quotes the token it stopped at, which may be most of the file.
-    throw Error(fmt::format("line {}: not valid JSON ({})", line_at(text, e.byte == 0 ? 0 : e.byte - 1), shorten(reason)),
-                file);
+    throw Error(
+        fmt::format("line {}: not valid JSON ({})", line_at(text, e.byte == 0 ? 0 : e.byte - 1), shorten(reason)),
+        file);
   }
   if (!root.is_object()) throw Error("expected a JSON object with \"words\" and \"phones\"", file);
   Alignment alignment;

@@ -2,8 +2,8 @@
 // "strings" and <flags>); the long form only adds names ("xmin =", "item [1]:") between them.
 // So the reader tokenises values, skipping names and bracketed indices, and reads the sequence.
 #include <cctype>
-#include <cmath>
 #include <charconv>
+#include <cmath>
 #include <optional>
 
 #include <fmt/format.h>
@@ -92,7 +92,8 @@ std::vector<Token> tokenize(std::string_view text, const fs::path& file) {
     } else {
       // A control or non-ASCII byte is named by its value: the message stays one printable line.
       const auto byte = static_cast<unsigned char>(c);
-      fail(std::isprint(byte) ? fmt::format("unexpected character '{}'", c) : fmt::format("unexpected byte 0x{:02x}", byte));
+      fail(std::isprint(byte) ? fmt::format("unexpected character '{}'", c)
+                              : fmt::format("unexpected byte 0x{:02x}", byte));
     }
   }
   return tokens;
@@ -119,8 +120,9 @@ class TokenReader {
     // counted takes at least one value of the file.
     if (!(token.value >= 0 && token.value <= static_cast<double>(tokens_.size())) ||
         token.value != std::floor(token.value))
-      throw Error(fmt::format("line {}: {} must be a whole number, at most the file's number of values", token.line, what),
-                  file_);
+      throw Error(
+          fmt::format("line {}: {} must be a whole number, at most the file's number of values", token.line, what),
+          file_);
     return static_cast<std::size_t>(token.value);
   }
   bool at_end() const { return pos_ >= tokens_.size(); }
