@@ -103,6 +103,8 @@ Alignment read_json(std::string_view text, const fs::path& file) {
     throw Error(
         fmt::format("line {}: not valid JSON ({})", line_at(text, e.byte == 0 ? 0 : e.byte - 1), shorten(reason)),
         file);
+  } catch (const Json::exception& e) {  // a number too large for a double: no position to name
+    throw Error(fmt::format("not valid JSON ({})", shorten(e.what())), file);
   }
   if (!root.is_object()) throw Error("expected a JSON object with \"words\" and \"phones\"", file);
   Alignment alignment;

@@ -263,6 +263,9 @@ TEST_F(LabelIoTest, StrictErrorsForJson) {
   expect_error("a.json", "{\"phones\": [{\"phone\": \"SIL\", \"start\": 0, \"end\": 1}],\n \"words\": [",
                "line 2: not valid JSON");
   expect_error("a.json", "0 100 SIL\n", "not valid JSON");
+  // A number too large for a double is refused by the parser itself, as invalid JSON.
+  expect_error("a.json", "{\"duration\": 1" + std::string(2000, '0') + ", \"words\": [], \"phones\": []}",
+               "not valid JSON");
   expect_error("a.json", "[1, 2]", "expected a JSON object");
   expect_error("a.json", "{\"words\": []}", "missing \"phones\"");
   expect_error("a.json", "{\"words\": [], \"phones\": [{\"phone\": \"QQ\", \"start\": 0, \"end\": 1}]}",
