@@ -68,6 +68,16 @@ inline std::function<void()> add_fit_options(CLI::App& app, dynamics::FitOptions
          "--residual-share", fit.residual.share,
          "The fraction of the real velocity variance the residual process supplies (the motion filter the rest)")
       ->capture_default_str();
+  app.add_flag("!--no-audio-conditioning", fit.audio.enabled,
+               "Learn no audio conditioning even when the tracks' audio is given (--audio)");
+  app.add_option("--audio-context", fit.audio.context,
+                 "Audio conditioning: video frames of audio on either side of a frame")
+      ->capture_default_str();
+  app.add_option("--audio-smoothing", fit.audio.smoothing,
+                 "Audio conditioning: passes of [1/4 1/2 1/4] over its correction")
+      ->capture_default_str();
+  app.add_flag("!--audio-common-only", fit.audio.per_class,
+               "Audio conditioning: one regression for every phone (default: a part per visemic class too)");
   return [&fit, per_phone, shared]() {
     if (*per_phone) fit.per_phone_output_noise = true;
     if (*shared) fit.per_phone_output_noise = false;

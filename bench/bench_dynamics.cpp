@@ -5,6 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "dynamics/audio_conditioning.hpp"
 #include "dynamics/brand.hpp"
 #include "dynamics/dpds.hpp"
 
@@ -130,6 +131,52 @@ void BM_BrandMlpg(benchmark::State& state) {
   state.counters["frames/s"] = benchmark::Counter(90000.0, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_BrandMlpg)->Unit(benchmark::kMillisecond);
+
+// Random smooth audio features and residuals for `sequences` GRID-length clips.
+struct AudioData {
+  std::vector<FeatureMatrix> real, path, audio;
+  std::vector<std::vector<phonetics::PhoneId>> phones;
+};
+
+AudioData random_audio_data(std::size_t sequences, std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  AudioData d;
+  for (std::size_t s = 0; s < sequences; ++s) {
+    d.phones.push_back(speech_phones(75, rng));
+    d.audio.push_back(FeatureMatrix::NullaryExpr(75, 26, [&] { return normal(rng); }));
+    d.path.push_back(FeatureMatrix::NullaryExpr(75, kDim, [&] { return normal(rng); }));
+    d.real.push_back(d.path.back() + FeatureMatrix::NullaryExpr(75, kDim, [&] { return normal(rng); }));
+  }
+  return d;
+}
+
+// Learning the audio conditioning from 320 GRID clips (the shipped speaker's training set):
+// moments, the cross-validation of λ and the final solves, on the threads given.
+void BM_AudioConditioningFit(benchmark::State& state) {
+  std::mt19937_64 rng(6);
+  const AudioData d = random_audio_data(320, rng);
+  std::vector<AudioConditioningSample> samples;
+  for (std::size_t i = 0; i < d.real.size(); ++i) samples.push_back({&d.real[i], &d.path[i], d.phones[i], &d.audio[i]});
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        AudioConditioning::fit(samples, AudioConditioningOptions{}, "bench", static_cast<unsigned>(state.range(0))));
+}
+BENCHMARK(BM_AudioConditioningFit)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+// Its correction of a minute of frames.
+void BM_AudioConditioningCorrection(benchmark::State& state) {
+  std::mt19937_64 rng(7);
+  const AudioData d = random_audio_data(20, rng);
+  std::vector<AudioConditioningSample> samples;
+  for (std::size_t i = 0; i < d.real.size(); ++i) samples.push_back({&d.real[i], &d.path[i], d.phones[i], &d.audio[i]});
+  const AudioConditioning conditioning = AudioConditioning::fit(samples, AudioConditioningOptions{}, "bench", 0);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const FeatureMatrix audio = FeatureMatrix::NullaryExpr(1500, 26, [&] { return normal(rng); });
+  const std::vector<phonetics::PhoneId> phones = speech_phones(1500, rng);
+  for (auto _ : state) benchmark::DoNotOptimize(conditioning.correction(audio, phones).data());
+  state.counters["frames/s"] = benchmark::Counter(1500.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_AudioConditioningCorrection)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace lipmotion::dynamics

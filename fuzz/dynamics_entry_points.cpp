@@ -34,6 +34,11 @@ void fuzz_dynamics_model(std::span<const std::uint8_t> input) {
   parse_or_clean_error(file, [&] {
     model->most_likely(phones);
     model->sample(phones, rng);
+    if (const dynamics::AudioConditioning* conditioning = model->audio_conditioning()) {
+      const FeatureMatrix audio =
+          FeatureMatrix::Ones(static_cast<Eigen::Index>(phones.size()), conditioning->audio_features());
+      model->most_likely(phones, dynamics::Generation::motion_filtered, dynamics::kDefaultResidualSeed, &audio);
+    }
   });
   const fs::path saved = scratch_folder() / "saved.json";
   try {

@@ -64,6 +64,10 @@ Runner setup(CLI::App& app) {
   auto* rate = app.add_option("--rate", options->speech.rate, "Speaking rate in words per minute (80 to 450)")
                    ->capture_default_str();
   add_generation_option(app, options->generation);
+  auto* no_audio_conditioning = app.add_flag(
+      "--no-audio-conditioning", options->no_audio_conditioning,
+      "With --audio: leave out the model's audio conditioning (default: the sound corrects the face when the "
+      "model learnt how, docs/DYNAMICS.md)");
   app.add_flag("--still-head", options->still_head,
                "Keep the head still (default: it moves and sways as the speaker's tracked head does, when the "
                "speaker's models hold its head motion: head_motion.json beside the face model)");
@@ -76,6 +80,7 @@ Runner setup(CLI::App& app) {
   text->excludes(transcript);
   // eSpeak NG's options mean nothing for recorded speech.
   for (CLI::Option* speech_option : {text_file, audio_out, voice, rate}) audio->excludes(speech_option);
+  no_audio_conditioning->needs(audio);
   return [options, fps]() {
     options->fps = FrameRate::parse(*fps);
     const synth::AnimateReport r = synth::animate(*options);

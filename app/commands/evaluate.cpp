@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "audio_option.hpp"
 #include "command.hpp"
 #include "core/error.hpp"
 #include "core/frame_rate.hpp"
@@ -24,6 +25,7 @@ Runner setup(CLI::App& app) {
   auto seed = std::make_shared<std::uint64_t>(eval::kDefaultSeed);
   auto split_file = std::make_shared<std::filesystem::path>();
   auto no_figures = std::make_shared<bool>(false);
+  auto audio = std::make_shared<std::vector<std::filesystem::path>>();
   app.add_option("tracks", options->inputs, "Frame-labelled *.track.csv files, or folders of them (one per sequence)")
       ->required();
   app.add_option("--models", *models, "Comma-separated models to compare: dpds, slds, brand, hmm, arhmm")
@@ -41,6 +43,7 @@ Runner setup(CLI::App& app) {
   app.add_option("-o,--output", options->output, "Report folder (report.json, summary.csv, report.md, figures)")
       ->required();
   auto* fps_option = app.add_option("--fps", *fps, "Frame rate of tracks that have no '# fps=' line");
+  app.add_option("--audio", *audio, kTrackAudioHelp);
   const auto finish_fit = add_fit_options(app, options->fit);
   app.add_option("--threads", options->threads, "Threads (default: all cores; results do not depend on it)");
   app.add_flag("--no-figures", *no_figures, "Write the numeric report only (no gnuplot)");
@@ -61,6 +64,7 @@ Runner setup(CLI::App& app) {
     if (split_option->count() > 0) options->split = *split_file;
     if (fps_option->count() > 0) options->fps = FrameRate::parse(*fps);
     options->figures = !*no_figures;
+    if (!audio->empty()) options->audio = track_audio(*audio);
     finish_fit();
     eval::evaluate(*options);
   };

@@ -3,6 +3,7 @@
 #include <memory>
 #include <string>
 
+#include "audio_option.hpp"
 #include "command.hpp"
 #include "core/frame_rate.hpp"
 #include "dynamics/tasks.hpp"
@@ -21,6 +22,7 @@ Runner setup(CLI::App& app) {
   auto track = std::make_shared<std::filesystem::path>();
   auto fps = std::make_shared<std::string>();
   auto seed = std::make_shared<std::uint64_t>(0);
+  auto audio = std::make_shared<std::filesystem::path>();
   auto models = ModelOptions::add_to(app);
   models->add(app, "--model", options->model, SpeakerModel::dynamics,
               "Dynamics model: a file from lipmotion train, or a kind (dpds, slds …) of the speaker's");
@@ -29,6 +31,10 @@ Runner setup(CLI::App& app) {
   auto* track_option = app.add_option("--track", *track, "A *.track.csv: only its phone column and fps are used");
   auto* fps_option =
       app.add_option("--fps", *fps, "Frame rate of the output (25, 30000/1001, 29.97 …); from --track by default");
+  auto* audio_option = app.add_option(
+      "--audio", *audio,
+      "The recorded speech of the phones (any file FFmpeg reads): the model's audio conditioning corrects the path "
+      "(when the model has one)");
   app.add_flag("--sample", options->sample, "A draw from the model instead of the most likely trajectory");
   add_generation_option(app, options->generation);
   auto* seed_option = app.add_option("--seed", *seed,
@@ -45,6 +51,7 @@ Runner setup(CLI::App& app) {
     if (track_option->count() > 0) options->track = *track;
     if (fps_option->count() > 0) options->fps = FrameRate::parse(*fps);
     if (seed_option->count() > 0) options->seed = *seed;
+    if (audio_option->count() > 0) options->audio = speech_audio(*audio);
     const std::filesystem::path timed_labels = options->labels.value_or(options->alignment.value_or(""));
     exports::ExportSession exported(*exports, *aam, models->speaker(),
                                     {options->model, timed_labels, options->track.value_or("")});

@@ -15,6 +15,7 @@ add_library(lipmotion_align STATIC
   hmm_algorithms.cpp
   listen.cpp
   recognize_task.cpp
+  recording_features.cpp
   streaming_features.cpp
   streaming_recognizer.cpp
   task_support.cpp

@@ -1,5 +1,6 @@
 add_library(lipmotion_dynamics STATIC
   arhmm.cpp
+  audio_conditioning.cpp
   backoff.cpp
   brand.cpp
   dpds.cpp

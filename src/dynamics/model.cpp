@@ -31,9 +31,12 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::string_view kFormat = "lipmotion-dynamics";
-// Version 2 added the optional "motion_filter", version 3 the optional "residual_process"; older
-// files (without them) still load.
-constexpr int kVersion = 3;
+// Version 2 added the optional "motion_filter", version 3 the optional "residual_process", version
+// 4 the optional "audio_conditioning"; older files (without them) still load. A file says the
+// lowest version that has what it holds, so that a model without audio conditioning still loads
+// in the programs that read version 3.
+constexpr int kVersion = 4;
+constexpr int kVersionWithoutAudioConditioning = 3;
 // The most features per frame a dynamics model has: several times any face parameterisation, and
 // a bound on what a model file and the generation of a bounded duration can ask for.
 constexpr Eigen::Index kMaxDim = 1024;
@@ -63,6 +66,7 @@ void FitOptions::validate() const {
   if (threads > 256) throw UsageError("--threads must be at most 256");
   motion_filter.validate();
   residual.validate();
+  audio.validate();
 }
 
 nlohmann::json FitOptions::to_json() const {
@@ -83,6 +87,7 @@ nlohmann::json FitOptions::to_json() const {
                           {"acceleration_target", motion_filter.acceleration_target},
                           {"variance_target", motion_filter.variance_target}};
   out["residual_process"] = {{"enabled", residual.enabled}, {"order", residual.order}, {"share", residual.share}};
+  out["audio_conditioning"] = audio.to_json();
   return out;
 }
 
@@ -126,6 +131,7 @@ void DynamicsModel::fit(std::span<const track::Track> tracks, const FitOptions& 
   fps_ = tracks.front().fps;
   motion_filter_.reset();
   residual_.reset();
+  audio_conditioning_.reset();
   fit_parameters(relabelled, options);
   MotionFilterOptions filter = options.motion_filter;
   if (options.residual.enabled) {
@@ -263,13 +269,42 @@ class ResolvingStream final : public FrameStream {
 }  // namespace
 
 FeatureMatrix DynamicsModel::most_likely(std::span<const phonetics::PhoneId> phones, Generation generation,
-                                         std::uint64_t seed) const {
-  FeatureMatrix path = mean_trajectory(resolve(phones));
+                                         std::uint64_t seed, const FeatureMatrix* audio) const {
+  const std::vector<phonetics::PhoneId> resolved = resolve(phones);
+  FeatureMatrix path = mean_trajectory(resolved);
   if (generation == Generation::plain) return path;
   if (motion_filter_)
     path = generation == Generation::live ? LiveMotionFilter(*motion_filter_).apply(path) : motion_filter_->apply(path);
+  if (audio != nullptr && audio_conditioning_ && adds_audio_conditioning(generation))
+    path += audio_conditioning_->correction(*audio, resolved);
   if (adds_residual(generation) && residual_) path = residual_->apply(path, seed);
   return path;
+}
+
+void DynamicsModel::fit_audio_conditioning(std::span<const track::Track> tracks, std::span<const FeatureMatrix> audio,
+                                           const AudioConditioningOptions& options, std::string features,
+                                           unsigned threads, std::span<const fs::path> sources) {
+  options.validate();
+  audio_conditioning_.reset();
+  if (!options.enabled) return;
+  if (audio.size() != tracks.size())
+    throw Error(fmt::format("audio conditioning: audio for {} of {} training tracks", audio.size(), tracks.size()));
+  std::vector<FeatureMatrix> paths(tracks.size());
+  std::vector<std::vector<phonetics::PhoneId>> phones(tracks.size());
+  std::vector<AudioConditioningSample> samples(tracks.size());
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    check_track(tracks[i]);
+    if (static_cast<std::size_t>(audio[i].rows()) != tracks[i].frames())
+      throw Error(fmt::format("{} frames of audio features for a track of {} frames", audio[i].rows(),
+                              tracks[i].frames()),
+                  track_name(sources, i));
+    phones[i] = tracks[i].phones;
+    for (phonetics::PhoneId& phone : phones[i]) phone = parents_[phone];
+    paths[i] = most_likely(phones[i], Generation::smooth);
+    samples[i] = {&tracks[i].features, &paths[i], phones[i], &audio[i]};
+  }
+  audio_conditioning_ =
+      std::make_shared<const AudioConditioning>(AudioConditioning::fit(samples, options, std::move(features), threads));
 }
 
 FeatureMatrix DynamicsModel::sample(std::span<const phonetics::PhoneId> phones, std::mt19937_64& rng) const {
@@ -300,7 +335,7 @@ nlohmann::json DynamicsModel::to_json() const {
   nlohmann::json json;
   json["format"] = kFormat;
   json["kind"] = kind_name(kind());
-  json["version"] = kVersion;
+  json["version"] = audio_conditioning_ ? kVersion : kVersionWithoutAudioConditioning;
   json["dim"] = dim_;
   json["fps"] = fps_.to_string();
   nlohmann::json backoff = nlohmann::json::object();
@@ -312,6 +347,7 @@ nlohmann::json DynamicsModel::to_json() const {
   if (!face_model_id_.empty()) json["face_model_id"] = face_model_id_;
   if (motion_filter_) json["motion_filter"] = motion_filter_->to_json();
   if (residual_) json["residual_process"] = residual_->to_json();
+  if (audio_conditioning_) json["audio_conditioning"] = audio_conditioning_->to_json();
   write_parameters(json);
   return json;
 }
@@ -363,6 +399,10 @@ void DynamicsModel::from_json(const nlohmann::json& json, const fs::path& source
   residual_.reset();
   if (const auto residual = json.find("residual_process"); residual != json.end())
     residual_ = std::make_shared<const ResidualProcess>(ResidualProcess::from_json(*residual, dim_, source));
+  audio_conditioning_.reset();
+  if (const auto conditioning = json.find("audio_conditioning"); conditioning != json.end())
+    audio_conditioning_ =
+        std::make_shared<const AudioConditioning>(AudioConditioning::from_json(*conditioning, dim_, source));
 }
 
 std::unique_ptr<DynamicsModel> make_model(ModelKind kind) {

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/frame_rate.hpp"
+#include "dynamics/audio_conditioning.hpp"
 #include "phonetics/phone_set.hpp"
 #include "track/track.hpp"
 
@@ -96,6 +97,8 @@ struct FitOptions {
   unsigned threads = 0;
   MotionFilterOptions motion_filter;
   ResidualOptions residual;
+  // Learnt by fit_audio_conditioning() when the tracks come with their audio.
+  AudioConditioningOptions audio;
 
   void validate() const;  // UsageError on absurd values
   // Every option, for records of how a model was trained (reports, cache keys).
@@ -124,13 +127,18 @@ class MotionFilter;
 class ResidualProcess;
 
 // How a trajectory is generated: the model's most likely path through its motion filter, with
-// its residual process added (each when the model has one; the default), the filtered path
-// alone (smooth), the paper's plain most likely path, or as the default but with the filter run
-// live, without its future taps' wait (live_motion_filter.hpp).
+// its audio conditioning (given the audio) and its residual process added (each when the model
+// has one; the default), the filtered and conditioned path alone (smooth), the paper's plain most
+// likely path, or as the default but with the filter run live, without its future taps' wait
+// (live_motion_filter.hpp) and without the audio conditioning, which waits for its context.
 enum class Generation { motion_filtered, smooth, plain, live };
 // Whether a generation adds the model's residual process.
 constexpr bool adds_residual(Generation generation) {
   return generation == Generation::motion_filtered || generation == Generation::live;
+}
+// Whether a generation adds the model's audio conditioning when it has the audio.
+constexpr bool adds_audio_conditioning(Generation generation) {
+  return generation == Generation::motion_filtered || generation == Generation::smooth;
 }
 
 class DynamicsModel {
@@ -152,11 +160,13 @@ class DynamicsModel {
   // the paper reports it. For brand the density is over [y, Δy] (twice the features).
   virtual double log_likelihood(const track::Track& track) const = 0;
   // The most likely feature trajectory for the per-frame phones (frames x d), through the motion
-  // filter unless `generation` is plain or the model has none, and with a draw of the residual
-  // process (from `seed`) when `generation` is motion_filtered and the model has one.
+  // filter unless `generation` is plain or the model has none, with the audio conditioning's
+  // correction when `audio` (the sequence's audio features, a row per frame) is given, the model
+  // has the conditioning and the generation adds it, and with a draw of the residual process (from
+  // `seed`) when `generation` is motion_filtered and the model has one.
   FeatureMatrix most_likely(std::span<const phonetics::PhoneId> phones,
                             Generation generation = Generation::motion_filtered,
-                            std::uint64_t seed = kDefaultResidualSeed) const;
+                            std::uint64_t seed = kDefaultResidualSeed, const FeatureMatrix* audio = nullptr) const;
   // A draw from the model for the per-frame phones.
   FeatureMatrix sample(std::span<const phonetics::PhoneId> phones, std::mt19937_64& rng) const;
   // The streaming form of most_likely; it warns once per backed-off phone. The stream reads
@@ -168,6 +178,16 @@ class DynamicsModel {
   const MotionFilter* motion_filter() const { return motion_filter_.get(); }
   // The residual process likewise.
   const ResidualProcess* residual_process() const { return residual_.get(); }
+  // The audio conditioning likewise (null unless fit_audio_conditioning() learnt one).
+  const AudioConditioning* audio_conditioning() const { return audio_conditioning_.get(); }
+
+  // After fit(): learns the audio conditioning from the same training tracks and their audio
+  // features (one matrix per track, a row per frame, of the recipe `features` names), fitted to
+  // the model's smooth paths for them. Replaces any conditioning it had; none when
+  // options.enabled is false. Error when a track's audio does not fit it.
+  void fit_audio_conditioning(std::span<const track::Track> tracks, std::span<const FeatureMatrix> audio,
+                              const AudioConditioningOptions& options, std::string features, unsigned threads = 0,
+                              std::span<const std::filesystem::path> sources = {});
 
   // The face model whose parameters this model generates (AamModel::id(), from the training
   // tracks' `face_model_id`); empty when the tracks did not say.
@@ -206,6 +226,7 @@ class DynamicsModel {
   std::array<phonetics::PhoneId, phonetics::kPhoneCount> parents_{};
   std::shared_ptr<const MotionFilter> motion_filter_;
   std::shared_ptr<const ResidualProcess> residual_;
+  std::shared_ptr<const AudioConditioning> audio_conditioning_;
 };
 
 std::unique_ptr<DynamicsModel> make_model(ModelKind kind);

@@ -50,6 +50,15 @@ std::string common_face_model_id(std::span<const track::Track> tracks, std::span
 
 }  // namespace
 
+void check_audio_recipe(const DynamicsModel& model, const std::string& recipe, const fs::path& model_file) {
+  const AudioConditioning* conditioning = model.audio_conditioning();
+  if (conditioning != nullptr && conditioning->feature_recipe() != recipe)
+    throw Error(fmt::format("the model's audio conditioning was learnt on audio features '{}', this program computes "
+                            "'{}': retrain it",
+                            shorten(conditioning->feature_recipe()), recipe),
+                model_file);
+}
+
 void TrainOptions::validate() const {
   fit.validate();
   if (inputs.empty()) throw UsageError("no training tracks given");
@@ -71,6 +80,13 @@ void train_model(const TrainOptions& options) {
   auto model = make_model(options.kind);
   model->fit(tracks, options.fit, files);
   model->set_face_model_id(common_face_model_id(tracks, files));
+  if (options.audio && options.fit.audio.enabled) {
+    std::vector<FeatureMatrix> audio;
+    audio.reserve(tracks.size());
+    for (std::size_t i = 0; i < tracks.size(); ++i) audio.push_back(options.audio->features(files[i], tracks[i]));
+    model->fit_audio_conditioning(tracks, audio, options.fit.audio, options.audio->recipe, options.fit.threads, files);
+    info("{}: audio conditioning learnt from the {} tracks' recordings", kind_name(options.kind), tracks.size());
+  }
   save_model(*model, options.output);
   std::size_t frames = 0;
   for (const track::Track& track : tracks) frames += track.frames();
@@ -85,6 +101,7 @@ void GenerateOptions::validate() const {
   if (seed && !sample && !adds_residual(generation))
     throw UsageError("--seed needs --sample or the residual process (not with --plain or --no-residual)");
   if (output.empty()) throw UsageError("no output track given (-o)");
+  if (audio && sample) throw UsageError("--audio conditions the most likely path, not a draw (--sample)");
   check_max_duration_option(max_duration);
 }
 
@@ -112,15 +129,25 @@ void generate_track(const GenerateOptions& options) {
                               out.fps.frame_time(static_cast<std::int64_t>(t))),
                   input);
   warn_if_other_rate(*model, out.fps, options.model);
+  const bool conditioned =
+      !options.sample && options.audio && model->audio_conditioning() && adds_audio_conditioning(options.generation);
+  if (options.audio && !model->audio_conditioning())
+    warn("{}: the model has no audio conditioning (trained without the tracks' audio): --audio changes nothing",
+         options.model.string());
   if (options.sample) {
     std::mt19937_64 rng(options.seed.value_or(0));
     out.features = model->sample(out.phones, rng);
   } else {
-    out.features = model->most_likely(out.phones, options.generation, options.seed.value_or(kDefaultResidualSeed));
+    if (conditioned) check_audio_recipe(*model, options.audio->recipe, options.model);
+    const std::optional<FeatureMatrix> audio =
+        conditioned ? std::optional<FeatureMatrix>(options.audio->features(out.fps, out.phones.size())) : std::nullopt;
+    out.features = model->most_likely(out.phones, options.generation, options.seed.value_or(kDefaultResidualSeed),
+                                      audio ? &*audio : nullptr);
   }
   out.metadata = {
       {"model", options.model.string()}, {"kind", std::string(kind_name(model->kind()))}, {"labels", input.string()}};
   if (!model->face_model_id().empty()) out.metadata.emplace_back("face_model_id", model->face_model_id());
+  if (conditioned) out.metadata.emplace_back("audio_conditioned", "yes");
   if (options.sample)
     out.metadata.emplace_back("seed", std::to_string(options.seed.value_or(0)));
   else if (adds_residual(options.generation) && model->residual_process())

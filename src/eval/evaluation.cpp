@@ -49,17 +49,23 @@ std::string name_of(std::span<const fs::path> sources, std::size_t index) {
 
 FoldResult evaluate_fold(std::span<const track::Track> tracks, std::span<const std::string> ids,
                          std::span<const fs::path> sources, const Partition& partition, ModelKind kind,
-                         const dynamics::FitOptions& fit, dynamics::Generation generation) {
+                         const dynamics::FitOptions& fit, const EvaluationSetup& plan) {
   std::vector<track::Track> training;
   std::vector<fs::path> training_sources;
+  std::vector<FeatureMatrix> training_audio;
   training.reserve(partition.train.size());
   for (const std::size_t i : partition.train) {
     training.push_back(tracks[i]);
     if (i < sources.size()) training_sources.push_back(sources[i]);
+    if (plan.audio) training_audio.push_back((*plan.audio)[i]);
   }
   const auto model = dynamics::make_model(kind);
   model->fit(training, fit, training_sources);
+  if (plan.audio)
+    model->fit_audio_conditioning(training, training_audio, fit.audio, plan.audio_recipe, fit.threads,
+                                  training_sources);
   training = {};
+  training_audio = {};
 
   const Eigen::Index d = tracks.front().dim();
   TrajectoryComparison pooled(d);
@@ -74,7 +80,8 @@ FoldResult evaluate_fold(std::span<const track::Track> tracks, std::span<const s
       result.backed_off_frames += parent != phone ? 1 : 0;
       phone = parent;
     }
-    const FeatureMatrix generated = model->most_likely(test.phones, generation, dynamics::kDefaultResidualSeed + i);
+    const FeatureMatrix generated = model->most_likely(test.phones, plan.generation, dynamics::kDefaultResidualSeed + i,
+                                                       plan.audio ? &(*plan.audio)[i] : nullptr);
     if (!generated.allFinite())
       throw Error(fmt::format("the {} model generates values that are not finite for test sequence {}",
                               dynamics::kind_name(kind), ids[i]),
@@ -170,6 +177,8 @@ void EvaluateOptions::validate() const {
   if (folds && *folds < 2) throw UsageError("--folds must be at least 2");
   if (folds && *folds > 100000) throw UsageError("--folds must be at most 100000");
   if (threads > 256) throw UsageError("--threads must be at most 256");
+  if (audio && !dynamics::adds_audio_conditioning(generation))
+    throw UsageError("--audio conditions the motion-filtered path: not with --plain or --live");
   if (fit.full_transition) {
     dynamics::FitOptions only;
     only.full_transition = true;
@@ -268,7 +277,7 @@ Evaluation cross_validate(std::span<const track::Track> tracks, std::span<const 
         const auto start = std::chrono::steady_clock::now();
         try {
           evaluation.results[p][k] =
-              evaluate_fold(tracks, ids, sources, plan.partitions[p], plan.models[k], fit, plan.generation);
+              evaluate_fold(tracks, ids, sources, plan.partitions[p], plan.models[k], fit, plan);
         } catch (const std::exception&) {
           std::throw_with_nested(Error(where));
         }
@@ -326,6 +335,19 @@ void evaluate(const EvaluateOptions& options) {
   setup.models = options.models;
   setup.fit = options.fit;
   setup.generation = options.generation;
+  if (options.audio && options.fit.audio.enabled) {
+    auto audio = std::make_shared<std::vector<FeatureMatrix>>(tracks.size());
+    Progress progress("evaluate (audio features)", tracks.size());
+    parallel_for(
+        tracks.size(),
+        [&](std::size_t i) {
+          (*audio)[i] = options.audio->features(files[i], tracks[i]);
+          progress.advance();
+        },
+        options.threads);
+    setup.audio = std::move(audio);
+    setup.audio_recipe = options.audio->recipe;
+  }
   setup.discriminator = options.discriminator;
   setup.face_model = std::move(face_model);
   setup.threads = options.threads;

@@ -19,6 +19,7 @@
 
 #include "core/frame_rate.hpp"
 #include "dynamics/model.hpp"
+#include "dynamics/tasks.hpp"
 #include "eval/discriminator.hpp"
 #include "eval/folds.hpp"
 #include "eval/interval.hpp"
@@ -44,6 +45,9 @@ struct EvaluateOptions {
   std::optional<FrameRate> fps;                // for tracks without a `# fps=` line
   dynamics::FitOptions fit;                    // the same for every model (each reads its fields)
   dynamics::Generation generation = dynamics::Generation::motion_filtered;  // or the paper's plain path
+  // The tracks' recordings: every model also learns its audio conditioning on each partition's
+  // training tracks and generates the test tracks with their audio (dynamics/audio_conditioning.hpp).
+  std::optional<dynamics::TrackAudio> audio;
   bool discriminator = true;         // the real-vs-generated discriminator (discriminator.hpp)
   std::filesystem::path face_model;  // the tracks' face model: the mouth openings (mouth_opening.hpp)
   unsigned threads = 0;              // 0: all cores; results do not depend on it
@@ -61,6 +65,9 @@ struct EvaluationSetup {
   std::optional<std::filesystem::path> split_file;
   dynamics::FitOptions fit;
   dynamics::Generation generation = dynamics::Generation::motion_filtered;
+  // Per sequence, its audio features, when the models are audio-conditioned (empty otherwise).
+  std::shared_ptr<const std::vector<FeatureMatrix>> audio;
+  std::string audio_recipe;
   bool discriminator = true;
   std::shared_ptr<const face::AamModel> face_model;  // when given, the mouth openings are measured
   unsigned threads = 0;

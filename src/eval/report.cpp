@@ -146,6 +146,7 @@ json report_json(const Evaluation& e) {
   out["models"] = json::array();
   for (std::size_t k = 0; k < e.setup.models.size(); ++k) out["models"].push_back(model_name(e, k));
   out["fit"] = e.setup.fit.to_json();
+  out["audio_conditioned"] = e.setup.audio != nullptr;
   std::size_t total_frames = 0;
   for (const std::size_t f : e.frames) total_frames += f;
   out["data"] = {{"sequences", e.ids.size()}, {"frames", total_frames}, {"dim", e.dim}, {"fps", e.fps.to_string()}};

@@ -15,6 +15,7 @@
 
 #include "align/corpus.hpp"
 #include "align/tasks.hpp"
+#include "audio/video_frame_features.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -638,7 +639,14 @@ class Builder {
     return chosen;
   }
 
-  // ---- dynamics: every model kind asked for, on the clean training tracks.
+  // The audio features of a clip's recording for its track (the models' audio conditioning).
+  static FeatureMatrix clip_audio_features(const Clip& clip, const track::Track& track) {
+    return audio::video_frame_features(media::decode_audio(clip.result.media, audio::kVideoFrameFeatureSampleRate),
+                                       track.fps, track.frames());
+  }
+
+  // ---- dynamics: every model kind asked for, on the clean training tracks, each with its audio
+  // conditioning learnt from their recordings.
   bool train_dynamics() {
     const std::vector<Clip*> train = clean_tracks(ClipRole::train);
     if (train.empty()) throw Error("no training clip has a clean face track: the report's clips say why", work_);
@@ -659,9 +667,19 @@ class Builder {
       // What decides the model beside its tracks: a change to either retrains it.
       key["fit"] = train_options.fit.to_json();
       key["training_algorithm"] = dynamics::kTrainingAlgorithmVersion;
+      key["audio_conditioning"] = {{"version", dynamics::kAudioConditioningVersion},
+                                   {"features", audio::kVideoFrameFeaturesName}};
       if (is_fresh(model, key)) continue;
       reused = false;
-      for (const Clip* clip : train) train_options.inputs.push_back(clip->track);
+      std::map<fs::path, const Clip*> clip_of_track;
+      for (const Clip* clip : train) {
+        train_options.inputs.push_back(clip->track);
+        clip_of_track[clip->track] = clip;
+      }
+      train_options.audio = dynamics::TrackAudio{
+          std::string(audio::kVideoFrameFeaturesName), [clip_of_track](const fs::path& file, const track::Track& track) {
+            return clip_audio_features(*clip_of_track.at(file), track);
+          }};
       train_options.output = model;
       dynamics::train_model(train_options);
       record_key(model, key);
@@ -839,20 +857,24 @@ class Builder {
     held_out_ = clean_tracks(ClipRole::held_out);
     if (held_out_.empty()) return true;
     std::vector<track::Track> tracks;
+    std::vector<FeatureMatrix> audio;
     for (Clip* clip : held_out_) {
       clip->result.used = true;
       tracks.push_back(track::read_track(clip->track));
+      audio.push_back(clip_audio_features(*clip, tracks.back()));
     }
     const double spread = mean_absolute_deviation(tracks);
     for (const dynamics::ModelKind kind : options_.models) {
       const auto model = dynamics::load_model(work_ / (std::string(dynamics::kind_name(kind)) + ".json"));
       eval::TrajectoryComparison comparison(model->dim());
-      for (const track::Track& track : tracks) {
+      for (std::size_t i = 0; i < tracks.size(); ++i) {
         // Phones the model did not fit are mapped to their backoff phone here, as the evaluation
         // does: the training warned about them once, the model would again for every clip.
-        std::vector<phonetics::PhoneId> phones = track.phones;
+        std::vector<phonetics::PhoneId> phones = tracks[i].phones;
         for (phonetics::PhoneId& phone : phones) phone = model->parents()[phone];
-        comparison.add(model->most_likely(phones), track.features);
+        comparison.add(model->most_likely(phones, dynamics::Generation::motion_filtered,
+                                          dynamics::kDefaultResidualSeed, &audio[i]),
+                       tracks[i].features);
       }
       HeldOutFigures figures;
       figures.model = dynamics::kind_name(kind);

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "align/tasks.hpp"
+#include "audio/video_frame_features.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
@@ -20,6 +21,7 @@
 #include "core/text.hpp"
 #include "dynamics/live_frames.hpp"
 #include "dynamics/model.hpp"
+#include "dynamics/tasks.hpp"
 #include "face/aam_model.hpp"
 #include "face/blink_model.hpp"
 #include "face/head_motion.hpp"
@@ -402,6 +404,25 @@ phonetics::Alignment speech_to_frames(const AnimateOptions& options, const std::
   return alignment;
 }
 
+// Whether the frames get the model's audio conditioning: recorded speech (whose voice is the one
+// the conditioning learnt, or at least a recording; eSpeak's is neither) and a generation that adds it.
+bool conditions_on_audio(const AnimateOptions& options, const dynamics::DynamicsModel& model) {
+  return options.from_audio() && !options.no_audio_conditioning && model.audio_conditioning() != nullptr &&
+         dynamics::adds_audio_conditioning(options.generation);
+}
+
+// The conditioning's correction added to the whole track, which it needs: each frame's correction
+// reads the audio a few frames ahead.
+void condition_on_audio(track::Track& track, const dynamics::DynamicsModel& model, const AnimateOptions& options,
+                        const fs::path& model_file) {
+  dynamics::check_audio_recipe(model, std::string(audio::kVideoFrameFeaturesName), model_file);
+  const FeatureMatrix features = audio::video_frame_features(
+      media::decode_audio(options.audio, audio::kVideoFrameFeatureSampleRate), track.fps, track.frames());
+  std::vector<phonetics::PhoneId> phones = track.phones;
+  for (phonetics::PhoneId& phone : phones) phone = model.parents()[phone];
+  track.features += model.audio_conditioning()->correction(features, phones);
+}
+
 }  // namespace
 
 AnimateReport animate(const AnimateOptions& options) {
@@ -426,13 +447,24 @@ AnimateReport animate(const AnimateOptions& options) {
 
   AnimateReport report;
   const auto start = Clock::now();
-  FaceFrameSink sink(*model, options.generation, options.fps, outputs.track_writer ? &*outputs.track_writer : nullptr,
-                     options.track_to_stdout() ? &std::cout : nullptr, start);
+  // With the audio conditioning the rows are written once the whole track is corrected.
+  const bool conditioned = conditions_on_audio(options, *model);
+  track::TrackWriter* const writer_per_frame = outputs.track_writer && !conditioned ? &*outputs.track_writer : nullptr;
+  FaceFrameSink sink(*model, options.generation, options.fps, writer_per_frame,
+                     options.track_to_stdout() && !conditioned ? &std::cout : nullptr, start);
   phonetics::Alignment alignment = speech_to_frames(options, text, recorded, *model, face, sink, start, report);
   sink.finish();
+  track::Track track = sink.take_track(model->dim());
+  if (conditioned) {
+    condition_on_audio(track, *model, options, inputs.model);
+    if (outputs.track_writer)
+      for (std::size_t f = 0; f < track.frames(); ++f)
+        outputs.track_writer->write(f, track.phones[f], track.features.row(static_cast<Eigen::Index>(f)).data());
+    if (options.track_to_stdout()) std::cout.flush();
+  }
   report.all_frames_seconds = seconds_since(start);
-  report.first_frame_seconds = sink.first_frame_seconds().value_or(report.all_frames_seconds);
-  const track::Track track = sink.take_track(model->dim());
+  report.first_frame_seconds =
+      conditioned ? report.all_frames_seconds : sink.first_frame_seconds().value_or(report.all_frames_seconds);
   report.frames = track.frames();
 
   // The outputs written.

@@ -52,6 +52,9 @@ struct AnimateOptions {
   bool no_blinks = false;
   // The model's motion-filtered path, or the paper's plain one.
   dynamics::Generation generation = dynamics::Generation::motion_filtered;
+  // Recorded speech only: the model's audio conditioning is not applied even when it has one
+  // (dynamics/audio_conditioning.hpp). eSpeak's voice never gets it: it is not the speaker's.
+  bool no_audio_conditioning = false;
   exports::ExportRequest exports;  // --cues, --visemes, --blendshapes, --landmarks-out
   bool track_to_stdout() const { return track_output == "-"; }
   bool from_audio() const { return !audio.empty(); }

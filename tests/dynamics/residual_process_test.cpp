@@ -213,7 +213,7 @@ TEST(ResidualProcess, RoundTripsThroughTheModelFileAndOlderFilesLoadWithout) {
   negative["residual_process"]["innovation"][0] = -1.0;
   EXPECT_THROW(reloaded->from_json(negative, "negative.json"), Error);
   nlohmann::json newer = json;
-  newer["version"] = 4;
+  newer["version"] = 5;  // beyond what this program reads
   EXPECT_THROW(reloaded->from_json(newer, "newer.json"), Error);
 }
 

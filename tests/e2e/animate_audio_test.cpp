@@ -189,14 +189,15 @@ TEST_F(AnimateAudioTest, WithoutWordsThePhonesAreRecognised) {
 }
 
 TEST_F(AnimateAudioTest, AGivenAlignmentSkipsTheAligner) {
-  // The clip's phones from a file: the same frames as `generate` makes from that file.
+  // The clip's phones from a file: the same frames as `generate` makes from that file and the
+  // clip's sound (the shipped model's audio conditioning).
   const fs::path alignment = sample_dir() / "alignments" / (kClip + std::string(".json"));
   const auto r = run_cli({"animate", "--audio", sample_video(kClip).string(), "--alignment", alignment.string(),
                           "--model", dpds(), "--track-out", temp("given.track.csv").string(), "--alignment-out",
                           temp("given.TextGrid").string(), "--quiet"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto generated = run_cli({"generate", "--model", dpds(), "--alignment", alignment.string(), "--fps", "25", "-o",
-                                  temp("generated.track.csv").string()});
+  const auto generated = run_cli({"generate", "--model", dpds(), "--alignment", alignment.string(), "--fps", "25",
+                                  "--audio", sample_video(kClip).string(), "-o", temp("generated.track.csv").string()});
   ASSERT_EQ(generated.exit_code, 0) << generated.err;
   const TrackRows given = read_rows(temp("given.track.csv")), expected = read_rows(temp("generated.track.csv"));
   EXPECT_EQ(given.phones, expected.phones);
