@@ -97,14 +97,13 @@ struct Moments {
   }
 };
 
-Moments sequence_moments(const AudioConditioningSample& s, const AudioConditioningOptions& options) {
+// Adds one sequence's frames to `m` (its zz only in the lower triangle: symmetrise() completes it).
+void add_sequence(Moments& m, const AudioConditioningSample& s, const AudioConditioningOptions& options) {
   const Eigen::Index block = block_width(options, s.audio->cols());
-  const Eigen::Index dim = s.real->cols();
-  Moments m(options.per_class ? kAudioPhoneClasses : 1, block, dim);
-  Eigen::RowVectorXd z(block);
+  Eigen::RowVectorXd z(block), r(s.real->cols());
   for (Eigen::Index t = 0; t < s.real->rows(); ++t) {
     stack_context(*s.audio, t, options.context, z);
-    const Eigen::RowVectorXd r = s.real->row(t) - s.path->row(t);
+    r = s.real->row(t) - s.path->row(t);
     ClassMoments& c = m.classes[options.per_class ? static_cast<std::size_t>(audio_phone_class(s.phones[t])) : 0];
     c.zz.selfadjointView<Eigen::Lower>().rankUpdate(z.transpose());
     c.zr.noalias() += z.transpose() * r;
@@ -113,8 +112,10 @@ Moments sequence_moments(const AudioConditioningSample& s, const AudioConditioni
     c.n += 1.0;
     m.rr += r.transpose().cwiseAbs2();
   }
+}
+
+void symmetrise(Moments& m) {
   for (ClassMoments& c : m.classes) c.zz = c.zz.selfadjointView<Eigen::Lower>();
-  return m;
 }
 
 // The normal equations' XᵀX and XᵀR of the design above from the moments.
@@ -254,14 +255,17 @@ AudioConditioning AudioConditioning::fit(std::span<const AudioConditioningSample
   for (std::size_t i = 0; i < samples.size(); ++i) check_sample(samples[i], i, dim, q);
   const Eigen::Index block = block_width(options, q);
 
-  // Moments per inner fold of the sequences (sequence i in fold i mod 4), and their total.
+  // Moments per inner fold of the sequences (sequence i in fold i mod 4), the folds on both cores,
+  // and their total.
   const std::size_t folds = std::min(kInnerFolds, samples.size());
   std::vector<Moments> fold_moments(folds, Moments(options.per_class ? kAudioPhoneClasses : 1, block, dim));
-  std::vector<Moments> per_sequence;
-  per_sequence.reserve(samples.size());
-  for (const AudioConditioningSample& s : samples) per_sequence.push_back(sequence_moments(s, options));
-  for (std::size_t i = 0; i < samples.size(); ++i) fold_moments[i % folds] += per_sequence[i];
-  per_sequence.clear();
+  parallel_for(
+      folds,
+      [&](std::size_t f) {
+        for (std::size_t i = f; i < samples.size(); i += folds) add_sequence(fold_moments[f], samples[i], options);
+        symmetrise(fold_moments[f]);
+      },
+      threads);
   Moments total = fold_moments.front();
   for (std::size_t f = 1; f < folds; ++f) total += fold_moments[f];
   const Normal all = assemble(total, block);
