@@ -33,7 +33,7 @@ std::vector<std::string> rows(const fs::path& file) {
   return out;
 }
 
-class AudioConditioning : public testing::TempDirTest {
+class AudioConditioningCli : public testing::TempDirTest {
  protected:
   // One model for the whole suite: the embedded tracks with their recordings.
   static void SetUpTestSuite() {
@@ -51,7 +51,7 @@ class AudioConditioning : public testing::TempDirTest {
   static inline fs::path model_dir_;
 };
 
-TEST_F(AudioConditioning, TrainWithTheRecordingsLearnsIt) {
+TEST_F(AudioConditioningCli, TrainWithTheRecordingsLearnsIt) {
   const nlohmann::json m = read_json(model());
   EXPECT_EQ(m["version"], 4);
   ASSERT_TRUE(m.contains("audio_conditioning"));
@@ -72,7 +72,7 @@ TEST_F(AudioConditioning, TrainWithTheRecordingsLearnsIt) {
   EXPECT_FALSE(plain.contains("audio_conditioning"));
 }
 
-TEST_F(AudioConditioning, GenerateAndAnimateCorrectThePathWithTheSound) {
+TEST_F(AudioConditioningCli, GenerateAndAnimateCorrectThePathWithTheSound) {
   const std::string video = sample_video(kClip).string();
   ASSERT_EQ(run_cli({"-q", "generate", "--model", model().string(), "--track", track().string(), "-o",
                      temp("phones.track.csv").string()})
@@ -116,7 +116,7 @@ TEST_F(AudioConditioning, GenerateAndAnimateCorrectThePathWithTheSound) {
       "--audio", 2));
 }
 
-TEST_F(AudioConditioning, EvaluateLearnsItPerFoldAndSaysSo) {
+TEST_F(AudioConditioningCli, EvaluateLearnsItPerFoldAndSaysSo) {
   // A short context keeps the per-fold fits quick.
   const auto r = run_cli({"-q", "evaluate", (sample_dir() / "tracks").string(), "--models", "dpds", "--folds", "3",
                           "--audio", (sample_dir() / "video").string(), "--audio-context", "1", "--no-figures",
@@ -131,7 +131,7 @@ TEST_F(AudioConditioning, EvaluateLearnsItPerFoldAndSaysSo) {
       "--audio", 2));
 }
 
-TEST_F(AudioConditioning, MissingOrWrongRecordingsAreOneClearError) {
+TEST_F(AudioConditioningCli, MissingOrWrongRecordingsAreOneClearError) {
   // A folder with the recordings of some tracks only.
   fs::create_directories(temp("some"));
   fs::copy_file(sample_video(kClip), temp("some") / (std::string(kClip) + ".mpg"));
