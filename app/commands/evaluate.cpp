@@ -26,6 +26,14 @@ Runner setup(CLI::App& app) {
   auto split_file = std::make_shared<std::filesystem::path>();
   auto no_figures = std::make_shared<bool>(false);
   auto audio = std::make_shared<std::vector<std::filesystem::path>>();
+  app.footer(
+      "Examples:\n"
+      "  lipmotion evaluate data/grid_s1/tracks --folds 10 -o report\n"
+      "  lipmotion evaluate TRACKS --split data/grid_s1/SPLIT.tsv --models dpds,slds --aam models/grid_s1/face.aam -o "
+      "report\n"
+      "  lipmotion evaluate TRACKS --split data/grid_s1/SPLIT.tsv --audio ../shared/data/grid_s1/video -o report   # "
+      "audio-conditioned\n"
+      "  lipmotion evaluate TRACKS --split data/grid_s1/SPLIT.tsv --plain -o report   # the paper's plain path");
   app.add_option("tracks", options->inputs, "Frame-labelled *.track.csv files, or folders of them (one per sequence)")
       ->required();
   app.add_option("--models", *models, "Comma-separated models to compare: dpds, slds, brand, hmm, arhmm")

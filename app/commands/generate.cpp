@@ -23,6 +23,12 @@ Runner setup(CLI::App& app) {
   auto fps = std::make_shared<std::string>();
   auto seed = std::make_shared<std::uint64_t>(0);
   auto audio = std::make_shared<std::filesystem::path>();
+  app.footer(
+      "Examples:\n"
+      "  lipmotion generate --model dpds --alignment data/grid_s1/alignments/bbie9s.json --fps 25 -o bbie9s.track.csv\n"
+      "  lipmotion generate --model dpds --alignment data/grid_s1/alignments/bbie9s.json --fps 25 \\\n"
+      "      --audio data/grid_s1/video/bbie9s.mpg -o bbie9s.track.csv   # corrected by its sound\n"
+      "  lipmotion generate --model dpds --track data/grid_s1/tracks/bbie9s.track.csv --plain -o plain.track.csv");
   auto models = ModelOptions::add_to(app);
   models->add(app, "--model", options->model, SpeakerModel::dynamics,
               "Dynamics model: a file from lipmotion train, or a kind (dpds, slds …) of the speaker's");

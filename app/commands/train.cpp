@@ -18,6 +18,12 @@ Runner setup(CLI::App& app) {
   auto fps = std::make_shared<std::string>();
   auto audio = std::make_shared<std::vector<std::filesystem::path>>();
   dynamics::FitOptions& fit = options->fit;
+  app.footer(
+      "Examples:\n"
+      "  lipmotion train --model dpds data/grid_s1/tracks -o dpds.json\n"
+      "  lipmotion train --model dpds data/grid_s1/tracks --audio data/grid_s1/video -o dpds.json   # with its audio "
+      "conditioning\n"
+      "  lipmotion train --model slds tracks/ --no-motion-filter -o slds.json   # the paper's plain path only");
   app.add_option("--model", *kind,
                  "dpds (the paper's model), slds, brand (voice puppetry, MLPG), hmm (mean face per phone), arhmm")
       ->required();
