@@ -56,7 +56,9 @@ void fuzz_dynamics_model(std::span<const std::uint8_t> input) {
 
 void fuzz_stream(std::span<const std::uint8_t> input) {
   dynamics::StreamOptions options;
-  options.model = fs::path(LIPMOTION_SOURCE_DIR) / "models/grid_s1/dpds.json";
+  // A small model (the shipped hmm with a small audio conditioning): the shipped dpds.json, with its
+  // conditioning's weights, takes longer to load than the stream's lines take to fuzz.
+  options.model = fs::path(LIPMOTION_SOURCE_DIR) / "fuzz/seeds/dynamics_model/hmm_with_audio_conditioning.json";
   options.fps = FrameRate{25, 1};
   // A minute keeps each run short; the bound itself is what is checked.
   options.max_duration = 60;
