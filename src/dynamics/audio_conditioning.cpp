@@ -274,6 +274,15 @@ AudioConditioning AudioConditioning::fit(std::span<const AudioConditioningSample
   AudioConditioning model;
   model.options_ = options;
   model.features_ = std::move(features);
+  model.low_ = samples.front().real->colwise().minCoeff();
+  model.high_ = samples.front().real->colwise().maxCoeff();
+  for (const AudioConditioningSample& sample : samples) {
+    model.low_ = model.low_.cwiseMin(sample.real->colwise().minCoeff());
+    model.high_ = model.high_.cwiseMax(sample.real->colwise().maxCoeff());
+  }
+  const Eigen::RowVectorXd margin = 0.1 * (model.high_ - model.low_);
+  model.low_ -= margin;
+  model.high_ += margin;
   model.audio_features_ = q;
   model.lambdas_ = Eigen::VectorXd::Constant(dim, kUnvalidatedLambda);
   if (folds >= 2) {
@@ -352,6 +361,19 @@ FeatureMatrix AudioConditioning::correction(const FeatureMatrix& audio,
   return out;
 }
 
+void AudioConditioning::correct(FeatureMatrix& path, const FeatureMatrix& audio,
+                                std::span<const phonetics::PhoneId> phones) const {
+  if (path.cols() != dim() || path.rows() != audio.rows())
+    throw Error(fmt::format("audio conditioning: a path of {} x {} for {} frames of audio and {} features",
+                            path.rows(), path.cols(), audio.rows(), dim()));
+  const FeatureMatrix c = correction(audio, phones);
+  for (Eigen::Index t = 0; t < path.rows(); ++t)
+    for (Eigen::Index k = 0; k < path.cols(); ++k) {
+      const double value = path(t, k);
+      path(t, k) = std::clamp(value + c(t, k), std::min(low_[k], value), std::max(high_[k], value));
+    }
+}
+
 nlohmann::json AudioConditioning::to_json() const {
   nlohmann::json json;
   json["version"] = kAudioConditioningVersion;
@@ -360,6 +382,8 @@ nlohmann::json AudioConditioning::to_json() const {
   json["context"] = options_.context;
   json["per_class"] = options_.per_class;
   json["smoothing"] = options_.smoothing;
+  json["low"] = vector_to_json(low_.transpose());
+  json["high"] = vector_to_json(high_.transpose());
   json["lambdas"] = vector_to_json(lambdas_);
   json["weights"] = matrix_to_json(weights_);
   return json;
@@ -374,7 +398,7 @@ AudioConditioning AudioConditioning::from_json(const nlohmann::json& json, Eigen
                   source);
     return it->get<std::int64_t>();
   };
-  integer("version", 1, kAudioConditioningVersion);
+  const std::int64_t version = integer("version", 1, kAudioConditioningVersion);
   AudioConditioning model;
   const auto features = json.find("features");
   if (features == json.end() || !features->is_string() || features->get<std::string>().size() > 200)
@@ -384,6 +408,17 @@ AudioConditioning AudioConditioning::from_json(const nlohmann::json& json, Eigen
   model.options_.context = static_cast<int>(integer("context", 0, kMaxContext));
   model.options_.smoothing = static_cast<int>(integer("smoothing", 0, kMaxSmoothing));
   model.options_.per_class = read_bool(json, "per_class", source);
+  if (version == 1) {
+    model.low_ = Eigen::RowVectorXd::Constant(dim, -std::numeric_limits<double>::infinity());
+    model.high_ = Eigen::RowVectorXd::Constant(dim, std::numeric_limits<double>::infinity());
+  } else {
+    model.low_ =
+        vector_from_json(json.value("low", nlohmann::json()), dim, "audio_conditioning low", source).transpose();
+    model.high_ =
+        vector_from_json(json.value("high", nlohmann::json()), dim, "audio_conditioning high", source).transpose();
+    if ((model.low_.array() > model.high_.array()).any())
+      throw Error("\"audio_conditioning\": a low bound lies above its high bound", source);
+  }
   model.lambdas_ = vector_from_json(json.value("lambdas", nlohmann::json()), dim, "audio_conditioning lambdas", source,
                                     /*positive=*/true);
   model.weights_ = matrix_from_json(json.value("weights", nlohmann::json()),

@@ -15,7 +15,10 @@
 // design column j, the global intercept b unpenalised); λ_k is chosen from 1, 3, 10 … 10⁵ by
 // squared error over 4 folds of the training sequences. The correction is fitted to the model's own
 // path, so it only corrects what the model leaves: on GRID s1 it puts the mouth openings at open
-// vowels, bilabials and silence on the speaker's (docs/EVALUATION.md). It needs the whole audio
+// vowels, bilabials and silence on the speaker's (docs/EVALUATION.md). Audio unlike the speaker's
+// (another voice, a synthesiser) lies outside what the regression learnt and can ask for any
+// correction: the corrected path stays within the training tracks' range widened by a tenth on
+// either side (or the path's own value where the path is beyond it). It needs the whole audio
 // up to K frames ahead: generation from recorded speech (animate --audio, evaluate --audio,
 // generate --audio); not live input, nor eSpeak's voice (another timbre than the speaker's).
 #pragma once
@@ -44,8 +47,9 @@ struct AudioConditioningOptions {
   nlohmann::json to_json() const;
 };
 
-// Raised when the fitting changes what it makes of the same data (cache keys).
-inline constexpr int kAudioConditioningVersion = 1;
+// Its entry's version in the model file, raised when the fitting changes what it makes of the same
+// data (cache keys): 2 added the bounds; an entry of version 1 loads without them.
+inline constexpr int kAudioConditioningVersion = 2;
 
 // The visemic class k(t) of a phone, 0 … kAudioPhoneClasses − 1, in the order above.
 inline constexpr int kAudioPhoneClasses = 6;
@@ -78,6 +82,11 @@ class AudioConditioning {
   // The correction S(c) for a sequence (frames x dim): the audio features of its frames and the
   // phone of each (after backoff). Error when their lengths or the features' width disagree.
   FeatureMatrix correction(const FeatureMatrix& audio, std::span<const phonetics::PhoneId> phones) const;
+  // path + correction(), each value kept within the bounds above.
+  void correct(FeatureMatrix& path, const FeatureMatrix& audio, std::span<const phonetics::PhoneId> phones) const;
+  // The bounds: the training tracks' range per feature widened by a tenth of it on either side.
+  const Eigen::RowVectorXd& low() const { return low_; }
+  const Eigen::RowVectorXd& high() const { return high_; }
 
   nlohmann::json to_json() const;
   // Error naming `source` on anything malformed.
@@ -90,6 +99,7 @@ class AudioConditioning {
   Eigen::Index audio_features_ = 0;
   Eigen::MatrixXd weights_;  // design columns x dim, in the design's order (see audio_conditioning.cpp)
   Eigen::VectorXd lambdas_;
+  Eigen::RowVectorXd low_, high_;
 };
 
 }  // namespace lipmotion::dynamics

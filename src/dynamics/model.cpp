@@ -276,7 +276,7 @@ FeatureMatrix DynamicsModel::most_likely(std::span<const phonetics::PhoneId> pho
   if (motion_filter_)
     path = generation == Generation::live ? LiveMotionFilter(*motion_filter_).apply(path) : motion_filter_->apply(path);
   if (audio != nullptr && audio_conditioning_ && adds_audio_conditioning(generation))
-    path += audio_conditioning_->correction(*audio, resolved);
+    audio_conditioning_->correct(path, *audio, resolved);
   if (adds_residual(generation) && residual_) path = residual_->apply(path, seed);
   return path;
 }

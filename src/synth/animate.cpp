@@ -420,7 +420,7 @@ void condition_on_audio(track::Track& track, const dynamics::DynamicsModel& mode
       media::decode_audio(options.audio, audio::kVideoFrameFeatureSampleRate), track.fps, track.frames());
   std::vector<phonetics::PhoneId> phones = track.phones;
   for (phonetics::PhoneId& phone : phones) phone = model.parents()[phone];
-  track.features += model.audio_conditioning()->correction(features, phones);
+  model.audio_conditioning()->correct(track.features, features, phones);
 }
 
 }  // namespace

@@ -209,6 +209,45 @@ TEST(AudioConditioning, SmoothingIsTheKernelAppliedToTheCorrection) {
   EXPECT_LT((smoothed.correction(d.audio[0], d.phones[0]) - expected).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+// Audio far outside what it learnt (another voice, a synthesiser) asks for any correction: the
+// corrected path stays within the training range widened by a tenth, and where the path itself is
+// beyond it, the path's value is the bound.
+TEST(AudioConditioning, TheCorrectedPathStaysWithinTheTrainingRange) {
+  std::mt19937_64 rng(12);
+  const Eigen::Index q = 3, dim = 2;
+  const Data d = make_data(rng, 10, 80, q, 1, random_truth(rng, 3 * q, dim), 0.2);
+  const auto samples = d.samples();
+  const AudioConditioning fitted = AudioConditioning::fit(samples, options(1, 0), "f", 1);
+  Eigen::RowVectorXd low = d.real[0].colwise().minCoeff(), high = d.real[0].colwise().maxCoeff();
+  for (const FeatureMatrix& r : d.real) {
+    low = low.cwiseMin(r.colwise().minCoeff());
+    high = high.cwiseMax(r.colwise().maxCoeff());
+  }
+  const Eigen::RowVectorXd margin = 0.1 * (high - low);
+  EXPECT_LT((fitted.low() - (low - margin)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((fitted.high() - (high + margin)).cwiseAbs().maxCoeff(), 1e-12);
+  // In range: exactly path + correction.
+  FeatureMatrix path = d.paths[0];
+  fitted.correct(path, d.audio[0], d.phones[0]);
+  const FeatureMatrix unbounded = d.paths[0] + fitted.correction(d.audio[0], d.phones[0]);
+  for (Eigen::Index i = 0; i < path.size(); ++i)
+    if (unbounded.data()[i] > fitted.low()[i % dim] && unbounded.data()[i] < fitted.high()[i % dim])
+      EXPECT_EQ(path.data()[i], unbounded.data()[i]);
+  // Absurd audio: within the bounds everywhere; a path beyond them keeps its own value at most.
+  const FeatureMatrix loud = 1000.0 * d.audio[0];
+  FeatureMatrix wild = d.paths[0];
+  fitted.correct(wild, loud, d.phones[0]);
+  for (Eigen::Index t = 0; t < wild.rows(); ++t)
+    for (Eigen::Index k = 0; k < dim; ++k) {
+      EXPECT_GE(wild(t, k), fitted.low()[k]);
+      EXPECT_LE(wild(t, k), fitted.high()[k]);
+    }
+  FeatureMatrix beyond = FeatureMatrix::Constant(d.paths[0].rows(), dim, 1e6);
+  fitted.correct(beyond, loud, d.phones[0]);
+  EXPECT_LE(beyond.maxCoeff(), 1e6);
+  EXPECT_GE(beyond.minCoeff(), fitted.low().minCoeff());
+}
+
 TEST(AudioConditioning, RefusesSequencesThatDoNotFit) {
   std::mt19937_64 rng(1);
   Data d = make_data(rng, 3, 50, 2, 1, random_truth(rng, 6, 2), 0.1);
@@ -248,7 +287,7 @@ TEST(AudioConditioning, MalformedEntriesAreRefusedOnLoad) {
       EXPECT_THAT(e.what(), HasSubstr("m.json"));
     }
   };
-  refused([](nlohmann::json& j) { j["version"] = 2; }, "\"version\"");
+  refused([](nlohmann::json& j) { j["version"] = 3; }, "\"version\"");
   refused([](nlohmann::json& j) { j.erase("features"); }, "\"features\"");
   refused([](nlohmann::json& j) { j["context"] = 2; }, "weights");
   refused([](nlohmann::json& j) { j["context"] = 1000; }, "\"context\"");
@@ -256,7 +295,17 @@ TEST(AudioConditioning, MalformedEntriesAreRefusedOnLoad) {
   refused([](nlohmann::json& j) { j["weights"][0][0] = "x"; }, "weights");
   refused([](nlohmann::json& j) { j["lambdas"][0] = -1.0; }, "lambdas");
   refused([](nlohmann::json& j) { j.erase("per_class"); }, "per_class");
+  refused([](nlohmann::json& j) { j["low"][0] = 1e9; }, "low bound");
+  refused([](nlohmann::json& j) { j.erase("high"); }, "high");
   EXPECT_THROW(AudioConditioning::from_json(good, 3, "m.json"), Error);  // another model width
+  // Version 1 had no bounds: it loads, unbounded.
+  nlohmann::json first = good;
+  first["version"] = 1;
+  first.erase("low");
+  first.erase("high");
+  const AudioConditioning unbounded = AudioConditioning::from_json(first, 2, "m.json");
+  EXPECT_TRUE(std::isinf(unbounded.low()[0]) && unbounded.low()[0] < 0);
+  EXPECT_TRUE(std::isinf(unbounded.high()[1]) && unbounded.high()[1] > 0);
   EXPECT_THROW(AudioConditioning::from_json(nlohmann::json::array(), 2, "m.json"), Error);
 }
 
