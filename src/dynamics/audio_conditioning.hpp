@@ -18,9 +18,10 @@
 // vowels, bilabials and silence on the speaker's (docs/EVALUATION.md). Audio unlike the speaker's
 // (another voice, a synthesiser) lies outside what the regression learnt and can ask for any
 // correction: the corrected path stays within the training tracks' range widened by a tenth on
-// either side (or the path's own value where the path is beyond it). It needs the whole audio
-// up to K frames ahead: generation from recorded speech (animate --audio, evaluate --audio,
-// generate --audio); not live input, nor eSpeak's voice (another timbre than the speaker's).
+// either side (or the path's own value where the path is beyond it). It needs the audio up to
+// K + 2 + smoothing frames ahead (the stack, its deltas, the kernel) and the utterance's mean:
+// generation from recorded speech (animate --audio, evaluate --audio, generate --audio); not live
+// input, nor eSpeak's voice (another timbre than the speaker's).
 #pragma once
 
 #include <filesystem>
