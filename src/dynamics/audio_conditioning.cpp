@@ -6,12 +6,14 @@
 #include <limits>
 #include <string_view>
 
-#include <Eigen/Cholesky>
 #include <fmt/format.h>
+#include <Eigen/Cholesky>
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "dynamics/parameters.hpp"
+#include "phonetics/articulation.hpp"
+#include "phonetics/phone_classes.hpp"
 
 // The design's columns, with B = (2K + 1) × the audio features, C = kAudioPhoneClasses:
 //   per class: [common block: B][class 0's block: B] … [class C − 1's block: B][class intercepts: C][1]
@@ -228,17 +230,19 @@ nlohmann::json AudioConditioningOptions::to_json() const {
 }
 
 int audio_phone_class(phonetics::PhoneId phone) {
+  // By table: it is asked for every frame.
   static const std::array<int, phonetics::kPhoneCount> classes = [] {
     std::array<int, phonetics::kPhoneCount> table{};
-    table.fill(5);
-    const auto set = [&](std::initializer_list<std::string_view> names, int k) {
-      for (const std::string_view name : names) table[*phonetics::find_phone(name)] = k;
-    };
-    set({"SIL", "BR"}, 0);
-    set({"P", "B", "M"}, 1);
-    set({"F", "V"}, 2);
-    set({"AA", "AE", "AH", "AO", "AW", "AY"}, 3);
-    set({"EH", "ER", "EY", "IH", "IY", "OW", "OY", "UH", "UW"}, 4);
+    for (std::size_t p = 0; p < table.size(); ++p) {
+      const auto id = static_cast<phonetics::PhoneId>(p);
+      const phonetics::Articulation& a = phonetics::articulation(id);
+      table[p] = phonetics::is_silence(id)                  ? 0
+                 : phonetics::is_bilabial(id)               ? 1
+                 : phonetics::is_labiodental(id)            ? 2
+                 : phonetics::is_open_vowel(id)             ? 3
+                 : !phonetics::is_consonant(a) && !a.silent ? 4
+                                                            : 5;
+    }
     return table;
   }();
   return phone < classes.size() ? classes[phone] : 0;
@@ -321,8 +325,8 @@ AudioConditioning AudioConditioning::fit(std::span<const AudioConditioningSample
   parallel_for(
       chosen.size(), [&](std::size_t j) { solutions[j] = ridge(all, variances, chosen[j]); }, threads);
   for (Eigen::Index k = 0; k < dim; ++k) {
-    const auto j = static_cast<std::size_t>(std::lower_bound(chosen.begin(), chosen.end(), model.lambdas_[k]) -
-                                            chosen.begin());
+    const auto j =
+        static_cast<std::size_t>(std::lower_bound(chosen.begin(), chosen.end(), model.lambdas_[k]) - chosen.begin());
     model.weights_.col(k) = solutions[j].col(k);
   }
   if (!model.weights_.allFinite()) throw Error("audio conditioning: the regression has no finite solution");
@@ -333,8 +337,8 @@ FeatureMatrix AudioConditioning::correction(const FeatureMatrix& audio,
                                             std::span<const phonetics::PhoneId> phones) const {
   const Eigen::Index frames = audio.rows();
   if (static_cast<Eigen::Index>(phones.size()) != frames)
-    throw Error(fmt::format("audio conditioning: {} frames of audio features for {} frames of phones", frames,
-                            phones.size()));
+    throw Error(
+        fmt::format("audio conditioning: {} frames of audio features for {} frames of phones", frames, phones.size()));
   if (audio.cols() != audio_features_)
     throw Error(fmt::format("audio conditioning: {} audio features a frame, the model was fitted on {}", audio.cols(),
                             audio_features_));
@@ -364,8 +368,8 @@ FeatureMatrix AudioConditioning::correction(const FeatureMatrix& audio,
 void AudioConditioning::correct(FeatureMatrix& path, const FeatureMatrix& audio,
                                 std::span<const phonetics::PhoneId> phones) const {
   if (path.cols() != dim() || path.rows() != audio.rows())
-    throw Error(fmt::format("audio conditioning: a path of {} x {} for {} frames of audio and {} features",
-                            path.rows(), path.cols(), audio.rows(), dim()));
+    throw Error(fmt::format("audio conditioning: a path of {} x {} for {} frames of audio and {} features", path.rows(),
+                            path.cols(), audio.rows(), dim()));
   const FeatureMatrix c = correction(audio, phones);
   for (Eigen::Index t = 0; t < path.rows(); ++t)
     for (Eigen::Index k = 0; k < path.cols(); ++k) {
@@ -421,9 +425,9 @@ AudioConditioning AudioConditioning::from_json(const nlohmann::json& json, Eigen
   }
   model.lambdas_ = vector_from_json(json.value("lambdas", nlohmann::json()), dim, "audio_conditioning lambdas", source,
                                     /*positive=*/true);
-  model.weights_ = matrix_from_json(json.value("weights", nlohmann::json()),
-                                    design_width(model.options_, model.audio_features_), dim,
-                                    "audio_conditioning weights", source);
+  model.weights_ =
+      matrix_from_json(json.value("weights", nlohmann::json()), design_width(model.options_, model.audio_features_),
+                       dim, "audio_conditioning weights", source);
   return model;
 }
 

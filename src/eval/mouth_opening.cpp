@@ -3,15 +3,15 @@
 #include <optional>
 
 #include "core/error.hpp"
-#include "export/phone_classes.hpp"
+#include "phonetics/phone_classes.hpp"
 
 namespace lipmotion::eval {
 namespace {
 
 std::optional<MouthFrame> kind_of(phonetics::PhoneId phone) {
-  if (exports::is_open_vowel(phone)) return MouthFrame::open_vowel;
-  if (exports::is_bilabial(phone)) return MouthFrame::bilabial;
-  if (exports::is_silence(phone) && phone != phonetics::kNoPhone) return MouthFrame::silence;
+  if (phonetics::is_open_vowel(phone)) return MouthFrame::open_vowel;
+  if (phonetics::is_bilabial(phone)) return MouthFrame::bilabial;
+  if (phonetics::is_silence(phone) && phone != phonetics::kNoPhone) return MouthFrame::silence;
   return std::nullopt;
 }
 

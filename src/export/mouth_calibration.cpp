@@ -10,7 +10,7 @@
 #include "core/error.hpp"
 #include "core/limits.hpp"
 #include "core/text.hpp"
-#include "export/phone_classes.hpp"
+#include "phonetics/phone_classes.hpp"
 
 namespace lipmotion::exports {
 namespace {
@@ -137,7 +137,7 @@ MouthCalibration calibrate_mouth(const FaceGeometry& geometry, const std::vector
         ++phones[phone].frames;
         phones[phone].opening += m.opening;
       }
-      if (is_bilabial(track.phones[frame])) {
+      if (phonetics::is_bilabial(track.phones[frame])) {
         if (frame == 0 || track.phones[frame - 1] != track.phones[frame]) closures.push_back(m.opening);
         closures.back() = std::min(closures.back(), m.opening);
       }

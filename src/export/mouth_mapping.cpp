@@ -5,7 +5,7 @@
 #include <numeric>
 
 #include "core/error.hpp"
-#include "export/phone_classes.hpp"
+#include "phonetics/phone_classes.hpp"
 
 namespace lipmotion::exports {
 namespace {
@@ -20,13 +20,13 @@ constexpr double kSmallOpening = 0.25, kWideOpening = 0.55;
 double clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
 
 MouthShape shape_of(const MouthFrame& frame, const MouthState& s) {
-  if (is_silence(frame.phone)) return MouthShape::X;
-  if (is_phone(frame.phone, {"F", "V"}) && s.apart < kSmallOpening) return MouthShape::G;
+  if (phonetics::is_silence(frame.phone)) return MouthShape::X;
+  if (phonetics::is_labiodental(frame.phone) && s.apart < kSmallOpening) return MouthShape::G;
   if (s.contact >= 0.5) return MouthShape::A;
   if (s.rounding >= kRoundedPucker && s.apart < kSmallOpening) return MouthShape::F;
   if (s.rounding >= kRoundedOpen && s.apart < kWideOpening) return MouthShape::E;
   if (s.apart >= kWideOpening) return MouthShape::D;
-  if (is_phone(frame.phone, {"L"})) return MouthShape::H;
+  if (phonetics::is_phone(frame.phone, {"L"})) return MouthShape::H;
   return s.apart >= kSmallOpening ? MouthShape::C : MouthShape::B;
 }
 
@@ -40,7 +40,7 @@ int consonant_viseme(phonetics::PhoneId phone) {
       {2, {"F", "V"}}, {3, {"TH", "DH"}}, {4, {"T", "D"}}, {5, {"K", "G", "NG", "HH"}}, {6, {"CH", "JH", "SH", "ZH"}},
       {7, {"S", "Z"}}, {8, {"N", "L"}},   {9, {"R", "ER"}}};
   for (const Class& c : classes)
-    if (is_phone(phone, c.phones)) return c.viseme;
+    if (phonetics::is_phone(phone, c.phones)) return c.viseme;
   return -1;
 }
 
@@ -113,7 +113,7 @@ std::vector<MouthShape> choose_shapes(std::span<const MouthFrame> frames, const 
   // Every bilabial closes the lips: the run's most closed frame shows it even where the
   // generated mouth stays short of the speaker's closed mouth.
   for (std::size_t begin = 0; begin < frames.size();) {
-    if (!is_bilabial(frames[begin].phone)) {
+    if (!phonetics::is_bilabial(frames[begin].phone)) {
       ++begin;
       continue;
     }
@@ -133,7 +133,7 @@ VisemeWeights viseme_weights(const MouthFrame& frame, const MouthCalibration& ca
   VisemeWeights w{};
   // The lips' contact is PP (sil in silence); the rest of the weight goes to the vowel visemes by
   // how near the mouth's opening and width are to each one's.
-  w[is_silence(frame.phone) ? 0 : 1] = s.contact;
+  w[phonetics::is_silence(frame.phone) ? 0 : 1] = s.contact;
   struct Prototype {
     int viseme;
     double open, width;
