@@ -13,7 +13,6 @@
 #include "audio/video_frame_features.hpp"
 #include "dynamics/tasks.hpp"
 #include "eval/folds.hpp"
-#include "media/audio_decoder.hpp"
 
 namespace lipmotion::cli {
 
@@ -31,8 +30,7 @@ inline dynamics::TrackAudio track_audio(const std::vector<std::filesystem::path>
 
 inline dynamics::SpeechAudio speech_audio(const std::filesystem::path& recording) {
   return {std::string(audio::kVideoFrameFeaturesName), [recording](const FrameRate& fps, std::size_t frames) {
-            return audio::video_frame_features(media::decode_audio(recording, audio::kVideoFrameFeatureSampleRate),
-                                               fps, frames);
+            return audio::video_frame_features(recording, fps, frames);
           }};
 }
 

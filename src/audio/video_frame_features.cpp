@@ -75,4 +75,8 @@ FeatureMatrix video_frame_features(const media::AudioClip& clip, const FrameRate
   return features;
 }
 
+FeatureMatrix video_frame_features(const std::filesystem::path& recording, const FrameRate& fps, std::size_t frames) {
+  return video_frame_features(media::decode_audio(recording, kVideoFrameFeatureSampleRate), fps, frames);
+}
+
 }  // namespace lipmotion::audio

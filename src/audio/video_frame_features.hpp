@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstddef>
+#include <filesystem>
 #include <string_view>
 
 #include "core/feature_matrix.hpp"
@@ -29,5 +30,7 @@ inline constexpr int kVideoFrameFeatureSampleRate = 16000;
 // `frames` rows of kVideoFrameFeatureCount columns. Error when the clip is not at
 // kVideoFrameFeatureSampleRate, is shorter than one 25 ms window, or `frames` is 0.
 FeatureMatrix video_frame_features(const media::AudioClip& clip, const FrameRate& fps, std::size_t frames);
+// The same for a recording (any file FFmpeg reads), decoded at kVideoFrameFeatureSampleRate.
+FeatureMatrix video_frame_features(const std::filesystem::path& recording, const FrameRate& fps, std::size_t frames);
 
 }  // namespace lipmotion::audio

@@ -639,12 +639,6 @@ class Builder {
     return chosen;
   }
 
-  // The audio features of a clip's recording for its track (the models' audio conditioning).
-  static FeatureMatrix clip_audio_features(const Clip& clip, const track::Track& track) {
-    return audio::video_frame_features(media::decode_audio(clip.result.media, audio::kVideoFrameFeatureSampleRate),
-                                       track.fps, track.frames());
-  }
-
   // ---- dynamics: every model kind asked for, on the clean training tracks, each with its audio
   // conditioning learnt from their recordings.
   bool train_dynamics() {
@@ -652,10 +646,22 @@ class Builder {
     if (train.empty()) throw Error("no training clip has a clean face track: the report's clips say why", work_);
     bool reused = true;
     Json tracks = Json::array();
+    std::map<fs::path, fs::path> media_of_track;
     for (Clip* clip : train) {
       clip->result.used = true;
       tracks.push_back(media::sha256_of_file(clip->track));
+      media_of_track[clip->track] = clip->result.media;
     }
+    // Each recording's audio features, taken once for all the kinds that retrain.
+    auto features = std::make_shared<std::map<fs::path, FeatureMatrix>>();
+    const dynamics::TrackAudio recordings{std::string(audio::kVideoFrameFeaturesName),
+                                     [media_of_track, features](const fs::path& file, const track::Track& track) {
+                                       auto [it, added] = features->try_emplace(file);
+                                       if (added)
+                                         it->second = audio::video_frame_features(media_of_track.at(file), track.fps,
+                                                                                  track.frames());
+                                       return it->second;
+                                     }};
     for (const dynamics::ModelKind kind : options_.models) {
       const fs::path model = work_ / (std::string(dynamics::kind_name(kind)) + ".json");
       Json key = version_key();
@@ -671,15 +677,8 @@ class Builder {
                                    {"features", audio::kVideoFrameFeaturesName}};
       if (is_fresh(model, key)) continue;
       reused = false;
-      std::map<fs::path, const Clip*> clip_of_track;
-      for (const Clip* clip : train) {
-        train_options.inputs.push_back(clip->track);
-        clip_of_track[clip->track] = clip;
-      }
-      train_options.audio = dynamics::TrackAudio{
-          std::string(audio::kVideoFrameFeaturesName), [clip_of_track](const fs::path& file, const track::Track& track) {
-            return clip_audio_features(*clip_of_track.at(file), track);
-          }};
+      for (const Clip* clip : train) train_options.inputs.push_back(clip->track);
+      train_options.audio = recordings;
       train_options.output = model;
       dynamics::train_model(train_options);
       record_key(model, key);
@@ -857,11 +856,12 @@ class Builder {
     held_out_ = clean_tracks(ClipRole::held_out);
     if (held_out_.empty()) return true;
     std::vector<track::Track> tracks;
-    std::vector<FeatureMatrix> audio;
+    std::vector<FeatureMatrix> held_out_audio;
     for (Clip* clip : held_out_) {
       clip->result.used = true;
       tracks.push_back(track::read_track(clip->track));
-      audio.push_back(clip_audio_features(*clip, tracks.back()));
+      held_out_audio.push_back(
+          audio::video_frame_features(clip->result.media, tracks.back().fps, tracks.back().frames()));
     }
     const double spread = mean_absolute_deviation(tracks);
     for (const dynamics::ModelKind kind : options_.models) {
@@ -873,7 +873,7 @@ class Builder {
         std::vector<phonetics::PhoneId> phones = tracks[i].phones;
         for (phonetics::PhoneId& phone : phones) phone = model->parents()[phone];
         comparison.add(model->most_likely(phones, dynamics::Generation::motion_filtered,
-                                          dynamics::kDefaultResidualSeed, &audio[i]),
+                                          dynamics::kDefaultResidualSeed, &held_out_audio[i]),
                        tracks[i].features);
       }
       HeldOutFigures figures;

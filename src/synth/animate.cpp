@@ -416,8 +416,7 @@ bool conditions_on_audio(const AnimateOptions& options, const dynamics::Dynamics
 void condition_on_audio(track::Track& track, const dynamics::DynamicsModel& model, const AnimateOptions& options,
                         const fs::path& model_file) {
   dynamics::check_audio_recipe(model, std::string(audio::kVideoFrameFeaturesName), model_file);
-  const FeatureMatrix features = audio::video_frame_features(
-      media::decode_audio(options.audio, audio::kVideoFrameFeatureSampleRate), track.fps, track.frames());
+  const FeatureMatrix features = audio::video_frame_features(options.audio, track.fps, track.frames());
   std::vector<phonetics::PhoneId> phones = track.phones;
   for (phonetics::PhoneId& phone : phones) phone = model.parents()[phone];
   model.audio_conditioning()->correct(track.features, features, phones);
