@@ -85,18 +85,6 @@ struct Moments {
     rr += o.rr;
     return *this;
   }
-  Moments operator-(const Moments& o) const {
-    Moments d = *this;
-    for (std::size_t c = 0; c < classes.size(); ++c) {
-      d.classes[c].zz -= o.classes[c].zz;
-      d.classes[c].zr -= o.classes[c].zr;
-      d.classes[c].z -= o.classes[c].z;
-      d.classes[c].r -= o.classes[c].r;
-      d.classes[c].n -= o.classes[c].n;
-    }
-    d.rr -= o.rr;
-    return d;
-  }
 };
 
 // Adds one sequence's frames to `m` (its zz only in the lower triangle: symmetrise() completes it).
@@ -126,10 +114,11 @@ struct Normal {
   Eigen::VectorXd rr;
 };
 
-Normal assemble(const Moments& m, Eigen::Index block) {
+Normal assemble(const Moments& m, const AudioConditioningOptions& options, Eigen::Index audio_features) {
   const auto classes = static_cast<Eigen::Index>(m.classes.size());
-  const bool per_class = classes > 1;
-  const Eigen::Index width = per_class ? block * (1 + classes) + classes + 1 : block + 1;
+  const bool per_class = options.per_class;
+  const Eigen::Index block = block_width(options, audio_features);
+  const Eigen::Index width = design_width(options, audio_features);
   const Eigen::Index dim = m.rr.size();
   const Eigen::Index last = width - 1;
   Normal n{Eigen::MatrixXd::Zero(width, width), Eigen::MatrixXd::Zero(width, dim), m.rr};
@@ -272,7 +261,7 @@ AudioConditioning AudioConditioning::fit(std::span<const AudioConditioningSample
       threads);
   Moments total = fold_moments.front();
   for (std::size_t f = 1; f < folds; ++f) total += fold_moments[f];
-  const Normal all = assemble(total, block);
+  const Normal all = assemble(total, options, q);
   const Eigen::VectorXd variances = column_variances(all);
 
   AudioConditioning model;
@@ -294,8 +283,8 @@ AudioConditioning AudioConditioning::fit(std::span<const AudioConditioningSample
     std::vector<Eigen::VectorXd> sse(folds * kLambdas.size());
     std::vector<Normal> held_out(folds), kept(folds);
     for (std::size_t f = 0; f < folds; ++f) {
-      held_out[f] = assemble(fold_moments[f], block);
-      kept[f] = assemble(total - fold_moments[f], block);
+      held_out[f] = assemble(fold_moments[f], options, q);
+      kept[f] = {all.xx - held_out[f].xx, all.xr - held_out[f].xr, all.rr - held_out[f].rr};
     }
     parallel_for(
         sse.size(),
