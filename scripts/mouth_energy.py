@@ -14,6 +14,9 @@ the mouth opening with the audio energy, and prints Pearson's r per sentence and
                                            with the sound of DIR/video/ID.mpg (default data/grid_s1)
     --lag K                                the opening of frame k + K against the energy of frame k
                                            (K > 0 higher than at 0: the mouth follows the sound late)
+    --on-espeak-audio                      the face animated from eSpeak's own wav and phones (`animate
+                                           --audio WAV --alignment JSON`): the model's audio conditioning
+                                           on a voice it never heard (why `--text` goes without it)
 Sentences: one per line (default: scripts/out_of_grammar_sentences.txt).
 """
 import argparse
@@ -130,8 +133,13 @@ def generated(args, geometry, work):
         sentences = [line.strip() for line in f if line.strip() and not line.startswith("#")]
     for i, sentence in enumerate(sentences):
         track, audio = os.path.join(work, f"{i}.track.csv"), os.path.join(work, f"{i}.wav")
+        alignment = os.path.join(work, f"{i}.json")
         subprocess.run([args.lipmotion, "--quiet", "animate", "--text", sentence, "--model", args.model,
-                        "--voice", args.voice, "--track-out", track, "--audio-out", audio], check=True)
+                        "--voice", args.voice, "--track-out", track, "--audio-out", audio,
+                        "--alignment-out", alignment], check=True)
+        if args.on_espeak_audio:
+            subprocess.run([args.lipmotion, "--quiet", "animate", "--audio", audio, "--alignment", alignment,
+                            "--model", args.model, "--track-out", track], check=True)
         yield measure(geometry, track, audio, sentence, args.lag)
 
 
@@ -156,6 +164,8 @@ def main():
     parser.add_argument("--real", nargs="?", const=os.path.join(ROOT, "data/grid_s1"), default=None)
     parser.add_argument("--lag", type=int, default=0,
                         help="correlate the opening of frame k + LAG with the energy of frame k")
+    parser.add_argument("--on-espeak-audio", action="store_true",
+                        help="animate eSpeak's own wav and phones as recorded speech (the audio conditioning)")
     args = parser.parse_args()
     geometry = read_mouth_geometry(args.aam)
     with tempfile.TemporaryDirectory() as work:
