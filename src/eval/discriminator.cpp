@@ -14,7 +14,6 @@
 namespace lipmotion::eval {
 namespace {
 
-constexpr int kFeaturesPerDimension = 6;
 constexpr double kTiny = 1e-12;  // under every log: a feature that does not move stays finite
 
 std::vector<Eigen::Index> used_features(const DiscriminatorOptions& options, Eigen::Index dim) {
@@ -26,6 +25,11 @@ std::vector<Eigen::Index> used_features(const DiscriminatorOptions& options, Eig
   for (const Eigen::Index k : options.features)
     if (k < 0 || k >= dim) throw UsageError(fmt::format("discriminator feature y{} does not exist", k));
   return options.features;
+}
+
+std::vector<WindowMeasure> used_measures(const DiscriminatorOptions& options) {
+  if (options.measures.empty()) return {kWindowMeasures.begin(), kWindowMeasures.end()};
+  return options.measures;
 }
 
 // Log power of the Hann-windowed signal in the three modulation bands.
@@ -91,24 +95,46 @@ Eigen::VectorXd fit_logistic(const Eigen::MatrixXd& x, const Eigen::VectorXd& la
 
 }  // namespace
 
+std::string_view window_measure_name(WindowMeasure measure) {
+  switch (measure) {
+    case WindowMeasure::velocity:
+      return "velocity";
+    case WindowMeasure::acceleration:
+      return "acceleration";
+    case WindowMeasure::deviation:
+      return "deviation";
+    case WindowMeasure::band_below_2hz:
+      return "band_below_2hz";
+    case WindowMeasure::band_2_to_5hz:
+      return "band_2_to_5hz";
+    case WindowMeasure::band_above_5hz:
+      return "band_above_5hz";
+  }
+  return "?";
+}
+
 Eigen::MatrixXd window_features(const FeatureMatrix& track, const DiscriminatorOptions& options) {
   const std::vector<Eigen::Index> used = used_features(options, track.cols());
+  const std::vector<WindowMeasure> measures = used_measures(options);
   const auto frames = static_cast<std::size_t>(track.rows());
   const std::size_t count = frames < options.window ? 0 : (frames - options.window) / options.hop + 1;
-  // Row-major: each window's features are written through a pointer to its row.
-  FeatureMatrix out(static_cast<Eigen::Index>(count), static_cast<Eigen::Index>(used.size()) * kFeaturesPerDimension);
+  const auto per_feature = static_cast<Eigen::Index>(measures.size());
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(count), static_cast<Eigen::Index>(used.size()) * per_feature);
   const auto n = static_cast<Eigen::Index>(options.window);
+  std::array<double, kWindowMeasures.size()> all{};
   for (std::size_t w = 0; w < count; ++w) {
     const auto start = static_cast<Eigen::Index>(w * options.hop);
     for (std::size_t u = 0; u < used.size(); ++u) {
       const Eigen::VectorXd x = track.col(used[u]).segment(start, n);
       const Eigen::VectorXd velocity = x.tail(n - 1) - x.head(n - 1);
       const Eigen::VectorXd acceleration = velocity.tail(n - 2) - velocity.head(n - 2);
-      double* row = &out(static_cast<Eigen::Index>(w), static_cast<Eigen::Index>(u) * kFeaturesPerDimension);
-      row[0] = log_rms(velocity);
-      row[1] = log_rms(acceleration);
-      row[2] = log_rms((x.array() - x.mean()).matrix());
-      band_powers((x.array() - x.mean()).matrix(), options.fps, row + 3);
+      all[0] = log_rms(velocity);
+      all[1] = log_rms(acceleration);
+      all[2] = log_rms((x.array() - x.mean()).matrix());
+      band_powers((x.array() - x.mean()).matrix(), options.fps, all.data() + 3);
+      for (Eigen::Index m = 0; m < per_feature; ++m)
+        out(static_cast<Eigen::Index>(w), static_cast<Eigen::Index>(u) * per_feature + m) =
+            all.at(static_cast<std::size_t>(measures[static_cast<std::size_t>(m)]));
     }
   }
   return out;

@@ -10,12 +10,15 @@
 // generated windows and scored on held-out ones: the sequences are split into folds, a real track
 // and the track generated for the same sequence always in the same fold. The figure is the ROC
 // AUC (Mann–Whitney) of the held-out scores per fold, with a Student-t interval over the folds:
-// 0.5 is indistinguishable, 1 always told apart.
+// 0.5 is indistinguishable, 1 always told apart. Restricted to one of the six window measures
+// (`measures`), the same classifier says which kind of motion gives a generator away.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,6 +27,13 @@
 #include "eval/interval.hpp"
 
 namespace lipmotion::eval {
+
+// A window's measures of one face feature, in their column order.
+enum class WindowMeasure { velocity, acceleration, deviation, band_below_2hz, band_2_to_5hz, band_above_5hz };
+inline constexpr std::array<WindowMeasure, 6> kWindowMeasures = {
+    WindowMeasure::velocity,       WindowMeasure::acceleration,  WindowMeasure::deviation,
+    WindowMeasure::band_below_2hz, WindowMeasure::band_2_to_5hz, WindowMeasure::band_above_5hz};
+std::string_view window_measure_name(WindowMeasure measure);
 
 struct DiscriminatorOptions {
   std::size_t window = 25;  // frames (one second at 25 fps)
@@ -34,6 +44,8 @@ struct DiscriminatorOptions {
   std::uint64_t seed = 1;  // of the fold shuffle
   // The face features the classifier sees (empty: all).
   std::vector<Eigen::Index> features;
+  // The window measures it sees of each (empty: all six).
+  std::vector<WindowMeasure> measures;
 };
 
 struct DiscriminatorResult {
@@ -41,7 +53,7 @@ struct DiscriminatorResult {
   std::size_t windows = 0;  // real and generated, in all
 };
 
-// The window features (rows: windows; columns: 6 per face feature used).
+// The window features (rows: windows; columns: per face feature used, its measures used).
 Eigen::MatrixXd window_features(const FeatureMatrix& track, const DiscriminatorOptions& options);
 
 // The ROC AUC of scores for positives against negatives (ties count a half).

@@ -153,6 +153,11 @@ void run_discriminator(std::span<const track::Track> tracks, Evaluation& evaluat
       DiscriminatorOptions first = options;
       first.features = {0};
       summary.first_feature = discriminate(real, generated, first);
+      for (const WindowMeasure measure : kWindowMeasures) {
+        DiscriminatorOptions one = options;
+        one.measures = {measure};
+        summary.by_measure.push_back(discriminate(real, generated, one));
+      }
       evaluation.discriminator.push_back(summary);
     }
   } catch (const Error& error) {

@@ -83,9 +83,11 @@ struct FoldResult {
 };
 
 // How well a classifier tells a model's tracks from the real ones, on every feature and on the
-// first alone (the largest mode of the face model).
+// first alone (the largest mode of the face model), and on every feature through one window
+// measure at a time (what gives the model away; in kWindowMeasures' order).
 struct DiscriminatorSummary {
   DiscriminatorResult all_features, first_feature;
+  std::vector<DiscriminatorResult> by_measure;
 };
 
 struct ModelDifference {

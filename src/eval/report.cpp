@@ -131,7 +131,7 @@ std::string figure_script(const Evaluation& e, Metric metric, const std::string&
 json report_json(const Evaluation& e) {
   json out;
   out["format"] = "lipmotion-evaluation";
-  out["version"] = 1;
+  out["version"] = 2;  // 2 added discriminator.MODEL.by_measure (docs/FORMATS.md)
   json design = {{"method", e.setup.fixed_split ? "fixed split" : "k-fold"},
                  {"partitions", e.setup.partitions.size()},
                  {"units", e.unit_name()},
@@ -209,9 +209,14 @@ json report_json(const Evaluation& e) {
                   {"folds", r.auc.n},
                   {"windows", r.windows}};
     };
-    for (std::size_t k = 0; k < e.setup.models.size(); ++k)
+    for (std::size_t k = 0; k < e.setup.models.size(); ++k) {
+      json by_measure = json::object();
+      for (std::size_t m = 0; m < e.discriminator[k].by_measure.size(); ++m)
+        by_measure[std::string(window_measure_name(kWindowMeasures.at(m)))] = auc(e.discriminator[k].by_measure[m]);
       discriminator[model_name(e, k)] = {{"all_features", auc(e.discriminator[k].all_features)},
-                                         {"first_feature", auc(e.discriminator[k].first_feature)}};
+                                         {"first_feature", auc(e.discriminator[k].first_feature)},
+                                         {"by_measure", by_measure}};
+    }
     out["discriminator"] = discriminator;
   } else if (!e.discriminator_problem.empty()) {
     out["discriminator"] = {{"not_run", e.discriminator_problem}};
@@ -278,6 +283,18 @@ std::string discriminator_markdown(const Evaluation& e) {
   for (std::size_t k = 0; k < e.setup.models.size(); ++k)
     md += fmt::format("| {} | {} | {} |\n", model_name(e, k), interval_text(e.discriminator[k].all_features.auc),
                       interval_text(e.discriminator[k].first_feature.auc));
+  md +=
+      "\nWhat gives each model away: the same classifier on all features through one window measure at a time (the "
+      "AUC over the folds).\n\n| model |";
+  for (const WindowMeasure measure : kWindowMeasures) md += fmt::format(" {} |", window_measure_name(measure));
+  md += "\n|---|";
+  for (std::size_t m = 0; m < kWindowMeasures.size(); ++m) md += "---|";
+  md += "\n";
+  for (std::size_t k = 0; k < e.setup.models.size(); ++k) {
+    md += fmt::format("| {} |", model_name(e, k));
+    for (const DiscriminatorResult& r : e.discriminator[k].by_measure) md += fmt::format(" {:.3f} |", r.auc.mean);
+    md += "\n";
+  }
   return md + "\n";
 }
 

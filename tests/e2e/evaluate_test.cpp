@@ -164,9 +164,22 @@ TEST_F(Evaluate, WritesTheReportAndRanksTheTrueModelFirst) {
   }
   EXPECT_EQ(sizes, (std::vector<std::size_t>{7, 7, 6}));
   EXPECT_EQ(tested.size(), 20u);
+  // The discriminator, on all features and through each window measure alone.
+  for (const std::string model : {"dpds", "slds", "brand", "hmm"}) {
+    const auto& told = json["discriminator"][model];
+    ASSERT_TRUE(told.contains("all_features")) << model;
+    ASSERT_EQ(told["by_measure"].size(), 6u) << model;
+    for (const std::string measure :
+         {"velocity", "acceleration", "deviation", "band_below_2hz", "band_2_to_5hz", "band_above_5hz"}) {
+      const double auc = told["by_measure"][measure]["auc"].get<double>();
+      EXPECT_GE(auc, 0.0) << model << " " << measure;
+      EXPECT_LE(auc, 1.0) << model << " " << measure;
+    }
+  }
   const std::string md = file_contents(report / "report.md");
   EXPECT_THAT(md, HasSubstr("3-fold cross-validation"));
   EXPECT_THAT(md, HasSubstr("| dpds |"));
+  EXPECT_THAT(md, HasSubstr("| model | velocity | acceleration | deviation | band_below_2hz |"));
 }
 
 TEST_F(Evaluate, DrawsAFigurePerMeasure) {

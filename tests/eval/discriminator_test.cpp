@@ -1,5 +1,6 @@
 // The discriminator (eval/discriminator.hpp): its AUC on hand-made scores, and that it tells
-// over-smoothed tracks from real ones but not tracks of the same process from each other.
+// over-smoothed tracks from real ones but not tracks of the same process from each other, and that
+// one window measure alone picks out the motion it measures.
 #include <cmath>
 #include <random>
 #include <vector>
@@ -77,6 +78,40 @@ TEST(Discriminator, WindowFeaturesOfAStillTrackAreFinite) {
   EXPECT_GT(moving(0, 3), moving(0, 5));                   // a ramp's power lies low
   options.features = {2};
   EXPECT_THROW(window_features(still, options), UsageError);
+}
+
+TEST(Discriminator, OneMeasureSaysWhichMotionGivesATrackAway) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<FeatureMatrix> real, jittery;
+  for (int i = 0; i < 40; ++i) {
+    real.push_back(ar_track(rng, 75, 2, 0.8) * 3.0);
+    // A real-like track plus frame-to-frame jitter: its high band and acceleration change, its
+    // slow motion does not.
+    FeatureMatrix j = ar_track(rng, 75, 2, 0.8) * 3.0;
+    for (Eigen::Index t = 0; t < j.rows(); ++t)
+      for (Eigen::Index k = 0; k < j.cols(); ++k) j(t, k) += 0.5 * (t % 2 == 0 ? 1.0 : -1.0) * std::abs(normal(rng));
+    jittery.push_back(j);
+  }
+  const auto auc_of = [&](WindowMeasure measure) {
+    DiscriminatorOptions options;
+    options.measures = {measure};
+    return discriminate(real, jittery, options).auc.mean;
+  };
+  EXPECT_GT(auc_of(WindowMeasure::band_above_5hz), 0.95);
+  EXPECT_GT(auc_of(WindowMeasure::acceleration), 0.95);
+  EXPECT_LT(auc_of(WindowMeasure::band_below_2hz), 0.65);
+  DiscriminatorOptions two;
+  two.features = {1};
+  two.measures = {WindowMeasure::deviation, WindowMeasure::velocity};
+  const Eigen::MatrixXd columns = window_features(real[0], two);
+  DiscriminatorOptions six;
+  six.features = {1};
+  const Eigen::MatrixXd all = window_features(real[0], six);
+  ASSERT_EQ(columns.cols(), 2);
+  EXPECT_EQ(columns.col(0), all.col(2));  // in the order asked for
+  EXPECT_EQ(columns.col(1), all.col(0));
+  EXPECT_EQ(window_measure_name(WindowMeasure::band_2_to_5hz), "band_2_to_5hz");
 }
 
 TEST(Discriminator, RefusesTooLittleData) {

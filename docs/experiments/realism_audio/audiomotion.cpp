@@ -15,6 +15,8 @@
 //     sweep BASE K CLASSES S...  the same path + S × a real residual segment of a training clip of the
 //                                fold (its real track − its cross-fitted audio-conditioned path,
 //                                around its own mean), a clip drawn per test clip from a fixed seed
+//                                (ORACLE=α first adds α × the test clip's own residual: a bound;
+//                                HP_SIGMA=σ keeps only the segment's part faster than a Gaussian of σ frames)
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -364,6 +366,16 @@ void score(const Data& d, const std::vector<MatrixXd>& gen, const exports::FaceG
       rm.of(eval::MouthFrame::bilabial), gm.of(eval::MouthFrame::silence), rm.of(eval::MouthFrame::silence),
       all.auc.mean, all.auc.low, all.auc.high, one.auc.mean, one.auc.low, one.auc.high);
   std::fflush(stdout);
+  if (std::getenv("BY_MEASURE")) {  // all features, through one window measure at a time
+    fmt::print("BY_MEASURE\t{}", name);
+    for (const eval::WindowMeasure measure : eval::kWindowMeasures) {
+      eval::DiscriminatorOptions one_measure = options;
+      one_measure.measures = {measure};
+      fmt::print("\t{} {:.3f}", eval::window_measure_name(measure), eval::discriminate(real, generated, one_measure).auc.mean);
+    }
+    fmt::print("\n");
+    std::fflush(stdout);
+  }
   if (std::getenv("PER_FEATURE")) {
     fmt::print("PER_FEATURE\t{}", name);
     for (Eigen::Index k = 0; k < dim; ++k) {
@@ -374,6 +386,19 @@ void score(const Data& d, const std::vector<MatrixXd>& gen, const exports::FaceG
     fmt::print("\n");
     std::fflush(stdout);
   }
+}
+
+MatrixXd gaussian_smoothed(const MatrixXd& x, double sigma) {
+  const auto half = static_cast<Eigen::Index>(std::ceil(3.0 * sigma));
+  VectorXd kernel(2 * half + 1);
+  for (Eigen::Index k = -half; k <= half; ++k)
+    kernel(k + half) = std::exp(-0.5 * static_cast<double>(k * k) / (sigma * sigma));
+  kernel /= kernel.sum();
+  MatrixXd out = MatrixXd::Zero(x.rows(), x.cols());
+  for (Eigen::Index t = 0; t < x.rows(); ++t)
+    for (Eigen::Index k = -half; k <= half; ++k)
+      out.row(t) += kernel(k + half) * x.row(std::clamp<Eigen::Index>(t + k, 0, x.rows() - 1));
+  return out;
 }
 
 std::vector<MatrixXd> test_paths(const Data& d, const fs::path& cache, const std::string& base) {
@@ -426,6 +451,12 @@ int main(int argc, char** argv) try {
       score(d, gen, face, name);
       return 0;
     }
+    // ORACLE=α: before the segments, α × the test clip's own residual (real − generated) is added:
+    // an oracle of a predictor that explained that share more of it (a bound, not a generator).
+    const double oracle = std::getenv("ORACLE") ? std::stod(std::getenv("ORACLE")) : 0.0;
+    if (oracle != 0.0)
+      for (std::size_t i = 0; i < d.tracks.size(); ++i)
+        if (gen[i].size() > 0) gen[i] += oracle * (d.tracks[i].features - gen[i]);
     for (std::size_t a = 4; a < args.size(); ++a) {
       const double s = std::stod(args[a]);
       // HIGH_FROM=k0 HIGH_SCALE=sh: features k0 … d−1 get the segments × sh instead of × s.
@@ -437,6 +468,8 @@ int main(int argc, char** argv) try {
         label = fmt::format("{} (features {}+ x {})", s, from, high);
       }
       if (const char* match = std::getenv("MATCH")) label += fmt::format(" (nearest in {})", match);
+      if (oracle != 0.0) label += fmt::format(" (oracle: own residual x {})", oracle);
+      if (const char* sigma = std::getenv("HP_SIGMA")) label += fmt::format(" (high-passed, sigma {})", sigma);
       std::mt19937_64 rng(2026);
       std::vector<MatrixXd> noisy(d.tracks.size());
       for (std::size_t p = 0; p < kFolds; ++p) {
@@ -461,6 +494,9 @@ int main(int argc, char** argv) try {
           }
           MatrixXd r = d.tracks[j].features - pred[p][j];
           r.rowwise() -= r.colwise().mean();
+          // HP_SIGMA=σ: only the segment's fast part, r less its Gaussian smoothing of σ frames
+          // (edges replicated): the discriminator's one-second windows see nothing slower.
+          if (const char* sigma = std::getenv("HP_SIGMA")) r -= gaussian_smoothed(r, std::stod(sigma));
           MatrixXd y = gen[i];
           for (Eigen::Index t = 0; t < y.rows(); ++t)
             y.row(t) += (r.row(std::min(t, r.rows() - 1)).array() * scales.transpose().array()).matrix();
