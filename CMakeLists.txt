@@ -21,6 +21,9 @@ option(LIPMOTION_BUILD_CAPI "Build the C library liblipmotion" ON)
 # libFuzzer programs of fuzz/ (clang only; sanitized too).
 option(LIPMOTION_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LIPMOTION_FUZZ "Build the libFuzzer programs of fuzz/ (needs clang)" OFF)
+# The drivers behind docs/experiments' figures: not part of the product; .ci/run builds them so
+# that they keep compiling against the stages.
+option(LIPMOTION_BUILD_EXPERIMENTS "Build the experiment drivers of docs/experiments" OFF)
 
 # ccache, when installed, makes rebuilds and further work trees of the same sources cheap; paths
 # are taken relative to the source tree so that separate clones share the cache.
@@ -79,6 +82,9 @@ if(LIPMOTION_BUILD_TESTS)
 endif()
 if(LIPMOTION_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(LIPMOTION_BUILD_EXPERIMENTS)
+  add_subdirectory(docs/experiments)
 endif()
 
 # `cmake --install build [--prefix P]`: the program, and the shipped GRID s1 speaker as the default

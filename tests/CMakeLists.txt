@@ -25,3 +25,10 @@ foreach(dir IN LISTS LIPMOTION_STAGES ITEMS e2e fuzz capi)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# The stage picture in docs/ARCHITECTURE.md is drawn from the CMake files: it must follow them.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME Docs.ArchitectureFigureFollowsTheBuild
+           COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/docs/figures/architecture.py --check)
+endif()

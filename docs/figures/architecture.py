@@ -3,6 +3,7 @@
 the CMake files (src/*/CMakeLists.txt), so that the picture follows the build.
 
     python3 docs/figures/architecture.py            # from the repository's root
+    python3 docs/figures/architecture.py --check    # exit 1 if the SVG is not what the build says
 
 Each box is a stage library (lipmotion_<stage>), placed in the row of its longest chain of
 dependencies; an arrow A -> B means A links B. Only the links that no longer path implies are drawn
@@ -21,7 +22,8 @@ OWNS = {
     "core": ("errors, atomic files, log, threads", ""),
     "media": ("decode audio/video, write MP4", "FFmpeg"),
     "audio": ("MFCC, HTK files", ""),
-    "phonetics": ("phones, lexicon, Alignment, Track", ""),
+    "phonetics": ("phones, lexicon, Alignment", ""),
+    "track": ("Track, *.track.csv, labels", ""),
     "align": ("GMM-HMM aligner, recognition", ""),
     "face": ("AAM build/fit/render, landmarks", "dlib"),
     "export": ("cues, visemes, blendshapes", ""),
@@ -29,7 +31,9 @@ OWNS = {
     "eval": ("cross-validation, measures", ""),
     "synth": ("say, animate", "eSpeak NG"),
     "speaker": ("speaker build", ""),
-    "survey": ("forced-choice test", "SQLite, microhttpd"),
+    "web": ("HTTP daemon, limits, deadlines", "microhttpd"),
+    "survey": ("forced-choice test", "SQLite"),
+    "serve": ("live page, WebSocket, uploads", ""),
     "app": ("main.cpp, one file per subcommand", "CLI11"),
 }
 
@@ -139,7 +143,12 @@ def main():
                'Generated from src/*/CMakeLists.txt by docs/figures/architecture.py; '
                'links implied by a longer path are not drawn.</text>')
     out.append("</svg>")
-    OUT.write_text("\n".join(out) + "\n")
+    svg = "\n".join(out) + "\n"
+    if "--check" in sys.argv[1:]:
+        if not OUT.exists() or OUT.read_text() != svg:
+            sys.exit(f"{OUT.relative_to(ROOT)} is out of date: run python3 docs/figures/architecture.py")
+        return
+    OUT.write_text(svg)
     print(f"wrote {OUT.relative_to(ROOT)}: {len(stages)} stages, {sum(len(d) for d in drawn.values())} arrows")
 
 

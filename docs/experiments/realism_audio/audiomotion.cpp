@@ -376,6 +376,30 @@ void score(const Data& d, const std::vector<MatrixXd>& gen, const exports::FaceG
     fmt::print("\n");
     std::fflush(stdout);
   }
+  if (std::getenv("SHIFTS")) {  // per measure and face feature: (generated − real window mean) / real SD, SD ratio
+    const auto windows = [&](const std::vector<FeatureMatrix>& tracks) {
+      std::vector<Eigen::MatrixXd> all;
+      Eigen::Index rows = 0;
+      for (const FeatureMatrix& t : tracks) all.push_back(eval::window_features(t, options)), rows += all.back().rows();
+      Eigen::MatrixXd out(rows, all.front().cols());
+      rows = 0;
+      for (const auto& w : all) out.middleRows(rows, w.rows()) = w, rows += w.rows();
+      return out;
+    };
+    const Eigen::MatrixXd wr = windows(real), wg = windows(generated);
+    const Eigen::RowVectorXd mr = wr.colwise().mean(), mg = wg.colwise().mean();
+    const Eigen::RowVectorXd sr = (wr.rowwise() - mr).array().square().colwise().mean().sqrt();
+    const Eigen::RowVectorXd sg = (wg.rowwise() - mg).array().square().colwise().mean().sqrt();
+    for (std::size_t m = 0; m < eval::kWindowMeasures.size(); ++m) {
+      fmt::print("SHIFTS\t{}\t{}", name, eval::window_measure_name(eval::kWindowMeasures[m]));
+      for (Eigen::Index k = 0; k < dim; ++k) {
+        const Eigen::Index c = k * static_cast<Eigen::Index>(eval::kWindowMeasures.size()) + static_cast<Eigen::Index>(m);
+        fmt::print("\t{:+.2f}/{:.2f}", (mg(c) - mr(c)) / sr(c), sg(c) / sr(c));
+      }
+      fmt::print("\n");
+    }
+    std::fflush(stdout);
+  }
   if (std::getenv("PER_FEATURE")) {
     fmt::print("PER_FEATURE\t{}", name);
     for (Eigen::Index k = 0; k < dim; ++k) {
