@@ -17,6 +17,8 @@
 //                                around its own mean), a clip drawn per test clip from a fixed seed
 //                                (ORACLE=α first adds α × the test clip's own residual: a bound;
 //                                HP_SIGMA=σ keeps only the segment's part faster than a Gaussian of σ frames)
+//   Scoring prints, with BY_MEASURE=1, the AUC through each window measure alone and, with
+//   SHIFTS=1, each measure's generated-minus-real window mean (in real SDs) and SD ratio per feature.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
