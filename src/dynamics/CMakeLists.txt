@@ -8,7 +8,6 @@ add_library(lipmotion_dynamics STATIC
   hmm.cpp
   linear_chain.cpp
   live_frames.cpp
-  live_motion_filter.cpp
   mlpg.cpp
   model.cpp
   motion_filter.cpp

@@ -20,7 +20,6 @@
 #include "dynamics/brand.hpp"
 #include "dynamics/dpds.hpp"
 #include "dynamics/hmm.hpp"
-#include "dynamics/live_motion_filter.hpp"
 #include "dynamics/motion_filter.hpp"
 #include "dynamics/parameters.hpp"
 #include "dynamics/residual_process.hpp"
@@ -37,6 +36,10 @@ constexpr std::string_view kFormat = "lipmotion-dynamics";
 // in the programs that read version 3.
 constexpr int kVersion = 4;
 constexpr int kVersionWithoutAudioConditioning = 3;
+
+constexpr FilterTiming filter_timing(Generation generation) {
+  return generation == Generation::live ? FilterTiming::live : FilterTiming::offline;
+}
 // The most features per frame a dynamics model has: several times any face parameterisation, and
 // a bound on what a model file and the generation of a bounded duration can ask for.
 constexpr Eigen::Index kMaxDim = 1024;
@@ -274,7 +277,7 @@ FeatureMatrix DynamicsModel::most_likely(std::span<const phonetics::PhoneId> pho
   FeatureMatrix path = mean_trajectory(resolved);
   if (generation == Generation::plain) return path;
   if (motion_filter_)
-    path = generation == Generation::live ? LiveMotionFilter(*motion_filter_).apply(path) : motion_filter_->apply(path);
+    path = motion_filter_->apply(path, filter_timing(generation));
   if (audio != nullptr && audio_conditioning_ && adds_audio_conditioning(generation))
     audio_conditioning_->correct(path, *audio, resolved);
   if (adds_residual(generation) && residual_) path = residual_->apply(path, seed);
@@ -316,8 +319,7 @@ std::unique_ptr<FrameStream> DynamicsModel::stream(Generation generation, std::u
       std::make_unique<ResolvingStream>(make_stream(), parents_, backoff_lookahead(fps_));
   if (generation == Generation::plain) return frames;
   if (motion_filter_)
-    frames = generation == Generation::live ? LiveMotionFilter(*motion_filter_).wrap(std::move(frames))
-                                            : motion_filter_->wrap(std::move(frames));
+    frames = motion_filter_->wrap(std::move(frames), filter_timing(generation));
   if (adds_residual(generation) && residual_) frames = residual_->wrap(std::move(frames), seed);
   return frames;
 }

@@ -130,7 +130,7 @@ class ResidualProcess;
 // its audio conditioning (given the audio) and its residual process added (each when the model
 // has one; the default), the filtered and conditioned path alone (smooth), the paper's plain most
 // likely path, or as the default but with the filter run live, without its future taps' wait
-// (live_motion_filter.hpp) and without the audio conditioning, which waits for its context.
+// (motion_filter.hpp, FilterTiming::live) and without the audio conditioning, which waits for its context.
 enum class Generation { motion_filtered, smooth, plain, live };
 // Whether a generation adds the model's residual process.
 constexpr bool adds_residual(Generation generation) {

@@ -272,53 +272,50 @@ void MotionFilter::filter_frame(const double* const* window, double* out) const 
   }
 }
 
-FeatureMatrix MotionFilter::apply(const FeatureMatrix& path) const {
+FeatureMatrix MotionFilter::apply(const FeatureMatrix& path, FilterTiming timing) const {
   if (path.cols() != dim()) throw Error("motion filter: the path has another dimension");
   FeatureMatrix out(path.rows(), path.cols());
   std::vector<const double*> window(static_cast<std::size_t>(taps_.cols()));
-  const Eigen::Index last = path.rows() - 1;
-  for (Eigen::Index t = 0; t < path.rows(); ++t) {
-    for (int j = -past_; j <= future_; ++j)
-      window[static_cast<std::size_t>(j + past_)] = path.row(std::clamp<Eigen::Index>(t + j, 0, last)).data();
-    filter_frame(window.data(), out.row(t).data());
-  }
+  const auto row = [&](std::int64_t i) { return path.row(static_cast<Eigen::Index>(i)).data(); };
+  for (Eigen::Index t = 0; t < path.rows(); ++t)
+    filter_at(t, 0, timing == FilterTiming::live ? t : path.rows() - 1, row, window.data(), out.row(t).data());
   return out;
 }
 
-// Keeps the last past + future + 1 frames of the inner stream in a ring; frame e is ready once
-// frame e + future has arrived, or once the inner stream is finished and drained (the last frame
-// is then replicated, as apply() does).
+// Keeps the inner stream's last frames in a ring. Offline, frame e is ready once frame e + future
+// has arrived, or once the inner stream is finished and drained (the last frame is then
+// replicated, as apply() does); live, each inner frame is filtered as soon as it arrives, the
+// filter's future inputs the newest frame.
 class FilteringStream final : public FrameStream {
  public:
-  FilteringStream(const MotionFilter& filter, std::unique_ptr<FrameStream> inner)
+  FilteringStream(const MotionFilter& filter, std::unique_ptr<FrameStream> inner, FilterTiming timing)
       : filter_(filter),
         inner_(std::move(inner)),
-        size_(filter.past() + filter.future() + 1),
+        wait_(timing == FilterTiming::live ? 0 : filter.future()),
+        size_(filter.past() + wait_ + 1),
         ring_(static_cast<std::size_t>(size_ * filter.dim())),
-        window_(static_cast<std::size_t>(size_)) {}
+        window_(static_cast<std::size_t>(filter.past() + filter.future() + 1)) {}
   void push(phonetics::PhoneId phone) override { inner_->push(phone); }
   void finish() override {
     inner_->finish();
     finished_ = true;
   }
   bool pop(double* out) override {
-    while (received_ <= emitted_ + filter_.future() && inner_->pop(slot(received_))) ++received_;
-    const bool ready = received_ > emitted_ + filter_.future() || (finished_ && emitted_ < received_);
+    while (received_ <= emitted_ + wait_ && inner_->pop(slot(received_))) ++received_;
+    const bool ready = received_ > emitted_ + wait_ || (finished_ && emitted_ < received_);
     if (!ready) return false;
-    for (int j = -filter_.past(); j <= filter_.future(); ++j)
-      window_[static_cast<std::size_t>(j + filter_.past())] =
-          slot(std::clamp<std::int64_t>(emitted_ + j, 0, received_ - 1));
-    filter_.filter_frame(window_.data(), out);
+    filter_.filter_at(emitted_, 0, received_ - 1, [this](std::int64_t i) { return slot(i); }, window_.data(), out);
     ++emitted_;
     return true;
   }
-  std::size_t latency() const override { return inner_->latency() + static_cast<std::size_t>(filter_.future()); }
+  std::size_t latency() const override { return inner_->latency() + static_cast<std::size_t>(wait_); }
 
  private:
   double* slot(std::int64_t frame) { return ring_.data() + (frame % size_) * filter_.dim(); }
 
   const MotionFilter& filter_;
   std::unique_ptr<FrameStream> inner_;
+  std::int64_t wait_;  // frames after a frame that it waits for
   std::int64_t size_;
   std::vector<double> ring_;
   std::vector<const double*> window_;
@@ -326,8 +323,8 @@ class FilteringStream final : public FrameStream {
   bool finished_ = false;
 };
 
-std::unique_ptr<FrameStream> MotionFilter::wrap(std::unique_ptr<FrameStream> inner) const {
-  return std::make_unique<FilteringStream>(*this, std::move(inner));
+std::unique_ptr<FrameStream> MotionFilter::wrap(std::unique_ptr<FrameStream> inner, FilterTiming timing) const {
+  return std::make_unique<FilteringStream>(*this, std::move(inner), timing);
 }
 
 nlohmann::json MotionFilter::to_json() const {

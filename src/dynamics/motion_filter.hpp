@@ -39,8 +39,17 @@
 // modulation-spectrum gain; with F > 0 its taps can also shift each transition in time. The filter is a linear FIR per
 // feature, so it streams with a latency of F frames. Outputs stay within the training tracks' range widened by a tenth
 // on either side.
+//
+// Live (FilterTiming::live), the filter does not wait for its future taps: frame t is the offline
+// filter's frame t of the path as it stands at t, the inputs after t replaced by frame t itself
+// (the filter's own rule at a sequence's end: the edge replicated). A live page that shows each
+// frame as soon as its phone is known cannot wait the F frames the offline filter needs; the live
+// form has no latency of its own, and costs some of the filter's motion (the future taps see no
+// change coming) and its timing of transitions.
 #pragma once
 
+#include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <span>
@@ -52,6 +61,9 @@
 #include "track/track.hpp"
 
 namespace lipmotion::dynamics {
+
+// Whether the filter waits for its future inputs (offline) or takes the newest frame for them (live).
+enum class FilterTiming { offline, live };
 
 class MotionFilter {
  public:
@@ -68,15 +80,28 @@ class MotionFilter {
   const Eigen::MatrixXd& taps() const { return taps_; }
   const Eigen::RowVectorXd& mean() const { return mean_; }
 
-  // The filtered path (frames x dim) of a most likely path.
-  FeatureMatrix apply(const FeatureMatrix& path) const;
-  // A stream that filters `inner`'s frames, `future()` frames behind it.
-  std::unique_ptr<FrameStream> wrap(std::unique_ptr<FrameStream> inner) const;
+  // The filtered path (frames x dim) of a most likely path; live, row t from rows 0..t only, as
+  // the live stream gives it.
+  FeatureMatrix apply(const FeatureMatrix& path, FilterTiming timing = FilterTiming::offline) const;
+  // A stream that filters `inner`'s frames: `future()` frames behind it, or live as they come (no
+  // latency added). The filter must outlive the stream.
+  std::unique_ptr<FrameStream> wrap(std::unique_ptr<FrameStream> inner,
+                                    FilterTiming timing = FilterTiming::offline) const;
 
   // One output frame from a window of past + future + 1 input rows (row pointers, oldest first),
   // clamped to the output's bounds. Where a row is missing (a sequence's edge, or a future not
   // known yet), the window holds the nearest one.
   void filter_frame(const double* const* window, double* out) const;
+
+  // Output frame t of a sequence whose frames first..last are known (row(i) points at frame i):
+  // each tap's input outside them is the nearest known frame. `window` is scratch of past +
+  // future + 1 pointers.
+  template <class Row>
+  void filter_at(std::int64_t t, std::int64_t first, std::int64_t last, Row&& row, const double** window,
+                 double* out) const {
+    for (int j = -past_; j <= future_; ++j) window[j + past_] = row(std::clamp<std::int64_t>(t + j, first, last));
+    filter_frame(window, out);
+  }
 
   nlohmann::json to_json() const;
   static MotionFilter from_json(const nlohmann::json& json, Eigen::Index dim, const std::filesystem::path& source);

@@ -32,26 +32,34 @@ std::vector<WindowMeasure> used_measures(const DiscriminatorOptions& options) {
   return options.measures;
 }
 
-// Log power of the Hann-windowed signal in the three modulation bands.
-void band_powers(const Eigen::VectorXd& signal, double fps, double* out) {
-  const auto n = signal.size();
-  Eigen::VectorXd tapered(n);
-  for (Eigen::Index t = 0; t < n; ++t)
-    tapered[t] =
-        signal[t] * 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * static_cast<double>(t) / static_cast<double>(n)));
-  double bands[3] = {0.0, 0.0, 0.0};
-  for (Eigen::Index j = 1; j <= n / 2; ++j) {
-    double re = 0.0, im = 0.0;
-    for (Eigen::Index t = 0; t < n; ++t) {
-      const double angle = 2.0 * std::numbers::pi * static_cast<double>(j * t) / static_cast<double>(n);
-      re += tapered[t] * std::cos(angle);
-      im -= tapered[t] * std::sin(angle);
+// The log power of a Hann-windowed window in the three modulation bands: its DFT bins 1 … n/2
+// as two matrices (the taper folded in), made once per window length.
+class ModulationBands {
+ public:
+  ModulationBands(Eigen::Index n, double fps) : cosines_(n / 2, n), sines_(n / 2, n), band_(n / 2), n_(n) {
+    for (Eigen::Index j = 1; j <= n / 2; ++j) {
+      for (Eigen::Index t = 0; t < n; ++t) {
+        const double hann = 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * static_cast<double>(t) / static_cast<double>(n)));
+        const double angle = 2.0 * std::numbers::pi * static_cast<double>(j * t) / static_cast<double>(n);
+        cosines_(j - 1, t) = hann * std::cos(angle);
+        sines_(j - 1, t) = hann * std::sin(angle);
+      }
+      const double hz = static_cast<double>(j) * fps / static_cast<double>(n);
+      band_[j - 1] = hz < 2.0 ? 0 : hz < 5.0 ? 1 : 2;
     }
-    const double hz = static_cast<double>(j) * fps / static_cast<double>(n);
-    bands[hz < 2.0 ? 0 : hz < 5.0 ? 1 : 2] += (re * re + im * im) / static_cast<double>(n);
   }
-  for (int b = 0; b < 3; ++b) out[b] = std::log(bands[b] + kTiny);
-}
+  void log_powers(const Eigen::VectorXd& signal, double* out) const {
+    const Eigen::VectorXd re = cosines_ * signal, im = sines_ * signal;
+    double bands[3] = {0.0, 0.0, 0.0};
+    for (Eigen::Index j = 0; j < re.size(); ++j) bands[band_[j]] += (re[j] * re[j] + im[j] * im[j]) / static_cast<double>(n_);
+    for (int b = 0; b < 3; ++b) out[b] = std::log(bands[b] + kTiny);
+  }
+
+ private:
+  Eigen::MatrixXd cosines_, sines_;
+  Eigen::VectorXi band_;
+  Eigen::Index n_;
+};
 
 double log_rms(const Eigen::VectorXd& v) {
   return 0.5 * std::log(v.squaredNorm() / static_cast<double>(std::max<Eigen::Index>(v.size(), 1)) + kTiny);
@@ -121,6 +129,7 @@ Eigen::MatrixXd window_features(const FeatureMatrix& track, const DiscriminatorO
   const auto per_feature = static_cast<Eigen::Index>(measures.size());
   Eigen::MatrixXd out(static_cast<Eigen::Index>(count), static_cast<Eigen::Index>(used.size()) * per_feature);
   const auto n = static_cast<Eigen::Index>(options.window);
+  const ModulationBands bands(n, options.fps);
   std::array<double, kWindowMeasures.size()> all{};
   for (std::size_t w = 0; w < count; ++w) {
     const auto start = static_cast<Eigen::Index>(w * options.hop);
@@ -130,8 +139,9 @@ Eigen::MatrixXd window_features(const FeatureMatrix& track, const DiscriminatorO
       const Eigen::VectorXd acceleration = velocity.tail(n - 2) - velocity.head(n - 2);
       all[0] = log_rms(velocity);
       all[1] = log_rms(acceleration);
-      all[2] = log_rms((x.array() - x.mean()).matrix());
-      band_powers((x.array() - x.mean()).matrix(), options.fps, all.data() + 3);
+      const Eigen::VectorXd centred = (x.array() - x.mean()).matrix();
+      all[2] = log_rms(centred);
+      bands.log_powers(centred, all.data() + 3);
       for (Eigen::Index m = 0; m < per_feature; ++m)
         out(static_cast<Eigen::Index>(w), static_cast<Eigen::Index>(u) * per_feature + m) =
             all.at(static_cast<std::size_t>(measures[static_cast<std::size_t>(m)]));

@@ -230,9 +230,11 @@ TEST(AudioConditioning, TheCorrectedPathStaysWithinTheTrainingRange) {
   FeatureMatrix path = d.paths[0];
   fitted.correct(path, d.audio[0], d.phones[0]);
   const FeatureMatrix unbounded = d.paths[0] + fitted.correction(d.audio[0], d.phones[0]);
-  for (Eigen::Index i = 0; i < path.size(); ++i)
-    if (unbounded.data()[i] > fitted.low()[i % dim] && unbounded.data()[i] < fitted.high()[i % dim])
+  for (Eigen::Index i = 0; i < path.size(); ++i) {
+    if (unbounded.data()[i] > fitted.low()[i % dim] && unbounded.data()[i] < fitted.high()[i % dim]) {
       EXPECT_EQ(path.data()[i], unbounded.data()[i]);
+    }
+  }
   // Absurd audio: within the bounds everywhere; a path beyond them keeps its own value at most.
   const FeatureMatrix loud = 1000.0 * d.audio[0];
   FeatureMatrix wild = d.paths[0];
