@@ -276,8 +276,7 @@ FeatureMatrix DynamicsModel::most_likely(std::span<const phonetics::PhoneId> pho
   const std::vector<phonetics::PhoneId> resolved = resolve(phones);
   FeatureMatrix path = mean_trajectory(resolved);
   if (generation == Generation::plain) return path;
-  if (motion_filter_)
-    path = motion_filter_->apply(path, filter_timing(generation));
+  if (motion_filter_) path = motion_filter_->apply(path, filter_timing(generation));
   if (audio != nullptr && audio_conditioning_ && adds_audio_conditioning(generation))
     audio_conditioning_->correct(path, *audio, resolved);
   if (adds_residual(generation) && residual_) path = residual_->apply(path, seed);
@@ -298,9 +297,9 @@ void DynamicsModel::fit_audio_conditioning(std::span<const track::Track> tracks,
   for (std::size_t i = 0; i < tracks.size(); ++i) {
     check_track(tracks[i]);
     if (static_cast<std::size_t>(audio[i].rows()) != tracks[i].frames())
-      throw Error(fmt::format("{} frames of audio features for a track of {} frames", audio[i].rows(),
-                              tracks[i].frames()),
-                  track_name(sources, i));
+      throw Error(
+          fmt::format("{} frames of audio features for a track of {} frames", audio[i].rows(), tracks[i].frames()),
+          track_name(sources, i));
     phones[i] = tracks[i].phones;
     for (phonetics::PhoneId& phone : phones[i]) phone = parents_[phone];
     paths[i] = most_likely(phones[i], Generation::smooth);
@@ -318,8 +317,7 @@ std::unique_ptr<FrameStream> DynamicsModel::stream(Generation generation, std::u
   std::unique_ptr<FrameStream> frames =
       std::make_unique<ResolvingStream>(make_stream(), parents_, backoff_lookahead(fps_));
   if (generation == Generation::plain) return frames;
-  if (motion_filter_)
-    frames = motion_filter_->wrap(std::move(frames), filter_timing(generation));
+  if (motion_filter_) frames = motion_filter_->wrap(std::move(frames), filter_timing(generation));
   if (adds_residual(generation) && residual_) frames = residual_->wrap(std::move(frames), seed);
   return frames;
 }

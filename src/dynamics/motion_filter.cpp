@@ -304,7 +304,8 @@ class FilteringStream final : public FrameStream {
     while (received_ <= emitted_ + wait_ && inner_->pop(slot(received_))) ++received_;
     const bool ready = received_ > emitted_ + wait_ || (finished_ && emitted_ < received_);
     if (!ready) return false;
-    filter_.filter_at(emitted_, 0, received_ - 1, [this](std::int64_t i) { return slot(i); }, window_.data(), out);
+    filter_.filter_at(
+        emitted_, 0, received_ - 1, [this](std::int64_t i) { return slot(i); }, window_.data(), out);
     ++emitted_;
     return true;
   }

@@ -39,7 +39,8 @@ class ModulationBands {
   ModulationBands(Eigen::Index n, double fps) : cosines_(n / 2, n), sines_(n / 2, n), band_(n / 2), n_(n) {
     for (Eigen::Index j = 1; j <= n / 2; ++j) {
       for (Eigen::Index t = 0; t < n; ++t) {
-        const double hann = 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * static_cast<double>(t) / static_cast<double>(n)));
+        const double hann =
+            0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * static_cast<double>(t) / static_cast<double>(n)));
         const double angle = 2.0 * std::numbers::pi * static_cast<double>(j * t) / static_cast<double>(n);
         cosines_(j - 1, t) = hann * std::cos(angle);
         sines_(j - 1, t) = hann * std::sin(angle);
@@ -51,7 +52,8 @@ class ModulationBands {
   void log_powers(const Eigen::VectorXd& signal, double* out) const {
     const Eigen::VectorXd re = cosines_ * signal, im = sines_ * signal;
     double bands[3] = {0.0, 0.0, 0.0};
-    for (Eigen::Index j = 0; j < re.size(); ++j) bands[band_[j]] += (re[j] * re[j] + im[j] * im[j]) / static_cast<double>(n_);
+    for (Eigen::Index j = 0; j < re.size(); ++j)
+      bands[band_[j]] += (re[j] * re[j] + im[j] * im[j]) / static_cast<double>(n_);
     for (int b = 0; b < 3; ++b) out[b] = std::log(bands[b] + kTiny);
   }
 

@@ -31,9 +31,9 @@
 #include <string>
 #include <vector>
 
+#include <fmt/core.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <fmt/core.h>
 
 #include "audio/mfcc.hpp"
 #include "audio/mfcc_options.hpp"
@@ -295,12 +295,15 @@ std::vector<std::vector<MatrixXd>> predict(const Data& d, const fs::path& cache,
     MatrixXd w(cols, dim), wi(cols, dim);
     std::vector<MatrixXd> full;
     for (std::size_t l = 0; l < kLambdas.size(); ++l) full.push_back(ridge(total, scale2, kLambdas[l]));
-    for (Eigen::Index k = 0; k < dim; ++k) w.col(k) = full[static_cast<std::size_t>(best[static_cast<std::size_t>(k)])].col(k);
+    for (Eigen::Index k = 0; k < dim; ++k)
+      w.col(k) = full[static_cast<std::size_t>(best[static_cast<std::size_t>(k)])].col(k);
     out[p].resize(d.tracks.size());
     for (std::size_t i = 0; i < d.tracks.size(); ++i) {
       if (inner_of[i] >= 0) {
         for (Eigen::Index k = 0; k < dim; ++k)
-          wi.col(k) = inner_weights[static_cast<std::size_t>(inner_of[i])][static_cast<std::size_t>(best[static_cast<std::size_t>(k)])].col(k);
+          wi.col(k) = inner_weights[static_cast<std::size_t>(inner_of[i])]
+                                   [static_cast<std::size_t>(best[static_cast<std::size_t>(k)])]
+                                       .col(k);
         out[p][i] = paths[i] + xs[i] * wi;
       } else {
         out[p][i] = paths[i] + xs[i] * w;
@@ -325,7 +328,8 @@ std::vector<std::vector<MatrixXd>> predict(const Data& d, const fs::path& cache,
 }
 
 // Scores the fold test clips' generated tracks (gen[i] for clip i) as evaluate does.
-void score(const Data& d, const std::vector<MatrixXd>& gen, const exports::FaceGeometry& face, const std::string& name) {
+void score(const Data& d, const std::vector<MatrixXd>& gen, const exports::FaceGeometry& face,
+           const std::string& name) {
   const Eigen::Index dim = d.tracks[0].dim();
   std::vector<double> l1, rms, vel, acc, cor;
   std::vector<FeatureMatrix> real, generated;
@@ -373,7 +377,8 @@ void score(const Data& d, const std::vector<MatrixXd>& gen, const exports::FaceG
     for (const eval::WindowMeasure measure : eval::kWindowMeasures) {
       eval::DiscriminatorOptions one_measure = options;
       one_measure.measures = {measure};
-      fmt::print("\t{} {:.3f}", eval::window_measure_name(measure), eval::discriminate(real, generated, one_measure).auc.mean);
+      fmt::print("\t{} {:.3f}", eval::window_measure_name(measure),
+                 eval::discriminate(real, generated, one_measure).auc.mean);
     }
     fmt::print("\n");
     std::fflush(stdout);
@@ -395,7 +400,8 @@ void score(const Data& d, const std::vector<MatrixXd>& gen, const exports::FaceG
     for (std::size_t m = 0; m < eval::kWindowMeasures.size(); ++m) {
       fmt::print("SHIFTS\t{}\t{}", name, eval::window_measure_name(eval::kWindowMeasures[m]));
       for (Eigen::Index k = 0; k < dim; ++k) {
-        const Eigen::Index c = k * static_cast<Eigen::Index>(eval::kWindowMeasures.size()) + static_cast<Eigen::Index>(m);
+        const Eigen::Index c =
+            k * static_cast<Eigen::Index>(eval::kWindowMeasures.size()) + static_cast<Eigen::Index>(m);
         fmt::print("\t{:+.2f}/{:.2f}", (mg(c) - mr(c)) / sr(c), sg(c) / sr(c));
       }
       fmt::print("\n");
@@ -514,7 +520,8 @@ int main(int argc, char** argv) try {
                 dist = (audio[i].topRows(T) - audio[c].topRows(T)).squaredNorm();
               else
                 for (Eigen::Index t = 0; t < T; ++t)
-                  dist += d.tracks[i].phones[static_cast<std::size_t>(t)] != d.tracks[c].phones[static_cast<std::size_t>(t)];
+                  dist += d.tracks[i].phones[static_cast<std::size_t>(t)] !=
+                          d.tracks[c].phones[static_cast<std::size_t>(t)];
               if (dist < best) best = dist, j = c;
             }
           }
