@@ -267,15 +267,8 @@ AudioConditioning AudioConditioning::fit(std::span<const AudioConditioningSample
   AudioConditioning model;
   model.options_ = options;
   model.features_ = std::move(features);
-  model.low_ = samples.front().real->colwise().minCoeff();
-  model.high_ = samples.front().real->colwise().maxCoeff();
-  for (const AudioConditioningSample& sample : samples) {
-    model.low_ = model.low_.cwiseMin(sample.real->colwise().minCoeff());
-    model.high_ = model.high_.cwiseMax(sample.real->colwise().maxCoeff());
-  }
-  const Eigen::RowVectorXd margin = 0.1 * (model.high_ - model.low_);
-  model.low_ -= margin;
-  model.high_ += margin;
+  model.bounds_ =
+      OutputBounds::of_tracks(samples.size(), [&](std::size_t i) -> const FeatureMatrix& { return *samples[i].real; });
   model.audio_features_ = q;
   model.lambdas_ = Eigen::VectorXd::Constant(dim, kUnvalidatedLambda);
   if (folds >= 2) {
@@ -363,7 +356,7 @@ void AudioConditioning::correct(FeatureMatrix& path, const FeatureMatrix& audio,
   for (Eigen::Index t = 0; t < path.rows(); ++t)
     for (Eigen::Index k = 0; k < path.cols(); ++k) {
       const double value = path(t, k);
-      path(t, k) = std::clamp(value + c(t, k), std::min(low_[k], value), std::max(high_[k], value));
+      path(t, k) = std::clamp(value + c(t, k), std::min(bounds_.low[k], value), std::max(bounds_.high[k], value));
     }
 }
 
@@ -375,8 +368,7 @@ nlohmann::json AudioConditioning::to_json() const {
   json["context"] = options_.context;
   json["per_class"] = options_.per_class;
   json["smoothing"] = options_.smoothing;
-  json["low"] = vector_to_json(low_.transpose());
-  json["high"] = vector_to_json(high_.transpose());
+  bounds_.write(json);
   json["lambdas"] = vector_to_json(lambdas_);
   json["weights"] = matrix_to_json(weights_);
   return json;
@@ -402,15 +394,10 @@ AudioConditioning AudioConditioning::from_json(const nlohmann::json& json, Eigen
   model.options_.smoothing = static_cast<int>(integer("smoothing", 0, kMaxSmoothing));
   model.options_.per_class = read_bool(json, "per_class", source);
   if (version == 1) {
-    model.low_ = Eigen::RowVectorXd::Constant(dim, -std::numeric_limits<double>::infinity());
-    model.high_ = Eigen::RowVectorXd::Constant(dim, std::numeric_limits<double>::infinity());
+    model.bounds_ = {Eigen::RowVectorXd::Constant(dim, -std::numeric_limits<double>::infinity()),
+                     Eigen::RowVectorXd::Constant(dim, std::numeric_limits<double>::infinity())};
   } else {
-    model.low_ =
-        vector_from_json(json.value("low", nlohmann::json()), dim, "audio_conditioning low", source).transpose();
-    model.high_ =
-        vector_from_json(json.value("high", nlohmann::json()), dim, "audio_conditioning high", source).transpose();
-    if ((model.low_.array() > model.high_.array()).any())
-      throw Error("\"audio_conditioning\": a low bound lies above its high bound", source);
+    model.bounds_ = OutputBounds::read(json, dim, "audio_conditioning", source);
   }
   model.lambdas_ = vector_from_json(json.value("lambdas", nlohmann::json()), dim, "audio_conditioning lambdas", source,
                                     /*positive=*/true);

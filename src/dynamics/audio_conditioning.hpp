@@ -33,6 +33,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/feature_matrix.hpp"
+#include "dynamics/parameters.hpp"
 #include "phonetics/phone_set.hpp"
 
 namespace lipmotion::dynamics {
@@ -41,10 +42,10 @@ struct AudioConditioningOptions {
   // Learnt when the training tracks come with their audio (train --audio, speaker build); off: not
   // learnt even then.
   bool enabled = true;
-  int context = 4;         // K: video frames of audio on either side of a frame
-  bool per_class = true;   // the per-class part W_k, b_k beside the common one
-  int smoothing = 1;       // passes of [¼ ½ ¼] over the correction (docs/EVALUATION.md chose 1)
-  void validate() const;   // UsageError on absurd values
+  int context = 4;        // K: video frames of audio on either side of a frame
+  bool per_class = true;  // the per-class part W_k, b_k beside the common one
+  int smoothing = 1;      // passes of [¼ ½ ¼] over the correction (docs/EVALUATION.md chose 1)
+  void validate() const;  // UsageError on absurd values
   nlohmann::json to_json() const;
 };
 
@@ -70,8 +71,8 @@ class AudioConditioning {
   // Error when the samples disagree in shape or have too few frames for the cross-validation.
   // `features` names the audio features' recipe (audio::kVideoFrameFeaturesName), kept so that a
   // caller can check it computes the same.
-  static AudioConditioning fit(std::span<const AudioConditioningSample> samples, const AudioConditioningOptions& options,
-                               std::string features, unsigned threads = 0);
+  static AudioConditioning fit(std::span<const AudioConditioningSample> samples,
+                               const AudioConditioningOptions& options, std::string features, unsigned threads = 0);
 
   Eigen::Index dim() const { return weights_.cols(); }
   Eigen::Index audio_features() const { return audio_features_; }
@@ -86,13 +87,12 @@ class AudioConditioning {
   // path + correction(), each value kept within the bounds above.
   void correct(FeatureMatrix& path, const FeatureMatrix& audio, std::span<const phonetics::PhoneId> phones) const;
   // The bounds: the training tracks' range per feature widened by a tenth of it on either side.
-  const Eigen::RowVectorXd& low() const { return low_; }
-  const Eigen::RowVectorXd& high() const { return high_; }
+  const Eigen::RowVectorXd& low() const { return bounds_.low; }
+  const Eigen::RowVectorXd& high() const { return bounds_.high; }
 
   nlohmann::json to_json() const;
   // Error naming `source` on anything malformed.
-  static AudioConditioning from_json(const nlohmann::json& json, Eigen::Index dim,
-                                     const std::filesystem::path& source);
+  static AudioConditioning from_json(const nlohmann::json& json, Eigen::Index dim, const std::filesystem::path& source);
 
  private:
   AudioConditioningOptions options_;
@@ -100,7 +100,7 @@ class AudioConditioning {
   Eigen::Index audio_features_ = 0;
   Eigen::MatrixXd weights_;  // design columns x dim, in the design's order (see audio_conditioning.cpp)
   Eigen::VectorXd lambdas_;
-  Eigen::RowVectorXd low_, high_;
+  OutputBounds bounds_;
 };
 
 }  // namespace lipmotion::dynamics

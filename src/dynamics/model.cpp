@@ -40,6 +40,7 @@ constexpr int kVersionWithoutAudioConditioning = 3;
 constexpr FilterTiming filter_timing(Generation generation) {
   return generation == Generation::live ? FilterTiming::live : FilterTiming::offline;
 }
+
 // The most features per frame a dynamics model has: several times any face parameterisation, and
 // a bound on what a model file and the generation of a bounded duration can ask for.
 constexpr Eigen::Index kMaxDim = 1024;

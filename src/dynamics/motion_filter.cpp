@@ -235,8 +235,6 @@ MotionFilter MotionFilter::fit(std::span<const FeatureMatrix> paths, std::span<c
   filter.future_ = options.future;
   filter.taps_.resize(d, options.past + options.future + 1);
   filter.mean_ = Eigen::RowVectorXd::Zero(d);
-  filter.low_ = real.front().colwise().minCoeff();
-  filter.high_ = real.front().colwise().maxCoeff();
   double frames = 0.0;
   for (std::size_t s = 0; s < real.size(); ++s) {
     if (paths[s].rows() != real[s].rows() || paths[s].cols() != d || real[s].cols() != d ||
@@ -244,13 +242,9 @@ MotionFilter MotionFilter::fit(std::span<const FeatureMatrix> paths, std::span<c
       throw Error("motion filter: a path and its track differ in shape");
     filter.mean_ += real[s].colwise().sum();
     frames += static_cast<double>(real[s].rows());
-    filter.low_ = filter.low_.cwiseMin(real[s].colwise().minCoeff());
-    filter.high_ = filter.high_.cwiseMax(real[s].colwise().maxCoeff());
   }
   filter.mean_ /= frames;
-  const Eigen::RowVectorXd margin = 0.1 * (filter.high_ - filter.low_);
-  filter.low_ -= margin;
-  filter.high_ += margin;
+  filter.bounds_ = OutputBounds::of_tracks(real.size(), [&](std::size_t s) -> const FeatureMatrix& { return real[s]; });
   for (Eigen::Index k = 0; k < d; ++k) {
     const FeatureSystem system = accumulate(paths, real, spread, k, filter.mean_[k], options.past, options.future);
     const Eigen::VectorXd taps =
@@ -268,7 +262,7 @@ void MotionFilter::filter_frame(const double* const* window, double* out) const 
   for (Eigen::Index k = 0; k < taps_.rows(); ++k) {
     double sum = 0.0;
     for (Eigen::Index j = 0; j < taps; ++j) sum += taps_(k, j) * (window[j][k] - mean_[k]);
-    out[k] = std::clamp(mean_[k] + sum, low_[k], high_[k]);
+    out[k] = std::clamp(mean_[k] + sum, bounds_.low[k], bounds_.high[k]);
   }
 }
 
@@ -333,8 +327,7 @@ nlohmann::json MotionFilter::to_json() const {
   json["past"] = past_;
   json["future"] = future_;
   json["mean"] = vector_to_json(mean_.transpose());
-  json["low"] = vector_to_json(low_.transpose());
-  json["high"] = vector_to_json(high_.transpose());
+  bounds_.write(json);
   json["taps"] = matrix_to_json(taps_);
   return json;
 }
@@ -350,10 +343,7 @@ MotionFilter MotionFilter::from_json(const nlohmann::json& json, Eigen::Index di
     *field = value->get<int>();
   }
   filter.mean_ = vector_from_json(json.value("mean", nlohmann::json()), dim, "motion_filter mean", source).transpose();
-  filter.low_ = vector_from_json(json.value("low", nlohmann::json()), dim, "motion_filter low", source).transpose();
-  filter.high_ = vector_from_json(json.value("high", nlohmann::json()), dim, "motion_filter high", source).transpose();
-  if ((filter.low_.array() > filter.high_.array()).any())
-    throw Error("\"motion_filter\": a low bound lies above its high bound", source);
+  filter.bounds_ = OutputBounds::read(json, dim, "motion_filter", source);
   filter.taps_ = matrix_from_json(json.value("taps", nlohmann::json()), dim, filter.past_ + filter.future_ + 1,
                                   "motion_filter taps", source);
   return filter;

@@ -58,6 +58,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dynamics/model.hpp"
+#include "dynamics/parameters.hpp"
 #include "track/track.hpp"
 
 namespace lipmotion::dynamics {
@@ -109,7 +110,8 @@ class MotionFilter {
  private:
   int past_ = 0, future_ = 0;
   Eigen::MatrixXd taps_;
-  Eigen::RowVectorXd mean_, low_, high_;  // training mean and the output's bounds
+  Eigen::RowVectorXd mean_;  // training mean
+  OutputBounds bounds_;
 };
 
 }  // namespace lipmotion::dynamics

@@ -107,6 +107,32 @@ Eigen::VectorXd vector_from_json(const nlohmann::json& json, Eigen::Index size, 
   return v;
 }
 
+OutputBounds OutputBounds::of_tracks(std::size_t count, const std::function<const FeatureMatrix&(std::size_t)>& track) {
+  OutputBounds bounds{track(0).colwise().minCoeff(), track(0).colwise().maxCoeff()};
+  for (std::size_t i = 1; i < count; ++i) {
+    bounds.low = bounds.low.cwiseMin(track(i).colwise().minCoeff());
+    bounds.high = bounds.high.cwiseMax(track(i).colwise().maxCoeff());
+  }
+  const Eigen::RowVectorXd margin = 0.1 * (bounds.high - bounds.low);
+  bounds.low -= margin;
+  bounds.high += margin;
+  return bounds;
+}
+
+void OutputBounds::write(nlohmann::json& json) const {
+  json["low"] = vector_to_json(low.transpose());
+  json["high"] = vector_to_json(high.transpose());
+}
+
+OutputBounds OutputBounds::read(const nlohmann::json& json, Eigen::Index dim, const std::string& entry,
+                                const std::filesystem::path& source) {
+  OutputBounds bounds{vector_from_json(json.value("low", nlohmann::json()), dim, entry + " low", source).transpose(),
+                      vector_from_json(json.value("high", nlohmann::json()), dim, entry + " high", source).transpose()};
+  if ((bounds.low.array() > bounds.high.array()).any())
+    throw Error("\"" + entry + "\": a low bound lies above its high bound", source);
+  return bounds;
+}
+
 nlohmann::json matrix_to_json(const Eigen::MatrixXd& m) {
   nlohmann::json rows = nlohmann::json::array();
   for (Eigen::Index i = 0; i < m.rows(); ++i) rows.push_back(vector_to_json(m.row(i).transpose()));

@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "core/feature_matrix.hpp"
 #include "phonetics/phone_set.hpp"
 #include "track/track.hpp"
 
@@ -64,6 +65,21 @@ Eigen::VectorXd vector_from_json(const nlohmann::json& json, Eigen::Index size, 
 nlohmann::json matrix_to_json(const Eigen::MatrixXd& m);  // an array of rows
 Eigen::MatrixXd matrix_from_json(const nlohmann::json& json, Eigen::Index rows, Eigen::Index cols,
                                  const std::string& what, const std::filesystem::path& source);
+
+// Where a learnt generation step (the motion filter, the residual process, the audio
+// conditioning) keeps its output: per feature the training tracks' range, widened by a tenth of
+// it on either side, so that no generated frame strays far from the faces it was learnt from.
+struct OutputBounds {
+  Eigen::RowVectorXd low, high;
+
+  // The bounds of `count` training tracks (at least one, all of the same width), track(i) the i-th.
+  static OutputBounds of_tracks(std::size_t count, const std::function<const FeatureMatrix&(std::size_t)>& track);
+  // "low" and "high" into a model file's entry, and back (Error naming `entry` and the file when
+  // they are missing, not finite, of another width or crossed).
+  void write(nlohmann::json& json) const;
+  static OutputBounds read(const nlohmann::json& json, Eigen::Index dim, const std::string& entry,
+                           const std::filesystem::path& source);
+};
 
 // The object at json[key]; Error naming the file when it is missing or not an object.
 const nlohmann::json& require_object(const nlohmann::json& json, const char* key, const std::filesystem::path& source);

@@ -96,17 +96,12 @@ ResidualProcess ResidualProcess::fit(std::span<const FeatureMatrix> paths, std::
   ResidualProcess process;
   process.coefficients_ = Eigen::MatrixXd::Zero(d, options.order);
   process.innovation_ = Eigen::VectorXd::Zero(d);
-  process.low_ = real.front().colwise().minCoeff();
-  process.high_ = real.front().colwise().maxCoeff();
   for (std::size_t s = 0; s < real.size(); ++s) {
     if (paths[s].rows() != real[s].rows() || paths[s].cols() != d || real[s].cols() != d)
       throw Error("residual process: a path and its track differ in shape");
-    process.low_ = process.low_.cwiseMin(real[s].colwise().minCoeff());
-    process.high_ = process.high_.cwiseMax(real[s].colwise().maxCoeff());
   }
-  const Eigen::RowVectorXd margin = 0.1 * (process.high_ - process.low_);
-  process.low_ -= margin;
-  process.high_ += margin;
+  process.bounds_ =
+      OutputBounds::of_tracks(real.size(), [&](std::size_t s) -> const FeatureMatrix& { return real[s]; });
   // Per feature the residuals' own process; then one gain for all features.
   double real_velocity = 0.0, path_velocity = 0.0, noise_velocity = 0.0;
   for (Eigen::Index k = 0; k < d; ++k) {
@@ -178,7 +173,7 @@ class ResidualDraws {
       }
       for (int j = p - 1; j > 0; --j) past[j] = past[j - 1];
       past[0] = value;
-      frame[k] = std::clamp(frame[k] + value, process_.low_[k], process_.high_[k]);
+      frame[k] = std::clamp(frame[k] + value, process_.bounds_.low[k], process_.bounds_.high[k]);
     }
     ++frame_;
   }
@@ -254,8 +249,7 @@ std::unique_ptr<FrameStream> ResidualProcess::wrap(std::unique_ptr<FrameStream> 
 nlohmann::json ResidualProcess::to_json() const {
   nlohmann::json json;
   json["order"] = order();
-  json["low"] = vector_to_json(low_.transpose());
-  json["high"] = vector_to_json(high_.transpose());
+  bounds_.write(json);
   json["coefficients"] = matrix_to_json(coefficients_);
   json["innovation"] = vector_to_json(innovation_);
   return json;
@@ -269,11 +263,7 @@ ResidualProcess ResidualProcess::from_json(const nlohmann::json& json, Eigen::In
     throw Error("\"residual_process\": \"order\" must be an integer in [1, 12]", source);
   const int p = order->get<int>();
   ResidualProcess process;
-  process.low_ = vector_from_json(json.value("low", nlohmann::json()), dim, "residual_process low", source).transpose();
-  process.high_ =
-      vector_from_json(json.value("high", nlohmann::json()), dim, "residual_process high", source).transpose();
-  if ((process.low_.array() > process.high_.array()).any())
-    throw Error("\"residual_process\": a low bound lies above its high bound", source);
+  process.bounds_ = OutputBounds::read(json, dim, "residual_process", source);
   process.coefficients_ =
       matrix_from_json(json.value("coefficients", nlohmann::json()), dim, p, "residual_process coefficients", source);
   process.innovation_ =

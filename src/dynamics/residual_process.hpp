@@ -41,6 +41,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dynamics/model.hpp"
+#include "dynamics/parameters.hpp"
 #include "track/track.hpp"
 
 namespace lipmotion::dynamics {
@@ -76,7 +77,7 @@ class ResidualProcess {
 
   Eigen::MatrixXd coefficients_;
   Eigen::VectorXd innovation_;
-  Eigen::RowVectorXd low_, high_;       // the output's bounds
+  OutputBounds bounds_;
   std::vector<Eigen::MatrixXd> start_;  // per feature, order x order lower triangular
 };
 
